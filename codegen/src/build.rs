@@ -108,7 +108,9 @@ impl Context {
     /// `a + b`.
     pub fn add(&mut self, a: ExprId, b: ExprId) -> ExprId {
         if let (Some(x), Some(y)) = (self.as_const(a), self.as_const(b)) {
-            return self.constant(x + y);
+            if (x + y).is_finite() {
+                return self.constant(x + y);
+            }
         }
         if self.is_const(a, 0.0) {
             return b;
@@ -133,7 +135,9 @@ impl Context {
     /// `a - b`.
     pub fn sub(&mut self, a: ExprId, b: ExprId) -> ExprId {
         if let (Some(x), Some(y)) = (self.as_const(a), self.as_const(b)) {
-            return self.constant(x - y);
+            if (x - y).is_finite() {
+                return self.constant(x - y);
+            }
         }
         if self.is_const(b, 0.0) {
             return a;
@@ -220,6 +224,8 @@ impl Context {
             if q.is_finite() {
                 return self.constant(q);
             }
+            // Not foldable (x/0): keep the node rather than let `a == b` turn 0/0 into 1.
+            return self.intern(Node::Div(a, b));
         }
         if self.is_const(b, 1.0) {
             return a;

@@ -289,6 +289,7 @@ pub fn emit_function(ctx: &Context, f: &Function) -> Result<EmittedFunction, Emi
         .collect();
     let mut names: HashMap<ExprId, Ident> = HashMap::new();
     let mut loads = Vec::new();
+    let mut used_inputs = vec![false; f.inputs.len()];
     let mut counter = 0usize;
     for (k, &e) in schedule.order.iter().enumerate() {
         let wanted = match (schedule.bindings[k], ctx.node(e)) {
@@ -317,6 +318,7 @@ pub fn emit_function(ctx: &Context, f: &Function) -> Result<EmittedFunction, Emi
                 function: f.name.clone(),
                 symbol: ctx.symbol_name(s).to_owned(),
             })?;
+            used_inputs[ai] = true;
             let arg = ident(&f.inputs[ai].name)?;
             let slot = Literal::usize_unsuffixed(slot);
             loads.push(quote!(let #id = #arg[#slot];));
@@ -359,8 +361,9 @@ pub fn emit_function(ctx: &Context, f: &Function) -> Result<EmittedFunction, Emi
     let doc = doc.iter().map(|l| format!(" {l}").trim_end().to_owned());
 
     let mut params = Vec::new();
-    for i in &f.inputs {
-        let n = ident(&i.name)?;
+    for (i, used) in f.inputs.iter().zip(&used_inputs) {
+        // An input none of whose symbols is used keeps its place in the signature.
+        let n = if *used { ident(&i.name)? } else { ident(&format!("_{}", i.name))? };
         let len = Literal::usize_unsuffixed(i.symbols.len());
         params.push(quote!(#n: &[f64; #len]));
     }

@@ -30,6 +30,7 @@ pub mod diff;
 pub mod emit;
 pub mod eval;
 pub mod expr;
+pub mod hoist;
 pub mod ops;
 pub mod schedule;
 
@@ -37,5 +38,6 @@ pub use diff::DirId;
 pub use emit::{EmitError, EmittedFunction, Function, Input, Output};
 pub use eval::Tape;
 pub use expr::{Context, ExprId, Node, SymId};
+pub use hoist::Hoisted;
 pub use ops::OpCounts;
 pub use schedule::Schedule;

@@ -14,7 +14,12 @@ use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use num_dual::{Dual64, HyperDual64};
 
 fn check(occ: &Occupant, q: &DVector<f64>) {
-    assert_eq!(q.len(), occ.n_coords(), "q has wrong length for n = {}", occ.n);
+    assert_eq!(
+        q.len(),
+        occ.n_coords(),
+        "q has wrong length for n = {}",
+        occ.n
+    );
 }
 
 fn v3(a: V3<f64>) -> Vector3<f64> {

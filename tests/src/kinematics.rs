@@ -185,7 +185,10 @@ pub fn positions<S: Scalar>(occ: &Occupant, q: &[S]) -> Positions<S> {
         joints.push(joint);
         cg.push(next);
     }
-    let r_nt = add(cg[0], mat_t_vec(&a[0], [k(-occ.t[0]), z, k(-occ.l[0] / 2.0)]));
+    let r_nt = add(
+        cg[0],
+        mat_t_vec(&a[0], [k(-occ.t[0]), z, k(-occ.l[0] / 2.0)]),
+    );
     let nk = neck_index(n);
     let r_nh = add(r_nt, mat_t_vec(&a[0], [q[nk], q[nk + 1], q[nk + 2]]));
     let r_h = add(r_nh, mat_t_vec(&a[n], [k(occ.d), z, k(-occ.r)]));

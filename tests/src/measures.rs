@@ -24,8 +24,8 @@
 //! gradient; they do not occur at random states. Angles are in radians.
 
 use crate::kinematics::{
-    Scalar, V3, angle_between, atan2, k, mat_mul_t, mat_vec, n_coords, neck_index, norm,
-    rotations, scale,
+    Scalar, V3, angle_between, atan2, k, mat_mul_t, mat_vec, n_coords, neck_index, norm, rotations,
+    scale,
 };
 use crate::occupant::Occupant;
 use nalgebra::{DMatrix, DVector, RowDVector};

@@ -68,7 +68,10 @@ impl Occupant {
 
     /// All bodies in output order: torso 1..n, then the head.
     pub fn bodies(&self) -> Vec<&Body> {
-        self.torso.iter().chain(std::iter::once(&self.head)).collect()
+        self.torso
+            .iter()
+            .chain(std::iter::once(&self.head))
+            .collect()
     }
 
     /// The seed's Chapter-8 50th-percentile male, n = 3 (MODEL.md §9), in SI.

@@ -7,7 +7,7 @@
 //! and heading Theta in ±180°. Rates: Euler-angle rates ±10 rad/s, xdot1,
 //! ydot1, zdot1 ±3 m/s, neck rates ±1 m/s.
 
-use crate::kinematics::{euler_index, n_coords, neck_index, Seg};
+use crate::kinematics::{Seg, euler_index, n_coords, neck_index};
 use crate::rng::SplitMix64;
 use nalgebra::DVector;
 

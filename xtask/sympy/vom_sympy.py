@@ -26,12 +26,25 @@ row-major, as emitted once per pair) plus f; `--full` also runs cse on the full 
 plus f and reports that count as well. The count "before cse" is count_ops of the same
 expressions taken as trees (no sharing); `--no-raw-count` skips it.
 
+Measured (sympy 1.14.0, 2-core machine; ops = count_ops after cse):
+  route      n  derivation  ops upper-G+f  ops full-G+f  (ANCHORS)  C gcc -O2 per call
+  kane       1    0.8 s          854           915          922
+  kane       2    1.3 s         1501          1615         1607
+  kane       3    2.4 s         2572          2831         2823     0.42 us upper / 0.45 us full
+  kane       4    4.1 s         4129          4645         4637
+  plain      3    4.2 s         4440          4440         4440     0.64 us
+  lagrange   3  ~265 s         10607         10668        10757
+  ANCHORS' figures match cse over the full G: KanesMethod's mass matrix is not
+  structurally symmetric (39 of 153 pairs at n = 3 differ as expressions), so the lower
+  triangle adds work; the plain route's G is symmetric by construction.
+
 Run (from the repo root):
   pip install -r xtask/sympy/requirements.txt
   python3 xtask/sympy/vom_sympy.py                        # Kane, n = 3
   python3 xtask/sympy/vom_sympy.py --route plain --full
   python3 xtask/sympy/vom_sympy.py --sweep 1 4            # Kane for n = 1..4
   python3 xtask/sympy/vom_sympy.py --check --emit-c xtask/sympy/out/sympy_vom3.c
+  python3 xtask/sympy/vom_sympy.py --emit-c /tmp/full3.c --emit-full-g   # all N*N of G
   gcc -O2 -o /tmp/bench_c xtask/sympy/bench_c.c xtask/sympy/out/sympy_vom3.c -lm && /tmp/bench_c
 
 --check derives both the Kane and the plain route, compares G and f numerically at

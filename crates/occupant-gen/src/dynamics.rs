@@ -1,0 +1,458 @@
+//! The equations of motion `G(q) q̈ = f_free(q, q̇)` (MODEL.md §3; the seed's 4.4.1,
+//! 4.5.1, 5.1, 5.2 and the Appendix A terms), derived with the body structure exploited.
+//!
+//! Lagrange's equations with `T = Σ ½ m |v|² + ½ Ωᵀ I Ω` give
+//! `G_kl = ∂²T/∂q̇_k∂q̇_l = Σ_b m_b V_bk·V_bl + W_bk·I_b W_bl` (V, W: partial velocities
+//! and partial angular velocities) and
+//! `f_k = -(∂²T/∂q̇_k∂q · q̇ - ∂T/∂q_k) - ∂V/∂q_k = Σ_b V_bk·F_b + W_bk·M_b`, with the
+//! inertia-and-gravity force `F_b = m_b (g e_Z - a_b⁰)` and moment
+//! `M_b = -(I_b Ω̇_b⁰ + Ω_b × I_b Ω_b)` at `q̈ = 0` (Kane's form of the same equations;
+//! identical term by term for holonomic coordinates with `u = q̇`). The test
+//! `structured_equals_plain_lagrange` checks it against the literal Hessian of T.
+//!
+//! Every Euler triple is *inertial*, so a body's angles rotate only that body, and
+//! they translate every body hanging below it rigidly. Hence all bodies below joint j
+//! see the same partial velocity `w_k × σ_j`, and mass-weighted sums collapse into
+//! composite quantities (the composite-rigid-body idea): a first moment `P_j` and a
+//! composite inertia `Ĩ_j` per body, which depend on parameters only (hoisted out of
+//! the per-call kernel) except where the neck vector enters.
+
+use codegen::{Context, ExprId};
+
+use crate::kinematics::{Frame, Kinematics};
+use crate::vec3::{self, M3, V3};
+
+/// Symbolic equations of motion and the quantities diagnostics need.
+pub struct Dynamics {
+    /// Mass matrix `G`, full and symmetric (`g[k][l]` and `g[l][k]` are one node).
+    pub g: Vec<Vec<ExprId>>,
+    /// Free-motion right-hand side: inertia and gravity.
+    pub f_free: Vec<ExprId>,
+    /// CG positions, inertial: torso 1..n then head.
+    pub positions: Vec<V3>,
+    /// CG velocities, inertial: torso 1..n then head.
+    pub velocities: Vec<V3>,
+    /// Body-axis angular velocities: torso 1..n then head.
+    pub omegas: Vec<V3>,
+    /// Kinetic energy.
+    pub kinetic: ExprId,
+    /// Gravity potential `-g Σ m Z`.
+    pub potential: ExprId,
+    /// Linear momentum, inertial.
+    pub linear_momentum: V3,
+    /// Angular momentum about the inertial origin.
+    pub angular_momentum: V3,
+}
+
+/// Lever arms of one torso element in its own axes, with the masses they carry.
+struct Levers {
+    /// Lever to the element's own CG from the point its rotation pivots about
+    /// (`-U_j`; zero for element 1, whose CG is the coordinate origin of the chain).
+    own: Option<V3>,
+    /// Lever from that pivot to the element's lower joint (`S_j = L_j - U_j`, or `L_1`).
+    below: Option<V3>,
+    /// Mass hanging below the element (torso elements j+1..n).
+    mass_below: Option<ExprId>,
+}
+
+fn levers(cx: &mut Context, k: &Kinematics, j: usize) -> Levers {
+    let n = k.layout.n;
+    let own = (j >= 2).then(|| {
+        let u = k.upper_joint(cx, j);
+        vec3::neg(cx, u)
+    });
+    let below = (j < n).then(|| {
+        let l = k.lower_joint(cx, j);
+        if j == 1 {
+            l
+        } else {
+            let u = k.upper_joint(cx, j);
+            vec3::sub(cx, l, u)
+        }
+    });
+    let mass_below = (j < n).then(|| cx.sum(k.p.m[j..].iter().copied()));
+    Levers {
+        own,
+        below,
+        mass_below,
+    }
+}
+
+/// `Aᵀ v`: body axes to inertial.
+fn to_inertial(cx: &mut Context, f: &Frame, v: V3) -> V3 {
+    vec3::mul_transpose(cx, &f.a, v)
+}
+
+/// Velocity of a lever `c` fixed in a rotating body, in body axes: `Ω × c`; and its
+/// acceleration at `q̈ = 0`: `Ω × (Ω × c) + Ω̇⁰ × c`.
+fn lever_acceleration(cx: &mut Context, omega: V3, omega_dot: V3, c: V3) -> V3 {
+    let v = vec3::cross(cx, omega, c);
+    let a1 = vec3::cross(cx, omega, v);
+    let a2 = vec3::cross(cx, omega_dot, c);
+    vec3::add(cx, a1, a2)
+}
+
+impl Dynamics {
+    /// Derive the equations of motion for the model `k`.
+    pub fn new(cx: &mut Context, k: &Kinematics) -> Self {
+        let n = k.layout.n;
+        let lay = k.layout;
+        let nq = lay.nq();
+        let zero = cx.zero();
+        // d/dt at q̈ = 0: each coordinate moves at its rate, rates are held.
+        let pairs: Vec<(ExprId, ExprId)> = k.q.iter().copied().zip(k.qd.iter().copied()).collect();
+        let along_qdot = cx.direction(&pairs);
+
+        let frames: Vec<&Frame> = k.torso.iter().chain(std::iter::once(&k.head)).collect();
+        let omega_dot: Vec<V3> = frames
+            .iter()
+            .map(|f| f.omega.map(|w| cx.tangent(w, along_qdot)))
+            .collect();
+        let lev: Vec<Levers> = (1..=n).map(|j| levers(cx, k, j)).collect();
+        let nu_body = k.neck_lever(cx);
+        let h_body = k.head_lever(cx);
+
+        // ---- Inertial levers: sigma_j (to the lower joint), mu_j (to own CG), nu, eta.
+        let sigma: Vec<Option<V3>> = (0..n)
+            .map(|i| lev[i].below.map(|b| to_inertial(cx, frames[i], b)))
+            .collect();
+        let mu: Vec<Option<V3>> = (0..n)
+            .map(|i| lev[i].own.map(|o| to_inertial(cx, frames[i], o)))
+            .collect();
+        let nu = to_inertial(cx, frames[0], nu_body);
+        let eta = to_inertial(cx, &k.head, h_body);
+
+        // ---- Positions (4.5.4 constraint loops).
+        let mut positions = Vec::with_capacity(n + 1);
+        let r1 = k.r1();
+        positions.push(r1);
+        let mut joint = r1; // lower joint of the previous element
+        for i in 0..n {
+            if i > 0 {
+                let own = mu[i].expect("elements below the first have an own lever");
+                positions.push(vec3::add(cx, joint, own));
+            }
+            if let Some(s) = sigma[i] {
+                joint = vec3::add(cx, joint, s);
+            }
+        }
+        let r_nh = vec3::add(cx, r1, nu);
+        positions.push(vec3::add(cx, r_nh, eta));
+
+        // ---- Velocities and accelerations at q̈ = 0, body by body.
+        let mut velocities = Vec::with_capacity(n + 1);
+        let mut accel0 = Vec::with_capacity(n + 1);
+        let v1 = k.v1();
+        velocities.push(v1);
+        accel0.push([zero; 3]);
+        let (mut jv, mut ja) = (v1, [zero; 3]);
+        for i in 0..n {
+            let (om, omd) = (frames[i].omega, omega_dot[i]);
+            if i > 0 {
+                let own = lev[i].own.expect("own lever");
+                let v = vec3::cross(cx, om, own);
+                let v = to_inertial(cx, frames[i], v);
+                velocities.push(vec3::add(cx, jv, v));
+                let a = lever_acceleration(cx, om, omd, own);
+                let a = to_inertial(cx, frames[i], a);
+                accel0.push(vec3::add(cx, ja, a));
+            }
+            if let Some(b) = lev[i].below {
+                let v = vec3::cross(cx, om, b);
+                let v = to_inertial(cx, frames[i], v);
+                jv = vec3::add(cx, jv, v);
+                let a = lever_acceleration(cx, om, omd, b);
+                let a = to_inertial(cx, frames[i], a);
+                ja = vec3::add(cx, ja, a);
+            }
+        }
+        {
+            // Head: v_h = v_1 + A_1ᵀ(Ω_1 × ν + ṅ) + A_hᵀ(Ω_h × H);
+            // a_h⁰ = A_1ᵀ(Ω_1 × (Ω_1 × ν) + 2 Ω_1 × ṅ + Ω̇_1⁰ × ν) + A_hᵀ(Ω_h × (Ω_h × H) + Ω̇_h⁰ × H).
+            let (om1, omd1) = (frames[0].omega, omega_dot[0]);
+            let nd = k.neck_rate();
+            let v_rel = vec3::cross(cx, om1, nu_body);
+            let v_rel = vec3::add(cx, v_rel, nd);
+            let v_neck = to_inertial(cx, frames[0], v_rel);
+            let v_head = vec3::cross(cx, k.head.omega, h_body);
+            let v_head = to_inertial(cx, &k.head, v_head);
+            let v = vec3::add(cx, v1, v_neck);
+            velocities.push(vec3::add(cx, v, v_head));
+            let a_neck = lever_acceleration(cx, om1, omd1, nu_body);
+            let cor = vec3::cross(cx, om1, nd);
+            let two = cx.constant(2.0);
+            let cor = vec3::scale(cx, two, cor);
+            let a_neck = vec3::add(cx, a_neck, cor);
+            let a_neck = to_inertial(cx, frames[0], a_neck);
+            let a_head = lever_acceleration(cx, k.head.omega, omega_dot[n], h_body);
+            let a_head = to_inertial(cx, &k.head, a_head);
+            accel0.push(vec3::add(cx, a_neck, a_head));
+        }
+
+        // ---- Forces and moments of inertia and gravity at q̈ = 0.
+        let masses: Vec<ExprId> = k.p.m.iter().copied().chain(std::iter::once(k.p.m_h)).collect();
+        let inertias: Vec<V3> = k
+            .p
+            .inertia
+            .iter()
+            .copied()
+            .chain(std::iter::once(k.p.inertia_h))
+            .collect();
+        let force: Vec<V3> = (0..=n)
+            .map(|b| {
+                let ga = [cx.neg(accel0[b][0]), cx.neg(accel0[b][1]), cx.sub(k.p.g, accel0[b][2])];
+                vec3::scale(cx, masses[b], ga)
+            })
+            .collect();
+        let moment: Vec<V3> = (0..=n)
+            .map(|b| {
+                let (om, omd, i) = (frames[b].omega, omega_dot[b], inertias[b]);
+                let iw = [cx.mul(i[0], om[0]), cx.mul(i[1], om[1]), cx.mul(i[2], om[2])];
+                let iwd = [cx.mul(i[0], omd[0]), cx.mul(i[1], omd[1]), cx.mul(i[2], omd[2])];
+                let gyro = vec3::cross(cx, om, iw);
+                let m = vec3::add(cx, iwd, gyro);
+                vec3::neg(cx, m)
+            })
+            .collect();
+
+        // ---- f_free: project forces on the partial velocities.
+        let mut f = vec![zero; nq];
+        let total_force = force.iter().fold([zero; 3], |acc, &fb| vec3::add(cx, acc, fb));
+        for a in 0..3 {
+            f[lay.translation(a)] = total_force[a];
+        }
+        // Force carried below each element's lower joint (torso only).
+        let mut below_force = vec![[zero; 3]; n];
+        for i in (0..n.saturating_sub(1)).rev() {
+            let next = if i + 2 < n { below_force[i + 1] } else { [zero; 3] };
+            below_force[i] = vec3::add(cx, next, force[i + 1]);
+        }
+        for i in 0..n {
+            // tau_j = mu_j × F_j + sigma_j × ΣF_below (+ nu × F_h for element 1)
+            let mut tau = [zero; 3];
+            if let Some(m) = mu[i] {
+                let t = vec3::cross(cx, m, force[i]);
+                tau = vec3::add(cx, tau, t);
+            }
+            if let Some(s) = sigma[i] {
+                let t = vec3::cross(cx, s, below_force[i]);
+                tau = vec3::add(cx, tau, t);
+            }
+            if i == 0 {
+                let t = vec3::cross(cx, nu, force[n]);
+                tau = vec3::add(cx, tau, t);
+            }
+            for a in 0..3 {
+                let x = vec3::dot(cx, frames[i].w_inertial[a], tau);
+                let y = vec3::dot(cx, frames[i].w_body[a], moment[i]);
+                f[lay.torso_angle(i + 1, a)] = cx.add(x, y);
+            }
+        }
+        {
+            let tau = vec3::cross(cx, eta, force[n]);
+            for a in 0..3 {
+                let x = vec3::dot(cx, k.head.w_inertial[a], tau);
+                let y = vec3::dot(cx, k.head.w_body[a], moment[n]);
+                f[lay.head_angle(a)] = cx.add(x, y);
+            }
+            let fh = vec3::mul(cx, &frames[0].a, force[n]);
+            for a in 0..3 {
+                f[lay.neck(a)] = fh[a];
+            }
+        }
+
+        // ---- G by composite bodies.
+        let g = mass_matrix(cx, k, &lev, &sigma, nu_body, nu, h_body, &masses, &inertias);
+
+        // ---- Energies and momenta.
+        let mut kinetic = zero;
+        let mut potential = zero;
+        let mut lin = [zero; 3];
+        let mut ang = [zero; 3];
+        for b in 0..=n {
+            let v = velocities[b];
+            let v2 = vec3::dot(cx, v, v);
+            let t = cx.mul(masses[b], v2);
+            let om = frames[b].omega;
+            let i = inertias[b];
+            let iw = [cx.mul(i[0], om[0]), cx.mul(i[1], om[1]), cx.mul(i[2], om[2])];
+            let rot = vec3::dot(cx, om, iw);
+            let t = cx.add(t, rot);
+            let t = cx.scale(0.5, t);
+            kinetic = cx.add(kinetic, t);
+            let mz = cx.mul(masses[b], positions[b][2]);
+            potential = cx.add(potential, mz);
+            let p = vec3::scale(cx, masses[b], v);
+            lin = vec3::add(cx, lin, p);
+            let rxp = vec3::cross(cx, positions[b], p);
+            let spin = to_inertial(cx, frames[b], iw);
+            let h = vec3::add(cx, rxp, spin);
+            ang = vec3::add(cx, ang, h);
+        }
+        let potential = {
+            let gp = cx.mul(k.p.g, potential);
+            cx.neg(gp)
+        };
+        Dynamics {
+            g,
+            f_free: f,
+            positions,
+            velocities,
+            omegas: frames.iter().map(|f| f.omega).collect(),
+            kinetic,
+            potential,
+            linear_momentum: lin,
+            angular_momentum: ang,
+        }
+    }
+}
+
+/// `G` from composite first moments and inertias (see the module doc).
+#[allow(clippy::too_many_arguments, reason = "the pieces of one derivation, named")]
+fn mass_matrix(
+    cx: &mut Context,
+    k: &Kinematics,
+    lev: &[Levers],
+    sigma: &[Option<V3>],
+    nu_body: V3,
+    nu: V3,
+    h_body: V3,
+    masses: &[ExprId],
+    inertias: &[V3],
+) -> Vec<Vec<ExprId>> {
+    let lay = k.layout;
+    let n = lay.n;
+    let nq = lay.nq();
+    let zero = cx.zero();
+    let m_h = k.p.m_h;
+    let mut g = vec![vec![zero; nq]; nq];
+    let set = |g: &mut Vec<Vec<ExprId>>, a: usize, b: usize, v: ExprId| {
+        g[a][b] = v;
+        g[b][a] = v;
+    };
+    let total_mass = cx.sum(masses.iter().copied());
+    for a in 0..3 {
+        set(&mut g, a, a, total_mass);
+    }
+
+    // Composite first moments P_j (body axes) and their inertial images pi_j;
+    // Pi_{j,a} = w_a × pi_j is Σ_b m_b V_b for a unit rate of angle a of element j.
+    let mut big_pi: Vec<[V3; 3]> = Vec::with_capacity(n + 1);
+    let mut composite: Vec<M3> = Vec::with_capacity(n + 1);
+    for j in 1..=n {
+        let f = k.torso_frame(j);
+        let l = &lev[j - 1];
+        let mut p = [zero; 3];
+        let diag = inertias[j - 1];
+        let mut ic = [[zero; 3]; 3];
+        for a in 0..3 {
+            ic[a][a] = diag[a];
+        }
+        if let Some(own) = l.own {
+            let t = vec3::scale(cx, masses[j - 1], own);
+            p = vec3::add(cx, p, t);
+            let pi = vec3::point_inertia(cx, masses[j - 1], own);
+            ic = vec3::add_m(cx, &ic, &pi);
+        }
+        if let (Some(b), Some(mb)) = (l.below, l.mass_below) {
+            let t = vec3::scale(cx, mb, b);
+            p = vec3::add(cx, p, t);
+            let pi = vec3::point_inertia(cx, mb, b);
+            ic = vec3::add_m(cx, &ic, &pi);
+        }
+        if j == 1 {
+            let t = vec3::scale(cx, m_h, nu_body);
+            p = vec3::add(cx, p, t);
+            let pi = vec3::point_inertia(cx, m_h, nu_body);
+            ic = vec3::add_m(cx, &ic, &pi);
+        }
+        let pi = to_inertial(cx, f, p);
+        big_pi.push(f.w_inertial.map(|w| vec3::cross(cx, w, pi)));
+        composite.push(ic);
+    }
+    {
+        let p = vec3::scale(cx, m_h, h_body);
+        let pi = to_inertial(cx, &k.head, p);
+        big_pi.push(k.head.w_inertial.map(|w| vec3::cross(cx, w, pi)));
+        let mut ic = [[zero; 3]; 3];
+        for a in 0..3 {
+            ic[a][a] = k.p.inertia_h[a];
+        }
+        let pi = vec3::point_inertia(cx, m_h, h_body);
+        composite.push(vec3::add_m(cx, &ic, &pi));
+    }
+
+    // Translation rows.
+    for j in 1..=n {
+        for a in 0..3 {
+            for c in 0..3 {
+                set(&mut g, lay.translation(c), lay.torso_angle(j, a), big_pi[j - 1][a][c]);
+            }
+        }
+    }
+    let a1 = &k.torso_frame(1).a;
+    for a in 0..3 {
+        for c in 0..3 {
+            set(&mut g, lay.translation(c), lay.head_angle(a), big_pi[n][a][c]);
+            let v = cx.mul(m_h, a1[a][c]);
+            set(&mut g, lay.translation(c), lay.neck(a), v);
+        }
+    }
+
+    // Same-body blocks: W_aᵀ Ĩ W_b.
+    let frames: Vec<&Frame> = k.torso.iter().chain(std::iter::once(&k.head)).collect();
+    for (bi, f) in frames.iter().enumerate() {
+        let iw: Vec<V3> = f.w_body.iter().map(|&w| vec3::mul(cx, &composite[bi], w)).collect();
+        for a in 0..3 {
+            for b in a..3 {
+                let v = vec3::dot(cx, f.w_body[a], iw[b]);
+                let (ia, ib) = if bi < n {
+                    (lay.torso_angle(bi + 1, a), lay.torso_angle(bi + 1, b))
+                } else {
+                    (lay.head_angle(a), lay.head_angle(b))
+                };
+                set(&mut g, ia, ib, v);
+            }
+        }
+    }
+
+    // Element j above element j' (j < j'): (w_a × sigma_j) · Pi_{j',b}.
+    for j in 1..n {
+        let f = k.torso_frame(j);
+        let s = sigma[j - 1].expect("an element above another has a lower joint");
+        let kappa = f.w_inertial.map(|w| vec3::cross(cx, w, s));
+        for jp in j + 1..=n {
+            for a in 0..3 {
+                for b in 0..3 {
+                    let v = vec3::dot(cx, kappa[a], big_pi[jp - 1][b]);
+                    set(&mut g, lay.torso_angle(j, a), lay.torso_angle(jp, b), v);
+                }
+            }
+        }
+    }
+
+    // Torso 1 with the head and neck: the head is the only body both move.
+    let f1 = k.torso_frame(1);
+    let kappa_nu = f1.w_inertial.map(|w| vec3::cross(cx, w, nu));
+    for a in 0..3 {
+        for b in 0..3 {
+            let v = vec3::dot(cx, kappa_nu[a], big_pi[n][b]);
+            set(&mut g, lay.torso_angle(1, a), lay.head_angle(b), v);
+        }
+        // Neck columns in torso-1 axes: m_h (W_a × nu_body).
+        let kb = vec3::cross(cx, f1.w_body[a], nu_body);
+        for c in 0..3 {
+            let v = cx.mul(m_h, kb[c]);
+            set(&mut g, lay.torso_angle(1, a), lay.neck(c), v);
+        }
+    }
+    // Neck with head angles and itself.
+    for c in 0..3 {
+        for b in 0..3 {
+            let v = vec3::dot(cx, a1[c], big_pi[n][b]);
+            set(&mut g, lay.neck(c), lay.head_angle(b), v);
+        }
+        set(&mut g, lay.neck(c), lay.neck(c), m_h);
+    }
+    g
+}

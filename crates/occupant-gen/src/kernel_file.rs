@@ -1,0 +1,315 @@
+//! Assembly of one kernel file: stamp, roadmap, constants, the emitted functions with
+//! their op counts, and the `Kernel` trait implementation the runtime consumes.
+//!
+//! The file is a pure function of `n` (no date, machine or path), so regenerating
+//! gives the same bytes and `cargo xtask gen --check` can prove freshness.
+
+use codegen::emit::{self, EmittedFunction, Function, Input, Output};
+use codegen::{EmitError, ExprId, OpCounts};
+use proc_macro2::{Literal, TokenStream};
+use quote::{format_ident, quote};
+
+use crate::model::Model;
+
+/// One generated kernel file and the figures it reports.
+#[derive(Clone, Debug)]
+pub struct KernelFile {
+    /// Path relative to the workspace root.
+    pub path: String,
+    /// File contents.
+    pub contents: String,
+    /// Per-function op counts: (function, before CSE, after CSE, lets).
+    pub ops: Vec<(String, OpCounts, OpCounts, usize)>,
+}
+
+/// Where the kernel for `n` torso elements lives, relative to the workspace root.
+pub fn kernel_path(n: usize) -> String {
+    format!("crates/occupant-runtime/src/kernels/torso{n}.rs")
+}
+
+fn input(name: &str, symbols: &[ExprId]) -> Input {
+    Input {
+        name: name.to_owned(),
+        symbols: symbols.to_vec(),
+    }
+}
+
+fn output(name: &str, exprs: &[ExprId]) -> Output {
+    Output {
+        name: name.to_owned(),
+        exprs: exprs.to_vec(),
+    }
+}
+
+fn lit(v: usize) -> Literal {
+    Literal::usize_unsuffixed(v)
+}
+
+/// Generate the kernel file for `n` torso elements.
+pub fn generate(n: usize) -> Result<KernelFile, EmitError> {
+    let m = Model::new(n);
+    render(&m)
+}
+
+/// Render the kernel file of a derived model.
+pub fn render(m: &Model) -> Result<KernelFile, EmitError> {
+    let lay = m.layout;
+    let n = lay.n;
+    let nq = lay.nq();
+    let (q, qd, p, d) = (&m.kin.q, &m.kin.qd, &m.kin.p.all, &m.derived.symbols);
+    let jv_values: Vec<ExprId> = m.joints.iter().flat_map(|j| j.values.iter().copied()).collect();
+    let jv_jac: Vec<ExprId> = m
+        .joints
+        .iter()
+        .flat_map(|j| j.jacobian.iter().flatten().copied())
+        .collect();
+    let functions = vec![
+        Function {
+            name: "derived".into(),
+            doc: vec![
+                "Parameter-only subexpressions, hoisted out of the per-call kernels: run once per".into(),
+                "parameter set. `d` feeds every other function.".into(),
+            ],
+            inputs: vec![input("p", p)],
+            outputs: vec![output("d", &m.derived.definitions)],
+        },
+        Function {
+            name: "dynamics".into(),
+            doc: vec![
+                "Mass matrix `G` (upper triangle, row-major) and free-motion force `f_free` (inertia".into(),
+                "and gravity) of `G q̈ = f` (seed 4.4.1, 4.5.1, 5.1, 5.2; Appendix A terms).".into(),
+            ],
+            inputs: vec![input("q", q), input("qd", qd), input("p", p), input("d", d)],
+            outputs: vec![output("g", &m.g_upper), output("f", &m.f_free)],
+        },
+        Function {
+            name: "joint_vectors".into(),
+            doc: vec![
+                "Joint vectors behind the deformation measures (seed 4.6.2, 4.6.45, 4.6.57–62, 4.7.6,".into(),
+                "4.7.28) and their Jacobians on the columns of `JOINT_COLUMNS`; see `JOINT_VECTORS`.".into(),
+            ],
+            inputs: vec![input("q", q), input("p", p), input("d", d)],
+            outputs: vec![output("v", &jv_values), output("jac", &jv_jac)],
+        },
+        Function {
+            name: "bodies".into(),
+            doc: vec![
+                "CG positions and velocities (inertial) and body-axis angular velocities of torso".into(),
+                "elements 1..n and the head, three components each.".into(),
+            ],
+            inputs: vec![input("q", q), input("qd", qd), input("p", p), input("d", d)],
+            outputs: m.bodies.iter().map(|b| output(b.name, &b.exprs)).collect(),
+        },
+        Function {
+            name: "energy_momentum".into(),
+            doc: vec![
+                "`[T, V, P_x, P_y, P_z, L_x, L_y, L_z]`: kinetic and gravity energy, linear momentum".into(),
+                "and angular momentum about the inertial origin, all bodies (seed 6.15, 6.16).".into(),
+            ],
+            inputs: vec![input("q", q), input("qd", qd), input("p", p), input("d", d)],
+            outputs: vec![output("out", &m.energy_momentum)],
+        },
+    ];
+    let mut items = TokenStream::new();
+    let mut ops = Vec::new();
+    for f in &functions {
+        let EmittedFunction {
+            tokens,
+            ops_before_cse,
+            ops_after_cse,
+            lets,
+        } = emit::emit_function(&m.cx, f)?;
+        let cname = format!("{}_OPS", f.name.to_uppercase());
+        items.extend(emit::ops_const(&cname, "crate::kernel::OpCounts", &ops_after_cse)?);
+        items.extend(tokens);
+        ops.push((f.name.clone(), ops_before_cse, ops_after_cse, lets));
+    }
+
+    let coords = lay.coordinates();
+    let params = lay.parameters();
+    let coord_names: Vec<&str> = coords.iter().map(|c| c.name.as_str()).collect();
+    let param_names: Vec<&str> = params.iter().map(|c| c.name.as_str()).collect();
+    let (np, nd, ng) = (lay.np(), d.len(), m.g_upper.len());
+    let (nv, nj) = (jv_values.len(), jv_jac.len());
+    let nb = 3 * (n + 1);
+    let (l_n, l_nq, l_np, l_nd, l_ng, l_nv, l_nj, l_nb) =
+        (lit(n), lit(nq), lit(np), lit(nd), lit(ng), lit(nv), lit(nj), lit(nb));
+    let nj_groups = m.joints.len();
+    let l_groups = lit(nj_groups);
+    let group_items: Vec<TokenStream> = {
+        let mut v_off = 0;
+        let mut j_off = 0;
+        m.joints
+            .iter()
+            .map(|j| {
+                let name = &j.joint;
+                let comps = &j.names;
+                let cols = j.columns.iter().map(|&c| lit(c));
+                let (vo, jo) = (lit(v_off), lit(j_off));
+                let (nvals, ncols) = (lit(j.values.len()), lit(j.columns.len()));
+                v_off += j.values.len();
+                j_off += j.values.len() * j.columns.len();
+                quote! {
+                    crate::kernel::JointVectorLayout {
+                        joint: #name,
+                        components: &[#(#comps),*],
+                        value_offset: #vo,
+                        jacobian_offset: #jo,
+                        len: #nvals,
+                        columns: &[#(#cols),*],
+                        ncols: #ncols,
+                    }
+                }
+            })
+            .collect()
+    };
+    let sname = format_ident!("Torso{}", n);
+    let sdoc = format!(" The generated kernel for n = {n} torso elements.");
+    let consts = quote! {
+        /// Number of torso elements.
+        pub const N_TORSO: usize = #l_n;
+        /// Number of generalized coordinates, 3n + 9.
+        pub const NQ: usize = #l_nq;
+        /// Number of parameters, 6n + 7.
+        pub const NP: usize = #l_np;
+        /// Number of derived (hoisted) parameters.
+        pub const ND: usize = #l_nd;
+        /// Entries of the upper triangle of G.
+        pub const NG: usize = #l_ng;
+        /// Joint-vector values.
+        pub const NV: usize = #l_nv;
+        /// Joint-vector Jacobian entries.
+        pub const NJ: usize = #l_nj;
+        /// Components per body output (3 per body, torso 1..n then head).
+        pub const NB: usize = #l_nb;
+        /// Generalized coordinates in order (see the roadmap).
+        pub const COORDINATE_NAMES: [&str; NQ] = [#(#coord_names),*];
+        /// Parameters in order (see the roadmap).
+        pub const PARAMETER_NAMES: [&str; NP] = [#(#param_names),*];
+        /// Where each joint's vector and Jacobian sit in the outputs of `joint_vectors`.
+        pub const JOINT_VECTORS: [crate::kernel::JointVectorLayout; #l_groups] = [#(#group_items),*];
+        #[doc = #sdoc]
+        pub struct #sname;
+        impl crate::kernel::Kernel for #sname {
+            const N_TORSO: usize = N_TORSO;
+            const NQ: usize = NQ;
+            const NP: usize = NP;
+            const ND: usize = ND;
+            const NG: usize = NG;
+            const NV: usize = NV;
+            const NJ: usize = NJ;
+            const NB: usize = NB;
+            const COORDINATE_NAMES: &'static [&'static str] = &COORDINATE_NAMES;
+            const PARAMETER_NAMES: &'static [&'static str] = &PARAMETER_NAMES;
+            const JOINT_VECTORS: &'static [crate::kernel::JointVectorLayout] = &JOINT_VECTORS;
+            const DYNAMICS_OPS: crate::kernel::OpCounts = DYNAMICS_OPS;
+            fn derived(p: &[f64], d: &mut [f64]) {
+                use crate::kernel::{fixed, fixed_mut};
+                derived(fixed(p), fixed_mut(d));
+            }
+            fn dynamics(q: &[f64], qd: &[f64], p: &[f64], d: &[f64], g: &mut [f64], f: &mut [f64]) {
+                use crate::kernel::{fixed, fixed_mut};
+                dynamics(fixed(q), fixed(qd), fixed(p), fixed(d), fixed_mut(g), fixed_mut(f));
+            }
+            fn joint_vectors(q: &[f64], p: &[f64], d: &[f64], v: &mut [f64], jac: &mut [f64]) {
+                use crate::kernel::{fixed, fixed_mut};
+                joint_vectors(fixed(q), fixed(p), fixed(d), fixed_mut(v), fixed_mut(jac));
+            }
+            fn bodies(q: &[f64], qd: &[f64], p: &[f64], d: &[f64], position: &mut [f64], velocity: &mut [f64], omega: &mut [f64]) {
+                use crate::kernel::{fixed, fixed_mut};
+                bodies(fixed(q), fixed(qd), fixed(p), fixed(d), fixed_mut(position), fixed_mut(velocity), fixed_mut(omega));
+            }
+            fn energy_momentum(q: &[f64], qd: &[f64], p: &[f64], d: &[f64], out: &mut [f64]) {
+                use crate::kernel::{fixed, fixed_mut};
+                energy_momentum(fixed(q), fixed(qd), fixed(p), fixed(d), fixed_mut(out));
+            }
+        }
+    };
+    let mut all = consts;
+    all.extend(items);
+    let header = header_lines(m, &ops);
+    let body = emit::format_file(&header, all)?;
+    let contents = body.replacen("\n/// Number of torso", "\n\n/// Number of torso", 1);
+    Ok(KernelFile {
+        path: kernel_path(n),
+        contents,
+        ops,
+    })
+}
+
+/// The `//!` stamp and roadmap (bodies, coordinates, parameters, op counts).
+pub fn header_lines(m: &Model, ops: &[(String, OpCounts, OpCounts, usize)]) -> Vec<String> {
+    let lay = m.layout;
+    let n = lay.n;
+    let mut h = vec![
+        format!(
+            "Generated by `cargo xtask gen --torso {n}` from `occupant-gen`; do not edit by hand."
+        ),
+        String::new(),
+        format!(
+            "Vehicle occupant model with n = {n} torso elements, a head and a two-joint extensible"
+        ),
+        "neck (../shared/MODEL.md §§1–4; the seed's Chapters 3–4 and Appendix A). Inertial axes X".into(),
+        "forward, Y right, Z down; SI units; inertial 3-2-1 Euler angles per body.".into(),
+        String::new(),
+        "# Roadmap".into(),
+        String::new(),
+        "## Bodies".into(),
+        String::new(),
+        "| index | body | inboard | joint |".into(),
+        "|---|---|---|---|".into(),
+    ];
+    for j in 1..=n {
+        let (inb, joint) = if j == 1 {
+            ("(free)".to_owned(), "6-dof free body".to_owned())
+        } else {
+            (format!("torso {}", j - 1), format!("joint {} (ball and socket)", j - 1))
+        };
+        h.push(format!("| {} | torso {j} | {inb} | {joint} |", j - 1));
+    }
+    h.push(format!(
+        "| {n} | head | torso 1 | N-T, massless extensible neck, N-H (ball and socket) |"
+    ));
+    h.push(String::new());
+    h.push("## Coordinates".into());
+    h.push(String::new());
+    h.push("| q | name | body | meaning | unit |".into());
+    h.push("|---|---|---|---|---|".into());
+    for (i, c) in lay.coordinates().iter().enumerate() {
+        h.push(format!("| {i} | `{}` | {} | {} | {} |", c.name, c.body, c.meaning, c.unit));
+    }
+    h.push(String::new());
+    h.push("Velocities `qd` follow the same order (names with `_dot`).".into());
+    h.push(String::new());
+    h.push("## Parameters (runtime inputs, not folded)".into());
+    h.push(String::new());
+    h.push("| p | name | meaning | unit |".into());
+    h.push("|---|---|---|---|".into());
+    for (i, p) in lay.parameters().iter().enumerate() {
+        h.push(format!("| {i} | `{}` | {} | {} |", p.name, p.meaning, p.unit));
+    }
+    h.push(String::new());
+    h.push(format!(
+        "`d` holds {} parameter-only subexpressions computed once by `derived`.",
+        m.derived.symbols.len()
+    ));
+    h.push(String::new());
+    h.push("# Operation counts (after CSE; before CSE = written out as trees)".into());
+    h.push(String::new());
+    h.push("| function | before CSE | after CSE | add | mul | div | neg | trig | sqrt | lets |".into());
+    h.push("|---|---|---|---|---|---|---|---|---|---|".into());
+    for (name, before, after, lets) in ops {
+        h.push(format!(
+            "| `{name}` | {} | {} | {} | {} | {} | {} | {} | {} | {lets} |",
+            before.total(),
+            after.total(),
+            after.add,
+            after.mul,
+            after.div,
+            after.neg,
+            after.trig,
+            after.sqrt
+        ));
+    }
+    h
+}

@@ -1,0 +1,220 @@
+//! Symbols and kinematics of the occupant (MODEL.md §3; the seed's Sections 4.2–4.5).
+//!
+//! Frames: inertial X forward, Y right, Z down. Each body's rotation matrix `A` has the
+//! body unit vectors i, j, k as rows in inertial components (`e_body = A e_inertial`),
+//! from inertial 3-2-1 Euler angles (yaw ψ about k, pitch θ about j*, roll φ about
+//! i**). Body angular velocities are in body axes (4.3.6). Joints sit behind and
+//! above/below the CGs (the constraint loops of Figure 8 and 4.5.4).
+//!
+//! Sines and cosines are built once per angle and shared by everything downstream.
+
+use codegen::{Context, ExprId};
+
+use crate::layout::Layout;
+use crate::vec3::{self, M3, V3};
+
+/// The parameter symbols (names and order from [`Layout::parameters`]).
+#[derive(Clone, Debug)]
+pub struct Params {
+    /// All parameter symbols in layout order.
+    pub all: Vec<ExprId>,
+    /// Torso masses m_1..m_n.
+    pub m: Vec<ExprId>,
+    /// Torso principal moments (about i, j, k) per element.
+    pub inertia: Vec<V3>,
+    /// Spinal lengths l_1..l_n.
+    pub l: Vec<ExprId>,
+    /// Joint offsets t_0..t_{n-1}.
+    pub t: Vec<ExprId>,
+    /// Head mass.
+    pub m_h: ExprId,
+    /// Head principal moments.
+    pub inertia_h: V3,
+    /// Head CG above N-H.
+    pub r_h: ExprId,
+    /// Head CG forward of N-H.
+    pub d_h: ExprId,
+    /// Gravitational acceleration.
+    pub g: ExprId,
+}
+
+/// One rigid body's orientation and angular velocity, as expressions.
+#[derive(Clone, Debug)]
+pub struct Frame {
+    /// Rotation matrix, rows = body unit vectors in inertial components.
+    pub a: M3,
+    /// Body-axis angular velocity (alpha, beta, gamma), 4.3.6.
+    pub omega: V3,
+    /// Body-axis partial angular velocities `∂omega/∂(psidot, thetadot, phidot)`.
+    pub w_body: [V3; 3],
+    /// Inertial partial angular velocities (the axes of the three rotations).
+    pub w_inertial: [V3; 3],
+}
+
+/// The symbols of the model and its bodies' frames.
+pub struct Kinematics {
+    /// The layout.
+    pub layout: Layout,
+    /// Generalized coordinates.
+    pub q: Vec<ExprId>,
+    /// Generalized velocities.
+    pub qd: Vec<ExprId>,
+    /// Parameters.
+    pub p: Params,
+    /// Torso frames 1..n (index 0 = element 1).
+    pub torso: Vec<Frame>,
+    /// Head frame.
+    pub head: Frame,
+}
+
+impl Kinematics {
+    /// Create the symbols and frames for `layout` in `cx`.
+    pub fn new(cx: &mut Context, layout: Layout) -> Self {
+        let coords = layout.coordinates();
+        let q: Vec<ExprId> = coords.iter().map(|c| cx.symbol(&c.name)).collect();
+        let qd: Vec<ExprId> = coords.iter().map(|c| cx.symbol(&format!("{}_dot", c.name))).collect();
+        let all: Vec<ExprId> = layout.parameters().iter().map(|p| cx.symbol(&p.name)).collect();
+        let n = layout.n;
+        let p = Params {
+            m: (1..=n).map(|j| all[layout.torso_param(j, 0)]).collect(),
+            inertia: (1..=n)
+                .map(|j| [1, 2, 3].map(|k| all[layout.torso_param(j, k)]))
+                .collect(),
+            l: (1..=n).map(|j| all[layout.torso_param(j, 4)]).collect(),
+            t: (0..n).map(|j| all[layout.offset_param(j)]).collect(),
+            m_h: all[layout.head_param(0)],
+            inertia_h: [1, 2, 3].map(|k| all[layout.head_param(k)]),
+            r_h: all[layout.head_param(4)],
+            d_h: all[layout.head_param(5)],
+            g: all[layout.gravity_param()],
+            all,
+        };
+        let torso = (1..=n)
+            .map(|j| {
+                let i = layout.torso_angle(j, 0);
+                frame(cx, [q[i], q[i + 1], q[i + 2]], [qd[i], qd[i + 1], qd[i + 2]])
+            })
+            .collect();
+        let i = layout.head_angle(0);
+        let head = frame(cx, [q[i], q[i + 1], q[i + 2]], [qd[i], qd[i + 1], qd[i + 2]]);
+        Kinematics {
+            layout,
+            q,
+            qd,
+            p,
+            torso,
+            head,
+        }
+    }
+
+    /// Frame of torso element `j` (1-based).
+    pub fn torso_frame(&self, j: usize) -> &Frame {
+        &self.torso[j - 1]
+    }
+
+    /// Upper joint of torso element `j` in its own axes: `U_j = (-t_{j-1}, 0, -l_j/2)`.
+    pub fn upper_joint(&self, cx: &mut Context, j: usize) -> V3 {
+        let x = cx.neg(self.p.t[j - 1]);
+        let z = cx.scale(-0.5, self.p.l[j - 1]);
+        [x, cx.zero(), z]
+    }
+
+    /// Lower joint of torso element `j` in its own axes: `L_j = (-t_j, 0, l_j/2)`.
+    /// For the last element the lower (hip) joint is not part of the model.
+    pub fn lower_joint(&self, cx: &mut Context, j: usize) -> V3 {
+        let x = cx.neg(self.p.t[j]);
+        let z = cx.scale(0.5, self.p.l[j - 1]);
+        [x, cx.zero(), z]
+    }
+
+    /// The neck vector (x, y, z): N-H relative to N-T in torso-1 axes.
+    pub fn neck(&self) -> V3 {
+        let i = self.layout.neck(0);
+        [self.q[i], self.q[i + 1], self.q[i + 2]]
+    }
+
+    /// Its rate.
+    pub fn neck_rate(&self) -> V3 {
+        let i = self.layout.neck(0);
+        [self.qd[i], self.qd[i + 1], self.qd[i + 2]]
+    }
+
+    /// The head CG relative to N-H in head axes: `H = (d, 0, -r)`.
+    pub fn head_lever(&self, cx: &mut Context) -> V3 {
+        let z = cx.neg(self.p.r_h);
+        [self.p.d_h, cx.zero(), z]
+    }
+
+    /// The lever from the CG of torso 1 to the head's N-H, torso-1 axes: `U_1 + n`.
+    pub fn neck_lever(&self, cx: &mut Context) -> V3 {
+        let u = self.upper_joint(cx, 1);
+        vec3::add(cx, u, self.neck())
+    }
+
+    /// CG of torso element 1, inertial.
+    pub fn r1(&self) -> V3 {
+        [self.q[0], self.q[1], self.q[2]]
+    }
+
+    /// Velocity of the CG of torso element 1, inertial.
+    pub fn v1(&self) -> V3 {
+        [self.qd[0], self.qd[1], self.qd[2]]
+    }
+}
+
+/// Rotation matrix, angular velocity and partial angular velocities of a body with
+/// Euler angles `(psi, theta, phi)` and rates.
+pub fn frame(cx: &mut Context, angles: V3, rates: V3) -> Frame {
+    let [psi, theta, phi] = angles;
+    let (sp, cp) = (cx.sin(psi), cx.cos(psi));
+    let (st, ct) = (cx.sin(theta), cx.cos(theta));
+    let (sf, cf) = (cx.sin(phi), cx.cos(phi));
+    let m = |cx: &mut Context, a, b| cx.mul(a, b);
+    // Rows of A (MODEL.md §3).
+    let ctcp = m(cx, ct, cp);
+    let ctsp = m(cx, ct, sp);
+    let nst = cx.neg(st);
+    let sfst = m(cx, sf, st);
+    let cfst = m(cx, cf, st);
+    let a10 = {
+        let x = m(cx, sfst, cp);
+        let y = m(cx, cf, sp);
+        cx.sub(x, y)
+    };
+    let a11 = {
+        let x = m(cx, sfst, sp);
+        let y = m(cx, cf, cp);
+        cx.add(x, y)
+    };
+    let a12 = m(cx, sf, ct);
+    let a20 = {
+        let x = m(cx, cfst, cp);
+        let y = m(cx, sf, sp);
+        cx.add(x, y)
+    };
+    let a21 = {
+        let x = m(cx, cfst, sp);
+        let y = m(cx, sf, cp);
+        cx.sub(x, y)
+    };
+    let a22 = m(cx, cf, ct);
+    let a = [[ctcp, ctsp, nst], [a10, a11, a12], [a20, a21, a22]];
+    // Body partial angular velocities: omega = W_psi psidot + W_theta thetadot + W_phi phidot.
+    let zero = cx.zero();
+    let one = cx.one();
+    let nsf = cx.neg(sf);
+    let w_body = [[nst, a12, a22], [zero, cf, nsf], [one, zero, zero]];
+    let mut omega = [zero; 3];
+    for (w, &rate) in w_body.iter().zip(&rates) {
+        let term = vec3::scale(cx, rate, *w);
+        omega = vec3::add(cx, omega, term);
+    }
+    let nsp = cx.neg(sp);
+    let w_inertial = [[zero, zero, one], [nsp, cp, zero], a[0]];
+    Frame {
+        a,
+        omega,
+        w_body,
+        w_inertial,
+    }
+}

@@ -1,0 +1,198 @@
+//! The layout of a model with `n` torso elements: generalized coordinates (the order of
+//! MODEL.md §2, the seed's Section 3.2), parameters, bodies and joints.
+//!
+//! Everything that numbers things lives here, so the generator, the emitted roadmap,
+//! the audit report and the runtime agree on one numbering.
+
+/// Coordinates, parameters and bodies of the model with `n` torso elements.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Layout {
+    /// Number of torso elements (1 is the uppermost, n the pelvis).
+    pub n: usize,
+}
+
+/// What a generalized coordinate is.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Coordinate {
+    /// Identifier used in emitted code (`psi_2`, `nx`, …).
+    pub name: String,
+    /// The body or joint it belongs to.
+    pub body: String,
+    /// Its meaning.
+    pub meaning: String,
+    /// SI unit.
+    pub unit: &'static str,
+}
+
+/// What a parameter is.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Parameter {
+    /// Identifier used in emitted code (`m_1`, `t_0`, …).
+    pub name: String,
+    /// Its meaning.
+    pub meaning: String,
+    /// SI unit.
+    pub unit: &'static str,
+}
+
+/// The three Euler angles of a body, in coordinate order.
+pub const EULER: [&str; 3] = ["psi", "theta", "phi"];
+
+impl Layout {
+    /// The layout for `n ≥ 1` torso elements.
+    pub fn new(n: usize) -> Self {
+        assert!(n >= 1, "the model needs at least one torso element");
+        Layout { n }
+    }
+
+    /// Number of generalized coordinates, `3n + 9`.
+    pub fn nq(&self) -> usize {
+        3 * self.n + 9
+    }
+
+    /// Index of coordinate `k` (0 = x, 1 = y, 2 = z) of the CG of torso element 1.
+    pub fn translation(&self, k: usize) -> usize {
+        k
+    }
+
+    /// Index of Euler angle `k` (0 = psi, 1 = theta, 2 = phi) of torso element `j`
+    /// (1-based).
+    pub fn torso_angle(&self, j: usize, k: usize) -> usize {
+        3 + 3 * (j - 1) + k
+    }
+
+    /// Index of Euler angle `k` of the head.
+    pub fn head_angle(&self, k: usize) -> usize {
+        3 + 3 * self.n + k
+    }
+
+    /// Index of component `k` of the neck vector (N-H relative to N-T, torso-1 axes).
+    pub fn neck(&self, k: usize) -> usize {
+        6 + 3 * self.n + k
+    }
+
+    /// All coordinates in order.
+    pub fn coordinates(&self) -> Vec<Coordinate> {
+        let xyz = ["x", "y", "z"];
+        let mut out = Vec::with_capacity(self.nq());
+        for a in xyz {
+            out.push(Coordinate {
+                name: format!("{a}_1"),
+                body: "torso 1".into(),
+                meaning: format!("inertial {} of the CG of torso element 1", a.to_uppercase()),
+                unit: "m",
+            });
+        }
+        for j in 1..=self.n {
+            for (k, e) in EULER.iter().enumerate() {
+                out.push(Coordinate {
+                    name: format!("{e}_{j}"),
+                    body: format!("torso {j}"),
+                    meaning: format!("inertial {} of torso element {j}", euler_meaning(k)),
+                    unit: "rad",
+                });
+            }
+        }
+        for (k, e) in EULER.iter().enumerate() {
+            out.push(Coordinate {
+                name: format!("{e}_h"),
+                body: "head".into(),
+                meaning: format!("inertial {} of the head", euler_meaning(k)),
+                unit: "rad",
+            });
+        }
+        for a in xyz {
+            out.push(Coordinate {
+                name: format!("n{a}"),
+                body: "neck".into(),
+                meaning: format!("{a} of N-H relative to N-T, torso-1 axes"),
+                unit: "m",
+            });
+        }
+        out
+    }
+
+    /// Number of parameters, `6n + 7`.
+    pub fn np(&self) -> usize {
+        6 * self.n + 7
+    }
+
+    /// Index of a torso element's parameter: `k` = 0 mass, 1..=3 principal moments
+    /// about i, j, k, 4 spinal length.
+    pub fn torso_param(&self, j: usize, k: usize) -> usize {
+        5 * (j - 1) + k
+    }
+
+    /// Index of joint offset `t_j`, j = 0 (N-T) .. n-1.
+    pub fn offset_param(&self, j: usize) -> usize {
+        5 * self.n + j
+    }
+
+    /// Index of a head parameter: 0 mass, 1..=3 moments, 4 `r` (CG above N-H), 5 `d`
+    /// (CG forward of N-H).
+    pub fn head_param(&self, k: usize) -> usize {
+        6 * self.n + k
+    }
+
+    /// Index of the gravitational acceleration.
+    pub fn gravity_param(&self) -> usize {
+        6 * self.n + 6
+    }
+
+    /// All parameters in order.
+    pub fn parameters(&self) -> Vec<Parameter> {
+        let mut out = Vec::with_capacity(self.np());
+        let moments = ["i", "j", "k"];
+        for j in 1..=self.n {
+            out.push(param(format!("m_{j}"), format!("mass of torso element {j}"), "kg"));
+            for (a, axis) in ["ixx", "iyy", "izz"].iter().zip(moments) {
+                out.push(param(
+                    format!("{a}_{j}"),
+                    format!("principal moment of inertia of torso element {j} about {axis}"),
+                    "kg*m^2",
+                ));
+            }
+            out.push(param(format!("l_{j}"), format!("spinal length of torso element {j}"), "m"));
+        }
+        for j in 0..self.n {
+            let what = if j == 0 {
+                "N-T (neck-torso joint)".to_owned()
+            } else {
+                format!("joint {j} (torso {j} to torso {})", j + 1)
+            };
+            out.push(param(
+                format!("t_{j}"),
+                format!("offset of {what} behind the CGs it joins"),
+                "m",
+            ));
+        }
+        out.push(param("m_h".into(), "head mass".into(), "kg"));
+        for (a, axis) in ["ixx", "iyy", "izz"].iter().zip(moments) {
+            out.push(param(format!("{a}_h"), format!("head principal moment about {axis}"), "kg*m^2"));
+        }
+        out.push(param("r_h".into(), "head CG above N-H along the head k axis".into(), "m"));
+        out.push(param("d_h".into(), "head CG forward of N-H along the head i axis".into(), "m"));
+        out.push(param("g".into(), "gravitational acceleration along +Z (down)".into(), "m/s^2"));
+        out
+    }
+
+    /// Body names: torso elements 1..n, then the head.
+    pub fn bodies(&self) -> Vec<String> {
+        (1..=self.n)
+            .map(|j| format!("torso {j}"))
+            .chain(std::iter::once("head".to_owned()))
+            .collect()
+    }
+}
+
+fn euler_meaning(k: usize) -> &'static str {
+    ["yaw (about k)", "pitch (about j*)", "roll (about i**)"][k]
+}
+
+fn param(name: String, meaning: String, unit: &'static str) -> Parameter {
+    Parameter {
+        name,
+        meaning,
+        unit,
+    }
+}

@@ -1,0 +1,131 @@
+//! The whole symbolic model for one torso count: kinematics, dynamics, joint vectors
+//! and diagnostics in one [`Context`], with parameter-only work hoisted out.
+
+use codegen::{Context, ExprId, Hoisted};
+
+use crate::dynamics::Dynamics;
+use crate::kinematics::Kinematics;
+use crate::layout::Layout;
+use crate::measures::{self, JointVector};
+
+/// Outputs of one emitted kernel function.
+#[derive(Clone, Debug)]
+pub struct Part {
+    /// Output argument name.
+    pub name: &'static str,
+    /// Its expressions.
+    pub exprs: Vec<ExprId>,
+}
+
+/// The symbolic model with every emitted output, after hoisting.
+pub struct Model {
+    /// The expression context.
+    pub cx: Context,
+    /// The layout.
+    pub layout: Layout,
+    /// Symbols and frames.
+    pub kin: Kinematics,
+    /// Derived-parameter symbols `d0, d1, …` and their definitions (parameters only).
+    pub derived: Hoisted,
+    /// `G` upper triangle, row-major (`(0,0), (0,1), …, (1,1), …`), hoisted.
+    pub g_upper: Vec<ExprId>,
+    /// `f_free`, hoisted.
+    pub f_free: Vec<ExprId>,
+    /// Joint vectors and their Jacobians, hoisted (same shapes as derived).
+    pub joints: Vec<JointVector>,
+    /// Body CG positions, velocities, angular velocities (torso 1..n, head), hoisted.
+    pub bodies: [Part; 3],
+    /// `[T, V, P_x, P_y, P_z, L_x, L_y, L_z]`, hoisted.
+    pub energy_momentum: Vec<ExprId>,
+    /// The same G before hoisting (for op counts including parameter work).
+    pub g_upper_raw: Vec<ExprId>,
+    /// The same f before hoisting.
+    pub f_free_raw: Vec<ExprId>,
+    /// Kinetic energy before hoisting (for the plain-route cross-check).
+    pub kinetic_raw: ExprId,
+    /// Potential energy before hoisting.
+    pub potential_raw: ExprId,
+}
+
+impl Model {
+    /// Derive everything for `n` torso elements.
+    pub fn new(n: usize) -> Self {
+        let layout = Layout::new(n);
+        let mut cx = Context::new();
+        let kin = Kinematics::new(&mut cx, layout);
+        let dy = Dynamics::new(&mut cx, &kin);
+        let joints_raw = measures::joint_vectors(&mut cx, &kin);
+        let nq = layout.nq();
+        let g_upper_raw: Vec<ExprId> = (0..nq)
+            .flat_map(|k| (k..nq).map(move |l| (k, l)))
+            .map(|(k, l)| dy.g[k][l])
+            .collect();
+        let flat3 = |v: &[[ExprId; 3]]| v.iter().flatten().copied().collect::<Vec<_>>();
+        let em: Vec<ExprId> = [dy.kinetic, dy.potential]
+            .into_iter()
+            .chain(dy.linear_momentum)
+            .chain(dy.angular_momentum)
+            .collect();
+
+        // One list of every output, hoisted together so all functions share `d`.
+        let mut all: Vec<ExprId> = Vec::new();
+        all.extend(&g_upper_raw);
+        all.extend(&dy.f_free);
+        for j in &joints_raw {
+            all.extend(&j.values);
+            all.extend(j.jacobian.iter().flatten());
+        }
+        let (pos, vel, om) = (flat3(&dy.positions), flat3(&dy.velocities), flat3(&dy.omegas));
+        all.extend(&pos);
+        all.extend(&vel);
+        all.extend(&om);
+        all.extend(&em);
+        let derived = cx.hoist(&all, &kin.p.all, "d");
+        let mut it = derived.roots.iter().copied();
+        let mut take = |k: usize| (&mut it).take(k).collect::<Vec<_>>();
+        let g_upper = take(g_upper_raw.len());
+        let f_free = take(nq);
+        let joints = joints_raw
+            .iter()
+            .map(|j| {
+                let values = take(j.values.len());
+                let jacobian = j.jacobian.iter().map(|row| take(row.len())).collect();
+                JointVector {
+                    values,
+                    jacobian,
+                    ..j.clone()
+                }
+            })
+            .collect();
+        let bodies = [
+            Part {
+                name: "position",
+                exprs: take(pos.len()),
+            },
+            Part {
+                name: "velocity",
+                exprs: take(vel.len()),
+            },
+            Part {
+                name: "omega",
+                exprs: take(om.len()),
+            },
+        ];
+        let energy_momentum = take(em.len());
+        Model {
+            cx,
+            layout,
+            kin,
+            derived,
+            g_upper,
+            f_free,
+            joints,
+            bodies,
+            energy_momentum,
+            g_upper_raw,
+            f_free_raw: dy.f_free,
+            kinetic_raw: dy.kinetic,
+            potential_raw: dy.potential,
+        }
+    }
+}
