@@ -59,7 +59,10 @@ impl Context {
             Node::Mul(a, b) => match (self.as_const(a), self.as_const(b)) {
                 (Some(c), _) => Scaled { coeff: c, rest: b },
                 (_, Some(c)) => Scaled { coeff: c, rest: a },
-                _ => Scaled { coeff: 1.0, rest: e },
+                _ => Scaled {
+                    coeff: 1.0,
+                    rest: e,
+                },
             },
             _ => Scaled {
                 coeff: 1.0,

@@ -40,9 +40,7 @@ impl Context {
         let mut key: Vec<(SymId, ExprId)> = pairs
             .iter()
             .map(|&(s, t)| {
-                let sym = self
-                    .as_symbol(s)
-                    .expect("a direction moves symbols only");
+                let sym = self.as_symbol(s).expect("a direction moves symbols only");
                 (sym, t)
             })
             .filter(|&(_, t)| self.as_const(t) != Some(0.0))
@@ -52,7 +50,9 @@ impl Context {
         if let Some(&d) = self.directions.by_key.get(&key) {
             return d;
         }
-        let bloom = key.iter().fold(0u64, |acc, (s, _)| acc | (1u64 << (s.0 % 64)));
+        let bloom = key
+            .iter()
+            .fold(0u64, |acc, (s, _)| acc | (1u64 << (s.0 % 64)));
         let id = DirId(u32::try_from(self.directions.list.len()).expect("too many directions"));
         self.directions.list.push(Direction {
             tangents: key.iter().copied().collect(),

@@ -102,7 +102,10 @@ impl fmt::Display for EmitError {
                 "function `{function}` uses symbol `{symbol}`, which none of its inputs carries"
             ),
             EmitError::DuplicateInput { function, symbol } => {
-                write!(f, "function `{function}` takes symbol `{symbol}` in two input slots")
+                write!(
+                    f,
+                    "function `{function}` takes symbol `{symbol}` in two input slots"
+                )
             }
             EmitError::NotASymbol { function, input } => write!(
                 f,
@@ -274,10 +277,18 @@ pub fn emit_function(ctx: &Context, f: &Function) -> Result<EmittedFunction, Emi
             }
         }
     }
-    let roots: Vec<ExprId> = f.outputs.iter().flat_map(|o| o.exprs.iter().copied()).collect();
+    let roots: Vec<ExprId> = f
+        .outputs
+        .iter()
+        .flat_map(|o| o.exprs.iter().copied())
+        .collect();
     let schedule = Schedule::new(ctx, &roots);
-    let pos: HashMap<ExprId, usize> =
-        schedule.order.iter().enumerate().map(|(k, &e)| (e, k)).collect();
+    let pos: HashMap<ExprId, usize> = schedule
+        .order
+        .iter()
+        .enumerate()
+        .map(|(k, &e)| (e, k))
+        .collect();
 
     // Names: inputs keep their symbol names; temporaries are named after their origin
     // where that is obvious (`s_q4 = q4.sin()`), numbered otherwise.
@@ -363,7 +374,11 @@ pub fn emit_function(ctx: &Context, f: &Function) -> Result<EmittedFunction, Emi
     let mut params = Vec::new();
     for (i, used) in f.inputs.iter().zip(&used_inputs) {
         // An input none of whose symbols is used keeps its place in the signature.
-        let n = if *used { ident(&i.name)? } else { ident(&format!("_{}", i.name))? };
+        let n = if *used {
+            ident(&i.name)?
+        } else {
+            ident(&format!("_{}", i.name))?
+        };
         let len = Literal::usize_unsuffixed(i.symbols.len());
         params.push(quote!(#n: &[f64; #len]));
     }
@@ -431,7 +446,9 @@ pub fn ops_const(name: &str, type_path: &str, c: &OpCounts) -> Result<TokenStrea
 /// Format a whole file: inner doc lines (`//!`) first, then the items, through
 /// `syn` and `prettyplease`. Deterministic: the same tokens give the same bytes.
 pub fn format_file(inner_doc: &[String], items: TokenStream) -> Result<String, EmitError> {
-    let doc = inner_doc.iter().map(|l| format!(" {l}").trim_end().to_owned());
+    let doc = inner_doc
+        .iter()
+        .map(|l| format!(" {l}").trim_end().to_owned());
     let tokens = quote! {
         #(#![doc = #doc])*
         #items

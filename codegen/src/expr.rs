@@ -141,7 +141,8 @@ impl Context {
             Node::Sym(s) => 1u64 << (s.0 % 64),
             _ => node.children().fold(0, |acc, c| acc | self.deps[c.index()]),
         };
-        let id = ExprId(u32::try_from(self.nodes.len()).expect("expression DAG exceeds 2^32 nodes"));
+        let id =
+            ExprId(u32::try_from(self.nodes.len()).expect("expression DAG exceeds 2^32 nodes"));
         self.nodes.push(node);
         self.deps.push(deps);
         self.intern.insert(node, id);

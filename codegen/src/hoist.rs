@@ -69,7 +69,11 @@ impl Context {
             slow_only.insert(e, v);
         }
         let is_candidate_op = |cx: &Context, e: ExprId| slow_only[&e] && !cx.node(e).is_leaf();
-        let mut wanted: Vec<ExprId> = roots.iter().copied().filter(|&r| is_candidate_op(self, r)).collect();
+        let mut wanted: Vec<ExprId> = roots
+            .iter()
+            .copied()
+            .filter(|&r| is_candidate_op(self, r))
+            .collect();
         for &e in &order {
             if slow_only[&e] {
                 continue;

@@ -93,7 +93,9 @@ impl Context {
     pub fn ops_after_cse(&self, roots: &[ExprId]) -> OpCounts {
         self.reachable(roots)
             .into_iter()
-            .fold(OpCounts::default(), |acc, e| acc.plus(OpCounts::of_node(&self.node(e))))
+            .fold(OpCounts::default(), |acc, e| {
+                acc.plus(OpCounts::of_node(&self.node(e)))
+            })
     }
 
     /// Operations of the `roots` written out as trees (no sharing), saturating.

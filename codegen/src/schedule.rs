@@ -74,7 +74,11 @@ impl Schedule {
                         .children()
                         .map(|c| {
                             let j = pos[&c];
-                            if bindings[j] == Binding::Inline { inline_size[j] } else { 0 }
+                            if bindings[j] == Binding::Inline {
+                                inline_size[j]
+                            } else {
+                                0
+                            }
                         })
                         .sum::<usize>();
                     inline_size[k] = size;

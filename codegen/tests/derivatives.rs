@@ -209,14 +209,29 @@ fn every_rule_at_fixed_points() {
         Sqrt(Box::new(Add(Box::new(Powi(x(0), 2)), c(1.0)))),
         Acos(Box::new(Mul(c(0.4), x(1)))),
         Atan2(x(2), Box::new(Add(x(3), c(5.0)))),
-        Neg(Box::new(Mul(x(0), Box::new(Mul(x(1), Box::new(Mul(x(2), x(3)))))))),
+        Neg(Box::new(Mul(
+            x(0),
+            Box::new(Mul(x(1), Box::new(Mul(x(2), x(3))))),
+        ))),
         Div(Box::new(Sin(x(0))), Box::new(Sin(x(0)))),
     ];
     let pts = [
-        ([0.3, -0.7, 1.1, 0.9], [0.5, 1.5, -0.25, 2.0], [-1.0, 0.1, 0.7, 0.3]),
-        ([1.2, 0.4, -0.6, -1.3], [-0.5, 0.5, 1.0, -2.0], [0.2, -0.3, 0.4, 1.5]),
+        (
+            [0.3, -0.7, 1.1, 0.9],
+            [0.5, 1.5, -0.25, 2.0],
+            [-1.0, 0.1, 0.7, 0.3],
+        ),
+        (
+            [1.2, 0.4, -0.6, -1.3],
+            [-0.5, 0.5, 1.0, -2.0],
+            [0.2, -0.3, 0.4, 1.5],
+        ),
     ];
     for ast in &cases {
-        assert_eq!(check(ast, &pts), pts.len(), "{ast:?} was not checked at every point");
+        assert_eq!(
+            check(ast, &pts),
+            pts.len(),
+            "{ast:?} was not checked at every point"
+        );
     }
 }

@@ -266,10 +266,18 @@ fn non_finite_folds_are_not_done() {
     let (mut cx, _, _, _) = xyz();
     let (zero, one) = (cx.zero(), cx.one());
     let q = cx.div(one, zero);
-    assert_eq!(cx.node(q), Node::Div(one, zero), "1/0 must be kept as a node");
+    assert_eq!(
+        cx.node(q),
+        Node::Div(one, zero),
+        "1/0 must be kept as a node"
+    );
     assert_eq!(cx.eval(&[q], &[0.0; 3])[0], f64::INFINITY);
     let q = cx.div(zero, zero);
-    assert_eq!(cx.node(q), Node::Div(zero, zero), "0/0 must be kept as a node");
+    assert_eq!(
+        cx.node(q),
+        Node::Div(zero, zero),
+        "0/0 must be kept as a node"
+    );
     assert!(cx.eval(&[q], &[0.0; 3])[0].is_nan());
     let p = cx.powi(zero, -1);
     assert_eq!(cx.node(p), Node::Powi(zero, -1));
@@ -283,6 +291,18 @@ fn non_finite_folds_are_not_done() {
     let p = cx.mul(big, big);
     assert_eq!(cx.node(p), Node::Powi(big, 2));
     assert_eq!(cx.eval(&[p], &[0.0; 3])[0], f64::INFINITY);
+    // Overflowing sums and differences of constants are kept too (they used to reach
+    // `Context::constant(inf)`, which panics).
+    let max = cx.constant(f64::MAX);
+    let s = cx.add(max, max);
+    assert_eq!(cx.node(s), Node::Add(max, max));
+    assert_eq!(cx.eval(&[s], &[0.0; 3])[0], f64::INFINITY);
+    let min = cx.constant(-f64::MAX);
+    let d = cx.sub(max, min);
+    assert_eq!(cx.node(d), Node::Sub(max, min));
+    assert_eq!(cx.eval(&[d], &[0.0; 3])[0], f64::INFINITY);
+    let p = cx.scale(f64::MAX, max);
+    assert_eq!(cx.eval(&[p], &[0.0; 3])[0], f64::INFINITY);
 }
 
 #[test]
@@ -295,7 +315,11 @@ fn derivatives_are_memoised() {
     let n = cx.len();
     let d2 = cx.diff(f, x);
     assert_eq!(d1, d2);
-    assert_eq!(cx.len(), n, "a memoised derivative must not build new nodes");
+    assert_eq!(
+        cx.len(),
+        n,
+        "a memoised derivative must not build new nodes"
+    );
     // Directions are registered once, whatever the order of their pairs.
     let (u, v) = (cx.symbol("u"), cx.symbol("v"));
     let da = cx.direction(&[(x, u), (y, v)]);

@@ -12,7 +12,18 @@ fn main() {
         let derived = m.cx.ops_after_cse(&m.derived.definitions);
         let t1 = t0.elapsed();
         let file = occupant_gen::kernel_file::render(&m).unwrap();
-        println!("n={n}: G+f {} (G {} f {}) | with param work {} | derived {} ({} syms) | nodes {} | derive {:.3}s total {:.3}s | file {} KiB",
-            after.total(), g_only.total(), f_only.total(), with_params.total(), derived.total(), m.derived.symbols.len(), m.cx.len(), t1.as_secs_f64(), t0.elapsed().as_secs_f64(), file.contents.len()/1024);
+        println!(
+            "n={n}: G+f {} (G {} f {}) | with param work {} | derived {} ({} syms) | nodes {} | derive {:.3}s total {:.3}s | file {} KiB",
+            after.total(),
+            g_only.total(),
+            f_only.total(),
+            with_params.total(),
+            derived.total(),
+            m.derived.symbols.len(),
+            m.cx.len(),
+            t1.as_secs_f64(),
+            t0.elapsed().as_secs_f64(),
+            file.contents.len() / 1024
+        );
     }
 }

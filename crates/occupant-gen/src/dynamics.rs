@@ -190,25 +190,41 @@ impl Dynamics {
         }
 
         // ---- Forces and moments of inertia and gravity at q̈ = 0.
-        let masses: Vec<ExprId> = k.p.m.iter().copied().chain(std::iter::once(k.p.m_h)).collect();
-        let inertias: Vec<V3> = k
-            .p
-            .inertia
-            .iter()
-            .copied()
-            .chain(std::iter::once(k.p.inertia_h))
-            .collect();
+        let masses: Vec<ExprId> =
+            k.p.m
+                .iter()
+                .copied()
+                .chain(std::iter::once(k.p.m_h))
+                .collect();
+        let inertias: Vec<V3> =
+            k.p.inertia
+                .iter()
+                .copied()
+                .chain(std::iter::once(k.p.inertia_h))
+                .collect();
         let force: Vec<V3> = (0..=n)
             .map(|b| {
-                let ga = [cx.neg(accel0[b][0]), cx.neg(accel0[b][1]), cx.sub(k.p.g, accel0[b][2])];
+                let ga = [
+                    cx.neg(accel0[b][0]),
+                    cx.neg(accel0[b][1]),
+                    cx.sub(k.p.g, accel0[b][2]),
+                ];
                 vec3::scale(cx, masses[b], ga)
             })
             .collect();
         let moment: Vec<V3> = (0..=n)
             .map(|b| {
                 let (om, omd, i) = (frames[b].omega, omega_dot[b], inertias[b]);
-                let iw = [cx.mul(i[0], om[0]), cx.mul(i[1], om[1]), cx.mul(i[2], om[2])];
-                let iwd = [cx.mul(i[0], omd[0]), cx.mul(i[1], omd[1]), cx.mul(i[2], omd[2])];
+                let iw = [
+                    cx.mul(i[0], om[0]),
+                    cx.mul(i[1], om[1]),
+                    cx.mul(i[2], om[2]),
+                ];
+                let iwd = [
+                    cx.mul(i[0], omd[0]),
+                    cx.mul(i[1], omd[1]),
+                    cx.mul(i[2], omd[2]),
+                ];
                 let gyro = vec3::cross(cx, om, iw);
                 let m = vec3::add(cx, iwd, gyro);
                 vec3::neg(cx, m)
@@ -217,14 +233,20 @@ impl Dynamics {
 
         // ---- f_free: project forces on the partial velocities.
         let mut f = vec![zero; nq];
-        let total_force = force.iter().fold([zero; 3], |acc, &fb| vec3::add(cx, acc, fb));
+        let total_force = force
+            .iter()
+            .fold([zero; 3], |acc, &fb| vec3::add(cx, acc, fb));
         for a in 0..3 {
             f[lay.translation(a)] = total_force[a];
         }
         // Force carried below each element's lower joint (torso only).
         let mut below_force = vec![[zero; 3]; n];
         for i in (0..n.saturating_sub(1)).rev() {
-            let next = if i + 2 < n { below_force[i + 1] } else { [zero; 3] };
+            let next = if i + 2 < n {
+                below_force[i + 1]
+            } else {
+                [zero; 3]
+            };
             below_force[i] = vec3::add(cx, next, force[i + 1]);
         }
         for i in 0..n {
@@ -275,7 +297,11 @@ impl Dynamics {
             let t = cx.mul(masses[b], v2);
             let om = frames[b].omega;
             let i = inertias[b];
-            let iw = [cx.mul(i[0], om[0]), cx.mul(i[1], om[1]), cx.mul(i[2], om[2])];
+            let iw = [
+                cx.mul(i[0], om[0]),
+                cx.mul(i[1], om[1]),
+                cx.mul(i[2], om[2]),
+            ];
             let rot = vec3::dot(cx, om, iw);
             let t = cx.add(t, rot);
             let t = cx.scale(0.5, t);
@@ -308,7 +334,10 @@ impl Dynamics {
 }
 
 /// `G` from composite first moments and inertias (see the module doc).
-#[allow(clippy::too_many_arguments, reason = "the pieces of one derivation, named")]
+#[allow(
+    clippy::too_many_arguments,
+    reason = "the pieces of one derivation, named"
+)]
 fn mass_matrix(
     cx: &mut Context,
     k: &Kinematics,
@@ -386,14 +415,24 @@ fn mass_matrix(
     for j in 1..=n {
         for a in 0..3 {
             for c in 0..3 {
-                set(&mut g, lay.translation(c), lay.torso_angle(j, a), big_pi[j - 1][a][c]);
+                set(
+                    &mut g,
+                    lay.translation(c),
+                    lay.torso_angle(j, a),
+                    big_pi[j - 1][a][c],
+                );
             }
         }
     }
     let a1 = &k.torso_frame(1).a;
     for a in 0..3 {
         for c in 0..3 {
-            set(&mut g, lay.translation(c), lay.head_angle(a), big_pi[n][a][c]);
+            set(
+                &mut g,
+                lay.translation(c),
+                lay.head_angle(a),
+                big_pi[n][a][c],
+            );
             let v = cx.mul(m_h, a1[a][c]);
             set(&mut g, lay.translation(c), lay.neck(a), v);
         }
@@ -402,7 +441,11 @@ fn mass_matrix(
     // Same-body blocks: W_aᵀ Ĩ W_b.
     let frames: Vec<&Frame> = k.torso.iter().chain(std::iter::once(&k.head)).collect();
     for (bi, f) in frames.iter().enumerate() {
-        let iw: Vec<V3> = f.w_body.iter().map(|&w| vec3::mul(cx, &composite[bi], w)).collect();
+        let iw: Vec<V3> = f
+            .w_body
+            .iter()
+            .map(|&w| vec3::mul(cx, &composite[bi], w))
+            .collect();
         for a in 0..3 {
             for b in a..3 {
                 let v = vec3::dot(cx, f.w_body[a], iw[b]);

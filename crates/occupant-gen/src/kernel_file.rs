@@ -57,7 +57,11 @@ pub fn render(m: &Model) -> Result<KernelFile, EmitError> {
     let n = lay.n;
     let nq = lay.nq();
     let (q, qd, p, d) = (&m.kin.q, &m.kin.qd, &m.kin.p.all, &m.derived.symbols);
-    let jv_values: Vec<ExprId> = m.joints.iter().flat_map(|j| j.values.iter().copied()).collect();
+    let jv_values: Vec<ExprId> = m
+        .joints
+        .iter()
+        .flat_map(|j| j.values.iter().copied())
+        .collect();
     let jv_jac: Vec<ExprId> = m
         .joints
         .iter()
@@ -120,7 +124,11 @@ pub fn render(m: &Model) -> Result<KernelFile, EmitError> {
             lets,
         } = emit::emit_function(&m.cx, f)?;
         let cname = format!("{}_OPS", f.name.to_uppercase());
-        items.extend(emit::ops_const(&cname, "crate::kernel::OpCounts", &ops_after_cse)?);
+        items.extend(emit::ops_const(
+            &cname,
+            "crate::kernel::OpCounts",
+            &ops_after_cse,
+        )?);
         items.extend(tokens);
         ops.push((f.name.clone(), ops_before_cse, ops_after_cse, lets));
     }
@@ -132,8 +140,16 @@ pub fn render(m: &Model) -> Result<KernelFile, EmitError> {
     let (np, nd, ng) = (lay.np(), d.len(), m.g_upper.len());
     let (nv, nj) = (jv_values.len(), jv_jac.len());
     let nb = 3 * (n + 1);
-    let (l_n, l_nq, l_np, l_nd, l_ng, l_nv, l_nj, l_nb) =
-        (lit(n), lit(nq), lit(np), lit(nd), lit(ng), lit(nv), lit(nj), lit(nb));
+    let (l_n, l_nq, l_np, l_nd, l_ng, l_nv, l_nj, l_nb) = (
+        lit(n),
+        lit(nq),
+        lit(np),
+        lit(nd),
+        lit(ng),
+        lit(nv),
+        lit(nj),
+        lit(nb),
+    );
     let nj_groups = m.joints.len();
     let l_groups = lit(nj_groups);
     let group_items: Vec<TokenStream> = {
@@ -249,7 +265,8 @@ pub fn header_lines(m: &Model, ops: &[(String, OpCounts, OpCounts, usize)]) -> V
         format!(
             "Vehicle occupant model with n = {n} torso elements, a head and a two-joint extensible"
         ),
-        "neck (../shared/MODEL.md §§1–4; the seed's Chapters 3–4 and Appendix A). Inertial axes X".into(),
+        "neck (../shared/MODEL.md §§1–4; the seed's Chapters 3–4 and Appendix A). Inertial axes X"
+            .into(),
         "forward, Y right, Z down; SI units; inertial 3-2-1 Euler angles per body.".into(),
         String::new(),
         "# Roadmap".into(),
@@ -263,7 +280,10 @@ pub fn header_lines(m: &Model, ops: &[(String, OpCounts, OpCounts, usize)]) -> V
         let (inb, joint) = if j == 1 {
             ("(free)".to_owned(), "6-dof free body".to_owned())
         } else {
-            (format!("torso {}", j - 1), format!("joint {} (ball and socket)", j - 1))
+            (
+                format!("torso {}", j - 1),
+                format!("joint {} (ball and socket)", j - 1),
+            )
         };
         h.push(format!("| {} | torso {j} | {inb} | {joint} |", j - 1));
     }
@@ -276,7 +296,10 @@ pub fn header_lines(m: &Model, ops: &[(String, OpCounts, OpCounts, usize)]) -> V
     h.push("| q | name | body | meaning | unit |".into());
     h.push("|---|---|---|---|---|".into());
     for (i, c) in lay.coordinates().iter().enumerate() {
-        h.push(format!("| {i} | `{}` | {} | {} | {} |", c.name, c.body, c.meaning, c.unit));
+        h.push(format!(
+            "| {i} | `{}` | {} | {} | {} |",
+            c.name, c.body, c.meaning, c.unit
+        ));
     }
     h.push(String::new());
     h.push("Velocities `qd` follow the same order (names with `_dot`).".into());
@@ -286,7 +309,10 @@ pub fn header_lines(m: &Model, ops: &[(String, OpCounts, OpCounts, usize)]) -> V
     h.push("| p | name | meaning | unit |".into());
     h.push("|---|---|---|---|".into());
     for (i, p) in lay.parameters().iter().enumerate() {
-        h.push(format!("| {i} | `{}` | {} | {} |", p.name, p.meaning, p.unit));
+        h.push(format!(
+            "| {i} | `{}` | {} | {} |",
+            p.name, p.meaning, p.unit
+        ));
     }
     h.push(String::new());
     h.push(format!(
@@ -296,7 +322,9 @@ pub fn header_lines(m: &Model, ops: &[(String, OpCounts, OpCounts, usize)]) -> V
     h.push(String::new());
     h.push("# Operation counts (after CSE; before CSE = written out as trees)".into());
     h.push(String::new());
-    h.push("| function | before CSE | after CSE | add | mul | div | neg | trig | sqrt | lets |".into());
+    h.push(
+        "| function | before CSE | after CSE | add | mul | div | neg | trig | sqrt | lets |".into(),
+    );
     h.push("|---|---|---|---|---|---|---|---|---|---|".into());
     for (name, before, after, lets) in ops {
         h.push(format!(
@@ -312,4 +340,52 @@ pub fn header_lines(m: &Model, ops: &[(String, OpCounts, OpCounts, usize)]) -> V
         ));
     }
     h
+}
+
+/// Path of the generated kernel index, relative to the workspace root.
+pub const KERNELS_MOD_PATH: &str = "crates/occupant-runtime/src/kernels/mod.rs";
+
+/// The kernel index `kernels/mod.rs` for the kernels `ns` (sorted, deduplicated):
+/// module declarations (kept away from rustfmt) and the run-time lookup by `n`.
+pub fn kernels_mod(ns: &[usize]) -> Result<String, EmitError> {
+    let mut ns = ns.to_vec();
+    ns.sort_unstable();
+    ns.dedup();
+    let mods = ns.iter().map(|n| format_ident!("torso{}", n));
+    let arms = ns.iter().map(|&n| {
+        let (m, s, l) = (
+            format_ident!("torso{}", n),
+            format_ident!("Torso{}", n),
+            lit(n),
+        );
+        quote!(#l => Some(&crate::kernel::Erased::<#m::#s>::NEW),)
+    });
+    let list = ns.iter().map(|&n| lit(n));
+    let tokens = quote! {
+        #(#[rustfmt::skip] pub mod #mods;)*
+        /// Torso counts that have a generated kernel.
+        pub const AVAILABLE: &[usize] = &[#(#list),*];
+        /// The generated kernel for `n` torso elements, if there is one.
+        pub fn by_torso(n: usize) -> Option<&'static dyn crate::kernel::DynKernel> {
+            match n {
+                #(#arms)*
+                _ => None,
+            }
+        }
+    };
+    let listed = ns
+        .iter()
+        .map(|n| n.to_string())
+        .collect::<Vec<_>>()
+        .join(", ");
+    emit::format_file(
+        &[
+            "Generated by `cargo xtask gen` from `occupant-gen`; do not edit by hand.".into(),
+            String::new(),
+            format!(
+                "The generated kernels: n = {listed}. Each `torso{{n}}.rs` opens with its roadmap."
+            ),
+        ],
+        tokens,
+    )
 }

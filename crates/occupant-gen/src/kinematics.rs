@@ -72,8 +72,15 @@ impl Kinematics {
     pub fn new(cx: &mut Context, layout: Layout) -> Self {
         let coords = layout.coordinates();
         let q: Vec<ExprId> = coords.iter().map(|c| cx.symbol(&c.name)).collect();
-        let qd: Vec<ExprId> = coords.iter().map(|c| cx.symbol(&format!("{}_dot", c.name))).collect();
-        let all: Vec<ExprId> = layout.parameters().iter().map(|p| cx.symbol(&p.name)).collect();
+        let qd: Vec<ExprId> = coords
+            .iter()
+            .map(|c| cx.symbol(&format!("{}_dot", c.name)))
+            .collect();
+        let all: Vec<ExprId> = layout
+            .parameters()
+            .iter()
+            .map(|p| cx.symbol(&p.name))
+            .collect();
         let n = layout.n;
         let p = Params {
             m: (1..=n).map(|j| all[layout.torso_param(j, 0)]).collect(),
@@ -92,11 +99,19 @@ impl Kinematics {
         let torso = (1..=n)
             .map(|j| {
                 let i = layout.torso_angle(j, 0);
-                frame(cx, [q[i], q[i + 1], q[i + 2]], [qd[i], qd[i + 1], qd[i + 2]])
+                frame(
+                    cx,
+                    [q[i], q[i + 1], q[i + 2]],
+                    [qd[i], qd[i + 1], qd[i + 2]],
+                )
             })
             .collect();
         let i = layout.head_angle(0);
-        let head = frame(cx, [q[i], q[i + 1], q[i + 2]], [qd[i], qd[i + 1], qd[i + 2]]);
+        let head = frame(
+            cx,
+            [q[i], q[i + 1], q[i + 2]],
+            [qd[i], qd[i + 1], qd[i + 2]],
+        );
         Kinematics {
             layout,
             q,

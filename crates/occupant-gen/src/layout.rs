@@ -144,7 +144,11 @@ impl Layout {
         let mut out = Vec::with_capacity(self.np());
         let moments = ["i", "j", "k"];
         for j in 1..=self.n {
-            out.push(param(format!("m_{j}"), format!("mass of torso element {j}"), "kg"));
+            out.push(param(
+                format!("m_{j}"),
+                format!("mass of torso element {j}"),
+                "kg",
+            ));
             for (a, axis) in ["ixx", "iyy", "izz"].iter().zip(moments) {
                 out.push(param(
                     format!("{a}_{j}"),
@@ -152,7 +156,11 @@ impl Layout {
                     "kg*m^2",
                 ));
             }
-            out.push(param(format!("l_{j}"), format!("spinal length of torso element {j}"), "m"));
+            out.push(param(
+                format!("l_{j}"),
+                format!("spinal length of torso element {j}"),
+                "m",
+            ));
         }
         for j in 0..self.n {
             let what = if j == 0 {
@@ -168,11 +176,27 @@ impl Layout {
         }
         out.push(param("m_h".into(), "head mass".into(), "kg"));
         for (a, axis) in ["ixx", "iyy", "izz"].iter().zip(moments) {
-            out.push(param(format!("{a}_h"), format!("head principal moment about {axis}"), "kg*m^2"));
+            out.push(param(
+                format!("{a}_h"),
+                format!("head principal moment about {axis}"),
+                "kg*m^2",
+            ));
         }
-        out.push(param("r_h".into(), "head CG above N-H along the head k axis".into(), "m"));
-        out.push(param("d_h".into(), "head CG forward of N-H along the head i axis".into(), "m"));
-        out.push(param("g".into(), "gravitational acceleration along +Z (down)".into(), "m/s^2"));
+        out.push(param(
+            "r_h".into(),
+            "head CG above N-H along the head k axis".into(),
+            "m",
+        ));
+        out.push(param(
+            "d_h".into(),
+            "head CG forward of N-H along the head i axis".into(),
+            "m",
+        ));
+        out.push(param(
+            "g".into(),
+            "gravitational acceleration along +Z (down)".into(),
+            "m/s^2",
+        ));
         out
     }
 

@@ -8,6 +8,11 @@
 //! renders one flat Rust file per `n` ([`kernel_file`]) for `occupant-runtime`.
 //! It knows nothing of integration or joint laws.
 
+#![allow(
+    clippy::needless_range_loop,
+    reason = "index loops mirror the subscripts of the equations they implement"
+)]
+
 pub mod dynamics;
 pub mod kernel_file;
 pub mod kinematics;
@@ -16,6 +21,6 @@ pub mod measures;
 pub mod model;
 pub mod vec3;
 
-pub use kernel_file::{generate, kernel_path, KernelFile};
+pub use kernel_file::{KERNELS_MOD_PATH, KernelFile, generate, kernel_path, kernels_mod};
 pub use layout::Layout;
 pub use model::Model;

@@ -35,7 +35,12 @@ pub struct JointVector {
     pub jacobian: Vec<Vec<ExprId>>,
 }
 
-fn jacobian(cx: &mut Context, k: &Kinematics, values: &[ExprId], columns: &[usize]) -> Vec<Vec<ExprId>> {
+fn jacobian(
+    cx: &mut Context,
+    k: &Kinematics,
+    values: &[ExprId],
+    columns: &[usize],
+) -> Vec<Vec<ExprId>> {
     let vars: Vec<ExprId> = columns.iter().map(|&c| k.q[c]).collect();
     cx.jacobian(values, &vars)
 }
@@ -59,7 +64,9 @@ pub fn joint_vectors(cx: &mut Context, k: &Kinematics) -> Vec<JointVector> {
         let jac = jacobian(cx, k, &values, &columns);
         out.push(JointVector {
             joint: format!("joint_{i}"),
-            names: ["C11", "C12", "C21", "C13", "C23", "C33"].map(String::from).to_vec(),
+            names: ["C11", "C12", "C21", "C13", "C23", "C33"]
+                .map(String::from)
+                .to_vec(),
             values,
             columns,
             jacobian: jac,

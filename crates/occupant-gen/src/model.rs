@@ -75,7 +75,11 @@ impl Model {
             all.extend(&j.values);
             all.extend(j.jacobian.iter().flatten());
         }
-        let (pos, vel, om) = (flat3(&dy.positions), flat3(&dy.velocities), flat3(&dy.omegas));
+        let (pos, vel, om) = (
+            flat3(&dy.positions),
+            flat3(&dy.velocities),
+            flat3(&dy.omegas),
+        );
         all.extend(&pos);
         all.extend(&vel);
         all.extend(&om);

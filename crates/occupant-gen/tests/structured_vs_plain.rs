@@ -45,7 +45,10 @@ fn check(n: usize, states: usize) {
         let e = cx.add(e, dv_dq[k]);
         f_plain.push(cx.neg(e));
     }
-    let g_plain: Vec<ExprId> = (0..nq).flat_map(|k| (k..nq).map(move |l| (k, l))).map(|(k, l)| h[k][l]).collect();
+    let g_plain: Vec<ExprId> = (0..nq)
+        .flat_map(|k| (k..nq).map(move |l| (k, l)))
+        .map(|(k, l)| h[k][l])
+        .collect();
     let plain = Tape::new(cx, &[g_plain, f_plain].concat());
     let structured = Tape::new(cx, &[m.g_upper_raw.clone(), m.f_free_raw.clone()].concat());
     let mut rng = Rng(n as u64 * 7919);
@@ -68,7 +71,10 @@ fn check(n: usize, states: usize) {
             worst = worst.max((x - y).abs() / scale);
         }
     }
-    assert!(worst <= 1e-12, "n = {n}: structured and plain differ by {worst:e} (relative to the largest entry)");
+    assert!(
+        worst <= 1e-12,
+        "n = {n}: structured and plain differ by {worst:e} (relative to the largest entry)"
+    );
 }
 
 #[test]

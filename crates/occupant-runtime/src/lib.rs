@@ -1,1 +1,8 @@
+//! `occupant-runtime`: the thin numeric side of occupant. It consumes the generated
+//! kernels (`kernels/`, written by `cargo xtask gen`) through the [`kernel::Kernel`]
+//! interface and builds no expressions.
 
+pub mod kernel;
+#[rustfmt::skip]
+pub mod kernels;
+pub mod measures;

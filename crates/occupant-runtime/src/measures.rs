@@ -1,0 +1,442 @@
+//! Deformation measures (MODEL.md §4) from the kernel's joint vectors, with gradients.
+//!
+//! The kernel emits smooth quantities (relative-rotation entries, the neck vector in
+//! head axes) and their Jacobians; this module applies the angles: every angle is an
+//! `atan2` of two smooth functions, never an `acos`, so it is accurate near 0 and π,
+//! and every gradient is the chain rule through that `atan2`. Where a gradient does
+//! not exist — the heading of an unbent joint, the bending angle at R = 0, S = 0 — the
+//! gradient is set to zero and the measure is flagged singular: the stop and elastic
+//! laws have zero moment there (seed 4.6.26, 4.6.66), so nothing is lost and nothing
+//! can become NaN. Measures are ordered and named as in [`measure_names`].
+//!
+//! Buffers are sized once ([`MeasureSet::new`]); [`MeasureSet::compute`] allocates
+//! nothing.
+
+use crate::kernel::DynKernel;
+
+/// Squared radius below which an `atan2` is treated as undefined (its gradient is
+/// not formed). The vectors involved are of order 1 (direction cosines) or of the
+/// neck length, so this is far below any physical deformation.
+const SINGULAR_RADIUS2: f64 = 1e-28;
+
+/// The names of every measure for `n` torso elements, in computation order.
+pub fn measure_names(n: usize) -> Vec<String> {
+    let mut out = Vec::new();
+    for i in 1..n {
+        out.push(format!("R_{i}"));
+        out.push(format!("Theta_{i}"));
+        out.push(format!("psi_{}_rel", i + 1));
+        out.push(format!("psi_{}_el", i + 1));
+        out.push(format!("S_{i}"));
+    }
+    for s in [
+        "neck_l",
+        "neck_R",
+        "neck_Theta",
+        "neck_Rp",
+        "neck_Thetap",
+        "psi_h_rel",
+        "psi_h_el",
+        "neck_S",
+        "neck_Sp",
+    ] {
+        out.push(s.to_owned());
+    }
+    out
+}
+
+/// The elastic reference configuration (the seed's t = 0 equilibrium, 3.3.2): the
+/// joint vectors whose deviation the elastic measures S, S' and the elastic twists
+/// measure.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ElasticReference {
+    /// `c = C e3` of each torso joint.
+    pub c: Vec<[f64; 3]>,
+    /// Relative twist of each torso joint.
+    pub twist: Vec<f64>,
+    /// The neck vector n (torso-1 axes).
+    pub neck: [f64; 3],
+    /// The neck vector in head axes, `u = D n`.
+    pub neck_head: [f64; 3],
+    /// Head-torso twist.
+    pub twist_head: f64,
+}
+
+/// A value and its gradient over a few coordinates (dense over the kernel's
+/// coordinates).
+struct Smooth<'a> {
+    value: f64,
+    grad: &'a [f64],
+}
+
+/// All measures with their gradients, in reusable buffers.
+#[derive(Clone, Debug)]
+pub struct MeasureSet {
+    nq: usize,
+    names: Vec<String>,
+    /// Values, in the order of `names`.
+    pub values: Vec<f64>,
+    /// Gradients, row-major: `gradients[m * nq + k] = ∂ measure_m / ∂ q_k`.
+    pub gradients: Vec<f64>,
+    /// True where the gradient does not exist and was set to zero.
+    pub singular: Vec<bool>,
+    v: Vec<f64>,
+    jac: Vec<f64>,
+    work: Work,
+}
+
+/// Scratch rows, each of length nq, kept apart so they can be borrowed together.
+#[derive(Clone, Debug)]
+struct Work {
+    /// Dense Jacobian rows of one joint group (up to 6 components).
+    rows: Vec<f64>,
+    /// Unit rows for the neck coordinates (3 rows).
+    eye: Vec<f64>,
+    a: Vec<f64>,
+    b: Vec<f64>,
+    c: Vec<f64>,
+    d: Vec<f64>,
+}
+
+/// One output slot: value, gradient row and singularity flag.
+struct Slot<'a> {
+    value: &'a mut f64,
+    grad: &'a mut [f64],
+    singular: &'a mut bool,
+}
+
+fn atan2_grad(y: &Smooth, x: &Smooth, out: &mut [f64]) -> (f64, bool) {
+    let r2 = y.value * y.value + x.value * x.value;
+    let value = y.value.atan2(x.value);
+    if r2 <= SINGULAR_RADIUS2 {
+        out.fill(0.0);
+        return (value, true);
+    }
+    for ((o, dy), dx) in out.iter_mut().zip(y.grad).zip(x.grad) {
+        *o = (x.value * dy - y.value * dx) / r2;
+    }
+    (value, false)
+}
+
+/// `sqrt(a² + b²)` of two smooth values, with its gradient (zero at the origin).
+fn hypot_grad(a: &Smooth, b: &Smooth, out: &mut [f64]) -> f64 {
+    let h = a.value.hypot(b.value);
+    if h * h <= SINGULAR_RADIUS2 {
+        out.fill(0.0);
+        return h;
+    }
+    for ((o, da), db) in out.iter_mut().zip(a.grad).zip(b.grad) {
+        *o = (a.value * da + b.value * db) / h;
+    }
+    h
+}
+
+/// The angle between a fixed vector `a0` and a moving vector `a` (rows of `da`):
+/// `atan2(|a0 × a|, a0 · a)`.
+fn angle_between_grad(
+    a0: [f64; 3],
+    a: [f64; 3],
+    da: [&[f64]; 3],
+    (ds, dk): (&mut [f64], &mut [f64]),
+    out: &mut [f64],
+) -> (f64, bool) {
+    let nq = out.len();
+    let cr = cross(a0, a);
+    let s = norm(cr);
+    let k = dot(a0, a);
+    let value = s.atan2(k);
+    if s * s <= SINGULAR_RADIUS2 || s * s + k * k <= SINGULAR_RADIUS2 {
+        out.fill(0.0);
+        return (value, true);
+    }
+    // ds = (a0×a)·(a0×da)/s, dk = a0·da.
+    for c in 0..nq {
+        let d = [da[0][c], da[1][c], da[2][c]];
+        ds[c] = dot(cr, cross(a0, d)) / s;
+        dk[c] = dot(a0, d);
+    }
+    let r2 = s * s + k * k;
+    for c in 0..nq {
+        out[c] = (k * ds[c] - s * dk[c]) / r2;
+    }
+    (value, false)
+}
+
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+fn norm(a: [f64; 3]) -> f64 {
+    dot(a, a).sqrt()
+}
+
+/// Wrap an angle difference into (-π, π].
+fn wrap(a: f64) -> f64 {
+    let t = std::f64::consts::TAU;
+    let w = a - t * (a / t).round();
+    if w <= -std::f64::consts::PI { w + t } else { w }
+}
+
+impl MeasureSet {
+    /// Buffers for the kernel `k`.
+    pub fn new(k: &dyn DynKernel) -> Self {
+        let nq = k.nq();
+        let names = measure_names(k.n_torso());
+        let nm = names.len();
+        MeasureSet {
+            nq,
+            values: vec![0.0; nm],
+            gradients: vec![0.0; nm * nq],
+            singular: vec![false; nm],
+            names,
+            v: vec![0.0; k.nv()],
+            jac: vec![0.0; k.nj()],
+            work: Work {
+                rows: vec![0.0; 6 * nq],
+                eye: vec![0.0; 3 * nq],
+                a: vec![0.0; nq],
+                b: vec![0.0; nq],
+                c: vec![0.0; nq],
+                d: vec![0.0; nq],
+            },
+        }
+    }
+
+    /// Measure names, in order.
+    pub fn names(&self) -> &[String] {
+        &self.names
+    }
+
+    /// The gradient row of measure `m`.
+    pub fn gradient(&self, m: usize) -> &[f64] {
+        &self.gradients[m * self.nq..(m + 1) * self.nq]
+    }
+
+    /// The index of the measure called `name`.
+    pub fn index(&self, name: &str) -> Option<usize> {
+        self.names.iter().position(|n| n == name)
+    }
+
+    /// The elastic reference of configuration `q0`.
+    pub fn reference(
+        &mut self,
+        k: &dyn DynKernel,
+        q0: &[f64],
+        p: &[f64],
+        d: &[f64],
+    ) -> ElasticReference {
+        k.joint_vectors(q0, p, d, &mut self.v, &mut self.jac);
+        let mut c = Vec::new();
+        let mut twist = Vec::new();
+        let mut neck_head = [0.0; 3];
+        let mut twist_head = 0.0;
+        for g in k.joint_vector_layout() {
+            let v = &self.v[g.value_offset..g.value_offset + g.len];
+            if g.joint == "neck" {
+                neck_head = [v[0], v[1], v[2]];
+                twist_head = v[4].atan2(v[3]);
+            } else {
+                c.push([v[3], v[4], v[5]]);
+                twist.push(v[1].atan2(v[0]));
+            }
+        }
+        let i = k.nq() - 3;
+        ElasticReference {
+            c,
+            twist,
+            neck: [q0[i], q0[i + 1], q0[i + 2]],
+            neck_head,
+            twist_head,
+        }
+    }
+
+    /// Compute every measure at `q` against the elastic reference `r0`, with the
+    /// kernel's parameters `p` (the heading formula uses offsets and lengths) and
+    /// derived parameters `d`.
+    pub fn compute(
+        &mut self,
+        k: &dyn DynKernel,
+        q: &[f64],
+        p: &[f64],
+        d: &[f64],
+        r0: &ElasticReference,
+    ) {
+        let nq = self.nq;
+        let n = k.n_torso();
+        k.joint_vectors(q, p, d, &mut self.v, &mut self.jac);
+        let mut slots = self
+            .values
+            .iter_mut()
+            .zip(self.gradients.chunks_mut(nq))
+            .zip(self.singular.iter_mut())
+            .map(|((value, grad), singular)| Slot {
+                value,
+                grad,
+                singular,
+            });
+        let mut next = || slots.next().expect("one slot per measure");
+        let w = &mut self.work;
+        for (gi, g) in k.joint_vector_layout().iter().enumerate() {
+            // Dense Jacobian rows of this group.
+            w.rows.fill(0.0);
+            for r in 0..g.len {
+                for (c, &col) in g.columns.iter().enumerate() {
+                    w.rows[r * nq + col] = self.jac[g.jacobian_offset + r * g.ncols + c];
+                }
+            }
+            let v = &self.v[g.value_offset..g.value_offset + g.len];
+            let rows = &w.rows;
+            let row = |r: usize| &rows[r * nq..(r + 1) * nq];
+            let sm = |r: usize| Smooth {
+                value: v[r],
+                grad: row(r),
+            };
+            if g.joint != "neck" {
+                // Torso joint i = gi + 1: [C11, C12, C21, C13, C23, C33].
+                let i = gi + 1;
+                let (t_i, l_i) = (p[5 * n + i], p[5 * (i - 1) + 4]);
+                // R_i = atan2(|(C13, C23)|, C33) (4.6.2).
+                let h = hypot_grad(&sm(3), &sm(4), &mut w.a);
+                let s = next();
+                let (val, sing) = atan2_grad(
+                    &Smooth {
+                        value: h,
+                        grad: &w.a,
+                    },
+                    &sm(5),
+                    s.grad,
+                );
+                (*s.value, *s.singular) = (val, sing || h * h <= SINGULAR_RADIUS2);
+                // Theta_i from the horizontal part of rho (4.6.2).
+                for c in 0..nq {
+                    w.b[c] = t_i * row(0)[c] - 0.5 * l_i * row(3)[c];
+                    w.c[c] = t_i * row(2)[c] - 0.5 * l_i * row(4)[c];
+                }
+                let rho1 = Smooth {
+                    value: t_i * (v[0] - 1.0) - 0.5 * l_i * v[3],
+                    grad: &w.b,
+                };
+                let rho2 = Smooth {
+                    value: t_i * v[2] - 0.5 * l_i * v[4],
+                    grad: &w.c,
+                };
+                let s = next();
+                (*s.value, *s.singular) = atan2_grad(&rho2, &rho1, s.grad);
+                // Twist psi'_{i+1} (4.6.45) and the elastic twist psi' - psi'(0).
+                let s = next();
+                let (tw, sing) = atan2_grad(&sm(1), &sm(0), s.grad);
+                (*s.value, *s.singular) = (tw, sing);
+                let t = next();
+                t.grad.copy_from_slice(s.grad);
+                (*t.value, *t.singular) = (wrap(tw - r0.twist[gi]), sing);
+                // S_i: angle between c(0) and c(t) (4.6.57–62).
+                let s = next();
+                let c = [v[3], v[4], v[5]];
+                let scratch = (&mut w.b[..], &mut w.c[..]);
+                (*s.value, *s.singular) =
+                    angle_between_grad(r0.c[gi], c, [row(3), row(4), row(5)], scratch, s.grad);
+            } else {
+                // Neck: n from q; u = D n and [D11, D12] from the kernel.
+                let i = nq - 3;
+                let nv = [q[i], q[i + 1], q[i + 2]];
+                w.eye.fill(0.0);
+                for a in 0..3 {
+                    w.eye[a * nq + i + a] = 1.0;
+                }
+                let eye = &w.eye;
+                let e = |a: usize| &eye[a * nq..(a + 1) * nq];
+                let sn = |a: usize| Smooth {
+                    value: nv[a],
+                    grad: e(a),
+                };
+                // l = |n|.
+                let l = norm(nv);
+                let s = next();
+                s.grad.fill(0.0);
+                if l > 0.0 {
+                    for a in 0..3 {
+                        s.grad[i + a] = nv[a] / l;
+                    }
+                }
+                (*s.value, *s.singular) = (l, l == 0.0);
+                // R = atan2(|(x, y)|, -z), Theta = atan2(y, x) (4.7.6).
+                let h = hypot_grad(&sn(0), &sn(1), &mut w.a);
+                for c in 0..nq {
+                    w.b[c] = -e(2)[c];
+                }
+                let s = next();
+                let (val, sing) = atan2_grad(
+                    &Smooth {
+                        value: h,
+                        grad: &w.a,
+                    },
+                    &Smooth {
+                        value: -nv[2],
+                        grad: &w.b,
+                    },
+                    s.grad,
+                );
+                (*s.value, *s.singular) = (val, sing || h * h <= SINGULAR_RADIUS2);
+                let s = next();
+                (*s.value, *s.singular) = atan2_grad(&sn(1), &sn(0), s.grad);
+                // w = -u/l: R' = atan2(|(u1, u2)|, -u3), Theta' = atan2(-u2, -u1).
+                let h = hypot_grad(&sm(0), &sm(1), &mut w.a);
+                for c in 0..nq {
+                    w.b[c] = -row(2)[c];
+                    w.c[c] = -row(1)[c];
+                    w.d[c] = -row(0)[c];
+                }
+                let s = next();
+                let (val, sing) = atan2_grad(
+                    &Smooth {
+                        value: h,
+                        grad: &w.a,
+                    },
+                    &Smooth {
+                        value: -v[2],
+                        grad: &w.b,
+                    },
+                    s.grad,
+                );
+                (*s.value, *s.singular) = (val, sing || h * h <= SINGULAR_RADIUS2);
+                let s = next();
+                let (y, x) = (
+                    Smooth {
+                        value: -v[1],
+                        grad: &w.c,
+                    },
+                    Smooth {
+                        value: -v[0],
+                        grad: &w.d,
+                    },
+                );
+                (*s.value, *s.singular) = atan2_grad(&y, &x, s.grad);
+                // Head-torso twist psi^h (4.7.28) and its elastic part.
+                let s = next();
+                let (tw, sing) = atan2_grad(&sm(4), &sm(3), s.grad);
+                (*s.value, *s.singular) = (tw, sing);
+                let t = next();
+                t.grad.copy_from_slice(s.grad);
+                (*t.value, *t.singular) = (wrap(tw - r0.twist_head), sing);
+                // S = angle(n(0), n); S' = angle(u(0), u), the angle of w since w = -u/l.
+                let s = next();
+                let scratch = (&mut w.b[..], &mut w.c[..]);
+                (*s.value, *s.singular) =
+                    angle_between_grad(r0.neck, nv, [e(0), e(1), e(2)], scratch, s.grad);
+                let s = next();
+                let u = [v[0], v[1], v[2]];
+                let scratch = (&mut w.b[..], &mut w.c[..]);
+                (*s.value, *s.singular) =
+                    angle_between_grad(r0.neck_head, u, [row(0), row(1), row(2)], scratch, s.grad);
+            }
+        }
+    }
+}
