@@ -4,6 +4,8 @@
 //!   `occupant-runtime` (and the kernel index); `cargo xtask gen` regenerates every
 //!   checked-in kernel; `cargo xtask gen --check` fails if any checked-in file differs
 //!   from what the generator makes now (CI runs it).
+//! - `cargo xtask audit --torso N [--out FILE]` writes the Markdown audit report of the
+//!   generated equations (default `target/audit/torso{N}.md`).
 //!
 //! Generation and checking share one function ([`codegen_files`]), so the check tests
 //! exactly what generation writes. Files are written only when their bytes differ.
@@ -34,6 +36,15 @@ enum Command {
         /// Do not write; fail if any checked-in generated file is stale.
         #[arg(long)]
         check: bool,
+    },
+    /// Write the audit report (Markdown) of the generated equations for N torso elements.
+    Audit {
+        /// Torso count.
+        #[arg(long = "torso", value_name = "N")]
+        torso: usize,
+        /// Output file (default: target/audit/torso{N}.md).
+        #[arg(long, value_name = "FILE")]
+        out: Option<PathBuf>,
     },
 }
 
@@ -142,10 +153,27 @@ fn generate(torso: &[usize], check: bool) -> Result<(), String> {
     }
 }
 
+fn audit(n: usize, out: Option<PathBuf>) -> Result<(), String> {
+    if n == 0 {
+        return Err("--torso: the model needs at least one torso element (got 0)".into());
+    }
+    let model = occupant_gen::Model::new(n);
+    let report =
+        occupant_gen::audit::report(&model).map_err(|e| format!("audit of n = {n}: {e}"))?;
+    let path = out.unwrap_or_else(|| workspace_root().join(format!("target/audit/torso{n}.md")));
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    }
+    std::fs::write(&path, report).map_err(|e| format!("{}: {e}", path.display()))?;
+    eprintln!("wrote {}", path.display());
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Gen { torso, check } => generate(&torso, check),
+        Command::Audit { torso, out } => audit(torso, out),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -56,64 +56,18 @@ pub fn render(m: &Model) -> Result<KernelFile, EmitError> {
     let lay = m.layout;
     let n = lay.n;
     let nq = lay.nq();
-    let (q, qd, p, d) = (&m.kin.q, &m.kin.qd, &m.kin.p.all, &m.derived.symbols);
+    let d = &m.derived.symbols;
+    let functions = functions(m);
     let jv_values: Vec<ExprId> = m
         .joints
         .iter()
         .flat_map(|j| j.values.iter().copied())
         .collect();
-    let jv_jac: Vec<ExprId> = m
+    let jv_jac_len: usize = m
         .joints
         .iter()
-        .flat_map(|j| j.jacobian.iter().flatten().copied())
-        .collect();
-    let functions = vec![
-        Function {
-            name: "derived".into(),
-            doc: vec![
-                "Parameter-only subexpressions, hoisted out of the per-call kernels: run once per".into(),
-                "parameter set. `d` feeds every other function.".into(),
-            ],
-            inputs: vec![input("p", p)],
-            outputs: vec![output("d", &m.derived.definitions)],
-        },
-        Function {
-            name: "dynamics".into(),
-            doc: vec![
-                "Mass matrix `G` (upper triangle, row-major) and free-motion force `f_free` (inertia".into(),
-                "and gravity) of `G q̈ = f` (seed 4.4.1, 4.5.1, 5.1, 5.2; Appendix A terms).".into(),
-            ],
-            inputs: vec![input("q", q), input("qd", qd), input("p", p), input("d", d)],
-            outputs: vec![output("g", &m.g_upper), output("f", &m.f_free)],
-        },
-        Function {
-            name: "joint_vectors".into(),
-            doc: vec![
-                "Joint vectors behind the deformation measures (seed 4.6.2, 4.6.45, 4.6.57–62, 4.7.6,".into(),
-                "4.7.28) and their Jacobians on the columns of `JOINT_COLUMNS`; see `JOINT_VECTORS`.".into(),
-            ],
-            inputs: vec![input("q", q), input("p", p), input("d", d)],
-            outputs: vec![output("v", &jv_values), output("jac", &jv_jac)],
-        },
-        Function {
-            name: "bodies".into(),
-            doc: vec![
-                "CG positions and velocities (inertial) and body-axis angular velocities of torso".into(),
-                "elements 1..n and the head, three components each.".into(),
-            ],
-            inputs: vec![input("q", q), input("qd", qd), input("p", p), input("d", d)],
-            outputs: m.bodies.iter().map(|b| output(b.name, &b.exprs)).collect(),
-        },
-        Function {
-            name: "energy_momentum".into(),
-            doc: vec![
-                "`[T, V, P_x, P_y, P_z, L_x, L_y, L_z]`: kinetic and gravity energy, linear momentum".into(),
-                "and angular momentum about the inertial origin, all bodies (seed 6.15, 6.16).".into(),
-            ],
-            inputs: vec![input("q", q), input("qd", qd), input("p", p), input("d", d)],
-            outputs: vec![output("out", &m.energy_momentum)],
-        },
-    ];
+        .map(|j| j.values.len() * j.columns.len())
+        .sum();
     let mut items = TokenStream::new();
     let mut ops = Vec::new();
     for f in &functions {
@@ -138,7 +92,7 @@ pub fn render(m: &Model) -> Result<KernelFile, EmitError> {
     let coord_names: Vec<&str> = coords.iter().map(|c| c.name.as_str()).collect();
     let param_names: Vec<&str> = params.iter().map(|c| c.name.as_str()).collect();
     let (np, nd, ng) = (lay.np(), d.len(), m.g_upper.len());
-    let (nv, nj) = (jv_values.len(), jv_jac.len());
+    let (nv, nj) = (jv_values.len(), jv_jac_len);
     let nb = 3 * (n + 1);
     let (l_n, l_nq, l_np, l_nd, l_ng, l_nv, l_nj, l_nb) = (
         lit(n),
@@ -251,6 +205,68 @@ pub fn render(m: &Model) -> Result<KernelFile, EmitError> {
         contents,
         ops,
     })
+}
+
+/// The emitted functions of a derived model, in file order.
+pub fn functions(m: &Model) -> Vec<Function> {
+    let (q, qd, p, d) = (&m.kin.q, &m.kin.qd, &m.kin.p.all, &m.derived.symbols);
+    let jv_values: Vec<ExprId> = m
+        .joints
+        .iter()
+        .flat_map(|j| j.values.iter().copied())
+        .collect();
+    let jv_jac: Vec<ExprId> = m
+        .joints
+        .iter()
+        .flat_map(|j| j.jacobian.iter().flatten().copied())
+        .collect();
+    vec![
+        Function {
+            name: "derived".into(),
+            doc: vec![
+                "Parameter-only subexpressions, hoisted out of the per-call kernels: run once per".into(),
+                "parameter set. `d` feeds every other function.".into(),
+            ],
+            inputs: vec![input("p", p)],
+            outputs: vec![output("d", &m.derived.definitions)],
+        },
+        Function {
+            name: "dynamics".into(),
+            doc: vec![
+                "Mass matrix `G` (upper triangle, row-major) and free-motion force `f_free` (inertia".into(),
+                "and gravity) of `G q̈ = f` (seed 4.4.1, 4.5.1, 5.1, 5.2; Appendix A terms).".into(),
+            ],
+            inputs: vec![input("q", q), input("qd", qd), input("p", p), input("d", d)],
+            outputs: vec![output("g", &m.g_upper), output("f", &m.f_free)],
+        },
+        Function {
+            name: "joint_vectors".into(),
+            doc: vec![
+                "Joint vectors behind the deformation measures (seed 4.6.2, 4.6.45, 4.6.57–62, 4.7.6,".into(),
+                "4.7.28) and their Jacobians on the columns of `JOINT_COLUMNS`; see `JOINT_VECTORS`.".into(),
+            ],
+            inputs: vec![input("q", q), input("p", p), input("d", d)],
+            outputs: vec![output("v", &jv_values), output("jac", &jv_jac)],
+        },
+        Function {
+            name: "bodies".into(),
+            doc: vec![
+                "CG positions and velocities (inertial) and body-axis angular velocities of torso".into(),
+                "elements 1..n and the head, three components each.".into(),
+            ],
+            inputs: vec![input("q", q), input("qd", qd), input("p", p), input("d", d)],
+            outputs: m.bodies.iter().map(|b| output(b.name, &b.exprs)).collect(),
+        },
+        Function {
+            name: "energy_momentum".into(),
+            doc: vec![
+                "`[T, V, P_x, P_y, P_z, L_x, L_y, L_z]`: kinetic and gravity energy, linear momentum".into(),
+                "and angular momentum about the inertial origin, all bodies (seed 6.15, 6.16).".into(),
+            ],
+            inputs: vec![input("q", q), input("qd", qd), input("p", p), input("d", d)],
+            outputs: vec![output("out", &m.energy_momentum)],
+        },
+    ]
 }
 
 /// The `//!` stamp and roadmap (bodies, coordinates, parameters, op counts).

@@ -13,6 +13,7 @@
     reason = "index loops mirror the subscripts of the equations they implement"
 )]
 
+pub mod audit;
 pub mod dynamics;
 pub mod kernel_file;
 pub mod kinematics;

@@ -1,0 +1,169 @@
+//! The audit report: the generated equations as a reader checks them.
+//!
+//! Markdown with the roadmap (coordinates, parameters), the derivation route and the
+//! seed equations each kernel function stands for, op counts before and after CSE, and
+//! every function's body — its CSE temporaries and outputs — with each output labelled
+//! by what it is (`G[psi_1, theta_2]`, `f[z_1]`, `joint_1.C33`, …). Deterministic: the
+//! diff of two reports shows what changed in the model.
+
+use codegen::EmitError;
+use codegen::emit::{self, Function};
+
+use crate::kernel_file::{functions, header_lines};
+use crate::model::Model;
+
+/// Which seed equations each emitted function stands for.
+fn provenance(name: &str) -> &'static str {
+    match name {
+        "derived" => {
+            "Parameter-only parts of the rotational and translational kinetic-energy terms \
+             (4.4.1, 4.4.2, 4.5.1, 4.5.2): masses carried below each joint, composite first \
+             moments and point-mass inertias about each element's pivot. Hoisted: computed \
+             once per occupant."
+        }
+        "dynamics" => {
+            "G_kl = ∂²T/∂q̇_k∂q̇_l (5.1) with T of the torso (4.4.1 translational, 4.4.2 \
+             rotational) and the head (4.5.1, 4.5.2); f_free = −(∂²T/∂q̇∂q·q̇ − ∂T/∂q) − ∂V/∂q \
+             (5.2), the Lagrange-equation terms whose rotation-matrix and angular-velocity \
+             derivatives the seed lists in Appendix A, plus gravity (4.6.1 and its head \
+             counterpart). Formed in Kane's form with composite bodies (see ARCHITECTURE.md)."
+        }
+        "joint_vectors" => {
+            "Torso joints: C = A_{i+1} A_iᵀ entries for bending R_i and heading Theta_i (4.6.2), \
+             twist psi' (4.6.45) and elastic bending S_i (4.6.57–4.6.62); neck: u = A_h A_1ᵀ n for \
+             N-H bending R', Theta' and S', D11 and D12 for the head-torso twist (4.7.28); N-T \
+             bending R, Theta and S from n itself (4.7.6). Jacobians give every rate (4.6.36)."
+        }
+        "bodies" => {
+            "CG positions by the constraint loops (4.4, 4.5.4, Figure 8), their velocities, and \
+             body-axis angular velocities (4.3.6)."
+        }
+        "energy_momentum" => {
+            "Kinetic and gravity energy and linear and angular momentum for the conservation \
+             checks (6.15, 6.16)."
+        }
+        _ => "",
+    }
+}
+
+/// Label of output slot `k` of argument `arg` of function `f`.
+fn label(m: &Model, f: &str, arg: &str, k: usize) -> String {
+    let lay = m.layout;
+    let coords = lay.coordinates();
+    let q = |i: usize| coords[i].name.clone();
+    let bodies = lay.bodies();
+    match (f, arg) {
+        ("dynamics", "g") => {
+            let nq = lay.nq();
+            let (mut r, mut idx) = (0, k);
+            while idx >= nq - r {
+                idx -= nq - r;
+                r += 1;
+            }
+            format!("G[{}, {}]", q(r), q(r + idx))
+        }
+        ("dynamics", "f") => format!("f_free[{}]", q(k)),
+        ("derived", "d") => format!("d{k}"),
+        ("joint_vectors", "v") | ("joint_vectors", "jac") => {
+            let mut off = 0;
+            for j in &m.joints {
+                let size = if arg == "v" {
+                    j.values.len()
+                } else {
+                    j.values.len() * j.columns.len()
+                };
+                if k < off + size {
+                    let local = k - off;
+                    return if arg == "v" {
+                        format!("{}.{}", j.joint, j.names[local])
+                    } else {
+                        let (r, c) = (local / j.columns.len(), local % j.columns.len());
+                        format!("∂ {}.{} / ∂ {}", j.joint, j.names[r], q(j.columns[c]))
+                    };
+                }
+                off += size;
+            }
+            format!("{arg}[{k}]")
+        }
+        ("bodies", a) => format!("{a} of {} ({})", bodies[k / 3], ["X", "Y", "Z"][k % 3]),
+        ("energy_momentum", _) => {
+            ["T", "V", "P_X", "P_Y", "P_Z", "L_X", "L_Y", "L_Z"][k].to_owned()
+        }
+        _ => format!("{arg}[{k}]"),
+    }
+}
+
+/// The body of one function with a comment line naming each output before it is set.
+fn annotated_body(m: &Model, f: &Function) -> Result<String, EmitError> {
+    let e = emit::emit_function(&m.cx, f)?;
+    let text = emit::format_file(&[], e.tokens)?;
+    let outs: Vec<&str> = f.outputs.iter().map(|o| o.name.as_str()).collect();
+    let mut out = String::new();
+    for line in text.lines() {
+        let t = line.trim_start();
+        if line.starts_with("///") {
+            continue;
+        }
+        if let Some((head, _)) = t.split_once("] = ") {
+            if let Some((arg, idx)) = head.split_once('[') {
+                if let (true, Ok(k)) = (outs.contains(&arg), idx.parse::<usize>()) {
+                    let indent = &line[..line.len() - t.len()];
+                    out.push_str(&format!("{indent}// {}\n", label(m, &f.name, arg, k)));
+                }
+            }
+        }
+        out.push_str(line);
+        out.push('\n');
+    }
+    Ok(out)
+}
+
+/// The audit report for a derived model.
+pub fn report(m: &Model) -> Result<String, EmitError> {
+    let n = m.layout.n;
+    let fns = functions(m);
+    let mut ops = Vec::new();
+    for f in &fns {
+        let e = emit::emit_function(&m.cx, f)?;
+        ops.push((f.name.clone(), e.ops_before_cse, e.ops_after_cse, e.lets));
+    }
+    let mut s = String::new();
+    s.push_str(&format!("# Audit of the generated equations, n = {n}\n\n"));
+    s.push_str(&format!(
+        "Generated by `cargo xtask audit --torso {n}` from `occupant-gen`. The code below is \
+         exactly what `crates/occupant-runtime/src/kernels/torso{n}.rs` integrates.\n\n"
+    ));
+    for line in header_lines(m, &ops).iter().skip(2) {
+        let line = line
+            .strip_prefix('#')
+            .map(|l| format!("##{l}"))
+            .unwrap_or_else(|| line.clone());
+        s.push_str(&line);
+        s.push('\n');
+    }
+    s.push_str("\n## Functions\n");
+    for (f, (_, before, after, lets)) in fns.iter().zip(&ops) {
+        s.push_str(&format!(
+            "\n### `{}`\n\n{}\n\n",
+            f.name,
+            provenance(&f.name)
+        ));
+        s.push_str("| ops | add | mul | div | neg | trig | sqrt | total |\n|---|---|---|---|---|---|---|---|\n");
+        for (label, c) in [("before CSE", before), ("after CSE", after)] {
+            s.push_str(&format!(
+                "| {label} | {} | {} | {} | {} | {} | {} | {} |\n",
+                c.add,
+                c.mul,
+                c.div,
+                c.neg,
+                c.trig,
+                c.sqrt,
+                c.total()
+            ));
+        }
+        s.push_str(&format!("\n{lets} CSE temporaries (`let`).\n\n```rust\n"));
+        s.push_str(&annotated_body(m, f)?);
+        s.push_str("```\n");
+    }
+    Ok(s)
+}
