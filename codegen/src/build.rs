@@ -110,10 +110,10 @@ impl Context {
 
     /// `a + b`.
     pub fn add(&mut self, a: ExprId, b: ExprId) -> ExprId {
-        if let (Some(x), Some(y)) = (self.as_const(a), self.as_const(b)) {
-            if (x + y).is_finite() {
-                return self.constant(x + y);
-            }
+        if let (Some(x), Some(y)) = (self.as_const(a), self.as_const(b))
+            && (x + y).is_finite()
+        {
+            return self.constant(x + y);
         }
         if self.is_const(a, 0.0) {
             return b;
@@ -137,10 +137,10 @@ impl Context {
 
     /// `a - b`.
     pub fn sub(&mut self, a: ExprId, b: ExprId) -> ExprId {
-        if let (Some(x), Some(y)) = (self.as_const(a), self.as_const(b)) {
-            if (x - y).is_finite() {
-                return self.constant(x - y);
-            }
+        if let (Some(x), Some(y)) = (self.as_const(a), self.as_const(b))
+            && (x - y).is_finite()
+        {
+            return self.constant(x - y);
         }
         if self.is_const(b, 0.0) {
             return a;
@@ -212,10 +212,10 @@ impl Context {
             }
         }
         let ((ba, na), (bb, nb)) = (self.power_of(a), self.power_of(b));
-        if ba == bb {
-            if let Some(n) = na.checked_add(nb) {
-                return self.powi(ba, n);
-            }
+        if ba == bb
+            && let Some(n) = na.checked_add(nb)
+        {
+            return self.powi(ba, n);
         }
         self.intern_commutative(a, b, Node::Mul)
     }
@@ -258,10 +258,10 @@ impl Context {
             return self.neg(q);
         }
         let ((ba, na), (bb, nb)) = (self.power_of(a), self.power_of(b));
-        if ba == bb {
-            if let Some(n) = na.checked_sub(nb) {
-                return self.powi(ba, n);
-            }
+        if ba == bb
+            && let Some(n) = na.checked_sub(nb)
+        {
+            return self.powi(ba, n);
         }
         self.intern(Node::Div(a, b))
     }
@@ -325,20 +325,20 @@ impl Context {
 
     /// `sqrt a`.
     pub fn sqrt(&mut self, a: ExprId) -> ExprId {
-        if let Some(v) = self.as_const(a) {
-            if v >= 0.0 {
-                return self.constant(v.sqrt());
-            }
+        if let Some(v) = self.as_const(a)
+            && v >= 0.0
+        {
+            return self.constant(v.sqrt());
         }
         self.intern(Node::Sqrt(a))
     }
 
     /// `acos a`.
     pub fn acos(&mut self, a: ExprId) -> ExprId {
-        if let Some(v) = self.as_const(a) {
-            if (-1.0..=1.0).contains(&v) {
-                return self.constant(v.acos());
-            }
+        if let Some(v) = self.as_const(a)
+            && (-1.0..=1.0).contains(&v)
+        {
+            return self.constant(v.acos());
         }
         self.intern(Node::Acos(a))
     }

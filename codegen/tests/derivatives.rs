@@ -37,27 +37,51 @@ fn truth(ast: &Ast, p: &[f64; NVARS]) -> Option<Truth> {
         *g = d.eps;
     }
     let mut hess = [[0.0; NVARS]; NVARS];
-    for i in 0..NVARS {
-        for j in i..NVARS {
-            let xs: Vec<HyperDual64> = (0..NVARS)
-                .map(|k| {
-                    let e1 = if k == i { 1.0 } else { 0.0 };
-                    let e2 = if k == j { 1.0 } else { 0.0 };
-                    HyperDual64::new(p[k], e1, e2, 0.0)
-                })
-                .collect();
-            let h = eval_ast(ast, &xs, LIMIT)?;
-            hess[i][j] = h.eps1eps2;
-            hess[j][i] = h.eps1eps2;
-        }
+    for (i, j) in (0..NVARS).flat_map(|i| (i..NVARS).map(move |j| (i, j))) {
+        let xs: Vec<HyperDual64> = (0..NVARS)
+            .map(|k| {
+                let e1 = if k == i { 1.0 } else { 0.0 };
+                let e2 = if k == j { 1.0 } else { 0.0 };
+                HyperDual64::new(p[k], e1, e2, 0.0)
+            })
+            .collect();
+        let h = eval_ast(ast, &xs, LIMIT)?;
+        hess[i][j] = h.eps1eps2;
+        hess[j][i] = h.eps1eps2;
     }
-    let all = std::iter::once(value)
-        .chain(grad)
-        .chain(hess.iter().flatten().copied());
-    if all.clone().any(|v| !v.is_finite() || v.abs() > 1e8) {
+    let t = Truth { value, grad, hess };
+    if t.components().any(|v| !v.is_finite() || v.abs() > 1e8) {
         return None;
     }
-    Some(Truth { value, grad, hess })
+    Some(t)
+}
+
+impl Truth {
+    fn components(&self) -> impl Iterator<Item = f64> + '_ {
+        std::iter::once(self.value)
+            .chain(self.grad)
+            .chain(self.hess.iter().flatten().copied())
+    }
+}
+
+/// [`truth`], kept only where it is numerically stable: the duals' own rounding can be
+/// amplified (e.g. `x²/x²` at small `x`, whose exact derivatives vanish), so the truth is
+/// recomputed at the point moved by a few ulps; if any component moves by more than a
+/// tenth of the tolerance, the point is not well conditioned and is skipped.
+fn stable_truth(ast: &Ast, p: &[f64; NVARS]) -> Option<Truth> {
+    let t = truth(ast, p)?;
+    for sign in [1.0, -1.0] {
+        let q: [f64; NVARS] =
+            std::array::from_fn(|i| p[i] * (1.0 + sign * (i as f64 + 2.0) * f64::EPSILON));
+        let u = truth(ast, &q)?;
+        if t.components()
+            .zip(u.components())
+            .any(|(a, b)| !close(a, b, TOL / 10.0))
+        {
+            return None;
+        }
+    }
+    Some(t)
 }
 
 /// The symbolic side: every derivative the test checks, as roots of one tape.
@@ -85,11 +109,11 @@ fn symbolic(cx: &mut Context, ast: &Ast) -> Symbolic {
         roots.push(cx.diff(f, x));
     }
     let h = cx.hessian(f, &xs);
-    for i in 0..NVARS {
-        for j in 0..NVARS {
+    for (i, row) in h.iter().enumerate() {
+        for (j, &e) in row.iter().enumerate() {
             // The Hessian is built symmetric: mirrored entries are one node.
-            assert_eq!(h[i][j], h[j][i]);
-            roots.push(h[i][j]);
+            assert_eq!(e, h[j][i]);
+            roots.push(e);
         }
     }
     // First derivative along x_i ↦ v_i.
@@ -111,7 +135,9 @@ fn check(ast: &Ast, points: &[([f64; NVARS], [f64; NVARS], [f64; NVARS])]) -> us
     let tape = Tape::new(&cx, &s.roots);
     let mut checked = 0;
     for (p, v, a) in points {
-        let Some(t) = truth(ast, p) else { continue };
+        let Some(t) = stable_truth(ast, p) else {
+            continue;
+        };
         let mut syms = Vec::with_capacity(3 * NVARS);
         syms.extend_from_slice(p);
         syms.extend_from_slice(v);

@@ -17,7 +17,7 @@ use common::{NVARS, build, symbols};
 use proptest::strategy::{Strategy, ValueTree};
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 
-/// A kernel and its arguments' sizes, for the generated driver.
+/// A kernel to emit, compile and compare.
 struct Kernel {
     function: Function,
 }

@@ -347,9 +347,9 @@ fn hessian_is_symmetric_by_identity() {
     let f = cx.mul(s, z);
     let vars = [x, y, z];
     let h = cx.hessian(f, &vars);
-    for i in 0..3 {
-        for j in 0..3 {
-            assert_eq!(h[i][j], h[j][i]);
+    for (i, row) in h.iter().enumerate() {
+        for (j, &e) in row.iter().enumerate() {
+            assert_eq!(e, h[j][i]);
         }
     }
     let g = cx.gradient(f, &vars);

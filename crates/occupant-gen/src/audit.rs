@@ -104,13 +104,12 @@ fn annotated_body(m: &Model, f: &Function) -> Result<String, EmitError> {
         if line.starts_with("///") {
             continue;
         }
-        if let Some((head, _)) = t.split_once("] = ") {
-            if let Some((arg, idx)) = head.split_once('[') {
-                if let (true, Ok(k)) = (outs.contains(&arg), idx.parse::<usize>()) {
-                    let indent = &line[..line.len() - t.len()];
-                    out.push_str(&format!("{indent}// {}\n", label(m, &f.name, arg, k)));
-                }
-            }
+        if let Some((head, _)) = t.split_once("] = ")
+            && let Some((arg, idx)) = head.split_once('[')
+            && let (true, Ok(k)) = (outs.contains(&arg), idx.parse::<usize>())
+        {
+            let indent = &line[..line.len() - t.len()];
+            out.push_str(&format!("{indent}// {}\n", label(m, &f.name, arg, k)));
         }
         out.push_str(line);
         out.push('\n');

@@ -8,11 +8,6 @@
 //! renders one flat Rust file per `n` ([`kernel_file`]) for `occupant-runtime`.
 //! It knows nothing of integration or joint laws.
 
-#![allow(
-    clippy::needless_range_loop,
-    reason = "index loops mirror the subscripts of the equations they implement"
-)]
-
 pub mod audit;
 pub mod dynamics;
 pub mod kernel_file;

@@ -271,3 +271,25 @@ pub fn fixed_mut<const N: usize>(s: &mut [f64]) -> &mut [f64; N] {
         Err(_) => panic!("kernel buffer has length {len}, expected {N}"),
     }
 }
+
+/// Expand G's packed upper triangle (row-major, as [`Kernel::dynamics`] writes it) into
+/// a full symmetric `nq × nq` row-major matrix.
+///
+/// # Panics
+/// If `upper` or `full` has the wrong length (a programming error).
+pub fn unpack_symmetric(nq: usize, upper: &[f64], full: &mut [f64]) {
+    assert_eq!(
+        upper.len(),
+        nq * (nq + 1) / 2,
+        "packed upper triangle length"
+    );
+    assert_eq!(full.len(), nq * nq, "full matrix length");
+    let mut idx = 0;
+    for r in 0..nq {
+        for c in r..nq {
+            full[r * nq + c] = upper[idx];
+            full[c * nq + r] = upper[idx];
+            idx += 1;
+        }
+    }
+}

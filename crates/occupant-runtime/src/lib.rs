@@ -5,4 +5,7 @@
 pub mod kernel;
 #[rustfmt::skip]
 pub mod kernels;
+pub mod eval;
 pub mod measures;
+pub mod occupant;
+pub mod units;

@@ -1,0 +1,238 @@
+//! `occupant eval`: G and f (and optionally every deformation measure) at one state.
+//!
+//! Input is a JSON state file `{"q": [...], "qdot": [...]}` in SI units and radians, in
+//! the coordinate order of MODEL.md §2, with an optional `"q0"` (the elastic reference
+//! configuration; default: the state itself) and `"F"` (muscle forces, default 0).
+//! Output is JSON: `{"n", "forces", "laws", "G": [[...]], "f": [...], "measures"?}`.
+//! Every failure is an [`EvalError`] naming the file, the key and the reason.
+
+use std::fmt;
+use std::path::Path;
+
+use serde_json::{Map, Value};
+
+use crate::kernel::{DynKernel, kernel_for, unpack_symmetric};
+use crate::measures::MeasureSet;
+use crate::occupant::Occupant;
+
+/// Standard gravity, m/s² (the value `eval` uses).
+pub const STANDARD_GRAVITY: f64 = 9.80665;
+
+/// Which generalized forces `eval` includes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Forces {
+    /// Inertia and gravity only (`f_free`).
+    Free,
+    /// `f_free` plus every joint law implemented so far.
+    All,
+}
+
+/// What went wrong, with the file and key it concerns.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EvalError {
+    /// The file (or option) concerned.
+    pub source: String,
+    /// The key within it, empty when the whole file is concerned.
+    pub key: String,
+    /// Why.
+    pub reason: String,
+}
+
+impl fmt::Display for EvalError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.key.is_empty() {
+            write!(f, "{}: {}", self.source, self.reason)
+        } else {
+            write!(f, "{}: key `{}`: {}", self.source, self.key, self.reason)
+        }
+    }
+}
+
+impl std::error::Error for EvalError {}
+
+fn err(source: &str, key: &str, reason: impl Into<String>) -> EvalError {
+    EvalError {
+        source: source.to_owned(),
+        key: key.to_owned(),
+        reason: reason.into(),
+    }
+}
+
+/// A parsed state file.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StateFile {
+    /// Generalized coordinates.
+    pub q: Vec<f64>,
+    /// Their rates.
+    pub qdot: Vec<f64>,
+    /// Elastic reference configuration.
+    pub q0: Vec<f64>,
+    /// Muscle forces (no muscle element exists before the joint-law issue: must be empty).
+    pub muscle: Vec<f64>,
+}
+
+fn numbers(
+    source: &str,
+    key: &str,
+    v: &Value,
+    len: usize,
+    n: usize,
+) -> Result<Vec<f64>, EvalError> {
+    let a = v
+        .as_array()
+        .ok_or_else(|| err(source, key, format!("expected an array of {len} numbers")))?;
+    if a.len() != len {
+        return Err(err(
+            source,
+            key,
+            format!(
+                "expected {len} numbers (3n + 9 with n = {n}), found {}",
+                a.len()
+            ),
+        ));
+    }
+    a.iter()
+        .enumerate()
+        .map(|(i, x)| match x.as_f64() {
+            Some(v) if v.is_finite() => Ok(v),
+            _ => Err(err(
+                source,
+                &format!("{key}[{i}]"),
+                format!("expected a finite number, found {x}"),
+            )),
+        })
+        .collect()
+}
+
+impl StateFile {
+    /// Parse the JSON text of a state file for a model with `nq` coordinates.
+    pub fn parse(text: &str, source: &str, n: usize, nq: usize) -> Result<Self, EvalError> {
+        let v: Value = serde_json::from_str(text)
+            .map_err(|e| err(source, "", format!("not valid JSON: {e}")))?;
+        let obj = v
+            .as_object()
+            .ok_or_else(|| err(source, "", "expected a JSON object with keys q and qdot"))?;
+        for k in obj.keys() {
+            if !["q", "qdot", "q0", "F"].contains(&k.as_str()) {
+                return Err(err(source, k, "unknown key (expected q, qdot, q0, F)"));
+            }
+        }
+        let get = |k: &str| obj.get(k).ok_or_else(|| err(source, k, "missing"));
+        let q = numbers(source, "q", get("q")?, nq, n)?;
+        let qdot = numbers(source, "qdot", get("qdot")?, nq, n)?;
+        let q0 = match obj.get("q0") {
+            Some(v) => numbers(source, "q0", v, nq, n)?,
+            None => q.clone(),
+        };
+        let muscle = match obj.get("F") {
+            None => Vec::new(),
+            Some(Value::Array(a)) if a.iter().all(|x| x.as_f64() == Some(0.0)) => Vec::new(),
+            Some(_) => {
+                return Err(err(
+                    source,
+                    "F",
+                    "muscle (Maxwell) elements are not implemented yet, so muscle forces must be \
+                     absent or all zero",
+                ));
+            }
+        };
+        Ok(StateFile {
+            q,
+            qdot,
+            q0,
+            muscle,
+        })
+    }
+}
+
+/// Choose the occupant: `--occupant FILE` if given, else the Chapter-8 preset for n = 3.
+pub fn occupant_for(n: usize, file: Option<&Path>) -> Result<Occupant, EvalError> {
+    let occ = match file {
+        Some(path) => Occupant::from_file(path)
+            .map_err(|e| err(&path.display().to_string(), "", e.to_string()))?,
+        None if n == 3 => Occupant::chapter8(),
+        None => {
+            return Err(err(
+                "--occupant",
+                "",
+                format!(
+                    "the seed gives an occupant for n = 3 only; give one for n = {n} with --occupant FILE"
+                ),
+            ));
+        }
+    };
+    if occ.n_torso() != n {
+        return Err(err(
+            file.map(|p| p.display().to_string())
+                .as_deref()
+                .unwrap_or("preset chapter8"),
+            "torso",
+            format!(
+                "the occupant has {} torso elements but --torso is {n}",
+                occ.n_torso()
+            ),
+        ));
+    }
+    Ok(occ)
+}
+
+/// Evaluate G, f and optionally the measures; returns the output JSON.
+pub fn eval(
+    n: usize,
+    occupant: &Occupant,
+    state: &StateFile,
+    forces: Forces,
+    with_measures: bool,
+) -> Result<Value, EvalError> {
+    let k: &dyn DynKernel = kernel_for(n).map_err(|e| err("--torso", "", e.to_string()))?;
+    let nq = k.nq();
+    let p = occupant.params_vector(STANDARD_GRAVITY);
+    let mut d = vec![0.0; k.nd()];
+    k.derived(&p, &mut d);
+    let mut g = vec![0.0; k.ng()];
+    let mut f = vec![0.0; nq];
+    k.dynamics(&state.q, &state.qdot, &p, &d, &mut g, &mut f);
+    let mut packed = vec![0.0; nq * nq];
+    unpack_symmetric(nq, &g, &mut packed);
+    let full: Vec<Vec<f64>> = packed.chunks(nq).map(|r| r.to_vec()).collect();
+    let mut out = Map::new();
+    out.insert("n".into(), Value::from(n));
+    out.insert(
+        "forces".into(),
+        Value::from(match forces {
+            Forces::Free => "free",
+            Forces::All => "all",
+        }),
+    );
+    // No joint law exists yet (they arrive with the joint-laws issue): `all` adds none.
+    out.insert("laws".into(), Value::Array(Vec::new()));
+    let mut notes = Vec::new();
+    if !occupant.offsets_equal() {
+        notes.push(Value::from(
+            "the joint offsets t_j are not all equal: the seed's model assumes equal offsets \
+             (MODEL.md §3); the kinematics are exact for the offsets given",
+        ));
+    }
+    out.insert("notes".into(), Value::Array(notes));
+    out.insert(
+        "coordinates".into(),
+        Value::from(k.coordinate_names().to_vec()),
+    );
+    out.insert("G".into(), Value::from(full));
+    out.insert("f".into(), Value::from(f));
+    if with_measures {
+        let mut ms = MeasureSet::new(k);
+        let r0 = ms.reference(k, &state.q0, &p, &d);
+        ms.compute(k, &state.q, &p, &d, &r0);
+        let mut m = Map::new();
+        for (i, name) in ms.names().iter().enumerate() {
+            let mut e = Map::new();
+            e.insert("value".into(), Value::from(ms.values[i]));
+            e.insert("gradient".into(), Value::from(ms.gradient(i).to_vec()));
+            e.insert("singular".into(), Value::from(ms.singular[i]));
+            m.insert(name.clone(), Value::Object(e));
+        }
+        out.insert("measures".into(), Value::Object(m));
+    }
+    Ok(Value::Object(out))
+}

@@ -1,0 +1,90 @@
+//! The `occupant` command line.
+//!
+//! `occupant eval --torso N --state FILE.json [--forces free|all] [--measures]
+//! [--occupant FILE]` prints G, f and optionally every deformation measure as JSON.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand, ValueEnum};
+use occupant_runtime::eval::{self, Forces, StateFile};
+
+#[derive(Parser)]
+#[command(name = "occupant", version, about = "Vehicle occupant crash model")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum ForcesArg {
+    /// Inertia and gravity only.
+    Free,
+    /// Inertia, gravity and every joint law implemented so far.
+    All,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Evaluate G and f (G q̈ = f) at one state, as JSON on stdout.
+    Eval {
+        /// Number of torso elements (a generated kernel must exist).
+        #[arg(long, value_name = "N")]
+        torso: usize,
+        /// JSON file {"q": [...], "qdot": [...], "q0"?: [...], "F"?: [...]}, SI units, radians.
+        #[arg(long, value_name = "FILE.json")]
+        state: PathBuf,
+        /// Which generalized forces to include.
+        #[arg(long, value_enum, default_value = "free")]
+        forces: ForcesArg,
+        /// Add every deformation measure by name, with its gradient.
+        #[arg(long)]
+        measures: bool,
+        /// Occupant description (TOML); default: the seed's Chapter-8 occupant (n = 3 only).
+        #[arg(long, value_name = "FILE")]
+        occupant: Option<PathBuf>,
+    },
+}
+
+fn run(cli: Cli) -> Result<String, Box<dyn std::error::Error>> {
+    match cli.command {
+        Command::Eval {
+            torso,
+            state,
+            forces,
+            measures,
+            occupant,
+        } => {
+            let occ = eval::occupant_for(torso, occupant.as_deref())?;
+            let kernel = occupant_runtime::kernel::kernel_for(torso)?;
+            let source = state.display().to_string();
+            let text = std::fs::read_to_string(&state)
+                .map_err(|e| format!("{source}: cannot read: {e}"))?;
+            let st = StateFile::parse(&text, &source, torso, kernel.nq())?;
+            let forces = match forces {
+                ForcesArg::Free => Forces::Free,
+                ForcesArg::All => {
+                    eprintln!(
+                        "note: --forces all: no joint law is implemented yet, so f is f_free (inertia and gravity)"
+                    );
+                    Forces::All
+                }
+            };
+            let out = eval::eval(torso, &occ, &st, forces, measures)?;
+            Ok(serde_json::to_string_pretty(&out)?)
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    match run(Cli::parse()) {
+        Ok(s) => {
+            println!("{s}");
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
+        }
+    }
+}

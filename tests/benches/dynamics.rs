@@ -1,0 +1,315 @@
+//! Evaluation of G and f_free, side by side in one run:
+//!
+//! * `dynamics_n3/kernel_direct`: the generated kernel `torso3::dynamics` on fixed-size
+//!   arrays (G as its 171-entry upper triangle; derived parameters `d` hoisted, computed
+//!   once per parameter set as the runtime does);
+//! * `dynamics_n3/kernel_dyn`: the same through `kernel_for(3)` (dyn dispatch and the
+//!   slice-length checks at the boundary);
+//! * `dynamics_n3/sympy_c`: SymPy's KanesMethod + cse code (`xtask/sympy/out/sympy_vom3.c`,
+//!   compiled with `-O2` by `build.rs`; full 18 × 18 G, upper triangle computed and the
+//!   lower copied, parameter subexpressions recomputed every call);
+//! * `dynamics_n3_reference/reference`: the hand-written num-dual reference model
+//!   (`mass_matrix` + `f_free`), slow (hyper-dual Hessians), so fewer samples;
+//! * `kernel_by_n/{1..5}`: the generated kernels for n = 1..5, per call.
+//!
+//! Every benchmark cycles through the same 256 random states (`random_state`, fixed seed)
+//! with the Chapter-8 occupant for n = 3 (random occupants of fixed seed for n ≠ 3, which
+//! has no Chapter-8 data); one iteration = one evaluation. Before timing, the kernel and
+//! the SymPy C are checked to agree on G and f at all 256 states (and the reference at a
+//! few), so the comparison is between codes computing the same thing.
+
+use std::hint::black_box;
+use std::time::Duration;
+
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use nalgebra::DVector;
+use occupant_runtime::kernel::{DynKernel, kernel_for};
+use occupant_runtime::kernels::{torso1, torso2, torso3, torso4, torso5};
+use occupant_tests::dynamics as reference;
+use occupant_tests::occupant::Occupant;
+use occupant_tests::rng::SplitMix64;
+use occupant_tests::states::random_state;
+
+/// States cycled through per iteration.
+const STATES: usize = 256;
+/// Agreement required between kernel and SymPy C (and reference) before timing.
+const TOL: f64 = 1e-10;
+
+/// The SymPy-generated C function (n = 3, N = 18, 25 parameters).
+mod sympy {
+    /// Coordinates.
+    pub const N: usize = 18;
+    /// Parameters.
+    pub const NP: usize = 25;
+
+    unsafe extern "C" {
+        /// `void sympy_vom(const double *q, const double *qd, const double *p,
+        /// double *G, double *f)` in `xtask/sympy/out/sympy_vom3.c`.
+        fn sympy_vom(q: *const f64, qd: *const f64, p: *const f64, g: *mut f64, f: *mut f64);
+    }
+
+    /// G (full N × N, row-major) and f with `G qdd = f`.
+    pub fn eval(
+        q: &[f64; N],
+        qd: &[f64; N],
+        p: &[f64; NP],
+        g: &mut [f64; N * N],
+        f: &mut [f64; N],
+    ) {
+        // SAFETY: the C function reads q[3..18], qd[3..18] and p[0..25] through
+        // `const double *`, writes G[0..324] (and reads back entries of G it has just
+        // written, to copy the upper triangle into the lower) and writes f[0..18]; it
+        // touches nothing else, keeps no pointer after returning, has no static or
+        // global state and calls only libm's sin/cos. `build.rs` checks this on the
+        // source text (signature, N = 18 / NP = 25 defines, every literal index of q,
+        // qd, p, G, f below 18, 18, 25, 324, 18, no `static`), else the build fails. The
+        // pointers come from references to arrays of exactly those lengths, so every
+        // access is in bounds of a live, aligned, initialised `f64` buffer (`double`
+        // is `f64` under the C ABI); `g` and `f` are `&mut`, so the two outputs alias
+        // neither each other nor the inputs, which the C only reads.
+        unsafe {
+            sympy_vom(
+                q.as_ptr(),
+                qd.as_ptr(),
+                p.as_ptr(),
+                g.as_mut_ptr(),
+                f.as_mut_ptr(),
+            )
+        }
+    }
+}
+
+/// The kernels' parameter vector for an occupant (roadmap order: per torso m, ixx,
+/// iyy, izz, l; t_0..t_{n-1}; head m, ixx, iyy, izz, r, d; g), checked against the
+/// kernel's parameter names.
+fn params(occ: &Occupant) -> Vec<f64> {
+    let n = occ.n;
+    let mut p = Vec::new();
+    let mut names = Vec::new();
+    for (i, (b, l)) in occ.torso.iter().zip(&occ.l).enumerate() {
+        p.extend([b.m, b.i, b.j, b.k, *l]);
+        for s in ["m", "ixx", "iyy", "izz", "l"] {
+            names.push(format!("{s}_{}", i + 1));
+        }
+    }
+    p.extend(&occ.t);
+    names.extend((0..n).map(|j| format!("t_{j}")));
+    let h = &occ.head;
+    p.extend([h.m, h.i, h.j, h.k, occ.r, occ.d, occ.g]);
+    names.extend(["m_h", "ixx_h", "iyy_h", "izz_h", "r_h", "d_h", "g"].map(String::from));
+    let k = kernel_for(n).expect("kernels n = 1..5 are generated");
+    assert_eq!(
+        k.parameter_names(),
+        names.as_slice(),
+        "parameter order changed"
+    );
+    p
+}
+
+/// The occupant used for n torso elements.
+fn occupant(n: usize) -> Occupant {
+    if n == 3 {
+        Occupant::chapter8()
+    } else {
+        Occupant::random(n, &mut SplitMix64::new(0x0cc0_0000 + n as u64))
+    }
+}
+
+/// The 256 benchmark states for n (same seed for every code).
+fn states(n: usize) -> Vec<(DVector<f64>, DVector<f64>)> {
+    let mut rng = SplitMix64::new(0xbe9c_0000 + n as u64);
+    (0..STATES)
+        .map(|_| {
+            let s = random_state(n, &mut rng);
+            (s.q, s.qdot)
+        })
+        .collect()
+}
+
+fn arr<const L: usize>(v: &[f64]) -> [f64; L] {
+    v.try_into().expect("length matches the kernel constant")
+}
+
+/// `‖a − b‖_∞ / ‖b‖_∞`.
+fn rel_err(a: &[f64], b: &[f64]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    let scale = b.iter().fold(0.0f64, |s, x| s.max(x.abs())).max(1e-300);
+    a.iter()
+        .zip(b)
+        .fold(0.0f64, |e, (x, y)| e.max((x - y).abs()))
+        / scale
+}
+
+/// Upper triangle (row-major) of a full row-major N × N matrix.
+fn upper(full: &[f64], n: usize) -> Vec<f64> {
+    (0..n)
+        .flat_map(|r| (r..n).map(move |c| full[r * n + c]))
+        .collect()
+}
+
+type Fixed3 = ([f64; torso3::NQ], [f64; torso3::NQ]);
+
+/// Guards the comparison: kernel and SymPy C agree on G and f at every state, and the
+/// reference agrees with the kernel at a few.
+fn check_agreement(occ: &Occupant, p: &[f64; torso3::NP], d: &[f64; torso3::ND], xs: &[Fixed3]) {
+    const { assert!(torso3::NQ == sympy::N && torso3::NP == sympy::NP) };
+    let (mut g, mut f) = ([0.0; torso3::NG], [0.0; torso3::NQ]);
+    let (mut gc, mut fc) = ([0.0; sympy::N * sympy::N], [0.0; sympy::N]);
+    let (mut worst_g, mut worst_f) = (0.0f64, 0.0f64);
+    for (q, qd) in xs {
+        torso3::dynamics(q, qd, p, d, &mut g, &mut f);
+        sympy::eval(q, qd, p, &mut gc, &mut fc);
+        worst_g = worst_g.max(rel_err(&g, &upper(&gc, sympy::N)));
+        worst_f = worst_f.max(rel_err(&f, &fc));
+    }
+    assert!(
+        worst_g <= TOL && worst_f <= TOL,
+        "kernel vs SymPy C: G rel err {worst_g:e}, f rel err {worst_f:e} (> {TOL:e})"
+    );
+    let (mut worst_rg, mut worst_rf) = (0.0f64, 0.0f64);
+    for (q, qd) in xs.iter().take(4) {
+        torso3::dynamics(q, qd, p, d, &mut g, &mut f);
+        let (qv, qdv) = (
+            DVector::from_column_slice(q),
+            DVector::from_column_slice(qd),
+        );
+        let gr = reference::mass_matrix(occ, &qv);
+        let fr = reference::f_free(occ, &qv, &qdv);
+        // nalgebra is column-major; G is symmetric, so either reading gives G.
+        worst_rg = worst_rg.max(rel_err(&g, &upper(gr.as_slice(), sympy::N)));
+        worst_rf = worst_rf.max(rel_err(&f, fr.as_slice()));
+    }
+    assert!(
+        worst_rg <= TOL && worst_rf <= TOL,
+        "kernel vs reference: G rel err {worst_rg:e}, f rel err {worst_rf:e} (> {TOL:e})"
+    );
+    eprintln!(
+        "agreement at {} states: kernel vs SymPy C  G {worst_g:.1e}, f {worst_f:.1e}; \
+         kernel vs reference (4 states)  G {worst_rg:.1e}, f {worst_rf:.1e}",
+        xs.len()
+    );
+}
+
+fn bench_n3(c: &mut Criterion) {
+    let occ = occupant(3);
+    let p: [f64; torso3::NP] = arr(&params(&occ));
+    let mut d = [0.0; torso3::ND];
+    torso3::derived(&p, &mut d);
+    let dyn_states = states(3);
+    let xs: Vec<Fixed3> = dyn_states
+        .iter()
+        .map(|(q, qd)| (arr(q.as_slice()), arr(qd.as_slice())))
+        .collect();
+    check_agreement(&occ, &p, &d, &xs);
+
+    let mut group = c.benchmark_group("dynamics_n3");
+    group.bench_function("kernel_direct", |b| {
+        let (mut g, mut f) = ([0.0; torso3::NG], [0.0; torso3::NQ]);
+        let mut i = 0;
+        b.iter(|| {
+            let (q, qd) = &xs[i];
+            i = (i + 1) % STATES;
+            torso3::dynamics(
+                black_box(q),
+                black_box(qd),
+                black_box(&p),
+                black_box(&d),
+                &mut g,
+                &mut f,
+            );
+            black_box((&mut g, &mut f));
+        });
+    });
+    group.bench_function("kernel_dyn", |b| {
+        let k: &dyn DynKernel = black_box(kernel_for(3).expect("n = 3 is generated"));
+        let (mut g, mut f) = (vec![0.0; k.ng()], vec![0.0; k.nq()]);
+        let mut i = 0;
+        b.iter(|| {
+            let (q, qd) = &xs[i];
+            i = (i + 1) % STATES;
+            k.dynamics(
+                black_box(q),
+                black_box(qd),
+                black_box(&p),
+                black_box(&d),
+                &mut g,
+                &mut f,
+            );
+            black_box((&mut g, &mut f));
+        });
+    });
+    group.bench_function("sympy_c", |b| {
+        let (mut g, mut f) = ([0.0; sympy::N * sympy::N], [0.0; sympy::N]);
+        let mut i = 0;
+        b.iter(|| {
+            let (q, qd) = &xs[i];
+            i = (i + 1) % STATES;
+            sympy::eval(black_box(q), black_box(qd), black_box(&p), &mut g, &mut f);
+            black_box((&mut g, &mut f));
+        });
+    });
+    group.finish();
+
+    let mut group = c.benchmark_group("dynamics_n3_reference");
+    group
+        .sample_size(10)
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(4));
+    group.bench_function("reference", |b| {
+        let mut i = 0;
+        b.iter(|| {
+            let (q, qd) = &dyn_states[i];
+            i = (i + 1) % STATES;
+            let g = reference::mass_matrix(black_box(&occ), black_box(q));
+            let f = reference::f_free(black_box(&occ), black_box(q), black_box(qd));
+            black_box((g, f));
+        });
+    });
+    group.finish();
+}
+
+/// One generated kernel, called directly on fixed-size arrays.
+fn bench_fixed<const NQ: usize, const NP: usize, const ND: usize, const NG: usize>(
+    group: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    n: usize,
+    derived: impl Fn(&[f64; NP], &mut [f64; ND]),
+    dynamics: impl Fn(&[f64; NQ], &[f64; NQ], &[f64; NP], &[f64; ND], &mut [f64; NG], &mut [f64; NQ]),
+) {
+    let p: [f64; NP] = arr(&params(&occupant(n)));
+    let mut d = [0.0; ND];
+    derived(&p, &mut d);
+    let xs: Vec<([f64; NQ], [f64; NQ])> = states(n)
+        .iter()
+        .map(|(q, qd)| (arr(q.as_slice()), arr(qd.as_slice())))
+        .collect();
+    group.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
+        let (mut g, mut f) = ([0.0; NG], [0.0; NQ]);
+        let mut i = 0;
+        b.iter(|| {
+            let (q, qd) = &xs[i];
+            i = (i + 1) % STATES;
+            dynamics(
+                black_box(q),
+                black_box(qd),
+                black_box(&p),
+                black_box(&d),
+                &mut g,
+                &mut f,
+            );
+            black_box((&mut g, &mut f));
+        });
+    });
+}
+
+fn bench_by_n(c: &mut Criterion) {
+    let mut group = c.benchmark_group("kernel_by_n");
+    bench_fixed(&mut group, 1, torso1::derived, torso1::dynamics);
+    bench_fixed(&mut group, 2, torso2::derived, torso2::dynamics);
+    bench_fixed(&mut group, 3, torso3::derived, torso3::dynamics);
+    bench_fixed(&mut group, 4, torso4::derived, torso4::dynamics);
+    bench_fixed(&mut group, 5, torso5::derived, torso5::dynamics);
+    group.finish();
+}
+
+criterion_group!(benches, bench_n3, bench_by_n);
+criterion_main!(benches);
