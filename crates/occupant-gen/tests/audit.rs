@@ -1,0 +1,40 @@
+//! The audit report is deterministic (two independent derivations give the same bytes)
+//! and labels every output: each entry of G's upper triangle, each f_free row, each
+//! joint-vector value, by the names of the roadmap.
+
+use occupant_gen::{Layout, Model, audit};
+
+#[test]
+fn audit_is_deterministic_and_labels_every_output() {
+    for n in [1, 3] {
+        let a = audit::report(&Model::new(n)).expect("report");
+        let b = audit::report(&Model::new(n)).expect("report");
+        assert!(a == b, "n = {n}: two derivations give different reports");
+        let lay = Layout::new(n);
+        let nq = lay.nq();
+        let g_labels = a
+            .lines()
+            .filter(|l| l.trim_start().starts_with("// G["))
+            .count();
+        assert_eq!(g_labels, nq * (nq + 1) / 2, "n = {n}: G entries labelled");
+        let f_labels = a
+            .lines()
+            .filter(|l| l.trim_start().starts_with("// f_free["))
+            .count();
+        assert_eq!(f_labels, nq, "n = {n}: f_free rows labelled");
+        for c in lay.coordinates() {
+            assert!(
+                a.contains(&format!("// f_free[{}]", c.name)),
+                "n = {n}: no f_free[{}]",
+                c.name
+            );
+        }
+        assert!(
+            a.contains("// neck.D12"),
+            "n = {n}: neck joint vector labelled"
+        );
+        for section in ["(5.1)", "(5.2)", "4.6.2", "4.6.45", "4.7.28", "4.3.6"] {
+            assert!(a.contains(section), "n = {n}: provenance {section} missing");
+        }
+    }
+}
