@@ -257,9 +257,30 @@ impl Writer<'_> {
     }
 }
 
+/// Choices of how to write the code (not what it computes).
+#[derive(Clone, Debug, Default)]
+pub struct EmitOptions {
+    /// A path to a function `fn(f64) -> (f64, f64)` returning `(sin x, cos x)`, used
+    /// wherever both the sine and the cosine of one argument are needed
+    /// (`let (s_x, c_x) = path(x);`). `None` writes `x.sin()` and `x.cos()`, which
+    /// the tape evaluator matches bit for bit. An inlinable pure-Rust `sincos` (such
+    /// as `libm::sincos`) avoids two opaque libm calls, each of which forces every
+    /// live floating-point register to be spilled.
+    pub sincos: Option<String>,
+}
+
+/// Emit one function with default options (see [`emit_function_with`]).
+pub fn emit_function(ctx: &Context, f: &Function) -> Result<EmittedFunction, EmitError> {
+    emit_function_with(ctx, f, &EmitOptions::default())
+}
+
 /// Emit one function: loads of the inputs it uses, the scheduled `let`s, the output
 /// writes, and a doc trailer with its operation counts.
-pub fn emit_function(ctx: &Context, f: &Function) -> Result<EmittedFunction, EmitError> {
+pub fn emit_function_with(
+    ctx: &Context,
+    f: &Function,
+    options: &EmitOptions,
+) -> Result<EmittedFunction, EmitError> {
     let fname = ident(&f.name)?;
     let mut slot_of: HashMap<SymId, (usize, usize)> = HashMap::new();
     for (ai, input) in f.inputs.iter().enumerate() {
@@ -282,13 +303,28 @@ pub fn emit_function(ctx: &Context, f: &Function) -> Result<EmittedFunction, Emi
         .iter()
         .flat_map(|o| o.exprs.iter().copied())
         .collect();
-    let schedule = Schedule::new(ctx, &roots);
+    let mut schedule = Schedule::new(ctx, &roots);
     let pos: HashMap<ExprId, usize> = schedule
         .order
         .iter()
         .enumerate()
         .map(|(k, &e)| (e, k))
         .collect();
+    // sin/cos pairs of one argument: both bound, written once at the first of the two.
+    let mut sincos_partner: HashMap<ExprId, ExprId> = HashMap::new();
+    if options.sincos.is_some() {
+        for &e in &schedule.order {
+            if let Node::Sin(a) = ctx.node(e)
+                && let Some(c) = ctx.find(&Node::Cos(a))
+                && pos.contains_key(&c)
+            {
+                schedule.bindings[pos[&e]] = Binding::Let;
+                schedule.bindings[pos[&c]] = Binding::Let;
+                sincos_partner.insert(e, c);
+                sincos_partner.insert(c, e);
+            }
+        }
+    }
 
     // Names: inputs keep their symbol names; temporaries are named after their origin
     // where that is obvious (`s_q4 = q4.sin()`), numbered otherwise.
@@ -345,11 +381,31 @@ pub fn emit_function(ctx: &Context, f: &Function) -> Result<EmittedFunction, Emi
     };
     let mut lets = Vec::new();
     for (k, &e) in schedule.order.iter().enumerate() {
-        if schedule.bindings[k] == Binding::Let {
-            let n = &writer.names[&e];
-            let (def, _) = writer.definition(e);
-            lets.push(quote!(let #n = #def;));
+        if schedule.bindings[k] != Binding::Let {
+            continue;
         }
+        let n = &writer.names[&e];
+        if let (Some(&other), Some(path)) = (sincos_partner.get(&e), options.sincos.as_deref()) {
+            if other < e {
+                continue; // written with its partner
+            }
+            let (Node::Sin(a) | Node::Cos(a)) = ctx.node(e) else {
+                unreachable!("sincos partners are sines and cosines")
+            };
+            let m = &writer.names[&other];
+            let (s, c) = if matches!(ctx.node(e), Node::Sin(_)) {
+                (n, m)
+            } else {
+                (m, n)
+            };
+            let path: syn::Path =
+                syn::parse_str(path).map_err(|_| EmitError::InvalidIdent(path.to_owned()))?;
+            let arg = writer.operand(a, Prec::Sum);
+            lets.push(quote!(let (#s, #c) = #path(#arg);));
+            continue;
+        }
+        let (def, _) = writer.definition(e);
+        lets.push(quote!(let #n = #def;));
     }
     let mut writes = Vec::new();
     for o in &f.outputs {

@@ -149,6 +149,11 @@ impl Context {
         id
     }
 
+    /// The id of an identical node, if one has been built (no node is created).
+    pub fn find(&self, node: &Node) -> Option<ExprId> {
+        self.intern.get(node).copied()
+    }
+
     /// The symbol called `name`, created on first use. Names are identifiers in the
     /// emitted code, so they must be valid Rust identifiers (checked at emission).
     pub fn symbol(&mut self, name: &str) -> ExprId {

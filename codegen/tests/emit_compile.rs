@@ -11,7 +11,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
-use codegen::emit::{emit_function, format_file};
+use codegen::emit::{EmitOptions, emit_function, emit_function_with, format_file};
 use codegen::{Context, EmitError, ExprId, Function, Input, Output, Tape};
 use common::{NVARS, build, symbols};
 use proptest::strategy::{Strategy, ValueTree};
@@ -208,9 +208,13 @@ fn all_kernels(cx: &mut Context) -> Vec<Kernel> {
 }
 
 fn emit_file(cx: &Context, kernels: &[Kernel]) -> String {
+    emit_file_with(cx, kernels, &EmitOptions::default())
+}
+
+fn emit_file_with(cx: &Context, kernels: &[Kernel], options: &EmitOptions) -> String {
     let mut items = proc_macro2::TokenStream::new();
     for k in kernels {
-        let e = emit_function(cx, &k.function).expect("emission");
+        let e = emit_function_with(cx, &k.function, options).expect("emission");
         let roots = k.roots();
         assert_eq!(e.ops_before_cse, cx.ops_before_cse(&roots));
         assert_eq!(e.ops_after_cse, cx.ops_after_cse(&roots));
@@ -321,11 +325,33 @@ impl Rng {
 
 #[test]
 fn emitted_kernels_compute_what_the_tape_computes() {
+    compiled_matches_tape(&EmitOptions::default(), "", "emit_compile");
+}
+
+/// With a `sincos` path, sine/cosine pairs are written as one call; with a `sincos`
+/// that is `(x.sin(), x.cos())` the results stay bit-identical to the tape.
+#[test]
+fn sincos_pairs_compute_what_the_tape_computes() {
+    let options = EmitOptions {
+        sincos: Some("sc".to_owned()),
+    };
+    let prelude =
+        "/// sin and cos together.\npub fn sc(x: f64) -> (f64, f64) {\n    (x.sin(), x.cos())\n}\n";
+    let file = compiled_matches_tape(&options, prelude, "emit_compile_sincos");
+    assert!(
+        file.contains("= sc("),
+        "no sine/cosine pair was written as one call"
+    );
+}
+
+/// Emit every test kernel with `options` (plus `prelude` items), compile, run and
+/// compare with the tape bit for bit; returns the emitted file.
+fn compiled_matches_tape(options: &EmitOptions, prelude: &str, dir_name: &str) -> String {
     let mut cx = Context::new();
     let kernels = all_kernels(&mut cx);
-    let file = emit_file(&cx, &kernels);
-    let dir = work_dir("emit_compile");
-    std::fs::write(dir.join("kernels.rs"), &file).unwrap();
+    let file = emit_file_with(&cx, &kernels, options);
+    let dir = work_dir(dir_name);
+    std::fs::write(dir.join("kernels.rs"), format!("{file}{prelude}")).unwrap();
     std::fs::write(dir.join("main.rs"), driver(&kernels)).unwrap();
     let (bin, stderr) = compile(&dir);
     assert!(
@@ -407,6 +433,7 @@ fn emitted_kernels_compute_what_the_tape_computes() {
         finite * 2 > compared,
         "only {finite} of {compared} outputs finite"
     );
+    file
 }
 
 #[test]

@@ -76,7 +76,7 @@ pub fn render(m: &Model) -> Result<KernelFile, EmitError> {
             ops_before_cse,
             ops_after_cse,
             lets,
-        } = emit::emit_function(&m.cx, f)?;
+        } = emit::emit_function_with(&m.cx, f, &emit_options())?;
         let cname = format!("{}_OPS", f.name.to_uppercase());
         items.extend(emit::ops_const(
             &cname,
@@ -404,4 +404,13 @@ pub fn kernels_mod(ns: &[usize]) -> Result<String, EmitError> {
         ],
         tokens,
     )
+}
+
+/// How kernels are written: sine/cosine pairs through `libm::sincos`, which inlines
+/// (two opaque libm calls per angle would force the kernel's live registers to be
+/// spilled around each call; measured: 244 → 103 ns per `dynamics` call for n = 3).
+pub fn emit_options() -> emit::EmitOptions {
+    emit::EmitOptions {
+        sincos: Some("libm::sincos".to_owned()),
+    }
 }
