@@ -326,8 +326,46 @@ pub fn emit_function_with(
         }
     }
 
+    // Statement order: output by output, each preceded by the `let`s it still needs
+    // (depth-first, operands in order). Temporaries are then consumed soon after they
+    // are made, which keeps few values live at once (fewer register spills than
+    // computing every `let` before the first output).
+    let is_let = |e: ExprId| schedule.bindings[pos[&e]] == Binding::Let;
+    let mut sequence: Vec<Statement> = Vec::new();
+    let mut done: HashSet<ExprId> = HashSet::new();
+    for (ai, o) in f.outputs.iter().enumerate() {
+        for (k, &root) in o.exprs.iter().enumerate() {
+            let mut stack = vec![(root, false)];
+            while let Some((e, expanded)) = stack.pop() {
+                if done.contains(&e) {
+                    continue;
+                }
+                if !expanded {
+                    stack.push((e, true));
+                    let kids: Vec<ExprId> = ctx.node(e).children().collect();
+                    for c in kids.into_iter().rev() {
+                        if !done.contains(&c) {
+                            stack.push((c, false));
+                        }
+                    }
+                    continue;
+                }
+                done.insert(e);
+                if is_let(e) {
+                    // A sin/cos pair is one statement, written where the first of the two is
+                    // needed (both have the same operand, which is already computed).
+                    if let Some(&partner) = sincos_partner.get(&e) {
+                        done.insert(partner);
+                    }
+                    sequence.push(Statement::Let(e));
+                }
+            }
+            sequence.push(Statement::Write(ai, k, root));
+        }
+    }
+
     // Names: inputs keep their symbol names; temporaries are named after their origin
-    // where that is obvious (`s_q4 = q4.sin()`), numbered otherwise.
+    // where that is obvious (`s_q4 = q4.sin()`), numbered in statement order otherwise.
     let mut taken: HashSet<String> = f
         .inputs
         .iter()
@@ -338,29 +376,18 @@ pub fn emit_function_with(
     let mut loads = Vec::new();
     let mut used_inputs = vec![false; f.inputs.len()];
     let mut counter = 0usize;
-    for (k, &e) in schedule.order.iter().enumerate() {
-        let wanted = match (schedule.bindings[k], ctx.node(e)) {
-            (Binding::Input, Node::Sym(s)) => ctx.symbol_name(s).to_owned(),
-            (Binding::Let, Node::Sin(a)) if ctx.as_symbol(a).is_some() => {
-                format!("s_{}", ctx.symbol_name(ctx.as_symbol(a).expect("symbol")))
-            }
-            (Binding::Let, Node::Cos(a)) if ctx.as_symbol(a).is_some() => {
-                format!("c_{}", ctx.symbol_name(ctx.as_symbol(a).expect("symbol")))
-            }
-            (Binding::Let, _) => {
-                counter += 1;
-                format!("t{counter}")
-            }
-            _ => continue,
-        };
+    let fresh = |wanted: String, taken: &mut HashSet<String>| -> Result<Ident, EmitError> {
         let mut name = wanted.clone();
         let mut extra = 1;
         while !taken.insert(name.clone()) {
             extra += 1;
             name = format!("{wanted}_{extra}");
         }
-        let id = ident(&name)?;
-        if let Node::Sym(s) = ctx.node(e) {
+        ident(&name)
+    };
+    for (k, &e) in schedule.order.iter().enumerate() {
+        if let (Binding::Input, Node::Sym(s)) = (schedule.bindings[k], ctx.node(e)) {
+            let id = fresh(ctx.symbol_name(s).to_owned(), &mut taken)?;
             let &(ai, slot) = slot_of.get(&s).ok_or_else(|| EmitError::SymbolNotInput {
                 function: f.name.clone(),
                 symbol: ctx.symbol_name(s).to_owned(),
@@ -369,7 +396,34 @@ pub fn emit_function_with(
             let arg = ident(&f.inputs[ai].name)?;
             let slot = Literal::usize_unsuffixed(slot);
             loads.push(quote!(let #id = #arg[#slot];));
+            names.insert(e, id);
         }
+    }
+    let let_nodes: Vec<ExprId> = sequence
+        .iter()
+        .flat_map(|st| match *st {
+            Statement::Let(e) => {
+                let mut v = vec![e];
+                v.extend(sincos_partner.get(&e).copied());
+                v
+            }
+            Statement::Write(..) => Vec::new(),
+        })
+        .collect();
+    for e in let_nodes {
+        let wanted = match ctx.node(e) {
+            Node::Sin(a) if ctx.as_symbol(a).is_some() => {
+                format!("s_{}", ctx.symbol_name(ctx.as_symbol(a).expect("symbol")))
+            }
+            Node::Cos(a) if ctx.as_symbol(a).is_some() => {
+                format!("c_{}", ctx.symbol_name(ctx.as_symbol(a).expect("symbol")))
+            }
+            _ => {
+                counter += 1;
+                format!("t{counter}")
+            }
+        };
+        let id = fresh(wanted, &mut taken)?;
         names.insert(e, id);
     }
 
@@ -379,41 +433,43 @@ pub fn emit_function_with(
         pos,
         names,
     };
-    let mut lets = Vec::new();
-    for (k, &e) in schedule.order.iter().enumerate() {
-        if schedule.bindings[k] != Binding::Let {
-            continue;
-        }
-        let n = &writer.names[&e];
-        if let (Some(&other), Some(path)) = (sincos_partner.get(&e), options.sincos.as_deref()) {
-            if other < e {
-                continue; // written with its partner
+    let out_args: Vec<Ident> = f
+        .outputs
+        .iter()
+        .map(|o| ident(&o.name))
+        .collect::<Result<_, _>>()?;
+    let mut body = Vec::new();
+    for st in &sequence {
+        match *st {
+            Statement::Let(e) => {
+                let n = &writer.names[&e];
+                if let (Some(&other), Some(path)) =
+                    (sincos_partner.get(&e), options.sincos.as_deref())
+                {
+                    let (Node::Sin(a) | Node::Cos(a)) = ctx.node(e) else {
+                        unreachable!("sincos partners are sines and cosines")
+                    };
+                    let m = &writer.names[&other];
+                    let (s, c) = if matches!(ctx.node(e), Node::Sin(_)) {
+                        (n, m)
+                    } else {
+                        (m, n)
+                    };
+                    let path: syn::Path = syn::parse_str(path)
+                        .map_err(|_| EmitError::InvalidIdent(path.to_owned()))?;
+                    let arg = writer.operand(a, Prec::Sum);
+                    body.push(quote!(let (#s, #c) = #path(#arg);));
+                } else {
+                    let (def, _) = writer.definition(e);
+                    body.push(quote!(let #n = #def;));
+                }
             }
-            let (Node::Sin(a) | Node::Cos(a)) = ctx.node(e) else {
-                unreachable!("sincos partners are sines and cosines")
-            };
-            let m = &writer.names[&other];
-            let (s, c) = if matches!(ctx.node(e), Node::Sin(_)) {
-                (n, m)
-            } else {
-                (m, n)
-            };
-            let path: syn::Path =
-                syn::parse_str(path).map_err(|_| EmitError::InvalidIdent(path.to_owned()))?;
-            let arg = writer.operand(a, Prec::Sum);
-            lets.push(quote!(let (#s, #c) = #path(#arg);));
-            continue;
-        }
-        let (def, _) = writer.definition(e);
-        lets.push(quote!(let #n = #def;));
-    }
-    let mut writes = Vec::new();
-    for o in &f.outputs {
-        let arg = ident(&o.name)?;
-        for (k, &e) in o.exprs.iter().enumerate() {
-            let (v, _) = writer.expr(e);
-            let k = Literal::usize_unsuffixed(k);
-            writes.push(quote!(#arg[#k] = #v;));
+            Statement::Write(ai, k, e) => {
+                let arg = &out_args[ai];
+                let (v, _) = writer.expr(e);
+                let k = Literal::usize_unsuffixed(k);
+                body.push(quote!(#arg[#k] = #v;));
+            }
         }
     }
 
@@ -447,8 +503,7 @@ pub fn emit_function_with(
         #(#[doc = #doc])*
         pub fn #fname(#(#params),*) {
             #(#loads)*
-            #(#lets)*
-            #(#writes)*
+            #(#body)*
         }
     };
     Ok(EmittedFunction {
@@ -457,6 +512,14 @@ pub fn emit_function_with(
         ops_after_cse,
         lets: let_count,
     })
+}
+
+/// One statement of an emitted function body.
+enum Statement {
+    /// `let name = definition;` (or the `sincos` pair statement).
+    Let(ExprId),
+    /// `output[k] = expression;` for output argument `.0`, slot `.1`.
+    Write(usize, usize, ExprId),
 }
 
 /// The doc trailer of an emitted function (as SD/FAST ends each routine).
