@@ -267,6 +267,11 @@ pub struct EmitOptions {
     /// as `libm::sincos`) avoids two opaque libm calls, each of which forces every
     /// live floating-point register to be spilled.
     pub sincos: Option<String>,
+    /// The order in which output arguments are computed, as indices into
+    /// [`Function::outputs`] (the signature keeps its order); unlisted outputs follow in
+    /// their own order, out-of-range indices are ignored. Which order spills fewer
+    /// registers depends on the function; measure.
+    pub compute_order: Vec<usize>,
 }
 
 /// Emit one function with default options (see [`emit_function_with`]).
@@ -333,7 +338,20 @@ pub fn emit_function_with(
     let is_let = |e: ExprId| schedule.bindings[pos[&e]] == Binding::Let;
     let mut sequence: Vec<Statement> = Vec::new();
     let mut done: HashSet<ExprId> = HashSet::new();
-    for (ai, o) in f.outputs.iter().enumerate() {
+    // Listed outputs first (indices out of range ignored), then any not listed.
+    let mut compute_order: Vec<usize> = Vec::new();
+    for i in options
+        .compute_order
+        .iter()
+        .copied()
+        .chain(0..f.outputs.len())
+    {
+        if i < f.outputs.len() && !compute_order.contains(&i) {
+            compute_order.push(i);
+        }
+    }
+    for ai in compute_order {
+        let o = &f.outputs[ai];
         for (k, &root) in o.exprs.iter().enumerate() {
             let mut stack = vec![(root, false)];
             while let Some((e, expanded)) = stack.pop() {

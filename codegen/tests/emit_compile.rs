@@ -334,6 +334,7 @@ fn emitted_kernels_compute_what_the_tape_computes() {
 fn sincos_pairs_compute_what_the_tape_computes() {
     let options = EmitOptions {
         sincos: Some("sc".to_owned()),
+        compute_order: vec![2, 0, 1],
     };
     let prelude =
         "/// sin and cos together.\npub fn sc(x: f64) -> (f64, f64) {\n    (x.sin(), x.cos())\n}\n";

@@ -95,7 +95,7 @@ fn label(m: &Model, f: &str, arg: &str, k: usize) -> String {
 
 /// The body of one function with a comment line naming each output before it is set.
 fn annotated_body(m: &Model, f: &Function) -> Result<String, EmitError> {
-    let e = emit::emit_function_with(&m.cx, f, &emit_options())?;
+    let e = emit::emit_function_with(&m.cx, f, &emit_options(&f.name))?;
     let text = emit::format_file(&[], e.tokens)?;
     let outs: Vec<&str> = f.outputs.iter().map(|o| o.name.as_str()).collect();
     let mut out = String::new();
@@ -123,7 +123,7 @@ pub fn report(m: &Model) -> Result<String, EmitError> {
     let fns = functions(m);
     let mut ops = Vec::new();
     for f in &fns {
-        let e = emit::emit_function_with(&m.cx, f, &emit_options())?;
+        let e = emit::emit_function_with(&m.cx, f, &emit_options(&f.name))?;
         ops.push((f.name.clone(), e.ops_before_cse, e.ops_after_cse, e.lets));
     }
     let mut s = String::new();

@@ -83,13 +83,16 @@ fn to_inertial(cx: &mut Context, f: &Frame, v: V3) -> V3 {
     vec3::mul_transpose(cx, &f.a, v)
 }
 
-/// Velocity of a lever `c` fixed in a rotating body, in body axes: `Ω × c`; and its
-/// acceleration at `q̈ = 0`: `Ω × (Ω × c) + Ω̇⁰ × c`.
-fn lever_acceleration(cx: &mut Context, omega: V3, omega_dot: V3, c: V3) -> V3 {
-    let v = vec3::cross(cx, omega, c);
-    let a1 = vec3::cross(cx, omega, v);
-    let a2 = vec3::cross(cx, omega_dot, c);
-    vec3::add(cx, a1, a2)
+/// Acceleration at `q̈ = 0` of a lever `c` fixed in a rotating body, in body axes:
+/// `Ω × (Ω × c) + Ω̇⁰ × c`, written as `Ω (Ω·c) - c |Ω|² + Ω̇⁰ × c` with `|Ω|²`
+/// shared by the body's levers.
+fn lever_acceleration(cx: &mut Context, omega: V3, omega_sq: ExprId, omega_dot: V3, c: V3) -> V3 {
+    let oc = vec3::dot(cx, omega, c);
+    let centripetal = vec3::scale(cx, oc, omega);
+    let radial = vec3::scale(cx, omega_sq, c);
+    let centripetal = vec3::sub(cx, centripetal, radial);
+    let tangential = vec3::cross(cx, omega_dot, c);
+    vec3::add(cx, centripetal, tangential)
 }
 
 impl Dynamics {
@@ -99,14 +102,11 @@ impl Dynamics {
         let lay = k.layout;
         let nq = lay.nq();
         let zero = cx.zero();
-        // d/dt at q̈ = 0: each coordinate moves at its rate, rates are held.
-        let pairs: Vec<(ExprId, ExprId)> = k.q.iter().copied().zip(k.qd.iter().copied()).collect();
-        let along_qdot = cx.direction(&pairs);
-
         let frames: Vec<&Frame> = k.torso.iter().chain(std::iter::once(&k.head)).collect();
-        let omega_dot: Vec<V3> = frames
+        let omega_dot: Vec<V3> = frames.iter().map(|f| f.omega_dot).collect();
+        let omega_sq: Vec<ExprId> = frames
             .iter()
-            .map(|f| f.omega.map(|w| cx.tangent(w, along_qdot)))
+            .map(|f| vec3::dot(cx, f.omega, f.omega))
             .collect();
         let lev: Vec<Levers> = (1..=n).map(|j| levers(cx, k, j)).collect();
         let nu_body = k.neck_lever(cx);
@@ -153,7 +153,7 @@ impl Dynamics {
                 let v = vec3::cross(cx, om, own);
                 let v = to_inertial(cx, frames[i], v);
                 velocities.push(vec3::add(cx, jv, v));
-                let a = lever_acceleration(cx, om, omd, own);
+                let a = lever_acceleration(cx, om, omega_sq[i], omd, own);
                 let a = to_inertial(cx, frames[i], a);
                 accel0.push(vec3::add(cx, ja, a));
             }
@@ -161,7 +161,7 @@ impl Dynamics {
                 let v = vec3::cross(cx, om, b);
                 let v = to_inertial(cx, frames[i], v);
                 jv = vec3::add(cx, jv, v);
-                let a = lever_acceleration(cx, om, omd, b);
+                let a = lever_acceleration(cx, om, omega_sq[i], omd, b);
                 let a = to_inertial(cx, frames[i], a);
                 ja = vec3::add(cx, ja, a);
             }
@@ -178,13 +178,13 @@ impl Dynamics {
             let v_head = to_inertial(cx, &k.head, v_head);
             let v = vec3::add(cx, v1, v_neck);
             velocities.push(vec3::add(cx, v, v_head));
-            let a_neck = lever_acceleration(cx, om1, omd1, nu_body);
+            let a_neck = lever_acceleration(cx, om1, omega_sq[0], omd1, nu_body);
             let cor = vec3::cross(cx, om1, nd);
             let two = cx.constant(2.0);
             let cor = vec3::scale(cx, two, cor);
             let a_neck = vec3::add(cx, a_neck, cor);
             let a_neck = to_inertial(cx, frames[0], a_neck);
-            let a_head = lever_acceleration(cx, k.head.omega, omega_dot[n], h_body);
+            let a_head = lever_acceleration(cx, k.head.omega, omega_sq[n], omega_dot[n], h_body);
             let a_head = to_inertial(cx, &k.head, a_head);
             accel0.push(vec3::add(cx, a_neck, a_head));
         }

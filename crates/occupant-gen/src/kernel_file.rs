@@ -76,7 +76,7 @@ pub fn render(m: &Model) -> Result<KernelFile, EmitError> {
             ops_before_cse,
             ops_after_cse,
             lets,
-        } = emit::emit_function_with(&m.cx, f, &emit_options())?;
+        } = emit::emit_function_with(&m.cx, f, &emit_options(&f.name))?;
         let cname = format!("{}_OPS", f.name.to_uppercase());
         items.extend(emit::ops_const(
             &cname,
@@ -406,11 +406,17 @@ pub fn kernels_mod(ns: &[usize]) -> Result<String, EmitError> {
     )
 }
 
-/// How kernels are written: sine/cosine pairs through `libm::sincos`, which inlines
-/// (two opaque libm calls per angle would force the kernel's live registers to be
-/// spilled around each call; measured: 244 → 103 ns per `dynamics` call for n = 3).
-pub fn emit_options() -> emit::EmitOptions {
+/// How kernel function `name` is written: sine/cosine pairs through one
+/// `libm::sincos` call (pure Rust, so results do not depend on the platform's libm;
+/// one call per angle instead of two: n = 3 `dynamics` 4,535 → 3,921 instructions), and
+/// for `dynamics` f before G (shorter live ranges: 3,787 → 3,674 instructions).
+pub fn emit_options(name: &str) -> emit::EmitOptions {
     emit::EmitOptions {
         sincos: Some("libm::sincos".to_owned()),
+        compute_order: if name == "dynamics" {
+            vec![1, 0]
+        } else {
+            Vec::new()
+        },
     }
 }

@@ -49,6 +49,10 @@ pub struct Frame {
     pub w_body: [V3; 3],
     /// Inertial partial angular velocities (the axes of the three rotations).
     pub w_inertial: [V3; 3],
+    /// Body-axis angular acceleration at zero Euler-angle accelerations,
+    /// `Ω̇⁰ = (∂Ω/∂(ψ,θ,φ)) · (ψ̇,θ̇,φ̇)`, written with the products already in `A`
+    /// (the engine's `tangent` gives the same value with a few more operations).
+    pub omega_dot: V3,
 }
 
 /// The symbols of the model and its bodies' frames.
@@ -226,10 +230,36 @@ pub fn frame(cx: &mut Context, angles: V3, rates: V3) -> Frame {
     }
     let nsp = cx.neg(sp);
     let w_inertial = [[zero, zero, one], [nsp, cp, zero], a[0]];
+    // Ω̇⁰_x = -ψ̇θ̇ cθ, Ω̇⁰_y = ψ̇φ̇ cθcφ - ψ̇θ̇ sθsφ - θ̇φ̇ sφ,
+    // Ω̇⁰_z = -(ψ̇φ̇ cθsφ + ψ̇θ̇ sθcφ) - θ̇φ̇ cφ.
+    let [dpsi, dtheta, dphi] = rates;
+    let u = m(cx, dpsi, dtheta);
+    let v = m(cx, dtheta, dphi);
+    let w = m(cx, dpsi, dphi);
+    let ox = {
+        let x = m(cx, u, ct);
+        cx.neg(x)
+    };
+    let oy = {
+        let x = m(cx, w, a22);
+        let y = m(cx, u, sfst);
+        let z = m(cx, v, sf);
+        let xy = cx.sub(x, y);
+        cx.sub(xy, z)
+    };
+    let oz = {
+        let x = m(cx, w, a12);
+        let y = m(cx, u, cfst);
+        let z = m(cx, v, cf);
+        let xy = cx.add(x, y);
+        let nxy = cx.neg(xy);
+        cx.sub(nxy, z)
+    };
     Frame {
         a,
         omega,
         w_body,
         w_inertial,
+        omega_dot: [ox, oy, oz],
     }
 }

@@ -57,7 +57,7 @@
 //! | function | before CSE | after CSE | add | mul | div | neg | trig | sqrt | lets |
 //! |---|---|---|---|---|---|---|---|---|---|
 //! | `derived` | 18 | 16 | 5 | 11 | 0 | 0 | 0 | 0 | 2 |
-//! | `dynamics` | 20717 | 606 | 199 | 376 | 0 | 19 | 12 | 0 | 133 |
+//! | `dynamics` | 22237 | 602 | 201 | 370 | 0 | 19 | 12 | 0 | 131 |
 //! | `joint_vectors` | 2121 | 259 | 90 | 155 | 0 | 2 | 12 | 0 | 69 |
 //! | `bodies` | 518 | 149 | 56 | 81 | 0 | 0 | 12 | 0 | 46 |
 //! | `energy_momentum` | 2135 | 253 | 98 | 142 | 0 | 1 | 12 | 0 | 69 |
@@ -222,8 +222,8 @@ pub fn derived(p: &[f64; 13], d: &mut [f64; 9]) {
     d[8] = izz_h + m_h * t2;
 }
 pub const DYNAMICS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
-    add: 199,
-    mul: 376,
+    add: 201,
+    mul: 370,
     div: 0,
     neg: 19,
     trig: 12,
@@ -236,10 +236,10 @@ pub const DYNAMICS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 4423 | 9370 | 0 | 19 | 6905 | 0 | 20717 |
-/// | after CSE | 199 | 376 | 0 | 19 | 12 | 0 | 606 |
+/// | before CSE | 4927 | 10170 | 0 | 19 | 7121 | 0 | 22237 |
+/// | after CSE | 201 | 370 | 0 | 19 | 12 | 0 | 602 |
 ///
-/// 133 `let` statements.
+/// 131 `let` statements.
 pub fn dynamics(
     q: &[f64; 12],
     qd: &[f64; 12],
@@ -286,232 +286,230 @@ pub fn dynamics(
     let d6 = d[6];
     let d7 = d[7];
     let d8 = d[8];
+    let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
+    let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
+    let t1 = c_psi_h * c_theta_h;
+    let t2 = phi_h_dot - psi_h_dot * s_theta_h;
+    let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
+    let t3 = c_theta_h * c_phi_h;
+    let t4 = psi_h_dot * t3 - theta_h_dot * s_phi_h;
+    let t5 = d_h * t2 - r_h * t4;
+    let t6 = c_theta_h * s_phi_h;
+    let t7 = psi_h_dot * t6 + theta_h_dot * c_phi_h;
+    let t8 = t2 * t2 + t7 * t7 + t4 * t4;
+    let t9 = psi_h_dot * phi_h_dot;
+    let t10 = s_theta_h * s_phi_h;
+    let t11 = psi_h_dot * theta_h_dot;
+    let t12 = theta_h_dot * phi_h_dot;
+    let t13 = t3 * t9 - t10 * t11 - s_phi_h * t12;
+    let t14 = t2 * t5 - d_h * t8 - r_h * t13;
+    let t15 = s_theta_h * c_phi_h;
+    let t16 = c_phi_h * t12 + (t6 * t9 + t15 * t11);
+    let t17 = c_theta_h * t11;
+    let t18 = t7 * t5 - (d_h * t16 + r_h * t17);
+    let t19 = c_psi_h * t15 + s_psi_h * s_phi_h;
+    let t20 = t4 * t5 + r_h * t8 - d_h * t13;
+    let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
+    let (s_theta_1, c_theta_1) = libm::sincos(theta_1);
+    let t21 = c_psi_1 * c_theta_1;
+    let (s_phi_1, c_phi_1) = libm::sincos(phi_1);
+    let t22 = c_theta_1 * s_phi_1;
+    let t23 = psi_1_dot * t22 + theta_1_dot * c_phi_1;
+    let t24 = c_theta_1 * c_phi_1;
+    let t25 = psi_1_dot * t24 - theta_1_dot * s_phi_1;
+    let t26 = phi_1_dot - psi_1_dot * s_theta_1;
+    let t27 = nx - t_0;
+    let t28 = nz + d0;
+    let t29 = t26 * t27 + ny * t23 + t25 * t28;
+    let t30 = t26 * t26 + t23 * t23 + t25 * t25;
+    let t31 = theta_1_dot * phi_1_dot;
+    let t32 = psi_1_dot * phi_1_dot;
+    let t33 = s_theta_1 * c_phi_1;
+    let t34 = psi_1_dot * theta_1_dot;
+    let t35 = c_phi_1 * t31 + (t22 * t32 + t33 * t34);
+    let t36 = s_theta_1 * s_phi_1;
+    let t37 = t24 * t32 - t36 * t34 - s_phi_1 * t31;
+    let t38 = 2.0 * (nz_dot * t23 - ny_dot * t25)
+        + (t26 * t29 - t30 * t27 + (ny * t35 + t37 * t28));
+    let t39 = c_psi_1 * t36 - s_psi_1 * c_phi_1;
+    let t40 = c_theta_1 * t34;
+    let t41 = 2.0 * (nx_dot * t25 - nz_dot * t26)
+        + (t23 * t29 - ny * t30 + (t40 * t28 - t35 * t27));
+    let t42 = c_psi_1 * t33 + s_psi_1 * s_phi_1;
+    let t43 = 2.0 * (ny_dot * t26 - nx_dot * t23)
+        + (t25 * t29 - t30 * t28 - (ny * t40 + t37 * t27));
+    let t44 = t1 * t14 + (c_psi_h * t10 - s_psi_h * c_phi_h) * t18 + t19 * t20
+        + (t21 * t38 + t39 * t41 + t42 * t43);
+    let t45 = m_h * t44;
+    f[0] = -t45;
+    let t46 = s_psi_h * c_theta_h;
+    let t47 = s_psi_h * t15 - c_psi_h * s_phi_h;
+    let t48 = s_psi_1 * c_theta_1;
+    let t49 = s_psi_1 * t36 + c_psi_1 * c_phi_1;
+    let t50 = s_psi_1 * t33 - c_psi_1 * s_phi_1;
+    let t51 = t46 * t14 + (s_psi_h * t10 + c_psi_h * c_phi_h) * t18 + t47 * t20
+        + (t48 * t38 + t49 * t41 + t50 * t43);
+    let t52 = m_h * t51;
+    f[1] = -t52;
+    let t53 = m_h
+        * (g_2
+            - (t6 * t18 - s_theta_h * t14 + t3 * t20
+                + (t22 * t41 - s_theta_1 * t38 + t24 * t43)));
+    f[2] = d1 + t53;
+    let t54 = iyy_1 * t23;
+    let t55 = ixx_1 * t26;
+    let t56 = izz_1 * t35 - (t26 * t54 - t23 * t55);
+    let t57 = izz_1 * t25;
+    let t58 = ixx_1 * t40 - (t23 * t57 - t25 * t54);
+    let t59 = iyy_1 * t37 + (t25 * t55 - t26 * t57);
+    let t60 = t48 * t27 + ny * t49 + t50 * t28;
+    let t61 = t21 * t27 + ny * t39 + t42 * t28;
+    let t62 = t60 * t45 - t61 * t52;
+    f[3] = t24 * t56 - (s_theta_1 * t58 + t22 * t59) + t62;
+    let t63 = ny * t22 - s_theta_1 * t27 + t24 * t28;
+    let t64 = t60 * t53 + t63 * t52;
+    let t65 = t63 * t45 + t61 * t53;
+    f[4] = -(c_phi_1 * t59 + s_phi_1 * t56 + (s_psi_1 * t64 + c_psi_1 * t65));
+    f[5] = t58 + (t21 * t64 - t48 * t65 - s_theta_1 * t62);
+    let t66 = iyy_h * t7;
+    let t67 = ixx_h * t2;
+    let t68 = izz_h * t16 - (t2 * t66 - t7 * t67);
+    let t69 = izz_h * t4;
+    let t70 = ixx_h * t17 - (t7 * t69 - t4 * t66);
+    let t71 = iyy_h * t13 + (t4 * t67 - t2 * t69);
+    let t72 = d_h * t46 - r_h * t47;
+    let t73 = d_h * t1 - r_h * t19;
+    let t74 = t72 * t45 - t73 * t52;
+    f[6] = t3 * t68 - (s_theta_h * t70 + t6 * t71) + t74;
+    let t75 = d_h * s_theta_h + r_h * t3;
+    let t76 = t75 * t45 - t73 * t53;
+    let t77 = t72 * t53 - t75 * t52;
+    f[7] = c_psi_h * t76 - s_psi_h * t77 - (c_phi_h * t71 + s_phi_h * t68);
+    f[8] = t70 + (t1 * t77 + t46 * t76 - s_theta_h * t74);
+    f[9] = -(t21 * t45 + t48 * t52 + s_theta_1 * t53);
+    f[10] = t22 * t53 - (t39 * t45 + t49 * t52);
+    f[11] = t24 * t53 - (t42 * t45 + t50 * t52);
     g[0] = d2;
     g[1] = 0.0;
     g[2] = 0.0;
-    let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
-    let (s_theta_1, c_theta_1) = libm::sincos(theta_1);
-    let t1 = s_psi_1 * c_theta_1;
-    let t2 = nx - t_0;
-    let t3 = m_h * t2;
-    let (s_phi_1, c_phi_1) = libm::sincos(phi_1);
-    let t4 = s_theta_1 * s_phi_1;
-    let t5 = s_psi_1 * t4 + c_psi_1 * c_phi_1;
-    let t6 = ny * m_h;
-    let t7 = s_theta_1 * c_phi_1;
-    let t8 = s_psi_1 * t7 - c_psi_1 * s_phi_1;
-    let t9 = nz + d0;
-    let t10 = m_h * t9;
-    let t11 = t1 * t3 + t5 * t6 + t8 * t10;
-    g[3] = -t11;
-    let t12 = c_theta_1 * s_phi_1;
-    let t13 = c_theta_1 * c_phi_1;
-    let t14 = t12 * t6 - s_theta_1 * t3 + t13 * t10;
-    g[4] = c_psi_1 * t14;
-    g[5] = t1 * t14 + s_theta_1 * t11;
-    let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
-    let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
-    let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
-    let t15 = s_theta_h * c_phi_h;
-    let t16 = s_psi_h * t15 - c_psi_h * s_phi_h;
-    let t17 = t16 * d4;
-    let t18 = s_psi_h * c_theta_h;
-    let t19 = t18 * d3;
-    let t20 = t17 - t19;
-    g[6] = t20;
-    let t21 = c_theta_h * c_phi_h;
-    let t22 = s_theta_h * d3 + t21 * d4;
-    let t23 = c_psi_h * t22;
-    g[7] = -t23;
-    let t24 = t19 - t17;
-    let t25 = s_theta_h * t24 - t18 * t22;
-    g[8] = t25;
-    let t26 = c_psi_1 * c_theta_1;
-    g[9] = m_h * t26;
-    let t27 = c_psi_1 * t4 - s_psi_1 * c_phi_1;
-    g[10] = m_h * t27;
-    let t28 = c_psi_1 * t7 + s_psi_1 * s_phi_1;
-    g[11] = m_h * t28;
+    let t78 = m_h * t27;
+    let t79 = ny * m_h;
+    let t80 = m_h * t28;
+    let t81 = t48 * t78 + t49 * t79 + t50 * t80;
+    g[3] = -t81;
+    let t82 = t22 * t79 - s_theta_1 * t78 + t24 * t80;
+    g[4] = c_psi_1 * t82;
+    g[5] = t48 * t82 + s_theta_1 * t81;
+    let t83 = t47 * d4;
+    let t84 = t46 * d3;
+    let t85 = t83 - t84;
+    g[6] = t85;
+    let t86 = s_theta_h * d3 + t3 * d4;
+    let t87 = c_psi_h * t86;
+    g[7] = -t87;
+    let t88 = t84 - t83;
+    let t89 = s_theta_h * t88 - t46 * t86;
+    g[8] = t89;
+    g[9] = m_h * t21;
+    g[10] = m_h * t39;
+    g[11] = m_h * t42;
     g[12] = d2;
     g[13] = 0.0;
-    let t29 = t26 * t3 + t27 * t6 + t28 * t10;
-    g[14] = t29;
-    g[15] = s_psi_1 * t14;
-    g[16] = -(s_theta_1 * t29 + t26 * t14);
-    let t30 = c_psi_h * c_theta_h;
-    let t31 = c_psi_h * t15 + s_psi_h * s_phi_h;
-    let t32 = t30 * d3 - t31 * d4;
-    g[17] = t32;
-    let t33 = s_psi_h * t22;
-    g[18] = -t33;
-    let t34 = t30 * t22 - s_theta_h * t32;
-    g[19] = t34;
-    g[20] = m_h * t1;
-    g[21] = m_h * t5;
-    g[22] = m_h * t8;
+    let t90 = t21 * t78 + t39 * t79 + t42 * t80;
+    g[14] = t90;
+    g[15] = s_psi_1 * t82;
+    g[16] = -(s_theta_1 * t90 + t21 * t82);
+    let t91 = t1 * d3 - t19 * d4;
+    g[17] = t91;
+    let t92 = s_psi_h * t86;
+    g[18] = -t92;
+    let t93 = t1 * t86 - s_theta_h * t91;
+    g[19] = t93;
+    g[20] = m_h * t48;
+    g[21] = m_h * t49;
+    g[22] = m_h * t50;
     g[23] = d2;
     g[24] = 0.0;
-    g[25] = -(s_psi_1 * t11 + c_psi_1 * t29);
-    g[26] = t26 * t11 - t1 * t29;
+    g[25] = -(s_psi_1 * t81 + c_psi_1 * t90);
+    g[26] = t21 * t81 - t48 * t90;
     g[27] = 0.0;
-    let t35 = s_psi_h * t24 + c_psi_h * t32;
-    g[28] = -t35;
-    let t36 = t30 * t24 - t18 * t32;
-    g[29] = t36;
+    let t94 = s_psi_h * t88 + c_psi_h * t91;
+    g[28] = -t94;
+    let t95 = t1 * t88 - t46 * t91;
+    g[29] = t95;
     g[30] = -(m_h * s_theta_1);
-    g[31] = m_h * t12;
-    g[32] = m_h * t13;
-    let t37 = m_h * (ny * t2);
-    let t38 = ny * ny;
-    let t39 = t9 * t9;
-    let t40 = ixx_1 + m_h * (t38 + t39);
-    let t41 = m_h * (t2 * t9);
-    let t42 = t12 * t37 + s_theta_1 * t40 + t13 * t41;
-    let t43 = t2 * t2;
-    let t44 = iyy_1 + m_h * (t43 + t39);
-    let t45 = m_h * (ny * t9);
-    let t46 = izz_1 + m_h * (t43 + t38);
-    let t47 = s_theta_1 * t42 + t12 * (s_theta_1 * t37 + t12 * t44 - t13 * t45)
-        + t13 * (t13 * t46 + (s_theta_1 * t41 - t12 * t45));
-    g[33] = t47;
-    let t48 = c_phi_1 * t44 + s_phi_1 * t45;
-    let t49 = s_phi_1 * t41 - c_phi_1 * t37;
-    let t50 = s_phi_1 * t46 + c_phi_1 * t45;
-    g[34] = t12 * t48 - s_theta_1 * t49 - t13 * t50;
-    g[35] = -t42;
-    let t51 = t26 * t2 + ny * t27 + t28 * t9;
-    let t52 = t1 * t2 + ny * t5 + t8 * t9;
-    g[36] = t51 * t32 - t52 * t20;
-    g[37] = t52 * t23 - t51 * t33;
-    g[38] = t51 * t34 - t52 * t25;
-    g[39] = m_h * (t12 * t9 - ny * t13);
-    g[40] = m_h * (t13 * t2 + s_theta_1 * t9);
-    g[41] = -(m_h * (ny * s_theta_1 + t12 * t2));
-    g[42] = c_phi_1 * t48 + s_phi_1 * t50;
-    g[43] = t49;
-    let t53 = ny * t12 - s_theta_1 * t2 + t13 * t9;
-    let t54 = c_psi_1 * t53;
-    let t55 = s_psi_1 * t53;
-    g[44] = t20 * t54 + t32 * t55;
-    let t56 = s_psi_1 * t52 + c_psi_1 * t51;
-    g[45] = t35 * t56 - (t23 * t54 + t33 * t55);
-    g[46] = t25 * t54 + t34 * t55 - t36 * t56;
-    g[47] = m_h * (ny * s_phi_1 + c_phi_1 * t9);
-    g[48] = -(m_h * (s_phi_1 * t2));
-    g[49] = -(m_h * (c_phi_1 * t2));
-    g[50] = t40;
-    let t57 = t1 * t53 + s_theta_1 * t52;
-    let t58 = s_theta_1 * t51 + t26 * t53;
-    g[51] = t20 * t57 - t32 * t58;
-    let t59 = t26 * t52 - t1 * t51;
-    g[52] = t33 * t58 - t23 * t57 - t35 * t59;
-    g[53] = t25 * t57 - t34 * t58 + t36 * t59;
+    g[31] = m_h * t22;
+    g[32] = m_h * t24;
+    let t96 = m_h * (ny * t27);
+    let t97 = ny * ny;
+    let t98 = t28 * t28;
+    let t99 = ixx_1 + m_h * (t97 + t98);
+    let t100 = m_h * (t27 * t28);
+    let t101 = t22 * t96 + s_theta_1 * t99 + t24 * t100;
+    let t102 = t27 * t27;
+    let t103 = iyy_1 + m_h * (t102 + t98);
+    let t104 = m_h * (ny * t28);
+    let t105 = izz_1 + m_h * (t102 + t97);
+    let t106 = s_theta_1 * t101 + t22 * (s_theta_1 * t96 + t22 * t103 - t24 * t104)
+        + t24 * (t24 * t105 + (s_theta_1 * t100 - t22 * t104));
+    g[33] = t106;
+    let t107 = c_phi_1 * t103 + s_phi_1 * t104;
+    let t108 = s_phi_1 * t100 - c_phi_1 * t96;
+    let t109 = s_phi_1 * t105 + c_phi_1 * t104;
+    g[34] = t22 * t107 - s_theta_1 * t108 - t24 * t109;
+    g[35] = -t101;
+    g[36] = t61 * t91 - t60 * t85;
+    g[37] = t60 * t87 - t61 * t92;
+    g[38] = t61 * t93 - t60 * t89;
+    g[39] = m_h * (t22 * t28 - ny * t24);
+    g[40] = m_h * (t24 * t27 + s_theta_1 * t28);
+    g[41] = -(m_h * (ny * s_theta_1 + t22 * t27));
+    g[42] = c_phi_1 * t107 + s_phi_1 * t109;
+    g[43] = t108;
+    let t110 = c_psi_1 * t63;
+    let t111 = s_psi_1 * t63;
+    g[44] = t85 * t110 + t91 * t111;
+    let t112 = s_psi_1 * t60 + c_psi_1 * t61;
+    g[45] = t94 * t112 - (t87 * t110 + t92 * t111);
+    g[46] = t89 * t110 + t93 * t111 - t95 * t112;
+    g[47] = m_h * (ny * s_phi_1 + c_phi_1 * t28);
+    g[48] = -(m_h * (s_phi_1 * t27));
+    g[49] = -(m_h * (c_phi_1 * t27));
+    g[50] = t99;
+    let t113 = t48 * t63 + s_theta_1 * t60;
+    let t114 = s_theta_1 * t61 + t21 * t63;
+    g[51] = t85 * t113 - t91 * t114;
+    let t115 = t21 * t60 - t48 * t61;
+    g[52] = t92 * t114 - t87 * t113 - t94 * t115;
+    g[53] = t89 * t113 - t93 * t114 + t95 * t115;
     g[54] = 0.0;
-    g[55] = -t10;
-    g[56] = t6;
-    let t60 = c_theta_h * s_phi_h;
-    let t61 = t21 * d5 - s_theta_h * d6;
-    g[57] = t60 * (t60 * d7) - s_theta_h * t61 + t21 * (t21 * d8 - s_theta_h * d5);
-    let t62 = s_phi_h * d5;
-    let t63 = c_phi_h * d7;
-    let t64 = s_phi_h * d8;
-    g[58] = s_theta_h * t62 + t60 * t63 - t21 * t64;
-    g[59] = t61;
-    g[60] = t26 * t20 + t1 * t32;
-    g[61] = t27 * t20 + t5 * t32;
-    g[62] = t28 * t20 + t8 * t32;
-    g[63] = c_phi_h * t63 + s_phi_h * t64;
-    g[64] = -t62;
-    g[65] = s_theta_1 * t35 - (t26 * t23 + t1 * t33);
-    g[66] = -(t27 * t23 + t5 * t33 + t12 * t35);
-    g[67] = -(t28 * t23 + t8 * t33 + t13 * t35);
+    g[55] = -t80;
+    g[56] = t79;
+    let t116 = t3 * d5 - s_theta_h * d6;
+    g[57] = t6 * (t6 * d7) - s_theta_h * t116 + t3 * (t3 * d8 - s_theta_h * d5);
+    let t117 = s_phi_h * d5;
+    let t118 = c_phi_h * d7;
+    let t119 = s_phi_h * d8;
+    g[58] = s_theta_h * t117 + t6 * t118 - t3 * t119;
+    g[59] = t116;
+    g[60] = t21 * t85 + t48 * t91;
+    g[61] = t39 * t85 + t49 * t91;
+    g[62] = t42 * t85 + t50 * t91;
+    g[63] = c_phi_h * t118 + s_phi_h * t119;
+    g[64] = -t117;
+    g[65] = s_theta_1 * t94 - (t21 * t87 + t48 * t92);
+    g[66] = -(t39 * t87 + t49 * t92 + t22 * t94);
+    g[67] = -(t42 * t87 + t50 * t92 + t24 * t94);
     g[68] = d6;
-    g[69] = t26 * t25 + t1 * t34 - s_theta_1 * t36;
-    g[70] = t27 * t25 + t5 * t34 + t12 * t36;
-    g[71] = t28 * t25 + t8 * t34 + t13 * t36;
+    g[69] = t21 * t89 + t48 * t93 - s_theta_1 * t95;
+    g[70] = t39 * t89 + t49 * t93 + t22 * t95;
+    g[71] = t42 * t89 + t50 * t93 + t24 * t95;
     g[72] = m_h;
     g[73] = 0.0;
     g[74] = 0.0;
     g[75] = m_h;
     g[76] = 0.0;
     g[77] = m_h;
-    let t65 = s_theta_h * s_phi_h;
-    let t66 = phi_h_dot - psi_h_dot * s_theta_h;
-    let t67 = psi_h_dot * t60 + theta_h_dot * c_phi_h;
-    let t68 = d_h * t67;
-    let t69 = psi_h_dot * t21 - theta_h_dot * s_phi_h;
-    let t70 = r_h * t67;
-    let t71 = phi_h_dot * c_phi_h;
-    let t72 = theta_h_dot * s_theta_h;
-    let t73 = phi_h_dot * s_phi_h;
-    let t74 = theta_h_dot * t71 + psi_h_dot * (c_phi_h * t72 + c_theta_h * t73);
-    let t75 = psi_h_dot * (theta_h_dot * c_theta_h);
-    let t76 = t66 * t68 - t69 * t70 - (d_h * t74 + r_h * t75);
-    let t77 = d_h * t69 + r_h * t66;
-    let t78 = psi_h_dot * (c_theta_h * t71 - s_phi_h * t72) - theta_h_dot * t73;
-    let t79 = t67 * t68 + t69 * t77 + r_h * t78;
-    let t80 = t66 * t77 + t67 * t70 - d_h * t78;
-    let t81 = psi_1_dot * t12 + theta_1_dot * c_phi_1;
-    let t82 = psi_1_dot * t13 - theta_1_dot * s_phi_1;
-    let t83 = phi_1_dot - psi_1_dot * s_theta_1;
-    let t84 = ny * t83 - t81 * t2;
-    let t85 = t82 * t2 - t83 * t9;
-    let t86 = phi_1_dot * c_phi_1;
-    let t87 = theta_1_dot * s_theta_1;
-    let t88 = phi_1_dot * s_phi_1;
-    let t89 = theta_1_dot * t86 + psi_1_dot * (c_phi_1 * t87 + c_theta_1 * t88);
-    let t90 = psi_1_dot * (c_theta_1 * t86 - s_phi_1 * t87) - theta_1_dot * t88;
-    let t91 = 2.0 * (nz_dot * t81 - ny_dot * t82)
-        + (t81 * t84 - t82 * t85 + (ny * t89 + t90 * t9));
-    let t92 = t81 * t9 - ny * t82;
-    let t93 = psi_1_dot * (theta_1_dot * c_theta_1);
-    let t94 = 2.0 * (nx_dot * t82 - nz_dot * t83)
-        + (t82 * t92 - t83 * t84 + (t93 * t9 - t89 * t2));
-    let t95 = 2.0 * (ny_dot * t83 - nx_dot * t81)
-        + (t83 * t85 - t81 * t92 - (ny * t93 + t90 * t2));
-    let t96 = (c_psi_h * t65 - s_psi_h * c_phi_h) * t76 - t30 * t79 + t31 * t80
-        + (t26 * t91 + t27 * t94 + t28 * t95);
-    let t97 = m_h * t96;
-    f[0] = -t97;
-    let t98 = (s_psi_h * t65 + c_psi_h * c_phi_h) * t76 - t18 * t79 + t16 * t80
-        + (t1 * t91 + t5 * t94 + t8 * t95);
-    let t99 = m_h * t98;
-    f[1] = -t99;
-    let t100 = m_h
-        * (g_2
-            - (s_theta_h * t79 + t60 * t76 + t21 * t80
-                + (t12 * t94 - s_theta_1 * t91 + t13 * t95)));
-    f[2] = d1 + t100;
-    let t101 = iyy_1 * t81;
-    let t102 = ixx_1 * t83;
-    let t103 = izz_1 * t89 - (t83 * t101 - t81 * t102);
-    let t104 = izz_1 * t82;
-    let t105 = ixx_1 * t93 - (t81 * t104 - t82 * t101);
-    let t106 = iyy_1 * t90 + (t82 * t102 - t83 * t104);
-    let t107 = t52 * t97 - t51 * t99;
-    f[3] = t13 * t103 - (s_theta_1 * t105 + t12 * t106) + t107;
-    let t108 = t52 * t100 + t53 * t99;
-    let t109 = t53 * t97 + t51 * t100;
-    f[4] = -(c_phi_1 * t106 + s_phi_1 * t103 + (s_psi_1 * t108 + c_psi_1 * t109));
-    f[5] = t105 + (t26 * t108 - t1 * t109 - s_theta_1 * t107);
-    let t110 = iyy_h * t67;
-    let t111 = ixx_h * t66;
-    let t112 = izz_h * t74 - (t66 * t110 - t67 * t111);
-    let t113 = izz_h * t69;
-    let t114 = ixx_h * t75 - (t67 * t113 - t69 * t110);
-    let t115 = iyy_h * t78 + (t69 * t111 - t66 * t113);
-    let t116 = d_h * t18 - r_h * t16;
-    let t117 = d_h * t30 - r_h * t31;
-    let t118 = t116 * t97 - t117 * t99;
-    f[6] = t21 * t112 - (s_theta_h * t114 + t60 * t115) + t118;
-    let t119 = d_h * s_theta_h + r_h * t21;
-    let t120 = t119 * t97 - t117 * t100;
-    let t121 = t116 * t100 - t119 * t99;
-    f[7] = c_psi_h * t120 - s_psi_h * t121 - (c_phi_h * t115 + s_phi_h * t112);
-    f[8] = t114 + (t30 * t121 + t18 * t120 - s_theta_h * t118);
-    f[9] = -(t26 * t97 + t1 * t99 + s_theta_1 * t100);
-    f[10] = t12 * t100 - (t27 * t97 + t5 * t99);
-    f[11] = t13 * t100 - (t28 * t97 + t8 * t99);
 }
 pub const JOINT_VECTORS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     add: 90,
