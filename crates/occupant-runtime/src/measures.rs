@@ -118,6 +118,18 @@ fn atan2_grad(y: &Smooth, x: &Smooth, out: &mut [f64]) -> (f64, bool) {
     (value, false)
 }
 
+/// A bending angle `atan2(h, vertical)` from the horizontal magnitude `h` (with its
+/// gradient) and the vertical component: singular, with a zero gradient, when `h`
+/// vanishes (the joint is unbent and the direction of bending undefined).
+fn bend_angle(h: &Smooth, vertical: &Smooth, out: &mut [f64]) -> (f64, bool) {
+    let (value, singular) = atan2_grad(h, vertical, out);
+    if h.value * h.value <= SINGULAR_RADIUS2 {
+        out.fill(0.0);
+        return (value, true);
+    }
+    (value, singular)
+}
+
 /// `sqrt(a² + b²)` of two smooth values, with its gradient (zero at the origin).
 fn hypot_grad(a: &Smooth, b: &Smooth, out: &mut [f64]) -> f64 {
     let h = a.value.hypot(b.value);
@@ -306,7 +318,7 @@ impl MeasureSet {
                 // R_i = atan2(|(C13, C23)|, C33) (4.6.2).
                 let h = hypot_grad(&sm(3), &sm(4), &mut w.a);
                 let s = next();
-                let (val, sing) = atan2_grad(
+                (*s.value, *s.singular) = bend_angle(
                     &Smooth {
                         value: h,
                         grad: &w.a,
@@ -314,7 +326,6 @@ impl MeasureSet {
                     &sm(5),
                     s.grad,
                 );
-                (*s.value, *s.singular) = (val, sing || h * h <= SINGULAR_RADIUS2);
                 // Theta_i from the horizontal part of rho (4.6.2).
                 for c in 0..nq {
                     w.b[c] = t_i * row(0)[c] - 0.5 * l_i * row(3)[c];
@@ -373,7 +384,7 @@ impl MeasureSet {
                     w.b[c] = -e(2)[c];
                 }
                 let s = next();
-                let (val, sing) = atan2_grad(
+                (*s.value, *s.singular) = bend_angle(
                     &Smooth {
                         value: h,
                         grad: &w.a,
@@ -384,7 +395,6 @@ impl MeasureSet {
                     },
                     s.grad,
                 );
-                (*s.value, *s.singular) = (val, sing || h * h <= SINGULAR_RADIUS2);
                 let s = next();
                 (*s.value, *s.singular) = atan2_grad(&sn(1), &sn(0), s.grad);
                 // w = -u/l: R' = atan2(|(u1, u2)|, -u3), Theta' = atan2(-u2, -u1).
@@ -395,7 +405,7 @@ impl MeasureSet {
                     w.d[c] = -row(0)[c];
                 }
                 let s = next();
-                let (val, sing) = atan2_grad(
+                (*s.value, *s.singular) = bend_angle(
                     &Smooth {
                         value: h,
                         grad: &w.a,
@@ -406,7 +416,6 @@ impl MeasureSet {
                     },
                     s.grad,
                 );
-                (*s.value, *s.singular) = (val, sing || h * h <= SINGULAR_RADIUS2);
                 let s = next();
                 let (y, x) = (
                     Smooth {

@@ -1,0 +1,64 @@
+//! Measures never produce NaN or infinity where their angles are undefined: at an
+//! unbent joint (R = 0, heading undefined), at the elastic reference (S = 0), with the
+//! neck straight along torso 1 (neck R = 0) and the head aligned with it (R' = 0). The
+//! values there are the closed forms (0), and the undefined gradients are flagged and
+//! zero rather than NaN.
+
+use occupant_runtime::kernel::kernel_for;
+use occupant_runtime::measures::MeasureSet;
+use occupant_runtime::occupant::Occupant;
+
+#[test]
+fn upright_reference_state_gives_finite_measures() {
+    let occ = Occupant::chapter8();
+    let k = kernel_for(3).unwrap();
+    let p = occ.params_vector(9.80665);
+    let mut d = vec![0.0; k.nd()];
+    k.derived(&p, &mut d);
+    for yaw in [0.0, 0.7, -2.5] {
+        // Every body with the same orientation, neck straight up (torso-1 axes).
+        let mut q = vec![0.0; k.nq()];
+        for body in 0..4 {
+            q[3 + 3 * body] = yaw;
+            q[4 + 3 * body] = 0.2;
+            q[5 + 3 * body] = -0.1;
+        }
+        q[k.nq() - 1] = -occ.neck.l_eq;
+        let mut ms = MeasureSet::new(k);
+        let r0 = ms.reference(k, &q, &p, &d);
+        ms.compute(k, &q, &p, &d, &r0);
+        for (i, name) in ms.names().iter().enumerate() {
+            let v = ms.values[i];
+            assert!(v.is_finite(), "{name} = {v} at yaw {yaw}");
+            assert!(
+                ms.gradient(i).iter().all(|g| g.is_finite()),
+                "{name} gradient not finite"
+            );
+            let expected_zero = name.starts_with("R_")
+                || name.starts_with("S_")
+                || name.contains("_rel")
+                || name.contains("_el")
+                || ["neck_R", "neck_Rp", "neck_S", "neck_Sp"].contains(&name.as_str());
+            if expected_zero {
+                assert!(
+                    v.abs() < 1e-12,
+                    "{name} = {v}, expected 0 at the upright reference"
+                );
+            }
+        }
+        for name in [
+            "R_1", "R_2", "S_1", "S_2", "neck_R", "neck_Rp", "neck_S", "neck_Sp",
+        ] {
+            let i = ms.index(name).unwrap();
+            assert!(ms.singular[i], "{name} should be flagged singular at 0");
+            assert!(
+                ms.gradient(i).iter().all(|g| *g == 0.0),
+                "{name}: undefined gradient not zeroed"
+            );
+        }
+        // The neck length is smooth there: gradient is the unit neck direction.
+        let l = ms.index("neck_l").unwrap();
+        assert!((ms.values[l] - occ.neck.l_eq).abs() < 1e-15);
+        assert_eq!(ms.gradient(l)[k.nq() - 1], -1.0);
+    }
+}
