@@ -25,3 +25,4 @@ pub mod states;
 
 pub use occupant::{Body, Occupant};
 pub use rng::SplitMix64;
+pub mod harness;

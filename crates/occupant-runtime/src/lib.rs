@@ -6,6 +6,7 @@ pub mod kernel;
 #[rustfmt::skip]
 pub mod kernels;
 pub mod eval;
+pub mod laws;
 pub mod measures;
 pub mod occupant;
 pub mod units;

@@ -222,6 +222,11 @@ impl MeasureSet {
         }
     }
 
+    /// Number of generalized coordinates (the length of each gradient).
+    pub fn nq(&self) -> usize {
+        self.nq
+    }
+
     /// Measure names, in order.
     pub fn names(&self) -> &[String] {
         &self.names
