@@ -3,7 +3,10 @@
 //! Input is a JSON state file `{"q": [...], "qdot": [...]}` in SI units and radians, in
 //! the coordinate order of MODEL.md §2, with an optional `"q0"` (the elastic reference
 //! configuration; default: the state itself) and `"F"` (muscle forces, default 0).
-//! Output is JSON: `{"n", "forces", "laws", "G": [[...]], "f": [...], "measures"?}`.
+//! Output is JSON: `{"n", "forces", "laws", "law_energy", "dissipation_rate", "notes",
+//! "coordinates", "G": [[...]], "f": [...], "measures"?}`; `laws` reports every joint
+//! law element (deformation, rate, spring and damper moments in the seed's sign
+//! convention, energy, dissipation rate).
 //! Every failure is an [`EvalError`] naming the file, the key and the reason.
 
 use std::fmt;
@@ -12,6 +15,7 @@ use std::path::Path;
 use serde_json::{Map, Value};
 
 use crate::kernel::{DynKernel, kernel_for, unpack_symmetric};
+use crate::laws::{JointLaws, LawSwitches};
 use crate::measures::MeasureSet;
 use crate::occupant::Occupant;
 
@@ -23,7 +27,7 @@ pub const STANDARD_GRAVITY: f64 = 9.80665;
 pub enum Forces {
     /// Inertia and gravity only (`f_free`).
     Free,
-    /// `f_free` plus every joint law implemented so far.
+    /// `f_free` plus every joint and muscle law (stops, elastic, neck length, Maxwell).
     All,
 }
 
@@ -67,7 +71,8 @@ pub struct StateFile {
     pub qdot: Vec<f64>,
     /// Elastic reference configuration.
     pub q0: Vec<f64>,
-    /// Muscle forces (no muscle element exists before the joint-law issue: must be empty).
+    /// Muscle forces, one per active Maxwell element of the occupant (state order of
+    /// `JointLaws::muscle_names`); empty means all zero.
     pub muscle: Vec<f64>,
 }
 
@@ -126,13 +131,23 @@ impl StateFile {
         };
         let muscle = match obj.get("F") {
             None => Vec::new(),
-            Some(Value::Array(a)) if a.iter().all(|x| x.as_f64() == Some(0.0)) => Vec::new(),
-            Some(_) => {
+            Some(Value::Array(a)) => a
+                .iter()
+                .enumerate()
+                .map(|(i, x)| match x.as_f64() {
+                    Some(v) if v.is_finite() => Ok(v),
+                    _ => Err(err(
+                        source,
+                        &format!("F[{i}]"),
+                        format!("expected a finite number, found {x}"),
+                    )),
+                })
+                .collect::<Result<Vec<f64>, _>>()?,
+            Some(other) => {
                 return Err(err(
                     source,
                     "F",
-                    "muscle (Maxwell) elements are not implemented yet, so muscle forces must be \
-                     absent or all zero",
+                    format!("expected an array of muscle forces, found {other}"),
                 ));
             }
         };
@@ -192,6 +207,33 @@ pub fn eval(
     let mut g = vec![0.0; k.ng()];
     let mut f = vec![0.0; nq];
     k.dynamics(&state.q, &state.qdot, &p, &d, &mut g, &mut f);
+    let mut ms = MeasureSet::new(k);
+    let r0 = ms.reference(k, &state.q0, &p, &d);
+    ms.compute(k, &state.q, &p, &d, &r0);
+    let switches = match forces {
+        Forces::Free => LawSwitches::none(),
+        Forces::All => LawSwitches::default(),
+    };
+    let mut laws = JointLaws::new(occupant, &ms, switches);
+    let nm = laws.muscle_count();
+    let muscle = if state.muscle.is_empty() {
+        vec![0.0; nm]
+    } else {
+        state.muscle.clone()
+    };
+    if muscle.len() != nm {
+        return Err(err(
+            "state file",
+            "F",
+            format!(
+                "the occupant has {nm} active muscle elements ({}), but {} forces were given",
+                laws.muscle_names().join(", "),
+                muscle.len()
+            ),
+        ));
+    }
+    let mut muscle_rates = vec![0.0; nm];
+    let totals = laws.apply(&ms, &state.qdot, &muscle, 0.0, &mut f, &mut muscle_rates);
     let mut packed = vec![0.0; nq * nq];
     unpack_symmetric(nq, &g, &mut packed);
     let full: Vec<Vec<f64>> = packed.chunks(nq).map(|r| r.to_vec()).collect();
@@ -204,14 +246,46 @@ pub fn eval(
             Forces::All => "all",
         }),
     );
-    // No joint law exists yet (they arrive with the joint-laws issue): `all` adds none.
-    out.insert("laws".into(), Value::Array(Vec::new()));
+    let elements: Vec<Value> = laws
+        .outputs
+        .iter()
+        .map(|o| {
+            serde_json::json!({
+                "name": o.name,
+                "deformation": o.deformation,
+                "rate": o.rate,
+                "spring": o.spring,
+                "damper": o.damper,
+                "energy": o.energy,
+                "dissipation_rate": o.dissipation_rate,
+            })
+        })
+        .collect();
+    out.insert("laws".into(), Value::Array(elements));
+    out.insert("law_energy".into(), Value::from(totals.energy));
+    out.insert(
+        "dissipation_rate".into(),
+        Value::from(totals.dissipation_rate),
+    );
+    if nm > 0 {
+        out.insert(
+            "muscle_names".into(),
+            Value::from(laws.muscle_names().to_vec()),
+        );
+        out.insert("muscle_rates".into(), Value::from(muscle_rates));
+    }
     let mut notes = Vec::new();
     if !occupant.offsets_equal() {
         notes.push(Value::from(
             "the joint offsets t_j are not all equal: the seed's model assumes equal offsets \
              (MODEL.md §3); the kinematics are exact for the offsets given",
         ));
+    }
+    for (name, delta) in laws.deformed_stops(&ms) {
+        notes.push(Value::from(format!(
+            "stop {name} is deformed by {delta:.6} rad in this state (the seed allows stop \
+             deformation only after impact, 8.2)"
+        )));
     }
     out.insert("notes".into(), Value::Array(notes));
     out.insert(
@@ -221,9 +295,6 @@ pub fn eval(
     out.insert("G".into(), Value::from(full));
     out.insert("f".into(), Value::from(f));
     if with_measures {
-        let mut ms = MeasureSet::new(k);
-        let r0 = ms.reference(k, &state.q0, &p, &d);
-        ms.compute(k, &state.q, &p, &d, &r0);
         let mut m = Map::new();
         for (i, name) in ms.names().iter().enumerate() {
             let mut e = Map::new();

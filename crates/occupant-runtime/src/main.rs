@@ -20,7 +20,7 @@ struct Cli {
 enum ForcesArg {
     /// Inertia and gravity only.
     Free,
-    /// Inertia, gravity and every joint law implemented so far.
+    /// Inertia, gravity and every joint and muscle law of the occupant.
     All,
 }
 
@@ -63,12 +63,7 @@ fn run(cli: Cli) -> Result<String, Box<dyn std::error::Error>> {
             let st = StateFile::parse(&text, &source, torso, kernel.nq())?;
             let forces = match forces {
                 ForcesArg::Free => Forces::Free,
-                ForcesArg::All => {
-                    eprintln!(
-                        "note: --forces all: no joint law is implemented yet, so f is f_free (inertia and gravity)"
-                    );
-                    Forces::All
-                }
+                ForcesArg::All => Forces::All,
             };
             let out = eval::eval(torso, &occ, &st, forces, measures)?;
             Ok(serde_json::to_string_pretty(&out)?)
