@@ -11,8 +11,9 @@
 //! C33)` (4.6.2, 4.6.57–62: R_i and S_i), the heading vector
 //! `ρ_h = t_i ((C11, C21) - (1, 0)) - (l_i/2)(C13, C23)` (4.6.2) and the twist
 //! `psi' = atan2(C12, C11)` (4.6.45).
-//! Neck, `D = A_h A_1ᵀ`: `u = D n` (so `w = -u/|n|`, R' and Theta', 4.7.x) and
-//! `[D11, D12]` (head-torso twist psi^h, 4.7.28). The neck vector n itself is three
+//! Neck, `D = A_h A_1ᵀ`: `u = D n` (so `w = -u/|n|`, R' and Theta', 4.7.x),
+//! `[D11, D12]` (head-torso twist psi^h, 4.7.28) and `[D13, D23, D33]` (with D11, D12:
+//! the head's relative Euler angles, an output the seed prints). The neck vector n itself is three
 //! coordinates, whose Jacobian is the identity: the runtime reads it from q.
 
 use codegen::{Context, ExprId};
@@ -78,7 +79,11 @@ pub fn joint_vectors(cx: &mut Context, k: &Kinematics) -> Vec<JointVector> {
     let u = vec3::mul(cx, ah, n_inertial);
     let d11 = vec3::dot(cx, ah[0], a1[0]);
     let d12 = vec3::dot(cx, ah[0], a1[1]);
-    let values = vec![u[0], u[1], u[2], d11, d12];
+    // D13, D23, D33 complete the head's relative Euler angles (outputs only).
+    let d13 = vec3::dot(cx, ah[0], a1[2]);
+    let d23 = vec3::dot(cx, ah[1], a1[2]);
+    let d33 = vec3::dot(cx, ah[2], a1[2]);
+    let values = vec![u[0], u[1], u[2], d11, d12, d13, d23, d33];
     let columns: Vec<usize> = (0..3)
         .map(|a| lay.torso_angle(1, a))
         .chain((0..3).map(|a| lay.head_angle(a)))
@@ -87,7 +92,9 @@ pub fn joint_vectors(cx: &mut Context, k: &Kinematics) -> Vec<JointVector> {
     let jac = jacobian(cx, k, &values, &columns);
     out.push(JointVector {
         joint: "neck".into(),
-        names: ["u1", "u2", "u3", "D11", "D12"].map(String::from).to_vec(),
+        names: ["u1", "u2", "u3", "D11", "D12", "D13", "D23", "D33"]
+            .map(String::from)
+            .to_vec(),
         values,
         columns,
         jacobian: jac,

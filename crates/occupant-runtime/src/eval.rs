@@ -4,7 +4,10 @@
 //! the coordinate order of MODEL.md §2, with an optional `"q0"` (the elastic reference
 //! configuration; default: the state itself) and `"F"` (muscle forces, default 0).
 //! Output is JSON: `{"n", "forces", "laws", "law_energy", "dissipation_rate", "notes",
-//! "coordinates", "G": [[...]], "f": [...], "measures"?}`; `laws` reports every joint
+//! "coordinates", "neck_force_torso1", "relative_euler", "G": [[...]], "f": [...],
+//! "measures"?}`; `relative_euler` holds (yaw, pitch, roll) of each element below a
+//! torso joint relative to the one above, and of the head relative to torso 1; `laws`
+//! reports every joint
 //! law element (deformation, rate, spring and damper moments in the seed's sign
 //! convention, energy, dissipation rate).
 //! Every failure is an [`EvalError`] naming the file, the key and the reason.
@@ -262,6 +265,29 @@ pub fn eval(
         })
         .collect();
     out.insert("laws".into(), Value::Array(elements));
+    // Neck-length force at N-T in torso-1 axes: the reported (resisting-negative) force
+    // of the neck-length elements along the unit neck vector.
+    let i = nq - 3;
+    let nvec = [state.q[i], state.q[i + 1], state.q[i + 2]];
+    let l = (nvec[0] * nvec[0] + nvec[1] * nvec[1] + nvec[2] * nvec[2]).sqrt();
+    let along: f64 = laws
+        .outputs
+        .iter()
+        .filter(|o| o.name.starts_with("neck."))
+        .map(|o| o.spring + o.damper)
+        .sum();
+    let neck_force: Vec<f64> = if l > 0.0 {
+        nvec.iter().map(|x| along * x / l).collect()
+    } else {
+        vec![0.0; 3]
+    };
+    out.insert("neck_force_torso1".into(), Value::from(neck_force));
+    let rel: Map<String, Value> = ms
+        .relative_euler(k)
+        .into_iter()
+        .map(|(name, a)| (name, Value::from(a.to_vec())))
+        .collect();
+    out.insert("relative_euler".into(), Value::Object(rel));
     out.insert("law_energy".into(), Value::from(totals.energy));
     out.insert(
         "dissipation_rate".into(),

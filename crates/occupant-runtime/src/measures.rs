@@ -88,7 +88,7 @@ pub struct MeasureSet {
 /// Scratch rows, each of length nq, kept apart so they can be borrowed together.
 #[derive(Clone, Debug)]
 struct Work {
-    /// Dense Jacobian rows of one joint group (up to 6 components).
+    /// Dense Jacobian rows of one joint group (as many as its largest group has).
     rows: Vec<f64>,
     /// Unit rows for the neck coordinates (3 rows).
     eye: Vec<f64>,
@@ -203,6 +203,7 @@ impl MeasureSet {
         let nq = k.nq();
         let names = measure_names(k.n_torso());
         let nm = names.len();
+        let max_group = k.joint_vector_layout().iter().map(|g| g.len).max().unwrap_or(0);
         MeasureSet {
             nq,
             values: vec![0.0; nm],
@@ -212,7 +213,7 @@ impl MeasureSet {
             v: vec![0.0; k.nv()],
             jac: vec![0.0; k.nj()],
             work: Work {
-                rows: vec![0.0; 6 * nq],
+                rows: vec![0.0; max_group * nq],
                 eye: vec![0.0; 3 * nq],
                 a: vec![0.0; nq],
                 b: vec![0.0; nq],
@@ -240,6 +241,30 @@ impl MeasureSet {
     /// The index of the measure called `name`.
     pub fn index(&self, name: &str) -> Option<usize> {
         self.names.iter().position(|n| n == name)
+    }
+
+    /// Relative Euler angles (yaw, pitch, roll; the 3-2-1 sequence of the body angles)
+    /// of each torso element below a joint with respect to the one above it
+    /// (`joint_1`, …), and of the head with respect to torso 1 (`head`), at the
+    /// configuration of the last [`MeasureSet::compute`]. The seed determines them for
+    /// output only (MODEL.md §11).
+    pub fn relative_euler(&self, k: &dyn DynKernel) -> Vec<(String, [f64; 3])> {
+        k.joint_vector_layout()
+            .iter()
+            .map(|g| {
+                let v = &self.v[g.value_offset..g.value_offset + g.len];
+                // Entries (C11, C12, C13, C23, C33) of the relative rotation.
+                let (c11, c12, c13, c23, c33, name) = if g.joint == "neck" {
+                    (v[3], v[4], v[5], v[6], v[7], "head".to_owned())
+                } else {
+                    (v[0], v[1], v[3], v[4], v[5], g.joint.to_owned())
+                };
+                let yaw = c12.atan2(c11);
+                let pitch = (-c13).atan2(c11.hypot(c12));
+                let roll = c23.atan2(c33);
+                (name, [yaw, pitch, roll])
+            })
+            .collect()
     }
 
     /// The elastic reference of configuration `q0`.

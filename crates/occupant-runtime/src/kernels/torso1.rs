@@ -58,7 +58,7 @@
 //! |---|---|---|---|---|---|---|---|---|---|
 //! | `derived` | 18 | 16 | 5 | 11 | 0 | 0 | 0 | 0 | 2 |
 //! | `dynamics` | 22237 | 602 | 201 | 370 | 0 | 19 | 12 | 0 | 131 |
-//! | `joint_vectors` | 2121 | 259 | 90 | 155 | 0 | 2 | 12 | 0 | 69 |
+//! | `joint_vectors` | 2894 | 318 | 116 | 187 | 0 | 3 | 12 | 0 | 91 |
 //! | `bodies` | 518 | 149 | 56 | 81 | 0 | 0 | 12 | 0 | 46 |
 //! | `energy_momentum` | 2135 | 253 | 98 | 142 | 0 | 1 | 12 | 0 | 69 |
 
@@ -73,9 +73,9 @@ pub const ND: usize = 9;
 /// Entries of the upper triangle of G.
 pub const NG: usize = 78;
 /// Joint-vector values.
-pub const NV: usize = 5;
+pub const NV: usize = 8;
 /// Joint-vector Jacobian entries.
-pub const NJ: usize = 45;
+pub const NJ: usize = 72;
 /// Components per body output (3 per body, torso 1..n then head).
 pub const NB: usize = 6;
 /// Generalized coordinates in order (see the roadmap).
@@ -113,10 +113,10 @@ pub const PARAMETER_NAMES: [&str; NP] = [
 pub const JOINT_VECTORS: [crate::kernel::JointVectorLayout; 1] = [
     crate::kernel::JointVectorLayout {
         joint: "neck",
-        components: &["u1", "u2", "u3", "D11", "D12"],
+        components: &["u1", "u2", "u3", "D11", "D12", "D13", "D23", "D33"],
         value_offset: 0,
         jacobian_offset: 0,
-        len: 5,
+        len: 8,
         columns: &[3, 4, 5, 6, 7, 8, 9, 10, 11],
         ncols: 9,
     },
@@ -512,10 +512,10 @@ pub fn dynamics(
     g[77] = m_h;
 }
 pub const JOINT_VECTORS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
-    add: 90,
-    mul: 155,
+    add: 116,
+    mul: 187,
     div: 0,
-    neg: 2,
+    neg: 3,
     trig: 12,
     sqrt: 0,
 };
@@ -526,16 +526,16 @@ pub const JOINT_VECTORS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 295 | 821 | 0 | 2 | 1003 | 0 | 2121 |
-/// | after CSE | 90 | 155 | 0 | 2 | 12 | 0 | 259 |
+/// | before CSE | 387 | 1105 | 0 | 3 | 1399 | 0 | 2894 |
+/// | after CSE | 116 | 187 | 0 | 3 | 12 | 0 | 318 |
 ///
-/// 69 `let` statements.
+/// 91 `let` statements.
 pub fn joint_vectors(
     q: &[f64; 12],
     _p: &[f64; 13],
     _d: &[f64; 9],
-    v: &mut [f64; 5],
-    jac: &mut [f64; 45],
+    v: &mut [f64; 8],
+    jac: &mut [f64; 72],
 ) {
     let psi_1 = q[3];
     let theta_1 = q[4];
@@ -592,73 +592,125 @@ pub fn joint_vectors(
     v[2] = t35;
     let t36 = t6 * t1 + t12 * t10 + s_theta_1 * s_theta_h;
     v[3] = t36;
-    let t37 = t5 * t1 + t11 * t10 - t18 * s_theta_h;
-    v[4] = t37;
-    let t38 = t10 * t9;
-    let t39 = nz * (t15 - t14) - t13;
-    jac[0] = t38 + t1 * t39;
-    let t40 = nz * t7 + (nx * c_theta_1 + ny * t2);
-    let t41 = s_psi_1 * t18;
-    let t42 = s_psi_1 * s_theta_1;
-    let t43 = nz * (s_psi_1 * t19) + (ny * t41 - nx * t42);
-    let t44 = c_psi_1 * t18;
-    let t45 = c_psi_1 * s_theta_1;
-    let t46 = nz * (c_psi_1 * t19) + (ny * t44 - nx * t45);
-    jac[1] = s_theta_h * t40 + (t10 * t43 + t1 * t46);
-    let t47 = ny * t16 - nz * t11;
-    let t48 = nz * (t4 - t3) + ny * t8;
-    let t49 = ny * t19 - nz * t18;
-    jac[2] = t10 * t47 + t1 * t48 - s_theta_h * t49;
-    jac[3] = t1 * t17 - t38;
-    let t50 = s_psi_h * s_theta_h;
-    let t51 = c_psi_h * s_theta_h;
-    jac[4] = -(c_theta_h * t20 + (t17 * t50 + t9 * t51));
+    let t37 = t11 * t10;
+    let t38 = t18 * s_theta_h;
+    let t39 = t5 * t1 + t37 - t38;
+    v[4] = t39;
+    let t40 = t8 * t1 + t16 * t10 - t19 * s_theta_h;
+    v[5] = t40;
+    let t41 = t16 * t25;
+    let t42 = t19 * t27;
+    let t43 = t8 * t24 + t41 + t42;
+    v[6] = t43;
+    let t44 = t8 * t30 + t16 * t33 + t19 * t34;
+    v[7] = t44;
+    let t45 = t10 * t9;
+    let t46 = t15 - t14;
+    let t47 = nz * t46 - t13;
+    jac[0] = t45 + t1 * t47;
+    let t48 = nz * t7 + (nx * c_theta_1 + ny * t2);
+    let t49 = s_psi_1 * t19;
+    let t50 = s_psi_1 * t18;
+    let t51 = s_psi_1 * s_theta_1;
+    let t52 = nz * t49 + (ny * t50 - nx * t51);
+    let t53 = c_psi_1 * t19;
+    let t54 = c_psi_1 * t18;
+    let t55 = c_psi_1 * s_theta_1;
+    let t56 = nz * t53 + (ny * t54 - nx * t55);
+    jac[1] = s_theta_h * t48 + (t10 * t52 + t1 * t56);
+    let t57 = ny * t16 - nz * t11;
+    let t58 = t4 - t3;
+    let t59 = nz * t58 + ny * t8;
+    let t60 = ny * t19 - nz * t18;
+    jac[2] = t10 * t57 + t1 * t59 - s_theta_h * t60;
+    jac[3] = t1 * t17 - t45;
+    let t61 = s_psi_h * s_theta_h;
+    let t62 = c_psi_h * s_theta_h;
+    jac[4] = -(c_theta_h * t20 + (t17 * t61 + t9 * t62));
     jac[5] = 0.0;
     jac[6] = t36;
-    jac[7] = t37;
-    let t52 = t16 * t10 + t8 * t1 - t19 * s_theta_h;
-    jac[8] = t52;
-    let t53 = t25 * t9;
-    jac[9] = t53 + t24 * t39;
-    jac[10] = t25 * t43 + t24 * t46 - t27 * t40;
-    jac[11] = t27 * t49 + (t25 * t47 + t24 * t48);
-    jac[12] = t24 * t17 - t53;
-    jac[13] = t17 * (s_psi_h * t27) + t9 * (c_psi_h * t27) - t21 * t20;
+    jac[7] = t39;
+    jac[8] = t40;
+    let t63 = t25 * t9;
+    jac[9] = t63 + t24 * t47;
+    jac[10] = t25 * t52 + t24 * t56 - t27 * t48;
+    jac[11] = t27 * t60 + (t25 * t57 + t24 * t59);
+    jac[12] = t24 * t17 - t63;
+    let t64 = s_psi_h * t27;
+    let t65 = c_psi_h * t27;
+    jac[13] = t17 * t64 + t9 * t65 - t21 * t20;
     jac[14] = t35;
     jac[15] = t12 * t25 + t6 * t24 - s_theta_1 * t27;
-    jac[16] = t18 * t27 + (t11 * t25 + t5 * t24);
-    jac[17] = t19 * t27 + (t16 * t25 + t8 * t24);
-    jac[18] = t33 * t9 + t30 * t39;
-    jac[19] = t33 * t43 + t30 * t46 - t34 * t40;
-    jac[20] = t34 * t49 + (t33 * t47 + t30 * t48);
-    jac[21] = t30 * t17 + t9 * (t32 - t31);
-    jac[22] = t17 * (s_psi_h * t34) + t9 * (c_psi_h * t34) - t29 * t20;
-    jac[23] = t9 * (t23 - t22) - t26 - t28;
+    let t66 = t18 * t27;
+    let t67 = t11 * t25;
+    jac[16] = t66 + (t67 + t5 * t24);
+    jac[17] = t43;
+    jac[18] = t33 * t9 + t30 * t47;
+    jac[19] = t33 * t52 + t30 * t56 - t34 * t48;
+    jac[20] = t34 * t60 + (t33 * t57 + t30 * t59);
+    let t68 = t32 - t31;
+    jac[21] = t30 * t17 + t9 * t68;
+    let t69 = s_psi_h * t34;
+    let t70 = c_psi_h * t34;
+    jac[22] = t17 * t69 + t9 * t70 - t29 * t20;
+    let t71 = t23 - t22;
+    jac[23] = t9 * t71 - t26 - t28;
     jac[24] = t12 * t33 + t6 * t30 - s_theta_1 * t34;
-    jac[25] = t18 * t34 + (t11 * t33 + t5 * t30);
-    jac[26] = t19 * t34 + (t16 * t33 + t8 * t30);
-    let t54 = t6 * t10;
-    let t55 = t12 * t1;
-    jac[27] = t54 - t55;
-    jac[28] = c_theta_1 * s_theta_h - (t10 * t42 + t1 * t45);
+    let t72 = t18 * t34;
+    let t73 = t11 * t33;
+    jac[25] = t72 + (t73 + t5 * t30);
+    jac[26] = t44;
+    let t74 = t6 * t10;
+    let t75 = t12 * t1;
+    jac[27] = t74 - t75;
+    jac[28] = c_theta_1 * s_theta_h - (t10 * t51 + t1 * t55);
     jac[29] = 0.0;
-    jac[30] = t55 - t54;
-    jac[31] = s_theta_1 * c_theta_h - (t12 * t50 + t6 * t51);
+    jac[30] = t75 - t74;
+    jac[31] = s_theta_1 * c_theta_h - (t12 * t61 + t6 * t62);
     jac[32] = 0.0;
     jac[33] = 0.0;
     jac[34] = 0.0;
     jac[35] = 0.0;
-    let t56 = t5 * t10;
-    let t57 = t11 * t1;
-    jac[36] = t56 - t57;
-    jac[37] = t2 * s_theta_h + (t10 * t41 + t1 * t44);
-    jac[38] = t52;
-    jac[39] = t57 - t56;
-    jac[40] = -(t18 * c_theta_h + (t11 * t50 + t5 * t51));
+    let t76 = t5 * t10;
+    let t77 = t11 * t1;
+    jac[36] = t76 - t77;
+    jac[37] = t2 * s_theta_h + (t10 * t50 + t1 * t54);
+    jac[38] = t40;
+    jac[39] = t77 - t76;
+    jac[40] = -(t18 * c_theta_h + (t11 * t61 + t5 * t62));
     jac[41] = 0.0;
     jac[42] = 0.0;
     jac[43] = 0.0;
     jac[44] = 0.0;
+    let t78 = t8 * t10;
+    jac[45] = t78 + t1 * t46;
+    jac[46] = t7 * s_theta_h + (t10 * t49 + t1 * t53);
+    jac[47] = t38 + (t1 * t58 - t37);
+    jac[48] = t16 * t1 - t78;
+    jac[49] = -(t19 * c_theta_h + (t16 * t61 + t8 * t62));
+    jac[50] = 0.0;
+    jac[51] = 0.0;
+    jac[52] = 0.0;
+    jac[53] = 0.0;
+    let t79 = t8 * t25;
+    jac[54] = t79 + t24 * t46;
+    jac[55] = t25 * t49 + t24 * t53 - t7 * t27;
+    jac[56] = t24 * t58 - t67 - t66;
+    jac[57] = t16 * t24 - t79;
+    jac[58] = t16 * t64 + t8 * t65 - t19 * t21;
+    jac[59] = t44;
+    jac[60] = 0.0;
+    jac[61] = 0.0;
+    jac[62] = 0.0;
+    jac[63] = t8 * t33 + t30 * t46;
+    jac[64] = t33 * t49 + t30 * t53 - t7 * t34;
+    jac[65] = t30 * t58 - t73 - t72;
+    jac[66] = t16 * t30 + t8 * t68;
+    jac[67] = t16 * t69 + t8 * t70 - t19 * t29;
+    jac[68] = t8 * t71 - t41 - t42;
+    jac[69] = 0.0;
+    jac[70] = 0.0;
+    jac[71] = 0.0;
 }
 pub const BODIES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     add: 56,

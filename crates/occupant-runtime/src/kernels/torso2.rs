@@ -68,7 +68,7 @@
 //! |---|---|---|---|---|---|---|---|---|---|
 //! | `derived` | 54 | 44 | 14 | 30 | 0 | 0 | 0 | 0 | 8 |
 //! | `dynamics` | 34552 | 930 | 312 | 576 | 0 | 24 | 18 | 0 | 206 |
-//! | `joint_vectors` | 3339 | 433 | 154 | 256 | 0 | 5 | 18 | 0 | 111 |
+//! | `joint_vectors` | 4112 | 492 | 180 | 288 | 0 | 6 | 18 | 0 | 129 |
 //! | `bodies` | 941 | 265 | 95 | 152 | 0 | 0 | 18 | 0 | 72 |
 //! | `energy_momentum` | 3809 | 424 | 162 | 243 | 0 | 1 | 18 | 0 | 107 |
 
@@ -83,9 +83,9 @@ pub const ND: usize = 20;
 /// Entries of the upper triangle of G.
 pub const NG: usize = 120;
 /// Joint-vector values.
-pub const NV: usize = 11;
+pub const NV: usize = 14;
 /// Joint-vector Jacobian entries.
-pub const NJ: usize = 81;
+pub const NJ: usize = 108;
 /// Components per body output (3 per body, torso 1..n then head).
 pub const NB: usize = 9;
 /// Generalized coordinates in order (see the roadmap).
@@ -141,10 +141,10 @@ pub const JOINT_VECTORS: [crate::kernel::JointVectorLayout; 2] = [
     },
     crate::kernel::JointVectorLayout {
         joint: "neck",
-        components: &["u1", "u2", "u3", "D11", "D12"],
+        components: &["u1", "u2", "u3", "D11", "D12", "D13", "D23", "D33"],
         value_offset: 6,
         jacobian_offset: 36,
-        len: 5,
+        len: 8,
         columns: &[3, 4, 5, 9, 10, 11, 12, 13, 14],
         ncols: 9,
     },
@@ -713,10 +713,10 @@ pub fn dynamics(
     g[119] = m_h;
 }
 pub const JOINT_VECTORS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
-    add: 154,
-    mul: 256,
+    add: 180,
+    mul: 288,
     div: 0,
-    neg: 5,
+    neg: 6,
     trig: 18,
     sqrt: 0,
 };
@@ -727,16 +727,16 @@ pub const JOINT_VECTORS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 435 | 1270 | 0 | 5 | 1629 | 0 | 3339 |
-/// | after CSE | 154 | 256 | 0 | 5 | 18 | 0 | 433 |
+/// | before CSE | 527 | 1554 | 0 | 6 | 2025 | 0 | 4112 |
+/// | after CSE | 180 | 288 | 0 | 6 | 18 | 0 | 492 |
 ///
-/// 111 `let` statements.
+/// 129 `let` statements.
 pub fn joint_vectors(
     q: &[f64; 15],
     _p: &[f64; 19],
     _d: &[f64; 20],
-    v: &mut [f64; 11],
-    jac: &mut [f64; 81],
+    v: &mut [f64; 14],
+    jac: &mut [f64; 108],
 ) {
     let psi_1 = q[3];
     let theta_1 = q[4];
@@ -825,125 +825,173 @@ pub fn joint_vectors(
     v[8] = t55;
     let t56 = t1 * t35 + t3 * t37 + s_theta_1 * s_theta_h;
     v[9] = t56;
-    let t57 = t8 * t35 + t9 * t37 - t11 * s_theta_h;
-    v[10] = t57;
-    let t58 = t1 * t4;
-    let t59 = t3 * t2;
-    jac[0] = t58 - t59;
-    let t60 = s_psi_1 * s_theta_1;
-    let t61 = c_psi_1 * s_theta_1;
-    jac[1] = c_theta_1 * s_theta_2 - (t4 * t60 + t2 * t61);
+    let t57 = t9 * t37;
+    let t58 = t11 * s_theta_h;
+    let t59 = t8 * t35 + t57 - t58;
+    v[10] = t59;
+    let t60 = t20 * t35 + t23 * t37 - t24 * s_theta_h;
+    v[11] = t60;
+    let t61 = t23 * t45;
+    let t62 = t24 * t47;
+    let t63 = t20 * t44 + t61 + t62;
+    v[12] = t63;
+    let t64 = t20 * t50 + t23 * t53 + t24 * t54;
+    v[13] = t64;
+    let t65 = t1 * t4;
+    let t66 = t3 * t2;
+    jac[0] = t65 - t66;
+    let t67 = s_psi_1 * s_theta_1;
+    let t68 = c_psi_1 * s_theta_1;
+    jac[1] = c_theta_1 * s_theta_2 - (t4 * t67 + t2 * t68);
     jac[2] = 0.0;
-    jac[3] = t59 - t58;
-    let t62 = s_psi_2 * s_theta_2;
-    let t63 = c_psi_2 * s_theta_2;
-    jac[4] = s_theta_1 * c_theta_2 - (t3 * t62 + t1 * t63);
+    jac[3] = t66 - t65;
+    let t69 = s_psi_2 * s_theta_2;
+    let t70 = c_psi_2 * s_theta_2;
+    jac[4] = s_theta_1 * c_theta_2 - (t3 * t69 + t1 * t70);
     jac[5] = 0.0;
-    let t64 = t8 * t4;
-    let t65 = t9 * t2;
-    jac[6] = t64 - t65;
-    let t66 = s_psi_1 * t11;
-    let t67 = c_psi_1 * t11;
-    jac[7] = t5 * s_theta_2 + (t4 * t66 + t2 * t67);
+    let t71 = t8 * t4;
+    let t72 = t9 * t2;
+    jac[6] = t71 - t72;
+    let t73 = s_psi_1 * t11;
+    let t74 = c_psi_1 * t11;
+    jac[7] = t5 * s_theta_2 + (t4 * t73 + t2 * t74);
     jac[8] = t25;
-    jac[9] = t65 - t64;
-    jac[10] = -(t11 * c_theta_2 + (t9 * t62 + t8 * t63));
+    jac[9] = t72 - t71;
+    jac[10] = -(t11 * c_theta_2 + (t9 * t69 + t8 * t70));
     jac[11] = 0.0;
-    let t68 = t1 * t17;
-    let t69 = t3 * t16;
-    jac[12] = t68 - t69;
-    jac[13] = -(c_theta_1 * t18 + (t17 * t60 + t16 * t61));
+    let t75 = t1 * t17;
+    let t76 = t3 * t16;
+    jac[12] = t75 - t76;
+    jac[13] = -(c_theta_1 * t18 + (t17 * t67 + t16 * t68));
     jac[14] = 0.0;
-    jac[15] = t69 - t68;
-    let t70 = s_psi_2 * t18;
-    let t71 = c_psi_2 * t18;
-    jac[16] = s_theta_1 * t13 + (t3 * t70 + t1 * t71);
+    jac[15] = t76 - t75;
+    let t77 = s_psi_2 * t18;
+    let t78 = c_psi_2 * t18;
+    jac[16] = s_theta_1 * t13 + (t3 * t77 + t1 * t78);
     jac[17] = t3 * t32 + t1 * t29 - s_theta_1 * t33;
-    let t72 = t20 * t4;
-    let t73 = t22 - t21;
-    jac[18] = t72 + t2 * t73;
-    let t74 = s_psi_1 * t24;
-    let t75 = c_psi_1 * t24;
-    jac[19] = t19 * s_theta_2 + (t4 * t74 + t2 * t75);
-    let t76 = t7 - t6;
-    jac[20] = t12 + (t2 * t76 - t10);
-    jac[21] = t23 * t2 - t72;
-    jac[22] = -(t24 * c_theta_2 + (t23 * t62 + t20 * t63));
+    let t79 = t20 * t4;
+    let t80 = t22 - t21;
+    jac[18] = t79 + t2 * t80;
+    let t81 = s_psi_1 * t24;
+    let t82 = c_psi_1 * t24;
+    jac[19] = t19 * s_theta_2 + (t4 * t81 + t2 * t82);
+    let t83 = t7 - t6;
+    jac[20] = t12 + (t2 * t83 - t10);
+    jac[21] = t23 * t2 - t79;
+    jac[22] = -(t24 * c_theta_2 + (t23 * t69 + t20 * t70));
     jac[23] = 0.0;
-    let t77 = t20 * t17;
-    jac[24] = t77 + t16 * t73;
-    jac[25] = t17 * t74 + t16 * t75 - t19 * t18;
-    jac[26] = t16 * t76 - t9 * t17 - t11 * t18;
-    jac[27] = t23 * t16 - t77;
-    jac[28] = t23 * t70 + t20 * t71 - t24 * t13;
+    let t84 = t20 * t17;
+    jac[24] = t84 + t16 * t80;
+    jac[25] = t17 * t81 + t16 * t82 - t19 * t18;
+    jac[26] = t16 * t83 - t9 * t17 - t11 * t18;
+    jac[27] = t23 * t16 - t84;
+    jac[28] = t23 * t77 + t20 * t78 - t24 * t13;
     jac[29] = t34;
-    jac[30] = t20 * t32 + t29 * t73;
-    jac[31] = t32 * t74 + t29 * t75 - t19 * t33;
-    jac[32] = t29 * t76 - t9 * t32 - t11 * t33;
+    jac[30] = t20 * t32 + t29 * t80;
+    jac[31] = t32 * t81 + t29 * t82 - t19 * t33;
+    jac[32] = t29 * t83 - t9 * t32 - t11 * t33;
     jac[33] = t23 * t29 + t20 * (t31 - t30);
     jac[34] = t23 * (s_psi_2 * t33) + t20 * (c_psi_2 * t33) - t24 * t28;
     jac[35] = t20 * (t15 - t14) - t26 - t27;
-    let t78 = t37 * t36;
-    let t79 = nz * t73 - t38;
-    jac[36] = t78 + t35 * t79;
-    let t80 = nz * t19 + (nx * c_theta_1 + ny * t5);
-    let t81 = nz * t74 + (ny * t66 - nx * t60);
-    let t82 = nz * t75 + (ny * t67 - nx * t61);
-    jac[37] = s_theta_h * t80 + (t37 * t81 + t35 * t82);
-    let t83 = ny * t23 - nz * t9;
-    let t84 = nz * t76 + ny * t20;
-    let t85 = ny * t24 - nz * t11;
-    jac[38] = t37 * t83 + t35 * t84 - s_theta_h * t85;
-    jac[39] = t35 * t39 - t78;
-    let t86 = s_psi_h * s_theta_h;
-    let t87 = c_psi_h * s_theta_h;
-    jac[40] = -(c_theta_h * t40 + (t39 * t86 + t36 * t87));
+    let t85 = t37 * t36;
+    let t86 = nz * t80 - t38;
+    jac[36] = t85 + t35 * t86;
+    let t87 = nz * t19 + (nx * c_theta_1 + ny * t5);
+    let t88 = nz * t81 + (ny * t73 - nx * t67);
+    let t89 = nz * t82 + (ny * t74 - nx * t68);
+    jac[37] = s_theta_h * t87 + (t37 * t88 + t35 * t89);
+    let t90 = ny * t23 - nz * t9;
+    let t91 = nz * t83 + ny * t20;
+    let t92 = ny * t24 - nz * t11;
+    jac[38] = t37 * t90 + t35 * t91 - s_theta_h * t92;
+    jac[39] = t35 * t39 - t85;
+    let t93 = s_psi_h * s_theta_h;
+    let t94 = c_psi_h * s_theta_h;
+    jac[40] = -(c_theta_h * t40 + (t39 * t93 + t36 * t94));
     jac[41] = 0.0;
     jac[42] = t56;
-    jac[43] = t57;
-    let t88 = t23 * t37 + t20 * t35 - t24 * s_theta_h;
-    jac[44] = t88;
-    let t89 = t45 * t36;
-    jac[45] = t89 + t44 * t79;
-    jac[46] = t45 * t81 + t44 * t82 - t47 * t80;
-    jac[47] = t47 * t85 + (t45 * t83 + t44 * t84);
-    jac[48] = t44 * t39 - t89;
-    jac[49] = t39 * (s_psi_h * t47) + t36 * (c_psi_h * t47) - t41 * t40;
+    jac[43] = t59;
+    jac[44] = t60;
+    let t95 = t45 * t36;
+    jac[45] = t95 + t44 * t86;
+    jac[46] = t45 * t88 + t44 * t89 - t47 * t87;
+    jac[47] = t47 * t92 + (t45 * t90 + t44 * t91);
+    jac[48] = t44 * t39 - t95;
+    let t96 = s_psi_h * t47;
+    let t97 = c_psi_h * t47;
+    jac[49] = t39 * t96 + t36 * t97 - t41 * t40;
     jac[50] = t55;
     jac[51] = t3 * t45 + t1 * t44 - s_theta_1 * t47;
-    jac[52] = t11 * t47 + (t9 * t45 + t8 * t44);
-    jac[53] = t24 * t47 + (t23 * t45 + t20 * t44);
-    jac[54] = t53 * t36 + t50 * t79;
-    jac[55] = t53 * t81 + t50 * t82 - t54 * t80;
-    jac[56] = t54 * t85 + (t53 * t83 + t50 * t84);
-    jac[57] = t50 * t39 + t36 * (t52 - t51);
-    jac[58] = t39 * (s_psi_h * t54) + t36 * (c_psi_h * t54) - t49 * t40;
-    jac[59] = t36 * (t43 - t42) - t46 - t48;
+    let t98 = t11 * t47;
+    let t99 = t9 * t45;
+    jac[52] = t98 + (t99 + t8 * t44);
+    jac[53] = t63;
+    jac[54] = t53 * t36 + t50 * t86;
+    jac[55] = t53 * t88 + t50 * t89 - t54 * t87;
+    jac[56] = t54 * t92 + (t53 * t90 + t50 * t91);
+    let t100 = t52 - t51;
+    jac[57] = t50 * t39 + t36 * t100;
+    let t101 = s_psi_h * t54;
+    let t102 = c_psi_h * t54;
+    jac[58] = t39 * t101 + t36 * t102 - t49 * t40;
+    let t103 = t43 - t42;
+    jac[59] = t36 * t103 - t46 - t48;
     jac[60] = t3 * t53 + t1 * t50 - s_theta_1 * t54;
-    jac[61] = t11 * t54 + (t9 * t53 + t8 * t50);
-    jac[62] = t24 * t54 + (t23 * t53 + t20 * t50);
-    let t90 = t1 * t37;
-    let t91 = t3 * t35;
-    jac[63] = t90 - t91;
-    jac[64] = c_theta_1 * s_theta_h - (t37 * t60 + t35 * t61);
+    let t104 = t11 * t54;
+    let t105 = t9 * t53;
+    jac[61] = t104 + (t105 + t8 * t50);
+    jac[62] = t64;
+    let t106 = t1 * t37;
+    let t107 = t3 * t35;
+    jac[63] = t106 - t107;
+    jac[64] = c_theta_1 * s_theta_h - (t37 * t67 + t35 * t68);
     jac[65] = 0.0;
-    jac[66] = t91 - t90;
-    jac[67] = s_theta_1 * c_theta_h - (t3 * t86 + t1 * t87);
+    jac[66] = t107 - t106;
+    jac[67] = s_theta_1 * c_theta_h - (t3 * t93 + t1 * t94);
     jac[68] = 0.0;
     jac[69] = 0.0;
     jac[70] = 0.0;
     jac[71] = 0.0;
-    let t92 = t8 * t37;
-    let t93 = t9 * t35;
-    jac[72] = t92 - t93;
-    jac[73] = t5 * s_theta_h + (t37 * t66 + t35 * t67);
-    jac[74] = t88;
-    jac[75] = t93 - t92;
-    jac[76] = -(t11 * c_theta_h + (t9 * t86 + t8 * t87));
+    let t108 = t8 * t37;
+    let t109 = t9 * t35;
+    jac[72] = t108 - t109;
+    jac[73] = t5 * s_theta_h + (t37 * t73 + t35 * t74);
+    jac[74] = t60;
+    jac[75] = t109 - t108;
+    jac[76] = -(t11 * c_theta_h + (t9 * t93 + t8 * t94));
     jac[77] = 0.0;
     jac[78] = 0.0;
     jac[79] = 0.0;
     jac[80] = 0.0;
+    let t110 = t20 * t37;
+    jac[81] = t110 + t35 * t80;
+    jac[82] = t19 * s_theta_h + (t37 * t81 + t35 * t82);
+    jac[83] = t58 + (t35 * t83 - t57);
+    jac[84] = t23 * t35 - t110;
+    jac[85] = -(t24 * c_theta_h + (t23 * t93 + t20 * t94));
+    jac[86] = 0.0;
+    jac[87] = 0.0;
+    jac[88] = 0.0;
+    jac[89] = 0.0;
+    let t111 = t20 * t45;
+    jac[90] = t111 + t44 * t80;
+    jac[91] = t45 * t81 + t44 * t82 - t19 * t47;
+    jac[92] = t44 * t83 - t99 - t98;
+    jac[93] = t23 * t44 - t111;
+    jac[94] = t23 * t96 + t20 * t97 - t24 * t41;
+    jac[95] = t64;
+    jac[96] = 0.0;
+    jac[97] = 0.0;
+    jac[98] = 0.0;
+    jac[99] = t20 * t53 + t50 * t80;
+    jac[100] = t53 * t81 + t50 * t82 - t19 * t54;
+    jac[101] = t50 * t83 - t105 - t104;
+    jac[102] = t23 * t50 + t20 * t100;
+    jac[103] = t23 * t101 + t20 * t102 - t24 * t49;
+    jac[104] = t20 * t103 - t61 - t62;
+    jac[105] = 0.0;
+    jac[106] = 0.0;
+    jac[107] = 0.0;
 }
 pub const BODIES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     add: 95,

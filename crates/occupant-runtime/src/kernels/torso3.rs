@@ -78,7 +78,7 @@
 //! |---|---|---|---|---|---|---|---|---|---|
 //! | `derived` | 104 | 81 | 28 | 53 | 0 | 0 | 0 | 0 | 14 |
 //! | `dynamics` | 59615 | 1275 | 436 | 783 | 0 | 32 | 24 | 0 | 291 |
-//! | `joint_vectors` | 4557 | 607 | 218 | 357 | 0 | 8 | 24 | 0 | 153 |
+//! | `joint_vectors` | 5330 | 666 | 244 | 389 | 0 | 9 | 24 | 0 | 171 |
 //! | `bodies` | 1558 | 366 | 134 | 208 | 0 | 0 | 24 | 0 | 108 |
 //! | `energy_momentum` | 6187 | 580 | 226 | 329 | 0 | 1 | 24 | 0 | 160 |
 
@@ -93,9 +93,9 @@ pub const ND: usize = 28;
 /// Entries of the upper triangle of G.
 pub const NG: usize = 171;
 /// Joint-vector values.
-pub const NV: usize = 17;
+pub const NV: usize = 20;
 /// Joint-vector Jacobian entries.
-pub const NJ: usize = 117;
+pub const NJ: usize = 144;
 /// Components per body output (3 per body, torso 1..n then head).
 pub const NB: usize = 12;
 /// Generalized coordinates in order (see the roadmap).
@@ -169,10 +169,10 @@ pub const JOINT_VECTORS: [crate::kernel::JointVectorLayout; 3] = [
     },
     crate::kernel::JointVectorLayout {
         joint: "neck",
-        components: &["u1", "u2", "u3", "D11", "D12"],
+        components: &["u1", "u2", "u3", "D11", "D12", "D13", "D23", "D33"],
         value_offset: 12,
         jacobian_offset: 72,
-        len: 5,
+        len: 8,
         columns: &[3, 4, 5, 12, 13, 14, 15, 16, 17],
         ncols: 9,
     },
@@ -916,10 +916,10 @@ pub fn dynamics(
     g[170] = m_h;
 }
 pub const JOINT_VECTORS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
-    add: 218,
-    mul: 357,
+    add: 244,
+    mul: 389,
     div: 0,
-    neg: 8,
+    neg: 9,
     trig: 24,
     sqrt: 0,
 };
@@ -930,16 +930,16 @@ pub const JOINT_VECTORS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 575 | 1719 | 0 | 8 | 2255 | 0 | 4557 |
-/// | after CSE | 218 | 357 | 0 | 8 | 24 | 0 | 607 |
+/// | before CSE | 667 | 2003 | 0 | 9 | 2651 | 0 | 5330 |
+/// | after CSE | 244 | 389 | 0 | 9 | 24 | 0 | 666 |
 ///
-/// 153 `let` statements.
+/// 171 `let` statements.
 pub fn joint_vectors(
     q: &[f64; 18],
     _p: &[f64; 25],
     _d: &[f64; 28],
-    v: &mut [f64; 17],
-    jac: &mut [f64; 117],
+    v: &mut [f64; 20],
+    jac: &mut [f64; 144],
 ) {
     let psi_1 = q[3];
     let theta_1 = q[4];
@@ -1060,177 +1060,225 @@ pub fn joint_vectors(
     v[14] = t75;
     let t76 = t1 * t55 + t3 * t57 + s_theta_1 * s_theta_h;
     v[15] = t76;
-    let t77 = t8 * t55 + t9 * t57 - t11 * s_theta_h;
-    v[16] = t77;
-    let t78 = t1 * t4;
-    let t79 = t3 * t2;
-    jac[0] = t78 - t79;
-    let t80 = s_psi_1 * s_theta_1;
-    let t81 = c_psi_1 * s_theta_1;
-    jac[1] = c_theta_1 * s_theta_2 - (t4 * t80 + t2 * t81);
+    let t77 = t9 * t57;
+    let t78 = t11 * s_theta_h;
+    let t79 = t8 * t55 + t77 - t78;
+    v[16] = t79;
+    let t80 = t20 * t55 + t23 * t57 - t24 * s_theta_h;
+    v[17] = t80;
+    let t81 = t23 * t65;
+    let t82 = t24 * t67;
+    let t83 = t20 * t64 + t81 + t82;
+    v[18] = t83;
+    let t84 = t20 * t70 + t23 * t73 + t24 * t74;
+    v[19] = t84;
+    let t85 = t1 * t4;
+    let t86 = t3 * t2;
+    jac[0] = t85 - t86;
+    let t87 = s_psi_1 * s_theta_1;
+    let t88 = c_psi_1 * s_theta_1;
+    jac[1] = c_theta_1 * s_theta_2 - (t4 * t87 + t2 * t88);
     jac[2] = 0.0;
-    jac[3] = t79 - t78;
-    let t82 = s_psi_2 * s_theta_2;
-    let t83 = c_psi_2 * s_theta_2;
-    jac[4] = s_theta_1 * c_theta_2 - (t3 * t82 + t1 * t83);
+    jac[3] = t86 - t85;
+    let t89 = s_psi_2 * s_theta_2;
+    let t90 = c_psi_2 * s_theta_2;
+    jac[4] = s_theta_1 * c_theta_2 - (t3 * t89 + t1 * t90);
     jac[5] = 0.0;
-    let t84 = t8 * t4;
-    let t85 = t9 * t2;
-    jac[6] = t84 - t85;
-    let t86 = s_psi_1 * t11;
-    let t87 = c_psi_1 * t11;
-    jac[7] = t5 * s_theta_2 + (t4 * t86 + t2 * t87);
+    let t91 = t8 * t4;
+    let t92 = t9 * t2;
+    jac[6] = t91 - t92;
+    let t93 = s_psi_1 * t11;
+    let t94 = c_psi_1 * t11;
+    jac[7] = t5 * s_theta_2 + (t4 * t93 + t2 * t94);
     jac[8] = t25;
-    jac[9] = t85 - t84;
-    jac[10] = -(t11 * c_theta_2 + (t9 * t82 + t8 * t83));
+    jac[9] = t92 - t91;
+    jac[10] = -(t11 * c_theta_2 + (t9 * t89 + t8 * t90));
     jac[11] = 0.0;
-    let t88 = t1 * t17;
-    let t89 = t3 * t16;
-    jac[12] = t88 - t89;
-    jac[13] = -(c_theta_1 * t18 + (t17 * t80 + t16 * t81));
+    let t95 = t1 * t17;
+    let t96 = t3 * t16;
+    jac[12] = t95 - t96;
+    jac[13] = -(c_theta_1 * t18 + (t17 * t87 + t16 * t88));
     jac[14] = 0.0;
-    jac[15] = t89 - t88;
-    let t90 = s_psi_2 * t18;
-    let t91 = c_psi_2 * t18;
-    jac[16] = s_theta_1 * t13 + (t3 * t90 + t1 * t91);
+    jac[15] = t96 - t95;
+    let t97 = s_psi_2 * t18;
+    let t98 = c_psi_2 * t18;
+    jac[16] = s_theta_1 * t13 + (t3 * t97 + t1 * t98);
     jac[17] = t3 * t32 + t1 * t29 - s_theta_1 * t33;
-    let t92 = t20 * t4;
-    let t93 = t22 - t21;
-    jac[18] = t92 + t2 * t93;
-    let t94 = s_psi_1 * t24;
-    let t95 = c_psi_1 * t24;
-    jac[19] = t19 * s_theta_2 + (t4 * t94 + t2 * t95);
-    let t96 = t7 - t6;
-    jac[20] = t12 + (t2 * t96 - t10);
-    jac[21] = t23 * t2 - t92;
-    jac[22] = -(t24 * c_theta_2 + (t23 * t82 + t20 * t83));
+    let t99 = t20 * t4;
+    let t100 = t22 - t21;
+    jac[18] = t99 + t2 * t100;
+    let t101 = s_psi_1 * t24;
+    let t102 = c_psi_1 * t24;
+    jac[19] = t19 * s_theta_2 + (t4 * t101 + t2 * t102);
+    let t103 = t7 - t6;
+    jac[20] = t12 + (t2 * t103 - t10);
+    jac[21] = t23 * t2 - t99;
+    jac[22] = -(t24 * c_theta_2 + (t23 * t89 + t20 * t90));
     jac[23] = 0.0;
-    let t97 = t20 * t17;
-    jac[24] = t97 + t16 * t93;
-    jac[25] = t17 * t94 + t16 * t95 - t19 * t18;
-    jac[26] = t16 * t96 - t9 * t17 - t11 * t18;
-    jac[27] = t23 * t16 - t97;
-    jac[28] = t23 * t90 + t20 * t91 - t24 * t13;
+    let t104 = t20 * t17;
+    jac[24] = t104 + t16 * t100;
+    jac[25] = t17 * t101 + t16 * t102 - t19 * t18;
+    jac[26] = t16 * t103 - t9 * t17 - t11 * t18;
+    jac[27] = t23 * t16 - t104;
+    jac[28] = t23 * t97 + t20 * t98 - t24 * t13;
     jac[29] = t34;
-    jac[30] = t20 * t32 + t29 * t93;
-    jac[31] = t32 * t94 + t29 * t95 - t19 * t33;
-    jac[32] = t29 * t96 - t9 * t32 - t11 * t33;
-    let t98 = t31 - t30;
-    jac[33] = t23 * t29 + t20 * t98;
-    let t99 = s_psi_2 * t33;
-    let t100 = c_psi_2 * t33;
-    jac[34] = t23 * t99 + t20 * t100 - t24 * t28;
-    let t101 = t15 - t14;
-    jac[35] = t20 * t101 - t26 - t27;
-    let t102 = t2 * t36;
-    let t103 = t4 * t35;
-    jac[36] = t102 - t103;
-    jac[37] = c_theta_2 * s_theta_3 - (t36 * t82 + t35 * t83);
+    jac[30] = t20 * t32 + t29 * t100;
+    jac[31] = t32 * t101 + t29 * t102 - t19 * t33;
+    jac[32] = t29 * t103 - t9 * t32 - t11 * t33;
+    let t105 = t31 - t30;
+    jac[33] = t23 * t29 + t20 * t105;
+    let t106 = s_psi_2 * t33;
+    let t107 = c_psi_2 * t33;
+    jac[34] = t23 * t106 + t20 * t107 - t24 * t28;
+    let t108 = t15 - t14;
+    jac[35] = t20 * t108 - t26 - t27;
+    let t109 = t2 * t36;
+    let t110 = t4 * t35;
+    jac[36] = t109 - t110;
+    jac[37] = c_theta_2 * s_theta_3 - (t36 * t89 + t35 * t90);
     jac[38] = 0.0;
-    jac[39] = t103 - t102;
-    let t104 = s_psi_3 * s_theta_3;
-    let t105 = c_psi_3 * s_theta_3;
-    jac[40] = s_theta_2 * c_theta_3 - (t4 * t104 + t2 * t105);
+    jac[39] = t110 - t109;
+    let t111 = s_psi_3 * s_theta_3;
+    let t112 = c_psi_3 * s_theta_3;
+    jac[40] = s_theta_2 * c_theta_3 - (t4 * t111 + t2 * t112);
     jac[41] = 0.0;
-    let t106 = t16 * t36;
-    let t107 = t17 * t35;
-    jac[42] = t106 - t107;
-    jac[43] = t13 * s_theta_3 + (t36 * t90 + t35 * t91);
+    let t113 = t16 * t36;
+    let t114 = t17 * t35;
+    jac[42] = t113 - t114;
+    jac[43] = t13 * s_theta_3 + (t36 * t97 + t35 * t98);
     jac[44] = t45;
-    jac[45] = t107 - t106;
-    jac[46] = -(t18 * c_theta_3 + (t17 * t104 + t16 * t105));
+    jac[45] = t114 - t113;
+    jac[46] = -(t18 * c_theta_3 + (t17 * t111 + t16 * t112));
     jac[47] = 0.0;
-    let t108 = t2 * t43;
-    let t109 = t4 * t42;
-    jac[48] = t108 - t109;
-    jac[49] = -(c_theta_2 * t44 + (t43 * t82 + t42 * t83));
+    let t115 = t2 * t43;
+    let t116 = t4 * t42;
+    jac[48] = t115 - t116;
+    jac[49] = -(c_theta_2 * t44 + (t43 * t89 + t42 * t90));
     jac[50] = 0.0;
-    jac[51] = t109 - t108;
-    let t110 = s_psi_3 * t44;
-    let t111 = c_psi_3 * t44;
-    jac[52] = s_theta_2 * t39 + (t4 * t110 + t2 * t111);
+    jac[51] = t116 - t115;
+    let t117 = s_psi_3 * t44;
+    let t118 = c_psi_3 * t44;
+    jac[52] = s_theta_2 * t39 + (t4 * t117 + t2 * t118);
     jac[53] = t4 * t52 + t2 * t49 - s_theta_2 * t53;
-    let t112 = t29 * t36;
-    jac[54] = t112 + t35 * t98;
-    jac[55] = t28 * s_theta_3 + (t36 * t99 + t35 * t100);
-    jac[56] = t38 + (t35 * t101 - t37);
-    jac[57] = t32 * t35 - t112;
-    jac[58] = -(t33 * c_theta_3 + (t32 * t104 + t29 * t105));
+    let t119 = t29 * t36;
+    jac[54] = t119 + t35 * t105;
+    jac[55] = t28 * s_theta_3 + (t36 * t106 + t35 * t107);
+    jac[56] = t38 + (t35 * t108 - t37);
+    jac[57] = t32 * t35 - t119;
+    jac[58] = -(t33 * c_theta_3 + (t32 * t111 + t29 * t112));
     jac[59] = 0.0;
-    let t113 = t29 * t43;
-    jac[60] = t113 + t42 * t98;
-    jac[61] = t43 * t99 + t42 * t100 - t28 * t44;
-    jac[62] = t42 * t101 - t17 * t43 - t18 * t44;
-    jac[63] = t32 * t42 - t113;
-    jac[64] = t32 * t110 + t29 * t111 - t33 * t39;
+    let t120 = t29 * t43;
+    jac[60] = t120 + t42 * t105;
+    jac[61] = t43 * t106 + t42 * t107 - t28 * t44;
+    jac[62] = t42 * t108 - t17 * t43 - t18 * t44;
+    jac[63] = t32 * t42 - t120;
+    jac[64] = t32 * t117 + t29 * t118 - t33 * t39;
     jac[65] = t54;
-    jac[66] = t29 * t52 + t49 * t98;
-    jac[67] = t52 * t99 + t49 * t100 - t28 * t53;
-    jac[68] = t49 * t101 - t17 * t52 - t18 * t53;
+    jac[66] = t29 * t52 + t49 * t105;
+    jac[67] = t52 * t106 + t49 * t107 - t28 * t53;
+    jac[68] = t49 * t108 - t17 * t52 - t18 * t53;
     jac[69] = t32 * t49 + t29 * (t51 - t50);
     jac[70] = t32 * (s_psi_3 * t53) + t29 * (c_psi_3 * t53) - t33 * t48;
     jac[71] = t29 * (t41 - t40) - t46 - t47;
-    let t114 = t57 * t56;
-    let t115 = nz * t93 - t58;
-    jac[72] = t114 + t55 * t115;
-    let t116 = nz * t19 + (nx * c_theta_1 + ny * t5);
-    let t117 = nz * t94 + (ny * t86 - nx * t80);
-    let t118 = nz * t95 + (ny * t87 - nx * t81);
-    jac[73] = s_theta_h * t116 + (t57 * t117 + t55 * t118);
-    let t119 = ny * t23 - nz * t9;
-    let t120 = nz * t96 + ny * t20;
-    let t121 = ny * t24 - nz * t11;
-    jac[74] = t57 * t119 + t55 * t120 - s_theta_h * t121;
-    jac[75] = t55 * t59 - t114;
-    let t122 = s_psi_h * s_theta_h;
-    let t123 = c_psi_h * s_theta_h;
-    jac[76] = -(c_theta_h * t60 + (t59 * t122 + t56 * t123));
+    let t121 = t57 * t56;
+    let t122 = nz * t100 - t58;
+    jac[72] = t121 + t55 * t122;
+    let t123 = nz * t19 + (nx * c_theta_1 + ny * t5);
+    let t124 = nz * t101 + (ny * t93 - nx * t87);
+    let t125 = nz * t102 + (ny * t94 - nx * t88);
+    jac[73] = s_theta_h * t123 + (t57 * t124 + t55 * t125);
+    let t126 = ny * t23 - nz * t9;
+    let t127 = nz * t103 + ny * t20;
+    let t128 = ny * t24 - nz * t11;
+    jac[74] = t57 * t126 + t55 * t127 - s_theta_h * t128;
+    jac[75] = t55 * t59 - t121;
+    let t129 = s_psi_h * s_theta_h;
+    let t130 = c_psi_h * s_theta_h;
+    jac[76] = -(c_theta_h * t60 + (t59 * t129 + t56 * t130));
     jac[77] = 0.0;
     jac[78] = t76;
-    jac[79] = t77;
-    let t124 = t23 * t57 + t20 * t55 - t24 * s_theta_h;
-    jac[80] = t124;
-    let t125 = t65 * t56;
-    jac[81] = t125 + t64 * t115;
-    jac[82] = t65 * t117 + t64 * t118 - t67 * t116;
-    jac[83] = t67 * t121 + (t65 * t119 + t64 * t120);
-    jac[84] = t64 * t59 - t125;
-    jac[85] = t59 * (s_psi_h * t67) + t56 * (c_psi_h * t67) - t61 * t60;
+    jac[79] = t79;
+    jac[80] = t80;
+    let t131 = t65 * t56;
+    jac[81] = t131 + t64 * t122;
+    jac[82] = t65 * t124 + t64 * t125 - t67 * t123;
+    jac[83] = t67 * t128 + (t65 * t126 + t64 * t127);
+    jac[84] = t64 * t59 - t131;
+    let t132 = s_psi_h * t67;
+    let t133 = c_psi_h * t67;
+    jac[85] = t59 * t132 + t56 * t133 - t61 * t60;
     jac[86] = t75;
     jac[87] = t3 * t65 + t1 * t64 - s_theta_1 * t67;
-    jac[88] = t11 * t67 + (t9 * t65 + t8 * t64);
-    jac[89] = t24 * t67 + (t23 * t65 + t20 * t64);
-    jac[90] = t73 * t56 + t70 * t115;
-    jac[91] = t73 * t117 + t70 * t118 - t74 * t116;
-    jac[92] = t74 * t121 + (t73 * t119 + t70 * t120);
-    jac[93] = t70 * t59 + t56 * (t72 - t71);
-    jac[94] = t59 * (s_psi_h * t74) + t56 * (c_psi_h * t74) - t69 * t60;
-    jac[95] = t56 * (t63 - t62) - t66 - t68;
+    let t134 = t11 * t67;
+    let t135 = t9 * t65;
+    jac[88] = t134 + (t135 + t8 * t64);
+    jac[89] = t83;
+    jac[90] = t73 * t56 + t70 * t122;
+    jac[91] = t73 * t124 + t70 * t125 - t74 * t123;
+    jac[92] = t74 * t128 + (t73 * t126 + t70 * t127);
+    let t136 = t72 - t71;
+    jac[93] = t70 * t59 + t56 * t136;
+    let t137 = s_psi_h * t74;
+    let t138 = c_psi_h * t74;
+    jac[94] = t59 * t137 + t56 * t138 - t69 * t60;
+    let t139 = t63 - t62;
+    jac[95] = t56 * t139 - t66 - t68;
     jac[96] = t3 * t73 + t1 * t70 - s_theta_1 * t74;
-    jac[97] = t11 * t74 + (t9 * t73 + t8 * t70);
-    jac[98] = t24 * t74 + (t23 * t73 + t20 * t70);
-    let t126 = t1 * t57;
-    let t127 = t3 * t55;
-    jac[99] = t126 - t127;
-    jac[100] = c_theta_1 * s_theta_h - (t57 * t80 + t55 * t81);
+    let t140 = t11 * t74;
+    let t141 = t9 * t73;
+    jac[97] = t140 + (t141 + t8 * t70);
+    jac[98] = t84;
+    let t142 = t1 * t57;
+    let t143 = t3 * t55;
+    jac[99] = t142 - t143;
+    jac[100] = c_theta_1 * s_theta_h - (t57 * t87 + t55 * t88);
     jac[101] = 0.0;
-    jac[102] = t127 - t126;
-    jac[103] = s_theta_1 * c_theta_h - (t3 * t122 + t1 * t123);
+    jac[102] = t143 - t142;
+    jac[103] = s_theta_1 * c_theta_h - (t3 * t129 + t1 * t130);
     jac[104] = 0.0;
     jac[105] = 0.0;
     jac[106] = 0.0;
     jac[107] = 0.0;
-    let t128 = t8 * t57;
-    let t129 = t9 * t55;
-    jac[108] = t128 - t129;
-    jac[109] = t5 * s_theta_h + (t57 * t86 + t55 * t87);
-    jac[110] = t124;
-    jac[111] = t129 - t128;
-    jac[112] = -(t11 * c_theta_h + (t9 * t122 + t8 * t123));
+    let t144 = t8 * t57;
+    let t145 = t9 * t55;
+    jac[108] = t144 - t145;
+    jac[109] = t5 * s_theta_h + (t57 * t93 + t55 * t94);
+    jac[110] = t80;
+    jac[111] = t145 - t144;
+    jac[112] = -(t11 * c_theta_h + (t9 * t129 + t8 * t130));
     jac[113] = 0.0;
     jac[114] = 0.0;
     jac[115] = 0.0;
     jac[116] = 0.0;
+    let t146 = t20 * t57;
+    jac[117] = t146 + t55 * t100;
+    jac[118] = t19 * s_theta_h + (t57 * t101 + t55 * t102);
+    jac[119] = t78 + (t55 * t103 - t77);
+    jac[120] = t23 * t55 - t146;
+    jac[121] = -(t24 * c_theta_h + (t23 * t129 + t20 * t130));
+    jac[122] = 0.0;
+    jac[123] = 0.0;
+    jac[124] = 0.0;
+    jac[125] = 0.0;
+    let t147 = t20 * t65;
+    jac[126] = t147 + t64 * t100;
+    jac[127] = t65 * t101 + t64 * t102 - t19 * t67;
+    jac[128] = t64 * t103 - t135 - t134;
+    jac[129] = t23 * t64 - t147;
+    jac[130] = t23 * t132 + t20 * t133 - t24 * t61;
+    jac[131] = t84;
+    jac[132] = 0.0;
+    jac[133] = 0.0;
+    jac[134] = 0.0;
+    jac[135] = t20 * t73 + t70 * t100;
+    jac[136] = t73 * t101 + t70 * t102 - t19 * t74;
+    jac[137] = t70 * t103 - t141 - t140;
+    jac[138] = t23 * t70 + t20 * t136;
+    jac[139] = t23 * t137 + t20 * t138 - t24 * t69;
+    jac[140] = t20 * t139 - t81 - t82;
+    jac[141] = 0.0;
+    jac[142] = 0.0;
+    jac[143] = 0.0;
 }
 pub const BODIES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     add: 134,

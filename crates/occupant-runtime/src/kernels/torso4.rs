@@ -88,7 +88,7 @@
 //! |---|---|---|---|---|---|---|---|---|---|
 //! | `derived` | 159 | 117 | 43 | 74 | 0 | 0 | 0 | 0 | 21 |
 //! | `dynamics` | 101931 | 1661 | 577 | 1012 | 0 | 42 | 30 | 0 | 375 |
-//! | `joint_vectors` | 5775 | 781 | 282 | 458 | 0 | 11 | 30 | 0 | 195 |
+//! | `joint_vectors` | 6548 | 840 | 308 | 490 | 0 | 12 | 30 | 0 | 213 |
 //! | `bodies` | 2369 | 467 | 173 | 264 | 0 | 0 | 30 | 0 | 145 |
 //! | `energy_momentum` | 9269 | 736 | 290 | 415 | 0 | 1 | 30 | 0 | 210 |
 
@@ -103,9 +103,9 @@ pub const ND: usize = 35;
 /// Entries of the upper triangle of G.
 pub const NG: usize = 231;
 /// Joint-vector values.
-pub const NV: usize = 23;
+pub const NV: usize = 26;
 /// Joint-vector Jacobian entries.
-pub const NJ: usize = 153;
+pub const NJ: usize = 180;
 /// Components per body output (3 per body, torso 1..n then head).
 pub const NB: usize = 15;
 /// Generalized coordinates in order (see the roadmap).
@@ -197,10 +197,10 @@ pub const JOINT_VECTORS: [crate::kernel::JointVectorLayout; 4] = [
     },
     crate::kernel::JointVectorLayout {
         joint: "neck",
-        components: &["u1", "u2", "u3", "D11", "D12"],
+        components: &["u1", "u2", "u3", "D11", "D12", "D13", "D23", "D33"],
         value_offset: 18,
         jacobian_offset: 108,
-        len: 5,
+        len: 8,
         columns: &[3, 4, 5, 15, 16, 17, 18, 19, 20],
         ncols: 9,
     },
@@ -1128,10 +1128,10 @@ pub fn dynamics(
     g[230] = m_h;
 }
 pub const JOINT_VECTORS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
-    add: 282,
-    mul: 458,
+    add: 308,
+    mul: 490,
     div: 0,
-    neg: 11,
+    neg: 12,
     trig: 30,
     sqrt: 0,
 };
@@ -1142,16 +1142,16 @@ pub const JOINT_VECTORS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 715 | 2168 | 0 | 11 | 2881 | 0 | 5775 |
-/// | after CSE | 282 | 458 | 0 | 11 | 30 | 0 | 781 |
+/// | before CSE | 807 | 2452 | 0 | 12 | 3277 | 0 | 6548 |
+/// | after CSE | 308 | 490 | 0 | 12 | 30 | 0 | 840 |
 ///
-/// 195 `let` statements.
+/// 213 `let` statements.
 pub fn joint_vectors(
     q: &[f64; 21],
     _p: &[f64; 31],
     _d: &[f64; 35],
-    v: &mut [f64; 23],
-    jac: &mut [f64; 153],
+    v: &mut [f64; 26],
+    jac: &mut [f64; 180],
 ) {
     let psi_1 = q[3];
     let theta_1 = q[4];
@@ -1304,229 +1304,277 @@ pub fn joint_vectors(
     v[20] = t95;
     let t96 = t1 * t75 + t3 * t77 + s_theta_1 * s_theta_h;
     v[21] = t96;
-    let t97 = t8 * t75 + t9 * t77 - t11 * s_theta_h;
-    v[22] = t97;
-    let t98 = t1 * t4;
-    let t99 = t3 * t2;
-    jac[0] = t98 - t99;
-    let t100 = s_psi_1 * s_theta_1;
-    let t101 = c_psi_1 * s_theta_1;
-    jac[1] = c_theta_1 * s_theta_2 - (t4 * t100 + t2 * t101);
+    let t97 = t9 * t77;
+    let t98 = t11 * s_theta_h;
+    let t99 = t8 * t75 + t97 - t98;
+    v[22] = t99;
+    let t100 = t20 * t75 + t23 * t77 - t24 * s_theta_h;
+    v[23] = t100;
+    let t101 = t23 * t85;
+    let t102 = t24 * t87;
+    let t103 = t20 * t84 + t101 + t102;
+    v[24] = t103;
+    let t104 = t20 * t90 + t23 * t93 + t24 * t94;
+    v[25] = t104;
+    let t105 = t1 * t4;
+    let t106 = t3 * t2;
+    jac[0] = t105 - t106;
+    let t107 = s_psi_1 * s_theta_1;
+    let t108 = c_psi_1 * s_theta_1;
+    jac[1] = c_theta_1 * s_theta_2 - (t4 * t107 + t2 * t108);
     jac[2] = 0.0;
-    jac[3] = t99 - t98;
-    let t102 = s_psi_2 * s_theta_2;
-    let t103 = c_psi_2 * s_theta_2;
-    jac[4] = s_theta_1 * c_theta_2 - (t3 * t102 + t1 * t103);
+    jac[3] = t106 - t105;
+    let t109 = s_psi_2 * s_theta_2;
+    let t110 = c_psi_2 * s_theta_2;
+    jac[4] = s_theta_1 * c_theta_2 - (t3 * t109 + t1 * t110);
     jac[5] = 0.0;
-    let t104 = t8 * t4;
-    let t105 = t9 * t2;
-    jac[6] = t104 - t105;
-    let t106 = s_psi_1 * t11;
-    let t107 = c_psi_1 * t11;
-    jac[7] = t5 * s_theta_2 + (t4 * t106 + t2 * t107);
+    let t111 = t8 * t4;
+    let t112 = t9 * t2;
+    jac[6] = t111 - t112;
+    let t113 = s_psi_1 * t11;
+    let t114 = c_psi_1 * t11;
+    jac[7] = t5 * s_theta_2 + (t4 * t113 + t2 * t114);
     jac[8] = t25;
-    jac[9] = t105 - t104;
-    jac[10] = -(t11 * c_theta_2 + (t9 * t102 + t8 * t103));
+    jac[9] = t112 - t111;
+    jac[10] = -(t11 * c_theta_2 + (t9 * t109 + t8 * t110));
     jac[11] = 0.0;
-    let t108 = t1 * t17;
-    let t109 = t3 * t16;
-    jac[12] = t108 - t109;
-    jac[13] = -(c_theta_1 * t18 + (t17 * t100 + t16 * t101));
+    let t115 = t1 * t17;
+    let t116 = t3 * t16;
+    jac[12] = t115 - t116;
+    jac[13] = -(c_theta_1 * t18 + (t17 * t107 + t16 * t108));
     jac[14] = 0.0;
-    jac[15] = t109 - t108;
-    let t110 = s_psi_2 * t18;
-    let t111 = c_psi_2 * t18;
-    jac[16] = s_theta_1 * t13 + (t3 * t110 + t1 * t111);
+    jac[15] = t116 - t115;
+    let t117 = s_psi_2 * t18;
+    let t118 = c_psi_2 * t18;
+    jac[16] = s_theta_1 * t13 + (t3 * t117 + t1 * t118);
     jac[17] = t3 * t32 + t1 * t29 - s_theta_1 * t33;
-    let t112 = t20 * t4;
-    let t113 = t22 - t21;
-    jac[18] = t112 + t2 * t113;
-    let t114 = s_psi_1 * t24;
-    let t115 = c_psi_1 * t24;
-    jac[19] = t19 * s_theta_2 + (t4 * t114 + t2 * t115);
-    let t116 = t7 - t6;
-    jac[20] = t12 + (t2 * t116 - t10);
-    jac[21] = t23 * t2 - t112;
-    jac[22] = -(t24 * c_theta_2 + (t23 * t102 + t20 * t103));
+    let t119 = t20 * t4;
+    let t120 = t22 - t21;
+    jac[18] = t119 + t2 * t120;
+    let t121 = s_psi_1 * t24;
+    let t122 = c_psi_1 * t24;
+    jac[19] = t19 * s_theta_2 + (t4 * t121 + t2 * t122);
+    let t123 = t7 - t6;
+    jac[20] = t12 + (t2 * t123 - t10);
+    jac[21] = t23 * t2 - t119;
+    jac[22] = -(t24 * c_theta_2 + (t23 * t109 + t20 * t110));
     jac[23] = 0.0;
-    let t117 = t20 * t17;
-    jac[24] = t117 + t16 * t113;
-    jac[25] = t17 * t114 + t16 * t115 - t19 * t18;
-    jac[26] = t16 * t116 - t9 * t17 - t11 * t18;
-    jac[27] = t23 * t16 - t117;
-    jac[28] = t23 * t110 + t20 * t111 - t24 * t13;
+    let t124 = t20 * t17;
+    jac[24] = t124 + t16 * t120;
+    jac[25] = t17 * t121 + t16 * t122 - t19 * t18;
+    jac[26] = t16 * t123 - t9 * t17 - t11 * t18;
+    jac[27] = t23 * t16 - t124;
+    jac[28] = t23 * t117 + t20 * t118 - t24 * t13;
     jac[29] = t34;
-    jac[30] = t20 * t32 + t29 * t113;
-    jac[31] = t32 * t114 + t29 * t115 - t19 * t33;
-    jac[32] = t29 * t116 - t9 * t32 - t11 * t33;
-    let t118 = t31 - t30;
-    jac[33] = t23 * t29 + t20 * t118;
-    let t119 = s_psi_2 * t33;
-    let t120 = c_psi_2 * t33;
-    jac[34] = t23 * t119 + t20 * t120 - t24 * t28;
-    let t121 = t15 - t14;
-    jac[35] = t20 * t121 - t26 - t27;
-    let t122 = t2 * t36;
-    let t123 = t4 * t35;
-    jac[36] = t122 - t123;
-    jac[37] = c_theta_2 * s_theta_3 - (t36 * t102 + t35 * t103);
+    jac[30] = t20 * t32 + t29 * t120;
+    jac[31] = t32 * t121 + t29 * t122 - t19 * t33;
+    jac[32] = t29 * t123 - t9 * t32 - t11 * t33;
+    let t125 = t31 - t30;
+    jac[33] = t23 * t29 + t20 * t125;
+    let t126 = s_psi_2 * t33;
+    let t127 = c_psi_2 * t33;
+    jac[34] = t23 * t126 + t20 * t127 - t24 * t28;
+    let t128 = t15 - t14;
+    jac[35] = t20 * t128 - t26 - t27;
+    let t129 = t2 * t36;
+    let t130 = t4 * t35;
+    jac[36] = t129 - t130;
+    jac[37] = c_theta_2 * s_theta_3 - (t36 * t109 + t35 * t110);
     jac[38] = 0.0;
-    jac[39] = t123 - t122;
-    let t124 = s_psi_3 * s_theta_3;
-    let t125 = c_psi_3 * s_theta_3;
-    jac[40] = s_theta_2 * c_theta_3 - (t4 * t124 + t2 * t125);
+    jac[39] = t130 - t129;
+    let t131 = s_psi_3 * s_theta_3;
+    let t132 = c_psi_3 * s_theta_3;
+    jac[40] = s_theta_2 * c_theta_3 - (t4 * t131 + t2 * t132);
     jac[41] = 0.0;
-    let t126 = t16 * t36;
-    let t127 = t17 * t35;
-    jac[42] = t126 - t127;
-    jac[43] = t13 * s_theta_3 + (t36 * t110 + t35 * t111);
+    let t133 = t16 * t36;
+    let t134 = t17 * t35;
+    jac[42] = t133 - t134;
+    jac[43] = t13 * s_theta_3 + (t36 * t117 + t35 * t118);
     jac[44] = t45;
-    jac[45] = t127 - t126;
-    jac[46] = -(t18 * c_theta_3 + (t17 * t124 + t16 * t125));
+    jac[45] = t134 - t133;
+    jac[46] = -(t18 * c_theta_3 + (t17 * t131 + t16 * t132));
     jac[47] = 0.0;
-    let t128 = t2 * t43;
-    let t129 = t4 * t42;
-    jac[48] = t128 - t129;
-    jac[49] = -(c_theta_2 * t44 + (t43 * t102 + t42 * t103));
+    let t135 = t2 * t43;
+    let t136 = t4 * t42;
+    jac[48] = t135 - t136;
+    jac[49] = -(c_theta_2 * t44 + (t43 * t109 + t42 * t110));
     jac[50] = 0.0;
-    jac[51] = t129 - t128;
-    let t130 = s_psi_3 * t44;
-    let t131 = c_psi_3 * t44;
-    jac[52] = s_theta_2 * t39 + (t4 * t130 + t2 * t131);
+    jac[51] = t136 - t135;
+    let t137 = s_psi_3 * t44;
+    let t138 = c_psi_3 * t44;
+    jac[52] = s_theta_2 * t39 + (t4 * t137 + t2 * t138);
     jac[53] = t4 * t52 + t2 * t49 - s_theta_2 * t53;
-    let t132 = t29 * t36;
-    jac[54] = t132 + t35 * t118;
-    jac[55] = t28 * s_theta_3 + (t36 * t119 + t35 * t120);
-    jac[56] = t38 + (t35 * t121 - t37);
-    jac[57] = t32 * t35 - t132;
-    jac[58] = -(t33 * c_theta_3 + (t32 * t124 + t29 * t125));
+    let t139 = t29 * t36;
+    jac[54] = t139 + t35 * t125;
+    jac[55] = t28 * s_theta_3 + (t36 * t126 + t35 * t127);
+    jac[56] = t38 + (t35 * t128 - t37);
+    jac[57] = t32 * t35 - t139;
+    jac[58] = -(t33 * c_theta_3 + (t32 * t131 + t29 * t132));
     jac[59] = 0.0;
-    let t133 = t29 * t43;
-    jac[60] = t133 + t42 * t118;
-    jac[61] = t43 * t119 + t42 * t120 - t28 * t44;
-    jac[62] = t42 * t121 - t17 * t43 - t18 * t44;
-    jac[63] = t32 * t42 - t133;
-    jac[64] = t32 * t130 + t29 * t131 - t33 * t39;
+    let t140 = t29 * t43;
+    jac[60] = t140 + t42 * t125;
+    jac[61] = t43 * t126 + t42 * t127 - t28 * t44;
+    jac[62] = t42 * t128 - t17 * t43 - t18 * t44;
+    jac[63] = t32 * t42 - t140;
+    jac[64] = t32 * t137 + t29 * t138 - t33 * t39;
     jac[65] = t54;
-    jac[66] = t29 * t52 + t49 * t118;
-    jac[67] = t52 * t119 + t49 * t120 - t28 * t53;
-    jac[68] = t49 * t121 - t17 * t52 - t18 * t53;
-    let t134 = t51 - t50;
-    jac[69] = t32 * t49 + t29 * t134;
-    let t135 = s_psi_3 * t53;
-    let t136 = c_psi_3 * t53;
-    jac[70] = t32 * t135 + t29 * t136 - t33 * t48;
-    let t137 = t41 - t40;
-    jac[71] = t29 * t137 - t46 - t47;
-    let t138 = t35 * t56;
-    let t139 = t36 * t55;
-    jac[72] = t138 - t139;
-    jac[73] = c_theta_3 * s_theta_4 - (t56 * t124 + t55 * t125);
+    jac[66] = t29 * t52 + t49 * t125;
+    jac[67] = t52 * t126 + t49 * t127 - t28 * t53;
+    jac[68] = t49 * t128 - t17 * t52 - t18 * t53;
+    let t141 = t51 - t50;
+    jac[69] = t32 * t49 + t29 * t141;
+    let t142 = s_psi_3 * t53;
+    let t143 = c_psi_3 * t53;
+    jac[70] = t32 * t142 + t29 * t143 - t33 * t48;
+    let t144 = t41 - t40;
+    jac[71] = t29 * t144 - t46 - t47;
+    let t145 = t35 * t56;
+    let t146 = t36 * t55;
+    jac[72] = t145 - t146;
+    jac[73] = c_theta_3 * s_theta_4 - (t56 * t131 + t55 * t132);
     jac[74] = 0.0;
-    jac[75] = t139 - t138;
-    let t140 = s_psi_4 * s_theta_4;
-    let t141 = c_psi_4 * s_theta_4;
-    jac[76] = s_theta_3 * c_theta_4 - (t36 * t140 + t35 * t141);
+    jac[75] = t146 - t145;
+    let t147 = s_psi_4 * s_theta_4;
+    let t148 = c_psi_4 * s_theta_4;
+    jac[76] = s_theta_3 * c_theta_4 - (t36 * t147 + t35 * t148);
     jac[77] = 0.0;
-    let t142 = t42 * t56;
-    let t143 = t43 * t55;
-    jac[78] = t142 - t143;
-    jac[79] = t39 * s_theta_4 + (t56 * t130 + t55 * t131);
+    let t149 = t42 * t56;
+    let t150 = t43 * t55;
+    jac[78] = t149 - t150;
+    jac[79] = t39 * s_theta_4 + (t56 * t137 + t55 * t138);
     jac[80] = t65;
-    jac[81] = t143 - t142;
-    jac[82] = -(t44 * c_theta_4 + (t43 * t140 + t42 * t141));
+    jac[81] = t150 - t149;
+    jac[82] = -(t44 * c_theta_4 + (t43 * t147 + t42 * t148));
     jac[83] = 0.0;
-    let t144 = t35 * t63;
-    let t145 = t36 * t62;
-    jac[84] = t144 - t145;
-    jac[85] = -(c_theta_3 * t64 + (t63 * t124 + t62 * t125));
+    let t151 = t35 * t63;
+    let t152 = t36 * t62;
+    jac[84] = t151 - t152;
+    jac[85] = -(c_theta_3 * t64 + (t63 * t131 + t62 * t132));
     jac[86] = 0.0;
-    jac[87] = t145 - t144;
-    let t146 = s_psi_4 * t64;
-    let t147 = c_psi_4 * t64;
-    jac[88] = s_theta_3 * t59 + (t36 * t146 + t35 * t147);
+    jac[87] = t152 - t151;
+    let t153 = s_psi_4 * t64;
+    let t154 = c_psi_4 * t64;
+    jac[88] = s_theta_3 * t59 + (t36 * t153 + t35 * t154);
     jac[89] = t36 * t72 + t35 * t69 - s_theta_3 * t73;
-    let t148 = t49 * t56;
-    jac[90] = t148 + t55 * t134;
-    jac[91] = t48 * s_theta_4 + (t56 * t135 + t55 * t136);
-    jac[92] = t58 + (t55 * t137 - t57);
-    jac[93] = t52 * t55 - t148;
-    jac[94] = -(t53 * c_theta_4 + (t52 * t140 + t49 * t141));
+    let t155 = t49 * t56;
+    jac[90] = t155 + t55 * t141;
+    jac[91] = t48 * s_theta_4 + (t56 * t142 + t55 * t143);
+    jac[92] = t58 + (t55 * t144 - t57);
+    jac[93] = t52 * t55 - t155;
+    jac[94] = -(t53 * c_theta_4 + (t52 * t147 + t49 * t148));
     jac[95] = 0.0;
-    let t149 = t49 * t63;
-    jac[96] = t149 + t62 * t134;
-    jac[97] = t63 * t135 + t62 * t136 - t48 * t64;
-    jac[98] = t62 * t137 - t43 * t63 - t44 * t64;
-    jac[99] = t52 * t62 - t149;
-    jac[100] = t52 * t146 + t49 * t147 - t53 * t59;
+    let t156 = t49 * t63;
+    jac[96] = t156 + t62 * t141;
+    jac[97] = t63 * t142 + t62 * t143 - t48 * t64;
+    jac[98] = t62 * t144 - t43 * t63 - t44 * t64;
+    jac[99] = t52 * t62 - t156;
+    jac[100] = t52 * t153 + t49 * t154 - t53 * t59;
     jac[101] = t74;
-    jac[102] = t49 * t72 + t69 * t134;
-    jac[103] = t72 * t135 + t69 * t136 - t48 * t73;
-    jac[104] = t69 * t137 - t43 * t72 - t44 * t73;
+    jac[102] = t49 * t72 + t69 * t141;
+    jac[103] = t72 * t142 + t69 * t143 - t48 * t73;
+    jac[104] = t69 * t144 - t43 * t72 - t44 * t73;
     jac[105] = t52 * t69 + t49 * (t71 - t70);
     jac[106] = t52 * (s_psi_4 * t73) + t49 * (c_psi_4 * t73) - t53 * t68;
     jac[107] = t49 * (t61 - t60) - t66 - t67;
-    let t150 = t77 * t76;
-    let t151 = nz * t113 - t78;
-    jac[108] = t150 + t75 * t151;
-    let t152 = nz * t19 + (nx * c_theta_1 + ny * t5);
-    let t153 = nz * t114 + (ny * t106 - nx * t100);
-    let t154 = nz * t115 + (ny * t107 - nx * t101);
-    jac[109] = s_theta_h * t152 + (t77 * t153 + t75 * t154);
-    let t155 = ny * t23 - nz * t9;
-    let t156 = nz * t116 + ny * t20;
-    let t157 = ny * t24 - nz * t11;
-    jac[110] = t77 * t155 + t75 * t156 - s_theta_h * t157;
-    jac[111] = t75 * t79 - t150;
-    let t158 = s_psi_h * s_theta_h;
-    let t159 = c_psi_h * s_theta_h;
-    jac[112] = -(c_theta_h * t80 + (t79 * t158 + t76 * t159));
+    let t157 = t77 * t76;
+    let t158 = nz * t120 - t78;
+    jac[108] = t157 + t75 * t158;
+    let t159 = nz * t19 + (nx * c_theta_1 + ny * t5);
+    let t160 = nz * t121 + (ny * t113 - nx * t107);
+    let t161 = nz * t122 + (ny * t114 - nx * t108);
+    jac[109] = s_theta_h * t159 + (t77 * t160 + t75 * t161);
+    let t162 = ny * t23 - nz * t9;
+    let t163 = nz * t123 + ny * t20;
+    let t164 = ny * t24 - nz * t11;
+    jac[110] = t77 * t162 + t75 * t163 - s_theta_h * t164;
+    jac[111] = t75 * t79 - t157;
+    let t165 = s_psi_h * s_theta_h;
+    let t166 = c_psi_h * s_theta_h;
+    jac[112] = -(c_theta_h * t80 + (t79 * t165 + t76 * t166));
     jac[113] = 0.0;
     jac[114] = t96;
-    jac[115] = t97;
-    let t160 = t23 * t77 + t20 * t75 - t24 * s_theta_h;
-    jac[116] = t160;
-    let t161 = t85 * t76;
-    jac[117] = t161 + t84 * t151;
-    jac[118] = t85 * t153 + t84 * t154 - t87 * t152;
-    jac[119] = t87 * t157 + (t85 * t155 + t84 * t156);
-    jac[120] = t84 * t79 - t161;
-    jac[121] = t79 * (s_psi_h * t87) + t76 * (c_psi_h * t87) - t81 * t80;
+    jac[115] = t99;
+    jac[116] = t100;
+    let t167 = t85 * t76;
+    jac[117] = t167 + t84 * t158;
+    jac[118] = t85 * t160 + t84 * t161 - t87 * t159;
+    jac[119] = t87 * t164 + (t85 * t162 + t84 * t163);
+    jac[120] = t84 * t79 - t167;
+    let t168 = s_psi_h * t87;
+    let t169 = c_psi_h * t87;
+    jac[121] = t79 * t168 + t76 * t169 - t81 * t80;
     jac[122] = t95;
     jac[123] = t3 * t85 + t1 * t84 - s_theta_1 * t87;
-    jac[124] = t11 * t87 + (t9 * t85 + t8 * t84);
-    jac[125] = t24 * t87 + (t23 * t85 + t20 * t84);
-    jac[126] = t93 * t76 + t90 * t151;
-    jac[127] = t93 * t153 + t90 * t154 - t94 * t152;
-    jac[128] = t94 * t157 + (t93 * t155 + t90 * t156);
-    jac[129] = t90 * t79 + t76 * (t92 - t91);
-    jac[130] = t79 * (s_psi_h * t94) + t76 * (c_psi_h * t94) - t89 * t80;
-    jac[131] = t76 * (t83 - t82) - t86 - t88;
+    let t170 = t11 * t87;
+    let t171 = t9 * t85;
+    jac[124] = t170 + (t171 + t8 * t84);
+    jac[125] = t103;
+    jac[126] = t93 * t76 + t90 * t158;
+    jac[127] = t93 * t160 + t90 * t161 - t94 * t159;
+    jac[128] = t94 * t164 + (t93 * t162 + t90 * t163);
+    let t172 = t92 - t91;
+    jac[129] = t90 * t79 + t76 * t172;
+    let t173 = s_psi_h * t94;
+    let t174 = c_psi_h * t94;
+    jac[130] = t79 * t173 + t76 * t174 - t89 * t80;
+    let t175 = t83 - t82;
+    jac[131] = t76 * t175 - t86 - t88;
     jac[132] = t3 * t93 + t1 * t90 - s_theta_1 * t94;
-    jac[133] = t11 * t94 + (t9 * t93 + t8 * t90);
-    jac[134] = t24 * t94 + (t23 * t93 + t20 * t90);
-    let t162 = t1 * t77;
-    let t163 = t3 * t75;
-    jac[135] = t162 - t163;
-    jac[136] = c_theta_1 * s_theta_h - (t77 * t100 + t75 * t101);
+    let t176 = t11 * t94;
+    let t177 = t9 * t93;
+    jac[133] = t176 + (t177 + t8 * t90);
+    jac[134] = t104;
+    let t178 = t1 * t77;
+    let t179 = t3 * t75;
+    jac[135] = t178 - t179;
+    jac[136] = c_theta_1 * s_theta_h - (t77 * t107 + t75 * t108);
     jac[137] = 0.0;
-    jac[138] = t163 - t162;
-    jac[139] = s_theta_1 * c_theta_h - (t3 * t158 + t1 * t159);
+    jac[138] = t179 - t178;
+    jac[139] = s_theta_1 * c_theta_h - (t3 * t165 + t1 * t166);
     jac[140] = 0.0;
     jac[141] = 0.0;
     jac[142] = 0.0;
     jac[143] = 0.0;
-    let t164 = t8 * t77;
-    let t165 = t9 * t75;
-    jac[144] = t164 - t165;
-    jac[145] = t5 * s_theta_h + (t77 * t106 + t75 * t107);
-    jac[146] = t160;
-    jac[147] = t165 - t164;
-    jac[148] = -(t11 * c_theta_h + (t9 * t158 + t8 * t159));
+    let t180 = t8 * t77;
+    let t181 = t9 * t75;
+    jac[144] = t180 - t181;
+    jac[145] = t5 * s_theta_h + (t77 * t113 + t75 * t114);
+    jac[146] = t100;
+    jac[147] = t181 - t180;
+    jac[148] = -(t11 * c_theta_h + (t9 * t165 + t8 * t166));
     jac[149] = 0.0;
     jac[150] = 0.0;
     jac[151] = 0.0;
     jac[152] = 0.0;
+    let t182 = t20 * t77;
+    jac[153] = t182 + t75 * t120;
+    jac[154] = t19 * s_theta_h + (t77 * t121 + t75 * t122);
+    jac[155] = t98 + (t75 * t123 - t97);
+    jac[156] = t23 * t75 - t182;
+    jac[157] = -(t24 * c_theta_h + (t23 * t165 + t20 * t166));
+    jac[158] = 0.0;
+    jac[159] = 0.0;
+    jac[160] = 0.0;
+    jac[161] = 0.0;
+    let t183 = t20 * t85;
+    jac[162] = t183 + t84 * t120;
+    jac[163] = t85 * t121 + t84 * t122 - t19 * t87;
+    jac[164] = t84 * t123 - t171 - t170;
+    jac[165] = t23 * t84 - t183;
+    jac[166] = t23 * t168 + t20 * t169 - t24 * t81;
+    jac[167] = t104;
+    jac[168] = 0.0;
+    jac[169] = 0.0;
+    jac[170] = 0.0;
+    jac[171] = t20 * t93 + t90 * t120;
+    jac[172] = t93 * t121 + t90 * t122 - t19 * t94;
+    jac[173] = t90 * t123 - t177 - t176;
+    jac[174] = t23 * t90 + t20 * t172;
+    jac[175] = t23 * t173 + t20 * t174 - t24 * t89;
+    jac[176] = t20 * t175 - t101 - t102;
+    jac[177] = 0.0;
+    jac[178] = 0.0;
+    jac[179] = 0.0;
 }
 pub const BODIES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     add: 173,
