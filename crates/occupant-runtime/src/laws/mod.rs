@@ -15,6 +15,7 @@
 
 pub mod kelvin;
 pub mod stop;
+pub mod table;
 
 use crate::measures::MeasureSet;
 use crate::occupant::{BendingStop, Kelvin, Muscle, Occupant, TwistStop};
