@@ -108,7 +108,8 @@ impl System {
         self.k
             .dynamics(q, qd, &self.p, &self.d, &mut self.g_upper, &mut self.f);
         unpack_symmetric(nq, &self.g_upper, &mut self.g_full);
-        self.ms.compute(self.k, q, &self.p, &self.d, &self.r0);
+        self.ms
+            .compute_with_rates(self.k, q, qd, &self.p, &self.d, &self.r0);
         self.laws
             .apply(&self.ms, qd, muscle, t, &mut self.f, muscle_rates)
     }

@@ -212,7 +212,7 @@ pub fn eval(
     k.dynamics(&state.q, &state.qdot, &p, &d, &mut g, &mut f);
     let mut ms = MeasureSet::new(k);
     let r0 = ms.reference(k, &state.q0, &p, &d);
-    ms.compute(k, &state.q, &p, &d, &r0);
+    ms.compute_with_rates(k, &state.q, &state.qdot, &p, &d, &r0);
     let switches = match forces {
         Forces::Free => LawSwitches::none(),
         Forces::All => LawSwitches::default(),

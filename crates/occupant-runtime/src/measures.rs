@@ -78,7 +78,8 @@ pub struct MeasureSet {
     pub values: Vec<f64>,
     /// Gradients, row-major: `gradients[m * nq + k] = ∂ measure_m / ∂ q_k`.
     pub gradients: Vec<f64>,
-    /// True where the gradient does not exist and was set to zero.
+    /// True where the gradient does not exist: it is then zero, or with
+    /// [`MeasureSet::compute_with_rates`] the limit along the current motion.
     pub singular: Vec<bool>,
     v: Vec<f64>,
     jac: Vec<f64>,
@@ -174,6 +175,51 @@ fn angle_between_grad(
     (value, false)
 }
 
+fn row_dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// The limit, along `qdot`, of the gradient of a bending angle `atan2(|h|, v)` at
+/// `h = 0` (`v > 0`): `R ≈ |h|/v`, so `Ṙ = |ḣ|/v` and the gradient is
+/// `(ḣ/|ḣ|)·∂h/∂q / v`. Left as it is (zero) without motion out of the point.
+fn directional_bend(hx: &[f64], hy: &[f64], vertical: f64, qdot: &[f64], out: &mut [f64]) {
+    let (a, b) = (row_dot(hx, qdot), row_dot(hy, qdot));
+    let r = a.hypot(b);
+    if r > 0.0 && vertical > 0.0 {
+        for c in 0..out.len() {
+            out[c] = (a * hx[c] + b * hy[c]) / (r * vertical);
+        }
+    }
+}
+
+/// The limit, along `qdot`, of the gradient of the angle between a fixed vector and
+/// `a(q)` where they are parallel: `Ṡ = |ȧ_⊥|/|a|`, gradient `(ȧ_⊥/|ȧ_⊥|)·∂a/∂q / |a|`.
+fn directional_angle(a: [f64; 3], rows: [&[f64]; 3], qdot: &[f64], out: &mut [f64]) {
+    let an = norm(a);
+    if an == 0.0 {
+        return;
+    }
+    let ah = [a[0] / an, a[1] / an, a[2] / an];
+    let ad = [
+        row_dot(rows[0], qdot),
+        row_dot(rows[1], qdot),
+        row_dot(rows[2], qdot),
+    ];
+    let along = dot(ad, ah);
+    let perp = [
+        ad[0] - along * ah[0],
+        ad[1] - along * ah[1],
+        ad[2] - along * ah[2],
+    ];
+    let r = norm(perp);
+    if r > 0.0 {
+        for c in 0..out.len() {
+            out[c] =
+                (perp[0] * rows[0][c] + perp[1] * rows[1][c] + perp[2] * rows[2][c]) / (r * an);
+        }
+    }
+}
+
 fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     [
         a[1] * b[2] - a[2] * b[1],
@@ -203,7 +249,12 @@ impl MeasureSet {
         let nq = k.nq();
         let names = measure_names(k.n_torso());
         let nm = names.len();
-        let max_group = k.joint_vector_layout().iter().map(|g| g.len).max().unwrap_or(0);
+        let max_group = k
+            .joint_vector_layout()
+            .iter()
+            .map(|g| g.len)
+            .max()
+            .unwrap_or(0);
         MeasureSet {
             nq,
             values: vec![0.0; nm],
@@ -311,6 +362,35 @@ impl MeasureSet {
         d: &[f64],
         r0: &ElasticReference,
     ) {
+        self.compute_inner(k, q, None, p, d, r0);
+    }
+
+    /// As [`MeasureSet::compute`], and where a bending angle or an elastic angle S is
+    /// at its singular point (0), its gradient is the limit along the current motion
+    /// `qdot` (MODEL.md §4 reading): a Maxwell element or an elastic damper can then
+    /// carry force through an upright joint. With no motion out of the singular point
+    /// the gradient stays zero. Such measures stay flagged singular.
+    pub fn compute_with_rates(
+        &mut self,
+        k: &dyn DynKernel,
+        q: &[f64],
+        qdot: &[f64],
+        p: &[f64],
+        d: &[f64],
+        r0: &ElasticReference,
+    ) {
+        self.compute_inner(k, q, Some(qdot), p, d, r0);
+    }
+
+    fn compute_inner(
+        &mut self,
+        k: &dyn DynKernel,
+        q: &[f64],
+        rates: Option<&[f64]>,
+        p: &[f64],
+        d: &[f64],
+        r0: &ElasticReference,
+    ) {
         let nq = self.nq;
         let n = k.n_torso();
         k.joint_vectors(q, p, d, &mut self.v, &mut self.jac);
@@ -356,6 +436,9 @@ impl MeasureSet {
                     &sm(5),
                     s.grad,
                 );
+                if let (true, Some(qd)) = (*s.singular, rates) {
+                    directional_bend(row(3), row(4), v[5], qd, s.grad);
+                }
                 // Theta_i from the horizontal part of rho (4.6.2).
                 for c in 0..nq {
                     w.b[c] = t_i * row(0)[c] - 0.5 * l_i * row(3)[c];
@@ -384,6 +467,9 @@ impl MeasureSet {
                 let scratch = (&mut w.b[..], &mut w.c[..]);
                 (*s.value, *s.singular) =
                     angle_between_grad(r0.c[gi], c, [row(3), row(4), row(5)], scratch, s.grad);
+                if let (true, Some(qd)) = (*s.singular, rates) {
+                    directional_angle(c, [row(3), row(4), row(5)], qd, s.grad);
+                }
             } else {
                 // Neck: n from q; u = D n and [D11, D12] from the kernel.
                 let i = nq - 3;
@@ -425,6 +511,9 @@ impl MeasureSet {
                     },
                     s.grad,
                 );
+                if let (true, Some(qd)) = (*s.singular, rates) {
+                    directional_bend(e(0), e(1), -nv[2], qd, s.grad);
+                }
                 let s = next();
                 (*s.value, *s.singular) = atan2_grad(&sn(1), &sn(0), s.grad);
                 // w = -u/l: R' = atan2(|(u1, u2)|, -u3), Theta' = atan2(-u2, -u1).
@@ -446,6 +535,9 @@ impl MeasureSet {
                     },
                     s.grad,
                 );
+                if let (true, Some(qd)) = (*s.singular, rates) {
+                    directional_bend(row(0), row(1), -v[2], qd, s.grad);
+                }
                 let s = next();
                 let (y, x) = (
                     Smooth {
@@ -470,11 +562,17 @@ impl MeasureSet {
                 let scratch = (&mut w.b[..], &mut w.c[..]);
                 (*s.value, *s.singular) =
                     angle_between_grad(r0.neck, nv, [e(0), e(1), e(2)], scratch, s.grad);
+                if let (true, Some(qd)) = (*s.singular, rates) {
+                    directional_angle(nv, [e(0), e(1), e(2)], qd, s.grad);
+                }
                 let s = next();
                 let u = [v[0], v[1], v[2]];
                 let scratch = (&mut w.b[..], &mut w.c[..]);
                 (*s.value, *s.singular) =
                     angle_between_grad(r0.neck_head, u, [row(0), row(1), row(2)], scratch, s.grad);
+                if let (true, Some(qd)) = (*s.singular, rates) {
+                    directional_angle(u, [row(0), row(1), row(2)], qd, s.grad);
+                }
             }
         }
     }

@@ -62,3 +62,47 @@ fn upright_reference_state_gives_finite_measures() {
         assert_eq!(ms.gradient(l)[k.nq() - 1], -1.0);
     }
 }
+
+/// At R = 0 and S = 0 the gradient along the current motion is the one-sided limit:
+/// `gradient · qdot` equals the forward difference `(x(q + ε qdot) - x(q)) / ε`.
+#[test]
+fn directional_limit_at_singular_points_matches_forward_difference() {
+    let occ = Occupant::chapter8();
+    let k = kernel_for(3).unwrap();
+    let p = occ.params_vector(9.80665);
+    let mut d = vec![0.0; k.nd()];
+    k.derived(&p, &mut d);
+    let nq = k.nq();
+    let mut q = vec![0.0; nq];
+    for body in 0..4 {
+        q[4 + 3 * body] = 0.1;
+    }
+    q[nq - 1] = -occ.neck.l_eq;
+    // Motion: bend joint 1 (torso 2 rolls and pitches), tilt the neck, nod the head.
+    let mut qd = vec![0.0; nq];
+    qd[7] = 0.8;
+    qd[8] = -0.6;
+    qd[nq - 3] = 0.05;
+    qd[13] = 1.5;
+    let mut ms = MeasureSet::new(k);
+    let r0 = ms.reference(k, &q, &p, &d);
+    ms.compute_with_rates(k, &q, &qd, &p, &d, &r0);
+    let names = ["R_1", "S_1", "neck_R", "neck_S", "neck_Rp", "neck_Sp"];
+    let rates: Vec<f64> = names
+        .iter()
+        .map(|n| {
+            let i = ms.index(n).unwrap();
+            assert!(ms.singular[i], "{n} is at its singular point");
+            ms.gradient(i).iter().zip(&qd).map(|(g, v)| g * v).sum()
+        })
+        .collect();
+    let eps = 1e-7;
+    let q1: Vec<f64> = q.iter().zip(&qd).map(|(x, v)| x + eps * v).collect();
+    ms.compute(k, &q1, &p, &d, &r0);
+    for (n, rate) in names.iter().zip(rates) {
+        let i = ms.index(n).unwrap();
+        let fd = ms.values[i] / eps;
+        assert!(rate > 0.0, "{n}: no directional gradient");
+        assert!((rate - fd).abs() <= 1e-5 * fd.abs(), "{n}: gradient·qdot = {rate}, forward difference {fd}");
+    }
+}

@@ -83,7 +83,10 @@ impl Curve {
         // Index i of the segment [d_i, d_{i+1}] holding x (the last for x beyond it).
         match self.d.len() {
             1 => 0,
-            n => self.d[..n - 1].partition_point(|&di| di <= x).saturating_sub(1).min(n - 2),
+            n => self.d[..n - 1]
+                .partition_point(|&di| di <= x)
+                .saturating_sub(1)
+                .min(n - 2),
         }
     }
 
@@ -91,7 +94,11 @@ impl Curve {
     pub fn moment(&self, x: f64) -> (f64, f64) {
         if self.d.len() == 1 {
             // A single point: a linear spring through it (and the origin).
-            let k = if self.d[0] > 0.0 { self.m[0] / self.d[0] } else { 0.0 };
+            let k = if self.d[0] > 0.0 {
+                self.m[0] / self.d[0]
+            } else {
+                0.0
+            };
             return (k * x, k);
         }
         let i = self.segment(x);
@@ -154,7 +161,10 @@ impl HeadingTable {
             )));
         }
         let ok = headings.windows(2).all(|w| w[1] > w[0])
-            && headings.last().zip(headings.first()).is_none_or(|(l, f)| l - f < TAU);
+            && headings
+                .last()
+                .zip(headings.first())
+                .is_none_or(|(l, f)| l - f < TAU);
         if !ok || headings.iter().chain(onset).any(|x| !x.is_finite()) {
             return Err(TableError::Headings(
                 "headings must be finite and strictly increasing within one turn".into(),
@@ -239,7 +249,10 @@ mod tests {
         for x in [0.02, 0.07, 0.2, 0.35] {
             let h = 1e-6;
             let fd = (c.energy(x + h) - c.energy(x - h)) / (2.0 * h);
-            assert!((fd - c.moment(x).0).abs() < 1e-6 * c.moment(x).0.abs().max(1.0), "x = {x}");
+            assert!(
+                (fd - c.moment(x).0).abs() < 1e-6 * c.moment(x).0.abs().max(1.0),
+                "x = {x}"
+            );
         }
         let (m, e) = c.signed(-0.2);
         assert!((m + c.moment(0.2).0).abs() < 1e-12 && (e - c.energy(0.2)).abs() < 1e-12);
@@ -257,7 +270,12 @@ mod tests {
 
     #[test]
     fn heading_table_interpolates_onsets_and_is_conservative() {
-        let h = [0.0, 90f64.to_radians(), 180f64.to_radians(), 270f64.to_radians()];
+        let h = [
+            0.0,
+            90f64.to_radians(),
+            180f64.to_radians(),
+            270f64.to_radians(),
+        ];
         let onset = [1.0, 0.4, 0.3, 0.4];
         let curves = vec![
             Curve::new(&[0.1, 0.2], &[50.0, 150.0]).unwrap(),
@@ -281,8 +299,14 @@ mod tests {
             let hh = 1e-6;
             let dr = (t.eval(r + hh, th).energy - t.eval(r - hh, th).energy) / (2.0 * hh);
             let dt = (t.eval(r, th + hh).energy - t.eval(r, th - hh).energy) / (2.0 * hh);
-            assert!((dr - e.dv_dr).abs() < 1e-5 * e.dv_dr.abs().max(1.0), "dV/dR at ({r}, {th})");
-            assert!((dt - e.dv_dtheta).abs() < 1e-5 * e.dv_dtheta.abs().max(1.0), "dV/dTheta at ({r}, {th})");
+            assert!(
+                (dr - e.dv_dr).abs() < 1e-5 * e.dv_dr.abs().max(1.0),
+                "dV/dR at ({r}, {th})"
+            );
+            assert!(
+                (dt - e.dv_dtheta).abs() < 1e-5 * e.dv_dtheta.abs().max(1.0),
+                "dV/dTheta at ({r}, {th})"
+            );
         }
         // Out of contact: nothing.
         assert_eq!(t.eval(0.2, 0.0).energy, 0.0);
