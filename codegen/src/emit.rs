@@ -542,6 +542,15 @@ enum Statement {
 
 /// The doc trailer of an emitted function (as SD/FAST ends each routine).
 pub fn ops_doc(before: &OpCounts, after: &OpCounts, lets: usize) -> Vec<String> {
+    let mut doc = vec!["# Operation counts".to_owned(), String::new()];
+    doc.extend(ops_table(before, after));
+    doc.push(String::new());
+    doc.push(format!("{lets} `let` statements."));
+    doc
+}
+
+/// The Markdown table of op counts before and after CSE (header, rule, two rows).
+pub fn ops_table(before: &OpCounts, after: &OpCounts) -> Vec<String> {
     let row = |label: &str, c: &OpCounts| {
         format!(
             "| {label} | {} | {} | {} | {} | {} | {} | {} |",
@@ -555,14 +564,10 @@ pub fn ops_doc(before: &OpCounts, after: &OpCounts, lets: usize) -> Vec<String> 
         )
     };
     vec![
-        "# Operation counts".to_owned(),
-        String::new(),
         "| | add | mul | div | neg | trig | sqrt | total |".to_owned(),
         "|---|---|---|---|---|---|---|---|".to_owned(),
         row("before CSE", before),
         row("after CSE", after),
-        String::new(),
-        format!("{lets} `let` statements."),
     ]
 }
 

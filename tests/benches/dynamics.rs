@@ -25,6 +25,7 @@ use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use nalgebra::DVector;
 use occupant_runtime::kernel::{DynKernel, kernel_for};
 use occupant_runtime::kernels::{torso1, torso2, torso3, torso4, torso5};
+use occupant_tests::compare::{kernel_params, rel_err};
 use occupant_tests::dynamics as reference;
 use occupant_tests::occupant::Occupant;
 use occupant_tests::rng::SplitMix64;
@@ -79,33 +80,6 @@ mod sympy {
     }
 }
 
-/// The kernels' parameter vector for an occupant (roadmap order: per torso m, ixx,
-/// iyy, izz, l; t_0..t_{n-1}; head m, ixx, iyy, izz, r, d; g), checked against the
-/// kernel's parameter names.
-fn params(occ: &Occupant) -> Vec<f64> {
-    let n = occ.n;
-    let mut p = Vec::new();
-    let mut names = Vec::new();
-    for (i, (b, l)) in occ.torso.iter().zip(&occ.l).enumerate() {
-        p.extend([b.m, b.i, b.j, b.k, *l]);
-        for s in ["m", "ixx", "iyy", "izz", "l"] {
-            names.push(format!("{s}_{}", i + 1));
-        }
-    }
-    p.extend(&occ.t);
-    names.extend((0..n).map(|j| format!("t_{j}")));
-    let h = &occ.head;
-    p.extend([h.m, h.i, h.j, h.k, occ.r, occ.d, occ.g]);
-    names.extend(["m_h", "ixx_h", "iyy_h", "izz_h", "r_h", "d_h", "g"].map(String::from));
-    let k = kernel_for(n).expect("kernels n = 1..5 are generated");
-    assert_eq!(
-        k.parameter_names(),
-        names.as_slice(),
-        "parameter order changed"
-    );
-    p
-}
-
 /// The occupant used for n torso elements.
 fn occupant(n: usize) -> Occupant {
     if n == 3 {
@@ -128,16 +102,6 @@ fn states(n: usize) -> Vec<(DVector<f64>, DVector<f64>)> {
 
 fn arr<const L: usize>(v: &[f64]) -> [f64; L] {
     v.try_into().expect("length matches the kernel constant")
-}
-
-/// `‖a − b‖_∞ / ‖b‖_∞`.
-fn rel_err(a: &[f64], b: &[f64]) -> f64 {
-    assert_eq!(a.len(), b.len());
-    let scale = b.iter().fold(0.0f64, |s, x| s.max(x.abs())).max(1e-300);
-    a.iter()
-        .zip(b)
-        .fold(0.0f64, |e, (x, y)| e.max((x - y).abs()))
-        / scale
 }
 
 /// Upper triangle (row-major) of a full row-major N × N matrix.
@@ -192,7 +156,7 @@ fn check_agreement(occ: &Occupant, p: &[f64; torso3::NP], d: &[f64; torso3::ND],
 
 fn bench_n3(c: &mut Criterion) {
     let occ = occupant(3);
-    let p: [f64; torso3::NP] = arr(&params(&occ));
+    let p: [f64; torso3::NP] = arr(&kernel_params(&occ));
     let mut d = [0.0; torso3::ND];
     torso3::derived(&p, &mut d);
     let dyn_states = states(3);
@@ -275,7 +239,7 @@ fn bench_fixed<const NQ: usize, const NP: usize, const ND: usize, const NG: usiz
     derived: impl Fn(&[f64; NP], &mut [f64; ND]),
     dynamics: impl Fn(&[f64; NQ], &[f64; NQ], &[f64; NP], &[f64; ND], &mut [f64; NG], &mut [f64; NQ]),
 ) {
-    let p: [f64; NP] = arr(&params(&occupant(n)));
+    let p: [f64; NP] = arr(&kernel_params(&occupant(n)));
     let mut d = [0.0; ND];
     derived(&p, &mut d);
     let xs: Vec<([f64; NQ], [f64; NQ])> = states(n)

@@ -15,6 +15,7 @@
 
 #![forbid(unsafe_code)]
 
+pub mod compare;
 pub mod dynamics;
 pub mod energy;
 pub mod kinematics;

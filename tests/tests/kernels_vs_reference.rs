@@ -11,6 +11,7 @@
 use nalgebra::{DMatrix, DVector};
 use occupant_runtime::kernel::{DynKernel, kernel_for};
 use occupant_runtime::measures::MeasureSet;
+use occupant_tests::compare::{kernel_params, rel_err};
 use occupant_tests::dynamics as reference;
 use occupant_tests::measures as ref_measures;
 use occupant_tests::occupant::Occupant;
@@ -19,35 +20,6 @@ use occupant_tests::states::random_state;
 
 const STATES: usize = 1000;
 const TOL: f64 = 1e-10;
-
-/// The kernel's parameter vector for a reference occupant (order of the roadmap).
-fn params(k: &dyn DynKernel, occ: &Occupant) -> Vec<f64> {
-    let mut p = Vec::with_capacity(k.np());
-    for (b, l) in occ.torso.iter().zip(&occ.l) {
-        p.extend([b.m, b.i, b.j, b.k, *l]);
-    }
-    p.extend(&occ.t);
-    let h = &occ.head;
-    p.extend([h.m, h.i, h.j, h.k, occ.r, occ.d, occ.g]);
-    assert_eq!(p.len(), k.np());
-    for (name, expected) in k
-        .parameter_names()
-        .iter()
-        .zip(["m_1", "ixx_1", "iyy_1", "izz_1", "l_1"])
-    {
-        assert_eq!(*name, expected, "parameter order changed: update params()");
-    }
-    p
-}
-
-fn rel_err(a: &[f64], b: &[f64]) -> f64 {
-    assert_eq!(a.len(), b.len());
-    let scale = b.iter().fold(0.0f64, |s, x| s.max(x.abs())).max(1e-300);
-    a.iter()
-        .zip(b)
-        .fold(0.0f64, |e, (x, y)| e.max((x - y).abs()))
-        / scale
-}
 
 fn full_g(k: &dyn DynKernel, upper: &[f64]) -> DMatrix<f64> {
     let nq = k.nq();
@@ -92,7 +64,7 @@ fn check_n(n: usize) -> Worst {
     for s in 0..STATES {
         // A new occupant at every state: one kernel serves every occupant of that n.
         let occ = Occupant::random(n, &mut rng);
-        let p = params(k, &occ);
+        let p = kernel_params(&occ);
         k.derived(&p, &mut d);
         let st = random_state(n, &mut rng);
         let (q, qd) = (st.q.as_slice(), st.qdot.as_slice());
@@ -206,7 +178,7 @@ fn at_rest_f_free_is_the_gravity_load() {
     for n in 1..=5 {
         let k = kernel_for(n).unwrap();
         let occ = Occupant::random(n, &mut rng);
-        let p = params(k, &occ);
+        let p = kernel_params(&occ);
         let mut d = vec![0.0; k.nd()];
         k.derived(&p, &mut d);
         let st = random_state(n, &mut rng);

@@ -147,18 +147,9 @@ pub fn report(m: &Model) -> Result<String, EmitError> {
             f.name,
             provenance(&f.name)
         ));
-        s.push_str("| ops | add | mul | div | neg | trig | sqrt | total |\n|---|---|---|---|---|---|---|---|\n");
-        for (label, c) in [("before CSE", before), ("after CSE", after)] {
-            s.push_str(&format!(
-                "| {label} | {} | {} | {} | {} | {} | {} | {} |\n",
-                c.add,
-                c.mul,
-                c.div,
-                c.neg,
-                c.trig,
-                c.sqrt,
-                c.total()
-            ));
+        for line in emit::ops_table(before, after) {
+            s.push_str(&line);
+            s.push('\n');
         }
         s.push_str(&format!("\n{lets} CSE temporaries (`let`).\n\n```rust\n"));
         s.push_str(&annotated_body(m, f)?);

@@ -1,0 +1,47 @@
+//! What the comparisons of generated kernels with the reference share: the kernels'
+//! parameter vector for a reference occupant, and the error norm.
+
+use occupant_runtime::kernel::kernel_for;
+
+use crate::occupant::Occupant;
+
+/// The kernels' parameter vector for an occupant (roadmap order: per torso element
+/// m, ixx, iyy, izz, l; t_0..t_{n-1}; head m, ixx, iyy, izz, r, d; g), checked name by
+/// name against the generated kernel's `PARAMETER_NAMES`.
+///
+/// # Panics
+/// If no kernel exists for the occupant's n or the kernel's order differs (the
+/// comparison would be meaningless).
+pub fn kernel_params(occ: &Occupant) -> Vec<f64> {
+    let n = occ.n;
+    let mut p = Vec::new();
+    let mut names = Vec::new();
+    for (i, (b, l)) in occ.torso.iter().zip(&occ.l).enumerate() {
+        p.extend([b.m, b.i, b.j, b.k, *l]);
+        for s in ["m", "ixx", "iyy", "izz", "l"] {
+            names.push(format!("{s}_{}", i + 1));
+        }
+    }
+    p.extend(&occ.t);
+    names.extend((0..n).map(|j| format!("t_{j}")));
+    let h = &occ.head;
+    p.extend([h.m, h.i, h.j, h.k, occ.r, occ.d, occ.g]);
+    names.extend(["m_h", "ixx_h", "iyy_h", "izz_h", "r_h", "d_h", "g"].map(String::from));
+    let k = kernel_for(n).expect("a generated kernel for this n");
+    assert_eq!(
+        k.parameter_names(),
+        names.as_slice(),
+        "kernel parameter order changed"
+    );
+    p
+}
+
+/// `‖a − b‖_∞ / ‖b‖_∞` (the norm every kernel comparison states).
+pub fn rel_err(a: &[f64], b: &[f64]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    let scale = b.iter().fold(0.0f64, |s, x| s.max(x.abs())).max(1e-300);
+    a.iter()
+        .zip(b)
+        .fold(0.0f64, |e, (x, y)| e.max((x - y).abs()))
+        / scale
+}
