@@ -9,4 +9,5 @@ pub mod eval;
 pub mod laws;
 pub mod measures;
 pub mod occupant;
+pub mod solve;
 pub mod units;
