@@ -149,7 +149,8 @@ impl System {
         dy[2 * nq + nm] = totals.dissipation_rate;
     }
 
-    /// One classical RK4 step of size `h`.
+    /// One classical RK4 step of size `h`, then the muscle states projected onto their
+    /// admissible set (`JointLaws::project_states`).
     pub fn rk4_step(&mut self, t: f64, y: &mut [f64], h: f64) {
         let n = y.len();
         let (mut k1, mut k2, mut k3, mut k4) =
@@ -171,6 +172,9 @@ impl System {
         for i in 0..n {
             y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
         }
+        let nq = self.nq();
+        let nm = self.laws.muscle_count();
+        self.laws.project_states(&mut y[2 * nq..2 * nq + nm]);
         let _ = self.impose(t + h, y);
     }
 

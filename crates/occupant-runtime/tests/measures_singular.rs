@@ -103,6 +103,9 @@ fn directional_limit_at_singular_points_matches_forward_difference() {
         let i = ms.index(n).unwrap();
         let fd = ms.values[i] / eps;
         assert!(rate > 0.0, "{n}: no directional gradient");
-        assert!((rate - fd).abs() <= 1e-5 * fd.abs(), "{n}: gradient·qdot = {rate}, forward difference {fd}");
+        assert!(
+            (rate - fd).abs() <= 1e-5 * fd.abs(),
+            "{n}: gradient·qdot = {rate}, forward difference {fd}"
+        );
     }
 }

@@ -452,6 +452,24 @@ impl JointLaws {
         totals
     }
 
+    /// Project the muscle states onto their admissible set after an accepted step:
+    /// a tension-only muscle force that a step carried below zero is set to 0, so the
+    /// element is slack exactly and takes up as soon as the length grows (4.8.2;
+    /// without this the overshoot would delay the take-up by O(h)). Integrators call
+    /// this after every accepted step.
+    pub fn project_states(&self, muscle_force: &mut [f64]) {
+        for kind in &self.kinds {
+            if let Kind::Maxwell {
+                state,
+                tension_only: true,
+                ..
+            } = kind
+            {
+                muscle_force[*state] = muscle_force[*state].max(0.0);
+            }
+        }
+    }
+
     /// Stops already deformed in configuration `ms` (the seed's t = 0 check, 8.2):
     /// names and deformations.
     pub fn deformed_stops(&self, ms: &MeasureSet) -> Vec<(String, f64)> {

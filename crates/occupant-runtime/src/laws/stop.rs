@@ -14,7 +14,7 @@ impl BendingStop {
         let a = if c >= 0.0 { self.front } else { self.back };
         let b = self.side;
         let d = b * b * c * c + a * a * s * s;
-        if d <= 0.0 {
+        if d <= 0.0 || (b == 0.0 && s.abs() <= f64::EPSILON) {
             // sin Theta = 0 with a_s = 0 (or a = 0): the hinge direction itself.
             return (if b == 0.0 { a } else { 0.0 }, 0.0);
         }
