@@ -266,6 +266,47 @@ pub struct Neck {
     pub tension_only: bool,
 }
 
+/// Which law of a joint a table replaces the polynomial spring of.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TableTarget {
+    /// The bending stop's spring (on the deformation beyond the stop angle).
+    StopBending,
+    /// The twist stop's spring.
+    StopTwist,
+    /// The elastic bending spring (on S).
+    ElasticBending,
+    /// The elastic twist spring (on psi - psi(0)).
+    ElasticTwist,
+    /// The neck-length spring (on l - l_eq).
+    NeckLength,
+}
+
+/// A test-derived characteristic.
+#[derive(Clone, Debug, PartialEq)]
+pub enum TableLaw {
+    /// Moment (force for the neck length) against deformation, replacing the
+    /// polynomial spring of `target`; odd for signed deformations.
+    Curve {
+        /// The law whose spring it replaces.
+        target: TableTarget,
+        /// The curve.
+        curve: crate::laws::table::Curve,
+    },
+    /// Bending-stop moment against bending angle at several headings, with a
+    /// heading-dependent onset: replaces the half-ellipse and the spring of the
+    /// joint's bending stop (its damper, if the stop is given, stays).
+    Headings(crate::laws::table::HeadingTable),
+}
+
+/// A table attached to one joint (`joint_1`, …, `nt`, `nh`, `ht`, `neck`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct JointTable {
+    /// The joint.
+    pub joint: String,
+    /// The characteristic.
+    pub law: TableLaw,
+}
+
 /// All joint laws.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Joints {
@@ -279,6 +320,28 @@ pub struct Joints {
     pub ht: Twist,
     /// Torso joints 1..n-1 (always n-1 entries; defaults where the file has none).
     pub torso: Vec<TorsoJoint>,
+    /// Tabulated characteristics replacing polynomial springs (none by default).
+    pub tables: Vec<JointTable>,
+}
+
+impl Joints {
+    /// The curve replacing the spring of `target` at `joint`, if any.
+    pub fn curve(&self, joint: &str, target: TableTarget) -> Option<&crate::laws::table::Curve> {
+        self.tables.iter().find_map(|t| match &t.law {
+            TableLaw::Curve { target: tt, curve } if t.joint == joint && *tt == target => {
+                Some(curve)
+            }
+            _ => None,
+        })
+    }
+
+    /// The heading table of the bending stop at `joint`, if any.
+    pub fn headings(&self, joint: &str) -> Option<&crate::laws::table::HeadingTable> {
+        self.tables.iter().find_map(|t| match &t.law {
+            TableLaw::Headings(h) if t.joint == joint => Some(h),
+            _ => None,
+        })
+    }
 }
 
 /// A validated occupant in SI units.
@@ -750,6 +813,23 @@ struct JointsFile {
     nh: Option<BendingFile>,
     ht: Option<TwistFile>,
     torso: Option<Spanned<Vec<TorsoJointFile>>>,
+    tables: Option<Vec<Spanned<TableFile>>>,
+}
+
+/// `[[joints.tables]]`: `joint`, `law` (stop_bending, stop_twist, elastic_bending,
+/// elastic_twist, neck_length with `deformation` and `moment`; or
+/// stop_bending_headings with `headings`, `onset`, `deformation` and `moments`, one
+/// row per heading).
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TableFile {
+    joint: Spanned<String>,
+    law: Spanned<String>,
+    deformation: Vec<Q>,
+    moment: Option<Vec<Q>>,
+    headings: Option<Vec<Q>>,
+    onset: Option<Vec<Q>>,
+    moments: Option<Vec<Vec<Q>>>,
 }
 
 // ---------------------------------------------------------------------------------
@@ -1172,12 +1252,138 @@ impl Ctx<'_> {
         } else {
             torso.resize(n_joints, TorsoJoint::default());
         }
+        let mut tables = Vec::new();
+        for (i, t) in f.tables.iter().flatten().enumerate() {
+            if let Some(table) = self.table(&format!("joints.tables[{i}]"), t, n_joints) {
+                tables.push(table);
+            }
+        }
         Joints {
             ramp,
             nt,
             nh,
             ht,
             torso,
+            tables,
+        }
+    }
+
+    /// One `[[joints.tables]]` entry, validated (None when it has issues).
+    fn table(&mut self, p: &str, t: &Spanned<TableFile>, n_joints: usize) -> Option<JointTable> {
+        use crate::laws::table::{Curve, HeadingTable};
+        let span = t.span();
+        let t = t.get_ref();
+        let joint = t.joint.get_ref().clone();
+        let valid_joint = ["nt", "nh", "ht", "neck"].contains(&joint.as_str())
+            || joint
+                .strip_prefix("joint_")
+                .and_then(|i| i.parse::<usize>().ok())
+                .is_some_and(|i| (1..=n_joints).contains(&i));
+        if !valid_joint {
+            self.push(
+                join(p, "joint"),
+                Some(t.joint.span()),
+                Reason::Toml(format!(
+                    "unknown joint {joint:?}: expected joint_1..joint_{n_joints}, nt, nh, ht or neck"
+                )),
+            );
+            return None;
+        }
+        let law = t.law.get_ref().as_str();
+        let (target, linear) = match law {
+            "stop_bending" => (Some(TableTarget::StopBending), false),
+            "stop_twist" => (Some(TableTarget::StopTwist), false),
+            "elastic_bending" => (Some(TableTarget::ElasticBending), false),
+            "elastic_twist" => (Some(TableTarget::ElasticTwist), false),
+            "neck_length" => (Some(TableTarget::NeckLength), true),
+            "stop_bending_headings" => (None, false),
+            other => {
+                self.push(
+                    join(p, "law"),
+                    Some(t.law.span()),
+                    Reason::Toml(format!(
+                        "unknown law {other:?}: expected stop_bending, stop_twist, elastic_bending, \
+                         elastic_twist, neck_length or stop_bending_headings"
+                    )),
+                );
+                return None;
+            }
+        };
+        let fits = match law {
+            "neck_length" => joint == "neck",
+            "stop_twist" | "elastic_twist" => joint == "ht" || joint.starts_with("joint_"),
+            _ => joint != "ht" && joint != "neck",
+        };
+        if !fits {
+            self.push(
+                join(p, "law"),
+                Some(t.law.span()),
+                Reason::Toml(format!("joint {joint:?} has no {law} law")),
+            );
+            return None;
+        }
+        let (ddim, mdim) = if linear {
+            (Dim::LENGTH, Dim::force())
+        } else {
+            (Dim::ANGLE, Dim::moment())
+        };
+        let list = |cx: &mut Self, key: &str, qs: &[Q], dim: Dim| -> Vec<f64> {
+            qs.iter()
+                .enumerate()
+                .map(|(j, q)| cx.q(format!("{p}.{key}[{j}]"), q, dim, Check::Any))
+                .collect()
+        };
+        let deformation = list(self, "deformation", &t.deformation, ddim);
+        let issues_before = self.issues.len();
+        let result = if let Some(target) = target {
+            let Some(moment) = &t.moment else {
+                self.push(
+                    join(p, "moment"),
+                    Some(span),
+                    Reason::Toml("missing `moment` (one per deformation)".into()),
+                );
+                return None;
+            };
+            let moment = list(self, "moment", moment, mdim);
+            if self.issues.len() > issues_before
+                || deformation.iter().chain(&moment).any(|v| v.is_nan())
+            {
+                return None;
+            }
+            Curve::new(&deformation, &moment).map(|curve| TableLaw::Curve { target, curve })
+        } else {
+            let (Some(h), Some(o), Some(ms)) = (&t.headings, &t.onset, &t.moments) else {
+                self.push(
+                    p.to_owned(),
+                    Some(span),
+                    Reason::Toml(
+                        "stop_bending_headings needs `headings`, `onset` and `moments`".into(),
+                    ),
+                );
+                return None;
+            };
+            let headings = list(self, "headings", h, Dim::ANGLE);
+            let onset = list(self, "onset", o, Dim::ANGLE);
+            let rows: Vec<Vec<f64>> = ms
+                .iter()
+                .enumerate()
+                .map(|(r, row)| list(self, &format!("moments[{r}]"), row, mdim))
+                .collect();
+            if self.issues.len() > issues_before {
+                return None;
+            }
+            rows.iter()
+                .map(|m| Curve::new(&deformation, m))
+                .collect::<Result<Vec<_>, _>>()
+                .and_then(|curves| HeadingTable::new(&headings, &onset, curves))
+                .map(TableLaw::Headings)
+        };
+        match result {
+            Ok(law) => Some(JointTable { joint, law }),
+            Err(e) => {
+                self.push(p.to_owned(), Some(span), Reason::Toml(e.to_string()));
+                None
+            }
         }
     }
 }

@@ -18,7 +18,8 @@ pub mod stop;
 pub mod table;
 
 use crate::measures::MeasureSet;
-use crate::occupant::{BendingStop, Kelvin, Muscle, Occupant, TwistStop};
+use crate::occupant::{BendingStop, Kelvin, Muscle, Occupant, TableTarget, TwistStop};
+use table::{Curve, HeadingTable};
 
 /// Which families of laws are on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -59,17 +60,29 @@ impl LawSwitches {
 /// What one element acts on and how.
 #[derive(Clone, Debug, PartialEq)]
 enum Kind {
-    /// Bending stop on measure `r` with heading `theta`.
+    /// Bending stop on measure `r` with heading `theta`; a curve replaces the
+    /// polynomial spring, a heading table replaces both the ellipse and the spring.
     BendingStop {
         r: usize,
         theta: usize,
         stop: BendingStop,
+        curve: Option<Curve>,
+        headings: Option<HeadingTable>,
     },
-    /// Twist stop on measure `psi`.
-    TwistStop { psi: usize, stop: TwistStop },
+    /// Twist stop on measure `psi` (a curve replaces the polynomial spring).
+    TwistStop {
+        psi: usize,
+        stop: TwistStop,
+        curve: Option<Curve>,
+    },
     /// Kelvin law on measure `x` minus `x0` (elastic bending and twist: x0 = 0; the
-    /// neck length: x0 = l_eq).
-    Kelvin { x: usize, x0: f64, law: Kelvin },
+    /// neck length: x0 = l_eq); a curve replaces the polynomial spring (oddly).
+    Kelvin {
+        x: usize,
+        x0: f64,
+        law: Kelvin,
+        curve: Option<Curve>,
+    },
     /// Maxwell muscle on measure `x`, force in muscle state `state`.
     Maxwell {
         x: usize,
@@ -118,6 +131,66 @@ pub struct JointLaws {
     /// The latest report of each element, in element order.
     pub outputs: Vec<ElementOutput>,
     muscle_names: Vec<String>,
+}
+
+/// The bending-stop element of `joint`, if the joint has a stop or a heading table.
+fn bending_stop(
+    j: &crate::occupant::Joints,
+    joint: &str,
+    r: usize,
+    theta: usize,
+    stop: &Option<BendingStop>,
+    switches: LawSwitches,
+) -> Option<Kind> {
+    let headings = j.headings(joint).cloned();
+    if !switches.stops || (stop.is_none() && headings.is_none()) {
+        return None;
+    }
+    Some(Kind::BendingStop {
+        r,
+        theta,
+        stop: stop.clone().unwrap_or_default(),
+        curve: j.curve(joint, TableTarget::StopBending).cloned(),
+        headings,
+    })
+}
+
+/// The twist-stop element of `joint`, if any.
+fn twist_stop(
+    j: &crate::occupant::Joints,
+    joint: &str,
+    psi: usize,
+    stop: &Option<TwistStop>,
+    switches: LawSwitches,
+) -> Option<Kind> {
+    let stop = stop.as_ref().filter(|_| switches.stops)?;
+    Some(Kind::TwistStop {
+        psi,
+        stop: stop.clone(),
+        curve: j.curve(joint, TableTarget::StopTwist).cloned(),
+    })
+}
+
+/// A Kelvin element on measure `x`, if its law or a replacing curve is non-zero.
+fn kelvin(
+    j: &crate::occupant::Joints,
+    joint: &str,
+    target: TableTarget,
+    x: usize,
+    x0: f64,
+    law: &Kelvin,
+    on: bool,
+) -> Option<Kind> {
+    let curve = j.curve(joint, target).cloned();
+    if !on || (law.is_zero() && curve.is_none()) {
+        return None;
+    }
+    Some(Kind::Kelvin {
+        x,
+        x0,
+        law: law.clone(),
+        curve,
+    })
 }
 
 fn find(ms: &MeasureSet, name: &str) -> usize {
@@ -173,46 +246,28 @@ impl JointLaws {
                 find(ms, &format!("psi_{}_el", i + 1)),
                 find(ms, &format!("S_{i}")),
             );
-            if let (true, Some(stop)) = (switches.stops, &tj.bending.stop) {
-                add(
-                    &mut laws,
-                    format!("{joint}.stop_bending"),
-                    Kind::BendingStop {
-                        r,
-                        theta,
-                        stop: stop.clone(),
-                    },
-                );
+            if let Some(kind) = bending_stop(j, &joint, r, theta, &tj.bending.stop, switches) {
+                add(&mut laws, format!("{joint}.stop_bending"), kind);
             }
-            if let (true, Some(stop)) = (switches.stops, &tj.twist.stop) {
-                add(
-                    &mut laws,
-                    format!("{joint}.stop_twist"),
-                    Kind::TwistStop {
-                        psi,
-                        stop: stop.clone(),
-                    },
-                );
+            if let Some(kind) = twist_stop(j, &joint, psi, &tj.twist.stop, switches) {
+                add(&mut laws, format!("{joint}.stop_twist"), kind);
             }
-            if switches.elastic && !tj.bending.elastic.is_zero() {
-                let law = tj.bending.elastic.clone();
-                add(
-                    &mut laws,
-                    format!("{joint}.elastic_bending"),
-                    Kind::Kelvin { x: s, x0: 0.0, law },
-                );
-            }
-            if switches.elastic && !tj.twist.elastic.is_zero() {
-                let law = tj.twist.elastic.clone();
-                add(
-                    &mut laws,
-                    format!("{joint}.elastic_twist"),
-                    Kind::Kelvin {
-                        x: psi_el,
-                        x0: 0.0,
-                        law,
-                    },
-                );
+            let elastic = (
+                TableTarget::ElasticBending,
+                s,
+                &tj.bending.elastic,
+                "elastic_bending",
+            );
+            let twist = (
+                TableTarget::ElasticTwist,
+                psi_el,
+                &tj.twist.elastic,
+                "elastic_twist",
+            );
+            for (target, x, law, what) in [elastic, twist] {
+                if let Some(kind) = kelvin(j, &joint, target, x, 0.0, law, switches.elastic) {
+                    add(&mut laws, format!("{joint}.{what}"), kind);
+                }
             }
             muscle(
                 &mut laws,
@@ -235,24 +290,12 @@ impl JointLaws {
             ("nh", &j.nh, "neck_Rp", "neck_Thetap", "neck_Sp"),
         ] {
             let (r, theta, s) = (find(ms, r), find(ms, theta), find(ms, s));
-            if let (true, Some(stop)) = (switches.stops, &bend.stop) {
-                add(
-                    &mut laws,
-                    format!("{joint}.stop_bending"),
-                    Kind::BendingStop {
-                        r,
-                        theta,
-                        stop: stop.clone(),
-                    },
-                );
+            if let Some(kind) = bending_stop(j, joint, r, theta, &bend.stop, switches) {
+                add(&mut laws, format!("{joint}.stop_bending"), kind);
             }
-            if switches.elastic && !bend.elastic.is_zero() {
-                let law = bend.elastic.clone();
-                add(
-                    &mut laws,
-                    format!("{joint}.elastic_bending"),
-                    Kind::Kelvin { x: s, x0: 0.0, law },
-                );
+            let target = TableTarget::ElasticBending;
+            if let Some(kind) = kelvin(j, joint, target, s, 0.0, &bend.elastic, switches.elastic) {
+                add(&mut laws, format!("{joint}.elastic_bending"), kind);
             }
             muscle(
                 &mut laws,
@@ -263,27 +306,20 @@ impl JointLaws {
             );
         }
         let (psi, psi_el) = (find(ms, "psi_h_rel"), find(ms, "psi_h_el"));
-        if let (true, Some(stop)) = (switches.stops, &j.ht.stop) {
-            add(
-                &mut laws,
-                "ht.stop_twist".into(),
-                Kind::TwistStop {
-                    psi,
-                    stop: stop.clone(),
-                },
-            );
+        if let Some(kind) = twist_stop(j, "ht", psi, &j.ht.stop, switches) {
+            add(&mut laws, "ht.stop_twist".into(), kind);
         }
-        if switches.elastic && !j.ht.elastic.is_zero() {
-            let law = j.ht.elastic.clone();
-            add(
-                &mut laws,
-                "ht.elastic_twist".into(),
-                Kind::Kelvin {
-                    x: psi_el,
-                    x0: 0.0,
-                    law,
-                },
-            );
+        let target = TableTarget::ElasticTwist;
+        if let Some(kind) = kelvin(
+            j,
+            "ht",
+            target,
+            psi_el,
+            0.0,
+            &j.ht.elastic,
+            switches.elastic,
+        ) {
+            add(&mut laws, "ht.elastic_twist".into(), kind);
         }
         muscle(
             &mut laws,
@@ -293,17 +329,10 @@ impl JointLaws {
             false,
         );
         let l = find(ms, "neck_l");
-        if switches.neck_spring && !occ.neck.spring.is_zero() {
-            let law = occ.neck.spring.clone();
-            add(
-                &mut laws,
-                "neck.length".into(),
-                Kind::Kelvin {
-                    x: l,
-                    x0: occ.neck.l_eq,
-                    law,
-                },
-            );
+        let target = TableTarget::NeckLength;
+        let (l_eq, spring) = (occ.neck.l_eq, &occ.neck.spring);
+        if let Some(kind) = kelvin(j, "neck", target, l, l_eq, spring, switches.neck_spring) {
+            add(&mut laws, "neck.length".into(), kind);
         }
         muscle(
             &mut laws,
@@ -354,33 +383,58 @@ impl JointLaws {
                 ..ElementOutput::default()
             };
             match kind {
-                Kind::BendingStop { r, theta, stop } => {
-                    let (fa, fp) = stop.angle(ms.values[*theta]);
-                    let delta = ms.values[*r] - fa;
+                Kind::BendingStop {
+                    r,
+                    theta,
+                    stop,
+                    curve,
+                    headings,
+                } => {
+                    let (rv, tv) = (ms.values[*r], ms.values[*theta]);
+                    // dV/dR, dV/dTheta, V and the deformation, from the table or the
+                    // ellipse with its spring (V = E(R - f(Theta)): dV/dTheta = -f' dV/dR).
+                    let (delta, dv_dr, dv_dt, energy) = match headings {
+                        Some(h) => {
+                            let e = h.eval(rv, tv);
+                            (e.deformation, e.dv_dr, e.dv_dtheta, e.energy)
+                        }
+                        None => {
+                            let (fa, fp) = stop.angle(tv);
+                            let delta = rv - fa;
+                            let (s, e) = match curve {
+                                Some(c) => (c.moment(delta.max(0.0)).0, c.energy(delta.max(0.0))),
+                                None => (stop.law.spring(delta), stop.law.spring_energy(delta)),
+                            };
+                            (delta, s, -fp * s, e)
+                        }
+                    };
                     let rdot = rate(*r);
                     rep.rate = rdot;
                     if delta > 0.0 {
-                        let s = stop.law.spring(delta);
                         let d = stop::ramp(delta, self.ramp) * stop.law.damper(rdot);
                         let (gr, gt) = (ms.gradient(*r), ms.gradient(*theta));
                         for k in 0..nq {
-                            f[k] -= s * (gr[k] - fp * gt[k]) + d * gr[k];
+                            f[k] -= dv_dr * gr[k] + dv_dt * gt[k] + d * gr[k];
                         }
                         rep.deformation = delta;
-                        rep.spring = -s;
+                        rep.spring = -dv_dr;
                         rep.damper = -d;
-                        rep.energy = stop.law.spring_energy(delta);
+                        rep.energy = energy;
                         rep.dissipation_rate = d * rdot;
                     }
                 }
-                Kind::TwistStop { psi, stop } => {
+                Kind::TwistStop { psi, stop, curve } => {
                     let p = ms.values[*psi];
                     let delta = p.abs() - stop.angle;
                     let pdot = rate(*psi);
                     rep.rate = pdot;
                     if delta > 0.0 {
                         // The spring resists |psi| growing; the damper the twist rate.
-                        let s = stop.law.spring(delta) * p.signum();
+                        let (magnitude, energy) = match curve {
+                            Some(c) => (c.moment(delta).0, c.energy(delta)),
+                            None => (stop.law.spring(delta), stop.law.spring_energy(delta)),
+                        };
+                        let s = magnitude * p.signum();
                         let d = stop::ramp(delta, self.ramp) * stop.law.damper(pdot);
                         let g = ms.gradient(*psi);
                         for k in 0..nq {
@@ -389,14 +443,17 @@ impl JointLaws {
                         rep.deformation = delta;
                         rep.spring = -s;
                         rep.damper = -d;
-                        rep.energy = stop.law.spring_energy(delta);
+                        rep.energy = energy;
                         rep.dissipation_rate = d * pdot;
                     }
                 }
-                Kind::Kelvin { x, x0, law } => {
+                Kind::Kelvin { x, x0, law, curve } => {
                     let delta = ms.values[*x] - x0;
                     let xdot = rate(*x);
-                    let s = law.spring(delta);
+                    let (s, energy) = match curve {
+                        Some(c) => c.signed(delta),
+                        None => (law.spring(delta), law.spring_energy(delta)),
+                    };
                     let d = law.damper(xdot);
                     let g = ms.gradient(*x);
                     for k in 0..nq {
@@ -406,7 +463,7 @@ impl JointLaws {
                     rep.rate = xdot;
                     rep.spring = -s;
                     rep.damper = -d;
-                    rep.energy = law.spring_energy(delta);
+                    rep.energy = energy;
                     rep.dissipation_rate = d * xdot;
                 }
                 Kind::Maxwell {
@@ -476,10 +533,20 @@ impl JointLaws {
         let mut out = Vec::new();
         for (kind, rep) in self.kinds.iter().zip(&self.outputs) {
             let delta = match kind {
-                Kind::BendingStop { r, theta, stop } => {
-                    ms.values[*r] - stop.angle(ms.values[*theta]).0
+                Kind::BendingStop {
+                    r,
+                    theta,
+                    stop,
+                    headings,
+                    ..
+                } => {
+                    let (rv, tv) = (ms.values[*r], ms.values[*theta]);
+                    match headings {
+                        Some(h) => rv - h.onset(tv).0,
+                        None => rv - stop.angle(tv).0,
+                    }
                 }
-                Kind::TwistStop { psi, stop } => ms.values[*psi].abs() - stop.angle,
+                Kind::TwistStop { psi, stop, .. } => ms.values[*psi].abs() - stop.angle,
                 _ => continue,
             };
             if delta > 0.0 {
