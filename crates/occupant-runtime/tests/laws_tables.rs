@@ -80,7 +80,10 @@ fn tables_load_and_the_laws_are_conservative() {
     let (_, f) = energy(&mut ms, &mut laws, &q);
     for name in ["nt.stop_bending", "nh.stop_bending", "neck.length"] {
         let o = laws.outputs.iter().find(|o| o.name == name).expect(name);
-        assert!(o.deformation > 0.0 && o.energy > 0.0, "{name} not engaged: {o:?}");
+        assert!(
+            o.deformation > 0.0 && o.energy > 0.0,
+            "{name} not engaged: {o:?}"
+        );
     }
     let h = 1e-7;
     let scale = f.iter().fold(0.0f64, |m, x| m.max(x.abs()));
@@ -88,8 +91,13 @@ fn tables_load_and_the_laws_are_conservative() {
         let (mut qp, mut qm) = (q.clone(), q.clone());
         qp[i] += h;
         qm[i] -= h;
-        let fd = -(energy(&mut ms, &mut laws, &qp).0 - energy(&mut ms, &mut laws, &qm).0) / (2.0 * h);
-        assert!((fd - f[i]).abs() <= 1e-5 * scale, "q[{i}]: force {} vs -dE/dq {fd}", f[i]);
+        let fd =
+            -(energy(&mut ms, &mut laws, &qp).0 - energy(&mut ms, &mut laws, &qm).0) / (2.0 * h);
+        assert!(
+            (fd - f[i]).abs() <= 1e-5 * scale,
+            "q[{i}]: force {} vs -dE/dq {fd}",
+            f[i]
+        );
     }
 }
 
@@ -120,6 +128,9 @@ fn bad_tables_name_file_key_and_reason() {
     for (table, key) in cases {
         let err = Occupant::from_toml_str(&with_tables(table), "bad.toml").expect_err("rejected");
         let msg = err.to_string();
-        assert!(msg.contains("bad.toml") && msg.contains(key), "expected {key} in: {msg}");
+        assert!(
+            msg.contains("bad.toml") && msg.contains(key),
+            "expected {key} in: {msg}"
+        );
     }
 }
