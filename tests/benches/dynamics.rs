@@ -25,7 +25,7 @@ use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use nalgebra::DVector;
 use occupant_runtime::kernel::{DynKernel, kernel_for};
 use occupant_runtime::kernels::{torso1, torso2, torso3, torso4, torso5};
-use occupant_runtime::solve::Cholesky;
+use occupant_runtime::solve::{Cholesky, FixedCholesky};
 use occupant_tests::compare::{kernel_params, rel_err};
 use occupant_tests::dynamics as reference;
 use occupant_tests::occupant::Occupant;
@@ -232,6 +232,38 @@ fn bench_n3(c: &mut Criterion) {
             chol.factor(&g).expect("G is positive definite");
             chol.solve(&mut f);
             black_box(&mut f);
+        });
+    });
+    group.bench_function("forward_dynamics_fixed", |b| {
+        let (mut g, mut f) = ([0.0; torso3::NG], [0.0; torso3::NQ]);
+        let mut chol = FixedCholesky::<{ torso3::NQ }>::default();
+        let mut i = 0;
+        b.iter(|| {
+            let (q, qd) = &xs[i];
+            i = (i + 1) % STATES;
+            torso3::dynamics(
+                black_box(q),
+                black_box(qd),
+                black_box(&p),
+                black_box(&d),
+                &mut g,
+                &mut f,
+            );
+            chol.factor(&g).expect("G is positive definite");
+            chol.solve(&mut f);
+            black_box(&mut f);
+        });
+    });
+    group.bench_function("cholesky_only_fixed", |b| {
+        let (mut g, mut f) = ([0.0; torso3::NG], [0.0; torso3::NQ]);
+        let (q, qd) = &xs[0];
+        torso3::dynamics(q, qd, &p, &d, &mut g, &mut f);
+        let mut chol = FixedCholesky::<{ torso3::NQ }>::default();
+        b.iter(|| {
+            let mut rhs = f;
+            chol.factor(black_box(&g)).expect("G is positive definite");
+            chol.solve(&mut rhs);
+            black_box(&mut rhs);
         });
     });
     group.bench_function("cholesky_only", |b| {

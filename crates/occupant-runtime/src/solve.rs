@@ -125,6 +125,78 @@ impl Cholesky {
     }
 }
 
+/// A Cholesky factor for a size known at compile time (the kernels' `NQ`): the
+/// same algorithm as [`Cholesky`] on a fixed array, so loops have constant bounds.
+#[derive(Clone, Debug)]
+pub struct FixedCholesky<const N: usize> {
+    u: [[f64; N]; N],
+}
+
+impl<const N: usize> Default for FixedCholesky<N> {
+    fn default() -> Self {
+        FixedCholesky { u: [[0.0; N]; N] }
+    }
+}
+
+impl<const N: usize> FixedCholesky<N> {
+    /// Factor `G` given as its packed upper triangle (length `N (N + 1) / 2`).
+    pub fn factor(&mut self, g_upper: &[f64]) -> Result<(), NotPositiveDefinite> {
+        assert_eq!(
+            g_upper.len(),
+            N * (N + 1) / 2,
+            "packed upper triangle length"
+        );
+        let u = &mut self.u;
+        let mut src = 0;
+        for (i, row) in u.iter_mut().enumerate() {
+            row[i..].copy_from_slice(&g_upper[src..src + N - i]);
+            src += N - i;
+        }
+        for i in 0..N {
+            let (done, rest) = u.split_at_mut(i);
+            let row_i = &mut rest[0];
+            for row_k in done.iter() {
+                let uki = row_k[i];
+                if uki != 0.0 {
+                    for j in i..N {
+                        row_i[j] -= uki * row_k[j];
+                    }
+                }
+            }
+            let pivot = row_i[i];
+            if pivot.is_nan() || pivot <= 0.0 || pivot.is_infinite() {
+                return Err(NotPositiveDefinite { column: i, pivot });
+            }
+            let d = pivot.sqrt();
+            row_i[i] = d;
+            let inv = 1.0 / d;
+            for x in &mut row_i[i + 1..] {
+                *x *= inv;
+            }
+        }
+        Ok(())
+    }
+
+    /// Solve `G x = b` in place with the last factor.
+    pub fn solve(&self, b: &mut [f64; N]) {
+        let u = &self.u;
+        for i in 0..N {
+            let yi = b[i] / u[i][i];
+            b[i] = yi;
+            for j in i + 1..N {
+                b[j] -= u[i][j] * yi;
+            }
+        }
+        for i in (0..N).rev() {
+            let mut s = b[i];
+            for j in i + 1..N {
+                s -= u[i][j] * b[j];
+            }
+            b[i] = s / u[i][i];
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -171,6 +243,26 @@ mod tests {
                 assert!((x - t).abs() < 1e-12, "n = {n}: {x} vs {t}");
             }
         }
+    }
+
+    #[test]
+    fn fixed_size_factor_agrees_with_the_dynamic_one() {
+        let (upper, _) = spd(18, 7);
+        let mut a = Cholesky::new(18);
+        let mut b = FixedCholesky::<18>::default();
+        a.factor(&upper).unwrap();
+        b.factor(&upper).unwrap();
+        let mut x: Vec<f64> = (0..18).map(|i| i as f64 - 4.0).collect();
+        let mut y: [f64; 18] = std::array::from_fn(|i| i as f64 - 4.0);
+        a.solve(&mut x);
+        b.solve(&mut y);
+        for (p, q) in x.iter().zip(&y) {
+            assert!((p - q).abs() <= 1e-14 * p.abs().max(1.0));
+        }
+        let e = FixedCholesky::<2>::default()
+            .factor(&[1.0, 2.0, 1.0])
+            .unwrap_err();
+        assert_eq!(e.column, 1);
     }
 
     #[test]
