@@ -10,4 +10,5 @@ pub mod laws;
 pub mod measures;
 pub mod occupant;
 pub mod solve;
+pub mod system;
 pub mod units;

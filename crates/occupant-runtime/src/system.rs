@@ -1,0 +1,229 @@
+//! The occupant as a first-order system `y' = F(t, y)` for the integrators: kernel,
+//! measures, joint and muscle laws, prescribed coordinates and the reduced solve
+//! `G_FF q̈_F = f_F − G_FP q̈_P` (MODEL.md §6, §7; the seed's Chapters 5 and 7).
+//!
+//! State layout: `y = [q (nq), q̇ (nq), muscle forces (nm), dissipated energy (1)]`;
+//! the last component integrates the laws' dissipation rate, so `E + DISS` can be
+//! checked at any time. Prescribed coordinates are imposed from their time functions
+//! (their Lagrange equations are dropped); the free ones are solved with a Cholesky
+//! factor of size `nf` sized once: prescribing non-participating coordinates to zero
+//! shrinks the solve. Nothing allocates per evaluation.
+
+use crate::kernel::DynKernel;
+use crate::laws::{JointLaws, LawSwitches, LawTotals};
+use crate::measures::{ElasticReference, MeasureSet};
+use crate::occupant::Occupant;
+use crate::solve::{Cholesky, NotPositiveDefinite};
+
+/// A prescribed coordinate's `(q, q̇, q̈)` at time t.
+pub type PrescribedFn = Box<dyn Fn(f64) -> (f64, f64, f64) + Send + Sync>;
+
+/// The assembled occupant system.
+pub struct OccupantSystem {
+    /// The kernel.
+    pub k: &'static dyn DynKernel,
+    /// Parameters.
+    pub p: Vec<f64>,
+    /// Derived parameters.
+    pub d: Vec<f64>,
+    /// Measures (buffers).
+    pub ms: MeasureSet,
+    /// Elastic reference configuration (t = 0).
+    pub r0: ElasticReference,
+    /// Joint and muscle laws.
+    pub laws: JointLaws,
+    prescribed: Vec<(usize, PrescribedFn)>,
+    free: Vec<usize>,
+    is_prescribed: Vec<bool>,
+    g_upper: Vec<f64>,
+    f: Vec<f64>,
+    qdd_p: Vec<f64>,
+    g_ff: Vec<f64>,
+    rhs_f: Vec<f64>,
+    chol: Cholesky,
+    rates: Vec<f64>,
+    /// Right-hand-side evaluations so far.
+    pub evaluations: u64,
+    last_totals: LawTotals,
+}
+
+impl OccupantSystem {
+    /// The system of `occ` (kernel `k`, gravity `g`), with the laws `switches`, the
+    /// elastic reference `q0`, and the prescribed coordinates `prescribed`.
+    pub fn new(
+        k: &'static dyn DynKernel,
+        occ: &Occupant,
+        g: f64,
+        switches: LawSwitches,
+        q0: &[f64],
+        prescribed: Vec<(usize, PrescribedFn)>,
+    ) -> Self {
+        let nq = k.nq();
+        let p = occ.params_vector(g);
+        let mut d = vec![0.0; k.nd()];
+        k.derived(&p, &mut d);
+        let mut ms = MeasureSet::new(k);
+        let r0 = ms.reference(k, q0, &p, &d);
+        ms.compute(k, q0, &p, &d, &r0);
+        let laws = JointLaws::new(occ, &ms, switches);
+        let mut is_prescribed = vec![false; nq];
+        for (i, _) in &prescribed {
+            is_prescribed[*i] = true;
+        }
+        let free: Vec<usize> = (0..nq).filter(|i| !is_prescribed[*i]).collect();
+        let nf = free.len();
+        let nm = laws.muscle_count();
+        OccupantSystem {
+            k,
+            p,
+            d,
+            ms,
+            r0,
+            laws,
+            prescribed,
+            free,
+            is_prescribed,
+            g_upper: vec![0.0; k.ng()],
+            f: vec![0.0; nq],
+            qdd_p: vec![0.0; nq],
+            g_ff: vec![0.0; nf * (nf + 1) / 2],
+            rhs_f: vec![0.0; nf],
+            chol: Cholesky::new(nf),
+            rates: vec![0.0; nm],
+            evaluations: 0,
+            last_totals: LawTotals::default(),
+        }
+    }
+
+    /// Generalized coordinates.
+    pub fn nq(&self) -> usize {
+        self.k.nq()
+    }
+
+    /// Free (solved) coordinates.
+    pub fn free(&self) -> &[usize] {
+        &self.free
+    }
+
+    /// Length of the state vector.
+    pub fn dim(&self) -> usize {
+        2 * self.nq() + self.laws.muscle_count() + 1
+    }
+
+    /// The initial state from `q`, `q̇`, the muscle forces (empty: zero), with the
+    /// prescribed coordinates imposed at `t0`.
+    pub fn initial_state(&self, t0: f64, q: &[f64], qdot: &[f64], muscle: &[f64]) -> Vec<f64> {
+        let mut y = Vec::with_capacity(self.dim());
+        y.extend_from_slice(q);
+        y.extend_from_slice(qdot);
+        if muscle.is_empty() {
+            y.resize(y.len() + self.laws.muscle_count(), 0.0);
+        } else {
+            y.extend_from_slice(muscle);
+        }
+        y.push(0.0);
+        self.impose(t0, &mut y);
+        y
+    }
+
+    /// Overwrite the prescribed coordinates and rates of `y` with their values at `t`.
+    pub fn impose(&self, t: f64, y: &mut [f64]) {
+        let nq = self.nq();
+        for (i, h) in &self.prescribed {
+            let (q, v, _) = h(t);
+            y[*i] = q;
+            y[nq + *i] = v;
+        }
+    }
+
+    /// `dy = F(t, y)`. The prescribed entries of `y` are taken from their functions,
+    /// whatever `y` holds there.
+    pub fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), NotPositiveDefinite> {
+        self.evaluations += 1;
+        let nq = self.nq();
+        let nm = self.laws.muscle_count();
+        let (q, rest) = y.split_at(nq);
+        let (qd, rest) = rest.split_at(nq);
+        let muscle = &rest[..nm];
+        // Prescribed values: written into dy's q̇ slots first (used as scratch below).
+        let (dq, dqd_rest) = dy.split_at_mut(nq);
+        let (dqd, drest) = dqd_rest.split_at_mut(nq);
+        dq.copy_from_slice(q);
+        dqd.copy_from_slice(qd);
+        self.qdd_p.fill(0.0);
+        for (i, h) in &self.prescribed {
+            let (qi, vi, ai) = h(t);
+            dq[*i] = qi;
+            dqd[*i] = vi;
+            self.qdd_p[*i] = ai;
+        }
+        // dq and dqd now hold the imposed (q, q̇): evaluate everything there.
+        self.k
+            .dynamics(dq, dqd, &self.p, &self.d, &mut self.g_upper, &mut self.f);
+        self.ms
+            .compute_with_rates(self.k, dq, dqd, &self.p, &self.d, &self.r0);
+        self.last_totals = self
+            .laws
+            .apply(&self.ms, dqd, muscle, t, &mut self.f, &mut self.rates);
+        // Reduced system over the free coordinates.
+        let nf = self.free.len();
+        let mut idx = 0;
+        for (a, &i) in self.free.iter().enumerate() {
+            let mut s = self.f[i];
+            for j in 0..nq {
+                if self.is_prescribed[j] && self.qdd_p[j] != 0.0 {
+                    s -= self.g_upper[crate::solve::packed_index(nq, i.min(j), i.max(j))]
+                        * self.qdd_p[j];
+                }
+            }
+            self.rhs_f[a] = s;
+            for &j in &self.free[a..] {
+                self.g_ff[idx] = self.g_upper[crate::solve::packed_index(nq, i, j)];
+                idx += 1;
+            }
+        }
+        debug_assert_eq!(idx, nf * (nf + 1) / 2);
+        self.chol.factor(&self.g_ff)?;
+        self.chol.solve(&mut self.rhs_f);
+        // dy: q̇ then q̈.
+        dq.copy_from_slice(dqd);
+        for (a, &i) in self.free.iter().enumerate() {
+            dqd[i] = self.rhs_f[a];
+        }
+        for (i, _) in &self.prescribed {
+            dqd[*i] = self.qdd_p[*i];
+        }
+        drest[..nm].copy_from_slice(&self.rates);
+        drest[nm] = self.last_totals.dissipation_rate;
+        Ok(())
+    }
+
+    /// Law totals (stored energy, dissipation rate) of the last evaluation.
+    pub fn last_totals(&self) -> LawTotals {
+        self.last_totals
+    }
+
+    /// After an accepted step: impose the prescribed coordinates exactly and project
+    /// the muscle states (tension-only forces onto F ≥ 0).
+    pub fn accepted(&self, t: f64, y: &mut [f64]) {
+        self.impose(t, y);
+        let nq = self.nq();
+        let nm = self.laws.muscle_count();
+        self.laws.project_states(&mut y[2 * nq..2 * nq + nm]);
+    }
+
+    /// Total energy `T + V_gravity + stored law energy` at `(t, y)` (refreshes the
+    /// measures and law reports).
+    pub fn energy(&mut self, t: f64, y: &[f64]) -> f64 {
+        let nq = self.nq();
+        let mut em = [0.0; 8];
+        self.k
+            .energy_momentum(&y[..nq], &y[nq..2 * nq], &self.p, &self.d, &mut em);
+        let mut dy = vec![0.0; self.dim()];
+        // An energy query is a diagnostic, not a step: a failure here only means G is
+        // singular at y, which `rhs` reports on the integration path.
+        let _ = self.rhs(t, y, &mut dy);
+        self.evaluations -= 1;
+        em[0] + em[1] + self.last_totals.energy
+    }
+}
