@@ -214,3 +214,61 @@ fn a_torso_count_without_kernel_names_the_command() {
         "message was: {msg}"
     );
 }
+
+/// Body accelerations for given q̈ against central differences of the reference's
+/// velocities along (q̇, q̈): `a ≈ (v(q + h q̇, q̇ + h q̈) − v(q − h q̇, q̇ − h q̈)) / 2h`,
+/// tolerance 1e-6 relative (the difference quotient's own error at h = 1e-5).
+#[test]
+fn accelerations_match_differences_of_reference_velocities() {
+    let mut rng = SplitMix64::new(0xacce1);
+    for n in 1..=5 {
+        let k = kernel_for(n).unwrap();
+        let nb = k.nb();
+        let occ = Occupant::random(n, &mut rng);
+        let p = kernel_params(&occ);
+        let mut d = vec![0.0; k.nd()];
+        k.derived(&p, &mut d);
+        for _ in 0..20 {
+            let st = random_state(n, &mut rng);
+            let qdd = DVector::from_fn(k.nq(), |_, _| rng.symmetric(20.0));
+            let (mut acc, mut alpha) = (vec![0.0; nb], vec![0.0; nb]);
+            k.accelerations(
+                st.q.as_slice(),
+                st.qdot.as_slice(),
+                qdd.as_slice(),
+                &p,
+                &d,
+                &mut acc,
+                &mut alpha,
+            );
+            let h = 1e-5;
+            let qp = &st.q + &st.qdot * h;
+            let qm = &st.q - &st.qdot * h;
+            let vp = &st.qdot + &qdd * h;
+            let vm = &st.qdot - &qdd * h;
+            let flat = |v: Vec<nalgebra::Vector3<f64>>| {
+                v.iter().flat_map(|x| x.iter().copied()).collect::<Vec<_>>()
+            };
+            let dv: Vec<f64> = flat(reference::cg_velocities(&occ, &qp, &vp))
+                .iter()
+                .zip(flat(reference::cg_velocities(&occ, &qm, &vm)))
+                .map(|(a, b)| (a - b) / (2.0 * h))
+                .collect();
+            let dw: Vec<f64> = flat(reference::angular_velocities(&occ, &qp, &vp))
+                .iter()
+                .zip(flat(reference::angular_velocities(&occ, &qm, &vm)))
+                .map(|(a, b)| (a - b) / (2.0 * h))
+                .collect();
+            assert!(
+                rel_err(&acc, &dv) <= 1e-6,
+                "n = {n}: CG accelerations off by {:e}",
+                rel_err(&acc, &dv)
+            );
+            assert!(
+                rel_err(&alpha, &dw) <= 1e-6,
+                "n = {n}: angular accelerations off by {:e}",
+                rel_err(&alpha, &dw)
+            );
+        }
+    }
+}

@@ -38,6 +38,11 @@ fn provenance(name: &str) -> &'static str {
             "CG positions by the constraint loops (4.4, 4.5.4, Figure 8), their velocities, and \
              body-axis angular velocities (4.3.6)."
         }
+        "accelerations" => {
+            "CG accelerations and body-axis angular accelerations: the time derivatives of the \
+             velocities (4.4, 4.5.4) and of 4.3.6, formed by the engine's directional derivative \
+             along (q → q̇, q̇ → q̈); outputs for head-injury figures."
+        }
         "energy_momentum" => {
             "Kinetic and gravity energy and linear and angular momentum for the conservation \
              checks (6.15, 6.16)."
@@ -85,7 +90,9 @@ fn label(m: &Model, f: &str, arg: &str, k: usize) -> String {
             }
             format!("{arg}[{k}]")
         }
-        ("bodies", a) => format!("{a} of {} ({})", bodies[k / 3], ["X", "Y", "Z"][k % 3]),
+        ("bodies", a) | ("accelerations", a) => {
+            format!("{a} of {} ({})", bodies[k / 3], ["X", "Y", "Z"][k % 3])
+        }
         ("energy_momentum", _) => {
             ["T", "V", "P_X", "P_Y", "P_Z", "L_X", "L_Y", "L_Z"][k].to_owned()
         }

@@ -189,6 +189,10 @@ pub fn render(m: &Model) -> Result<KernelFile, EmitError> {
                 use crate::kernel::{fixed, fixed_mut};
                 bodies(fixed(q), fixed(qd), fixed(p), fixed(d), fixed_mut(position), fixed_mut(velocity), fixed_mut(omega));
             }
+            fn accelerations(q: &[f64], qd: &[f64], qdd: &[f64], p: &[f64], d: &[f64], acceleration: &mut [f64], alpha: &mut [f64]) {
+                use crate::kernel::{fixed, fixed_mut};
+                accelerations(fixed(q), fixed(qd), fixed(qdd), fixed(p), fixed(d), fixed_mut(acceleration), fixed_mut(alpha));
+            }
             fn energy_momentum(q: &[f64], qd: &[f64], p: &[f64], d: &[f64], out: &mut [f64]) {
                 use crate::kernel::{fixed, fixed_mut};
                 energy_momentum(fixed(q), fixed(qd), fixed(p), fixed(d), fixed_mut(out));
@@ -256,6 +260,15 @@ pub fn functions(m: &Model) -> Vec<Function> {
             ],
             inputs: vec![input("q", q), input("qd", qd), input("p", p), input("d", d)],
             outputs: m.bodies.iter().map(|b| output(b.name, &b.exprs)).collect(),
+        },
+        Function {
+            name: "accelerations".into(),
+            doc: vec![
+                "CG accelerations (inertial) and body-axis angular accelerations of torso elements".into(),
+                "1..n and the head for given generalized accelerations `qdd` (d/dt of `bodies`).".into(),
+            ],
+            inputs: vec![input("q", q), input("qd", qd), input("qdd", &m.qdd), input("p", p), input("d", d)],
+            outputs: m.accelerations.iter().map(|b| output(b.name, &b.exprs)).collect(),
         },
         Function {
             name: "energy_momentum".into(),

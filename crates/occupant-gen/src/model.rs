@@ -37,6 +37,11 @@ pub struct Model {
     pub bodies: [Part; 3],
     /// `[T, V, P_x, P_y, P_z, L_x, L_y, L_z]`, hoisted.
     pub energy_momentum: Vec<ExprId>,
+    /// Generalized accelerations (inputs of `accelerations`), names `{q}_ddot`.
+    pub qdd: Vec<ExprId>,
+    /// CG accelerations (inertial) and body-axis angular accelerations of every body
+    /// for given q̈: the time derivatives of `velocity` and `omega`, hoisted.
+    pub accelerations: [Part; 2],
     /// The same G before hoisting (for op counts including parameter work).
     pub g_upper_raw: Vec<ExprId>,
     /// The same f before hoisting.
@@ -67,6 +72,29 @@ impl Model {
             .chain(dy.angular_momentum)
             .collect();
 
+        // Accelerations for given q̈: d/dt along (q → q̇, q̇ → q̈) of the velocities.
+        let qdd: Vec<ExprId> = layout
+            .coordinates()
+            .iter()
+            .map(|c| cx.symbol(&format!("{}_ddot", c.name)))
+            .collect();
+        let pairs: Vec<(ExprId, ExprId)> = kin
+            .q
+            .iter()
+            .zip(&kin.qd)
+            .map(|(&q, &v)| (q, v))
+            .chain(kin.qd.iter().zip(&qdd).map(|(&v, &a)| (v, a)))
+            .collect();
+        let d_dt = cx.direction(&pairs);
+        let acc: Vec<ExprId> = flat3(&dy.velocities)
+            .into_iter()
+            .map(|v| cx.tangent(v, d_dt))
+            .collect();
+        let alpha: Vec<ExprId> = flat3(&dy.omegas)
+            .into_iter()
+            .map(|w| cx.tangent(w, d_dt))
+            .collect();
+
         // One list of every output, hoisted together so all functions share `d`.
         let mut all: Vec<ExprId> = Vec::new();
         all.extend(&g_upper_raw);
@@ -84,6 +112,8 @@ impl Model {
         all.extend(&vel);
         all.extend(&om);
         all.extend(&em);
+        all.extend(&acc);
+        all.extend(&alpha);
         let derived = cx.hoist(&all, &kin.p.all, "d");
         let mut it = derived.roots.iter().copied();
         let mut take = |k: usize| (&mut it).take(k).collect::<Vec<_>>();
@@ -116,6 +146,16 @@ impl Model {
             },
         ];
         let energy_momentum = take(em.len());
+        let accelerations = [
+            Part {
+                name: "acceleration",
+                exprs: take(acc.len()),
+            },
+            Part {
+                name: "alpha",
+                exprs: take(alpha.len()),
+            },
+        ];
         Model {
             cx,
             layout,
@@ -126,6 +166,8 @@ impl Model {
             joints,
             bodies,
             energy_momentum,
+            qdd,
+            accelerations,
             g_upper_raw,
             f_free_raw: dy.f_free,
             kinetic_raw: dy.kinetic,

@@ -100,6 +100,18 @@ pub trait Kernel {
         velocity: &mut [f64],
         omega: &mut [f64],
     );
+    /// CG accelerations (inertial) and body-axis angular accelerations for given
+    /// generalized accelerations `qdd` (3 per body, like [`Kernel::bodies`]).
+    #[allow(clippy::too_many_arguments, reason = "mirrors the generated function")]
+    fn accelerations(
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        p: &[f64],
+        d: &[f64],
+        acceleration: &mut [f64],
+        alpha: &mut [f64],
+    );
     /// `[T, V, P_x, P_y, P_z, L_x, L_y, L_z]`.
     fn energy_momentum(q: &[f64], qd: &[f64], p: &[f64], d: &[f64], out: &mut [f64]);
 }
@@ -145,6 +157,18 @@ pub trait DynKernel: Sync {
         position: &mut [f64],
         velocity: &mut [f64],
         omega: &mut [f64],
+    );
+    /// See [`Kernel::accelerations`].
+    #[allow(clippy::too_many_arguments, reason = "mirrors the generated function")]
+    fn accelerations(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        p: &[f64],
+        d: &[f64],
+        acceleration: &mut [f64],
+        alpha: &mut [f64],
     );
     /// See [`Kernel::energy_momentum`].
     fn energy_momentum(&self, q: &[f64], qd: &[f64], p: &[f64], d: &[f64], out: &mut [f64]);
@@ -212,6 +236,18 @@ impl<K: Kernel> DynKernel for Erased<K> {
         omega: &mut [f64],
     ) {
         K::bodies(q, qd, p, d, position, velocity, omega)
+    }
+    fn accelerations(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        p: &[f64],
+        d: &[f64],
+        acceleration: &mut [f64],
+        alpha: &mut [f64],
+    ) {
+        K::accelerations(q, qd, qdd, p, d, acceleration, alpha)
     }
     fn energy_momentum(&self, q: &[f64], qd: &[f64], p: &[f64], d: &[f64], out: &mut [f64]) {
         K::energy_momentum(q, qd, p, d, out)

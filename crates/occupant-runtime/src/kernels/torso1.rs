@@ -60,6 +60,7 @@
 //! | `dynamics` | 22237 | 602 | 201 | 370 | 0 | 19 | 12 | 0 | 131 |
 //! | `joint_vectors` | 2894 | 318 | 116 | 187 | 0 | 3 | 12 | 0 | 91 |
 //! | `bodies` | 518 | 149 | 56 | 81 | 0 | 0 | 12 | 0 | 46 |
+//! | `accelerations` | 1535 | 324 | 124 | 188 | 0 | 0 | 12 | 0 | 75 |
 //! | `energy_momentum` | 2135 | 253 | 98 | 142 | 0 | 1 | 12 | 0 | 69 |
 
 /// Number of torso elements.
@@ -173,6 +174,26 @@ impl crate::kernel::Kernel for Torso1 {
             fixed_mut(position),
             fixed_mut(velocity),
             fixed_mut(omega),
+        );
+    }
+    fn accelerations(
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        p: &[f64],
+        d: &[f64],
+        acceleration: &mut [f64],
+        alpha: &mut [f64],
+    ) {
+        use crate::kernel::{fixed, fixed_mut};
+        accelerations(
+            fixed(q),
+            fixed(qd),
+            fixed(qdd),
+            fixed(p),
+            fixed(d),
+            fixed_mut(acceleration),
+            fixed_mut(alpha),
         );
     }
     fn energy_momentum(q: &[f64], qd: &[f64], p: &[f64], d: &[f64], out: &mut [f64]) {
@@ -830,6 +851,179 @@ pub fn bodies(
     omega[3] = t21;
     omega[4] = t24;
     omega[5] = t20;
+}
+pub const ACCELERATIONS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
+    add: 124,
+    mul: 188,
+    div: 0,
+    neg: 0,
+    trig: 12,
+    sqrt: 0,
+};
+/// CG accelerations (inertial) and body-axis angular accelerations of torso elements
+/// 1..n and the head for given generalized accelerations `qdd` (d/dt of `bodies`).
+///
+/// # Operation counts
+///
+/// | | add | mul | div | neg | trig | sqrt | total |
+/// |---|---|---|---|---|---|---|---|
+/// | before CSE | 338 | 673 | 0 | 0 | 524 | 0 | 1535 |
+/// | after CSE | 124 | 188 | 0 | 0 | 12 | 0 | 324 |
+///
+/// 75 `let` statements.
+pub fn accelerations(
+    q: &[f64; 12],
+    qd: &[f64; 12],
+    qdd: &[f64; 12],
+    p: &[f64; 13],
+    d: &[f64; 9],
+    acceleration: &mut [f64; 6],
+    alpha: &mut [f64; 6],
+) {
+    let psi_1 = q[3];
+    let theta_1 = q[4];
+    let phi_1 = q[5];
+    let psi_h = q[6];
+    let theta_h = q[7];
+    let phi_h = q[8];
+    let nx = q[9];
+    let ny = q[10];
+    let nz = q[11];
+    let psi_1_dot = qd[3];
+    let theta_1_dot = qd[4];
+    let phi_1_dot = qd[5];
+    let psi_h_dot = qd[6];
+    let theta_h_dot = qd[7];
+    let phi_h_dot = qd[8];
+    let nx_dot = qd[9];
+    let ny_dot = qd[10];
+    let nz_dot = qd[11];
+    let t_0 = p[5];
+    let r_h = p[10];
+    let d_h = p[11];
+    let x_1_ddot = qdd[0];
+    let y_1_ddot = qdd[1];
+    let z_1_ddot = qdd[2];
+    let psi_1_ddot = qdd[3];
+    let theta_1_ddot = qdd[4];
+    let phi_1_ddot = qdd[5];
+    let psi_h_ddot = qdd[6];
+    let theta_h_ddot = qdd[7];
+    let phi_h_ddot = qdd[8];
+    let nx_ddot = qdd[9];
+    let ny_ddot = qdd[10];
+    let nz_ddot = qdd[11];
+    let d0 = d[0];
+    acceleration[0] = x_1_ddot;
+    acceleration[1] = y_1_ddot;
+    acceleration[2] = z_1_ddot;
+    let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
+    let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
+    let t1 = c_theta_h * c_phi_h;
+    let t2 = d_h * (psi_h_dot * t1 - theta_h_dot * s_phi_h)
+        + r_h * (phi_h_dot - psi_h_dot * s_theta_h);
+    let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
+    let t3 = theta_h_dot * c_theta_h;
+    let t4 = phi_h_dot * c_phi_h;
+    let t5 = s_phi_h * t3 + s_theta_h * t4;
+    let t6 = s_theta_h * s_phi_h;
+    let t7 = psi_h_dot * s_psi_h;
+    let t8 = psi_h_dot * c_psi_h;
+    let t9 = phi_h_dot * s_phi_h;
+    let t10 = phi_h_ddot - (s_theta_h * psi_h_ddot + psi_h_dot * t3);
+    let t11 = theta_h_dot * s_theta_h;
+    let t12 = c_phi_h * t11 + c_theta_h * t9;
+    let t13 = t1 * psi_h_ddot - psi_h_dot * t12
+        - (s_phi_h * theta_h_ddot + theta_h_dot * t4);
+    let t14 = r_h * t10 + d_h * t13;
+    let t15 = t2 * (c_psi_h * t5 - t6 * t7 - (c_phi_h * t8 - s_psi_h * t9))
+        + (c_psi_h * t6 - s_psi_h * c_phi_h) * t14;
+    let t16 = c_theta_h * s_phi_h;
+    let t17 = c_theta_h * t4 - s_phi_h * t11;
+    let t18 = c_phi_h * theta_h_ddot - theta_h_dot * t9
+        + (t16 * psi_h_ddot + psi_h_dot * t17);
+    let t19 = r_h * t18;
+    let t20 = psi_h_dot * t16 + theta_h_dot * c_phi_h;
+    let t21 = r_h * t20;
+    let t22 = d_h * t20;
+    let t23 = c_phi_h * t3 - s_theta_h * t9;
+    let t24 = s_theta_h * c_phi_h;
+    let t25 = d_h * t18;
+    let t26 = t22 * (s_phi_h * t8 + s_psi_h * t4 + (c_psi_h * t23 - t24 * t7))
+        + (c_psi_h * t24 + s_psi_h * s_phi_h) * t25;
+    let (s_theta_1, c_theta_1) = libm::sincos(theta_1);
+    let t27 = phi_1_dot - psi_1_dot * s_theta_1;
+    let (s_phi_1, c_phi_1) = libm::sincos(phi_1);
+    let t28 = c_theta_1 * s_phi_1;
+    let t29 = psi_1_dot * t28 + theta_1_dot * c_phi_1;
+    let t30 = nx - t_0;
+    let t31 = nz_dot + (ny * t27 - t29 * t30);
+    let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
+    let t32 = psi_1_dot * c_psi_1;
+    let t33 = phi_1_dot * c_phi_1;
+    let t34 = theta_1_dot * c_theta_1;
+    let t35 = phi_1_dot * s_phi_1;
+    let t36 = c_phi_1 * t34 - s_theta_1 * t35;
+    let t37 = s_theta_1 * c_phi_1;
+    let t38 = psi_1_dot * s_psi_1;
+    let t39 = phi_1_ddot - (s_theta_1 * psi_1_ddot + psi_1_dot * t34);
+    let t40 = theta_1_dot * s_theta_1;
+    let t41 = c_theta_1 * t33 - s_phi_1 * t40;
+    let t42 = c_phi_1 * theta_1_ddot - theta_1_dot * t35
+        + (t28 * psi_1_ddot + psi_1_dot * t41);
+    let t43 = nz_ddot + (ny_dot * t27 + ny * t39 - (nx_dot * t29 + t30 * t42));
+    let t44 = t31 * (s_phi_1 * t32 + s_psi_1 * t33 + (c_psi_1 * t36 - t37 * t38))
+        + (c_psi_1 * t37 + s_psi_1 * s_phi_1) * t43;
+    let t45 = s_phi_1 * t34 + s_theta_1 * t33;
+    let t46 = s_theta_1 * s_phi_1;
+    let t47 = c_theta_1 * c_phi_1;
+    let t48 = psi_1_dot * t47 - theta_1_dot * s_phi_1;
+    let t49 = nz + d0;
+    let t50 = ny_dot + (t48 * t30 - t27 * t49);
+    let t51 = c_phi_1 * t40 + c_theta_1 * t35;
+    let t52 = t47 * psi_1_ddot - psi_1_dot * t51
+        - (s_phi_1 * theta_1_ddot + theta_1_dot * t33);
+    let t53 = ny_ddot + (nx_dot * t48 + t30 * t52 - (nz_dot * t27 + t39 * t49));
+    let t54 = (c_psi_1 * t45 - t46 * t38 - (c_phi_1 * t32 - s_psi_1 * t35)) * t50
+        + (c_psi_1 * t46 - s_psi_1 * c_phi_1) * t53;
+    let t55 = nx_ddot + (nz_dot * t29 + t42 * t49 - (ny_dot * t48 + ny * t52));
+    let t56 = nx_dot + (t29 * t49 - ny * t48);
+    let t57 = t15 - (c_psi_h * c_theta_h * t19 - t21 * (c_theta_h * t7 + c_psi_h * t11))
+        - t26
+        + (x_1_ddot
+            + (t44
+                + (t54
+                    + (c_psi_1 * c_theta_1 * t55
+                        - (c_theta_1 * t38 + c_psi_1 * t40) * t56))));
+    acceleration[3] = t57;
+    let t58 = t2 * (t6 * t8 + s_psi_h * t5 - (c_phi_h * t7 + c_psi_h * t9))
+        + (s_psi_h * t6 + c_psi_h * c_phi_h) * t14;
+    let t59 = t22 * (t24 * t8 + s_psi_h * t23 - (c_psi_h * t4 - s_phi_h * t7))
+        + (s_psi_h * t24 - c_psi_h * s_phi_h) * t25;
+    let t60 = t31 * (t37 * t32 + s_psi_1 * t36 - (c_psi_1 * t33 - s_phi_1 * t38))
+        + (s_psi_1 * t37 - c_psi_1 * s_phi_1) * t43;
+    let t61 = (t46 * t32 + s_psi_1 * t45 - (c_phi_1 * t38 + c_psi_1 * t35)) * t50
+        + (s_psi_1 * t46 + c_psi_1 * c_phi_1) * t53;
+    let t62 = t58 - (t21 * (c_theta_h * t8 - s_psi_h * t11) + s_psi_h * c_theta_h * t19)
+        - t59
+        + (y_1_ddot
+            + (t60
+                + (t61
+                    + ((c_theta_1 * t32 - s_psi_1 * t40) * t56
+                        + s_psi_1 * c_theta_1 * t55))));
+    acceleration[4] = t62;
+    let t63 = t2 * t17 + t16 * t14 + (t21 * t3 + s_theta_h * t19)
+        - (t1 * t25 - t22 * t12)
+        + (z_1_ddot
+            + (t47 * t43 - t31 * t51
+                + (t41 * t50 + t28 * t53 - (t34 * t56 + s_theta_1 * t55))));
+    acceleration[5] = t63;
+    alpha[0] = t39;
+    alpha[1] = t42;
+    alpha[2] = t52;
+    alpha[3] = t10;
+    alpha[4] = t18;
+    alpha[5] = t13;
 }
 pub const ENERGY_MOMENTUM_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     add: 98,

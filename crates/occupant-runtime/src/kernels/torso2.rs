@@ -70,6 +70,7 @@
 //! | `dynamics` | 34552 | 930 | 312 | 576 | 0 | 24 | 18 | 0 | 206 |
 //! | `joint_vectors` | 4112 | 492 | 180 | 288 | 0 | 6 | 18 | 0 | 129 |
 //! | `bodies` | 941 | 265 | 95 | 152 | 0 | 0 | 18 | 0 | 72 |
+//! | `accelerations` | 2716 | 528 | 197 | 313 | 0 | 0 | 18 | 0 | 127 |
 //! | `energy_momentum` | 3809 | 424 | 162 | 243 | 0 | 1 | 18 | 0 | 107 |
 
 /// Number of torso elements.
@@ -201,6 +202,26 @@ impl crate::kernel::Kernel for Torso2 {
             fixed_mut(position),
             fixed_mut(velocity),
             fixed_mut(omega),
+        );
+    }
+    fn accelerations(
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        p: &[f64],
+        d: &[f64],
+        acceleration: &mut [f64],
+        alpha: &mut [f64],
+    ) {
+        use crate::kernel::{fixed, fixed_mut};
+        accelerations(
+            fixed(q),
+            fixed(qd),
+            fixed(qdd),
+            fixed(p),
+            fixed(d),
+            fixed_mut(acceleration),
+            fixed_mut(alpha),
         );
     }
     fn energy_momentum(q: &[f64], qd: &[f64], p: &[f64], d: &[f64], out: &mut [f64]) {
@@ -1156,6 +1177,256 @@ pub fn bodies(
     omega[6] = t44;
     omega[7] = t47;
     omega[8] = t43;
+}
+pub const ACCELERATIONS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
+    add: 197,
+    mul: 313,
+    div: 0,
+    neg: 0,
+    trig: 18,
+    sqrt: 0,
+};
+/// CG accelerations (inertial) and body-axis angular accelerations of torso elements
+/// 1..n and the head for given generalized accelerations `qdd` (d/dt of `bodies`).
+///
+/// # Operation counts
+///
+/// | | add | mul | div | neg | trig | sqrt | total |
+/// |---|---|---|---|---|---|---|---|
+/// | before CSE | 552 | 1218 | 0 | 0 | 946 | 0 | 2716 |
+/// | after CSE | 197 | 313 | 0 | 0 | 18 | 0 | 528 |
+///
+/// 127 `let` statements.
+pub fn accelerations(
+    q: &[f64; 15],
+    qd: &[f64; 15],
+    qdd: &[f64; 15],
+    p: &[f64; 19],
+    d: &[f64; 20],
+    acceleration: &mut [f64; 9],
+    alpha: &mut [f64; 9],
+) {
+    let psi_1 = q[3];
+    let theta_1 = q[4];
+    let phi_1 = q[5];
+    let psi_2 = q[6];
+    let theta_2 = q[7];
+    let phi_2 = q[8];
+    let psi_h = q[9];
+    let theta_h = q[10];
+    let phi_h = q[11];
+    let nx = q[12];
+    let ny = q[13];
+    let nz = q[14];
+    let psi_1_dot = qd[3];
+    let theta_1_dot = qd[4];
+    let phi_1_dot = qd[5];
+    let psi_2_dot = qd[6];
+    let theta_2_dot = qd[7];
+    let phi_2_dot = qd[8];
+    let psi_h_dot = qd[9];
+    let theta_h_dot = qd[10];
+    let phi_h_dot = qd[11];
+    let nx_dot = qd[12];
+    let ny_dot = qd[13];
+    let nz_dot = qd[14];
+    let l_1 = p[4];
+    let l_2 = p[9];
+    let t_0 = p[10];
+    let t_1 = p[11];
+    let r_h = p[16];
+    let d_h = p[17];
+    let x_1_ddot = qdd[0];
+    let y_1_ddot = qdd[1];
+    let z_1_ddot = qdd[2];
+    let psi_1_ddot = qdd[3];
+    let theta_1_ddot = qdd[4];
+    let phi_1_ddot = qdd[5];
+    let psi_2_ddot = qdd[6];
+    let theta_2_ddot = qdd[7];
+    let phi_2_ddot = qdd[8];
+    let psi_h_ddot = qdd[9];
+    let theta_h_ddot = qdd[10];
+    let phi_h_ddot = qdd[11];
+    let nx_ddot = qdd[12];
+    let ny_ddot = qdd[13];
+    let nz_ddot = qdd[14];
+    let d0 = d[0];
+    acceleration[0] = x_1_ddot;
+    acceleration[1] = y_1_ddot;
+    acceleration[2] = z_1_ddot;
+    let (s_theta_2, c_theta_2) = libm::sincos(theta_2);
+    let (s_phi_2, c_phi_2) = libm::sincos(phi_2);
+    let t1 = c_theta_2 * c_phi_2;
+    let t2 = t_1 * (psi_2_dot * t1 - theta_2_dot * s_phi_2)
+        - 0.5 * (l_2 * (phi_2_dot - psi_2_dot * s_theta_2));
+    let (s_psi_2, c_psi_2) = libm::sincos(psi_2);
+    let t3 = theta_2_dot * c_theta_2;
+    let t4 = phi_2_dot * c_phi_2;
+    let t5 = s_phi_2 * t3 + s_theta_2 * t4;
+    let t6 = s_theta_2 * s_phi_2;
+    let t7 = psi_2_dot * s_psi_2;
+    let t8 = psi_2_dot * c_psi_2;
+    let t9 = phi_2_dot * s_phi_2;
+    let t10 = theta_2_dot * s_theta_2;
+    let t11 = c_phi_2 * t10 + c_theta_2 * t9;
+    let t12 = t1 * psi_2_ddot - psi_2_dot * t11
+        - (s_phi_2 * theta_2_ddot + theta_2_dot * t4);
+    let t13 = phi_2_ddot - (s_theta_2 * psi_2_ddot + psi_2_dot * t3);
+    let t14 = t_1 * t12 - 0.5 * (l_2 * t13);
+    let t15 = t2 * (c_psi_2 * t5 - t6 * t7 - (c_phi_2 * t8 - s_psi_2 * t9))
+        + (c_psi_2 * t6 - s_psi_2 * c_phi_2) * t14;
+    let t16 = c_theta_2 * s_phi_2;
+    let t17 = c_theta_2 * t4 - s_phi_2 * t10;
+    let t18 = c_phi_2 * theta_2_ddot - theta_2_dot * t9
+        + (t16 * psi_2_ddot + psi_2_dot * t17);
+    let t19 = l_2 * t18;
+    let t20 = psi_2_dot * t16 + theta_2_dot * c_phi_2;
+    let t21 = l_2 * t20;
+    let t22 = t_1 * t20;
+    let t23 = c_phi_2 * t3 - s_theta_2 * t9;
+    let t24 = s_theta_2 * c_phi_2;
+    let t25 = t_1 * t18;
+    let t26 = t22 * (s_phi_2 * t8 + s_psi_2 * t4 + (c_psi_2 * t23 - t24 * t7))
+        + (c_psi_2 * t24 + s_psi_2 * s_phi_2) * t25;
+    let (s_theta_1, c_theta_1) = libm::sincos(theta_1);
+    let (s_phi_1, c_phi_1) = libm::sincos(phi_1);
+    let t27 = c_theta_1 * s_phi_1;
+    let t28 = psi_1_dot * t27 + theta_1_dot * c_phi_1;
+    let t29 = t_1 * t28;
+    let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
+    let t30 = psi_1_dot * c_psi_1;
+    let t31 = phi_1_dot * c_phi_1;
+    let t32 = theta_1_dot * c_theta_1;
+    let t33 = phi_1_dot * s_phi_1;
+    let t34 = c_phi_1 * t32 - s_theta_1 * t33;
+    let t35 = s_theta_1 * c_phi_1;
+    let t36 = psi_1_dot * s_psi_1;
+    let t37 = s_phi_1 * t30 + s_psi_1 * t31 + (c_psi_1 * t34 - t35 * t36);
+    let t38 = c_psi_1 * t35 + s_psi_1 * s_phi_1;
+    let t39 = theta_1_dot * s_theta_1;
+    let t40 = c_theta_1 * t31 - s_phi_1 * t39;
+    let t41 = c_phi_1 * theta_1_ddot - theta_1_dot * t33
+        + (t27 * psi_1_ddot + psi_1_dot * t40);
+    let t42 = t_1 * t41;
+    let t43 = c_psi_1 * c_theta_1;
+    let t44 = l_1 * t41;
+    let t45 = l_1 * t28;
+    let t46 = c_theta_1 * t36 + c_psi_1 * t39;
+    let t47 = c_theta_1 * c_phi_1;
+    let t48 = psi_1_dot * t47 - theta_1_dot * s_phi_1;
+    let t49 = phi_1_dot - psi_1_dot * s_theta_1;
+    let t50 = t_1 * t48 + 0.5 * (l_1 * t49);
+    let t51 = s_phi_1 * t32 + s_theta_1 * t31;
+    let t52 = s_theta_1 * s_phi_1;
+    let t53 = c_psi_1 * t51 - t52 * t36 - (c_phi_1 * t30 - s_psi_1 * t33);
+    let t54 = c_psi_1 * t52 - s_psi_1 * c_phi_1;
+    let t55 = phi_1_ddot - (s_theta_1 * psi_1_ddot + psi_1_dot * t32);
+    let t56 = c_phi_1 * t39 + c_theta_1 * t33;
+    let t57 = t47 * psi_1_ddot - psi_1_dot * t56
+        - (s_phi_1 * theta_1_ddot + theta_1_dot * t31);
+    let t58 = 0.5 * (l_1 * t55) + t_1 * t57;
+    let t59 = x_1_ddot
+        + (t29 * t37 + t38 * t42
+            + (0.5 * (t43 * t44 - t45 * t46) - (t50 * t53 + t54 * t58)));
+    acceleration[3] = t15
+        + 0.5 * (c_psi_2 * c_theta_2 * t19 - t21 * (c_theta_2 * t7 + c_psi_2 * t10))
+        - t26 + t59;
+    let t60 = t2 * (t6 * t8 + s_psi_2 * t5 - (c_phi_2 * t7 + c_psi_2 * t9))
+        + (s_psi_2 * t6 + c_psi_2 * c_phi_2) * t14;
+    let t61 = t22 * (t24 * t8 + s_psi_2 * t23 - (c_psi_2 * t4 - s_phi_2 * t7))
+        + (s_psi_2 * t24 - c_psi_2 * s_phi_2) * t25;
+    let t62 = t35 * t30 + s_psi_1 * t34 - (c_psi_1 * t31 - s_phi_1 * t36);
+    let t63 = s_psi_1 * t35 - c_psi_1 * s_phi_1;
+    let t64 = c_theta_1 * t30 - s_psi_1 * t39;
+    let t65 = s_psi_1 * c_theta_1;
+    let t66 = t52 * t30 + s_psi_1 * t51 - (c_phi_1 * t36 + c_psi_1 * t33);
+    let t67 = s_psi_1 * t52 + c_psi_1 * c_phi_1;
+    let t68 = y_1_ddot
+        + (t29 * t62 + t63 * t42
+            + (0.5 * (t45 * t64 + t65 * t44) - (t50 * t66 + t67 * t58)));
+    acceleration[4] = t60
+        + 0.5 * (t21 * (c_theta_2 * t8 - s_psi_2 * t10) + s_psi_2 * c_theta_2 * t19)
+        - t61 + t68;
+    let t69 = z_1_ddot
+        + (t47 * t42 - t29 * t56
+            + (-0.5 * (t45 * t32 + s_theta_1 * t44) - (t50 * t40 + t27 * t58)));
+    let t70 = t2 * t17 + t16 * t14 + -0.5 * (t21 * t3 + s_theta_2 * t19)
+        - (t1 * t25 - t22 * t11) + t69;
+    acceleration[5] = t70;
+    let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
+    let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
+    let t71 = c_theta_h * c_phi_h;
+    let t72 = d_h * (psi_h_dot * t71 - theta_h_dot * s_phi_h)
+        + r_h * (phi_h_dot - psi_h_dot * s_theta_h);
+    let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
+    let t73 = theta_h_dot * c_theta_h;
+    let t74 = phi_h_dot * c_phi_h;
+    let t75 = s_phi_h * t73 + s_theta_h * t74;
+    let t76 = s_theta_h * s_phi_h;
+    let t77 = psi_h_dot * s_psi_h;
+    let t78 = psi_h_dot * c_psi_h;
+    let t79 = phi_h_dot * s_phi_h;
+    let t80 = phi_h_ddot - (s_theta_h * psi_h_ddot + psi_h_dot * t73);
+    let t81 = theta_h_dot * s_theta_h;
+    let t82 = c_phi_h * t81 + c_theta_h * t79;
+    let t83 = t71 * psi_h_ddot - psi_h_dot * t82
+        - (s_phi_h * theta_h_ddot + theta_h_dot * t74);
+    let t84 = r_h * t80 + d_h * t83;
+    let t85 = t72 * (c_psi_h * t75 - t76 * t77 - (c_phi_h * t78 - s_psi_h * t79))
+        + (c_psi_h * t76 - s_psi_h * c_phi_h) * t84;
+    let t86 = c_theta_h * s_phi_h;
+    let t87 = c_theta_h * t74 - s_phi_h * t81;
+    let t88 = c_phi_h * theta_h_ddot - theta_h_dot * t79
+        + (t86 * psi_h_ddot + psi_h_dot * t87);
+    let t89 = r_h * t88;
+    let t90 = psi_h_dot * t86 + theta_h_dot * c_phi_h;
+    let t91 = r_h * t90;
+    let t92 = d_h * t90;
+    let t93 = c_phi_h * t73 - s_theta_h * t79;
+    let t94 = s_theta_h * c_phi_h;
+    let t95 = d_h * t88;
+    let t96 = t92 * (s_phi_h * t78 + s_psi_h * t74 + (c_psi_h * t93 - t94 * t77))
+        + (c_psi_h * t94 + s_psi_h * s_phi_h) * t95;
+    let t97 = nx - t_0;
+    let t98 = nz_dot + (ny * t49 - t28 * t97);
+    let t99 = nz_ddot + (ny_dot * t49 + ny * t55 - (nx_dot * t28 + t97 * t41));
+    let t100 = nz + d0;
+    let t101 = ny_dot + (t48 * t97 - t49 * t100);
+    let t102 = ny_ddot + (nx_dot * t48 + t97 * t57 - (nz_dot * t49 + t55 * t100));
+    let t103 = nx_ddot + (nz_dot * t28 + t41 * t100 - (ny_dot * t48 + ny * t57));
+    let t104 = nx_dot + (t28 * t100 - ny * t48);
+    let t105 = t85
+        - (c_psi_h * c_theta_h * t89 - t91 * (c_theta_h * t77 + c_psi_h * t81)) - t96
+        + (x_1_ddot
+            + (t98 * t37 + t38 * t99
+                + (t53 * t101 + t54 * t102 + (t43 * t103 - t46 * t104))));
+    acceleration[6] = t105;
+    let t106 = t72 * (t76 * t78 + s_psi_h * t75 - (c_phi_h * t77 + c_psi_h * t79))
+        + (s_psi_h * t76 + c_psi_h * c_phi_h) * t84;
+    let t107 = t92 * (t94 * t78 + s_psi_h * t93 - (c_psi_h * t74 - s_phi_h * t77))
+        + (s_psi_h * t94 - c_psi_h * s_phi_h) * t95;
+    let t108 = t106
+        - (t91 * (c_theta_h * t78 - s_psi_h * t81) + s_psi_h * c_theta_h * t89) - t107
+        + (y_1_ddot
+            + (t98 * t62 + t63 * t99
+                + (t66 * t101 + t67 * t102 + (t64 * t104 + t65 * t103))));
+    acceleration[7] = t108;
+    let t109 = t72 * t87 + t86 * t84 + (t91 * t73 + s_theta_h * t89)
+        - (t71 * t95 - t92 * t82)
+        + (z_1_ddot
+            + (t47 * t99 - t98 * t56
+                + (t40 * t101 + t27 * t102 - (t32 * t104 + s_theta_1 * t103))));
+    acceleration[8] = t109;
+    alpha[0] = t55;
+    alpha[1] = t41;
+    alpha[2] = t57;
+    alpha[3] = t13;
+    alpha[4] = t18;
+    alpha[5] = t12;
+    alpha[6] = t80;
+    alpha[7] = t88;
+    alpha[8] = t83;
 }
 pub const ENERGY_MOMENTUM_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     add: 162,

@@ -80,6 +80,7 @@
 //! | `dynamics` | 59615 | 1275 | 436 | 783 | 0 | 32 | 24 | 0 | 291 |
 //! | `joint_vectors` | 5330 | 666 | 244 | 389 | 0 | 9 | 24 | 0 | 171 |
 //! | `bodies` | 1558 | 366 | 134 | 208 | 0 | 0 | 24 | 0 | 108 |
+//! | `accelerations` | 4453 | 714 | 267 | 423 | 0 | 0 | 24 | 0 | 177 |
 //! | `energy_momentum` | 6187 | 580 | 226 | 329 | 0 | 1 | 24 | 0 | 160 |
 
 /// Number of torso elements.
@@ -229,6 +230,26 @@ impl crate::kernel::Kernel for Torso3 {
             fixed_mut(position),
             fixed_mut(velocity),
             fixed_mut(omega),
+        );
+    }
+    fn accelerations(
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        p: &[f64],
+        d: &[f64],
+        acceleration: &mut [f64],
+        alpha: &mut [f64],
+    ) {
+        use crate::kernel::{fixed, fixed_mut};
+        accelerations(
+            fixed(q),
+            fixed(qd),
+            fixed(qdd),
+            fixed(p),
+            fixed(d),
+            fixed_mut(acceleration),
+            fixed_mut(alpha),
         );
     }
     fn energy_momentum(q: &[f64], qd: &[f64], p: &[f64], d: &[f64], out: &mut [f64]) {
@@ -1493,6 +1514,326 @@ pub fn bodies(
     omega[9] = t74;
     omega[10] = t77;
     omega[11] = t73;
+}
+pub const ACCELERATIONS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
+    add: 267,
+    mul: 423,
+    div: 0,
+    neg: 0,
+    trig: 24,
+    sqrt: 0,
+};
+/// CG accelerations (inertial) and body-axis angular accelerations of torso elements
+/// 1..n and the head for given generalized accelerations `qdd` (d/dt of `bodies`).
+///
+/// # Operation counts
+///
+/// | | add | mul | div | neg | trig | sqrt | total |
+/// |---|---|---|---|---|---|---|---|
+/// | before CSE | 868 | 2015 | 0 | 0 | 1570 | 0 | 4453 |
+/// | after CSE | 267 | 423 | 0 | 0 | 24 | 0 | 714 |
+///
+/// 177 `let` statements.
+pub fn accelerations(
+    q: &[f64; 18],
+    qd: &[f64; 18],
+    qdd: &[f64; 18],
+    p: &[f64; 25],
+    d: &[f64; 28],
+    acceleration: &mut [f64; 12],
+    alpha: &mut [f64; 12],
+) {
+    let psi_1 = q[3];
+    let theta_1 = q[4];
+    let phi_1 = q[5];
+    let psi_2 = q[6];
+    let theta_2 = q[7];
+    let phi_2 = q[8];
+    let psi_3 = q[9];
+    let theta_3 = q[10];
+    let phi_3 = q[11];
+    let psi_h = q[12];
+    let theta_h = q[13];
+    let phi_h = q[14];
+    let nx = q[15];
+    let ny = q[16];
+    let nz = q[17];
+    let psi_1_dot = qd[3];
+    let theta_1_dot = qd[4];
+    let phi_1_dot = qd[5];
+    let psi_2_dot = qd[6];
+    let theta_2_dot = qd[7];
+    let phi_2_dot = qd[8];
+    let psi_3_dot = qd[9];
+    let theta_3_dot = qd[10];
+    let phi_3_dot = qd[11];
+    let psi_h_dot = qd[12];
+    let theta_h_dot = qd[13];
+    let phi_h_dot = qd[14];
+    let nx_dot = qd[15];
+    let ny_dot = qd[16];
+    let nz_dot = qd[17];
+    let l_1 = p[4];
+    let l_2 = p[9];
+    let l_3 = p[14];
+    let t_0 = p[15];
+    let t_1 = p[16];
+    let t_2 = p[17];
+    let r_h = p[22];
+    let d_h = p[23];
+    let x_1_ddot = qdd[0];
+    let y_1_ddot = qdd[1];
+    let z_1_ddot = qdd[2];
+    let psi_1_ddot = qdd[3];
+    let theta_1_ddot = qdd[4];
+    let phi_1_ddot = qdd[5];
+    let psi_2_ddot = qdd[6];
+    let theta_2_ddot = qdd[7];
+    let phi_2_ddot = qdd[8];
+    let psi_3_ddot = qdd[9];
+    let theta_3_ddot = qdd[10];
+    let phi_3_ddot = qdd[11];
+    let psi_h_ddot = qdd[12];
+    let theta_h_ddot = qdd[13];
+    let phi_h_ddot = qdd[14];
+    let nx_ddot = qdd[15];
+    let ny_ddot = qdd[16];
+    let nz_ddot = qdd[17];
+    let d0 = d[0];
+    let d1 = d[1];
+    acceleration[0] = x_1_ddot;
+    acceleration[1] = y_1_ddot;
+    acceleration[2] = z_1_ddot;
+    let (s_theta_2, c_theta_2) = libm::sincos(theta_2);
+    let (s_phi_2, c_phi_2) = libm::sincos(phi_2);
+    let t1 = c_theta_2 * c_phi_2;
+    let t2 = psi_2_dot * t1 - theta_2_dot * s_phi_2;
+    let t3 = l_2 * (phi_2_dot - psi_2_dot * s_theta_2);
+    let t4 = t_1 * t2 - 0.5 * t3;
+    let (s_psi_2, c_psi_2) = libm::sincos(psi_2);
+    let t5 = theta_2_dot * c_theta_2;
+    let t6 = phi_2_dot * c_phi_2;
+    let t7 = s_phi_2 * t5 + s_theta_2 * t6;
+    let t8 = s_theta_2 * s_phi_2;
+    let t9 = psi_2_dot * s_psi_2;
+    let t10 = psi_2_dot * c_psi_2;
+    let t11 = phi_2_dot * s_phi_2;
+    let t12 = c_psi_2 * t7 - t8 * t9 - (c_phi_2 * t10 - s_psi_2 * t11);
+    let t13 = c_psi_2 * t8 - s_psi_2 * c_phi_2;
+    let t14 = theta_2_dot * s_theta_2;
+    let t15 = c_phi_2 * t14 + c_theta_2 * t11;
+    let t16 = t1 * psi_2_ddot - psi_2_dot * t15
+        - (s_phi_2 * theta_2_ddot + theta_2_dot * t6);
+    let t17 = phi_2_ddot - (s_theta_2 * psi_2_ddot + psi_2_dot * t5);
+    let t18 = l_2 * t17;
+    let t19 = t_1 * t16 - 0.5 * t18;
+    let t20 = c_theta_2 * s_phi_2;
+    let t21 = c_theta_2 * t6 - s_phi_2 * t14;
+    let t22 = c_phi_2 * theta_2_ddot - theta_2_dot * t11
+        + (t20 * psi_2_ddot + psi_2_dot * t21);
+    let t23 = l_2 * t22;
+    let t24 = psi_2_dot * t20 + theta_2_dot * c_phi_2;
+    let t25 = l_2 * t24;
+    let t26 = c_psi_2 * c_theta_2 * t23 - t25 * (c_theta_2 * t9 + c_psi_2 * t14);
+    let t27 = t_1 * t24;
+    let t28 = c_phi_2 * t5 - s_theta_2 * t11;
+    let t29 = s_theta_2 * c_phi_2;
+    let t30 = s_phi_2 * t10 + s_psi_2 * t6 + (c_psi_2 * t28 - t29 * t9);
+    let t31 = c_psi_2 * t29 + s_psi_2 * s_phi_2;
+    let t32 = t_1 * t22;
+    let (s_theta_1, c_theta_1) = libm::sincos(theta_1);
+    let (s_phi_1, c_phi_1) = libm::sincos(phi_1);
+    let t33 = c_theta_1 * s_phi_1;
+    let t34 = psi_1_dot * t33 + theta_1_dot * c_phi_1;
+    let t35 = t_1 * t34;
+    let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
+    let t36 = psi_1_dot * c_psi_1;
+    let t37 = phi_1_dot * c_phi_1;
+    let t38 = theta_1_dot * c_theta_1;
+    let t39 = phi_1_dot * s_phi_1;
+    let t40 = c_phi_1 * t38 - s_theta_1 * t39;
+    let t41 = s_theta_1 * c_phi_1;
+    let t42 = psi_1_dot * s_psi_1;
+    let t43 = s_phi_1 * t36 + s_psi_1 * t37 + (c_psi_1 * t40 - t41 * t42);
+    let t44 = c_psi_1 * t41 + s_psi_1 * s_phi_1;
+    let t45 = theta_1_dot * s_theta_1;
+    let t46 = c_theta_1 * t37 - s_phi_1 * t45;
+    let t47 = c_phi_1 * theta_1_ddot - theta_1_dot * t39
+        + (t33 * psi_1_ddot + psi_1_dot * t46);
+    let t48 = t_1 * t47;
+    let t49 = c_psi_1 * c_theta_1;
+    let t50 = l_1 * t47;
+    let t51 = l_1 * t34;
+    let t52 = c_theta_1 * t42 + c_psi_1 * t45;
+    let t53 = c_theta_1 * c_phi_1;
+    let t54 = psi_1_dot * t53 - theta_1_dot * s_phi_1;
+    let t55 = phi_1_dot - psi_1_dot * s_theta_1;
+    let t56 = t_1 * t54 + 0.5 * (l_1 * t55);
+    let t57 = s_phi_1 * t38 + s_theta_1 * t37;
+    let t58 = s_theta_1 * s_phi_1;
+    let t59 = c_psi_1 * t57 - t58 * t42 - (c_phi_1 * t36 - s_psi_1 * t39);
+    let t60 = c_psi_1 * t58 - s_psi_1 * c_phi_1;
+    let t61 = phi_1_ddot - (s_theta_1 * psi_1_ddot + psi_1_dot * t38);
+    let t62 = c_phi_1 * t45 + c_theta_1 * t39;
+    let t63 = t53 * psi_1_ddot - psi_1_dot * t62
+        - (s_phi_1 * theta_1_ddot + theta_1_dot * t37);
+    let t64 = 0.5 * (l_1 * t61) + t_1 * t63;
+    let t65 = x_1_ddot
+        + (t35 * t43 + t44 * t48
+            + (0.5 * (t49 * t50 - t51 * t52) - (t56 * t59 + t60 * t64)));
+    acceleration[3] = t4 * t12 + t13 * t19 + 0.5 * t26 - (t27 * t30 + t31 * t32) + t65;
+    let t66 = t8 * t10 + s_psi_2 * t7 - (c_phi_2 * t9 + c_psi_2 * t11);
+    let t67 = s_psi_2 * t8 + c_psi_2 * c_phi_2;
+    let t68 = t25 * (c_theta_2 * t10 - s_psi_2 * t14) + s_psi_2 * c_theta_2 * t23;
+    let t69 = t29 * t10 + s_psi_2 * t28 - (c_psi_2 * t6 - s_phi_2 * t9);
+    let t70 = s_psi_2 * t29 - c_psi_2 * s_phi_2;
+    let t71 = t41 * t36 + s_psi_1 * t40 - (c_psi_1 * t37 - s_phi_1 * t42);
+    let t72 = s_psi_1 * t41 - c_psi_1 * s_phi_1;
+    let t73 = c_theta_1 * t36 - s_psi_1 * t45;
+    let t74 = s_psi_1 * c_theta_1;
+    let t75 = t58 * t36 + s_psi_1 * t57 - (c_phi_1 * t42 + c_psi_1 * t39);
+    let t76 = s_psi_1 * t58 + c_psi_1 * c_phi_1;
+    let t77 = y_1_ddot
+        + (t35 * t71 + t72 * t48
+            + (0.5 * (t51 * t73 + t74 * t50) - (t56 * t75 + t76 * t64)));
+    acceleration[4] = t4 * t66 + t67 * t19 + 0.5 * t68 - (t27 * t69 + t70 * t32) + t77;
+    let t78 = t25 * t5 + s_theta_2 * t23;
+    let t79 = z_1_ddot
+        + (t53 * t48 - t35 * t62
+            + (-0.5 * (t51 * t38 + s_theta_1 * t50) - (t56 * t46 + t33 * t64)));
+    acceleration[5] = t4 * t21 + t20 * t19 + -0.5 * t78 - (t1 * t32 - t27 * t15) + t79;
+    let (s_theta_3, c_theta_3) = libm::sincos(theta_3);
+    let (s_phi_3, c_phi_3) = libm::sincos(phi_3);
+    let t80 = c_theta_3 * c_phi_3;
+    let t81 = t_2 * (psi_3_dot * t80 - theta_3_dot * s_phi_3)
+        - 0.5 * (l_3 * (phi_3_dot - psi_3_dot * s_theta_3));
+    let (s_psi_3, c_psi_3) = libm::sincos(psi_3);
+    let t82 = theta_3_dot * c_theta_3;
+    let t83 = phi_3_dot * c_phi_3;
+    let t84 = s_phi_3 * t82 + s_theta_3 * t83;
+    let t85 = s_theta_3 * s_phi_3;
+    let t86 = psi_3_dot * s_psi_3;
+    let t87 = psi_3_dot * c_psi_3;
+    let t88 = phi_3_dot * s_phi_3;
+    let t89 = theta_3_dot * s_theta_3;
+    let t90 = c_phi_3 * t89 + c_theta_3 * t88;
+    let t91 = t80 * psi_3_ddot - psi_3_dot * t90
+        - (s_phi_3 * theta_3_ddot + theta_3_dot * t83);
+    let t92 = phi_3_ddot - (s_theta_3 * psi_3_ddot + psi_3_dot * t82);
+    let t93 = t_2 * t91 - 0.5 * (l_3 * t92);
+    let t94 = t81 * (c_psi_3 * t84 - t85 * t86 - (c_phi_3 * t87 - s_psi_3 * t88))
+        + (c_psi_3 * t85 - s_psi_3 * c_phi_3) * t93;
+    let t95 = c_theta_3 * s_phi_3;
+    let t96 = c_theta_3 * t83 - s_phi_3 * t89;
+    let t97 = c_phi_3 * theta_3_ddot - theta_3_dot * t88
+        + (t95 * psi_3_ddot + psi_3_dot * t96);
+    let t98 = l_3 * t97;
+    let t99 = psi_3_dot * t95 + theta_3_dot * c_phi_3;
+    let t100 = l_3 * t99;
+    let t101 = t_2 * t99;
+    let t102 = c_phi_3 * t82 - s_theta_3 * t88;
+    let t103 = s_theta_3 * c_phi_3;
+    let t104 = t_2 * t97;
+    let t105 = t101 * (s_phi_3 * t87 + s_psi_3 * t83 + (c_psi_3 * t102 - t103 * t86))
+        + (c_psi_3 * t103 + s_psi_3 * s_phi_3) * t104;
+    let t106 = t2 * d0 - t3;
+    let t107 = t16 * d0 - t18;
+    let t108 = t24 * d0;
+    let t109 = t22 * d0;
+    let t110 = t94
+        + 0.5 * (c_psi_3 * c_theta_3 * t98 - t100 * (c_theta_3 * t86 + c_psi_3 * t89))
+        - t105 + (t65 + (t26 + (t12 * t106 + t13 * t107) - (t30 * t108 + t31 * t109)));
+    acceleration[6] = t110;
+    let t111 = t81 * (t85 * t87 + s_psi_3 * t84 - (c_phi_3 * t86 + c_psi_3 * t88))
+        + (s_psi_3 * t85 + c_psi_3 * c_phi_3) * t93;
+    let t112 = t101 * (t103 * t87 + s_psi_3 * t102 - (c_psi_3 * t83 - s_phi_3 * t86))
+        + (s_psi_3 * t103 - c_psi_3 * s_phi_3) * t104;
+    let t113 = t111
+        + 0.5 * (t100 * (c_theta_3 * t87 - s_psi_3 * t89) + s_psi_3 * c_theta_3 * t98)
+        - t112 + (t77 + (t68 + (t66 * t106 + t67 * t107) - (t69 * t108 + t70 * t109)));
+    acceleration[7] = t113;
+    let t114 = t81 * t96 + t95 * t93 + -0.5 * (t100 * t82 + s_theta_3 * t98)
+        - (t80 * t104 - t101 * t90)
+        + (t79 + (t21 * t106 + t20 * t107 - t78 - (t1 * t109 - t15 * t108)));
+    acceleration[8] = t114;
+    let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
+    let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
+    let t115 = c_theta_h * c_phi_h;
+    let t116 = d_h * (psi_h_dot * t115 - theta_h_dot * s_phi_h)
+        + r_h * (phi_h_dot - psi_h_dot * s_theta_h);
+    let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
+    let t117 = theta_h_dot * c_theta_h;
+    let t118 = phi_h_dot * c_phi_h;
+    let t119 = s_phi_h * t117 + s_theta_h * t118;
+    let t120 = s_theta_h * s_phi_h;
+    let t121 = psi_h_dot * s_psi_h;
+    let t122 = psi_h_dot * c_psi_h;
+    let t123 = phi_h_dot * s_phi_h;
+    let t124 = phi_h_ddot - (s_theta_h * psi_h_ddot + psi_h_dot * t117);
+    let t125 = theta_h_dot * s_theta_h;
+    let t126 = c_phi_h * t125 + c_theta_h * t123;
+    let t127 = t115 * psi_h_ddot - psi_h_dot * t126
+        - (s_phi_h * theta_h_ddot + theta_h_dot * t118);
+    let t128 = r_h * t124 + d_h * t127;
+    let t129 = t116 * (c_psi_h * t119 - t120 * t121 - (c_phi_h * t122 - s_psi_h * t123))
+        + (c_psi_h * t120 - s_psi_h * c_phi_h) * t128;
+    let t130 = c_theta_h * s_phi_h;
+    let t131 = c_theta_h * t118 - s_phi_h * t125;
+    let t132 = c_phi_h * theta_h_ddot - theta_h_dot * t123
+        + (t130 * psi_h_ddot + psi_h_dot * t131);
+    let t133 = r_h * t132;
+    let t134 = psi_h_dot * t130 + theta_h_dot * c_phi_h;
+    let t135 = r_h * t134;
+    let t136 = d_h * t134;
+    let t137 = c_phi_h * t117 - s_theta_h * t123;
+    let t138 = s_theta_h * c_phi_h;
+    let t139 = d_h * t132;
+    let t140 = t136 * (s_phi_h * t122 + s_psi_h * t118 + (c_psi_h * t137 - t138 * t121))
+        + (c_psi_h * t138 + s_psi_h * s_phi_h) * t139;
+    let t141 = nx - t_0;
+    let t142 = nz_dot + (ny * t55 - t34 * t141);
+    let t143 = nz_ddot + (ny_dot * t55 + ny * t61 - (nx_dot * t34 + t141 * t47));
+    let t144 = nz + d1;
+    let t145 = ny_dot + (t54 * t141 - t55 * t144);
+    let t146 = ny_ddot + (nx_dot * t54 + t141 * t63 - (nz_dot * t55 + t61 * t144));
+    let t147 = nx_ddot + (nz_dot * t34 + t47 * t144 - (ny_dot * t54 + ny * t63));
+    let t148 = nx_dot + (t34 * t144 - ny * t54);
+    let t149 = t129
+        - (c_psi_h * c_theta_h * t133 - t135 * (c_theta_h * t121 + c_psi_h * t125))
+        - t140
+        + (x_1_ddot
+            + (t142 * t43 + t44 * t143
+                + (t59 * t145 + t60 * t146 + (t49 * t147 - t52 * t148))));
+    acceleration[9] = t149;
+    let t150 = t116 * (t120 * t122 + s_psi_h * t119 - (c_phi_h * t121 + c_psi_h * t123))
+        + (s_psi_h * t120 + c_psi_h * c_phi_h) * t128;
+    let t151 = t136 * (t138 * t122 + s_psi_h * t137 - (c_psi_h * t118 - s_phi_h * t121))
+        + (s_psi_h * t138 - c_psi_h * s_phi_h) * t139;
+    let t152 = t150
+        - (t135 * (c_theta_h * t122 - s_psi_h * t125) + s_psi_h * c_theta_h * t133)
+        - t151
+        + (y_1_ddot
+            + (t142 * t71 + t72 * t143
+                + (t75 * t145 + t76 * t146 + (t73 * t148 + t74 * t147))));
+    acceleration[10] = t152;
+    let t153 = t116 * t131 + t130 * t128 + (t135 * t117 + s_theta_h * t133)
+        - (t115 * t139 - t136 * t126)
+        + (z_1_ddot
+            + (t53 * t143 - t142 * t62
+                + (t46 * t145 + t33 * t146 - (t38 * t148 + s_theta_1 * t147))));
+    acceleration[11] = t153;
+    alpha[0] = t61;
+    alpha[1] = t47;
+    alpha[2] = t63;
+    alpha[3] = t17;
+    alpha[4] = t22;
+    alpha[5] = t16;
+    alpha[6] = t92;
+    alpha[7] = t97;
+    alpha[8] = t91;
+    alpha[9] = t124;
+    alpha[10] = t132;
+    alpha[11] = t127;
 }
 pub const ENERGY_MOMENTUM_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     add: 226,

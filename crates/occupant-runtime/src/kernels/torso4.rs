@@ -90,6 +90,7 @@
 //! | `dynamics` | 101931 | 1661 | 577 | 1012 | 0 | 42 | 30 | 0 | 375 |
 //! | `joint_vectors` | 6548 | 840 | 308 | 490 | 0 | 12 | 30 | 0 | 213 |
 //! | `bodies` | 2369 | 467 | 173 | 264 | 0 | 0 | 30 | 0 | 145 |
+//! | `accelerations` | 6746 | 900 | 337 | 533 | 0 | 0 | 30 | 0 | 228 |
 //! | `energy_momentum` | 9269 | 736 | 290 | 415 | 0 | 1 | 30 | 0 | 210 |
 
 /// Number of torso elements.
@@ -257,6 +258,26 @@ impl crate::kernel::Kernel for Torso4 {
             fixed_mut(position),
             fixed_mut(velocity),
             fixed_mut(omega),
+        );
+    }
+    fn accelerations(
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        p: &[f64],
+        d: &[f64],
+        acceleration: &mut [f64],
+        alpha: &mut [f64],
+    ) {
+        use crate::kernel::{fixed, fixed_mut};
+        accelerations(
+            fixed(q),
+            fixed(qd),
+            fixed(qdd),
+            fixed(p),
+            fixed(d),
+            fixed_mut(acceleration),
+            fixed_mut(alpha),
         );
     }
     fn energy_momentum(q: &[f64], qd: &[f64], p: &[f64], d: &[f64], out: &mut [f64]) {
@@ -1841,6 +1862,399 @@ pub fn bodies(
     omega[12] = t105;
     omega[13] = t108;
     omega[14] = t104;
+}
+pub const ACCELERATIONS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
+    add: 337,
+    mul: 533,
+    div: 0,
+    neg: 0,
+    trig: 30,
+    sqrt: 0,
+};
+/// CG accelerations (inertial) and body-axis angular accelerations of torso elements
+/// 1..n and the head for given generalized accelerations `qdd` (d/dt of `bodies`).
+///
+/// # Operation counts
+///
+/// | | add | mul | div | neg | trig | sqrt | total |
+/// |---|---|---|---|---|---|---|---|
+/// | before CSE | 1286 | 3064 | 0 | 0 | 2396 | 0 | 6746 |
+/// | after CSE | 337 | 533 | 0 | 0 | 30 | 0 | 900 |
+///
+/// 228 `let` statements.
+pub fn accelerations(
+    q: &[f64; 21],
+    qd: &[f64; 21],
+    qdd: &[f64; 21],
+    p: &[f64; 31],
+    d: &[f64; 35],
+    acceleration: &mut [f64; 15],
+    alpha: &mut [f64; 15],
+) {
+    let psi_1 = q[3];
+    let theta_1 = q[4];
+    let phi_1 = q[5];
+    let psi_2 = q[6];
+    let theta_2 = q[7];
+    let phi_2 = q[8];
+    let psi_3 = q[9];
+    let theta_3 = q[10];
+    let phi_3 = q[11];
+    let psi_4 = q[12];
+    let theta_4 = q[13];
+    let phi_4 = q[14];
+    let psi_h = q[15];
+    let theta_h = q[16];
+    let phi_h = q[17];
+    let nx = q[18];
+    let ny = q[19];
+    let nz = q[20];
+    let psi_1_dot = qd[3];
+    let theta_1_dot = qd[4];
+    let phi_1_dot = qd[5];
+    let psi_2_dot = qd[6];
+    let theta_2_dot = qd[7];
+    let phi_2_dot = qd[8];
+    let psi_3_dot = qd[9];
+    let theta_3_dot = qd[10];
+    let phi_3_dot = qd[11];
+    let psi_4_dot = qd[12];
+    let theta_4_dot = qd[13];
+    let phi_4_dot = qd[14];
+    let psi_h_dot = qd[15];
+    let theta_h_dot = qd[16];
+    let phi_h_dot = qd[17];
+    let nx_dot = qd[18];
+    let ny_dot = qd[19];
+    let nz_dot = qd[20];
+    let l_1 = p[4];
+    let l_2 = p[9];
+    let l_3 = p[14];
+    let l_4 = p[19];
+    let t_0 = p[20];
+    let t_1 = p[21];
+    let t_2 = p[22];
+    let t_3 = p[23];
+    let r_h = p[28];
+    let d_h = p[29];
+    let x_1_ddot = qdd[0];
+    let y_1_ddot = qdd[1];
+    let z_1_ddot = qdd[2];
+    let psi_1_ddot = qdd[3];
+    let theta_1_ddot = qdd[4];
+    let phi_1_ddot = qdd[5];
+    let psi_2_ddot = qdd[6];
+    let theta_2_ddot = qdd[7];
+    let phi_2_ddot = qdd[8];
+    let psi_3_ddot = qdd[9];
+    let theta_3_ddot = qdd[10];
+    let phi_3_ddot = qdd[11];
+    let psi_4_ddot = qdd[12];
+    let theta_4_ddot = qdd[13];
+    let phi_4_ddot = qdd[14];
+    let psi_h_ddot = qdd[15];
+    let theta_h_ddot = qdd[16];
+    let phi_h_ddot = qdd[17];
+    let nx_ddot = qdd[18];
+    let ny_ddot = qdd[19];
+    let nz_ddot = qdd[20];
+    let d0 = d[0];
+    let d1 = d[1];
+    let d2 = d[2];
+    acceleration[0] = x_1_ddot;
+    acceleration[1] = y_1_ddot;
+    acceleration[2] = z_1_ddot;
+    let (s_theta_2, c_theta_2) = libm::sincos(theta_2);
+    let (s_phi_2, c_phi_2) = libm::sincos(phi_2);
+    let t1 = c_theta_2 * c_phi_2;
+    let t2 = psi_2_dot * t1 - theta_2_dot * s_phi_2;
+    let t3 = l_2 * (phi_2_dot - psi_2_dot * s_theta_2);
+    let t4 = t_1 * t2 - 0.5 * t3;
+    let (s_psi_2, c_psi_2) = libm::sincos(psi_2);
+    let t5 = theta_2_dot * c_theta_2;
+    let t6 = phi_2_dot * c_phi_2;
+    let t7 = s_phi_2 * t5 + s_theta_2 * t6;
+    let t8 = s_theta_2 * s_phi_2;
+    let t9 = psi_2_dot * s_psi_2;
+    let t10 = psi_2_dot * c_psi_2;
+    let t11 = phi_2_dot * s_phi_2;
+    let t12 = c_psi_2 * t7 - t8 * t9 - (c_phi_2 * t10 - s_psi_2 * t11);
+    let t13 = c_psi_2 * t8 - s_psi_2 * c_phi_2;
+    let t14 = theta_2_dot * s_theta_2;
+    let t15 = c_phi_2 * t14 + c_theta_2 * t11;
+    let t16 = t1 * psi_2_ddot - psi_2_dot * t15
+        - (s_phi_2 * theta_2_ddot + theta_2_dot * t6);
+    let t17 = phi_2_ddot - (s_theta_2 * psi_2_ddot + psi_2_dot * t5);
+    let t18 = l_2 * t17;
+    let t19 = t_1 * t16 - 0.5 * t18;
+    let t20 = c_theta_2 * s_phi_2;
+    let t21 = c_theta_2 * t6 - s_phi_2 * t14;
+    let t22 = c_phi_2 * theta_2_ddot - theta_2_dot * t11
+        + (t20 * psi_2_ddot + psi_2_dot * t21);
+    let t23 = l_2 * t22;
+    let t24 = psi_2_dot * t20 + theta_2_dot * c_phi_2;
+    let t25 = l_2 * t24;
+    let t26 = c_psi_2 * c_theta_2 * t23 - t25 * (c_theta_2 * t9 + c_psi_2 * t14);
+    let t27 = t_1 * t24;
+    let t28 = c_phi_2 * t5 - s_theta_2 * t11;
+    let t29 = s_theta_2 * c_phi_2;
+    let t30 = s_phi_2 * t10 + s_psi_2 * t6 + (c_psi_2 * t28 - t29 * t9);
+    let t31 = c_psi_2 * t29 + s_psi_2 * s_phi_2;
+    let t32 = t_1 * t22;
+    let (s_theta_1, c_theta_1) = libm::sincos(theta_1);
+    let (s_phi_1, c_phi_1) = libm::sincos(phi_1);
+    let t33 = c_theta_1 * s_phi_1;
+    let t34 = psi_1_dot * t33 + theta_1_dot * c_phi_1;
+    let t35 = t_1 * t34;
+    let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
+    let t36 = psi_1_dot * c_psi_1;
+    let t37 = phi_1_dot * c_phi_1;
+    let t38 = theta_1_dot * c_theta_1;
+    let t39 = phi_1_dot * s_phi_1;
+    let t40 = c_phi_1 * t38 - s_theta_1 * t39;
+    let t41 = s_theta_1 * c_phi_1;
+    let t42 = psi_1_dot * s_psi_1;
+    let t43 = s_phi_1 * t36 + s_psi_1 * t37 + (c_psi_1 * t40 - t41 * t42);
+    let t44 = c_psi_1 * t41 + s_psi_1 * s_phi_1;
+    let t45 = theta_1_dot * s_theta_1;
+    let t46 = c_theta_1 * t37 - s_phi_1 * t45;
+    let t47 = c_phi_1 * theta_1_ddot - theta_1_dot * t39
+        + (t33 * psi_1_ddot + psi_1_dot * t46);
+    let t48 = t_1 * t47;
+    let t49 = c_psi_1 * c_theta_1;
+    let t50 = l_1 * t47;
+    let t51 = l_1 * t34;
+    let t52 = c_theta_1 * t42 + c_psi_1 * t45;
+    let t53 = c_theta_1 * c_phi_1;
+    let t54 = psi_1_dot * t53 - theta_1_dot * s_phi_1;
+    let t55 = phi_1_dot - psi_1_dot * s_theta_1;
+    let t56 = t_1 * t54 + 0.5 * (l_1 * t55);
+    let t57 = s_phi_1 * t38 + s_theta_1 * t37;
+    let t58 = s_theta_1 * s_phi_1;
+    let t59 = c_psi_1 * t57 - t58 * t42 - (c_phi_1 * t36 - s_psi_1 * t39);
+    let t60 = c_psi_1 * t58 - s_psi_1 * c_phi_1;
+    let t61 = phi_1_ddot - (s_theta_1 * psi_1_ddot + psi_1_dot * t38);
+    let t62 = c_phi_1 * t45 + c_theta_1 * t39;
+    let t63 = t53 * psi_1_ddot - psi_1_dot * t62
+        - (s_phi_1 * theta_1_ddot + theta_1_dot * t37);
+    let t64 = 0.5 * (l_1 * t61) + t_1 * t63;
+    let t65 = x_1_ddot
+        + (t35 * t43 + t44 * t48
+            + (0.5 * (t49 * t50 - t51 * t52) - (t56 * t59 + t60 * t64)));
+    acceleration[3] = t4 * t12 + t13 * t19 + 0.5 * t26 - (t27 * t30 + t31 * t32) + t65;
+    let t66 = t8 * t10 + s_psi_2 * t7 - (c_phi_2 * t9 + c_psi_2 * t11);
+    let t67 = s_psi_2 * t8 + c_psi_2 * c_phi_2;
+    let t68 = t25 * (c_theta_2 * t10 - s_psi_2 * t14) + s_psi_2 * c_theta_2 * t23;
+    let t69 = t29 * t10 + s_psi_2 * t28 - (c_psi_2 * t6 - s_phi_2 * t9);
+    let t70 = s_psi_2 * t29 - c_psi_2 * s_phi_2;
+    let t71 = t41 * t36 + s_psi_1 * t40 - (c_psi_1 * t37 - s_phi_1 * t42);
+    let t72 = s_psi_1 * t41 - c_psi_1 * s_phi_1;
+    let t73 = c_theta_1 * t36 - s_psi_1 * t45;
+    let t74 = s_psi_1 * c_theta_1;
+    let t75 = t58 * t36 + s_psi_1 * t57 - (c_phi_1 * t42 + c_psi_1 * t39);
+    let t76 = s_psi_1 * t58 + c_psi_1 * c_phi_1;
+    let t77 = y_1_ddot
+        + (t35 * t71 + t72 * t48
+            + (0.5 * (t51 * t73 + t74 * t50) - (t56 * t75 + t76 * t64)));
+    acceleration[4] = t4 * t66 + t67 * t19 + 0.5 * t68 - (t27 * t69 + t70 * t32) + t77;
+    let t78 = t25 * t5 + s_theta_2 * t23;
+    let t79 = z_1_ddot
+        + (t53 * t48 - t35 * t62
+            + (-0.5 * (t51 * t38 + s_theta_1 * t50) - (t56 * t46 + t33 * t64)));
+    acceleration[5] = t4 * t21 + t20 * t19 + -0.5 * t78 - (t1 * t32 - t27 * t15) + t79;
+    let (s_theta_3, c_theta_3) = libm::sincos(theta_3);
+    let (s_phi_3, c_phi_3) = libm::sincos(phi_3);
+    let t80 = c_theta_3 * c_phi_3;
+    let t81 = psi_3_dot * t80 - theta_3_dot * s_phi_3;
+    let t82 = l_3 * (phi_3_dot - psi_3_dot * s_theta_3);
+    let t83 = t_2 * t81 - 0.5 * t82;
+    let (s_psi_3, c_psi_3) = libm::sincos(psi_3);
+    let t84 = theta_3_dot * c_theta_3;
+    let t85 = phi_3_dot * c_phi_3;
+    let t86 = s_phi_3 * t84 + s_theta_3 * t85;
+    let t87 = s_theta_3 * s_phi_3;
+    let t88 = psi_3_dot * s_psi_3;
+    let t89 = psi_3_dot * c_psi_3;
+    let t90 = phi_3_dot * s_phi_3;
+    let t91 = c_psi_3 * t86 - t87 * t88 - (c_phi_3 * t89 - s_psi_3 * t90);
+    let t92 = c_psi_3 * t87 - s_psi_3 * c_phi_3;
+    let t93 = theta_3_dot * s_theta_3;
+    let t94 = c_phi_3 * t93 + c_theta_3 * t90;
+    let t95 = t80 * psi_3_ddot - psi_3_dot * t94
+        - (s_phi_3 * theta_3_ddot + theta_3_dot * t85);
+    let t96 = phi_3_ddot - (s_theta_3 * psi_3_ddot + psi_3_dot * t84);
+    let t97 = l_3 * t96;
+    let t98 = t_2 * t95 - 0.5 * t97;
+    let t99 = c_theta_3 * s_phi_3;
+    let t100 = c_theta_3 * t85 - s_phi_3 * t93;
+    let t101 = c_phi_3 * theta_3_ddot - theta_3_dot * t90
+        + (t99 * psi_3_ddot + psi_3_dot * t100);
+    let t102 = l_3 * t101;
+    let t103 = psi_3_dot * t99 + theta_3_dot * c_phi_3;
+    let t104 = l_3 * t103;
+    let t105 = c_psi_3 * c_theta_3 * t102 - t104 * (c_theta_3 * t88 + c_psi_3 * t93);
+    let t106 = t_2 * t103;
+    let t107 = c_phi_3 * t84 - s_theta_3 * t90;
+    let t108 = s_theta_3 * c_phi_3;
+    let t109 = s_phi_3 * t89 + s_psi_3 * t85 + (c_psi_3 * t107 - t108 * t88);
+    let t110 = c_psi_3 * t108 + s_psi_3 * s_phi_3;
+    let t111 = t_2 * t101;
+    let t112 = t2 * d0 - t3;
+    let t113 = t16 * d0 - t18;
+    let t114 = t24 * d0;
+    let t115 = t22 * d0;
+    let t116 = t65 + (t26 + (t12 * t112 + t13 * t113) - (t30 * t114 + t31 * t115));
+    acceleration[6] = t83 * t91 + t92 * t98 + 0.5 * t105 - (t106 * t109 + t110 * t111)
+        + t116;
+    let t117 = t87 * t89 + s_psi_3 * t86 - (c_phi_3 * t88 + c_psi_3 * t90);
+    let t118 = s_psi_3 * t87 + c_psi_3 * c_phi_3;
+    let t119 = t104 * (c_theta_3 * t89 - s_psi_3 * t93) + s_psi_3 * c_theta_3 * t102;
+    let t120 = t108 * t89 + s_psi_3 * t107 - (c_psi_3 * t85 - s_phi_3 * t88);
+    let t121 = s_psi_3 * t108 - c_psi_3 * s_phi_3;
+    let t122 = t77 + (t68 + (t66 * t112 + t67 * t113) - (t69 * t114 + t70 * t115));
+    acceleration[7] = t83 * t117 + t118 * t98 + 0.5 * t119 - (t106 * t120 + t121 * t111)
+        + t122;
+    let t123 = t104 * t84 + s_theta_3 * t102;
+    let t124 = t79 + (t21 * t112 + t20 * t113 - t78 - (t1 * t115 - t15 * t114));
+    acceleration[8] = t83 * t100 + t99 * t98 + -0.5 * t123 - (t80 * t111 - t106 * t94)
+        + t124;
+    let (s_theta_4, c_theta_4) = libm::sincos(theta_4);
+    let (s_phi_4, c_phi_4) = libm::sincos(phi_4);
+    let t125 = c_theta_4 * c_phi_4;
+    let t126 = t_3 * (psi_4_dot * t125 - theta_4_dot * s_phi_4)
+        - 0.5 * (l_4 * (phi_4_dot - psi_4_dot * s_theta_4));
+    let (s_psi_4, c_psi_4) = libm::sincos(psi_4);
+    let t127 = theta_4_dot * c_theta_4;
+    let t128 = phi_4_dot * c_phi_4;
+    let t129 = s_phi_4 * t127 + s_theta_4 * t128;
+    let t130 = s_theta_4 * s_phi_4;
+    let t131 = psi_4_dot * s_psi_4;
+    let t132 = psi_4_dot * c_psi_4;
+    let t133 = phi_4_dot * s_phi_4;
+    let t134 = theta_4_dot * s_theta_4;
+    let t135 = c_phi_4 * t134 + c_theta_4 * t133;
+    let t136 = t125 * psi_4_ddot - psi_4_dot * t135
+        - (s_phi_4 * theta_4_ddot + theta_4_dot * t128);
+    let t137 = phi_4_ddot - (s_theta_4 * psi_4_ddot + psi_4_dot * t127);
+    let t138 = t_3 * t136 - 0.5 * (l_4 * t137);
+    let t139 = t126 * (c_psi_4 * t129 - t130 * t131 - (c_phi_4 * t132 - s_psi_4 * t133))
+        + (c_psi_4 * t130 - s_psi_4 * c_phi_4) * t138;
+    let t140 = c_theta_4 * s_phi_4;
+    let t141 = c_theta_4 * t128 - s_phi_4 * t134;
+    let t142 = c_phi_4 * theta_4_ddot - theta_4_dot * t133
+        + (t140 * psi_4_ddot + psi_4_dot * t141);
+    let t143 = l_4 * t142;
+    let t144 = psi_4_dot * t140 + theta_4_dot * c_phi_4;
+    let t145 = l_4 * t144;
+    let t146 = t_3 * t144;
+    let t147 = c_phi_4 * t127 - s_theta_4 * t133;
+    let t148 = s_theta_4 * c_phi_4;
+    let t149 = t_3 * t142;
+    let t150 = t146 * (s_phi_4 * t132 + s_psi_4 * t128 + (c_psi_4 * t147 - t148 * t131))
+        + (c_psi_4 * t148 + s_psi_4 * s_phi_4) * t149;
+    let t151 = t81 * d1 - t82;
+    let t152 = t95 * d1 - t97;
+    let t153 = t103 * d1;
+    let t154 = t101 * d1;
+    let t155 = t139
+        + 0.5 * (c_psi_4 * c_theta_4 * t143 - t145 * (c_theta_4 * t131 + c_psi_4 * t134))
+        - t150
+        + (t116 + (t105 + (t91 * t151 + t92 * t152) - (t109 * t153 + t110 * t154)));
+    acceleration[9] = t155;
+    let t156 = t126 * (t130 * t132 + s_psi_4 * t129 - (c_phi_4 * t131 + c_psi_4 * t133))
+        + (s_psi_4 * t130 + c_psi_4 * c_phi_4) * t138;
+    let t157 = t146 * (t148 * t132 + s_psi_4 * t147 - (c_psi_4 * t128 - s_phi_4 * t131))
+        + (s_psi_4 * t148 - c_psi_4 * s_phi_4) * t149;
+    let t158 = t156
+        + 0.5 * (t145 * (c_theta_4 * t132 - s_psi_4 * t134) + s_psi_4 * c_theta_4 * t143)
+        - t157
+        + (t122 + (t119 + (t117 * t151 + t118 * t152) - (t120 * t153 + t121 * t154)));
+    acceleration[10] = t158;
+    let t159 = t126 * t141 + t140 * t138 + -0.5 * (t145 * t127 + s_theta_4 * t143)
+        - (t125 * t149 - t146 * t135)
+        + (t124 + (t100 * t151 + t99 * t152 - t123 - (t80 * t154 - t94 * t153)));
+    acceleration[11] = t159;
+    let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
+    let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
+    let t160 = c_theta_h * c_phi_h;
+    let t161 = d_h * (psi_h_dot * t160 - theta_h_dot * s_phi_h)
+        + r_h * (phi_h_dot - psi_h_dot * s_theta_h);
+    let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
+    let t162 = theta_h_dot * c_theta_h;
+    let t163 = phi_h_dot * c_phi_h;
+    let t164 = s_phi_h * t162 + s_theta_h * t163;
+    let t165 = s_theta_h * s_phi_h;
+    let t166 = psi_h_dot * s_psi_h;
+    let t167 = psi_h_dot * c_psi_h;
+    let t168 = phi_h_dot * s_phi_h;
+    let t169 = phi_h_ddot - (s_theta_h * psi_h_ddot + psi_h_dot * t162);
+    let t170 = theta_h_dot * s_theta_h;
+    let t171 = c_phi_h * t170 + c_theta_h * t168;
+    let t172 = t160 * psi_h_ddot - psi_h_dot * t171
+        - (s_phi_h * theta_h_ddot + theta_h_dot * t163);
+    let t173 = r_h * t169 + d_h * t172;
+    let t174 = t161 * (c_psi_h * t164 - t165 * t166 - (c_phi_h * t167 - s_psi_h * t168))
+        + (c_psi_h * t165 - s_psi_h * c_phi_h) * t173;
+    let t175 = c_theta_h * s_phi_h;
+    let t176 = c_theta_h * t163 - s_phi_h * t170;
+    let t177 = c_phi_h * theta_h_ddot - theta_h_dot * t168
+        + (t175 * psi_h_ddot + psi_h_dot * t176);
+    let t178 = r_h * t177;
+    let t179 = psi_h_dot * t175 + theta_h_dot * c_phi_h;
+    let t180 = r_h * t179;
+    let t181 = d_h * t179;
+    let t182 = c_phi_h * t162 - s_theta_h * t168;
+    let t183 = s_theta_h * c_phi_h;
+    let t184 = d_h * t177;
+    let t185 = t181 * (s_phi_h * t167 + s_psi_h * t163 + (c_psi_h * t182 - t183 * t166))
+        + (c_psi_h * t183 + s_psi_h * s_phi_h) * t184;
+    let t186 = nx - t_0;
+    let t187 = nz_dot + (ny * t55 - t34 * t186);
+    let t188 = nz_ddot + (ny_dot * t55 + ny * t61 - (nx_dot * t34 + t186 * t47));
+    let t189 = nz + d2;
+    let t190 = ny_dot + (t54 * t186 - t55 * t189);
+    let t191 = ny_ddot + (nx_dot * t54 + t186 * t63 - (nz_dot * t55 + t61 * t189));
+    let t192 = nx_ddot + (nz_dot * t34 + t47 * t189 - (ny_dot * t54 + ny * t63));
+    let t193 = nx_dot + (t34 * t189 - ny * t54);
+    let t194 = t174
+        - (c_psi_h * c_theta_h * t178 - t180 * (c_theta_h * t166 + c_psi_h * t170))
+        - t185
+        + (x_1_ddot
+            + (t187 * t43 + t44 * t188
+                + (t59 * t190 + t60 * t191 + (t49 * t192 - t52 * t193))));
+    acceleration[12] = t194;
+    let t195 = t161 * (t165 * t167 + s_psi_h * t164 - (c_phi_h * t166 + c_psi_h * t168))
+        + (s_psi_h * t165 + c_psi_h * c_phi_h) * t173;
+    let t196 = t181 * (t183 * t167 + s_psi_h * t182 - (c_psi_h * t163 - s_phi_h * t166))
+        + (s_psi_h * t183 - c_psi_h * s_phi_h) * t184;
+    let t197 = t195
+        - (t180 * (c_theta_h * t167 - s_psi_h * t170) + s_psi_h * c_theta_h * t178)
+        - t196
+        + (y_1_ddot
+            + (t187 * t71 + t72 * t188
+                + (t75 * t190 + t76 * t191 + (t73 * t193 + t74 * t192))));
+    acceleration[13] = t197;
+    let t198 = t161 * t176 + t175 * t173 + (t180 * t162 + s_theta_h * t178)
+        - (t160 * t184 - t181 * t171)
+        + (z_1_ddot
+            + (t53 * t188 - t187 * t62
+                + (t46 * t190 + t33 * t191 - (t38 * t193 + s_theta_1 * t192))));
+    acceleration[14] = t198;
+    alpha[0] = t61;
+    alpha[1] = t47;
+    alpha[2] = t63;
+    alpha[3] = t17;
+    alpha[4] = t22;
+    alpha[5] = t16;
+    alpha[6] = t96;
+    alpha[7] = t101;
+    alpha[8] = t95;
+    alpha[9] = t137;
+    alpha[10] = t142;
+    alpha[11] = t136;
+    alpha[12] = t169;
+    alpha[13] = t177;
+    alpha[14] = t172;
 }
 pub const ENERGY_MOMENTUM_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     add: 290,

@@ -100,6 +100,7 @@
 //! | `dynamics` | 165948 | 2082 | 729 | 1263 | 0 | 54 | 36 | 0 | 459 |
 //! | `joint_vectors` | 7766 | 1014 | 372 | 591 | 0 | 15 | 36 | 0 | 255 |
 //! | `bodies` | 3374 | 568 | 212 | 320 | 0 | 0 | 36 | 0 | 182 |
+//! | `accelerations` | 9595 | 1086 | 407 | 643 | 0 | 0 | 36 | 0 | 279 |
 //! | `energy_momentum` | 13055 | 892 | 354 | 501 | 0 | 1 | 36 | 0 | 264 |
 
 /// Number of torso elements.
@@ -285,6 +286,26 @@ impl crate::kernel::Kernel for Torso5 {
             fixed_mut(position),
             fixed_mut(velocity),
             fixed_mut(omega),
+        );
+    }
+    fn accelerations(
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        p: &[f64],
+        d: &[f64],
+        acceleration: &mut [f64],
+        alpha: &mut [f64],
+    ) {
+        use crate::kernel::{fixed, fixed_mut};
+        accelerations(
+            fixed(q),
+            fixed(qd),
+            fixed(qdd),
+            fixed(p),
+            fixed(d),
+            fixed_mut(acceleration),
+            fixed_mut(alpha),
         );
     }
     fn energy_momentum(q: &[f64], qd: &[f64], p: &[f64], d: &[f64], out: &mut [f64]) {
@@ -2198,6 +2219,470 @@ pub fn bodies(
     omega[15] = t136;
     omega[16] = t139;
     omega[17] = t135;
+}
+pub const ACCELERATIONS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
+    add: 407,
+    mul: 643,
+    div: 0,
+    neg: 0,
+    trig: 36,
+    sqrt: 0,
+};
+/// CG accelerations (inertial) and body-axis angular accelerations of torso elements
+/// 1..n and the head for given generalized accelerations `qdd` (d/dt of `bodies`).
+///
+/// # Operation counts
+///
+/// | | add | mul | div | neg | trig | sqrt | total |
+/// |---|---|---|---|---|---|---|---|
+/// | before CSE | 1806 | 4365 | 0 | 0 | 3424 | 0 | 9595 |
+/// | after CSE | 407 | 643 | 0 | 0 | 36 | 0 | 1086 |
+///
+/// 279 `let` statements.
+pub fn accelerations(
+    q: &[f64; 24],
+    qd: &[f64; 24],
+    qdd: &[f64; 24],
+    p: &[f64; 37],
+    d: &[f64; 42],
+    acceleration: &mut [f64; 18],
+    alpha: &mut [f64; 18],
+) {
+    let psi_1 = q[3];
+    let theta_1 = q[4];
+    let phi_1 = q[5];
+    let psi_2 = q[6];
+    let theta_2 = q[7];
+    let phi_2 = q[8];
+    let psi_3 = q[9];
+    let theta_3 = q[10];
+    let phi_3 = q[11];
+    let psi_4 = q[12];
+    let theta_4 = q[13];
+    let phi_4 = q[14];
+    let psi_5 = q[15];
+    let theta_5 = q[16];
+    let phi_5 = q[17];
+    let psi_h = q[18];
+    let theta_h = q[19];
+    let phi_h = q[20];
+    let nx = q[21];
+    let ny = q[22];
+    let nz = q[23];
+    let psi_1_dot = qd[3];
+    let theta_1_dot = qd[4];
+    let phi_1_dot = qd[5];
+    let psi_2_dot = qd[6];
+    let theta_2_dot = qd[7];
+    let phi_2_dot = qd[8];
+    let psi_3_dot = qd[9];
+    let theta_3_dot = qd[10];
+    let phi_3_dot = qd[11];
+    let psi_4_dot = qd[12];
+    let theta_4_dot = qd[13];
+    let phi_4_dot = qd[14];
+    let psi_5_dot = qd[15];
+    let theta_5_dot = qd[16];
+    let phi_5_dot = qd[17];
+    let psi_h_dot = qd[18];
+    let theta_h_dot = qd[19];
+    let phi_h_dot = qd[20];
+    let nx_dot = qd[21];
+    let ny_dot = qd[22];
+    let nz_dot = qd[23];
+    let l_1 = p[4];
+    let l_2 = p[9];
+    let l_3 = p[14];
+    let l_4 = p[19];
+    let l_5 = p[24];
+    let t_0 = p[25];
+    let t_1 = p[26];
+    let t_2 = p[27];
+    let t_3 = p[28];
+    let t_4 = p[29];
+    let r_h = p[34];
+    let d_h = p[35];
+    let x_1_ddot = qdd[0];
+    let y_1_ddot = qdd[1];
+    let z_1_ddot = qdd[2];
+    let psi_1_ddot = qdd[3];
+    let theta_1_ddot = qdd[4];
+    let phi_1_ddot = qdd[5];
+    let psi_2_ddot = qdd[6];
+    let theta_2_ddot = qdd[7];
+    let phi_2_ddot = qdd[8];
+    let psi_3_ddot = qdd[9];
+    let theta_3_ddot = qdd[10];
+    let phi_3_ddot = qdd[11];
+    let psi_4_ddot = qdd[12];
+    let theta_4_ddot = qdd[13];
+    let phi_4_ddot = qdd[14];
+    let psi_5_ddot = qdd[15];
+    let theta_5_ddot = qdd[16];
+    let phi_5_ddot = qdd[17];
+    let psi_h_ddot = qdd[18];
+    let theta_h_ddot = qdd[19];
+    let phi_h_ddot = qdd[20];
+    let nx_ddot = qdd[21];
+    let ny_ddot = qdd[22];
+    let nz_ddot = qdd[23];
+    let d0 = d[0];
+    let d1 = d[1];
+    let d2 = d[2];
+    let d3 = d[3];
+    acceleration[0] = x_1_ddot;
+    acceleration[1] = y_1_ddot;
+    acceleration[2] = z_1_ddot;
+    let (s_theta_2, c_theta_2) = libm::sincos(theta_2);
+    let (s_phi_2, c_phi_2) = libm::sincos(phi_2);
+    let t1 = c_theta_2 * c_phi_2;
+    let t2 = psi_2_dot * t1 - theta_2_dot * s_phi_2;
+    let t3 = l_2 * (phi_2_dot - psi_2_dot * s_theta_2);
+    let t4 = t_1 * t2 - 0.5 * t3;
+    let (s_psi_2, c_psi_2) = libm::sincos(psi_2);
+    let t5 = theta_2_dot * c_theta_2;
+    let t6 = phi_2_dot * c_phi_2;
+    let t7 = s_phi_2 * t5 + s_theta_2 * t6;
+    let t8 = s_theta_2 * s_phi_2;
+    let t9 = psi_2_dot * s_psi_2;
+    let t10 = psi_2_dot * c_psi_2;
+    let t11 = phi_2_dot * s_phi_2;
+    let t12 = c_psi_2 * t7 - t8 * t9 - (c_phi_2 * t10 - s_psi_2 * t11);
+    let t13 = c_psi_2 * t8 - s_psi_2 * c_phi_2;
+    let t14 = theta_2_dot * s_theta_2;
+    let t15 = c_phi_2 * t14 + c_theta_2 * t11;
+    let t16 = t1 * psi_2_ddot - psi_2_dot * t15
+        - (s_phi_2 * theta_2_ddot + theta_2_dot * t6);
+    let t17 = phi_2_ddot - (s_theta_2 * psi_2_ddot + psi_2_dot * t5);
+    let t18 = l_2 * t17;
+    let t19 = t_1 * t16 - 0.5 * t18;
+    let t20 = c_theta_2 * s_phi_2;
+    let t21 = c_theta_2 * t6 - s_phi_2 * t14;
+    let t22 = c_phi_2 * theta_2_ddot - theta_2_dot * t11
+        + (t20 * psi_2_ddot + psi_2_dot * t21);
+    let t23 = l_2 * t22;
+    let t24 = psi_2_dot * t20 + theta_2_dot * c_phi_2;
+    let t25 = l_2 * t24;
+    let t26 = c_psi_2 * c_theta_2 * t23 - t25 * (c_theta_2 * t9 + c_psi_2 * t14);
+    let t27 = t_1 * t24;
+    let t28 = c_phi_2 * t5 - s_theta_2 * t11;
+    let t29 = s_theta_2 * c_phi_2;
+    let t30 = s_phi_2 * t10 + s_psi_2 * t6 + (c_psi_2 * t28 - t29 * t9);
+    let t31 = c_psi_2 * t29 + s_psi_2 * s_phi_2;
+    let t32 = t_1 * t22;
+    let (s_theta_1, c_theta_1) = libm::sincos(theta_1);
+    let (s_phi_1, c_phi_1) = libm::sincos(phi_1);
+    let t33 = c_theta_1 * s_phi_1;
+    let t34 = psi_1_dot * t33 + theta_1_dot * c_phi_1;
+    let t35 = t_1 * t34;
+    let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
+    let t36 = psi_1_dot * c_psi_1;
+    let t37 = phi_1_dot * c_phi_1;
+    let t38 = theta_1_dot * c_theta_1;
+    let t39 = phi_1_dot * s_phi_1;
+    let t40 = c_phi_1 * t38 - s_theta_1 * t39;
+    let t41 = s_theta_1 * c_phi_1;
+    let t42 = psi_1_dot * s_psi_1;
+    let t43 = s_phi_1 * t36 + s_psi_1 * t37 + (c_psi_1 * t40 - t41 * t42);
+    let t44 = c_psi_1 * t41 + s_psi_1 * s_phi_1;
+    let t45 = theta_1_dot * s_theta_1;
+    let t46 = c_theta_1 * t37 - s_phi_1 * t45;
+    let t47 = c_phi_1 * theta_1_ddot - theta_1_dot * t39
+        + (t33 * psi_1_ddot + psi_1_dot * t46);
+    let t48 = t_1 * t47;
+    let t49 = c_psi_1 * c_theta_1;
+    let t50 = l_1 * t47;
+    let t51 = l_1 * t34;
+    let t52 = c_theta_1 * t42 + c_psi_1 * t45;
+    let t53 = c_theta_1 * c_phi_1;
+    let t54 = psi_1_dot * t53 - theta_1_dot * s_phi_1;
+    let t55 = phi_1_dot - psi_1_dot * s_theta_1;
+    let t56 = t_1 * t54 + 0.5 * (l_1 * t55);
+    let t57 = s_phi_1 * t38 + s_theta_1 * t37;
+    let t58 = s_theta_1 * s_phi_1;
+    let t59 = c_psi_1 * t57 - t58 * t42 - (c_phi_1 * t36 - s_psi_1 * t39);
+    let t60 = c_psi_1 * t58 - s_psi_1 * c_phi_1;
+    let t61 = phi_1_ddot - (s_theta_1 * psi_1_ddot + psi_1_dot * t38);
+    let t62 = c_phi_1 * t45 + c_theta_1 * t39;
+    let t63 = t53 * psi_1_ddot - psi_1_dot * t62
+        - (s_phi_1 * theta_1_ddot + theta_1_dot * t37);
+    let t64 = 0.5 * (l_1 * t61) + t_1 * t63;
+    let t65 = x_1_ddot
+        + (t35 * t43 + t44 * t48
+            + (0.5 * (t49 * t50 - t51 * t52) - (t56 * t59 + t60 * t64)));
+    acceleration[3] = t4 * t12 + t13 * t19 + 0.5 * t26 - (t27 * t30 + t31 * t32) + t65;
+    let t66 = t8 * t10 + s_psi_2 * t7 - (c_phi_2 * t9 + c_psi_2 * t11);
+    let t67 = s_psi_2 * t8 + c_psi_2 * c_phi_2;
+    let t68 = t25 * (c_theta_2 * t10 - s_psi_2 * t14) + s_psi_2 * c_theta_2 * t23;
+    let t69 = t29 * t10 + s_psi_2 * t28 - (c_psi_2 * t6 - s_phi_2 * t9);
+    let t70 = s_psi_2 * t29 - c_psi_2 * s_phi_2;
+    let t71 = t41 * t36 + s_psi_1 * t40 - (c_psi_1 * t37 - s_phi_1 * t42);
+    let t72 = s_psi_1 * t41 - c_psi_1 * s_phi_1;
+    let t73 = c_theta_1 * t36 - s_psi_1 * t45;
+    let t74 = s_psi_1 * c_theta_1;
+    let t75 = t58 * t36 + s_psi_1 * t57 - (c_phi_1 * t42 + c_psi_1 * t39);
+    let t76 = s_psi_1 * t58 + c_psi_1 * c_phi_1;
+    let t77 = y_1_ddot
+        + (t35 * t71 + t72 * t48
+            + (0.5 * (t51 * t73 + t74 * t50) - (t56 * t75 + t76 * t64)));
+    acceleration[4] = t4 * t66 + t67 * t19 + 0.5 * t68 - (t27 * t69 + t70 * t32) + t77;
+    let t78 = t25 * t5 + s_theta_2 * t23;
+    let t79 = z_1_ddot
+        + (t53 * t48 - t35 * t62
+            + (-0.5 * (t51 * t38 + s_theta_1 * t50) - (t56 * t46 + t33 * t64)));
+    acceleration[5] = t4 * t21 + t20 * t19 + -0.5 * t78 - (t1 * t32 - t27 * t15) + t79;
+    let (s_theta_3, c_theta_3) = libm::sincos(theta_3);
+    let (s_phi_3, c_phi_3) = libm::sincos(phi_3);
+    let t80 = c_theta_3 * c_phi_3;
+    let t81 = psi_3_dot * t80 - theta_3_dot * s_phi_3;
+    let t82 = l_3 * (phi_3_dot - psi_3_dot * s_theta_3);
+    let t83 = t_2 * t81 - 0.5 * t82;
+    let (s_psi_3, c_psi_3) = libm::sincos(psi_3);
+    let t84 = theta_3_dot * c_theta_3;
+    let t85 = phi_3_dot * c_phi_3;
+    let t86 = s_phi_3 * t84 + s_theta_3 * t85;
+    let t87 = s_theta_3 * s_phi_3;
+    let t88 = psi_3_dot * s_psi_3;
+    let t89 = psi_3_dot * c_psi_3;
+    let t90 = phi_3_dot * s_phi_3;
+    let t91 = c_psi_3 * t86 - t87 * t88 - (c_phi_3 * t89 - s_psi_3 * t90);
+    let t92 = c_psi_3 * t87 - s_psi_3 * c_phi_3;
+    let t93 = theta_3_dot * s_theta_3;
+    let t94 = c_phi_3 * t93 + c_theta_3 * t90;
+    let t95 = t80 * psi_3_ddot - psi_3_dot * t94
+        - (s_phi_3 * theta_3_ddot + theta_3_dot * t85);
+    let t96 = phi_3_ddot - (s_theta_3 * psi_3_ddot + psi_3_dot * t84);
+    let t97 = l_3 * t96;
+    let t98 = t_2 * t95 - 0.5 * t97;
+    let t99 = c_theta_3 * s_phi_3;
+    let t100 = c_theta_3 * t85 - s_phi_3 * t93;
+    let t101 = c_phi_3 * theta_3_ddot - theta_3_dot * t90
+        + (t99 * psi_3_ddot + psi_3_dot * t100);
+    let t102 = l_3 * t101;
+    let t103 = psi_3_dot * t99 + theta_3_dot * c_phi_3;
+    let t104 = l_3 * t103;
+    let t105 = c_psi_3 * c_theta_3 * t102 - t104 * (c_theta_3 * t88 + c_psi_3 * t93);
+    let t106 = t_2 * t103;
+    let t107 = c_phi_3 * t84 - s_theta_3 * t90;
+    let t108 = s_theta_3 * c_phi_3;
+    let t109 = s_phi_3 * t89 + s_psi_3 * t85 + (c_psi_3 * t107 - t108 * t88);
+    let t110 = c_psi_3 * t108 + s_psi_3 * s_phi_3;
+    let t111 = t_2 * t101;
+    let t112 = t2 * d0 - t3;
+    let t113 = t16 * d0 - t18;
+    let t114 = t24 * d0;
+    let t115 = t22 * d0;
+    let t116 = t65 + (t26 + (t12 * t112 + t13 * t113) - (t30 * t114 + t31 * t115));
+    acceleration[6] = t83 * t91 + t92 * t98 + 0.5 * t105 - (t106 * t109 + t110 * t111)
+        + t116;
+    let t117 = t87 * t89 + s_psi_3 * t86 - (c_phi_3 * t88 + c_psi_3 * t90);
+    let t118 = s_psi_3 * t87 + c_psi_3 * c_phi_3;
+    let t119 = t104 * (c_theta_3 * t89 - s_psi_3 * t93) + s_psi_3 * c_theta_3 * t102;
+    let t120 = t108 * t89 + s_psi_3 * t107 - (c_psi_3 * t85 - s_phi_3 * t88);
+    let t121 = s_psi_3 * t108 - c_psi_3 * s_phi_3;
+    let t122 = t77 + (t68 + (t66 * t112 + t67 * t113) - (t69 * t114 + t70 * t115));
+    acceleration[7] = t83 * t117 + t118 * t98 + 0.5 * t119 - (t106 * t120 + t121 * t111)
+        + t122;
+    let t123 = t104 * t84 + s_theta_3 * t102;
+    let t124 = t79 + (t21 * t112 + t20 * t113 - t78 - (t1 * t115 - t15 * t114));
+    acceleration[8] = t83 * t100 + t99 * t98 + -0.5 * t123 - (t80 * t111 - t106 * t94)
+        + t124;
+    let (s_theta_4, c_theta_4) = libm::sincos(theta_4);
+    let (s_phi_4, c_phi_4) = libm::sincos(phi_4);
+    let t125 = c_theta_4 * c_phi_4;
+    let t126 = psi_4_dot * t125 - theta_4_dot * s_phi_4;
+    let t127 = l_4 * (phi_4_dot - psi_4_dot * s_theta_4);
+    let t128 = t_3 * t126 - 0.5 * t127;
+    let (s_psi_4, c_psi_4) = libm::sincos(psi_4);
+    let t129 = theta_4_dot * c_theta_4;
+    let t130 = phi_4_dot * c_phi_4;
+    let t131 = s_phi_4 * t129 + s_theta_4 * t130;
+    let t132 = s_theta_4 * s_phi_4;
+    let t133 = psi_4_dot * s_psi_4;
+    let t134 = psi_4_dot * c_psi_4;
+    let t135 = phi_4_dot * s_phi_4;
+    let t136 = c_psi_4 * t131 - t132 * t133 - (c_phi_4 * t134 - s_psi_4 * t135);
+    let t137 = c_psi_4 * t132 - s_psi_4 * c_phi_4;
+    let t138 = theta_4_dot * s_theta_4;
+    let t139 = c_phi_4 * t138 + c_theta_4 * t135;
+    let t140 = t125 * psi_4_ddot - psi_4_dot * t139
+        - (s_phi_4 * theta_4_ddot + theta_4_dot * t130);
+    let t141 = phi_4_ddot - (s_theta_4 * psi_4_ddot + psi_4_dot * t129);
+    let t142 = l_4 * t141;
+    let t143 = t_3 * t140 - 0.5 * t142;
+    let t144 = c_theta_4 * s_phi_4;
+    let t145 = c_theta_4 * t130 - s_phi_4 * t138;
+    let t146 = c_phi_4 * theta_4_ddot - theta_4_dot * t135
+        + (t144 * psi_4_ddot + psi_4_dot * t145);
+    let t147 = l_4 * t146;
+    let t148 = psi_4_dot * t144 + theta_4_dot * c_phi_4;
+    let t149 = l_4 * t148;
+    let t150 = c_psi_4 * c_theta_4 * t147 - t149 * (c_theta_4 * t133 + c_psi_4 * t138);
+    let t151 = t_3 * t148;
+    let t152 = c_phi_4 * t129 - s_theta_4 * t135;
+    let t153 = s_theta_4 * c_phi_4;
+    let t154 = s_phi_4 * t134 + s_psi_4 * t130 + (c_psi_4 * t152 - t153 * t133);
+    let t155 = c_psi_4 * t153 + s_psi_4 * s_phi_4;
+    let t156 = t_3 * t146;
+    let t157 = t81 * d1 - t82;
+    let t158 = t95 * d1 - t97;
+    let t159 = t103 * d1;
+    let t160 = t101 * d1;
+    let t161 = t116 + (t105 + (t91 * t157 + t92 * t158) - (t109 * t159 + t110 * t160));
+    acceleration[9] = t128 * t136 + t137 * t143 + 0.5 * t150
+        - (t151 * t154 + t155 * t156) + t161;
+    let t162 = t132 * t134 + s_psi_4 * t131 - (c_phi_4 * t133 + c_psi_4 * t135);
+    let t163 = s_psi_4 * t132 + c_psi_4 * c_phi_4;
+    let t164 = t149 * (c_theta_4 * t134 - s_psi_4 * t138) + s_psi_4 * c_theta_4 * t147;
+    let t165 = t153 * t134 + s_psi_4 * t152 - (c_psi_4 * t130 - s_phi_4 * t133);
+    let t166 = s_psi_4 * t153 - c_psi_4 * s_phi_4;
+    let t167 = t122 + (t119 + (t117 * t157 + t118 * t158) - (t120 * t159 + t121 * t160));
+    acceleration[10] = t128 * t162 + t163 * t143 + 0.5 * t164
+        - (t151 * t165 + t166 * t156) + t167;
+    let t168 = t149 * t129 + s_theta_4 * t147;
+    let t169 = t124 + (t100 * t157 + t99 * t158 - t123 - (t80 * t160 - t94 * t159));
+    acceleration[11] = t128 * t145 + t144 * t143 + -0.5 * t168
+        - (t125 * t156 - t151 * t139) + t169;
+    let (s_theta_5, c_theta_5) = libm::sincos(theta_5);
+    let (s_phi_5, c_phi_5) = libm::sincos(phi_5);
+    let t170 = c_theta_5 * c_phi_5;
+    let t171 = t_4 * (psi_5_dot * t170 - theta_5_dot * s_phi_5)
+        - 0.5 * (l_5 * (phi_5_dot - psi_5_dot * s_theta_5));
+    let (s_psi_5, c_psi_5) = libm::sincos(psi_5);
+    let t172 = theta_5_dot * c_theta_5;
+    let t173 = phi_5_dot * c_phi_5;
+    let t174 = s_phi_5 * t172 + s_theta_5 * t173;
+    let t175 = s_theta_5 * s_phi_5;
+    let t176 = psi_5_dot * s_psi_5;
+    let t177 = psi_5_dot * c_psi_5;
+    let t178 = phi_5_dot * s_phi_5;
+    let t179 = theta_5_dot * s_theta_5;
+    let t180 = c_phi_5 * t179 + c_theta_5 * t178;
+    let t181 = t170 * psi_5_ddot - psi_5_dot * t180
+        - (s_phi_5 * theta_5_ddot + theta_5_dot * t173);
+    let t182 = phi_5_ddot - (s_theta_5 * psi_5_ddot + psi_5_dot * t172);
+    let t183 = t_4 * t181 - 0.5 * (l_5 * t182);
+    let t184 = t171 * (c_psi_5 * t174 - t175 * t176 - (c_phi_5 * t177 - s_psi_5 * t178))
+        + (c_psi_5 * t175 - s_psi_5 * c_phi_5) * t183;
+    let t185 = c_theta_5 * s_phi_5;
+    let t186 = c_theta_5 * t173 - s_phi_5 * t179;
+    let t187 = c_phi_5 * theta_5_ddot - theta_5_dot * t178
+        + (t185 * psi_5_ddot + psi_5_dot * t186);
+    let t188 = l_5 * t187;
+    let t189 = psi_5_dot * t185 + theta_5_dot * c_phi_5;
+    let t190 = l_5 * t189;
+    let t191 = t_4 * t189;
+    let t192 = c_phi_5 * t172 - s_theta_5 * t178;
+    let t193 = s_theta_5 * c_phi_5;
+    let t194 = t_4 * t187;
+    let t195 = t191 * (s_phi_5 * t177 + s_psi_5 * t173 + (c_psi_5 * t192 - t193 * t176))
+        + (c_psi_5 * t193 + s_psi_5 * s_phi_5) * t194;
+    let t196 = t126 * d2 - t127;
+    let t197 = t140 * d2 - t142;
+    let t198 = t148 * d2;
+    let t199 = t146 * d2;
+    let t200 = t184
+        + 0.5 * (c_psi_5 * c_theta_5 * t188 - t190 * (c_theta_5 * t176 + c_psi_5 * t179))
+        - t195
+        + (t161 + (t150 + (t136 * t196 + t137 * t197) - (t154 * t198 + t155 * t199)));
+    acceleration[12] = t200;
+    let t201 = t171 * (t175 * t177 + s_psi_5 * t174 - (c_phi_5 * t176 + c_psi_5 * t178))
+        + (s_psi_5 * t175 + c_psi_5 * c_phi_5) * t183;
+    let t202 = t191 * (t193 * t177 + s_psi_5 * t192 - (c_psi_5 * t173 - s_phi_5 * t176))
+        + (s_psi_5 * t193 - c_psi_5 * s_phi_5) * t194;
+    let t203 = t201
+        + 0.5 * (t190 * (c_theta_5 * t177 - s_psi_5 * t179) + s_psi_5 * c_theta_5 * t188)
+        - t202
+        + (t167 + (t164 + (t162 * t196 + t163 * t197) - (t165 * t198 + t166 * t199)));
+    acceleration[13] = t203;
+    let t204 = t171 * t186 + t185 * t183 + -0.5 * (t190 * t172 + s_theta_5 * t188)
+        - (t170 * t194 - t191 * t180)
+        + (t169 + (t145 * t196 + t144 * t197 - t168 - (t125 * t199 - t139 * t198)));
+    acceleration[14] = t204;
+    let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
+    let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
+    let t205 = c_theta_h * c_phi_h;
+    let t206 = d_h * (psi_h_dot * t205 - theta_h_dot * s_phi_h)
+        + r_h * (phi_h_dot - psi_h_dot * s_theta_h);
+    let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
+    let t207 = theta_h_dot * c_theta_h;
+    let t208 = phi_h_dot * c_phi_h;
+    let t209 = s_phi_h * t207 + s_theta_h * t208;
+    let t210 = s_theta_h * s_phi_h;
+    let t211 = psi_h_dot * s_psi_h;
+    let t212 = psi_h_dot * c_psi_h;
+    let t213 = phi_h_dot * s_phi_h;
+    let t214 = phi_h_ddot - (s_theta_h * psi_h_ddot + psi_h_dot * t207);
+    let t215 = theta_h_dot * s_theta_h;
+    let t216 = c_phi_h * t215 + c_theta_h * t213;
+    let t217 = t205 * psi_h_ddot - psi_h_dot * t216
+        - (s_phi_h * theta_h_ddot + theta_h_dot * t208);
+    let t218 = r_h * t214 + d_h * t217;
+    let t219 = t206 * (c_psi_h * t209 - t210 * t211 - (c_phi_h * t212 - s_psi_h * t213))
+        + (c_psi_h * t210 - s_psi_h * c_phi_h) * t218;
+    let t220 = c_theta_h * s_phi_h;
+    let t221 = c_theta_h * t208 - s_phi_h * t215;
+    let t222 = c_phi_h * theta_h_ddot - theta_h_dot * t213
+        + (t220 * psi_h_ddot + psi_h_dot * t221);
+    let t223 = r_h * t222;
+    let t224 = psi_h_dot * t220 + theta_h_dot * c_phi_h;
+    let t225 = r_h * t224;
+    let t226 = d_h * t224;
+    let t227 = c_phi_h * t207 - s_theta_h * t213;
+    let t228 = s_theta_h * c_phi_h;
+    let t229 = d_h * t222;
+    let t230 = t226 * (s_phi_h * t212 + s_psi_h * t208 + (c_psi_h * t227 - t228 * t211))
+        + (c_psi_h * t228 + s_psi_h * s_phi_h) * t229;
+    let t231 = nx - t_0;
+    let t232 = nz_dot + (ny * t55 - t34 * t231);
+    let t233 = nz_ddot + (ny_dot * t55 + ny * t61 - (nx_dot * t34 + t231 * t47));
+    let t234 = nz + d3;
+    let t235 = ny_dot + (t54 * t231 - t55 * t234);
+    let t236 = ny_ddot + (nx_dot * t54 + t231 * t63 - (nz_dot * t55 + t61 * t234));
+    let t237 = nx_ddot + (nz_dot * t34 + t47 * t234 - (ny_dot * t54 + ny * t63));
+    let t238 = nx_dot + (t34 * t234 - ny * t54);
+    let t239 = t219
+        - (c_psi_h * c_theta_h * t223 - t225 * (c_theta_h * t211 + c_psi_h * t215))
+        - t230
+        + (x_1_ddot
+            + (t232 * t43 + t44 * t233
+                + (t59 * t235 + t60 * t236 + (t49 * t237 - t52 * t238))));
+    acceleration[15] = t239;
+    let t240 = t206 * (t210 * t212 + s_psi_h * t209 - (c_phi_h * t211 + c_psi_h * t213))
+        + (s_psi_h * t210 + c_psi_h * c_phi_h) * t218;
+    let t241 = t226 * (t228 * t212 + s_psi_h * t227 - (c_psi_h * t208 - s_phi_h * t211))
+        + (s_psi_h * t228 - c_psi_h * s_phi_h) * t229;
+    let t242 = t240
+        - (t225 * (c_theta_h * t212 - s_psi_h * t215) + s_psi_h * c_theta_h * t223)
+        - t241
+        + (y_1_ddot
+            + (t232 * t71 + t72 * t233
+                + (t75 * t235 + t76 * t236 + (t73 * t238 + t74 * t237))));
+    acceleration[16] = t242;
+    let t243 = t206 * t221 + t220 * t218 + (t225 * t207 + s_theta_h * t223)
+        - (t205 * t229 - t226 * t216)
+        + (z_1_ddot
+            + (t53 * t233 - t232 * t62
+                + (t46 * t235 + t33 * t236 - (t38 * t238 + s_theta_1 * t237))));
+    acceleration[17] = t243;
+    alpha[0] = t61;
+    alpha[1] = t47;
+    alpha[2] = t63;
+    alpha[3] = t17;
+    alpha[4] = t22;
+    alpha[5] = t16;
+    alpha[6] = t96;
+    alpha[7] = t101;
+    alpha[8] = t95;
+    alpha[9] = t141;
+    alpha[10] = t146;
+    alpha[11] = t140;
+    alpha[12] = t182;
+    alpha[13] = t187;
+    alpha[14] = t181;
+    alpha[15] = t214;
+    alpha[16] = t222;
+    alpha[17] = t217;
 }
 pub const ENERGY_MOMENTUM_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     add: 354,
