@@ -9,6 +9,7 @@ pub mod eval;
 pub mod laws;
 pub mod measures;
 pub mod occupant;
+pub mod output;
 pub mod solve;
 pub mod system;
 pub mod units;
