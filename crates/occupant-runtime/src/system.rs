@@ -42,6 +42,7 @@ pub struct OccupantSystem {
     rhs_f: Vec<f64>,
     chol: Cholesky,
     rates: Vec<f64>,
+    scratch_y: Vec<f64>,
     /// Right-hand-side evaluations so far.
     pub evaluations: u64,
     last_totals: LawTotals,
@@ -90,6 +91,7 @@ impl OccupantSystem {
             rhs_f: vec![0.0; nf],
             chol: Cholesky::new(nf),
             rates: vec![0.0; nm],
+            scratch_y: vec![0.0; 2 * nq + nm + 1],
             evaluations: 0,
             last_totals: LawTotals::default(),
         }
@@ -196,6 +198,24 @@ impl OccupantSystem {
         drest[..nm].copy_from_slice(&self.rates);
         drest[nm] = self.last_totals.dissipation_rate;
         Ok(())
+    }
+
+    /// Number of event (law-switch) functions.
+    pub fn event_count(&self) -> usize {
+        self.laws.event_count()
+    }
+
+    /// The law-switch functions at `y` (stop deformations, tension-only muscle forces):
+    /// the integrator locates their sign changes so no stop contact is stepped over.
+    pub fn events(&mut self, t: f64, y: &[f64], g: &mut [f64]) {
+        let nq = self.nq();
+        let nm = self.laws.muscle_count();
+        let mut yy = y.to_vec();
+        self.impose(t, &mut yy);
+        self.ms
+            .compute(self.k, &yy[..nq], &self.p, &self.d, &self.r0);
+        self.laws
+            .event_values(&self.ms, &yy[2 * nq..2 * nq + nm], g);
     }
 
     /// Law totals (stored energy, dissipation rate) of the last evaluation.

@@ -527,6 +527,58 @@ impl JointLaws {
         }
     }
 
+    /// Number of law switches an integrator should locate as events: one per stop
+    /// (contact onset and release) and one per tension-only muscle (slack/taut).
+    pub fn event_count(&self) -> usize {
+        self.kinds
+            .iter()
+            .filter(|k| {
+                matches!(
+                    k,
+                    Kind::BendingStop { .. }
+                        | Kind::TwistStop { .. }
+                        | Kind::Maxwell {
+                            tension_only: true,
+                            ..
+                        }
+                )
+            })
+            .count()
+    }
+
+    /// The switching functions (a sign change is a law switch): each stop's deformation
+    /// beyond its stop angle, each tension-only muscle's force. `ms` holds the measures
+    /// at the state of `muscle_force`.
+    pub fn event_values(&self, ms: &MeasureSet, muscle_force: &[f64], out: &mut [f64]) {
+        let mut i = 0;
+        for kind in &self.kinds {
+            let g = match kind {
+                Kind::BendingStop {
+                    r,
+                    theta,
+                    stop,
+                    headings,
+                    ..
+                } => {
+                    let (rv, tv) = (ms.values[*r], ms.values[*theta]);
+                    match headings {
+                        Some(h) => rv - h.onset(tv).0,
+                        None => rv - stop.angle(tv).0,
+                    }
+                }
+                Kind::TwistStop { psi, stop, .. } => ms.values[*psi].abs() - stop.angle,
+                Kind::Maxwell {
+                    state,
+                    tension_only: true,
+                    ..
+                } => muscle_force[*state],
+                _ => continue,
+            };
+            out[i] = g;
+            i += 1;
+        }
+    }
+
     /// Stops already deformed in configuration `ms` (the seed's t = 0 check, 8.2):
     /// names and deformations.
     pub fn deformed_stops(&self, ms: &MeasureSet) -> Vec<(String, f64)> {
