@@ -210,12 +210,14 @@ impl OccupantSystem {
     pub fn events(&mut self, t: f64, y: &[f64], g: &mut [f64]) {
         let nq = self.nq();
         let nm = self.laws.muscle_count();
-        let mut yy = y.to_vec();
+        let mut yy = std::mem::take(&mut self.scratch_y);
+        yy.copy_from_slice(y);
         self.impose(t, &mut yy);
         self.ms
             .compute(self.k, &yy[..nq], &self.p, &self.d, &self.r0);
         self.laws
             .event_values(&self.ms, &yy[2 * nq..2 * nq + nm], g);
+        self.scratch_y = yy;
     }
 
     /// Law totals (stored energy, dissipation rate) of the last evaluation.
