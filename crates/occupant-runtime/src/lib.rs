@@ -6,10 +6,14 @@ pub mod kernel;
 #[rustfmt::skip]
 pub mod kernels;
 pub mod eval;
+pub mod forcing;
+pub mod integrate;
 pub mod laws;
 pub mod measures;
 pub mod occupant;
 pub mod output;
+pub mod scenario;
+pub mod simulate;
 pub mod solve;
 pub mod system;
 pub mod units;

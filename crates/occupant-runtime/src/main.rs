@@ -1,5 +1,6 @@
 //! The `occupant` command line.
 //!
+//! `occupant simulate SCENARIO.toml --out DIR` runs a crash scenario;
 //! `occupant eval --torso N --state FILE.json [--forces free|all] [--measures]
 //! [--occupant FILE]` prints G, f and optionally every deformation measure as JSON.
 
@@ -26,6 +27,16 @@ enum ForcesArg {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Run a scenario: writes DIR/history.csv (one row per output time, units in the
+    /// header) and DIR/summary.json (peaks with times, conservation figures, run
+    /// statistics).
+    Simulate {
+        /// Scenario file (TOML, units on every dimensional value).
+        scenario: PathBuf,
+        /// Output directory (created if needed).
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+    },
     /// Evaluate G and f (G q̈ = f) at one state, as JSON on stdout.
     Eval {
         /// Number of torso elements (a generated kernel must exist).
@@ -48,6 +59,26 @@ enum Command {
 
 fn run(cli: Cli) -> Result<String, Box<dyn std::error::Error>> {
     match cli.command {
+        Command::Simulate { scenario, out } => {
+            let sc = occupant_runtime::scenario::Scenario::from_file(&scenario)?;
+            for note in &sc.notes {
+                eprintln!("note: {note}");
+            }
+            let report = occupant_runtime::simulate::simulate(&sc, &out, true)?;
+            let s = &report.stats;
+            Ok(format!(
+                "simulated {} to t = {} s in {:.3} s: {} steps ({} rejected), {} derivative evaluations, {} events; {} rows in {}",
+                scenario.display(),
+                sc.t_end,
+                report.wall_time,
+                s.accepted_steps,
+                s.rejected_steps,
+                s.rhs_evaluations,
+                s.events,
+                report.rows,
+                out.join("history.csv").display()
+            ))
+        }
         Command::Eval {
             torso,
             state,

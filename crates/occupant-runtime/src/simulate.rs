@@ -1,0 +1,268 @@
+//! `occupant simulate`: run a scenario and write its time histories.
+//!
+//! The scenario's occupant, forcing and laws become an [`OccupantSystem`]; the chosen
+//! integrator (Dormand–Prince with event location at every law switch, or the seed's
+//! Hamming predictor–corrector) advances it; a [`Recorder`] writes one CSV row per
+//! output time (`history.csv`), and a second one, fed after every accepted step and at
+//! every event, tracks the peaks between output times. `summary.json` holds the peaks
+//! with their times, the final conservation figures and the run statistics. On a
+//! failure, everything computed so far stays on disk and `summary.json` records the
+//! error, the time reached and the statistics.
+
+use std::fmt;
+use std::io::BufWriter;
+use std::path::Path;
+use std::time::Instant;
+
+use serde_json::{Map, Value, json};
+
+use crate::integrate::{
+    Control, Dopri5, Dopri5Options, Hamming, HammingOptions, Integrator, OdeSystem, Output, Sample,
+    SampleKind, Stats,
+};
+use crate::kernel::kernel_for;
+use crate::output::{Peak, Recorder};
+use crate::scenario::{IntegratorKind, Scenario};
+use crate::system::{OccupantSystem, PrescribedFn};
+
+/// Why a simulation failed (its output files are kept).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SimulateError {
+    /// What failed.
+    pub reason: String,
+}
+
+impl fmt::Display for SimulateError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.reason)
+    }
+}
+
+impl std::error::Error for SimulateError {}
+
+fn fail(reason: impl Into<String>) -> SimulateError {
+    SimulateError {
+        reason: reason.into(),
+    }
+}
+
+/// What a finished run reports.
+#[derive(Clone, Debug)]
+pub struct RunReport {
+    /// The integrator's counters.
+    pub stats: Stats,
+    /// Wall time, s.
+    pub wall_time: f64,
+    /// Rows written to `history.csv`.
+    pub rows: usize,
+    /// The summary written to `summary.json`.
+    pub summary: Value,
+}
+
+/// The occupant system as the integrators see it; after every accepted step it also
+/// feeds the peak tracker.
+struct Adapter {
+    sys: OccupantSystem,
+    peaks: Recorder<std::io::Sink>,
+    peak_sys: OccupantSystem,
+    io_error: Option<String>,
+}
+
+impl OdeSystem for Adapter {
+    fn dim(&self) -> usize {
+        self.sys.dim()
+    }
+    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), String> {
+        self.sys.rhs(t, y, dy).map_err(|e| e.to_string())
+    }
+    fn event_count(&self) -> usize {
+        self.sys.event_count()
+    }
+    fn events(&mut self, t: f64, y: &[f64], g: &mut [f64]) {
+        self.sys.events(t, y, g);
+    }
+    fn accepted(&mut self, t: f64, y: &mut [f64]) {
+        self.sys.accepted(t, y);
+        if let Err(e) = self.peaks.sample(&mut self.peak_sys, t, y, false) {
+            self.io_error.get_or_insert(e.to_string());
+        }
+    }
+}
+
+fn build_system(sc: &Scenario) -> Result<OccupantSystem, SimulateError> {
+    let n = sc.n_torso();
+    let k = kernel_for(n).map_err(|e| fail(e.to_string()))?;
+    let prescribed: Vec<(usize, PrescribedFn)> = sc
+        .forcing
+        .shared()
+        .into_iter()
+        .map(|(i, p)| (i, Box::new(move |t: f64| p.at(t)) as PrescribedFn))
+        .collect();
+    Ok(OccupantSystem::new(
+        k,
+        &sc.occupant,
+        sc.gravity,
+        sc.laws,
+        &sc.q0,
+        prescribed,
+    ))
+}
+
+/// Run `sc`, writing `history.csv` and `summary.json` into `out_dir` (created if
+/// needed). With `progress`, a progress line on stderr for runs longer than a second.
+pub fn simulate(sc: &Scenario, out_dir: &Path, progress: bool) -> Result<RunReport, SimulateError> {
+    std::fs::create_dir_all(out_dir)
+        .map_err(|e| fail(format!("{}: cannot create: {e}", out_dir.display())))?;
+    let history = out_dir.join("history.csv");
+    let file =
+        std::fs::File::create(&history).map_err(|e| fail(format!("{}: {e}", history.display())))?;
+    let sys = build_system(sc)?;
+    let mut row_sys = build_system(sc)?;
+    let peak_sys = build_system(sc)?;
+    let y0 = sys.initial_state(0.0, &sc.q0, &sc.qdot0, &sc.muscle_f0);
+    let mut rows =
+        Recorder::new(&row_sys, BufWriter::new(file)).map_err(|e| fail(e.to_string()))?;
+    let peaks = Recorder::new(&peak_sys, std::io::sink()).map_err(|e| fail(e.to_string()))?;
+    let mut adapter = Adapter {
+        sys,
+        peaks,
+        peak_sys,
+        io_error: None,
+    };
+    adapter
+        .peaks
+        .sample(&mut adapter.peak_sys, 0.0, &y0, false)
+        .map_err(|e| fail(e.to_string()))?;
+    let s = &sc.integrator;
+    let mut integrator: Box<dyn Integrator> = match s.kind {
+        IntegratorKind::Dopri => Box::new(Dopri5::for_system(
+            &adapter,
+            Dopri5Options {
+                rtol: s.rtol,
+                atol: s.atol,
+                h_max: s.max_step,
+                h_min: s.min_step,
+                ..Dopri5Options::default()
+            },
+        )),
+        IntegratorKind::Hamming => Box::new(Hamming::for_system(
+            &adapter,
+            HammingOptions {
+                h_max: s.max_step,
+                bound: s.rtol,
+                ..HammingOptions::default()
+            },
+        )),
+    };
+    let started = Instant::now();
+    let mut last_report = started;
+    let mut y = y0.clone();
+    let mut write_error: Option<String> = None;
+    let mut events: Vec<Value> = Vec::new();
+    let t_end = sc.t_end;
+    let result = {
+        let mut observer = |sample: &Sample<'_>| -> Control {
+            let write = matches!(sample.kind, SampleKind::Output);
+            if let SampleKind::Event(crossings) = sample.kind {
+                for c in crossings {
+                    if events.len() < 10_000 {
+                        events
+                            .push(json!({"t": sample.t, "function": c.index, "rising": c.rising}));
+                    }
+                }
+            }
+            if let Err(e) = rows.sample(&mut row_sys, sample.t, sample.y, write) {
+                write_error = Some(e.to_string());
+                return Control::Stop;
+            }
+            if progress && last_report.elapsed().as_secs_f64() > 1.0 {
+                last_report = Instant::now();
+                eprint!("\rsimulate: t = {:.4} s of {t_end} s", sample.t);
+            }
+            Control::Continue
+        };
+        integrator.integrate_dyn(
+            &mut adapter,
+            0.0,
+            &mut y,
+            t_end,
+            Output::Interval(sc.output_interval),
+            &mut observer,
+        )
+    };
+    if progress && started.elapsed().as_secs_f64() > 1.0 {
+        eprintln!();
+    }
+    let wall_time = started.elapsed().as_secs_f64();
+    let stats = integrator.stats();
+    // Peaks: every accepted step and every output sample, the larger magnitude.
+    let columns = rows.columns().to_vec();
+    let mut peak_map = Map::new();
+    for (i, c) in columns.iter().enumerate().skip(1) {
+        let (a, b) = (rows.peaks[i], adapter.peaks.peaks[i]);
+        let p: Peak = if b.value.abs() > a.value.abs() { b } else { a };
+        peak_map.insert(
+            format!("{} [{}]", c.name, c.unit),
+            json!({"value": p.value, "time": p.time}),
+        );
+    }
+    let last = rows.last_row().to_vec();
+    let mut finals = Map::new();
+    for name in [
+        "eps_E", "eps_Px", "eps_Py", "eps_Pz", "eps_Lx", "eps_Ly", "eps_Lz",
+    ] {
+        if let Some(i) = columns.iter().position(|c| c.name == name) {
+            finals.insert(name.to_owned(), Value::from(last[i]));
+        }
+    }
+    let (status, error) = match (&result, &write_error, &adapter.io_error) {
+        (Err(e), _, _) => ("failed", Some(e.to_string())),
+        (_, Some(e), _) | (_, _, Some(e)) => ("failed", Some(format!("writing output: {e}"))),
+        (Ok(_), None, None) => ("completed", None),
+    };
+    let t_reached = match &result {
+        Ok(s) => s.t,
+        Err(_) => last[0],
+    };
+    let summary = json!({
+        "scenario": sc.source,
+        "name": sc.name,
+        "status": status,
+        "error": error,
+        "t_end": sc.t_end,
+        "t_reached": t_reached,
+        "integrator": integrator.name(),
+        "stats": {
+            "accepted_steps": stats.accepted_steps,
+            "rejected_steps": stats.rejected_steps,
+            "rhs_evaluations": stats.rhs_evaluations,
+            "events": stats.events,
+            "doublings": stats.doublings,
+            "h_min": if stats.h_min.is_finite() { Value::from(stats.h_min) } else { Value::Null },
+            "h_max": stats.h_max,
+            "wall_time_s": wall_time,
+        },
+        "rows": rows.rows_written(),
+        "final": finals,
+        "peaks": peak_map,
+        "events": events,
+        "notes": sc.notes,
+        "muscles": sc.muscle_names,
+    });
+    let text = serde_json::to_string_pretty(&summary).map_err(|e| fail(e.to_string()))?;
+    let path = out_dir.join("summary.json");
+    std::fs::write(&path, text).map_err(|e| fail(format!("{}: {e}", path.display())))?;
+    if let Some(e) = error {
+        return Err(fail(format!(
+            "{e} (output so far kept in {} and {})",
+            history.display(),
+            path.display()
+        )));
+    }
+    Ok(RunReport {
+        stats,
+        wall_time,
+        rows: rows.rows_written(),
+        summary,
+    })
+}
