@@ -1044,13 +1044,15 @@ impl CsvTable {
 // The forcing set
 // ---------------------------------------------------------------------------------
 
+#[derive(Clone)]
 struct Entry {
     label: String,
     prescription: std::sync::Arc<dyn Prescription>,
 }
 
 /// The prescribed coordinates of a model with `n` torso elements: coordinate index →
-/// prescription. The rest are free.
+/// prescription. The rest are free. Cloning shares the prescriptions.
+#[derive(Clone)]
 pub struct Forcing {
     names: Vec<String>,
     entries: BTreeMap<usize, Entry>,

@@ -28,8 +28,8 @@
 //!
 //! [integrator]
 //! kind = "dopri"                   # "dopri" (default) or "hamming"
-//! rtol = 1e-8                      # pure numbers (default 1e-6)
-//! atol = 1e-10                     # on SI state components (default 1e-9)
+//! rtol = 1e-8                      # pure numbers (default 1e-8)
+//! atol = 1e-10                     # on SI state components (default 1e-10)
 //! max_step = "0.1 ms"              # default output_interval
 //! min_step = "1e-9 s"              # default max_step/2^10 (hamming), max_step*1e-9 (dopri)
 //!
@@ -182,7 +182,7 @@ impl Outputs {
 }
 
 /// A validated scenario in SI units.
-#[derive(Debug)]
+#[derive(Clone, Debug)]
 pub struct Scenario {
     /// The scenario file name (as given to the loader).
     pub source: String,
@@ -1110,8 +1110,9 @@ impl Ctx<'_> {
                 None
             }
         };
-        let rtol = tol("rtol", f.and_then(|f| f.rtol.as_ref()), 1e-6, true);
-        let atol = tol("atol", f.and_then(|f| f.atol.as_ref()), 1e-9, false);
+        // Defaults: the wound-up free-motion exercise keeps every eps below 1e-6 with them.
+        let rtol = tol("rtol", f.and_then(|f| f.rtol.as_ref()), 1e-8, true);
+        let atol = tol("atol", f.and_then(|f| f.atol.as_ref()), 1e-10, false);
         let max_step = match f.and_then(|f| f.max_step.as_ref()) {
             Some(q) => self.q("integrator.max_step", q, Dim::TIME, Check::Positive),
             None => output_interval,
