@@ -249,3 +249,21 @@ impl OccupantSystem {
         em[0] + em[1] + self.last_totals.energy
     }
 }
+
+impl crate::integrate::OdeSystem for OccupantSystem {
+    fn dim(&self) -> usize {
+        OccupantSystem::dim(self)
+    }
+    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), String> {
+        OccupantSystem::rhs(self, t, y, dy).map_err(|e| e.to_string())
+    }
+    fn event_count(&self) -> usize {
+        OccupantSystem::event_count(self)
+    }
+    fn events(&mut self, t: f64, y: &[f64], g: &mut [f64]) {
+        OccupantSystem::events(self, t, y, g);
+    }
+    fn accepted(&mut self, t: f64, y: &mut [f64]) {
+        OccupantSystem::accepted(self, t, y);
+    }
+}

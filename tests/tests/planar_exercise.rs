@@ -1,0 +1,99 @@
+//! The seed's planar exercise (7.2.2): a sagittal-plane motion with stops active,
+//! integrated once with all 3n + 9 coordinates and once with the non-participating ones
+//! (y_1, every yaw and roll, ny) prescribed to zero. The participating coordinates
+//! agree to 1e-9 at the end, and the reduced solve is smaller: it factors an (n + 5)²
+//! matrix instead of a (3n + 9)² one, ((n + 5)/(3n + 9))³ = 0.088 of the work for n = 3.
+
+use occupant_runtime::integrate::{Control, Dopri5, Dopri5Options, Output};
+use occupant_runtime::kernel::kernel_for;
+use occupant_runtime::laws::LawSwitches;
+use occupant_runtime::occupant::Occupant;
+use occupant_runtime::system::{OccupantSystem, PrescribedFn};
+
+/// 70 ms: beyond about 77 ms this start drives Dormand–Prince into a step collapse at
+/// rtol 1e-12 (TooManySteps, not yet diagnosed; recorded for the runtime issue).
+const T_END: f64 = 0.07;
+
+fn out_of_plane(nq: usize) -> Vec<usize> {
+    let bodies = (nq - 9) / 3 + 1;
+    let mut v = vec![1];
+    for b in 0..bodies {
+        v.push(3 + 3 * b);
+        v.push(5 + 3 * b);
+    }
+    v.push(nq - 2);
+    v
+}
+
+#[test]
+fn planar_reduction_integrates_to_the_same_motion() {
+    let occ = Occupant::chapter8();
+    let k = kernel_for(3).unwrap();
+    let nq = k.nq();
+    let mut q = vec![0.0; nq];
+    let mut qd = vec![0.0; nq];
+    // Torso pitched forward and flexing: joint stops engage during the run.
+    for (b, th) in [0.3, 0.1, -0.05, 0.2].iter().enumerate() {
+        q[4 + 3 * b] = *th;
+    }
+    q[nq - 3] = 0.02;
+    q[nq - 1] = -0.099;
+    qd[0] = 6.0;
+    qd[4] = 12.0;
+    qd[13] = -20.0;
+    let zero = || -> PrescribedFn { Box::new(|_t| (0.0, 0.0, 0.0)) };
+    let pres: Vec<(usize, PrescribedFn)> =
+        out_of_plane(nq).into_iter().map(|i| (i, zero())).collect();
+    let mut full = OccupantSystem::new(k, &occ, 9.80665, LawSwitches::default(), &q, Vec::new());
+    let mut planar = OccupantSystem::new(k, &occ, 9.80665, LawSwitches::default(), &q, pres);
+    let opts = Dopri5Options {
+        rtol: 1e-12,
+        atol: 1e-14,
+        h_max: 1e-4,
+        max_steps: 200_000,
+        ..Dopri5Options::default()
+    };
+    let mut results = Vec::new();
+    for sys in [&mut full, &mut planar] {
+        let mut y = sys.initial_state(0.0, &q, &qd, &[]);
+        let mut integ = Dopri5::for_system(sys, opts.clone());
+        let summary = integ
+            .integrate(sys, 0.0, &mut y, T_END, Output::End, |_s| Control::Continue)
+            .expect("integrates");
+        results.push((y, summary.stats, sys.free().len()));
+    }
+    let (yf, sf, nf_full) = &results[0];
+    let (yp, sp, nf_planar) = &results[1];
+    assert!(
+        sf.events > 0,
+        "no stop contact: the exercise would not test the stops"
+    );
+    let participating: Vec<usize> = (0..2 * nq)
+        .filter(|i| !out_of_plane(nq).contains(&(i % nq)))
+        .collect();
+    let worst = participating
+        .iter()
+        .map(|&i| (yf[i] - yp[i]).abs())
+        .fold(0.0, f64::max);
+    let scale = participating
+        .iter()
+        .map(|&i| yf[i].abs())
+        .fold(1.0, f64::max);
+    let ratio = (*nf_planar as f64 / *nf_full as f64).powi(3);
+    eprintln!(
+        "planar vs full at {T_END} s: worst participating difference {worst:.2e} (scale {scale:.2}); free coordinates {nf_planar} of {nf_full}, factorisation work ratio {ratio:.3}; {} vs {} evaluations, {} events",
+        sp.rhs_evaluations, sf.rhs_evaluations, sf.events
+    );
+    assert_eq!(*nf_planar, 3 + 5);
+    assert!(
+        worst <= 1e-9 * scale,
+        "participating coordinates differ by {worst:e}"
+    );
+    for i in out_of_plane(nq) {
+        assert!(
+            yf[i].abs() <= 1e-9 && yf[nq + i].abs() <= 1e-9,
+            "the full run left the plane: q[{i}] = {}",
+            yf[i]
+        );
+    }
+}
