@@ -341,5 +341,73 @@ fn bench_by_n(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_n3, bench_by_n);
+/// Whole runs of the wound-up free-motion scenario (all laws but muscles, g = 0),
+/// without output: 100 ms and 150 ms, Dormand–Prince at the default tolerance and the
+/// seed's Hamming integrator. Runs per second = 1 / time.
+fn bench_scenario(c: &mut Criterion) {
+    use occupant_runtime::integrate::{
+        Control, Dopri5, Dopri5Options, Hamming, HammingOptions, Output,
+    };
+    use occupant_runtime::scenario::Scenario;
+    use occupant_runtime::system::{OccupantSystem, PrescribedFn};
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../crates/occupant-runtime/scenarios/free_motion_wound_up.toml");
+    let sc = Scenario::from_file(&path).expect("scenario");
+    let k = kernel_for(3).expect("n = 3");
+    let mut group = c.benchmark_group("scenario_free_motion");
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(5));
+    for t_end in [0.1, 0.15] {
+        for method in ["dopri", "hamming"] {
+            group.bench_function(format!("{method}_{}ms", (t_end * 1e3) as u32), |b| {
+                b.iter(|| {
+                    let mut sys = OccupantSystem::new(
+                        k,
+                        &sc.occupant,
+                        sc.gravity,
+                        sc.laws,
+                        &sc.q0,
+                        Vec::<(usize, PrescribedFn)>::new(),
+                    );
+                    let mut y = sys.initial_state(0.0, &sc.q0, &sc.qdot0, &sc.muscle_f0);
+                    let stats = if method == "dopri" {
+                        let mut i = Dopri5::for_system(
+                            &sys,
+                            Dopri5Options {
+                                rtol: 1e-8,
+                                atol: 1e-10,
+                                h_max: 1e-4,
+                                ..Dopri5Options::default()
+                            },
+                        );
+                        i.integrate(&mut sys, 0.0, &mut y, t_end, Output::End, |_| {
+                            Control::Continue
+                        })
+                        .expect("runs")
+                        .stats
+                    } else {
+                        let mut i = Hamming::for_system(
+                            &sys,
+                            HammingOptions {
+                                h_max: 1e-4,
+                                bound: 1e-6,
+                                ..HammingOptions::default()
+                            },
+                        );
+                        i.integrate(&mut sys, 0.0, &mut y, t_end, Output::End, |_| {
+                            Control::Continue
+                        })
+                        .expect("runs")
+                        .stats
+                    };
+                    black_box((y, stats))
+                });
+            });
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench_n3, bench_by_n, bench_scenario);
 criterion_main!(benches);
