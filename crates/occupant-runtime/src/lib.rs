@@ -16,4 +16,5 @@ pub mod scenario;
 pub mod simulate;
 pub mod solve;
 pub mod system;
+mod toml_input;
 pub mod units;

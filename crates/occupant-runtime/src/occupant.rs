@@ -92,10 +92,10 @@ use std::ops::Range;
 use std::path::Path;
 
 use serde::Deserialize;
-use serde::de::{Deserializer, Visitor};
 use toml::Spanned;
-use toml::de::{DeTable, DeValue};
+use toml::de::DeTable;
 
+use crate::toml_input::{Q, join, key_at, location, missing_field};
 use crate::units::{Dim, UnitError, format_si, quantity_in};
 
 /// The Chapter-8 preset's TOML text (the seed's 50th-percentile male, n = 3).
@@ -658,29 +658,6 @@ impl std::error::Error for OccupantError {}
 // File structures (strings with units)
 // ---------------------------------------------------------------------------------
 
-/// A quantity string as written; deserializing anything else (a bare number) says
-/// that a unit is required.
-#[derive(Clone, Debug)]
-struct QStr(String);
-
-impl<'de> Deserialize<'de> for QStr {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        struct V;
-        impl Visitor<'_> for V {
-            type Value = QStr;
-            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-                f.write_str("a quoted quantity with its unit, e.g. \"11.33 in\"")
-            }
-            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<QStr, E> {
-                Ok(QStr(v.to_owned()))
-            }
-        }
-        d.deserialize_str(V)
-    }
-}
-
-type Q = Spanned<QStr>;
-
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct OccupantFile {
@@ -889,14 +866,6 @@ enum Check {
 struct Ctx<'t> {
     text: &'t str,
     issues: Vec<Issue>,
-}
-
-fn join(path: &str, key: &str) -> String {
-    if path.is_empty() {
-        key.to_owned()
-    } else {
-        format!("{path}.{key}")
-    }
 }
 
 impl Ctx<'_> {
@@ -1385,83 +1354,5 @@ impl Ctx<'_> {
                 None
             }
         }
-    }
-}
-
-// ---------------------------------------------------------------------------------
-// Locating keys
-// ---------------------------------------------------------------------------------
-
-/// 1-based line and column of a byte offset.
-fn location(text: &str, offset: usize) -> (usize, usize) {
-    let offset = offset.min(text.len());
-    let before = text.get(..offset).unwrap_or(text);
-    let line = before.matches('\n').count() + 1;
-    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
-    let col = before.get(line_start..).map_or(0, |s| s.chars().count()) + 1;
-    (line, col)
-}
-
-/// The field named by serde's "missing field `x`" message.
-fn missing_field(message: &str) -> Option<&str> {
-    let rest = message.strip_prefix("missing field `")?;
-    rest.split('`').next()
-}
-
-/// The key path of the smallest key or value whose span contains `span`.
-fn key_at(root: &DeTable<'_>, span: &Range<usize>) -> String {
-    let mut best: Option<(usize, String)> = None;
-    walk_table(root, "", span, &mut best);
-    best.map(|(_, p)| p).unwrap_or_default()
-}
-
-fn contains(outer: &Range<usize>, inner: &Range<usize>) -> bool {
-    outer.start <= inner.start && inner.end <= outer.end && outer.start < outer.end
-}
-
-fn consider(
-    best: &mut Option<(usize, String)>,
-    node: &Range<usize>,
-    target: &Range<usize>,
-    path: &str,
-) {
-    if contains(node, target) {
-        let len = node.end - node.start;
-        if best.as_ref().is_none_or(|(l, _)| len <= *l) {
-            *best = Some((len, path.to_owned()));
-        }
-    }
-}
-
-fn walk_table(
-    t: &DeTable<'_>,
-    path: &str,
-    target: &Range<usize>,
-    best: &mut Option<(usize, String)>,
-) {
-    for (k, v) in t.iter() {
-        let p = join(path, k.get_ref());
-        consider(best, &k.span(), target, &p);
-        consider(best, &v.span(), target, &p);
-        walk_value(v.get_ref(), &p, target, best);
-    }
-}
-
-fn walk_value(
-    v: &DeValue<'_>,
-    path: &str,
-    target: &Range<usize>,
-    best: &mut Option<(usize, String)>,
-) {
-    match v {
-        DeValue::Table(t) => walk_table(t, path, target, best),
-        DeValue::Array(a) => {
-            for (i, item) in a.iter().enumerate() {
-                let p = format!("{path}[{i}]");
-                consider(best, &item.span(), target, &p);
-                walk_value(item.get_ref(), &p, target, best);
-            }
-        }
-        _ => {}
     }
 }

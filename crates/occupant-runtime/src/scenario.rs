@@ -99,9 +99,8 @@ use std::ops::Range;
 use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
-use serde::de::{Deserializer, Visitor};
 use toml::Spanned;
-use toml::de::{DeTable, DeValue};
+use toml::de::DeTable;
 
 use crate::forcing::{
     Constant, CsvTable, Forcing, ForcingError, Polynomial, Prescription, Pulse, Sine, Tabular,
@@ -111,6 +110,7 @@ use crate::kernel::{DynKernel, kernel_for};
 use crate::laws::{JointLaws, LawSwitches};
 use crate::measures::{MeasureSet, measure_names};
 use crate::occupant::{Occupant, OccupantError};
+use crate::toml_input::{Q, join, key_at, location, missing_field};
 use crate::units::{Dim, STANDARD_GRAVITY, UnitError, quantity_in};
 
 /// Output groups a scenario may ask for (MODEL.md §11).
@@ -546,29 +546,6 @@ impl std::error::Error for ScenarioError {}
 // File structures
 // ---------------------------------------------------------------------------------
 
-/// A quantity string as written; anything else (a bare number) is an error saying
-/// that a unit is required.
-#[derive(Clone, Debug)]
-struct QStr(String);
-
-impl<'de> Deserialize<'de> for QStr {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        struct V;
-        impl Visitor<'_> for V {
-            type Value = QStr;
-            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-                f.write_str("a quoted quantity with its unit, e.g. \"10 deg\" or \"4 in\"")
-            }
-            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<QStr, E> {
-                Ok(QStr(v.to_owned()))
-            }
-        }
-        d.deserialize_str(V)
-    }
-}
-
-type Q = Spanned<QStr>;
-
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct ScenarioFile {
@@ -716,14 +693,6 @@ impl ForcingFile {
 // ---------------------------------------------------------------------------------
 // Validation
 // ---------------------------------------------------------------------------------
-
-fn join(path: &str, key: &str) -> String {
-    if path.is_empty() {
-        key.to_owned()
-    } else {
-        format!("{path}.{key}")
-    }
-}
 
 /// How a value is constrained.
 #[derive(Clone, Copy, PartialEq)]
@@ -1822,78 +1791,4 @@ struct Initial {
     qdot: Vec<f64>,
     q_key: Vec<Option<String>>,
     qdot_key: Vec<Option<String>>,
-}
-
-// ---------------------------------------------------------------------------------
-// Locating keys
-// ---------------------------------------------------------------------------------
-
-/// 1-based line and column of a byte offset.
-fn location(text: &str, offset: usize) -> (usize, usize) {
-    let before = text.get(..offset.min(text.len())).unwrap_or(text);
-    let line = before.matches('\n').count() + 1;
-    let start = before.rfind('\n').map_or(0, |i| i + 1);
-    let col = before.get(start..).map_or(0, |s| s.chars().count()) + 1;
-    (line, col)
-}
-
-/// The field named by serde's "missing field `x`" message.
-fn missing_field(message: &str) -> Option<&str> {
-    message.strip_prefix("missing field `")?.split('`').next()
-}
-
-/// The key path of the smallest key or value whose span contains `span`.
-fn key_at(root: &DeTable<'_>, span: &Range<usize>) -> String {
-    let mut best: Option<(usize, String)> = None;
-    visit_table(root, "", span, &mut best);
-    best.map(|(_, p)| p).unwrap_or_default()
-}
-
-fn note_span(
-    best: &mut Option<(usize, String)>,
-    node: &Range<usize>,
-    target: &Range<usize>,
-    path: &str,
-) {
-    let inside = node.start <= target.start && target.end <= node.end && node.start < node.end;
-    if inside
-        && best
-            .as_ref()
-            .is_none_or(|(l, _)| node.end - node.start <= *l)
-    {
-        *best = Some((node.end - node.start, path.to_owned()));
-    }
-}
-
-fn visit_table(
-    t: &DeTable<'_>,
-    path: &str,
-    target: &Range<usize>,
-    best: &mut Option<(usize, String)>,
-) {
-    for (k, v) in t.iter() {
-        let p = join(path, k.get_ref());
-        note_span(best, &k.span(), target, &p);
-        note_span(best, &v.span(), target, &p);
-        visit_value(v.get_ref(), &p, target, best);
-    }
-}
-
-fn visit_value(
-    v: &DeValue<'_>,
-    path: &str,
-    target: &Range<usize>,
-    best: &mut Option<(usize, String)>,
-) {
-    match v {
-        DeValue::Table(t) => visit_table(t, path, target, best),
-        DeValue::Array(a) => {
-            for (i, item) in a.iter().enumerate() {
-                let p = format!("{path}[{i}]");
-                note_span(best, &item.span(), target, &p);
-                visit_value(item.get_ref(), &p, target, best);
-            }
-        }
-        _ => {}
-    }
 }
