@@ -10,8 +10,8 @@ use occupant_runtime::laws::LawSwitches;
 use occupant_runtime::occupant::Occupant;
 use occupant_runtime::system::{OccupantSystem, PrescribedFn};
 
-/// 70 ms: beyond about 77 ms this start drives Dormand–Prince into a step collapse at
-/// rtol 1e-12 (TooManySteps, not yet diagnosed; recorded for the runtime issue).
+/// 70 ms: at about 77 ms this start pitches the pelvis (torso 3) through 90°, where the
+/// 3-2-1 Euler angles are singular (see `gimbal_lock_is_reported_clearly`).
 const T_END: f64 = 0.07;
 
 fn out_of_plane(nq: usize) -> Vec<usize> {
@@ -96,4 +96,46 @@ fn planar_reduction_integrates_to_the_same_motion() {
             yf[i]
         );
     }
+}
+
+/// Continuing the same start past 77 ms takes the pelvis's pitch to 90°: the run stops
+/// with an error naming the body, the pitch and the time instead of grinding the step
+/// down (the seed's coordinates hold for |theta| < 90°).
+#[test]
+fn gimbal_lock_is_reported_clearly() {
+    let occ = Occupant::chapter8();
+    let k = kernel_for(3).unwrap();
+    let nq = k.nq();
+    let mut q = vec![0.0; nq];
+    let mut qd = vec![0.0; nq];
+    for (b, th) in [0.3, 0.1, -0.05, 0.2].iter().enumerate() {
+        q[4 + 3 * b] = *th;
+    }
+    q[nq - 3] = 0.02;
+    q[nq - 1] = -0.099;
+    qd[0] = 6.0;
+    qd[4] = 12.0;
+    qd[13] = -20.0;
+    let mut sys = OccupantSystem::new(k, &occ, 9.80665, LawSwitches::default(), &q, Vec::new());
+    let mut y = sys.initial_state(0.0, &q, &qd, &[]);
+    let opts = Dopri5Options {
+        rtol: 1e-10,
+        atol: 1e-12,
+        h_max: 1e-4,
+        max_steps: 200_000,
+        ..Dopri5Options::default()
+    };
+    let mut integ = Dopri5::for_system(&sys, opts);
+    let err = integ
+        .integrate(&mut sys, 0.0, &mut y, 0.1, Output::End, |_s| {
+            Control::Continue
+        })
+        .expect_err("the pelvis pitches through 90 deg");
+    let msg = err.to_string();
+    assert!(msg.contains("torso 3") && msg.contains("±90 deg"), "{msg}");
+    assert!(
+        y[10].cos().abs() < 0.05,
+        "stopped near the singularity: theta_3 = {}",
+        y[10].to_degrees()
+    );
 }

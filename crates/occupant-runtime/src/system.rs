@@ -15,6 +15,44 @@ use crate::measures::{ElasticReference, MeasureSet};
 use crate::occupant::Occupant;
 use crate::solve::{Cholesky, NotPositiveDefinite};
 
+/// Why the right-hand side cannot be evaluated.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SystemError {
+    /// The free block of the mass matrix is not positive definite.
+    NotPositiveDefinite(NotPositiveDefinite),
+    /// A body's Euler pitch reached the singular ±90° of the 3-2-1 angles (the
+    /// seed's coordinates hold for |theta| < 90°, Section 3.2): yaw and roll become
+    /// indistinguishable and G singular.
+    GimbalLock {
+        /// `torso i` or `head`.
+        body: String,
+        /// The pitch, rad.
+        pitch: f64,
+        /// When.
+        t: f64,
+    },
+}
+
+impl std::fmt::Display for SystemError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SystemError::NotPositiveDefinite(e) => write!(f, "{e}"),
+            SystemError::GimbalLock { body, pitch, t } => write!(
+                f,
+                "the pitch of {body} reached {:.4} deg at t = {t} s: the inertial 3-2-1 Euler \
+                 angles are singular at ±90 deg (MODEL.md §2), so the motion cannot be continued \
+                 in these coordinates",
+                pitch.to_degrees()
+            ),
+        }
+    }
+}
+
+impl std::error::Error for SystemError {}
+
+/// `|cos theta|` below which a pitch counts as at the singularity (0.057° from ±90°).
+const GIMBAL_LOCK_COS: f64 = 1e-3;
+
 /// A prescribed coordinate's `(q, q̇, q̈)` at time t.
 pub type PrescribedFn = Box<dyn Fn(f64) -> (f64, f64, f64) + Send + Sync>;
 
@@ -140,9 +178,21 @@ impl OccupantSystem {
 
     /// `dy = F(t, y)`. The prescribed entries of `y` are taken from their functions,
     /// whatever `y` holds there.
-    pub fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), NotPositiveDefinite> {
+    pub fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), SystemError> {
         self.evaluations += 1;
         let nq = self.nq();
+        let bodies = (nq - 9) / 3 + 1;
+        for b in 0..bodies {
+            let pitch = y[4 + 3 * b];
+            if pitch.cos().abs() < GIMBAL_LOCK_COS {
+                let body = if b + 1 < bodies {
+                    format!("torso {}", b + 1)
+                } else {
+                    "head".to_owned()
+                };
+                return Err(SystemError::GimbalLock { body, pitch, t });
+            }
+        }
         let nm = self.laws.muscle_count();
         let (q, rest) = y.split_at(nq);
         let (qd, rest) = rest.split_at(nq);
@@ -185,7 +235,9 @@ impl OccupantSystem {
             }
         }
         debug_assert_eq!(idx, nf * (nf + 1) / 2);
-        self.chol.factor(&self.g_ff)?;
+        self.chol
+            .factor(&self.g_ff)
+            .map_err(SystemError::NotPositiveDefinite)?;
         self.chol.solve(&mut self.rhs_f);
         // dy: q̇ then q̈.
         dq.copy_from_slice(dqd);
