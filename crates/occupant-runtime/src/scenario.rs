@@ -590,6 +590,20 @@ struct InitialFile {
     neck: Option<Spanned<NeckFile>>,
     velocity: Option<BTreeMap<String, Q>>,
     muscle: Option<BTreeMap<String, Q>>,
+    impact: Option<Spanned<ImpactFile>>,
+}
+
+/// `[initial.impact]`: a point of a body brought to rest at t = 0 by an impulse (the
+/// seed's frontal impact); the given velocities are the ones just before it.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ImpactFile {
+    /// `torso 1` … `torso n` or `head`.
+    body: Spanned<String>,
+    /// The point in the body's axes, from its CG (default: the CG).
+    x: Option<Q>,
+    y: Option<Q>,
+    z: Option<Q>,
 }
 
 #[derive(Deserialize)]
@@ -991,6 +1005,63 @@ impl Ctx<'_> {
             return None;
         }
         let gravity = gravity?;
+        let mut init = init;
+        if let Some(imp) = f.initial.as_ref().and_then(|i| i.impact.as_ref()) {
+            let body = imp.get_ref().body.get_ref().trim().to_owned();
+            let index = if body == "head" {
+                Some(n)
+            } else {
+                body.strip_prefix("torso ")
+                    .and_then(|i| i.trim().parse::<usize>().ok())
+                    .filter(|i| (1..=n).contains(i))
+                    .map(|i| i - 1)
+            };
+            let coord = |cx: &mut Self, key: &str, q: &Option<Q>| match q {
+                Some(q) => cx.q(&format!("initial.impact.{key}"), q, Dim::LENGTH, Check::Any),
+                None => Some(0.0),
+            };
+            let p = [
+                coord(self, "x", &imp.get_ref().x),
+                coord(self, "y", &imp.get_ref().y),
+                coord(self, "z", &imp.get_ref().z),
+            ];
+            match (index, p) {
+                (Some(b), [Some(px), Some(py), Some(pz)]) => {
+                    let mut sys = crate::system::OccupantSystem::new(
+                        kernel,
+                        &occupant,
+                        gravity,
+                        LawSwitches::none(),
+                        &init.q,
+                        Vec::new(),
+                    );
+                    match sys.impulsive_stop(&init.q, &init.qdot, b, [px, py, pz]) {
+                        Ok(v) => {
+                            init.qdot = v;
+                            notes.push(format!(
+                                "initial velocities after an impulse bringing a point of {body} to rest"
+                            ));
+                        }
+                        Err(e) => self.push(
+                            "initial.impact".into(),
+                            Some(imp.span()),
+                            Reason::Conflict { message: e.to_string() },
+                        ),
+                    }
+                }
+                (None, _) => self.push(
+                    "initial.impact.body".into(),
+                    Some(imp.get_ref().body.span()),
+                    Reason::Conflict {
+                        message: format!("unknown body {body:?}: expected \"torso 1\" .. \"torso {n}\" or \"head\""),
+                    },
+                ),
+                _ => {}
+            }
+            if !self.issues.is_empty() {
+                return None;
+            }
+        }
         for (name, delta) in stop_deformations(kernel, &occupant, laws, gravity, &init.q) {
             let shown = if name.starts_with("neck.") {
                 format!("{delta} m")
