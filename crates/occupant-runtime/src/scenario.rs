@@ -1005,7 +1005,6 @@ impl Ctx<'_> {
             return None;
         }
         let gravity = gravity?;
-        let mut init = init;
         if let Some(imp) = f.initial.as_ref().and_then(|i| i.impact.as_ref()) {
             let body = imp.get_ref().body.get_ref().trim().to_owned();
             let index = if body == "head" {
