@@ -82,10 +82,8 @@ impl Cholesky {
             for k in 0..i {
                 let row_k = &done[k * n + i..(k + 1) * n];
                 let uki = row_k[0];
-                if uki != 0.0 {
-                    for (x, &y) in row_i.iter_mut().zip(row_k) {
-                        *x -= uki * y;
-                    }
+                for (x, &y) in row_i.iter_mut().zip(row_k) {
+                    *x -= uki * y;
                 }
             }
             let pivot = row_i[0];
@@ -157,10 +155,8 @@ impl<const N: usize> FixedCholesky<N> {
             let row_i = &mut rest[0];
             for row_k in done.iter() {
                 let uki = row_k[i];
-                if uki != 0.0 {
-                    for j in i..N {
-                        row_i[j] -= uki * row_k[j];
-                    }
+                for j in i..N {
+                    row_i[j] -= uki * row_k[j];
                 }
             }
             let pivot = row_i[i];
