@@ -300,22 +300,39 @@ impl MeasureSet {
     /// configuration of the last [`MeasureSet::compute`]. The seed determines them for
     /// output only (MODEL.md §11).
     pub fn relative_euler(&self, k: &dyn DynKernel) -> Vec<(String, [f64; 3])> {
+        let mut angles = Vec::new();
+        self.relative_euler_into(k, &mut angles);
         k.joint_vector_layout()
             .iter()
-            .map(|g| {
-                let v = &self.v[g.value_offset..g.value_offset + g.len];
-                // Entries (C11, C12, C13, C23, C33) of the relative rotation.
-                let (c11, c12, c13, c23, c33, name) = if g.joint == "neck" {
-                    (v[3], v[4], v[5], v[6], v[7], "head".to_owned())
+            .zip(angles)
+            .map(|(g, a)| {
+                let name = if g.joint == "neck" {
+                    "head".to_owned()
                 } else {
-                    (v[0], v[1], v[3], v[4], v[5], g.joint.to_owned())
+                    g.joint.to_owned()
                 };
-                let yaw = c12.atan2(c11);
-                let pitch = (-c13).atan2(c11.hypot(c12));
-                let roll = c23.atan2(c33);
-                (name, [yaw, pitch, roll])
+                (name, a)
             })
             .collect()
+    }
+
+    /// The angles of [`MeasureSet::relative_euler`] without their names, into `out`
+    /// (cleared first; no allocation once `out` has the capacity).
+    pub fn relative_euler_into(&self, k: &dyn DynKernel, out: &mut Vec<[f64; 3]>) {
+        out.clear();
+        out.extend(k.joint_vector_layout().iter().map(|g| {
+            let v = &self.v[g.value_offset..g.value_offset + g.len];
+            // Entries (C11, C12, C13, C23, C33) of the relative rotation.
+            let (c11, c12, c13, c23, c33) = if g.joint == "neck" {
+                (v[3], v[4], v[5], v[6], v[7])
+            } else {
+                (v[0], v[1], v[3], v[4], v[5])
+            };
+            let yaw = c12.atan2(c11);
+            let pitch = (-c13).atan2(c11.hypot(c12));
+            let roll = c23.atan2(c33);
+            [yaw, pitch, roll]
+        }));
     }
 
     /// The elastic reference of configuration `q0`.

@@ -46,6 +46,19 @@ pub struct Recorder<W: Write> {
     dy: Vec<f64>,
     nb: usize,
     rows_written: usize,
+    /// Buffers of one sample (sized once: sampling allocates nothing).
+    buf: SampleBuffers,
+}
+
+#[derive(Default)]
+struct SampleBuffers {
+    row: Vec<f64>,
+    pos: Vec<f64>,
+    vel: Vec<f64>,
+    om: Vec<f64>,
+    acc: Vec<f64>,
+    alpha: Vec<f64>,
+    euler: Vec<[f64; 3]>,
 }
 
 fn rot(psi: f64, theta: f64, phi: f64) -> [[f64; 3]; 3] {
@@ -171,6 +184,15 @@ impl<W: Write> Recorder<W> {
             dy: vec![0.0; sys.dim()],
             nb: k.nb(),
             rows_written: 0,
+            buf: SampleBuffers {
+                row: Vec::with_capacity(n),
+                pos: vec![0.0; k.nb()],
+                vel: vec![0.0; k.nb()],
+                om: vec![0.0; k.nb()],
+                acc: vec![0.0; k.nb()],
+                alpha: vec![0.0; k.nb()],
+                euler: Vec::with_capacity(k.joint_vector_layout().len()),
+            },
         })
     }
 
@@ -207,7 +229,9 @@ impl<W: Write> Recorder<W> {
         sys.evaluations -= 1;
         let (q, qd) = (&y[..nq], &y[nq..2 * nq]);
         let qdd = &dy[nq..2 * nq];
-        let mut r = Vec::with_capacity(self.columns.len());
+        let mut buf = std::mem::take(&mut self.buf);
+        let r = &mut buf.row;
+        r.clear();
         r.push(t);
         for (i, &v) in q.iter().enumerate() {
             r.push(if (3..nq - 3).contains(&i) { v * DEG } else { v });
@@ -221,7 +245,8 @@ impl<W: Write> Recorder<W> {
             r.push(sys.ms.values[m] * scale);
             r.push(rate * scale);
         }
-        for (_, a) in sys.ms.relative_euler(k) {
+        sys.ms.relative_euler_into(k, &mut buf.euler);
+        for a in &buf.euler {
             r.extend(a.map(|x| x * DEG));
         }
         for o in &sys.laws.outputs {
@@ -232,10 +257,10 @@ impl<W: Write> Recorder<W> {
             };
             r.extend([o.deformation * scale, o.spring, o.damper]);
         }
-        let (mut pos, mut vel, mut om) = (vec![0.0; nb], vec![0.0; nb], vec![0.0; nb]);
-        k.bodies(q, qd, &sys.p, &sys.d, &mut pos, &mut vel, &mut om);
-        let (mut acc, mut alpha) = (vec![0.0; nb], vec![0.0; nb]);
-        k.accelerations(q, qd, qdd, &sys.p, &sys.d, &mut acc, &mut alpha);
+        let (pos, vel, om) = (&mut buf.pos, &mut buf.vel, &mut buf.om);
+        k.bodies(q, qd, &sys.p, &sys.d, pos, vel, om);
+        let (acc, alpha) = (&mut buf.acc, &mut buf.alpha);
+        k.accelerations(q, qd, qdd, &sys.p, &sys.d, acc, alpha);
         let h = nb - 3;
         let a_h = rot(q[nq - 6], q[nq - 5], q[nq - 4]);
         r.extend(&pos[h..]);
@@ -296,15 +321,18 @@ impl<W: Write> Recorder<W> {
                 self.peaks[i] = Peak { value: v, time: t };
             }
         }
-        self.row.copy_from_slice(&r);
+        self.row.copy_from_slice(r);
         self.dy = dy;
-        if write {
+        let written = if write {
             let line: Vec<String> = r.iter().map(|v| format!("{v:e}")).collect();
-            writeln!(self.out, "{}", line.join(","))?;
-            self.out.flush()?;
-            self.rows_written += 1;
-        }
-        Ok(())
+            writeln!(self.out, "{}", line.join(","))
+                .and_then(|()| self.out.flush())
+                .map(|()| self.rows_written += 1)
+        } else {
+            Ok(())
+        };
+        self.buf = buf;
+        written
     }
 }
 
