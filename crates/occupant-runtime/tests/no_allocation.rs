@@ -2,22 +2,34 @@
 //! allocator (delegating to the system allocator) observes the calls.
 
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 
 use occupant_runtime::kernel::kernel_for;
 use occupant_runtime::measures::MeasureSet;
 
 struct Counting;
 
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+std::thread_local! {
+    /// Allocations made by this thread (tests run in parallel threads).
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn count() {
+    // `try_with`: during thread teardown the counter may be gone; nothing to count then.
+    let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+}
+
+fn allocations() -> usize {
+    ALLOCATIONS.with(Cell::get)
+}
 
 // SAFETY: every method forwards to `System` with the caller's arguments unchanged, so
 // the `GlobalAlloc` contract (layout validity, pointer provenance, dealloc with the
-// same layout) is exactly `System`'s; the counter is an atomic and never touches memory
-// handed out.
+// same layout) is exactly `System`'s; the counter is a const-initialised thread-local
+// `Cell` (no allocation, no reentrancy) and never touches memory handed out.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        count();
         // SAFETY: forwarded contract, see the impl.
         unsafe { System.alloc(layout) }
     }
@@ -26,7 +38,7 @@ unsafe impl GlobalAlloc for Counting {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        count();
         // SAFETY: forwarded contract, see the impl.
         unsafe { System.realloc(ptr, layout, new_size) }
     }
@@ -54,14 +66,14 @@ fn kernel_calls_and_measures_do_not_allocate() {
         let mut ms = MeasureSet::new(k);
         k.derived(&p, &mut d);
         let r0 = ms.reference(k, &q, &p, &d);
-        let before = ALLOCATIONS.load(Ordering::SeqCst);
+        let before = allocations();
         k.derived(&p, &mut d);
         k.dynamics(&q, &qd, &p, &d, &mut g, &mut f);
         k.joint_vectors(&q, &p, &d, &mut v, &mut jac);
         k.bodies(&q, &qd, &p, &d, &mut pos, &mut vel, &mut om);
         k.energy_momentum(&q, &qd, &p, &d, &mut em);
         ms.compute(k, &q, &p, &d, &r0);
-        let after = ALLOCATIONS.load(Ordering::SeqCst);
+        let after = allocations();
         assert_eq!(
             after,
             before,
@@ -70,4 +82,43 @@ fn kernel_calls_and_measures_do_not_allocate() {
         );
         assert!(g.iter().chain(&f).all(|x| x.is_finite()));
     }
+}
+
+#[test]
+fn system_evaluation_and_peak_sampling_do_not_allocate() {
+    use occupant_runtime::laws::LawSwitches;
+    use occupant_runtime::occupant::Occupant;
+    use occupant_runtime::output::Recorder;
+    use occupant_runtime::system::{OccupantSystem, PrescribedFn};
+    let occ = Occupant::chapter8();
+    let k = kernel_for(3).unwrap();
+    let nq = k.nq();
+    let mut q = vec![0.0; nq];
+    for i in 3..nq - 3 {
+        q[i] = 0.05 * i as f64;
+    }
+    q[nq - 1] = -occ.neck.l_eq;
+    let qd: Vec<f64> = (0..nq).map(|i| 0.4 - 0.03 * i as f64).collect();
+    let forced: Vec<(usize, PrescribedFn)> = vec![(2, Box::new(|t: f64| (t, 1.0, 0.0)))];
+    let mut sys = OccupantSystem::new(k, &occ, 9.80665, LawSwitches::default(), &q, forced);
+    let y = sys.initial_state(0.0, &q, &qd, &[]);
+    let mut dy = vec![0.0; sys.dim()];
+    let mut g = vec![0.0; sys.event_count()];
+    let mut rec = Recorder::new(&sys, std::io::sink()).unwrap();
+    let mut peak_sys =
+        OccupantSystem::new(k, &occ, 9.80665, LawSwitches::default(), &q, Vec::new());
+    // Warm up (first calls may size buffers).
+    sys.rhs(0.0, &y, &mut dy).unwrap();
+    rec.sample(&mut peak_sys, 0.0, &y, false).unwrap();
+    let before = allocations();
+    sys.rhs(0.001, &y, &mut dy).unwrap();
+    sys.events(0.001, &y, &mut g);
+    rec.sample(&mut peak_sys, 0.001, &y, false).unwrap();
+    let after = allocations();
+    assert_eq!(
+        after,
+        before,
+        "{} allocations in rhs / events / peak sampling",
+        after - before
+    );
 }
