@@ -142,6 +142,9 @@ pub fn simulate(sc: &Scenario, out_dir: &Path, progress: bool) -> Result<RunRepo
                 atol: s.atol,
                 h_max: s.max_step,
                 h_min: s.min_step,
+                // Two interior sign checks per step: a stop contact shorter than a
+                // step is still seen (a law switch is never stepped over).
+                event_checks: 2,
                 ..Dopri5Options::default()
             },
         )),
