@@ -12,7 +12,7 @@
 
 use std::io::Write;
 
-use crate::system::OccupantSystem;
+use crate::system::{OccupantSystem, rotation};
 
 const DEG: f64 = 180.0 / std::f64::consts::PI;
 
@@ -61,15 +61,9 @@ struct SampleBuffers {
     euler: Vec<[f64; 3]>,
 }
 
-fn rot(psi: f64, theta: f64, phi: f64) -> [[f64; 3]; 3] {
-    let (sp, cp) = psi.sin_cos();
-    let (st, ct) = theta.sin_cos();
-    let (sf, cf) = phi.sin_cos();
-    [
-        [ct * cp, ct * sp, -st],
-        [sf * st * cp - cf * sp, sf * st * sp + cf * cp, sf * ct],
-        [cf * st * cp + sf * sp, cf * st * sp - sf * cp, cf * ct],
-    ]
+/// Whether coordinate `i` of `nq` is an Euler angle (shown in degrees).
+fn is_angle(nq: usize, i: usize) -> bool {
+    (3..nq - 3).contains(&i)
 }
 
 fn mul(a: &[[f64; 3]; 3], v: [f64; 3]) -> [f64; 3] {
@@ -86,14 +80,14 @@ impl<W: Write> Recorder<W> {
         }];
         let nq = k.nq();
         for (i, name) in k.coordinate_names().iter().enumerate() {
-            let angle = (3..nq - 3).contains(&i);
+            let angle = is_angle(nq, i);
             columns.push(Column {
                 name: (*name).to_owned(),
                 unit: if angle { "deg" } else { "m" },
             });
         }
         for (i, name) in k.coordinate_names().iter().enumerate() {
-            let angle = (3..nq - 3).contains(&i);
+            let angle = is_angle(nq, i);
             columns.push(Column {
                 name: format!("{name}_dot"),
                 unit: if angle { "deg/s" } else { "m/s" },
@@ -234,10 +228,10 @@ impl<W: Write> Recorder<W> {
         r.clear();
         r.push(t);
         for (i, &v) in q.iter().enumerate() {
-            r.push(if (3..nq - 3).contains(&i) { v * DEG } else { v });
+            r.push(if is_angle(nq, i) { v * DEG } else { v });
         }
         for (i, &v) in qd.iter().enumerate() {
-            r.push(if (3..nq - 3).contains(&i) { v * DEG } else { v });
+            r.push(if is_angle(nq, i) { v * DEG } else { v });
         }
         for (m, name) in sys.ms.names().iter().enumerate() {
             let scale = if name == "neck_l" { 1.0 } else { DEG };
@@ -262,7 +256,7 @@ impl<W: Write> Recorder<W> {
         let (acc, alpha) = (&mut buf.acc, &mut buf.alpha);
         k.accelerations(q, qd, qdd, &sys.p, &sys.d, acc, alpha);
         let h = nb - 3;
-        let a_h = rot(q[nq - 6], q[nq - 5], q[nq - 4]);
+        let a_h = rotation(q[nq - 6], q[nq - 5], q[nq - 4]);
         r.extend(&pos[h..]);
         r.extend(&vel[h..]);
         r.extend(&acc[h..]);
@@ -288,7 +282,7 @@ impl<W: Write> Recorder<W> {
             let (m, inertia) = body_inertia(&sys.p, n, b);
             let v = [vel[3 * b], vel[3 * b + 1], vel[3 * b + 2]];
             let rr = [pos[3 * b], pos[3 * b + 1], pos[3 * b + 2]];
-            let a_b = rot(q[3 + 3 * b], q[4 + 3 * b], q[5 + 3 * b]);
+            let a_b = rotation(q[3 + 3 * b], q[4 + 3 * b], q[5 + 3 * b]);
             let iw = [0, 1, 2].map(|a| inertia[a] * om[3 * b + a]);
             // Spin A_bᵀ (I ω) in inertial components.
             let spin = [0, 1, 2].map(|c| (0..3).map(|r| a_b[r][c] * iw[r]).sum::<f64>());

@@ -72,7 +72,6 @@ pub struct OccupantSystem {
     pub laws: JointLaws,
     prescribed: Vec<(usize, PrescribedFn)>,
     free: Vec<usize>,
-    is_prescribed: Vec<bool>,
     g_upper: Vec<f64>,
     f: Vec<f64>,
     qdd_p: Vec<f64>,
@@ -121,7 +120,6 @@ impl OccupantSystem {
             laws,
             prescribed,
             free,
-            is_prescribed,
             g_upper: vec![0.0; k.ng()],
             f: vec![0.0; nq],
             qdd_p: vec![0.0; nq],
@@ -222,11 +220,11 @@ impl OccupantSystem {
         let mut idx = 0;
         for (a, &i) in self.free.iter().enumerate() {
             let mut s = self.f[i];
-            for j in 0..nq {
-                if self.is_prescribed[j] && self.qdd_p[j] != 0.0 {
-                    s -= self.g_upper[crate::solve::packed_index(nq, i.min(j), i.max(j))]
-                        * self.qdd_p[j];
-                }
+            // −G_FP q̈_P over the prescribed coordinates only.
+            for (j, _) in &self.prescribed {
+                let j = *j;
+                s -= self.g_upper[crate::solve::packed_index(nq, i.min(j), i.max(j))]
+                    * self.qdd_p[j];
             }
             self.rhs_f[a] = s;
             for &j in &self.free[a..] {
