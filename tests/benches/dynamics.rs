@@ -254,6 +254,37 @@ fn bench_n3(c: &mut Criterion) {
             black_box(&mut f);
         });
     });
+    // Forward dynamics with the kernel's generated sparse LDLᵀ (what the runtime uses).
+    group.bench_function("forward_dynamics_generated", |b| {
+        let (mut g, mut f) = ([0.0; torso3::NG], [0.0; torso3::NQ]);
+        let (mut qdd, mut pivot) = ([0.0; torso3::NQ], [0.0; torso3::NQ]);
+        let mut i = 0;
+        b.iter(|| {
+            let (q, qd) = &xs[i];
+            i = (i + 1) % STATES;
+            torso3::dynamics(
+                black_box(q),
+                black_box(qd),
+                black_box(&p),
+                black_box(&d),
+                &mut g,
+                &mut f,
+            );
+            torso3::solve(&g, &f, &mut qdd, &mut pivot);
+            assert!(pivot.iter().all(|&x| x > 0.0), "G is positive definite");
+            black_box(&mut qdd);
+        });
+    });
+    group.bench_function("solve_only_generated", |b| {
+        let (mut g, mut f) = ([0.0; torso3::NG], [0.0; torso3::NQ]);
+        let (q, qd) = &xs[0];
+        torso3::dynamics(q, qd, &p, &d, &mut g, &mut f);
+        let (mut qdd, mut pivot) = ([0.0; torso3::NQ], [0.0; torso3::NQ]);
+        b.iter(|| {
+            torso3::solve(black_box(&g), black_box(&f), &mut qdd, &mut pivot);
+            black_box((&mut qdd, &mut pivot));
+        });
+    });
     group.bench_function("cholesky_only_fixed", |b| {
         let (mut g, mut f) = ([0.0; torso3::NG], [0.0; torso3::NQ]);
         let (q, qd) = &xs[0];

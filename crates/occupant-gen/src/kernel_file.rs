@@ -10,6 +10,7 @@ use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
 
 use crate::model::Model;
+use crate::sparse_solve::{SparseSolve, sparse_solve};
 
 /// One generated kernel file and the figures it reports.
 #[derive(Clone, Debug)]
@@ -86,6 +87,30 @@ pub fn render(m: &Model) -> Result<KernelFile, EmitError> {
         items.extend(tokens);
         ops.push((f.name.clone(), ops_before_cse, ops_after_cse, lets));
     }
+    let solve = solve_for(m);
+    {
+        let EmittedFunction {
+            tokens,
+            ops_after_cse,
+            lets,
+            ..
+        } = emit::emit_function_with(&solve.cx, &solve.function, &emit::EmitOptions::default())?;
+        // Written out as trees the factor is exponential; the fair "before" is the
+        // dense LDLᵀ of the same size, built by the same code with no zeros.
+        let dense = sparse_solve(nq, &vec![false; nq * (nq + 1) / 2], &[]);
+        let ops_before_cse =
+            emit::emit_function_with(&dense.cx, &dense.function, &emit::EmitOptions::default())?
+                .ops_after_cse;
+        items.extend(emit::ops_const(
+            "SOLVE_OPS",
+            "crate::kernel::OpCounts",
+            &ops_after_cse,
+        )?);
+        items.extend(tokens);
+        ops.push(("solve".to_owned(), ops_before_cse, ops_after_cse, lets));
+    }
+    let solve_order = solve.order.iter().map(|&c| lit(c));
+    let (l_gnz, l_lnz) = (lit(solve.g_nonzeros), lit(solve.l_nonzeros));
 
     let coords = lay.coordinates();
     let params = lay.parameters();
@@ -156,6 +181,13 @@ pub fn render(m: &Model) -> Result<KernelFile, EmitError> {
         pub const COORDINATE_NAMES: [&str; NQ] = [#(#coord_names),*];
         /// Parameters in order (see the roadmap).
         pub const PARAMETER_NAMES: [&str; NP] = [#(#param_names),*];
+        /// The order in which `solve` eliminates the coordinates (pivot k is coordinate
+        /// `SOLVE_ORDER[k]`): minimum degree on G's structural pattern.
+        pub const SOLVE_ORDER: [usize; NQ] = [#(#solve_order),*];
+        /// Structurally nonzero entries of G's strict upper triangle.
+        pub const G_NONZEROS: usize = #l_gnz;
+        /// Structurally nonzero entries of the factor L below its diagonal (fill included).
+        pub const L_NONZEROS: usize = #l_lnz;
         /// Where each joint's vector and Jacobian sit in the outputs of `joint_vectors`.
         pub const JOINT_VECTORS: [crate::kernel::JointVectorLayout; #l_groups] = [#(#group_items),*];
         #[doc = #sdoc]
@@ -173,6 +205,8 @@ pub fn render(m: &Model) -> Result<KernelFile, EmitError> {
             const PARAMETER_NAMES: &'static [&'static str] = &PARAMETER_NAMES;
             const JOINT_VECTORS: &'static [crate::kernel::JointVectorLayout] = &JOINT_VECTORS;
             const DYNAMICS_OPS: crate::kernel::OpCounts = DYNAMICS_OPS;
+            const SOLVE_OPS: crate::kernel::OpCounts = SOLVE_OPS;
+            const SOLVE_ORDER: &'static [usize] = &SOLVE_ORDER;
             fn derived(p: &[f64], d: &mut [f64]) {
                 use crate::kernel::{fixed, fixed_mut};
                 derived(fixed(p), fixed_mut(d));
@@ -180,6 +214,10 @@ pub fn render(m: &Model) -> Result<KernelFile, EmitError> {
             fn dynamics(q: &[f64], qd: &[f64], p: &[f64], d: &[f64], g: &mut [f64], f: &mut [f64]) {
                 use crate::kernel::{fixed, fixed_mut};
                 dynamics(fixed(q), fixed(qd), fixed(p), fixed(d), fixed_mut(g), fixed_mut(f));
+            }
+            fn solve(g: &[f64], b: &[f64], x: &mut [f64], pivot: &mut [f64]) {
+                use crate::kernel::{fixed, fixed_mut};
+                solve(fixed(g), fixed(b), fixed_mut(x), fixed_mut(pivot));
             }
             fn joint_vectors(q: &[f64], p: &[f64], d: &[f64], v: &mut [f64], jac: &mut [f64]) {
                 use crate::kernel::{fixed, fixed_mut};
@@ -282,6 +320,19 @@ pub fn functions(m: &Model) -> Vec<Function> {
     ]
 }
 
+/// The sparse solve for the structural pattern of the model's G (an entry is a
+/// structural zero when its hoisted expression is the constant 0), with the base
+/// body's coordinates as the root of the elimination.
+pub fn solve_for(m: &Model) -> SparseSolve {
+    let zero: Vec<bool> = m
+        .g_upper
+        .iter()
+        .map(|&e| m.cx.as_const(e) == Some(0.0))
+        .collect();
+    // The free base body: x, y, z and torso 1's Euler angles (coordinates 0..6).
+    sparse_solve(m.layout.nq(), &zero, &[0, 1, 2, 3, 4, 5])
+}
+
 /// The `//!` stamp and roadmap (bodies, coordinates, parameters, op counts).
 pub fn header_lines(m: &Model, ops: &[(String, OpCounts, OpCounts, usize)]) -> Vec<String> {
     let lay = m.layout;
@@ -355,7 +406,7 @@ pub fn header_lines(m: &Model, ops: &[(String, OpCounts, OpCounts, usize)]) -> V
         "| function | before CSE | after CSE | add | mul | div | neg | trig | sqrt | lets |".into(),
     );
     h.push("|---|---|---|---|---|---|---|---|---|---|".into());
-    for (name, before, after, lets) in ops {
+    for (name, before, after, lets) in ops.iter().filter(|o| o.0 != "solve") {
         h.push(format!(
             "| `{name}` | {} | {} | {} | {} | {} | {} | {} | {} | {lets} |",
             before.total(),
@@ -366,6 +417,26 @@ pub fn header_lines(m: &Model, ops: &[(String, OpCounts, OpCounts, usize)]) -> V
             after.neg,
             after.trig,
             after.sqrt
+        ));
+    }
+    if let Some((_, dense, sparse, lets)) = ops.iter().find(|o| o.0 == "solve") {
+        let s = solve_for(m);
+        let solve_nonzeros = (s.g_nonzeros, s.l_nonzeros);
+        let nq = lay.nq();
+        h.push(String::new());
+        h.push(format!(
+            "`solve` (sparse LDLᵀ, {} of {} strict-upper entries of G nonzero, {} in L): {} ops",
+            solve_nonzeros.0,
+            nq * (nq - 1) / 2,
+            solve_nonzeros.1,
+            sparse.total()
+        ));
+        h.push(format!(
+            "({} add, {} mul, {} div; {lets} lets) against {} for a dense LDLᵀ of the same size.",
+            sparse.add,
+            sparse.mul,
+            sparse.div,
+            dense.total()
         ));
     }
     h

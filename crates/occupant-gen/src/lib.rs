@@ -15,6 +15,7 @@ pub mod kinematics;
 pub mod layout;
 pub mod measures;
 pub mod model;
+pub mod sparse_solve;
 pub mod vec3;
 
 pub use kernel_file::{KERNELS_MOD_PATH, KernelFile, generate, kernel_path, kernels_mod};

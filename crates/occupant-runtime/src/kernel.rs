@@ -84,10 +84,18 @@ pub trait Kernel {
     const JOINT_VECTORS: &'static [JointVectorLayout];
     /// Op counts of [`Kernel::dynamics`].
     const DYNAMICS_OPS: OpCounts;
+    /// Op counts of [`Kernel::solve`].
+    const SOLVE_OPS: OpCounts;
+    /// Elimination order of [`Kernel::solve`]: pivot k is coordinate `SOLVE_ORDER[k]`.
+    const SOLVE_ORDER: &'static [usize];
     /// Parameter-only subexpressions: `d` from `p`, once per parameter set.
     fn derived(p: &[f64], d: &mut [f64]);
     /// G (upper triangle, row-major) and f_free.
     fn dynamics(q: &[f64], qd: &[f64], p: &[f64], d: &[f64], g: &mut [f64], f: &mut [f64]);
+    /// `x = G⁻¹ b` by the generated sparse LDLᵀ (G packed as `dynamics` writes it; its
+    /// structural zeros must be zero), with the pivots in elimination order. G is
+    /// positive definite exactly when every pivot is positive.
+    fn solve(g: &[f64], b: &[f64], x: &mut [f64], pivot: &mut [f64]);
     /// Joint vectors and Jacobians.
     fn joint_vectors(q: &[f64], p: &[f64], d: &[f64], v: &mut [f64], jac: &mut [f64]);
     /// CG positions, CG velocities and body angular velocities.
@@ -144,6 +152,12 @@ pub trait DynKernel: Sync {
     fn derived(&self, p: &[f64], d: &mut [f64]);
     /// See [`Kernel::dynamics`].
     fn dynamics(&self, q: &[f64], qd: &[f64], p: &[f64], d: &[f64], g: &mut [f64], f: &mut [f64]);
+    /// See [`Kernel::solve`].
+    fn solve(&self, g: &[f64], b: &[f64], x: &mut [f64], pivot: &mut [f64]);
+    /// See [`Kernel::SOLVE_ORDER`].
+    fn solve_order(&self) -> &'static [usize];
+    /// See [`Kernel::SOLVE_OPS`].
+    fn solve_ops(&self) -> OpCounts;
     /// See [`Kernel::joint_vectors`].
     fn joint_vectors(&self, q: &[f64], p: &[f64], d: &[f64], v: &mut [f64], jac: &mut [f64]);
     /// See [`Kernel::bodies`].
@@ -221,6 +235,15 @@ impl<K: Kernel> DynKernel for Erased<K> {
     }
     fn dynamics(&self, q: &[f64], qd: &[f64], p: &[f64], d: &[f64], g: &mut [f64], f: &mut [f64]) {
         K::dynamics(q, qd, p, d, g, f)
+    }
+    fn solve(&self, g: &[f64], b: &[f64], x: &mut [f64], pivot: &mut [f64]) {
+        K::solve(g, b, x, pivot)
+    }
+    fn solve_order(&self) -> &'static [usize] {
+        K::SOLVE_ORDER
+    }
+    fn solve_ops(&self) -> OpCounts {
+        K::SOLVE_OPS
     }
     fn joint_vectors(&self, q: &[f64], p: &[f64], d: &[f64], v: &mut [f64], jac: &mut [f64]) {
         K::joint_vectors(q, p, d, v, jac)

@@ -241,6 +241,7 @@ pub fn simulate(sc: &Scenario, out_dir: &Path, progress: bool) -> Result<RunRepo
             "rhs_evaluations": stats.rhs_evaluations,
             "events": stats.events,
             "doublings": stats.doublings,
+            "event_redos": stats.event_redos,
             "h_min": if stats.h_min.is_finite() { Value::from(stats.h_min) } else { Value::Null },
             "h_max": stats.h_max,
             "wall_time_s": wall_time,

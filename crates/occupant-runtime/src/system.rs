@@ -5,9 +5,12 @@
 //! State layout: `y = [q (nq), q̇ (nq), muscle forces (nm), dissipated energy (1)]`;
 //! the last component integrates the laws' dissipation rate, so `E + DISS` can be
 //! checked at any time. Prescribed coordinates are imposed from their time functions
-//! (their Lagrange equations are dropped); the free ones are solved with a Cholesky
-//! factor of size `nf` sized once: prescribing non-participating coordinates to zero
-//! shrinks the solve. Nothing allocates per evaluation.
+//! (their Lagrange equations are dropped). The free ones are solved one of two ways,
+//! chosen once by op count ([`SolvePath`]): the kernel's generated sparse LDLᵀ
+//! (`Kernel::solve`, which exploits G's structural zeros; prescribed rows and columns
+//! are replaced by the identity), or a dense Cholesky of the `nf × nf` free block
+//! when so few coordinates are free that it is cheaper: prescribing non-participating
+//! coordinates to zero shrinks the solve. Nothing allocates per evaluation.
 
 use crate::kernel::DynKernel;
 use crate::laws::{JointLaws, LawSwitches, LawTotals};
@@ -53,6 +56,30 @@ impl std::error::Error for SystemError {}
 /// `|cos theta|` below which a pitch counts as at the singularity (0.057° from ±90°).
 const GIMBAL_LOCK_COS: f64 = 1e-3;
 
+/// How `G_FF q̈_F = f_F − G_FP q̈_P` is solved, chosen once per system.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SolvePath {
+    /// The kernel's generated sparse LDLᵀ over all coordinates, prescribed rows and
+    /// columns replaced by the identity (their q̈ is the right-hand side).
+    Generated,
+    /// A dense Cholesky of the free block (cheaper when few coordinates are free).
+    Reduced,
+}
+
+impl SolvePath {
+    /// The cheaper path for `nf` free coordinates: a dense Cholesky factor and two
+    /// triangular solves cost about nf³/3 + 2nf² operations, the generated solve its
+    /// emitted op count.
+    pub fn choose(nf: usize, generated_ops: u64) -> SolvePath {
+        let nf = nf as u64;
+        if nf * nf * nf / 3 + 2 * nf * nf < generated_ops {
+            SolvePath::Reduced
+        } else {
+            SolvePath::Generated
+        }
+    }
+}
+
 /// A prescribed coordinate's `(q, q̇, q̈)` at time t.
 pub type PrescribedFn = Box<dyn Fn(f64) -> (f64, f64, f64) + Send + Sync>;
 
@@ -78,6 +105,9 @@ pub struct OccupantSystem {
     g_ff: Vec<f64>,
     rhs_f: Vec<f64>,
     chol: Cholesky,
+    path: SolvePath,
+    qdd: Vec<f64>,
+    pivots: Vec<f64>,
     rates: Vec<f64>,
     scratch_y: Vec<f64>,
     /// Right-hand-side evaluations so far.
@@ -126,6 +156,9 @@ impl OccupantSystem {
             g_ff: vec![0.0; nf * (nf + 1) / 2],
             rhs_f: vec![0.0; nf],
             chol: Cholesky::new(nf),
+            path: SolvePath::choose(nf, k.solve_ops().total()),
+            qdd: vec![0.0; nq],
+            pivots: vec![0.0; nq],
             rates: vec![0.0; nm],
             scratch_y: vec![0.0; 2 * nq + nm + 1],
             evaluations: 0,
@@ -141,6 +174,16 @@ impl OccupantSystem {
     /// Free (solved) coordinates.
     pub fn free(&self) -> &[usize] {
         &self.free
+    }
+
+    /// How the free accelerations are solved for.
+    pub fn solve_path(&self) -> SolvePath {
+        self.path
+    }
+
+    /// Use `path` from now on (benchmarks and tests compare the two).
+    pub fn set_solve_path(&mut self, path: SolvePath) {
+        self.path = path;
     }
 
     /// Length of the state vector.
@@ -215,7 +258,57 @@ impl OccupantSystem {
         self.last_totals = self
             .laws
             .apply(&self.ms, dqd, muscle, t, &mut self.f, &mut self.rates);
-        // Reduced system over the free coordinates.
+        match self.path {
+            SolvePath::Generated => self.solve_generated(),
+            SolvePath::Reduced => self.solve_reduced(),
+        }?;
+        // dy: q̇ then q̈.
+        dq.copy_from_slice(dqd);
+        dqd.copy_from_slice(&self.qdd);
+        drest[..nm].copy_from_slice(&self.rates);
+        drest[nm] = self.last_totals.dissipation_rate;
+        Ok(())
+    }
+
+    /// `qdd` from `g_upper`, `f`, `qdd_p` by the generated sparse solve. With prescribed
+    /// coordinates, `b_F = f_F − G_FP q̈_P`, `b_P = q̈_P`, and G's prescribed rows and
+    /// columns become the identity (in place: `g_upper` is rewritten every evaluation).
+    fn solve_generated(&mut self) -> Result<(), SystemError> {
+        let nq = self.nq();
+        let g = &mut self.g_upper;
+        let b = &mut self.f;
+        if !self.prescribed.is_empty() {
+            for &i in &self.free {
+                for (j, _) in &self.prescribed {
+                    let j = *j;
+                    b[i] -= g[crate::solve::packed_index(nq, i.min(j), i.max(j))] * self.qdd_p[j];
+                }
+            }
+            for (j, _) in &self.prescribed {
+                let j = *j;
+                b[j] = self.qdd_p[j];
+                for i in 0..nq {
+                    g[crate::solve::packed_index(nq, i.min(j), i.max(j))] =
+                        if i == j { 1.0 } else { 0.0 };
+                }
+            }
+        }
+        self.k.solve(g, b, &mut self.qdd, &mut self.pivots);
+        // G is positive definite exactly when every pivot is positive.
+        for (k, &pivot) in self.pivots.iter().enumerate() {
+            if !(pivot > 0.0 && pivot.is_finite()) {
+                return Err(SystemError::NotPositiveDefinite(NotPositiveDefinite {
+                    column: self.k.solve_order()[k],
+                    pivot,
+                }));
+            }
+        }
+        Ok(())
+    }
+
+    /// `qdd` from `g_upper`, `f`, `qdd_p` by a dense Cholesky of the free block.
+    fn solve_reduced(&mut self) -> Result<(), SystemError> {
+        let nq = self.nq();
         let nf = self.free.len();
         let mut idx = 0;
         for (a, &i) in self.free.iter().enumerate() {
@@ -233,20 +326,17 @@ impl OccupantSystem {
             }
         }
         debug_assert_eq!(idx, nf * (nf + 1) / 2);
-        self.chol
-            .factor(&self.g_ff)
-            .map_err(SystemError::NotPositiveDefinite)?;
+        self.chol.factor(&self.g_ff).map_err(|e| {
+            SystemError::NotPositiveDefinite(NotPositiveDefinite {
+                column: self.free[e.column],
+                pivot: e.pivot,
+            })
+        })?;
         self.chol.solve(&mut self.rhs_f);
-        // dy: q̇ then q̈.
-        dq.copy_from_slice(dqd);
+        self.qdd.copy_from_slice(&self.qdd_p);
         for (a, &i) in self.free.iter().enumerate() {
-            dqd[i] = self.rhs_f[a];
+            self.qdd[i] = self.rhs_f[a];
         }
-        for (i, _) in &self.prescribed {
-            dqd[*i] = self.qdd_p[*i];
-        }
-        drest[..nm].copy_from_slice(&self.rates);
-        drest[nm] = self.last_totals.dissipation_rate;
         Ok(())
     }
 

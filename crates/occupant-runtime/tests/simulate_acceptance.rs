@@ -27,10 +27,11 @@ fn run(sc: &Scenario, name: &str) -> (f64, Value) {
     let dir = out_dir(name);
     let report = simulate(sc, &dir, false).unwrap_or_else(|e| panic!("{name}: {e}"));
     let finals = report.summary["final"].as_object().unwrap().clone();
-    let worst = finals
-        .values()
-        .map(|v| v.as_f64().unwrap())
-        .fold(0.0, f64::max);
+    let (key, worst) = finals
+        .iter()
+        .map(|(k, v)| (k.clone(), v.as_f64().unwrap()))
+        .fold((String::new(), 0.0), |a, b| if b.1 > a.1 { b } else { a });
+    eprintln!("{name}: worst final figure {key} = {worst:.2e}");
     (worst, report.summary)
 }
 

@@ -35,14 +35,29 @@
 //!   catches a function that leaves and re-enters its side within one step). If
 //!   any changed side (`g < 0` ↔ `g ≥ 0`), the earliest crossing is bracketed on the dense
 //!   output by the Illinois method (safeguarded by bisection) to a width of
-//!   `event_rtol · max(|t|, h)`; the step is cut at the bracket's far end (where the
-//!   crossing functions are already on their new side, so the same crossing cannot be found
-//!   again), the state there is taken from the dense output, [`OdeSystem::accepted`] is
-//!   called and the next step starts from it with a fresh derivative evaluation. Every
-//!   function whose side changed within the bracket is reported in the same sample.
+//!   `event_rtol · max(|t|, h)`. The step, whose stages straddle the law switch (a kink
+//!   in the force), is then discarded and repeated from its start to end exactly at the
+//!   bracket's far end te (where the crossing functions are already on their new side,
+//!   so the same crossing cannot be found again): every stage of the repeat lies on the
+//!   old side, so its error estimate is valid and nothing is interpolated across the
+//!   kink. (Taking the state at te from the first step's dense output instead left an
+//!   energy jump of 1.6e-7 at a twist-stop release in the wound-up scenario at rtol
+//!   1e-10.) If the repeat is rejected, the step shrinks and the crossing is found
+//!   again later. The repeat's end state differs from the discarded step's by the local
+//!   error, so a function may end a hair short of its new side; it is then found at the
+//!   start of the next step, and a crossing that close to a step's start (within
+//!   `REDO_MIN_FRACTION` of it) is cut on the dense output instead, as is one at the
+//!   step's end. [`OdeSystem::accepted`] is called at the event and the next step starts
+//!   from it with a fresh derivative evaluation. Every function whose side changed is
+//!   reported in the same sample.
 //! * Samples at step ends show the state after [`OdeSystem::accepted`]; if that hook
 //!   changes the state, the first-same-as-last derivative (and the event values) are
 //!   re-evaluated.
+
+/// A crossing located closer than this fraction of the step to its start is cut on
+/// the dense output instead of repeating the step (the stages barely straddle it, and
+/// a repeat that short could fall below the minimum step).
+const REDO_MIN_FRACTION: f64 = 1e-3;
 
 use super::{
     Control, Crossing, IntegrateError, Integrator, OdeSystem, Output, Sample, SampleKind, Schedule,
@@ -608,6 +623,9 @@ impl Dopri5 {
         let (inv_fac_min, inv_fac_max) = (1.0 / self.opts.fac_min, 1.0 / self.opts.fac_max);
         let mut err_old: f64 = 1e-4;
         let mut rejected_last = false;
+        // A step being repeated to end at a located event: (event time, the step size
+        // the controller proposed after the discarded step).
+        let mut redo: Option<(f64, f64)> = None;
         loop {
             if self.stats.accepted_steps + self.stats.rejected_steps >= self.opts.max_steps {
                 return Err(IntegrateError::TooManySteps {
@@ -624,7 +642,7 @@ impl Dopri5 {
                 });
             }
             let mut last = false;
-            if t + 1.01 * h >= t_end {
+            if redo.is_none() && t + 1.01 * h >= t_end {
                 h = t_end - t;
                 last = true;
             }
@@ -634,7 +652,30 @@ impl Dopri5 {
                 self.stats.rejected_steps += 1;
                 rejected_last = true;
                 h /= inv_fac_min.min(fac11 / safety);
+                redo = None;
                 continue;
+            }
+            self.prepare_dense(h);
+            let t_step_end = if last { t_end } else { t + h };
+            // What ends this step: `Redone` (a repeat ending at a located crossing),
+            // `Cut(te)` (cut at te on this step's dense output), or neither.
+            let mut cut: Option<f64> = None;
+            if let Some((te, _)) = redo {
+                // The repeat ends at te; it was asked for by the discarded step.
+                debug_assert!((t + h - te).abs() <= 4.0 * f64::EPSILON * te.abs().max(h));
+            } else if ne > 0
+                && let Some(t_hi) = self.find_crossing(sys, t, h, t_step_end)
+            {
+                let te = self.locate(sys, t, h, t_hi);
+                if te < t_step_end && te - t > REDO_MIN_FRACTION * h {
+                    // The stages straddle the switch: discard, repeat to end at te.
+                    let fac = (fac11 / err_old.powf(beta) / safety).clamp(inv_fac_max, inv_fac_min);
+                    self.stats.event_redos += 1;
+                    redo = Some((te, h / fac));
+                    h = te - t;
+                    continue;
+                }
+                cut = Some(te);
             }
             // Accepted.
             self.stats.accepted_steps += 1;
@@ -648,22 +689,40 @@ impl Dopri5 {
                 h_new = h_new.min(h);
             }
             rejected_last = false;
-            self.prepare_dense(h);
-            let mut t_new = if last { t_end } else { t + h };
+            let mut t_new = t_step_end;
             let mut event = false;
-            if let Some(t_hi) = (ne > 0)
-                .then(|| self.find_crossing(sys, t, h, t_new))
-                .flatten()
-            {
-                let te = self.locate(sys, t, h, t_hi);
+            if let Some((te, h_proposed)) = redo.take() {
+                // The repeat's end state differs from the discarded step's by the local
+                // error, so a crossing function may still be a hair on its old side: the
+                // event is reported for the functions that did change side, and any other
+                // is found at the very start of the next step (and cut there).
+                t_new = te;
+                last = false;
+                h_new = h_proposed;
+                sys.events(te, &self.y1, &mut self.g_new);
+                self.crossings.clear();
+                for (j, (a, b)) in self.g_prev.iter().zip(&self.g_new).enumerate() {
+                    if side(*a) != side(*b) {
+                        self.crossings.push(Crossing {
+                            index: j,
+                            rising: side(*b),
+                        });
+                    }
+                }
+                event = !self.crossings.is_empty();
+            } else if let Some(te) = cut {
+                // A crossing at the step end, or so close to the start that the stages
+                // barely straddle it: cut here on the dense output.
                 event = true;
-                self.stats.events += self.crossings.len();
                 if te < t_new {
                     t_new = te;
                     last = false;
                     Dense { t, h, r: &self.r }.eval(te, &mut self.y1);
                     std::mem::swap(&mut self.g_new, &mut self.g_b);
                 }
+            }
+            if event {
+                self.stats.events += self.crossings.len();
             }
             // Samples strictly inside the step, from the dense output.
             let dense = Dense { t, h, r: &self.r };

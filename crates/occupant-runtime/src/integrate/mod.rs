@@ -114,6 +114,9 @@ pub struct Stats {
     pub events: usize,
     /// Step doublings (Hamming; 0 for Dormand–Prince).
     pub doublings: usize,
+    /// Dormand–Prince steps that crossed an event and were discarded and repeated to
+    /// end exactly at it (each costs one extra step; 0 for Hamming).
+    pub event_redos: usize,
     /// Smallest and largest accepted step (Dormand–Prince: the last step, shortened to
     /// land on `t_end`, excluded; a step cut at an event counts with the length the error
     /// control accepted); ∞ and 0 before the first step.
@@ -129,6 +132,7 @@ impl Default for Stats {
             rhs_evaluations: 0,
             events: 0,
             doublings: 0,
+            event_redos: 0,
             h_min: f64::INFINITY,
             h_max: 0.0,
         }
@@ -146,11 +150,12 @@ impl fmt::Display for Stats {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(
             f,
-            "{} accepted, {} rejected steps, {} rhs evaluations, {} events, {} doublings, h in [{:e}, {:e}]",
+            "{} accepted, {} rejected steps, {} rhs evaluations, {} events ({} steps redone to end at one), {} doublings, h in [{:e}, {:e}]",
             self.accepted_steps,
             self.rejected_steps,
             self.rhs_evaluations,
             self.events,
+            self.event_redos,
             self.doublings,
             self.h_min,
             self.h_max

@@ -62,6 +62,9 @@
 //! | `bodies` | 518 | 149 | 56 | 81 | 0 | 0 | 12 | 0 | 46 |
 //! | `accelerations` | 1535 | 324 | 124 | 188 | 0 | 0 | 12 | 0 | 75 |
 //! | `energy_momentum` | 2135 | 253 | 98 | 142 | 0 | 1 | 12 | 0 | 69 |
+//!
+//! `solve` (sparse LDLᵀ, 57 of 66 strict-upper entries of G nonzero, 62 in L): 883 ops
+//! (365 add, 506 mul, 12 div; 175 lets) against 992 for a dense LDLᵀ of the same size.
 
 /// Number of torso elements.
 pub const N_TORSO: usize = 1;
@@ -110,6 +113,13 @@ pub const PARAMETER_NAMES: [&str; NP] = [
     "d_h",
     "g",
 ];
+/// The order in which `solve` eliminates the coordinates (pivot k is coordinate
+/// `SOLVE_ORDER[k]`): minimum degree on G's structural pattern.
+pub const SOLVE_ORDER: [usize; NQ] = [9, 11, 10, 8, 7, 6, 5, 4, 3, 2, 1, 0];
+/// Structurally nonzero entries of G's strict upper triangle.
+pub const G_NONZEROS: usize = 57;
+/// Structurally nonzero entries of the factor L below its diagonal (fill included).
+pub const L_NONZEROS: usize = 62;
 /// Where each joint's vector and Jacobian sit in the outputs of `joint_vectors`.
 pub const JOINT_VECTORS: [crate::kernel::JointVectorLayout; 1] = [
     crate::kernel::JointVectorLayout {
@@ -137,6 +147,8 @@ impl crate::kernel::Kernel for Torso1 {
     const PARAMETER_NAMES: &'static [&'static str] = &PARAMETER_NAMES;
     const JOINT_VECTORS: &'static [crate::kernel::JointVectorLayout] = &JOINT_VECTORS;
     const DYNAMICS_OPS: crate::kernel::OpCounts = DYNAMICS_OPS;
+    const SOLVE_OPS: crate::kernel::OpCounts = SOLVE_OPS;
+    const SOLVE_ORDER: &'static [usize] = &SOLVE_ORDER;
     fn derived(p: &[f64], d: &mut [f64]) {
         use crate::kernel::{fixed, fixed_mut};
         derived(fixed(p), fixed_mut(d));
@@ -151,6 +163,10 @@ impl crate::kernel::Kernel for Torso1 {
     ) {
         use crate::kernel::{fixed, fixed_mut};
         dynamics(fixed(q), fixed(qd), fixed(p), fixed(d), fixed_mut(g), fixed_mut(f));
+    }
+    fn solve(g: &[f64], b: &[f64], x: &mut [f64], pivot: &mut [f64]) {
+        use crate::kernel::{fixed, fixed_mut};
+        solve(fixed(g), fixed(b), fixed_mut(x), fixed_mut(pivot));
     }
     fn joint_vectors(q: &[f64], p: &[f64], d: &[f64], v: &mut [f64], jac: &mut [f64]) {
         use crate::kernel::{fixed, fixed_mut};
@@ -1170,4 +1186,348 @@ pub fn energy_momentum(
     let t57 = x_1 * t49 - y_1 * t47 + (t3 * t5 - s_theta_1 * t2 + t6 * t8)
         + (t12 * t14 - s_theta_h * t11 + t15 * t17 + (t55 * t50 - t53 * t48));
     out[7] = t57;
+}
+pub const SOLVE_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
+    add: 365,
+    mul: 506,
+    div: 12,
+    neg: 0,
+    trig: 0,
+    sqrt: 0,
+};
+/// `x = G⁻¹ b` for a G with this model's structural zeros (packed upper triangle,
+/// as `dynamics` writes it), by LDLᵀ in the elimination order `SOLVE_ORDER`. `pivot[k]`
+/// is the k-th pivot (of coordinate `SOLVE_ORDER[k]`): G is positive definite exactly
+/// when every pivot is positive, which the caller checks.
+///
+/// # Operation counts
+///
+/// | | add | mul | div | neg | trig | sqrt | total |
+/// |---|---|---|---|---|---|---|---|
+/// | before CSE | 9800034755 | 39200742197 | 19600372106 | 0 | 0 | 0 | 68601149058 |
+/// | after CSE | 365 | 506 | 12 | 0 | 0 | 0 | 883 |
+///
+/// 175 `let` statements.
+pub fn solve(g: &[f64; 78], b: &[f64; 12], x: &mut [f64; 12], pivot: &mut [f64; 12]) {
+    let g_0 = g[0];
+    let g_3 = g[3];
+    let g_4 = g[4];
+    let g_5 = g[5];
+    let g_6 = g[6];
+    let g_7 = g[7];
+    let g_8 = g[8];
+    let g_9 = g[9];
+    let g_10 = g[10];
+    let g_11 = g[11];
+    let g_12 = g[12];
+    let g_14 = g[14];
+    let g_15 = g[15];
+    let g_16 = g[16];
+    let g_17 = g[17];
+    let g_18 = g[18];
+    let g_19 = g[19];
+    let g_20 = g[20];
+    let g_21 = g[21];
+    let g_22 = g[22];
+    let g_23 = g[23];
+    let g_25 = g[25];
+    let g_26 = g[26];
+    let g_28 = g[28];
+    let g_29 = g[29];
+    let g_30 = g[30];
+    let g_31 = g[31];
+    let g_32 = g[32];
+    let g_33 = g[33];
+    let g_34 = g[34];
+    let g_35 = g[35];
+    let g_36 = g[36];
+    let g_37 = g[37];
+    let g_38 = g[38];
+    let g_39 = g[39];
+    let g_40 = g[40];
+    let g_41 = g[41];
+    let g_42 = g[42];
+    let g_43 = g[43];
+    let g_44 = g[44];
+    let g_45 = g[45];
+    let g_46 = g[46];
+    let g_47 = g[47];
+    let g_48 = g[48];
+    let g_49 = g[49];
+    let g_50 = g[50];
+    let g_51 = g[51];
+    let g_52 = g[52];
+    let g_53 = g[53];
+    let g_55 = g[55];
+    let g_56 = g[56];
+    let g_57 = g[57];
+    let g_58 = g[58];
+    let g_59 = g[59];
+    let g_60 = g[60];
+    let g_61 = g[61];
+    let g_62 = g[62];
+    let g_63 = g[63];
+    let g_64 = g[64];
+    let g_65 = g[65];
+    let g_66 = g[66];
+    let g_67 = g[67];
+    let g_68 = g[68];
+    let g_69 = g[69];
+    let g_70 = g[70];
+    let g_71 = g[71];
+    let g_72 = g[72];
+    let g_75 = g[75];
+    let g_77 = g[77];
+    let b_0 = b[0];
+    let b_1 = b[1];
+    let b_2 = b[2];
+    let b_3 = b[3];
+    let b_4 = b[4];
+    let b_5 = b[5];
+    let b_6 = b[6];
+    let b_7 = b[7];
+    let b_8 = b[8];
+    let b_9 = b[9];
+    let b_10 = b[10];
+    let b_11 = b[11];
+    let t1 = 1.0 / g_72;
+    let t2 = g_39 * t1;
+    let t3 = g_72 * t2;
+    let t4 = 1.0 / g_77;
+    let t5 = g_41 * t4;
+    let t6 = g_77 * t5;
+    let t7 = 1.0 / g_75;
+    let t8 = g_40 * t7;
+    let t9 = g_75 * t8;
+    let t10 = g_70 * t7;
+    let t11 = g_75 * t10;
+    let t12 = g_69 * t1;
+    let t13 = g_72 * t12;
+    let t14 = g_71 * t4;
+    let t15 = g_77 * t14;
+    let t16 = g_68 - (t10 * t11 + (t12 * t13 + t14 * t15));
+    let t17 = 1.0 / t16;
+    let t18 = t17 * (g_38 - (t8 * t11 + (t2 * t13 + t5 * t15)));
+    let t19 = t16 * t18;
+    let t20 = g_65 * t1;
+    let t21 = g_72 * t20;
+    let t22 = g_67 * t4;
+    let t23 = g_77 * t22;
+    let t24 = g_66 * t7;
+    let t25 = g_75 * t24;
+    let t26 = t17 * (g_64 - (t24 * t11 + (t20 * t13 + t22 * t15)));
+    let t27 = t16 * t26;
+    let t28 = g_63 - (t20 * t21 + t22 * t23 + (t24 * t25 + t26 * t27));
+    let t29 = 1.0 / t28;
+    let t30 = t29 * (g_37 - (t2 * t21 + t5 * t23 + (t8 * t25 + t18 * t27)));
+    let t31 = t28 * t30;
+    let t32 = g_60 * t1;
+    let t33 = g_62 * t4;
+    let t34 = g_61 * t7;
+    let t35 = t17 * (g_59 - (t34 * t11 + (t32 * t13 + t33 * t15)));
+    let t36 = t29 * (g_58 - (t32 * t21 + t33 * t23 + (t34 * t25 + t35 * t27)));
+    let t37 = t28 * t36;
+    let t38 = g_72 * t32;
+    let t39 = g_77 * t33;
+    let t40 = g_75 * t34;
+    let t41 = t16 * t35;
+    let t42 = g_57 - (t36 * t37 + (t32 * t38 + t33 * t39 + (t34 * t40 + t35 * t41)));
+    let t43 = 1.0 / t42;
+    let t44 = t43
+        * (g_36 - (t30 * t37 + (t2 * t38 + t5 * t39 + (t8 * t40 + t18 * t41))));
+    let t45 = t42 * t44;
+    let t46 = g_56 * t4;
+    let t47 = g_55 * t7;
+    let t48 = t17 * (g_53 - (t46 * t15 + t47 * t11));
+    let t49 = t29 * (g_52 - (t48 * t27 + (t46 * t23 + t47 * t25)));
+    let t50 = t43 * (g_51 - (t46 * t39 + t47 * t40 + (t48 * t41 + t49 * t37)));
+    let t51 = t42 * t50;
+    let t52 = g_77 * t46;
+    let t53 = g_75 * t47;
+    let t54 = t16 * t48;
+    let t55 = t28 * t49;
+    let t56 = g_50 - (t50 * t51 + (t46 * t52 + t47 * t53 + (t48 * t54 + t49 * t55)));
+    let t57 = 1.0 / t56;
+    let t58 = t57
+        * (g_35 - (t44 * t51 + (t5 * t52 + t8 * t53 + (t18 * t54 + t30 * t55))));
+    let t59 = t56 * t58;
+    let t60 = g_47 * t1;
+    let t61 = g_72 * t60;
+    let t62 = g_49 * t4;
+    let t63 = g_77 * t62;
+    let t64 = g_48 * t7;
+    let t65 = g_75 * t64;
+    let t66 = t17 * (g_46 - (t64 * t11 + (t60 * t13 + t62 * t15)));
+    let t67 = t16 * t66;
+    let t68 = t29 * (g_45 - (t60 * t21 + t62 * t23 + (t64 * t25 + t66 * t27)));
+    let t69 = t43
+        * (g_44 - (t68 * t37 + (t60 * t38 + t62 * t39 + (t64 * t40 + t66 * t41))));
+    let t70 = t57
+        * (g_43 - (t69 * t51 + (t62 * t52 + t64 * t53 + (t66 * t54 + t68 * t55))));
+    let t71 = t56 * t70;
+    let t72 = t28 * t68;
+    let t73 = t42 * t69;
+    let t74 = t60 * t61 + t62 * t63 + (t64 * t65 + t66 * t67)
+        + (t70 * t71 + (t68 * t72 + t69 * t73));
+    let t75 = g_42 - t74;
+    let t76 = 1.0 / t75;
+    let t77 = t2 * t61 + t5 * t63 + (t8 * t65 + t18 * t67)
+        + (t58 * t71 + (t30 * t72 + t44 * t73));
+    let t78 = t76 * (g_34 - t77);
+    let t79 = t75 * t78;
+    let t80 = t2 * t3 + t5 * t6 + (t8 * t9 + t18 * t19)
+        + (t30 * t31 + t44 * t45 + (t58 * t59 + t78 * t79));
+    let t81 = g_33 - t80;
+    let t82 = 1.0 / t81;
+    let t83 = g_20 * t1;
+    let t84 = g_22 * t4;
+    let t85 = g_21 * t7;
+    let t86 = t17 * (g_19 - (t85 * t11 + (t83 * t13 + t84 * t15)));
+    let t87 = t29 * (g_18 - (t83 * t21 + t84 * t23 + (t85 * t25 + t86 * t27)));
+    let t88 = t43
+        * (g_17 - (t87 * t37 + (t83 * t38 + t84 * t39 + (t85 * t40 + t86 * t41))));
+    let t89 = t57
+        * (g_16 - (t88 * t51 + (t84 * t52 + t85 * t53 + (t86 * t54 + t87 * t55))));
+    let t90 = t83 * t61 + t84 * t63 + (t85 * t65 + t86 * t67)
+        + (t89 * t71 + (t87 * t72 + t88 * t73));
+    let t91 = t76 * (g_15 - t90);
+    let t92 = t83 * t3 + t84 * t6 + (t85 * t9 + t86 * t19)
+        + (t87 * t31 + t88 * t45 + (t89 * t59 + t91 * t79));
+    let t93 = t82 * (g_14 - t92);
+    let t94 = t81 * t93;
+    let t95 = g_30 * t1;
+    let t96 = g_32 * t4;
+    let t97 = g_31 * t7;
+    let t98 = t17 * (g_29 - (t97 * t11 + (t95 * t13 + t96 * t15)));
+    let t99 = t29 * (g_28 - (t95 * t21 + t96 * t23 + (t97 * t25 + t98 * t27)));
+    let t100 = t43 * (t99 * t37 + (t95 * t38 + t96 * t39 + (t97 * t40 + t98 * t41)));
+    let t101 = t57
+        * (g_26 - (t96 * t52 + t97 * t53 + (t98 * t54 + t99 * t55) - t100 * t51));
+    let t102 = t95 * t61 + t96 * t63 + (t97 * t65 + t98 * t67)
+        + (t101 * t71 + (t99 * t72 - t100 * t73));
+    let t103 = t76 * (g_25 - t102);
+    let t104 = t95 * t3 + t96 * t6 + (t97 * t9 + t98 * t19)
+        + (t99 * t31 - t100 * t45 + (t101 * t59 + t103 * t79));
+    let t105 = t82 * t104;
+    let t106 = t81 * t105;
+    let t107 = g_72 * t95;
+    let t108 = g_77 * t96;
+    let t109 = g_75 * t97;
+    let t110 = t16 * t98;
+    let t111 = t28 * t99;
+    let t112 = t42 * t100;
+    let t113 = t56 * t101;
+    let t114 = t75 * t103;
+    let t115 = t95 * t107 + t96 * t108 + (t97 * t109 + t98 * t110)
+        + (t99 * t111 + t100 * t112 + (t101 * t113 + t103 * t114));
+    let t116 = g_23 - (t105 * t106 + t115);
+    let t117 = 1.0 / t116;
+    let t118 = t83 * t107 + t84 * t108 + (t85 * t109 + t86 * t110)
+        + (t87 * t111 - t88 * t112 + (t89 * t113 + t91 * t114));
+    let t119 = t117 * (t93 * t106 - t118);
+    let t120 = t116 * t119;
+    let t121 = g_72 * t83;
+    let t122 = g_77 * t84;
+    let t123 = g_75 * t85;
+    let t124 = t16 * t86;
+    let t125 = t28 * t87;
+    let t126 = t42 * t88;
+    let t127 = t56 * t89;
+    let t128 = t75 * t91;
+    let t129 = t83 * t121 + t84 * t122 + (t85 * t123 + t86 * t124)
+        + (t87 * t125 + t88 * t126 + (t89 * t127 + t91 * t128));
+    let t130 = g_12 - (t93 * t94 + t119 * t120 + t129);
+    let t131 = 1.0 / t130;
+    let t132 = g_9 * t1;
+    let t133 = g_11 * t4;
+    let t134 = g_10 * t7;
+    let t135 = t17 * (g_8 - (t134 * t11 + (t132 * t13 + t133 * t15)));
+    let t136 = t29 * (g_7 - (t132 * t21 + t133 * t23 + (t134 * t25 + t135 * t27)));
+    let t137 = t43
+        * (g_6 - (t136 * t37 + (t132 * t38 + t133 * t39 + (t134 * t40 + t135 * t41))));
+    let t138 = t57
+        * (g_5 - (t137 * t51 + (t133 * t52 + t134 * t53 + (t135 * t54 + t136 * t55))));
+    let t139 = t132 * t61 + t133 * t63 + (t134 * t65 + t135 * t67)
+        + (t138 * t71 + (t136 * t72 + t137 * t73));
+    let t140 = t76 * (g_4 - t139);
+    let t141 = t132 * t3 + t133 * t6 + (t134 * t9 + t135 * t19)
+        + (t136 * t31 + t137 * t45 + (t138 * t59 + t140 * t79));
+    let t142 = t82 * (g_3 - t141);
+    let t143 = t132 * t107 + t133 * t108 + (t134 * t109 + t135 * t110)
+        + (t136 * t111 - t137 * t112 + (t138 * t113 + t140 * t114));
+    let t144 = t117 * (t142 * t106 - t143);
+    let t145 = t132 * t121 + t133 * t122 + (t134 * t123 + t135 * t124)
+        + (t136 * t125 + t137 * t126 + (t138 * t127 + t140 * t128));
+    let t146 = t131 * (t142 * t94 + t144 * t120 + t145);
+    let t147 = t132 * (g_72 * t132) + t133 * (g_77 * t133)
+        + (t134 * (g_75 * t134) + t135 * (t16 * t135))
+        + (t136 * (t28 * t136) + t137 * (t42 * t137)
+            + (t138 * (t56 * t138) + t140 * (t75 * t140)));
+    let t148 = g_0
+        - (t146 * (t130 * t146) + (t142 * (t81 * t142) + t144 * (t116 * t144)) + t147);
+    let t149 = b_8 - (b_10 * t10 + (b_9 * t12 + b_11 * t14));
+    let t150 = b_7 - (b_9 * t20 + b_11 * t22 + (b_10 * t24 + t26 * t149));
+    let t151 = b_6 - (t36 * t150 + (b_9 * t32 + b_11 * t33 + (b_10 * t34 + t35 * t149)));
+    let t152 = b_5
+        - (t50 * t151 + (b_11 * t46 + b_10 * t47 + (t48 * t149 + t49 * t150)));
+    let t153 = b_9 * t60 + b_11 * t62 + (b_10 * t64 + t66 * t149)
+        + (t70 * t152 + (t68 * t150 + t69 * t151));
+    let t154 = b_4 - t153;
+    let t155 = b_9 * t2 + b_11 * t5 + (b_10 * t8 + t18 * t149)
+        + (t30 * t150 + t44 * t151 + (t58 * t152 + t78 * t154));
+    let t156 = b_3 - t155;
+    let t157 = b_9 * t95 + b_11 * t96 + (b_10 * t97 + t98 * t149)
+        + (t99 * t150 - t100 * t151 + (t101 * t152 + t103 * t154));
+    let t158 = b_2 - (t157 - t105 * t156);
+    let t159 = b_9 * t83 + b_11 * t84 + (b_10 * t85 + t86 * t149)
+        + (t87 * t150 + t88 * t151 + (t89 * t152 + t91 * t154));
+    let t160 = b_1 - (t93 * t156 + t119 * t158 + t159);
+    let t161 = b_9 * t132 + b_11 * t133 + (b_10 * t134 + t135 * t149)
+        + (t136 * t150 + t137 * t151 + (t138 * t152 + t140 * t154));
+    let t162 = 1.0 / t148 * (b_0 - (t142 * t156 + t144 * t158 - t146 * t160 + t161));
+    x[0] = t162;
+    let t163 = t131 * t160 + t146 * t162;
+    x[1] = t163;
+    let t164 = t117 * t158 - (t119 * t163 + t144 * t162);
+    x[2] = t164;
+    let t165 = t82 * t156 - (t142 * t162 + (t93 * t163 - t105 * t164));
+    x[3] = t165;
+    let t166 = t76 * t154 - (t78 * t165 + t103 * t164 + (t91 * t163 + t140 * t162));
+    x[4] = t166;
+    let t167 = t57 * t152
+        - (t138 * t162 + (t70 * t166 + t58 * t165 + (t101 * t164 + t89 * t163)));
+    x[5] = t167;
+    let t168 = t43 * t151
+        - (t88 * t163 + t137 * t162
+            + (t50 * t167 + t69 * t166 + (t44 * t165 - t100 * t164)));
+    x[6] = t168;
+    let t169 = t36 * t168 + t49 * t167 + (t68 * t166 + t30 * t165)
+        + (t136 * t162 + (t99 * t164 + t87 * t163));
+    let t170 = t29 * t150 - t169;
+    x[7] = t170;
+    let t171 = t26 * t170 + t35 * t168 + (t48 * t167 + t66 * t166)
+        + (t18 * t165 + t98 * t164 + (t86 * t163 + t135 * t162));
+    let t172 = t17 * t149 - t171;
+    x[8] = t172;
+    let t173 = t12 * t172 + t20 * t170 + (t32 * t168 + t60 * t166)
+        + (t2 * t165 + t95 * t164 + (t83 * t163 + t132 * t162));
+    x[9] = b_9 * t1 - t173;
+    let t174 = t10 * t172 + t24 * t170 + (t34 * t168 + t47 * t167)
+        + (t64 * t166 + t8 * t165 + (t97 * t164 + t85 * t163));
+    x[10] = b_10 * t7 - (t134 * t162 + t174);
+    let t175 = t14 * t172 + t22 * t170 + (t33 * t168 + t46 * t167)
+        + (t62 * t166 + t5 * t165 + (t96 * t164 + t84 * t163));
+    x[11] = b_11 * t4 - (t133 * t162 + t175);
+    pivot[0] = g_72;
+    pivot[1] = g_77;
+    pivot[2] = g_75;
+    pivot[3] = t16;
+    pivot[4] = t28;
+    pivot[5] = t42;
+    pivot[6] = t56;
+    pivot[7] = t75;
+    pivot[8] = t81;
+    pivot[9] = t116;
+    pivot[10] = t130;
+    pivot[11] = t148;
 }

@@ -72,6 +72,9 @@
 //! | `bodies` | 941 | 265 | 95 | 152 | 0 | 0 | 18 | 0 | 72 |
 //! | `accelerations` | 2716 | 528 | 197 | 313 | 0 | 0 | 18 | 0 | 127 |
 //! | `energy_momentum` | 3809 | 424 | 162 | 243 | 0 | 1 | 18 | 0 | 107 |
+//!
+//! `solve` (sparse LDLᵀ, 77 of 105 strict-upper entries of G nonzero, 82 in L): 1163 ops
+//! (482 add, 666 mul, 15 div; 232 lets) against 1780 for a dense LDLᵀ of the same size.
 
 /// Number of torso elements.
 pub const N_TORSO: usize = 2;
@@ -129,6 +132,13 @@ pub const PARAMETER_NAMES: [&str; NP] = [
     "d_h",
     "g",
 ];
+/// The order in which `solve` eliminates the coordinates (pivot k is coordinate
+/// `SOLVE_ORDER[k]`): minimum degree on G's structural pattern.
+pub const SOLVE_ORDER: [usize; NQ] = [6, 8, 7, 12, 14, 13, 11, 10, 9, 5, 4, 3, 2, 1, 0];
+/// Structurally nonzero entries of G's strict upper triangle.
+pub const G_NONZEROS: usize = 77;
+/// Structurally nonzero entries of the factor L below its diagonal (fill included).
+pub const L_NONZEROS: usize = 82;
 /// Where each joint's vector and Jacobian sit in the outputs of `joint_vectors`.
 pub const JOINT_VECTORS: [crate::kernel::JointVectorLayout; 2] = [
     crate::kernel::JointVectorLayout {
@@ -165,6 +175,8 @@ impl crate::kernel::Kernel for Torso2 {
     const PARAMETER_NAMES: &'static [&'static str] = &PARAMETER_NAMES;
     const JOINT_VECTORS: &'static [crate::kernel::JointVectorLayout] = &JOINT_VECTORS;
     const DYNAMICS_OPS: crate::kernel::OpCounts = DYNAMICS_OPS;
+    const SOLVE_OPS: crate::kernel::OpCounts = SOLVE_OPS;
+    const SOLVE_ORDER: &'static [usize] = &SOLVE_ORDER;
     fn derived(p: &[f64], d: &mut [f64]) {
         use crate::kernel::{fixed, fixed_mut};
         derived(fixed(p), fixed_mut(d));
@@ -179,6 +191,10 @@ impl crate::kernel::Kernel for Torso2 {
     ) {
         use crate::kernel::{fixed, fixed_mut};
         dynamics(fixed(q), fixed(qd), fixed(p), fixed(d), fixed_mut(g), fixed_mut(f));
+    }
+    fn solve(g: &[f64], b: &[f64], x: &mut [f64], pivot: &mut [f64]) {
+        use crate::kernel::{fixed, fixed_mut};
+        solve(fixed(g), fixed(b), fixed_mut(x), fixed_mut(pivot));
     }
     fn joint_vectors(q: &[f64], p: &[f64], d: &[f64], v: &mut [f64], jac: &mut [f64]) {
         use crate::kernel::{fixed, fixed_mut};
@@ -1627,4 +1643,454 @@ pub fn energy_momentum(
     let t89 = x_1 * t77 - y_1 * t74 + (t3 * t5 - s_theta_1 * t2 + t6 * t8)
         + (t86 * t78 - t83 * t75 + (t19 * t41 - s_theta_2 * t40 + t24 * t42));
     out[7] = t89 + (t46 * t48 - s_theta_h * t45 + t49 * t51 + (t88 * t79 - t85 * t76));
+}
+pub const SOLVE_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
+    add: 482,
+    mul: 666,
+    div: 15,
+    neg: 0,
+    trig: 0,
+    sqrt: 0,
+};
+/// `x = G⁻¹ b` for a G with this model's structural zeros (packed upper triangle,
+/// as `dynamics` writes it), by LDLᵀ in the elimination order `SOLVE_ORDER`. `pivot[k]`
+/// is the k-th pivot (of coordinate `SOLVE_ORDER[k]`): G is positive definite exactly
+/// when every pivot is positive, which the caller checks.
+///
+/// # Operation counts
+///
+/// | | add | mul | div | neg | trig | sqrt | total |
+/// |---|---|---|---|---|---|---|---|
+/// | before CSE | 12708305474 | 50833229807 | 25416616133 | 0 | 0 | 0 | 88958151414 |
+/// | after CSE | 482 | 666 | 15 | 0 | 0 | 0 | 1163 |
+///
+/// 232 `let` statements.
+pub fn solve(g: &[f64; 120], b: &[f64; 15], x: &mut [f64; 15], pivot: &mut [f64; 15]) {
+    let g_0 = g[0];
+    let g_3 = g[3];
+    let g_4 = g[4];
+    let g_5 = g[5];
+    let g_6 = g[6];
+    let g_7 = g[7];
+    let g_8 = g[8];
+    let g_9 = g[9];
+    let g_10 = g[10];
+    let g_11 = g[11];
+    let g_12 = g[12];
+    let g_13 = g[13];
+    let g_14 = g[14];
+    let g_15 = g[15];
+    let g_17 = g[17];
+    let g_18 = g[18];
+    let g_19 = g[19];
+    let g_20 = g[20];
+    let g_21 = g[21];
+    let g_22 = g[22];
+    let g_23 = g[23];
+    let g_24 = g[24];
+    let g_25 = g[25];
+    let g_26 = g[26];
+    let g_27 = g[27];
+    let g_28 = g[28];
+    let g_29 = g[29];
+    let g_31 = g[31];
+    let g_32 = g[32];
+    let g_34 = g[34];
+    let g_35 = g[35];
+    let g_37 = g[37];
+    let g_38 = g[38];
+    let g_39 = g[39];
+    let g_40 = g[40];
+    let g_41 = g[41];
+    let g_42 = g[42];
+    let g_43 = g[43];
+    let g_44 = g[44];
+    let g_45 = g[45];
+    let g_46 = g[46];
+    let g_47 = g[47];
+    let g_48 = g[48];
+    let g_49 = g[49];
+    let g_50 = g[50];
+    let g_51 = g[51];
+    let g_52 = g[52];
+    let g_53 = g[53];
+    let g_54 = g[54];
+    let g_55 = g[55];
+    let g_56 = g[56];
+    let g_57 = g[57];
+    let g_58 = g[58];
+    let g_59 = g[59];
+    let g_60 = g[60];
+    let g_61 = g[61];
+    let g_62 = g[62];
+    let g_63 = g[63];
+    let g_64 = g[64];
+    let g_65 = g[65];
+    let g_66 = g[66];
+    let g_67 = g[67];
+    let g_68 = g[68];
+    let g_69 = g[69];
+    let g_70 = g[70];
+    let g_71 = g[71];
+    let g_73 = g[73];
+    let g_74 = g[74];
+    let g_75 = g[75];
+    let g_76 = g[76];
+    let g_77 = g[77];
+    let g_84 = g[84];
+    let g_85 = g[85];
+    let g_92 = g[92];
+    let g_99 = g[99];
+    let g_100 = g[100];
+    let g_101 = g[101];
+    let g_102 = g[102];
+    let g_103 = g[103];
+    let g_104 = g[104];
+    let g_105 = g[105];
+    let g_106 = g[106];
+    let g_107 = g[107];
+    let g_108 = g[108];
+    let g_109 = g[109];
+    let g_110 = g[110];
+    let g_111 = g[111];
+    let g_112 = g[112];
+    let g_113 = g[113];
+    let g_114 = g[114];
+    let g_117 = g[117];
+    let g_119 = g[119];
+    let b_0 = b[0];
+    let b_1 = b[1];
+    let b_2 = b[2];
+    let b_3 = b[3];
+    let b_4 = b[4];
+    let b_5 = b[5];
+    let b_6 = b[6];
+    let b_7 = b[7];
+    let b_8 = b[8];
+    let b_9 = b[9];
+    let b_10 = b[10];
+    let b_11 = b[11];
+    let b_12 = b[12];
+    let b_13 = b[13];
+    let b_14 = b[14];
+    let t1 = 1.0 / g_75;
+    let t2 = g_6 * t1;
+    let t3 = g_77 * t1;
+    let t4 = g_75 * t3;
+    let t5 = g_92 - t3 * t4;
+    let t6 = 1.0 / t5;
+    let t7 = t6 * (g_8 - t2 * t4);
+    let t8 = g_76 * t1;
+    let t9 = g_75 * t8;
+    let t10 = t6 * (g_85 - t8 * t4);
+    let t11 = t5 * t10;
+    let t12 = g_84 - (t8 * t9 + t10 * t11);
+    let t13 = 1.0 / t12;
+    let t14 = t13 * (g_7 - (t2 * t9 + t7 * t11));
+    let t15 = 1.0 / g_114;
+    let t16 = g_12 * t15;
+    let t17 = 1.0 / g_119;
+    let t18 = g_14 * t17;
+    let t19 = 1.0 / g_117;
+    let t20 = g_13 * t19;
+    let t21 = g_112 * t19;
+    let t22 = g_117 * t21;
+    let t23 = g_111 * t15;
+    let t24 = g_114 * t23;
+    let t25 = g_113 * t17;
+    let t26 = g_119 * t25;
+    let t27 = g_110 - (t21 * t22 + (t23 * t24 + t25 * t26));
+    let t28 = 1.0 / t27;
+    let t29 = t28 * (g_11 - (t20 * t22 + (t16 * t24 + t18 * t26)));
+    let t30 = g_107 * t15;
+    let t31 = g_114 * t30;
+    let t32 = g_109 * t17;
+    let t33 = g_119 * t32;
+    let t34 = g_108 * t19;
+    let t35 = g_117 * t34;
+    let t36 = t28 * (g_106 - (t34 * t22 + (t30 * t24 + t32 * t26)));
+    let t37 = t27 * t36;
+    let t38 = g_105 - (t30 * t31 + t32 * t33 + (t34 * t35 + t36 * t37));
+    let t39 = 1.0 / t38;
+    let t40 = t39 * (g_10 - (t16 * t31 + t18 * t33 + (t20 * t35 + t29 * t37)));
+    let t41 = t2 * (g_75 * t2) + t7 * (t5 * t7)
+        + (t14 * (t12 * t14) + t16 * (g_114 * t16))
+        + (t18 * (g_119 * t18) + t20 * (g_117 * t20)
+            + (t29 * (t27 * t29) + t40 * (t38 * t40)));
+    let t42 = g_102 * t15;
+    let t43 = g_104 * t17;
+    let t44 = g_103 * t19;
+    let t45 = t28 * (g_101 - (t44 * t22 + (t42 * t24 + t43 * t26)));
+    let t46 = t39 * (g_100 - (t42 * t31 + t43 * t33 + (t44 * t35 + t45 * t37)));
+    let t47 = t38 * t46;
+    let t48 = g_114 * t42;
+    let t49 = g_119 * t43;
+    let t50 = g_117 * t44;
+    let t51 = t27 * t45;
+    let t52 = g_99 - (t46 * t47 + (t42 * t48 + t43 * t49 + (t44 * t50 + t45 * t51)));
+    let t53 = 1.0 / t52;
+    let t54 = g_62 * t15;
+    let t55 = g_64 * t17;
+    let t56 = g_63 * t19;
+    let t57 = t28 * (g_61 - (t56 * t22 + (t54 * t24 + t55 * t26)));
+    let t58 = t39 * (g_60 - (t54 * t31 + t55 * t33 + (t56 * t35 + t57 * t37)));
+    let t59 = t53
+        * (g_59 - (t58 * t47 + (t54 * t48 + t55 * t49 + (t56 * t50 + t57 * t51))));
+    let t60 = t52 * t59;
+    let t61 = g_66 * t1;
+    let t62 = g_75 * t61;
+    let t63 = t6 * (g_68 - t61 * t4);
+    let t64 = t5 * t63;
+    let t65 = t13 * (g_67 - (t61 * t9 + t63 * t11));
+    let t66 = t12 * t65;
+    let t67 = g_74 * t17;
+    let t68 = g_119 * t67;
+    let t69 = g_73 * t19;
+    let t70 = g_117 * t69;
+    let t71 = t28 * (g_71 - (t67 * t26 + t69 * t22));
+    let t72 = t27 * t71;
+    let t73 = t39 * (g_70 - (t71 * t37 + (t67 * t33 + t69 * t35)));
+    let t74 = t38 * t73;
+    let t75 = t53 * (g_69 - (t67 * t49 + t69 * t50 + (t71 * t51 + t73 * t47)));
+    let t76 = t52 * t75;
+    let t77 = t61 * t62 + t63 * t64 + (t65 * t66 + t67 * t68)
+        + (t69 * t70 + t71 * t72 + (t73 * t74 + t75 * t76));
+    let t78 = g_65 - t77;
+    let t79 = 1.0 / t78;
+    let t80 = g_56 * t1;
+    let t81 = t6 * (g_58 - t80 * t4);
+    let t82 = t13 * (g_57 - (t80 * t9 + t81 * t11));
+    let t83 = t80 * t62 + t81 * t64 + (t82 * t66 + t55 * t68)
+        + (t56 * t70 + t57 * t72 + (t58 * t74 + t59 * t76));
+    let t84 = t79 * (g_55 - t83);
+    let t85 = t78 * t84;
+    let t86 = g_75 * t80;
+    let t87 = t5 * t81;
+    let t88 = t12 * t82;
+    let t89 = g_114 * t54;
+    let t90 = g_119 * t55;
+    let t91 = g_117 * t56;
+    let t92 = t27 * t57;
+    let t93 = t38 * t58;
+    let t94 = t80 * t86 + t81 * t87 + (t82 * t88 + t54 * t89)
+        + (t55 * t90 + t56 * t91 + (t57 * t92 + t58 * t93));
+    let t95 = g_54 - (t59 * t60 + t84 * t85 + t94);
+    let t96 = 1.0 / t95;
+    let t97 = g_51 * t15;
+    let t98 = g_53 * t17;
+    let t99 = g_52 * t19;
+    let t100 = t28 * (g_50 - (t99 * t22 + (t97 * t24 + t98 * t26)));
+    let t101 = t39 * (g_49 - (t97 * t31 + t98 * t33 + (t99 * t35 + t100 * t37)));
+    let t102 = t53
+        * (g_48 - (t101 * t47 + (t97 * t48 + t98 * t49 + (t99 * t50 + t100 * t51))));
+    let t103 = g_45 * t1;
+    let t104 = t6 * (g_47 - t103 * t4);
+    let t105 = t13 * (g_46 - (t103 * t9 + t104 * t11));
+    let t106 = t103 * t62 + t104 * t64 + (t105 * t66 + t98 * t68)
+        + (t99 * t70 + t100 * t72 + (t101 * t74 + t102 * t76));
+    let t107 = t79 * (g_44 - t106);
+    let t108 = t103 * t86 + t104 * t87 + (t105 * t88 + t97 * t89)
+        + (t98 * t90 + t99 * t91 + (t100 * t92 + t101 * t93));
+    let t109 = t96 * (g_43 - (t102 * t60 + t107 * t85 + t108));
+    let t110 = t95 * t109;
+    let t111 = t52 * t102;
+    let t112 = t78 * t107;
+    let t113 = g_75 * t103;
+    let t114 = t5 * t104;
+    let t115 = t12 * t105;
+    let t116 = g_114 * t97;
+    let t117 = g_119 * t98;
+    let t118 = g_117 * t99;
+    let t119 = t27 * t100;
+    let t120 = t38 * t101;
+    let t121 = t103 * t113 + t104 * t114 + (t105 * t115 + t97 * t116)
+        + (t98 * t117 + t99 * t118 + (t100 * t119 + t101 * t120));
+    let t122 = g_42 - (t109 * t110 + (t102 * t111 + t107 * t112) + t121);
+    let t123 = 1.0 / t122;
+    let t124 = g_35 * t6;
+    let t125 = t13 * (g_34 - t124 * t11);
+    let t126 = g_41 * t17;
+    let t127 = g_40 * t19;
+    let t128 = g_39 * t15;
+    let t129 = t28 * (g_38 - (t127 * t22 + (t128 * t24 + t126 * t26)));
+    let t130 = t39 * (g_37 - (t128 * t31 + t126 * t33 + (t127 * t35 + t129 * t37)));
+    let t131 = t53
+        * (t130 * t47 + (t128 * t48 + t126 * t49 + (t127 * t50 + t129 * t51)));
+    let t132 = t124 * t64 + t125 * t66 + (t126 * t68 + t127 * t70)
+        + (t129 * t72 + t130 * t74 - t131 * t76);
+    let t133 = t79 * (g_32 - t132);
+    let t134 = t124 * t87 + t125 * t88 + (t128 * t89 + t126 * t90)
+        + (t127 * t91 + t129 * t92 + (t130 * t93 - t131 * t60));
+    let t135 = t96 * (g_31 - (t133 * t85 + t134));
+    let t136 = t124 * t114 + t125 * t115 + (t128 * t116 + t126 * t117)
+        + (t127 * t118 + t129 * t119 + (t130 * t120 - t131 * t111));
+    let t137 = t123 * (t133 * t112 + t135 * t110 + t136);
+    let t138 = t122 * t137;
+    let t139 = t78 * t133;
+    let t140 = t95 * t135;
+    let t141 = t5 * t124;
+    let t142 = t12 * t125;
+    let t143 = g_114 * t128;
+    let t144 = g_119 * t126;
+    let t145 = g_117 * t127;
+    let t146 = t27 * t129;
+    let t147 = t38 * t130;
+    let t148 = t52 * t131;
+    let t149 = t124 * t141 + t125 * t142 + (t128 * t143 + t126 * t144)
+        + (t127 * t145 + t129 * t146 + (t130 * t147 + t131 * t148));
+    let t150 = g_29 - (t137 * t138 + (t133 * t139 + t135 * t140) + t149);
+    let t151 = 1.0 / t150;
+    let t152 = t53
+        * (g_9 - (t40 * t47 + (t16 * t48 + t18 * t49 + (t20 * t50 + t29 * t51))));
+    let t153 = t2 * t62 + t7 * t64 + (t14 * t66 + t18 * t68)
+        + (t20 * t70 + t29 * t72 + (t40 * t74 + t152 * t76));
+    let t154 = t79 * (g_5 - t153);
+    let t155 = t2 * t86 + t7 * t87 + (t14 * t88 + t16 * t89)
+        + (t18 * t90 + t20 * t91 + (t29 * t92 + t40 * t93));
+    let t156 = t96 * (g_4 - (t152 * t60 + t154 * t85 + t155));
+    let t157 = t2 * t113 + t7 * t114 + (t14 * t115 + t16 * t116)
+        + (t18 * t117 + t20 * t118 + (t29 * t119 + t40 * t120));
+    let t158 = t123 * (g_3 - (t156 * t110 + (t152 * t111 + t154 * t112) + t157));
+    let t159 = t7 * t141 + t14 * t142 + (t16 * t143 + t18 * t144)
+        + (t20 * t145 + t29 * t146 + (t40 * t147 - t152 * t148));
+    let t160 = t151 * (t154 * t139 + t156 * t140 - t158 * t138 + t159);
+    let t161 = g_20 * t1;
+    let t162 = g_75 * t161;
+    let t163 = t6 * (g_22 - t161 * t4);
+    let t164 = t5 * t163;
+    let t165 = t13 * (g_21 - (t161 * t9 + t163 * t11));
+    let t166 = t12 * t165;
+    let t167 = g_26 * t15;
+    let t168 = g_114 * t167;
+    let t169 = g_28 * t17;
+    let t170 = g_119 * t169;
+    let t171 = g_27 * t19;
+    let t172 = g_117 * t171;
+    let t173 = t28 * (g_25 - (t171 * t22 + (t167 * t24 + t169 * t26)));
+    let t174 = t27 * t173;
+    let t175 = t39 * (g_24 - (t167 * t31 + t169 * t33 + (t171 * t35 + t173 * t37)));
+    let t176 = t38 * t175;
+    let t177 = t161 * t162 + t163 * t164 + (t165 * t166 + t167 * t168)
+        + (t169 * t170 + t171 * t172 + (t173 * t174 + t175 * t176));
+    let t178 = t53
+        * (g_23 - (t175 * t47 + (t167 * t48 + t169 * t49 + (t171 * t50 + t173 * t51))));
+    let t179 = t161 * t62 + t163 * t64 + (t165 * t66 + t169 * t68)
+        + (t171 * t70 + t173 * t72 + (t175 * t74 + t178 * t76));
+    let t180 = t79 * (g_19 - t179);
+    let t181 = t161 * t86 + t163 * t87 + (t165 * t88 + t167 * t89)
+        + (t169 * t90 + t171 * t91 + (t173 * t92 + t175 * t93));
+    let t182 = t96 * (g_18 - (t178 * t60 + t180 * t85 + t181));
+    let t183 = t161 * t113 + t163 * t114 + (t165 * t115 + t167 * t116)
+        + (t169 * t117 + t171 * t118 + (t173 * t119 + t175 * t120));
+    let t184 = t123 * (g_17 - (t182 * t110 + (t178 * t111 + t180 * t112) + t183));
+    let t185 = t163 * t141 + t165 * t142 + (t167 * t143 + t169 * t144)
+        + (t171 * t145 + t173 * t146 + (t175 * t147 - t178 * t148));
+    let t186 = t151 * (t180 * t139 + t182 * t140 - t184 * t138 + t185);
+    let t187 = t150 * t186;
+    let t188 = t52 * t178;
+    let t189 = t78 * t180;
+    let t190 = t95 * t182;
+    let t191 = t122 * t184;
+    let t192 = g_15
+        - (t177
+            + (t186 * t187 + (t178 * t188 + t180 * t189 + (t182 * t190 + t184 * t191))));
+    let t193 = 1.0 / t192;
+    let t194 = t2 * t162 + t7 * t164 + (t14 * t166 + t16 * t168)
+        + (t18 * t170 + t20 * t172 + (t29 * t174 + t40 * t176));
+    let t195 = t193
+        * (t194
+            + (t160 * t187 + (t152 * t188 + t154 * t189 + (t156 * t190 + t158 * t191))));
+    let t196 = t160 * (t150 * t160) + t195 * (t192 * t195)
+        + (t152 * (t52 * t152) + t154 * (t78 * t154)
+            + (t156 * (t95 * t156) + t158 * (t122 * t158)));
+    let t197 = g_0 - (t41 + t196);
+    let t198 = b_8 - b_6 * t3;
+    let t199 = b_7 - (b_6 * t8 + t10 * t198);
+    let t200 = b_11 - (b_13 * t21 + (b_12 * t23 + b_14 * t25));
+    let t201 = b_10 - (b_12 * t30 + b_14 * t32 + (b_13 * t34 + t36 * t200));
+    let t202 = b_6 * t2 + t7 * t198 + (t14 * t199 + b_12 * t16)
+        + (b_14 * t18 + b_13 * t20 + (t29 * t200 + t40 * t201));
+    let t203 = b_9
+        - (t46 * t201 + (b_12 * t42 + b_14 * t43 + (b_13 * t44 + t45 * t200)));
+    let t204 = b_6 * t61 + t63 * t198 + (t65 * t199 + b_14 * t67)
+        + (b_13 * t69 + t71 * t200 + (t73 * t201 + t75 * t203));
+    let t205 = b_5 - t204;
+    let t206 = b_6 * t80 + t81 * t198 + (t82 * t199 + b_12 * t54)
+        + (b_14 * t55 + b_13 * t56 + (t57 * t200 + t58 * t201));
+    let t207 = b_4 - (t59 * t203 + t84 * t205 + t206);
+    let t208 = b_6 * t103 + t104 * t198 + (t105 * t199 + b_12 * t97)
+        + (b_14 * t98 + b_13 * t99 + (t100 * t200 + t101 * t201));
+    let t209 = b_3 - (t109 * t207 + (t102 * t203 + t107 * t205) + t208);
+    let t210 = t124 * t198 + t125 * t199 + (b_12 * t128 + b_14 * t126)
+        + (b_13 * t127 + t129 * t200 + (t130 * t201 - t131 * t203));
+    let t211 = b_2 - (t133 * t205 + t135 * t207 - t137 * t209 + t210);
+    let t212 = b_6 * t161 + t163 * t198 + (t165 * t199 + b_12 * t167)
+        + (b_14 * t169 + b_13 * t171 + (t173 * t200 + t175 * t201));
+    let t213 = b_1
+        - (t212
+            + (t178 * t203 + t180 * t205 + (t182 * t207 + t184 * t209) - t186 * t211));
+    let t214 = b_0
+        - (t202
+            + (t152 * t203 + t154 * t205 + (t156 * t207 + t158 * t209)
+                - (t160 * t211 + t195 * t213)));
+    let t215 = 1.0 / t197 * t214;
+    x[0] = t215;
+    let t216 = t193 * t213 + t195 * t215;
+    x[1] = t216;
+    let t217 = t151 * t211 + (t186 * t216 + t160 * t215);
+    x[2] = t217;
+    let t218 = t123 * t209 - (t158 * t215 + (t184 * t216 - t137 * t217));
+    x[3] = t218;
+    let t219 = t96 * t207 - (t109 * t218 + t135 * t217 + (t182 * t216 + t156 * t215));
+    x[4] = t219;
+    let t220 = t79 * t205
+        - (t154 * t215 + (t84 * t219 + t107 * t218 + (t133 * t217 + t180 * t216)));
+    x[5] = t220;
+    let t221 = t13 * t199
+        - (t165 * t216 + t14 * t215
+            + (t65 * t220 + t82 * t219 + (t105 * t218 + t125 * t217)));
+    let t222 = t10 * t221 + t63 * t220 + (t81 * t219 + t104 * t218)
+        + (t7 * t215 + (t124 * t217 + t163 * t216));
+    let t223 = t6 * t198 - t222;
+    let t224 = t3 * t223 + t8 * t221 + (t61 * t220 + t80 * t219)
+        + (t2 * t215 + (t103 * t218 + t161 * t216));
+    x[6] = b_6 * t1 - t224;
+    x[7] = t221;
+    x[8] = t223;
+    let t225 = t53 * t203
+        - (t178 * t216 + t152 * t215
+            + (t75 * t220 + t59 * t219 + (t102 * t218 - t131 * t217)));
+    x[9] = t225;
+    let t226 = t46 * t225 + t73 * t220 + (t58 * t219 + t101 * t218)
+        + (t40 * t215 + (t130 * t217 + t175 * t216));
+    let t227 = t39 * t201 - t226;
+    x[10] = t227;
+    let t228 = t36 * t227 + t45 * t225 + (t71 * t220 + t57 * t219)
+        + (t100 * t218 + t129 * t217 + (t173 * t216 + t29 * t215));
+    let t229 = t28 * t200 - t228;
+    x[11] = t229;
+    let t230 = t23 * t229 + t30 * t227 + (t42 * t225 + t54 * t219)
+        + (t97 * t218 + t128 * t217 + (t167 * t216 + t16 * t215));
+    x[12] = b_12 * t15 - t230;
+    let t231 = t21 * t229 + t34 * t227 + (t44 * t225 + t69 * t220)
+        + (t56 * t219 + t99 * t218 + (t127 * t217 + t171 * t216));
+    x[13] = b_13 * t19 - (t20 * t215 + t231);
+    let t232 = t25 * t229 + t32 * t227 + (t43 * t225 + t67 * t220)
+        + (t55 * t219 + t98 * t218 + (t126 * t217 + t169 * t216));
+    x[14] = b_14 * t17 - (t18 * t215 + t232);
+    pivot[0] = g_75;
+    pivot[1] = t5;
+    pivot[2] = t12;
+    pivot[3] = g_114;
+    pivot[4] = g_119;
+    pivot[5] = g_117;
+    pivot[6] = t27;
+    pivot[7] = t38;
+    pivot[8] = t52;
+    pivot[9] = t78;
+    pivot[10] = t95;
+    pivot[11] = t122;
+    pivot[12] = t150;
+    pivot[13] = t192;
+    pivot[14] = t197;
 }

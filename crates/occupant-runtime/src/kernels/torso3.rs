@@ -82,6 +82,9 @@
 //! | `bodies` | 1558 | 366 | 134 | 208 | 0 | 0 | 24 | 0 | 108 |
 //! | `accelerations` | 4453 | 714 | 267 | 423 | 0 | 0 | 24 | 0 | 177 |
 //! | `energy_momentum` | 6187 | 580 | 226 | 329 | 0 | 1 | 24 | 0 | 160 |
+//!
+//! `solve` (sparse LDLᵀ, 106 of 153 strict-upper entries of G nonzero, 111 in L): 1649 ops
+//! (693 add, 938 mul, 18 div; 307 lets) against 2892 for a dense LDLᵀ of the same size.
 
 /// Number of torso elements.
 pub const N_TORSO: usize = 3;
@@ -148,6 +151,15 @@ pub const PARAMETER_NAMES: [&str; NP] = [
     "d_h",
     "g",
 ];
+/// The order in which `solve` eliminates the coordinates (pivot k is coordinate
+/// `SOLVE_ORDER[k]`): minimum degree on G's structural pattern.
+pub const SOLVE_ORDER: [usize; NQ] = [
+    15, 17, 16, 14, 13, 12, 9, 6, 11, 10, 8, 7, 5, 4, 3, 2, 1, 0,
+];
+/// Structurally nonzero entries of G's strict upper triangle.
+pub const G_NONZEROS: usize = 106;
+/// Structurally nonzero entries of the factor L below its diagonal (fill included).
+pub const L_NONZEROS: usize = 111;
 /// Where each joint's vector and Jacobian sit in the outputs of `joint_vectors`.
 pub const JOINT_VECTORS: [crate::kernel::JointVectorLayout; 3] = [
     crate::kernel::JointVectorLayout {
@@ -193,6 +205,8 @@ impl crate::kernel::Kernel for Torso3 {
     const PARAMETER_NAMES: &'static [&'static str] = &PARAMETER_NAMES;
     const JOINT_VECTORS: &'static [crate::kernel::JointVectorLayout] = &JOINT_VECTORS;
     const DYNAMICS_OPS: crate::kernel::OpCounts = DYNAMICS_OPS;
+    const SOLVE_OPS: crate::kernel::OpCounts = SOLVE_OPS;
+    const SOLVE_ORDER: &'static [usize] = &SOLVE_ORDER;
     fn derived(p: &[f64], d: &mut [f64]) {
         use crate::kernel::{fixed, fixed_mut};
         derived(fixed(p), fixed_mut(d));
@@ -207,6 +221,10 @@ impl crate::kernel::Kernel for Torso3 {
     ) {
         use crate::kernel::{fixed, fixed_mut};
         dynamics(fixed(q), fixed(qd), fixed(p), fixed(d), fixed_mut(g), fixed_mut(f));
+    }
+    fn solve(g: &[f64], b: &[f64], x: &mut [f64], pivot: &mut [f64]) {
+        use crate::kernel::{fixed, fixed_mut};
+        solve(fixed(g), fixed(b), fixed_mut(x), fixed_mut(pivot));
     }
     fn joint_vectors(q: &[f64], p: &[f64], d: &[f64], v: &mut [f64], jac: &mut [f64]) {
         use crate::kernel::{fixed, fixed_mut};
@@ -2102,4 +2120,609 @@ pub fn energy_momentum(
         + (t53 * t55 - s_theta_3 * t52 + t56 * t58 + (t132 * t115 - t125 * t111))
         + (t78 * t80 - s_theta_h * t77 + t81 * t83 + (t133 * t116 - t126 * t112));
     out[7] = t136;
+}
+pub const SOLVE_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
+    add: 693,
+    mul: 938,
+    div: 18,
+    neg: 0,
+    trig: 0,
+    sqrt: 0,
+};
+/// `x = G⁻¹ b` for a G with this model's structural zeros (packed upper triangle,
+/// as `dynamics` writes it), by LDLᵀ in the elimination order `SOLVE_ORDER`. `pivot[k]`
+/// is the k-th pivot (of coordinate `SOLVE_ORDER[k]`): G is positive definite exactly
+/// when every pivot is positive, which the caller checks.
+///
+/// # Operation counts
+///
+/// | | add | mul | div | neg | trig | sqrt | total |
+/// |---|---|---|---|---|---|---|---|
+/// | before CSE | 430930219696 | 1723706508925 | 861853257480 | 0 | 0 | 0 | 3016489986101 |
+/// | after CSE | 693 | 938 | 18 | 0 | 0 | 0 | 1649 |
+///
+/// 307 `let` statements.
+pub fn solve(g: &[f64; 171], b: &[f64; 18], x: &mut [f64; 18], pivot: &mut [f64; 18]) {
+    let g_0 = g[0];
+    let g_3 = g[3];
+    let g_4 = g[4];
+    let g_5 = g[5];
+    let g_6 = g[6];
+    let g_7 = g[7];
+    let g_8 = g[8];
+    let g_9 = g[9];
+    let g_10 = g[10];
+    let g_11 = g[11];
+    let g_12 = g[12];
+    let g_13 = g[13];
+    let g_14 = g[14];
+    let g_15 = g[15];
+    let g_16 = g[16];
+    let g_17 = g[17];
+    let g_18 = g[18];
+    let g_20 = g[20];
+    let g_21 = g[21];
+    let g_22 = g[22];
+    let g_23 = g[23];
+    let g_24 = g[24];
+    let g_25 = g[25];
+    let g_26 = g[26];
+    let g_27 = g[27];
+    let g_28 = g[28];
+    let g_29 = g[29];
+    let g_30 = g[30];
+    let g_31 = g[31];
+    let g_32 = g[32];
+    let g_33 = g[33];
+    let g_34 = g[34];
+    let g_35 = g[35];
+    let g_37 = g[37];
+    let g_38 = g[38];
+    let g_40 = g[40];
+    let g_41 = g[41];
+    let g_43 = g[43];
+    let g_44 = g[44];
+    let g_46 = g[46];
+    let g_47 = g[47];
+    let g_48 = g[48];
+    let g_49 = g[49];
+    let g_50 = g[50];
+    let g_51 = g[51];
+    let g_52 = g[52];
+    let g_53 = g[53];
+    let g_54 = g[54];
+    let g_55 = g[55];
+    let g_56 = g[56];
+    let g_57 = g[57];
+    let g_58 = g[58];
+    let g_59 = g[59];
+    let g_60 = g[60];
+    let g_61 = g[61];
+    let g_62 = g[62];
+    let g_63 = g[63];
+    let g_64 = g[64];
+    let g_65 = g[65];
+    let g_66 = g[66];
+    let g_67 = g[67];
+    let g_68 = g[68];
+    let g_69 = g[69];
+    let g_70 = g[70];
+    let g_71 = g[71];
+    let g_72 = g[72];
+    let g_73 = g[73];
+    let g_74 = g[74];
+    let g_75 = g[75];
+    let g_76 = g[76];
+    let g_77 = g[77];
+    let g_78 = g[78];
+    let g_79 = g[79];
+    let g_80 = g[80];
+    let g_81 = g[81];
+    let g_82 = g[82];
+    let g_83 = g[83];
+    let g_84 = g[84];
+    let g_85 = g[85];
+    let g_86 = g[86];
+    let g_87 = g[87];
+    let g_88 = g[88];
+    let g_89 = g[89];
+    let g_91 = g[91];
+    let g_92 = g[92];
+    let g_93 = g[93];
+    let g_94 = g[94];
+    let g_95 = g[95];
+    let g_96 = g[96];
+    let g_97 = g[97];
+    let g_98 = g[98];
+    let g_105 = g[105];
+    let g_106 = g[106];
+    let g_107 = g[107];
+    let g_108 = g[108];
+    let g_109 = g[109];
+    let g_116 = g[116];
+    let g_117 = g[117];
+    let g_118 = g[118];
+    let g_119 = g[119];
+    let g_126 = g[126];
+    let g_127 = g[127];
+    let g_128 = g[128];
+    let g_135 = g[135];
+    let g_136 = g[136];
+    let g_143 = g[143];
+    let g_150 = g[150];
+    let g_151 = g[151];
+    let g_152 = g[152];
+    let g_153 = g[153];
+    let g_154 = g[154];
+    let g_155 = g[155];
+    let g_156 = g[156];
+    let g_157 = g[157];
+    let g_158 = g[158];
+    let g_159 = g[159];
+    let g_160 = g[160];
+    let g_161 = g[161];
+    let g_162 = g[162];
+    let g_163 = g[163];
+    let g_164 = g[164];
+    let g_165 = g[165];
+    let g_168 = g[168];
+    let g_170 = g[170];
+    let b_0 = b[0];
+    let b_1 = b[1];
+    let b_2 = b[2];
+    let b_3 = b[3];
+    let b_4 = b[4];
+    let b_5 = b[5];
+    let b_6 = b[6];
+    let b_7 = b[7];
+    let b_8 = b[8];
+    let b_9 = b[9];
+    let b_10 = b[10];
+    let b_11 = b[11];
+    let b_12 = b[12];
+    let b_13 = b[13];
+    let b_14 = b[14];
+    let b_15 = b[15];
+    let b_16 = b[16];
+    let b_17 = b[17];
+    let t1 = 1.0 / g_165;
+    let t2 = g_32 * t1;
+    let t3 = g_165 * t2;
+    let t4 = 1.0 / g_170;
+    let t5 = g_34 * t4;
+    let t6 = g_170 * t5;
+    let t7 = 1.0 / g_168;
+    let t8 = g_33 * t7;
+    let t9 = g_168 * t8;
+    let t10 = g_163 * t7;
+    let t11 = g_168 * t10;
+    let t12 = g_162 * t1;
+    let t13 = g_165 * t12;
+    let t14 = g_164 * t4;
+    let t15 = g_170 * t14;
+    let t16 = g_161 - (t10 * t11 + (t12 * t13 + t14 * t15));
+    let t17 = 1.0 / t16;
+    let t18 = t17 * (g_31 - (t8 * t11 + (t2 * t13 + t5 * t15)));
+    let t19 = t16 * t18;
+    let t20 = g_158 * t1;
+    let t21 = g_165 * t20;
+    let t22 = g_160 * t4;
+    let t23 = g_170 * t22;
+    let t24 = g_159 * t7;
+    let t25 = g_168 * t24;
+    let t26 = t17 * (g_157 - (t24 * t11 + (t20 * t13 + t22 * t15)));
+    let t27 = t16 * t26;
+    let t28 = g_156 - (t20 * t21 + t22 * t23 + (t24 * t25 + t26 * t27));
+    let t29 = 1.0 / t28;
+    let t30 = t29 * (g_30 - (t2 * t21 + t5 * t23 + (t8 * t25 + t18 * t27)));
+    let t31 = t28 * t30;
+    let t32 = g_153 * t1;
+    let t33 = g_155 * t4;
+    let t34 = g_154 * t7;
+    let t35 = t17 * (g_152 - (t34 * t11 + (t32 * t13 + t33 * t15)));
+    let t36 = t29 * (g_151 - (t32 * t21 + t33 * t23 + (t34 * t25 + t35 * t27)));
+    let t37 = t28 * t36;
+    let t38 = g_165 * t32;
+    let t39 = g_170 * t33;
+    let t40 = g_168 * t34;
+    let t41 = t16 * t35;
+    let t42 = g_150 - (t36 * t37 + (t32 * t38 + t33 * t39 + (t34 * t40 + t35 * t41)));
+    let t43 = 1.0 / t42;
+    let t44 = t43
+        * (g_29 - (t30 * t37 + (t2 * t38 + t5 * t39 + (t8 * t40 + t18 * t41))));
+    let t45 = t42 * t44;
+    let t46 = 1.0 / g_126;
+    let t47 = g_26 * t46;
+    let t48 = g_126 * t47;
+    let t49 = g_96 * t46;
+    let t50 = g_126 * t49;
+    let t51 = g_93 - t49 * t50;
+    let t52 = 1.0 / t51;
+    let t53 = t52 * (g_23 - t47 * t50);
+    let t54 = t51 * t53;
+    let t55 = t2 * t3 + t5 * t6 + (t8 * t9 + t18 * t19)
+        + (t30 * t31 + t44 * t45 + (t47 * t48 + t53 * t54));
+    let t56 = g_128 * t46;
+    let t57 = g_126 * t56;
+    let t58 = t52 * (g_98 - t56 * t50);
+    let t59 = t51 * t58;
+    let t60 = g_143 - (t56 * t57 + t58 * t59);
+    let t61 = 1.0 / t60;
+    let t62 = t61 * (g_28 - (t47 * t57 + t53 * t59));
+    let t63 = t60 * t62;
+    let t64 = g_127 * t46;
+    let t65 = t52 * (g_97 - t64 * t50);
+    let t66 = t61 * (g_136 - (t64 * t57 + t65 * t59));
+    let t67 = t60 * t66;
+    let t68 = g_126 * t64;
+    let t69 = t51 * t65;
+    let t70 = g_135 - (t66 * t67 + (t64 * t68 + t65 * t69));
+    let t71 = 1.0 / t70;
+    let t72 = t71 * (g_27 - (t62 * t67 + (t47 * t68 + t53 * t69)));
+    let t73 = t70 * t72;
+    let t74 = g_117 * t46;
+    let t75 = g_126 * t74;
+    let t76 = t52 * (g_95 - t74 * t50);
+    let t77 = t51 * t76;
+    let t78 = t61 * (g_119 - (t74 * t57 + t76 * t59));
+    let t79 = t60 * t78;
+    let t80 = t71 * (g_118 - (t78 * t67 + (t74 * t68 + t76 * t69)));
+    let t81 = t70 * t80;
+    let t82 = g_116 - (t74 * t75 + t76 * t77 + (t78 * t79 + t80 * t81));
+    let t83 = 1.0 / t82;
+    let t84 = t83 * (g_25 - (t47 * t75 + t53 * t77 + (t62 * t79 + t72 * t81)));
+    let t85 = t82 * t84;
+    let t86 = g_107 * t46;
+    let t87 = t52 * (g_94 - t86 * t50);
+    let t88 = t61 * (g_109 - (t86 * t57 + t87 * t59));
+    let t89 = t71 * (g_108 - (t88 * t67 + (t86 * t68 + t87 * t69)));
+    let t90 = t83 * (g_106 - (t86 * t75 + t87 * t77 + (t88 * t79 + t89 * t81)));
+    let t91 = t82 * t90;
+    let t92 = g_126 * t86;
+    let t93 = t51 * t87;
+    let t94 = t60 * t88;
+    let t95 = t70 * t89;
+    let t96 = g_105 - (t90 * t91 + (t86 * t92 + t87 * t93 + (t88 * t94 + t89 * t95)));
+    let t97 = 1.0 / t96;
+    let t98 = t97
+        * (g_24 - (t84 * t91 + (t47 * t92 + t53 * t93 + (t62 * t94 + t72 * t95))));
+    let t99 = t96 * t98;
+    let t100 = g_84 * t46;
+    let t101 = t52 * (g_81 - t100 * t50);
+    let t102 = t61 * (g_86 - (t100 * t57 + t101 * t59));
+    let t103 = t71 * (g_85 - (t102 * t67 + (t100 * t68 + t101 * t69)));
+    let t104 = t83 * (g_83 - (t100 * t75 + t101 * t77 + (t102 * t79 + t103 * t81)));
+    let t105 = t97
+        * (g_82 - (t104 * t91 + (t100 * t92 + t101 * t93 + (t102 * t94 + t103 * t95))));
+    let t106 = t96 * t105;
+    let t107 = t70 * t103;
+    let t108 = t82 * t104;
+    let t109 = g_92 * t4;
+    let t110 = g_170 * t109;
+    let t111 = g_91 * t7;
+    let t112 = g_168 * t111;
+    let t113 = t17 * (g_89 - (t109 * t15 + t111 * t11));
+    let t114 = t16 * t113;
+    let t115 = t29 * (g_88 - (t113 * t27 + (t109 * t23 + t111 * t25)));
+    let t116 = t28 * t115;
+    let t117 = t43 * (g_87 - (t109 * t39 + t111 * t40 + (t113 * t41 + t115 * t37)));
+    let t118 = t42 * t117;
+    let t119 = g_126 * t100;
+    let t120 = t51 * t101;
+    let t121 = t60 * t102;
+    let t122 = t109 * t110 + t111 * t112 + (t113 * t114 + t115 * t116)
+        + (t117 * t118 + t100 * t119 + (t101 * t120 + t102 * t121));
+    let t123 = g_80 - (t105 * t106 + (t103 * t107 + t104 * t108) + t122);
+    let t124 = 1.0 / t123;
+    let t125 = t5 * t110 + t8 * t112 + (t18 * t114 + t30 * t116)
+        + (t44 * t118 + t47 * t119 + (t53 * t120 + t62 * t121));
+    let t126 = t124 * (g_22 - (t98 * t106 + (t72 * t107 + t84 * t108) + t125));
+    let t127 = t123 * t126;
+    let t128 = g_77 * t1;
+    let t129 = g_165 * t128;
+    let t130 = g_79 * t4;
+    let t131 = g_170 * t130;
+    let t132 = g_78 * t7;
+    let t133 = g_168 * t132;
+    let t134 = t17 * (g_76 - (t132 * t11 + (t128 * t13 + t130 * t15)));
+    let t135 = t16 * t134;
+    let t136 = t29 * (g_75 - (t128 * t21 + t130 * t23 + (t132 * t25 + t134 * t27)));
+    let t137 = t28 * t136;
+    let t138 = t43
+        * (g_74 - (t136 * t37 + (t128 * t38 + t130 * t39 + (t132 * t40 + t134 * t41))));
+    let t139 = t42 * t138;
+    let t140 = g_71 * t46;
+    let t141 = g_126 * t140;
+    let t142 = t52 * (g_68 - t140 * t50);
+    let t143 = t51 * t142;
+    let t144 = t128 * t129 + t130 * t131 + (t132 * t133 + t134 * t135)
+        + (t136 * t137 + t138 * t139 + (t140 * t141 + t142 * t143));
+    let t145 = t61 * (g_73 - (t140 * t57 + t142 * t59));
+    let t146 = t71 * (g_72 - (t145 * t67 + (t140 * t68 + t142 * t69)));
+    let t147 = t83 * (g_70 - (t140 * t75 + t142 * t77 + (t145 * t79 + t146 * t81)));
+    let t148 = t97
+        * (g_69 - (t147 * t91 + (t140 * t92 + t142 * t93 + (t145 * t94 + t146 * t95))));
+    let t149 = t130 * t110 + t132 * t112 + (t134 * t114 + t136 * t116)
+        + (t138 * t118 + t140 * t119 + (t142 * t120 + t145 * t121));
+    let t150 = t124 * (g_67 - (t148 * t106 + (t146 * t107 + t147 * t108) + t149));
+    let t151 = t123 * t150;
+    let t152 = t60 * t145;
+    let t153 = t70 * t146;
+    let t154 = t82 * t147;
+    let t155 = t96 * t148;
+    let t156 = g_66
+        - (t144
+            + (t150 * t151 + (t145 * t152 + t146 * t153 + (t147 * t154 + t148 * t155))));
+    let t157 = 1.0 / t156;
+    let t158 = t2 * t129 + t5 * t131 + (t8 * t133 + t18 * t135)
+        + (t30 * t137 + t44 * t139 + (t47 * t141 + t53 * t143));
+    let t159 = t157
+        * (g_21
+            - (t158
+                + (t126 * t151
+                    + (t62 * t152 + t72 * t153 + (t84 * t154 + t98 * t155)))));
+    let t160 = t156 * t159;
+    let t161 = g_63 * t1;
+    let t162 = g_165 * t161;
+    let t163 = g_65 * t4;
+    let t164 = g_170 * t163;
+    let t165 = g_64 * t7;
+    let t166 = g_168 * t165;
+    let t167 = t17 * (g_62 - (t165 * t11 + (t161 * t13 + t163 * t15)));
+    let t168 = t16 * t167;
+    let t169 = t29 * (g_61 - (t161 * t21 + t163 * t23 + (t165 * t25 + t167 * t27)));
+    let t170 = t28 * t169;
+    let t171 = t43
+        * (g_60 - (t169 * t37 + (t161 * t38 + t163 * t39 + (t165 * t40 + t167 * t41))));
+    let t172 = t42 * t171;
+    let t173 = g_57 * t46;
+    let t174 = g_126 * t173;
+    let t175 = t52 * (g_54 - t173 * t50);
+    let t176 = t51 * t175;
+    let t177 = t161 * t162 + t163 * t164 + (t165 * t166 + t167 * t168)
+        + (t169 * t170 + t171 * t172 + (t173 * t174 + t175 * t176));
+    let t178 = t61 * (g_59 - (t173 * t57 + t175 * t59));
+    let t179 = t71 * (g_58 - (t178 * t67 + (t173 * t68 + t175 * t69)));
+    let t180 = t83 * (g_56 - (t173 * t75 + t175 * t77 + (t178 * t79 + t179 * t81)));
+    let t181 = t97
+        * (g_55 - (t180 * t91 + (t173 * t92 + t175 * t93 + (t178 * t94 + t179 * t95))));
+    let t182 = t163 * t110 + t165 * t112 + (t167 * t114 + t169 * t116)
+        + (t171 * t118 + t173 * t119 + (t175 * t120 + t178 * t121));
+    let t183 = t124 * (g_53 - (t181 * t106 + (t179 * t107 + t180 * t108) + t182));
+    let t184 = t123 * t183;
+    let t185 = t161 * t129 + t163 * t131 + (t165 * t133 + t167 * t135)
+        + (t169 * t137 + t171 * t139 + (t173 * t141 + t175 * t143));
+    let t186 = t157
+        * (g_52
+            - (t185
+                + (t183 * t151
+                    + (t178 * t152 + t179 * t153 + (t180 * t154 + t181 * t155)))));
+    let t187 = t156 * t186;
+    let t188 = t60 * t178;
+    let t189 = t70 * t179;
+    let t190 = t82 * t180;
+    let t191 = t96 * t181;
+    let t192 = g_51
+        - (t177
+            + (t183 * t184 + t186 * t187
+                + (t178 * t188 + t179 * t189 + (t180 * t190 + t181 * t191))));
+    let t193 = 1.0 / t192;
+    let t194 = t2 * t162 + t5 * t164 + (t8 * t166 + t18 * t168)
+        + (t30 * t170 + t44 * t172 + (t47 * t174 + t53 * t176));
+    let t195 = g_20
+        - (t194
+            + (t126 * t184 + t159 * t187
+                + (t62 * t188 + t72 * t189 + (t84 * t190 + t98 * t191))));
+    let t196 = t193 * t195;
+    let t197 = t192 * t196;
+    let t198 = g_48 * t1;
+    let t199 = g_165 * t198;
+    let t200 = g_50 * t4;
+    let t201 = g_170 * t200;
+    let t202 = g_49 * t7;
+    let t203 = g_168 * t202;
+    let t204 = t17 * (g_47 - (t202 * t11 + (t198 * t13 + t200 * t15)));
+    let t205 = t16 * t204;
+    let t206 = t29 * (g_46 - (t198 * t21 + t200 * t23 + (t202 * t25 + t204 * t27)));
+    let t207 = t28 * t206;
+    let t208 = t43
+        * (t206 * t37 + (t198 * t38 + t200 * t39 + (t202 * t40 + t204 * t41)));
+    let t209 = t42 * t208;
+    let t210 = g_44 * t61;
+    let t211 = t60 * t210;
+    let t212 = t71 * (g_43 - t210 * t67);
+    let t213 = t70 * t212;
+    let t214 = t198 * t199 + t200 * t201 + (t202 * t203 + t204 * t205)
+        + (t206 * t207 + t208 * t209 + (t210 * t211 + t212 * t213));
+    let t215 = t83 * (g_41 - (t210 * t79 + t212 * t81));
+    let t216 = t97 * (g_40 - (t215 * t91 + (t210 * t94 + t212 * t95)));
+    let t217 = t200 * t110 + t202 * t112 + (t204 * t114 + t206 * t116)
+        + (t210 * t121 - t208 * t118 + (t212 * t107 + t215 * t108));
+    let t218 = t124 * (g_38 - (t216 * t106 + t217));
+    let t219 = t198 * t129 + t200 * t131 + (t202 * t133 + t204 * t135)
+        + (t206 * t137 - t208 * t139 + (t210 * t152 + t212 * t153));
+    let t220 = t157 * (g_37 - (t218 * t151 + (t215 * t154 + t216 * t155) + t219));
+    let t221 = t198 * t162 + t200 * t164 + (t202 * t166 + t204 * t168)
+        + (t206 * t170 - t208 * t172 + (t210 * t188 + t212 * t189));
+    let t222 = t193 * (t215 * t190 + t216 * t191 + (t218 * t184 + t220 * t187) + t221);
+    let t223 = t192 * t222;
+    let t224 = t82 * t215;
+    let t225 = t96 * t216;
+    let t226 = t123 * t218;
+    let t227 = t156 * t220;
+    let t228 = g_35
+        - (t214
+            + (t222 * t223 + (t215 * t224 + t216 * t225 + (t218 * t226 + t220 * t227))));
+    let t229 = 1.0 / t228;
+    let t230 = t2 * t199 + t5 * t201 + (t8 * t203 + t18 * t205)
+        + (t30 * t207 - t44 * t209 + (t62 * t211 + t72 * t213));
+    let t231 = t229
+        * (t230 + (t84 * t224 + t98 * t225 + (t126 * t226 + t159 * t227) - t196 * t223));
+    let t232 = t228 * t231;
+    let t233 = t62 * t63 + t72 * t73 + (t84 * t85 + t98 * t99)
+        + (t126 * t127 + t159 * t160 + (t196 * t197 + t231 * t232));
+    let t234 = g_18 - (t55 + t233);
+    let t235 = 1.0 / t234;
+    let t236 = g_15 * t1;
+    let t237 = g_17 * t4;
+    let t238 = g_16 * t7;
+    let t239 = t17 * (g_14 - (t238 * t11 + (t236 * t13 + t237 * t15)));
+    let t240 = t29 * (g_13 - (t236 * t21 + t237 * t23 + (t238 * t25 + t239 * t27)));
+    let t241 = t43
+        * (g_12 - (t240 * t37 + (t236 * t38 + t237 * t39 + (t238 * t40 + t239 * t41))));
+    let t242 = g_9 * t46;
+    let t243 = t52 * (g_6 - t242 * t50);
+    let t244 = t236 * t3 + t237 * t6 + (t238 * t9 + t239 * t19)
+        + (t240 * t31 + t241 * t45 + (t242 * t48 + t243 * t54));
+    let t245 = t61 * (g_11 - (t242 * t57 + t243 * t59));
+    let t246 = t71 * (g_10 - (t245 * t67 + (t242 * t68 + t243 * t69)));
+    let t247 = t83 * (g_8 - (t242 * t75 + t243 * t77 + (t245 * t79 + t246 * t81)));
+    let t248 = t97
+        * (g_7 - (t247 * t91 + (t242 * t92 + t243 * t93 + (t245 * t94 + t246 * t95))));
+    let t249 = t237 * t110 + t238 * t112 + (t239 * t114 + t240 * t116)
+        + (t241 * t118 + t242 * t119 + (t243 * t120 + t245 * t121));
+    let t250 = t124 * (g_5 - (t248 * t106 + (t246 * t107 + t247 * t108) + t249));
+    let t251 = t236 * t129 + t237 * t131 + (t238 * t133 + t239 * t135)
+        + (t240 * t137 + t241 * t139 + (t242 * t141 + t243 * t143));
+    let t252 = t157
+        * (g_4
+            - (t251
+                + (t250 * t151
+                    + (t245 * t152 + t246 * t153 + (t247 * t154 + t248 * t155)))));
+    let t253 = t236 * t162 + t237 * t164 + (t238 * t166 + t239 * t168)
+        + (t240 * t170 + t241 * t172 + (t242 * t174 + t243 * t176));
+    let t254 = g_3
+        - (t253
+            + (t250 * t184 + t252 * t187
+                + (t245 * t188 + t246 * t189 + (t247 * t190 + t248 * t191))));
+    let t255 = t193 * t254;
+    let t256 = t236 * t199 + t237 * t201 + (t238 * t203 + t239 * t205)
+        + (t240 * t207 - t241 * t209 + (t245 * t211 + t246 * t213));
+    let t257 = t229
+        * (t256
+            + (t247 * t224 + t248 * t225 + (t250 * t226 + t252 * t227) - t255 * t223));
+    let t258 = t245 * t63 + t246 * t73 + (t247 * t85 + t248 * t99)
+        + (t250 * t127 + t252 * t160 + (t255 * t197 + t257 * t232));
+    let t259 = t235 * (t244 + t258);
+    let t260 = t236 * (g_165 * t236) + t237 * (g_170 * t237)
+        + (t238 * (g_168 * t238) + t239 * (t16 * t239))
+        + (t240 * (t28 * t240) + t241 * (t42 * t241)
+            + (t242 * (g_126 * t242) + t243 * (t51 * t243)));
+    let t261 = t245 * (t60 * t245) + t246 * (t70 * t246)
+        + (t247 * (t82 * t247) + t248 * (t96 * t248))
+        + (t250 * (t123 * t250) + t252 * (t156 * t252)
+            + (t255 * (t192 * t255) + t257 * (t228 * t257)));
+    let t262 = g_0 - (t259 * (t234 * t259) + (t260 + t261));
+    let t263 = b_14 - (b_16 * t10 + (b_15 * t12 + b_17 * t14));
+    let t264 = b_13 - (b_15 * t20 + b_17 * t22 + (b_16 * t24 + t26 * t263));
+    let t265 = b_12
+        - (t36 * t264 + (b_15 * t32 + b_17 * t33 + (b_16 * t34 + t35 * t263)));
+    let t266 = b_6 - b_9 * t49;
+    let t267 = b_15 * t236 + b_17 * t237 + (b_16 * t238 + t239 * t263)
+        + (t240 * t264 + t241 * t265 + (b_9 * t242 + t243 * t266));
+    let t268 = b_11 - (b_9 * t56 + t58 * t266);
+    let t269 = b_10 - (t66 * t268 + (b_9 * t64 + t65 * t266));
+    let t270 = b_8 - (b_9 * t74 + t76 * t266 + (t78 * t268 + t80 * t269));
+    let t271 = b_7 - (t90 * t270 + (b_9 * t86 + t87 * t266 + (t88 * t268 + t89 * t269)));
+    let t272 = b_17 * t109 + b_16 * t111 + (t113 * t263 + t115 * t264)
+        + (t117 * t265 + b_9 * t100 + (t101 * t266 + t102 * t268));
+    let t273 = b_5 - (t105 * t271 + (t103 * t269 + t104 * t270) + t272);
+    let t274 = b_15 * t128 + b_17 * t130 + (b_16 * t132 + t134 * t263)
+        + (t136 * t264 + t138 * t265 + (b_9 * t140 + t142 * t266));
+    let t275 = b_4
+        - (t274
+            + (t150 * t273 + (t145 * t268 + t146 * t269 + (t147 * t270 + t148 * t271))));
+    let t276 = b_15 * t161 + b_17 * t163 + (b_16 * t165 + t167 * t263)
+        + (t169 * t264 + t171 * t265 + (b_9 * t173 + t175 * t266));
+    let t277 = b_3
+        - (t276
+            + (t183 * t273 + t186 * t275
+                + (t178 * t268 + t179 * t269 + (t180 * t270 + t181 * t271))));
+    let t278 = b_15 * t198 + b_17 * t200 + (b_16 * t202 + t204 * t263)
+        + (t206 * t264 - t208 * t265 + (t210 * t268 + t212 * t269));
+    let t279 = b_2
+        - (t278
+            + (t215 * t270 + t216 * t271 + (t218 * t273 + t220 * t275) - t222 * t277));
+    let t280 = t245 * t268 + t246 * t269 + (t247 * t270 + t248 * t271)
+        + (t250 * t273 + t252 * t275 + (t255 * t277 - t257 * t279));
+    let t281 = b_15 * t2 + b_17 * t5 + (b_16 * t8 + t18 * t263)
+        + (t30 * t264 + t44 * t265 + (b_9 * t47 + t53 * t266));
+    let t282 = t62 * t268 + t72 * t269 + (t84 * t270 + t98 * t271)
+        + (t126 * t273 + t159 * t275 + (t196 * t277 - t231 * t279));
+    let t283 = b_1 - (t281 + t282);
+    let t284 = 1.0 / t262 * (b_0 - (t267 + t280 - t259 * t283));
+    x[0] = t284;
+    let t285 = t235 * t283 + t259 * t284;
+    x[1] = t285;
+    let t286 = t229 * t279 + (t231 * t285 + t257 * t284);
+    x[2] = t286;
+    let t287 = t193 * t277 - (t255 * t284 + (t196 * t285 - t222 * t286));
+    x[3] = t287;
+    let t288 = t157 * t275 - (t186 * t287 + t220 * t286 + (t159 * t285 + t252 * t284));
+    x[4] = t288;
+    let t289 = t124 * t273
+        - (t250 * t284 + (t150 * t288 + t183 * t287 + (t218 * t286 + t126 * t285)));
+    x[5] = t289;
+    let t290 = t97 * t271
+        - (t98 * t285 + t248 * t284
+            + (t105 * t289 + t148 * t288 + (t181 * t287 + t216 * t286)));
+    let t291 = t90 * t290 + t104 * t289 + (t147 * t288 + t180 * t287)
+        + (t247 * t284 + (t215 * t286 + t84 * t285));
+    let t292 = t83 * t270 - t291;
+    let t293 = t80 * t292 + t89 * t290 + (t103 * t289 + t146 * t288)
+        + (t179 * t287 + t212 * t286 + (t72 * t285 + t246 * t284));
+    let t294 = t71 * t269 - t293;
+    let t295 = t66 * t294 + t78 * t292 + (t88 * t290 + t102 * t289)
+        + (t145 * t288 + t178 * t287 + (t210 * t286 + t62 * t285));
+    let t296 = t61 * t268 - (t245 * t284 + t295);
+    let t297 = t58 * t296 + t65 * t294 + (t76 * t292 + t87 * t290)
+        + (t101 * t289 + t142 * t288 + (t175 * t287 + t53 * t285));
+    let t298 = t52 * t266 - (t243 * t284 + t297);
+    x[6] = t298;
+    x[7] = t290;
+    x[8] = t292;
+    let t299 = t49 * t298 + t56 * t296 + (t64 * t294 + t74 * t292)
+        + (t86 * t290 + t100 * t289 + (t140 * t288 + t173 * t287));
+    x[9] = b_9 * t46 - (t47 * t285 + t242 * t284 + t299);
+    x[10] = t294;
+    x[11] = t296;
+    let t300 = t43 * t265
+        - (t44 * t285 + t241 * t284
+            + (t117 * t289 + t138 * t288 + (t171 * t287 - t208 * t286)));
+    x[12] = t300;
+    let t301 = t36 * t300 + t115 * t289 + (t136 * t288 + t169 * t287)
+        + (t240 * t284 + (t206 * t286 + t30 * t285));
+    let t302 = t29 * t264 - t301;
+    x[13] = t302;
+    let t303 = t26 * t302 + t35 * t300 + (t113 * t289 + t134 * t288)
+        + (t167 * t287 + t204 * t286 + (t18 * t285 + t239 * t284));
+    let t304 = t17 * t263 - t303;
+    x[14] = t304;
+    let t305 = t12 * t304 + t20 * t302 + (t32 * t300 + t128 * t288)
+        + (t161 * t287 + t198 * t286 + (t2 * t285 + t236 * t284));
+    x[15] = b_15 * t1 - t305;
+    let t306 = t10 * t304 + t24 * t302 + (t34 * t300 + t111 * t289)
+        + (t132 * t288 + t165 * t287 + (t202 * t286 + t8 * t285));
+    x[16] = b_16 * t7 - (t238 * t284 + t306);
+    let t307 = t14 * t304 + t22 * t302 + (t33 * t300 + t109 * t289)
+        + (t130 * t288 + t163 * t287 + (t200 * t286 + t5 * t285));
+    x[17] = b_17 * t4 - (t237 * t284 + t307);
+    pivot[0] = g_165;
+    pivot[1] = g_170;
+    pivot[2] = g_168;
+    pivot[3] = t16;
+    pivot[4] = t28;
+    pivot[5] = t42;
+    pivot[6] = g_126;
+    pivot[7] = t51;
+    pivot[8] = t60;
+    pivot[9] = t70;
+    pivot[10] = t82;
+    pivot[11] = t96;
+    pivot[12] = t123;
+    pivot[13] = t156;
+    pivot[14] = t192;
+    pivot[15] = t228;
+    pivot[16] = t234;
+    pivot[17] = t262;
 }
