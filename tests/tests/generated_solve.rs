@@ -121,7 +121,7 @@ fn the_generated_and_reduced_paths_agree_and_a_bad_mass_matrix_is_reported() {
     let (mut x, mut pivot) = (vec![0.0; nq], vec![0.0; nq]);
     k.solve(&g, &vec![1.0; nq], &mut x, &mut pivot);
     let bad: Vec<usize> = (0..nq)
-        .filter(|&i| !(pivot[i] > 0.0))
+        .filter(|&i| pivot[i] <= 0.0 || pivot[i].is_nan())
         .map(|i| k.solve_order()[i])
         .collect();
     assert_eq!(bad, vec![7]);
