@@ -86,13 +86,18 @@ pub struct MeasureSet {
     work: Work,
 }
 
-/// Scratch rows, each of length nq, kept apart so they can be borrowed together.
+/// Scratch rows over one joint group's columns (the kernel's Jacobian columns of that
+/// joint: 6 or 9 of the 3n + 9 coordinates), kept apart so they can be borrowed
+/// together. Gradients are formed over those columns only and scattered into the
+/// dense rows, whose other entries stay zero.
 #[derive(Clone, Debug)]
 struct Work {
-    /// Dense Jacobian rows of one joint group (as many as its largest group has).
-    rows: Vec<f64>,
     /// Unit rows for the neck coordinates (3 rows).
     eye: Vec<f64>,
+    /// q̇ on the group's columns.
+    qd: Vec<f64>,
+    /// One measure's gradient on the group's columns.
+    out: Vec<f64>,
     a: Vec<f64>,
     b: Vec<f64>,
     c: Vec<f64>,
@@ -249,10 +254,10 @@ impl MeasureSet {
         let nq = k.nq();
         let names = measure_names(k.n_torso());
         let nm = names.len();
-        let max_group = k
+        let max_cols = k
             .joint_vector_layout()
             .iter()
-            .map(|g| g.len)
+            .map(|g| g.ncols)
             .max()
             .unwrap_or(0);
         MeasureSet {
@@ -264,12 +269,13 @@ impl MeasureSet {
             v: vec![0.0; k.nv()],
             jac: vec![0.0; k.nj()],
             work: Work {
-                rows: vec![0.0; max_group * nq],
-                eye: vec![0.0; 3 * nq],
-                a: vec![0.0; nq],
-                b: vec![0.0; nq],
-                c: vec![0.0; nq],
-                d: vec![0.0; nq],
+                eye: vec![0.0; 3 * max_cols],
+                qd: vec![0.0; max_cols],
+                out: vec![0.0; max_cols],
+                a: vec![0.0; max_cols],
+                b: vec![0.0; max_cols],
+                c: vec![0.0; max_cols],
+                d: vec![0.0; max_cols],
             },
         }
     }
@@ -424,172 +430,187 @@ impl MeasureSet {
         let mut next = || slots.next().expect("one slot per measure");
         let w = &mut self.work;
         for (gi, g) in k.joint_vector_layout().iter().enumerate() {
-            // Dense Jacobian rows of this group.
-            w.rows.fill(0.0);
-            for r in 0..g.len {
-                for (c, &col) in g.columns.iter().enumerate() {
-                    w.rows[r * nq + col] = self.jac[g.jacobian_offset + r * g.ncols + c];
-                }
-            }
+            let nc = g.ncols;
+            let cols = g.columns;
+            // The group's Jacobian rows, compact over its columns, as the kernel wrote them.
+            let jac = &self.jac[g.jacobian_offset..g.jacobian_offset + g.len * nc];
+            let row = |r: usize| &jac[r * nc..(r + 1) * nc];
             let v = &self.v[g.value_offset..g.value_offset + g.len];
-            let rows = &w.rows;
-            let row = |r: usize| &rows[r * nq..(r + 1) * nq];
             let sm = |r: usize| Smooth {
                 value: v[r],
                 grad: row(r),
+            };
+            let rates = rates.map(|qd| {
+                for (x, &c) in w.qd[..nc].iter_mut().zip(cols) {
+                    *x = qd[c];
+                }
+                &w.qd[..nc]
+            });
+            let (out, a, b, c, d) = (
+                &mut w.out[..nc],
+                &mut w.a[..nc],
+                &mut w.b[..nc],
+                &mut w.c[..nc],
+                &mut w.d[..nc],
+            );
+            // Write a compact gradient into a measure's dense row.
+            let scatter = |out: &[f64], grad: &mut [f64]| {
+                for (&x, &c) in out.iter().zip(cols) {
+                    grad[c] = x;
+                }
             };
             if g.joint != "neck" {
                 // Torso joint i = gi + 1: [C11, C12, C21, C13, C23, C33].
                 let i = gi + 1;
                 let (t_i, l_i) = (p[5 * n + i], p[5 * (i - 1) + 4]);
                 // R_i = atan2(|(C13, C23)|, C33) (4.6.2).
-                let h = hypot_grad(&sm(3), &sm(4), &mut w.a);
+                let h = hypot_grad(&sm(3), &sm(4), a);
                 let s = next();
-                (*s.value, *s.singular) = bend_angle(
-                    &Smooth {
-                        value: h,
-                        grad: &w.a,
-                    },
-                    &sm(5),
-                    s.grad,
-                );
+                (*s.value, *s.singular) = bend_angle(&Smooth { value: h, grad: a }, &sm(5), out);
                 if let (true, Some(qd)) = (*s.singular, rates) {
-                    directional_bend(row(3), row(4), v[5], qd, s.grad);
+                    directional_bend(row(3), row(4), v[5], qd, out);
                 }
+                scatter(out, s.grad);
                 // Theta_i from the horizontal part of rho (4.6.2).
-                for c in 0..nq {
-                    w.b[c] = t_i * row(0)[c] - 0.5 * l_i * row(3)[c];
-                    w.c[c] = t_i * row(2)[c] - 0.5 * l_i * row(4)[c];
+                for k in 0..nc {
+                    b[k] = t_i * row(0)[k] - 0.5 * l_i * row(3)[k];
+                    c[k] = t_i * row(2)[k] - 0.5 * l_i * row(4)[k];
                 }
                 let rho1 = Smooth {
                     value: t_i * (v[0] - 1.0) - 0.5 * l_i * v[3],
-                    grad: &w.b,
+                    grad: b,
                 };
                 let rho2 = Smooth {
                     value: t_i * v[2] - 0.5 * l_i * v[4],
-                    grad: &w.c,
+                    grad: c,
                 };
                 let s = next();
-                (*s.value, *s.singular) = atan2_grad(&rho2, &rho1, s.grad);
+                (*s.value, *s.singular) = atan2_grad(&rho2, &rho1, out);
+                scatter(out, s.grad);
                 // Twist psi'_{i+1} (4.6.45) and the elastic twist psi' - psi'(0).
+                let (tw, sing) = atan2_grad(&sm(1), &sm(0), out);
                 let s = next();
-                let (tw, sing) = atan2_grad(&sm(1), &sm(0), s.grad);
                 (*s.value, *s.singular) = (tw, sing);
-                let t = next();
-                t.grad.copy_from_slice(s.grad);
-                (*t.value, *t.singular) = (wrap(tw - r0.twist[gi]), sing);
+                scatter(out, s.grad);
+                let s = next();
+                (*s.value, *s.singular) = (wrap(tw - r0.twist[gi]), sing);
+                scatter(out, s.grad);
                 // S_i: angle between c(0) and c(t) (4.6.57–62).
                 let s = next();
-                let c = [v[3], v[4], v[5]];
-                let scratch = (&mut w.b[..], &mut w.c[..]);
+                let cv = [v[3], v[4], v[5]];
                 (*s.value, *s.singular) =
-                    angle_between_grad(r0.c[gi], c, [row(3), row(4), row(5)], scratch, s.grad);
+                    angle_between_grad(r0.c[gi], cv, [row(3), row(4), row(5)], (b, c), out);
                 if let (true, Some(qd)) = (*s.singular, rates) {
-                    directional_angle(c, [row(3), row(4), row(5)], qd, s.grad);
+                    directional_angle(cv, [row(3), row(4), row(5)], qd, out);
                 }
+                scatter(out, s.grad);
             } else {
                 // Neck: n from q; u = D n and [D11, D12] from the kernel.
                 let i = nq - 3;
                 let nv = [q[i], q[i + 1], q[i + 2]];
-                w.eye.fill(0.0);
-                for a in 0..3 {
-                    w.eye[a * nq + i + a] = 1.0;
+                let eye = &mut w.eye[..3 * nc];
+                eye.fill(0.0);
+                for ax in 0..3 {
+                    if let Some(k) = cols.iter().position(|&c| c == i + ax) {
+                        eye[ax * nc + k] = 1.0;
+                    }
                 }
-                let eye = &w.eye;
-                let e = |a: usize| &eye[a * nq..(a + 1) * nq];
-                let sn = |a: usize| Smooth {
-                    value: nv[a],
-                    grad: e(a),
+                let eye = &*eye;
+                let e = |ax: usize| &eye[ax * nc..(ax + 1) * nc];
+                let sn = |ax: usize| Smooth {
+                    value: nv[ax],
+                    grad: e(ax),
                 };
                 // l = |n|.
                 let l = norm(nv);
                 let s = next();
-                s.grad.fill(0.0);
-                if l > 0.0 {
-                    for a in 0..3 {
-                        s.grad[i + a] = nv[a] / l;
-                    }
+                for k in 0..nc {
+                    out[k] = if l > 0.0 {
+                        (0..3).map(|ax| nv[ax] / l * e(ax)[k]).sum()
+                    } else {
+                        0.0
+                    };
                 }
                 (*s.value, *s.singular) = (l, l == 0.0);
+                scatter(out, s.grad);
                 // R = atan2(|(x, y)|, -z), Theta = atan2(y, x) (4.7.6).
-                let h = hypot_grad(&sn(0), &sn(1), &mut w.a);
-                for c in 0..nq {
-                    w.b[c] = -e(2)[c];
+                let h = hypot_grad(&sn(0), &sn(1), a);
+                for k in 0..nc {
+                    b[k] = -e(2)[k];
                 }
                 let s = next();
                 (*s.value, *s.singular) = bend_angle(
-                    &Smooth {
-                        value: h,
-                        grad: &w.a,
-                    },
+                    &Smooth { value: h, grad: a },
                     &Smooth {
                         value: -nv[2],
-                        grad: &w.b,
+                        grad: b,
                     },
-                    s.grad,
+                    out,
                 );
                 if let (true, Some(qd)) = (*s.singular, rates) {
-                    directional_bend(e(0), e(1), -nv[2], qd, s.grad);
+                    directional_bend(e(0), e(1), -nv[2], qd, out);
                 }
+                scatter(out, s.grad);
                 let s = next();
-                (*s.value, *s.singular) = atan2_grad(&sn(1), &sn(0), s.grad);
+                (*s.value, *s.singular) = atan2_grad(&sn(1), &sn(0), out);
+                scatter(out, s.grad);
                 // w = -u/l: R' = atan2(|(u1, u2)|, -u3), Theta' = atan2(-u2, -u1).
-                let h = hypot_grad(&sm(0), &sm(1), &mut w.a);
-                for c in 0..nq {
-                    w.b[c] = -row(2)[c];
-                    w.c[c] = -row(1)[c];
-                    w.d[c] = -row(0)[c];
+                let h = hypot_grad(&sm(0), &sm(1), a);
+                for k in 0..nc {
+                    b[k] = -row(2)[k];
+                    c[k] = -row(1)[k];
+                    d[k] = -row(0)[k];
                 }
                 let s = next();
                 (*s.value, *s.singular) = bend_angle(
-                    &Smooth {
-                        value: h,
-                        grad: &w.a,
-                    },
+                    &Smooth { value: h, grad: a },
                     &Smooth {
                         value: -v[2],
-                        grad: &w.b,
+                        grad: b,
                     },
-                    s.grad,
+                    out,
                 );
                 if let (true, Some(qd)) = (*s.singular, rates) {
-                    directional_bend(row(0), row(1), -v[2], qd, s.grad);
+                    directional_bend(row(0), row(1), -v[2], qd, out);
                 }
+                scatter(out, s.grad);
                 let s = next();
                 let (y, x) = (
                     Smooth {
                         value: -v[1],
-                        grad: &w.c,
+                        grad: c,
                     },
                     Smooth {
                         value: -v[0],
-                        grad: &w.d,
+                        grad: d,
                     },
                 );
-                (*s.value, *s.singular) = atan2_grad(&y, &x, s.grad);
+                (*s.value, *s.singular) = atan2_grad(&y, &x, out);
+                scatter(out, s.grad);
                 // Head-torso twist psi^h (4.7.28) and its elastic part.
+                let (tw, sing) = atan2_grad(&sm(4), &sm(3), out);
                 let s = next();
-                let (tw, sing) = atan2_grad(&sm(4), &sm(3), s.grad);
                 (*s.value, *s.singular) = (tw, sing);
-                let t = next();
-                t.grad.copy_from_slice(s.grad);
-                (*t.value, *t.singular) = (wrap(tw - r0.twist_head), sing);
+                scatter(out, s.grad);
+                let s = next();
+                (*s.value, *s.singular) = (wrap(tw - r0.twist_head), sing);
+                scatter(out, s.grad);
                 // S = angle(n(0), n); S' = angle(u(0), u), the angle of w since w = -u/l.
                 let s = next();
-                let scratch = (&mut w.b[..], &mut w.c[..]);
                 (*s.value, *s.singular) =
-                    angle_between_grad(r0.neck, nv, [e(0), e(1), e(2)], scratch, s.grad);
+                    angle_between_grad(r0.neck, nv, [e(0), e(1), e(2)], (b, c), out);
                 if let (true, Some(qd)) = (*s.singular, rates) {
-                    directional_angle(nv, [e(0), e(1), e(2)], qd, s.grad);
+                    directional_angle(nv, [e(0), e(1), e(2)], qd, out);
                 }
+                scatter(out, s.grad);
                 let s = next();
                 let u = [v[0], v[1], v[2]];
-                let scratch = (&mut w.b[..], &mut w.c[..]);
                 (*s.value, *s.singular) =
-                    angle_between_grad(r0.neck_head, u, [row(0), row(1), row(2)], scratch, s.grad);
+                    angle_between_grad(r0.neck_head, u, [row(0), row(1), row(2)], (b, c), out);
                 if let (true, Some(qd)) = (*s.singular, rates) {
-                    directional_angle(u, [row(0), row(1), row(2)], qd, s.grad);
+                    directional_angle(u, [row(0), row(1), row(2)], qd, out);
                 }
+                scatter(out, s.grad);
             }
         }
     }

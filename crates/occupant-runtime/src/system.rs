@@ -91,7 +91,9 @@ pub struct OccupantSystem {
     pub p: Vec<f64>,
     /// Derived parameters.
     pub d: Vec<f64>,
-    /// Measures (buffers).
+    /// Measures (buffers), as of the last `rhs` or `events` call (which compute them;
+    /// read them, do not recompute them: `events` reuses them when called at the
+    /// state of the last `rhs`).
     pub ms: MeasureSet,
     /// Elastic reference configuration (t = 0).
     pub r0: ElasticReference,
@@ -110,6 +112,8 @@ pub struct OccupantSystem {
     pivots: Vec<f64>,
     rates: Vec<f64>,
     scratch_y: Vec<f64>,
+    /// `(t, q)` (as passed in, before imposing) at which `ms` was last computed.
+    ms_at: (f64, Vec<f64>),
     /// Right-hand-side evaluations so far.
     pub evaluations: u64,
     last_totals: LawTotals,
@@ -161,6 +165,7 @@ impl OccupantSystem {
             pivots: vec![0.0; nq],
             rates: vec![0.0; nm],
             scratch_y: vec![0.0; 2 * nq + nm + 1],
+            ms_at: (f64::NAN, vec![f64::NAN; nq]),
             evaluations: 0,
             last_totals: LawTotals::default(),
         }
@@ -255,6 +260,8 @@ impl OccupantSystem {
             .dynamics(dq, dqd, &self.p, &self.d, &mut self.g_upper, &mut self.f);
         self.ms
             .compute_with_rates(self.k, dq, dqd, &self.p, &self.d, &self.r0);
+        self.ms_at.0 = t;
+        self.ms_at.1.copy_from_slice(q);
         self.last_totals = self
             .laws
             .apply(&self.ms, dqd, muscle, t, &mut self.f, &mut self.rates);
@@ -347,17 +354,23 @@ impl OccupantSystem {
 
     /// The law-switch functions at `y` (stop deformations, tension-only muscle forces):
     /// the integrator locates their sign changes so no stop contact is stepped over.
+    /// At the state of the last `rhs` (Dormand–Prince evaluates its last stage at the
+    /// step's end, where the events are checked next) the measures are reused.
     pub fn events(&mut self, t: f64, y: &[f64], g: &mut [f64]) {
         let nq = self.nq();
         let nm = self.laws.muscle_count();
-        let mut yy = std::mem::take(&mut self.scratch_y);
-        yy.copy_from_slice(y);
-        self.impose(t, &mut yy);
-        self.ms
-            .compute(self.k, &yy[..nq], &self.p, &self.d, &self.r0);
-        self.laws
-            .event_values(&self.ms, &yy[2 * nq..2 * nq + nm], g);
-        self.scratch_y = yy;
+        if !(t == self.ms_at.0 && y[..nq] == self.ms_at.1[..]) {
+            let mut yy = std::mem::take(&mut self.scratch_y);
+            yy.copy_from_slice(y);
+            self.impose(t, &mut yy);
+            self.ms
+                .compute(self.k, &yy[..nq], &self.p, &self.d, &self.r0);
+            self.scratch_y = yy;
+            self.ms_at.0 = t;
+            self.ms_at.1.copy_from_slice(&y[..nq]);
+        }
+        // Muscle forces are states, not imposed: read them from y.
+        self.laws.event_values(&self.ms, &y[2 * nq..2 * nq + nm], g);
     }
 
     /// Law totals (stored energy, dissipation rate) of the last evaluation.
