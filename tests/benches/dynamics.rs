@@ -373,8 +373,10 @@ fn bench_by_n(c: &mut Criterion) {
 }
 
 /// Whole runs of the wound-up free-motion scenario (all laws but muscles, g = 0),
-/// without output: 100 ms and 150 ms, Dormand–Prince at the default tolerance and the
-/// seed's Hamming integrator. Runs per second = 1 / time.
+/// without output: 100 ms and 150 ms, Dormand–Prince at the default tolerance (rtol
+/// 1e-8, atol 1e-10) with the scenario's default step cap (the 1 ms output interval)
+/// and with a 0.1 ms cap, and the seed's Hamming integrator (0.1 ms maximum step,
+/// bound 1e-6). Runs per second = 1 / time.
 fn bench_scenario(c: &mut Criterion) {
     use occupant_runtime::integrate::{
         Control, Dopri5, Dopri5Options, Hamming, HammingOptions, Output,
@@ -390,50 +392,54 @@ fn bench_scenario(c: &mut Criterion) {
         .sample_size(10)
         .measurement_time(Duration::from_secs(5));
     for t_end in [0.1, 0.15] {
-        for method in ["dopri", "hamming"] {
-            group.bench_function(format!("{method}_{}ms", (t_end * 1e3) as u32), |b| {
-                b.iter(|| {
-                    let mut sys = OccupantSystem::new(
-                        k,
-                        &sc.occupant,
-                        sc.gravity,
-                        sc.laws,
-                        &sc.q0,
-                        Vec::<(usize, PrescribedFn)>::new(),
+        for method in ["dopri", "dopri_capped", "hamming"] {
+            let run = || {
+                let mut sys = OccupantSystem::new(
+                    k,
+                    &sc.occupant,
+                    sc.gravity,
+                    sc.laws,
+                    &sc.q0,
+                    Vec::<(usize, PrescribedFn)>::new(),
+                );
+                let mut y = sys.initial_state(0.0, &sc.q0, &sc.qdot0, &sc.muscle_f0);
+                let stats = if method.starts_with("dopri") {
+                    let mut i = Dopri5::for_system(
+                        &sys,
+                        Dopri5Options {
+                            rtol: 1e-8,
+                            atol: 1e-10,
+                            h_max: if method == "dopri" { 1e-3 } else { 1e-4 },
+                            event_checks: 2,
+                            ..Dopri5Options::default()
+                        },
                     );
-                    let mut y = sys.initial_state(0.0, &sc.q0, &sc.qdot0, &sc.muscle_f0);
-                    let stats = if method == "dopri" {
-                        let mut i = Dopri5::for_system(
-                            &sys,
-                            Dopri5Options {
-                                rtol: 1e-8,
-                                atol: 1e-10,
-                                h_max: 1e-4,
-                                ..Dopri5Options::default()
-                            },
-                        );
-                        i.integrate(&mut sys, 0.0, &mut y, t_end, Output::End, |_| {
-                            Control::Continue
-                        })
-                        .expect("runs")
-                        .stats
-                    } else {
-                        let mut i = Hamming::for_system(
-                            &sys,
-                            HammingOptions {
-                                h_max: 1e-4,
-                                bound: 1e-6,
-                                ..HammingOptions::default()
-                            },
-                        );
-                        i.integrate(&mut sys, 0.0, &mut y, t_end, Output::End, |_| {
-                            Control::Continue
-                        })
-                        .expect("runs")
-                        .stats
-                    };
-                    black_box((y, stats))
-                });
+                    i.integrate(&mut sys, 0.0, &mut y, t_end, Output::End, |_| {
+                        Control::Continue
+                    })
+                    .expect("runs")
+                    .stats
+                } else {
+                    let mut i = Hamming::for_system(
+                        &sys,
+                        HammingOptions {
+                            h_max: 1e-4,
+                            bound: 1e-6,
+                            ..HammingOptions::default()
+                        },
+                    );
+                    i.integrate(&mut sys, 0.0, &mut y, t_end, Output::End, |_| {
+                        Control::Continue
+                    })
+                    .expect("runs")
+                    .stats
+                };
+                (y, stats)
+            };
+            let (_, stats) = run();
+            eprintln!("scenario {method} {} ms: {stats}", t_end * 1e3);
+            group.bench_function(format!("{method}_{}ms", (t_end * 1e3) as u32), |b| {
+                b.iter(|| black_box(run()));
             });
         }
     }

@@ -89,11 +89,19 @@ fn wound_up_free_motion_conserves_energy_and_momentum() {
     }
 }
 
+/// The seed's Hamming setting: a 0.1 ms maximum (and starting) step, halved up to 10
+/// times.
+fn hamming_steps(sc: &mut Scenario) {
+    sc.integrator.max_step = 1e-4;
+    sc.integrator.min_step = 1e-4 / 1024.0;
+}
+
 #[test]
 fn hamming_reaches_the_seed_accuracy() {
     let mut sc = scenario();
     sc.integrator.kind = IntegratorKind::Hamming;
     sc.integrator.rtol = 1e-6;
+    hamming_steps(&mut sc);
     let (worst, summary) = run(&sc, "hamming");
     eprintln!("hamming: worst eps {worst:.2e}; stats {}", summary["stats"]);
     assert!(
@@ -112,6 +120,7 @@ fn both_integrators_agree_within_a_tenth_of_a_degree() {
     b.t_end = 0.15;
     b.integrator.kind = IntegratorKind::Hamming;
     b.integrator.rtol = 1e-7;
+    hamming_steps(&mut b);
     let (_, sa) = run(&a, "agree-dopri");
     let _ = run(&b, "agree-hamming");
     assert!(
