@@ -618,7 +618,8 @@ fn example_free_motion_wound_up_loads() {
     assert!(!s.laws.muscles && s.laws.stops && s.laws.elastic && s.laws.neck_spring);
     assert_close(s.t_end, 0.1, 1e-15);
     assert_eq!(s.integrator.kind, IntegratorKind::Dopri);
-    assert_close(s.integrator.max_step, 1e-4, 1e-12);
+    // No max_step given: the output interval (1 ms).
+    assert_close(s.integrator.max_step, 1e-3, 1e-12);
     assert_eq!(s.outputs, Outputs::All);
     // Every angular coordinate displaced.
     for k in 3..15 {
