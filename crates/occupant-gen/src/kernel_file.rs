@@ -119,6 +119,11 @@ pub fn render(m: &Model) -> Result<KernelFile, EmitError> {
     let (np, nd, ng) = (lay.np(), d.len(), m.g_upper.len());
     let (nv, nj) = (jv_values.len(), jv_jac_len);
     let nb = 3 * (n + 1);
+    let (l_nms, l_nmg, l_nr) = (
+        lit(m.measures.values.len()),
+        lit(m.measures.gradients.len()),
+        lit(m.measures.reference.len()),
+    );
     let (l_n, l_nq, l_np, l_nd, l_ng, l_nv, l_nj, l_nb) = (
         lit(n),
         lit(nq),
@@ -177,6 +182,12 @@ pub fn render(m: &Model) -> Result<KernelFile, EmitError> {
         pub const NJ: usize = #l_nj;
         /// Components per body output (3 per body, torso 1..n then head).
         pub const NB: usize = #l_nb;
+        /// Deformation measures written by `measures`.
+        pub const NMS: usize = #l_nms;
+        /// Gradient entries written by `measures` (each measure on its joint's columns).
+        pub const NMG: usize = #l_nmg;
+        /// Elastic-reference inputs of `measures`.
+        pub const NR: usize = #l_nr;
         /// Generalized coordinates in order (see the roadmap).
         pub const COORDINATE_NAMES: [&str; NQ] = [#(#coord_names),*];
         /// Parameters in order (see the roadmap).
@@ -201,6 +212,9 @@ pub fn render(m: &Model) -> Result<KernelFile, EmitError> {
             const NV: usize = NV;
             const NJ: usize = NJ;
             const NB: usize = NB;
+            const NMS: usize = NMS;
+            const NMG: usize = NMG;
+            const NR: usize = NR;
             const COORDINATE_NAMES: &'static [&'static str] = &COORDINATE_NAMES;
             const PARAMETER_NAMES: &'static [&'static str] = &PARAMETER_NAMES;
             const JOINT_VECTORS: &'static [crate::kernel::JointVectorLayout] = &JOINT_VECTORS;
@@ -222,6 +236,11 @@ pub fn render(m: &Model) -> Result<KernelFile, EmitError> {
             fn joint_vectors(q: &[f64], p: &[f64], d: &[f64], v: &mut [f64], jac: &mut [f64]) {
                 use crate::kernel::{fixed, fixed_mut};
                 joint_vectors(fixed(q), fixed(p), fixed(d), fixed_mut(v), fixed_mut(jac));
+            }
+            #[allow(clippy::too_many_arguments, reason = "mirrors the generated function")]
+            fn measures(q: &[f64], p: &[f64], d: &[f64], r0: &[f64], v: &mut [f64], value: &mut [f64], grad: &mut [f64], radius: &mut [f64]) {
+                use crate::kernel::{fixed, fixed_mut};
+                measures(fixed(q), fixed(p), fixed(d), fixed(r0), fixed_mut(v), fixed_mut(value), fixed_mut(grad), fixed_mut(radius));
             }
             fn bodies(q: &[f64], qd: &[f64], p: &[f64], d: &[f64], position: &mut [f64], velocity: &mut [f64], omega: &mut [f64]) {
                 use crate::kernel::{fixed, fixed_mut};
@@ -289,6 +308,22 @@ pub fn functions(m: &Model) -> Vec<Function> {
             ],
             inputs: vec![input("q", q), input("p", p), input("d", d)],
             outputs: vec![output("v", &jv_values), output("jac", &jv_jac)],
+        },
+        Function {
+            name: "measures".into(),
+            doc: vec![
+                "Every deformation measure (MODEL.md §4; the runtime's `measure_names` order), its".into(),
+                "gradient on its joint's columns (`JOINT_VECTORS`), and the squared radius below which".into(),
+                "that gradient does not exist (the runtime then uses its guarded code), against the".into(),
+                "elastic reference `r0` = c(0) per torso joint, n(0), u(0). `v` as in `joint_vectors`.".into(),
+            ],
+            inputs: vec![input("q", q), input("p", p), input("d", d), input("r0", &m.measures.reference)],
+            outputs: vec![
+                output("v", &jv_values),
+                output("value", &m.measures.values),
+                output("grad", &m.measures.gradients),
+                output("radius", &m.measures.radii),
+            ],
         },
         Function {
             name: "bodies".into(),

@@ -13,6 +13,7 @@ pub mod dynamics;
 pub mod kernel_file;
 pub mod kinematics;
 pub mod layout;
+pub mod measure_kernel;
 pub mod measures;
 pub mod model;
 pub mod sparse_solve;

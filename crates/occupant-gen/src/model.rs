@@ -6,6 +6,7 @@ use codegen::{Context, ExprId, Hoisted};
 use crate::dynamics::Dynamics;
 use crate::kinematics::Kinematics;
 use crate::layout::Layout;
+use crate::measure_kernel::{MeasureExprs, measure_exprs};
 use crate::measures::{self, JointVector};
 
 /// Outputs of one emitted kernel function.
@@ -33,6 +34,8 @@ pub struct Model {
     pub f_free: Vec<ExprId>,
     /// Joint vectors and their Jacobians, hoisted (same shapes as derived).
     pub joints: Vec<JointVector>,
+    /// The deformation measures with gradients and singularity radii (from `joints`).
+    pub measures: MeasureExprs,
     /// Body CG positions, velocities, angular velocities (torso 1..n, head), hoisted.
     pub bodies: [Part; 3],
     /// `[T, V, P_x, P_y, P_z, L_x, L_y, L_z]`, hoisted.
@@ -130,7 +133,8 @@ impl Model {
                     ..j.clone()
                 }
             })
-            .collect();
+            .collect::<Vec<JointVector>>();
+        let measures = measure_exprs(&mut cx, &kin, &joints);
         let bodies = [
             Part {
                 name: "position",
@@ -164,6 +168,7 @@ impl Model {
             g_upper,
             f_free,
             joints,
+            measures,
             bodies,
             energy_momentum,
             qdd,

@@ -76,6 +76,12 @@ pub trait Kernel {
     const NJ: usize;
     /// Components of each body output (3 per body).
     const NB: usize;
+    /// Deformation measures written by [`Kernel::measures`].
+    const NMS: usize;
+    /// Gradient entries written by [`Kernel::measures`].
+    const NMG: usize;
+    /// Elastic-reference inputs of [`Kernel::measures`].
+    const NR: usize;
     /// Coordinate names, in order.
     const COORDINATE_NAMES: &'static [&'static str];
     /// Parameter names, in order.
@@ -98,6 +104,20 @@ pub trait Kernel {
     fn solve(g: &[f64], b: &[f64], x: &mut [f64], pivot: &mut [f64]);
     /// Joint vectors and Jacobians.
     fn joint_vectors(q: &[f64], p: &[f64], d: &[f64], v: &mut [f64], jac: &mut [f64]);
+    /// Joint vectors `v`, every measure's value, its gradient on its joint's columns and
+    /// the squared radius where that gradient exists, against the elastic reference
+    /// `r0` (see the generated function).
+    #[allow(clippy::too_many_arguments, reason = "mirrors the generated function")]
+    fn measures(
+        q: &[f64],
+        p: &[f64],
+        d: &[f64],
+        r0: &[f64],
+        v: &mut [f64],
+        value: &mut [f64],
+        grad: &mut [f64],
+        radius: &mut [f64],
+    );
     /// CG positions, CG velocities and body angular velocities.
     fn bodies(
         q: &[f64],
@@ -160,6 +180,23 @@ pub trait DynKernel: Sync {
     fn solve_ops(&self) -> OpCounts;
     /// See [`Kernel::joint_vectors`].
     fn joint_vectors(&self, q: &[f64], p: &[f64], d: &[f64], v: &mut [f64], jac: &mut [f64]);
+    /// See [`Kernel::measures`].
+    #[allow(clippy::too_many_arguments, reason = "mirrors the generated function")]
+    fn measures(
+        &self,
+        q: &[f64],
+        p: &[f64],
+        d: &[f64],
+        r0: &[f64],
+        v: &mut [f64],
+        value: &mut [f64],
+        grad: &mut [f64],
+        radius: &mut [f64],
+    );
+    /// See [`Kernel::NMG`].
+    fn nmg(&self) -> usize;
+    /// See [`Kernel::NR`].
+    fn nr(&self) -> usize;
     /// See [`Kernel::bodies`].
     #[allow(clippy::too_many_arguments, reason = "mirrors the generated function")]
     fn bodies(
@@ -247,6 +284,25 @@ impl<K: Kernel> DynKernel for Erased<K> {
     }
     fn joint_vectors(&self, q: &[f64], p: &[f64], d: &[f64], v: &mut [f64], jac: &mut [f64]) {
         K::joint_vectors(q, p, d, v, jac)
+    }
+    fn measures(
+        &self,
+        q: &[f64],
+        p: &[f64],
+        d: &[f64],
+        r0: &[f64],
+        v: &mut [f64],
+        value: &mut [f64],
+        grad: &mut [f64],
+        radius: &mut [f64],
+    ) {
+        K::measures(q, p, d, r0, v, value, grad, radius)
+    }
+    fn nmg(&self) -> usize {
+        K::NMG
+    }
+    fn nr(&self) -> usize {
+        K::NR
     }
     fn bodies(
         &self,

@@ -84,6 +84,24 @@ pub struct MeasureSet {
     v: Vec<f64>,
     jac: Vec<f64>,
     work: Work,
+    generated: Generated,
+}
+
+/// Buffers of the kernel's generated measures (`Kernel::measures`), the fast path.
+#[derive(Clone, Debug)]
+struct Generated {
+    /// The elastic reference, flat: c(0) per torso joint, n(0), u(0).
+    r0: Vec<f64>,
+    value: Vec<f64>,
+    grad: Vec<f64>,
+    radius: Vec<f64>,
+    /// Where each generated gradient entry goes in the dense `gradients`.
+    scatter: Vec<usize>,
+    /// The elastic twists: (measure index, index of its reference twist; torso joints
+    /// first, the head-torso twist last).
+    elastic_twists: Vec<(usize, usize)>,
+    /// Evaluations that fell back to the guarded hand-written code (a singular point).
+    fallbacks: u64,
 }
 
 /// Scratch rows over one joint group's columns (the kernel's Jacobian columns of that
@@ -248,6 +266,41 @@ fn wrap(a: f64) -> f64 {
     if w <= -std::f64::consts::PI { w + t } else { w }
 }
 
+/// Measures per torso joint and for the neck, in `measure_names` order.
+const TORSO_MEASURES: usize = 5;
+const NECK_MEASURES: usize = 9;
+
+impl Generated {
+    fn new(k: &dyn DynKernel, nq: usize) -> Self {
+        let mut scatter = Vec::with_capacity(k.nmg());
+        let mut elastic_twists = Vec::new();
+        let mut m = 0;
+        for (gi, g) in k.joint_vector_layout().iter().enumerate() {
+            let (count, el) = if g.joint == "neck" {
+                (NECK_MEASURES, 6)
+            } else {
+                (TORSO_MEASURES, 3)
+            };
+            elastic_twists.push((m + el, gi));
+            for _ in 0..count {
+                scatter.extend(g.columns.iter().map(|&c| m * nq + c));
+                m += 1;
+            }
+        }
+        assert_eq!(scatter.len(), k.nmg(), "generated measure layout");
+        let nm = measure_names(k.n_torso()).len();
+        Generated {
+            r0: vec![0.0; k.nr()],
+            value: vec![0.0; nm],
+            grad: vec![0.0; k.nmg()],
+            radius: vec![0.0; nm],
+            scatter,
+            elastic_twists,
+            fallbacks: 0,
+        }
+    }
+}
+
 impl MeasureSet {
     /// Buffers for the kernel `k`.
     pub fn new(k: &dyn DynKernel) -> Self {
@@ -268,6 +321,7 @@ impl MeasureSet {
             names,
             v: vec![0.0; k.nv()],
             jac: vec![0.0; k.nj()],
+            generated: Generated::new(k, nq),
             work: Work {
                 eye: vec![0.0; 3 * max_cols],
                 qd: vec![0.0; max_cols],
@@ -405,7 +459,73 @@ impl MeasureSet {
         self.compute_inner(k, q, Some(qdot), p, d, r0);
     }
 
+    /// Evaluations so far that met a singular point and used the guarded code.
+    pub fn fallbacks(&self) -> u64 {
+        self.generated.fallbacks
+    }
+
+    /// The kernel's generated measures; `false` (nothing usable written) if some
+    /// measure is at a singular point of its gradient.
+    fn compute_generated(
+        &mut self,
+        k: &dyn DynKernel,
+        q: &[f64],
+        p: &[f64],
+        d: &[f64],
+        r0: &ElasticReference,
+    ) -> bool {
+        let gen_ = &mut self.generated;
+        let mut i = 0;
+        for c in r0.c.iter().chain([&r0.neck, &r0.neck_head]) {
+            gen_.r0[i..i + 3].copy_from_slice(c);
+            i += 3;
+        }
+        k.measures(
+            q,
+            p,
+            d,
+            &gen_.r0,
+            &mut self.v,
+            &mut gen_.value,
+            &mut gen_.grad,
+            &mut gen_.radius,
+        );
+        // `!(r > threshold)` also catches NaN.
+        if gen_.radius.iter().any(|&r| !(r > SINGULAR_RADIUS2)) {
+            gen_.fallbacks += 1;
+            return false;
+        }
+        self.values.copy_from_slice(&gen_.value);
+        for &(m, t) in &gen_.elastic_twists {
+            let twist0 = r0.twist.get(t).copied().unwrap_or(r0.twist_head);
+            self.values[m] = wrap(self.values[m] - twist0);
+        }
+        self.singular.fill(false);
+        for (&to, &x) in gen_.scatter.iter().zip(&gen_.grad) {
+            self.gradients[to] = x;
+        }
+        true
+    }
+
     fn compute_inner(
+        &mut self,
+        k: &dyn DynKernel,
+        q: &[f64],
+        rates: Option<&[f64]>,
+        p: &[f64],
+        d: &[f64],
+        r0: &ElasticReference,
+    ) {
+        if self.compute_generated(k, q, p, d, r0) {
+            return;
+        }
+        self.compute_guarded(k, q, rates, p, d, r0);
+    }
+
+    /// The hand-written measures with guards at every singular point (zero gradient,
+    /// or with `rates` the directional limit): the path at singular points, and the
+    /// reference the generated measures are tested against.
+    pub fn compute_guarded(
         &mut self,
         k: &dyn DynKernel,
         q: &[f64],

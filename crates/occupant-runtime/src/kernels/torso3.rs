@@ -79,6 +79,7 @@
 //! | `derived` | 104 | 81 | 28 | 53 | 0 | 0 | 0 | 0 | 14 |
 //! | `dynamics` | 59615 | 1275 | 436 | 783 | 0 | 32 | 24 | 0 | 291 |
 //! | `joint_vectors` | 5330 | 666 | 244 | 389 | 0 | 9 | 24 | 0 | 171 |
+//! | `measures` | 163627 | 1311 | 420 | 769 | 65 | 9 | 39 | 9 | 334 |
 //! | `bodies` | 1558 | 366 | 134 | 208 | 0 | 0 | 24 | 0 | 108 |
 //! | `accelerations` | 4453 | 714 | 267 | 423 | 0 | 0 | 24 | 0 | 177 |
 //! | `energy_momentum` | 6187 | 580 | 226 | 329 | 0 | 1 | 24 | 0 | 160 |
@@ -102,6 +103,12 @@ pub const NV: usize = 20;
 pub const NJ: usize = 144;
 /// Components per body output (3 per body, torso 1..n then head).
 pub const NB: usize = 12;
+/// Deformation measures written by `measures`.
+pub const NMS: usize = 19;
+/// Gradient entries written by `measures` (each measure on its joint's columns).
+pub const NMG: usize = 141;
+/// Elastic-reference inputs of `measures`.
+pub const NR: usize = 12;
 /// Generalized coordinates in order (see the roadmap).
 pub const COORDINATE_NAMES: [&str; NQ] = [
     "x_1",
@@ -201,6 +208,9 @@ impl crate::kernel::Kernel for Torso3 {
     const NV: usize = NV;
     const NJ: usize = NJ;
     const NB: usize = NB;
+    const NMS: usize = NMS;
+    const NMG: usize = NMG;
+    const NR: usize = NR;
     const COORDINATE_NAMES: &'static [&'static str] = &COORDINATE_NAMES;
     const PARAMETER_NAMES: &'static [&'static str] = &PARAMETER_NAMES;
     const JOINT_VECTORS: &'static [crate::kernel::JointVectorLayout] = &JOINT_VECTORS;
@@ -229,6 +239,29 @@ impl crate::kernel::Kernel for Torso3 {
     fn joint_vectors(q: &[f64], p: &[f64], d: &[f64], v: &mut [f64], jac: &mut [f64]) {
         use crate::kernel::{fixed, fixed_mut};
         joint_vectors(fixed(q), fixed(p), fixed(d), fixed_mut(v), fixed_mut(jac));
+    }
+    #[allow(clippy::too_many_arguments, reason = "mirrors the generated function")]
+    fn measures(
+        q: &[f64],
+        p: &[f64],
+        d: &[f64],
+        r0: &[f64],
+        v: &mut [f64],
+        value: &mut [f64],
+        grad: &mut [f64],
+        radius: &mut [f64],
+    ) {
+        use crate::kernel::{fixed, fixed_mut};
+        measures(
+            fixed(q),
+            fixed(p),
+            fixed(d),
+            fixed(r0),
+            fixed_mut(v),
+            fixed_mut(value),
+            fixed_mut(grad),
+            fixed_mut(radius),
+        );
     }
     fn bodies(
         q: &[f64],
@@ -1318,6 +1351,614 @@ pub fn joint_vectors(
     jac[141] = 0.0;
     jac[142] = 0.0;
     jac[143] = 0.0;
+}
+pub const MEASURES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
+    add: 420,
+    mul: 769,
+    div: 65,
+    neg: 9,
+    trig: 39,
+    sqrt: 9,
+};
+/// Every deformation measure (MODEL.md §4; the runtime's `measure_names` order), its
+/// gradient on its joint's columns (`JOINT_VECTORS`), and the squared radius below which
+/// that gradient does not exist (the runtime then uses its guarded code), against the
+/// elastic reference `r0` = c(0) per torso joint, n(0), u(0). `v` as in `joint_vectors`.
+///
+/// # Operation counts
+///
+/// | | add | mul | div | neg | trig | sqrt | total |
+/// |---|---|---|---|---|---|---|---|
+/// | before CSE | 24356 | 63493 | 346 | 12 | 75219 | 201 | 163627 |
+/// | after CSE | 420 | 769 | 65 | 9 | 39 | 9 | 1311 |
+///
+/// 334 `let` statements.
+pub fn measures(
+    q: &[f64; 18],
+    p: &[f64; 25],
+    _d: &[f64; 28],
+    r0: &[f64; 12],
+    v: &mut [f64; 20],
+    value: &mut [f64; 19],
+    grad: &mut [f64; 141],
+    radius: &mut [f64; 19],
+) {
+    let psi_1 = q[3];
+    let theta_1 = q[4];
+    let phi_1 = q[5];
+    let psi_2 = q[6];
+    let theta_2 = q[7];
+    let phi_2 = q[8];
+    let psi_3 = q[9];
+    let theta_3 = q[10];
+    let phi_3 = q[11];
+    let psi_h = q[12];
+    let theta_h = q[13];
+    let phi_h = q[14];
+    let nx = q[15];
+    let ny = q[16];
+    let nz = q[17];
+    let l_1 = p[4];
+    let l_2 = p[9];
+    let t_1 = p[16];
+    let t_2 = p[17];
+    let c0_1_0 = r0[0];
+    let c0_1_1 = r0[1];
+    let c0_1_2 = r0[2];
+    let c0_2_0 = r0[3];
+    let c0_2_1 = r0[4];
+    let c0_2_2 = r0[5];
+    let n0_0 = r0[6];
+    let n0_1 = r0[7];
+    let n0_2 = r0[8];
+    let u0_0 = r0[9];
+    let u0_1 = r0[10];
+    let u0_2 = r0[11];
+    let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
+    let (s_theta_1, c_theta_1) = libm::sincos(theta_1);
+    let t1 = c_psi_1 * c_theta_1;
+    let (s_psi_2, c_psi_2) = libm::sincos(psi_2);
+    let (s_theta_2, c_theta_2) = libm::sincos(theta_2);
+    let t2 = c_psi_2 * c_theta_2;
+    let t3 = s_psi_1 * c_theta_1;
+    let t4 = s_psi_2 * c_theta_2;
+    let t5 = t1 * t2 + t3 * t4 + s_theta_1 * s_theta_2;
+    v[0] = t5;
+    let (s_phi_1, c_phi_1) = libm::sincos(phi_1);
+    let t6 = s_theta_1 * s_phi_1;
+    let t7 = c_psi_1 * t6;
+    let t8 = s_psi_1 * c_phi_1;
+    let t9 = t7 - t8;
+    let t10 = s_psi_1 * t6 + c_psi_1 * c_phi_1;
+    let t11 = t10 * t4;
+    let t12 = c_theta_1 * s_phi_1;
+    let t13 = t12 * s_theta_2;
+    let t14 = t9 * t2 + t11 - t13;
+    v[1] = t14;
+    let (s_phi_2, c_phi_2) = libm::sincos(phi_2);
+    let t15 = s_theta_2 * s_phi_2;
+    let t16 = c_psi_2 * t15;
+    let t17 = s_psi_2 * c_phi_2;
+    let t18 = t16 - t17;
+    let t19 = s_psi_2 * t15 + c_psi_2 * c_phi_2;
+    let t20 = c_theta_2 * s_phi_2;
+    let t21 = t1 * t18 + t3 * t19 - s_theta_1 * t20;
+    v[2] = t21;
+    let t22 = s_theta_1 * c_phi_1;
+    let t23 = c_psi_1 * t22 + s_psi_1 * s_phi_1;
+    let t24 = s_psi_1 * t22;
+    let t25 = c_psi_1 * s_phi_1;
+    let t26 = t24 - t25;
+    let t27 = c_theta_1 * c_phi_1;
+    let t28 = t23 * t2 + t26 * t4 - t27 * s_theta_2;
+    v[3] = t28;
+    let t29 = t26 * t19;
+    let t30 = t27 * t20;
+    let t31 = t23 * t18 + t29 + t30;
+    v[4] = t31;
+    let t32 = s_theta_2 * c_phi_2;
+    let t33 = c_psi_2 * t32 + s_psi_2 * s_phi_2;
+    let t34 = s_psi_2 * t32;
+    let t35 = c_psi_2 * s_phi_2;
+    let t36 = t34 - t35;
+    let t37 = c_theta_2 * c_phi_2;
+    let t38 = t23 * t33 + t26 * t36 + t27 * t37;
+    v[5] = t38;
+    let (s_psi_3, c_psi_3) = libm::sincos(psi_3);
+    let (s_theta_3, c_theta_3) = libm::sincos(theta_3);
+    let t39 = c_psi_3 * c_theta_3;
+    let t40 = s_psi_3 * c_theta_3;
+    let t41 = t2 * t39 + t4 * t40 + s_theta_2 * s_theta_3;
+    v[6] = t41;
+    let t42 = t19 * t40;
+    let t43 = t20 * s_theta_3;
+    let t44 = t18 * t39 + t42 - t43;
+    v[7] = t44;
+    let (s_phi_3, c_phi_3) = libm::sincos(phi_3);
+    let t45 = s_theta_3 * s_phi_3;
+    let t46 = c_psi_3 * t45;
+    let t47 = s_psi_3 * c_phi_3;
+    let t48 = t46 - t47;
+    let t49 = s_psi_3 * t45 + c_psi_3 * c_phi_3;
+    let t50 = c_theta_3 * s_phi_3;
+    let t51 = t2 * t48 + t4 * t49 - s_theta_2 * t50;
+    v[8] = t51;
+    let t52 = t33 * t39 + t36 * t40 - t37 * s_theta_3;
+    v[9] = t52;
+    let t53 = t36 * t49;
+    let t54 = t37 * t50;
+    let t55 = t33 * t48 + t53 + t54;
+    v[10] = t55;
+    let t56 = s_theta_3 * c_phi_3;
+    let t57 = c_psi_3 * t56 + s_psi_3 * s_phi_3;
+    let t58 = s_psi_3 * t56;
+    let t59 = c_psi_3 * s_phi_3;
+    let t60 = t58 - t59;
+    let t61 = c_theta_3 * c_phi_3;
+    let t62 = t33 * t57 + t36 * t60 + t37 * t61;
+    v[11] = t62;
+    let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
+    let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
+    let t63 = c_psi_h * c_theta_h;
+    let t64 = ny * t9 + nx * t1 + nz * t23;
+    let t65 = s_psi_h * c_theta_h;
+    let t66 = ny * t10 + nx * t3;
+    let t67 = t66 + nz * t26;
+    let t68 = t63 * t64 + t65 * t67;
+    let t69 = ny * t12 - nx * s_theta_1 + nz * t27;
+    let t70 = s_theta_h * t69;
+    let t71 = t68 - t70;
+    v[12] = t71;
+    let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
+    let t72 = s_theta_h * s_phi_h;
+    let t73 = c_psi_h * t72;
+    let t74 = s_psi_h * c_phi_h;
+    let t75 = t73 - t74;
+    let t76 = s_psi_h * t72 + c_psi_h * c_phi_h;
+    let t77 = t76 * t67;
+    let t78 = c_theta_h * s_phi_h;
+    let t79 = t78 * t69;
+    let t80 = t75 * t64 + t77 + t79;
+    v[13] = t80;
+    let t81 = s_theta_h * c_phi_h;
+    let t82 = c_psi_h * t81 + s_psi_h * s_phi_h;
+    let t83 = s_psi_h * t81;
+    let t84 = c_psi_h * s_phi_h;
+    let t85 = t83 - t84;
+    let t86 = c_theta_h * c_phi_h;
+    let t87 = t82 * t64 + t85 * t67 + t86 * t69;
+    v[14] = t87;
+    let t88 = t1 * t63 + t3 * t65 + s_theta_1 * s_theta_h;
+    v[15] = t88;
+    let t89 = t9 * t63 + t10 * t65 - t12 * s_theta_h;
+    v[16] = t89;
+    let t90 = t23 * t63 + t26 * t65 - t27 * s_theta_h;
+    v[17] = t90;
+    let t91 = t23 * t75 + t26 * t76 + t27 * t78;
+    v[18] = t91;
+    let t92 = t23 * t82 + t26 * t85 + t27 * t86;
+    v[19] = t92;
+    let t93 = t28 * t28 + t31 * t31;
+    let t94 = t93.sqrt();
+    value[0] = t94.atan2(t38);
+    let t95 = t_1 * t21 - 0.5 * (l_1 * t31);
+    let t96 = t_1 * (t5 - 1.0) - 0.5 * (l_1 * t28);
+    value[1] = t95.atan2(t96);
+    let t97 = t14.atan2(t5);
+    value[2] = t97;
+    value[3] = t97;
+    let t98 = t31 * c0_1_0 - t28 * c0_1_1;
+    let t99 = t38 * c0_1_1 - t31 * c0_1_2;
+    let t100 = t28 * c0_1_2 - t38 * c0_1_0;
+    let t101 = t98 * t98 + (t99 * t99 + t100 * t100);
+    let t102 = t101.sqrt();
+    let t103 = t28 * c0_1_0 + t31 * c0_1_1 + t38 * c0_1_2;
+    value[4] = t102.atan2(t103);
+    let t104 = t52 * t52 + t55 * t55;
+    let t105 = t104.sqrt();
+    value[5] = t105.atan2(t62);
+    let t106 = t_2 * t51 - 0.5 * (l_2 * t55);
+    let t107 = t_2 * (t41 - 1.0) - 0.5 * (l_2 * t52);
+    value[6] = t106.atan2(t107);
+    let t108 = t44.atan2(t41);
+    value[7] = t108;
+    value[8] = t108;
+    let t109 = t55 * c0_2_0 - t52 * c0_2_1;
+    let t110 = t62 * c0_2_1 - t55 * c0_2_2;
+    let t111 = t52 * c0_2_2 - t62 * c0_2_0;
+    let t112 = t109 * t109 + (t110 * t110 + t111 * t111);
+    let t113 = t112.sqrt();
+    let t114 = t52 * c0_2_0 + t55 * c0_2_1 + t62 * c0_2_2;
+    value[9] = t113.atan2(t114);
+    let t115 = ny * ny + nx * nx;
+    let t116 = nz * nz + t115;
+    let t117 = t116.sqrt();
+    value[10] = t117;
+    let t118 = t115.sqrt();
+    value[11] = t118.atan2(-nz);
+    value[12] = ny.atan2(nx);
+    let t119 = t71 * t71 + t80 * t80;
+    let t120 = t119.sqrt();
+    value[13] = t120.atan2(-t87);
+    value[14] = (-t80).atan2(t70 - t68);
+    let t121 = t89.atan2(t88);
+    value[15] = t121;
+    value[16] = t121;
+    let t122 = ny * n0_0 - nx * n0_1;
+    let t123 = nz * n0_1 - ny * n0_2;
+    let t124 = nx * n0_2 - nz * n0_0;
+    let t125 = t122 * t122 + (t123 * t123 + t124 * t124);
+    let t126 = t125.sqrt();
+    let t127 = nx * n0_0 + ny * n0_1 + nz * n0_2;
+    value[17] = t126.atan2(t127);
+    let t128 = t80 * u0_0 - t71 * u0_1;
+    let t129 = t87 * u0_1 - t80 * u0_2;
+    let t130 = t71 * u0_2 - t87 * u0_0;
+    let t131 = t128 * t128 + (t129 * t129 + t130 * t130);
+    let t132 = t131.sqrt();
+    let t133 = t71 * u0_0 + t80 * u0_1 + t87 * u0_2;
+    value[18] = t132.atan2(t133);
+    let t134 = t23 * t4;
+    let t135 = t25 - t24;
+    let t136 = t134 + t2 * t135;
+    let t137 = t93 + t38 * t38;
+    let t138 = t38 * (t28 / t94) / t137;
+    let t139 = t23 * t19;
+    let t140 = t139 + t18 * t135;
+    let t141 = t38 * (t31 / t94) / t137;
+    let t142 = t23 * t36 + t33 * t135;
+    let t143 = t94 / t137;
+    grad[0] = t136 * t138 + t140 * t141 - t142 * t143;
+    let t144 = s_psi_1 * t27;
+    let t145 = c_psi_1 * t27;
+    let t146 = t22 * s_theta_2 + (t4 * t144 + t2 * t145);
+    let t147 = t19 * t144 + t18 * t145 - t22 * t20;
+    let t148 = t36 * t144 + t33 * t145 - t22 * t37;
+    grad[1] = t146 * t138 + t147 * t141 - t148 * t143;
+    let t149 = t8 - t7;
+    let t150 = t13 + (t2 * t149 - t11);
+    let t151 = t18 * t149 - t10 * t19 - t12 * t20;
+    let t152 = t33 * t149 - t10 * t36 - t12 * t37;
+    grad[2] = t150 * t138 + t151 * t141 - t152 * t143;
+    let t153 = t26 * t2 - t134;
+    let t154 = t26 * t18 - t139;
+    let t155 = t35 - t34;
+    let t156 = t26 * t33 + t23 * t155;
+    grad[3] = t153 * t138 + t154 * t141 - t156 * t143;
+    let t157 = s_psi_2 * t20;
+    let t158 = c_psi_2 * t20;
+    let t159 = t26 * t157 + t23 * t158 - t27 * t15;
+    let t160 = s_psi_2 * s_theta_2;
+    let t161 = c_psi_2 * s_theta_2;
+    let t162 = t27 * c_theta_2 + (t26 * t160 + t23 * t161);
+    let t163 = s_psi_2 * t37;
+    let t164 = c_psi_2 * t37;
+    let t165 = t26 * t163 + t23 * t164 - t27 * t32;
+    grad[4] = t159 * t141 - t162 * t138 - t165 * t143;
+    let t166 = t17 - t16;
+    let t167 = t23 * t166 - t29 - t30;
+    grad[5] = t38 * t141 - t167 * t143;
+    let t168 = t1 * t19;
+    let t169 = t3 * t18;
+    let t170 = t96 * t96 + t95 * t95;
+    let t171 = t_1 * t96 / t170;
+    let t172 = t1 * t4;
+    let t173 = t3 * t2;
+    let t174 = t172 - t173;
+    let t175 = t_1 * t95 / t170;
+    let t176 = l_1 * t95 / t170;
+    let t177 = l_1 * t96 / t170;
+    grad[6] = (t168 - t169) * t171 - t174 * t175 + 0.5 * (t136 * t176)
+        + -0.5 * (t140 * t177);
+    let t178 = s_psi_1 * s_theta_1;
+    let t179 = c_psi_1 * s_theta_1;
+    let t180 = c_theta_1 * s_theta_2 - (t4 * t178 + t2 * t179);
+    let t181 = 0.5 * (t146 * t176)
+        - (t180 * t175 + (c_theta_1 * t20 + (t19 * t178 + t18 * t179)) * t171)
+        + -0.5 * (t147 * t177);
+    grad[7] = t181;
+    grad[8] = 0.5 * (t150 * t176) + -0.5 * (t151 * t177);
+    let t182 = t173 - t172;
+    grad[9] = (t169 - t168) * t171 - t182 * t175 + 0.5 * (t153 * t176)
+        + -0.5 * (t154 * t177);
+    let t183 = s_theta_1 * c_theta_2 - (t3 * t160 + t1 * t161);
+    let t184 = (s_theta_1 * t15 + (t3 * t157 + t1 * t158)) * t171 - t183 * t175
+        + -0.5 * (t162 * t176) + -0.5 * (t159 * t177);
+    grad[10] = t184;
+    grad[11] = (t3 * t36 + t1 * t33 - s_theta_1 * t37) * t171 + -0.5 * (t38 * t177);
+    let t185 = t9 * t4;
+    let t186 = t10 * t2;
+    let t187 = t5 * t5 + t14 * t14;
+    let t188 = t5 / t187;
+    let t189 = t14 / t187;
+    let t190 = (t185 - t186) * t188 - t174 * t189;
+    grad[12] = t190;
+    let t191 = s_psi_1 * t12;
+    let t192 = c_psi_1 * t12;
+    let t193 = (t6 * s_theta_2 + (t4 * t191 + t2 * t192)) * t188 - t180 * t189;
+    grad[13] = t193;
+    let t194 = t28 * t188;
+    grad[14] = t194;
+    let t195 = (t186 - t185) * t188 - t182 * t189;
+    grad[15] = t195;
+    let t196 = -(t183 * t189 + (t12 * c_theta_2 + (t10 * t160 + t9 * t161)) * t188);
+    grad[16] = t196;
+    grad[17] = 0.0;
+    grad[18] = t190;
+    grad[19] = t193;
+    grad[20] = t194;
+    grad[21] = t195;
+    grad[22] = t196;
+    grad[23] = 0.0;
+    let t197 = t101 + t103 * t103;
+    let t198 = (0.5 * (t103 * ((2.0 * (c0_1_2 * t100) + -2.0 * (c0_1_1 * t98)) / t102))
+        - c0_1_0 * t102) / t197;
+    let t199 = (0.5 * (t103 * ((-2.0 * (c0_1_2 * t99) + 2.0 * (c0_1_0 * t98)) / t102))
+        - c0_1_1 * t102) / t197;
+    let t200 = (0.5 * (t103 * ((-2.0 * (c0_1_0 * t100) + 2.0 * (c0_1_1 * t99)) / t102))
+        - c0_1_2 * t102) / t197;
+    grad[24] = t136 * t198 + t140 * t199 + t142 * t200;
+    grad[25] = t146 * t198 + t147 * t199 + t148 * t200;
+    grad[26] = t150 * t198 + t151 * t199 + t152 * t200;
+    grad[27] = t153 * t198 + t154 * t199 + t156 * t200;
+    grad[28] = t159 * t199 - t162 * t198 + t165 * t200;
+    grad[29] = t38 * t199 + t167 * t200;
+    let t201 = t33 * t40;
+    let t202 = t201 + t39 * t155;
+    let t203 = t104 + t62 * t62;
+    let t204 = t62 * (t52 / t105) / t203;
+    let t205 = t33 * t49;
+    let t206 = t205 + t48 * t155;
+    let t207 = t62 * (t55 / t105) / t203;
+    let t208 = t33 * t60 + t57 * t155;
+    let t209 = t105 / t203;
+    grad[30] = t202 * t204 + t206 * t207 - t208 * t209;
+    let t210 = t32 * s_theta_3 + (t40 * t163 + t39 * t164);
+    let t211 = t49 * t163 + t48 * t164 - t32 * t50;
+    let t212 = t60 * t163 + t57 * t164 - t32 * t61;
+    grad[31] = t210 * t204 + t211 * t207 - t212 * t209;
+    let t213 = t43 + (t39 * t166 - t42);
+    let t214 = t48 * t166 - t19 * t49 - t20 * t50;
+    let t215 = t57 * t166 - t19 * t60 - t20 * t61;
+    grad[32] = t213 * t204 + t214 * t207 - t215 * t209;
+    let t216 = t36 * t39 - t201;
+    let t217 = t36 * t48 - t205;
+    let t218 = t36 * t57 + t33 * (t59 - t58);
+    grad[33] = t216 * t204 + t217 * t207 - t218 * t209;
+    let t219 = s_psi_3 * t50;
+    let t220 = c_psi_3 * t50;
+    let t221 = t36 * t219 + t33 * t220 - t37 * t45;
+    let t222 = s_psi_3 * s_theta_3;
+    let t223 = c_psi_3 * s_theta_3;
+    let t224 = t37 * c_theta_3 + (t36 * t222 + t33 * t223);
+    let t225 = t36 * (s_psi_3 * t61) + t33 * (c_psi_3 * t61) - t37 * t56;
+    grad[34] = t221 * t207 - t224 * t204 - t225 * t209;
+    let t226 = t33 * (t47 - t46) - t53 - t54;
+    grad[35] = t62 * t207 - t226 * t209;
+    let t227 = t2 * t49;
+    let t228 = t4 * t48;
+    let t229 = t107 * t107 + t106 * t106;
+    let t230 = t_2 * t107 / t229;
+    let t231 = t2 * t40;
+    let t232 = t4 * t39;
+    let t233 = t231 - t232;
+    let t234 = t_2 * t106 / t229;
+    let t235 = l_2 * t106 / t229;
+    let t236 = l_2 * t107 / t229;
+    grad[36] = (t227 - t228) * t230 - t233 * t234 + 0.5 * (t202 * t235)
+        + -0.5 * (t206 * t236);
+    let t237 = c_theta_2 * s_theta_3 - (t40 * t160 + t39 * t161);
+    let t238 = 0.5 * (t210 * t235)
+        - (t237 * t234 + (c_theta_2 * t50 + (t49 * t160 + t48 * t161)) * t230)
+        + -0.5 * (t211 * t236);
+    grad[37] = t238;
+    grad[38] = 0.5 * (t213 * t235) + -0.5 * (t214 * t236);
+    let t239 = t232 - t231;
+    grad[39] = (t228 - t227) * t230 - t239 * t234 + 0.5 * (t216 * t235)
+        + -0.5 * (t217 * t236);
+    let t240 = s_theta_2 * c_theta_3 - (t4 * t222 + t2 * t223);
+    let t241 = (s_theta_2 * t45 + (t4 * t219 + t2 * t220)) * t230 - t240 * t234
+        + -0.5 * (t224 * t235) + -0.5 * (t221 * t236);
+    grad[40] = t241;
+    grad[41] = (t4 * t60 + t2 * t57 - s_theta_2 * t61) * t230 + -0.5 * (t62 * t236);
+    let t242 = t18 * t40;
+    let t243 = t19 * t39;
+    let t244 = t41 * t41 + t44 * t44;
+    let t245 = t41 / t244;
+    let t246 = t44 / t244;
+    let t247 = (t242 - t243) * t245 - t233 * t246;
+    grad[42] = t247;
+    let t248 = (t15 * s_theta_3 + (t40 * t157 + t39 * t158)) * t245 - t237 * t246;
+    grad[43] = t248;
+    let t249 = t52 * t245;
+    grad[44] = t249;
+    let t250 = (t243 - t242) * t245 - t239 * t246;
+    grad[45] = t250;
+    let t251 = -(t240 * t246 + (t20 * c_theta_3 + (t19 * t222 + t18 * t223)) * t245);
+    grad[46] = t251;
+    grad[47] = 0.0;
+    grad[48] = t247;
+    grad[49] = t248;
+    grad[50] = t249;
+    grad[51] = t250;
+    grad[52] = t251;
+    grad[53] = 0.0;
+    let t252 = t112 + t114 * t114;
+    let t253 = (0.5 * (t114 * ((2.0 * (c0_2_2 * t111) + -2.0 * (c0_2_1 * t109)) / t113))
+        - c0_2_0 * t113) / t252;
+    let t254 = (0.5 * (t114 * ((-2.0 * (c0_2_2 * t110) + 2.0 * (c0_2_0 * t109)) / t113))
+        - c0_2_1 * t113) / t252;
+    let t255 = (0.5 * (t114 * ((-2.0 * (c0_2_0 * t111) + 2.0 * (c0_2_1 * t110)) / t113))
+        - c0_2_2 * t113) / t252;
+    grad[54] = t202 * t253 + t206 * t254 + t208 * t255;
+    grad[55] = t210 * t253 + t211 * t254 + t212 * t255;
+    grad[56] = t213 * t253 + t214 * t254 + t215 * t255;
+    grad[57] = t216 * t253 + t217 * t254 + t218 * t255;
+    grad[58] = t221 * t254 - t224 * t253 + t225 * t255;
+    grad[59] = t62 * t254 + t226 * t255;
+    grad[60] = 0.0;
+    grad[61] = 0.0;
+    grad[62] = 0.0;
+    grad[63] = 0.0;
+    grad[64] = 0.0;
+    grad[65] = 0.0;
+    grad[66] = nx / t117;
+    grad[67] = ny / t117;
+    grad[68] = nz / t117;
+    grad[69] = 0.0;
+    grad[70] = 0.0;
+    grad[71] = 0.0;
+    grad[72] = 0.0;
+    grad[73] = 0.0;
+    grad[74] = 0.0;
+    grad[75] = -(nz * (nx / t118) / t116);
+    grad[76] = -(nz * (ny / t118) / t116);
+    grad[77] = t118 / t116;
+    grad[78] = 0.0;
+    grad[79] = 0.0;
+    grad[80] = 0.0;
+    grad[81] = 0.0;
+    grad[82] = 0.0;
+    grad[83] = 0.0;
+    grad[84] = -(ny / t115);
+    grad[85] = nx / t115;
+    grad[86] = 0.0;
+    let t256 = nz * t135 - t66;
+    let t257 = t85 * t64 + t82 * t256;
+    let t258 = t119 + t87 * t87;
+    let t259 = t120 / t258;
+    let t260 = t65 * t64;
+    let t261 = t260 + t63 * t256;
+    let t262 = t87 * (t71 / t120) / t258;
+    let t263 = t76 * t64;
+    let t264 = t263 + t75 * t256;
+    let t265 = t87 * (t80 / t120) / t258;
+    grad[87] = t257 * t259 - (t261 * t262 + t264 * t265);
+    let t266 = nz * t144 + (ny * t191 - nx * t178);
+    let t267 = nz * t145 + (ny * t192 - nx * t179);
+    let t268 = nz * t22 + (nx * c_theta_1 + ny * t6);
+    let t269 = t85 * t266 + t82 * t267 - t86 * t268;
+    let t270 = s_theta_h * t268 + (t65 * t266 + t63 * t267);
+    let t271 = t76 * t266 + t75 * t267 - t78 * t268;
+    grad[88] = t269 * t259 - (t270 * t262 + t271 * t265);
+    let t272 = ny * t27 - nz * t12;
+    let t273 = ny * t26 - nz * t10;
+    let t274 = nz * t149 + ny * t23;
+    let t275 = t86 * t272 + (t85 * t273 + t82 * t274);
+    let t276 = t65 * t273 + t63 * t274 - s_theta_h * t272;
+    let t277 = t78 * t272 + (t76 * t273 + t75 * t274);
+    grad[89] = t275 * t259 - (t276 * t262 + t277 * t265);
+    let t278 = t82 * t67 + t64 * (t84 - t83);
+    let t279 = t63 * t67 - t260;
+    let t280 = t75 * t67 - t263;
+    grad[90] = t278 * t259 - (t279 * t262 + t280 * t265);
+    let t281 = s_psi_h * s_theta_h;
+    let t282 = c_psi_h * s_theta_h;
+    let t283 = c_theta_h * t69 + (t67 * t281 + t64 * t282);
+    let t284 = t67 * (s_psi_h * t78) + t64 * (c_psi_h * t78) - t72 * t69;
+    let t285 = t67 * (s_psi_h * t86) + t64 * (c_psi_h * t86) - t81 * t69;
+    grad[91] = t283 * t262 - t284 * t265 + t285 * t259;
+    let t286 = t64 * (t74 - t73) - t77 - t79;
+    grad[92] = t286 * t259 - t87 * t265;
+    let t287 = t3 * t85 + t1 * t82 - s_theta_1 * t86;
+    let t288 = t3 * t76 + t1 * t75 - s_theta_1 * t78;
+    grad[93] = t287 * t259 - (t88 * t262 + t288 * t265);
+    let t289 = t12 * t86 + (t10 * t85 + t9 * t82);
+    let t290 = t12 * t78 + (t10 * t76 + t9 * t75);
+    grad[94] = t289 * t259 - (t89 * t262 + t290 * t265);
+    grad[95] = t92 * t259 - (t90 * t262 + t91 * t265);
+    let t291 = t71 / t119;
+    let t292 = t80 / t119;
+    grad[96] = t264 * t291 - t261 * t292;
+    grad[97] = t271 * t291 - t270 * t292;
+    grad[98] = t277 * t291 - t276 * t292;
+    grad[99] = t280 * t291 - t279 * t292;
+    grad[100] = t283 * t292 + t284 * t291;
+    grad[101] = t87 * t291;
+    grad[102] = t288 * t291 - t88 * t292;
+    grad[103] = t290 * t291 - t89 * t292;
+    grad[104] = t91 * t291 - t90 * t292;
+    let t293 = t9 * t65;
+    let t294 = t10 * t63;
+    let t295 = t88 * t88 + t89 * t89;
+    let t296 = t88 / t295;
+    let t297 = t1 * t65;
+    let t298 = t3 * t63;
+    let t299 = t89 / t295;
+    let t300 = (t293 - t294) * t296 - (t297 - t298) * t299;
+    grad[105] = t300;
+    let t301 = (t6 * s_theta_h + (t65 * t191 + t63 * t192)) * t296
+        - (c_theta_1 * s_theta_h - (t65 * t178 + t63 * t179)) * t299;
+    grad[106] = t301;
+    let t302 = t90 * t296;
+    grad[107] = t302;
+    let t303 = (t294 - t293) * t296 - (t298 - t297) * t299;
+    grad[108] = t303;
+    let t304 = (s_theta_1 * c_theta_h - (t3 * t281 + t1 * t282)) * t299
+        + (t12 * c_theta_h + (t10 * t281 + t9 * t282)) * t296;
+    let t305 = -t304;
+    grad[109] = t305;
+    grad[110] = 0.0;
+    grad[111] = 0.0;
+    grad[112] = 0.0;
+    grad[113] = 0.0;
+    grad[114] = t300;
+    grad[115] = t301;
+    grad[116] = t302;
+    grad[117] = t303;
+    grad[118] = t305;
+    grad[119] = 0.0;
+    grad[120] = 0.0;
+    grad[121] = 0.0;
+    grad[122] = 0.0;
+    grad[123] = 0.0;
+    grad[124] = 0.0;
+    grad[125] = 0.0;
+    grad[126] = 0.0;
+    grad[127] = 0.0;
+    grad[128] = 0.0;
+    let t306 = t125 + t127 * t127;
+    grad[129] = (0.5 * (t127 * ((2.0 * (n0_2 * t124) + -2.0 * (n0_1 * t122)) / t126))
+        - n0_0 * t126) / t306;
+    grad[130] = (0.5 * (t127 * ((-2.0 * (n0_2 * t123) + 2.0 * (n0_0 * t122)) / t126))
+        - n0_1 * t126) / t306;
+    grad[131] = (0.5 * (t127 * ((-2.0 * (n0_0 * t124) + 2.0 * (n0_1 * t123)) / t126))
+        - n0_2 * t126) / t306;
+    let t307 = t131 + t133 * t133;
+    let t308 = (0.5 * (t133 * ((2.0 * (u0_2 * t130) + -2.0 * (u0_1 * t128)) / t132))
+        - u0_0 * t132) / t307;
+    let t309 = (0.5 * (t133 * ((-2.0 * (u0_2 * t129) + 2.0 * (u0_0 * t128)) / t132))
+        - u0_1 * t132) / t307;
+    let t310 = (0.5 * (t133 * ((-2.0 * (u0_0 * t130) + 2.0 * (u0_1 * t129)) / t132))
+        - u0_2 * t132) / t307;
+    grad[132] = t261 * t308 + t264 * t309 + t257 * t310;
+    grad[133] = t270 * t308 + t271 * t309 + t269 * t310;
+    grad[134] = t276 * t308 + t277 * t309 + t275 * t310;
+    grad[135] = t279 * t308 + t280 * t309 + t278 * t310;
+    grad[136] = t284 * t309 - t283 * t308 + t285 * t310;
+    grad[137] = t87 * t309 + t286 * t310;
+    grad[138] = t88 * t308 + t288 * t309 + t287 * t310;
+    grad[139] = t89 * t308 + t290 * t309 + t289 * t310;
+    grad[140] = t90 * t308 + t91 * t309 + t92 * t310;
+    radius[0] = t93;
+    radius[1] = t170;
+    radius[2] = t187;
+    radius[3] = t187;
+    radius[4] = t101;
+    radius[5] = t104;
+    radius[6] = t229;
+    radius[7] = t244;
+    radius[8] = t244;
+    radius[9] = t112;
+    radius[10] = t116;
+    radius[11] = t115;
+    radius[12] = t115;
+    radius[13] = t119;
+    radius[14] = t119;
+    radius[15] = t295;
+    radius[16] = t295;
+    radius[17] = t125;
+    radius[18] = t131;
 }
 pub const BODIES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     add: 134,

@@ -89,6 +89,7 @@
 //! | `derived` | 159 | 117 | 43 | 74 | 0 | 0 | 0 | 0 | 21 |
 //! | `dynamics` | 101931 | 1661 | 577 | 1012 | 0 | 42 | 30 | 0 | 375 |
 //! | `joint_vectors` | 6548 | 840 | 308 | 490 | 0 | 12 | 30 | 0 | 213 |
+//! | `measures` | 199520 | 1694 | 545 | 997 | 82 | 10 | 49 | 11 | 434 |
 //! | `bodies` | 2369 | 467 | 173 | 264 | 0 | 0 | 30 | 0 | 145 |
 //! | `accelerations` | 6746 | 900 | 337 | 533 | 0 | 0 | 30 | 0 | 228 |
 //! | `energy_momentum` | 9269 | 736 | 290 | 415 | 0 | 1 | 30 | 0 | 210 |
@@ -112,6 +113,12 @@ pub const NV: usize = 26;
 pub const NJ: usize = 180;
 /// Components per body output (3 per body, torso 1..n then head).
 pub const NB: usize = 15;
+/// Deformation measures written by `measures`.
+pub const NMS: usize = 24;
+/// Gradient entries written by `measures` (each measure on its joint's columns).
+pub const NMG: usize = 171;
+/// Elastic-reference inputs of `measures`.
+pub const NR: usize = 15;
 /// Generalized coordinates in order (see the roadmap).
 pub const COORDINATE_NAMES: [&str; NQ] = [
     "x_1",
@@ -229,6 +236,9 @@ impl crate::kernel::Kernel for Torso4 {
     const NV: usize = NV;
     const NJ: usize = NJ;
     const NB: usize = NB;
+    const NMS: usize = NMS;
+    const NMG: usize = NMG;
+    const NR: usize = NR;
     const COORDINATE_NAMES: &'static [&'static str] = &COORDINATE_NAMES;
     const PARAMETER_NAMES: &'static [&'static str] = &PARAMETER_NAMES;
     const JOINT_VECTORS: &'static [crate::kernel::JointVectorLayout] = &JOINT_VECTORS;
@@ -257,6 +267,29 @@ impl crate::kernel::Kernel for Torso4 {
     fn joint_vectors(q: &[f64], p: &[f64], d: &[f64], v: &mut [f64], jac: &mut [f64]) {
         use crate::kernel::{fixed, fixed_mut};
         joint_vectors(fixed(q), fixed(p), fixed(d), fixed_mut(v), fixed_mut(jac));
+    }
+    #[allow(clippy::too_many_arguments, reason = "mirrors the generated function")]
+    fn measures(
+        q: &[f64],
+        p: &[f64],
+        d: &[f64],
+        r0: &[f64],
+        v: &mut [f64],
+        value: &mut [f64],
+        grad: &mut [f64],
+        radius: &mut [f64],
+    ) {
+        use crate::kernel::{fixed, fixed_mut};
+        measures(
+            fixed(q),
+            fixed(p),
+            fixed(d),
+            fixed(r0),
+            fixed_mut(v),
+            fixed_mut(value),
+            fixed_mut(grad),
+            fixed_mut(radius),
+        );
     }
     fn bodies(
         q: &[f64],
@@ -1614,6 +1647,773 @@ pub fn joint_vectors(
     jac[177] = 0.0;
     jac[178] = 0.0;
     jac[179] = 0.0;
+}
+pub const MEASURES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
+    add: 545,
+    mul: 997,
+    div: 82,
+    neg: 10,
+    trig: 49,
+    sqrt: 11,
+};
+/// Every deformation measure (MODEL.md §4; the runtime's `measure_names` order), its
+/// gradient on its joint's columns (`JOINT_VECTORS`), and the squared radius below which
+/// that gradient does not exist (the runtime then uses its guarded code), against the
+/// elastic reference `r0` = c(0) per torso joint, n(0), u(0). `v` as in `joint_vectors`.
+///
+/// # Operation counts
+///
+/// | | add | mul | div | neg | trig | sqrt | total |
+/// |---|---|---|---|---|---|---|---|
+/// | before CSE | 29203 | 77036 | 446 | 14 | 92567 | 254 | 199520 |
+/// | after CSE | 545 | 997 | 82 | 10 | 49 | 11 | 1694 |
+///
+/// 434 `let` statements.
+pub fn measures(
+    q: &[f64; 21],
+    p: &[f64; 31],
+    _d: &[f64; 35],
+    r0: &[f64; 15],
+    v: &mut [f64; 26],
+    value: &mut [f64; 24],
+    grad: &mut [f64; 171],
+    radius: &mut [f64; 24],
+) {
+    let psi_1 = q[3];
+    let theta_1 = q[4];
+    let phi_1 = q[5];
+    let psi_2 = q[6];
+    let theta_2 = q[7];
+    let phi_2 = q[8];
+    let psi_3 = q[9];
+    let theta_3 = q[10];
+    let phi_3 = q[11];
+    let psi_4 = q[12];
+    let theta_4 = q[13];
+    let phi_4 = q[14];
+    let psi_h = q[15];
+    let theta_h = q[16];
+    let phi_h = q[17];
+    let nx = q[18];
+    let ny = q[19];
+    let nz = q[20];
+    let l_1 = p[4];
+    let l_2 = p[9];
+    let l_3 = p[14];
+    let t_1 = p[21];
+    let t_2 = p[22];
+    let t_3 = p[23];
+    let c0_1_0 = r0[0];
+    let c0_1_1 = r0[1];
+    let c0_1_2 = r0[2];
+    let c0_2_0 = r0[3];
+    let c0_2_1 = r0[4];
+    let c0_2_2 = r0[5];
+    let c0_3_0 = r0[6];
+    let c0_3_1 = r0[7];
+    let c0_3_2 = r0[8];
+    let n0_0 = r0[9];
+    let n0_1 = r0[10];
+    let n0_2 = r0[11];
+    let u0_0 = r0[12];
+    let u0_1 = r0[13];
+    let u0_2 = r0[14];
+    let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
+    let (s_theta_1, c_theta_1) = libm::sincos(theta_1);
+    let t1 = c_psi_1 * c_theta_1;
+    let (s_psi_2, c_psi_2) = libm::sincos(psi_2);
+    let (s_theta_2, c_theta_2) = libm::sincos(theta_2);
+    let t2 = c_psi_2 * c_theta_2;
+    let t3 = s_psi_1 * c_theta_1;
+    let t4 = s_psi_2 * c_theta_2;
+    let t5 = t1 * t2 + t3 * t4 + s_theta_1 * s_theta_2;
+    v[0] = t5;
+    let (s_phi_1, c_phi_1) = libm::sincos(phi_1);
+    let t6 = s_theta_1 * s_phi_1;
+    let t7 = c_psi_1 * t6;
+    let t8 = s_psi_1 * c_phi_1;
+    let t9 = t7 - t8;
+    let t10 = s_psi_1 * t6 + c_psi_1 * c_phi_1;
+    let t11 = t10 * t4;
+    let t12 = c_theta_1 * s_phi_1;
+    let t13 = t12 * s_theta_2;
+    let t14 = t9 * t2 + t11 - t13;
+    v[1] = t14;
+    let (s_phi_2, c_phi_2) = libm::sincos(phi_2);
+    let t15 = s_theta_2 * s_phi_2;
+    let t16 = c_psi_2 * t15;
+    let t17 = s_psi_2 * c_phi_2;
+    let t18 = t16 - t17;
+    let t19 = s_psi_2 * t15 + c_psi_2 * c_phi_2;
+    let t20 = c_theta_2 * s_phi_2;
+    let t21 = t1 * t18 + t3 * t19 - s_theta_1 * t20;
+    v[2] = t21;
+    let t22 = s_theta_1 * c_phi_1;
+    let t23 = c_psi_1 * t22 + s_psi_1 * s_phi_1;
+    let t24 = s_psi_1 * t22;
+    let t25 = c_psi_1 * s_phi_1;
+    let t26 = t24 - t25;
+    let t27 = c_theta_1 * c_phi_1;
+    let t28 = t23 * t2 + t26 * t4 - t27 * s_theta_2;
+    v[3] = t28;
+    let t29 = t26 * t19;
+    let t30 = t27 * t20;
+    let t31 = t23 * t18 + t29 + t30;
+    v[4] = t31;
+    let t32 = s_theta_2 * c_phi_2;
+    let t33 = c_psi_2 * t32 + s_psi_2 * s_phi_2;
+    let t34 = s_psi_2 * t32;
+    let t35 = c_psi_2 * s_phi_2;
+    let t36 = t34 - t35;
+    let t37 = c_theta_2 * c_phi_2;
+    let t38 = t23 * t33 + t26 * t36 + t27 * t37;
+    v[5] = t38;
+    let (s_psi_3, c_psi_3) = libm::sincos(psi_3);
+    let (s_theta_3, c_theta_3) = libm::sincos(theta_3);
+    let t39 = c_psi_3 * c_theta_3;
+    let t40 = s_psi_3 * c_theta_3;
+    let t41 = t2 * t39 + t4 * t40 + s_theta_2 * s_theta_3;
+    v[6] = t41;
+    let t42 = t19 * t40;
+    let t43 = t20 * s_theta_3;
+    let t44 = t18 * t39 + t42 - t43;
+    v[7] = t44;
+    let (s_phi_3, c_phi_3) = libm::sincos(phi_3);
+    let t45 = s_theta_3 * s_phi_3;
+    let t46 = c_psi_3 * t45;
+    let t47 = s_psi_3 * c_phi_3;
+    let t48 = t46 - t47;
+    let t49 = s_psi_3 * t45 + c_psi_3 * c_phi_3;
+    let t50 = c_theta_3 * s_phi_3;
+    let t51 = t2 * t48 + t4 * t49 - s_theta_2 * t50;
+    v[8] = t51;
+    let t52 = t33 * t39 + t36 * t40 - t37 * s_theta_3;
+    v[9] = t52;
+    let t53 = t36 * t49;
+    let t54 = t37 * t50;
+    let t55 = t33 * t48 + t53 + t54;
+    v[10] = t55;
+    let t56 = s_theta_3 * c_phi_3;
+    let t57 = c_psi_3 * t56 + s_psi_3 * s_phi_3;
+    let t58 = s_psi_3 * t56;
+    let t59 = c_psi_3 * s_phi_3;
+    let t60 = t58 - t59;
+    let t61 = c_theta_3 * c_phi_3;
+    let t62 = t33 * t57 + t36 * t60 + t37 * t61;
+    v[11] = t62;
+    let (s_psi_4, c_psi_4) = libm::sincos(psi_4);
+    let (s_theta_4, c_theta_4) = libm::sincos(theta_4);
+    let t63 = c_psi_4 * c_theta_4;
+    let t64 = s_psi_4 * c_theta_4;
+    let t65 = t39 * t63 + t40 * t64 + s_theta_3 * s_theta_4;
+    v[12] = t65;
+    let t66 = t49 * t64;
+    let t67 = t50 * s_theta_4;
+    let t68 = t48 * t63 + t66 - t67;
+    v[13] = t68;
+    let (s_phi_4, c_phi_4) = libm::sincos(phi_4);
+    let t69 = s_theta_4 * s_phi_4;
+    let t70 = c_psi_4 * t69;
+    let t71 = s_psi_4 * c_phi_4;
+    let t72 = t70 - t71;
+    let t73 = s_psi_4 * t69 + c_psi_4 * c_phi_4;
+    let t74 = c_theta_4 * s_phi_4;
+    let t75 = t39 * t72 + t40 * t73 - s_theta_3 * t74;
+    v[14] = t75;
+    let t76 = t57 * t63 + t60 * t64 - t61 * s_theta_4;
+    v[15] = t76;
+    let t77 = t60 * t73;
+    let t78 = t61 * t74;
+    let t79 = t57 * t72 + t77 + t78;
+    v[16] = t79;
+    let t80 = s_theta_4 * c_phi_4;
+    let t81 = c_psi_4 * t80 + s_psi_4 * s_phi_4;
+    let t82 = s_psi_4 * t80;
+    let t83 = c_psi_4 * s_phi_4;
+    let t84 = t82 - t83;
+    let t85 = c_theta_4 * c_phi_4;
+    let t86 = t57 * t81 + t60 * t84 + t61 * t85;
+    v[17] = t86;
+    let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
+    let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
+    let t87 = c_psi_h * c_theta_h;
+    let t88 = ny * t9 + nx * t1 + nz * t23;
+    let t89 = s_psi_h * c_theta_h;
+    let t90 = ny * t10 + nx * t3;
+    let t91 = t90 + nz * t26;
+    let t92 = t87 * t88 + t89 * t91;
+    let t93 = ny * t12 - nx * s_theta_1 + nz * t27;
+    let t94 = s_theta_h * t93;
+    let t95 = t92 - t94;
+    v[18] = t95;
+    let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
+    let t96 = s_theta_h * s_phi_h;
+    let t97 = c_psi_h * t96;
+    let t98 = s_psi_h * c_phi_h;
+    let t99 = t97 - t98;
+    let t100 = s_psi_h * t96 + c_psi_h * c_phi_h;
+    let t101 = t100 * t91;
+    let t102 = c_theta_h * s_phi_h;
+    let t103 = t102 * t93;
+    let t104 = t99 * t88 + t101 + t103;
+    v[19] = t104;
+    let t105 = s_theta_h * c_phi_h;
+    let t106 = c_psi_h * t105 + s_psi_h * s_phi_h;
+    let t107 = s_psi_h * t105;
+    let t108 = c_psi_h * s_phi_h;
+    let t109 = t107 - t108;
+    let t110 = c_theta_h * c_phi_h;
+    let t111 = t106 * t88 + t109 * t91 + t110 * t93;
+    v[20] = t111;
+    let t112 = t1 * t87 + t3 * t89 + s_theta_1 * s_theta_h;
+    v[21] = t112;
+    let t113 = t9 * t87 + t10 * t89 - t12 * s_theta_h;
+    v[22] = t113;
+    let t114 = t23 * t87 + t26 * t89 - t27 * s_theta_h;
+    v[23] = t114;
+    let t115 = t23 * t99 + t26 * t100 + t27 * t102;
+    v[24] = t115;
+    let t116 = t23 * t106 + t26 * t109 + t27 * t110;
+    v[25] = t116;
+    let t117 = t28 * t28 + t31 * t31;
+    let t118 = t117.sqrt();
+    value[0] = t118.atan2(t38);
+    let t119 = t_1 * t21 - 0.5 * (l_1 * t31);
+    let t120 = t_1 * (t5 - 1.0) - 0.5 * (l_1 * t28);
+    value[1] = t119.atan2(t120);
+    let t121 = t14.atan2(t5);
+    value[2] = t121;
+    value[3] = t121;
+    let t122 = t31 * c0_1_0 - t28 * c0_1_1;
+    let t123 = t38 * c0_1_1 - t31 * c0_1_2;
+    let t124 = t28 * c0_1_2 - t38 * c0_1_0;
+    let t125 = t122 * t122 + (t123 * t123 + t124 * t124);
+    let t126 = t125.sqrt();
+    let t127 = t28 * c0_1_0 + t31 * c0_1_1 + t38 * c0_1_2;
+    value[4] = t126.atan2(t127);
+    let t128 = t52 * t52 + t55 * t55;
+    let t129 = t128.sqrt();
+    value[5] = t129.atan2(t62);
+    let t130 = t_2 * t51 - 0.5 * (l_2 * t55);
+    let t131 = t_2 * (t41 - 1.0) - 0.5 * (l_2 * t52);
+    value[6] = t130.atan2(t131);
+    let t132 = t44.atan2(t41);
+    value[7] = t132;
+    value[8] = t132;
+    let t133 = t55 * c0_2_0 - t52 * c0_2_1;
+    let t134 = t62 * c0_2_1 - t55 * c0_2_2;
+    let t135 = t52 * c0_2_2 - t62 * c0_2_0;
+    let t136 = t133 * t133 + (t134 * t134 + t135 * t135);
+    let t137 = t136.sqrt();
+    let t138 = t52 * c0_2_0 + t55 * c0_2_1 + t62 * c0_2_2;
+    value[9] = t137.atan2(t138);
+    let t139 = t76 * t76 + t79 * t79;
+    let t140 = t139.sqrt();
+    value[10] = t140.atan2(t86);
+    let t141 = t_3 * t75 - 0.5 * (l_3 * t79);
+    let t142 = t_3 * (t65 - 1.0) - 0.5 * (l_3 * t76);
+    value[11] = t141.atan2(t142);
+    let t143 = t68.atan2(t65);
+    value[12] = t143;
+    value[13] = t143;
+    let t144 = t79 * c0_3_0 - t76 * c0_3_1;
+    let t145 = t86 * c0_3_1 - t79 * c0_3_2;
+    let t146 = t76 * c0_3_2 - t86 * c0_3_0;
+    let t147 = t144 * t144 + (t145 * t145 + t146 * t146);
+    let t148 = t147.sqrt();
+    let t149 = t76 * c0_3_0 + t79 * c0_3_1 + t86 * c0_3_2;
+    value[14] = t148.atan2(t149);
+    let t150 = ny * ny + nx * nx;
+    let t151 = nz * nz + t150;
+    let t152 = t151.sqrt();
+    value[15] = t152;
+    let t153 = t150.sqrt();
+    value[16] = t153.atan2(-nz);
+    value[17] = ny.atan2(nx);
+    let t154 = t95 * t95 + t104 * t104;
+    let t155 = t154.sqrt();
+    value[18] = t155.atan2(-t111);
+    value[19] = (-t104).atan2(t94 - t92);
+    let t156 = t113.atan2(t112);
+    value[20] = t156;
+    value[21] = t156;
+    let t157 = ny * n0_0 - nx * n0_1;
+    let t158 = nz * n0_1 - ny * n0_2;
+    let t159 = nx * n0_2 - nz * n0_0;
+    let t160 = t157 * t157 + (t158 * t158 + t159 * t159);
+    let t161 = t160.sqrt();
+    let t162 = nx * n0_0 + ny * n0_1 + nz * n0_2;
+    value[22] = t161.atan2(t162);
+    let t163 = t104 * u0_0 - t95 * u0_1;
+    let t164 = t111 * u0_1 - t104 * u0_2;
+    let t165 = t95 * u0_2 - t111 * u0_0;
+    let t166 = t163 * t163 + (t164 * t164 + t165 * t165);
+    let t167 = t166.sqrt();
+    let t168 = t95 * u0_0 + t104 * u0_1 + t111 * u0_2;
+    value[23] = t167.atan2(t168);
+    let t169 = t23 * t4;
+    let t170 = t25 - t24;
+    let t171 = t169 + t2 * t170;
+    let t172 = t117 + t38 * t38;
+    let t173 = t38 * (t28 / t118) / t172;
+    let t174 = t23 * t19;
+    let t175 = t174 + t18 * t170;
+    let t176 = t38 * (t31 / t118) / t172;
+    let t177 = t23 * t36 + t33 * t170;
+    let t178 = t118 / t172;
+    grad[0] = t171 * t173 + t175 * t176 - t177 * t178;
+    let t179 = s_psi_1 * t27;
+    let t180 = c_psi_1 * t27;
+    let t181 = t22 * s_theta_2 + (t4 * t179 + t2 * t180);
+    let t182 = t19 * t179 + t18 * t180 - t22 * t20;
+    let t183 = t36 * t179 + t33 * t180 - t22 * t37;
+    grad[1] = t181 * t173 + t182 * t176 - t183 * t178;
+    let t184 = t8 - t7;
+    let t185 = t13 + (t2 * t184 - t11);
+    let t186 = t18 * t184 - t10 * t19 - t12 * t20;
+    let t187 = t33 * t184 - t10 * t36 - t12 * t37;
+    grad[2] = t185 * t173 + t186 * t176 - t187 * t178;
+    let t188 = t26 * t2 - t169;
+    let t189 = t26 * t18 - t174;
+    let t190 = t35 - t34;
+    let t191 = t26 * t33 + t23 * t190;
+    grad[3] = t188 * t173 + t189 * t176 - t191 * t178;
+    let t192 = s_psi_2 * t20;
+    let t193 = c_psi_2 * t20;
+    let t194 = t26 * t192 + t23 * t193 - t27 * t15;
+    let t195 = s_psi_2 * s_theta_2;
+    let t196 = c_psi_2 * s_theta_2;
+    let t197 = t27 * c_theta_2 + (t26 * t195 + t23 * t196);
+    let t198 = s_psi_2 * t37;
+    let t199 = c_psi_2 * t37;
+    let t200 = t26 * t198 + t23 * t199 - t27 * t32;
+    grad[4] = t194 * t176 - t197 * t173 - t200 * t178;
+    let t201 = t17 - t16;
+    let t202 = t23 * t201 - t29 - t30;
+    grad[5] = t38 * t176 - t202 * t178;
+    let t203 = t1 * t19;
+    let t204 = t3 * t18;
+    let t205 = t120 * t120 + t119 * t119;
+    let t206 = t_1 * t120 / t205;
+    let t207 = t1 * t4;
+    let t208 = t3 * t2;
+    let t209 = t207 - t208;
+    let t210 = t_1 * t119 / t205;
+    let t211 = l_1 * t119 / t205;
+    let t212 = l_1 * t120 / t205;
+    grad[6] = (t203 - t204) * t206 - t209 * t210 + 0.5 * (t171 * t211)
+        + -0.5 * (t175 * t212);
+    let t213 = s_psi_1 * s_theta_1;
+    let t214 = c_psi_1 * s_theta_1;
+    let t215 = c_theta_1 * s_theta_2 - (t4 * t213 + t2 * t214);
+    let t216 = 0.5 * (t181 * t211)
+        - (t215 * t210 + (c_theta_1 * t20 + (t19 * t213 + t18 * t214)) * t206)
+        + -0.5 * (t182 * t212);
+    grad[7] = t216;
+    grad[8] = 0.5 * (t185 * t211) + -0.5 * (t186 * t212);
+    let t217 = t208 - t207;
+    grad[9] = (t204 - t203) * t206 - t217 * t210 + 0.5 * (t188 * t211)
+        + -0.5 * (t189 * t212);
+    let t218 = s_theta_1 * c_theta_2 - (t3 * t195 + t1 * t196);
+    let t219 = (s_theta_1 * t15 + (t3 * t192 + t1 * t193)) * t206 - t218 * t210
+        + -0.5 * (t197 * t211) + -0.5 * (t194 * t212);
+    grad[10] = t219;
+    grad[11] = (t3 * t36 + t1 * t33 - s_theta_1 * t37) * t206 + -0.5 * (t38 * t212);
+    let t220 = t9 * t4;
+    let t221 = t10 * t2;
+    let t222 = t5 * t5 + t14 * t14;
+    let t223 = t5 / t222;
+    let t224 = t14 / t222;
+    let t225 = (t220 - t221) * t223 - t209 * t224;
+    grad[12] = t225;
+    let t226 = s_psi_1 * t12;
+    let t227 = c_psi_1 * t12;
+    let t228 = (t6 * s_theta_2 + (t4 * t226 + t2 * t227)) * t223 - t215 * t224;
+    grad[13] = t228;
+    let t229 = t28 * t223;
+    grad[14] = t229;
+    let t230 = (t221 - t220) * t223 - t217 * t224;
+    grad[15] = t230;
+    let t231 = -(t218 * t224 + (t12 * c_theta_2 + (t10 * t195 + t9 * t196)) * t223);
+    grad[16] = t231;
+    grad[17] = 0.0;
+    grad[18] = t225;
+    grad[19] = t228;
+    grad[20] = t229;
+    grad[21] = t230;
+    grad[22] = t231;
+    grad[23] = 0.0;
+    let t232 = t125 + t127 * t127;
+    let t233 = (0.5 * (t127 * ((2.0 * (c0_1_2 * t124) + -2.0 * (c0_1_1 * t122)) / t126))
+        - c0_1_0 * t126) / t232;
+    let t234 = (0.5 * (t127 * ((-2.0 * (c0_1_2 * t123) + 2.0 * (c0_1_0 * t122)) / t126))
+        - c0_1_1 * t126) / t232;
+    let t235 = (0.5 * (t127 * ((-2.0 * (c0_1_0 * t124) + 2.0 * (c0_1_1 * t123)) / t126))
+        - c0_1_2 * t126) / t232;
+    grad[24] = t171 * t233 + t175 * t234 + t177 * t235;
+    grad[25] = t181 * t233 + t182 * t234 + t183 * t235;
+    grad[26] = t185 * t233 + t186 * t234 + t187 * t235;
+    grad[27] = t188 * t233 + t189 * t234 + t191 * t235;
+    grad[28] = t194 * t234 - t197 * t233 + t200 * t235;
+    grad[29] = t38 * t234 + t202 * t235;
+    let t236 = t33 * t40;
+    let t237 = t236 + t39 * t190;
+    let t238 = t128 + t62 * t62;
+    let t239 = t62 * (t52 / t129) / t238;
+    let t240 = t33 * t49;
+    let t241 = t240 + t48 * t190;
+    let t242 = t62 * (t55 / t129) / t238;
+    let t243 = t33 * t60 + t57 * t190;
+    let t244 = t129 / t238;
+    grad[30] = t237 * t239 + t241 * t242 - t243 * t244;
+    let t245 = t32 * s_theta_3 + (t40 * t198 + t39 * t199);
+    let t246 = t49 * t198 + t48 * t199 - t32 * t50;
+    let t247 = t60 * t198 + t57 * t199 - t32 * t61;
+    grad[31] = t245 * t239 + t246 * t242 - t247 * t244;
+    let t248 = t43 + (t39 * t201 - t42);
+    let t249 = t48 * t201 - t19 * t49 - t20 * t50;
+    let t250 = t57 * t201 - t19 * t60 - t20 * t61;
+    grad[32] = t248 * t239 + t249 * t242 - t250 * t244;
+    let t251 = t36 * t39 - t236;
+    let t252 = t36 * t48 - t240;
+    let t253 = t59 - t58;
+    let t254 = t36 * t57 + t33 * t253;
+    grad[33] = t251 * t239 + t252 * t242 - t254 * t244;
+    let t255 = s_psi_3 * t50;
+    let t256 = c_psi_3 * t50;
+    let t257 = t36 * t255 + t33 * t256 - t37 * t45;
+    let t258 = s_psi_3 * s_theta_3;
+    let t259 = c_psi_3 * s_theta_3;
+    let t260 = t37 * c_theta_3 + (t36 * t258 + t33 * t259);
+    let t261 = s_psi_3 * t61;
+    let t262 = c_psi_3 * t61;
+    let t263 = t36 * t261 + t33 * t262 - t37 * t56;
+    grad[34] = t257 * t242 - t260 * t239 - t263 * t244;
+    let t264 = t47 - t46;
+    let t265 = t33 * t264 - t53 - t54;
+    grad[35] = t62 * t242 - t265 * t244;
+    let t266 = t2 * t49;
+    let t267 = t4 * t48;
+    let t268 = t131 * t131 + t130 * t130;
+    let t269 = t_2 * t131 / t268;
+    let t270 = t2 * t40;
+    let t271 = t4 * t39;
+    let t272 = t270 - t271;
+    let t273 = t_2 * t130 / t268;
+    let t274 = l_2 * t130 / t268;
+    let t275 = l_2 * t131 / t268;
+    grad[36] = (t266 - t267) * t269 - t272 * t273 + 0.5 * (t237 * t274)
+        + -0.5 * (t241 * t275);
+    let t276 = c_theta_2 * s_theta_3 - (t40 * t195 + t39 * t196);
+    let t277 = 0.5 * (t245 * t274)
+        - (t276 * t273 + (c_theta_2 * t50 + (t49 * t195 + t48 * t196)) * t269)
+        + -0.5 * (t246 * t275);
+    grad[37] = t277;
+    grad[38] = 0.5 * (t248 * t274) + -0.5 * (t249 * t275);
+    let t278 = t271 - t270;
+    grad[39] = (t267 - t266) * t269 - t278 * t273 + 0.5 * (t251 * t274)
+        + -0.5 * (t252 * t275);
+    let t279 = s_theta_2 * c_theta_3 - (t4 * t258 + t2 * t259);
+    let t280 = (s_theta_2 * t45 + (t4 * t255 + t2 * t256)) * t269 - t279 * t273
+        + -0.5 * (t260 * t274) + -0.5 * (t257 * t275);
+    grad[40] = t280;
+    grad[41] = (t4 * t60 + t2 * t57 - s_theta_2 * t61) * t269 + -0.5 * (t62 * t275);
+    let t281 = t18 * t40;
+    let t282 = t19 * t39;
+    let t283 = t41 * t41 + t44 * t44;
+    let t284 = t41 / t283;
+    let t285 = t44 / t283;
+    let t286 = (t281 - t282) * t284 - t272 * t285;
+    grad[42] = t286;
+    let t287 = (t15 * s_theta_3 + (t40 * t192 + t39 * t193)) * t284 - t276 * t285;
+    grad[43] = t287;
+    let t288 = t52 * t284;
+    grad[44] = t288;
+    let t289 = (t282 - t281) * t284 - t278 * t285;
+    grad[45] = t289;
+    let t290 = -(t279 * t285 + (t20 * c_theta_3 + (t19 * t258 + t18 * t259)) * t284);
+    grad[46] = t290;
+    grad[47] = 0.0;
+    grad[48] = t286;
+    grad[49] = t287;
+    grad[50] = t288;
+    grad[51] = t289;
+    grad[52] = t290;
+    grad[53] = 0.0;
+    let t291 = t136 + t138 * t138;
+    let t292 = (0.5 * (t138 * ((2.0 * (c0_2_2 * t135) + -2.0 * (c0_2_1 * t133)) / t137))
+        - c0_2_0 * t137) / t291;
+    let t293 = (0.5 * (t138 * ((-2.0 * (c0_2_2 * t134) + 2.0 * (c0_2_0 * t133)) / t137))
+        - c0_2_1 * t137) / t291;
+    let t294 = (0.5 * (t138 * ((-2.0 * (c0_2_0 * t135) + 2.0 * (c0_2_1 * t134)) / t137))
+        - c0_2_2 * t137) / t291;
+    grad[54] = t237 * t292 + t241 * t293 + t243 * t294;
+    grad[55] = t245 * t292 + t246 * t293 + t247 * t294;
+    grad[56] = t248 * t292 + t249 * t293 + t250 * t294;
+    grad[57] = t251 * t292 + t252 * t293 + t254 * t294;
+    grad[58] = t257 * t293 - t260 * t292 + t263 * t294;
+    grad[59] = t62 * t293 + t265 * t294;
+    let t295 = t57 * t64;
+    let t296 = t295 + t63 * t253;
+    let t297 = t139 + t86 * t86;
+    let t298 = t86 * (t76 / t140) / t297;
+    let t299 = t57 * t73;
+    let t300 = t299 + t72 * t253;
+    let t301 = t86 * (t79 / t140) / t297;
+    let t302 = t57 * t84 + t81 * t253;
+    let t303 = t140 / t297;
+    grad[60] = t296 * t298 + t300 * t301 - t302 * t303;
+    let t304 = t56 * s_theta_4 + (t64 * t261 + t63 * t262);
+    let t305 = t73 * t261 + t72 * t262 - t56 * t74;
+    let t306 = t84 * t261 + t81 * t262 - t56 * t85;
+    grad[61] = t304 * t298 + t305 * t301 - t306 * t303;
+    let t307 = t67 + (t63 * t264 - t66);
+    let t308 = t72 * t264 - t49 * t73 - t50 * t74;
+    let t309 = t81 * t264 - t49 * t84 - t50 * t85;
+    grad[62] = t307 * t298 + t308 * t301 - t309 * t303;
+    let t310 = t60 * t63 - t295;
+    let t311 = t60 * t72 - t299;
+    let t312 = t60 * t81 + t57 * (t83 - t82);
+    grad[63] = t310 * t298 + t311 * t301 - t312 * t303;
+    let t313 = s_psi_4 * t74;
+    let t314 = c_psi_4 * t74;
+    let t315 = t60 * t313 + t57 * t314 - t61 * t69;
+    let t316 = s_psi_4 * s_theta_4;
+    let t317 = c_psi_4 * s_theta_4;
+    let t318 = t61 * c_theta_4 + (t60 * t316 + t57 * t317);
+    let t319 = t60 * (s_psi_4 * t85) + t57 * (c_psi_4 * t85) - t61 * t80;
+    grad[64] = t315 * t301 - t318 * t298 - t319 * t303;
+    let t320 = t57 * (t71 - t70) - t77 - t78;
+    grad[65] = t86 * t301 - t320 * t303;
+    let t321 = t39 * t73;
+    let t322 = t40 * t72;
+    let t323 = t142 * t142 + t141 * t141;
+    let t324 = t_3 * t142 / t323;
+    let t325 = t39 * t64;
+    let t326 = t40 * t63;
+    let t327 = t325 - t326;
+    let t328 = t_3 * t141 / t323;
+    let t329 = l_3 * t141 / t323;
+    let t330 = l_3 * t142 / t323;
+    grad[66] = (t321 - t322) * t324 - t327 * t328 + 0.5 * (t296 * t329)
+        + -0.5 * (t300 * t330);
+    let t331 = c_theta_3 * s_theta_4 - (t64 * t258 + t63 * t259);
+    let t332 = 0.5 * (t304 * t329)
+        - (t331 * t328 + (c_theta_3 * t74 + (t73 * t258 + t72 * t259)) * t324)
+        + -0.5 * (t305 * t330);
+    grad[67] = t332;
+    grad[68] = 0.5 * (t307 * t329) + -0.5 * (t308 * t330);
+    let t333 = t326 - t325;
+    grad[69] = (t322 - t321) * t324 - t333 * t328 + 0.5 * (t310 * t329)
+        + -0.5 * (t311 * t330);
+    let t334 = s_theta_3 * c_theta_4 - (t40 * t316 + t39 * t317);
+    let t335 = (s_theta_3 * t69 + (t40 * t313 + t39 * t314)) * t324 - t334 * t328
+        + -0.5 * (t318 * t329) + -0.5 * (t315 * t330);
+    grad[70] = t335;
+    grad[71] = (t40 * t84 + t39 * t81 - s_theta_3 * t85) * t324 + -0.5 * (t86 * t330);
+    let t336 = t48 * t64;
+    let t337 = t49 * t63;
+    let t338 = t65 * t65 + t68 * t68;
+    let t339 = t65 / t338;
+    let t340 = t68 / t338;
+    let t341 = (t336 - t337) * t339 - t327 * t340;
+    grad[72] = t341;
+    let t342 = (t45 * s_theta_4 + (t64 * t255 + t63 * t256)) * t339 - t331 * t340;
+    grad[73] = t342;
+    let t343 = t76 * t339;
+    grad[74] = t343;
+    let t344 = (t337 - t336) * t339 - t333 * t340;
+    grad[75] = t344;
+    let t345 = -(t334 * t340 + (t50 * c_theta_4 + (t49 * t316 + t48 * t317)) * t339);
+    grad[76] = t345;
+    grad[77] = 0.0;
+    grad[78] = t341;
+    grad[79] = t342;
+    grad[80] = t343;
+    grad[81] = t344;
+    grad[82] = t345;
+    grad[83] = 0.0;
+    let t346 = t147 + t149 * t149;
+    let t347 = (0.5 * (t149 * ((2.0 * (c0_3_2 * t146) + -2.0 * (c0_3_1 * t144)) / t148))
+        - c0_3_0 * t148) / t346;
+    let t348 = (0.5 * (t149 * ((-2.0 * (c0_3_2 * t145) + 2.0 * (c0_3_0 * t144)) / t148))
+        - c0_3_1 * t148) / t346;
+    let t349 = (0.5 * (t149 * ((-2.0 * (c0_3_0 * t146) + 2.0 * (c0_3_1 * t145)) / t148))
+        - c0_3_2 * t148) / t346;
+    grad[84] = t296 * t347 + t300 * t348 + t302 * t349;
+    grad[85] = t304 * t347 + t305 * t348 + t306 * t349;
+    grad[86] = t307 * t347 + t308 * t348 + t309 * t349;
+    grad[87] = t310 * t347 + t311 * t348 + t312 * t349;
+    grad[88] = t315 * t348 - t318 * t347 + t319 * t349;
+    grad[89] = t86 * t348 + t320 * t349;
+    grad[90] = 0.0;
+    grad[91] = 0.0;
+    grad[92] = 0.0;
+    grad[93] = 0.0;
+    grad[94] = 0.0;
+    grad[95] = 0.0;
+    grad[96] = nx / t152;
+    grad[97] = ny / t152;
+    grad[98] = nz / t152;
+    grad[99] = 0.0;
+    grad[100] = 0.0;
+    grad[101] = 0.0;
+    grad[102] = 0.0;
+    grad[103] = 0.0;
+    grad[104] = 0.0;
+    grad[105] = -(nz * (nx / t153) / t151);
+    grad[106] = -(nz * (ny / t153) / t151);
+    grad[107] = t153 / t151;
+    grad[108] = 0.0;
+    grad[109] = 0.0;
+    grad[110] = 0.0;
+    grad[111] = 0.0;
+    grad[112] = 0.0;
+    grad[113] = 0.0;
+    grad[114] = -(ny / t150);
+    grad[115] = nx / t150;
+    grad[116] = 0.0;
+    let t350 = nz * t170 - t90;
+    let t351 = t109 * t88 + t106 * t350;
+    let t352 = t154 + t111 * t111;
+    let t353 = t155 / t352;
+    let t354 = t89 * t88;
+    let t355 = t354 + t87 * t350;
+    let t356 = t111 * (t95 / t155) / t352;
+    let t357 = t100 * t88;
+    let t358 = t357 + t99 * t350;
+    let t359 = t111 * (t104 / t155) / t352;
+    grad[117] = t351 * t353 - (t355 * t356 + t358 * t359);
+    let t360 = nz * t179 + (ny * t226 - nx * t213);
+    let t361 = nz * t180 + (ny * t227 - nx * t214);
+    let t362 = nz * t22 + (nx * c_theta_1 + ny * t6);
+    let t363 = t109 * t360 + t106 * t361 - t110 * t362;
+    let t364 = s_theta_h * t362 + (t89 * t360 + t87 * t361);
+    let t365 = t100 * t360 + t99 * t361 - t102 * t362;
+    grad[118] = t363 * t353 - (t364 * t356 + t365 * t359);
+    let t366 = ny * t27 - nz * t12;
+    let t367 = ny * t26 - nz * t10;
+    let t368 = nz * t184 + ny * t23;
+    let t369 = t110 * t366 + (t109 * t367 + t106 * t368);
+    let t370 = t89 * t367 + t87 * t368 - s_theta_h * t366;
+    let t371 = t102 * t366 + (t100 * t367 + t99 * t368);
+    grad[119] = t369 * t353 - (t370 * t356 + t371 * t359);
+    let t372 = t106 * t91 + t88 * (t108 - t107);
+    let t373 = t87 * t91 - t354;
+    let t374 = t99 * t91 - t357;
+    grad[120] = t372 * t353 - (t373 * t356 + t374 * t359);
+    let t375 = s_psi_h * s_theta_h;
+    let t376 = c_psi_h * s_theta_h;
+    let t377 = c_theta_h * t93 + (t91 * t375 + t88 * t376);
+    let t378 = t91 * (s_psi_h * t102) + t88 * (c_psi_h * t102) - t96 * t93;
+    let t379 = t91 * (s_psi_h * t110) + t88 * (c_psi_h * t110) - t105 * t93;
+    grad[121] = t377 * t356 - t378 * t359 + t379 * t353;
+    let t380 = t88 * (t98 - t97) - t101 - t103;
+    grad[122] = t380 * t353 - t111 * t359;
+    let t381 = t3 * t109 + t1 * t106 - s_theta_1 * t110;
+    let t382 = t3 * t100 + t1 * t99 - s_theta_1 * t102;
+    grad[123] = t381 * t353 - (t112 * t356 + t382 * t359);
+    let t383 = t12 * t110 + (t10 * t109 + t9 * t106);
+    let t384 = t12 * t102 + (t10 * t100 + t9 * t99);
+    grad[124] = t383 * t353 - (t113 * t356 + t384 * t359);
+    grad[125] = t116 * t353 - (t114 * t356 + t115 * t359);
+    let t385 = t95 / t154;
+    let t386 = t104 / t154;
+    grad[126] = t358 * t385 - t355 * t386;
+    grad[127] = t365 * t385 - t364 * t386;
+    grad[128] = t371 * t385 - t370 * t386;
+    grad[129] = t374 * t385 - t373 * t386;
+    grad[130] = t377 * t386 + t378 * t385;
+    grad[131] = t111 * t385;
+    grad[132] = t382 * t385 - t112 * t386;
+    grad[133] = t384 * t385 - t113 * t386;
+    grad[134] = t115 * t385 - t114 * t386;
+    let t387 = t9 * t89;
+    let t388 = t10 * t87;
+    let t389 = t112 * t112 + t113 * t113;
+    let t390 = t112 / t389;
+    let t391 = t1 * t89;
+    let t392 = t3 * t87;
+    let t393 = t113 / t389;
+    let t394 = (t387 - t388) * t390 - (t391 - t392) * t393;
+    grad[135] = t394;
+    let t395 = (t6 * s_theta_h + (t89 * t226 + t87 * t227)) * t390
+        - (c_theta_1 * s_theta_h - (t89 * t213 + t87 * t214)) * t393;
+    grad[136] = t395;
+    let t396 = t114 * t390;
+    grad[137] = t396;
+    let t397 = (t388 - t387) * t390 - (t392 - t391) * t393;
+    grad[138] = t397;
+    let t398 = (s_theta_1 * c_theta_h - (t3 * t375 + t1 * t376)) * t393
+        + (t12 * c_theta_h + (t10 * t375 + t9 * t376)) * t390;
+    let t399 = -t398;
+    grad[139] = t399;
+    grad[140] = 0.0;
+    grad[141] = 0.0;
+    grad[142] = 0.0;
+    grad[143] = 0.0;
+    grad[144] = t394;
+    grad[145] = t395;
+    grad[146] = t396;
+    grad[147] = t397;
+    grad[148] = t399;
+    grad[149] = 0.0;
+    grad[150] = 0.0;
+    grad[151] = 0.0;
+    grad[152] = 0.0;
+    grad[153] = 0.0;
+    grad[154] = 0.0;
+    grad[155] = 0.0;
+    grad[156] = 0.0;
+    grad[157] = 0.0;
+    grad[158] = 0.0;
+    let t400 = t160 + t162 * t162;
+    grad[159] = (0.5 * (t162 * ((2.0 * (n0_2 * t159) + -2.0 * (n0_1 * t157)) / t161))
+        - n0_0 * t161) / t400;
+    grad[160] = (0.5 * (t162 * ((-2.0 * (n0_2 * t158) + 2.0 * (n0_0 * t157)) / t161))
+        - n0_1 * t161) / t400;
+    grad[161] = (0.5 * (t162 * ((-2.0 * (n0_0 * t159) + 2.0 * (n0_1 * t158)) / t161))
+        - n0_2 * t161) / t400;
+    let t401 = t166 + t168 * t168;
+    let t402 = (0.5 * (t168 * ((2.0 * (u0_2 * t165) + -2.0 * (u0_1 * t163)) / t167))
+        - u0_0 * t167) / t401;
+    let t403 = (0.5 * (t168 * ((-2.0 * (u0_2 * t164) + 2.0 * (u0_0 * t163)) / t167))
+        - u0_1 * t167) / t401;
+    let t404 = (0.5 * (t168 * ((-2.0 * (u0_0 * t165) + 2.0 * (u0_1 * t164)) / t167))
+        - u0_2 * t167) / t401;
+    grad[162] = t355 * t402 + t358 * t403 + t351 * t404;
+    grad[163] = t364 * t402 + t365 * t403 + t363 * t404;
+    grad[164] = t370 * t402 + t371 * t403 + t369 * t404;
+    grad[165] = t373 * t402 + t374 * t403 + t372 * t404;
+    grad[166] = t378 * t403 - t377 * t402 + t379 * t404;
+    grad[167] = t111 * t403 + t380 * t404;
+    grad[168] = t112 * t402 + t382 * t403 + t381 * t404;
+    grad[169] = t113 * t402 + t384 * t403 + t383 * t404;
+    grad[170] = t114 * t402 + t115 * t403 + t116 * t404;
+    radius[0] = t117;
+    radius[1] = t205;
+    radius[2] = t222;
+    radius[3] = t222;
+    radius[4] = t125;
+    radius[5] = t128;
+    radius[6] = t268;
+    radius[7] = t283;
+    radius[8] = t283;
+    radius[9] = t136;
+    radius[10] = t139;
+    radius[11] = t323;
+    radius[12] = t338;
+    radius[13] = t338;
+    radius[14] = t147;
+    radius[15] = t151;
+    radius[16] = t150;
+    radius[17] = t150;
+    radius[18] = t154;
+    radius[19] = t154;
+    radius[20] = t389;
+    radius[21] = t389;
+    radius[22] = t160;
+    radius[23] = t166;
 }
 pub const BODIES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     add: 173,

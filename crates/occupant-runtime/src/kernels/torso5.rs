@@ -99,6 +99,7 @@
 //! | `derived` | 220 | 154 | 59 | 95 | 0 | 0 | 0 | 0 | 28 |
 //! | `dynamics` | 165948 | 2082 | 729 | 1263 | 0 | 54 | 36 | 0 | 459 |
 //! | `joint_vectors` | 7766 | 1014 | 372 | 591 | 0 | 15 | 36 | 0 | 255 |
+//! | `measures` | 235413 | 2077 | 670 | 1225 | 99 | 11 | 59 | 13 | 534 |
 //! | `bodies` | 3374 | 568 | 212 | 320 | 0 | 0 | 36 | 0 | 182 |
 //! | `accelerations` | 9595 | 1086 | 407 | 643 | 0 | 0 | 36 | 0 | 279 |
 //! | `energy_momentum` | 13055 | 892 | 354 | 501 | 0 | 1 | 36 | 0 | 264 |
@@ -122,6 +123,12 @@ pub const NV: usize = 32;
 pub const NJ: usize = 216;
 /// Components per body output (3 per body, torso 1..n then head).
 pub const NB: usize = 18;
+/// Deformation measures written by `measures`.
+pub const NMS: usize = 29;
+/// Gradient entries written by `measures` (each measure on its joint's columns).
+pub const NMG: usize = 201;
+/// Elastic-reference inputs of `measures`.
+pub const NR: usize = 18;
 /// Generalized coordinates in order (see the roadmap).
 pub const COORDINATE_NAMES: [&str; NQ] = [
     "x_1",
@@ -257,6 +264,9 @@ impl crate::kernel::Kernel for Torso5 {
     const NV: usize = NV;
     const NJ: usize = NJ;
     const NB: usize = NB;
+    const NMS: usize = NMS;
+    const NMG: usize = NMG;
+    const NR: usize = NR;
     const COORDINATE_NAMES: &'static [&'static str] = &COORDINATE_NAMES;
     const PARAMETER_NAMES: &'static [&'static str] = &PARAMETER_NAMES;
     const JOINT_VECTORS: &'static [crate::kernel::JointVectorLayout] = &JOINT_VECTORS;
@@ -285,6 +295,29 @@ impl crate::kernel::Kernel for Torso5 {
     fn joint_vectors(q: &[f64], p: &[f64], d: &[f64], v: &mut [f64], jac: &mut [f64]) {
         use crate::kernel::{fixed, fixed_mut};
         joint_vectors(fixed(q), fixed(p), fixed(d), fixed_mut(v), fixed_mut(jac));
+    }
+    #[allow(clippy::too_many_arguments, reason = "mirrors the generated function")]
+    fn measures(
+        q: &[f64],
+        p: &[f64],
+        d: &[f64],
+        r0: &[f64],
+        v: &mut [f64],
+        value: &mut [f64],
+        grad: &mut [f64],
+        radius: &mut [f64],
+    ) {
+        use crate::kernel::{fixed, fixed_mut};
+        measures(
+            fixed(q),
+            fixed(p),
+            fixed(d),
+            fixed(r0),
+            fixed_mut(v),
+            fixed_mut(value),
+            fixed_mut(grad),
+            fixed_mut(radius),
+        );
     }
     fn bodies(
         q: &[f64],
@@ -1919,6 +1952,933 @@ pub fn joint_vectors(
     jac[213] = 0.0;
     jac[214] = 0.0;
     jac[215] = 0.0;
+}
+pub const MEASURES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
+    add: 670,
+    mul: 1225,
+    div: 99,
+    neg: 11,
+    trig: 59,
+    sqrt: 13,
+};
+/// Every deformation measure (MODEL.md §4; the runtime's `measure_names` order), its
+/// gradient on its joint's columns (`JOINT_VECTORS`), and the squared radius below which
+/// that gradient does not exist (the runtime then uses its guarded code), against the
+/// elastic reference `r0` = c(0) per torso joint, n(0), u(0). `v` as in `joint_vectors`.
+///
+/// # Operation counts
+///
+/// | | add | mul | div | neg | trig | sqrt | total |
+/// |---|---|---|---|---|---|---|---|
+/// | before CSE | 34050 | 90579 | 546 | 16 | 109915 | 307 | 235413 |
+/// | after CSE | 670 | 1225 | 99 | 11 | 59 | 13 | 2077 |
+///
+/// 534 `let` statements.
+pub fn measures(
+    q: &[f64; 24],
+    p: &[f64; 37],
+    _d: &[f64; 42],
+    r0: &[f64; 18],
+    v: &mut [f64; 32],
+    value: &mut [f64; 29],
+    grad: &mut [f64; 201],
+    radius: &mut [f64; 29],
+) {
+    let psi_1 = q[3];
+    let theta_1 = q[4];
+    let phi_1 = q[5];
+    let psi_2 = q[6];
+    let theta_2 = q[7];
+    let phi_2 = q[8];
+    let psi_3 = q[9];
+    let theta_3 = q[10];
+    let phi_3 = q[11];
+    let psi_4 = q[12];
+    let theta_4 = q[13];
+    let phi_4 = q[14];
+    let psi_5 = q[15];
+    let theta_5 = q[16];
+    let phi_5 = q[17];
+    let psi_h = q[18];
+    let theta_h = q[19];
+    let phi_h = q[20];
+    let nx = q[21];
+    let ny = q[22];
+    let nz = q[23];
+    let l_1 = p[4];
+    let l_2 = p[9];
+    let l_3 = p[14];
+    let l_4 = p[19];
+    let t_1 = p[26];
+    let t_2 = p[27];
+    let t_3 = p[28];
+    let t_4 = p[29];
+    let c0_1_0 = r0[0];
+    let c0_1_1 = r0[1];
+    let c0_1_2 = r0[2];
+    let c0_2_0 = r0[3];
+    let c0_2_1 = r0[4];
+    let c0_2_2 = r0[5];
+    let c0_3_0 = r0[6];
+    let c0_3_1 = r0[7];
+    let c0_3_2 = r0[8];
+    let c0_4_0 = r0[9];
+    let c0_4_1 = r0[10];
+    let c0_4_2 = r0[11];
+    let n0_0 = r0[12];
+    let n0_1 = r0[13];
+    let n0_2 = r0[14];
+    let u0_0 = r0[15];
+    let u0_1 = r0[16];
+    let u0_2 = r0[17];
+    let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
+    let (s_theta_1, c_theta_1) = libm::sincos(theta_1);
+    let t1 = c_psi_1 * c_theta_1;
+    let (s_psi_2, c_psi_2) = libm::sincos(psi_2);
+    let (s_theta_2, c_theta_2) = libm::sincos(theta_2);
+    let t2 = c_psi_2 * c_theta_2;
+    let t3 = s_psi_1 * c_theta_1;
+    let t4 = s_psi_2 * c_theta_2;
+    let t5 = t1 * t2 + t3 * t4 + s_theta_1 * s_theta_2;
+    v[0] = t5;
+    let (s_phi_1, c_phi_1) = libm::sincos(phi_1);
+    let t6 = s_theta_1 * s_phi_1;
+    let t7 = c_psi_1 * t6;
+    let t8 = s_psi_1 * c_phi_1;
+    let t9 = t7 - t8;
+    let t10 = s_psi_1 * t6 + c_psi_1 * c_phi_1;
+    let t11 = t10 * t4;
+    let t12 = c_theta_1 * s_phi_1;
+    let t13 = t12 * s_theta_2;
+    let t14 = t9 * t2 + t11 - t13;
+    v[1] = t14;
+    let (s_phi_2, c_phi_2) = libm::sincos(phi_2);
+    let t15 = s_theta_2 * s_phi_2;
+    let t16 = c_psi_2 * t15;
+    let t17 = s_psi_2 * c_phi_2;
+    let t18 = t16 - t17;
+    let t19 = s_psi_2 * t15 + c_psi_2 * c_phi_2;
+    let t20 = c_theta_2 * s_phi_2;
+    let t21 = t1 * t18 + t3 * t19 - s_theta_1 * t20;
+    v[2] = t21;
+    let t22 = s_theta_1 * c_phi_1;
+    let t23 = c_psi_1 * t22 + s_psi_1 * s_phi_1;
+    let t24 = s_psi_1 * t22;
+    let t25 = c_psi_1 * s_phi_1;
+    let t26 = t24 - t25;
+    let t27 = c_theta_1 * c_phi_1;
+    let t28 = t23 * t2 + t26 * t4 - t27 * s_theta_2;
+    v[3] = t28;
+    let t29 = t26 * t19;
+    let t30 = t27 * t20;
+    let t31 = t23 * t18 + t29 + t30;
+    v[4] = t31;
+    let t32 = s_theta_2 * c_phi_2;
+    let t33 = c_psi_2 * t32 + s_psi_2 * s_phi_2;
+    let t34 = s_psi_2 * t32;
+    let t35 = c_psi_2 * s_phi_2;
+    let t36 = t34 - t35;
+    let t37 = c_theta_2 * c_phi_2;
+    let t38 = t23 * t33 + t26 * t36 + t27 * t37;
+    v[5] = t38;
+    let (s_psi_3, c_psi_3) = libm::sincos(psi_3);
+    let (s_theta_3, c_theta_3) = libm::sincos(theta_3);
+    let t39 = c_psi_3 * c_theta_3;
+    let t40 = s_psi_3 * c_theta_3;
+    let t41 = t2 * t39 + t4 * t40 + s_theta_2 * s_theta_3;
+    v[6] = t41;
+    let t42 = t19 * t40;
+    let t43 = t20 * s_theta_3;
+    let t44 = t18 * t39 + t42 - t43;
+    v[7] = t44;
+    let (s_phi_3, c_phi_3) = libm::sincos(phi_3);
+    let t45 = s_theta_3 * s_phi_3;
+    let t46 = c_psi_3 * t45;
+    let t47 = s_psi_3 * c_phi_3;
+    let t48 = t46 - t47;
+    let t49 = s_psi_3 * t45 + c_psi_3 * c_phi_3;
+    let t50 = c_theta_3 * s_phi_3;
+    let t51 = t2 * t48 + t4 * t49 - s_theta_2 * t50;
+    v[8] = t51;
+    let t52 = t33 * t39 + t36 * t40 - t37 * s_theta_3;
+    v[9] = t52;
+    let t53 = t36 * t49;
+    let t54 = t37 * t50;
+    let t55 = t33 * t48 + t53 + t54;
+    v[10] = t55;
+    let t56 = s_theta_3 * c_phi_3;
+    let t57 = c_psi_3 * t56 + s_psi_3 * s_phi_3;
+    let t58 = s_psi_3 * t56;
+    let t59 = c_psi_3 * s_phi_3;
+    let t60 = t58 - t59;
+    let t61 = c_theta_3 * c_phi_3;
+    let t62 = t33 * t57 + t36 * t60 + t37 * t61;
+    v[11] = t62;
+    let (s_psi_4, c_psi_4) = libm::sincos(psi_4);
+    let (s_theta_4, c_theta_4) = libm::sincos(theta_4);
+    let t63 = c_psi_4 * c_theta_4;
+    let t64 = s_psi_4 * c_theta_4;
+    let t65 = t39 * t63 + t40 * t64 + s_theta_3 * s_theta_4;
+    v[12] = t65;
+    let t66 = t49 * t64;
+    let t67 = t50 * s_theta_4;
+    let t68 = t48 * t63 + t66 - t67;
+    v[13] = t68;
+    let (s_phi_4, c_phi_4) = libm::sincos(phi_4);
+    let t69 = s_theta_4 * s_phi_4;
+    let t70 = c_psi_4 * t69;
+    let t71 = s_psi_4 * c_phi_4;
+    let t72 = t70 - t71;
+    let t73 = s_psi_4 * t69 + c_psi_4 * c_phi_4;
+    let t74 = c_theta_4 * s_phi_4;
+    let t75 = t39 * t72 + t40 * t73 - s_theta_3 * t74;
+    v[14] = t75;
+    let t76 = t57 * t63 + t60 * t64 - t61 * s_theta_4;
+    v[15] = t76;
+    let t77 = t60 * t73;
+    let t78 = t61 * t74;
+    let t79 = t57 * t72 + t77 + t78;
+    v[16] = t79;
+    let t80 = s_theta_4 * c_phi_4;
+    let t81 = c_psi_4 * t80 + s_psi_4 * s_phi_4;
+    let t82 = s_psi_4 * t80;
+    let t83 = c_psi_4 * s_phi_4;
+    let t84 = t82 - t83;
+    let t85 = c_theta_4 * c_phi_4;
+    let t86 = t57 * t81 + t60 * t84 + t61 * t85;
+    v[17] = t86;
+    let (s_psi_5, c_psi_5) = libm::sincos(psi_5);
+    let (s_theta_5, c_theta_5) = libm::sincos(theta_5);
+    let t87 = c_psi_5 * c_theta_5;
+    let t88 = s_psi_5 * c_theta_5;
+    let t89 = t63 * t87 + t64 * t88 + s_theta_4 * s_theta_5;
+    v[18] = t89;
+    let t90 = t73 * t88;
+    let t91 = t74 * s_theta_5;
+    let t92 = t72 * t87 + t90 - t91;
+    v[19] = t92;
+    let (s_phi_5, c_phi_5) = libm::sincos(phi_5);
+    let t93 = s_theta_5 * s_phi_5;
+    let t94 = c_psi_5 * t93;
+    let t95 = s_psi_5 * c_phi_5;
+    let t96 = t94 - t95;
+    let t97 = s_psi_5 * t93 + c_psi_5 * c_phi_5;
+    let t98 = c_theta_5 * s_phi_5;
+    let t99 = t63 * t96 + t64 * t97 - s_theta_4 * t98;
+    v[20] = t99;
+    let t100 = t81 * t87 + t84 * t88 - t85 * s_theta_5;
+    v[21] = t100;
+    let t101 = t84 * t97;
+    let t102 = t85 * t98;
+    let t103 = t81 * t96 + t101 + t102;
+    v[22] = t103;
+    let t104 = s_theta_5 * c_phi_5;
+    let t105 = c_psi_5 * t104 + s_psi_5 * s_phi_5;
+    let t106 = s_psi_5 * t104;
+    let t107 = c_psi_5 * s_phi_5;
+    let t108 = t106 - t107;
+    let t109 = c_theta_5 * c_phi_5;
+    let t110 = t81 * t105 + t84 * t108 + t85 * t109;
+    v[23] = t110;
+    let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
+    let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
+    let t111 = c_psi_h * c_theta_h;
+    let t112 = ny * t9 + nx * t1 + nz * t23;
+    let t113 = s_psi_h * c_theta_h;
+    let t114 = ny * t10 + nx * t3;
+    let t115 = t114 + nz * t26;
+    let t116 = t111 * t112 + t113 * t115;
+    let t117 = ny * t12 - nx * s_theta_1 + nz * t27;
+    let t118 = s_theta_h * t117;
+    let t119 = t116 - t118;
+    v[24] = t119;
+    let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
+    let t120 = s_theta_h * s_phi_h;
+    let t121 = c_psi_h * t120;
+    let t122 = s_psi_h * c_phi_h;
+    let t123 = t121 - t122;
+    let t124 = s_psi_h * t120 + c_psi_h * c_phi_h;
+    let t125 = t124 * t115;
+    let t126 = c_theta_h * s_phi_h;
+    let t127 = t126 * t117;
+    let t128 = t123 * t112 + t125 + t127;
+    v[25] = t128;
+    let t129 = s_theta_h * c_phi_h;
+    let t130 = c_psi_h * t129 + s_psi_h * s_phi_h;
+    let t131 = s_psi_h * t129;
+    let t132 = c_psi_h * s_phi_h;
+    let t133 = t131 - t132;
+    let t134 = c_theta_h * c_phi_h;
+    let t135 = t130 * t112 + t133 * t115 + t134 * t117;
+    v[26] = t135;
+    let t136 = t1 * t111 + t3 * t113 + s_theta_1 * s_theta_h;
+    v[27] = t136;
+    let t137 = t9 * t111 + t10 * t113 - t12 * s_theta_h;
+    v[28] = t137;
+    let t138 = t23 * t111 + t26 * t113 - t27 * s_theta_h;
+    v[29] = t138;
+    let t139 = t23 * t123 + t26 * t124 + t27 * t126;
+    v[30] = t139;
+    let t140 = t23 * t130 + t26 * t133 + t27 * t134;
+    v[31] = t140;
+    let t141 = t28 * t28 + t31 * t31;
+    let t142 = t141.sqrt();
+    value[0] = t142.atan2(t38);
+    let t143 = t_1 * t21 - 0.5 * (l_1 * t31);
+    let t144 = t_1 * (t5 - 1.0) - 0.5 * (l_1 * t28);
+    value[1] = t143.atan2(t144);
+    let t145 = t14.atan2(t5);
+    value[2] = t145;
+    value[3] = t145;
+    let t146 = t31 * c0_1_0 - t28 * c0_1_1;
+    let t147 = t38 * c0_1_1 - t31 * c0_1_2;
+    let t148 = t28 * c0_1_2 - t38 * c0_1_0;
+    let t149 = t146 * t146 + (t147 * t147 + t148 * t148);
+    let t150 = t149.sqrt();
+    let t151 = t28 * c0_1_0 + t31 * c0_1_1 + t38 * c0_1_2;
+    value[4] = t150.atan2(t151);
+    let t152 = t52 * t52 + t55 * t55;
+    let t153 = t152.sqrt();
+    value[5] = t153.atan2(t62);
+    let t154 = t_2 * t51 - 0.5 * (l_2 * t55);
+    let t155 = t_2 * (t41 - 1.0) - 0.5 * (l_2 * t52);
+    value[6] = t154.atan2(t155);
+    let t156 = t44.atan2(t41);
+    value[7] = t156;
+    value[8] = t156;
+    let t157 = t55 * c0_2_0 - t52 * c0_2_1;
+    let t158 = t62 * c0_2_1 - t55 * c0_2_2;
+    let t159 = t52 * c0_2_2 - t62 * c0_2_0;
+    let t160 = t157 * t157 + (t158 * t158 + t159 * t159);
+    let t161 = t160.sqrt();
+    let t162 = t52 * c0_2_0 + t55 * c0_2_1 + t62 * c0_2_2;
+    value[9] = t161.atan2(t162);
+    let t163 = t76 * t76 + t79 * t79;
+    let t164 = t163.sqrt();
+    value[10] = t164.atan2(t86);
+    let t165 = t_3 * t75 - 0.5 * (l_3 * t79);
+    let t166 = t_3 * (t65 - 1.0) - 0.5 * (l_3 * t76);
+    value[11] = t165.atan2(t166);
+    let t167 = t68.atan2(t65);
+    value[12] = t167;
+    value[13] = t167;
+    let t168 = t79 * c0_3_0 - t76 * c0_3_1;
+    let t169 = t86 * c0_3_1 - t79 * c0_3_2;
+    let t170 = t76 * c0_3_2 - t86 * c0_3_0;
+    let t171 = t168 * t168 + (t169 * t169 + t170 * t170);
+    let t172 = t171.sqrt();
+    let t173 = t76 * c0_3_0 + t79 * c0_3_1 + t86 * c0_3_2;
+    value[14] = t172.atan2(t173);
+    let t174 = t100 * t100 + t103 * t103;
+    let t175 = t174.sqrt();
+    value[15] = t175.atan2(t110);
+    let t176 = t_4 * t99 - 0.5 * (l_4 * t103);
+    let t177 = t_4 * (t89 - 1.0) - 0.5 * (l_4 * t100);
+    value[16] = t176.atan2(t177);
+    let t178 = t92.atan2(t89);
+    value[17] = t178;
+    value[18] = t178;
+    let t179 = t103 * c0_4_0 - t100 * c0_4_1;
+    let t180 = t110 * c0_4_1 - t103 * c0_4_2;
+    let t181 = t100 * c0_4_2 - t110 * c0_4_0;
+    let t182 = t179 * t179 + (t180 * t180 + t181 * t181);
+    let t183 = t182.sqrt();
+    let t184 = t100 * c0_4_0 + t103 * c0_4_1 + t110 * c0_4_2;
+    value[19] = t183.atan2(t184);
+    let t185 = ny * ny + nx * nx;
+    let t186 = nz * nz + t185;
+    let t187 = t186.sqrt();
+    value[20] = t187;
+    let t188 = t185.sqrt();
+    value[21] = t188.atan2(-nz);
+    value[22] = ny.atan2(nx);
+    let t189 = t119 * t119 + t128 * t128;
+    let t190 = t189.sqrt();
+    value[23] = t190.atan2(-t135);
+    value[24] = (-t128).atan2(t118 - t116);
+    let t191 = t137.atan2(t136);
+    value[25] = t191;
+    value[26] = t191;
+    let t192 = ny * n0_0 - nx * n0_1;
+    let t193 = nz * n0_1 - ny * n0_2;
+    let t194 = nx * n0_2 - nz * n0_0;
+    let t195 = t192 * t192 + (t193 * t193 + t194 * t194);
+    let t196 = t195.sqrt();
+    let t197 = nx * n0_0 + ny * n0_1 + nz * n0_2;
+    value[27] = t196.atan2(t197);
+    let t198 = t128 * u0_0 - t119 * u0_1;
+    let t199 = t135 * u0_1 - t128 * u0_2;
+    let t200 = t119 * u0_2 - t135 * u0_0;
+    let t201 = t198 * t198 + (t199 * t199 + t200 * t200);
+    let t202 = t201.sqrt();
+    let t203 = t119 * u0_0 + t128 * u0_1 + t135 * u0_2;
+    value[28] = t202.atan2(t203);
+    let t204 = t23 * t4;
+    let t205 = t25 - t24;
+    let t206 = t204 + t2 * t205;
+    let t207 = t141 + t38 * t38;
+    let t208 = t38 * (t28 / t142) / t207;
+    let t209 = t23 * t19;
+    let t210 = t209 + t18 * t205;
+    let t211 = t38 * (t31 / t142) / t207;
+    let t212 = t23 * t36 + t33 * t205;
+    let t213 = t142 / t207;
+    grad[0] = t206 * t208 + t210 * t211 - t212 * t213;
+    let t214 = s_psi_1 * t27;
+    let t215 = c_psi_1 * t27;
+    let t216 = t22 * s_theta_2 + (t4 * t214 + t2 * t215);
+    let t217 = t19 * t214 + t18 * t215 - t22 * t20;
+    let t218 = t36 * t214 + t33 * t215 - t22 * t37;
+    grad[1] = t216 * t208 + t217 * t211 - t218 * t213;
+    let t219 = t8 - t7;
+    let t220 = t13 + (t2 * t219 - t11);
+    let t221 = t18 * t219 - t10 * t19 - t12 * t20;
+    let t222 = t33 * t219 - t10 * t36 - t12 * t37;
+    grad[2] = t220 * t208 + t221 * t211 - t222 * t213;
+    let t223 = t26 * t2 - t204;
+    let t224 = t26 * t18 - t209;
+    let t225 = t35 - t34;
+    let t226 = t26 * t33 + t23 * t225;
+    grad[3] = t223 * t208 + t224 * t211 - t226 * t213;
+    let t227 = s_psi_2 * t20;
+    let t228 = c_psi_2 * t20;
+    let t229 = t26 * t227 + t23 * t228 - t27 * t15;
+    let t230 = s_psi_2 * s_theta_2;
+    let t231 = c_psi_2 * s_theta_2;
+    let t232 = t27 * c_theta_2 + (t26 * t230 + t23 * t231);
+    let t233 = s_psi_2 * t37;
+    let t234 = c_psi_2 * t37;
+    let t235 = t26 * t233 + t23 * t234 - t27 * t32;
+    grad[4] = t229 * t211 - t232 * t208 - t235 * t213;
+    let t236 = t17 - t16;
+    let t237 = t23 * t236 - t29 - t30;
+    grad[5] = t38 * t211 - t237 * t213;
+    let t238 = t1 * t19;
+    let t239 = t3 * t18;
+    let t240 = t144 * t144 + t143 * t143;
+    let t241 = t_1 * t144 / t240;
+    let t242 = t1 * t4;
+    let t243 = t3 * t2;
+    let t244 = t242 - t243;
+    let t245 = t_1 * t143 / t240;
+    let t246 = l_1 * t143 / t240;
+    let t247 = l_1 * t144 / t240;
+    grad[6] = (t238 - t239) * t241 - t244 * t245 + 0.5 * (t206 * t246)
+        + -0.5 * (t210 * t247);
+    let t248 = s_psi_1 * s_theta_1;
+    let t249 = c_psi_1 * s_theta_1;
+    let t250 = c_theta_1 * s_theta_2 - (t4 * t248 + t2 * t249);
+    let t251 = 0.5 * (t216 * t246)
+        - (t250 * t245 + (c_theta_1 * t20 + (t19 * t248 + t18 * t249)) * t241)
+        + -0.5 * (t217 * t247);
+    grad[7] = t251;
+    grad[8] = 0.5 * (t220 * t246) + -0.5 * (t221 * t247);
+    let t252 = t243 - t242;
+    grad[9] = (t239 - t238) * t241 - t252 * t245 + 0.5 * (t223 * t246)
+        + -0.5 * (t224 * t247);
+    let t253 = s_theta_1 * c_theta_2 - (t3 * t230 + t1 * t231);
+    let t254 = (s_theta_1 * t15 + (t3 * t227 + t1 * t228)) * t241 - t253 * t245
+        + -0.5 * (t232 * t246) + -0.5 * (t229 * t247);
+    grad[10] = t254;
+    grad[11] = (t3 * t36 + t1 * t33 - s_theta_1 * t37) * t241 + -0.5 * (t38 * t247);
+    let t255 = t9 * t4;
+    let t256 = t10 * t2;
+    let t257 = t5 * t5 + t14 * t14;
+    let t258 = t5 / t257;
+    let t259 = t14 / t257;
+    let t260 = (t255 - t256) * t258 - t244 * t259;
+    grad[12] = t260;
+    let t261 = s_psi_1 * t12;
+    let t262 = c_psi_1 * t12;
+    let t263 = (t6 * s_theta_2 + (t4 * t261 + t2 * t262)) * t258 - t250 * t259;
+    grad[13] = t263;
+    let t264 = t28 * t258;
+    grad[14] = t264;
+    let t265 = (t256 - t255) * t258 - t252 * t259;
+    grad[15] = t265;
+    let t266 = -(t253 * t259 + (t12 * c_theta_2 + (t10 * t230 + t9 * t231)) * t258);
+    grad[16] = t266;
+    grad[17] = 0.0;
+    grad[18] = t260;
+    grad[19] = t263;
+    grad[20] = t264;
+    grad[21] = t265;
+    grad[22] = t266;
+    grad[23] = 0.0;
+    let t267 = t149 + t151 * t151;
+    let t268 = (0.5 * (t151 * ((2.0 * (c0_1_2 * t148) + -2.0 * (c0_1_1 * t146)) / t150))
+        - c0_1_0 * t150) / t267;
+    let t269 = (0.5 * (t151 * ((-2.0 * (c0_1_2 * t147) + 2.0 * (c0_1_0 * t146)) / t150))
+        - c0_1_1 * t150) / t267;
+    let t270 = (0.5 * (t151 * ((-2.0 * (c0_1_0 * t148) + 2.0 * (c0_1_1 * t147)) / t150))
+        - c0_1_2 * t150) / t267;
+    grad[24] = t206 * t268 + t210 * t269 + t212 * t270;
+    grad[25] = t216 * t268 + t217 * t269 + t218 * t270;
+    grad[26] = t220 * t268 + t221 * t269 + t222 * t270;
+    grad[27] = t223 * t268 + t224 * t269 + t226 * t270;
+    grad[28] = t229 * t269 - t232 * t268 + t235 * t270;
+    grad[29] = t38 * t269 + t237 * t270;
+    let t271 = t33 * t40;
+    let t272 = t271 + t39 * t225;
+    let t273 = t152 + t62 * t62;
+    let t274 = t62 * (t52 / t153) / t273;
+    let t275 = t33 * t49;
+    let t276 = t275 + t48 * t225;
+    let t277 = t62 * (t55 / t153) / t273;
+    let t278 = t33 * t60 + t57 * t225;
+    let t279 = t153 / t273;
+    grad[30] = t272 * t274 + t276 * t277 - t278 * t279;
+    let t280 = t32 * s_theta_3 + (t40 * t233 + t39 * t234);
+    let t281 = t49 * t233 + t48 * t234 - t32 * t50;
+    let t282 = t60 * t233 + t57 * t234 - t32 * t61;
+    grad[31] = t280 * t274 + t281 * t277 - t282 * t279;
+    let t283 = t43 + (t39 * t236 - t42);
+    let t284 = t48 * t236 - t19 * t49 - t20 * t50;
+    let t285 = t57 * t236 - t19 * t60 - t20 * t61;
+    grad[32] = t283 * t274 + t284 * t277 - t285 * t279;
+    let t286 = t36 * t39 - t271;
+    let t287 = t36 * t48 - t275;
+    let t288 = t59 - t58;
+    let t289 = t36 * t57 + t33 * t288;
+    grad[33] = t286 * t274 + t287 * t277 - t289 * t279;
+    let t290 = s_psi_3 * t50;
+    let t291 = c_psi_3 * t50;
+    let t292 = t36 * t290 + t33 * t291 - t37 * t45;
+    let t293 = s_psi_3 * s_theta_3;
+    let t294 = c_psi_3 * s_theta_3;
+    let t295 = t37 * c_theta_3 + (t36 * t293 + t33 * t294);
+    let t296 = s_psi_3 * t61;
+    let t297 = c_psi_3 * t61;
+    let t298 = t36 * t296 + t33 * t297 - t37 * t56;
+    grad[34] = t292 * t277 - t295 * t274 - t298 * t279;
+    let t299 = t47 - t46;
+    let t300 = t33 * t299 - t53 - t54;
+    grad[35] = t62 * t277 - t300 * t279;
+    let t301 = t2 * t49;
+    let t302 = t4 * t48;
+    let t303 = t155 * t155 + t154 * t154;
+    let t304 = t_2 * t155 / t303;
+    let t305 = t2 * t40;
+    let t306 = t4 * t39;
+    let t307 = t305 - t306;
+    let t308 = t_2 * t154 / t303;
+    let t309 = l_2 * t154 / t303;
+    let t310 = l_2 * t155 / t303;
+    grad[36] = (t301 - t302) * t304 - t307 * t308 + 0.5 * (t272 * t309)
+        + -0.5 * (t276 * t310);
+    let t311 = c_theta_2 * s_theta_3 - (t40 * t230 + t39 * t231);
+    let t312 = 0.5 * (t280 * t309)
+        - (t311 * t308 + (c_theta_2 * t50 + (t49 * t230 + t48 * t231)) * t304)
+        + -0.5 * (t281 * t310);
+    grad[37] = t312;
+    grad[38] = 0.5 * (t283 * t309) + -0.5 * (t284 * t310);
+    let t313 = t306 - t305;
+    grad[39] = (t302 - t301) * t304 - t313 * t308 + 0.5 * (t286 * t309)
+        + -0.5 * (t287 * t310);
+    let t314 = s_theta_2 * c_theta_3 - (t4 * t293 + t2 * t294);
+    let t315 = (s_theta_2 * t45 + (t4 * t290 + t2 * t291)) * t304 - t314 * t308
+        + -0.5 * (t295 * t309) + -0.5 * (t292 * t310);
+    grad[40] = t315;
+    grad[41] = (t4 * t60 + t2 * t57 - s_theta_2 * t61) * t304 + -0.5 * (t62 * t310);
+    let t316 = t18 * t40;
+    let t317 = t19 * t39;
+    let t318 = t41 * t41 + t44 * t44;
+    let t319 = t41 / t318;
+    let t320 = t44 / t318;
+    let t321 = (t316 - t317) * t319 - t307 * t320;
+    grad[42] = t321;
+    let t322 = (t15 * s_theta_3 + (t40 * t227 + t39 * t228)) * t319 - t311 * t320;
+    grad[43] = t322;
+    let t323 = t52 * t319;
+    grad[44] = t323;
+    let t324 = (t317 - t316) * t319 - t313 * t320;
+    grad[45] = t324;
+    let t325 = -(t314 * t320 + (t20 * c_theta_3 + (t19 * t293 + t18 * t294)) * t319);
+    grad[46] = t325;
+    grad[47] = 0.0;
+    grad[48] = t321;
+    grad[49] = t322;
+    grad[50] = t323;
+    grad[51] = t324;
+    grad[52] = t325;
+    grad[53] = 0.0;
+    let t326 = t160 + t162 * t162;
+    let t327 = (0.5 * (t162 * ((2.0 * (c0_2_2 * t159) + -2.0 * (c0_2_1 * t157)) / t161))
+        - c0_2_0 * t161) / t326;
+    let t328 = (0.5 * (t162 * ((-2.0 * (c0_2_2 * t158) + 2.0 * (c0_2_0 * t157)) / t161))
+        - c0_2_1 * t161) / t326;
+    let t329 = (0.5 * (t162 * ((-2.0 * (c0_2_0 * t159) + 2.0 * (c0_2_1 * t158)) / t161))
+        - c0_2_2 * t161) / t326;
+    grad[54] = t272 * t327 + t276 * t328 + t278 * t329;
+    grad[55] = t280 * t327 + t281 * t328 + t282 * t329;
+    grad[56] = t283 * t327 + t284 * t328 + t285 * t329;
+    grad[57] = t286 * t327 + t287 * t328 + t289 * t329;
+    grad[58] = t292 * t328 - t295 * t327 + t298 * t329;
+    grad[59] = t62 * t328 + t300 * t329;
+    let t330 = t57 * t64;
+    let t331 = t330 + t63 * t288;
+    let t332 = t163 + t86 * t86;
+    let t333 = t86 * (t76 / t164) / t332;
+    let t334 = t57 * t73;
+    let t335 = t334 + t72 * t288;
+    let t336 = t86 * (t79 / t164) / t332;
+    let t337 = t57 * t84 + t81 * t288;
+    let t338 = t164 / t332;
+    grad[60] = t331 * t333 + t335 * t336 - t337 * t338;
+    let t339 = t56 * s_theta_4 + (t64 * t296 + t63 * t297);
+    let t340 = t73 * t296 + t72 * t297 - t56 * t74;
+    let t341 = t84 * t296 + t81 * t297 - t56 * t85;
+    grad[61] = t339 * t333 + t340 * t336 - t341 * t338;
+    let t342 = t67 + (t63 * t299 - t66);
+    let t343 = t72 * t299 - t49 * t73 - t50 * t74;
+    let t344 = t81 * t299 - t49 * t84 - t50 * t85;
+    grad[62] = t342 * t333 + t343 * t336 - t344 * t338;
+    let t345 = t60 * t63 - t330;
+    let t346 = t60 * t72 - t334;
+    let t347 = t83 - t82;
+    let t348 = t60 * t81 + t57 * t347;
+    grad[63] = t345 * t333 + t346 * t336 - t348 * t338;
+    let t349 = s_psi_4 * t74;
+    let t350 = c_psi_4 * t74;
+    let t351 = t60 * t349 + t57 * t350 - t61 * t69;
+    let t352 = s_psi_4 * s_theta_4;
+    let t353 = c_psi_4 * s_theta_4;
+    let t354 = t61 * c_theta_4 + (t60 * t352 + t57 * t353);
+    let t355 = s_psi_4 * t85;
+    let t356 = c_psi_4 * t85;
+    let t357 = t60 * t355 + t57 * t356 - t61 * t80;
+    grad[64] = t351 * t336 - t354 * t333 - t357 * t338;
+    let t358 = t71 - t70;
+    let t359 = t57 * t358 - t77 - t78;
+    grad[65] = t86 * t336 - t359 * t338;
+    let t360 = t39 * t73;
+    let t361 = t40 * t72;
+    let t362 = t166 * t166 + t165 * t165;
+    let t363 = t_3 * t166 / t362;
+    let t364 = t39 * t64;
+    let t365 = t40 * t63;
+    let t366 = t364 - t365;
+    let t367 = t_3 * t165 / t362;
+    let t368 = l_3 * t165 / t362;
+    let t369 = l_3 * t166 / t362;
+    grad[66] = (t360 - t361) * t363 - t366 * t367 + 0.5 * (t331 * t368)
+        + -0.5 * (t335 * t369);
+    let t370 = c_theta_3 * s_theta_4 - (t64 * t293 + t63 * t294);
+    let t371 = 0.5 * (t339 * t368)
+        - (t370 * t367 + (c_theta_3 * t74 + (t73 * t293 + t72 * t294)) * t363)
+        + -0.5 * (t340 * t369);
+    grad[67] = t371;
+    grad[68] = 0.5 * (t342 * t368) + -0.5 * (t343 * t369);
+    let t372 = t365 - t364;
+    grad[69] = (t361 - t360) * t363 - t372 * t367 + 0.5 * (t345 * t368)
+        + -0.5 * (t346 * t369);
+    let t373 = s_theta_3 * c_theta_4 - (t40 * t352 + t39 * t353);
+    let t374 = (s_theta_3 * t69 + (t40 * t349 + t39 * t350)) * t363 - t373 * t367
+        + -0.5 * (t354 * t368) + -0.5 * (t351 * t369);
+    grad[70] = t374;
+    grad[71] = (t40 * t84 + t39 * t81 - s_theta_3 * t85) * t363 + -0.5 * (t86 * t369);
+    let t375 = t48 * t64;
+    let t376 = t49 * t63;
+    let t377 = t65 * t65 + t68 * t68;
+    let t378 = t65 / t377;
+    let t379 = t68 / t377;
+    let t380 = (t375 - t376) * t378 - t366 * t379;
+    grad[72] = t380;
+    let t381 = (t45 * s_theta_4 + (t64 * t290 + t63 * t291)) * t378 - t370 * t379;
+    grad[73] = t381;
+    let t382 = t76 * t378;
+    grad[74] = t382;
+    let t383 = (t376 - t375) * t378 - t372 * t379;
+    grad[75] = t383;
+    let t384 = -(t373 * t379 + (t50 * c_theta_4 + (t49 * t352 + t48 * t353)) * t378);
+    grad[76] = t384;
+    grad[77] = 0.0;
+    grad[78] = t380;
+    grad[79] = t381;
+    grad[80] = t382;
+    grad[81] = t383;
+    grad[82] = t384;
+    grad[83] = 0.0;
+    let t385 = t171 + t173 * t173;
+    let t386 = (0.5 * (t173 * ((2.0 * (c0_3_2 * t170) + -2.0 * (c0_3_1 * t168)) / t172))
+        - c0_3_0 * t172) / t385;
+    let t387 = (0.5 * (t173 * ((-2.0 * (c0_3_2 * t169) + 2.0 * (c0_3_0 * t168)) / t172))
+        - c0_3_1 * t172) / t385;
+    let t388 = (0.5 * (t173 * ((-2.0 * (c0_3_0 * t170) + 2.0 * (c0_3_1 * t169)) / t172))
+        - c0_3_2 * t172) / t385;
+    grad[84] = t331 * t386 + t335 * t387 + t337 * t388;
+    grad[85] = t339 * t386 + t340 * t387 + t341 * t388;
+    grad[86] = t342 * t386 + t343 * t387 + t344 * t388;
+    grad[87] = t345 * t386 + t346 * t387 + t348 * t388;
+    grad[88] = t351 * t387 - t354 * t386 + t357 * t388;
+    grad[89] = t86 * t387 + t359 * t388;
+    let t389 = t81 * t88;
+    let t390 = t389 + t87 * t347;
+    let t391 = t174 + t110 * t110;
+    let t392 = t110 * (t100 / t175) / t391;
+    let t393 = t81 * t97;
+    let t394 = t393 + t96 * t347;
+    let t395 = t110 * (t103 / t175) / t391;
+    let t396 = t81 * t108 + t105 * t347;
+    let t397 = t175 / t391;
+    grad[90] = t390 * t392 + t394 * t395 - t396 * t397;
+    let t398 = t80 * s_theta_5 + (t88 * t355 + t87 * t356);
+    let t399 = t97 * t355 + t96 * t356 - t80 * t98;
+    let t400 = t108 * t355 + t105 * t356 - t80 * t109;
+    grad[91] = t398 * t392 + t399 * t395 - t400 * t397;
+    let t401 = t91 + (t87 * t358 - t90);
+    let t402 = t96 * t358 - t73 * t97 - t74 * t98;
+    let t403 = t105 * t358 - t73 * t108 - t74 * t109;
+    grad[92] = t401 * t392 + t402 * t395 - t403 * t397;
+    let t404 = t84 * t87 - t389;
+    let t405 = t84 * t96 - t393;
+    let t406 = t84 * t105 + t81 * (t107 - t106);
+    grad[93] = t404 * t392 + t405 * t395 - t406 * t397;
+    let t407 = s_psi_5 * t98;
+    let t408 = c_psi_5 * t98;
+    let t409 = t84 * t407 + t81 * t408 - t85 * t93;
+    let t410 = s_psi_5 * s_theta_5;
+    let t411 = c_psi_5 * s_theta_5;
+    let t412 = t85 * c_theta_5 + (t84 * t410 + t81 * t411);
+    let t413 = t84 * (s_psi_5 * t109) + t81 * (c_psi_5 * t109) - t85 * t104;
+    grad[94] = t409 * t395 - t412 * t392 - t413 * t397;
+    let t414 = t81 * (t95 - t94) - t101 - t102;
+    grad[95] = t110 * t395 - t414 * t397;
+    let t415 = t63 * t97;
+    let t416 = t64 * t96;
+    let t417 = t177 * t177 + t176 * t176;
+    let t418 = t_4 * t177 / t417;
+    let t419 = t63 * t88;
+    let t420 = t64 * t87;
+    let t421 = t419 - t420;
+    let t422 = t_4 * t176 / t417;
+    let t423 = l_4 * t176 / t417;
+    let t424 = l_4 * t177 / t417;
+    grad[96] = (t415 - t416) * t418 - t421 * t422 + 0.5 * (t390 * t423)
+        + -0.5 * (t394 * t424);
+    let t425 = c_theta_4 * s_theta_5 - (t88 * t352 + t87 * t353);
+    let t426 = 0.5 * (t398 * t423)
+        - (t425 * t422 + (c_theta_4 * t98 + (t97 * t352 + t96 * t353)) * t418)
+        + -0.5 * (t399 * t424);
+    grad[97] = t426;
+    grad[98] = 0.5 * (t401 * t423) + -0.5 * (t402 * t424);
+    let t427 = t420 - t419;
+    grad[99] = (t416 - t415) * t418 - t427 * t422 + 0.5 * (t404 * t423)
+        + -0.5 * (t405 * t424);
+    let t428 = s_theta_4 * c_theta_5 - (t64 * t410 + t63 * t411);
+    let t429 = (s_theta_4 * t93 + (t64 * t407 + t63 * t408)) * t418 - t428 * t422
+        + -0.5 * (t412 * t423) + -0.5 * (t409 * t424);
+    grad[100] = t429;
+    grad[101] = (t64 * t108 + t63 * t105 - s_theta_4 * t109) * t418
+        + -0.5 * (t110 * t424);
+    let t430 = t72 * t88;
+    let t431 = t73 * t87;
+    let t432 = t89 * t89 + t92 * t92;
+    let t433 = t89 / t432;
+    let t434 = t92 / t432;
+    let t435 = (t430 - t431) * t433 - t421 * t434;
+    grad[102] = t435;
+    let t436 = (t69 * s_theta_5 + (t88 * t349 + t87 * t350)) * t433 - t425 * t434;
+    grad[103] = t436;
+    let t437 = t100 * t433;
+    grad[104] = t437;
+    let t438 = (t431 - t430) * t433 - t427 * t434;
+    grad[105] = t438;
+    let t439 = -(t428 * t434 + (t74 * c_theta_5 + (t73 * t410 + t72 * t411)) * t433);
+    grad[106] = t439;
+    grad[107] = 0.0;
+    grad[108] = t435;
+    grad[109] = t436;
+    grad[110] = t437;
+    grad[111] = t438;
+    grad[112] = t439;
+    grad[113] = 0.0;
+    let t440 = t182 + t184 * t184;
+    let t441 = (0.5 * (t184 * ((2.0 * (c0_4_2 * t181) + -2.0 * (c0_4_1 * t179)) / t183))
+        - c0_4_0 * t183) / t440;
+    let t442 = (0.5 * (t184 * ((-2.0 * (c0_4_2 * t180) + 2.0 * (c0_4_0 * t179)) / t183))
+        - c0_4_1 * t183) / t440;
+    let t443 = (0.5 * (t184 * ((-2.0 * (c0_4_0 * t181) + 2.0 * (c0_4_1 * t180)) / t183))
+        - c0_4_2 * t183) / t440;
+    grad[114] = t390 * t441 + t394 * t442 + t396 * t443;
+    grad[115] = t398 * t441 + t399 * t442 + t400 * t443;
+    grad[116] = t401 * t441 + t402 * t442 + t403 * t443;
+    grad[117] = t404 * t441 + t405 * t442 + t406 * t443;
+    grad[118] = t409 * t442 - t412 * t441 + t413 * t443;
+    grad[119] = t110 * t442 + t414 * t443;
+    grad[120] = 0.0;
+    grad[121] = 0.0;
+    grad[122] = 0.0;
+    grad[123] = 0.0;
+    grad[124] = 0.0;
+    grad[125] = 0.0;
+    grad[126] = nx / t187;
+    grad[127] = ny / t187;
+    grad[128] = nz / t187;
+    grad[129] = 0.0;
+    grad[130] = 0.0;
+    grad[131] = 0.0;
+    grad[132] = 0.0;
+    grad[133] = 0.0;
+    grad[134] = 0.0;
+    grad[135] = -(nz * (nx / t188) / t186);
+    grad[136] = -(nz * (ny / t188) / t186);
+    grad[137] = t188 / t186;
+    grad[138] = 0.0;
+    grad[139] = 0.0;
+    grad[140] = 0.0;
+    grad[141] = 0.0;
+    grad[142] = 0.0;
+    grad[143] = 0.0;
+    grad[144] = -(ny / t185);
+    grad[145] = nx / t185;
+    grad[146] = 0.0;
+    let t444 = nz * t205 - t114;
+    let t445 = t133 * t112 + t130 * t444;
+    let t446 = t189 + t135 * t135;
+    let t447 = t190 / t446;
+    let t448 = t113 * t112;
+    let t449 = t448 + t111 * t444;
+    let t450 = t135 * (t119 / t190) / t446;
+    let t451 = t124 * t112;
+    let t452 = t451 + t123 * t444;
+    let t453 = t135 * (t128 / t190) / t446;
+    grad[147] = t445 * t447 - (t449 * t450 + t452 * t453);
+    let t454 = nz * t214 + (ny * t261 - nx * t248);
+    let t455 = nz * t215 + (ny * t262 - nx * t249);
+    let t456 = nz * t22 + (nx * c_theta_1 + ny * t6);
+    let t457 = t133 * t454 + t130 * t455 - t134 * t456;
+    let t458 = s_theta_h * t456 + (t113 * t454 + t111 * t455);
+    let t459 = t124 * t454 + t123 * t455 - t126 * t456;
+    grad[148] = t457 * t447 - (t458 * t450 + t459 * t453);
+    let t460 = ny * t27 - nz * t12;
+    let t461 = ny * t26 - nz * t10;
+    let t462 = nz * t219 + ny * t23;
+    let t463 = t134 * t460 + (t133 * t461 + t130 * t462);
+    let t464 = t113 * t461 + t111 * t462 - s_theta_h * t460;
+    let t465 = t126 * t460 + (t124 * t461 + t123 * t462);
+    grad[149] = t463 * t447 - (t464 * t450 + t465 * t453);
+    let t466 = t130 * t115 + t112 * (t132 - t131);
+    let t467 = t111 * t115 - t448;
+    let t468 = t123 * t115 - t451;
+    grad[150] = t466 * t447 - (t467 * t450 + t468 * t453);
+    let t469 = s_psi_h * s_theta_h;
+    let t470 = c_psi_h * s_theta_h;
+    let t471 = c_theta_h * t117 + (t115 * t469 + t112 * t470);
+    let t472 = t115 * (s_psi_h * t126) + t112 * (c_psi_h * t126) - t120 * t117;
+    let t473 = t115 * (s_psi_h * t134) + t112 * (c_psi_h * t134) - t129 * t117;
+    grad[151] = t471 * t450 - t472 * t453 + t473 * t447;
+    let t474 = t112 * (t122 - t121) - t125 - t127;
+    grad[152] = t474 * t447 - t135 * t453;
+    let t475 = t3 * t133 + t1 * t130 - s_theta_1 * t134;
+    let t476 = t3 * t124 + t1 * t123 - s_theta_1 * t126;
+    grad[153] = t475 * t447 - (t136 * t450 + t476 * t453);
+    let t477 = t12 * t134 + (t10 * t133 + t9 * t130);
+    let t478 = t12 * t126 + (t10 * t124 + t9 * t123);
+    grad[154] = t477 * t447 - (t137 * t450 + t478 * t453);
+    grad[155] = t140 * t447 - (t138 * t450 + t139 * t453);
+    let t479 = t119 / t189;
+    let t480 = t128 / t189;
+    grad[156] = t452 * t479 - t449 * t480;
+    grad[157] = t459 * t479 - t458 * t480;
+    grad[158] = t465 * t479 - t464 * t480;
+    grad[159] = t468 * t479 - t467 * t480;
+    grad[160] = t471 * t480 + t472 * t479;
+    grad[161] = t135 * t479;
+    grad[162] = t476 * t479 - t136 * t480;
+    grad[163] = t478 * t479 - t137 * t480;
+    grad[164] = t139 * t479 - t138 * t480;
+    let t481 = t9 * t113;
+    let t482 = t10 * t111;
+    let t483 = t136 * t136 + t137 * t137;
+    let t484 = t136 / t483;
+    let t485 = t1 * t113;
+    let t486 = t3 * t111;
+    let t487 = t137 / t483;
+    let t488 = (t481 - t482) * t484 - (t485 - t486) * t487;
+    grad[165] = t488;
+    let t489 = (t6 * s_theta_h + (t113 * t261 + t111 * t262)) * t484
+        - (c_theta_1 * s_theta_h - (t113 * t248 + t111 * t249)) * t487;
+    grad[166] = t489;
+    let t490 = t138 * t484;
+    grad[167] = t490;
+    let t491 = (t482 - t481) * t484 - (t486 - t485) * t487;
+    grad[168] = t491;
+    let t492 = (s_theta_1 * c_theta_h - (t3 * t469 + t1 * t470)) * t487
+        + (t12 * c_theta_h + (t10 * t469 + t9 * t470)) * t484;
+    let t493 = -t492;
+    grad[169] = t493;
+    grad[170] = 0.0;
+    grad[171] = 0.0;
+    grad[172] = 0.0;
+    grad[173] = 0.0;
+    grad[174] = t488;
+    grad[175] = t489;
+    grad[176] = t490;
+    grad[177] = t491;
+    grad[178] = t493;
+    grad[179] = 0.0;
+    grad[180] = 0.0;
+    grad[181] = 0.0;
+    grad[182] = 0.0;
+    grad[183] = 0.0;
+    grad[184] = 0.0;
+    grad[185] = 0.0;
+    grad[186] = 0.0;
+    grad[187] = 0.0;
+    grad[188] = 0.0;
+    let t494 = t195 + t197 * t197;
+    grad[189] = (0.5 * (t197 * ((2.0 * (n0_2 * t194) + -2.0 * (n0_1 * t192)) / t196))
+        - n0_0 * t196) / t494;
+    grad[190] = (0.5 * (t197 * ((-2.0 * (n0_2 * t193) + 2.0 * (n0_0 * t192)) / t196))
+        - n0_1 * t196) / t494;
+    grad[191] = (0.5 * (t197 * ((-2.0 * (n0_0 * t194) + 2.0 * (n0_1 * t193)) / t196))
+        - n0_2 * t196) / t494;
+    let t495 = t201 + t203 * t203;
+    let t496 = (0.5 * (t203 * ((2.0 * (u0_2 * t200) + -2.0 * (u0_1 * t198)) / t202))
+        - u0_0 * t202) / t495;
+    let t497 = (0.5 * (t203 * ((-2.0 * (u0_2 * t199) + 2.0 * (u0_0 * t198)) / t202))
+        - u0_1 * t202) / t495;
+    let t498 = (0.5 * (t203 * ((-2.0 * (u0_0 * t200) + 2.0 * (u0_1 * t199)) / t202))
+        - u0_2 * t202) / t495;
+    grad[192] = t449 * t496 + t452 * t497 + t445 * t498;
+    grad[193] = t458 * t496 + t459 * t497 + t457 * t498;
+    grad[194] = t464 * t496 + t465 * t497 + t463 * t498;
+    grad[195] = t467 * t496 + t468 * t497 + t466 * t498;
+    grad[196] = t472 * t497 - t471 * t496 + t473 * t498;
+    grad[197] = t135 * t497 + t474 * t498;
+    grad[198] = t136 * t496 + t476 * t497 + t475 * t498;
+    grad[199] = t137 * t496 + t478 * t497 + t477 * t498;
+    grad[200] = t138 * t496 + t139 * t497 + t140 * t498;
+    radius[0] = t141;
+    radius[1] = t240;
+    radius[2] = t257;
+    radius[3] = t257;
+    radius[4] = t149;
+    radius[5] = t152;
+    radius[6] = t303;
+    radius[7] = t318;
+    radius[8] = t318;
+    radius[9] = t160;
+    radius[10] = t163;
+    radius[11] = t362;
+    radius[12] = t377;
+    radius[13] = t377;
+    radius[14] = t171;
+    radius[15] = t174;
+    radius[16] = t417;
+    radius[17] = t432;
+    radius[18] = t432;
+    radius[19] = t182;
+    radius[20] = t186;
+    radius[21] = t185;
+    radius[22] = t185;
+    radius[23] = t189;
+    radius[24] = t189;
+    radius[25] = t483;
+    radius[26] = t483;
+    radius[27] = t195;
+    radius[28] = t201;
 }
 pub const BODIES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     add: 212,
