@@ -497,7 +497,11 @@ pub fn kernels_mod(ns: &[usize]) -> Result<String, EmitError> {
     });
     let list = ns.iter().map(|&n| lit(n));
     let tokens = quote! {
-        #(#[rustfmt::skip] pub mod #mods;)*
+        #(
+            #[rustfmt::skip]
+            #[allow(clippy::too_many_arguments, reason = "generated kernels take one argument per array")]
+            pub mod #mods;
+        )*
         /// Torso counts that have a generated kernel.
         pub const AVAILABLE: &[usize] = &[#(#list),*];
         /// The generated kernel for `n` torso elements, if there is one.

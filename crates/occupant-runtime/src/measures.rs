@@ -490,8 +490,11 @@ impl MeasureSet {
             &mut gen_.grad,
             &mut gen_.radius,
         );
-        // `!(r > threshold)` also catches NaN.
-        if gen_.radius.iter().any(|&r| !(r > SINGULAR_RADIUS2)) {
+        if gen_
+            .radius
+            .iter()
+            .any(|&r| r <= SINGULAR_RADIUS2 || r.is_nan())
+        {
             gen_.fallbacks += 1;
             return false;
         }

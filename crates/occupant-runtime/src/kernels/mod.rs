@@ -2,14 +2,34 @@
 //!
 //! The generated kernels: n = 1, 2, 3, 4, 5. Each `torso{n}.rs` opens with its roadmap.
 #[rustfmt::skip]
+#[allow(
+    clippy::too_many_arguments,
+    reason = "generated kernels take one argument per array"
+)]
 pub mod torso1;
 #[rustfmt::skip]
+#[allow(
+    clippy::too_many_arguments,
+    reason = "generated kernels take one argument per array"
+)]
 pub mod torso2;
 #[rustfmt::skip]
+#[allow(
+    clippy::too_many_arguments,
+    reason = "generated kernels take one argument per array"
+)]
 pub mod torso3;
 #[rustfmt::skip]
+#[allow(
+    clippy::too_many_arguments,
+    reason = "generated kernels take one argument per array"
+)]
 pub mod torso4;
 #[rustfmt::skip]
+#[allow(
+    clippy::too_many_arguments,
+    reason = "generated kernels take one argument per array"
+)]
 pub mod torso5;
 /// Torso counts that have a generated kernel.
 pub const AVAILABLE: &[usize] = &[1, 2, 3, 4, 5];
