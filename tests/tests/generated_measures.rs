@@ -1,7 +1,8 @@
 //! The kernels' generated measures (`Kernel::measures`, the fast path of
 //! `MeasureSet::compute`) against the runtime's guarded hand-written measures at random
 //! occupants and states for n = 1..5 (both are checked against the reference model in
-//! `kernels_vs_reference`), and the fall-back to the guarded code at a singular point.
+//! `kernels_vs_reference`), the values-only variant for event functions likewise, and
+//! the fall-back to the guarded code at a singular point.
 
 use occupant_runtime::kernel::kernel_for;
 use occupant_runtime::measures::MeasureSet;
@@ -26,8 +27,13 @@ fn generated_measures_match_the_guarded_code() {
             let q0 = random_state(n, &mut rng).q;
             let r0 = fast.reference(k, q0.as_slice(), &p, &d);
             let q = st.q.as_slice();
+            slow.compute_values(k, q, &p, &d, &r0);
+            let values_only = slow.values.clone();
             fast.compute(k, q, &p, &d, &r0);
             slow.compute_guarded(k, q, None, &p, &d, &r0);
+            for (a, b) in values_only.iter().zip(&slow.values) {
+                worst_v = worst_v.max((a - b).abs());
+            }
             for m in 0..fast.values.len() {
                 worst_v = worst_v.max((fast.values[m] - slow.values[m]).abs());
                 assert_eq!(fast.singular[m], slow.singular[m]);

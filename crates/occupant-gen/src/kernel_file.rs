@@ -242,6 +242,10 @@ pub fn render(m: &Model) -> Result<KernelFile, EmitError> {
                 use crate::kernel::{fixed, fixed_mut};
                 measures(fixed(q), fixed(p), fixed(d), fixed(r0), fixed_mut(v), fixed_mut(value), fixed_mut(grad), fixed_mut(radius));
             }
+            fn measure_values(q: &[f64], p: &[f64], d: &[f64], r0: &[f64], v: &mut [f64], value: &mut [f64]) {
+                use crate::kernel::{fixed, fixed_mut};
+                measure_values(fixed(q), fixed(p), fixed(d), fixed(r0), fixed_mut(v), fixed_mut(value));
+            }
             fn bodies(q: &[f64], qd: &[f64], p: &[f64], d: &[f64], position: &mut [f64], velocity: &mut [f64], omega: &mut [f64]) {
                 use crate::kernel::{fixed, fixed_mut};
                 bodies(fixed(q), fixed(qd), fixed(p), fixed(d), fixed_mut(position), fixed_mut(velocity), fixed_mut(omega));
@@ -324,6 +328,14 @@ pub fn functions(m: &Model) -> Vec<Function> {
                 output("grad", &m.measures.gradients),
                 output("radius", &m.measures.radii),
             ],
+        },
+        Function {
+            name: "measure_values".into(),
+            doc: vec![
+                "The values of `measures` alone (no gradients), for event functions.".into(),
+            ],
+            inputs: vec![input("q", q), input("p", p), input("d", d), input("r0", &m.measures.reference)],
+            outputs: vec![output("v", &jv_values), output("value", &m.measures.values)],
         },
         Function {
             name: "bodies".into(),

@@ -118,6 +118,8 @@ pub trait Kernel {
         grad: &mut [f64],
         radius: &mut [f64],
     );
+    /// The values of [`Kernel::measures`] alone (and `v`).
+    fn measure_values(q: &[f64], p: &[f64], d: &[f64], r0: &[f64], v: &mut [f64], value: &mut [f64]);
     /// CG positions, CG velocities and body angular velocities.
     fn bodies(
         q: &[f64],
@@ -192,6 +194,16 @@ pub trait DynKernel: Sync {
         value: &mut [f64],
         grad: &mut [f64],
         radius: &mut [f64],
+    );
+    /// See [`Kernel::measure_values`].
+    fn measure_values(
+        &self,
+        q: &[f64],
+        p: &[f64],
+        d: &[f64],
+        r0: &[f64],
+        v: &mut [f64],
+        value: &mut [f64],
     );
     /// See [`Kernel::NMG`].
     fn nmg(&self) -> usize;
@@ -297,6 +309,17 @@ impl<K: Kernel> DynKernel for Erased<K> {
         radius: &mut [f64],
     ) {
         K::measures(q, p, d, r0, v, value, grad, radius)
+    }
+    fn measure_values(
+        &self,
+        q: &[f64],
+        p: &[f64],
+        d: &[f64],
+        r0: &[f64],
+        v: &mut [f64],
+        value: &mut [f64],
+    ) {
+        K::measure_values(q, p, d, r0, v, value)
     }
     fn nmg(&self) -> usize {
         K::NMG

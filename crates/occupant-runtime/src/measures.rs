@@ -81,6 +81,9 @@ pub struct MeasureSet {
     /// True where the gradient does not exist: it is then zero, or with
     /// [`MeasureSet::compute_with_rates`] the limit along the current motion.
     pub singular: Vec<bool>,
+    /// The coordinates each measure depends on (its joint's columns): its gradient is
+    /// zero elsewhere.
+    support: Vec<&'static [usize]>,
     v: Vec<f64>,
     jac: Vec<f64>,
     work: Work,
@@ -271,6 +274,24 @@ const TORSO_MEASURES: usize = 5;
 const NECK_MEASURES: usize = 9;
 
 impl Generated {
+    /// The flat elastic reference the kernel takes.
+    fn fill_reference(&mut self, r0: &ElasticReference) {
+        let mut i = 0;
+        for c in r0.c.iter().chain([&r0.neck, &r0.neck_head]) {
+            self.r0[i..i + 3].copy_from_slice(c);
+            i += 3;
+        }
+    }
+
+    /// Elastic twists from the relative twists the kernel wrote: minus the reference
+    /// twist, wrapped into (−π, π].
+    fn wrap_elastic_twists(&self, r0: &ElasticReference, values: &mut [f64]) {
+        for &(m, t) in &self.elastic_twists {
+            let twist0 = r0.twist.get(t).copied().unwrap_or(r0.twist_head);
+            values[m] = wrap(values[m] - twist0);
+        }
+    }
+
     fn new(k: &dyn DynKernel, nq: usize) -> Self {
         let mut scatter = Vec::with_capacity(k.nmg());
         let mut elastic_twists = Vec::new();
@@ -322,6 +343,18 @@ impl MeasureSet {
             v: vec![0.0; k.nv()],
             jac: vec![0.0; k.nj()],
             generated: Generated::new(k, nq),
+            support: k
+                .joint_vector_layout()
+                .iter()
+                .flat_map(|g| {
+                    let count = if g.joint == "neck" {
+                        NECK_MEASURES
+                    } else {
+                        TORSO_MEASURES
+                    };
+                    std::iter::repeat_n(g.columns, count)
+                })
+                .collect(),
             work: Work {
                 eye: vec![0.0; 3 * max_cols],
                 qd: vec![0.0; max_cols],
@@ -347,6 +380,17 @@ impl MeasureSet {
     /// The gradient row of measure `m`.
     pub fn gradient(&self, m: usize) -> &[f64] {
         &self.gradients[m * self.nq..(m + 1) * self.nq]
+    }
+
+    /// The coordinates measure `m` depends on: its gradient is zero off them.
+    pub fn support(&self, m: usize) -> &'static [usize] {
+        self.support[m]
+    }
+
+    /// The rate `∇m · q̇` of measure `m`, over its support.
+    pub fn rate(&self, m: usize, qdot: &[f64]) -> f64 {
+        let g = self.gradient(m);
+        self.support[m].iter().map(|&c| g[c] * qdot[c]).sum()
     }
 
     /// The index of the measure called `name`.
@@ -464,6 +508,22 @@ impl MeasureSet {
         self.generated.fallbacks
     }
 
+    /// The measures' values alone at `q` (the kernel's generated `measure_values`), for
+    /// event functions: the gradients and singular flags keep their last values.
+    pub fn compute_values(
+        &mut self,
+        k: &dyn DynKernel,
+        q: &[f64],
+        p: &[f64],
+        d: &[f64],
+        r0: &ElasticReference,
+    ) {
+        let gen_ = &mut self.generated;
+        gen_.fill_reference(r0);
+        k.measure_values(q, p, d, &gen_.r0, &mut self.v, &mut self.values);
+        gen_.wrap_elastic_twists(r0, &mut self.values);
+    }
+
     /// The kernel's generated measures; `false` (nothing usable written) if some
     /// measure is at a singular point of its gradient.
     fn compute_generated(
@@ -475,11 +535,7 @@ impl MeasureSet {
         r0: &ElasticReference,
     ) -> bool {
         let gen_ = &mut self.generated;
-        let mut i = 0;
-        for c in r0.c.iter().chain([&r0.neck, &r0.neck_head]) {
-            gen_.r0[i..i + 3].copy_from_slice(c);
-            i += 3;
-        }
+        gen_.fill_reference(r0);
         k.measures(
             q,
             p,
@@ -499,10 +555,7 @@ impl MeasureSet {
             return false;
         }
         self.values.copy_from_slice(&gen_.value);
-        for &(m, t) in &gen_.elastic_twists {
-            let twist0 = r0.twist.get(t).copied().unwrap_or(r0.twist_head);
-            self.values[m] = wrap(self.values[m] - twist0);
-        }
+        gen_.wrap_elastic_twists(r0, &mut self.values);
         self.singular.fill(false);
         for (&to, &x) in gen_.scatter.iter().zip(&gen_.grad) {
             self.gradients[to] = x;

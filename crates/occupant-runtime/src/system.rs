@@ -363,8 +363,9 @@ impl OccupantSystem {
             let mut yy = std::mem::take(&mut self.scratch_y);
             yy.copy_from_slice(y);
             self.impose(t, &mut yy);
+            // Values only: the event functions need no gradients.
             self.ms
-                .compute(self.k, &yy[..nq], &self.p, &self.d, &self.r0);
+                .compute_values(self.k, &yy[..nq], &self.p, &self.d, &self.r0);
             self.scratch_y = yy;
             self.ms_at.0 = t;
             self.ms_at.1.copy_from_slice(&y[..nq]);

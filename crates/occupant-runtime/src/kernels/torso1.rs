@@ -60,6 +60,7 @@
 //! | `dynamics` | 22237 | 602 | 201 | 370 | 0 | 19 | 12 | 0 | 131 |
 //! | `joint_vectors` | 2894 | 318 | 116 | 187 | 0 | 3 | 12 | 0 | 91 |
 //! | `measures` | 91841 | 545 | 170 | 313 | 31 | 7 | 19 | 5 | 134 |
+//! | `measure_values` | 1794 | 165 | 48 | 90 | 0 | 3 | 19 | 5 | 50 |
 //! | `bodies` | 518 | 149 | 56 | 81 | 0 | 0 | 12 | 0 | 46 |
 //! | `accelerations` | 1535 | 324 | 124 | 188 | 0 | 0 | 12 | 0 | 75 |
 //! | `energy_momentum` | 2135 | 253 | 98 | 142 | 0 | 1 | 12 | 0 | 69 |
@@ -203,6 +204,24 @@ impl crate::kernel::Kernel for Torso1 {
             fixed_mut(value),
             fixed_mut(grad),
             fixed_mut(radius),
+        );
+    }
+    fn measure_values(
+        q: &[f64],
+        p: &[f64],
+        d: &[f64],
+        r0: &[f64],
+        v: &mut [f64],
+        value: &mut [f64],
+    ) {
+        use crate::kernel::{fixed, fixed_mut};
+        measure_values(
+            fixed(q),
+            fixed(p),
+            fixed(d),
+            fixed(r0),
+            fixed_mut(v),
+            fixed_mut(value),
         );
     }
     fn bodies(
@@ -1071,6 +1090,113 @@ pub fn measures(
     radius[6] = t107;
     radius[7] = t55;
     radius[8] = t61;
+}
+pub const MEASURE_VALUES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
+    add: 48,
+    mul: 90,
+    div: 0,
+    neg: 3,
+    trig: 19,
+    sqrt: 5,
+};
+/// The values of `measures` alone (no gradients), for event functions.
+///
+/// # Operation counts
+///
+/// | | add | mul | div | neg | trig | sqrt | total |
+/// |---|---|---|---|---|---|---|---|
+/// | before CSE | 278 | 699 | 0 | 3 | 809 | 5 | 1794 |
+/// | after CSE | 48 | 90 | 0 | 3 | 19 | 5 | 165 |
+///
+/// 50 `let` statements.
+pub fn measure_values(
+    q: &[f64; 12],
+    _p: &[f64; 13],
+    _d: &[f64; 9],
+    r0: &[f64; 6],
+    v: &mut [f64; 8],
+    value: &mut [f64; 9],
+) {
+    let psi_1 = q[3];
+    let theta_1 = q[4];
+    let phi_1 = q[5];
+    let psi_h = q[6];
+    let theta_h = q[7];
+    let phi_h = q[8];
+    let nx = q[9];
+    let ny = q[10];
+    let nz = q[11];
+    let n0_0 = r0[0];
+    let n0_1 = r0[1];
+    let n0_2 = r0[2];
+    let u0_0 = r0[3];
+    let u0_1 = r0[4];
+    let u0_2 = r0[5];
+    let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
+    let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
+    let t1 = c_psi_h * c_theta_h;
+    let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
+    let (s_theta_1, c_theta_1) = libm::sincos(theta_1);
+    let (s_phi_1, c_phi_1) = libm::sincos(phi_1);
+    let t2 = s_theta_1 * s_phi_1;
+    let t3 = c_psi_1 * t2 - s_psi_1 * c_phi_1;
+    let t4 = c_psi_1 * c_theta_1;
+    let t5 = s_theta_1 * c_phi_1;
+    let t6 = c_psi_1 * t5 + s_psi_1 * s_phi_1;
+    let t7 = ny * t3 + nx * t4 + nz * t6;
+    let t8 = s_psi_h * c_theta_h;
+    let t9 = s_psi_1 * t2 + c_psi_1 * c_phi_1;
+    let t10 = s_psi_1 * c_theta_1;
+    let t11 = s_psi_1 * t5 - c_psi_1 * s_phi_1;
+    let t12 = ny * t9 + nx * t10 + nz * t11;
+    let t13 = t1 * t7 + t8 * t12;
+    let t14 = c_theta_1 * s_phi_1;
+    let t15 = c_theta_1 * c_phi_1;
+    let t16 = ny * t14 - nx * s_theta_1 + nz * t15;
+    let t17 = s_theta_h * t16;
+    let t18 = t13 - t17;
+    v[0] = t18;
+    let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
+    let t19 = s_theta_h * s_phi_h;
+    let t20 = c_psi_h * t19 - s_psi_h * c_phi_h;
+    let t21 = s_psi_h * t19 + c_psi_h * c_phi_h;
+    let t22 = c_theta_h * s_phi_h;
+    let t23 = t20 * t7 + t21 * t12 + t22 * t16;
+    v[1] = t23;
+    let t24 = s_theta_h * c_phi_h;
+    let t25 = c_psi_h * t24 + s_psi_h * s_phi_h;
+    let t26 = s_psi_h * t24 - c_psi_h * s_phi_h;
+    let t27 = c_theta_h * c_phi_h;
+    let t28 = t25 * t7 + t26 * t12 + t27 * t16;
+    v[2] = t28;
+    let t29 = t4 * t1 + t10 * t8 + s_theta_1 * s_theta_h;
+    v[3] = t29;
+    let t30 = t3 * t1 + t9 * t8 - t14 * s_theta_h;
+    v[4] = t30;
+    v[5] = t6 * t1 + t11 * t8 - t15 * s_theta_h;
+    v[6] = t6 * t20 + t11 * t21 + t15 * t22;
+    v[7] = t6 * t25 + t11 * t26 + t15 * t27;
+    let t31 = ny * ny + nx * nx;
+    value[0] = (nz * nz + t31).sqrt();
+    value[1] = t31.sqrt().atan2(-nz);
+    value[2] = ny.atan2(nx);
+    value[3] = (t18 * t18 + t23 * t23).sqrt().atan2(-t28);
+    value[4] = (-t23).atan2(t17 - t13);
+    let t32 = t30.atan2(t29);
+    value[5] = t32;
+    value[6] = t32;
+    let t33 = ny * n0_0 - nx * n0_1;
+    let t34 = nz * n0_1 - ny * n0_2;
+    let t35 = nx * n0_2 - nz * n0_0;
+    value[7] = (t33 * t33 + (t34 * t34 + t35 * t35))
+        .sqrt()
+        .atan2(nx * n0_0 + ny * n0_1 + nz * n0_2);
+    let t36 = t23 * u0_0 - t18 * u0_1;
+    let t37 = t28 * u0_1 - t23 * u0_2;
+    let t38 = t18 * u0_2 - t28 * u0_0;
+    value[8] = (t36 * t36 + (t37 * t37 + t38 * t38))
+        .sqrt()
+        .atan2(t18 * u0_0 + t23 * u0_1 + t28 * u0_2);
 }
 pub const BODIES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     add: 56,

@@ -70,6 +70,7 @@
 //! | `dynamics` | 34552 | 930 | 312 | 576 | 0 | 24 | 18 | 0 | 206 |
 //! | `joint_vectors` | 4112 | 492 | 180 | 288 | 0 | 6 | 18 | 0 | 129 |
 //! | `measures` | 127734 | 928 | 295 | 541 | 48 | 8 | 29 | 7 | 234 |
+//! | `measure_values` | 2788 | 256 | 75 | 142 | 0 | 3 | 29 | 7 | 73 |
 //! | `bodies` | 941 | 265 | 95 | 152 | 0 | 0 | 18 | 0 | 72 |
 //! | `accelerations` | 2716 | 528 | 197 | 313 | 0 | 0 | 18 | 0 | 127 |
 //! | `energy_momentum` | 3809 | 424 | 162 | 243 | 0 | 1 | 18 | 0 | 107 |
@@ -231,6 +232,24 @@ impl crate::kernel::Kernel for Torso2 {
             fixed_mut(value),
             fixed_mut(grad),
             fixed_mut(radius),
+        );
+    }
+    fn measure_values(
+        q: &[f64],
+        p: &[f64],
+        d: &[f64],
+        r0: &[f64],
+        v: &mut [f64],
+        value: &mut [f64],
+    ) {
+        use crate::kernel::{fixed, fixed_mut};
+        measure_values(
+            fixed(q),
+            fixed(p),
+            fixed(d),
+            fixed(r0),
+            fixed_mut(v),
+            fixed_mut(value),
         );
     }
     fn bodies(
@@ -1511,6 +1530,156 @@ pub fn measures(
     radius[11] = t201;
     radius[12] = t90;
     radius[13] = t96;
+}
+pub const MEASURE_VALUES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
+    add: 75,
+    mul: 142,
+    div: 0,
+    neg: 3,
+    trig: 29,
+    sqrt: 7,
+};
+/// The values of `measures` alone (no gradients), for event functions.
+///
+/// # Operation counts
+///
+/// | | add | mul | div | neg | trig | sqrt | total |
+/// |---|---|---|---|---|---|---|---|
+/// | before CSE | 407 | 1066 | 0 | 3 | 1305 | 7 | 2788 |
+/// | after CSE | 75 | 142 | 0 | 3 | 29 | 7 | 256 |
+///
+/// 73 `let` statements.
+pub fn measure_values(
+    q: &[f64; 15],
+    p: &[f64; 19],
+    _d: &[f64; 20],
+    r0: &[f64; 9],
+    v: &mut [f64; 14],
+    value: &mut [f64; 14],
+) {
+    let psi_1 = q[3];
+    let theta_1 = q[4];
+    let phi_1 = q[5];
+    let psi_2 = q[6];
+    let theta_2 = q[7];
+    let phi_2 = q[8];
+    let psi_h = q[9];
+    let theta_h = q[10];
+    let phi_h = q[11];
+    let nx = q[12];
+    let ny = q[13];
+    let nz = q[14];
+    let l_1 = p[4];
+    let t_1 = p[11];
+    let c0_1_0 = r0[0];
+    let c0_1_1 = r0[1];
+    let c0_1_2 = r0[2];
+    let n0_0 = r0[3];
+    let n0_1 = r0[4];
+    let n0_2 = r0[5];
+    let u0_0 = r0[6];
+    let u0_1 = r0[7];
+    let u0_2 = r0[8];
+    let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
+    let (s_theta_1, c_theta_1) = libm::sincos(theta_1);
+    let t1 = c_psi_1 * c_theta_1;
+    let (s_psi_2, c_psi_2) = libm::sincos(psi_2);
+    let (s_theta_2, c_theta_2) = libm::sincos(theta_2);
+    let t2 = c_psi_2 * c_theta_2;
+    let t3 = s_psi_1 * c_theta_1;
+    let t4 = s_psi_2 * c_theta_2;
+    let t5 = t1 * t2 + t3 * t4 + s_theta_1 * s_theta_2;
+    v[0] = t5;
+    let (s_phi_1, c_phi_1) = libm::sincos(phi_1);
+    let t6 = s_theta_1 * s_phi_1;
+    let t7 = c_psi_1 * t6 - s_psi_1 * c_phi_1;
+    let t8 = s_psi_1 * t6 + c_psi_1 * c_phi_1;
+    let t9 = c_theta_1 * s_phi_1;
+    let t10 = t7 * t2 + t8 * t4 - t9 * s_theta_2;
+    v[1] = t10;
+    let (s_phi_2, c_phi_2) = libm::sincos(phi_2);
+    let t11 = s_theta_2 * s_phi_2;
+    let t12 = c_psi_2 * t11 - s_psi_2 * c_phi_2;
+    let t13 = s_psi_2 * t11 + c_psi_2 * c_phi_2;
+    let t14 = c_theta_2 * s_phi_2;
+    let t15 = t1 * t12 + t3 * t13 - s_theta_1 * t14;
+    v[2] = t15;
+    let t16 = s_theta_1 * c_phi_1;
+    let t17 = c_psi_1 * t16 + s_psi_1 * s_phi_1;
+    let t18 = s_psi_1 * t16 - c_psi_1 * s_phi_1;
+    let t19 = c_theta_1 * c_phi_1;
+    let t20 = t17 * t2 + t18 * t4 - t19 * s_theta_2;
+    v[3] = t20;
+    let t21 = t17 * t12 + t18 * t13 + t19 * t14;
+    v[4] = t21;
+    let t22 = s_theta_2 * c_phi_2;
+    let t23 = t17 * (c_psi_2 * t22 + s_psi_2 * s_phi_2)
+        + t18 * (s_psi_2 * t22 - c_psi_2 * s_phi_2) + t19 * (c_theta_2 * c_phi_2);
+    v[5] = t23;
+    let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
+    let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
+    let t24 = c_psi_h * c_theta_h;
+    let t25 = ny * t7 + nx * t1 + nz * t17;
+    let t26 = s_psi_h * c_theta_h;
+    let t27 = ny * t8 + nx * t3 + nz * t18;
+    let t28 = t24 * t25 + t26 * t27;
+    let t29 = ny * t9 - nx * s_theta_1 + nz * t19;
+    let t30 = s_theta_h * t29;
+    let t31 = t28 - t30;
+    v[6] = t31;
+    let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
+    let t32 = s_theta_h * s_phi_h;
+    let t33 = c_psi_h * t32 - s_psi_h * c_phi_h;
+    let t34 = s_psi_h * t32 + c_psi_h * c_phi_h;
+    let t35 = c_theta_h * s_phi_h;
+    let t36 = t33 * t25 + t34 * t27 + t35 * t29;
+    v[7] = t36;
+    let t37 = s_theta_h * c_phi_h;
+    let t38 = c_psi_h * t37 + s_psi_h * s_phi_h;
+    let t39 = s_psi_h * t37 - c_psi_h * s_phi_h;
+    let t40 = c_theta_h * c_phi_h;
+    let t41 = t38 * t25 + t39 * t27 + t40 * t29;
+    v[8] = t41;
+    let t42 = t1 * t24 + t3 * t26 + s_theta_1 * s_theta_h;
+    v[9] = t42;
+    let t43 = t7 * t24 + t8 * t26 - t9 * s_theta_h;
+    v[10] = t43;
+    v[11] = t17 * t24 + t18 * t26 - t19 * s_theta_h;
+    v[12] = t17 * t33 + t18 * t34 + t19 * t35;
+    v[13] = t17 * t38 + t18 * t39 + t19 * t40;
+    value[0] = (t20 * t20 + t21 * t21).sqrt().atan2(t23);
+    value[1] = (t_1 * t15 - 0.5 * (l_1 * t21))
+        .atan2(t_1 * (t5 - 1.0) - 0.5 * (l_1 * t20));
+    let t44 = t10.atan2(t5);
+    value[2] = t44;
+    value[3] = t44;
+    let t45 = t21 * c0_1_0 - t20 * c0_1_1;
+    let t46 = t23 * c0_1_1 - t21 * c0_1_2;
+    let t47 = t20 * c0_1_2 - t23 * c0_1_0;
+    value[4] = (t45 * t45 + (t46 * t46 + t47 * t47))
+        .sqrt()
+        .atan2(t20 * c0_1_0 + t21 * c0_1_1 + t23 * c0_1_2);
+    let t48 = ny * ny + nx * nx;
+    value[5] = (nz * nz + t48).sqrt();
+    value[6] = t48.sqrt().atan2(-nz);
+    value[7] = ny.atan2(nx);
+    value[8] = (t31 * t31 + t36 * t36).sqrt().atan2(-t41);
+    value[9] = (-t36).atan2(t30 - t28);
+    let t49 = t43.atan2(t42);
+    value[10] = t49;
+    value[11] = t49;
+    let t50 = ny * n0_0 - nx * n0_1;
+    let t51 = nz * n0_1 - ny * n0_2;
+    let t52 = nx * n0_2 - nz * n0_0;
+    value[12] = (t50 * t50 + (t51 * t51 + t52 * t52))
+        .sqrt()
+        .atan2(nx * n0_0 + ny * n0_1 + nz * n0_2);
+    let t53 = t36 * u0_0 - t31 * u0_1;
+    let t54 = t41 * u0_1 - t36 * u0_2;
+    let t55 = t31 * u0_2 - t41 * u0_0;
+    value[13] = (t53 * t53 + (t54 * t54 + t55 * t55))
+        .sqrt()
+        .atan2(t31 * u0_0 + t36 * u0_1 + t41 * u0_2);
 }
 pub const BODIES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     add: 95,

@@ -80,6 +80,7 @@
 //! | `dynamics` | 59615 | 1275 | 436 | 783 | 0 | 32 | 24 | 0 | 291 |
 //! | `joint_vectors` | 5330 | 666 | 244 | 389 | 0 | 9 | 24 | 0 | 171 |
 //! | `measures` | 163627 | 1311 | 420 | 769 | 65 | 9 | 39 | 9 | 334 |
+//! | `measure_values` | 3782 | 347 | 102 | 194 | 0 | 3 | 39 | 9 | 99 |
 //! | `bodies` | 1558 | 366 | 134 | 208 | 0 | 0 | 24 | 0 | 108 |
 //! | `accelerations` | 4453 | 714 | 267 | 423 | 0 | 0 | 24 | 0 | 177 |
 //! | `energy_momentum` | 6187 | 580 | 226 | 329 | 0 | 1 | 24 | 0 | 160 |
@@ -261,6 +262,24 @@ impl crate::kernel::Kernel for Torso3 {
             fixed_mut(value),
             fixed_mut(grad),
             fixed_mut(radius),
+        );
+    }
+    fn measure_values(
+        q: &[f64],
+        p: &[f64],
+        d: &[f64],
+        r0: &[f64],
+        v: &mut [f64],
+        value: &mut [f64],
+    ) {
+        use crate::kernel::{fixed, fixed_mut};
+        measure_values(
+            fixed(q),
+            fixed(p),
+            fixed(d),
+            fixed(r0),
+            fixed_mut(v),
+            fixed_mut(value),
         );
     }
     fn bodies(
@@ -1959,6 +1978,201 @@ pub fn measures(
     radius[16] = t295;
     radius[17] = t125;
     radius[18] = t131;
+}
+pub const MEASURE_VALUES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
+    add: 102,
+    mul: 194,
+    div: 0,
+    neg: 3,
+    trig: 39,
+    sqrt: 9,
+};
+/// The values of `measures` alone (no gradients), for event functions.
+///
+/// # Operation counts
+///
+/// | | add | mul | div | neg | trig | sqrt | total |
+/// |---|---|---|---|---|---|---|---|
+/// | before CSE | 536 | 1433 | 0 | 3 | 1801 | 9 | 3782 |
+/// | after CSE | 102 | 194 | 0 | 3 | 39 | 9 | 347 |
+///
+/// 99 `let` statements.
+pub fn measure_values(
+    q: &[f64; 18],
+    p: &[f64; 25],
+    _d: &[f64; 28],
+    r0: &[f64; 12],
+    v: &mut [f64; 20],
+    value: &mut [f64; 19],
+) {
+    let psi_1 = q[3];
+    let theta_1 = q[4];
+    let phi_1 = q[5];
+    let psi_2 = q[6];
+    let theta_2 = q[7];
+    let phi_2 = q[8];
+    let psi_3 = q[9];
+    let theta_3 = q[10];
+    let phi_3 = q[11];
+    let psi_h = q[12];
+    let theta_h = q[13];
+    let phi_h = q[14];
+    let nx = q[15];
+    let ny = q[16];
+    let nz = q[17];
+    let l_1 = p[4];
+    let l_2 = p[9];
+    let t_1 = p[16];
+    let t_2 = p[17];
+    let c0_1_0 = r0[0];
+    let c0_1_1 = r0[1];
+    let c0_1_2 = r0[2];
+    let c0_2_0 = r0[3];
+    let c0_2_1 = r0[4];
+    let c0_2_2 = r0[5];
+    let n0_0 = r0[6];
+    let n0_1 = r0[7];
+    let n0_2 = r0[8];
+    let u0_0 = r0[9];
+    let u0_1 = r0[10];
+    let u0_2 = r0[11];
+    let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
+    let (s_theta_1, c_theta_1) = libm::sincos(theta_1);
+    let t1 = c_psi_1 * c_theta_1;
+    let (s_psi_2, c_psi_2) = libm::sincos(psi_2);
+    let (s_theta_2, c_theta_2) = libm::sincos(theta_2);
+    let t2 = c_psi_2 * c_theta_2;
+    let t3 = s_psi_1 * c_theta_1;
+    let t4 = s_psi_2 * c_theta_2;
+    let t5 = t1 * t2 + t3 * t4 + s_theta_1 * s_theta_2;
+    v[0] = t5;
+    let (s_phi_1, c_phi_1) = libm::sincos(phi_1);
+    let t6 = s_theta_1 * s_phi_1;
+    let t7 = c_psi_1 * t6 - s_psi_1 * c_phi_1;
+    let t8 = s_psi_1 * t6 + c_psi_1 * c_phi_1;
+    let t9 = c_theta_1 * s_phi_1;
+    let t10 = t7 * t2 + t8 * t4 - t9 * s_theta_2;
+    v[1] = t10;
+    let (s_phi_2, c_phi_2) = libm::sincos(phi_2);
+    let t11 = s_theta_2 * s_phi_2;
+    let t12 = c_psi_2 * t11 - s_psi_2 * c_phi_2;
+    let t13 = s_psi_2 * t11 + c_psi_2 * c_phi_2;
+    let t14 = c_theta_2 * s_phi_2;
+    let t15 = t1 * t12 + t3 * t13 - s_theta_1 * t14;
+    v[2] = t15;
+    let t16 = s_theta_1 * c_phi_1;
+    let t17 = c_psi_1 * t16 + s_psi_1 * s_phi_1;
+    let t18 = s_psi_1 * t16 - c_psi_1 * s_phi_1;
+    let t19 = c_theta_1 * c_phi_1;
+    let t20 = t17 * t2 + t18 * t4 - t19 * s_theta_2;
+    v[3] = t20;
+    let t21 = t17 * t12 + t18 * t13 + t19 * t14;
+    v[4] = t21;
+    let t22 = s_theta_2 * c_phi_2;
+    let t23 = c_psi_2 * t22 + s_psi_2 * s_phi_2;
+    let t24 = s_psi_2 * t22 - c_psi_2 * s_phi_2;
+    let t25 = c_theta_2 * c_phi_2;
+    let t26 = t17 * t23 + t18 * t24 + t19 * t25;
+    v[5] = t26;
+    let (s_psi_3, c_psi_3) = libm::sincos(psi_3);
+    let (s_theta_3, c_theta_3) = libm::sincos(theta_3);
+    let t27 = c_psi_3 * c_theta_3;
+    let t28 = s_psi_3 * c_theta_3;
+    let t29 = t2 * t27 + t4 * t28 + s_theta_2 * s_theta_3;
+    v[6] = t29;
+    let t30 = t12 * t27 + t13 * t28 - t14 * s_theta_3;
+    v[7] = t30;
+    let (s_phi_3, c_phi_3) = libm::sincos(phi_3);
+    let t31 = s_theta_3 * s_phi_3;
+    let t32 = c_psi_3 * t31 - s_psi_3 * c_phi_3;
+    let t33 = s_psi_3 * t31 + c_psi_3 * c_phi_3;
+    let t34 = c_theta_3 * s_phi_3;
+    let t35 = t2 * t32 + t4 * t33 - s_theta_2 * t34;
+    v[8] = t35;
+    let t36 = t23 * t27 + t24 * t28 - t25 * s_theta_3;
+    v[9] = t36;
+    let t37 = t23 * t32 + t24 * t33 + t25 * t34;
+    v[10] = t37;
+    let t38 = s_theta_3 * c_phi_3;
+    let t39 = t23 * (c_psi_3 * t38 + s_psi_3 * s_phi_3)
+        + t24 * (s_psi_3 * t38 - c_psi_3 * s_phi_3) + t25 * (c_theta_3 * c_phi_3);
+    v[11] = t39;
+    let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
+    let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
+    let t40 = c_psi_h * c_theta_h;
+    let t41 = ny * t7 + nx * t1 + nz * t17;
+    let t42 = s_psi_h * c_theta_h;
+    let t43 = ny * t8 + nx * t3 + nz * t18;
+    let t44 = t40 * t41 + t42 * t43;
+    let t45 = ny * t9 - nx * s_theta_1 + nz * t19;
+    let t46 = s_theta_h * t45;
+    let t47 = t44 - t46;
+    v[12] = t47;
+    let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
+    let t48 = s_theta_h * s_phi_h;
+    let t49 = c_psi_h * t48 - s_psi_h * c_phi_h;
+    let t50 = s_psi_h * t48 + c_psi_h * c_phi_h;
+    let t51 = c_theta_h * s_phi_h;
+    let t52 = t49 * t41 + t50 * t43 + t51 * t45;
+    v[13] = t52;
+    let t53 = s_theta_h * c_phi_h;
+    let t54 = c_psi_h * t53 + s_psi_h * s_phi_h;
+    let t55 = s_psi_h * t53 - c_psi_h * s_phi_h;
+    let t56 = c_theta_h * c_phi_h;
+    let t57 = t54 * t41 + t55 * t43 + t56 * t45;
+    v[14] = t57;
+    let t58 = t1 * t40 + t3 * t42 + s_theta_1 * s_theta_h;
+    v[15] = t58;
+    let t59 = t7 * t40 + t8 * t42 - t9 * s_theta_h;
+    v[16] = t59;
+    v[17] = t17 * t40 + t18 * t42 - t19 * s_theta_h;
+    v[18] = t17 * t49 + t18 * t50 + t19 * t51;
+    v[19] = t17 * t54 + t18 * t55 + t19 * t56;
+    value[0] = (t20 * t20 + t21 * t21).sqrt().atan2(t26);
+    value[1] = (t_1 * t15 - 0.5 * (l_1 * t21))
+        .atan2(t_1 * (t5 - 1.0) - 0.5 * (l_1 * t20));
+    let t60 = t10.atan2(t5);
+    value[2] = t60;
+    value[3] = t60;
+    let t61 = t21 * c0_1_0 - t20 * c0_1_1;
+    let t62 = t26 * c0_1_1 - t21 * c0_1_2;
+    let t63 = t20 * c0_1_2 - t26 * c0_1_0;
+    value[4] = (t61 * t61 + (t62 * t62 + t63 * t63))
+        .sqrt()
+        .atan2(t20 * c0_1_0 + t21 * c0_1_1 + t26 * c0_1_2);
+    value[5] = (t36 * t36 + t37 * t37).sqrt().atan2(t39);
+    value[6] = (t_2 * t35 - 0.5 * (l_2 * t37))
+        .atan2(t_2 * (t29 - 1.0) - 0.5 * (l_2 * t36));
+    let t64 = t30.atan2(t29);
+    value[7] = t64;
+    value[8] = t64;
+    let t65 = t37 * c0_2_0 - t36 * c0_2_1;
+    let t66 = t39 * c0_2_1 - t37 * c0_2_2;
+    let t67 = t36 * c0_2_2 - t39 * c0_2_0;
+    value[9] = (t65 * t65 + (t66 * t66 + t67 * t67))
+        .sqrt()
+        .atan2(t36 * c0_2_0 + t37 * c0_2_1 + t39 * c0_2_2);
+    let t68 = ny * ny + nx * nx;
+    value[10] = (nz * nz + t68).sqrt();
+    value[11] = t68.sqrt().atan2(-nz);
+    value[12] = ny.atan2(nx);
+    value[13] = (t47 * t47 + t52 * t52).sqrt().atan2(-t57);
+    value[14] = (-t52).atan2(t46 - t44);
+    let t69 = t59.atan2(t58);
+    value[15] = t69;
+    value[16] = t69;
+    let t70 = ny * n0_0 - nx * n0_1;
+    let t71 = nz * n0_1 - ny * n0_2;
+    let t72 = nx * n0_2 - nz * n0_0;
+    value[17] = (t70 * t70 + (t71 * t71 + t72 * t72))
+        .sqrt()
+        .atan2(nx * n0_0 + ny * n0_1 + nz * n0_2);
+    let t73 = t52 * u0_0 - t47 * u0_1;
+    let t74 = t57 * u0_1 - t52 * u0_2;
+    let t75 = t47 * u0_2 - t57 * u0_0;
+    value[18] = (t73 * t73 + (t74 * t74 + t75 * t75))
+        .sqrt()
+        .atan2(t47 * u0_0 + t52 * u0_1 + t57 * u0_2);
 }
 pub const BODIES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     add: 134,

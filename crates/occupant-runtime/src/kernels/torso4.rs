@@ -90,6 +90,7 @@
 //! | `dynamics` | 101931 | 1661 | 577 | 1012 | 0 | 42 | 30 | 0 | 375 |
 //! | `joint_vectors` | 6548 | 840 | 308 | 490 | 0 | 12 | 30 | 0 | 213 |
 //! | `measures` | 199520 | 1694 | 545 | 997 | 82 | 10 | 49 | 11 | 434 |
+//! | `measure_values` | 4776 | 438 | 129 | 246 | 0 | 3 | 49 | 11 | 125 |
 //! | `bodies` | 2369 | 467 | 173 | 264 | 0 | 0 | 30 | 0 | 145 |
 //! | `accelerations` | 6746 | 900 | 337 | 533 | 0 | 0 | 30 | 0 | 228 |
 //! | `energy_momentum` | 9269 | 736 | 290 | 415 | 0 | 1 | 30 | 0 | 210 |
@@ -289,6 +290,24 @@ impl crate::kernel::Kernel for Torso4 {
             fixed_mut(value),
             fixed_mut(grad),
             fixed_mut(radius),
+        );
+    }
+    fn measure_values(
+        q: &[f64],
+        p: &[f64],
+        d: &[f64],
+        r0: &[f64],
+        v: &mut [f64],
+        value: &mut [f64],
+    ) {
+        use crate::kernel::{fixed, fixed_mut};
+        measure_values(
+            fixed(q),
+            fixed(p),
+            fixed(d),
+            fixed(r0),
+            fixed_mut(v),
+            fixed_mut(value),
         );
     }
     fn bodies(
@@ -2414,6 +2433,246 @@ pub fn measures(
     radius[21] = t389;
     radius[22] = t160;
     radius[23] = t166;
+}
+pub const MEASURE_VALUES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
+    add: 129,
+    mul: 246,
+    div: 0,
+    neg: 3,
+    trig: 49,
+    sqrt: 11,
+};
+/// The values of `measures` alone (no gradients), for event functions.
+///
+/// # Operation counts
+///
+/// | | add | mul | div | neg | trig | sqrt | total |
+/// |---|---|---|---|---|---|---|---|
+/// | before CSE | 665 | 1800 | 0 | 3 | 2297 | 11 | 4776 |
+/// | after CSE | 129 | 246 | 0 | 3 | 49 | 11 | 438 |
+///
+/// 125 `let` statements.
+pub fn measure_values(
+    q: &[f64; 21],
+    p: &[f64; 31],
+    _d: &[f64; 35],
+    r0: &[f64; 15],
+    v: &mut [f64; 26],
+    value: &mut [f64; 24],
+) {
+    let psi_1 = q[3];
+    let theta_1 = q[4];
+    let phi_1 = q[5];
+    let psi_2 = q[6];
+    let theta_2 = q[7];
+    let phi_2 = q[8];
+    let psi_3 = q[9];
+    let theta_3 = q[10];
+    let phi_3 = q[11];
+    let psi_4 = q[12];
+    let theta_4 = q[13];
+    let phi_4 = q[14];
+    let psi_h = q[15];
+    let theta_h = q[16];
+    let phi_h = q[17];
+    let nx = q[18];
+    let ny = q[19];
+    let nz = q[20];
+    let l_1 = p[4];
+    let l_2 = p[9];
+    let l_3 = p[14];
+    let t_1 = p[21];
+    let t_2 = p[22];
+    let t_3 = p[23];
+    let c0_1_0 = r0[0];
+    let c0_1_1 = r0[1];
+    let c0_1_2 = r0[2];
+    let c0_2_0 = r0[3];
+    let c0_2_1 = r0[4];
+    let c0_2_2 = r0[5];
+    let c0_3_0 = r0[6];
+    let c0_3_1 = r0[7];
+    let c0_3_2 = r0[8];
+    let n0_0 = r0[9];
+    let n0_1 = r0[10];
+    let n0_2 = r0[11];
+    let u0_0 = r0[12];
+    let u0_1 = r0[13];
+    let u0_2 = r0[14];
+    let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
+    let (s_theta_1, c_theta_1) = libm::sincos(theta_1);
+    let t1 = c_psi_1 * c_theta_1;
+    let (s_psi_2, c_psi_2) = libm::sincos(psi_2);
+    let (s_theta_2, c_theta_2) = libm::sincos(theta_2);
+    let t2 = c_psi_2 * c_theta_2;
+    let t3 = s_psi_1 * c_theta_1;
+    let t4 = s_psi_2 * c_theta_2;
+    let t5 = t1 * t2 + t3 * t4 + s_theta_1 * s_theta_2;
+    v[0] = t5;
+    let (s_phi_1, c_phi_1) = libm::sincos(phi_1);
+    let t6 = s_theta_1 * s_phi_1;
+    let t7 = c_psi_1 * t6 - s_psi_1 * c_phi_1;
+    let t8 = s_psi_1 * t6 + c_psi_1 * c_phi_1;
+    let t9 = c_theta_1 * s_phi_1;
+    let t10 = t7 * t2 + t8 * t4 - t9 * s_theta_2;
+    v[1] = t10;
+    let (s_phi_2, c_phi_2) = libm::sincos(phi_2);
+    let t11 = s_theta_2 * s_phi_2;
+    let t12 = c_psi_2 * t11 - s_psi_2 * c_phi_2;
+    let t13 = s_psi_2 * t11 + c_psi_2 * c_phi_2;
+    let t14 = c_theta_2 * s_phi_2;
+    let t15 = t1 * t12 + t3 * t13 - s_theta_1 * t14;
+    v[2] = t15;
+    let t16 = s_theta_1 * c_phi_1;
+    let t17 = c_psi_1 * t16 + s_psi_1 * s_phi_1;
+    let t18 = s_psi_1 * t16 - c_psi_1 * s_phi_1;
+    let t19 = c_theta_1 * c_phi_1;
+    let t20 = t17 * t2 + t18 * t4 - t19 * s_theta_2;
+    v[3] = t20;
+    let t21 = t17 * t12 + t18 * t13 + t19 * t14;
+    v[4] = t21;
+    let t22 = s_theta_2 * c_phi_2;
+    let t23 = c_psi_2 * t22 + s_psi_2 * s_phi_2;
+    let t24 = s_psi_2 * t22 - c_psi_2 * s_phi_2;
+    let t25 = c_theta_2 * c_phi_2;
+    let t26 = t17 * t23 + t18 * t24 + t19 * t25;
+    v[5] = t26;
+    let (s_psi_3, c_psi_3) = libm::sincos(psi_3);
+    let (s_theta_3, c_theta_3) = libm::sincos(theta_3);
+    let t27 = c_psi_3 * c_theta_3;
+    let t28 = s_psi_3 * c_theta_3;
+    let t29 = t2 * t27 + t4 * t28 + s_theta_2 * s_theta_3;
+    v[6] = t29;
+    let t30 = t12 * t27 + t13 * t28 - t14 * s_theta_3;
+    v[7] = t30;
+    let (s_phi_3, c_phi_3) = libm::sincos(phi_3);
+    let t31 = s_theta_3 * s_phi_3;
+    let t32 = c_psi_3 * t31 - s_psi_3 * c_phi_3;
+    let t33 = s_psi_3 * t31 + c_psi_3 * c_phi_3;
+    let t34 = c_theta_3 * s_phi_3;
+    let t35 = t2 * t32 + t4 * t33 - s_theta_2 * t34;
+    v[8] = t35;
+    let t36 = t23 * t27 + t24 * t28 - t25 * s_theta_3;
+    v[9] = t36;
+    let t37 = t23 * t32 + t24 * t33 + t25 * t34;
+    v[10] = t37;
+    let t38 = s_theta_3 * c_phi_3;
+    let t39 = c_psi_3 * t38 + s_psi_3 * s_phi_3;
+    let t40 = s_psi_3 * t38 - c_psi_3 * s_phi_3;
+    let t41 = c_theta_3 * c_phi_3;
+    let t42 = t23 * t39 + t24 * t40 + t25 * t41;
+    v[11] = t42;
+    let (s_psi_4, c_psi_4) = libm::sincos(psi_4);
+    let (s_theta_4, c_theta_4) = libm::sincos(theta_4);
+    let t43 = c_psi_4 * c_theta_4;
+    let t44 = s_psi_4 * c_theta_4;
+    let t45 = t27 * t43 + t28 * t44 + s_theta_3 * s_theta_4;
+    v[12] = t45;
+    let t46 = t32 * t43 + t33 * t44 - t34 * s_theta_4;
+    v[13] = t46;
+    let (s_phi_4, c_phi_4) = libm::sincos(phi_4);
+    let t47 = s_theta_4 * s_phi_4;
+    let t48 = c_psi_4 * t47 - s_psi_4 * c_phi_4;
+    let t49 = s_psi_4 * t47 + c_psi_4 * c_phi_4;
+    let t50 = c_theta_4 * s_phi_4;
+    let t51 = t27 * t48 + t28 * t49 - s_theta_3 * t50;
+    v[14] = t51;
+    let t52 = t39 * t43 + t40 * t44 - t41 * s_theta_4;
+    v[15] = t52;
+    let t53 = t39 * t48 + t40 * t49 + t41 * t50;
+    v[16] = t53;
+    let t54 = s_theta_4 * c_phi_4;
+    let t55 = t39 * (c_psi_4 * t54 + s_psi_4 * s_phi_4)
+        + t40 * (s_psi_4 * t54 - c_psi_4 * s_phi_4) + t41 * (c_theta_4 * c_phi_4);
+    v[17] = t55;
+    let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
+    let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
+    let t56 = c_psi_h * c_theta_h;
+    let t57 = ny * t7 + nx * t1 + nz * t17;
+    let t58 = s_psi_h * c_theta_h;
+    let t59 = ny * t8 + nx * t3 + nz * t18;
+    let t60 = t56 * t57 + t58 * t59;
+    let t61 = ny * t9 - nx * s_theta_1 + nz * t19;
+    let t62 = s_theta_h * t61;
+    let t63 = t60 - t62;
+    v[18] = t63;
+    let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
+    let t64 = s_theta_h * s_phi_h;
+    let t65 = c_psi_h * t64 - s_psi_h * c_phi_h;
+    let t66 = s_psi_h * t64 + c_psi_h * c_phi_h;
+    let t67 = c_theta_h * s_phi_h;
+    let t68 = t65 * t57 + t66 * t59 + t67 * t61;
+    v[19] = t68;
+    let t69 = s_theta_h * c_phi_h;
+    let t70 = c_psi_h * t69 + s_psi_h * s_phi_h;
+    let t71 = s_psi_h * t69 - c_psi_h * s_phi_h;
+    let t72 = c_theta_h * c_phi_h;
+    let t73 = t70 * t57 + t71 * t59 + t72 * t61;
+    v[20] = t73;
+    let t74 = t1 * t56 + t3 * t58 + s_theta_1 * s_theta_h;
+    v[21] = t74;
+    let t75 = t7 * t56 + t8 * t58 - t9 * s_theta_h;
+    v[22] = t75;
+    v[23] = t17 * t56 + t18 * t58 - t19 * s_theta_h;
+    v[24] = t17 * t65 + t18 * t66 + t19 * t67;
+    v[25] = t17 * t70 + t18 * t71 + t19 * t72;
+    value[0] = (t20 * t20 + t21 * t21).sqrt().atan2(t26);
+    value[1] = (t_1 * t15 - 0.5 * (l_1 * t21))
+        .atan2(t_1 * (t5 - 1.0) - 0.5 * (l_1 * t20));
+    let t76 = t10.atan2(t5);
+    value[2] = t76;
+    value[3] = t76;
+    let t77 = t21 * c0_1_0 - t20 * c0_1_1;
+    let t78 = t26 * c0_1_1 - t21 * c0_1_2;
+    let t79 = t20 * c0_1_2 - t26 * c0_1_0;
+    value[4] = (t77 * t77 + (t78 * t78 + t79 * t79))
+        .sqrt()
+        .atan2(t20 * c0_1_0 + t21 * c0_1_1 + t26 * c0_1_2);
+    value[5] = (t36 * t36 + t37 * t37).sqrt().atan2(t42);
+    value[6] = (t_2 * t35 - 0.5 * (l_2 * t37))
+        .atan2(t_2 * (t29 - 1.0) - 0.5 * (l_2 * t36));
+    let t80 = t30.atan2(t29);
+    value[7] = t80;
+    value[8] = t80;
+    let t81 = t37 * c0_2_0 - t36 * c0_2_1;
+    let t82 = t42 * c0_2_1 - t37 * c0_2_2;
+    let t83 = t36 * c0_2_2 - t42 * c0_2_0;
+    value[9] = (t81 * t81 + (t82 * t82 + t83 * t83))
+        .sqrt()
+        .atan2(t36 * c0_2_0 + t37 * c0_2_1 + t42 * c0_2_2);
+    value[10] = (t52 * t52 + t53 * t53).sqrt().atan2(t55);
+    value[11] = (t_3 * t51 - 0.5 * (l_3 * t53))
+        .atan2(t_3 * (t45 - 1.0) - 0.5 * (l_3 * t52));
+    let t84 = t46.atan2(t45);
+    value[12] = t84;
+    value[13] = t84;
+    let t85 = t53 * c0_3_0 - t52 * c0_3_1;
+    let t86 = t55 * c0_3_1 - t53 * c0_3_2;
+    let t87 = t52 * c0_3_2 - t55 * c0_3_0;
+    value[14] = (t85 * t85 + (t86 * t86 + t87 * t87))
+        .sqrt()
+        .atan2(t52 * c0_3_0 + t53 * c0_3_1 + t55 * c0_3_2);
+    let t88 = ny * ny + nx * nx;
+    value[15] = (nz * nz + t88).sqrt();
+    value[16] = t88.sqrt().atan2(-nz);
+    value[17] = ny.atan2(nx);
+    value[18] = (t63 * t63 + t68 * t68).sqrt().atan2(-t73);
+    value[19] = (-t68).atan2(t62 - t60);
+    let t89 = t75.atan2(t74);
+    value[20] = t89;
+    value[21] = t89;
+    let t90 = ny * n0_0 - nx * n0_1;
+    let t91 = nz * n0_1 - ny * n0_2;
+    let t92 = nx * n0_2 - nz * n0_0;
+    value[22] = (t90 * t90 + (t91 * t91 + t92 * t92))
+        .sqrt()
+        .atan2(nx * n0_0 + ny * n0_1 + nz * n0_2);
+    let t93 = t68 * u0_0 - t63 * u0_1;
+    let t94 = t73 * u0_1 - t68 * u0_2;
+    let t95 = t63 * u0_2 - t73 * u0_0;
+    value[23] = (t93 * t93 + (t94 * t94 + t95 * t95))
+        .sqrt()
+        .atan2(t63 * u0_0 + t68 * u0_1 + t73 * u0_2);
 }
 pub const BODIES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     add: 173,

@@ -100,6 +100,7 @@
 //! | `dynamics` | 165948 | 2082 | 729 | 1263 | 0 | 54 | 36 | 0 | 459 |
 //! | `joint_vectors` | 7766 | 1014 | 372 | 591 | 0 | 15 | 36 | 0 | 255 |
 //! | `measures` | 235413 | 2077 | 670 | 1225 | 99 | 11 | 59 | 13 | 534 |
+//! | `measure_values` | 5770 | 529 | 156 | 298 | 0 | 3 | 59 | 13 | 151 |
 //! | `bodies` | 3374 | 568 | 212 | 320 | 0 | 0 | 36 | 0 | 182 |
 //! | `accelerations` | 9595 | 1086 | 407 | 643 | 0 | 0 | 36 | 0 | 279 |
 //! | `energy_momentum` | 13055 | 892 | 354 | 501 | 0 | 1 | 36 | 0 | 264 |
@@ -317,6 +318,24 @@ impl crate::kernel::Kernel for Torso5 {
             fixed_mut(value),
             fixed_mut(grad),
             fixed_mut(radius),
+        );
+    }
+    fn measure_values(
+        q: &[f64],
+        p: &[f64],
+        d: &[f64],
+        r0: &[f64],
+        v: &mut [f64],
+        value: &mut [f64],
+    ) {
+        use crate::kernel::{fixed, fixed_mut};
+        measure_values(
+            fixed(q),
+            fixed(p),
+            fixed(d),
+            fixed(r0),
+            fixed_mut(v),
+            fixed_mut(value),
         );
     }
     fn bodies(
@@ -2879,6 +2898,291 @@ pub fn measures(
     radius[26] = t483;
     radius[27] = t195;
     radius[28] = t201;
+}
+pub const MEASURE_VALUES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
+    add: 156,
+    mul: 298,
+    div: 0,
+    neg: 3,
+    trig: 59,
+    sqrt: 13,
+};
+/// The values of `measures` alone (no gradients), for event functions.
+///
+/// # Operation counts
+///
+/// | | add | mul | div | neg | trig | sqrt | total |
+/// |---|---|---|---|---|---|---|---|
+/// | before CSE | 794 | 2167 | 0 | 3 | 2793 | 13 | 5770 |
+/// | after CSE | 156 | 298 | 0 | 3 | 59 | 13 | 529 |
+///
+/// 151 `let` statements.
+pub fn measure_values(
+    q: &[f64; 24],
+    p: &[f64; 37],
+    _d: &[f64; 42],
+    r0: &[f64; 18],
+    v: &mut [f64; 32],
+    value: &mut [f64; 29],
+) {
+    let psi_1 = q[3];
+    let theta_1 = q[4];
+    let phi_1 = q[5];
+    let psi_2 = q[6];
+    let theta_2 = q[7];
+    let phi_2 = q[8];
+    let psi_3 = q[9];
+    let theta_3 = q[10];
+    let phi_3 = q[11];
+    let psi_4 = q[12];
+    let theta_4 = q[13];
+    let phi_4 = q[14];
+    let psi_5 = q[15];
+    let theta_5 = q[16];
+    let phi_5 = q[17];
+    let psi_h = q[18];
+    let theta_h = q[19];
+    let phi_h = q[20];
+    let nx = q[21];
+    let ny = q[22];
+    let nz = q[23];
+    let l_1 = p[4];
+    let l_2 = p[9];
+    let l_3 = p[14];
+    let l_4 = p[19];
+    let t_1 = p[26];
+    let t_2 = p[27];
+    let t_3 = p[28];
+    let t_4 = p[29];
+    let c0_1_0 = r0[0];
+    let c0_1_1 = r0[1];
+    let c0_1_2 = r0[2];
+    let c0_2_0 = r0[3];
+    let c0_2_1 = r0[4];
+    let c0_2_2 = r0[5];
+    let c0_3_0 = r0[6];
+    let c0_3_1 = r0[7];
+    let c0_3_2 = r0[8];
+    let c0_4_0 = r0[9];
+    let c0_4_1 = r0[10];
+    let c0_4_2 = r0[11];
+    let n0_0 = r0[12];
+    let n0_1 = r0[13];
+    let n0_2 = r0[14];
+    let u0_0 = r0[15];
+    let u0_1 = r0[16];
+    let u0_2 = r0[17];
+    let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
+    let (s_theta_1, c_theta_1) = libm::sincos(theta_1);
+    let t1 = c_psi_1 * c_theta_1;
+    let (s_psi_2, c_psi_2) = libm::sincos(psi_2);
+    let (s_theta_2, c_theta_2) = libm::sincos(theta_2);
+    let t2 = c_psi_2 * c_theta_2;
+    let t3 = s_psi_1 * c_theta_1;
+    let t4 = s_psi_2 * c_theta_2;
+    let t5 = t1 * t2 + t3 * t4 + s_theta_1 * s_theta_2;
+    v[0] = t5;
+    let (s_phi_1, c_phi_1) = libm::sincos(phi_1);
+    let t6 = s_theta_1 * s_phi_1;
+    let t7 = c_psi_1 * t6 - s_psi_1 * c_phi_1;
+    let t8 = s_psi_1 * t6 + c_psi_1 * c_phi_1;
+    let t9 = c_theta_1 * s_phi_1;
+    let t10 = t7 * t2 + t8 * t4 - t9 * s_theta_2;
+    v[1] = t10;
+    let (s_phi_2, c_phi_2) = libm::sincos(phi_2);
+    let t11 = s_theta_2 * s_phi_2;
+    let t12 = c_psi_2 * t11 - s_psi_2 * c_phi_2;
+    let t13 = s_psi_2 * t11 + c_psi_2 * c_phi_2;
+    let t14 = c_theta_2 * s_phi_2;
+    let t15 = t1 * t12 + t3 * t13 - s_theta_1 * t14;
+    v[2] = t15;
+    let t16 = s_theta_1 * c_phi_1;
+    let t17 = c_psi_1 * t16 + s_psi_1 * s_phi_1;
+    let t18 = s_psi_1 * t16 - c_psi_1 * s_phi_1;
+    let t19 = c_theta_1 * c_phi_1;
+    let t20 = t17 * t2 + t18 * t4 - t19 * s_theta_2;
+    v[3] = t20;
+    let t21 = t17 * t12 + t18 * t13 + t19 * t14;
+    v[4] = t21;
+    let t22 = s_theta_2 * c_phi_2;
+    let t23 = c_psi_2 * t22 + s_psi_2 * s_phi_2;
+    let t24 = s_psi_2 * t22 - c_psi_2 * s_phi_2;
+    let t25 = c_theta_2 * c_phi_2;
+    let t26 = t17 * t23 + t18 * t24 + t19 * t25;
+    v[5] = t26;
+    let (s_psi_3, c_psi_3) = libm::sincos(psi_3);
+    let (s_theta_3, c_theta_3) = libm::sincos(theta_3);
+    let t27 = c_psi_3 * c_theta_3;
+    let t28 = s_psi_3 * c_theta_3;
+    let t29 = t2 * t27 + t4 * t28 + s_theta_2 * s_theta_3;
+    v[6] = t29;
+    let t30 = t12 * t27 + t13 * t28 - t14 * s_theta_3;
+    v[7] = t30;
+    let (s_phi_3, c_phi_3) = libm::sincos(phi_3);
+    let t31 = s_theta_3 * s_phi_3;
+    let t32 = c_psi_3 * t31 - s_psi_3 * c_phi_3;
+    let t33 = s_psi_3 * t31 + c_psi_3 * c_phi_3;
+    let t34 = c_theta_3 * s_phi_3;
+    let t35 = t2 * t32 + t4 * t33 - s_theta_2 * t34;
+    v[8] = t35;
+    let t36 = t23 * t27 + t24 * t28 - t25 * s_theta_3;
+    v[9] = t36;
+    let t37 = t23 * t32 + t24 * t33 + t25 * t34;
+    v[10] = t37;
+    let t38 = s_theta_3 * c_phi_3;
+    let t39 = c_psi_3 * t38 + s_psi_3 * s_phi_3;
+    let t40 = s_psi_3 * t38 - c_psi_3 * s_phi_3;
+    let t41 = c_theta_3 * c_phi_3;
+    let t42 = t23 * t39 + t24 * t40 + t25 * t41;
+    v[11] = t42;
+    let (s_psi_4, c_psi_4) = libm::sincos(psi_4);
+    let (s_theta_4, c_theta_4) = libm::sincos(theta_4);
+    let t43 = c_psi_4 * c_theta_4;
+    let t44 = s_psi_4 * c_theta_4;
+    let t45 = t27 * t43 + t28 * t44 + s_theta_3 * s_theta_4;
+    v[12] = t45;
+    let t46 = t32 * t43 + t33 * t44 - t34 * s_theta_4;
+    v[13] = t46;
+    let (s_phi_4, c_phi_4) = libm::sincos(phi_4);
+    let t47 = s_theta_4 * s_phi_4;
+    let t48 = c_psi_4 * t47 - s_psi_4 * c_phi_4;
+    let t49 = s_psi_4 * t47 + c_psi_4 * c_phi_4;
+    let t50 = c_theta_4 * s_phi_4;
+    let t51 = t27 * t48 + t28 * t49 - s_theta_3 * t50;
+    v[14] = t51;
+    let t52 = t39 * t43 + t40 * t44 - t41 * s_theta_4;
+    v[15] = t52;
+    let t53 = t39 * t48 + t40 * t49 + t41 * t50;
+    v[16] = t53;
+    let t54 = s_theta_4 * c_phi_4;
+    let t55 = c_psi_4 * t54 + s_psi_4 * s_phi_4;
+    let t56 = s_psi_4 * t54 - c_psi_4 * s_phi_4;
+    let t57 = c_theta_4 * c_phi_4;
+    let t58 = t39 * t55 + t40 * t56 + t41 * t57;
+    v[17] = t58;
+    let (s_psi_5, c_psi_5) = libm::sincos(psi_5);
+    let (s_theta_5, c_theta_5) = libm::sincos(theta_5);
+    let t59 = c_psi_5 * c_theta_5;
+    let t60 = s_psi_5 * c_theta_5;
+    let t61 = t43 * t59 + t44 * t60 + s_theta_4 * s_theta_5;
+    v[18] = t61;
+    let t62 = t48 * t59 + t49 * t60 - t50 * s_theta_5;
+    v[19] = t62;
+    let (s_phi_5, c_phi_5) = libm::sincos(phi_5);
+    let t63 = s_theta_5 * s_phi_5;
+    let t64 = c_psi_5 * t63 - s_psi_5 * c_phi_5;
+    let t65 = s_psi_5 * t63 + c_psi_5 * c_phi_5;
+    let t66 = c_theta_5 * s_phi_5;
+    let t67 = t43 * t64 + t44 * t65 - s_theta_4 * t66;
+    v[20] = t67;
+    let t68 = t55 * t59 + t56 * t60 - t57 * s_theta_5;
+    v[21] = t68;
+    let t69 = t55 * t64 + t56 * t65 + t57 * t66;
+    v[22] = t69;
+    let t70 = s_theta_5 * c_phi_5;
+    let t71 = t55 * (c_psi_5 * t70 + s_psi_5 * s_phi_5)
+        + t56 * (s_psi_5 * t70 - c_psi_5 * s_phi_5) + t57 * (c_theta_5 * c_phi_5);
+    v[23] = t71;
+    let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
+    let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
+    let t72 = c_psi_h * c_theta_h;
+    let t73 = ny * t7 + nx * t1 + nz * t17;
+    let t74 = s_psi_h * c_theta_h;
+    let t75 = ny * t8 + nx * t3 + nz * t18;
+    let t76 = t72 * t73 + t74 * t75;
+    let t77 = ny * t9 - nx * s_theta_1 + nz * t19;
+    let t78 = s_theta_h * t77;
+    let t79 = t76 - t78;
+    v[24] = t79;
+    let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
+    let t80 = s_theta_h * s_phi_h;
+    let t81 = c_psi_h * t80 - s_psi_h * c_phi_h;
+    let t82 = s_psi_h * t80 + c_psi_h * c_phi_h;
+    let t83 = c_theta_h * s_phi_h;
+    let t84 = t81 * t73 + t82 * t75 + t83 * t77;
+    v[25] = t84;
+    let t85 = s_theta_h * c_phi_h;
+    let t86 = c_psi_h * t85 + s_psi_h * s_phi_h;
+    let t87 = s_psi_h * t85 - c_psi_h * s_phi_h;
+    let t88 = c_theta_h * c_phi_h;
+    let t89 = t86 * t73 + t87 * t75 + t88 * t77;
+    v[26] = t89;
+    let t90 = t1 * t72 + t3 * t74 + s_theta_1 * s_theta_h;
+    v[27] = t90;
+    let t91 = t7 * t72 + t8 * t74 - t9 * s_theta_h;
+    v[28] = t91;
+    v[29] = t17 * t72 + t18 * t74 - t19 * s_theta_h;
+    v[30] = t17 * t81 + t18 * t82 + t19 * t83;
+    v[31] = t17 * t86 + t18 * t87 + t19 * t88;
+    value[0] = (t20 * t20 + t21 * t21).sqrt().atan2(t26);
+    value[1] = (t_1 * t15 - 0.5 * (l_1 * t21))
+        .atan2(t_1 * (t5 - 1.0) - 0.5 * (l_1 * t20));
+    let t92 = t10.atan2(t5);
+    value[2] = t92;
+    value[3] = t92;
+    let t93 = t21 * c0_1_0 - t20 * c0_1_1;
+    let t94 = t26 * c0_1_1 - t21 * c0_1_2;
+    let t95 = t20 * c0_1_2 - t26 * c0_1_0;
+    value[4] = (t93 * t93 + (t94 * t94 + t95 * t95))
+        .sqrt()
+        .atan2(t20 * c0_1_0 + t21 * c0_1_1 + t26 * c0_1_2);
+    value[5] = (t36 * t36 + t37 * t37).sqrt().atan2(t42);
+    value[6] = (t_2 * t35 - 0.5 * (l_2 * t37))
+        .atan2(t_2 * (t29 - 1.0) - 0.5 * (l_2 * t36));
+    let t96 = t30.atan2(t29);
+    value[7] = t96;
+    value[8] = t96;
+    let t97 = t37 * c0_2_0 - t36 * c0_2_1;
+    let t98 = t42 * c0_2_1 - t37 * c0_2_2;
+    let t99 = t36 * c0_2_2 - t42 * c0_2_0;
+    value[9] = (t97 * t97 + (t98 * t98 + t99 * t99))
+        .sqrt()
+        .atan2(t36 * c0_2_0 + t37 * c0_2_1 + t42 * c0_2_2);
+    value[10] = (t52 * t52 + t53 * t53).sqrt().atan2(t58);
+    value[11] = (t_3 * t51 - 0.5 * (l_3 * t53))
+        .atan2(t_3 * (t45 - 1.0) - 0.5 * (l_3 * t52));
+    let t100 = t46.atan2(t45);
+    value[12] = t100;
+    value[13] = t100;
+    let t101 = t53 * c0_3_0 - t52 * c0_3_1;
+    let t102 = t58 * c0_3_1 - t53 * c0_3_2;
+    let t103 = t52 * c0_3_2 - t58 * c0_3_0;
+    value[14] = (t101 * t101 + (t102 * t102 + t103 * t103))
+        .sqrt()
+        .atan2(t52 * c0_3_0 + t53 * c0_3_1 + t58 * c0_3_2);
+    value[15] = (t68 * t68 + t69 * t69).sqrt().atan2(t71);
+    value[16] = (t_4 * t67 - 0.5 * (l_4 * t69))
+        .atan2(t_4 * (t61 - 1.0) - 0.5 * (l_4 * t68));
+    let t104 = t62.atan2(t61);
+    value[17] = t104;
+    value[18] = t104;
+    let t105 = t69 * c0_4_0 - t68 * c0_4_1;
+    let t106 = t71 * c0_4_1 - t69 * c0_4_2;
+    let t107 = t68 * c0_4_2 - t71 * c0_4_0;
+    value[19] = (t105 * t105 + (t106 * t106 + t107 * t107))
+        .sqrt()
+        .atan2(t68 * c0_4_0 + t69 * c0_4_1 + t71 * c0_4_2);
+    let t108 = ny * ny + nx * nx;
+    value[20] = (nz * nz + t108).sqrt();
+    value[21] = t108.sqrt().atan2(-nz);
+    value[22] = ny.atan2(nx);
+    value[23] = (t79 * t79 + t84 * t84).sqrt().atan2(-t89);
+    value[24] = (-t84).atan2(t78 - t76);
+    let t109 = t91.atan2(t90);
+    value[25] = t109;
+    value[26] = t109;
+    let t110 = ny * n0_0 - nx * n0_1;
+    let t111 = nz * n0_1 - ny * n0_2;
+    let t112 = nx * n0_2 - nz * n0_0;
+    value[27] = (t110 * t110 + (t111 * t111 + t112 * t112))
+        .sqrt()
+        .atan2(nx * n0_0 + ny * n0_1 + nz * n0_2);
+    let t113 = t84 * u0_0 - t79 * u0_1;
+    let t114 = t89 * u0_1 - t84 * u0_2;
+    let t115 = t79 * u0_2 - t89 * u0_0;
+    value[28] = (t113 * t113 + (t114 * t114 + t115 * t115))
+        .sqrt()
+        .atan2(t79 * u0_0 + t84 * u0_1 + t89 * u0_2);
 }
 pub const BODIES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     add: 212,

@@ -125,7 +125,6 @@ pub struct LawTotals {
 /// Every joint and muscle law of an occupant, ready to evaluate.
 #[derive(Clone, Debug)]
 pub struct JointLaws {
-    nq: usize,
     ramp: f64,
     kinds: Vec<Kind>,
     /// The latest report of each element, in element order.
@@ -202,7 +201,6 @@ impl JointLaws {
     /// The laws of `occ` that `switches` turn on, on the measures of `ms`.
     pub fn new(occ: &Occupant, ms: &MeasureSet, switches: LawSwitches) -> Self {
         let mut laws = JointLaws {
-            nq: ms.nq(),
             ramp: occ.joints.ramp,
             kinds: Vec::new(),
             outputs: Vec::new(),
@@ -368,14 +366,8 @@ impl JointLaws {
         f: &mut [f64],
         muscle_rates: &mut [f64],
     ) -> LawTotals {
-        let nq = self.nq;
-        let rate = |m: usize| {
-            ms.gradient(m)
-                .iter()
-                .zip(qdot)
-                .map(|(g, v)| g * v)
-                .sum::<f64>()
-        };
+        // Gradients vanish off each measure's support (its joint's 6 or 9 columns).
+        let rate = |m: usize| ms.rate(m, qdot);
         let mut totals = LawTotals::default();
         for (kind, out) in self.kinds.iter().zip(self.outputs.iter_mut()) {
             let mut rep = ElementOutput {
@@ -413,7 +405,8 @@ impl JointLaws {
                     if delta > 0.0 {
                         let d = stop::ramp(delta, self.ramp) * stop.law.damper(rdot);
                         let (gr, gt) = (ms.gradient(*r), ms.gradient(*theta));
-                        for k in 0..nq {
+                        debug_assert_eq!(ms.support(*r), ms.support(*theta));
+                        for &k in ms.support(*r) {
                             f[k] -= dv_dr * gr[k] + dv_dt * gt[k] + d * gr[k];
                         }
                         rep.deformation = delta;
@@ -437,7 +430,7 @@ impl JointLaws {
                         let s = magnitude * p.signum();
                         let d = stop::ramp(delta, self.ramp) * stop.law.damper(pdot);
                         let g = ms.gradient(*psi);
-                        for k in 0..nq {
+                        for &k in ms.support(*psi) {
                             f[k] -= (s + d) * g[k];
                         }
                         rep.deformation = delta;
@@ -456,7 +449,7 @@ impl JointLaws {
                     };
                     let d = law.damper(xdot);
                     let g = ms.gradient(*x);
-                    for k in 0..nq {
+                    for &k in ms.support(*x) {
                         f[k] -= (s + d) * g[k];
                     }
                     rep.deformation = delta;
@@ -493,7 +486,7 @@ impl JointLaws {
                         }
                         muscle_rates[*state] = fdot;
                         let g = ms.gradient(*x);
-                        for kk in 0..nq {
+                        for &kk in ms.support(*x) {
                             f[kk] -= force * g[kk];
                         }
                         rep.spring = -force;
