@@ -70,6 +70,6 @@ fn a_singular_point_falls_back_to_the_guarded_code() {
     ms.compute(k, &q, &p, &d, &r0);
     assert_eq!(ms.fallbacks(), 1);
     assert!(ms.values.iter().all(|v| v.is_finite()));
-    assert!(ms.gradients.iter().all(|v| v.is_finite()));
+    assert!((0..ms.values.len()).all(|m| ms.gradient(m).iter().all(|v| v.is_finite())));
     assert!(ms.singular.iter().any(|&s| s));
 }

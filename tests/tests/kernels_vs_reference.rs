@@ -129,7 +129,7 @@ fn check_n(n: usize) -> Worst {
             );
             worst.measure_value = worst.measure_value.max(dv);
             if !ms.singular[mi] {
-                let e = rel_err(ms.gradient(mi), r.gradient.as_slice());
+                let e = rel_err(&ms.gradient(mi), r.gradient.as_slice());
                 assert!(
                     e <= TOL,
                     "n = {n}, state {s}: gradient of {name} off by {e:e}"

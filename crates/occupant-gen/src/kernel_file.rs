@@ -242,6 +242,10 @@ pub fn render(m: &Model) -> Result<KernelFile, EmitError> {
                 use crate::kernel::{fixed, fixed_mut};
                 measures(fixed(q), fixed(p), fixed(d), fixed(r0), fixed_mut(v), fixed_mut(value), fixed_mut(grad), fixed_mut(radius));
             }
+            fn dynamics_measures(q: &[f64], qd: &[f64], p: &[f64], d: &[f64], r0: &[f64], g: &mut [f64], f: &mut [f64], v: &mut [f64], value: &mut [f64], grad: &mut [f64], radius: &mut [f64]) {
+                use crate::kernel::{fixed, fixed_mut};
+                dynamics_measures(fixed(q), fixed(qd), fixed(p), fixed(d), fixed(r0), fixed_mut(g), fixed_mut(f), fixed_mut(v), fixed_mut(value), fixed_mut(grad), fixed_mut(radius));
+            }
             fn measure_values(q: &[f64], p: &[f64], d: &[f64], r0: &[f64], v: &mut [f64], value: &mut [f64]) {
                 use crate::kernel::{fixed, fixed_mut};
                 measure_values(fixed(q), fixed(p), fixed(d), fixed(r0), fixed_mut(v), fixed_mut(value));
@@ -323,6 +327,28 @@ pub fn functions(m: &Model) -> Vec<Function> {
             ],
             inputs: vec![input("q", q), input("p", p), input("d", d), input("r0", &m.measures.reference)],
             outputs: vec![
+                output("v", &jv_values),
+                output("value", &m.measures.values),
+                output("grad", &m.measures.gradients),
+                output("radius", &m.measures.radii),
+            ],
+        },
+        Function {
+            name: "dynamics_measures".into(),
+            doc: vec![
+                "`dynamics` and `measures` in one pass over q (they share the sines, cosines and".into(),
+                "rotation entries): what the runtime's right-hand side evaluates.".into(),
+            ],
+            inputs: vec![
+                input("q", q),
+                input("qd", qd),
+                input("p", p),
+                input("d", d),
+                input("r0", &m.measures.reference),
+            ],
+            outputs: vec![
+                output("g", &m.g_upper),
+                output("f", &m.f_free),
                 output("v", &jv_values),
                 output("value", &m.measures.values),
                 output("grad", &m.measures.gradients),
@@ -550,6 +576,8 @@ pub fn emit_options(name: &str) -> emit::EmitOptions {
         sincos: Some("libm::sincos".to_owned()),
         compute_order: if name == "dynamics" {
             vec![1, 0]
+        } else if name == "dynamics_measures" {
+            vec![1, 0, 2, 3, 4, 5]
         } else {
             Vec::new()
         },

@@ -325,7 +325,7 @@ pub fn eval(
         for (i, name) in ms.names().iter().enumerate() {
             let mut e = Map::new();
             e.insert("value".into(), Value::from(ms.values[i]));
-            e.insert("gradient".into(), Value::from(ms.gradient(i).to_vec()));
+            e.insert("gradient".into(), Value::from(ms.gradient(i)));
             e.insert("singular".into(), Value::from(ms.singular[i]));
             m.insert(name.clone(), Value::Object(e));
         }

@@ -118,8 +118,30 @@ pub trait Kernel {
         grad: &mut [f64],
         radius: &mut [f64],
     );
+    /// [`Kernel::dynamics`] and [`Kernel::measures`] in one pass.
+    #[allow(clippy::too_many_arguments, reason = "mirrors the generated function")]
+    fn dynamics_measures(
+        q: &[f64],
+        qd: &[f64],
+        p: &[f64],
+        d: &[f64],
+        r0: &[f64],
+        g: &mut [f64],
+        f: &mut [f64],
+        v: &mut [f64],
+        value: &mut [f64],
+        grad: &mut [f64],
+        radius: &mut [f64],
+    );
     /// The values of [`Kernel::measures`] alone (and `v`).
-    fn measure_values(q: &[f64], p: &[f64], d: &[f64], r0: &[f64], v: &mut [f64], value: &mut [f64]);
+    fn measure_values(
+        q: &[f64],
+        p: &[f64],
+        d: &[f64],
+        r0: &[f64],
+        v: &mut [f64],
+        value: &mut [f64],
+    );
     /// CG positions, CG velocities and body angular velocities.
     fn bodies(
         q: &[f64],
@@ -190,6 +212,22 @@ pub trait DynKernel: Sync {
         p: &[f64],
         d: &[f64],
         r0: &[f64],
+        v: &mut [f64],
+        value: &mut [f64],
+        grad: &mut [f64],
+        radius: &mut [f64],
+    );
+    /// See [`Kernel::dynamics_measures`].
+    #[allow(clippy::too_many_arguments, reason = "mirrors the generated function")]
+    fn dynamics_measures(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        p: &[f64],
+        d: &[f64],
+        r0: &[f64],
+        g: &mut [f64],
+        f: &mut [f64],
         v: &mut [f64],
         value: &mut [f64],
         grad: &mut [f64],
@@ -309,6 +347,22 @@ impl<K: Kernel> DynKernel for Erased<K> {
         radius: &mut [f64],
     ) {
         K::measures(q, p, d, r0, v, value, grad, radius)
+    }
+    fn dynamics_measures(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        p: &[f64],
+        d: &[f64],
+        r0: &[f64],
+        g: &mut [f64],
+        f: &mut [f64],
+        v: &mut [f64],
+        value: &mut [f64],
+        grad: &mut [f64],
+        radius: &mut [f64],
+    ) {
+        K::dynamics_measures(q, qd, p, d, r0, g, f, v, value, grad, radius)
     }
     fn measure_values(
         &self,

@@ -76,8 +76,12 @@ pub struct MeasureSet {
     names: Vec<String>,
     /// Values, in the order of `names`.
     pub values: Vec<f64>,
-    /// Gradients, row-major: `gradients[m * nq + k] = ∂ measure_m / ∂ q_k`.
-    pub gradients: Vec<f64>,
+    /// Gradients, compact: measure m's gradient on its support (its joint's columns,
+    /// [`MeasureSet::support`]) is `grad[offset[m]..offset[m + 1]]`; it is zero on the
+    /// other coordinates. The generated kernel writes this layout directly.
+    grad: Vec<f64>,
+    /// Where each measure's compact gradient starts in `grad` (one more entry: the end).
+    offset: Vec<usize>,
     /// True where the gradient does not exist: it is then zero, or with
     /// [`MeasureSet::compute_with_rates`] the limit along the current motion.
     pub singular: Vec<bool>,
@@ -96,10 +100,7 @@ struct Generated {
     /// The elastic reference, flat: c(0) per torso joint, n(0), u(0).
     r0: Vec<f64>,
     value: Vec<f64>,
-    grad: Vec<f64>,
     radius: Vec<f64>,
-    /// Where each generated gradient entry goes in the dense `gradients`.
-    scatter: Vec<usize>,
     /// The elastic twists: (measure index, index of its reference twist; torso joints
     /// first, the head-torso twist last).
     elastic_twists: Vec<(usize, usize)>,
@@ -109,8 +110,7 @@ struct Generated {
 
 /// Scratch rows over one joint group's columns (the kernel's Jacobian columns of that
 /// joint: 6 or 9 of the 3n + 9 coordinates), kept apart so they can be borrowed
-/// together. Gradients are formed over those columns only and scattered into the
-/// dense rows, whose other entries stay zero.
+/// together. Gradients are formed over those columns only.
 #[derive(Clone, Debug)]
 struct Work {
     /// Unit rows for the neck coordinates (3 rows).
@@ -125,7 +125,7 @@ struct Work {
     d: Vec<f64>,
 }
 
-/// One output slot: value, gradient row and singularity flag.
+/// One output slot: value, compact gradient and singularity flag.
 struct Slot<'a> {
     value: &'a mut f64,
     grad: &'a mut [f64],
@@ -292,8 +292,7 @@ impl Generated {
         }
     }
 
-    fn new(k: &dyn DynKernel, nq: usize) -> Self {
-        let mut scatter = Vec::with_capacity(k.nmg());
+    fn new(k: &dyn DynKernel) -> Self {
         let mut elastic_twists = Vec::new();
         let mut m = 0;
         for (gi, g) in k.joint_vector_layout().iter().enumerate() {
@@ -303,19 +302,13 @@ impl Generated {
                 (TORSO_MEASURES, 3)
             };
             elastic_twists.push((m + el, gi));
-            for _ in 0..count {
-                scatter.extend(g.columns.iter().map(|&c| m * nq + c));
-                m += 1;
-            }
+            m += count;
         }
-        assert_eq!(scatter.len(), k.nmg(), "generated measure layout");
         let nm = measure_names(k.n_torso()).len();
         Generated {
             r0: vec![0.0; k.nr()],
             value: vec![0.0; nm],
-            grad: vec![0.0; k.nmg()],
             radius: vec![0.0; nm],
-            scatter,
             elastic_twists,
             fallbacks: 0,
         }
@@ -328,6 +321,24 @@ impl MeasureSet {
         let nq = k.nq();
         let names = measure_names(k.n_torso());
         let nm = names.len();
+        let support: Vec<&'static [usize]> = k
+            .joint_vector_layout()
+            .iter()
+            .flat_map(|g| {
+                let count = if g.joint == "neck" {
+                    NECK_MEASURES
+                } else {
+                    TORSO_MEASURES
+                };
+                std::iter::repeat_n(g.columns, count)
+            })
+            .collect();
+        assert_eq!(support.len(), nm, "measures per joint");
+        assert_eq!(
+            support.iter().map(|s| s.len()).sum::<usize>(),
+            k.nmg(),
+            "generated measure layout"
+        );
         let max_cols = k
             .joint_vector_layout()
             .iter()
@@ -337,24 +348,19 @@ impl MeasureSet {
         MeasureSet {
             nq,
             values: vec![0.0; nm],
-            gradients: vec![0.0; nm * nq],
+            grad: vec![0.0; k.nmg()],
             singular: vec![false; nm],
             names,
             v: vec![0.0; k.nv()],
             jac: vec![0.0; k.nj()],
-            generated: Generated::new(k, nq),
-            support: k
-                .joint_vector_layout()
-                .iter()
-                .flat_map(|g| {
-                    let count = if g.joint == "neck" {
-                        NECK_MEASURES
-                    } else {
-                        TORSO_MEASURES
-                    };
-                    std::iter::repeat_n(g.columns, count)
-                })
+            generated: Generated::new(k),
+            offset: std::iter::once(0)
+                .chain(support.iter().scan(0, |end, s| {
+                    *end += s.len();
+                    Some(*end)
+                }))
                 .collect(),
+            support,
             work: Work {
                 eye: vec![0.0; 3 * max_cols],
                 qd: vec![0.0; max_cols],
@@ -377,9 +383,23 @@ impl MeasureSet {
         &self.names
     }
 
-    /// The gradient row of measure `m`.
-    pub fn gradient(&self, m: usize) -> &[f64] {
-        &self.gradients[m * self.nq..(m + 1) * self.nq]
+    /// The gradient of measure `m` over all coordinates (a diagnostic view that
+    /// allocates; the laws use [`MeasureSet::compact`]).
+    pub fn gradient(&self, m: usize) -> Vec<f64> {
+        let mut row = vec![0.0; self.nq];
+        let (cols, g) = self.compact(m);
+        for (&c, &x) in cols.iter().zip(g) {
+            row[c] = x;
+        }
+        row
+    }
+
+    /// The gradient of measure `m` on its support: `(columns, values)`.
+    pub fn compact(&self, m: usize) -> (&'static [usize], &[f64]) {
+        (
+            self.support[m],
+            &self.grad[self.offset[m]..self.offset[m + 1]],
+        )
     }
 
     /// The coordinates measure `m` depends on: its gradient is zero off them.
@@ -389,8 +409,8 @@ impl MeasureSet {
 
     /// The rate `∇m · q̇` of measure `m`, over its support.
     pub fn rate(&self, m: usize, qdot: &[f64]) -> f64 {
-        let g = self.gradient(m);
-        self.support[m].iter().map(|&c| g[c] * qdot[c]).sum()
+        let (cols, g) = self.compact(m);
+        cols.iter().zip(g).map(|(&c, &x)| x * qdot[c]).sum()
     }
 
     /// The index of the measure called `name`.
@@ -543,9 +563,51 @@ impl MeasureSet {
             &gen_.r0,
             &mut self.v,
             &mut gen_.value,
-            &mut gen_.grad,
+            &mut self.grad,
             &mut gen_.radius,
         );
+        self.accept_generated(r0)
+    }
+
+    /// As [`MeasureSet::compute_with_rates`], with the mass matrix `g` (packed upper)
+    /// and `f_free` of the same state from the kernel's fused `dynamics_measures` (one
+    /// pass over q for both, as the right-hand side needs them).
+    #[allow(clippy::too_many_arguments, reason = "the kernel's inputs and outputs")]
+    pub fn compute_with_dynamics(
+        &mut self,
+        k: &dyn DynKernel,
+        q: &[f64],
+        qdot: &[f64],
+        p: &[f64],
+        d: &[f64],
+        r0: &ElasticReference,
+        g: &mut [f64],
+        f: &mut [f64],
+    ) {
+        let gen_ = &mut self.generated;
+        gen_.fill_reference(r0);
+        k.dynamics_measures(
+            q,
+            qdot,
+            p,
+            d,
+            &gen_.r0,
+            g,
+            f,
+            &mut self.v,
+            &mut gen_.value,
+            &mut self.grad,
+            &mut gen_.radius,
+        );
+        if !self.accept_generated(r0) {
+            self.compute_guarded(k, q, Some(qdot), p, d, r0);
+        }
+    }
+
+    /// Take the generated outputs in `self.generated` unless some measure is at a
+    /// singular point of its gradient (then `false`, and nothing is written).
+    fn accept_generated(&mut self, r0: &ElasticReference) -> bool {
+        let gen_ = &mut self.generated;
         if gen_
             .radius
             .iter()
@@ -557,9 +619,6 @@ impl MeasureSet {
         self.values.copy_from_slice(&gen_.value);
         gen_.wrap_elastic_twists(r0, &mut self.values);
         self.singular.fill(false);
-        for (&to, &x) in gen_.scatter.iter().zip(&gen_.grad) {
-            self.gradients[to] = x;
-        }
         true
     }
 
@@ -593,15 +652,20 @@ impl MeasureSet {
         let nq = self.nq;
         let n = k.n_torso();
         k.joint_vectors(q, p, d, &mut self.v, &mut self.jac);
+        let mut rest: &mut [f64] = &mut self.grad;
         let mut slots = self
             .values
             .iter_mut()
-            .zip(self.gradients.chunks_mut(nq))
             .zip(self.singular.iter_mut())
-            .map(|((value, grad), singular)| Slot {
-                value,
-                grad,
-                singular,
+            .zip(&self.support)
+            .map(move |((value, singular), cols)| {
+                let (grad, tail) = std::mem::take(&mut rest).split_at_mut(cols.len());
+                rest = tail;
+                Slot {
+                    value,
+                    grad,
+                    singular,
+                }
             });
         let mut next = || slots.next().expect("one slot per measure");
         let w = &mut self.work;
@@ -629,12 +693,8 @@ impl MeasureSet {
                 &mut w.c[..nc],
                 &mut w.d[..nc],
             );
-            // Write a compact gradient into a measure's dense row.
-            let scatter = |out: &[f64], grad: &mut [f64]| {
-                for (&x, &c) in out.iter().zip(cols) {
-                    grad[c] = x;
-                }
-            };
+            // Store a measure's compact gradient.
+            let store = |out: &[f64], grad: &mut [f64]| grad.copy_from_slice(out);
             if g.joint != "neck" {
                 // Torso joint i = gi + 1: [C11, C12, C21, C13, C23, C33].
                 let i = gi + 1;
@@ -646,7 +706,7 @@ impl MeasureSet {
                 if let (true, Some(qd)) = (*s.singular, rates) {
                     directional_bend(row(3), row(4), v[5], qd, out);
                 }
-                scatter(out, s.grad);
+                store(out, s.grad);
                 // Theta_i from the horizontal part of rho (4.6.2).
                 for k in 0..nc {
                     b[k] = t_i * row(0)[k] - 0.5 * l_i * row(3)[k];
@@ -662,15 +722,15 @@ impl MeasureSet {
                 };
                 let s = next();
                 (*s.value, *s.singular) = atan2_grad(&rho2, &rho1, out);
-                scatter(out, s.grad);
+                store(out, s.grad);
                 // Twist psi'_{i+1} (4.6.45) and the elastic twist psi' - psi'(0).
                 let (tw, sing) = atan2_grad(&sm(1), &sm(0), out);
                 let s = next();
                 (*s.value, *s.singular) = (tw, sing);
-                scatter(out, s.grad);
+                store(out, s.grad);
                 let s = next();
                 (*s.value, *s.singular) = (wrap(tw - r0.twist[gi]), sing);
-                scatter(out, s.grad);
+                store(out, s.grad);
                 // S_i: angle between c(0) and c(t) (4.6.57–62).
                 let s = next();
                 let cv = [v[3], v[4], v[5]];
@@ -679,7 +739,7 @@ impl MeasureSet {
                 if let (true, Some(qd)) = (*s.singular, rates) {
                     directional_angle(cv, [row(3), row(4), row(5)], qd, out);
                 }
-                scatter(out, s.grad);
+                store(out, s.grad);
             } else {
                 // Neck: n from q; u = D n and [D11, D12] from the kernel.
                 let i = nq - 3;
@@ -708,7 +768,7 @@ impl MeasureSet {
                     };
                 }
                 (*s.value, *s.singular) = (l, l == 0.0);
-                scatter(out, s.grad);
+                store(out, s.grad);
                 // R = atan2(|(x, y)|, -z), Theta = atan2(y, x) (4.7.6).
                 let h = hypot_grad(&sn(0), &sn(1), a);
                 for k in 0..nc {
@@ -726,10 +786,10 @@ impl MeasureSet {
                 if let (true, Some(qd)) = (*s.singular, rates) {
                     directional_bend(e(0), e(1), -nv[2], qd, out);
                 }
-                scatter(out, s.grad);
+                store(out, s.grad);
                 let s = next();
                 (*s.value, *s.singular) = atan2_grad(&sn(1), &sn(0), out);
-                scatter(out, s.grad);
+                store(out, s.grad);
                 // w = -u/l: R' = atan2(|(u1, u2)|, -u3), Theta' = atan2(-u2, -u1).
                 let h = hypot_grad(&sm(0), &sm(1), a);
                 for k in 0..nc {
@@ -749,7 +809,7 @@ impl MeasureSet {
                 if let (true, Some(qd)) = (*s.singular, rates) {
                     directional_bend(row(0), row(1), -v[2], qd, out);
                 }
-                scatter(out, s.grad);
+                store(out, s.grad);
                 let s = next();
                 let (y, x) = (
                     Smooth {
@@ -762,15 +822,15 @@ impl MeasureSet {
                     },
                 );
                 (*s.value, *s.singular) = atan2_grad(&y, &x, out);
-                scatter(out, s.grad);
+                store(out, s.grad);
                 // Head-torso twist psi^h (4.7.28) and its elastic part.
                 let (tw, sing) = atan2_grad(&sm(4), &sm(3), out);
                 let s = next();
                 (*s.value, *s.singular) = (tw, sing);
-                scatter(out, s.grad);
+                store(out, s.grad);
                 let s = next();
                 (*s.value, *s.singular) = (wrap(tw - r0.twist_head), sing);
-                scatter(out, s.grad);
+                store(out, s.grad);
                 // S = angle(n(0), n); S' = angle(u(0), u), the angle of w since w = -u/l.
                 let s = next();
                 (*s.value, *s.singular) =
@@ -778,7 +838,7 @@ impl MeasureSet {
                 if let (true, Some(qd)) = (*s.singular, rates) {
                     directional_angle(nv, [e(0), e(1), e(2)], qd, out);
                 }
-                scatter(out, s.grad);
+                store(out, s.grad);
                 let s = next();
                 let u = [v[0], v[1], v[2]];
                 (*s.value, *s.singular) =
@@ -786,7 +846,7 @@ impl MeasureSet {
                 if let (true, Some(qd)) = (*s.singular, rates) {
                     directional_angle(u, [row(0), row(1), row(2)], qd, out);
                 }
-                scatter(out, s.grad);
+                store(out, s.grad);
             }
         }
     }

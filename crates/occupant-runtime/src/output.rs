@@ -235,7 +235,7 @@ impl<W: Write> Recorder<W> {
         }
         for (m, name) in sys.ms.names().iter().enumerate() {
             let scale = if name == "neck_l" { 1.0 } else { DEG };
-            let rate: f64 = sys.ms.gradient(m).iter().zip(qd).map(|(g, v)| g * v).sum();
+            let rate = sys.ms.rate(m, qd);
             r.push(sys.ms.values[m] * scale);
             r.push(rate * scale);
         }

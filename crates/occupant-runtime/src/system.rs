@@ -256,10 +256,17 @@ impl OccupantSystem {
             self.qdd_p[*i] = ai;
         }
         // dq and dqd now hold the imposed (q, q̇): evaluate everything there.
-        self.k
-            .dynamics(dq, dqd, &self.p, &self.d, &mut self.g_upper, &mut self.f);
-        self.ms
-            .compute_with_rates(self.k, dq, dqd, &self.p, &self.d, &self.r0);
+        // G, f_free and every measure in one pass of the generated kernel.
+        self.ms.compute_with_dynamics(
+            self.k,
+            dq,
+            dqd,
+            &self.p,
+            &self.d,
+            &self.r0,
+            &mut self.g_upper,
+            &mut self.f,
+        );
         self.ms_at.0 = t;
         self.ms_at.1.copy_from_slice(q);
         self.last_totals = self

@@ -407,7 +407,7 @@ fn near_kink(m: &Model, bend: &[BendSite], tw: &[TwistSite]) -> bool {
     if ms.singular.iter().any(|&s| s) {
         return true;
     }
-    if (0..v.len()).any(|i| inf_norm(ms.gradient(i)) > 1e3) {
+    if (0..v.len()).any(|i| inf_norm(&ms.gradient(i)) > 1e3) {
         return true;
     }
     for b in bend {
@@ -518,7 +518,7 @@ fn expected_dampers(m: &Model, qdot: &[f64], partial: &mut usize) -> (Vec<f64>, 
     let mut diss = 0.0;
     let mut push = |idx: usize, c: [f64; 3], weight: f64| {
         let g = ms.gradient(idx);
-        let rate = dot(g, qdot);
+        let rate = dot(&g, qdot);
         let d = weight * damper_law(c, rate);
         for (qk, gk) in q.iter_mut().zip(g) {
             *qk -= d * gk;
@@ -737,7 +737,7 @@ fn maxwell_muscles_follow_their_law() {
                 .position(|n| n == name)
                 .unwrap();
             let g = m.ms.gradient(*x);
-            let xdot = dot(g, &qdot);
+            let xdot = dot(&g, &qdot);
             let e_fd = (xdot - fd_rate).abs() / xdot.abs().max(1.0);
             assert!(e_fd < 1e-6, "{name}: gradient·qdot {xdot} vs FD {fd_rate}");
             worst[0] = worst[0].max(e_fd);
@@ -829,7 +829,7 @@ fn neck_muscle_is_tension_only() {
         for fneck in [0.0, -5.0] {
             let qdot = neck_rates(&q, -1.0, speed);
             let t = m.eval(&q, &qdot, &with(fneck), 0.0);
-            assert!(dot(m.ms.gradient(l), &qdot) < 0.0);
+            assert!(dot(&m.ms.gradient(l), &qdot) < 0.0);
             assert_eq!(m.rates[s], 0.0, "F = {fneck}, ldot < 0: rate");
             assert!(
                 m.f.iter().all(|&v| v == 0.0),
@@ -843,7 +843,7 @@ fn neck_muscle_is_tension_only() {
         for fneck in [0.0, -5.0] {
             let qdot = neck_rates(&q, 1.0, speed);
             m.eval(&q, &qdot, &with(fneck), 0.0);
-            let ldot = dot(m.ms.gradient(l), &qdot);
+            let ldot = dot(&m.ms.gradient(l), &qdot);
             assert!((ldot - speed).abs() < 1e-12);
             assert!(
                 m.rates[s] > 0.0,
@@ -927,7 +927,7 @@ fn muscles_wait_for_the_reaction_time() {
             .position(|n| n == name)
             .unwrap();
         let (c, k) = maxwell_ck(mu);
-        let expected = k * (dot(m.ms.gradient(*x), &qdot) - force[s] / c);
+        let expected = k * (dot(&m.ms.gradient(*x), &qdot) - force[s] / c);
         assert!(
             (m.rates[s] - expected).abs() <= 1e-13 * expected.abs(),
             "{name} after t_r: {} vs {expected}",

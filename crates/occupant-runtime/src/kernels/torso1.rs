@@ -60,6 +60,7 @@
 //! | `dynamics` | 22237 | 602 | 201 | 370 | 0 | 19 | 12 | 0 | 131 |
 //! | `joint_vectors` | 2894 | 318 | 116 | 187 | 0 | 3 | 12 | 0 | 91 |
 //! | `measures` | 91841 | 545 | 170 | 313 | 31 | 7 | 19 | 5 | 134 |
+//! | `dynamics_measures` | 114078 | 1094 | 363 | 650 | 31 | 26 | 19 | 5 | 237 |
 //! | `measure_values` | 1794 | 165 | 48 | 90 | 0 | 3 | 19 | 5 | 50 |
 //! | `bodies` | 518 | 149 | 56 | 81 | 0 | 0 | 12 | 0 | 46 |
 //! | `accelerations` | 1535 | 324 | 124 | 188 | 0 | 0 | 12 | 0 | 75 |
@@ -200,6 +201,34 @@ impl crate::kernel::Kernel for Torso1 {
             fixed(p),
             fixed(d),
             fixed(r0),
+            fixed_mut(v),
+            fixed_mut(value),
+            fixed_mut(grad),
+            fixed_mut(radius),
+        );
+    }
+    fn dynamics_measures(
+        q: &[f64],
+        qd: &[f64],
+        p: &[f64],
+        d: &[f64],
+        r0: &[f64],
+        g: &mut [f64],
+        f: &mut [f64],
+        v: &mut [f64],
+        value: &mut [f64],
+        grad: &mut [f64],
+        radius: &mut [f64],
+    ) {
+        use crate::kernel::{fixed, fixed_mut};
+        dynamics_measures(
+            fixed(q),
+            fixed(qd),
+            fixed(p),
+            fixed(d),
+            fixed(r0),
+            fixed_mut(g),
+            fixed_mut(f),
             fixed_mut(v),
             fixed_mut(value),
             fixed_mut(grad),
@@ -1090,6 +1119,528 @@ pub fn measures(
     radius[6] = t107;
     radius[7] = t55;
     radius[8] = t61;
+}
+pub const DYNAMICS_MEASURES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
+    add: 363,
+    mul: 650,
+    div: 31,
+    neg: 26,
+    trig: 19,
+    sqrt: 5,
+};
+/// `dynamics` and `measures` in one pass over q (they share the sines, cosines and
+/// rotation entries): what the runtime's right-hand side evaluates.
+///
+/// # Operation counts
+///
+/// | | add | mul | div | neg | trig | sqrt | total |
+/// |---|---|---|---|---|---|---|---|
+/// | before CSE | 19589 | 46577 | 146 | 27 | 47644 | 95 | 114078 |
+/// | after CSE | 363 | 650 | 31 | 26 | 19 | 5 | 1094 |
+///
+/// 237 `let` statements.
+pub fn dynamics_measures(
+    q: &[f64; 12],
+    qd: &[f64; 12],
+    p: &[f64; 13],
+    d: &[f64; 9],
+    r0: &[f64; 6],
+    g: &mut [f64; 78],
+    f: &mut [f64; 12],
+    v: &mut [f64; 8],
+    value: &mut [f64; 9],
+    grad: &mut [f64; 81],
+    radius: &mut [f64; 9],
+) {
+    let psi_1 = q[3];
+    let theta_1 = q[4];
+    let phi_1 = q[5];
+    let psi_h = q[6];
+    let theta_h = q[7];
+    let phi_h = q[8];
+    let nx = q[9];
+    let ny = q[10];
+    let nz = q[11];
+    let psi_1_dot = qd[3];
+    let theta_1_dot = qd[4];
+    let phi_1_dot = qd[5];
+    let psi_h_dot = qd[6];
+    let theta_h_dot = qd[7];
+    let phi_h_dot = qd[8];
+    let nx_dot = qd[9];
+    let ny_dot = qd[10];
+    let nz_dot = qd[11];
+    let ixx_1 = p[1];
+    let iyy_1 = p[2];
+    let izz_1 = p[3];
+    let t_0 = p[5];
+    let m_h = p[6];
+    let ixx_h = p[7];
+    let iyy_h = p[8];
+    let izz_h = p[9];
+    let r_h = p[10];
+    let d_h = p[11];
+    let g_2 = p[12];
+    let d0 = d[0];
+    let d1 = d[1];
+    let d2 = d[2];
+    let d3 = d[3];
+    let d4 = d[4];
+    let d5 = d[5];
+    let d6 = d[6];
+    let d7 = d[7];
+    let d8 = d[8];
+    let n0_0 = r0[0];
+    let n0_1 = r0[1];
+    let n0_2 = r0[2];
+    let u0_0 = r0[3];
+    let u0_1 = r0[4];
+    let u0_2 = r0[5];
+    let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
+    let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
+    let t1 = c_psi_h * c_theta_h;
+    let t2 = phi_h_dot - psi_h_dot * s_theta_h;
+    let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
+    let t3 = c_theta_h * c_phi_h;
+    let t4 = psi_h_dot * t3 - theta_h_dot * s_phi_h;
+    let t5 = d_h * t2 - r_h * t4;
+    let t6 = c_theta_h * s_phi_h;
+    let t7 = psi_h_dot * t6 + theta_h_dot * c_phi_h;
+    let t8 = t2 * t2 + t7 * t7 + t4 * t4;
+    let t9 = psi_h_dot * phi_h_dot;
+    let t10 = s_theta_h * s_phi_h;
+    let t11 = psi_h_dot * theta_h_dot;
+    let t12 = theta_h_dot * phi_h_dot;
+    let t13 = t3 * t9 - t10 * t11 - s_phi_h * t12;
+    let t14 = t2 * t5 - d_h * t8 - r_h * t13;
+    let t15 = c_psi_h * t10;
+    let t16 = s_psi_h * c_phi_h;
+    let t17 = t15 - t16;
+    let t18 = s_theta_h * c_phi_h;
+    let t19 = c_phi_h * t12 + (t6 * t9 + t18 * t11);
+    let t20 = c_theta_h * t11;
+    let t21 = t7 * t5 - (d_h * t19 + r_h * t20);
+    let t22 = c_psi_h * t18 + s_psi_h * s_phi_h;
+    let t23 = t4 * t5 + r_h * t8 - d_h * t13;
+    let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
+    let (s_theta_1, c_theta_1) = libm::sincos(theta_1);
+    let t24 = c_psi_1 * c_theta_1;
+    let (s_phi_1, c_phi_1) = libm::sincos(phi_1);
+    let t25 = c_theta_1 * s_phi_1;
+    let t26 = psi_1_dot * t25 + theta_1_dot * c_phi_1;
+    let t27 = c_theta_1 * c_phi_1;
+    let t28 = psi_1_dot * t27 - theta_1_dot * s_phi_1;
+    let t29 = phi_1_dot - psi_1_dot * s_theta_1;
+    let t30 = nx - t_0;
+    let t31 = nz + d0;
+    let t32 = t29 * t30 + ny * t26 + t28 * t31;
+    let t33 = t29 * t29 + t26 * t26 + t28 * t28;
+    let t34 = theta_1_dot * phi_1_dot;
+    let t35 = psi_1_dot * phi_1_dot;
+    let t36 = s_theta_1 * c_phi_1;
+    let t37 = psi_1_dot * theta_1_dot;
+    let t38 = c_phi_1 * t34 + (t25 * t35 + t36 * t37);
+    let t39 = s_theta_1 * s_phi_1;
+    let t40 = t27 * t35 - t39 * t37 - s_phi_1 * t34;
+    let t41 = 2.0 * (nz_dot * t26 - ny_dot * t28)
+        + (t29 * t32 - t33 * t30 + (ny * t38 + t40 * t31));
+    let t42 = c_psi_1 * t39;
+    let t43 = s_psi_1 * c_phi_1;
+    let t44 = t42 - t43;
+    let t45 = c_theta_1 * t37;
+    let t46 = 2.0 * (nx_dot * t28 - nz_dot * t29)
+        + (t26 * t32 - ny * t33 + (t45 * t31 - t38 * t30));
+    let t47 = c_psi_1 * t36 + s_psi_1 * s_phi_1;
+    let t48 = 2.0 * (ny_dot * t29 - nx_dot * t26)
+        + (t28 * t32 - t33 * t31 - (ny * t45 + t40 * t30));
+    let t49 = m_h
+        * (t1 * t14 + t17 * t21 + t22 * t23 + (t24 * t41 + t44 * t46 + t47 * t48));
+    f[0] = -t49;
+    let t50 = s_psi_h * c_theta_h;
+    let t51 = s_psi_h * t10 + c_psi_h * c_phi_h;
+    let t52 = s_psi_h * t18;
+    let t53 = c_psi_h * s_phi_h;
+    let t54 = t52 - t53;
+    let t55 = s_psi_1 * c_theta_1;
+    let t56 = s_psi_1 * t39 + c_psi_1 * c_phi_1;
+    let t57 = s_psi_1 * t36;
+    let t58 = c_psi_1 * s_phi_1;
+    let t59 = t57 - t58;
+    let t60 = m_h
+        * (t50 * t14 + t51 * t21 + t54 * t23 + (t55 * t41 + t56 * t46 + t59 * t48));
+    f[1] = -t60;
+    let t61 = m_h
+        * (g_2
+            - (t6 * t21 - s_theta_h * t14 + t3 * t23
+                + (t25 * t46 - s_theta_1 * t41 + t27 * t48)));
+    f[2] = d1 + t61;
+    let t62 = iyy_1 * t26;
+    let t63 = ixx_1 * t29;
+    let t64 = izz_1 * t38 - (t29 * t62 - t26 * t63);
+    let t65 = izz_1 * t28;
+    let t66 = ixx_1 * t45 - (t26 * t65 - t28 * t62);
+    let t67 = iyy_1 * t40 + (t28 * t63 - t29 * t65);
+    let t68 = ny * t56;
+    let t69 = t55 * t30 + t68 + t59 * t31;
+    let t70 = ny * t44;
+    let t71 = t24 * t30 + t70 + t47 * t31;
+    let t72 = t69 * t49 - t71 * t60;
+    f[3] = t27 * t64 - (s_theta_1 * t66 + t25 * t67) + t72;
+    let t73 = ny * t25;
+    let t74 = t73 - s_theta_1 * t30 + t27 * t31;
+    let t75 = t69 * t61 + t74 * t60;
+    let t76 = t74 * t49 + t71 * t61;
+    f[4] = -(c_phi_1 * t67 + s_phi_1 * t64 + (s_psi_1 * t75 + c_psi_1 * t76));
+    f[5] = t66 + (t24 * t75 - t55 * t76 - s_theta_1 * t72);
+    let t77 = iyy_h * t7;
+    let t78 = ixx_h * t2;
+    let t79 = izz_h * t19 - (t2 * t77 - t7 * t78);
+    let t80 = izz_h * t4;
+    let t81 = ixx_h * t20 - (t7 * t80 - t4 * t77);
+    let t82 = iyy_h * t13 + (t4 * t78 - t2 * t80);
+    let t83 = d_h * t50 - r_h * t54;
+    let t84 = d_h * t1 - r_h * t22;
+    let t85 = t83 * t49 - t84 * t60;
+    f[6] = t3 * t79 - (s_theta_h * t81 + t6 * t82) + t85;
+    let t86 = d_h * s_theta_h + r_h * t3;
+    let t87 = t86 * t49 - t84 * t61;
+    let t88 = t83 * t61 - t86 * t60;
+    f[7] = c_psi_h * t87 - s_psi_h * t88 - (c_phi_h * t82 + s_phi_h * t79);
+    f[8] = t81 + (t1 * t88 + t50 * t87 - s_theta_h * t85);
+    f[9] = -(t24 * t49 + t55 * t60 + s_theta_1 * t61);
+    f[10] = t25 * t61 - (t44 * t49 + t56 * t60);
+    f[11] = t27 * t61 - (t47 * t49 + t59 * t60);
+    g[0] = d2;
+    g[1] = 0.0;
+    g[2] = 0.0;
+    let t89 = m_h * t30;
+    let t90 = ny * m_h;
+    let t91 = m_h * t31;
+    let t92 = t55 * t89 + t56 * t90 + t59 * t91;
+    g[3] = -t92;
+    let t93 = t25 * t90 - s_theta_1 * t89 + t27 * t91;
+    g[4] = c_psi_1 * t93;
+    g[5] = t55 * t93 + s_theta_1 * t92;
+    let t94 = t54 * d4;
+    let t95 = t50 * d3;
+    let t96 = t94 - t95;
+    g[6] = t96;
+    let t97 = s_theta_h * d3 + t3 * d4;
+    let t98 = c_psi_h * t97;
+    g[7] = -t98;
+    let t99 = t95 - t94;
+    let t100 = s_theta_h * t99 - t50 * t97;
+    g[8] = t100;
+    g[9] = m_h * t24;
+    g[10] = m_h * t44;
+    g[11] = m_h * t47;
+    g[12] = d2;
+    g[13] = 0.0;
+    let t101 = t24 * t89 + t44 * t90 + t47 * t91;
+    g[14] = t101;
+    g[15] = s_psi_1 * t93;
+    g[16] = -(s_theta_1 * t101 + t24 * t93);
+    let t102 = t1 * d3 - t22 * d4;
+    g[17] = t102;
+    let t103 = s_psi_h * t97;
+    g[18] = -t103;
+    let t104 = t1 * t97 - s_theta_h * t102;
+    g[19] = t104;
+    g[20] = m_h * t55;
+    g[21] = m_h * t56;
+    g[22] = m_h * t59;
+    g[23] = d2;
+    g[24] = 0.0;
+    g[25] = -(s_psi_1 * t92 + c_psi_1 * t101);
+    g[26] = t24 * t92 - t55 * t101;
+    g[27] = 0.0;
+    let t105 = s_psi_h * t99 + c_psi_h * t102;
+    g[28] = -t105;
+    let t106 = t1 * t99 - t50 * t102;
+    g[29] = t106;
+    g[30] = -(m_h * s_theta_1);
+    g[31] = m_h * t25;
+    g[32] = m_h * t27;
+    let t107 = m_h * (ny * t30);
+    let t108 = ny * ny;
+    let t109 = t31 * t31;
+    let t110 = ixx_1 + m_h * (t108 + t109);
+    let t111 = m_h * (t30 * t31);
+    let t112 = t25 * t107 + s_theta_1 * t110 + t27 * t111;
+    let t113 = t30 * t30;
+    let t114 = iyy_1 + m_h * (t113 + t109);
+    let t115 = m_h * (ny * t31);
+    let t116 = izz_1 + m_h * (t113 + t108);
+    let t117 = s_theta_1 * t112 + t25 * (s_theta_1 * t107 + t25 * t114 - t27 * t115)
+        + t27 * (t27 * t116 + (s_theta_1 * t111 - t25 * t115));
+    g[33] = t117;
+    let t118 = c_phi_1 * t114 + s_phi_1 * t115;
+    let t119 = s_phi_1 * t111 - c_phi_1 * t107;
+    let t120 = s_phi_1 * t116 + c_phi_1 * t115;
+    g[34] = t25 * t118 - s_theta_1 * t119 - t27 * t120;
+    g[35] = -t112;
+    g[36] = t71 * t102 - t69 * t96;
+    g[37] = t69 * t98 - t71 * t103;
+    g[38] = t71 * t104 - t69 * t100;
+    let t121 = ny * t27;
+    g[39] = m_h * (t25 * t31 - t121);
+    g[40] = m_h * (t27 * t30 + s_theta_1 * t31);
+    g[41] = -(m_h * (ny * s_theta_1 + t25 * t30));
+    g[42] = c_phi_1 * t118 + s_phi_1 * t120;
+    g[43] = t119;
+    let t122 = c_psi_1 * t74;
+    let t123 = s_psi_1 * t74;
+    g[44] = t96 * t122 + t102 * t123;
+    let t124 = s_psi_1 * t69 + c_psi_1 * t71;
+    g[45] = t105 * t124 - (t98 * t122 + t103 * t123);
+    g[46] = t100 * t122 + t104 * t123 - t106 * t124;
+    g[47] = m_h * (ny * s_phi_1 + c_phi_1 * t31);
+    g[48] = -(m_h * (s_phi_1 * t30));
+    g[49] = -(m_h * (c_phi_1 * t30));
+    g[50] = t110;
+    let t125 = t55 * t74 + s_theta_1 * t69;
+    let t126 = s_theta_1 * t71 + t24 * t74;
+    g[51] = t96 * t125 - t102 * t126;
+    let t127 = t24 * t69 - t55 * t71;
+    g[52] = t103 * t126 - t98 * t125 - t105 * t127;
+    g[53] = t100 * t125 - t104 * t126 + t106 * t127;
+    g[54] = 0.0;
+    g[55] = -t91;
+    g[56] = t90;
+    let t128 = t3 * d5 - s_theta_h * d6;
+    g[57] = t6 * (t6 * d7) - s_theta_h * t128 + t3 * (t3 * d8 - s_theta_h * d5);
+    let t129 = s_phi_h * d5;
+    let t130 = c_phi_h * d7;
+    let t131 = s_phi_h * d8;
+    g[58] = s_theta_h * t129 + t6 * t130 - t3 * t131;
+    g[59] = t128;
+    g[60] = t24 * t96 + t55 * t102;
+    g[61] = t44 * t96 + t56 * t102;
+    g[62] = t47 * t96 + t59 * t102;
+    g[63] = c_phi_h * t130 + s_phi_h * t131;
+    g[64] = -t129;
+    g[65] = s_theta_1 * t105 - (t24 * t98 + t55 * t103);
+    g[66] = -(t44 * t98 + t56 * t103 + t25 * t105);
+    g[67] = -(t47 * t98 + t59 * t103 + t27 * t105);
+    g[68] = d6;
+    g[69] = t24 * t100 + t55 * t104 - s_theta_1 * t106;
+    g[70] = t44 * t100 + t56 * t104 + t25 * t106;
+    g[71] = t47 * t100 + t59 * t104 + t27 * t106;
+    g[72] = m_h;
+    g[73] = 0.0;
+    g[74] = 0.0;
+    g[75] = m_h;
+    g[76] = 0.0;
+    g[77] = m_h;
+    let t132 = t70 + nx * t24 + nz * t47;
+    let t133 = t68 + nx * t55;
+    let t134 = t133 + nz * t59;
+    let t135 = t1 * t132 + t50 * t134;
+    let t136 = t73 - nx * s_theta_1 + nz * t27;
+    let t137 = s_theta_h * t136;
+    let t138 = t135 - t137;
+    v[0] = t138;
+    let t139 = t51 * t134;
+    let t140 = t6 * t136;
+    let t141 = t17 * t132 + t139 + t140;
+    v[1] = t141;
+    let t142 = t22 * t132 + t54 * t134 + t3 * t136;
+    v[2] = t142;
+    let t143 = t24 * t1 + t55 * t50 + s_theta_1 * s_theta_h;
+    v[3] = t143;
+    let t144 = t44 * t1 + t56 * t50 - t25 * s_theta_h;
+    v[4] = t144;
+    let t145 = t47 * t1 + t59 * t50 - t27 * s_theta_h;
+    v[5] = t145;
+    let t146 = t47 * t17 + t59 * t51 + t27 * t6;
+    v[6] = t146;
+    let t147 = t47 * t22 + t59 * t54 + t27 * t3;
+    v[7] = t147;
+    let t148 = t108 + nx * nx;
+    let t149 = nz * nz + t148;
+    let t150 = t149.sqrt();
+    value[0] = t150;
+    let t151 = t148.sqrt();
+    value[1] = t151.atan2(-nz);
+    value[2] = ny.atan2(nx);
+    let t152 = t138 * t138 + t141 * t141;
+    let t153 = t152.sqrt();
+    value[3] = t153.atan2(-t142);
+    value[4] = (-t141).atan2(t137 - t135);
+    let t154 = t144.atan2(t143);
+    value[5] = t154;
+    value[6] = t154;
+    let t155 = ny * n0_0 - nx * n0_1;
+    let t156 = nz * n0_1 - ny * n0_2;
+    let t157 = nx * n0_2 - nz * n0_0;
+    let t158 = t155 * t155 + (t156 * t156 + t157 * t157);
+    let t159 = t158.sqrt();
+    let t160 = nx * n0_0 + ny * n0_1 + nz * n0_2;
+    value[7] = t159.atan2(t160);
+    let t161 = t141 * u0_0 - t138 * u0_1;
+    let t162 = t142 * u0_1 - t141 * u0_2;
+    let t163 = t138 * u0_2 - t142 * u0_0;
+    let t164 = t161 * t161 + (t162 * t162 + t163 * t163);
+    let t165 = t164.sqrt();
+    let t166 = t138 * u0_0 + t141 * u0_1 + t142 * u0_2;
+    value[8] = t165.atan2(t166);
+    grad[0] = 0.0;
+    grad[1] = 0.0;
+    grad[2] = 0.0;
+    grad[3] = 0.0;
+    grad[4] = 0.0;
+    grad[5] = 0.0;
+    grad[6] = nx / t150;
+    grad[7] = ny / t150;
+    grad[8] = nz / t150;
+    grad[9] = 0.0;
+    grad[10] = 0.0;
+    grad[11] = 0.0;
+    grad[12] = 0.0;
+    grad[13] = 0.0;
+    grad[14] = 0.0;
+    grad[15] = -(nz * (nx / t151) / t149);
+    grad[16] = -(nz * (ny / t151) / t149);
+    grad[17] = t151 / t149;
+    grad[18] = 0.0;
+    grad[19] = 0.0;
+    grad[20] = 0.0;
+    grad[21] = 0.0;
+    grad[22] = 0.0;
+    grad[23] = 0.0;
+    grad[24] = -(ny / t148);
+    grad[25] = nx / t148;
+    grad[26] = 0.0;
+    let t167 = nz * (t58 - t57) - t133;
+    let t168 = t54 * t132 + t22 * t167;
+    let t169 = t152 + t142 * t142;
+    let t170 = t153 / t169;
+    let t171 = t50 * t132;
+    let t172 = t171 + t1 * t167;
+    let t173 = t142 * (t138 / t153) / t169;
+    let t174 = t51 * t132;
+    let t175 = t174 + t17 * t167;
+    let t176 = t142 * (t141 / t153) / t169;
+    grad[27] = t168 * t170 - (t172 * t173 + t175 * t176);
+    let t177 = s_psi_1 * t25;
+    let t178 = s_psi_1 * s_theta_1;
+    let t179 = nz * (s_psi_1 * t27) + (ny * t177 - nx * t178);
+    let t180 = c_psi_1 * t25;
+    let t181 = c_psi_1 * s_theta_1;
+    let t182 = nz * (c_psi_1 * t27) + (ny * t180 - nx * t181);
+    let t183 = nz * t36 + (nx * c_theta_1 + ny * t39);
+    let t184 = t54 * t179 + t22 * t182 - t3 * t183;
+    let t185 = s_theta_h * t183 + (t50 * t179 + t1 * t182);
+    let t186 = t51 * t179 + t17 * t182 - t6 * t183;
+    grad[28] = t184 * t170 - (t185 * t173 + t186 * t176);
+    let t187 = t121 - nz * t25;
+    let t188 = ny * t59 - nz * t56;
+    let t189 = nz * (t43 - t42) + ny * t47;
+    let t190 = t3 * t187 + (t54 * t188 + t22 * t189);
+    let t191 = t50 * t188 + t1 * t189 - s_theta_h * t187;
+    let t192 = t6 * t187 + (t51 * t188 + t17 * t189);
+    grad[29] = t190 * t170 - (t191 * t173 + t192 * t176);
+    let t193 = t22 * t134 + t132 * (t53 - t52);
+    let t194 = t1 * t134 - t171;
+    let t195 = t17 * t134 - t174;
+    grad[30] = t193 * t170 - (t194 * t173 + t195 * t176);
+    let t196 = s_psi_h * s_theta_h;
+    let t197 = c_psi_h * s_theta_h;
+    let t198 = c_theta_h * t136 + (t134 * t196 + t132 * t197);
+    let t199 = t134 * (s_psi_h * t6) + t132 * (c_psi_h * t6) - t10 * t136;
+    let t200 = t134 * (s_psi_h * t3) + t132 * (c_psi_h * t3) - t18 * t136;
+    grad[31] = t198 * t173 - t199 * t176 + t200 * t170;
+    let t201 = t132 * (t16 - t15) - t139 - t140;
+    grad[32] = t201 * t170 - t142 * t176;
+    let t202 = t55 * t54 + t24 * t22 - s_theta_1 * t3;
+    let t203 = t55 * t51 + t24 * t17 - s_theta_1 * t6;
+    grad[33] = t202 * t170 - (t143 * t173 + t203 * t176);
+    let t204 = t25 * t3 + (t56 * t54 + t44 * t22);
+    let t205 = t25 * t6 + (t56 * t51 + t44 * t17);
+    grad[34] = t204 * t170 - (t144 * t173 + t205 * t176);
+    grad[35] = t147 * t170 - (t145 * t173 + t146 * t176);
+    let t206 = t138 / t152;
+    let t207 = t141 / t152;
+    grad[36] = t175 * t206 - t172 * t207;
+    grad[37] = t186 * t206 - t185 * t207;
+    grad[38] = t192 * t206 - t191 * t207;
+    grad[39] = t195 * t206 - t194 * t207;
+    grad[40] = t198 * t207 + t199 * t206;
+    grad[41] = t142 * t206;
+    grad[42] = t203 * t206 - t143 * t207;
+    grad[43] = t205 * t206 - t144 * t207;
+    grad[44] = t146 * t206 - t145 * t207;
+    let t208 = t44 * t50;
+    let t209 = t56 * t1;
+    let t210 = t143 * t143 + t144 * t144;
+    let t211 = t143 / t210;
+    let t212 = t24 * t50;
+    let t213 = t55 * t1;
+    let t214 = t144 / t210;
+    let t215 = (t208 - t209) * t211 - (t212 - t213) * t214;
+    grad[45] = t215;
+    let t216 = (t39 * s_theta_h + (t50 * t177 + t1 * t180)) * t211
+        - (c_theta_1 * s_theta_h - (t50 * t178 + t1 * t181)) * t214;
+    grad[46] = t216;
+    let t217 = t145 * t211;
+    grad[47] = t217;
+    let t218 = (t209 - t208) * t211 - (t213 - t212) * t214;
+    grad[48] = t218;
+    let t219 = (s_theta_1 * c_theta_h - (t55 * t196 + t24 * t197)) * t214
+        + (t25 * c_theta_h + (t56 * t196 + t44 * t197)) * t211;
+    let t220 = -t219;
+    grad[49] = t220;
+    grad[50] = 0.0;
+    grad[51] = 0.0;
+    grad[52] = 0.0;
+    grad[53] = 0.0;
+    grad[54] = t215;
+    grad[55] = t216;
+    grad[56] = t217;
+    grad[57] = t218;
+    grad[58] = t220;
+    grad[59] = 0.0;
+    grad[60] = 0.0;
+    grad[61] = 0.0;
+    grad[62] = 0.0;
+    grad[63] = 0.0;
+    grad[64] = 0.0;
+    grad[65] = 0.0;
+    grad[66] = 0.0;
+    grad[67] = 0.0;
+    grad[68] = 0.0;
+    let t221 = t158 + t160 * t160;
+    grad[69] = (0.5 * (t160 * ((2.0 * (n0_2 * t157) + -2.0 * (n0_1 * t155)) / t159))
+        - n0_0 * t159) / t221;
+    grad[70] = (0.5 * (t160 * ((-2.0 * (n0_2 * t156) + 2.0 * (n0_0 * t155)) / t159))
+        - n0_1 * t159) / t221;
+    grad[71] = (0.5 * (t160 * ((-2.0 * (n0_0 * t157) + 2.0 * (n0_1 * t156)) / t159))
+        - n0_2 * t159) / t221;
+    let t222 = t164 + t166 * t166;
+    let t223 = (0.5 * (t166 * ((2.0 * (u0_2 * t163) + -2.0 * (u0_1 * t161)) / t165))
+        - u0_0 * t165) / t222;
+    let t224 = (0.5 * (t166 * ((-2.0 * (u0_2 * t162) + 2.0 * (u0_0 * t161)) / t165))
+        - u0_1 * t165) / t222;
+    let t225 = (0.5 * (t166 * ((-2.0 * (u0_0 * t163) + 2.0 * (u0_1 * t162)) / t165))
+        - u0_2 * t165) / t222;
+    grad[72] = t172 * t223 + t175 * t224 + t168 * t225;
+    grad[73] = t185 * t223 + t186 * t224 + t184 * t225;
+    grad[74] = t191 * t223 + t192 * t224 + t190 * t225;
+    grad[75] = t194 * t223 + t195 * t224 + t193 * t225;
+    grad[76] = t199 * t224 - t198 * t223 + t200 * t225;
+    grad[77] = t142 * t224 + t201 * t225;
+    grad[78] = t143 * t223 + t203 * t224 + t202 * t225;
+    grad[79] = t144 * t223 + t205 * t224 + t204 * t225;
+    grad[80] = t145 * t223 + t146 * t224 + t147 * t225;
+    radius[0] = t149;
+    radius[1] = t148;
+    radius[2] = t148;
+    radius[3] = t152;
+    radius[4] = t152;
+    radius[5] = t210;
+    radius[6] = t210;
+    radius[7] = t158;
+    radius[8] = t164;
 }
 pub const MEASURE_VALUES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     add: 48,

@@ -70,6 +70,7 @@
 //! | `dynamics` | 34552 | 930 | 312 | 576 | 0 | 24 | 18 | 0 | 206 |
 //! | `joint_vectors` | 4112 | 492 | 180 | 288 | 0 | 6 | 18 | 0 | 129 |
 //! | `measures` | 127734 | 928 | 295 | 541 | 48 | 8 | 29 | 7 | 234 |
+//! | `dynamics_measures` | 162286 | 1781 | 595 | 1070 | 48 | 32 | 29 | 7 | 396 |
 //! | `measure_values` | 2788 | 256 | 75 | 142 | 0 | 3 | 29 | 7 | 73 |
 //! | `bodies` | 941 | 265 | 95 | 152 | 0 | 0 | 18 | 0 | 72 |
 //! | `accelerations` | 2716 | 528 | 197 | 313 | 0 | 0 | 18 | 0 | 127 |
@@ -228,6 +229,34 @@ impl crate::kernel::Kernel for Torso2 {
             fixed(p),
             fixed(d),
             fixed(r0),
+            fixed_mut(v),
+            fixed_mut(value),
+            fixed_mut(grad),
+            fixed_mut(radius),
+        );
+    }
+    fn dynamics_measures(
+        q: &[f64],
+        qd: &[f64],
+        p: &[f64],
+        d: &[f64],
+        r0: &[f64],
+        g: &mut [f64],
+        f: &mut [f64],
+        v: &mut [f64],
+        value: &mut [f64],
+        grad: &mut [f64],
+        radius: &mut [f64],
+    ) {
+        use crate::kernel::{fixed, fixed_mut};
+        dynamics_measures(
+            fixed(q),
+            fixed(qd),
+            fixed(p),
+            fixed(d),
+            fixed(r0),
+            fixed_mut(g),
+            fixed_mut(f),
             fixed_mut(v),
             fixed_mut(value),
             fixed_mut(grad),
@@ -1530,6 +1559,816 @@ pub fn measures(
     radius[11] = t201;
     radius[12] = t90;
     radius[13] = t96;
+}
+pub const DYNAMICS_MEASURES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
+    add: 595,
+    mul: 1070,
+    div: 48,
+    neg: 32,
+    trig: 29,
+    sqrt: 7,
+};
+/// `dynamics` and `measures` in one pass over q (they share the sines, cosines and
+/// rotation entries): what the runtime's right-hand side evaluates.
+///
+/// # Operation counts
+///
+/// | | add | mul | div | neg | trig | sqrt | total |
+/// |---|---|---|---|---|---|---|---|
+/// | before CSE | 26800 | 66135 | 246 | 34 | 68923 | 148 | 162286 |
+/// | after CSE | 595 | 1070 | 48 | 32 | 29 | 7 | 1781 |
+///
+/// 396 `let` statements.
+pub fn dynamics_measures(
+    q: &[f64; 15],
+    qd: &[f64; 15],
+    p: &[f64; 19],
+    d: &[f64; 20],
+    r0: &[f64; 9],
+    g: &mut [f64; 120],
+    f: &mut [f64; 15],
+    v: &mut [f64; 14],
+    value: &mut [f64; 14],
+    grad: &mut [f64; 111],
+    radius: &mut [f64; 14],
+) {
+    let psi_1 = q[3];
+    let theta_1 = q[4];
+    let phi_1 = q[5];
+    let psi_2 = q[6];
+    let theta_2 = q[7];
+    let phi_2 = q[8];
+    let psi_h = q[9];
+    let theta_h = q[10];
+    let phi_h = q[11];
+    let nx = q[12];
+    let ny = q[13];
+    let nz = q[14];
+    let psi_1_dot = qd[3];
+    let theta_1_dot = qd[4];
+    let phi_1_dot = qd[5];
+    let psi_2_dot = qd[6];
+    let theta_2_dot = qd[7];
+    let phi_2_dot = qd[8];
+    let psi_h_dot = qd[9];
+    let theta_h_dot = qd[10];
+    let phi_h_dot = qd[11];
+    let nx_dot = qd[12];
+    let ny_dot = qd[13];
+    let nz_dot = qd[14];
+    let ixx_1 = p[1];
+    let iyy_1 = p[2];
+    let izz_1 = p[3];
+    let l_1 = p[4];
+    let m_2 = p[5];
+    let ixx_2 = p[6];
+    let iyy_2 = p[7];
+    let izz_2 = p[8];
+    let l_2 = p[9];
+    let t_0 = p[10];
+    let t_1 = p[11];
+    let m_h = p[12];
+    let ixx_h = p[13];
+    let iyy_h = p[14];
+    let izz_h = p[15];
+    let r_h = p[16];
+    let d_h = p[17];
+    let g_2 = p[18];
+    let d0 = d[0];
+    let d1 = d[1];
+    let d2 = d[2];
+    let d3 = d[3];
+    let d4 = d[4];
+    let d5 = d[5];
+    let d6 = d[6];
+    let d7 = d[7];
+    let d8 = d[8];
+    let d9 = d[9];
+    let d10 = d[10];
+    let d11 = d[11];
+    let d12 = d[12];
+    let d13 = d[13];
+    let d14 = d[14];
+    let d15 = d[15];
+    let d16 = d[16];
+    let d17 = d[17];
+    let d18 = d[18];
+    let d19 = d[19];
+    let c0_1_0 = r0[0];
+    let c0_1_1 = r0[1];
+    let c0_1_2 = r0[2];
+    let n0_0 = r0[3];
+    let n0_1 = r0[4];
+    let n0_2 = r0[5];
+    let u0_0 = r0[6];
+    let u0_1 = r0[7];
+    let u0_2 = r0[8];
+    let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
+    let (s_theta_1, c_theta_1) = libm::sincos(theta_1);
+    let t1 = c_psi_1 * c_theta_1;
+    let t2 = phi_1_dot - psi_1_dot * s_theta_1;
+    let (s_phi_1, c_phi_1) = libm::sincos(phi_1);
+    let t3 = c_theta_1 * c_phi_1;
+    let t4 = psi_1_dot * t3 - theta_1_dot * s_phi_1;
+    let t5 = 0.5 * (l_1 * t4) - t_1 * t2;
+    let t6 = c_theta_1 * s_phi_1;
+    let t7 = psi_1_dot * t6 + theta_1_dot * c_phi_1;
+    let t8 = t2 * t2 + t7 * t7 + t4 * t4;
+    let t9 = psi_1_dot * phi_1_dot;
+    let t10 = s_theta_1 * s_phi_1;
+    let t11 = psi_1_dot * theta_1_dot;
+    let t12 = theta_1_dot * phi_1_dot;
+    let t13 = t3 * t9 - t10 * t11 - s_phi_1 * t12;
+    let t14 = t2 * t5 + t_1 * t8 + 0.5 * (l_1 * t13);
+    let t15 = c_psi_1 * t10;
+    let t16 = s_psi_1 * c_phi_1;
+    let t17 = t15 - t16;
+    let t18 = s_theta_1 * c_phi_1;
+    let t19 = c_phi_1 * t12 + (t6 * t9 + t18 * t11);
+    let t20 = c_theta_1 * t11;
+    let t21 = t7 * t5 + (t_1 * t19 - -0.5 * (l_1 * t20));
+    let t22 = c_psi_1 * t18 + s_psi_1 * s_phi_1;
+    let t23 = t4 * t5 - 0.5 * (l_1 * t8) + t_1 * t13;
+    let (s_psi_2, c_psi_2) = libm::sincos(psi_2);
+    let (s_theta_2, c_theta_2) = libm::sincos(theta_2);
+    let t24 = c_psi_2 * c_theta_2;
+    let t25 = phi_2_dot - psi_2_dot * s_theta_2;
+    let (s_phi_2, c_phi_2) = libm::sincos(phi_2);
+    let t26 = c_theta_2 * c_phi_2;
+    let t27 = psi_2_dot * t26 - theta_2_dot * s_phi_2;
+    let t28 = t_1 * t25 + 0.5 * (l_2 * t27);
+    let t29 = c_theta_2 * s_phi_2;
+    let t30 = psi_2_dot * t29 + theta_2_dot * c_phi_2;
+    let t31 = t25 * t25 + t30 * t30 + t27 * t27;
+    let t32 = psi_2_dot * phi_2_dot;
+    let t33 = s_theta_2 * s_phi_2;
+    let t34 = psi_2_dot * theta_2_dot;
+    let t35 = theta_2_dot * phi_2_dot;
+    let t36 = t26 * t32 - t33 * t34 - s_phi_2 * t35;
+    let t37 = t25 * t28 - t_1 * t31 + 0.5 * (l_2 * t36);
+    let t38 = c_psi_2 * t33;
+    let t39 = s_psi_2 * c_phi_2;
+    let t40 = t38 - t39;
+    let t41 = s_theta_2 * c_phi_2;
+    let t42 = c_phi_2 * t35 + (t29 * t32 + t41 * t34);
+    let t43 = c_theta_2 * t34;
+    let t44 = t30 * t28 - (t_1 * t42 + -0.5 * (l_2 * t43));
+    let t45 = c_psi_2 * t41 + s_psi_2 * s_phi_2;
+    let t46 = t27 * t28 - 0.5 * (l_2 * t31) - t_1 * t36;
+    let t47 = m_2
+        * (t1 * t14 + t17 * t21 + t22 * t23 + (t24 * t37 + t40 * t44 + t45 * t46));
+    let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
+    let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
+    let t48 = c_psi_h * c_theta_h;
+    let t49 = phi_h_dot - psi_h_dot * s_theta_h;
+    let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
+    let t50 = c_theta_h * c_phi_h;
+    let t51 = psi_h_dot * t50 - theta_h_dot * s_phi_h;
+    let t52 = d_h * t49 - r_h * t51;
+    let t53 = c_theta_h * s_phi_h;
+    let t54 = psi_h_dot * t53 + theta_h_dot * c_phi_h;
+    let t55 = t49 * t49 + t54 * t54 + t51 * t51;
+    let t56 = psi_h_dot * phi_h_dot;
+    let t57 = s_theta_h * s_phi_h;
+    let t58 = psi_h_dot * theta_h_dot;
+    let t59 = theta_h_dot * phi_h_dot;
+    let t60 = t50 * t56 - t57 * t58 - s_phi_h * t59;
+    let t61 = t49 * t52 - d_h * t55 - r_h * t60;
+    let t62 = c_psi_h * t57;
+    let t63 = s_psi_h * c_phi_h;
+    let t64 = t62 - t63;
+    let t65 = s_theta_h * c_phi_h;
+    let t66 = c_phi_h * t59 + (t53 * t56 + t65 * t58);
+    let t67 = c_theta_h * t58;
+    let t68 = t54 * t52 - (d_h * t66 + r_h * t67);
+    let t69 = c_psi_h * t65 + s_psi_h * s_phi_h;
+    let t70 = t51 * t52 + r_h * t55 - d_h * t60;
+    let t71 = nx - t_0;
+    let t72 = nz + d0;
+    let t73 = t2 * t71 + ny * t7 + t4 * t72;
+    let t74 = 2.0 * (nz_dot * t7 - ny_dot * t4)
+        + (t2 * t73 - t8 * t71 + (ny * t19 + t13 * t72));
+    let t75 = 2.0 * (nx_dot * t4 - nz_dot * t2)
+        + (t7 * t73 - ny * t8 + (t20 * t72 - t19 * t71));
+    let t76 = 2.0 * (ny_dot * t2 - nx_dot * t7)
+        + (t4 * t73 - t8 * t72 - (ny * t20 + t13 * t71));
+    let t77 = m_h
+        * (t48 * t61 + t64 * t68 + t69 * t70 + (t1 * t74 + t17 * t75 + t22 * t76));
+    f[0] = -(t47 + t77);
+    let t78 = s_psi_1 * c_theta_1;
+    let t79 = s_psi_1 * t10 + c_psi_1 * c_phi_1;
+    let t80 = s_psi_1 * t18;
+    let t81 = c_psi_1 * s_phi_1;
+    let t82 = t80 - t81;
+    let t83 = s_psi_2 * c_theta_2;
+    let t84 = s_psi_2 * t33 + c_psi_2 * c_phi_2;
+    let t85 = s_psi_2 * t41;
+    let t86 = c_psi_2 * s_phi_2;
+    let t87 = t85 - t86;
+    let t88 = m_2
+        * (t78 * t14 + t79 * t21 + t82 * t23 + (t83 * t37 + t84 * t44 + t87 * t46));
+    let t89 = s_psi_h * c_theta_h;
+    let t90 = s_psi_h * t57 + c_psi_h * c_phi_h;
+    let t91 = s_psi_h * t65;
+    let t92 = c_psi_h * s_phi_h;
+    let t93 = t91 - t92;
+    let t94 = m_h
+        * (t89 * t61 + t90 * t68 + t93 * t70 + (t78 * t74 + t79 * t75 + t82 * t76));
+    f[1] = -(t88 + t94);
+    let t95 = m_h
+        * (g_2
+            - (t53 * t68 - s_theta_h * t61 + t50 * t70
+                + (t6 * t75 - s_theta_1 * t74 + t3 * t76)));
+    let t96 = m_2
+        * (g_2
+            - (t6 * t21 - s_theta_1 * t14 + t3 * t23
+                + (t29 * t44 - s_theta_2 * t37 + t26 * t46)));
+    f[2] = t95 + (t96 + d1);
+    let t97 = iyy_1 * t7;
+    let t98 = ixx_1 * t2;
+    let t99 = izz_1 * t19 - (t2 * t97 - t7 * t98);
+    let t100 = izz_1 * t4;
+    let t101 = ixx_1 * t20 - (t7 * t100 - t4 * t97);
+    let t102 = iyy_1 * t13 + (t4 * t98 - t2 * t100);
+    let t103 = 0.5 * (l_1 * t82);
+    let t104 = t_1 * t78;
+    let t105 = t103 - t104;
+    let t106 = 0.5 * (l_1 * t22) - t_1 * t1;
+    let t107 = ny * t79;
+    let t108 = t78 * t71 + t107 + t82 * t72;
+    let t109 = ny * t17;
+    let t110 = t1 * t71 + t109 + t22 * t72;
+    let t111 = t105 * t47 - t106 * t88 + (t108 * t77 - t110 * t94);
+    f[3] = t3 * t99 - (s_theta_1 * t101 + t6 * t102) + t111;
+    let t112 = t_1 * s_theta_1 + 0.5 * (l_1 * t3);
+    let t113 = ny * t6;
+    let t114 = t113 - s_theta_1 * t71 + t3 * t72;
+    let t115 = t105 * t96 + t112 * t88 + (t108 * t95 + t114 * t94);
+    let t116 = t112 * t47 + t106 * t96 + (t114 * t77 + t110 * t95);
+    f[4] = -(c_phi_1 * t102 + s_phi_1 * t99 + (s_psi_1 * t115 + c_psi_1 * t116));
+    f[5] = t101 + (t1 * t115 - t78 * t116 - s_theta_1 * t111);
+    let t117 = t_1 * t83 + 0.5 * (l_2 * t87);
+    let t118 = t_1 * t24 + 0.5 * (l_2 * t45);
+    let t119 = t117 * t47 - t118 * t88;
+    let t120 = iyy_2 * t30;
+    let t121 = ixx_2 * t25;
+    let t122 = izz_2 * t42 - (t25 * t120 - t30 * t121);
+    let t123 = izz_2 * t27;
+    let t124 = ixx_2 * t43 - (t30 * t123 - t27 * t120);
+    let t125 = iyy_2 * t36 + (t27 * t121 - t25 * t123);
+    f[6] = t119 + (t26 * t122 - (s_theta_2 * t124 + t29 * t125));
+    let t126 = 0.5 * (l_2 * t26) - t_1 * s_theta_2;
+    let t127 = t117 * t96 + t126 * t88;
+    let t128 = t126 * t47 + t118 * t96;
+    f[7] = -(s_psi_2 * t127 + c_psi_2 * t128 + (c_phi_2 * t125 + s_phi_2 * t122));
+    f[8] = t124 + (t24 * t127 - t83 * t128 - s_theta_2 * t119);
+    let t129 = iyy_h * t54;
+    let t130 = ixx_h * t49;
+    let t131 = izz_h * t66 - (t49 * t129 - t54 * t130);
+    let t132 = izz_h * t51;
+    let t133 = ixx_h * t67 - (t54 * t132 - t51 * t129);
+    let t134 = iyy_h * t60 + (t51 * t130 - t49 * t132);
+    let t135 = d_h * t89 - r_h * t93;
+    let t136 = d_h * t48 - r_h * t69;
+    let t137 = t135 * t77 - t136 * t94;
+    f[9] = t50 * t131 - (s_theta_h * t133 + t53 * t134) + t137;
+    let t138 = d_h * s_theta_h + r_h * t50;
+    let t139 = t138 * t77 - t136 * t95;
+    let t140 = t135 * t95 - t138 * t94;
+    f[10] = c_psi_h * t139 - s_psi_h * t140 - (c_phi_h * t134 + s_phi_h * t131);
+    f[11] = t133 + (t48 * t140 + t89 * t139 - s_theta_h * t137);
+    f[12] = -(t1 * t77 + t78 * t94 + s_theta_1 * t95);
+    f[13] = t6 * t95 - (t17 * t77 + t79 * t94);
+    f[14] = t3 * t95 - (t22 * t77 + t82 * t94);
+    g[0] = d2;
+    g[1] = 0.0;
+    g[2] = 0.0;
+    let t141 = ny * m_h;
+    let t142 = m_h * t71 - d3;
+    let t143 = m_h * t72;
+    let t144 = d4 + t143;
+    let t145 = t79 * t141 + t78 * t142 + t82 * t144;
+    g[3] = -t145;
+    let t146 = t6 * t141 - s_theta_1 * t142 + t3 * t144;
+    g[4] = c_psi_1 * t146;
+    g[5] = t78 * t146 + s_theta_1 * t145;
+    let t147 = t83 * d3 + 0.5 * (t87 * d9);
+    g[6] = -t147;
+    let t148 = 0.5 * (t26 * d9) - s_theta_2 * d3;
+    let t149 = c_psi_2 * t148;
+    g[7] = t149;
+    let t150 = t83 * t148 + s_theta_2 * t147;
+    g[8] = t150;
+    let t151 = t93 * d15;
+    let t152 = t89 * d14;
+    let t153 = t151 - t152;
+    g[9] = t153;
+    let t154 = s_theta_h * d14 + t50 * d15;
+    let t155 = c_psi_h * t154;
+    g[10] = -t155;
+    let t156 = t152 - t151;
+    let t157 = s_theta_h * t156 - t89 * t154;
+    g[11] = t157;
+    g[12] = m_h * t1;
+    g[13] = m_h * t17;
+    g[14] = m_h * t22;
+    g[15] = d2;
+    g[16] = 0.0;
+    let t158 = t17 * t141 + t1 * t142 + t22 * t144;
+    g[17] = t158;
+    g[18] = s_psi_1 * t146;
+    g[19] = -(s_theta_1 * t158 + t1 * t146);
+    let t159 = t24 * d3 + 0.5 * (t45 * d9);
+    g[20] = t159;
+    let t160 = s_psi_2 * t148;
+    g[21] = t160;
+    let t161 = s_theta_2 * t159 + t24 * t148;
+    g[22] = -t161;
+    let t162 = t48 * d14 - t69 * d15;
+    g[23] = t162;
+    let t163 = s_psi_h * t154;
+    g[24] = -t163;
+    let t164 = t48 * t154 - s_theta_h * t162;
+    g[25] = t164;
+    g[26] = m_h * t78;
+    g[27] = m_h * t79;
+    g[28] = m_h * t82;
+    g[29] = d2;
+    g[30] = 0.0;
+    g[31] = -(s_psi_1 * t145 + c_psi_1 * t158);
+    g[32] = t1 * t145 - t78 * t158;
+    g[33] = 0.0;
+    let t165 = s_psi_2 * t147 + c_psi_2 * t159;
+    g[34] = -t165;
+    let t166 = t24 * t147 - t83 * t159;
+    g[35] = t166;
+    g[36] = 0.0;
+    let t167 = s_psi_h * t156 + c_psi_h * t162;
+    g[37] = -t167;
+    let t168 = t48 * t156 - t89 * t162;
+    g[38] = t168;
+    g[39] = -(m_h * s_theta_1);
+    g[40] = m_h * t6;
+    g[41] = m_h * t3;
+    let t169 = m_h * (ny * t71);
+    let t170 = t71 * t71;
+    let t171 = t72 * t72;
+    let t172 = d7 + m_h * (t170 + t171);
+    let t173 = m_h * (ny * t72);
+    let t174 = d5 - m_h * (t71 * t72);
+    let t175 = ny * ny;
+    let t176 = d6 + m_h * (t175 + t171);
+    let t177 = t3 * t174 - (t6 * t169 + s_theta_1 * t176);
+    let t178 = m_h * (t170 + t175) + d8;
+    let t179 = t6 * (s_theta_1 * t169 + t6 * t172 - t3 * t173) - s_theta_1 * t177
+        + t3 * (t3 * t178 - (s_theta_1 * t174 + t6 * t173));
+    g[42] = t179;
+    let t180 = c_phi_1 * t169 + s_phi_1 * t174;
+    let t181 = c_phi_1 * t172 + s_phi_1 * t173;
+    let t182 = c_phi_1 * t173 + s_phi_1 * t178;
+    g[43] = s_theta_1 * t180 + t6 * t181 - t3 * t182;
+    g[44] = t177;
+    let t183 = t104 - t103;
+    g[45] = t106 * t159 - t183 * t147;
+    g[46] = t183 * t149 + t106 * t160;
+    g[47] = t183 * t150 - t106 * t161;
+    g[48] = t110 * t162 - t108 * t153;
+    g[49] = t108 * t155 - t110 * t163;
+    g[50] = t110 * t164 - t108 * t157;
+    let t184 = ny * t3;
+    g[51] = m_h * (t6 * t72 - t184);
+    g[52] = m_h * (t3 * t71 + s_theta_1 * t72);
+    g[53] = -(m_h * (ny * s_theta_1 + t6 * t71));
+    g[54] = c_phi_1 * t181 + s_phi_1 * t182;
+    g[55] = -t180;
+    let t185 = s_psi_1 * t112;
+    let t186 = c_psi_1 * t112;
+    g[56] = t185 * t159 - t186 * t147;
+    let t187 = s_psi_1 * t105 + c_psi_1 * t106;
+    g[57] = t186 * t149 + t185 * t160 + t187 * t165;
+    g[58] = t186 * t150 - t185 * t161 - t187 * t166;
+    let t188 = c_psi_1 * t114;
+    let t189 = s_psi_1 * t114;
+    g[59] = t153 * t188 + t162 * t189;
+    let t190 = s_psi_1 * t108 + c_psi_1 * t110;
+    g[60] = t167 * t190 - (t155 * t188 + t163 * t189);
+    g[61] = t157 * t188 + t164 * t189 - t168 * t190;
+    g[62] = m_h * (ny * s_phi_1 + c_phi_1 * t72);
+    g[63] = -(m_h * (s_phi_1 * t71));
+    g[64] = -(m_h * (c_phi_1 * t71));
+    g[65] = t176;
+    let t191 = t78 * t112 + s_theta_1 * t105;
+    let t192 = s_theta_1 * t106 + t1 * t112;
+    g[66] = -(t191 * t147 + t192 * t159);
+    let t193 = t1 * t105 - t78 * t106;
+    g[67] = t191 * t149 - t192 * t160 - t193 * t165;
+    g[68] = t191 * t150 + t192 * t161 + t193 * t166;
+    let t194 = t78 * t114 + s_theta_1 * t108;
+    let t195 = s_theta_1 * t110 + t1 * t114;
+    g[69] = t153 * t194 - t162 * t195;
+    let t196 = t1 * t108 - t78 * t110;
+    g[70] = t163 * t195 - t155 * t194 - t167 * t196;
+    g[71] = t157 * t194 - t164 * t195 + t168 * t196;
+    g[72] = 0.0;
+    g[73] = -t143;
+    g[74] = t141;
+    let t197 = -0.5 * (t26 * d10) - s_theta_2 * d11;
+    g[75] = t29 * (t29 * d12) - s_theta_2 * t197
+        + t26 * (0.5 * (s_theta_2 * d10) + t26 * d13);
+    let t198 = s_phi_2 * d10;
+    let t199 = c_phi_2 * d12;
+    let t200 = s_phi_2 * d13;
+    g[76] = -0.5 * (s_theta_2 * t198) + t29 * t199 - t26 * t200;
+    g[77] = t197;
+    g[78] = 0.0;
+    g[79] = 0.0;
+    g[80] = 0.0;
+    g[81] = 0.0;
+    g[82] = 0.0;
+    g[83] = 0.0;
+    g[84] = c_phi_2 * t199 + s_phi_2 * t200;
+    g[85] = 0.5 * t198;
+    g[86] = 0.0;
+    g[87] = 0.0;
+    g[88] = 0.0;
+    g[89] = 0.0;
+    g[90] = 0.0;
+    g[91] = 0.0;
+    g[92] = d11;
+    g[93] = 0.0;
+    g[94] = 0.0;
+    g[95] = 0.0;
+    g[96] = 0.0;
+    g[97] = 0.0;
+    g[98] = 0.0;
+    let t201 = t50 * d16 - s_theta_h * d17;
+    g[99] = t53 * (t53 * d18) - s_theta_h * t201 + t50 * (t50 * d19 - s_theta_h * d16);
+    let t202 = s_phi_h * d16;
+    let t203 = c_phi_h * d18;
+    let t204 = s_phi_h * d19;
+    g[100] = s_theta_h * t202 + t53 * t203 - t50 * t204;
+    g[101] = t201;
+    g[102] = t1 * t153 + t78 * t162;
+    g[103] = t17 * t153 + t79 * t162;
+    g[104] = t22 * t153 + t82 * t162;
+    g[105] = c_phi_h * t203 + s_phi_h * t204;
+    g[106] = -t202;
+    g[107] = s_theta_1 * t167 - (t1 * t155 + t78 * t163);
+    g[108] = -(t17 * t155 + t79 * t163 + t6 * t167);
+    g[109] = -(t22 * t155 + t82 * t163 + t3 * t167);
+    g[110] = d17;
+    g[111] = t1 * t157 + t78 * t164 - s_theta_1 * t168;
+    g[112] = t17 * t157 + t79 * t164 + t6 * t168;
+    g[113] = t22 * t157 + t82 * t164 + t3 * t168;
+    g[114] = m_h;
+    g[115] = 0.0;
+    g[116] = 0.0;
+    g[117] = m_h;
+    g[118] = 0.0;
+    g[119] = m_h;
+    let t205 = t1 * t24 + t78 * t83 + s_theta_1 * s_theta_2;
+    v[0] = t205;
+    let t206 = t79 * t83;
+    let t207 = t6 * s_theta_2;
+    let t208 = t17 * t24 + t206 - t207;
+    v[1] = t208;
+    let t209 = t1 * t40 + t78 * t84 - s_theta_1 * t29;
+    v[2] = t209;
+    let t210 = t22 * t24 + t82 * t83 - t3 * s_theta_2;
+    v[3] = t210;
+    let t211 = t82 * t84;
+    let t212 = t3 * t29;
+    let t213 = t22 * t40 + t211 + t212;
+    v[4] = t213;
+    let t214 = t22 * t45 + t82 * t87 + t3 * t26;
+    v[5] = t214;
+    let t215 = t109 + nx * t1 + nz * t22;
+    let t216 = t107 + nx * t78;
+    let t217 = t216 + nz * t82;
+    let t218 = t48 * t215 + t89 * t217;
+    let t219 = t113 - nx * s_theta_1 + nz * t3;
+    let t220 = s_theta_h * t219;
+    let t221 = t218 - t220;
+    v[6] = t221;
+    let t222 = t90 * t217;
+    let t223 = t53 * t219;
+    let t224 = t64 * t215 + t222 + t223;
+    v[7] = t224;
+    let t225 = t69 * t215 + t93 * t217 + t50 * t219;
+    v[8] = t225;
+    let t226 = t1 * t48 + t78 * t89 + s_theta_1 * s_theta_h;
+    v[9] = t226;
+    let t227 = t17 * t48 + t79 * t89 - t6 * s_theta_h;
+    v[10] = t227;
+    let t228 = t22 * t48 + t82 * t89 - t3 * s_theta_h;
+    v[11] = t228;
+    let t229 = t22 * t64 + t82 * t90 + t3 * t53;
+    v[12] = t229;
+    let t230 = t22 * t69 + t82 * t93 + t3 * t50;
+    v[13] = t230;
+    let t231 = t210 * t210 + t213 * t213;
+    let t232 = t231.sqrt();
+    value[0] = t232.atan2(t214);
+    let t233 = t_1 * t209 - 0.5 * (l_1 * t213);
+    let t234 = t_1 * (t205 - 1.0) - 0.5 * (l_1 * t210);
+    value[1] = t233.atan2(t234);
+    let t235 = t208.atan2(t205);
+    value[2] = t235;
+    value[3] = t235;
+    let t236 = t213 * c0_1_0 - t210 * c0_1_1;
+    let t237 = t214 * c0_1_1 - t213 * c0_1_2;
+    let t238 = t210 * c0_1_2 - t214 * c0_1_0;
+    let t239 = t236 * t236 + (t237 * t237 + t238 * t238);
+    let t240 = t239.sqrt();
+    let t241 = t210 * c0_1_0 + t213 * c0_1_1 + t214 * c0_1_2;
+    value[4] = t240.atan2(t241);
+    let t242 = t175 + nx * nx;
+    let t243 = nz * nz + t242;
+    let t244 = t243.sqrt();
+    value[5] = t244;
+    let t245 = t242.sqrt();
+    value[6] = t245.atan2(-nz);
+    value[7] = ny.atan2(nx);
+    let t246 = t221 * t221 + t224 * t224;
+    let t247 = t246.sqrt();
+    value[8] = t247.atan2(-t225);
+    value[9] = (-t224).atan2(t220 - t218);
+    let t248 = t227.atan2(t226);
+    value[10] = t248;
+    value[11] = t248;
+    let t249 = ny * n0_0 - nx * n0_1;
+    let t250 = nz * n0_1 - ny * n0_2;
+    let t251 = nx * n0_2 - nz * n0_0;
+    let t252 = t249 * t249 + (t250 * t250 + t251 * t251);
+    let t253 = t252.sqrt();
+    let t254 = nx * n0_0 + ny * n0_1 + nz * n0_2;
+    value[12] = t253.atan2(t254);
+    let t255 = t224 * u0_0 - t221 * u0_1;
+    let t256 = t225 * u0_1 - t224 * u0_2;
+    let t257 = t221 * u0_2 - t225 * u0_0;
+    let t258 = t255 * t255 + (t256 * t256 + t257 * t257);
+    let t259 = t258.sqrt();
+    let t260 = t221 * u0_0 + t224 * u0_1 + t225 * u0_2;
+    value[13] = t259.atan2(t260);
+    let t261 = t22 * t83;
+    let t262 = t81 - t80;
+    let t263 = t261 + t24 * t262;
+    let t264 = t231 + t214 * t214;
+    let t265 = t214 * (t210 / t232) / t264;
+    let t266 = t22 * t84;
+    let t267 = t266 + t40 * t262;
+    let t268 = t214 * (t213 / t232) / t264;
+    let t269 = t22 * t87 + t45 * t262;
+    let t270 = t232 / t264;
+    grad[0] = t263 * t265 + t267 * t268 - t269 * t270;
+    let t271 = s_psi_1 * t3;
+    let t272 = c_psi_1 * t3;
+    let t273 = t18 * s_theta_2 + (t83 * t271 + t24 * t272);
+    let t274 = t84 * t271 + t40 * t272 - t18 * t29;
+    let t275 = t87 * t271 + t45 * t272 - t18 * t26;
+    grad[1] = t273 * t265 + t274 * t268 - t275 * t270;
+    let t276 = t16 - t15;
+    let t277 = t207 + (t24 * t276 - t206);
+    let t278 = t40 * t276 - t79 * t84 - t6 * t29;
+    let t279 = t45 * t276 - t79 * t87 - t6 * t26;
+    grad[2] = t277 * t265 + t278 * t268 - t279 * t270;
+    let t280 = t82 * t24 - t261;
+    let t281 = t82 * t40 - t266;
+    let t282 = t82 * t45 + t22 * (t86 - t85);
+    grad[3] = t280 * t265 + t281 * t268 - t282 * t270;
+    let t283 = s_psi_2 * t29;
+    let t284 = c_psi_2 * t29;
+    let t285 = t82 * t283 + t22 * t284 - t3 * t33;
+    let t286 = s_psi_2 * s_theta_2;
+    let t287 = c_psi_2 * s_theta_2;
+    let t288 = t3 * c_theta_2 + (t82 * t286 + t22 * t287);
+    let t289 = t82 * (s_psi_2 * t26) + t22 * (c_psi_2 * t26) - t3 * t41;
+    grad[4] = t285 * t268 - t288 * t265 - t289 * t270;
+    let t290 = t22 * (t39 - t38) - t211 - t212;
+    grad[5] = t214 * t268 - t290 * t270;
+    let t291 = t1 * t84;
+    let t292 = t78 * t40;
+    let t293 = t234 * t234 + t233 * t233;
+    let t294 = t_1 * t234 / t293;
+    let t295 = t1 * t83;
+    let t296 = t78 * t24;
+    let t297 = t295 - t296;
+    let t298 = t_1 * t233 / t293;
+    let t299 = l_1 * t233 / t293;
+    let t300 = l_1 * t234 / t293;
+    grad[6] = (t291 - t292) * t294 - t297 * t298 + 0.5 * (t263 * t299)
+        + -0.5 * (t267 * t300);
+    let t301 = s_psi_1 * s_theta_1;
+    let t302 = c_psi_1 * s_theta_1;
+    let t303 = c_theta_1 * s_theta_2 - (t83 * t301 + t24 * t302);
+    let t304 = 0.5 * (t273 * t299)
+        - (t303 * t298 + (c_theta_1 * t29 + (t84 * t301 + t40 * t302)) * t294)
+        + -0.5 * (t274 * t300);
+    grad[7] = t304;
+    grad[8] = 0.5 * (t277 * t299) + -0.5 * (t278 * t300);
+    let t305 = t296 - t295;
+    grad[9] = (t292 - t291) * t294 - t305 * t298 + 0.5 * (t280 * t299)
+        + -0.5 * (t281 * t300);
+    let t306 = s_theta_1 * c_theta_2 - (t78 * t286 + t1 * t287);
+    let t307 = (s_theta_1 * t33 + (t78 * t283 + t1 * t284)) * t294 - t306 * t298
+        + -0.5 * (t288 * t299) + -0.5 * (t285 * t300);
+    grad[10] = t307;
+    grad[11] = (t78 * t87 + t1 * t45 - s_theta_1 * t26) * t294 + -0.5 * (t214 * t300);
+    let t308 = t17 * t83;
+    let t309 = t79 * t24;
+    let t310 = t205 * t205 + t208 * t208;
+    let t311 = t205 / t310;
+    let t312 = t208 / t310;
+    let t313 = (t308 - t309) * t311 - t297 * t312;
+    grad[12] = t313;
+    let t314 = s_psi_1 * t6;
+    let t315 = c_psi_1 * t6;
+    let t316 = (t10 * s_theta_2 + (t83 * t314 + t24 * t315)) * t311 - t303 * t312;
+    grad[13] = t316;
+    let t317 = t210 * t311;
+    grad[14] = t317;
+    let t318 = (t309 - t308) * t311 - t305 * t312;
+    grad[15] = t318;
+    let t319 = -(t306 * t312 + (t6 * c_theta_2 + (t79 * t286 + t17 * t287)) * t311);
+    grad[16] = t319;
+    grad[17] = 0.0;
+    grad[18] = t313;
+    grad[19] = t316;
+    grad[20] = t317;
+    grad[21] = t318;
+    grad[22] = t319;
+    grad[23] = 0.0;
+    let t320 = t239 + t241 * t241;
+    let t321 = (0.5 * (t241 * ((2.0 * (c0_1_2 * t238) + -2.0 * (c0_1_1 * t236)) / t240))
+        - c0_1_0 * t240) / t320;
+    let t322 = (0.5 * (t241 * ((-2.0 * (c0_1_2 * t237) + 2.0 * (c0_1_0 * t236)) / t240))
+        - c0_1_1 * t240) / t320;
+    let t323 = (0.5 * (t241 * ((-2.0 * (c0_1_0 * t238) + 2.0 * (c0_1_1 * t237)) / t240))
+        - c0_1_2 * t240) / t320;
+    grad[24] = t263 * t321 + t267 * t322 + t269 * t323;
+    grad[25] = t273 * t321 + t274 * t322 + t275 * t323;
+    grad[26] = t277 * t321 + t278 * t322 + t279 * t323;
+    grad[27] = t280 * t321 + t281 * t322 + t282 * t323;
+    grad[28] = t285 * t322 - t288 * t321 + t289 * t323;
+    grad[29] = t214 * t322 + t290 * t323;
+    grad[30] = 0.0;
+    grad[31] = 0.0;
+    grad[32] = 0.0;
+    grad[33] = 0.0;
+    grad[34] = 0.0;
+    grad[35] = 0.0;
+    grad[36] = nx / t244;
+    grad[37] = ny / t244;
+    grad[38] = nz / t244;
+    grad[39] = 0.0;
+    grad[40] = 0.0;
+    grad[41] = 0.0;
+    grad[42] = 0.0;
+    grad[43] = 0.0;
+    grad[44] = 0.0;
+    grad[45] = -(nz * (nx / t245) / t243);
+    grad[46] = -(nz * (ny / t245) / t243);
+    grad[47] = t245 / t243;
+    grad[48] = 0.0;
+    grad[49] = 0.0;
+    grad[50] = 0.0;
+    grad[51] = 0.0;
+    grad[52] = 0.0;
+    grad[53] = 0.0;
+    grad[54] = -(ny / t242);
+    grad[55] = nx / t242;
+    grad[56] = 0.0;
+    let t324 = nz * t262 - t216;
+    let t325 = t93 * t215 + t69 * t324;
+    let t326 = t246 + t225 * t225;
+    let t327 = t247 / t326;
+    let t328 = t89 * t215;
+    let t329 = t328 + t48 * t324;
+    let t330 = t225 * (t221 / t247) / t326;
+    let t331 = t90 * t215;
+    let t332 = t331 + t64 * t324;
+    let t333 = t225 * (t224 / t247) / t326;
+    grad[57] = t325 * t327 - (t329 * t330 + t332 * t333);
+    let t334 = nz * t271 + (ny * t314 - nx * t301);
+    let t335 = nz * t272 + (ny * t315 - nx * t302);
+    let t336 = nz * t18 + (nx * c_theta_1 + ny * t10);
+    let t337 = t93 * t334 + t69 * t335 - t50 * t336;
+    let t338 = s_theta_h * t336 + (t89 * t334 + t48 * t335);
+    let t339 = t90 * t334 + t64 * t335 - t53 * t336;
+    grad[58] = t337 * t327 - (t338 * t330 + t339 * t333);
+    let t340 = t184 - nz * t6;
+    let t341 = ny * t82 - nz * t79;
+    let t342 = nz * t276 + ny * t22;
+    let t343 = t50 * t340 + (t93 * t341 + t69 * t342);
+    let t344 = t89 * t341 + t48 * t342 - s_theta_h * t340;
+    let t345 = t53 * t340 + (t90 * t341 + t64 * t342);
+    grad[59] = t343 * t327 - (t344 * t330 + t345 * t333);
+    let t346 = t69 * t217 + t215 * (t92 - t91);
+    let t347 = t48 * t217 - t328;
+    let t348 = t64 * t217 - t331;
+    grad[60] = t346 * t327 - (t347 * t330 + t348 * t333);
+    let t349 = s_psi_h * s_theta_h;
+    let t350 = c_psi_h * s_theta_h;
+    let t351 = c_theta_h * t219 + (t217 * t349 + t215 * t350);
+    let t352 = t217 * (s_psi_h * t53) + t215 * (c_psi_h * t53) - t57 * t219;
+    let t353 = t217 * (s_psi_h * t50) + t215 * (c_psi_h * t50) - t65 * t219;
+    grad[61] = t351 * t330 - t352 * t333 + t353 * t327;
+    let t354 = t215 * (t63 - t62) - t222 - t223;
+    grad[62] = t354 * t327 - t225 * t333;
+    let t355 = t78 * t93 + t1 * t69 - s_theta_1 * t50;
+    let t356 = t78 * t90 + t1 * t64 - s_theta_1 * t53;
+    grad[63] = t355 * t327 - (t226 * t330 + t356 * t333);
+    let t357 = t6 * t50 + (t79 * t93 + t17 * t69);
+    let t358 = t6 * t53 + (t79 * t90 + t17 * t64);
+    grad[64] = t357 * t327 - (t227 * t330 + t358 * t333);
+    grad[65] = t230 * t327 - (t228 * t330 + t229 * t333);
+    let t359 = t221 / t246;
+    let t360 = t224 / t246;
+    grad[66] = t332 * t359 - t329 * t360;
+    grad[67] = t339 * t359 - t338 * t360;
+    grad[68] = t345 * t359 - t344 * t360;
+    grad[69] = t348 * t359 - t347 * t360;
+    grad[70] = t351 * t360 + t352 * t359;
+    grad[71] = t225 * t359;
+    grad[72] = t356 * t359 - t226 * t360;
+    grad[73] = t358 * t359 - t227 * t360;
+    grad[74] = t229 * t359 - t228 * t360;
+    let t361 = t17 * t89;
+    let t362 = t79 * t48;
+    let t363 = t226 * t226 + t227 * t227;
+    let t364 = t226 / t363;
+    let t365 = t1 * t89;
+    let t366 = t78 * t48;
+    let t367 = t227 / t363;
+    let t368 = (t361 - t362) * t364 - (t365 - t366) * t367;
+    grad[75] = t368;
+    let t369 = (t10 * s_theta_h + (t89 * t314 + t48 * t315)) * t364
+        - (c_theta_1 * s_theta_h - (t89 * t301 + t48 * t302)) * t367;
+    grad[76] = t369;
+    let t370 = t228 * t364;
+    grad[77] = t370;
+    let t371 = (t362 - t361) * t364 - (t366 - t365) * t367;
+    grad[78] = t371;
+    let t372 = (s_theta_1 * c_theta_h - (t78 * t349 + t1 * t350)) * t367
+        + (t6 * c_theta_h + (t79 * t349 + t17 * t350)) * t364;
+    let t373 = -t372;
+    grad[79] = t373;
+    grad[80] = 0.0;
+    grad[81] = 0.0;
+    grad[82] = 0.0;
+    grad[83] = 0.0;
+    grad[84] = t368;
+    grad[85] = t369;
+    grad[86] = t370;
+    grad[87] = t371;
+    grad[88] = t373;
+    grad[89] = 0.0;
+    grad[90] = 0.0;
+    grad[91] = 0.0;
+    grad[92] = 0.0;
+    grad[93] = 0.0;
+    grad[94] = 0.0;
+    grad[95] = 0.0;
+    grad[96] = 0.0;
+    grad[97] = 0.0;
+    grad[98] = 0.0;
+    let t374 = t252 + t254 * t254;
+    grad[99] = (0.5 * (t254 * ((2.0 * (n0_2 * t251) + -2.0 * (n0_1 * t249)) / t253))
+        - n0_0 * t253) / t374;
+    grad[100] = (0.5 * (t254 * ((-2.0 * (n0_2 * t250) + 2.0 * (n0_0 * t249)) / t253))
+        - n0_1 * t253) / t374;
+    grad[101] = (0.5 * (t254 * ((-2.0 * (n0_0 * t251) + 2.0 * (n0_1 * t250)) / t253))
+        - n0_2 * t253) / t374;
+    let t375 = t258 + t260 * t260;
+    let t376 = (0.5 * (t260 * ((2.0 * (u0_2 * t257) + -2.0 * (u0_1 * t255)) / t259))
+        - u0_0 * t259) / t375;
+    let t377 = (0.5 * (t260 * ((-2.0 * (u0_2 * t256) + 2.0 * (u0_0 * t255)) / t259))
+        - u0_1 * t259) / t375;
+    let t378 = (0.5 * (t260 * ((-2.0 * (u0_0 * t257) + 2.0 * (u0_1 * t256)) / t259))
+        - u0_2 * t259) / t375;
+    grad[102] = t329 * t376 + t332 * t377 + t325 * t378;
+    grad[103] = t338 * t376 + t339 * t377 + t337 * t378;
+    grad[104] = t344 * t376 + t345 * t377 + t343 * t378;
+    grad[105] = t347 * t376 + t348 * t377 + t346 * t378;
+    grad[106] = t352 * t377 - t351 * t376 + t353 * t378;
+    grad[107] = t225 * t377 + t354 * t378;
+    grad[108] = t226 * t376 + t356 * t377 + t355 * t378;
+    grad[109] = t227 * t376 + t358 * t377 + t357 * t378;
+    grad[110] = t228 * t376 + t229 * t377 + t230 * t378;
+    radius[0] = t231;
+    radius[1] = t293;
+    radius[2] = t310;
+    radius[3] = t310;
+    radius[4] = t239;
+    radius[5] = t243;
+    radius[6] = t242;
+    radius[7] = t242;
+    radius[8] = t246;
+    radius[9] = t246;
+    radius[10] = t363;
+    radius[11] = t363;
+    radius[12] = t252;
+    radius[13] = t258;
 }
 pub const MEASURE_VALUES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     add: 75,

@@ -80,6 +80,7 @@
 //! | `dynamics` | 59615 | 1275 | 436 | 783 | 0 | 32 | 24 | 0 | 291 |
 //! | `joint_vectors` | 5330 | 666 | 244 | 389 | 0 | 9 | 24 | 0 | 171 |
 //! | `measures` | 163627 | 1311 | 420 | 769 | 65 | 9 | 39 | 9 | 334 |
+//! | `dynamics_measures` | 223242 | 2485 | 840 | 1491 | 65 | 41 | 39 | 9 | 565 |
 //! | `measure_values` | 3782 | 347 | 102 | 194 | 0 | 3 | 39 | 9 | 99 |
 //! | `bodies` | 1558 | 366 | 134 | 208 | 0 | 0 | 24 | 0 | 108 |
 //! | `accelerations` | 4453 | 714 | 267 | 423 | 0 | 0 | 24 | 0 | 177 |
@@ -258,6 +259,34 @@ impl crate::kernel::Kernel for Torso3 {
             fixed(p),
             fixed(d),
             fixed(r0),
+            fixed_mut(v),
+            fixed_mut(value),
+            fixed_mut(grad),
+            fixed_mut(radius),
+        );
+    }
+    fn dynamics_measures(
+        q: &[f64],
+        qd: &[f64],
+        p: &[f64],
+        d: &[f64],
+        r0: &[f64],
+        g: &mut [f64],
+        f: &mut [f64],
+        v: &mut [f64],
+        value: &mut [f64],
+        grad: &mut [f64],
+        radius: &mut [f64],
+    ) {
+        use crate::kernel::{fixed, fixed_mut};
+        dynamics_measures(
+            fixed(q),
+            fixed(qd),
+            fixed(p),
+            fixed(d),
+            fixed(r0),
+            fixed_mut(g),
+            fixed_mut(f),
             fixed_mut(v),
             fixed_mut(value),
             fixed_mut(grad),
@@ -1978,6 +2007,1116 @@ pub fn measures(
     radius[16] = t295;
     radius[17] = t125;
     radius[18] = t131;
+}
+pub const DYNAMICS_MEASURES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
+    add: 840,
+    mul: 1491,
+    div: 65,
+    neg: 41,
+    trig: 39,
+    sqrt: 9,
+};
+/// `dynamics` and `measures` in one pass over q (they share the sines, cosines and
+/// rotation entries): what the runtime's right-hand side evaluates.
+///
+/// # Operation counts
+///
+/// | | add | mul | div | neg | trig | sqrt | total |
+/// |---|---|---|---|---|---|---|---|
+/// | before CSE | 36538 | 91791 | 346 | 44 | 94322 | 201 | 223242 |
+/// | after CSE | 840 | 1491 | 65 | 41 | 39 | 9 | 2485 |
+///
+/// 565 `let` statements.
+pub fn dynamics_measures(
+    q: &[f64; 18],
+    qd: &[f64; 18],
+    p: &[f64; 25],
+    d: &[f64; 28],
+    r0: &[f64; 12],
+    g: &mut [f64; 171],
+    f: &mut [f64; 18],
+    v: &mut [f64; 20],
+    value: &mut [f64; 19],
+    grad: &mut [f64; 141],
+    radius: &mut [f64; 19],
+) {
+    let psi_1 = q[3];
+    let theta_1 = q[4];
+    let phi_1 = q[5];
+    let psi_2 = q[6];
+    let theta_2 = q[7];
+    let phi_2 = q[8];
+    let psi_3 = q[9];
+    let theta_3 = q[10];
+    let phi_3 = q[11];
+    let psi_h = q[12];
+    let theta_h = q[13];
+    let phi_h = q[14];
+    let nx = q[15];
+    let ny = q[16];
+    let nz = q[17];
+    let psi_1_dot = qd[3];
+    let theta_1_dot = qd[4];
+    let phi_1_dot = qd[5];
+    let psi_2_dot = qd[6];
+    let theta_2_dot = qd[7];
+    let phi_2_dot = qd[8];
+    let psi_3_dot = qd[9];
+    let theta_3_dot = qd[10];
+    let phi_3_dot = qd[11];
+    let psi_h_dot = qd[12];
+    let theta_h_dot = qd[13];
+    let phi_h_dot = qd[14];
+    let nx_dot = qd[15];
+    let ny_dot = qd[16];
+    let nz_dot = qd[17];
+    let ixx_1 = p[1];
+    let iyy_1 = p[2];
+    let izz_1 = p[3];
+    let l_1 = p[4];
+    let m_2 = p[5];
+    let ixx_2 = p[6];
+    let iyy_2 = p[7];
+    let izz_2 = p[8];
+    let l_2 = p[9];
+    let m_3 = p[10];
+    let ixx_3 = p[11];
+    let iyy_3 = p[12];
+    let izz_3 = p[13];
+    let l_3 = p[14];
+    let t_0 = p[15];
+    let t_1 = p[16];
+    let t_2 = p[17];
+    let m_h = p[18];
+    let ixx_h = p[19];
+    let iyy_h = p[20];
+    let izz_h = p[21];
+    let r_h = p[22];
+    let d_h = p[23];
+    let g_2 = p[24];
+    let d0 = d[0];
+    let d1 = d[1];
+    let d2 = d[2];
+    let d3 = d[3];
+    let d4 = d[4];
+    let d5 = d[5];
+    let d6 = d[6];
+    let d7 = d[7];
+    let d8 = d[8];
+    let d9 = d[9];
+    let d10 = d[10];
+    let d11 = d[11];
+    let d12 = d[12];
+    let d13 = d[13];
+    let d14 = d[14];
+    let d15 = d[15];
+    let d16 = d[16];
+    let d17 = d[17];
+    let d18 = d[18];
+    let d19 = d[19];
+    let d20 = d[20];
+    let d21 = d[21];
+    let d22 = d[22];
+    let d23 = d[23];
+    let d24 = d[24];
+    let d25 = d[25];
+    let d26 = d[26];
+    let d27 = d[27];
+    let c0_1_0 = r0[0];
+    let c0_1_1 = r0[1];
+    let c0_1_2 = r0[2];
+    let c0_2_0 = r0[3];
+    let c0_2_1 = r0[4];
+    let c0_2_2 = r0[5];
+    let n0_0 = r0[6];
+    let n0_1 = r0[7];
+    let n0_2 = r0[8];
+    let u0_0 = r0[9];
+    let u0_1 = r0[10];
+    let u0_2 = r0[11];
+    let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
+    let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
+    let t1 = c_psi_h * c_theta_h;
+    let t2 = phi_h_dot - psi_h_dot * s_theta_h;
+    let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
+    let t3 = c_theta_h * c_phi_h;
+    let t4 = psi_h_dot * t3 - theta_h_dot * s_phi_h;
+    let t5 = d_h * t2 - r_h * t4;
+    let t6 = c_theta_h * s_phi_h;
+    let t7 = psi_h_dot * t6 + theta_h_dot * c_phi_h;
+    let t8 = t2 * t2 + t7 * t7 + t4 * t4;
+    let t9 = psi_h_dot * phi_h_dot;
+    let t10 = s_theta_h * s_phi_h;
+    let t11 = psi_h_dot * theta_h_dot;
+    let t12 = theta_h_dot * phi_h_dot;
+    let t13 = t3 * t9 - t10 * t11 - s_phi_h * t12;
+    let t14 = t2 * t5 - d_h * t8 - r_h * t13;
+    let t15 = c_psi_h * t10;
+    let t16 = s_psi_h * c_phi_h;
+    let t17 = t15 - t16;
+    let t18 = s_theta_h * c_phi_h;
+    let t19 = c_phi_h * t12 + (t6 * t9 + t18 * t11);
+    let t20 = c_theta_h * t11;
+    let t21 = t7 * t5 - (d_h * t19 + r_h * t20);
+    let t22 = c_psi_h * t18 + s_psi_h * s_phi_h;
+    let t23 = t4 * t5 + r_h * t8 - d_h * t13;
+    let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
+    let (s_theta_1, c_theta_1) = libm::sincos(theta_1);
+    let t24 = c_psi_1 * c_theta_1;
+    let (s_phi_1, c_phi_1) = libm::sincos(phi_1);
+    let t25 = c_theta_1 * s_phi_1;
+    let t26 = psi_1_dot * t25 + theta_1_dot * c_phi_1;
+    let t27 = c_theta_1 * c_phi_1;
+    let t28 = psi_1_dot * t27 - theta_1_dot * s_phi_1;
+    let t29 = phi_1_dot - psi_1_dot * s_theta_1;
+    let t30 = nx - t_0;
+    let t31 = nz + d1;
+    let t32 = t29 * t30 + ny * t26 + t28 * t31;
+    let t33 = t29 * t29 + t26 * t26 + t28 * t28;
+    let t34 = theta_1_dot * phi_1_dot;
+    let t35 = psi_1_dot * phi_1_dot;
+    let t36 = s_theta_1 * c_phi_1;
+    let t37 = psi_1_dot * theta_1_dot;
+    let t38 = c_phi_1 * t34 + (t25 * t35 + t36 * t37);
+    let t39 = s_theta_1 * s_phi_1;
+    let t40 = t27 * t35 - t39 * t37 - s_phi_1 * t34;
+    let t41 = 2.0 * (nz_dot * t26 - ny_dot * t28)
+        + (t29 * t32 - t33 * t30 + (ny * t38 + t40 * t31));
+    let t42 = c_psi_1 * t39;
+    let t43 = s_psi_1 * c_phi_1;
+    let t44 = t42 - t43;
+    let t45 = c_theta_1 * t37;
+    let t46 = 2.0 * (nx_dot * t28 - nz_dot * t29)
+        + (t26 * t32 - ny * t33 + (t45 * t31 - t38 * t30));
+    let t47 = c_psi_1 * t36 + s_psi_1 * s_phi_1;
+    let t48 = 2.0 * (ny_dot * t29 - nx_dot * t26)
+        + (t28 * t32 - t33 * t31 - (ny * t45 + t40 * t30));
+    let t49 = m_h
+        * (t1 * t14 + t17 * t21 + t22 * t23 + (t24 * t41 + t44 * t46 + t47 * t48));
+    let t50 = 0.5 * (l_1 * t28) - t_1 * t29;
+    let t51 = t29 * t50 + t_1 * t33 + 0.5 * (l_1 * t40);
+    let t52 = t26 * t50 + (t_1 * t38 - -0.5 * (l_1 * t45));
+    let t53 = t28 * t50 - 0.5 * (l_1 * t33) + t_1 * t40;
+    let t54 = t24 * t51 + t44 * t52 + t47 * t53;
+    let (s_psi_2, c_psi_2) = libm::sincos(psi_2);
+    let (s_theta_2, c_theta_2) = libm::sincos(theta_2);
+    let t55 = c_psi_2 * c_theta_2;
+    let t56 = phi_2_dot - psi_2_dot * s_theta_2;
+    let (s_phi_2, c_phi_2) = libm::sincos(phi_2);
+    let t57 = c_theta_2 * c_phi_2;
+    let t58 = psi_2_dot * t57 - theta_2_dot * s_phi_2;
+    let t59 = l_2 * t58;
+    let t60 = t_1 * t56 + 0.5 * t59;
+    let t61 = c_theta_2 * s_phi_2;
+    let t62 = psi_2_dot * t61 + theta_2_dot * c_phi_2;
+    let t63 = t56 * t56 + t62 * t62 + t58 * t58;
+    let t64 = psi_2_dot * phi_2_dot;
+    let t65 = s_theta_2 * s_phi_2;
+    let t66 = psi_2_dot * theta_2_dot;
+    let t67 = theta_2_dot * phi_2_dot;
+    let t68 = t57 * t64 - t65 * t66 - s_phi_2 * t67;
+    let t69 = l_2 * t68;
+    let t70 = t56 * t60 - t_1 * t63 + 0.5 * t69;
+    let t71 = c_psi_2 * t65;
+    let t72 = s_psi_2 * c_phi_2;
+    let t73 = t71 - t72;
+    let t74 = s_theta_2 * c_phi_2;
+    let t75 = c_phi_2 * t67 + (t61 * t64 + t74 * t66);
+    let t76 = c_theta_2 * t66;
+    let t77 = l_2 * t76;
+    let t78 = t62 * t60 - (t_1 * t75 + -0.5 * t77);
+    let t79 = c_psi_2 * t74 + s_psi_2 * s_phi_2;
+    let t80 = l_2 * t63;
+    let t81 = t58 * t60 - 0.5 * t80 - t_1 * t68;
+    let t82 = m_2 * (t54 + (t55 * t70 + t73 * t78 + t79 * t81));
+    let (s_psi_3, c_psi_3) = libm::sincos(psi_3);
+    let (s_theta_3, c_theta_3) = libm::sincos(theta_3);
+    let t83 = c_psi_3 * c_theta_3;
+    let t84 = phi_3_dot - psi_3_dot * s_theta_3;
+    let (s_phi_3, c_phi_3) = libm::sincos(phi_3);
+    let t85 = c_theta_3 * c_phi_3;
+    let t86 = psi_3_dot * t85 - theta_3_dot * s_phi_3;
+    let t87 = t_2 * t84 + 0.5 * (l_3 * t86);
+    let t88 = c_theta_3 * s_phi_3;
+    let t89 = psi_3_dot * t88 + theta_3_dot * c_phi_3;
+    let t90 = t84 * t84 + t89 * t89 + t86 * t86;
+    let t91 = psi_3_dot * phi_3_dot;
+    let t92 = s_theta_3 * s_phi_3;
+    let t93 = psi_3_dot * theta_3_dot;
+    let t94 = theta_3_dot * phi_3_dot;
+    let t95 = t85 * t91 - t92 * t93 - s_phi_3 * t94;
+    let t96 = t84 * t87 - t_2 * t90 + 0.5 * (l_3 * t95);
+    let t97 = c_psi_3 * t92;
+    let t98 = s_psi_3 * c_phi_3;
+    let t99 = t97 - t98;
+    let t100 = s_theta_3 * c_phi_3;
+    let t101 = c_phi_3 * t94 + (t88 * t91 + t100 * t93);
+    let t102 = c_theta_3 * t93;
+    let t103 = t89 * t87 - (t_2 * t101 + -0.5 * (l_3 * t102));
+    let t104 = c_psi_3 * t100 + s_psi_3 * s_phi_3;
+    let t105 = t86 * t87 - 0.5 * (l_3 * t90) - t_2 * t95;
+    let t106 = t59 + t56 * d0;
+    let t107 = t69 + (t56 * t106 - t63 * d0);
+    let t108 = t62 * t106 + (t77 - t75 * d0);
+    let t109 = t58 * t106 - t80 - t68 * d0;
+    let t110 = m_3
+        * (t83 * t96 + t99 * t103 + t104 * t105
+            + (t54 + (t55 * t107 + t73 * t108 + t79 * t109)));
+    let t111 = t82 + t110;
+    f[0] = -(t49 + t111);
+    let t112 = s_psi_h * c_theta_h;
+    let t113 = s_psi_h * t10 + c_psi_h * c_phi_h;
+    let t114 = s_psi_h * t18;
+    let t115 = c_psi_h * s_phi_h;
+    let t116 = t114 - t115;
+    let t117 = s_psi_1 * c_theta_1;
+    let t118 = s_psi_1 * t39 + c_psi_1 * c_phi_1;
+    let t119 = s_psi_1 * t36;
+    let t120 = c_psi_1 * s_phi_1;
+    let t121 = t119 - t120;
+    let t122 = m_h
+        * (t112 * t14 + t113 * t21 + t116 * t23
+            + (t117 * t41 + t118 * t46 + t121 * t48));
+    let t123 = t117 * t51 + t118 * t52 + t121 * t53;
+    let t124 = s_psi_2 * c_theta_2;
+    let t125 = s_psi_2 * t65 + c_psi_2 * c_phi_2;
+    let t126 = s_psi_2 * t74;
+    let t127 = c_psi_2 * s_phi_2;
+    let t128 = t126 - t127;
+    let t129 = m_2 * (t123 + (t124 * t70 + t125 * t78 + t128 * t81));
+    let t130 = s_psi_3 * c_theta_3;
+    let t131 = s_psi_3 * t92 + c_psi_3 * c_phi_3;
+    let t132 = s_psi_3 * t100;
+    let t133 = c_psi_3 * s_phi_3;
+    let t134 = t132 - t133;
+    let t135 = m_3
+        * (t130 * t96 + t131 * t103 + t134 * t105
+            + (t123 + (t124 * t107 + t125 * t108 + t128 * t109)));
+    let t136 = t129 + t135;
+    f[1] = -(t122 + t136);
+    let t137 = m_h
+        * (g_2
+            - (t6 * t21 - s_theta_h * t14 + t3 * t23
+                + (t25 * t46 - s_theta_1 * t41 + t27 * t48)));
+    let t138 = t25 * t52 - s_theta_1 * t51 + t27 * t53;
+    let t139 = g_2
+        - (t88 * t103 - s_theta_3 * t96 + t85 * t105
+            + (t138 + (t61 * t108 - s_theta_2 * t107 + t57 * t109)));
+    let t140 = m_3 * t139;
+    let t141 = m_2 * (g_2 - (t138 + (t61 * t78 - s_theta_2 * t70 + t57 * t81)));
+    f[2] = t137 + (t140 + (t141 + d2));
+    let t142 = iyy_1 * t26;
+    let t143 = ixx_1 * t29;
+    let t144 = izz_1 * t38 - (t29 * t142 - t26 * t143);
+    let t145 = izz_1 * t28;
+    let t146 = ixx_1 * t45 - (t26 * t145 - t28 * t142);
+    let t147 = iyy_1 * t40 + (t28 * t143 - t29 * t145);
+    let t148 = 0.5 * (l_1 * t121);
+    let t149 = t_1 * t117;
+    let t150 = t148 - t149;
+    let t151 = 0.5 * (l_1 * t47) - t_1 * t24;
+    let t152 = ny * t118;
+    let t153 = t117 * t30 + t152 + t121 * t31;
+    let t154 = ny * t44;
+    let t155 = t24 * t30 + t154 + t47 * t31;
+    let t156 = t150 * t111 - t151 * t136 + (t153 * t49 - t155 * t122);
+    f[3] = t27 * t144 - (s_theta_1 * t146 + t25 * t147) + t156;
+    let t157 = t141 + t140;
+    let t158 = t_1 * s_theta_1 + 0.5 * (l_1 * t27);
+    let t159 = ny * t25;
+    let t160 = t159 - s_theta_1 * t30 + t27 * t31;
+    let t161 = t150 * t157 + t158 * t136 + (t153 * t137 + t160 * t122);
+    let t162 = t158 * t111 + t151 * t157 + (t160 * t49 + t155 * t137);
+    f[4] = -(c_phi_1 * t147 + s_phi_1 * t144 + (s_psi_1 * t161 + c_psi_1 * t162));
+    f[5] = t146 + (t24 * t161 - t117 * t162 - s_theta_1 * t156);
+    let t163 = iyy_2 * t62;
+    let t164 = ixx_2 * t56;
+    let t165 = izz_2 * t75 - (t56 * t163 - t62 * t164);
+    let t166 = izz_2 * t58;
+    let t167 = ixx_2 * t76 - (t62 * t166 - t58 * t163);
+    let t168 = iyy_2 * t68 + (t58 * t164 - t56 * t166);
+    let t169 = l_2 * t128;
+    let t170 = t_1 * t124 + 0.5 * t169;
+    let t171 = l_2 * t79;
+    let t172 = t_1 * t55 + 0.5 * t171;
+    let t173 = t169 + t124 * d0;
+    let t174 = t171 + t55 * d0;
+    let t175 = t170 * t82 - t172 * t129 + (t173 * t110 - t174 * t135);
+    f[6] = t57 * t165 - (s_theta_2 * t167 + t61 * t168) + t175;
+    let t176 = l_2 * t57;
+    let t177 = 0.5 * t176 - t_1 * s_theta_2;
+    let t178 = t176 - s_theta_2 * d0;
+    let t179 = t170 * t141 + t177 * t129 + (t173 * t140 + t178 * t135);
+    let t180 = t177 * t82 + t172 * t141 + (t178 * t110 + t174 * t140);
+    f[7] = -(c_phi_2 * t168 + s_phi_2 * t165 + (s_psi_2 * t179 + c_psi_2 * t180));
+    f[8] = t167 + (t55 * t179 - t124 * t180 - s_theta_2 * t175);
+    let t181 = iyy_3 * t89;
+    let t182 = ixx_3 * t84;
+    let t183 = izz_3 * t101 - (t84 * t181 - t89 * t182);
+    let t184 = izz_3 * t86;
+    let t185 = ixx_3 * t102 - (t89 * t184 - t86 * t181);
+    let t186 = iyy_3 * t95 + (t86 * t182 - t84 * t184);
+    let t187 = t_2 * t130 + 0.5 * (l_3 * t134);
+    let t188 = t_2 * t83 + 0.5 * (l_3 * t104);
+    let t189 = t187 * t110 - t188 * t135;
+    f[9] = t85 * t183 - (s_theta_3 * t185 + t88 * t186) + t189;
+    let t190 = 0.5 * (l_3 * t85) - t_2 * s_theta_3;
+    let t191 = t187 * t140 + t190 * t135;
+    let t192 = t190 * t110 + t188 * t140;
+    f[10] = -(c_phi_3 * t186 + s_phi_3 * t183 + (s_psi_3 * t191 + c_psi_3 * t192));
+    f[11] = t185 + (t83 * t191 - t130 * t192 - s_theta_3 * t189);
+    let t193 = iyy_h * t7;
+    let t194 = ixx_h * t2;
+    let t195 = izz_h * t19 - (t2 * t193 - t7 * t194);
+    let t196 = izz_h * t4;
+    let t197 = ixx_h * t20 - (t7 * t196 - t4 * t193);
+    let t198 = iyy_h * t13 + (t4 * t194 - t2 * t196);
+    let t199 = d_h * t112 - r_h * t116;
+    let t200 = d_h * t1 - r_h * t22;
+    let t201 = t199 * t49 - t200 * t122;
+    f[12] = t3 * t195 - (s_theta_h * t197 + t6 * t198) + t201;
+    let t202 = d_h * s_theta_h + r_h * t3;
+    let t203 = t202 * t49 - t200 * t137;
+    let t204 = t199 * t137 - t202 * t122;
+    f[13] = c_psi_h * t203 - s_psi_h * t204 - (c_phi_h * t198 + s_phi_h * t195);
+    f[14] = t197 + (t1 * t204 + t112 * t203 - s_theta_h * t201);
+    f[15] = -(t24 * t49 + t117 * t122 + s_theta_1 * t137);
+    f[16] = t25 * t137 - (t44 * t49 + t118 * t122);
+    f[17] = t27 * t137 - (t47 * t49 + t121 * t122);
+    g[0] = d3;
+    g[1] = 0.0;
+    g[2] = 0.0;
+    let t205 = ny * m_h;
+    let t206 = m_h * t30 - d4;
+    let t207 = m_h * t31;
+    let t208 = d5 + t207;
+    let t209 = t118 * t205 + t117 * t206 + t121 * t208;
+    g[3] = -t209;
+    let t210 = t25 * t205 - s_theta_1 * t206 + t27 * t208;
+    g[4] = c_psi_1 * t210;
+    g[5] = t117 * t210 + s_theta_1 * t209;
+    let t211 = t124 * d10 + t128 * d11;
+    g[6] = -t211;
+    let t212 = t57 * d11 - s_theta_2 * d10;
+    let t213 = c_psi_2 * t212;
+    g[7] = t213;
+    let t214 = t124 * t212 + s_theta_2 * t211;
+    g[8] = t214;
+    let t215 = t130 * d16 + 0.5 * (t134 * d17);
+    g[9] = -t215;
+    let t216 = 0.5 * (t85 * d17) - s_theta_3 * d16;
+    let t217 = c_psi_3 * t216;
+    g[10] = t217;
+    let t218 = t130 * t216 + s_theta_3 * t215;
+    g[11] = t218;
+    let t219 = t116 * d23;
+    let t220 = t112 * d22;
+    let t221 = t219 - t220;
+    g[12] = t221;
+    let t222 = s_theta_h * d22 + t3 * d23;
+    let t223 = c_psi_h * t222;
+    g[13] = -t223;
+    let t224 = t220 - t219;
+    let t225 = s_theta_h * t224 - t112 * t222;
+    g[14] = t225;
+    g[15] = m_h * t24;
+    g[16] = m_h * t44;
+    g[17] = m_h * t47;
+    g[18] = d3;
+    g[19] = 0.0;
+    let t226 = t44 * t205 + t24 * t206 + t47 * t208;
+    g[20] = t226;
+    g[21] = s_psi_1 * t210;
+    g[22] = -(s_theta_1 * t226 + t24 * t210);
+    let t227 = t55 * d10 + t79 * d11;
+    g[23] = t227;
+    let t228 = s_psi_2 * t212;
+    g[24] = t228;
+    let t229 = s_theta_2 * t227 + t55 * t212;
+    g[25] = -t229;
+    let t230 = t83 * d16 + 0.5 * (t104 * d17);
+    g[26] = t230;
+    let t231 = s_psi_3 * t216;
+    g[27] = t231;
+    let t232 = s_theta_3 * t230 + t83 * t216;
+    g[28] = -t232;
+    let t233 = t1 * d22 - t22 * d23;
+    g[29] = t233;
+    let t234 = s_psi_h * t222;
+    g[30] = -t234;
+    let t235 = t1 * t222 - s_theta_h * t233;
+    g[31] = t235;
+    g[32] = m_h * t117;
+    g[33] = m_h * t118;
+    g[34] = m_h * t121;
+    g[35] = d3;
+    g[36] = 0.0;
+    g[37] = -(s_psi_1 * t209 + c_psi_1 * t226);
+    g[38] = t24 * t209 - t117 * t226;
+    g[39] = 0.0;
+    let t236 = s_psi_2 * t211 + c_psi_2 * t227;
+    g[40] = -t236;
+    let t237 = t55 * t211 - t124 * t227;
+    g[41] = t237;
+    g[42] = 0.0;
+    let t238 = s_psi_3 * t215 + c_psi_3 * t230;
+    g[43] = -t238;
+    let t239 = t83 * t215 - t130 * t230;
+    g[44] = t239;
+    g[45] = 0.0;
+    let t240 = s_psi_h * t224 + c_psi_h * t233;
+    g[46] = -t240;
+    let t241 = t1 * t224 - t112 * t233;
+    g[47] = t241;
+    g[48] = -(m_h * s_theta_1);
+    g[49] = m_h * t25;
+    g[50] = m_h * t27;
+    let t242 = m_h * (ny * t30);
+    let t243 = t30 * t30;
+    let t244 = t31 * t31;
+    let t245 = d8 + m_h * (t243 + t244);
+    let t246 = m_h * (ny * t31);
+    let t247 = d6 - m_h * (t30 * t31);
+    let t248 = ny * ny;
+    let t249 = d7 + m_h * (t248 + t244);
+    let t250 = t27 * t247 - (t25 * t242 + s_theta_1 * t249);
+    let t251 = m_h * (t243 + t248) + d9;
+    let t252 = t25 * (s_theta_1 * t242 + t25 * t245 - t27 * t246) - s_theta_1 * t250
+        + t27 * (t27 * t251 - (s_theta_1 * t247 + t25 * t246));
+    g[51] = t252;
+    let t253 = c_phi_1 * t242 + s_phi_1 * t247;
+    let t254 = c_phi_1 * t245 + s_phi_1 * t246;
+    let t255 = c_phi_1 * t246 + s_phi_1 * t251;
+    g[52] = s_theta_1 * t253 + t25 * t254 - t27 * t255;
+    g[53] = t250;
+    let t256 = t149 - t148;
+    g[54] = t151 * t227 - t256 * t211;
+    g[55] = t256 * t213 + t151 * t228;
+    g[56] = t256 * t214 - t151 * t229;
+    g[57] = t151 * t230 - t256 * t215;
+    g[58] = t256 * t217 + t151 * t231;
+    g[59] = t256 * t218 - t151 * t232;
+    g[60] = t155 * t233 - t153 * t221;
+    g[61] = t153 * t223 - t155 * t234;
+    g[62] = t155 * t235 - t153 * t225;
+    let t257 = ny * t27;
+    g[63] = m_h * (t25 * t31 - t257);
+    g[64] = m_h * (t27 * t30 + s_theta_1 * t31);
+    g[65] = -(m_h * (ny * s_theta_1 + t25 * t30));
+    g[66] = c_phi_1 * t254 + s_phi_1 * t255;
+    g[67] = -t253;
+    let t258 = s_psi_1 * t158;
+    let t259 = c_psi_1 * t158;
+    g[68] = t258 * t227 - t259 * t211;
+    let t260 = s_psi_1 * t150 + c_psi_1 * t151;
+    g[69] = t259 * t213 + t258 * t228 + t260 * t236;
+    g[70] = t259 * t214 - t258 * t229 - t260 * t237;
+    g[71] = t258 * t230 - t259 * t215;
+    g[72] = t259 * t217 + t258 * t231 + t260 * t238;
+    g[73] = t259 * t218 - t258 * t232 - t260 * t239;
+    let t261 = c_psi_1 * t160;
+    let t262 = s_psi_1 * t160;
+    g[74] = t221 * t261 + t233 * t262;
+    let t263 = s_psi_1 * t153 + c_psi_1 * t155;
+    g[75] = t240 * t263 - (t223 * t261 + t234 * t262);
+    g[76] = t225 * t261 + t235 * t262 - t241 * t263;
+    g[77] = m_h * (ny * s_phi_1 + c_phi_1 * t31);
+    g[78] = -(m_h * (s_phi_1 * t30));
+    g[79] = -(m_h * (c_phi_1 * t30));
+    g[80] = t249;
+    let t264 = t117 * t158 + s_theta_1 * t150;
+    let t265 = s_theta_1 * t151 + t24 * t158;
+    g[81] = -(t264 * t211 + t265 * t227);
+    let t266 = t24 * t150 - t117 * t151;
+    g[82] = t264 * t213 - t265 * t228 - t266 * t236;
+    g[83] = t264 * t214 + t265 * t229 + t266 * t237;
+    g[84] = -(t264 * t215 + t265 * t230);
+    g[85] = t264 * t217 - t265 * t231 - t266 * t238;
+    g[86] = t264 * t218 + t265 * t232 + t266 * t239;
+    let t267 = t117 * t160 + s_theta_1 * t153;
+    let t268 = s_theta_1 * t155 + t24 * t160;
+    g[87] = t221 * t267 - t233 * t268;
+    let t269 = t24 * t153 - t117 * t155;
+    g[88] = t234 * t268 - t223 * t267 - t240 * t269;
+    g[89] = t225 * t267 - t235 * t268 + t241 * t269;
+    g[90] = 0.0;
+    g[91] = -t207;
+    g[92] = t205;
+    let t270 = t57 * d13 - s_theta_2 * d12;
+    g[93] = t61 * (t61 * d14) - s_theta_2 * t270 + t57 * (t57 * d15 - s_theta_2 * d13);
+    let t271 = s_phi_2 * d13;
+    let t272 = c_phi_2 * d14;
+    let t273 = s_phi_2 * d15;
+    g[94] = s_theta_2 * t271 + t61 * t272 - t57 * t273;
+    g[95] = t270;
+    g[96] = t173 * t215 + t174 * t230;
+    g[97] = t174 * t231 - t173 * t217;
+    g[98] = -(t173 * t218 + t174 * t232);
+    g[99] = 0.0;
+    g[100] = 0.0;
+    g[101] = 0.0;
+    g[102] = 0.0;
+    g[103] = 0.0;
+    g[104] = 0.0;
+    g[105] = c_phi_2 * t272 + s_phi_2 * t273;
+    g[106] = -t271;
+    let t274 = s_psi_2 * t178;
+    let t275 = c_psi_2 * t178;
+    g[107] = t230 * t274 - t215 * t275;
+    let t276 = s_psi_2 * t173 + c_psi_2 * t174;
+    g[108] = t217 * t275 + t231 * t274 + t238 * t276;
+    g[109] = t218 * t275 - t232 * t274 - t239 * t276;
+    g[110] = 0.0;
+    g[111] = 0.0;
+    g[112] = 0.0;
+    g[113] = 0.0;
+    g[114] = 0.0;
+    g[115] = 0.0;
+    g[116] = d12;
+    let t277 = t124 * t178 + s_theta_2 * t173;
+    let t278 = s_theta_2 * t174 + t55 * t178;
+    g[117] = -(t215 * t277 + t230 * t278);
+    let t279 = t55 * t173 - t124 * t174;
+    g[118] = t217 * t277 - t231 * t278 - t238 * t279;
+    g[119] = t218 * t277 + t232 * t278 + t239 * t279;
+    g[120] = 0.0;
+    g[121] = 0.0;
+    g[122] = 0.0;
+    g[123] = 0.0;
+    g[124] = 0.0;
+    g[125] = 0.0;
+    let t280 = -0.5 * (t85 * d18) - s_theta_3 * d19;
+    g[126] = t88 * (t88 * d20) - s_theta_3 * t280
+        + t85 * (0.5 * (s_theta_3 * d18) + t85 * d21);
+    let t281 = s_phi_3 * d18;
+    let t282 = c_phi_3 * d20;
+    let t283 = s_phi_3 * d21;
+    g[127] = -0.5 * (s_theta_3 * t281) + t88 * t282 - t85 * t283;
+    g[128] = t280;
+    g[129] = 0.0;
+    g[130] = 0.0;
+    g[131] = 0.0;
+    g[132] = 0.0;
+    g[133] = 0.0;
+    g[134] = 0.0;
+    g[135] = c_phi_3 * t282 + s_phi_3 * t283;
+    g[136] = 0.5 * t281;
+    g[137] = 0.0;
+    g[138] = 0.0;
+    g[139] = 0.0;
+    g[140] = 0.0;
+    g[141] = 0.0;
+    g[142] = 0.0;
+    g[143] = d19;
+    g[144] = 0.0;
+    g[145] = 0.0;
+    g[146] = 0.0;
+    g[147] = 0.0;
+    g[148] = 0.0;
+    g[149] = 0.0;
+    let t284 = t3 * d24 - s_theta_h * d25;
+    g[150] = t6 * (t6 * d26) - s_theta_h * t284 + t3 * (t3 * d27 - s_theta_h * d24);
+    let t285 = s_phi_h * d24;
+    let t286 = c_phi_h * d26;
+    let t287 = s_phi_h * d27;
+    g[151] = s_theta_h * t285 + t6 * t286 - t3 * t287;
+    g[152] = t284;
+    g[153] = t24 * t221 + t117 * t233;
+    g[154] = t44 * t221 + t118 * t233;
+    g[155] = t47 * t221 + t121 * t233;
+    g[156] = c_phi_h * t286 + s_phi_h * t287;
+    g[157] = -t285;
+    g[158] = s_theta_1 * t240 - (t24 * t223 + t117 * t234);
+    g[159] = -(t44 * t223 + t118 * t234 + t25 * t240);
+    g[160] = -(t47 * t223 + t121 * t234 + t27 * t240);
+    g[161] = d25;
+    g[162] = t24 * t225 + t117 * t235 - s_theta_1 * t241;
+    g[163] = t44 * t225 + t118 * t235 + t25 * t241;
+    g[164] = t47 * t225 + t121 * t235 + t27 * t241;
+    g[165] = m_h;
+    g[166] = 0.0;
+    g[167] = 0.0;
+    g[168] = m_h;
+    g[169] = 0.0;
+    g[170] = m_h;
+    let t288 = t24 * t55 + t117 * t124 + s_theta_1 * s_theta_2;
+    v[0] = t288;
+    let t289 = t118 * t124;
+    let t290 = t25 * s_theta_2;
+    let t291 = t44 * t55 + t289 - t290;
+    v[1] = t291;
+    let t292 = t24 * t73 + t117 * t125 - s_theta_1 * t61;
+    v[2] = t292;
+    let t293 = t47 * t55 + t121 * t124 - t27 * s_theta_2;
+    v[3] = t293;
+    let t294 = t121 * t125;
+    let t295 = t27 * t61;
+    let t296 = t47 * t73 + t294 + t295;
+    v[4] = t296;
+    let t297 = t47 * t79 + t121 * t128 + t27 * t57;
+    v[5] = t297;
+    let t298 = t55 * t83 + t124 * t130 + s_theta_2 * s_theta_3;
+    v[6] = t298;
+    let t299 = t125 * t130;
+    let t300 = t61 * s_theta_3;
+    let t301 = t73 * t83 + t299 - t300;
+    v[7] = t301;
+    let t302 = t55 * t99 + t124 * t131 - s_theta_2 * t88;
+    v[8] = t302;
+    let t303 = t79 * t83 + t128 * t130 - t57 * s_theta_3;
+    v[9] = t303;
+    let t304 = t128 * t131;
+    let t305 = t57 * t88;
+    let t306 = t79 * t99 + t304 + t305;
+    v[10] = t306;
+    let t307 = t79 * t104 + t128 * t134 + t57 * t85;
+    v[11] = t307;
+    let t308 = t154 + nx * t24 + nz * t47;
+    let t309 = t152 + nx * t117;
+    let t310 = t309 + nz * t121;
+    let t311 = t1 * t308 + t112 * t310;
+    let t312 = t159 - nx * s_theta_1 + nz * t27;
+    let t313 = s_theta_h * t312;
+    let t314 = t311 - t313;
+    v[12] = t314;
+    let t315 = t113 * t310;
+    let t316 = t6 * t312;
+    let t317 = t17 * t308 + t315 + t316;
+    v[13] = t317;
+    let t318 = t22 * t308 + t116 * t310 + t3 * t312;
+    v[14] = t318;
+    let t319 = t24 * t1 + t117 * t112 + s_theta_1 * s_theta_h;
+    v[15] = t319;
+    let t320 = t44 * t1 + t118 * t112 - t25 * s_theta_h;
+    v[16] = t320;
+    let t321 = t47 * t1 + t121 * t112 - t27 * s_theta_h;
+    v[17] = t321;
+    let t322 = t47 * t17 + t121 * t113 + t27 * t6;
+    v[18] = t322;
+    let t323 = t47 * t22 + t121 * t116 + t27 * t3;
+    v[19] = t323;
+    let t324 = t293 * t293 + t296 * t296;
+    let t325 = t324.sqrt();
+    value[0] = t325.atan2(t297);
+    let t326 = t_1 * t292 - 0.5 * (l_1 * t296);
+    let t327 = t_1 * (t288 - 1.0) - 0.5 * (l_1 * t293);
+    value[1] = t326.atan2(t327);
+    let t328 = t291.atan2(t288);
+    value[2] = t328;
+    value[3] = t328;
+    let t329 = t296 * c0_1_0 - t293 * c0_1_1;
+    let t330 = t297 * c0_1_1 - t296 * c0_1_2;
+    let t331 = t293 * c0_1_2 - t297 * c0_1_0;
+    let t332 = t329 * t329 + (t330 * t330 + t331 * t331);
+    let t333 = t332.sqrt();
+    let t334 = t293 * c0_1_0 + t296 * c0_1_1 + t297 * c0_1_2;
+    value[4] = t333.atan2(t334);
+    let t335 = t303 * t303 + t306 * t306;
+    let t336 = t335.sqrt();
+    value[5] = t336.atan2(t307);
+    let t337 = t_2 * t302 - 0.5 * (l_2 * t306);
+    let t338 = t_2 * (t298 - 1.0) - 0.5 * (l_2 * t303);
+    value[6] = t337.atan2(t338);
+    let t339 = t301.atan2(t298);
+    value[7] = t339;
+    value[8] = t339;
+    let t340 = t306 * c0_2_0 - t303 * c0_2_1;
+    let t341 = t307 * c0_2_1 - t306 * c0_2_2;
+    let t342 = t303 * c0_2_2 - t307 * c0_2_0;
+    let t343 = t340 * t340 + (t341 * t341 + t342 * t342);
+    let t344 = t343.sqrt();
+    let t345 = t303 * c0_2_0 + t306 * c0_2_1 + t307 * c0_2_2;
+    value[9] = t344.atan2(t345);
+    let t346 = t248 + nx * nx;
+    let t347 = nz * nz + t346;
+    let t348 = t347.sqrt();
+    value[10] = t348;
+    let t349 = t346.sqrt();
+    value[11] = t349.atan2(-nz);
+    value[12] = ny.atan2(nx);
+    let t350 = t314 * t314 + t317 * t317;
+    let t351 = t350.sqrt();
+    value[13] = t351.atan2(-t318);
+    value[14] = (-t317).atan2(t313 - t311);
+    let t352 = t320.atan2(t319);
+    value[15] = t352;
+    value[16] = t352;
+    let t353 = ny * n0_0 - nx * n0_1;
+    let t354 = nz * n0_1 - ny * n0_2;
+    let t355 = nx * n0_2 - nz * n0_0;
+    let t356 = t353 * t353 + (t354 * t354 + t355 * t355);
+    let t357 = t356.sqrt();
+    let t358 = nx * n0_0 + ny * n0_1 + nz * n0_2;
+    value[17] = t357.atan2(t358);
+    let t359 = t317 * u0_0 - t314 * u0_1;
+    let t360 = t318 * u0_1 - t317 * u0_2;
+    let t361 = t314 * u0_2 - t318 * u0_0;
+    let t362 = t359 * t359 + (t360 * t360 + t361 * t361);
+    let t363 = t362.sqrt();
+    let t364 = t314 * u0_0 + t317 * u0_1 + t318 * u0_2;
+    value[18] = t363.atan2(t364);
+    let t365 = t47 * t124;
+    let t366 = t120 - t119;
+    let t367 = t365 + t55 * t366;
+    let t368 = t324 + t297 * t297;
+    let t369 = t297 * (t293 / t325) / t368;
+    let t370 = t47 * t125;
+    let t371 = t370 + t73 * t366;
+    let t372 = t297 * (t296 / t325) / t368;
+    let t373 = t47 * t128 + t79 * t366;
+    let t374 = t325 / t368;
+    grad[0] = t367 * t369 + t371 * t372 - t373 * t374;
+    let t375 = s_psi_1 * t27;
+    let t376 = c_psi_1 * t27;
+    let t377 = t36 * s_theta_2 + (t124 * t375 + t55 * t376);
+    let t378 = t125 * t375 + t73 * t376 - t36 * t61;
+    let t379 = t128 * t375 + t79 * t376 - t36 * t57;
+    grad[1] = t377 * t369 + t378 * t372 - t379 * t374;
+    let t380 = t43 - t42;
+    let t381 = t290 + (t55 * t380 - t289);
+    let t382 = t73 * t380 - t118 * t125 - t25 * t61;
+    let t383 = t79 * t380 - t118 * t128 - t25 * t57;
+    grad[2] = t381 * t369 + t382 * t372 - t383 * t374;
+    let t384 = t121 * t55 - t365;
+    let t385 = t121 * t73 - t370;
+    let t386 = t127 - t126;
+    let t387 = t121 * t79 + t47 * t386;
+    grad[3] = t384 * t369 + t385 * t372 - t387 * t374;
+    let t388 = s_psi_2 * t61;
+    let t389 = c_psi_2 * t61;
+    let t390 = t121 * t388 + t47 * t389 - t27 * t65;
+    let t391 = s_psi_2 * s_theta_2;
+    let t392 = c_psi_2 * s_theta_2;
+    let t393 = t27 * c_theta_2 + (t121 * t391 + t47 * t392);
+    let t394 = s_psi_2 * t57;
+    let t395 = c_psi_2 * t57;
+    let t396 = t121 * t394 + t47 * t395 - t27 * t74;
+    grad[4] = t390 * t372 - t393 * t369 - t396 * t374;
+    let t397 = t72 - t71;
+    let t398 = t47 * t397 - t294 - t295;
+    grad[5] = t297 * t372 - t398 * t374;
+    let t399 = t24 * t125;
+    let t400 = t117 * t73;
+    let t401 = t327 * t327 + t326 * t326;
+    let t402 = t_1 * t327 / t401;
+    let t403 = t24 * t124;
+    let t404 = t117 * t55;
+    let t405 = t403 - t404;
+    let t406 = t_1 * t326 / t401;
+    let t407 = l_1 * t326 / t401;
+    let t408 = l_1 * t327 / t401;
+    grad[6] = (t399 - t400) * t402 - t405 * t406 + 0.5 * (t367 * t407)
+        + -0.5 * (t371 * t408);
+    let t409 = s_psi_1 * s_theta_1;
+    let t410 = c_psi_1 * s_theta_1;
+    let t411 = c_theta_1 * s_theta_2 - (t124 * t409 + t55 * t410);
+    let t412 = 0.5 * (t377 * t407)
+        - (t411 * t406 + (c_theta_1 * t61 + (t125 * t409 + t73 * t410)) * t402)
+        + -0.5 * (t378 * t408);
+    grad[7] = t412;
+    grad[8] = 0.5 * (t381 * t407) + -0.5 * (t382 * t408);
+    let t413 = t404 - t403;
+    grad[9] = (t400 - t399) * t402 - t413 * t406 + 0.5 * (t384 * t407)
+        + -0.5 * (t385 * t408);
+    let t414 = s_theta_1 * c_theta_2 - (t117 * t391 + t24 * t392);
+    let t415 = (s_theta_1 * t65 + (t117 * t388 + t24 * t389)) * t402 - t414 * t406
+        + -0.5 * (t393 * t407) + -0.5 * (t390 * t408);
+    grad[10] = t415;
+    grad[11] = (t117 * t128 + t24 * t79 - s_theta_1 * t57) * t402 + -0.5 * (t297 * t408);
+    let t416 = t44 * t124;
+    let t417 = t118 * t55;
+    let t418 = t288 * t288 + t291 * t291;
+    let t419 = t288 / t418;
+    let t420 = t291 / t418;
+    let t421 = (t416 - t417) * t419 - t405 * t420;
+    grad[12] = t421;
+    let t422 = s_psi_1 * t25;
+    let t423 = c_psi_1 * t25;
+    let t424 = (t39 * s_theta_2 + (t124 * t422 + t55 * t423)) * t419 - t411 * t420;
+    grad[13] = t424;
+    let t425 = t293 * t419;
+    grad[14] = t425;
+    let t426 = (t417 - t416) * t419 - t413 * t420;
+    grad[15] = t426;
+    let t427 = -(t414 * t420 + (t25 * c_theta_2 + (t118 * t391 + t44 * t392)) * t419);
+    grad[16] = t427;
+    grad[17] = 0.0;
+    grad[18] = t421;
+    grad[19] = t424;
+    grad[20] = t425;
+    grad[21] = t426;
+    grad[22] = t427;
+    grad[23] = 0.0;
+    let t428 = t332 + t334 * t334;
+    let t429 = (0.5 * (t334 * ((2.0 * (c0_1_2 * t331) + -2.0 * (c0_1_1 * t329)) / t333))
+        - c0_1_0 * t333) / t428;
+    let t430 = (0.5 * (t334 * ((-2.0 * (c0_1_2 * t330) + 2.0 * (c0_1_0 * t329)) / t333))
+        - c0_1_1 * t333) / t428;
+    let t431 = (0.5 * (t334 * ((-2.0 * (c0_1_0 * t331) + 2.0 * (c0_1_1 * t330)) / t333))
+        - c0_1_2 * t333) / t428;
+    grad[24] = t367 * t429 + t371 * t430 + t373 * t431;
+    grad[25] = t377 * t429 + t378 * t430 + t379 * t431;
+    grad[26] = t381 * t429 + t382 * t430 + t383 * t431;
+    grad[27] = t384 * t429 + t385 * t430 + t387 * t431;
+    grad[28] = t390 * t430 - t393 * t429 + t396 * t431;
+    grad[29] = t297 * t430 + t398 * t431;
+    let t432 = t79 * t130;
+    let t433 = t432 + t83 * t386;
+    let t434 = t335 + t307 * t307;
+    let t435 = t307 * (t303 / t336) / t434;
+    let t436 = t79 * t131;
+    let t437 = t436 + t99 * t386;
+    let t438 = t307 * (t306 / t336) / t434;
+    let t439 = t79 * t134 + t104 * t386;
+    let t440 = t336 / t434;
+    grad[30] = t433 * t435 + t437 * t438 - t439 * t440;
+    let t441 = t74 * s_theta_3 + (t130 * t394 + t83 * t395);
+    let t442 = t131 * t394 + t99 * t395 - t74 * t88;
+    let t443 = t134 * t394 + t104 * t395 - t74 * t85;
+    grad[31] = t441 * t435 + t442 * t438 - t443 * t440;
+    let t444 = t300 + (t83 * t397 - t299);
+    let t445 = t99 * t397 - t125 * t131 - t61 * t88;
+    let t446 = t104 * t397 - t125 * t134 - t61 * t85;
+    grad[32] = t444 * t435 + t445 * t438 - t446 * t440;
+    let t447 = t128 * t83 - t432;
+    let t448 = t128 * t99 - t436;
+    let t449 = t128 * t104 + t79 * (t133 - t132);
+    grad[33] = t447 * t435 + t448 * t438 - t449 * t440;
+    let t450 = s_psi_3 * t88;
+    let t451 = c_psi_3 * t88;
+    let t452 = t128 * t450 + t79 * t451 - t57 * t92;
+    let t453 = s_psi_3 * s_theta_3;
+    let t454 = c_psi_3 * s_theta_3;
+    let t455 = t57 * c_theta_3 + (t128 * t453 + t79 * t454);
+    let t456 = t128 * (s_psi_3 * t85) + t79 * (c_psi_3 * t85) - t57 * t100;
+    grad[34] = t452 * t438 - t455 * t435 - t456 * t440;
+    let t457 = t79 * (t98 - t97) - t304 - t305;
+    grad[35] = t307 * t438 - t457 * t440;
+    let t458 = t55 * t131;
+    let t459 = t124 * t99;
+    let t460 = t338 * t338 + t337 * t337;
+    let t461 = t_2 * t338 / t460;
+    let t462 = t55 * t130;
+    let t463 = t124 * t83;
+    let t464 = t462 - t463;
+    let t465 = t_2 * t337 / t460;
+    let t466 = l_2 * t337 / t460;
+    let t467 = l_2 * t338 / t460;
+    grad[36] = (t458 - t459) * t461 - t464 * t465 + 0.5 * (t433 * t466)
+        + -0.5 * (t437 * t467);
+    let t468 = c_theta_2 * s_theta_3 - (t130 * t391 + t83 * t392);
+    let t469 = 0.5 * (t441 * t466)
+        - (t468 * t465 + (c_theta_2 * t88 + (t131 * t391 + t99 * t392)) * t461)
+        + -0.5 * (t442 * t467);
+    grad[37] = t469;
+    grad[38] = 0.5 * (t444 * t466) + -0.5 * (t445 * t467);
+    let t470 = t463 - t462;
+    grad[39] = (t459 - t458) * t461 - t470 * t465 + 0.5 * (t447 * t466)
+        + -0.5 * (t448 * t467);
+    let t471 = s_theta_2 * c_theta_3 - (t124 * t453 + t55 * t454);
+    let t472 = (s_theta_2 * t92 + (t124 * t450 + t55 * t451)) * t461 - t471 * t465
+        + -0.5 * (t455 * t466) + -0.5 * (t452 * t467);
+    grad[40] = t472;
+    grad[41] = (t124 * t134 + t55 * t104 - s_theta_2 * t85) * t461
+        + -0.5 * (t307 * t467);
+    let t473 = t73 * t130;
+    let t474 = t125 * t83;
+    let t475 = t298 * t298 + t301 * t301;
+    let t476 = t298 / t475;
+    let t477 = t301 / t475;
+    let t478 = (t473 - t474) * t476 - t464 * t477;
+    grad[42] = t478;
+    let t479 = (t65 * s_theta_3 + (t130 * t388 + t83 * t389)) * t476 - t468 * t477;
+    grad[43] = t479;
+    let t480 = t303 * t476;
+    grad[44] = t480;
+    let t481 = (t474 - t473) * t476 - t470 * t477;
+    grad[45] = t481;
+    let t482 = -(t471 * t477 + (t61 * c_theta_3 + (t125 * t453 + t73 * t454)) * t476);
+    grad[46] = t482;
+    grad[47] = 0.0;
+    grad[48] = t478;
+    grad[49] = t479;
+    grad[50] = t480;
+    grad[51] = t481;
+    grad[52] = t482;
+    grad[53] = 0.0;
+    let t483 = t343 + t345 * t345;
+    let t484 = (0.5 * (t345 * ((2.0 * (c0_2_2 * t342) + -2.0 * (c0_2_1 * t340)) / t344))
+        - c0_2_0 * t344) / t483;
+    let t485 = (0.5 * (t345 * ((-2.0 * (c0_2_2 * t341) + 2.0 * (c0_2_0 * t340)) / t344))
+        - c0_2_1 * t344) / t483;
+    let t486 = (0.5 * (t345 * ((-2.0 * (c0_2_0 * t342) + 2.0 * (c0_2_1 * t341)) / t344))
+        - c0_2_2 * t344) / t483;
+    grad[54] = t433 * t484 + t437 * t485 + t439 * t486;
+    grad[55] = t441 * t484 + t442 * t485 + t443 * t486;
+    grad[56] = t444 * t484 + t445 * t485 + t446 * t486;
+    grad[57] = t447 * t484 + t448 * t485 + t449 * t486;
+    grad[58] = t452 * t485 - t455 * t484 + t456 * t486;
+    grad[59] = t307 * t485 + t457 * t486;
+    grad[60] = 0.0;
+    grad[61] = 0.0;
+    grad[62] = 0.0;
+    grad[63] = 0.0;
+    grad[64] = 0.0;
+    grad[65] = 0.0;
+    grad[66] = nx / t348;
+    grad[67] = ny / t348;
+    grad[68] = nz / t348;
+    grad[69] = 0.0;
+    grad[70] = 0.0;
+    grad[71] = 0.0;
+    grad[72] = 0.0;
+    grad[73] = 0.0;
+    grad[74] = 0.0;
+    grad[75] = -(nz * (nx / t349) / t347);
+    grad[76] = -(nz * (ny / t349) / t347);
+    grad[77] = t349 / t347;
+    grad[78] = 0.0;
+    grad[79] = 0.0;
+    grad[80] = 0.0;
+    grad[81] = 0.0;
+    grad[82] = 0.0;
+    grad[83] = 0.0;
+    grad[84] = -(ny / t346);
+    grad[85] = nx / t346;
+    grad[86] = 0.0;
+    let t487 = nz * t366 - t309;
+    let t488 = t116 * t308 + t22 * t487;
+    let t489 = t350 + t318 * t318;
+    let t490 = t351 / t489;
+    let t491 = t112 * t308;
+    let t492 = t491 + t1 * t487;
+    let t493 = t318 * (t314 / t351) / t489;
+    let t494 = t113 * t308;
+    let t495 = t494 + t17 * t487;
+    let t496 = t318 * (t317 / t351) / t489;
+    grad[87] = t488 * t490 - (t492 * t493 + t495 * t496);
+    let t497 = nz * t375 + (ny * t422 - nx * t409);
+    let t498 = nz * t376 + (ny * t423 - nx * t410);
+    let t499 = nz * t36 + (nx * c_theta_1 + ny * t39);
+    let t500 = t116 * t497 + t22 * t498 - t3 * t499;
+    let t501 = s_theta_h * t499 + (t112 * t497 + t1 * t498);
+    let t502 = t113 * t497 + t17 * t498 - t6 * t499;
+    grad[88] = t500 * t490 - (t501 * t493 + t502 * t496);
+    let t503 = t257 - nz * t25;
+    let t504 = ny * t121 - nz * t118;
+    let t505 = nz * t380 + ny * t47;
+    let t506 = t3 * t503 + (t116 * t504 + t22 * t505);
+    let t507 = t112 * t504 + t1 * t505 - s_theta_h * t503;
+    let t508 = t6 * t503 + (t113 * t504 + t17 * t505);
+    grad[89] = t506 * t490 - (t507 * t493 + t508 * t496);
+    let t509 = t22 * t310 + t308 * (t115 - t114);
+    let t510 = t1 * t310 - t491;
+    let t511 = t17 * t310 - t494;
+    grad[90] = t509 * t490 - (t510 * t493 + t511 * t496);
+    let t512 = s_psi_h * s_theta_h;
+    let t513 = c_psi_h * s_theta_h;
+    let t514 = c_theta_h * t312 + (t310 * t512 + t308 * t513);
+    let t515 = t310 * (s_psi_h * t6) + t308 * (c_psi_h * t6) - t10 * t312;
+    let t516 = t310 * (s_psi_h * t3) + t308 * (c_psi_h * t3) - t18 * t312;
+    grad[91] = t514 * t493 - t515 * t496 + t516 * t490;
+    let t517 = t308 * (t16 - t15) - t315 - t316;
+    grad[92] = t517 * t490 - t318 * t496;
+    let t518 = t117 * t116 + t24 * t22 - s_theta_1 * t3;
+    let t519 = t117 * t113 + t24 * t17 - s_theta_1 * t6;
+    grad[93] = t518 * t490 - (t319 * t493 + t519 * t496);
+    let t520 = t25 * t3 + (t118 * t116 + t44 * t22);
+    let t521 = t25 * t6 + (t118 * t113 + t44 * t17);
+    grad[94] = t520 * t490 - (t320 * t493 + t521 * t496);
+    grad[95] = t323 * t490 - (t321 * t493 + t322 * t496);
+    let t522 = t314 / t350;
+    let t523 = t317 / t350;
+    grad[96] = t495 * t522 - t492 * t523;
+    grad[97] = t502 * t522 - t501 * t523;
+    grad[98] = t508 * t522 - t507 * t523;
+    grad[99] = t511 * t522 - t510 * t523;
+    grad[100] = t514 * t523 + t515 * t522;
+    grad[101] = t318 * t522;
+    grad[102] = t519 * t522 - t319 * t523;
+    grad[103] = t521 * t522 - t320 * t523;
+    grad[104] = t322 * t522 - t321 * t523;
+    let t524 = t44 * t112;
+    let t525 = t118 * t1;
+    let t526 = t319 * t319 + t320 * t320;
+    let t527 = t319 / t526;
+    let t528 = t24 * t112;
+    let t529 = t117 * t1;
+    let t530 = t320 / t526;
+    let t531 = (t524 - t525) * t527 - (t528 - t529) * t530;
+    grad[105] = t531;
+    let t532 = (t39 * s_theta_h + (t112 * t422 + t1 * t423)) * t527
+        - (c_theta_1 * s_theta_h - (t112 * t409 + t1 * t410)) * t530;
+    grad[106] = t532;
+    let t533 = t321 * t527;
+    grad[107] = t533;
+    let t534 = (t525 - t524) * t527 - (t529 - t528) * t530;
+    grad[108] = t534;
+    let t535 = (s_theta_1 * c_theta_h - (t117 * t512 + t24 * t513)) * t530
+        + (t25 * c_theta_h + (t118 * t512 + t44 * t513)) * t527;
+    let t536 = -t535;
+    grad[109] = t536;
+    grad[110] = 0.0;
+    grad[111] = 0.0;
+    grad[112] = 0.0;
+    grad[113] = 0.0;
+    grad[114] = t531;
+    grad[115] = t532;
+    grad[116] = t533;
+    grad[117] = t534;
+    grad[118] = t536;
+    grad[119] = 0.0;
+    grad[120] = 0.0;
+    grad[121] = 0.0;
+    grad[122] = 0.0;
+    grad[123] = 0.0;
+    grad[124] = 0.0;
+    grad[125] = 0.0;
+    grad[126] = 0.0;
+    grad[127] = 0.0;
+    grad[128] = 0.0;
+    let t537 = t356 + t358 * t358;
+    grad[129] = (0.5 * (t358 * ((2.0 * (n0_2 * t355) + -2.0 * (n0_1 * t353)) / t357))
+        - n0_0 * t357) / t537;
+    grad[130] = (0.5 * (t358 * ((-2.0 * (n0_2 * t354) + 2.0 * (n0_0 * t353)) / t357))
+        - n0_1 * t357) / t537;
+    grad[131] = (0.5 * (t358 * ((-2.0 * (n0_0 * t355) + 2.0 * (n0_1 * t354)) / t357))
+        - n0_2 * t357) / t537;
+    let t538 = t362 + t364 * t364;
+    let t539 = (0.5 * (t364 * ((2.0 * (u0_2 * t361) + -2.0 * (u0_1 * t359)) / t363))
+        - u0_0 * t363) / t538;
+    let t540 = (0.5 * (t364 * ((-2.0 * (u0_2 * t360) + 2.0 * (u0_0 * t359)) / t363))
+        - u0_1 * t363) / t538;
+    let t541 = (0.5 * (t364 * ((-2.0 * (u0_0 * t361) + 2.0 * (u0_1 * t360)) / t363))
+        - u0_2 * t363) / t538;
+    grad[132] = t492 * t539 + t495 * t540 + t488 * t541;
+    grad[133] = t501 * t539 + t502 * t540 + t500 * t541;
+    grad[134] = t507 * t539 + t508 * t540 + t506 * t541;
+    grad[135] = t510 * t539 + t511 * t540 + t509 * t541;
+    grad[136] = t515 * t540 - t514 * t539 + t516 * t541;
+    grad[137] = t318 * t540 + t517 * t541;
+    grad[138] = t319 * t539 + t519 * t540 + t518 * t541;
+    grad[139] = t320 * t539 + t521 * t540 + t520 * t541;
+    grad[140] = t321 * t539 + t322 * t540 + t323 * t541;
+    radius[0] = t324;
+    radius[1] = t401;
+    radius[2] = t418;
+    radius[3] = t418;
+    radius[4] = t332;
+    radius[5] = t335;
+    radius[6] = t460;
+    radius[7] = t475;
+    radius[8] = t475;
+    radius[9] = t343;
+    radius[10] = t347;
+    radius[11] = t346;
+    radius[12] = t346;
+    radius[13] = t350;
+    radius[14] = t350;
+    radius[15] = t526;
+    radius[16] = t526;
+    radius[17] = t356;
+    radius[18] = t362;
 }
 pub const MEASURE_VALUES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     add: 102,

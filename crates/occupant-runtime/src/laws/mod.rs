@@ -404,10 +404,10 @@ impl JointLaws {
                     rep.rate = rdot;
                     if delta > 0.0 {
                         let d = stop::ramp(delta, self.ramp) * stop.law.damper(rdot);
-                        let (gr, gt) = (ms.gradient(*r), ms.gradient(*theta));
+                        let ((cols, gr), (_, gt)) = (ms.compact(*r), ms.compact(*theta));
                         debug_assert_eq!(ms.support(*r), ms.support(*theta));
-                        for &k in ms.support(*r) {
-                            f[k] -= dv_dr * gr[k] + dv_dt * gt[k] + d * gr[k];
+                        for ((&k, &a), &b) in cols.iter().zip(gr).zip(gt) {
+                            f[k] -= (dv_dr + d) * a + dv_dt * b;
                         }
                         rep.deformation = delta;
                         rep.spring = -dv_dr;
@@ -429,9 +429,9 @@ impl JointLaws {
                         };
                         let s = magnitude * p.signum();
                         let d = stop::ramp(delta, self.ramp) * stop.law.damper(pdot);
-                        let g = ms.gradient(*psi);
-                        for &k in ms.support(*psi) {
-                            f[k] -= (s + d) * g[k];
+                        let (cols, g) = ms.compact(*psi);
+                        for (&k, &x) in cols.iter().zip(g) {
+                            f[k] -= (s + d) * x;
                         }
                         rep.deformation = delta;
                         rep.spring = -s;
@@ -448,9 +448,9 @@ impl JointLaws {
                         None => (law.spring(delta), law.spring_energy(delta)),
                     };
                     let d = law.damper(xdot);
-                    let g = ms.gradient(*x);
-                    for &k in ms.support(*x) {
-                        f[k] -= (s + d) * g[k];
+                    let (cols, g) = ms.compact(*x);
+                    for (&k, &gx) in cols.iter().zip(g) {
+                        f[k] -= (s + d) * gx;
                     }
                     rep.deformation = delta;
                     rep.rate = xdot;
@@ -485,9 +485,9 @@ impl JointLaws {
                             fdot = 0.0;
                         }
                         muscle_rates[*state] = fdot;
-                        let g = ms.gradient(*x);
-                        for &kk in ms.support(*x) {
-                            f[kk] -= force * g[kk];
+                        let (cols, g) = ms.compact(*x);
+                        for (&kk, &gx) in cols.iter().zip(g) {
+                            f[kk] -= force * gx;
                         }
                         rep.spring = -force;
                         rep.energy = force * force / (2.0 * k);
