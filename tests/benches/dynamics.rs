@@ -372,14 +372,27 @@ fn bench_by_n(c: &mut Criterion) {
     group.finish();
 }
 
-/// Whole runs of the wound-up free-motion scenario (all laws but muscles, g = 0),
-/// without output: 100 ms and 150 ms, Dormand–Prince at the default tolerance (rtol
-/// 1e-8, atol 1e-10) with the scenario's default step cap (the 1 ms output interval)
-/// and with a 0.1 ms cap, and the seed's Hamming integrator (0.1 ms maximum step,
-/// bound 1e-6). Runs per second = 1 / time.
+/// How one timed run integrates.
+#[derive(Clone, Copy)]
+enum Method {
+    /// Dormand–Prince 5(4): rtol (atol = rtol/100), maximum step, s.
+    Dopri(f64, f64),
+    /// The seed's Hamming predictor-corrector: maximum step, s (bound 1e-6).
+    Hamming(f64),
+}
+
+/// Whole runs of the wound-up free-motion scenario (all laws but muscles, g = 0; both
+/// twist stops start deformed and stops engage and release through the run), without
+/// output: 100 ms (the free-motion benchmark) and 150 ms, for Dormand–Prince
+/// at the default tolerance (rtol 1e-8) and at rtol 1e-6, with the scenario's default
+/// step cap (the 1 ms output interval) and with a 0.1 ms cap, and the seed's Hamming
+/// integrator (0.1 ms and 0.2 ms maximum step, bound 1e-6). Runs per second =
+/// 1 / time. Before timing, each configuration prints its steps and evaluations and
+/// the largest Euler-angle difference at the end from a Dormand–Prince run at rtol
+/// 1e-12 (the accuracy the time buys; the seed's criterion is 0.1°).
 fn bench_scenario(c: &mut Criterion) {
     use occupant_runtime::integrate::{
-        Control, Dopri5, Dopri5Options, Hamming, HammingOptions, Output,
+        Control, Dopri5, Dopri5Options, Hamming, HammingOptions, Output, Stats,
     };
     use occupant_runtime::scenario::Scenario;
     use occupant_runtime::system::{OccupantSystem, PrescribedFn};
@@ -387,59 +400,84 @@ fn bench_scenario(c: &mut Criterion) {
         .join("../crates/occupant-runtime/scenarios/free_motion_wound_up.toml");
     let sc = Scenario::from_file(&path).expect("scenario");
     let k = kernel_for(3).expect("n = 3");
+    let run = |method: Method, t_end: f64| -> (Vec<f64>, Stats) {
+        let mut sys = OccupantSystem::new(
+            k,
+            &sc.occupant,
+            sc.gravity,
+            sc.laws,
+            &sc.q0,
+            Vec::<(usize, PrescribedFn)>::new(),
+        );
+        let mut y = sys.initial_state(0.0, &sc.q0, &sc.qdot0, &sc.muscle_f0);
+        let stats = match method {
+            Method::Dopri(rtol, h_max) => {
+                let mut i = Dopri5::for_system(
+                    &sys,
+                    Dopri5Options {
+                        rtol,
+                        atol: rtol * 1e-2,
+                        h_max,
+                        event_checks: 2,
+                        ..Dopri5Options::default()
+                    },
+                );
+                i.integrate(&mut sys, 0.0, &mut y, t_end, Output::End, |_| {
+                    Control::Continue
+                })
+                .expect("runs")
+                .stats
+            }
+            Method::Hamming(h_max) => {
+                let mut i = Hamming::for_system(
+                    &sys,
+                    HammingOptions {
+                        h_max,
+                        bound: 1e-6,
+                        ..HammingOptions::default()
+                    },
+                );
+                i.integrate(&mut sys, 0.0, &mut y, t_end, Output::End, |_| {
+                    Control::Continue
+                })
+                .expect("runs")
+                .stats
+            }
+        };
+        (y, stats)
+    };
     let mut group = c.benchmark_group("scenario_free_motion");
     group
         .sample_size(10)
         .measurement_time(Duration::from_secs(5));
+    let configs: [(&str, Method, &[f64]); 6] = [
+        ("dopri_rtol1e-8", Method::Dopri(1e-8, 1e-3), &[0.1, 0.15]),
+        ("dopri_rtol1e-6", Method::Dopri(1e-6, 1e-3), &[0.1, 0.15]),
+        (
+            "dopri_rtol1e-8_cap0.1ms",
+            Method::Dopri(1e-8, 1e-4),
+            &[0.15],
+        ),
+        ("hamming_h0.1ms", Method::Hamming(1e-4), &[0.1, 0.15]),
+        ("hamming_h0.2ms", Method::Hamming(2e-4), &[0.15]),
+        ("dopri_rtol1e-12", Method::Dopri(1e-12, 1e-3), &[]),
+    ];
     for t_end in [0.1, 0.15] {
-        for method in ["dopri", "dopri_capped", "hamming"] {
-            let run = || {
-                let mut sys = OccupantSystem::new(
-                    k,
-                    &sc.occupant,
-                    sc.gravity,
-                    sc.laws,
-                    &sc.q0,
-                    Vec::<(usize, PrescribedFn)>::new(),
-                );
-                let mut y = sys.initial_state(0.0, &sc.q0, &sc.qdot0, &sc.muscle_f0);
-                let stats = if method.starts_with("dopri") {
-                    let mut i = Dopri5::for_system(
-                        &sys,
-                        Dopri5Options {
-                            rtol: 1e-8,
-                            atol: 1e-10,
-                            h_max: if method == "dopri" { 1e-3 } else { 1e-4 },
-                            event_checks: 2,
-                            ..Dopri5Options::default()
-                        },
-                    );
-                    i.integrate(&mut sys, 0.0, &mut y, t_end, Output::End, |_| {
-                        Control::Continue
-                    })
-                    .expect("runs")
-                    .stats
-                } else {
-                    let mut i = Hamming::for_system(
-                        &sys,
-                        HammingOptions {
-                            h_max: 1e-4,
-                            bound: 1e-6,
-                            ..HammingOptions::default()
-                        },
-                    );
-                    i.integrate(&mut sys, 0.0, &mut y, t_end, Output::End, |_| {
-                        Control::Continue
-                    })
-                    .expect("runs")
-                    .stats
-                };
-                (y, stats)
-            };
-            let (_, stats) = run();
-            eprintln!("scenario {method} {} ms: {stats}", t_end * 1e3);
-            group.bench_function(format!("{method}_{}ms", (t_end * 1e3) as u32), |b| {
-                b.iter(|| black_box(run()));
+        let (reference, _) = run(Method::Dopri(1e-12, 1e-3), t_end);
+        for (name, method, ends) in configs {
+            if !ends.contains(&t_end) {
+                continue;
+            }
+            let (y, stats) = run(method, t_end);
+            let dev = (3..15)
+                .map(|i| (y[i] - reference[i]).abs().to_degrees())
+                .fold(0.0, f64::max);
+            eprintln!(
+                "scenario {name} {} ms: {stats}; end Euler angles within {dev:.1e} deg of rtol 1e-12",
+                t_end * 1e3
+            );
+            group.bench_function(format!("{name}_{}ms", (t_end * 1e3) as u32), |b| {
+                b.iter(|| black_box(run(method, t_end)));
             });
         }
     }

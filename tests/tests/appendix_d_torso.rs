@@ -877,6 +877,78 @@ fn d4_damping_stop_prescribed_anchors_two_region_quadrature() {
     assert!(e_plane < 1e-12, "motion left the plane: {e_plane:e}");
 }
 
+/// D.4 with fixed anchors through the runtime itself (the path `occupant simulate`
+/// takes): `OccupantSystem` with elements 1 and 2 prescribed at rest (constant
+/// prescriptions, so their Lagrange equations are dropped) and the adaptive
+/// Dormand–Prince integrator with event location, against the same two-region closed
+/// form. Its error is the integrator's, so it shrinks with the tolerance.
+#[test]
+fn d4_runtime_forced_anchors_reproduce_the_fixed_anchor_closed_form() {
+    use occupant_runtime::integrate::{Control, Dopri5, Dopri5Options, Output, SampleKind};
+    use occupant_runtime::kernel::kernel_for;
+    use occupant_runtime::system::{OccupantSystem, PrescribedFn};
+    let case = &D4_CASE;
+    let occ = d4_occupant(case, 1.0);
+    let mut q0 = vec![0.0; NQ];
+    q0[NECK + 2] = -0.1;
+    let mut qd0 = vec![0.0; NQ];
+    qd0[pitch(2)] = case.thetadot0;
+    let k = kernel_for(3).unwrap();
+    let mut errors = Vec::new();
+    for rtol in [1e-8, 1e-11] {
+        let prescribed: Vec<(usize, PrescribedFn)> = (0..=roll(1))
+            .map(|i| (i, Box::new(|_: f64| (0.0, 0.0, 0.0)) as PrescribedFn))
+            .collect();
+        let mut sys = OccupantSystem::new(k, &occ, 0.0, LawSwitches::default(), &q0, prescribed);
+        assert_eq!(sys.free().len(), NQ - (roll(1) + 1));
+        let mut y = sys.initial_state(0.0, &q0, &qd0, &[]);
+        let mut int = Dopri5::for_system(
+            &sys,
+            Dopri5Options {
+                rtol,
+                atol: rtol * 1e-2,
+                h_max: 1e-3,
+                event_checks: 2,
+                ..Dopri5Options::default()
+            },
+        );
+        let times: Vec<f64> = (1..=250).map(|i| i as f64 * 1e-3).collect();
+        let (mut e_th, mut e_rate, mut e_fixed) = (0.0f64, 0.0f64, 0.0f64);
+        int.integrate(&mut sys, 0.0, &mut y, 0.25, Output::Times(&times), |s| {
+            if matches!(s.kind, SampleKind::Output) {
+                let (th, rate, _) = d4_closed_form(case, s.t);
+                e_th = e_th.max((s.y[pitch(2)] - th).abs());
+                e_rate = e_rate.max((s.y[NQ + pitch(2)] - rate).abs());
+                for i in 0..=roll(1) {
+                    e_fixed = e_fixed.max(s.y[i].abs()).max(s.y[NQ + i].abs());
+                }
+            }
+            Control::Continue
+        })
+        .expect("runs");
+        eprintln!(
+            "D.4 runtime, forced anchors, rtol {rtol:e}: θ err {e_th:.2e} rad, θ' err {e_rate:.2e} rad/s \
+             ({})",
+            int.stats()
+        );
+        assert_eq!(e_fixed, 0.0, "a forced anchor moved");
+        errors.push((e_th, e_rate));
+    }
+    let [(th1, rate1), (th2, rate2)] = errors[..] else {
+        unreachable!()
+    };
+    // θ ≤ 0.46 rad, θ' ≤ 10 rad/s; the global error follows the tolerance.
+    assert!(
+        th1 < 1e-6 && rate1 < 1e-5,
+        "rtol 1e-8: {th1:e} rad, {rate1:e} rad/s"
+    );
+    assert!(
+        th2 < 1e-9 && rate2 < 1e-8,
+        "rtol 1e-11: {th2:e} rad, {rate2:e} rad/s"
+    );
+    assert!(th2 < th1 && rate2 < rate1);
+}
+
 /// D.4 as the seed set it up: free motion with elements 1 and 2 much more massive than
 /// element 3 (by `ratio` in mass and every moment of inertia). The anchors' recoil is
 /// of relative order 1/ratio, so, in the seed's words, as the anchors are made larger

@@ -2,13 +2,16 @@
 //! integrated once with all 3n + 9 coordinates and once with the non-participating ones
 //! (y_1, every yaw and roll, ny) prescribed to zero. The participating coordinates
 //! agree to 1e-9 at the end, and the reduced solve is smaller: it factors an (n + 5)²
-//! matrix instead of a (3n + 9)² one, ((n + 5)/(3n + 9))³ = 0.088 of the work for n = 3.
+//! matrix instead of a (3n + 9)² one, ((n + 5)/(3n + 9))³ = 0.088 of the work for n = 3
+//! (the seed's estimate, for dense factors). Against what the full system actually
+//! runs — the kernel's sparse LDLᵀ, which already skips G's structural zeros — the
+//! reduced dense Cholesky costs less still, and the system picks it.
 
 use occupant_runtime::integrate::{Control, Dopri5, Dopri5Options, Output};
 use occupant_runtime::kernel::kernel_for;
 use occupant_runtime::laws::LawSwitches;
 use occupant_runtime::occupant::Occupant;
-use occupant_runtime::system::{OccupantSystem, PrescribedFn};
+use occupant_runtime::system::{OccupantSystem, PrescribedFn, SolvePath};
 
 /// 70 ms: at about 77 ms this start pitches the pelvis (torso 3) through 90°, where the
 /// 3-2-1 Euler angles are singular (see `gimbal_lock_is_reported_clearly`).
@@ -80,9 +83,24 @@ fn planar_reduction_integrates_to_the_same_motion() {
         .map(|&i| yf[i].abs())
         .fold(1.0, f64::max);
     let ratio = (*nf_planar as f64 / *nf_full as f64).powi(3);
+    // Operations per solve: dense Cholesky + two triangular solves ≈ n³/3 + 2n², and
+    // the generated sparse solve's emitted count.
+    let dense_ops = |n: usize| (n * n * n / 3 + 2 * n * n) as u64;
+    let generated = k.solve_ops().total();
+    assert_eq!(full.solve_path(), SolvePath::Generated);
+    assert_eq!(planar.solve_path(), SolvePath::Reduced);
+    assert!(dense_ops(*nf_planar) < generated);
     eprintln!(
-        "planar vs full at {T_END} s: worst participating difference {worst:.2e} (scale {scale:.2}); free coordinates {nf_planar} of {nf_full}, factorisation work ratio {ratio:.3}; {} vs {} evaluations, {} events",
-        sp.rhs_evaluations, sf.rhs_evaluations, sf.events
+        "planar vs full at {T_END} s: worst participating difference {worst:.2e} (scale {scale:.2}); \
+         free coordinates {nf_planar} of {nf_full}, dense factorisation work ratio {ratio:.3} (seed); \
+         ops per solve: planar dense {} vs full sparse generated {generated} (dense full {}), ratio {:.3}; \
+         {} vs {} evaluations, {} events",
+        dense_ops(*nf_planar),
+        dense_ops(*nf_full),
+        dense_ops(*nf_planar) as f64 / generated as f64,
+        sp.rhs_evaluations,
+        sf.rhs_evaluations,
+        sf.events
     );
     assert_eq!(*nf_planar, 3 + 5);
     assert!(
