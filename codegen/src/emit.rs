@@ -151,6 +151,8 @@ struct Writer<'a> {
     schedule: &'a Schedule,
     pos: HashMap<ExprId, usize>,
     names: HashMap<ExprId, Ident>,
+    /// `EmitOptions::atan2`, parsed.
+    atan2: Option<syn::Path>,
 }
 
 impl Writer<'_> {
@@ -248,11 +250,17 @@ impl Writer<'_> {
                 let r = self.receiver(a);
                 (quote!(#r.acos()), Atom)
             }
-            Node::Atan2(y, x) => {
-                let r = self.receiver(y);
-                let x = self.operand(x, Sum);
-                (quote!(#r.atan2(#x)), Atom)
-            }
+            Node::Atan2(y, x) => match &self.atan2 {
+                Some(path) => {
+                    let (y, x) = (self.operand(y, Sum), self.operand(x, Sum));
+                    (quote!(#path(#y, #x)), Atom)
+                }
+                None => {
+                    let r = self.receiver(y);
+                    let x = self.operand(x, Sum);
+                    (quote!(#r.atan2(#x)), Atom)
+                }
+            },
         }
     }
 }
@@ -267,6 +275,10 @@ pub struct EmitOptions {
     /// as `libm::sincos`) avoids two opaque libm calls, each of which forces every
     /// live floating-point register to be spilled.
     pub sincos: Option<String>,
+    /// A path to a function `fn(f64, f64) -> f64` computing `atan2(y, x)`, written
+    /// `path(y, x)` instead of `y.atan2(x)` (`None`: the standard library's, which the
+    /// tape evaluator matches bit for bit).
+    pub atan2: Option<String>,
     /// The order in which output arguments are computed, as indices into
     /// [`Function::outputs`] (the signature keeps its order); unlisted outputs follow in
     /// their own order, out-of-range indices are ignored. Which order spills fewer
@@ -445,11 +457,18 @@ pub fn emit_function_with(
         names.insert(e, id);
     }
 
+    let atan2 = match &options.atan2 {
+        Some(p) => {
+            Some(syn::parse_str::<syn::Path>(p).map_err(|_| EmitError::InvalidIdent(p.clone()))?)
+        }
+        None => None,
+    };
     let writer = Writer {
         ctx,
         schedule: &schedule,
         pos,
         names,
+        atan2,
     };
     let out_args: Vec<Ident> = f
         .outputs

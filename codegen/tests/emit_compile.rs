@@ -328,21 +328,25 @@ fn emitted_kernels_compute_what_the_tape_computes() {
     compiled_matches_tape(&EmitOptions::default(), "", "emit_compile");
 }
 
-/// With a `sincos` path, sine/cosine pairs are written as one call; with a `sincos`
-/// that is `(x.sin(), x.cos())` the results stay bit-identical to the tape.
+/// With a `sincos` path, sine/cosine pairs are written as one call, and with an
+/// `atan2` path every `atan2` is a call `at2(y, x)`; with a `sincos` that is
+/// `(x.sin(), x.cos())` and an `at2` that is `y.atan2(x)` the results stay
+/// bit-identical to the tape.
 #[test]
 fn sincos_pairs_compute_what_the_tape_computes() {
     let options = EmitOptions {
         sincos: Some("sc".to_owned()),
+        atan2: Some("at2".to_owned()),
         compute_order: vec![2, 0, 1],
     };
-    let prelude =
-        "/// sin and cos together.\npub fn sc(x: f64) -> (f64, f64) {\n    (x.sin(), x.cos())\n}\n";
+    let prelude = "/// sin and cos together.\npub fn sc(x: f64) -> (f64, f64) {\n    (x.sin(), x.cos())\n}\n\
+                   /// atan2 as a function.\npub fn at2(y: f64, x: f64) -> f64 {\n    y.atan2(x)\n}\n";
     let file = compiled_matches_tape(&options, prelude, "emit_compile_sincos");
     assert!(
         file.contains("= sc("),
         "no sine/cosine pair was written as one call"
     );
+    assert!(file.contains("at2("), "no atan2 was written as a call");
 }
 
 /// Emit every test kernel with `options` (plus `prelude` items), compile, run and

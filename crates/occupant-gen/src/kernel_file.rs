@@ -574,6 +574,7 @@ pub fn kernels_mod(ns: &[usize]) -> Result<String, EmitError> {
 pub fn emit_options(name: &str) -> emit::EmitOptions {
     emit::EmitOptions {
         sincos: Some("libm::sincos".to_owned()),
+        atan2: Some("libm::atan2".to_owned()),
         compute_order: if name == "dynamics" {
             vec![1, 0]
         } else if name == "dynamics_measures" {

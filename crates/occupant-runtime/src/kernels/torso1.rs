@@ -939,13 +939,13 @@ pub fn measures(
     let t47 = t46.sqrt();
     value[0] = t47;
     let t48 = t45.sqrt();
-    value[1] = t48.atan2(-nz);
-    value[2] = ny.atan2(nx);
+    value[1] = libm::atan2(t48, -nz);
+    value[2] = libm::atan2(ny, nx);
     let t49 = t23 * t23 + t32 * t32;
     let t50 = t49.sqrt();
-    value[3] = t50.atan2(-t39);
-    value[4] = (-t32).atan2(t22 - t18);
-    let t51 = t41.atan2(t40);
+    value[3] = libm::atan2(t50, -t39);
+    value[4] = libm::atan2(-t32, t22 - t18);
+    let t51 = libm::atan2(t41, t40);
     value[5] = t51;
     value[6] = t51;
     let t52 = ny * n0_0 - nx * n0_1;
@@ -954,14 +954,14 @@ pub fn measures(
     let t55 = t52 * t52 + (t53 * t53 + t54 * t54);
     let t56 = t55.sqrt();
     let t57 = nx * n0_0 + ny * n0_1 + nz * n0_2;
-    value[7] = t56.atan2(t57);
+    value[7] = libm::atan2(t56, t57);
     let t58 = t32 * u0_0 - t23 * u0_1;
     let t59 = t39 * u0_1 - t32 * u0_2;
     let t60 = t23 * u0_2 - t39 * u0_0;
     let t61 = t58 * t58 + (t59 * t59 + t60 * t60);
     let t62 = t61.sqrt();
     let t63 = t23 * u0_0 + t32 * u0_1 + t39 * u0_2;
-    value[8] = t62.atan2(t63);
+    value[8] = libm::atan2(t62, t63);
     grad[0] = 0.0;
     grad[1] = 0.0;
     grad[2] = 0.0;
@@ -1461,13 +1461,13 @@ pub fn dynamics_measures(
     let t150 = t149.sqrt();
     value[0] = t150;
     let t151 = t148.sqrt();
-    value[1] = t151.atan2(-nz);
-    value[2] = ny.atan2(nx);
+    value[1] = libm::atan2(t151, -nz);
+    value[2] = libm::atan2(ny, nx);
     let t152 = t138 * t138 + t141 * t141;
     let t153 = t152.sqrt();
-    value[3] = t153.atan2(-t142);
-    value[4] = (-t141).atan2(t137 - t135);
-    let t154 = t144.atan2(t143);
+    value[3] = libm::atan2(t153, -t142);
+    value[4] = libm::atan2(-t141, t137 - t135);
+    let t154 = libm::atan2(t144, t143);
     value[5] = t154;
     value[6] = t154;
     let t155 = ny * n0_0 - nx * n0_1;
@@ -1476,14 +1476,14 @@ pub fn dynamics_measures(
     let t158 = t155 * t155 + (t156 * t156 + t157 * t157);
     let t159 = t158.sqrt();
     let t160 = nx * n0_0 + ny * n0_1 + nz * n0_2;
-    value[7] = t159.atan2(t160);
+    value[7] = libm::atan2(t159, t160);
     let t161 = t141 * u0_0 - t138 * u0_1;
     let t162 = t142 * u0_1 - t141 * u0_2;
     let t163 = t138 * u0_2 - t142 * u0_0;
     let t164 = t161 * t161 + (t162 * t162 + t163 * t163);
     let t165 = t164.sqrt();
     let t166 = t138 * u0_0 + t141 * u0_1 + t142 * u0_2;
-    value[8] = t165.atan2(t166);
+    value[8] = libm::atan2(t165, t166);
     grad[0] = 0.0;
     grad[1] = 0.0;
     grad[2] = 0.0;
@@ -1729,25 +1729,27 @@ pub fn measure_values(
     v[7] = t6 * t25 + t11 * t26 + t15 * t27;
     let t31 = ny * ny + nx * nx;
     value[0] = (nz * nz + t31).sqrt();
-    value[1] = t31.sqrt().atan2(-nz);
-    value[2] = ny.atan2(nx);
-    value[3] = (t18 * t18 + t23 * t23).sqrt().atan2(-t28);
-    value[4] = (-t23).atan2(t17 - t13);
-    let t32 = t30.atan2(t29);
+    value[1] = libm::atan2(t31.sqrt(), -nz);
+    value[2] = libm::atan2(ny, nx);
+    value[3] = libm::atan2((t18 * t18 + t23 * t23).sqrt(), -t28);
+    value[4] = libm::atan2(-t23, t17 - t13);
+    let t32 = libm::atan2(t30, t29);
     value[5] = t32;
     value[6] = t32;
     let t33 = ny * n0_0 - nx * n0_1;
     let t34 = nz * n0_1 - ny * n0_2;
     let t35 = nx * n0_2 - nz * n0_0;
-    value[7] = (t33 * t33 + (t34 * t34 + t35 * t35))
-        .sqrt()
-        .atan2(nx * n0_0 + ny * n0_1 + nz * n0_2);
+    value[7] = libm::atan2(
+        (t33 * t33 + (t34 * t34 + t35 * t35)).sqrt(),
+        nx * n0_0 + ny * n0_1 + nz * n0_2,
+    );
     let t36 = t23 * u0_0 - t18 * u0_1;
     let t37 = t28 * u0_1 - t23 * u0_2;
     let t38 = t18 * u0_2 - t28 * u0_0;
-    value[8] = (t36 * t36 + (t37 * t37 + t38 * t38))
-        .sqrt()
-        .atan2(t18 * u0_0 + t23 * u0_1 + t28 * u0_2);
+    value[8] = libm::atan2(
+        (t36 * t36 + (t37 * t37 + t38 * t38)).sqrt(),
+        t18 * u0_0 + t23 * u0_1 + t28 * u0_2,
+    );
 }
 pub const BODIES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     add: 56,

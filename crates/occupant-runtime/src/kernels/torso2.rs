@@ -1258,11 +1258,11 @@ pub fn measures(
     v[13] = t68;
     let t69 = t28 * t28 + t31 * t31;
     let t70 = t69.sqrt();
-    value[0] = t70.atan2(t38);
+    value[0] = libm::atan2(t70, t38);
     let t71 = t_1 * t21 - 0.5 * (l_1 * t31);
     let t72 = t_1 * (t5 - 1.0) - 0.5 * (l_1 * t28);
-    value[1] = t71.atan2(t72);
-    let t73 = t14.atan2(t5);
+    value[1] = libm::atan2(t71, t72);
+    let t73 = libm::atan2(t14, t5);
     value[2] = t73;
     value[3] = t73;
     let t74 = t31 * c0_1_0 - t28 * c0_1_1;
@@ -1271,19 +1271,19 @@ pub fn measures(
     let t77 = t74 * t74 + (t75 * t75 + t76 * t76);
     let t78 = t77.sqrt();
     let t79 = t28 * c0_1_0 + t31 * c0_1_1 + t38 * c0_1_2;
-    value[4] = t78.atan2(t79);
+    value[4] = libm::atan2(t78, t79);
     let t80 = ny * ny + nx * nx;
     let t81 = nz * nz + t80;
     let t82 = t81.sqrt();
     value[5] = t82;
     let t83 = t80.sqrt();
-    value[6] = t83.atan2(-nz);
-    value[7] = ny.atan2(nx);
+    value[6] = libm::atan2(t83, -nz);
+    value[7] = libm::atan2(ny, nx);
     let t84 = t47 * t47 + t56 * t56;
     let t85 = t84.sqrt();
-    value[8] = t85.atan2(-t63);
-    value[9] = (-t56).atan2(t46 - t44);
-    let t86 = t65.atan2(t64);
+    value[8] = libm::atan2(t85, -t63);
+    value[9] = libm::atan2(-t56, t46 - t44);
+    let t86 = libm::atan2(t65, t64);
     value[10] = t86;
     value[11] = t86;
     let t87 = ny * n0_0 - nx * n0_1;
@@ -1292,14 +1292,14 @@ pub fn measures(
     let t90 = t87 * t87 + (t88 * t88 + t89 * t89);
     let t91 = t90.sqrt();
     let t92 = nx * n0_0 + ny * n0_1 + nz * n0_2;
-    value[12] = t91.atan2(t92);
+    value[12] = libm::atan2(t91, t92);
     let t93 = t56 * u0_0 - t47 * u0_1;
     let t94 = t63 * u0_1 - t56 * u0_2;
     let t95 = t47 * u0_2 - t63 * u0_0;
     let t96 = t93 * t93 + (t94 * t94 + t95 * t95);
     let t97 = t96.sqrt();
     let t98 = t47 * u0_0 + t56 * u0_1 + t63 * u0_2;
-    value[13] = t97.atan2(t98);
+    value[13] = libm::atan2(t97, t98);
     let t99 = t23 * t4;
     let t100 = t25 - t24;
     let t101 = t99 + t2 * t100;
@@ -2068,11 +2068,11 @@ pub fn dynamics_measures(
     v[13] = t230;
     let t231 = t210 * t210 + t213 * t213;
     let t232 = t231.sqrt();
-    value[0] = t232.atan2(t214);
+    value[0] = libm::atan2(t232, t214);
     let t233 = t_1 * t209 - 0.5 * (l_1 * t213);
     let t234 = t_1 * (t205 - 1.0) - 0.5 * (l_1 * t210);
-    value[1] = t233.atan2(t234);
-    let t235 = t208.atan2(t205);
+    value[1] = libm::atan2(t233, t234);
+    let t235 = libm::atan2(t208, t205);
     value[2] = t235;
     value[3] = t235;
     let t236 = t213 * c0_1_0 - t210 * c0_1_1;
@@ -2081,19 +2081,19 @@ pub fn dynamics_measures(
     let t239 = t236 * t236 + (t237 * t237 + t238 * t238);
     let t240 = t239.sqrt();
     let t241 = t210 * c0_1_0 + t213 * c0_1_1 + t214 * c0_1_2;
-    value[4] = t240.atan2(t241);
+    value[4] = libm::atan2(t240, t241);
     let t242 = t175 + nx * nx;
     let t243 = nz * nz + t242;
     let t244 = t243.sqrt();
     value[5] = t244;
     let t245 = t242.sqrt();
-    value[6] = t245.atan2(-nz);
-    value[7] = ny.atan2(nx);
+    value[6] = libm::atan2(t245, -nz);
+    value[7] = libm::atan2(ny, nx);
     let t246 = t221 * t221 + t224 * t224;
     let t247 = t246.sqrt();
-    value[8] = t247.atan2(-t225);
-    value[9] = (-t224).atan2(t220 - t218);
-    let t248 = t227.atan2(t226);
+    value[8] = libm::atan2(t247, -t225);
+    value[9] = libm::atan2(-t224, t220 - t218);
+    let t248 = libm::atan2(t227, t226);
     value[10] = t248;
     value[11] = t248;
     let t249 = ny * n0_0 - nx * n0_1;
@@ -2102,14 +2102,14 @@ pub fn dynamics_measures(
     let t252 = t249 * t249 + (t250 * t250 + t251 * t251);
     let t253 = t252.sqrt();
     let t254 = nx * n0_0 + ny * n0_1 + nz * n0_2;
-    value[12] = t253.atan2(t254);
+    value[12] = libm::atan2(t253, t254);
     let t255 = t224 * u0_0 - t221 * u0_1;
     let t256 = t225 * u0_1 - t224 * u0_2;
     let t257 = t221 * u0_2 - t225 * u0_0;
     let t258 = t255 * t255 + (t256 * t256 + t257 * t257);
     let t259 = t258.sqrt();
     let t260 = t221 * u0_0 + t224 * u0_1 + t225 * u0_2;
-    value[13] = t259.atan2(t260);
+    value[13] = libm::atan2(t259, t260);
     let t261 = t22 * t83;
     let t262 = t81 - t80;
     let t263 = t261 + t24 * t262;
@@ -2486,39 +2486,44 @@ pub fn measure_values(
     v[11] = t17 * t24 + t18 * t26 - t19 * s_theta_h;
     v[12] = t17 * t33 + t18 * t34 + t19 * t35;
     v[13] = t17 * t38 + t18 * t39 + t19 * t40;
-    value[0] = (t20 * t20 + t21 * t21).sqrt().atan2(t23);
-    value[1] = (t_1 * t15 - 0.5 * (l_1 * t21))
-        .atan2(t_1 * (t5 - 1.0) - 0.5 * (l_1 * t20));
-    let t44 = t10.atan2(t5);
+    value[0] = libm::atan2((t20 * t20 + t21 * t21).sqrt(), t23);
+    value[1] = libm::atan2(
+        t_1 * t15 - 0.5 * (l_1 * t21),
+        t_1 * (t5 - 1.0) - 0.5 * (l_1 * t20),
+    );
+    let t44 = libm::atan2(t10, t5);
     value[2] = t44;
     value[3] = t44;
     let t45 = t21 * c0_1_0 - t20 * c0_1_1;
     let t46 = t23 * c0_1_1 - t21 * c0_1_2;
     let t47 = t20 * c0_1_2 - t23 * c0_1_0;
-    value[4] = (t45 * t45 + (t46 * t46 + t47 * t47))
-        .sqrt()
-        .atan2(t20 * c0_1_0 + t21 * c0_1_1 + t23 * c0_1_2);
+    value[4] = libm::atan2(
+        (t45 * t45 + (t46 * t46 + t47 * t47)).sqrt(),
+        t20 * c0_1_0 + t21 * c0_1_1 + t23 * c0_1_2,
+    );
     let t48 = ny * ny + nx * nx;
     value[5] = (nz * nz + t48).sqrt();
-    value[6] = t48.sqrt().atan2(-nz);
-    value[7] = ny.atan2(nx);
-    value[8] = (t31 * t31 + t36 * t36).sqrt().atan2(-t41);
-    value[9] = (-t36).atan2(t30 - t28);
-    let t49 = t43.atan2(t42);
+    value[6] = libm::atan2(t48.sqrt(), -nz);
+    value[7] = libm::atan2(ny, nx);
+    value[8] = libm::atan2((t31 * t31 + t36 * t36).sqrt(), -t41);
+    value[9] = libm::atan2(-t36, t30 - t28);
+    let t49 = libm::atan2(t43, t42);
     value[10] = t49;
     value[11] = t49;
     let t50 = ny * n0_0 - nx * n0_1;
     let t51 = nz * n0_1 - ny * n0_2;
     let t52 = nx * n0_2 - nz * n0_0;
-    value[12] = (t50 * t50 + (t51 * t51 + t52 * t52))
-        .sqrt()
-        .atan2(nx * n0_0 + ny * n0_1 + nz * n0_2);
+    value[12] = libm::atan2(
+        (t50 * t50 + (t51 * t51 + t52 * t52)).sqrt(),
+        nx * n0_0 + ny * n0_1 + nz * n0_2,
+    );
     let t53 = t36 * u0_0 - t31 * u0_1;
     let t54 = t41 * u0_1 - t36 * u0_2;
     let t55 = t31 * u0_2 - t41 * u0_0;
-    value[13] = (t53 * t53 + (t54 * t54 + t55 * t55))
-        .sqrt()
-        .atan2(t31 * u0_0 + t36 * u0_1 + t41 * u0_2);
+    value[13] = libm::atan2(
+        (t53 * t53 + (t54 * t54 + t55 * t55)).sqrt(),
+        t31 * u0_0 + t36 * u0_1 + t41 * u0_2,
+    );
 }
 pub const BODIES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     add: 95,

@@ -1588,11 +1588,11 @@ pub fn measures(
     v[19] = t92;
     let t93 = t28 * t28 + t31 * t31;
     let t94 = t93.sqrt();
-    value[0] = t94.atan2(t38);
+    value[0] = libm::atan2(t94, t38);
     let t95 = t_1 * t21 - 0.5 * (l_1 * t31);
     let t96 = t_1 * (t5 - 1.0) - 0.5 * (l_1 * t28);
-    value[1] = t95.atan2(t96);
-    let t97 = t14.atan2(t5);
+    value[1] = libm::atan2(t95, t96);
+    let t97 = libm::atan2(t14, t5);
     value[2] = t97;
     value[3] = t97;
     let t98 = t31 * c0_1_0 - t28 * c0_1_1;
@@ -1601,14 +1601,14 @@ pub fn measures(
     let t101 = t98 * t98 + (t99 * t99 + t100 * t100);
     let t102 = t101.sqrt();
     let t103 = t28 * c0_1_0 + t31 * c0_1_1 + t38 * c0_1_2;
-    value[4] = t102.atan2(t103);
+    value[4] = libm::atan2(t102, t103);
     let t104 = t52 * t52 + t55 * t55;
     let t105 = t104.sqrt();
-    value[5] = t105.atan2(t62);
+    value[5] = libm::atan2(t105, t62);
     let t106 = t_2 * t51 - 0.5 * (l_2 * t55);
     let t107 = t_2 * (t41 - 1.0) - 0.5 * (l_2 * t52);
-    value[6] = t106.atan2(t107);
-    let t108 = t44.atan2(t41);
+    value[6] = libm::atan2(t106, t107);
+    let t108 = libm::atan2(t44, t41);
     value[7] = t108;
     value[8] = t108;
     let t109 = t55 * c0_2_0 - t52 * c0_2_1;
@@ -1617,19 +1617,19 @@ pub fn measures(
     let t112 = t109 * t109 + (t110 * t110 + t111 * t111);
     let t113 = t112.sqrt();
     let t114 = t52 * c0_2_0 + t55 * c0_2_1 + t62 * c0_2_2;
-    value[9] = t113.atan2(t114);
+    value[9] = libm::atan2(t113, t114);
     let t115 = ny * ny + nx * nx;
     let t116 = nz * nz + t115;
     let t117 = t116.sqrt();
     value[10] = t117;
     let t118 = t115.sqrt();
-    value[11] = t118.atan2(-nz);
-    value[12] = ny.atan2(nx);
+    value[11] = libm::atan2(t118, -nz);
+    value[12] = libm::atan2(ny, nx);
     let t119 = t71 * t71 + t80 * t80;
     let t120 = t119.sqrt();
-    value[13] = t120.atan2(-t87);
-    value[14] = (-t80).atan2(t70 - t68);
-    let t121 = t89.atan2(t88);
+    value[13] = libm::atan2(t120, -t87);
+    value[14] = libm::atan2(-t80, t70 - t68);
+    let t121 = libm::atan2(t89, t88);
     value[15] = t121;
     value[16] = t121;
     let t122 = ny * n0_0 - nx * n0_1;
@@ -1638,14 +1638,14 @@ pub fn measures(
     let t125 = t122 * t122 + (t123 * t123 + t124 * t124);
     let t126 = t125.sqrt();
     let t127 = nx * n0_0 + ny * n0_1 + nz * n0_2;
-    value[17] = t126.atan2(t127);
+    value[17] = libm::atan2(t126, t127);
     let t128 = t80 * u0_0 - t71 * u0_1;
     let t129 = t87 * u0_1 - t80 * u0_2;
     let t130 = t71 * u0_2 - t87 * u0_0;
     let t131 = t128 * t128 + (t129 * t129 + t130 * t130);
     let t132 = t131.sqrt();
     let t133 = t71 * u0_0 + t80 * u0_1 + t87 * u0_2;
-    value[18] = t132.atan2(t133);
+    value[18] = libm::atan2(t132, t133);
     let t134 = t23 * t4;
     let t135 = t25 - t24;
     let t136 = t134 + t2 * t135;
@@ -2697,11 +2697,11 @@ pub fn dynamics_measures(
     v[19] = t323;
     let t324 = t293 * t293 + t296 * t296;
     let t325 = t324.sqrt();
-    value[0] = t325.atan2(t297);
+    value[0] = libm::atan2(t325, t297);
     let t326 = t_1 * t292 - 0.5 * (l_1 * t296);
     let t327 = t_1 * (t288 - 1.0) - 0.5 * (l_1 * t293);
-    value[1] = t326.atan2(t327);
-    let t328 = t291.atan2(t288);
+    value[1] = libm::atan2(t326, t327);
+    let t328 = libm::atan2(t291, t288);
     value[2] = t328;
     value[3] = t328;
     let t329 = t296 * c0_1_0 - t293 * c0_1_1;
@@ -2710,14 +2710,14 @@ pub fn dynamics_measures(
     let t332 = t329 * t329 + (t330 * t330 + t331 * t331);
     let t333 = t332.sqrt();
     let t334 = t293 * c0_1_0 + t296 * c0_1_1 + t297 * c0_1_2;
-    value[4] = t333.atan2(t334);
+    value[4] = libm::atan2(t333, t334);
     let t335 = t303 * t303 + t306 * t306;
     let t336 = t335.sqrt();
-    value[5] = t336.atan2(t307);
+    value[5] = libm::atan2(t336, t307);
     let t337 = t_2 * t302 - 0.5 * (l_2 * t306);
     let t338 = t_2 * (t298 - 1.0) - 0.5 * (l_2 * t303);
-    value[6] = t337.atan2(t338);
-    let t339 = t301.atan2(t298);
+    value[6] = libm::atan2(t337, t338);
+    let t339 = libm::atan2(t301, t298);
     value[7] = t339;
     value[8] = t339;
     let t340 = t306 * c0_2_0 - t303 * c0_2_1;
@@ -2726,19 +2726,19 @@ pub fn dynamics_measures(
     let t343 = t340 * t340 + (t341 * t341 + t342 * t342);
     let t344 = t343.sqrt();
     let t345 = t303 * c0_2_0 + t306 * c0_2_1 + t307 * c0_2_2;
-    value[9] = t344.atan2(t345);
+    value[9] = libm::atan2(t344, t345);
     let t346 = t248 + nx * nx;
     let t347 = nz * nz + t346;
     let t348 = t347.sqrt();
     value[10] = t348;
     let t349 = t346.sqrt();
-    value[11] = t349.atan2(-nz);
-    value[12] = ny.atan2(nx);
+    value[11] = libm::atan2(t349, -nz);
+    value[12] = libm::atan2(ny, nx);
     let t350 = t314 * t314 + t317 * t317;
     let t351 = t350.sqrt();
-    value[13] = t351.atan2(-t318);
-    value[14] = (-t317).atan2(t313 - t311);
-    let t352 = t320.atan2(t319);
+    value[13] = libm::atan2(t351, -t318);
+    value[14] = libm::atan2(-t317, t313 - t311);
+    let t352 = libm::atan2(t320, t319);
     value[15] = t352;
     value[16] = t352;
     let t353 = ny * n0_0 - nx * n0_1;
@@ -2747,14 +2747,14 @@ pub fn dynamics_measures(
     let t356 = t353 * t353 + (t354 * t354 + t355 * t355);
     let t357 = t356.sqrt();
     let t358 = nx * n0_0 + ny * n0_1 + nz * n0_2;
-    value[17] = t357.atan2(t358);
+    value[17] = libm::atan2(t357, t358);
     let t359 = t317 * u0_0 - t314 * u0_1;
     let t360 = t318 * u0_1 - t317 * u0_2;
     let t361 = t314 * u0_2 - t318 * u0_0;
     let t362 = t359 * t359 + (t360 * t360 + t361 * t361);
     let t363 = t362.sqrt();
     let t364 = t314 * u0_0 + t317 * u0_1 + t318 * u0_2;
-    value[18] = t363.atan2(t364);
+    value[18] = libm::atan2(t363, t364);
     let t365 = t47 * t124;
     let t366 = t120 - t119;
     let t367 = t365 + t55 * t366;
@@ -3267,51 +3267,59 @@ pub fn measure_values(
     v[17] = t17 * t40 + t18 * t42 - t19 * s_theta_h;
     v[18] = t17 * t49 + t18 * t50 + t19 * t51;
     v[19] = t17 * t54 + t18 * t55 + t19 * t56;
-    value[0] = (t20 * t20 + t21 * t21).sqrt().atan2(t26);
-    value[1] = (t_1 * t15 - 0.5 * (l_1 * t21))
-        .atan2(t_1 * (t5 - 1.0) - 0.5 * (l_1 * t20));
-    let t60 = t10.atan2(t5);
+    value[0] = libm::atan2((t20 * t20 + t21 * t21).sqrt(), t26);
+    value[1] = libm::atan2(
+        t_1 * t15 - 0.5 * (l_1 * t21),
+        t_1 * (t5 - 1.0) - 0.5 * (l_1 * t20),
+    );
+    let t60 = libm::atan2(t10, t5);
     value[2] = t60;
     value[3] = t60;
     let t61 = t21 * c0_1_0 - t20 * c0_1_1;
     let t62 = t26 * c0_1_1 - t21 * c0_1_2;
     let t63 = t20 * c0_1_2 - t26 * c0_1_0;
-    value[4] = (t61 * t61 + (t62 * t62 + t63 * t63))
-        .sqrt()
-        .atan2(t20 * c0_1_0 + t21 * c0_1_1 + t26 * c0_1_2);
-    value[5] = (t36 * t36 + t37 * t37).sqrt().atan2(t39);
-    value[6] = (t_2 * t35 - 0.5 * (l_2 * t37))
-        .atan2(t_2 * (t29 - 1.0) - 0.5 * (l_2 * t36));
-    let t64 = t30.atan2(t29);
+    value[4] = libm::atan2(
+        (t61 * t61 + (t62 * t62 + t63 * t63)).sqrt(),
+        t20 * c0_1_0 + t21 * c0_1_1 + t26 * c0_1_2,
+    );
+    value[5] = libm::atan2((t36 * t36 + t37 * t37).sqrt(), t39);
+    value[6] = libm::atan2(
+        t_2 * t35 - 0.5 * (l_2 * t37),
+        t_2 * (t29 - 1.0) - 0.5 * (l_2 * t36),
+    );
+    let t64 = libm::atan2(t30, t29);
     value[7] = t64;
     value[8] = t64;
     let t65 = t37 * c0_2_0 - t36 * c0_2_1;
     let t66 = t39 * c0_2_1 - t37 * c0_2_2;
     let t67 = t36 * c0_2_2 - t39 * c0_2_0;
-    value[9] = (t65 * t65 + (t66 * t66 + t67 * t67))
-        .sqrt()
-        .atan2(t36 * c0_2_0 + t37 * c0_2_1 + t39 * c0_2_2);
+    value[9] = libm::atan2(
+        (t65 * t65 + (t66 * t66 + t67 * t67)).sqrt(),
+        t36 * c0_2_0 + t37 * c0_2_1 + t39 * c0_2_2,
+    );
     let t68 = ny * ny + nx * nx;
     value[10] = (nz * nz + t68).sqrt();
-    value[11] = t68.sqrt().atan2(-nz);
-    value[12] = ny.atan2(nx);
-    value[13] = (t47 * t47 + t52 * t52).sqrt().atan2(-t57);
-    value[14] = (-t52).atan2(t46 - t44);
-    let t69 = t59.atan2(t58);
+    value[11] = libm::atan2(t68.sqrt(), -nz);
+    value[12] = libm::atan2(ny, nx);
+    value[13] = libm::atan2((t47 * t47 + t52 * t52).sqrt(), -t57);
+    value[14] = libm::atan2(-t52, t46 - t44);
+    let t69 = libm::atan2(t59, t58);
     value[15] = t69;
     value[16] = t69;
     let t70 = ny * n0_0 - nx * n0_1;
     let t71 = nz * n0_1 - ny * n0_2;
     let t72 = nx * n0_2 - nz * n0_0;
-    value[17] = (t70 * t70 + (t71 * t71 + t72 * t72))
-        .sqrt()
-        .atan2(nx * n0_0 + ny * n0_1 + nz * n0_2);
+    value[17] = libm::atan2(
+        (t70 * t70 + (t71 * t71 + t72 * t72)).sqrt(),
+        nx * n0_0 + ny * n0_1 + nz * n0_2,
+    );
     let t73 = t52 * u0_0 - t47 * u0_1;
     let t74 = t57 * u0_1 - t52 * u0_2;
     let t75 = t47 * u0_2 - t57 * u0_0;
-    value[18] = (t73 * t73 + (t74 * t74 + t75 * t75))
-        .sqrt()
-        .atan2(t47 * u0_0 + t52 * u0_1 + t57 * u0_2);
+    value[18] = libm::atan2(
+        (t73 * t73 + (t74 * t74 + t75 * t75)).sqrt(),
+        t47 * u0_0 + t52 * u0_1 + t57 * u0_2,
+    );
 }
 pub const BODIES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     add: 134,

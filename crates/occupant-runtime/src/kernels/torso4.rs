@@ -1925,11 +1925,11 @@ pub fn measures(
     v[25] = t116;
     let t117 = t28 * t28 + t31 * t31;
     let t118 = t117.sqrt();
-    value[0] = t118.atan2(t38);
+    value[0] = libm::atan2(t118, t38);
     let t119 = t_1 * t21 - 0.5 * (l_1 * t31);
     let t120 = t_1 * (t5 - 1.0) - 0.5 * (l_1 * t28);
-    value[1] = t119.atan2(t120);
-    let t121 = t14.atan2(t5);
+    value[1] = libm::atan2(t119, t120);
+    let t121 = libm::atan2(t14, t5);
     value[2] = t121;
     value[3] = t121;
     let t122 = t31 * c0_1_0 - t28 * c0_1_1;
@@ -1938,14 +1938,14 @@ pub fn measures(
     let t125 = t122 * t122 + (t123 * t123 + t124 * t124);
     let t126 = t125.sqrt();
     let t127 = t28 * c0_1_0 + t31 * c0_1_1 + t38 * c0_1_2;
-    value[4] = t126.atan2(t127);
+    value[4] = libm::atan2(t126, t127);
     let t128 = t52 * t52 + t55 * t55;
     let t129 = t128.sqrt();
-    value[5] = t129.atan2(t62);
+    value[5] = libm::atan2(t129, t62);
     let t130 = t_2 * t51 - 0.5 * (l_2 * t55);
     let t131 = t_2 * (t41 - 1.0) - 0.5 * (l_2 * t52);
-    value[6] = t130.atan2(t131);
-    let t132 = t44.atan2(t41);
+    value[6] = libm::atan2(t130, t131);
+    let t132 = libm::atan2(t44, t41);
     value[7] = t132;
     value[8] = t132;
     let t133 = t55 * c0_2_0 - t52 * c0_2_1;
@@ -1954,14 +1954,14 @@ pub fn measures(
     let t136 = t133 * t133 + (t134 * t134 + t135 * t135);
     let t137 = t136.sqrt();
     let t138 = t52 * c0_2_0 + t55 * c0_2_1 + t62 * c0_2_2;
-    value[9] = t137.atan2(t138);
+    value[9] = libm::atan2(t137, t138);
     let t139 = t76 * t76 + t79 * t79;
     let t140 = t139.sqrt();
-    value[10] = t140.atan2(t86);
+    value[10] = libm::atan2(t140, t86);
     let t141 = t_3 * t75 - 0.5 * (l_3 * t79);
     let t142 = t_3 * (t65 - 1.0) - 0.5 * (l_3 * t76);
-    value[11] = t141.atan2(t142);
-    let t143 = t68.atan2(t65);
+    value[11] = libm::atan2(t141, t142);
+    let t143 = libm::atan2(t68, t65);
     value[12] = t143;
     value[13] = t143;
     let t144 = t79 * c0_3_0 - t76 * c0_3_1;
@@ -1970,19 +1970,19 @@ pub fn measures(
     let t147 = t144 * t144 + (t145 * t145 + t146 * t146);
     let t148 = t147.sqrt();
     let t149 = t76 * c0_3_0 + t79 * c0_3_1 + t86 * c0_3_2;
-    value[14] = t148.atan2(t149);
+    value[14] = libm::atan2(t148, t149);
     let t150 = ny * ny + nx * nx;
     let t151 = nz * nz + t150;
     let t152 = t151.sqrt();
     value[15] = t152;
     let t153 = t150.sqrt();
-    value[16] = t153.atan2(-nz);
-    value[17] = ny.atan2(nx);
+    value[16] = libm::atan2(t153, -nz);
+    value[17] = libm::atan2(ny, nx);
     let t154 = t95 * t95 + t104 * t104;
     let t155 = t154.sqrt();
-    value[18] = t155.atan2(-t111);
-    value[19] = (-t104).atan2(t94 - t92);
-    let t156 = t113.atan2(t112);
+    value[18] = libm::atan2(t155, -t111);
+    value[19] = libm::atan2(-t104, t94 - t92);
+    let t156 = libm::atan2(t113, t112);
     value[20] = t156;
     value[21] = t156;
     let t157 = ny * n0_0 - nx * n0_1;
@@ -1991,14 +1991,14 @@ pub fn measures(
     let t160 = t157 * t157 + (t158 * t158 + t159 * t159);
     let t161 = t160.sqrt();
     let t162 = nx * n0_0 + ny * n0_1 + nz * n0_2;
-    value[22] = t161.atan2(t162);
+    value[22] = libm::atan2(t161, t162);
     let t163 = t104 * u0_0 - t95 * u0_1;
     let t164 = t111 * u0_1 - t104 * u0_2;
     let t165 = t95 * u0_2 - t111 * u0_0;
     let t166 = t163 * t163 + (t164 * t164 + t165 * t165);
     let t167 = t166.sqrt();
     let t168 = t95 * u0_0 + t104 * u0_1 + t111 * u0_2;
-    value[23] = t167.atan2(t168);
+    value[23] = libm::atan2(t167, t168);
     let t169 = t23 * t4;
     let t170 = t25 - t24;
     let t171 = t169 + t2 * t170;
@@ -3339,11 +3339,11 @@ pub fn dynamics_measures(
     v[25] = t415;
     let t416 = t375 * t375 + t378 * t378;
     let t417 = t416.sqrt();
-    value[0] = t417.atan2(t379);
+    value[0] = libm::atan2(t417, t379);
     let t418 = t_1 * t374 - 0.5 * (l_1 * t378);
     let t419 = t_1 * (t370 - 1.0) - 0.5 * (l_1 * t375);
-    value[1] = t418.atan2(t419);
-    let t420 = t373.atan2(t370);
+    value[1] = libm::atan2(t418, t419);
+    let t420 = libm::atan2(t373, t370);
     value[2] = t420;
     value[3] = t420;
     let t421 = t378 * c0_1_0 - t375 * c0_1_1;
@@ -3352,14 +3352,14 @@ pub fn dynamics_measures(
     let t424 = t421 * t421 + (t422 * t422 + t423 * t423);
     let t425 = t424.sqrt();
     let t426 = t375 * c0_1_0 + t378 * c0_1_1 + t379 * c0_1_2;
-    value[4] = t425.atan2(t426);
+    value[4] = libm::atan2(t425, t426);
     let t427 = t385 * t385 + t388 * t388;
     let t428 = t427.sqrt();
-    value[5] = t428.atan2(t389);
+    value[5] = libm::atan2(t428, t389);
     let t429 = t_2 * t384 - 0.5 * (l_2 * t388);
     let t430 = t_2 * (t380 - 1.0) - 0.5 * (l_2 * t385);
-    value[6] = t429.atan2(t430);
-    let t431 = t383.atan2(t380);
+    value[6] = libm::atan2(t429, t430);
+    let t431 = libm::atan2(t383, t380);
     value[7] = t431;
     value[8] = t431;
     let t432 = t388 * c0_2_0 - t385 * c0_2_1;
@@ -3368,14 +3368,14 @@ pub fn dynamics_measures(
     let t435 = t432 * t432 + (t433 * t433 + t434 * t434);
     let t436 = t435.sqrt();
     let t437 = t385 * c0_2_0 + t388 * c0_2_1 + t389 * c0_2_2;
-    value[9] = t436.atan2(t437);
+    value[9] = libm::atan2(t436, t437);
     let t438 = t395 * t395 + t398 * t398;
     let t439 = t438.sqrt();
-    value[10] = t439.atan2(t399);
+    value[10] = libm::atan2(t439, t399);
     let t440 = t_3 * t394 - 0.5 * (l_3 * t398);
     let t441 = t_3 * (t390 - 1.0) - 0.5 * (l_3 * t395);
-    value[11] = t440.atan2(t441);
-    let t442 = t393.atan2(t390);
+    value[11] = libm::atan2(t440, t441);
+    let t442 = libm::atan2(t393, t390);
     value[12] = t442;
     value[13] = t442;
     let t443 = t398 * c0_3_0 - t395 * c0_3_1;
@@ -3384,19 +3384,19 @@ pub fn dynamics_measures(
     let t446 = t443 * t443 + (t444 * t444 + t445 * t445);
     let t447 = t446.sqrt();
     let t448 = t395 * c0_3_0 + t398 * c0_3_1 + t399 * c0_3_2;
-    value[14] = t447.atan2(t448);
+    value[14] = libm::atan2(t447, t448);
     let t449 = t320 + nx * nx;
     let t450 = nz * nz + t449;
     let t451 = t450.sqrt();
     value[15] = t451;
     let t452 = t449.sqrt();
-    value[16] = t452.atan2(-nz);
-    value[17] = ny.atan2(nx);
+    value[16] = libm::atan2(t452, -nz);
+    value[17] = libm::atan2(ny, nx);
     let t453 = t406 * t406 + t409 * t409;
     let t454 = t453.sqrt();
-    value[18] = t454.atan2(-t410);
-    value[19] = (-t409).atan2(t405 - t403);
-    let t455 = t412.atan2(t411);
+    value[18] = libm::atan2(t454, -t410);
+    value[19] = libm::atan2(-t409, t405 - t403);
+    let t455 = libm::atan2(t412, t411);
     value[20] = t455;
     value[21] = t455;
     let t456 = ny * n0_0 - nx * n0_1;
@@ -3405,14 +3405,14 @@ pub fn dynamics_measures(
     let t459 = t456 * t456 + (t457 * t457 + t458 * t458);
     let t460 = t459.sqrt();
     let t461 = nx * n0_0 + ny * n0_1 + nz * n0_2;
-    value[22] = t460.atan2(t461);
+    value[22] = libm::atan2(t460, t461);
     let t462 = t409 * u0_0 - t406 * u0_1;
     let t463 = t410 * u0_1 - t409 * u0_2;
     let t464 = t406 * u0_2 - t410 * u0_0;
     let t465 = t462 * t462 + (t463 * t463 + t464 * t464);
     let t466 = t465.sqrt();
     let t467 = t406 * u0_0 + t409 * u0_1 + t410 * u0_2;
-    value[23] = t466.atan2(t467);
+    value[23] = libm::atan2(t466, t467);
     let t468 = t47 * t161;
     let t469 = t152 - t151;
     let t470 = t468 + t78 * t469;
@@ -4062,63 +4062,74 @@ pub fn measure_values(
     v[23] = t17 * t56 + t18 * t58 - t19 * s_theta_h;
     v[24] = t17 * t65 + t18 * t66 + t19 * t67;
     v[25] = t17 * t70 + t18 * t71 + t19 * t72;
-    value[0] = (t20 * t20 + t21 * t21).sqrt().atan2(t26);
-    value[1] = (t_1 * t15 - 0.5 * (l_1 * t21))
-        .atan2(t_1 * (t5 - 1.0) - 0.5 * (l_1 * t20));
-    let t76 = t10.atan2(t5);
+    value[0] = libm::atan2((t20 * t20 + t21 * t21).sqrt(), t26);
+    value[1] = libm::atan2(
+        t_1 * t15 - 0.5 * (l_1 * t21),
+        t_1 * (t5 - 1.0) - 0.5 * (l_1 * t20),
+    );
+    let t76 = libm::atan2(t10, t5);
     value[2] = t76;
     value[3] = t76;
     let t77 = t21 * c0_1_0 - t20 * c0_1_1;
     let t78 = t26 * c0_1_1 - t21 * c0_1_2;
     let t79 = t20 * c0_1_2 - t26 * c0_1_0;
-    value[4] = (t77 * t77 + (t78 * t78 + t79 * t79))
-        .sqrt()
-        .atan2(t20 * c0_1_0 + t21 * c0_1_1 + t26 * c0_1_2);
-    value[5] = (t36 * t36 + t37 * t37).sqrt().atan2(t42);
-    value[6] = (t_2 * t35 - 0.5 * (l_2 * t37))
-        .atan2(t_2 * (t29 - 1.0) - 0.5 * (l_2 * t36));
-    let t80 = t30.atan2(t29);
+    value[4] = libm::atan2(
+        (t77 * t77 + (t78 * t78 + t79 * t79)).sqrt(),
+        t20 * c0_1_0 + t21 * c0_1_1 + t26 * c0_1_2,
+    );
+    value[5] = libm::atan2((t36 * t36 + t37 * t37).sqrt(), t42);
+    value[6] = libm::atan2(
+        t_2 * t35 - 0.5 * (l_2 * t37),
+        t_2 * (t29 - 1.0) - 0.5 * (l_2 * t36),
+    );
+    let t80 = libm::atan2(t30, t29);
     value[7] = t80;
     value[8] = t80;
     let t81 = t37 * c0_2_0 - t36 * c0_2_1;
     let t82 = t42 * c0_2_1 - t37 * c0_2_2;
     let t83 = t36 * c0_2_2 - t42 * c0_2_0;
-    value[9] = (t81 * t81 + (t82 * t82 + t83 * t83))
-        .sqrt()
-        .atan2(t36 * c0_2_0 + t37 * c0_2_1 + t42 * c0_2_2);
-    value[10] = (t52 * t52 + t53 * t53).sqrt().atan2(t55);
-    value[11] = (t_3 * t51 - 0.5 * (l_3 * t53))
-        .atan2(t_3 * (t45 - 1.0) - 0.5 * (l_3 * t52));
-    let t84 = t46.atan2(t45);
+    value[9] = libm::atan2(
+        (t81 * t81 + (t82 * t82 + t83 * t83)).sqrt(),
+        t36 * c0_2_0 + t37 * c0_2_1 + t42 * c0_2_2,
+    );
+    value[10] = libm::atan2((t52 * t52 + t53 * t53).sqrt(), t55);
+    value[11] = libm::atan2(
+        t_3 * t51 - 0.5 * (l_3 * t53),
+        t_3 * (t45 - 1.0) - 0.5 * (l_3 * t52),
+    );
+    let t84 = libm::atan2(t46, t45);
     value[12] = t84;
     value[13] = t84;
     let t85 = t53 * c0_3_0 - t52 * c0_3_1;
     let t86 = t55 * c0_3_1 - t53 * c0_3_2;
     let t87 = t52 * c0_3_2 - t55 * c0_3_0;
-    value[14] = (t85 * t85 + (t86 * t86 + t87 * t87))
-        .sqrt()
-        .atan2(t52 * c0_3_0 + t53 * c0_3_1 + t55 * c0_3_2);
+    value[14] = libm::atan2(
+        (t85 * t85 + (t86 * t86 + t87 * t87)).sqrt(),
+        t52 * c0_3_0 + t53 * c0_3_1 + t55 * c0_3_2,
+    );
     let t88 = ny * ny + nx * nx;
     value[15] = (nz * nz + t88).sqrt();
-    value[16] = t88.sqrt().atan2(-nz);
-    value[17] = ny.atan2(nx);
-    value[18] = (t63 * t63 + t68 * t68).sqrt().atan2(-t73);
-    value[19] = (-t68).atan2(t62 - t60);
-    let t89 = t75.atan2(t74);
+    value[16] = libm::atan2(t88.sqrt(), -nz);
+    value[17] = libm::atan2(ny, nx);
+    value[18] = libm::atan2((t63 * t63 + t68 * t68).sqrt(), -t73);
+    value[19] = libm::atan2(-t68, t62 - t60);
+    let t89 = libm::atan2(t75, t74);
     value[20] = t89;
     value[21] = t89;
     let t90 = ny * n0_0 - nx * n0_1;
     let t91 = nz * n0_1 - ny * n0_2;
     let t92 = nx * n0_2 - nz * n0_0;
-    value[22] = (t90 * t90 + (t91 * t91 + t92 * t92))
-        .sqrt()
-        .atan2(nx * n0_0 + ny * n0_1 + nz * n0_2);
+    value[22] = libm::atan2(
+        (t90 * t90 + (t91 * t91 + t92 * t92)).sqrt(),
+        nx * n0_0 + ny * n0_1 + nz * n0_2,
+    );
     let t93 = t68 * u0_0 - t63 * u0_1;
     let t94 = t73 * u0_1 - t68 * u0_2;
     let t95 = t63 * u0_2 - t73 * u0_0;
-    value[23] = (t93 * t93 + (t94 * t94 + t95 * t95))
-        .sqrt()
-        .atan2(t63 * u0_0 + t68 * u0_1 + t73 * u0_2);
+    value[23] = libm::atan2(
+        (t93 * t93 + (t94 * t94 + t95 * t95)).sqrt(),
+        t63 * u0_0 + t68 * u0_1 + t73 * u0_2,
+    );
 }
 pub const BODIES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     add: 173,

@@ -2271,11 +2271,11 @@ pub fn measures(
     v[31] = t140;
     let t141 = t28 * t28 + t31 * t31;
     let t142 = t141.sqrt();
-    value[0] = t142.atan2(t38);
+    value[0] = libm::atan2(t142, t38);
     let t143 = t_1 * t21 - 0.5 * (l_1 * t31);
     let t144 = t_1 * (t5 - 1.0) - 0.5 * (l_1 * t28);
-    value[1] = t143.atan2(t144);
-    let t145 = t14.atan2(t5);
+    value[1] = libm::atan2(t143, t144);
+    let t145 = libm::atan2(t14, t5);
     value[2] = t145;
     value[3] = t145;
     let t146 = t31 * c0_1_0 - t28 * c0_1_1;
@@ -2284,14 +2284,14 @@ pub fn measures(
     let t149 = t146 * t146 + (t147 * t147 + t148 * t148);
     let t150 = t149.sqrt();
     let t151 = t28 * c0_1_0 + t31 * c0_1_1 + t38 * c0_1_2;
-    value[4] = t150.atan2(t151);
+    value[4] = libm::atan2(t150, t151);
     let t152 = t52 * t52 + t55 * t55;
     let t153 = t152.sqrt();
-    value[5] = t153.atan2(t62);
+    value[5] = libm::atan2(t153, t62);
     let t154 = t_2 * t51 - 0.5 * (l_2 * t55);
     let t155 = t_2 * (t41 - 1.0) - 0.5 * (l_2 * t52);
-    value[6] = t154.atan2(t155);
-    let t156 = t44.atan2(t41);
+    value[6] = libm::atan2(t154, t155);
+    let t156 = libm::atan2(t44, t41);
     value[7] = t156;
     value[8] = t156;
     let t157 = t55 * c0_2_0 - t52 * c0_2_1;
@@ -2300,14 +2300,14 @@ pub fn measures(
     let t160 = t157 * t157 + (t158 * t158 + t159 * t159);
     let t161 = t160.sqrt();
     let t162 = t52 * c0_2_0 + t55 * c0_2_1 + t62 * c0_2_2;
-    value[9] = t161.atan2(t162);
+    value[9] = libm::atan2(t161, t162);
     let t163 = t76 * t76 + t79 * t79;
     let t164 = t163.sqrt();
-    value[10] = t164.atan2(t86);
+    value[10] = libm::atan2(t164, t86);
     let t165 = t_3 * t75 - 0.5 * (l_3 * t79);
     let t166 = t_3 * (t65 - 1.0) - 0.5 * (l_3 * t76);
-    value[11] = t165.atan2(t166);
-    let t167 = t68.atan2(t65);
+    value[11] = libm::atan2(t165, t166);
+    let t167 = libm::atan2(t68, t65);
     value[12] = t167;
     value[13] = t167;
     let t168 = t79 * c0_3_0 - t76 * c0_3_1;
@@ -2316,14 +2316,14 @@ pub fn measures(
     let t171 = t168 * t168 + (t169 * t169 + t170 * t170);
     let t172 = t171.sqrt();
     let t173 = t76 * c0_3_0 + t79 * c0_3_1 + t86 * c0_3_2;
-    value[14] = t172.atan2(t173);
+    value[14] = libm::atan2(t172, t173);
     let t174 = t100 * t100 + t103 * t103;
     let t175 = t174.sqrt();
-    value[15] = t175.atan2(t110);
+    value[15] = libm::atan2(t175, t110);
     let t176 = t_4 * t99 - 0.5 * (l_4 * t103);
     let t177 = t_4 * (t89 - 1.0) - 0.5 * (l_4 * t100);
-    value[16] = t176.atan2(t177);
-    let t178 = t92.atan2(t89);
+    value[16] = libm::atan2(t176, t177);
+    let t178 = libm::atan2(t92, t89);
     value[17] = t178;
     value[18] = t178;
     let t179 = t103 * c0_4_0 - t100 * c0_4_1;
@@ -2332,19 +2332,19 @@ pub fn measures(
     let t182 = t179 * t179 + (t180 * t180 + t181 * t181);
     let t183 = t182.sqrt();
     let t184 = t100 * c0_4_0 + t103 * c0_4_1 + t110 * c0_4_2;
-    value[19] = t183.atan2(t184);
+    value[19] = libm::atan2(t183, t184);
     let t185 = ny * ny + nx * nx;
     let t186 = nz * nz + t185;
     let t187 = t186.sqrt();
     value[20] = t187;
     let t188 = t185.sqrt();
-    value[21] = t188.atan2(-nz);
-    value[22] = ny.atan2(nx);
+    value[21] = libm::atan2(t188, -nz);
+    value[22] = libm::atan2(ny, nx);
     let t189 = t119 * t119 + t128 * t128;
     let t190 = t189.sqrt();
-    value[23] = t190.atan2(-t135);
-    value[24] = (-t128).atan2(t118 - t116);
-    let t191 = t137.atan2(t136);
+    value[23] = libm::atan2(t190, -t135);
+    value[24] = libm::atan2(-t128, t118 - t116);
+    let t191 = libm::atan2(t137, t136);
     value[25] = t191;
     value[26] = t191;
     let t192 = ny * n0_0 - nx * n0_1;
@@ -2353,14 +2353,14 @@ pub fn measures(
     let t195 = t192 * t192 + (t193 * t193 + t194 * t194);
     let t196 = t195.sqrt();
     let t197 = nx * n0_0 + ny * n0_1 + nz * n0_2;
-    value[27] = t196.atan2(t197);
+    value[27] = libm::atan2(t196, t197);
     let t198 = t128 * u0_0 - t119 * u0_1;
     let t199 = t135 * u0_1 - t128 * u0_2;
     let t200 = t119 * u0_2 - t135 * u0_0;
     let t201 = t198 * t198 + (t199 * t199 + t200 * t200);
     let t202 = t201.sqrt();
     let t203 = t119 * u0_0 + t128 * u0_1 + t135 * u0_2;
-    value[28] = t202.atan2(t203);
+    value[28] = libm::atan2(t202, t203);
     let t204 = t23 * t4;
     let t205 = t25 - t24;
     let t206 = t204 + t2 * t205;
@@ -4000,11 +4000,11 @@ pub fn dynamics_measures(
     v[31] = t507;
     let t508 = t457 * t457 + t460 * t460;
     let t509 = t508.sqrt();
-    value[0] = t509.atan2(t461);
+    value[0] = libm::atan2(t509, t461);
     let t510 = t_1 * t456 - 0.5 * (l_1 * t460);
     let t511 = t_1 * (t452 - 1.0) - 0.5 * (l_1 * t457);
-    value[1] = t510.atan2(t511);
-    let t512 = t455.atan2(t452);
+    value[1] = libm::atan2(t510, t511);
+    let t512 = libm::atan2(t455, t452);
     value[2] = t512;
     value[3] = t512;
     let t513 = t460 * c0_1_0 - t457 * c0_1_1;
@@ -4013,14 +4013,14 @@ pub fn dynamics_measures(
     let t516 = t513 * t513 + (t514 * t514 + t515 * t515);
     let t517 = t516.sqrt();
     let t518 = t457 * c0_1_0 + t460 * c0_1_1 + t461 * c0_1_2;
-    value[4] = t517.atan2(t518);
+    value[4] = libm::atan2(t517, t518);
     let t519 = t467 * t467 + t470 * t470;
     let t520 = t519.sqrt();
-    value[5] = t520.atan2(t471);
+    value[5] = libm::atan2(t520, t471);
     let t521 = t_2 * t466 - 0.5 * (l_2 * t470);
     let t522 = t_2 * (t462 - 1.0) - 0.5 * (l_2 * t467);
-    value[6] = t521.atan2(t522);
-    let t523 = t465.atan2(t462);
+    value[6] = libm::atan2(t521, t522);
+    let t523 = libm::atan2(t465, t462);
     value[7] = t523;
     value[8] = t523;
     let t524 = t470 * c0_2_0 - t467 * c0_2_1;
@@ -4029,14 +4029,14 @@ pub fn dynamics_measures(
     let t527 = t524 * t524 + (t525 * t525 + t526 * t526);
     let t528 = t527.sqrt();
     let t529 = t467 * c0_2_0 + t470 * c0_2_1 + t471 * c0_2_2;
-    value[9] = t528.atan2(t529);
+    value[9] = libm::atan2(t528, t529);
     let t530 = t477 * t477 + t480 * t480;
     let t531 = t530.sqrt();
-    value[10] = t531.atan2(t481);
+    value[10] = libm::atan2(t531, t481);
     let t532 = t_3 * t476 - 0.5 * (l_3 * t480);
     let t533 = t_3 * (t472 - 1.0) - 0.5 * (l_3 * t477);
-    value[11] = t532.atan2(t533);
-    let t534 = t475.atan2(t472);
+    value[11] = libm::atan2(t532, t533);
+    let t534 = libm::atan2(t475, t472);
     value[12] = t534;
     value[13] = t534;
     let t535 = t480 * c0_3_0 - t477 * c0_3_1;
@@ -4045,14 +4045,14 @@ pub fn dynamics_measures(
     let t538 = t535 * t535 + (t536 * t536 + t537 * t537);
     let t539 = t538.sqrt();
     let t540 = t477 * c0_3_0 + t480 * c0_3_1 + t481 * c0_3_2;
-    value[14] = t539.atan2(t540);
+    value[14] = libm::atan2(t539, t540);
     let t541 = t487 * t487 + t490 * t490;
     let t542 = t541.sqrt();
-    value[15] = t542.atan2(t491);
+    value[15] = libm::atan2(t542, t491);
     let t543 = t_4 * t486 - 0.5 * (l_4 * t490);
     let t544 = t_4 * (t482 - 1.0) - 0.5 * (l_4 * t487);
-    value[16] = t543.atan2(t544);
-    let t545 = t485.atan2(t482);
+    value[16] = libm::atan2(t543, t544);
+    let t545 = libm::atan2(t485, t482);
     value[17] = t545;
     value[18] = t545;
     let t546 = t490 * c0_4_0 - t487 * c0_4_1;
@@ -4061,19 +4061,19 @@ pub fn dynamics_measures(
     let t549 = t546 * t546 + (t547 * t547 + t548 * t548);
     let t550 = t549.sqrt();
     let t551 = t487 * c0_4_0 + t490 * c0_4_1 + t491 * c0_4_2;
-    value[19] = t550.atan2(t551);
+    value[19] = libm::atan2(t550, t551);
     let t552 = t392 + nx * nx;
     let t553 = nz * nz + t552;
     let t554 = t553.sqrt();
     value[20] = t554;
     let t555 = t552.sqrt();
-    value[21] = t555.atan2(-nz);
-    value[22] = ny.atan2(nx);
+    value[21] = libm::atan2(t555, -nz);
+    value[22] = libm::atan2(ny, nx);
     let t556 = t498 * t498 + t501 * t501;
     let t557 = t556.sqrt();
-    value[23] = t557.atan2(-t502);
-    value[24] = (-t501).atan2(t497 - t495);
-    let t558 = t504.atan2(t503);
+    value[23] = libm::atan2(t557, -t502);
+    value[24] = libm::atan2(-t501, t497 - t495);
+    let t558 = libm::atan2(t504, t503);
     value[25] = t558;
     value[26] = t558;
     let t559 = ny * n0_0 - nx * n0_1;
@@ -4082,14 +4082,14 @@ pub fn dynamics_measures(
     let t562 = t559 * t559 + (t560 * t560 + t561 * t561);
     let t563 = t562.sqrt();
     let t564 = nx * n0_0 + ny * n0_1 + nz * n0_2;
-    value[27] = t563.atan2(t564);
+    value[27] = libm::atan2(t563, t564);
     let t565 = t501 * u0_0 - t498 * u0_1;
     let t566 = t502 * u0_1 - t501 * u0_2;
     let t567 = t498 * u0_2 - t502 * u0_0;
     let t568 = t565 * t565 + (t566 * t566 + t567 * t567);
     let t569 = t568.sqrt();
     let t570 = t498 * u0_0 + t501 * u0_1 + t502 * u0_2;
-    value[28] = t569.atan2(t570);
+    value[28] = libm::atan2(t569, t570);
     let t571 = t47 * t194;
     let t572 = t185 - t184;
     let t573 = t571 + t78 * t572;
@@ -4875,75 +4875,89 @@ pub fn measure_values(
     v[29] = t17 * t72 + t18 * t74 - t19 * s_theta_h;
     v[30] = t17 * t81 + t18 * t82 + t19 * t83;
     v[31] = t17 * t86 + t18 * t87 + t19 * t88;
-    value[0] = (t20 * t20 + t21 * t21).sqrt().atan2(t26);
-    value[1] = (t_1 * t15 - 0.5 * (l_1 * t21))
-        .atan2(t_1 * (t5 - 1.0) - 0.5 * (l_1 * t20));
-    let t92 = t10.atan2(t5);
+    value[0] = libm::atan2((t20 * t20 + t21 * t21).sqrt(), t26);
+    value[1] = libm::atan2(
+        t_1 * t15 - 0.5 * (l_1 * t21),
+        t_1 * (t5 - 1.0) - 0.5 * (l_1 * t20),
+    );
+    let t92 = libm::atan2(t10, t5);
     value[2] = t92;
     value[3] = t92;
     let t93 = t21 * c0_1_0 - t20 * c0_1_1;
     let t94 = t26 * c0_1_1 - t21 * c0_1_2;
     let t95 = t20 * c0_1_2 - t26 * c0_1_0;
-    value[4] = (t93 * t93 + (t94 * t94 + t95 * t95))
-        .sqrt()
-        .atan2(t20 * c0_1_0 + t21 * c0_1_1 + t26 * c0_1_2);
-    value[5] = (t36 * t36 + t37 * t37).sqrt().atan2(t42);
-    value[6] = (t_2 * t35 - 0.5 * (l_2 * t37))
-        .atan2(t_2 * (t29 - 1.0) - 0.5 * (l_2 * t36));
-    let t96 = t30.atan2(t29);
+    value[4] = libm::atan2(
+        (t93 * t93 + (t94 * t94 + t95 * t95)).sqrt(),
+        t20 * c0_1_0 + t21 * c0_1_1 + t26 * c0_1_2,
+    );
+    value[5] = libm::atan2((t36 * t36 + t37 * t37).sqrt(), t42);
+    value[6] = libm::atan2(
+        t_2 * t35 - 0.5 * (l_2 * t37),
+        t_2 * (t29 - 1.0) - 0.5 * (l_2 * t36),
+    );
+    let t96 = libm::atan2(t30, t29);
     value[7] = t96;
     value[8] = t96;
     let t97 = t37 * c0_2_0 - t36 * c0_2_1;
     let t98 = t42 * c0_2_1 - t37 * c0_2_2;
     let t99 = t36 * c0_2_2 - t42 * c0_2_0;
-    value[9] = (t97 * t97 + (t98 * t98 + t99 * t99))
-        .sqrt()
-        .atan2(t36 * c0_2_0 + t37 * c0_2_1 + t42 * c0_2_2);
-    value[10] = (t52 * t52 + t53 * t53).sqrt().atan2(t58);
-    value[11] = (t_3 * t51 - 0.5 * (l_3 * t53))
-        .atan2(t_3 * (t45 - 1.0) - 0.5 * (l_3 * t52));
-    let t100 = t46.atan2(t45);
+    value[9] = libm::atan2(
+        (t97 * t97 + (t98 * t98 + t99 * t99)).sqrt(),
+        t36 * c0_2_0 + t37 * c0_2_1 + t42 * c0_2_2,
+    );
+    value[10] = libm::atan2((t52 * t52 + t53 * t53).sqrt(), t58);
+    value[11] = libm::atan2(
+        t_3 * t51 - 0.5 * (l_3 * t53),
+        t_3 * (t45 - 1.0) - 0.5 * (l_3 * t52),
+    );
+    let t100 = libm::atan2(t46, t45);
     value[12] = t100;
     value[13] = t100;
     let t101 = t53 * c0_3_0 - t52 * c0_3_1;
     let t102 = t58 * c0_3_1 - t53 * c0_3_2;
     let t103 = t52 * c0_3_2 - t58 * c0_3_0;
-    value[14] = (t101 * t101 + (t102 * t102 + t103 * t103))
-        .sqrt()
-        .atan2(t52 * c0_3_0 + t53 * c0_3_1 + t58 * c0_3_2);
-    value[15] = (t68 * t68 + t69 * t69).sqrt().atan2(t71);
-    value[16] = (t_4 * t67 - 0.5 * (l_4 * t69))
-        .atan2(t_4 * (t61 - 1.0) - 0.5 * (l_4 * t68));
-    let t104 = t62.atan2(t61);
+    value[14] = libm::atan2(
+        (t101 * t101 + (t102 * t102 + t103 * t103)).sqrt(),
+        t52 * c0_3_0 + t53 * c0_3_1 + t58 * c0_3_2,
+    );
+    value[15] = libm::atan2((t68 * t68 + t69 * t69).sqrt(), t71);
+    value[16] = libm::atan2(
+        t_4 * t67 - 0.5 * (l_4 * t69),
+        t_4 * (t61 - 1.0) - 0.5 * (l_4 * t68),
+    );
+    let t104 = libm::atan2(t62, t61);
     value[17] = t104;
     value[18] = t104;
     let t105 = t69 * c0_4_0 - t68 * c0_4_1;
     let t106 = t71 * c0_4_1 - t69 * c0_4_2;
     let t107 = t68 * c0_4_2 - t71 * c0_4_0;
-    value[19] = (t105 * t105 + (t106 * t106 + t107 * t107))
-        .sqrt()
-        .atan2(t68 * c0_4_0 + t69 * c0_4_1 + t71 * c0_4_2);
+    value[19] = libm::atan2(
+        (t105 * t105 + (t106 * t106 + t107 * t107)).sqrt(),
+        t68 * c0_4_0 + t69 * c0_4_1 + t71 * c0_4_2,
+    );
     let t108 = ny * ny + nx * nx;
     value[20] = (nz * nz + t108).sqrt();
-    value[21] = t108.sqrt().atan2(-nz);
-    value[22] = ny.atan2(nx);
-    value[23] = (t79 * t79 + t84 * t84).sqrt().atan2(-t89);
-    value[24] = (-t84).atan2(t78 - t76);
-    let t109 = t91.atan2(t90);
+    value[21] = libm::atan2(t108.sqrt(), -nz);
+    value[22] = libm::atan2(ny, nx);
+    value[23] = libm::atan2((t79 * t79 + t84 * t84).sqrt(), -t89);
+    value[24] = libm::atan2(-t84, t78 - t76);
+    let t109 = libm::atan2(t91, t90);
     value[25] = t109;
     value[26] = t109;
     let t110 = ny * n0_0 - nx * n0_1;
     let t111 = nz * n0_1 - ny * n0_2;
     let t112 = nx * n0_2 - nz * n0_0;
-    value[27] = (t110 * t110 + (t111 * t111 + t112 * t112))
-        .sqrt()
-        .atan2(nx * n0_0 + ny * n0_1 + nz * n0_2);
+    value[27] = libm::atan2(
+        (t110 * t110 + (t111 * t111 + t112 * t112)).sqrt(),
+        nx * n0_0 + ny * n0_1 + nz * n0_2,
+    );
     let t113 = t84 * u0_0 - t79 * u0_1;
     let t114 = t89 * u0_1 - t84 * u0_2;
     let t115 = t79 * u0_2 - t89 * u0_0;
-    value[28] = (t113 * t113 + (t114 * t114 + t115 * t115))
-        .sqrt()
-        .atan2(t79 * u0_0 + t84 * u0_1 + t89 * u0_2);
+    value[28] = libm::atan2(
+        (t113 * t113 + (t114 * t114 + t115 * t115)).sqrt(),
+        t79 * u0_0 + t84 * u0_1 + t89 * u0_2,
+    );
 }
 pub const BODIES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     add: 212,
