@@ -34,6 +34,32 @@ fn provenance(name: &str) -> &'static str {
              N-H bending R', Theta' and S', D11 and D12 for the head-torso twist (4.7.28); N-T \
              bending R, Theta and S from n itself (4.7.6). Jacobians give every rate (4.6.36)."
         }
+        "measures" => {
+            "Every deformation measure as the runtime's laws use it: bending R_i = \
+             atan2(|(C13, C23)|, C33) and heading Theta_i from rho (4.6.2), twist psi' = \
+             atan2(C12, C11) (4.6.45), elastic bending S_i = angle(c(0), c) (4.6.57–4.6.62); \
+             neck length |n|, N-T bending and heading (4.7.6), N-H bending and heading from \
+             w = −u/|n|, head-torso twist (4.7.28), S and S'. Gradients on the joint's \
+             columns by the chain rule through the joint-vector Jacobians (rates, 4.6.36); \
+             `radius` is the squared radius of each atan2 (the runtime uses its guarded \
+             code where it vanishes). `r0` is the elastic reference (t = 0, 3.3.2)."
+        }
+        "dynamics_measures" => {
+            "`dynamics` and `measures` in one pass over q (shared sines, cosines and \
+             rotation entries): the function the runtime's right-hand side calls. Same \
+             outputs and equations as those two."
+        }
+        "measure_values" => {
+            "The values of `measures` alone, for the integrator's event functions (stop \
+             onsets and releases)."
+        }
+        "solve" => {
+            "G q̈ = b (5.1–5.2; the seed solved it by Gaussian elimination with complete \
+             pivoting): LDLᵀ of G in the elimination order `SOLVE_ORDER` (minimum degree on \
+             G's structural zeros, the base body last), built symbolically so that every \
+             product with a structural zero is absent. `pivot` are the D entries: G is \
+             positive definite exactly when all are positive (checked by the runtime)."
+        }
         "bodies" => {
             "CG positions by the constraint loops (4.4, 4.5.4, Figure 8), their velocities, and \
              body-axis angular velocities (4.3.6)."
@@ -58,7 +84,7 @@ fn label(m: &Model, f: &str, arg: &str, k: usize) -> String {
     let q = |i: usize| coords[i].name.clone();
     let bodies = lay.bodies();
     match (f, arg) {
-        ("dynamics", "g") => {
+        ("dynamics", "g") | ("dynamics_measures", "g") => {
             let nq = lay.nq();
             let (mut r, mut idx) = (0, k);
             while idx >= nq - r {
@@ -67,9 +93,39 @@ fn label(m: &Model, f: &str, arg: &str, k: usize) -> String {
             }
             format!("G[{}, {}]", q(r), q(r + idx))
         }
-        ("dynamics", "f") => format!("f_free[{}]", q(k)),
+        ("dynamics", "f") | ("dynamics_measures", "f") => format!("f_free[{}]", q(k)),
+        ("solve", "x") => format!("q̈[{}]", q(k)),
+        ("solve", "pivot") => {
+            let order = crate::kernel_file::solve_for(m).order;
+            format!("pivot {k} (of {})", q(order[k]))
+        }
+        ("measures", "value") | ("dynamics_measures", "value") | ("measure_values", "value") => {
+            m.measures.names[k].clone()
+        }
+        ("measures", "radius") | ("dynamics_measures", "radius") => {
+            format!("squared radius of {}", m.measures.names[k])
+        }
+        ("measures", "grad") | ("dynamics_measures", "grad") => {
+            let mut off = 0;
+            let mut mi = 0;
+            for j in &m.joints {
+                let count = if j.joint == "neck" { 9 } else { 5 };
+                for _ in 0..count {
+                    if k < off + j.columns.len() {
+                        return format!("∂ {} / ∂ {}", m.measures.names[mi], q(j.columns[k - off]));
+                    }
+                    off += j.columns.len();
+                    mi += 1;
+                }
+            }
+            format!("{arg}[{k}]")
+        }
         ("derived", "d") => format!("d{k}"),
-        ("joint_vectors", "v") | ("joint_vectors", "jac") => {
+        ("joint_vectors", "v")
+        | ("joint_vectors", "jac")
+        | ("measures", "v")
+        | ("dynamics_measures", "v")
+        | ("measure_values", "v") => {
             let mut off = 0;
             for j in &m.joints {
                 let size = if arg == "v" {
@@ -100,9 +156,15 @@ fn label(m: &Model, f: &str, arg: &str, k: usize) -> String {
     }
 }
 
-/// The body of one function with a comment line naming each output before it is set.
-fn annotated_body(m: &Model, f: &Function) -> Result<String, EmitError> {
-    let e = emit::emit_function_with(&m.cx, f, &emit_options(&f.name))?;
+/// The body of one function (built in `cx`) with a comment line naming each output
+/// before it is set.
+fn annotated_body(
+    m: &Model,
+    cx: &codegen::Context,
+    f: &Function,
+    options: &emit::EmitOptions,
+) -> Result<String, EmitError> {
+    let e = emit::emit_function_with(cx, f, options)?;
     let text = emit::format_file(&[], e.tokens)?;
     let outs: Vec<&str> = f.outputs.iter().map(|o| o.name.as_str()).collect();
     let mut out = String::new();
@@ -159,8 +221,31 @@ pub fn report(m: &Model) -> Result<String, EmitError> {
             s.push('\n');
         }
         s.push_str(&format!("\n{lets} CSE temporaries (`let`).\n\n```rust\n"));
-        s.push_str(&annotated_body(m, f)?);
+        s.push_str(&annotated_body(m, &m.cx, f, &emit_options(&f.name))?);
         s.push_str("```\n");
     }
+    // The solve lives in its own expression context.
+    let solve = crate::kernel_file::solve_for(m);
+    let e = emit::emit_function_with(&solve.cx, &solve.function, &emit::EmitOptions::default())?;
+    s.push_str(&format!(
+        "\n### `solve`\n\n{}\n\nElimination order {:?}; {} of {} strict-upper entries of G \
+         structurally nonzero, {} in L. {} ops ({} add, {} mul, {} div).\n\n```rust\n",
+        provenance("solve"),
+        solve.order,
+        solve.g_nonzeros,
+        m.layout.nq() * (m.layout.nq() - 1) / 2,
+        solve.l_nonzeros,
+        e.ops_after_cse.total(),
+        e.ops_after_cse.add,
+        e.ops_after_cse.mul,
+        e.ops_after_cse.div
+    ));
+    s.push_str(&annotated_body(
+        m,
+        &solve.cx,
+        &solve.function,
+        &emit::EmitOptions::default(),
+    )?);
+    s.push_str("```\n");
     Ok(s)
 }

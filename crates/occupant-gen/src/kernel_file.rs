@@ -119,6 +119,7 @@ pub fn render(m: &Model) -> Result<KernelFile, EmitError> {
     let (np, nd, ng) = (lay.np(), d.len(), m.g_upper.len());
     let (nv, nj) = (jv_values.len(), jv_jac_len);
     let nb = 3 * (n + 1);
+    let measure_names = m.measures.names.iter().map(String::as_str);
     let (l_nms, l_nmg, l_nr) = (
         lit(m.measures.values.len()),
         lit(m.measures.gradients.len()),
@@ -188,6 +189,8 @@ pub fn render(m: &Model) -> Result<KernelFile, EmitError> {
         pub const NMG: usize = #l_nmg;
         /// Elastic-reference inputs of `measures`.
         pub const NR: usize = #l_nr;
+        /// The measures `measures` writes, in order (each `_el` as its relative twist).
+        pub const MEASURE_NAMES: [&str; NMS] = [#(#measure_names),*];
         /// Generalized coordinates in order (see the roadmap).
         pub const COORDINATE_NAMES: [&str; NQ] = [#(#coord_names),*];
         /// Parameters in order (see the roadmap).
@@ -218,6 +221,7 @@ pub fn render(m: &Model) -> Result<KernelFile, EmitError> {
             const COORDINATE_NAMES: &'static [&'static str] = &COORDINATE_NAMES;
             const PARAMETER_NAMES: &'static [&'static str] = &PARAMETER_NAMES;
             const JOINT_VECTORS: &'static [crate::kernel::JointVectorLayout] = &JOINT_VECTORS;
+            const MEASURE_NAMES: &'static [&'static str] = &MEASURE_NAMES;
             const DYNAMICS_OPS: crate::kernel::OpCounts = DYNAMICS_OPS;
             const SOLVE_OPS: crate::kernel::OpCounts = SOLVE_OPS;
             const SOLVE_ORDER: &'static [usize] = &SOLVE_ORDER;

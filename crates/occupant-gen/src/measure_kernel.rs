@@ -27,6 +27,8 @@ use crate::measures::JointVector;
 pub struct MeasureExprs {
     /// The elastic-reference inputs: `c(0)` of each torso joint, then `n(0)`, `u(0)`.
     pub reference: Vec<ExprId>,
+    /// Measure names (the runtime's `measure_names`).
+    pub names: Vec<String>,
     /// Measure values, in the runtime's order.
     pub values: Vec<ExprId>,
     /// Gradients, measure by measure, each on its joint's columns in their order.
@@ -95,6 +97,7 @@ pub fn measure_exprs(cx: &mut Context, k: &Kinematics, joints: &[JointVector]) -
     let mut reference = Vec::new();
     let mut out = MeasureExprs {
         reference: Vec::new(),
+        names: Vec::new(),
         values: Vec::new(),
         gradients: Vec::new(),
         radii: Vec::new(),
@@ -127,6 +130,13 @@ pub fn measure_exprs(cx: &mut Context, k: &Kinematics, joints: &[JointVector]) -
             locals.push(angle(cx, s[1], s[0]));
             locals.push(angle(cx, s[1], s[0]));
             locals.push(between(cx, c0, [s[3], s[4], s[5]]));
+            out.names.extend([
+                format!("R_{i}"),
+                format!("Theta_{i}"),
+                format!("psi_{}_rel", i + 1),
+                format!("psi_{}_el", i + 1),
+                format!("S_{i}"),
+            ]);
         } else {
             // [u1, u2, u3, D11, D12, D13, D23, D33]; n is coordinates.
             let n = [0, 1, 2].map(|a| k.q[lay.neck(a)]);
@@ -150,6 +160,20 @@ pub fn measure_exprs(cx: &mut Context, k: &Kinematics, joints: &[JointVector]) -
             locals.push(angle(cx, s[4], s[3]));
             locals.push(between(cx, n0, n));
             locals.push(between(cx, u0, [s[0], s[1], s[2]]));
+            out.names.extend(
+                [
+                    "neck_l",
+                    "neck_R",
+                    "neck_Theta",
+                    "neck_Rp",
+                    "neck_Thetap",
+                    "psi_h_rel",
+                    "psi_h_el",
+                    "neck_S",
+                    "neck_Sp",
+                ]
+                .map(String::from),
+            );
         }
         let map: HashMap<ExprId, ExprId> =
             s.iter().copied().zip(j.values.iter().copied()).collect();

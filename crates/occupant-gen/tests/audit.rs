@@ -1,6 +1,8 @@
 //! The audit report is deterministic (two independent derivations give the same bytes)
-//! and labels every output: each entry of G's upper triangle, each f_free row, each
-//! joint-vector value, by the names of the roadmap.
+//! and labels every output: each entry of G's upper triangle and each f_free row (in
+//! `dynamics` and again in the fused `dynamics_measures`), each joint-vector value,
+//! each measure and its gradient entries, and the solve's accelerations and pivots, by
+//! the names of the roadmap.
 
 use occupant_gen::{Layout, Model, audit};
 
@@ -16,12 +18,33 @@ fn audit_is_deterministic_and_labels_every_output() {
             .lines()
             .filter(|l| l.trim_start().starts_with("// G["))
             .count();
-        assert_eq!(g_labels, nq * (nq + 1) / 2, "n = {n}: G entries labelled");
+        assert_eq!(
+            g_labels,
+            2 * nq * (nq + 1) / 2,
+            "n = {n}: G entries labelled"
+        );
         let f_labels = a
             .lines()
             .filter(|l| l.trim_start().starts_with("// f_free["))
             .count();
-        assert_eq!(f_labels, nq, "n = {n}: f_free rows labelled");
+        assert_eq!(f_labels, 2 * nq, "n = {n}: f_free rows labelled");
+        let count = |prefix: &str| {
+            a.lines()
+                .filter(|l| l.trim_start().starts_with(prefix))
+                .count()
+        };
+        assert_eq!(count("// q̈["), nq, "n = {n}: solve outputs labelled");
+        assert_eq!(count("// pivot "), nq, "n = {n}: pivots labelled");
+        for name in ["neck_l", "neck_Sp", "psi_h_el"] {
+            assert!(
+                a.contains(&format!("// {name}\n")),
+                "n = {n}: measure {name} labelled"
+            );
+            assert!(
+                a.contains(&format!("// ∂ {name} / ∂ ")),
+                "n = {n}: gradient of {name}"
+            );
+        }
         for c in lay.coordinates() {
             assert!(
                 a.contains(&format!("// f_free[{}]", c.name)),

@@ -88,6 +88,8 @@ pub trait Kernel {
     const PARAMETER_NAMES: &'static [&'static str];
     /// Layout of the joint-vector outputs.
     const JOINT_VECTORS: &'static [JointVectorLayout];
+    /// Measures written by [`Kernel::measures`], in order.
+    const MEASURE_NAMES: &'static [&'static str];
     /// Op counts of [`Kernel::dynamics`].
     const DYNAMICS_OPS: OpCounts;
     /// Op counts of [`Kernel::solve`].
@@ -243,6 +245,8 @@ pub trait DynKernel: Sync {
         v: &mut [f64],
         value: &mut [f64],
     );
+    /// See [`Kernel::MEASURE_NAMES`].
+    fn measure_names(&self) -> &'static [&'static str];
     /// See [`Kernel::NMG`].
     fn nmg(&self) -> usize;
     /// See [`Kernel::NR`].
@@ -374,6 +378,9 @@ impl<K: Kernel> DynKernel for Erased<K> {
         value: &mut [f64],
     ) {
         K::measure_values(q, p, d, r0, v, value)
+    }
+    fn measure_names(&self) -> &'static [&'static str] {
+        K::MEASURE_NAMES
     }
     fn nmg(&self) -> usize {
         K::NMG

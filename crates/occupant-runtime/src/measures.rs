@@ -334,6 +334,13 @@ impl MeasureSet {
             })
             .collect();
         assert_eq!(support.len(), nm, "measures per joint");
+        // The generated measures come in the same order (a kernel generated from an
+        // older model would be caught here, not read as the wrong measures).
+        assert_eq!(
+            k.measure_names(),
+            names.iter().map(String::as_str).collect::<Vec<_>>(),
+            "generated measure order"
+        );
         assert_eq!(
             support.iter().map(|s| s.len()).sum::<usize>(),
             k.nmg(),

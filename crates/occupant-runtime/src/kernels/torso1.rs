@@ -91,6 +91,18 @@ pub const NMS: usize = 9;
 pub const NMG: usize = 81;
 /// Elastic-reference inputs of `measures`.
 pub const NR: usize = 6;
+/// The measures `measures` writes, in order (each `_el` as its relative twist).
+pub const MEASURE_NAMES: [&str; NMS] = [
+    "neck_l",
+    "neck_R",
+    "neck_Theta",
+    "neck_Rp",
+    "neck_Thetap",
+    "psi_h_rel",
+    "psi_h_el",
+    "neck_S",
+    "neck_Sp",
+];
 /// Generalized coordinates in order (see the roadmap).
 pub const COORDINATE_NAMES: [&str; NQ] = [
     "x_1",
@@ -158,6 +170,7 @@ impl crate::kernel::Kernel for Torso1 {
     const COORDINATE_NAMES: &'static [&'static str] = &COORDINATE_NAMES;
     const PARAMETER_NAMES: &'static [&'static str] = &PARAMETER_NAMES;
     const JOINT_VECTORS: &'static [crate::kernel::JointVectorLayout] = &JOINT_VECTORS;
+    const MEASURE_NAMES: &'static [&'static str] = &MEASURE_NAMES;
     const DYNAMICS_OPS: crate::kernel::OpCounts = DYNAMICS_OPS;
     const SOLVE_OPS: crate::kernel::OpCounts = SOLVE_OPS;
     const SOLVE_ORDER: &'static [usize] = &SOLVE_ORDER;
