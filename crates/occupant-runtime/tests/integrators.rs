@@ -903,3 +903,81 @@ fn invalid_inputs_are_rejected() {
         .unwrap_err();
     assert!(e.to_string().contains("ascending"), "{e}");
 }
+
+/// A ball dropped onto a stiff one-sided linear spring (a joint stop in miniature):
+/// `y'' = -g` above the spring top (`y > 0`), `y'' = -g - ω² y` in contact. The force
+/// has a kink at contact, so a step that straddles it has a huge error estimate.
+struct SpringFloor {
+    omega2: f64,
+}
+
+impl OdeSystem for SpringFloor {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), String> {
+        dy[0] = y[1];
+        dy[1] = -GRAV - self.omega2 * y[0].min(0.0);
+        Ok(())
+    }
+    fn event_count(&self) -> usize {
+        1
+    }
+    fn events(&mut self, _t: f64, y: &[f64], g: &mut [f64]) {
+        g[0] = y[0];
+    }
+}
+
+/// The contact onset and release on a stiff spring floor against the closed form
+/// (free fall, then `y(τ) = (g/ω²)(cos ωτ − 1) + (v₁/ω) sin ωτ` until `y = 0` again at
+/// `τ_c = 2(π + atan(v₁ ω / g))/ω`), with few rejected steps: a rejected step whose
+/// end is across the switch is retried to end at it, not shrunk blindly (which, with
+/// the error of a straddled kink, would be rejected again and again; 24 rejected steps
+/// and 916 evaluations before, 8 and 736 now), and the crossing is then located again
+/// on the retried step's own dense output, so the event time stays exact.
+#[test]
+fn dopri_retries_a_rejected_step_at_the_switch_it_crosses() {
+    let (h0, omega) = (1.0, 400.0);
+    let mut sys = SpringFloor {
+        omega2: omega * omega,
+    };
+    let t1 = (2.0 * h0 / GRAV).sqrt();
+    let v1 = -GRAV * t1;
+    let tc = 2.0 * (std::f64::consts::PI + (v1 * omega / GRAV).atan()) / omega;
+    let mut int = Dopri5::new(
+        2,
+        1,
+        Dopri5Options {
+            rtol: 1e-10,
+            atol: 1e-12,
+            h_max: 0.05,
+            ..Default::default()
+        },
+    );
+    let mut y = [h0, 0.0];
+    let mut crossings = Vec::new();
+    int.integrate(&mut sys, 0.0, &mut y, t1 + tc + 0.1, Output::End, |s| {
+        if let SampleKind::Event(c) = s.kind {
+            crossings.push((s.t, c[0].rising, s.y[1]));
+        }
+        Control::Continue
+    })
+    .unwrap();
+    let st = int.stats();
+    println!(
+        "spring floor: onset {:.3e} s, release {:.3e} s off the closed form; {st}",
+        crossings[0].0 - t1,
+        crossings[1].0 - (t1 + tc)
+    );
+    assert_eq!(crossings.len(), 2);
+    assert!(!crossings[0].1 && crossings[1].1);
+    assert!((crossings[0].0 - t1).abs() < 1e-11);
+    assert!((crossings[1].0 - (t1 + tc)).abs() < 1e-11);
+    // Energy: the release speed equals the impact speed.
+    assert!((crossings[1].2 + v1).abs() < 1e-7 * v1.abs());
+    assert!(
+        st.rejected_steps <= 10,
+        "{} rejected steps",
+        st.rejected_steps
+    );
+}

@@ -46,18 +46,23 @@
 //!   again later. The repeat's end state differs from the discarded step's by the local
 //!   error, so a function may end a hair short of its new side; it is then found at the
 //!   start of the next step, and a crossing that close to a step's start (within
-//!   `REDO_MIN_FRACTION` of it) is cut on the dense output instead, as is one at the
-//!   step's end. [`OdeSystem::accepted`] is called at the event and the next step starts
+//!   `REDO_MIN_FLOORS` minimum steps) is cut on the dense output instead, as is one at
+//!   the step's end. A *rejected* step whose end is across a switch (the kink makes its
+//!   error estimate huge) is retried to end at the crossing located on its rough dense
+//!   output, rather than shrunk blindly, which would straddle the switch again and
+//!   again (wound-up scenario at rtol 1e-8: 209 → 51 rejected steps, 6,256 → 4,414
+//!   evaluations). [`OdeSystem::accepted`] is called at the event and the next step starts
 //!   from it with a fresh derivative evaluation. Every function whose side changed is
 //!   reported in the same sample.
 //! * Samples at step ends show the state after [`OdeSystem::accepted`]; if that hook
 //!   changes the state, the first-same-as-last derivative (and the event values) are
 //!   re-evaluated.
 
-/// A crossing located closer than this fraction of the step to its start is cut on
-/// the dense output instead of repeating the step (the stages barely straddle it, and
-/// a repeat that short could fall below the minimum step).
-const REDO_MIN_FRACTION: f64 = 1e-3;
+/// A crossing located closer to the step's start than this many minimum steps
+/// (`max(h_min, 10 ε |t|)`) is cut on the dense output instead of repeating the step:
+/// a repeat that short could fall below the minimum step, and over so short an
+/// interval the dense output is exact to round-off.
+const REDO_MIN_FLOORS: f64 = 100.0;
 
 use super::{
     Control, Crossing, IntegrateError, Integrator, OdeSystem, Output, Sample, SampleKind, Schedule,
@@ -651,7 +656,31 @@ impl Dopri5 {
             if err > 1.0 {
                 self.stats.rejected_steps += 1;
                 rejected_last = true;
-                h /= inv_fac_min.min(fac11 / safety);
+                let h_shrunk = h / inv_fac_min.min(fac11 / safety);
+                // The usual reason near a stop: the step crosses a law switch (a kink in
+                // the force, so a huge error estimate). If its end is across one, retry
+                // to end at the crossing located on its (rough) dense output, instead of
+                // shrinking blindly and crossing it again.
+                if ne > 0 {
+                    sys.events(t + h, &self.y1, &mut self.g_new);
+                    let crossed = self
+                        .g_prev
+                        .iter()
+                        .zip(&self.g_new)
+                        .any(|(a, b)| side(*a) != side(*b));
+                    if crossed {
+                        self.prepare_dense(h);
+                        self.g_b.copy_from_slice(&self.g_new);
+                        let te = self.locate(sys, t, h, t + h);
+                        if te - t > REDO_MIN_FLOORS * h_floor && te - t < 0.999 * h {
+                            self.stats.event_redos += 1;
+                            redo = Some((te, h_shrunk));
+                            h = te - t;
+                            continue;
+                        }
+                    }
+                }
+                h = h_shrunk;
                 redo = None;
                 continue;
             }
@@ -667,7 +696,7 @@ impl Dopri5 {
                 && let Some(t_hi) = self.find_crossing(sys, t, h, t_step_end)
             {
                 let te = self.locate(sys, t, h, t_hi);
-                if te < t_step_end && te - t > REDO_MIN_FRACTION * h {
+                if te < t_step_end && te - t > REDO_MIN_FLOORS * h_floor {
                     // The stages straddle the switch: discard, repeat to end at te.
                     let fac = (fac11 / err_old.powf(beta) / safety).clamp(inv_fac_max, inv_fac_min);
                     self.stats.event_redos += 1;
@@ -693,23 +722,30 @@ impl Dopri5 {
             let mut event = false;
             if let Some((te, h_proposed)) = redo.take() {
                 // The repeat's end state differs from the discarded step's by the local
-                // error, so a crossing function may still be a hair on its old side: the
-                // event is reported for the functions that did change side, and any other
-                // is found at the very start of the next step (and cut there).
+                // error, so a crossing function may still be a hair on its old side:
+                // then no event here, and it is found at the very start of the next step
+                // (and cut there). If it did cross, te (located on the discarded step's
+                // dense output, rough after a rejection) may lie a little past the
+                // crossing: locate it again on this step's own, accurate dense output.
                 t_new = te;
                 last = false;
                 h_new = h_proposed;
                 sys.events(te, &self.y1, &mut self.g_new);
-                self.crossings.clear();
-                for (j, (a, b)) in self.g_prev.iter().zip(&self.g_new).enumerate() {
-                    if side(*a) != side(*b) {
-                        self.crossings.push(Crossing {
-                            index: j,
-                            rising: side(*b),
-                        });
+                let crossed = self
+                    .g_prev
+                    .iter()
+                    .zip(&self.g_new)
+                    .any(|(a, b)| side(*a) != side(*b));
+                if crossed {
+                    event = true;
+                    self.g_b.copy_from_slice(&self.g_new);
+                    let t_exact = self.locate(sys, t, h, te);
+                    if t_exact < te {
+                        t_new = t_exact;
+                        Dense { t, h, r: &self.r }.eval(t_exact, &mut self.y1);
+                        std::mem::swap(&mut self.g_new, &mut self.g_b);
                     }
                 }
-                event = !self.crossings.is_empty();
             } else if let Some(te) = cut {
                 // A crossing at the step end, or so close to the start that the stages
                 // barely straddle it: cut here on the dense output.
