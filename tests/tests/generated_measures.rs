@@ -1,4 +1,4 @@
-//! The kernels' generated measures (`Kernel::measures`, the fast path of
+//! The kernels' generated measures (`Kernel::dynamics_measures`, the fast path of
 //! `MeasureSet::compute`) against the runtime's guarded hand-written measures at random
 //! occupants and states for n = 1..5 (both are checked against the reference model in
 //! `kernels_vs_reference`), the values-only variant for event functions likewise, and

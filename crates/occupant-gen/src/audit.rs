@@ -34,8 +34,9 @@ fn provenance(name: &str) -> &'static str {
              N-H bending R', Theta' and S', D11 and D12 for the head-torso twist (4.7.28); N-T \
              bending R, Theta and S from n itself (4.7.6). Jacobians give every rate (4.6.36)."
         }
-        "measures" => {
-            "Every deformation measure as the runtime's laws use it: bending R_i = \
+        "dynamics_measures" => {
+            "G and f_free as `dynamics` computes them and, in the same pass over q, every \
+             deformation measure as the runtime's laws use it: bending R_i = \
              atan2(|(C13, C23)|, C33) and heading Theta_i from rho (4.6.2), twist psi' = \
              atan2(C12, C11) (4.6.45), elastic bending S_i = angle(c(0), c) (4.6.57–4.6.62); \
              neck length |n|, N-T bending and heading (4.7.6), N-H bending and heading from \
@@ -44,14 +45,9 @@ fn provenance(name: &str) -> &'static str {
              `radius` is the squared radius of each atan2 (the runtime uses its guarded \
              code where it vanishes). `r0` is the elastic reference (t = 0, 3.3.2)."
         }
-        "dynamics_measures" => {
-            "`dynamics` and `measures` in one pass over q (shared sines, cosines and \
-             rotation entries): the function the runtime's right-hand side calls. Same \
-             outputs and equations as those two."
-        }
         "measure_values" => {
-            "The values of `measures` alone, for the integrator's event functions (stop \
-             onsets and releases)."
+            "The measure values of `dynamics_measures` alone, for the integrator's event \
+             functions (stop onsets and releases)."
         }
         "solve" => {
             "G q̈ = b (5.1–5.2; the seed solved it by Gaussian elimination with complete \
@@ -99,13 +95,11 @@ fn label(m: &Model, f: &str, arg: &str, k: usize) -> String {
             let order = crate::kernel_file::solve_for(m).order;
             format!("pivot {k} (of {})", q(order[k]))
         }
-        ("measures", "value") | ("dynamics_measures", "value") | ("measure_values", "value") => {
-            m.measures.names[k].clone()
-        }
-        ("measures", "radius") | ("dynamics_measures", "radius") => {
+        ("dynamics_measures", "value") | ("measure_values", "value") => m.measures.names[k].clone(),
+        ("dynamics_measures", "radius") => {
             format!("squared radius of {}", m.measures.names[k])
         }
-        ("measures", "grad") | ("dynamics_measures", "grad") => {
+        ("dynamics_measures", "grad") => {
             let mut off = 0;
             let mut mi = 0;
             for j in &m.joints {
@@ -123,7 +117,6 @@ fn label(m: &Model, f: &str, arg: &str, k: usize) -> String {
         ("derived", "d") => format!("d{k}"),
         ("joint_vectors", "v")
         | ("joint_vectors", "jac")
-        | ("measures", "v")
         | ("dynamics_measures", "v")
         | ("measure_values", "v") => {
             let mut off = 0;

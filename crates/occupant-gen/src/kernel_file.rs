@@ -183,13 +183,13 @@ pub fn render(m: &Model) -> Result<KernelFile, EmitError> {
         pub const NJ: usize = #l_nj;
         /// Components per body output (3 per body, torso 1..n then head).
         pub const NB: usize = #l_nb;
-        /// Deformation measures written by `measures`.
+        /// Deformation measures written by `dynamics_measures`.
         pub const NMS: usize = #l_nms;
-        /// Gradient entries written by `measures` (each measure on its joint's columns).
+        /// Gradient entries written by `dynamics_measures` (each measure on its joint's columns).
         pub const NMG: usize = #l_nmg;
-        /// Elastic-reference inputs of `measures`.
+        /// Elastic-reference inputs of `dynamics_measures` and `measure_values`.
         pub const NR: usize = #l_nr;
-        /// The measures `measures` writes, in order (each `_el` as its relative twist).
+        /// The measures `dynamics_measures` writes, in order (each `_el` as its relative twist).
         pub const MEASURE_NAMES: [&str; NMS] = [#(#measure_names),*];
         /// Generalized coordinates in order (see the roadmap).
         pub const COORDINATE_NAMES: [&str; NQ] = [#(#coord_names),*];
@@ -240,11 +240,6 @@ pub fn render(m: &Model) -> Result<KernelFile, EmitError> {
             fn joint_vectors(q: &[f64], p: &[f64], d: &[f64], v: &mut [f64], jac: &mut [f64]) {
                 use crate::kernel::{fixed, fixed_mut};
                 joint_vectors(fixed(q), fixed(p), fixed(d), fixed_mut(v), fixed_mut(jac));
-            }
-            #[allow(clippy::too_many_arguments, reason = "mirrors the generated function")]
-            fn measures(q: &[f64], p: &[f64], d: &[f64], r0: &[f64], v: &mut [f64], value: &mut [f64], grad: &mut [f64], radius: &mut [f64]) {
-                use crate::kernel::{fixed, fixed_mut};
-                measures(fixed(q), fixed(p), fixed(d), fixed(r0), fixed_mut(v), fixed_mut(value), fixed_mut(grad), fixed_mut(radius));
             }
             fn dynamics_measures(q: &[f64], qd: &[f64], p: &[f64], d: &[f64], r0: &[f64], g: &mut [f64], f: &mut [f64], v: &mut [f64], value: &mut [f64], grad: &mut [f64], radius: &mut [f64]) {
                 use crate::kernel::{fixed, fixed_mut};
@@ -322,26 +317,13 @@ pub fn functions(m: &Model) -> Vec<Function> {
             outputs: vec![output("v", &jv_values), output("jac", &jv_jac)],
         },
         Function {
-            name: "measures".into(),
-            doc: vec![
-                "Every deformation measure (MODEL.md §4; the runtime's `measure_names` order), its".into(),
-                "gradient on its joint's columns (`JOINT_VECTORS`), and the squared radius below which".into(),
-                "that gradient does not exist (the runtime then uses its guarded code), against the".into(),
-                "elastic reference `r0` = c(0) per torso joint, n(0), u(0). `v` as in `joint_vectors`.".into(),
-            ],
-            inputs: vec![input("q", q), input("p", p), input("d", d), input("r0", &m.measures.reference)],
-            outputs: vec![
-                output("v", &jv_values),
-                output("value", &m.measures.values),
-                output("grad", &m.measures.gradients),
-                output("radius", &m.measures.radii),
-            ],
-        },
-        Function {
             name: "dynamics_measures".into(),
             doc: vec![
-                "`dynamics` and `measures` in one pass over q (they share the sines, cosines and".into(),
-                "rotation entries): what the runtime's right-hand side evaluates.".into(),
+                "`dynamics` and every deformation measure (MODEL.md §4; order `MEASURE_NAMES`) in one".into(),
+                "pass over q: each measure's value, its gradient on its joint's columns".into(),
+                "(`JOINT_VECTORS`) and the squared radius below which that gradient does not exist".into(),
+                "(the runtime then uses its guarded code), against the elastic reference `r0` = c(0)".into(),
+                "per torso joint, n(0), u(0); `v` as in `joint_vectors`. What the right-hand side calls.".into(),
             ],
             inputs: vec![
                 input("q", q),
@@ -362,7 +344,7 @@ pub fn functions(m: &Model) -> Vec<Function> {
         Function {
             name: "measure_values".into(),
             doc: vec![
-                "The values of `measures` alone (no gradients), for event functions.".into(),
+                "The measure values of `dynamics_measures` alone (no gradients), for event functions.".into(),
             ],
             inputs: vec![input("q", q), input("p", p), input("d", d), input("r0", &m.measures.reference)],
             outputs: vec![output("v", &jv_values), output("value", &m.measures.values)],

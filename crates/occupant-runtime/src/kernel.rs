@@ -76,11 +76,11 @@ pub trait Kernel {
     const NJ: usize;
     /// Components of each body output (3 per body).
     const NB: usize;
-    /// Deformation measures written by [`Kernel::measures`].
+    /// Deformation measures written by [`Kernel::dynamics_measures`].
     const NMS: usize;
-    /// Gradient entries written by [`Kernel::measures`].
+    /// Gradient entries written by [`Kernel::dynamics_measures`].
     const NMG: usize;
-    /// Elastic-reference inputs of [`Kernel::measures`].
+    /// Elastic-reference inputs of [`Kernel::dynamics_measures`].
     const NR: usize;
     /// Coordinate names, in order.
     const COORDINATE_NAMES: &'static [&'static str];
@@ -88,7 +88,7 @@ pub trait Kernel {
     const PARAMETER_NAMES: &'static [&'static str];
     /// Layout of the joint-vector outputs.
     const JOINT_VECTORS: &'static [JointVectorLayout];
-    /// Measures written by [`Kernel::measures`], in order.
+    /// Measures written by [`Kernel::dynamics_measures`], in order.
     const MEASURE_NAMES: &'static [&'static str];
     /// Op counts of [`Kernel::dynamics`].
     const DYNAMICS_OPS: OpCounts;
@@ -106,21 +106,10 @@ pub trait Kernel {
     fn solve(g: &[f64], b: &[f64], x: &mut [f64], pivot: &mut [f64]);
     /// Joint vectors and Jacobians.
     fn joint_vectors(q: &[f64], p: &[f64], d: &[f64], v: &mut [f64], jac: &mut [f64]);
-    /// Joint vectors `v`, every measure's value, its gradient on its joint's columns and
-    /// the squared radius where that gradient exists, against the elastic reference
-    /// `r0` (see the generated function).
-    #[allow(clippy::too_many_arguments, reason = "mirrors the generated function")]
-    fn measures(
-        q: &[f64],
-        p: &[f64],
-        d: &[f64],
-        r0: &[f64],
-        v: &mut [f64],
-        value: &mut [f64],
-        grad: &mut [f64],
-        radius: &mut [f64],
-    );
-    /// [`Kernel::dynamics`] and [`Kernel::measures`] in one pass.
+    /// [`Kernel::dynamics`] and, in the same pass over q, every deformation measure
+    /// (order [`Kernel::MEASURE_NAMES`]): its value, its gradient on its joint's columns
+    /// and the squared radius where that gradient exists, against the elastic
+    /// reference `r0`; `v` as in [`Kernel::joint_vectors`].
     #[allow(clippy::too_many_arguments, reason = "mirrors the generated function")]
     fn dynamics_measures(
         q: &[f64],
@@ -135,7 +124,7 @@ pub trait Kernel {
         grad: &mut [f64],
         radius: &mut [f64],
     );
-    /// The values of [`Kernel::measures`] alone (and `v`).
+    /// The measure values of [`Kernel::dynamics_measures`] alone (and `v`).
     fn measure_values(
         q: &[f64],
         p: &[f64],
@@ -206,19 +195,6 @@ pub trait DynKernel: Sync {
     fn solve_ops(&self) -> OpCounts;
     /// See [`Kernel::joint_vectors`].
     fn joint_vectors(&self, q: &[f64], p: &[f64], d: &[f64], v: &mut [f64], jac: &mut [f64]);
-    /// See [`Kernel::measures`].
-    #[allow(clippy::too_many_arguments, reason = "mirrors the generated function")]
-    fn measures(
-        &self,
-        q: &[f64],
-        p: &[f64],
-        d: &[f64],
-        r0: &[f64],
-        v: &mut [f64],
-        value: &mut [f64],
-        grad: &mut [f64],
-        radius: &mut [f64],
-    );
     /// See [`Kernel::dynamics_measures`].
     #[allow(clippy::too_many_arguments, reason = "mirrors the generated function")]
     fn dynamics_measures(
@@ -338,19 +314,6 @@ impl<K: Kernel> DynKernel for Erased<K> {
     }
     fn joint_vectors(&self, q: &[f64], p: &[f64], d: &[f64], v: &mut [f64], jac: &mut [f64]) {
         K::joint_vectors(q, p, d, v, jac)
-    }
-    fn measures(
-        &self,
-        q: &[f64],
-        p: &[f64],
-        d: &[f64],
-        r0: &[f64],
-        v: &mut [f64],
-        value: &mut [f64],
-        grad: &mut [f64],
-        radius: &mut [f64],
-    ) {
-        K::measures(q, p, d, r0, v, value, grad, radius)
     }
     fn dynamics_measures(
         &self,

@@ -94,13 +94,18 @@ pub struct MeasureSet {
     generated: Generated,
 }
 
-/// Buffers of the kernel's generated measures (`Kernel::measures`), the fast path.
+/// Buffers of the kernel's generated measures (`Kernel::dynamics_measures`), the fast
+/// path.
 #[derive(Clone, Debug)]
 struct Generated {
     /// The elastic reference, flat: c(0) per torso joint, n(0), u(0).
     r0: Vec<f64>,
     value: Vec<f64>,
     radius: Vec<f64>,
+    /// Scratch G, f_free and a zero q̇ for measures computed without the dynamics.
+    g: Vec<f64>,
+    f: Vec<f64>,
+    qd_zero: Vec<f64>,
     /// The elastic twists: (measure index, index of its reference twist; torso joints
     /// first, the head-torso twist last).
     elastic_twists: Vec<(usize, usize)>,
@@ -309,6 +314,9 @@ impl Generated {
             r0: vec![0.0; k.nr()],
             value: vec![0.0; nm],
             radius: vec![0.0; nm],
+            g: vec![0.0; k.ng()],
+            f: vec![0.0; k.nq()],
+            qd_zero: vec![0.0; k.nq()],
             elastic_twists,
             fallbacks: 0,
         }
@@ -561,13 +569,18 @@ impl MeasureSet {
         d: &[f64],
         r0: &ElasticReference,
     ) -> bool {
+        // The kernel computes measures only with the dynamics (the right-hand side
+        // needs both); G and f go to scratch here, off the hot path.
         let gen_ = &mut self.generated;
         gen_.fill_reference(r0);
-        k.measures(
+        k.dynamics_measures(
             q,
+            &gen_.qd_zero,
             p,
             d,
             &gen_.r0,
+            &mut gen_.g,
+            &mut gen_.f,
             &mut self.v,
             &mut gen_.value,
             &mut self.grad,

@@ -59,7 +59,6 @@
 //! | `derived` | 18 | 16 | 5 | 11 | 0 | 0 | 0 | 0 | 2 |
 //! | `dynamics` | 22237 | 602 | 201 | 370 | 0 | 19 | 12 | 0 | 131 |
 //! | `joint_vectors` | 2894 | 318 | 116 | 187 | 0 | 3 | 12 | 0 | 91 |
-//! | `measures` | 91841 | 545 | 170 | 313 | 31 | 7 | 19 | 5 | 134 |
 //! | `dynamics_measures` | 114078 | 1094 | 363 | 650 | 31 | 26 | 19 | 5 | 237 |
 //! | `measure_values` | 1794 | 165 | 48 | 90 | 0 | 3 | 19 | 5 | 50 |
 //! | `bodies` | 518 | 149 | 56 | 81 | 0 | 0 | 12 | 0 | 46 |
@@ -85,13 +84,13 @@ pub const NV: usize = 8;
 pub const NJ: usize = 72;
 /// Components per body output (3 per body, torso 1..n then head).
 pub const NB: usize = 6;
-/// Deformation measures written by `measures`.
+/// Deformation measures written by `dynamics_measures`.
 pub const NMS: usize = 9;
-/// Gradient entries written by `measures` (each measure on its joint's columns).
+/// Gradient entries written by `dynamics_measures` (each measure on its joint's columns).
 pub const NMG: usize = 81;
-/// Elastic-reference inputs of `measures`.
+/// Elastic-reference inputs of `dynamics_measures` and `measure_values`.
 pub const NR: usize = 6;
-/// The measures `measures` writes, in order (each `_el` as its relative twist).
+/// The measures `dynamics_measures` writes, in order (each `_el` as its relative twist).
 pub const MEASURE_NAMES: [&str; NMS] = [
     "neck_l",
     "neck_R",
@@ -196,29 +195,6 @@ impl crate::kernel::Kernel for Torso1 {
     fn joint_vectors(q: &[f64], p: &[f64], d: &[f64], v: &mut [f64], jac: &mut [f64]) {
         use crate::kernel::{fixed, fixed_mut};
         joint_vectors(fixed(q), fixed(p), fixed(d), fixed_mut(v), fixed_mut(jac));
-    }
-    #[allow(clippy::too_many_arguments, reason = "mirrors the generated function")]
-    fn measures(
-        q: &[f64],
-        p: &[f64],
-        d: &[f64],
-        r0: &[f64],
-        v: &mut [f64],
-        value: &mut [f64],
-        grad: &mut [f64],
-        radius: &mut [f64],
-    ) {
-        use crate::kernel::{fixed, fixed_mut};
-        measures(
-            fixed(q),
-            fixed(p),
-            fixed(d),
-            fixed(r0),
-            fixed_mut(v),
-            fixed_mut(value),
-            fixed_mut(grad),
-            fixed_mut(radius),
-        );
     }
     fn dynamics_measures(
         q: &[f64],
@@ -843,296 +819,6 @@ pub fn joint_vectors(
     jac[70] = 0.0;
     jac[71] = 0.0;
 }
-pub const MEASURES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
-    add: 170,
-    mul: 313,
-    div: 31,
-    neg: 7,
-    trig: 19,
-    sqrt: 5,
-};
-/// Every deformation measure (MODEL.md §4; the runtime's `measure_names` order), its
-/// gradient on its joint's columns (`JOINT_VECTORS`), and the squared radius below which
-/// that gradient does not exist (the runtime then uses its guarded code), against the
-/// elastic reference `r0` = c(0) per torso joint, n(0), u(0). `v` as in `joint_vectors`.
-///
-/// # Operation counts
-///
-/// | | add | mul | div | neg | trig | sqrt | total |
-/// |---|---|---|---|---|---|---|---|
-/// | before CSE | 14662 | 36407 | 146 | 8 | 40523 | 95 | 91841 |
-/// | after CSE | 170 | 313 | 31 | 7 | 19 | 5 | 545 |
-///
-/// 134 `let` statements.
-pub fn measures(
-    q: &[f64; 12],
-    _p: &[f64; 13],
-    _d: &[f64; 9],
-    r0: &[f64; 6],
-    v: &mut [f64; 8],
-    value: &mut [f64; 9],
-    grad: &mut [f64; 81],
-    radius: &mut [f64; 9],
-) {
-    let psi_1 = q[3];
-    let theta_1 = q[4];
-    let phi_1 = q[5];
-    let psi_h = q[6];
-    let theta_h = q[7];
-    let phi_h = q[8];
-    let nx = q[9];
-    let ny = q[10];
-    let nz = q[11];
-    let n0_0 = r0[0];
-    let n0_1 = r0[1];
-    let n0_2 = r0[2];
-    let u0_0 = r0[3];
-    let u0_1 = r0[4];
-    let u0_2 = r0[5];
-    let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
-    let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
-    let t1 = c_psi_h * c_theta_h;
-    let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
-    let (s_theta_1, c_theta_1) = libm::sincos(theta_1);
-    let (s_phi_1, c_phi_1) = libm::sincos(phi_1);
-    let t2 = s_theta_1 * s_phi_1;
-    let t3 = c_psi_1 * t2;
-    let t4 = s_psi_1 * c_phi_1;
-    let t5 = t3 - t4;
-    let t6 = c_psi_1 * c_theta_1;
-    let t7 = s_theta_1 * c_phi_1;
-    let t8 = c_psi_1 * t7 + s_psi_1 * s_phi_1;
-    let t9 = ny * t5 + nx * t6 + nz * t8;
-    let t10 = s_psi_h * c_theta_h;
-    let t11 = s_psi_1 * t2 + c_psi_1 * c_phi_1;
-    let t12 = s_psi_1 * c_theta_1;
-    let t13 = ny * t11 + nx * t12;
-    let t14 = s_psi_1 * t7;
-    let t15 = c_psi_1 * s_phi_1;
-    let t16 = t14 - t15;
-    let t17 = t13 + nz * t16;
-    let t18 = t1 * t9 + t10 * t17;
-    let t19 = c_theta_1 * s_phi_1;
-    let t20 = c_theta_1 * c_phi_1;
-    let t21 = ny * t19 - nx * s_theta_1 + nz * t20;
-    let t22 = s_theta_h * t21;
-    let t23 = t18 - t22;
-    v[0] = t23;
-    let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
-    let t24 = s_theta_h * s_phi_h;
-    let t25 = c_psi_h * t24;
-    let t26 = s_psi_h * c_phi_h;
-    let t27 = t25 - t26;
-    let t28 = s_psi_h * t24 + c_psi_h * c_phi_h;
-    let t29 = t28 * t17;
-    let t30 = c_theta_h * s_phi_h;
-    let t31 = t30 * t21;
-    let t32 = t27 * t9 + t29 + t31;
-    v[1] = t32;
-    let t33 = s_theta_h * c_phi_h;
-    let t34 = c_psi_h * t33 + s_psi_h * s_phi_h;
-    let t35 = s_psi_h * t33;
-    let t36 = c_psi_h * s_phi_h;
-    let t37 = t35 - t36;
-    let t38 = c_theta_h * c_phi_h;
-    let t39 = t34 * t9 + t37 * t17 + t38 * t21;
-    v[2] = t39;
-    let t40 = t6 * t1 + t12 * t10 + s_theta_1 * s_theta_h;
-    v[3] = t40;
-    let t41 = t5 * t1 + t11 * t10 - t19 * s_theta_h;
-    v[4] = t41;
-    let t42 = t8 * t1 + t16 * t10 - t20 * s_theta_h;
-    v[5] = t42;
-    let t43 = t8 * t27 + t16 * t28 + t20 * t30;
-    v[6] = t43;
-    let t44 = t8 * t34 + t16 * t37 + t20 * t38;
-    v[7] = t44;
-    let t45 = ny * ny + nx * nx;
-    let t46 = nz * nz + t45;
-    let t47 = t46.sqrt();
-    value[0] = t47;
-    let t48 = t45.sqrt();
-    value[1] = libm::atan2(t48, -nz);
-    value[2] = libm::atan2(ny, nx);
-    let t49 = t23 * t23 + t32 * t32;
-    let t50 = t49.sqrt();
-    value[3] = libm::atan2(t50, -t39);
-    value[4] = libm::atan2(-t32, t22 - t18);
-    let t51 = libm::atan2(t41, t40);
-    value[5] = t51;
-    value[6] = t51;
-    let t52 = ny * n0_0 - nx * n0_1;
-    let t53 = nz * n0_1 - ny * n0_2;
-    let t54 = nx * n0_2 - nz * n0_0;
-    let t55 = t52 * t52 + (t53 * t53 + t54 * t54);
-    let t56 = t55.sqrt();
-    let t57 = nx * n0_0 + ny * n0_1 + nz * n0_2;
-    value[7] = libm::atan2(t56, t57);
-    let t58 = t32 * u0_0 - t23 * u0_1;
-    let t59 = t39 * u0_1 - t32 * u0_2;
-    let t60 = t23 * u0_2 - t39 * u0_0;
-    let t61 = t58 * t58 + (t59 * t59 + t60 * t60);
-    let t62 = t61.sqrt();
-    let t63 = t23 * u0_0 + t32 * u0_1 + t39 * u0_2;
-    value[8] = libm::atan2(t62, t63);
-    grad[0] = 0.0;
-    grad[1] = 0.0;
-    grad[2] = 0.0;
-    grad[3] = 0.0;
-    grad[4] = 0.0;
-    grad[5] = 0.0;
-    grad[6] = nx / t47;
-    grad[7] = ny / t47;
-    grad[8] = nz / t47;
-    grad[9] = 0.0;
-    grad[10] = 0.0;
-    grad[11] = 0.0;
-    grad[12] = 0.0;
-    grad[13] = 0.0;
-    grad[14] = 0.0;
-    grad[15] = -(nz * (nx / t48) / t46);
-    grad[16] = -(nz * (ny / t48) / t46);
-    grad[17] = t48 / t46;
-    grad[18] = 0.0;
-    grad[19] = 0.0;
-    grad[20] = 0.0;
-    grad[21] = 0.0;
-    grad[22] = 0.0;
-    grad[23] = 0.0;
-    grad[24] = -(ny / t45);
-    grad[25] = nx / t45;
-    grad[26] = 0.0;
-    let t64 = nz * (t15 - t14) - t13;
-    let t65 = t37 * t9 + t34 * t64;
-    let t66 = t49 + t39 * t39;
-    let t67 = t50 / t66;
-    let t68 = t10 * t9;
-    let t69 = t68 + t1 * t64;
-    let t70 = t39 * (t23 / t50) / t66;
-    let t71 = t28 * t9;
-    let t72 = t71 + t27 * t64;
-    let t73 = t39 * (t32 / t50) / t66;
-    grad[27] = t65 * t67 - (t69 * t70 + t72 * t73);
-    let t74 = s_psi_1 * t19;
-    let t75 = s_psi_1 * s_theta_1;
-    let t76 = nz * (s_psi_1 * t20) + (ny * t74 - nx * t75);
-    let t77 = c_psi_1 * t19;
-    let t78 = c_psi_1 * s_theta_1;
-    let t79 = nz * (c_psi_1 * t20) + (ny * t77 - nx * t78);
-    let t80 = nz * t7 + (nx * c_theta_1 + ny * t2);
-    let t81 = t37 * t76 + t34 * t79 - t38 * t80;
-    let t82 = s_theta_h * t80 + (t10 * t76 + t1 * t79);
-    let t83 = t28 * t76 + t27 * t79 - t30 * t80;
-    grad[28] = t81 * t67 - (t82 * t70 + t83 * t73);
-    let t84 = ny * t20 - nz * t19;
-    let t85 = ny * t16 - nz * t11;
-    let t86 = nz * (t4 - t3) + ny * t8;
-    let t87 = t38 * t84 + (t37 * t85 + t34 * t86);
-    let t88 = t10 * t85 + t1 * t86 - s_theta_h * t84;
-    let t89 = t30 * t84 + (t28 * t85 + t27 * t86);
-    grad[29] = t87 * t67 - (t88 * t70 + t89 * t73);
-    let t90 = t34 * t17 + t9 * (t36 - t35);
-    let t91 = t1 * t17 - t68;
-    let t92 = t27 * t17 - t71;
-    grad[30] = t90 * t67 - (t91 * t70 + t92 * t73);
-    let t93 = s_psi_h * s_theta_h;
-    let t94 = c_psi_h * s_theta_h;
-    let t95 = c_theta_h * t21 + (t17 * t93 + t9 * t94);
-    let t96 = t17 * (s_psi_h * t30) + t9 * (c_psi_h * t30) - t24 * t21;
-    let t97 = t17 * (s_psi_h * t38) + t9 * (c_psi_h * t38) - t33 * t21;
-    grad[31] = t95 * t70 - t96 * t73 + t97 * t67;
-    let t98 = t9 * (t26 - t25) - t29 - t31;
-    grad[32] = t98 * t67 - t39 * t73;
-    let t99 = t12 * t37 + t6 * t34 - s_theta_1 * t38;
-    let t100 = t12 * t28 + t6 * t27 - s_theta_1 * t30;
-    grad[33] = t99 * t67 - (t40 * t70 + t100 * t73);
-    let t101 = t19 * t38 + (t11 * t37 + t5 * t34);
-    let t102 = t19 * t30 + (t11 * t28 + t5 * t27);
-    grad[34] = t101 * t67 - (t41 * t70 + t102 * t73);
-    grad[35] = t44 * t67 - (t42 * t70 + t43 * t73);
-    let t103 = t23 / t49;
-    let t104 = t32 / t49;
-    grad[36] = t72 * t103 - t69 * t104;
-    grad[37] = t83 * t103 - t82 * t104;
-    grad[38] = t89 * t103 - t88 * t104;
-    grad[39] = t92 * t103 - t91 * t104;
-    grad[40] = t95 * t104 + t96 * t103;
-    grad[41] = t39 * t103;
-    grad[42] = t100 * t103 - t40 * t104;
-    grad[43] = t102 * t103 - t41 * t104;
-    grad[44] = t43 * t103 - t42 * t104;
-    let t105 = t5 * t10;
-    let t106 = t11 * t1;
-    let t107 = t40 * t40 + t41 * t41;
-    let t108 = t40 / t107;
-    let t109 = t6 * t10;
-    let t110 = t12 * t1;
-    let t111 = t41 / t107;
-    let t112 = (t105 - t106) * t108 - (t109 - t110) * t111;
-    grad[45] = t112;
-    let t113 = (t2 * s_theta_h + (t10 * t74 + t1 * t77)) * t108
-        - (c_theta_1 * s_theta_h - (t10 * t75 + t1 * t78)) * t111;
-    grad[46] = t113;
-    let t114 = t42 * t108;
-    grad[47] = t114;
-    let t115 = (t106 - t105) * t108 - (t110 - t109) * t111;
-    grad[48] = t115;
-    let t116 = (s_theta_1 * c_theta_h - (t12 * t93 + t6 * t94)) * t111
-        + (t19 * c_theta_h + (t11 * t93 + t5 * t94)) * t108;
-    let t117 = -t116;
-    grad[49] = t117;
-    grad[50] = 0.0;
-    grad[51] = 0.0;
-    grad[52] = 0.0;
-    grad[53] = 0.0;
-    grad[54] = t112;
-    grad[55] = t113;
-    grad[56] = t114;
-    grad[57] = t115;
-    grad[58] = t117;
-    grad[59] = 0.0;
-    grad[60] = 0.0;
-    grad[61] = 0.0;
-    grad[62] = 0.0;
-    grad[63] = 0.0;
-    grad[64] = 0.0;
-    grad[65] = 0.0;
-    grad[66] = 0.0;
-    grad[67] = 0.0;
-    grad[68] = 0.0;
-    let t118 = t55 + t57 * t57;
-    grad[69] = (0.5 * (t57 * ((2.0 * (n0_2 * t54) + -2.0 * (n0_1 * t52)) / t56))
-        - n0_0 * t56) / t118;
-    grad[70] = (0.5 * (t57 * ((-2.0 * (n0_2 * t53) + 2.0 * (n0_0 * t52)) / t56))
-        - n0_1 * t56) / t118;
-    grad[71] = (0.5 * (t57 * ((-2.0 * (n0_0 * t54) + 2.0 * (n0_1 * t53)) / t56))
-        - n0_2 * t56) / t118;
-    let t119 = t61 + t63 * t63;
-    let t120 = (0.5 * (t63 * ((2.0 * (u0_2 * t60) + -2.0 * (u0_1 * t58)) / t62))
-        - u0_0 * t62) / t119;
-    let t121 = (0.5 * (t63 * ((-2.0 * (u0_2 * t59) + 2.0 * (u0_0 * t58)) / t62))
-        - u0_1 * t62) / t119;
-    let t122 = (0.5 * (t63 * ((-2.0 * (u0_0 * t60) + 2.0 * (u0_1 * t59)) / t62))
-        - u0_2 * t62) / t119;
-    grad[72] = t69 * t120 + t72 * t121 + t65 * t122;
-    grad[73] = t82 * t120 + t83 * t121 + t81 * t122;
-    grad[74] = t88 * t120 + t89 * t121 + t87 * t122;
-    grad[75] = t91 * t120 + t92 * t121 + t90 * t122;
-    grad[76] = t96 * t121 - t95 * t120 + t97 * t122;
-    grad[77] = t39 * t121 + t98 * t122;
-    grad[78] = t40 * t120 + t100 * t121 + t99 * t122;
-    grad[79] = t41 * t120 + t102 * t121 + t101 * t122;
-    grad[80] = t42 * t120 + t43 * t121 + t44 * t122;
-    radius[0] = t46;
-    radius[1] = t45;
-    radius[2] = t45;
-    radius[3] = t49;
-    radius[4] = t49;
-    radius[5] = t107;
-    radius[6] = t107;
-    radius[7] = t55;
-    radius[8] = t61;
-}
 pub const DYNAMICS_MEASURES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     add: 363,
     mul: 650,
@@ -1141,8 +827,11 @@ pub const DYNAMICS_MEASURES_OPS: crate::kernel::OpCounts = crate::kernel::OpCoun
     trig: 19,
     sqrt: 5,
 };
-/// `dynamics` and `measures` in one pass over q (they share the sines, cosines and
-/// rotation entries): what the runtime's right-hand side evaluates.
+/// `dynamics` and every deformation measure (MODEL.md §4; order `MEASURE_NAMES`) in one
+/// pass over q: each measure's value, its gradient on its joint's columns
+/// (`JOINT_VECTORS`) and the squared radius below which that gradient does not exist
+/// (the runtime then uses its guarded code), against the elastic reference `r0` = c(0)
+/// per torso joint, n(0), u(0); `v` as in `joint_vectors`. What the right-hand side calls.
 ///
 /// # Operation counts
 ///
@@ -1663,7 +1352,7 @@ pub const MEASURE_VALUES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts 
     trig: 19,
     sqrt: 5,
 };
-/// The values of `measures` alone (no gradients), for event functions.
+/// The measure values of `dynamics_measures` alone (no gradients), for event functions.
 ///
 /// # Operation counts
 ///

@@ -69,7 +69,6 @@
 //! | `derived` | 54 | 44 | 14 | 30 | 0 | 0 | 0 | 0 | 8 |
 //! | `dynamics` | 34552 | 930 | 312 | 576 | 0 | 24 | 18 | 0 | 206 |
 //! | `joint_vectors` | 4112 | 492 | 180 | 288 | 0 | 6 | 18 | 0 | 129 |
-//! | `measures` | 127734 | 928 | 295 | 541 | 48 | 8 | 29 | 7 | 234 |
 //! | `dynamics_measures` | 162286 | 1781 | 595 | 1070 | 48 | 32 | 29 | 7 | 396 |
 //! | `measure_values` | 2788 | 256 | 75 | 142 | 0 | 3 | 29 | 7 | 73 |
 //! | `bodies` | 941 | 265 | 95 | 152 | 0 | 0 | 18 | 0 | 72 |
@@ -95,13 +94,13 @@ pub const NV: usize = 14;
 pub const NJ: usize = 108;
 /// Components per body output (3 per body, torso 1..n then head).
 pub const NB: usize = 9;
-/// Deformation measures written by `measures`.
+/// Deformation measures written by `dynamics_measures`.
 pub const NMS: usize = 14;
-/// Gradient entries written by `measures` (each measure on its joint's columns).
+/// Gradient entries written by `dynamics_measures` (each measure on its joint's columns).
 pub const NMG: usize = 111;
-/// Elastic-reference inputs of `measures`.
+/// Elastic-reference inputs of `dynamics_measures` and `measure_values`.
 pub const NR: usize = 9;
-/// The measures `measures` writes, in order (each `_el` as its relative twist).
+/// The measures `dynamics_measures` writes, in order (each `_el` as its relative twist).
 pub const MEASURE_NAMES: [&str; NMS] = [
     "R_1",
     "Theta_1",
@@ -229,29 +228,6 @@ impl crate::kernel::Kernel for Torso2 {
     fn joint_vectors(q: &[f64], p: &[f64], d: &[f64], v: &mut [f64], jac: &mut [f64]) {
         use crate::kernel::{fixed, fixed_mut};
         joint_vectors(fixed(q), fixed(p), fixed(d), fixed_mut(v), fixed_mut(jac));
-    }
-    #[allow(clippy::too_many_arguments, reason = "mirrors the generated function")]
-    fn measures(
-        q: &[f64],
-        p: &[f64],
-        d: &[f64],
-        r0: &[f64],
-        v: &mut [f64],
-        value: &mut [f64],
-        grad: &mut [f64],
-        radius: &mut [f64],
-    ) {
-        use crate::kernel::{fixed, fixed_mut};
-        measures(
-            fixed(q),
-            fixed(p),
-            fixed(d),
-            fixed(r0),
-            fixed_mut(v),
-            fixed_mut(value),
-            fixed_mut(grad),
-            fixed_mut(radius),
-        );
     }
     fn dynamics_measures(
         q: &[f64],
@@ -1129,455 +1105,6 @@ pub fn joint_vectors(
     jac[106] = 0.0;
     jac[107] = 0.0;
 }
-pub const MEASURES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
-    add: 295,
-    mul: 541,
-    div: 48,
-    neg: 8,
-    trig: 29,
-    sqrt: 7,
-};
-/// Every deformation measure (MODEL.md §4; the runtime's `measure_names` order), its
-/// gradient on its joint's columns (`JOINT_VECTORS`), and the squared radius below which
-/// that gradient does not exist (the runtime then uses its guarded code), against the
-/// elastic reference `r0` = c(0) per torso joint, n(0), u(0). `v` as in `joint_vectors`.
-///
-/// # Operation counts
-///
-/// | | add | mul | div | neg | trig | sqrt | total |
-/// |---|---|---|---|---|---|---|---|
-/// | before CSE | 19509 | 49950 | 246 | 10 | 57871 | 148 | 127734 |
-/// | after CSE | 295 | 541 | 48 | 8 | 29 | 7 | 928 |
-///
-/// 234 `let` statements.
-pub fn measures(
-    q: &[f64; 15],
-    p: &[f64; 19],
-    _d: &[f64; 20],
-    r0: &[f64; 9],
-    v: &mut [f64; 14],
-    value: &mut [f64; 14],
-    grad: &mut [f64; 111],
-    radius: &mut [f64; 14],
-) {
-    let psi_1 = q[3];
-    let theta_1 = q[4];
-    let phi_1 = q[5];
-    let psi_2 = q[6];
-    let theta_2 = q[7];
-    let phi_2 = q[8];
-    let psi_h = q[9];
-    let theta_h = q[10];
-    let phi_h = q[11];
-    let nx = q[12];
-    let ny = q[13];
-    let nz = q[14];
-    let l_1 = p[4];
-    let t_1 = p[11];
-    let c0_1_0 = r0[0];
-    let c0_1_1 = r0[1];
-    let c0_1_2 = r0[2];
-    let n0_0 = r0[3];
-    let n0_1 = r0[4];
-    let n0_2 = r0[5];
-    let u0_0 = r0[6];
-    let u0_1 = r0[7];
-    let u0_2 = r0[8];
-    let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
-    let (s_theta_1, c_theta_1) = libm::sincos(theta_1);
-    let t1 = c_psi_1 * c_theta_1;
-    let (s_psi_2, c_psi_2) = libm::sincos(psi_2);
-    let (s_theta_2, c_theta_2) = libm::sincos(theta_2);
-    let t2 = c_psi_2 * c_theta_2;
-    let t3 = s_psi_1 * c_theta_1;
-    let t4 = s_psi_2 * c_theta_2;
-    let t5 = t1 * t2 + t3 * t4 + s_theta_1 * s_theta_2;
-    v[0] = t5;
-    let (s_phi_1, c_phi_1) = libm::sincos(phi_1);
-    let t6 = s_theta_1 * s_phi_1;
-    let t7 = c_psi_1 * t6;
-    let t8 = s_psi_1 * c_phi_1;
-    let t9 = t7 - t8;
-    let t10 = s_psi_1 * t6 + c_psi_1 * c_phi_1;
-    let t11 = t10 * t4;
-    let t12 = c_theta_1 * s_phi_1;
-    let t13 = t12 * s_theta_2;
-    let t14 = t9 * t2 + t11 - t13;
-    v[1] = t14;
-    let (s_phi_2, c_phi_2) = libm::sincos(phi_2);
-    let t15 = s_theta_2 * s_phi_2;
-    let t16 = c_psi_2 * t15;
-    let t17 = s_psi_2 * c_phi_2;
-    let t18 = t16 - t17;
-    let t19 = s_psi_2 * t15 + c_psi_2 * c_phi_2;
-    let t20 = c_theta_2 * s_phi_2;
-    let t21 = t1 * t18 + t3 * t19 - s_theta_1 * t20;
-    v[2] = t21;
-    let t22 = s_theta_1 * c_phi_1;
-    let t23 = c_psi_1 * t22 + s_psi_1 * s_phi_1;
-    let t24 = s_psi_1 * t22;
-    let t25 = c_psi_1 * s_phi_1;
-    let t26 = t24 - t25;
-    let t27 = c_theta_1 * c_phi_1;
-    let t28 = t23 * t2 + t26 * t4 - t27 * s_theta_2;
-    v[3] = t28;
-    let t29 = t26 * t19;
-    let t30 = t27 * t20;
-    let t31 = t23 * t18 + t29 + t30;
-    v[4] = t31;
-    let t32 = s_theta_2 * c_phi_2;
-    let t33 = c_psi_2 * t32 + s_psi_2 * s_phi_2;
-    let t34 = s_psi_2 * t32;
-    let t35 = c_psi_2 * s_phi_2;
-    let t36 = t34 - t35;
-    let t37 = c_theta_2 * c_phi_2;
-    let t38 = t23 * t33 + t26 * t36 + t27 * t37;
-    v[5] = t38;
-    let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
-    let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
-    let t39 = c_psi_h * c_theta_h;
-    let t40 = ny * t9 + nx * t1 + nz * t23;
-    let t41 = s_psi_h * c_theta_h;
-    let t42 = ny * t10 + nx * t3;
-    let t43 = t42 + nz * t26;
-    let t44 = t39 * t40 + t41 * t43;
-    let t45 = ny * t12 - nx * s_theta_1 + nz * t27;
-    let t46 = s_theta_h * t45;
-    let t47 = t44 - t46;
-    v[6] = t47;
-    let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
-    let t48 = s_theta_h * s_phi_h;
-    let t49 = c_psi_h * t48;
-    let t50 = s_psi_h * c_phi_h;
-    let t51 = t49 - t50;
-    let t52 = s_psi_h * t48 + c_psi_h * c_phi_h;
-    let t53 = t52 * t43;
-    let t54 = c_theta_h * s_phi_h;
-    let t55 = t54 * t45;
-    let t56 = t51 * t40 + t53 + t55;
-    v[7] = t56;
-    let t57 = s_theta_h * c_phi_h;
-    let t58 = c_psi_h * t57 + s_psi_h * s_phi_h;
-    let t59 = s_psi_h * t57;
-    let t60 = c_psi_h * s_phi_h;
-    let t61 = t59 - t60;
-    let t62 = c_theta_h * c_phi_h;
-    let t63 = t58 * t40 + t61 * t43 + t62 * t45;
-    v[8] = t63;
-    let t64 = t1 * t39 + t3 * t41 + s_theta_1 * s_theta_h;
-    v[9] = t64;
-    let t65 = t9 * t39 + t10 * t41 - t12 * s_theta_h;
-    v[10] = t65;
-    let t66 = t23 * t39 + t26 * t41 - t27 * s_theta_h;
-    v[11] = t66;
-    let t67 = t23 * t51 + t26 * t52 + t27 * t54;
-    v[12] = t67;
-    let t68 = t23 * t58 + t26 * t61 + t27 * t62;
-    v[13] = t68;
-    let t69 = t28 * t28 + t31 * t31;
-    let t70 = t69.sqrt();
-    value[0] = libm::atan2(t70, t38);
-    let t71 = t_1 * t21 - 0.5 * (l_1 * t31);
-    let t72 = t_1 * (t5 - 1.0) - 0.5 * (l_1 * t28);
-    value[1] = libm::atan2(t71, t72);
-    let t73 = libm::atan2(t14, t5);
-    value[2] = t73;
-    value[3] = t73;
-    let t74 = t31 * c0_1_0 - t28 * c0_1_1;
-    let t75 = t38 * c0_1_1 - t31 * c0_1_2;
-    let t76 = t28 * c0_1_2 - t38 * c0_1_0;
-    let t77 = t74 * t74 + (t75 * t75 + t76 * t76);
-    let t78 = t77.sqrt();
-    let t79 = t28 * c0_1_0 + t31 * c0_1_1 + t38 * c0_1_2;
-    value[4] = libm::atan2(t78, t79);
-    let t80 = ny * ny + nx * nx;
-    let t81 = nz * nz + t80;
-    let t82 = t81.sqrt();
-    value[5] = t82;
-    let t83 = t80.sqrt();
-    value[6] = libm::atan2(t83, -nz);
-    value[7] = libm::atan2(ny, nx);
-    let t84 = t47 * t47 + t56 * t56;
-    let t85 = t84.sqrt();
-    value[8] = libm::atan2(t85, -t63);
-    value[9] = libm::atan2(-t56, t46 - t44);
-    let t86 = libm::atan2(t65, t64);
-    value[10] = t86;
-    value[11] = t86;
-    let t87 = ny * n0_0 - nx * n0_1;
-    let t88 = nz * n0_1 - ny * n0_2;
-    let t89 = nx * n0_2 - nz * n0_0;
-    let t90 = t87 * t87 + (t88 * t88 + t89 * t89);
-    let t91 = t90.sqrt();
-    let t92 = nx * n0_0 + ny * n0_1 + nz * n0_2;
-    value[12] = libm::atan2(t91, t92);
-    let t93 = t56 * u0_0 - t47 * u0_1;
-    let t94 = t63 * u0_1 - t56 * u0_2;
-    let t95 = t47 * u0_2 - t63 * u0_0;
-    let t96 = t93 * t93 + (t94 * t94 + t95 * t95);
-    let t97 = t96.sqrt();
-    let t98 = t47 * u0_0 + t56 * u0_1 + t63 * u0_2;
-    value[13] = libm::atan2(t97, t98);
-    let t99 = t23 * t4;
-    let t100 = t25 - t24;
-    let t101 = t99 + t2 * t100;
-    let t102 = t69 + t38 * t38;
-    let t103 = t38 * (t28 / t70) / t102;
-    let t104 = t23 * t19;
-    let t105 = t104 + t18 * t100;
-    let t106 = t38 * (t31 / t70) / t102;
-    let t107 = t23 * t36 + t33 * t100;
-    let t108 = t70 / t102;
-    grad[0] = t101 * t103 + t105 * t106 - t107 * t108;
-    let t109 = s_psi_1 * t27;
-    let t110 = c_psi_1 * t27;
-    let t111 = t22 * s_theta_2 + (t4 * t109 + t2 * t110);
-    let t112 = t19 * t109 + t18 * t110 - t22 * t20;
-    let t113 = t36 * t109 + t33 * t110 - t22 * t37;
-    grad[1] = t111 * t103 + t112 * t106 - t113 * t108;
-    let t114 = t8 - t7;
-    let t115 = t13 + (t2 * t114 - t11);
-    let t116 = t18 * t114 - t10 * t19 - t12 * t20;
-    let t117 = t33 * t114 - t10 * t36 - t12 * t37;
-    grad[2] = t115 * t103 + t116 * t106 - t117 * t108;
-    let t118 = t26 * t2 - t99;
-    let t119 = t26 * t18 - t104;
-    let t120 = t26 * t33 + t23 * (t35 - t34);
-    grad[3] = t118 * t103 + t119 * t106 - t120 * t108;
-    let t121 = s_psi_2 * t20;
-    let t122 = c_psi_2 * t20;
-    let t123 = t26 * t121 + t23 * t122 - t27 * t15;
-    let t124 = s_psi_2 * s_theta_2;
-    let t125 = c_psi_2 * s_theta_2;
-    let t126 = t27 * c_theta_2 + (t26 * t124 + t23 * t125);
-    let t127 = t26 * (s_psi_2 * t37) + t23 * (c_psi_2 * t37) - t27 * t32;
-    grad[4] = t123 * t106 - t126 * t103 - t127 * t108;
-    let t128 = t23 * (t17 - t16) - t29 - t30;
-    grad[5] = t38 * t106 - t128 * t108;
-    let t129 = t1 * t19;
-    let t130 = t3 * t18;
-    let t131 = t72 * t72 + t71 * t71;
-    let t132 = t_1 * t72 / t131;
-    let t133 = t1 * t4;
-    let t134 = t3 * t2;
-    let t135 = t133 - t134;
-    let t136 = t_1 * t71 / t131;
-    let t137 = l_1 * t71 / t131;
-    let t138 = l_1 * t72 / t131;
-    grad[6] = (t129 - t130) * t132 - t135 * t136 + 0.5 * (t101 * t137)
-        + -0.5 * (t105 * t138);
-    let t139 = s_psi_1 * s_theta_1;
-    let t140 = c_psi_1 * s_theta_1;
-    let t141 = c_theta_1 * s_theta_2 - (t4 * t139 + t2 * t140);
-    let t142 = 0.5 * (t111 * t137)
-        - (t141 * t136 + (c_theta_1 * t20 + (t19 * t139 + t18 * t140)) * t132)
-        + -0.5 * (t112 * t138);
-    grad[7] = t142;
-    grad[8] = 0.5 * (t115 * t137) + -0.5 * (t116 * t138);
-    let t143 = t134 - t133;
-    grad[9] = (t130 - t129) * t132 - t143 * t136 + 0.5 * (t118 * t137)
-        + -0.5 * (t119 * t138);
-    let t144 = s_theta_1 * c_theta_2 - (t3 * t124 + t1 * t125);
-    let t145 = (s_theta_1 * t15 + (t3 * t121 + t1 * t122)) * t132 - t144 * t136
-        + -0.5 * (t126 * t137) + -0.5 * (t123 * t138);
-    grad[10] = t145;
-    grad[11] = (t3 * t36 + t1 * t33 - s_theta_1 * t37) * t132 + -0.5 * (t38 * t138);
-    let t146 = t9 * t4;
-    let t147 = t10 * t2;
-    let t148 = t5 * t5 + t14 * t14;
-    let t149 = t5 / t148;
-    let t150 = t14 / t148;
-    let t151 = (t146 - t147) * t149 - t135 * t150;
-    grad[12] = t151;
-    let t152 = s_psi_1 * t12;
-    let t153 = c_psi_1 * t12;
-    let t154 = (t6 * s_theta_2 + (t4 * t152 + t2 * t153)) * t149 - t141 * t150;
-    grad[13] = t154;
-    let t155 = t28 * t149;
-    grad[14] = t155;
-    let t156 = (t147 - t146) * t149 - t143 * t150;
-    grad[15] = t156;
-    let t157 = -(t144 * t150 + (t12 * c_theta_2 + (t10 * t124 + t9 * t125)) * t149);
-    grad[16] = t157;
-    grad[17] = 0.0;
-    grad[18] = t151;
-    grad[19] = t154;
-    grad[20] = t155;
-    grad[21] = t156;
-    grad[22] = t157;
-    grad[23] = 0.0;
-    let t158 = t77 + t79 * t79;
-    let t159 = (0.5 * (t79 * ((2.0 * (c0_1_2 * t76) + -2.0 * (c0_1_1 * t74)) / t78))
-        - c0_1_0 * t78) / t158;
-    let t160 = (0.5 * (t79 * ((-2.0 * (c0_1_2 * t75) + 2.0 * (c0_1_0 * t74)) / t78))
-        - c0_1_1 * t78) / t158;
-    let t161 = (0.5 * (t79 * ((-2.0 * (c0_1_0 * t76) + 2.0 * (c0_1_1 * t75)) / t78))
-        - c0_1_2 * t78) / t158;
-    grad[24] = t101 * t159 + t105 * t160 + t107 * t161;
-    grad[25] = t111 * t159 + t112 * t160 + t113 * t161;
-    grad[26] = t115 * t159 + t116 * t160 + t117 * t161;
-    grad[27] = t118 * t159 + t119 * t160 + t120 * t161;
-    grad[28] = t123 * t160 - t126 * t159 + t127 * t161;
-    grad[29] = t38 * t160 + t128 * t161;
-    grad[30] = 0.0;
-    grad[31] = 0.0;
-    grad[32] = 0.0;
-    grad[33] = 0.0;
-    grad[34] = 0.0;
-    grad[35] = 0.0;
-    grad[36] = nx / t82;
-    grad[37] = ny / t82;
-    grad[38] = nz / t82;
-    grad[39] = 0.0;
-    grad[40] = 0.0;
-    grad[41] = 0.0;
-    grad[42] = 0.0;
-    grad[43] = 0.0;
-    grad[44] = 0.0;
-    grad[45] = -(nz * (nx / t83) / t81);
-    grad[46] = -(nz * (ny / t83) / t81);
-    grad[47] = t83 / t81;
-    grad[48] = 0.0;
-    grad[49] = 0.0;
-    grad[50] = 0.0;
-    grad[51] = 0.0;
-    grad[52] = 0.0;
-    grad[53] = 0.0;
-    grad[54] = -(ny / t80);
-    grad[55] = nx / t80;
-    grad[56] = 0.0;
-    let t162 = nz * t100 - t42;
-    let t163 = t61 * t40 + t58 * t162;
-    let t164 = t84 + t63 * t63;
-    let t165 = t85 / t164;
-    let t166 = t41 * t40;
-    let t167 = t166 + t39 * t162;
-    let t168 = t63 * (t47 / t85) / t164;
-    let t169 = t52 * t40;
-    let t170 = t169 + t51 * t162;
-    let t171 = t63 * (t56 / t85) / t164;
-    grad[57] = t163 * t165 - (t167 * t168 + t170 * t171);
-    let t172 = nz * t109 + (ny * t152 - nx * t139);
-    let t173 = nz * t110 + (ny * t153 - nx * t140);
-    let t174 = nz * t22 + (nx * c_theta_1 + ny * t6);
-    let t175 = t61 * t172 + t58 * t173 - t62 * t174;
-    let t176 = s_theta_h * t174 + (t41 * t172 + t39 * t173);
-    let t177 = t52 * t172 + t51 * t173 - t54 * t174;
-    grad[58] = t175 * t165 - (t176 * t168 + t177 * t171);
-    let t178 = ny * t27 - nz * t12;
-    let t179 = ny * t26 - nz * t10;
-    let t180 = nz * t114 + ny * t23;
-    let t181 = t62 * t178 + (t61 * t179 + t58 * t180);
-    let t182 = t41 * t179 + t39 * t180 - s_theta_h * t178;
-    let t183 = t54 * t178 + (t52 * t179 + t51 * t180);
-    grad[59] = t181 * t165 - (t182 * t168 + t183 * t171);
-    let t184 = t58 * t43 + t40 * (t60 - t59);
-    let t185 = t39 * t43 - t166;
-    let t186 = t51 * t43 - t169;
-    grad[60] = t184 * t165 - (t185 * t168 + t186 * t171);
-    let t187 = s_psi_h * s_theta_h;
-    let t188 = c_psi_h * s_theta_h;
-    let t189 = c_theta_h * t45 + (t43 * t187 + t40 * t188);
-    let t190 = t43 * (s_psi_h * t54) + t40 * (c_psi_h * t54) - t48 * t45;
-    let t191 = t43 * (s_psi_h * t62) + t40 * (c_psi_h * t62) - t57 * t45;
-    grad[61] = t189 * t168 - t190 * t171 + t191 * t165;
-    let t192 = t40 * (t50 - t49) - t53 - t55;
-    grad[62] = t192 * t165 - t63 * t171;
-    let t193 = t3 * t61 + t1 * t58 - s_theta_1 * t62;
-    let t194 = t3 * t52 + t1 * t51 - s_theta_1 * t54;
-    grad[63] = t193 * t165 - (t64 * t168 + t194 * t171);
-    let t195 = t12 * t62 + (t10 * t61 + t9 * t58);
-    let t196 = t12 * t54 + (t10 * t52 + t9 * t51);
-    grad[64] = t195 * t165 - (t65 * t168 + t196 * t171);
-    grad[65] = t68 * t165 - (t66 * t168 + t67 * t171);
-    let t197 = t47 / t84;
-    let t198 = t56 / t84;
-    grad[66] = t170 * t197 - t167 * t198;
-    grad[67] = t177 * t197 - t176 * t198;
-    grad[68] = t183 * t197 - t182 * t198;
-    grad[69] = t186 * t197 - t185 * t198;
-    grad[70] = t189 * t198 + t190 * t197;
-    grad[71] = t63 * t197;
-    grad[72] = t194 * t197 - t64 * t198;
-    grad[73] = t196 * t197 - t65 * t198;
-    grad[74] = t67 * t197 - t66 * t198;
-    let t199 = t9 * t41;
-    let t200 = t10 * t39;
-    let t201 = t64 * t64 + t65 * t65;
-    let t202 = t64 / t201;
-    let t203 = t1 * t41;
-    let t204 = t3 * t39;
-    let t205 = t65 / t201;
-    let t206 = (t199 - t200) * t202 - (t203 - t204) * t205;
-    grad[75] = t206;
-    let t207 = (t6 * s_theta_h + (t41 * t152 + t39 * t153)) * t202
-        - (c_theta_1 * s_theta_h - (t41 * t139 + t39 * t140)) * t205;
-    grad[76] = t207;
-    let t208 = t66 * t202;
-    grad[77] = t208;
-    let t209 = (t200 - t199) * t202 - (t204 - t203) * t205;
-    grad[78] = t209;
-    let t210 = (s_theta_1 * c_theta_h - (t3 * t187 + t1 * t188)) * t205
-        + (t12 * c_theta_h + (t10 * t187 + t9 * t188)) * t202;
-    let t211 = -t210;
-    grad[79] = t211;
-    grad[80] = 0.0;
-    grad[81] = 0.0;
-    grad[82] = 0.0;
-    grad[83] = 0.0;
-    grad[84] = t206;
-    grad[85] = t207;
-    grad[86] = t208;
-    grad[87] = t209;
-    grad[88] = t211;
-    grad[89] = 0.0;
-    grad[90] = 0.0;
-    grad[91] = 0.0;
-    grad[92] = 0.0;
-    grad[93] = 0.0;
-    grad[94] = 0.0;
-    grad[95] = 0.0;
-    grad[96] = 0.0;
-    grad[97] = 0.0;
-    grad[98] = 0.0;
-    let t212 = t90 + t92 * t92;
-    grad[99] = (0.5 * (t92 * ((2.0 * (n0_2 * t89) + -2.0 * (n0_1 * t87)) / t91))
-        - n0_0 * t91) / t212;
-    grad[100] = (0.5 * (t92 * ((-2.0 * (n0_2 * t88) + 2.0 * (n0_0 * t87)) / t91))
-        - n0_1 * t91) / t212;
-    grad[101] = (0.5 * (t92 * ((-2.0 * (n0_0 * t89) + 2.0 * (n0_1 * t88)) / t91))
-        - n0_2 * t91) / t212;
-    let t213 = t96 + t98 * t98;
-    let t214 = (0.5 * (t98 * ((2.0 * (u0_2 * t95) + -2.0 * (u0_1 * t93)) / t97))
-        - u0_0 * t97) / t213;
-    let t215 = (0.5 * (t98 * ((-2.0 * (u0_2 * t94) + 2.0 * (u0_0 * t93)) / t97))
-        - u0_1 * t97) / t213;
-    let t216 = (0.5 * (t98 * ((-2.0 * (u0_0 * t95) + 2.0 * (u0_1 * t94)) / t97))
-        - u0_2 * t97) / t213;
-    grad[102] = t167 * t214 + t170 * t215 + t163 * t216;
-    grad[103] = t176 * t214 + t177 * t215 + t175 * t216;
-    grad[104] = t182 * t214 + t183 * t215 + t181 * t216;
-    grad[105] = t185 * t214 + t186 * t215 + t184 * t216;
-    grad[106] = t190 * t215 - t189 * t214 + t191 * t216;
-    grad[107] = t63 * t215 + t192 * t216;
-    grad[108] = t64 * t214 + t194 * t215 + t193 * t216;
-    grad[109] = t65 * t214 + t196 * t215 + t195 * t216;
-    grad[110] = t66 * t214 + t67 * t215 + t68 * t216;
-    radius[0] = t69;
-    radius[1] = t131;
-    radius[2] = t148;
-    radius[3] = t148;
-    radius[4] = t77;
-    radius[5] = t81;
-    radius[6] = t80;
-    radius[7] = t80;
-    radius[8] = t84;
-    radius[9] = t84;
-    radius[10] = t201;
-    radius[11] = t201;
-    radius[12] = t90;
-    radius[13] = t96;
-}
 pub const DYNAMICS_MEASURES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     add: 595,
     mul: 1070,
@@ -1586,8 +1113,11 @@ pub const DYNAMICS_MEASURES_OPS: crate::kernel::OpCounts = crate::kernel::OpCoun
     trig: 29,
     sqrt: 7,
 };
-/// `dynamics` and `measures` in one pass over q (they share the sines, cosines and
-/// rotation entries): what the runtime's right-hand side evaluates.
+/// `dynamics` and every deformation measure (MODEL.md §4; order `MEASURE_NAMES`) in one
+/// pass over q: each measure's value, its gradient on its joint's columns
+/// (`JOINT_VECTORS`) and the squared radius below which that gradient does not exist
+/// (the runtime then uses its guarded code), against the elastic reference `r0` = c(0)
+/// per torso joint, n(0), u(0); `v` as in `joint_vectors`. What the right-hand side calls.
 ///
 /// # Operation counts
 ///
@@ -2396,7 +1926,7 @@ pub const MEASURE_VALUES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts 
     trig: 29,
     sqrt: 7,
 };
-/// The values of `measures` alone (no gradients), for event functions.
+/// The measure values of `dynamics_measures` alone (no gradients), for event functions.
 ///
 /// # Operation counts
 ///
