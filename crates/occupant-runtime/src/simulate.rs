@@ -17,13 +17,41 @@ use std::time::Instant;
 use serde_json::{Map, Value, json};
 
 use crate::integrate::{
-    Control, Dopri5, Dopri5Options, Hamming, HammingOptions, Integrator, OdeSystem, Output, Sample,
-    SampleKind, Stats,
+    Control, Dopri5, Dopri5Options, Hamming, HammingOptions, IntegrateError, Integrator, OdeSystem,
+    Output, Sample, SampleKind, Stats,
 };
-use crate::kernel::kernel_for;
+use crate::kernel::{DynKernel, kernel_for};
 use crate::output::{Peak, Recorder};
 use crate::scenario::{IntegratorKind, Scenario};
 use crate::system::{OccupantSystem, PrescribedFn};
+
+/// The name of state component `i` (`y = [q, q̇, muscle forces, dissipated energy]`).
+fn state_component_name(k: &dyn DynKernel, muscles: &[String], i: usize) -> String {
+    let names = k.coordinate_names();
+    let nq = names.len();
+    if i < nq {
+        names[i].to_owned()
+    } else if i < 2 * nq {
+        format!("{}_dot", names[i - nq])
+    } else if i < 2 * nq + muscles.len() {
+        format!("muscle force of {}", muscles[i - 2 * nq])
+    } else {
+        "dissipated energy".to_owned()
+    }
+}
+
+/// An integration failure as a user reads it: Hamming's failure names the state
+/// component, and says what to change.
+fn describe_failure(e: &IntegrateError, k: &dyn DynKernel, muscles: &[String]) -> String {
+    match e {
+        IntegrateError::HalvingLimit { component, .. } => format!(
+            "{e} = `{}`; give a smaller integrator.max_step or a larger integrator.rtol \
+             (Hamming's error bound)",
+            state_component_name(k, muscles, *component)
+        ),
+        _ => e.to_string(),
+    }
+}
 
 /// Why a simulation failed (its output files are kept).
 #[derive(Clone, Debug, PartialEq)]
@@ -219,7 +247,10 @@ pub fn simulate(sc: &Scenario, out_dir: &Path, progress: bool) -> Result<RunRepo
         }
     }
     let (status, error) = match (&result, &write_error, &adapter.io_error) {
-        (Err(e), _, _) => ("failed", Some(e.to_string())),
+        (Err(e), _, _) => (
+            "failed",
+            Some(describe_failure(e, row_sys.k, &sc.muscle_names)),
+        ),
         (_, Some(e), _) | (_, _, Some(e)) => ("failed", Some(format!("writing output: {e}"))),
         (Ok(_), None, None) => ("completed", None),
     };

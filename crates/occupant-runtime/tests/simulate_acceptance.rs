@@ -153,3 +153,34 @@ fn both_integrators_agree_within_a_tenth_of_a_degree() {
     eprintln!("dopri vs hamming at 150 ms: worst Euler-angle difference {worst:.2e} deg");
     assert!(worst <= 0.1, "integrators differ by {worst} deg");
 }
+
+/// The seed's failure rule through `simulate`: Hamming with too large a maximum step
+/// for its bound stops with an error that names the time, the step and the state
+/// component by name, says what to change, and keeps the output written so far.
+#[test]
+fn hamming_failure_names_the_state_component() {
+    let mut sc = scenario();
+    sc.integrator.kind = IntegratorKind::Hamming;
+    sc.integrator.rtol = 1e-10;
+    sc.integrator.max_step = 1e-3;
+    sc.integrator.min_step = 1e-3 / 1024.0;
+    let dir = out_dir("hamming-failure");
+    let err = simulate(&sc, &dir, false)
+        .expect_err("the bound cannot be met")
+        .to_string();
+    assert!(err.contains("after 10 halvings"), "{err}");
+    assert!(err.contains(") = `"), "component named: {err}");
+    assert!(
+        err.contains("integrator.max_step"),
+        "says what to change: {err}"
+    );
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["status"], "failed");
+    assert!(summary["error"].as_str().unwrap().contains("halvings"));
+    let rows = std::fs::read_to_string(dir.join("history.csv"))
+        .unwrap()
+        .lines()
+        .count();
+    assert!(rows >= 2, "the rows before the failure are kept");
+}
