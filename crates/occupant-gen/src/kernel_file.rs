@@ -555,8 +555,11 @@ pub fn kernels_mod(ns: &[usize]) -> Result<String, EmitError> {
 
 /// How kernel function `name` is written: sine/cosine pairs through one
 /// `libm::sincos` call (pure Rust, so results do not depend on the platform's libm;
-/// one call per angle instead of two: n = 3 `dynamics` 4,535 → 3,921 instructions), and
-/// for `dynamics` f before G (shorter live ranges: 3,787 → 3,674 instructions).
+/// one call per angle instead of two: n = 3 `dynamics` 4,535 → 3,921 instructions),
+/// `atan2` through `libm::atan2` (pure Rust, inlined), and for `dynamics` f before G
+/// (shorter live ranges: 3,787 → 3,674 instructions); `dynamics_measures` writes the
+/// measure gradients and radii first (the order measured best, by 2.5% of the
+/// function's instructions over f-first; callgrind, one wound-up run).
 pub fn emit_options(name: &str) -> emit::EmitOptions {
     emit::EmitOptions {
         sincos: Some("libm::sincos".to_owned()),
@@ -564,7 +567,7 @@ pub fn emit_options(name: &str) -> emit::EmitOptions {
         compute_order: if name == "dynamics" {
             vec![1, 0]
         } else if name == "dynamics_measures" {
-            vec![1, 0, 2, 3, 4, 5]
+            vec![4, 5, 3, 2, 1, 0]
         } else {
             Vec::new()
         },
