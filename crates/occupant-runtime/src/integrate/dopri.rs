@@ -686,8 +686,8 @@ impl Dopri5 {
             }
             self.prepare_dense(h);
             let t_step_end = if last { t_end } else { t + h };
-            // What ends this step: `Redone` (a repeat ending at a located crossing),
-            // `Cut(te)` (cut at te on this step's dense output), or neither.
+            // How this step ends: as a repeat at a located crossing (`redo`), cut at a
+            // crossing on its own dense output (`cut`), or at t + h.
             let mut cut: Option<f64> = None;
             if let Some((te, _)) = redo {
                 // The repeat ends at te; it was asked for by the discarded step.
