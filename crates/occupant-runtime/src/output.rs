@@ -219,8 +219,7 @@ impl<W: Write> Recorder<W> {
         let nb = self.nb;
         // Refresh measures and laws at this state (and get q̈ for accelerations).
         let mut dy = std::mem::take(&mut self.dy);
-        let rhs_ok = sys.rhs(t, y, &mut dy).is_ok();
-        sys.evaluations -= 1;
+        let rhs_ok = sys.refresh(t, y, &mut dy).is_ok();
         let (q, qd) = (&y[..nq], &y[nq..2 * nq]);
         let qdd = &dy[nq..2 * nq];
         let mut buf = std::mem::take(&mut self.buf);

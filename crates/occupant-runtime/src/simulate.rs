@@ -88,11 +88,11 @@ pub struct RunReport {
 }
 
 /// The occupant system as the integrators see it; after every accepted step it also
-/// feeds the peak tracker.
+/// feeds the peak tracker (from the integrating system itself: after a Dormand–Prince
+/// step its last evaluation was at the step's end, and `refresh` reuses it).
 struct Adapter {
     sys: OccupantSystem,
     peaks: Recorder<std::io::Sink>,
-    peak_sys: OccupantSystem,
     io_error: Option<String>,
 }
 
@@ -111,7 +111,7 @@ impl OdeSystem for Adapter {
     }
     fn accepted(&mut self, t: f64, y: &mut [f64]) {
         self.sys.accepted(t, y);
-        if let Err(e) = self.peaks.sample(&mut self.peak_sys, t, y, false) {
+        if let Err(e) = self.peaks.sample(&mut self.sys, t, y, false) {
             self.io_error.get_or_insert(e.to_string());
         }
     }
@@ -146,20 +146,18 @@ pub fn simulate(sc: &Scenario, out_dir: &Path, progress: bool) -> Result<RunRepo
         std::fs::File::create(&history).map_err(|e| fail(format!("{}: {e}", history.display())))?;
     let sys = build_system(sc)?;
     let mut row_sys = build_system(sc)?;
-    let peak_sys = build_system(sc)?;
     let y0 = sys.initial_state(0.0, &sc.q0, &sc.qdot0, &sc.muscle_f0);
     let mut rows =
         Recorder::new(&row_sys, BufWriter::new(file)).map_err(|e| fail(e.to_string()))?;
-    let peaks = Recorder::new(&peak_sys, std::io::sink()).map_err(|e| fail(e.to_string()))?;
+    let peaks = Recorder::new(&sys, std::io::sink()).map_err(|e| fail(e.to_string()))?;
     let mut adapter = Adapter {
         sys,
         peaks,
-        peak_sys,
         io_error: None,
     };
     adapter
         .peaks
-        .sample(&mut adapter.peak_sys, 0.0, &y0, false)
+        .sample(&mut adapter.sys, 0.0, &y0, false)
         .map_err(|e| fail(e.to_string()))?;
     let s = &sc.integrator;
     let mut integrator: Box<dyn Integrator> = match s.kind {

@@ -112,8 +112,14 @@ pub struct OccupantSystem {
     pivots: Vec<f64>,
     rates: Vec<f64>,
     scratch_y: Vec<f64>,
-    /// `(t, q)` (as passed in, before imposing) at which `ms` was last computed.
+    /// `(t, q)` (as passed in, before imposing) at which the last `rhs` computed `ms`.
     ms_at: (f64, Vec<f64>),
+    /// Measure values for event functions away from the last `rhs`'s state (kept apart
+    /// so `ms` and the law reports always describe that state).
+    ms_events: MeasureSet,
+    /// The last `rhs`: `(t, y, dy)`, for [`OccupantSystem::refresh`]; `t` is NaN
+    /// while an evaluation is under way or after one failed.
+    last_rhs: (f64, Vec<f64>, Vec<f64>),
     /// Right-hand-side evaluations so far.
     pub evaluations: u64,
     last_totals: LawTotals,
@@ -166,6 +172,12 @@ impl OccupantSystem {
             rates: vec![0.0; nm],
             scratch_y: vec![0.0; 2 * nq + nm + 1],
             ms_at: (f64::NAN, vec![f64::NAN; nq]),
+            ms_events: MeasureSet::new(k),
+            last_rhs: (
+                f64::NAN,
+                vec![0.0; 2 * nq + nm + 1],
+                vec![0.0; 2 * nq + nm + 1],
+            ),
             evaluations: 0,
             last_totals: LawTotals::default(),
         }
@@ -226,6 +238,8 @@ impl OccupantSystem {
     /// whatever `y` holds there.
     pub fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), SystemError> {
         self.evaluations += 1;
+        // Invalid until this evaluation succeeds.
+        self.last_rhs.0 = f64::NAN;
         let nq = self.nq();
         let bodies = (nq - 9) / 3 + 1;
         for b in 0..bodies {
@@ -281,7 +295,26 @@ impl OccupantSystem {
         dqd.copy_from_slice(&self.qdd);
         drest[..nm].copy_from_slice(&self.rates);
         drest[nm] = self.last_totals.dissipation_rate;
+        let (lt, ly, ldy) = &mut self.last_rhs;
+        *lt = t;
+        ly.copy_from_slice(y);
+        ldy.copy_from_slice(dy);
         Ok(())
+    }
+
+    /// Bring the measures, the law reports and `dy` to `(t, y)`, as `rhs` does, but
+    /// without counting an evaluation and reusing the last `rhs` when it was at this
+    /// very state (after an accepted Dormand–Prince step its last stage was): for
+    /// output and peak sampling.
+    pub fn refresh(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), SystemError> {
+        let (lt, ly, ldy) = &self.last_rhs;
+        if *lt == t && ly[..] == *y {
+            dy.copy_from_slice(ldy);
+            return Ok(());
+        }
+        let r = self.rhs(t, y, dy);
+        self.evaluations -= 1;
+        r
     }
 
     /// `qdd` from `g_upper`, `f`, `qdd_p` by the generated sparse solve. With prescribed
@@ -362,23 +395,25 @@ impl OccupantSystem {
     /// The law-switch functions at `y` (stop deformations, tension-only muscle forces):
     /// the integrator locates their sign changes so no stop contact is stepped over.
     /// At the state of the last `rhs` (Dormand–Prince evaluates its last stage at the
-    /// step's end, where the events are checked next) the measures are reused.
+    /// step's end, where the events are checked next) its measures are reused;
+    /// elsewhere the values alone are computed, apart from `ms`.
     pub fn events(&mut self, t: f64, y: &[f64], g: &mut [f64]) {
         let nq = self.nq();
         let nm = self.laws.muscle_count();
-        if !(t == self.ms_at.0 && y[..nq] == self.ms_at.1[..]) {
-            let mut yy = std::mem::take(&mut self.scratch_y);
-            yy.copy_from_slice(y);
-            self.impose(t, &mut yy);
-            // Values only: the event functions need no gradients.
-            self.ms
-                .compute_values(self.k, &yy[..nq], &self.p, &self.d, &self.r0);
-            self.scratch_y = yy;
-            self.ms_at.0 = t;
-            self.ms_at.1.copy_from_slice(&y[..nq]);
-        }
         // Muscle forces are states, not imposed: read them from y.
-        self.laws.event_values(&self.ms, &y[2 * nq..2 * nq + nm], g);
+        let muscle = &y[2 * nq..2 * nq + nm];
+        if t == self.ms_at.0 && y[..nq] == self.ms_at.1[..] {
+            self.laws.event_values(&self.ms, muscle, g);
+            return;
+        }
+        let mut yy = std::mem::take(&mut self.scratch_y);
+        yy.copy_from_slice(y);
+        self.impose(t, &mut yy);
+        // Values only: the event functions need no gradients.
+        self.ms_events
+            .compute_values(self.k, &yy[..nq], &self.p, &self.d, &self.r0);
+        self.scratch_y = yy;
+        self.laws.event_values(&self.ms_events, muscle, g);
     }
 
     /// Law totals (stored energy, dissipation rate) of the last evaluation.
