@@ -130,3 +130,39 @@ fn planar_reduction_leaves_the_participating_coordinates_unchanged() {
     }
     assert!(worst <= 1e-9, "planar vs full: {worst:e}");
 }
+
+/// `refresh` gives what `rhs` gives, counts no evaluation, and reuses the last `rhs`
+/// only at that very state; event functions in between do not disturb it.
+#[test]
+fn refresh_reuses_the_last_rhs_only_at_its_state() {
+    let occ = Occupant::chapter8();
+    let k = kernel_for(3).unwrap();
+    let nq = k.nq();
+    let mut rng = SplitMix64::new(0x7e5);
+    let (q0, _) = state(nq, &mut rng, false);
+    let mut sys = OccupantSystem::new(k, &occ, 9.80665, LawSwitches::default(), &q0, Vec::new());
+    let (q, qd) = state(nq, &mut rng, false);
+    let y = sys.initial_state(0.01, &q, &qd, &[]);
+    let (mut a, mut b, mut c) = (
+        vec![0.0; sys.dim()],
+        vec![0.0; sys.dim()],
+        vec![0.0; sys.dim()],
+    );
+    sys.rhs(0.01, &y, &mut a).unwrap();
+    let n = sys.evaluations;
+    // Event functions elsewhere (a dense-output point) between the two.
+    let mut g = vec![0.0; sys.event_count()];
+    let mut y2 = y.clone();
+    y2[4] += 0.01;
+    sys.events(0.011, &y2, &mut g);
+    sys.refresh(0.01, &y, &mut b).unwrap();
+    assert_eq!(a, b);
+    assert_eq!(sys.evaluations, n, "refresh counts no evaluation");
+    let values = sys.ms.values.clone();
+    // Elsewhere it evaluates (and matches rhs there).
+    sys.refresh(0.011, &y2, &mut b).unwrap();
+    sys.rhs(0.011, &y2, &mut c).unwrap();
+    assert_eq!(b, c);
+    assert_ne!(values, sys.ms.values);
+    assert_eq!(sys.evaluations, n + 1);
+}
