@@ -1,16 +1,23 @@
-//! Deformation measures (MODEL.md §4) from the kernel's joint vectors, with gradients.
+//! Deformation measures (MODEL.md §4) with gradients, by two paths.
 //!
-//! The kernel emits smooth quantities (relative-rotation entries, the neck vector in
-//! head axes) and their Jacobians; this module applies the angles: every angle is an
-//! `atan2` of two smooth functions, never an `acos`, so it is accurate near 0 and π,
-//! and every gradient is the chain rule through that `atan2`. Where a gradient does
-//! not exist — the heading of an unbent joint, the bending angle at R = 0, S = 0 — the
-//! gradient is set to zero and the measure is flagged singular: the stop and elastic
-//! laws have zero moment there (seed 4.6.26, 4.6.66), so nothing is lost and nothing
-//! can become NaN. Measures are ordered and named as in [`measure_names`].
+//! * **Generated** (the fast path): the kernel's `dynamics_measures` writes every
+//!   measure, its gradient on its joint's columns and the squared radius of its
+//!   `atan2`; the right-hand side gets G, f_free and the measures in one pass.
+//! * **Guarded** (hand-written, [`MeasureSet::compute_guarded`]): from the kernel's
+//!   smooth joint vectors (relative-rotation entries, the neck vector in head axes) and
+//!   their Jacobians, every angle an `atan2` of two smooth functions, never an `acos`,
+//!   so it is accurate near 0 and π, and every gradient the chain rule through that
+//!   `atan2`. Where a gradient does not exist — the heading of an unbent joint, the
+//!   bending angle at R = 0, S = 0 — it is set to zero (or, with rates, to the limit
+//!   along the motion) and the measure is flagged singular: the stop and elastic laws
+//!   have zero moment there (seed 4.6.26, 4.6.66), so nothing is lost and nothing can
+//!   become NaN. It runs whenever a generated radius is at or below 1e-28, and is the
+//!   reference the generated path is tested against.
 //!
-//! Buffers are sized once ([`MeasureSet::new`]); [`MeasureSet::compute`] allocates
-//! nothing.
+//! Gradients are stored compact, on each measure's support ([`MeasureSet::compact`]).
+//! Measures are ordered and named as in [`measure_names`] (the kernel's
+//! `MEASURE_NAMES`, checked). Buffers are sized once ([`MeasureSet::new`]); computing
+//! allocates nothing.
 
 use crate::kernel::DynKernel;
 
