@@ -1,4 +1,5 @@
-//! Print op counts of G + f_free for n = 1..10 and the time to generate each.
+//! Print op counts of G + f_free and of the sparse solve for n = 1..10, and the time
+//! to generate each.
 fn main() {
     for n in 1..=10 {
         let t0 = std::time::Instant::now();
@@ -12,14 +13,17 @@ fn main() {
         let derived = m.cx.ops_after_cse(&m.derived.definitions);
         let t1 = t0.elapsed();
         let file = occupant_gen::kernel_file::render(&m).unwrap();
+        let solve = file.ops.iter().find(|o| o.0 == "solve").expect("solve");
         println!(
-            "n={n}: G+f {} (G {} f {}) | with param work {} | derived {} ({} syms) | nodes {} | derive {:.3}s total {:.3}s | file {} KiB",
+            "n={n}: G+f {} (G {} f {}) | with param work {} | derived {} ({} syms) | solve {} (dense LDLT {}) | nodes {} | derive {:.3}s total {:.3}s | file {} KiB",
             after.total(),
             g_only.total(),
             f_only.total(),
             with_params.total(),
             derived.total(),
             m.derived.symbols.len(),
+            solve.2.total(),
+            solve.1.total(),
             m.cx.len(),
             t1.as_secs_f64(),
             t0.elapsed().as_secs_f64(),
