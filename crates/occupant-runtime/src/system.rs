@@ -53,8 +53,17 @@ impl std::fmt::Display for SystemError {
 
 impl std::error::Error for SystemError {}
 
-/// `|cos theta|` below which a pitch counts as at the singularity (0.057° from ±90°).
-const GIMBAL_LOCK_COS: f64 = 1e-3;
+/// Distance of a pitch from ±90° (mod 180°) below which it counts as at the
+/// singularity: 1e-3 rad = 0.057°, where `|cos theta|` = 1e-3.
+const GIMBAL_LOCK_ANGLE: f64 = 1e-3;
+
+/// Whether `pitch` is within [`GIMBAL_LOCK_ANGLE`] of ±90° (mod 180°), without trig (it
+/// runs at every evaluation).
+fn near_gimbal_lock(pitch: f64) -> bool {
+    use std::f64::consts::{FRAC_PI_2, PI};
+    let r = (pitch - FRAC_PI_2).rem_euclid(PI);
+    r.min(PI - r) < GIMBAL_LOCK_ANGLE
+}
 
 /// How `G_FF q̈_F = f_F − G_FP q̈_P` is solved, chosen once per system.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -244,7 +253,7 @@ impl OccupantSystem {
         let bodies = (nq - 9) / 3 + 1;
         for b in 0..bodies {
             let pitch = y[4 + 3 * b];
-            if pitch.cos().abs() < GIMBAL_LOCK_COS {
+            if near_gimbal_lock(pitch) {
                 let body = if b + 1 < bodies {
                     format!("torso {}", b + 1)
                 } else {
@@ -341,16 +350,24 @@ impl OccupantSystem {
             }
         }
         self.k.solve(g, b, &mut self.qdd, &mut self.pivots);
-        // G is positive definite exactly when every pivot is positive.
-        for (k, &pivot) in self.pivots.iter().enumerate() {
-            if !(pivot > 0.0 && pivot.is_finite()) {
-                return Err(SystemError::NotPositiveDefinite(NotPositiveDefinite {
-                    column: self.k.solve_order()[k],
-                    pivot,
-                }));
-            }
+        // G is positive definite exactly when every pivot is positive (one branch-free
+        // pass; `p > 0` is false for NaN).
+        let ok = self
+            .pivots
+            .iter()
+            .fold(true, |ok, &p| ok & (p > 0.0) & (p < f64::INFINITY));
+        if ok {
+            return Ok(());
         }
-        Ok(())
+        let k = self
+            .pivots
+            .iter()
+            .position(|&p| !(p > 0.0 && p < f64::INFINITY))
+            .unwrap_or(0);
+        Err(SystemError::NotPositiveDefinite(NotPositiveDefinite {
+            column: self.k.solve_order()[k],
+            pivot: self.pivots[k],
+        }))
     }
 
     /// `qdd` from `g_upper`, `f`, `qdd_p` by a dense Cholesky of the free block.
@@ -552,5 +569,30 @@ impl OccupantSystem {
         Ok((0..nq)
             .map(|k| qdot[k] + (0..3).map(|r| gij[r * nq + k] * lambda[r]).sum::<f64>())
             .collect())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::near_gimbal_lock;
+
+    #[test]
+    fn gimbal_lock_is_within_a_milliradian_of_plus_or_minus_90_degrees() {
+        use std::f64::consts::FRAC_PI_2;
+        for (pitch, near) in [
+            (FRAC_PI_2, true),
+            (-FRAC_PI_2, true),
+            (FRAC_PI_2 - 0.9e-3, true),
+            (FRAC_PI_2 + 0.9e-3, true),
+            (FRAC_PI_2 - 1.1e-3, false),
+            (3.0 * FRAC_PI_2, true),
+            (0.0, false),
+            (1.0, false),
+            (-1.5, false),
+        ] {
+            assert_eq!(near_gimbal_lock(pitch), near, "pitch {pitch}");
+            // The same as |cos| < 1e-3 up to the asin/angle difference (1e-10 rad).
+            assert_eq!(pitch.cos().abs() < 1e-3, near, "pitch {pitch}");
+        }
     }
 }
