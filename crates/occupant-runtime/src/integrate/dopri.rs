@@ -660,8 +660,9 @@ impl Dopri5 {
                 // The usual reason near a stop: the step crosses a law switch (a kink in
                 // the force, so a huge error estimate). If its end is across one, retry
                 // to end at the crossing located on its (rough) dense output, instead of
-                // shrinking blindly and crossing it again.
-                if ne > 0 {
+                // shrinking blindly and crossing it again. (Not after a non-finite
+                // error: then the step's end state is no guide.)
+                if ne > 0 && err.is_finite() {
                     sys.events(t + h, &self.y1, &mut self.g_new);
                     let crossed = self
                         .g_prev
