@@ -370,6 +370,30 @@ fn bench_by_n(c: &mut Criterion) {
     bench_fixed(&mut group, 4, torso4::derived, torso4::dynamics);
     bench_fixed(&mut group, 5, torso5::derived, torso5::dynamics);
     group.finish();
+
+    // Forward dynamics q̈ = G⁻¹ f (kernel + generated sparse solve) by n, through the
+    // run-time kernel interface the runtime uses.
+    let mut group = c.benchmark_group("forward_dynamics_by_n");
+    for n in 1..=5 {
+        let k = kernel_for(n).expect("generated");
+        let p = kernel_params(&occupant(n));
+        let mut d = vec![0.0; k.nd()];
+        k.derived(&p, &mut d);
+        let xs = states(n);
+        group.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
+            let (mut g, mut f) = (vec![0.0; k.ng()], vec![0.0; k.nq()]);
+            let (mut qdd, mut pivot) = (vec![0.0; k.nq()], vec![0.0; k.nq()]);
+            let mut i = 0;
+            b.iter(|| {
+                let (q, qd) = &xs[i];
+                i = (i + 1) % STATES;
+                k.dynamics(q.as_slice(), qd.as_slice(), &p, &d, &mut g, &mut f);
+                k.solve(&g, &f, &mut qdd, &mut pivot);
+                black_box((&mut qdd, &mut pivot));
+            });
+        });
+    }
+    group.finish();
 }
 
 /// How one timed run integrates.
