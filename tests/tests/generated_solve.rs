@@ -133,8 +133,13 @@ fn the_generated_and_reduced_paths_agree_and_a_bad_mass_matrix_is_reported() {
     let y = sys.initial_state(0.0, &q0, &vec![0.0; nq], &[]);
     let mut dy = vec![0.0; sys.dim()];
     match sys.rhs(0.0, &y, &mut dy) {
-        Err(SystemError::NotPositiveDefinite(e)) => {
-            assert!(e.column >= 12, "a head or neck coordinate fails: {e}");
+        Err(e @ SystemError::NotPositiveDefinite { .. }) => {
+            let SystemError::NotPositiveDefinite { error, name } = &e else {
+                unreachable!()
+            };
+            assert!(error.column >= 12, "a head or neck coordinate fails: {e}");
+            assert_eq!(*name, k.coordinate_names()[error.column]);
+            assert!(e.to_string().contains(&format!("(`{name}`)")), "{e}");
             eprintln!("massless head: {e}");
         }
         other => panic!("expected a positive-definiteness error, got {other:?}"),

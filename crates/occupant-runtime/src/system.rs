@@ -21,8 +21,14 @@ use crate::solve::{Cholesky, NotPositiveDefinite};
 /// Why the right-hand side cannot be evaluated.
 #[derive(Clone, Debug, PartialEq)]
 pub enum SystemError {
-    /// The free block of the mass matrix is not positive definite.
-    NotPositiveDefinite(NotPositiveDefinite),
+    /// The free block of the mass matrix (or the impact's constraint matrix) is not
+    /// positive definite.
+    NotPositiveDefinite {
+        /// The failed pivot and its column.
+        error: NotPositiveDefinite,
+        /// The column's name: a coordinate, or `impact constraint x|y|z`.
+        name: &'static str,
+    },
     /// A body's Euler pitch reached the singular ±90° of the 3-2-1 angles (the
     /// seed's coordinates hold for |theta| < 90°, Section 3.2): yaw and roll become
     /// indistinguishable and G singular.
@@ -39,7 +45,11 @@ pub enum SystemError {
 impl std::fmt::Display for SystemError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            SystemError::NotPositiveDefinite(e) => write!(f, "{e}"),
+            SystemError::NotPositiveDefinite { error, name } => write!(
+                f,
+                "{error} (`{name}`): the occupant's masses and moments of inertia must all be \
+                 positive"
+            ),
             SystemError::GimbalLock { body, pitch, t } => write!(
                 f,
                 "the pitch of {body} reached {:.4} deg at t = {t} s: the inertial 3-2-1 Euler \
@@ -364,10 +374,14 @@ impl OccupantSystem {
             .iter()
             .position(|&p| !(p > 0.0 && p < f64::INFINITY))
             .unwrap_or(0);
-        Err(SystemError::NotPositiveDefinite(NotPositiveDefinite {
-            column: self.k.solve_order()[k],
-            pivot: self.pivots[k],
-        }))
+        let column = self.k.solve_order()[k];
+        Err(SystemError::NotPositiveDefinite {
+            error: NotPositiveDefinite {
+                column,
+                pivot: self.pivots[k],
+            },
+            name: self.k.coordinate_names()[column],
+        })
     }
 
     /// `qdd` from `g_upper`, `f`, `qdd_p` by a dense Cholesky of the free block.
@@ -391,10 +405,14 @@ impl OccupantSystem {
         }
         debug_assert_eq!(idx, nf * (nf + 1) / 2);
         self.chol.factor(&self.g_ff).map_err(|e| {
-            SystemError::NotPositiveDefinite(NotPositiveDefinite {
-                column: self.free[e.column],
-                pivot: e.pivot,
-            })
+            let column = self.free[e.column];
+            SystemError::NotPositiveDefinite {
+                error: NotPositiveDefinite {
+                    column,
+                    pivot: e.pivot,
+                },
+                name: self.k.coordinate_names()[column],
+            }
         })?;
         self.chol.solve(&mut self.rhs_f);
         self.qdd.copy_from_slice(&self.qdd_p);
@@ -543,7 +561,10 @@ impl OccupantSystem {
             .dynamics(q, qdot, &self.p, &self.d, &mut self.g_upper, &mut f);
         let mut chol = Cholesky::new(nq);
         chol.factor(&self.g_upper)
-            .map_err(SystemError::NotPositiveDefinite)?;
+            .map_err(|error| SystemError::NotPositiveDefinite {
+                error,
+                name: self.k.coordinate_names()[error.column],
+            })?;
         // Columns G⁻¹ Jᵀ (nq × 3) and the 3 × 3 matrix J G⁻¹ Jᵀ.
         let mut gij = vec![0.0; 3 * nq];
         for r in 0..3 {
@@ -563,7 +584,14 @@ impl OccupantSystem {
         let mut small = Cholesky::new(3);
         small
             .factor(&packed)
-            .map_err(SystemError::NotPositiveDefinite)?;
+            .map_err(|error| SystemError::NotPositiveDefinite {
+                error,
+                name: [
+                    "impact constraint x",
+                    "impact constraint y",
+                    "impact constraint z",
+                ][error.column],
+            })?;
         let mut lambda = [-v[0], -v[1], -v[2]].to_vec();
         small.solve(&mut lambda);
         Ok((0..nq)
