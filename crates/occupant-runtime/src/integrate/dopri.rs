@@ -252,8 +252,9 @@ impl Dense<'_> {
     fn eval(&self, t: f64, out: &mut [f64]) {
         let th = (t - self.t) / self.h;
         let th1 = 1.0 - th;
-        let [r1, r2, r3, r4, r5] = self.r;
-        for i in 0..out.len() {
+        let n = out.len();
+        let [r1, r2, r3, r4, r5] = self.r.each_ref().map(|r| &r[..n]);
+        for i in 0..n {
             out[i] = r1[i] + th * (r2[i] + th1 * (r3[i] + th * (r4[i] + th1 * r5[i])));
         }
     }
@@ -377,41 +378,55 @@ impl Dopri5 {
         h: f64,
     ) -> Result<f64, IntegrateError> {
         let n = self.n;
-        let (y, ys, st) = (&self.y, &mut self.ys, &mut self.stats);
+        let (y, ys, st) = (&self.y[..n], &mut self.ys[..n], &mut self.stats);
         let [k1, k2, k3, k4, k5, k6, k7] = &mut self.k;
-        for i in 0..n {
-            ys[i] = y[i] + h * A21 * k1[i];
+        // Stage sums over slices of one length n, so the loops carry no bounds checks.
+        for (o, (&y, &a)) in ys.iter_mut().zip(y.iter().zip(&k1[..n])) {
+            *o = y + h * A21 * a;
         }
         rhs_at(sys, st, t + C2 * h, ys, k2)?;
-        for i in 0..n {
-            ys[i] = y[i] + h * (A31 * k1[i] + A32 * k2[i]);
+        {
+            let (a, b) = (&k1[..n], &k2[..n]);
+            for i in 0..n {
+                ys[i] = y[i] + h * (A31 * a[i] + A32 * b[i]);
+            }
         }
         rhs_at(sys, st, t + C3 * h, ys, k3)?;
-        for i in 0..n {
-            ys[i] = y[i] + h * (A41 * k1[i] + A42 * k2[i] + A43 * k3[i]);
+        {
+            let (a, b, c) = (&k1[..n], &k2[..n], &k3[..n]);
+            for i in 0..n {
+                ys[i] = y[i] + h * (A41 * a[i] + A42 * b[i] + A43 * c[i]);
+            }
         }
         rhs_at(sys, st, t + C4 * h, ys, k4)?;
-        for i in 0..n {
-            ys[i] = y[i] + h * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i]);
+        {
+            let (a, b, c, d) = (&k1[..n], &k2[..n], &k3[..n], &k4[..n]);
+            for i in 0..n {
+                ys[i] = y[i] + h * (A51 * a[i] + A52 * b[i] + A53 * c[i] + A54 * d[i]);
+            }
         }
         rhs_at(sys, st, t + C5 * h, ys, k5)?;
-        for i in 0..n {
-            ys[i] =
-                y[i] + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
+        {
+            let (a, b, c, d, e) = (&k1[..n], &k2[..n], &k3[..n], &k4[..n], &k5[..n]);
+            for i in 0..n {
+                ys[i] = y[i] + h * (A61 * a[i] + A62 * b[i] + A63 * c[i] + A64 * d[i] + A65 * e[i]);
+            }
         }
         rhs_at(sys, st, t + h, ys, k6)?;
-        let y1 = &mut self.y1;
-        for i in 0..n {
-            y1[i] =
-                y[i] + h * (A71 * k1[i] + A73 * k3[i] + A74 * k4[i] + A75 * k5[i] + A76 * k6[i]);
+        let y1 = &mut self.y1[..n];
+        {
+            let (a, c, d, e, f) = (&k1[..n], &k3[..n], &k4[..n], &k5[..n], &k6[..n]);
+            for i in 0..n {
+                y1[i] = y[i] + h * (A71 * a[i] + A73 * c[i] + A74 * d[i] + A75 * e[i] + A76 * f[i]);
+            }
         }
         rhs_at(sys, st, t + h, y1, k7)?;
         let mut err = 0.0;
+        let (a, c, d, e, f, g) = (&k1[..n], &k3[..n], &k4[..n], &k5[..n], &k6[..n], &k7[..n]);
         for i in 0..n {
-            let e =
-                h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
+            let est = h * (E1 * a[i] + E3 * c[i] + E4 * d[i] + E5 * e[i] + E6 * f[i] + E7 * g[i]);
             let sk = self.opts.atol_i(i) + self.opts.rtol * y[i].abs().max(y1[i].abs());
-            err += (e / sk).powi(2);
+            err += (est / sk).powi(2);
         }
         let err = (err / n.max(1) as f64).sqrt();
         Ok(if err.is_finite() { err } else { f64::INFINITY })
@@ -419,12 +434,14 @@ impl Dopri5 {
 
     /// Dense-output coefficients of the accepted step (needs `y`, `y1`, `k`).
     fn prepare_dense(&mut self, h: f64) {
-        let [k1, _, k3, k4, k5, k6, k7] = &self.k;
-        let [r1, r2, r3, r4, r5] = &mut self.r;
-        for i in 0..self.n {
-            let ydiff = self.y1[i] - self.y[i];
+        let n = self.n;
+        let [k1, _, k3, k4, k5, k6, k7] = self.k.each_ref().map(|k| &k[..n]);
+        let [r1, r2, r3, r4, r5] = self.r.each_mut().map(|r| &mut r[..n]);
+        let (y, y1) = (&self.y[..n], &self.y1[..n]);
+        for i in 0..n {
+            let ydiff = y1[i] - y[i];
             let bspl = h * k1[i] - ydiff;
-            r1[i] = self.y[i];
+            r1[i] = y[i];
             r2[i] = ydiff;
             r3[i] = bspl;
             r4[i] = ydiff - h * k7[i] - bspl;

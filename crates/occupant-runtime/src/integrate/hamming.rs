@@ -630,28 +630,42 @@ impl Hamming {
             istep += 1;
             let t_new = t + h;
             {
-                let hy = &self.hy;
-                let hf = &self.hf;
+                // Slices of one length n: the loop carries no bounds checks.
+                let (y3, f0, f1, f2) = (
+                    &self.hy[3][..n],
+                    &self.hf[0][..n],
+                    &self.hf[1][..n],
+                    &self.hf[2][..n],
+                );
+                let (pv, yc, mv) = (&mut self.p[..n], &mut self.yc[..n], &self.m[..n]);
                 for i in 0..n {
-                    let p =
-                        hy[3][i] + (4.0 / 3.0) * h * (2.0 * hf[0][i] - hf[1][i] + 2.0 * hf[2][i]);
-                    self.p[i] = p;
-                    self.yc[i] = p - (112.0 / 121.0) * self.m[i];
+                    let p = y3[i] + (4.0 / 3.0) * h * (2.0 * f0[i] - f1[i] + 2.0 * f2[i]);
+                    pv[i] = p;
+                    yc[i] = p - (112.0 / 121.0) * mv[i];
                 }
             }
             rhs_at(sys, &mut self.stats, t_new, &self.yc, &mut self.fc)?;
             let mut delt = 0.0;
             {
-                let hy = &self.hy;
-                let hf = &self.hf;
+                let (y0, y2, f0, f1, fc) = (
+                    &self.hy[0][..n],
+                    &self.hy[2][..n],
+                    &self.hf[0][..n],
+                    &self.hf[1][..n],
+                    &self.fc[..n],
+                );
+                let (pv, mv, yc, w) = (
+                    &self.p[..n],
+                    &mut self.m[..n],
+                    &mut self.yc[..n],
+                    &self.w[..n],
+                );
                 for i in 0..n {
-                    let c = 0.125
-                        * (9.0 * hy[0][i] - hy[2][i]
-                            + 3.0 * h * (self.fc[i] + 2.0 * hf[0][i] - hf[1][i]));
-                    let m = self.p[i] - c;
-                    self.m[i] = m;
-                    self.yc[i] = c + (9.0 / 121.0) * m;
-                    delt += self.w[i] * m.abs();
+                    let c = 0.125 * (9.0 * y0[i] - y2[i] + 3.0 * h * (fc[i] + 2.0 * f0[i] - f1[i]));
+                    let m = pv[i] - c;
+                    mv[i] = m;
+                    yc[i] = c + (9.0 / 121.0) * m;
+                    delt += w[i] * m.abs();
                 }
             }
             if delt < bound {
