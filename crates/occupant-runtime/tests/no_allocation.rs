@@ -110,10 +110,16 @@ fn system_evaluation_and_peak_sampling_do_not_allocate() {
     // Warm up (first calls may size buffers).
     sys.rhs(0.0, &y, &mut dy).unwrap();
     rec.sample(&mut peak_sys, 0.0, &y, false).unwrap();
+    let mut y2 = y.clone();
+    y2[4] += 0.02;
     let before = allocations();
     sys.rhs(0.001, &y, &mut dy).unwrap();
+    // At the last rhs's state (measures reused) and elsewhere (values computed apart).
     sys.events(0.001, &y, &mut g);
+    sys.events(0.0015, &y2, &mut g);
     rec.sample(&mut peak_sys, 0.001, &y, false).unwrap();
+    // Sampling the integrating system itself at its last state reuses that rhs.
+    rec.sample(&mut sys, 0.001, &y, false).unwrap();
     let after = allocations();
     assert_eq!(
         after,
