@@ -735,3 +735,101 @@ fn tension_only_neck_muscle_is_slack_in_compression() {
         "F vs converged tension-only solution: {bf:e} > 1e-4"
     );
 }
+
+/// D.7 with the tension-only switch on, through the runtime (`OccupantSystem` and
+/// Dormand–Prince with event location on the muscle force), against the piecewise
+/// closed form: the Maxwell solution until its force first reaches zero at `t0` (found
+/// here by bisection on the closed form), then slack — no force, so the head coasts at
+/// its rate at `t0`; the rate is negative there (the force falls through zero only while
+/// the neck shortens, `F' = k l' < 0`), so the neck keeps shortening and the muscle
+/// stays slack (MODEL.md §5, seed 4.8.2).
+#[test]
+fn d7_tension_only_maxwell_goes_slack_at_the_closed_form_time() {
+    use occupant_runtime::integrate::{Control, Dopri5, Dopri5Options, Output, SampleKind};
+    use occupant_runtime::kernel::kernel_for;
+    use occupant_runtime::system::{OccupantSystem, PrescribedFn};
+    let occ = occupant(Kelvin::default(), LEVEL, true);
+    let (c, k) = muscle_ck(&occ);
+    let m = occ.head.mass;
+    // Tension 200 N while the neck shortens at 0.3 m/s: the tension falls to zero.
+    let (u0, v0, f0) = (occ.neck.l_eq, -0.3, 200.0);
+    let force = |t: f64| maxwell_closed_form(m, k, c, u0, v0, f0, t)[2];
+    // The first sign change on a 0.1 ms grid, then bisection.
+    let mut b = 1e-4;
+    while force(b) > 0.0 {
+        b += 1e-4;
+        assert!(b < 0.1, "the force must cross zero");
+    }
+    let mut a = b - 1e-4;
+    for _ in 0..200 {
+        let mid = 0.5 * (a + b);
+        if force(mid) > 0.0 {
+            a = mid;
+        } else {
+            b = mid;
+        }
+    }
+    let t0 = 0.5 * (a + b);
+    let [u_t0, v_t0, _] = maxwell_closed_form(m, k, c, u0, v0, f0, t0);
+    assert!(v_t0 < 0.0);
+    let exact = |t: f64| -> [f64; 3] {
+        if t <= t0 {
+            maxwell_closed_form(m, k, c, u0, v0, f0, t)
+        } else {
+            [u_t0 + v_t0 * (t - t0), v_t0, 0.0]
+        }
+    };
+    let k3 = kernel_for(3).unwrap();
+    let prescribed: Vec<(usize, PrescribedFn)> = (0..NQ)
+        .filter(|&i| i != NZ)
+        .map(|i| (i, Box::new(|_: f64| (0.0, 0.0, 0.0)) as PrescribedFn))
+        .collect();
+    let mut q = vec![0.0; NQ];
+    q[NZ] = -u0;
+    let mut qd = vec![0.0; NQ];
+    qd[NZ] = -v0;
+    let mut sys = OccupantSystem::new(k3, &occ, 0.0, neck_laws(), &q, prescribed);
+    assert_eq!(sys.laws.muscle_names(), ["neck.muscle_length"]);
+    let mut y = sys.initial_state(0.0, &q, &qd, &[f0]);
+    let mut int = Dopri5::for_system(
+        &sys,
+        Dopri5Options {
+            rtol: 1e-10,
+            atol: 1e-12,
+            h_max: 1e-3,
+            event_checks: 2,
+            ..Dopri5Options::default()
+        },
+    );
+    let times: Vec<f64> = (1..=100).map(|i| i as f64 * 1e-3).collect();
+    let (mut eu, mut ef, mut fmin) = (0.0f64, 0.0f64, f64::MAX);
+    let mut slack_at = Vec::new();
+    int.integrate(&mut sys, 0.0, &mut y, 0.1, Output::Times(&times), |s| {
+        match s.kind {
+            SampleKind::Event(c) if c.iter().any(|c| !c.rising) => slack_at.push(s.t),
+            SampleKind::Output => {
+                let [u, _, f] = exact(s.t);
+                eu = eu.max((-s.y[NZ] - u).abs());
+                ef = ef.max((s.y[F_STATE] - f).abs());
+                fmin = fmin.min(s.y[F_STATE]);
+            }
+            _ => {}
+        }
+        Control::Continue
+    })
+    .expect("runs");
+    eprintln!(
+        "D.7 tension-only, runtime: slack at {:?} vs closed form {t0:.9} s; u err {eu:.2e} m, \
+         F err {ef:.2e} N, min F {fmin:e} N ({})",
+        slack_at,
+        int.stats()
+    );
+    assert_eq!(slack_at.len(), 1, "one slack event");
+    assert!(
+        (slack_at[0] - t0).abs() < 1e-9,
+        "slack at {} vs {t0}",
+        slack_at[0]
+    );
+    assert!(fmin >= 0.0, "a tension-only force went compressive: {fmin}");
+    assert!(eu < 1e-9 && ef < 1e-6, "u {eu:e} m, F {ef:e} N");
+}
