@@ -360,6 +360,36 @@ impl Context {
         acc
     }
 
+    /// `Σ a_i b_i` summed as a balanced tree (zero products dropped): the same value
+    /// as [`Context::dot`] up to rounding, with a dependency depth of log₂ of the terms
+    /// instead of their number, for sums on a critical path.
+    pub fn dot_balanced(&mut self, a: &[ExprId], b: &[ExprId]) -> ExprId {
+        assert_eq!(a.len(), b.len(), "dot product of unequal lengths");
+        let zero = self.zero();
+        let mut terms: Vec<ExprId> = a
+            .iter()
+            .zip(b)
+            .map(|(&x, &y)| self.mul(x, y))
+            .filter(|&t| t != zero)
+            .collect();
+        if terms.is_empty() {
+            return zero;
+        }
+        while terms.len() > 1 {
+            terms = terms
+                .chunks(2)
+                .map(|c| {
+                    if c.len() == 2 {
+                        self.add(c[0], c[1])
+                    } else {
+                        c[0]
+                    }
+                })
+                .collect();
+        }
+        terms[0]
+    }
+
     /// The dot product `Σ a_i b_i` of two equally long slices.
     pub fn dot(&mut self, a: &[ExprId], b: &[ExprId]) -> ExprId {
         assert_eq!(a.len(), b.len(), "dot product of unequal lengths");

@@ -375,3 +375,31 @@ fn tree_evaluation_of_a_known_expression() {
     assert_eq!(p.len(), NVARS);
     assert!(close(cx.eval(&[f], &p)[0], want, 1e-15));
 }
+
+/// `dot_balanced` is the dot product as a tree of depth ⌈log₂ n⌉: its value equals the
+/// sum computed directly in `f64`, and zero factors drop out.
+#[test]
+fn balanced_dot_is_the_dot_product() {
+    let mut cx = Context::new();
+    let xs: Vec<ExprId> = (0..7).map(|i| cx.symbol(&format!("x{i}"))).collect();
+    let zero = cx.zero();
+    let mut ys: Vec<ExprId> = (0..7).map(|i| cx.symbol(&format!("y{i}"))).collect();
+    ys[3] = zero;
+    let e = cx.dot_balanced(&xs, &ys);
+    let vals: Vec<f64> = (0..14).map(|i| 0.3 + 0.17 * i as f64).collect();
+    let got = cx.eval(&[e], &vals)[0];
+    let want: f64 = (0..7)
+        .filter(|&i| i != 3)
+        .map(|i| vals[i] * vals[7 + i])
+        .sum();
+    assert!((got - want).abs() <= 1e-14 * want.abs(), "{got} vs {want}");
+    // Depth: 6 nonzero products give 3 levels of additions.
+    fn depth(cx: &Context, e: ExprId) -> usize {
+        match cx.node(e) {
+            Node::Add(a, b) => 1 + depth(cx, a).max(depth(cx, b)),
+            _ => 0,
+        }
+    }
+    assert_eq!(depth(&cx, e), 3);
+    assert_eq!(cx.dot_balanced(&[], &[]), zero);
+}

@@ -22,6 +22,7 @@ use codegen::{Context, ExprId};
 
 use crate::kinematics::Kinematics;
 use crate::measures::JointVector;
+use crate::vec3::{self, V3};
 
 /// The generated measures of one model.
 pub struct MeasureExprs {
@@ -42,17 +43,6 @@ pub struct MeasureExprs {
 struct Local {
     value: ExprId,
     radius: ExprId,
-}
-
-fn cross(cx: &mut Context, a: [ExprId; 3], b: [ExprId; 3]) -> [ExprId; 3] {
-    let mut c = [a[0]; 3];
-    for (k, ck) in c.iter_mut().enumerate() {
-        let (i, j) = ((k + 1) % 3, (k + 2) % 3);
-        let p = cx.mul(a[i], b[j]);
-        let q = cx.mul(a[j], b[i]);
-        *ck = cx.sub(p, q);
-    }
-    c
 }
 
 fn sq(cx: &mut Context, a: &[ExprId]) -> ExprId {
@@ -80,11 +70,11 @@ fn bend(cx: &mut Context, a: ExprId, b: ExprId, vertical: ExprId) -> Local {
 
 /// The angle between a fixed `a0` and `a`: `atan2(|a0 × a|, a0 · a)`, singular where
 /// they are parallel.
-fn between(cx: &mut Context, a0: [ExprId; 3], a: [ExprId; 3]) -> Local {
-    let c = cross(cx, a0, a);
+fn between(cx: &mut Context, a0: V3, a: V3) -> Local {
+    let c = vec3::cross(cx, a0, a);
     let s2 = sq(cx, &c);
     let s = cx.sqrt(s2);
-    let k = cx.dot(&a0, &a);
+    let k = vec3::dot(cx, a0, a);
     Local {
         value: cx.atan2(s, k),
         radius: s2,

@@ -77,35 +77,6 @@ pub fn minimum_degree_order(
     order
 }
 
-/// `Σ a_i b_i` summed as a balanced tree: the factorisation is a chain of pivots, and
-/// a left-to-right sum would put every product of a row on that critical path
-/// (n = 3 solve: 408 ns with left folds).
-fn balanced_dot(cx: &mut Context, a: &[ExprId], b: &[ExprId]) -> ExprId {
-    let zero = cx.zero();
-    let mut terms: Vec<ExprId> = a
-        .iter()
-        .zip(b)
-        .map(|(&x, &y)| cx.mul(x, y))
-        .filter(|&t| t != zero)
-        .collect();
-    if terms.is_empty() {
-        return zero;
-    }
-    while terms.len() > 1 {
-        terms = terms
-            .chunks(2)
-            .map(|c| {
-                if c.len() == 2 {
-                    cx.add(c[0], c[1])
-                } else {
-                    c[0]
-                }
-            })
-            .collect();
-    }
-    terms[0]
-}
-
 /// Build the solve for an `n × n` G whose packed upper entry `k` is structurally
 /// zero when `zero[k]`, eliminating the coordinates `root` last.
 pub fn sparse_solve(n: usize, zero: &[bool], root: &[usize]) -> SparseSolve {
@@ -129,17 +100,20 @@ pub fn sparse_solve(n: usize, zero: &[bool], root: &[usize]) -> SparseSolve {
         }
     };
     // L (unit lower, row-major dense of ids), d, 1/d.
+    // Sums are balanced trees (`dot_balanced`): the factorisation is a chain of
+    // pivots, and left-to-right sums would put every product of a row on it (n = 3
+    // solve: 408 ns with left folds, 327 ns balanced).
     let mut l = vec![vec![zero_e; n]; n];
     let mut d = vec![zero_e; n];
     let mut inv = vec![zero_e; n];
     for j in 0..n {
         // w_k = L_jk d_k, shared by the pivot and the column below it.
         let w: Vec<ExprId> = (0..j).map(|k| cx.mul(l[j][k], d[k])).collect();
-        let s = balanced_dot(&mut cx, &w, &l[j][..j]);
+        let s = cx.dot_balanced(&w, &l[j][..j]);
         d[j] = cx.sub(a(j, j), s);
         inv[j] = cx.div(one, d[j]);
         for i in j + 1..n {
-            let s = balanced_dot(&mut cx, &w, &l[i][..j]);
+            let s = cx.dot_balanced(&w, &l[i][..j]);
             let num = cx.sub(a(i, j), s);
             l[i][j] = cx.mul(num, inv[j]);
         }
@@ -155,14 +129,14 @@ pub fn sparse_solve(n: usize, zero: &[bool], root: &[usize]) -> SparseSolve {
     // L y = Pᵀ b; z = y / d; Lᵀ x' = z; x = P x'.
     let mut y = vec![zero_e; n];
     for i in 0..n {
-        let s = balanced_dot(&mut cx, &l[i][..i], &y[..i]);
+        let s = cx.dot_balanced(&l[i][..i], &y[..i]);
         y[i] = cx.sub(b_syms[order[i]], s);
     }
     let mut xp = vec![zero_e; n];
     for i in (0..n).rev() {
         let z = cx.mul(y[i], inv[i]);
         let col: Vec<ExprId> = (i + 1..n).map(|k| l[k][i]).collect();
-        let s = balanced_dot(&mut cx, &col, &xp[i + 1..]);
+        let s = cx.dot_balanced(&col, &xp[i + 1..]);
         xp[i] = cx.sub(z, s);
     }
     let mut x = vec![zero_e; n];

@@ -107,7 +107,6 @@ pub struct MeasureSet {
 struct Generated {
     /// The elastic reference, flat: c(0) per torso joint, n(0), u(0).
     r0: Vec<f64>,
-    value: Vec<f64>,
     radius: Vec<f64>,
     /// Scratch G, f_free and a zero q̇ for measures computed without the dynamics.
     g: Vec<f64>,
@@ -281,9 +280,11 @@ fn wrap(a: f64) -> f64 {
     if w <= -std::f64::consts::PI { w + t } else { w }
 }
 
-/// Measures per torso joint and for the neck, in `measure_names` order.
-const TORSO_MEASURES: usize = 5;
-const NECK_MEASURES: usize = 9;
+/// Measures of one joint group, in `measure_names` order: 5 per torso joint, 9 for
+/// the neck.
+fn measure_count(g: &crate::kernel::JointVectorLayout) -> usize {
+    if g.joint == "neck" { 9 } else { 5 }
+}
 
 impl Generated {
     /// The flat elastic reference the kernel takes.
@@ -304,22 +305,19 @@ impl Generated {
         }
     }
 
-    fn new(k: &dyn DynKernel) -> Self {
-        let mut elastic_twists = Vec::new();
-        let mut m = 0;
-        for (gi, g) in k.joint_vector_layout().iter().enumerate() {
-            let (count, el) = if g.joint == "neck" {
-                (NECK_MEASURES, 6)
-            } else {
-                (TORSO_MEASURES, 3)
-            };
-            elastic_twists.push((m + el, gi));
-            m += count;
-        }
-        let nm = measure_names(k.n_torso()).len();
+    fn new(k: &dyn DynKernel, names: &[String]) -> Self {
+        // The `_el` measures in order: torso joints 1.., then the head-torso twist,
+        // as `ElasticReference::twist` then `twist_head`.
+        let elastic_twists = names
+            .iter()
+            .enumerate()
+            .filter(|(_, n)| n.ends_with("_el"))
+            .enumerate()
+            .map(|(t, (m, _))| (m, t))
+            .collect();
+        let nm = names.len();
         Generated {
             r0: vec![0.0; k.nr()],
-            value: vec![0.0; nm],
             radius: vec![0.0; nm],
             g: vec![0.0; k.ng()],
             f: vec![0.0; k.nq()],
@@ -339,14 +337,7 @@ impl MeasureSet {
         let support: Vec<&'static [usize]> = k
             .joint_vector_layout()
             .iter()
-            .flat_map(|g| {
-                let count = if g.joint == "neck" {
-                    NECK_MEASURES
-                } else {
-                    TORSO_MEASURES
-                };
-                std::iter::repeat_n(g.columns, count)
-            })
+            .flat_map(|g| std::iter::repeat_n(g.columns, measure_count(g)))
             .collect();
         assert_eq!(support.len(), nm, "measures per joint");
         // The generated measures come in the same order (a kernel generated from an
@@ -361,6 +352,7 @@ impl MeasureSet {
             k.nmg(),
             "generated measure layout"
         );
+        let generated = Generated::new(k, &names);
         let max_cols = k
             .joint_vector_layout()
             .iter()
@@ -375,7 +367,7 @@ impl MeasureSet {
             names,
             v: vec![0.0; k.nv()],
             jac: vec![0.0; k.nj()],
-            generated: Generated::new(k),
+            generated,
             offset: std::iter::once(0)
                 .chain(support.iter().scan(0, |end, s| {
                     *end += s.len();
@@ -589,7 +581,7 @@ impl MeasureSet {
             &mut gen_.g,
             &mut gen_.f,
             &mut self.v,
-            &mut gen_.value,
+            &mut self.values,
             &mut self.grad,
             &mut gen_.radius,
         );
@@ -622,7 +614,7 @@ impl MeasureSet {
             g,
             f,
             &mut self.v,
-            &mut gen_.value,
+            &mut self.values,
             &mut self.grad,
             &mut gen_.radius,
         );
@@ -631,8 +623,9 @@ impl MeasureSet {
         }
     }
 
-    /// Take the generated outputs in `self.generated` unless some measure is at a
-    /// singular point of its gradient (then `false`, and nothing is written).
+    /// Finish the generated outputs (written into `values` and `grad`) unless some
+    /// measure is at a singular point of its gradient: then `false`, and the caller
+    /// overwrites them with the guarded path.
     fn accept_generated(&mut self, r0: &ElasticReference) -> bool {
         let gen_ = &mut self.generated;
         if gen_
@@ -643,7 +636,6 @@ impl MeasureSet {
             gen_.fallbacks += 1;
             return false;
         }
-        self.values.copy_from_slice(&gen_.value);
         gen_.wrap_elastic_twists(r0, &mut self.values);
         self.singular.fill(false);
         true

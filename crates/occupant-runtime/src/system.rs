@@ -110,9 +110,8 @@ pub struct OccupantSystem {
     pub p: Vec<f64>,
     /// Derived parameters.
     pub d: Vec<f64>,
-    /// Measures (buffers), as of the last `rhs` or `events` call (which compute them;
-    /// read them, do not recompute them: `events` reuses them when called at the
-    /// state of the last `rhs`).
+    /// Measures (buffers) at the state of the last `rhs` (read them, do not recompute
+    /// them: `events` reuses them when called at that state).
     pub ms: MeasureSet,
     /// Elastic reference configuration (t = 0).
     pub r0: ElasticReference,
@@ -131,8 +130,6 @@ pub struct OccupantSystem {
     pivots: Vec<f64>,
     rates: Vec<f64>,
     scratch_y: Vec<f64>,
-    /// `(t, q)` (as passed in, before imposing) at which the last `rhs` computed `ms`.
-    ms_at: (f64, Vec<f64>),
     /// Measure values for event functions away from the last `rhs`'s state (kept apart
     /// so `ms` and the law reports always describe that state).
     ms_events: MeasureSet,
@@ -190,7 +187,6 @@ impl OccupantSystem {
             pivots: vec![0.0; nq],
             rates: vec![0.0; nm],
             scratch_y: vec![0.0; 2 * nq + nm + 1],
-            ms_at: (f64::NAN, vec![f64::NAN; nq]),
             ms_events: MeasureSet::new(k),
             last_rhs: (
                 f64::NAN,
@@ -300,8 +296,6 @@ impl OccupantSystem {
             &mut self.g_upper,
             &mut self.f,
         );
-        self.ms_at.0 = t;
-        self.ms_at.1.copy_from_slice(q);
         self.last_totals = self
             .laws
             .apply(&self.ms, dqd, muscle, t, &mut self.f, &mut self.rates);
@@ -437,7 +431,9 @@ impl OccupantSystem {
         let nm = self.laws.muscle_count();
         // Muscle forces are states, not imposed: read them from y.
         let muscle = &y[2 * nq..2 * nq + nm];
-        if t == self.ms_at.0 && y[..nq] == self.ms_at.1[..] {
+        // The measures depend on (t, q) only (t through the prescribed coordinates).
+        let (lt, ly, _) = &self.last_rhs;
+        if t == *lt && y[..nq] == ly[..nq] {
             self.laws.event_values(&self.ms, muscle, g);
             return;
         }
@@ -475,8 +471,7 @@ impl OccupantSystem {
         let mut dy = vec![0.0; self.dim()];
         // An energy query is a diagnostic, not a step: a failure here only means G is
         // singular at y, which `rhs` reports on the integration path.
-        let _ = self.rhs(t, y, &mut dy);
-        self.evaluations -= 1;
+        let _ = self.refresh(t, y, &mut dy);
         em[0] + em[1] + self.last_totals.energy
     }
 }

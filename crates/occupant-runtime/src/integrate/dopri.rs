@@ -58,16 +58,21 @@
 //!   changes the state, the first-same-as-last derivative (and the event values) are
 //!   re-evaluated.
 
+use super::{
+    Control, Crossing, IntegrateError, Integrator, OdeSystem, Output, Sample, SampleKind, Schedule,
+    Stats, Summary, check_run, fit, side,
+};
+
+/// Whether some event function is on another side in `b` than in `a`.
+fn sides_differ(a: &[f64], b: &[f64]) -> bool {
+    a.iter().zip(b).any(|(x, y)| side(*x) != side(*y))
+}
+
 /// A crossing located closer to the step's start than this many minimum steps
 /// (`max(h_min, 10 ε |t|)`) is cut on the dense output instead of repeating the step:
 /// a repeat that short could fall below the minimum step, and over so short an
 /// interval the dense output is exact to round-off.
 const REDO_MIN_FLOORS: f64 = 100.0;
-
-use super::{
-    Control, Crossing, IntegrateError, Integrator, OdeSystem, Output, Sample, SampleKind, Schedule,
-    Stats, Summary, check_run, fit, side,
-};
 
 /// Options of [`Dopri5`].
 #[derive(Clone, Debug, PartialEq)]
@@ -461,19 +466,18 @@ impl Dopri5 {
         t_end_step: f64,
     ) -> Option<f64> {
         sys.events(t_end_step, &self.y1, &mut self.g_new);
-        let differs = |a: &[f64], b: &[f64]| a.iter().zip(b).any(|(x, y)| side(*x) != side(*y));
         let m = self.opts.event_checks;
         let dense = Dense { t, h, r: &self.r };
         for k in 1..=m {
             let tk = t + (t_end_step - t) * k as f64 / (m + 1) as f64;
             dense.eval(tk, &mut self.ys);
             sys.events(tk, &self.ys, &mut self.g_x);
-            if differs(&self.g_prev, &self.g_x) {
+            if sides_differ(&self.g_prev, &self.g_x) {
                 std::mem::swap(&mut self.g_b, &mut self.g_x);
                 return Some(tk);
             }
         }
-        if differs(&self.g_prev, &self.g_new) {
+        if sides_differ(&self.g_prev, &self.g_new) {
             self.g_b.copy_from_slice(&self.g_new);
             return Some(t_end_step);
         }
@@ -681,12 +685,7 @@ impl Dopri5 {
                 // error: then the step's end state is no guide.)
                 if ne > 0 && err.is_finite() {
                     sys.events(t + h, &self.y1, &mut self.g_new);
-                    let crossed = self
-                        .g_prev
-                        .iter()
-                        .zip(&self.g_new)
-                        .any(|(a, b)| side(*a) != side(*b));
-                    if crossed {
+                    if sides_differ(&self.g_prev, &self.g_new) {
                         self.prepare_dense(h);
                         self.g_b.copy_from_slice(&self.g_new);
                         let te = self.locate(sys, t, h, t + h);
@@ -749,12 +748,7 @@ impl Dopri5 {
                 last = false;
                 h_new = h_proposed;
                 sys.events(te, &self.y1, &mut self.g_new);
-                let crossed = self
-                    .g_prev
-                    .iter()
-                    .zip(&self.g_new)
-                    .any(|(a, b)| side(*a) != side(*b));
-                if crossed {
+                if sides_differ(&self.g_prev, &self.g_new) {
                     event = true;
                     self.g_b.copy_from_slice(&self.g_new);
                     let t_exact = self.locate(sys, t, h, te);
