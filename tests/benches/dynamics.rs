@@ -25,7 +25,7 @@ use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use nalgebra::DVector;
 use occupant_runtime::kernel::{DynKernel, kernel_for};
 use occupant_runtime::kernels::{torso1, torso2, torso3, torso4, torso5};
-use occupant_runtime::solve::{Cholesky, FixedCholesky};
+use occupant_runtime::model::solve::{Cholesky, FixedCholesky};
 use occupant_tests::compare::{kernel_params, rel_err};
 use occupant_tests::dynamics as reference;
 use occupant_tests::occupant::Occupant;
@@ -415,11 +415,11 @@ enum Method {
 /// the largest Euler-angle difference at the end from a Dormand–Prince run at rtol
 /// 1e-12 (the accuracy the time buys; the seed's criterion is 0.1°).
 fn bench_scenario(c: &mut Criterion) {
+    use occupant_runtime::input::scenario::Scenario;
     use occupant_runtime::integrate::{
         Control, Dopri5, Dopri5Options, Hamming, HammingOptions, Output, Stats,
     };
-    use occupant_runtime::scenario::Scenario;
-    use occupant_runtime::system::{OccupantSystem, PrescribedFn};
+    use occupant_runtime::model::system::{OccupantSystem, PrescribedFn};
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../crates/occupant-runtime/scenarios/free_motion_wound_up.toml");
     let sc = Scenario::from_file(&path).expect("scenario");

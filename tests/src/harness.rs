@@ -9,10 +9,10 @@
 //! time functions: their accelerations enter as `G_FF q̈_F = f_F − G_FP q̈_P`.
 
 use nalgebra::{DMatrix, DVector};
+use occupant_runtime::input::occupant::Occupant;
 use occupant_runtime::kernel::{DynKernel, kernel_for, unpack_symmetric};
-use occupant_runtime::laws::{JointLaws, LawSwitches, LawTotals};
-use occupant_runtime::measures::{ElasticReference, MeasureSet};
-use occupant_runtime::occupant::Occupant;
+use occupant_runtime::model::laws::{JointLaws, LawSwitches, LawTotals};
+use occupant_runtime::model::measures::{ElasticReference, MeasureSet};
 
 /// A prescribed coordinate: `(q, qdot, qddot)` as functions of time.
 pub type Prescribed = Box<dyn Fn(f64) -> (f64, f64, f64)>;

@@ -22,8 +22,8 @@
 //! The system is integrated by the harness (fixed-step RK4); each tolerance below is
 //! stated next to its assertion with the RK4 error it allows for.
 
-use occupant_runtime::laws::LawSwitches;
-use occupant_runtime::occupant::{Kelvin, Occupant};
+use occupant_runtime::input::occupant::{Kelvin, Occupant};
+use occupant_runtime::model::laws::LawSwitches;
 use occupant_tests::harness::{Prescribed, System};
 
 /// Coordinates of the n = 3 kernel (roadmap of `kernels/torso3.rs`).
@@ -747,7 +747,7 @@ fn tension_only_neck_muscle_is_slack_in_compression() {
 fn d7_tension_only_maxwell_goes_slack_at_the_closed_form_time() {
     use occupant_runtime::integrate::{Control, Dopri5, Dopri5Options, Output, SampleKind};
     use occupant_runtime::kernel::kernel_for;
-    use occupant_runtime::system::{OccupantSystem, PrescribedFn};
+    use occupant_runtime::model::system::{OccupantSystem, PrescribedFn};
     let occ = occupant(Kelvin::default(), LEVEL, true);
     let (c, k) = muscle_ck(&occ);
     let m = occ.head.mass;

@@ -25,10 +25,10 @@
 
 use std::f64::consts::{FRAC_PI_2, PI};
 
-use occupant_runtime::laws::LawSwitches;
-use occupant_runtime::occupant::{
+use occupant_runtime::input::occupant::{
     BendingStop, Joints, Kelvin, Occupant, TorsoElement, TorsoJoint, TwistStop,
 };
+use occupant_runtime::model::laws::LawSwitches;
 use occupant_tests::SplitMix64;
 use occupant_tests::harness::{Prescribed, System};
 
@@ -886,7 +886,7 @@ fn d4_damping_stop_prescribed_anchors_two_region_quadrature() {
 fn d4_runtime_forced_anchors_reproduce_the_fixed_anchor_closed_form() {
     use occupant_runtime::integrate::{Control, Dopri5, Dopri5Options, Output, SampleKind};
     use occupant_runtime::kernel::kernel_for;
-    use occupant_runtime::system::{OccupantSystem, PrescribedFn};
+    use occupant_runtime::model::system::{OccupantSystem, PrescribedFn};
     let case = &D4_CASE;
     let occ = d4_occupant(case, 1.0);
     let mut q0 = vec![0.0; NQ];

@@ -5,7 +5,7 @@
 //! the fall-back to the guarded code at a singular point.
 
 use occupant_runtime::kernel::kernel_for;
-use occupant_runtime::measures::MeasureSet;
+use occupant_runtime::model::measures::MeasureSet;
 use occupant_tests::compare::kernel_params;
 use occupant_tests::occupant::Occupant;
 use occupant_tests::rng::SplitMix64;

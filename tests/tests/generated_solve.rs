@@ -7,8 +7,8 @@
 
 use nalgebra::DVector;
 use occupant_runtime::kernel::kernel_for;
-use occupant_runtime::laws::LawSwitches;
-use occupant_runtime::system::{OccupantSystem, PrescribedFn, SolvePath, SystemError};
+use occupant_runtime::model::laws::LawSwitches;
+use occupant_runtime::model::system::{OccupantSystem, PrescribedFn, SolvePath, SystemError};
 use occupant_tests::compare::rel_err;
 use occupant_tests::dynamics as reference;
 use occupant_tests::occupant::Occupant;
@@ -61,7 +61,7 @@ fn generated_solve_matches_a_dense_cholesky_of_the_reference_mass_matrix() {
 
 #[test]
 fn the_generated_and_reduced_paths_agree_and_a_bad_mass_matrix_is_reported() {
-    let occ = occupant_runtime::occupant::Occupant::chapter8();
+    let occ = occupant_runtime::input::occupant::Occupant::chapter8();
     let k = kernel_for(3).unwrap();
     let nq = k.nq();
     let mut rng = SplitMix64::new(0xabc);

@@ -6,10 +6,10 @@
 //! the point (angular momentum about it) is unchanged and linear momentum changes by λ.
 
 use nalgebra::DVector;
+use occupant_runtime::input::occupant::Occupant as RtOccupant;
 use occupant_runtime::kernel::kernel_for;
-use occupant_runtime::laws::LawSwitches;
-use occupant_runtime::occupant::Occupant as RtOccupant;
-use occupant_runtime::system::{OccupantSystem, rotation};
+use occupant_runtime::model::laws::LawSwitches;
+use occupant_runtime::model::system::{OccupantSystem, rotation};
 use occupant_tests::compare::kernel_params;
 use occupant_tests::dynamics as reference;
 use occupant_tests::occupant::Occupant;

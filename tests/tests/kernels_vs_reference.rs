@@ -10,7 +10,7 @@
 
 use nalgebra::{DMatrix, DVector};
 use occupant_runtime::kernel::{DynKernel, kernel_for};
-use occupant_runtime::measures::MeasureSet;
+use occupant_runtime::model::measures::MeasureSet;
 use occupant_tests::compare::{kernel_params, rel_err};
 use occupant_tests::dynamics as reference;
 use occupant_tests::measures as ref_measures;

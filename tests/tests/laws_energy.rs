@@ -5,8 +5,8 @@
 //! (elastic and neck spring), at least second order with stops, whose onset and damping
 //! ramp are not smooth.
 
-use occupant_runtime::laws::LawSwitches;
-use occupant_runtime::occupant::Occupant;
+use occupant_runtime::input::occupant::Occupant;
+use occupant_runtime::model::laws::LawSwitches;
 use occupant_tests::harness::System;
 
 /// A wound-up start: every angle displaced so stops engage during the run.

@@ -7,11 +7,11 @@
 //! runs — the kernel's sparse LDLᵀ, which already skips G's structural zeros — the
 //! reduced dense Cholesky costs less still, and the system picks it.
 
+use occupant_runtime::input::occupant::Occupant;
 use occupant_runtime::integrate::{Control, Dopri5, Dopri5Options, Output};
 use occupant_runtime::kernel::kernel_for;
-use occupant_runtime::laws::LawSwitches;
-use occupant_runtime::occupant::Occupant;
-use occupant_runtime::system::{OccupantSystem, PrescribedFn, SolvePath};
+use occupant_runtime::model::laws::LawSwitches;
+use occupant_runtime::model::system::{OccupantSystem, PrescribedFn, SolvePath};
 
 /// 70 ms: at about 77 ms this start pitches the pelvis (torso 3) through 90°, where the
 /// 3-2-1 Euler angles are singular (see `gimbal_lock_is_reported_clearly`).

@@ -5,10 +5,10 @@
 //! coordinates to zero gives the same accelerations as the full system, from a
 //! smaller solve (n + 5 of 3n + 9 coordinates).
 
+use occupant_runtime::input::occupant::Occupant;
 use occupant_runtime::kernel::kernel_for;
-use occupant_runtime::laws::LawSwitches;
-use occupant_runtime::occupant::Occupant;
-use occupant_runtime::system::{OccupantSystem, PrescribedFn};
+use occupant_runtime::model::laws::LawSwitches;
+use occupant_runtime::model::system::{OccupantSystem, PrescribedFn};
 use occupant_tests::harness::{Prescribed, System};
 use occupant_tests::rng::SplitMix64;
 

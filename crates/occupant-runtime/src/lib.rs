@@ -1,20 +1,21 @@
 //! `occupant-runtime`: the thin numeric side of occupant. It consumes the generated
 //! kernels (`kernels/`, written by `cargo xtask gen`) through the [`kernel::Kernel`]
 //! interface and builds no expressions.
+//!
+//! The folders follow the flow of a run: files → description → system → integration →
+//! outputs.
+//!
+//! * [`input`]: units, TOML diagnostics, occupant and scenario files (a validated
+//!   description, nothing built);
+//! * [`model`]: the occupant as equations: deformation measures, joint and muscle laws,
+//!   forcing, the assembled system `y' = F(t, y)` and its solve;
+//! * [`integrate`]: the integrators (Dormand–Prince with events, Hamming);
+//! * [`run`]: setting a run up, simulating, `occupant eval`, outputs.
 
 pub mod kernel;
 #[rustfmt::skip]
 pub mod kernels;
-pub mod eval;
-pub mod forcing;
+pub mod input;
 pub mod integrate;
-pub mod laws;
-pub mod measures;
-pub mod occupant;
-pub mod output;
-pub mod scenario;
-pub mod simulate;
-pub mod solve;
-pub mod system;
-mod toml_input;
-pub mod units;
+pub mod model;
+pub mod run;

@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
-use occupant_runtime::eval::{self, Forces, StateFile};
+use occupant_runtime::run::eval::{self, Forces, StateFile};
 
 #[derive(Parser)]
 #[command(name = "occupant", version, about = "Vehicle occupant crash model")]
@@ -60,11 +60,11 @@ enum Command {
 fn run(cli: Cli) -> Result<String, Box<dyn std::error::Error>> {
     match cli.command {
         Command::Simulate { scenario, out } => {
-            let sc = occupant_runtime::scenario::Scenario::from_file(&scenario)?;
+            let sc = occupant_runtime::input::scenario::Scenario::from_file(&scenario)?;
             for note in &sc.notes {
                 eprintln!("note: {note}");
             }
-            let report = occupant_runtime::simulate::simulate(&sc, &out, true)?;
+            let report = occupant_runtime::run::simulate::simulate(&sc, &out, true)?;
             let s = &report.stats;
             Ok(format!(
                 "simulated {} to t = {} s in {:.3} s: {} steps ({} rejected), {} derivative evaluations, {} events; {} rows in {}",

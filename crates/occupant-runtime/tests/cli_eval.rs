@@ -4,8 +4,8 @@
 
 use std::process::Command;
 
-use occupant_runtime::eval::STANDARD_GRAVITY;
-use occupant_runtime::occupant::Occupant;
+use occupant_runtime::input::occupant::Occupant;
+use occupant_runtime::run::eval::STANDARD_GRAVITY;
 use serde_json::Value;
 
 fn occupant_cmd(args: &[&str]) -> (i32, String, String) {

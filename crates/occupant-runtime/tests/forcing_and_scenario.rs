@@ -7,16 +7,16 @@
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
-use occupant_runtime::forcing::{
-    Constant, CsvTable, Forcing, Polynomial, Prescription, Pulse, Sine, Tabular, coordinate_dim,
-    coordinate_index, coordinate_names,
-};
-use occupant_runtime::occupant::CHAPTER8_TOML;
-use occupant_runtime::scenario::{
+use occupant_runtime::input::occupant::CHAPTER8_TOML;
+use occupant_runtime::input::scenario::{
     IntegratorKind, Outputs, Reason, Scenario, ScenarioError, neck_cartesian, neck_cartesian_rates,
     neck_spherical,
 };
-use occupant_runtime::units::Dim;
+use occupant_runtime::input::units::Dim;
+use occupant_runtime::model::forcing::{
+    Constant, CsvTable, Forcing, Polynomial, Prescription, Pulse, Sine, Tabular, coordinate_dim,
+    coordinate_index, coordinate_names,
+};
 
 const IN: f64 = 0.0254;
 const DEG: f64 = PI / 180.0;

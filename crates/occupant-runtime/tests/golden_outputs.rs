@@ -82,7 +82,11 @@ fn check_scenarios(dir: &Path, tag: &str) -> usize {
         .collect();
     names.sort();
     for path in names {
-        let name = path.file_stem().expect("stem").to_string_lossy().to_string();
+        let name = path
+            .file_stem()
+            .expect("stem")
+            .to_string_lossy()
+            .to_string();
         let out = format!("out/{name}");
         Command::new(BIN)
             .args(["simulate", &format!("{name}.toml"), "--out", &out])
@@ -135,7 +139,11 @@ fn eval_is_byte_identical_to_the_recorded_outputs() {
                 .args(["--forces", forces, "--measures"])
                 .output()
                 .expect("occupant runs");
-            assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+            assert!(
+                out.status.success(),
+                "{}",
+                String::from_utf8_lossy(&out.stderr)
+            );
             let actual = String::from_utf8(out.stdout).expect("utf-8");
             let expected = read(
                 &golden()

@@ -18,13 +18,13 @@
 
 use std::f64::consts::{FRAC_PI_2, PI};
 
-use occupant_runtime::kernel::{DynKernel, kernel_for};
-use occupant_runtime::laws::{JointLaws, LawSwitches, LawTotals, stop::ramp};
-use occupant_runtime::measures::{ElasticReference, MeasureSet};
-use occupant_runtime::occupant::{
+use occupant_runtime::input::occupant::{
     Bending, BendingStop, Joints, Kelvin, Muscle, Neck, Occupant, TorsoElement, TorsoJoint, Twist,
     TwistStop,
 };
+use occupant_runtime::kernel::{DynKernel, kernel_for};
+use occupant_runtime::model::laws::{JointLaws, LawSwitches, LawTotals, stop::ramp};
+use occupant_runtime::model::measures::{ElasticReference, MeasureSet};
 
 const DEG: f64 = PI / 180.0;
 const GRAVITY: f64 = 9.80665;

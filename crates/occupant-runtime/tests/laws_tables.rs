@@ -5,10 +5,10 @@
 //! energy they report (central differences), with the tables actually engaged. Bad
 //! tables are rejected naming the file and the key.
 
+use occupant_runtime::input::occupant::{Occupant, TableLaw};
 use occupant_runtime::kernel::kernel_for;
-use occupant_runtime::laws::{JointLaws, LawSwitches};
-use occupant_runtime::measures::MeasureSet;
-use occupant_runtime::occupant::{Occupant, TableLaw};
+use occupant_runtime::model::laws::{JointLaws, LawSwitches};
+use occupant_runtime::model::measures::MeasureSet;
 
 fn with_tables(extra: &str) -> String {
     let base = Occupant::preset_text("chapter8").expect("preset");

@@ -4,9 +4,9 @@
 //! values there are the closed forms (0), and the undefined gradients are flagged and
 //! zero rather than NaN.
 
+use occupant_runtime::input::occupant::Occupant;
 use occupant_runtime::kernel::kernel_for;
-use occupant_runtime::measures::MeasureSet;
-use occupant_runtime::occupant::Occupant;
+use occupant_runtime::model::measures::MeasureSet;
 
 #[test]
 fn upright_reference_state_gives_finite_measures() {

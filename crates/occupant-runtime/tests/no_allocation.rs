@@ -5,7 +5,7 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
 use occupant_runtime::kernel::kernel_for;
-use occupant_runtime::measures::MeasureSet;
+use occupant_runtime::model::measures::MeasureSet;
 
 struct Counting;
 
@@ -86,10 +86,10 @@ fn kernel_calls_and_measures_do_not_allocate() {
 
 #[test]
 fn system_evaluation_and_peak_sampling_do_not_allocate() {
-    use occupant_runtime::laws::LawSwitches;
-    use occupant_runtime::occupant::Occupant;
-    use occupant_runtime::output::Recorder;
-    use occupant_runtime::system::{OccupantSystem, PrescribedFn};
+    use occupant_runtime::input::occupant::Occupant;
+    use occupant_runtime::model::laws::LawSwitches;
+    use occupant_runtime::model::system::{OccupantSystem, PrescribedFn};
+    use occupant_runtime::run::output::Recorder;
     let occ = Occupant::chapter8();
     let k = kernel_for(3).unwrap();
     let nq = k.nq();

@@ -3,11 +3,11 @@
 //! acceleration 0, eps figures 0 at the first sample); peaks track the largest
 //! magnitude with its time.
 
+use occupant_runtime::input::occupant::Occupant;
 use occupant_runtime::kernel::kernel_for;
-use occupant_runtime::laws::LawSwitches;
-use occupant_runtime::occupant::Occupant;
-use occupant_runtime::output::Recorder;
-use occupant_runtime::system::OccupantSystem;
+use occupant_runtime::model::laws::LawSwitches;
+use occupant_runtime::model::system::OccupantSystem;
+use occupant_runtime::run::output::Recorder;
 
 #[test]
 fn recorder_writes_consistent_rows_and_closed_forms() {

@@ -2,9 +2,9 @@
 //! relative (yaw, pitch, roll) of the lower one are its own Euler angles; rotating both
 //! by the same yaw leaves them unchanged.
 
+use occupant_runtime::input::occupant::Occupant;
 use occupant_runtime::kernel::kernel_for;
-use occupant_runtime::measures::MeasureSet;
-use occupant_runtime::occupant::Occupant;
+use occupant_runtime::model::measures::MeasureSet;
 
 #[test]
 fn relative_euler_angles_match_closed_form() {

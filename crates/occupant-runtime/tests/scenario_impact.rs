@@ -2,10 +2,10 @@
 //! named point to rest (its velocity, through the point Jacobian of the kernel's body
 //! velocities, is zero), and a bad body name is an error naming the key.
 
+use occupant_runtime::input::scenario::Scenario;
 use occupant_runtime::kernel::kernel_for;
-use occupant_runtime::laws::LawSwitches;
-use occupant_runtime::scenario::Scenario;
-use occupant_runtime::system::OccupantSystem;
+use occupant_runtime::model::laws::LawSwitches;
+use occupant_runtime::model::system::OccupantSystem;
 
 const BASE: &str = r#"
 occupant = "chapter8"

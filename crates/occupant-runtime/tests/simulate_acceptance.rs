@@ -6,8 +6,8 @@
 
 use std::path::PathBuf;
 
-use occupant_runtime::scenario::{IntegratorKind, Scenario};
-use occupant_runtime::simulate::simulate;
+use occupant_runtime::input::scenario::{IntegratorKind, Scenario};
+use occupant_runtime::run::simulate::simulate;
 use serde_json::Value;
 
 fn scenario() -> Scenario {

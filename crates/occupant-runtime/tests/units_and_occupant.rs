@@ -4,10 +4,10 @@
 
 use std::f64::consts::PI;
 
+use occupant_runtime::input::occupant::{CHAPTER8_TOML, Occupant, OccupantError, Reason};
+use occupant_runtime::input::units::{Dim, UnitError, format_si, parse_quantity, quantity_in};
 use occupant_runtime::kernel::Kernel;
 use occupant_runtime::kernels::torso3::Torso3;
-use occupant_runtime::occupant::{CHAPTER8_TOML, Occupant, OccupantError, Reason};
-use occupant_runtime::units::{Dim, UnitError, format_si, parse_quantity, quantity_in};
 
 // Primary factors, written out here independently of the crate's constants.
 const IN: f64 = 0.0254;

@@ -2,7 +2,7 @@
 //! components"), odd in its argument: spring `k1 d + k2 d|d| + k3 d³`, damper
 //! `c1 v + c2 v|v| + c3 v³`, with the spring's stored energy and the damper's power.
 
-use crate::occupant::Kelvin;
+use crate::input::occupant::Kelvin;
 
 impl Kelvin {
     /// Spring force (or moment) at deformation `d`.

@@ -5,10 +5,10 @@
 //!
 //! # File format
 //!
-//! Dimensional values are strings `"VALUE UNIT"` ([`crate::units`]); the key decides
+//! Dimensional values are strings `"VALUE UNIT"` ([`crate::input::units`]); the key decides
 //! the dimension. Unknown keys are errors. Paths (`occupant`, `csv`) are relative to
 //! the scenario file. Coordinates are named as in the kernels' roadmap
-//! ([`crate::forcing::coordinate_names`]): `x_1, y_1, z_1, psi_1, theta_1, phi_1, …,
+//! ([`crate::model::forcing::coordinate_names`]): `x_1, y_1, z_1, psi_1, theta_1, phi_1, …,
 //! psi_h, theta_h, phi_h, nx, ny, nz`.
 //!
 //! ```toml
@@ -79,7 +79,7 @@
 //! # Outputs
 //!
 //! `outputs` entries are group names ([`OUTPUT_GROUPS`]), `"all"`, or the name of one
-//! coordinate, deformation measure ([`crate::measures::measure_names`]) or joint-law
+//! coordinate, deformation measure ([`crate::model::measures::measure_names`]) or joint-law
 //! element (`joint_1.stop_bending`, `neck.length`, …, as the laws name them), which
 //! selects that item's columns.
 //!
@@ -102,16 +102,16 @@ use serde::Deserialize;
 use toml::Spanned;
 use toml::de::DeTable;
 
-use crate::forcing::{
+use crate::input::diagnostics::{Q, join, key_at, location, missing_field};
+use crate::input::occupant::{Occupant, OccupantError};
+use crate::input::units::{Dim, STANDARD_GRAVITY, UnitError, quantity_in};
+use crate::kernel::{DynKernel, kernel_for};
+use crate::model::forcing::{
     Constant, CsvTable, Forcing, ForcingError, Polynomial, Prescription, Pulse, Sine, Tabular,
     coordinate_dim, coordinate_names,
 };
-use crate::kernel::{DynKernel, kernel_for};
-use crate::laws::{JointLaws, LawSwitches};
-use crate::measures::{MeasureSet, measure_names};
-use crate::occupant::{Occupant, OccupantError};
-use crate::toml_input::{Q, join, key_at, location, missing_field};
-use crate::units::{Dim, STANDARD_GRAVITY, UnitError, quantity_in};
+use crate::model::laws::{JointLaws, LawSwitches};
+use crate::model::measures::{MeasureSet, measure_names};
 
 /// Output groups a scenario may ask for (MODEL.md §11).
 pub const OUTPUT_GROUPS: &[&str] = &[
@@ -1026,7 +1026,7 @@ impl Ctx<'_> {
             ];
             match (index, p) {
                 (Some(b), [Some(px), Some(py), Some(pz)]) => {
-                    let mut sys = crate::system::OccupantSystem::new(
+                    let mut sys = crate::model::system::OccupantSystem::new(
                         kernel,
                         &occupant,
                         gravity,

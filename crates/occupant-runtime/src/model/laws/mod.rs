@@ -17,8 +17,8 @@ pub mod kelvin;
 pub mod stop;
 pub mod table;
 
-use crate::measures::MeasureSet;
-use crate::occupant::{BendingStop, Kelvin, Muscle, Occupant, TableTarget, TwistStop};
+use crate::input::occupant::{BendingStop, Kelvin, Muscle, Occupant, TableTarget, TwistStop};
+use crate::model::measures::MeasureSet;
 use table::{Curve, HeadingTable};
 
 /// Which families of laws are on.
@@ -134,7 +134,7 @@ pub struct JointLaws {
 
 /// The bending-stop element of `joint`, if the joint has a stop or a heading table.
 fn bending_stop(
-    j: &crate::occupant::Joints,
+    j: &crate::input::occupant::Joints,
     joint: &str,
     r: usize,
     theta: usize,
@@ -156,7 +156,7 @@ fn bending_stop(
 
 /// The twist-stop element of `joint`, if any.
 fn twist_stop(
-    j: &crate::occupant::Joints,
+    j: &crate::input::occupant::Joints,
     joint: &str,
     psi: usize,
     stop: &Option<TwistStop>,
@@ -172,7 +172,7 @@ fn twist_stop(
 
 /// A Kelvin element on measure `x`, if its law or a replacing curve is non-zero.
 fn kelvin(
-    j: &crate::occupant::Joints,
+    j: &crate::input::occupant::Joints,
     joint: &str,
     target: TableTarget,
     x: usize,

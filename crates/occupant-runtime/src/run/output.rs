@@ -12,7 +12,7 @@
 
 use std::io::Write;
 
-use crate::system::{OccupantSystem, rotation};
+use crate::model::system::{OccupantSystem, rotation};
 
 const DEG: f64 = 180.0 / std::f64::consts::PI;
 

@@ -17,10 +17,10 @@ use std::path::Path;
 
 use serde_json::{Map, Value};
 
+use crate::input::occupant::Occupant;
 use crate::kernel::{DynKernel, kernel_for, unpack_symmetric};
-use crate::laws::{JointLaws, LawSwitches};
-use crate::measures::MeasureSet;
-use crate::occupant::Occupant;
+use crate::model::laws::{JointLaws, LawSwitches};
+use crate::model::measures::MeasureSet;
 
 /// Standard gravity, m/s² (the value `eval` uses).
 pub const STANDARD_GRAVITY: f64 = 9.80665;

@@ -39,7 +39,7 @@
 //! 10,     1.5,           300,                 0
 //! ```
 //!
-//! Units are those of [`crate::units`] (`[g]` is standard gravity, `[1]` a pure
+//! Units are those of [`crate::input::units`] (`[g]` is standard gravity, `[1]` a pure
 //! number). Every error ([`ForcingError`]) names the file, the column (or key) and,
 //! for CSV data, the line.
 
@@ -48,7 +48,7 @@ use std::f64::consts::PI;
 use std::fmt;
 use std::path::Path;
 
-use crate::units::{Dim, parse_quantity};
+use crate::input::units::{Dim, parse_quantity};
 
 /// A prescribed time history of one generalized coordinate.
 pub trait Prescription: Send + Sync {
@@ -1009,8 +1009,8 @@ impl CsvTable {
                 format!(
                     "unit `{}` has dimension {}, expected {}",
                     c.unit,
-                    crate::units::format_si(c.dim),
-                    crate::units::format_si(dim)
+                    crate::input::units::format_si(c.dim),
+                    crate::input::units::format_si(dim)
                 ),
             )
             .at_line(self.header_line)),

@@ -12,11 +12,11 @@
 //! when so few coordinates are free that it is cheaper: prescribing non-participating
 //! coordinates to zero shrinks the solve. Nothing allocates per evaluation.
 
+use crate::input::occupant::Occupant;
 use crate::kernel::DynKernel;
-use crate::laws::{JointLaws, LawSwitches, LawTotals};
-use crate::measures::{ElasticReference, MeasureSet};
-use crate::occupant::Occupant;
-use crate::solve::{Cholesky, NotPositiveDefinite};
+use crate::model::laws::{JointLaws, LawSwitches, LawTotals};
+use crate::model::measures::{ElasticReference, MeasureSet};
+use crate::model::solve::{Cholesky, NotPositiveDefinite};
 
 /// Why the right-hand side cannot be evaluated.
 #[derive(Clone, Debug, PartialEq)]
@@ -341,14 +341,15 @@ impl OccupantSystem {
             for &i in &self.free {
                 for (j, _) in &self.prescribed {
                     let j = *j;
-                    b[i] -= g[crate::solve::packed_index(nq, i.min(j), i.max(j))] * self.qdd_p[j];
+                    b[i] -= g[crate::model::solve::packed_index(nq, i.min(j), i.max(j))]
+                        * self.qdd_p[j];
                 }
             }
             for (j, _) in &self.prescribed {
                 let j = *j;
                 b[j] = self.qdd_p[j];
                 for i in 0..nq {
-                    g[crate::solve::packed_index(nq, i.min(j), i.max(j))] =
+                    g[crate::model::solve::packed_index(nq, i.min(j), i.max(j))] =
                         if i == j { 1.0 } else { 0.0 };
                 }
             }
@@ -388,12 +389,12 @@ impl OccupantSystem {
             // −G_FP q̈_P over the prescribed coordinates only.
             for (j, _) in &self.prescribed {
                 let j = *j;
-                s -= self.g_upper[crate::solve::packed_index(nq, i.min(j), i.max(j))]
+                s -= self.g_upper[crate::model::solve::packed_index(nq, i.min(j), i.max(j))]
                     * self.qdd_p[j];
             }
             self.rhs_f[a] = s;
             for &j in &self.free[a..] {
-                self.g_ff[idx] = self.g_upper[crate::solve::packed_index(nq, i, j)];
+                self.g_ff[idx] = self.g_upper[crate::model::solve::packed_index(nq, i, j)];
                 idx += 1;
             }
         }

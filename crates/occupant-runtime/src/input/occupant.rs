@@ -4,7 +4,7 @@
 //! # File format
 //!
 //! Every dimensional value is a string `"VALUE UNIT"` parsed by
-//! [`crate::units::parse_quantity`] and checked against the dimension the key
+//! [`crate::input::units::parse_quantity`] and checked against the dimension the key
 //! requires (a rotational stiffness must be given per angle, `"189 ft*lbf/deg"`; a
 //! moment must not be). Unknown keys are errors. Key paths in errors use 0-based
 //! array indices: `torso[0]` is torso element 1 (the uppermost), `joints.torso[0]` is
@@ -95,11 +95,11 @@ use serde::Deserialize;
 use toml::Spanned;
 use toml::de::DeTable;
 
-use crate::toml_input::{Q, join, key_at, location, missing_field};
-use crate::units::{Dim, UnitError, format_si, quantity_in};
+use crate::input::diagnostics::{Q, join, key_at, location, missing_field};
+use crate::input::units::{Dim, UnitError, format_si, quantity_in};
 
 /// The Chapter-8 preset's TOML text (the seed's 50th-percentile male, n = 3).
-pub const CHAPTER8_TOML: &str = include_str!("presets/chapter8.toml");
+pub const CHAPTER8_TOML: &str = include_str!("../presets/chapter8.toml");
 
 /// Built-in presets: name and TOML text.
 const PRESETS: &[(&str, &str)] = &[("chapter8", CHAPTER8_TOML)];
@@ -290,12 +290,12 @@ pub enum TableLaw {
         /// The law whose spring it replaces.
         target: TableTarget,
         /// The curve.
-        curve: crate::laws::table::Curve,
+        curve: crate::model::laws::table::Curve,
     },
     /// Bending-stop moment against bending angle at several headings, with a
     /// heading-dependent onset: replaces the half-ellipse and the spring of the
     /// joint's bending stop (its damper, if the stop is given, stays).
-    Headings(crate::laws::table::HeadingTable),
+    Headings(crate::model::laws::table::HeadingTable),
 }
 
 /// A table attached to one joint (`joint_1`, …, `nt`, `nh`, `ht`, `neck`).
@@ -326,7 +326,11 @@ pub struct Joints {
 
 impl Joints {
     /// The curve replacing the spring of `target` at `joint`, if any.
-    pub fn curve(&self, joint: &str, target: TableTarget) -> Option<&crate::laws::table::Curve> {
+    pub fn curve(
+        &self,
+        joint: &str,
+        target: TableTarget,
+    ) -> Option<&crate::model::laws::table::Curve> {
         self.tables.iter().find_map(|t| match &t.law {
             TableLaw::Curve { target: tt, curve } if t.joint == joint && *tt == target => {
                 Some(curve)
@@ -336,7 +340,7 @@ impl Joints {
     }
 
     /// The heading table of the bending stop at `joint`, if any.
-    pub fn headings(&self, joint: &str) -> Option<&crate::laws::table::HeadingTable> {
+    pub fn headings(&self, joint: &str) -> Option<&crate::model::laws::table::HeadingTable> {
         self.tables.iter().find_map(|t| match &t.law {
             TableLaw::Headings(h) if t.joint == joint => Some(h),
             _ => None,
@@ -1239,7 +1243,7 @@ impl Ctx<'_> {
 
     /// One `[[joints.tables]]` entry, validated (None when it has issues).
     fn table(&mut self, p: &str, t: &Spanned<TableFile>, n_joints: usize) -> Option<JointTable> {
-        use crate::laws::table::{Curve, HeadingTable};
+        use crate::model::laws::table::{Curve, HeadingTable};
         let span = t.span();
         let t = t.get_ref();
         let joint = t.joint.get_ref().clone();

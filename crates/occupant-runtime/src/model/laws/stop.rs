@@ -2,7 +2,7 @@
 //! (seed 4.6.13–4.6.17, MODEL.md §5) with its derivative, and the linear damping ramp
 //! over the first `Delta` of deformation (footnote of 4.6.2).
 
-use crate::occupant::BendingStop;
+use crate::input::occupant::BendingStop;
 
 impl BendingStop {
     /// The stop angle `f(Theta)` and `f'(Theta)`. Front half (|Theta| ≤ 90°):

@@ -16,14 +16,14 @@ use std::time::Instant;
 
 use serde_json::{Map, Value, json};
 
+use crate::input::scenario::{IntegratorKind, Scenario};
 use crate::integrate::{
     Control, Dopri5, Dopri5Options, Hamming, HammingOptions, IntegrateError, Integrator, OdeSystem,
     Output, Sample, SampleKind, Stats,
 };
 use crate::kernel::{DynKernel, kernel_for};
-use crate::output::{Peak, Recorder};
-use crate::scenario::{IntegratorKind, Scenario};
-use crate::system::{OccupantSystem, PrescribedFn};
+use crate::model::system::{OccupantSystem, PrescribedFn};
+use crate::run::output::{Peak, Recorder};
 
 /// The name of state component `i` (`y = [q, q̇, muscle forces, dissipated energy]`).
 fn state_component_name(k: &dyn DynKernel, muscles: &[String], i: usize) -> String {

@@ -1,0 +1,5 @@
+//! Runs: simulate a scenario and write its outputs, evaluate one state (`occupant eval`).
+
+pub mod eval;
+pub mod output;
+pub mod simulate;
