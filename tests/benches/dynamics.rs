@@ -423,6 +423,7 @@ fn bench_scenario(c: &mut Criterion) {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../crates/occupant-runtime/scenarios/free_motion_wound_up.toml");
     let sc = Scenario::from_file(&path).expect("scenario");
+    let set_up = occupant_runtime::run::setup::setup(&sc).expect("sets up");
     let k = kernel_for(3).expect("n = 3");
     let run = |method: Method, t_end: f64| -> (Vec<f64>, Stats) {
         let mut sys = OccupantSystem::new(
@@ -433,7 +434,7 @@ fn bench_scenario(c: &mut Criterion) {
             &sc.q0,
             Vec::<(usize, PrescribedFn)>::new(),
         );
-        let mut y = sys.initial_state(0.0, &sc.q0, &sc.qdot0, &sc.muscle_f0);
+        let mut y = set_up.initial_state(&sys);
         let stats = match method {
             Method::Dopri(rtol, h_max) => {
                 let mut i = Dopri5::for_system(

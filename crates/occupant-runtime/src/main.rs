@@ -61,10 +61,11 @@ fn run(cli: Cli) -> Result<String, Box<dyn std::error::Error>> {
     match cli.command {
         Command::Simulate { scenario, out } => {
             let sc = occupant_runtime::input::scenario::Scenario::from_file(&scenario)?;
-            for note in &sc.notes {
+            let run = occupant_runtime::run::setup::setup(&sc)?;
+            for note in &run.notes {
                 eprintln!("note: {note}");
             }
-            let report = occupant_runtime::run::simulate::simulate(&sc, &out, true)?;
+            let report = occupant_runtime::run::simulate::simulate(&run, &out, true)?;
             let s = &report.stats;
             Ok(format!(
                 "simulated {} to t = {} s in {:.3} s: {} steps ({} rejected), {} derivative evaluations, {} events; {} rows in {}",

@@ -7,16 +7,19 @@
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
+use occupant_runtime::input::csv::CsvTable;
 use occupant_runtime::input::occupant::CHAPTER8_TOML;
 use occupant_runtime::input::scenario::{
-    IntegratorKind, Outputs, Reason, Scenario, ScenarioError, neck_cartesian, neck_cartesian_rates,
-    neck_spherical,
+    IntegratorKind, Outputs, Scenario, ScenarioError, ScenarioReason, neck_cartesian,
+    neck_cartesian_rates, neck_spherical,
 };
 use occupant_runtime::input::units::Dim;
+use occupant_runtime::kernel::kernel_for;
 use occupant_runtime::model::forcing::{
-    Constant, CsvTable, Forcing, Polynomial, Prescription, Pulse, Sine, Tabular, coordinate_dim,
+    Constant, Forcing, Polynomial, Prescription, Pulse, Sine, Tabular, coordinate_dim,
     coordinate_index, coordinate_names,
 };
+use occupant_runtime::run::setup::{initial_stop_deformations, setup};
 
 const IN: f64 = 0.0254;
 const DEG: f64 = PI / 180.0;
@@ -642,10 +645,14 @@ fn example_free_motion_wound_up_loads() {
     assert_close(s.qdot0[4], 2.0, 1e-15);
     assert_close(s.qdot0[0], 0.5, 1e-15);
     // Only the two torso twist stops start deformed (the wind-up), nothing else.
-    let deformed = s.initial_stop_deformations();
+    // Loading evaluates nothing; setting up notes them.
+    let k = kernel_for(3).expect("n = 3");
+    let deformed = initial_stop_deformations(k, &s);
     let names: Vec<&str> = deformed.iter().map(|(n, _)| n.as_str()).collect();
     assert_eq!(names, ["joint_1.stop_twist", "joint_2.stop_twist"]);
-    assert_eq!(s.notes.len(), 2, "{:?}", s.notes);
+    assert!(s.notes.is_empty(), "{:?}", s.notes);
+    let run = setup(&s).expect("sets up");
+    assert_eq!(run.notes.len(), 2, "{:?}", run.notes);
     assert!(s.muscle_names.is_empty());
 }
 
@@ -678,7 +685,8 @@ fn example_forced_head_sine_loads() {
     // The neck starts straight up at l_eq = 4 in.
     assert_close(s.q0[17], -4.0 * IN, 1e-15);
     assert_eq!((s.q0[15], s.q0[16]), (0.0, 0.0));
-    assert!(s.initial_stop_deformations().is_empty());
+    assert!(initial_stop_deformations(kernel_for(3).expect("n = 3"), &s).is_empty());
+    assert!(setup(&s).expect("sets up").notes.is_empty());
     assert!(s.notes.is_empty(), "{:?}", s.notes);
     assert!(s.outputs.wants("neck_force") && !s.outputs.wants("eps"));
 }
@@ -957,7 +965,7 @@ fn scenario_error_paths_name_file_key_and_reason() {
     assert!(
         e.issues
             .iter()
-            .any(|i| matches!(i.reason, Reason::NoFreeCoordinate { nq: 18 }))
+            .any(|i| matches!(i.reason, ScenarioReason::NoFreeCoordinate { nq: 18 }))
     );
     // Duplicate coordinate: TOML itself refuses the second key.
     let e = load(
@@ -1008,7 +1016,10 @@ fn scenario_error_paths_name_file_key_and_reason() {
         );
         let s = e.to_string();
         assert!(s.contains("bad.csv") && s.contains(column), "{s}");
-        assert!(matches!(e.issues[0].reason, Reason::Forcing(_)), "{s}");
+        assert!(
+            matches!(e.issues[0].reason, ScenarioReason::Forcing(_)),
+            "{s}"
+        );
     }
     assert_rejected(
         &dir,

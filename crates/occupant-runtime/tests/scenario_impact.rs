@@ -6,6 +6,7 @@ use occupant_runtime::input::scenario::Scenario;
 use occupant_runtime::kernel::kernel_for;
 use occupant_runtime::model::laws::LawSwitches;
 use occupant_runtime::model::system::OccupantSystem;
+use occupant_runtime::run::setup::setup;
 
 const BASE: &str = r#"
 occupant = "chapter8"
@@ -27,10 +28,13 @@ fn impact_brings_the_point_to_rest() {
     );
     let sc =
         Scenario::from_toml_str(&text, "impact.toml", std::path::Path::new(".")).expect("loads");
+    // Loading only describes the impact; setting up applies the impulse.
+    assert_eq!(sc.impact.as_ref().map(|i| i.body), Some(2));
+    let run = setup(&sc).expect("sets up");
     assert!(
-        sc.notes.iter().any(|n| n.contains("impulse")),
+        run.notes.iter().any(|n| n.contains("impulse")),
         "{:?}",
-        sc.notes
+        run.notes
     );
     let k = kernel_for(3).unwrap();
     let sys = OccupantSystem::new(
@@ -45,14 +49,14 @@ fn impact_brings_the_point_to_rest() {
     let j = sys.point_jacobian(&sc.q0, 2, point);
     let nq = k.nq();
     for r in 0..3 {
-        let v: f64 = (0..nq).map(|c| j[r * nq + c] * sc.qdot0[c]).sum();
+        let v: f64 = (0..nq).map(|c| j[r * nq + c] * run.qdot0[c]).sum();
         assert!(v.abs() < 1e-12, "point velocity component {r} = {v}");
     }
     // The impact slowed the torso: the CG of torso 1 no longer moves at 15 mph.
     assert!(
-        sc.qdot0[0] < 6.7 && sc.qdot0[0] > 0.0,
+        run.qdot0[0] < 6.7 && run.qdot0[0] > 0.0,
         "x_1_dot after impact {}",
-        sc.qdot0[0]
+        run.qdot0[0]
     );
 }
 

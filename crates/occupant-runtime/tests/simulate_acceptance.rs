@@ -7,6 +7,7 @@
 use std::path::PathBuf;
 
 use occupant_runtime::input::scenario::{IntegratorKind, Scenario};
+use occupant_runtime::run::setup::setup;
 use occupant_runtime::run::simulate::simulate;
 use serde_json::Value;
 
@@ -25,7 +26,8 @@ fn out_dir(name: &str) -> PathBuf {
 /// Worst of the final eps figures, and the summary.
 fn run(sc: &Scenario, name: &str) -> (f64, Value) {
     let dir = out_dir(name);
-    let report = simulate(sc, &dir, false).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let run = setup(sc).expect("sets up");
+    let report = simulate(&run, &dir, false).unwrap_or_else(|e| panic!("{name}: {e}"));
     let finals = report.summary["final"].as_object().unwrap().clone();
     let (key, worst) = finals
         .iter()
@@ -165,7 +167,8 @@ fn hamming_failure_names_the_state_component() {
     sc.integrator.max_step = 1e-3;
     sc.integrator.min_step = 1e-3 / 1024.0;
     let dir = out_dir("hamming-failure");
-    let err = simulate(&sc, &dir, false)
+    let run = setup(&sc).expect("sets up");
+    let err = simulate(&run, &dir, false)
         .expect_err("the bound cannot be met")
         .to_string();
     assert!(err.contains("after 10 halvings"), "{err}");

@@ -4,7 +4,7 @@
 
 use std::f64::consts::PI;
 
-use occupant_runtime::input::occupant::{CHAPTER8_TOML, Occupant, OccupantError, Reason};
+use occupant_runtime::input::occupant::{CHAPTER8_TOML, Occupant, OccupantError, OccupantReason};
 use occupant_runtime::input::units::{Dim, UnitError, format_si, parse_quantity, quantity_in};
 use occupant_runtime::kernel::Kernel;
 use occupant_runtime::kernels::torso3::Torso3;
@@ -497,7 +497,10 @@ fn presets_by_name() {
     let e = Occupant::preset("hybrid3").unwrap_err();
     let msg = e.to_string();
     assert!(msg.contains("hybrid3") && msg.contains("chapter8"), "{msg}");
-    assert!(matches!(e.issues[0].reason, Reason::UnknownPreset { .. }));
+    assert!(matches!(
+        e.issues[0].reason,
+        OccupantReason::UnknownPreset { .. }
+    ));
 }
 
 #[test]
@@ -543,7 +546,7 @@ fn from_file_reads_and_names_the_path() {
     let missing = dir.join("does_not_exist.toml");
     let e = Occupant::from_file(&missing).unwrap_err();
     assert!(e.to_string().contains("does_not_exist.toml"), "{e}");
-    assert!(matches!(e.issues[0].reason, Reason::Io(_)));
+    assert!(matches!(e.issues[0].reason, OccupantReason::Io(_)));
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -575,7 +578,7 @@ fn unknown_unit_names_key() {
     assert_eq!(e.issues[0].key, "torso[1].mass");
     assert!(matches!(
         e.issues[0].reason,
-        Reason::Unit(UnitError::UnknownUnit { .. })
+        OccupantReason::Unit(UnitError::UnknownUnit { .. })
     ));
     let (line, _) = e.issues[0].location.expect("location");
     assert_eq!(
@@ -622,7 +625,10 @@ fn unknown_key_names_key() {
 fn negative_mass_names_key() {
     let e = edited("\"0.630 slug\"", "\"-0.630 slug\"");
     assert_mentions(&e, &["torso[1].mass", "must be positive", "-0.630 slug"]);
-    assert!(matches!(e.issues[0].reason, Reason::NotPositive { .. }));
+    assert!(matches!(
+        e.issues[0].reason,
+        OccupantReason::NotPositive { .. }
+    ));
     let e = edited("\"0.490 slug\"", "\"0 slug\"");
     assert_mentions(&e, &["head.mass", "must be positive"]);
 }
@@ -689,7 +695,10 @@ fn bare_number_names_key() {
 fn triangle_inequality_names_element() {
     let e = edited("\"1.035 lbf*in*s^2\"", "\"2.0 lbf*in*s^2\"");
     assert_mentions(&e, &["torso[2]", "triangle inequality"]);
-    assert!(matches!(e.issues[0].reason, Reason::Triangle { .. }));
+    assert!(matches!(
+        e.issues[0].reason,
+        OccupantReason::Triangle { .. }
+    ));
     let e = edited("\"0.4420 lbf*in*s^2\"", "\"0.6 lbf*in*s^2\"");
     assert_mentions(&e, &["head", "triangle inequality"]);
 }
@@ -751,7 +760,7 @@ fn syntax_error_names_file_and_line() {
     let msg = e.to_string();
     assert!(msg.starts_with("test.toml:"), "{msg}");
     assert!(e.issues[0].location.is_some());
-    assert!(matches!(e.issues[0].reason, Reason::Toml(_)));
+    assert!(matches!(e.issues[0].reason, OccupantReason::Toml(_)));
 }
 
 #[test]

@@ -2,4 +2,5 @@
 
 pub mod eval;
 pub mod output;
+pub mod setup;
 pub mod simulate;

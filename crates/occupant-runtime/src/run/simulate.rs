@@ -16,14 +16,15 @@ use std::time::Instant;
 
 use serde_json::{Map, Value, json};
 
-use crate::input::scenario::{IntegratorKind, Scenario};
+use crate::input::scenario::IntegratorKind;
 use crate::integrate::{
     Control, Dopri5, Dopri5Options, Hamming, HammingOptions, IntegrateError, Integrator, OdeSystem,
     Output, Sample, SampleKind, Stats,
 };
-use crate::kernel::{DynKernel, kernel_for};
-use crate::model::system::{OccupantSystem, PrescribedFn};
+use crate::kernel::DynKernel;
+use crate::model::system::OccupantSystem;
 use crate::run::output::{Peak, Recorder};
+use crate::run::setup::RunSetup;
 
 /// The name of state component `i` (`y = [q, q̇, muscle forces, dissipated energy]`).
 fn state_component_name(k: &dyn DynKernel, muscles: &[String], i: usize) -> String {
@@ -117,36 +118,23 @@ impl OdeSystem for Adapter {
     }
 }
 
-fn build_system(sc: &Scenario) -> Result<OccupantSystem, SimulateError> {
-    let n = sc.n_torso();
-    let k = kernel_for(n).map_err(|e| fail(e.to_string()))?;
-    let prescribed: Vec<(usize, PrescribedFn)> = sc
-        .forcing
-        .shared()
-        .into_iter()
-        .map(|(i, p)| (i, Box::new(move |t: f64| p.at(t)) as PrescribedFn))
-        .collect();
-    Ok(OccupantSystem::new(
-        k,
-        &sc.occupant,
-        sc.gravity,
-        sc.laws,
-        &sc.q0,
-        prescribed,
-    ))
-}
-
-/// Run `sc`, writing `history.csv` and `summary.json` into `out_dir` (created if
-/// needed). With `progress`, a progress line on stderr for runs longer than a second.
-pub fn simulate(sc: &Scenario, out_dir: &Path, progress: bool) -> Result<RunReport, SimulateError> {
+/// Run a scenario set up by [`crate::run::setup`], writing `history.csv` and
+/// `summary.json` into `out_dir` (created if needed). With `progress`, a progress
+/// line on stderr for runs longer than a second.
+pub fn simulate(
+    run: &RunSetup<'_>,
+    out_dir: &Path,
+    progress: bool,
+) -> Result<RunReport, SimulateError> {
+    let sc = run.scenario;
     std::fs::create_dir_all(out_dir)
         .map_err(|e| fail(format!("{}: cannot create: {e}", out_dir.display())))?;
     let history = out_dir.join("history.csv");
     let file =
         std::fs::File::create(&history).map_err(|e| fail(format!("{}: {e}", history.display())))?;
-    let sys = build_system(sc)?;
-    let mut row_sys = build_system(sc)?;
-    let y0 = sys.initial_state(0.0, &sc.q0, &sc.qdot0, &sc.muscle_f0);
+    let sys = run.system();
+    let mut row_sys = run.system();
+    let y0 = run.initial_state(&sys);
     let mut rows =
         Recorder::new(&row_sys, BufWriter::new(file)).map_err(|e| fail(e.to_string()))?;
     let peaks = Recorder::new(&sys, std::io::sink()).map_err(|e| fail(e.to_string()))?;
@@ -279,7 +267,7 @@ pub fn simulate(sc: &Scenario, out_dir: &Path, progress: bool) -> Result<RunRepo
         "final": finals,
         "peaks": peak_map,
         "events": events,
-        "notes": sc.notes,
+        "notes": run.notes,
         "muscles": sc.muscle_names,
     });
     let text = serde_json::to_string_pretty(&summary).map_err(|e| fail(e.to_string()))?;

@@ -1,38 +1,12 @@
-//! What the TOML readers of occupant and scenario files share: the quantity-string
-//! type that rejects bare numbers, key paths, and locating a key from a byte span
-//! (serde's errors carry spans; users want `file:line:col: key: reason`).
+//! Locating a problem in TOML text: key paths, 1-based line and column of a byte
+//! offset, and the smallest key or value whose span contains a span (serde's errors
+//! carry spans; users want `file:line:col: key: reason`).
 
-use std::fmt;
 use std::ops::Range;
 
-use serde::Deserialize;
-use serde::de::{Deserializer, Visitor};
-use toml::Spanned;
 use toml::de::{DeTable, DeValue};
 
-/// A quantity string as written; deserializing anything else (a bare number) says
-/// that a unit is required.
-#[derive(Clone, Debug)]
-pub(crate) struct QStr(pub(crate) String);
-
-impl<'de> Deserialize<'de> for QStr {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        struct V;
-        impl Visitor<'_> for V {
-            type Value = QStr;
-            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-                f.write_str("a quoted quantity with its unit, e.g. \"11.33 in\" or \"10 deg\"")
-            }
-            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<QStr, E> {
-                Ok(QStr(v.to_owned()))
-            }
-        }
-        d.deserialize_str(V)
-    }
-}
-
-pub(crate) type Q = Spanned<QStr>;
-
+/// `path.key`, or `key` at the top level.
 pub(crate) fn join(path: &str, key: &str) -> String {
     if path.is_empty() {
         key.to_owned()

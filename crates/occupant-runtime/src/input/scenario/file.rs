@@ -1,0 +1,166 @@
+//! The serde shapes of a scenario file: strings with units, unknown keys rejected.
+
+use std::collections::BTreeMap;
+
+use serde::Deserialize;
+use toml::Spanned;
+
+use crate::input::diagnostics::SpannedQuantity as Q;
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct ScenarioFile {
+    pub(super) name: Option<String>,
+    pub(super) description: Option<String>,
+    pub(super) occupant: Spanned<String>,
+    pub(super) gravity: Option<Q>,
+    pub(super) t_end: Q,
+    pub(super) output_interval: Option<Q>,
+    pub(super) outputs: Option<Spanned<Vec<Spanned<String>>>>,
+    pub(super) initial: Option<InitialFile>,
+    pub(super) forcing: Option<BTreeMap<String, Spanned<ForcingFile>>>,
+    pub(super) laws: Option<LawsFile>,
+    pub(super) integrator: Option<IntegratorFile>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct LawsFile {
+    pub(super) stops: Option<bool>,
+    pub(super) elastic: Option<bool>,
+    pub(super) neck_spring: Option<bool>,
+    pub(super) muscles: Option<bool>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct IntegratorFile {
+    pub(super) kind: Option<Spanned<String>>,
+    pub(super) rtol: Option<Spanned<f64>>,
+    pub(super) atol: Option<Spanned<f64>>,
+    pub(super) max_step: Option<Q>,
+    pub(super) min_step: Option<Q>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct InitialFile {
+    pub(super) torso: Option<Spanned<Vec<Spanned<EulerFile>>>>,
+    pub(super) head: Option<Spanned<EulerFile>>,
+    pub(super) torso1_cg: Option<CgFile>,
+    pub(super) neck: Option<Spanned<InitialNeckFile>>,
+    pub(super) velocity: Option<BTreeMap<String, Q>>,
+    pub(super) muscle: Option<BTreeMap<String, Q>>,
+    pub(super) impact: Option<Spanned<ImpactFile>>,
+}
+
+/// `[initial.impact]`: a point of a body brought to rest at t = 0 by an impulse (the
+/// seed's frontal impact); the given velocities are the ones just before it.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct ImpactFile {
+    /// `torso 1` … `torso n` or `head`.
+    pub(super) body: Spanned<String>,
+    /// The point in the body's axes, from its CG (default: the CG).
+    pub(super) x: Option<Q>,
+    pub(super) y: Option<Q>,
+    pub(super) z: Option<Q>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct EulerFile {
+    pub(super) psi: Option<Q>,
+    pub(super) theta: Option<Q>,
+    pub(super) phi: Option<Q>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct CgFile {
+    pub(super) x: Option<Q>,
+    pub(super) y: Option<Q>,
+    pub(super) z: Option<Q>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(
+    non_snake_case,
+    reason = "the seed's symbols Theta and R, as users write them"
+)]
+pub(super) struct InitialNeckFile {
+    pub(super) l: Option<Q>,
+    pub(super) Theta: Option<Q>,
+    pub(super) R: Option<Q>,
+    pub(super) ldot: Option<Q>,
+    pub(super) Thetadot: Option<Q>,
+    pub(super) Rdot: Option<Q>,
+    pub(super) x: Option<Q>,
+    pub(super) y: Option<Q>,
+    pub(super) z: Option<Q>,
+    pub(super) xdot: Option<Q>,
+    pub(super) ydot: Option<Q>,
+    pub(super) zdot: Option<Q>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct ForcingFile {
+    pub(super) kind: Spanned<String>,
+    pub(super) value: Option<Q>,
+    pub(super) coefficients: Option<Vec<Q>>,
+    pub(super) offset: Option<Q>,
+    pub(super) amplitude: Option<Q>,
+    pub(super) omega: Option<Q>,
+    pub(super) frequency: Option<Q>,
+    pub(super) phase: Option<Q>,
+    pub(super) csv: Option<Spanned<String>>,
+    pub(super) column: Option<Spanned<String>>,
+    pub(super) t: Option<Vec<Q>>,
+    pub(super) q: Option<Vec<Q>>,
+    pub(super) qdot: Option<Vec<Q>>,
+    pub(super) qddot: Option<Vec<Q>>,
+    pub(super) shape: Option<Spanned<String>>,
+    pub(super) peak: Option<Q>,
+    pub(super) duration: Option<Q>,
+    pub(super) start: Option<Q>,
+    pub(super) rise: Option<Q>,
+    pub(super) hold: Option<Q>,
+    pub(super) fall: Option<Q>,
+    pub(super) a: Option<Vec<Q>>,
+    pub(super) q0: Option<Q>,
+    pub(super) v0: Option<Q>,
+}
+
+impl ForcingFile {
+    /// The optional keys present, by name.
+    pub(super) fn present(&self) -> Vec<&'static str> {
+        let flags = [
+            ("value", self.value.is_some()),
+            ("coefficients", self.coefficients.is_some()),
+            ("offset", self.offset.is_some()),
+            ("amplitude", self.amplitude.is_some()),
+            ("omega", self.omega.is_some()),
+            ("frequency", self.frequency.is_some()),
+            ("phase", self.phase.is_some()),
+            ("csv", self.csv.is_some()),
+            ("column", self.column.is_some()),
+            ("t", self.t.is_some()),
+            ("q", self.q.is_some()),
+            ("qdot", self.qdot.is_some()),
+            ("qddot", self.qddot.is_some()),
+            ("shape", self.shape.is_some()),
+            ("peak", self.peak.is_some()),
+            ("duration", self.duration.is_some()),
+            ("start", self.start.is_some()),
+            ("rise", self.rise.is_some()),
+            ("hold", self.hold.is_some()),
+            ("fall", self.fall.is_some()),
+            ("a", self.a.is_some()),
+            ("q0", self.q0.is_some()),
+            ("v0", self.v0.is_some()),
+        ];
+        flags.iter().filter(|(_, p)| *p).map(|(k, _)| *k).collect()
+    }
+}

@@ -1,0 +1,69 @@
+//! `outputs`: group names, `"all"`, or the names of single items (a coordinate, a
+//! deformation measure, a joint-law element).
+
+use toml::Spanned;
+
+use super::ScenarioReason as Reason;
+use super::read::{Names, ScenarioReader};
+use super::{OUTPUT_GROUPS, Outputs};
+
+impl ScenarioReader<'_> {
+    pub(super) fn outputs(
+        &mut self,
+        f: Option<&Spanned<Vec<Spanned<String>>>>,
+        names: &Names,
+    ) -> Option<Outputs> {
+        let Some(list) = f else {
+            return Some(Outputs::All);
+        };
+        if list.get_ref().is_empty() {
+            let reason = Reason::Count {
+                expected: "at least one output (omit `outputs` for all)".into(),
+                found: 0,
+            };
+            self.diag.push("outputs", Some(list.span()), reason);
+            return None;
+        }
+        let known = |s: &str| {
+            s == "all"
+                || OUTPUT_GROUPS.contains(&s)
+                || (names.coordinates.iter())
+                    .chain(&names.measures)
+                    .chain(&names.law_elements)
+                    .any(|n| n == s)
+        };
+        let mut out: Vec<String> = Vec::new();
+        let mut ok = true;
+        for (i, item) in list.get_ref().iter().enumerate() {
+            let s = item.get_ref().as_str();
+            let reason = if !known(s) {
+                Reason::Unknown {
+                    what: "output",
+                    name: s.to_owned(),
+                    expected: format!(
+                        "\"all\", a group ({}), or a coordinate, measure or law element name",
+                        OUTPUT_GROUPS.join(", ")
+                    ),
+                }
+            } else if out.iter().any(|o| o == s) {
+                Reason::Conflict {
+                    message: format!("`{s}` is listed twice"),
+                }
+            } else {
+                out.push(s.to_owned());
+                continue;
+            };
+            self.diag
+                .push(format!("outputs[{i}]"), Some(item.span()), reason);
+            ok = false;
+        }
+        if !ok {
+            return None;
+        }
+        if out.iter().any(|s| s == "all") {
+            Some(Outputs::All)
+        } else {
+            Some(Outputs::Selected(out))
+        }
+    }
+}

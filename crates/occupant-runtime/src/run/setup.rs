@@ -1,0 +1,150 @@
+//! Setting a run up: from a validated [`Scenario`] (a description, nothing built) to
+//! what a run needs — the occupant system, the initial state and the notes.
+//!
+//! This is where the model is first evaluated: `[initial.impact]` brings a point of a
+//! body to rest by an impulse (the rates of the description are those just before
+//! it), and the stops already deformed at t = 0 are found from the measures there
+//! (the seed's Section 8.2 rule for crash runs; verification runs may deform them on
+//! purpose, so it is a note, not an error).
+//!
+//! The notes keep one order, as `summary.json` records them: the description's own
+//! (tables shorter than the run), the impulse, the deformed stops, and unequal joint
+//! offsets (which the seed does not support, docs/model.md §3).
+
+use crate::input::diagnostics::Issue;
+use crate::input::scenario::{Impact, Scenario, ScenarioError, ScenarioReason};
+use crate::kernel::{DynKernel, kernel_for};
+use crate::model::laws::{JointLaws, LawSwitches};
+use crate::model::measures::MeasureSet;
+use crate::model::system::{OccupantSystem, PrescribedFn};
+
+/// A scenario ready to run.
+pub struct RunSetup<'s> {
+    /// The description.
+    pub scenario: &'s Scenario,
+    /// The generated kernel for its occupant.
+    pub kernel: &'static dyn DynKernel,
+    /// The initial rates, after the impulse of `[initial.impact]` if any.
+    pub qdot0: Vec<f64>,
+    /// Observations for the user and `summary.json`, in their fixed order.
+    pub notes: Vec<String>,
+}
+
+impl RunSetup<'_> {
+    /// A fresh occupant system with the scenario's laws and prescriptions.
+    pub fn system(&self) -> OccupantSystem {
+        let sc = self.scenario;
+        let prescribed: Vec<(usize, PrescribedFn)> = sc
+            .forcing
+            .shared()
+            .into_iter()
+            .map(|(i, p)| (i, Box::new(move |t: f64| p.at(t)) as PrescribedFn))
+            .collect();
+        OccupantSystem::new(
+            self.kernel,
+            &sc.occupant,
+            sc.gravity,
+            sc.laws,
+            &sc.q0,
+            prescribed,
+        )
+    }
+
+    /// The state at t = 0 of `sys` (a system from [`RunSetup::system`]).
+    pub fn initial_state(&self, sys: &OccupantSystem) -> Vec<f64> {
+        let sc = self.scenario;
+        sys.initial_state(0.0, &sc.q0, &self.qdot0, &sc.muscle_f0)
+    }
+}
+
+/// Set `sc` up: its kernel, the impulse of `[initial.impact]`, the notes. A failed
+/// impulse is an error at `initial.impact` of the scenario file.
+pub fn setup(sc: &Scenario) -> Result<RunSetup<'_>, ScenarioError> {
+    let kernel = kernel_for(sc.n_torso()).map_err(|e| {
+        let issue = Issue {
+            key: "occupant".into(),
+            location: None,
+            reason: ScenarioReason::Kernel(e.to_string()),
+        };
+        ScenarioError::single(&sc.source, issue)
+    })?;
+    let mut notes = sc.notes.clone();
+    let mut qdot0 = sc.qdot0.clone();
+    if let Some(impact) = &sc.impact {
+        qdot0 = impulsive_start(kernel, sc, impact)?;
+        notes.push(format!(
+            "initial velocities after an impulse bringing a point of {} to rest",
+            impact.body_name
+        ));
+    }
+    notes.extend(deformed_stop_notes(kernel, sc));
+    if !sc.occupant.offsets_equal() {
+        notes.push(
+            "the joint offsets t_j are unequal, which the seed does not support \
+             (docs/model.md §3)"
+                .into(),
+        );
+    }
+    Ok(RunSetup {
+        scenario: sc,
+        kernel,
+        qdot0,
+        notes,
+    })
+}
+
+/// The rates just after the impulse that brings the impact point to rest.
+fn impulsive_start(
+    kernel: &'static dyn DynKernel,
+    sc: &Scenario,
+    impact: &Impact,
+) -> Result<Vec<f64>, ScenarioError> {
+    let mut sys = OccupantSystem::new(
+        kernel,
+        &sc.occupant,
+        sc.gravity,
+        LawSwitches::none(),
+        &sc.q0,
+        Vec::new(),
+    );
+    sys.impulsive_stop(&sc.q0, &sc.qdot0, impact.body, impact.point)
+        .map_err(|e| {
+            let issue = Issue {
+                key: "initial.impact".into(),
+                location: impact.location,
+                reason: ScenarioReason::Conflict {
+                    message: e.to_string(),
+                },
+            };
+            ScenarioError::single(&sc.source, issue)
+        })
+}
+
+/// Stops deformed in the initial configuration (name, deformation in rad or m), with
+/// the scenario's laws.
+pub fn initial_stop_deformations(kernel: &dyn DynKernel, sc: &Scenario) -> Vec<(String, f64)> {
+    let p = sc.params();
+    let mut d = vec![0.0; kernel.nd()];
+    kernel.derived(&p, &mut d);
+    let mut ms = MeasureSet::new(kernel);
+    let r0 = ms.reference(kernel, &sc.q0, &p, &d);
+    ms.compute(kernel, &sc.q0, &p, &d, &r0);
+    JointLaws::new(&sc.occupant, &ms, sc.laws).deformed_stops(&ms)
+}
+
+fn deformed_stop_notes(kernel: &dyn DynKernel, sc: &Scenario) -> Vec<String> {
+    initial_stop_deformations(kernel, sc)
+        .into_iter()
+        .map(|(name, delta)| {
+            let shown = if name.starts_with("neck.") {
+                format!("{delta} m")
+            } else {
+                format!("{:.4} deg", delta.to_degrees())
+            };
+            format!(
+                "stop `{name}` is deformed by {shown} at t = 0 (Section 8.2: a crash run \
+                 should start with every stop undeformed)"
+            )
+        })
+        .collect()
+}
