@@ -1,7 +1,7 @@
 //! f64 API of the reference dynamics (nalgebra vectors), all derivatives by
 //! num-dual automatic differentiation of the generic energies.
 //!
-//! Lagrange's equations of MODEL.md §3 (5.1, 5.2) without joints or forcing:
+//! Lagrange's equations of docs/model.md §3 (5.1, 5.2) without joints or forcing:
 //! `G(q) qdd = f_free(q, qdot)` with `G_ki = ∂²T/∂qdot_k ∂qdot_i` and
 //! `f_k = -(Σ_j ∂²T/∂qdot_k ∂q_j qdot_j - ∂T/∂q_k) - ∂V/∂q_k`.
 //! Vectors in inertial components (X forward, Y right, Z down) unless a function

@@ -1,4 +1,4 @@
-//! Kinetic and potential energy of MODEL.md §3, generic over a num-dual scalar
+//! Kinetic and potential energy of docs/model.md §3, generic over a num-dual scalar
 //! so that derivatives of any order can be taken by automatic differentiation.
 //!
 //! `T = Σ_b ½ m_b |rdot_b|² + ½ (I α² + J β² + K γ²)` over torso 1..n and head,

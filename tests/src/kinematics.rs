@@ -1,4 +1,4 @@
-//! Hand-written kinematics of MODEL.md §2–3, generic over a num-dual scalar.
+//! Hand-written kinematics of docs/model.md §2–3, generic over a num-dual scalar.
 //!
 //! Frames: inertial X forward, Y right, Z down. Each body's rows of `A` are its
 //! unit vectors i (front), j (right), k (down) in inertial components, so
@@ -7,7 +7,7 @@
 //! yaw `psi` about k, then pitch `theta` about the new j, then roll `phi` about
 //! the new i, i.e. `A = R1(phi) R2(theta) R3(psi)` with frame-rotation matrices.
 //!
-//! Coordinates (MODEL.md §2), N = 3n + 9:
+//! Coordinates (docs/model.md §2), N = 3n + 9:
 //! `0..3` = x1, y1, z1 (inertial CG of torso 1); `3i..3i+3` = psi_i, theta_i,
 //! phi_i for torso element i = 1..n; `3n+3..3n+6` = psi_h, theta_h, phi_h;
 //! `3n+6..3n+9` = x, y, z, the neck-head joint N-H relative to the neck-torso
@@ -83,7 +83,7 @@ pub fn k<S: Scalar>(x: f64) -> S {
     S::from(x)
 }
 
-/// Rotation matrix A(psi, theta, phi) of MODEL.md §3 (rows = body unit vectors
+/// Rotation matrix A(psi, theta, phi) of docs/model.md §3 (rows = body unit vectors
 /// in inertial components, 3-2-1 inertial Euler angles).
 pub fn rotation<S: Scalar>(psi: S, theta: S, phi: S) -> M3<S> {
     let (sps, cps) = psi.sin_cos();
@@ -162,7 +162,7 @@ pub struct Positions<S> {
     pub joints: Vec<V3<S>>,
 }
 
-/// Constraint loops of MODEL.md §3 (Figure 8, 4.5.4):
+/// Constraint loops of docs/model.md §3 (Figure 8, 4.5.4):
 /// `r_1 = (x1, y1, z1)`;
 /// `r_{i+1} = r_i + A_i^T (-t_i, 0, l_i/2) - A_{i+1}^T (-t_i, 0, -l_{i+1}/2)`;
 /// `r_NT = r_1 + A_1^T (-t_0, 0, -l_1/2)`; `r_NH = r_NT + A_1^T (x, y, z)`;

@@ -1,5 +1,5 @@
 //! Independent, hand-written numeric reference model of the vehicle occupant
-//! (MODEL.md §1–4): n torso elements and a head on a massless extensible neck,
+//! (docs/model.md §1–4): n torso elements and a head on a massless extensible neck,
 //! N = 3n + 9 generalized coordinates.
 //!
 //! This crate deliberately shares no code with `codegen` or any symbolic

@@ -1,4 +1,4 @@
-//! Deformation measures of MODEL.md §4 with their gradients d/dq (num-dual).
+//! Deformation measures of docs/model.md §4 with their gradients d/dq (num-dual).
 //!
 //! Torso joint i (1 ≤ i ≤ n-1) joins element i (above) to i+1 (below); with
 //! `C = A_{i+1} A_i^T` (components of element-i axes in element-(i+1) axes):

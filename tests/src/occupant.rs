@@ -2,8 +2,8 @@
 //!
 //! Everything is stored in SI units (kg, m, kg·m², m/s²). Each body's principal
 //! moments `i, j, k` are about its own body axes i (forward), j (right), k (down,
-//! along the spine), MODEL.md §1. The seed's Chapter-8 occupant is converted here
-//! from the primary factors of MODEL.md §1 (never from composite factors).
+//! along the spine), docs/model.md §1. The seed's Chapter-8 occupant is converted here
+//! from the primary factors of docs/model.md §1 (never from composite factors).
 
 use crate::rng::SplitMix64;
 
@@ -74,7 +74,7 @@ impl Occupant {
             .collect()
     }
 
-    /// The seed's Chapter-8 50th-percentile male, n = 3 (MODEL.md §9), in SI.
+    /// The seed's Chapter-8 50th-percentile male, n = 3 (docs/model.md §9), in SI.
     pub fn chapter8() -> Self {
         let body = |m_slug: f64, i: f64, j: f64, k: f64| Body {
             m: m_slug * SLUG,

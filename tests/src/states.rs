@@ -1,6 +1,6 @@
 //! Random valid states for property tests, deterministic from the RNG seed.
 //!
-//! Euler angles (inertial 3-2-1, MODEL.md §2) uniform in ±60° (so pitch stays
+//! Euler angles (inertial 3-2-1, docs/model.md §2) uniform in ±60° (so pitch stays
 //! well away from the ±90° singularity); x1, y1, z1 uniform in ±1 m; the neck
 //! vector (x, y, z) (torso-1 axes) from its spherical form with length in
 //! [0.05, 0.15] m, bending R in [0°, 75°] (so z < 0: N-H above N-T, Z is down)
@@ -11,7 +11,7 @@ use crate::kinematics::{Seg, euler_index, n_coords, neck_index};
 use crate::rng::SplitMix64;
 use nalgebra::DVector;
 
-/// A state (q, qdot) of the coordinates in MODEL.md §2 order.
+/// A state (q, qdot) of the coordinates in docs/model.md §2 order.
 #[derive(Clone, Debug)]
 pub struct State {
     /// Generalized coordinates.

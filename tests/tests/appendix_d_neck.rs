@@ -16,7 +16,7 @@
 //! i.e. `m_h u'' = -P + m_h z1''` (minus `m_h g` with gravity), and for a free torso of
 //! total mass `M`, `M z1'' = -P + M g`.
 //!
-//! Sign convention (MODEL.md §5): a muscle force `F > 0` resists lengthening; the
+//! Sign convention (docs/model.md §5): a muscle force `F > 0` resists lengthening; the
 //! Maxwell law is `F' = k (l' - F/c)` with `c = a1 M`, `k = a2 + a3 M`.
 //!
 //! The system is integrated by the harness (fixed-step RK4); each tolerance below is
@@ -281,7 +281,7 @@ fn d7_maxwell_neck_length_massive_torso() {
 // D.7: the three-parameter solid
 // -------------------------------------------------------------------------------------
 
-/// The spring and damper of a Kelvin law (MODEL.md §5, odd forms), written again here.
+/// The spring and damper of a Kelvin law (docs/model.md §5, odd forms), written again here.
 fn kelvin_force(law: &Kelvin, d: f64, v: f64) -> f64 {
     let [k1, k2, k3] = law.k;
     let [c1, c2, c3] = law.c;
@@ -355,7 +355,7 @@ fn d7_three_parameter_solid_against_scalar_integration() {
         c: [0.0; 3],
     };
     three_parameter_case(linear, "linear K");
-    // The same with every Kelvin term (the odd quadratic forms are MODEL.md's reading).
+    // The same with every Kelvin term (the odd quadratic forms are docs/model.md's reading).
     let full = Kelvin {
         k: [occ.neck.spring.k[0], 2e7, -5e9],
         c: [occ.neck.spring.c[0], 500.0, 2e3],
@@ -524,7 +524,7 @@ fn section_7_3_sinusoidally_forced_head_on_neck_spring() {
 /// spring `kk` on `x = l - l_eq`): `m x'' = -kk x - F`, `F' = k (x' - F/c)`, written
 /// independently of the laws. The rate follows the rule: the force acting is
 /// `max(F, 0)`, and `F' = 0` while it is 0 and `x' ≤ 0`. With `project` the state is
-/// also reset onto `F ≥ 0` after every step (MODEL.md §5: "set F = 0 and hold it
+/// also reset onto `F ≥ 0` after every step (docs/model.md §5: "set F = 0 and hold it
 /// there"); without, a negative overshoot of the state is kept, as the laws' rate
 /// function alone does.
 #[allow(clippy::too_many_arguments)]
@@ -742,7 +742,7 @@ fn tension_only_neck_muscle_is_slack_in_compression() {
 /// here by bisection on the closed form), then slack — no force, so the head coasts at
 /// its rate at `t0`; the rate is negative there (the force falls through zero only while
 /// the neck shortens, `F' = k l' < 0`), so the neck keeps shortening and the muscle
-/// stays slack (MODEL.md §5, seed 4.8.2).
+/// stays slack (docs/model.md §5, seed 4.8.2).
 #[test]
 fn d7_tension_only_maxwell_goes_slack_at_the_closed_form_time() {
     use occupant_runtime::integrate::{Control, Dopri5, Dopri5Options, Output, SampleKind};

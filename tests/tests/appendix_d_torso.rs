@@ -53,7 +53,7 @@ const fn roll(b: usize) -> usize {
 }
 
 // -------------------------------------------------------------------------------------
-// Rotations (MODEL.md §3), written here independently of the kernels
+// Rotations (docs/model.md §3), written here independently of the kernels
 // -------------------------------------------------------------------------------------
 
 type M3 = [[f64; 3]; 3];
@@ -573,7 +573,7 @@ impl<F: Fn(f64) -> f64> Inverse<F> {
 /// offsets `t`) pitching on elastic springs `k` at both joints.
 ///
 /// By symmetry theta_2 ≡ 0, theta_3 ≡ -theta_1 = -θ, x3 = x1, and with the joint loop
-/// (MODEL.md §3) `x2 = x1 + t (1 - cos θ) + (l/2) sin θ`. Conservation of x-momentum,
+/// (docs/model.md §3) `x2 = x1 + t (1 - cos θ) + (l/2) sin θ`. Conservation of x-momentum,
 /// `m (x1' + x2' + x3') = P_x`, integrates to the seed's time-dependent constraint
 ///
 /// ```text

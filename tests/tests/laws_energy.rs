@@ -1,4 +1,4 @@
-//! Energy bookkeeping with every joint law on (MODEL.md §8): in free motion of the
+//! Energy bookkeeping with every joint law on (docs/model.md §8): in free motion of the
 //! Chapter-8 occupant (gravity on), `E(t) + DISS(t) = E(0)` where E is kinetic, gravity
 //! and stored spring energy and DISS the integrated dissipation, to within the RK4
 //! error, which shrinks as the step shrinks: fourth order with smooth laws only

@@ -8,7 +8,7 @@
  * the loop. Reports ns per call (min and median over rounds; each round sweeps all
  * states several times) and a checksum that keeps the calls alive.
  *
- * Parameters are MODEL.md section 9 (50th-percentile male) in SI for n = 3, plausible
+ * Parameters are docs/model.md section 9 (50th-percentile male) in SI for n = 3, plausible
  * generic values otherwise, in the order documented in vom_sympy.py:
  *   per torso element m, I, J, K, l; then t_0..t_{n-1}; then head m, I, J, K, r, d; then g.
  */

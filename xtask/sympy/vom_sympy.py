@@ -4,7 +4,7 @@
 What it reproduces
 ------------------
 The "SymPy on this very model" table of shared/ANCHORS.md: the equations of motion
-G(q) qdd = f(q, qdot) of MODEL.md sections 1-3 (torso elements 1..n, head, massless
+G(q) qdd = f(q, qdot) of docs/model.md sections 1-3 (torso elements 1..n, head, massless
 neck; gravity only -- no joint laws, no damping, no external loads) derived with
 sympy.physics.mechanics by three routes, each followed by one joint `sympy.cse` over
 the entries of G and f, and the operation count (`sympy.count_ops`) of the cse
@@ -16,7 +16,7 @@ Routes (--route):
   kane      KanesMethod, generalized speeds u_i = qdot_i (kinematic differential
             equations qdot - u = 0); G = kane.mass_matrix, f = kane.forcing, so that
             G udot = f (KanesMethod's convention M udot = forcing).
-  plain     T as a plain expression in q, qdot (explicit A matrices of MODEL.md s.3,
+  plain     T as a plain expression in q, qdot (explicit A matrices of docs/model.md s.3,
             velocities by Jacobians); G = Hessian of T in qdot,
             f_k = -(sum_j d2T/(dqdot_k dq_j) qdot_j - dT/dq_k) - dV/dq_k.
   lagrange  LagrangesMethod on L = T - V (slow: minutes at n = 3).
@@ -49,10 +49,10 @@ Run (from the repo root):
 
 --check derives both the Kane and the plain route, compares G and f numerically at
 random states (relative error must be < 1e-10), checks SymPy's body-fixed 3-2-1
-orientation and angular velocity against MODEL.md s.3's A and (alpha, beta, gamma), and,
+orientation and angular velocity against docs/model.md s.3's A and (alpha, beta, gamma), and,
 with --emit-c and gcc on PATH, compiles the emitted C and compares it too.
 
-Coordinates (q and qd, length N = 12 + 3(n-1), MODEL.md s.2 order)
+Coordinates (q and qd, length N = 12 + 3(n-1), docs/model.md s.2 order)
   x1, y1, z1, psi_1, theta_1, phi_1, (psi_i, theta_i, phi_i for i = 2..n),
   psi_h, theta_h, phi_h, x, y, z        (x, y, z: neck vector N-T -> N-H in torso-1 axes)
 
@@ -222,7 +222,7 @@ def derive_lagrange(n, P):
 
 
 # ---------------------------------------------------------------------------------------
-# Plain model (explicit MODEL.md s.3 matrices; independent of sympy.physics.mechanics)
+# Plain model (explicit docs/model.md s.3 matrices; independent of sympy.physics.mechanics)
 
 
 def A_matrix(psi, theta, phi):
@@ -242,7 +242,7 @@ def body_rates(psi, theta, phi, psid, thetad, phid):
 
 
 def plain_kinematics(n, P, qs, qds):
-    """CG positions (3-vectors), body rates (alpha, beta, gamma) per body, in MODEL.md s.3 form."""
+    """CG positions (3-vectors), body rates (alpha, beta, gamma) per body, in docs/model.md s.3 form."""
     ks = euler_slices(n)
     A = [A_matrix(qs[k], qs[k + 1], qs[k + 2]) for k in ks]
     rates = [body_rates(qs[k], qs[k + 1], qs[k + 2], qds[k], qds[k + 1], qds[k + 2]) for k in ks]
@@ -364,7 +364,7 @@ def emit_c(path, n, P, qs, qds, reps, red, header_info, full_g=False):
         L.append(" * Output: G (N x N, row-major; every entry computed from the route's own matrix),")
     else:
         L.append(" * Output: G (N x N, row-major, symmetric; upper triangle computed, lower copied),")
-    L.append(" * f (length N), with G qdd = f. Gravity-only VOM of MODEL.md sections 1-3.")
+    L.append(" * f (length N), with G qdd = f. Gravity-only VOM of docs/model.md sections 1-3.")
     L.append(" */")
     L.append("#include <math.h>")
     L.append("")
@@ -421,7 +421,7 @@ def py_evaluator(n, P, qs, qds, reps, red):
 
 
 def si_params(n):
-    """MODEL.md s.9 values (n = 3) in SI; other n get plausible generic values."""
+    """docs/model.md s.9 values (n = 3) in SI; other n get plausible generic values."""
     inch, slug, ixx = 0.0254, 14.593903, 0.11298483
     if n == 3:
         m = [1.383, 0.630, 0.795]
@@ -531,7 +531,7 @@ def check(n, kane, plain, c_path):
         worst = max(worst, eG, ef)
         print(f"  check kane vs plain: rel err G {eG:.2e}, f {ef:.2e}")
     ok = worst < 1e-10
-    # orientation and angular velocity of the mechanics model vs MODEL.md s.3
+    # orientation and angular velocity of the mechanics model vs docs/model.md s.3
     m = mechanics_model(n, Params(n))
     q, qsm = m["q"], plain_symbols(n)
     t = dynamicsymbols._t
@@ -549,7 +549,7 @@ def check(n, kane, plain, c_path):
         wm = [float(c) for c in body_rates(*[sp.Float(v) for v in qv[k:k + 3]],
                                            *[sp.Float(v) for v in qdv[k:k + 3]])]
         w_err = max(w_err, max(abs(x - y) for x, y in zip(wc, wm)))
-    print(f"  check SymPy 3-2-1 frames vs MODEL.md A: max |dA| {A_err:.1e}; "
+    print(f"  check SymPy 3-2-1 frames vs docs/model.md A: max |dA| {A_err:.1e}; "
           f"body rates (alpha,beta,gamma): max diff {w_err:.1e}")
     ok = ok and A_err < 1e-12 and w_err < 1e-12
     # emitted C

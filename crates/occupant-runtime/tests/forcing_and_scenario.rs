@@ -1,7 +1,7 @@
 //! Prescribed coordinates (`forcing`) and scenario files (`scenario`), against truths
 //! computed here independently: hand-interpolated tables, closed-form integrals of
 //! constant-acceleration, half-sine and trapezoidal pulses, central finite
-//! differences, the spherical neck map written out from MODEL.md §2, and unit factors
+//! differences, the spherical neck map written out from docs/model.md §2, and unit factors
 //! from the primary ones (1 in = 0.0254 m, g0 = 9.80665 m/s², 1 deg = π/180 rad).
 
 use std::f64::consts::PI;
@@ -561,7 +561,7 @@ fn forcing_set_rejects_duplicates_and_needs_a_free_coordinate() {
 fn spherical_neck_map_and_its_rates() {
     let (l, th, r) = (4.2 * IN, -20.0 * DEG, 30.0 * DEG);
     let n = neck_cartesian(l, th, r);
-    // MODEL.md §2: x = l sinR cosTheta, y = l sinR sinTheta, z = -l cosR.
+    // docs/model.md §2: x = l sinR cosTheta, y = l sinR sinTheta, z = -l cosR.
     assert_close(n[0], l * r.sin() * th.cos(), 1e-15);
     assert_close(n[1], l * r.sin() * th.sin(), 1e-15);
     assert_close(n[2], -l * r.cos(), 1e-15);

@@ -1,4 +1,4 @@
-//! `simulate` on the seed's verification exercises (MODEL.md §8; Chapter 6): the
+//! `simulate` on the seed's verification exercises (docs/model.md §8; Chapter 6): the
 //! wound-up 3-D torso with head and neck in free motion conserves energy (with the
 //! dissipation added back) and momentum, better as the tolerance is tightened; the
 //! seed's Hamming integrator reaches the seed's 1e-4 … 1e-5; and both integrators agree

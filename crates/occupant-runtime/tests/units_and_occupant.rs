@@ -1,6 +1,6 @@
 //! Units and the occupant description, against values computed by hand from the
 //! primary factors (1 in = 0.0254 m, 1 ft = 12 in, 1 slug = 14.593903 kg,
-//! 1 lbf = 4.4482216 N, 1 deg = π/180 rad, g0 = 9.80665 m/s²) and MODEL.md §9.
+//! 1 lbf = 4.4482216 N, 1 deg = π/180 rad, g0 = 9.80665 m/s²) and docs/model.md §9.
 
 use std::f64::consts::PI;
 
@@ -323,7 +323,7 @@ fn parser_never_panics() {
 }
 
 // ------------------------------------------------------------------------------------
-// Occupant: the Chapter-8 preset against MODEL.md §9 converted by hand
+// Occupant: the Chapter-8 preset against docs/model.md §9 converted by hand
 // ------------------------------------------------------------------------------------
 
 const INERTIA: f64 = LBF * IN; // 1 lbf·in·s² in kg·m²

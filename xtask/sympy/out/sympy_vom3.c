@@ -7,7 +7,7 @@
  * q, qd order: x1, y1, z1, psi1, theta1, phi1, psi2, theta2, phi2, psi3, theta3, phi3, psih, thetah, phih, xn, yn, zn
  * p order:     m1, I1, J1, K1, l1, m2, I2, J2, K2, l2, m3, I3, J3, K3, l3, t0, t1, t2, mh, Ih, Jh, Kh, r, d, g
  * Output: G (N x N, row-major, symmetric; upper triangle computed, lower copied),
- * f (length N), with G qdd = f. Gravity-only VOM of MODEL.md sections 1-3.
+ * f (length N), with G qdd = f. Gravity-only VOM of docs/model.md sections 1-3.
  */
 #include <math.h>
 
