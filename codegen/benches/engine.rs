@@ -90,10 +90,7 @@ fn emit(p: &Problem) -> String {
             name: "x".to_owned(),
             symbols: p.vars.clone(),
         }],
-        outputs: vec![Output {
-            name: "h".to_owned(),
-            exprs: p.upper.clone(),
-        }],
+        outputs: vec![Output::new("h", &p.upper)],
     };
     let e = emit_function(&p.cx, &f).expect("emit");
     format_file(&["Benchmark kernel.".to_owned()], e.tokens).expect("format")

@@ -85,85 +85,91 @@ impl Context {
                 }
                 continue;
             }
-            let t = |ctx: &Context, c: ExprId| ctx.directions.memo[&(c, d)];
-            let result = match node {
-                Node::Const(_) => self.zero(),
-                Node::Sym(s) => match self.directions.list[d.0 as usize].tangents.get(&s) {
-                    Some(&v) => v,
-                    None => self.zero(),
-                },
-                Node::Add(a, b) => {
-                    let (ta, tb) = (t(self, a), t(self, b));
-                    self.add(ta, tb)
-                }
-                Node::Sub(a, b) => {
-                    let (ta, tb) = (t(self, a), t(self, b));
-                    self.sub(ta, tb)
-                }
-                Node::Mul(a, b) => {
-                    let (ta, tb) = (t(self, a), t(self, b));
-                    let p = self.mul(ta, b);
-                    let q = self.mul(a, tb);
-                    self.add(p, q)
-                }
-                Node::Div(a, b) => {
-                    // d(a/b) = (da - (a/b) db) / b, reusing the quotient node itself.
-                    let (ta, tb) = (t(self, a), t(self, b));
-                    let p = self.mul(x, tb);
-                    let num = self.sub(ta, p);
-                    self.div(num, b)
-                }
-                Node::Neg(a) => {
-                    let ta = t(self, a);
-                    self.neg(ta)
-                }
-                Node::Powi(a, n) => {
-                    let ta = t(self, a);
-                    let p = self.powi(a, n - 1);
-                    let p = self.scale(f64::from(n), p);
-                    self.mul(p, ta)
-                }
-                Node::Sin(a) => {
-                    let ta = t(self, a);
-                    let c = self.cos(a);
-                    self.mul(c, ta)
-                }
-                Node::Cos(a) => {
-                    let ta = t(self, a);
-                    let s = self.sin(a);
-                    let p = self.mul(s, ta);
-                    self.neg(p)
-                }
-                Node::Sqrt(a) => {
-                    let ta = t(self, a);
-                    let h = self.scale(0.5, ta);
-                    self.div(h, x)
-                }
-                Node::Acos(a) => {
-                    // d acos a = -da / sqrt(1 - a²)
-                    let ta = t(self, a);
-                    let one = self.one();
-                    let a2 = self.square(a);
-                    let r = self.sub(one, a2);
-                    let r = self.sqrt(r);
-                    let q = self.div(ta, r);
-                    self.neg(q)
-                }
-                Node::Atan2(y, xx) => {
-                    // d atan2(y, x) = (x dy - y dx) / (x² + y²)
-                    let (ty, tx) = (t(self, y), t(self, xx));
-                    let p = self.mul(xx, ty);
-                    let q = self.mul(y, tx);
-                    let num = self.sub(p, q);
-                    let x2 = self.square(xx);
-                    let y2 = self.square(y);
-                    let den = self.add(x2, y2);
-                    self.div(num, den)
-                }
-            };
+            let result = self.tangent_rule(x, node, d);
             self.directions.memo.insert((x, d), result);
         }
         self.directions.memo[&(e, d)]
+    }
+
+    /// The tangent of node `x` (whose operands' tangents along `d` are memoised) by
+    /// the rule of its operation.
+    fn tangent_rule(&mut self, x: ExprId, node: Node, d: DirId) -> ExprId {
+        let t = |ctx: &Context, c: ExprId| ctx.directions.memo[&(c, d)];
+        match node {
+            Node::Const(_) => self.zero(),
+            Node::Sym(s) => match self.directions.list[d.0 as usize].tangents.get(&s) {
+                Some(&v) => v,
+                None => self.zero(),
+            },
+            Node::Add(a, b) => {
+                let (ta, tb) = (t(self, a), t(self, b));
+                self.add(ta, tb)
+            }
+            Node::Sub(a, b) => {
+                let (ta, tb) = (t(self, a), t(self, b));
+                self.sub(ta, tb)
+            }
+            Node::Mul(a, b) => {
+                let (ta, tb) = (t(self, a), t(self, b));
+                let p = self.mul(ta, b);
+                let q = self.mul(a, tb);
+                self.add(p, q)
+            }
+            Node::Div(a, b) => {
+                // d(a/b) = (da - (a/b) db) / b, reusing the quotient node itself.
+                let (ta, tb) = (t(self, a), t(self, b));
+                let p = self.mul(x, tb);
+                let num = self.sub(ta, p);
+                self.div(num, b)
+            }
+            Node::Neg(a) => {
+                let ta = t(self, a);
+                self.neg(ta)
+            }
+            Node::Powi(a, n) => {
+                let ta = t(self, a);
+                let p = self.powi(a, n - 1);
+                let p = self.scale(f64::from(n), p);
+                self.mul(p, ta)
+            }
+            Node::Sin(a) => {
+                let ta = t(self, a);
+                let c = self.cos(a);
+                self.mul(c, ta)
+            }
+            Node::Cos(a) => {
+                let ta = t(self, a);
+                let s = self.sin(a);
+                let p = self.mul(s, ta);
+                self.neg(p)
+            }
+            Node::Sqrt(a) => {
+                let ta = t(self, a);
+                let h = self.scale(0.5, ta);
+                self.div(h, x)
+            }
+            Node::Acos(a) => {
+                // d acos a = -da / sqrt(1 - a²)
+                let ta = t(self, a);
+                let one = self.one();
+                let a2 = self.square(a);
+                let r = self.sub(one, a2);
+                let r = self.sqrt(r);
+                let q = self.div(ta, r);
+                self.neg(q)
+            }
+            Node::Atan2(y, xx) => {
+                // d atan2(y, x) = (x dy - y dx) / (x² + y²)
+                let (ty, tx) = (t(self, y), t(self, xx));
+                let p = self.mul(xx, ty);
+                let q = self.mul(y, tx);
+                let num = self.sub(p, q);
+                let x2 = self.square(xx);
+                let y2 = self.square(y);
+                let den = self.add(x2, y2);
+                self.div(num, den)
+            }
+        }
     }
 
     /// `∂e/∂var` for a symbol `var`.

@@ -52,10 +52,7 @@ fn function(
             .collect(),
         outputs: outputs
             .into_iter()
-            .map(|(n, e)| Output {
-                name: n.to_owned(),
-                exprs: e,
-            })
+            .map(|(n, e)| Output::new(n, &e))
             .collect(),
     }
 }
@@ -214,7 +211,17 @@ fn emit_file(cx: &Context, kernels: &[Kernel]) -> String {
 fn emit_file_with(cx: &Context, kernels: &[Kernel], options: &EmitOptions) -> String {
     let mut items = proc_macro2::TokenStream::new();
     for k in kernels {
-        let e = emit_function_with(cx, &k.function, options).expect("emission");
+        // The compute order names outputs; keep the names this kernel has.
+        let options = EmitOptions {
+            compute_order: options
+                .compute_order
+                .iter()
+                .filter(|n| k.function.outputs.iter().any(|o| &o.name == *n))
+                .cloned()
+                .collect(),
+            ..options.clone()
+        };
+        let e = emit_function_with(cx, &k.function, &options).expect("emission");
         let roots = k.roots();
         assert_eq!(e.ops_before_cse, cx.ops_before_cse(&roots));
         assert_eq!(e.ops_after_cse, cx.ops_after_cse(&roots));
@@ -337,7 +344,8 @@ fn sincos_pairs_compute_what_the_tape_computes() {
     let options = EmitOptions {
         sincos: Some("sc".to_owned()),
         atan2: Some("at2".to_owned()),
-        compute_order: vec![2, 0, 1],
+        compute_order: ["hess", "value", "grad"].map(String::from).to_vec(),
+        bare: false,
     };
     let prelude = "/// sin and cos together.\npub fn sc(x: f64) -> (f64, f64) {\n    (x.sin(), x.cos())\n}\n\
                    /// atan2 as a function.\npub fn at2(y: f64, x: f64) -> f64 {\n    y.atan2(x)\n}\n";

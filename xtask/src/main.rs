@@ -1,14 +1,17 @@
 //! `cargo xtask`: project automation.
 //!
-//! - `cargo xtask gen --torso N` writes the kernel for N torso elements into
-//!   `occupant-runtime` (and the kernel index); `cargo xtask gen` regenerates every
-//!   checked-in kernel; `cargo xtask gen --check` fails if any checked-in file differs
-//!   from what the generator makes now (CI runs it).
+//! - `cargo xtask gen --torso N` generates and writes only the kernel for N torso
+//!   elements into `occupant-runtime` (and the kernel index, which lists every
+//!   checked-in kernel); `cargo xtask gen` regenerates every checked-in kernel;
+//!   `cargo xtask gen --check` generates each checked-in kernel once and fails if any
+//!   checked-in file differs from it (CI runs it).
 //! - `cargo xtask audit --torso N [--out FILE]` writes the Markdown audit report of the
 //!   generated equations (default `target/audit/torso{N}.md`).
 //!
-//! Generation and checking share one function ([`codegen_files`]), so the check tests
-//! exactly what generation writes. Files are written only when their bytes differ.
+//! xtask owns the output paths (`occupant-gen` returns contents only). Generation and
+//! checking make each file by the same functions ([`codegen_files`] for the test), so
+//! the check tests exactly what generation writes. Files are written only when their
+//! bytes differ.
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -30,7 +33,8 @@ struct Cli {
 enum Command {
     /// Generate kernels (or check that the checked-in ones are fresh).
     Gen {
-        /// Torso counts to generate (repeatable); default: every checked-in kernel.
+        /// Torso counts to generate (repeatable); default: every checked-in kernel. With
+        /// `--check`, the checked-in kernels to check.
         #[arg(long = "torso", value_name = "N")]
         torso: Vec<usize>,
         /// Do not write; fail if any checked-in generated file is stale.
@@ -55,9 +59,22 @@ fn workspace_root() -> PathBuf {
         .to_path_buf()
 }
 
+/// Where the generated kernels live, relative to the workspace root.
+const KERNELS_DIR: &str = "crates/occupant-runtime/src/kernels";
+
+/// Path of the kernel for `n` torso elements, relative to the workspace root.
+fn kernel_path(n: usize) -> String {
+    format!("{KERNELS_DIR}/torso{n}.rs")
+}
+
+/// Path of the generated kernel index, relative to the workspace root.
+fn kernels_mod_path() -> String {
+    format!("{KERNELS_DIR}/mod.rs")
+}
+
 /// Torso counts that have a kernel file checked in.
 fn checked_in(root: &Path) -> Vec<usize> {
-    let dir = root.join("crates/occupant-runtime/src/kernels");
+    let dir = root.join(KERNELS_DIR);
     let mut ns: Vec<usize> = std::fs::read_dir(&dir)
         .map(|rd| {
             rd.filter_map(|e| e.ok())
@@ -75,71 +92,102 @@ fn checked_in(root: &Path) -> Vec<usize> {
     ns
 }
 
-/// Every generated file for the kernels `ns`: (path relative to the root, contents).
-pub fn codegen_files(ns: &[usize]) -> Result<Vec<(String, String)>, String> {
-    let mut out = Vec::new();
-    for &n in ns {
-        if n == 0 {
-            return Err("--torso: the model needs at least one torso element (got 0)".into());
-        }
-        let t0 = Instant::now();
-        let k = occupant_gen::generate(n).map_err(|e| format!("generating n = {n}: {e}"))?;
-        let dynamics = k
-            .ops
-            .iter()
-            .find(|o| o.0 == "dynamics")
-            .map(|o| o.2.total())
-            .unwrap_or(0);
-        eprintln!(
-            "  n = {n}: {} ({} KiB, G + f_free {dynamics} ops, {:.0} ms)",
-            k.path,
-            k.contents.len() / 1024,
-            t0.elapsed().as_secs_f64() * 1e3
-        );
-        out.push((k.path, k.contents));
+/// The kernel file for `n`: (path relative to the root, contents).
+fn kernel_file(n: usize) -> Result<(String, String), String> {
+    if n == 0 {
+        return Err("--torso: the model needs at least one torso element (got 0)".into());
     }
+    let t0 = Instant::now();
+    let k = occupant_gen::generate(n).map_err(|e| format!("generating n = {n}: {e}"))?;
+    let dynamics = k
+        .ops
+        .iter()
+        .find(|o| o.0 == "dynamics")
+        .map(|o| o.2.total())
+        .unwrap_or(0);
+    let path = kernel_path(n);
+    eprintln!(
+        "  n = {n}: {path} ({} KiB, G + f_free {dynamics} ops, {:.0} ms)",
+        k.contents.len() / 1024,
+        t0.elapsed().as_secs_f64() * 1e3
+    );
+    Ok((path, k.contents))
+}
+
+/// The kernel index listing the kernels `ns`: (path relative to the root, contents).
+fn index_file(ns: &[usize]) -> Result<(String, String), String> {
     let index = occupant_gen::kernels_mod(ns).map_err(|e| format!("kernel index: {e}"))?;
-    out.push((occupant_gen::KERNELS_MOD_PATH.to_owned(), index));
+    Ok((kernels_mod_path(), index))
+}
+
+/// The generated files for the kernels `ns` (each generated once) and the index
+/// listing `index`: (path relative to the root, contents). Generation and checking
+/// both go through it, so the check tests exactly what generation writes.
+pub fn codegen_files(ns: &[usize], index: &[usize]) -> Result<Vec<(String, String)>, String> {
+    let mut out = ns
+        .iter()
+        .map(|&n| kernel_file(n))
+        .collect::<Result<Vec<_>, _>>()?;
+    out.push(index_file(index)?);
     Ok(out)
 }
 
+/// Write `contents` to `rel` unless the file already holds exactly these bytes; with
+/// `check`, record it as stale instead of writing.
+fn sync(
+    root: &Path,
+    rel: &str,
+    contents: &str,
+    check: bool,
+    stale: &mut Vec<String>,
+) -> Result<(), String> {
+    let path = root.join(rel);
+    if std::fs::read_to_string(&path).ok().as_deref() == Some(contents) {
+        return Ok(());
+    }
+    if check {
+        stale.push(rel.to_owned());
+        return Ok(());
+    }
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    }
+    std::fs::write(&path, contents).map_err(|e| format!("{}: {e}", path.display()))?;
+    eprintln!("wrote {rel}");
+    Ok(())
+}
+
+/// `cargo xtask gen`: the kernels `torso` (default: every checked-in one) and the
+/// index of every kernel that is or will be checked in, each generated once and
+/// written (or, with `check`, compared) as soon as it is made.
 fn generate(torso: &[usize], check: bool) -> Result<(), String> {
     let root = workspace_root();
-    let mut ns = checked_in(&root);
-    ns.extend(DEFAULT_TORSO);
+    let mut listed = checked_in(&root);
+    listed.extend(DEFAULT_TORSO);
     if !check {
-        ns.extend(torso);
+        listed.extend(torso);
     }
-    ns.sort_unstable();
-    ns.dedup();
-    let targets: Vec<usize> = if torso.is_empty() || check {
-        ns.clone()
+    listed.sort_unstable();
+    listed.dedup();
+    let mut targets: Vec<usize> = if torso.is_empty() {
+        listed.clone()
     } else {
         torso.to_vec()
     };
-    let files = codegen_files(&ns)?;
-    let mut stale = Vec::new();
-    for (rel, contents) in files {
-        let is_target = targets.iter().any(|n| rel == occupant_gen::kernel_path(*n))
-            || rel == occupant_gen::KERNELS_MOD_PATH;
-        if !is_target {
-            continue;
-        }
-        let path = root.join(&rel);
-        let current = std::fs::read_to_string(&path).ok();
-        if current.as_deref() == Some(contents.as_str()) {
-            continue;
-        }
-        if check {
-            stale.push(rel);
-        } else {
-            if let Some(dir) = path.parent() {
-                std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-            }
-            std::fs::write(&path, contents).map_err(|e| format!("{}: {e}", path.display()))?;
-            eprintln!("wrote {rel}");
-        }
+    targets.sort_unstable();
+    targets.dedup();
+    if check && let Some(n) = targets.iter().find(|n| !listed.contains(n)) {
+        return Err(format!(
+            "--check --torso {n}: no kernel for n = {n} is checked in"
+        ));
     }
+    let mut stale = Vec::new();
+    for &n in &targets {
+        let (rel, contents) = kernel_file(n)?;
+        sync(&root, &rel, &contents, check, &mut stale)?;
+    }
+    let (rel, contents) = index_file(&listed)?;
+    sync(&root, &rel, &contents, check, &mut stale)?;
     if stale.is_empty() {
         if check {
             eprintln!("generated files are fresh");
@@ -199,7 +247,7 @@ mod tests {
                 "kernel for n = {n} is not checked in: run `cargo xtask gen`"
             );
         }
-        for (rel, contents) in codegen_files(&ns).expect("generation succeeds") {
+        for (rel, contents) in codegen_files(&ns, &ns).expect("generation succeeds") {
             let current = std::fs::read_to_string(root.join(&rel)).unwrap_or_default();
             assert!(
                 current == contents,

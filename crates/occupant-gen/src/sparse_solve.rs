@@ -1,5 +1,5 @@
 //! The mass-matrix solve `G x = b`, written out as a sparse LDLᵀ factorisation for one
-//! structural pattern of G (SD/FAST and RobCoGen do the same; ../shared/ANCHORS.md).
+//! structural pattern of G (SD/FAST and RobCoGen do the same).
 //!
 //! G of this model has structural zeros: torso elements 2..n do not couple with the
 //! head and neck (the head hangs from torso 1), yaw rates do not couple with Z
@@ -89,7 +89,6 @@ pub fn sparse_solve(n: usize, zero: &[bool], root: &[usize]) -> SparseSolve {
         .collect();
     let b_syms: Vec<ExprId> = (0..n).map(|i| cx.symbol(&format!("b_{i}"))).collect();
     let zero_e = cx.zero();
-    let one = cx.one();
     // A = Pᵀ G P in elimination order.
     let a = |i: usize, j: usize| {
         let (ci, cj) = (order[i], order[j]);
@@ -99,10 +98,43 @@ pub fn sparse_solve(n: usize, zero: &[bool], root: &[usize]) -> SparseSolve {
             zero_e
         }
     };
-    // L (unit lower, row-major dense of ids), d, 1/d.
-    // Sums are balanced trees (`dot_balanced`): the factorisation is a chain of
-    // pivots, and left-to-right sums would put every product of a row on it (n = 3
-    // solve: 408 ns with left folds, 327 ns balanced).
+    let (l, d, inv) = factor(&mut cx, n, a);
+    let l_nonzeros = (0..n)
+        .flat_map(|i| (0..i).map(move |j| (i, j)))
+        .filter(|&(i, j)| l[i][j] != zero_e)
+        .count();
+    let g_nonzeros = (0..n)
+        .flat_map(|i| (i + 1..n).map(move |j| (i, j)))
+        .filter(|&(i, j)| nonzero(i, j))
+        .count();
+    let x = substitute(&mut cx, &l, &inv, &b_syms, &order);
+    let function = solve_function(g_syms, b_syms, x, d);
+    SparseSolve {
+        cx,
+        order,
+        function,
+        l_nonzeros,
+        g_nonzeros,
+    }
+}
+
+/// LDLᵀ of the `n × n` matrix `a` (in elimination order): unit lower `L` (row-major
+/// dense of ids), `d` and `1/d`.
+///
+/// Sums are balanced trees (`dot_balanced`): the factorisation is a chain of
+/// pivots, and left-to-right sums would put every product of a row on it (n = 3
+/// solve: 408 ns with left folds, 327 ns balanced).
+#[allow(
+    clippy::type_complexity,
+    reason = "the three factors, named at the call"
+)]
+fn factor(
+    cx: &mut Context,
+    n: usize,
+    a: impl Fn(usize, usize) -> ExprId,
+) -> (Vec<Vec<ExprId>>, Vec<ExprId>, Vec<ExprId>) {
+    let zero_e = cx.zero();
+    let one = cx.one();
     let mut l = vec![vec![zero_e; n]; n];
     let mut d = vec![zero_e; n];
     let mut inv = vec![zero_e; n];
@@ -118,15 +150,19 @@ pub fn sparse_solve(n: usize, zero: &[bool], root: &[usize]) -> SparseSolve {
             l[i][j] = cx.mul(num, inv[j]);
         }
     }
-    let l_nonzeros = (0..n)
-        .flat_map(|i| (0..i).map(move |j| (i, j)))
-        .filter(|&(i, j)| l[i][j] != zero_e)
-        .count();
-    let g_nonzeros = (0..n)
-        .flat_map(|i| (i + 1..n).map(move |j| (i, j)))
-        .filter(|&(i, j)| nonzero(i, j))
-        .count();
-    // L y = Pᵀ b; z = y / d; Lᵀ x' = z; x = P x'.
+    (l, d, inv)
+}
+
+/// The substitutions `L y = Pᵀ b; z = y / d; Lᵀ x' = z; x = P x'`.
+fn substitute(
+    cx: &mut Context,
+    l: &[Vec<ExprId>],
+    inv: &[ExprId],
+    b_syms: &[ExprId],
+    order: &[usize],
+) -> Vec<ExprId> {
+    let n = order.len();
+    let zero_e = cx.zero();
     let mut y = vec![zero_e; n];
     for i in 0..n {
         let s = cx.dot_balanced(&l[i][..i], &y[..i]);
@@ -143,7 +179,17 @@ pub fn sparse_solve(n: usize, zero: &[bool], root: &[usize]) -> SparseSolve {
     for (k, &c) in order.iter().enumerate() {
         x[c] = xp[k];
     }
-    let function = Function {
+    x
+}
+
+/// The function `solve(g, b, x, pivot)`.
+fn solve_function(
+    g_syms: Vec<ExprId>,
+    b_syms: Vec<ExprId>,
+    x: Vec<ExprId>,
+    d: Vec<ExprId>,
+) -> Function {
+    Function {
         name: "solve".into(),
         doc: vec![
             "`x = G⁻¹ b` for a G with this model's structural zeros (packed upper triangle,".into(),
@@ -163,23 +209,7 @@ pub fn sparse_solve(n: usize, zero: &[bool], root: &[usize]) -> SparseSolve {
                 symbols: b_syms,
             },
         ],
-        outputs: vec![
-            Output {
-                name: "x".into(),
-                exprs: x,
-            },
-            Output {
-                name: "pivot".into(),
-                exprs: d,
-            },
-        ],
-    };
-    SparseSolve {
-        cx,
-        order,
-        function,
-        l_nonzeros,
-        g_nonzeros,
+        outputs: vec![Output::new("x", &x), Output::new("pivot", &d)],
     }
 }
 
