@@ -1,4 +1,4 @@
-//! The deformation measures of MODEL.md §4 as generated code: the angles the runtime's
+//! The deformation measures of docs/model.md §4 as generated code: the angles the runtime's
 //! `measures` module forms from the joint vectors (every one an `atan2` of smooth
 //! quantities), with their gradients on each joint's own columns, derived by the
 //! chain rule through the kernel's joint-vector Jacobians.
@@ -81,10 +81,123 @@ fn between(cx: &mut Context, a0: V3, a: V3) -> Local {
     }
 }
 
+/// The measures of torso joint `i` (`[C11, C12, C21, C13, C23, C33]` in `s`) over its
+/// local symbols, their names, and the reference symbols `c(0)`.
+fn torso_locals(
+    cx: &mut Context,
+    k: &Kinematics,
+    i: usize,
+    s: &[ExprId],
+) -> (Vec<Local>, Vec<String>, Vec<ExprId>) {
+    let (t_i, l_i) = (k.p.t[i], k.p.l[i - 1]);
+    let c0: [ExprId; 3] = [0, 1, 2].map(|a| cx.symbol(&format!("c0_{i}_{a}")));
+    let mut locals = vec![bend(cx, s[3], s[4], s[5])];
+    let half_l = cx.scale(0.5, l_i);
+    let one = cx.one();
+    let c11m1 = cx.sub(s[0], one);
+    let a = cx.mul(t_i, c11m1);
+    let b = cx.mul(half_l, s[3]);
+    let rho1 = cx.sub(a, b);
+    let a = cx.mul(t_i, s[2]);
+    let b = cx.mul(half_l, s[4]);
+    let rho2 = cx.sub(a, b);
+    locals.push(angle(cx, rho2, rho1));
+    // The twist, then the elastic twist (the runtime subtracts and wraps).
+    locals.push(angle(cx, s[1], s[0]));
+    locals.push(angle(cx, s[1], s[0]));
+    locals.push(between(cx, c0, [s[3], s[4], s[5]]));
+    let names = vec![
+        format!("R_{i}"),
+        format!("Theta_{i}"),
+        format!("psi_{}_rel", i + 1),
+        format!("psi_{}_el", i + 1),
+        format!("S_{i}"),
+    ];
+    (locals, names, c0.to_vec())
+}
+
+/// The neck's measures (`[u1, u2, u3, D11, D12, D13, D23, D33]` in `s`; n is
+/// coordinates), their names, and the reference symbols `n(0)`, `u(0)`.
+fn neck_locals(
+    cx: &mut Context,
+    k: &Kinematics,
+    s: &[ExprId],
+) -> (Vec<Local>, Vec<String>, Vec<ExprId>) {
+    let lay = k.layout;
+    let n = [0, 1, 2].map(|a| k.q[lay.neck(a)]);
+    let n0: [ExprId; 3] = [0, 1, 2].map(|a| cx.symbol(&format!("n0_{a}")));
+    let u0: [ExprId; 3] = [0, 1, 2].map(|a| cx.symbol(&format!("u0_{a}")));
+    let l2 = sq(cx, &n);
+    let mut locals = vec![Local {
+        value: cx.sqrt(l2),
+        radius: l2,
+    }];
+    let mz = cx.neg(n[2]);
+    locals.push(bend(cx, n[0], n[1], mz));
+    locals.push(angle(cx, n[1], n[0]));
+    let mu3 = cx.neg(s[2]);
+    locals.push(bend(cx, s[0], s[1], mu3));
+    let (mu1, mu2) = (cx.neg(s[0]), cx.neg(s[1]));
+    locals.push(angle(cx, mu2, mu1));
+    locals.push(angle(cx, s[4], s[3]));
+    locals.push(angle(cx, s[4], s[3]));
+    locals.push(between(cx, n0, n));
+    locals.push(between(cx, u0, [s[0], s[1], s[2]]));
+    let names = [
+        "neck_l",
+        "neck_R",
+        "neck_Theta",
+        "neck_Rp",
+        "neck_Thetap",
+        "psi_h_rel",
+        "psi_h_el",
+        "neck_S",
+        "neck_Sp",
+    ]
+    .map(String::from)
+    .to_vec();
+    (locals, names, [n0, u0].concat())
+}
+
+/// Value, radius and gradient of each local measure of joint `j`: partials over the
+/// local symbols `s`, substituted by the joint's values, chained through its
+/// Jacobian (`Σ_r ∂F/∂s_r · J[r][c] + ∂F/∂q_c` for the neck's own coordinates).
+fn assemble(
+    cx: &mut Context,
+    k: &Kinematics,
+    j: &JointVector,
+    s: &[ExprId],
+    locals: &[Local],
+    out: &mut MeasureExprs,
+) {
+    let map: HashMap<ExprId, ExprId> = s.iter().copied().zip(j.values.iter().copied()).collect();
+    for m in locals {
+        let partials: Vec<ExprId> = s.iter().map(|&x| cx.diff(m.value, x)).collect();
+        let direct: Vec<ExprId> = j
+            .columns
+            .iter()
+            .map(|&c| cx.diff(m.value, k.q[c]))
+            .collect();
+        let mut roots = vec![m.value, m.radius];
+        roots.extend(&partials);
+        roots.extend(&direct);
+        let sub = cx.substitute(&roots, &map);
+        let (value, radius) = (sub[0], sub[1]);
+        let partials = &sub[2..2 + s.len()];
+        let direct = &sub[2 + s.len()..];
+        out.values.push(value);
+        out.radii.push(radius);
+        for (ci, _) in j.columns.iter().enumerate() {
+            let col: Vec<ExprId> = j.jacobian.iter().map(|row| row[ci]).collect();
+            let chain = cx.dot(partials, &col);
+            let g = cx.add(chain, direct[ci]);
+            out.gradients.push(g);
+        }
+    }
+}
+
 /// Build every measure from the hoisted joint vectors `joints` of `k`.
 pub fn measure_exprs(cx: &mut Context, k: &Kinematics, joints: &[JointVector]) -> MeasureExprs {
-    let lay = k.layout;
-    let mut reference = Vec::new();
     let mut out = MeasureExprs {
         reference: Vec::new(),
         names: Vec::new(),
@@ -93,105 +206,18 @@ pub fn measure_exprs(cx: &mut Context, k: &Kinematics, joints: &[JointVector]) -
         radii: Vec::new(),
     };
     for (gi, j) in joints.iter().enumerate() {
-        // Local symbols for the group's values; measures are built over them and the
-        // gradient is Σ_r ∂F/∂s_r · J[r][c] (+ ∂F/∂q_c for the neck's own coordinates).
+        // Local symbols for the group's values; measures are built over them.
         let s: Vec<ExprId> = (0..j.values.len())
             .map(|r| cx.symbol(&format!("jv_{gi}_{r}")))
             .collect();
-        let mut locals = Vec::new();
-        if j.joint != "neck" {
-            let i = gi + 1;
-            let (t_i, l_i) = (k.p.t[i], k.p.l[i - 1]);
-            // [C11, C12, C21, C13, C23, C33].
-            let c0: [ExprId; 3] = [0, 1, 2].map(|a| cx.symbol(&format!("c0_{i}_{a}")));
-            reference.extend(c0);
-            locals.push(bend(cx, s[3], s[4], s[5]));
-            let half_l = cx.scale(0.5, l_i);
-            let one = cx.one();
-            let c11m1 = cx.sub(s[0], one);
-            let a = cx.mul(t_i, c11m1);
-            let b = cx.mul(half_l, s[3]);
-            let rho1 = cx.sub(a, b);
-            let a = cx.mul(t_i, s[2]);
-            let b = cx.mul(half_l, s[4]);
-            let rho2 = cx.sub(a, b);
-            locals.push(angle(cx, rho2, rho1));
-            // The twist, then the elastic twist (the runtime subtracts and wraps).
-            locals.push(angle(cx, s[1], s[0]));
-            locals.push(angle(cx, s[1], s[0]));
-            locals.push(between(cx, c0, [s[3], s[4], s[5]]));
-            out.names.extend([
-                format!("R_{i}"),
-                format!("Theta_{i}"),
-                format!("psi_{}_rel", i + 1),
-                format!("psi_{}_el", i + 1),
-                format!("S_{i}"),
-            ]);
+        let (locals, names, reference) = if j.joint != "neck" {
+            torso_locals(cx, k, gi + 1, &s)
         } else {
-            // [u1, u2, u3, D11, D12, D13, D23, D33]; n is coordinates.
-            let n = [0, 1, 2].map(|a| k.q[lay.neck(a)]);
-            let n0: [ExprId; 3] = [0, 1, 2].map(|a| cx.symbol(&format!("n0_{a}")));
-            let u0: [ExprId; 3] = [0, 1, 2].map(|a| cx.symbol(&format!("u0_{a}")));
-            reference.extend(n0);
-            reference.extend(u0);
-            let l2 = sq(cx, &n);
-            locals.push(Local {
-                value: cx.sqrt(l2),
-                radius: l2,
-            });
-            let mz = cx.neg(n[2]);
-            locals.push(bend(cx, n[0], n[1], mz));
-            locals.push(angle(cx, n[1], n[0]));
-            let mu3 = cx.neg(s[2]);
-            locals.push(bend(cx, s[0], s[1], mu3));
-            let (mu1, mu2) = (cx.neg(s[0]), cx.neg(s[1]));
-            locals.push(angle(cx, mu2, mu1));
-            locals.push(angle(cx, s[4], s[3]));
-            locals.push(angle(cx, s[4], s[3]));
-            locals.push(between(cx, n0, n));
-            locals.push(between(cx, u0, [s[0], s[1], s[2]]));
-            out.names.extend(
-                [
-                    "neck_l",
-                    "neck_R",
-                    "neck_Theta",
-                    "neck_Rp",
-                    "neck_Thetap",
-                    "psi_h_rel",
-                    "psi_h_el",
-                    "neck_S",
-                    "neck_Sp",
-                ]
-                .map(String::from),
-            );
-        }
-        let map: HashMap<ExprId, ExprId> =
-            s.iter().copied().zip(j.values.iter().copied()).collect();
-        for m in &locals {
-            // Partials over the local symbols, then substituted.
-            let partials: Vec<ExprId> = s.iter().map(|&x| cx.diff(m.value, x)).collect();
-            let direct: Vec<ExprId> = j
-                .columns
-                .iter()
-                .map(|&c| cx.diff(m.value, k.q[c]))
-                .collect();
-            let mut roots = vec![m.value, m.radius];
-            roots.extend(&partials);
-            roots.extend(&direct);
-            let sub = cx.substitute(&roots, &map);
-            let (value, radius) = (sub[0], sub[1]);
-            let partials = &sub[2..2 + s.len()];
-            let direct = &sub[2 + s.len()..];
-            out.values.push(value);
-            out.radii.push(radius);
-            for (ci, _) in j.columns.iter().enumerate() {
-                let col: Vec<ExprId> = j.jacobian.iter().map(|row| row[ci]).collect();
-                let chain = cx.dot(partials, &col);
-                let g = cx.add(chain, direct[ci]);
-                out.gradients.push(g);
-            }
-        }
+            neck_locals(cx, k, &s)
+        };
+        out.reference.extend(reference);
+        out.names.extend(names);
+        assemble(cx, k, j, &s, &locals, &mut out);
     }
-    out.reference = reference;
     out
 }

@@ -55,6 +55,83 @@ pub struct Model {
     pub potential_raw: ExprId,
 }
 
+/// Generalized-acceleration symbols `{q}_ddot` and the CG accelerations and angular
+/// accelerations for given q̈: d/dt along (q → q̇, q̇ → q̈) of the velocities.
+fn accelerations(
+    cx: &mut Context,
+    layout: Layout,
+    kin: &Kinematics,
+    dy: &Dynamics,
+) -> (Vec<ExprId>, Vec<ExprId>, Vec<ExprId>) {
+    let qdd: Vec<ExprId> = layout
+        .coordinates()
+        .iter()
+        .map(|c| cx.symbol(&format!("{}_ddot", c.name)))
+        .collect();
+    let pairs: Vec<(ExprId, ExprId)> = kin
+        .q
+        .iter()
+        .zip(&kin.qd)
+        .map(|(&q, &v)| (q, v))
+        .chain(kin.qd.iter().zip(&qdd).map(|(&v, &a)| (v, a)))
+        .collect();
+    let d_dt = cx.direction(&pairs);
+    let acc: Vec<ExprId> = flat3(&dy.velocities)
+        .into_iter()
+        .map(|v| cx.tangent(v, d_dt))
+        .collect();
+    let alpha: Vec<ExprId> = flat3(&dy.omegas)
+        .into_iter()
+        .map(|w| cx.tangent(w, d_dt))
+        .collect();
+    (qdd, acc, alpha)
+}
+
+fn flat3(v: &[[ExprId; 3]]) -> Vec<ExprId> {
+    v.iter().flatten().copied().collect()
+}
+
+/// Every output before hoisting, in the order they are hoisted together (so all
+/// functions share `d`) and taken back.
+struct Raw {
+    g_upper: Vec<ExprId>,
+    joints: Vec<JointVector>,
+    pos: Vec<ExprId>,
+    vel: Vec<ExprId>,
+    om: Vec<ExprId>,
+    em: Vec<ExprId>,
+    acc: Vec<ExprId>,
+    alpha: Vec<ExprId>,
+}
+
+impl Raw {
+    /// One list of every output.
+    fn all(&self, f_free: &[ExprId]) -> Vec<ExprId> {
+        let mut all: Vec<ExprId> = Vec::new();
+        all.extend(&self.g_upper);
+        all.extend(f_free);
+        for j in &self.joints {
+            all.extend(&j.values);
+            all.extend(j.jacobian.iter().flatten());
+        }
+        for part in [
+            &self.pos,
+            &self.vel,
+            &self.om,
+            &self.em,
+            &self.acc,
+            &self.alpha,
+        ] {
+            all.extend(part);
+        }
+        all
+    }
+}
+
+fn part(name: &'static str, exprs: Vec<ExprId>) -> Part {
+    Part { name, exprs }
+}
+
 impl Model {
     /// Derive everything for `n` torso elements.
     pub fn new(n: usize) -> Self {
@@ -68,97 +145,46 @@ impl Model {
             .flat_map(|k| (k..nq).map(move |l| (k, l)))
             .map(|(k, l)| dy.g[k][l])
             .collect();
-        let flat3 = |v: &[[ExprId; 3]]| v.iter().flatten().copied().collect::<Vec<_>>();
         let em: Vec<ExprId> = [dy.kinetic, dy.potential]
             .into_iter()
             .chain(dy.linear_momentum)
             .chain(dy.angular_momentum)
             .collect();
-
-        // Accelerations for given q̈: d/dt along (q → q̇, q̇ → q̈) of the velocities.
-        let qdd: Vec<ExprId> = layout
-            .coordinates()
-            .iter()
-            .map(|c| cx.symbol(&format!("{}_ddot", c.name)))
-            .collect();
-        let pairs: Vec<(ExprId, ExprId)> = kin
-            .q
-            .iter()
-            .zip(&kin.qd)
-            .map(|(&q, &v)| (q, v))
-            .chain(kin.qd.iter().zip(&qdd).map(|(&v, &a)| (v, a)))
-            .collect();
-        let d_dt = cx.direction(&pairs);
-        let acc: Vec<ExprId> = flat3(&dy.velocities)
-            .into_iter()
-            .map(|v| cx.tangent(v, d_dt))
-            .collect();
-        let alpha: Vec<ExprId> = flat3(&dy.omegas)
-            .into_iter()
-            .map(|w| cx.tangent(w, d_dt))
-            .collect();
-
-        // One list of every output, hoisted together so all functions share `d`.
-        let mut all: Vec<ExprId> = Vec::new();
-        all.extend(&g_upper_raw);
-        all.extend(&dy.f_free);
-        for j in &joints_raw {
-            all.extend(&j.values);
-            all.extend(j.jacobian.iter().flatten());
-        }
-        let (pos, vel, om) = (
-            flat3(&dy.positions),
-            flat3(&dy.velocities),
-            flat3(&dy.omegas),
-        );
-        all.extend(&pos);
-        all.extend(&vel);
-        all.extend(&om);
-        all.extend(&em);
-        all.extend(&acc);
-        all.extend(&alpha);
-        let derived = cx.hoist(&all, &kin.p.all, "d");
+        let (qdd, acc, alpha) = accelerations(&mut cx, layout, &kin, &dy);
+        let raw = Raw {
+            g_upper: g_upper_raw,
+            joints: joints_raw,
+            pos: flat3(&dy.positions),
+            vel: flat3(&dy.velocities),
+            om: flat3(&dy.omegas),
+            em,
+            acc,
+            alpha,
+        };
+        let derived = cx.hoist(&raw.all(&dy.f_free), &kin.p.all, "d");
         let mut it = derived.roots.iter().copied();
         let mut take = |k: usize| (&mut it).take(k).collect::<Vec<_>>();
-        let g_upper = take(g_upper_raw.len());
+        let g_upper = take(raw.g_upper.len());
         let f_free = take(nq);
-        let joints = joints_raw
+        let joints = raw
+            .joints
             .iter()
-            .map(|j| {
-                let values = take(j.values.len());
-                let jacobian = j.jacobian.iter().map(|row| take(row.len())).collect();
-                JointVector {
-                    values,
-                    jacobian,
-                    ..j.clone()
-                }
+            .map(|j| JointVector {
+                values: take(j.values.len()),
+                jacobian: j.jacobian.iter().map(|row| take(row.len())).collect(),
+                ..j.clone()
             })
             .collect::<Vec<JointVector>>();
         let measures = measure_exprs(&mut cx, &kin, &joints);
         let bodies = [
-            Part {
-                name: "position",
-                exprs: take(pos.len()),
-            },
-            Part {
-                name: "velocity",
-                exprs: take(vel.len()),
-            },
-            Part {
-                name: "omega",
-                exprs: take(om.len()),
-            },
+            part("position", take(raw.pos.len())),
+            part("velocity", take(raw.vel.len())),
+            part("omega", take(raw.om.len())),
         ];
-        let energy_momentum = take(em.len());
+        let energy_momentum = take(raw.em.len());
         let accelerations = [
-            Part {
-                name: "acceleration",
-                exprs: take(acc.len()),
-            },
-            Part {
-                name: "alpha",
-                exprs: take(alpha.len()),
-            },
+            part("acceleration", take(raw.acc.len())),
+            part("alpha", take(raw.alpha.len())),
         ];
         Model {
             cx,
@@ -173,7 +199,7 @@ impl Model {
             energy_momentum,
             qdd,
             accelerations,
-            g_upper_raw,
+            g_upper_raw: raw.g_upper,
             f_free_raw: dy.f_free,
             kinetic_raw: dy.kinetic,
             potential_raw: dy.potential,

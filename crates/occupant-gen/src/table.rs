@@ -244,29 +244,71 @@ fn out(name: &str, exprs: &[ExprId], section: &str, slots: Slots) -> (Output, Sl
     (Output::new(name, exprs).with_section(section), slots)
 }
 
+/// The model's pieces the function table reads.
+struct Parts<'m> {
+    m: &'m Model,
+    /// Joint-vector values and Jacobians, flattened.
+    jv: Vec<ExprId>,
+    jac: Vec<ExprId>,
+}
+
+impl<'m> Parts<'m> {
+    fn new(m: &'m Model) -> Self {
+        let jv = m
+            .joints
+            .iter()
+            .flat_map(|j| j.values.iter().copied())
+            .collect();
+        let jac = m
+            .joints
+            .iter()
+            .flat_map(|j| j.jacobian.iter().flatten().copied())
+            .collect();
+        Parts { m, jv, jac }
+    }
+    fn p(&self) -> &'m [ExprId] {
+        &self.m.kin.p.all
+    }
+    /// `q, qd, p, d`.
+    fn state(&self) -> Vec<Input> {
+        let m = self.m;
+        vec![
+            input("q", &m.kin.q),
+            input("qd", &m.kin.qd),
+            input("p", self.p()),
+            input("d", &m.derived.symbols),
+        ]
+    }
+    fn g(&self) -> (Output, Slots) {
+        out("g", &self.m.g_upper, SECTION_G, Slots::MassMatrix)
+    }
+    fn f(&self) -> (Output, Slots) {
+        out("f", &self.m.f_free, SECTION_F, Slots::Force)
+    }
+    fn v(&self) -> (Output, Slots) {
+        out("v", &self.jv, SECTION_V, Slots::JointValues)
+    }
+    fn value(&self) -> (Output, Slots) {
+        out(
+            "value",
+            &self.m.measures.values,
+            SECTION_VALUE,
+            Slots::Measures,
+        )
+    }
+}
+
 /// The emitted functions of a derived model that live in its context, in file order.
 fn model_functions(m: &Model) -> Vec<KernelFunction> {
-    let (q, qd, p, d) = (&m.kin.q, &m.kin.qd, &m.kin.p.all, &m.derived.symbols);
-    let r0 = &m.measures.reference;
-    let jv: Vec<ExprId> = m
-        .joints
-        .iter()
-        .flat_map(|j| j.values.iter().copied())
-        .collect();
-    let jac: Vec<ExprId> = m
-        .joints
-        .iter()
-        .flat_map(|j| j.jacobian.iter().flatten().copied())
-        .collect();
-    let state = || vec![input("q", q), input("qd", qd), input("p", p), input("d", d)];
-    let (g, f) = (
-        || out("g", &m.g_upper, SECTION_G, Slots::MassMatrix),
-        || out("f", &m.f_free, SECTION_F, Slots::Force),
-    );
-    let v = || out("v", &jv, SECTION_V, Slots::JointValues);
-    let value = || out("value", &m.measures.values, SECTION_VALUE, Slots::Measures);
-    let body_sections = [SECTION_POSITION, SECTION_VELOCITY, SECTION_OMEGA];
-    let acc_sections = [SECTION_ACCELERATION, SECTION_ALPHA];
+    let x = Parts::new(m);
+    let mut fns = equation_functions(&x);
+    fns.extend(diagnostic_functions(&x));
+    fns
+}
+
+/// `derived`, `dynamics`, `joint_vectors`, `dynamics_measures`.
+fn equation_functions(x: &Parts<'_>) -> Vec<KernelFunction> {
+    let m = x.m;
     vec![
         model_function(
             "derived",
@@ -274,7 +316,7 @@ fn model_functions(m: &Model) -> Vec<KernelFunction> {
                 "Parameter-only subexpressions, hoisted out of the per-call kernels: run once per",
                 "parameter set. `d` feeds every other function.",
             ],
-            vec![input("p", p)],
+            vec![input("p", x.p())],
             vec![out("d", &m.derived.definitions, SECTION_D, Slots::Derived)],
             &[],
             PROVENANCE_DERIVED,
@@ -285,8 +327,8 @@ fn model_functions(m: &Model) -> Vec<KernelFunction> {
                 "Mass matrix `G` (upper triangle, row-major) and free-motion force `f_free` (inertia",
                 "and gravity) of `G q̈ = f` (seed 4.4.1, 4.5.1, 5.1, 5.2; Appendix A terms).",
             ],
-            state(),
-            vec![g(), f()],
+            x.state(),
+            vec![x.g(), x.f()],
             &["f", "g"],
             PROVENANCE_DYNAMICS,
         ),
@@ -296,8 +338,15 @@ fn model_functions(m: &Model) -> Vec<KernelFunction> {
                 "Joint vectors behind the deformation measures (seed 4.6.2, 4.6.45, 4.6.57–62, 4.7.6,",
                 "4.7.28) and their Jacobians on each joint's columns; see `JOINT_VECTORS`.",
             ],
-            vec![input("q", q), input("p", p), input("d", d)],
-            vec![v(), out("jac", &jac, SECTION_JAC, Slots::JointJacobians)],
+            vec![
+                input("q", &m.kin.q),
+                input("p", x.p()),
+                input("d", &m.derived.symbols),
+            ],
+            vec![
+                x.v(),
+                out("jac", &x.jac, SECTION_JAC, Slots::JointJacobians),
+            ],
             &[],
             PROVENANCE_JOINT_VECTORS,
         ),
@@ -310,12 +359,12 @@ fn model_functions(m: &Model) -> Vec<KernelFunction> {
                 "(the runtime then uses its guarded code), against the elastic reference `r0` = c(0)",
                 "per torso joint, n(0), u(0); `v` as in `joint_vectors`. What the right-hand side calls.",
             ],
-            [state(), vec![input("r0", r0)]].concat(),
+            [x.state(), vec![input("r0", &m.measures.reference)]].concat(),
             vec![
-                g(),
-                f(),
-                v(),
-                value(),
+                x.g(),
+                x.f(),
+                x.v(),
+                x.value(),
                 out(
                     "grad",
                     &m.measures.gradients,
@@ -332,13 +381,27 @@ fn model_functions(m: &Model) -> Vec<KernelFunction> {
             &["grad", "radius", "value", "v", "f", "g"],
             PROVENANCE_DYNAMICS_MEASURES,
         ),
+    ]
+}
+
+/// `measure_values`, `bodies`, `accelerations`, `energy_momentum`.
+fn diagnostic_functions(x: &Parts<'_>) -> Vec<KernelFunction> {
+    let m = x.m;
+    let body_sections = [SECTION_POSITION, SECTION_VELOCITY, SECTION_OMEGA];
+    let acc_sections = [SECTION_ACCELERATION, SECTION_ALPHA];
+    vec![
         model_function(
             "measure_values",
             &[
                 "The measure values of `dynamics_measures` alone (no gradients), for event functions.",
             ],
-            vec![input("q", q), input("p", p), input("d", d), input("r0", r0)],
-            vec![v(), value()],
+            vec![
+                input("q", &m.kin.q),
+                input("p", x.p()),
+                input("d", &m.derived.symbols),
+                input("r0", &m.measures.reference),
+            ],
+            vec![x.v(), x.value()],
             &[],
             PROVENANCE_MEASURE_VALUES,
         ),
@@ -348,7 +411,7 @@ fn model_functions(m: &Model) -> Vec<KernelFunction> {
                 "CG positions and velocities (inertial) and body-axis angular velocities of torso",
                 "elements 1..n and the head, three components each.",
             ],
-            state(),
+            x.state(),
             m.bodies
                 .iter()
                 .zip(body_sections)
@@ -364,11 +427,11 @@ fn model_functions(m: &Model) -> Vec<KernelFunction> {
                 "1..n and the head for given generalized accelerations `qdd` (d/dt of `bodies`).",
             ],
             vec![
-                input("q", q),
-                input("qd", qd),
+                input("q", &m.kin.q),
+                input("qd", &m.kin.qd),
                 input("qdd", &m.qdd),
-                input("p", p),
-                input("d", d),
+                input("p", x.p()),
+                input("d", &m.derived.symbols),
             ],
             m.accelerations
                 .iter()
@@ -384,7 +447,7 @@ fn model_functions(m: &Model) -> Vec<KernelFunction> {
                 "`[T, V, P_x, P_y, P_z, L_x, L_y, L_z]`: kinetic and gravity energy, linear momentum",
                 "and angular momentum about the inertial origin, all bodies (seed 6.15, 6.16).",
             ],
-            state(),
+            x.state(),
             vec![out(
                 "out",
                 &m.energy_momentum,
