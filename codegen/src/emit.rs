@@ -287,23 +287,8 @@ pub fn emit_function_with(
         names,
         atan2,
     };
-    let mut statements: Vec<EmittedStatement> = loads
-        .into_iter()
-        .map(|(tokens, input, slot)| EmittedStatement {
-            kind: StatementKind::Load { input, slot },
-            tokens,
-        })
-        .collect();
-    let body_start = statements.len();
-    for st in &seq.statements {
-        statements.push(write_statement(
-            &writer,
-            f,
-            st,
-            options.sincos.as_deref(),
-            &sincos_partner,
-        )?);
-    }
+    let (statements, body_start) =
+        body_statements(&writer, f, loads, &seq, options, &sincos_partner)?;
     let sections = seq
         .group_starts
         .iter()
@@ -316,15 +301,7 @@ pub fn emit_function_with(
     let ops_before_cse = ctx.ops_before_cse(&roots);
     let ops_after_cse = ctx.ops_after_cse(&roots);
     let let_count = schedule.let_count();
-    let mut doc: Vec<String> = Vec::new();
-    if !options.bare {
-        doc.extend(f.doc.iter().cloned());
-        if !doc.is_empty() {
-            doc.push(String::new());
-        }
-        doc.extend(ops_doc(&ops_before_cse, &ops_after_cse, let_count));
-    }
-    let doc = doc.iter().map(|l| format!(" {l}").trim_end().to_owned());
+    let doc = doc_lines(f, options, &ops_before_cse, &ops_after_cse, let_count);
     let params = signature(f, &used_inputs)?;
     let body = statements.iter().map(|s| &s.tokens);
     let tokens = quote! {
@@ -341,6 +318,57 @@ pub fn emit_function_with(
         statements,
         sections,
     })
+}
+
+/// The input loads, then the body statements of `seq`; and where the body begins.
+fn body_statements(
+    writer: &Writer<'_>,
+    f: &Function,
+    loads: Vec<(TokenStream, usize, usize)>,
+    seq: &plan::Sequence,
+    options: &EmitOptions,
+    sincos_partner: &HashMap<ExprId, ExprId>,
+) -> Result<(Vec<EmittedStatement>, usize), EmitError> {
+    let mut statements: Vec<EmittedStatement> = loads
+        .into_iter()
+        .map(|(tokens, input, slot)| EmittedStatement {
+            kind: StatementKind::Load { input, slot },
+            tokens,
+        })
+        .collect();
+    let body_start = statements.len();
+    for st in &seq.statements {
+        statements.push(write_statement(
+            writer,
+            f,
+            st,
+            options.sincos.as_deref(),
+            sincos_partner,
+        )?);
+    }
+    Ok((statements, body_start))
+}
+
+/// The doc lines of the emitted function: its doc and the op-count trailer (none
+/// when `bare`), each with the leading space of `/// text`.
+fn doc_lines(
+    f: &Function,
+    options: &EmitOptions,
+    before: &OpCounts,
+    after: &OpCounts,
+    lets: usize,
+) -> Vec<String> {
+    let mut doc: Vec<String> = Vec::new();
+    if !options.bare {
+        doc.extend(f.doc.iter().cloned());
+        if !doc.is_empty() {
+            doc.push(String::new());
+        }
+        doc.extend(ops_doc(before, after, lets));
+    }
+    doc.iter()
+        .map(|l| format!(" {l}").trim_end().to_owned())
+        .collect()
 }
 
 /// The parameters: inputs (`&[f64; N]`, `_`-prefixed when unused), then outputs.

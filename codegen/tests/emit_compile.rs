@@ -594,3 +594,69 @@ fn other_input_errors() {
         })
     );
 }
+
+/// Section labels become comment lines before the first statement of each output
+/// group in compute order (a temporary belongs to the first output that uses it),
+/// and the function's statements are otherwise exactly those `format_file` prints.
+#[test]
+fn section_comments_go_before_each_output_group() {
+    let mut cx = Context::new();
+    let x = cx.symbol("x");
+    let y = cx.symbol("y");
+    let s = cx.sin(x);
+    let a = cx.mul(s, y);
+    let b = cx.add(a, x);
+    let c = cx.mul(s, x);
+    let func = Function {
+        name: "f".to_owned(),
+        doc: vec!["Sections.".to_owned()],
+        inputs: vec![Input {
+            name: "q".to_owned(),
+            symbols: vec![x, y],
+        }],
+        outputs: vec![
+            Output::new("first", &[b]).with_section("first: sin x y + x"),
+            Output::new("second", &[c, a]).with_section("second: x sin x and sin x y"),
+        ],
+    };
+    let options = EmitOptions {
+        compute_order: vec!["second".to_owned()],
+        ..EmitOptions::default()
+    };
+    let e = emit_function_with(&cx, &func, &options).expect("emission");
+    let text = codegen::emit::format_function(&e, &e.sections).expect("format");
+    let plain = format_file(&[], e.tokens.clone()).expect("format");
+    let without: String = text
+        .lines()
+        .filter(|l| !l.trim_start().starts_with("// "))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    assert_eq!(without, plain, "comments aside, the function is unchanged");
+    let lines: Vec<&str> = text.lines().map(str::trim).collect();
+    let second = lines
+        .iter()
+        .position(|l| *l == "// second: x sin x and sin x y")
+        .expect("second's label");
+    let first = lines
+        .iter()
+        .position(|l| *l == "// first: sin x y + x")
+        .expect("first's label");
+    assert!(second < first, "compute order puts `second` first:\n{text}");
+    assert!(
+        lines[second + 1].starts_with("let "),
+        "the label precedes the group's first temporary:\n{text}"
+    );
+    assert!(
+        lines[first + 1].starts_with("first[0]"),
+        "`first` needs no new temporary:\n{text}"
+    );
+    // A compute-order name that is no output is an error.
+    let bad = EmitOptions {
+        compute_order: vec!["third".to_owned()],
+        ..EmitOptions::default()
+    };
+    assert!(matches!(
+        emit_function_with(&cx, &func, &bad),
+        Err(EmitError::UnknownOutput { .. })
+    ));
+}

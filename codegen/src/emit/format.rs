@@ -74,7 +74,7 @@ pub fn format_function(
         let indent: String = text.chars().take_while(|c| *c == ' ').collect();
         for (_, text) in comments.iter().filter(|c| c.0 == *start) {
             for l in wrap(text, COMMENT_WIDTH.saturating_sub(indent.len() + 3)) {
-                out.push_str(&format!("{indent}// {l}").trim_end().to_owned());
+                out.push_str(format!("{indent}// {l}").trim_end());
                 out.push('\n');
             }
         }

@@ -56,6 +56,10 @@ fn audit_is_deterministic_and_labels_every_output() {
             a.contains("// neck.D12"),
             "n = {n}: neck joint vector labelled"
         );
+        assert!(
+            a.contains("// § G: ∂²T/∂q̇_k∂q̇_l") && a.contains("// § f_free: "),
+            "n = {n}: section labels of the function table"
+        );
         for section in ["(5.1)", "(5.2)", "4.6.2", "4.6.45", "4.7.28", "4.3.6"] {
             assert!(a.contains(section), "n = {n}: provenance {section} missing");
         }
