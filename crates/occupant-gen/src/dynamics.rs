@@ -1,4 +1,4 @@
-//! The equations of motion `G(q) q̈ = f_free(q, q̇)` (MODEL.md §3; the seed's 4.4.1,
+//! The equations of motion `G(q) q̈ = f_free(q, q̇)` (docs/model.md §3; the seed's 4.4.1,
 //! 4.5.1, 5.1, 5.2 and the Appendix A terms), derived with the body structure exploited.
 //!
 //! Lagrange's equations with `T = Σ ½ m |v|² + ½ Ωᵀ I Ω` give

@@ -1,4 +1,4 @@
-//! Symbols and kinematics of the occupant (MODEL.md §3; the seed's Sections 4.2–4.5).
+//! Symbols and kinematics of the occupant (docs/model.md §3; the seed's Sections 4.2–4.5).
 //!
 //! Frames: inertial X forward, Y right, Z down. Each body's rotation matrix `A` has the
 //! body unit vectors i, j, k as rows in inertial components (`e_body = A e_inertial`),
@@ -189,7 +189,7 @@ pub fn frame(cx: &mut Context, angles: V3, rates: V3) -> Frame {
     let (st, ct) = (cx.sin(theta), cx.cos(theta));
     let (sf, cf) = (cx.sin(phi), cx.cos(phi));
     let m = |cx: &mut Context, a, b| cx.mul(a, b);
-    // Rows of A (MODEL.md §3).
+    // Rows of A (docs/model.md §3).
     let ctcp = m(cx, ct, cp);
     let ctsp = m(cx, ct, sp);
     let nst = cx.neg(st);

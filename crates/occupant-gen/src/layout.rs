@@ -1,5 +1,5 @@
 //! The layout of a model with `n` torso elements: generalized coordinates (the order of
-//! MODEL.md §2, the seed's Section 3.2), parameters, bodies and joints.
+//! docs/model.md §2, the seed's Section 3.2), parameters, bodies and joints.
 //!
 //! Everything that numbers things lives here, so the generator, the emitted roadmap,
 //! the audit report and the runtime agree on one numbering.

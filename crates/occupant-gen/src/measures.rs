@@ -1,4 +1,4 @@
-//! The joint vectors behind every deformation measure of MODEL.md §4 (the seed's
+//! The joint vectors behind every deformation measure of docs/model.md §4 (the seed's
 //! Sections 3.3, 4.6, 4.7), with their Jacobians.
 //!
 //! The kernel emits smooth quantities only — entries of relative rotation matrices and

@@ -18,7 +18,7 @@ fn every_function_has_its_section_comments() {
         ),
         "header"
     );
-    assert!(!a.contains("MODEL.md") && !a.contains("JOINT_COLUMNS"));
+    assert!(!a.contains("MODEL.md") && !a.contains("../") && !a.contains("JOINT_COLUMNS"));
     let table = FunctionTable::new(&m);
     for spec in &table.functions {
         let name = &spec.function.name;
