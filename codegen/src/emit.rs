@@ -7,6 +7,14 @@
 //! parentheses and the emitted code computes exactly what the DAG evaluator computes.
 //! Everything is ordered by node id or by the caller's order, never by hash order, so
 //! the same expressions give byte-identical files on every machine.
+//!
+//! Parts: `plan` (input slots, `sincos` pairs, compute order by output name, the
+//! statement sequence with where each output's group begins, names), `writer` (one
+//! node as tokens), `format` (files, items, and [`format_function`], which places
+//! comment lines at statement boundaries). An emitted function is returned as data
+//! too: its statements with what each does ([`StatementKind`]) and the statement
+//! index at which each labelled output group begins ([`EmittedFunction::sections`]),
+//! so callers annotate by structure, never by reading the emitted text.
 
 mod format;
 mod plan;
@@ -247,21 +255,12 @@ pub fn emit_function_with(
         .iter()
         .flat_map(|o| o.exprs.iter().copied())
         .collect();
-    let mut schedule = Schedule::new(ctx, &roots);
-    let pos: HashMap<ExprId, usize> = schedule
-        .order
-        .iter()
-        .enumerate()
-        .map(|(k, &e)| (e, k))
-        .collect();
-    let sincos_partner = if options.sincos.is_some() {
-        plan::pair_sincos(ctx, &mut schedule, &pos)
-    } else {
-        HashMap::new()
-    };
-    let order = plan::output_order(f, &options.compute_order)?;
-    let is_let = |e: ExprId| schedule.bindings[pos[&e]] == Binding::Let;
-    let seq = plan::sequence(ctx, f, &order, is_let, &sincos_partner);
+    let Prepared {
+        schedule,
+        pos,
+        sincos_partner,
+        seq,
+    } = prepare(ctx, f, options, &roots)?;
     let plan::Names {
         names,
         loads,
@@ -317,6 +316,44 @@ pub fn emit_function_with(
         lets: let_count,
         statements,
         sections,
+    })
+}
+
+/// The schedule of a function's outputs, the position of each node in it, the
+/// `sincos` pairs and the statement sequence.
+struct Prepared {
+    schedule: Schedule,
+    pos: HashMap<ExprId, usize>,
+    sincos_partner: HashMap<ExprId, ExprId>,
+    seq: plan::Sequence,
+}
+
+fn prepare(
+    ctx: &Context,
+    f: &Function,
+    options: &EmitOptions,
+    roots: &[ExprId],
+) -> Result<Prepared, EmitError> {
+    let mut schedule = Schedule::new(ctx, roots);
+    let pos: HashMap<ExprId, usize> = schedule
+        .order
+        .iter()
+        .enumerate()
+        .map(|(k, &e)| (e, k))
+        .collect();
+    let sincos_partner = if options.sincos.is_some() {
+        plan::pair_sincos(ctx, &mut schedule, &pos)
+    } else {
+        HashMap::new()
+    };
+    let order = plan::output_order(f, &options.compute_order)?;
+    let is_let = |e: ExprId| schedule.bindings[pos[&e]] == Binding::Let;
+    let seq = plan::sequence(ctx, f, &order, is_let, &sincos_partner);
+    Ok(Prepared {
+        schedule,
+        pos,
+        sincos_partner,
+        seq,
     })
 }
 
