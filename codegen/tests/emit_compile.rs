@@ -52,10 +52,7 @@ fn function(
             .collect(),
         outputs: outputs
             .into_iter()
-            .map(|(n, e)| Output {
-                name: n.to_owned(),
-                exprs: e,
-            })
+            .map(|(n, e)| Output::new(n, &e))
             .collect(),
     }
 }
@@ -214,7 +211,17 @@ fn emit_file(cx: &Context, kernels: &[Kernel]) -> String {
 fn emit_file_with(cx: &Context, kernels: &[Kernel], options: &EmitOptions) -> String {
     let mut items = proc_macro2::TokenStream::new();
     for k in kernels {
-        let e = emit_function_with(cx, &k.function, options).expect("emission");
+        // The compute order names outputs; keep the names this kernel has.
+        let options = EmitOptions {
+            compute_order: options
+                .compute_order
+                .iter()
+                .filter(|n| k.function.outputs.iter().any(|o| &o.name == *n))
+                .cloned()
+                .collect(),
+            ..options.clone()
+        };
+        let e = emit_function_with(cx, &k.function, &options).expect("emission");
         let roots = k.roots();
         assert_eq!(e.ops_before_cse, cx.ops_before_cse(&roots));
         assert_eq!(e.ops_after_cse, cx.ops_after_cse(&roots));
@@ -337,7 +344,8 @@ fn sincos_pairs_compute_what_the_tape_computes() {
     let options = EmitOptions {
         sincos: Some("sc".to_owned()),
         atan2: Some("at2".to_owned()),
-        compute_order: vec![2, 0, 1],
+        compute_order: ["hess", "value", "grad"].map(String::from).to_vec(),
+        bare: false,
     };
     let prelude = "/// sin and cos together.\npub fn sc(x: f64) -> (f64, f64) {\n    (x.sin(), x.cos())\n}\n\
                    /// atan2 as a function.\npub fn at2(y: f64, x: f64) -> f64 {\n    y.atan2(x)\n}\n";
@@ -585,4 +593,70 @@ fn other_input_errors() {
             input: "q".to_owned()
         })
     );
+}
+
+/// Section labels become comment lines before the first statement of each output
+/// group in compute order (a temporary belongs to the first output that uses it),
+/// and the function's statements are otherwise exactly those `format_file` prints.
+#[test]
+fn section_comments_go_before_each_output_group() {
+    let mut cx = Context::new();
+    let x = cx.symbol("x");
+    let y = cx.symbol("y");
+    let s = cx.sin(x);
+    let a = cx.mul(s, y);
+    let b = cx.add(a, x);
+    let c = cx.mul(s, x);
+    let func = Function {
+        name: "f".to_owned(),
+        doc: vec!["Sections.".to_owned()],
+        inputs: vec![Input {
+            name: "q".to_owned(),
+            symbols: vec![x, y],
+        }],
+        outputs: vec![
+            Output::new("first", &[b]).with_section("first: sin x y + x"),
+            Output::new("second", &[c, a]).with_section("second: x sin x and sin x y"),
+        ],
+    };
+    let options = EmitOptions {
+        compute_order: vec!["second".to_owned()],
+        ..EmitOptions::default()
+    };
+    let e = emit_function_with(&cx, &func, &options).expect("emission");
+    let text = codegen::emit::format_function(&e, &e.sections).expect("format");
+    let plain = format_file(&[], e.tokens.clone()).expect("format");
+    let without: String = text
+        .lines()
+        .filter(|l| !l.trim_start().starts_with("// "))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    assert_eq!(without, plain, "comments aside, the function is unchanged");
+    let lines: Vec<&str> = text.lines().map(str::trim).collect();
+    let second = lines
+        .iter()
+        .position(|l| *l == "// second: x sin x and sin x y")
+        .expect("second's label");
+    let first = lines
+        .iter()
+        .position(|l| *l == "// first: sin x y + x")
+        .expect("first's label");
+    assert!(second < first, "compute order puts `second` first:\n{text}");
+    assert!(
+        lines[second + 1].starts_with("let "),
+        "the label precedes the group's first temporary:\n{text}"
+    );
+    assert!(
+        lines[first + 1].starts_with("first[0]"),
+        "`first` needs no new temporary:\n{text}"
+    );
+    // A compute-order name that is no output is an error.
+    let bad = EmitOptions {
+        compute_order: vec!["third".to_owned()],
+        ..EmitOptions::default()
+    };
+    assert!(matches!(
+        emit_function_with(&cx, &func, &bad),
+        Err(EmitError::UnknownOutput { .. })
+    ));
 }
