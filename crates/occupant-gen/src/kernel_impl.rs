@@ -1,7 +1,8 @@
-//! The kernel implementation part of a kernel file: the size and name constants, the
-//! `Kernel` trait implementation (its method wrappers generated from the function
-//! table), and each emitted function with its op-count constant and its section
-//! comments.
+//! The kernel implementation part of a kernel file: the size and name constants and
+//! the `LAYOUT` ([`crate::kernel_layout`]), the `Kernel` trait implementation (its
+//! method wrappers generated from the function table, with the parameter block and the
+//! named output views of the runtime's interface), and each emitted function with its
+//! op-count constant and its section comments.
 
 use codegen::EmitError;
 use codegen::emit;
@@ -58,99 +59,91 @@ fn joint_vector_layouts(m: &Model) -> Vec<TokenStream> {
         .collect()
 }
 
-/// The size and name constants of the kernel of `m`.
+/// The size and name constants and the `LAYOUT` of the kernel of `m`.
 pub fn constants(m: &Model, table: &FunctionTable) -> TokenStream {
-    let lay = m.layout;
-    let jv_values: usize = m.joints.iter().map(|j| j.values.len()).sum();
-    let jv_jac: usize = m
-        .joints
-        .iter()
-        .map(|j| j.values.len() * j.columns.len())
-        .sum();
-    let (l_n, l_nq, l_np, l_nd, l_ng, l_nv, l_nj, l_nb) = (
-        lit(lay.n),
-        lit(lay.nq()),
-        lit(lay.np()),
-        lit(m.derived.symbols.len()),
-        lit(m.g_upper.len()),
-        lit(jv_values),
-        lit(jv_jac),
-        lit(3 * (lay.n + 1)),
-    );
-    let (l_nms, l_nmg, l_nr) = (
-        lit(m.measures.values.len()),
-        lit(m.measures.gradients.len()),
-        lit(m.measures.reference.len()),
-    );
-    let measure_names = m.measures.names.iter().map(String::as_str);
-    let coords = lay.coordinates();
-    let params = lay.parameters();
-    let coord_names = coords.iter().map(|c| c.name.as_str());
-    let param_names = params.iter().map(|c| c.name.as_str());
-    let solve = &table.solve;
-    let solve_order = solve.order.iter().map(|&c| lit(c));
-    let (l_gnz, l_lnz) = (lit(solve.g_nonzeros), lit(solve.l_nonzeros));
-    let groups = joint_vector_layouts(m);
-    let l_groups = lit(groups.len());
-    quote! {
-        /// Number of torso elements.
-        pub const N_TORSO: usize = #l_n;
-        /// Number of generalized coordinates, 3n + 9.
-        pub const NQ: usize = #l_nq;
-        /// Number of parameters, 6n + 7.
-        pub const NP: usize = #l_np;
-        /// Number of derived (hoisted) parameters.
-        pub const ND: usize = #l_nd;
-        /// Entries of the upper triangle of G.
-        pub const NG: usize = #l_ng;
-        /// Joint-vector values.
-        pub const NV: usize = #l_nv;
-        /// Joint-vector Jacobian entries.
-        pub const NJ: usize = #l_nj;
-        /// Components per body output (3 per body, torso 1..n then head).
-        pub const NB: usize = #l_nb;
-        /// Deformation measures written by `dynamics_measures`.
-        pub const NMS: usize = #l_nms;
-        /// Gradient entries written by `dynamics_measures` (each measure on its joint's columns).
-        pub const NMG: usize = #l_nmg;
-        /// Elastic-reference inputs of `dynamics_measures` and `measure_values`.
-        pub const NR: usize = #l_nr;
-        /// The measures `dynamics_measures` writes, in order (each `_el` as its relative twist).
-        pub const MEASURE_NAMES: [&str; NMS] = [#(#measure_names),*];
-        /// Generalized coordinates in order (see the roadmap).
-        pub const COORDINATE_NAMES: [&str; NQ] = [#(#coord_names),*];
-        /// Parameters in order (see the roadmap).
-        pub const PARAMETER_NAMES: [&str; NP] = [#(#param_names),*];
-        /// The order in which `solve` eliminates the coordinates (pivot k is coordinate
-        /// `SOLVE_ORDER[k]`): minimum degree on G's structural pattern.
-        pub const SOLVE_ORDER: [usize; NQ] = [#(#solve_order),*];
-        /// Structurally nonzero entries of G's strict upper triangle.
-        pub const G_NONZEROS: usize = #l_gnz;
-        /// Structurally nonzero entries of the factor L below its diagonal (fill included).
-        pub const L_NONZEROS: usize = #l_lnz;
-        /// Where each joint's vector and Jacobian sit in the outputs of `joint_vectors`.
-        pub const JOINT_VECTORS: [crate::kernel::JointVectorLayout; #l_groups] = [#(#groups),*];
-    }
+    crate::kernel_layout::layout_items(m, &table.solve, joint_vector_layouts(m))
 }
 
-/// One trait method: slices in, forwarded to the generated function as fixed-size
-/// arrays (`fixed`, `fixed_mut`).
+/// A named output view of the runtime's kernel interface: the outputs of one function
+/// that the trait passes as one struct (`crate::kernel::MeasureOutputs`, …), each
+/// output as a field.
+struct OutputView {
+    ty: &'static str,
+    fields: &'static [(&'static str, &'static str)],
+}
+
+/// The functions whose outputs the trait groups into a view (the others take one
+/// slice per output).
+fn output_view(function: &str) -> Option<OutputView> {
+    let (ty, fields): (&'static str, &'static [(&'static str, &'static str)]) = match function {
+        "dynamics_measures" => (
+            "MeasureOutputs",
+            &[
+                ("v", "joint_vectors"),
+                ("value", "values"),
+                ("grad", "gradients"),
+                ("radius", "radii"),
+            ],
+        ),
+        "bodies" => (
+            "BodyMotion",
+            &[
+                ("position", "position"),
+                ("velocity", "velocity"),
+                ("omega", "omega"),
+            ],
+        ),
+        "accelerations" => (
+            "BodyAcceleration",
+            &[("acceleration", "acceleration"), ("alpha", "alpha")],
+        ),
+        _ => return None,
+    };
+    Some(OutputView { ty, fields })
+}
+
+/// One trait method: the parameter block `p` (inputs `p`, `d`) and slices in, outputs
+/// as slices or one view, forwarded to the generated function as fixed-size arrays
+/// (`fixed`, `fixed_mut`). `derived` itself takes the raw `p` and `d`.
 fn trait_method(f: &codegen::Function) -> Result<TokenStream, EmitError> {
     let name = emit::ident(&f.name)?;
+    let blocked = f.name != "derived";
     let mut params = Vec::new();
     let mut args = Vec::new();
     for i in &f.inputs {
         let a = emit::ident(&i.name)?;
-        params.push(quote!(#a: &[f64]));
-        args.push(quote!(fixed(#a)));
+        match i.name.as_str() {
+            "p" if blocked => {
+                params.push(quote!(p: &crate::kernel::Parameters));
+                args.push(quote!(fixed(p.values())));
+            }
+            "d" if blocked => args.push(quote!(fixed(p.derived()))),
+            _ => {
+                params.push(quote!(#a: &[f64]));
+                args.push(quote!(fixed(#a)));
+            }
+        }
     }
+    let view = output_view(&f.name);
     for o in &f.outputs {
         let a = emit::ident(&o.name)?;
-        params.push(quote!(#a: &mut [f64]));
-        args.push(quote!(fixed_mut(#a)));
+        match view.as_ref().and_then(|v| v.fields.iter().find(|(out, _)| *out == o.name)) {
+            Some((_, field)) => {
+                let field = format_ident!("{}", field);
+                args.push(quote!(fixed_mut(out.#field)));
+            }
+            None => {
+                params.push(quote!(#a: &mut [f64]));
+                args.push(quote!(fixed_mut(#a)));
+            }
+        }
+    }
+    if let Some(v) = view {
+        let ty = format_ident!("{}", v.ty);
+        params.push(quote!(out: crate::kernel::#ty<'_>));
     }
     Ok(quote! {
-        fn #name(#(#params),*) {
+        fn #name(&self, #(#params),*) {
             use crate::kernel::{fixed, fixed_mut};
             #name(#(#args),*);
         }
@@ -175,24 +168,9 @@ pub fn kernel_impl(m: &Model, table: &FunctionTable) -> Result<TokenStream, Emit
         #[doc = #sdoc]
         pub struct #sname;
         impl crate::kernel::Kernel for #sname {
-            const N_TORSO: usize = N_TORSO;
-            const NQ: usize = NQ;
-            const NP: usize = NP;
-            const ND: usize = ND;
-            const NG: usize = NG;
-            const NV: usize = NV;
-            const NJ: usize = NJ;
-            const NB: usize = NB;
-            const NMS: usize = NMS;
-            const NMG: usize = NMG;
-            const NR: usize = NR;
-            const COORDINATE_NAMES: &'static [&'static str] = &COORDINATE_NAMES;
-            const PARAMETER_NAMES: &'static [&'static str] = &PARAMETER_NAMES;
-            const JOINT_VECTORS: &'static [crate::kernel::JointVectorLayout] = &JOINT_VECTORS;
-            const MEASURE_NAMES: &'static [&'static str] = &MEASURE_NAMES;
-            const DYNAMICS_OPS: crate::kernel::OpCounts = DYNAMICS_OPS;
-            const SOLVE_OPS: crate::kernel::OpCounts = SOLVE_OPS;
-            const SOLVE_ORDER: &'static [usize] = &SOLVE_ORDER;
+            fn layout(&self) -> &'static crate::kernel::KernelLayout {
+                &LAYOUT
+            }
             #(#methods)*
         }
     })

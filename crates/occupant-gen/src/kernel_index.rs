@@ -20,7 +20,7 @@ pub fn kernels_mod(ns: &[usize]) -> Result<String, EmitError> {
             format_ident!("Torso{}", n),
             lit(n),
         );
-        quote!(#l => Some(&crate::kernel::Erased::<#m::#s>::NEW),)
+        quote!(#l => Some(&#m::#s),)
     });
     let list = ns.iter().map(|&n| lit(n));
     let tokens = quote! {
@@ -32,7 +32,7 @@ pub fn kernels_mod(ns: &[usize]) -> Result<String, EmitError> {
         /// Torso counts that have a generated kernel.
         pub const AVAILABLE: &[usize] = &[#(#list),*];
         /// The generated kernel for `n` torso elements, if there is one.
-        pub fn by_torso(n: usize) -> Option<&'static dyn crate::kernel::DynKernel> {
+        pub fn by_torso(n: usize) -> Option<&'static dyn crate::kernel::Kernel> {
             match n {
                 #(#arms)*
                 _ => None,

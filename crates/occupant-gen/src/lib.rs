@@ -14,6 +14,7 @@ pub mod audit;
 pub mod dynamics;
 pub mod kernel_file;
 pub mod kernel_impl;
+pub mod kernel_layout;
 pub mod kernel_index;
 pub mod kinematics;
 pub mod layout;

@@ -1,19 +1,27 @@
-//! The interface between generated kernels and the runtime.
+//! The one interface between the generated kernels and the runtime.
 //!
-//! Each generated file `kernels/torso{n}.rs` defines a unit struct implementing
-//! [`Kernel`]: constants describing its sizes and names, and functions that fill
-//! caller-owned buffers (no allocation per call). The buffers are slices whose lengths
-//! must equal the constants; the generated functions take fixed-size arrays, so the
-//! length check happens once at the boundary ([`fixed`]) and the unrolled code
-//! indexes without bounds checks.
+//! Each generated file `kernels/torso{n}.rs` defines a unit struct that implements the
+//! object-safe trait [`Kernel`] and publishes a [`KernelLayout`]: everything the
+//! generator numbered — coordinates, parameters (with what each one is), joint vectors,
+//! deformation measures (with the joint and role of each) and the places where joint
+//! laws act. The runtime hard-codes none of these positions; it looks them up by name
+//! or role in the layout.
 //!
-//! [`DynKernel`] is the object-safe view used when `n` is chosen at run time
-//! (`crate::kernels::by_torso`).
+//! Calls take the typed parameter block [`Parameters`] (the kernel inputs `p`, filled
+//! by name, and the parameter-only values `d` derived from them once) and named output
+//! views ([`MeasureOutputs`], [`BodyMotion`], [`BodyAcceleration`]) instead of loose
+//! slices. The generated functions take fixed-size arrays, so the length check happens
+//! once at the boundary ([`fixed`]) and the unrolled code indexes without bounds checks.
+//!
+//! [`kernel_for`] maps a torso count to its kernel (the registry `kernels::by_torso`
+//! is generated with the kernels).
 
 use std::fmt;
-use std::marker::PhantomData;
 
 /// Operation counts of a generated function (after CSE), emitted as data.
+///
+/// The symbolic engine (`codegen`) counts with its own type; this is the emitted copy,
+/// because the runtime does not depend on the engine.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct OpCounts {
     /// Additions and subtractions.
@@ -37,6 +45,40 @@ impl OpCounts {
     }
 }
 
+/// What a parameter of the kernel is: which body or joint it belongs to and which
+/// quantity it is, so the runtime fills the parameter block by meaning, not position.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ParameterKey {
+    /// Mass of torso element j (1-based), kg.
+    TorsoMass(usize),
+    /// Principal moment of inertia of torso element j about its axis `axis` (0 = i,
+    /// 1 = j, 2 = k), kg·m².
+    TorsoInertia(usize, usize),
+    /// Spinal length of torso element j, m.
+    TorsoLength(usize),
+    /// Offset of joint j behind the CGs it joins (0 = N-T, j = torso joint j), m.
+    JointOffset(usize),
+    /// Head mass, kg.
+    HeadMass,
+    /// Head principal moment about `axis` (0 = i, 1 = j, 2 = k), kg·m².
+    HeadInertia(usize),
+    /// Head CG above N-H along the head k axis, m.
+    HeadCgAbove,
+    /// Head CG forward of N-H along the head i axis, m.
+    HeadCgForward,
+    /// Gravitational acceleration along +Z (down), m/s².
+    Gravity,
+}
+
+/// One kernel parameter: its emitted name and its meaning.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ParameterLayout {
+    /// The name in the roadmap (`m_1`, `ixx_h`, `g`, …).
+    pub name: &'static str,
+    /// What it is.
+    pub key: ParameterKey,
+}
+
 /// Where one joint's vector and its Jacobian sit in the outputs of
 /// [`Kernel::joint_vectors`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -57,327 +99,269 @@ pub struct JointVectorLayout {
     pub ncols: usize,
 }
 
-/// A generated kernel for one torso count. Buffer lengths are the constants; see the
-/// roadmap at the top of each generated file for what each slot means.
-pub trait Kernel {
+/// What a deformation measure measures (docs/model.md §4), which decides the laws that
+/// act on it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MeasureRole {
+    /// A generalized bending angle R (stops, muscles).
+    Bending,
+    /// The heading Theta of a bending (the stop ellipse's direction).
+    Heading,
+    /// A relative twist psi (twist stops, twist muscles).
+    Twist,
+    /// A twist relative to the elastic reference (elastic twist laws).
+    ElasticTwist,
+    /// A bending relative to the elastic reference, S (elastic bending laws).
+    ElasticBending,
+    /// The neck length l (the neck-length element and muscle).
+    Length,
+}
+
+/// One deformation measure written by [`Kernel::dynamics_measures`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct MeasureLayout {
+    /// Its name (`R_1`, `neck_Thetap`, `psi_h_el`, …).
+    pub name: &'static str,
+    /// The joint vector group it is computed from (index into
+    /// [`KernelLayout::joint_vectors`]); its gradient lives on that group's columns.
+    pub joint_vector: usize,
+    /// What it measures.
+    pub role: MeasureRole,
+}
+
+/// A place where joint laws act, with the measure (index into
+/// [`KernelLayout::measures`]) of each role it has.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct LawSite {
+    /// `joint_1` … `joint_{n-1}`, `nt`, `nh`, `ht` or `neck` (the law names' prefix).
+    pub name: &'static str,
+    /// Bending angle R.
+    pub bending: Option<usize>,
+    /// Heading Theta.
+    pub heading: Option<usize>,
+    /// Relative twist.
+    pub twist: Option<usize>,
+    /// Elastic twist.
+    pub elastic_twist: Option<usize>,
+    /// Elastic bending S.
+    pub elastic_bending: Option<usize>,
+    /// Neck length.
+    pub length: Option<usize>,
+}
+
+/// Everything a kernel numbers, as the generator emitted it.
+#[derive(Debug)]
+pub struct KernelLayout {
     /// Torso elements n.
-    const N_TORSO: usize;
-    /// Generalized coordinates, 3n + 9.
-    const NQ: usize;
-    /// Parameters, 6n + 7.
-    const NP: usize;
-    /// Derived parameters (filled by [`Kernel::derived`]).
-    const ND: usize;
-    /// Entries of G's upper triangle.
-    const NG: usize;
-    /// Joint-vector values.
-    const NV: usize;
+    pub n_torso: usize,
+    /// Generalized coordinates in order (3n + 9).
+    pub coordinates: &'static [&'static str],
+    /// Parameters in order (6n + 7).
+    pub parameters: &'static [ParameterLayout],
+    /// Parameter-only values `d` that [`Kernel::derived`] computes.
+    pub derived_len: usize,
+    /// Entries of G's packed upper triangle.
+    pub mass_matrix_len: usize,
+    /// Joint-vector values written by [`Kernel::joint_vectors`].
+    pub joint_vector_len: usize,
     /// Joint-vector Jacobian entries.
-    const NJ: usize;
-    /// Components of each body output (3 per body).
-    const NB: usize;
-    /// Deformation measures written by [`Kernel::dynamics_measures`].
-    const NMS: usize;
-    /// Gradient entries written by [`Kernel::dynamics_measures`].
-    const NMG: usize;
-    /// Elastic-reference inputs of [`Kernel::dynamics_measures`].
-    const NR: usize;
-    /// Coordinate names, in order.
-    const COORDINATE_NAMES: &'static [&'static str];
-    /// Parameter names, in order.
-    const PARAMETER_NAMES: &'static [&'static str];
-    /// Layout of the joint-vector outputs.
-    const JOINT_VECTORS: &'static [JointVectorLayout];
-    /// Measures written by [`Kernel::dynamics_measures`], in order.
-    const MEASURE_NAMES: &'static [&'static str];
+    pub joint_jacobian_len: usize,
+    /// Components of each body output (3 per body: torso 1..n, then the head).
+    pub body_output_len: usize,
+    /// Where each joint's vector and Jacobian sit.
+    pub joint_vectors: &'static [JointVectorLayout],
+    /// The deformation measures, in output order.
+    pub measures: &'static [MeasureLayout],
+    /// Gradient entries of all measures (each on its joint's columns).
+    pub measure_gradient_len: usize,
+    /// Elastic-reference inputs: c(0) per torso joint, n(0), u(0).
+    pub elastic_reference_len: usize,
+    /// The places where joint laws act, in the order the laws are built.
+    pub law_sites: &'static [LawSite],
+    /// Elimination order of [`Kernel::solve`]: pivot k is coordinate `solve_order[k]`.
+    pub solve_order: &'static [usize],
     /// Op counts of [`Kernel::dynamics`].
-    const DYNAMICS_OPS: OpCounts;
+    pub dynamics_ops: OpCounts,
     /// Op counts of [`Kernel::solve`].
-    const SOLVE_OPS: OpCounts;
-    /// Elimination order of [`Kernel::solve`]: pivot k is coordinate `SOLVE_ORDER[k]`.
-    const SOLVE_ORDER: &'static [usize];
-    /// Parameter-only subexpressions: `d` from `p`, once per parameter set.
-    fn derived(p: &[f64], d: &mut [f64]);
+    pub solve_ops: OpCounts,
+}
+
+impl KernelLayout {
+    /// Number of generalized coordinates.
+    pub fn nq(&self) -> usize {
+        self.coordinates.len()
+    }
+
+    /// Number of parameters.
+    pub fn np(&self) -> usize {
+        self.parameters.len()
+    }
+
+    /// Number of deformation measures.
+    pub fn measure_count(&self) -> usize {
+        self.measures.len()
+    }
+
+    /// Index of the coordinate called `name`.
+    pub fn coordinate(&self, name: &str) -> Option<usize> {
+        self.coordinates.iter().position(|c| *c == name)
+    }
+
+    /// Index of the measure called `name`.
+    pub fn measure(&self, name: &str) -> Option<usize> {
+        self.measures.iter().position(|m| m.name == name)
+    }
+
+    /// Measure names, in order.
+    pub fn measure_names(&self) -> impl Iterator<Item = &'static str> + '_ {
+        self.measures.iter().map(|m| m.name)
+    }
+
+    /// The coordinates measure `m`'s gradient lives on (its joint's columns).
+    pub fn measure_columns(&self, m: usize) -> &'static [usize] {
+        self.joint_vectors[self.measures[m].joint_vector].columns
+    }
+}
+
+/// The kernel's parameter block: the inputs `p` (filled by [`ParameterKey`]) and the
+/// parameter-only values `d` derived from them once ([`Kernel::derived`]).
+#[derive(Clone, Debug)]
+pub struct Parameters {
+    layout: &'static KernelLayout,
+    values: Vec<f64>,
+    derived: Vec<f64>,
+}
+
+impl Parameters {
+    /// Fill every parameter of `k` from `value` by its key, then derive `d`.
+    pub fn new(k: &dyn Kernel, value: impl Fn(ParameterKey) -> f64) -> Self {
+        let layout = k.layout();
+        let values: Vec<f64> = layout.parameters.iter().map(|p| value(p.key)).collect();
+        Self::from_values(k, values)
+    }
+
+    /// The block from the inputs in the kernel's order (as the roadmap lists them).
+    ///
+    /// # Panics
+    /// If `values` does not have one entry per parameter (a programming error).
+    pub fn from_values(k: &dyn Kernel, values: Vec<f64>) -> Self {
+        let layout = k.layout();
+        assert_eq!(values.len(), layout.np(), "one value per kernel parameter");
+        let mut derived = vec![0.0; layout.derived_len];
+        k.derived(&values, &mut derived);
+        Parameters {
+            layout,
+            values,
+            derived,
+        }
+    }
+
+    /// The value of the parameter `key`.
+    ///
+    /// # Panics
+    /// If the kernel has no such parameter (a key for a body it does not have: a
+    /// programming error, since callers take keys from the same layout).
+    pub fn get(&self, key: ParameterKey) -> f64 {
+        match self.layout.parameters.iter().position(|p| p.key == key) {
+            Some(i) => self.values[i],
+            None => panic!("the kernel has no parameter {key:?}"),
+        }
+    }
+
+    /// The inputs `p`, in the kernel's order.
+    pub fn values(&self) -> &[f64] {
+        &self.values
+    }
+
+    /// The derived values `d`.
+    pub fn derived(&self) -> &[f64] {
+        &self.derived
+    }
+}
+
+/// What [`Kernel::dynamics_measures`] writes besides G and f_free.
+pub struct MeasureOutputs<'a> {
+    /// Joint-vector values (as [`Kernel::joint_vectors`] writes them).
+    pub joint_vectors: &'a mut [f64],
+    /// Measure values, in [`KernelLayout::measures`] order.
+    pub values: &'a mut [f64],
+    /// Gradients, each measure on its joint's columns, in order.
+    pub gradients: &'a mut [f64],
+    /// Squared radius per measure: its gradient exists where this is positive.
+    pub radii: &'a mut [f64],
+}
+
+/// What [`Kernel::bodies`] writes, 3 components per body (torso 1..n, then the head).
+pub struct BodyMotion<'a> {
+    /// CG positions, inertial.
+    pub position: &'a mut [f64],
+    /// CG velocities, inertial.
+    pub velocity: &'a mut [f64],
+    /// Angular velocities in body axes.
+    pub omega: &'a mut [f64],
+}
+
+/// What [`Kernel::accelerations`] writes, 3 components per body.
+pub struct BodyAcceleration<'a> {
+    /// CG accelerations, inertial.
+    pub acceleration: &'a mut [f64],
+    /// Angular accelerations in body axes.
+    pub alpha: &'a mut [f64],
+}
+
+/// A generated kernel for one torso count. Buffer lengths are the layout's; see the
+/// roadmap at the top of each generated file for what each slot means.
+pub trait Kernel: Sync {
+    /// Everything this kernel numbers.
+    fn layout(&self) -> &'static KernelLayout;
+    /// Parameter-only subexpressions `d` from `p` (used by [`Parameters`]).
+    fn derived(&self, p: &[f64], d: &mut [f64]);
     /// G (upper triangle, row-major) and f_free.
-    fn dynamics(q: &[f64], qd: &[f64], p: &[f64], d: &[f64], g: &mut [f64], f: &mut [f64]);
+    fn dynamics(&self, q: &[f64], qd: &[f64], p: &Parameters, g: &mut [f64], f: &mut [f64]);
     /// `x = G⁻¹ b` by the generated sparse LDLᵀ (G packed as `dynamics` writes it; its
     /// structural zeros must be zero), with the pivots in elimination order. G is
     /// positive definite exactly when every pivot is positive.
-    fn solve(g: &[f64], b: &[f64], x: &mut [f64], pivot: &mut [f64]);
-    /// Joint vectors and Jacobians.
-    fn joint_vectors(q: &[f64], p: &[f64], d: &[f64], v: &mut [f64], jac: &mut [f64]);
-    /// [`Kernel::dynamics`] and, in the same pass over q, every deformation measure
-    /// (order [`Kernel::MEASURE_NAMES`]): its value, its gradient on its joint's columns
-    /// and the squared radius where that gradient exists, against the elastic
-    /// reference `r0`; `v` as in [`Kernel::joint_vectors`].
-    #[allow(clippy::too_many_arguments, reason = "mirrors the generated function")]
+    fn solve(&self, g: &[f64], b: &[f64], x: &mut [f64], pivot: &mut [f64]);
+    /// Joint vectors and their Jacobians.
+    fn joint_vectors(&self, q: &[f64], p: &Parameters, v: &mut [f64], jac: &mut [f64]);
+    /// [`Kernel::dynamics`] and, in the same pass over q, every deformation measure:
+    /// its value, its gradient on its joint's columns and the squared radius where that
+    /// gradient exists, against the elastic reference `r0`.
+    #[allow(clippy::too_many_arguments, reason = "inputs, then the three outputs")]
     fn dynamics_measures(
+        &self,
         q: &[f64],
         qd: &[f64],
-        p: &[f64],
-        d: &[f64],
+        p: &Parameters,
         r0: &[f64],
         g: &mut [f64],
         f: &mut [f64],
-        v: &mut [f64],
-        value: &mut [f64],
-        grad: &mut [f64],
-        radius: &mut [f64],
+        out: MeasureOutputs<'_>,
     );
-    /// The measure values of [`Kernel::dynamics_measures`] alone (and `v`).
+    /// The measure values of [`Kernel::dynamics_measures`] alone (and the joint
+    /// vectors `v`).
     fn measure_values(
+        &self,
         q: &[f64],
-        p: &[f64],
-        d: &[f64],
+        p: &Parameters,
         r0: &[f64],
         v: &mut [f64],
         value: &mut [f64],
     );
     /// CG positions, CG velocities and body angular velocities.
-    fn bodies(
-        q: &[f64],
-        qd: &[f64],
-        p: &[f64],
-        d: &[f64],
-        position: &mut [f64],
-        velocity: &mut [f64],
-        omega: &mut [f64],
-    );
+    fn bodies(&self, q: &[f64], qd: &[f64], p: &Parameters, out: BodyMotion<'_>);
     /// CG accelerations (inertial) and body-axis angular accelerations for given
-    /// generalized accelerations `qdd` (3 per body, like [`Kernel::bodies`]).
-    #[allow(clippy::too_many_arguments, reason = "mirrors the generated function")]
+    /// generalized accelerations `qdd`.
     fn accelerations(
+        &self,
         q: &[f64],
         qd: &[f64],
         qdd: &[f64],
-        p: &[f64],
-        d: &[f64],
-        acceleration: &mut [f64],
-        alpha: &mut [f64],
+        p: &Parameters,
+        out: BodyAcceleration<'_>,
     );
     /// `[T, V, P_x, P_y, P_z, L_x, L_y, L_z]`.
-    fn energy_momentum(q: &[f64], qd: &[f64], p: &[f64], d: &[f64], out: &mut [f64]);
-}
-
-/// The object-safe view of a [`Kernel`], for choosing `n` at run time.
-pub trait DynKernel: Sync {
-    /// Torso elements n.
-    fn n_torso(&self) -> usize;
-    /// Generalized coordinates.
-    fn nq(&self) -> usize;
-    /// Parameters.
-    fn np(&self) -> usize;
-    /// Derived parameters.
-    fn nd(&self) -> usize;
-    /// Entries of G's upper triangle.
-    fn ng(&self) -> usize;
-    /// Joint-vector values.
-    fn nv(&self) -> usize;
-    /// Joint-vector Jacobian entries.
-    fn nj(&self) -> usize;
-    /// Body output components.
-    fn nb(&self) -> usize;
-    /// Coordinate names.
-    fn coordinate_names(&self) -> &'static [&'static str];
-    /// Parameter names.
-    fn parameter_names(&self) -> &'static [&'static str];
-    /// Joint-vector layout.
-    fn joint_vector_layout(&self) -> &'static [JointVectorLayout];
-    /// See [`Kernel::derived`].
-    fn derived(&self, p: &[f64], d: &mut [f64]);
-    /// See [`Kernel::dynamics`].
-    fn dynamics(&self, q: &[f64], qd: &[f64], p: &[f64], d: &[f64], g: &mut [f64], f: &mut [f64]);
-    /// See [`Kernel::solve`].
-    fn solve(&self, g: &[f64], b: &[f64], x: &mut [f64], pivot: &mut [f64]);
-    /// See [`Kernel::SOLVE_ORDER`].
-    fn solve_order(&self) -> &'static [usize];
-    /// See [`Kernel::SOLVE_OPS`].
-    fn solve_ops(&self) -> OpCounts;
-    /// See [`Kernel::joint_vectors`].
-    fn joint_vectors(&self, q: &[f64], p: &[f64], d: &[f64], v: &mut [f64], jac: &mut [f64]);
-    /// See [`Kernel::dynamics_measures`].
-    #[allow(clippy::too_many_arguments, reason = "mirrors the generated function")]
-    fn dynamics_measures(
-        &self,
-        q: &[f64],
-        qd: &[f64],
-        p: &[f64],
-        d: &[f64],
-        r0: &[f64],
-        g: &mut [f64],
-        f: &mut [f64],
-        v: &mut [f64],
-        value: &mut [f64],
-        grad: &mut [f64],
-        radius: &mut [f64],
-    );
-    /// See [`Kernel::measure_values`].
-    fn measure_values(
-        &self,
-        q: &[f64],
-        p: &[f64],
-        d: &[f64],
-        r0: &[f64],
-        v: &mut [f64],
-        value: &mut [f64],
-    );
-    /// See [`Kernel::MEASURE_NAMES`].
-    fn measure_names(&self) -> &'static [&'static str];
-    /// See [`Kernel::NMG`].
-    fn nmg(&self) -> usize;
-    /// See [`Kernel::NR`].
-    fn nr(&self) -> usize;
-    /// See [`Kernel::bodies`].
-    #[allow(clippy::too_many_arguments, reason = "mirrors the generated function")]
-    fn bodies(
-        &self,
-        q: &[f64],
-        qd: &[f64],
-        p: &[f64],
-        d: &[f64],
-        position: &mut [f64],
-        velocity: &mut [f64],
-        omega: &mut [f64],
-    );
-    /// See [`Kernel::accelerations`].
-    #[allow(clippy::too_many_arguments, reason = "mirrors the generated function")]
-    fn accelerations(
-        &self,
-        q: &[f64],
-        qd: &[f64],
-        qdd: &[f64],
-        p: &[f64],
-        d: &[f64],
-        acceleration: &mut [f64],
-        alpha: &mut [f64],
-    );
-    /// See [`Kernel::energy_momentum`].
-    fn energy_momentum(&self, q: &[f64], qd: &[f64], p: &[f64], d: &[f64], out: &mut [f64]);
-}
-
-/// A [`Kernel`] type as a [`DynKernel`] value.
-pub struct Erased<K>(PhantomData<fn() -> K>);
-
-impl<K> Erased<K> {
-    /// The value (a zero-sized handle).
-    pub const NEW: Self = Erased(PhantomData);
-}
-
-impl<K: Kernel> DynKernel for Erased<K> {
-    fn n_torso(&self) -> usize {
-        K::N_TORSO
-    }
-    fn nq(&self) -> usize {
-        K::NQ
-    }
-    fn np(&self) -> usize {
-        K::NP
-    }
-    fn nd(&self) -> usize {
-        K::ND
-    }
-    fn ng(&self) -> usize {
-        K::NG
-    }
-    fn nv(&self) -> usize {
-        K::NV
-    }
-    fn nj(&self) -> usize {
-        K::NJ
-    }
-    fn nb(&self) -> usize {
-        K::NB
-    }
-    fn coordinate_names(&self) -> &'static [&'static str] {
-        K::COORDINATE_NAMES
-    }
-    fn parameter_names(&self) -> &'static [&'static str] {
-        K::PARAMETER_NAMES
-    }
-    fn joint_vector_layout(&self) -> &'static [JointVectorLayout] {
-        K::JOINT_VECTORS
-    }
-    fn derived(&self, p: &[f64], d: &mut [f64]) {
-        K::derived(p, d)
-    }
-    fn dynamics(&self, q: &[f64], qd: &[f64], p: &[f64], d: &[f64], g: &mut [f64], f: &mut [f64]) {
-        K::dynamics(q, qd, p, d, g, f)
-    }
-    fn solve(&self, g: &[f64], b: &[f64], x: &mut [f64], pivot: &mut [f64]) {
-        K::solve(g, b, x, pivot)
-    }
-    fn solve_order(&self) -> &'static [usize] {
-        K::SOLVE_ORDER
-    }
-    fn solve_ops(&self) -> OpCounts {
-        K::SOLVE_OPS
-    }
-    fn joint_vectors(&self, q: &[f64], p: &[f64], d: &[f64], v: &mut [f64], jac: &mut [f64]) {
-        K::joint_vectors(q, p, d, v, jac)
-    }
-    fn dynamics_measures(
-        &self,
-        q: &[f64],
-        qd: &[f64],
-        p: &[f64],
-        d: &[f64],
-        r0: &[f64],
-        g: &mut [f64],
-        f: &mut [f64],
-        v: &mut [f64],
-        value: &mut [f64],
-        grad: &mut [f64],
-        radius: &mut [f64],
-    ) {
-        K::dynamics_measures(q, qd, p, d, r0, g, f, v, value, grad, radius)
-    }
-    fn measure_values(
-        &self,
-        q: &[f64],
-        p: &[f64],
-        d: &[f64],
-        r0: &[f64],
-        v: &mut [f64],
-        value: &mut [f64],
-    ) {
-        K::measure_values(q, p, d, r0, v, value)
-    }
-    fn measure_names(&self) -> &'static [&'static str] {
-        K::MEASURE_NAMES
-    }
-    fn nmg(&self) -> usize {
-        K::NMG
-    }
-    fn nr(&self) -> usize {
-        K::NR
-    }
-    fn bodies(
-        &self,
-        q: &[f64],
-        qd: &[f64],
-        p: &[f64],
-        d: &[f64],
-        position: &mut [f64],
-        velocity: &mut [f64],
-        omega: &mut [f64],
-    ) {
-        K::bodies(q, qd, p, d, position, velocity, omega)
-    }
-    fn accelerations(
-        &self,
-        q: &[f64],
-        qd: &[f64],
-        qdd: &[f64],
-        p: &[f64],
-        d: &[f64],
-        acceleration: &mut [f64],
-        alpha: &mut [f64],
-    ) {
-        K::accelerations(q, qd, qdd, p, d, acceleration, alpha)
-    }
-    fn energy_momentum(&self, q: &[f64], qd: &[f64], p: &[f64], d: &[f64], out: &mut [f64]) {
-        K::energy_momentum(q, qd, p, d, out)
-    }
+    fn energy_momentum(&self, q: &[f64], qd: &[f64], p: &Parameters, out: &mut [f64]);
 }
 
 /// No kernel was generated for the requested torso count.
@@ -403,7 +387,7 @@ impl fmt::Display for MissingKernel {
 impl std::error::Error for MissingKernel {}
 
 /// The kernel for `n` torso elements, or an error naming the command that makes it.
-pub fn kernel_for(n: usize) -> Result<&'static dyn DynKernel, MissingKernel> {
+pub fn kernel_for(n: usize) -> Result<&'static dyn Kernel, MissingKernel> {
     crate::kernels::by_torso(n).ok_or(MissingKernel {
         n,
         available: crate::kernels::AVAILABLE,
@@ -413,8 +397,8 @@ pub fn kernel_for(n: usize) -> Result<&'static dyn DynKernel, MissingKernel> {
 /// A slice as a fixed-size array reference.
 ///
 /// # Panics
-/// If the length differs from `N`: buffers are sized from the kernel's constants, so
-/// a mismatch is a programming error in the caller, reported with both lengths.
+/// If the length differs from `N`: buffers are sized from the kernel's layout, so a
+/// mismatch is a programming error in the caller, reported with both lengths.
 pub fn fixed<const N: usize>(s: &[f64]) -> &[f64; N] {
     match s.try_into() {
         Ok(a) => a,

@@ -34,13 +34,13 @@ pub mod torso5;
 /// Torso counts that have a generated kernel.
 pub const AVAILABLE: &[usize] = &[1, 2, 3, 4, 5];
 /// The generated kernel for `n` torso elements, if there is one.
-pub fn by_torso(n: usize) -> Option<&'static dyn crate::kernel::DynKernel> {
+pub fn by_torso(n: usize) -> Option<&'static dyn crate::kernel::Kernel> {
     match n {
-        1 => Some(&crate::kernel::Erased::<torso1::Torso1>::NEW),
-        2 => Some(&crate::kernel::Erased::<torso2::Torso2>::NEW),
-        3 => Some(&crate::kernel::Erased::<torso3::Torso3>::NEW),
-        4 => Some(&crate::kernel::Erased::<torso4::Torso4>::NEW),
-        5 => Some(&crate::kernel::Erased::<torso5::Torso5>::NEW),
+        1 => Some(&torso1::Torso1),
+        2 => Some(&torso2::Torso2),
+        3 => Some(&torso3::Torso3),
+        4 => Some(&torso4::Torso4),
+        5 => Some(&torso5::Torso5),
         _ => None,
     }
 }

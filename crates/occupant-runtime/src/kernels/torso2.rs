@@ -84,39 +84,22 @@ pub const N_TORSO: usize = 2;
 pub const NQ: usize = 15;
 /// Number of parameters, 6n + 7.
 pub const NP: usize = 19;
-/// Number of derived (hoisted) parameters.
+/// Number of derived (hoisted) parameter-only values.
 pub const ND: usize = 20;
-/// Entries of the upper triangle of G.
-pub const NG: usize = 120;
+/// Entries of the packed upper triangle of G.
+pub const MASS_MATRIX_LEN: usize = 120;
 /// Joint-vector values.
-pub const NV: usize = 14;
+pub const JOINT_VECTOR_LEN: usize = 14;
 /// Joint-vector Jacobian entries.
-pub const NJ: usize = 108;
+pub const JOINT_JACOBIAN_LEN: usize = 108;
 /// Components per body output (3 per body, torso 1..n then head).
-pub const NB: usize = 9;
+pub const BODY_OUTPUT_LEN: usize = 9;
 /// Deformation measures written by `dynamics_measures`.
-pub const NMS: usize = 14;
+pub const MEASURE_COUNT: usize = 14;
 /// Gradient entries written by `dynamics_measures` (each measure on its joint's columns).
-pub const NMG: usize = 111;
+pub const MEASURE_GRADIENT_LEN: usize = 111;
 /// Elastic-reference inputs of `dynamics_measures` and `measure_values`.
-pub const NR: usize = 9;
-/// The measures `dynamics_measures` writes, in order (each `_el` as its relative twist).
-pub const MEASURE_NAMES: [&str; NMS] = [
-    "R_1",
-    "Theta_1",
-    "psi_2_rel",
-    "psi_2_el",
-    "S_1",
-    "neck_l",
-    "neck_R",
-    "neck_Theta",
-    "neck_Rp",
-    "neck_Thetap",
-    "psi_h_rel",
-    "psi_h_el",
-    "neck_S",
-    "neck_Sp",
-];
+pub const ELASTIC_REFERENCE_LEN: usize = 9;
 /// Generalized coordinates in order (see the roadmap).
 pub const COORDINATE_NAMES: [&str; NQ] = [
     "x_1",
@@ -135,35 +118,85 @@ pub const COORDINATE_NAMES: [&str; NQ] = [
     "ny",
     "nz",
 ];
-/// Parameters in order (see the roadmap).
-pub const PARAMETER_NAMES: [&str; NP] = [
-    "m_1",
-    "ixx_1",
-    "iyy_1",
-    "izz_1",
-    "l_1",
-    "m_2",
-    "ixx_2",
-    "iyy_2",
-    "izz_2",
-    "l_2",
-    "t_0",
-    "t_1",
-    "m_h",
-    "ixx_h",
-    "iyy_h",
-    "izz_h",
-    "r_h",
-    "d_h",
-    "g",
+/// Parameters in order, each with what it is (see the roadmap).
+pub const PARAMETERS: [crate::kernel::ParameterLayout; NP] = [
+    crate::kernel::ParameterLayout {
+        name: "m_1",
+        key: crate::kernel::ParameterKey::TorsoMass(1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "ixx_1",
+        key: crate::kernel::ParameterKey::TorsoInertia(1, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "iyy_1",
+        key: crate::kernel::ParameterKey::TorsoInertia(1, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "izz_1",
+        key: crate::kernel::ParameterKey::TorsoInertia(1, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "l_1",
+        key: crate::kernel::ParameterKey::TorsoLength(1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "m_2",
+        key: crate::kernel::ParameterKey::TorsoMass(2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "ixx_2",
+        key: crate::kernel::ParameterKey::TorsoInertia(2, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "iyy_2",
+        key: crate::kernel::ParameterKey::TorsoInertia(2, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "izz_2",
+        key: crate::kernel::ParameterKey::TorsoInertia(2, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "l_2",
+        key: crate::kernel::ParameterKey::TorsoLength(2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "t_0",
+        key: crate::kernel::ParameterKey::JointOffset(0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "t_1",
+        key: crate::kernel::ParameterKey::JointOffset(1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "m_h",
+        key: crate::kernel::ParameterKey::HeadMass,
+    },
+    crate::kernel::ParameterLayout {
+        name: "ixx_h",
+        key: crate::kernel::ParameterKey::HeadInertia(0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "iyy_h",
+        key: crate::kernel::ParameterKey::HeadInertia(1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "izz_h",
+        key: crate::kernel::ParameterKey::HeadInertia(2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "r_h",
+        key: crate::kernel::ParameterKey::HeadCgAbove,
+    },
+    crate::kernel::ParameterLayout {
+        name: "d_h",
+        key: crate::kernel::ParameterKey::HeadCgForward,
+    },
+    crate::kernel::ParameterLayout {
+        name: "g",
+        key: crate::kernel::ParameterKey::Gravity,
+    },
 ];
-/// The order in which `solve` eliminates the coordinates (pivot k is coordinate
-/// `SOLVE_ORDER[k]`): minimum degree on G's structural pattern.
-pub const SOLVE_ORDER: [usize; NQ] = [6, 8, 7, 12, 14, 13, 11, 10, 9, 5, 4, 3, 2, 1, 0];
-/// Structurally nonzero entries of G's strict upper triangle.
-pub const G_NONZEROS: usize = 77;
-/// Structurally nonzero entries of the factor L below its diagonal (fill included).
-pub const L_NONZEROS: usize = 82;
 /// Where each joint's vector and Jacobian sit in the outputs of `joint_vectors`.
 pub const JOINT_VECTORS: [crate::kernel::JointVectorLayout; 2] = [
     crate::kernel::JointVectorLayout {
@@ -185,82 +218,233 @@ pub const JOINT_VECTORS: [crate::kernel::JointVectorLayout; 2] = [
         ncols: 9,
     },
 ];
+/// The measures `dynamics_measures` writes, in order, with their joint group and
+/// role (each `_el` written as its relative twist; the runtime subtracts the
+/// reference twist).
+pub const MEASURES: [crate::kernel::MeasureLayout; MEASURE_COUNT] = [
+    crate::kernel::MeasureLayout {
+        name: "R_1",
+        joint_vector: 0,
+        role: crate::kernel::MeasureRole::Bending,
+    },
+    crate::kernel::MeasureLayout {
+        name: "Theta_1",
+        joint_vector: 0,
+        role: crate::kernel::MeasureRole::Heading,
+    },
+    crate::kernel::MeasureLayout {
+        name: "psi_2_rel",
+        joint_vector: 0,
+        role: crate::kernel::MeasureRole::Twist,
+    },
+    crate::kernel::MeasureLayout {
+        name: "psi_2_el",
+        joint_vector: 0,
+        role: crate::kernel::MeasureRole::ElasticTwist,
+    },
+    crate::kernel::MeasureLayout {
+        name: "S_1",
+        joint_vector: 0,
+        role: crate::kernel::MeasureRole::ElasticBending,
+    },
+    crate::kernel::MeasureLayout {
+        name: "neck_l",
+        joint_vector: 1,
+        role: crate::kernel::MeasureRole::Length,
+    },
+    crate::kernel::MeasureLayout {
+        name: "neck_R",
+        joint_vector: 1,
+        role: crate::kernel::MeasureRole::Bending,
+    },
+    crate::kernel::MeasureLayout {
+        name: "neck_Theta",
+        joint_vector: 1,
+        role: crate::kernel::MeasureRole::Heading,
+    },
+    crate::kernel::MeasureLayout {
+        name: "neck_Rp",
+        joint_vector: 1,
+        role: crate::kernel::MeasureRole::Bending,
+    },
+    crate::kernel::MeasureLayout {
+        name: "neck_Thetap",
+        joint_vector: 1,
+        role: crate::kernel::MeasureRole::Heading,
+    },
+    crate::kernel::MeasureLayout {
+        name: "psi_h_rel",
+        joint_vector: 1,
+        role: crate::kernel::MeasureRole::Twist,
+    },
+    crate::kernel::MeasureLayout {
+        name: "psi_h_el",
+        joint_vector: 1,
+        role: crate::kernel::MeasureRole::ElasticTwist,
+    },
+    crate::kernel::MeasureLayout {
+        name: "neck_S",
+        joint_vector: 1,
+        role: crate::kernel::MeasureRole::ElasticBending,
+    },
+    crate::kernel::MeasureLayout {
+        name: "neck_Sp",
+        joint_vector: 1,
+        role: crate::kernel::MeasureRole::ElasticBending,
+    },
+];
+/// Where joint laws act, in the order the runtime builds them, with the measure of
+/// each role.
+pub const LAW_SITES: [crate::kernel::LawSite; 5] = [
+    crate::kernel::LawSite {
+        name: "joint_1",
+        bending: Some(0),
+        heading: Some(1),
+        twist: Some(2),
+        elastic_twist: Some(3),
+        elastic_bending: Some(4),
+        length: None,
+    },
+    crate::kernel::LawSite {
+        name: "nt",
+        bending: Some(6),
+        heading: Some(7),
+        twist: None,
+        elastic_twist: None,
+        elastic_bending: Some(12),
+        length: None,
+    },
+    crate::kernel::LawSite {
+        name: "nh",
+        bending: Some(8),
+        heading: Some(9),
+        twist: None,
+        elastic_twist: None,
+        elastic_bending: Some(13),
+        length: None,
+    },
+    crate::kernel::LawSite {
+        name: "ht",
+        bending: None,
+        heading: None,
+        twist: Some(10),
+        elastic_twist: Some(11),
+        elastic_bending: None,
+        length: None,
+    },
+    crate::kernel::LawSite {
+        name: "neck",
+        bending: None,
+        heading: None,
+        twist: None,
+        elastic_twist: None,
+        elastic_bending: None,
+        length: Some(5),
+    },
+];
+/// The order in which `solve` eliminates the coordinates (pivot k is coordinate
+/// `SOLVE_ORDER[k]`): minimum degree on G's structural pattern.
+pub const SOLVE_ORDER: [usize; NQ] = [6, 8, 7, 12, 14, 13, 11, 10, 9, 5, 4, 3, 2, 1, 0];
+/// Structurally nonzero entries of G's strict upper triangle.
+pub const G_NONZEROS: usize = 77;
+/// Structurally nonzero entries of the factor L below its diagonal (fill included).
+pub const L_NONZEROS: usize = 82;
+/// Everything this kernel numbers, for the runtime.
+pub static LAYOUT: crate::kernel::KernelLayout = crate::kernel::KernelLayout {
+    n_torso: N_TORSO,
+    coordinates: &COORDINATE_NAMES,
+    parameters: &PARAMETERS,
+    derived_len: ND,
+    mass_matrix_len: MASS_MATRIX_LEN,
+    joint_vector_len: JOINT_VECTOR_LEN,
+    joint_jacobian_len: JOINT_JACOBIAN_LEN,
+    body_output_len: BODY_OUTPUT_LEN,
+    joint_vectors: &JOINT_VECTORS,
+    measures: &MEASURES,
+    measure_gradient_len: MEASURE_GRADIENT_LEN,
+    elastic_reference_len: ELASTIC_REFERENCE_LEN,
+    law_sites: &LAW_SITES,
+    solve_order: &SOLVE_ORDER,
+    dynamics_ops: DYNAMICS_OPS,
+    solve_ops: SOLVE_OPS,
+};
 /// The generated kernel for n = 2 torso elements.
 pub struct Torso2;
 impl crate::kernel::Kernel for Torso2 {
-    const N_TORSO: usize = N_TORSO;
-    const NQ: usize = NQ;
-    const NP: usize = NP;
-    const ND: usize = ND;
-    const NG: usize = NG;
-    const NV: usize = NV;
-    const NJ: usize = NJ;
-    const NB: usize = NB;
-    const NMS: usize = NMS;
-    const NMG: usize = NMG;
-    const NR: usize = NR;
-    const COORDINATE_NAMES: &'static [&'static str] = &COORDINATE_NAMES;
-    const PARAMETER_NAMES: &'static [&'static str] = &PARAMETER_NAMES;
-    const JOINT_VECTORS: &'static [crate::kernel::JointVectorLayout] = &JOINT_VECTORS;
-    const MEASURE_NAMES: &'static [&'static str] = &MEASURE_NAMES;
-    const DYNAMICS_OPS: crate::kernel::OpCounts = DYNAMICS_OPS;
-    const SOLVE_OPS: crate::kernel::OpCounts = SOLVE_OPS;
-    const SOLVE_ORDER: &'static [usize] = &SOLVE_ORDER;
-    fn derived(p: &[f64], d: &mut [f64]) {
+    fn layout(&self) -> &'static crate::kernel::KernelLayout {
+        &LAYOUT
+    }
+    fn derived(&self, p: &[f64], d: &mut [f64]) {
         use crate::kernel::{fixed, fixed_mut};
         derived(fixed(p), fixed_mut(d));
     }
     fn dynamics(
+        &self,
         q: &[f64],
         qd: &[f64],
-        p: &[f64],
-        d: &[f64],
+        p: &crate::kernel::Parameters,
         g: &mut [f64],
         f: &mut [f64],
     ) {
         use crate::kernel::{fixed, fixed_mut};
-        dynamics(fixed(q), fixed(qd), fixed(p), fixed(d), fixed_mut(g), fixed_mut(f));
+        dynamics(
+            fixed(q),
+            fixed(qd),
+            fixed(p.values()),
+            fixed(p.derived()),
+            fixed_mut(g),
+            fixed_mut(f),
+        );
     }
-    fn solve(g: &[f64], b: &[f64], x: &mut [f64], pivot: &mut [f64]) {
+    fn solve(&self, g: &[f64], b: &[f64], x: &mut [f64], pivot: &mut [f64]) {
         use crate::kernel::{fixed, fixed_mut};
         solve(fixed(g), fixed(b), fixed_mut(x), fixed_mut(pivot));
     }
-    fn joint_vectors(q: &[f64], p: &[f64], d: &[f64], v: &mut [f64], jac: &mut [f64]) {
+    fn joint_vectors(
+        &self,
+        q: &[f64],
+        p: &crate::kernel::Parameters,
+        v: &mut [f64],
+        jac: &mut [f64],
+    ) {
         use crate::kernel::{fixed, fixed_mut};
-        joint_vectors(fixed(q), fixed(p), fixed(d), fixed_mut(v), fixed_mut(jac));
+        joint_vectors(
+            fixed(q),
+            fixed(p.values()),
+            fixed(p.derived()),
+            fixed_mut(v),
+            fixed_mut(jac),
+        );
     }
     fn dynamics_measures(
+        &self,
         q: &[f64],
         qd: &[f64],
-        p: &[f64],
-        d: &[f64],
+        p: &crate::kernel::Parameters,
         r0: &[f64],
         g: &mut [f64],
         f: &mut [f64],
-        v: &mut [f64],
-        value: &mut [f64],
-        grad: &mut [f64],
-        radius: &mut [f64],
+        out: crate::kernel::MeasureOutputs<'_>,
     ) {
         use crate::kernel::{fixed, fixed_mut};
         dynamics_measures(
             fixed(q),
             fixed(qd),
-            fixed(p),
-            fixed(d),
+            fixed(p.values()),
+            fixed(p.derived()),
             fixed(r0),
             fixed_mut(g),
             fixed_mut(f),
-            fixed_mut(v),
-            fixed_mut(value),
-            fixed_mut(grad),
-            fixed_mut(radius),
+            fixed_mut(out.joint_vectors),
+            fixed_mut(out.values),
+            fixed_mut(out.gradients),
+            fixed_mut(out.radii),
         );
     }
     fn measure_values(
+        &self,
         q: &[f64],
-        p: &[f64],
-        d: &[f64],
+        p: &crate::kernel::Parameters,
         r0: &[f64],
         v: &mut [f64],
         value: &mut [f64],
@@ -268,56 +452,65 @@ impl crate::kernel::Kernel for Torso2 {
         use crate::kernel::{fixed, fixed_mut};
         measure_values(
             fixed(q),
-            fixed(p),
-            fixed(d),
+            fixed(p.values()),
+            fixed(p.derived()),
             fixed(r0),
             fixed_mut(v),
             fixed_mut(value),
         );
     }
     fn bodies(
+        &self,
         q: &[f64],
         qd: &[f64],
-        p: &[f64],
-        d: &[f64],
-        position: &mut [f64],
-        velocity: &mut [f64],
-        omega: &mut [f64],
+        p: &crate::kernel::Parameters,
+        out: crate::kernel::BodyMotion<'_>,
     ) {
         use crate::kernel::{fixed, fixed_mut};
         bodies(
             fixed(q),
             fixed(qd),
-            fixed(p),
-            fixed(d),
-            fixed_mut(position),
-            fixed_mut(velocity),
-            fixed_mut(omega),
+            fixed(p.values()),
+            fixed(p.derived()),
+            fixed_mut(out.position),
+            fixed_mut(out.velocity),
+            fixed_mut(out.omega),
         );
     }
     fn accelerations(
+        &self,
         q: &[f64],
         qd: &[f64],
         qdd: &[f64],
-        p: &[f64],
-        d: &[f64],
-        acceleration: &mut [f64],
-        alpha: &mut [f64],
+        p: &crate::kernel::Parameters,
+        out: crate::kernel::BodyAcceleration<'_>,
     ) {
         use crate::kernel::{fixed, fixed_mut};
         accelerations(
             fixed(q),
             fixed(qd),
             fixed(qdd),
-            fixed(p),
-            fixed(d),
-            fixed_mut(acceleration),
-            fixed_mut(alpha),
+            fixed(p.values()),
+            fixed(p.derived()),
+            fixed_mut(out.acceleration),
+            fixed_mut(out.alpha),
         );
     }
-    fn energy_momentum(q: &[f64], qd: &[f64], p: &[f64], d: &[f64], out: &mut [f64]) {
+    fn energy_momentum(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        p: &crate::kernel::Parameters,
+        out: &mut [f64],
+    ) {
         use crate::kernel::{fixed, fixed_mut};
-        energy_momentum(fixed(q), fixed(qd), fixed(p), fixed(d), fixed_mut(out));
+        energy_momentum(
+            fixed(q),
+            fixed(qd),
+            fixed(p.values()),
+            fixed(p.derived()),
+            fixed_mut(out),
+        );
     }
 }
 pub const DERIVED_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {

@@ -1,0 +1,309 @@
+//! What a kernel file publishes besides its functions: the sizes, the [`sites`] table
+//! (every deformation measure with its joint and role, every place where joint laws
+//! act), the parameter keys, and the `static LAYOUT` the runtime reads instead of
+//! counting for itself.
+//!
+//! The generator is the single source of truth: the runtime finds a coordinate, a
+//! measure, a parameter or a law's measures by name or role in `LAYOUT`, never by
+//! position arithmetic.
+
+use proc_macro2::{Literal, TokenStream};
+use quote::{format_ident, quote};
+
+use crate::layout::Layout;
+use crate::model::Model;
+use crate::sparse_solve::SparseSolve;
+
+fn lit(v: usize) -> Literal {
+    Literal::usize_unsuffixed(v)
+}
+
+/// What a measure measures (mirrors the runtime's `MeasureRole`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Role {
+    /// Generalized bending angle R.
+    Bending,
+    /// Heading Theta of a bending.
+    Heading,
+    /// Relative twist.
+    Twist,
+    /// Twist against the elastic reference.
+    ElasticTwist,
+    /// Bending against the elastic reference, S.
+    ElasticBending,
+    /// Neck length.
+    Length,
+}
+
+impl Role {
+    fn tokens(self) -> TokenStream {
+        let v = format_ident!("{}", format!("{self:?}"));
+        quote!(crate::kernel::MeasureRole::#v)
+    }
+}
+
+/// One measure: name, joint-vector group, role and the law site it belongs to.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct MeasureSite {
+    /// Measure name (as `measure_kernel` names it).
+    pub name: String,
+    /// Index of its joint-vector group (torso joints 1..n-1, then the neck).
+    pub joint_vector: usize,
+    /// What it measures.
+    pub role: Role,
+    /// The law site (`joint_i`, `nt`, `nh`, `ht`, `neck`).
+    pub site: String,
+}
+
+/// The law sites in the order the runtime builds laws: torso joints, N-T, N-H, H-T,
+/// the neck length.
+fn site_order(n: usize) -> Vec<String> {
+    let mut sites: Vec<String> = (1..n).map(|i| format!("joint_{i}")).collect();
+    sites.extend(["nt", "nh", "ht", "neck"].map(String::from));
+    sites
+}
+
+/// Every measure with its joint, role and site, in the order `measure_kernel` writes
+/// them (docs/model.md §4): per torso joint i `R_i, Theta_i, psi_{i+1}_rel,
+/// psi_{i+1}_el, S_i`; then the neck group.
+pub fn sites(lay: Layout) -> Vec<MeasureSite> {
+    let n = lay.n;
+    let mut out = Vec::new();
+    let mut push = |name: String, joint_vector: usize, role: Role, site: &str| {
+        out.push(MeasureSite {
+            name,
+            joint_vector,
+            role,
+            site: site.to_owned(),
+        })
+    };
+    for i in 1..n {
+        let site = format!("joint_{i}");
+        let g = i - 1;
+        push(format!("R_{i}"), g, Role::Bending, &site);
+        push(format!("Theta_{i}"), g, Role::Heading, &site);
+        push(format!("psi_{}_rel", i + 1), g, Role::Twist, &site);
+        push(format!("psi_{}_el", i + 1), g, Role::ElasticTwist, &site);
+        push(format!("S_{i}"), g, Role::ElasticBending, &site);
+    }
+    let neck = n - 1;
+    for (name, role, site) in [
+        ("neck_l", Role::Length, "neck"),
+        ("neck_R", Role::Bending, "nt"),
+        ("neck_Theta", Role::Heading, "nt"),
+        ("neck_Rp", Role::Bending, "nh"),
+        ("neck_Thetap", Role::Heading, "nh"),
+        ("psi_h_rel", Role::Twist, "ht"),
+        ("psi_h_el", Role::ElasticTwist, "ht"),
+        ("neck_S", Role::ElasticBending, "nt"),
+        ("neck_Sp", Role::ElasticBending, "nh"),
+    ] {
+        push(name.into(), neck, role, site);
+    }
+    out
+}
+
+/// `crate::kernel::ParameterKey` of every parameter, in parameter order, from the
+/// layout's own index functions.
+fn parameter_keys(lay: Layout) -> Vec<TokenStream> {
+    let mut keys: Vec<Option<TokenStream>> = vec![None; lay.np()];
+    let mut set = |i: usize, t: TokenStream| keys[i] = Some(t);
+    for j in 1..=lay.n {
+        let lj = lit(j);
+        set(
+            lay.torso_param(j, 0),
+            quote!(crate::kernel::ParameterKey::TorsoMass(#lj)),
+        );
+        for a in 0..3 {
+            let la = lit(a);
+            set(
+                lay.torso_param(j, 1 + a),
+                quote!(crate::kernel::ParameterKey::TorsoInertia(#lj, #la)),
+            );
+        }
+        set(
+            lay.torso_param(j, 4),
+            quote!(crate::kernel::ParameterKey::TorsoLength(#lj)),
+        );
+    }
+    for j in 0..lay.n {
+        let lj = lit(j);
+        set(
+            lay.offset_param(j),
+            quote!(crate::kernel::ParameterKey::JointOffset(#lj)),
+        );
+    }
+    set(
+        lay.head_param(0),
+        quote!(crate::kernel::ParameterKey::HeadMass),
+    );
+    for a in 0..3 {
+        let la = lit(a);
+        set(
+            lay.head_param(1 + a),
+            quote!(crate::kernel::ParameterKey::HeadInertia(#la)),
+        );
+    }
+    set(
+        lay.head_param(4),
+        quote!(crate::kernel::ParameterKey::HeadCgAbove),
+    );
+    set(
+        lay.head_param(5),
+        quote!(crate::kernel::ParameterKey::HeadCgForward),
+    );
+    set(
+        lay.gravity_param(),
+        quote!(crate::kernel::ParameterKey::Gravity),
+    );
+    keys.into_iter()
+        .enumerate()
+        .map(|(i, k)| k.unwrap_or_else(|| panic!("parameter {i} has no key")))
+        .collect()
+}
+
+fn opt(v: Option<usize>) -> TokenStream {
+    match v {
+        Some(i) => {
+            let i = lit(i);
+            quote!(Some(#i))
+        }
+        None => quote!(None),
+    }
+}
+
+fn law_site_items(lay: Layout, measures: &[MeasureSite]) -> Vec<TokenStream> {
+    site_order(lay.n)
+        .iter()
+        .map(|site| {
+            let find = |role: Role| {
+                opt(measures
+                    .iter()
+                    .position(|m| m.site == *site && m.role == role))
+            };
+            let (bending, heading, twist) =
+                (find(Role::Bending), find(Role::Heading), find(Role::Twist));
+            let (elastic_twist, elastic_bending, length) = (
+                find(Role::ElasticTwist),
+                find(Role::ElasticBending),
+                find(Role::Length),
+            );
+            quote! {
+                crate::kernel::LawSite {
+                    name: #site,
+                    bending: #bending,
+                    heading: #heading,
+                    twist: #twist,
+                    elastic_twist: #elastic_twist,
+                    elastic_bending: #elastic_bending,
+                    length: #length,
+                }
+            }
+        })
+        .collect()
+}
+
+/// The sizes, name tables and `LAYOUT` of the kernel file.
+pub fn layout_items(m: &Model, solve: &SparseSolve, groups: Vec<TokenStream>) -> TokenStream {
+    let lay = m.layout;
+    let measures = sites(lay);
+    assert_eq!(
+        measures.iter().map(|s| s.name.as_str()).collect::<Vec<_>>(),
+        m.measures.names,
+        "the site table names the measures measure_kernel builds, in its order"
+    );
+    let jv_len: usize = m.joints.iter().map(|j| j.values.len()).sum();
+    let jac_len: usize = m
+        .joints
+        .iter()
+        .map(|j| j.values.len() * j.columns.len())
+        .sum();
+    let (l_n, l_nq, l_np, l_nd, l_ng) = (
+        lit(lay.n),
+        lit(lay.nq()),
+        lit(lay.np()),
+        lit(m.derived.symbols.len()),
+        lit(m.g_upper.len()),
+    );
+    let (l_nv, l_nj, l_nb) = (lit(jv_len), lit(jac_len), lit(3 * (lay.n + 1)));
+    let (l_nms, l_nmg, l_nr) = (
+        lit(m.measures.values.len()),
+        lit(m.measures.gradients.len()),
+        lit(m.measures.reference.len()),
+    );
+    let coord_names: Vec<String> = lay.coordinates().into_iter().map(|c| c.name).collect();
+    let params = lay.parameters().into_iter().map(|p| p.name);
+    let keys = parameter_keys(lay);
+    let l_groups = lit(groups.len());
+    let measure_items = measures.iter().map(|s| {
+        let (name, jv, role) = (&s.name, lit(s.joint_vector), s.role.tokens());
+        quote!(crate::kernel::MeasureLayout { name: #name, joint_vector: #jv, role: #role })
+    });
+    let law_sites = law_site_items(lay, &measures);
+    let l_sites = lit(law_sites.len());
+    let solve_order = solve.order.iter().map(|&c| lit(c));
+    let (l_gnz, l_lnz) = (lit(solve.g_nonzeros), lit(solve.l_nonzeros));
+    quote! {
+        /// Number of torso elements.
+        pub const N_TORSO: usize = #l_n;
+        /// Number of generalized coordinates, 3n + 9.
+        pub const NQ: usize = #l_nq;
+        /// Number of parameters, 6n + 7.
+        pub const NP: usize = #l_np;
+        /// Number of derived (hoisted) parameter-only values.
+        pub const ND: usize = #l_nd;
+        /// Entries of the packed upper triangle of G.
+        pub const MASS_MATRIX_LEN: usize = #l_ng;
+        /// Joint-vector values.
+        pub const JOINT_VECTOR_LEN: usize = #l_nv;
+        /// Joint-vector Jacobian entries.
+        pub const JOINT_JACOBIAN_LEN: usize = #l_nj;
+        /// Components per body output (3 per body, torso 1..n then head).
+        pub const BODY_OUTPUT_LEN: usize = #l_nb;
+        /// Deformation measures written by `dynamics_measures`.
+        pub const MEASURE_COUNT: usize = #l_nms;
+        /// Gradient entries written by `dynamics_measures` (each measure on its joint's columns).
+        pub const MEASURE_GRADIENT_LEN: usize = #l_nmg;
+        /// Elastic-reference inputs of `dynamics_measures` and `measure_values`.
+        pub const ELASTIC_REFERENCE_LEN: usize = #l_nr;
+        /// Generalized coordinates in order (see the roadmap).
+        pub const COORDINATE_NAMES: [&str; NQ] = [#(#coord_names),*];
+        /// Parameters in order, each with what it is (see the roadmap).
+        pub const PARAMETERS: [crate::kernel::ParameterLayout; NP] = [#(crate::kernel::ParameterLayout { name: #params, key: #keys }),*];
+        /// Where each joint's vector and Jacobian sit in the outputs of `joint_vectors`.
+        pub const JOINT_VECTORS: [crate::kernel::JointVectorLayout; #l_groups] = [#(#groups),*];
+        /// The measures `dynamics_measures` writes, in order, with their joint group and
+        /// role (each `_el` written as its relative twist; the runtime subtracts the
+        /// reference twist).
+        pub const MEASURES: [crate::kernel::MeasureLayout; MEASURE_COUNT] = [#(#measure_items),*];
+        /// Where joint laws act, in the order the runtime builds them, with the measure of
+        /// each role.
+        pub const LAW_SITES: [crate::kernel::LawSite; #l_sites] = [#(#law_sites),*];
+        /// The order in which `solve` eliminates the coordinates (pivot k is coordinate
+        /// `SOLVE_ORDER[k]`): minimum degree on G's structural pattern.
+        pub const SOLVE_ORDER: [usize; NQ] = [#(#solve_order),*];
+        /// Structurally nonzero entries of G's strict upper triangle.
+        pub const G_NONZEROS: usize = #l_gnz;
+        /// Structurally nonzero entries of the factor L below its diagonal (fill included).
+        pub const L_NONZEROS: usize = #l_lnz;
+        /// Everything this kernel numbers, for the runtime.
+        pub static LAYOUT: crate::kernel::KernelLayout = crate::kernel::KernelLayout {
+            n_torso: N_TORSO,
+            coordinates: &COORDINATE_NAMES,
+            parameters: &PARAMETERS,
+            derived_len: ND,
+            mass_matrix_len: MASS_MATRIX_LEN,
+            joint_vector_len: JOINT_VECTOR_LEN,
+            joint_jacobian_len: JOINT_JACOBIAN_LEN,
+            body_output_len: BODY_OUTPUT_LEN,
+            joint_vectors: &JOINT_VECTORS,
+            measures: &MEASURES,
+            measure_gradient_len: MEASURE_GRADIENT_LEN,
+            elastic_reference_len: ELASTIC_REFERENCE_LEN,
+            law_sites: &LAW_SITES,
+            solve_order: &SOLVE_ORDER,
+            dynamics_ops: DYNAMICS_OPS,
+            solve_ops: SOLVE_OPS,
+        };
+    }
+}
