@@ -1,5 +1,5 @@
 //! Hamming's modified predictor–corrector, as in IBM SSP's DHPCG — the seed's integrator
-//! (its Chapter 5: "a slightly altered version of the SSP subroutine DHPCG"; MODEL.md §7).
+//! (its Chapter 5: "a slightly altered version of the SSP subroutine DHPCG"; docs/model.md §7).
 //!
 //! # DHPCG's algorithm, as implemented here
 //!
@@ -7,9 +7,9 @@
 //! (`PRMT(4)`) and error weights `w_i` (DHPCG's input `DERY`, whose sum should be 1;
 //! default `1/n` each). `IHLF` counts the halvings of `H` currently in force.
 //!
-//! **Starter** (fourth-order Runge–Kutta, Ralston's minimum-error coefficients as in SSP).
-//! One RK step of `H` from `(t0, y0)`; then, repeatedly, `H` is halved (`IHLF += 1`) and two
-//! RK steps of `h` are compared with the single step of `2h`:
+//! **Starter** ([`starter`]: fourth-order Runge–Kutta, Ralston's minimum-error
+//! coefficients as in SSP). One RK step of `H` from `(t0, y0)`; then, repeatedly, `H` is
+//! halved (`IHLF += 1`) and two RK steps of `h` are compared with the single step of `2h`:
 //! `δ = (1/15) Σ w_i |y_i(two steps of h) − y_i(one step of 2h)|` (Richardson's estimate
 //! of the error of the two-step value). While `δ > ε` the first of the two steps becomes
 //! the new single step and `h` is halved again; after 10 halvings (`IHLF = 10`) with
@@ -71,10 +71,11 @@
 //!   also cut off) are fine.
 //! * Only forward integration (`t_end ≥ t0`).
 
-use super::{
-    Control, IntegrateError, Integrator, OdeSystem, Output, Sample, SampleKind, Schedule, Stats,
-    Summary, check_run, fit,
-};
+mod starter;
+
+use super::run::{Halt, Method, drive, fit, rhs_at, within_budget};
+use super::samples::Samples;
+use super::{Control, IntegrateError, OdeSystem, Output, Sample, Stats, Summary};
 
 /// Options of [`Hamming`] (DHPCG's `PRMT(3)`, `PRMT(4)` and `DERY` on input).
 #[derive(Clone, Debug, PartialEq)]
@@ -103,40 +104,54 @@ impl Default for HammingOptions {
     }
 }
 
-/// Ralston's 4th-order Runge–Kutta as in SSP's HPCG (nodes 0, 0.4, 0.4557…, 1); SSP's
-/// 17-digit coefficients, as rounded to f64.
-const RK_A2: f64 = 0.4;
-const RK_C3: f64 = 0.4557372542187894;
-const RK_A31: f64 = 0.2969776092477536;
-const RK_A32: f64 = 0.15875964497103584;
-const RK_A41: f64 = 0.21810038822592048;
-const RK_A42: f64 = -3.050965148692931;
-const RK_A43: f64 = 3.83286476046701;
-const RK_B1: f64 = 0.17476028226269036;
-const RK_B2: f64 = -0.551480662878733;
-const RK_B3: f64 = 1.2055355993965235;
-const RK_B4: f64 = 0.17118478121951902;
+impl HammingOptions {
+    fn check(&self, n: usize) -> Result<(), IntegrateError> {
+        let bad = |m: String| Err(IntegrateError::InvalidInput(m));
+        if !(self.h_max > 0.0 && self.h_max.is_finite()) {
+            return bad(format!("h_max = {} must be positive", self.h_max));
+        }
+        if self.bound.is_nan() || self.bound <= 0.0 {
+            return bad(format!("error bound = {} must be positive", self.bound));
+        }
+        if !self.weights.is_empty()
+            && (self.weights.len() != n
+                || self.weights.iter().any(|w| !(*w >= 0.0 && w.is_finite())))
+        {
+            return bad(format!(
+                "weights: need {n} finite non-negative entries, have {}",
+                self.weights.len()
+            ));
+        }
+        if self.max_halvings == 0 || self.max_halvings > 60 {
+            return bad(format!(
+                "max_halvings = {} out of 1..=60",
+                self.max_halvings
+            ));
+        }
+        Ok(())
+    }
+}
 
 /// The Hamming (DHPCG) integrator with its buffers.
 pub struct Hamming {
     pub opts: HammingOptions,
     stats: Stats,
-    n: usize,
-    /// History, newest first: `hy[k] = y_{n−k}`, `hf[k] = f_{n−k}`.
-    hy: [Vec<f64>; 7],
-    hf: [Vec<f64>; 7],
-    /// The modifier memory `p − c` (DHPCG's `AUX(16,·)`).
-    m: Vec<f64>,
+    dim: usize,
+    /// History, newest first: `y_hist[k] = y_{n−k}`, `f_hist[k] = f_{n−k}`.
+    y_hist: [Vec<f64>; 7],
+    f_hist: [Vec<f64>; 7],
+    /// The modifier memory `m = p − c` (DHPCG's `AUX(16,·)`).
+    modifier: Vec<f64>,
     /// Candidate state and its derivative; predictor; scratch.
-    yc: Vec<f64>,
-    fc: Vec<f64>,
-    p: Vec<f64>,
+    y_new: Vec<f64>,
+    f_new: Vec<f64>,
+    predicted: Vec<f64>,
     s1: Vec<f64>,
     s2: Vec<f64>,
     s3: Vec<f64>,
     /// Interpolated sample.
-    yo: Vec<f64>,
-    w: Vec<f64>,
+    sample: Vec<f64>,
+    weights: Vec<f64>,
 }
 
 /// The accepted step `[t0, t1]` with `y, f` at both ends, for Hermite samples.
@@ -165,55 +180,6 @@ impl Span<'_> {
     }
 }
 
-fn rhs_at<S: OdeSystem + ?Sized>(
-    sys: &mut S,
-    stats: &mut Stats,
-    t: f64,
-    y: &[f64],
-    dy: &mut [f64],
-) -> Result<(), IntegrateError> {
-    stats.rhs_evaluations += 1;
-    sys.rhs(t, y, dy)
-        .map_err(|message| IntegrateError::Rhs { t, message })
-}
-
-/// One Ralston RK4 step of `h` from `(t, y)` with `f = f(t, y)` into `out`; `k2, k3` and
-/// `ys` are scratch (`k1` is formed on the fly).
-#[allow(clippy::too_many_arguments)]
-fn rk_step<S: OdeSystem + ?Sized>(
-    sys: &mut S,
-    stats: &mut Stats,
-    t: f64,
-    h: f64,
-    y: &[f64],
-    f: &[f64],
-    out: &mut [f64],
-    k2: &mut [f64],
-    k3: &mut [f64],
-) -> Result<(), IntegrateError> {
-    // `out` serves as the stage state until the end.
-    for i in 0..y.len() {
-        out[i] = y[i] + RK_A2 * h * f[i];
-    }
-    rhs_at(sys, stats, t + RK_A2 * h, out, k2)?;
-    for i in 0..y.len() {
-        out[i] = y[i] + h * (RK_A31 * f[i] + RK_A32 * k2[i]);
-    }
-    rhs_at(sys, stats, t + RK_C3 * h, out, k3)?;
-    for i in 0..y.len() {
-        out[i] = y[i] + h * (RK_A41 * f[i] + RK_A42 * k2[i] + RK_A43 * k3[i]);
-    }
-    // y + h(B1 f + B2 k2 + B3 k3 + B4 k4): fold the first three into k2, then k4 → k3.
-    for i in 0..y.len() {
-        k2[i] = RK_B1 * f[i] + RK_B2 * k2[i] + RK_B3 * k3[i];
-    }
-    rhs_at(sys, stats, t + h, out, k3)?;
-    for i in 0..y.len() {
-        out[i] = y[i] + h * (k2[i] + RK_B4 * k3[i]);
-    }
-    Ok(())
-}
-
 /// Index and value of the largest `w_i |e_i|` (a non-finite one counts as largest).
 fn worst(w: &[f64], e: &[f64], scale: f64) -> (usize, f64) {
     let mut best = (0, -1.0);
@@ -234,18 +200,18 @@ impl Hamming {
         Hamming {
             opts,
             stats: Stats::default(),
-            n: dim,
-            hy: [v(), v(), v(), v(), v(), v(), v()],
-            hf: [v(), v(), v(), v(), v(), v(), v()],
-            m: v(),
-            yc: v(),
-            fc: v(),
-            p: v(),
+            dim,
+            y_hist: [v(), v(), v(), v(), v(), v(), v()],
+            f_hist: [v(), v(), v(), v(), v(), v(), v()],
+            modifier: v(),
+            y_new: v(),
+            f_new: v(),
+            predicted: v(),
             s1: v(),
             s2: v(),
             s3: v(),
-            yo: v(),
-            w: v(),
+            sample: v(),
+            weights: v(),
         }
     }
 
@@ -259,49 +225,6 @@ impl Hamming {
         self.stats
     }
 
-    fn size(&mut self, n: usize) {
-        self.n = n;
-        for v in self.hy.iter_mut().chain(self.hf.iter_mut()) {
-            fit(v, n);
-        }
-        for v in [
-            &mut self.m,
-            &mut self.yc,
-            &mut self.fc,
-            &mut self.p,
-            &mut self.s1,
-            &mut self.s2,
-            &mut self.s3,
-            &mut self.yo,
-            &mut self.w,
-        ] {
-            fit(v, n);
-        }
-    }
-
-    fn check(&self, n: usize) -> Result<(), IntegrateError> {
-        let o = &self.opts;
-        let bad = |m: String| Err(IntegrateError::InvalidInput(m));
-        if !(o.h_max > 0.0 && o.h_max.is_finite()) {
-            return bad(format!("h_max = {} must be positive", o.h_max));
-        }
-        if o.bound.is_nan() || o.bound <= 0.0 {
-            return bad(format!("error bound = {} must be positive", o.bound));
-        }
-        if !o.weights.is_empty()
-            && (o.weights.len() != n || o.weights.iter().any(|w| !(*w >= 0.0 && w.is_finite())))
-        {
-            return bad(format!(
-                "weights: need {n} finite non-negative entries, have {}",
-                o.weights.len()
-            ));
-        }
-        if o.max_halvings == 0 || o.max_halvings > 60 {
-            return bad(format!("max_halvings = {} out of 1..=60", o.max_halvings));
-        }
-        Ok(())
-    }
-
     /// Integrates `sys` from `(t0, y)` to `t_end`, calling `observer` with the samples of
     /// `output`; `y` receives the final state (or the stopping sample's; after an error,
     /// the last accepted state).
@@ -312,114 +235,63 @@ impl Hamming {
         y: &mut [f64],
         t_end: f64,
         output: Output<'_>,
-        mut observer: O,
+        observer: O,
     ) -> Result<Summary, IntegrateError>
     where
         S: OdeSystem + ?Sized,
         O: FnMut(&Sample<'_>) -> Control,
     {
-        self.stats = Stats::default();
-        let n = sys.dim();
-        check_run(n, y, t0, t_end)?;
-        self.check(n)?;
-        let sched = Schedule::new(output, t0, t_end)?;
-        self.size(n);
-        if self.opts.weights.is_empty() {
-            self.w.fill(1.0 / n.max(1) as f64);
-        } else {
-            self.w.copy_from_slice(&self.opts.weights);
-        }
-        self.hy[0].copy_from_slice(y);
-        let r = self.run(sys, t0, y, t_end, sched, &mut observer);
-        if r.is_err() {
-            y.copy_from_slice(&self.hy[0]);
-        }
-        r
+        drive(self, sys, t0, y, t_end, output, observer)
     }
 
-    /// Called with the newest accepted point in `hy[0], hf[0]` and the previous one in
-    /// `hy[1], hf[1]` (times `t_prev`, `t`): emits the samples in `(t_prev, t]`, and when
-    /// `finish`, the remaining ones up to `t_end`. `Some` ends the run (stopped).
-    #[allow(clippy::too_many_arguments)]
+    /// Called with the newest accepted point in `y_hist[0], f_hist[0]` and the previous
+    /// one in `y_hist[1], f_hist[1]` (times `t_prev`, `t`): shows the samples in
+    /// `(t_prev, t]`, and when `finish`, the remaining ones up to `t_end` and writes the
+    /// final state.
     fn emit<O: FnMut(&Sample<'_>) -> Control>(
         &mut self,
-        sched: &mut Schedule<'_>,
-        observer: &mut O,
-        t_prev: f64,
-        t: f64,
+        samples: &mut Samples<'_, O>,
+        (t_prev, t): (f64, f64),
         t_end: f64,
         finish: bool,
-        y: &mut [f64],
-    ) -> Option<Summary> {
+    ) -> Result<(), Halt> {
         let span = Span {
             t0: t_prev,
             t1: t,
-            y0: &self.hy[1],
-            f0: &self.hf[1],
-            y1: &self.hy[0],
-            f1: &self.hf[0],
+            y0: &self.y_hist[1],
+            f0: &self.f_hist[1],
+            y1: &self.y_hist[0],
+            f1: &self.f_hist[0],
         };
-        let limit = if finish { t_end } else { t };
-        while let Some(to) = sched.peek().filter(|&to| to <= limit) {
-            let (ts, ys): (f64, &[f64]) = if to == t {
-                (t, &self.hy[0])
-            } else {
-                span.eval(to, &mut self.yo);
-                (to, &self.yo)
-            };
-            let s = Sample {
-                t: ts,
-                y: ys,
-                kind: SampleKind::Output,
-            };
-            if observer(&s) == Control::Stop {
-                y.copy_from_slice(ys);
-                return Some(Summary {
-                    t: ts,
-                    stopped: true,
-                    stats: self.stats,
-                });
-            }
-            sched.advance();
-        }
-        if sched.steps() && t < t_end && !finish {
-            let s = Sample {
-                t,
-                y: &self.hy[0],
-                kind: SampleKind::Step,
-            };
-            if observer(&s) == Control::Stop {
-                y.copy_from_slice(&self.hy[0]);
-                return Some(Summary {
-                    t,
-                    stopped: true,
-                    stats: self.stats,
-                });
-            }
-        }
+        let interpolant = |to: f64, out: &mut [f64]| span.eval(to, out);
+        samples.before(t, &mut self.sample, interpolant)?;
+        samples.at_step_end(t, &self.y_hist[0], None, finish)?;
         if finish {
+            samples.through(t_end, &mut self.sample, interpolant)?;
             // The final state at t_end (interpolated unless the grid hit it).
             if t == t_end {
-                y.copy_from_slice(&self.hy[0]);
+                samples.final_state().copy_from_slice(&self.y_hist[0]);
             } else {
-                span.eval(t_end, y);
+                span.eval(t_end, samples.final_state());
             }
         }
-        None
+        Ok(())
     }
 
-    /// Accepts the candidate `(t, yc)`: hook, derivative, push onto the history.
+    /// Accepts the candidate `(t, y_new)`: hook, derivative, push onto the history.
     fn accept<S: OdeSystem + ?Sized>(&mut self, sys: &mut S, t: f64) -> Result<(), IntegrateError> {
-        sys.accepted(t, &mut self.yc);
-        rhs_at(sys, &mut self.stats, t, &self.yc, &mut self.fc)?;
-        self.hy.rotate_right(1);
-        self.hf.rotate_right(1);
-        std::mem::swap(&mut self.hy[0], &mut self.yc);
-        std::mem::swap(&mut self.hf[0], &mut self.fc);
+        sys.accepted(t, &mut self.y_new);
+        rhs_at(sys, &mut self.stats, t, &self.y_new, &mut self.f_new)?;
+        self.y_hist.rotate_right(1);
+        self.f_hist.rotate_right(1);
+        std::mem::swap(&mut self.y_hist[0], &mut self.y_new);
+        std::mem::swap(&mut self.f_hist[0], &mut self.f_new);
         self.stats.accepted_steps += 1;
         Ok(())
     }
 
+    /// [`IntegrateError::HalvingLimit`] for the step of `h` from `t` whose weighted error
+    /// `error = scale · Σ w_i |e_i|` exceeds the bound after `halvings`.
     #[allow(clippy::too_many_arguments)]
     fn fail(
         &self,
@@ -431,7 +303,7 @@ impl Hamming {
         e: &[f64],
         scale: f64,
     ) -> IntegrateError {
-        let (component, component_error) = worst(&self.w, e, scale);
+        let (component, component_error) = worst(&self.weights, e, scale);
         IntegrateError::HalvingLimit {
             t,
             h,
@@ -445,229 +317,200 @@ impl Hamming {
         }
     }
 
-    fn run<S, O>(
+    /// One predictor–corrector step of `h` to `t_new`: the candidate in `y_new`, the new
+    /// modifier memory; returns DHPCG's test value `δ = Σ w_i |p_i − c_i|`.
+    fn predict_correct<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t_new: f64,
+        h: f64,
+    ) -> Result<f64, IntegrateError> {
+        let n = self.dim;
+        {
+            // Slices of one length n: the loop carries no bounds checks.
+            let (y3, f0, f1, f2) = (
+                &self.y_hist[3][..n],
+                &self.f_hist[0][..n],
+                &self.f_hist[1][..n],
+                &self.f_hist[2][..n],
+            );
+            let (pv, yc, mv) = (
+                &mut self.predicted[..n],
+                &mut self.y_new[..n],
+                &self.modifier[..n],
+            );
+            for i in 0..n {
+                let p = y3[i] + (4.0 / 3.0) * h * (2.0 * f0[i] - f1[i] + 2.0 * f2[i]);
+                pv[i] = p;
+                yc[i] = p - (112.0 / 121.0) * mv[i];
+            }
+        }
+        rhs_at(sys, &mut self.stats, t_new, &self.y_new, &mut self.f_new)?;
+        let mut delt = 0.0;
+        let (y0, y2, f0, f1, fc) = (
+            &self.y_hist[0][..n],
+            &self.y_hist[2][..n],
+            &self.f_hist[0][..n],
+            &self.f_hist[1][..n],
+            &self.f_new[..n],
+        );
+        let (pv, mv, yc, w) = (
+            &self.predicted[..n],
+            &mut self.modifier[..n],
+            &mut self.y_new[..n],
+            &self.weights[..n],
+        );
+        for i in 0..n {
+            let c = 0.125 * (9.0 * y0[i] - y2[i] + 3.0 * h * (fc[i] + 2.0 * f0[i] - f1[i]));
+            let m = pv[i] - c;
+            mv[i] = m;
+            yc[i] = c + (9.0 / 121.0) * m;
+            delt += w[i] * m.abs();
+        }
+        Ok(delt)
+    }
+
+    /// Halves the step to `h` (the new step) at `t`: the history at the half spacing,
+    /// `y_{n−½}` and `y_{n−3/2}` interpolated with their derivatives, and the modifier
+    /// memory re-estimated.
+    fn halve<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        h: f64,
+    ) -> Result<(), IntegrateError> {
+        // y_{n−½} → s1, y_{n−3/2} → s2.
+        {
+            let hy = &self.y_hist;
+            let hf = &self.f_hist;
+            for i in 0..self.dim {
+                let (y0, y1, y2, y3) = (hy[0][i], hy[1][i], hy[2][i], hy[3][i]);
+                let (f0, f1, f2) = (hf[0][i], hf[1][i], hf[2][i]);
+                self.s1[i] = (80.0 * y0 + 135.0 * y1 + 40.0 * y2 + y3) / 256.0
+                    - (15.0 / 128.0) * h * (f0 - 6.0 * f1 - f2);
+                self.s2[i] = (12.0 * y0 + 135.0 * y1 + 108.0 * y2 + y3) / 256.0
+                    - (3.0 / 128.0) * h * (f0 + 18.0 * f1 - 9.0 * f2);
+            }
+        }
+        self.y_hist.swap(1, 2);
+        self.f_hist.swap(1, 2);
+        std::mem::swap(&mut self.y_hist[1], &mut self.s1);
+        std::mem::swap(&mut self.y_hist[3], &mut self.s2);
+        {
+            let [_, y1, _, y3, ..] = &self.y_hist;
+            let [_, f1, _, f3, ..] = &mut self.f_hist;
+            rhs_at(sys, &mut self.stats, t - h, y1, f1)?;
+            rhs_at(sys, &mut self.stats, t - 3.0 * h, y3, f3)?;
+        }
+        self.re_estimate(h);
+        Ok(())
+    }
+
+    /// Doubles the step to `h` (the new step): the history keeps `y_{n+1}, y_{n−1},
+    /// y_{n−3}, y_{n−5}`, and the modifier memory is re-estimated.
+    fn double(&mut self, h: f64) {
+        for v in [&mut self.y_hist, &mut self.f_hist] {
+            v.swap(1, 2);
+            v.swap(2, 4);
+            v.swap(3, 6);
+        }
+        self.stats.doublings += 1;
+        self.re_estimate(h);
+    }
+
+    /// The modifier memory for a new step size from four equally spaced points:
+    /// `m = 242/27 (y_0 − y_{−3}) − 121/36 h (f_0 + 3f_{−1} + 3f_{−2} + f_{−3})`.
+    fn re_estimate(&mut self, h: f64) {
+        let (hy, hf) = (&self.y_hist, &self.f_hist);
+        for i in 0..self.dim {
+            self.modifier[i] = (242.0 / 27.0) * (hy[0][i] - hy[3][i])
+                - (121.0 / 36.0) * h * (hf[0][i] + 3.0 * (hf[1][i] + hf[2][i]) + hf[3][i]);
+        }
+    }
+}
+
+impl Method for Hamming {
+    const NAME: &'static str = "Hamming predictor-corrector (DHPCG)";
+
+    fn stats_mut(&mut self) -> &mut Stats {
+        &mut self.stats
+    }
+
+    fn stats_now(&self) -> Stats {
+        self.stats
+    }
+
+    fn check_options(&self, dim: usize) -> Result<(), IntegrateError> {
+        self.opts.check(dim)
+    }
+
+    fn load(&mut self, dim: usize, _n_events: usize, y0: &[f64]) {
+        self.dim = dim;
+        fit(self.y_hist.iter_mut().chain(self.f_hist.iter_mut()), dim);
+        fit(
+            [
+                &mut self.modifier,
+                &mut self.y_new,
+                &mut self.f_new,
+                &mut self.predicted,
+                &mut self.s1,
+                &mut self.s2,
+                &mut self.s3,
+                &mut self.sample,
+                &mut self.weights,
+            ],
+            dim,
+        );
+        if self.opts.weights.is_empty() {
+            self.weights.fill(1.0 / dim.max(1) as f64);
+        } else {
+            self.weights.copy_from_slice(&self.opts.weights);
+        }
+        self.y_hist[0].copy_from_slice(y0);
+    }
+
+    fn accepted_state(&self) -> &[f64] {
+        &self.y_hist[0]
+    }
+
+    fn step_through<S, O>(
         &mut self,
         sys: &mut S,
         t0: f64,
-        y: &mut [f64],
         t_end: f64,
-        mut sched: Schedule<'_>,
-        observer: &mut O,
-    ) -> Result<Summary, IntegrateError>
+        samples: &mut Samples<'_, O>,
+    ) -> Result<f64, Halt>
     where
         S: OdeSystem + ?Sized,
         O: FnMut(&Sample<'_>) -> Control,
     {
-        let n = self.n;
-        let bound = self.opts.bound;
-        let max_halvings = self.opts.max_halvings;
-        rhs_at(sys, &mut self.stats, t0, &self.hy[0], &mut self.hf[0])?;
-        while sched.peek().is_some_and(|to| to <= t0) {
-            let s = Sample {
-                t: t0,
-                y: &self.hy[0],
-                kind: SampleKind::Output,
-            };
-            if observer(&s) == Control::Stop {
-                y.copy_from_slice(&self.hy[0]);
-                return Ok(Summary {
-                    t: t0,
-                    stopped: true,
-                    stats: self.stats,
-                });
-            }
-            sched.advance();
-        }
-        let done = |stats: Stats| Summary {
-            t: t_end,
-            stopped: false,
-            stats,
-        };
+        let (bound, max_halvings) = (self.opts.bound, self.opts.max_halvings);
+        rhs_at(
+            sys,
+            &mut self.stats,
+            t0,
+            &self.y_hist[0],
+            &mut self.f_hist[0],
+        )?;
+        samples.start(t0, &self.y_hist[0])?;
         if t_end == t0 {
-            return Ok(done(self.stats));
+            return Ok(t_end);
         }
-
-        // ---- Starter (DHPCG labels 7–30). hy[0] = y0, hf[0] = f0 throughout. ----
-        let mut h = self.opts.h_max;
-        let mut ihlf: u32 = 0;
-        // The single step of 2h: s3 (DHPCG's AUX(4)).
-        {
-            let [y0, ..] = &self.hy;
-            let [f0, ..] = &self.hf;
-            rk_step(
-                sys,
-                &mut self.stats,
-                t0,
-                h,
-                y0,
-                f0,
-                &mut self.s3,
-                &mut self.s1,
-                &mut self.s2,
-            )?;
-        }
-        // y1 → hy[1] (AUX(2)), f1 → hf[1] (AUX(9)), y2 → yc.
-        loop {
-            ihlf += 1;
-            h *= 0.5;
-            {
-                let [y0, y1, ..] = &mut self.hy;
-                let [f0, f1, ..] = &mut self.hf;
-                rk_step(
-                    sys,
-                    &mut self.stats,
-                    t0,
-                    h,
-                    y0,
-                    f0,
-                    y1,
-                    &mut self.s1,
-                    &mut self.s2,
-                )?;
-                rhs_at(sys, &mut self.stats, t0 + h, y1, f1)?;
-                rk_step(
-                    sys,
-                    &mut self.stats,
-                    t0 + h,
-                    h,
-                    y1,
-                    f1,
-                    &mut self.yc,
-                    &mut self.s1,
-                    &mut self.s2,
-                )?;
-            }
-            for i in 0..n {
-                self.p[i] = self.yc[i] - self.s3[i];
-            }
-            let delt = (0..n).map(|i| self.w[i] * self.p[i].abs()).sum::<f64>() / 15.0;
-            if delt <= bound {
-                break;
-            }
-            self.stats.rejected_steps += 1;
-            if ihlf >= max_halvings {
-                let e = self.fail("starter", t0, h, ihlf, delt, &self.p, 1.0 / 15.0);
-                return Err(e);
-            }
-            std::mem::swap(&mut self.s3, &mut self.hy[1]);
-        }
-        // f2 (AUX(10)) at the RK y2; y3 by RK; f3 (AUX(11)).
-        {
-            let [_, _, y2, y3, ..] = &mut self.hy;
-            let [_, _, f2, f3, ..] = &mut self.hf;
-            y2.copy_from_slice(&self.yc);
-            rhs_at(sys, &mut self.stats, t0 + 2.0 * h, y2, f2)?;
-            rk_step(
-                sys,
-                &mut self.stats,
-                t0 + 2.0 * h,
-                h,
-                y2,
-                f2,
-                y3,
-                &mut self.s1,
-                &mut self.s2,
-            )?;
-            rhs_at(sys, &mut self.stats, t0 + 3.0 * h, y3, f3)?;
-        }
-        // Refinement (labels 21–30). Keep y0 (in m), f0 (p) and the RK derivatives f1, f2,
-        // f3 (s1, s2, s3) aside; the refined points are pushed onto the history as they
-        // are accepted, hy[0] = y0 and hf[0] = f0 being the newest before the first push.
-        self.m.copy_from_slice(&self.hy[0]);
-        self.p.copy_from_slice(&self.hf[0]);
-        self.s1.copy_from_slice(&self.hf[1]);
-        self.s2.copy_from_slice(&self.hf[2]);
-        self.s3.copy_from_slice(&self.hf[3]);
-        // y1 = y0 + h (9 f0 + 19 f1 − 5 f2 + f3) / 24.
-        for i in 0..n {
-            self.yc[i] = self.m[i]
-                + h * ((9.0 / 24.0) * self.p[i] + (19.0 / 24.0) * self.s1[i]
-                    - (5.0 / 24.0) * self.s2[i]
-                    + (1.0 / 24.0) * self.s3[i]);
-        }
-        let mut t = t0;
-        for k in 1..=3 {
-            let t_prev = t;
-            t = t0 + k as f64 * h;
-            self.accept(sys, t)?;
-            self.stats.step_size(h);
-            let finish = t >= t_end - 1e-6 * h;
-            if let Some(s) = self.emit(&mut sched, observer, t_prev, t, t_end, finish, y) {
-                return Ok(s);
-            }
-            if finish {
-                return Ok(done(self.stats));
-            }
-            // y2 = y0 + h (f0 + 4 f1 + f2) / 3 with f1 refined, f2 from RK;
-            // y3 = y0 + 3h (f0 + 3 f1 + 3 f2 + f3) / 8 with f1, f2 refined, f3 from RK.
-            let (y0s, f0s) = (&self.m, &self.p);
-            if k == 1 {
-                let f1r = &self.hf[0];
-                for i in 0..n {
-                    self.yc[i] = y0s[i] + h / 3.0 * (f0s[i] + 4.0 * f1r[i] + self.s2[i]);
-                }
-            } else if k == 2 {
-                let (f1r, f2r) = (&self.hf[1], &self.hf[0]);
-                for i in 0..n {
-                    self.yc[i] =
-                        y0s[i] + 0.375 * h * (f0s[i] + 3.0 * (f1r[i] + f2r[i]) + self.s3[i]);
-                }
-            }
-        }
-        // History: hy[0..4] = y3, y2, y1, y0 (refined), f likewise; `stored` counts points.
+        let (mut h, mut halvings) = self.starter(sys, t0)?;
+        let Some(mut t) = self.refine_start(sys, t0, h, t_end, samples)? else {
+            return Ok(t_end);
+        };
+        // History: y_hist[0..4] = y3, y2, y1, y0 (refined), f likewise.
         let mut stored: usize = 4;
-        let mut istep: u32 = 3;
-        self.m.fill(0.0);
-
-        // ---- Predictor–corrector (DHPCG labels 200–226). ----
+        // Steps since the last change of step (DHPCG's ISTEP).
+        let mut steps_since_change: u32 = 3;
+        self.modifier.fill(0.0);
+        // DHPCG labels 200–226.
         loop {
-            if self.stats.accepted_steps >= self.opts.max_steps {
-                return Err(IntegrateError::TooManySteps {
-                    t,
-                    steps: self.opts.max_steps,
-                });
-            }
-            istep += 1;
+            within_budget(self.stats.accepted_steps, self.opts.max_steps, t)?;
+            steps_since_change += 1;
             let t_new = t + h;
-            {
-                // Slices of one length n: the loop carries no bounds checks.
-                let (y3, f0, f1, f2) = (
-                    &self.hy[3][..n],
-                    &self.hf[0][..n],
-                    &self.hf[1][..n],
-                    &self.hf[2][..n],
-                );
-                let (pv, yc, mv) = (&mut self.p[..n], &mut self.yc[..n], &self.m[..n]);
-                for i in 0..n {
-                    let p = y3[i] + (4.0 / 3.0) * h * (2.0 * f0[i] - f1[i] + 2.0 * f2[i]);
-                    pv[i] = p;
-                    yc[i] = p - (112.0 / 121.0) * mv[i];
-                }
-            }
-            rhs_at(sys, &mut self.stats, t_new, &self.yc, &mut self.fc)?;
-            let mut delt = 0.0;
-            {
-                let (y0, y2, f0, f1, fc) = (
-                    &self.hy[0][..n],
-                    &self.hy[2][..n],
-                    &self.hf[0][..n],
-                    &self.hf[1][..n],
-                    &self.fc[..n],
-                );
-                let (pv, mv, yc, w) = (
-                    &self.p[..n],
-                    &mut self.m[..n],
-                    &mut self.yc[..n],
-                    &self.w[..n],
-                );
-                for i in 0..n {
-                    let c = 0.125 * (9.0 * y0[i] - y2[i] + 3.0 * h * (fc[i] + 2.0 * f0[i] - f1[i]));
-                    let m = pv[i] - c;
-                    mv[i] = m;
-                    yc[i] = c + (9.0 / 121.0) * m;
-                    delt += w[i] * m.abs();
-                }
-            }
+            let delt = self.predict_correct(sys, t_new, h)?;
             if delt < bound {
                 let t_prev = t;
                 t = t_new;
@@ -675,104 +518,33 @@ impl Hamming {
                 self.stats.step_size(h);
                 stored = (stored + 1).min(7);
                 let finish = t >= t_end - 1e-6 * h;
-                if let Some(s) = self.emit(&mut sched, observer, t_prev, t, t_end, finish, y) {
-                    return Ok(s);
-                }
+                self.emit(samples, (t_prev, t), t_end, finish)?;
                 if finish {
-                    return Ok(done(self.stats));
+                    return Ok(t_end);
                 }
                 if delt <= 0.02 * bound
-                    && ihlf > 0
+                    && halvings > 0
                     && stored >= 7
-                    && istep >= 4
-                    && istep.is_multiple_of(2)
+                    && steps_since_change >= 4
+                    && steps_since_change.is_multiple_of(2)
                 {
-                    // Double: keep y_{n+1}, y_{n−1}, y_{n−3}, y_{n−5}.
-                    for v in [&mut self.hy, &mut self.hf] {
-                        v.swap(1, 2);
-                        v.swap(2, 4);
-                        v.swap(3, 6);
-                    }
                     h *= 2.0;
-                    ihlf -= 1;
-                    istep = 0;
-                    self.stats.doublings += 1;
-                    self.re_estimate(h);
+                    halvings -= 1;
+                    steps_since_change = 0;
+                    self.double(h);
                 }
             } else {
                 self.stats.rejected_steps += 1;
-                ihlf += 1;
-                if ihlf > max_halvings {
-                    let e = self.fail(
-                        "predictor-corrector",
-                        t,
-                        h,
-                        max_halvings,
-                        delt,
-                        &self.m,
-                        1.0,
-                    );
-                    return Err(e);
+                halvings += 1;
+                if halvings > max_halvings {
+                    let phase = "predictor-corrector";
+                    let e = self.fail(phase, t, h, max_halvings, delt, &self.modifier, 1.0);
+                    return Err(e.into());
                 }
                 h *= 0.5;
-                istep = 0;
-                // y_{n−½} → s1, y_{n−3/2} → s2.
-                {
-                    let hy = &self.hy;
-                    let hf = &self.hf;
-                    for i in 0..n {
-                        let (y0, y1, y2, y3) = (hy[0][i], hy[1][i], hy[2][i], hy[3][i]);
-                        let (f0, f1, f2) = (hf[0][i], hf[1][i], hf[2][i]);
-                        self.s1[i] = (80.0 * y0 + 135.0 * y1 + 40.0 * y2 + y3) / 256.0
-                            - (15.0 / 128.0) * h * (f0 - 6.0 * f1 - f2);
-                        self.s2[i] = (12.0 * y0 + 135.0 * y1 + 108.0 * y2 + y3) / 256.0
-                            - (3.0 / 128.0) * h * (f0 + 18.0 * f1 - 9.0 * f2);
-                    }
-                }
-                self.hy.swap(1, 2);
-                self.hf.swap(1, 2);
-                std::mem::swap(&mut self.hy[1], &mut self.s1);
-                std::mem::swap(&mut self.hy[3], &mut self.s2);
-                {
-                    let [_, y1, _, y3, ..] = &self.hy;
-                    let [_, f1, _, f3, ..] = &mut self.hf;
-                    rhs_at(sys, &mut self.stats, t - h, y1, f1)?;
-                    rhs_at(sys, &mut self.stats, t - 3.0 * h, y3, f3)?;
-                }
-                self.re_estimate(h);
+                steps_since_change = 0;
+                self.halve(sys, t, h)?;
             }
         }
-    }
-
-    /// The modifier memory for a new step size from four equally spaced points:
-    /// `m = 242/27 (y_0 − y_{−3}) − 121/36 h (f_0 + 3f_{−1} + 3f_{−2} + f_{−3})`.
-    fn re_estimate(&mut self, h: f64) {
-        let (hy, hf) = (&self.hy, &self.hf);
-        for i in 0..self.n {
-            self.m[i] = (242.0 / 27.0) * (hy[0][i] - hy[3][i])
-                - (121.0 / 36.0) * h * (hf[0][i] + 3.0 * (hf[1][i] + hf[2][i]) + hf[3][i]);
-        }
-    }
-}
-
-impl Integrator for Hamming {
-    fn integrate_dyn(
-        &mut self,
-        sys: &mut dyn OdeSystem,
-        t0: f64,
-        y: &mut [f64],
-        t_end: f64,
-        output: Output<'_>,
-        observer: &mut dyn FnMut(&Sample<'_>) -> Control,
-    ) -> Result<Summary, IntegrateError> {
-        self.integrate(sys, t0, y, t_end, output, observer)
-    }
-
-    fn stats(&self) -> Stats {
-        self.stats
-    }
-
-    fn name(&self) -> &'static str {
-        "Hamming predictor-corrector (DHPCG)"
     }
 }

@@ -1,11 +1,13 @@
-//! Integrators for first-order systems `y' = F(t, y)` (MODEL.md §7, the seed's Chapter 5).
+//! Integrators for first-order systems `y' = F(t, y)` (docs/model.md §7, the seed's
+//! Chapter 5).
 //!
 //! Two methods behind one interface:
 //!
 //! * [`dopri::Dopri5`]: the Dormand–Prince 5(4) embedded Runge–Kutta pair with a PI step
-//!   controller, its 4th-order continuous extension for output at requested times and for
-//!   locating events (sign changes of the system's event functions) to ~1e-12 in t, the
-//!   step restarting at every event so that no joint-stop onset is stepped over.
+//!   controller and its 4th-order continuous extension, used for output at requested
+//!   times and for locating events (sign changes of the system's event functions) to
+//!   ~1e-12 in t; every step ends at the first event, so that no joint-stop onset is
+//!   stepped over.
 //! * [`hamming::Hamming`]: the seed's own method, Hamming's modified predictor–corrector
 //!   as in IBM SSP's DHPCG (Runge–Kutta starter, step halving up to 10 times below the
 //!   prescribed maximum step and doubling when the error is well below the bound; after
@@ -13,11 +15,29 @@
 //!
 //! Both take the system as an [`OdeSystem`], the state as a slice (the initial state in,
 //! the final state out), an [`Output`] schedule and an observer called with every
-//! [`Sample`]; both count [`Stats`]. Buffers are sized when an integrator is built (or
-//! grown once when a run's system is larger): nothing allocates per step.
+//! [`Sample`]; both count [`Stats`].
+//!
+//! # Layout
+//!
+//! What does not depend on the method is written once: `run` is the frame of a run
+//! (argument checks, buffer sizing, counted derivative evaluations, the step budget, how
+//! a run ends — completed, stopped by the observer, or failed with the last accepted
+//! state handed back — and the [`Integrator`] impl of every method); `samples` is the
+//! output schedule and the calls of the observer at output times, step ends and events;
+//! `events` keeps the event functions' values and locates crossings on any interpolant.
+//! Each method keeps only its algorithm: its options, its step, its step-size decisions
+//! and its interpolant.
+//!
+//! The step loops are generic over the system and the observer (no dynamic dispatch
+//! inside a run; [`Integrator::integrate_dyn`] instantiates them once for trait
+//! objects), and buffers are sized when an integrator is built or grown once when a
+//! run's system is larger: nothing allocates per step.
 
 pub mod dopri;
+mod events;
 pub mod hamming;
+mod run;
+mod samples;
 
 use std::fmt;
 
@@ -38,13 +58,6 @@ pub trait OdeSystem {
     fn events(&mut self, _t: f64, _y: &[f64], _g: &mut [f64]) {}
     /// Called after every accepted step (e.g. to project muscle states); may modify y.
     fn accepted(&mut self, _t: f64, _y: &mut [f64]) {}
-}
-
-/// Which side of zero an event function is on: `g ≥ 0` or `g < 0`. An event is a change
-/// of side between two times (so a function reaching exactly 0 from below has crossed).
-#[inline]
-pub(crate) fn side(g: f64) -> bool {
-    g >= 0.0
 }
 
 /// When the observer is called (besides events, which are always reported).
@@ -262,109 +275,4 @@ pub trait Integrator {
     fn stats(&self) -> Stats;
     /// The method's name.
     fn name(&self) -> &'static str;
-}
-
-/// The output schedule of one run: the times of [`Output`] in order.
-pub(crate) struct Schedule<'a> {
-    output: Output<'a>,
-    t0: f64,
-    t_end: f64,
-    /// Index of the next time (grid index, slice index, or 0/1 for t0/t_end).
-    k: usize,
-    done: bool,
-}
-
-impl<'a> Schedule<'a> {
-    pub(crate) fn new(output: Output<'a>, t0: f64, t_end: f64) -> Result<Self, IntegrateError> {
-        match output {
-            Output::Interval(dt) if !(dt > 0.0 && dt.is_finite()) => {
-                return Err(IntegrateError::InvalidInput(format!(
-                    "output interval {dt} is not positive and finite"
-                )));
-            }
-            Output::Times(ts) => {
-                if ts.iter().any(|&t| !(t >= t0 && t <= t_end)) {
-                    return Err(IntegrateError::InvalidInput(format!(
-                        "output times must lie in [{t0}, {t_end}]"
-                    )));
-                }
-                if ts.windows(2).any(|w| w[1] < w[0]) {
-                    return Err(IntegrateError::InvalidInput(
-                        "output times must be ascending".into(),
-                    ));
-                }
-            }
-            _ => {}
-        }
-        Ok(Schedule {
-            output,
-            t0,
-            t_end,
-            k: 0,
-            done: false,
-        })
-    }
-
-    /// The next output time, if any.
-    pub(crate) fn peek(&self) -> Option<f64> {
-        if self.done {
-            return None;
-        }
-        match self.output {
-            Output::Interval(dt) => {
-                let t = self.t0 + self.k as f64 * dt;
-                if t >= self.t_end - 1e-9 * dt {
-                    Some(self.t_end)
-                } else {
-                    Some(t)
-                }
-            }
-            Output::Times(ts) => ts.get(self.k).copied(),
-            Output::Steps => Some(if self.k == 0 { self.t0 } else { self.t_end }),
-            Output::End => Some(self.t_end),
-        }
-    }
-
-    pub(crate) fn advance(&mut self) {
-        let at_end = self.peek() == Some(self.t_end);
-        self.k += 1;
-        match self.output {
-            Output::Interval(_) | Output::End => self.done |= at_end,
-            Output::Times(ts) => self.done |= self.k >= ts.len(),
-            Output::Steps => self.done |= self.k >= 2 || self.t0 == self.t_end,
-        }
-    }
-
-    /// Step ends are reported as [`SampleKind::Step`].
-    pub(crate) fn steps(&self) -> bool {
-        matches!(self.output, Output::Steps)
-    }
-}
-
-/// Checks the common arguments of a run.
-pub(crate) fn check_run(dim: usize, y: &[f64], t0: f64, t_end: f64) -> Result<(), IntegrateError> {
-    if y.len() != dim {
-        return Err(IntegrateError::InvalidInput(format!(
-            "state has {} components, the system {dim}",
-            y.len()
-        )));
-    }
-    if !(t0.is_finite() && t_end.is_finite() && t_end >= t0) {
-        return Err(IntegrateError::InvalidInput(format!(
-            "need finite t0 ≤ t_end (t0 = {t0}, t_end = {t_end})"
-        )));
-    }
-    if y.iter().any(|v| !v.is_finite()) {
-        return Err(IntegrateError::InvalidInput(
-            "initial state is not finite".into(),
-        ));
-    }
-    Ok(())
-}
-
-/// Grows a buffer to `n` (allocates only when a run needs more than before).
-pub(crate) fn fit(v: &mut Vec<f64>, n: usize) {
-    if v.len() != n {
-        v.resize(n, 0.0);
-    }
 }
