@@ -38,7 +38,7 @@
 //! instead left an energy jump of 1.6e-7 at a twist-stop release at rtol 1e-10.) The
 //! repeat's end state differs from the discarded step's by the local error, so a function
 //! may end a hair short of its new side: it is then found at the start of the next step.
-//! A crossing that close to a step's start (within [`REDO_MIN_FLOORS`] minimum steps),
+//! A crossing that close to a step's start (within `REDO_MIN_FLOORS` minimum steps),
 //! or at the step's end, is cut on the dense output instead, which is exact to round-off
 //! there. A *rejected* step whose end is across a switch is retried to end at the
 //! crossing located on its rough dense output rather than shrunk blindly, which would
@@ -48,131 +48,18 @@
 //! If [`OdeSystem::accepted`] changes the state, the first-same-as-last derivative and
 //! the event values are re-evaluated.
 
+mod landing;
+mod options;
 mod step;
 
 use super::events::EventValues;
 use super::run::{Halt, Method, drive, fit, rhs_at, within_budget};
 use super::samples::Samples;
 use super::{Control, IntegrateError, OdeSystem, Output, Sample, Stats, Summary};
+use landing::{Landing, Redo};
+use options::Controller;
+pub use options::Dopri5Options;
 use step::DenseOutput;
-
-/// A crossing located closer to the step's start than this many minimum steps
-/// (`max(h_min, 10 ε |t|)`) is cut on the dense output instead of repeating the step:
-/// a repeat that short could fall below the minimum step, and over so short an
-/// interval the dense output is exact to round-off.
-const REDO_MIN_FLOORS: f64 = 100.0;
-
-/// Options of [`Dopri5`].
-#[derive(Clone, Debug, PartialEq)]
-pub struct Dopri5Options {
-    /// Relative tolerance (> 0).
-    pub rtol: f64,
-    /// Absolute tolerance (> 0), used for every component unless `atol_components` is set.
-    pub atol: f64,
-    /// Per-component absolute tolerances (empty = `atol` everywhere).
-    pub atol_components: Vec<f64>,
-    /// Largest step.
-    pub h_max: f64,
-    /// Smallest step the controller may ask for before the run fails.
-    pub h_min: f64,
-    /// First step (0 = Hairer's estimate, one extra rhs evaluation).
-    pub h_init: f64,
-    /// Maximum number of step attempts (accepted + rejected).
-    pub max_steps: usize,
-    /// Safety factor of the controller.
-    pub safety: f64,
-    /// Bounds of `h_new / h`.
-    pub fac_min: f64,
-    pub fac_max: f64,
-    /// PI stabilisation exponent β (0 = standard controller; Hairer recommends 0.04).
-    pub beta: f64,
-    /// Relative width in t to which events are located.
-    pub event_rtol: f64,
-    /// Interior points per step (equally spaced in θ, on the dense output) at which the
-    /// event functions are also evaluated, to catch a function that changes side twice
-    /// within one step (0 = step ends only). Costs `event_checks` calls of
-    /// [`OdeSystem::events`] per step, no rhs evaluations.
-    pub event_checks: usize,
-}
-
-impl Default for Dopri5Options {
-    fn default() -> Self {
-        Dopri5Options {
-            rtol: 1e-6,
-            atol: 1e-9,
-            atol_components: Vec::new(),
-            h_max: f64::INFINITY,
-            h_min: 0.0,
-            h_init: 0.0,
-            max_steps: 10_000_000,
-            safety: 0.9,
-            fac_min: 0.2,
-            fac_max: 10.0,
-            beta: 0.04,
-            event_rtol: 1e-12,
-            event_checks: 0,
-        }
-    }
-}
-
-impl Dopri5Options {
-    /// The absolute tolerance of component `i`.
-    fn atol_of(&self, i: usize) -> f64 {
-        if self.atol_components.is_empty() {
-            self.atol
-        } else {
-            self.atol_components[i]
-        }
-    }
-
-    fn check(&self, dim: usize) -> Result<(), IntegrateError> {
-        let bad = |m: String| Err(IntegrateError::InvalidInput(m));
-        if !(self.rtol > 0.0 && self.rtol.is_finite()) {
-            return bad(format!("rtol = {} must be positive", self.rtol));
-        }
-        if self.atol_components.is_empty() {
-            if !(self.atol > 0.0 && self.atol.is_finite()) {
-                return bad(format!("atol = {} must be positive", self.atol));
-            }
-        } else if self.atol_components.len() != dim
-            || self
-                .atol_components
-                .iter()
-                .any(|a| !(*a > 0.0 && a.is_finite()))
-        {
-            return bad(format!(
-                "atol_components needs {dim} positive entries, has {}",
-                self.atol_components.len()
-            ));
-        }
-        let steps_ok = self.h_max > 0.0 && self.h_min >= 0.0 && self.h_min <= self.h_max;
-        if !steps_ok {
-            return bad(format!(
-                "need 0 ≤ h_min ≤ h_max, h_max > 0 (h_min = {}, h_max = {})",
-                self.h_min, self.h_max
-            ));
-        }
-        if !(self.h_init >= 0.0 && self.h_init.is_finite()) {
-            return bad(format!("h_init = {} must be ≥ 0", self.h_init));
-        }
-        let controller_ok = self.safety > 0.0
-            && self.safety <= 1.0
-            && self.fac_min > 0.0
-            && self.fac_min < 1.0
-            && self.fac_max > 1.0
-            && self.fac_max.is_finite()
-            && (0.0..0.2).contains(&self.beta);
-        if !controller_ok {
-            return bad(
-                "controller: need 0 < safety ≤ 1, 0 < fac_min < 1 < fac_max, 0 ≤ β < 0.2".into(),
-            );
-        }
-        if !(self.event_rtol > 0.0 && self.event_rtol < 1e-2) {
-            return bad(format!("event_rtol = {} out of (0, 1e-2)", self.event_rtol));
-        }
-        Ok(())
-    }
-}
 
 /// The Dormand–Prince 5(4) integrator with its buffers.
 pub struct Dopri5 {
@@ -192,80 +79,6 @@ pub struct Dopri5 {
     /// Dense-output coefficients r1..r5 of the last accepted step.
     dense: [Vec<f64>; 5],
     events: EventValues,
-}
-
-/// Hairer's PI step-size controller.
-struct Controller {
-    safety: f64,
-    beta: f64,
-    /// The error exponent `0.2 − 0.75β`.
-    exponent: f64,
-    inv_fac_min: f64,
-    inv_fac_max: f64,
-    /// The previous accepted step's error (at least 1e-4).
-    err_old: f64,
-    rejected_last: bool,
-}
-
-impl Controller {
-    fn new(o: &Dopri5Options) -> Self {
-        Controller {
-            safety: o.safety,
-            beta: o.beta,
-            exponent: 0.2 - 0.75 * o.beta,
-            inv_fac_min: 1.0 / o.fac_min,
-            inv_fac_max: 1.0 / o.fac_max,
-            err_old: 1e-4,
-            rejected_last: false,
-        }
-    }
-
-    /// `err^(0.2 − 0.75β)`, the factor both decisions start from.
-    fn scale(&self, err: f64) -> f64 {
-        err.powf(self.exponent)
-    }
-
-    /// The step after a rejection.
-    fn rejected(&mut self, h: f64, scale: f64) -> f64 {
-        self.rejected_last = true;
-        h / self.inv_fac_min.min(scale / self.safety)
-    }
-
-    /// The step the PI controller proposes after an acceptable step of `h`.
-    fn proposal(&self, h: f64, scale: f64) -> f64 {
-        let fac = (scale / self.err_old.powf(self.beta) / self.safety)
-            .clamp(self.inv_fac_max, self.inv_fac_min);
-        h / fac
-    }
-
-    /// The next step after accepting `h` with error `err` (no increase after a rejection).
-    fn accepted(&mut self, h: f64, err: f64, scale: f64) -> f64 {
-        let mut h_new = self.proposal(h, scale);
-        self.err_old = err.max(1e-4);
-        if self.rejected_last {
-            h_new = h_new.min(h);
-        }
-        self.rejected_last = false;
-        h_new
-    }
-}
-
-/// A step being repeated to end at a located event.
-#[derive(Clone, Copy)]
-struct Redo {
-    /// The event time.
-    te: f64,
-    /// The step the controller proposed after the discarded step.
-    h_proposed: f64,
-}
-
-/// Where an acceptable step ends.
-struct Landing {
-    t: f64,
-    /// An event (the crossings are in `events.crossings`).
-    event: bool,
-    /// The run's last step.
-    last: bool,
 }
 
 impl Dopri5 {
@@ -315,136 +128,20 @@ impl Dopri5 {
         drive(self, sys, t0, y, t_end, output, observer)
     }
 
-    /// A rejected step of `h` from `t`: if its end is across a law switch (the usual
-    /// reason near a stop: the kink makes the error estimate huge), the retry ends at the
-    /// crossing located on its rough dense output; otherwise it is `h_shrunk`. (Not after
-    /// a non-finite error: then the step's end state is no guide.)
-    fn retry<S: OdeSystem + ?Sized>(
-        &mut self,
-        sys: &mut S,
-        t: f64,
-        h: f64,
-        err: f64,
-        h_shrunk: f64,
-        h_floor: f64,
-    ) -> (f64, Option<Redo>) {
-        if self.events.count() > 0 && err.is_finite() {
-            sys.events(t + h, &self.y_new, &mut self.events.at_end);
-            if self.events.changed() {
-                self.prepare_dense(h);
-                let ev = &mut self.events;
-                ev.beyond.copy_from_slice(&ev.at_end);
-                let te = self.locate(sys, t, h, t + h);
-                if te - t > REDO_MIN_FLOORS * h_floor && te - t < 0.999 * h {
-                    self.stats.event_redos += 1;
-                    let redo = Redo {
-                        te,
-                        h_proposed: h_shrunk,
-                    };
-                    return (te - t, Some(redo));
-                }
-            }
+    /// The step-size bound at `t` (`max(h_min, 10 ε |t|)`), after checking the step
+    /// budget and that `h` is not below the bound.
+    fn step_floor(&self, t: f64, h: f64) -> Result<f64, IntegrateError> {
+        let attempts = self.stats.accepted_steps + self.stats.rejected_steps;
+        within_budget(attempts, self.opts.max_steps, t)?;
+        let h_floor = self.opts.h_min.max(10.0 * f64::EPSILON * t.abs());
+        if h < h_floor {
+            return Err(IntegrateError::StepSizeTooSmall {
+                t,
+                h,
+                h_min: h_floor,
+            });
         }
-        (h_shrunk, None)
-    }
-
-    /// Locates the earliest crossing in `[t, t_hi]` on the dense output of the step of `h`.
-    fn locate<S: OdeSystem + ?Sized>(&mut self, sys: &mut S, t: f64, h: f64, t_hi: f64) -> f64 {
-        let dense = DenseOutput::new(t, h, &self.dense);
-        let rtol = self.opts.event_rtol;
-        self.events
-            .locate(sys, t, t_hi, rtol, &mut self.scratch, |x, out| {
-                dense.eval(x, out)
-            })
-    }
-
-    /// An acceptable step of `h` from `t` (not a repeat) ending at `t_step_end`: the
-    /// first crossing in it, if any, located. `Err(te)`: the stages straddle the switch,
-    /// repeat the step to end at `te`; `Ok(Some(te))`: cut the step at `te` on the dense
-    /// output (a crossing at its end, or so close to its start that the stages barely
-    /// straddle it).
-    fn crossing_in<S: OdeSystem + ?Sized>(
-        &mut self,
-        sys: &mut S,
-        t: f64,
-        h: f64,
-        t_step_end: f64,
-        h_floor: f64,
-    ) -> Result<Option<f64>, f64> {
-        if self.events.count() == 0 {
-            return Ok(None);
-        }
-        let dense = DenseOutput::new(t, h, &self.dense);
-        let checks = self.opts.event_checks;
-        let found = self.events.find(
-            sys,
-            t,
-            t_step_end,
-            &self.y_new,
-            checks,
-            &mut self.scratch,
-            |x, out| dense.eval(x, out),
-        );
-        let Some(t_hi) = found else {
-            return Ok(None);
-        };
-        let te = self.locate(sys, t, h, t_hi);
-        if te < t_step_end && te - t > REDO_MIN_FLOORS * h_floor {
-            return Err(te);
-        }
-        Ok(Some(te))
-    }
-
-    /// The end of a repeat of `h` from `t` asked for by a discarded step at `te`.
-    ///
-    /// The repeat's end state differs from the discarded step's by the local error, so a
-    /// crossing function may still be a hair on its old side: then no event here, and it
-    /// is found at the very start of the next step (and cut there). If it did cross, te
-    /// (located on the discarded step's dense output, rough after a rejection) may lie a
-    /// little past the crossing: it is located again on this step's own dense output.
-    fn land_repeat<S: OdeSystem + ?Sized>(
-        &mut self,
-        sys: &mut S,
-        t: f64,
-        h: f64,
-        te: f64,
-    ) -> Landing {
-        let mut landing = Landing {
-            t: te,
-            event: false,
-            last: false,
-        };
-        sys.events(te, &self.y_new, &mut self.events.at_end);
-        if self.events.changed() {
-            landing.event = true;
-            let ev = &mut self.events;
-            ev.beyond.copy_from_slice(&ev.at_end);
-            let t_exact = self.locate(sys, t, h, te);
-            if t_exact < te {
-                landing.t = t_exact;
-                DenseOutput::new(t, h, &self.dense).eval(t_exact, &mut self.y_new);
-                std::mem::swap(&mut self.events.at_end, &mut self.events.beyond);
-            }
-        }
-        landing
-    }
-
-    /// The end of a step of `h` from `t` cut at the crossing `te` on its dense output.
-    fn land_cut(&mut self, t: f64, h: f64, te: f64, t_step_end: f64, last: bool) -> Landing {
-        if te < t_step_end {
-            DenseOutput::new(t, h, &self.dense).eval(te, &mut self.y_new);
-            std::mem::swap(&mut self.events.at_end, &mut self.events.beyond);
-            return Landing {
-                t: te,
-                event: true,
-                last: false,
-            };
-        }
-        Landing {
-            t: t_step_end,
-            event: true,
-            last,
-        }
+        Ok(h_floor)
     }
 
     /// Shows the samples of the accepted step of `h` from `t` ending at `end`, calls the
@@ -559,17 +256,7 @@ impl Method for Dopri5 {
         let mut control = Controller::new(&self.opts);
         let mut redo: Option<Redo> = None;
         loop {
-            let attempts = self.stats.accepted_steps + self.stats.rejected_steps;
-            within_budget(attempts, self.opts.max_steps, t)?;
-            let h_floor = self.opts.h_min.max(10.0 * f64::EPSILON * t.abs());
-            if h < h_floor {
-                let e = IntegrateError::StepSizeTooSmall {
-                    t,
-                    h,
-                    h_min: h_floor,
-                };
-                return Err(e.into());
-            }
+            let h_floor = self.step_floor(t, h)?;
             let mut last = false;
             if redo.is_none() && t + 1.01 * h >= t_end {
                 h = t_end - t;
@@ -594,7 +281,6 @@ impl Method for Dopri5 {
                     Ok(found) => cut = found,
                     Err(te) => {
                         // The stages straddle the switch: discard, repeat to end at te.
-                        self.stats.event_redos += 1;
                         let h_proposed = control.proposal(h, scale);
                         redo = Some(Redo { te, h_proposed });
                         h = te - t;
@@ -602,23 +288,9 @@ impl Method for Dopri5 {
                     }
                 }
             }
-            self.stats.accepted_steps += 1;
-            if !last {
-                self.stats.step_size(h);
-            }
-            let mut h_new = control.accepted(h, err, scale);
-            let landing = match (redo.take(), cut) {
-                (Some(r), _) => {
-                    h_new = r.h_proposed;
-                    self.land_repeat(sys, t, h, r.te)
-                }
-                (None, Some(te)) => self.land_cut(t, h, te, t_step_end, last),
-                (None, None) => Landing {
-                    t: t_step_end,
-                    event: false,
-                    last,
-                },
-            };
+            let h_new = control.accepted(h, err, scale);
+            let (landing, h_new) =
+                self.land(sys, (t, h), t_step_end, last, redo.take(), cut, h_new);
             self.finish_step(sys, (t, h), &landing, samples)?;
             t = landing.t;
             if landing.last {
