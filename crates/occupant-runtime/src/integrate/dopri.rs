@@ -14,14 +14,17 @@
 //!   `atol_i + rtol · max(|y_i|, |y_new,i|)`; the 5th-order solution is propagated
 //!   (local extrapolation), the estimate is the 5th − 4th-order difference. A
 //!   non-finite estimate rejects the step with the smallest step factor.
-//! * Step sizes stay in `[max(h_min, 10 ε |t|), h_max]`: a controller asking for less
-//!   fails the run with [`IntegrateError::StepSizeTooSmall`] at the time reached.
-//!   Control is Hairer's PI controller `h_new = h · err^(−(0.2 − 0.75β)) · err_old^β /
-//!   safety`, factor limits `[fac_min, fac_max]`, no increase right after a rejection
-//!   (`β = 0` gives the standard controller).
-//! * No step straddles an event: every step ends at the first sign change of an event
-//!   function (located to `event_rtol · max(|t|, h)` in t), [`OdeSystem::accepted`] is
-//!   called there and the next step starts from it with a fresh derivative evaluation.
+//! * The step never exceeds `h_max`; when the controller asks for less than
+//!   `max(h_min, 10 ε |t|)` the run fails with [`IntegrateError::StepSizeTooSmall`] at
+//!   the time reached (only the last step, shortened to land on `t_end`, and a step
+//!   ended at an event may be shorter). Control is Hairer's PI controller
+//!   `h_new = h · err^(−(0.2 − 0.75β)) · err_old^β / safety`, factor limits
+//!   `[fac_min, fac_max]`, no increase right after a rejection (`β = 0` gives the
+//!   standard controller).
+//! * No accepted step continues past an event: a step ends at the first sign change of
+//!   an event function (located to `event_rtol · max(|t|, h)` in t),
+//!   [`OdeSystem::accepted`] is called there and the next step starts from it with a
+//!   fresh derivative evaluation.
 //! * Samples between step ends come from the 4th-order continuous extension (Hairer's
 //!   `CONTD5`), so output times never limit the step.
 //!
@@ -30,19 +33,20 @@
 //! After each accepted step the event functions are evaluated at its end (and, with
 //! `event_checks = m > 0`, first at m interior points of the dense output, which catches
 //! a function that leaves and re-enters its side within one step). If one changed side,
-//! the earliest crossing is located on the dense output ([`super::events`]). The step's
-//! stages then straddle a law switch (a kink in the force), so the step is discarded and
-//! repeated from its start to end exactly at the crossing's far end: every stage of the
-//! repeat lies on the old side, its error estimate is valid and nothing is interpolated
-//! across the kink. (Taking the state at the crossing from the first step's dense output
-//! instead left an energy jump of 1.6e-7 at a twist-stop release at rtol 1e-10.) The
-//! repeat's end state differs from the discarded step's by the local error, so a function
-//! may end a hair short of its new side: it is then found at the start of the next step.
-//! A crossing that close to a step's start (within `REDO_MIN_FLOORS` minimum steps),
-//! or at the step's end, is cut on the dense output instead, which is exact to round-off
-//! there. A *rejected* step whose end is across a switch is retried to end at the
-//! crossing located on its rough dense output rather than shrunk blindly, which would
-//! straddle the switch again and again (wound-up scenario at rtol 1e-8: 209 → 51
+//! the earliest crossing is located on the dense output (by the shared
+//! `integrate/events.rs`). The step's stages then straddle a law switch (a kink in the
+//! force), so the step is discarded and repeated from its start to end exactly at the
+//! crossing's far end: every stage of the repeat lies on the old side, its error estimate
+//! is valid and nothing is interpolated across the kink. (Taking the state at the
+//! crossing from the first step's dense output instead left an energy jump of 1.6e-7 at
+//! a twist-stop release at rtol 1e-10.) The repeat's end state differs from the
+//! discarded step's by the local error, so a function may end a hair short of its new
+//! side: it is then found at the start of the next step. A crossing that close to a
+//! step's start (within `REDO_MIN_FLOORS` minimum steps), or at the step's end, is cut
+//! on the dense output instead, which is exact to round-off there. A *rejected* step
+//! whose end is across a switch is retried to end at the crossing located on its rough
+//! dense output rather than shrunk blindly, which would straddle the switch again and
+//! again (wound-up scenario at rtol 1e-8: 209 → 51
 //! rejected steps). Every function whose side changed is reported in the same sample.
 //!
 //! If [`OdeSystem::accepted`] changes the state, the first-same-as-last derivative and
