@@ -7,7 +7,7 @@
 //! (`PRMT(4)`) and error weights `w_i` (DHPCG's input `DERY`, whose sum should be 1;
 //! default `1/n` each). `IHLF` counts the halvings of `H` currently in force.
 //!
-//! **Starter** ([`starter`]: fourth-order Runge–Kutta, Ralston's minimum-error
+//! **Starter** (`hamming/starter.rs`: fourth-order Runge–Kutta, Ralston's minimum-error
 //! coefficients as in SSP). One RK step of `H` from `(t0, y0)`; then, repeatedly, `H` is
 //! halved (`IHLF += 1`) and two RK steps of `h` are compared with the single step of `2h`:
 //! `δ = (1/15) Σ w_i |y_i(two steps of h) − y_i(one step of 2h)|` (Richardson's estimate
