@@ -13,7 +13,7 @@
 
 use crate::input::diagnostics::Issue;
 use crate::input::scenario::{Impact, Scenario, ScenarioError, ScenarioReason};
-use crate::kernel::{DynKernel, kernel_for};
+use crate::kernel::{Kernel, kernel_for};
 use crate::model::laws::{JointLaws, LawSwitches};
 use crate::model::measures::MeasureSet;
 use crate::model::system::{OccupantSystem, PrescribedFn};
@@ -23,7 +23,7 @@ pub struct RunSetup<'s> {
     /// The description.
     pub scenario: &'s Scenario,
     /// The generated kernel for its occupant.
-    pub kernel: &'static dyn DynKernel,
+    pub kernel: &'static dyn Kernel,
     /// The initial rates, after the impulse of `[initial.impact]` if any.
     pub qdot0: Vec<f64>,
     /// Observations for the user and `summary.json`, in their fixed order.
@@ -95,7 +95,7 @@ pub fn setup(sc: &Scenario) -> Result<RunSetup<'_>, ScenarioError> {
 
 /// The rates just after the impulse that brings the impact point to rest.
 fn impulsive_start(
-    kernel: &'static dyn DynKernel,
+    kernel: &'static dyn Kernel,
     sc: &Scenario,
     impact: &Impact,
 ) -> Result<Vec<f64>, ScenarioError> {
@@ -122,17 +122,15 @@ fn impulsive_start(
 
 /// Stops deformed in the initial configuration (name, deformation in rad or m), with
 /// the scenario's laws.
-pub fn initial_stop_deformations(kernel: &dyn DynKernel, sc: &Scenario) -> Vec<(String, f64)> {
-    let p = sc.params();
-    let mut d = vec![0.0; kernel.nd()];
-    kernel.derived(&p, &mut d);
+pub fn initial_stop_deformations(kernel: &dyn Kernel, sc: &Scenario) -> Vec<(String, f64)> {
+    let p = sc.parameters(kernel);
     let mut ms = MeasureSet::new(kernel);
-    let r0 = ms.reference(kernel, &sc.q0, &p, &d);
-    ms.compute(kernel, &sc.q0, &p, &d, &r0);
+    let r0 = ms.reference(kernel, &sc.q0, &p);
+    ms.compute(kernel, &sc.q0, &p, &r0);
     JointLaws::new(&sc.occupant, &ms, sc.laws).deformed_stops(&ms)
 }
 
-fn deformed_stop_notes(kernel: &dyn DynKernel, sc: &Scenario) -> Vec<String> {
+fn deformed_stop_notes(kernel: &dyn Kernel, sc: &Scenario) -> Vec<String> {
     initial_stop_deformations(kernel, sc)
         .into_iter()
         .map(|(name, delta)| {

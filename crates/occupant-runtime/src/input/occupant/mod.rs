@@ -97,6 +97,7 @@ mod tables;
 use std::path::Path;
 
 use crate::input::diagnostics::{Diagnostics, InputError, parse_toml, read_text};
+use crate::kernel::{Kernel, ParameterKey, Parameters};
 
 pub use description::{
     Bending, BendingStop, Head, JointTable, Joints, Kelvin, Muscle, Neck, TableLaw, TableTarget,
@@ -193,17 +194,35 @@ impl Occupant {
         self.offsets.windows(2).all(|w| w[0] == w[1])
     }
 
-    /// The kernel parameter vector (`Kernel::PARAMETER_NAMES` order, 6n + 7 values):
-    /// per torso element `m, ixx, iyy, izz, l`; then `t_0..t_{n-1}`; then head
-    /// `m, ixx, iyy, izz, r, d`; then `g` (m/s², along +Z down).
-    pub fn params_vector(&self, g: f64) -> Vec<f64> {
-        let mut p = Vec::with_capacity(6 * self.torso.len() + 7);
-        for e in &self.torso {
-            p.extend_from_slice(&[e.mass, e.ixx, e.iyy, e.izz, e.length]);
-        }
-        p.extend_from_slice(&self.offsets);
+    /// The value of kernel parameter `key` (SI), with gravity `g` (m/s², along +Z
+    /// down). Indices in `key` come from the kernel's layout, so they are in range for
+    /// an occupant with the kernel's torso count.
+    pub fn parameter(&self, key: ParameterKey, g: f64) -> f64 {
         let h = &self.head;
-        p.extend_from_slice(&[h.mass, h.ixx, h.iyy, h.izz, h.r, h.d, g]);
-        p
+        match key {
+            ParameterKey::TorsoMass(j) => self.torso[j - 1].mass,
+            ParameterKey::TorsoInertia(j, axis) => {
+                let e = &self.torso[j - 1];
+                [e.ixx, e.iyy, e.izz][axis]
+            }
+            ParameterKey::TorsoLength(j) => self.torso[j - 1].length,
+            ParameterKey::JointOffset(j) => self.offsets[j],
+            ParameterKey::HeadMass => h.mass,
+            ParameterKey::HeadInertia(axis) => [h.ixx, h.iyy, h.izz][axis],
+            ParameterKey::HeadCgAbove => h.r,
+            ParameterKey::HeadCgForward => h.d,
+            ParameterKey::Gravity => g,
+        }
+    }
+
+    /// The kernel's parameter block for this occupant under gravity `g`, filled by
+    /// each parameter's key (the kernel's layout says what each one is).
+    ///
+    /// # Panics
+    /// If `k` is for another torso count (a programming error: callers pick the kernel
+    /// by [`Occupant::n_torso`]).
+    pub fn parameters(&self, k: &dyn Kernel, g: f64) -> Parameters {
+        assert_eq!(k.layout().n_torso, self.n_torso(), "kernel for this occupant");
+        Parameters::new(k, |key| self.parameter(key, g))
     }
 }

@@ -112,6 +112,7 @@ use std::path::Path;
 
 use crate::input::diagnostics::{Diagnostics, parse_toml, read_text};
 use crate::input::occupant::Occupant;
+use crate::kernel::{Kernel, Parameters};
 use crate::model::forcing::Forcing;
 use crate::model::laws::LawSwitches;
 
@@ -252,9 +253,9 @@ impl Scenario {
         self.coordinate_names.iter().position(|c| c == name)
     }
 
-    /// The kernel parameter vector with this scenario's gravity.
-    pub fn params(&self) -> Vec<f64> {
-        self.occupant.params_vector(self.gravity)
+    /// The kernel's parameter block for this scenario's occupant and gravity.
+    pub fn parameters(&self, k: &dyn Kernel) -> Parameters {
+        self.occupant.parameters(k, self.gravity)
     }
 
     /// Read, parse and validate a scenario file; relative paths in it are resolved

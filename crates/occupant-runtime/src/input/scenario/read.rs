@@ -15,7 +15,7 @@ use toml::Spanned;
 use crate::input::diagnostics::{Bound, Diagnostics, SpannedQuantity as Q};
 use crate::input::occupant::Occupant;
 use crate::input::units::{Dim, STANDARD_GRAVITY};
-use crate::kernel::{DynKernel, kernel_for};
+use crate::kernel::{Kernel, kernel_for};
 use crate::model::laws::{JointLaws, LawSwitches};
 use crate::model::measures::MeasureSet;
 
@@ -64,12 +64,12 @@ fn law_switches(f: Option<&LawsFile>) -> LawSwitches {
 /// The names of the coordinates, measures, muscles and law elements: the kernel's,
 /// and those of the joint laws the occupant and switches define (built only to be
 /// named; nothing is evaluated).
-fn names(kernel: &'static dyn DynKernel, occupant: &Occupant, laws: LawSwitches) -> Names {
-    let owned = |names: &[&str]| names.iter().map(|&s| s.to_owned()).collect();
+fn names(kernel: &'static dyn Kernel, occupant: &Occupant, laws: LawSwitches) -> Names {
+    let layout = kernel.layout();
     let joint_laws = JointLaws::new(occupant, &MeasureSet::new(kernel), laws);
     Names {
-        coordinates: owned(kernel.coordinate_names()),
-        measures: owned(kernel.measure_names()),
+        coordinates: layout.coordinates.iter().map(|&s| s.to_owned()).collect(),
+        measures: layout.measure_names().map(String::from).collect(),
         muscles: joint_laws.muscle_names().to_vec(),
         law_elements: joint_laws.outputs.iter().map(|o| o.name.clone()).collect(),
     }
@@ -164,7 +164,7 @@ impl ScenarioReader<'_> {
         &mut self,
         occupant: &Occupant,
         span: Range<usize>,
-    ) -> Option<&'static dyn DynKernel> {
+    ) -> Option<&'static dyn Kernel> {
         match kernel_for(occupant.n_torso()) {
             Ok(k) => Some(k),
             Err(e) => {
