@@ -1,15 +1,14 @@
 //! `occupant eval`: G and f (and optionally every deformation measure) at one state.
 //!
 //! Input is a JSON state file `{"q": [...], "qdot": [...]}` in SI units and radians, in
-//! the coordinate order of MODEL.md §2, with an optional `"q0"` (the elastic reference
+//! the coordinate order of docs/model.md §2, with an optional `"q0"` (the elastic reference
 //! configuration; default: the state itself) and `"F"` (muscle forces, default 0).
 //! Output is JSON: `{"n", "forces", "laws", "law_energy", "dissipation_rate", "notes",
 //! "coordinates", "neck_force_torso1", "relative_euler", "G": [[...]], "f": [...],
 //! "measures"?}`; `relative_euler` holds (yaw, pitch, roll) of each element below a
 //! torso joint relative to the one above, and of the head relative to torso 1; `laws`
-//! reports every joint
-//! law element (deformation, rate, spring and damper moments in the seed's sign
-//! convention, energy, dissipation rate).
+//! reports every joint law element (deformation, rate, spring and damper moments in
+//! the seed's sign convention, energy, dissipation rate).
 //! Every failure is an [`EvalError`] naming the file, the key and the reason.
 
 use std::fmt;
@@ -19,7 +18,7 @@ use serde_json::{Map, Value};
 
 use crate::input::occupant::Occupant;
 use crate::kernel::{DynKernel, kernel_for, unpack_symmetric};
-use crate::model::laws::{JointLaws, LawSwitches};
+use crate::model::laws::{JointLaws, LawSwitches, LawTotals};
 use crate::model::measures::MeasureSet;
 
 /// Standard gravity, m/s² (the value `eval` uses).
@@ -99,6 +98,11 @@ fn numbers(
             ),
         ));
     }
+    finite_numbers(source, key, a)
+}
+
+/// Every entry of `a` as a finite number, else an error naming `key[i]`.
+fn finite_numbers(source: &str, key: &str, a: &[Value]) -> Result<Vec<f64>, EvalError> {
     a.iter()
         .enumerate()
         .map(|(i, x)| match x.as_f64() {
@@ -134,18 +138,7 @@ impl StateFile {
         };
         let muscle = match obj.get("F") {
             None => Vec::new(),
-            Some(Value::Array(a)) => a
-                .iter()
-                .enumerate()
-                .map(|(i, x)| match x.as_f64() {
-                    Some(v) if v.is_finite() => Ok(v),
-                    _ => Err(err(
-                        source,
-                        &format!("F[{i}]"),
-                        format!("expected a finite number, found {x}"),
-                    )),
-                })
-                .collect::<Result<Vec<f64>, _>>()?,
+            Some(Value::Array(a)) => finite_numbers(source, "F", a)?,
             Some(other) => {
                 return Err(err(
                     source,
@@ -194,14 +187,24 @@ pub fn occupant_for(n: usize, file: Option<&Path>) -> Result<Occupant, EvalError
     Ok(occ)
 }
 
-/// Evaluate G, f and optionally the measures; returns the output JSON.
-pub fn eval(
+/// The numbers of one evaluation.
+struct Evaluation {
+    k: &'static dyn DynKernel,
+    g: Vec<f64>,
+    f: Vec<f64>,
+    ms: MeasureSet,
+    laws: JointLaws,
+    totals: LawTotals,
+    muscle_rates: Vec<f64>,
+}
+
+/// G, f with the laws `forces` selects, the measures with their rates, the law reports.
+fn evaluate(
     n: usize,
     occupant: &Occupant,
     state: &StateFile,
     forces: Forces,
-    with_measures: bool,
-) -> Result<Value, EvalError> {
+) -> Result<Evaluation, EvalError> {
     let k: &dyn DynKernel = kernel_for(n).map_err(|e| err("--torso", "", e.to_string()))?;
     let nq = k.nq();
     let p = occupant.params_vector(STANDARD_GRAVITY);
@@ -218,6 +221,22 @@ pub fn eval(
         Forces::All => LawSwitches::default(),
     };
     let mut laws = JointLaws::new(occupant, &ms, switches);
+    let muscle = muscle_forces(state, &laws)?;
+    let mut muscle_rates = vec![0.0; muscle.len()];
+    let totals = laws.apply(&ms, &state.qdot, &muscle, 0.0, &mut f, &mut muscle_rates);
+    Ok(Evaluation {
+        k,
+        g,
+        f,
+        ms,
+        laws,
+        totals,
+        muscle_rates,
+    })
+}
+
+/// The state's muscle forces (all zero when none are given), one per muscle state.
+fn muscle_forces(state: &StateFile, laws: &JointLaws) -> Result<Vec<f64>, EvalError> {
     let nm = laws.muscle_count();
     let muscle = if state.muscle.is_empty() {
         vec![0.0; nm]
@@ -235,10 +254,22 @@ pub fn eval(
             ),
         ));
     }
-    let mut muscle_rates = vec![0.0; nm];
-    let totals = laws.apply(&ms, &state.qdot, &muscle, 0.0, &mut f, &mut muscle_rates);
+    Ok(muscle)
+}
+
+/// Evaluate G, f and optionally the measures; returns the output JSON.
+pub fn eval(
+    n: usize,
+    occupant: &Occupant,
+    state: &StateFile,
+    forces: Forces,
+    with_measures: bool,
+) -> Result<Value, EvalError> {
+    let e = evaluate(n, occupant, state, forces)?;
+    let (k, laws, ms) = (e.k, &e.laws, &e.ms);
+    let nq = k.nq();
     let mut packed = vec![0.0; nq * nq];
-    unpack_symmetric(nq, &g, &mut packed);
+    unpack_symmetric(nq, &e.g, &mut packed);
     let full: Vec<Vec<f64>> = packed.chunks(nq).map(|r| r.to_vec()).collect();
     let mut out = Map::new();
     out.insert("n".into(), Value::from(n));
@@ -249,26 +280,63 @@ pub fn eval(
             Forces::All => "all",
         }),
     );
-    let elements: Vec<Value> = laws
-        .outputs
-        .iter()
-        .map(|o| {
-            serde_json::json!({
-                "name": o.name,
-                "deformation": o.deformation,
-                "rate": o.rate,
-                "spring": o.spring,
-                "damper": o.damper,
-                "energy": o.energy,
-                "dissipation_rate": o.dissipation_rate,
-            })
-        })
+    out.insert("laws".into(), laws_json(laws));
+    out.insert(
+        "neck_force_torso1".into(),
+        Value::from(neck_force(&state.q, laws)),
+    );
+    let rel: Map<String, Value> = ms
+        .relative_euler(k)
+        .into_iter()
+        .map(|(name, a)| (name, Value::from(a.to_vec())))
         .collect();
-    out.insert("laws".into(), Value::Array(elements));
-    // Neck-length force at N-T in torso-1 axes: the reported (resisting-negative) force
-    // of the neck-length elements along the unit neck vector.
-    let i = nq - 3;
-    let nvec = [state.q[i], state.q[i + 1], state.q[i + 2]];
+    out.insert("relative_euler".into(), Value::Object(rel));
+    out.insert("law_energy".into(), Value::from(e.totals.energy));
+    out.insert(
+        "dissipation_rate".into(),
+        Value::from(e.totals.dissipation_rate),
+    );
+    if laws.muscle_count() > 0 {
+        out.insert(
+            "muscle_names".into(),
+            Value::from(laws.muscle_names().to_vec()),
+        );
+        out.insert("muscle_rates".into(), Value::from(e.muscle_rates.clone()));
+    }
+    out.insert("notes".into(), notes(occupant, laws, ms));
+    out.insert(
+        "coordinates".into(),
+        Value::from(k.coordinate_names().to_vec()),
+    );
+    out.insert("G".into(), Value::from(full));
+    out.insert("f".into(), Value::from(e.f));
+    if with_measures {
+        out.insert("measures".into(), measures_json(ms));
+    }
+    Ok(Value::Object(out))
+}
+
+/// Every law element's report.
+fn laws_json(laws: &JointLaws) -> Value {
+    let elements = laws.outputs.iter().map(|o| {
+        serde_json::json!({
+            "name": o.name,
+            "deformation": o.deformation,
+            "rate": o.rate,
+            "spring": o.spring,
+            "damper": o.damper,
+            "energy": o.energy,
+            "dissipation_rate": o.dissipation_rate,
+        })
+    });
+    Value::Array(elements.collect())
+}
+
+/// Neck-length force at N-T in torso-1 axes: the reported (resisting-negative) force
+/// of the neck-length elements along the unit neck vector n (the last coordinates).
+fn neck_force(q: &[f64], laws: &JointLaws) -> Vec<f64> {
+    let i = q.len() - 3;
+    let nvec = [q[i], q[i + 1], q[i + 2]];
     let l = (nvec[0] * nvec[0] + nvec[1] * nvec[1] + nvec[2] * nvec[2]).sqrt();
     let along: f64 = laws
         .outputs
@@ -276,30 +344,16 @@ pub fn eval(
         .filter(|o| o.name.starts_with("neck."))
         .map(|o| o.spring + o.damper)
         .sum();
-    let neck_force: Vec<f64> = if l > 0.0 {
+    if l > 0.0 {
         nvec.iter().map(|x| along * x / l).collect()
     } else {
         vec![0.0; 3]
-    };
-    out.insert("neck_force_torso1".into(), Value::from(neck_force));
-    let rel: Map<String, Value> = ms
-        .relative_euler(k)
-        .into_iter()
-        .map(|(name, a)| (name, Value::from(a.to_vec())))
-        .collect();
-    out.insert("relative_euler".into(), Value::Object(rel));
-    out.insert("law_energy".into(), Value::from(totals.energy));
-    out.insert(
-        "dissipation_rate".into(),
-        Value::from(totals.dissipation_rate),
-    );
-    if nm > 0 {
-        out.insert(
-            "muscle_names".into(),
-            Value::from(laws.muscle_names().to_vec()),
-        );
-        out.insert("muscle_rates".into(), Value::from(muscle_rates));
     }
+}
+
+/// What the user should know about the state: unequal joint offsets, stops already
+/// deformed.
+fn notes(occupant: &Occupant, laws: &JointLaws, ms: &MeasureSet) -> Value {
     let mut notes = Vec::new();
     if !occupant.offsets_equal() {
         notes.push(Value::from(
@@ -307,29 +361,24 @@ pub fn eval(
              (MODEL.md §3); the kinematics are exact for the offsets given",
         ));
     }
-    for (name, delta) in laws.deformed_stops(&ms) {
+    for (name, delta) in laws.deformed_stops(ms) {
         notes.push(Value::from(format!(
             "stop {name} is deformed by {delta:.6} rad in this state (the seed allows stop \
              deformation only after impact, 8.2)"
         )));
     }
-    out.insert("notes".into(), Value::Array(notes));
-    out.insert(
-        "coordinates".into(),
-        Value::from(k.coordinate_names().to_vec()),
-    );
-    out.insert("G".into(), Value::from(full));
-    out.insert("f".into(), Value::from(f));
-    if with_measures {
-        let mut m = Map::new();
-        for (i, name) in ms.names().iter().enumerate() {
-            let mut e = Map::new();
-            e.insert("value".into(), Value::from(ms.values[i]));
-            e.insert("gradient".into(), Value::from(ms.gradient(i)));
-            e.insert("singular".into(), Value::from(ms.singular[i]));
-            m.insert(name.clone(), Value::Object(e));
-        }
-        out.insert("measures".into(), Value::Object(m));
+    Value::Array(notes)
+}
+
+/// Every measure by name: value, gradient over all coordinates, singular flag.
+fn measures_json(ms: &MeasureSet) -> Value {
+    let mut m = Map::new();
+    for (i, name) in ms.names().iter().enumerate() {
+        let mut e = Map::new();
+        e.insert("value".into(), Value::from(ms.values[i]));
+        e.insert("gradient".into(), Value::from(ms.gradient(i)));
+        e.insert("singular".into(), Value::from(ms.singular[i]));
+        m.insert(name.clone(), Value::Object(e));
     }
-    Ok(Value::Object(out))
+    Value::Object(m)
 }

@@ -3,3 +3,4 @@
 pub mod eval;
 pub mod output;
 pub mod simulate;
+pub mod summary;

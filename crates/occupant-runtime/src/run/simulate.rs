@@ -14,16 +14,17 @@ use std::io::BufWriter;
 use std::path::Path;
 use std::time::Instant;
 
-use serde_json::{Map, Value, json};
+use serde_json::{Value, json};
 
 use crate::input::scenario::{IntegratorKind, Scenario};
 use crate::integrate::{
     Control, Dopri5, Dopri5Options, Hamming, HammingOptions, IntegrateError, Integrator, OdeSystem,
-    Output, Sample, SampleKind, Stats,
+    Output, Sample, SampleKind, Stats, Summary,
 };
 use crate::kernel::{DynKernel, kernel_for};
 use crate::model::system::{OccupantSystem, PrescribedFn};
-use crate::run::output::{Peak, Recorder};
+use crate::run::output::Recorder;
+use crate::run::summary::{RunOutcome, summary};
 
 /// The name of state component `i` (`y = [q, q̇, muscle forces, dissipated energy]`).
 fn state_component_name(k: &dyn DynKernel, muscles: &[String], i: usize) -> String {
@@ -159,129 +160,36 @@ pub fn simulate(sc: &Scenario, out_dir: &Path, progress: bool) -> Result<RunRepo
         .peaks
         .sample(&mut adapter.sys, 0.0, &y0, false)
         .map_err(|e| fail(e.to_string()))?;
-    let s = &sc.integrator;
-    let mut integrator: Box<dyn Integrator> = match s.kind {
-        IntegratorKind::Dopri => Box::new(Dopri5::for_system(
-            &adapter,
-            Dopri5Options {
-                rtol: s.rtol,
-                atol: s.atol,
-                h_max: s.max_step,
-                h_min: s.min_step,
-                // Two interior sign checks per step: a stop contact shorter than a
-                // step is still seen (a law switch is never stepped over).
-                event_checks: 2,
-                ..Dopri5Options::default()
-            },
-        )),
-        IntegratorKind::Hamming => Box::new(Hamming::for_system(
-            &adapter,
-            HammingOptions {
-                h_max: s.max_step,
-                bound: s.rtol,
-                ..HammingOptions::default()
-            },
-        )),
-    };
+    let mut integrator = integrator_for(sc, &adapter);
     let started = Instant::now();
-    let mut last_report = started;
     let mut y = y0.clone();
-    let mut write_error: Option<String> = None;
-    let mut events: Vec<Value> = Vec::new();
-    let t_end = sc.t_end;
-    let result = {
-        let mut observer = |sample: &Sample<'_>| -> Control {
-            let write = matches!(sample.kind, SampleKind::Output);
-            if let SampleKind::Event(crossings) = sample.kind {
-                for c in crossings {
-                    if events.len() < 10_000 {
-                        events
-                            .push(json!({"t": sample.t, "function": c.index, "rising": c.rising}));
-                    }
-                }
-            }
-            if let Err(e) = rows.sample(&mut row_sys, sample.t, sample.y, write) {
-                write_error = Some(e.to_string());
-                return Control::Stop;
-            }
-            if progress && last_report.elapsed().as_secs_f64() > 1.0 {
-                last_report = Instant::now();
-                eprint!("\rsimulate: t = {:.4} s of {t_end} s", sample.t);
-            }
-            Control::Continue
-        };
-        integrator.integrate_dyn(
-            &mut adapter,
-            0.0,
-            &mut y,
-            t_end,
-            Output::Interval(sc.output_interval),
-            &mut observer,
-        )
+    let mut run = Run {
+        rows: &mut rows,
+        row_sys: &mut row_sys,
+        write_error: None,
+        events: Vec::new(),
     };
+    let result = run.integrate(sc, integrator.as_mut(), &mut adapter, &mut y, progress);
+    let (write_error, events) = (run.write_error, run.events);
     if progress && started.elapsed().as_secs_f64() > 1.0 {
         eprintln!();
     }
     let wall_time = started.elapsed().as_secs_f64();
     let stats = integrator.stats();
-    // Peaks: every accepted step and every output sample, the larger magnitude.
-    let columns = rows.columns().to_vec();
-    let mut peak_map = Map::new();
-    for (i, c) in columns.iter().enumerate().skip(1) {
-        let (a, b) = (rows.peaks[i], adapter.peaks.peaks[i]);
-        let p: Peak = if b.value.abs() > a.value.abs() { b } else { a };
-        peak_map.insert(
-            format!("{} [{}]", c.name, c.unit),
-            json!({"value": p.value, "time": p.time}),
-        );
-    }
-    let last = rows.last_row().to_vec();
-    let mut finals = Map::new();
-    for name in [
-        "eps_E", "eps_Px", "eps_Py", "eps_Pz", "eps_Lx", "eps_Ly", "eps_Lz",
-    ] {
-        if let Some(i) = columns.iter().position(|c| c.name == name) {
-            finals.insert(name.to_owned(), Value::from(last[i]));
-        }
-    }
-    let (status, error) = match (&result, &write_error, &adapter.io_error) {
-        (Err(e), _, _) => (
-            "failed",
-            Some(describe_failure(e, row_sys.k, &sc.muscle_names)),
-        ),
-        (_, Some(e), _) | (_, _, Some(e)) => ("failed", Some(format!("writing output: {e}"))),
-        (Ok(_), None, None) => ("completed", None),
+    let error = match (&result, &write_error, &adapter.io_error) {
+        (Err(e), _, _) => Some(describe_failure(e, row_sys.k, &sc.muscle_names)),
+        (_, Some(e), _) | (_, _, Some(e)) => Some(format!("writing output: {e}")),
+        (Ok(_), None, None) => None,
     };
-    let t_reached = match &result {
-        Ok(s) => s.t,
-        Err(_) => last[0],
+    let outcome = RunOutcome {
+        error: error.clone(),
+        t_reached: result.as_ref().ok().map(|s| s.t),
+        integrator: integrator.name(),
+        stats,
+        wall_time,
+        events,
     };
-    let summary = json!({
-        "scenario": sc.source,
-        "name": sc.name,
-        "status": status,
-        "error": error,
-        "t_end": sc.t_end,
-        "t_reached": t_reached,
-        "integrator": integrator.name(),
-        "stats": {
-            "accepted_steps": stats.accepted_steps,
-            "rejected_steps": stats.rejected_steps,
-            "rhs_evaluations": stats.rhs_evaluations,
-            "events": stats.events,
-            "doublings": stats.doublings,
-            "event_redos": stats.event_redos,
-            "h_min": if stats.h_min.is_finite() { Value::from(stats.h_min) } else { Value::Null },
-            "h_max": stats.h_max,
-            "wall_time_s": wall_time,
-        },
-        "rows": rows.rows_written(),
-        "final": finals,
-        "peaks": peak_map,
-        "events": events,
-        "notes": sc.notes,
-        "muscles": sc.muscle_names,
-    });
+    let summary = summary(sc, &rows, &adapter.peaks, outcome);
     let text = serde_json::to_string_pretty(&summary).map_err(|e| fail(e.to_string()))?;
     let path = out_dir.join("summary.json");
     std::fs::write(&path, text).map_err(|e| fail(format!("{}: {e}", path.display())))?;
@@ -298,4 +206,79 @@ pub fn simulate(sc: &Scenario, out_dir: &Path, progress: bool) -> Result<RunRepo
         rows: rows.rows_written(),
         summary,
     })
+}
+
+/// The integrator the scenario asks for, sized for `system`.
+fn integrator_for(sc: &Scenario, system: &Adapter) -> Box<dyn Integrator> {
+    let s = &sc.integrator;
+    match s.kind {
+        IntegratorKind::Dopri => Box::new(Dopri5::for_system(
+            system,
+            Dopri5Options {
+                rtol: s.rtol,
+                atol: s.atol,
+                h_max: s.max_step,
+                h_min: s.min_step,
+                // Two interior sign checks per step: a stop contact shorter than a
+                // step is still seen (a law switch is never stepped over).
+                event_checks: 2,
+                ..Dopri5Options::default()
+            },
+        )),
+        IntegratorKind::Hamming => Box::new(Hamming::for_system(
+            system,
+            HammingOptions {
+                h_max: s.max_step,
+                bound: s.rtol,
+                ..HammingOptions::default()
+            },
+        )),
+    }
+}
+
+/// What the observer of a run writes and collects: the history rows (sampled from a
+/// system of their own, `row_sys`), the first write error, the located events.
+struct Run<'a> {
+    rows: &'a mut Recorder<BufWriter<std::fs::File>>,
+    row_sys: &'a mut OccupantSystem,
+    write_error: Option<String>,
+    events: Vec<Value>,
+}
+
+impl Run<'_> {
+    /// Integrate `system` from `y` at 0 to the scenario's end, a history row at every
+    /// output time; stops at the first write error.
+    fn integrate(
+        &mut self,
+        sc: &Scenario,
+        integrator: &mut dyn Integrator,
+        system: &mut Adapter,
+        y: &mut [f64],
+        progress: bool,
+    ) -> Result<Summary, IntegrateError> {
+        let t_end = sc.t_end;
+        let mut last_report = Instant::now();
+        let mut observer = |sample: &Sample<'_>| -> Control {
+            let write = matches!(sample.kind, SampleKind::Output);
+            if let SampleKind::Event(crossings) = sample.kind {
+                for c in crossings {
+                    if self.events.len() < 10_000 {
+                        let event = json!({"t": sample.t, "function": c.index, "rising": c.rising});
+                        self.events.push(event);
+                    }
+                }
+            }
+            if let Err(e) = self.rows.sample(self.row_sys, sample.t, sample.y, write) {
+                self.write_error = Some(e.to_string());
+                return Control::Stop;
+            }
+            if progress && last_report.elapsed().as_secs_f64() > 1.0 {
+                last_report = Instant::now();
+                eprint!("\rsimulate: t = {:.4} s of {t_end} s", sample.t);
+            }
+            Control::Continue
+        };
+        let output = Output::Interval(sc.output_interval);
+        integrator.integrate_dyn(system, 0.0, y, t_end, output, &mut observer)
+    }
 }

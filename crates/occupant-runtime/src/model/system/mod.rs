@@ -1,6 +1,6 @@
 //! The occupant as a first-order system `y' = F(t, y)` for the integrators: kernel,
 //! measures, joint and muscle laws, prescribed coordinates and the reduced solve
-//! `G_FF q̈_F = f_F − G_FP q̈_P` (MODEL.md §6, §7; the seed's Chapters 5 and 7).
+//! `G_FF q̈_F = f_F − G_FP q̈_P` (docs/model.md §6, §7; the seed's Chapters 5 and 7).
 //!
 //! State layout: `y = [q (nq), q̇ (nq), muscle forces (nm), dissipated energy (1)]`;
 //! the last component integrates the laws' dissipation rate, so `E + DISS` can be
@@ -12,92 +12,19 @@
 //! when so few coordinates are free that it is cheaper: prescribing non-participating
 //! coordinates to zero shrinks the solve. Nothing allocates per evaluation.
 
+mod accelerations;
+mod errors;
+mod impulse;
+
 use crate::input::occupant::Occupant;
 use crate::kernel::DynKernel;
 use crate::model::laws::{JointLaws, LawSwitches, LawTotals};
 use crate::model::measures::{ElasticReference, MeasureSet};
-use crate::model::solve::{Cholesky, NotPositiveDefinite};
-
-/// Why the right-hand side cannot be evaluated.
-#[derive(Clone, Debug, PartialEq)]
-pub enum SystemError {
-    /// The free block of the mass matrix (or the impact's constraint matrix) is not
-    /// positive definite.
-    NotPositiveDefinite {
-        /// The failed pivot and its column.
-        error: NotPositiveDefinite,
-        /// The column's name: a coordinate, or `impact constraint x|y|z`.
-        name: &'static str,
-    },
-    /// A body's Euler pitch reached the singular ±90° of the 3-2-1 angles (the
-    /// seed's coordinates hold for |theta| < 90°, Section 3.2): yaw and roll become
-    /// indistinguishable and G singular.
-    GimbalLock {
-        /// `torso i` or `head`.
-        body: String,
-        /// The pitch, rad.
-        pitch: f64,
-        /// When.
-        t: f64,
-    },
-}
-
-impl std::fmt::Display for SystemError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            SystemError::NotPositiveDefinite { error, name } => write!(
-                f,
-                "{error} (`{name}`): the occupant's masses and moments of inertia must all be \
-                 positive"
-            ),
-            SystemError::GimbalLock { body, pitch, t } => write!(
-                f,
-                "the pitch of {body} reached {:.4} deg at t = {t} s: the inertial 3-2-1 Euler \
-                 angles are singular at ±90 deg (MODEL.md §2), so the motion cannot be continued \
-                 in these coordinates",
-                pitch.to_degrees()
-            ),
-        }
-    }
-}
-
-impl std::error::Error for SystemError {}
-
-/// Distance of a pitch from ±90° (mod 180°) below which it counts as at the
-/// singularity: 1e-3 rad = 0.057°, where `|cos theta|` = 1e-3.
-const GIMBAL_LOCK_ANGLE: f64 = 1e-3;
-
-/// Whether `pitch` is within [`GIMBAL_LOCK_ANGLE`] of ±90° (mod 180°), without trig (it
-/// runs at every evaluation).
-fn near_gimbal_lock(pitch: f64) -> bool {
-    use std::f64::consts::{FRAC_PI_2, PI};
-    let r = (pitch - FRAC_PI_2).rem_euclid(PI);
-    r.min(PI - r) < GIMBAL_LOCK_ANGLE
-}
-
-/// How `G_FF q̈_F = f_F − G_FP q̈_P` is solved, chosen once per system.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum SolvePath {
-    /// The kernel's generated sparse LDLᵀ over all coordinates, prescribed rows and
-    /// columns replaced by the identity (their q̈ is the right-hand side).
-    Generated,
-    /// A dense Cholesky of the free block (cheaper when few coordinates are free).
-    Reduced,
-}
-
-impl SolvePath {
-    /// The cheaper path for `nf` free coordinates: a dense Cholesky factor and two
-    /// triangular solves cost about nf³/3 + 2nf² operations, the generated solve its
-    /// emitted op count.
-    pub fn choose(nf: usize, generated_ops: u64) -> SolvePath {
-        let nf = nf as u64;
-        if nf * nf * nf / 3 + 2 * nf * nf < generated_ops {
-            SolvePath::Reduced
-        } else {
-            SolvePath::Generated
-        }
-    }
-}
+use crate::model::solve::Cholesky;
+pub use accelerations::SolvePath;
+pub use errors::SystemError;
+use errors::near_gimbal_lock;
+pub use impulse::rotation;
 
 /// A prescribed coordinate's `(q, q̇, q̈)` at time t.
 pub type PrescribedFn = Box<dyn Fn(f64) -> (f64, f64, f64) + Send + Sync>;
@@ -330,93 +257,6 @@ impl OccupantSystem {
         r
     }
 
-    /// `qdd` from `g_upper`, `f`, `qdd_p` by the generated sparse solve. With prescribed
-    /// coordinates, `b_F = f_F − G_FP q̈_P`, `b_P = q̈_P`, and G's prescribed rows and
-    /// columns become the identity (in place: `g_upper` is rewritten every evaluation).
-    fn solve_generated(&mut self) -> Result<(), SystemError> {
-        let nq = self.nq();
-        let g = &mut self.g_upper;
-        let b = &mut self.f;
-        if !self.prescribed.is_empty() {
-            for &i in &self.free {
-                for (j, _) in &self.prescribed {
-                    let j = *j;
-                    b[i] -= g[crate::model::solve::packed_index(nq, i.min(j), i.max(j))]
-                        * self.qdd_p[j];
-                }
-            }
-            for (j, _) in &self.prescribed {
-                let j = *j;
-                b[j] = self.qdd_p[j];
-                for i in 0..nq {
-                    g[crate::model::solve::packed_index(nq, i.min(j), i.max(j))] =
-                        if i == j { 1.0 } else { 0.0 };
-                }
-            }
-        }
-        self.k.solve(g, b, &mut self.qdd, &mut self.pivots);
-        // G is positive definite exactly when every pivot is positive (one branch-free
-        // pass; `p > 0` is false for NaN).
-        let ok = self
-            .pivots
-            .iter()
-            .fold(true, |ok, &p| ok & (p > 0.0) & (p < f64::INFINITY));
-        if ok {
-            return Ok(());
-        }
-        let k = self
-            .pivots
-            .iter()
-            .position(|&p| !(p > 0.0 && p < f64::INFINITY))
-            .unwrap_or(0);
-        let column = self.k.solve_order()[k];
-        Err(SystemError::NotPositiveDefinite {
-            error: NotPositiveDefinite {
-                column,
-                pivot: self.pivots[k],
-            },
-            name: self.k.coordinate_names()[column],
-        })
-    }
-
-    /// `qdd` from `g_upper`, `f`, `qdd_p` by a dense Cholesky of the free block.
-    fn solve_reduced(&mut self) -> Result<(), SystemError> {
-        let nq = self.nq();
-        let nf = self.free.len();
-        let mut idx = 0;
-        for (a, &i) in self.free.iter().enumerate() {
-            let mut s = self.f[i];
-            // −G_FP q̈_P over the prescribed coordinates only.
-            for (j, _) in &self.prescribed {
-                let j = *j;
-                s -= self.g_upper[crate::model::solve::packed_index(nq, i.min(j), i.max(j))]
-                    * self.qdd_p[j];
-            }
-            self.rhs_f[a] = s;
-            for &j in &self.free[a..] {
-                self.g_ff[idx] = self.g_upper[crate::model::solve::packed_index(nq, i, j)];
-                idx += 1;
-            }
-        }
-        debug_assert_eq!(idx, nf * (nf + 1) / 2);
-        self.chol.factor(&self.g_ff).map_err(|e| {
-            let column = self.free[e.column];
-            SystemError::NotPositiveDefinite {
-                error: NotPositiveDefinite {
-                    column,
-                    pivot: e.pivot,
-                },
-                name: self.k.coordinate_names()[column],
-            }
-        })?;
-        self.chol.solve(&mut self.rhs_f);
-        self.qdd.copy_from_slice(&self.qdd_p);
-        for (a, &i) in self.free.iter().enumerate() {
-            self.qdd[i] = self.rhs_f[a];
-        }
-        Ok(())
-    }
-
     /// Number of event (law-switch) functions.
     pub fn event_count(&self) -> usize {
         self.laws.event_count()
@@ -492,131 +332,5 @@ impl crate::integrate::OdeSystem for OccupantSystem {
     }
     fn accepted(&mut self, t: f64, y: &mut [f64]) {
         OccupantSystem::accepted(self, t, y);
-    }
-}
-
-/// Rotation matrix of inertial 3-2-1 Euler angles (rows: body unit vectors in
-/// inertial components), MODEL.md §3.
-pub fn rotation(psi: f64, theta: f64, phi: f64) -> [[f64; 3]; 3] {
-    let (sp, cp) = psi.sin_cos();
-    let (st, ct) = theta.sin_cos();
-    let (sf, cf) = phi.sin_cos();
-    [
-        [ct * cp, ct * sp, -st],
-        [sf * st * cp - cf * sp, sf * st * sp + cf * cp, sf * ct],
-        [cf * st * cp + sf * sp, cf * st * sp - sf * cp, cf * ct],
-    ]
-}
-
-impl OccupantSystem {
-    /// The velocity Jacobian (3 × nq, row-major) of a point fixed in body `b` (torso
-    /// 0..n-1, head n) at `point` (body axes, from its CG) at configuration `q`:
-    /// `v_P = v_b + A_bᵀ (Ω_b × p)`, both linear in q̇, read column by column from the
-    /// kernel's body velocities.
-    pub fn point_jacobian(&self, q: &[f64], b: usize, point: [f64; 3]) -> Vec<f64> {
-        let nq = self.nq();
-        let nb = self.k.nb();
-        let a = rotation(q[3 + 3 * b], q[4 + 3 * b], q[5 + 3 * b]);
-        let (mut pos, mut vel, mut om) = (vec![0.0; nb], vec![0.0; nb], vec![0.0; nb]);
-        let mut unit = vec![0.0; nq];
-        let mut jac = vec![0.0; 3 * nq];
-        for c in 0..nq {
-            unit.fill(0.0);
-            unit[c] = 1.0;
-            self.k
-                .bodies(q, &unit, &self.p, &self.d, &mut pos, &mut vel, &mut om);
-            let w = [om[3 * b], om[3 * b + 1], om[3 * b + 2]];
-            let wxp = [
-                w[1] * point[2] - w[2] * point[1],
-                w[2] * point[0] - w[0] * point[2],
-                w[0] * point[1] - w[1] * point[0],
-            ];
-            for r in 0..3 {
-                let spin: f64 = (0..3).map(|k| a[k][r] * wxp[k]).sum();
-                jac[r * nq + c] = vel[3 * b + r] + spin;
-            }
-        }
-        jac
-    }
-
-    /// Velocities just after an impulsive constraint brings a point of body `b` to
-    /// rest (the seed's frontal impact, Chapter 10): `G (q̇⁺ − q̇⁻) = Jᵀ λ` with
-    /// `J q̇⁺ = 0`, so `λ = −(J G⁻¹ Jᵀ)⁻¹ J q̇⁻`. Prescribed coordinates are not
-    /// treated specially (give the impact before forcing starts).
-    pub fn impulsive_stop(
-        &mut self,
-        q: &[f64],
-        qdot: &[f64],
-        b: usize,
-        point: [f64; 3],
-    ) -> Result<Vec<f64>, SystemError> {
-        let nq = self.nq();
-        let j = self.point_jacobian(q, b, point);
-        let mut f = vec![0.0; nq];
-        self.k
-            .dynamics(q, qdot, &self.p, &self.d, &mut self.g_upper, &mut f);
-        let mut chol = Cholesky::new(nq);
-        chol.factor(&self.g_upper)
-            .map_err(|error| SystemError::NotPositiveDefinite {
-                error,
-                name: self.k.coordinate_names()[error.column],
-            })?;
-        // Columns G⁻¹ Jᵀ (nq × 3) and the 3 × 3 matrix J G⁻¹ Jᵀ.
-        let mut gij = vec![0.0; 3 * nq];
-        for r in 0..3 {
-            let mut col = j[r * nq..(r + 1) * nq].to_vec();
-            chol.solve(&mut col);
-            gij[r * nq..(r + 1) * nq].copy_from_slice(&col);
-        }
-        let mut m = [[0.0; 3]; 3];
-        for r in 0..3 {
-            for c in 0..3 {
-                m[r][c] = (0..nq).map(|k| j[r * nq + k] * gij[c * nq + k]).sum();
-            }
-        }
-        let v: [f64; 3] = [0, 1, 2].map(|r| (0..nq).map(|k| j[r * nq + k] * qdot[k]).sum::<f64>());
-        // Solve m λ = −v (3 × 3, symmetric positive definite) by Cholesky.
-        let packed = [m[0][0], m[0][1], m[0][2], m[1][1], m[1][2], m[2][2]];
-        let mut small = Cholesky::new(3);
-        small
-            .factor(&packed)
-            .map_err(|error| SystemError::NotPositiveDefinite {
-                error,
-                name: [
-                    "impact constraint x",
-                    "impact constraint y",
-                    "impact constraint z",
-                ][error.column],
-            })?;
-        let mut lambda = [-v[0], -v[1], -v[2]].to_vec();
-        small.solve(&mut lambda);
-        Ok((0..nq)
-            .map(|k| qdot[k] + (0..3).map(|r| gij[r * nq + k] * lambda[r]).sum::<f64>())
-            .collect())
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::near_gimbal_lock;
-
-    #[test]
-    fn gimbal_lock_is_within_a_milliradian_of_plus_or_minus_90_degrees() {
-        use std::f64::consts::FRAC_PI_2;
-        for (pitch, near) in [
-            (FRAC_PI_2, true),
-            (-FRAC_PI_2, true),
-            (FRAC_PI_2 - 0.9e-3, true),
-            (FRAC_PI_2 + 0.9e-3, true),
-            (FRAC_PI_2 - 1.1e-3, false),
-            (3.0 * FRAC_PI_2, true),
-            (0.0, false),
-            (1.0, false),
-            (-1.5, false),
-        ] {
-            assert_eq!(near_gimbal_lock(pitch), near, "pitch {pitch}");
-            // The same as |cos| < 1e-3 up to the asin/angle difference (1e-10 rad).
-            assert_eq!(pitch.cos().abs() < 1e-3, near, "pitch {pitch}");
-        }
     }
 }

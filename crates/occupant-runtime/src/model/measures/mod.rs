@@ -1,0 +1,393 @@
+//! Deformation measures (docs/model.md §4) with gradients, in reusable buffers.
+//!
+//! Two paths fill a [`MeasureSet`]:
+//!
+//! * **generated** ([`generated`], the fast path): the kernel's `dynamics_measures`
+//!   writes every measure, its gradient on its joint's columns and the squared radius
+//!   of its `atan2`; the right-hand side gets G, f_free and the measures in one pass;
+//! * **guarded** ([`guarded`], hand-written from the kernel's smooth joint vectors):
+//!   taken whenever a generated radius is at or below the singular threshold, where it
+//!   sets undefined gradients to zero or to their limit along the motion. It is also
+//!   the reference the generated path is tested against.
+//!
+//! Both decide singularity by the one threshold of [`limits`]. Gradients are stored
+//! compact, on each measure's support ([`MeasureSet::compact`]): the measures of one
+//! joint depend only on that joint's columns of the kernel's joint-vector layout, so
+//! the laws touch 6 or 9 coordinates per measure instead of 3n + 9. Measures are ordered
+//! and named as the kernel's `MEASURE_NAMES` (checked against [`measure_names`], the
+//! order the guarded path writes). Buffers are sized once ([`MeasureSet::new`]);
+//! computing allocates nothing.
+
+mod generated;
+mod guarded;
+mod joints;
+mod limits;
+
+pub use joints::{BendingMeasures, NeckMeasures, TorsoJointMeasures, TwistMeasures};
+
+use crate::kernel::{DynKernel, JointVectorLayout};
+use generated::Generated;
+
+/// Measures per torso joint.
+const TORSO_JOINT_MEASURES: usize = 5;
+
+/// The measures of torso joint i, in order (the guarded path writes them so).
+fn torso_joint_names(i: usize) -> [String; TORSO_JOINT_MEASURES] {
+    [
+        format!("R_{i}"),
+        format!("Theta_{i}"),
+        format!("psi_{}_rel", i + 1),
+        format!("psi_{}_el", i + 1),
+        format!("S_{i}"),
+    ]
+}
+
+/// The measures of the neck, in order (the guarded path writes them so).
+const NECK_MEASURES: [&str; 9] = [
+    "neck_l",
+    "neck_R",
+    "neck_Theta",
+    "neck_Rp",
+    "neck_Thetap",
+    "psi_h_rel",
+    "psi_h_el",
+    "neck_S",
+    "neck_Sp",
+];
+
+/// The names of every measure for `n` torso elements, in computation order: each
+/// torso joint's, then the neck's.
+pub fn measure_names(n: usize) -> Vec<String> {
+    let torso = (1..n).flat_map(torso_joint_names);
+    torso
+        .chain(NECK_MEASURES.iter().map(|s| (*s).to_owned()))
+        .collect()
+}
+
+/// Measures of one joint group of the kernel's layout.
+fn measure_count(g: &JointVectorLayout) -> usize {
+    if g.joint == "neck" {
+        NECK_MEASURES.len()
+    } else {
+        TORSO_JOINT_MEASURES
+    }
+}
+
+/// The elastic reference configuration (the seed's t = 0 equilibrium, 3.3.2): the
+/// joint vectors whose deviation the elastic measures S, S' and the elastic twists
+/// measure.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ElasticReference {
+    /// `c = C e3` of each torso joint.
+    pub c: Vec<[f64; 3]>,
+    /// Relative twist of each torso joint.
+    pub twist: Vec<f64>,
+    /// The neck vector n (torso-1 axes).
+    pub neck: [f64; 3],
+    /// The neck vector in head axes, `u = D n`.
+    pub neck_head: [f64; 3],
+    /// Head-torso twist.
+    pub twist_head: f64,
+}
+
+/// All measures with their gradients, in reusable buffers.
+#[derive(Clone, Debug)]
+pub struct MeasureSet {
+    nq: usize,
+    names: Vec<String>,
+    /// Values, in the order of `names`.
+    pub values: Vec<f64>,
+    /// Gradients, compact: measure m's gradient on its support (its joint's columns,
+    /// [`MeasureSet::support`]) is `grad[offset[m]..offset[m + 1]]`; it is zero on the
+    /// other coordinates. The generated kernel writes this layout directly.
+    grad: Vec<f64>,
+    /// Where each measure's compact gradient starts in `grad` (one more entry: the end).
+    offset: Vec<usize>,
+    /// True where the gradient does not exist: it is then zero, or with
+    /// [`MeasureSet::compute_with_rates`] the limit along the current motion.
+    pub singular: Vec<bool>,
+    /// The coordinates each measure depends on (its joint's columns): its gradient is
+    /// zero elsewhere.
+    support: Vec<&'static [usize]>,
+    v: Vec<f64>,
+    jac: Vec<f64>,
+    /// The kernel's joint groups by name (`joint_i`, `neck`), and where each group's
+    /// measures start.
+    joints: Vec<&'static str>,
+    group_start: Vec<usize>,
+    work: Work,
+    generated: Generated,
+}
+
+/// Scratch rows over one joint group's columns (the kernel's Jacobian columns of that
+/// joint: 6 or 9 of the 3n + 9 coordinates), kept apart so they can be borrowed
+/// together. Gradients are formed over those columns only.
+#[derive(Clone, Debug)]
+struct Work {
+    /// Unit rows for the neck coordinates (3 rows).
+    eye: Vec<f64>,
+    /// q̇ on the group's columns.
+    qd: Vec<f64>,
+    /// One measure's gradient on the group's columns.
+    out: Vec<f64>,
+    a: Vec<f64>,
+    b: Vec<f64>,
+    c: Vec<f64>,
+    d: Vec<f64>,
+}
+
+impl MeasureSet {
+    /// Buffers for the kernel `k`.
+    pub fn new(k: &dyn DynKernel) -> Self {
+        let nq = k.nq();
+        let names: Vec<String> = k.measure_names().iter().map(|s| (*s).to_owned()).collect();
+        let nm = names.len();
+        let support: Vec<&'static [usize]> = k
+            .joint_vector_layout()
+            .iter()
+            .flat_map(|g| std::iter::repeat_n(g.columns, measure_count(g)))
+            .collect();
+        assert_eq!(support.len(), nm, "measures per joint");
+        // The guarded measures come in the same order (a kernel generated from an
+        // older model would be caught here, not read as the wrong measures).
+        assert_eq!(names, measure_names(k.n_torso()), "generated measure order");
+        assert_eq!(
+            support.iter().map(|s| s.len()).sum::<usize>(),
+            k.nmg(),
+            "generated measure layout"
+        );
+        let generated = Generated::new(k, &names);
+        let max_cols = k
+            .joint_vector_layout()
+            .iter()
+            .map(|g| g.ncols)
+            .max()
+            .unwrap_or(0);
+        MeasureSet {
+            nq,
+            values: vec![0.0; nm],
+            grad: vec![0.0; k.nmg()],
+            singular: vec![false; nm],
+            names,
+            v: vec![0.0; k.nv()],
+            jac: vec![0.0; k.nj()],
+            generated,
+            offset: std::iter::once(0)
+                .chain(support.iter().scan(0, |end, s| {
+                    *end += s.len();
+                    Some(*end)
+                }))
+                .collect(),
+            support,
+            joints: k.joint_vector_layout().iter().map(|g| g.joint).collect(),
+            group_start: k
+                .joint_vector_layout()
+                .iter()
+                .scan(0, |start, g| {
+                    let first = *start;
+                    *start += measure_count(g);
+                    Some(first)
+                })
+                .collect(),
+            work: Work {
+                eye: vec![0.0; 3 * max_cols],
+                qd: vec![0.0; max_cols],
+                out: vec![0.0; max_cols],
+                a: vec![0.0; max_cols],
+                b: vec![0.0; max_cols],
+                c: vec![0.0; max_cols],
+                d: vec![0.0; max_cols],
+            },
+        }
+    }
+
+    /// Number of generalized coordinates (the length of each gradient).
+    pub fn nq(&self) -> usize {
+        self.nq
+    }
+
+    /// Measure names, in order.
+    pub fn names(&self) -> &[String] {
+        &self.names
+    }
+
+    /// The gradient of measure `m` over all coordinates (a diagnostic view that
+    /// allocates; the laws use [`MeasureSet::compact`]).
+    pub fn gradient(&self, m: usize) -> Vec<f64> {
+        let mut row = vec![0.0; self.nq];
+        let (cols, g) = self.compact(m);
+        for (&c, &x) in cols.iter().zip(g) {
+            row[c] = x;
+        }
+        row
+    }
+
+    /// The gradient of measure `m` on its support: `(columns, values)`.
+    pub fn compact(&self, m: usize) -> (&'static [usize], &[f64]) {
+        (
+            self.support[m],
+            &self.grad[self.offset[m]..self.offset[m + 1]],
+        )
+    }
+
+    /// The coordinates measure `m` depends on: its gradient is zero off them.
+    pub fn support(&self, m: usize) -> &'static [usize] {
+        self.support[m]
+    }
+
+    /// The rate `∇m · q̇` of measure `m`, over its support.
+    pub fn rate(&self, m: usize, qdot: &[f64]) -> f64 {
+        let (cols, g) = self.compact(m);
+        cols.iter().zip(g).map(|(&c, &x)| x * qdot[c]).sum()
+    }
+
+    /// The index of the measure called `name`.
+    pub fn index(&self, name: &str) -> Option<usize> {
+        self.names.iter().position(|n| n == name)
+    }
+
+    /// Relative Euler angles (yaw, pitch, roll; the 3-2-1 sequence of the body angles)
+    /// of each torso element below a joint with respect to the one above it
+    /// (`joint_1`, …), and of the head with respect to torso 1 (`head`), at the
+    /// configuration of the last [`MeasureSet::compute`]. The seed determines them for
+    /// output only (docs/model.md §11).
+    pub fn relative_euler(&self, k: &dyn DynKernel) -> Vec<(String, [f64; 3])> {
+        let mut angles = Vec::new();
+        self.relative_euler_into(k, &mut angles);
+        k.joint_vector_layout()
+            .iter()
+            .zip(angles)
+            .map(|(g, a)| {
+                let name = if g.joint == "neck" {
+                    "head".to_owned()
+                } else {
+                    g.joint.to_owned()
+                };
+                (name, a)
+            })
+            .collect()
+    }
+
+    /// The angles of [`MeasureSet::relative_euler`] without their names, into `out`
+    /// (cleared first; no allocation once `out` has the capacity).
+    pub fn relative_euler_into(&self, k: &dyn DynKernel, out: &mut Vec<[f64; 3]>) {
+        out.clear();
+        out.extend(k.joint_vector_layout().iter().map(|g| {
+            let v = &self.v[g.value_offset..g.value_offset + g.len];
+            // Entries (C11, C12, C13, C23, C33) of the relative rotation.
+            let (c11, c12, c13, c23, c33) = if g.joint == "neck" {
+                (v[3], v[4], v[5], v[6], v[7])
+            } else {
+                (v[0], v[1], v[3], v[4], v[5])
+            };
+            let yaw = c12.atan2(c11);
+            let pitch = (-c13).atan2(c11.hypot(c12));
+            let roll = c23.atan2(c33);
+            [yaw, pitch, roll]
+        }));
+    }
+
+    /// The elastic reference of configuration `q0`.
+    pub fn reference(
+        &mut self,
+        k: &dyn DynKernel,
+        q0: &[f64],
+        p: &[f64],
+        d: &[f64],
+    ) -> ElasticReference {
+        k.joint_vectors(q0, p, d, &mut self.v, &mut self.jac);
+        let mut c = Vec::new();
+        let mut twist = Vec::new();
+        let mut neck_head = [0.0; 3];
+        let mut twist_head = 0.0;
+        for g in k.joint_vector_layout() {
+            let v = &self.v[g.value_offset..g.value_offset + g.len];
+            if g.joint == "neck" {
+                neck_head = [v[0], v[1], v[2]];
+                twist_head = v[4].atan2(v[3]);
+            } else {
+                c.push([v[3], v[4], v[5]]);
+                twist.push(v[1].atan2(v[0]));
+            }
+        }
+        let i = k.nq() - 3;
+        ElasticReference {
+            c,
+            twist,
+            neck: [q0[i], q0[i + 1], q0[i + 2]],
+            neck_head,
+            twist_head,
+        }
+    }
+
+    /// Compute every measure at `q` against the elastic reference `r0`, with the
+    /// kernel's parameters `p` (the heading formula uses offsets and lengths) and
+    /// derived parameters `d`.
+    pub fn compute(
+        &mut self,
+        k: &dyn DynKernel,
+        q: &[f64],
+        p: &[f64],
+        d: &[f64],
+        r0: &ElasticReference,
+    ) {
+        self.compute_inner(k, q, None, p, d, r0);
+    }
+
+    /// As [`MeasureSet::compute`], and where a bending angle or an elastic angle S is
+    /// at its singular point (0), its gradient is the limit along the current motion
+    /// `qdot` (docs/model.md §4 reading): a Maxwell element or an elastic damper can then
+    /// carry force through an upright joint. With no motion out of the singular point
+    /// the gradient stays zero. Such measures stay flagged singular.
+    pub fn compute_with_rates(
+        &mut self,
+        k: &dyn DynKernel,
+        q: &[f64],
+        qdot: &[f64],
+        p: &[f64],
+        d: &[f64],
+        r0: &ElasticReference,
+    ) {
+        self.compute_inner(k, q, Some(qdot), p, d, r0);
+    }
+
+    /// Evaluations so far that met a singular point and used the guarded code.
+    pub fn fallbacks(&self) -> u64 {
+        self.generated.fallbacks
+    }
+
+    /// As [`MeasureSet::compute_with_rates`], with the mass matrix `g` (packed upper)
+    /// and `f_free` of the same state from the kernel's fused `dynamics_measures` (one
+    /// pass over q for both, as the right-hand side needs them).
+    #[allow(clippy::too_many_arguments, reason = "the kernel's inputs and outputs")]
+    pub fn compute_with_dynamics(
+        &mut self,
+        k: &dyn DynKernel,
+        q: &[f64],
+        qdot: &[f64],
+        p: &[f64],
+        d: &[f64],
+        r0: &ElasticReference,
+        g: &mut [f64],
+        f: &mut [f64],
+    ) {
+        if !self.generated_with_dynamics(k, q, qdot, p, d, r0, g, f) {
+            self.compute_guarded(k, q, Some(qdot), p, d, r0);
+        }
+    }
+
+    fn compute_inner(
+        &mut self,
+        k: &dyn DynKernel,
+        q: &[f64],
+        rates: Option<&[f64]>,
+        p: &[f64],
+        d: &[f64],
+        r0: &ElasticReference,
+    ) {
+        if self.compute_generated(k, q, p, d, r0) {
+            return;
+        }
+        self.compute_guarded(k, q, rates, p, d, r0);
+    }
+}

@@ -1,0 +1,253 @@
+//! Time histories and peaks of a run (docs/model.md §11): one CSV row per output time with
+//! a header naming every column with its unit, and peaks (largest magnitude and its
+//! time) tracked at every accepted step, so a spike between output times is not lost.
+//!
+//! Columns: the generalized coordinates and rates in user units (m, deg), the neck in
+//! spherical form with rates, every deformation measure, relative Euler angles, every
+//! joint-law element's deformation and spring/damper moments (seed sign convention),
+//! head CG position, velocity and acceleration in inertial and head axes, head
+//! angular velocity and acceleration (body axes), energies, and the conservation
+//! figures eps_E, eps_P, eps_L of docs/model.md §8. Rows are written and flushed as they
+//! come, so a run that fails keeps everything computed before the failure.
+
+mod columns;
+mod conservation;
+
+use std::io::Write;
+
+use crate::model::system::{OccupantSystem, rotation};
+use columns::{LENGTH_MEASURE, is_linear_element};
+use conservation::{Bodies, Reference};
+
+const DEG: f64 = 180.0 / std::f64::consts::PI;
+
+/// One output column.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Column {
+    /// Name (no commas).
+    pub name: String,
+    /// Unit as written in the header.
+    pub unit: &'static str,
+}
+
+/// The largest magnitude a column reached, and when.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Peak {
+    /// The value with the largest magnitude (signed).
+    pub value: f64,
+    /// When it occurred, s.
+    pub time: f64,
+}
+
+/// Samples a running system into columns; writes CSV rows and tracks peaks.
+pub struct Recorder<W: Write> {
+    columns: Vec<Column>,
+    row: Vec<f64>,
+    /// Peaks of every column (t excluded: index 0 is unused).
+    pub peaks: Vec<Peak>,
+    out: W,
+    /// The first sample's energy and momenta.
+    reference: Reference,
+    /// Each body's mass in the parameter vector.
+    masses: Vec<usize>,
+    dy: Vec<f64>,
+    nb: usize,
+    rows_written: usize,
+    /// Buffers of one sample (sized once: sampling allocates nothing).
+    buf: SampleBuffers,
+}
+
+#[derive(Default)]
+struct SampleBuffers {
+    row: Vec<f64>,
+    pos: Vec<f64>,
+    vel: Vec<f64>,
+    om: Vec<f64>,
+    acc: Vec<f64>,
+    alpha: Vec<f64>,
+    euler: Vec<[f64; 3]>,
+}
+
+/// Whether coordinate `i` of `nq` is an Euler angle (shown in degrees).
+fn is_angle(nq: usize, i: usize) -> bool {
+    (3..nq - 3).contains(&i)
+}
+
+fn mul(a: &[[f64; 3]; 3], v: [f64; 3]) -> [f64; 3] {
+    [0, 1, 2].map(|r| a[r][0] * v[0] + a[r][1] * v[1] + a[r][2] * v[2])
+}
+
+impl<W: Write> Recorder<W> {
+    /// Columns for `sys`; the header is written to `out` at once.
+    pub fn new(sys: &OccupantSystem, mut out: W) -> std::io::Result<Self> {
+        let k = sys.k;
+        let columns = columns::columns(sys);
+        let header: Vec<String> = columns
+            .iter()
+            .map(|c| format!("{} [{}]", c.name, c.unit))
+            .collect();
+        writeln!(out, "{}", header.join(","))?;
+        let n = columns.len();
+        Ok(Recorder {
+            columns,
+            row: vec![0.0; n],
+            peaks: vec![Peak::default(); n],
+            out,
+            reference: Reference {
+                e0: f64::NAN,
+                p0: [f64::NAN; 6],
+            },
+            masses: conservation::mass_parameters(k),
+            dy: vec![0.0; sys.dim()],
+            nb: k.nb(),
+            rows_written: 0,
+            buf: SampleBuffers {
+                row: Vec::with_capacity(n),
+                pos: vec![0.0; k.nb()],
+                vel: vec![0.0; k.nb()],
+                om: vec![0.0; k.nb()],
+                acc: vec![0.0; k.nb()],
+                alpha: vec![0.0; k.nb()],
+                euler: Vec::with_capacity(k.joint_vector_layout().len()),
+            },
+        })
+    }
+
+    /// The columns.
+    pub fn columns(&self) -> &[Column] {
+        &self.columns
+    }
+
+    /// Rows written so far.
+    pub fn rows_written(&self) -> usize {
+        self.rows_written
+    }
+
+    /// The last sampled row.
+    pub fn last_row(&self) -> &[f64] {
+        &self.row
+    }
+
+    /// Sample the state at `(t, y)`: update peaks, and write a row if `write`. The
+    /// first call fixes the reference values of the conservation figures.
+    pub fn sample(
+        &mut self,
+        sys: &mut OccupantSystem,
+        t: f64,
+        y: &[f64],
+        write: bool,
+    ) -> std::io::Result<()> {
+        // Refresh measures and laws at this state (and get q̈ for accelerations).
+        let mut dy = std::mem::take(&mut self.dy);
+        let rhs_ok = sys.refresh(t, y, &mut dy).is_ok();
+        let mut buf = std::mem::take(&mut self.buf);
+        self.fill_row(sys, t, y, &dy, &mut buf);
+        let r = &mut buf.row;
+        if !rhs_ok {
+            // G not positive definite here: accelerations are meaningless.
+            for v in r.iter_mut() {
+                if !v.is_finite() {
+                    *v = f64::NAN;
+                }
+            }
+        }
+        debug_assert_eq!(r.len(), self.columns.len());
+        for (i, &v) in r.iter().enumerate().skip(1) {
+            if v.is_finite() && v.abs() > self.peaks[i].value.abs() {
+                self.peaks[i] = Peak { value: v, time: t };
+            }
+        }
+        self.row.copy_from_slice(r);
+        self.dy = dy;
+        let written = if write { self.write_row() } else { Ok(()) };
+        self.buf = buf;
+        written
+    }
+
+    /// The last sampled row as a CSV line, flushed.
+    fn write_row(&mut self) -> std::io::Result<()> {
+        let line: Vec<String> = self.row.iter().map(|v| format!("{v:e}")).collect();
+        writeln!(self.out, "{}", line.join(","))?;
+        self.out.flush()?;
+        self.rows_written += 1;
+        Ok(())
+    }
+
+    /// Every column's value at `(t, y)` (with `dy` from the refreshed system) into
+    /// `buf.row`, in column order.
+    fn fill_row(
+        &mut self,
+        sys: &OccupantSystem,
+        t: f64,
+        y: &[f64],
+        dy: &[f64],
+        buf: &mut SampleBuffers,
+    ) {
+        let k = sys.k;
+        let nq = k.nq();
+        let (q, qd) = (&y[..nq], &y[nq..2 * nq]);
+        let qdd = &dy[nq..2 * nq];
+        let r = &mut buf.row;
+        r.clear();
+        r.push(t);
+        for v in [q, qd] {
+            let scaled = v.iter().enumerate();
+            r.extend(scaled.map(|(i, &x)| if is_angle(nq, i) { x * DEG } else { x }));
+        }
+        for (m, name) in sys.ms.names().iter().enumerate() {
+            let scale = if name == LENGTH_MEASURE { 1.0 } else { DEG };
+            let rate = sys.ms.rate(m, qd);
+            r.push(sys.ms.values[m] * scale);
+            r.push(rate * scale);
+        }
+        sys.ms.relative_euler_into(k, &mut buf.euler);
+        for a in &buf.euler {
+            r.extend(a.map(|x| x * DEG));
+        }
+        for o in &sys.laws.outputs {
+            let scale = if is_linear_element(&o.name) { 1.0 } else { DEG };
+            r.extend([o.deformation * scale, o.spring, o.damper]);
+        }
+        let (pos, vel, om) = (&mut buf.pos, &mut buf.vel, &mut buf.om);
+        k.bodies(q, qd, &sys.p, &sys.d, pos, vel, om);
+        let (acc, alpha) = (&mut buf.acc, &mut buf.alpha);
+        k.accelerations(q, qd, qdd, &sys.p, &sys.d, acc, alpha);
+        push_head(self.nb, q, (pos, vel, acc), (om, alpha), r);
+        let mut em = [0.0; 8];
+        k.energy_momentum(q, qd, &sys.p, &sys.d, &mut em);
+        let law_energy = sys.last_totals().energy;
+        let dissipated = y[y.len() - 1];
+        let bodies = Bodies {
+            q,
+            p: &sys.p,
+            masses: &self.masses,
+            pos,
+            vel,
+            om,
+        };
+        let energies = (law_energy, dissipated);
+        bodies.push_figures(&em, energies, &mut self.reference, r);
+    }
+}
+
+/// The head's CG position, velocity and acceleration (inertial, then velocity and
+/// acceleration in head axes), angular velocity and acceleration (head axes): the last
+/// body of the kernel's body outputs (`nb` components).
+fn push_head(
+    nb: usize,
+    q: &[f64],
+    (pos, vel, acc): (&[f64], &[f64], &[f64]),
+    (om, alpha): (&[f64], &[f64]),
+    r: &mut Vec<f64>,
+) {
+    let nq = q.len();
+    let h = nb - 3;
+    let a_h = rotation(q[nq - 6], q[nq - 5], q[nq - 4]);
+    r.extend(&pos[h..]);
+    r.extend(&vel[h..]);
+    r.extend(&acc[h..]);
+    r.extend(mul(&a_h, [vel[h], vel[h + 1], vel[h + 2]]));
+    r.extend(mul(&a_h, [acc[h], acc[h + 1], acc[h + 2]]));
+    r.extend(&om[h..]);
+    r.extend(&alpha[h..]);
+}

@@ -1,0 +1,106 @@
+//! `summary.json` of a run: the scenario, the status (with the error of a failed run),
+//! the time reached, the integrator's counters, the number of rows, the final
+//! conservation figures, every column's peak (the larger of the history rows' and the
+//! per-step tracker's), the located events, the scenario's notes and muscle names.
+
+use serde_json::{Map, Value, json};
+
+use crate::input::scenario::Scenario;
+use crate::integrate::Stats;
+use crate::run::output::{Peak, Recorder};
+
+/// The columns reported under `final`: the conservation figures.
+const FINAL_COLUMNS: [&str; 7] = [
+    "eps_E", "eps_Px", "eps_Py", "eps_Pz", "eps_Lx", "eps_Ly", "eps_Lz",
+];
+
+/// How a run ended.
+pub struct RunOutcome {
+    /// Why it failed, if it did.
+    pub error: Option<String>,
+    /// The integrator's end time, if it finished (else the last row's time is used).
+    pub t_reached: Option<f64>,
+    /// The integrator's name.
+    pub integrator: &'static str,
+    /// Its counters.
+    pub stats: Stats,
+    /// Wall time, s.
+    pub wall_time: f64,
+    /// The located events, as written.
+    pub events: Vec<Value>,
+}
+
+/// Each column's peak, by `name [unit]`: the larger magnitude of the two recorders'.
+fn peaks<W: std::io::Write, V: std::io::Write>(
+    rows: &Recorder<W>,
+    steps: &Recorder<V>,
+) -> Map<String, Value> {
+    let mut peak_map = Map::new();
+    for (i, c) in rows.columns().iter().enumerate().skip(1) {
+        let (a, b) = (rows.peaks[i], steps.peaks[i]);
+        let p: Peak = if b.value.abs() > a.value.abs() { b } else { a };
+        peak_map.insert(
+            format!("{} [{}]", c.name, c.unit),
+            json!({"value": p.value, "time": p.time}),
+        );
+    }
+    peak_map
+}
+
+/// The conservation figures of the last row.
+fn finals<W: std::io::Write>(rows: &Recorder<W>) -> Map<String, Value> {
+    let (columns, last) = (rows.columns(), rows.last_row());
+    let mut finals = Map::new();
+    for name in FINAL_COLUMNS {
+        if let Some(i) = columns.iter().position(|c| c.name == name) {
+            finals.insert(name.to_owned(), Value::from(last[i]));
+        }
+    }
+    finals
+}
+
+fn stats_json(stats: &Stats, wall_time: f64) -> Value {
+    json!({
+        "accepted_steps": stats.accepted_steps,
+        "rejected_steps": stats.rejected_steps,
+        "rhs_evaluations": stats.rhs_evaluations,
+        "events": stats.events,
+        "doublings": stats.doublings,
+        "event_redos": stats.event_redos,
+        "h_min": if stats.h_min.is_finite() { Value::from(stats.h_min) } else { Value::Null },
+        "h_max": stats.h_max,
+        "wall_time_s": wall_time,
+    })
+}
+
+/// The summary of `sc`'s run: `rows` wrote the history, `steps` tracked the peaks at
+/// every accepted step.
+pub fn summary<W: std::io::Write, V: std::io::Write>(
+    sc: &Scenario,
+    rows: &Recorder<W>,
+    steps: &Recorder<V>,
+    outcome: RunOutcome,
+) -> Value {
+    let status = if outcome.error.is_some() {
+        "failed"
+    } else {
+        "completed"
+    };
+    let t_reached = outcome.t_reached.unwrap_or(rows.last_row()[0]);
+    json!({
+        "scenario": sc.source,
+        "name": sc.name,
+        "status": status,
+        "error": outcome.error,
+        "t_end": sc.t_end,
+        "t_reached": t_reached,
+        "integrator": outcome.integrator,
+        "stats": stats_json(&outcome.stats, outcome.wall_time),
+        "rows": rows.rows_written(),
+        "final": finals(rows),
+        "peaks": peaks(rows, steps),
+        "events": outcome.events,
+        "notes": sc.notes,
+        "muscles": sc.muscle_names,
+    })
+}
