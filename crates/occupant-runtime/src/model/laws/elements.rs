@@ -80,6 +80,19 @@ impl Element {
     }
 }
 
+impl ElementOutput {
+    /// A spring-damper report: the deformation, the spring and damper moments (`-s`,
+    /// `-d`: negative when resisting), the stored energy and the damper's dissipation
+    /// rate at the measure's rate `rate`.
+    fn resisting(&mut self, deformation: f64, (s, d): (f64, f64), energy: f64, rate: f64) {
+        self.deformation = deformation;
+        self.spring = -s;
+        self.damper = -d;
+        self.energy = energy;
+        self.dissipation_rate = d * rate;
+    }
+}
+
 /// `f -= a ∂x/∂q` over the support of measure `x`.
 fn add_force(ms: &MeasureSet, x: usize, a: f64, f: &mut [f64]) {
     let (cols, g) = ms.compact(x);
@@ -136,11 +149,7 @@ impl BendingStopElement {
             for ((&k, &a), &b) in cols.iter().zip(gr).zip(gt) {
                 f[k] -= (dv_dr + d) * a + dv_dt * b;
             }
-            rep.deformation = delta;
-            rep.spring = -dv_dr;
-            rep.damper = -d;
-            rep.energy = energy;
-            rep.dissipation_rate = d * rdot;
+            rep.resisting(delta, (dv_dr, d), energy, rdot);
         }
     }
 }
@@ -170,11 +179,7 @@ impl TwistStopElement {
             let s = magnitude * p.signum();
             let d = ramp(delta, delta_ramp) * self.stop.law.damper(pdot);
             add_force(ms, self.psi, s + d, f);
-            rep.deformation = delta;
-            rep.spring = -s;
-            rep.damper = -d;
-            rep.energy = energy;
-            rep.dissipation_rate = d * pdot;
+            rep.resisting(delta, (s, d), energy, pdot);
         }
     }
 }
@@ -195,12 +200,8 @@ impl KelvinElement {
         };
         let d = self.law.damper(xdot);
         add_force(ms, self.x, s + d, f);
-        rep.deformation = delta;
         rep.rate = xdot;
-        rep.spring = -s;
-        rep.damper = -d;
-        rep.energy = energy;
-        rep.dissipation_rate = d * xdot;
+        rep.resisting(delta, (s, d), energy, xdot);
     }
 }
 

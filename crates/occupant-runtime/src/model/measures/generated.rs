@@ -89,9 +89,7 @@ impl MeasureSet {
     pub(super) fn compute_generated(
         &mut self,
         k: &dyn DynKernel,
-        q: &[f64],
-        p: &[f64],
-        d: &[f64],
+        (q, p, d): (&[f64], &[f64], &[f64]),
         r0: &ElasticReference,
     ) -> bool {
         // Taken out and put back (moving a Vec allocates nothing).
@@ -101,7 +99,7 @@ impl MeasureSet {
             std::mem::take(&mut gen_.g),
             std::mem::take(&mut gen_.f),
         );
-        let accepted = self.generated_with_dynamics(k, q, &qd, p, d, r0, &mut g, &mut f);
+        let accepted = self.generated_pass(k, (q, &qd), (p, d), r0, (&mut g, &mut f));
         let gen_ = &mut self.generated;
         (gen_.qd_zero, gen_.g, gen_.f) = (qd, g, f);
         accepted
@@ -110,17 +108,13 @@ impl MeasureSet {
     /// G (packed upper) into `g`, f_free into `f` and the generated measures, in one
     /// pass of the kernel; `false` (the measures unusable) if some measure is at a
     /// singular point of its gradient.
-    #[allow(clippy::too_many_arguments, reason = "the kernel's inputs and outputs")]
-    pub(super) fn generated_with_dynamics(
+    pub(super) fn generated_pass(
         &mut self,
         k: &dyn DynKernel,
-        q: &[f64],
-        qdot: &[f64],
-        p: &[f64],
-        d: &[f64],
+        (q, qdot): (&[f64], &[f64]),
+        (p, d): (&[f64], &[f64]),
         r0: &ElasticReference,
-        g: &mut [f64],
-        f: &mut [f64],
+        (g, f): (&mut [f64], &mut [f64]),
     ) -> bool {
         let gen_ = &mut self.generated;
         gen_.fill_reference(r0);

@@ -331,7 +331,9 @@ impl MeasureSet {
         d: &[f64],
         r0: &ElasticReference,
     ) {
-        self.compute_inner(k, q, None, p, d, r0);
+        if !self.compute_generated(k, (q, p, d), r0) {
+            self.compute_guarded(k, q, None, p, d, r0);
+        }
     }
 
     /// As [`MeasureSet::compute`], and where a bending angle or an elastic angle S is
@@ -348,7 +350,9 @@ impl MeasureSet {
         d: &[f64],
         r0: &ElasticReference,
     ) {
-        self.compute_inner(k, q, Some(qdot), p, d, r0);
+        if !self.compute_generated(k, (q, p, d), r0) {
+            self.compute_guarded(k, q, Some(qdot), p, d, r0);
+        }
     }
 
     /// Evaluations so far that met a singular point and used the guarded code.
@@ -371,23 +375,8 @@ impl MeasureSet {
         g: &mut [f64],
         f: &mut [f64],
     ) {
-        if !self.generated_with_dynamics(k, q, qdot, p, d, r0, g, f) {
+        if !self.generated_pass(k, (q, qdot), (p, d), r0, (g, f)) {
             self.compute_guarded(k, q, Some(qdot), p, d, r0);
         }
-    }
-
-    fn compute_inner(
-        &mut self,
-        k: &dyn DynKernel,
-        q: &[f64],
-        rates: Option<&[f64]>,
-        p: &[f64],
-        d: &[f64],
-        r0: &ElasticReference,
-    ) {
-        if self.compute_generated(k, q, p, d, r0) {
-            return;
-        }
-        self.compute_guarded(k, q, rates, p, d, r0);
     }
 }
