@@ -130,11 +130,11 @@ impl BendingStopElement {
         (delta, s, -fp * s, e)
     }
 
+    /// The stop's force and report; `delta_ramp`: the damping ramp's length.
     pub(super) fn act(
         &self,
         ms: &MeasureSet,
-        qdot: &[f64],
-        delta_ramp: f64,
+        (qdot, delta_ramp): (&[f64], f64),
         f: &mut [f64],
         rep: &mut ElementOutput,
     ) {
@@ -155,14 +155,15 @@ impl BendingStopElement {
 }
 
 impl TwistStopElement {
+    /// The stop's force (the spring resists |psi| growing) and report.
     pub(super) fn act(
         &self,
         ms: &MeasureSet,
-        qdot: &[f64],
-        delta_ramp: f64,
+        motion: (&[f64], f64),
         f: &mut [f64],
         rep: &mut ElementOutput,
     ) {
+        let (qdot, delta_ramp) = motion;
         let p = ms.values[self.psi];
         let delta = p.abs() - self.stop.angle;
         let pdot = ms.rate(self.psi, qdot);

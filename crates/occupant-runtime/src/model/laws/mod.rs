@@ -131,8 +131,8 @@ impl JointLaws {
                 ..ElementOutput::default()
             };
             match element {
-                Element::BendingStop(e) => e.act(ms, qdot, ramp, f, &mut rep),
-                Element::TwistStop(e) => e.act(ms, qdot, ramp, f, &mut rep),
+                Element::BendingStop(e) => e.act(ms, (qdot, ramp), f, &mut rep),
+                Element::TwistStop(e) => e.act(ms, (qdot, ramp), f, &mut rep),
                 Element::Kelvin(e) => e.act(ms, qdot, f, &mut rep),
                 Element::Maxwell(e) => {
                     e.act(ms, (qdot, t), (muscle_force, muscle_rates), f, &mut rep);
