@@ -1,4 +1,4 @@
-//! Solving `G q̈ = f` (MODEL.md §7): Cholesky factorisation of the mass matrix in the
+//! Solving `G q̈ = f` (docs/model.md §7): Cholesky factorisation of the mass matrix in the
 //! kernels' packed upper-triangle layout, in a buffer sized once, with no allocation
 //! per call.
 //!

@@ -1,4 +1,4 @@
-//! The nonlinear Kelvin law of MODEL.md §5 (the seed's "linear, quadratic and cubic
+//! The nonlinear Kelvin law of docs/model.md §5 (the seed's "linear, quadratic and cubic
 //! components"), odd in its argument: spring `k1 d + k2 d|d| + k3 d³`, damper
 //! `c1 v + c2 v|v| + c3 v³`, with the spring's stored energy and the damper's power.
 

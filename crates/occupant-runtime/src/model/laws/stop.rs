@@ -1,5 +1,5 @@
 //! Joint-stop geometry: the half-ellipse stop angle `f(Theta)` of a bending stop
-//! (seed 4.6.13–4.6.17, MODEL.md §5) with its derivative, and the linear damping ramp
+//! (seed 4.6.13–4.6.17, docs/model.md §5) with its derivative, and the linear damping ramp
 //! over the first `Delta` of deformation (footnote of 4.6.2).
 
 use crate::input::occupant::BendingStop;
