@@ -77,7 +77,11 @@ fn every_equation_group_names_a_file_and_item_that_exist() {
             }
         }
     }
-    assert!(missing.is_empty(), "unresolved names:\n{}", missing.join("\n"));
+    assert!(
+        missing.is_empty(),
+        "unresolved names:\n{}",
+        missing.join("\n")
+    );
 }
 
 #[test]

@@ -516,7 +516,7 @@ fn every_preset_number_names_its_source() {
             assert!(
                 comment.contains("seed")
                     || comment.contains("Appendix")
-                    || comment.contains("MODEL"),
+                    || comment.contains("docs/model.md"),
                 "no source for: {line}"
             );
         }
