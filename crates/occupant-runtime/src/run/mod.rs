@@ -4,3 +4,4 @@ pub mod eval;
 pub mod output;
 pub mod setup;
 pub mod simulate;
+pub mod summary;
