@@ -23,7 +23,7 @@ use std::time::Duration;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use nalgebra::DVector;
-use occupant_runtime::kernel::{DynKernel, kernel_for};
+use occupant_runtime::kernel::{Kernel, kernel_for};
 use occupant_runtime::kernels::{torso1, torso2, torso3, torso4, torso5};
 use occupant_runtime::model::solve::{Cholesky, FixedCholesky};
 use occupant_tests::compare::{kernel_params, rel_err};
@@ -186,8 +186,11 @@ fn bench_n3(c: &mut Criterion) {
         });
     });
     group.bench_function("kernel_dyn", |b| {
-        let k: &dyn DynKernel = black_box(kernel_for(3).expect("n = 3 is generated"));
-        let (mut g, mut f) = (vec![0.0; k.ng()], vec![0.0; k.nq()]);
+        let k: &dyn Kernel = black_box(kernel_for(3).expect("n = 3 is generated"));
+        let (mut g, mut f) = (
+            vec![0.0; k.layout().mass_matrix_len],
+            vec![0.0; k.layout().nq()],
+        );
         let mut i = 0;
         b.iter(|| {
             let (q, qd) = &xs[i];
@@ -377,12 +380,15 @@ fn bench_by_n(c: &mut Criterion) {
     for n in 1..=5 {
         let k = kernel_for(n).expect("generated");
         let p = kernel_params(&occupant(n));
-        let mut d = vec![0.0; k.nd()];
+        let mut d = vec![0.0; k.layout().derived_len];
         k.derived(&p, &mut d);
         let xs = states(n);
         group.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
-            let (mut g, mut f) = (vec![0.0; k.ng()], vec![0.0; k.nq()]);
-            let (mut qdd, mut pivot) = (vec![0.0; k.nq()], vec![0.0; k.nq()]);
+            let (mut g, mut f) = (
+                vec![0.0; k.layout().mass_matrix_len],
+                vec![0.0; k.layout().nq()],
+            );
+            let (mut qdd, mut pivot) = (vec![0.0; k.layout().nq()], vec![0.0; k.layout().nq()]);
             let mut i = 0;
             b.iter(|| {
                 let (q, qd) = &xs[i];

@@ -10,7 +10,7 @@
 
 use nalgebra::{DMatrix, DVector};
 use occupant_runtime::input::occupant::Occupant;
-use occupant_runtime::kernel::{DynKernel, kernel_for, unpack_symmetric};
+use occupant_runtime::kernel::{Kernel, kernel_for, unpack_symmetric};
 use occupant_runtime::model::laws::{JointLaws, LawSwitches, LawTotals};
 use occupant_runtime::model::measures::{ElasticReference, MeasureSet};
 
@@ -20,7 +20,7 @@ pub type Prescribed = Box<dyn Fn(f64) -> (f64, f64, f64)>;
 /// The assembled system.
 pub struct System {
     /// The kernel.
-    pub k: &'static dyn DynKernel,
+    pub k: &'static dyn Kernel,
     /// Parameters and derived parameters.
     pub p: Vec<f64>,
     /// Derived parameters.
@@ -44,7 +44,7 @@ impl System {
     pub fn new(occ: &Occupant, switches: LawSwitches, g: f64, q0: &[f64]) -> Self {
         let k = kernel_for(occ.n_torso()).expect("generated kernel");
         let p = occ.params_vector(g);
-        let mut d = vec![0.0; k.nd()];
+        let mut d = vec![0.0; k.layout().derived_len];
         k.derived(&p, &mut d);
         let mut ms = MeasureSet::new(k);
         let r0 = ms.reference(k, q0, &p, &d);
@@ -58,15 +58,15 @@ impl System {
             r0,
             laws,
             prescribed: Vec::new(),
-            g_upper: vec![0.0; k.ng()],
-            g_full: vec![0.0; k.nq() * k.nq()],
-            f: vec![0.0; k.nq()],
+            g_upper: vec![0.0; k.layout().mass_matrix_len],
+            g_full: vec![0.0; k.layout().nq() * k.layout().nq()],
+            f: vec![0.0; k.layout().nq()],
         }
     }
 
     /// Number of coordinates.
     pub fn nq(&self) -> usize {
-        self.k.nq()
+        self.k.layout().nq()
     }
 
     /// Length of the state vector.

@@ -625,7 +625,7 @@ fn d3_pitching_elastic_momentum_relation_and_quadrature() {
     let px_m = 3.0 * vx + omega * (t_off * theta0.sin() + 0.5 * l * theta0.cos());
     // Cross-check of P_x with the kernel's CG velocities (torso only: the head is a
     // separate free body and carries its own, constant, momentum).
-    let mut pos = vec![0.0; sys.k.nb()];
+    let mut pos = vec![0.0; sys.k.layout().body_output_len];
     let (mut vel, mut om) = (pos.clone(), pos.clone());
     sys.k
         .bodies(&q0, &qd0, &sys.p, &sys.d, &mut pos, &mut vel, &mut om);

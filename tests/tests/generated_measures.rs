@@ -16,7 +16,7 @@ fn generated_measures_match_the_guarded_code() {
     for n in 1..=5 {
         let k = kernel_for(n).unwrap();
         let mut rng = SplitMix64::new(0x3ea5 + n as u64);
-        let mut d = vec![0.0; k.nd()];
+        let mut d = vec![0.0; k.layout().derived_len];
         let (mut fast, mut slow) = (MeasureSet::new(k), MeasureSet::new(k));
         let (mut worst_v, mut worst_g) = (0.0f64, 0.0f64);
         for _ in 0..300 {
@@ -60,11 +60,11 @@ fn a_singular_point_falls_back_to_the_guarded_code() {
     let k = kernel_for(3).unwrap();
     let occ = Occupant::chapter8();
     let p = kernel_params(&occ);
-    let mut d = vec![0.0; k.nd()];
+    let mut d = vec![0.0; k.layout().derived_len];
     k.derived(&p, &mut d);
     // Every body upright, neck straight down from N-T: every R and S is 0.
-    let mut q = vec![0.0; k.nq()];
-    q[k.nq() - 1] = -0.1;
+    let mut q = vec![0.0; k.layout().nq()];
+    q[k.layout().nq() - 1] = -0.1;
     let mut ms = MeasureSet::new(k);
     let r0 = ms.reference(k, &q, &p, &d);
     ms.compute(k, &q, &p, &d, &r0);

@@ -29,7 +29,7 @@ fn packed(nq: usize, g: &nalgebra::DMatrix<f64>) -> Vec<f64> {
 fn generated_solve_matches_a_dense_cholesky_of_the_reference_mass_matrix() {
     for n in 1..=5 {
         let k = kernel_for(n).unwrap();
-        let nq = k.nq();
+        let nq = k.layout().nq();
         let mut rng = SplitMix64::new(0x501e + n as u64);
         let (mut x, mut pivot) = (vec![0.0; nq], vec![0.0; nq]);
         let (mut worst, mut worst_det) = (0.0f64, 0.0f64);
@@ -48,8 +48,8 @@ fn generated_solve_matches_a_dense_cholesky_of_the_reference_mass_matrix() {
         eprintln!(
             "n = {n}: generated solve vs dense Cholesky {worst:.1e}, det from pivots {worst_det:.1e} \
              ({} ops, order {:?})",
-            k.solve_ops().total(),
-            k.solve_order()
+            k.layout().solve_ops.total(),
+            k.layout().solve_order
         );
         assert!(worst <= 1e-9, "n = {n}: solve off by {worst:e}");
         assert!(
@@ -63,7 +63,7 @@ fn generated_solve_matches_a_dense_cholesky_of_the_reference_mass_matrix() {
 fn the_generated_and_reduced_paths_agree_and_a_bad_mass_matrix_is_reported() {
     let occ = occupant_runtime::input::occupant::Occupant::chapter8();
     let k = kernel_for(3).unwrap();
-    let nq = k.nq();
+    let nq = k.layout().nq();
     let mut rng = SplitMix64::new(0xabc);
     let q0: Vec<f64> = (0..nq).map(|_| rng.symmetric(0.3)).collect();
     let forced = || -> Vec<(usize, PrescribedFn)> {
@@ -122,7 +122,7 @@ fn the_generated_and_reduced_paths_agree_and_a_bad_mass_matrix_is_reported() {
     k.solve(&g, &vec![1.0; nq], &mut x, &mut pivot);
     let bad: Vec<usize> = (0..nq)
         .filter(|&i| pivot[i] <= 0.0 || pivot[i].is_nan())
-        .map(|i| k.solve_order()[i])
+        .map(|i| k.layout().solve_order[i])
         .collect();
     assert_eq!(bad, vec![7]);
     // And the system says so: a head mass of zero makes G singular.
@@ -138,7 +138,7 @@ fn the_generated_and_reduced_paths_agree_and_a_bad_mass_matrix_is_reported() {
                 unreachable!()
             };
             assert!(error.column >= 12, "a head or neck coordinate fails: {e}");
-            assert_eq!(*name, k.coordinate_names()[error.column]);
+            assert_eq!(*name, k.layout().coordinates[error.column]);
             assert!(e.to_string().contains(&format!("(`{name}`)")), "{e}");
             eprintln!("massless head: {e}");
         }

@@ -24,7 +24,7 @@ fn impulsive_stop_brings_the_point_to_rest_and_conserves_momentum_about_it() {
     rt.joints = Default::default();
     rt.joints.torso = vec![Default::default(); 2];
     let k = kernel_for(3).unwrap();
-    assert_eq!(kernel_params(&occ).len(), k.np());
+    assert_eq!(kernel_params(&occ).len(), k.layout().np());
     let mut rng = SplitMix64::new(0x1a7ac7);
     for _ in 0..10 {
         let st = random_state(3, &mut rng);

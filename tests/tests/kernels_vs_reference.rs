@@ -9,7 +9,7 @@
 //! be ≤ 1e-10; measure values (angles, m) must agree to 1e-10 absolute.
 
 use nalgebra::{DMatrix, DVector};
-use occupant_runtime::kernel::{DynKernel, kernel_for};
+use occupant_runtime::kernel::{Kernel, kernel_for};
 use occupant_runtime::model::measures::MeasureSet;
 use occupant_tests::compare::{kernel_params, rel_err};
 use occupant_tests::dynamics as reference;
@@ -21,8 +21,8 @@ use occupant_tests::states::random_state;
 const STATES: usize = 1000;
 const TOL: f64 = 1e-10;
 
-fn full_g(k: &dyn DynKernel, upper: &[f64]) -> DMatrix<f64> {
-    let nq = k.nq();
+fn full_g(k: &dyn Kernel, upper: &[f64]) -> DMatrix<f64> {
+    let nq = k.layout().nq();
     let mut g = DMatrix::zeros(nq, nq);
     let mut idx = 0;
     for r in 0..nq {
@@ -54,9 +54,9 @@ fn check_n(n: usize) -> Worst {
     let k = kernel_for(n).expect("kernels n = 1..5 are generated");
     let mut rng = SplitMix64::new(0x5eed_0000 + n as u64);
     let mut worst = Worst::default();
-    let (nq, nb) = (k.nq(), k.nb());
-    let mut d = vec![0.0; k.nd()];
-    let mut g = vec![0.0; k.ng()];
+    let (nq, nb) = (k.layout().nq(), k.layout().body_output_len);
+    let mut d = vec![0.0; k.layout().derived_len];
+    let mut g = vec![0.0; k.layout().mass_matrix_len];
     let mut f = vec![0.0; nq];
     let (mut pos, mut vel, mut om) = (vec![0.0; nb], vec![0.0; nb], vec![0.0; nb]);
     let mut em = vec![0.0; 8];
@@ -179,12 +179,12 @@ fn at_rest_f_free_is_the_gravity_load() {
         let k = kernel_for(n).unwrap();
         let occ = Occupant::random(n, &mut rng);
         let p = kernel_params(&occ);
-        let mut d = vec![0.0; k.nd()];
+        let mut d = vec![0.0; k.layout().derived_len];
         k.derived(&p, &mut d);
         let st = random_state(n, &mut rng);
-        let qd = vec![0.0; k.nq()];
-        let mut g = vec![0.0; k.ng()];
-        let mut f = vec![0.0; k.nq()];
+        let qd = vec![0.0; k.layout().nq()];
+        let mut g = vec![0.0; k.layout().mass_matrix_len];
+        let mut f = vec![0.0; k.layout().nq()];
         k.dynamics(st.q.as_slice(), &qd, &p, &d, &mut g, &mut f);
         // Translation rows: no horizontal load, the whole weight on z1.
         assert_eq!(f[0], 0.0, "n = {n}: horizontal gravity load on x1");
@@ -223,14 +223,14 @@ fn accelerations_match_differences_of_reference_velocities() {
     let mut rng = SplitMix64::new(0xacce1);
     for n in 1..=5 {
         let k = kernel_for(n).unwrap();
-        let nb = k.nb();
+        let nb = k.layout().body_output_len;
         let occ = Occupant::random(n, &mut rng);
         let p = kernel_params(&occ);
-        let mut d = vec![0.0; k.nd()];
+        let mut d = vec![0.0; k.layout().derived_len];
         k.derived(&p, &mut d);
         for _ in 0..20 {
             let st = random_state(n, &mut rng);
-            let qdd = DVector::from_fn(k.nq(), |_, _| rng.symmetric(20.0));
+            let qdd = DVector::from_fn(k.layout().nq(), |_, _| rng.symmetric(20.0));
             let (mut acc, mut alpha) = (vec![0.0; nb], vec![0.0; nb]);
             k.accelerations(
                 st.q.as_slice(),

@@ -32,7 +32,7 @@ fn out_of_plane(nq: usize) -> Vec<usize> {
 fn planar_reduction_integrates_to_the_same_motion() {
     let occ = Occupant::chapter8();
     let k = kernel_for(3).unwrap();
-    let nq = k.nq();
+    let nq = k.layout().nq();
     let mut q = vec![0.0; nq];
     let mut qd = vec![0.0; nq];
     // Torso pitched forward and flexing: joint stops engage during the run.
@@ -86,7 +86,7 @@ fn planar_reduction_integrates_to_the_same_motion() {
     // Operations per solve: dense Cholesky + two triangular solves ≈ n³/3 + 2n², and
     // the generated sparse solve's emitted count.
     let dense_ops = |n: usize| (n * n * n / 3 + 2 * n * n) as u64;
-    let generated = k.solve_ops().total();
+    let generated = k.layout().solve_ops.total();
     assert_eq!(full.solve_path(), SolvePath::Generated);
     assert_eq!(planar.solve_path(), SolvePath::Reduced);
     assert!(dense_ops(*nf_planar) < generated);
@@ -123,7 +123,7 @@ fn planar_reduction_integrates_to_the_same_motion() {
 fn gimbal_lock_is_reported_clearly() {
     let occ = Occupant::chapter8();
     let k = kernel_for(3).unwrap();
-    let nq = k.nq();
+    let nq = k.layout().nq();
     let mut q = vec![0.0; nq];
     let mut qd = vec![0.0; nq];
     for (b, th) in [0.3, 0.1, -0.05, 0.2].iter().enumerate() {

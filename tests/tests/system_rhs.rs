@@ -49,7 +49,7 @@ fn out_of_plane(nq: usize) -> Vec<usize> {
 fn system_rhs_matches_the_harness_with_prescribed_coordinates() {
     let occ = Occupant::chapter8();
     let k = kernel_for(3).unwrap();
-    let nq = k.nq();
+    let nq = k.layout().nq();
     let mut rng = SplitMix64::new(0xfeed);
     let (q0, _) = state(nq, &mut rng, false);
     let forced = || -> Vec<(usize, PrescribedFn)> {
@@ -95,7 +95,7 @@ fn system_rhs_matches_the_harness_with_prescribed_coordinates() {
 fn planar_reduction_leaves_the_participating_coordinates_unchanged() {
     let occ = Occupant::chapter8();
     let k = kernel_for(3).unwrap();
-    let nq = k.nq();
+    let nq = k.layout().nq();
     let mut rng = SplitMix64::new(0x9a1a);
     let (q0, _) = state(nq, &mut rng, true);
     let zero = || -> PrescribedFn { Box::new(|_t| (0.0, 0.0, 0.0)) };
@@ -137,7 +137,7 @@ fn planar_reduction_leaves_the_participating_coordinates_unchanged() {
 fn refresh_reuses_the_last_rhs_only_at_its_state() {
     let occ = Occupant::chapter8();
     let k = kernel_for(3).unwrap();
-    let nq = k.nq();
+    let nq = k.layout().nq();
     let mut rng = SplitMix64::new(0x7e5);
     let (q0, _) = state(nq, &mut rng, false);
     let mut sys = OccupantSystem::new(k, &occ, 9.80665, LawSwitches::default(), &q0, Vec::new());

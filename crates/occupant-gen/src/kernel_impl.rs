@@ -127,7 +127,10 @@ fn trait_method(f: &codegen::Function) -> Result<TokenStream, EmitError> {
     let view = output_view(&f.name);
     for o in &f.outputs {
         let a = emit::ident(&o.name)?;
-        match view.as_ref().and_then(|v| v.fields.iter().find(|(out, _)| *out == o.name)) {
+        match view
+            .as_ref()
+            .and_then(|v| v.fields.iter().find(|(out, _)| *out == o.name))
+        {
             Some((_, field)) => {
                 let field = format_ident!("{}", field);
                 args.push(quote!(fixed_mut(out.#field)));

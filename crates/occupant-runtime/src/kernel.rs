@@ -268,6 +268,11 @@ impl Parameters {
         }
     }
 
+    /// The layout of the kernel the block is for.
+    pub fn layout(&self) -> &'static KernelLayout {
+        self.layout
+    }
+
     /// The inputs `p`, in the kernel's order.
     pub fn values(&self) -> &[f64] {
         &self.values

@@ -92,7 +92,7 @@ fn run(cli: Cli) -> Result<String, Box<dyn std::error::Error>> {
             let source = state.display().to_string();
             let text = std::fs::read_to_string(&state)
                 .map_err(|e| format!("{source}: cannot read: {e}"))?;
-            let st = StateFile::parse(&text, &source, torso, kernel.nq())?;
+            let st = StateFile::parse(&text, &source, torso, kernel.layout().nq())?;
             let forces = match forces {
                 ForcesArg::Free => Forces::Free,
                 ForcesArg::All => Forces::All,

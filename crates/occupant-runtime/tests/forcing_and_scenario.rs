@@ -76,7 +76,7 @@ fn coordinate_names_match_every_generated_kernel() {
     for &n in occupant_runtime::kernels::AVAILABLE {
         let k = occupant_runtime::kernels::by_torso(n).expect("kernel");
         let names = coordinate_names(n);
-        assert_eq!(names, k.coordinate_names(), "n = {n}");
+        assert_eq!(names, k.layout().coordinates, "n = {n}");
         assert_eq!(coordinate_index(n, "x_1"), Some(0));
         assert_eq!(coordinate_index(n, "nz"), Some(3 * n + 8));
         assert_eq!(coordinate_index(n, "theta_h"), Some(3 * n + 4));

@@ -22,7 +22,7 @@ use occupant_runtime::input::occupant::{
     Bending, BendingStop, Joints, Kelvin, Muscle, Neck, Occupant, TorsoElement, TorsoJoint, Twist,
     TwistStop,
 };
-use occupant_runtime::kernel::{DynKernel, kernel_for};
+use occupant_runtime::kernel::{Kernel, kernel_for};
 use occupant_runtime::model::laws::{JointLaws, LawSwitches, LawTotals, stop::ramp};
 use occupant_runtime::model::measures::{ElasticReference, MeasureSet};
 
@@ -168,9 +168,9 @@ fn law_occupant(n: usize, rng: &mut Rng, springs: bool, dampers: bool, delta: f6
 
 /// A random state: Euler angles within ±`amp`, the neck vector of length near l_eq
 /// pointing up (z < 0) within 50° of torso 1's axis.
-fn random_state(k: &dyn DynKernel, l_eq: f64, rng: &mut Rng, amp: f64) -> Vec<f64> {
-    let nq = k.nq();
-    let n = k.n_torso();
+fn random_state(k: &dyn Kernel, l_eq: f64, rng: &mut Rng, amp: f64) -> Vec<f64> {
+    let nq = k.layout().nq();
+    let n = k.layout().n_torso;
     let mut q = vec![0.0; nq];
     for v in q.iter_mut().take(3) {
         *v = rng.sym(0.5);
@@ -204,10 +204,10 @@ fn random_rates(nq: usize, rng: &mut Rng) -> Vec<f64> {
 
 /// An upright state: every body (torso and head) with the same orientation, the neck
 /// straight along torso 1's axis with length `l`.
-fn upright_state(k: &dyn DynKernel, l: f64, euler: [f64; 3]) -> Vec<f64> {
-    let nq = k.nq();
+fn upright_state(k: &dyn Kernel, l: f64, euler: [f64; 3]) -> Vec<f64> {
+    let nq = k.layout().nq();
     let mut q = vec![0.0; nq];
-    for b in 0..=k.n_torso() {
+    for b in 0..=k.layout().n_torso {
         q[3 + 3 * b..6 + 3 * b].copy_from_slice(&euler);
     }
     q[nq - 1] = -l;
@@ -216,7 +216,7 @@ fn upright_state(k: &dyn DynKernel, l: f64, euler: [f64; 3]) -> Vec<f64> {
 
 /// An occupant, its kernel, measures and laws, with reusable buffers.
 struct Model {
-    k: &'static dyn DynKernel,
+    k: &'static dyn Kernel,
     occ: Occupant,
     p: Vec<f64>,
     d: Vec<f64>,
@@ -231,12 +231,12 @@ impl Model {
     fn new(occ: Occupant, q0: &[f64], switches: LawSwitches) -> Model {
         let k = kernel_for(occ.n_torso()).expect("kernels for n = 1..5 are generated");
         let p = occ.params_vector(GRAVITY);
-        let mut d = vec![0.0; k.nd()];
+        let mut d = vec![0.0; k.layout().derived_len];
         k.derived(&p, &mut d);
         let mut ms = MeasureSet::new(k);
         let r0 = ms.reference(k, q0, &p, &d);
         let laws = JointLaws::new(&occ, &ms, switches);
-        let (nq, nm) = (k.nq(), laws.muscle_count());
+        let (nq, nm) = (k.layout().nq(), laws.muscle_count());
         Model {
             k,
             occ,
@@ -251,7 +251,7 @@ impl Model {
     }
 
     fn nq(&self) -> usize {
-        self.k.nq()
+        self.k.layout().nq()
     }
 
     fn compute(&mut self, q: &[f64]) {
@@ -1221,7 +1221,7 @@ fn singular_states_stay_finite() {
             let upright = upright_state(k, l_eq, euler);
             let bent = random_state(k, l_eq, &mut rng, 30.0 * DEG);
             let mut zero_neck = upright.clone();
-            let nq = k.nq();
+            let nq = k.layout().nq();
             zero_neck[nq - 3..].fill(0.0);
             // (q0, q): R = 0 and S = 0; R = 0 with S != 0; S = 0 with R != 0;
             // upright at another common orientation; a zero-length neck.

@@ -49,9 +49,9 @@ fn tables_load_and_the_laws_are_conservative() {
     assert!(matches!(occ.joints.tables[1].law, TableLaw::Headings(_)));
     let k = kernel_for(3).unwrap();
     let p = occ.params_vector(9.80665);
-    let mut d = vec![0.0; k.nd()];
+    let mut d = vec![0.0; k.layout().derived_len];
     k.derived(&p, &mut d);
-    let nq = k.nq();
+    let nq = k.layout().nq();
     // Reference: upright; state: neck bent forward 70°, head nodded, neck stretched.
     let mut q0 = vec![0.0; nq];
     q0[nq - 1] = -occ.neck.l_eq;

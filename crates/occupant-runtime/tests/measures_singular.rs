@@ -13,17 +13,17 @@ fn upright_reference_state_gives_finite_measures() {
     let occ = Occupant::chapter8();
     let k = kernel_for(3).unwrap();
     let p = occ.params_vector(9.80665);
-    let mut d = vec![0.0; k.nd()];
+    let mut d = vec![0.0; k.layout().derived_len];
     k.derived(&p, &mut d);
     for yaw in [0.0, 0.7, -2.5] {
         // Every body with the same orientation, neck straight up (torso-1 axes).
-        let mut q = vec![0.0; k.nq()];
+        let mut q = vec![0.0; k.layout().nq()];
         for body in 0..4 {
             q[3 + 3 * body] = yaw;
             q[4 + 3 * body] = 0.2;
             q[5 + 3 * body] = -0.1;
         }
-        q[k.nq() - 1] = -occ.neck.l_eq;
+        q[k.layout().nq() - 1] = -occ.neck.l_eq;
         let mut ms = MeasureSet::new(k);
         let r0 = ms.reference(k, &q, &p, &d);
         ms.compute(k, &q, &p, &d, &r0);
@@ -59,7 +59,7 @@ fn upright_reference_state_gives_finite_measures() {
         // The neck length is smooth there: gradient is the unit neck direction.
         let l = ms.index("neck_l").unwrap();
         assert!((ms.values[l] - occ.neck.l_eq).abs() < 1e-15);
-        assert_eq!(ms.gradient(l)[k.nq() - 1], -1.0);
+        assert_eq!(ms.gradient(l)[k.layout().nq() - 1], -1.0);
     }
 }
 
@@ -70,9 +70,9 @@ fn directional_limit_at_singular_points_matches_forward_difference() {
     let occ = Occupant::chapter8();
     let k = kernel_for(3).unwrap();
     let p = occ.params_vector(9.80665);
-    let mut d = vec![0.0; k.nd()];
+    let mut d = vec![0.0; k.layout().derived_len];
     k.derived(&p, &mut d);
-    let nq = k.nq();
+    let nq = k.layout().nq();
     let mut q = vec![0.0; nq];
     for body in 0..4 {
         q[4 + 3 * body] = 0.1;

@@ -51,16 +51,18 @@ static GLOBAL: Counting = Counting;
 fn kernel_calls_and_measures_do_not_allocate() {
     for n in 1..=5 {
         let k = kernel_for(n).expect("generated");
-        let (nq, nb) = (k.nq(), k.nb());
+        let (nq, nb) = (k.layout().nq(), k.layout().body_output_len);
         // Any finite state and parameters will do: only allocation is observed here.
         let q: Vec<f64> = (0..nq).map(|i| 0.1 + 0.01 * i as f64).collect();
         let qd: Vec<f64> = (0..nq).map(|i| 0.3 - 0.02 * i as f64).collect();
-        let p: Vec<f64> = (0..k.np()).map(|i| 0.5 + 0.03 * i as f64).collect();
-        let mut d = vec![0.0; k.nd()];
-        let mut g = vec![0.0; k.ng()];
+        let p: Vec<f64> = (0..k.layout().np())
+            .map(|i| 0.5 + 0.03 * i as f64)
+            .collect();
+        let mut d = vec![0.0; k.layout().derived_len];
+        let mut g = vec![0.0; k.layout().mass_matrix_len];
         let mut f = vec![0.0; nq];
-        let mut v = vec![0.0; k.nv()];
-        let mut jac = vec![0.0; k.nj()];
+        let mut v = vec![0.0; k.layout().joint_vector_len];
+        let mut jac = vec![0.0; k.layout().joint_jacobian_len];
         let (mut pos, mut vel, mut om) = (vec![0.0; nb], vec![0.0; nb], vec![0.0; nb]);
         let mut em = vec![0.0; 8];
         let mut ms = MeasureSet::new(k);
@@ -92,7 +94,7 @@ fn system_evaluation_and_peak_sampling_do_not_allocate() {
     use occupant_runtime::run::output::Recorder;
     let occ = Occupant::chapter8();
     let k = kernel_for(3).unwrap();
-    let nq = k.nq();
+    let nq = k.layout().nq();
     let mut q = vec![0.0; nq];
     for i in 3..nq - 3 {
         q[i] = 0.05 * i as f64;

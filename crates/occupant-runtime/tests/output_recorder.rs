@@ -13,7 +13,7 @@ use occupant_runtime::run::output::Recorder;
 fn recorder_writes_consistent_rows_and_closed_forms() {
     let occ = Occupant::chapter8();
     let k = kernel_for(3).unwrap();
-    let nq = k.nq();
+    let nq = k.layout().nq();
     let mut q = vec![0.0; nq];
     q[nq - 1] = -occ.neck.l_eq;
     q[4] = 0.3;

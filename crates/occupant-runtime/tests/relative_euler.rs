@@ -11,11 +11,11 @@ fn relative_euler_angles_match_closed_form() {
     let occ = Occupant::chapter8();
     let k = kernel_for(3).unwrap();
     let p = occ.params_vector(9.80665);
-    let mut d = vec![0.0; k.nd()];
+    let mut d = vec![0.0; k.layout().derived_len];
     k.derived(&p, &mut d);
     let mut ms = MeasureSet::new(k);
     for base_yaw in [0.0, 1.1] {
-        let mut q = vec![0.0; k.nq()];
+        let mut q = vec![0.0; k.layout().nq()];
         q[3] = base_yaw; // torso 1
         q[6] = base_yaw; // torso 2: same yaw, then relative pitch/roll below
         q[7] = 0.0;

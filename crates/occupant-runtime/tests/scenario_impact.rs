@@ -47,7 +47,7 @@ fn impact_brings_the_point_to_rest() {
     );
     let point = [-4.6 * 0.0254, 0.0, 3.25 * 0.0254];
     let j = sys.point_jacobian(&sc.q0, 2, point);
-    let nq = k.nq();
+    let nq = k.layout().nq();
     for r in 0..3 {
         let v: f64 = (0..nq).map(|c| j[r * nq + c] * run.qdot0[c]).sum();
         assert!(v.abs() < 1e-12, "point velocity component {r} = {v}");

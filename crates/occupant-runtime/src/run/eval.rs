@@ -17,7 +17,7 @@ use std::path::Path;
 use serde_json::{Map, Value};
 
 use crate::input::occupant::Occupant;
-use crate::kernel::{DynKernel, kernel_for, unpack_symmetric};
+use crate::kernel::{Kernel, kernel_for, unpack_symmetric};
 use crate::model::laws::{JointLaws, LawSwitches, LawTotals};
 use crate::model::measures::MeasureSet;
 
@@ -189,7 +189,7 @@ pub fn occupant_for(n: usize, file: Option<&Path>) -> Result<Occupant, EvalError
 
 /// The numbers of one evaluation.
 struct Evaluation {
-    k: &'static dyn DynKernel,
+    k: &'static dyn Kernel,
     g: Vec<f64>,
     f: Vec<f64>,
     ms: MeasureSet,
@@ -205,17 +205,15 @@ fn evaluate(
     state: &StateFile,
     forces: Forces,
 ) -> Result<Evaluation, EvalError> {
-    let k: &dyn DynKernel = kernel_for(n).map_err(|e| err("--torso", "", e.to_string()))?;
-    let nq = k.nq();
-    let p = occupant.params_vector(STANDARD_GRAVITY);
-    let mut d = vec![0.0; k.nd()];
-    k.derived(&p, &mut d);
-    let mut g = vec![0.0; k.ng()];
+    let k: &dyn Kernel = kernel_for(n).map_err(|e| err("--torso", "", e.to_string()))?;
+    let nq = k.layout().nq();
+    let p = occupant.parameters(k, STANDARD_GRAVITY);
+    let mut g = vec![0.0; k.layout().mass_matrix_len];
     let mut f = vec![0.0; nq];
-    k.dynamics(&state.q, &state.qdot, &p, &d, &mut g, &mut f);
+    k.dynamics(&state.q, &state.qdot, &p, &mut g, &mut f);
     let mut ms = MeasureSet::new(k);
-    let r0 = ms.reference(k, &state.q0, &p, &d);
-    ms.compute_with_rates(k, &state.q, &state.qdot, &p, &d, &r0);
+    let r0 = ms.reference(k, &state.q0, &p);
+    ms.compute_with_rates(k, &state.q, &state.qdot, &p, &r0);
     let switches = match forces {
         Forces::Free => LawSwitches::none(),
         Forces::All => LawSwitches::default(),
@@ -267,7 +265,7 @@ pub fn eval(
 ) -> Result<Value, EvalError> {
     let e = evaluate(n, occupant, state, forces)?;
     let (k, laws, ms) = (e.k, &e.laws, &e.ms);
-    let nq = k.nq();
+    let nq = k.layout().nq();
     let mut packed = vec![0.0; nq * nq];
     unpack_symmetric(nq, &e.g, &mut packed);
     let full: Vec<Vec<f64>> = packed.chunks(nq).map(|r| r.to_vec()).collect();
@@ -306,7 +304,7 @@ pub fn eval(
     out.insert("notes".into(), notes(occupant, laws, ms));
     out.insert(
         "coordinates".into(),
-        Value::from(k.coordinate_names().to_vec()),
+        Value::from(k.layout().coordinates.to_vec()),
     );
     out.insert("G".into(), Value::from(full));
     out.insert("f".into(), Value::from(e.f));

@@ -21,15 +21,15 @@ use crate::integrate::{
     Control, Dopri5, Dopri5Options, Hamming, HammingOptions, IntegrateError, Integrator, OdeSystem,
     Output, Sample, SampleKind, Stats, Summary,
 };
-use crate::kernel::DynKernel;
+use crate::kernel::Kernel;
 use crate::model::system::OccupantSystem;
 use crate::run::output::Recorder;
 use crate::run::setup::RunSetup;
 use crate::run::summary::{RunOutcome, summary};
 
 /// The name of state component `i` (`y = [q, q̇, muscle forces, dissipated energy]`).
-fn state_component_name(k: &dyn DynKernel, muscles: &[String], i: usize) -> String {
-    let names = k.coordinate_names();
+fn state_component_name(k: &dyn Kernel, muscles: &[String], i: usize) -> String {
+    let names = k.layout().coordinates;
     let nq = names.len();
     if i < nq {
         names[i].to_owned()
@@ -44,7 +44,7 @@ fn state_component_name(k: &dyn DynKernel, muscles: &[String], i: usize) -> Stri
 
 /// An integration failure as a user reads it: Hamming's failure names the state
 /// component, and says what to change.
-fn describe_failure(e: &IntegrateError, k: &dyn DynKernel, muscles: &[String]) -> String {
+fn describe_failure(e: &IntegrateError, k: &dyn Kernel, muscles: &[String]) -> String {
     match e {
         IntegrateError::HalvingLimit { component, .. } => format!(
             "{e} = `{}`; give a smaller integrator.max_step or a larger integrator.rtol \

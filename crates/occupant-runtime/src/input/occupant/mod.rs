@@ -222,7 +222,11 @@ impl Occupant {
     /// If `k` is for another torso count (a programming error: callers pick the kernel
     /// by [`Occupant::n_torso`]).
     pub fn parameters(&self, k: &dyn Kernel, g: f64) -> Parameters {
-        assert_eq!(k.layout().n_torso, self.n_torso(), "kernel for this occupant");
+        assert_eq!(
+            k.layout().n_torso,
+            self.n_torso(),
+            "kernel for this occupant"
+        );
         Parameters::new(k, |key| self.parameter(key, g))
     }
 }

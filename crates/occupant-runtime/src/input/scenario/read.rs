@@ -160,11 +160,7 @@ impl ScenarioReader<'_> {
     }
 
     /// The generated kernel for the occupant's torso count.
-    fn kernel(
-        &mut self,
-        occupant: &Occupant,
-        span: Range<usize>,
-    ) -> Option<&'static dyn Kernel> {
+    fn kernel(&mut self, occupant: &Occupant, span: Range<usize>) -> Option<&'static dyn Kernel> {
         match kernel_for(occupant.n_torso()) {
             Ok(k) => Some(k),
             Err(e) => {

@@ -6,7 +6,7 @@
 
 use super::limits::{SINGULAR_RADIUS2, wrap};
 use super::{ElasticReference, MeasureSet};
-use crate::kernel::DynKernel;
+use crate::kernel::{Kernel, MeasureOutputs, Parameters};
 
 /// Buffers of the generated measures.
 #[derive(Clone, Debug)]
@@ -26,7 +26,7 @@ pub(super) struct Generated {
 }
 
 impl Generated {
-    pub(super) fn new(k: &dyn DynKernel, names: &[String]) -> Self {
+    pub(super) fn new(k: &dyn Kernel, names: &[String]) -> Self {
         // The `_el` measures in order: torso joints 1.., then the head-torso twist,
         // as `ElasticReference::twist` then `twist_head`.
         let elastic_twists = names
@@ -37,11 +37,11 @@ impl Generated {
             .map(|(t, (m, _))| (m, t))
             .collect();
         Generated {
-            r0: vec![0.0; k.nr()],
+            r0: vec![0.0; k.layout().elastic_reference_len],
             radius: vec![0.0; names.len()],
-            g: vec![0.0; k.ng()],
-            f: vec![0.0; k.nq()],
-            qd_zero: vec![0.0; k.nq()],
+            g: vec![0.0; k.layout().mass_matrix_len],
+            f: vec![0.0; k.layout().nq()],
+            qd_zero: vec![0.0; k.layout().nq()],
             elastic_twists,
             fallbacks: 0,
         }
@@ -71,15 +71,14 @@ impl MeasureSet {
     /// event functions: the gradients and singular flags keep their last values.
     pub fn compute_values(
         &mut self,
-        k: &dyn DynKernel,
+        k: &dyn Kernel,
         q: &[f64],
-        p: &[f64],
-        d: &[f64],
+        p: &Parameters,
         r0: &ElasticReference,
     ) {
         let gen_ = &mut self.generated;
         gen_.fill_reference(r0);
-        k.measure_values(q, p, d, &gen_.r0, &mut self.v, &mut self.values);
+        k.measure_values(q, p, &gen_.r0, &mut self.v, &mut self.values);
         gen_.wrap_elastic_twists(r0, &mut self.values);
     }
 
@@ -88,8 +87,8 @@ impl MeasureSet {
     /// singular point of its gradient.
     pub(super) fn compute_generated(
         &mut self,
-        k: &dyn DynKernel,
-        (q, p, d): (&[f64], &[f64], &[f64]),
+        k: &dyn Kernel,
+        (q, p): (&[f64], &Parameters),
         r0: &ElasticReference,
     ) -> bool {
         // Taken out and put back (moving a Vec allocates nothing).
@@ -99,7 +98,7 @@ impl MeasureSet {
             std::mem::take(&mut gen_.g),
             std::mem::take(&mut gen_.f),
         );
-        let accepted = self.generated_pass(k, (q, &qd), (p, d), r0, (&mut g, &mut f));
+        let accepted = self.generated_pass(k, (q, &qd), p, r0, (&mut g, &mut f));
         let gen_ = &mut self.generated;
         (gen_.qd_zero, gen_.g, gen_.f) = (qd, g, f);
         accepted
@@ -110,9 +109,9 @@ impl MeasureSet {
     /// singular point of its gradient.
     pub(super) fn generated_pass(
         &mut self,
-        k: &dyn DynKernel,
+        k: &dyn Kernel,
         (q, qdot): (&[f64], &[f64]),
-        (p, d): (&[f64], &[f64]),
+        p: &Parameters,
         r0: &ElasticReference,
         (g, f): (&mut [f64], &mut [f64]),
     ) -> bool {
@@ -122,14 +121,15 @@ impl MeasureSet {
             q,
             qdot,
             p,
-            d,
             &gen_.r0,
             g,
             f,
-            &mut self.v,
-            &mut self.values,
-            &mut self.grad,
-            &mut gen_.radius,
+            MeasureOutputs {
+                joint_vectors: &mut self.v,
+                values: &mut self.values,
+                gradients: &mut self.grad,
+                radii: &mut gen_.radius,
+            },
         );
         self.accept_generated(r0)
     }

@@ -9,12 +9,57 @@
 //! heading of an unbent joint, the bending angle at R = 0, S = 0 — it is zero (or, with
 //! rates, the limit along the motion) and the measure is flagged singular: the stop and
 //! elastic laws have zero moment there (seed 4.6.26, 4.6.66), so nothing is lost and
-//! nothing can become NaN. Measures are written in the order of
-//! [`super::measure_names`], one joint group after another.
+//! nothing can become NaN. Measures are written one joint group after another, in the
+//! order of roles [`TORSO_JOINT_ROLES`] and [`NECK_ROLES`], which [`check_roles`]
+//! holds against the kernel's layout.
 
 use super::limits::{Smooth, atan2_grad, bending, elastic_angle, norm, wrap};
 use super::{ElasticReference, MeasureSet, Work};
-use crate::kernel::{DynKernel, JointVectorLayout};
+use crate::kernel::{
+    JointVectorLayout, Kernel, KernelLayout, MeasureRole, ParameterKey, Parameters,
+};
+
+/// The roles of a torso joint's measures, in the order this module writes them.
+pub const TORSO_JOINT_ROLES: [MeasureRole; 5] = [
+    MeasureRole::Bending,
+    MeasureRole::Heading,
+    MeasureRole::Twist,
+    MeasureRole::ElasticTwist,
+    MeasureRole::ElasticBending,
+];
+
+/// The roles of the neck group's measures, in the order this module writes them: l,
+/// N-T R and Theta, N-H R' and Theta', H-T twist and elastic twist, S, S'.
+pub const NECK_ROLES: [MeasureRole; 9] = [
+    MeasureRole::Length,
+    MeasureRole::Bending,
+    MeasureRole::Heading,
+    MeasureRole::Bending,
+    MeasureRole::Heading,
+    MeasureRole::Twist,
+    MeasureRole::ElasticTwist,
+    MeasureRole::ElasticBending,
+    MeasureRole::ElasticBending,
+];
+
+/// Hold the kernel's measure layout to the order this module writes.
+///
+/// # Panics
+/// If a joint group's measures differ in number or role (a kernel generated from
+/// another model: a programming error, caught before any measure is read).
+pub fn check_roles(layout: &KernelLayout) {
+    let mut written = Vec::new();
+    for g in layout.joint_vectors {
+        let roles: &[MeasureRole] = if g.joint == "neck" {
+            &NECK_ROLES
+        } else {
+            &TORSO_JOINT_ROLES
+        };
+        written.extend_from_slice(roles);
+    }
+    let generated: Vec<MeasureRole> = layout.measures.iter().map(|m| m.role).collect();
+    assert_eq!(generated, written, "generated measure roles");
+}
 
 /// One joint group's values and Jacobian rows (compact over its `nc` columns), as the
 /// kernel wrote them.
@@ -78,15 +123,13 @@ impl MeasureSet {
     /// reference the generated measures are tested against.
     pub fn compute_guarded(
         &mut self,
-        k: &dyn DynKernel,
+        k: &dyn Kernel,
         q: &[f64],
         rates: Option<&[f64]>,
-        p: &[f64],
-        d: &[f64],
+        p: &Parameters,
         r0: &ElasticReference,
     ) {
-        let n = k.n_torso();
-        k.joint_vectors(q, p, d, &mut self.v, &mut self.jac);
+        k.joint_vectors(q, p, &mut self.v, &mut self.jac);
         let mut slots = Slots {
             values: self.values.iter_mut(),
             singular: self.singular.iter_mut(),
@@ -101,7 +144,7 @@ impl MeasureSet {
             c,
             d: d_row,
         } = &mut self.work;
-        for (gi, g) in k.joint_vector_layout().iter().enumerate() {
+        for (gi, g) in k.layout().joint_vectors.iter().enumerate() {
             let nc = g.ncols;
             let group = Group::new(g, &self.v, &self.jac);
             let rates = rates.map(|all| gather(all, g.columns, &mut qd[..nc]));
@@ -115,7 +158,10 @@ impl MeasureSet {
             if g.joint != "neck" {
                 // Torso joint i = gi + 1: its offset t_i and the length l_i above it.
                 let i = gi + 1;
-                let geometry = (p[5 * n + i], p[5 * (i - 1) + 4]);
+                let geometry = (
+                    p.get(ParameterKey::JointOffset(i)),
+                    p.get(ParameterKey::TorsoLength(i)),
+                );
                 let reference = (r0.c[gi], r0.twist[gi]);
                 torso_joint(&group, geometry, reference, rates, scratch, &mut slots);
             } else {

@@ -1,8 +1,10 @@
-//! Which measures belong to which joint: the indices the laws act on, from the
-//! kernel's joint-vector layout (a group per torso joint, then the neck) and the
-//! order within each group that [`super::measure_names`] fixes.
+//! Which measures belong to which joint: the indices the laws act on, read from the
+//! law sites the generator emits with each kernel ([`KernelLayout::law_sites`]).
+//!
+//! [`KernelLayout::law_sites`]: crate::kernel::KernelLayout::law_sites
 
 use super::MeasureSet;
+use crate::kernel::LawSite;
 
 /// The bending measures of one joint: the bending angle R, its heading Theta and the
 /// elastic bending angle S (indices into [`MeasureSet::values`]).
@@ -49,50 +51,61 @@ pub struct NeckMeasures {
     pub ht: TwistMeasures,
 }
 
+/// A site's measure of one role.
+///
+/// # Panics
+/// If the site has no measure of that role (a kernel whose law sites do not match the
+/// laws: a programming error).
+fn role(site: &LawSite, what: &str, m: Option<usize>) -> usize {
+    m.unwrap_or_else(|| panic!("law site `{}` has no {what} measure", site.name))
+}
+
+fn bending(site: &LawSite) -> BendingMeasures {
+    BendingMeasures {
+        r: role(site, "bending", site.bending),
+        theta: role(site, "heading", site.heading),
+        s: role(site, "elastic bending", site.elastic_bending),
+    }
+}
+
+fn twist(site: &LawSite) -> TwistMeasures {
+    TwistMeasures {
+        psi: role(site, "twist", site.twist),
+        psi_el: role(site, "elastic twist", site.elastic_twist),
+    }
+}
+
 impl MeasureSet {
-    /// The measures of each torso joint, from the top.
+    fn site(&self, name: &str) -> &'static LawSite {
+        self.layout
+            .law_sites
+            .iter()
+            .find(|s| s.name == name)
+            .unwrap_or_else(|| panic!("every model has the law site `{name}`"))
+    }
+
+    /// The measures of each torso joint, from the top: the law sites that both bend
+    /// and twist.
     pub fn torso_joints(&self) -> impl Iterator<Item = TorsoJointMeasures> + '_ {
-        let torso = self.joints.iter().zip(&self.group_start);
-        torso
-            .filter(|(joint, _)| **joint != "neck")
-            .map(|(&joint, &m)| TorsoJointMeasures {
-                joint,
-                bending: BendingMeasures {
-                    r: m,
-                    theta: m + 1,
-                    s: m + 4,
-                },
-                twist: TwistMeasures {
-                    psi: m + 2,
-                    psi_el: m + 3,
-                },
+        self.layout
+            .law_sites
+            .iter()
+            .filter(|s| s.bending.is_some() && s.twist.is_some())
+            .map(|s| TorsoJointMeasures {
+                joint: s.name,
+                bending: bending(s),
+                twist: twist(s),
             })
     }
 
-    /// The measures of the neck.
+    /// The measures of the neck: its length and its N-T, N-H and H-T sites.
     pub fn neck(&self) -> NeckMeasures {
-        let g = self
-            .joints
-            .iter()
-            .position(|&joint| joint == "neck")
-            .expect("every model has a neck");
-        let m = self.group_start[g];
+        let neck = self.site("neck");
         NeckMeasures {
-            length: m,
-            nt: BendingMeasures {
-                r: m + 1,
-                theta: m + 2,
-                s: m + 7,
-            },
-            nh: BendingMeasures {
-                r: m + 3,
-                theta: m + 4,
-                s: m + 8,
-            },
-            ht: TwistMeasures {
-                psi: m + 5,
-                psi_el: m + 6,
-            },
+            length: role(neck, "length", neck.length),
+            nt: bending(self.site("nt")),
+            nh: bending(self.site("nh")),
+            ht: twist(self.site("ht")),
         }
     }
 }

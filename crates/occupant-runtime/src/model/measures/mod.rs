@@ -14,8 +14,8 @@
 //! compact, on each measure's support ([`MeasureSet::compact`]): the measures of one
 //! joint depend only on that joint's columns of the kernel's joint-vector layout, so
 //! the laws touch 6 or 9 coordinates per measure instead of 3n + 9. Measures are ordered
-//! and named as the kernel's `MEASURE_NAMES` (checked against [`measure_names`], the
-//! order the guarded path writes). Buffers are sized once ([`MeasureSet::new`]);
+//! and named as the kernel's layout lists them ([`KernelLayout::measures`]; the
+//! guarded path checks the roles it writes against it). Buffers are sized once ([`MeasureSet::new`]);
 //! computing allocates nothing.
 
 mod generated;
@@ -25,53 +25,8 @@ mod limits;
 
 pub use joints::{BendingMeasures, NeckMeasures, TorsoJointMeasures, TwistMeasures};
 
-use crate::kernel::{DynKernel, JointVectorLayout};
+use crate::kernel::{Kernel, KernelLayout, Parameters};
 use generated::Generated;
-
-/// Measures per torso joint.
-const TORSO_JOINT_MEASURES: usize = 5;
-
-/// The measures of torso joint i, in order (the guarded path writes them so).
-fn torso_joint_names(i: usize) -> [String; TORSO_JOINT_MEASURES] {
-    [
-        format!("R_{i}"),
-        format!("Theta_{i}"),
-        format!("psi_{}_rel", i + 1),
-        format!("psi_{}_el", i + 1),
-        format!("S_{i}"),
-    ]
-}
-
-/// The measures of the neck, in order (the guarded path writes them so).
-const NECK_MEASURES: [&str; 9] = [
-    "neck_l",
-    "neck_R",
-    "neck_Theta",
-    "neck_Rp",
-    "neck_Thetap",
-    "psi_h_rel",
-    "psi_h_el",
-    "neck_S",
-    "neck_Sp",
-];
-
-/// The names of every measure for `n` torso elements, in computation order: each
-/// torso joint's, then the neck's.
-pub fn measure_names(n: usize) -> Vec<String> {
-    let torso = (1..n).flat_map(torso_joint_names);
-    torso
-        .chain(NECK_MEASURES.iter().map(|s| (*s).to_owned()))
-        .collect()
-}
-
-/// Measures of one joint group of the kernel's layout.
-fn measure_count(g: &JointVectorLayout) -> usize {
-    if g.joint == "neck" {
-        NECK_MEASURES.len()
-    } else {
-        TORSO_JOINT_MEASURES
-    }
-}
 
 /// The elastic reference configuration (the seed's t = 0 equilibrium, 3.3.2): the
 /// joint vectors whose deviation the elastic measures S, S' and the elastic twists
@@ -111,10 +66,8 @@ pub struct MeasureSet {
     support: Vec<&'static [usize]>,
     v: Vec<f64>,
     jac: Vec<f64>,
-    /// The kernel's joint groups by name (`joint_i`, `neck`), and where each group's
-    /// measures start.
-    joints: Vec<&'static str>,
-    group_start: Vec<usize>,
+    /// The kernel's layout: which measure each law site's laws act on.
+    layout: &'static KernelLayout,
     work: Work,
     generated: Generated,
 }
@@ -138,27 +91,20 @@ struct Work {
 
 impl MeasureSet {
     /// Buffers for the kernel `k`.
-    pub fn new(k: &dyn DynKernel) -> Self {
-        let nq = k.nq();
-        let names: Vec<String> = k.measure_names().iter().map(|s| (*s).to_owned()).collect();
+    pub fn new(k: &dyn Kernel) -> Self {
+        let layout = k.layout();
+        let nq = layout.nq();
+        let names: Vec<String> = layout.measure_names().map(String::from).collect();
         let nm = names.len();
-        let support: Vec<&'static [usize]> = k
-            .joint_vector_layout()
-            .iter()
-            .flat_map(|g| std::iter::repeat_n(g.columns, measure_count(g)))
-            .collect();
-        assert_eq!(support.len(), nm, "measures per joint");
-        // The guarded measures come in the same order (a kernel generated from an
-        // older model would be caught here, not read as the wrong measures).
-        assert_eq!(names, measure_names(k.n_torso()), "generated measure order");
-        assert_eq!(
-            support.iter().map(|s| s.len()).sum::<usize>(),
-            k.nmg(),
-            "generated measure layout"
-        );
+        // The guarded path writes each joint group's measures in a fixed order of
+        // roles: a kernel whose layout differs is caught here, not read wrongly.
+        guarded::check_roles(layout);
+        // Each measure's gradient lives on its joint's columns, in measure order: the
+        // layout the kernel writes.
+        let support: Vec<&'static [usize]> = (0..nm).map(|m| layout.measure_columns(m)).collect();
         let generated = Generated::new(k, &names);
-        let max_cols = k
-            .joint_vector_layout()
+        let max_cols = layout
+            .joint_vectors
             .iter()
             .map(|g| g.ncols)
             .max()
@@ -166,11 +112,11 @@ impl MeasureSet {
         MeasureSet {
             nq,
             values: vec![0.0; nm],
-            grad: vec![0.0; k.nmg()],
+            grad: vec![0.0; layout.measure_gradient_len],
             singular: vec![false; nm],
             names,
-            v: vec![0.0; k.nv()],
-            jac: vec![0.0; k.nj()],
+            v: vec![0.0; layout.joint_vector_len],
+            jac: vec![0.0; layout.joint_jacobian_len],
             generated,
             offset: std::iter::once(0)
                 .chain(support.iter().scan(0, |end, s| {
@@ -179,16 +125,7 @@ impl MeasureSet {
                 }))
                 .collect(),
             support,
-            joints: k.joint_vector_layout().iter().map(|g| g.joint).collect(),
-            group_start: k
-                .joint_vector_layout()
-                .iter()
-                .scan(0, |start, g| {
-                    let first = *start;
-                    *start += measure_count(g);
-                    Some(first)
-                })
-                .collect(),
+            layout,
             work: Work {
                 eye: vec![0.0; 3 * max_cols],
                 qd: vec![0.0; max_cols],
@@ -251,10 +188,11 @@ impl MeasureSet {
     /// (`joint_1`, …), and of the head with respect to torso 1 (`head`), at the
     /// configuration of the last [`MeasureSet::compute`]. The seed determines them for
     /// output only (docs/model.md §11).
-    pub fn relative_euler(&self, k: &dyn DynKernel) -> Vec<(String, [f64; 3])> {
+    pub fn relative_euler(&self, k: &dyn Kernel) -> Vec<(String, [f64; 3])> {
         let mut angles = Vec::new();
         self.relative_euler_into(k, &mut angles);
-        k.joint_vector_layout()
+        k.layout()
+            .joint_vectors
             .iter()
             .zip(angles)
             .map(|(g, a)| {
@@ -270,9 +208,9 @@ impl MeasureSet {
 
     /// The angles of [`MeasureSet::relative_euler`] without their names, into `out`
     /// (cleared first; no allocation once `out` has the capacity).
-    pub fn relative_euler_into(&self, k: &dyn DynKernel, out: &mut Vec<[f64; 3]>) {
+    pub fn relative_euler_into(&self, k: &dyn Kernel, out: &mut Vec<[f64; 3]>) {
         out.clear();
-        out.extend(k.joint_vector_layout().iter().map(|g| {
+        out.extend(k.layout().joint_vectors.iter().map(|g| {
             let v = &self.v[g.value_offset..g.value_offset + g.len];
             // Entries (C11, C12, C13, C23, C33) of the relative rotation.
             let (c11, c12, c13, c23, c33) = if g.joint == "neck" {
@@ -288,19 +226,13 @@ impl MeasureSet {
     }
 
     /// The elastic reference of configuration `q0`.
-    pub fn reference(
-        &mut self,
-        k: &dyn DynKernel,
-        q0: &[f64],
-        p: &[f64],
-        d: &[f64],
-    ) -> ElasticReference {
-        k.joint_vectors(q0, p, d, &mut self.v, &mut self.jac);
+    pub fn reference(&mut self, k: &dyn Kernel, q0: &[f64], p: &Parameters) -> ElasticReference {
+        k.joint_vectors(q0, p, &mut self.v, &mut self.jac);
         let mut c = Vec::new();
         let mut twist = Vec::new();
         let mut neck_head = [0.0; 3];
         let mut twist_head = 0.0;
-        for g in k.joint_vector_layout() {
+        for g in k.layout().joint_vectors {
             let v = &self.v[g.value_offset..g.value_offset + g.len];
             if g.joint == "neck" {
                 neck_head = [v[0], v[1], v[2]];
@@ -310,7 +242,7 @@ impl MeasureSet {
                 twist.push(v[1].atan2(v[0]));
             }
         }
-        let i = k.nq() - 3;
+        let i = k.layout().nq() - 3;
         ElasticReference {
             c,
             twist,
@@ -323,16 +255,9 @@ impl MeasureSet {
     /// Compute every measure at `q` against the elastic reference `r0`, with the
     /// kernel's parameters `p` (the heading formula uses offsets and lengths) and
     /// derived parameters `d`.
-    pub fn compute(
-        &mut self,
-        k: &dyn DynKernel,
-        q: &[f64],
-        p: &[f64],
-        d: &[f64],
-        r0: &ElasticReference,
-    ) {
-        if !self.compute_generated(k, (q, p, d), r0) {
-            self.compute_guarded(k, q, None, p, d, r0);
+    pub fn compute(&mut self, k: &dyn Kernel, q: &[f64], p: &Parameters, r0: &ElasticReference) {
+        if !self.compute_generated(k, (q, p), r0) {
+            self.compute_guarded(k, q, None, p, r0);
         }
     }
 
@@ -343,15 +268,14 @@ impl MeasureSet {
     /// the gradient stays zero. Such measures stay flagged singular.
     pub fn compute_with_rates(
         &mut self,
-        k: &dyn DynKernel,
+        k: &dyn Kernel,
         q: &[f64],
         qdot: &[f64],
-        p: &[f64],
-        d: &[f64],
+        p: &Parameters,
         r0: &ElasticReference,
     ) {
-        if !self.compute_generated(k, (q, p, d), r0) {
-            self.compute_guarded(k, q, Some(qdot), p, d, r0);
+        if !self.compute_generated(k, (q, p), r0) {
+            self.compute_guarded(k, q, Some(qdot), p, r0);
         }
     }
 
@@ -366,17 +290,16 @@ impl MeasureSet {
     #[allow(clippy::too_many_arguments, reason = "the kernel's inputs and outputs")]
     pub fn compute_with_dynamics(
         &mut self,
-        k: &dyn DynKernel,
+        k: &dyn Kernel,
         q: &[f64],
         qdot: &[f64],
-        p: &[f64],
-        d: &[f64],
+        p: &Parameters,
         r0: &ElasticReference,
         g: &mut [f64],
         f: &mut [f64],
     ) {
-        if !self.generated_pass(k, (q, qdot), (p, d), r0, (g, f)) {
-            self.compute_guarded(k, q, Some(qdot), p, d, r0);
+        if !self.generated_pass(k, (q, qdot), p, r0, (g, f)) {
+            self.compute_guarded(k, q, Some(qdot), p, r0);
         }
     }
 }

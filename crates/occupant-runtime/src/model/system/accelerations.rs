@@ -71,7 +71,7 @@ impl OccupantSystem {
             .iter()
             .position(|&p| !(p > 0.0 && p < f64::INFINITY))
             .unwrap_or(0);
-        let column = self.k.solve_order()[k];
+        let column = self.k.layout().solve_order[k];
         let pivot = self.pivots[k];
         Err(SystemError::mass_matrix(
             self.k,

@@ -1,7 +1,7 @@
 //! Why a right-hand side cannot be evaluated, and the gimbal-lock test that runs
 //! before every evaluation.
 
-use crate::kernel::DynKernel;
+use crate::kernel::Kernel;
 use crate::model::solve::NotPositiveDefinite;
 
 /// Why the right-hand side cannot be evaluated.
@@ -51,10 +51,10 @@ impl std::error::Error for SystemError {}
 
 impl SystemError {
     /// G (or its free block) failed at pivot `error`, on a coordinate of `k`.
-    pub(super) fn mass_matrix(k: &dyn DynKernel, error: NotPositiveDefinite) -> Self {
+    pub(super) fn mass_matrix(k: &dyn Kernel, error: NotPositiveDefinite) -> Self {
         SystemError::NotPositiveDefinite {
             error,
-            name: k.coordinate_names()[error.column],
+            name: k.layout().coordinates[error.column],
         }
     }
 }

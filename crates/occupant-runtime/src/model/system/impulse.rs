@@ -3,6 +3,7 @@
 //! point is brought to rest.
 
 use super::{OccupantSystem, SystemError};
+use crate::kernel::BodyMotion;
 use crate::model::solve::Cholesky;
 
 /// Rotation matrix of inertial 3-2-1 Euler angles (rows: body unit vectors in
@@ -25,7 +26,7 @@ impl OccupantSystem {
     /// kernel's body velocities.
     pub fn point_jacobian(&self, q: &[f64], b: usize, point: [f64; 3]) -> Vec<f64> {
         let nq = self.nq();
-        let nb = self.k.nb();
+        let nb = self.k.layout().body_output_len;
         let a = rotation(q[3 + 3 * b], q[4 + 3 * b], q[5 + 3 * b]);
         let (mut pos, mut vel, mut om) = (vec![0.0; nb], vec![0.0; nb], vec![0.0; nb]);
         let mut unit = vec![0.0; nq];
@@ -33,8 +34,12 @@ impl OccupantSystem {
         for c in 0..nq {
             unit.fill(0.0);
             unit[c] = 1.0;
-            self.k
-                .bodies(q, &unit, &self.p, &self.d, &mut pos, &mut vel, &mut om);
+            let out = BodyMotion {
+                position: &mut pos,
+                velocity: &mut vel,
+                omega: &mut om,
+            };
+            self.k.bodies(q, &unit, &self.params, out);
             let w = [om[3 * b], om[3 * b + 1], om[3 * b + 2]];
             let wxp = [
                 w[1] * point[2] - w[2] * point[1],
@@ -64,7 +69,7 @@ impl OccupantSystem {
         let j = self.point_jacobian(q, b, point);
         let mut f = vec![0.0; nq];
         self.k
-            .dynamics(q, qdot, &self.p, &self.d, &mut self.g_upper, &mut f);
+            .dynamics(q, qdot, &self.params, &mut self.g_upper, &mut f);
         let mut chol = Cholesky::new(nq);
         chol.factor(&self.g_upper)
             .map_err(|error| SystemError::mass_matrix(self.k, error))?;

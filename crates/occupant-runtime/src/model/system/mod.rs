@@ -17,7 +17,7 @@ mod errors;
 mod impulse;
 
 use crate::input::occupant::Occupant;
-use crate::kernel::DynKernel;
+use crate::kernel::{Kernel, Parameters};
 use crate::model::laws::{JointLaws, LawSwitches, LawTotals};
 use crate::model::measures::{ElasticReference, MeasureSet};
 use crate::model::solve::Cholesky;
@@ -32,11 +32,9 @@ pub type PrescribedFn = Box<dyn Fn(f64) -> (f64, f64, f64) + Send + Sync>;
 /// The assembled occupant system.
 pub struct OccupantSystem {
     /// The kernel.
-    pub k: &'static dyn DynKernel,
+    pub k: &'static dyn Kernel,
     /// Parameters.
-    pub p: Vec<f64>,
-    /// Derived parameters.
-    pub d: Vec<f64>,
+    pub params: Parameters,
     /// Measures (buffers) at the state of the last `rhs` (read them, do not recompute
     /// them: `events` reuses them when called at that state).
     pub ms: MeasureSet,
@@ -72,20 +70,18 @@ impl OccupantSystem {
     /// The system of `occ` (kernel `k`, gravity `g`), with the laws `switches`, the
     /// elastic reference `q0`, and the prescribed coordinates `prescribed`.
     pub fn new(
-        k: &'static dyn DynKernel,
+        k: &'static dyn Kernel,
         occ: &Occupant,
         g: f64,
         switches: LawSwitches,
         q0: &[f64],
         prescribed: Vec<(usize, PrescribedFn)>,
     ) -> Self {
-        let nq = k.nq();
-        let p = occ.params_vector(g);
-        let mut d = vec![0.0; k.nd()];
-        k.derived(&p, &mut d);
+        let nq = k.layout().nq();
+        let params = occ.parameters(k, g);
         let mut ms = MeasureSet::new(k);
-        let r0 = ms.reference(k, q0, &p, &d);
-        ms.compute(k, q0, &p, &d, &r0);
+        let r0 = ms.reference(k, q0, &params);
+        ms.compute(k, q0, &params, &r0);
         let laws = JointLaws::new(occ, &ms, switches);
         let mut is_prescribed = vec![false; nq];
         for (i, _) in &prescribed {
@@ -96,20 +92,19 @@ impl OccupantSystem {
         let nm = laws.muscle_count();
         OccupantSystem {
             k,
-            p,
-            d,
+            params,
             ms,
             r0,
             laws,
             prescribed,
             free,
-            g_upper: vec![0.0; k.ng()],
+            g_upper: vec![0.0; k.layout().mass_matrix_len],
             f: vec![0.0; nq],
             qdd_p: vec![0.0; nq],
             g_ff: vec![0.0; nf * (nf + 1) / 2],
             rhs_f: vec![0.0; nf],
             chol: Cholesky::new(nf),
-            path: SolvePath::choose(nf, k.solve_ops().total()),
+            path: SolvePath::choose(nf, k.layout().solve_ops.total()),
             qdd: vec![0.0; nq],
             pivots: vec![0.0; nq],
             rates: vec![0.0; nm],
@@ -127,7 +122,7 @@ impl OccupantSystem {
 
     /// Generalized coordinates.
     pub fn nq(&self) -> usize {
-        self.k.nq()
+        self.k.layout().nq()
     }
 
     /// Free (solved) coordinates.
@@ -217,8 +212,7 @@ impl OccupantSystem {
             self.k,
             dq,
             dqd,
-            &self.p,
-            &self.d,
+            &self.params,
             &self.r0,
             &mut self.g_upper,
             &mut self.f,
@@ -283,7 +277,7 @@ impl OccupantSystem {
         self.impose(t, &mut yy);
         // Values only: the event functions need no gradients.
         self.ms_events
-            .compute_values(self.k, &yy[..nq], &self.p, &self.d, &self.r0);
+            .compute_values(self.k, &yy[..nq], &self.params, &self.r0);
         self.scratch_y = yy;
         self.laws.event_values(&self.ms_events, muscle, g);
     }
@@ -308,7 +302,7 @@ impl OccupantSystem {
         let nq = self.nq();
         let mut em = [0.0; 8];
         self.k
-            .energy_momentum(&y[..nq], &y[nq..2 * nq], &self.p, &self.d, &mut em);
+            .energy_momentum(&y[..nq], &y[nq..2 * nq], &self.params, &mut em);
         let mut dy = vec![0.0; self.dim()];
         // An energy query is a diagnostic, not a step: a failure here only means G is
         // singular at y, which `rhs` reports on the integration path.

@@ -80,7 +80,7 @@ pub(super) fn columns(sys: &OccupantSystem) -> Vec<Column> {
 
 /// The coordinates, then their rates.
 fn coordinates(sys: &OccupantSystem, columns: &mut Vec<Column>) {
-    let names = sys.k.coordinate_names();
+    let names = sys.k.layout().coordinates;
     let nq = names.len();
     for (i, name) in names.iter().enumerate() {
         columns.push(column(*name, if is_angle(nq, i) { "deg" } else { "m" }));

@@ -4,36 +4,28 @@
 //! |E(0)| for the energy (1 J when E(0) = 0), and for the momenta the sum of the
 //! bodies' magnitudes at the current state (1 where that sum is 0).
 
-use crate::kernel::DynKernel;
+use crate::kernel::{ParameterKey, Parameters};
 use crate::model::system::rotation;
 
-/// Where each body's mass sits in the parameter vector (torso 1..n, then the head),
-/// found by name in the kernel's parameter list; its principal moments follow it.
-pub(super) fn mass_parameters(k: &dyn DynKernel) -> Vec<usize> {
-    let names = k.parameter_names();
-    let masses: Vec<usize> = (0..names.len())
-        .filter(|&i| names[i].starts_with("m_"))
-        .collect();
-    assert_eq!(masses.len(), k.n_torso() + 1, "one mass per body");
-    for &o in &masses {
-        let moments = [names[o + 1], names[o + 2], names[o + 3]];
-        debug_assert!(
-            moments
-                .iter()
-                .zip(["ixx_", "iyy_", "izz_"])
-                .all(|(n, p)| n.starts_with(p)),
-            "the principal moments follow the mass"
-        );
-    }
-    masses
+/// Each body's mass and principal moments (torso 1..n, then the head), read from the
+/// parameter block by key.
+pub(super) fn body_inertias(p: &Parameters) -> Vec<(f64, [f64; 3])> {
+    let n = p.layout().n_torso;
+    let torso = (1..=n).map(|j| {
+        let moments = [0, 1, 2].map(|axis| p.get(ParameterKey::TorsoInertia(j, axis)));
+        (p.get(ParameterKey::TorsoMass(j)), moments)
+    });
+    let moments = [0, 1, 2].map(|axis| p.get(ParameterKey::HeadInertia(axis)));
+    torso
+        .chain(std::iter::once((p.get(ParameterKey::HeadMass), moments)))
+        .collect()
 }
 
-/// The state one sample's figures need: q, parameters, the kernel's body outputs
+/// The state one sample's figures need: q, the bodies' inertias, the kernel's body outputs
 /// (CG positions, velocities, body angular velocities) and its energy-momentum.
 pub(super) struct Bodies<'a> {
     pub q: &'a [f64],
-    pub p: &'a [f64],
-    pub masses: &'a [usize],
+    pub inertias: &'a [(f64, [f64; 3])],
     pub pos: &'a [f64],
     pub vel: &'a [f64],
     pub om: &'a [f64],
@@ -52,8 +44,7 @@ impl Bodies<'_> {
         let (q, pos, vel, om) = (self.q, self.pos, self.vel, self.om);
         let mut p_scale = [0.0f64; 3];
         let mut l_scale = [0.0f64; 3];
-        for (b, &o) in self.masses.iter().enumerate() {
-            let (m, inertia) = (self.p[o], [self.p[o + 1], self.p[o + 2], self.p[o + 3]]);
+        for (b, &(m, inertia)) in self.inertias.iter().enumerate() {
             let v = [vel[3 * b], vel[3 * b + 1], vel[3 * b + 2]];
             let rr = [pos[3 * b], pos[3 * b + 1], pos[3 * b + 2]];
             let a_b = rotation(q[3 + 3 * b], q[4 + 3 * b], q[5 + 3 * b]);

@@ -15,6 +15,7 @@ mod conservation;
 
 use std::io::Write;
 
+use crate::kernel::{BodyAcceleration, BodyMotion};
 use crate::model::system::{OccupantSystem, rotation};
 use columns::{LENGTH_MEASURE, is_linear_element};
 use conservation::{Bodies, Reference};
@@ -49,7 +50,7 @@ pub struct Recorder<W: Write> {
     /// The first sample's energy and momenta.
     reference: Reference,
     /// Each body's mass in the parameter vector.
-    masses: Vec<usize>,
+    inertias: Vec<(f64, [f64; 3])>,
     dy: Vec<f64>,
     nb: usize,
     rows_written: usize,
@@ -97,18 +98,18 @@ impl<W: Write> Recorder<W> {
                 e0: f64::NAN,
                 p0: [f64::NAN; 6],
             },
-            masses: conservation::mass_parameters(k),
+            inertias: conservation::body_inertias(&sys.params),
             dy: vec![0.0; sys.dim()],
-            nb: k.nb(),
+            nb: k.layout().body_output_len,
             rows_written: 0,
             buf: SampleBuffers {
                 row: Vec::with_capacity(n),
-                pos: vec![0.0; k.nb()],
-                vel: vec![0.0; k.nb()],
-                om: vec![0.0; k.nb()],
-                acc: vec![0.0; k.nb()],
-                alpha: vec![0.0; k.nb()],
-                euler: Vec::with_capacity(k.joint_vector_layout().len()),
+                pos: vec![0.0; k.layout().body_output_len],
+                vel: vec![0.0; k.layout().body_output_len],
+                om: vec![0.0; k.layout().body_output_len],
+                acc: vec![0.0; k.layout().body_output_len],
+                alpha: vec![0.0; k.layout().body_output_len],
+                euler: Vec::with_capacity(k.layout().joint_vectors.len()),
             },
         })
     }
@@ -184,7 +185,7 @@ impl<W: Write> Recorder<W> {
         buf: &mut SampleBuffers,
     ) {
         let k = sys.k;
-        let nq = k.nq();
+        let nq = k.layout().nq();
         let (q, qd) = (&y[..nq], &y[nq..2 * nq]);
         let qdd = &dy[nq..2 * nq];
         let r = &mut buf.row;
@@ -209,18 +210,26 @@ impl<W: Write> Recorder<W> {
             r.extend([o.deformation * scale, o.spring, o.damper]);
         }
         let (pos, vel, om) = (&mut buf.pos, &mut buf.vel, &mut buf.om);
-        k.bodies(q, qd, &sys.p, &sys.d, pos, vel, om);
+        let motion = BodyMotion {
+            position: pos,
+            velocity: vel,
+            omega: om,
+        };
+        k.bodies(q, qd, &sys.params, motion);
         let (acc, alpha) = (&mut buf.acc, &mut buf.alpha);
-        k.accelerations(q, qd, qdd, &sys.p, &sys.d, acc, alpha);
+        let out = BodyAcceleration {
+            acceleration: acc,
+            alpha,
+        };
+        k.accelerations(q, qd, qdd, &sys.params, out);
         push_head(self.nb, q, (pos, vel, acc), (om, alpha), r);
         let mut em = [0.0; 8];
-        k.energy_momentum(q, qd, &sys.p, &sys.d, &mut em);
+        k.energy_momentum(q, qd, &sys.params, &mut em);
         let law_energy = sys.last_totals().energy;
         let dissipated = y[y.len() - 1];
         let bodies = Bodies {
             q,
-            p: &sys.p,
-            masses: &self.masses,
+            inertias: &self.inertias,
             pos,
             vel,
             om,
