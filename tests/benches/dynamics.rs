@@ -165,7 +165,7 @@ fn bench_n3(c: &mut Criterion) {
         .iter()
         .map(|(q, qd)| (arr(q.as_slice()), arr(qd.as_slice())))
         .collect();
-    check_agreement(&occ, &p, &d, &xs);
+    check_agreement(&occ, &p, &xs);
 
     let mut group = c.benchmark_group("dynamics_n3");
     group.bench_function("kernel_direct", |b| {
@@ -281,7 +281,7 @@ fn bench_n3(c: &mut Criterion) {
     group.bench_function("solve_only_generated", |b| {
         let (mut g, mut f) = ([0.0; torso3::NG], [0.0; torso3::NQ]);
         let (q, qd) = &xs[0];
-        torso3::dynamics(q, qd, &p, &d, &mut g, &mut f);
+        torso3::dynamics(q, qd, &p, &mut g, &mut f);
         let (mut qdd, mut pivot) = ([0.0; torso3::NQ], [0.0; torso3::NQ]);
         b.iter(|| {
             torso3::solve(black_box(&g), black_box(&f), &mut qdd, &mut pivot);
@@ -291,7 +291,7 @@ fn bench_n3(c: &mut Criterion) {
     group.bench_function("cholesky_only_fixed", |b| {
         let (mut g, mut f) = ([0.0; torso3::NG], [0.0; torso3::NQ]);
         let (q, qd) = &xs[0];
-        torso3::dynamics(q, qd, &p, &d, &mut g, &mut f);
+        torso3::dynamics(q, qd, &p, &mut g, &mut f);
         let mut chol = FixedCholesky::<{ torso3::NQ }>::default();
         b.iter(|| {
             let mut rhs = f;
@@ -303,7 +303,7 @@ fn bench_n3(c: &mut Criterion) {
     group.bench_function("cholesky_only", |b| {
         let (mut g, mut f) = ([0.0; torso3::NG], [0.0; torso3::NQ]);
         let (q, qd) = &xs[0];
-        torso3::dynamics(q, qd, &p, &d, &mut g, &mut f);
+        torso3::dynamics(q, qd, &p, &mut g, &mut f);
         let mut chol = Cholesky::new(torso3::NQ);
         b.iter(|| {
             let mut rhs = f;
@@ -393,7 +393,7 @@ fn bench_by_n(c: &mut Criterion) {
             b.iter(|| {
                 let (q, qd) = &xs[i];
                 i = (i + 1) % STATES;
-                k.dynamics(q.as_slice(), qd.as_slice(), &p, &d, &mut g, &mut f);
+                k.dynamics(q.as_slice(), qd.as_slice(), &p, &mut g, &mut f);
                 k.solve(&g, &f, &mut qdd, &mut pivot);
                 black_box((&mut qdd, &mut pivot));
             });

@@ -43,17 +43,14 @@ impl System {
     /// reference configuration `q0`.
     pub fn new(occ: &Occupant, switches: LawSwitches, g: f64, q0: &[f64]) -> Self {
         let k = kernel_for(occ.n_torso()).expect("generated kernel");
-        let p = occ.params_vector(g);
-        let mut d = vec![0.0; k.layout().derived_len];
-        k.derived(&p, &mut d);
+        let p = occ.parameters(k, g);
         let mut ms = MeasureSet::new(k);
-        let r0 = ms.reference(k, q0, &p, &d);
-        ms.compute(k, q0, &p, &d, &r0);
+        let r0 = ms.reference(k, q0, &p);
+        ms.compute(k, q0, &p, &r0);
         let laws = JointLaws::new(occ, &ms, switches);
         System {
             k,
             p,
-            d,
             ms,
             r0,
             laws,
@@ -106,10 +103,10 @@ impl System {
         let nm = self.laws.muscle_count();
         let muscle = &rest[..nm];
         self.k
-            .dynamics(q, qd, &self.p, &self.d, &mut self.g_upper, &mut self.f);
+            .dynamics(q, qd, &self.p, &mut self.g_upper, &mut self.f);
         unpack_symmetric(nq, &self.g_upper, &mut self.g_full);
         self.ms
-            .compute_with_rates(self.k, q, qd, &self.p, &self.d, &self.r0);
+            .compute_with_rates(self.k, q, qd, &self.p, &self.r0);
         self.laws
             .apply(&self.ms, qd, muscle, t, &mut self.f, muscle_rates)
     }
@@ -203,7 +200,7 @@ impl System {
         let nq = self.nq();
         let mut em = vec![0.0; 8];
         self.k
-            .energy_momentum(&y[..nq], &y[nq..2 * nq], &self.p, &self.d, &mut em);
+            .energy_momentum(&y[..nq], &y[nq..2 * nq], &self.p, &mut em);
         let mut rates = vec![0.0; self.laws.muscle_count()];
         let totals = self.forces(t, y, &mut rates);
         em[0] + em[1] + totals.energy
@@ -214,7 +211,7 @@ impl System {
         let nq = self.nq();
         let mut em = vec![0.0; 8];
         self.k
-            .energy_momentum(&y[..nq], &y[nq..2 * nq], &self.p, &self.d, &mut em);
+            .energy_momentum(&y[..nq], &y[nq..2 * nq], &self.p, &mut em);
         [em[2], em[3], em[4], em[5], em[6], em[7]]
     }
 }

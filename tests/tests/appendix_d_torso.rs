@@ -628,7 +628,7 @@ fn d3_pitching_elastic_momentum_relation_and_quadrature() {
     let mut pos = vec![0.0; sys.k.layout().body_output_len];
     let (mut vel, mut om) = (pos.clone(), pos.clone());
     sys.k
-        .bodies(&q0, &qd0, &sys.p, &sys.d, &mut pos, &mut vel, &mut om);
+        .bodies(&q0, &qd0, &sys.p, &mut pos, &mut vel, &mut om);
     let px_kernel = m * (vel[0] + vel[3] + vel[6]);
     assert!(
         (px_kernel / m - px_m).abs() < 1e-12,

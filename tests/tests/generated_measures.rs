@@ -25,12 +25,12 @@ fn generated_measures_match_the_guarded_code() {
             k.derived(&p, &mut d);
             let st = random_state(n, &mut rng);
             let q0 = random_state(n, &mut rng).q;
-            let r0 = fast.reference(k, q0.as_slice(), &p, &d);
+            let r0 = fast.reference(k, q0.as_slice(), &p);
             let q = st.q.as_slice();
-            slow.compute_values(k, q, &p, &d, &r0);
+            slow.compute_values(k, q, &p, &r0);
             let values_only = slow.values.clone();
-            fast.compute(k, q, &p, &d, &r0);
-            slow.compute_guarded(k, q, None, &p, &d, &r0);
+            fast.compute(k, q, &p, &r0);
+            slow.compute_guarded(k, q, None, &p, &r0);
             for (a, b) in values_only.iter().zip(&slow.values) {
                 worst_v = worst_v.max((a - b).abs());
             }
@@ -66,8 +66,8 @@ fn a_singular_point_falls_back_to_the_guarded_code() {
     let mut q = vec![0.0; k.layout().nq()];
     q[k.layout().nq() - 1] = -0.1;
     let mut ms = MeasureSet::new(k);
-    let r0 = ms.reference(k, &q, &p, &d);
-    ms.compute(k, &q, &p, &d, &r0);
+    let r0 = ms.reference(k, &q, &p);
+    ms.compute(k, &q, &p, &r0);
     assert_eq!(ms.fallbacks(), 1);
     assert!(ms.values.iter().all(|v| v.is_finite()));
     assert!((0..ms.values.len()).all(|m| ms.gradient(m).iter().all(|v| v.is_finite())));

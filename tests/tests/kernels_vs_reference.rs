@@ -68,7 +68,7 @@ fn check_n(n: usize) -> Worst {
         k.derived(&p, &mut d);
         let st = random_state(n, &mut rng);
         let (q, qd) = (st.q.as_slice(), st.qdot.as_slice());
-        k.dynamics(q, qd, &p, &d, &mut g, &mut f);
+        k.dynamics(q, qd, &p, &mut g, &mut f);
         let gm = full_g(k, &g);
         let g_ref = reference::mass_matrix(&occ, &st.q);
         worst.g = worst.g.max(rel_err(gm.as_slice(), g_ref.as_slice()));
@@ -79,7 +79,7 @@ fn check_n(n: usize) -> Worst {
         let f_ref = reference::f_free(&occ, &st.q, &st.qdot);
         worst.f = worst.f.max(rel_err(&f, f_ref.as_slice()));
 
-        k.bodies(q, qd, &p, &d, &mut pos, &mut vel, &mut om);
+        k.bodies(q, qd, &p, &mut pos, &mut vel, &mut om);
         let flat = |v: Vec<nalgebra::Vector3<f64>>| {
             v.iter().flat_map(|x| x.iter().copied()).collect::<Vec<_>>()
         };
@@ -95,7 +95,7 @@ fn check_n(n: usize) -> Worst {
                 &flat(reference::angular_velocities(&occ, &st.q, &st.qdot)),
             ));
 
-        k.energy_momentum(q, qd, &p, &d, &mut em);
+        k.energy_momentum(q, qd, &p, &mut em);
         let t_ref = reference::kinetic_energy(&occ, &st.q, &st.qdot);
         let v_ref = reference::potential_energy(&occ, &st.q);
         let lin = reference::linear_momentum(&occ, &st.q, &st.qdot);
@@ -109,8 +109,8 @@ fn check_n(n: usize) -> Worst {
 
         // Measures against a second random configuration as the elastic reference.
         let q0 = random_state(n, &mut rng).q;
-        let r0 = ms.reference(k, q0.as_slice(), &p, &d);
-        ms.compute(k, q, &p, &d, &r0);
+        let r0 = ms.reference(k, q0.as_slice(), &p);
+        ms.compute(k, q, &p, &r0);
         let m_ref = ref_measures::measures(&occ, &st.q, &q0);
         for (mi, name) in ms.names().iter().enumerate() {
             let r = m_ref
@@ -185,7 +185,7 @@ fn at_rest_f_free_is_the_gravity_load() {
         let qd = vec![0.0; k.layout().nq()];
         let mut g = vec![0.0; k.layout().mass_matrix_len];
         let mut f = vec![0.0; k.layout().nq()];
-        k.dynamics(st.q.as_slice(), &qd, &p, &d, &mut g, &mut f);
+        k.dynamics(st.q.as_slice(), &qd, &p, &mut g, &mut f);
         // Translation rows: no horizontal load, the whole weight on z1.
         assert_eq!(f[0], 0.0, "n = {n}: horizontal gravity load on x1");
         assert_eq!(f[1], 0.0, "n = {n}: horizontal gravity load on y1");

@@ -22,7 +22,7 @@ use occupant_runtime::input::occupant::{
     Bending, BendingStop, Joints, Kelvin, Muscle, Neck, Occupant, TorsoElement, TorsoJoint, Twist,
     TwistStop,
 };
-use occupant_runtime::kernel::{Kernel, kernel_for};
+use occupant_runtime::kernel::{Kernel, Parameters, kernel_for};
 use occupant_runtime::model::laws::{JointLaws, LawSwitches, LawTotals, stop::ramp};
 use occupant_runtime::model::measures::{ElasticReference, MeasureSet};
 
@@ -218,8 +218,7 @@ fn upright_state(k: &dyn Kernel, l: f64, euler: [f64; 3]) -> Vec<f64> {
 struct Model {
     k: &'static dyn Kernel,
     occ: Occupant,
-    p: Vec<f64>,
-    d: Vec<f64>,
+    p: Parameters,
     ms: MeasureSet,
     r0: ElasticReference,
     laws: JointLaws,
@@ -230,18 +229,15 @@ struct Model {
 impl Model {
     fn new(occ: Occupant, q0: &[f64], switches: LawSwitches) -> Model {
         let k = kernel_for(occ.n_torso()).expect("kernels for n = 1..5 are generated");
-        let p = occ.params_vector(GRAVITY);
-        let mut d = vec![0.0; k.layout().derived_len];
-        k.derived(&p, &mut d);
+        let p = occ.parameters(k, GRAVITY);
         let mut ms = MeasureSet::new(k);
-        let r0 = ms.reference(k, q0, &p, &d);
+        let r0 = ms.reference(k, q0, &p);
         let laws = JointLaws::new(&occ, &ms, switches);
         let (nq, nm) = (k.layout().nq(), laws.muscle_count());
         Model {
             k,
             occ,
             p,
-            d,
             ms,
             r0,
             laws,
@@ -255,7 +251,7 @@ impl Model {
     }
 
     fn compute(&mut self, q: &[f64]) {
-        self.ms.compute(self.k, q, &self.p, &self.d, &self.r0);
+        self.ms.compute(self.k, q, &self.p, &self.r0);
     }
 
     /// Measures at q, then the laws from f = 0; the muscle rates start as NaN so that
@@ -264,7 +260,7 @@ impl Model {
     /// singular gradients along `qdot` (`compute_with_rates`).
     fn eval(&mut self, q: &[f64], qdot: &[f64], force: &[f64], t: f64) -> LawTotals {
         self.ms
-            .compute_with_rates(self.k, q, qdot, &self.p, &self.d, &self.r0);
+            .compute_with_rates(self.k, q, qdot, &self.p, &self.r0);
         self.f.fill(0.0);
         self.rates.fill(f64::NAN);
         self.laws
@@ -1278,7 +1274,7 @@ fn maxwell_muscle_loads_through_unbent_joint() {
     let mut rng = Rng(0x5eed_000b);
     let mut m = muscle_model(false, 0.0, &mut rng);
     let q = upright_state(m.k, m.occ.neck.l_eq, [0.0, 0.0, 0.0]);
-    m.r0 = m.ms.reference(m.k, &q, &m.p, &m.d);
+    m.r0 = m.ms.reference(m.k, &q, &m.p);
     let mut qdot = vec![0.0; m.nq()];
     qdot[4] = 2.0; // theta_1: element 1 pitches relative to element 2.
     let r = m.idx("R_1");

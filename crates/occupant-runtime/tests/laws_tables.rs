@@ -48,9 +48,7 @@ fn tables_load_and_the_laws_are_conservative() {
     assert_eq!(occ.joints.tables.len(), 3);
     assert!(matches!(occ.joints.tables[1].law, TableLaw::Headings(_)));
     let k = kernel_for(3).unwrap();
-    let p = occ.params_vector(9.80665);
-    let mut d = vec![0.0; k.layout().derived_len];
-    k.derived(&p, &mut d);
+    let p = occ.parameters(k, 9.80665);
     let nq = k.layout().nq();
     // Reference: upright; state: neck bent forward 70°, head nodded, neck stretched.
     let mut q0 = vec![0.0; nq];
@@ -64,7 +62,7 @@ fn tables_load_and_the_laws_are_conservative() {
     q[13] = 1.5; // head pitch
     q[12] = 0.2; // head yaw
     let mut ms = MeasureSet::new(k);
-    let r0 = ms.reference(k, &q0, &p, &d);
+    let r0 = ms.reference(k, &q0, &p);
     let only_springs = LawSwitches {
         muscles: false,
         ..LawSwitches::default()
@@ -72,7 +70,7 @@ fn tables_load_and_the_laws_are_conservative() {
     let mut laws = JointLaws::new(&occ, &ms, only_springs);
     let zero = vec![0.0; nq];
     let energy = |ms: &mut MeasureSet, laws: &mut JointLaws, q: &[f64]| {
-        ms.compute(k, q, &p, &d, &r0);
+        ms.compute(k, q, &p, &r0);
         let mut f = vec![0.0; nq];
         let t = laws.apply(ms, &zero, &[], 0.0, &mut f, &mut []);
         (t.energy, f)

@@ -12,9 +12,7 @@ use occupant_runtime::model::measures::MeasureSet;
 fn upright_reference_state_gives_finite_measures() {
     let occ = Occupant::chapter8();
     let k = kernel_for(3).unwrap();
-    let p = occ.params_vector(9.80665);
-    let mut d = vec![0.0; k.layout().derived_len];
-    k.derived(&p, &mut d);
+    let p = occ.parameters(k, 9.80665);
     for yaw in [0.0, 0.7, -2.5] {
         // Every body with the same orientation, neck straight up (torso-1 axes).
         let mut q = vec![0.0; k.layout().nq()];
@@ -25,8 +23,8 @@ fn upright_reference_state_gives_finite_measures() {
         }
         q[k.layout().nq() - 1] = -occ.neck.l_eq;
         let mut ms = MeasureSet::new(k);
-        let r0 = ms.reference(k, &q, &p, &d);
-        ms.compute(k, &q, &p, &d, &r0);
+        let r0 = ms.reference(k, &q, &p);
+        ms.compute(k, &q, &p, &r0);
         for (i, name) in ms.names().iter().enumerate() {
             let v = ms.values[i];
             assert!(v.is_finite(), "{name} = {v} at yaw {yaw}");
@@ -69,9 +67,7 @@ fn upright_reference_state_gives_finite_measures() {
 fn directional_limit_at_singular_points_matches_forward_difference() {
     let occ = Occupant::chapter8();
     let k = kernel_for(3).unwrap();
-    let p = occ.params_vector(9.80665);
-    let mut d = vec![0.0; k.layout().derived_len];
-    k.derived(&p, &mut d);
+    let p = occ.parameters(k, 9.80665);
     let nq = k.layout().nq();
     let mut q = vec![0.0; nq];
     for body in 0..4 {
@@ -85,8 +81,8 @@ fn directional_limit_at_singular_points_matches_forward_difference() {
     qd[nq - 3] = 0.05;
     qd[13] = 1.5;
     let mut ms = MeasureSet::new(k);
-    let r0 = ms.reference(k, &q, &p, &d);
-    ms.compute_with_rates(k, &q, &qd, &p, &d, &r0);
+    let r0 = ms.reference(k, &q, &p);
+    ms.compute_with_rates(k, &q, &qd, &p, &r0);
     let names = ["R_1", "S_1", "neck_R", "neck_S", "neck_Rp", "neck_Sp"];
     let rates: Vec<f64> = names
         .iter()
@@ -98,7 +94,7 @@ fn directional_limit_at_singular_points_matches_forward_difference() {
         .collect();
     let eps = 1e-7;
     let q1: Vec<f64> = q.iter().zip(&qd).map(|(x, v)| x + eps * v).collect();
-    ms.compute(k, &q1, &p, &d, &r0);
+    ms.compute(k, &q1, &p, &r0);
     for (n, rate) in names.iter().zip(rates) {
         let i = ms.index(n).unwrap();
         let fd = ms.values[i] / eps;

@@ -4,7 +4,7 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
-use occupant_runtime::kernel::kernel_for;
+use occupant_runtime::kernel::{BodyMotion, Parameters, kernel_for};
 use occupant_runtime::model::measures::MeasureSet;
 
 struct Counting;
@@ -55,9 +55,10 @@ fn kernel_calls_and_measures_do_not_allocate() {
         // Any finite state and parameters will do: only allocation is observed here.
         let q: Vec<f64> = (0..nq).map(|i| 0.1 + 0.01 * i as f64).collect();
         let qd: Vec<f64> = (0..nq).map(|i| 0.3 - 0.02 * i as f64).collect();
-        let p: Vec<f64> = (0..k.layout().np())
+        let values: Vec<f64> = (0..k.layout().np())
             .map(|i| 0.5 + 0.03 * i as f64)
             .collect();
+        let p = Parameters::from_values(k, values.clone());
         let mut d = vec![0.0; k.layout().derived_len];
         let mut g = vec![0.0; k.layout().mass_matrix_len];
         let mut f = vec![0.0; nq];
@@ -66,15 +67,19 @@ fn kernel_calls_and_measures_do_not_allocate() {
         let (mut pos, mut vel, mut om) = (vec![0.0; nb], vec![0.0; nb], vec![0.0; nb]);
         let mut em = vec![0.0; 8];
         let mut ms = MeasureSet::new(k);
-        k.derived(&p, &mut d);
-        let r0 = ms.reference(k, &q, &p, &d);
+        let r0 = ms.reference(k, &q, &p);
         let before = allocations();
-        k.derived(&p, &mut d);
-        k.dynamics(&q, &qd, &p, &d, &mut g, &mut f);
-        k.joint_vectors(&q, &p, &d, &mut v, &mut jac);
-        k.bodies(&q, &qd, &p, &d, &mut pos, &mut vel, &mut om);
-        k.energy_momentum(&q, &qd, &p, &d, &mut em);
-        ms.compute(k, &q, &p, &d, &r0);
+        k.derived(&values, &mut d);
+        k.dynamics(&q, &qd, &p, &mut g, &mut f);
+        k.joint_vectors(&q, &p, &mut v, &mut jac);
+        let motion = BodyMotion {
+            position: &mut pos,
+            velocity: &mut vel,
+            omega: &mut om,
+        };
+        k.bodies(&q, &qd, &p, motion);
+        k.energy_momentum(&q, &qd, &p, &mut em);
+        ms.compute(k, &q, &p, &r0);
         let after = allocations();
         assert_eq!(
             after,

@@ -10,9 +10,7 @@ use occupant_runtime::model::measures::MeasureSet;
 fn relative_euler_angles_match_closed_form() {
     let occ = Occupant::chapter8();
     let k = kernel_for(3).unwrap();
-    let p = occ.params_vector(9.80665);
-    let mut d = vec![0.0; k.layout().derived_len];
-    k.derived(&p, &mut d);
+    let p = occ.parameters(k, 9.80665);
     let mut ms = MeasureSet::new(k);
     for base_yaw in [0.0, 1.1] {
         let mut q = vec![0.0; k.layout().nq()];
@@ -27,8 +25,8 @@ fn relative_euler_angles_match_closed_form() {
         }
         q[12] = base_yaw + 0.1; // head: yaw only relative to torso 1
         q[17] = -occ.neck.l_eq;
-        let r0 = ms.reference(k, &q, &p, &d);
-        ms.compute(k, &q, &p, &d, &r0);
+        let r0 = ms.reference(k, &q, &p);
+        ms.compute(k, &q, &p, &r0);
         let rel = ms.relative_euler(k);
         let get = |n: &str| rel.iter().find(|(m, _)| m == n).unwrap().1;
         let j1 = get("joint_1");

@@ -6,8 +6,6 @@ use std::f64::consts::PI;
 
 use occupant_runtime::input::occupant::{CHAPTER8_TOML, Occupant, OccupantError, OccupantReason};
 use occupant_runtime::input::units::{Dim, UnitError, format_si, parse_quantity, quantity_in};
-use occupant_runtime::kernel::Kernel;
-use occupant_runtime::kernels::torso3::Torso3;
 
 // Primary factors, written out here independently of the crate's constants.
 const IN: f64 = 0.0254;
@@ -450,11 +448,13 @@ fn chapter8_joint_values() {
 }
 
 #[test]
-fn chapter8_params_vector_follows_the_kernel_order() {
+fn chapter8_parameters_are_filled_by_key_in_the_kernel_order() {
     let o = Occupant::chapter8();
     let g = 9.80665;
-    let p = o.params_vector(g);
-    assert_eq!(p.len(), Torso3::NP);
+    let k = occupant_runtime::kernel::kernel_for(3).expect("n = 3 kernel");
+    let block = o.parameters(k, g);
+    let p = block.values();
+    assert_eq!(p.len(), occupant_runtime::kernels::torso3::NP);
     assert_eq!(p.len(), 6 * 3 + 7);
     let expected = |name: &str| -> f64 {
         if name == "g" {
@@ -484,8 +484,9 @@ fn chapter8_params_vector_follows_the_kernel_order() {
             _ => panic!("unexpected parameter {name}"),
         }
     };
-    for (value, name) in p.iter().zip(Torso3::PARAMETER_NAMES) {
-        assert_close(*value, expected(name), 1e-14);
+    // The keys the kernel publishes and the names in its roadmap say the same thing.
+    for (value, parameter) in p.iter().zip(k.layout().parameters) {
+        assert_close(*value, expected(parameter.name), 1e-14);
     }
 }
 
@@ -813,7 +814,8 @@ l_eq = "10 cm"
     assert!(o.neck.spring.is_zero() && o.neck.muscle.is_none());
     assert_close(o.neck.l_eq, 0.1, 1e-15);
     assert_eq!(
-        o.params_vector(0.0),
+        o.parameters(occupant_runtime::kernel::kernel_for(1).expect("n = 1"), 0.0)
+            .values(),
         vec![
             30.0, 1.0, 1.0, 0.5, 0.5, 0.1, 4.0, 0.02, 0.02, 0.01, 0.1, 0.0, 0.0
         ]
