@@ -23,7 +23,7 @@ use std::time::Duration;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use nalgebra::DVector;
-use occupant_runtime::kernel::{Kernel, kernel_for};
+use occupant_runtime::kernel::{Kernel, Parameters, kernel_for};
 use occupant_runtime::kernels::{torso1, torso2, torso3, torso4, torso5};
 use occupant_runtime::model::solve::{Cholesky, FixedCholesky};
 use occupant_tests::compare::{kernel_params, rel_err};
@@ -118,7 +118,7 @@ type Fixed3 = ([f64; torso3::NQ], [f64; torso3::NQ]);
 /// reference agrees with the kernel at a few.
 fn check_agreement(occ: &Occupant, p: &[f64; torso3::NP], d: &[f64; torso3::ND], xs: &[Fixed3]) {
     const { assert!(torso3::NQ == sympy::N && torso3::NP == sympy::NP) };
-    let (mut g, mut f) = ([0.0; torso3::NG], [0.0; torso3::NQ]);
+    let (mut g, mut f) = ([0.0; torso3::MASS_MATRIX_LEN], [0.0; torso3::NQ]);
     let (mut gc, mut fc) = ([0.0; sympy::N * sympy::N], [0.0; sympy::N]);
     let (mut worst_g, mut worst_f) = (0.0f64, 0.0f64);
     for (q, qd) in xs {
@@ -165,11 +165,11 @@ fn bench_n3(c: &mut Criterion) {
         .iter()
         .map(|(q, qd)| (arr(q.as_slice()), arr(qd.as_slice())))
         .collect();
-    check_agreement(&occ, &p, &xs);
+    check_agreement(&occ, &p, &d, &xs);
 
     let mut group = c.benchmark_group("dynamics_n3");
     group.bench_function("kernel_direct", |b| {
-        let (mut g, mut f) = ([0.0; torso3::NG], [0.0; torso3::NQ]);
+        let (mut g, mut f) = ([0.0; torso3::MASS_MATRIX_LEN], [0.0; torso3::NQ]);
         let mut i = 0;
         b.iter(|| {
             let (q, qd) = &xs[i];
@@ -187,6 +187,7 @@ fn bench_n3(c: &mut Criterion) {
     });
     group.bench_function("kernel_dyn", |b| {
         let k: &dyn Kernel = black_box(kernel_for(3).expect("n = 3 is generated"));
+        let params = Parameters::from_values(k, p.to_vec());
         let (mut g, mut f) = (
             vec![0.0; k.layout().mass_matrix_len],
             vec![0.0; k.layout().nq()],
@@ -198,8 +199,7 @@ fn bench_n3(c: &mut Criterion) {
             k.dynamics(
                 black_box(q),
                 black_box(qd),
-                black_box(&p),
-                black_box(&d),
+                black_box(&params),
                 &mut g,
                 &mut f,
             );
@@ -218,7 +218,7 @@ fn bench_n3(c: &mut Criterion) {
     });
     // Forward dynamics q̈ = G⁻¹ f: kernel plus the runtime's packed Cholesky.
     group.bench_function("forward_dynamics", |b| {
-        let (mut g, mut f) = ([0.0; torso3::NG], [0.0; torso3::NQ]);
+        let (mut g, mut f) = ([0.0; torso3::MASS_MATRIX_LEN], [0.0; torso3::NQ]);
         let mut chol = Cholesky::new(torso3::NQ);
         let mut i = 0;
         b.iter(|| {
@@ -238,7 +238,7 @@ fn bench_n3(c: &mut Criterion) {
         });
     });
     group.bench_function("forward_dynamics_fixed", |b| {
-        let (mut g, mut f) = ([0.0; torso3::NG], [0.0; torso3::NQ]);
+        let (mut g, mut f) = ([0.0; torso3::MASS_MATRIX_LEN], [0.0; torso3::NQ]);
         let mut chol = FixedCholesky::<{ torso3::NQ }>::default();
         let mut i = 0;
         b.iter(|| {
@@ -259,7 +259,7 @@ fn bench_n3(c: &mut Criterion) {
     });
     // Forward dynamics with the kernel's generated sparse LDLᵀ (what the runtime uses).
     group.bench_function("forward_dynamics_generated", |b| {
-        let (mut g, mut f) = ([0.0; torso3::NG], [0.0; torso3::NQ]);
+        let (mut g, mut f) = ([0.0; torso3::MASS_MATRIX_LEN], [0.0; torso3::NQ]);
         let (mut qdd, mut pivot) = ([0.0; torso3::NQ], [0.0; torso3::NQ]);
         let mut i = 0;
         b.iter(|| {
@@ -279,9 +279,9 @@ fn bench_n3(c: &mut Criterion) {
         });
     });
     group.bench_function("solve_only_generated", |b| {
-        let (mut g, mut f) = ([0.0; torso3::NG], [0.0; torso3::NQ]);
+        let (mut g, mut f) = ([0.0; torso3::MASS_MATRIX_LEN], [0.0; torso3::NQ]);
         let (q, qd) = &xs[0];
-        torso3::dynamics(q, qd, &p, &mut g, &mut f);
+        torso3::dynamics(q, qd, &p, &d, &mut g, &mut f);
         let (mut qdd, mut pivot) = ([0.0; torso3::NQ], [0.0; torso3::NQ]);
         b.iter(|| {
             torso3::solve(black_box(&g), black_box(&f), &mut qdd, &mut pivot);
@@ -289,9 +289,9 @@ fn bench_n3(c: &mut Criterion) {
         });
     });
     group.bench_function("cholesky_only_fixed", |b| {
-        let (mut g, mut f) = ([0.0; torso3::NG], [0.0; torso3::NQ]);
+        let (mut g, mut f) = ([0.0; torso3::MASS_MATRIX_LEN], [0.0; torso3::NQ]);
         let (q, qd) = &xs[0];
-        torso3::dynamics(q, qd, &p, &mut g, &mut f);
+        torso3::dynamics(q, qd, &p, &d, &mut g, &mut f);
         let mut chol = FixedCholesky::<{ torso3::NQ }>::default();
         b.iter(|| {
             let mut rhs = f;
@@ -301,9 +301,9 @@ fn bench_n3(c: &mut Criterion) {
         });
     });
     group.bench_function("cholesky_only", |b| {
-        let (mut g, mut f) = ([0.0; torso3::NG], [0.0; torso3::NQ]);
+        let (mut g, mut f) = ([0.0; torso3::MASS_MATRIX_LEN], [0.0; torso3::NQ]);
         let (q, qd) = &xs[0];
-        torso3::dynamics(q, qd, &p, &mut g, &mut f);
+        torso3::dynamics(q, qd, &p, &d, &mut g, &mut f);
         let mut chol = Cholesky::new(torso3::NQ);
         b.iter(|| {
             let mut rhs = f;
@@ -379,16 +379,12 @@ fn bench_by_n(c: &mut Criterion) {
     let mut group = c.benchmark_group("forward_dynamics_by_n");
     for n in 1..=5 {
         let k = kernel_for(n).expect("generated");
-        let p = kernel_params(&occupant(n));
-        let mut d = vec![0.0; k.layout().derived_len];
-        k.derived(&p, &mut d);
+        let p = Parameters::from_values(k, kernel_params(&occupant(n)));
         let xs = states(n);
+        let nq = k.layout().nq();
         group.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
-            let (mut g, mut f) = (
-                vec![0.0; k.layout().mass_matrix_len],
-                vec![0.0; k.layout().nq()],
-            );
-            let (mut qdd, mut pivot) = (vec![0.0; k.layout().nq()], vec![0.0; k.layout().nq()]);
+            let (mut g, mut f) = (vec![0.0; k.layout().mass_matrix_len], vec![0.0; nq]);
+            let (mut qdd, mut pivot) = (vec![0.0; nq], vec![0.0; nq]);
             let mut i = 0;
             b.iter(|| {
                 let (q, qd) = &xs[i];

@@ -1,7 +1,7 @@
 //! What the comparisons of generated kernels with the reference share: the kernels'
 //! parameter vector for a reference occupant, and the error norm.
 
-use occupant_runtime::kernel::kernel_for;
+use occupant_runtime::kernel::{Parameters, kernel_for};
 
 use crate::occupant::Occupant;
 
@@ -29,8 +29,12 @@ pub fn kernel_params(occ: &Occupant) -> Vec<f64> {
     names.extend(["m_h", "ixx_h", "iyy_h", "izz_h", "r_h", "d_h", "g"].map(String::from));
     let k = kernel_for(n).expect("a generated kernel for this n");
     assert_eq!(
-        k.parameter_names(),
-        names.as_slice(),
+        k.layout()
+            .parameters
+            .iter()
+            .map(|p| p.name)
+            .collect::<Vec<_>>(),
+        names,
         "kernel parameter order changed"
     );
     p
@@ -44,4 +48,10 @@ pub fn rel_err(a: &[f64], b: &[f64]) -> f64 {
         .zip(b)
         .fold(0.0f64, |e, (x, y)| e.max((x - y).abs()))
         / scale
+}
+
+/// [`kernel_params`] as the kernel's parameter block (with its derived values).
+pub fn kernel_parameters(occ: &Occupant) -> Parameters {
+    let k = kernel_for(occ.n).expect("a generated kernel for this n");
+    Parameters::from_values(k, kernel_params(occ))
 }

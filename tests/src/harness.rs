@@ -10,7 +10,7 @@
 
 use nalgebra::{DMatrix, DVector};
 use occupant_runtime::input::occupant::Occupant;
-use occupant_runtime::kernel::{Kernel, kernel_for, unpack_symmetric};
+use occupant_runtime::kernel::{Kernel, Parameters, kernel_for, unpack_symmetric};
 use occupant_runtime::model::laws::{JointLaws, LawSwitches, LawTotals};
 use occupant_runtime::model::measures::{ElasticReference, MeasureSet};
 
@@ -21,10 +21,8 @@ pub type Prescribed = Box<dyn Fn(f64) -> (f64, f64, f64)>;
 pub struct System {
     /// The kernel.
     pub k: &'static dyn Kernel,
-    /// Parameters and derived parameters.
-    pub p: Vec<f64>,
-    /// Derived parameters.
-    pub d: Vec<f64>,
+    /// The kernel's parameter block.
+    pub p: Parameters,
     /// Measures (reusable buffers).
     pub ms: MeasureSet,
     /// Elastic reference (the configuration at t = 0).
@@ -105,8 +103,7 @@ impl System {
         self.k
             .dynamics(q, qd, &self.p, &mut self.g_upper, &mut self.f);
         unpack_symmetric(nq, &self.g_upper, &mut self.g_full);
-        self.ms
-            .compute_with_rates(self.k, q, qd, &self.p, &self.r0);
+        self.ms.compute_with_rates(self.k, q, qd, &self.p, &self.r0);
         self.laws
             .apply(&self.ms, qd, muscle, t, &mut self.f, muscle_rates)
     }

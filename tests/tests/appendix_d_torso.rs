@@ -23,6 +23,7 @@
 //! Coordinates (roadmap of `kernels/torso3.rs`): `x1 y1 z1`, then `psi theta phi` of
 //! torso 1, 2, 3 and the head (inertial 3-2-1 Euler angles), then the neck `nx ny nz`.
 
+use occupant_runtime::kernel::BodyMotion;
 use std::f64::consts::{FRAC_PI_2, PI};
 
 use occupant_runtime::input::occupant::{
@@ -627,8 +628,12 @@ fn d3_pitching_elastic_momentum_relation_and_quadrature() {
     // separate free body and carries its own, constant, momentum).
     let mut pos = vec![0.0; sys.k.layout().body_output_len];
     let (mut vel, mut om) = (pos.clone(), pos.clone());
-    sys.k
-        .bodies(&q0, &qd0, &sys.p, &mut pos, &mut vel, &mut om);
+    let motion = BodyMotion {
+        position: &mut pos,
+        velocity: &mut vel,
+        omega: &mut om,
+    };
+    sys.k.bodies(&q0, &qd0, &sys.p, motion);
     let px_kernel = m * (vel[0] + vel[3] + vel[6]);
     assert!(
         (px_kernel / m - px_m).abs() < 1e-12,
@@ -668,10 +673,11 @@ fn d3_pitching_elastic_momentum_relation_and_quadrature() {
             &y[..NQ],
             &y[NQ..2 * NQ],
             &sys.p,
-            &sys.d,
-            &mut pos,
-            &mut vel,
-            &mut om,
+            BodyMotion {
+                position: &mut pos,
+                velocity: &mut vel,
+                omega: &mut om,
+            },
         );
         // x3 = x1 and z1 + z3 = 2 z2 (kernel CG positions), z2 uniform (the derivation).
         e_x3 = e_x3

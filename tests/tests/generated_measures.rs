@@ -6,7 +6,7 @@
 
 use occupant_runtime::kernel::kernel_for;
 use occupant_runtime::model::measures::MeasureSet;
-use occupant_tests::compare::kernel_params;
+use occupant_tests::compare::kernel_parameters;
 use occupant_tests::occupant::Occupant;
 use occupant_tests::rng::SplitMix64;
 use occupant_tests::states::random_state;
@@ -16,13 +16,11 @@ fn generated_measures_match_the_guarded_code() {
     for n in 1..=5 {
         let k = kernel_for(n).unwrap();
         let mut rng = SplitMix64::new(0x3ea5 + n as u64);
-        let mut d = vec![0.0; k.layout().derived_len];
         let (mut fast, mut slow) = (MeasureSet::new(k), MeasureSet::new(k));
         let (mut worst_v, mut worst_g) = (0.0f64, 0.0f64);
         for _ in 0..300 {
             let occ = Occupant::random(n, &mut rng);
-            let p = kernel_params(&occ);
-            k.derived(&p, &mut d);
+            let p = kernel_parameters(&occ);
             let st = random_state(n, &mut rng);
             let q0 = random_state(n, &mut rng).q;
             let r0 = fast.reference(k, q0.as_slice(), &p);
@@ -59,9 +57,7 @@ fn generated_measures_match_the_guarded_code() {
 fn a_singular_point_falls_back_to_the_guarded_code() {
     let k = kernel_for(3).unwrap();
     let occ = Occupant::chapter8();
-    let p = kernel_params(&occ);
-    let mut d = vec![0.0; k.layout().derived_len];
-    k.derived(&p, &mut d);
+    let p = kernel_parameters(&occ);
     // Every body upright, neck straight down from N-T: every R and S is 0.
     let mut q = vec![0.0; k.layout().nq()];
     q[k.layout().nq() - 1] = -0.1;

@@ -9,9 +9,9 @@
 //! be ≤ 1e-10; measure values (angles, m) must agree to 1e-10 absolute.
 
 use nalgebra::{DMatrix, DVector};
-use occupant_runtime::kernel::{Kernel, kernel_for};
+use occupant_runtime::kernel::{BodyAcceleration, BodyMotion, Kernel, kernel_for};
 use occupant_runtime::model::measures::MeasureSet;
-use occupant_tests::compare::{kernel_params, rel_err};
+use occupant_tests::compare::{kernel_parameters, rel_err};
 use occupant_tests::dynamics as reference;
 use occupant_tests::measures as ref_measures;
 use occupant_tests::occupant::Occupant;
@@ -55,7 +55,6 @@ fn check_n(n: usize) -> Worst {
     let mut rng = SplitMix64::new(0x5eed_0000 + n as u64);
     let mut worst = Worst::default();
     let (nq, nb) = (k.layout().nq(), k.layout().body_output_len);
-    let mut d = vec![0.0; k.layout().derived_len];
     let mut g = vec![0.0; k.layout().mass_matrix_len];
     let mut f = vec![0.0; nq];
     let (mut pos, mut vel, mut om) = (vec![0.0; nb], vec![0.0; nb], vec![0.0; nb]);
@@ -64,8 +63,7 @@ fn check_n(n: usize) -> Worst {
     for s in 0..STATES {
         // A new occupant at every state: one kernel serves every occupant of that n.
         let occ = Occupant::random(n, &mut rng);
-        let p = kernel_params(&occ);
-        k.derived(&p, &mut d);
+        let p = kernel_parameters(&occ);
         let st = random_state(n, &mut rng);
         let (q, qd) = (st.q.as_slice(), st.qdot.as_slice());
         k.dynamics(q, qd, &p, &mut g, &mut f);
@@ -79,7 +77,12 @@ fn check_n(n: usize) -> Worst {
         let f_ref = reference::f_free(&occ, &st.q, &st.qdot);
         worst.f = worst.f.max(rel_err(&f, f_ref.as_slice()));
 
-        k.bodies(q, qd, &p, &mut pos, &mut vel, &mut om);
+        let motion = BodyMotion {
+            position: &mut pos,
+            velocity: &mut vel,
+            omega: &mut om,
+        };
+        k.bodies(q, qd, &p, motion);
         let flat = |v: Vec<nalgebra::Vector3<f64>>| {
             v.iter().flat_map(|x| x.iter().copied()).collect::<Vec<_>>()
         };
@@ -178,9 +181,7 @@ fn at_rest_f_free_is_the_gravity_load() {
     for n in 1..=5 {
         let k = kernel_for(n).unwrap();
         let occ = Occupant::random(n, &mut rng);
-        let p = kernel_params(&occ);
-        let mut d = vec![0.0; k.layout().derived_len];
-        k.derived(&p, &mut d);
+        let p = kernel_parameters(&occ);
         let st = random_state(n, &mut rng);
         let qd = vec![0.0; k.layout().nq()];
         let mut g = vec![0.0; k.layout().mass_matrix_len];
@@ -225,9 +226,7 @@ fn accelerations_match_differences_of_reference_velocities() {
         let k = kernel_for(n).unwrap();
         let nb = k.layout().body_output_len;
         let occ = Occupant::random(n, &mut rng);
-        let p = kernel_params(&occ);
-        let mut d = vec![0.0; k.layout().derived_len];
-        k.derived(&p, &mut d);
+        let p = kernel_parameters(&occ);
         for _ in 0..20 {
             let st = random_state(n, &mut rng);
             let qdd = DVector::from_fn(k.layout().nq(), |_, _| rng.symmetric(20.0));
@@ -237,9 +236,10 @@ fn accelerations_match_differences_of_reference_velocities() {
                 st.qdot.as_slice(),
                 qdd.as_slice(),
                 &p,
-                &d,
-                &mut acc,
-                &mut alpha,
+                BodyAcceleration {
+                    acceleration: &mut acc,
+                    alpha: &mut alpha,
+                },
             );
             let h = 1e-5;
             let qp = &st.q + &st.qdot * h;
