@@ -18,28 +18,26 @@ fn lit(v: usize) -> Literal {
     Literal::usize_unsuffixed(v)
 }
 
-/// What a measure measures (mirrors the runtime's `MeasureRole`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Role {
+/// The roles a measure can have: the variant names of the runtime's
+/// `crate::kernel::MeasureRole`, which the emitted `MEASURES` table names.
+pub mod role {
     /// Generalized bending angle R.
-    Bending,
+    pub const BENDING: &str = "Bending";
     /// Heading Theta of a bending.
-    Heading,
+    pub const HEADING: &str = "Heading";
     /// Relative twist.
-    Twist,
+    pub const TWIST: &str = "Twist";
     /// Twist against the elastic reference.
-    ElasticTwist,
+    pub const ELASTIC_TWIST: &str = "ElasticTwist";
     /// Bending against the elastic reference, S.
-    ElasticBending,
+    pub const ELASTIC_BENDING: &str = "ElasticBending";
     /// Neck length.
-    Length,
+    pub const LENGTH: &str = "Length";
 }
 
-impl Role {
-    fn tokens(self) -> TokenStream {
-        let v = format_ident!("{}", format!("{self:?}"));
-        quote!(crate::kernel::MeasureRole::#v)
-    }
+fn role_tokens(role: &str) -> TokenStream {
+    let v = format_ident!("{}", role);
+    quote!(crate::kernel::MeasureRole::#v)
 }
 
 /// One measure: name, joint-vector group, role and the law site it belongs to.
@@ -50,7 +48,7 @@ pub struct MeasureSite {
     /// Index of its joint-vector group (torso joints 1..n-1, then the neck).
     pub joint_vector: usize,
     /// What it measures.
-    pub role: Role,
+    pub role: &'static str,
     /// The law site (`joint_i`, `nt`, `nh`, `ht`, `neck`).
     pub site: String,
 }
@@ -69,7 +67,7 @@ fn site_order(n: usize) -> Vec<String> {
 pub fn sites(lay: Layout) -> Vec<MeasureSite> {
     let n = lay.n;
     let mut out = Vec::new();
-    let mut push = |name: String, joint_vector: usize, role: Role, site: &str| {
+    let mut push = |name: String, joint_vector: usize, role: &'static str, site: &str| {
         out.push(MeasureSite {
             name,
             joint_vector,
@@ -80,23 +78,23 @@ pub fn sites(lay: Layout) -> Vec<MeasureSite> {
     for i in 1..n {
         let site = format!("joint_{i}");
         let g = i - 1;
-        push(format!("R_{i}"), g, Role::Bending, &site);
-        push(format!("Theta_{i}"), g, Role::Heading, &site);
-        push(format!("psi_{}_rel", i + 1), g, Role::Twist, &site);
-        push(format!("psi_{}_el", i + 1), g, Role::ElasticTwist, &site);
-        push(format!("S_{i}"), g, Role::ElasticBending, &site);
+        push(format!("R_{i}"), g, role::BENDING, &site);
+        push(format!("Theta_{i}"), g, role::HEADING, &site);
+        push(format!("psi_{}_rel", i + 1), g, role::TWIST, &site);
+        push(format!("psi_{}_el", i + 1), g, role::ELASTIC_TWIST, &site);
+        push(format!("S_{i}"), g, role::ELASTIC_BENDING, &site);
     }
     let neck = n - 1;
     for (name, role, site) in [
-        ("neck_l", Role::Length, "neck"),
-        ("neck_R", Role::Bending, "nt"),
-        ("neck_Theta", Role::Heading, "nt"),
-        ("neck_Rp", Role::Bending, "nh"),
-        ("neck_Thetap", Role::Heading, "nh"),
-        ("psi_h_rel", Role::Twist, "ht"),
-        ("psi_h_el", Role::ElasticTwist, "ht"),
-        ("neck_S", Role::ElasticBending, "nt"),
-        ("neck_Sp", Role::ElasticBending, "nh"),
+        ("neck_l", role::LENGTH, "neck"),
+        ("neck_R", role::BENDING, "nt"),
+        ("neck_Theta", role::HEADING, "nt"),
+        ("neck_Rp", role::BENDING, "nh"),
+        ("neck_Thetap", role::HEADING, "nh"),
+        ("psi_h_rel", role::TWIST, "ht"),
+        ("psi_h_el", role::ELASTIC_TWIST, "ht"),
+        ("neck_S", role::ELASTIC_BENDING, "nt"),
+        ("neck_Sp", role::ELASTIC_BENDING, "nh"),
     ] {
         push(name.into(), neck, role, site);
     }
@@ -176,17 +174,17 @@ fn law_site_items(lay: Layout, measures: &[MeasureSite]) -> Vec<TokenStream> {
     site_order(lay.n)
         .iter()
         .map(|site| {
-            let find = |role: Role| {
+            let find = |role: &str| {
                 opt(measures
                     .iter()
                     .position(|m| m.site == *site && m.role == role))
             };
             let (bending, heading, twist) =
-                (find(Role::Bending), find(Role::Heading), find(Role::Twist));
+                (find(role::BENDING), find(role::HEADING), find(role::TWIST));
             let (elastic_twist, elastic_bending, length) = (
-                find(Role::ElasticTwist),
-                find(Role::ElasticBending),
-                find(Role::Length),
+                find(role::ELASTIC_TWIST),
+                find(role::ELASTIC_BENDING),
+                find(role::LENGTH),
             );
             quote! {
                 crate::kernel::LawSite {
@@ -236,7 +234,7 @@ pub fn layout_items(m: &Model, solve: &SparseSolve, groups: Vec<TokenStream>) ->
     let keys = parameter_keys(lay);
     let l_groups = lit(groups.len());
     let measure_items = measures.iter().map(|s| {
-        let (name, jv, role) = (&s.name, lit(s.joint_vector), s.role.tokens());
+        let (name, jv, role) = (&s.name, lit(s.joint_vector), role_tokens(s.role));
         quote!(crate::kernel::MeasureLayout { name: #name, joint_vector: #jv, role: #role })
     });
     let law_sites = law_site_items(lay, &measures);

@@ -57,9 +57,9 @@ mod options;
 mod step;
 
 use super::events::EventValues;
-use super::run::{Halt, Method, drive, fit, rhs_at, within_budget};
+use super::run::{Halt, Method, fit, method_api, rhs_at, within_budget};
 use super::samples::Samples;
-use super::{Control, IntegrateError, OdeSystem, Output, Sample, Stats, Summary};
+use super::{Control, IntegrateError, OdeSystem, Sample, Stats};
 use landing::{Landing, Redo};
 use options::Controller;
 pub use options::Dopri5Options;
@@ -108,30 +108,6 @@ impl Dopri5 {
         Self::new(sys.dim(), sys.event_count(), opts)
     }
 
-    /// The counters of the last (possibly failed) run.
-    pub fn stats(&self) -> Stats {
-        self.stats
-    }
-
-    /// Integrates `sys` from `(t0, y)` to `t_end`, calling `observer` with the samples of
-    /// `output` and every event; `y` receives the final state (or the stopping sample's;
-    /// after an error, the last accepted state).
-    pub fn integrate<S, O>(
-        &mut self,
-        sys: &mut S,
-        t0: f64,
-        y: &mut [f64],
-        t_end: f64,
-        output: Output<'_>,
-        observer: O,
-    ) -> Result<Summary, IntegrateError>
-    where
-        S: OdeSystem + ?Sized,
-        O: FnMut(&Sample<'_>) -> Control,
-    {
-        drive(self, sys, t0, y, t_end, output, observer)
-    }
-
     /// The step-size bound at `t` (`max(h_min, 10 ε |t|)`), after checking the step
     /// budget and that `h` is not below the bound.
     fn step_floor(&self, t: f64, h: f64) -> Result<f64, IntegrateError> {
@@ -165,7 +141,9 @@ impl Dopri5 {
             self.stats.events += self.events.crossings.len();
         }
         let dense = DenseOutput::new(t, h, &self.dense);
-        samples.before(end.t, &mut self.scratch, |to, out| dense.eval(to, out))?;
+        samples.up_to((end.t, false), &mut self.scratch, |to, out| {
+            dense.eval(to, out)
+        })?;
         self.y_before_hook.copy_from_slice(&self.y_new);
         sys.accepted(end.t, &mut self.y_new);
         let modified = self.y_before_hook != self.y_new;
@@ -196,20 +174,10 @@ impl Dopri5 {
     }
 }
 
+method_api!(Dopri5);
+
 impl Method for Dopri5 {
     const NAME: &'static str = "Dormand-Prince 5(4)";
-
-    fn stats_mut(&mut self) -> &mut Stats {
-        &mut self.stats
-    }
-
-    fn stats_now(&self) -> Stats {
-        self.stats
-    }
-
-    fn check_options(&self, dim: usize) -> Result<(), IntegrateError> {
-        self.opts.check(dim)
-    }
 
     fn load(&mut self, dim: usize, n_events: usize, y0: &[f64]) {
         self.dim = dim;

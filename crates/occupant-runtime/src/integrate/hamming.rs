@@ -75,9 +75,9 @@ mod options;
 mod starter;
 mod step;
 
-use super::run::{Halt, Method, drive, fit, rhs_at, within_budget};
+use super::run::{Halt, Method, fit, method_api, rhs_at, within_budget};
 use super::samples::Samples;
-use super::{Control, IntegrateError, OdeSystem, Output, Sample, Stats, Summary};
+use super::{Control, IntegrateError, OdeSystem, Sample, Stats};
 pub use options::HammingOptions;
 
 /// The Hamming (DHPCG) integrator with its buffers.
@@ -168,30 +168,6 @@ impl Hamming {
         Self::new(sys.dim(), opts)
     }
 
-    /// The counters of the last (possibly failed) run.
-    pub fn stats(&self) -> Stats {
-        self.stats
-    }
-
-    /// Integrates `sys` from `(t0, y)` to `t_end`, calling `observer` with the samples of
-    /// `output`; `y` receives the final state (or the stopping sample's; after an error,
-    /// the last accepted state).
-    pub fn integrate<S, O>(
-        &mut self,
-        sys: &mut S,
-        t0: f64,
-        y: &mut [f64],
-        t_end: f64,
-        output: Output<'_>,
-        observer: O,
-    ) -> Result<Summary, IntegrateError>
-    where
-        S: OdeSystem + ?Sized,
-        O: FnMut(&Sample<'_>) -> Control,
-    {
-        drive(self, sys, t0, y, t_end, output, observer)
-    }
-
     /// Called with the newest accepted point in `y_hist[0], f_hist[0]` and the previous
     /// one in `y_hist[1], f_hist[1]` (times `t_prev`, `t`): shows the samples in
     /// `(t_prev, t]`, and when `finish`, the remaining ones up to `t_end` and writes the
@@ -212,10 +188,10 @@ impl Hamming {
             f1: &self.f_hist[0],
         };
         let interpolant = |to: f64, out: &mut [f64]| span.eval(to, out);
-        samples.before(t, &mut self.sample, interpolant)?;
+        samples.up_to((t, false), &mut self.sample, interpolant)?;
         samples.at_step_end(t, &self.y_hist[0], None, finish)?;
         if finish {
-            samples.through(t_end, &mut self.sample, interpolant)?;
+            samples.up_to((t_end, true), &mut self.sample, interpolant)?;
             // The final state at t_end (interpolated unless the grid hit it).
             if t == t_end {
                 samples.final_state().copy_from_slice(&self.y_hist[0]);
@@ -266,20 +242,10 @@ impl Hamming {
     }
 }
 
+method_api!(Hamming);
+
 impl Method for Hamming {
     const NAME: &'static str = "Hamming predictor-corrector (DHPCG)";
-
-    fn stats_mut(&mut self) -> &mut Stats {
-        &mut self.stats
-    }
-
-    fn stats_now(&self) -> Stats {
-        self.stats
-    }
-
-    fn check_options(&self, dim: usize) -> Result<(), IntegrateError> {
-        self.opts.check(dim)
-    }
 
     fn load(&mut self, dim: usize, _n_events: usize, y0: &[f64]) {
         self.dim = dim;

@@ -25,14 +25,9 @@ impl From<IntegrateError> for Halt {
 
 /// An integration method as [`drive`] runs it. (Public in a private module: a sealed
 /// bound of the blanket [`Integrator`] impl.)
-pub trait Method {
+pub trait Method: Counters {
     /// The method's name ([`Integrator::name`]).
     const NAME: &'static str;
-    /// The counters of the current or last run.
-    fn stats_mut(&mut self) -> &mut Stats;
-    fn stats_now(&self) -> Stats;
-    /// Checks the options for a system of `dim` states.
-    fn check_options(&self, dim: usize) -> Result<(), IntegrateError>;
     /// Sizes the buffers for `dim` states and `n_events` event functions and takes the
     /// initial state `y0`.
     fn load(&mut self, dim: usize, n_events: usize, y0: &[f64]);
@@ -167,3 +162,63 @@ pub(crate) fn fit<'a>(buffers: impl IntoIterator<Item = &'a mut Vec<f64>>, n: us
         }
     }
 }
+
+/// What every method keeps the same way, in its `stats` and `opts` fields (implemented
+/// by [`method_api`]).
+pub trait Counters {
+    /// The counters of the current or last run.
+    fn stats_mut(&mut self) -> &mut Stats;
+    /// A copy of them.
+    fn stats_now(&self) -> Stats;
+    /// Checks the options for a system of `dim` states.
+    fn check_options(&self, dim: usize) -> Result<(), IntegrateError>;
+}
+
+/// The inherent API every method shares, written once: `stats` and the generic
+/// `integrate` (which [`drive`]s the method), and its [`Counters`]. Each method invokes
+/// it for its type.
+macro_rules! method_api {
+    ($method:ty) => {
+        impl $crate::integrate::run::Counters for $method {
+            fn stats_mut(&mut self) -> &mut $crate::integrate::Stats {
+                &mut self.stats
+            }
+
+            fn stats_now(&self) -> $crate::integrate::Stats {
+                self.stats
+            }
+
+            fn check_options(&self, dim: usize) -> Result<(), $crate::integrate::IntegrateError> {
+                self.opts.check(dim)
+            }
+        }
+
+        impl $method {
+            /// The counters of the last (possibly failed) run.
+            pub fn stats(&self) -> $crate::integrate::Stats {
+                self.stats
+            }
+
+            /// Integrates `sys` from `(t0, y)` to `t_end`, calling `observer` with the
+            /// samples of `output` and every event the system reports; `y` receives the
+            /// final state (or the stopping sample's; after an error, the last accepted
+            /// state).
+            pub fn integrate<S, O>(
+                &mut self,
+                sys: &mut S,
+                t0: f64,
+                y: &mut [f64],
+                t_end: f64,
+                output: $crate::integrate::Output<'_>,
+                observer: O,
+            ) -> Result<$crate::integrate::Summary, $crate::integrate::IntegrateError>
+            where
+                S: $crate::integrate::OdeSystem + ?Sized,
+                O: FnMut(&$crate::integrate::Sample<'_>) -> $crate::integrate::Control,
+            {
+                $crate::integrate::run::drive(self, sys, t0, y, t_end, output, observer)
+            }
+        }
+    };
+}
+pub(crate) use method_api;

@@ -137,44 +137,19 @@ impl<'r, O: FnMut(&Sample<'_>) -> Control> Samples<'r, O> {
         Ok(())
     }
 
-    /// The scheduled times before `t` (exclusive), each evaluated by `interpolant` into
-    /// `scratch`.
-    pub(crate) fn before<F>(
+    /// The scheduled times before `t` — up to and including it when `inclusive`
+    /// (Hamming's last step may end a hair before `t_end`) — each evaluated by
+    /// `interpolant` into `scratch`.
+    pub(crate) fn up_to<F>(
         &mut self,
-        t: f64,
+        (t, inclusive): (f64, bool),
         scratch: &mut [f64],
         interpolant: F,
     ) -> Result<(), Halt>
     where
         F: Fn(f64, &mut [f64]),
     {
-        self.interpolated(|to| to < t, scratch, interpolant)
-    }
-
-    /// The scheduled times up to `t` (inclusive), each evaluated by `interpolant` into
-    /// `scratch` (Hamming's last step may end a hair before `t_end`).
-    pub(crate) fn through<F>(
-        &mut self,
-        t: f64,
-        scratch: &mut [f64],
-        interpolant: F,
-    ) -> Result<(), Halt>
-    where
-        F: Fn(f64, &mut [f64]),
-    {
-        self.interpolated(|to| to <= t, scratch, interpolant)
-    }
-
-    fn interpolated<P, F>(
-        &mut self,
-        due: P,
-        scratch: &mut [f64],
-        interpolant: F,
-    ) -> Result<(), Halt>
-    where
-        P: Fn(f64) -> bool,
-        F: Fn(f64, &mut [f64]),
-    {
+        let due = |to: f64| if inclusive { to <= t } else { to < t };
         while let Some(to) = self.schedule.peek().filter(|&to| due(to)) {
             interpolant(to, scratch);
             self.show(to, scratch, SampleKind::Output)?;

@@ -46,42 +46,33 @@ pub(super) struct OccupantNeckFile {
     pub(super) muscle: Option<NeckMuscleFile>,
 }
 
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-pub(super) struct KelvinFile {
-    pub(super) k1: Option<Q>,
-    pub(super) k2: Option<Q>,
-    pub(super) k3: Option<Q>,
-    pub(super) c1: Option<Q>,
-    pub(super) c2: Option<Q>,
-    pub(super) c3: Option<Q>,
+/// Declares the serde shape of a law whose table ends in the six polynomial
+/// coefficients `k1..k3` (spring) and `c1..c3` (damper), after its own fields. serde's
+/// `flatten` would share them but cannot be combined with `deny_unknown_fields`, which
+/// every shape keeps so that a misspelt key is an error.
+macro_rules! with_coefficients {
+    ($name:ident { $($field:ident: $ty:ty),* $(,)? }) => {
+        #[derive(Deserialize)]
+        #[serde(deny_unknown_fields)]
+        pub(super) struct $name {
+            $(pub(super) $field: $ty,)*
+            pub(super) k1: Option<Q>,
+            pub(super) k2: Option<Q>,
+            pub(super) k3: Option<Q>,
+            pub(super) c1: Option<Q>,
+            pub(super) c2: Option<Q>,
+            pub(super) c3: Option<Q>,
+        }
+    };
 }
 
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-pub(super) struct BendingStopFile {
-    pub(super) front: Q,
-    pub(super) back: Q,
-    pub(super) side: Q,
-    pub(super) k1: Option<Q>,
-    pub(super) k2: Option<Q>,
-    pub(super) k3: Option<Q>,
-    pub(super) c1: Option<Q>,
-    pub(super) c2: Option<Q>,
-    pub(super) c3: Option<Q>,
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-pub(super) struct TwistStopFile {
-    pub(super) angle: Q,
-    pub(super) k1: Option<Q>,
-    pub(super) k2: Option<Q>,
-    pub(super) k3: Option<Q>,
-    pub(super) c1: Option<Q>,
-    pub(super) c2: Option<Q>,
-    pub(super) c3: Option<Q>,
-}
+with_coefficients!(KelvinFile {});
+with_coefficients!(BendingStopFile {
+    front: Q,
+    back: Q,
+    side: Q,
+});
+with_coefficients!(TwistStopFile { angle: Q });
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -287,16 +287,12 @@ impl MeasureSet {
     /// As [`MeasureSet::compute_with_rates`], with the mass matrix `g` (packed upper)
     /// and `f_free` of the same state from the kernel's fused `dynamics_measures` (one
     /// pass over q for both, as the right-hand side needs them).
-    #[allow(clippy::too_many_arguments, reason = "the kernel's inputs and outputs")]
     pub fn compute_with_dynamics(
         &mut self,
         k: &dyn Kernel,
-        q: &[f64],
-        qdot: &[f64],
-        p: &Parameters,
-        r0: &ElasticReference,
-        g: &mut [f64],
-        f: &mut [f64],
+        (q, qdot): (&[f64], &[f64]),
+        (p, r0): (&Parameters, &ElasticReference),
+        (g, f): (&mut [f64], &mut [f64]),
     ) {
         if !self.generated_pass(k, (q, qdot), p, r0, (g, f)) {
             self.compute_guarded(k, q, Some(qdot), p, r0);

@@ -210,12 +210,9 @@ impl OccupantSystem {
         // G, f_free and every measure in one pass of the generated kernel.
         self.ms.compute_with_dynamics(
             self.k,
-            dq,
-            dqd,
-            &self.params,
-            &self.r0,
-            &mut self.g_upper,
-            &mut self.f,
+            (dq, dqd),
+            (&self.params, &self.r0),
+            (&mut self.g_upper, &mut self.f),
         );
         self.last_totals = self
             .laws
