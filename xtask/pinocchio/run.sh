@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The Pinocchio anchor (../shared/ANCHORS.md): Pinocchio 4.1's ABA on the occupant
+# The Pinocchio anchor: Pinocchio 4.1's ABA on the occupant
 # mechanism for n = 3 (free-flyer torso 1, spherical joints to torso 2 and 3, a 3-dof
 # translation for the extensible neck, a spherical joint to the head; nv = 18), timed
 # over 1,000 random inputs, to set beside `cargo bench -p occupant-tests --bench

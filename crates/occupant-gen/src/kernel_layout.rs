@@ -229,7 +229,9 @@ pub fn layout_items(m: &Model, solve: &SparseSolve, groups: Vec<TokenStream>) ->
         lit(m.measures.gradients.len()),
         lit(m.measures.reference.len()),
     );
-    let coord_names: Vec<String> = lay.coordinates().into_iter().map(|c| c.name).collect();
+    let coords = lay.coordinates();
+    let coord_names = coords.iter().map(|c| c.name.as_str());
+    let coord_units = coords.iter().map(|c| c.unit);
     let params = lay.parameters().into_iter().map(|p| p.name);
     let keys = parameter_keys(lay);
     let l_groups = lit(groups.len());
@@ -266,6 +268,8 @@ pub fn layout_items(m: &Model, solve: &SparseSolve, groups: Vec<TokenStream>) ->
         pub const ELASTIC_REFERENCE_LEN: usize = #l_nr;
         /// Generalized coordinates in order (see the roadmap).
         pub const COORDINATE_NAMES: [&str; NQ] = [#(#coord_names),*];
+        /// The SI unit of each coordinate (`m` or `rad`).
+        pub const COORDINATE_UNITS: [&str; NQ] = [#(#coord_units),*];
         /// Parameters in order, each with what it is (see the roadmap).
         pub const PARAMETERS: [crate::kernel::ParameterLayout; NP] = [#(crate::kernel::ParameterLayout { name: #params, key: #keys }),*];
         /// Where each joint's vector and Jacobian sit in the outputs of `joint_vectors`.
@@ -288,6 +292,7 @@ pub fn layout_items(m: &Model, solve: &SparseSolve, groups: Vec<TokenStream>) ->
         pub static LAYOUT: crate::kernel::KernelLayout = crate::kernel::KernelLayout {
             n_torso: N_TORSO,
             coordinates: &COORDINATE_NAMES,
+            coordinate_units: &COORDINATE_UNITS,
             parameters: &PARAMETERS,
             derived_len: ND,
             mass_matrix_len: MASS_MATRIX_LEN,

@@ -156,6 +156,8 @@ pub struct KernelLayout {
     pub n_torso: usize,
     /// Generalized coordinates in order (3n + 9).
     pub coordinates: &'static [&'static str],
+    /// The SI unit of each coordinate: `m` (torso-1 CG, neck vector) or `rad`.
+    pub coordinate_units: &'static [&'static str],
     /// Parameters in order (6n + 7).
     pub parameters: &'static [ParameterLayout],
     /// Parameter-only values `d` that [`Kernel::derived`] computes.

@@ -1,4 +1,4 @@
-//! The joint and muscle laws (MODEL.md §5) against independent truths:
+//! The joint and muscle laws (docs/model.md §5) against independent truths:
 //!
 //! 1. every conservative law is the gradient of its stored energy (central finite
 //!    differences of `LawTotals::energy` in q, n = 1..5, stops deformed, nonlinear
@@ -294,7 +294,7 @@ struct TwistSite {
     el: usize,
 }
 
-/// Every bending and twist site of the occupant, by measure name (MODEL.md §4).
+/// Every bending and twist site of the occupant, by measure name (docs/model.md §4).
 fn sites(m: &Model) -> (Vec<BendSite>, Vec<TwistSite>) {
     let j = &m.occ.joints;
     let mut bend = Vec::new();
@@ -1261,10 +1261,10 @@ fn singular_states_stay_finite() {
 }
 
 // ---------------------------------------------------------------------------------
-// Singular points: the directional limit of MODEL.md §4
+// Singular points: the directional limit of docs/model.md §4
 // ---------------------------------------------------------------------------------
 
-/// MODEL.md §4: "A Maxwell muscle element on R … can carry a non-zero force through
+/// docs/model.md §4: "A Maxwell muscle element on R … can carry a non-zero force through
 /// R = 0 (an upright torso starts at R_i = 0): use the limit of the gradient along the
 /// current relative rotation rate". At R_1 = 0 with element 1 pitching relative to
 /// element 2, Rdot = |relative rate| > 0, so a slack muscle must start to load:
@@ -1304,7 +1304,7 @@ fn maxwell_muscle_loads_through_unbent_joint() {
     );
 }
 
-/// MODEL.md §4: "an elastic damper on S can carry a non-zero force through S = 0" —
+/// docs/model.md §4: "an elastic damper on S can carry a non-zero force through S = 0" —
 /// and every run starts at S = 0 (q = q0). With c1 > 0 on the elastic bending of
 /// joint 1 and element 1 pitching, the damper must dissipate c1 Sdot² at t = 0.
 #[test]

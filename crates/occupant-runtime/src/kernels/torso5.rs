@@ -157,6 +157,33 @@ pub const COORDINATE_NAMES: [&str; NQ] = [
     "ny",
     "nz",
 ];
+/// The SI unit of each coordinate (`m` or `rad`).
+pub const COORDINATE_UNITS: [&str; NQ] = [
+    "m",
+    "m",
+    "m",
+    "rad",
+    "rad",
+    "rad",
+    "rad",
+    "rad",
+    "rad",
+    "rad",
+    "rad",
+    "rad",
+    "rad",
+    "rad",
+    "rad",
+    "rad",
+    "rad",
+    "rad",
+    "rad",
+    "rad",
+    "rad",
+    "m",
+    "m",
+    "m",
+];
 /// Parameters in order, each with what it is (see the roadmap).
 pub const PARAMETERS: [crate::kernel::ParameterLayout; NP] = [
     crate::kernel::ParameterLayout {
@@ -595,6 +622,7 @@ pub const L_NONZEROS: usize = 196;
 pub static LAYOUT: crate::kernel::KernelLayout = crate::kernel::KernelLayout {
     n_torso: N_TORSO,
     coordinates: &COORDINATE_NAMES,
+    coordinate_units: &COORDINATE_UNITS,
     parameters: &PARAMETERS,
     derived_len: ND,
     mass_matrix_len: MASS_MATRIX_LEN,

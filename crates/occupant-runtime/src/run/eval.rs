@@ -356,7 +356,7 @@ fn notes(occupant: &Occupant, laws: &JointLaws, ms: &MeasureSet) -> Value {
     if !occupant.offsets_equal() {
         notes.push(Value::from(
             "the joint offsets t_j are not all equal: the seed's model assumes equal offsets \
-             (MODEL.md §3); the kinematics are exact for the offsets given",
+             (docs/model.md §3); the kinematics are exact for the offsets given",
         ));
     }
     for (name, delta) in laws.deformed_stops(ms) {

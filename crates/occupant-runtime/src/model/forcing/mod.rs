@@ -39,6 +39,7 @@ mod tabular;
 use std::fmt;
 
 use crate::input::units::Dim;
+use crate::kernel::{KernelLayout, kernel_for};
 
 pub use closed_form::{Constant, Polynomial, Sine};
 pub use pulse::Pulse;
@@ -55,32 +56,39 @@ pub trait Prescription: Send + Sync {
 // Coordinate names
 // ---------------------------------------------------------------------------------
 
-/// The generalized-coordinate names for `n` torso elements, in docs/model.md §2 order,
-/// spelled as in the kernels' roadmap: `x_1, y_1, z_1, psi_1, theta_1, phi_1, …,
-/// psi_n, theta_n, phi_n, psi_h, theta_h, phi_h, nx, ny, nz` (3n + 9 names).
+/// The kernel's layout for `n` torso elements, where every coordinate is named.
+///
+/// # Panics
+/// If no kernel exists for `n`: callers (the scenario reader) look the kernel up first
+/// and report a missing one as an input error.
+fn layout(n: usize) -> &'static KernelLayout {
+    match kernel_for(n) {
+        Ok(k) => k.layout(),
+        Err(e) => panic!("{e}"),
+    }
+}
+
+/// The generalized-coordinate names for `n` torso elements, from the kernel's layout
+/// (docs/model.md §2 order): `x_1, y_1, z_1, psi_1, theta_1, phi_1, …, psi_n, theta_n,
+/// phi_n, psi_h, theta_h, phi_h, nx, ny, nz` (3n + 9 names).
 pub fn coordinate_names(n: usize) -> Vec<String> {
-    let mut out: Vec<String> = ["x_1", "y_1", "z_1"].map(String::from).to_vec();
-    for i in 1..=n {
-        for a in ["psi", "theta", "phi"] {
-            out.push(format!("{a}_{i}"));
-        }
-    }
-    for s in ["psi_h", "theta_h", "phi_h", "nx", "ny", "nz"] {
-        out.push(s.to_owned());
-    }
-    out
+    layout(n)
+        .coordinates
+        .iter()
+        .map(|&c| c.to_owned())
+        .collect()
 }
 
 /// The index of coordinate `name` for `n` torso elements.
 pub fn coordinate_index(n: usize, name: &str) -> Option<usize> {
-    coordinate_names(n).iter().position(|c| c == name)
+    layout(n).coordinate(name)
 }
 
-/// The dimension of coordinate `k` for `n` torso elements: a length for the torso-1
-/// CG and the neck vector, an angle for every Euler angle.
+/// The dimension of coordinate `k` for `n` torso elements, from its unit in the
+/// kernel's layout: a length for the torso-1 CG and the neck vector, an angle for
+/// every Euler angle.
 pub fn coordinate_dim(n: usize, k: usize) -> Dim {
-    let nq = 3 * n + 9;
-    if k < 3 || (k >= nq.saturating_sub(3) && k < nq) {
+    if layout(n).coordinate_units[k] == "m" {
         Dim::LENGTH
     } else {
         Dim::ANGLE

@@ -1,6 +1,6 @@
 //! Test-derived joint characteristics: tabulated moment–deformation curves, and
 //! bending-stop tables of moment against bending angle at several headings with a
-//! heading-dependent onset (the form of ATB's joint-torque cards, ../shared/ANCHORS.md).
+//! heading-dependent onset (the form of ATB's joint-torque cards).
 //!
 //! A [`Curve`] is piecewise linear through its points and extends linearly beyond the
 //! last one with the last slope; it starts at (0, 0) implicitly when its first point

@@ -39,7 +39,7 @@ impl std::fmt::Display for SystemError {
             SystemError::GimbalLock { body, pitch, t } => write!(
                 f,
                 "the pitch of {body} reached {:.4} deg at t = {t} s: the inertial 3-2-1 Euler \
-                 angles are singular at ±90 deg (MODEL.md §2), so the motion cannot be continued \
+                 angles are singular at ±90 deg (docs/model.md §2), so the motion cannot be continued \
                  in these coordinates",
                 pitch.to_degrees()
             ),
