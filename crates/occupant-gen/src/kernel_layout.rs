@@ -210,6 +210,78 @@ pub fn layout_items(m: &Model, solve: &SparseSolve, groups: Vec<TokenStream>) ->
         m.measures.names,
         "the site table names the measures measure_kernel builds, in its order"
     );
+    let coords = lay.coordinates();
+    let coord_names = coords.iter().map(|c| c.name.as_str());
+    let coord_units = coords.iter().map(|c| c.unit);
+    let params = lay.parameters().into_iter().map(|p| p.name);
+    let keys = parameter_keys(lay);
+    let l_groups = lit(groups.len());
+    let measure_items = measures.iter().map(|s| {
+        let (name, jv, role) = (&s.name, lit(s.joint_vector), role_tokens(s.role));
+        quote!(crate::kernel::MeasureLayout { name: #name, joint_vector: #jv, role: #role })
+    });
+    let law_sites = law_site_items(lay, &measures);
+    let l_sites = lit(law_sites.len());
+    let solve_order = solve.order.iter().map(|&c| lit(c));
+    let (l_gnz, l_lnz) = (lit(solve.g_nonzeros), lit(solve.l_nonzeros));
+    let mut items = size_constants(m);
+    items.extend(quote! {
+        /// Generalized coordinates in order (see the roadmap).
+        pub const COORDINATE_NAMES: [&str; NQ] = [#(#coord_names),*];
+        /// The SI unit of each coordinate (`m` or `rad`).
+        pub const COORDINATE_UNITS: [&str; NQ] = [#(#coord_units),*];
+        /// Parameters in order, each with what it is (see the roadmap).
+        pub const PARAMETERS: [crate::kernel::ParameterLayout; NP] = [#(crate::kernel::ParameterLayout { name: #params, key: #keys }),*];
+        /// Where each joint's vector and Jacobian sit in the outputs of `joint_vectors`.
+        pub const JOINT_VECTORS: [crate::kernel::JointVectorLayout; #l_groups] = [#(#groups),*];
+        /// The measures `dynamics_measures` writes, in order, with their joint group and
+        /// role (each `_el` written as its relative twist; the runtime subtracts the
+        /// reference twist).
+        pub const MEASURES: [crate::kernel::MeasureLayout; MEASURE_COUNT] = [#(#measure_items),*];
+        /// Where joint laws act, in the order the runtime builds them, with the measure of
+        /// each role.
+        pub const LAW_SITES: [crate::kernel::LawSite; #l_sites] = [#(#law_sites),*];
+        /// The order in which `solve` eliminates the coordinates (pivot k is coordinate
+        /// `SOLVE_ORDER[k]`): minimum degree on G's structural pattern.
+        pub const SOLVE_ORDER: [usize; NQ] = [#(#solve_order),*];
+        /// Structurally nonzero entries of G's strict upper triangle.
+        pub const G_NONZEROS: usize = #l_gnz;
+        /// Structurally nonzero entries of the factor L below its diagonal (fill included).
+        pub const L_NONZEROS: usize = #l_lnz;
+    });
+    items.extend(layout_static());
+    items
+}
+
+/// The `static LAYOUT` over the constants [`layout_items`] writes.
+fn layout_static() -> TokenStream {
+    quote! {
+        /// Everything this kernel numbers, for the runtime.
+        pub static LAYOUT: crate::kernel::KernelLayout = crate::kernel::KernelLayout {
+            n_torso: N_TORSO,
+            coordinates: &COORDINATE_NAMES,
+            coordinate_units: &COORDINATE_UNITS,
+            parameters: &PARAMETERS,
+            derived_len: ND,
+            mass_matrix_len: MASS_MATRIX_LEN,
+            joint_vector_len: JOINT_VECTOR_LEN,
+            joint_jacobian_len: JOINT_JACOBIAN_LEN,
+            body_output_len: BODY_OUTPUT_LEN,
+            joint_vectors: &JOINT_VECTORS,
+            measures: &MEASURES,
+            measure_gradient_len: MEASURE_GRADIENT_LEN,
+            elastic_reference_len: ELASTIC_REFERENCE_LEN,
+            law_sites: &LAW_SITES,
+            solve_order: &SOLVE_ORDER,
+            dynamics_ops: DYNAMICS_OPS,
+            solve_ops: SOLVE_OPS,
+        };
+    }
+}
+
+/// The size constants of the kernel of `m` (`NQ`, `NP`, the buffer lengths).
+fn size_constants(m: &Model) -> TokenStream {
+    let lay = m.layout;
     let jv_len: usize = m.joints.iter().map(|j| j.values.len()).sum();
     let jac_len: usize = m
         .joints
@@ -229,20 +301,6 @@ pub fn layout_items(m: &Model, solve: &SparseSolve, groups: Vec<TokenStream>) ->
         lit(m.measures.gradients.len()),
         lit(m.measures.reference.len()),
     );
-    let coords = lay.coordinates();
-    let coord_names = coords.iter().map(|c| c.name.as_str());
-    let coord_units = coords.iter().map(|c| c.unit);
-    let params = lay.parameters().into_iter().map(|p| p.name);
-    let keys = parameter_keys(lay);
-    let l_groups = lit(groups.len());
-    let measure_items = measures.iter().map(|s| {
-        let (name, jv, role) = (&s.name, lit(s.joint_vector), role_tokens(s.role));
-        quote!(crate::kernel::MeasureLayout { name: #name, joint_vector: #jv, role: #role })
-    });
-    let law_sites = law_site_items(lay, &measures);
-    let l_sites = lit(law_sites.len());
-    let solve_order = solve.order.iter().map(|&c| lit(c));
-    let (l_gnz, l_lnz) = (lit(solve.g_nonzeros), lit(solve.l_nonzeros));
     quote! {
         /// Number of torso elements.
         pub const N_TORSO: usize = #l_n;
@@ -266,47 +324,5 @@ pub fn layout_items(m: &Model, solve: &SparseSolve, groups: Vec<TokenStream>) ->
         pub const MEASURE_GRADIENT_LEN: usize = #l_nmg;
         /// Elastic-reference inputs of `dynamics_measures` and `measure_values`.
         pub const ELASTIC_REFERENCE_LEN: usize = #l_nr;
-        /// Generalized coordinates in order (see the roadmap).
-        pub const COORDINATE_NAMES: [&str; NQ] = [#(#coord_names),*];
-        /// The SI unit of each coordinate (`m` or `rad`).
-        pub const COORDINATE_UNITS: [&str; NQ] = [#(#coord_units),*];
-        /// Parameters in order, each with what it is (see the roadmap).
-        pub const PARAMETERS: [crate::kernel::ParameterLayout; NP] = [#(crate::kernel::ParameterLayout { name: #params, key: #keys }),*];
-        /// Where each joint's vector and Jacobian sit in the outputs of `joint_vectors`.
-        pub const JOINT_VECTORS: [crate::kernel::JointVectorLayout; #l_groups] = [#(#groups),*];
-        /// The measures `dynamics_measures` writes, in order, with their joint group and
-        /// role (each `_el` written as its relative twist; the runtime subtracts the
-        /// reference twist).
-        pub const MEASURES: [crate::kernel::MeasureLayout; MEASURE_COUNT] = [#(#measure_items),*];
-        /// Where joint laws act, in the order the runtime builds them, with the measure of
-        /// each role.
-        pub const LAW_SITES: [crate::kernel::LawSite; #l_sites] = [#(#law_sites),*];
-        /// The order in which `solve` eliminates the coordinates (pivot k is coordinate
-        /// `SOLVE_ORDER[k]`): minimum degree on G's structural pattern.
-        pub const SOLVE_ORDER: [usize; NQ] = [#(#solve_order),*];
-        /// Structurally nonzero entries of G's strict upper triangle.
-        pub const G_NONZEROS: usize = #l_gnz;
-        /// Structurally nonzero entries of the factor L below its diagonal (fill included).
-        pub const L_NONZEROS: usize = #l_lnz;
-        /// Everything this kernel numbers, for the runtime.
-        pub static LAYOUT: crate::kernel::KernelLayout = crate::kernel::KernelLayout {
-            n_torso: N_TORSO,
-            coordinates: &COORDINATE_NAMES,
-            coordinate_units: &COORDINATE_UNITS,
-            parameters: &PARAMETERS,
-            derived_len: ND,
-            mass_matrix_len: MASS_MATRIX_LEN,
-            joint_vector_len: JOINT_VECTOR_LEN,
-            joint_jacobian_len: JOINT_JACOBIAN_LEN,
-            body_output_len: BODY_OUTPUT_LEN,
-            joint_vectors: &JOINT_VECTORS,
-            measures: &MEASURES,
-            measure_gradient_len: MEASURE_GRADIENT_LEN,
-            elastic_reference_len: ELASTIC_REFERENCE_LEN,
-            law_sites: &LAW_SITES,
-            solve_order: &SOLVE_ORDER,
-            dynamics_ops: DYNAMICS_OPS,
-            solve_ops: SOLVE_OPS,
-        };
     }
 }

@@ -388,7 +388,7 @@ fn piecewise_linear_pulse_is_integrated_exactly() {
 #[test]
 fn half_sine_pulse_matches_its_closed_form() {
     let (amp, dur, q0, v0) = (-25.0 * G0, 0.09, 0.02, 13.4);
-    let p = Pulse::half_sine(0.0, dur, amp, q0, v0).expect("valid");
+    let p = Pulse::half_sine(0.0, dur, amp, (q0, v0)).expect("valid");
     let w = PI / dur;
     for i in 0..=90 {
         let t = f64::from(i) * 0.001;
@@ -425,7 +425,7 @@ fn half_sine_pulse_matches_its_closed_form() {
     }
     assert_close(p.at(dur).1 - v0, s * h / 3.0, 1e-10);
     // A delayed half-sine coasts first.
-    let p = Pulse::half_sine(0.02, dur, amp, q0, v0).expect("valid");
+    let p = Pulse::half_sine(0.02, dur, amp, (q0, v0)).expect("valid");
     assert_close(p.at(0.01).0, q0 + v0 * 0.01, 1e-14);
     let (q, v, _) = p.at(0.02 + 0.03);
     let tau = 0.03;
@@ -440,7 +440,7 @@ fn half_sine_pulse_matches_its_closed_form() {
 #[test]
 fn trapezoid_pulse_matches_numerical_integration() {
     let (amp, start, rise, hold, fall) = (-18.0 * G0, 0.005, 0.01, 0.04, 0.02);
-    let p = Pulse::trapezoid(start, rise, hold, fall, amp, 0.0, 15.0).expect("valid");
+    let p = Pulse::trapezoid(start, (rise, hold, fall), amp, (0.0, 15.0)).expect("valid");
     let accel = |t: f64| {
         let tau = t - start;
         if tau < 0.0 || tau > rise + hold + fall {
@@ -471,7 +471,7 @@ fn trapezoid_pulse_matches_numerical_integration() {
     assert_close(vp, 15.0 + amp * (rise / 2.0 + hold + fall / 2.0), 1e-13);
     assert_close(p.at(start + rise + 0.01).2, amp, 1e-13);
     // A rectangle (no rise, no fall) is a jump in the acceleration.
-    let p = Pulse::trapezoid(0.0, 0.0, 0.05, 0.0, amp, 0.0, 0.0).expect("valid");
+    let p = Pulse::trapezoid(0.0, (0.0, 0.05, 0.0), amp, (0.0, 0.0)).expect("valid");
     assert_close(p.at(0.0).2, amp, 1e-15);
     assert_close(p.at(0.03).0, amp * 0.03 * 0.03 / 2.0, 1e-13);
     assert_eq!(p.at(0.06).2, 0.0);
@@ -501,9 +501,9 @@ fn pulse_rejects_bad_input() {
     assert!(e.to_string().contains("must not decrease"), "{e}");
     let e = Pulse::piecewise_linear(&[0.0], &[1.0], 0.0, 0.0).unwrap_err();
     assert!(e.to_string().contains("at least 2 nodes"), "{e}");
-    let e = Pulse::half_sine(0.0, 0.0, 1.0, 0.0, 0.0).unwrap_err();
+    let e = Pulse::half_sine(0.0, 0.0, 1.0, (0.0, 0.0)).unwrap_err();
     assert!(e.to_string().contains("duration"), "{e}");
-    let e = Pulse::trapezoid(0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0).unwrap_err();
+    let e = Pulse::trapezoid(0.0, (0.0, 0.0, 0.0), 1.0, (0.0, 0.0)).unwrap_err();
     assert!(e.to_string().contains("positive"), "{e}");
 }
 

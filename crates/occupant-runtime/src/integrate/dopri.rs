@@ -57,7 +57,7 @@ mod options;
 mod step;
 
 use super::events::EventValues;
-use super::run::{Halt, Method, fit, method_api, rhs_at, within_budget};
+use super::run::{Halt, Leg, Method, fit, method_api, rhs_at, within_budget};
 use super::samples::Samples;
 use super::{Control, IntegrateError, OdeSystem, Sample, Stats};
 use landing::{Landing, Redo};
@@ -199,17 +199,12 @@ impl Method for Dopri5 {
         &self.y
     }
 
-    fn step_through<S, O>(
-        &mut self,
-        sys: &mut S,
-        t0: f64,
-        t_end: f64,
-        samples: &mut Samples<'_, O>,
-    ) -> Result<f64, Halt>
+    fn step_through<S, O>(&mut self, leg: Leg<'_, '_, S, O>) -> Result<f64, Halt>
     where
         S: OdeSystem + ?Sized,
         O: FnMut(&Sample<'_>) -> Control,
     {
+        let (sys, t0, t_end, samples) = (leg.sys, leg.t0, leg.t_end, leg.samples);
         let mut t = t0;
         rhs_at(sys, &mut self.stats, t, &self.y, &mut self.k[0])?;
         if self.events.count() > 0 {

@@ -75,7 +75,7 @@ mod options;
 mod starter;
 mod step;
 
-use super::run::{Halt, Method, fit, method_api, rhs_at, within_budget};
+use super::run::{Halt, Leg, Method, fit, method_api, rhs_at, within_budget};
 use super::samples::Samples;
 use super::{Control, IntegrateError, OdeSystem, Sample, Stats};
 pub use options::HammingOptions;
@@ -276,17 +276,12 @@ impl Method for Hamming {
         &self.y_hist[0]
     }
 
-    fn step_through<S, O>(
-        &mut self,
-        sys: &mut S,
-        t0: f64,
-        t_end: f64,
-        samples: &mut Samples<'_, O>,
-    ) -> Result<f64, Halt>
+    fn step_through<S, O>(&mut self, leg: Leg<'_, '_, S, O>) -> Result<f64, Halt>
     where
         S: OdeSystem + ?Sized,
         O: FnMut(&Sample<'_>) -> Control,
     {
+        let (sys, t0, t_end, samples) = (leg.sys, leg.t0, leg.t_end, leg.samples);
         let (bound, max_halvings) = (self.opts.bound, self.opts.max_halvings);
         rhs_at(
             sys,

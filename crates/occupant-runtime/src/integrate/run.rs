@@ -23,6 +23,19 @@ impl From<IntegrateError> for Halt {
     }
 }
 
+/// One run's span for [`Method::step_through`]: the system, from `t0` (the loaded
+/// state) to `t_end`, and the samples to show.
+pub struct Leg<'a, 'o, S: ?Sized, O> {
+    /// The system.
+    pub sys: &'a mut S,
+    /// Start time.
+    pub t0: f64,
+    /// End time.
+    pub t_end: f64,
+    /// The output samples.
+    pub samples: &'a mut Samples<'o, O>,
+}
+
 /// An integration method as [`drive`] runs it. (Public in a private module: a sealed
 /// bound of the blanket [`Integrator`] impl.)
 pub trait Method: Counters {
@@ -35,13 +48,7 @@ pub trait Method: Counters {
     fn accepted_state(&self) -> &[f64];
     /// Steps from `t0` (the loaded state) to `t_end`, showing `samples`; writes the final
     /// state to [`Samples::final_state`] and returns the time reached.
-    fn step_through<S, O>(
-        &mut self,
-        sys: &mut S,
-        t0: f64,
-        t_end: f64,
-        samples: &mut Samples<'_, O>,
-    ) -> Result<f64, Halt>
+    fn step_through<S, O>(&mut self, leg: Leg<'_, '_, S, O>) -> Result<f64, Halt>
     where
         S: OdeSystem + ?Sized,
         O: FnMut(&Sample<'_>) -> Control;
@@ -70,7 +77,13 @@ where
     let schedule = Schedule::new(output, t0, t_end)?;
     method.load(dim, n_events, y);
     let mut samples = Samples::new(schedule, &mut observer, t_end, y);
-    let (t, stopped) = match method.step_through(sys, t0, t_end, &mut samples) {
+    let leg = Leg {
+        sys,
+        t0,
+        t_end,
+        samples: &mut samples,
+    };
+    let (t, stopped) = match method.step_through(leg) {
         Ok(t) => (t, false),
         Err(Halt::Stopped { t }) => (t, true),
         Err(Halt::Failed(e)) => {

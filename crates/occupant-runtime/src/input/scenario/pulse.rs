@@ -115,7 +115,7 @@ impl ScenarioReader<'_> {
                 .quantity(&e.key("duration"), q, Dim::TIME, Bound::Positive)
         });
         let start = self.pulse_time(e, "start", f.start.as_ref())?;
-        Some(Pulse::half_sine(start, duration?, peak?, s.q0, s.v0))
+        Some(Pulse::half_sine(start, duration?, peak?, (s.q0, s.v0)))
     }
 
     fn trapezoid(
@@ -134,7 +134,10 @@ impl ScenarioReader<'_> {
         let hold = self.pulse_time(e, "hold", f.hold.as_ref());
         let fall = self.pulse_time(e, "fall", f.fall.as_ref());
         Some(Pulse::trapezoid(
-            start?, rise?, hold?, fall?, peak?, s.q0, s.v0,
+            start?,
+            (rise?, hold?, fall?),
+            peak?,
+            (s.q0, s.v0),
         ))
     }
 

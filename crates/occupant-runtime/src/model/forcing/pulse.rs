@@ -170,14 +170,13 @@ impl Pulse {
     }
 
     /// A half-sine pulse `a = peak · sin(π (t − start)/duration)` on
-    /// `[start, start + duration]`, zero elsewhere; `q(0) = q0`, `q̇(0) = v0`.
+    /// `[start, start + duration]`, zero elsewhere; the initial state is `(q(0), q̇(0))`.
     /// Its velocity change is `2 · peak · duration / π`.
     pub fn half_sine(
         start: f64,
         duration: f64,
         peak: f64,
-        q0: f64,
-        v0: f64,
+        (q0, v0): (f64, f64),
     ) -> Result<Pulse, ForcingError> {
         all_finite(&[
             ("start", start),
@@ -216,15 +215,11 @@ impl Pulse {
     /// A trapezoidal pulse: from 0 at `start` linearly up to `peak` over `rise`,
     /// held for `hold`, back to 0 over `fall` (each ≥ 0, not all 0; a zero rise or
     /// fall is a jump); zero elsewhere; `q(0) = q0`, `q̇(0) = v0`.
-    #[allow(clippy::too_many_arguments, reason = "the trapezoid's own parameters")]
     pub fn trapezoid(
         start: f64,
-        rise: f64,
-        hold: f64,
-        fall: f64,
+        (rise, hold, fall): (f64, f64, f64),
         peak: f64,
-        q0: f64,
-        v0: f64,
+        (q0, v0): (f64, f64),
     ) -> Result<Pulse, ForcingError> {
         all_finite(&[
             ("start", start),
