@@ -213,6 +213,12 @@ pub fn layout_items(m: &Model, solve: &SparseSolve, groups: Vec<TokenStream>) ->
     let coords = lay.coordinates();
     let coord_names = coords.iter().map(|c| c.name.as_str());
     let coord_units = coords.iter().map(|c| c.unit);
+    let angles = (1..=lay.n)
+        .map(|j| [0, 1, 2].map(|k| lit(lay.torso_angle(j, k))))
+        .chain(std::iter::once([0, 1, 2].map(|k| lit(lay.head_angle(k)))))
+        .map(|[a, b, c]| quote!([#a, #b, #c]));
+    let l_bodies = lit(lay.n + 1);
+    let neck = [0, 1, 2].map(|k| lit(lay.neck(k)));
     let params = lay.parameters().into_iter().map(|p| p.name);
     let keys = parameter_keys(lay);
     let l_groups = lit(groups.len());
@@ -230,6 +236,11 @@ pub fn layout_items(m: &Model, solve: &SparseSolve, groups: Vec<TokenStream>) ->
         pub const COORDINATE_NAMES: [&str; NQ] = [#(#coord_names),*];
         /// The SI unit of each coordinate (`m` or `rad`).
         pub const COORDINATE_UNITS: [&str; NQ] = [#(#coord_units),*];
+        /// The coordinates of each body's Euler angles (psi, theta, phi): torso 1..n, then
+        /// the head.
+        pub const BODY_ANGLES: [[usize; 3]; #l_bodies] = [#(#angles),*];
+        /// The coordinates of the neck vector (nx, ny, nz).
+        pub const NECK_COORDINATES: [usize; 3] = [#(#neck),*];
         /// Parameters in order, each with what it is (see the roadmap).
         pub const PARAMETERS: [crate::kernel::ParameterLayout; NP] = [#(crate::kernel::ParameterLayout { name: #params, key: #keys }),*];
         /// Where each joint's vector and Jacobian sit in the outputs of `joint_vectors`.
@@ -261,6 +272,8 @@ fn layout_static() -> TokenStream {
             n_torso: N_TORSO,
             coordinates: &COORDINATE_NAMES,
             coordinate_units: &COORDINATE_UNITS,
+            body_angles: &BODY_ANGLES,
+            neck_coordinates: NECK_COORDINATES,
             parameters: &PARAMETERS,
             derived_len: ND,
             mass_matrix_len: MASS_MATRIX_LEN,

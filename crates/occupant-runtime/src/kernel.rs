@@ -158,6 +158,11 @@ pub struct KernelLayout {
     pub coordinates: &'static [&'static str],
     /// The SI unit of each coordinate: `m` (torso-1 CG, neck vector) or `rad`.
     pub coordinate_units: &'static [&'static str],
+    /// The coordinates of each body's Euler angles (psi, theta, phi): torso 1..n, then
+    /// the head (the body order of the body outputs).
+    pub body_angles: &'static [[usize; 3]],
+    /// The coordinates of the neck vector (nx, ny, nz).
+    pub neck_coordinates: [usize; 3],
     /// Parameters in order (6n + 7).
     pub parameters: &'static [ParameterLayout],
     /// Parameter-only values `d` that [`Kernel::derived`] computes.

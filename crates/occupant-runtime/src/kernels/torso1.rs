@@ -120,6 +120,11 @@ pub const COORDINATE_UNITS: [&str; NQ] = [
     "m",
     "m",
 ];
+/// The coordinates of each body's Euler angles (psi, theta, phi): torso 1..n, then
+/// the head.
+pub const BODY_ANGLES: [[usize; 3]; 2] = [[3, 4, 5], [6, 7, 8]];
+/// The coordinates of the neck vector (nx, ny, nz).
+pub const NECK_COORDINATES: [usize; 3] = [9, 10, 11];
 /// Parameters in order, each with what it is (see the roadmap).
 pub const PARAMETERS: [crate::kernel::ParameterLayout; NP] = [
     crate::kernel::ParameterLayout {
@@ -289,6 +294,8 @@ pub static LAYOUT: crate::kernel::KernelLayout = crate::kernel::KernelLayout {
     n_torso: N_TORSO,
     coordinates: &COORDINATE_NAMES,
     coordinate_units: &COORDINATE_UNITS,
+    body_angles: &BODY_ANGLES,
+    neck_coordinates: NECK_COORDINATES,
     parameters: &PARAMETERS,
     derived_len: ND,
     mass_matrix_len: MASS_MATRIX_LEN,

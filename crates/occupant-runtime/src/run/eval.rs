@@ -281,7 +281,7 @@ pub fn eval(
     out.insert("laws".into(), laws_json(laws));
     out.insert(
         "neck_force_torso1".into(),
-        Value::from(neck_force(&state.q, laws)),
+        Value::from(neck_force((&state.q, k.layout().neck_coordinates), laws)),
     );
     let rel: Map<String, Value> = ms
         .relative_euler(k)
@@ -331,10 +331,9 @@ fn laws_json(laws: &JointLaws) -> Value {
 }
 
 /// Neck-length force at N-T in torso-1 axes: the reported (resisting-negative) force
-/// of the neck-length elements along the unit neck vector n (the last coordinates).
-fn neck_force(q: &[f64], laws: &JointLaws) -> Vec<f64> {
-    let i = q.len() - 3;
-    let nvec = [q[i], q[i + 1], q[i + 2]];
+/// of the neck-length elements along the unit neck vector n (the coordinates `neck`).
+fn neck_force((q, neck): (&[f64], [usize; 3]), laws: &JointLaws) -> Vec<f64> {
+    let nvec = neck.map(|c| q[c]);
     let l = (nvec[0] * nvec[0] + nvec[1] * nvec[1] + nvec[2] * nvec[2]).sqrt();
     let along: f64 = laws
         .outputs

@@ -165,8 +165,10 @@ impl MeasureSet {
                 let reference = (r0.c[gi], r0.twist[gi]);
                 torso_joint(&group, geometry, reference, rates, scratch, &mut slots);
             } else {
-                let eye = neck_unit_rows(q.len() - 3, g.columns, &mut eye[..3 * nc]);
-                neck(&group, q, eye, r0, rates, scratch, &mut slots);
+                let [nx, ny, nz] = k.layout().neck_coordinates;
+                let eye = neck_unit_rows([nx, ny, nz], g.columns, &mut eye[..3 * nc]);
+                let neck_vector = [q[nx], q[ny], q[nz]];
+                neck(&group, neck_vector, eye, r0, rates, scratch, &mut slots);
             }
         }
     }
@@ -180,13 +182,13 @@ fn gather<'a>(all: &[f64], columns: &[usize], dst: &'a mut [f64]) -> &'a [f64] {
     dst
 }
 
-/// The unit rows (3 × nc) of the neck coordinates `first..first + 3` over the group's
+/// The unit rows (3 × nc) of the neck coordinates `neck` over the group's
 /// columns: the Jacobian of n = (q[first], q[first + 1], q[first + 2]).
-fn neck_unit_rows<'a>(first: usize, columns: &[usize], eye: &'a mut [f64]) -> &'a [f64] {
+fn neck_unit_rows<'a>(neck: [usize; 3], columns: &[usize], eye: &'a mut [f64]) -> &'a [f64] {
     let nc = columns.len();
     eye.fill(0.0);
     for ax in 0..3 {
-        if let Some(k) = columns.iter().position(|&c| c == first + ax) {
+        if let Some(k) = columns.iter().position(|&c| c == neck[ax]) {
             eye[ax * nc + k] = 1.0;
         }
     }
@@ -239,11 +241,11 @@ fn torso_joint(
     slots.put(elastic_angle((c0, cv), rows, rates, (b, c), out), out);
 }
 
-/// The neck from n (the last three coordinates, unit rows `eye`), `u = D n` and
+/// The neck from n (the neck vector, unit rows `eye`), `u = D n` and
 /// `[D11, D12, …]` from the kernel: l, R, Theta, R', Theta', psi^h rel and el, S, S'.
 fn neck(
     g: &Group,
-    q: &[f64],
+    nv: [f64; 3],
     eye: &[f64],
     r0: &ElasticReference,
     rates: Option<&[f64]>,
@@ -252,8 +254,6 @@ fn neck(
 ) {
     let Scratch { out, a, b, c, d } = s;
     let (nc, v, row) = (g.nc, g.v, |r: usize| g.row(r));
-    let i = q.len() - 3;
-    let nv = [q[i], q[i + 1], q[i + 2]];
     let e = |ax: usize| &eye[ax * nc..(ax + 1) * nc];
     let sn = |ax: usize| Smooth {
         value: nv[ax],

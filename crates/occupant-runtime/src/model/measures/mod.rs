@@ -242,11 +242,11 @@ impl MeasureSet {
                 twist.push(v[1].atan2(v[0]));
             }
         }
-        let i = k.layout().nq() - 3;
+        let [nx, ny, nz] = k.layout().neck_coordinates;
         ElasticReference {
             c,
             twist,
-            neck: [q0[i], q0[i + 1], q0[i + 2]],
+            neck: [q0[nx], q0[ny], q0[nz]],
             neck_head,
             twist_head,
         }

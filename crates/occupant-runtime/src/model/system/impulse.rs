@@ -27,7 +27,8 @@ impl OccupantSystem {
     pub fn point_jacobian(&self, q: &[f64], b: usize, point: [f64; 3]) -> Vec<f64> {
         let nq = self.nq();
         let nb = self.k.layout().body_output_len;
-        let a = rotation(q[3 + 3 * b], q[4 + 3 * b], q[5 + 3 * b]);
+        let [psi, theta, phi] = self.k.layout().body_angles[b];
+        let a = rotation(q[psi], q[theta], q[phi]);
         let (mut pos, mut vel, mut om) = (vec![0.0; nb], vec![0.0; nb], vec![0.0; nb]);
         let mut unit = vec![0.0; nq];
         let mut jac = vec![0.0; 3 * nq];

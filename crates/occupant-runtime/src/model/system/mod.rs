@@ -178,9 +178,10 @@ impl OccupantSystem {
         // Invalid until this evaluation succeeds.
         self.last_rhs.0 = f64::NAN;
         let nq = self.nq();
-        let bodies = (nq - 9) / 3 + 1;
-        for b in 0..bodies {
-            let pitch = y[4 + 3 * b];
+        let angles = self.k.layout().body_angles;
+        let bodies = angles.len();
+        for (b, &[_, theta, _]) in angles.iter().enumerate() {
+            let pitch = y[theta];
             if near_gimbal_lock(pitch) {
                 let body = if b + 1 < bodies {
                     format!("torso {}", b + 1)

@@ -80,13 +80,13 @@ pub(super) fn columns(sys: &OccupantSystem) -> Vec<Column> {
 
 /// The coordinates, then their rates.
 fn coordinates(sys: &OccupantSystem, columns: &mut Vec<Column>) {
-    let names = sys.k.layout().coordinates;
-    let nq = names.len();
+    let layout = sys.k.layout();
+    let names = layout.coordinates;
     for (i, name) in names.iter().enumerate() {
-        columns.push(column(*name, if is_angle(nq, i) { "deg" } else { "m" }));
+        columns.push(column(*name, if is_angle(layout, i) { "deg" } else { "m" }));
     }
     for (i, name) in names.iter().enumerate() {
-        let unit = if is_angle(nq, i) { "deg/s" } else { "m/s" };
+        let unit = if is_angle(layout, i) { "deg/s" } else { "m/s" };
         columns.push(column(format!("{name}_dot"), unit));
     }
 }

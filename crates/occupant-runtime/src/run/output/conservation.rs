@@ -25,6 +25,7 @@ pub(super) fn body_inertias(p: &Parameters) -> Vec<(f64, [f64; 3])> {
 /// (CG positions, velocities, body angular velocities) and its energy-momentum.
 pub(super) struct Bodies<'a> {
     pub q: &'a [f64],
+    pub angles: &'a [[usize; 3]],
     pub inertias: &'a [(f64, [f64; 3])],
     pub pos: &'a [f64],
     pub vel: &'a [f64],
@@ -47,7 +48,8 @@ impl Bodies<'_> {
         for (b, &(m, inertia)) in self.inertias.iter().enumerate() {
             let v = [vel[3 * b], vel[3 * b + 1], vel[3 * b + 2]];
             let rr = [pos[3 * b], pos[3 * b + 1], pos[3 * b + 2]];
-            let a_b = rotation(q[3 + 3 * b], q[4 + 3 * b], q[5 + 3 * b]);
+            let [psi, theta, phi] = self.angles[b];
+            let a_b = rotation(q[psi], q[theta], q[phi]);
             let iw = [0, 1, 2].map(|a| inertia[a] * om[3 * b + a]);
             // Spin A_bᵀ (I ω) in inertial components.
             let spin = [0, 1, 2].map(|c| (0..3).map(|r| a_b[r][c] * iw[r]).sum::<f64>());

@@ -15,7 +15,7 @@ mod conservation;
 
 use std::io::Write;
 
-use crate::kernel::{BodyAcceleration, BodyMotion};
+use crate::kernel::{BodyAcceleration, BodyMotion, KernelLayout};
 use crate::model::system::{OccupantSystem, rotation};
 use columns::{LENGTH_MEASURE, is_linear_element};
 use conservation::{Bodies, Reference};
@@ -69,9 +69,10 @@ struct SampleBuffers {
     euler: Vec<[f64; 3]>,
 }
 
-/// Whether coordinate `i` of `nq` is an Euler angle (shown in degrees).
-fn is_angle(nq: usize, i: usize) -> bool {
-    (3..nq - 3).contains(&i)
+/// Whether coordinate `i` is an Euler angle (shown in degrees), by its unit in the
+/// kernel's layout.
+fn is_angle(layout: &KernelLayout, i: usize) -> bool {
+    layout.coordinate_units[i] == "rad"
 }
 
 fn mul(a: &[[f64; 3]; 3], v: [f64; 3]) -> [f64; 3] {
@@ -193,7 +194,7 @@ impl<W: Write> Recorder<W> {
         r.push(t);
         for v in [q, qd] {
             let scaled = v.iter().enumerate();
-            r.extend(scaled.map(|(i, &x)| if is_angle(nq, i) { x * DEG } else { x }));
+            r.extend(scaled.map(|(i, &x)| if is_angle(k.layout(), i) { x * DEG } else { x }));
         }
         for (m, name) in sys.ms.names().iter().enumerate() {
             let scale = if name == LENGTH_MEASURE { 1.0 } else { DEG };
@@ -222,13 +223,15 @@ impl<W: Write> Recorder<W> {
             alpha,
         };
         k.accelerations(q, qd, qdd, &sys.params, out);
-        push_head(self.nb, q, (pos, vel, acc), (om, alpha), r);
+        let head_angles = k.layout().body_angles[k.layout().n_torso];
+        push_head((self.nb, head_angles), q, (pos, vel, acc), (om, alpha), r);
         let mut em = [0.0; 8];
         k.energy_momentum(q, qd, &sys.params, &mut em);
         let law_energy = sys.last_totals().energy;
         let dissipated = y[y.len() - 1];
         let bodies = Bodies {
             q,
+            angles: k.layout().body_angles,
             inertias: &self.inertias,
             pos,
             vel,
@@ -243,15 +246,15 @@ impl<W: Write> Recorder<W> {
 /// acceleration in head axes), angular velocity and acceleration (head axes): the last
 /// body of the kernel's body outputs (`nb` components).
 fn push_head(
-    nb: usize,
+    (nb, head_angles): (usize, [usize; 3]),
     q: &[f64],
     (pos, vel, acc): (&[f64], &[f64], &[f64]),
     (om, alpha): (&[f64], &[f64]),
     r: &mut Vec<f64>,
 ) {
-    let nq = q.len();
     let h = nb - 3;
-    let a_h = rotation(q[nq - 6], q[nq - 5], q[nq - 4]);
+    let [psi, theta, phi] = head_angles;
+    let a_h = rotation(q[psi], q[theta], q[phi]);
     r.extend(&pos[h..]);
     r.extend(&vel[h..]);
     r.extend(&acc[h..]);
