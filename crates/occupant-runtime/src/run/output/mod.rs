@@ -49,10 +49,13 @@ pub struct Recorder<W: Write> {
     out: W,
     /// The first sample's energy and momenta.
     reference: Reference,
-    /// Each body's mass in the parameter vector.
+    /// Each body's mass and principal moments.
     inertias: Vec<(f64, [f64; 3])>,
     dy: Vec<f64>,
     nb: usize,
+    /// The scale of each coordinate in the rows: degrees per radian for an Euler angle,
+    /// 1 for a length (from the units in the kernel's layout, looked up once).
+    coordinate_scale: Vec<f64>,
     rows_written: usize,
     /// Buffers of one sample (sized once: sampling allocates nothing).
     buf: SampleBuffers,
@@ -102,6 +105,9 @@ impl<W: Write> Recorder<W> {
             inertias: conservation::body_inertias(&sys.params),
             dy: vec![0.0; sys.dim()],
             nb: k.layout().body_output_len,
+            coordinate_scale: (0..k.layout().nq())
+                .map(|i| if is_angle(k.layout(), i) { DEG } else { 1.0 })
+                .collect(),
             rows_written: 0,
             buf: SampleBuffers {
                 row: Vec::with_capacity(n),
@@ -194,7 +200,13 @@ impl<W: Write> Recorder<W> {
         r.push(t);
         for v in [q, qd] {
             let scaled = v.iter().enumerate();
-            r.extend(scaled.map(|(i, &x)| if is_angle(k.layout(), i) { x * DEG } else { x }));
+            r.extend(scaled.map(|(i, &x)| {
+                if self.coordinate_scale[i] == 1.0 {
+                    x
+                } else {
+                    x * DEG
+                }
+            }));
         }
         for (m, name) in sys.ms.names().iter().enumerate() {
             let scale = if name == LENGTH_MEASURE { 1.0 } else { DEG };
