@@ -1,7 +1,7 @@
-//! What a kernel file publishes besides its functions: the sizes, the [`sites`] table
-//! (every deformation measure with its joint and role, every place where joint laws
-//! act), the parameter keys, and the `static LAYOUT` the runtime reads instead of
-//! counting for itself.
+//! What a kernel file publishes besides its functions: the sizes, the measure and law
+//! site tables (from [`Layout::measure_sites`]: every deformation measure with its
+//! joint and role, every place where joint laws act), the parameter keys, and the
+//! `static LAYOUT` the runtime reads instead of counting for itself.
 //!
 //! The generator is the single source of truth: the runtime finds a coordinate, a
 //! measure, a parameter or a law's measures by name or role in `LAYOUT`, never by
@@ -10,7 +10,7 @@
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
 
-use crate::layout::Layout;
+use crate::layout::{Layout, MeasureSite, role, site_order};
 use crate::model::Model;
 use crate::sparse_solve::SparseSolve;
 
@@ -18,87 +18,9 @@ fn lit(v: usize) -> Literal {
     Literal::usize_unsuffixed(v)
 }
 
-/// The roles a measure can have: the variant names of the runtime's
-/// `crate::kernel::MeasureRole`, which the emitted `MEASURES` table names.
-pub mod role {
-    /// Generalized bending angle R.
-    pub const BENDING: &str = "Bending";
-    /// Heading Theta of a bending.
-    pub const HEADING: &str = "Heading";
-    /// Relative twist.
-    pub const TWIST: &str = "Twist";
-    /// Twist against the elastic reference.
-    pub const ELASTIC_TWIST: &str = "ElasticTwist";
-    /// Bending against the elastic reference, S.
-    pub const ELASTIC_BENDING: &str = "ElasticBending";
-    /// Neck length.
-    pub const LENGTH: &str = "Length";
-}
-
 fn role_tokens(role: &str) -> TokenStream {
     let v = format_ident!("{}", role);
     quote!(crate::kernel::MeasureRole::#v)
-}
-
-/// One measure: name, joint-vector group, role and the law site it belongs to.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct MeasureSite {
-    /// Measure name (as `measure_kernel` names it).
-    pub name: String,
-    /// Index of its joint-vector group (torso joints 1..n-1, then the neck).
-    pub joint_vector: usize,
-    /// What it measures.
-    pub role: &'static str,
-    /// The law site (`joint_i`, `nt`, `nh`, `ht`, `neck`).
-    pub site: String,
-}
-
-/// The law sites in the order the runtime builds laws: torso joints, N-T, N-H, H-T,
-/// the neck length.
-fn site_order(n: usize) -> Vec<String> {
-    let mut sites: Vec<String> = (1..n).map(|i| format!("joint_{i}")).collect();
-    sites.extend(["nt", "nh", "ht", "neck"].map(String::from));
-    sites
-}
-
-/// Every measure with its joint, role and site, in the order `measure_kernel` writes
-/// them (docs/model.md §4): per torso joint i `R_i, Theta_i, psi_{i+1}_rel,
-/// psi_{i+1}_el, S_i`; then the neck group.
-pub fn sites(lay: Layout) -> Vec<MeasureSite> {
-    let n = lay.n;
-    let mut out = Vec::new();
-    let mut push = |name: String, joint_vector: usize, role: &'static str, site: &str| {
-        out.push(MeasureSite {
-            name,
-            joint_vector,
-            role,
-            site: site.to_owned(),
-        })
-    };
-    for i in 1..n {
-        let site = format!("joint_{i}");
-        let g = i - 1;
-        push(format!("R_{i}"), g, role::BENDING, &site);
-        push(format!("Theta_{i}"), g, role::HEADING, &site);
-        push(format!("psi_{}_rel", i + 1), g, role::TWIST, &site);
-        push(format!("psi_{}_el", i + 1), g, role::ELASTIC_TWIST, &site);
-        push(format!("S_{i}"), g, role::ELASTIC_BENDING, &site);
-    }
-    let neck = n - 1;
-    for (name, role, site) in [
-        ("neck_l", role::LENGTH, "neck"),
-        ("neck_R", role::BENDING, "nt"),
-        ("neck_Theta", role::HEADING, "nt"),
-        ("neck_Rp", role::BENDING, "nh"),
-        ("neck_Thetap", role::HEADING, "nh"),
-        ("psi_h_rel", role::TWIST, "ht"),
-        ("psi_h_el", role::ELASTIC_TWIST, "ht"),
-        ("neck_S", role::ELASTIC_BENDING, "nt"),
-        ("neck_Sp", role::ELASTIC_BENDING, "nh"),
-    ] {
-        push(name.into(), neck, role, site);
-    }
-    out
 }
 
 /// `crate::kernel::ParameterKey` of every parameter, in parameter order, from the
@@ -204,11 +126,11 @@ fn law_site_items(lay: Layout, measures: &[MeasureSite]) -> Vec<TokenStream> {
 /// The sizes, name tables and `LAYOUT` of the kernel file.
 pub fn layout_items(m: &Model, solve: &SparseSolve, groups: Vec<TokenStream>) -> TokenStream {
     let lay = m.layout;
-    let measures = sites(lay);
+    let measures = lay.measure_sites();
     assert_eq!(
-        measures.iter().map(|s| s.name.as_str()).collect::<Vec<_>>(),
-        m.measures.names,
-        "the site table names the measures measure_kernel builds, in its order"
+        measures.len(),
+        m.measures.values.len(),
+        "one site per measure measure_kernel builds"
     );
     let coords = lay.coordinates();
     let coord_names = coords.iter().map(|c| c.name.as_str());

@@ -200,6 +200,12 @@ impl Layout {
         out
     }
 
+    /// Every deformation measure with its joint group, role and law site, in output
+    /// order (the names `measure_kernel` gives its measures).
+    pub fn measure_sites(&self) -> Vec<MeasureSite> {
+        measure_sites_of(*self)
+    }
+
     /// Body names: torso elements 1..n, then the head.
     pub fn bodies(&self) -> Vec<String> {
         (1..=self.n)
@@ -219,4 +225,82 @@ fn param(name: String, meaning: String, unit: &'static str) -> Parameter {
         meaning,
         unit,
     }
+}
+
+/// The roles a measure can have: the variant names of the runtime's
+/// `crate::kernel::MeasureRole`, which the emitted `MEASURES` table names.
+pub mod role {
+    /// Generalized bending angle R.
+    pub const BENDING: &str = "Bending";
+    /// Heading Theta of a bending.
+    pub const HEADING: &str = "Heading";
+    /// Relative twist.
+    pub const TWIST: &str = "Twist";
+    /// Twist against the elastic reference.
+    pub const ELASTIC_TWIST: &str = "ElasticTwist";
+    /// Bending against the elastic reference, S.
+    pub const ELASTIC_BENDING: &str = "ElasticBending";
+    /// Neck length.
+    pub const LENGTH: &str = "Length";
+}
+
+/// One measure: name, joint-vector group, role and the law site it belongs to.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct MeasureSite {
+    /// Measure name.
+    pub name: String,
+    /// Index of its joint-vector group (torso joints 1..n-1, then the neck).
+    pub joint_vector: usize,
+    /// What it measures.
+    pub role: &'static str,
+    /// The law site (`joint_i`, `nt`, `nh`, `ht`, `neck`).
+    pub site: String,
+}
+
+/// The law sites in the order the runtime builds laws: torso joints, N-T, N-H, H-T,
+/// the neck length.
+pub fn site_order(n: usize) -> Vec<String> {
+    let mut sites: Vec<String> = (1..n).map(|i| format!("joint_{i}")).collect();
+    sites.extend(["nt", "nh", "ht", "neck"].map(String::from));
+    sites
+}
+
+/// Every measure with its joint, role and site, in the order `measure_kernel` builds
+/// them and names them by (docs/model.md §4): per torso joint i `R_i, Theta_i, psi_{i+1}_rel,
+/// psi_{i+1}_el, S_i`; then the neck group.
+fn measure_sites_of(lay: Layout) -> Vec<MeasureSite> {
+    let n = lay.n;
+    let mut out = Vec::new();
+    let mut push = |name: String, joint_vector: usize, role: &'static str, site: &str| {
+        out.push(MeasureSite {
+            name,
+            joint_vector,
+            role,
+            site: site.to_owned(),
+        })
+    };
+    for i in 1..n {
+        let site = format!("joint_{i}");
+        let g = i - 1;
+        push(format!("R_{i}"), g, role::BENDING, &site);
+        push(format!("Theta_{i}"), g, role::HEADING, &site);
+        push(format!("psi_{}_rel", i + 1), g, role::TWIST, &site);
+        push(format!("psi_{}_el", i + 1), g, role::ELASTIC_TWIST, &site);
+        push(format!("S_{i}"), g, role::ELASTIC_BENDING, &site);
+    }
+    let neck = n - 1;
+    for (name, role, site) in [
+        ("neck_l", role::LENGTH, "neck"),
+        ("neck_R", role::BENDING, "nt"),
+        ("neck_Theta", role::HEADING, "nt"),
+        ("neck_Rp", role::BENDING, "nh"),
+        ("neck_Thetap", role::HEADING, "nh"),
+        ("psi_h_rel", role::TWIST, "ht"),
+        ("psi_h_el", role::ELASTIC_TWIST, "ht"),
+        ("neck_S", role::ELASTIC_BENDING, "nt"),
+        ("neck_Sp", role::ELASTIC_BENDING, "nh"),
+    ] {
+        push(name.into(), neck, role, site);
+    }
+    out
 }

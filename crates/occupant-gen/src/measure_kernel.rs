@@ -10,7 +10,7 @@
 //! guarded code (zero gradient or the directional limit) instead. Away from them the
 //! two agree to round-off (a test checks it).
 //!
-//! Order and meaning follow the runtime's `measure_names`: per torso joint i
+//! Order and names follow the layout's measure table (`Layout::measure_sites`): per torso joint i
 //! `R_i, Theta_i, psi_{i+1}_rel, psi_{i+1}_el, S_i`; then `neck_l, neck_R, neck_Theta,
 //! neck_Rp, neck_Thetap, psi_h_rel, psi_h_el, neck_S, neck_Sp`. An elastic twist
 //! (`_el`) is written as its relative twist: the runtime subtracts the reference twist
@@ -28,7 +28,7 @@ use crate::vec3::{self, V3};
 pub struct MeasureExprs {
     /// The elastic-reference inputs: `c(0)` of each torso joint, then `n(0)`, `u(0)`.
     pub reference: Vec<ExprId>,
-    /// Measure names (the runtime's `measure_names`).
+    /// Measure names (`Layout::measure_sites`).
     pub names: Vec<String>,
     /// Measure values, in the runtime's order.
     pub values: Vec<ExprId>,
@@ -82,13 +82,13 @@ fn between(cx: &mut Context, a0: V3, a: V3) -> Local {
 }
 
 /// The measures of torso joint `i` (`[C11, C12, C21, C13, C23, C33]` in `s`) over its
-/// local symbols, their names, and the reference symbols `c(0)`.
+/// local symbols, and the reference symbols `c(0)`.
 fn torso_locals(
     cx: &mut Context,
     k: &Kinematics,
     i: usize,
     s: &[ExprId],
-) -> (Vec<Local>, Vec<String>, Vec<ExprId>) {
+) -> (Vec<Local>, Vec<ExprId>) {
     let (t_i, l_i) = (k.p.t[i], k.p.l[i - 1]);
     let c0: [ExprId; 3] = [0, 1, 2].map(|a| cx.symbol(&format!("c0_{i}_{a}")));
     let mut locals = vec![bend(cx, s[3], s[4], s[5])];
@@ -106,23 +106,12 @@ fn torso_locals(
     locals.push(angle(cx, s[1], s[0]));
     locals.push(angle(cx, s[1], s[0]));
     locals.push(between(cx, c0, [s[3], s[4], s[5]]));
-    let names = vec![
-        format!("R_{i}"),
-        format!("Theta_{i}"),
-        format!("psi_{}_rel", i + 1),
-        format!("psi_{}_el", i + 1),
-        format!("S_{i}"),
-    ];
-    (locals, names, c0.to_vec())
+    (locals, c0.to_vec())
 }
 
 /// The neck's measures (`[u1, u2, u3, D11, D12, D13, D23, D33]` in `s`; n is
-/// coordinates), their names, and the reference symbols `n(0)`, `u(0)`.
-fn neck_locals(
-    cx: &mut Context,
-    k: &Kinematics,
-    s: &[ExprId],
-) -> (Vec<Local>, Vec<String>, Vec<ExprId>) {
+/// coordinates), and the reference symbols `n(0)`, `u(0)`.
+fn neck_locals(cx: &mut Context, k: &Kinematics, s: &[ExprId]) -> (Vec<Local>, Vec<ExprId>) {
     let lay = k.layout;
     let n = [0, 1, 2].map(|a| k.q[lay.neck(a)]);
     let n0: [ExprId; 3] = [0, 1, 2].map(|a| cx.symbol(&format!("n0_{a}")));
@@ -143,20 +132,7 @@ fn neck_locals(
     locals.push(angle(cx, s[4], s[3]));
     locals.push(between(cx, n0, n));
     locals.push(between(cx, u0, [s[0], s[1], s[2]]));
-    let names = [
-        "neck_l",
-        "neck_R",
-        "neck_Theta",
-        "neck_Rp",
-        "neck_Thetap",
-        "psi_h_rel",
-        "psi_h_el",
-        "neck_S",
-        "neck_Sp",
-    ]
-    .map(String::from)
-    .to_vec();
-    (locals, names, [n0, u0].concat())
+    (locals, [n0, u0].concat())
 }
 
 /// Value, radius and gradient of each local measure of joint `j`: partials over the
@@ -210,14 +186,21 @@ pub fn measure_exprs(cx: &mut Context, k: &Kinematics, joints: &[JointVector]) -
         let s: Vec<ExprId> = (0..j.values.len())
             .map(|r| cx.symbol(&format!("jv_{gi}_{r}")))
             .collect();
-        let (locals, names, reference) = if j.joint != "neck" {
+        let (locals, reference) = if j.joint != "neck" {
             torso_locals(cx, k, gi + 1, &s)
         } else {
             neck_locals(cx, k, &s)
         };
         out.reference.extend(reference);
-        out.names.extend(names);
         assemble(cx, k, j, &s, &locals, &mut out);
     }
+    // Named by the layout's one measure table, which lists them in this order (one
+    // entry per measure, checked where the table is emitted).
+    out.names = k
+        .layout
+        .measure_sites()
+        .into_iter()
+        .map(|m| m.name)
+        .collect();
     out
 }

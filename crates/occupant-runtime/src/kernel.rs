@@ -209,6 +209,11 @@ impl KernelLayout {
         self.measures.len()
     }
 
+    /// Whether coordinate `i` is an angle (unit `rad`) rather than a length (`m`).
+    pub fn is_angle(&self, i: usize) -> bool {
+        self.coordinate_units[i] == "rad"
+    }
+
     /// Index of the coordinate called `name`.
     pub fn coordinate(&self, name: &str) -> Option<usize> {
         self.coordinates.iter().position(|c| *c == name)

@@ -55,9 +55,13 @@ pub trait OdeSystem {
         0
     }
     /// Fills `g[i] = g_i(t, y)` for `i < event_count()`.
-    fn events(&mut self, _t: f64, _y: &[f64], _g: &mut [f64]) {}
+    fn events(&mut self, _t: f64, _y: &[f64], _g: &mut [f64]) {
+        // A system without events has nothing to fill.
+    }
     /// Called after every accepted step (e.g. to project muscle states); may modify y.
-    fn accepted(&mut self, _t: f64, _y: &mut [f64]) {}
+    fn accepted(&mut self, _t: f64, _y: &mut [f64]) {
+        // Nothing to project by default.
+    }
 }
 
 /// When the observer is called (besides events, which are always reported).

@@ -88,10 +88,10 @@ pub fn coordinate_index(n: usize, name: &str) -> Option<usize> {
 /// kernel's layout: a length for the torso-1 CG and the neck vector, an angle for
 /// every Euler angle.
 pub fn coordinate_dim(n: usize, k: usize) -> Dim {
-    if layout(n).coordinate_units[k] == "m" {
-        Dim::LENGTH
-    } else {
+    if layout(n).is_angle(k) {
         Dim::ANGLE
+    } else {
+        Dim::LENGTH
     }
 }
 

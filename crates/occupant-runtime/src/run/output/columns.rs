@@ -3,7 +3,7 @@
 //! conservation figures. Units follow the quantity: the neck length and the neck
 //! elements are linear (m, N), every other measure and element angular (deg, N*m).
 
-use super::{Column, is_angle};
+use super::Column;
 use crate::model::system::OccupantSystem;
 
 /// Head kinematics, energies and conservation figures: fixed names and units.
@@ -83,10 +83,10 @@ fn coordinates(sys: &OccupantSystem, columns: &mut Vec<Column>) {
     let layout = sys.k.layout();
     let names = layout.coordinates;
     for (i, name) in names.iter().enumerate() {
-        columns.push(column(*name, if is_angle(layout, i) { "deg" } else { "m" }));
+        columns.push(column(*name, if layout.is_angle(i) { "deg" } else { "m" }));
     }
     for (i, name) in names.iter().enumerate() {
-        let unit = if is_angle(layout, i) { "deg/s" } else { "m/s" };
+        let unit = if layout.is_angle(i) { "deg/s" } else { "m/s" };
         columns.push(column(format!("{name}_dot"), unit));
     }
 }

@@ -15,7 +15,7 @@ mod conservation;
 
 use std::io::Write;
 
-use crate::kernel::{BodyAcceleration, BodyMotion, KernelLayout};
+use crate::kernel::{BodyAcceleration, BodyMotion};
 use crate::model::system::{OccupantSystem, rotation};
 use columns::{LENGTH_MEASURE, is_linear_element};
 use conservation::{Bodies, Reference};
@@ -72,12 +72,6 @@ struct SampleBuffers {
     euler: Vec<[f64; 3]>,
 }
 
-/// Whether coordinate `i` is an Euler angle (shown in degrees), by its unit in the
-/// kernel's layout.
-fn is_angle(layout: &KernelLayout, i: usize) -> bool {
-    layout.coordinate_units[i] == "rad"
-}
-
 fn mul(a: &[[f64; 3]; 3], v: [f64; 3]) -> [f64; 3] {
     [0, 1, 2].map(|r| a[r][0] * v[0] + a[r][1] * v[1] + a[r][2] * v[2])
 }
@@ -106,7 +100,7 @@ impl<W: Write> Recorder<W> {
             dy: vec![0.0; sys.dim()],
             nb: k.layout().body_output_len,
             coordinate_scale: (0..k.layout().nq())
-                .map(|i| if is_angle(k.layout(), i) { DEG } else { 1.0 })
+                .map(|i| if k.layout().is_angle(i) { DEG } else { 1.0 })
                 .collect(),
             rows_written: 0,
             buf: SampleBuffers {
