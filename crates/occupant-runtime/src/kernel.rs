@@ -294,6 +294,18 @@ impl Parameters {
     pub fn derived(&self) -> &[f64] {
         &self.derived
     }
+
+    /// Sets the inputs `(index, value)` and derives `d` again (`k` is the kernel the
+    /// block is for): how the runtime moves a body's reference orientation.
+    ///
+    /// # Panics
+    /// If an index is out of range (a programming error: indices come from the layout).
+    pub fn set(&mut self, k: &dyn Kernel, updates: impl IntoIterator<Item = (usize, f64)>) {
+        for (i, v) in updates {
+            self.values[i] = v;
+        }
+        k.derived(&self.values, &mut self.derived);
+    }
 }
 
 /// What [`Kernel::dynamics_measures`] writes besides G and f_free.

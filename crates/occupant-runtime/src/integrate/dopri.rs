@@ -59,7 +59,7 @@ mod step;
 use super::events::EventValues;
 use super::run::{Halt, Leg, Method, fit, method_api, rhs_at, within_budget};
 use super::samples::Samples;
-use super::{Control, IntegrateError, OdeSystem, Sample, Stats};
+use super::{Control, IntegrateError, OdeSystem, Sample, Stats, StepEnd};
 use landing::{Landing, Redo};
 use options::Controller;
 pub use options::Dopri5Options;
@@ -70,6 +70,8 @@ pub struct Dopri5 {
     pub opts: Dopri5Options,
     stats: Stats,
     dim: usize,
+    /// The leading components the error norms weigh ([`OdeSystem::error_dim`]).
+    weighed: usize,
     /// The state at the current step's start.
     y: Vec<f64>,
     /// The trial step's end state.
@@ -93,6 +95,7 @@ impl Dopri5 {
             opts,
             stats: Stats::default(),
             dim,
+            weighed: dim,
             y: v(),
             y_new: v(),
             scratch: v(),
@@ -153,6 +156,10 @@ impl Dopri5 {
         if end.last {
             return Ok(());
         }
+        let restart = sys
+            .after_step(end.t, &mut self.y)
+            .map_err(|message| IntegrateError::StepEnd { t: end.t, message })?;
+        let modified = modified || restart == StepEnd::Restart;
         let has_events = self.events.count() > 0;
         let ev = &mut self.events;
         if end.event || modified {
@@ -179,8 +186,9 @@ method_api!(Dopri5);
 impl Method for Dopri5 {
     const NAME: &'static str = "Dormand-Prince 5(4)";
 
-    fn load(&mut self, dim: usize, n_events: usize, y0: &[f64]) {
+    fn load(&mut self, (dim, weighed): (usize, usize), n_events: usize, y0: &[f64]) {
         self.dim = dim;
+        self.weighed = weighed;
         fit(
             [
                 &mut self.y,

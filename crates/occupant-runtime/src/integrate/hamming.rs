@@ -77,7 +77,7 @@ mod step;
 
 use super::run::{Halt, Leg, Method, fit, method_api, rhs_at, within_budget};
 use super::samples::Samples;
-use super::{Control, IntegrateError, OdeSystem, Sample, Stats};
+use super::{Control, IntegrateError, OdeSystem, Sample, Stats, StepEnd};
 pub use options::HammingOptions;
 
 /// The Hamming (DHPCG) integrator with its buffers.
@@ -247,7 +247,7 @@ method_api!(Hamming);
 impl Method for Hamming {
     const NAME: &'static str = "Hamming predictor-corrector (DHPCG)";
 
-    fn load(&mut self, dim: usize, _n_events: usize, y0: &[f64]) {
+    fn load(&mut self, (dim, weighed): (usize, usize), _n_events: usize, y0: &[f64]) {
         self.dim = dim;
         fit(self.y_hist.iter_mut().chain(self.f_hist.iter_mut()), dim);
         fit(
@@ -265,7 +265,9 @@ impl Method for Hamming {
             dim,
         );
         if self.opts.weights.is_empty() {
-            self.weights.fill(1.0 / dim.max(1) as f64);
+            // 1/n over the weighed components; the carried ones weigh nothing.
+            self.weights.fill(0.0);
+            self.weights[..weighed].fill(1.0 / weighed.max(1) as f64);
         } else {
             self.weights.copy_from_slice(&self.opts.weights);
         }
@@ -282,7 +284,6 @@ impl Method for Hamming {
         O: FnMut(&Sample<'_>) -> Control,
     {
         let (sys, t0, t_end, samples) = (leg.sys, leg.t0, leg.t_end, leg.samples);
-        let (bound, max_halvings) = (self.opts.bound, self.opts.max_halvings);
         rhs_at(
             sys,
             &mut self.stats,
@@ -294,9 +295,40 @@ impl Method for Hamming {
         if t_end == t0 {
             return Ok(t_end);
         }
+        let mut t = t0;
+        // One leg per start: the first, and one after every restart that
+        // `OdeSystem::after_step` asks for.
+        loop {
+            match self.leg(sys, t, t_end, samples)? {
+                Some(t_restart) => {
+                    t = t_restart;
+                    rhs_at(sys, &mut self.stats, t, &self.y_hist[0], &mut self.f_hist[0])?;
+                }
+                None => return Ok(t_end),
+            }
+        }
+    }
+}
+
+impl Hamming {
+    /// From the newest point `(t0, y_hist[0], f_hist[0])`: the starter, then
+    /// predictor–corrector steps until `t_end` (`None`) or until the system asks for a
+    /// restart at the end of a step (`Some(t)`, the state in `y_hist[0]`).
+    fn leg<S, O>(
+        &mut self,
+        sys: &mut S,
+        t0: f64,
+        t_end: f64,
+        samples: &mut Samples<'_, O>,
+    ) -> Result<Option<f64>, Halt>
+    where
+        S: OdeSystem + ?Sized,
+        O: FnMut(&Sample<'_>) -> Control,
+    {
+        let (bound, max_halvings) = (self.opts.bound, self.opts.max_halvings);
         let (mut h, mut halvings) = self.starter(sys, t0)?;
         let Some(mut t) = self.refine_start(sys, t0, h, t_end, samples)? else {
-            return Ok(t_end);
+            return Ok(None);
         };
         // History: y_hist[0..4] = y3, y2, y1, y0 (refined), f likewise.
         let mut stored: usize = 4;
@@ -318,7 +350,13 @@ impl Method for Hamming {
                 let finish = t >= t_end - 1e-6 * h;
                 self.emit(samples, (t_prev, t), t_end, finish)?;
                 if finish {
-                    return Ok(t_end);
+                    return Ok(None);
+                }
+                let end = sys
+                    .after_step(t, &mut self.y_hist[0])
+                    .map_err(|message| IntegrateError::StepEnd { t, message })?;
+                if end == StepEnd::Restart {
+                    return Ok(Some(t));
                 }
                 if delt <= 0.02 * bound
                     && halvings > 0

@@ -62,6 +62,32 @@ pub trait OdeSystem {
     fn accepted(&mut self, _t: f64, _y: &mut [f64]) {
         // Nothing to project by default.
     }
+    /// Called at the end of every accepted step once its samples have been shown, before
+    /// the next step starts: the system may check the state (an `Err` ends the run with
+    /// [`IntegrateError::StepEnd`]) or change its representation — the same motion in
+    /// other coordinates, e.g. a body's Euler angles re-anchored — and answer
+    /// [`StepEnd::Restart`]: the method then starts afresh from `(t, y)` (Dormand–Prince
+    /// re-evaluates its first stage, Hamming re-runs its starter), as a history in the
+    /// old coordinates no longer describes the state.
+    fn after_step(&mut self, _t: f64, _y: &mut [f64]) -> Result<StepEnd, String> {
+        Ok(StepEnd::Continue)
+    }
+    /// How many leading state components the error control weighs (default: all).
+    /// Trailing components that the system only carries — constant between
+    /// [`OdeSystem::after_step`] changes, with zero derivative — are left out, so they do
+    /// not dilute the error norms.
+    fn error_dim(&self) -> usize {
+        self.dim()
+    }
+}
+
+/// What [`OdeSystem::after_step`] asks of the integrator.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StepEnd {
+    /// Go on with the method's history.
+    Continue,
+    /// The state was re-expressed: start afresh from it.
+    Restart,
 }
 
 /// When the observer is called (besides events, which are always reported).
@@ -197,6 +223,9 @@ pub enum IntegrateError {
     InvalidInput(String),
     /// [`OdeSystem::rhs`] returned an error at time `t`.
     Rhs { t: f64, message: String },
+    /// [`OdeSystem::after_step`] found the state at the end of the step at `t`
+    /// unusable.
+    StepEnd { t: f64, message: String },
     /// Dormand–Prince: the step the error control asks for fell below the minimum
     /// (the option `h_min`, or round-off in t).
     StepSizeTooSmall { t: f64, h: f64, h_min: f64 },
@@ -229,6 +258,9 @@ impl fmt::Display for IntegrateError {
             IntegrateError::InvalidInput(m) => write!(f, "invalid integration input: {m}"),
             IntegrateError::Rhs { t, message } => {
                 write!(f, "the right-hand side failed at t = {t}: {message}")
+            }
+            IntegrateError::StepEnd { t, message } => {
+                write!(f, "at the step ending at t = {t} s: {message}")
             }
             IntegrateError::StepSizeTooSmall { t, h, h_min } => write!(
                 f,

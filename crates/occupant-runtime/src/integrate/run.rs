@@ -41,9 +41,10 @@ pub struct Leg<'a, 'o, S: ?Sized, O> {
 pub trait Method: Counters {
     /// The method's name ([`Integrator::name`]).
     const NAME: &'static str;
-    /// Sizes the buffers for `dim` states and `n_events` event functions and takes the
+    /// Sizes the buffers for `dim` states (the first `weighed` of them in the error
+    /// norms, [`OdeSystem::error_dim`]) and `n_events` event functions and takes the
     /// initial state `y0`.
-    fn load(&mut self, dim: usize, n_events: usize, y0: &[f64]);
+    fn load(&mut self, dims: (usize, usize), n_events: usize, y0: &[f64]);
     /// The last accepted state (handed back after a failure).
     fn accepted_state(&self) -> &[f64];
     /// Steps from `t0` (the loaded state) to `t_end`, showing `samples`; writes the final
@@ -75,7 +76,8 @@ where
     check_run(dim, y, t0, t_end)?;
     method.check_options(dim)?;
     let schedule = Schedule::new(output, t0, t_end)?;
-    method.load(dim, n_events, y);
+    let weighed = sys.error_dim().min(dim);
+    method.load((dim, weighed), n_events, y);
     let mut samples = Samples::new(schedule, &mut observer, t_end, y);
     let leg = Leg {
         sys,

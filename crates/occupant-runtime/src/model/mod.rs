@@ -5,5 +5,6 @@
 pub mod forcing;
 pub mod laws;
 pub mod measures;
+pub mod orientation;
 pub mod solve;
 pub mod system;

@@ -40,10 +40,9 @@ impl RunSetup<'_> {
             .into_iter()
             .map(|(i, p)| (i, Box::new(move |t: f64| p.at(t)) as PrescribedFn))
             .collect();
-        OccupantSystem::new(
+        OccupantSystem::with_parameters(
             self.kernel,
-            &sc.occupant,
-            sc.gravity,
+            (&sc.occupant, sc.parameters(self.kernel)),
             sc.laws,
             &sc.q0,
             prescribed,

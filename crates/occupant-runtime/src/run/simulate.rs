@@ -19,7 +19,7 @@ use serde_json::{Value, json};
 use crate::input::scenario::{IntegratorKind, Scenario};
 use crate::integrate::{
     Control, Dopri5, Dopri5Options, Hamming, HammingOptions, IntegrateError, Integrator, OdeSystem,
-    Output, Sample, SampleKind, Stats, Summary,
+    Output, Sample, SampleKind, Stats, StepEnd, Summary,
 };
 use crate::kernel::Kernel;
 use crate::model::system::OccupantSystem;
@@ -96,6 +96,8 @@ struct Adapter {
     sys: OccupantSystem,
     peaks: Recorder<std::io::Sink>,
     io_error: Option<String>,
+    /// Re-anchorings of a body's Euler angles (integrator restarts).
+    recharts: usize,
 }
 
 impl OdeSystem for Adapter {
@@ -116,6 +118,21 @@ impl OdeSystem for Adapter {
         if let Err(e) = self.peaks.sample(&mut self.sys, t, y, false) {
             self.io_error.get_or_insert(e.to_string());
         }
+    }
+    fn after_step(&mut self, t: f64, y: &mut [f64]) -> Result<StepEnd, String> {
+        let restart = self.sys.after_step(t, y).map_err(|e| e.to_string())?;
+        if restart {
+            self.recharts += 1;
+            // The peaks follow the same motion in the new chart.
+            if let Err(e) = self.peaks.sample(&mut self.sys, t, y, false) {
+                self.io_error.get_or_insert(e.to_string());
+            }
+            return Ok(StepEnd::Restart);
+        }
+        Ok(StepEnd::Continue)
+    }
+    fn error_dim(&self) -> usize {
+        self.sys.integrated_dim()
     }
 }
 
@@ -143,6 +160,7 @@ pub fn simulate(
         sys,
         peaks,
         io_error: None,
+        recharts: 0,
     };
     adapter
         .peaks
@@ -176,6 +194,7 @@ pub fn simulate(
         stats,
         wall_time,
         events,
+        recharts: adapter.recharts,
     };
     let summary = summary(sc, &run.notes, &rows, &adapter.peaks, outcome);
     let text = serde_json::to_string_pretty(&summary).map_err(|e| fail(e.to_string()))?;

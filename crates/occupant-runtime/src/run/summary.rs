@@ -28,6 +28,8 @@ pub struct RunOutcome {
     pub wall_time: f64,
     /// The located events, as written.
     pub events: Vec<Value>,
+    /// How often a body's Euler angles were re-anchored (each restarts the integrator).
+    pub recharts: usize,
 }
 
 /// Each column's peak, by `name [unit]`: the larger magnitude of the two recorders'.
@@ -101,6 +103,7 @@ pub fn summary<W: std::io::Write, V: std::io::Write>(
         "final": finals(rows),
         "peaks": peaks(rows, steps),
         "events": outcome.events,
+        "re_anchorings": outcome.recharts,
         "notes": notes,
         "muscles": sc.muscle_names,
     })

@@ -30,6 +30,8 @@ pub(super) struct LawsFile {
     pub(super) elastic: Option<bool>,
     pub(super) neck_spring: Option<bool>,
     pub(super) muscles: Option<bool>,
+    /// `"swing"` (the default) or `"seed"`.
+    pub(super) twist: Option<Spanned<String>>,
 }
 
 #[derive(Deserialize)]

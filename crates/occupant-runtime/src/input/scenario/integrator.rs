@@ -8,7 +8,7 @@ use crate::input::units::Dim;
 use super::ScenarioReason as Reason;
 use super::file::IntegratorFile;
 use super::read::ScenarioReader;
-use super::{IntegratorKind, IntegratorSettings};
+use super::{IntegratorKind, IntegratorSettings, Twist};
 
 /// Default relative tolerance: the wound-up free-motion exercise keeps every eps
 /// below 1e-6 with it and [`DEFAULT_ATOL`].
@@ -59,6 +59,28 @@ impl ScenarioReader<'_> {
             max_step: max_step?,
             min_step: min_step?,
         })
+    }
+
+    /// `[laws] twist`: "swing" (the default) or "seed".
+    pub(super) fn twist(&mut self, twist: Option<&Spanned<String>>) -> Option<Twist> {
+        let Some(k) = twist else {
+            return Some(Twist::Swing);
+        };
+        match k.get_ref().as_str() {
+            "swing" => Some(Twist::Swing),
+            "seed" => Some(Twist::Seed),
+            other => {
+                let reason = Reason::Unknown {
+                    what: "twist measure",
+                    name: other.to_owned(),
+                    expected: "\"swing\" (swing-twist decomposition) or \"seed\" \
+                               (atan2(B12, B11), the seed's)"
+                        .into(),
+                };
+                self.diag.push("laws.twist", Some(k.span()), reason);
+                None
+            }
+        }
     }
 
     /// `kind`: "dopri" (the default) or "hamming".

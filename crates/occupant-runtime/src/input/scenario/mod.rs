@@ -25,6 +25,7 @@
 //! elastic = true
 //! neck_spring = true
 //! muscles = false
+//! twist = "swing"                  # or "seed": the seed's atan2(B12, B11) (docs/model.md §4)
 //!
 //! [integrator]
 //! kind = "dopri"                   # "dopri" (default) or "hamming"
@@ -207,6 +208,8 @@ pub struct Scenario {
     pub forcing: Forcing,
     /// Which joint laws are on.
     pub laws: LawSwitches,
+    /// Which twist measure the twist laws act on.
+    pub twist: Twist,
     /// Integrator settings.
     pub integrator: IntegratorSettings,
     /// End time, s (the run starts at 0).
@@ -220,6 +223,28 @@ pub struct Scenario {
     pub impact: Option<Impact>,
     /// Observations made while loading (tables shorter than the run).
     pub notes: Vec<String>,
+}
+
+/// The twist measure of the torso joints and H-T (docs/model.md §4), `[laws] twist`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Twist {
+    /// The twist of the swing–twist decomposition about the lower body's k axis,
+    /// `atan2(B12 − B21, B11 + B22)`: continuous up to 180° of bending (the default).
+    #[default]
+    Swing,
+    /// The seed's relative 3-2-1 yaw `atan2(B12, B11)` (4.6.45), which jumps by 180°
+    /// when the joint bends through 90°: for reproducing the seed.
+    Seed,
+}
+
+impl Twist {
+    /// The kernel parameter `twist_swing` that selects it (1 swing, 0 seed).
+    pub fn swing_weight(self) -> f64 {
+        match self {
+            Twist::Swing => 1.0,
+            Twist::Seed => 0.0,
+        }
+    }
 }
 
 /// `[initial.impact]`, validated: a point of a body brought to rest at t = 0 by an
@@ -255,7 +280,9 @@ impl Scenario {
 
     /// The kernel's parameter block for this scenario's occupant and gravity.
     pub fn parameters(&self, k: &dyn Kernel) -> Parameters {
-        self.occupant.parameters(k, self.gravity)
+        let mut p = self.occupant.parameters(k, self.gravity);
+        p.set(k, [(k.layout().twist_swing, self.twist.swing_weight())]);
+        p
     }
 
     /// Read, parse and validate a scenario file; relative paths in it are resolved

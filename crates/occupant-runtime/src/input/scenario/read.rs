@@ -87,6 +87,7 @@ impl ScenarioReader<'_> {
         };
         let timing = self.timing(&f.t_end, f.output_interval.as_ref());
         let laws = law_switches(f.laws.as_ref());
+        let twist = self.twist(f.laws.as_ref().and_then(|l| l.twist.as_ref()));
         let integrator = self.integrator(f.integrator.as_ref(), timing.output_interval);
         let names = names(kernel, &occupant, laws);
         let mut init = Initial::at_rest(&names.coordinates, occupant.neck.l_eq);
@@ -116,6 +117,7 @@ impl ScenarioReader<'_> {
             muscle_f0,
             forcing,
             laws,
+            twist: twist?,
             integrator: integrator?,
             t_end: timing.t_end?,
             output_interval: timing.output_interval?,

@@ -78,14 +78,14 @@ impl Dopri5 {
         t: f64,
         h_limit: f64,
     ) -> Result<f64, IntegrateError> {
-        let n = self.dim;
+        let (n, weighed) = (self.dim, self.weighed);
         let (mut dnf, mut dny) = (0.0, 0.0);
-        for i in 0..n {
+        for i in 0..weighed {
             let sk = self.opts.atol_of(i) + self.opts.rtol * self.y[i].abs();
             dnf += (self.k[0][i] / sk).powi(2);
             dny += (self.y[i] / sk).powi(2);
         }
-        let nn = n.max(1) as f64;
+        let nn = weighed.max(1) as f64;
         let (dnf, dny) = ((dnf / nn).sqrt(), (dny / nn).sqrt());
         let mut h = if dnf <= 1e-5 || dny <= 1e-5 {
             1e-6
@@ -99,7 +99,7 @@ impl Dopri5 {
         let [k0, k1, ..] = &mut self.k;
         rhs_at(sys, &mut self.stats, t + h, &self.scratch, k1)?;
         let mut der2 = 0.0;
-        for i in 0..n {
+        for i in 0..weighed {
             let sk = self.opts.atol_of(i) + self.opts.rtol * self.y[i].abs();
             der2 += ((k1[i] - k0[i]) / sk).powi(2);
         }
@@ -167,12 +167,13 @@ impl Dopri5 {
         rhs_at(sys, st, t + h, y1, k7)?;
         let mut err = 0.0;
         let (a, c, d, e, f, g) = (&k1[..n], &k3[..n], &k4[..n], &k5[..n], &k6[..n], &k7[..n]);
-        for i in 0..n {
+        let weighed = self.weighed.min(n);
+        for i in 0..weighed {
             let est = h * (E1 * a[i] + E3 * c[i] + E4 * d[i] + E5 * e[i] + E6 * f[i] + E7 * g[i]);
             let sk = self.opts.atol_of(i) + self.opts.rtol * y[i].abs().max(y1[i].abs());
             err += (est / sk).powi(2);
         }
-        let err = (err / n.max(1) as f64).sqrt();
+        let err = (err / weighed.max(1) as f64).sqrt();
         Ok(if err.is_finite() { err } else { f64::INFINITY })
     }
 

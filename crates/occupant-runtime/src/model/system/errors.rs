@@ -1,7 +1,7 @@
 //! Why a right-hand side cannot be evaluated, and the gimbal-lock test that runs
 //! before every evaluation.
 
-use crate::kernel::Kernel;
+use crate::kernel::{Kernel, ParameterKey, Parameters};
 use crate::model::solve::NotPositiveDefinite;
 
 /// Why the right-hand side cannot be evaluated.
@@ -14,6 +14,9 @@ pub enum SystemError {
         error: NotPositiveDefinite,
         /// The column's name: a coordinate, or `impact constraint x|y|z`.
         name: &'static str,
+        /// What makes it so, as far as the state and the parameters tell
+        /// ([`mass_matrix_cause`]).
+        cause: String,
     },
     /// A body's Euler pitch reached the singular ±90° of the 3-2-1 angles (the
     /// seed's coordinates hold for |theta| < 90°, Section 3.2): yaw and roll become
@@ -25,23 +28,45 @@ pub enum SystemError {
         pitch: f64,
         /// When.
         t: f64,
+        /// Whether the body's angles are prescribed (so it keeps the user's chart);
+        /// otherwise a single step carried a free body past its re-anchoring.
+        prescribed: bool,
     },
 }
 
 impl std::fmt::Display for SystemError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            SystemError::NotPositiveDefinite { error, name } => write!(
+            SystemError::NotPositiveDefinite { error, name, cause } => {
+                write!(f, "{error} (`{name}`): {cause}")
+            }
+            SystemError::GimbalLock {
+                body,
+                pitch,
+                t,
+                prescribed: true,
+            } => write!(
                 f,
-                "{error} (`{name}`): the occupant's masses and moments of inertia must all be \
-                 positive"
-            ),
-            SystemError::GimbalLock { body, pitch, t } => write!(
-                f,
-                "the pitch of {body} reached {:.4} deg at t = {t} s: the inertial 3-2-1 Euler \
-                 angles are singular at ±90 deg (docs/model.md §2), so the motion cannot be continued \
-                 in these coordinates",
+                "the pitch of {body} reached {:.4} deg at t = {t} s, where the inertial 3-2-1 \
+                 Euler angles are singular (±90 deg, docs/model.md §3): {body}'s angles are \
+                 prescribed, and a prescribed body keeps the chart its time histories are \
+                 written in. Keep its prescribed pitch within ±90 deg, or leave its angles \
+                 free (free bodies are re-anchored and pass 90 deg)",
                 pitch.to_degrees()
+            ),
+            SystemError::GimbalLock {
+                body,
+                pitch,
+                t,
+                prescribed: false,
+            } => write!(
+                f,
+                "the pitch of {body} reached {:.4} deg at t = {t} s within one step, past its \
+                 re-anchoring at {:.0} deg and into the singularity of its Euler angles at \
+                 ±90 deg (docs/model.md §3): the step was too long for the body's rotation; \
+                 give a smaller integrator.max_step (or integrator.rtol)",
+                pitch.to_degrees(),
+                super::charts::RECHART_PITCH.to_degrees()
             ),
         }
     }
@@ -55,8 +80,74 @@ impl SystemError {
         SystemError::NotPositiveDefinite {
             error,
             name: k.layout().coordinates[error.column],
+            cause: "the mass matrix must be positive definite for every motion".into(),
         }
     }
+
+    /// The same error with its cause found from the parameters `p` and the state
+    /// `(q, q̇)` it was met at.
+    pub(super) fn with_cause(self, k: &dyn Kernel, p: &Parameters, (q, qd): (&[f64], &[f64])) -> Self {
+        match self {
+            SystemError::NotPositiveDefinite { error, name, .. } => {
+                let cause = mass_matrix_cause(k, p, q, qd);
+                SystemError::NotPositiveDefinite { error, name, cause }
+            }
+            other => other,
+        }
+    }
+}
+
+/// Why G is not positive definite, in the order of likelihood: a mass or moment that is
+/// not positive (the occupant), a state that is no longer finite (the motion diverged
+/// before: a law produced an enormous moment), a body at its chart's singularity, or
+/// an extreme but finite state.
+pub fn mass_matrix_cause(k: &dyn Kernel, p: &Parameters, q: &[f64], qd: &[f64]) -> String {
+    let layout = k.layout();
+    for (i, par) in layout.parameters.iter().enumerate() {
+        let inertial = matches!(
+            par.key,
+            ParameterKey::TorsoMass(_)
+                | ParameterKey::TorsoInertia(..)
+                | ParameterKey::HeadMass
+                | ParameterKey::HeadInertia(_)
+        );
+        let v = p.values()[i];
+        if inertial && !(v > 0.0 && v.is_finite()) {
+            return format!(
+                "the occupant's masses and moments of inertia must all be positive (`{}` = {v})",
+                par.name
+            );
+        }
+    }
+    let names = layout.coordinates;
+    for (what, v) in [("", q), ("_dot", qd)] {
+        if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+            return format!(
+                "the state is not finite (`{}{what}` = {}): the motion diverged before this \
+                 evaluation — look at the law moments and the step sizes just before it",
+                names[i], v[i]
+            );
+        }
+    }
+    for (b, &[_, theta, _]) in layout.body_angles.iter().enumerate() {
+        if q[theta].cos().abs() < 1e-6 {
+            return format!(
+                "the pitch of {} is {:.6} deg, where its Euler angles are singular",
+                super::charts::body_name(b, layout.n_torso),
+                q[theta].to_degrees()
+            );
+        }
+    }
+    let (i, v) = qd
+        .iter()
+        .enumerate()
+        .fold((0, 0.0f64), |m, (i, &x)| if x.abs() > m.1.abs() { (i, x) } else { m });
+    format!(
+        "the masses are positive and the state finite, so G is ill-conditioned here to \
+         round-off: an extreme state (largest rate `{}_dot` = {v:e}) — look at the law \
+         moments just before",
+        names[i]
+    )
 }
 
 /// Distance of a pitch from ±90° (mod 180°) below which it counts as at the

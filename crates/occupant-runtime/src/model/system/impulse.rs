@@ -6,19 +6,6 @@ use super::{OccupantSystem, SystemError};
 use crate::kernel::BodyMotion;
 use crate::model::solve::Cholesky;
 
-/// Rotation matrix of inertial 3-2-1 Euler angles (rows: body unit vectors in
-/// inertial components), docs/model.md §3.
-pub fn rotation(psi: f64, theta: f64, phi: f64) -> [[f64; 3]; 3] {
-    let (sp, cp) = psi.sin_cos();
-    let (st, ct) = theta.sin_cos();
-    let (sf, cf) = phi.sin_cos();
-    [
-        [ct * cp, ct * sp, -st],
-        [sf * st * cp - cf * sp, sf * st * sp + cf * cp, sf * ct],
-        [cf * st * cp + sf * sp, cf * st * sp - sf * cp, cf * ct],
-    ]
-}
-
 impl OccupantSystem {
     /// The velocity Jacobian (3 × nq, row-major) of a point fixed in body `b` (torso
     /// 0..n-1, head n) at `point` (body axes, from its CG) at configuration `q`:
@@ -27,8 +14,7 @@ impl OccupantSystem {
     pub fn point_jacobian(&self, q: &[f64], b: usize, point: [f64; 3]) -> Vec<f64> {
         let nq = self.nq();
         let nb = self.k.layout().body_output_len;
-        let [psi, theta, phi] = self.k.layout().body_angles[b];
-        let a = rotation(q[psi], q[theta], q[phi]);
+        let a = self.body_rotation(q, b);
         let (mut pos, mut vel, mut om) = (vec![0.0; nb], vec![0.0; nb], vec![0.0; nb]);
         let mut unit = vec![0.0; nq];
         let mut jac = vec![0.0; 3 * nq];
@@ -73,7 +59,9 @@ impl OccupantSystem {
             .dynamics(q, qdot, &self.params, &mut self.g_upper, &mut f);
         let mut chol = Cholesky::new(nq);
         chol.factor(&self.g_upper)
-            .map_err(|error| SystemError::mass_matrix(self.k, error))?;
+            .map_err(|error| {
+                SystemError::mass_matrix(self.k, error).with_cause(self.k, &self.params, (q, qdot))
+            })?;
         // Columns G⁻¹ Jᵀ (nq × 3) and the 3 × 3 matrix J G⁻¹ Jᵀ.
         let mut gij = vec![0.0; 3 * nq];
         for r in 0..3 {
@@ -100,6 +88,10 @@ impl OccupantSystem {
                     "impact constraint y",
                     "impact constraint z",
                 ][error.column],
+                cause: "the impact point's velocity cannot be controlled by the free \
+                        coordinates (the point is fixed to a prescribed body, or the three \
+                        constraint directions are dependent)"
+                    .into(),
             })?;
         let mut lambda = [-v[0], -v[1], -v[2]].to_vec();
         small.solve(&mut lambda);

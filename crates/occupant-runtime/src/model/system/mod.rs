@@ -2,9 +2,11 @@
 //! measures, joint and muscle laws, prescribed coordinates and the reduced solve
 //! `G_FF q̈_F = f_F − G_FP q̈_P` (docs/model.md §6, §7; the seed's Chapters 5 and 7).
 //!
-//! State layout: `y = [q (nq), q̇ (nq), muscle forces (nm), dissipated energy (1)]`;
-//! the last component integrates the laws' dissipation rate, so `E + DISS` can be
-//! checked at any time. Prescribed coordinates are imposed from their time functions
+//! State layout: `y = [q (nq), q̇ (nq), muscle forces (nm), dissipated energy (1),
+//! reference orientations (9 per body)]`; the dissipated energy integrates the laws'
+//! dissipation rate, so `E + DISS` can be checked at any time, and the reference
+//! orientations say which chart each body's Euler angles are in (`charts`: a body is
+//! re-anchored between steps before its pitch nears ±90°). Prescribed coordinates are imposed from their time functions
 //! (their Lagrange equations are dropped). The free ones are solved one of two ways,
 //! chosen once by op count ([`SolvePath`]): the kernel's generated sparse LDLᵀ
 //! (`Kernel::solve`, which exploits G's structural zeros; prescribed rows and columns
@@ -13,6 +15,7 @@
 //! coordinates to zero shrinks the solve. Nothing allocates per evaluation.
 
 mod accelerations;
+pub mod charts;
 mod errors;
 mod impulse;
 
@@ -20,11 +23,13 @@ use crate::input::occupant::Occupant;
 use crate::kernel::{Kernel, Parameters};
 use crate::model::laws::{JointLaws, LawSwitches, LawTotals};
 use crate::model::measures::{ElasticReference, MeasureSet};
+use crate::model::orientation::{self, M3};
 use crate::model::solve::Cholesky;
 pub use accelerations::SolvePath;
-pub use errors::SystemError;
+use charts::Charts;
+pub use errors::{SystemError, mass_matrix_cause};
 use errors::near_gimbal_lock;
-pub use impulse::rotation;
+pub use orientation::rotation;
 
 /// A prescribed coordinate's `(q, q̇, q̈)` at time t.
 pub type PrescribedFn = Box<dyn Fn(f64) -> (f64, f64, f64) + Send + Sync>;
@@ -42,6 +47,8 @@ pub struct OccupantSystem {
     pub r0: ElasticReference,
     /// Joint and muscle laws.
     pub laws: JointLaws,
+    /// The bodies' charts (reference orientations in the state).
+    pub charts: Charts,
     prescribed: Vec<(usize, PrescribedFn)>,
     free: Vec<usize>,
     g_upper: Vec<f64>,
@@ -77,8 +84,20 @@ impl OccupantSystem {
         q0: &[f64],
         prescribed: Vec<(usize, PrescribedFn)>,
     ) -> Self {
-        let nq = k.layout().nq();
         let params = occ.parameters(k, g);
+        Self::with_parameters(k, (occ, params), switches, q0, prescribed)
+    }
+
+    /// The same with the parameter block given (a scenario's: its gravity and twist
+    /// measure, `Scenario::parameters`); `occ` supplies the laws.
+    pub fn with_parameters(
+        k: &'static dyn Kernel,
+        (occ, params): (&Occupant, Parameters),
+        switches: LawSwitches,
+        q0: &[f64],
+        prescribed: Vec<(usize, PrescribedFn)>,
+    ) -> Self {
+        let nq = k.layout().nq();
         let mut ms = MeasureSet::new(k);
         let r0 = ms.reference(k, q0, &params);
         ms.compute(k, q0, &params, &r0);
@@ -90,12 +109,15 @@ impl OccupantSystem {
         let free: Vec<usize> = (0..nq).filter(|i| !is_prescribed[*i]).collect();
         let nf = free.len();
         let nm = laws.muscle_count();
+        let charts = Charts::new(k, &is_prescribed, 2 * nq + nm + 1);
+        let dim = 2 * nq + nm + 1 + charts.len();
         OccupantSystem {
             k,
             params,
             ms,
             r0,
             laws,
+            charts,
             prescribed,
             free,
             g_upper: vec![0.0; k.layout().mass_matrix_len],
@@ -108,13 +130,9 @@ impl OccupantSystem {
             qdd: vec![0.0; nq],
             pivots: vec![0.0; nq],
             rates: vec![0.0; nm],
-            scratch_y: vec![0.0; 2 * nq + nm + 1],
+            scratch_y: vec![0.0; dim],
             ms_events: MeasureSet::new(k),
-            last_rhs: (
-                f64::NAN,
-                vec![0.0; 2 * nq + nm + 1],
-                vec![0.0; 2 * nq + nm + 1],
-            ),
+            last_rhs: (f64::NAN, vec![0.0; dim], vec![0.0; dim]),
             evaluations: 0,
             last_totals: LawTotals::default(),
         }
@@ -142,11 +160,18 @@ impl OccupantSystem {
 
     /// Length of the state vector.
     pub fn dim(&self) -> usize {
+        self.integrated_dim() + self.charts.len()
+    }
+
+    /// The integrated components: `q`, `q̇`, muscle forces, dissipated energy (the
+    /// reference orientations after them are carried, not integrated).
+    pub fn integrated_dim(&self) -> usize {
         2 * self.nq() + self.laws.muscle_count() + 1
     }
 
-    /// The initial state from `q`, `q̇`, the muscle forces (empty: zero), with the
-    /// prescribed coordinates imposed at `t0`.
+    /// The initial state from `q`, `q̇` (inertial 3-2-1 angles), the muscle forces
+    /// (empty: zero), with the prescribed coordinates imposed at `t0`; a free body whose
+    /// pitch is beyond the re-anchoring threshold starts re-anchored.
     pub fn initial_state(&self, t0: f64, q: &[f64], qdot: &[f64], muscle: &[f64]) -> Vec<f64> {
         let mut y = Vec::with_capacity(self.dim());
         y.extend_from_slice(q);
@@ -157,8 +182,27 @@ impl OccupantSystem {
             y.extend_from_slice(muscle);
         }
         y.push(0.0);
+        y.resize(self.dim(), 0.0);
+        self.charts.write_identity(&mut y);
         self.impose(t0, &mut y);
+        self.charts.rechart(&mut y);
         y
+    }
+
+    /// Body `b`'s full rotation (torso 0..n-1, head n) at `q`, in the charts of the
+    /// last evaluated state.
+    pub fn body_rotation(&self, q: &[f64], b: usize) -> M3 {
+        let layout = self.k.layout();
+        let [i, j, l] = layout.body_angles[b];
+        let values = self.params.values();
+        let e = layout.body_anchors[b];
+        let anchor: M3 = [0, 1, 2].map(|r| [0, 1, 2].map(|c| values[e[3 * r + c]]));
+        orientation::body_rotation([q[i], q[j], q[l]], &anchor)
+    }
+
+    /// Copies the reference orientations of `y` into the parameters if they changed.
+    pub fn sync_charts(&mut self, y: &[f64]) {
+        self.charts.sync(self.k, y, &mut self.params);
     }
 
     /// Overwrite the prescribed coordinates and rates of `y` with their values at `t`.
@@ -178,17 +222,12 @@ impl OccupantSystem {
         // Invalid until this evaluation succeeds.
         self.last_rhs.0 = f64::NAN;
         let nq = self.nq();
+        self.sync_charts(y);
         let angles = self.k.layout().body_angles;
-        let bodies = angles.len();
         for (b, &[_, theta, _]) in angles.iter().enumerate() {
             let pitch = y[theta];
             if near_gimbal_lock(pitch) {
-                let body = if b + 1 < bodies {
-                    format!("torso {}", b + 1)
-                } else {
-                    "head".to_owned()
-                };
-                return Err(SystemError::GimbalLock { body, pitch, t });
+                return Err(self.charts.gimbal_lock(b, pitch, t));
             }
         }
         let nm = self.laws.muscle_count();
@@ -218,15 +257,18 @@ impl OccupantSystem {
         self.last_totals = self
             .laws
             .apply(&self.ms, dqd, muscle, t, &mut self.f, &mut self.rates);
-        match self.path {
+        let solved = match self.path {
             SolvePath::Generated => self.solve_generated(),
             SolvePath::Reduced => self.solve_reduced(),
-        }?;
+        };
+        solved.map_err(|e| e.with_cause(self.k, &self.params, (dq, dqd)))?;
         // dy: q̇ then q̈.
         dq.copy_from_slice(dqd);
         dqd.copy_from_slice(&self.qdd);
         drest[..nm].copy_from_slice(&self.rates);
         drest[nm] = self.last_totals.dissipation_rate;
+        // The reference orientations are constant between re-anchorings.
+        drest[nm + 1..].fill(0.0);
         let (lt, ly, ldy) = &mut self.last_rhs;
         *lt = t;
         ly.copy_from_slice(y);
@@ -260,6 +302,7 @@ impl OccupantSystem {
     /// step's end, where the events are checked next) its measures are reused;
     /// elsewhere the values alone are computed, apart from `ms`.
     pub fn events(&mut self, t: f64, y: &[f64], g: &mut [f64]) {
+        self.sync_charts(y);
         let nq = self.nq();
         let nm = self.laws.muscle_count();
         // Muscle forces are states, not imposed: read them from y.
@@ -294,9 +337,23 @@ impl OccupantSystem {
         self.laws.project_states(&mut y[2 * nq..2 * nq + nm]);
     }
 
+    /// At the end of an accepted step (its samples shown): fails if a body is at or
+    /// passed its chart's singularity, re-anchors the free bodies whose pitch is past
+    /// the threshold, and says whether it did (the integrator must then restart).
+    pub fn after_step(&mut self, t: f64, y: &mut [f64]) -> Result<bool, SystemError> {
+        self.charts.check(t, y)?;
+        if self.charts.rechart(y) == 0 {
+            return Ok(false);
+        }
+        self.charts.start(y);
+        self.sync_charts(y);
+        Ok(true)
+    }
+
     /// Total energy `T + V_gravity + stored law energy` at `(t, y)` (refreshes the
     /// measures and law reports).
     pub fn energy(&mut self, t: f64, y: &[f64]) -> f64 {
+        self.sync_charts(y);
         let nq = self.nq();
         let mut em = [0.0; 8];
         self.k
@@ -324,5 +381,19 @@ impl crate::integrate::OdeSystem for OccupantSystem {
     }
     fn accepted(&mut self, t: f64, y: &mut [f64]) {
         OccupantSystem::accepted(self, t, y);
+    }
+    fn after_step(
+        &mut self,
+        t: f64,
+        y: &mut [f64],
+    ) -> Result<crate::integrate::StepEnd, String> {
+        match OccupantSystem::after_step(self, t, y) {
+            Ok(true) => Ok(crate::integrate::StepEnd::Restart),
+            Ok(false) => Ok(crate::integrate::StepEnd::Continue),
+            Err(e) => Err(e.to_string()),
+        }
+    }
+    fn error_dim(&self) -> usize {
+        self.integrated_dim()
     }
 }

@@ -1,10 +1,11 @@
 //! The columns of a history, in row order: time, coordinates and rates, measures and
 //! their rates, relative Euler angles, law elements, head kinematics, energies and the
-//! conservation figures. Units follow the quantity: the neck length and the neck
+//! conservation figures, the head's quaternion and rotation vector, and a flag per
+//! body where its inertial 3-2-1 angles are singular. Units follow the quantity: the neck length and the neck
 //! elements are linear (m, N), every other measure and element angular (deg, N*m).
 
 use super::Column;
-use crate::model::system::OccupantSystem;
+use crate::model::system::{OccupantSystem, charts};
 
 /// Head kinematics, energies and conservation figures: fixed names and units.
 const TAIL: [(&str, &str); 32] = [
@@ -75,6 +76,17 @@ pub(super) fn columns(sys: &OccupantSystem) -> Vec<Column> {
         }
     }
     columns.extend(TAIL.iter().map(|&(name, unit)| column(name, unit)));
+    for c in ["w", "x", "y", "z"] {
+        columns.push(column(format!("head_quaternion_{c}"), "1"));
+    }
+    for c in ["x", "y", "z"] {
+        columns.push(column(format!("head_rotation_vector_{c}"), "deg"));
+    }
+    let n = sys.k.layout().n_torso;
+    for b in 0..sys.k.layout().body_angles.len() {
+        let body = charts::body_name(b, n).replace(' ', "_");
+        columns.push(column(format!("{body}_euler_singular"), "1"));
+    }
     columns
 }
 

@@ -5,7 +5,7 @@
 //! bodies' magnitudes at the current state (1 where that sum is 0).
 
 use crate::kernel::{ParameterKey, Parameters};
-use crate::model::system::rotation;
+use crate::model::orientation::M3;
 
 /// Each body's mass and principal moments (torso 1..n, then the head), read from the
 /// parameter block by key.
@@ -21,11 +21,11 @@ pub(super) fn body_inertias(p: &Parameters) -> Vec<(f64, [f64; 3])> {
         .collect()
 }
 
-/// The state one sample's figures need: q, the bodies' inertias, the kernel's body outputs
-/// (CG positions, velocities, body angular velocities) and its energy-momentum.
+/// The state one sample's figures need: the bodies' rotations and inertias, the kernel's
+/// body outputs (CG positions, velocities, body angular velocities) and its
+/// energy-momentum.
 pub(super) struct Bodies<'a> {
-    pub q: &'a [f64],
-    pub angles: &'a [[usize; 3]],
+    pub rotations: &'a [M3],
     pub inertias: &'a [(f64, [f64; 3])],
     pub pos: &'a [f64],
     pub vel: &'a [f64],
@@ -42,14 +42,13 @@ impl Bodies<'_> {
     /// Scales of the momentum figures: the sums over the bodies of |m v| and of
     /// |m r × v + A_bᵀ I ω|, per axis.
     fn momentum_scales(&self) -> ([f64; 3], [f64; 3]) {
-        let (q, pos, vel, om) = (self.q, self.pos, self.vel, self.om);
+        let (pos, vel, om) = (self.pos, self.vel, self.om);
         let mut p_scale = [0.0f64; 3];
         let mut l_scale = [0.0f64; 3];
         for (b, &(m, inertia)) in self.inertias.iter().enumerate() {
             let v = [vel[3 * b], vel[3 * b + 1], vel[3 * b + 2]];
             let rr = [pos[3 * b], pos[3 * b + 1], pos[3 * b + 2]];
-            let [psi, theta, phi] = self.angles[b];
-            let a_b = rotation(q[psi], q[theta], q[phi]);
+            let a_b = &self.rotations[b];
             let iw = [0, 1, 2].map(|a| inertia[a] * om[3 * b + a]);
             // Spin A_bᵀ (I ω) in inertial components.
             let spin = [0, 1, 2].map(|c| (0..3).map(|r| a_b[r][c] * iw[r]).sum::<f64>());

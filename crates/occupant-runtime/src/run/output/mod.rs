@@ -2,12 +2,16 @@
 //! a header naming every column with its unit, and peaks (largest magnitude and its
 //! time) tracked at every accepted step, so a spike between output times is not lost.
 //!
-//! Columns: the generalized coordinates and rates in user units (m, deg), the neck in
+//! Columns: the generalized coordinates and rates in user units (m, deg) — each body's
+//! angles as inertial 3-2-1 angles of its full rotation whatever chart the state is in
+//! (continuous from sample to sample; a flag column per body marks where the
+//! decomposition is singular) —, the neck in
 //! spherical form with rates, every deformation measure, relative Euler angles, every
 //! joint-law element's deformation and spring/damper moments (seed sign convention),
 //! head CG position, velocity and acceleration in inertial and head axes, head
 //! angular velocity and acceleration (body axes), energies, and the conservation
-//! figures eps_E, eps_P, eps_L of docs/model.md §8. Rows are written and flushed as they
+//! figures eps_E, eps_P, eps_L of docs/model.md §8, and the head's rotation as a unit
+//! quaternion and a rotation vector (unambiguous for comparison with sled data). Rows are written and flushed as they
 //! come, so a run that fails keeps everything computed before the failure.
 
 mod columns;
@@ -16,7 +20,8 @@ mod conservation;
 use std::io::Write;
 
 use crate::kernel::{BodyAcceleration, BodyMotion};
-use crate::model::system::{OccupantSystem, rotation};
+use crate::model::orientation::{self, M3};
+use crate::model::system::OccupantSystem;
 use columns::{LENGTH_MEASURE, is_linear_element};
 use conservation::{Bodies, Reference};
 
@@ -59,6 +64,10 @@ pub struct Recorder<W: Write> {
     rows_written: usize,
     /// Buffers of one sample (sized once: sampling allocates nothing).
     buf: SampleBuffers,
+    /// The last reported inertial angles of each body (to keep them continuous).
+    euler_prev: Vec<[f64; 3]>,
+    /// The last reported head quaternion (to keep its sign continuous).
+    quat_prev: Option<[f64; 4]>,
 }
 
 #[derive(Default)]
@@ -70,10 +79,11 @@ struct SampleBuffers {
     acc: Vec<f64>,
     alpha: Vec<f64>,
     euler: Vec<[f64; 3]>,
-}
-
-fn mul(a: &[[f64; 3]; 3], v: [f64; 3]) -> [f64; 3] {
-    [0, 1, 2].map(|r| a[r][0] * v[0] + a[r][1] * v[1] + a[r][2] * v[2])
+    /// Coordinates and rates as reported (inertial angles), and each body's rotation.
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    rotations: Vec<M3>,
+    singular: Vec<bool>,
 }
 
 impl<W: Write> Recorder<W> {
@@ -111,7 +121,13 @@ impl<W: Write> Recorder<W> {
                 acc: vec![0.0; k.layout().body_output_len],
                 alpha: vec![0.0; k.layout().body_output_len],
                 euler: Vec::with_capacity(k.layout().joint_vectors.len()),
+                q: vec![0.0; k.layout().nq()],
+                qd: vec![0.0; k.layout().nq()],
+                rotations: vec![orientation::IDENTITY; k.layout().body_angles.len()],
+                singular: vec![false; k.layout().body_angles.len()],
             },
+            euler_prev: vec![[0.0; 3]; k.layout().body_angles.len()],
+            quat_prev: None,
         })
     }
 
@@ -189,10 +205,11 @@ impl<W: Write> Recorder<W> {
         let nq = k.layout().nq();
         let (q, qd) = (&y[..nq], &y[nq..2 * nq]);
         let qdd = &dy[nq..2 * nq];
+        self.inertial_coordinates(sys, y, buf);
         let r = &mut buf.row;
         r.clear();
         r.push(t);
-        for v in [q, qd] {
+        for v in [&buf.q, &buf.qd] {
             let scaled = v.iter().enumerate();
             r.extend(scaled.map(|(i, &x)| {
                 if self.coordinate_scale[i] == 1.0 {
@@ -229,15 +246,14 @@ impl<W: Write> Recorder<W> {
             alpha,
         };
         k.accelerations(q, qd, qdd, &sys.params, out);
-        let head_angles = k.layout().body_angles[k.layout().n_torso];
-        push_head((self.nb, head_angles), q, (pos, vel, acc), (om, alpha), r);
+        let a_h = &buf.rotations[k.layout().n_torso];
+        push_head(self.nb, a_h, (pos, vel, acc), (om, alpha), r);
         let mut em = [0.0; 8];
         k.energy_momentum(q, qd, &sys.params, &mut em);
         let law_energy = sys.last_totals().energy;
         let dissipated = y[y.len() - 1];
         let bodies = Bodies {
-            q,
-            angles: k.layout().body_angles,
+            rotations: &buf.rotations,
             inertias: &self.inertias,
             pos,
             vel,
@@ -245,6 +261,44 @@ impl<W: Write> Recorder<W> {
         };
         let energies = (law_energy, dissipated);
         bodies.push_figures(&em, energies, &mut self.reference, r);
+        let quat = orientation::quaternion(a_h, self.quat_prev);
+        self.quat_prev = Some(quat);
+        r.extend(quat);
+        r.extend(orientation::rotation_vector(quat).map(|x| x * DEG));
+        r.extend(buf.singular.iter().map(|&s| if s { 1.0 } else { 0.0 }));
+    }
+
+    /// Each body's full rotation into `buf.rotations`, and the coordinates and rates
+    /// as reported into `buf.q`, `buf.qd`: the state's own where a body's chart is the
+    /// identity (its angles are then the inertial 3-2-1 angles), otherwise the inertial
+    /// 3-2-1 angles of its rotation nearest the last reported ones, with their rates
+    /// from the body's angular velocity.
+    fn inertial_coordinates(&mut self, sys: &OccupantSystem, y: &[f64], buf: &mut SampleBuffers) {
+        let layout = sys.k.layout();
+        let nq = layout.nq();
+        buf.q.copy_from_slice(&y[..nq]);
+        buf.qd.copy_from_slice(&y[nq..2 * nq]);
+        for (b, &[i, j, l]) in layout.body_angles.iter().enumerate() {
+            let anchor = sys.charts.anchor(y, b);
+            let chart = [y[i], y[j], y[l]];
+            let a = orientation::body_rotation(chart, &anchor);
+            buf.rotations[b] = a;
+            let (angles, rates, singular) = if anchor == orientation::IDENTITY {
+                let singular = chart[1].cos().abs() < orientation::EULER_SINGULAR_COS;
+                (chart, [y[nq + i], y[nq + j], y[nq + l]], singular)
+            } else {
+                let (angles, singular) = orientation::euler_angles_near(&a, self.euler_prev[b]);
+                let omega =
+                    orientation::body_omega(chart, [y[nq + i], y[nq + j], y[nq + l]]);
+                (angles, orientation::euler_rates(angles, omega), singular)
+            };
+            self.euler_prev[b] = angles;
+            buf.singular[b] = singular;
+            for (c, (v, rate)) in [i, j, l].into_iter().zip(angles.into_iter().zip(rates)) {
+                buf.q[c] = v;
+                buf.qd[c] = rate;
+            }
+        }
     }
 }
 
@@ -252,20 +306,18 @@ impl<W: Write> Recorder<W> {
 /// acceleration in head axes), angular velocity and acceleration (head axes): the last
 /// body of the kernel's body outputs (`nb` components).
 fn push_head(
-    (nb, head_angles): (usize, [usize; 3]),
-    q: &[f64],
+    nb: usize,
+    a_h: &M3,
     (pos, vel, acc): (&[f64], &[f64], &[f64]),
     (om, alpha): (&[f64], &[f64]),
     r: &mut Vec<f64>,
 ) {
     let h = nb - 3;
-    let [psi, theta, phi] = head_angles;
-    let a_h = rotation(q[psi], q[theta], q[phi]);
     r.extend(&pos[h..]);
     r.extend(&vel[h..]);
     r.extend(&acc[h..]);
-    r.extend(mul(&a_h, [vel[h], vel[h + 1], vel[h + 2]]));
-    r.extend(mul(&a_h, [acc[h], acc[h + 1], acc[h + 2]]));
+    r.extend(orientation::apply(a_h, [vel[h], vel[h + 1], vel[h + 2]]));
+    r.extend(orientation::apply(a_h, [acc[h], acc[h + 1], acc[h + 2]]));
     r.extend(&om[h..]);
     r.extend(&alpha[h..]);
 }

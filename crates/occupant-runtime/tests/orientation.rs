@@ -1,0 +1,309 @@
+//! Orientation without gimbal lock (docs/model.md §3, "Reference orientations"): bodies
+//! are re-anchored before their pitch nears ±90°, so runs go on where the seed's 3-2-1
+//! angles are singular, and the physics — not the chart — decides what happens.
+//!
+//! The truths: conservation of energy and momentum in free motion; the same motion
+//! computed in an inertial frame turned so that no body comes near the singularity
+//! (a rigid rotation of the whole problem changes no physics); for the frontal crash,
+//! the same run rolled into the X–Y plane.
+
+use std::path::PathBuf;
+
+use occupant_runtime::input::scenario::Scenario;
+use occupant_runtime::integrate::{
+    Control, Dopri5, Dopri5Options, Hamming, HammingOptions, Integrator, Output, Sample,
+};
+use occupant_runtime::kernel::BodyMotion;
+use occupant_runtime::model::orientation::{self, M3};
+use occupant_runtime::model::system::OccupantSystem;
+use occupant_runtime::run::setup::{RunSetup, setup};
+use occupant_runtime::run::simulate::simulate;
+
+/// The free tumbling occupant: every law off but a loss-free neck-length spring (so the
+/// head stays on), no gravity, every body spinning about its j axis at 20 rad/s.
+fn tumbling() -> Scenario {
+    let text = r#"
+name = "tumbling"
+occupant = "chapter8"
+gravity = "0 m/s^2"
+t_end = "1 s"
+output_interval = "10 ms"
+
+[laws]
+stops = false
+elastic = false
+neck_spring = true
+muscles = false
+
+[integrator]
+kind = "dopri"
+rtol = 1e-10
+atol = 1e-12
+
+[initial]
+neck = { l = "4 in", Theta = "0 deg", R = "0 deg" }
+
+[initial.velocity]
+theta_1 = "20 rad/s"
+theta_2 = "20 rad/s"
+theta_3 = "20 rad/s"
+theta_h = "20 rad/s"
+psi_h = "0.5 rad/s"
+phi_2 = "0.3 rad/s"
+"#;
+    let mut sc = Scenario::from_toml_str(text, "tumbling.toml", std::path::Path::new("."))
+        .expect("the tumbling scenario loads");
+    sc.occupant.neck.spring.c = [0.0; 3];
+    sc
+}
+
+/// The rotation that turns the inertial frame: `v' = Q v`, here 90° about X (Y → Z),
+/// so that a spin about Y becomes a yaw.
+const Q: M3 = [[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]];
+
+/// The state `y` of `sys` expressed in the turned frame: torso-1 CG position and
+/// velocity turned, every body re-anchored at `A Qᵀ` with zero angles and the rates of
+/// its unchanged body angular velocity; the neck (torso-1 axes) and the rest as they are.
+fn turned(sys: &OccupantSystem, y: &[f64]) -> Vec<f64> {
+    let layout = sys.k.layout();
+    let nq = layout.nq();
+    let mut z = y.to_vec();
+    let x = orientation::apply(&Q, [y[0], y[1], y[2]]);
+    let v = orientation::apply(&Q, [y[nq], y[nq + 1], y[nq + 2]]);
+    z[..3].copy_from_slice(&x);
+    z[nq..nq + 3].copy_from_slice(&v);
+    let off = sys.charts.offset();
+    for (b, &[i, j, l]) in layout.body_angles.iter().enumerate() {
+        let a = sys.charts.rotation(y, b);
+        let anchor = orientation::mul(&a, &orientation::transpose(&Q));
+        let omega = orientation::body_omega([y[i], y[j], y[l]], [y[nq + i], y[nq + j], y[nq + l]]);
+        for r in 0..3 {
+            z[off + 9 * b + 3 * r..off + 9 * b + 3 * r + 3].copy_from_slice(&anchor[r]);
+        }
+        for (c, w) in [(i, omega[2]), (j, omega[1]), (l, omega[0])] {
+            z[c] = 0.0;
+            z[nq + c] = w;
+        }
+    }
+    z
+}
+
+/// A run's samples at its output times: `(t, y)`.
+fn samples(
+    sys: &mut OccupantSystem,
+    integrator: &mut dyn Integrator,
+    y0: &[f64],
+    (t_end, dt): (f64, f64),
+) -> Vec<(f64, Vec<f64>)> {
+    let mut out = Vec::new();
+    let mut y = y0.to_vec();
+    let mut observer = |s: &Sample<'_>| {
+        if matches!(s.kind, occupant_runtime::integrate::SampleKind::Output) {
+            out.push((s.t, s.y.to_vec()));
+        }
+        Control::Continue
+    };
+    integrator
+        .integrate_dyn(sys, 0.0, &mut y, t_end, Output::Interval(dt), &mut observer)
+        .unwrap_or_else(|e| panic!("the run fails: {e}"));
+    out
+}
+
+fn dopri(sys: &OccupantSystem, rtol: f64, atol: f64) -> Dopri5 {
+    Dopri5::for_system(
+        sys,
+        Dopri5Options {
+            rtol,
+            atol,
+            event_checks: 2,
+            ..Dopri5Options::default()
+        },
+    )
+}
+
+/// Energy, linear and angular momentum at `y` (the system's charts loaded from `y`).
+fn energy_momentum(sys: &mut OccupantSystem, y: &[f64]) -> [f64; 8] {
+    sys.sync_charts(y);
+    let nq = sys.nq();
+    let mut em = [0.0; 8];
+    sys.k
+        .energy_momentum(&y[..nq], &y[nq..2 * nq], &sys.params, &mut em);
+    em
+}
+
+/// Largest relative drift of E (`T + V` + the laws' stored energy is conservative
+/// here: the neck spring without its damper), P and L from the first sample, and the
+/// largest |pitch| the chart angles reached (so the singularity was really passed).
+fn drift(sys: &mut OccupantSystem, run: &[(f64, Vec<f64>)]) -> (f64, f64, f64) {
+    let e = |sys: &mut OccupantSystem, y: &[f64]| sys.energy(0.0, y);
+    let e0 = e(sys, &run[0].1);
+    let m0 = energy_momentum(sys, &run[0].1);
+    let p_scale = (0..3).map(|a| m0[2 + a].abs()).fold(0.0, f64::max).max(1e-3);
+    let l_scale = (0..3).map(|a| m0[5 + a].abs()).fold(0.0, f64::max);
+    let (mut de, mut dm) = (0.0f64, 0.0f64);
+    for (_, y) in run {
+        de = de.max((e(sys, y) - e0).abs() / e0.abs());
+        let m = energy_momentum(sys, y);
+        for a in 0..3 {
+            dm = dm.max((m[2 + a] - m0[2 + a]).abs() / p_scale);
+            dm = dm.max((m[5 + a] - m0[5 + a]).abs() / l_scale);
+        }
+    }
+    (de, dm, l_scale)
+}
+
+/// How many times body `b`'s inertial pitch passed ±90° over the run, from its full
+/// rotation: the motion is (nearly) in the X–Z plane, so cos θ has the sign of the
+/// i axis's X component `A[0][0] = cos θ cos ψ` (ψ ≈ 0).
+fn vertical_passes(sys: &OccupantSystem, run: &[(f64, Vec<f64>)], b: usize) -> usize {
+    let forward = |y: &[f64]| sys.charts.rotation(y, b)[0][0] >= 0.0;
+    run.windows(2)
+        .filter(|w| forward(&w[0].1) != forward(&w[1].1))
+        .count()
+}
+
+#[test]
+fn a_tumbling_occupant_passes_90_degrees_of_pitch_conserving_energy_and_momentum() {
+    let sc = tumbling();
+    let run = setup(&sc).unwrap();
+    let mut sys = run.system();
+    let y0 = run.initial_state(&sys);
+    let mut dp = dopri(&sys, 1e-10, 1e-12);
+    let history = samples(&mut sys, &mut dp, &y0, (1.0, 0.01));
+    let bodies = sys.k.layout().body_angles.len();
+    for b in 0..bodies {
+        let passes = vertical_passes(&sys, &history, b);
+        assert!(passes >= 4, "body {b} passed the vertical {passes} times");
+    }
+    let (de, dm, l) = drift(&mut sys, &history);
+    eprintln!("Dormand–Prince rtol 1e-10: energy drift {de:.2e}, momentum drift {dm:.2e} (|L| {l:.3})");
+    assert!(de <= 1e-8 && dm <= 1e-8, "energy {de:e}, momentum {dm:e}");
+
+    // The seed's Hamming integrator to the seed's accuracy criterion.
+    let mut sys_h = run.system();
+    let mut hm = Hamming::for_system(
+        &sys_h,
+        HammingOptions {
+            h_max: 1e-4,
+            bound: 1e-6,
+            ..HammingOptions::default()
+        },
+    );
+    let history_h = samples(&mut sys_h, &mut hm, &y0, (1.0, 0.01));
+    let (de, dm, _) = drift(&mut sys_h, &history_h);
+    eprintln!("Hamming 0.1 ms: energy drift {de:.2e}, momentum drift {dm:.2e}");
+    assert!(de <= 1e-5 && dm <= 1e-5, "energy {de:e}, momentum {dm:e}");
+}
+
+#[test]
+fn the_tumbling_run_is_the_same_motion_in_a_frame_where_no_body_nears_the_singularity() {
+    let sc = tumbling();
+    let run = setup(&sc).unwrap();
+    let mut sys = run.system();
+    let y0 = run.initial_state(&sys);
+    let mut dp = dopri(&sys, 1e-11, 1e-13);
+    let history = samples(&mut sys, &mut dp, &y0, (1.0, 0.01));
+
+    let mut sys_t = run.system();
+    let z0 = turned(&sys_t, &y0);
+    let mut dp_t = dopri(&sys_t, 1e-11, 1e-13);
+    let turned_history = samples(&mut sys_t, &mut dp_t, &z0, (1.0, 0.01));
+    assert_eq!(history.len(), turned_history.len());
+    let layout = sys.k.layout();
+    let mut worst = 0.0f64;
+    let mut worst_pitch = 0.0f64;
+    for ((t, y), (_, z)) in history.iter().zip(&turned_history) {
+        for (b, &[_, j, _]) in layout.body_angles.iter().enumerate() {
+            worst_pitch = worst_pitch.max(z[j].abs());
+            let a = sys.charts.rotation(y, b);
+            // The turned run's body rotation, back in the original frame: A' Q.
+            let back = orientation::mul(&sys_t.charts.rotation(z, b), &Q);
+            for r in 0..3 {
+                for c in 0..3 {
+                    let d = (a[r][c] - back[r][c]).abs();
+                    assert!(d <= 1e-7, "t = {t}: body {b} A[{r}][{c}] differs by {d:e}");
+                    worst = worst.max(d);
+                }
+            }
+        }
+    }
+    eprintln!(
+        "turned frame: rotations agree to {worst:.2e}; its largest chart pitch {:.2} deg",
+        worst_pitch.to_degrees()
+    );
+    assert!(
+        worst_pitch < orientation_threshold(),
+        "the turned run came near the singularity (pitch {worst_pitch})"
+    );
+}
+
+fn orientation_threshold() -> f64 {
+    occupant_runtime::model::system::charts::RECHART_PITCH
+}
+
+fn frontal_path() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenarios/frontal_15mph.toml")
+}
+
+/// The head CG (inertial) at each sample of a run of `run`'s system.
+fn head_path(run: &RunSetup<'_>, sys: &mut OccupantSystem, y0: &[f64]) -> Vec<(f64, [f64; 3])> {
+    let sc = run.scenario;
+    let mut dp = dopri(sys, sc.integrator.rtol, sc.integrator.atol);
+    let history = samples(sys, &mut dp, y0, (sc.t_end, sc.output_interval));
+    let layout = sys.k.layout();
+    let nb = layout.body_output_len;
+    let nq = layout.nq();
+    history
+        .iter()
+        .map(|(t, y)| {
+            sys.sync_charts(y);
+            let (mut pos, mut vel, mut om) = (vec![0.0; nb], vec![0.0; nb], vec![0.0; nb]);
+            let out = BodyMotion {
+                position: &mut pos,
+                velocity: &mut vel,
+                omega: &mut om,
+            };
+            sys.k.bodies(&y[..nq], &y[nq..2 * nq], &sys.params, out);
+            (*t, [pos[nb - 3], pos[nb - 2], pos[nb - 1]])
+        })
+        .collect()
+}
+
+#[test]
+fn the_shipped_frontal_crash_runs_to_its_end_with_the_head_flexed_past_90_degrees() {
+    let sc = Scenario::from_file(frontal_path()).expect("the frontal scenario loads");
+    let dir = std::env::temp_dir().join(format!("occupant-frontal-{}", std::process::id()));
+    let run = setup(&sc).unwrap();
+    let report = simulate(&run, &dir, false).unwrap_or_else(|e| panic!("the frontal run fails: {e}"));
+    let s = &report.summary;
+    assert_eq!(s["status"], "completed");
+    assert_eq!(s["t_reached"].as_f64(), Some(sc.t_end));
+    let pitch = s["peaks"]["theta_h [deg]"]["value"].as_f64().unwrap();
+    eprintln!(
+        "frontal: head pitch peak {pitch:.1} deg, {} re-anchorings",
+        s["re_anchorings"]
+    );
+    assert!(pitch < -90.0, "the head flexed only to {pitch} deg");
+    assert!(s["re_anchorings"].as_u64().unwrap() >= 1);
+}
+
+#[test]
+fn the_frontal_crash_rolled_into_the_x_y_plane_gives_the_same_head_path() {
+    let sc = Scenario::from_file(frontal_path()).expect("the frontal scenario loads");
+    let run = setup(&sc).unwrap();
+    let mut sys = run.system();
+    let y0 = run.initial_state(&sys);
+    let path = head_path(&run, &mut sys, &y0);
+    let mut sys_r = run.system();
+    let z0 = turned(&sys_r, &y0);
+    let rolled = head_path(&run, &mut sys_r, &z0);
+    assert_eq!(path.len(), rolled.len());
+    let mut worst = 0.0f64;
+    for ((t, p), (_, r)) in path.iter().zip(&rolled) {
+        let expect = orientation::apply(&Q, *p);
+        let d = (0..3).map(|a| (expect[a] - r[a]).abs()).fold(0.0, f64::max);
+        assert!(d <= 1e-4, "t = {t}: head CG paths differ by {d:e} m");
+        worst = worst.max(d);
+    }
+    eprintln!("frontal rolled into X–Y: head CG paths agree to {worst:.2e} m");
+}
