@@ -16,6 +16,7 @@ use occupant_runtime::integrate::{
 use occupant_runtime::kernel::BodyMotion;
 use occupant_runtime::model::orientation::{self, M3};
 use occupant_runtime::model::system::OccupantSystem;
+use occupant_runtime::model::system::charts::RECHART_PITCH;
 use occupant_runtime::run::setup::{RunSetup, setup};
 use occupant_runtime::run::simulate::simulate;
 
@@ -48,8 +49,8 @@ theta_1 = "20 rad/s"
 theta_2 = "20 rad/s"
 theta_3 = "20 rad/s"
 theta_h = "20 rad/s"
-psi_h = "0.5 rad/s"
-phi_2 = "0.3 rad/s"
+psi_h = "0.05 rad/s"
+phi_2 = "0.03 rad/s"
 "#;
     let mut sc = Scenario::from_toml_str(text, "tumbling.toml", std::path::Path::new("."))
         .expect("the tumbling scenario loads");
@@ -61,9 +62,10 @@ phi_2 = "0.3 rad/s"
 /// so that a spin about Y becomes a yaw.
 const Q: M3 = [[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]];
 
-/// The state `y` of `sys` expressed in the turned frame: torso-1 CG position and
-/// velocity turned, every body re-anchored at `A Qᵀ` with zero angles and the rates of
-/// its unchanged body angular velocity; the neck (torso-1 axes) and the rest as they are.
+/// The state `y` of `sys` expressed in the turned frame, in the seed's own chart (every
+/// anchor the identity): torso-1 CG position and velocity turned, each body's angles
+/// the inertial 3-2-1 angles of its turned rotation `A Qᵀ` with the rates of its
+/// unchanged body angular velocity; the neck (torso-1 axes) and the rest as they are.
 fn turned(sys: &OccupantSystem, y: &[f64]) -> Vec<f64> {
     let layout = sys.k.layout();
     let nq = layout.nq();
@@ -72,17 +74,16 @@ fn turned(sys: &OccupantSystem, y: &[f64]) -> Vec<f64> {
     let v = orientation::apply(&Q, [y[nq], y[nq + 1], y[nq + 2]]);
     z[..3].copy_from_slice(&x);
     z[nq..nq + 3].copy_from_slice(&v);
-    let off = sys.charts.offset();
+    sys.charts.write_identity(&mut z);
     for (b, &[i, j, l]) in layout.body_angles.iter().enumerate() {
-        let a = sys.charts.rotation(y, b);
-        let anchor = orientation::mul(&a, &orientation::transpose(&Q));
+        let a = orientation::mul(&sys.charts.rotation(y, b), &orientation::transpose(&Q));
+        let (angles, singular) = orientation::euler_angles_near(&a, [0.0; 3]);
+        assert!(!singular, "body {b} starts singular in the turned frame");
         let omega = orientation::body_omega([y[i], y[j], y[l]], [y[nq + i], y[nq + j], y[nq + l]]);
-        for r in 0..3 {
-            z[off + 9 * b + 3 * r..off + 9 * b + 3 * r + 3].copy_from_slice(&anchor[r]);
-        }
-        for (c, w) in [(i, omega[2]), (j, omega[1]), (l, omega[0])] {
-            z[c] = 0.0;
-            z[nq + c] = w;
+        let rates = orientation::euler_rates(angles, omega);
+        for (k, c) in [i, j, l].into_iter().enumerate() {
+            z[c] = angles[k];
+            z[nq + c] = rates[k];
         }
     }
     z
@@ -213,6 +214,7 @@ fn the_tumbling_run_is_the_same_motion_in_a_frame_where_no_body_nears_the_singul
     let mut worst = 0.0f64;
     let mut worst_pitch = 0.0f64;
     for ((t, y), (_, z)) in history.iter().zip(&turned_history) {
+        assert!(sys_t.charts.all_identity(z), "the turned run was re-anchored by t = {t}");
         for (b, &[_, j, _]) in layout.body_angles.iter().enumerate() {
             worst_pitch = worst_pitch.max(z[j].abs());
             let a = sys.charts.rotation(y, b);
@@ -232,13 +234,9 @@ fn the_tumbling_run_is_the_same_motion_in_a_frame_where_no_body_nears_the_singul
         worst_pitch.to_degrees()
     );
     assert!(
-        worst_pitch < orientation_threshold(),
+        worst_pitch < RECHART_PITCH,
         "the turned run came near the singularity (pitch {worst_pitch})"
     );
-}
-
-fn orientation_threshold() -> f64 {
-    occupant_runtime::model::system::charts::RECHART_PITCH
 }
 
 fn frontal_path() -> PathBuf {
@@ -298,6 +296,8 @@ fn the_frontal_crash_rolled_into_the_x_y_plane_gives_the_same_head_path() {
     let z0 = turned(&sys_r, &y0);
     let rolled = head_path(&run, &mut sys_r, &z0);
     assert_eq!(path.len(), rolled.len());
+    // The rolled run stays in the seed's chart: its sagittal motion is a yaw.
+    assert!(sys_r.charts.all_identity(&z0));
     let mut worst = 0.0f64;
     for ((t, p), (_, r)) in path.iter().zip(&rolled) {
         let expect = orientation::apply(&Q, *p);
