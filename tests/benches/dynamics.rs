@@ -117,13 +117,16 @@ type Fixed3 = ([f64; torso3::NQ], [f64; torso3::NQ]);
 /// Guards the comparison: kernel and SymPy C agree on G and f at every state, and the
 /// reference agrees with the kernel at a few.
 fn check_agreement(occ: &Occupant, p: &[f64; torso3::NP], d: &[f64; torso3::ND], xs: &[Fixed3]) {
-    const { assert!(torso3::NQ == sympy::N && torso3::NP == sympy::NP) };
+    // The SymPy model has the first 25 parameters (mass and geometry); the kernel's
+    // reference orientations and twist switch follow them.
+    const { assert!(torso3::NQ == sympy::N && torso3::NP >= sympy::NP) };
+    let ps: [f64; sympy::NP] = arr(&p[..sympy::NP]);
     let (mut g, mut f) = ([0.0; torso3::MASS_MATRIX_LEN], [0.0; torso3::NQ]);
     let (mut gc, mut fc) = ([0.0; sympy::N * sympy::N], [0.0; sympy::N]);
     let (mut worst_g, mut worst_f) = (0.0f64, 0.0f64);
     for (q, qd) in xs {
         torso3::dynamics(q, qd, p, d, &mut g, &mut f);
-        sympy::eval(q, qd, p, &mut gc, &mut fc);
+        sympy::eval(q, qd, &ps, &mut gc, &mut fc);
         worst_g = worst_g.max(rel_err(&g, &upper(&gc, sympy::N)));
         worst_f = worst_f.max(rel_err(&f, &fc));
     }
@@ -208,6 +211,7 @@ fn bench_n3(c: &mut Criterion) {
     });
     group.bench_function("sympy_c", |b| {
         let (mut g, mut f) = ([0.0; sympy::N * sympy::N], [0.0; sympy::N]);
+        let p: [f64; sympy::NP] = arr(&p[..sympy::NP]);
         let mut i = 0;
         b.iter(|| {
             let (q, qd) = &xs[i];

@@ -6,8 +6,9 @@ use occupant_runtime::kernel::{Parameters, kernel_for};
 use crate::occupant::Occupant;
 
 /// The kernels' parameter vector for an occupant (roadmap order: per torso element
-/// m, ixx, iyy, izz, l; t_0..t_{n-1}; head m, ixx, iyy, izz, r, d; g), checked name by
-/// name against the generated kernel's `PARAMETER_NAMES`.
+/// m, ixx, iyy, izz, l; t_0..t_{n-1}; head m, ixx, iyy, izz, r, d; g; each body's
+/// reference orientation A0 row-major, torso 1..n then the head; the twist switch),
+/// checked name by name against the generated kernel's `PARAMETERS`.
 ///
 /// # Panics
 /// If no kernel exists for the occupant's n or the kernel's order differs (the
@@ -27,6 +28,21 @@ pub fn kernel_params(occ: &Occupant) -> Vec<f64> {
     let h = &occ.head;
     p.extend([h.m, h.i, h.j, h.k, occ.r, occ.d, occ.g]);
     names.extend(["m_h", "ixx_h", "iyy_h", "izz_h", "r_h", "d_h", "g"].map(String::from));
+    for (b, a0) in occ.anchors.iter().enumerate() {
+        let tag = if b < n {
+            (b + 1).to_string()
+        } else {
+            "h".to_owned()
+        };
+        for r in 0..3 {
+            for c in 0..3 {
+                p.push(a0[r][c]);
+                names.push(format!("a0_{tag}_{}{}", r + 1, c + 1));
+            }
+        }
+    }
+    p.push(occ.twist_swing);
+    names.push("twist_swing".into());
     let k = kernel_for(n).expect("a generated kernel for this n");
     assert_eq!(
         k.layout()

@@ -42,7 +42,17 @@ pub struct Occupant {
     pub d: f64,
     /// Gravitational acceleration along +Z (down), m/s².
     pub g: f64,
+    /// Reference orientation `A0` of each body (torso 1..n, then the head; row-major),
+    /// with `A = A_euler(psi, theta, phi) · A0` (docs/model.md §3). The identity unless
+    /// a test re-anchors.
+    pub anchors: Vec<[[f64; 3]; 3]>,
+    /// The twist measure (docs/model.md §4): 1 = swing–twist twist, 0 = the seed's
+    /// relative yaw `atan2(C12, C11)`; the formula is `atan2(C12 - w C21, C11 + w C22)`.
+    pub twist_swing: f64,
 }
+
+/// The 3 × 3 identity.
+pub const IDENTITY: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
 
 /// 1 in in metres (exact).
 pub const INCH: f64 = 0.0254;
@@ -95,6 +105,8 @@ impl Occupant {
             r: 6.0 * INCH,
             d: 2.125 * INCH,
             g: G0,
+            anchors: vec![IDENTITY; 4],
+            twist_swing: 1.0,
         }
     }
 
@@ -122,6 +134,8 @@ impl Occupant {
             r: rng.range(0.0, 0.15),
             d: rng.range(0.0, 0.15),
             g: G0,
+            anchors: vec![IDENTITY; n + 1],
+            twist_swing: 1.0,
         }
     }
 
@@ -131,6 +145,7 @@ impl Occupant {
         assert_eq!(self.torso.len(), self.n, "torso.len() != n");
         assert_eq!(self.l.len(), self.n, "l.len() != n");
         assert_eq!(self.t.len(), self.n, "t.len() != n (t_0..t_(n-1))");
+        assert_eq!(self.anchors.len(), self.n + 1, "anchors.len() != n + 1");
     }
 }
 

@@ -76,6 +76,24 @@ fn parameter_keys(lay: Layout) -> Vec<TokenStream> {
         lay.gravity_param(),
         quote!(crate::kernel::ParameterKey::Gravity),
     );
+    for b in 0..=lay.n {
+        for r in 0..3 {
+            for c in 0..3 {
+                let (lr, lc) = (lit(r), lit(c));
+                let key = if b < lay.n {
+                    let lj = lit(b + 1);
+                    quote!(crate::kernel::ParameterKey::TorsoAnchor(#lj, #lr, #lc))
+                } else {
+                    quote!(crate::kernel::ParameterKey::HeadAnchor(#lr, #lc))
+                };
+                set(lay.anchor_param(b, r, c), key);
+            }
+        }
+    }
+    set(
+        lay.twist_swing_param(),
+        quote!(crate::kernel::ParameterKey::TwistSwing),
+    );
     keys.into_iter()
         .enumerate()
         .map(|(i, k)| k.unwrap_or_else(|| panic!("parameter {i} has no key")))
@@ -140,6 +158,11 @@ pub fn layout_items(m: &Model, solve: &SparseSolve, groups: Vec<TokenStream>) ->
         .chain(std::iter::once([0, 1, 2].map(|k| lit(lay.head_angle(k)))))
         .map(|[a, b, c]| quote!([#a, #b, #c]));
     let l_bodies = lit(lay.n + 1);
+    let anchors = (0..=lay.n).map(|b| {
+        let entries = (0..9).map(|e| lit(lay.anchor_param(b, e / 3, e % 3)));
+        quote!([#(#entries),*])
+    });
+    let twist_swing = lit(lay.twist_swing_param());
     let neck = [0, 1, 2].map(|k| lit(lay.neck(k)));
     let params = lay.parameters().into_iter().map(|p| p.name);
     let keys = parameter_keys(lay);
@@ -161,6 +184,11 @@ pub fn layout_items(m: &Model, solve: &SparseSolve, groups: Vec<TokenStream>) ->
         /// The coordinates of each body's Euler angles (psi, theta, phi): torso 1..n, then
         /// the head.
         pub const BODY_ANGLES: [[usize; 3]; #l_bodies] = [#(#angles),*];
+        /// The parameters of each body's reference orientation A0 (row-major; bodies as
+        /// in `BODY_ANGLES`), with `A = A_euler(psi, theta, phi) · A0`.
+        pub const BODY_ANCHORS: [[usize; 9]; #l_bodies] = [#(#anchors),*];
+        /// The parameter of the twist switch (1 = swing–twist twist, 0 = the seed's).
+        pub const TWIST_SWING: usize = #twist_swing;
         /// The coordinates of the neck vector (nx, ny, nz).
         pub const NECK_COORDINATES: [usize; 3] = [#(#neck),*];
         /// Parameters in order, each with what it is (see the roadmap).
@@ -195,6 +223,8 @@ fn layout_static() -> TokenStream {
             coordinates: &COORDINATE_NAMES,
             coordinate_units: &COORDINATE_UNITS,
             body_angles: &BODY_ANGLES,
+            body_anchors: &BODY_ANCHORS,
+            twist_swing: TWIST_SWING,
             neck_coordinates: NECK_COORDINATES,
             parameters: &PARAMETERS,
             derived_len: ND,
@@ -241,7 +271,8 @@ fn size_constants(m: &Model) -> TokenStream {
         pub const N_TORSO: usize = #l_n;
         /// Number of generalized coordinates, 3n + 9.
         pub const NQ: usize = #l_nq;
-        /// Number of parameters, 6n + 7.
+        /// Number of parameters, 15n + 17 (mass and geometry 6n + 7, then the bodies'
+        /// reference orientations and the twist switch).
         pub const NP: usize = #l_np;
         /// Number of derived (hoisted) parameter-only values.
         pub const ND: usize = #l_nd;

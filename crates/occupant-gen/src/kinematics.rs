@@ -6,6 +6,16 @@
 //! i**). Body angular velocities are in body axes (4.3.6). Joints sit behind and
 //! above/below the CGs (the constraint loops of Figure 8 and 4.5.4).
 //!
+//! Reference orientations (*beyond the seed*, docs/model.md §3): each body's Euler
+//! angles are measured from a constant reference orientation `A0` (a kernel parameter,
+//! the identity by default), `A = A_euler(ψ, θ, φ) · A0`, so that the runtime can
+//! re-anchor a body before its pitch reaches ±90°. `A0` is constant, so
+//! `Ȧ Aᵀ = Ȧ_e A0 A0ᵀ A_eᵀ = Ȧ_e A_eᵀ`: the body-axis angular velocity, its partials and
+//! `Ω̇⁰` are those of `A_e` alone, and only the inertial partial angular velocities
+//! change, to `A0ᵀ w_e` (inertial components of `Aᵀ Ω = A0ᵀ A_eᵀ Ω`). With
+//! [`Anchors::Identity`] the anchors are left out (the kernel of the seed's model, kept
+//! for the cost comparison).
+//!
 //! Sines and cosines are built once per angle and shared by everything downstream.
 
 use codegen::{Context, ExprId};
@@ -36,6 +46,21 @@ pub struct Params {
     pub d_h: ExprId,
     /// Gravitational acceleration.
     pub g: ExprId,
+    /// Reference orientation `A0` of each body (torso 1..n, then the head), row-major
+    /// symbols.
+    pub anchors: Vec<M3>,
+    /// The twist switch: 1 = swing–twist twist, 0 = the seed's (docs/model.md §4).
+    pub twist_swing: ExprId,
+}
+
+/// Whether the bodies' reference orientations enter the kinematics.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Anchors {
+    /// `A = A_euler · A0` with `A0` the kernel's anchor parameters (the shipped kernels).
+    Parameters,
+    /// `A = A_euler`: the anchor parameters exist in the layout but are not read (the
+    /// identity-only kernel the cost of the anchors is measured against).
+    Identity,
 }
 
 /// One rigid body's orientation and angular velocity, as expressions.
@@ -69,11 +94,18 @@ pub struct Kinematics {
     pub torso: Vec<Frame>,
     /// Head frame.
     pub head: Frame,
+    /// Whether the anchors are read.
+    pub anchors: Anchors,
 }
 
 impl Kinematics {
-    /// Create the symbols and frames for `layout` in `cx`.
+    /// Create the symbols and frames for `layout` in `cx`, with the anchors read.
     pub fn new(cx: &mut Context, layout: Layout) -> Self {
+        Self::with_anchors(cx, layout, Anchors::Parameters)
+    }
+
+    /// Create the symbols and frames for `layout` in `cx`, with or without the anchors.
+    pub fn with_anchors(cx: &mut Context, layout: Layout, anchors: Anchors) -> Self {
         let coords = layout.coordinates();
         let q: Vec<ExprId> = coords.iter().map(|c| cx.symbol(&c.name)).collect();
         let qd: Vec<ExprId> = coords
@@ -98,7 +130,15 @@ impl Kinematics {
             r_h: all[layout.head_param(4)],
             d_h: all[layout.head_param(5)],
             g: all[layout.gravity_param()],
+            anchors: (0..=n)
+                .map(|b| [0, 1, 2].map(|r| [0, 1, 2].map(|c| all[layout.anchor_param(b, r, c)])))
+                .collect(),
+            twist_swing: all[layout.twist_swing_param()],
             all,
+        };
+        let a0 = |b: usize| match anchors {
+            Anchors::Parameters => Some(p.anchors[b]),
+            Anchors::Identity => None,
         };
         let torso = (1..=n)
             .map(|j| {
@@ -107,6 +147,7 @@ impl Kinematics {
                     cx,
                     [q[i], q[i + 1], q[i + 2]],
                     [qd[i], qd[i + 1], qd[i + 2]],
+                    a0(j - 1).as_ref(),
                 )
             })
             .collect();
@@ -115,6 +156,7 @@ impl Kinematics {
             cx,
             [q[i], q[i + 1], q[i + 2]],
             [qd[i], qd[i + 1], qd[i + 2]],
+            a0(n).as_ref(),
         );
         Kinematics {
             layout,
@@ -123,6 +165,7 @@ impl Kinematics {
             p,
             torso,
             head,
+            anchors,
         }
     }
 
@@ -182,8 +225,9 @@ impl Kinematics {
 }
 
 /// Rotation matrix, angular velocity and partial angular velocities of a body with
-/// Euler angles `(psi, theta, phi)` and rates.
-pub fn frame(cx: &mut Context, angles: V3, rates: V3) -> Frame {
+/// Euler angles `(psi, theta, phi)` and rates, measured from the reference orientation
+/// `a0` (`A = A_euler · A0`; `None` for the identity).
+pub fn frame(cx: &mut Context, angles: V3, rates: V3, a0: Option<&M3>) -> Frame {
     let [psi, theta, phi] = angles;
     let (sp, cp) = (cx.sin(psi), cx.cos(psi));
     let (st, ct) = (cx.sin(theta), cx.cos(theta));
@@ -217,7 +261,7 @@ pub fn frame(cx: &mut Context, angles: V3, rates: V3) -> Frame {
         cx.sub(x, y)
     };
     let a22 = m(cx, cf, ct);
-    let a = [[ctcp, ctsp, nst], [a10, a11, a12], [a20, a21, a22]];
+    let a_e = [[ctcp, ctsp, nst], [a10, a11, a12], [a20, a21, a22]];
     // Body partial angular velocities: omega = W_psi psidot + W_theta thetadot + W_phi phidot.
     let zero = cx.zero();
     let one = cx.one();
@@ -229,7 +273,17 @@ pub fn frame(cx: &mut Context, angles: V3, rates: V3) -> Frame {
         omega = vec3::add(cx, omega, term);
     }
     let nsp = cx.neg(sp);
-    let w_inertial = [[zero, zero, one], [nsp, cp, zero], a[0]];
+    let w_inertial_e = [[zero, zero, one], [nsp, cp, zero], a_e[0]];
+    // A = A_e A0 (row r of A = Σ_k A_e[r][k] row k of A0); the inertial partial
+    // angular velocities are A0ᵀ w_e (the roll axis A0ᵀ a_e[0] is row 0 of A).
+    let (a, w_inertial) = match a0 {
+        None => (a_e, w_inertial_e),
+        Some(a0) => {
+            let a = a_e.map(|row| vec3::mul_transpose(cx, a0, row));
+            let w = w_inertial_e.map(|w| vec3::mul_transpose(cx, a0, w));
+            (a, w)
+        }
+    };
     // Ω̇⁰_x = -ψ̇θ̇ cθ, Ω̇⁰_y = ψ̇φ̇ cθcφ - ψ̇θ̇ sθsφ - θ̇φ̇ sφ,
     // Ω̇⁰_z = -(ψ̇φ̇ cθsφ + ψ̇θ̇ sθcφ) - θ̇φ̇ cφ.
     let [dpsi, dtheta, dphi] = rates;

@@ -112,9 +112,10 @@ impl Layout {
         out
     }
 
-    /// Number of parameters, `6n + 7`.
+    /// Number of parameters, `15n + 17`: the `6n + 7` of the mass and geometry, then
+    /// nine reference-orientation entries per body (`9(n + 1)`) and the twist switch.
     pub fn np(&self) -> usize {
-        6 * self.n + 7
+        6 * self.n + 7 + 9 * (self.n + 1) + 1
     }
 
     /// Index of a torso element's parameter: `k` = 0 mass, 1..=3 principal moments
@@ -137,6 +138,21 @@ impl Layout {
     /// Index of the gravitational acceleration.
     pub fn gravity_param(&self) -> usize {
         6 * self.n + 6
+    }
+
+    /// Index of entry (`r`, `c`) (0-based, row-major) of the reference orientation
+    /// `A0` of body `b` (0-based in body order: torso 1..n, then the head at `b = n`),
+    /// with `A = A_euler(psi, theta, phi) · A0` (docs/model.md §3). They follow `g`, so
+    /// the indices of the mass and geometry parameters do not depend on them.
+    pub fn anchor_param(&self, b: usize, r: usize, c: usize) -> usize {
+        assert!(b <= self.n && r < 3 && c < 3, "anchor entry out of range");
+        6 * self.n + 7 + 9 * b + 3 * r + c
+    }
+
+    /// Index of the twist switch `twist_swing`: 1 gives the swing–twist twist, 0 the
+    /// seed's relative 3-2-1 yaw (docs/model.md §4); values between blend the formulas.
+    pub fn twist_swing_param(&self) -> usize {
+        6 * self.n + 7 + 9 * (self.n + 1)
     }
 
     /// All parameters in order.
@@ -196,6 +212,29 @@ impl Layout {
             "g".into(),
             "gravitational acceleration along +Z (down)".into(),
             "m/s^2",
+        ));
+        for b in 0..=self.n {
+            let (tag, what) = if b < self.n {
+                (format!("{}", b + 1), format!("torso element {}", b + 1))
+            } else {
+                ("h".to_owned(), "the head".to_owned())
+            };
+            for r in 1..=3 {
+                for c in 1..=3 {
+                    out.push(param(
+                        format!("a0_{tag}_{r}{c}"),
+                        format!(
+                            "reference orientation of {what}, row {r} column {c} (A = A_euler A0)"
+                        ),
+                        "1",
+                    ));
+                }
+            }
+        }
+        out.push(param(
+            "twist_swing".into(),
+            "twist measure: 1 = swing-twist twist, 0 = the seed's relative yaw".into(),
+            "1",
         ));
         out
     }

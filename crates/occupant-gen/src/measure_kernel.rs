@@ -15,6 +15,20 @@
 //! neck_Rp, neck_Thetap, psi_h_rel, psi_h_el, neck_S, neck_Sp`. An elastic twist
 //! (`_el`) is written as its relative twist: the runtime subtracts the reference twist
 //! and wraps the difference into (−π, π], which has the same gradient.
+//!
+//! The twist (torso joints and H-T) is `atan2(C12 - w C21, C11 + w C22)` with the
+//! parameter w = `twist_swing` (docs/model.md §4): w = 1 is the twist of the swing–twist
+//! decomposition about k, continuous up to 180° of bending; w = 0 the seed's relative
+//! 3-2-1 yaw `atan2(C12, C11)`, which jumps by 180° where the bending passes 90°.
+//! Derivation: the relative rotation of the lower body in the upper body's axes is
+//! `R = Cᵀ` (its columns are the lower body's unit vectors), with quaternion
+//! (q_w, q_x, q_y, q_z). From the quaternion form of R, `R21 - R12 = 4 q_w q_z` and
+//! `R11 + R22 = 2(1 - q_x² - q_y²) - 4 q_z² = 2(q_w² - q_z²)`, so
+//! `atan2(C12 - C21, C11 + C22) = atan2(2 q_w q_z, q_w² - q_z²) = 2 atan2(q_z, q_w)`,
+//! the angle of the twist factor `(q_w, 0, 0, q_z)/√(q_w² + q_z²)` of `R = swing · twist`.
+//! Its radius `(C12 - C21)² + (C11 + C22)² = 4 (q_w² + q_z²)² = 4 cos⁴(R_bend/2)` vanishes
+//! only at 180° of bending. At zero bending `C = R3(ψ)` (C12 = -C21 = sin ψ,
+//! C11 = C22 = cos ψ) and every w gives ψ.
 
 use std::collections::HashMap;
 
@@ -81,8 +95,23 @@ fn between(cx: &mut Context, a0: V3, a: V3) -> Local {
     }
 }
 
-/// The measures of torso joint `i` (`[C11, C12, C21, C13, C23, C33]` in `s`) over its
-/// local symbols, and the reference symbols `c(0)`.
+/// The twist `atan2(y - w y', x + w x')` of the blend w = `twist_swing`, with radius
+/// `(y - w y')² + (x + w x')²` (`(y, x, y', x') = (C12, C11, C21, C22)`).
+fn twist(
+    cx: &mut Context,
+    w: ExprId,
+    (y, x): (ExprId, ExprId),
+    (y2, x2): (ExprId, ExprId),
+) -> Local {
+    let wy = cx.mul(w, y2);
+    let wx = cx.mul(w, x2);
+    let yy = cx.sub(y, wy);
+    let xx = cx.add(x, wx);
+    angle(cx, yy, xx)
+}
+
+/// The measures of torso joint `i` (`[C11, C12, C21, C13, C23, C33, C22]` in `s`) over
+/// its local symbols, and the reference symbols `c(0)`.
 fn torso_locals(
     cx: &mut Context,
     k: &Kinematics,
@@ -103,13 +132,14 @@ fn torso_locals(
     let rho2 = cx.sub(a, b);
     locals.push(angle(cx, rho2, rho1));
     // The twist, then the elastic twist (the runtime subtracts and wraps).
-    locals.push(angle(cx, s[1], s[0]));
-    locals.push(angle(cx, s[1], s[0]));
+    let w = k.p.twist_swing;
+    locals.push(twist(cx, w, (s[1], s[0]), (s[2], s[6])));
+    locals.push(twist(cx, w, (s[1], s[0]), (s[2], s[6])));
     locals.push(between(cx, c0, [s[3], s[4], s[5]]));
     (locals, c0.to_vec())
 }
 
-/// The neck's measures (`[u1, u2, u3, D11, D12, D13, D23, D33]` in `s`; n is
+/// The neck's measures (`[u1, u2, u3, D11, D12, D13, D23, D33, D21, D22]` in `s`; n is
 /// coordinates), and the reference symbols `n(0)`, `u(0)`.
 fn neck_locals(cx: &mut Context, k: &Kinematics, s: &[ExprId]) -> (Vec<Local>, Vec<ExprId>) {
     let lay = k.layout;
@@ -128,8 +158,9 @@ fn neck_locals(cx: &mut Context, k: &Kinematics, s: &[ExprId]) -> (Vec<Local>, V
     locals.push(bend(cx, s[0], s[1], mu3));
     let (mu1, mu2) = (cx.neg(s[0]), cx.neg(s[1]));
     locals.push(angle(cx, mu2, mu1));
-    locals.push(angle(cx, s[4], s[3]));
-    locals.push(angle(cx, s[4], s[3]));
+    let w = k.p.twist_swing;
+    locals.push(twist(cx, w, (s[4], s[3]), (s[8], s[9])));
+    locals.push(twist(cx, w, (s[4], s[3]), (s[8], s[9])));
     locals.push(between(cx, n0, n));
     locals.push(between(cx, u0, [s[0], s[1], s[2]]));
     (locals, [n0, u0].concat())

@@ -7,14 +7,17 @@
 //! on few coordinates, so its Jacobian is emitted for those columns only.
 //!
 //! Torso joint i (element i above, i+1 below), `C = A_{i+1} A_iᵀ`:
-//! `[C11, C12, C21, C13, C23, C33]`, giving `cos R_i = C33` and `c = C e3 = (C13, C23,
-//! C33)` (4.6.2, 4.6.57–62: R_i and S_i), the heading vector
+//! `[C11, C12, C21, C13, C23, C33, C22]`, giving `cos R_i = C33` and `c = C e3 = (C13,
+//! C23, C33)` (4.6.2, 4.6.57–62: R_i and S_i), the heading vector
 //! `ρ_h = t_i ((C11, C21) - (1, 0)) - (l_i/2)(C13, C23)` (4.6.2) and the twist
-//! `psi' = atan2(C12, C11)` (4.6.45).
+//! `psi' = atan2(C12 - w C21, C11 + w C22)` (w = `twist_swing`: 1 the swing–twist twist,
+//! 0 the seed's `atan2(C12, C11)`, 4.6.45).
 //! Neck, `D = A_h A_1ᵀ`: `u = D n` (so `w = -u/|n|`, R' and Theta', 4.7.x),
-//! `[D11, D12]` (head-torso twist psi^h, 4.7.28) and `[D13, D23, D33]` (with D11, D12:
-//! the head's relative Euler angles, an output the seed prints). The neck vector n itself is three
-//! coordinates, whose Jacobian is the identity: the runtime reads it from q.
+//! `[D11, D12]` and `[D21, D22]` (head-torso twist psi^h, 4.7.28, in the same blend) and
+//! `[D13, D23, D33]` (with D11, D12: the head's relative Euler angles, an output the seed
+//! prints). Entries added after the seed's (C22; D21, D22) come last, so the earlier
+//! components keep their indices. The neck vector n itself is three coordinates, whose
+//! Jacobian is the identity: the runtime reads it from q.
 
 use codegen::{Context, ExprId};
 
@@ -53,7 +56,7 @@ pub fn joint_vectors(cx: &mut Context, k: &Kinematics) -> Vec<JointVector> {
     for i in 1..lay.n {
         let (upper, lower) = (&k.torso_frame(i).a, &k.torso_frame(i + 1).a);
         // C_rc = row_r(A_{i+1}) · row_c(A_i).
-        let entries = [(0, 0), (0, 1), (1, 0), (0, 2), (1, 2), (2, 2)];
+        let entries = [(0, 0), (0, 1), (1, 0), (0, 2), (1, 2), (2, 2), (1, 1)];
         let values: Vec<ExprId> = entries
             .iter()
             .map(|&(r, c)| vec3::dot(cx, lower[r], upper[c]))
@@ -65,7 +68,7 @@ pub fn joint_vectors(cx: &mut Context, k: &Kinematics) -> Vec<JointVector> {
         let jac = jacobian(cx, k, &values, &columns);
         out.push(JointVector {
             joint: format!("joint_{i}"),
-            names: ["C11", "C12", "C21", "C13", "C23", "C33"]
+            names: ["C11", "C12", "C21", "C13", "C23", "C33", "C22"]
                 .map(String::from)
                 .to_vec(),
             values,
@@ -83,7 +86,10 @@ pub fn joint_vectors(cx: &mut Context, k: &Kinematics) -> Vec<JointVector> {
     let d13 = vec3::dot(cx, ah[0], a1[2]);
     let d23 = vec3::dot(cx, ah[1], a1[2]);
     let d33 = vec3::dot(cx, ah[2], a1[2]);
-    let values = vec![u[0], u[1], u[2], d11, d12, d13, d23, d33];
+    // D21, D22 complete the swing–twist twist (appended: earlier indices stay).
+    let d21 = vec3::dot(cx, ah[1], a1[0]);
+    let d22 = vec3::dot(cx, ah[1], a1[1]);
+    let values = vec![u[0], u[1], u[2], d11, d12, d13, d23, d33, d21, d22];
     let columns: Vec<usize> = (0..3)
         .map(|a| lay.torso_angle(1, a))
         .chain((0..3).map(|a| lay.head_angle(a)))
@@ -92,9 +98,11 @@ pub fn joint_vectors(cx: &mut Context, k: &Kinematics) -> Vec<JointVector> {
     let jac = jacobian(cx, k, &values, &columns);
     out.push(JointVector {
         joint: "neck".into(),
-        names: ["u1", "u2", "u3", "D11", "D12", "D13", "D23", "D33"]
-            .map(String::from)
-            .to_vec(),
+        names: [
+            "u1", "u2", "u3", "D11", "D12", "D13", "D23", "D33", "D21", "D22",
+        ]
+        .map(String::from)
+        .to_vec(),
         values,
         columns,
         jacobian: jac,

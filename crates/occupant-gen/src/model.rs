@@ -4,7 +4,7 @@
 use codegen::{Context, ExprId, Hoisted};
 
 use crate::dynamics::Dynamics;
-use crate::kinematics::Kinematics;
+use crate::kinematics::{Anchors, Kinematics};
 use crate::layout::Layout;
 use crate::measure_kernel::{MeasureExprs, measure_exprs};
 use crate::measures::{self, JointVector};
@@ -135,9 +135,16 @@ fn part(name: &'static str, exprs: Vec<ExprId>) -> Part {
 impl Model {
     /// Derive everything for `n` torso elements.
     pub fn new(n: usize) -> Self {
+        Self::with_anchors(n, Anchors::Parameters)
+    }
+
+    /// Derive everything for `n` torso elements, with the reference orientations read
+    /// or left out ([`Anchors::Identity`]: the identity-only kernel of the cost
+    /// comparison; its layout is the same).
+    pub fn with_anchors(n: usize, anchors: Anchors) -> Self {
         let layout = Layout::new(n);
         let mut cx = Context::new();
-        let kin = Kinematics::new(&mut cx, layout);
+        let kin = Kinematics::with_anchors(&mut cx, layout, anchors);
         let dy = Dynamics::new(&mut cx, &kin);
         let joints_raw = measures::joint_vectors(&mut cx, &kin);
         let nq = layout.nq();

@@ -14,7 +14,7 @@ fn every_function_has_its_section_comments() {
     assert!(a == b, "two renders differ");
     assert!(
         a.contains(
-            "//! forward, Y right, Z down; SI units; inertial 3-2-1 Euler angles per body.\n"
+            "//! forward, Y right, Z down; SI units; inertial 3-2-1 Euler angles per body, measured\n"
         ),
         "header"
     );

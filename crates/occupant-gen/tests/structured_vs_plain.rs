@@ -1,8 +1,9 @@
 //! The structured (composite-body, Kane-form) equations of motion against Lagrange's
 //! equations taken literally: `G = ∂²T/∂q̇²` and
 //! `f = -(∂²T/∂q̇∂q · q̇ - ∂T/∂q) - ∂V/∂q`, differentiated by the engine from the same
-//! T and V, evaluated at random states and parameters. A second route to the same
-//! numbers: a wrong composite sum or a missing Coriolis term shows up here.
+//! T and V, evaluated at random states and parameters (each body's reference
+//! orientation a random rotation). A second route to the same numbers: a wrong
+//! composite sum or a missing Coriolis term shows up here.
 
 use codegen::{ExprId, Tape};
 use occupant_gen::Model;
@@ -20,6 +21,28 @@ impl Rng {
     fn range(&mut self, lo: f64, hi: f64) -> f64 {
         lo + (hi - lo) * self.next()
     }
+}
+
+/// A random rotation matrix: the product of rotations about k, j, i by random angles.
+fn rotation(rng: &mut Rng) -> [[f64; 3]; 3] {
+    let pi = std::f64::consts::PI;
+    let (a, b, c) = (rng.range(-pi, pi), rng.range(-pi, pi), rng.range(-pi, pi));
+    let (sa, ca) = a.sin_cos();
+    let (sb, cb) = b.sin_cos();
+    let (sc, cc) = c.sin_cos();
+    let r3 = [[ca, sa, 0.0], [-sa, ca, 0.0], [0.0, 0.0, 1.0]];
+    let r2 = [[cb, 0.0, -sb], [0.0, 1.0, 0.0], [sb, 0.0, cb]];
+    let r1 = [[1.0, 0.0, 0.0], [0.0, cc, sc], [0.0, -sc, cc]];
+    let mul = |x: [[f64; 3]; 3], y: [[f64; 3]; 3]| {
+        let mut z = [[0.0; 3]; 3];
+        for i in 0..3 {
+            for j in 0..3 {
+                z[i][j] = (0..3).map(|k| x[i][k] * y[k][j]).sum();
+            }
+        }
+        z
+    };
+    mul(r1, mul(r2, r3))
 }
 
 fn check(n: usize, states: usize) {
@@ -63,6 +86,16 @@ fn check(n: usize, states: usize) {
         }
         for s in &m.kin.p.all {
             vals[cx.as_symbol(*s).unwrap().index()] = rng.range(0.05, 2.0);
+        }
+        // The equations hold for orthogonal reference orientations only.
+        for b in 0..=n {
+            let a0 = rotation(&mut rng);
+            for (r, row) in a0.iter().enumerate() {
+                for (c, x) in row.iter().enumerate() {
+                    let sym = m.kin.p.all[m.layout.anchor_param(b, r, c)];
+                    vals[cx.as_symbol(sym).unwrap().index()] = *x;
+                }
+            }
         }
         let a = plain.eval(&vals);
         let b = structured.eval(&vals);

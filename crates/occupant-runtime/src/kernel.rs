@@ -68,6 +68,14 @@ pub enum ParameterKey {
     HeadCgForward,
     /// Gravitational acceleration along +Z (down), m/s².
     Gravity,
+    /// Entry (row, col) (0-based) of the reference orientation A0 of torso element j
+    /// (1-based), with `A = A_euler(psi, theta, phi) · A0` (docs/model.md §3); 1.
+    TorsoAnchor(usize, usize, usize),
+    /// Entry (row, col) (0-based) of the head's reference orientation A0; 1.
+    HeadAnchor(usize, usize),
+    /// The twist measure (docs/model.md §4): 1 = the swing–twist twist, 0 = the seed's
+    /// relative yaw `atan2(C12, C11)`.
+    TwistSwing,
 }
 
 /// One kernel parameter: its emitted name and its meaning.
@@ -161,9 +169,15 @@ pub struct KernelLayout {
     /// The coordinates of each body's Euler angles (psi, theta, phi): torso 1..n, then
     /// the head (the body order of the body outputs).
     pub body_angles: &'static [[usize; 3]],
+    /// The parameters of each body's reference orientation A0, row-major, in the body
+    /// order of `body_angles` (`A = A_euler(psi, theta, phi) · A0`).
+    pub body_anchors: &'static [[usize; 9]],
+    /// The parameter of the twist switch ([`ParameterKey::TwistSwing`]).
+    pub twist_swing: usize,
     /// The coordinates of the neck vector (nx, ny, nz).
     pub neck_coordinates: [usize; 3],
-    /// Parameters in order (6n + 7).
+    /// Parameters in order (15n + 17: the mass and geometry, 6n + 7, then the bodies'
+    /// reference orientations, 9(n + 1), and the twist switch).
     pub parameters: &'static [ParameterLayout],
     /// Parameter-only values `d` that [`Kernel::derived`] computes.
     pub derived_len: usize,

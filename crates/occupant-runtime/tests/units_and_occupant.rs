@@ -455,10 +455,20 @@ fn chapter8_parameters_are_filled_by_key_in_the_kernel_order() {
     let block = o.parameters(k, g);
     let p = block.values();
     assert_eq!(p.len(), occupant_runtime::kernels::torso3::NP);
-    assert_eq!(p.len(), 6 * 3 + 7);
+    // Mass and geometry (6n + 7), each body's reference orientation (9(n + 1)), the
+    // twist switch.
+    assert_eq!(p.len(), 6 * 3 + 7 + 9 * 4 + 1);
     let expected = |name: &str| -> f64 {
         if name == "g" {
             return g;
+        }
+        if name == "twist_swing" {
+            return 1.0;
+        }
+        if let Some(rest) = name.strip_prefix("a0_") {
+            // a0_{body}_{r}{c}: the identity until the runtime re-anchors.
+            let rc = rest.rsplit_once('_').expect("a0_body_rc").1.as_bytes();
+            return if rc[0] == rc[1] { 1.0 } else { 0.0 };
         }
         let (field, idx) = name.rsplit_once('_').expect("name_index");
         if idx == "h" {
@@ -816,9 +826,16 @@ l_eq = "10 cm"
     assert_eq!(
         o.parameters(occupant_runtime::kernel::kernel_for(1).expect("n = 1"), 0.0)
             .values(),
-        vec![
-            30.0, 1.0, 1.0, 0.5, 0.5, 0.1, 4.0, 0.02, 0.02, 0.01, 0.1, 0.0, 0.0
+        [
+            &[
+                30.0, 1.0, 1.0, 0.5, 0.5, 0.1, 4.0, 0.02, 0.02, 0.01, 0.1, 0.0, 0.0
+            ][..],
+            // Torso 1 and head reference orientations (identity), the twist switch.
+            &[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
+            &[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
+            &[1.0],
         ]
+        .concat()
     );
     // No torso joint tables for n = 3 gives two default joints.
     let mut three = Occupant::chapter8();

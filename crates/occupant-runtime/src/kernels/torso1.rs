@@ -2,7 +2,9 @@
 //!
 //! Vehicle occupant model with n = 1 torso elements, a head and a two-joint extensible
 //! neck (docs/model.md §§1–4; the seed's Chapters 3–4 and Appendix A). Inertial axes X
-//! forward, Y right, Z down; SI units; inertial 3-2-1 Euler angles per body.
+//! forward, Y right, Z down; SI units; inertial 3-2-1 Euler angles per body, measured
+//! from the body's reference orientation: `A = A_euler(psi, theta, phi) · A0`, with A0
+//! the parameters `a0_*` (identity by default; §3). Twists: parameter `twist_swing` (§4).
 //!
 //! # Roadmap
 //!
@@ -49,6 +51,25 @@
 //! | 10 | `r_h` | head CG above N-H along the head k axis | m |
 //! | 11 | `d_h` | head CG forward of N-H along the head i axis | m |
 //! | 12 | `g` | gravitational acceleration along +Z (down) | m/s^2 |
+//! | 13 | `a0_1_11` | reference orientation of torso element 1, row 1 column 1 (A = A_euler A0) | 1 |
+//! | 14 | `a0_1_12` | reference orientation of torso element 1, row 1 column 2 (A = A_euler A0) | 1 |
+//! | 15 | `a0_1_13` | reference orientation of torso element 1, row 1 column 3 (A = A_euler A0) | 1 |
+//! | 16 | `a0_1_21` | reference orientation of torso element 1, row 2 column 1 (A = A_euler A0) | 1 |
+//! | 17 | `a0_1_22` | reference orientation of torso element 1, row 2 column 2 (A = A_euler A0) | 1 |
+//! | 18 | `a0_1_23` | reference orientation of torso element 1, row 2 column 3 (A = A_euler A0) | 1 |
+//! | 19 | `a0_1_31` | reference orientation of torso element 1, row 3 column 1 (A = A_euler A0) | 1 |
+//! | 20 | `a0_1_32` | reference orientation of torso element 1, row 3 column 2 (A = A_euler A0) | 1 |
+//! | 21 | `a0_1_33` | reference orientation of torso element 1, row 3 column 3 (A = A_euler A0) | 1 |
+//! | 22 | `a0_h_11` | reference orientation of the head, row 1 column 1 (A = A_euler A0) | 1 |
+//! | 23 | `a0_h_12` | reference orientation of the head, row 1 column 2 (A = A_euler A0) | 1 |
+//! | 24 | `a0_h_13` | reference orientation of the head, row 1 column 3 (A = A_euler A0) | 1 |
+//! | 25 | `a0_h_21` | reference orientation of the head, row 2 column 1 (A = A_euler A0) | 1 |
+//! | 26 | `a0_h_22` | reference orientation of the head, row 2 column 2 (A = A_euler A0) | 1 |
+//! | 27 | `a0_h_23` | reference orientation of the head, row 2 column 3 (A = A_euler A0) | 1 |
+//! | 28 | `a0_h_31` | reference orientation of the head, row 3 column 1 (A = A_euler A0) | 1 |
+//! | 29 | `a0_h_32` | reference orientation of the head, row 3 column 2 (A = A_euler A0) | 1 |
+//! | 30 | `a0_h_33` | reference orientation of the head, row 3 column 3 (A = A_euler A0) | 1 |
+//! | 31 | `twist_swing` | twist measure: 1 = swing-twist twist, 0 = the seed's relative yaw | 1 |
 //!
 //! `d` holds 9 parameter-only subexpressions computed once by `derived`.
 //!
@@ -57,31 +78,32 @@
 //! | function | before CSE | after CSE | add | mul | div | neg | trig | sqrt | lets |
 //! |---|---|---|---|---|---|---|---|---|---|
 //! | `derived` | 18 | 16 | 5 | 11 | 0 | 0 | 0 | 0 | 2 |
-//! | `dynamics` | 22237 | 602 | 201 | 370 | 0 | 19 | 12 | 0 | 131 |
-//! | `joint_vectors` | 2894 | 318 | 116 | 187 | 0 | 3 | 12 | 0 | 91 |
-//! | `dynamics_measures` | 114078 | 1094 | 363 | 650 | 31 | 26 | 19 | 5 | 237 |
-//! | `measure_values` | 1794 | 165 | 48 | 90 | 0 | 3 | 19 | 5 | 50 |
-//! | `bodies` | 518 | 149 | 56 | 81 | 0 | 0 | 12 | 0 | 46 |
-//! | `accelerations` | 1535 | 324 | 124 | 188 | 0 | 0 | 12 | 0 | 75 |
-//! | `energy_momentum` | 2135 | 253 | 98 | 142 | 0 | 1 | 12 | 0 | 69 |
+//! | `dynamics` | 44711 | 767 | 271 | 476 | 0 | 8 | 12 | 0 | 158 |
+//! | `joint_vectors` | 11789 | 676 | 255 | 403 | 0 | 6 | 12 | 0 | 150 |
+//! | `dynamics_measures` | 365339 | 1534 | 542 | 918 | 33 | 17 | 19 | 5 | 311 |
+//! | `measure_values` | 6621 | 269 | 89 | 152 | 0 | 4 | 19 | 5 | 68 |
+//! | `bodies` | 1033 | 239 | 92 | 135 | 0 | 0 | 12 | 0 | 64 |
+//! | `accelerations` | 2511 | 504 | 196 | 296 | 0 | 0 | 12 | 0 | 106 |
+//! | `energy_momentum` | 4114 | 343 | 134 | 196 | 0 | 1 | 12 | 0 | 87 |
 //!
-//! `solve` (sparse LDLᵀ, 57 of 66 strict-upper entries of G nonzero, 62 in L): 883 ops
-//! (365 add, 506 mul, 12 div; 175 lets) against 992 for a dense LDLᵀ of the same size.
+//! `solve` (sparse LDLᵀ, 59 of 66 strict-upper entries of G nonzero, 62 in L): 885 ops
+//! (367 add, 506 mul, 12 div; 175 lets) against 992 for a dense LDLᵀ of the same size.
 
 /// Number of torso elements.
 pub const N_TORSO: usize = 1;
 /// Number of generalized coordinates, 3n + 9.
 pub const NQ: usize = 12;
-/// Number of parameters, 6n + 7.
-pub const NP: usize = 13;
+/// Number of parameters, 15n + 17 (mass and geometry 6n + 7, then the bodies'
+/// reference orientations and the twist switch).
+pub const NP: usize = 32;
 /// Number of derived (hoisted) parameter-only values.
 pub const ND: usize = 9;
 /// Entries of the packed upper triangle of G.
 pub const MASS_MATRIX_LEN: usize = 78;
 /// Joint-vector values.
-pub const JOINT_VECTOR_LEN: usize = 8;
+pub const JOINT_VECTOR_LEN: usize = 10;
 /// Joint-vector Jacobian entries.
-pub const JOINT_JACOBIAN_LEN: usize = 72;
+pub const JOINT_JACOBIAN_LEN: usize = 90;
 /// Components per body output (3 per body, torso 1..n then head).
 pub const BODY_OUTPUT_LEN: usize = 6;
 /// Deformation measures written by `dynamics_measures`.
@@ -123,6 +145,14 @@ pub const COORDINATE_UNITS: [&str; NQ] = [
 /// The coordinates of each body's Euler angles (psi, theta, phi): torso 1..n, then
 /// the head.
 pub const BODY_ANGLES: [[usize; 3]; 2] = [[3, 4, 5], [6, 7, 8]];
+/// The parameters of each body's reference orientation A0 (row-major; bodies as
+/// in `BODY_ANGLES`), with `A = A_euler(psi, theta, phi) · A0`.
+pub const BODY_ANCHORS: [[usize; 9]; 2] = [
+    [13, 14, 15, 16, 17, 18, 19, 20, 21],
+    [22, 23, 24, 25, 26, 27, 28, 29, 30],
+];
+/// The parameter of the twist switch (1 = swing–twist twist, 0 = the seed's).
+pub const TWIST_SWING: usize = 31;
 /// The coordinates of the neck vector (nx, ny, nz).
 pub const NECK_COORDINATES: [usize; 3] = [9, 10, 11];
 /// Parameters in order, each with what it is (see the roadmap).
@@ -179,15 +209,91 @@ pub const PARAMETERS: [crate::kernel::ParameterLayout; NP] = [
         name: "g",
         key: crate::kernel::ParameterKey::Gravity,
     },
+    crate::kernel::ParameterLayout {
+        name: "a0_1_11",
+        key: crate::kernel::ParameterKey::TorsoAnchor(1, 0, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_1_12",
+        key: crate::kernel::ParameterKey::TorsoAnchor(1, 0, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_1_13",
+        key: crate::kernel::ParameterKey::TorsoAnchor(1, 0, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_1_21",
+        key: crate::kernel::ParameterKey::TorsoAnchor(1, 1, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_1_22",
+        key: crate::kernel::ParameterKey::TorsoAnchor(1, 1, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_1_23",
+        key: crate::kernel::ParameterKey::TorsoAnchor(1, 1, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_1_31",
+        key: crate::kernel::ParameterKey::TorsoAnchor(1, 2, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_1_32",
+        key: crate::kernel::ParameterKey::TorsoAnchor(1, 2, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_1_33",
+        key: crate::kernel::ParameterKey::TorsoAnchor(1, 2, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_h_11",
+        key: crate::kernel::ParameterKey::HeadAnchor(0, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_h_12",
+        key: crate::kernel::ParameterKey::HeadAnchor(0, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_h_13",
+        key: crate::kernel::ParameterKey::HeadAnchor(0, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_h_21",
+        key: crate::kernel::ParameterKey::HeadAnchor(1, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_h_22",
+        key: crate::kernel::ParameterKey::HeadAnchor(1, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_h_23",
+        key: crate::kernel::ParameterKey::HeadAnchor(1, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_h_31",
+        key: crate::kernel::ParameterKey::HeadAnchor(2, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_h_32",
+        key: crate::kernel::ParameterKey::HeadAnchor(2, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_h_33",
+        key: crate::kernel::ParameterKey::HeadAnchor(2, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "twist_swing",
+        key: crate::kernel::ParameterKey::TwistSwing,
+    },
 ];
 /// Where each joint's vector and Jacobian sit in the outputs of `joint_vectors`.
 pub const JOINT_VECTORS: [crate::kernel::JointVectorLayout; 1] = [
     crate::kernel::JointVectorLayout {
         joint: "neck",
-        components: &["u1", "u2", "u3", "D11", "D12", "D13", "D23", "D33"],
+        components: &["u1", "u2", "u3", "D11", "D12", "D13", "D23", "D33", "D21", "D22"],
         value_offset: 0,
         jacobian_offset: 0,
-        len: 8,
+        len: 10,
         columns: &[3, 4, 5, 6, 7, 8, 9, 10, 11],
         ncols: 9,
     },
@@ -286,7 +392,7 @@ pub const LAW_SITES: [crate::kernel::LawSite; 4] = [
 /// `SOLVE_ORDER[k]`): minimum degree on G's structural pattern.
 pub const SOLVE_ORDER: [usize; NQ] = [9, 11, 10, 8, 7, 6, 5, 4, 3, 2, 1, 0];
 /// Structurally nonzero entries of G's strict upper triangle.
-pub const G_NONZEROS: usize = 57;
+pub const G_NONZEROS: usize = 59;
 /// Structurally nonzero entries of the factor L below its diagonal (fill included).
 pub const L_NONZEROS: usize = 62;
 /// Everything this kernel numbers, for the runtime.
@@ -295,6 +401,8 @@ pub static LAYOUT: crate::kernel::KernelLayout = crate::kernel::KernelLayout {
     coordinates: &COORDINATE_NAMES,
     coordinate_units: &COORDINATE_UNITS,
     body_angles: &BODY_ANGLES,
+    body_anchors: &BODY_ANCHORS,
+    twist_swing: TWIST_SWING,
     neck_coordinates: NECK_COORDINATES,
     parameters: &PARAMETERS,
     derived_len: ND,
@@ -475,7 +583,7 @@ pub const DERIVED_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
 /// | after CSE | 5 | 11 | 0 | 0 | 0 | 0 | 16 |
 ///
 /// 2 `let` statements.
-pub fn derived(p: &[f64; 13], d: &mut [f64; 9]) {
+pub fn derived(p: &[f64; 32], d: &mut [f64; 9]) {
     let m_1 = p[0];
     let l_1 = p[4];
     let m_h = p[6];
@@ -500,10 +608,10 @@ pub fn derived(p: &[f64; 13], d: &mut [f64; 9]) {
     d[8] = izz_h + m_h * t2;
 }
 pub const DYNAMICS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
-    add: 201,
-    mul: 370,
+    add: 271,
+    mul: 476,
     div: 0,
-    neg: 19,
+    neg: 8,
     trig: 12,
     sqrt: 0,
 };
@@ -514,14 +622,14 @@ pub const DYNAMICS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 4927 | 10170 | 0 | 19 | 7121 | 0 | 22237 |
-/// | after CSE | 201 | 370 | 0 | 19 | 12 | 0 | 602 |
+/// | before CSE | 9396 | 19837 | 0 | 8 | 15470 | 0 | 44711 |
+/// | after CSE | 271 | 476 | 0 | 8 | 12 | 0 | 767 |
 ///
-/// 131 `let` statements.
+/// 158 `let` statements.
 pub fn dynamics(
     q: &[f64; 12],
     qd: &[f64; 12],
-    p: &[f64; 13],
+    p: &[f64; 32],
     d: &[f64; 9],
     g: &mut [f64; 78],
     f: &mut [f64; 12],
@@ -555,6 +663,24 @@ pub fn dynamics(
     let r_h = p[10];
     let d_h = p[11];
     let g_2 = p[12];
+    let a0_1_11 = p[13];
+    let a0_1_12 = p[14];
+    let a0_1_13 = p[15];
+    let a0_1_21 = p[16];
+    let a0_1_22 = p[17];
+    let a0_1_23 = p[18];
+    let a0_1_31 = p[19];
+    let a0_1_32 = p[20];
+    let a0_1_33 = p[21];
+    let a0_h_11 = p[22];
+    let a0_h_12 = p[23];
+    let a0_h_13 = p[24];
+    let a0_h_21 = p[25];
+    let a0_h_22 = p[26];
+    let a0_h_23 = p[27];
+    let a0_h_31 = p[28];
+    let a0_h_32 = p[29];
+    let a0_h_33 = p[30];
     let d0 = d[0];
     let d1 = d[1];
     let d2 = d[2];
@@ -569,223 +695,250 @@ pub fn dynamics(
     let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
     let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
     let t1 = c_psi_h * c_theta_h;
-    let t2 = phi_h_dot - psi_h_dot * s_theta_h;
+    let t2 = s_psi_h * c_theta_h;
+    let t3 = a0_h_11 * t1 + a0_h_21 * t2 - a0_h_31 * s_theta_h;
+    let t4 = phi_h_dot - psi_h_dot * s_theta_h;
     let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
-    let t3 = c_theta_h * c_phi_h;
-    let t4 = psi_h_dot * t3 - theta_h_dot * s_phi_h;
-    let t5 = d_h * t2 - r_h * t4;
-    let t6 = c_theta_h * s_phi_h;
-    let t7 = psi_h_dot * t6 + theta_h_dot * c_phi_h;
-    let t8 = t2 * t2 + t7 * t7 + t4 * t4;
-    let t9 = psi_h_dot * phi_h_dot;
-    let t10 = s_theta_h * s_phi_h;
-    let t11 = psi_h_dot * theta_h_dot;
-    let t12 = theta_h_dot * phi_h_dot;
-    let t13 = t3 * t9 - t10 * t11 - s_phi_h * t12;
-    let t14 = t2 * t5 - d_h * t8 - r_h * t13;
-    let t15 = s_theta_h * c_phi_h;
-    let t16 = c_phi_h * t12 + (t6 * t9 + t15 * t11);
-    let t17 = c_theta_h * t11;
-    let t18 = t7 * t5 - (d_h * t16 + r_h * t17);
-    let t19 = c_psi_h * t15 + s_psi_h * s_phi_h;
-    let t20 = t4 * t5 + r_h * t8 - d_h * t13;
+    let t5 = c_theta_h * c_phi_h;
+    let t6 = psi_h_dot * t5 - theta_h_dot * s_phi_h;
+    let t7 = d_h * t4 - r_h * t6;
+    let t8 = c_theta_h * s_phi_h;
+    let t9 = psi_h_dot * t8 + theta_h_dot * c_phi_h;
+    let t10 = t4 * t4 + t9 * t9 + t6 * t6;
+    let t11 = psi_h_dot * phi_h_dot;
+    let t12 = s_theta_h * s_phi_h;
+    let t13 = psi_h_dot * theta_h_dot;
+    let t14 = theta_h_dot * phi_h_dot;
+    let t15 = t5 * t11 - t12 * t13 - s_phi_h * t14;
+    let t16 = t4 * t7 - d_h * t10 - r_h * t15;
+    let t17 = c_psi_h * t12 - s_psi_h * c_phi_h;
+    let t18 = s_psi_h * t12 + c_psi_h * c_phi_h;
+    let t19 = s_theta_h * c_phi_h;
+    let t20 = c_phi_h * t14 + (t8 * t11 + t19 * t13);
+    let t21 = c_theta_h * t13;
+    let t22 = t9 * t7 - (d_h * t20 + r_h * t21);
+    let t23 = c_psi_h * t19 + s_psi_h * s_phi_h;
+    let t24 = s_psi_h * t19 - c_psi_h * s_phi_h;
+    let t25 = a0_h_11 * t23 + a0_h_21 * t24 + a0_h_31 * t5;
+    let t26 = t6 * t7 + r_h * t10 - d_h * t15;
     let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
     let (s_theta_1, c_theta_1) = libm::sincos(theta_1);
-    let t21 = c_psi_1 * c_theta_1;
+    let t27 = c_psi_1 * c_theta_1;
+    let t28 = s_psi_1 * c_theta_1;
+    let t29 = a0_1_11 * t27 + a0_1_21 * t28 - a0_1_31 * s_theta_1;
     let (s_phi_1, c_phi_1) = libm::sincos(phi_1);
-    let t22 = c_theta_1 * s_phi_1;
-    let t23 = psi_1_dot * t22 + theta_1_dot * c_phi_1;
-    let t24 = c_theta_1 * c_phi_1;
-    let t25 = psi_1_dot * t24 - theta_1_dot * s_phi_1;
-    let t26 = phi_1_dot - psi_1_dot * s_theta_1;
-    let t27 = nx - t_0;
-    let t28 = nz + d0;
-    let t29 = t26 * t27 + ny * t23 + t25 * t28;
-    let t30 = t26 * t26 + t23 * t23 + t25 * t25;
-    let t31 = theta_1_dot * phi_1_dot;
-    let t32 = psi_1_dot * phi_1_dot;
-    let t33 = s_theta_1 * c_phi_1;
-    let t34 = psi_1_dot * theta_1_dot;
-    let t35 = c_phi_1 * t31 + (t22 * t32 + t33 * t34);
-    let t36 = s_theta_1 * s_phi_1;
-    let t37 = t24 * t32 - t36 * t34 - s_phi_1 * t31;
-    let t38 = 2.0 * (nz_dot * t23 - ny_dot * t25)
-        + (t26 * t29 - t30 * t27 + (ny * t35 + t37 * t28));
-    let t39 = c_psi_1 * t36 - s_psi_1 * c_phi_1;
-    let t40 = c_theta_1 * t34;
-    let t41 = 2.0 * (nx_dot * t25 - nz_dot * t26)
-        + (t23 * t29 - ny * t30 + (t40 * t28 - t35 * t27));
-    let t42 = c_psi_1 * t33 + s_psi_1 * s_phi_1;
-    let t43 = 2.0 * (ny_dot * t26 - nx_dot * t23)
-        + (t25 * t29 - t30 * t28 - (ny * t40 + t37 * t27));
-    let t44 = t1 * t14 + (c_psi_h * t10 - s_psi_h * c_phi_h) * t18 + t19 * t20
-        + (t21 * t38 + t39 * t41 + t42 * t43);
-    let t45 = m_h * t44;
-    f[0] = -t45;
-    let t46 = s_psi_h * c_theta_h;
-    let t47 = s_psi_h * t15 - c_psi_h * s_phi_h;
-    let t48 = s_psi_1 * c_theta_1;
-    let t49 = s_psi_1 * t36 + c_psi_1 * c_phi_1;
-    let t50 = s_psi_1 * t33 - c_psi_1 * s_phi_1;
-    let t51 = t46 * t14 + (s_psi_h * t10 + c_psi_h * c_phi_h) * t18 + t47 * t20
-        + (t48 * t38 + t49 * t41 + t50 * t43);
-    let t52 = m_h * t51;
-    f[1] = -t52;
-    let t53 = m_h
-        * (g_2
-            - (t6 * t18 - s_theta_h * t14 + t3 * t20
-                + (t22 * t41 - s_theta_1 * t38 + t24 * t43)));
-    f[2] = d1 + t53;
-    let t54 = iyy_1 * t23;
-    let t55 = ixx_1 * t26;
-    let t56 = izz_1 * t35 - (t26 * t54 - t23 * t55);
-    let t57 = izz_1 * t25;
-    let t58 = ixx_1 * t40 - (t23 * t57 - t25 * t54);
-    let t59 = iyy_1 * t37 + (t25 * t55 - t26 * t57);
-    let t60 = t48 * t27 + ny * t49 + t50 * t28;
-    let t61 = t21 * t27 + ny * t39 + t42 * t28;
-    let t62 = t60 * t45 - t61 * t52;
-    f[3] = t24 * t56 - (s_theta_1 * t58 + t22 * t59) + t62;
-    let t63 = ny * t22 - s_theta_1 * t27 + t24 * t28;
-    let t64 = t60 * t53 + t63 * t52;
-    let t65 = t63 * t45 + t61 * t53;
-    f[4] = -(c_phi_1 * t59 + s_phi_1 * t56 + (s_psi_1 * t64 + c_psi_1 * t65));
-    f[5] = t58 + (t21 * t64 - t48 * t65 - s_theta_1 * t62);
-    let t66 = iyy_h * t7;
-    let t67 = ixx_h * t2;
-    let t68 = izz_h * t16 - (t2 * t66 - t7 * t67);
-    let t69 = izz_h * t4;
-    let t70 = ixx_h * t17 - (t7 * t69 - t4 * t66);
-    let t71 = iyy_h * t13 + (t4 * t67 - t2 * t69);
-    let t72 = d_h * t46 - r_h * t47;
-    let t73 = d_h * t1 - r_h * t19;
-    let t74 = t72 * t45 - t73 * t52;
-    f[6] = t3 * t68 - (s_theta_h * t70 + t6 * t71) + t74;
-    let t75 = d_h * s_theta_h + r_h * t3;
-    let t76 = t75 * t45 - t73 * t53;
-    let t77 = t72 * t53 - t75 * t52;
-    f[7] = c_psi_h * t76 - s_psi_h * t77 - (c_phi_h * t71 + s_phi_h * t68);
-    f[8] = t70 + (t1 * t77 + t46 * t76 - s_theta_h * t74);
-    f[9] = -(t21 * t45 + t48 * t52 + s_theta_1 * t53);
-    f[10] = t22 * t53 - (t39 * t45 + t49 * t52);
-    f[11] = t24 * t53 - (t42 * t45 + t50 * t52);
+    let t30 = c_theta_1 * s_phi_1;
+    let t31 = psi_1_dot * t30 + theta_1_dot * c_phi_1;
+    let t32 = c_theta_1 * c_phi_1;
+    let t33 = psi_1_dot * t32 - theta_1_dot * s_phi_1;
+    let t34 = phi_1_dot - psi_1_dot * s_theta_1;
+    let t35 = nx - t_0;
+    let t36 = nz + d0;
+    let t37 = t34 * t35 + ny * t31 + t33 * t36;
+    let t38 = t34 * t34 + t31 * t31 + t33 * t33;
+    let t39 = theta_1_dot * phi_1_dot;
+    let t40 = psi_1_dot * phi_1_dot;
+    let t41 = s_theta_1 * c_phi_1;
+    let t42 = psi_1_dot * theta_1_dot;
+    let t43 = c_phi_1 * t39 + (t30 * t40 + t41 * t42);
+    let t44 = s_theta_1 * s_phi_1;
+    let t45 = t32 * t40 - t44 * t42 - s_phi_1 * t39;
+    let t46 = 2.0 * (nz_dot * t31 - ny_dot * t33)
+        + (t34 * t37 - t38 * t35 + (ny * t43 + t45 * t36));
+    let t47 = c_psi_1 * t44 - s_psi_1 * c_phi_1;
+    let t48 = s_psi_1 * t44 + c_psi_1 * c_phi_1;
+    let t49 = a0_1_11 * t47 + a0_1_21 * t48 + a0_1_31 * t30;
+    let t50 = c_theta_1 * t42;
+    let t51 = 2.0 * (nx_dot * t33 - nz_dot * t34)
+        + (t31 * t37 - ny * t38 + (t50 * t36 - t43 * t35));
+    let t52 = c_psi_1 * t41 + s_psi_1 * s_phi_1;
+    let t53 = s_psi_1 * t41 - c_psi_1 * s_phi_1;
+    let t54 = a0_1_11 * t52 + a0_1_21 * t53 + a0_1_31 * t32;
+    let t55 = 2.0 * (ny_dot * t34 - nx_dot * t31)
+        + (t33 * t37 - t38 * t36 - (ny * t50 + t45 * t35));
+    let t56 = t3 * t16 + (a0_h_11 * t17 + a0_h_21 * t18 + a0_h_31 * t8) * t22 + t25 * t26
+        + (t29 * t46 + t49 * t51 + t54 * t55);
+    let t57 = m_h * t56;
+    f[0] = -t57;
+    let t58 = a0_h_12 * t1 + a0_h_22 * t2 - a0_h_32 * s_theta_h;
+    let t59 = a0_h_12 * t23 + a0_h_22 * t24 + a0_h_32 * t5;
+    let t60 = a0_1_12 * t27 + a0_1_22 * t28 - a0_1_32 * s_theta_1;
+    let t61 = a0_1_12 * t47 + a0_1_22 * t48 + a0_1_32 * t30;
+    let t62 = a0_1_12 * t52 + a0_1_22 * t53 + a0_1_32 * t32;
+    let t63 = t58 * t16 + (a0_h_12 * t17 + a0_h_22 * t18 + a0_h_32 * t8) * t22
+        + t59 * t26 + (t60 * t46 + t61 * t51 + t62 * t55);
+    let t64 = m_h * t63;
+    f[1] = -t64;
+    let t65 = a0_h_13 * t1 + a0_h_23 * t2 - a0_h_33 * s_theta_h;
+    let t66 = a0_h_13 * t23 + a0_h_23 * t24 + a0_h_33 * t5;
+    let t67 = a0_1_13 * t27 + a0_1_23 * t28 - a0_1_33 * s_theta_1;
+    let t68 = a0_1_13 * t47 + a0_1_23 * t48 + a0_1_33 * t30;
+    let t69 = a0_1_13 * t52 + a0_1_23 * t53 + a0_1_33 * t32;
+    let t70 = t65 * t16 + (a0_h_13 * t17 + a0_h_23 * t18 + a0_h_33 * t8) * t22
+        + t66 * t26 + (t67 * t46 + t68 * t51 + t69 * t55);
+    let t71 = m_h * (g_2 - t70);
+    f[2] = d1 + t71;
+    let t72 = iyy_1 * t31;
+    let t73 = ixx_1 * t34;
+    let t74 = izz_1 * t43 - (t34 * t72 - t31 * t73);
+    let t75 = izz_1 * t33;
+    let t76 = ixx_1 * t50 - (t31 * t75 - t33 * t72);
+    let t77 = iyy_1 * t45 + (t33 * t73 - t34 * t75);
+    let t78 = t60 * t35 + ny * t61 + t62 * t36;
+    let t79 = t67 * t35 + ny * t68 + t69 * t36;
+    let t80 = t78 * t71 + t79 * t64;
+    let t81 = t29 * t35 + ny * t49 + t54 * t36;
+    let t82 = t79 * t57 + t81 * t71;
+    let t83 = t78 * t57 - t81 * t64;
+    f[3] = t32 * t74 - (s_theta_1 * t76 + t30 * t77)
+        + (a0_1_31 * t80 - a0_1_32 * t82 + a0_1_33 * t83);
+    let t84 = a0_1_21 * c_psi_1 - a0_1_11 * s_psi_1;
+    let t85 = a0_1_22 * c_psi_1 - a0_1_12 * s_psi_1;
+    let t86 = a0_1_23 * c_psi_1 - a0_1_13 * s_psi_1;
+    f[4] = t84 * t80 - t85 * t82 + t86 * t83 - (c_phi_1 * t77 + s_phi_1 * t74);
+    f[5] = t76 + (t29 * t80 - t60 * t82 + t67 * t83);
+    let t87 = iyy_h * t9;
+    let t88 = ixx_h * t4;
+    let t89 = izz_h * t20 - (t4 * t87 - t9 * t88);
+    let t90 = izz_h * t6;
+    let t91 = ixx_h * t21 - (t9 * t90 - t6 * t87);
+    let t92 = iyy_h * t15 + (t6 * t88 - t4 * t90);
+    let t93 = d_h * t58 - r_h * t59;
+    let t94 = d_h * t65 - r_h * t66;
+    let t95 = t93 * t71 + t94 * t64;
+    let t96 = d_h * t3 - r_h * t25;
+    let t97 = t94 * t57 + t96 * t71;
+    let t98 = t93 * t57 - t96 * t64;
+    f[6] = t5 * t89 - (s_theta_h * t91 + t8 * t92)
+        + (a0_h_31 * t95 - a0_h_32 * t97 + a0_h_33 * t98);
+    let t99 = a0_h_21 * c_psi_h - a0_h_11 * s_psi_h;
+    let t100 = a0_h_22 * c_psi_h - a0_h_12 * s_psi_h;
+    let t101 = a0_h_23 * c_psi_h - a0_h_13 * s_psi_h;
+    f[7] = t99 * t95 - t100 * t97 + t101 * t98 - (c_phi_h * t92 + s_phi_h * t89);
+    f[8] = t91 + (t3 * t95 - t58 * t97 + t65 * t98);
+    f[9] = t67 * t71 - (t29 * t57 + t60 * t64);
+    f[10] = t68 * t71 - (t49 * t57 + t61 * t64);
+    f[11] = t69 * t71 - (t54 * t57 + t62 * t64);
     // G: ∂²T/∂q̇_k∂q̇_l, the Appendix A mass terms (seed 4.4.1, 4.5.1, 5.1), by composite
     // bodies; upper triangle, row-major
     g[0] = d2;
     g[1] = 0.0;
     g[2] = 0.0;
-    let t78 = m_h * t27;
-    let t79 = ny * m_h;
-    let t80 = m_h * t28;
-    let t81 = t48 * t78 + t49 * t79 + t50 * t80;
-    g[3] = -t81;
-    let t82 = t22 * t79 - s_theta_1 * t78 + t24 * t80;
-    g[4] = c_psi_1 * t82;
-    g[5] = t48 * t82 + s_theta_1 * t81;
-    let t83 = t47 * d4;
-    let t84 = t46 * d3;
-    let t85 = t83 - t84;
-    g[6] = t85;
-    let t86 = s_theta_h * d3 + t3 * d4;
-    let t87 = c_psi_h * t86;
-    g[7] = -t87;
-    let t88 = t84 - t83;
-    let t89 = s_theta_h * t88 - t46 * t86;
-    g[8] = t89;
-    g[9] = m_h * t21;
-    g[10] = m_h * t39;
-    g[11] = m_h * t42;
+    let t102 = m_h * t35;
+    let t103 = ny * m_h;
+    let t104 = m_h * t36;
+    let t105 = t67 * t102 + t68 * t103 + t69 * t104;
+    let t106 = t60 * t102 + t61 * t103 + t62 * t104;
+    g[3] = a0_1_32 * t105 - a0_1_33 * t106;
+    g[4] = t85 * t105 - t86 * t106;
+    g[5] = t60 * t105 - t67 * t106;
+    let t107 = t65 * d3 - t66 * d4;
+    let t108 = t58 * d3 - t59 * d4;
+    let t109 = a0_h_32 * t107 - a0_h_33 * t108;
+    g[6] = t109;
+    let t110 = t100 * t107 - t101 * t108;
+    g[7] = t110;
+    let t111 = t58 * t107 - t65 * t108;
+    g[8] = t111;
+    g[9] = m_h * t29;
+    g[10] = m_h * t49;
+    g[11] = m_h * t54;
     g[12] = d2;
     g[13] = 0.0;
-    let t90 = t21 * t78 + t39 * t79 + t42 * t80;
-    g[14] = t90;
-    g[15] = s_psi_1 * t82;
-    g[16] = -(s_theta_1 * t90 + t21 * t82);
-    let t91 = t1 * d3 - t19 * d4;
-    g[17] = t91;
-    let t92 = s_psi_h * t86;
-    g[18] = -t92;
-    let t93 = t1 * t86 - s_theta_h * t91;
-    g[19] = t93;
-    g[20] = m_h * t48;
-    g[21] = m_h * t49;
-    g[22] = m_h * t50;
+    let t112 = t29 * t102 + t49 * t103 + t54 * t104;
+    g[14] = a0_1_33 * t112 - a0_1_31 * t105;
+    g[15] = t86 * t112 - t84 * t105;
+    g[16] = t67 * t112 - t29 * t105;
+    let t113 = t3 * d3 - t25 * d4;
+    let t114 = a0_h_33 * t113 - a0_h_31 * t107;
+    g[17] = t114;
+    let t115 = t101 * t113 - t99 * t107;
+    g[18] = t115;
+    let t116 = t65 * t113 - t3 * t107;
+    g[19] = t116;
+    g[20] = m_h * t60;
+    g[21] = m_h * t61;
+    g[22] = m_h * t62;
     g[23] = d2;
-    g[24] = 0.0;
-    g[25] = -(s_psi_1 * t81 + c_psi_1 * t90);
-    g[26] = t21 * t81 - t48 * t90;
-    g[27] = 0.0;
-    let t94 = s_psi_h * t88 + c_psi_h * t91;
-    g[28] = -t94;
-    let t95 = t1 * t88 - t46 * t91;
-    g[29] = t95;
-    g[30] = -(m_h * s_theta_1);
-    g[31] = m_h * t22;
-    g[32] = m_h * t24;
-    let t96 = m_h * (ny * t27);
-    let t97 = ny * ny;
-    let t98 = t28 * t28;
-    let t99 = ixx_1 + m_h * (t97 + t98);
-    let t100 = m_h * (t27 * t28);
-    let t101 = t22 * t96 + s_theta_1 * t99 + t24 * t100;
-    let t102 = t27 * t27;
-    let t103 = iyy_1 + m_h * (t102 + t98);
-    let t104 = m_h * (ny * t28);
-    let t105 = izz_1 + m_h * (t102 + t97);
-    let t106 = s_theta_1 * t101 + t22 * (s_theta_1 * t96 + t22 * t103 - t24 * t104)
-        + t24 * (t24 * t105 + (s_theta_1 * t100 - t22 * t104));
-    g[33] = t106;
-    let t107 = c_phi_1 * t103 + s_phi_1 * t104;
-    let t108 = s_phi_1 * t100 - c_phi_1 * t96;
-    let t109 = s_phi_1 * t105 + c_phi_1 * t104;
-    g[34] = t22 * t107 - s_theta_1 * t108 - t24 * t109;
-    g[35] = -t101;
-    g[36] = t61 * t91 - t60 * t85;
-    g[37] = t60 * t87 - t61 * t92;
-    g[38] = t61 * t93 - t60 * t89;
-    g[39] = m_h * (t22 * t28 - ny * t24);
-    g[40] = m_h * (t24 * t27 + s_theta_1 * t28);
-    g[41] = -(m_h * (ny * s_theta_1 + t22 * t27));
-    g[42] = c_phi_1 * t107 + s_phi_1 * t109;
-    g[43] = t108;
-    let t110 = c_psi_1 * t63;
-    let t111 = s_psi_1 * t63;
-    g[44] = t85 * t110 + t91 * t111;
-    let t112 = s_psi_1 * t60 + c_psi_1 * t61;
-    g[45] = t94 * t112 - (t87 * t110 + t92 * t111);
-    g[46] = t89 * t110 + t93 * t111 - t95 * t112;
-    g[47] = m_h * (ny * s_phi_1 + c_phi_1 * t28);
-    g[48] = -(m_h * (s_phi_1 * t27));
-    g[49] = -(m_h * (c_phi_1 * t27));
-    g[50] = t99;
-    let t113 = t48 * t63 + s_theta_1 * t60;
-    let t114 = s_theta_1 * t61 + t21 * t63;
-    g[51] = t85 * t113 - t91 * t114;
-    let t115 = t21 * t60 - t48 * t61;
-    g[52] = t92 * t114 - t87 * t113 - t94 * t115;
-    g[53] = t89 * t113 - t93 * t114 + t95 * t115;
+    g[24] = a0_1_31 * t106 - a0_1_32 * t112;
+    g[25] = t84 * t106 - t85 * t112;
+    g[26] = t29 * t106 - t60 * t112;
+    let t117 = a0_h_31 * t108 - a0_h_32 * t113;
+    g[27] = t117;
+    let t118 = t99 * t108 - t100 * t113;
+    g[28] = t118;
+    let t119 = t3 * t108 - t58 * t113;
+    g[29] = t119;
+    g[30] = m_h * t67;
+    g[31] = m_h * t68;
+    g[32] = m_h * t69;
+    let t120 = m_h * (ny * t35);
+    let t121 = ny * ny;
+    let t122 = t36 * t36;
+    let t123 = ixx_1 + m_h * (t121 + t122);
+    let t124 = m_h * (t35 * t36);
+    let t125 = t30 * t120 + s_theta_1 * t123 + t32 * t124;
+    let t126 = t35 * t35;
+    let t127 = iyy_1 + m_h * (t126 + t122);
+    let t128 = m_h * (ny * t36);
+    let t129 = izz_1 + m_h * (t126 + t121);
+    let t130 = s_theta_1 * t125 + t30 * (s_theta_1 * t120 + t30 * t127 - t32 * t128)
+        + t32 * (t32 * t129 + (s_theta_1 * t124 - t30 * t128));
+    g[33] = t130;
+    let t131 = c_phi_1 * t127 + s_phi_1 * t128;
+    let t132 = s_phi_1 * t124 - c_phi_1 * t120;
+    let t133 = s_phi_1 * t129 + c_phi_1 * t128;
+    g[34] = t30 * t131 - s_theta_1 * t132 - t32 * t133;
+    g[35] = -t125;
+    let t134 = a0_1_32 * t79 - a0_1_33 * t78;
+    let t135 = a0_1_33 * t81 - a0_1_31 * t79;
+    let t136 = a0_1_31 * t78 - a0_1_32 * t81;
+    g[36] = t109 * t134 + t114 * t135 + t117 * t136;
+    g[37] = t110 * t134 + t115 * t135 + t118 * t136;
+    g[38] = t111 * t134 + t116 * t135 + t119 * t136;
+    g[39] = m_h * (t30 * t36 - ny * t32);
+    g[40] = m_h * (t32 * t35 + s_theta_1 * t36);
+    g[41] = -(m_h * (ny * s_theta_1 + t30 * t35));
+    g[42] = c_phi_1 * t131 + s_phi_1 * t133;
+    g[43] = t132;
+    let t137 = t85 * t79 - t86 * t78;
+    let t138 = t86 * t81 - t84 * t79;
+    let t139 = t84 * t78 - t85 * t81;
+    g[44] = t109 * t137 + t114 * t138 + t117 * t139;
+    g[45] = t110 * t137 + t115 * t138 + t118 * t139;
+    g[46] = t111 * t137 + t116 * t138 + t119 * t139;
+    g[47] = m_h * (ny * s_phi_1 + c_phi_1 * t36);
+    g[48] = -(m_h * (s_phi_1 * t35));
+    g[49] = -(m_h * (c_phi_1 * t35));
+    g[50] = t123;
+    let t140 = t60 * t79 - t67 * t78;
+    let t141 = t67 * t81 - t29 * t79;
+    let t142 = t29 * t78 - t60 * t81;
+    g[51] = t109 * t140 + t114 * t141 + t117 * t142;
+    g[52] = t110 * t140 + t115 * t141 + t118 * t142;
+    g[53] = t111 * t140 + t116 * t141 + t119 * t142;
     g[54] = 0.0;
-    g[55] = -t80;
-    g[56] = t79;
-    let t116 = t3 * d5 - s_theta_h * d6;
-    g[57] = t6 * (t6 * d7) - s_theta_h * t116 + t3 * (t3 * d8 - s_theta_h * d5);
-    let t117 = s_phi_h * d5;
-    let t118 = c_phi_h * d7;
-    let t119 = s_phi_h * d8;
-    g[58] = s_theta_h * t117 + t6 * t118 - t3 * t119;
-    g[59] = t116;
-    g[60] = t21 * t85 + t48 * t91;
-    g[61] = t39 * t85 + t49 * t91;
-    g[62] = t42 * t85 + t50 * t91;
-    g[63] = c_phi_h * t118 + s_phi_h * t119;
-    g[64] = -t117;
-    g[65] = s_theta_1 * t94 - (t21 * t87 + t48 * t92);
-    g[66] = -(t39 * t87 + t49 * t92 + t22 * t94);
-    g[67] = -(t42 * t87 + t50 * t92 + t24 * t94);
+    g[55] = -t104;
+    g[56] = t103;
+    let t143 = t5 * d5 - s_theta_h * d6;
+    g[57] = t8 * (t8 * d7) - s_theta_h * t143 + t5 * (t5 * d8 - s_theta_h * d5);
+    let t144 = s_phi_h * d5;
+    let t145 = c_phi_h * d7;
+    let t146 = s_phi_h * d8;
+    g[58] = s_theta_h * t144 + t8 * t145 - t5 * t146;
+    g[59] = t143;
+    g[60] = t29 * t109 + t60 * t114 + t67 * t117;
+    g[61] = t49 * t109 + t61 * t114 + t68 * t117;
+    g[62] = t54 * t109 + t62 * t114 + t69 * t117;
+    g[63] = c_phi_h * t145 + s_phi_h * t146;
+    g[64] = -t144;
+    g[65] = t29 * t110 + t60 * t115 + t67 * t118;
+    g[66] = t49 * t110 + t61 * t115 + t68 * t118;
+    g[67] = t54 * t110 + t62 * t115 + t69 * t118;
     g[68] = d6;
-    g[69] = t21 * t89 + t48 * t93 - s_theta_1 * t95;
-    g[70] = t39 * t89 + t49 * t93 + t22 * t95;
-    g[71] = t42 * t89 + t50 * t93 + t24 * t95;
+    g[69] = t29 * t111 + t60 * t116 + t67 * t119;
+    g[70] = t49 * t111 + t61 * t116 + t68 * t119;
+    g[71] = t54 * t111 + t62 * t116 + t69 * t119;
     g[72] = m_h;
     g[73] = 0.0;
     g[74] = 0.0;
@@ -794,10 +947,10 @@ pub fn dynamics(
     g[77] = m_h;
 }
 pub const JOINT_VECTORS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
-    add: 116,
-    mul: 187,
+    add: 255,
+    mul: 403,
     div: 0,
-    neg: 3,
+    neg: 6,
     trig: 12,
     sqrt: 0,
 };
@@ -808,16 +961,16 @@ pub const JOINT_VECTORS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 387 | 1105 | 0 | 3 | 1399 | 0 | 2894 |
-/// | after CSE | 116 | 187 | 0 | 3 | 12 | 0 | 318 |
+/// | before CSE | 1931 | 4794 | 0 | 6 | 5058 | 0 | 11789 |
+/// | after CSE | 255 | 403 | 0 | 6 | 12 | 0 | 676 |
 ///
-/// 91 `let` statements.
+/// 150 `let` statements.
 pub fn joint_vectors(
     q: &[f64; 12],
-    _p: &[f64; 13],
+    p: &[f64; 32],
     _d: &[f64; 9],
-    v: &mut [f64; 8],
-    jac: &mut [f64; 72],
+    v: &mut [f64; 10],
+    jac: &mut [f64; 90],
 ) {
     let psi_1 = q[3];
     let theta_1 = q[4];
@@ -828,180 +981,277 @@ pub fn joint_vectors(
     let nx = q[9];
     let ny = q[10];
     let nz = q[11];
+    let a0_1_11 = p[13];
+    let a0_1_12 = p[14];
+    let a0_1_13 = p[15];
+    let a0_1_21 = p[16];
+    let a0_1_22 = p[17];
+    let a0_1_23 = p[18];
+    let a0_1_31 = p[19];
+    let a0_1_32 = p[20];
+    let a0_1_33 = p[21];
+    let a0_h_11 = p[22];
+    let a0_h_12 = p[23];
+    let a0_h_13 = p[24];
+    let a0_h_21 = p[25];
+    let a0_h_22 = p[26];
+    let a0_h_23 = p[27];
+    let a0_h_31 = p[28];
+    let a0_h_32 = p[29];
+    let a0_h_33 = p[30];
     // joint vectors: C = A_{i+1} A_iᵀ per torso joint (seed 4.6.2, 4.6.45, 4.6.57–4.6.62), u =
     // A_h A_1ᵀ n and D for the neck (seed 4.7.6, 4.7.28)
     let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
     let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
     let t1 = c_psi_h * c_theta_h;
+    let t2 = s_psi_h * c_theta_h;
+    let t3 = a0_h_11 * t1 + a0_h_21 * t2 - a0_h_31 * s_theta_h;
     let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
     let (s_theta_1, c_theta_1) = libm::sincos(theta_1);
     let (s_phi_1, c_phi_1) = libm::sincos(phi_1);
-    let t2 = s_theta_1 * s_phi_1;
-    let t3 = c_psi_1 * t2;
-    let t4 = s_psi_1 * c_phi_1;
-    let t5 = t3 - t4;
-    let t6 = c_psi_1 * c_theta_1;
-    let t7 = s_theta_1 * c_phi_1;
-    let t8 = c_psi_1 * t7 + s_psi_1 * s_phi_1;
-    let t9 = ny * t5 + nx * t6 + nz * t8;
-    let t10 = s_psi_h * c_theta_h;
-    let t11 = s_psi_1 * t2 + c_psi_1 * c_phi_1;
-    let t12 = s_psi_1 * c_theta_1;
-    let t13 = ny * t11 + nx * t12;
-    let t14 = s_psi_1 * t7;
-    let t15 = c_psi_1 * s_phi_1;
-    let t16 = t14 - t15;
-    let t17 = t13 + nz * t16;
-    let t18 = c_theta_1 * s_phi_1;
-    let t19 = c_theta_1 * c_phi_1;
-    let t20 = ny * t18 - nx * s_theta_1 + nz * t19;
-    v[0] = t1 * t9 + t10 * t17 - s_theta_h * t20;
+    let t4 = s_theta_1 * s_phi_1;
+    let t5 = c_psi_1 * t4;
+    let t6 = s_psi_1 * c_phi_1;
+    let t7 = t5 - t6;
+    let t8 = s_psi_1 * t4 + c_psi_1 * c_phi_1;
+    let t9 = a0_1_21 * t8;
+    let t10 = c_theta_1 * s_phi_1;
+    let t11 = a0_1_31 * t10;
+    let t12 = a0_1_11 * t7 + t9 + t11;
+    let t13 = c_psi_1 * c_theta_1;
+    let t14 = s_psi_1 * c_theta_1;
+    let t15 = a0_1_11 * t13 + a0_1_21 * t14 - a0_1_31 * s_theta_1;
+    let t16 = s_theta_1 * c_phi_1;
+    let t17 = c_psi_1 * t16 + s_psi_1 * s_phi_1;
+    let t18 = s_psi_1 * t16;
+    let t19 = c_psi_1 * s_phi_1;
+    let t20 = t18 - t19;
+    let t21 = c_theta_1 * c_phi_1;
+    let t22 = a0_1_11 * t17 + a0_1_21 * t20 + a0_1_31 * t21;
+    let t23 = ny * t12 + nx * t15 + nz * t22;
+    let t24 = a0_h_12 * t1 + a0_h_22 * t2 - a0_h_32 * s_theta_h;
+    let t25 = a0_1_22 * t8;
+    let t26 = a0_1_32 * t10;
+    let t27 = a0_1_12 * t7 + t25 + t26;
+    let t28 = a0_1_12 * t13 + a0_1_22 * t14 - a0_1_32 * s_theta_1;
+    let t29 = a0_1_12 * t17 + a0_1_22 * t20 + a0_1_32 * t21;
+    let t30 = ny * t27 + nx * t28 + nz * t29;
+    let t31 = a0_h_13 * t1 + a0_h_23 * t2 - a0_h_33 * s_theta_h;
+    let t32 = a0_1_23 * t8;
+    let t33 = a0_1_33 * t10;
+    let t34 = a0_1_13 * t7 + t32 + t33;
+    let t35 = a0_1_13 * t13 + a0_1_23 * t14 - a0_1_33 * s_theta_1;
+    let t36 = a0_1_13 * t17 + a0_1_23 * t20 + a0_1_33 * t21;
+    let t37 = ny * t34 + nx * t35 + nz * t36;
+    v[0] = t3 * t23 + t24 * t30 + t31 * t37;
     let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
-    let t21 = s_theta_h * s_phi_h;
-    let t22 = c_psi_h * t21;
-    let t23 = s_psi_h * c_phi_h;
-    let t24 = t22 - t23;
-    let t25 = s_psi_h * t21 + c_psi_h * c_phi_h;
-    let t26 = t25 * t17;
-    let t27 = c_theta_h * s_phi_h;
-    let t28 = t27 * t20;
-    v[1] = t24 * t9 + t26 + t28;
-    let t29 = s_theta_h * c_phi_h;
-    let t30 = c_psi_h * t29 + s_psi_h * s_phi_h;
-    let t31 = s_psi_h * t29;
-    let t32 = c_psi_h * s_phi_h;
-    let t33 = t31 - t32;
-    let t34 = c_theta_h * c_phi_h;
-    let t35 = t30 * t9 + t33 * t17 + t34 * t20;
-    v[2] = t35;
-    let t36 = t6 * t1 + t12 * t10 + s_theta_1 * s_theta_h;
-    v[3] = t36;
-    let t37 = t11 * t10;
-    let t38 = t18 * s_theta_h;
-    let t39 = t5 * t1 + t37 - t38;
-    v[4] = t39;
-    let t40 = t8 * t1 + t16 * t10 - t19 * s_theta_h;
-    v[5] = t40;
-    let t41 = t16 * t25;
-    let t42 = t19 * t27;
-    let t43 = t8 * t24 + t41 + t42;
-    v[6] = t43;
-    let t44 = t8 * t30 + t16 * t33 + t19 * t34;
-    v[7] = t44;
+    let t38 = s_theta_h * s_phi_h;
+    let t39 = c_psi_h * t38;
+    let t40 = s_psi_h * c_phi_h;
+    let t41 = t39 - t40;
+    let t42 = s_psi_h * t38 + c_psi_h * c_phi_h;
+    let t43 = a0_h_21 * t42;
+    let t44 = c_theta_h * s_phi_h;
+    let t45 = a0_h_31 * t44;
+    let t46 = a0_h_11 * t41 + t43 + t45;
+    let t47 = a0_h_22 * t42;
+    let t48 = a0_h_32 * t44;
+    let t49 = a0_h_12 * t41 + t47 + t48;
+    let t50 = a0_h_23 * t42;
+    let t51 = a0_h_33 * t44;
+    let t52 = a0_h_13 * t41 + t50 + t51;
+    v[1] = t46 * t23 + t49 * t30 + t52 * t37;
+    let t53 = s_theta_h * c_phi_h;
+    let t54 = c_psi_h * t53 + s_psi_h * s_phi_h;
+    let t55 = s_psi_h * t53;
+    let t56 = c_psi_h * s_phi_h;
+    let t57 = t55 - t56;
+    let t58 = c_theta_h * c_phi_h;
+    let t59 = a0_h_11 * t54 + a0_h_21 * t57 + a0_h_31 * t58;
+    let t60 = a0_h_12 * t54 + a0_h_22 * t57 + a0_h_32 * t58;
+    let t61 = a0_h_13 * t54 + a0_h_23 * t57 + a0_h_33 * t58;
+    let t62 = t59 * t23 + t60 * t30 + t61 * t37;
+    v[2] = t62;
+    let t63 = t15 * t3 + t28 * t24 + t35 * t31;
+    v[3] = t63;
+    let t64 = t12 * t3 + t27 * t24 + t34 * t31;
+    v[4] = t64;
+    let t65 = t22 * t3 + t29 * t24 + t36 * t31;
+    v[5] = t65;
+    let t66 = t22 * t46 + t29 * t49 + t36 * t52;
+    v[6] = t66;
+    let t67 = t22 * t59 + t29 * t60 + t36 * t61;
+    v[7] = t67;
+    let t68 = t15 * t46 + t28 * t49 + t35 * t52;
+    v[8] = t68;
+    let t69 = t12 * t46 + t27 * t49 + t34 * t52;
+    v[9] = t69;
     // joint-vector Jacobians on each joint's columns (rates, seed 4.6.36)
-    let t45 = t10 * t9;
-    let t46 = t15 - t14;
-    let t47 = nz * t46 - t13;
-    jac[0] = t45 + t1 * t47;
-    let t48 = nz * t7 + (nx * c_theta_1 + ny * t2);
-    let t49 = s_psi_1 * t19;
-    let t50 = s_psi_1 * t18;
-    let t51 = s_psi_1 * s_theta_1;
-    let t52 = nz * t49 + (ny * t50 - nx * t51);
-    let t53 = c_psi_1 * t19;
-    let t54 = c_psi_1 * t18;
-    let t55 = c_psi_1 * s_theta_1;
-    let t56 = nz * t53 + (ny * t54 - nx * t55);
-    jac[1] = s_theta_h * t48 + (t10 * t52 + t1 * t56);
-    let t57 = ny * t16 - nz * t11;
-    let t58 = t4 - t3;
-    let t59 = nz * t58 + ny * t8;
-    let t60 = ny * t19 - nz * t18;
-    jac[2] = t10 * t57 + t1 * t59 - s_theta_h * t60;
-    jac[3] = t1 * t17 - t45;
-    let t61 = s_psi_h * s_theta_h;
-    let t62 = c_psi_h * s_theta_h;
-    jac[4] = -(c_theta_h * t20 + (t17 * t61 + t9 * t62));
+    let t70 = t19 - t18;
+    let t71 = a0_1_23 * t17 + a0_1_13 * t70;
+    let t72 = a0_1_23 * t13 - a0_1_13 * t14;
+    let t73 = a0_1_23 * t7 - a0_1_13 * t8;
+    let t74 = nz * t71 + (nx * t72 + ny * t73);
+    let t75 = a0_1_22 * t17 + a0_1_12 * t70;
+    let t76 = a0_1_22 * t13 - a0_1_12 * t14;
+    let t77 = a0_1_22 * t7 - a0_1_12 * t8;
+    let t78 = nz * t75 + (nx * t76 + ny * t77);
+    let t79 = a0_1_21 * t17 + a0_1_11 * t70;
+    let t80 = a0_1_21 * t13 - a0_1_11 * t14;
+    let t81 = a0_1_21 * t7 - a0_1_11 * t8;
+    let t82 = nz * t79 + (nx * t80 + ny * t81);
+    jac[0] = t31 * t74 + (t24 * t78 + t3 * t82);
+    let t83 = s_psi_1 * t21;
+    let t84 = c_psi_1 * t21;
+    let t85 = a0_1_23 * t83 + a0_1_13 * t84 - a0_1_33 * t16;
+    let t86 = s_psi_1 * t10;
+    let t87 = c_psi_1 * t10;
+    let t88 = a0_1_23 * t86 + a0_1_13 * t87 - a0_1_33 * t4;
+    let t89 = s_psi_1 * s_theta_1;
+    let t90 = c_psi_1 * s_theta_1;
+    let t91 = a0_1_33 * c_theta_1 + (a0_1_23 * t89 + a0_1_13 * t90);
+    let t92 = nz * t85 + (ny * t88 - nx * t91);
+    let t93 = a0_1_22 * t83 + a0_1_12 * t84 - a0_1_32 * t16;
+    let t94 = a0_1_22 * t86 + a0_1_12 * t87 - a0_1_32 * t4;
+    let t95 = a0_1_32 * c_theta_1 + (a0_1_22 * t89 + a0_1_12 * t90);
+    let t96 = nz * t93 + (ny * t94 - nx * t95);
+    let t97 = a0_1_21 * t83 + a0_1_11 * t84 - a0_1_31 * t16;
+    let t98 = a0_1_21 * t86 + a0_1_11 * t87 - a0_1_31 * t4;
+    let t99 = a0_1_31 * c_theta_1 + (a0_1_21 * t89 + a0_1_11 * t90);
+    let t100 = nz * t97 + (ny * t98 - nx * t99);
+    jac[1] = t31 * t92 + (t24 * t96 + t3 * t100);
+    let t101 = t6 - t5;
+    let t102 = a0_1_13 * t101 - t32 - t33;
+    let t103 = nz * t102 + ny * t36;
+    let t104 = a0_1_12 * t101 - t25 - t26;
+    let t105 = nz * t104 + ny * t29;
+    let t106 = a0_1_11 * t101 - t9 - t11;
+    let t107 = nz * t106 + ny * t22;
+    jac[2] = t31 * t103 + (t24 * t105 + t3 * t107);
+    let t108 = a0_h_23 * t1 - a0_h_13 * t2;
+    let t109 = a0_h_22 * t1 - a0_h_12 * t2;
+    let t110 = a0_h_21 * t1 - a0_h_11 * t2;
+    jac[3] = t37 * t108 + (t30 * t109 + t23 * t110);
+    let t111 = s_psi_h * s_theta_h;
+    let t112 = c_psi_h * s_theta_h;
+    let t113 = a0_h_33 * c_theta_h + (a0_h_23 * t111 + a0_h_13 * t112);
+    let t114 = a0_h_32 * c_theta_h + (a0_h_22 * t111 + a0_h_12 * t112);
+    let t115 = a0_h_31 * c_theta_h + (a0_h_21 * t111 + a0_h_11 * t112);
+    jac[4] = -(t37 * t113 + (t30 * t114 + t23 * t115));
     jac[5] = 0.0;
-    jac[6] = t36;
-    jac[7] = t39;
-    jac[8] = t40;
-    let t63 = t25 * t9;
-    jac[9] = t63 + t24 * t47;
-    jac[10] = t25 * t52 + t24 * t56 - t27 * t48;
-    jac[11] = t27 * t60 + (t25 * t57 + t24 * t59);
-    jac[12] = t24 * t17 - t63;
-    let t64 = s_psi_h * t27;
-    let t65 = c_psi_h * t27;
-    jac[13] = t17 * t64 + t9 * t65 - t21 * t20;
-    jac[14] = t35;
-    jac[15] = t12 * t25 + t6 * t24 - s_theta_1 * t27;
-    let t66 = t18 * t27;
-    let t67 = t11 * t25;
-    jac[16] = t66 + (t67 + t5 * t24);
-    jac[17] = t43;
-    jac[18] = t33 * t9 + t30 * t47;
-    jac[19] = t33 * t52 + t30 * t56 - t34 * t48;
-    jac[20] = t34 * t60 + (t33 * t57 + t30 * t59);
-    let t68 = t32 - t31;
-    jac[21] = t30 * t17 + t9 * t68;
-    let t69 = s_psi_h * t34;
-    let t70 = c_psi_h * t34;
-    jac[22] = t17 * t69 + t9 * t70 - t29 * t20;
-    let t71 = t23 - t22;
-    jac[23] = t9 * t71 - t26 - t28;
-    jac[24] = t12 * t33 + t6 * t30 - s_theta_1 * t34;
-    let t72 = t18 * t34;
-    let t73 = t11 * t33;
-    jac[25] = t72 + (t73 + t5 * t30);
-    jac[26] = t44;
-    let t74 = t6 * t10;
-    let t75 = t12 * t1;
-    jac[27] = t74 - t75;
-    jac[28] = c_theta_1 * s_theta_h - (t10 * t51 + t1 * t55);
+    jac[6] = t63;
+    jac[7] = t64;
+    jac[8] = t65;
+    jac[9] = t52 * t74 + (t49 * t78 + t46 * t82);
+    jac[10] = t52 * t92 + (t49 * t96 + t46 * t100);
+    jac[11] = t52 * t103 + (t49 * t105 + t46 * t107);
+    let t116 = a0_h_23 * t41 - a0_h_13 * t42;
+    let t117 = a0_h_22 * t41 - a0_h_12 * t42;
+    let t118 = a0_h_21 * t41 - a0_h_11 * t42;
+    jac[12] = t37 * t116 + (t30 * t117 + t23 * t118);
+    let t119 = s_psi_h * t44;
+    let t120 = c_psi_h * t44;
+    let t121 = a0_h_23 * t119 + a0_h_13 * t120 - a0_h_33 * t38;
+    let t122 = a0_h_22 * t119 + a0_h_12 * t120 - a0_h_32 * t38;
+    let t123 = a0_h_21 * t119 + a0_h_11 * t120 - a0_h_31 * t38;
+    jac[13] = t37 * t121 + (t30 * t122 + t23 * t123);
+    jac[14] = t62;
+    jac[15] = t68;
+    jac[16] = t69;
+    jac[17] = t66;
+    jac[18] = t61 * t74 + (t60 * t78 + t59 * t82);
+    jac[19] = t61 * t92 + (t60 * t96 + t59 * t100);
+    jac[20] = t61 * t103 + (t60 * t105 + t59 * t107);
+    let t124 = t56 - t55;
+    let t125 = a0_h_23 * t54 + a0_h_13 * t124;
+    let t126 = a0_h_22 * t54 + a0_h_12 * t124;
+    let t127 = a0_h_21 * t54 + a0_h_11 * t124;
+    jac[21] = t37 * t125 + (t30 * t126 + t23 * t127);
+    let t128 = s_psi_h * t58;
+    let t129 = c_psi_h * t58;
+    let t130 = a0_h_23 * t128 + a0_h_13 * t129 - a0_h_33 * t53;
+    let t131 = a0_h_22 * t128 + a0_h_12 * t129 - a0_h_32 * t53;
+    let t132 = a0_h_21 * t128 + a0_h_11 * t129 - a0_h_31 * t53;
+    jac[22] = t37 * t130 + (t30 * t131 + t23 * t132);
+    let t133 = t40 - t39;
+    let t134 = a0_h_13 * t133 - t50 - t51;
+    let t135 = a0_h_12 * t133 - t47 - t48;
+    let t136 = a0_h_11 * t133 - t43 - t45;
+    jac[23] = t37 * t134 + (t30 * t135 + t23 * t136);
+    let t137 = t35 * t61 + (t28 * t60 + t15 * t59);
+    jac[24] = t137;
+    let t138 = t34 * t61 + (t27 * t60 + t12 * t59);
+    jac[25] = t138;
+    jac[26] = t67;
+    jac[27] = t31 * t72 + (t24 * t76 + t3 * t80);
+    jac[28] = -(t31 * t91 + (t24 * t95 + t3 * t99));
     jac[29] = 0.0;
-    jac[30] = t75 - t74;
-    jac[31] = s_theta_1 * c_theta_h - (t12 * t61 + t6 * t62);
+    jac[30] = t35 * t108 + (t28 * t109 + t15 * t110);
+    jac[31] = -(t35 * t113 + (t28 * t114 + t15 * t115));
     jac[32] = 0.0;
     jac[33] = 0.0;
     jac[34] = 0.0;
     jac[35] = 0.0;
-    let t76 = t5 * t10;
-    let t77 = t11 * t1;
-    jac[36] = t76 - t77;
-    jac[37] = t2 * s_theta_h + (t10 * t50 + t1 * t54);
-    jac[38] = t40;
-    jac[39] = t77 - t76;
-    jac[40] = -(t18 * c_theta_h + (t11 * t61 + t5 * t62));
+    jac[36] = t31 * t73 + (t24 * t77 + t3 * t81);
+    jac[37] = t31 * t88 + (t24 * t94 + t3 * t98);
+    jac[38] = t65;
+    jac[39] = t34 * t108 + (t27 * t109 + t12 * t110);
+    jac[40] = -(t34 * t113 + (t27 * t114 + t12 * t115));
     jac[41] = 0.0;
     jac[42] = 0.0;
     jac[43] = 0.0;
     jac[44] = 0.0;
-    let t78 = t8 * t10;
-    jac[45] = t78 + t1 * t46;
-    jac[46] = t7 * s_theta_h + (t10 * t49 + t1 * t53);
-    jac[47] = t38 + (t1 * t58 - t37);
-    jac[48] = t16 * t1 - t78;
-    jac[49] = -(t19 * c_theta_h + (t16 * t61 + t8 * t62));
+    jac[45] = t31 * t71 + (t24 * t75 + t3 * t79);
+    jac[46] = t31 * t85 + (t24 * t93 + t3 * t97);
+    jac[47] = t31 * t102 + (t24 * t104 + t3 * t106);
+    jac[48] = t36 * t108 + (t29 * t109 + t22 * t110);
+    jac[49] = -(t36 * t113 + (t29 * t114 + t22 * t115));
     jac[50] = 0.0;
     jac[51] = 0.0;
     jac[52] = 0.0;
     jac[53] = 0.0;
-    let t79 = t8 * t25;
-    jac[54] = t79 + t24 * t46;
-    jac[55] = t25 * t49 + t24 * t53 - t7 * t27;
-    jac[56] = t24 * t58 - t67 - t66;
-    jac[57] = t16 * t24 - t79;
-    jac[58] = t16 * t64 + t8 * t65 - t19 * t21;
-    jac[59] = t44;
+    jac[54] = t52 * t71 + (t49 * t75 + t46 * t79);
+    jac[55] = t52 * t85 + (t49 * t93 + t46 * t97);
+    jac[56] = t52 * t102 + (t49 * t104 + t46 * t106);
+    jac[57] = t36 * t116 + (t29 * t117 + t22 * t118);
+    jac[58] = t36 * t121 + (t29 * t122 + t22 * t123);
+    jac[59] = t67;
     jac[60] = 0.0;
     jac[61] = 0.0;
     jac[62] = 0.0;
-    jac[63] = t8 * t33 + t30 * t46;
-    jac[64] = t33 * t49 + t30 * t53 - t7 * t34;
-    jac[65] = t30 * t58 - t73 - t72;
-    jac[66] = t16 * t30 + t8 * t68;
-    jac[67] = t16 * t69 + t8 * t70 - t19 * t29;
-    jac[68] = t8 * t71 - t41 - t42;
+    jac[63] = t61 * t71 + (t60 * t75 + t59 * t79);
+    jac[64] = t61 * t85 + (t60 * t93 + t59 * t97);
+    jac[65] = t61 * t102 + (t60 * t104 + t59 * t106);
+    jac[66] = t36 * t125 + (t29 * t126 + t22 * t127);
+    jac[67] = t36 * t130 + (t29 * t131 + t22 * t132);
+    jac[68] = t36 * t134 + (t29 * t135 + t22 * t136);
     jac[69] = 0.0;
     jac[70] = 0.0;
     jac[71] = 0.0;
+    jac[72] = t52 * t72 + (t49 * t76 + t46 * t80);
+    jac[73] = -(t52 * t91 + (t49 * t95 + t46 * t99));
+    jac[74] = 0.0;
+    jac[75] = t35 * t116 + (t28 * t117 + t15 * t118);
+    jac[76] = t35 * t121 + (t28 * t122 + t15 * t123);
+    jac[77] = t137;
+    jac[78] = 0.0;
+    jac[79] = 0.0;
+    jac[80] = 0.0;
+    jac[81] = t52 * t73 + (t49 * t77 + t46 * t81);
+    jac[82] = t52 * t88 + (t49 * t94 + t46 * t98);
+    jac[83] = t66;
+    jac[84] = t34 * t116 + (t27 * t117 + t12 * t118);
+    jac[85] = t34 * t121 + (t27 * t122 + t12 * t123);
+    jac[86] = t138;
+    jac[87] = 0.0;
+    jac[88] = 0.0;
+    jac[89] = 0.0;
 }
 pub const DYNAMICS_MEASURES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
-    add: 363,
-    mul: 650,
-    div: 31,
-    neg: 26,
+    add: 542,
+    mul: 918,
+    div: 33,
+    neg: 17,
     trig: 19,
     sqrt: 5,
 };
@@ -1015,19 +1265,19 @@ pub const DYNAMICS_MEASURES_OPS: crate::kernel::OpCounts = crate::kernel::OpCoun
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 19589 | 46577 | 146 | 27 | 47644 | 95 | 114078 |
-/// | after CSE | 363 | 650 | 31 | 26 | 19 | 5 | 1094 |
+/// | before CSE | 65338 | 150558 | 168 | 19 | 149161 | 95 | 365339 |
+/// | after CSE | 542 | 918 | 33 | 17 | 19 | 5 | 1534 |
 ///
-/// 237 `let` statements.
+/// 311 `let` statements.
 pub fn dynamics_measures(
     q: &[f64; 12],
     qd: &[f64; 12],
-    p: &[f64; 13],
+    p: &[f64; 32],
     d: &[f64; 9],
     r0: &[f64; 6],
     g: &mut [f64; 78],
     f: &mut [f64; 12],
-    v: &mut [f64; 8],
+    v: &mut [f64; 10],
     value: &mut [f64; 9],
     grad: &mut [f64; 81],
     radius: &mut [f64; 9],
@@ -1061,6 +1311,25 @@ pub fn dynamics_measures(
     let r_h = p[10];
     let d_h = p[11];
     let g_2 = p[12];
+    let a0_1_11 = p[13];
+    let a0_1_12 = p[14];
+    let a0_1_13 = p[15];
+    let a0_1_21 = p[16];
+    let a0_1_22 = p[17];
+    let a0_1_23 = p[18];
+    let a0_1_31 = p[19];
+    let a0_1_32 = p[20];
+    let a0_1_33 = p[21];
+    let a0_h_11 = p[22];
+    let a0_h_12 = p[23];
+    let a0_h_13 = p[24];
+    let a0_h_21 = p[25];
+    let a0_h_22 = p[26];
+    let a0_h_23 = p[27];
+    let a0_h_31 = p[28];
+    let a0_h_32 = p[29];
+    let a0_h_33 = p[30];
+    let twist_swing = p[31];
     let d0 = d[0];
     let d1 = d[1];
     let d2 = d[2];
@@ -1114,147 +1383,225 @@ pub fn dynamics_measures(
     let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
     let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
     let t6 = s_theta_h * c_phi_h;
-    let t7 = s_psi_h * t6;
-    let t8 = c_psi_h * s_phi_h;
-    let t9 = t7 - t8;
+    let t7 = c_psi_h * t6 + s_psi_h * s_phi_h;
+    let t8 = s_psi_h * t6;
+    let t9 = c_psi_h * s_phi_h;
+    let t10 = t8 - t9;
+    let t11 = c_theta_h * c_phi_h;
+    let t12 = a0_h_13 * t7 + a0_h_23 * t10 + a0_h_33 * t11;
     let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
     let (s_theta_1, c_theta_1) = libm::sincos(theta_1);
     let (s_phi_1, c_phi_1) = libm::sincos(phi_1);
-    let t10 = s_theta_1 * s_phi_1;
-    let t11 = c_psi_1 * t10;
-    let t12 = s_psi_1 * c_phi_1;
-    let t13 = t11 - t12;
-    let t14 = ny * t13;
-    let t15 = c_psi_1 * c_theta_1;
-    let t16 = s_theta_1 * c_phi_1;
-    let t17 = c_psi_1 * t16 + s_psi_1 * s_phi_1;
-    let t18 = t14 + nx * t15 + nz * t17;
-    let t19 = c_psi_h * t6 + s_psi_h * s_phi_h;
-    let t20 = c_psi_1 * s_phi_1;
-    let t21 = s_psi_1 * t16;
-    let t22 = s_psi_1 * t10 + c_psi_1 * c_phi_1;
-    let t23 = ny * t22;
-    let t24 = s_psi_1 * c_theta_1;
-    let t25 = t23 + nx * t24;
-    let t26 = nz * (t20 - t21) - t25;
-    let t27 = t9 * t18 + t19 * t26;
-    let t28 = c_psi_h * c_theta_h;
-    let t29 = s_psi_h * c_theta_h;
-    let t30 = t21 - t20;
-    let t31 = t25 + nz * t30;
-    let t32 = t28 * t18 + t29 * t31;
-    let t33 = c_theta_1 * s_phi_1;
-    let t34 = ny * t33;
-    let t35 = c_theta_1 * c_phi_1;
-    let t36 = t34 - nx * s_theta_1 + nz * t35;
-    let t37 = s_theta_h * t36;
-    let t38 = t32 - t37;
-    let t39 = s_theta_h * s_phi_h;
-    let t40 = c_psi_h * t39;
-    let t41 = s_psi_h * c_phi_h;
-    let t42 = t40 - t41;
-    let t43 = s_psi_h * t39 + c_psi_h * c_phi_h;
-    let t44 = t43 * t31;
-    let t45 = c_theta_h * s_phi_h;
-    let t46 = t45 * t36;
-    let t47 = t42 * t18 + t44 + t46;
-    let t48 = t38 * t38 + t47 * t47;
-    let t49 = t48.sqrt();
-    let t50 = c_theta_h * c_phi_h;
-    let t51 = t19 * t18 + t9 * t31 + t50 * t36;
-    let t52 = t48 + t51 * t51;
-    let t53 = t49 / t52;
-    let t54 = t29 * t18;
-    let t55 = t54 + t28 * t26;
-    let t56 = t51 * (t38 / t49) / t52;
-    let t57 = t43 * t18;
-    let t58 = t57 + t42 * t26;
-    let t59 = t51 * (t47 / t49) / t52;
-    grad[27] = t27 * t53 - (t55 * t56 + t58 * t59);
-    let t60 = s_psi_1 * t33;
-    let t61 = s_psi_1 * s_theta_1;
-    let t62 = nz * (s_psi_1 * t35) + (ny * t60 - nx * t61);
-    let t63 = c_psi_1 * t33;
-    let t64 = c_psi_1 * s_theta_1;
-    let t65 = nz * (c_psi_1 * t35) + (ny * t63 - nx * t64);
-    let t66 = nz * t16 + (nx * c_theta_1 + ny * t10);
-    let t67 = t9 * t62 + t19 * t65 - t50 * t66;
-    let t68 = s_theta_h * t66 + (t29 * t62 + t28 * t65);
-    let t69 = t43 * t62 + t42 * t65 - t45 * t66;
-    grad[28] = t67 * t53 - (t68 * t56 + t69 * t59);
-    let t70 = ny * t35;
-    let t71 = t70 - nz * t33;
-    let t72 = ny * t30 - nz * t22;
-    let t73 = nz * (t12 - t11) + ny * t17;
-    let t74 = t50 * t71 + (t9 * t72 + t19 * t73);
-    let t75 = t29 * t72 + t28 * t73 - s_theta_h * t71;
-    let t76 = t45 * t71 + (t43 * t72 + t42 * t73);
-    grad[29] = t74 * t53 - (t75 * t56 + t76 * t59);
-    let t77 = t19 * t31 + t18 * (t8 - t7);
-    let t78 = t28 * t31 - t54;
-    let t79 = t42 * t31 - t57;
-    grad[30] = t77 * t53 - (t78 * t56 + t79 * t59);
-    let t80 = s_psi_h * s_theta_h;
-    let t81 = c_psi_h * s_theta_h;
-    let t82 = c_theta_h * t36 + (t31 * t80 + t18 * t81);
-    let t83 = t31 * (s_psi_h * t45) + t18 * (c_psi_h * t45) - t39 * t36;
-    let t84 = t31 * (s_psi_h * t50) + t18 * (c_psi_h * t50) - t6 * t36;
-    grad[31] = t82 * t56 - t83 * t59 + t84 * t53;
-    let t85 = t18 * (t41 - t40) - t44 - t46;
-    grad[32] = t85 * t53 - t51 * t59;
-    let t86 = t24 * t9 + t15 * t19 - s_theta_1 * t50;
-    let t87 = t15 * t28 + t24 * t29 + s_theta_1 * s_theta_h;
-    let t88 = t24 * t43 + t15 * t42 - s_theta_1 * t45;
-    grad[33] = t86 * t53 - (t87 * t56 + t88 * t59);
-    let t89 = t33 * t50 + (t22 * t9 + t13 * t19);
-    let t90 = t13 * t28 + t22 * t29 - t33 * s_theta_h;
-    let t91 = t33 * t45 + (t22 * t43 + t13 * t42);
-    grad[34] = t89 * t53 - (t90 * t56 + t91 * t59);
-    let t92 = t17 * t19 + t30 * t9 + t35 * t50;
-    let t93 = t17 * t28 + t30 * t29 - t35 * s_theta_h;
-    let t94 = t17 * t42 + t30 * t43 + t35 * t45;
-    grad[35] = t92 * t53 - (t93 * t56 + t94 * t59);
-    let t95 = t38 / t48;
-    let t96 = t47 / t48;
-    grad[36] = t58 * t95 - t55 * t96;
-    grad[37] = t69 * t95 - t68 * t96;
-    grad[38] = t76 * t95 - t75 * t96;
-    grad[39] = t79 * t95 - t78 * t96;
-    grad[40] = t82 * t96 + t83 * t95;
-    grad[41] = t51 * t95;
-    grad[42] = t88 * t95 - t87 * t96;
-    grad[43] = t91 * t95 - t90 * t96;
-    grad[44] = t94 * t95 - t93 * t96;
-    let t97 = t13 * t29;
-    let t98 = t22 * t28;
-    let t99 = t87 * t87 + t90 * t90;
-    let t100 = t87 / t99;
-    let t101 = t15 * t29;
-    let t102 = t24 * t28;
-    let t103 = t90 / t99;
-    let t104 = (t97 - t98) * t100 - (t101 - t102) * t103;
-    grad[45] = t104;
-    let t105 = (t10 * s_theta_h + (t29 * t60 + t28 * t63)) * t100
-        - (c_theta_1 * s_theta_h - (t29 * t61 + t28 * t64)) * t103;
-    grad[46] = t105;
-    let t106 = t93 * t100;
-    grad[47] = t106;
-    let t107 = (t98 - t97) * t100 - (t102 - t101) * t103;
-    grad[48] = t107;
-    let t108 = (s_theta_1 * c_theta_h - (t24 * t80 + t15 * t81)) * t103
-        + (t33 * c_theta_h + (t22 * t80 + t13 * t81)) * t100;
-    let t109 = -t108;
-    grad[49] = t109;
-    grad[50] = 0.0;
+    let t13 = s_theta_1 * c_phi_1;
+    let t14 = c_psi_1 * t13 + s_psi_1 * s_phi_1;
+    let t15 = c_psi_1 * s_phi_1;
+    let t16 = s_psi_1 * t13;
+    let t17 = t15 - t16;
+    let t18 = c_psi_1 * c_theta_1;
+    let t19 = s_psi_1 * c_theta_1;
+    let t20 = a0_1_23 * t18 - a0_1_13 * t19;
+    let t21 = s_theta_1 * s_phi_1;
+    let t22 = c_psi_1 * t21;
+    let t23 = s_psi_1 * c_phi_1;
+    let t24 = t22 - t23;
+    let t25 = s_psi_1 * t21 + c_psi_1 * c_phi_1;
+    let t26 = a0_1_23 * t24 - a0_1_13 * t25;
+    let t27 = nz * (a0_1_23 * t14 + a0_1_13 * t17) + (nx * t20 + ny * t26);
+    let t28 = a0_h_12 * t7 + a0_h_22 * t10 + a0_h_32 * t11;
+    let t29 = a0_1_22 * t18 - a0_1_12 * t19;
+    let t30 = a0_1_22 * t24 - a0_1_12 * t25;
+    let t31 = nz * (a0_1_22 * t14 + a0_1_12 * t17) + (nx * t29 + ny * t30);
+    let t32 = a0_h_11 * t7 + a0_h_21 * t10 + a0_h_31 * t11;
+    let t33 = a0_1_21 * t18 - a0_1_11 * t19;
+    let t34 = a0_1_21 * t24 - a0_1_11 * t25;
+    let t35 = nz * (a0_1_21 * t14 + a0_1_11 * t17) + (nx * t33 + ny * t34);
+    let t36 = t12 * t27 + (t28 * t31 + t32 * t35);
+    let t37 = c_psi_h * c_theta_h;
+    let t38 = s_psi_h * c_theta_h;
+    let t39 = a0_h_11 * t37 + a0_h_21 * t38 - a0_h_31 * s_theta_h;
+    let t40 = a0_1_21 * t25;
+    let t41 = c_theta_1 * s_phi_1;
+    let t42 = a0_1_31 * t41;
+    let t43 = a0_1_11 * t24 + t40 + t42;
+    let t44 = ny * t43;
+    let t45 = a0_1_11 * t18 + a0_1_21 * t19 - a0_1_31 * s_theta_1;
+    let t46 = t16 - t15;
+    let t47 = c_theta_1 * c_phi_1;
+    let t48 = a0_1_11 * t14 + a0_1_21 * t46 + a0_1_31 * t47;
+    let t49 = t44 + nx * t45 + nz * t48;
+    let t50 = a0_h_12 * t37 + a0_h_22 * t38 - a0_h_32 * s_theta_h;
+    let t51 = a0_1_22 * t25;
+    let t52 = a0_1_32 * t41;
+    let t53 = a0_1_12 * t24 + t51 + t52;
+    let t54 = ny * t53;
+    let t55 = a0_1_12 * t18 + a0_1_22 * t19 - a0_1_32 * s_theta_1;
+    let t56 = a0_1_12 * t14 + a0_1_22 * t46 + a0_1_32 * t47;
+    let t57 = t54 + nx * t55 + nz * t56;
+    let t58 = a0_h_13 * t37 + a0_h_23 * t38 - a0_h_33 * s_theta_h;
+    let t59 = a0_1_23 * t25;
+    let t60 = a0_1_33 * t41;
+    let t61 = a0_1_13 * t24 + t59 + t60;
+    let t62 = ny * t61;
+    let t63 = a0_1_13 * t18 + a0_1_23 * t19 - a0_1_33 * s_theta_1;
+    let t64 = a0_1_13 * t14 + a0_1_23 * t46 + a0_1_33 * t47;
+    let t65 = t62 + nx * t63 + nz * t64;
+    let t66 = t39 * t49 + t50 * t57 + t58 * t65;
+    let t67 = s_theta_h * s_phi_h;
+    let t68 = c_psi_h * t67;
+    let t69 = s_psi_h * c_phi_h;
+    let t70 = t68 - t69;
+    let t71 = s_psi_h * t67 + c_psi_h * c_phi_h;
+    let t72 = a0_h_21 * t71;
+    let t73 = c_theta_h * s_phi_h;
+    let t74 = a0_h_31 * t73;
+    let t75 = a0_h_11 * t70 + t72 + t74;
+    let t76 = a0_h_22 * t71;
+    let t77 = a0_h_32 * t73;
+    let t78 = a0_h_12 * t70 + t76 + t77;
+    let t79 = a0_h_23 * t71;
+    let t80 = a0_h_33 * t73;
+    let t81 = a0_h_13 * t70 + t79 + t80;
+    let t82 = t75 * t49 + t78 * t57 + t81 * t65;
+    let t83 = t66 * t66 + t82 * t82;
+    let t84 = t83.sqrt();
+    let t85 = t32 * t49 + t28 * t57 + t12 * t65;
+    let t86 = t83 + t85 * t85;
+    let t87 = t84 / t86;
+    let t88 = t58 * t27 + (t50 * t31 + t39 * t35);
+    let t89 = t85 * (t66 / t84) / t86;
+    let t90 = t81 * t27 + (t78 * t31 + t75 * t35);
+    let t91 = t85 * (t82 / t84) / t86;
+    grad[27] = t36 * t87 - (t88 * t89 + t90 * t91);
+    let t92 = s_psi_1 * t47;
+    let t93 = c_psi_1 * t47;
+    let t94 = s_psi_1 * t41;
+    let t95 = c_psi_1 * t41;
+    let t96 = a0_1_23 * t94 + a0_1_13 * t95 - a0_1_33 * t21;
+    let t97 = s_psi_1 * s_theta_1;
+    let t98 = c_psi_1 * s_theta_1;
+    let t99 = a0_1_33 * c_theta_1 + (a0_1_23 * t97 + a0_1_13 * t98);
+    let t100 = nz * (a0_1_23 * t92 + a0_1_13 * t93 - a0_1_33 * t13)
+        + (ny * t96 - nx * t99);
+    let t101 = a0_1_22 * t94 + a0_1_12 * t95 - a0_1_32 * t21;
+    let t102 = a0_1_32 * c_theta_1 + (a0_1_22 * t97 + a0_1_12 * t98);
+    let t103 = nz * (a0_1_22 * t92 + a0_1_12 * t93 - a0_1_32 * t13)
+        + (ny * t101 - nx * t102);
+    let t104 = a0_1_21 * t94 + a0_1_11 * t95 - a0_1_31 * t21;
+    let t105 = a0_1_31 * c_theta_1 + (a0_1_21 * t97 + a0_1_11 * t98);
+    let t106 = nz * (a0_1_21 * t92 + a0_1_11 * t93 - a0_1_31 * t13)
+        + (ny * t104 - nx * t105);
+    let t107 = t12 * t100 + (t28 * t103 + t32 * t106);
+    let t108 = t58 * t100 + (t50 * t103 + t39 * t106);
+    let t109 = t81 * t100 + (t78 * t103 + t75 * t106);
+    grad[28] = t107 * t87 - (t108 * t89 + t109 * t91);
+    let t110 = t23 - t22;
+    let t111 = nz * (a0_1_13 * t110 - t59 - t60) + ny * t64;
+    let t112 = nz * (a0_1_12 * t110 - t51 - t52) + ny * t56;
+    let t113 = nz * (a0_1_11 * t110 - t40 - t42) + ny * t48;
+    let t114 = t12 * t111 + (t28 * t112 + t32 * t113);
+    let t115 = t58 * t111 + (t50 * t112 + t39 * t113);
+    let t116 = t81 * t111 + (t78 * t112 + t75 * t113);
+    grad[29] = t114 * t87 - (t115 * t89 + t116 * t91);
+    let t117 = t9 - t8;
+    let t118 = t65 * (a0_h_23 * t7 + a0_h_13 * t117)
+        + (t57 * (a0_h_22 * t7 + a0_h_12 * t117)
+            + t49 * (a0_h_21 * t7 + a0_h_11 * t117));
+    let t119 = a0_h_23 * t37 - a0_h_13 * t38;
+    let t120 = a0_h_22 * t37 - a0_h_12 * t38;
+    let t121 = a0_h_21 * t37 - a0_h_11 * t38;
+    let t122 = t65 * t119 + (t57 * t120 + t49 * t121);
+    let t123 = a0_h_23 * t70 - a0_h_13 * t71;
+    let t124 = a0_h_22 * t70 - a0_h_12 * t71;
+    let t125 = a0_h_21 * t70 - a0_h_11 * t71;
+    let t126 = t65 * t123 + (t57 * t124 + t49 * t125);
+    grad[30] = t118 * t87 - (t122 * t89 + t126 * t91);
+    let t127 = s_psi_h * s_theta_h;
+    let t128 = c_psi_h * s_theta_h;
+    let t129 = a0_h_33 * c_theta_h + (a0_h_23 * t127 + a0_h_13 * t128);
+    let t130 = a0_h_32 * c_theta_h + (a0_h_22 * t127 + a0_h_12 * t128);
+    let t131 = a0_h_31 * c_theta_h + (a0_h_21 * t127 + a0_h_11 * t128);
+    let t132 = t65 * t129 + (t57 * t130 + t49 * t131);
+    let t133 = s_psi_h * t73;
+    let t134 = c_psi_h * t73;
+    let t135 = a0_h_23 * t133 + a0_h_13 * t134 - a0_h_33 * t67;
+    let t136 = a0_h_22 * t133 + a0_h_12 * t134 - a0_h_32 * t67;
+    let t137 = a0_h_21 * t133 + a0_h_11 * t134 - a0_h_31 * t67;
+    let t138 = t65 * t135 + (t57 * t136 + t49 * t137);
+    let t139 = s_psi_h * t11;
+    let t140 = c_psi_h * t11;
+    let t141 = t57 * (a0_h_22 * t139 + a0_h_12 * t140 - a0_h_32 * t6)
+        + t49 * (a0_h_21 * t139 + a0_h_11 * t140 - a0_h_31 * t6);
+    let t142 = t65 * (a0_h_23 * t139 + a0_h_13 * t140 - a0_h_33 * t6) + t141;
+    grad[31] = t132 * t89 - t138 * t91 + t142 * t87;
+    let t143 = t69 - t68;
+    let t144 = t65 * (a0_h_13 * t143 - t79 - t80)
+        + (t57 * (a0_h_12 * t143 - t76 - t77) + t49 * (a0_h_11 * t143 - t72 - t74));
+    grad[32] = t144 * t87 - t85 * t91;
+    let t145 = t63 * t12 + (t55 * t28 + t45 * t32);
+    let t146 = t45 * t39 + t55 * t50 + t63 * t58;
+    let t147 = t45 * t75 + t55 * t78 + t63 * t81;
+    grad[33] = t145 * t87 - (t146 * t89 + t147 * t91);
+    let t148 = t61 * t12 + (t53 * t28 + t43 * t32);
+    let t149 = t43 * t39 + t53 * t50 + t61 * t58;
+    let t150 = t43 * t75 + t53 * t78 + t61 * t81;
+    grad[34] = t148 * t87 - (t149 * t89 + t150 * t91);
+    let t151 = t48 * t32 + t56 * t28 + t64 * t12;
+    let t152 = t48 * t39 + t56 * t50 + t64 * t58;
+    let t153 = t48 * t75 + t56 * t78 + t64 * t81;
+    grad[35] = t151 * t87 - (t152 * t89 + t153 * t91);
+    let t154 = t66 / t83;
+    let t155 = t82 / t83;
+    grad[36] = t90 * t154 - t88 * t155;
+    grad[37] = t109 * t154 - t108 * t155;
+    grad[38] = t116 * t154 - t115 * t155;
+    grad[39] = t126 * t154 - t122 * t155;
+    grad[40] = t132 * t155 + t138 * t154;
+    grad[41] = t85 * t154;
+    grad[42] = t147 * t154 - t146 * t155;
+    grad[43] = t150 * t154 - t149 * t155;
+    grad[44] = t153 * t154 - t152 * t155;
+    let t156 = twist_swing * t147;
+    let t157 = t146 + twist_swing * t150;
+    let t158 = t149 - t156;
+    let t159 = t157 * t157 + t158 * t158;
+    let t160 = (t156 - t149) / t159;
+    let t161 = t157 / t159;
+    let t162 = (t58 * t20 + (t50 * t29 + t39 * t33)) * t160
+        + (t58 * t26 + (t50 * t30 + t39 * t34)) * t161;
+    let t163 = twist_swing * t157 / t159;
+    let t164 = twist_swing * t158 / t159;
+    let t165 = t162 - (t81 * t20 + (t78 * t29 + t75 * t33)) * t163
+        - (t81 * t26 + (t78 * t30 + t75 * t34)) * t164;
+    grad[45] = t165;
+    let t166 = (t58 * t96 + (t50 * t101 + t39 * t104)) * t161
+        - (t58 * t99 + (t50 * t102 + t39 * t105)) * t160;
+    let t167 = t166 + (t81 * t99 + (t78 * t102 + t75 * t105)) * t163
+        - (t81 * t96 + (t78 * t101 + t75 * t104)) * t164;
+    grad[46] = t167;
+    let t168 = t152 * t161 - t153 * t164;
+    grad[47] = t168;
+    let t169 = (t63 * t119 + (t55 * t120 + t45 * t121)) * t160
+        + (t61 * t119 + (t53 * t120 + t43 * t121)) * t161;
+    let t170 = t169 - (t63 * t123 + (t55 * t124 + t45 * t125)) * t163
+        - (t61 * t123 + (t53 * t124 + t43 * t125)) * t164;
+    grad[48] = t170;
+    let t171 = (t63 * t129 + (t55 * t130 + t45 * t131)) * t160
+        + (t61 * t129 + (t53 * t130 + t43 * t131)) * t161;
+    let t172 = t171 + (t63 * t135 + (t55 * t136 + t45 * t137)) * t163
+        + (t61 * t135 + (t53 * t136 + t43 * t137)) * t164;
+    let t173 = -t172;
+    grad[49] = t173;
+    let t174 = -(t145 * t163 + t148 * t164);
+    grad[50] = t174;
     grad[51] = 0.0;
     grad[52] = 0.0;
     grad[53] = 0.0;
-    grad[54] = t104;
-    grad[55] = t105;
-    grad[56] = t106;
-    grad[57] = t107;
-    grad[58] = t109;
-    grad[59] = 0.0;
+    grad[54] = t165;
+    grad[55] = t167;
+    grad[56] = t168;
+    grad[57] = t170;
+    grad[58] = t173;
+    grad[59] = t174;
     grad[60] = 0.0;
     grad[61] = 0.0;
     grad[62] = 0.0;
@@ -1264,270 +1611,284 @@ pub fn dynamics_measures(
     grad[66] = 0.0;
     grad[67] = 0.0;
     grad[68] = 0.0;
-    let t110 = nx * n0_0 + ny * n0_1 + nz * n0_2;
-    let t111 = nx * n0_2 - nz * n0_0;
-    let t112 = ny * n0_0 - nx * n0_1;
-    let t113 = nz * n0_1 - ny * n0_2;
-    let t114 = t112 * t112 + (t113 * t113 + t111 * t111);
-    let t115 = t114.sqrt();
-    let t116 = t114 + t110 * t110;
-    grad[69] = (0.5 * (t110 * ((2.0 * (n0_2 * t111) + -2.0 * (n0_1 * t112)) / t115))
-        - n0_0 * t115) / t116;
-    grad[70] = (0.5 * (t110 * ((-2.0 * (n0_2 * t113) + 2.0 * (n0_0 * t112)) / t115))
-        - n0_1 * t115) / t116;
-    grad[71] = (0.5 * (t110 * ((-2.0 * (n0_0 * t111) + 2.0 * (n0_1 * t113)) / t115))
-        - n0_2 * t115) / t116;
-    let t117 = t38 * u0_0 + t47 * u0_1 + t51 * u0_2;
-    let t118 = t38 * u0_2 - t51 * u0_0;
-    let t119 = t47 * u0_0 - t38 * u0_1;
-    let t120 = t51 * u0_1 - t47 * u0_2;
-    let t121 = t119 * t119 + (t120 * t120 + t118 * t118);
-    let t122 = t121.sqrt();
-    let t123 = t121 + t117 * t117;
-    let t124 = (0.5 * (t117 * ((2.0 * (u0_2 * t118) + -2.0 * (u0_1 * t119)) / t122))
-        - u0_0 * t122) / t123;
-    let t125 = (0.5 * (t117 * ((-2.0 * (u0_2 * t120) + 2.0 * (u0_0 * t119)) / t122))
-        - u0_1 * t122) / t123;
-    let t126 = (0.5 * (t117 * ((-2.0 * (u0_0 * t118) + 2.0 * (u0_1 * t120)) / t122))
-        - u0_2 * t122) / t123;
-    grad[72] = t55 * t124 + t58 * t125 + t27 * t126;
-    grad[73] = t68 * t124 + t69 * t125 + t67 * t126;
-    grad[74] = t75 * t124 + t76 * t125 + t74 * t126;
-    grad[75] = t78 * t124 + t79 * t125 + t77 * t126;
-    grad[76] = t83 * t125 - t82 * t124 + t84 * t126;
-    grad[77] = t51 * t125 + t85 * t126;
-    grad[78] = t87 * t124 + t88 * t125 + t86 * t126;
-    grad[79] = t90 * t124 + t91 * t125 + t89 * t126;
-    grad[80] = t93 * t124 + t94 * t125 + t92 * t126;
+    let t175 = nx * n0_0 + ny * n0_1 + nz * n0_2;
+    let t176 = nx * n0_2 - nz * n0_0;
+    let t177 = ny * n0_0 - nx * n0_1;
+    let t178 = nz * n0_1 - ny * n0_2;
+    let t179 = t177 * t177 + (t178 * t178 + t176 * t176);
+    let t180 = t179.sqrt();
+    let t181 = t179 + t175 * t175;
+    grad[69] = (0.5 * (t175 * ((2.0 * (n0_2 * t176) + -2.0 * (n0_1 * t177)) / t180))
+        - n0_0 * t180) / t181;
+    grad[70] = (0.5 * (t175 * ((-2.0 * (n0_2 * t178) + 2.0 * (n0_0 * t177)) / t180))
+        - n0_1 * t180) / t181;
+    grad[71] = (0.5 * (t175 * ((-2.0 * (n0_0 * t176) + 2.0 * (n0_1 * t178)) / t180))
+        - n0_2 * t180) / t181;
+    let t182 = t66 * u0_0 + t82 * u0_1 + t85 * u0_2;
+    let t183 = t66 * u0_2 - t85 * u0_0;
+    let t184 = t82 * u0_0 - t66 * u0_1;
+    let t185 = t85 * u0_1 - t82 * u0_2;
+    let t186 = t184 * t184 + (t185 * t185 + t183 * t183);
+    let t187 = t186.sqrt();
+    let t188 = t186 + t182 * t182;
+    let t189 = (0.5 * (t182 * ((2.0 * (u0_2 * t183) + -2.0 * (u0_1 * t184)) / t187))
+        - u0_0 * t187) / t188;
+    let t190 = (0.5 * (t182 * ((-2.0 * (u0_2 * t185) + 2.0 * (u0_0 * t184)) / t187))
+        - u0_1 * t187) / t188;
+    let t191 = (0.5 * (t182 * ((-2.0 * (u0_0 * t183) + 2.0 * (u0_1 * t185)) / t187))
+        - u0_2 * t187) / t188;
+    grad[72] = t88 * t189 + t90 * t190 + t36 * t191;
+    grad[73] = t108 * t189 + t109 * t190 + t107 * t191;
+    grad[74] = t115 * t189 + t116 * t190 + t114 * t191;
+    grad[75] = t122 * t189 + t126 * t190 + t118 * t191;
+    grad[76] = t138 * t190 - t132 * t189 + t142 * t191;
+    grad[77] = t85 * t190 + t144 * t191;
+    grad[78] = t146 * t189 + t147 * t190 + t145 * t191;
+    grad[79] = t149 * t189 + t150 * t190 + t148 * t191;
+    grad[80] = t152 * t189 + t153 * t190 + t151 * t191;
     // squared radii of the measures' atan2s: the gradient does not exist where one vanishes
     // (docs/model.md §4)
     radius[0] = t3;
     radius[1] = t2;
     radius[2] = t2;
-    radius[3] = t48;
-    radius[4] = t48;
-    radius[5] = t99;
-    radius[6] = t99;
-    radius[7] = t114;
-    radius[8] = t121;
+    radius[3] = t83;
+    radius[4] = t83;
+    radius[5] = t159;
+    radius[6] = t159;
+    radius[7] = t179;
+    radius[8] = t186;
     // deformation measures (docs/model.md §4): bending R and heading Theta (seed 4.6.2), twist
     // psi' (4.6.45), elastic S (4.6.57–4.6.62), neck (4.7.6, 4.7.28)
     value[0] = t4;
     value[1] = libm::atan2(t5, -nz);
     value[2] = libm::atan2(ny, nx);
-    value[3] = libm::atan2(t49, -t51);
-    value[4] = libm::atan2(-t47, t37 - t32);
-    let t127 = libm::atan2(t90, t87);
-    value[5] = t127;
-    value[6] = t127;
-    value[7] = libm::atan2(t115, t110);
-    value[8] = libm::atan2(t122, t117);
+    value[3] = libm::atan2(t84, -t85);
+    value[4] = libm::atan2(-t82, -t66);
+    let t192 = libm::atan2(t158, t157);
+    value[5] = t192;
+    value[6] = t192;
+    value[7] = libm::atan2(t180, t175);
+    value[8] = libm::atan2(t187, t182);
     // joint vectors: C = A_{i+1} A_iᵀ per torso joint (seed 4.6.2, 4.6.45, 4.6.57–4.6.62), u =
     // A_h A_1ᵀ n and D for the neck (seed 4.7.6, 4.7.28)
-    v[0] = t38;
-    v[1] = t47;
-    v[2] = t51;
-    v[3] = t87;
-    v[4] = t90;
-    v[5] = t93;
-    v[6] = t94;
-    v[7] = t92;
+    v[0] = t66;
+    v[1] = t82;
+    v[2] = t85;
+    v[3] = t146;
+    v[4] = t149;
+    v[5] = t152;
+    v[6] = t153;
+    v[7] = t151;
+    v[8] = t147;
+    v[9] = t150;
     // f_free: inertia and gravity terms −(∂²T/∂q̇∂q·q̇ − ∂T/∂q) − ∂V/∂q (seed 5.2; Appendix A
     // rotation-matrix and angular-velocity derivatives, gravity 4.6.1)
-    let t128 = phi_h_dot - psi_h_dot * s_theta_h;
-    let t129 = psi_h_dot * t50 - theta_h_dot * s_phi_h;
-    let t130 = d_h * t128 - r_h * t129;
-    let t131 = psi_h_dot * t45 + theta_h_dot * c_phi_h;
-    let t132 = t128 * t128 + t131 * t131 + t129 * t129;
-    let t133 = psi_h_dot * phi_h_dot;
-    let t134 = psi_h_dot * theta_h_dot;
-    let t135 = theta_h_dot * phi_h_dot;
-    let t136 = t50 * t133 - t39 * t134 - s_phi_h * t135;
-    let t137 = t128 * t130 - d_h * t132 - r_h * t136;
-    let t138 = c_phi_h * t135 + (t45 * t133 + t6 * t134);
-    let t139 = c_theta_h * t134;
-    let t140 = t131 * t130 - (d_h * t138 + r_h * t139);
-    let t141 = t129 * t130 + r_h * t132 - d_h * t136;
-    let t142 = psi_1_dot * t33 + theta_1_dot * c_phi_1;
-    let t143 = psi_1_dot * t35 - theta_1_dot * s_phi_1;
-    let t144 = phi_1_dot - psi_1_dot * s_theta_1;
-    let t145 = nx - t_0;
-    let t146 = nz + d0;
-    let t147 = t144 * t145 + ny * t142 + t143 * t146;
-    let t148 = t144 * t144 + t142 * t142 + t143 * t143;
-    let t149 = theta_1_dot * phi_1_dot;
-    let t150 = psi_1_dot * phi_1_dot;
-    let t151 = psi_1_dot * theta_1_dot;
-    let t152 = c_phi_1 * t149 + (t33 * t150 + t16 * t151);
-    let t153 = t35 * t150 - t10 * t151 - s_phi_1 * t149;
-    let t154 = 2.0 * (nz_dot * t142 - ny_dot * t143)
-        + (t144 * t147 - t148 * t145 + (ny * t152 + t153 * t146));
-    let t155 = c_theta_1 * t151;
-    let t156 = 2.0 * (nx_dot * t143 - nz_dot * t144)
-        + (t142 * t147 - ny * t148 + (t155 * t146 - t152 * t145));
-    let t157 = 2.0 * (ny_dot * t144 - nx_dot * t142)
-        + (t143 * t147 - t148 * t146 - (ny * t155 + t153 * t145));
-    let t158 = m_h
-        * (t28 * t137 + t42 * t140 + t19 * t141
-            + (t15 * t154 + t13 * t156 + t17 * t157));
-    f[0] = -t158;
-    let t159 = m_h
-        * (t29 * t137 + t43 * t140 + t9 * t141 + (t24 * t154 + t22 * t156 + t30 * t157));
-    f[1] = -t159;
-    let t160 = m_h
+    let t193 = phi_h_dot - psi_h_dot * s_theta_h;
+    let t194 = psi_h_dot * t11 - theta_h_dot * s_phi_h;
+    let t195 = d_h * t193 - r_h * t194;
+    let t196 = psi_h_dot * t73 + theta_h_dot * c_phi_h;
+    let t197 = t193 * t193 + t196 * t196 + t194 * t194;
+    let t198 = psi_h_dot * phi_h_dot;
+    let t199 = psi_h_dot * theta_h_dot;
+    let t200 = theta_h_dot * phi_h_dot;
+    let t201 = t11 * t198 - t67 * t199 - s_phi_h * t200;
+    let t202 = t193 * t195 - d_h * t197 - r_h * t201;
+    let t203 = c_phi_h * t200 + (t73 * t198 + t6 * t199);
+    let t204 = c_theta_h * t199;
+    let t205 = t196 * t195 - (d_h * t203 + r_h * t204);
+    let t206 = t194 * t195 + r_h * t197 - d_h * t201;
+    let t207 = psi_1_dot * t41 + theta_1_dot * c_phi_1;
+    let t208 = psi_1_dot * t47 - theta_1_dot * s_phi_1;
+    let t209 = phi_1_dot - psi_1_dot * s_theta_1;
+    let t210 = nx - t_0;
+    let t211 = nz + d0;
+    let t212 = t209 * t210 + ny * t207 + t208 * t211;
+    let t213 = t209 * t209 + t207 * t207 + t208 * t208;
+    let t214 = theta_1_dot * phi_1_dot;
+    let t215 = psi_1_dot * phi_1_dot;
+    let t216 = psi_1_dot * theta_1_dot;
+    let t217 = c_phi_1 * t214 + (t41 * t215 + t13 * t216);
+    let t218 = t47 * t215 - t21 * t216 - s_phi_1 * t214;
+    let t219 = 2.0 * (nz_dot * t207 - ny_dot * t208)
+        + (t209 * t212 - t213 * t210 + (ny * t217 + t218 * t211));
+    let t220 = c_theta_1 * t216;
+    let t221 = 2.0 * (nx_dot * t208 - nz_dot * t209)
+        + (t207 * t212 - ny * t213 + (t220 * t211 - t217 * t210));
+    let t222 = 2.0 * (ny_dot * t209 - nx_dot * t207)
+        + (t208 * t212 - t213 * t211 - (ny * t220 + t218 * t210));
+    let t223 = m_h
+        * (t39 * t202 + t75 * t205 + t32 * t206
+            + (t45 * t219 + t43 * t221 + t48 * t222));
+    f[0] = -t223;
+    let t224 = m_h
+        * (t50 * t202 + t78 * t205 + t28 * t206
+            + (t55 * t219 + t53 * t221 + t56 * t222));
+    f[1] = -t224;
+    let t225 = m_h
         * (g_2
-            - (t45 * t140 - s_theta_h * t137 + t50 * t141
-                + (t33 * t156 - s_theta_1 * t154 + t35 * t157)));
-    f[2] = d1 + t160;
-    let t161 = iyy_1 * t142;
-    let t162 = ixx_1 * t144;
-    let t163 = izz_1 * t152 - (t144 * t161 - t142 * t162);
-    let t164 = izz_1 * t143;
-    let t165 = ixx_1 * t155 - (t142 * t164 - t143 * t161);
-    let t166 = iyy_1 * t153 + (t143 * t162 - t144 * t164);
-    let t167 = t24 * t145 + t23 + t30 * t146;
-    let t168 = t15 * t145 + t14 + t17 * t146;
-    let t169 = t167 * t158 - t168 * t159;
-    f[3] = t35 * t163 - (s_theta_1 * t165 + t33 * t166) + t169;
-    let t170 = t34 - s_theta_1 * t145 + t35 * t146;
-    let t171 = t167 * t160 + t170 * t159;
-    let t172 = t170 * t158 + t168 * t160;
-    f[4] = -(c_phi_1 * t166 + s_phi_1 * t163 + (s_psi_1 * t171 + c_psi_1 * t172));
-    f[5] = t165 + (t15 * t171 - t24 * t172 - s_theta_1 * t169);
-    let t173 = iyy_h * t131;
-    let t174 = ixx_h * t128;
-    let t175 = izz_h * t138 - (t128 * t173 - t131 * t174);
-    let t176 = izz_h * t129;
-    let t177 = ixx_h * t139 - (t131 * t176 - t129 * t173);
-    let t178 = iyy_h * t136 + (t129 * t174 - t128 * t176);
-    let t179 = d_h * t29 - r_h * t9;
-    let t180 = d_h * t28 - r_h * t19;
-    let t181 = t179 * t158 - t180 * t159;
-    f[6] = t50 * t175 - (s_theta_h * t177 + t45 * t178) + t181;
-    let t182 = d_h * s_theta_h + r_h * t50;
-    let t183 = t182 * t158 - t180 * t160;
-    let t184 = t179 * t160 - t182 * t159;
-    f[7] = c_psi_h * t183 - s_psi_h * t184 - (c_phi_h * t178 + s_phi_h * t175);
-    f[8] = t177 + (t28 * t184 + t29 * t183 - s_theta_h * t181);
-    f[9] = -(t15 * t158 + t24 * t159 + s_theta_1 * t160);
-    f[10] = t33 * t160 - (t13 * t158 + t22 * t159);
-    f[11] = t35 * t160 - (t17 * t158 + t30 * t159);
+            - (t58 * t202 + t81 * t205 + t12 * t206
+                + (t63 * t219 + t61 * t221 + t64 * t222)));
+    f[2] = d1 + t225;
+    let t226 = iyy_1 * t207;
+    let t227 = ixx_1 * t209;
+    let t228 = izz_1 * t217 - (t209 * t226 - t207 * t227);
+    let t229 = izz_1 * t208;
+    let t230 = ixx_1 * t220 - (t207 * t229 - t208 * t226);
+    let t231 = iyy_1 * t218 + (t208 * t227 - t209 * t229);
+    let t232 = t55 * t210 + t54 + t56 * t211;
+    let t233 = t63 * t210 + t62 + t64 * t211;
+    let t234 = t232 * t225 + t233 * t224;
+    let t235 = t45 * t210 + t44 + t48 * t211;
+    let t236 = t233 * t223 + t235 * t225;
+    let t237 = t232 * t223 - t235 * t224;
+    f[3] = t47 * t228 - (s_theta_1 * t230 + t41 * t231)
+        + (a0_1_31 * t234 - a0_1_32 * t236 + a0_1_33 * t237);
+    let t238 = a0_1_21 * c_psi_1 - a0_1_11 * s_psi_1;
+    let t239 = a0_1_22 * c_psi_1 - a0_1_12 * s_psi_1;
+    let t240 = a0_1_23 * c_psi_1 - a0_1_13 * s_psi_1;
+    f[4] = t238 * t234 - t239 * t236 + t240 * t237 - (c_phi_1 * t231 + s_phi_1 * t228);
+    f[5] = t230 + (t45 * t234 - t55 * t236 + t63 * t237);
+    let t241 = iyy_h * t196;
+    let t242 = ixx_h * t193;
+    let t243 = izz_h * t203 - (t193 * t241 - t196 * t242);
+    let t244 = izz_h * t194;
+    let t245 = ixx_h * t204 - (t196 * t244 - t194 * t241);
+    let t246 = iyy_h * t201 + (t194 * t242 - t193 * t244);
+    let t247 = d_h * t50 - r_h * t28;
+    let t248 = d_h * t58 - r_h * t12;
+    let t249 = t247 * t225 + t248 * t224;
+    let t250 = d_h * t39 - r_h * t32;
+    let t251 = t248 * t223 + t250 * t225;
+    let t252 = t247 * t223 - t250 * t224;
+    f[6] = t11 * t243 - (s_theta_h * t245 + t73 * t246)
+        + (a0_h_31 * t249 - a0_h_32 * t251 + a0_h_33 * t252);
+    let t253 = a0_h_21 * c_psi_h - a0_h_11 * s_psi_h;
+    let t254 = a0_h_22 * c_psi_h - a0_h_12 * s_psi_h;
+    let t255 = a0_h_23 * c_psi_h - a0_h_13 * s_psi_h;
+    f[7] = t253 * t249 - t254 * t251 + t255 * t252 - (c_phi_h * t246 + s_phi_h * t243);
+    f[8] = t245 + (t39 * t249 - t50 * t251 + t58 * t252);
+    f[9] = t63 * t225 - (t45 * t223 + t55 * t224);
+    f[10] = t61 * t225 - (t43 * t223 + t53 * t224);
+    f[11] = t64 * t225 - (t48 * t223 + t56 * t224);
     // G: ∂²T/∂q̇_k∂q̇_l, the Appendix A mass terms (seed 4.4.1, 4.5.1, 5.1), by composite
     // bodies; upper triangle, row-major
     g[0] = d2;
     g[1] = 0.0;
     g[2] = 0.0;
-    let t185 = m_h * t145;
-    let t186 = ny * m_h;
-    let t187 = m_h * t146;
-    let t188 = t24 * t185 + t22 * t186 + t30 * t187;
-    g[3] = -t188;
-    let t189 = t33 * t186 - s_theta_1 * t185 + t35 * t187;
-    g[4] = c_psi_1 * t189;
-    g[5] = t24 * t189 + s_theta_1 * t188;
-    let t190 = t9 * d4;
-    let t191 = t29 * d3;
-    let t192 = t190 - t191;
-    g[6] = t192;
-    let t193 = s_theta_h * d3 + t50 * d4;
-    let t194 = c_psi_h * t193;
-    g[7] = -t194;
-    let t195 = t191 - t190;
-    let t196 = s_theta_h * t195 - t29 * t193;
-    g[8] = t196;
-    g[9] = m_h * t15;
-    g[10] = m_h * t13;
-    g[11] = m_h * t17;
+    let t256 = m_h * t210;
+    let t257 = ny * m_h;
+    let t258 = m_h * t211;
+    let t259 = t63 * t256 + t61 * t257 + t64 * t258;
+    let t260 = t55 * t256 + t53 * t257 + t56 * t258;
+    g[3] = a0_1_32 * t259 - a0_1_33 * t260;
+    g[4] = t239 * t259 - t240 * t260;
+    g[5] = t55 * t259 - t63 * t260;
+    let t261 = t58 * d3 - t12 * d4;
+    let t262 = t50 * d3 - t28 * d4;
+    let t263 = a0_h_32 * t261 - a0_h_33 * t262;
+    g[6] = t263;
+    let t264 = t254 * t261 - t255 * t262;
+    g[7] = t264;
+    let t265 = t50 * t261 - t58 * t262;
+    g[8] = t265;
+    g[9] = m_h * t45;
+    g[10] = m_h * t43;
+    g[11] = m_h * t48;
     g[12] = d2;
     g[13] = 0.0;
-    let t197 = t15 * t185 + t13 * t186 + t17 * t187;
-    g[14] = t197;
-    g[15] = s_psi_1 * t189;
-    g[16] = -(s_theta_1 * t197 + t15 * t189);
-    let t198 = t28 * d3 - t19 * d4;
-    g[17] = t198;
-    let t199 = s_psi_h * t193;
-    g[18] = -t199;
-    let t200 = t28 * t193 - s_theta_h * t198;
-    g[19] = t200;
-    g[20] = m_h * t24;
-    g[21] = m_h * t22;
-    g[22] = m_h * t30;
+    let t266 = t45 * t256 + t43 * t257 + t48 * t258;
+    g[14] = a0_1_33 * t266 - a0_1_31 * t259;
+    g[15] = t240 * t266 - t238 * t259;
+    g[16] = t63 * t266 - t45 * t259;
+    let t267 = t39 * d3 - t32 * d4;
+    let t268 = a0_h_33 * t267 - a0_h_31 * t261;
+    g[17] = t268;
+    let t269 = t255 * t267 - t253 * t261;
+    g[18] = t269;
+    let t270 = t58 * t267 - t39 * t261;
+    g[19] = t270;
+    g[20] = m_h * t55;
+    g[21] = m_h * t53;
+    g[22] = m_h * t56;
     g[23] = d2;
-    g[24] = 0.0;
-    g[25] = -(s_psi_1 * t188 + c_psi_1 * t197);
-    g[26] = t15 * t188 - t24 * t197;
-    g[27] = 0.0;
-    let t201 = s_psi_h * t195 + c_psi_h * t198;
-    g[28] = -t201;
-    let t202 = t28 * t195 - t29 * t198;
-    g[29] = t202;
-    g[30] = -(m_h * s_theta_1);
-    g[31] = m_h * t33;
-    g[32] = m_h * t35;
-    let t203 = m_h * (ny * t145);
-    let t204 = t146 * t146;
-    let t205 = ixx_1 + m_h * (t1 + t204);
-    let t206 = m_h * (t145 * t146);
-    let t207 = t33 * t203 + s_theta_1 * t205 + t35 * t206;
-    let t208 = t145 * t145;
-    let t209 = iyy_1 + m_h * (t208 + t204);
-    let t210 = m_h * (ny * t146);
-    let t211 = izz_1 + m_h * (t208 + t1);
-    let t212 = s_theta_1 * t207 + t33 * (s_theta_1 * t203 + t33 * t209 - t35 * t210)
-        + t35 * (t35 * t211 + (s_theta_1 * t206 - t33 * t210));
-    g[33] = t212;
-    let t213 = c_phi_1 * t209 + s_phi_1 * t210;
-    let t214 = s_phi_1 * t206 - c_phi_1 * t203;
-    let t215 = s_phi_1 * t211 + c_phi_1 * t210;
-    g[34] = t33 * t213 - s_theta_1 * t214 - t35 * t215;
-    g[35] = -t207;
-    g[36] = t168 * t198 - t167 * t192;
-    g[37] = t167 * t194 - t168 * t199;
-    g[38] = t168 * t200 - t167 * t196;
-    g[39] = m_h * (t33 * t146 - t70);
-    g[40] = m_h * (t35 * t145 + s_theta_1 * t146);
-    g[41] = -(m_h * (ny * s_theta_1 + t33 * t145));
-    g[42] = c_phi_1 * t213 + s_phi_1 * t215;
-    g[43] = t214;
-    let t216 = c_psi_1 * t170;
-    let t217 = s_psi_1 * t170;
-    g[44] = t192 * t216 + t198 * t217;
-    let t218 = s_psi_1 * t167 + c_psi_1 * t168;
-    g[45] = t201 * t218 - (t194 * t216 + t199 * t217);
-    g[46] = t196 * t216 + t200 * t217 - t202 * t218;
-    g[47] = m_h * (ny * s_phi_1 + c_phi_1 * t146);
-    g[48] = -(m_h * (s_phi_1 * t145));
-    g[49] = -(m_h * (c_phi_1 * t145));
-    g[50] = t205;
-    let t219 = t24 * t170 + s_theta_1 * t167;
-    let t220 = s_theta_1 * t168 + t15 * t170;
-    g[51] = t192 * t219 - t198 * t220;
-    let t221 = t15 * t167 - t24 * t168;
-    g[52] = t199 * t220 - t194 * t219 - t201 * t221;
-    g[53] = t196 * t219 - t200 * t220 + t202 * t221;
+    g[24] = a0_1_31 * t260 - a0_1_32 * t266;
+    g[25] = t238 * t260 - t239 * t266;
+    g[26] = t45 * t260 - t55 * t266;
+    let t271 = a0_h_31 * t262 - a0_h_32 * t267;
+    g[27] = t271;
+    let t272 = t253 * t262 - t254 * t267;
+    g[28] = t272;
+    let t273 = t39 * t262 - t50 * t267;
+    g[29] = t273;
+    g[30] = m_h * t63;
+    g[31] = m_h * t61;
+    g[32] = m_h * t64;
+    let t274 = m_h * (ny * t210);
+    let t275 = t211 * t211;
+    let t276 = ixx_1 + m_h * (t1 + t275);
+    let t277 = m_h * (t210 * t211);
+    let t278 = t41 * t274 + s_theta_1 * t276 + t47 * t277;
+    let t279 = t210 * t210;
+    let t280 = iyy_1 + m_h * (t279 + t275);
+    let t281 = m_h * (ny * t211);
+    let t282 = izz_1 + m_h * (t279 + t1);
+    let t283 = s_theta_1 * t278 + t41 * (s_theta_1 * t274 + t41 * t280 - t47 * t281)
+        + t47 * (t47 * t282 + (s_theta_1 * t277 - t41 * t281));
+    g[33] = t283;
+    let t284 = c_phi_1 * t280 + s_phi_1 * t281;
+    let t285 = s_phi_1 * t277 - c_phi_1 * t274;
+    let t286 = s_phi_1 * t282 + c_phi_1 * t281;
+    g[34] = t41 * t284 - s_theta_1 * t285 - t47 * t286;
+    g[35] = -t278;
+    let t287 = a0_1_32 * t233 - a0_1_33 * t232;
+    let t288 = a0_1_33 * t235 - a0_1_31 * t233;
+    let t289 = a0_1_31 * t232 - a0_1_32 * t235;
+    g[36] = t263 * t287 + t268 * t288 + t271 * t289;
+    g[37] = t264 * t287 + t269 * t288 + t272 * t289;
+    g[38] = t265 * t287 + t270 * t288 + t273 * t289;
+    g[39] = m_h * (t41 * t211 - ny * t47);
+    g[40] = m_h * (t47 * t210 + s_theta_1 * t211);
+    g[41] = -(m_h * (ny * s_theta_1 + t41 * t210));
+    g[42] = c_phi_1 * t284 + s_phi_1 * t286;
+    g[43] = t285;
+    let t290 = t239 * t233 - t240 * t232;
+    let t291 = t240 * t235 - t238 * t233;
+    let t292 = t238 * t232 - t239 * t235;
+    g[44] = t263 * t290 + t268 * t291 + t271 * t292;
+    g[45] = t264 * t290 + t269 * t291 + t272 * t292;
+    g[46] = t265 * t290 + t270 * t291 + t273 * t292;
+    g[47] = m_h * (ny * s_phi_1 + c_phi_1 * t211);
+    g[48] = -(m_h * (s_phi_1 * t210));
+    g[49] = -(m_h * (c_phi_1 * t210));
+    g[50] = t276;
+    let t293 = t55 * t233 - t63 * t232;
+    let t294 = t63 * t235 - t45 * t233;
+    let t295 = t45 * t232 - t55 * t235;
+    g[51] = t263 * t293 + t268 * t294 + t271 * t295;
+    g[52] = t264 * t293 + t269 * t294 + t272 * t295;
+    g[53] = t265 * t293 + t270 * t294 + t273 * t295;
     g[54] = 0.0;
-    g[55] = -t187;
-    g[56] = t186;
-    let t222 = t50 * d5 - s_theta_h * d6;
-    g[57] = t45 * (t45 * d7) - s_theta_h * t222 + t50 * (t50 * d8 - s_theta_h * d5);
-    let t223 = s_phi_h * d5;
-    let t224 = c_phi_h * d7;
-    let t225 = s_phi_h * d8;
-    g[58] = s_theta_h * t223 + t45 * t224 - t50 * t225;
-    g[59] = t222;
-    g[60] = t15 * t192 + t24 * t198;
-    g[61] = t13 * t192 + t22 * t198;
-    g[62] = t17 * t192 + t30 * t198;
-    g[63] = c_phi_h * t224 + s_phi_h * t225;
-    g[64] = -t223;
-    g[65] = s_theta_1 * t201 - (t15 * t194 + t24 * t199);
-    g[66] = -(t13 * t194 + t22 * t199 + t33 * t201);
-    g[67] = -(t17 * t194 + t30 * t199 + t35 * t201);
+    g[55] = -t258;
+    g[56] = t257;
+    let t296 = t11 * d5 - s_theta_h * d6;
+    g[57] = t73 * (t73 * d7) - s_theta_h * t296 + t11 * (t11 * d8 - s_theta_h * d5);
+    let t297 = s_phi_h * d5;
+    let t298 = c_phi_h * d7;
+    let t299 = s_phi_h * d8;
+    g[58] = s_theta_h * t297 + t73 * t298 - t11 * t299;
+    g[59] = t296;
+    g[60] = t45 * t263 + t55 * t268 + t63 * t271;
+    g[61] = t43 * t263 + t53 * t268 + t61 * t271;
+    g[62] = t48 * t263 + t56 * t268 + t64 * t271;
+    g[63] = c_phi_h * t298 + s_phi_h * t299;
+    g[64] = -t297;
+    g[65] = t45 * t264 + t55 * t269 + t63 * t272;
+    g[66] = t43 * t264 + t53 * t269 + t61 * t272;
+    g[67] = t48 * t264 + t56 * t269 + t64 * t272;
     g[68] = d6;
-    g[69] = t15 * t196 + t24 * t200 - s_theta_1 * t202;
-    g[70] = t13 * t196 + t22 * t200 + t33 * t202;
-    g[71] = t17 * t196 + t30 * t200 + t35 * t202;
+    g[69] = t45 * t265 + t55 * t270 + t63 * t273;
+    g[70] = t43 * t265 + t53 * t270 + t61 * t273;
+    g[71] = t48 * t265 + t56 * t270 + t64 * t273;
     g[72] = m_h;
     g[73] = 0.0;
     g[74] = 0.0;
@@ -1536,10 +1897,10 @@ pub fn dynamics_measures(
     g[77] = m_h;
 }
 pub const MEASURE_VALUES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
-    add: 48,
-    mul: 90,
+    add: 89,
+    mul: 152,
     div: 0,
-    neg: 3,
+    neg: 4,
     trig: 19,
     sqrt: 5,
 };
@@ -1549,16 +1910,16 @@ pub const MEASURE_VALUES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts 
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 278 | 699 | 0 | 3 | 809 | 5 | 1794 |
-/// | after CSE | 48 | 90 | 0 | 3 | 19 | 5 | 165 |
+/// | before CSE | 1148 | 2684 | 0 | 4 | 2780 | 5 | 6621 |
+/// | after CSE | 89 | 152 | 0 | 4 | 19 | 5 | 269 |
 ///
-/// 50 `let` statements.
+/// 68 `let` statements.
 pub fn measure_values(
     q: &[f64; 12],
-    _p: &[f64; 13],
+    p: &[f64; 32],
     _d: &[f64; 9],
     r0: &[f64; 6],
-    v: &mut [f64; 8],
+    v: &mut [f64; 10],
     value: &mut [f64; 9],
 ) {
     let psi_1 = q[3];
@@ -1570,6 +1931,25 @@ pub fn measure_values(
     let nx = q[9];
     let ny = q[10];
     let nz = q[11];
+    let a0_1_11 = p[13];
+    let a0_1_12 = p[14];
+    let a0_1_13 = p[15];
+    let a0_1_21 = p[16];
+    let a0_1_22 = p[17];
+    let a0_1_23 = p[18];
+    let a0_1_31 = p[19];
+    let a0_1_32 = p[20];
+    let a0_1_33 = p[21];
+    let a0_h_11 = p[22];
+    let a0_h_12 = p[23];
+    let a0_h_13 = p[24];
+    let a0_h_21 = p[25];
+    let a0_h_22 = p[26];
+    let a0_h_23 = p[27];
+    let a0_h_31 = p[28];
+    let a0_h_32 = p[29];
+    let a0_h_33 = p[30];
+    let twist_swing = p[31];
     let n0_0 = r0[0];
     let n0_1 = r0[1];
     let n0_2 = r0[2];
@@ -1581,76 +1961,96 @@ pub fn measure_values(
     let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
     let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
     let t1 = c_psi_h * c_theta_h;
+    let t2 = s_psi_h * c_theta_h;
+    let t3 = a0_h_11 * t1 + a0_h_21 * t2 - a0_h_31 * s_theta_h;
     let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
     let (s_theta_1, c_theta_1) = libm::sincos(theta_1);
     let (s_phi_1, c_phi_1) = libm::sincos(phi_1);
-    let t2 = s_theta_1 * s_phi_1;
-    let t3 = c_psi_1 * t2 - s_psi_1 * c_phi_1;
-    let t4 = c_psi_1 * c_theta_1;
-    let t5 = s_theta_1 * c_phi_1;
-    let t6 = c_psi_1 * t5 + s_psi_1 * s_phi_1;
-    let t7 = ny * t3 + nx * t4 + nz * t6;
-    let t8 = s_psi_h * c_theta_h;
-    let t9 = s_psi_1 * t2 + c_psi_1 * c_phi_1;
+    let t4 = s_theta_1 * s_phi_1;
+    let t5 = c_psi_1 * t4 - s_psi_1 * c_phi_1;
+    let t6 = s_psi_1 * t4 + c_psi_1 * c_phi_1;
+    let t7 = c_theta_1 * s_phi_1;
+    let t8 = a0_1_11 * t5 + a0_1_21 * t6 + a0_1_31 * t7;
+    let t9 = c_psi_1 * c_theta_1;
     let t10 = s_psi_1 * c_theta_1;
-    let t11 = s_psi_1 * t5 - c_psi_1 * s_phi_1;
-    let t12 = ny * t9 + nx * t10 + nz * t11;
-    let t13 = t1 * t7 + t8 * t12;
-    let t14 = c_theta_1 * s_phi_1;
+    let t11 = a0_1_11 * t9 + a0_1_21 * t10 - a0_1_31 * s_theta_1;
+    let t12 = s_theta_1 * c_phi_1;
+    let t13 = c_psi_1 * t12 + s_psi_1 * s_phi_1;
+    let t14 = s_psi_1 * t12 - c_psi_1 * s_phi_1;
     let t15 = c_theta_1 * c_phi_1;
-    let t16 = ny * t14 - nx * s_theta_1 + nz * t15;
-    let t17 = s_theta_h * t16;
-    let t18 = t13 - t17;
-    v[0] = t18;
+    let t16 = a0_1_11 * t13 + a0_1_21 * t14 + a0_1_31 * t15;
+    let t17 = ny * t8 + nx * t11 + nz * t16;
+    let t18 = a0_h_12 * t1 + a0_h_22 * t2 - a0_h_32 * s_theta_h;
+    let t19 = a0_1_12 * t5 + a0_1_22 * t6 + a0_1_32 * t7;
+    let t20 = a0_1_12 * t9 + a0_1_22 * t10 - a0_1_32 * s_theta_1;
+    let t21 = a0_1_12 * t13 + a0_1_22 * t14 + a0_1_32 * t15;
+    let t22 = ny * t19 + nx * t20 + nz * t21;
+    let t23 = a0_h_13 * t1 + a0_h_23 * t2 - a0_h_33 * s_theta_h;
+    let t24 = a0_1_13 * t5 + a0_1_23 * t6 + a0_1_33 * t7;
+    let t25 = a0_1_13 * t9 + a0_1_23 * t10 - a0_1_33 * s_theta_1;
+    let t26 = a0_1_13 * t13 + a0_1_23 * t14 + a0_1_33 * t15;
+    let t27 = ny * t24 + nx * t25 + nz * t26;
+    let t28 = t3 * t17 + t18 * t22 + t23 * t27;
+    v[0] = t28;
     let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
-    let t19 = s_theta_h * s_phi_h;
-    let t20 = c_psi_h * t19 - s_psi_h * c_phi_h;
-    let t21 = s_psi_h * t19 + c_psi_h * c_phi_h;
-    let t22 = c_theta_h * s_phi_h;
-    let t23 = t20 * t7 + t21 * t12 + t22 * t16;
-    v[1] = t23;
-    let t24 = s_theta_h * c_phi_h;
-    let t25 = c_psi_h * t24 + s_psi_h * s_phi_h;
-    let t26 = s_psi_h * t24 - c_psi_h * s_phi_h;
-    let t27 = c_theta_h * c_phi_h;
-    let t28 = t25 * t7 + t26 * t12 + t27 * t16;
-    v[2] = t28;
-    let t29 = t4 * t1 + t10 * t8 + s_theta_1 * s_theta_h;
-    v[3] = t29;
-    let t30 = t3 * t1 + t9 * t8 - t14 * s_theta_h;
-    v[4] = t30;
-    v[5] = t6 * t1 + t11 * t8 - t15 * s_theta_h;
-    v[6] = t6 * t20 + t11 * t21 + t15 * t22;
-    v[7] = t6 * t25 + t11 * t26 + t15 * t27;
+    let t29 = s_theta_h * s_phi_h;
+    let t30 = c_psi_h * t29 - s_psi_h * c_phi_h;
+    let t31 = s_psi_h * t29 + c_psi_h * c_phi_h;
+    let t32 = c_theta_h * s_phi_h;
+    let t33 = a0_h_11 * t30 + a0_h_21 * t31 + a0_h_31 * t32;
+    let t34 = a0_h_12 * t30 + a0_h_22 * t31 + a0_h_32 * t32;
+    let t35 = a0_h_13 * t30 + a0_h_23 * t31 + a0_h_33 * t32;
+    let t36 = t33 * t17 + t34 * t22 + t35 * t27;
+    v[1] = t36;
+    let t37 = s_theta_h * c_phi_h;
+    let t38 = c_psi_h * t37 + s_psi_h * s_phi_h;
+    let t39 = s_psi_h * t37 - c_psi_h * s_phi_h;
+    let t40 = c_theta_h * c_phi_h;
+    let t41 = a0_h_11 * t38 + a0_h_21 * t39 + a0_h_31 * t40;
+    let t42 = a0_h_12 * t38 + a0_h_22 * t39 + a0_h_32 * t40;
+    let t43 = a0_h_13 * t38 + a0_h_23 * t39 + a0_h_33 * t40;
+    let t44 = t41 * t17 + t42 * t22 + t43 * t27;
+    v[2] = t44;
+    let t45 = t11 * t3 + t20 * t18 + t25 * t23;
+    v[3] = t45;
+    let t46 = t8 * t3 + t19 * t18 + t24 * t23;
+    v[4] = t46;
+    v[5] = t16 * t3 + t21 * t18 + t26 * t23;
+    v[6] = t16 * t33 + t21 * t34 + t26 * t35;
+    v[7] = t16 * t41 + t21 * t42 + t26 * t43;
+    let t47 = t11 * t33 + t20 * t34 + t25 * t35;
+    v[8] = t47;
+    let t48 = t8 * t33 + t19 * t34 + t24 * t35;
+    v[9] = t48;
     // deformation measures (docs/model.md §4): bending R and heading Theta (seed 4.6.2), twist
     // psi' (4.6.45), elastic S (4.6.57–4.6.62), neck (4.7.6, 4.7.28)
-    let t31 = ny * ny + nx * nx;
-    value[0] = (nz * nz + t31).sqrt();
-    value[1] = libm::atan2(t31.sqrt(), -nz);
+    let t49 = ny * ny + nx * nx;
+    value[0] = (nz * nz + t49).sqrt();
+    value[1] = libm::atan2(t49.sqrt(), -nz);
     value[2] = libm::atan2(ny, nx);
-    value[3] = libm::atan2((t18 * t18 + t23 * t23).sqrt(), -t28);
-    value[4] = libm::atan2(-t23, t17 - t13);
-    let t32 = libm::atan2(t30, t29);
-    value[5] = t32;
-    value[6] = t32;
-    let t33 = ny * n0_0 - nx * n0_1;
-    let t34 = nz * n0_1 - ny * n0_2;
-    let t35 = nx * n0_2 - nz * n0_0;
+    value[3] = libm::atan2((t28 * t28 + t36 * t36).sqrt(), -t44);
+    value[4] = libm::atan2(-t36, -t28);
+    let t50 = libm::atan2(t46 - twist_swing * t47, t45 + twist_swing * t48);
+    value[5] = t50;
+    value[6] = t50;
+    let t51 = ny * n0_0 - nx * n0_1;
+    let t52 = nz * n0_1 - ny * n0_2;
+    let t53 = nx * n0_2 - nz * n0_0;
     value[7] = libm::atan2(
-        (t33 * t33 + (t34 * t34 + t35 * t35)).sqrt(),
+        (t51 * t51 + (t52 * t52 + t53 * t53)).sqrt(),
         nx * n0_0 + ny * n0_1 + nz * n0_2,
     );
-    let t36 = t23 * u0_0 - t18 * u0_1;
-    let t37 = t28 * u0_1 - t23 * u0_2;
-    let t38 = t18 * u0_2 - t28 * u0_0;
+    let t54 = t36 * u0_0 - t28 * u0_1;
+    let t55 = t44 * u0_1 - t36 * u0_2;
+    let t56 = t28 * u0_2 - t44 * u0_0;
     value[8] = libm::atan2(
-        (t36 * t36 + (t37 * t37 + t38 * t38)).sqrt(),
-        t18 * u0_0 + t23 * u0_1 + t28 * u0_2,
+        (t54 * t54 + (t55 * t55 + t56 * t56)).sqrt(),
+        t28 * u0_0 + t36 * u0_1 + t44 * u0_2,
     );
 }
 pub const BODIES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
-    add: 56,
-    mul: 81,
+    add: 92,
+    mul: 135,
     div: 0,
     neg: 0,
     trig: 12,
@@ -1663,14 +2063,14 @@ pub const BODIES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 122 | 206 | 0 | 0 | 190 | 0 | 518 |
-/// | after CSE | 56 | 81 | 0 | 0 | 12 | 0 | 149 |
+/// | before CSE | 216 | 419 | 0 | 0 | 398 | 0 | 1033 |
+/// | after CSE | 92 | 135 | 0 | 0 | 12 | 0 | 239 |
 ///
-/// 46 `let` statements.
+/// 64 `let` statements.
 pub fn bodies(
     q: &[f64; 12],
     qd: &[f64; 12],
-    p: &[f64; 13],
+    p: &[f64; 32],
     d: &[f64; 9],
     position: &mut [f64; 6],
     velocity: &mut [f64; 6],
@@ -1703,6 +2103,24 @@ pub fn bodies(
     let t_0 = p[5];
     let r_h = p[10];
     let d_h = p[11];
+    let a0_1_11 = p[13];
+    let a0_1_12 = p[14];
+    let a0_1_13 = p[15];
+    let a0_1_21 = p[16];
+    let a0_1_22 = p[17];
+    let a0_1_23 = p[18];
+    let a0_1_31 = p[19];
+    let a0_1_32 = p[20];
+    let a0_1_33 = p[21];
+    let a0_h_11 = p[22];
+    let a0_h_12 = p[23];
+    let a0_h_13 = p[24];
+    let a0_h_21 = p[25];
+    let a0_h_22 = p[26];
+    let a0_h_23 = p[27];
+    let a0_h_31 = p[28];
+    let a0_h_32 = p[29];
+    let a0_h_33 = p[30];
     let d0 = d[0];
     // CG positions by the constraint loops (seed 4.4, 4.5.4, Figure 8)
     position[0] = x_1;
@@ -1711,68 +2129,85 @@ pub fn bodies(
     let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
     let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
     let t1 = c_psi_h * c_theta_h;
+    let t2 = s_psi_h * c_theta_h;
+    let t3 = a0_h_11 * t1 + a0_h_21 * t2 - a0_h_31 * s_theta_h;
     let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
-    let t2 = s_theta_h * c_phi_h;
-    let t3 = c_psi_h * t2 + s_psi_h * s_phi_h;
+    let t4 = s_theta_h * c_phi_h;
+    let t5 = c_psi_h * t4 + s_psi_h * s_phi_h;
+    let t6 = s_psi_h * t4 - c_psi_h * s_phi_h;
+    let t7 = c_theta_h * c_phi_h;
+    let t8 = a0_h_11 * t5 + a0_h_21 * t6 + a0_h_31 * t7;
     let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
     let (s_theta_1, c_theta_1) = libm::sincos(theta_1);
-    let t4 = c_psi_1 * c_theta_1;
-    let t5 = nx - t_0;
+    let t9 = c_psi_1 * c_theta_1;
+    let t10 = s_psi_1 * c_theta_1;
+    let t11 = a0_1_11 * t9 + a0_1_21 * t10 - a0_1_31 * s_theta_1;
+    let t12 = nx - t_0;
     let (s_phi_1, c_phi_1) = libm::sincos(phi_1);
-    let t6 = s_theta_1 * s_phi_1;
-    let t7 = c_psi_1 * t6 - s_psi_1 * c_phi_1;
-    let t8 = s_theta_1 * c_phi_1;
-    let t9 = c_psi_1 * t8 + s_psi_1 * s_phi_1;
-    let t10 = nz + d0;
-    position[3] = d_h * t1 - r_h * t3 + (x_1 + (t4 * t5 + ny * t7 + t9 * t10));
-    let t11 = s_psi_h * c_theta_h;
-    let t12 = s_psi_h * t2 - c_psi_h * s_phi_h;
-    let t13 = s_psi_1 * c_theta_1;
-    let t14 = s_psi_1 * t6 + c_psi_1 * c_phi_1;
-    let t15 = s_psi_1 * t8 - c_psi_1 * s_phi_1;
-    position[4] = d_h * t11 - r_h * t12 + (y_1 + (t13 * t5 + ny * t14 + t15 * t10));
+    let t13 = s_theta_1 * s_phi_1;
+    let t14 = c_psi_1 * t13 - s_psi_1 * c_phi_1;
+    let t15 = s_psi_1 * t13 + c_psi_1 * c_phi_1;
     let t16 = c_theta_1 * s_phi_1;
-    let t17 = c_theta_1 * c_phi_1;
-    let t18 = c_theta_h * c_phi_h;
-    position[5] = z_1 + (ny * t16 - s_theta_1 * t5 + t17 * t10)
-        - (d_h * s_theta_h + r_h * t18);
+    let t17 = a0_1_11 * t14 + a0_1_21 * t15 + a0_1_31 * t16;
+    let t18 = s_theta_1 * c_phi_1;
+    let t19 = c_psi_1 * t18 + s_psi_1 * s_phi_1;
+    let t20 = s_psi_1 * t18 - c_psi_1 * s_phi_1;
+    let t21 = c_theta_1 * c_phi_1;
+    let t22 = a0_1_11 * t19 + a0_1_21 * t20 + a0_1_31 * t21;
+    let t23 = nz + d0;
+    position[3] = d_h * t3 - r_h * t8 + (x_1 + (t11 * t12 + ny * t17 + t22 * t23));
+    let t24 = a0_h_12 * t1 + a0_h_22 * t2 - a0_h_32 * s_theta_h;
+    let t25 = a0_h_12 * t5 + a0_h_22 * t6 + a0_h_32 * t7;
+    let t26 = a0_1_12 * t9 + a0_1_22 * t10 - a0_1_32 * s_theta_1;
+    let t27 = a0_1_12 * t14 + a0_1_22 * t15 + a0_1_32 * t16;
+    let t28 = a0_1_12 * t19 + a0_1_22 * t20 + a0_1_32 * t21;
+    position[4] = d_h * t24 - r_h * t25 + (y_1 + (t26 * t12 + ny * t27 + t28 * t23));
+    let t29 = a0_h_13 * t1 + a0_h_23 * t2 - a0_h_33 * s_theta_h;
+    let t30 = a0_h_13 * t5 + a0_h_23 * t6 + a0_h_33 * t7;
+    let t31 = a0_1_13 * t9 + a0_1_23 * t10 - a0_1_33 * s_theta_1;
+    let t32 = a0_1_13 * t14 + a0_1_23 * t15 + a0_1_33 * t16;
+    let t33 = a0_1_13 * t19 + a0_1_23 * t20 + a0_1_33 * t21;
+    position[5] = d_h * t29 - r_h * t30 + (z_1 + (t31 * t12 + ny * t32 + t33 * t23));
     // CG velocities, d/dt of the constraint loops (seed 4.4, 4.5.4)
     velocity[0] = x_1_dot;
     velocity[1] = y_1_dot;
     velocity[2] = z_1_dot;
-    let t19 = s_theta_h * s_phi_h;
-    let t20 = psi_h_dot * t18 - theta_h_dot * s_phi_h;
-    let t21 = phi_h_dot - psi_h_dot * s_theta_h;
-    let t22 = d_h * t20 + r_h * t21;
-    let t23 = c_theta_h * s_phi_h;
-    let t24 = psi_h_dot * t23 + theta_h_dot * c_phi_h;
-    let t25 = r_h * t24;
-    let t26 = d_h * t24;
-    let t27 = phi_1_dot - psi_1_dot * s_theta_1;
-    let t28 = psi_1_dot * t16 + theta_1_dot * c_phi_1;
-    let t29 = nz_dot + (ny * t27 - t28 * t5);
-    let t30 = psi_1_dot * t17 - theta_1_dot * s_phi_1;
-    let t31 = nx_dot + (t28 * t10 - ny * t30);
-    let t32 = ny_dot + (t30 * t5 - t27 * t10);
-    let t33 = (c_psi_h * t19 - s_psi_h * c_phi_h) * t22 - t1 * t25 - t3 * t26
-        + (x_1_dot + (t9 * t29 + (t4 * t31 + t7 * t32)));
-    velocity[3] = t33;
-    let t34 = (s_psi_h * t19 + c_psi_h * c_phi_h) * t22 - t11 * t25 - t12 * t26
-        + (y_1_dot + (t15 * t29 + (t13 * t31 + t14 * t32)));
-    velocity[4] = t34;
-    velocity[5] = s_theta_h * t25 + t23 * t22 - t18 * t26
-        + (z_1_dot + (t17 * t29 + (t16 * t32 - s_theta_1 * t31)));
+    let t34 = s_theta_h * s_phi_h;
+    let t35 = c_psi_h * t34 - s_psi_h * c_phi_h;
+    let t36 = s_psi_h * t34 + c_psi_h * c_phi_h;
+    let t37 = c_theta_h * s_phi_h;
+    let t38 = psi_h_dot * t7 - theta_h_dot * s_phi_h;
+    let t39 = phi_h_dot - psi_h_dot * s_theta_h;
+    let t40 = d_h * t38 + r_h * t39;
+    let t41 = psi_h_dot * t37 + theta_h_dot * c_phi_h;
+    let t42 = r_h * t41;
+    let t43 = d_h * t41;
+    let t44 = phi_1_dot - psi_1_dot * s_theta_1;
+    let t45 = psi_1_dot * t16 + theta_1_dot * c_phi_1;
+    let t46 = nz_dot + (ny * t44 - t45 * t12);
+    let t47 = psi_1_dot * t21 - theta_1_dot * s_phi_1;
+    let t48 = nx_dot + (t45 * t23 - ny * t47);
+    let t49 = ny_dot + (t47 * t12 - t44 * t23);
+    let t50 = (a0_h_11 * t35 + a0_h_21 * t36 + a0_h_31 * t37) * t40 - t3 * t42 - t8 * t43
+        + (x_1_dot + (t22 * t46 + (t11 * t48 + t17 * t49)));
+    velocity[3] = t50;
+    let t51 = (a0_h_12 * t35 + a0_h_22 * t36 + a0_h_32 * t37) * t40 - t24 * t42
+        - t25 * t43 + (y_1_dot + (t28 * t46 + (t26 * t48 + t27 * t49)));
+    velocity[4] = t51;
+    let t52 = (a0_h_13 * t35 + a0_h_23 * t36 + a0_h_33 * t37) * t40 - t29 * t42
+        - t30 * t43 + (z_1_dot + (t33 * t46 + (t31 * t48 + t32 * t49)));
+    velocity[5] = t52;
     // body-axis angular velocities (seed 4.3.6)
-    omega[0] = t27;
-    omega[1] = t28;
-    omega[2] = t30;
-    omega[3] = t21;
-    omega[4] = t24;
-    omega[5] = t20;
+    omega[0] = t44;
+    omega[1] = t45;
+    omega[2] = t47;
+    omega[3] = t39;
+    omega[4] = t41;
+    omega[5] = t38;
 }
 pub const ACCELERATIONS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
-    add: 124,
-    mul: 188,
+    add: 196,
+    mul: 296,
     div: 0,
     neg: 0,
     trig: 12,
@@ -1785,15 +2220,15 @@ pub const ACCELERATIONS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 338 | 673 | 0 | 0 | 524 | 0 | 1535 |
-/// | after CSE | 124 | 188 | 0 | 0 | 12 | 0 | 324 |
+/// | before CSE | 506 | 1105 | 0 | 0 | 900 | 0 | 2511 |
+/// | after CSE | 196 | 296 | 0 | 0 | 12 | 0 | 504 |
 ///
-/// 75 `let` statements.
+/// 106 `let` statements.
 pub fn accelerations(
     q: &[f64; 12],
     qd: &[f64; 12],
     qdd: &[f64; 12],
-    p: &[f64; 13],
+    p: &[f64; 32],
     d: &[f64; 9],
     acceleration: &mut [f64; 6],
     alpha: &mut [f64; 6],
@@ -1819,6 +2254,24 @@ pub fn accelerations(
     let t_0 = p[5];
     let r_h = p[10];
     let d_h = p[11];
+    let a0_1_11 = p[13];
+    let a0_1_12 = p[14];
+    let a0_1_13 = p[15];
+    let a0_1_21 = p[16];
+    let a0_1_22 = p[17];
+    let a0_1_23 = p[18];
+    let a0_1_31 = p[19];
+    let a0_1_32 = p[20];
+    let a0_1_33 = p[21];
+    let a0_h_11 = p[22];
+    let a0_h_12 = p[23];
+    let a0_h_13 = p[24];
+    let a0_h_21 = p[25];
+    let a0_h_22 = p[26];
+    let a0_h_23 = p[27];
+    let a0_h_31 = p[28];
+    let a0_h_32 = p[29];
+    let a0_h_33 = p[30];
     let x_1_ddot = qdd[0];
     let y_1_ddot = qdd[1];
     let z_1_ddot = qdd[2];
@@ -1841,113 +2294,138 @@ pub fn accelerations(
     let t1 = c_theta_h * c_phi_h;
     let t2 = d_h * (psi_h_dot * t1 - theta_h_dot * s_phi_h)
         + r_h * (phi_h_dot - psi_h_dot * s_theta_h);
-    let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
-    let t3 = theta_h_dot * c_theta_h;
-    let t4 = phi_h_dot * c_phi_h;
-    let t5 = s_phi_h * t3 + s_theta_h * t4;
+    let t3 = phi_h_dot * c_phi_h;
+    let t4 = theta_h_dot * s_theta_h;
+    let t5 = c_theta_h * t3 - s_phi_h * t4;
     let t6 = s_theta_h * s_phi_h;
-    let t7 = psi_h_dot * s_psi_h;
-    let t8 = psi_h_dot * c_psi_h;
-    let t9 = phi_h_dot * s_phi_h;
-    let t10 = phi_h_ddot - (s_theta_h * psi_h_ddot + psi_h_dot * t3);
-    let t11 = theta_h_dot * s_theta_h;
-    let t12 = c_phi_h * t11 + c_theta_h * t9;
-    let t13 = t1 * psi_h_ddot - psi_h_dot * t12
-        - (s_phi_h * theta_h_ddot + theta_h_dot * t4);
-    let t14 = r_h * t10 + d_h * t13;
-    let t15 = t2 * (c_psi_h * t5 - t6 * t7 - (c_phi_h * t8 - s_psi_h * t9))
-        + (c_psi_h * t6 - s_psi_h * c_phi_h) * t14;
+    let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
+    let t7 = psi_h_dot * c_psi_h;
+    let t8 = theta_h_dot * c_theta_h;
+    let t9 = s_phi_h * t8 + s_theta_h * t3;
+    let t10 = psi_h_dot * s_psi_h;
+    let t11 = phi_h_dot * s_phi_h;
+    let t12 = t6 * t7 + s_psi_h * t9 - (c_phi_h * t10 + c_psi_h * t11);
+    let t13 = c_psi_h * t9 - t6 * t10 - (c_phi_h * t7 - s_psi_h * t11);
+    let t14 = c_psi_h * t6 - s_psi_h * c_phi_h;
+    let t15 = s_psi_h * t6 + c_psi_h * c_phi_h;
     let t16 = c_theta_h * s_phi_h;
-    let t17 = c_theta_h * t4 - s_phi_h * t11;
-    let t18 = c_phi_h * theta_h_ddot - theta_h_dot * t9
-        + (t16 * psi_h_ddot + psi_h_dot * t17);
-    let t19 = r_h * t18;
-    let t20 = psi_h_dot * t16 + theta_h_dot * c_phi_h;
-    let t21 = r_h * t20;
-    let t22 = d_h * t20;
-    let t23 = c_phi_h * t3 - s_theta_h * t9;
-    let t24 = s_theta_h * c_phi_h;
-    let t25 = d_h * t18;
-    let t26 = t22 * (s_phi_h * t8 + s_psi_h * t4 + (c_psi_h * t23 - t24 * t7))
-        + (c_psi_h * t24 + s_psi_h * s_phi_h) * t25;
+    let t17 = phi_h_ddot - (s_theta_h * psi_h_ddot + psi_h_dot * t8);
+    let t18 = c_phi_h * t4 + c_theta_h * t11;
+    let t19 = t1 * psi_h_ddot - psi_h_dot * t18
+        - (s_phi_h * theta_h_ddot + theta_h_dot * t3);
+    let t20 = r_h * t17 + d_h * t19;
+    let t21 = t2 * (a0_h_31 * t5 + (a0_h_21 * t12 + a0_h_11 * t13))
+        + (a0_h_11 * t14 + a0_h_21 * t15 + a0_h_31 * t16) * t20;
+    let t22 = psi_h_dot * t16 + theta_h_dot * c_phi_h;
+    let t23 = r_h * t22;
+    let t24 = c_theta_h * t7 - s_psi_h * t4;
+    let t25 = c_theta_h * t10 + c_psi_h * t4;
+    let t26 = c_psi_h * c_theta_h;
+    let t27 = s_psi_h * c_theta_h;
+    let t28 = c_phi_h * theta_h_ddot - theta_h_dot * t11
+        + (t16 * psi_h_ddot + psi_h_dot * t5);
+    let t29 = r_h * t28;
+    let t30 = t23 * (a0_h_21 * t24 - a0_h_11 * t25 - a0_h_31 * t8)
+        + (a0_h_11 * t26 + a0_h_21 * t27 - a0_h_31 * s_theta_h) * t29;
+    let t31 = d_h * t22;
+    let t32 = s_theta_h * c_phi_h;
+    let t33 = c_phi_h * t8 - s_theta_h * t11;
+    let t34 = t32 * t7 + s_psi_h * t33 - (c_psi_h * t3 - s_phi_h * t10);
+    let t35 = s_phi_h * t7 + s_psi_h * t3 + (c_psi_h * t33 - t32 * t10);
+    let t36 = c_psi_h * t32 + s_psi_h * s_phi_h;
+    let t37 = s_psi_h * t32 - c_psi_h * s_phi_h;
+    let t38 = d_h * t28;
+    let t39 = t31 * (a0_h_21 * t34 + a0_h_11 * t35 - a0_h_31 * t18)
+        + (a0_h_11 * t36 + a0_h_21 * t37 + a0_h_31 * t1) * t38;
     let (s_theta_1, c_theta_1) = libm::sincos(theta_1);
-    let t27 = phi_1_dot - psi_1_dot * s_theta_1;
+    let t40 = phi_1_dot - psi_1_dot * s_theta_1;
     let (s_phi_1, c_phi_1) = libm::sincos(phi_1);
-    let t28 = c_theta_1 * s_phi_1;
-    let t29 = psi_1_dot * t28 + theta_1_dot * c_phi_1;
-    let t30 = nx - t_0;
-    let t31 = nz_dot + (ny * t27 - t29 * t30);
+    let t41 = c_theta_1 * s_phi_1;
+    let t42 = psi_1_dot * t41 + theta_1_dot * c_phi_1;
+    let t43 = nx - t_0;
+    let t44 = nz_dot + (ny * t40 - t42 * t43);
+    let t45 = s_theta_1 * c_phi_1;
     let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
-    let t32 = psi_1_dot * c_psi_1;
-    let t33 = phi_1_dot * c_phi_1;
-    let t34 = theta_1_dot * c_theta_1;
-    let t35 = phi_1_dot * s_phi_1;
-    let t36 = c_phi_1 * t34 - s_theta_1 * t35;
-    let t37 = s_theta_1 * c_phi_1;
-    let t38 = psi_1_dot * s_psi_1;
-    let t39 = phi_1_ddot - (s_theta_1 * psi_1_ddot + psi_1_dot * t34);
-    let t40 = theta_1_dot * s_theta_1;
-    let t41 = c_theta_1 * t33 - s_phi_1 * t40;
-    let t42 = c_phi_1 * theta_1_ddot - theta_1_dot * t35
-        + (t28 * psi_1_ddot + psi_1_dot * t41);
-    let t43 = nz_ddot + (ny_dot * t27 + ny * t39 - (nx_dot * t29 + t30 * t42));
-    let t44 = t31 * (s_phi_1 * t32 + s_psi_1 * t33 + (c_psi_1 * t36 - t37 * t38))
-        + (c_psi_1 * t37 + s_psi_1 * s_phi_1) * t43;
-    let t45 = s_phi_1 * t34 + s_theta_1 * t33;
-    let t46 = s_theta_1 * s_phi_1;
-    let t47 = c_theta_1 * c_phi_1;
-    let t48 = psi_1_dot * t47 - theta_1_dot * s_phi_1;
-    let t49 = nz + d0;
-    let t50 = ny_dot + (t48 * t30 - t27 * t49);
-    let t51 = c_phi_1 * t40 + c_theta_1 * t35;
-    let t52 = t47 * psi_1_ddot - psi_1_dot * t51
-        - (s_phi_1 * theta_1_ddot + theta_1_dot * t33);
-    let t53 = ny_ddot + (nx_dot * t48 + t30 * t52 - (nz_dot * t27 + t39 * t49));
-    let t54 = (c_psi_1 * t45 - t46 * t38 - (c_phi_1 * t32 - s_psi_1 * t35)) * t50
-        + (c_psi_1 * t46 - s_psi_1 * c_phi_1) * t53;
-    let t55 = nx_ddot + (nz_dot * t29 + t42 * t49 - (ny_dot * t48 + ny * t52));
-    let t56 = nx_dot + (t29 * t49 - ny * t48);
-    let t57 = t15 - (c_psi_h * c_theta_h * t19 - t21 * (c_theta_h * t7 + c_psi_h * t11))
-        - t26
-        + (x_1_ddot
-            + (t44
-                + (t54
-                    + (c_psi_1 * c_theta_1 * t55
-                        - (c_theta_1 * t38 + c_psi_1 * t40) * t56))));
-    acceleration[3] = t57;
-    let t58 = t2 * (t6 * t8 + s_psi_h * t5 - (c_phi_h * t7 + c_psi_h * t9))
-        + (s_psi_h * t6 + c_psi_h * c_phi_h) * t14;
-    let t59 = t22 * (t24 * t8 + s_psi_h * t23 - (c_psi_h * t4 - s_phi_h * t7))
-        + (s_psi_h * t24 - c_psi_h * s_phi_h) * t25;
-    let t60 = t31 * (t37 * t32 + s_psi_1 * t36 - (c_psi_1 * t33 - s_phi_1 * t38))
-        + (s_psi_1 * t37 - c_psi_1 * s_phi_1) * t43;
-    let t61 = (t46 * t32 + s_psi_1 * t45 - (c_phi_1 * t38 + c_psi_1 * t35)) * t50
-        + (s_psi_1 * t46 + c_psi_1 * c_phi_1) * t53;
-    let t62 = t58 - (t21 * (c_theta_h * t8 - s_psi_h * t11) + s_psi_h * c_theta_h * t19)
-        - t59
-        + (y_1_ddot
-            + (t60
-                + (t61
-                    + ((c_theta_1 * t32 - s_psi_1 * t40) * t56
-                        + s_psi_1 * c_theta_1 * t55))));
-    acceleration[4] = t62;
-    let t63 = t2 * t17 + t16 * t14 + (t21 * t3 + s_theta_h * t19)
-        - (t1 * t25 - t22 * t12)
-        + (z_1_ddot
-            + (t47 * t43 - t31 * t51
-                + (t41 * t50 + t28 * t53 - (t34 * t56 + s_theta_1 * t55))));
-    acceleration[5] = t63;
+    let t46 = psi_1_dot * c_psi_1;
+    let t47 = theta_1_dot * c_theta_1;
+    let t48 = phi_1_dot * s_phi_1;
+    let t49 = c_phi_1 * t47 - s_theta_1 * t48;
+    let t50 = phi_1_dot * c_phi_1;
+    let t51 = psi_1_dot * s_psi_1;
+    let t52 = t45 * t46 + s_psi_1 * t49 - (c_psi_1 * t50 - s_phi_1 * t51);
+    let t53 = s_phi_1 * t46 + s_psi_1 * t50 + (c_psi_1 * t49 - t45 * t51);
+    let t54 = theta_1_dot * s_theta_1;
+    let t55 = c_phi_1 * t54 + c_theta_1 * t48;
+    let t56 = c_psi_1 * t45 + s_psi_1 * s_phi_1;
+    let t57 = s_psi_1 * t45 - c_psi_1 * s_phi_1;
+    let t58 = c_theta_1 * c_phi_1;
+    let t59 = phi_1_ddot - (s_theta_1 * psi_1_ddot + psi_1_dot * t47);
+    let t60 = c_theta_1 * t50 - s_phi_1 * t54;
+    let t61 = c_phi_1 * theta_1_ddot - theta_1_dot * t48
+        + (t41 * psi_1_ddot + psi_1_dot * t60);
+    let t62 = nz_ddot + (ny_dot * t40 + ny * t59 - (nx_dot * t42 + t43 * t61));
+    let t63 = t44 * (a0_1_21 * t52 + a0_1_11 * t53 - a0_1_31 * t55)
+        + (a0_1_11 * t56 + a0_1_21 * t57 + a0_1_31 * t58) * t62;
+    let t64 = s_theta_1 * s_phi_1;
+    let t65 = s_phi_1 * t47 + s_theta_1 * t50;
+    let t66 = t64 * t46 + s_psi_1 * t65 - (c_phi_1 * t51 + c_psi_1 * t48);
+    let t67 = c_psi_1 * t65 - t64 * t51 - (c_phi_1 * t46 - s_psi_1 * t48);
+    let t68 = psi_1_dot * t58 - theta_1_dot * s_phi_1;
+    let t69 = nz + d0;
+    let t70 = ny_dot + (t68 * t43 - t40 * t69);
+    let t71 = c_psi_1 * t64 - s_psi_1 * c_phi_1;
+    let t72 = s_psi_1 * t64 + c_psi_1 * c_phi_1;
+    let t73 = t58 * psi_1_ddot - psi_1_dot * t55
+        - (s_phi_1 * theta_1_ddot + theta_1_dot * t50);
+    let t74 = ny_ddot + (nx_dot * t68 + t43 * t73 - (nz_dot * t40 + t59 * t69));
+    let t75 = (a0_1_31 * t60 + (a0_1_21 * t66 + a0_1_11 * t67)) * t70
+        + (a0_1_11 * t71 + a0_1_21 * t72 + a0_1_31 * t41) * t74;
+    let t76 = c_theta_1 * t46 - s_psi_1 * t54;
+    let t77 = c_theta_1 * t51 + c_psi_1 * t54;
+    let t78 = nx_dot + (t42 * t69 - ny * t68);
+    let t79 = c_psi_1 * c_theta_1;
+    let t80 = s_psi_1 * c_theta_1;
+    let t81 = nx_ddot + (nz_dot * t42 + t61 * t69 - (ny_dot * t68 + ny * t73));
+    let t82 = (a0_1_21 * t76 - a0_1_11 * t77 - a0_1_31 * t47) * t78
+        + (a0_1_11 * t79 + a0_1_21 * t80 - a0_1_31 * s_theta_1) * t81;
+    acceleration[3] = t21 - t30 - t39 + (x_1_ddot + (t63 + (t75 + t82)));
+    let t83 = t2 * (a0_h_32 * t5 + (a0_h_22 * t12 + a0_h_12 * t13))
+        + (a0_h_12 * t14 + a0_h_22 * t15 + a0_h_32 * t16) * t20;
+    let t84 = t23 * (a0_h_22 * t24 - a0_h_12 * t25 - a0_h_32 * t8)
+        + (a0_h_12 * t26 + a0_h_22 * t27 - a0_h_32 * s_theta_h) * t29;
+    let t85 = t31 * (a0_h_22 * t34 + a0_h_12 * t35 - a0_h_32 * t18)
+        + (a0_h_12 * t36 + a0_h_22 * t37 + a0_h_32 * t1) * t38;
+    let t86 = t44 * (a0_1_22 * t52 + a0_1_12 * t53 - a0_1_32 * t55)
+        + (a0_1_12 * t56 + a0_1_22 * t57 + a0_1_32 * t58) * t62;
+    let t87 = (a0_1_32 * t60 + (a0_1_22 * t66 + a0_1_12 * t67)) * t70
+        + (a0_1_12 * t71 + a0_1_22 * t72 + a0_1_32 * t41) * t74;
+    let t88 = (a0_1_22 * t76 - a0_1_12 * t77 - a0_1_32 * t47) * t78
+        + (a0_1_12 * t79 + a0_1_22 * t80 - a0_1_32 * s_theta_1) * t81;
+    acceleration[4] = t83 - t84 - t85 + (y_1_ddot + (t86 + (t87 + t88)));
+    let t89 = t2 * (a0_h_33 * t5 + (a0_h_23 * t12 + a0_h_13 * t13))
+        + (a0_h_13 * t14 + a0_h_23 * t15 + a0_h_33 * t16) * t20;
+    let t90 = t23 * (a0_h_23 * t24 - a0_h_13 * t25 - a0_h_33 * t8)
+        + (a0_h_13 * t26 + a0_h_23 * t27 - a0_h_33 * s_theta_h) * t29;
+    let t91 = t31 * (a0_h_23 * t34 + a0_h_13 * t35 - a0_h_33 * t18)
+        + (a0_h_13 * t36 + a0_h_23 * t37 + a0_h_33 * t1) * t38;
+    let t92 = t44 * (a0_1_23 * t52 + a0_1_13 * t53 - a0_1_33 * t55)
+        + (a0_1_13 * t56 + a0_1_23 * t57 + a0_1_33 * t58) * t62;
+    let t93 = (a0_1_33 * t60 + (a0_1_23 * t66 + a0_1_13 * t67)) * t70
+        + (a0_1_13 * t71 + a0_1_23 * t72 + a0_1_33 * t41) * t74;
+    let t94 = (a0_1_23 * t76 - a0_1_13 * t77 - a0_1_33 * t47) * t78
+        + (a0_1_13 * t79 + a0_1_23 * t80 - a0_1_33 * s_theta_1) * t81;
+    acceleration[5] = t89 - t90 - t91 + (z_1_ddot + (t92 + (t93 + t94)));
     // body-axis angular accelerations: d/dt of seed 4.3.6 along (q → q̇, q̇ → q̈)
-    alpha[0] = t39;
-    alpha[1] = t42;
-    alpha[2] = t52;
-    alpha[3] = t10;
-    alpha[4] = t18;
-    alpha[5] = t13;
+    alpha[0] = t59;
+    alpha[1] = t61;
+    alpha[2] = t73;
+    alpha[3] = t17;
+    alpha[4] = t28;
+    alpha[5] = t19;
 }
 pub const ENERGY_MOMENTUM_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
-    add: 98,
-    mul: 142,
+    add: 134,
+    mul: 196,
     div: 0,
     neg: 1,
     trig: 12,
@@ -1960,14 +2438,14 @@ pub const ENERGY_MOMENTUM_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 497 | 889 | 0 | 1 | 748 | 0 | 2135 |
-/// | after CSE | 98 | 142 | 0 | 1 | 12 | 0 | 253 |
+/// | before CSE | 857 | 1706 | 0 | 1 | 1550 | 0 | 4114 |
+/// | after CSE | 134 | 196 | 0 | 1 | 12 | 0 | 343 |
 ///
-/// 69 `let` statements.
+/// 87 `let` statements.
 pub fn energy_momentum(
     q: &[f64; 12],
     qd: &[f64; 12],
-    p: &[f64; 13],
+    p: &[f64; 32],
     d: &[f64; 9],
     out: &mut [f64; 8],
 ) {
@@ -2007,6 +2485,24 @@ pub fn energy_momentum(
     let r_h = p[10];
     let d_h = p[11];
     let g = p[12];
+    let a0_1_11 = p[13];
+    let a0_1_12 = p[14];
+    let a0_1_13 = p[15];
+    let a0_1_21 = p[16];
+    let a0_1_22 = p[17];
+    let a0_1_23 = p[18];
+    let a0_1_31 = p[19];
+    let a0_1_32 = p[20];
+    let a0_1_33 = p[21];
+    let a0_h_11 = p[22];
+    let a0_h_12 = p[23];
+    let a0_h_13 = p[24];
+    let a0_h_21 = p[25];
+    let a0_h_22 = p[26];
+    let a0_h_23 = p[27];
+    let a0_h_31 = p[28];
+    let a0_h_32 = p[29];
+    let a0_h_33 = p[30];
     let d0 = d[0];
     // kinetic and gravity energy, linear and angular momentum about the origin (seed 6.15,
     // 6.16)
@@ -2036,65 +2532,82 @@ pub fn energy_momentum(
     let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
     let t18 = s_theta_h * s_phi_h;
     let t19 = c_psi_h * t18 - s_psi_h * c_phi_h;
-    let t20 = d_h * t16 + r_h * t10;
-    let t21 = c_psi_h * c_theta_h;
-    let t22 = r_h * t13;
-    let t23 = s_theta_h * c_phi_h;
-    let t24 = c_psi_h * t23 + s_psi_h * s_phi_h;
-    let t25 = d_h * t13;
+    let t20 = s_psi_h * t18 + c_psi_h * c_phi_h;
+    let t21 = a0_h_11 * t19 + a0_h_21 * t20 + a0_h_31 * t12;
+    let t22 = d_h * t16 + r_h * t10;
+    let t23 = c_psi_h * c_theta_h;
+    let t24 = s_psi_h * c_theta_h;
+    let t25 = a0_h_11 * t23 + a0_h_21 * t24 - a0_h_31 * s_theta_h;
+    let t26 = r_h * t13;
+    let t27 = s_theta_h * c_phi_h;
+    let t28 = c_psi_h * t27 + s_psi_h * s_phi_h;
+    let t29 = s_psi_h * t27 - c_psi_h * s_phi_h;
+    let t30 = a0_h_11 * t28 + a0_h_21 * t29 + a0_h_31 * t15;
+    let t31 = d_h * t13;
     let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
-    let t26 = s_theta_1 * c_phi_1;
-    let t27 = c_psi_1 * t26 + s_psi_1 * s_phi_1;
-    let t28 = nx - t_0;
-    let t29 = nz_dot + (ny * t1 - t4 * t28);
-    let t30 = c_psi_1 * c_theta_1;
-    let t31 = nz + d0;
-    let t32 = nx_dot + (t4 * t31 - ny * t7);
-    let t33 = s_theta_1 * s_phi_1;
-    let t34 = c_psi_1 * t33 - s_psi_1 * c_phi_1;
-    let t35 = ny_dot + (t7 * t28 - t1 * t31);
-    let t36 = t19 * t20 - t21 * t22 - t24 * t25
-        + (x_1_dot + (t27 * t29 + (t30 * t32 + t34 * t35)));
-    let t37 = s_psi_h * t18 + c_psi_h * c_phi_h;
-    let t38 = s_psi_h * c_theta_h;
-    let t39 = s_psi_h * t23 - c_psi_h * s_phi_h;
-    let t40 = s_psi_1 * t26 - c_psi_1 * s_phi_1;
-    let t41 = s_psi_1 * c_theta_1;
-    let t42 = s_psi_1 * t33 + c_psi_1 * c_phi_1;
-    let t43 = t37 * t20 - t38 * t22 - t39 * t25
-        + (y_1_dot + (t40 * t29 + (t41 * t32 + t42 * t35)));
-    let t44 = s_theta_h * t22 + t12 * t20 - t15 * t25
-        + (z_1_dot + (t6 * t29 + (t3 * t35 - s_theta_1 * t32)));
-    let t45 = 0.5
+    let t32 = s_theta_1 * c_phi_1;
+    let t33 = c_psi_1 * t32 + s_psi_1 * s_phi_1;
+    let t34 = s_psi_1 * t32 - c_psi_1 * s_phi_1;
+    let t35 = a0_1_11 * t33 + a0_1_21 * t34 + a0_1_31 * t6;
+    let t36 = nx - t_0;
+    let t37 = nz_dot + (ny * t1 - t4 * t36);
+    let t38 = c_psi_1 * c_theta_1;
+    let t39 = s_psi_1 * c_theta_1;
+    let t40 = a0_1_11 * t38 + a0_1_21 * t39 - a0_1_31 * s_theta_1;
+    let t41 = nz + d0;
+    let t42 = nx_dot + (t4 * t41 - ny * t7);
+    let t43 = s_theta_1 * s_phi_1;
+    let t44 = c_psi_1 * t43 - s_psi_1 * c_phi_1;
+    let t45 = s_psi_1 * t43 + c_psi_1 * c_phi_1;
+    let t46 = a0_1_11 * t44 + a0_1_21 * t45 + a0_1_31 * t3;
+    let t47 = ny_dot + (t7 * t36 - t1 * t41);
+    let t48 = t21 * t22 - t25 * t26 - t30 * t31
+        + (x_1_dot + (t35 * t37 + (t40 * t42 + t46 * t47)));
+    let t49 = a0_h_12 * t19 + a0_h_22 * t20 + a0_h_32 * t12;
+    let t50 = a0_h_12 * t23 + a0_h_22 * t24 - a0_h_32 * s_theta_h;
+    let t51 = a0_h_12 * t28 + a0_h_22 * t29 + a0_h_32 * t15;
+    let t52 = a0_1_12 * t33 + a0_1_22 * t34 + a0_1_32 * t6;
+    let t53 = a0_1_12 * t38 + a0_1_22 * t39 - a0_1_32 * s_theta_1;
+    let t54 = a0_1_12 * t44 + a0_1_22 * t45 + a0_1_32 * t3;
+    let t55 = t49 * t22 - t50 * t26 - t51 * t31
+        + (y_1_dot + (t52 * t37 + (t53 * t42 + t54 * t47)));
+    let t56 = a0_h_13 * t19 + a0_h_23 * t20 + a0_h_33 * t12;
+    let t57 = a0_h_13 * t23 + a0_h_23 * t24 - a0_h_33 * s_theta_h;
+    let t58 = a0_h_13 * t28 + a0_h_23 * t29 + a0_h_33 * t15;
+    let t59 = a0_1_13 * t33 + a0_1_23 * t34 + a0_1_33 * t6;
+    let t60 = a0_1_13 * t38 + a0_1_23 * t39 - a0_1_33 * s_theta_1;
+    let t61 = a0_1_13 * t44 + a0_1_23 * t45 + a0_1_33 * t3;
+    let t62 = t56 * t22 - t57 * t26 - t58 * t31
+        + (z_1_dot + (t59 * t37 + (t60 * t42 + t61 * t47)));
+    let t63 = 0.5
         * (t10 * t11 + t13 * t14 + t16 * t17
-            + m_h * (t36 * t36 + t43 * t43 + t44 * t44));
-    out[0] = t9 + t45;
-    let t46 = z_1 + (ny * t3 - s_theta_1 * t28 + t6 * t31)
-        - (d_h * s_theta_h + r_h * t15);
-    out[1] = -(g * (z_1 * m_1 + m_h * t46));
-    let t47 = x_1_dot * m_1;
-    let t48 = m_h * t36;
-    out[2] = t47 + t48;
-    let t49 = y_1_dot * m_1;
-    let t50 = m_h * t43;
-    out[3] = t49 + t50;
-    let t51 = z_1_dot * m_1;
-    let t52 = m_h * t44;
-    out[4] = t51 + t52;
-    let t53 = d_h * t38 - r_h * t39 + (y_1 + (t41 * t28 + ny * t42 + t40 * t31));
-    let t54 = y_1 * t51 - z_1 * t49 + (t30 * t2 + t34 * t5 + t27 * t8)
-        + (t21 * t11 + t19 * t14 + t24 * t17 + (t53 * t52 - t46 * t50));
-    out[5] = t54;
-    let t55 = d_h * t21 - r_h * t24 + (x_1 + (t30 * t28 + ny * t34 + t27 * t31));
-    let t56 = z_1 * t47 - x_1 * t51 + (t41 * t2 + t42 * t5 + t40 * t8)
-        + (t38 * t11 + t37 * t14 + t39 * t17 + (t46 * t48 - t55 * t52));
-    out[6] = t56;
-    let t57 = x_1 * t49 - y_1 * t47 + (t3 * t5 - s_theta_1 * t2 + t6 * t8)
-        + (t12 * t14 - s_theta_h * t11 + t15 * t17 + (t55 * t50 - t53 * t48));
-    out[7] = t57;
+            + m_h * (t48 * t48 + t55 * t55 + t62 * t62));
+    out[0] = t9 + t63;
+    let t64 = d_h * t57 - r_h * t58 + (z_1 + (t60 * t36 + ny * t61 + t59 * t41));
+    out[1] = -(g * (z_1 * m_1 + m_h * t64));
+    let t65 = x_1_dot * m_1;
+    let t66 = m_h * t48;
+    out[2] = t65 + t66;
+    let t67 = y_1_dot * m_1;
+    let t68 = m_h * t55;
+    out[3] = t67 + t68;
+    let t69 = z_1_dot * m_1;
+    let t70 = m_h * t62;
+    out[4] = t69 + t70;
+    let t71 = d_h * t50 - r_h * t51 + (y_1 + (t53 * t36 + ny * t54 + t52 * t41));
+    let t72 = y_1 * t69 - z_1 * t67 + (t40 * t2 + t46 * t5 + t35 * t8)
+        + (t25 * t11 + t21 * t14 + t30 * t17 + (t71 * t70 - t64 * t68));
+    out[5] = t72;
+    let t73 = d_h * t25 - r_h * t30 + (x_1 + (t40 * t36 + ny * t46 + t35 * t41));
+    let t74 = z_1 * t65 - x_1 * t69 + (t53 * t2 + t54 * t5 + t52 * t8)
+        + (t50 * t11 + t49 * t14 + t51 * t17 + (t64 * t66 - t73 * t70));
+    out[6] = t74;
+    let t75 = x_1 * t67 - y_1 * t65 + (t60 * t2 + t61 * t5 + t59 * t8)
+        + (t57 * t11 + t56 * t14 + t58 * t17 + (t73 * t68 - t71 * t66));
+    out[7] = t75;
 }
 pub const SOLVE_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
-    add: 365,
+    add: 367,
     mul: 506,
     div: 12,
     neg: 0,
@@ -2110,8 +2623,8 @@ pub const SOLVE_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 9800034755 | 39200742197 | 19600372106 | 0 | 0 | 0 | 68601149058 |
-/// | after CSE | 365 | 506 | 12 | 0 | 0 | 0 | 883 |
+/// | before CSE | 9800836684 | 39200742197 | 19600372106 | 0 | 0 | 0 | 68601950987 |
+/// | after CSE | 367 | 506 | 12 | 0 | 0 | 0 | 885 |
 ///
 /// 175 `let` statements.
 pub fn solve(g: &[f64; 78], b: &[f64; 12], x: &mut [f64; 12], pivot: &mut [f64; 12]) {
@@ -2136,8 +2649,10 @@ pub fn solve(g: &[f64; 78], b: &[f64; 12], x: &mut [f64; 12], pivot: &mut [f64; 
     let g_21 = g[21];
     let g_22 = g[22];
     let g_23 = g[23];
+    let g_24 = g[24];
     let g_25 = g[25];
     let g_26 = g[26];
+    let g_27 = g[27];
     let g_28 = g[28];
     let g_29 = g[29];
     let g_30 = g[30];
@@ -2308,15 +2823,16 @@ pub fn solve(g: &[f64; 78], b: &[f64; 12], x: &mut [f64; 12], pivot: &mut [f64; 
     let t97 = g_31 * t7;
     let t98 = t17 * (g_29 - (t97 * t11 + (t95 * t13 + t96 * t15)));
     let t99 = t29 * (g_28 - (t95 * t21 + t96 * t23 + (t97 * t25 + t98 * t27)));
-    let t100 = t43 * (t99 * t37 + (t95 * t38 + t96 * t39 + (t97 * t40 + t98 * t41)));
+    let t100 = t43
+        * (g_27 - (t99 * t37 + (t95 * t38 + t96 * t39 + (t97 * t40 + t98 * t41))));
     let t101 = t57
-        * (g_26 - (t96 * t52 + t97 * t53 + (t98 * t54 + t99 * t55) - t100 * t51));
+        * (g_26 - (t100 * t51 + (t96 * t52 + t97 * t53 + (t98 * t54 + t99 * t55))));
     let t102 = t95 * t61 + t96 * t63 + (t97 * t65 + t98 * t67)
-        + (t101 * t71 + (t99 * t72 - t100 * t73));
+        + (t101 * t71 + (t99 * t72 + t100 * t73));
     let t103 = t76 * (g_25 - t102);
     let t104 = t95 * t3 + t96 * t6 + (t97 * t9 + t98 * t19)
-        + (t99 * t31 - t100 * t45 + (t101 * t59 + t103 * t79));
-    let t105 = t82 * t104;
+        + (t99 * t31 + t100 * t45 + (t101 * t59 + t103 * t79));
+    let t105 = t82 * (g_24 - t104);
     let t106 = t81 * t105;
     let t107 = g_72 * t95;
     let t108 = g_77 * t96;
@@ -2331,8 +2847,8 @@ pub fn solve(g: &[f64; 78], b: &[f64; 12], x: &mut [f64; 12], pivot: &mut [f64; 
     let t116 = g_23 - (t105 * t106 + t115);
     let t117 = 1.0 / t116;
     let t118 = t83 * t107 + t84 * t108 + (t85 * t109 + t86 * t110)
-        + (t87 * t111 - t88 * t112 + (t89 * t113 + t91 * t114));
-    let t119 = t117 * (t93 * t106 - t118);
+        + (t87 * t111 + t88 * t112 + (t89 * t113 + t91 * t114));
+    let t119 = t117 * (t93 * t106 + t118);
     let t120 = t116 * t119;
     let t121 = g_72 * t83;
     let t122 = g_77 * t84;
@@ -2362,8 +2878,8 @@ pub fn solve(g: &[f64; 78], b: &[f64; 12], x: &mut [f64; 12], pivot: &mut [f64; 
         + (t136 * t31 + t137 * t45 + (t138 * t59 + t140 * t79));
     let t142 = t82 * (g_3 - t141);
     let t143 = t132 * t107 + t133 * t108 + (t134 * t109 + t135 * t110)
-        + (t136 * t111 - t137 * t112 + (t138 * t113 + t140 * t114));
-    let t144 = t117 * (t142 * t106 - t143);
+        + (t136 * t111 + t137 * t112 + (t138 * t113 + t140 * t114));
+    let t144 = t117 * (t142 * t106 + t143);
     let t145 = t132 * t121 + t133 * t122 + (t134 * t123 + t135 * t124)
         + (t136 * t125 + t137 * t126 + (t138 * t127 + t140 * t128));
     let t146 = t131 * (t142 * t94 + t144 * t120 + t145);
@@ -2385,20 +2901,20 @@ pub fn solve(g: &[f64; 78], b: &[f64; 12], x: &mut [f64; 12], pivot: &mut [f64; 
         + (t30 * t150 + t44 * t151 + (t58 * t152 + t78 * t154));
     let t156 = b_3 - t155;
     let t157 = b_9 * t95 + b_11 * t96 + (b_10 * t97 + t98 * t149)
-        + (t99 * t150 - t100 * t151 + (t101 * t152 + t103 * t154));
-    let t158 = b_2 - (t157 - t105 * t156);
+        + (t99 * t150 + t100 * t151 + (t101 * t152 + t103 * t154));
+    let t158 = b_2 - (t105 * t156 + t157);
     let t159 = b_9 * t83 + b_11 * t84 + (b_10 * t85 + t86 * t149)
         + (t87 * t150 + t88 * t151 + (t89 * t152 + t91 * t154));
-    let t160 = b_1 - (t93 * t156 + t119 * t158 + t159);
+    let t160 = b_1 - (t93 * t156 - t119 * t158 + t159);
     let t161 = b_9 * t132 + b_11 * t133 + (b_10 * t134 + t135 * t149)
         + (t136 * t150 + t137 * t151 + (t138 * t152 + t140 * t154));
-    let t162 = 1.0 / t148 * (b_0 - (t142 * t156 + t144 * t158 - t146 * t160 + t161));
+    let t162 = 1.0 / t148 * (b_0 - (t142 * t156 - t144 * t158 - t146 * t160 + t161));
     x[0] = t162;
     let t163 = t131 * t160 + t146 * t162;
     x[1] = t163;
-    let t164 = t117 * t158 - (t119 * t163 + t144 * t162);
+    let t164 = t117 * t158 + (t119 * t163 + t144 * t162);
     x[2] = t164;
-    let t165 = t82 * t156 - (t142 * t162 + (t93 * t163 - t105 * t164));
+    let t165 = t82 * t156 - (t142 * t162 + (t105 * t164 + t93 * t163));
     x[3] = t165;
     let t166 = t76 * t154 - (t78 * t165 + t103 * t164 + (t91 * t163 + t140 * t162));
     x[4] = t166;
@@ -2407,7 +2923,7 @@ pub fn solve(g: &[f64; 78], b: &[f64; 12], x: &mut [f64; 12], pivot: &mut [f64; 
     x[5] = t167;
     let t168 = t43 * t151
         - (t88 * t163 + t137 * t162
-            + (t50 * t167 + t69 * t166 + (t44 * t165 - t100 * t164)));
+            + (t50 * t167 + t69 * t166 + (t44 * t165 + t100 * t164)));
     x[6] = t168;
     let t169 = t36 * t168 + t49 * t167 + (t68 * t166 + t30 * t165)
         + (t136 * t162 + (t99 * t164 + t87 * t163));

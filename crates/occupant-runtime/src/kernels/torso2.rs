@@ -2,7 +2,9 @@
 //!
 //! Vehicle occupant model with n = 2 torso elements, a head and a two-joint extensible
 //! neck (docs/model.md §§1–4; the seed's Chapters 3–4 and Appendix A). Inertial axes X
-//! forward, Y right, Z down; SI units; inertial 3-2-1 Euler angles per body.
+//! forward, Y right, Z down; SI units; inertial 3-2-1 Euler angles per body, measured
+//! from the body's reference orientation: `A = A_euler(psi, theta, phi) · A0`, with A0
+//! the parameters `a0_*` (identity by default; §3). Twists: parameter `twist_swing` (§4).
 //!
 //! # Roadmap
 //!
@@ -59,6 +61,34 @@
 //! | 16 | `r_h` | head CG above N-H along the head k axis | m |
 //! | 17 | `d_h` | head CG forward of N-H along the head i axis | m |
 //! | 18 | `g` | gravitational acceleration along +Z (down) | m/s^2 |
+//! | 19 | `a0_1_11` | reference orientation of torso element 1, row 1 column 1 (A = A_euler A0) | 1 |
+//! | 20 | `a0_1_12` | reference orientation of torso element 1, row 1 column 2 (A = A_euler A0) | 1 |
+//! | 21 | `a0_1_13` | reference orientation of torso element 1, row 1 column 3 (A = A_euler A0) | 1 |
+//! | 22 | `a0_1_21` | reference orientation of torso element 1, row 2 column 1 (A = A_euler A0) | 1 |
+//! | 23 | `a0_1_22` | reference orientation of torso element 1, row 2 column 2 (A = A_euler A0) | 1 |
+//! | 24 | `a0_1_23` | reference orientation of torso element 1, row 2 column 3 (A = A_euler A0) | 1 |
+//! | 25 | `a0_1_31` | reference orientation of torso element 1, row 3 column 1 (A = A_euler A0) | 1 |
+//! | 26 | `a0_1_32` | reference orientation of torso element 1, row 3 column 2 (A = A_euler A0) | 1 |
+//! | 27 | `a0_1_33` | reference orientation of torso element 1, row 3 column 3 (A = A_euler A0) | 1 |
+//! | 28 | `a0_2_11` | reference orientation of torso element 2, row 1 column 1 (A = A_euler A0) | 1 |
+//! | 29 | `a0_2_12` | reference orientation of torso element 2, row 1 column 2 (A = A_euler A0) | 1 |
+//! | 30 | `a0_2_13` | reference orientation of torso element 2, row 1 column 3 (A = A_euler A0) | 1 |
+//! | 31 | `a0_2_21` | reference orientation of torso element 2, row 2 column 1 (A = A_euler A0) | 1 |
+//! | 32 | `a0_2_22` | reference orientation of torso element 2, row 2 column 2 (A = A_euler A0) | 1 |
+//! | 33 | `a0_2_23` | reference orientation of torso element 2, row 2 column 3 (A = A_euler A0) | 1 |
+//! | 34 | `a0_2_31` | reference orientation of torso element 2, row 3 column 1 (A = A_euler A0) | 1 |
+//! | 35 | `a0_2_32` | reference orientation of torso element 2, row 3 column 2 (A = A_euler A0) | 1 |
+//! | 36 | `a0_2_33` | reference orientation of torso element 2, row 3 column 3 (A = A_euler A0) | 1 |
+//! | 37 | `a0_h_11` | reference orientation of the head, row 1 column 1 (A = A_euler A0) | 1 |
+//! | 38 | `a0_h_12` | reference orientation of the head, row 1 column 2 (A = A_euler A0) | 1 |
+//! | 39 | `a0_h_13` | reference orientation of the head, row 1 column 3 (A = A_euler A0) | 1 |
+//! | 40 | `a0_h_21` | reference orientation of the head, row 2 column 1 (A = A_euler A0) | 1 |
+//! | 41 | `a0_h_22` | reference orientation of the head, row 2 column 2 (A = A_euler A0) | 1 |
+//! | 42 | `a0_h_23` | reference orientation of the head, row 2 column 3 (A = A_euler A0) | 1 |
+//! | 43 | `a0_h_31` | reference orientation of the head, row 3 column 1 (A = A_euler A0) | 1 |
+//! | 44 | `a0_h_32` | reference orientation of the head, row 3 column 2 (A = A_euler A0) | 1 |
+//! | 45 | `a0_h_33` | reference orientation of the head, row 3 column 3 (A = A_euler A0) | 1 |
+//! | 46 | `twist_swing` | twist measure: 1 = swing-twist twist, 0 = the seed's relative yaw | 1 |
 //!
 //! `d` holds 20 parameter-only subexpressions computed once by `derived`.
 //!
@@ -67,31 +97,32 @@
 //! | function | before CSE | after CSE | add | mul | div | neg | trig | sqrt | lets |
 //! |---|---|---|---|---|---|---|---|---|---|
 //! | `derived` | 54 | 44 | 14 | 30 | 0 | 0 | 0 | 0 | 8 |
-//! | `dynamics` | 34552 | 930 | 312 | 576 | 0 | 24 | 18 | 0 | 206 |
-//! | `joint_vectors` | 4112 | 492 | 180 | 288 | 0 | 6 | 18 | 0 | 129 |
-//! | `dynamics_measures` | 162286 | 1781 | 595 | 1070 | 48 | 32 | 29 | 7 | 396 |
-//! | `measure_values` | 2788 | 256 | 75 | 142 | 0 | 3 | 29 | 7 | 73 |
-//! | `bodies` | 941 | 265 | 95 | 152 | 0 | 0 | 18 | 0 | 72 |
-//! | `accelerations` | 2716 | 528 | 197 | 313 | 0 | 0 | 18 | 0 | 127 |
-//! | `energy_momentum` | 3809 | 424 | 162 | 243 | 0 | 1 | 18 | 0 | 107 |
+//! | `dynamics` | 71626 | 1186 | 420 | 740 | 0 | 8 | 18 | 0 | 248 |
+//! | `joint_vectors` | 17306 | 1044 | 394 | 621 | 0 | 11 | 18 | 0 | 211 |
+//! | `dynamics_measures` | 541248 | 2490 | 882 | 1501 | 52 | 19 | 29 | 7 | 512 |
+//! | `measure_values` | 10776 | 414 | 138 | 236 | 0 | 4 | 29 | 7 | 102 |
+//! | `bodies` | 1914 | 400 | 149 | 233 | 0 | 0 | 18 | 0 | 98 |
+//! | `accelerations` | 4668 | 798 | 305 | 475 | 0 | 0 | 18 | 0 | 178 |
+//! | `energy_momentum` | 7487 | 559 | 216 | 324 | 0 | 1 | 18 | 0 | 134 |
 //!
-//! `solve` (sparse LDLᵀ, 77 of 105 strict-upper entries of G nonzero, 82 in L): 1163 ops
-//! (482 add, 666 mul, 15 div; 232 lets) against 1780 for a dense LDLᵀ of the same size.
+//! `solve` (sparse LDLᵀ, 80 of 105 strict-upper entries of G nonzero, 83 in L): 1187 ops
+//! (494 add, 678 mul, 15 div; 234 lets) against 1780 for a dense LDLᵀ of the same size.
 
 /// Number of torso elements.
 pub const N_TORSO: usize = 2;
 /// Number of generalized coordinates, 3n + 9.
 pub const NQ: usize = 15;
-/// Number of parameters, 6n + 7.
-pub const NP: usize = 19;
+/// Number of parameters, 15n + 17 (mass and geometry 6n + 7, then the bodies'
+/// reference orientations and the twist switch).
+pub const NP: usize = 47;
 /// Number of derived (hoisted) parameter-only values.
 pub const ND: usize = 20;
 /// Entries of the packed upper triangle of G.
 pub const MASS_MATRIX_LEN: usize = 120;
 /// Joint-vector values.
-pub const JOINT_VECTOR_LEN: usize = 14;
+pub const JOINT_VECTOR_LEN: usize = 17;
 /// Joint-vector Jacobian entries.
-pub const JOINT_JACOBIAN_LEN: usize = 108;
+pub const JOINT_JACOBIAN_LEN: usize = 132;
 /// Components per body output (3 per body, torso 1..n then head).
 pub const BODY_OUTPUT_LEN: usize = 9;
 /// Deformation measures written by `dynamics_measures`.
@@ -139,6 +170,15 @@ pub const COORDINATE_UNITS: [&str; NQ] = [
 /// The coordinates of each body's Euler angles (psi, theta, phi): torso 1..n, then
 /// the head.
 pub const BODY_ANGLES: [[usize; 3]; 3] = [[3, 4, 5], [6, 7, 8], [9, 10, 11]];
+/// The parameters of each body's reference orientation A0 (row-major; bodies as
+/// in `BODY_ANGLES`), with `A = A_euler(psi, theta, phi) · A0`.
+pub const BODY_ANCHORS: [[usize; 9]; 3] = [
+    [19, 20, 21, 22, 23, 24, 25, 26, 27],
+    [28, 29, 30, 31, 32, 33, 34, 35, 36],
+    [37, 38, 39, 40, 41, 42, 43, 44, 45],
+];
+/// The parameter of the twist switch (1 = swing–twist twist, 0 = the seed's).
+pub const TWIST_SWING: usize = 46;
 /// The coordinates of the neck vector (nx, ny, nz).
 pub const NECK_COORDINATES: [usize; 3] = [12, 13, 14];
 /// Parameters in order, each with what it is (see the roadmap).
@@ -219,24 +259,136 @@ pub const PARAMETERS: [crate::kernel::ParameterLayout; NP] = [
         name: "g",
         key: crate::kernel::ParameterKey::Gravity,
     },
+    crate::kernel::ParameterLayout {
+        name: "a0_1_11",
+        key: crate::kernel::ParameterKey::TorsoAnchor(1, 0, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_1_12",
+        key: crate::kernel::ParameterKey::TorsoAnchor(1, 0, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_1_13",
+        key: crate::kernel::ParameterKey::TorsoAnchor(1, 0, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_1_21",
+        key: crate::kernel::ParameterKey::TorsoAnchor(1, 1, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_1_22",
+        key: crate::kernel::ParameterKey::TorsoAnchor(1, 1, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_1_23",
+        key: crate::kernel::ParameterKey::TorsoAnchor(1, 1, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_1_31",
+        key: crate::kernel::ParameterKey::TorsoAnchor(1, 2, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_1_32",
+        key: crate::kernel::ParameterKey::TorsoAnchor(1, 2, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_1_33",
+        key: crate::kernel::ParameterKey::TorsoAnchor(1, 2, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_2_11",
+        key: crate::kernel::ParameterKey::TorsoAnchor(2, 0, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_2_12",
+        key: crate::kernel::ParameterKey::TorsoAnchor(2, 0, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_2_13",
+        key: crate::kernel::ParameterKey::TorsoAnchor(2, 0, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_2_21",
+        key: crate::kernel::ParameterKey::TorsoAnchor(2, 1, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_2_22",
+        key: crate::kernel::ParameterKey::TorsoAnchor(2, 1, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_2_23",
+        key: crate::kernel::ParameterKey::TorsoAnchor(2, 1, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_2_31",
+        key: crate::kernel::ParameterKey::TorsoAnchor(2, 2, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_2_32",
+        key: crate::kernel::ParameterKey::TorsoAnchor(2, 2, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_2_33",
+        key: crate::kernel::ParameterKey::TorsoAnchor(2, 2, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_h_11",
+        key: crate::kernel::ParameterKey::HeadAnchor(0, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_h_12",
+        key: crate::kernel::ParameterKey::HeadAnchor(0, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_h_13",
+        key: crate::kernel::ParameterKey::HeadAnchor(0, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_h_21",
+        key: crate::kernel::ParameterKey::HeadAnchor(1, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_h_22",
+        key: crate::kernel::ParameterKey::HeadAnchor(1, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_h_23",
+        key: crate::kernel::ParameterKey::HeadAnchor(1, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_h_31",
+        key: crate::kernel::ParameterKey::HeadAnchor(2, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_h_32",
+        key: crate::kernel::ParameterKey::HeadAnchor(2, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_h_33",
+        key: crate::kernel::ParameterKey::HeadAnchor(2, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "twist_swing",
+        key: crate::kernel::ParameterKey::TwistSwing,
+    },
 ];
 /// Where each joint's vector and Jacobian sit in the outputs of `joint_vectors`.
 pub const JOINT_VECTORS: [crate::kernel::JointVectorLayout; 2] = [
     crate::kernel::JointVectorLayout {
         joint: "joint_1",
-        components: &["C11", "C12", "C21", "C13", "C23", "C33"],
+        components: &["C11", "C12", "C21", "C13", "C23", "C33", "C22"],
         value_offset: 0,
         jacobian_offset: 0,
-        len: 6,
+        len: 7,
         columns: &[3, 4, 5, 6, 7, 8],
         ncols: 6,
     },
     crate::kernel::JointVectorLayout {
         joint: "neck",
-        components: &["u1", "u2", "u3", "D11", "D12", "D13", "D23", "D33"],
-        value_offset: 6,
-        jacobian_offset: 36,
-        len: 8,
+        components: &["u1", "u2", "u3", "D11", "D12", "D13", "D23", "D33", "D21", "D22"],
+        value_offset: 7,
+        jacobian_offset: 42,
+        len: 10,
         columns: &[3, 4, 5, 9, 10, 11, 12, 13, 14],
         ncols: 9,
     },
@@ -367,17 +519,19 @@ pub const LAW_SITES: [crate::kernel::LawSite; 5] = [
 ];
 /// The order in which `solve` eliminates the coordinates (pivot k is coordinate
 /// `SOLVE_ORDER[k]`): minimum degree on G's structural pattern.
-pub const SOLVE_ORDER: [usize; NQ] = [6, 8, 7, 12, 14, 13, 11, 10, 9, 5, 4, 3, 2, 1, 0];
+pub const SOLVE_ORDER: [usize; NQ] = [12, 8, 7, 6, 14, 13, 11, 10, 9, 5, 4, 3, 2, 1, 0];
 /// Structurally nonzero entries of G's strict upper triangle.
-pub const G_NONZEROS: usize = 77;
+pub const G_NONZEROS: usize = 80;
 /// Structurally nonzero entries of the factor L below its diagonal (fill included).
-pub const L_NONZEROS: usize = 82;
+pub const L_NONZEROS: usize = 83;
 /// Everything this kernel numbers, for the runtime.
 pub static LAYOUT: crate::kernel::KernelLayout = crate::kernel::KernelLayout {
     n_torso: N_TORSO,
     coordinates: &COORDINATE_NAMES,
     coordinate_units: &COORDINATE_UNITS,
     body_angles: &BODY_ANGLES,
+    body_anchors: &BODY_ANCHORS,
+    twist_swing: TWIST_SWING,
     neck_coordinates: NECK_COORDINATES,
     parameters: &PARAMETERS,
     derived_len: ND,
@@ -558,7 +712,7 @@ pub const DERIVED_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
 /// | after CSE | 14 | 30 | 0 | 0 | 0 | 0 | 44 |
 ///
 /// 8 `let` statements.
-pub fn derived(p: &[f64; 19], d: &mut [f64; 20]) {
+pub fn derived(p: &[f64; 47], d: &mut [f64; 20]) {
     let m_1 = p[0];
     let ixx_1 = p[1];
     let iyy_1 = p[2];
@@ -609,10 +763,10 @@ pub fn derived(p: &[f64; 19], d: &mut [f64; 20]) {
     d[19] = izz_h + m_h * t8;
 }
 pub const DYNAMICS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
-    add: 312,
-    mul: 576,
+    add: 420,
+    mul: 740,
     div: 0,
-    neg: 24,
+    neg: 8,
     trig: 18,
     sqrt: 0,
 };
@@ -623,14 +777,14 @@ pub const DYNAMICS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 7291 | 16185 | 0 | 24 | 11052 | 0 | 34552 |
-/// | after CSE | 312 | 576 | 0 | 24 | 18 | 0 | 930 |
+/// | before CSE | 14521 | 32360 | 0 | 8 | 24737 | 0 | 71626 |
+/// | after CSE | 420 | 740 | 0 | 8 | 18 | 0 | 1186 |
 ///
-/// 206 `let` statements.
+/// 248 `let` statements.
 pub fn dynamics(
     q: &[f64; 15],
     qd: &[f64; 15],
-    p: &[f64; 19],
+    p: &[f64; 47],
     d: &[f64; 20],
     g: &mut [f64; 120],
     f: &mut [f64; 15],
@@ -677,6 +831,33 @@ pub fn dynamics(
     let r_h = p[16];
     let d_h = p[17];
     let g_2 = p[18];
+    let a0_1_11 = p[19];
+    let a0_1_12 = p[20];
+    let a0_1_13 = p[21];
+    let a0_1_21 = p[22];
+    let a0_1_22 = p[23];
+    let a0_1_23 = p[24];
+    let a0_1_31 = p[25];
+    let a0_1_32 = p[26];
+    let a0_1_33 = p[27];
+    let a0_2_11 = p[28];
+    let a0_2_12 = p[29];
+    let a0_2_13 = p[30];
+    let a0_2_21 = p[31];
+    let a0_2_22 = p[32];
+    let a0_2_23 = p[33];
+    let a0_2_31 = p[34];
+    let a0_2_32 = p[35];
+    let a0_2_33 = p[36];
+    let a0_h_11 = p[37];
+    let a0_h_12 = p[38];
+    let a0_h_13 = p[39];
+    let a0_h_21 = p[40];
+    let a0_h_22 = p[41];
+    let a0_h_23 = p[42];
+    let a0_h_31 = p[43];
+    let a0_h_32 = p[44];
+    let a0_h_33 = p[45];
     let d0 = d[0];
     let d1 = d[1];
     let d2 = d[2];
@@ -702,314 +883,358 @@ pub fn dynamics(
     let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
     let (s_theta_1, c_theta_1) = libm::sincos(theta_1);
     let t1 = c_psi_1 * c_theta_1;
-    let t2 = phi_1_dot - psi_1_dot * s_theta_1;
+    let t2 = s_psi_1 * c_theta_1;
+    let t3 = a0_1_11 * t1 + a0_1_21 * t2 - a0_1_31 * s_theta_1;
+    let t4 = phi_1_dot - psi_1_dot * s_theta_1;
     let (s_phi_1, c_phi_1) = libm::sincos(phi_1);
-    let t3 = c_theta_1 * c_phi_1;
-    let t4 = psi_1_dot * t3 - theta_1_dot * s_phi_1;
-    let t5 = 0.5 * (l_1 * t4) - t_1 * t2;
-    let t6 = c_theta_1 * s_phi_1;
-    let t7 = psi_1_dot * t6 + theta_1_dot * c_phi_1;
-    let t8 = t2 * t2 + t7 * t7 + t4 * t4;
-    let t9 = psi_1_dot * phi_1_dot;
-    let t10 = s_theta_1 * s_phi_1;
-    let t11 = psi_1_dot * theta_1_dot;
-    let t12 = theta_1_dot * phi_1_dot;
-    let t13 = t3 * t9 - t10 * t11 - s_phi_1 * t12;
-    let t14 = t2 * t5 + t_1 * t8 + 0.5 * (l_1 * t13);
-    let t15 = c_psi_1 * t10 - s_psi_1 * c_phi_1;
-    let t16 = s_theta_1 * c_phi_1;
-    let t17 = c_phi_1 * t12 + (t6 * t9 + t16 * t11);
-    let t18 = c_theta_1 * t11;
-    let t19 = t7 * t5 + (t_1 * t17 - -0.5 * (l_1 * t18));
-    let t20 = c_psi_1 * t16 + s_psi_1 * s_phi_1;
-    let t21 = t4 * t5 - 0.5 * (l_1 * t8) + t_1 * t13;
+    let t5 = c_theta_1 * c_phi_1;
+    let t6 = psi_1_dot * t5 - theta_1_dot * s_phi_1;
+    let t7 = 0.5 * (l_1 * t6) - t_1 * t4;
+    let t8 = c_theta_1 * s_phi_1;
+    let t9 = psi_1_dot * t8 + theta_1_dot * c_phi_1;
+    let t10 = t4 * t4 + t9 * t9 + t6 * t6;
+    let t11 = psi_1_dot * phi_1_dot;
+    let t12 = s_theta_1 * s_phi_1;
+    let t13 = psi_1_dot * theta_1_dot;
+    let t14 = theta_1_dot * phi_1_dot;
+    let t15 = t5 * t11 - t12 * t13 - s_phi_1 * t14;
+    let t16 = t4 * t7 + t_1 * t10 + 0.5 * (l_1 * t15);
+    let t17 = c_psi_1 * t12 - s_psi_1 * c_phi_1;
+    let t18 = s_psi_1 * t12 + c_psi_1 * c_phi_1;
+    let t19 = a0_1_11 * t17 + a0_1_21 * t18 + a0_1_31 * t8;
+    let t20 = s_theta_1 * c_phi_1;
+    let t21 = c_phi_1 * t14 + (t8 * t11 + t20 * t13);
+    let t22 = c_theta_1 * t13;
+    let t23 = t9 * t7 + (t_1 * t21 - -0.5 * (l_1 * t22));
+    let t24 = c_psi_1 * t20 + s_psi_1 * s_phi_1;
+    let t25 = s_psi_1 * t20 - c_psi_1 * s_phi_1;
+    let t26 = a0_1_11 * t24 + a0_1_21 * t25 + a0_1_31 * t5;
+    let t27 = t6 * t7 - 0.5 * (l_1 * t10) + t_1 * t15;
     let (s_psi_2, c_psi_2) = libm::sincos(psi_2);
     let (s_theta_2, c_theta_2) = libm::sincos(theta_2);
-    let t22 = c_psi_2 * c_theta_2;
-    let t23 = phi_2_dot - psi_2_dot * s_theta_2;
+    let t28 = c_psi_2 * c_theta_2;
+    let t29 = s_psi_2 * c_theta_2;
+    let t30 = a0_2_11 * t28 + a0_2_21 * t29 - a0_2_31 * s_theta_2;
+    let t31 = phi_2_dot - psi_2_dot * s_theta_2;
     let (s_phi_2, c_phi_2) = libm::sincos(phi_2);
-    let t24 = c_theta_2 * c_phi_2;
-    let t25 = psi_2_dot * t24 - theta_2_dot * s_phi_2;
-    let t26 = t_1 * t23 + 0.5 * (l_2 * t25);
-    let t27 = c_theta_2 * s_phi_2;
-    let t28 = psi_2_dot * t27 + theta_2_dot * c_phi_2;
-    let t29 = t23 * t23 + t28 * t28 + t25 * t25;
-    let t30 = psi_2_dot * phi_2_dot;
-    let t31 = s_theta_2 * s_phi_2;
-    let t32 = psi_2_dot * theta_2_dot;
-    let t33 = theta_2_dot * phi_2_dot;
-    let t34 = t24 * t30 - t31 * t32 - s_phi_2 * t33;
-    let t35 = t23 * t26 - t_1 * t29 + 0.5 * (l_2 * t34);
-    let t36 = s_theta_2 * c_phi_2;
-    let t37 = c_phi_2 * t33 + (t27 * t30 + t36 * t32);
-    let t38 = c_theta_2 * t32;
-    let t39 = t28 * t26 - (t_1 * t37 + -0.5 * (l_2 * t38));
-    let t40 = c_psi_2 * t36 + s_psi_2 * s_phi_2;
-    let t41 = t25 * t26 - 0.5 * (l_2 * t29) - t_1 * t34;
-    let t42 = t1 * t14 + t15 * t19 + t20 * t21
-        + (t22 * t35 + (c_psi_2 * t31 - s_psi_2 * c_phi_2) * t39 + t40 * t41);
-    let t43 = m_2 * t42;
+    let t32 = c_theta_2 * c_phi_2;
+    let t33 = psi_2_dot * t32 - theta_2_dot * s_phi_2;
+    let t34 = t_1 * t31 + 0.5 * (l_2 * t33);
+    let t35 = c_theta_2 * s_phi_2;
+    let t36 = psi_2_dot * t35 + theta_2_dot * c_phi_2;
+    let t37 = t31 * t31 + t36 * t36 + t33 * t33;
+    let t38 = psi_2_dot * phi_2_dot;
+    let t39 = s_theta_2 * s_phi_2;
+    let t40 = psi_2_dot * theta_2_dot;
+    let t41 = theta_2_dot * phi_2_dot;
+    let t42 = t32 * t38 - t39 * t40 - s_phi_2 * t41;
+    let t43 = t31 * t34 - t_1 * t37 + 0.5 * (l_2 * t42);
+    let t44 = c_psi_2 * t39 - s_psi_2 * c_phi_2;
+    let t45 = s_psi_2 * t39 + c_psi_2 * c_phi_2;
+    let t46 = s_theta_2 * c_phi_2;
+    let t47 = c_phi_2 * t41 + (t35 * t38 + t46 * t40);
+    let t48 = c_theta_2 * t40;
+    let t49 = t36 * t34 - (t_1 * t47 + -0.5 * (l_2 * t48));
+    let t50 = c_psi_2 * t46 + s_psi_2 * s_phi_2;
+    let t51 = s_psi_2 * t46 - c_psi_2 * s_phi_2;
+    let t52 = a0_2_11 * t50 + a0_2_21 * t51 + a0_2_31 * t32;
+    let t53 = t33 * t34 - 0.5 * (l_2 * t37) - t_1 * t42;
+    let t54 = t3 * t16 + t19 * t23 + t26 * t27
+        + (t30 * t43 + (a0_2_11 * t44 + a0_2_21 * t45 + a0_2_31 * t35) * t49
+            + t52 * t53);
+    let t55 = m_2 * t54;
     let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
     let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
-    let t44 = c_psi_h * c_theta_h;
-    let t45 = phi_h_dot - psi_h_dot * s_theta_h;
+    let t56 = c_psi_h * c_theta_h;
+    let t57 = s_psi_h * c_theta_h;
+    let t58 = a0_h_11 * t56 + a0_h_21 * t57 - a0_h_31 * s_theta_h;
+    let t59 = phi_h_dot - psi_h_dot * s_theta_h;
     let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
-    let t46 = c_theta_h * c_phi_h;
-    let t47 = psi_h_dot * t46 - theta_h_dot * s_phi_h;
-    let t48 = d_h * t45 - r_h * t47;
-    let t49 = c_theta_h * s_phi_h;
-    let t50 = psi_h_dot * t49 + theta_h_dot * c_phi_h;
-    let t51 = t45 * t45 + t50 * t50 + t47 * t47;
-    let t52 = psi_h_dot * phi_h_dot;
-    let t53 = s_theta_h * s_phi_h;
-    let t54 = psi_h_dot * theta_h_dot;
-    let t55 = theta_h_dot * phi_h_dot;
-    let t56 = t46 * t52 - t53 * t54 - s_phi_h * t55;
-    let t57 = t45 * t48 - d_h * t51 - r_h * t56;
-    let t58 = s_theta_h * c_phi_h;
-    let t59 = c_phi_h * t55 + (t49 * t52 + t58 * t54);
-    let t60 = c_theta_h * t54;
-    let t61 = t50 * t48 - (d_h * t59 + r_h * t60);
-    let t62 = c_psi_h * t58 + s_psi_h * s_phi_h;
-    let t63 = t47 * t48 + r_h * t51 - d_h * t56;
-    let t64 = nx - t_0;
-    let t65 = nz + d0;
-    let t66 = t2 * t64 + ny * t7 + t4 * t65;
-    let t67 = 2.0 * (nz_dot * t7 - ny_dot * t4)
-        + (t2 * t66 - t8 * t64 + (ny * t17 + t13 * t65));
-    let t68 = 2.0 * (nx_dot * t4 - nz_dot * t2)
-        + (t7 * t66 - ny * t8 + (t18 * t65 - t17 * t64));
-    let t69 = 2.0 * (ny_dot * t2 - nx_dot * t7)
-        + (t4 * t66 - t8 * t65 - (ny * t18 + t13 * t64));
-    let t70 = t44 * t57 + (c_psi_h * t53 - s_psi_h * c_phi_h) * t61 + t62 * t63
-        + (t1 * t67 + t15 * t68 + t20 * t69);
-    let t71 = m_h * t70;
-    f[0] = -(t43 + t71);
-    let t72 = s_psi_1 * c_theta_1;
-    let t73 = s_psi_1 * t10 + c_psi_1 * c_phi_1;
-    let t74 = s_psi_1 * t16 - c_psi_1 * s_phi_1;
-    let t75 = s_psi_2 * c_theta_2;
-    let t76 = s_psi_2 * t36 - c_psi_2 * s_phi_2;
-    let t77 = t72 * t14 + t73 * t19 + t74 * t21
-        + (t75 * t35 + (s_psi_2 * t31 + c_psi_2 * c_phi_2) * t39 + t76 * t41);
-    let t78 = m_2 * t77;
-    let t79 = s_psi_h * c_theta_h;
-    let t80 = s_psi_h * t58 - c_psi_h * s_phi_h;
-    let t81 = t79 * t57 + (s_psi_h * t53 + c_psi_h * c_phi_h) * t61 + t80 * t63
-        + (t72 * t67 + t73 * t68 + t74 * t69);
-    let t82 = m_h * t81;
-    f[1] = -(t78 + t82);
-    let t83 = m_h
-        * (g_2
-            - (t49 * t61 - s_theta_h * t57 + t46 * t63
-                + (t6 * t68 - s_theta_1 * t67 + t3 * t69)));
-    let t84 = m_2
-        * (g_2
-            - (t6 * t19 - s_theta_1 * t14 + t3 * t21
-                + (t27 * t39 - s_theta_2 * t35 + t24 * t41)));
-    f[2] = t83 + (t84 + d1);
-    let t85 = iyy_1 * t7;
-    let t86 = ixx_1 * t2;
-    let t87 = izz_1 * t17 - (t2 * t85 - t7 * t86);
-    let t88 = izz_1 * t4;
-    let t89 = ixx_1 * t18 - (t7 * t88 - t4 * t85);
-    let t90 = iyy_1 * t13 + (t4 * t86 - t2 * t88);
-    let t91 = 0.5 * (l_1 * t74);
-    let t92 = t_1 * t72;
-    let t93 = t91 - t92;
-    let t94 = 0.5 * (l_1 * t20) - t_1 * t1;
-    let t95 = t72 * t64 + ny * t73 + t74 * t65;
-    let t96 = t1 * t64 + ny * t15 + t20 * t65;
-    let t97 = t93 * t43 - t94 * t78 + (t95 * t71 - t96 * t82);
-    f[3] = t3 * t87 - (s_theta_1 * t89 + t6 * t90) + t97;
-    let t98 = t_1 * s_theta_1 + 0.5 * (l_1 * t3);
-    let t99 = ny * t6 - s_theta_1 * t64 + t3 * t65;
-    let t100 = t93 * t84 + t98 * t78 + (t95 * t83 + t99 * t82);
-    let t101 = t98 * t43 + t94 * t84 + (t99 * t71 + t96 * t83);
-    f[4] = -(c_phi_1 * t90 + s_phi_1 * t87 + (s_psi_1 * t100 + c_psi_1 * t101));
-    f[5] = t89 + (t1 * t100 - t72 * t101 - s_theta_1 * t97);
-    let t102 = t_1 * t75 + 0.5 * (l_2 * t76);
-    let t103 = t_1 * t22 + 0.5 * (l_2 * t40);
-    let t104 = t102 * t43 - t103 * t78;
-    let t105 = iyy_2 * t28;
-    let t106 = ixx_2 * t23;
-    let t107 = izz_2 * t37 - (t23 * t105 - t28 * t106);
-    let t108 = izz_2 * t25;
-    let t109 = ixx_2 * t38 - (t28 * t108 - t25 * t105);
-    let t110 = iyy_2 * t34 + (t25 * t106 - t23 * t108);
-    f[6] = t104 + (t24 * t107 - (s_theta_2 * t109 + t27 * t110));
-    let t111 = 0.5 * (l_2 * t24) - t_1 * s_theta_2;
-    let t112 = t102 * t84 + t111 * t78;
-    let t113 = t111 * t43 + t103 * t84;
-    f[7] = -(s_psi_2 * t112 + c_psi_2 * t113 + (c_phi_2 * t110 + s_phi_2 * t107));
-    f[8] = t109 + (t22 * t112 - t75 * t113 - s_theta_2 * t104);
-    let t114 = iyy_h * t50;
-    let t115 = ixx_h * t45;
-    let t116 = izz_h * t59 - (t45 * t114 - t50 * t115);
-    let t117 = izz_h * t47;
-    let t118 = ixx_h * t60 - (t50 * t117 - t47 * t114);
-    let t119 = iyy_h * t56 + (t47 * t115 - t45 * t117);
-    let t120 = d_h * t79 - r_h * t80;
-    let t121 = d_h * t44 - r_h * t62;
-    let t122 = t120 * t71 - t121 * t82;
-    f[9] = t46 * t116 - (s_theta_h * t118 + t49 * t119) + t122;
-    let t123 = d_h * s_theta_h + r_h * t46;
-    let t124 = t123 * t71 - t121 * t83;
-    let t125 = t120 * t83 - t123 * t82;
-    f[10] = c_psi_h * t124 - s_psi_h * t125 - (c_phi_h * t119 + s_phi_h * t116);
-    f[11] = t118 + (t44 * t125 + t79 * t124 - s_theta_h * t122);
-    f[12] = -(t1 * t71 + t72 * t82 + s_theta_1 * t83);
-    f[13] = t6 * t83 - (t15 * t71 + t73 * t82);
-    f[14] = t3 * t83 - (t20 * t71 + t74 * t82);
+    let t60 = c_theta_h * c_phi_h;
+    let t61 = psi_h_dot * t60 - theta_h_dot * s_phi_h;
+    let t62 = d_h * t59 - r_h * t61;
+    let t63 = c_theta_h * s_phi_h;
+    let t64 = psi_h_dot * t63 + theta_h_dot * c_phi_h;
+    let t65 = t59 * t59 + t64 * t64 + t61 * t61;
+    let t66 = psi_h_dot * phi_h_dot;
+    let t67 = s_theta_h * s_phi_h;
+    let t68 = psi_h_dot * theta_h_dot;
+    let t69 = theta_h_dot * phi_h_dot;
+    let t70 = t60 * t66 - t67 * t68 - s_phi_h * t69;
+    let t71 = t59 * t62 - d_h * t65 - r_h * t70;
+    let t72 = c_psi_h * t67 - s_psi_h * c_phi_h;
+    let t73 = s_psi_h * t67 + c_psi_h * c_phi_h;
+    let t74 = s_theta_h * c_phi_h;
+    let t75 = c_phi_h * t69 + (t63 * t66 + t74 * t68);
+    let t76 = c_theta_h * t68;
+    let t77 = t64 * t62 - (d_h * t75 + r_h * t76);
+    let t78 = c_psi_h * t74 + s_psi_h * s_phi_h;
+    let t79 = s_psi_h * t74 - c_psi_h * s_phi_h;
+    let t80 = a0_h_11 * t78 + a0_h_21 * t79 + a0_h_31 * t60;
+    let t81 = t61 * t62 + r_h * t65 - d_h * t70;
+    let t82 = nx - t_0;
+    let t83 = nz + d0;
+    let t84 = t4 * t82 + ny * t9 + t6 * t83;
+    let t85 = 2.0 * (nz_dot * t9 - ny_dot * t6)
+        + (t4 * t84 - t10 * t82 + (ny * t21 + t15 * t83));
+    let t86 = 2.0 * (nx_dot * t6 - nz_dot * t4)
+        + (t9 * t84 - ny * t10 + (t22 * t83 - t21 * t82));
+    let t87 = 2.0 * (ny_dot * t4 - nx_dot * t9)
+        + (t6 * t84 - t10 * t83 - (ny * t22 + t15 * t82));
+    let t88 = t58 * t71 + (a0_h_11 * t72 + a0_h_21 * t73 + a0_h_31 * t63) * t77
+        + t80 * t81 + (t3 * t85 + t19 * t86 + t26 * t87);
+    let t89 = m_h * t88;
+    f[0] = -(t55 + t89);
+    let t90 = a0_1_12 * t1 + a0_1_22 * t2 - a0_1_32 * s_theta_1;
+    let t91 = a0_1_12 * t17 + a0_1_22 * t18 + a0_1_32 * t8;
+    let t92 = a0_1_12 * t24 + a0_1_22 * t25 + a0_1_32 * t5;
+    let t93 = a0_2_12 * t28 + a0_2_22 * t29 - a0_2_32 * s_theta_2;
+    let t94 = a0_2_12 * t50 + a0_2_22 * t51 + a0_2_32 * t32;
+    let t95 = t90 * t16 + t91 * t23 + t92 * t27
+        + (t93 * t43 + (a0_2_12 * t44 + a0_2_22 * t45 + a0_2_32 * t35) * t49
+            + t94 * t53);
+    let t96 = m_2 * t95;
+    let t97 = a0_h_12 * t56 + a0_h_22 * t57 - a0_h_32 * s_theta_h;
+    let t98 = a0_h_12 * t78 + a0_h_22 * t79 + a0_h_32 * t60;
+    let t99 = t97 * t71 + (a0_h_12 * t72 + a0_h_22 * t73 + a0_h_32 * t63) * t77
+        + t98 * t81 + (t90 * t85 + t91 * t86 + t92 * t87);
+    let t100 = m_h * t99;
+    f[1] = -(t96 + t100);
+    let t101 = a0_h_13 * t56 + a0_h_23 * t57 - a0_h_33 * s_theta_h;
+    let t102 = a0_h_13 * t78 + a0_h_23 * t79 + a0_h_33 * t60;
+    let t103 = a0_1_13 * t1 + a0_1_23 * t2 - a0_1_33 * s_theta_1;
+    let t104 = a0_1_13 * t17 + a0_1_23 * t18 + a0_1_33 * t8;
+    let t105 = a0_1_13 * t24 + a0_1_23 * t25 + a0_1_33 * t5;
+    let t106 = t101 * t71 + (a0_h_13 * t72 + a0_h_23 * t73 + a0_h_33 * t63) * t77
+        + t102 * t81 + (t103 * t85 + t104 * t86 + t105 * t87);
+    let t107 = m_h * (g_2 - t106);
+    let t108 = a0_2_13 * t28 + a0_2_23 * t29 - a0_2_33 * s_theta_2;
+    let t109 = a0_2_13 * t50 + a0_2_23 * t51 + a0_2_33 * t32;
+    let t110 = t103 * t16 + t104 * t23 + t105 * t27
+        + (t108 * t43 + (a0_2_13 * t44 + a0_2_23 * t45 + a0_2_33 * t35) * t49
+            + t109 * t53);
+    let t111 = m_2 * (g_2 - t110);
+    f[2] = t107 + (t111 + d1);
+    let t112 = iyy_1 * t9;
+    let t113 = ixx_1 * t4;
+    let t114 = izz_1 * t21 - (t4 * t112 - t9 * t113);
+    let t115 = izz_1 * t6;
+    let t116 = ixx_1 * t22 - (t9 * t115 - t6 * t112);
+    let t117 = iyy_1 * t15 + (t6 * t113 - t4 * t115);
+    let t118 = 0.5 * (l_1 * t92) - t_1 * t90;
+    let t119 = 0.5 * (l_1 * t105) - t_1 * t103;
+    let t120 = t90 * t82 + ny * t91 + t92 * t83;
+    let t121 = t103 * t82 + ny * t104 + t105 * t83;
+    let t122 = t118 * t111 + t119 * t96 + (t120 * t107 + t121 * t100);
+    let t123 = 0.5 * (l_1 * t26) - t_1 * t3;
+    let t124 = t3 * t82 + ny * t19 + t26 * t83;
+    let t125 = t119 * t55 + t123 * t111 + (t121 * t89 + t124 * t107);
+    let t126 = t118 * t55 - t123 * t96 + (t120 * t89 - t124 * t100);
+    f[3] = t5 * t114 - (s_theta_1 * t116 + t8 * t117)
+        + (a0_1_31 * t122 - a0_1_32 * t125 + a0_1_33 * t126);
+    let t127 = a0_1_21 * c_psi_1 - a0_1_11 * s_psi_1;
+    let t128 = a0_1_22 * c_psi_1 - a0_1_12 * s_psi_1;
+    let t129 = a0_1_23 * c_psi_1 - a0_1_13 * s_psi_1;
+    f[4] = t127 * t122 - t128 * t125 + t129 * t126 - (c_phi_1 * t117 + s_phi_1 * t114);
+    f[5] = t116 + (t3 * t122 - t90 * t125 + t103 * t126);
+    let t130 = t_1 * t93 + 0.5 * (l_2 * t94);
+    let t131 = t_1 * t108 + 0.5 * (l_2 * t109);
+    let t132 = t130 * t111 + t131 * t96;
+    let t133 = t_1 * t30 + 0.5 * (l_2 * t52);
+    let t134 = t131 * t55 + t133 * t111;
+    let t135 = t130 * t55 - t133 * t96;
+    let t136 = iyy_2 * t36;
+    let t137 = ixx_2 * t31;
+    let t138 = izz_2 * t47 - (t31 * t136 - t36 * t137);
+    let t139 = izz_2 * t33;
+    let t140 = ixx_2 * t48 - (t36 * t139 - t33 * t136);
+    let t141 = iyy_2 * t42 + (t33 * t137 - t31 * t139);
+    f[6] = a0_2_31 * t132 - a0_2_32 * t134 + a0_2_33 * t135
+        + (t32 * t138 - (s_theta_2 * t140 + t35 * t141));
+    let t142 = a0_2_21 * c_psi_2 - a0_2_11 * s_psi_2;
+    let t143 = a0_2_22 * c_psi_2 - a0_2_12 * s_psi_2;
+    let t144 = a0_2_23 * c_psi_2 - a0_2_13 * s_psi_2;
+    f[7] = t142 * t132 - t143 * t134 + t144 * t135 - (c_phi_2 * t141 + s_phi_2 * t138);
+    f[8] = t140 + (t30 * t132 - t93 * t134 + t108 * t135);
+    let t145 = iyy_h * t64;
+    let t146 = ixx_h * t59;
+    let t147 = izz_h * t75 - (t59 * t145 - t64 * t146);
+    let t148 = izz_h * t61;
+    let t149 = ixx_h * t76 - (t64 * t148 - t61 * t145);
+    let t150 = iyy_h * t70 + (t61 * t146 - t59 * t148);
+    let t151 = d_h * t97 - r_h * t98;
+    let t152 = d_h * t101 - r_h * t102;
+    let t153 = t151 * t107 + t152 * t100;
+    let t154 = d_h * t58 - r_h * t80;
+    let t155 = t152 * t89 + t154 * t107;
+    let t156 = t151 * t89 - t154 * t100;
+    f[9] = t60 * t147 - (s_theta_h * t149 + t63 * t150)
+        + (a0_h_31 * t153 - a0_h_32 * t155 + a0_h_33 * t156);
+    let t157 = a0_h_21 * c_psi_h - a0_h_11 * s_psi_h;
+    let t158 = a0_h_22 * c_psi_h - a0_h_12 * s_psi_h;
+    let t159 = a0_h_23 * c_psi_h - a0_h_13 * s_psi_h;
+    f[10] = t157 * t153 - t158 * t155 + t159 * t156 - (c_phi_h * t150 + s_phi_h * t147);
+    f[11] = t149 + (t58 * t153 - t97 * t155 + t101 * t156);
+    f[12] = t103 * t107 - (t3 * t89 + t90 * t100);
+    f[13] = t104 * t107 - (t19 * t89 + t91 * t100);
+    f[14] = t105 * t107 - (t26 * t89 + t92 * t100);
     // G: ∂²T/∂q̇_k∂q̇_l, the Appendix A mass terms (seed 4.4.1, 4.5.1, 5.1), by composite
     // bodies; upper triangle, row-major
     g[0] = d2;
     g[1] = 0.0;
     g[2] = 0.0;
-    let t126 = ny * m_h;
-    let t127 = m_h * t64 - d3;
-    let t128 = m_h * t65;
-    let t129 = d4 + t128;
-    let t130 = t73 * t126 + t72 * t127 + t74 * t129;
-    g[3] = -t130;
-    let t131 = t6 * t126 - s_theta_1 * t127 + t3 * t129;
-    g[4] = c_psi_1 * t131;
-    g[5] = t72 * t131 + s_theta_1 * t130;
-    let t132 = t75 * d3 + 0.5 * (t76 * d9);
-    g[6] = -t132;
-    let t133 = 0.5 * (t24 * d9) - s_theta_2 * d3;
-    let t134 = c_psi_2 * t133;
-    g[7] = t134;
-    let t135 = t75 * t133 + s_theta_2 * t132;
-    g[8] = t135;
-    let t136 = t80 * d15;
-    let t137 = t79 * d14;
-    let t138 = t136 - t137;
-    g[9] = t138;
-    let t139 = s_theta_h * d14 + t46 * d15;
-    let t140 = c_psi_h * t139;
-    g[10] = -t140;
-    let t141 = t137 - t136;
-    let t142 = s_theta_h * t141 - t79 * t139;
-    g[11] = t142;
-    g[12] = m_h * t1;
-    g[13] = m_h * t15;
-    g[14] = m_h * t20;
+    let t160 = ny * m_h;
+    let t161 = m_h * t82 - d3;
+    let t162 = m_h * t83;
+    let t163 = d4 + t162;
+    let t164 = t104 * t160 + t103 * t161 + t105 * t163;
+    let t165 = t91 * t160 + t90 * t161 + t92 * t163;
+    g[3] = a0_1_32 * t164 - a0_1_33 * t165;
+    g[4] = t128 * t164 - t129 * t165;
+    g[5] = t90 * t164 - t103 * t165;
+    let t166 = t108 * d3 + 0.5 * (t109 * d9);
+    let t167 = t93 * d3 + 0.5 * (t94 * d9);
+    let t168 = a0_2_32 * t166 - a0_2_33 * t167;
+    g[6] = t168;
+    let t169 = t143 * t166 - t144 * t167;
+    g[7] = t169;
+    let t170 = t93 * t166 - t108 * t167;
+    g[8] = t170;
+    let t171 = t101 * d14 - t102 * d15;
+    let t172 = t97 * d14 - t98 * d15;
+    let t173 = a0_h_32 * t171 - a0_h_33 * t172;
+    g[9] = t173;
+    let t174 = t158 * t171 - t159 * t172;
+    g[10] = t174;
+    let t175 = t97 * t171 - t101 * t172;
+    g[11] = t175;
+    g[12] = m_h * t3;
+    g[13] = m_h * t19;
+    g[14] = m_h * t26;
     g[15] = d2;
     g[16] = 0.0;
-    let t143 = t15 * t126 + t1 * t127 + t20 * t129;
-    g[17] = t143;
-    g[18] = s_psi_1 * t131;
-    g[19] = -(s_theta_1 * t143 + t1 * t131);
-    let t144 = t22 * d3 + 0.5 * (t40 * d9);
-    g[20] = t144;
-    let t145 = s_psi_2 * t133;
-    g[21] = t145;
-    let t146 = s_theta_2 * t144 + t22 * t133;
-    g[22] = -t146;
-    let t147 = t44 * d14 - t62 * d15;
-    g[23] = t147;
-    let t148 = s_psi_h * t139;
-    g[24] = -t148;
-    let t149 = t44 * t139 - s_theta_h * t147;
-    g[25] = t149;
-    g[26] = m_h * t72;
-    g[27] = m_h * t73;
-    g[28] = m_h * t74;
+    let t176 = t19 * t160 + t3 * t161 + t26 * t163;
+    g[17] = a0_1_33 * t176 - a0_1_31 * t164;
+    g[18] = t129 * t176 - t127 * t164;
+    g[19] = t103 * t176 - t3 * t164;
+    let t177 = t30 * d3 + 0.5 * (t52 * d9);
+    let t178 = a0_2_33 * t177 - a0_2_31 * t166;
+    g[20] = t178;
+    let t179 = t144 * t177 - t142 * t166;
+    g[21] = t179;
+    let t180 = t108 * t177 - t30 * t166;
+    g[22] = t180;
+    let t181 = t58 * d14 - t80 * d15;
+    let t182 = a0_h_33 * t181 - a0_h_31 * t171;
+    g[23] = t182;
+    let t183 = t159 * t181 - t157 * t171;
+    g[24] = t183;
+    let t184 = t101 * t181 - t58 * t171;
+    g[25] = t184;
+    g[26] = m_h * t90;
+    g[27] = m_h * t91;
+    g[28] = m_h * t92;
     g[29] = d2;
-    g[30] = 0.0;
-    g[31] = -(s_psi_1 * t130 + c_psi_1 * t143);
-    g[32] = t1 * t130 - t72 * t143;
-    g[33] = 0.0;
-    let t150 = s_psi_2 * t132 + c_psi_2 * t144;
-    g[34] = -t150;
-    let t151 = t22 * t132 - t75 * t144;
-    g[35] = t151;
-    g[36] = 0.0;
-    let t152 = s_psi_h * t141 + c_psi_h * t147;
-    g[37] = -t152;
-    let t153 = t44 * t141 - t79 * t147;
-    g[38] = t153;
-    g[39] = -(m_h * s_theta_1);
-    g[40] = m_h * t6;
-    g[41] = m_h * t3;
-    let t154 = m_h * (ny * t64);
-    let t155 = t64 * t64;
-    let t156 = t65 * t65;
-    let t157 = d7 + m_h * (t155 + t156);
-    let t158 = m_h * (ny * t65);
-    let t159 = d5 - m_h * (t64 * t65);
-    let t160 = ny * ny;
-    let t161 = d6 + m_h * (t160 + t156);
-    let t162 = t3 * t159 - (t6 * t154 + s_theta_1 * t161);
-    let t163 = m_h * (t155 + t160) + d8;
-    let t164 = t6 * (s_theta_1 * t154 + t6 * t157 - t3 * t158) - s_theta_1 * t162
-        + t3 * (t3 * t163 - (s_theta_1 * t159 + t6 * t158));
-    g[42] = t164;
-    let t165 = c_phi_1 * t154 + s_phi_1 * t159;
-    let t166 = c_phi_1 * t157 + s_phi_1 * t158;
-    let t167 = c_phi_1 * t158 + s_phi_1 * t163;
-    g[43] = s_theta_1 * t165 + t6 * t166 - t3 * t167;
-    g[44] = t162;
-    let t168 = t92 - t91;
-    g[45] = t94 * t144 - t168 * t132;
-    g[46] = t168 * t134 + t94 * t145;
-    g[47] = t168 * t135 - t94 * t146;
-    g[48] = t96 * t147 - t95 * t138;
-    g[49] = t95 * t140 - t96 * t148;
-    g[50] = t96 * t149 - t95 * t142;
-    g[51] = m_h * (t6 * t65 - ny * t3);
-    g[52] = m_h * (t3 * t64 + s_theta_1 * t65);
-    g[53] = -(m_h * (ny * s_theta_1 + t6 * t64));
-    g[54] = c_phi_1 * t166 + s_phi_1 * t167;
-    g[55] = -t165;
-    let t169 = s_psi_1 * t98;
-    let t170 = c_psi_1 * t98;
-    g[56] = t169 * t144 - t170 * t132;
-    let t171 = s_psi_1 * t93 + c_psi_1 * t94;
-    g[57] = t170 * t134 + t169 * t145 + t171 * t150;
-    g[58] = t170 * t135 - t169 * t146 - t171 * t151;
-    let t172 = c_psi_1 * t99;
-    let t173 = s_psi_1 * t99;
-    g[59] = t138 * t172 + t147 * t173;
-    let t174 = s_psi_1 * t95 + c_psi_1 * t96;
-    g[60] = t152 * t174 - (t140 * t172 + t148 * t173);
-    g[61] = t142 * t172 + t149 * t173 - t153 * t174;
-    g[62] = m_h * (ny * s_phi_1 + c_phi_1 * t65);
-    g[63] = -(m_h * (s_phi_1 * t64));
-    g[64] = -(m_h * (c_phi_1 * t64));
-    g[65] = t161;
-    let t175 = t72 * t98 + s_theta_1 * t93;
-    let t176 = s_theta_1 * t94 + t1 * t98;
-    g[66] = -(t175 * t132 + t176 * t144);
-    let t177 = t1 * t93 - t72 * t94;
-    g[67] = t175 * t134 - t176 * t145 - t177 * t150;
-    g[68] = t175 * t135 + t176 * t146 + t177 * t151;
-    let t178 = t72 * t99 + s_theta_1 * t95;
-    let t179 = s_theta_1 * t96 + t1 * t99;
-    g[69] = t138 * t178 - t147 * t179;
-    let t180 = t1 * t95 - t72 * t96;
-    g[70] = t148 * t179 - t140 * t178 - t152 * t180;
-    g[71] = t142 * t178 - t149 * t179 + t153 * t180;
+    g[30] = a0_1_31 * t165 - a0_1_32 * t176;
+    g[31] = t127 * t165 - t128 * t176;
+    g[32] = t3 * t165 - t90 * t176;
+    let t185 = a0_2_31 * t167 - a0_2_32 * t177;
+    g[33] = t185;
+    let t186 = t142 * t167 - t143 * t177;
+    g[34] = t186;
+    let t187 = t30 * t167 - t93 * t177;
+    g[35] = t187;
+    let t188 = a0_h_31 * t172 - a0_h_32 * t181;
+    g[36] = t188;
+    let t189 = t157 * t172 - t158 * t181;
+    g[37] = t189;
+    let t190 = t58 * t172 - t97 * t181;
+    g[38] = t190;
+    g[39] = m_h * t103;
+    g[40] = m_h * t104;
+    g[41] = m_h * t105;
+    let t191 = m_h * (ny * t82);
+    let t192 = t82 * t82;
+    let t193 = t83 * t83;
+    let t194 = d7 + m_h * (t192 + t193);
+    let t195 = m_h * (ny * t83);
+    let t196 = d5 - m_h * (t82 * t83);
+    let t197 = ny * ny;
+    let t198 = d6 + m_h * (t197 + t193);
+    let t199 = t5 * t196 - (t8 * t191 + s_theta_1 * t198);
+    let t200 = m_h * (t192 + t197) + d8;
+    let t201 = t8 * (s_theta_1 * t191 + t8 * t194 - t5 * t195) - s_theta_1 * t199
+        + t5 * (t5 * t200 - (s_theta_1 * t196 + t8 * t195));
+    g[42] = t201;
+    let t202 = c_phi_1 * t191 + s_phi_1 * t196;
+    let t203 = c_phi_1 * t194 + s_phi_1 * t195;
+    let t204 = c_phi_1 * t195 + s_phi_1 * t200;
+    g[43] = s_theta_1 * t202 + t8 * t203 - t5 * t204;
+    g[44] = t199;
+    let t205 = a0_1_32 * t119 - a0_1_33 * t118;
+    let t206 = a0_1_33 * t123 - a0_1_31 * t119;
+    let t207 = a0_1_31 * t118 - a0_1_32 * t123;
+    g[45] = t205 * t168 + t206 * t178 + t207 * t185;
+    g[46] = t205 * t169 + t206 * t179 + t207 * t186;
+    g[47] = t205 * t170 + t206 * t180 + t207 * t187;
+    let t208 = a0_1_32 * t121 - a0_1_33 * t120;
+    let t209 = a0_1_33 * t124 - a0_1_31 * t121;
+    let t210 = a0_1_31 * t120 - a0_1_32 * t124;
+    g[48] = t173 * t208 + t182 * t209 + t188 * t210;
+    g[49] = t174 * t208 + t183 * t209 + t189 * t210;
+    g[50] = t175 * t208 + t184 * t209 + t190 * t210;
+    g[51] = m_h * (t8 * t83 - ny * t5);
+    g[52] = m_h * (t5 * t82 + s_theta_1 * t83);
+    g[53] = -(m_h * (ny * s_theta_1 + t8 * t82));
+    g[54] = c_phi_1 * t203 + s_phi_1 * t204;
+    g[55] = -t202;
+    let t211 = t128 * t119 - t129 * t118;
+    let t212 = t129 * t123 - t127 * t119;
+    let t213 = t127 * t118 - t128 * t123;
+    g[56] = t211 * t168 + t212 * t178 + t213 * t185;
+    g[57] = t211 * t169 + t212 * t179 + t213 * t186;
+    g[58] = t211 * t170 + t212 * t180 + t213 * t187;
+    let t214 = t128 * t121 - t129 * t120;
+    let t215 = t129 * t124 - t127 * t121;
+    let t216 = t127 * t120 - t128 * t124;
+    g[59] = t173 * t214 + t182 * t215 + t188 * t216;
+    g[60] = t174 * t214 + t183 * t215 + t189 * t216;
+    g[61] = t175 * t214 + t184 * t215 + t190 * t216;
+    g[62] = m_h * (ny * s_phi_1 + c_phi_1 * t83);
+    g[63] = -(m_h * (s_phi_1 * t82));
+    g[64] = -(m_h * (c_phi_1 * t82));
+    g[65] = t198;
+    let t217 = t90 * t119 - t103 * t118;
+    let t218 = t103 * t123 - t3 * t119;
+    let t219 = t3 * t118 - t90 * t123;
+    g[66] = t217 * t168 + t218 * t178 + t219 * t185;
+    g[67] = t217 * t169 + t218 * t179 + t219 * t186;
+    g[68] = t217 * t170 + t218 * t180 + t219 * t187;
+    let t220 = t90 * t121 - t103 * t120;
+    let t221 = t103 * t124 - t3 * t121;
+    let t222 = t3 * t120 - t90 * t124;
+    g[69] = t173 * t220 + t182 * t221 + t188 * t222;
+    g[70] = t174 * t220 + t183 * t221 + t189 * t222;
+    g[71] = t175 * t220 + t184 * t221 + t190 * t222;
     g[72] = 0.0;
-    g[73] = -t128;
-    g[74] = t126;
-    let t181 = -0.5 * (t24 * d10) - s_theta_2 * d11;
-    g[75] = t27 * (t27 * d12) - s_theta_2 * t181
-        + t24 * (0.5 * (s_theta_2 * d10) + t24 * d13);
-    let t182 = s_phi_2 * d10;
-    let t183 = c_phi_2 * d12;
-    let t184 = s_phi_2 * d13;
-    g[76] = -0.5 * (s_theta_2 * t182) + t27 * t183 - t24 * t184;
-    g[77] = t181;
+    g[73] = -t162;
+    g[74] = t160;
+    let t223 = -0.5 * (t32 * d10) - s_theta_2 * d11;
+    g[75] = t35 * (t35 * d12) - s_theta_2 * t223
+        + t32 * (0.5 * (s_theta_2 * d10) + t32 * d13);
+    let t224 = s_phi_2 * d10;
+    let t225 = c_phi_2 * d12;
+    let t226 = s_phi_2 * d13;
+    g[76] = -0.5 * (s_theta_2 * t224) + t35 * t225 - t32 * t226;
+    g[77] = t223;
     g[78] = 0.0;
     g[79] = 0.0;
     g[80] = 0.0;
     g[81] = 0.0;
     g[82] = 0.0;
     g[83] = 0.0;
-    g[84] = c_phi_2 * t183 + s_phi_2 * t184;
-    g[85] = 0.5 * t182;
+    g[84] = c_phi_2 * t225 + s_phi_2 * t226;
+    g[85] = 0.5 * t224;
     g[86] = 0.0;
     g[87] = 0.0;
     g[88] = 0.0;
@@ -1023,25 +1248,25 @@ pub fn dynamics(
     g[96] = 0.0;
     g[97] = 0.0;
     g[98] = 0.0;
-    let t185 = t46 * d16 - s_theta_h * d17;
-    g[99] = t49 * (t49 * d18) - s_theta_h * t185 + t46 * (t46 * d19 - s_theta_h * d16);
-    let t186 = s_phi_h * d16;
-    let t187 = c_phi_h * d18;
-    let t188 = s_phi_h * d19;
-    g[100] = s_theta_h * t186 + t49 * t187 - t46 * t188;
-    g[101] = t185;
-    g[102] = t1 * t138 + t72 * t147;
-    g[103] = t15 * t138 + t73 * t147;
-    g[104] = t20 * t138 + t74 * t147;
-    g[105] = c_phi_h * t187 + s_phi_h * t188;
-    g[106] = -t186;
-    g[107] = s_theta_1 * t152 - (t1 * t140 + t72 * t148);
-    g[108] = -(t15 * t140 + t73 * t148 + t6 * t152);
-    g[109] = -(t20 * t140 + t74 * t148 + t3 * t152);
+    let t227 = t60 * d16 - s_theta_h * d17;
+    g[99] = t63 * (t63 * d18) - s_theta_h * t227 + t60 * (t60 * d19 - s_theta_h * d16);
+    let t228 = s_phi_h * d16;
+    let t229 = c_phi_h * d18;
+    let t230 = s_phi_h * d19;
+    g[100] = s_theta_h * t228 + t63 * t229 - t60 * t230;
+    g[101] = t227;
+    g[102] = t3 * t173 + t90 * t182 + t103 * t188;
+    g[103] = t19 * t173 + t91 * t182 + t104 * t188;
+    g[104] = t26 * t173 + t92 * t182 + t105 * t188;
+    g[105] = c_phi_h * t229 + s_phi_h * t230;
+    g[106] = -t228;
+    g[107] = t3 * t174 + t90 * t183 + t103 * t189;
+    g[108] = t19 * t174 + t91 * t183 + t104 * t189;
+    g[109] = t26 * t174 + t92 * t183 + t105 * t189;
     g[110] = d17;
-    g[111] = t1 * t142 + t72 * t149 - s_theta_1 * t153;
-    g[112] = t15 * t142 + t73 * t149 + t6 * t153;
-    g[113] = t20 * t142 + t74 * t149 + t3 * t153;
+    g[111] = t3 * t175 + t90 * t184 + t103 * t190;
+    g[112] = t19 * t175 + t91 * t184 + t104 * t190;
+    g[113] = t26 * t175 + t92 * t184 + t105 * t190;
     g[114] = m_h;
     g[115] = 0.0;
     g[116] = 0.0;
@@ -1050,10 +1275,10 @@ pub fn dynamics(
     g[119] = m_h;
 }
 pub const JOINT_VECTORS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
-    add: 180,
-    mul: 288,
+    add: 394,
+    mul: 621,
     div: 0,
-    neg: 6,
+    neg: 11,
     trig: 18,
     sqrt: 0,
 };
@@ -1064,16 +1289,16 @@ pub const JOINT_VECTORS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 527 | 1554 | 0 | 6 | 2025 | 0 | 4112 |
-/// | after CSE | 180 | 288 | 0 | 6 | 18 | 0 | 492 |
+/// | before CSE | 2811 | 7023 | 0 | 11 | 7461 | 0 | 17306 |
+/// | after CSE | 394 | 621 | 0 | 11 | 18 | 0 | 1044 |
 ///
-/// 129 `let` statements.
+/// 211 `let` statements.
 pub fn joint_vectors(
     q: &[f64; 15],
-    _p: &[f64; 19],
+    p: &[f64; 47],
     _d: &[f64; 20],
-    v: &mut [f64; 14],
-    jac: &mut [f64; 108],
+    v: &mut [f64; 17],
+    jac: &mut [f64; 132],
 ) {
     let psi_1 = q[3];
     let theta_1 = q[4];
@@ -1087,257 +1312,397 @@ pub fn joint_vectors(
     let nx = q[12];
     let ny = q[13];
     let nz = q[14];
+    let a0_1_11 = p[19];
+    let a0_1_12 = p[20];
+    let a0_1_13 = p[21];
+    let a0_1_21 = p[22];
+    let a0_1_22 = p[23];
+    let a0_1_23 = p[24];
+    let a0_1_31 = p[25];
+    let a0_1_32 = p[26];
+    let a0_1_33 = p[27];
+    let a0_2_11 = p[28];
+    let a0_2_12 = p[29];
+    let a0_2_13 = p[30];
+    let a0_2_21 = p[31];
+    let a0_2_22 = p[32];
+    let a0_2_23 = p[33];
+    let a0_2_31 = p[34];
+    let a0_2_32 = p[35];
+    let a0_2_33 = p[36];
+    let a0_h_11 = p[37];
+    let a0_h_12 = p[38];
+    let a0_h_13 = p[39];
+    let a0_h_21 = p[40];
+    let a0_h_22 = p[41];
+    let a0_h_23 = p[42];
+    let a0_h_31 = p[43];
+    let a0_h_32 = p[44];
+    let a0_h_33 = p[45];
     // joint vectors: C = A_{i+1} A_iᵀ per torso joint (seed 4.6.2, 4.6.45, 4.6.57–4.6.62), u =
     // A_h A_1ᵀ n and D for the neck (seed 4.7.6, 4.7.28)
     let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
     let (s_theta_1, c_theta_1) = libm::sincos(theta_1);
     let t1 = c_psi_1 * c_theta_1;
+    let t2 = s_psi_1 * c_theta_1;
+    let t3 = a0_1_11 * t1 + a0_1_21 * t2 - a0_1_31 * s_theta_1;
     let (s_psi_2, c_psi_2) = libm::sincos(psi_2);
     let (s_theta_2, c_theta_2) = libm::sincos(theta_2);
-    let t2 = c_psi_2 * c_theta_2;
-    let t3 = s_psi_1 * c_theta_1;
-    let t4 = s_psi_2 * c_theta_2;
-    v[0] = t1 * t2 + t3 * t4 + s_theta_1 * s_theta_2;
+    let t4 = c_psi_2 * c_theta_2;
+    let t5 = s_psi_2 * c_theta_2;
+    let t6 = a0_2_11 * t4 + a0_2_21 * t5 - a0_2_31 * s_theta_2;
+    let t7 = a0_1_12 * t1 + a0_1_22 * t2 - a0_1_32 * s_theta_1;
+    let t8 = a0_2_12 * t4 + a0_2_22 * t5 - a0_2_32 * s_theta_2;
+    let t9 = a0_1_13 * t1 + a0_1_23 * t2 - a0_1_33 * s_theta_1;
+    let t10 = a0_2_13 * t4 + a0_2_23 * t5 - a0_2_33 * s_theta_2;
+    v[0] = t3 * t6 + t7 * t8 + t9 * t10;
     let (s_phi_1, c_phi_1) = libm::sincos(phi_1);
-    let t5 = s_theta_1 * s_phi_1;
-    let t6 = c_psi_1 * t5;
-    let t7 = s_psi_1 * c_phi_1;
-    let t8 = t6 - t7;
-    let t9 = s_psi_1 * t5 + c_psi_1 * c_phi_1;
-    let t10 = t9 * t4;
-    let t11 = c_theta_1 * s_phi_1;
-    let t12 = t11 * s_theta_2;
-    v[1] = t8 * t2 + t10 - t12;
+    let t11 = s_theta_1 * s_phi_1;
+    let t12 = c_psi_1 * t11;
+    let t13 = s_psi_1 * c_phi_1;
+    let t14 = t12 - t13;
+    let t15 = s_psi_1 * t11 + c_psi_1 * c_phi_1;
+    let t16 = a0_1_21 * t15;
+    let t17 = c_theta_1 * s_phi_1;
+    let t18 = a0_1_31 * t17;
+    let t19 = a0_1_11 * t14 + t16 + t18;
+    let t20 = a0_1_22 * t15;
+    let t21 = a0_1_32 * t17;
+    let t22 = a0_1_12 * t14 + t20 + t21;
+    let t23 = a0_1_23 * t15;
+    let t24 = a0_1_33 * t17;
+    let t25 = a0_1_13 * t14 + t23 + t24;
+    v[1] = t19 * t6 + t22 * t8 + t25 * t10;
     let (s_phi_2, c_phi_2) = libm::sincos(phi_2);
-    let t13 = s_theta_2 * s_phi_2;
-    let t14 = c_psi_2 * t13;
-    let t15 = s_psi_2 * c_phi_2;
-    let t16 = t14 - t15;
-    let t17 = s_psi_2 * t13 + c_psi_2 * c_phi_2;
-    let t18 = c_theta_2 * s_phi_2;
-    v[2] = t1 * t16 + t3 * t17 - s_theta_1 * t18;
-    let t19 = s_theta_1 * c_phi_1;
-    let t20 = c_psi_1 * t19 + s_psi_1 * s_phi_1;
-    let t21 = s_psi_1 * t19;
-    let t22 = c_psi_1 * s_phi_1;
-    let t23 = t21 - t22;
-    let t24 = c_theta_1 * c_phi_1;
-    let t25 = t20 * t2 + t23 * t4 - t24 * s_theta_2;
-    v[3] = t25;
-    let t26 = t23 * t17;
-    let t27 = t24 * t18;
-    v[4] = t20 * t16 + t26 + t27;
-    let t28 = s_theta_2 * c_phi_2;
-    let t29 = c_psi_2 * t28 + s_psi_2 * s_phi_2;
-    let t30 = s_psi_2 * t28;
-    let t31 = c_psi_2 * s_phi_2;
-    let t32 = t30 - t31;
-    let t33 = c_theta_2 * c_phi_2;
-    let t34 = t20 * t29 + t23 * t32 + t24 * t33;
-    v[5] = t34;
+    let t26 = s_theta_2 * s_phi_2;
+    let t27 = c_psi_2 * t26;
+    let t28 = s_psi_2 * c_phi_2;
+    let t29 = t27 - t28;
+    let t30 = s_psi_2 * t26 + c_psi_2 * c_phi_2;
+    let t31 = a0_2_21 * t30;
+    let t32 = c_theta_2 * s_phi_2;
+    let t33 = a0_2_31 * t32;
+    let t34 = a0_2_11 * t29 + t31 + t33;
+    let t35 = a0_2_22 * t30;
+    let t36 = a0_2_32 * t32;
+    let t37 = a0_2_12 * t29 + t35 + t36;
+    let t38 = a0_2_23 * t30;
+    let t39 = a0_2_33 * t32;
+    let t40 = a0_2_13 * t29 + t38 + t39;
+    v[2] = t3 * t34 + t7 * t37 + t9 * t40;
+    let t41 = s_theta_1 * c_phi_1;
+    let t42 = c_psi_1 * t41 + s_psi_1 * s_phi_1;
+    let t43 = s_psi_1 * t41;
+    let t44 = c_psi_1 * s_phi_1;
+    let t45 = t43 - t44;
+    let t46 = c_theta_1 * c_phi_1;
+    let t47 = a0_1_11 * t42 + a0_1_21 * t45 + a0_1_31 * t46;
+    let t48 = a0_1_12 * t42 + a0_1_22 * t45 + a0_1_32 * t46;
+    let t49 = a0_1_13 * t42 + a0_1_23 * t45 + a0_1_33 * t46;
+    let t50 = t47 * t6 + t48 * t8 + t49 * t10;
+    v[3] = t50;
+    let t51 = t47 * t34 + t48 * t37 + t49 * t40;
+    v[4] = t51;
+    let t52 = s_theta_2 * c_phi_2;
+    let t53 = c_psi_2 * t52 + s_psi_2 * s_phi_2;
+    let t54 = s_psi_2 * t52;
+    let t55 = c_psi_2 * s_phi_2;
+    let t56 = t54 - t55;
+    let t57 = c_theta_2 * c_phi_2;
+    let t58 = a0_2_11 * t53 + a0_2_21 * t56 + a0_2_31 * t57;
+    let t59 = a0_2_12 * t53 + a0_2_22 * t56 + a0_2_32 * t57;
+    let t60 = a0_2_13 * t53 + a0_2_23 * t56 + a0_2_33 * t57;
+    let t61 = t47 * t58 + t48 * t59 + t49 * t60;
+    v[5] = t61;
+    v[6] = t19 * t34 + t22 * t37 + t25 * t40;
     let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
     let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
-    let t35 = c_psi_h * c_theta_h;
-    let t36 = ny * t8 + nx * t1 + nz * t20;
-    let t37 = s_psi_h * c_theta_h;
-    let t38 = ny * t9 + nx * t3;
-    let t39 = t38 + nz * t23;
-    let t40 = ny * t11 - nx * s_theta_1 + nz * t24;
-    v[6] = t35 * t36 + t37 * t39 - s_theta_h * t40;
+    let t62 = c_psi_h * c_theta_h;
+    let t63 = s_psi_h * c_theta_h;
+    let t64 = a0_h_11 * t62 + a0_h_21 * t63 - a0_h_31 * s_theta_h;
+    let t65 = ny * t19 + nx * t3 + nz * t47;
+    let t66 = a0_h_12 * t62 + a0_h_22 * t63 - a0_h_32 * s_theta_h;
+    let t67 = ny * t22 + nx * t7 + nz * t48;
+    let t68 = a0_h_13 * t62 + a0_h_23 * t63 - a0_h_33 * s_theta_h;
+    let t69 = ny * t25 + nx * t9 + nz * t49;
+    v[7] = t64 * t65 + t66 * t67 + t68 * t69;
     let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
-    let t41 = s_theta_h * s_phi_h;
-    let t42 = c_psi_h * t41;
-    let t43 = s_psi_h * c_phi_h;
-    let t44 = t42 - t43;
-    let t45 = s_psi_h * t41 + c_psi_h * c_phi_h;
-    let t46 = t45 * t39;
-    let t47 = c_theta_h * s_phi_h;
-    let t48 = t47 * t40;
-    v[7] = t44 * t36 + t46 + t48;
-    let t49 = s_theta_h * c_phi_h;
-    let t50 = c_psi_h * t49 + s_psi_h * s_phi_h;
-    let t51 = s_psi_h * t49;
-    let t52 = c_psi_h * s_phi_h;
-    let t53 = t51 - t52;
-    let t54 = c_theta_h * c_phi_h;
-    let t55 = t50 * t36 + t53 * t39 + t54 * t40;
-    v[8] = t55;
-    let t56 = t1 * t35 + t3 * t37 + s_theta_1 * s_theta_h;
-    v[9] = t56;
-    let t57 = t9 * t37;
-    let t58 = t11 * s_theta_h;
-    let t59 = t8 * t35 + t57 - t58;
-    v[10] = t59;
-    let t60 = t20 * t35 + t23 * t37 - t24 * s_theta_h;
-    v[11] = t60;
-    let t61 = t23 * t45;
-    let t62 = t24 * t47;
-    let t63 = t20 * t44 + t61 + t62;
-    v[12] = t63;
-    let t64 = t20 * t50 + t23 * t53 + t24 * t54;
-    v[13] = t64;
+    let t70 = s_theta_h * s_phi_h;
+    let t71 = c_psi_h * t70;
+    let t72 = s_psi_h * c_phi_h;
+    let t73 = t71 - t72;
+    let t74 = s_psi_h * t70 + c_psi_h * c_phi_h;
+    let t75 = a0_h_21 * t74;
+    let t76 = c_theta_h * s_phi_h;
+    let t77 = a0_h_31 * t76;
+    let t78 = a0_h_11 * t73 + t75 + t77;
+    let t79 = a0_h_22 * t74;
+    let t80 = a0_h_32 * t76;
+    let t81 = a0_h_12 * t73 + t79 + t80;
+    let t82 = a0_h_23 * t74;
+    let t83 = a0_h_33 * t76;
+    let t84 = a0_h_13 * t73 + t82 + t83;
+    v[8] = t78 * t65 + t81 * t67 + t84 * t69;
+    let t85 = s_theta_h * c_phi_h;
+    let t86 = c_psi_h * t85 + s_psi_h * s_phi_h;
+    let t87 = s_psi_h * t85;
+    let t88 = c_psi_h * s_phi_h;
+    let t89 = t87 - t88;
+    let t90 = c_theta_h * c_phi_h;
+    let t91 = a0_h_11 * t86 + a0_h_21 * t89 + a0_h_31 * t90;
+    let t92 = a0_h_12 * t86 + a0_h_22 * t89 + a0_h_32 * t90;
+    let t93 = a0_h_13 * t86 + a0_h_23 * t89 + a0_h_33 * t90;
+    let t94 = t91 * t65 + t92 * t67 + t93 * t69;
+    v[9] = t94;
+    let t95 = t3 * t64 + t7 * t66 + t9 * t68;
+    v[10] = t95;
+    let t96 = t19 * t64 + t22 * t66 + t25 * t68;
+    v[11] = t96;
+    let t97 = t47 * t64 + t48 * t66 + t49 * t68;
+    v[12] = t97;
+    let t98 = t47 * t78 + t48 * t81 + t49 * t84;
+    v[13] = t98;
+    let t99 = t47 * t91 + t48 * t92 + t49 * t93;
+    v[14] = t99;
+    let t100 = t3 * t78 + t7 * t81 + t9 * t84;
+    v[15] = t100;
+    let t101 = t19 * t78 + t22 * t81 + t25 * t84;
+    v[16] = t101;
     // joint-vector Jacobians on each joint's columns (rates, seed 4.6.36)
-    let t65 = t1 * t4;
-    let t66 = t3 * t2;
-    jac[0] = t65 - t66;
-    let t67 = s_psi_1 * s_theta_1;
-    let t68 = c_psi_1 * s_theta_1;
-    jac[1] = c_theta_1 * s_theta_2 - (t4 * t67 + t2 * t68);
+    let t102 = a0_1_23 * t1 - a0_1_13 * t2;
+    let t103 = a0_1_22 * t1 - a0_1_12 * t2;
+    let t104 = a0_1_21 * t1 - a0_1_11 * t2;
+    jac[0] = t10 * t102 + (t8 * t103 + t6 * t104);
+    let t105 = s_psi_1 * s_theta_1;
+    let t106 = c_psi_1 * s_theta_1;
+    let t107 = a0_1_33 * c_theta_1 + (a0_1_23 * t105 + a0_1_13 * t106);
+    let t108 = a0_1_32 * c_theta_1 + (a0_1_22 * t105 + a0_1_12 * t106);
+    let t109 = a0_1_31 * c_theta_1 + (a0_1_21 * t105 + a0_1_11 * t106);
+    jac[1] = -(t10 * t107 + (t8 * t108 + t6 * t109));
     jac[2] = 0.0;
-    jac[3] = t66 - t65;
-    let t69 = s_psi_2 * s_theta_2;
-    let t70 = c_psi_2 * s_theta_2;
-    jac[4] = s_theta_1 * c_theta_2 - (t3 * t69 + t1 * t70);
+    let t110 = a0_2_23 * t4 - a0_2_13 * t5;
+    let t111 = a0_2_22 * t4 - a0_2_12 * t5;
+    let t112 = a0_2_21 * t4 - a0_2_11 * t5;
+    jac[3] = t9 * t110 + (t7 * t111 + t3 * t112);
+    let t113 = s_psi_2 * s_theta_2;
+    let t114 = c_psi_2 * s_theta_2;
+    let t115 = a0_2_33 * c_theta_2 + (a0_2_23 * t113 + a0_2_13 * t114);
+    let t116 = a0_2_32 * c_theta_2 + (a0_2_22 * t113 + a0_2_12 * t114);
+    let t117 = a0_2_31 * c_theta_2 + (a0_2_21 * t113 + a0_2_11 * t114);
+    jac[4] = -(t9 * t115 + (t7 * t116 + t3 * t117));
     jac[5] = 0.0;
-    let t71 = t8 * t4;
-    let t72 = t9 * t2;
-    jac[6] = t71 - t72;
-    let t73 = s_psi_1 * t11;
-    let t74 = c_psi_1 * t11;
-    jac[7] = t5 * s_theta_2 + (t4 * t73 + t2 * t74);
-    jac[8] = t25;
-    jac[9] = t72 - t71;
-    jac[10] = -(t11 * c_theta_2 + (t9 * t69 + t8 * t70));
+    let t118 = a0_1_23 * t14 - a0_1_13 * t15;
+    let t119 = a0_1_22 * t14 - a0_1_12 * t15;
+    let t120 = a0_1_21 * t14 - a0_1_11 * t15;
+    jac[6] = t10 * t118 + (t8 * t119 + t6 * t120);
+    let t121 = s_psi_1 * t17;
+    let t122 = c_psi_1 * t17;
+    let t123 = a0_1_23 * t121 + a0_1_13 * t122 - a0_1_33 * t11;
+    let t124 = a0_1_22 * t121 + a0_1_12 * t122 - a0_1_32 * t11;
+    let t125 = a0_1_21 * t121 + a0_1_11 * t122 - a0_1_31 * t11;
+    jac[7] = t10 * t123 + (t8 * t124 + t6 * t125);
+    jac[8] = t50;
+    jac[9] = t25 * t110 + (t22 * t111 + t19 * t112);
+    jac[10] = -(t25 * t115 + (t22 * t116 + t19 * t117));
     jac[11] = 0.0;
-    let t75 = t1 * t17;
-    let t76 = t3 * t16;
-    jac[12] = t75 - t76;
-    jac[13] = -(c_theta_1 * t18 + (t17 * t67 + t16 * t68));
+    jac[12] = t40 * t102 + (t37 * t103 + t34 * t104);
+    jac[13] = -(t40 * t107 + (t37 * t108 + t34 * t109));
     jac[14] = 0.0;
-    jac[15] = t76 - t75;
-    let t77 = s_psi_2 * t18;
-    let t78 = c_psi_2 * t18;
-    jac[16] = s_theta_1 * t13 + (t3 * t77 + t1 * t78);
-    jac[17] = t3 * t32 + t1 * t29 - s_theta_1 * t33;
-    let t79 = t20 * t4;
-    let t80 = t22 - t21;
-    jac[18] = t79 + t2 * t80;
-    let t81 = s_psi_1 * t24;
-    let t82 = c_psi_1 * t24;
-    jac[19] = t19 * s_theta_2 + (t4 * t81 + t2 * t82);
-    let t83 = t7 - t6;
-    jac[20] = t12 + (t2 * t83 - t10);
-    jac[21] = t23 * t2 - t79;
-    jac[22] = -(t24 * c_theta_2 + (t23 * t69 + t20 * t70));
+    let t126 = a0_2_23 * t29 - a0_2_13 * t30;
+    let t127 = a0_2_22 * t29 - a0_2_12 * t30;
+    let t128 = a0_2_21 * t29 - a0_2_11 * t30;
+    jac[15] = t9 * t126 + (t7 * t127 + t3 * t128);
+    let t129 = s_psi_2 * t32;
+    let t130 = c_psi_2 * t32;
+    let t131 = a0_2_23 * t129 + a0_2_13 * t130 - a0_2_33 * t26;
+    let t132 = a0_2_22 * t129 + a0_2_12 * t130 - a0_2_32 * t26;
+    let t133 = a0_2_21 * t129 + a0_2_11 * t130 - a0_2_31 * t26;
+    jac[16] = t9 * t131 + (t7 * t132 + t3 * t133);
+    jac[17] = t9 * t60 + (t7 * t59 + t3 * t58);
+    let t134 = t44 - t43;
+    let t135 = a0_1_23 * t42 + a0_1_13 * t134;
+    let t136 = a0_1_22 * t42 + a0_1_12 * t134;
+    let t137 = a0_1_21 * t42 + a0_1_11 * t134;
+    jac[18] = t10 * t135 + (t8 * t136 + t6 * t137);
+    let t138 = s_psi_1 * t46;
+    let t139 = c_psi_1 * t46;
+    let t140 = a0_1_23 * t138 + a0_1_13 * t139 - a0_1_33 * t41;
+    let t141 = a0_1_22 * t138 + a0_1_12 * t139 - a0_1_32 * t41;
+    let t142 = a0_1_21 * t138 + a0_1_11 * t139 - a0_1_31 * t41;
+    jac[19] = t10 * t140 + (t8 * t141 + t6 * t142);
+    let t143 = t13 - t12;
+    let t144 = a0_1_13 * t143 - t23 - t24;
+    let t145 = a0_1_12 * t143 - t20 - t21;
+    let t146 = a0_1_11 * t143 - t16 - t18;
+    jac[20] = t10 * t144 + (t8 * t145 + t6 * t146);
+    jac[21] = t49 * t110 + (t48 * t111 + t47 * t112);
+    jac[22] = -(t49 * t115 + (t48 * t116 + t47 * t117));
     jac[23] = 0.0;
-    let t84 = t20 * t17;
-    jac[24] = t84 + t16 * t80;
-    jac[25] = t17 * t81 + t16 * t82 - t19 * t18;
-    jac[26] = t16 * t83 - t9 * t17 - t11 * t18;
-    jac[27] = t23 * t16 - t84;
-    jac[28] = t23 * t77 + t20 * t78 - t24 * t13;
-    jac[29] = t34;
-    jac[30] = t20 * t32 + t29 * t80;
-    jac[31] = t32 * t81 + t29 * t82 - t19 * t33;
-    jac[32] = t29 * t83 - t9 * t32 - t11 * t33;
-    jac[33] = t23 * t29 + t20 * (t31 - t30);
-    jac[34] = t23 * (s_psi_2 * t33) + t20 * (c_psi_2 * t33) - t24 * t28;
-    jac[35] = t20 * (t15 - t14) - t26 - t27;
-    let t85 = t37 * t36;
-    let t86 = nz * t80 - t38;
-    jac[36] = t85 + t35 * t86;
-    let t87 = nz * t19 + (nx * c_theta_1 + ny * t5);
-    let t88 = nz * t81 + (ny * t73 - nx * t67);
-    let t89 = nz * t82 + (ny * t74 - nx * t68);
-    jac[37] = s_theta_h * t87 + (t37 * t88 + t35 * t89);
-    let t90 = ny * t23 - nz * t9;
-    let t91 = nz * t83 + ny * t20;
-    let t92 = ny * t24 - nz * t11;
-    jac[38] = t37 * t90 + t35 * t91 - s_theta_h * t92;
-    jac[39] = t35 * t39 - t85;
-    let t93 = s_psi_h * s_theta_h;
-    let t94 = c_psi_h * s_theta_h;
-    jac[40] = -(c_theta_h * t40 + (t39 * t93 + t36 * t94));
-    jac[41] = 0.0;
-    jac[42] = t56;
-    jac[43] = t59;
-    jac[44] = t60;
-    let t95 = t45 * t36;
-    jac[45] = t95 + t44 * t86;
-    jac[46] = t45 * t88 + t44 * t89 - t47 * t87;
-    jac[47] = t47 * t92 + (t45 * t90 + t44 * t91);
-    jac[48] = t44 * t39 - t95;
-    let t96 = s_psi_h * t47;
-    let t97 = c_psi_h * t47;
-    jac[49] = t39 * t96 + t36 * t97 - t41 * t40;
-    jac[50] = t55;
-    jac[51] = t3 * t45 + t1 * t44 - s_theta_1 * t47;
-    let t98 = t11 * t47;
-    let t99 = t9 * t45;
-    jac[52] = t98 + (t99 + t8 * t44);
-    jac[53] = t63;
-    jac[54] = t53 * t36 + t50 * t86;
-    jac[55] = t53 * t88 + t50 * t89 - t54 * t87;
-    jac[56] = t54 * t92 + (t53 * t90 + t50 * t91);
-    let t100 = t52 - t51;
-    jac[57] = t50 * t39 + t36 * t100;
-    let t101 = s_psi_h * t54;
-    let t102 = c_psi_h * t54;
-    jac[58] = t39 * t101 + t36 * t102 - t49 * t40;
-    let t103 = t43 - t42;
-    jac[59] = t36 * t103 - t46 - t48;
-    jac[60] = t3 * t53 + t1 * t50 - s_theta_1 * t54;
-    let t104 = t11 * t54;
-    let t105 = t9 * t53;
-    jac[61] = t104 + (t105 + t8 * t50);
-    jac[62] = t64;
-    let t106 = t1 * t37;
-    let t107 = t3 * t35;
-    jac[63] = t106 - t107;
-    jac[64] = c_theta_1 * s_theta_h - (t37 * t67 + t35 * t68);
-    jac[65] = 0.0;
-    jac[66] = t107 - t106;
-    jac[67] = s_theta_1 * c_theta_h - (t3 * t93 + t1 * t94);
-    jac[68] = 0.0;
-    jac[69] = 0.0;
-    jac[70] = 0.0;
+    jac[24] = t40 * t135 + (t37 * t136 + t34 * t137);
+    jac[25] = t40 * t140 + (t37 * t141 + t34 * t142);
+    jac[26] = t40 * t144 + (t37 * t145 + t34 * t146);
+    jac[27] = t49 * t126 + (t48 * t127 + t47 * t128);
+    jac[28] = t49 * t131 + (t48 * t132 + t47 * t133);
+    jac[29] = t61;
+    jac[30] = t60 * t135 + (t59 * t136 + t58 * t137);
+    jac[31] = t60 * t140 + (t59 * t141 + t58 * t142);
+    jac[32] = t60 * t144 + (t59 * t145 + t58 * t146);
+    let t147 = t55 - t54;
+    let t148 = t49 * (a0_2_23 * t53 + a0_2_13 * t147)
+        + (t48 * (a0_2_22 * t53 + a0_2_12 * t147)
+            + t47 * (a0_2_21 * t53 + a0_2_11 * t147));
+    jac[33] = t148;
+    let t149 = s_psi_2 * t57;
+    let t150 = c_psi_2 * t57;
+    let t151 = t48 * (a0_2_22 * t149 + a0_2_12 * t150 - a0_2_32 * t52)
+        + t47 * (a0_2_21 * t149 + a0_2_11 * t150 - a0_2_31 * t52);
+    jac[34] = t49 * (a0_2_23 * t149 + a0_2_13 * t150 - a0_2_33 * t52) + t151;
+    let t152 = t28 - t27;
+    let t153 = t49 * (a0_2_13 * t152 - t38 - t39)
+        + (t48 * (a0_2_12 * t152 - t35 - t36) + t47 * (a0_2_11 * t152 - t31 - t33));
+    jac[35] = t153;
+    jac[36] = t40 * t118 + (t37 * t119 + t34 * t120);
+    jac[37] = t40 * t123 + (t37 * t124 + t34 * t125);
+    jac[38] = t51;
+    jac[39] = t25 * t126 + (t22 * t127 + t19 * t128);
+    jac[40] = t25 * t131 + (t22 * t132 + t19 * t133);
+    jac[41] = t25 * t60 + (t22 * t59 + t19 * t58);
+    let t154 = nz * t135 + (nx * t102 + ny * t118);
+    let t155 = nz * t136 + (nx * t103 + ny * t119);
+    let t156 = nz * t137 + (nx * t104 + ny * t120);
+    jac[42] = t68 * t154 + (t66 * t155 + t64 * t156);
+    let t157 = nz * t140 + (ny * t123 - nx * t107);
+    let t158 = nz * t141 + (ny * t124 - nx * t108);
+    let t159 = nz * t142 + (ny * t125 - nx * t109);
+    jac[43] = t68 * t157 + (t66 * t158 + t64 * t159);
+    let t160 = nz * t144 + ny * t49;
+    let t161 = nz * t145 + ny * t48;
+    let t162 = nz * t146 + ny * t47;
+    jac[44] = t68 * t160 + (t66 * t161 + t64 * t162);
+    let t163 = a0_h_23 * t62 - a0_h_13 * t63;
+    let t164 = a0_h_22 * t62 - a0_h_12 * t63;
+    let t165 = a0_h_21 * t62 - a0_h_11 * t63;
+    jac[45] = t69 * t163 + (t67 * t164 + t65 * t165);
+    let t166 = s_psi_h * s_theta_h;
+    let t167 = c_psi_h * s_theta_h;
+    let t168 = a0_h_33 * c_theta_h + (a0_h_23 * t166 + a0_h_13 * t167);
+    let t169 = a0_h_32 * c_theta_h + (a0_h_22 * t166 + a0_h_12 * t167);
+    let t170 = a0_h_31 * c_theta_h + (a0_h_21 * t166 + a0_h_11 * t167);
+    jac[46] = -(t69 * t168 + (t67 * t169 + t65 * t170));
+    jac[47] = 0.0;
+    jac[48] = t95;
+    jac[49] = t96;
+    jac[50] = t97;
+    jac[51] = t84 * t154 + (t81 * t155 + t78 * t156);
+    jac[52] = t84 * t157 + (t81 * t158 + t78 * t159);
+    jac[53] = t84 * t160 + (t81 * t161 + t78 * t162);
+    let t171 = a0_h_23 * t73 - a0_h_13 * t74;
+    let t172 = a0_h_22 * t73 - a0_h_12 * t74;
+    let t173 = a0_h_21 * t73 - a0_h_11 * t74;
+    jac[54] = t69 * t171 + (t67 * t172 + t65 * t173);
+    let t174 = s_psi_h * t76;
+    let t175 = c_psi_h * t76;
+    let t176 = a0_h_23 * t174 + a0_h_13 * t175 - a0_h_33 * t70;
+    let t177 = a0_h_22 * t174 + a0_h_12 * t175 - a0_h_32 * t70;
+    let t178 = a0_h_21 * t174 + a0_h_11 * t175 - a0_h_31 * t70;
+    jac[55] = t69 * t176 + (t67 * t177 + t65 * t178);
+    jac[56] = t94;
+    jac[57] = t100;
+    jac[58] = t101;
+    jac[59] = t98;
+    jac[60] = t93 * t154 + (t92 * t155 + t91 * t156);
+    jac[61] = t93 * t157 + (t92 * t158 + t91 * t159);
+    jac[62] = t93 * t160 + (t92 * t161 + t91 * t162);
+    let t179 = t88 - t87;
+    let t180 = a0_h_23 * t86 + a0_h_13 * t179;
+    let t181 = a0_h_22 * t86 + a0_h_12 * t179;
+    let t182 = a0_h_21 * t86 + a0_h_11 * t179;
+    jac[63] = t69 * t180 + (t67 * t181 + t65 * t182);
+    let t183 = s_psi_h * t90;
+    let t184 = c_psi_h * t90;
+    let t185 = a0_h_23 * t183 + a0_h_13 * t184 - a0_h_33 * t85;
+    let t186 = a0_h_22 * t183 + a0_h_12 * t184 - a0_h_32 * t85;
+    let t187 = a0_h_21 * t183 + a0_h_11 * t184 - a0_h_31 * t85;
+    jac[64] = t69 * t185 + (t67 * t186 + t65 * t187);
+    let t188 = t72 - t71;
+    let t189 = a0_h_13 * t188 - t82 - t83;
+    let t190 = a0_h_12 * t188 - t79 - t80;
+    let t191 = a0_h_11 * t188 - t75 - t77;
+    jac[65] = t69 * t189 + (t67 * t190 + t65 * t191);
+    let t192 = t9 * t93 + (t7 * t92 + t3 * t91);
+    jac[66] = t192;
+    let t193 = t25 * t93 + (t22 * t92 + t19 * t91);
+    jac[67] = t193;
+    jac[68] = t99;
+    jac[69] = t68 * t102 + (t66 * t103 + t64 * t104);
+    jac[70] = -(t68 * t107 + (t66 * t108 + t64 * t109));
     jac[71] = 0.0;
-    let t108 = t8 * t37;
-    let t109 = t9 * t35;
-    jac[72] = t108 - t109;
-    jac[73] = t5 * s_theta_h + (t37 * t73 + t35 * t74);
-    jac[74] = t60;
-    jac[75] = t109 - t108;
-    jac[76] = -(t11 * c_theta_h + (t9 * t93 + t8 * t94));
+    jac[72] = t9 * t163 + (t7 * t164 + t3 * t165);
+    jac[73] = -(t9 * t168 + (t7 * t169 + t3 * t170));
+    jac[74] = 0.0;
+    jac[75] = 0.0;
+    jac[76] = 0.0;
     jac[77] = 0.0;
-    jac[78] = 0.0;
-    jac[79] = 0.0;
-    jac[80] = 0.0;
-    let t110 = t20 * t37;
-    jac[81] = t110 + t35 * t80;
-    jac[82] = t19 * s_theta_h + (t37 * t81 + t35 * t82);
-    jac[83] = t58 + (t35 * t83 - t57);
-    jac[84] = t23 * t35 - t110;
-    jac[85] = -(t24 * c_theta_h + (t23 * t93 + t20 * t94));
+    jac[78] = t68 * t118 + (t66 * t119 + t64 * t120);
+    jac[79] = t68 * t123 + (t66 * t124 + t64 * t125);
+    jac[80] = t97;
+    jac[81] = t25 * t163 + (t22 * t164 + t19 * t165);
+    jac[82] = -(t25 * t168 + (t22 * t169 + t19 * t170));
+    jac[83] = 0.0;
+    jac[84] = 0.0;
+    jac[85] = 0.0;
     jac[86] = 0.0;
-    jac[87] = 0.0;
-    jac[88] = 0.0;
-    jac[89] = 0.0;
-    let t111 = t20 * t45;
-    jac[90] = t111 + t44 * t80;
-    jac[91] = t45 * t81 + t44 * t82 - t19 * t47;
-    jac[92] = t44 * t83 - t99 - t98;
-    jac[93] = t23 * t44 - t111;
-    jac[94] = t23 * t96 + t20 * t97 - t24 * t41;
-    jac[95] = t64;
-    jac[96] = 0.0;
-    jac[97] = 0.0;
-    jac[98] = 0.0;
-    jac[99] = t20 * t53 + t50 * t80;
-    jac[100] = t53 * t81 + t50 * t82 - t19 * t54;
-    jac[101] = t50 * t83 - t105 - t104;
-    jac[102] = t23 * t50 + t20 * t100;
-    jac[103] = t23 * t101 + t20 * t102 - t24 * t49;
-    jac[104] = t20 * t103 - t61 - t62;
-    jac[105] = 0.0;
-    jac[106] = 0.0;
-    jac[107] = 0.0;
+    jac[87] = t68 * t135 + (t66 * t136 + t64 * t137);
+    jac[88] = t68 * t140 + (t66 * t141 + t64 * t142);
+    jac[89] = t68 * t144 + (t66 * t145 + t64 * t146);
+    jac[90] = t49 * t163 + (t48 * t164 + t47 * t165);
+    jac[91] = -(t49 * t168 + (t48 * t169 + t47 * t170));
+    jac[92] = 0.0;
+    jac[93] = 0.0;
+    jac[94] = 0.0;
+    jac[95] = 0.0;
+    jac[96] = t84 * t135 + (t81 * t136 + t78 * t137);
+    jac[97] = t84 * t140 + (t81 * t141 + t78 * t142);
+    jac[98] = t84 * t144 + (t81 * t145 + t78 * t146);
+    jac[99] = t49 * t171 + (t48 * t172 + t47 * t173);
+    jac[100] = t49 * t176 + (t48 * t177 + t47 * t178);
+    jac[101] = t99;
+    jac[102] = 0.0;
+    jac[103] = 0.0;
+    jac[104] = 0.0;
+    jac[105] = t93 * t135 + (t92 * t136 + t91 * t137);
+    jac[106] = t93 * t140 + (t92 * t141 + t91 * t142);
+    jac[107] = t93 * t144 + (t92 * t145 + t91 * t146);
+    jac[108] = t49 * t180 + (t48 * t181 + t47 * t182);
+    jac[109] = t49 * t185 + (t48 * t186 + t47 * t187);
+    jac[110] = t49 * t189 + (t48 * t190 + t47 * t191);
+    jac[111] = 0.0;
+    jac[112] = 0.0;
+    jac[113] = 0.0;
+    jac[114] = t84 * t102 + (t81 * t103 + t78 * t104);
+    jac[115] = -(t84 * t107 + (t81 * t108 + t78 * t109));
+    jac[116] = 0.0;
+    jac[117] = t9 * t171 + (t7 * t172 + t3 * t173);
+    jac[118] = t9 * t176 + (t7 * t177 + t3 * t178);
+    jac[119] = t192;
+    jac[120] = 0.0;
+    jac[121] = 0.0;
+    jac[122] = 0.0;
+    jac[123] = t84 * t118 + (t81 * t119 + t78 * t120);
+    jac[124] = t84 * t123 + (t81 * t124 + t78 * t125);
+    jac[125] = t98;
+    jac[126] = t25 * t171 + (t22 * t172 + t19 * t173);
+    jac[127] = t25 * t176 + (t22 * t177 + t19 * t178);
+    jac[128] = t193;
+    jac[129] = 0.0;
+    jac[130] = 0.0;
+    jac[131] = 0.0;
 }
 pub const DYNAMICS_MEASURES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
-    add: 595,
-    mul: 1070,
-    div: 48,
-    neg: 32,
+    add: 882,
+    mul: 1501,
+    div: 52,
+    neg: 19,
     trig: 29,
     sqrt: 7,
 };
@@ -1351,19 +1716,19 @@ pub const DYNAMICS_MEASURES_OPS: crate::kernel::OpCounts = crate::kernel::OpCoun
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 26800 | 66135 | 246 | 34 | 68923 | 148 | 162286 |
-/// | after CSE | 595 | 1070 | 48 | 32 | 29 | 7 | 1781 |
+/// | before CSE | 95382 | 222913 | 290 | 23 | 222492 | 148 | 541248 |
+/// | after CSE | 882 | 1501 | 52 | 19 | 29 | 7 | 2490 |
 ///
-/// 396 `let` statements.
+/// 512 `let` statements.
 pub fn dynamics_measures(
     q: &[f64; 15],
     qd: &[f64; 15],
-    p: &[f64; 19],
+    p: &[f64; 47],
     d: &[f64; 20],
     r0: &[f64; 9],
     g: &mut [f64; 120],
     f: &mut [f64; 15],
-    v: &mut [f64; 14],
+    v: &mut [f64; 17],
     value: &mut [f64; 14],
     grad: &mut [f64; 111],
     radius: &mut [f64; 14],
@@ -1410,6 +1775,34 @@ pub fn dynamics_measures(
     let r_h = p[16];
     let d_h = p[17];
     let g_2 = p[18];
+    let a0_1_11 = p[19];
+    let a0_1_12 = p[20];
+    let a0_1_13 = p[21];
+    let a0_1_21 = p[22];
+    let a0_1_22 = p[23];
+    let a0_1_23 = p[24];
+    let a0_1_31 = p[25];
+    let a0_1_32 = p[26];
+    let a0_1_33 = p[27];
+    let a0_2_11 = p[28];
+    let a0_2_12 = p[29];
+    let a0_2_13 = p[30];
+    let a0_2_21 = p[31];
+    let a0_2_22 = p[32];
+    let a0_2_23 = p[33];
+    let a0_2_31 = p[34];
+    let a0_2_32 = p[35];
+    let a0_2_33 = p[36];
+    let a0_h_11 = p[37];
+    let a0_h_12 = p[38];
+    let a0_h_13 = p[39];
+    let a0_h_21 = p[40];
+    let a0_h_22 = p[41];
+    let a0_h_23 = p[42];
+    let a0_h_31 = p[43];
+    let a0_h_32 = p[44];
+    let a0_h_33 = p[45];
+    let twist_swing = p[46];
     let d0 = d[0];
     let d1 = d[1];
     let d2 = d[2];
@@ -1441,315 +1834,432 @@ pub fn dynamics_measures(
     let u0_2 = r0[8];
     // deformation-measure gradients on their joints' columns, by the chain rule through the
     // joint-vector Jacobians (seed 4.6.36; docs/model.md §4)
+    let (s_psi_2, c_psi_2) = libm::sincos(psi_2);
+    let (s_theta_2, c_theta_2) = libm::sincos(theta_2);
+    let t1 = c_psi_2 * c_theta_2;
+    let t2 = s_psi_2 * c_theta_2;
+    let t3 = a0_2_13 * t1 + a0_2_23 * t2 - a0_2_33 * s_theta_2;
     let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
     let (s_theta_1, c_theta_1) = libm::sincos(theta_1);
     let (s_phi_1, c_phi_1) = libm::sincos(phi_1);
-    let t1 = s_theta_1 * c_phi_1;
-    let t2 = c_psi_1 * t1 + s_psi_1 * s_phi_1;
-    let (s_psi_2, c_psi_2) = libm::sincos(psi_2);
-    let (s_theta_2, c_theta_2) = libm::sincos(theta_2);
-    let t3 = s_psi_2 * c_theta_2;
-    let t4 = t2 * t3;
-    let t5 = c_psi_2 * c_theta_2;
+    let t4 = s_theta_1 * c_phi_1;
+    let t5 = c_psi_1 * t4 + s_psi_1 * s_phi_1;
     let t6 = c_psi_1 * s_phi_1;
-    let t7 = s_psi_1 * t1;
+    let t7 = s_psi_1 * t4;
     let t8 = t6 - t7;
-    let t9 = t4 + t5 * t8;
-    let (s_phi_2, c_phi_2) = libm::sincos(phi_2);
-    let t10 = s_theta_2 * c_phi_2;
-    let t11 = c_psi_2 * t10 + s_psi_2 * s_phi_2;
-    let t12 = t7 - t6;
-    let t13 = s_psi_2 * t10;
-    let t14 = c_psi_2 * s_phi_2;
-    let t15 = t13 - t14;
+    let t9 = a0_1_23 * t5 + a0_1_13 * t8;
+    let t10 = a0_2_12 * t1 + a0_2_22 * t2 - a0_2_32 * s_theta_2;
+    let t11 = a0_1_22 * t5 + a0_1_12 * t8;
+    let t12 = a0_2_11 * t1 + a0_2_21 * t2 - a0_2_31 * s_theta_2;
+    let t13 = a0_1_21 * t5 + a0_1_11 * t8;
+    let t14 = t3 * t9 + (t10 * t11 + t12 * t13);
+    let t15 = t7 - t6;
     let t16 = c_theta_1 * c_phi_1;
-    let t17 = c_theta_2 * c_phi_2;
-    let t18 = t2 * t11 + t12 * t15 + t16 * t17;
-    let t19 = t2 * t5 + t12 * t3 - t16 * s_theta_2;
-    let t20 = s_theta_2 * s_phi_2;
-    let t21 = c_psi_2 * t20;
-    let t22 = s_psi_2 * c_phi_2;
-    let t23 = t21 - t22;
-    let t24 = s_psi_2 * t20 + c_psi_2 * c_phi_2;
-    let t25 = t12 * t24;
-    let t26 = c_theta_2 * s_phi_2;
-    let t27 = t16 * t26;
-    let t28 = t2 * t23 + t25 + t27;
-    let t29 = t19 * t19 + t28 * t28;
-    let t30 = t29.sqrt();
-    let t31 = t29 + t18 * t18;
-    let t32 = t18 * (t19 / t30) / t31;
-    let t33 = t2 * t24;
-    let t34 = t33 + t23 * t8;
-    let t35 = t18 * (t28 / t30) / t31;
-    let t36 = t2 * t15 + t11 * t8;
-    let t37 = t30 / t31;
-    grad[0] = t9 * t32 + t34 * t35 - t36 * t37;
-    let t38 = s_psi_1 * t16;
-    let t39 = c_psi_1 * t16;
-    let t40 = t1 * s_theta_2 + (t3 * t38 + t5 * t39);
-    let t41 = t24 * t38 + t23 * t39 - t1 * t26;
-    let t42 = t15 * t38 + t11 * t39 - t1 * t17;
-    grad[1] = t40 * t32 + t41 * t35 - t42 * t37;
-    let t43 = c_theta_1 * s_phi_1;
-    let t44 = t43 * s_theta_2;
-    let t45 = s_psi_1 * c_phi_1;
-    let t46 = s_theta_1 * s_phi_1;
-    let t47 = c_psi_1 * t46;
-    let t48 = t45 - t47;
-    let t49 = s_psi_1 * t46 + c_psi_1 * c_phi_1;
-    let t50 = t49 * t3;
-    let t51 = t44 + (t5 * t48 - t50);
-    let t52 = t23 * t48 - t49 * t24 - t43 * t26;
-    let t53 = t11 * t48 - t49 * t15 - t43 * t17;
-    grad[2] = t51 * t32 + t52 * t35 - t53 * t37;
-    let t54 = t12 * t5 - t4;
-    let t55 = t12 * t23 - t33;
-    let t56 = t12 * t11 + t2 * (t14 - t13);
-    grad[3] = t54 * t32 + t55 * t35 - t56 * t37;
-    let t57 = s_psi_2 * t26;
-    let t58 = c_psi_2 * t26;
-    let t59 = t12 * t57 + t2 * t58 - t16 * t20;
-    let t60 = s_psi_2 * s_theta_2;
-    let t61 = c_psi_2 * s_theta_2;
-    let t62 = t16 * c_theta_2 + (t12 * t60 + t2 * t61);
-    let t63 = t12 * (s_psi_2 * t17) + t2 * (c_psi_2 * t17) - t16 * t10;
-    grad[4] = t59 * t35 - t62 * t32 - t63 * t37;
-    let t64 = t2 * (t22 - t21) - t25 - t27;
-    grad[5] = t18 * t35 - t64 * t37;
-    let t65 = c_psi_1 * c_theta_1;
-    let t66 = t65 * t24;
-    let t67 = s_psi_1 * c_theta_1;
-    let t68 = t67 * t23;
-    let t69 = t65 * t5 + t67 * t3 + s_theta_1 * s_theta_2;
-    let t70 = t_1 * (t69 - 1.0) - 0.5 * (l_1 * t19);
-    let t71 = t65 * t23 + t67 * t24 - s_theta_1 * t26;
-    let t72 = t_1 * t71 - 0.5 * (l_1 * t28);
-    let t73 = t70 * t70 + t72 * t72;
-    let t74 = t_1 * t70 / t73;
-    let t75 = t65 * t3;
-    let t76 = t67 * t5;
-    let t77 = t75 - t76;
-    let t78 = t_1 * t72 / t73;
-    let t79 = l_1 * t72 / t73;
-    let t80 = l_1 * t70 / t73;
-    grad[6] = (t66 - t68) * t74 - t77 * t78 + 0.5 * (t9 * t79) + -0.5 * (t34 * t80);
-    let t81 = s_psi_1 * s_theta_1;
-    let t82 = c_psi_1 * s_theta_1;
-    let t83 = c_theta_1 * s_theta_2 - (t3 * t81 + t5 * t82);
-    let t84 = 0.5 * (t40 * t79)
-        - (t83 * t78 + (c_theta_1 * t26 + (t24 * t81 + t23 * t82)) * t74)
-        + -0.5 * (t41 * t80);
-    grad[7] = t84;
-    grad[8] = 0.5 * (t51 * t79) + -0.5 * (t52 * t80);
-    let t85 = t76 - t75;
-    grad[9] = (t68 - t66) * t74 - t85 * t78 + 0.5 * (t54 * t79) + -0.5 * (t55 * t80);
-    let t86 = s_theta_1 * c_theta_2 - (t67 * t60 + t65 * t61);
-    let t87 = (s_theta_1 * t20 + (t67 * t57 + t65 * t58)) * t74 - t86 * t78
-        + -0.5 * (t62 * t79) + -0.5 * (t59 * t80);
-    grad[10] = t87;
-    grad[11] = (t67 * t15 + t65 * t11 - s_theta_1 * t17) * t74 + -0.5 * (t18 * t80);
-    let t88 = t47 - t45;
-    let t89 = t88 * t3;
-    let t90 = t49 * t5;
-    let t91 = t88 * t5 + t50 - t44;
-    let t92 = t69 * t69 + t91 * t91;
-    let t93 = t69 / t92;
-    let t94 = t91 / t92;
-    let t95 = (t89 - t90) * t93 - t77 * t94;
-    grad[12] = t95;
-    let t96 = s_psi_1 * t43;
-    let t97 = c_psi_1 * t43;
-    let t98 = (t46 * s_theta_2 + (t3 * t96 + t5 * t97)) * t93 - t83 * t94;
-    grad[13] = t98;
-    let t99 = t19 * t93;
-    grad[14] = t99;
-    let t100 = (t90 - t89) * t93 - t85 * t94;
-    grad[15] = t100;
-    let t101 = -(t86 * t94 + (t43 * c_theta_2 + (t49 * t60 + t88 * t61)) * t93);
-    grad[16] = t101;
-    grad[17] = 0.0;
-    grad[18] = t95;
-    grad[19] = t98;
-    grad[20] = t99;
-    grad[21] = t100;
-    grad[22] = t101;
-    grad[23] = 0.0;
-    let t102 = t19 * c0_1_0 + t28 * c0_1_1 + t18 * c0_1_2;
-    let t103 = t19 * c0_1_2 - t18 * c0_1_0;
-    let t104 = t28 * c0_1_0 - t19 * c0_1_1;
-    let t105 = t18 * c0_1_1 - t28 * c0_1_2;
-    let t106 = t104 * t104 + (t105 * t105 + t103 * t103);
-    let t107 = t106.sqrt();
-    let t108 = t106 + t102 * t102;
-    let t109 = (0.5 * (t102 * ((2.0 * (c0_1_2 * t103) + -2.0 * (c0_1_1 * t104)) / t107))
-        - c0_1_0 * t107) / t108;
-    let t110 = (0.5 * (t102 * ((-2.0 * (c0_1_2 * t105) + 2.0 * (c0_1_0 * t104)) / t107))
-        - c0_1_1 * t107) / t108;
-    let t111 = (0.5 * (t102 * ((-2.0 * (c0_1_0 * t103) + 2.0 * (c0_1_1 * t105)) / t107))
-        - c0_1_2 * t107) / t108;
-    grad[24] = t9 * t109 + t34 * t110 + t36 * t111;
-    grad[25] = t40 * t109 + t41 * t110 + t42 * t111;
-    grad[26] = t51 * t109 + t52 * t110 + t53 * t111;
-    grad[27] = t54 * t109 + t55 * t110 + t56 * t111;
-    grad[28] = t59 * t110 - t62 * t109 + t63 * t111;
-    grad[29] = t18 * t110 + t64 * t111;
+    let t17 = a0_1_11 * t5 + a0_1_21 * t15 + a0_1_31 * t16;
+    let (s_phi_2, c_phi_2) = libm::sincos(phi_2);
+    let t18 = s_theta_2 * c_phi_2;
+    let t19 = c_psi_2 * t18 + s_psi_2 * s_phi_2;
+    let t20 = s_psi_2 * t18;
+    let t21 = c_psi_2 * s_phi_2;
+    let t22 = t20 - t21;
+    let t23 = c_theta_2 * c_phi_2;
+    let t24 = a0_2_11 * t19 + a0_2_21 * t22 + a0_2_31 * t23;
+    let t25 = a0_1_12 * t5 + a0_1_22 * t15 + a0_1_32 * t16;
+    let t26 = a0_2_12 * t19 + a0_2_22 * t22 + a0_2_32 * t23;
+    let t27 = a0_1_13 * t5 + a0_1_23 * t15 + a0_1_33 * t16;
+    let t28 = a0_2_13 * t19 + a0_2_23 * t22 + a0_2_33 * t23;
+    let t29 = t17 * t24 + t25 * t26 + t27 * t28;
+    let t30 = t17 * t12 + t25 * t10 + t27 * t3;
+    let t31 = s_theta_2 * s_phi_2;
+    let t32 = c_psi_2 * t31;
+    let t33 = s_psi_2 * c_phi_2;
+    let t34 = t32 - t33;
+    let t35 = s_psi_2 * t31 + c_psi_2 * c_phi_2;
+    let t36 = a0_2_21 * t35;
+    let t37 = c_theta_2 * s_phi_2;
+    let t38 = a0_2_31 * t37;
+    let t39 = a0_2_11 * t34 + t36 + t38;
+    let t40 = a0_2_22 * t35;
+    let t41 = a0_2_32 * t37;
+    let t42 = a0_2_12 * t34 + t40 + t41;
+    let t43 = a0_2_23 * t35;
+    let t44 = a0_2_33 * t37;
+    let t45 = a0_2_13 * t34 + t43 + t44;
+    let t46 = t17 * t39 + t25 * t42 + t27 * t45;
+    let t47 = t30 * t30 + t46 * t46;
+    let t48 = t47.sqrt();
+    let t49 = t47 + t29 * t29;
+    let t50 = t29 * (t30 / t48) / t49;
+    let t51 = t45 * t9 + (t42 * t11 + t39 * t13);
+    let t52 = t29 * (t46 / t48) / t49;
+    let t53 = t28 * t9 + (t26 * t11 + t24 * t13);
+    let t54 = t48 / t49;
+    grad[0] = t14 * t50 + t51 * t52 - t53 * t54;
+    let t55 = s_psi_1 * t16;
+    let t56 = c_psi_1 * t16;
+    let t57 = a0_1_23 * t55 + a0_1_13 * t56 - a0_1_33 * t4;
+    let t58 = a0_1_22 * t55 + a0_1_12 * t56 - a0_1_32 * t4;
+    let t59 = a0_1_21 * t55 + a0_1_11 * t56 - a0_1_31 * t4;
+    let t60 = t3 * t57 + (t10 * t58 + t12 * t59);
+    let t61 = t45 * t57 + (t42 * t58 + t39 * t59);
+    let t62 = t28 * t57 + (t26 * t58 + t24 * t59);
+    grad[1] = t60 * t50 + t61 * t52 - t62 * t54;
+    let t63 = s_psi_1 * c_phi_1;
+    let t64 = s_theta_1 * s_phi_1;
+    let t65 = c_psi_1 * t64;
+    let t66 = t63 - t65;
+    let t67 = s_psi_1 * t64 + c_psi_1 * c_phi_1;
+    let t68 = a0_1_23 * t67;
+    let t69 = c_theta_1 * s_phi_1;
+    let t70 = a0_1_33 * t69;
+    let t71 = a0_1_13 * t66 - t68 - t70;
+    let t72 = a0_1_22 * t67;
+    let t73 = a0_1_32 * t69;
+    let t74 = a0_1_12 * t66 - t72 - t73;
+    let t75 = a0_1_21 * t67;
+    let t76 = a0_1_31 * t69;
+    let t77 = a0_1_11 * t66 - t75 - t76;
+    let t78 = t3 * t71 + (t10 * t74 + t12 * t77);
+    let t79 = t45 * t71 + (t42 * t74 + t39 * t77);
+    let t80 = t28 * t71 + (t26 * t74 + t24 * t77);
+    grad[2] = t78 * t50 + t79 * t52 - t80 * t54;
+    let t81 = a0_2_23 * t1 - a0_2_13 * t2;
+    let t82 = a0_2_22 * t1 - a0_2_12 * t2;
+    let t83 = a0_2_21 * t1 - a0_2_11 * t2;
+    let t84 = t27 * t81 + (t25 * t82 + t17 * t83);
+    let t85 = a0_2_23 * t34 - a0_2_13 * t35;
+    let t86 = a0_2_22 * t34 - a0_2_12 * t35;
+    let t87 = a0_2_21 * t34 - a0_2_11 * t35;
+    let t88 = t27 * t85 + (t25 * t86 + t17 * t87);
+    let t89 = t21 - t20;
+    let t90 = t27 * (a0_2_23 * t19 + a0_2_13 * t89)
+        + (t25 * (a0_2_22 * t19 + a0_2_12 * t89)
+            + t17 * (a0_2_21 * t19 + a0_2_11 * t89));
+    grad[3] = t84 * t50 + t88 * t52 - t90 * t54;
+    let t91 = s_psi_2 * t37;
+    let t92 = c_psi_2 * t37;
+    let t93 = a0_2_23 * t91 + a0_2_13 * t92 - a0_2_33 * t31;
+    let t94 = a0_2_22 * t91 + a0_2_12 * t92 - a0_2_32 * t31;
+    let t95 = a0_2_21 * t91 + a0_2_11 * t92 - a0_2_31 * t31;
+    let t96 = t27 * t93 + (t25 * t94 + t17 * t95);
+    let t97 = s_psi_2 * s_theta_2;
+    let t98 = c_psi_2 * s_theta_2;
+    let t99 = a0_2_33 * c_theta_2 + (a0_2_23 * t97 + a0_2_13 * t98);
+    let t100 = a0_2_32 * c_theta_2 + (a0_2_22 * t97 + a0_2_12 * t98);
+    let t101 = a0_2_31 * c_theta_2 + (a0_2_21 * t97 + a0_2_11 * t98);
+    let t102 = t27 * t99 + (t25 * t100 + t17 * t101);
+    let t103 = s_psi_2 * t23;
+    let t104 = c_psi_2 * t23;
+    let t105 = t25 * (a0_2_22 * t103 + a0_2_12 * t104 - a0_2_32 * t18)
+        + t17 * (a0_2_21 * t103 + a0_2_11 * t104 - a0_2_31 * t18);
+    let t106 = t27 * (a0_2_23 * t103 + a0_2_13 * t104 - a0_2_33 * t18) + t105;
+    grad[4] = t96 * t52 - t102 * t50 - t106 * t54;
+    let t107 = t33 - t32;
+    let t108 = t27 * (a0_2_13 * t107 - t43 - t44)
+        + (t25 * (a0_2_12 * t107 - t40 - t41) + t17 * (a0_2_11 * t107 - t36 - t38));
+    grad[5] = t29 * t52 - t108 * t54;
+    let t109 = c_psi_1 * c_theta_1;
+    let t110 = s_psi_1 * c_theta_1;
+    let t111 = a0_1_23 * t109 - a0_1_13 * t110;
+    let t112 = a0_1_22 * t109 - a0_1_12 * t110;
+    let t113 = a0_1_21 * t109 - a0_1_11 * t110;
+    let t114 = t45 * t111 + (t42 * t112 + t39 * t113);
+    let t115 = a0_1_11 * t109 + a0_1_21 * t110 - a0_1_31 * s_theta_1;
+    let t116 = a0_1_12 * t109 + a0_1_22 * t110 - a0_1_32 * s_theta_1;
+    let t117 = a0_1_13 * t109 + a0_1_23 * t110 - a0_1_33 * s_theta_1;
+    let t118 = t115 * t12 + t116 * t10 + t117 * t3;
+    let t119 = t_1 * (t118 - 1.0) - 0.5 * (l_1 * t30);
+    let t120 = t115 * t39 + t116 * t42 + t117 * t45;
+    let t121 = t_1 * t120 - 0.5 * (l_1 * t46);
+    let t122 = t119 * t119 + t121 * t121;
+    let t123 = t_1 * t119 / t122;
+    let t124 = t3 * t111 + (t10 * t112 + t12 * t113);
+    let t125 = t_1 * t121 / t122;
+    let t126 = l_1 * t121 / t122;
+    let t127 = l_1 * t119 / t122;
+    grad[6] = t114 * t123 - t124 * t125 + 0.5 * (t14 * t126) + -0.5 * (t51 * t127);
+    let t128 = s_psi_1 * s_theta_1;
+    let t129 = c_psi_1 * s_theta_1;
+    let t130 = a0_1_33 * c_theta_1 + (a0_1_23 * t128 + a0_1_13 * t129);
+    let t131 = a0_1_32 * c_theta_1 + (a0_1_22 * t128 + a0_1_12 * t129);
+    let t132 = a0_1_31 * c_theta_1 + (a0_1_21 * t128 + a0_1_11 * t129);
+    let t133 = t3 * t130 + (t10 * t131 + t12 * t132);
+    let t134 = t45 * t130 + (t42 * t131 + t39 * t132);
+    grad[7] = t133 * t125 - t134 * t123 + 0.5 * (t60 * t126) + -0.5 * (t61 * t127);
+    grad[8] = 0.5 * (t78 * t126) + -0.5 * (t79 * t127);
+    let t135 = t117 * t85 + (t116 * t86 + t115 * t87);
+    let t136 = t117 * t81 + (t116 * t82 + t115 * t83);
+    grad[9] = t135 * t123 - t136 * t125 + 0.5 * (t84 * t126) + -0.5 * (t88 * t127);
+    let t137 = t117 * t99 + (t116 * t100 + t115 * t101);
+    let t138 = t117 * t93 + (t116 * t94 + t115 * t95);
+    grad[10] = t137 * t125 + t138 * t123 + -0.5 * (t102 * t126) + -0.5 * (t96 * t127);
+    let t139 = t117 * t28 + (t116 * t26 + t115 * t24);
+    grad[11] = t139 * t123 + -0.5 * (t29 * t127);
+    let t140 = twist_swing * t120;
+    let t141 = t65 - t63;
+    let t142 = a0_1_11 * t141 + t75 + t76;
+    let t143 = a0_1_12 * t141 + t72 + t73;
+    let t144 = a0_1_13 * t141 + t68 + t70;
+    let t145 = t142 * t12 + t143 * t10 + t144 * t3;
+    let t146 = t142 * t39 + t143 * t42 + t144 * t45;
+    let t147 = t118 + twist_swing * t146;
+    let t148 = t145 - t140;
+    let t149 = t147 * t147 + t148 * t148;
+    let t150 = (t140 - t145) / t149;
+    let t151 = a0_1_23 * t141 - a0_1_13 * t67;
+    let t152 = a0_1_22 * t141 - a0_1_12 * t67;
+    let t153 = a0_1_21 * t141 - a0_1_11 * t67;
+    let t154 = t147 / t149;
+    let t155 = twist_swing * t147 / t149;
+    let t156 = twist_swing * t148 / t149;
+    let t157 = t124 * t150 + (t3 * t151 + (t10 * t152 + t12 * t153)) * t154 - t114 * t155
+        - (t45 * t151 + (t42 * t152 + t39 * t153)) * t156;
+    grad[12] = t157;
+    let t158 = s_psi_1 * t69;
+    let t159 = c_psi_1 * t69;
+    let t160 = a0_1_23 * t158 + a0_1_13 * t159 - a0_1_33 * t64;
+    let t161 = a0_1_22 * t158 + a0_1_12 * t159 - a0_1_32 * t64;
+    let t162 = a0_1_21 * t158 + a0_1_11 * t159 - a0_1_31 * t64;
+    let t163 = (t3 * t160 + (t10 * t161 + t12 * t162)) * t154 - t133 * t150 + t134 * t155
+        - (t45 * t160 + (t42 * t161 + t39 * t162)) * t156;
+    grad[13] = t163;
+    let t164 = t30 * t154 - t46 * t156;
+    grad[14] = t164;
+    let t165 = t136 * t150 + (t144 * t81 + (t143 * t82 + t142 * t83)) * t154
+        - t135 * t155 - (t144 * t85 + (t143 * t86 + t142 * t87)) * t156;
+    grad[15] = t165;
+    let t166 = t137 * t150 + (t144 * t99 + (t143 * t100 + t142 * t101)) * t154
+        + t138 * t155 + (t144 * t93 + (t143 * t94 + t142 * t95)) * t156;
+    let t167 = -t166;
+    grad[16] = t167;
+    let t168 = -(t139 * t155 + (t144 * t28 + (t143 * t26 + t142 * t24)) * t156);
+    grad[17] = t168;
+    grad[18] = t157;
+    grad[19] = t163;
+    grad[20] = t164;
+    grad[21] = t165;
+    grad[22] = t167;
+    grad[23] = t168;
+    let t169 = t30 * c0_1_0 + t46 * c0_1_1 + t29 * c0_1_2;
+    let t170 = t30 * c0_1_2 - t29 * c0_1_0;
+    let t171 = t46 * c0_1_0 - t30 * c0_1_1;
+    let t172 = t29 * c0_1_1 - t46 * c0_1_2;
+    let t173 = t171 * t171 + (t172 * t172 + t170 * t170);
+    let t174 = t173.sqrt();
+    let t175 = t173 + t169 * t169;
+    let t176 = (0.5 * (t169 * ((2.0 * (c0_1_2 * t170) + -2.0 * (c0_1_1 * t171)) / t174))
+        - c0_1_0 * t174) / t175;
+    let t177 = (0.5 * (t169 * ((-2.0 * (c0_1_2 * t172) + 2.0 * (c0_1_0 * t171)) / t174))
+        - c0_1_1 * t174) / t175;
+    let t178 = (0.5 * (t169 * ((-2.0 * (c0_1_0 * t170) + 2.0 * (c0_1_1 * t172)) / t174))
+        - c0_1_2 * t174) / t175;
+    grad[24] = t14 * t176 + t51 * t177 + t53 * t178;
+    grad[25] = t60 * t176 + t61 * t177 + t62 * t178;
+    grad[26] = t78 * t176 + t79 * t177 + t80 * t178;
+    grad[27] = t84 * t176 + t88 * t177 + t90 * t178;
+    grad[28] = t96 * t177 - t102 * t176 + t106 * t178;
+    grad[29] = t29 * t177 + t108 * t178;
     grad[30] = 0.0;
     grad[31] = 0.0;
     grad[32] = 0.0;
     grad[33] = 0.0;
     grad[34] = 0.0;
     grad[35] = 0.0;
-    let t112 = ny * ny;
-    let t113 = t112 + nx * nx;
-    let t114 = nz * nz + t113;
-    let t115 = t114.sqrt();
-    grad[36] = nx / t115;
-    grad[37] = ny / t115;
-    grad[38] = nz / t115;
+    let t179 = ny * ny;
+    let t180 = t179 + nx * nx;
+    let t181 = nz * nz + t180;
+    let t182 = t181.sqrt();
+    grad[36] = nx / t182;
+    grad[37] = ny / t182;
+    grad[38] = nz / t182;
     grad[39] = 0.0;
     grad[40] = 0.0;
     grad[41] = 0.0;
     grad[42] = 0.0;
     grad[43] = 0.0;
     grad[44] = 0.0;
-    let t116 = t113.sqrt();
-    grad[45] = -(nz * (nx / t116) / t114);
-    grad[46] = -(nz * (ny / t116) / t114);
-    grad[47] = t116 / t114;
+    let t183 = t180.sqrt();
+    grad[45] = -(nz * (nx / t183) / t181);
+    grad[46] = -(nz * (ny / t183) / t181);
+    grad[47] = t183 / t181;
     grad[48] = 0.0;
     grad[49] = 0.0;
     grad[50] = 0.0;
     grad[51] = 0.0;
     grad[52] = 0.0;
     grad[53] = 0.0;
-    grad[54] = -(ny / t113);
-    grad[55] = nx / t113;
+    grad[54] = -(ny / t180);
+    grad[55] = nx / t180;
     grad[56] = 0.0;
     let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
     let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
     let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
-    let t117 = s_theta_h * c_phi_h;
-    let t118 = s_psi_h * t117;
-    let t119 = c_psi_h * s_phi_h;
-    let t120 = t118 - t119;
-    let t121 = ny * t88;
-    let t122 = t121 + nx * t65 + nz * t2;
-    let t123 = c_psi_h * t117 + s_psi_h * s_phi_h;
-    let t124 = ny * t49;
-    let t125 = t124 + nx * t67;
-    let t126 = nz * t8 - t125;
-    let t127 = t120 * t122 + t123 * t126;
-    let t128 = c_psi_h * c_theta_h;
-    let t129 = s_psi_h * c_theta_h;
-    let t130 = t125 + nz * t12;
-    let t131 = t128 * t122 + t129 * t130;
-    let t132 = ny * t43;
-    let t133 = t132 - nx * s_theta_1 + nz * t16;
-    let t134 = s_theta_h * t133;
-    let t135 = t131 - t134;
-    let t136 = s_theta_h * s_phi_h;
-    let t137 = c_psi_h * t136;
-    let t138 = s_psi_h * c_phi_h;
-    let t139 = t137 - t138;
-    let t140 = s_psi_h * t136 + c_psi_h * c_phi_h;
-    let t141 = t140 * t130;
-    let t142 = c_theta_h * s_phi_h;
-    let t143 = t142 * t133;
-    let t144 = t139 * t122 + t141 + t143;
-    let t145 = t135 * t135 + t144 * t144;
-    let t146 = t145.sqrt();
-    let t147 = c_theta_h * c_phi_h;
-    let t148 = t123 * t122 + t120 * t130 + t147 * t133;
-    let t149 = t145 + t148 * t148;
-    let t150 = t146 / t149;
-    let t151 = t129 * t122;
-    let t152 = t151 + t128 * t126;
-    let t153 = t148 * (t135 / t146) / t149;
-    let t154 = t140 * t122;
-    let t155 = t154 + t139 * t126;
-    let t156 = t148 * (t144 / t146) / t149;
-    grad[57] = t127 * t150 - (t152 * t153 + t155 * t156);
-    let t157 = nz * t38 + (ny * t96 - nx * t81);
-    let t158 = nz * t39 + (ny * t97 - nx * t82);
-    let t159 = nz * t1 + (nx * c_theta_1 + ny * t46);
-    let t160 = t120 * t157 + t123 * t158 - t147 * t159;
-    let t161 = s_theta_h * t159 + (t129 * t157 + t128 * t158);
-    let t162 = t140 * t157 + t139 * t158 - t142 * t159;
-    grad[58] = t160 * t150 - (t161 * t153 + t162 * t156);
-    let t163 = ny * t16;
-    let t164 = t163 - nz * t43;
-    let t165 = ny * t12 - nz * t49;
-    let t166 = nz * t48 + ny * t2;
-    let t167 = t147 * t164 + (t120 * t165 + t123 * t166);
-    let t168 = t129 * t165 + t128 * t166 - s_theta_h * t164;
-    let t169 = t142 * t164 + (t140 * t165 + t139 * t166);
-    grad[59] = t167 * t150 - (t168 * t153 + t169 * t156);
-    let t170 = t123 * t130 + t122 * (t119 - t118);
-    let t171 = t128 * t130 - t151;
-    let t172 = t139 * t130 - t154;
-    grad[60] = t170 * t150 - (t171 * t153 + t172 * t156);
-    let t173 = s_psi_h * s_theta_h;
-    let t174 = c_psi_h * s_theta_h;
-    let t175 = c_theta_h * t133 + (t130 * t173 + t122 * t174);
-    let t176 = t130 * (s_psi_h * t142) + t122 * (c_psi_h * t142) - t136 * t133;
-    let t177 = t130 * (s_psi_h * t147) + t122 * (c_psi_h * t147) - t117 * t133;
-    grad[61] = t175 * t153 - t176 * t156 + t177 * t150;
-    let t178 = t122 * (t138 - t137) - t141 - t143;
-    grad[62] = t178 * t150 - t148 * t156;
-    let t179 = t67 * t120 + t65 * t123 - s_theta_1 * t147;
-    let t180 = t65 * t128 + t67 * t129 + s_theta_1 * s_theta_h;
-    let t181 = t67 * t140 + t65 * t139 - s_theta_1 * t142;
-    grad[63] = t179 * t150 - (t180 * t153 + t181 * t156);
-    let t182 = t43 * t147 + (t49 * t120 + t88 * t123);
-    let t183 = t88 * t128 + t49 * t129 - t43 * s_theta_h;
-    let t184 = t43 * t142 + (t49 * t140 + t88 * t139);
-    grad[64] = t182 * t150 - (t183 * t153 + t184 * t156);
-    let t185 = t2 * t123 + t12 * t120 + t16 * t147;
-    let t186 = t2 * t128 + t12 * t129 - t16 * s_theta_h;
-    let t187 = t2 * t139 + t12 * t140 + t16 * t142;
-    grad[65] = t185 * t150 - (t186 * t153 + t187 * t156);
-    let t188 = t135 / t145;
-    let t189 = t144 / t145;
-    grad[66] = t155 * t188 - t152 * t189;
-    grad[67] = t162 * t188 - t161 * t189;
-    grad[68] = t169 * t188 - t168 * t189;
-    grad[69] = t172 * t188 - t171 * t189;
-    grad[70] = t175 * t189 + t176 * t188;
-    grad[71] = t148 * t188;
-    grad[72] = t181 * t188 - t180 * t189;
-    grad[73] = t184 * t188 - t183 * t189;
-    grad[74] = t187 * t188 - t186 * t189;
-    let t190 = t88 * t129;
-    let t191 = t49 * t128;
-    let t192 = t180 * t180 + t183 * t183;
-    let t193 = t180 / t192;
-    let t194 = t65 * t129;
-    let t195 = t67 * t128;
-    let t196 = t183 / t192;
-    let t197 = (t190 - t191) * t193 - (t194 - t195) * t196;
-    grad[75] = t197;
-    let t198 = (t46 * s_theta_h + (t129 * t96 + t128 * t97)) * t193
-        - (c_theta_1 * s_theta_h - (t129 * t81 + t128 * t82)) * t196;
-    grad[76] = t198;
-    let t199 = t186 * t193;
-    grad[77] = t199;
-    let t200 = (t191 - t190) * t193 - (t195 - t194) * t196;
-    grad[78] = t200;
-    let t201 = (s_theta_1 * c_theta_h - (t67 * t173 + t65 * t174)) * t196
-        + (t43 * c_theta_h + (t49 * t173 + t88 * t174)) * t193;
-    let t202 = -t201;
-    grad[79] = t202;
-    grad[80] = 0.0;
+    let t184 = s_theta_h * c_phi_h;
+    let t185 = c_psi_h * t184 + s_psi_h * s_phi_h;
+    let t186 = s_psi_h * t184;
+    let t187 = c_psi_h * s_phi_h;
+    let t188 = t186 - t187;
+    let t189 = c_theta_h * c_phi_h;
+    let t190 = a0_h_13 * t185 + a0_h_23 * t188 + a0_h_33 * t189;
+    let t191 = nz * t9 + (nx * t111 + ny * t151);
+    let t192 = a0_h_12 * t185 + a0_h_22 * t188 + a0_h_32 * t189;
+    let t193 = nz * t11 + (nx * t112 + ny * t152);
+    let t194 = a0_h_11 * t185 + a0_h_21 * t188 + a0_h_31 * t189;
+    let t195 = nz * t13 + (nx * t113 + ny * t153);
+    let t196 = t190 * t191 + (t192 * t193 + t194 * t195);
+    let t197 = c_psi_h * c_theta_h;
+    let t198 = s_psi_h * c_theta_h;
+    let t199 = a0_h_11 * t197 + a0_h_21 * t198 - a0_h_31 * s_theta_h;
+    let t200 = ny * t142;
+    let t201 = t200 + nx * t115 + nz * t17;
+    let t202 = a0_h_12 * t197 + a0_h_22 * t198 - a0_h_32 * s_theta_h;
+    let t203 = ny * t143;
+    let t204 = t203 + nx * t116 + nz * t25;
+    let t205 = a0_h_13 * t197 + a0_h_23 * t198 - a0_h_33 * s_theta_h;
+    let t206 = ny * t144;
+    let t207 = t206 + nx * t117 + nz * t27;
+    let t208 = t199 * t201 + t202 * t204 + t205 * t207;
+    let t209 = s_theta_h * s_phi_h;
+    let t210 = c_psi_h * t209;
+    let t211 = s_psi_h * c_phi_h;
+    let t212 = t210 - t211;
+    let t213 = s_psi_h * t209 + c_psi_h * c_phi_h;
+    let t214 = a0_h_21 * t213;
+    let t215 = c_theta_h * s_phi_h;
+    let t216 = a0_h_31 * t215;
+    let t217 = a0_h_11 * t212 + t214 + t216;
+    let t218 = a0_h_22 * t213;
+    let t219 = a0_h_32 * t215;
+    let t220 = a0_h_12 * t212 + t218 + t219;
+    let t221 = a0_h_23 * t213;
+    let t222 = a0_h_33 * t215;
+    let t223 = a0_h_13 * t212 + t221 + t222;
+    let t224 = t217 * t201 + t220 * t204 + t223 * t207;
+    let t225 = t208 * t208 + t224 * t224;
+    let t226 = t225.sqrt();
+    let t227 = t194 * t201 + t192 * t204 + t190 * t207;
+    let t228 = t225 + t227 * t227;
+    let t229 = t226 / t228;
+    let t230 = t205 * t191 + (t202 * t193 + t199 * t195);
+    let t231 = t227 * (t208 / t226) / t228;
+    let t232 = t223 * t191 + (t220 * t193 + t217 * t195);
+    let t233 = t227 * (t224 / t226) / t228;
+    grad[57] = t196 * t229 - (t230 * t231 + t232 * t233);
+    let t234 = nz * t57 + (ny * t160 - nx * t130);
+    let t235 = nz * t58 + (ny * t161 - nx * t131);
+    let t236 = nz * t59 + (ny * t162 - nx * t132);
+    let t237 = t190 * t234 + (t192 * t235 + t194 * t236);
+    let t238 = t205 * t234 + (t202 * t235 + t199 * t236);
+    let t239 = t223 * t234 + (t220 * t235 + t217 * t236);
+    grad[58] = t237 * t229 - (t238 * t231 + t239 * t233);
+    let t240 = nz * t71 + ny * t27;
+    let t241 = nz * t74 + ny * t25;
+    let t242 = nz * t77 + ny * t17;
+    let t243 = t190 * t240 + (t192 * t241 + t194 * t242);
+    let t244 = t205 * t240 + (t202 * t241 + t199 * t242);
+    let t245 = t223 * t240 + (t220 * t241 + t217 * t242);
+    grad[59] = t243 * t229 - (t244 * t231 + t245 * t233);
+    let t246 = t187 - t186;
+    let t247 = t207 * (a0_h_23 * t185 + a0_h_13 * t246)
+        + (t204 * (a0_h_22 * t185 + a0_h_12 * t246)
+            + t201 * (a0_h_21 * t185 + a0_h_11 * t246));
+    let t248 = a0_h_23 * t197 - a0_h_13 * t198;
+    let t249 = a0_h_22 * t197 - a0_h_12 * t198;
+    let t250 = a0_h_21 * t197 - a0_h_11 * t198;
+    let t251 = t207 * t248 + (t204 * t249 + t201 * t250);
+    let t252 = a0_h_23 * t212 - a0_h_13 * t213;
+    let t253 = a0_h_22 * t212 - a0_h_12 * t213;
+    let t254 = a0_h_21 * t212 - a0_h_11 * t213;
+    let t255 = t207 * t252 + (t204 * t253 + t201 * t254);
+    grad[60] = t247 * t229 - (t251 * t231 + t255 * t233);
+    let t256 = s_psi_h * s_theta_h;
+    let t257 = c_psi_h * s_theta_h;
+    let t258 = a0_h_33 * c_theta_h + (a0_h_23 * t256 + a0_h_13 * t257);
+    let t259 = a0_h_32 * c_theta_h + (a0_h_22 * t256 + a0_h_12 * t257);
+    let t260 = a0_h_31 * c_theta_h + (a0_h_21 * t256 + a0_h_11 * t257);
+    let t261 = t207 * t258 + (t204 * t259 + t201 * t260);
+    let t262 = s_psi_h * t215;
+    let t263 = c_psi_h * t215;
+    let t264 = a0_h_23 * t262 + a0_h_13 * t263 - a0_h_33 * t209;
+    let t265 = a0_h_22 * t262 + a0_h_12 * t263 - a0_h_32 * t209;
+    let t266 = a0_h_21 * t262 + a0_h_11 * t263 - a0_h_31 * t209;
+    let t267 = t207 * t264 + (t204 * t265 + t201 * t266);
+    let t268 = s_psi_h * t189;
+    let t269 = c_psi_h * t189;
+    let t270 = t204 * (a0_h_22 * t268 + a0_h_12 * t269 - a0_h_32 * t184)
+        + t201 * (a0_h_21 * t268 + a0_h_11 * t269 - a0_h_31 * t184);
+    let t271 = t207 * (a0_h_23 * t268 + a0_h_13 * t269 - a0_h_33 * t184) + t270;
+    grad[61] = t261 * t231 - t267 * t233 + t271 * t229;
+    let t272 = t211 - t210;
+    let t273 = t207 * (a0_h_13 * t272 - t221 - t222)
+        + (t204 * (a0_h_12 * t272 - t218 - t219)
+            + t201 * (a0_h_11 * t272 - t214 - t216));
+    grad[62] = t273 * t229 - t227 * t233;
+    let t274 = t117 * t190 + (t116 * t192 + t115 * t194);
+    let t275 = t115 * t199 + t116 * t202 + t117 * t205;
+    let t276 = t115 * t217 + t116 * t220 + t117 * t223;
+    grad[63] = t274 * t229 - (t275 * t231 + t276 * t233);
+    let t277 = t144 * t190 + (t143 * t192 + t142 * t194);
+    let t278 = t142 * t199 + t143 * t202 + t144 * t205;
+    let t279 = t142 * t217 + t143 * t220 + t144 * t223;
+    grad[64] = t277 * t229 - (t278 * t231 + t279 * t233);
+    let t280 = t17 * t194 + t25 * t192 + t27 * t190;
+    let t281 = t17 * t199 + t25 * t202 + t27 * t205;
+    let t282 = t17 * t217 + t25 * t220 + t27 * t223;
+    grad[65] = t280 * t229 - (t281 * t231 + t282 * t233);
+    let t283 = t208 / t225;
+    let t284 = t224 / t225;
+    grad[66] = t232 * t283 - t230 * t284;
+    grad[67] = t239 * t283 - t238 * t284;
+    grad[68] = t245 * t283 - t244 * t284;
+    grad[69] = t255 * t283 - t251 * t284;
+    grad[70] = t261 * t284 + t267 * t283;
+    grad[71] = t227 * t283;
+    grad[72] = t276 * t283 - t275 * t284;
+    grad[73] = t279 * t283 - t278 * t284;
+    grad[74] = t282 * t283 - t281 * t284;
+    let t285 = twist_swing * t276;
+    let t286 = t275 + twist_swing * t279;
+    let t287 = t278 - t285;
+    let t288 = t286 * t286 + t287 * t287;
+    let t289 = (t285 - t278) / t288;
+    let t290 = t286 / t288;
+    let t291 = (t205 * t111 + (t202 * t112 + t199 * t113)) * t289
+        + (t205 * t151 + (t202 * t152 + t199 * t153)) * t290;
+    let t292 = twist_swing * t286 / t288;
+    let t293 = twist_swing * t287 / t288;
+    let t294 = t291 - (t223 * t111 + (t220 * t112 + t217 * t113)) * t292
+        - (t223 * t151 + (t220 * t152 + t217 * t153)) * t293;
+    grad[75] = t294;
+    let t295 = (t205 * t160 + (t202 * t161 + t199 * t162)) * t290
+        - (t205 * t130 + (t202 * t131 + t199 * t132)) * t289;
+    let t296 = t295 + (t223 * t130 + (t220 * t131 + t217 * t132)) * t292
+        - (t223 * t160 + (t220 * t161 + t217 * t162)) * t293;
+    grad[76] = t296;
+    let t297 = t281 * t290 - t282 * t293;
+    grad[77] = t297;
+    let t298 = (t117 * t248 + (t116 * t249 + t115 * t250)) * t289
+        + (t144 * t248 + (t143 * t249 + t142 * t250)) * t290;
+    let t299 = t298 - (t117 * t252 + (t116 * t253 + t115 * t254)) * t292
+        - (t144 * t252 + (t143 * t253 + t142 * t254)) * t293;
+    grad[78] = t299;
+    let t300 = (t117 * t258 + (t116 * t259 + t115 * t260)) * t289
+        + (t144 * t258 + (t143 * t259 + t142 * t260)) * t290;
+    let t301 = t300 + (t117 * t264 + (t116 * t265 + t115 * t266)) * t292
+        + (t144 * t264 + (t143 * t265 + t142 * t266)) * t293;
+    let t302 = -t301;
+    grad[79] = t302;
+    let t303 = -(t274 * t292 + t277 * t293);
+    grad[80] = t303;
     grad[81] = 0.0;
     grad[82] = 0.0;
     grad[83] = 0.0;
-    grad[84] = t197;
-    grad[85] = t198;
-    grad[86] = t199;
-    grad[87] = t200;
-    grad[88] = t202;
-    grad[89] = 0.0;
+    grad[84] = t294;
+    grad[85] = t296;
+    grad[86] = t297;
+    grad[87] = t299;
+    grad[88] = t302;
+    grad[89] = t303;
     grad[90] = 0.0;
     grad[91] = 0.0;
     grad[92] = 0.0;
@@ -1759,366 +2269,389 @@ pub fn dynamics_measures(
     grad[96] = 0.0;
     grad[97] = 0.0;
     grad[98] = 0.0;
-    let t203 = nx * n0_0 + ny * n0_1 + nz * n0_2;
-    let t204 = nx * n0_2 - nz * n0_0;
-    let t205 = ny * n0_0 - nx * n0_1;
-    let t206 = nz * n0_1 - ny * n0_2;
-    let t207 = t205 * t205 + (t206 * t206 + t204 * t204);
-    let t208 = t207.sqrt();
-    let t209 = t207 + t203 * t203;
-    grad[99] = (0.5 * (t203 * ((2.0 * (n0_2 * t204) + -2.0 * (n0_1 * t205)) / t208))
-        - n0_0 * t208) / t209;
-    grad[100] = (0.5 * (t203 * ((-2.0 * (n0_2 * t206) + 2.0 * (n0_0 * t205)) / t208))
-        - n0_1 * t208) / t209;
-    grad[101] = (0.5 * (t203 * ((-2.0 * (n0_0 * t204) + 2.0 * (n0_1 * t206)) / t208))
-        - n0_2 * t208) / t209;
-    let t210 = t135 * u0_0 + t144 * u0_1 + t148 * u0_2;
-    let t211 = t135 * u0_2 - t148 * u0_0;
-    let t212 = t144 * u0_0 - t135 * u0_1;
-    let t213 = t148 * u0_1 - t144 * u0_2;
-    let t214 = t212 * t212 + (t213 * t213 + t211 * t211);
-    let t215 = t214.sqrt();
-    let t216 = t214 + t210 * t210;
-    let t217 = (0.5 * (t210 * ((2.0 * (u0_2 * t211) + -2.0 * (u0_1 * t212)) / t215))
-        - u0_0 * t215) / t216;
-    let t218 = (0.5 * (t210 * ((-2.0 * (u0_2 * t213) + 2.0 * (u0_0 * t212)) / t215))
-        - u0_1 * t215) / t216;
-    let t219 = (0.5 * (t210 * ((-2.0 * (u0_0 * t211) + 2.0 * (u0_1 * t213)) / t215))
-        - u0_2 * t215) / t216;
-    grad[102] = t152 * t217 + t155 * t218 + t127 * t219;
-    grad[103] = t161 * t217 + t162 * t218 + t160 * t219;
-    grad[104] = t168 * t217 + t169 * t218 + t167 * t219;
-    grad[105] = t171 * t217 + t172 * t218 + t170 * t219;
-    grad[106] = t176 * t218 - t175 * t217 + t177 * t219;
-    grad[107] = t148 * t218 + t178 * t219;
-    grad[108] = t180 * t217 + t181 * t218 + t179 * t219;
-    grad[109] = t183 * t217 + t184 * t218 + t182 * t219;
-    grad[110] = t186 * t217 + t187 * t218 + t185 * t219;
+    let t304 = nx * n0_0 + ny * n0_1 + nz * n0_2;
+    let t305 = nx * n0_2 - nz * n0_0;
+    let t306 = ny * n0_0 - nx * n0_1;
+    let t307 = nz * n0_1 - ny * n0_2;
+    let t308 = t306 * t306 + (t307 * t307 + t305 * t305);
+    let t309 = t308.sqrt();
+    let t310 = t308 + t304 * t304;
+    grad[99] = (0.5 * (t304 * ((2.0 * (n0_2 * t305) + -2.0 * (n0_1 * t306)) / t309))
+        - n0_0 * t309) / t310;
+    grad[100] = (0.5 * (t304 * ((-2.0 * (n0_2 * t307) + 2.0 * (n0_0 * t306)) / t309))
+        - n0_1 * t309) / t310;
+    grad[101] = (0.5 * (t304 * ((-2.0 * (n0_0 * t305) + 2.0 * (n0_1 * t307)) / t309))
+        - n0_2 * t309) / t310;
+    let t311 = t208 * u0_0 + t224 * u0_1 + t227 * u0_2;
+    let t312 = t208 * u0_2 - t227 * u0_0;
+    let t313 = t224 * u0_0 - t208 * u0_1;
+    let t314 = t227 * u0_1 - t224 * u0_2;
+    let t315 = t313 * t313 + (t314 * t314 + t312 * t312);
+    let t316 = t315.sqrt();
+    let t317 = t315 + t311 * t311;
+    let t318 = (0.5 * (t311 * ((2.0 * (u0_2 * t312) + -2.0 * (u0_1 * t313)) / t316))
+        - u0_0 * t316) / t317;
+    let t319 = (0.5 * (t311 * ((-2.0 * (u0_2 * t314) + 2.0 * (u0_0 * t313)) / t316))
+        - u0_1 * t316) / t317;
+    let t320 = (0.5 * (t311 * ((-2.0 * (u0_0 * t312) + 2.0 * (u0_1 * t314)) / t316))
+        - u0_2 * t316) / t317;
+    grad[102] = t230 * t318 + t232 * t319 + t196 * t320;
+    grad[103] = t238 * t318 + t239 * t319 + t237 * t320;
+    grad[104] = t244 * t318 + t245 * t319 + t243 * t320;
+    grad[105] = t251 * t318 + t255 * t319 + t247 * t320;
+    grad[106] = t267 * t319 - t261 * t318 + t271 * t320;
+    grad[107] = t227 * t319 + t273 * t320;
+    grad[108] = t275 * t318 + t276 * t319 + t274 * t320;
+    grad[109] = t278 * t318 + t279 * t319 + t277 * t320;
+    grad[110] = t281 * t318 + t282 * t319 + t280 * t320;
     // squared radii of the measures' atan2s: the gradient does not exist where one vanishes
     // (docs/model.md §4)
-    radius[0] = t29;
-    radius[1] = t73;
-    radius[2] = t92;
-    radius[3] = t92;
-    radius[4] = t106;
-    radius[5] = t114;
-    radius[6] = t113;
-    radius[7] = t113;
-    radius[8] = t145;
-    radius[9] = t145;
-    radius[10] = t192;
-    radius[11] = t192;
-    radius[12] = t207;
-    radius[13] = t214;
+    radius[0] = t47;
+    radius[1] = t122;
+    radius[2] = t149;
+    radius[3] = t149;
+    radius[4] = t173;
+    radius[5] = t181;
+    radius[6] = t180;
+    radius[7] = t180;
+    radius[8] = t225;
+    radius[9] = t225;
+    radius[10] = t288;
+    radius[11] = t288;
+    radius[12] = t308;
+    radius[13] = t315;
     // deformation measures (docs/model.md §4): bending R and heading Theta (seed 4.6.2), twist
     // psi' (4.6.45), elastic S (4.6.57–4.6.62), neck (4.7.6, 4.7.28)
-    value[0] = libm::atan2(t30, t18);
-    value[1] = libm::atan2(t72, t70);
-    let t220 = libm::atan2(t91, t69);
-    value[2] = t220;
-    value[3] = t220;
-    value[4] = libm::atan2(t107, t102);
-    value[5] = t115;
-    value[6] = libm::atan2(t116, -nz);
+    value[0] = libm::atan2(t48, t29);
+    value[1] = libm::atan2(t121, t119);
+    let t321 = libm::atan2(t148, t147);
+    value[2] = t321;
+    value[3] = t321;
+    value[4] = libm::atan2(t174, t169);
+    value[5] = t182;
+    value[6] = libm::atan2(t183, -nz);
     value[7] = libm::atan2(ny, nx);
-    value[8] = libm::atan2(t146, -t148);
-    value[9] = libm::atan2(-t144, t134 - t131);
-    let t221 = libm::atan2(t183, t180);
-    value[10] = t221;
-    value[11] = t221;
-    value[12] = libm::atan2(t208, t203);
-    value[13] = libm::atan2(t215, t210);
+    value[8] = libm::atan2(t226, -t227);
+    value[9] = libm::atan2(-t224, -t208);
+    let t322 = libm::atan2(t287, t286);
+    value[10] = t322;
+    value[11] = t322;
+    value[12] = libm::atan2(t309, t304);
+    value[13] = libm::atan2(t316, t311);
     // joint vectors: C = A_{i+1} A_iᵀ per torso joint (seed 4.6.2, 4.6.45, 4.6.57–4.6.62), u =
     // A_h A_1ᵀ n and D for the neck (seed 4.7.6, 4.7.28)
-    v[0] = t69;
-    v[1] = t91;
-    v[2] = t71;
-    v[3] = t19;
-    v[4] = t28;
-    v[5] = t18;
-    v[6] = t135;
-    v[7] = t144;
-    v[8] = t148;
-    v[9] = t180;
-    v[10] = t183;
-    v[11] = t186;
-    v[12] = t187;
-    v[13] = t185;
+    v[0] = t118;
+    v[1] = t145;
+    v[2] = t120;
+    v[3] = t30;
+    v[4] = t46;
+    v[5] = t29;
+    v[6] = t146;
+    v[7] = t208;
+    v[8] = t224;
+    v[9] = t227;
+    v[10] = t275;
+    v[11] = t278;
+    v[12] = t281;
+    v[13] = t282;
+    v[14] = t280;
+    v[15] = t276;
+    v[16] = t279;
     // f_free: inertia and gravity terms −(∂²T/∂q̇∂q·q̇ − ∂T/∂q) − ∂V/∂q (seed 5.2; Appendix A
     // rotation-matrix and angular-velocity derivatives, gravity 4.6.1)
-    let t222 = phi_1_dot - psi_1_dot * s_theta_1;
-    let t223 = psi_1_dot * t16 - theta_1_dot * s_phi_1;
-    let t224 = 0.5 * (l_1 * t223) - t_1 * t222;
-    let t225 = psi_1_dot * t43 + theta_1_dot * c_phi_1;
-    let t226 = t222 * t222 + t225 * t225 + t223 * t223;
-    let t227 = psi_1_dot * phi_1_dot;
-    let t228 = psi_1_dot * theta_1_dot;
-    let t229 = theta_1_dot * phi_1_dot;
-    let t230 = t16 * t227 - t46 * t228 - s_phi_1 * t229;
-    let t231 = t222 * t224 + t_1 * t226 + 0.5 * (l_1 * t230);
-    let t232 = c_phi_1 * t229 + (t43 * t227 + t1 * t228);
-    let t233 = c_theta_1 * t228;
-    let t234 = t225 * t224 + (t_1 * t232 - -0.5 * (l_1 * t233));
-    let t235 = t223 * t224 - 0.5 * (l_1 * t226) + t_1 * t230;
-    let t236 = phi_2_dot - psi_2_dot * s_theta_2;
-    let t237 = psi_2_dot * t17 - theta_2_dot * s_phi_2;
-    let t238 = t_1 * t236 + 0.5 * (l_2 * t237);
-    let t239 = psi_2_dot * t26 + theta_2_dot * c_phi_2;
-    let t240 = t236 * t236 + t239 * t239 + t237 * t237;
-    let t241 = psi_2_dot * phi_2_dot;
-    let t242 = psi_2_dot * theta_2_dot;
-    let t243 = theta_2_dot * phi_2_dot;
-    let t244 = t17 * t241 - t20 * t242 - s_phi_2 * t243;
-    let t245 = t236 * t238 - t_1 * t240 + 0.5 * (l_2 * t244);
-    let t246 = c_phi_2 * t243 + (t26 * t241 + t10 * t242);
-    let t247 = c_theta_2 * t242;
-    let t248 = t239 * t238 - (t_1 * t246 + -0.5 * (l_2 * t247));
-    let t249 = t237 * t238 - 0.5 * (l_2 * t240) - t_1 * t244;
-    let t250 = m_2
-        * (t65 * t231 + t88 * t234 + t2 * t235 + (t5 * t245 + t23 * t248 + t11 * t249));
-    let t251 = phi_h_dot - psi_h_dot * s_theta_h;
-    let t252 = psi_h_dot * t147 - theta_h_dot * s_phi_h;
-    let t253 = d_h * t251 - r_h * t252;
-    let t254 = psi_h_dot * t142 + theta_h_dot * c_phi_h;
-    let t255 = t251 * t251 + t254 * t254 + t252 * t252;
-    let t256 = psi_h_dot * phi_h_dot;
-    let t257 = psi_h_dot * theta_h_dot;
-    let t258 = theta_h_dot * phi_h_dot;
-    let t259 = t147 * t256 - t136 * t257 - s_phi_h * t258;
-    let t260 = t251 * t253 - d_h * t255 - r_h * t259;
-    let t261 = c_phi_h * t258 + (t142 * t256 + t117 * t257);
-    let t262 = c_theta_h * t257;
-    let t263 = t254 * t253 - (d_h * t261 + r_h * t262);
-    let t264 = t252 * t253 + r_h * t255 - d_h * t259;
-    let t265 = nx - t_0;
-    let t266 = nz + d0;
-    let t267 = t222 * t265 + ny * t225 + t223 * t266;
-    let t268 = 2.0 * (nz_dot * t225 - ny_dot * t223)
-        + (t222 * t267 - t226 * t265 + (ny * t232 + t230 * t266));
-    let t269 = 2.0 * (nx_dot * t223 - nz_dot * t222)
-        + (t225 * t267 - ny * t226 + (t233 * t266 - t232 * t265));
-    let t270 = 2.0 * (ny_dot * t222 - nx_dot * t225)
-        + (t223 * t267 - t226 * t266 - (ny * t233 + t230 * t265));
-    let t271 = m_h
-        * (t128 * t260 + t139 * t263 + t123 * t264
-            + (t65 * t268 + t88 * t269 + t2 * t270));
-    f[0] = -(t250 + t271);
-    let t272 = m_2
-        * (t67 * t231 + t49 * t234 + t12 * t235 + (t3 * t245 + t24 * t248 + t15 * t249));
-    let t273 = m_h
-        * (t129 * t260 + t140 * t263 + t120 * t264
-            + (t67 * t268 + t49 * t269 + t12 * t270));
-    f[1] = -(t272 + t273);
-    let t274 = m_h
+    let t323 = phi_1_dot - psi_1_dot * s_theta_1;
+    let t324 = psi_1_dot * t16 - theta_1_dot * s_phi_1;
+    let t325 = 0.5 * (l_1 * t324) - t_1 * t323;
+    let t326 = psi_1_dot * t69 + theta_1_dot * c_phi_1;
+    let t327 = t323 * t323 + t326 * t326 + t324 * t324;
+    let t328 = psi_1_dot * phi_1_dot;
+    let t329 = psi_1_dot * theta_1_dot;
+    let t330 = theta_1_dot * phi_1_dot;
+    let t331 = t16 * t328 - t64 * t329 - s_phi_1 * t330;
+    let t332 = t323 * t325 + t_1 * t327 + 0.5 * (l_1 * t331);
+    let t333 = c_phi_1 * t330 + (t69 * t328 + t4 * t329);
+    let t334 = c_theta_1 * t329;
+    let t335 = t326 * t325 + (t_1 * t333 - -0.5 * (l_1 * t334));
+    let t336 = t324 * t325 - 0.5 * (l_1 * t327) + t_1 * t331;
+    let t337 = phi_2_dot - psi_2_dot * s_theta_2;
+    let t338 = psi_2_dot * t23 - theta_2_dot * s_phi_2;
+    let t339 = t_1 * t337 + 0.5 * (l_2 * t338);
+    let t340 = psi_2_dot * t37 + theta_2_dot * c_phi_2;
+    let t341 = t337 * t337 + t340 * t340 + t338 * t338;
+    let t342 = psi_2_dot * phi_2_dot;
+    let t343 = psi_2_dot * theta_2_dot;
+    let t344 = theta_2_dot * phi_2_dot;
+    let t345 = t23 * t342 - t31 * t343 - s_phi_2 * t344;
+    let t346 = t337 * t339 - t_1 * t341 + 0.5 * (l_2 * t345);
+    let t347 = c_phi_2 * t344 + (t37 * t342 + t18 * t343);
+    let t348 = c_theta_2 * t343;
+    let t349 = t340 * t339 - (t_1 * t347 + -0.5 * (l_2 * t348));
+    let t350 = t338 * t339 - 0.5 * (l_2 * t341) - t_1 * t345;
+    let t351 = m_2
+        * (t115 * t332 + t142 * t335 + t17 * t336
+            + (t12 * t346 + t39 * t349 + t24 * t350));
+    let t352 = phi_h_dot - psi_h_dot * s_theta_h;
+    let t353 = psi_h_dot * t189 - theta_h_dot * s_phi_h;
+    let t354 = d_h * t352 - r_h * t353;
+    let t355 = psi_h_dot * t215 + theta_h_dot * c_phi_h;
+    let t356 = t352 * t352 + t355 * t355 + t353 * t353;
+    let t357 = psi_h_dot * phi_h_dot;
+    let t358 = psi_h_dot * theta_h_dot;
+    let t359 = theta_h_dot * phi_h_dot;
+    let t360 = t189 * t357 - t209 * t358 - s_phi_h * t359;
+    let t361 = t352 * t354 - d_h * t356 - r_h * t360;
+    let t362 = c_phi_h * t359 + (t215 * t357 + t184 * t358);
+    let t363 = c_theta_h * t358;
+    let t364 = t355 * t354 - (d_h * t362 + r_h * t363);
+    let t365 = t353 * t354 + r_h * t356 - d_h * t360;
+    let t366 = nx - t_0;
+    let t367 = nz + d0;
+    let t368 = t323 * t366 + ny * t326 + t324 * t367;
+    let t369 = 2.0 * (nz_dot * t326 - ny_dot * t324)
+        + (t323 * t368 - t327 * t366 + (ny * t333 + t331 * t367));
+    let t370 = 2.0 * (nx_dot * t324 - nz_dot * t323)
+        + (t326 * t368 - ny * t327 + (t334 * t367 - t333 * t366));
+    let t371 = 2.0 * (ny_dot * t323 - nx_dot * t326)
+        + (t324 * t368 - t327 * t367 - (ny * t334 + t331 * t366));
+    let t372 = m_h
+        * (t199 * t361 + t217 * t364 + t194 * t365
+            + (t115 * t369 + t142 * t370 + t17 * t371));
+    f[0] = -(t351 + t372);
+    let t373 = m_2
+        * (t116 * t332 + t143 * t335 + t25 * t336
+            + (t10 * t346 + t42 * t349 + t26 * t350));
+    let t374 = m_h
+        * (t202 * t361 + t220 * t364 + t192 * t365
+            + (t116 * t369 + t143 * t370 + t25 * t371));
+    f[1] = -(t373 + t374);
+    let t375 = m_h
         * (g_2
-            - (t142 * t263 - s_theta_h * t260 + t147 * t264
-                + (t43 * t269 - s_theta_1 * t268 + t16 * t270)));
-    let t275 = m_2
+            - (t205 * t361 + t223 * t364 + t190 * t365
+                + (t117 * t369 + t144 * t370 + t27 * t371)));
+    let t376 = m_2
         * (g_2
-            - (t43 * t234 - s_theta_1 * t231 + t16 * t235
-                + (t26 * t248 - s_theta_2 * t245 + t17 * t249)));
-    f[2] = t274 + (t275 + d1);
-    let t276 = iyy_1 * t225;
-    let t277 = ixx_1 * t222;
-    let t278 = izz_1 * t232 - (t222 * t276 - t225 * t277);
-    let t279 = izz_1 * t223;
-    let t280 = ixx_1 * t233 - (t225 * t279 - t223 * t276);
-    let t281 = iyy_1 * t230 + (t223 * t277 - t222 * t279);
-    let t282 = 0.5 * (l_1 * t12);
-    let t283 = t_1 * t67;
-    let t284 = t282 - t283;
-    let t285 = 0.5 * (l_1 * t2) - t_1 * t65;
-    let t286 = t67 * t265 + t124 + t12 * t266;
-    let t287 = t65 * t265 + t121 + t2 * t266;
-    let t288 = t284 * t250 - t285 * t272 + (t286 * t271 - t287 * t273);
-    f[3] = t16 * t278 - (s_theta_1 * t280 + t43 * t281) + t288;
-    let t289 = t_1 * s_theta_1 + 0.5 * (l_1 * t16);
-    let t290 = t132 - s_theta_1 * t265 + t16 * t266;
-    let t291 = t284 * t275 + t289 * t272 + (t286 * t274 + t290 * t273);
-    let t292 = t289 * t250 + t285 * t275 + (t290 * t271 + t287 * t274);
-    f[4] = -(c_phi_1 * t281 + s_phi_1 * t278 + (s_psi_1 * t291 + c_psi_1 * t292));
-    f[5] = t280 + (t65 * t291 - t67 * t292 - s_theta_1 * t288);
-    let t293 = t_1 * t3 + 0.5 * (l_2 * t15);
-    let t294 = t_1 * t5 + 0.5 * (l_2 * t11);
-    let t295 = t293 * t250 - t294 * t272;
-    let t296 = iyy_2 * t239;
-    let t297 = ixx_2 * t236;
-    let t298 = izz_2 * t246 - (t236 * t296 - t239 * t297);
-    let t299 = izz_2 * t237;
-    let t300 = ixx_2 * t247 - (t239 * t299 - t237 * t296);
-    let t301 = iyy_2 * t244 + (t237 * t297 - t236 * t299);
-    f[6] = t295 + (t17 * t298 - (s_theta_2 * t300 + t26 * t301));
-    let t302 = 0.5 * (l_2 * t17) - t_1 * s_theta_2;
-    let t303 = t293 * t275 + t302 * t272;
-    let t304 = t302 * t250 + t294 * t275;
-    f[7] = -(s_psi_2 * t303 + c_psi_2 * t304 + (c_phi_2 * t301 + s_phi_2 * t298));
-    f[8] = t300 + (t5 * t303 - t3 * t304 - s_theta_2 * t295);
-    let t305 = iyy_h * t254;
-    let t306 = ixx_h * t251;
-    let t307 = izz_h * t261 - (t251 * t305 - t254 * t306);
-    let t308 = izz_h * t252;
-    let t309 = ixx_h * t262 - (t254 * t308 - t252 * t305);
-    let t310 = iyy_h * t259 + (t252 * t306 - t251 * t308);
-    let t311 = d_h * t129 - r_h * t120;
-    let t312 = d_h * t128 - r_h * t123;
-    let t313 = t311 * t271 - t312 * t273;
-    f[9] = t147 * t307 - (s_theta_h * t309 + t142 * t310) + t313;
-    let t314 = d_h * s_theta_h + r_h * t147;
-    let t315 = t314 * t271 - t312 * t274;
-    let t316 = t311 * t274 - t314 * t273;
-    f[10] = c_psi_h * t315 - s_psi_h * t316 - (c_phi_h * t310 + s_phi_h * t307);
-    f[11] = t309 + (t128 * t316 + t129 * t315 - s_theta_h * t313);
-    f[12] = -(t65 * t271 + t67 * t273 + s_theta_1 * t274);
-    f[13] = t43 * t274 - (t88 * t271 + t49 * t273);
-    f[14] = t16 * t274 - (t2 * t271 + t12 * t273);
+            - (t117 * t332 + t144 * t335 + t27 * t336
+                + (t3 * t346 + t45 * t349 + t28 * t350)));
+    f[2] = t375 + (t376 + d1);
+    let t377 = iyy_1 * t326;
+    let t378 = ixx_1 * t323;
+    let t379 = izz_1 * t333 - (t323 * t377 - t326 * t378);
+    let t380 = izz_1 * t324;
+    let t381 = ixx_1 * t334 - (t326 * t380 - t324 * t377);
+    let t382 = iyy_1 * t331 + (t324 * t378 - t323 * t380);
+    let t383 = 0.5 * (l_1 * t25) - t_1 * t116;
+    let t384 = 0.5 * (l_1 * t27) - t_1 * t117;
+    let t385 = t116 * t366 + t203 + t25 * t367;
+    let t386 = t117 * t366 + t206 + t27 * t367;
+    let t387 = t383 * t376 + t384 * t373 + (t385 * t375 + t386 * t374);
+    let t388 = 0.5 * (l_1 * t17) - t_1 * t115;
+    let t389 = t115 * t366 + t200 + t17 * t367;
+    let t390 = t384 * t351 + t388 * t376 + (t386 * t372 + t389 * t375);
+    let t391 = t383 * t351 - t388 * t373 + (t385 * t372 - t389 * t374);
+    f[3] = t16 * t379 - (s_theta_1 * t381 + t69 * t382)
+        + (a0_1_31 * t387 - a0_1_32 * t390 + a0_1_33 * t391);
+    let t392 = a0_1_21 * c_psi_1 - a0_1_11 * s_psi_1;
+    let t393 = a0_1_22 * c_psi_1 - a0_1_12 * s_psi_1;
+    let t394 = a0_1_23 * c_psi_1 - a0_1_13 * s_psi_1;
+    f[4] = t392 * t387 - t393 * t390 + t394 * t391 - (c_phi_1 * t382 + s_phi_1 * t379);
+    f[5] = t381 + (t115 * t387 - t116 * t390 + t117 * t391);
+    let t395 = t_1 * t10 + 0.5 * (l_2 * t26);
+    let t396 = t_1 * t3 + 0.5 * (l_2 * t28);
+    let t397 = t395 * t376 + t396 * t373;
+    let t398 = t_1 * t12 + 0.5 * (l_2 * t24);
+    let t399 = t396 * t351 + t398 * t376;
+    let t400 = t395 * t351 - t398 * t373;
+    let t401 = iyy_2 * t340;
+    let t402 = ixx_2 * t337;
+    let t403 = izz_2 * t347 - (t337 * t401 - t340 * t402);
+    let t404 = izz_2 * t338;
+    let t405 = ixx_2 * t348 - (t340 * t404 - t338 * t401);
+    let t406 = iyy_2 * t345 + (t338 * t402 - t337 * t404);
+    f[6] = a0_2_31 * t397 - a0_2_32 * t399 + a0_2_33 * t400
+        + (t23 * t403 - (s_theta_2 * t405 + t37 * t406));
+    let t407 = a0_2_21 * c_psi_2 - a0_2_11 * s_psi_2;
+    let t408 = a0_2_22 * c_psi_2 - a0_2_12 * s_psi_2;
+    let t409 = a0_2_23 * c_psi_2 - a0_2_13 * s_psi_2;
+    f[7] = t407 * t397 - t408 * t399 + t409 * t400 - (c_phi_2 * t406 + s_phi_2 * t403);
+    f[8] = t405 + (t12 * t397 - t10 * t399 + t3 * t400);
+    let t410 = iyy_h * t355;
+    let t411 = ixx_h * t352;
+    let t412 = izz_h * t362 - (t352 * t410 - t355 * t411);
+    let t413 = izz_h * t353;
+    let t414 = ixx_h * t363 - (t355 * t413 - t353 * t410);
+    let t415 = iyy_h * t360 + (t353 * t411 - t352 * t413);
+    let t416 = d_h * t202 - r_h * t192;
+    let t417 = d_h * t205 - r_h * t190;
+    let t418 = t416 * t375 + t417 * t374;
+    let t419 = d_h * t199 - r_h * t194;
+    let t420 = t417 * t372 + t419 * t375;
+    let t421 = t416 * t372 - t419 * t374;
+    f[9] = t189 * t412 - (s_theta_h * t414 + t215 * t415)
+        + (a0_h_31 * t418 - a0_h_32 * t420 + a0_h_33 * t421);
+    let t422 = a0_h_21 * c_psi_h - a0_h_11 * s_psi_h;
+    let t423 = a0_h_22 * c_psi_h - a0_h_12 * s_psi_h;
+    let t424 = a0_h_23 * c_psi_h - a0_h_13 * s_psi_h;
+    f[10] = t422 * t418 - t423 * t420 + t424 * t421 - (c_phi_h * t415 + s_phi_h * t412);
+    f[11] = t414 + (t199 * t418 - t202 * t420 + t205 * t421);
+    f[12] = t117 * t375 - (t115 * t372 + t116 * t374);
+    f[13] = t144 * t375 - (t142 * t372 + t143 * t374);
+    f[14] = t27 * t375 - (t17 * t372 + t25 * t374);
     // G: ∂²T/∂q̇_k∂q̇_l, the Appendix A mass terms (seed 4.4.1, 4.5.1, 5.1), by composite
     // bodies; upper triangle, row-major
     g[0] = d2;
     g[1] = 0.0;
     g[2] = 0.0;
-    let t317 = ny * m_h;
-    let t318 = m_h * t265 - d3;
-    let t319 = m_h * t266;
-    let t320 = d4 + t319;
-    let t321 = t49 * t317 + t67 * t318 + t12 * t320;
-    g[3] = -t321;
-    let t322 = t43 * t317 - s_theta_1 * t318 + t16 * t320;
-    g[4] = c_psi_1 * t322;
-    g[5] = t67 * t322 + s_theta_1 * t321;
-    let t323 = t3 * d3 + 0.5 * (t15 * d9);
-    g[6] = -t323;
-    let t324 = 0.5 * (t17 * d9) - s_theta_2 * d3;
-    let t325 = c_psi_2 * t324;
-    g[7] = t325;
-    let t326 = t3 * t324 + s_theta_2 * t323;
-    g[8] = t326;
-    let t327 = t120 * d15;
-    let t328 = t129 * d14;
-    let t329 = t327 - t328;
-    g[9] = t329;
-    let t330 = s_theta_h * d14 + t147 * d15;
-    let t331 = c_psi_h * t330;
-    g[10] = -t331;
-    let t332 = t328 - t327;
-    let t333 = s_theta_h * t332 - t129 * t330;
-    g[11] = t333;
-    g[12] = m_h * t65;
-    g[13] = m_h * t88;
-    g[14] = m_h * t2;
+    let t425 = ny * m_h;
+    let t426 = m_h * t366 - d3;
+    let t427 = m_h * t367;
+    let t428 = d4 + t427;
+    let t429 = t144 * t425 + t117 * t426 + t27 * t428;
+    let t430 = t143 * t425 + t116 * t426 + t25 * t428;
+    g[3] = a0_1_32 * t429 - a0_1_33 * t430;
+    g[4] = t393 * t429 - t394 * t430;
+    g[5] = t116 * t429 - t117 * t430;
+    let t431 = t3 * d3 + 0.5 * (t28 * d9);
+    let t432 = t10 * d3 + 0.5 * (t26 * d9);
+    let t433 = a0_2_32 * t431 - a0_2_33 * t432;
+    g[6] = t433;
+    let t434 = t408 * t431 - t409 * t432;
+    g[7] = t434;
+    let t435 = t10 * t431 - t3 * t432;
+    g[8] = t435;
+    let t436 = t205 * d14 - t190 * d15;
+    let t437 = t202 * d14 - t192 * d15;
+    let t438 = a0_h_32 * t436 - a0_h_33 * t437;
+    g[9] = t438;
+    let t439 = t423 * t436 - t424 * t437;
+    g[10] = t439;
+    let t440 = t202 * t436 - t205 * t437;
+    g[11] = t440;
+    g[12] = m_h * t115;
+    g[13] = m_h * t142;
+    g[14] = m_h * t17;
     g[15] = d2;
     g[16] = 0.0;
-    let t334 = t88 * t317 + t65 * t318 + t2 * t320;
-    g[17] = t334;
-    g[18] = s_psi_1 * t322;
-    g[19] = -(s_theta_1 * t334 + t65 * t322);
-    let t335 = t5 * d3 + 0.5 * (t11 * d9);
-    g[20] = t335;
-    let t336 = s_psi_2 * t324;
-    g[21] = t336;
-    let t337 = s_theta_2 * t335 + t5 * t324;
-    g[22] = -t337;
-    let t338 = t128 * d14 - t123 * d15;
-    g[23] = t338;
-    let t339 = s_psi_h * t330;
-    g[24] = -t339;
-    let t340 = t128 * t330 - s_theta_h * t338;
-    g[25] = t340;
-    g[26] = m_h * t67;
-    g[27] = m_h * t49;
-    g[28] = m_h * t12;
+    let t441 = t142 * t425 + t115 * t426 + t17 * t428;
+    g[17] = a0_1_33 * t441 - a0_1_31 * t429;
+    g[18] = t394 * t441 - t392 * t429;
+    g[19] = t117 * t441 - t115 * t429;
+    let t442 = t12 * d3 + 0.5 * (t24 * d9);
+    let t443 = a0_2_33 * t442 - a0_2_31 * t431;
+    g[20] = t443;
+    let t444 = t409 * t442 - t407 * t431;
+    g[21] = t444;
+    let t445 = t3 * t442 - t12 * t431;
+    g[22] = t445;
+    let t446 = t199 * d14 - t194 * d15;
+    let t447 = a0_h_33 * t446 - a0_h_31 * t436;
+    g[23] = t447;
+    let t448 = t424 * t446 - t422 * t436;
+    g[24] = t448;
+    let t449 = t205 * t446 - t199 * t436;
+    g[25] = t449;
+    g[26] = m_h * t116;
+    g[27] = m_h * t143;
+    g[28] = m_h * t25;
     g[29] = d2;
-    g[30] = 0.0;
-    g[31] = -(s_psi_1 * t321 + c_psi_1 * t334);
-    g[32] = t65 * t321 - t67 * t334;
-    g[33] = 0.0;
-    let t341 = s_psi_2 * t323 + c_psi_2 * t335;
-    g[34] = -t341;
-    let t342 = t5 * t323 - t3 * t335;
-    g[35] = t342;
-    g[36] = 0.0;
-    let t343 = s_psi_h * t332 + c_psi_h * t338;
-    g[37] = -t343;
-    let t344 = t128 * t332 - t129 * t338;
-    g[38] = t344;
-    g[39] = -(m_h * s_theta_1);
-    g[40] = m_h * t43;
-    g[41] = m_h * t16;
-    let t345 = m_h * (ny * t265);
-    let t346 = t265 * t265;
-    let t347 = t266 * t266;
-    let t348 = d7 + m_h * (t346 + t347);
-    let t349 = m_h * (ny * t266);
-    let t350 = d5 - m_h * (t265 * t266);
-    let t351 = d6 + m_h * (t112 + t347);
-    let t352 = t16 * t350 - (t43 * t345 + s_theta_1 * t351);
-    let t353 = m_h * (t346 + t112) + d8;
-    let t354 = t43 * (s_theta_1 * t345 + t43 * t348 - t16 * t349) - s_theta_1 * t352
-        + t16 * (t16 * t353 - (s_theta_1 * t350 + t43 * t349));
-    g[42] = t354;
-    let t355 = c_phi_1 * t345 + s_phi_1 * t350;
-    let t356 = c_phi_1 * t348 + s_phi_1 * t349;
-    let t357 = c_phi_1 * t349 + s_phi_1 * t353;
-    g[43] = s_theta_1 * t355 + t43 * t356 - t16 * t357;
-    g[44] = t352;
-    let t358 = t283 - t282;
-    g[45] = t285 * t335 - t358 * t323;
-    g[46] = t358 * t325 + t285 * t336;
-    g[47] = t358 * t326 - t285 * t337;
-    g[48] = t287 * t338 - t286 * t329;
-    g[49] = t286 * t331 - t287 * t339;
-    g[50] = t287 * t340 - t286 * t333;
-    g[51] = m_h * (t43 * t266 - t163);
-    g[52] = m_h * (t16 * t265 + s_theta_1 * t266);
-    g[53] = -(m_h * (ny * s_theta_1 + t43 * t265));
-    g[54] = c_phi_1 * t356 + s_phi_1 * t357;
-    g[55] = -t355;
-    let t359 = s_psi_1 * t289;
-    let t360 = c_psi_1 * t289;
-    g[56] = t359 * t335 - t360 * t323;
-    let t361 = s_psi_1 * t284 + c_psi_1 * t285;
-    g[57] = t360 * t325 + t359 * t336 + t361 * t341;
-    g[58] = t360 * t326 - t359 * t337 - t361 * t342;
-    let t362 = c_psi_1 * t290;
-    let t363 = s_psi_1 * t290;
-    g[59] = t329 * t362 + t338 * t363;
-    let t364 = s_psi_1 * t286 + c_psi_1 * t287;
-    g[60] = t343 * t364 - (t331 * t362 + t339 * t363);
-    g[61] = t333 * t362 + t340 * t363 - t344 * t364;
-    g[62] = m_h * (ny * s_phi_1 + c_phi_1 * t266);
-    g[63] = -(m_h * (s_phi_1 * t265));
-    g[64] = -(m_h * (c_phi_1 * t265));
-    g[65] = t351;
-    let t365 = t67 * t289 + s_theta_1 * t284;
-    let t366 = s_theta_1 * t285 + t65 * t289;
-    g[66] = -(t365 * t323 + t366 * t335);
-    let t367 = t65 * t284 - t67 * t285;
-    g[67] = t365 * t325 - t366 * t336 - t367 * t341;
-    g[68] = t365 * t326 + t366 * t337 + t367 * t342;
-    let t368 = t67 * t290 + s_theta_1 * t286;
-    let t369 = s_theta_1 * t287 + t65 * t290;
-    g[69] = t329 * t368 - t338 * t369;
-    let t370 = t65 * t286 - t67 * t287;
-    g[70] = t339 * t369 - t331 * t368 - t343 * t370;
-    g[71] = t333 * t368 - t340 * t369 + t344 * t370;
+    g[30] = a0_1_31 * t430 - a0_1_32 * t441;
+    g[31] = t392 * t430 - t393 * t441;
+    g[32] = t115 * t430 - t116 * t441;
+    let t450 = a0_2_31 * t432 - a0_2_32 * t442;
+    g[33] = t450;
+    let t451 = t407 * t432 - t408 * t442;
+    g[34] = t451;
+    let t452 = t12 * t432 - t10 * t442;
+    g[35] = t452;
+    let t453 = a0_h_31 * t437 - a0_h_32 * t446;
+    g[36] = t453;
+    let t454 = t422 * t437 - t423 * t446;
+    g[37] = t454;
+    let t455 = t199 * t437 - t202 * t446;
+    g[38] = t455;
+    g[39] = m_h * t117;
+    g[40] = m_h * t144;
+    g[41] = m_h * t27;
+    let t456 = m_h * (ny * t366);
+    let t457 = t366 * t366;
+    let t458 = t367 * t367;
+    let t459 = d7 + m_h * (t457 + t458);
+    let t460 = m_h * (ny * t367);
+    let t461 = d5 - m_h * (t366 * t367);
+    let t462 = d6 + m_h * (t179 + t458);
+    let t463 = t16 * t461 - (t69 * t456 + s_theta_1 * t462);
+    let t464 = m_h * (t457 + t179) + d8;
+    let t465 = t69 * (s_theta_1 * t456 + t69 * t459 - t16 * t460) - s_theta_1 * t463
+        + t16 * (t16 * t464 - (s_theta_1 * t461 + t69 * t460));
+    g[42] = t465;
+    let t466 = c_phi_1 * t456 + s_phi_1 * t461;
+    let t467 = c_phi_1 * t459 + s_phi_1 * t460;
+    let t468 = c_phi_1 * t460 + s_phi_1 * t464;
+    g[43] = s_theta_1 * t466 + t69 * t467 - t16 * t468;
+    g[44] = t463;
+    let t469 = a0_1_32 * t384 - a0_1_33 * t383;
+    let t470 = a0_1_33 * t388 - a0_1_31 * t384;
+    let t471 = a0_1_31 * t383 - a0_1_32 * t388;
+    g[45] = t469 * t433 + t470 * t443 + t471 * t450;
+    g[46] = t469 * t434 + t470 * t444 + t471 * t451;
+    g[47] = t469 * t435 + t470 * t445 + t471 * t452;
+    let t472 = a0_1_32 * t386 - a0_1_33 * t385;
+    let t473 = a0_1_33 * t389 - a0_1_31 * t386;
+    let t474 = a0_1_31 * t385 - a0_1_32 * t389;
+    g[48] = t438 * t472 + t447 * t473 + t453 * t474;
+    g[49] = t439 * t472 + t448 * t473 + t454 * t474;
+    g[50] = t440 * t472 + t449 * t473 + t455 * t474;
+    g[51] = m_h * (t69 * t367 - ny * t16);
+    g[52] = m_h * (t16 * t366 + s_theta_1 * t367);
+    g[53] = -(m_h * (ny * s_theta_1 + t69 * t366));
+    g[54] = c_phi_1 * t467 + s_phi_1 * t468;
+    g[55] = -t466;
+    let t475 = t393 * t384 - t394 * t383;
+    let t476 = t394 * t388 - t392 * t384;
+    let t477 = t392 * t383 - t393 * t388;
+    g[56] = t475 * t433 + t476 * t443 + t477 * t450;
+    g[57] = t475 * t434 + t476 * t444 + t477 * t451;
+    g[58] = t475 * t435 + t476 * t445 + t477 * t452;
+    let t478 = t393 * t386 - t394 * t385;
+    let t479 = t394 * t389 - t392 * t386;
+    let t480 = t392 * t385 - t393 * t389;
+    g[59] = t438 * t478 + t447 * t479 + t453 * t480;
+    g[60] = t439 * t478 + t448 * t479 + t454 * t480;
+    g[61] = t440 * t478 + t449 * t479 + t455 * t480;
+    g[62] = m_h * (ny * s_phi_1 + c_phi_1 * t367);
+    g[63] = -(m_h * (s_phi_1 * t366));
+    g[64] = -(m_h * (c_phi_1 * t366));
+    g[65] = t462;
+    let t481 = t116 * t384 - t117 * t383;
+    let t482 = t117 * t388 - t115 * t384;
+    let t483 = t115 * t383 - t116 * t388;
+    g[66] = t481 * t433 + t482 * t443 + t483 * t450;
+    g[67] = t481 * t434 + t482 * t444 + t483 * t451;
+    g[68] = t481 * t435 + t482 * t445 + t483 * t452;
+    let t484 = t116 * t386 - t117 * t385;
+    let t485 = t117 * t389 - t115 * t386;
+    let t486 = t115 * t385 - t116 * t389;
+    g[69] = t438 * t484 + t447 * t485 + t453 * t486;
+    g[70] = t439 * t484 + t448 * t485 + t454 * t486;
+    g[71] = t440 * t484 + t449 * t485 + t455 * t486;
     g[72] = 0.0;
-    g[73] = -t319;
-    g[74] = t317;
-    let t371 = -0.5 * (t17 * d10) - s_theta_2 * d11;
-    g[75] = t26 * (t26 * d12) - s_theta_2 * t371
-        + t17 * (0.5 * (s_theta_2 * d10) + t17 * d13);
-    let t372 = s_phi_2 * d10;
-    let t373 = c_phi_2 * d12;
-    let t374 = s_phi_2 * d13;
-    g[76] = -0.5 * (s_theta_2 * t372) + t26 * t373 - t17 * t374;
-    g[77] = t371;
+    g[73] = -t427;
+    g[74] = t425;
+    let t487 = -0.5 * (t23 * d10) - s_theta_2 * d11;
+    g[75] = t37 * (t37 * d12) - s_theta_2 * t487
+        + t23 * (0.5 * (s_theta_2 * d10) + t23 * d13);
+    let t488 = s_phi_2 * d10;
+    let t489 = c_phi_2 * d12;
+    let t490 = s_phi_2 * d13;
+    g[76] = -0.5 * (s_theta_2 * t488) + t37 * t489 - t23 * t490;
+    g[77] = t487;
     g[78] = 0.0;
     g[79] = 0.0;
     g[80] = 0.0;
     g[81] = 0.0;
     g[82] = 0.0;
     g[83] = 0.0;
-    g[84] = c_phi_2 * t373 + s_phi_2 * t374;
-    g[85] = 0.5 * t372;
+    g[84] = c_phi_2 * t489 + s_phi_2 * t490;
+    g[85] = 0.5 * t488;
     g[86] = 0.0;
     g[87] = 0.0;
     g[88] = 0.0;
@@ -2132,26 +2665,26 @@ pub fn dynamics_measures(
     g[96] = 0.0;
     g[97] = 0.0;
     g[98] = 0.0;
-    let t375 = t147 * d16 - s_theta_h * d17;
-    g[99] = t142 * (t142 * d18) - s_theta_h * t375
-        + t147 * (t147 * d19 - s_theta_h * d16);
-    let t376 = s_phi_h * d16;
-    let t377 = c_phi_h * d18;
-    let t378 = s_phi_h * d19;
-    g[100] = s_theta_h * t376 + t142 * t377 - t147 * t378;
-    g[101] = t375;
-    g[102] = t65 * t329 + t67 * t338;
-    g[103] = t88 * t329 + t49 * t338;
-    g[104] = t2 * t329 + t12 * t338;
-    g[105] = c_phi_h * t377 + s_phi_h * t378;
-    g[106] = -t376;
-    g[107] = s_theta_1 * t343 - (t65 * t331 + t67 * t339);
-    g[108] = -(t88 * t331 + t49 * t339 + t43 * t343);
-    g[109] = -(t2 * t331 + t12 * t339 + t16 * t343);
+    let t491 = t189 * d16 - s_theta_h * d17;
+    g[99] = t215 * (t215 * d18) - s_theta_h * t491
+        + t189 * (t189 * d19 - s_theta_h * d16);
+    let t492 = s_phi_h * d16;
+    let t493 = c_phi_h * d18;
+    let t494 = s_phi_h * d19;
+    g[100] = s_theta_h * t492 + t215 * t493 - t189 * t494;
+    g[101] = t491;
+    g[102] = t115 * t438 + t116 * t447 + t117 * t453;
+    g[103] = t142 * t438 + t143 * t447 + t144 * t453;
+    g[104] = t17 * t438 + t25 * t447 + t27 * t453;
+    g[105] = c_phi_h * t493 + s_phi_h * t494;
+    g[106] = -t492;
+    g[107] = t115 * t439 + t116 * t448 + t117 * t454;
+    g[108] = t142 * t439 + t143 * t448 + t144 * t454;
+    g[109] = t17 * t439 + t25 * t448 + t27 * t454;
     g[110] = d17;
-    g[111] = t65 * t333 + t67 * t340 - s_theta_1 * t344;
-    g[112] = t88 * t333 + t49 * t340 + t43 * t344;
-    g[113] = t2 * t333 + t12 * t340 + t16 * t344;
+    g[111] = t115 * t440 + t116 * t449 + t117 * t455;
+    g[112] = t142 * t440 + t143 * t449 + t144 * t455;
+    g[113] = t17 * t440 + t25 * t449 + t27 * t455;
     g[114] = m_h;
     g[115] = 0.0;
     g[116] = 0.0;
@@ -2160,10 +2693,10 @@ pub fn dynamics_measures(
     g[119] = m_h;
 }
 pub const MEASURE_VALUES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
-    add: 75,
-    mul: 142,
+    add: 138,
+    mul: 236,
     div: 0,
-    neg: 3,
+    neg: 4,
     trig: 29,
     sqrt: 7,
 };
@@ -2173,16 +2706,16 @@ pub const MEASURE_VALUES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts 
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 407 | 1066 | 0 | 3 | 1305 | 7 | 2788 |
-/// | after CSE | 75 | 142 | 0 | 3 | 29 | 7 | 256 |
+/// | before CSE | 1843 | 4346 | 0 | 4 | 4576 | 7 | 10776 |
+/// | after CSE | 138 | 236 | 0 | 4 | 29 | 7 | 414 |
 ///
-/// 73 `let` statements.
+/// 102 `let` statements.
 pub fn measure_values(
     q: &[f64; 15],
-    p: &[f64; 19],
+    p: &[f64; 47],
     _d: &[f64; 20],
     r0: &[f64; 9],
-    v: &mut [f64; 14],
+    v: &mut [f64; 17],
     value: &mut [f64; 14],
 ) {
     let psi_1 = q[3];
@@ -2199,6 +2732,34 @@ pub fn measure_values(
     let nz = q[14];
     let l_1 = p[4];
     let t_1 = p[11];
+    let a0_1_11 = p[19];
+    let a0_1_12 = p[20];
+    let a0_1_13 = p[21];
+    let a0_1_21 = p[22];
+    let a0_1_22 = p[23];
+    let a0_1_23 = p[24];
+    let a0_1_31 = p[25];
+    let a0_1_32 = p[26];
+    let a0_1_33 = p[27];
+    let a0_2_11 = p[28];
+    let a0_2_12 = p[29];
+    let a0_2_13 = p[30];
+    let a0_2_21 = p[31];
+    let a0_2_22 = p[32];
+    let a0_2_23 = p[33];
+    let a0_2_31 = p[34];
+    let a0_2_32 = p[35];
+    let a0_2_33 = p[36];
+    let a0_h_11 = p[37];
+    let a0_h_12 = p[38];
+    let a0_h_13 = p[39];
+    let a0_h_21 = p[40];
+    let a0_h_22 = p[41];
+    let a0_h_23 = p[42];
+    let a0_h_31 = p[43];
+    let a0_h_32 = p[44];
+    let a0_h_33 = p[45];
+    let twist_swing = p[46];
     let c0_1_0 = r0[0];
     let c0_1_1 = r0[1];
     let c0_1_2 = r0[2];
@@ -2213,114 +2774,146 @@ pub fn measure_values(
     let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
     let (s_theta_1, c_theta_1) = libm::sincos(theta_1);
     let t1 = c_psi_1 * c_theta_1;
+    let t2 = s_psi_1 * c_theta_1;
+    let t3 = a0_1_11 * t1 + a0_1_21 * t2 - a0_1_31 * s_theta_1;
     let (s_psi_2, c_psi_2) = libm::sincos(psi_2);
     let (s_theta_2, c_theta_2) = libm::sincos(theta_2);
-    let t2 = c_psi_2 * c_theta_2;
-    let t3 = s_psi_1 * c_theta_1;
-    let t4 = s_psi_2 * c_theta_2;
-    let t5 = t1 * t2 + t3 * t4 + s_theta_1 * s_theta_2;
-    v[0] = t5;
+    let t4 = c_psi_2 * c_theta_2;
+    let t5 = s_psi_2 * c_theta_2;
+    let t6 = a0_2_11 * t4 + a0_2_21 * t5 - a0_2_31 * s_theta_2;
+    let t7 = a0_1_12 * t1 + a0_1_22 * t2 - a0_1_32 * s_theta_1;
+    let t8 = a0_2_12 * t4 + a0_2_22 * t5 - a0_2_32 * s_theta_2;
+    let t9 = a0_1_13 * t1 + a0_1_23 * t2 - a0_1_33 * s_theta_1;
+    let t10 = a0_2_13 * t4 + a0_2_23 * t5 - a0_2_33 * s_theta_2;
+    let t11 = t3 * t6 + t7 * t8 + t9 * t10;
+    v[0] = t11;
     let (s_phi_1, c_phi_1) = libm::sincos(phi_1);
-    let t6 = s_theta_1 * s_phi_1;
-    let t7 = c_psi_1 * t6 - s_psi_1 * c_phi_1;
-    let t8 = s_psi_1 * t6 + c_psi_1 * c_phi_1;
-    let t9 = c_theta_1 * s_phi_1;
-    let t10 = t7 * t2 + t8 * t4 - t9 * s_theta_2;
-    v[1] = t10;
+    let t12 = s_theta_1 * s_phi_1;
+    let t13 = c_psi_1 * t12 - s_psi_1 * c_phi_1;
+    let t14 = s_psi_1 * t12 + c_psi_1 * c_phi_1;
+    let t15 = c_theta_1 * s_phi_1;
+    let t16 = a0_1_11 * t13 + a0_1_21 * t14 + a0_1_31 * t15;
+    let t17 = a0_1_12 * t13 + a0_1_22 * t14 + a0_1_32 * t15;
+    let t18 = a0_1_13 * t13 + a0_1_23 * t14 + a0_1_33 * t15;
+    let t19 = t16 * t6 + t17 * t8 + t18 * t10;
+    v[1] = t19;
     let (s_phi_2, c_phi_2) = libm::sincos(phi_2);
-    let t11 = s_theta_2 * s_phi_2;
-    let t12 = c_psi_2 * t11 - s_psi_2 * c_phi_2;
-    let t13 = s_psi_2 * t11 + c_psi_2 * c_phi_2;
-    let t14 = c_theta_2 * s_phi_2;
-    let t15 = t1 * t12 + t3 * t13 - s_theta_1 * t14;
-    v[2] = t15;
-    let t16 = s_theta_1 * c_phi_1;
-    let t17 = c_psi_1 * t16 + s_psi_1 * s_phi_1;
-    let t18 = s_psi_1 * t16 - c_psi_1 * s_phi_1;
-    let t19 = c_theta_1 * c_phi_1;
-    let t20 = t17 * t2 + t18 * t4 - t19 * s_theta_2;
-    v[3] = t20;
-    let t21 = t17 * t12 + t18 * t13 + t19 * t14;
-    v[4] = t21;
-    let t22 = s_theta_2 * c_phi_2;
-    let t23 = t17 * (c_psi_2 * t22 + s_psi_2 * s_phi_2)
-        + t18 * (s_psi_2 * t22 - c_psi_2 * s_phi_2) + t19 * (c_theta_2 * c_phi_2);
-    v[5] = t23;
+    let t20 = s_theta_2 * s_phi_2;
+    let t21 = c_psi_2 * t20 - s_psi_2 * c_phi_2;
+    let t22 = s_psi_2 * t20 + c_psi_2 * c_phi_2;
+    let t23 = c_theta_2 * s_phi_2;
+    let t24 = a0_2_11 * t21 + a0_2_21 * t22 + a0_2_31 * t23;
+    let t25 = a0_2_12 * t21 + a0_2_22 * t22 + a0_2_32 * t23;
+    let t26 = a0_2_13 * t21 + a0_2_23 * t22 + a0_2_33 * t23;
+    let t27 = t3 * t24 + t7 * t25 + t9 * t26;
+    v[2] = t27;
+    let t28 = s_theta_1 * c_phi_1;
+    let t29 = c_psi_1 * t28 + s_psi_1 * s_phi_1;
+    let t30 = s_psi_1 * t28 - c_psi_1 * s_phi_1;
+    let t31 = c_theta_1 * c_phi_1;
+    let t32 = a0_1_11 * t29 + a0_1_21 * t30 + a0_1_31 * t31;
+    let t33 = a0_1_12 * t29 + a0_1_22 * t30 + a0_1_32 * t31;
+    let t34 = a0_1_13 * t29 + a0_1_23 * t30 + a0_1_33 * t31;
+    let t35 = t32 * t6 + t33 * t8 + t34 * t10;
+    v[3] = t35;
+    let t36 = t32 * t24 + t33 * t25 + t34 * t26;
+    v[4] = t36;
+    let t37 = s_theta_2 * c_phi_2;
+    let t38 = c_psi_2 * t37 + s_psi_2 * s_phi_2;
+    let t39 = s_psi_2 * t37 - c_psi_2 * s_phi_2;
+    let t40 = c_theta_2 * c_phi_2;
+    let t41 = t32 * (a0_2_11 * t38 + a0_2_21 * t39 + a0_2_31 * t40)
+        + t33 * (a0_2_12 * t38 + a0_2_22 * t39 + a0_2_32 * t40);
+    let t42 = t41 + t34 * (a0_2_13 * t38 + a0_2_23 * t39 + a0_2_33 * t40);
+    v[5] = t42;
+    let t43 = t16 * t24 + t17 * t25 + t18 * t26;
+    v[6] = t43;
     let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
     let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
-    let t24 = c_psi_h * c_theta_h;
-    let t25 = ny * t7 + nx * t1 + nz * t17;
-    let t26 = s_psi_h * c_theta_h;
-    let t27 = ny * t8 + nx * t3 + nz * t18;
-    let t28 = t24 * t25 + t26 * t27;
-    let t29 = ny * t9 - nx * s_theta_1 + nz * t19;
-    let t30 = s_theta_h * t29;
-    let t31 = t28 - t30;
-    v[6] = t31;
+    let t44 = c_psi_h * c_theta_h;
+    let t45 = s_psi_h * c_theta_h;
+    let t46 = a0_h_11 * t44 + a0_h_21 * t45 - a0_h_31 * s_theta_h;
+    let t47 = ny * t16 + nx * t3 + nz * t32;
+    let t48 = a0_h_12 * t44 + a0_h_22 * t45 - a0_h_32 * s_theta_h;
+    let t49 = ny * t17 + nx * t7 + nz * t33;
+    let t50 = a0_h_13 * t44 + a0_h_23 * t45 - a0_h_33 * s_theta_h;
+    let t51 = ny * t18 + nx * t9 + nz * t34;
+    let t52 = t46 * t47 + t48 * t49 + t50 * t51;
+    v[7] = t52;
     let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
-    let t32 = s_theta_h * s_phi_h;
-    let t33 = c_psi_h * t32 - s_psi_h * c_phi_h;
-    let t34 = s_psi_h * t32 + c_psi_h * c_phi_h;
-    let t35 = c_theta_h * s_phi_h;
-    let t36 = t33 * t25 + t34 * t27 + t35 * t29;
-    v[7] = t36;
-    let t37 = s_theta_h * c_phi_h;
-    let t38 = c_psi_h * t37 + s_psi_h * s_phi_h;
-    let t39 = s_psi_h * t37 - c_psi_h * s_phi_h;
-    let t40 = c_theta_h * c_phi_h;
-    let t41 = t38 * t25 + t39 * t27 + t40 * t29;
-    v[8] = t41;
-    let t42 = t1 * t24 + t3 * t26 + s_theta_1 * s_theta_h;
-    v[9] = t42;
-    let t43 = t7 * t24 + t8 * t26 - t9 * s_theta_h;
-    v[10] = t43;
-    v[11] = t17 * t24 + t18 * t26 - t19 * s_theta_h;
-    v[12] = t17 * t33 + t18 * t34 + t19 * t35;
-    v[13] = t17 * t38 + t18 * t39 + t19 * t40;
+    let t53 = s_theta_h * s_phi_h;
+    let t54 = c_psi_h * t53 - s_psi_h * c_phi_h;
+    let t55 = s_psi_h * t53 + c_psi_h * c_phi_h;
+    let t56 = c_theta_h * s_phi_h;
+    let t57 = a0_h_11 * t54 + a0_h_21 * t55 + a0_h_31 * t56;
+    let t58 = a0_h_12 * t54 + a0_h_22 * t55 + a0_h_32 * t56;
+    let t59 = a0_h_13 * t54 + a0_h_23 * t55 + a0_h_33 * t56;
+    let t60 = t57 * t47 + t58 * t49 + t59 * t51;
+    v[8] = t60;
+    let t61 = s_theta_h * c_phi_h;
+    let t62 = c_psi_h * t61 + s_psi_h * s_phi_h;
+    let t63 = s_psi_h * t61 - c_psi_h * s_phi_h;
+    let t64 = c_theta_h * c_phi_h;
+    let t65 = a0_h_11 * t62 + a0_h_21 * t63 + a0_h_31 * t64;
+    let t66 = a0_h_12 * t62 + a0_h_22 * t63 + a0_h_32 * t64;
+    let t67 = a0_h_13 * t62 + a0_h_23 * t63 + a0_h_33 * t64;
+    let t68 = t65 * t47 + t66 * t49 + t67 * t51;
+    v[9] = t68;
+    let t69 = t3 * t46 + t7 * t48 + t9 * t50;
+    v[10] = t69;
+    let t70 = t16 * t46 + t17 * t48 + t18 * t50;
+    v[11] = t70;
+    v[12] = t32 * t46 + t33 * t48 + t34 * t50;
+    v[13] = t32 * t57 + t33 * t58 + t34 * t59;
+    v[14] = t32 * t65 + t33 * t66 + t34 * t67;
+    let t71 = t3 * t57 + t7 * t58 + t9 * t59;
+    v[15] = t71;
+    let t72 = t16 * t57 + t17 * t58 + t18 * t59;
+    v[16] = t72;
     // deformation measures (docs/model.md §4): bending R and heading Theta (seed 4.6.2), twist
     // psi' (4.6.45), elastic S (4.6.57–4.6.62), neck (4.7.6, 4.7.28)
-    value[0] = libm::atan2((t20 * t20 + t21 * t21).sqrt(), t23);
+    value[0] = libm::atan2((t35 * t35 + t36 * t36).sqrt(), t42);
     value[1] = libm::atan2(
-        t_1 * t15 - 0.5 * (l_1 * t21),
-        t_1 * (t5 - 1.0) - 0.5 * (l_1 * t20),
+        t_1 * t27 - 0.5 * (l_1 * t36),
+        t_1 * (t11 - 1.0) - 0.5 * (l_1 * t35),
     );
-    let t44 = libm::atan2(t10, t5);
-    value[2] = t44;
-    value[3] = t44;
-    let t45 = t21 * c0_1_0 - t20 * c0_1_1;
-    let t46 = t23 * c0_1_1 - t21 * c0_1_2;
-    let t47 = t20 * c0_1_2 - t23 * c0_1_0;
+    let t73 = libm::atan2(t19 - twist_swing * t27, t11 + twist_swing * t43);
+    value[2] = t73;
+    value[3] = t73;
+    let t74 = t36 * c0_1_0 - t35 * c0_1_1;
+    let t75 = t42 * c0_1_1 - t36 * c0_1_2;
+    let t76 = t35 * c0_1_2 - t42 * c0_1_0;
     value[4] = libm::atan2(
-        (t45 * t45 + (t46 * t46 + t47 * t47)).sqrt(),
-        t20 * c0_1_0 + t21 * c0_1_1 + t23 * c0_1_2,
+        (t74 * t74 + (t75 * t75 + t76 * t76)).sqrt(),
+        t35 * c0_1_0 + t36 * c0_1_1 + t42 * c0_1_2,
     );
-    let t48 = ny * ny + nx * nx;
-    value[5] = (nz * nz + t48).sqrt();
-    value[6] = libm::atan2(t48.sqrt(), -nz);
+    let t77 = ny * ny + nx * nx;
+    value[5] = (nz * nz + t77).sqrt();
+    value[6] = libm::atan2(t77.sqrt(), -nz);
     value[7] = libm::atan2(ny, nx);
-    value[8] = libm::atan2((t31 * t31 + t36 * t36).sqrt(), -t41);
-    value[9] = libm::atan2(-t36, t30 - t28);
-    let t49 = libm::atan2(t43, t42);
-    value[10] = t49;
-    value[11] = t49;
-    let t50 = ny * n0_0 - nx * n0_1;
-    let t51 = nz * n0_1 - ny * n0_2;
-    let t52 = nx * n0_2 - nz * n0_0;
+    value[8] = libm::atan2((t52 * t52 + t60 * t60).sqrt(), -t68);
+    value[9] = libm::atan2(-t60, -t52);
+    let t78 = libm::atan2(t70 - twist_swing * t71, t69 + twist_swing * t72);
+    value[10] = t78;
+    value[11] = t78;
+    let t79 = ny * n0_0 - nx * n0_1;
+    let t80 = nz * n0_1 - ny * n0_2;
+    let t81 = nx * n0_2 - nz * n0_0;
     value[12] = libm::atan2(
-        (t50 * t50 + (t51 * t51 + t52 * t52)).sqrt(),
+        (t79 * t79 + (t80 * t80 + t81 * t81)).sqrt(),
         nx * n0_0 + ny * n0_1 + nz * n0_2,
     );
-    let t53 = t36 * u0_0 - t31 * u0_1;
-    let t54 = t41 * u0_1 - t36 * u0_2;
-    let t55 = t31 * u0_2 - t41 * u0_0;
+    let t82 = t60 * u0_0 - t52 * u0_1;
+    let t83 = t68 * u0_1 - t60 * u0_2;
+    let t84 = t52 * u0_2 - t68 * u0_0;
     value[13] = libm::atan2(
-        (t53 * t53 + (t54 * t54 + t55 * t55)).sqrt(),
-        t31 * u0_0 + t36 * u0_1 + t41 * u0_2,
+        (t82 * t82 + (t83 * t83 + t84 * t84)).sqrt(),
+        t52 * u0_0 + t60 * u0_1 + t68 * u0_2,
     );
 }
 pub const BODIES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
-    add: 95,
-    mul: 152,
+    add: 149,
+    mul: 233,
     div: 0,
     neg: 0,
     trig: 18,
@@ -2333,14 +2926,14 @@ pub const BODIES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 197 | 395 | 0 | 0 | 349 | 0 | 941 |
-/// | after CSE | 95 | 152 | 0 | 0 | 18 | 0 | 265 |
+/// | before CSE | 375 | 798 | 0 | 0 | 741 | 0 | 1914 |
+/// | after CSE | 149 | 233 | 0 | 0 | 18 | 0 | 400 |
 ///
-/// 72 `let` statements.
+/// 98 `let` statements.
 pub fn bodies(
     q: &[f64; 15],
     qd: &[f64; 15],
-    p: &[f64; 19],
+    p: &[f64; 47],
     d: &[f64; 20],
     position: &mut [f64; 9],
     velocity: &mut [f64; 9],
@@ -2382,6 +2975,33 @@ pub fn bodies(
     let t_1 = p[11];
     let r_h = p[16];
     let d_h = p[17];
+    let a0_1_11 = p[19];
+    let a0_1_12 = p[20];
+    let a0_1_13 = p[21];
+    let a0_1_21 = p[22];
+    let a0_1_22 = p[23];
+    let a0_1_23 = p[24];
+    let a0_1_31 = p[25];
+    let a0_1_32 = p[26];
+    let a0_1_33 = p[27];
+    let a0_2_11 = p[28];
+    let a0_2_12 = p[29];
+    let a0_2_13 = p[30];
+    let a0_2_21 = p[31];
+    let a0_2_22 = p[32];
+    let a0_2_23 = p[33];
+    let a0_2_31 = p[34];
+    let a0_2_32 = p[35];
+    let a0_2_33 = p[36];
+    let a0_h_11 = p[37];
+    let a0_h_12 = p[38];
+    let a0_h_13 = p[39];
+    let a0_h_21 = p[40];
+    let a0_h_22 = p[41];
+    let a0_h_23 = p[42];
+    let a0_h_31 = p[43];
+    let a0_h_32 = p[44];
+    let a0_h_33 = p[45];
     let d0 = d[0];
     // CG positions by the constraint loops (seed 4.4, 4.5.4, Figure 8)
     position[0] = x_1;
@@ -2390,104 +3010,133 @@ pub fn bodies(
     let (s_psi_2, c_psi_2) = libm::sincos(psi_2);
     let (s_theta_2, c_theta_2) = libm::sincos(theta_2);
     let t1 = c_psi_2 * c_theta_2;
+    let t2 = s_psi_2 * c_theta_2;
+    let t3 = a0_2_11 * t1 + a0_2_21 * t2 - a0_2_31 * s_theta_2;
     let (s_phi_2, c_phi_2) = libm::sincos(phi_2);
-    let t2 = s_theta_2 * c_phi_2;
-    let t3 = c_psi_2 * t2 + s_psi_2 * s_phi_2;
+    let t4 = s_theta_2 * c_phi_2;
+    let t5 = c_psi_2 * t4 + s_psi_2 * s_phi_2;
+    let t6 = s_psi_2 * t4 - c_psi_2 * s_phi_2;
+    let t7 = c_theta_2 * c_phi_2;
+    let t8 = a0_2_11 * t5 + a0_2_21 * t6 + a0_2_31 * t7;
     let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
     let (s_theta_1, c_theta_1) = libm::sincos(theta_1);
     let (s_phi_1, c_phi_1) = libm::sincos(phi_1);
-    let t4 = s_theta_1 * c_phi_1;
-    let t5 = c_psi_1 * t4 + s_psi_1 * s_phi_1;
-    let t6 = c_psi_1 * c_theta_1;
-    position[3] = t_1 * t1 + 0.5 * (l_2 * t3) + (x_1 + (0.5 * (l_1 * t5) - t_1 * t6));
-    let t7 = s_psi_2 * c_theta_2;
-    let t8 = s_psi_2 * t2 - c_psi_2 * s_phi_2;
-    let t9 = s_psi_1 * t4 - c_psi_1 * s_phi_1;
-    let t10 = s_psi_1 * c_theta_1;
-    position[4] = t_1 * t7 + 0.5 * (l_2 * t8) + (y_1 + (0.5 * (l_1 * t9) - t_1 * t10));
-    let t11 = c_theta_2 * c_phi_2;
+    let t9 = s_theta_1 * c_phi_1;
+    let t10 = c_psi_1 * t9 + s_psi_1 * s_phi_1;
+    let t11 = s_psi_1 * t9 - c_psi_1 * s_phi_1;
     let t12 = c_theta_1 * c_phi_1;
-    position[5] = 0.5 * (l_2 * t11) - t_1 * s_theta_2
-        + (z_1 + (t_1 * s_theta_1 + 0.5 * (l_1 * t12)));
+    let t13 = a0_1_11 * t10 + a0_1_21 * t11 + a0_1_31 * t12;
+    let t14 = c_psi_1 * c_theta_1;
+    let t15 = s_psi_1 * c_theta_1;
+    let t16 = a0_1_11 * t14 + a0_1_21 * t15 - a0_1_31 * s_theta_1;
+    position[3] = t_1 * t3 + 0.5 * (l_2 * t8) + (x_1 + (0.5 * (l_1 * t13) - t_1 * t16));
+    let t17 = a0_2_12 * t1 + a0_2_22 * t2 - a0_2_32 * s_theta_2;
+    let t18 = a0_2_12 * t5 + a0_2_22 * t6 + a0_2_32 * t7;
+    let t19 = a0_1_12 * t10 + a0_1_22 * t11 + a0_1_32 * t12;
+    let t20 = a0_1_12 * t14 + a0_1_22 * t15 - a0_1_32 * s_theta_1;
+    position[4] = t_1 * t17 + 0.5 * (l_2 * t18)
+        + (y_1 + (0.5 * (l_1 * t19) - t_1 * t20));
+    let t21 = a0_2_13 * t1 + a0_2_23 * t2 - a0_2_33 * s_theta_2;
+    let t22 = a0_2_13 * t5 + a0_2_23 * t6 + a0_2_33 * t7;
+    let t23 = a0_1_13 * t10 + a0_1_23 * t11 + a0_1_33 * t12;
+    let t24 = a0_1_13 * t14 + a0_1_23 * t15 - a0_1_33 * s_theta_1;
+    position[5] = t_1 * t21 + 0.5 * (l_2 * t22)
+        + (z_1 + (0.5 * (l_1 * t23) - t_1 * t24));
     let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
     let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
-    let t13 = c_psi_h * c_theta_h;
+    let t25 = c_psi_h * c_theta_h;
+    let t26 = s_psi_h * c_theta_h;
+    let t27 = a0_h_11 * t25 + a0_h_21 * t26 - a0_h_31 * s_theta_h;
     let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
-    let t14 = s_theta_h * c_phi_h;
-    let t15 = c_psi_h * t14 + s_psi_h * s_phi_h;
-    let t16 = nx - t_0;
-    let t17 = s_theta_1 * s_phi_1;
-    let t18 = c_psi_1 * t17 - s_psi_1 * c_phi_1;
-    let t19 = nz + d0;
-    position[6] = d_h * t13 - r_h * t15 + (x_1 + (t6 * t16 + ny * t18 + t5 * t19));
-    let t20 = s_psi_h * c_theta_h;
-    let t21 = s_psi_h * t14 - c_psi_h * s_phi_h;
-    let t22 = s_psi_1 * t17 + c_psi_1 * c_phi_1;
-    position[7] = d_h * t20 - r_h * t21 + (y_1 + (t10 * t16 + ny * t22 + t9 * t19));
-    let t23 = c_theta_1 * s_phi_1;
-    let t24 = c_theta_h * c_phi_h;
-    position[8] = z_1 + (ny * t23 - s_theta_1 * t16 + t12 * t19)
-        - (d_h * s_theta_h + r_h * t24);
+    let t28 = s_theta_h * c_phi_h;
+    let t29 = c_psi_h * t28 + s_psi_h * s_phi_h;
+    let t30 = s_psi_h * t28 - c_psi_h * s_phi_h;
+    let t31 = c_theta_h * c_phi_h;
+    let t32 = a0_h_11 * t29 + a0_h_21 * t30 + a0_h_31 * t31;
+    let t33 = nx - t_0;
+    let t34 = s_theta_1 * s_phi_1;
+    let t35 = c_psi_1 * t34 - s_psi_1 * c_phi_1;
+    let t36 = s_psi_1 * t34 + c_psi_1 * c_phi_1;
+    let t37 = c_theta_1 * s_phi_1;
+    let t38 = a0_1_11 * t35 + a0_1_21 * t36 + a0_1_31 * t37;
+    let t39 = nz + d0;
+    position[6] = d_h * t27 - r_h * t32 + (x_1 + (t16 * t33 + ny * t38 + t13 * t39));
+    let t40 = a0_h_12 * t25 + a0_h_22 * t26 - a0_h_32 * s_theta_h;
+    let t41 = a0_h_12 * t29 + a0_h_22 * t30 + a0_h_32 * t31;
+    let t42 = a0_1_12 * t35 + a0_1_22 * t36 + a0_1_32 * t37;
+    position[7] = d_h * t40 - r_h * t41 + (y_1 + (t20 * t33 + ny * t42 + t19 * t39));
+    let t43 = a0_h_13 * t25 + a0_h_23 * t26 - a0_h_33 * s_theta_h;
+    let t44 = a0_h_13 * t29 + a0_h_23 * t30 + a0_h_33 * t31;
+    let t45 = a0_1_13 * t35 + a0_1_23 * t36 + a0_1_33 * t37;
+    position[8] = d_h * t43 - r_h * t44 + (z_1 + (t24 * t33 + ny * t45 + t23 * t39));
     // CG velocities, d/dt of the constraint loops (seed 4.4, 4.5.4)
     velocity[0] = x_1_dot;
     velocity[1] = y_1_dot;
     velocity[2] = z_1_dot;
-    let t25 = psi_1_dot * t23 + theta_1_dot * c_phi_1;
-    let t26 = l_1 * t25;
-    let t27 = psi_1_dot * t12 - theta_1_dot * s_phi_1;
-    let t28 = phi_1_dot - psi_1_dot * s_theta_1;
-    let t29 = t_1 * t27 + 0.5 * (l_1 * t28);
-    let t30 = t_1 * t25;
-    let t31 = c_theta_2 * s_phi_2;
-    let t32 = psi_2_dot * t31 + theta_2_dot * c_phi_2;
-    let t33 = l_2 * t32;
-    let t34 = s_theta_2 * s_phi_2;
-    let t35 = psi_2_dot * t11 - theta_2_dot * s_phi_2;
-    let t36 = phi_2_dot - psi_2_dot * s_theta_2;
-    let t37 = t_1 * t35 - 0.5 * (l_2 * t36);
-    let t38 = t_1 * t32;
-    let t39 = x_1_dot + (0.5 * (t6 * t26) - t18 * t29 + t5 * t30)
-        + (0.5 * (t1 * t33) + (c_psi_2 * t34 - s_psi_2 * c_phi_2) * t37 - t3 * t38);
-    velocity[3] = t39;
-    let t40 = y_1_dot + (0.5 * (t10 * t26) - t22 * t29 + t9 * t30)
-        + (0.5 * (t7 * t33) + (s_psi_2 * t34 + c_psi_2 * c_phi_2) * t37 - t8 * t38);
-    velocity[4] = t40;
-    let t41 = z_1_dot + (-0.5 * (s_theta_1 * t26) - t23 * t29 + t12 * t30)
-        + (-0.5 * (s_theta_2 * t33) + t31 * t37 - t11 * t38);
-    velocity[5] = t41;
-    let t42 = s_theta_h * s_phi_h;
-    let t43 = psi_h_dot * t24 - theta_h_dot * s_phi_h;
-    let t44 = phi_h_dot - psi_h_dot * s_theta_h;
-    let t45 = d_h * t43 + r_h * t44;
-    let t46 = c_theta_h * s_phi_h;
-    let t47 = psi_h_dot * t46 + theta_h_dot * c_phi_h;
-    let t48 = r_h * t47;
-    let t49 = d_h * t47;
-    let t50 = nz_dot + (ny * t28 - t25 * t16);
-    let t51 = nx_dot + (t25 * t19 - ny * t27);
-    let t52 = ny_dot + (t27 * t16 - t28 * t19);
-    let t53 = (c_psi_h * t42 - s_psi_h * c_phi_h) * t45 - t13 * t48 - t15 * t49
-        + (x_1_dot + (t5 * t50 + (t6 * t51 + t18 * t52)));
-    velocity[6] = t53;
-    let t54 = (s_psi_h * t42 + c_psi_h * c_phi_h) * t45 - t20 * t48 - t21 * t49
-        + (y_1_dot + (t9 * t50 + (t10 * t51 + t22 * t52)));
-    velocity[7] = t54;
-    velocity[8] = s_theta_h * t48 + t46 * t45 - t24 * t49
-        + (z_1_dot + (t12 * t50 + (t23 * t52 - s_theta_1 * t51)));
+    let t46 = psi_1_dot * t37 + theta_1_dot * c_phi_1;
+    let t47 = l_1 * t46;
+    let t48 = psi_1_dot * t12 - theta_1_dot * s_phi_1;
+    let t49 = phi_1_dot - psi_1_dot * s_theta_1;
+    let t50 = t_1 * t48 + 0.5 * (l_1 * t49);
+    let t51 = t_1 * t46;
+    let t52 = c_theta_2 * s_phi_2;
+    let t53 = psi_2_dot * t52 + theta_2_dot * c_phi_2;
+    let t54 = l_2 * t53;
+    let t55 = s_theta_2 * s_phi_2;
+    let t56 = c_psi_2 * t55 - s_psi_2 * c_phi_2;
+    let t57 = s_psi_2 * t55 + c_psi_2 * c_phi_2;
+    let t58 = psi_2_dot * t7 - theta_2_dot * s_phi_2;
+    let t59 = phi_2_dot - psi_2_dot * s_theta_2;
+    let t60 = t_1 * t58 - 0.5 * (l_2 * t59);
+    let t61 = t_1 * t53;
+    let t62 = x_1_dot + (0.5 * (t16 * t47) - t38 * t50 + t13 * t51)
+        + (0.5 * (t3 * t54) + (a0_2_11 * t56 + a0_2_21 * t57 + a0_2_31 * t52) * t60
+            - t8 * t61);
+    velocity[3] = t62;
+    let t63 = y_1_dot + (0.5 * (t20 * t47) - t42 * t50 + t19 * t51)
+        + (0.5 * (t17 * t54) + (a0_2_12 * t56 + a0_2_22 * t57 + a0_2_32 * t52) * t60
+            - t18 * t61);
+    velocity[4] = t63;
+    let t64 = z_1_dot + (0.5 * (t24 * t47) - t45 * t50 + t23 * t51)
+        + (0.5 * (t21 * t54) + (a0_2_13 * t56 + a0_2_23 * t57 + a0_2_33 * t52) * t60
+            - t22 * t61);
+    velocity[5] = t64;
+    let t65 = s_theta_h * s_phi_h;
+    let t66 = c_psi_h * t65 - s_psi_h * c_phi_h;
+    let t67 = s_psi_h * t65 + c_psi_h * c_phi_h;
+    let t68 = c_theta_h * s_phi_h;
+    let t69 = psi_h_dot * t31 - theta_h_dot * s_phi_h;
+    let t70 = phi_h_dot - psi_h_dot * s_theta_h;
+    let t71 = d_h * t69 + r_h * t70;
+    let t72 = psi_h_dot * t68 + theta_h_dot * c_phi_h;
+    let t73 = r_h * t72;
+    let t74 = d_h * t72;
+    let t75 = nz_dot + (ny * t49 - t46 * t33);
+    let t76 = nx_dot + (t46 * t39 - ny * t48);
+    let t77 = ny_dot + (t48 * t33 - t49 * t39);
+    let t78 = (a0_h_11 * t66 + a0_h_21 * t67 + a0_h_31 * t68) * t71 - t27 * t73
+        - t32 * t74 + (x_1_dot + (t13 * t75 + (t16 * t76 + t38 * t77)));
+    velocity[6] = t78;
+    let t79 = (a0_h_12 * t66 + a0_h_22 * t67 + a0_h_32 * t68) * t71 - t40 * t73
+        - t41 * t74 + (y_1_dot + (t19 * t75 + (t20 * t76 + t42 * t77)));
+    velocity[7] = t79;
+    let t80 = (a0_h_13 * t66 + a0_h_23 * t67 + a0_h_33 * t68) * t71 - t43 * t73
+        - t44 * t74 + (z_1_dot + (t23 * t75 + (t24 * t76 + t45 * t77)));
+    velocity[8] = t80;
     // body-axis angular velocities (seed 4.3.6)
-    omega[0] = t28;
-    omega[1] = t25;
-    omega[2] = t27;
-    omega[3] = t36;
-    omega[4] = t32;
-    omega[5] = t35;
-    omega[6] = t44;
-    omega[7] = t47;
-    omega[8] = t43;
+    omega[0] = t49;
+    omega[1] = t46;
+    omega[2] = t48;
+    omega[3] = t59;
+    omega[4] = t53;
+    omega[5] = t58;
+    omega[6] = t70;
+    omega[7] = t72;
+    omega[8] = t69;
 }
 pub const ACCELERATIONS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
-    add: 197,
-    mul: 313,
+    add: 305,
+    mul: 475,
     div: 0,
     neg: 0,
     trig: 18,
@@ -2500,15 +3149,15 @@ pub const ACCELERATIONS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 552 | 1218 | 0 | 0 | 946 | 0 | 2716 |
-/// | after CSE | 197 | 313 | 0 | 0 | 18 | 0 | 528 |
+/// | before CSE | 888 | 2082 | 0 | 0 | 1698 | 0 | 4668 |
+/// | after CSE | 305 | 475 | 0 | 0 | 18 | 0 | 798 |
 ///
-/// 127 `let` statements.
+/// 178 `let` statements.
 pub fn accelerations(
     q: &[f64; 15],
     qd: &[f64; 15],
     qdd: &[f64; 15],
-    p: &[f64; 19],
+    p: &[f64; 47],
     d: &[f64; 20],
     acceleration: &mut [f64; 9],
     alpha: &mut [f64; 9],
@@ -2543,6 +3192,33 @@ pub fn accelerations(
     let t_1 = p[11];
     let r_h = p[16];
     let d_h = p[17];
+    let a0_1_11 = p[19];
+    let a0_1_12 = p[20];
+    let a0_1_13 = p[21];
+    let a0_1_21 = p[22];
+    let a0_1_22 = p[23];
+    let a0_1_23 = p[24];
+    let a0_1_31 = p[25];
+    let a0_1_32 = p[26];
+    let a0_1_33 = p[27];
+    let a0_2_11 = p[28];
+    let a0_2_12 = p[29];
+    let a0_2_13 = p[30];
+    let a0_2_21 = p[31];
+    let a0_2_22 = p[32];
+    let a0_2_23 = p[33];
+    let a0_2_31 = p[34];
+    let a0_2_32 = p[35];
+    let a0_2_33 = p[36];
+    let a0_h_11 = p[37];
+    let a0_h_12 = p[38];
+    let a0_h_13 = p[39];
+    let a0_h_21 = p[40];
+    let a0_h_22 = p[41];
+    let a0_h_23 = p[42];
+    let a0_h_31 = p[43];
+    let a0_h_32 = p[44];
+    let a0_h_33 = p[45];
     let x_1_ddot = qdd[0];
     let y_1_ddot = qdd[1];
     let z_1_ddot = qdd[2];
@@ -2568,178 +3244,231 @@ pub fn accelerations(
     let t1 = c_theta_2 * c_phi_2;
     let t2 = t_1 * (psi_2_dot * t1 - theta_2_dot * s_phi_2)
         - 0.5 * (l_2 * (phi_2_dot - psi_2_dot * s_theta_2));
-    let (s_psi_2, c_psi_2) = libm::sincos(psi_2);
-    let t3 = theta_2_dot * c_theta_2;
-    let t4 = phi_2_dot * c_phi_2;
-    let t5 = s_phi_2 * t3 + s_theta_2 * t4;
+    let t3 = phi_2_dot * c_phi_2;
+    let t4 = theta_2_dot * s_theta_2;
+    let t5 = c_theta_2 * t3 - s_phi_2 * t4;
     let t6 = s_theta_2 * s_phi_2;
-    let t7 = psi_2_dot * s_psi_2;
-    let t8 = psi_2_dot * c_psi_2;
-    let t9 = phi_2_dot * s_phi_2;
-    let t10 = theta_2_dot * s_theta_2;
-    let t11 = c_phi_2 * t10 + c_theta_2 * t9;
-    let t12 = t1 * psi_2_ddot - psi_2_dot * t11
-        - (s_phi_2 * theta_2_ddot + theta_2_dot * t4);
-    let t13 = phi_2_ddot - (s_theta_2 * psi_2_ddot + psi_2_dot * t3);
-    let t14 = t_1 * t12 - 0.5 * (l_2 * t13);
-    let t15 = t2 * (c_psi_2 * t5 - t6 * t7 - (c_phi_2 * t8 - s_psi_2 * t9))
-        + (c_psi_2 * t6 - s_psi_2 * c_phi_2) * t14;
+    let (s_psi_2, c_psi_2) = libm::sincos(psi_2);
+    let t7 = psi_2_dot * c_psi_2;
+    let t8 = theta_2_dot * c_theta_2;
+    let t9 = s_phi_2 * t8 + s_theta_2 * t3;
+    let t10 = psi_2_dot * s_psi_2;
+    let t11 = phi_2_dot * s_phi_2;
+    let t12 = t6 * t7 + s_psi_2 * t9 - (c_phi_2 * t10 + c_psi_2 * t11);
+    let t13 = c_psi_2 * t9 - t6 * t10 - (c_phi_2 * t7 - s_psi_2 * t11);
+    let t14 = c_psi_2 * t6 - s_psi_2 * c_phi_2;
+    let t15 = s_psi_2 * t6 + c_psi_2 * c_phi_2;
     let t16 = c_theta_2 * s_phi_2;
-    let t17 = c_theta_2 * t4 - s_phi_2 * t10;
-    let t18 = c_phi_2 * theta_2_ddot - theta_2_dot * t9
-        + (t16 * psi_2_ddot + psi_2_dot * t17);
-    let t19 = l_2 * t18;
-    let t20 = psi_2_dot * t16 + theta_2_dot * c_phi_2;
-    let t21 = l_2 * t20;
-    let t22 = t_1 * t20;
-    let t23 = c_phi_2 * t3 - s_theta_2 * t9;
-    let t24 = s_theta_2 * c_phi_2;
-    let t25 = t_1 * t18;
-    let t26 = t22 * (s_phi_2 * t8 + s_psi_2 * t4 + (c_psi_2 * t23 - t24 * t7))
-        + (c_psi_2 * t24 + s_psi_2 * s_phi_2) * t25;
+    let t17 = c_phi_2 * t4 + c_theta_2 * t11;
+    let t18 = t1 * psi_2_ddot - psi_2_dot * t17
+        - (s_phi_2 * theta_2_ddot + theta_2_dot * t3);
+    let t19 = phi_2_ddot - (s_theta_2 * psi_2_ddot + psi_2_dot * t8);
+    let t20 = t_1 * t18 - 0.5 * (l_2 * t19);
+    let t21 = t2 * (a0_2_31 * t5 + (a0_2_21 * t12 + a0_2_11 * t13))
+        + (a0_2_11 * t14 + a0_2_21 * t15 + a0_2_31 * t16) * t20;
+    let t22 = psi_2_dot * t16 + theta_2_dot * c_phi_2;
+    let t23 = l_2 * t22;
+    let t24 = c_theta_2 * t7 - s_psi_2 * t4;
+    let t25 = c_theta_2 * t10 + c_psi_2 * t4;
+    let t26 = c_psi_2 * c_theta_2;
+    let t27 = s_psi_2 * c_theta_2;
+    let t28 = c_phi_2 * theta_2_ddot - theta_2_dot * t11
+        + (t16 * psi_2_ddot + psi_2_dot * t5);
+    let t29 = l_2 * t28;
+    let t30 = t23 * (a0_2_21 * t24 - a0_2_11 * t25 - a0_2_31 * t8)
+        + (a0_2_11 * t26 + a0_2_21 * t27 - a0_2_31 * s_theta_2) * t29;
+    let t31 = t_1 * t22;
+    let t32 = s_theta_2 * c_phi_2;
+    let t33 = c_phi_2 * t8 - s_theta_2 * t11;
+    let t34 = t32 * t7 + s_psi_2 * t33 - (c_psi_2 * t3 - s_phi_2 * t10);
+    let t35 = s_phi_2 * t7 + s_psi_2 * t3 + (c_psi_2 * t33 - t32 * t10);
+    let t36 = c_psi_2 * t32 + s_psi_2 * s_phi_2;
+    let t37 = s_psi_2 * t32 - c_psi_2 * s_phi_2;
+    let t38 = t_1 * t28;
+    let t39 = t31 * (a0_2_21 * t34 + a0_2_11 * t35 - a0_2_31 * t17)
+        + (a0_2_11 * t36 + a0_2_21 * t37 + a0_2_31 * t1) * t38;
     let (s_theta_1, c_theta_1) = libm::sincos(theta_1);
     let (s_phi_1, c_phi_1) = libm::sincos(phi_1);
-    let t27 = c_theta_1 * s_phi_1;
-    let t28 = psi_1_dot * t27 + theta_1_dot * c_phi_1;
-    let t29 = t_1 * t28;
-    let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
-    let t30 = psi_1_dot * c_psi_1;
-    let t31 = phi_1_dot * c_phi_1;
-    let t32 = theta_1_dot * c_theta_1;
-    let t33 = phi_1_dot * s_phi_1;
-    let t34 = c_phi_1 * t32 - s_theta_1 * t33;
-    let t35 = s_theta_1 * c_phi_1;
-    let t36 = psi_1_dot * s_psi_1;
-    let t37 = s_phi_1 * t30 + s_psi_1 * t31 + (c_psi_1 * t34 - t35 * t36);
-    let t38 = c_psi_1 * t35 + s_psi_1 * s_phi_1;
-    let t39 = theta_1_dot * s_theta_1;
-    let t40 = c_theta_1 * t31 - s_phi_1 * t39;
-    let t41 = c_phi_1 * theta_1_ddot - theta_1_dot * t33
-        + (t27 * psi_1_ddot + psi_1_dot * t40);
+    let t40 = c_theta_1 * s_phi_1;
+    let t41 = psi_1_dot * t40 + theta_1_dot * c_phi_1;
     let t42 = t_1 * t41;
-    let t43 = c_psi_1 * c_theta_1;
-    let t44 = l_1 * t41;
-    let t45 = l_1 * t28;
-    let t46 = c_theta_1 * t36 + c_psi_1 * t39;
-    let t47 = c_theta_1 * c_phi_1;
-    let t48 = psi_1_dot * t47 - theta_1_dot * s_phi_1;
-    let t49 = phi_1_dot - psi_1_dot * s_theta_1;
-    let t50 = t_1 * t48 + 0.5 * (l_1 * t49);
-    let t51 = s_phi_1 * t32 + s_theta_1 * t31;
-    let t52 = s_theta_1 * s_phi_1;
-    let t53 = c_psi_1 * t51 - t52 * t36 - (c_phi_1 * t30 - s_psi_1 * t33);
-    let t54 = c_psi_1 * t52 - s_psi_1 * c_phi_1;
-    let t55 = phi_1_ddot - (s_theta_1 * psi_1_ddot + psi_1_dot * t32);
-    let t56 = c_phi_1 * t39 + c_theta_1 * t33;
-    let t57 = t47 * psi_1_ddot - psi_1_dot * t56
-        - (s_phi_1 * theta_1_ddot + theta_1_dot * t31);
-    let t58 = 0.5 * (l_1 * t55) + t_1 * t57;
-    let t59 = x_1_ddot
-        + (t29 * t37 + t38 * t42
-            + (0.5 * (t43 * t44 - t45 * t46) - (t50 * t53 + t54 * t58)));
-    acceleration[3] = t15
-        + 0.5 * (c_psi_2 * c_theta_2 * t19 - t21 * (c_theta_2 * t7 + c_psi_2 * t10))
-        - t26 + t59;
-    let t60 = t2 * (t6 * t8 + s_psi_2 * t5 - (c_phi_2 * t7 + c_psi_2 * t9))
-        + (s_psi_2 * t6 + c_psi_2 * c_phi_2) * t14;
-    let t61 = t22 * (t24 * t8 + s_psi_2 * t23 - (c_psi_2 * t4 - s_phi_2 * t7))
-        + (s_psi_2 * t24 - c_psi_2 * s_phi_2) * t25;
-    let t62 = t35 * t30 + s_psi_1 * t34 - (c_psi_1 * t31 - s_phi_1 * t36);
-    let t63 = s_psi_1 * t35 - c_psi_1 * s_phi_1;
-    let t64 = c_theta_1 * t30 - s_psi_1 * t39;
-    let t65 = s_psi_1 * c_theta_1;
-    let t66 = t52 * t30 + s_psi_1 * t51 - (c_phi_1 * t36 + c_psi_1 * t33);
-    let t67 = s_psi_1 * t52 + c_psi_1 * c_phi_1;
-    let t68 = y_1_ddot
-        + (t29 * t62 + t63 * t42
-            + (0.5 * (t45 * t64 + t65 * t44) - (t50 * t66 + t67 * t58)));
-    acceleration[4] = t60
-        + 0.5 * (t21 * (c_theta_2 * t8 - s_psi_2 * t10) + s_psi_2 * c_theta_2 * t19)
-        - t61 + t68;
-    let t69 = z_1_ddot
-        + (t47 * t42 - t29 * t56
-            + (-0.5 * (t45 * t32 + s_theta_1 * t44) - (t50 * t40 + t27 * t58)));
-    let t70 = t2 * t17 + t16 * t14 + -0.5 * (t21 * t3 + s_theta_2 * t19)
-        - (t1 * t25 - t22 * t11) + t69;
-    acceleration[5] = t70;
+    let t43 = s_theta_1 * c_phi_1;
+    let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
+    let t44 = psi_1_dot * c_psi_1;
+    let t45 = theta_1_dot * c_theta_1;
+    let t46 = phi_1_dot * s_phi_1;
+    let t47 = c_phi_1 * t45 - s_theta_1 * t46;
+    let t48 = phi_1_dot * c_phi_1;
+    let t49 = psi_1_dot * s_psi_1;
+    let t50 = t43 * t44 + s_psi_1 * t47 - (c_psi_1 * t48 - s_phi_1 * t49);
+    let t51 = s_phi_1 * t44 + s_psi_1 * t48 + (c_psi_1 * t47 - t43 * t49);
+    let t52 = theta_1_dot * s_theta_1;
+    let t53 = c_phi_1 * t52 + c_theta_1 * t46;
+    let t54 = a0_1_21 * t50 + a0_1_11 * t51 - a0_1_31 * t53;
+    let t55 = c_psi_1 * t43 + s_psi_1 * s_phi_1;
+    let t56 = s_psi_1 * t43 - c_psi_1 * s_phi_1;
+    let t57 = c_theta_1 * c_phi_1;
+    let t58 = a0_1_11 * t55 + a0_1_21 * t56 + a0_1_31 * t57;
+    let t59 = c_theta_1 * t48 - s_phi_1 * t52;
+    let t60 = c_phi_1 * theta_1_ddot - theta_1_dot * t46
+        + (t40 * psi_1_ddot + psi_1_dot * t59);
+    let t61 = t_1 * t60;
+    let t62 = l_1 * t41;
+    let t63 = c_theta_1 * t44 - s_psi_1 * t52;
+    let t64 = c_theta_1 * t49 + c_psi_1 * t52;
+    let t65 = a0_1_21 * t63 - a0_1_11 * t64 - a0_1_31 * t45;
+    let t66 = c_psi_1 * c_theta_1;
+    let t67 = s_psi_1 * c_theta_1;
+    let t68 = a0_1_11 * t66 + a0_1_21 * t67 - a0_1_31 * s_theta_1;
+    let t69 = l_1 * t60;
+    let t70 = psi_1_dot * t57 - theta_1_dot * s_phi_1;
+    let t71 = phi_1_dot - psi_1_dot * s_theta_1;
+    let t72 = t_1 * t70 + 0.5 * (l_1 * t71);
+    let t73 = s_theta_1 * s_phi_1;
+    let t74 = s_phi_1 * t45 + s_theta_1 * t48;
+    let t75 = t73 * t44 + s_psi_1 * t74 - (c_phi_1 * t49 + c_psi_1 * t46);
+    let t76 = c_psi_1 * t74 - t73 * t49 - (c_phi_1 * t44 - s_psi_1 * t46);
+    let t77 = a0_1_31 * t59 + (a0_1_21 * t75 + a0_1_11 * t76);
+    let t78 = c_psi_1 * t73 - s_psi_1 * c_phi_1;
+    let t79 = s_psi_1 * t73 + c_psi_1 * c_phi_1;
+    let t80 = a0_1_11 * t78 + a0_1_21 * t79 + a0_1_31 * t40;
+    let t81 = phi_1_ddot - (s_theta_1 * psi_1_ddot + psi_1_dot * t45);
+    let t82 = t57 * psi_1_ddot - psi_1_dot * t53
+        - (s_phi_1 * theta_1_ddot + theta_1_dot * t48);
+    let t83 = 0.5 * (l_1 * t81) + t_1 * t82;
+    let t84 = x_1_ddot
+        + (t42 * t54 + t58 * t61
+            + (0.5 * (t62 * t65 + t68 * t69) - (t72 * t77 + t80 * t83)));
+    acceleration[3] = t21 + 0.5 * t30 - t39 + t84;
+    let t85 = t2 * (a0_2_32 * t5 + (a0_2_22 * t12 + a0_2_12 * t13))
+        + (a0_2_12 * t14 + a0_2_22 * t15 + a0_2_32 * t16) * t20;
+    let t86 = t23 * (a0_2_22 * t24 - a0_2_12 * t25 - a0_2_32 * t8)
+        + (a0_2_12 * t26 + a0_2_22 * t27 - a0_2_32 * s_theta_2) * t29;
+    let t87 = t31 * (a0_2_22 * t34 + a0_2_12 * t35 - a0_2_32 * t17)
+        + (a0_2_12 * t36 + a0_2_22 * t37 + a0_2_32 * t1) * t38;
+    let t88 = a0_1_22 * t50 + a0_1_12 * t51 - a0_1_32 * t53;
+    let t89 = a0_1_12 * t55 + a0_1_22 * t56 + a0_1_32 * t57;
+    let t90 = a0_1_22 * t63 - a0_1_12 * t64 - a0_1_32 * t45;
+    let t91 = a0_1_12 * t66 + a0_1_22 * t67 - a0_1_32 * s_theta_1;
+    let t92 = a0_1_32 * t59 + (a0_1_22 * t75 + a0_1_12 * t76);
+    let t93 = a0_1_12 * t78 + a0_1_22 * t79 + a0_1_32 * t40;
+    let t94 = y_1_ddot
+        + (t42 * t88 + t89 * t61
+            + (0.5 * (t62 * t90 + t91 * t69) - (t72 * t92 + t93 * t83)));
+    acceleration[4] = t85 + 0.5 * t86 - t87 + t94;
+    let t95 = t2 * (a0_2_33 * t5 + (a0_2_23 * t12 + a0_2_13 * t13))
+        + (a0_2_13 * t14 + a0_2_23 * t15 + a0_2_33 * t16) * t20;
+    let t96 = t23 * (a0_2_23 * t24 - a0_2_13 * t25 - a0_2_33 * t8)
+        + (a0_2_13 * t26 + a0_2_23 * t27 - a0_2_33 * s_theta_2) * t29;
+    let t97 = t31 * (a0_2_23 * t34 + a0_2_13 * t35 - a0_2_33 * t17)
+        + (a0_2_13 * t36 + a0_2_23 * t37 + a0_2_33 * t1) * t38;
+    let t98 = a0_1_23 * t50 + a0_1_13 * t51 - a0_1_33 * t53;
+    let t99 = a0_1_13 * t55 + a0_1_23 * t56 + a0_1_33 * t57;
+    let t100 = a0_1_23 * t63 - a0_1_13 * t64 - a0_1_33 * t45;
+    let t101 = a0_1_13 * t66 + a0_1_23 * t67 - a0_1_33 * s_theta_1;
+    let t102 = a0_1_33 * t59 + (a0_1_23 * t75 + a0_1_13 * t76);
+    let t103 = a0_1_13 * t78 + a0_1_23 * t79 + a0_1_33 * t40;
+    let t104 = z_1_ddot
+        + (t42 * t98 + t99 * t61
+            + (0.5 * (t62 * t100 + t101 * t69) - (t72 * t102 + t103 * t83)));
+    acceleration[5] = t95 + 0.5 * t96 - t97 + t104;
     let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
     let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
-    let t71 = c_theta_h * c_phi_h;
-    let t72 = d_h * (psi_h_dot * t71 - theta_h_dot * s_phi_h)
+    let t105 = c_theta_h * c_phi_h;
+    let t106 = d_h * (psi_h_dot * t105 - theta_h_dot * s_phi_h)
         + r_h * (phi_h_dot - psi_h_dot * s_theta_h);
+    let t107 = phi_h_dot * c_phi_h;
+    let t108 = theta_h_dot * s_theta_h;
+    let t109 = c_theta_h * t107 - s_phi_h * t108;
+    let t110 = s_theta_h * s_phi_h;
     let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
-    let t73 = theta_h_dot * c_theta_h;
-    let t74 = phi_h_dot * c_phi_h;
-    let t75 = s_phi_h * t73 + s_theta_h * t74;
-    let t76 = s_theta_h * s_phi_h;
-    let t77 = psi_h_dot * s_psi_h;
-    let t78 = psi_h_dot * c_psi_h;
-    let t79 = phi_h_dot * s_phi_h;
-    let t80 = phi_h_ddot - (s_theta_h * psi_h_ddot + psi_h_dot * t73);
-    let t81 = theta_h_dot * s_theta_h;
-    let t82 = c_phi_h * t81 + c_theta_h * t79;
-    let t83 = t71 * psi_h_ddot - psi_h_dot * t82
-        - (s_phi_h * theta_h_ddot + theta_h_dot * t74);
-    let t84 = r_h * t80 + d_h * t83;
-    let t85 = t72 * (c_psi_h * t75 - t76 * t77 - (c_phi_h * t78 - s_psi_h * t79))
-        + (c_psi_h * t76 - s_psi_h * c_phi_h) * t84;
-    let t86 = c_theta_h * s_phi_h;
-    let t87 = c_theta_h * t74 - s_phi_h * t81;
-    let t88 = c_phi_h * theta_h_ddot - theta_h_dot * t79
-        + (t86 * psi_h_ddot + psi_h_dot * t87);
-    let t89 = r_h * t88;
-    let t90 = psi_h_dot * t86 + theta_h_dot * c_phi_h;
-    let t91 = r_h * t90;
-    let t92 = d_h * t90;
-    let t93 = c_phi_h * t73 - s_theta_h * t79;
-    let t94 = s_theta_h * c_phi_h;
-    let t95 = d_h * t88;
-    let t96 = t92 * (s_phi_h * t78 + s_psi_h * t74 + (c_psi_h * t93 - t94 * t77))
-        + (c_psi_h * t94 + s_psi_h * s_phi_h) * t95;
-    let t97 = nx - t_0;
-    let t98 = nz_dot + (ny * t49 - t28 * t97);
-    let t99 = nz_ddot + (ny_dot * t49 + ny * t55 - (nx_dot * t28 + t97 * t41));
-    let t100 = nz + d0;
-    let t101 = ny_dot + (t48 * t97 - t49 * t100);
-    let t102 = ny_ddot + (nx_dot * t48 + t97 * t57 - (nz_dot * t49 + t55 * t100));
-    let t103 = nx_ddot + (nz_dot * t28 + t41 * t100 - (ny_dot * t48 + ny * t57));
-    let t104 = nx_dot + (t28 * t100 - ny * t48);
-    let t105 = t85
-        - (c_psi_h * c_theta_h * t89 - t91 * (c_theta_h * t77 + c_psi_h * t81)) - t96
+    let t111 = psi_h_dot * c_psi_h;
+    let t112 = theta_h_dot * c_theta_h;
+    let t113 = s_phi_h * t112 + s_theta_h * t107;
+    let t114 = psi_h_dot * s_psi_h;
+    let t115 = phi_h_dot * s_phi_h;
+    let t116 = t110 * t111 + s_psi_h * t113 - (c_phi_h * t114 + c_psi_h * t115);
+    let t117 = c_psi_h * t113 - t110 * t114 - (c_phi_h * t111 - s_psi_h * t115);
+    let t118 = c_psi_h * t110 - s_psi_h * c_phi_h;
+    let t119 = s_psi_h * t110 + c_psi_h * c_phi_h;
+    let t120 = c_theta_h * s_phi_h;
+    let t121 = phi_h_ddot - (s_theta_h * psi_h_ddot + psi_h_dot * t112);
+    let t122 = c_phi_h * t108 + c_theta_h * t115;
+    let t123 = t105 * psi_h_ddot - psi_h_dot * t122
+        - (s_phi_h * theta_h_ddot + theta_h_dot * t107);
+    let t124 = r_h * t121 + d_h * t123;
+    let t125 = t106 * (a0_h_31 * t109 + (a0_h_21 * t116 + a0_h_11 * t117))
+        + (a0_h_11 * t118 + a0_h_21 * t119 + a0_h_31 * t120) * t124;
+    let t126 = psi_h_dot * t120 + theta_h_dot * c_phi_h;
+    let t127 = r_h * t126;
+    let t128 = c_theta_h * t111 - s_psi_h * t108;
+    let t129 = c_theta_h * t114 + c_psi_h * t108;
+    let t130 = c_psi_h * c_theta_h;
+    let t131 = s_psi_h * c_theta_h;
+    let t132 = c_phi_h * theta_h_ddot - theta_h_dot * t115
+        + (t120 * psi_h_ddot + psi_h_dot * t109);
+    let t133 = r_h * t132;
+    let t134 = t127 * (a0_h_21 * t128 - a0_h_11 * t129 - a0_h_31 * t112)
+        + (a0_h_11 * t130 + a0_h_21 * t131 - a0_h_31 * s_theta_h) * t133;
+    let t135 = d_h * t126;
+    let t136 = s_theta_h * c_phi_h;
+    let t137 = c_phi_h * t112 - s_theta_h * t115;
+    let t138 = t136 * t111 + s_psi_h * t137 - (c_psi_h * t107 - s_phi_h * t114);
+    let t139 = s_phi_h * t111 + s_psi_h * t107 + (c_psi_h * t137 - t136 * t114);
+    let t140 = c_psi_h * t136 + s_psi_h * s_phi_h;
+    let t141 = s_psi_h * t136 - c_psi_h * s_phi_h;
+    let t142 = d_h * t132;
+    let t143 = t135 * (a0_h_21 * t138 + a0_h_11 * t139 - a0_h_31 * t122)
+        + (a0_h_11 * t140 + a0_h_21 * t141 + a0_h_31 * t105) * t142;
+    let t144 = nx - t_0;
+    let t145 = nz_dot + (ny * t71 - t41 * t144);
+    let t146 = nz_ddot + (ny_dot * t71 + ny * t81 - (nx_dot * t41 + t144 * t60));
+    let t147 = nz + d0;
+    let t148 = ny_dot + (t70 * t144 - t71 * t147);
+    let t149 = ny_ddot + (nx_dot * t70 + t144 * t82 - (nz_dot * t71 + t81 * t147));
+    let t150 = nx_dot + (t41 * t147 - ny * t70);
+    let t151 = nx_ddot + (nz_dot * t41 + t60 * t147 - (ny_dot * t70 + ny * t82));
+    let t152 = t125 - t134 - t143
         + (x_1_ddot
-            + (t98 * t37 + t38 * t99
-                + (t53 * t101 + t54 * t102 + (t43 * t103 - t46 * t104))));
-    acceleration[6] = t105;
-    let t106 = t72 * (t76 * t78 + s_psi_h * t75 - (c_phi_h * t77 + c_psi_h * t79))
-        + (s_psi_h * t76 + c_psi_h * c_phi_h) * t84;
-    let t107 = t92 * (t94 * t78 + s_psi_h * t93 - (c_psi_h * t74 - s_phi_h * t77))
-        + (s_psi_h * t94 - c_psi_h * s_phi_h) * t95;
-    let t108 = t106
-        - (t91 * (c_theta_h * t78 - s_psi_h * t81) + s_psi_h * c_theta_h * t89) - t107
+            + (t145 * t54 + t58 * t146
+                + (t77 * t148 + t80 * t149 + (t65 * t150 + t68 * t151))));
+    acceleration[6] = t152;
+    let t153 = t106 * (a0_h_32 * t109 + (a0_h_22 * t116 + a0_h_12 * t117))
+        + (a0_h_12 * t118 + a0_h_22 * t119 + a0_h_32 * t120) * t124;
+    let t154 = t127 * (a0_h_22 * t128 - a0_h_12 * t129 - a0_h_32 * t112)
+        + (a0_h_12 * t130 + a0_h_22 * t131 - a0_h_32 * s_theta_h) * t133;
+    let t155 = t135 * (a0_h_22 * t138 + a0_h_12 * t139 - a0_h_32 * t122)
+        + (a0_h_12 * t140 + a0_h_22 * t141 + a0_h_32 * t105) * t142;
+    let t156 = t153 - t154 - t155
         + (y_1_ddot
-            + (t98 * t62 + t63 * t99
-                + (t66 * t101 + t67 * t102 + (t64 * t104 + t65 * t103))));
-    acceleration[7] = t108;
-    let t109 = t72 * t87 + t86 * t84 + (t91 * t73 + s_theta_h * t89)
-        - (t71 * t95 - t92 * t82)
+            + (t145 * t88 + t89 * t146
+                + (t92 * t148 + t93 * t149 + (t90 * t150 + t91 * t151))));
+    acceleration[7] = t156;
+    let t157 = t106 * (a0_h_33 * t109 + (a0_h_23 * t116 + a0_h_13 * t117))
+        + (a0_h_13 * t118 + a0_h_23 * t119 + a0_h_33 * t120) * t124;
+    let t158 = t127 * (a0_h_23 * t128 - a0_h_13 * t129 - a0_h_33 * t112)
+        + (a0_h_13 * t130 + a0_h_23 * t131 - a0_h_33 * s_theta_h) * t133;
+    let t159 = t135 * (a0_h_23 * t138 + a0_h_13 * t139 - a0_h_33 * t122)
+        + (a0_h_13 * t140 + a0_h_23 * t141 + a0_h_33 * t105) * t142;
+    let t160 = t157 - t158 - t159
         + (z_1_ddot
-            + (t47 * t99 - t98 * t56
-                + (t40 * t101 + t27 * t102 - (t32 * t104 + s_theta_1 * t103))));
-    acceleration[8] = t109;
+            + (t145 * t98 + t99 * t146
+                + (t102 * t148 + t103 * t149 + (t100 * t150 + t101 * t151))));
+    acceleration[8] = t160;
     // body-axis angular accelerations: d/dt of seed 4.3.6 along (q → q̇, q̇ → q̈)
-    alpha[0] = t55;
-    alpha[1] = t41;
-    alpha[2] = t57;
-    alpha[3] = t13;
-    alpha[4] = t18;
-    alpha[5] = t12;
-    alpha[6] = t80;
-    alpha[7] = t88;
-    alpha[8] = t83;
+    alpha[0] = t81;
+    alpha[1] = t60;
+    alpha[2] = t82;
+    alpha[3] = t19;
+    alpha[4] = t28;
+    alpha[5] = t18;
+    alpha[6] = t121;
+    alpha[7] = t132;
+    alpha[8] = t123;
 }
 pub const ENERGY_MOMENTUM_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
-    add: 162,
-    mul: 243,
+    add: 216,
+    mul: 324,
     div: 0,
     neg: 1,
     trig: 18,
@@ -2752,14 +3481,14 @@ pub const ENERGY_MOMENTUM_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 801 | 1649 | 0 | 1 | 1358 | 0 | 3809 |
-/// | after CSE | 162 | 243 | 0 | 1 | 18 | 0 | 424 |
+/// | before CSE | 1471 | 3169 | 0 | 1 | 2846 | 0 | 7487 |
+/// | after CSE | 216 | 324 | 0 | 1 | 18 | 0 | 559 |
 ///
-/// 107 `let` statements.
+/// 134 `let` statements.
 pub fn energy_momentum(
     q: &[f64; 15],
     qd: &[f64; 15],
-    p: &[f64; 19],
+    p: &[f64; 47],
     d: &[f64; 20],
     out: &mut [f64; 8],
 ) {
@@ -2812,6 +3541,33 @@ pub fn energy_momentum(
     let r_h = p[16];
     let d_h = p[17];
     let g = p[18];
+    let a0_1_11 = p[19];
+    let a0_1_12 = p[20];
+    let a0_1_13 = p[21];
+    let a0_1_21 = p[22];
+    let a0_1_22 = p[23];
+    let a0_1_23 = p[24];
+    let a0_1_31 = p[25];
+    let a0_1_32 = p[26];
+    let a0_1_33 = p[27];
+    let a0_2_11 = p[28];
+    let a0_2_12 = p[29];
+    let a0_2_13 = p[30];
+    let a0_2_21 = p[31];
+    let a0_2_22 = p[32];
+    let a0_2_23 = p[33];
+    let a0_2_31 = p[34];
+    let a0_2_32 = p[35];
+    let a0_2_33 = p[36];
+    let a0_h_11 = p[37];
+    let a0_h_12 = p[38];
+    let a0_h_13 = p[39];
+    let a0_h_21 = p[40];
+    let a0_h_22 = p[41];
+    let a0_h_23 = p[42];
+    let a0_h_31 = p[43];
+    let a0_h_32 = p[44];
+    let a0_h_33 = p[45];
     let d0 = d[0];
     // kinetic and gravity energy, linear and angular momentum about the origin (seed 6.15,
     // 6.16)
@@ -2830,118 +3586,143 @@ pub fn energy_momentum(
             + (t1 * t2 + t4 * t5 + t7 * t8));
     let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
     let t10 = c_psi_1 * c_theta_1;
-    let t11 = l_1 * t4;
-    let t12 = s_theta_1 * s_phi_1;
-    let t13 = c_psi_1 * t12 - s_psi_1 * c_phi_1;
-    let t14 = t_1 * t7 + 0.5 * (l_1 * t1);
-    let t15 = s_theta_1 * c_phi_1;
-    let t16 = c_psi_1 * t15 + s_psi_1 * s_phi_1;
-    let t17 = t_1 * t4;
+    let t11 = s_psi_1 * c_theta_1;
+    let t12 = a0_1_11 * t10 + a0_1_21 * t11 - a0_1_31 * s_theta_1;
+    let t13 = l_1 * t4;
+    let t14 = s_theta_1 * s_phi_1;
+    let t15 = c_psi_1 * t14 - s_psi_1 * c_phi_1;
+    let t16 = s_psi_1 * t14 + c_psi_1 * c_phi_1;
+    let t17 = a0_1_11 * t15 + a0_1_21 * t16 + a0_1_31 * t3;
+    let t18 = t_1 * t7 + 0.5 * (l_1 * t1);
+    let t19 = s_theta_1 * c_phi_1;
+    let t20 = c_psi_1 * t19 + s_psi_1 * s_phi_1;
+    let t21 = s_psi_1 * t19 - c_psi_1 * s_phi_1;
+    let t22 = a0_1_11 * t20 + a0_1_21 * t21 + a0_1_31 * t6;
+    let t23 = t_1 * t4;
     let (s_psi_2, c_psi_2) = libm::sincos(psi_2);
     let (s_theta_2, c_theta_2) = libm::sincos(theta_2);
-    let t18 = c_psi_2 * c_theta_2;
+    let t24 = c_psi_2 * c_theta_2;
+    let t25 = s_psi_2 * c_theta_2;
+    let t26 = a0_2_11 * t24 + a0_2_21 * t25 - a0_2_31 * s_theta_2;
     let (s_phi_2, c_phi_2) = libm::sincos(phi_2);
-    let t19 = c_theta_2 * s_phi_2;
-    let t20 = psi_2_dot * t19 + theta_2_dot * c_phi_2;
-    let t21 = l_2 * t20;
-    let t22 = s_theta_2 * s_phi_2;
-    let t23 = c_psi_2 * t22 - s_psi_2 * c_phi_2;
-    let t24 = c_theta_2 * c_phi_2;
-    let t25 = psi_2_dot * t24 - theta_2_dot * s_phi_2;
-    let t26 = phi_2_dot - psi_2_dot * s_theta_2;
-    let t27 = t_1 * t25 - 0.5 * (l_2 * t26);
-    let t28 = s_theta_2 * c_phi_2;
-    let t29 = c_psi_2 * t28 + s_psi_2 * s_phi_2;
-    let t30 = t_1 * t20;
-    let t31 = x_1_dot + (0.5 * (t10 * t11) - t13 * t14 + t16 * t17)
-        + (0.5 * (t18 * t21) + t23 * t27 - t29 * t30);
-    let t32 = s_psi_1 * c_theta_1;
-    let t33 = s_psi_1 * t12 + c_psi_1 * c_phi_1;
-    let t34 = s_psi_1 * t15 - c_psi_1 * s_phi_1;
-    let t35 = s_psi_2 * c_theta_2;
-    let t36 = s_psi_2 * t22 + c_psi_2 * c_phi_2;
-    let t37 = s_psi_2 * t28 - c_psi_2 * s_phi_2;
-    let t38 = y_1_dot + (0.5 * (t32 * t11) - t33 * t14 + t34 * t17)
-        + (0.5 * (t35 * t21) + t36 * t27 - t37 * t30);
-    let t39 = z_1_dot + (-0.5 * (s_theta_1 * t11) - t3 * t14 + t6 * t17)
-        + (-0.5 * (s_theta_2 * t21) + t19 * t27 - t24 * t30);
-    let t40 = ixx_2 * t26;
-    let t41 = iyy_2 * t20;
-    let t42 = izz_2 * t25;
-    let t43 = 0.5
-        * (m_2 * (t31 * t31 + t38 * t38 + t39 * t39)
-            + (t26 * t40 + t20 * t41 + t25 * t42));
+    let t27 = c_theta_2 * s_phi_2;
+    let t28 = psi_2_dot * t27 + theta_2_dot * c_phi_2;
+    let t29 = l_2 * t28;
+    let t30 = s_theta_2 * s_phi_2;
+    let t31 = c_psi_2 * t30 - s_psi_2 * c_phi_2;
+    let t32 = s_psi_2 * t30 + c_psi_2 * c_phi_2;
+    let t33 = a0_2_11 * t31 + a0_2_21 * t32 + a0_2_31 * t27;
+    let t34 = c_theta_2 * c_phi_2;
+    let t35 = psi_2_dot * t34 - theta_2_dot * s_phi_2;
+    let t36 = phi_2_dot - psi_2_dot * s_theta_2;
+    let t37 = t_1 * t35 - 0.5 * (l_2 * t36);
+    let t38 = s_theta_2 * c_phi_2;
+    let t39 = c_psi_2 * t38 + s_psi_2 * s_phi_2;
+    let t40 = s_psi_2 * t38 - c_psi_2 * s_phi_2;
+    let t41 = a0_2_11 * t39 + a0_2_21 * t40 + a0_2_31 * t34;
+    let t42 = t_1 * t28;
+    let t43 = x_1_dot + (0.5 * (t12 * t13) - t17 * t18 + t22 * t23)
+        + (0.5 * (t26 * t29) + t33 * t37 - t41 * t42);
+    let t44 = a0_1_12 * t10 + a0_1_22 * t11 - a0_1_32 * s_theta_1;
+    let t45 = a0_1_12 * t15 + a0_1_22 * t16 + a0_1_32 * t3;
+    let t46 = a0_1_12 * t20 + a0_1_22 * t21 + a0_1_32 * t6;
+    let t47 = a0_2_12 * t24 + a0_2_22 * t25 - a0_2_32 * s_theta_2;
+    let t48 = a0_2_12 * t31 + a0_2_22 * t32 + a0_2_32 * t27;
+    let t49 = a0_2_12 * t39 + a0_2_22 * t40 + a0_2_32 * t34;
+    let t50 = y_1_dot + (0.5 * (t44 * t13) - t45 * t18 + t46 * t23)
+        + (0.5 * (t47 * t29) + t48 * t37 - t49 * t42);
+    let t51 = a0_1_13 * t10 + a0_1_23 * t11 - a0_1_33 * s_theta_1;
+    let t52 = a0_1_13 * t15 + a0_1_23 * t16 + a0_1_33 * t3;
+    let t53 = a0_1_13 * t20 + a0_1_23 * t21 + a0_1_33 * t6;
+    let t54 = a0_2_13 * t24 + a0_2_23 * t25 - a0_2_33 * s_theta_2;
+    let t55 = a0_2_13 * t31 + a0_2_23 * t32 + a0_2_33 * t27;
+    let t56 = a0_2_13 * t39 + a0_2_23 * t40 + a0_2_33 * t34;
+    let t57 = z_1_dot + (0.5 * (t51 * t13) - t52 * t18 + t53 * t23)
+        + (0.5 * (t54 * t29) + t55 * t37 - t56 * t42);
+    let t58 = ixx_2 * t36;
+    let t59 = iyy_2 * t28;
+    let t60 = izz_2 * t35;
+    let t61 = 0.5
+        * (m_2 * (t43 * t43 + t50 * t50 + t57 * t57)
+            + (t36 * t58 + t28 * t59 + t35 * t60));
     let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
-    let t44 = phi_h_dot - psi_h_dot * s_theta_h;
-    let t45 = ixx_h * t44;
+    let t62 = phi_h_dot - psi_h_dot * s_theta_h;
+    let t63 = ixx_h * t62;
     let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
-    let t46 = c_theta_h * s_phi_h;
-    let t47 = psi_h_dot * t46 + theta_h_dot * c_phi_h;
-    let t48 = iyy_h * t47;
-    let t49 = c_theta_h * c_phi_h;
-    let t50 = psi_h_dot * t49 - theta_h_dot * s_phi_h;
-    let t51 = izz_h * t50;
+    let t64 = c_theta_h * s_phi_h;
+    let t65 = psi_h_dot * t64 + theta_h_dot * c_phi_h;
+    let t66 = iyy_h * t65;
+    let t67 = c_theta_h * c_phi_h;
+    let t68 = psi_h_dot * t67 - theta_h_dot * s_phi_h;
+    let t69 = izz_h * t68;
     let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
-    let t52 = s_theta_h * s_phi_h;
-    let t53 = c_psi_h * t52 - s_psi_h * c_phi_h;
-    let t54 = d_h * t50 + r_h * t44;
-    let t55 = c_psi_h * c_theta_h;
-    let t56 = r_h * t47;
-    let t57 = s_theta_h * c_phi_h;
-    let t58 = c_psi_h * t57 + s_psi_h * s_phi_h;
-    let t59 = d_h * t47;
-    let t60 = nx - t_0;
-    let t61 = nz_dot + (ny * t1 - t4 * t60);
-    let t62 = nz + d0;
-    let t63 = nx_dot + (t4 * t62 - ny * t7);
-    let t64 = ny_dot + (t7 * t60 - t1 * t62);
-    let t65 = t53 * t54 - t55 * t56 - t58 * t59
-        + (x_1_dot + (t16 * t61 + (t10 * t63 + t13 * t64)));
-    let t66 = s_psi_h * t52 + c_psi_h * c_phi_h;
-    let t67 = s_psi_h * c_theta_h;
-    let t68 = s_psi_h * t57 - c_psi_h * s_phi_h;
-    let t69 = t66 * t54 - t67 * t56 - t68 * t59
-        + (y_1_dot + (t34 * t61 + (t32 * t63 + t33 * t64)));
-    let t70 = s_theta_h * t56 + t46 * t54 - t49 * t59
-        + (z_1_dot + (t6 * t61 + (t3 * t64 - s_theta_1 * t63)));
-    let t71 = 0.5
-        * (t44 * t45 + t47 * t48 + t50 * t51
-            + m_h * (t65 * t65 + t69 * t69 + t70 * t70));
-    out[0] = t9 + t43 + t71;
-    let t72 = 0.5 * (l_2 * t24) - t_1 * s_theta_2
-        + (z_1 + (t_1 * s_theta_1 + 0.5 * (l_1 * t6)));
-    let t73 = z_1 + (ny * t3 - s_theta_1 * t60 + t6 * t62)
-        - (d_h * s_theta_h + r_h * t49);
-    out[1] = -(g * (z_1 * m_1 + m_2 * t72 + m_h * t73));
-    let t74 = x_1_dot * m_1;
-    let t75 = m_2 * t31;
-    let t76 = m_h * t65;
-    out[2] = t74 + t75 + t76;
-    let t77 = y_1_dot * m_1;
-    let t78 = m_2 * t38;
-    let t79 = m_h * t69;
-    out[3] = t77 + t78 + t79;
-    let t80 = z_1_dot * m_1;
-    let t81 = m_2 * t39;
-    let t82 = m_h * t70;
-    out[4] = t80 + t81 + t82;
-    let t83 = t_1 * t35 + 0.5 * (l_2 * t37) + (y_1 + (0.5 * (l_1 * t34) - t_1 * t32));
-    let t84 = y_1 * t80 - z_1 * t77 + (t10 * t2 + t13 * t5 + t16 * t8)
-        + (t83 * t81 - t72 * t78 + (t18 * t40 + t23 * t41 + t29 * t42));
-    let t85 = d_h * t67 - r_h * t68 + (y_1 + (t32 * t60 + ny * t33 + t34 * t62));
-    out[5] = t84 + (t55 * t45 + t53 * t48 + t58 * t51 + (t85 * t82 - t73 * t79));
-    let t86 = t_1 * t18 + 0.5 * (l_2 * t29) + (x_1 + (0.5 * (l_1 * t16) - t_1 * t10));
-    let t87 = z_1 * t74 - x_1 * t80 + (t32 * t2 + t33 * t5 + t34 * t8)
-        + (t72 * t75 - t86 * t81 + (t35 * t40 + t36 * t41 + t37 * t42));
-    let t88 = d_h * t55 - r_h * t58 + (x_1 + (t10 * t60 + ny * t13 + t16 * t62));
-    out[6] = t87 + (t67 * t45 + t66 * t48 + t68 * t51 + (t73 * t76 - t88 * t82));
-    let t89 = x_1 * t77 - y_1 * t74 + (t3 * t5 - s_theta_1 * t2 + t6 * t8)
-        + (t86 * t78 - t83 * t75 + (t19 * t41 - s_theta_2 * t40 + t24 * t42));
-    out[7] = t89 + (t46 * t48 - s_theta_h * t45 + t49 * t51 + (t88 * t79 - t85 * t76));
+    let t70 = s_theta_h * s_phi_h;
+    let t71 = c_psi_h * t70 - s_psi_h * c_phi_h;
+    let t72 = s_psi_h * t70 + c_psi_h * c_phi_h;
+    let t73 = a0_h_11 * t71 + a0_h_21 * t72 + a0_h_31 * t64;
+    let t74 = d_h * t68 + r_h * t62;
+    let t75 = c_psi_h * c_theta_h;
+    let t76 = s_psi_h * c_theta_h;
+    let t77 = a0_h_11 * t75 + a0_h_21 * t76 - a0_h_31 * s_theta_h;
+    let t78 = r_h * t65;
+    let t79 = s_theta_h * c_phi_h;
+    let t80 = c_psi_h * t79 + s_psi_h * s_phi_h;
+    let t81 = s_psi_h * t79 - c_psi_h * s_phi_h;
+    let t82 = a0_h_11 * t80 + a0_h_21 * t81 + a0_h_31 * t67;
+    let t83 = d_h * t65;
+    let t84 = nx - t_0;
+    let t85 = nz_dot + (ny * t1 - t4 * t84);
+    let t86 = nz + d0;
+    let t87 = nx_dot + (t4 * t86 - ny * t7);
+    let t88 = ny_dot + (t7 * t84 - t1 * t86);
+    let t89 = t73 * t74 - t77 * t78 - t82 * t83
+        + (x_1_dot + (t22 * t85 + (t12 * t87 + t17 * t88)));
+    let t90 = a0_h_12 * t71 + a0_h_22 * t72 + a0_h_32 * t64;
+    let t91 = a0_h_12 * t75 + a0_h_22 * t76 - a0_h_32 * s_theta_h;
+    let t92 = a0_h_12 * t80 + a0_h_22 * t81 + a0_h_32 * t67;
+    let t93 = t90 * t74 - t91 * t78 - t92 * t83
+        + (y_1_dot + (t46 * t85 + (t44 * t87 + t45 * t88)));
+    let t94 = a0_h_13 * t71 + a0_h_23 * t72 + a0_h_33 * t64;
+    let t95 = a0_h_13 * t75 + a0_h_23 * t76 - a0_h_33 * s_theta_h;
+    let t96 = a0_h_13 * t80 + a0_h_23 * t81 + a0_h_33 * t67;
+    let t97 = t94 * t74 - t95 * t78 - t96 * t83
+        + (z_1_dot + (t53 * t85 + (t51 * t87 + t52 * t88)));
+    let t98 = 0.5
+        * (t62 * t63 + t65 * t66 + t68 * t69
+            + m_h * (t89 * t89 + t93 * t93 + t97 * t97));
+    out[0] = t9 + t61 + t98;
+    let t99 = t_1 * t54 + 0.5 * (l_2 * t56) + (z_1 + (0.5 * (l_1 * t53) - t_1 * t51));
+    let t100 = d_h * t95 - r_h * t96 + (z_1 + (t51 * t84 + ny * t52 + t53 * t86));
+    out[1] = -(g * (z_1 * m_1 + m_2 * t99 + m_h * t100));
+    let t101 = x_1_dot * m_1;
+    let t102 = m_2 * t43;
+    let t103 = m_h * t89;
+    out[2] = t101 + t102 + t103;
+    let t104 = y_1_dot * m_1;
+    let t105 = m_2 * t50;
+    let t106 = m_h * t93;
+    out[3] = t104 + t105 + t106;
+    let t107 = z_1_dot * m_1;
+    let t108 = m_2 * t57;
+    let t109 = m_h * t97;
+    out[4] = t107 + t108 + t109;
+    let t110 = t_1 * t47 + 0.5 * (l_2 * t49) + (y_1 + (0.5 * (l_1 * t46) - t_1 * t44));
+    let t111 = y_1 * t107 - z_1 * t104 + (t12 * t2 + t17 * t5 + t22 * t8)
+        + (t110 * t108 - t99 * t105 + (t26 * t58 + t33 * t59 + t41 * t60));
+    let t112 = d_h * t91 - r_h * t92 + (y_1 + (t44 * t84 + ny * t45 + t46 * t86));
+    out[5] = t111 + (t77 * t63 + t73 * t66 + t82 * t69 + (t112 * t109 - t100 * t106));
+    let t113 = t_1 * t26 + 0.5 * (l_2 * t41) + (x_1 + (0.5 * (l_1 * t22) - t_1 * t12));
+    let t114 = z_1 * t101 - x_1 * t107 + (t44 * t2 + t45 * t5 + t46 * t8)
+        + (t99 * t102 - t113 * t108 + (t47 * t58 + t48 * t59 + t49 * t60));
+    let t115 = d_h * t77 - r_h * t82 + (x_1 + (t12 * t84 + ny * t17 + t22 * t86));
+    out[6] = t114 + (t91 * t63 + t90 * t66 + t92 * t69 + (t100 * t103 - t115 * t109));
+    let t116 = x_1 * t104 - y_1 * t101 + (t51 * t2 + t52 * t5 + t53 * t8)
+        + (t113 * t105 - t110 * t102 + (t54 * t58 + t55 * t59 + t56 * t60));
+    out[7] = t116 + (t95 * t63 + t94 * t66 + t96 * t69 + (t115 * t106 - t112 * t103));
 }
 pub const SOLVE_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
-    add: 482,
-    mul: 666,
+    add: 494,
+    mul: 678,
     div: 15,
     neg: 0,
     trig: 0,
@@ -2956,10 +3737,10 @@ pub const SOLVE_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 12708305474 | 50833229807 | 25416616133 | 0 | 0 | 0 | 88958151414 |
-/// | after CSE | 482 | 666 | 15 | 0 | 0 | 0 | 1163 |
+/// | before CSE | 12733759520 | 50931119115 | 25465560789 | 0 | 0 | 0 | 89130439424 |
+/// | after CSE | 494 | 678 | 15 | 0 | 0 | 0 | 1187 |
 ///
-/// 232 `let` statements.
+/// 234 `let` statements.
 pub fn solve(g: &[f64; 120], b: &[f64; 15], x: &mut [f64; 15], pivot: &mut [f64; 15]) {
     let g_0 = g[0];
     let g_3 = g[3];
@@ -2988,10 +3769,13 @@ pub fn solve(g: &[f64; 120], b: &[f64; 15], x: &mut [f64; 15], pivot: &mut [f64;
     let g_27 = g[27];
     let g_28 = g[28];
     let g_29 = g[29];
+    let g_30 = g[30];
     let g_31 = g[31];
     let g_32 = g[32];
+    let g_33 = g[33];
     let g_34 = g[34];
     let g_35 = g[35];
+    let g_36 = g[36];
     let g_37 = g[37];
     let g_38 = g[38];
     let g_39 = g[39];
@@ -3070,36 +3854,36 @@ pub fn solve(g: &[f64; 120], b: &[f64; 15], x: &mut [f64; 15], pivot: &mut [f64;
     let b_14 = b[14];
     // LDLᵀ of G in SOLVE_ORDER with its structural zeros dropped, then L y = Pᵀ b, z = y / D,
     // Lᵀ x' = z, x = P x' (seed 5.1–5.2)
-    let t1 = 1.0 / g_75;
-    let t2 = g_6 * t1;
-    let t3 = g_77 * t1;
-    let t4 = g_75 * t3;
-    let t5 = g_92 - t3 * t4;
-    let t6 = 1.0 / t5;
-    let t7 = t6 * (g_8 - t2 * t4);
-    let t8 = g_76 * t1;
-    let t9 = g_75 * t8;
-    let t10 = t6 * (g_85 - t8 * t4);
-    let t11 = t5 * t10;
-    let t12 = g_84 - (t8 * t9 + t10 * t11);
-    let t13 = 1.0 / t12;
-    let t14 = t13 * (g_7 - (t2 * t9 + t7 * t11));
-    let t15 = 1.0 / g_114;
-    let t16 = g_12 * t15;
+    let t1 = 1.0 / g_114;
+    let t2 = g_12 * t1;
+    let t3 = 1.0 / g_92;
+    let t4 = g_8 * t3;
+    let t5 = g_85 * t3;
+    let t6 = g_92 * t5;
+    let t7 = g_84 - t5 * t6;
+    let t8 = 1.0 / t7;
+    let t9 = t8 * (g_7 - t4 * t6);
+    let t10 = g_77 * t3;
+    let t11 = g_92 * t10;
+    let t12 = t8 * (g_76 - t10 * t6);
+    let t13 = t7 * t12;
+    let t14 = g_75 - (t10 * t11 + t12 * t13);
+    let t15 = 1.0 / t14;
+    let t16 = t15 * (g_6 - (t4 * t11 + t9 * t13));
     let t17 = 1.0 / g_119;
     let t18 = g_14 * t17;
     let t19 = 1.0 / g_117;
     let t20 = g_13 * t19;
     let t21 = g_112 * t19;
     let t22 = g_117 * t21;
-    let t23 = g_111 * t15;
+    let t23 = g_111 * t1;
     let t24 = g_114 * t23;
     let t25 = g_113 * t17;
     let t26 = g_119 * t25;
     let t27 = g_110 - (t21 * t22 + (t23 * t24 + t25 * t26));
     let t28 = 1.0 / t27;
-    let t29 = t28 * (g_11 - (t20 * t22 + (t16 * t24 + t18 * t26)));
-    let t30 = g_107 * t15;
+    let t29 = t28 * (g_11 - (t20 * t22 + (t2 * t24 + t18 * t26)));
+    let t30 = g_107 * t1;
     let t31 = g_114 * t30;
     let t32 = g_109 * t17;
     let t33 = g_119 * t32;
@@ -3109,12 +3893,11 @@ pub fn solve(g: &[f64; 120], b: &[f64; 15], x: &mut [f64; 15], pivot: &mut [f64;
     let t37 = t27 * t36;
     let t38 = g_105 - (t30 * t31 + t32 * t33 + (t34 * t35 + t36 * t37));
     let t39 = 1.0 / t38;
-    let t40 = t39 * (g_10 - (t16 * t31 + t18 * t33 + (t20 * t35 + t29 * t37)));
-    let t41 = t2 * (g_75 * t2) + t7 * (t5 * t7)
-        + (t14 * (t12 * t14) + t16 * (g_114 * t16))
+    let t40 = t39 * (g_10 - (t2 * t31 + t18 * t33 + (t20 * t35 + t29 * t37)));
+    let t41 = t2 * (g_114 * t2) + t4 * (g_92 * t4) + (t9 * (t7 * t9) + t16 * (t14 * t16))
         + (t18 * (g_119 * t18) + t20 * (g_117 * t20)
             + (t29 * (t27 * t29) + t40 * (t38 * t40)));
-    let t42 = g_102 * t15;
+    let t42 = g_102 * t1;
     let t43 = g_104 * t17;
     let t44 = g_103 * t19;
     let t45 = t28 * (g_101 - (t44 * t22 + (t42 * t24 + t43 * t26)));
@@ -3126,20 +3909,20 @@ pub fn solve(g: &[f64; 120], b: &[f64; 15], x: &mut [f64; 15], pivot: &mut [f64;
     let t51 = t27 * t45;
     let t52 = g_99 - (t46 * t47 + (t42 * t48 + t43 * t49 + (t44 * t50 + t45 * t51)));
     let t53 = 1.0 / t52;
-    let t54 = g_62 * t15;
-    let t55 = g_64 * t17;
-    let t56 = g_63 * t19;
-    let t57 = t28 * (g_61 - (t56 * t22 + (t54 * t24 + t55 * t26)));
-    let t58 = t39 * (g_60 - (t54 * t31 + t55 * t33 + (t56 * t35 + t57 * t37)));
+    let t54 = g_39 * t1;
+    let t55 = g_41 * t17;
+    let t56 = g_40 * t19;
+    let t57 = t28 * (g_38 - (t56 * t22 + (t54 * t24 + t55 * t26)));
+    let t58 = t39 * (g_37 - (t54 * t31 + t55 * t33 + (t56 * t35 + t57 * t37)));
     let t59 = t53
-        * (g_59 - (t58 * t47 + (t54 * t48 + t55 * t49 + (t56 * t50 + t57 * t51))));
+        * (g_36 - (t58 * t47 + (t54 * t48 + t55 * t49 + (t56 * t50 + t57 * t51))));
     let t60 = t52 * t59;
-    let t61 = g_66 * t1;
-    let t62 = g_75 * t61;
-    let t63 = t6 * (g_68 - t61 * t4);
-    let t64 = t5 * t63;
-    let t65 = t13 * (g_67 - (t61 * t9 + t63 * t11));
-    let t66 = t12 * t65;
+    let t61 = g_68 * t3;
+    let t62 = g_92 * t61;
+    let t63 = t8 * (g_67 - t61 * t6);
+    let t64 = t7 * t63;
+    let t65 = t15 * (g_66 - (t61 * t11 + t63 * t13));
+    let t66 = t14 * t65;
     let t67 = g_74 * t17;
     let t68 = g_119 * t67;
     let t69 = g_73 * t19;
@@ -3154,241 +3937,243 @@ pub fn solve(g: &[f64; 120], b: &[f64; 15], x: &mut [f64; 15], pivot: &mut [f64;
         + (t69 * t70 + t71 * t72 + (t73 * t74 + t75 * t76));
     let t78 = g_65 - t77;
     let t79 = 1.0 / t78;
-    let t80 = g_56 * t1;
-    let t81 = t6 * (g_58 - t80 * t4);
-    let t82 = t13 * (g_57 - (t80 * t9 + t81 * t11));
+    let t80 = g_35 * t3;
+    let t81 = t8 * (g_34 - t80 * t6);
+    let t82 = t15 * (g_33 - (t80 * t11 + t81 * t13));
     let t83 = t80 * t62 + t81 * t64 + (t82 * t66 + t55 * t68)
         + (t56 * t70 + t57 * t72 + (t58 * t74 + t59 * t76));
-    let t84 = t79 * (g_55 - t83);
+    let t84 = t79 * (g_32 - t83);
     let t85 = t78 * t84;
-    let t86 = g_75 * t80;
-    let t87 = t5 * t81;
-    let t88 = t12 * t82;
-    let t89 = g_114 * t54;
-    let t90 = g_119 * t55;
-    let t91 = g_117 * t56;
-    let t92 = t27 * t57;
-    let t93 = t38 * t58;
-    let t94 = t80 * t86 + t81 * t87 + (t82 * t88 + t54 * t89)
-        + (t55 * t90 + t56 * t91 + (t57 * t92 + t58 * t93));
-    let t95 = g_54 - (t59 * t60 + t84 * t85 + t94);
-    let t96 = 1.0 / t95;
-    let t97 = g_51 * t15;
-    let t98 = g_53 * t17;
-    let t99 = g_52 * t19;
-    let t100 = t28 * (g_50 - (t99 * t22 + (t97 * t24 + t98 * t26)));
-    let t101 = t39 * (g_49 - (t97 * t31 + t98 * t33 + (t99 * t35 + t100 * t37)));
-    let t102 = t53
-        * (g_48 - (t101 * t47 + (t97 * t48 + t98 * t49 + (t99 * t50 + t100 * t51))));
-    let t103 = g_45 * t1;
-    let t104 = t6 * (g_47 - t103 * t4);
-    let t105 = t13 * (g_46 - (t103 * t9 + t104 * t11));
-    let t106 = t103 * t62 + t104 * t64 + (t105 * t66 + t98 * t68)
-        + (t99 * t70 + t100 * t72 + (t101 * t74 + t102 * t76));
-    let t107 = t79 * (g_44 - t106);
-    let t108 = t103 * t86 + t104 * t87 + (t105 * t88 + t97 * t89)
-        + (t98 * t90 + t99 * t91 + (t100 * t92 + t101 * t93));
-    let t109 = t96 * (g_43 - (t102 * t60 + t107 * t85 + t108));
-    let t110 = t95 * t109;
-    let t111 = t52 * t102;
-    let t112 = t78 * t107;
-    let t113 = g_75 * t103;
-    let t114 = t5 * t104;
-    let t115 = t12 * t105;
-    let t116 = g_114 * t97;
-    let t117 = g_119 * t98;
-    let t118 = g_117 * t99;
-    let t119 = t27 * t100;
-    let t120 = t38 * t101;
-    let t121 = t103 * t113 + t104 * t114 + (t105 * t115 + t97 * t116)
-        + (t98 * t117 + t99 * t118 + (t100 * t119 + t101 * t120));
-    let t122 = g_42 - (t109 * t110 + (t102 * t111 + t107 * t112) + t121);
-    let t123 = 1.0 / t122;
-    let t124 = g_35 * t6;
-    let t125 = t13 * (g_34 - t124 * t11);
-    let t126 = g_41 * t17;
-    let t127 = g_40 * t19;
-    let t128 = g_39 * t15;
-    let t129 = t28 * (g_38 - (t127 * t22 + (t128 * t24 + t126 * t26)));
-    let t130 = t39 * (g_37 - (t128 * t31 + t126 * t33 + (t127 * t35 + t129 * t37)));
-    let t131 = t53
-        * (t130 * t47 + (t128 * t48 + t126 * t49 + (t127 * t50 + t129 * t51)));
-    let t132 = t124 * t64 + t125 * t66 + (t126 * t68 + t127 * t70)
-        + (t129 * t72 + t130 * t74 - t131 * t76);
-    let t133 = t79 * (g_32 - t132);
-    let t134 = t124 * t87 + t125 * t88 + (t128 * t89 + t126 * t90)
-        + (t127 * t91 + t129 * t92 + (t130 * t93 - t131 * t60));
-    let t135 = t96 * (g_31 - (t133 * t85 + t134));
-    let t136 = t124 * t114 + t125 * t115 + (t128 * t116 + t126 * t117)
-        + (t127 * t118 + t129 * t119 + (t130 * t120 - t131 * t111));
-    let t137 = t123 * (t133 * t112 + t135 * t110 + t136);
-    let t138 = t122 * t137;
-    let t139 = t78 * t133;
-    let t140 = t95 * t135;
-    let t141 = t5 * t124;
-    let t142 = t12 * t125;
-    let t143 = g_114 * t128;
-    let t144 = g_119 * t126;
-    let t145 = g_117 * t127;
-    let t146 = t27 * t129;
-    let t147 = t38 * t130;
-    let t148 = t52 * t131;
-    let t149 = t124 * t141 + t125 * t142 + (t128 * t143 + t126 * t144)
-        + (t127 * t145 + t129 * t146 + (t130 * t147 + t131 * t148));
-    let t150 = g_29 - (t137 * t138 + (t133 * t139 + t135 * t140) + t149);
-    let t151 = 1.0 / t150;
-    let t152 = t53
-        * (g_9 - (t40 * t47 + (t16 * t48 + t18 * t49 + (t20 * t50 + t29 * t51))));
-    let t153 = t2 * t62 + t7 * t64 + (t14 * t66 + t18 * t68)
-        + (t20 * t70 + t29 * t72 + (t40 * t74 + t152 * t76));
-    let t154 = t79 * (g_5 - t153);
-    let t155 = t2 * t86 + t7 * t87 + (t14 * t88 + t16 * t89)
-        + (t18 * t90 + t20 * t91 + (t29 * t92 + t40 * t93));
-    let t156 = t96 * (g_4 - (t152 * t60 + t154 * t85 + t155));
-    let t157 = t2 * t113 + t7 * t114 + (t14 * t115 + t16 * t116)
-        + (t18 * t117 + t20 * t118 + (t29 * t119 + t40 * t120));
-    let t158 = t123 * (g_3 - (t156 * t110 + (t152 * t111 + t154 * t112) + t157));
-    let t159 = t7 * t141 + t14 * t142 + (t16 * t143 + t18 * t144)
-        + (t20 * t145 + t29 * t146 + (t40 * t147 - t152 * t148));
-    let t160 = t151 * (t154 * t139 + t156 * t140 - t158 * t138 + t159);
-    let t161 = g_20 * t1;
-    let t162 = g_75 * t161;
-    let t163 = t6 * (g_22 - t161 * t4);
-    let t164 = t5 * t163;
-    let t165 = t13 * (g_21 - (t161 * t9 + t163 * t11));
-    let t166 = t12 * t165;
-    let t167 = g_26 * t15;
-    let t168 = g_114 * t167;
-    let t169 = g_28 * t17;
-    let t170 = g_119 * t169;
-    let t171 = g_27 * t19;
-    let t172 = g_117 * t171;
-    let t173 = t28 * (g_25 - (t171 * t22 + (t167 * t24 + t169 * t26)));
-    let t174 = t27 * t173;
-    let t175 = t39 * (g_24 - (t167 * t31 + t169 * t33 + (t171 * t35 + t173 * t37)));
-    let t176 = t38 * t175;
-    let t177 = t161 * t162 + t163 * t164 + (t165 * t166 + t167 * t168)
-        + (t169 * t170 + t171 * t172 + (t173 * t174 + t175 * t176));
-    let t178 = t53
-        * (g_23 - (t175 * t47 + (t167 * t48 + t169 * t49 + (t171 * t50 + t173 * t51))));
-    let t179 = t161 * t62 + t163 * t64 + (t165 * t66 + t169 * t68)
-        + (t171 * t70 + t173 * t72 + (t175 * t74 + t178 * t76));
-    let t180 = t79 * (g_19 - t179);
-    let t181 = t161 * t86 + t163 * t87 + (t165 * t88 + t167 * t89)
-        + (t169 * t90 + t171 * t91 + (t173 * t92 + t175 * t93));
-    let t182 = t96 * (g_18 - (t178 * t60 + t180 * t85 + t181));
-    let t183 = t161 * t113 + t163 * t114 + (t165 * t115 + t167 * t116)
-        + (t169 * t117 + t171 * t118 + (t173 * t119 + t175 * t120));
-    let t184 = t123 * (g_17 - (t182 * t110 + (t178 * t111 + t180 * t112) + t183));
-    let t185 = t163 * t141 + t165 * t142 + (t167 * t143 + t169 * t144)
-        + (t171 * t145 + t173 * t146 + (t175 * t147 - t178 * t148));
-    let t186 = t151 * (t180 * t139 + t182 * t140 - t184 * t138 + t185);
-    let t187 = t150 * t186;
-    let t188 = t52 * t178;
-    let t189 = t78 * t180;
-    let t190 = t95 * t182;
-    let t191 = t122 * t184;
-    let t192 = g_15
-        - (t177
-            + (t186 * t187 + (t178 * t188 + t180 * t189 + (t182 * t190 + t184 * t191))));
-    let t193 = 1.0 / t192;
-    let t194 = t2 * t162 + t7 * t164 + (t14 * t166 + t16 * t168)
-        + (t18 * t170 + t20 * t172 + (t29 * t174 + t40 * t176));
-    let t195 = t193
-        * (t194
-            + (t160 * t187 + (t152 * t188 + t154 * t189 + (t156 * t190 + t158 * t191))));
-    let t196 = t160 * (t150 * t160) + t195 * (t192 * t195)
-        + (t152 * (t52 * t152) + t154 * (t78 * t154)
-            + (t156 * (t95 * t156) + t158 * (t122 * t158)));
-    let t197 = g_0 - (t41 + t196);
-    let t198 = b_8 - b_6 * t3;
-    let t199 = b_7 - (b_6 * t8 + t10 * t198);
-    let t200 = b_11 - (b_13 * t21 + (b_12 * t23 + b_14 * t25));
-    let t201 = b_10 - (b_12 * t30 + b_14 * t32 + (b_13 * t34 + t36 * t200));
-    let t202 = b_6 * t2 + t7 * t198 + (t14 * t199 + b_12 * t16)
-        + (b_14 * t18 + b_13 * t20 + (t29 * t200 + t40 * t201));
-    let t203 = b_9
-        - (t46 * t201 + (b_12 * t42 + b_14 * t43 + (b_13 * t44 + t45 * t200)));
-    let t204 = b_6 * t61 + t63 * t198 + (t65 * t199 + b_14 * t67)
-        + (b_13 * t69 + t71 * t200 + (t73 * t201 + t75 * t203));
-    let t205 = b_5 - t204;
-    let t206 = b_6 * t80 + t81 * t198 + (t82 * t199 + b_12 * t54)
-        + (b_14 * t55 + b_13 * t56 + (t57 * t200 + t58 * t201));
-    let t207 = b_4 - (t59 * t203 + t84 * t205 + t206);
-    let t208 = b_6 * t103 + t104 * t198 + (t105 * t199 + b_12 * t97)
-        + (b_14 * t98 + b_13 * t99 + (t100 * t200 + t101 * t201));
-    let t209 = b_3 - (t109 * t207 + (t102 * t203 + t107 * t205) + t208);
-    let t210 = t124 * t198 + t125 * t199 + (b_12 * t128 + b_14 * t126)
-        + (b_13 * t127 + t129 * t200 + (t130 * t201 - t131 * t203));
-    let t211 = b_2 - (t133 * t205 + t135 * t207 - t137 * t209 + t210);
-    let t212 = b_6 * t161 + t163 * t198 + (t165 * t199 + b_12 * t167)
-        + (b_14 * t169 + b_13 * t171 + (t173 * t200 + t175 * t201));
-    let t213 = b_1
-        - (t212
-            + (t178 * t203 + t180 * t205 + (t182 * t207 + t184 * t209) - t186 * t211));
-    let t214 = b_0
-        - (t202
-            + (t152 * t203 + t154 * t205 + (t156 * t207 + t158 * t209)
-                - (t160 * t211 + t195 * t213)));
-    let t215 = 1.0 / t197 * t214;
-    x[0] = t215;
-    let t216 = t193 * t213 + t195 * t215;
-    x[1] = t216;
-    let t217 = t151 * t211 + (t186 * t216 + t160 * t215);
-    x[2] = t217;
-    let t218 = t123 * t209 - (t158 * t215 + (t184 * t216 - t137 * t217));
-    x[3] = t218;
-    let t219 = t96 * t207 - (t109 * t218 + t135 * t217 + (t182 * t216 + t156 * t215));
-    x[4] = t219;
-    let t220 = t79 * t205
-        - (t154 * t215 + (t84 * t219 + t107 * t218 + (t133 * t217 + t180 * t216)));
-    x[5] = t220;
-    let t221 = t13 * t199
-        - (t165 * t216 + t14 * t215
-            + (t65 * t220 + t82 * t219 + (t105 * t218 + t125 * t217)));
-    let t222 = t10 * t221 + t63 * t220 + (t81 * t219 + t104 * t218)
-        + (t7 * t215 + (t124 * t217 + t163 * t216));
-    let t223 = t6 * t198 - t222;
-    let t224 = t3 * t223 + t8 * t221 + (t61 * t220 + t80 * t219)
-        + (t2 * t215 + (t103 * t218 + t161 * t216));
-    x[6] = b_6 * t1 - t224;
-    x[7] = t221;
-    x[8] = t223;
-    let t225 = t53 * t203
-        - (t178 * t216 + t152 * t215
-            + (t75 * t220 + t59 * t219 + (t102 * t218 - t131 * t217)));
-    x[9] = t225;
-    let t226 = t46 * t225 + t73 * t220 + (t58 * t219 + t101 * t218)
-        + (t40 * t215 + (t130 * t217 + t175 * t216));
-    let t227 = t39 * t201 - t226;
-    x[10] = t227;
-    let t228 = t36 * t227 + t45 * t225 + (t71 * t220 + t57 * t219)
-        + (t100 * t218 + t129 * t217 + (t173 * t216 + t29 * t215));
-    let t229 = t28 * t200 - t228;
-    x[11] = t229;
-    let t230 = t23 * t229 + t30 * t227 + (t42 * t225 + t54 * t219)
-        + (t97 * t218 + t128 * t217 + (t167 * t216 + t16 * t215));
-    x[12] = b_12 * t15 - t230;
-    let t231 = t21 * t229 + t34 * t227 + (t44 * t225 + t69 * t220)
-        + (t56 * t219 + t99 * t218 + (t127 * t217 + t171 * t216));
-    x[13] = b_13 * t19 - (t20 * t215 + t231);
-    let t232 = t25 * t229 + t32 * t227 + (t43 * t225 + t67 * t220)
-        + (t55 * t219 + t98 * t218 + (t126 * t217 + t169 * t216));
-    x[14] = b_14 * t17 - (t18 * t215 + t232);
+    let t86 = g_62 * t1;
+    let t87 = g_64 * t17;
+    let t88 = g_63 * t19;
+    let t89 = t28 * (g_61 - (t88 * t22 + (t86 * t24 + t87 * t26)));
+    let t90 = t39 * (g_60 - (t86 * t31 + t87 * t33 + (t88 * t35 + t89 * t37)));
+    let t91 = t53
+        * (g_59 - (t90 * t47 + (t86 * t48 + t87 * t49 + (t88 * t50 + t89 * t51))));
+    let t92 = t52 * t91;
+    let t93 = g_58 * t3;
+    let t94 = t8 * (g_57 - t93 * t6);
+    let t95 = t15 * (g_56 - (t93 * t11 + t94 * t13));
+    let t96 = t93 * t62 + t94 * t64 + (t95 * t66 + t87 * t68)
+        + (t88 * t70 + t89 * t72 + (t90 * t74 + t91 * t76));
+    let t97 = t79 * (g_55 - t96);
+    let t98 = t78 * t97;
+    let t99 = g_114 * t86;
+    let t100 = g_92 * t93;
+    let t101 = t7 * t94;
+    let t102 = t14 * t95;
+    let t103 = g_119 * t87;
+    let t104 = g_117 * t88;
+    let t105 = t27 * t89;
+    let t106 = t38 * t90;
+    let t107 = t86 * t99 + t93 * t100 + (t94 * t101 + t95 * t102)
+        + (t87 * t103 + t88 * t104 + (t89 * t105 + t90 * t106));
+    let t108 = g_54 - (t91 * t92 + t97 * t98 + t107);
+    let t109 = 1.0 / t108;
+    let t110 = t54 * t99 + t80 * t100 + (t81 * t101 + t82 * t102)
+        + (t55 * t103 + t56 * t104 + (t57 * t105 + t58 * t106));
+    let t111 = t109 * (g_31 - (t59 * t92 + t84 * t98 + t110));
+    let t112 = t108 * t111;
+    let t113 = g_51 * t1;
+    let t114 = g_53 * t17;
+    let t115 = g_52 * t19;
+    let t116 = t28 * (g_50 - (t115 * t22 + (t113 * t24 + t114 * t26)));
+    let t117 = t39 * (g_49 - (t113 * t31 + t114 * t33 + (t115 * t35 + t116 * t37)));
+    let t118 = t53
+        * (g_48 - (t117 * t47 + (t113 * t48 + t114 * t49 + (t115 * t50 + t116 * t51))));
+    let t119 = g_47 * t3;
+    let t120 = t8 * (g_46 - t119 * t6);
+    let t121 = t15 * (g_45 - (t119 * t11 + t120 * t13));
+    let t122 = t119 * t62 + t120 * t64 + (t121 * t66 + t114 * t68)
+        + (t115 * t70 + t116 * t72 + (t117 * t74 + t118 * t76));
+    let t123 = t79 * (g_44 - t122);
+    let t124 = t113 * t99 + t119 * t100 + (t120 * t101 + t121 * t102)
+        + (t114 * t103 + t115 * t104 + (t116 * t105 + t117 * t106));
+    let t125 = t109 * (g_43 - (t118 * t92 + t123 * t98 + t124));
+    let t126 = t108 * t125;
+    let t127 = t52 * t118;
+    let t128 = t78 * t123;
+    let t129 = g_114 * t113;
+    let t130 = g_92 * t119;
+    let t131 = t7 * t120;
+    let t132 = t14 * t121;
+    let t133 = g_119 * t114;
+    let t134 = g_117 * t115;
+    let t135 = t27 * t116;
+    let t136 = t38 * t117;
+    let t137 = t113 * t129 + t119 * t130 + (t120 * t131 + t121 * t132)
+        + (t114 * t133 + t115 * t134 + (t116 * t135 + t117 * t136));
+    let t138 = g_42 - (t125 * t126 + (t118 * t127 + t123 * t128) + t137);
+    let t139 = 1.0 / t138;
+    let t140 = t54 * t129 + t80 * t130 + (t81 * t131 + t82 * t132)
+        + (t55 * t133 + t56 * t134 + (t57 * t135 + t58 * t136));
+    let t141 = t139 * (g_30 - (t111 * t126 + (t59 * t127 + t84 * t128) + t140));
+    let t142 = t138 * t141;
+    let t143 = g_114 * t54;
+    let t144 = g_92 * t80;
+    let t145 = t7 * t81;
+    let t146 = t14 * t82;
+    let t147 = g_119 * t55;
+    let t148 = g_117 * t56;
+    let t149 = t27 * t57;
+    let t150 = t38 * t58;
+    let t151 = t54 * t143 + t80 * t144 + (t81 * t145 + t82 * t146)
+        + (t55 * t147 + t56 * t148 + (t57 * t149 + t58 * t150));
+    let t152 = g_29 - (t59 * t60 + t84 * t85 + (t111 * t112 + t141 * t142) + t151);
+    let t153 = 1.0 / t152;
+    let t154 = t53
+        * (g_9 - (t40 * t47 + (t2 * t48 + t18 * t49 + (t20 * t50 + t29 * t51))));
+    let t155 = t4 * t62 + t9 * t64 + (t16 * t66 + t18 * t68)
+        + (t20 * t70 + t29 * t72 + (t40 * t74 + t154 * t76));
+    let t156 = t79 * (g_5 - t155);
+    let t157 = t2 * t99 + t4 * t100 + (t9 * t101 + t16 * t102)
+        + (t18 * t103 + t20 * t104 + (t29 * t105 + t40 * t106));
+    let t158 = t109 * (g_4 - (t154 * t92 + t156 * t98 + t157));
+    let t159 = t2 * t129 + t4 * t130 + (t9 * t131 + t16 * t132)
+        + (t18 * t133 + t20 * t134 + (t29 * t135 + t40 * t136));
+    let t160 = t139 * (g_3 - (t158 * t126 + (t154 * t127 + t156 * t128) + t159));
+    let t161 = t2 * t143 + t4 * t144 + (t9 * t145 + t16 * t146)
+        + (t18 * t147 + t20 * t148 + (t29 * t149 + t40 * t150));
+    let t162 = t153 * (t154 * t60 + t156 * t85 + (t158 * t112 + t160 * t142) + t161);
+    let t163 = g_26 * t1;
+    let t164 = g_114 * t163;
+    let t165 = g_22 * t3;
+    let t166 = g_92 * t165;
+    let t167 = t8 * (g_21 - t165 * t6);
+    let t168 = t7 * t167;
+    let t169 = t15 * (g_20 - (t165 * t11 + t167 * t13));
+    let t170 = t14 * t169;
+    let t171 = g_28 * t17;
+    let t172 = g_119 * t171;
+    let t173 = g_27 * t19;
+    let t174 = g_117 * t173;
+    let t175 = t28 * (g_25 - (t173 * t22 + (t163 * t24 + t171 * t26)));
+    let t176 = t27 * t175;
+    let t177 = t39 * (g_24 - (t163 * t31 + t171 * t33 + (t173 * t35 + t175 * t37)));
+    let t178 = t38 * t177;
+    let t179 = t163 * t164 + t165 * t166 + (t167 * t168 + t169 * t170)
+        + (t171 * t172 + t173 * t174 + (t175 * t176 + t177 * t178));
+    let t180 = t53
+        * (g_23 - (t177 * t47 + (t163 * t48 + t171 * t49 + (t173 * t50 + t175 * t51))));
+    let t181 = t165 * t62 + t167 * t64 + (t169 * t66 + t171 * t68)
+        + (t173 * t70 + t175 * t72 + (t177 * t74 + t180 * t76));
+    let t182 = t79 * (g_19 - t181);
+    let t183 = t163 * t99 + t165 * t100 + (t167 * t101 + t169 * t102)
+        + (t171 * t103 + t173 * t104 + (t175 * t105 + t177 * t106));
+    let t184 = t109 * (g_18 - (t180 * t92 + t182 * t98 + t183));
+    let t185 = t163 * t129 + t165 * t130 + (t167 * t131 + t169 * t132)
+        + (t171 * t133 + t173 * t134 + (t175 * t135 + t177 * t136));
+    let t186 = t139 * (g_17 - (t184 * t126 + (t180 * t127 + t182 * t128) + t185));
+    let t187 = t163 * t143 + t165 * t144 + (t167 * t145 + t169 * t146)
+        + (t171 * t147 + t173 * t148 + (t175 * t149 + t177 * t150));
+    let t188 = t153 * (t180 * t60 + t182 * t85 + (t184 * t112 + t186 * t142) + t187);
+    let t189 = t152 * t188;
+    let t190 = t52 * t180;
+    let t191 = t78 * t182;
+    let t192 = t108 * t184;
+    let t193 = t138 * t186;
+    let t194 = g_15
+        - (t179
+            + (t188 * t189 + (t180 * t190 + t182 * t191 + (t184 * t192 + t186 * t193))));
+    let t195 = 1.0 / t194;
+    let t196 = t2 * t164 + t4 * t166 + (t9 * t168 + t16 * t170)
+        + (t18 * t172 + t20 * t174 + (t29 * t176 + t40 * t178));
+    let t197 = t195
+        * (t196
+            + (t162 * t189 + (t154 * t190 + t156 * t191 + (t158 * t192 + t160 * t193))));
+    let t198 = t162 * (t152 * t162) + t197 * (t194 * t197)
+        + (t154 * (t52 * t154) + t156 * (t78 * t156)
+            + (t158 * (t108 * t158) + t160 * (t138 * t160)));
+    let t199 = g_0 - (t41 + t198);
+    let t200 = b_7 - b_8 * t5;
+    let t201 = b_6 - (b_8 * t10 + t12 * t200);
+    let t202 = b_11 - (b_13 * t21 + (b_12 * t23 + b_14 * t25));
+    let t203 = b_10 - (b_12 * t30 + b_14 * t32 + (b_13 * t34 + t36 * t202));
+    let t204 = b_12 * t2 + b_8 * t4 + (t9 * t200 + t16 * t201)
+        + (b_14 * t18 + b_13 * t20 + (t29 * t202 + t40 * t203));
+    let t205 = b_9
+        - (t46 * t203 + (b_12 * t42 + b_14 * t43 + (b_13 * t44 + t45 * t202)));
+    let t206 = b_8 * t61 + t63 * t200 + (t65 * t201 + b_14 * t67)
+        + (b_13 * t69 + t71 * t202 + (t73 * t203 + t75 * t205));
+    let t207 = b_5 - t206;
+    let t208 = b_12 * t86 + b_8 * t93 + (t94 * t200 + t95 * t201)
+        + (b_14 * t87 + b_13 * t88 + (t89 * t202 + t90 * t203));
+    let t209 = b_4 - (t91 * t205 + t97 * t207 + t208);
+    let t210 = b_12 * t113 + b_8 * t119 + (t120 * t200 + t121 * t201)
+        + (b_14 * t114 + b_13 * t115 + (t116 * t202 + t117 * t203));
+    let t211 = b_3 - (t125 * t209 + (t118 * t205 + t123 * t207) + t210);
+    let t212 = b_12 * t54 + b_8 * t80 + (t81 * t200 + t82 * t201)
+        + (b_14 * t55 + b_13 * t56 + (t57 * t202 + t58 * t203));
+    let t213 = b_2 - (t59 * t205 + t84 * t207 + (t111 * t209 + t141 * t211) + t212);
+    let t214 = b_12 * t163 + b_8 * t165 + (t167 * t200 + t169 * t201)
+        + (b_14 * t171 + b_13 * t173 + (t175 * t202 + t177 * t203));
+    let t215 = b_1
+        - (t214
+            + (t180 * t205 + t182 * t207 + (t184 * t209 + t186 * t211) - t188 * t213));
+    let t216 = b_0
+        - (t204
+            + (t154 * t205 + t156 * t207 + (t158 * t209 + t160 * t211)
+                - (t162 * t213 + t197 * t215)));
+    let t217 = 1.0 / t199 * t216;
+    x[0] = t217;
+    let t218 = t195 * t215 + t197 * t217;
+    x[1] = t218;
+    let t219 = t153 * t213 + (t188 * t218 + t162 * t217);
+    x[2] = t219;
+    let t220 = t139 * t211 - (t160 * t217 + (t141 * t219 + t186 * t218));
+    x[3] = t220;
+    let t221 = t109 * t209 - (t125 * t220 + t111 * t219 + (t184 * t218 + t158 * t217));
+    x[4] = t221;
+    let t222 = t79 * t207
+        - (t156 * t217 + (t97 * t221 + t123 * t220 + (t84 * t219 + t182 * t218)));
+    x[5] = t222;
+    let t223 = t15 * t201
+        - (t169 * t218 + t16 * t217
+            + (t65 * t222 + t95 * t221 + (t121 * t220 + t82 * t219)));
+    x[6] = t223;
+    let t224 = t12 * t223 + t63 * t222 + (t94 * t221 + t120 * t220)
+        + (t9 * t217 + (t81 * t219 + t167 * t218));
+    let t225 = t8 * t200 - t224;
+    x[7] = t225;
+    let t226 = t5 * t225 + t10 * t223 + (t61 * t222 + t93 * t221)
+        + (t119 * t220 + t80 * t219 + (t165 * t218 + t4 * t217));
+    x[8] = b_8 * t3 - t226;
+    let t227 = t53 * t205
+        - (t180 * t218 + t154 * t217
+            + (t75 * t222 + t91 * t221 + (t118 * t220 + t59 * t219)));
+    x[9] = t227;
+    let t228 = t46 * t227 + t73 * t222 + (t90 * t221 + t117 * t220)
+        + (t40 * t217 + (t58 * t219 + t177 * t218));
+    let t229 = t39 * t203 - t228;
+    x[10] = t229;
+    let t230 = t36 * t229 + t45 * t227 + (t71 * t222 + t89 * t221)
+        + (t116 * t220 + t57 * t219 + (t175 * t218 + t29 * t217));
+    let t231 = t28 * t202 - t230;
+    x[11] = t231;
+    let t232 = t23 * t231 + t30 * t229 + (t42 * t227 + t86 * t221)
+        + (t113 * t220 + t54 * t219 + (t163 * t218 + t2 * t217));
+    x[12] = b_12 * t1 - t232;
+    let t233 = t21 * t231 + t34 * t229 + (t44 * t227 + t69 * t222)
+        + (t88 * t221 + t115 * t220 + (t56 * t219 + t173 * t218));
+    x[13] = b_13 * t19 - (t20 * t217 + t233);
+    let t234 = t25 * t231 + t32 * t229 + (t43 * t227 + t67 * t222)
+        + (t87 * t221 + t114 * t220 + (t55 * t219 + t171 * t218));
+    x[14] = b_14 * t17 - (t18 * t217 + t234);
     // pivots: the D of LDLᵀ (G is positive definite exactly when all are positive)
-    pivot[0] = g_75;
-    pivot[1] = t5;
-    pivot[2] = t12;
-    pivot[3] = g_114;
+    pivot[0] = g_114;
+    pivot[1] = g_92;
+    pivot[2] = t7;
+    pivot[3] = t14;
     pivot[4] = g_119;
     pivot[5] = g_117;
     pivot[6] = t27;
     pivot[7] = t38;
     pivot[8] = t52;
     pivot[9] = t78;
-    pivot[10] = t95;
-    pivot[11] = t122;
-    pivot[12] = t150;
-    pivot[13] = t192;
-    pivot[14] = t197;
+    pivot[10] = t108;
+    pivot[11] = t138;
+    pivot[12] = t152;
+    pivot[13] = t194;
+    pivot[14] = t199;
 }

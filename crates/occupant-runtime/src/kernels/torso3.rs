@@ -2,7 +2,9 @@
 //!
 //! Vehicle occupant model with n = 3 torso elements, a head and a two-joint extensible
 //! neck (docs/model.md §§1–4; the seed's Chapters 3–4 and Appendix A). Inertial axes X
-//! forward, Y right, Z down; SI units; inertial 3-2-1 Euler angles per body.
+//! forward, Y right, Z down; SI units; inertial 3-2-1 Euler angles per body, measured
+//! from the body's reference orientation: `A = A_euler(psi, theta, phi) · A0`, with A0
+//! the parameters `a0_*` (identity by default; §3). Twists: parameter `twist_swing` (§4).
 //!
 //! # Roadmap
 //!
@@ -69,6 +71,43 @@
 //! | 22 | `r_h` | head CG above N-H along the head k axis | m |
 //! | 23 | `d_h` | head CG forward of N-H along the head i axis | m |
 //! | 24 | `g` | gravitational acceleration along +Z (down) | m/s^2 |
+//! | 25 | `a0_1_11` | reference orientation of torso element 1, row 1 column 1 (A = A_euler A0) | 1 |
+//! | 26 | `a0_1_12` | reference orientation of torso element 1, row 1 column 2 (A = A_euler A0) | 1 |
+//! | 27 | `a0_1_13` | reference orientation of torso element 1, row 1 column 3 (A = A_euler A0) | 1 |
+//! | 28 | `a0_1_21` | reference orientation of torso element 1, row 2 column 1 (A = A_euler A0) | 1 |
+//! | 29 | `a0_1_22` | reference orientation of torso element 1, row 2 column 2 (A = A_euler A0) | 1 |
+//! | 30 | `a0_1_23` | reference orientation of torso element 1, row 2 column 3 (A = A_euler A0) | 1 |
+//! | 31 | `a0_1_31` | reference orientation of torso element 1, row 3 column 1 (A = A_euler A0) | 1 |
+//! | 32 | `a0_1_32` | reference orientation of torso element 1, row 3 column 2 (A = A_euler A0) | 1 |
+//! | 33 | `a0_1_33` | reference orientation of torso element 1, row 3 column 3 (A = A_euler A0) | 1 |
+//! | 34 | `a0_2_11` | reference orientation of torso element 2, row 1 column 1 (A = A_euler A0) | 1 |
+//! | 35 | `a0_2_12` | reference orientation of torso element 2, row 1 column 2 (A = A_euler A0) | 1 |
+//! | 36 | `a0_2_13` | reference orientation of torso element 2, row 1 column 3 (A = A_euler A0) | 1 |
+//! | 37 | `a0_2_21` | reference orientation of torso element 2, row 2 column 1 (A = A_euler A0) | 1 |
+//! | 38 | `a0_2_22` | reference orientation of torso element 2, row 2 column 2 (A = A_euler A0) | 1 |
+//! | 39 | `a0_2_23` | reference orientation of torso element 2, row 2 column 3 (A = A_euler A0) | 1 |
+//! | 40 | `a0_2_31` | reference orientation of torso element 2, row 3 column 1 (A = A_euler A0) | 1 |
+//! | 41 | `a0_2_32` | reference orientation of torso element 2, row 3 column 2 (A = A_euler A0) | 1 |
+//! | 42 | `a0_2_33` | reference orientation of torso element 2, row 3 column 3 (A = A_euler A0) | 1 |
+//! | 43 | `a0_3_11` | reference orientation of torso element 3, row 1 column 1 (A = A_euler A0) | 1 |
+//! | 44 | `a0_3_12` | reference orientation of torso element 3, row 1 column 2 (A = A_euler A0) | 1 |
+//! | 45 | `a0_3_13` | reference orientation of torso element 3, row 1 column 3 (A = A_euler A0) | 1 |
+//! | 46 | `a0_3_21` | reference orientation of torso element 3, row 2 column 1 (A = A_euler A0) | 1 |
+//! | 47 | `a0_3_22` | reference orientation of torso element 3, row 2 column 2 (A = A_euler A0) | 1 |
+//! | 48 | `a0_3_23` | reference orientation of torso element 3, row 2 column 3 (A = A_euler A0) | 1 |
+//! | 49 | `a0_3_31` | reference orientation of torso element 3, row 3 column 1 (A = A_euler A0) | 1 |
+//! | 50 | `a0_3_32` | reference orientation of torso element 3, row 3 column 2 (A = A_euler A0) | 1 |
+//! | 51 | `a0_3_33` | reference orientation of torso element 3, row 3 column 3 (A = A_euler A0) | 1 |
+//! | 52 | `a0_h_11` | reference orientation of the head, row 1 column 1 (A = A_euler A0) | 1 |
+//! | 53 | `a0_h_12` | reference orientation of the head, row 1 column 2 (A = A_euler A0) | 1 |
+//! | 54 | `a0_h_13` | reference orientation of the head, row 1 column 3 (A = A_euler A0) | 1 |
+//! | 55 | `a0_h_21` | reference orientation of the head, row 2 column 1 (A = A_euler A0) | 1 |
+//! | 56 | `a0_h_22` | reference orientation of the head, row 2 column 2 (A = A_euler A0) | 1 |
+//! | 57 | `a0_h_23` | reference orientation of the head, row 2 column 3 (A = A_euler A0) | 1 |
+//! | 58 | `a0_h_31` | reference orientation of the head, row 3 column 1 (A = A_euler A0) | 1 |
+//! | 59 | `a0_h_32` | reference orientation of the head, row 3 column 2 (A = A_euler A0) | 1 |
+//! | 60 | `a0_h_33` | reference orientation of the head, row 3 column 3 (A = A_euler A0) | 1 |
+//! | 61 | `twist_swing` | twist measure: 1 = swing-twist twist, 0 = the seed's relative yaw | 1 |
 //!
 //! `d` holds 28 parameter-only subexpressions computed once by `derived`.
 //!
@@ -77,31 +116,32 @@
 //! | function | before CSE | after CSE | add | mul | div | neg | trig | sqrt | lets |
 //! |---|---|---|---|---|---|---|---|---|---|
 //! | `derived` | 104 | 81 | 28 | 53 | 0 | 0 | 0 | 0 | 14 |
-//! | `dynamics` | 59615 | 1275 | 436 | 783 | 0 | 32 | 24 | 0 | 291 |
-//! | `joint_vectors` | 5330 | 666 | 244 | 389 | 0 | 9 | 24 | 0 | 171 |
-//! | `dynamics_measures` | 223242 | 2485 | 840 | 1491 | 65 | 41 | 39 | 9 | 565 |
-//! | `measure_values` | 3782 | 347 | 102 | 194 | 0 | 3 | 39 | 9 | 99 |
-//! | `bodies` | 1558 | 366 | 134 | 208 | 0 | 0 | 24 | 0 | 108 |
-//! | `accelerations` | 4453 | 714 | 267 | 423 | 0 | 0 | 24 | 0 | 177 |
-//! | `energy_momentum` | 6187 | 580 | 226 | 329 | 0 | 1 | 24 | 0 | 160 |
+//! | `dynamics` | 125616 | 1631 | 588 | 1010 | 0 | 9 | 24 | 0 | 350 |
+//! | `joint_vectors` | 22823 | 1412 | 533 | 839 | 0 | 16 | 24 | 0 | 278 |
+//! | `dynamics_measures` | 744232 | 3472 | 1241 | 2090 | 71 | 22 | 39 | 9 | 725 |
+//! | `measure_values` | 14931 | 559 | 187 | 320 | 0 | 4 | 39 | 9 | 138 |
+//! | `bodies` | 3218 | 546 | 206 | 316 | 0 | 0 | 24 | 0 | 144 |
+//! | `accelerations` | 7869 | 1074 | 411 | 639 | 0 | 0 | 24 | 0 | 245 |
+//! | `energy_momentum` | 12342 | 760 | 298 | 437 | 0 | 1 | 24 | 0 | 196 |
 //!
-//! `solve` (sparse LDLᵀ, 106 of 153 strict-upper entries of G nonzero, 111 in L): 1649 ops
-//! (693 add, 938 mul, 18 div; 307 lets) against 2892 for a dense LDLᵀ of the same size.
+//! `solve` (sparse LDLᵀ, 110 of 153 strict-upper entries of G nonzero, 113 in L): 1705 ops
+//! (720 add, 967 mul, 18 div; 316 lets) against 2892 for a dense LDLᵀ of the same size.
 
 /// Number of torso elements.
 pub const N_TORSO: usize = 3;
 /// Number of generalized coordinates, 3n + 9.
 pub const NQ: usize = 18;
-/// Number of parameters, 6n + 7.
-pub const NP: usize = 25;
+/// Number of parameters, 15n + 17 (mass and geometry 6n + 7, then the bodies'
+/// reference orientations and the twist switch).
+pub const NP: usize = 62;
 /// Number of derived (hoisted) parameter-only values.
 pub const ND: usize = 28;
 /// Entries of the packed upper triangle of G.
 pub const MASS_MATRIX_LEN: usize = 171;
 /// Joint-vector values.
-pub const JOINT_VECTOR_LEN: usize = 20;
+pub const JOINT_VECTOR_LEN: usize = 24;
 /// Joint-vector Jacobian entries.
-pub const JOINT_JACOBIAN_LEN: usize = 144;
+pub const JOINT_JACOBIAN_LEN: usize = 174;
 /// Components per body output (3 per body, torso 1..n then head).
 pub const BODY_OUTPUT_LEN: usize = 12;
 /// Deformation measures written by `dynamics_measures`.
@@ -160,6 +200,16 @@ pub const BODY_ANGLES: [[usize; 3]; 4] = [
     [9, 10, 11],
     [12, 13, 14],
 ];
+/// The parameters of each body's reference orientation A0 (row-major; bodies as
+/// in `BODY_ANGLES`), with `A = A_euler(psi, theta, phi) · A0`.
+pub const BODY_ANCHORS: [[usize; 9]; 4] = [
+    [25, 26, 27, 28, 29, 30, 31, 32, 33],
+    [34, 35, 36, 37, 38, 39, 40, 41, 42],
+    [43, 44, 45, 46, 47, 48, 49, 50, 51],
+    [52, 53, 54, 55, 56, 57, 58, 59, 60],
+];
+/// The parameter of the twist switch (1 = swing–twist twist, 0 = the seed's).
+pub const TWIST_SWING: usize = 61;
 /// The coordinates of the neck vector (nx, ny, nz).
 pub const NECK_COORDINATES: [usize; 3] = [15, 16, 17];
 /// Parameters in order, each with what it is (see the roadmap).
@@ -264,33 +314,181 @@ pub const PARAMETERS: [crate::kernel::ParameterLayout; NP] = [
         name: "g",
         key: crate::kernel::ParameterKey::Gravity,
     },
+    crate::kernel::ParameterLayout {
+        name: "a0_1_11",
+        key: crate::kernel::ParameterKey::TorsoAnchor(1, 0, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_1_12",
+        key: crate::kernel::ParameterKey::TorsoAnchor(1, 0, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_1_13",
+        key: crate::kernel::ParameterKey::TorsoAnchor(1, 0, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_1_21",
+        key: crate::kernel::ParameterKey::TorsoAnchor(1, 1, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_1_22",
+        key: crate::kernel::ParameterKey::TorsoAnchor(1, 1, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_1_23",
+        key: crate::kernel::ParameterKey::TorsoAnchor(1, 1, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_1_31",
+        key: crate::kernel::ParameterKey::TorsoAnchor(1, 2, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_1_32",
+        key: crate::kernel::ParameterKey::TorsoAnchor(1, 2, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_1_33",
+        key: crate::kernel::ParameterKey::TorsoAnchor(1, 2, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_2_11",
+        key: crate::kernel::ParameterKey::TorsoAnchor(2, 0, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_2_12",
+        key: crate::kernel::ParameterKey::TorsoAnchor(2, 0, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_2_13",
+        key: crate::kernel::ParameterKey::TorsoAnchor(2, 0, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_2_21",
+        key: crate::kernel::ParameterKey::TorsoAnchor(2, 1, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_2_22",
+        key: crate::kernel::ParameterKey::TorsoAnchor(2, 1, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_2_23",
+        key: crate::kernel::ParameterKey::TorsoAnchor(2, 1, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_2_31",
+        key: crate::kernel::ParameterKey::TorsoAnchor(2, 2, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_2_32",
+        key: crate::kernel::ParameterKey::TorsoAnchor(2, 2, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_2_33",
+        key: crate::kernel::ParameterKey::TorsoAnchor(2, 2, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_3_11",
+        key: crate::kernel::ParameterKey::TorsoAnchor(3, 0, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_3_12",
+        key: crate::kernel::ParameterKey::TorsoAnchor(3, 0, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_3_13",
+        key: crate::kernel::ParameterKey::TorsoAnchor(3, 0, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_3_21",
+        key: crate::kernel::ParameterKey::TorsoAnchor(3, 1, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_3_22",
+        key: crate::kernel::ParameterKey::TorsoAnchor(3, 1, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_3_23",
+        key: crate::kernel::ParameterKey::TorsoAnchor(3, 1, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_3_31",
+        key: crate::kernel::ParameterKey::TorsoAnchor(3, 2, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_3_32",
+        key: crate::kernel::ParameterKey::TorsoAnchor(3, 2, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_3_33",
+        key: crate::kernel::ParameterKey::TorsoAnchor(3, 2, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_h_11",
+        key: crate::kernel::ParameterKey::HeadAnchor(0, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_h_12",
+        key: crate::kernel::ParameterKey::HeadAnchor(0, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_h_13",
+        key: crate::kernel::ParameterKey::HeadAnchor(0, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_h_21",
+        key: crate::kernel::ParameterKey::HeadAnchor(1, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_h_22",
+        key: crate::kernel::ParameterKey::HeadAnchor(1, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_h_23",
+        key: crate::kernel::ParameterKey::HeadAnchor(1, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_h_31",
+        key: crate::kernel::ParameterKey::HeadAnchor(2, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_h_32",
+        key: crate::kernel::ParameterKey::HeadAnchor(2, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_h_33",
+        key: crate::kernel::ParameterKey::HeadAnchor(2, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "twist_swing",
+        key: crate::kernel::ParameterKey::TwistSwing,
+    },
 ];
 /// Where each joint's vector and Jacobian sit in the outputs of `joint_vectors`.
 pub const JOINT_VECTORS: [crate::kernel::JointVectorLayout; 3] = [
     crate::kernel::JointVectorLayout {
         joint: "joint_1",
-        components: &["C11", "C12", "C21", "C13", "C23", "C33"],
+        components: &["C11", "C12", "C21", "C13", "C23", "C33", "C22"],
         value_offset: 0,
         jacobian_offset: 0,
-        len: 6,
+        len: 7,
         columns: &[3, 4, 5, 6, 7, 8],
         ncols: 6,
     },
     crate::kernel::JointVectorLayout {
         joint: "joint_2",
-        components: &["C11", "C12", "C21", "C13", "C23", "C33"],
-        value_offset: 6,
-        jacobian_offset: 36,
-        len: 6,
+        components: &["C11", "C12", "C21", "C13", "C23", "C33", "C22"],
+        value_offset: 7,
+        jacobian_offset: 42,
+        len: 7,
         columns: &[6, 7, 8, 9, 10, 11],
         ncols: 6,
     },
     crate::kernel::JointVectorLayout {
         joint: "neck",
-        components: &["u1", "u2", "u3", "D11", "D12", "D13", "D23", "D33"],
-        value_offset: 12,
-        jacobian_offset: 72,
-        len: 8,
+        components: &["u1", "u2", "u3", "D11", "D12", "D13", "D23", "D33", "D21", "D22"],
+        value_offset: 14,
+        jacobian_offset: 84,
+        len: 10,
         columns: &[3, 4, 5, 12, 13, 14, 15, 16, 17],
         ncols: 9,
     },
@@ -456,18 +654,20 @@ pub const LAW_SITES: [crate::kernel::LawSite; 6] = [
 /// The order in which `solve` eliminates the coordinates (pivot k is coordinate
 /// `SOLVE_ORDER[k]`): minimum degree on G's structural pattern.
 pub const SOLVE_ORDER: [usize; NQ] = [
-    15, 17, 16, 14, 13, 12, 9, 6, 11, 10, 8, 7, 5, 4, 3, 2, 1, 0,
+    15, 17, 16, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0,
 ];
 /// Structurally nonzero entries of G's strict upper triangle.
-pub const G_NONZEROS: usize = 106;
+pub const G_NONZEROS: usize = 110;
 /// Structurally nonzero entries of the factor L below its diagonal (fill included).
-pub const L_NONZEROS: usize = 111;
+pub const L_NONZEROS: usize = 113;
 /// Everything this kernel numbers, for the runtime.
 pub static LAYOUT: crate::kernel::KernelLayout = crate::kernel::KernelLayout {
     n_torso: N_TORSO,
     coordinates: &COORDINATE_NAMES,
     coordinate_units: &COORDINATE_UNITS,
     body_angles: &BODY_ANGLES,
+    body_anchors: &BODY_ANCHORS,
+    twist_swing: TWIST_SWING,
     neck_coordinates: NECK_COORDINATES,
     parameters: &PARAMETERS,
     derived_len: ND,
@@ -648,7 +848,7 @@ pub const DERIVED_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
 /// | after CSE | 28 | 53 | 0 | 0 | 0 | 0 | 81 |
 ///
 /// 14 `let` statements.
-pub fn derived(p: &[f64; 25], d: &mut [f64; 28]) {
+pub fn derived(p: &[f64; 62], d: &mut [f64; 28]) {
     let m_1 = p[0];
     let ixx_1 = p[1];
     let iyy_1 = p[2];
@@ -719,10 +919,10 @@ pub fn derived(p: &[f64; 25], d: &mut [f64; 28]) {
     d[27] = izz_h + m_h * t14;
 }
 pub const DYNAMICS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
-    add: 436,
-    mul: 783,
+    add: 588,
+    mul: 1010,
     div: 0,
-    neg: 32,
+    neg: 9,
     trig: 24,
     sqrt: 0,
 };
@@ -733,14 +933,14 @@ pub const DYNAMICS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 12182 | 28298 | 0 | 32 | 19103 | 0 | 59615 |
-/// | after CSE | 436 | 783 | 0 | 32 | 24 | 0 | 1275 |
+/// | before CSE | 24918 | 57343 | 0 | 9 | 43346 | 0 | 125616 |
+/// | after CSE | 588 | 1010 | 0 | 9 | 24 | 0 | 1631 |
 ///
-/// 291 `let` statements.
+/// 350 `let` statements.
 pub fn dynamics(
     q: &[f64; 18],
     qd: &[f64; 18],
-    p: &[f64; 25],
+    p: &[f64; 62],
     d: &[f64; 28],
     g: &mut [f64; 171],
     f: &mut [f64; 18],
@@ -799,6 +999,42 @@ pub fn dynamics(
     let r_h = p[22];
     let d_h = p[23];
     let g_2 = p[24];
+    let a0_1_11 = p[25];
+    let a0_1_12 = p[26];
+    let a0_1_13 = p[27];
+    let a0_1_21 = p[28];
+    let a0_1_22 = p[29];
+    let a0_1_23 = p[30];
+    let a0_1_31 = p[31];
+    let a0_1_32 = p[32];
+    let a0_1_33 = p[33];
+    let a0_2_11 = p[34];
+    let a0_2_12 = p[35];
+    let a0_2_13 = p[36];
+    let a0_2_21 = p[37];
+    let a0_2_22 = p[38];
+    let a0_2_23 = p[39];
+    let a0_2_31 = p[40];
+    let a0_2_32 = p[41];
+    let a0_2_33 = p[42];
+    let a0_3_11 = p[43];
+    let a0_3_12 = p[44];
+    let a0_3_13 = p[45];
+    let a0_3_21 = p[46];
+    let a0_3_22 = p[47];
+    let a0_3_23 = p[48];
+    let a0_3_31 = p[49];
+    let a0_3_32 = p[50];
+    let a0_3_33 = p[51];
+    let a0_h_11 = p[52];
+    let a0_h_12 = p[53];
+    let a0_h_13 = p[54];
+    let a0_h_21 = p[55];
+    let a0_h_22 = p[56];
+    let a0_h_23 = p[57];
+    let a0_h_31 = p[58];
+    let a0_h_32 = p[59];
+    let a0_h_33 = p[60];
     let d0 = d[0];
     let d1 = d[1];
     let d2 = d[2];
@@ -832,414 +1068,474 @@ pub fn dynamics(
     let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
     let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
     let t1 = c_psi_h * c_theta_h;
-    let t2 = phi_h_dot - psi_h_dot * s_theta_h;
+    let t2 = s_psi_h * c_theta_h;
+    let t3 = a0_h_11 * t1 + a0_h_21 * t2 - a0_h_31 * s_theta_h;
+    let t4 = phi_h_dot - psi_h_dot * s_theta_h;
     let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
-    let t3 = c_theta_h * c_phi_h;
-    let t4 = psi_h_dot * t3 - theta_h_dot * s_phi_h;
-    let t5 = d_h * t2 - r_h * t4;
-    let t6 = c_theta_h * s_phi_h;
-    let t7 = psi_h_dot * t6 + theta_h_dot * c_phi_h;
-    let t8 = t2 * t2 + t7 * t7 + t4 * t4;
-    let t9 = psi_h_dot * phi_h_dot;
-    let t10 = s_theta_h * s_phi_h;
-    let t11 = psi_h_dot * theta_h_dot;
-    let t12 = theta_h_dot * phi_h_dot;
-    let t13 = t3 * t9 - t10 * t11 - s_phi_h * t12;
-    let t14 = t2 * t5 - d_h * t8 - r_h * t13;
-    let t15 = s_theta_h * c_phi_h;
-    let t16 = c_phi_h * t12 + (t6 * t9 + t15 * t11);
-    let t17 = c_theta_h * t11;
-    let t18 = t7 * t5 - (d_h * t16 + r_h * t17);
-    let t19 = c_psi_h * t15 + s_psi_h * s_phi_h;
-    let t20 = t4 * t5 + r_h * t8 - d_h * t13;
+    let t5 = c_theta_h * c_phi_h;
+    let t6 = psi_h_dot * t5 - theta_h_dot * s_phi_h;
+    let t7 = d_h * t4 - r_h * t6;
+    let t8 = c_theta_h * s_phi_h;
+    let t9 = psi_h_dot * t8 + theta_h_dot * c_phi_h;
+    let t10 = t4 * t4 + t9 * t9 + t6 * t6;
+    let t11 = psi_h_dot * phi_h_dot;
+    let t12 = s_theta_h * s_phi_h;
+    let t13 = psi_h_dot * theta_h_dot;
+    let t14 = theta_h_dot * phi_h_dot;
+    let t15 = t5 * t11 - t12 * t13 - s_phi_h * t14;
+    let t16 = t4 * t7 - d_h * t10 - r_h * t15;
+    let t17 = c_psi_h * t12 - s_psi_h * c_phi_h;
+    let t18 = s_psi_h * t12 + c_psi_h * c_phi_h;
+    let t19 = s_theta_h * c_phi_h;
+    let t20 = c_phi_h * t14 + (t8 * t11 + t19 * t13);
+    let t21 = c_theta_h * t13;
+    let t22 = t9 * t7 - (d_h * t20 + r_h * t21);
+    let t23 = c_psi_h * t19 + s_psi_h * s_phi_h;
+    let t24 = s_psi_h * t19 - c_psi_h * s_phi_h;
+    let t25 = a0_h_11 * t23 + a0_h_21 * t24 + a0_h_31 * t5;
+    let t26 = t6 * t7 + r_h * t10 - d_h * t15;
     let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
     let (s_theta_1, c_theta_1) = libm::sincos(theta_1);
-    let t21 = c_psi_1 * c_theta_1;
+    let t27 = c_psi_1 * c_theta_1;
+    let t28 = s_psi_1 * c_theta_1;
+    let t29 = a0_1_11 * t27 + a0_1_21 * t28 - a0_1_31 * s_theta_1;
     let (s_phi_1, c_phi_1) = libm::sincos(phi_1);
-    let t22 = c_theta_1 * s_phi_1;
-    let t23 = psi_1_dot * t22 + theta_1_dot * c_phi_1;
-    let t24 = c_theta_1 * c_phi_1;
-    let t25 = psi_1_dot * t24 - theta_1_dot * s_phi_1;
-    let t26 = phi_1_dot - psi_1_dot * s_theta_1;
-    let t27 = nx - t_0;
-    let t28 = nz + d1;
-    let t29 = t26 * t27 + ny * t23 + t25 * t28;
-    let t30 = t26 * t26 + t23 * t23 + t25 * t25;
-    let t31 = theta_1_dot * phi_1_dot;
-    let t32 = psi_1_dot * phi_1_dot;
-    let t33 = s_theta_1 * c_phi_1;
-    let t34 = psi_1_dot * theta_1_dot;
-    let t35 = c_phi_1 * t31 + (t22 * t32 + t33 * t34);
-    let t36 = s_theta_1 * s_phi_1;
-    let t37 = t24 * t32 - t36 * t34 - s_phi_1 * t31;
-    let t38 = 2.0 * (nz_dot * t23 - ny_dot * t25)
-        + (t26 * t29 - t30 * t27 + (ny * t35 + t37 * t28));
-    let t39 = c_psi_1 * t36 - s_psi_1 * c_phi_1;
-    let t40 = c_theta_1 * t34;
-    let t41 = 2.0 * (nx_dot * t25 - nz_dot * t26)
-        + (t23 * t29 - ny * t30 + (t40 * t28 - t35 * t27));
-    let t42 = c_psi_1 * t33 + s_psi_1 * s_phi_1;
-    let t43 = 2.0 * (ny_dot * t26 - nx_dot * t23)
-        + (t25 * t29 - t30 * t28 - (ny * t40 + t37 * t27));
-    let t44 = t1 * t14 + (c_psi_h * t10 - s_psi_h * c_phi_h) * t18 + t19 * t20
-        + (t21 * t38 + t39 * t41 + t42 * t43);
-    let t45 = m_h * t44;
-    let t46 = 0.5 * (l_1 * t25) - t_1 * t26;
-    let t47 = t26 * t46 + t_1 * t30 + 0.5 * (l_1 * t37);
-    let t48 = t23 * t46 + (t_1 * t35 - -0.5 * (l_1 * t40));
-    let t49 = t25 * t46 - 0.5 * (l_1 * t30) + t_1 * t37;
-    let t50 = t21 * t47 + t39 * t48 + t42 * t49;
+    let t30 = c_theta_1 * s_phi_1;
+    let t31 = psi_1_dot * t30 + theta_1_dot * c_phi_1;
+    let t32 = c_theta_1 * c_phi_1;
+    let t33 = psi_1_dot * t32 - theta_1_dot * s_phi_1;
+    let t34 = phi_1_dot - psi_1_dot * s_theta_1;
+    let t35 = nx - t_0;
+    let t36 = nz + d1;
+    let t37 = t34 * t35 + ny * t31 + t33 * t36;
+    let t38 = t34 * t34 + t31 * t31 + t33 * t33;
+    let t39 = theta_1_dot * phi_1_dot;
+    let t40 = psi_1_dot * phi_1_dot;
+    let t41 = s_theta_1 * c_phi_1;
+    let t42 = psi_1_dot * theta_1_dot;
+    let t43 = c_phi_1 * t39 + (t30 * t40 + t41 * t42);
+    let t44 = s_theta_1 * s_phi_1;
+    let t45 = t32 * t40 - t44 * t42 - s_phi_1 * t39;
+    let t46 = 2.0 * (nz_dot * t31 - ny_dot * t33)
+        + (t34 * t37 - t38 * t35 + (ny * t43 + t45 * t36));
+    let t47 = c_psi_1 * t44 - s_psi_1 * c_phi_1;
+    let t48 = s_psi_1 * t44 + c_psi_1 * c_phi_1;
+    let t49 = a0_1_11 * t47 + a0_1_21 * t48 + a0_1_31 * t30;
+    let t50 = c_theta_1 * t42;
+    let t51 = 2.0 * (nx_dot * t33 - nz_dot * t34)
+        + (t31 * t37 - ny * t38 + (t50 * t36 - t43 * t35));
+    let t52 = c_psi_1 * t41 + s_psi_1 * s_phi_1;
+    let t53 = s_psi_1 * t41 - c_psi_1 * s_phi_1;
+    let t54 = a0_1_11 * t52 + a0_1_21 * t53 + a0_1_31 * t32;
+    let t55 = 2.0 * (ny_dot * t34 - nx_dot * t31)
+        + (t33 * t37 - t38 * t36 - (ny * t50 + t45 * t35));
+    let t56 = t3 * t16 + (a0_h_11 * t17 + a0_h_21 * t18 + a0_h_31 * t8) * t22 + t25 * t26
+        + (t29 * t46 + t49 * t51 + t54 * t55);
+    let t57 = m_h * t56;
+    let t58 = 0.5 * (l_1 * t33) - t_1 * t34;
+    let t59 = t34 * t58 + t_1 * t38 + 0.5 * (l_1 * t45);
+    let t60 = t31 * t58 + (t_1 * t43 - -0.5 * (l_1 * t50));
+    let t61 = t33 * t58 - 0.5 * (l_1 * t38) + t_1 * t45;
+    let t62 = t29 * t59 + t49 * t60 + t54 * t61;
     let (s_psi_2, c_psi_2) = libm::sincos(psi_2);
     let (s_theta_2, c_theta_2) = libm::sincos(theta_2);
-    let t51 = c_psi_2 * c_theta_2;
-    let t52 = phi_2_dot - psi_2_dot * s_theta_2;
+    let t63 = c_psi_2 * c_theta_2;
+    let t64 = s_psi_2 * c_theta_2;
+    let t65 = a0_2_11 * t63 + a0_2_21 * t64 - a0_2_31 * s_theta_2;
+    let t66 = phi_2_dot - psi_2_dot * s_theta_2;
     let (s_phi_2, c_phi_2) = libm::sincos(phi_2);
-    let t53 = c_theta_2 * c_phi_2;
-    let t54 = psi_2_dot * t53 - theta_2_dot * s_phi_2;
-    let t55 = l_2 * t54;
-    let t56 = t_1 * t52 + 0.5 * t55;
-    let t57 = c_theta_2 * s_phi_2;
-    let t58 = psi_2_dot * t57 + theta_2_dot * c_phi_2;
-    let t59 = t52 * t52 + t58 * t58 + t54 * t54;
-    let t60 = psi_2_dot * phi_2_dot;
-    let t61 = s_theta_2 * s_phi_2;
-    let t62 = psi_2_dot * theta_2_dot;
-    let t63 = theta_2_dot * phi_2_dot;
-    let t64 = t53 * t60 - t61 * t62 - s_phi_2 * t63;
-    let t65 = l_2 * t64;
-    let t66 = t52 * t56 - t_1 * t59 + 0.5 * t65;
-    let t67 = c_psi_2 * t61 - s_psi_2 * c_phi_2;
-    let t68 = s_theta_2 * c_phi_2;
-    let t69 = c_phi_2 * t63 + (t57 * t60 + t68 * t62);
-    let t70 = c_theta_2 * t62;
-    let t71 = l_2 * t70;
-    let t72 = t58 * t56 - (t_1 * t69 + -0.5 * t71);
-    let t73 = c_psi_2 * t68 + s_psi_2 * s_phi_2;
-    let t74 = l_2 * t59;
-    let t75 = t54 * t56 - 0.5 * t74 - t_1 * t64;
-    let t76 = m_2 * (t50 + (t51 * t66 + t67 * t72 + t73 * t75));
+    let t67 = c_theta_2 * c_phi_2;
+    let t68 = psi_2_dot * t67 - theta_2_dot * s_phi_2;
+    let t69 = l_2 * t68;
+    let t70 = t_1 * t66 + 0.5 * t69;
+    let t71 = c_theta_2 * s_phi_2;
+    let t72 = psi_2_dot * t71 + theta_2_dot * c_phi_2;
+    let t73 = t66 * t66 + t72 * t72 + t68 * t68;
+    let t74 = psi_2_dot * phi_2_dot;
+    let t75 = s_theta_2 * s_phi_2;
+    let t76 = psi_2_dot * theta_2_dot;
+    let t77 = theta_2_dot * phi_2_dot;
+    let t78 = t67 * t74 - t75 * t76 - s_phi_2 * t77;
+    let t79 = l_2 * t78;
+    let t80 = t66 * t70 - t_1 * t73 + 0.5 * t79;
+    let t81 = c_psi_2 * t75 - s_psi_2 * c_phi_2;
+    let t82 = s_psi_2 * t75 + c_psi_2 * c_phi_2;
+    let t83 = a0_2_11 * t81 + a0_2_21 * t82 + a0_2_31 * t71;
+    let t84 = s_theta_2 * c_phi_2;
+    let t85 = c_phi_2 * t77 + (t71 * t74 + t84 * t76);
+    let t86 = c_theta_2 * t76;
+    let t87 = l_2 * t86;
+    let t88 = t72 * t70 - (t_1 * t85 + -0.5 * t87);
+    let t89 = c_psi_2 * t84 + s_psi_2 * s_phi_2;
+    let t90 = s_psi_2 * t84 - c_psi_2 * s_phi_2;
+    let t91 = a0_2_11 * t89 + a0_2_21 * t90 + a0_2_31 * t67;
+    let t92 = l_2 * t73;
+    let t93 = t68 * t70 - 0.5 * t92 - t_1 * t78;
+    let t94 = m_2 * (t62 + (t65 * t80 + t83 * t88 + t91 * t93));
     let (s_psi_3, c_psi_3) = libm::sincos(psi_3);
     let (s_theta_3, c_theta_3) = libm::sincos(theta_3);
-    let t77 = c_psi_3 * c_theta_3;
-    let t78 = phi_3_dot - psi_3_dot * s_theta_3;
+    let t95 = c_psi_3 * c_theta_3;
+    let t96 = s_psi_3 * c_theta_3;
+    let t97 = a0_3_11 * t95 + a0_3_21 * t96 - a0_3_31 * s_theta_3;
+    let t98 = phi_3_dot - psi_3_dot * s_theta_3;
     let (s_phi_3, c_phi_3) = libm::sincos(phi_3);
-    let t79 = c_theta_3 * c_phi_3;
-    let t80 = psi_3_dot * t79 - theta_3_dot * s_phi_3;
-    let t81 = t_2 * t78 + 0.5 * (l_3 * t80);
-    let t82 = c_theta_3 * s_phi_3;
-    let t83 = psi_3_dot * t82 + theta_3_dot * c_phi_3;
-    let t84 = t78 * t78 + t83 * t83 + t80 * t80;
-    let t85 = psi_3_dot * phi_3_dot;
-    let t86 = s_theta_3 * s_phi_3;
-    let t87 = psi_3_dot * theta_3_dot;
-    let t88 = theta_3_dot * phi_3_dot;
-    let t89 = t79 * t85 - t86 * t87 - s_phi_3 * t88;
-    let t90 = t78 * t81 - t_2 * t84 + 0.5 * (l_3 * t89);
-    let t91 = s_theta_3 * c_phi_3;
-    let t92 = c_phi_3 * t88 + (t82 * t85 + t91 * t87);
-    let t93 = c_theta_3 * t87;
-    let t94 = t83 * t81 - (t_2 * t92 + -0.5 * (l_3 * t93));
-    let t95 = c_psi_3 * t91 + s_psi_3 * s_phi_3;
-    let t96 = t80 * t81 - 0.5 * (l_3 * t84) - t_2 * t89;
-    let t97 = t55 + t52 * d0;
-    let t98 = t65 + (t52 * t97 - t59 * d0);
-    let t99 = t58 * t97 + (t71 - t69 * d0);
-    let t100 = t54 * t97 - t74 - t64 * d0;
-    let t101 = t77 * t90 + (c_psi_3 * t86 - s_psi_3 * c_phi_3) * t94 + t95 * t96
-        + (t50 + (t51 * t98 + t67 * t99 + t73 * t100));
-    let t102 = m_3 * t101;
-    let t103 = t76 + t102;
-    f[0] = -(t45 + t103);
-    let t104 = s_psi_h * c_theta_h;
-    let t105 = s_psi_h * t15 - c_psi_h * s_phi_h;
-    let t106 = s_psi_1 * c_theta_1;
-    let t107 = s_psi_1 * t36 + c_psi_1 * c_phi_1;
-    let t108 = s_psi_1 * t33 - c_psi_1 * s_phi_1;
-    let t109 = t104 * t14 + (s_psi_h * t10 + c_psi_h * c_phi_h) * t18 + t105 * t20
-        + (t106 * t38 + t107 * t41 + t108 * t43);
-    let t110 = m_h * t109;
-    let t111 = t106 * t47 + t107 * t48 + t108 * t49;
-    let t112 = s_psi_2 * c_theta_2;
-    let t113 = s_psi_2 * t61 + c_psi_2 * c_phi_2;
-    let t114 = s_psi_2 * t68 - c_psi_2 * s_phi_2;
-    let t115 = m_2 * (t111 + (t112 * t66 + t113 * t72 + t114 * t75));
-    let t116 = s_psi_3 * c_theta_3;
-    let t117 = s_psi_3 * t91 - c_psi_3 * s_phi_3;
-    let t118 = t116 * t90 + (s_psi_3 * t86 + c_psi_3 * c_phi_3) * t94 + t117 * t96
-        + (t111 + (t112 * t98 + t113 * t99 + t114 * t100));
-    let t119 = m_3 * t118;
-    let t120 = t115 + t119;
-    f[1] = -(t110 + t120);
-    let t121 = m_h
-        * (g_2
-            - (t6 * t18 - s_theta_h * t14 + t3 * t20
-                + (t22 * t41 - s_theta_1 * t38 + t24 * t43)));
-    let t122 = t22 * t48 - s_theta_1 * t47 + t24 * t49;
-    let t123 = g_2
-        - (t82 * t94 - s_theta_3 * t90 + t79 * t96
-            + (t122 + (t57 * t99 - s_theta_2 * t98 + t53 * t100)));
-    let t124 = m_3 * t123;
-    let t125 = m_2 * (g_2 - (t122 + (t57 * t72 - s_theta_2 * t66 + t53 * t75)));
-    f[2] = t121 + (t124 + (t125 + d2));
-    let t126 = iyy_1 * t23;
-    let t127 = ixx_1 * t26;
-    let t128 = izz_1 * t35 - (t26 * t126 - t23 * t127);
-    let t129 = izz_1 * t25;
-    let t130 = ixx_1 * t40 - (t23 * t129 - t25 * t126);
-    let t131 = iyy_1 * t37 + (t25 * t127 - t26 * t129);
-    let t132 = 0.5 * (l_1 * t108);
-    let t133 = t_1 * t106;
-    let t134 = t132 - t133;
-    let t135 = 0.5 * (l_1 * t42) - t_1 * t21;
-    let t136 = t106 * t27 + ny * t107 + t108 * t28;
-    let t137 = t21 * t27 + ny * t39 + t42 * t28;
-    let t138 = t134 * t103 - t135 * t120 + (t136 * t45 - t137 * t110);
-    f[3] = t24 * t128 - (s_theta_1 * t130 + t22 * t131) + t138;
-    let t139 = t125 + t124;
-    let t140 = t_1 * s_theta_1 + 0.5 * (l_1 * t24);
-    let t141 = ny * t22 - s_theta_1 * t27 + t24 * t28;
-    let t142 = t134 * t139 + t140 * t120 + (t136 * t121 + t141 * t110);
-    let t143 = t140 * t103 + t135 * t139 + (t141 * t45 + t137 * t121);
-    f[4] = -(c_phi_1 * t131 + s_phi_1 * t128 + (s_psi_1 * t142 + c_psi_1 * t143));
-    f[5] = t130 + (t21 * t142 - t106 * t143 - s_theta_1 * t138);
-    let t144 = iyy_2 * t58;
-    let t145 = ixx_2 * t52;
-    let t146 = izz_2 * t69 - (t52 * t144 - t58 * t145);
-    let t147 = izz_2 * t54;
-    let t148 = ixx_2 * t70 - (t58 * t147 - t54 * t144);
-    let t149 = iyy_2 * t64 + (t54 * t145 - t52 * t147);
-    let t150 = l_2 * t114;
-    let t151 = t_1 * t112 + 0.5 * t150;
-    let t152 = l_2 * t73;
-    let t153 = t_1 * t51 + 0.5 * t152;
-    let t154 = t150 + t112 * d0;
-    let t155 = t152 + t51 * d0;
-    let t156 = t151 * t76 - t153 * t115 + (t154 * t102 - t155 * t119);
-    f[6] = t53 * t146 - (s_theta_2 * t148 + t57 * t149) + t156;
-    let t157 = l_2 * t53;
-    let t158 = 0.5 * t157 - t_1 * s_theta_2;
-    let t159 = t157 - s_theta_2 * d0;
-    let t160 = t151 * t125 + t158 * t115 + (t154 * t124 + t159 * t119);
-    let t161 = t158 * t76 + t153 * t125 + (t159 * t102 + t155 * t124);
-    f[7] = -(c_phi_2 * t149 + s_phi_2 * t146 + (s_psi_2 * t160 + c_psi_2 * t161));
-    f[8] = t148 + (t51 * t160 - t112 * t161 - s_theta_2 * t156);
-    let t162 = iyy_3 * t83;
-    let t163 = ixx_3 * t78;
-    let t164 = izz_3 * t92 - (t78 * t162 - t83 * t163);
-    let t165 = izz_3 * t80;
-    let t166 = ixx_3 * t93 - (t83 * t165 - t80 * t162);
-    let t167 = iyy_3 * t89 + (t80 * t163 - t78 * t165);
-    let t168 = t_2 * t116 + 0.5 * (l_3 * t117);
-    let t169 = t_2 * t77 + 0.5 * (l_3 * t95);
-    let t170 = t168 * t102 - t169 * t119;
-    f[9] = t79 * t164 - (s_theta_3 * t166 + t82 * t167) + t170;
-    let t171 = 0.5 * (l_3 * t79) - t_2 * s_theta_3;
-    let t172 = t168 * t124 + t171 * t119;
-    let t173 = t171 * t102 + t169 * t124;
-    f[10] = -(c_phi_3 * t167 + s_phi_3 * t164 + (s_psi_3 * t172 + c_psi_3 * t173));
-    f[11] = t166 + (t77 * t172 - t116 * t173 - s_theta_3 * t170);
-    let t174 = iyy_h * t7;
-    let t175 = ixx_h * t2;
-    let t176 = izz_h * t16 - (t2 * t174 - t7 * t175);
-    let t177 = izz_h * t4;
-    let t178 = ixx_h * t17 - (t7 * t177 - t4 * t174);
-    let t179 = iyy_h * t13 + (t4 * t175 - t2 * t177);
-    let t180 = d_h * t104 - r_h * t105;
-    let t181 = d_h * t1 - r_h * t19;
-    let t182 = t180 * t45 - t181 * t110;
-    f[12] = t3 * t176 - (s_theta_h * t178 + t6 * t179) + t182;
-    let t183 = d_h * s_theta_h + r_h * t3;
-    let t184 = t183 * t45 - t181 * t121;
-    let t185 = t180 * t121 - t183 * t110;
-    f[13] = c_psi_h * t184 - s_psi_h * t185 - (c_phi_h * t179 + s_phi_h * t176);
-    f[14] = t178 + (t1 * t185 + t104 * t184 - s_theta_h * t182);
-    f[15] = -(t21 * t45 + t106 * t110 + s_theta_1 * t121);
-    f[16] = t22 * t121 - (t39 * t45 + t107 * t110);
-    f[17] = t24 * t121 - (t42 * t45 + t108 * t110);
+    let t99 = c_theta_3 * c_phi_3;
+    let t100 = psi_3_dot * t99 - theta_3_dot * s_phi_3;
+    let t101 = t_2 * t98 + 0.5 * (l_3 * t100);
+    let t102 = c_theta_3 * s_phi_3;
+    let t103 = psi_3_dot * t102 + theta_3_dot * c_phi_3;
+    let t104 = t98 * t98 + t103 * t103 + t100 * t100;
+    let t105 = psi_3_dot * phi_3_dot;
+    let t106 = s_theta_3 * s_phi_3;
+    let t107 = psi_3_dot * theta_3_dot;
+    let t108 = theta_3_dot * phi_3_dot;
+    let t109 = t99 * t105 - t106 * t107 - s_phi_3 * t108;
+    let t110 = t98 * t101 - t_2 * t104 + 0.5 * (l_3 * t109);
+    let t111 = c_psi_3 * t106 - s_psi_3 * c_phi_3;
+    let t112 = s_psi_3 * t106 + c_psi_3 * c_phi_3;
+    let t113 = s_theta_3 * c_phi_3;
+    let t114 = c_phi_3 * t108 + (t102 * t105 + t113 * t107);
+    let t115 = c_theta_3 * t107;
+    let t116 = t103 * t101 - (t_2 * t114 + -0.5 * (l_3 * t115));
+    let t117 = c_psi_3 * t113 + s_psi_3 * s_phi_3;
+    let t118 = s_psi_3 * t113 - c_psi_3 * s_phi_3;
+    let t119 = a0_3_11 * t117 + a0_3_21 * t118 + a0_3_31 * t99;
+    let t120 = t100 * t101 - 0.5 * (l_3 * t104) - t_2 * t109;
+    let t121 = t69 + t66 * d0;
+    let t122 = t79 + (t66 * t121 - t73 * d0);
+    let t123 = t72 * t121 + (t87 - t85 * d0);
+    let t124 = t68 * t121 - t92 - t78 * d0;
+    let t125 = t97 * t110 + (a0_3_11 * t111 + a0_3_21 * t112 + a0_3_31 * t102) * t116
+        + t119 * t120 + (t62 + (t65 * t122 + t83 * t123 + t91 * t124));
+    let t126 = m_3 * t125;
+    let t127 = t94 + t126;
+    f[0] = -(t57 + t127);
+    let t128 = a0_h_12 * t1 + a0_h_22 * t2 - a0_h_32 * s_theta_h;
+    let t129 = a0_h_12 * t23 + a0_h_22 * t24 + a0_h_32 * t5;
+    let t130 = a0_1_12 * t27 + a0_1_22 * t28 - a0_1_32 * s_theta_1;
+    let t131 = a0_1_12 * t47 + a0_1_22 * t48 + a0_1_32 * t30;
+    let t132 = a0_1_12 * t52 + a0_1_22 * t53 + a0_1_32 * t32;
+    let t133 = t128 * t16 + (a0_h_12 * t17 + a0_h_22 * t18 + a0_h_32 * t8) * t22
+        + t129 * t26 + (t130 * t46 + t131 * t51 + t132 * t55);
+    let t134 = m_h * t133;
+    let t135 = t130 * t59 + t131 * t60 + t132 * t61;
+    let t136 = a0_2_12 * t63 + a0_2_22 * t64 - a0_2_32 * s_theta_2;
+    let t137 = a0_2_12 * t81 + a0_2_22 * t82 + a0_2_32 * t71;
+    let t138 = a0_2_12 * t89 + a0_2_22 * t90 + a0_2_32 * t67;
+    let t139 = m_2 * (t135 + (t136 * t80 + t137 * t88 + t138 * t93));
+    let t140 = a0_3_12 * t95 + a0_3_22 * t96 - a0_3_32 * s_theta_3;
+    let t141 = a0_3_12 * t117 + a0_3_22 * t118 + a0_3_32 * t99;
+    let t142 = t140 * t110 + (a0_3_12 * t111 + a0_3_22 * t112 + a0_3_32 * t102) * t116
+        + t141 * t120 + (t135 + (t136 * t122 + t137 * t123 + t138 * t124));
+    let t143 = m_3 * t142;
+    let t144 = t139 + t143;
+    f[1] = -(t134 + t144);
+    let t145 = a0_h_13 * t1 + a0_h_23 * t2 - a0_h_33 * s_theta_h;
+    let t146 = a0_h_13 * t23 + a0_h_23 * t24 + a0_h_33 * t5;
+    let t147 = a0_1_13 * t27 + a0_1_23 * t28 - a0_1_33 * s_theta_1;
+    let t148 = a0_1_13 * t47 + a0_1_23 * t48 + a0_1_33 * t30;
+    let t149 = a0_1_13 * t52 + a0_1_23 * t53 + a0_1_33 * t32;
+    let t150 = t145 * t16 + (a0_h_13 * t17 + a0_h_23 * t18 + a0_h_33 * t8) * t22
+        + t146 * t26 + (t147 * t46 + t148 * t51 + t149 * t55);
+    let t151 = m_h * (g_2 - t150);
+    let t152 = a0_3_13 * t95 + a0_3_23 * t96 - a0_3_33 * s_theta_3;
+    let t153 = a0_3_13 * t117 + a0_3_23 * t118 + a0_3_33 * t99;
+    let t154 = t147 * t59 + t148 * t60 + t149 * t61;
+    let t155 = a0_2_13 * t63 + a0_2_23 * t64 - a0_2_33 * s_theta_2;
+    let t156 = a0_2_13 * t81 + a0_2_23 * t82 + a0_2_33 * t71;
+    let t157 = a0_2_13 * t89 + a0_2_23 * t90 + a0_2_33 * t67;
+    let t158 = t152 * t110 + (a0_3_13 * t111 + a0_3_23 * t112 + a0_3_33 * t102) * t116
+        + t153 * t120 + (t154 + (t155 * t122 + t156 * t123 + t157 * t124));
+    let t159 = m_3 * (g_2 - t158);
+    let t160 = m_2 * (g_2 - (t154 + (t155 * t80 + t156 * t88 + t157 * t93)));
+    f[2] = t151 + (t159 + (t160 + d2));
+    let t161 = iyy_1 * t31;
+    let t162 = ixx_1 * t34;
+    let t163 = izz_1 * t43 - (t34 * t161 - t31 * t162);
+    let t164 = izz_1 * t33;
+    let t165 = ixx_1 * t50 - (t31 * t164 - t33 * t161);
+    let t166 = iyy_1 * t45 + (t33 * t162 - t34 * t164);
+    let t167 = 0.5 * (l_1 * t132) - t_1 * t130;
+    let t168 = t160 + t159;
+    let t169 = 0.5 * (l_1 * t149) - t_1 * t147;
+    let t170 = t130 * t35 + ny * t131 + t132 * t36;
+    let t171 = t147 * t35 + ny * t148 + t149 * t36;
+    let t172 = t167 * t168 + t169 * t144 + (t170 * t151 + t171 * t134);
+    let t173 = 0.5 * (l_1 * t54) - t_1 * t29;
+    let t174 = t29 * t35 + ny * t49 + t54 * t36;
+    let t175 = t169 * t127 + t173 * t168 + (t171 * t57 + t174 * t151);
+    let t176 = t167 * t127 - t173 * t144 + (t170 * t57 - t174 * t134);
+    f[3] = t32 * t163 - (s_theta_1 * t165 + t30 * t166)
+        + (a0_1_31 * t172 - a0_1_32 * t175 + a0_1_33 * t176);
+    let t177 = a0_1_21 * c_psi_1 - a0_1_11 * s_psi_1;
+    let t178 = a0_1_22 * c_psi_1 - a0_1_12 * s_psi_1;
+    let t179 = a0_1_23 * c_psi_1 - a0_1_13 * s_psi_1;
+    f[4] = t177 * t172 - t178 * t175 + t179 * t176 - (c_phi_1 * t166 + s_phi_1 * t163);
+    f[5] = t165 + (t29 * t172 - t130 * t175 + t147 * t176);
+    let t180 = iyy_2 * t72;
+    let t181 = ixx_2 * t66;
+    let t182 = izz_2 * t85 - (t66 * t180 - t72 * t181);
+    let t183 = izz_2 * t68;
+    let t184 = ixx_2 * t86 - (t72 * t183 - t68 * t180);
+    let t185 = iyy_2 * t78 + (t68 * t181 - t66 * t183);
+    let t186 = l_2 * t138;
+    let t187 = t_1 * t136 + 0.5 * t186;
+    let t188 = l_2 * t157;
+    let t189 = t_1 * t155 + 0.5 * t188;
+    let t190 = t186 + t136 * d0;
+    let t191 = t188 + t155 * d0;
+    let t192 = t187 * t160 + t189 * t139 + (t190 * t159 + t191 * t143);
+    let t193 = l_2 * t91;
+    let t194 = t_1 * t65 + 0.5 * t193;
+    let t195 = t193 + t65 * d0;
+    let t196 = t189 * t94 + t194 * t160 + (t191 * t126 + t195 * t159);
+    let t197 = t187 * t94 - t194 * t139 + (t190 * t126 - t195 * t143);
+    f[6] = t67 * t182 - (s_theta_2 * t184 + t71 * t185)
+        + (a0_2_31 * t192 - a0_2_32 * t196 + a0_2_33 * t197);
+    let t198 = a0_2_21 * c_psi_2 - a0_2_11 * s_psi_2;
+    let t199 = a0_2_22 * c_psi_2 - a0_2_12 * s_psi_2;
+    let t200 = a0_2_23 * c_psi_2 - a0_2_13 * s_psi_2;
+    f[7] = t198 * t192 - t199 * t196 + t200 * t197 - (c_phi_2 * t185 + s_phi_2 * t182);
+    f[8] = t184 + (t65 * t192 - t136 * t196 + t155 * t197);
+    let t201 = iyy_3 * t103;
+    let t202 = ixx_3 * t98;
+    let t203 = izz_3 * t114 - (t98 * t201 - t103 * t202);
+    let t204 = izz_3 * t100;
+    let t205 = ixx_3 * t115 - (t103 * t204 - t100 * t201);
+    let t206 = iyy_3 * t109 + (t100 * t202 - t98 * t204);
+    let t207 = t_2 * t140 + 0.5 * (l_3 * t141);
+    let t208 = t_2 * t152 + 0.5 * (l_3 * t153);
+    let t209 = t207 * t159 + t208 * t143;
+    let t210 = t_2 * t97 + 0.5 * (l_3 * t119);
+    let t211 = t208 * t126 + t210 * t159;
+    let t212 = t207 * t126 - t210 * t143;
+    f[9] = t99 * t203 - (s_theta_3 * t205 + t102 * t206)
+        + (a0_3_31 * t209 - a0_3_32 * t211 + a0_3_33 * t212);
+    let t213 = a0_3_21 * c_psi_3 - a0_3_11 * s_psi_3;
+    let t214 = a0_3_22 * c_psi_3 - a0_3_12 * s_psi_3;
+    let t215 = a0_3_23 * c_psi_3 - a0_3_13 * s_psi_3;
+    f[10] = t213 * t209 - t214 * t211 + t215 * t212 - (c_phi_3 * t206 + s_phi_3 * t203);
+    f[11] = t205 + (t97 * t209 - t140 * t211 + t152 * t212);
+    let t216 = iyy_h * t9;
+    let t217 = ixx_h * t4;
+    let t218 = izz_h * t20 - (t4 * t216 - t9 * t217);
+    let t219 = izz_h * t6;
+    let t220 = ixx_h * t21 - (t9 * t219 - t6 * t216);
+    let t221 = iyy_h * t15 + (t6 * t217 - t4 * t219);
+    let t222 = d_h * t128 - r_h * t129;
+    let t223 = d_h * t145 - r_h * t146;
+    let t224 = t222 * t151 + t223 * t134;
+    let t225 = d_h * t3 - r_h * t25;
+    let t226 = t223 * t57 + t225 * t151;
+    let t227 = t222 * t57 - t225 * t134;
+    f[12] = t5 * t218 - (s_theta_h * t220 + t8 * t221)
+        + (a0_h_31 * t224 - a0_h_32 * t226 + a0_h_33 * t227);
+    let t228 = a0_h_21 * c_psi_h - a0_h_11 * s_psi_h;
+    let t229 = a0_h_22 * c_psi_h - a0_h_12 * s_psi_h;
+    let t230 = a0_h_23 * c_psi_h - a0_h_13 * s_psi_h;
+    f[13] = t228 * t224 - t229 * t226 + t230 * t227 - (c_phi_h * t221 + s_phi_h * t218);
+    f[14] = t220 + (t3 * t224 - t128 * t226 + t145 * t227);
+    f[15] = t147 * t151 - (t29 * t57 + t130 * t134);
+    f[16] = t148 * t151 - (t49 * t57 + t131 * t134);
+    f[17] = t149 * t151 - (t54 * t57 + t132 * t134);
     // G: ∂²T/∂q̇_k∂q̇_l, the Appendix A mass terms (seed 4.4.1, 4.5.1, 5.1), by composite
     // bodies; upper triangle, row-major
     g[0] = d3;
     g[1] = 0.0;
     g[2] = 0.0;
-    let t186 = ny * m_h;
-    let t187 = m_h * t27 - d4;
-    let t188 = m_h * t28;
-    let t189 = d5 + t188;
-    let t190 = t107 * t186 + t106 * t187 + t108 * t189;
-    g[3] = -t190;
-    let t191 = t22 * t186 - s_theta_1 * t187 + t24 * t189;
-    g[4] = c_psi_1 * t191;
-    g[5] = t106 * t191 + s_theta_1 * t190;
-    let t192 = t112 * d10 + t114 * d11;
-    g[6] = -t192;
-    let t193 = t53 * d11 - s_theta_2 * d10;
-    let t194 = c_psi_2 * t193;
-    g[7] = t194;
-    let t195 = t112 * t193 + s_theta_2 * t192;
-    g[8] = t195;
-    let t196 = t116 * d16 + 0.5 * (t117 * d17);
-    g[9] = -t196;
-    let t197 = 0.5 * (t79 * d17) - s_theta_3 * d16;
-    let t198 = c_psi_3 * t197;
-    g[10] = t198;
-    let t199 = t116 * t197 + s_theta_3 * t196;
-    g[11] = t199;
-    let t200 = t105 * d23;
-    let t201 = t104 * d22;
-    let t202 = t200 - t201;
-    g[12] = t202;
-    let t203 = s_theta_h * d22 + t3 * d23;
-    let t204 = c_psi_h * t203;
-    g[13] = -t204;
-    let t205 = t201 - t200;
-    let t206 = s_theta_h * t205 - t104 * t203;
-    g[14] = t206;
-    g[15] = m_h * t21;
-    g[16] = m_h * t39;
-    g[17] = m_h * t42;
+    let t231 = ny * m_h;
+    let t232 = m_h * t35 - d4;
+    let t233 = m_h * t36;
+    let t234 = d5 + t233;
+    let t235 = t148 * t231 + t147 * t232 + t149 * t234;
+    let t236 = t131 * t231 + t130 * t232 + t132 * t234;
+    g[3] = a0_1_32 * t235 - a0_1_33 * t236;
+    g[4] = t178 * t235 - t179 * t236;
+    g[5] = t130 * t235 - t147 * t236;
+    let t237 = t155 * d10 + t157 * d11;
+    let t238 = t136 * d10 + t138 * d11;
+    let t239 = a0_2_32 * t237 - a0_2_33 * t238;
+    g[6] = t239;
+    let t240 = t199 * t237 - t200 * t238;
+    g[7] = t240;
+    let t241 = t136 * t237 - t155 * t238;
+    g[8] = t241;
+    let t242 = t152 * d16 + 0.5 * (t153 * d17);
+    let t243 = t140 * d16 + 0.5 * (t141 * d17);
+    let t244 = a0_3_32 * t242 - a0_3_33 * t243;
+    g[9] = t244;
+    let t245 = t214 * t242 - t215 * t243;
+    g[10] = t245;
+    let t246 = t140 * t242 - t152 * t243;
+    g[11] = t246;
+    let t247 = t145 * d22 - t146 * d23;
+    let t248 = t128 * d22 - t129 * d23;
+    let t249 = a0_h_32 * t247 - a0_h_33 * t248;
+    g[12] = t249;
+    let t250 = t229 * t247 - t230 * t248;
+    g[13] = t250;
+    let t251 = t128 * t247 - t145 * t248;
+    g[14] = t251;
+    g[15] = m_h * t29;
+    g[16] = m_h * t49;
+    g[17] = m_h * t54;
     g[18] = d3;
     g[19] = 0.0;
-    let t207 = t39 * t186 + t21 * t187 + t42 * t189;
-    g[20] = t207;
-    g[21] = s_psi_1 * t191;
-    g[22] = -(s_theta_1 * t207 + t21 * t191);
-    let t208 = t51 * d10 + t73 * d11;
-    g[23] = t208;
-    let t209 = s_psi_2 * t193;
-    g[24] = t209;
-    let t210 = s_theta_2 * t208 + t51 * t193;
-    g[25] = -t210;
-    let t211 = t77 * d16 + 0.5 * (t95 * d17);
-    g[26] = t211;
-    let t212 = s_psi_3 * t197;
-    g[27] = t212;
-    let t213 = s_theta_3 * t211 + t77 * t197;
-    g[28] = -t213;
-    let t214 = t1 * d22 - t19 * d23;
-    g[29] = t214;
-    let t215 = s_psi_h * t203;
-    g[30] = -t215;
-    let t216 = t1 * t203 - s_theta_h * t214;
-    g[31] = t216;
-    g[32] = m_h * t106;
-    g[33] = m_h * t107;
-    g[34] = m_h * t108;
+    let t252 = t49 * t231 + t29 * t232 + t54 * t234;
+    g[20] = a0_1_33 * t252 - a0_1_31 * t235;
+    g[21] = t179 * t252 - t177 * t235;
+    g[22] = t147 * t252 - t29 * t235;
+    let t253 = t65 * d10 + t91 * d11;
+    let t254 = a0_2_33 * t253 - a0_2_31 * t237;
+    g[23] = t254;
+    let t255 = t200 * t253 - t198 * t237;
+    g[24] = t255;
+    let t256 = t155 * t253 - t65 * t237;
+    g[25] = t256;
+    let t257 = t97 * d16 + 0.5 * (t119 * d17);
+    let t258 = a0_3_33 * t257 - a0_3_31 * t242;
+    g[26] = t258;
+    let t259 = t215 * t257 - t213 * t242;
+    g[27] = t259;
+    let t260 = t152 * t257 - t97 * t242;
+    g[28] = t260;
+    let t261 = t3 * d22 - t25 * d23;
+    let t262 = a0_h_33 * t261 - a0_h_31 * t247;
+    g[29] = t262;
+    let t263 = t230 * t261 - t228 * t247;
+    g[30] = t263;
+    let t264 = t145 * t261 - t3 * t247;
+    g[31] = t264;
+    g[32] = m_h * t130;
+    g[33] = m_h * t131;
+    g[34] = m_h * t132;
     g[35] = d3;
-    g[36] = 0.0;
-    g[37] = -(s_psi_1 * t190 + c_psi_1 * t207);
-    g[38] = t21 * t190 - t106 * t207;
-    g[39] = 0.0;
-    let t217 = s_psi_2 * t192 + c_psi_2 * t208;
-    g[40] = -t217;
-    let t218 = t51 * t192 - t112 * t208;
-    g[41] = t218;
-    g[42] = 0.0;
-    let t219 = s_psi_3 * t196 + c_psi_3 * t211;
-    g[43] = -t219;
-    let t220 = t77 * t196 - t116 * t211;
-    g[44] = t220;
-    g[45] = 0.0;
-    let t221 = s_psi_h * t205 + c_psi_h * t214;
-    g[46] = -t221;
-    let t222 = t1 * t205 - t104 * t214;
-    g[47] = t222;
-    g[48] = -(m_h * s_theta_1);
-    g[49] = m_h * t22;
-    g[50] = m_h * t24;
-    let t223 = m_h * (ny * t27);
-    let t224 = t27 * t27;
-    let t225 = t28 * t28;
-    let t226 = d8 + m_h * (t224 + t225);
-    let t227 = m_h * (ny * t28);
-    let t228 = d6 - m_h * (t27 * t28);
-    let t229 = ny * ny;
-    let t230 = d7 + m_h * (t229 + t225);
-    let t231 = t24 * t228 - (t22 * t223 + s_theta_1 * t230);
-    let t232 = m_h * (t224 + t229) + d9;
-    let t233 = t22 * (s_theta_1 * t223 + t22 * t226 - t24 * t227) - s_theta_1 * t231
-        + t24 * (t24 * t232 - (s_theta_1 * t228 + t22 * t227));
-    g[51] = t233;
-    let t234 = c_phi_1 * t223 + s_phi_1 * t228;
-    let t235 = c_phi_1 * t226 + s_phi_1 * t227;
-    let t236 = c_phi_1 * t227 + s_phi_1 * t232;
-    g[52] = s_theta_1 * t234 + t22 * t235 - t24 * t236;
-    g[53] = t231;
-    let t237 = t133 - t132;
-    g[54] = t135 * t208 - t237 * t192;
-    g[55] = t237 * t194 + t135 * t209;
-    g[56] = t237 * t195 - t135 * t210;
-    g[57] = t135 * t211 - t237 * t196;
-    g[58] = t237 * t198 + t135 * t212;
-    g[59] = t237 * t199 - t135 * t213;
-    g[60] = t137 * t214 - t136 * t202;
-    g[61] = t136 * t204 - t137 * t215;
-    g[62] = t137 * t216 - t136 * t206;
-    g[63] = m_h * (t22 * t28 - ny * t24);
-    g[64] = m_h * (t24 * t27 + s_theta_1 * t28);
-    g[65] = -(m_h * (ny * s_theta_1 + t22 * t27));
-    g[66] = c_phi_1 * t235 + s_phi_1 * t236;
-    g[67] = -t234;
-    let t238 = s_psi_1 * t140;
-    let t239 = c_psi_1 * t140;
-    g[68] = t238 * t208 - t239 * t192;
-    let t240 = s_psi_1 * t134 + c_psi_1 * t135;
-    g[69] = t239 * t194 + t238 * t209 + t240 * t217;
-    g[70] = t239 * t195 - t238 * t210 - t240 * t218;
-    g[71] = t238 * t211 - t239 * t196;
-    g[72] = t239 * t198 + t238 * t212 + t240 * t219;
-    g[73] = t239 * t199 - t238 * t213 - t240 * t220;
-    let t241 = c_psi_1 * t141;
-    let t242 = s_psi_1 * t141;
-    g[74] = t202 * t241 + t214 * t242;
-    let t243 = s_psi_1 * t136 + c_psi_1 * t137;
-    g[75] = t221 * t243 - (t204 * t241 + t215 * t242);
-    g[76] = t206 * t241 + t216 * t242 - t222 * t243;
-    g[77] = m_h * (ny * s_phi_1 + c_phi_1 * t28);
-    g[78] = -(m_h * (s_phi_1 * t27));
-    g[79] = -(m_h * (c_phi_1 * t27));
-    g[80] = t230;
-    let t244 = t106 * t140 + s_theta_1 * t134;
-    let t245 = s_theta_1 * t135 + t21 * t140;
-    g[81] = -(t244 * t192 + t245 * t208);
-    let t246 = t21 * t134 - t106 * t135;
-    g[82] = t244 * t194 - t245 * t209 - t246 * t217;
-    g[83] = t244 * t195 + t245 * t210 + t246 * t218;
-    g[84] = -(t244 * t196 + t245 * t211);
-    g[85] = t244 * t198 - t245 * t212 - t246 * t219;
-    g[86] = t244 * t199 + t245 * t213 + t246 * t220;
-    let t247 = t106 * t141 + s_theta_1 * t136;
-    let t248 = s_theta_1 * t137 + t21 * t141;
-    g[87] = t202 * t247 - t214 * t248;
-    let t249 = t21 * t136 - t106 * t137;
-    g[88] = t215 * t248 - t204 * t247 - t221 * t249;
-    g[89] = t206 * t247 - t216 * t248 + t222 * t249;
+    g[36] = a0_1_31 * t236 - a0_1_32 * t252;
+    g[37] = t177 * t236 - t178 * t252;
+    g[38] = t29 * t236 - t130 * t252;
+    let t265 = a0_2_31 * t238 - a0_2_32 * t253;
+    g[39] = t265;
+    let t266 = t198 * t238 - t199 * t253;
+    g[40] = t266;
+    let t267 = t65 * t238 - t136 * t253;
+    g[41] = t267;
+    let t268 = a0_3_31 * t243 - a0_3_32 * t257;
+    g[42] = t268;
+    let t269 = t213 * t243 - t214 * t257;
+    g[43] = t269;
+    let t270 = t97 * t243 - t140 * t257;
+    g[44] = t270;
+    let t271 = a0_h_31 * t248 - a0_h_32 * t261;
+    g[45] = t271;
+    let t272 = t228 * t248 - t229 * t261;
+    g[46] = t272;
+    let t273 = t3 * t248 - t128 * t261;
+    g[47] = t273;
+    g[48] = m_h * t147;
+    g[49] = m_h * t148;
+    g[50] = m_h * t149;
+    let t274 = m_h * (ny * t35);
+    let t275 = t35 * t35;
+    let t276 = t36 * t36;
+    let t277 = d8 + m_h * (t275 + t276);
+    let t278 = m_h * (ny * t36);
+    let t279 = d6 - m_h * (t35 * t36);
+    let t280 = ny * ny;
+    let t281 = d7 + m_h * (t280 + t276);
+    let t282 = t32 * t279 - (t30 * t274 + s_theta_1 * t281);
+    let t283 = m_h * (t275 + t280) + d9;
+    let t284 = t30 * (s_theta_1 * t274 + t30 * t277 - t32 * t278) - s_theta_1 * t282
+        + t32 * (t32 * t283 - (s_theta_1 * t279 + t30 * t278));
+    g[51] = t284;
+    let t285 = c_phi_1 * t274 + s_phi_1 * t279;
+    let t286 = c_phi_1 * t277 + s_phi_1 * t278;
+    let t287 = c_phi_1 * t278 + s_phi_1 * t283;
+    g[52] = s_theta_1 * t285 + t30 * t286 - t32 * t287;
+    g[53] = t282;
+    let t288 = a0_1_32 * t169 - a0_1_33 * t167;
+    let t289 = a0_1_33 * t173 - a0_1_31 * t169;
+    let t290 = a0_1_31 * t167 - a0_1_32 * t173;
+    g[54] = t288 * t239 + t289 * t254 + t290 * t265;
+    g[55] = t288 * t240 + t289 * t255 + t290 * t266;
+    g[56] = t288 * t241 + t289 * t256 + t290 * t267;
+    g[57] = t288 * t244 + t289 * t258 + t290 * t268;
+    g[58] = t288 * t245 + t289 * t259 + t290 * t269;
+    g[59] = t288 * t246 + t289 * t260 + t290 * t270;
+    let t291 = a0_1_32 * t171 - a0_1_33 * t170;
+    let t292 = a0_1_33 * t174 - a0_1_31 * t171;
+    let t293 = a0_1_31 * t170 - a0_1_32 * t174;
+    g[60] = t249 * t291 + t262 * t292 + t271 * t293;
+    g[61] = t250 * t291 + t263 * t292 + t272 * t293;
+    g[62] = t251 * t291 + t264 * t292 + t273 * t293;
+    g[63] = m_h * (t30 * t36 - ny * t32);
+    g[64] = m_h * (t32 * t35 + s_theta_1 * t36);
+    g[65] = -(m_h * (ny * s_theta_1 + t30 * t35));
+    g[66] = c_phi_1 * t286 + s_phi_1 * t287;
+    g[67] = -t285;
+    let t294 = t178 * t169 - t179 * t167;
+    let t295 = t179 * t173 - t177 * t169;
+    let t296 = t177 * t167 - t178 * t173;
+    g[68] = t294 * t239 + t295 * t254 + t296 * t265;
+    g[69] = t294 * t240 + t295 * t255 + t296 * t266;
+    g[70] = t294 * t241 + t295 * t256 + t296 * t267;
+    g[71] = t294 * t244 + t295 * t258 + t296 * t268;
+    g[72] = t294 * t245 + t295 * t259 + t296 * t269;
+    g[73] = t294 * t246 + t295 * t260 + t296 * t270;
+    let t297 = t178 * t171 - t179 * t170;
+    let t298 = t179 * t174 - t177 * t171;
+    let t299 = t177 * t170 - t178 * t174;
+    g[74] = t249 * t297 + t262 * t298 + t271 * t299;
+    g[75] = t250 * t297 + t263 * t298 + t272 * t299;
+    g[76] = t251 * t297 + t264 * t298 + t273 * t299;
+    g[77] = m_h * (ny * s_phi_1 + c_phi_1 * t36);
+    g[78] = -(m_h * (s_phi_1 * t35));
+    g[79] = -(m_h * (c_phi_1 * t35));
+    g[80] = t281;
+    let t300 = t130 * t169 - t147 * t167;
+    let t301 = t147 * t173 - t29 * t169;
+    let t302 = t29 * t167 - t130 * t173;
+    g[81] = t300 * t239 + t301 * t254 + t302 * t265;
+    g[82] = t300 * t240 + t301 * t255 + t302 * t266;
+    g[83] = t300 * t241 + t301 * t256 + t302 * t267;
+    g[84] = t300 * t244 + t301 * t258 + t302 * t268;
+    g[85] = t300 * t245 + t301 * t259 + t302 * t269;
+    g[86] = t300 * t246 + t301 * t260 + t302 * t270;
+    let t303 = t130 * t171 - t147 * t170;
+    let t304 = t147 * t174 - t29 * t171;
+    let t305 = t29 * t170 - t130 * t174;
+    g[87] = t249 * t303 + t262 * t304 + t271 * t305;
+    g[88] = t250 * t303 + t263 * t304 + t272 * t305;
+    g[89] = t251 * t303 + t264 * t304 + t273 * t305;
     g[90] = 0.0;
-    g[91] = -t188;
-    g[92] = t186;
-    let t250 = t53 * d13 - s_theta_2 * d12;
-    g[93] = t57 * (t57 * d14) - s_theta_2 * t250 + t53 * (t53 * d15 - s_theta_2 * d13);
-    let t251 = s_phi_2 * d13;
-    let t252 = c_phi_2 * d14;
-    let t253 = s_phi_2 * d15;
-    g[94] = s_theta_2 * t251 + t57 * t252 - t53 * t253;
-    g[95] = t250;
-    g[96] = t154 * t196 + t155 * t211;
-    g[97] = t155 * t212 - t154 * t198;
-    g[98] = -(t154 * t199 + t155 * t213);
+    g[91] = -t233;
+    g[92] = t231;
+    let t306 = t67 * d13 - s_theta_2 * d12;
+    g[93] = t71 * (t71 * d14) - s_theta_2 * t306 + t67 * (t67 * d15 - s_theta_2 * d13);
+    let t307 = s_phi_2 * d13;
+    let t308 = c_phi_2 * d14;
+    let t309 = s_phi_2 * d15;
+    g[94] = s_theta_2 * t307 + t71 * t308 - t67 * t309;
+    g[95] = t306;
+    let t310 = a0_2_32 * t191 - a0_2_33 * t190;
+    let t311 = a0_2_33 * t195 - a0_2_31 * t191;
+    let t312 = a0_2_31 * t190 - a0_2_32 * t195;
+    g[96] = t244 * t310 + t258 * t311 + t268 * t312;
+    g[97] = t245 * t310 + t259 * t311 + t269 * t312;
+    g[98] = t246 * t310 + t260 * t311 + t270 * t312;
     g[99] = 0.0;
     g[100] = 0.0;
     g[101] = 0.0;
     g[102] = 0.0;
     g[103] = 0.0;
     g[104] = 0.0;
-    g[105] = c_phi_2 * t252 + s_phi_2 * t253;
-    g[106] = -t251;
-    let t254 = s_psi_2 * t159;
-    let t255 = c_psi_2 * t159;
-    g[107] = t211 * t254 - t196 * t255;
-    let t256 = s_psi_2 * t154 + c_psi_2 * t155;
-    g[108] = t198 * t255 + t212 * t254 + t219 * t256;
-    g[109] = t199 * t255 - t213 * t254 - t220 * t256;
+    g[105] = c_phi_2 * t308 + s_phi_2 * t309;
+    g[106] = -t307;
+    let t313 = t199 * t191 - t200 * t190;
+    let t314 = t200 * t195 - t198 * t191;
+    let t315 = t198 * t190 - t199 * t195;
+    g[107] = t244 * t313 + t258 * t314 + t268 * t315;
+    g[108] = t245 * t313 + t259 * t314 + t269 * t315;
+    g[109] = t246 * t313 + t260 * t314 + t270 * t315;
     g[110] = 0.0;
     g[111] = 0.0;
     g[112] = 0.0;
@@ -1247,34 +1543,34 @@ pub fn dynamics(
     g[114] = 0.0;
     g[115] = 0.0;
     g[116] = d12;
-    let t257 = t112 * t159 + s_theta_2 * t154;
-    let t258 = s_theta_2 * t155 + t51 * t159;
-    g[117] = -(t196 * t257 + t211 * t258);
-    let t259 = t51 * t154 - t112 * t155;
-    g[118] = t198 * t257 - t212 * t258 - t219 * t259;
-    g[119] = t199 * t257 + t213 * t258 + t220 * t259;
+    let t316 = t136 * t191 - t155 * t190;
+    let t317 = t155 * t195 - t65 * t191;
+    let t318 = t65 * t190 - t136 * t195;
+    g[117] = t244 * t316 + t258 * t317 + t268 * t318;
+    g[118] = t245 * t316 + t259 * t317 + t269 * t318;
+    g[119] = t246 * t316 + t260 * t317 + t270 * t318;
     g[120] = 0.0;
     g[121] = 0.0;
     g[122] = 0.0;
     g[123] = 0.0;
     g[124] = 0.0;
     g[125] = 0.0;
-    let t260 = -0.5 * (t79 * d18) - s_theta_3 * d19;
-    g[126] = t82 * (t82 * d20) - s_theta_3 * t260
-        + t79 * (0.5 * (s_theta_3 * d18) + t79 * d21);
-    let t261 = s_phi_3 * d18;
-    let t262 = c_phi_3 * d20;
-    let t263 = s_phi_3 * d21;
-    g[127] = -0.5 * (s_theta_3 * t261) + t82 * t262 - t79 * t263;
-    g[128] = t260;
+    let t319 = -0.5 * (t99 * d18) - s_theta_3 * d19;
+    g[126] = t102 * (t102 * d20) - s_theta_3 * t319
+        + t99 * (0.5 * (s_theta_3 * d18) + t99 * d21);
+    let t320 = s_phi_3 * d18;
+    let t321 = c_phi_3 * d20;
+    let t322 = s_phi_3 * d21;
+    g[127] = -0.5 * (s_theta_3 * t320) + t102 * t321 - t99 * t322;
+    g[128] = t319;
     g[129] = 0.0;
     g[130] = 0.0;
     g[131] = 0.0;
     g[132] = 0.0;
     g[133] = 0.0;
     g[134] = 0.0;
-    g[135] = c_phi_3 * t262 + s_phi_3 * t263;
-    g[136] = 0.5 * t261;
+    g[135] = c_phi_3 * t321 + s_phi_3 * t322;
+    g[136] = 0.5 * t320;
     g[137] = 0.0;
     g[138] = 0.0;
     g[139] = 0.0;
@@ -1288,25 +1584,25 @@ pub fn dynamics(
     g[147] = 0.0;
     g[148] = 0.0;
     g[149] = 0.0;
-    let t264 = t3 * d24 - s_theta_h * d25;
-    g[150] = t6 * (t6 * d26) - s_theta_h * t264 + t3 * (t3 * d27 - s_theta_h * d24);
-    let t265 = s_phi_h * d24;
-    let t266 = c_phi_h * d26;
-    let t267 = s_phi_h * d27;
-    g[151] = s_theta_h * t265 + t6 * t266 - t3 * t267;
-    g[152] = t264;
-    g[153] = t21 * t202 + t106 * t214;
-    g[154] = t39 * t202 + t107 * t214;
-    g[155] = t42 * t202 + t108 * t214;
-    g[156] = c_phi_h * t266 + s_phi_h * t267;
-    g[157] = -t265;
-    g[158] = s_theta_1 * t221 - (t21 * t204 + t106 * t215);
-    g[159] = -(t39 * t204 + t107 * t215 + t22 * t221);
-    g[160] = -(t42 * t204 + t108 * t215 + t24 * t221);
+    let t323 = t5 * d24 - s_theta_h * d25;
+    g[150] = t8 * (t8 * d26) - s_theta_h * t323 + t5 * (t5 * d27 - s_theta_h * d24);
+    let t324 = s_phi_h * d24;
+    let t325 = c_phi_h * d26;
+    let t326 = s_phi_h * d27;
+    g[151] = s_theta_h * t324 + t8 * t325 - t5 * t326;
+    g[152] = t323;
+    g[153] = t29 * t249 + t130 * t262 + t147 * t271;
+    g[154] = t49 * t249 + t131 * t262 + t148 * t271;
+    g[155] = t54 * t249 + t132 * t262 + t149 * t271;
+    g[156] = c_phi_h * t325 + s_phi_h * t326;
+    g[157] = -t324;
+    g[158] = t29 * t250 + t130 * t263 + t147 * t272;
+    g[159] = t49 * t250 + t131 * t263 + t148 * t272;
+    g[160] = t54 * t250 + t132 * t263 + t149 * t272;
     g[161] = d25;
-    g[162] = t21 * t206 + t106 * t216 - s_theta_1 * t222;
-    g[163] = t39 * t206 + t107 * t216 + t22 * t222;
-    g[164] = t42 * t206 + t108 * t216 + t24 * t222;
+    g[162] = t29 * t251 + t130 * t264 + t147 * t273;
+    g[163] = t49 * t251 + t131 * t264 + t148 * t273;
+    g[164] = t54 * t251 + t132 * t264 + t149 * t273;
     g[165] = m_h;
     g[166] = 0.0;
     g[167] = 0.0;
@@ -1315,10 +1611,10 @@ pub fn dynamics(
     g[170] = m_h;
 }
 pub const JOINT_VECTORS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
-    add: 244,
-    mul: 389,
+    add: 533,
+    mul: 839,
     div: 0,
-    neg: 9,
+    neg: 16,
     trig: 24,
     sqrt: 0,
 };
@@ -1329,16 +1625,16 @@ pub const JOINT_VECTORS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 667 | 2003 | 0 | 9 | 2651 | 0 | 5330 |
-/// | after CSE | 244 | 389 | 0 | 9 | 24 | 0 | 666 |
+/// | before CSE | 3691 | 9252 | 0 | 16 | 9864 | 0 | 22823 |
+/// | after CSE | 533 | 839 | 0 | 16 | 24 | 0 | 1412 |
 ///
-/// 171 `let` statements.
+/// 278 `let` statements.
 pub fn joint_vectors(
     q: &[f64; 18],
-    _p: &[f64; 25],
+    p: &[f64; 62],
     _d: &[f64; 28],
-    v: &mut [f64; 20],
-    jac: &mut [f64; 144],
+    v: &mut [f64; 24],
+    jac: &mut [f64; 174],
 ) {
     let psi_1 = q[3];
     let theta_1 = q[4];
@@ -1355,338 +1651,519 @@ pub fn joint_vectors(
     let nx = q[15];
     let ny = q[16];
     let nz = q[17];
+    let a0_1_11 = p[25];
+    let a0_1_12 = p[26];
+    let a0_1_13 = p[27];
+    let a0_1_21 = p[28];
+    let a0_1_22 = p[29];
+    let a0_1_23 = p[30];
+    let a0_1_31 = p[31];
+    let a0_1_32 = p[32];
+    let a0_1_33 = p[33];
+    let a0_2_11 = p[34];
+    let a0_2_12 = p[35];
+    let a0_2_13 = p[36];
+    let a0_2_21 = p[37];
+    let a0_2_22 = p[38];
+    let a0_2_23 = p[39];
+    let a0_2_31 = p[40];
+    let a0_2_32 = p[41];
+    let a0_2_33 = p[42];
+    let a0_3_11 = p[43];
+    let a0_3_12 = p[44];
+    let a0_3_13 = p[45];
+    let a0_3_21 = p[46];
+    let a0_3_22 = p[47];
+    let a0_3_23 = p[48];
+    let a0_3_31 = p[49];
+    let a0_3_32 = p[50];
+    let a0_3_33 = p[51];
+    let a0_h_11 = p[52];
+    let a0_h_12 = p[53];
+    let a0_h_13 = p[54];
+    let a0_h_21 = p[55];
+    let a0_h_22 = p[56];
+    let a0_h_23 = p[57];
+    let a0_h_31 = p[58];
+    let a0_h_32 = p[59];
+    let a0_h_33 = p[60];
     // joint vectors: C = A_{i+1} A_iᵀ per torso joint (seed 4.6.2, 4.6.45, 4.6.57–4.6.62), u =
     // A_h A_1ᵀ n and D for the neck (seed 4.7.6, 4.7.28)
     let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
     let (s_theta_1, c_theta_1) = libm::sincos(theta_1);
     let t1 = c_psi_1 * c_theta_1;
+    let t2 = s_psi_1 * c_theta_1;
+    let t3 = a0_1_11 * t1 + a0_1_21 * t2 - a0_1_31 * s_theta_1;
     let (s_psi_2, c_psi_2) = libm::sincos(psi_2);
     let (s_theta_2, c_theta_2) = libm::sincos(theta_2);
-    let t2 = c_psi_2 * c_theta_2;
-    let t3 = s_psi_1 * c_theta_1;
-    let t4 = s_psi_2 * c_theta_2;
-    v[0] = t1 * t2 + t3 * t4 + s_theta_1 * s_theta_2;
+    let t4 = c_psi_2 * c_theta_2;
+    let t5 = s_psi_2 * c_theta_2;
+    let t6 = a0_2_11 * t4 + a0_2_21 * t5 - a0_2_31 * s_theta_2;
+    let t7 = a0_1_12 * t1 + a0_1_22 * t2 - a0_1_32 * s_theta_1;
+    let t8 = a0_2_12 * t4 + a0_2_22 * t5 - a0_2_32 * s_theta_2;
+    let t9 = a0_1_13 * t1 + a0_1_23 * t2 - a0_1_33 * s_theta_1;
+    let t10 = a0_2_13 * t4 + a0_2_23 * t5 - a0_2_33 * s_theta_2;
+    v[0] = t3 * t6 + t7 * t8 + t9 * t10;
     let (s_phi_1, c_phi_1) = libm::sincos(phi_1);
-    let t5 = s_theta_1 * s_phi_1;
-    let t6 = c_psi_1 * t5;
-    let t7 = s_psi_1 * c_phi_1;
-    let t8 = t6 - t7;
-    let t9 = s_psi_1 * t5 + c_psi_1 * c_phi_1;
-    let t10 = t9 * t4;
-    let t11 = c_theta_1 * s_phi_1;
-    let t12 = t11 * s_theta_2;
-    v[1] = t8 * t2 + t10 - t12;
+    let t11 = s_theta_1 * s_phi_1;
+    let t12 = c_psi_1 * t11;
+    let t13 = s_psi_1 * c_phi_1;
+    let t14 = t12 - t13;
+    let t15 = s_psi_1 * t11 + c_psi_1 * c_phi_1;
+    let t16 = a0_1_21 * t15;
+    let t17 = c_theta_1 * s_phi_1;
+    let t18 = a0_1_31 * t17;
+    let t19 = a0_1_11 * t14 + t16 + t18;
+    let t20 = a0_1_22 * t15;
+    let t21 = a0_1_32 * t17;
+    let t22 = a0_1_12 * t14 + t20 + t21;
+    let t23 = a0_1_23 * t15;
+    let t24 = a0_1_33 * t17;
+    let t25 = a0_1_13 * t14 + t23 + t24;
+    v[1] = t19 * t6 + t22 * t8 + t25 * t10;
     let (s_phi_2, c_phi_2) = libm::sincos(phi_2);
-    let t13 = s_theta_2 * s_phi_2;
-    let t14 = c_psi_2 * t13;
-    let t15 = s_psi_2 * c_phi_2;
-    let t16 = t14 - t15;
-    let t17 = s_psi_2 * t13 + c_psi_2 * c_phi_2;
-    let t18 = c_theta_2 * s_phi_2;
-    v[2] = t1 * t16 + t3 * t17 - s_theta_1 * t18;
-    let t19 = s_theta_1 * c_phi_1;
-    let t20 = c_psi_1 * t19 + s_psi_1 * s_phi_1;
-    let t21 = s_psi_1 * t19;
-    let t22 = c_psi_1 * s_phi_1;
-    let t23 = t21 - t22;
-    let t24 = c_theta_1 * c_phi_1;
-    let t25 = t20 * t2 + t23 * t4 - t24 * s_theta_2;
-    v[3] = t25;
-    let t26 = t23 * t17;
-    let t27 = t24 * t18;
-    v[4] = t20 * t16 + t26 + t27;
-    let t28 = s_theta_2 * c_phi_2;
-    let t29 = c_psi_2 * t28 + s_psi_2 * s_phi_2;
-    let t30 = s_psi_2 * t28;
-    let t31 = c_psi_2 * s_phi_2;
-    let t32 = t30 - t31;
-    let t33 = c_theta_2 * c_phi_2;
-    let t34 = t20 * t29 + t23 * t32 + t24 * t33;
-    v[5] = t34;
+    let t26 = s_theta_2 * s_phi_2;
+    let t27 = c_psi_2 * t26;
+    let t28 = s_psi_2 * c_phi_2;
+    let t29 = t27 - t28;
+    let t30 = s_psi_2 * t26 + c_psi_2 * c_phi_2;
+    let t31 = a0_2_21 * t30;
+    let t32 = c_theta_2 * s_phi_2;
+    let t33 = a0_2_31 * t32;
+    let t34 = a0_2_11 * t29 + t31 + t33;
+    let t35 = a0_2_22 * t30;
+    let t36 = a0_2_32 * t32;
+    let t37 = a0_2_12 * t29 + t35 + t36;
+    let t38 = a0_2_23 * t30;
+    let t39 = a0_2_33 * t32;
+    let t40 = a0_2_13 * t29 + t38 + t39;
+    v[2] = t3 * t34 + t7 * t37 + t9 * t40;
+    let t41 = s_theta_1 * c_phi_1;
+    let t42 = c_psi_1 * t41 + s_psi_1 * s_phi_1;
+    let t43 = s_psi_1 * t41;
+    let t44 = c_psi_1 * s_phi_1;
+    let t45 = t43 - t44;
+    let t46 = c_theta_1 * c_phi_1;
+    let t47 = a0_1_11 * t42 + a0_1_21 * t45 + a0_1_31 * t46;
+    let t48 = a0_1_12 * t42 + a0_1_22 * t45 + a0_1_32 * t46;
+    let t49 = a0_1_13 * t42 + a0_1_23 * t45 + a0_1_33 * t46;
+    let t50 = t47 * t6 + t48 * t8 + t49 * t10;
+    v[3] = t50;
+    let t51 = t47 * t34 + t48 * t37 + t49 * t40;
+    v[4] = t51;
+    let t52 = s_theta_2 * c_phi_2;
+    let t53 = c_psi_2 * t52 + s_psi_2 * s_phi_2;
+    let t54 = s_psi_2 * t52;
+    let t55 = c_psi_2 * s_phi_2;
+    let t56 = t54 - t55;
+    let t57 = c_theta_2 * c_phi_2;
+    let t58 = a0_2_11 * t53 + a0_2_21 * t56 + a0_2_31 * t57;
+    let t59 = a0_2_12 * t53 + a0_2_22 * t56 + a0_2_32 * t57;
+    let t60 = a0_2_13 * t53 + a0_2_23 * t56 + a0_2_33 * t57;
+    let t61 = t47 * t58 + t48 * t59 + t49 * t60;
+    v[5] = t61;
+    v[6] = t19 * t34 + t22 * t37 + t25 * t40;
     let (s_psi_3, c_psi_3) = libm::sincos(psi_3);
     let (s_theta_3, c_theta_3) = libm::sincos(theta_3);
-    let t35 = c_psi_3 * c_theta_3;
-    let t36 = s_psi_3 * c_theta_3;
-    v[6] = t2 * t35 + t4 * t36 + s_theta_2 * s_theta_3;
-    let t37 = t17 * t36;
-    let t38 = t18 * s_theta_3;
-    v[7] = t16 * t35 + t37 - t38;
+    let t62 = c_psi_3 * c_theta_3;
+    let t63 = s_psi_3 * c_theta_3;
+    let t64 = a0_3_11 * t62 + a0_3_21 * t63 - a0_3_31 * s_theta_3;
+    let t65 = a0_3_12 * t62 + a0_3_22 * t63 - a0_3_32 * s_theta_3;
+    let t66 = a0_3_13 * t62 + a0_3_23 * t63 - a0_3_33 * s_theta_3;
+    v[7] = t6 * t64 + t8 * t65 + t10 * t66;
+    v[8] = t34 * t64 + t37 * t65 + t40 * t66;
     let (s_phi_3, c_phi_3) = libm::sincos(phi_3);
-    let t39 = s_theta_3 * s_phi_3;
-    let t40 = c_psi_3 * t39;
-    let t41 = s_psi_3 * c_phi_3;
-    let t42 = t40 - t41;
-    let t43 = s_psi_3 * t39 + c_psi_3 * c_phi_3;
-    let t44 = c_theta_3 * s_phi_3;
-    v[8] = t2 * t42 + t4 * t43 - s_theta_2 * t44;
-    let t45 = t29 * t35 + t32 * t36 - t33 * s_theta_3;
-    v[9] = t45;
-    let t46 = t32 * t43;
-    let t47 = t33 * t44;
-    v[10] = t29 * t42 + t46 + t47;
-    let t48 = s_theta_3 * c_phi_3;
-    let t49 = c_psi_3 * t48 + s_psi_3 * s_phi_3;
-    let t50 = s_psi_3 * t48;
-    let t51 = c_psi_3 * s_phi_3;
-    let t52 = t50 - t51;
-    let t53 = c_theta_3 * c_phi_3;
-    let t54 = t29 * t49 + t32 * t52 + t33 * t53;
-    v[11] = t54;
+    let t67 = s_theta_3 * s_phi_3;
+    let t68 = c_psi_3 * t67;
+    let t69 = s_psi_3 * c_phi_3;
+    let t70 = t68 - t69;
+    let t71 = s_psi_3 * t67 + c_psi_3 * c_phi_3;
+    let t72 = a0_3_21 * t71;
+    let t73 = c_theta_3 * s_phi_3;
+    let t74 = a0_3_31 * t73;
+    let t75 = a0_3_11 * t70 + t72 + t74;
+    let t76 = a0_3_22 * t71;
+    let t77 = a0_3_32 * t73;
+    let t78 = a0_3_12 * t70 + t76 + t77;
+    let t79 = a0_3_23 * t71;
+    let t80 = a0_3_33 * t73;
+    let t81 = a0_3_13 * t70 + t79 + t80;
+    v[9] = t6 * t75 + t8 * t78 + t10 * t81;
+    let t82 = t58 * t64 + t59 * t65 + t60 * t66;
+    v[10] = t82;
+    let t83 = t58 * t75 + t59 * t78 + t60 * t81;
+    v[11] = t83;
+    let t84 = s_theta_3 * c_phi_3;
+    let t85 = c_psi_3 * t84 + s_psi_3 * s_phi_3;
+    let t86 = s_psi_3 * t84;
+    let t87 = c_psi_3 * s_phi_3;
+    let t88 = t86 - t87;
+    let t89 = c_theta_3 * c_phi_3;
+    let t90 = a0_3_11 * t85 + a0_3_21 * t88 + a0_3_31 * t89;
+    let t91 = a0_3_12 * t85 + a0_3_22 * t88 + a0_3_32 * t89;
+    let t92 = a0_3_13 * t85 + a0_3_23 * t88 + a0_3_33 * t89;
+    let t93 = t58 * t90 + t59 * t91 + t60 * t92;
+    v[12] = t93;
+    v[13] = t34 * t75 + t37 * t78 + t40 * t81;
     let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
     let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
-    let t55 = c_psi_h * c_theta_h;
-    let t56 = ny * t8 + nx * t1 + nz * t20;
-    let t57 = s_psi_h * c_theta_h;
-    let t58 = ny * t9 + nx * t3;
-    let t59 = t58 + nz * t23;
-    let t60 = ny * t11 - nx * s_theta_1 + nz * t24;
-    v[12] = t55 * t56 + t57 * t59 - s_theta_h * t60;
+    let t94 = c_psi_h * c_theta_h;
+    let t95 = s_psi_h * c_theta_h;
+    let t96 = a0_h_11 * t94 + a0_h_21 * t95 - a0_h_31 * s_theta_h;
+    let t97 = ny * t19 + nx * t3 + nz * t47;
+    let t98 = a0_h_12 * t94 + a0_h_22 * t95 - a0_h_32 * s_theta_h;
+    let t99 = ny * t22 + nx * t7 + nz * t48;
+    let t100 = a0_h_13 * t94 + a0_h_23 * t95 - a0_h_33 * s_theta_h;
+    let t101 = ny * t25 + nx * t9 + nz * t49;
+    v[14] = t96 * t97 + t98 * t99 + t100 * t101;
     let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
-    let t61 = s_theta_h * s_phi_h;
-    let t62 = c_psi_h * t61;
-    let t63 = s_psi_h * c_phi_h;
-    let t64 = t62 - t63;
-    let t65 = s_psi_h * t61 + c_psi_h * c_phi_h;
-    let t66 = t65 * t59;
-    let t67 = c_theta_h * s_phi_h;
-    let t68 = t67 * t60;
-    v[13] = t64 * t56 + t66 + t68;
-    let t69 = s_theta_h * c_phi_h;
-    let t70 = c_psi_h * t69 + s_psi_h * s_phi_h;
-    let t71 = s_psi_h * t69;
-    let t72 = c_psi_h * s_phi_h;
-    let t73 = t71 - t72;
-    let t74 = c_theta_h * c_phi_h;
-    let t75 = t70 * t56 + t73 * t59 + t74 * t60;
-    v[14] = t75;
-    let t76 = t1 * t55 + t3 * t57 + s_theta_1 * s_theta_h;
-    v[15] = t76;
-    let t77 = t9 * t57;
-    let t78 = t11 * s_theta_h;
-    let t79 = t8 * t55 + t77 - t78;
-    v[16] = t79;
-    let t80 = t20 * t55 + t23 * t57 - t24 * s_theta_h;
-    v[17] = t80;
-    let t81 = t23 * t65;
-    let t82 = t24 * t67;
-    let t83 = t20 * t64 + t81 + t82;
-    v[18] = t83;
-    let t84 = t20 * t70 + t23 * t73 + t24 * t74;
-    v[19] = t84;
+    let t102 = s_theta_h * s_phi_h;
+    let t103 = c_psi_h * t102;
+    let t104 = s_psi_h * c_phi_h;
+    let t105 = t103 - t104;
+    let t106 = s_psi_h * t102 + c_psi_h * c_phi_h;
+    let t107 = a0_h_21 * t106;
+    let t108 = c_theta_h * s_phi_h;
+    let t109 = a0_h_31 * t108;
+    let t110 = a0_h_11 * t105 + t107 + t109;
+    let t111 = a0_h_22 * t106;
+    let t112 = a0_h_32 * t108;
+    let t113 = a0_h_12 * t105 + t111 + t112;
+    let t114 = a0_h_23 * t106;
+    let t115 = a0_h_33 * t108;
+    let t116 = a0_h_13 * t105 + t114 + t115;
+    v[15] = t110 * t97 + t113 * t99 + t116 * t101;
+    let t117 = s_theta_h * c_phi_h;
+    let t118 = c_psi_h * t117 + s_psi_h * s_phi_h;
+    let t119 = s_psi_h * t117;
+    let t120 = c_psi_h * s_phi_h;
+    let t121 = t119 - t120;
+    let t122 = c_theta_h * c_phi_h;
+    let t123 = a0_h_11 * t118 + a0_h_21 * t121 + a0_h_31 * t122;
+    let t124 = a0_h_12 * t118 + a0_h_22 * t121 + a0_h_32 * t122;
+    let t125 = a0_h_13 * t118 + a0_h_23 * t121 + a0_h_33 * t122;
+    let t126 = t123 * t97 + t124 * t99 + t125 * t101;
+    v[16] = t126;
+    let t127 = t3 * t96 + t7 * t98 + t9 * t100;
+    v[17] = t127;
+    let t128 = t19 * t96 + t22 * t98 + t25 * t100;
+    v[18] = t128;
+    let t129 = t47 * t96 + t48 * t98 + t49 * t100;
+    v[19] = t129;
+    let t130 = t47 * t110 + t48 * t113 + t49 * t116;
+    v[20] = t130;
+    let t131 = t47 * t123 + t48 * t124 + t49 * t125;
+    v[21] = t131;
+    let t132 = t3 * t110 + t7 * t113 + t9 * t116;
+    v[22] = t132;
+    let t133 = t19 * t110 + t22 * t113 + t25 * t116;
+    v[23] = t133;
     // joint-vector Jacobians on each joint's columns (rates, seed 4.6.36)
-    let t85 = t1 * t4;
-    let t86 = t3 * t2;
-    jac[0] = t85 - t86;
-    let t87 = s_psi_1 * s_theta_1;
-    let t88 = c_psi_1 * s_theta_1;
-    jac[1] = c_theta_1 * s_theta_2 - (t4 * t87 + t2 * t88);
+    let t134 = a0_1_23 * t1 - a0_1_13 * t2;
+    let t135 = a0_1_22 * t1 - a0_1_12 * t2;
+    let t136 = a0_1_21 * t1 - a0_1_11 * t2;
+    jac[0] = t10 * t134 + (t8 * t135 + t6 * t136);
+    let t137 = s_psi_1 * s_theta_1;
+    let t138 = c_psi_1 * s_theta_1;
+    let t139 = a0_1_33 * c_theta_1 + (a0_1_23 * t137 + a0_1_13 * t138);
+    let t140 = a0_1_32 * c_theta_1 + (a0_1_22 * t137 + a0_1_12 * t138);
+    let t141 = a0_1_31 * c_theta_1 + (a0_1_21 * t137 + a0_1_11 * t138);
+    jac[1] = -(t10 * t139 + (t8 * t140 + t6 * t141));
     jac[2] = 0.0;
-    jac[3] = t86 - t85;
-    let t89 = s_psi_2 * s_theta_2;
-    let t90 = c_psi_2 * s_theta_2;
-    jac[4] = s_theta_1 * c_theta_2 - (t3 * t89 + t1 * t90);
+    let t142 = a0_2_23 * t4 - a0_2_13 * t5;
+    let t143 = a0_2_22 * t4 - a0_2_12 * t5;
+    let t144 = a0_2_21 * t4 - a0_2_11 * t5;
+    jac[3] = t9 * t142 + (t7 * t143 + t3 * t144);
+    let t145 = s_psi_2 * s_theta_2;
+    let t146 = c_psi_2 * s_theta_2;
+    let t147 = a0_2_33 * c_theta_2 + (a0_2_23 * t145 + a0_2_13 * t146);
+    let t148 = a0_2_32 * c_theta_2 + (a0_2_22 * t145 + a0_2_12 * t146);
+    let t149 = a0_2_31 * c_theta_2 + (a0_2_21 * t145 + a0_2_11 * t146);
+    jac[4] = -(t9 * t147 + (t7 * t148 + t3 * t149));
     jac[5] = 0.0;
-    let t91 = t8 * t4;
-    let t92 = t9 * t2;
-    jac[6] = t91 - t92;
-    let t93 = s_psi_1 * t11;
-    let t94 = c_psi_1 * t11;
-    jac[7] = t5 * s_theta_2 + (t4 * t93 + t2 * t94);
-    jac[8] = t25;
-    jac[9] = t92 - t91;
-    jac[10] = -(t11 * c_theta_2 + (t9 * t89 + t8 * t90));
+    let t150 = a0_1_23 * t14 - a0_1_13 * t15;
+    let t151 = a0_1_22 * t14 - a0_1_12 * t15;
+    let t152 = a0_1_21 * t14 - a0_1_11 * t15;
+    jac[6] = t10 * t150 + (t8 * t151 + t6 * t152);
+    let t153 = s_psi_1 * t17;
+    let t154 = c_psi_1 * t17;
+    let t155 = a0_1_23 * t153 + a0_1_13 * t154 - a0_1_33 * t11;
+    let t156 = a0_1_22 * t153 + a0_1_12 * t154 - a0_1_32 * t11;
+    let t157 = a0_1_21 * t153 + a0_1_11 * t154 - a0_1_31 * t11;
+    jac[7] = t10 * t155 + (t8 * t156 + t6 * t157);
+    jac[8] = t50;
+    jac[9] = t25 * t142 + (t22 * t143 + t19 * t144);
+    jac[10] = -(t25 * t147 + (t22 * t148 + t19 * t149));
     jac[11] = 0.0;
-    let t95 = t1 * t17;
-    let t96 = t3 * t16;
-    jac[12] = t95 - t96;
-    jac[13] = -(c_theta_1 * t18 + (t17 * t87 + t16 * t88));
+    jac[12] = t40 * t134 + (t37 * t135 + t34 * t136);
+    jac[13] = -(t40 * t139 + (t37 * t140 + t34 * t141));
     jac[14] = 0.0;
-    jac[15] = t96 - t95;
-    let t97 = s_psi_2 * t18;
-    let t98 = c_psi_2 * t18;
-    jac[16] = s_theta_1 * t13 + (t3 * t97 + t1 * t98);
-    jac[17] = t3 * t32 + t1 * t29 - s_theta_1 * t33;
-    let t99 = t20 * t4;
-    let t100 = t22 - t21;
-    jac[18] = t99 + t2 * t100;
-    let t101 = s_psi_1 * t24;
-    let t102 = c_psi_1 * t24;
-    jac[19] = t19 * s_theta_2 + (t4 * t101 + t2 * t102);
-    let t103 = t7 - t6;
-    jac[20] = t12 + (t2 * t103 - t10);
-    jac[21] = t23 * t2 - t99;
-    jac[22] = -(t24 * c_theta_2 + (t23 * t89 + t20 * t90));
+    let t158 = a0_2_23 * t29 - a0_2_13 * t30;
+    let t159 = a0_2_22 * t29 - a0_2_12 * t30;
+    let t160 = a0_2_21 * t29 - a0_2_11 * t30;
+    jac[15] = t9 * t158 + (t7 * t159 + t3 * t160);
+    let t161 = s_psi_2 * t32;
+    let t162 = c_psi_2 * t32;
+    let t163 = a0_2_23 * t161 + a0_2_13 * t162 - a0_2_33 * t26;
+    let t164 = a0_2_22 * t161 + a0_2_12 * t162 - a0_2_32 * t26;
+    let t165 = a0_2_21 * t161 + a0_2_11 * t162 - a0_2_31 * t26;
+    jac[16] = t9 * t163 + (t7 * t164 + t3 * t165);
+    jac[17] = t9 * t60 + (t7 * t59 + t3 * t58);
+    let t166 = t44 - t43;
+    let t167 = a0_1_23 * t42 + a0_1_13 * t166;
+    let t168 = a0_1_22 * t42 + a0_1_12 * t166;
+    let t169 = a0_1_21 * t42 + a0_1_11 * t166;
+    jac[18] = t10 * t167 + (t8 * t168 + t6 * t169);
+    let t170 = s_psi_1 * t46;
+    let t171 = c_psi_1 * t46;
+    let t172 = a0_1_23 * t170 + a0_1_13 * t171 - a0_1_33 * t41;
+    let t173 = a0_1_22 * t170 + a0_1_12 * t171 - a0_1_32 * t41;
+    let t174 = a0_1_21 * t170 + a0_1_11 * t171 - a0_1_31 * t41;
+    jac[19] = t10 * t172 + (t8 * t173 + t6 * t174);
+    let t175 = t13 - t12;
+    let t176 = a0_1_13 * t175 - t23 - t24;
+    let t177 = a0_1_12 * t175 - t20 - t21;
+    let t178 = a0_1_11 * t175 - t16 - t18;
+    jac[20] = t10 * t176 + (t8 * t177 + t6 * t178);
+    jac[21] = t49 * t142 + (t48 * t143 + t47 * t144);
+    jac[22] = -(t49 * t147 + (t48 * t148 + t47 * t149));
     jac[23] = 0.0;
-    let t104 = t20 * t17;
-    jac[24] = t104 + t16 * t100;
-    jac[25] = t17 * t101 + t16 * t102 - t19 * t18;
-    jac[26] = t16 * t103 - t9 * t17 - t11 * t18;
-    jac[27] = t23 * t16 - t104;
-    jac[28] = t23 * t97 + t20 * t98 - t24 * t13;
-    jac[29] = t34;
-    jac[30] = t20 * t32 + t29 * t100;
-    jac[31] = t32 * t101 + t29 * t102 - t19 * t33;
-    jac[32] = t29 * t103 - t9 * t32 - t11 * t33;
-    let t105 = t31 - t30;
-    jac[33] = t23 * t29 + t20 * t105;
-    let t106 = s_psi_2 * t33;
-    let t107 = c_psi_2 * t33;
-    jac[34] = t23 * t106 + t20 * t107 - t24 * t28;
-    let t108 = t15 - t14;
-    jac[35] = t20 * t108 - t26 - t27;
-    let t109 = t2 * t36;
-    let t110 = t4 * t35;
-    jac[36] = t109 - t110;
-    jac[37] = c_theta_2 * s_theta_3 - (t36 * t89 + t35 * t90);
-    jac[38] = 0.0;
-    jac[39] = t110 - t109;
-    let t111 = s_psi_3 * s_theta_3;
-    let t112 = c_psi_3 * s_theta_3;
-    jac[40] = s_theta_2 * c_theta_3 - (t4 * t111 + t2 * t112);
-    jac[41] = 0.0;
-    let t113 = t16 * t36;
-    let t114 = t17 * t35;
-    jac[42] = t113 - t114;
-    jac[43] = t13 * s_theta_3 + (t36 * t97 + t35 * t98);
-    jac[44] = t45;
-    jac[45] = t114 - t113;
-    jac[46] = -(t18 * c_theta_3 + (t17 * t111 + t16 * t112));
+    jac[24] = t40 * t167 + (t37 * t168 + t34 * t169);
+    jac[25] = t40 * t172 + (t37 * t173 + t34 * t174);
+    jac[26] = t40 * t176 + (t37 * t177 + t34 * t178);
+    jac[27] = t49 * t158 + (t48 * t159 + t47 * t160);
+    jac[28] = t49 * t163 + (t48 * t164 + t47 * t165);
+    jac[29] = t61;
+    jac[30] = t60 * t167 + (t59 * t168 + t58 * t169);
+    jac[31] = t60 * t172 + (t59 * t173 + t58 * t174);
+    jac[32] = t60 * t176 + (t59 * t177 + t58 * t178);
+    let t179 = t55 - t54;
+    let t180 = a0_2_23 * t53 + a0_2_13 * t179;
+    let t181 = a0_2_22 * t53 + a0_2_12 * t179;
+    let t182 = a0_2_21 * t53 + a0_2_11 * t179;
+    jac[33] = t49 * t180 + (t48 * t181 + t47 * t182);
+    let t183 = s_psi_2 * t57;
+    let t184 = c_psi_2 * t57;
+    let t185 = a0_2_23 * t183 + a0_2_13 * t184 - a0_2_33 * t52;
+    let t186 = a0_2_22 * t183 + a0_2_12 * t184 - a0_2_32 * t52;
+    let t187 = a0_2_21 * t183 + a0_2_11 * t184 - a0_2_31 * t52;
+    jac[34] = t49 * t185 + (t48 * t186 + t47 * t187);
+    let t188 = t28 - t27;
+    let t189 = a0_2_13 * t188 - t38 - t39;
+    let t190 = a0_2_12 * t188 - t35 - t36;
+    let t191 = a0_2_11 * t188 - t31 - t33;
+    jac[35] = t49 * t189 + (t48 * t190 + t47 * t191);
+    jac[36] = t40 * t150 + (t37 * t151 + t34 * t152);
+    jac[37] = t40 * t155 + (t37 * t156 + t34 * t157);
+    jac[38] = t51;
+    jac[39] = t25 * t158 + (t22 * t159 + t19 * t160);
+    jac[40] = t25 * t163 + (t22 * t164 + t19 * t165);
+    jac[41] = t25 * t60 + (t22 * t59 + t19 * t58);
+    jac[42] = t66 * t142 + (t65 * t143 + t64 * t144);
+    jac[43] = -(t66 * t147 + (t65 * t148 + t64 * t149));
+    jac[44] = 0.0;
+    let t192 = a0_3_23 * t62 - a0_3_13 * t63;
+    let t193 = a0_3_22 * t62 - a0_3_12 * t63;
+    let t194 = a0_3_21 * t62 - a0_3_11 * t63;
+    jac[45] = t10 * t192 + (t8 * t193 + t6 * t194);
+    let t195 = s_psi_3 * s_theta_3;
+    let t196 = c_psi_3 * s_theta_3;
+    let t197 = a0_3_33 * c_theta_3 + (a0_3_23 * t195 + a0_3_13 * t196);
+    let t198 = a0_3_32 * c_theta_3 + (a0_3_22 * t195 + a0_3_12 * t196);
+    let t199 = a0_3_31 * c_theta_3 + (a0_3_21 * t195 + a0_3_11 * t196);
+    jac[46] = -(t10 * t197 + (t8 * t198 + t6 * t199));
     jac[47] = 0.0;
-    let t115 = t2 * t43;
-    let t116 = t4 * t42;
-    jac[48] = t115 - t116;
-    jac[49] = -(c_theta_2 * t44 + (t43 * t89 + t42 * t90));
-    jac[50] = 0.0;
-    jac[51] = t116 - t115;
-    let t117 = s_psi_3 * t44;
-    let t118 = c_psi_3 * t44;
-    jac[52] = s_theta_2 * t39 + (t4 * t117 + t2 * t118);
-    jac[53] = t4 * t52 + t2 * t49 - s_theta_2 * t53;
-    let t119 = t29 * t36;
-    jac[54] = t119 + t35 * t105;
-    jac[55] = t28 * s_theta_3 + (t36 * t106 + t35 * t107);
-    jac[56] = t38 + (t35 * t108 - t37);
-    jac[57] = t32 * t35 - t119;
-    jac[58] = -(t33 * c_theta_3 + (t32 * t111 + t29 * t112));
-    jac[59] = 0.0;
-    let t120 = t29 * t43;
-    jac[60] = t120 + t42 * t105;
-    jac[61] = t43 * t106 + t42 * t107 - t28 * t44;
-    jac[62] = t42 * t108 - t17 * t43 - t18 * t44;
-    jac[63] = t32 * t42 - t120;
-    jac[64] = t32 * t117 + t29 * t118 - t33 * t39;
-    jac[65] = t54;
-    jac[66] = t29 * t52 + t49 * t105;
-    jac[67] = t52 * t106 + t49 * t107 - t28 * t53;
-    jac[68] = t49 * t108 - t17 * t52 - t18 * t53;
-    jac[69] = t32 * t49 + t29 * (t51 - t50);
-    jac[70] = t32 * (s_psi_3 * t53) + t29 * (c_psi_3 * t53) - t33 * t48;
-    jac[71] = t29 * (t41 - t40) - t46 - t47;
-    let t121 = t57 * t56;
-    let t122 = nz * t100 - t58;
-    jac[72] = t121 + t55 * t122;
-    let t123 = nz * t19 + (nx * c_theta_1 + ny * t5);
-    let t124 = nz * t101 + (ny * t93 - nx * t87);
-    let t125 = nz * t102 + (ny * t94 - nx * t88);
-    jac[73] = s_theta_h * t123 + (t57 * t124 + t55 * t125);
-    let t126 = ny * t23 - nz * t9;
-    let t127 = nz * t103 + ny * t20;
-    let t128 = ny * t24 - nz * t11;
-    jac[74] = t57 * t126 + t55 * t127 - s_theta_h * t128;
-    jac[75] = t55 * t59 - t121;
-    let t129 = s_psi_h * s_theta_h;
-    let t130 = c_psi_h * s_theta_h;
-    jac[76] = -(c_theta_h * t60 + (t59 * t129 + t56 * t130));
-    jac[77] = 0.0;
-    jac[78] = t76;
-    jac[79] = t79;
-    jac[80] = t80;
-    let t131 = t65 * t56;
-    jac[81] = t131 + t64 * t122;
-    jac[82] = t65 * t124 + t64 * t125 - t67 * t123;
-    jac[83] = t67 * t128 + (t65 * t126 + t64 * t127);
-    jac[84] = t64 * t59 - t131;
-    let t132 = s_psi_h * t67;
-    let t133 = c_psi_h * t67;
-    jac[85] = t59 * t132 + t56 * t133 - t61 * t60;
-    jac[86] = t75;
-    jac[87] = t3 * t65 + t1 * t64 - s_theta_1 * t67;
-    let t134 = t11 * t67;
-    let t135 = t9 * t65;
-    jac[88] = t134 + (t135 + t8 * t64);
-    jac[89] = t83;
-    jac[90] = t73 * t56 + t70 * t122;
-    jac[91] = t73 * t124 + t70 * t125 - t74 * t123;
-    jac[92] = t74 * t128 + (t73 * t126 + t70 * t127);
-    let t136 = t72 - t71;
-    jac[93] = t70 * t59 + t56 * t136;
-    let t137 = s_psi_h * t74;
-    let t138 = c_psi_h * t74;
-    jac[94] = t59 * t137 + t56 * t138 - t69 * t60;
-    let t139 = t63 - t62;
-    jac[95] = t56 * t139 - t66 - t68;
-    jac[96] = t3 * t73 + t1 * t70 - s_theta_1 * t74;
-    let t140 = t11 * t74;
-    let t141 = t9 * t73;
-    jac[97] = t140 + (t141 + t8 * t70);
-    jac[98] = t84;
-    let t142 = t1 * t57;
-    let t143 = t3 * t55;
-    jac[99] = t142 - t143;
-    jac[100] = c_theta_1 * s_theta_h - (t57 * t87 + t55 * t88);
-    jac[101] = 0.0;
-    jac[102] = t143 - t142;
-    jac[103] = s_theta_1 * c_theta_h - (t3 * t129 + t1 * t130);
-    jac[104] = 0.0;
-    jac[105] = 0.0;
-    jac[106] = 0.0;
-    jac[107] = 0.0;
-    let t144 = t8 * t57;
-    let t145 = t9 * t55;
-    jac[108] = t144 - t145;
-    jac[109] = t5 * s_theta_h + (t57 * t93 + t55 * t94);
-    jac[110] = t80;
-    jac[111] = t145 - t144;
-    jac[112] = -(t11 * c_theta_h + (t9 * t129 + t8 * t130));
+    jac[48] = t66 * t158 + (t65 * t159 + t64 * t160);
+    jac[49] = t66 * t163 + (t65 * t164 + t64 * t165);
+    jac[50] = t82;
+    jac[51] = t40 * t192 + (t37 * t193 + t34 * t194);
+    jac[52] = -(t40 * t197 + (t37 * t198 + t34 * t199));
+    jac[53] = 0.0;
+    jac[54] = t81 * t142 + (t78 * t143 + t75 * t144);
+    jac[55] = -(t81 * t147 + (t78 * t148 + t75 * t149));
+    jac[56] = 0.0;
+    let t200 = a0_3_23 * t70 - a0_3_13 * t71;
+    let t201 = a0_3_22 * t70 - a0_3_12 * t71;
+    let t202 = a0_3_21 * t70 - a0_3_11 * t71;
+    jac[57] = t10 * t200 + (t8 * t201 + t6 * t202);
+    let t203 = s_psi_3 * t73;
+    let t204 = c_psi_3 * t73;
+    let t205 = a0_3_23 * t203 + a0_3_13 * t204 - a0_3_33 * t67;
+    let t206 = a0_3_22 * t203 + a0_3_12 * t204 - a0_3_32 * t67;
+    let t207 = a0_3_21 * t203 + a0_3_11 * t204 - a0_3_31 * t67;
+    jac[58] = t10 * t205 + (t8 * t206 + t6 * t207);
+    jac[59] = t10 * t92 + (t8 * t91 + t6 * t90);
+    jac[60] = t66 * t180 + (t65 * t181 + t64 * t182);
+    jac[61] = t66 * t185 + (t65 * t186 + t64 * t187);
+    jac[62] = t66 * t189 + (t65 * t190 + t64 * t191);
+    jac[63] = t60 * t192 + (t59 * t193 + t58 * t194);
+    jac[64] = -(t60 * t197 + (t59 * t198 + t58 * t199));
+    jac[65] = 0.0;
+    jac[66] = t81 * t180 + (t78 * t181 + t75 * t182);
+    jac[67] = t81 * t185 + (t78 * t186 + t75 * t187);
+    jac[68] = t81 * t189 + (t78 * t190 + t75 * t191);
+    jac[69] = t60 * t200 + (t59 * t201 + t58 * t202);
+    jac[70] = t60 * t205 + (t59 * t206 + t58 * t207);
+    jac[71] = t93;
+    jac[72] = t92 * t180 + (t91 * t181 + t90 * t182);
+    jac[73] = t92 * t185 + (t91 * t186 + t90 * t187);
+    jac[74] = t92 * t189 + (t91 * t190 + t90 * t191);
+    let t208 = t87 - t86;
+    let t209 = t60 * (a0_3_23 * t85 + a0_3_13 * t208)
+        + (t59 * (a0_3_22 * t85 + a0_3_12 * t208)
+            + t58 * (a0_3_21 * t85 + a0_3_11 * t208));
+    jac[75] = t209;
+    let t210 = s_psi_3 * t89;
+    let t211 = c_psi_3 * t89;
+    let t212 = t59 * (a0_3_22 * t210 + a0_3_12 * t211 - a0_3_32 * t84)
+        + t58 * (a0_3_21 * t210 + a0_3_11 * t211 - a0_3_31 * t84);
+    jac[76] = t60 * (a0_3_23 * t210 + a0_3_13 * t211 - a0_3_33 * t84) + t212;
+    let t213 = t69 - t68;
+    let t214 = t60 * (a0_3_13 * t213 - t79 - t80)
+        + (t59 * (a0_3_12 * t213 - t76 - t77) + t58 * (a0_3_11 * t213 - t72 - t74));
+    jac[77] = t214;
+    jac[78] = t81 * t158 + (t78 * t159 + t75 * t160);
+    jac[79] = t81 * t163 + (t78 * t164 + t75 * t165);
+    jac[80] = t83;
+    jac[81] = t40 * t200 + (t37 * t201 + t34 * t202);
+    jac[82] = t40 * t205 + (t37 * t206 + t34 * t207);
+    jac[83] = t40 * t92 + (t37 * t91 + t34 * t90);
+    let t215 = nz * t167 + (nx * t134 + ny * t150);
+    let t216 = nz * t168 + (nx * t135 + ny * t151);
+    let t217 = nz * t169 + (nx * t136 + ny * t152);
+    jac[84] = t100 * t215 + (t98 * t216 + t96 * t217);
+    let t218 = nz * t172 + (ny * t155 - nx * t139);
+    let t219 = nz * t173 + (ny * t156 - nx * t140);
+    let t220 = nz * t174 + (ny * t157 - nx * t141);
+    jac[85] = t100 * t218 + (t98 * t219 + t96 * t220);
+    let t221 = nz * t176 + ny * t49;
+    let t222 = nz * t177 + ny * t48;
+    let t223 = nz * t178 + ny * t47;
+    jac[86] = t100 * t221 + (t98 * t222 + t96 * t223);
+    let t224 = a0_h_23 * t94 - a0_h_13 * t95;
+    let t225 = a0_h_22 * t94 - a0_h_12 * t95;
+    let t226 = a0_h_21 * t94 - a0_h_11 * t95;
+    jac[87] = t101 * t224 + (t99 * t225 + t97 * t226);
+    let t227 = s_psi_h * s_theta_h;
+    let t228 = c_psi_h * s_theta_h;
+    let t229 = a0_h_33 * c_theta_h + (a0_h_23 * t227 + a0_h_13 * t228);
+    let t230 = a0_h_32 * c_theta_h + (a0_h_22 * t227 + a0_h_12 * t228);
+    let t231 = a0_h_31 * c_theta_h + (a0_h_21 * t227 + a0_h_11 * t228);
+    jac[88] = -(t101 * t229 + (t99 * t230 + t97 * t231));
+    jac[89] = 0.0;
+    jac[90] = t127;
+    jac[91] = t128;
+    jac[92] = t129;
+    jac[93] = t116 * t215 + (t113 * t216 + t110 * t217);
+    jac[94] = t116 * t218 + (t113 * t219 + t110 * t220);
+    jac[95] = t116 * t221 + (t113 * t222 + t110 * t223);
+    let t232 = a0_h_23 * t105 - a0_h_13 * t106;
+    let t233 = a0_h_22 * t105 - a0_h_12 * t106;
+    let t234 = a0_h_21 * t105 - a0_h_11 * t106;
+    jac[96] = t101 * t232 + (t99 * t233 + t97 * t234);
+    let t235 = s_psi_h * t108;
+    let t236 = c_psi_h * t108;
+    let t237 = a0_h_23 * t235 + a0_h_13 * t236 - a0_h_33 * t102;
+    let t238 = a0_h_22 * t235 + a0_h_12 * t236 - a0_h_32 * t102;
+    let t239 = a0_h_21 * t235 + a0_h_11 * t236 - a0_h_31 * t102;
+    jac[97] = t101 * t237 + (t99 * t238 + t97 * t239);
+    jac[98] = t126;
+    jac[99] = t132;
+    jac[100] = t133;
+    jac[101] = t130;
+    jac[102] = t125 * t215 + (t124 * t216 + t123 * t217);
+    jac[103] = t125 * t218 + (t124 * t219 + t123 * t220);
+    jac[104] = t125 * t221 + (t124 * t222 + t123 * t223);
+    let t240 = t120 - t119;
+    let t241 = a0_h_23 * t118 + a0_h_13 * t240;
+    let t242 = a0_h_22 * t118 + a0_h_12 * t240;
+    let t243 = a0_h_21 * t118 + a0_h_11 * t240;
+    jac[105] = t101 * t241 + (t99 * t242 + t97 * t243);
+    let t244 = s_psi_h * t122;
+    let t245 = c_psi_h * t122;
+    let t246 = a0_h_23 * t244 + a0_h_13 * t245 - a0_h_33 * t117;
+    let t247 = a0_h_22 * t244 + a0_h_12 * t245 - a0_h_32 * t117;
+    let t248 = a0_h_21 * t244 + a0_h_11 * t245 - a0_h_31 * t117;
+    jac[106] = t101 * t246 + (t99 * t247 + t97 * t248);
+    let t249 = t104 - t103;
+    let t250 = a0_h_13 * t249 - t114 - t115;
+    let t251 = a0_h_12 * t249 - t111 - t112;
+    let t252 = a0_h_11 * t249 - t107 - t109;
+    jac[107] = t101 * t250 + (t99 * t251 + t97 * t252);
+    let t253 = t9 * t125 + (t7 * t124 + t3 * t123);
+    jac[108] = t253;
+    let t254 = t25 * t125 + (t22 * t124 + t19 * t123);
+    jac[109] = t254;
+    jac[110] = t131;
+    jac[111] = t100 * t134 + (t98 * t135 + t96 * t136);
+    jac[112] = -(t100 * t139 + (t98 * t140 + t96 * t141));
     jac[113] = 0.0;
-    jac[114] = 0.0;
-    jac[115] = 0.0;
+    jac[114] = t9 * t224 + (t7 * t225 + t3 * t226);
+    jac[115] = -(t9 * t229 + (t7 * t230 + t3 * t231));
     jac[116] = 0.0;
-    let t146 = t20 * t57;
-    jac[117] = t146 + t55 * t100;
-    jac[118] = t19 * s_theta_h + (t57 * t101 + t55 * t102);
-    jac[119] = t78 + (t55 * t103 - t77);
-    jac[120] = t23 * t55 - t146;
-    jac[121] = -(t24 * c_theta_h + (t23 * t129 + t20 * t130));
-    jac[122] = 0.0;
-    jac[123] = 0.0;
-    jac[124] = 0.0;
+    jac[117] = 0.0;
+    jac[118] = 0.0;
+    jac[119] = 0.0;
+    jac[120] = t100 * t150 + (t98 * t151 + t96 * t152);
+    jac[121] = t100 * t155 + (t98 * t156 + t96 * t157);
+    jac[122] = t129;
+    jac[123] = t25 * t224 + (t22 * t225 + t19 * t226);
+    jac[124] = -(t25 * t229 + (t22 * t230 + t19 * t231));
     jac[125] = 0.0;
-    let t147 = t20 * t65;
-    jac[126] = t147 + t64 * t100;
-    jac[127] = t65 * t101 + t64 * t102 - t19 * t67;
-    jac[128] = t64 * t103 - t135 - t134;
-    jac[129] = t23 * t64 - t147;
-    jac[130] = t23 * t132 + t20 * t133 - t24 * t61;
-    jac[131] = t84;
-    jac[132] = 0.0;
-    jac[133] = 0.0;
+    jac[126] = 0.0;
+    jac[127] = 0.0;
+    jac[128] = 0.0;
+    jac[129] = t100 * t167 + (t98 * t168 + t96 * t169);
+    jac[130] = t100 * t172 + (t98 * t173 + t96 * t174);
+    jac[131] = t100 * t176 + (t98 * t177 + t96 * t178);
+    jac[132] = t49 * t224 + (t48 * t225 + t47 * t226);
+    jac[133] = -(t49 * t229 + (t48 * t230 + t47 * t231));
     jac[134] = 0.0;
-    jac[135] = t20 * t73 + t70 * t100;
-    jac[136] = t73 * t101 + t70 * t102 - t19 * t74;
-    jac[137] = t70 * t103 - t141 - t140;
-    jac[138] = t23 * t70 + t20 * t136;
-    jac[139] = t23 * t137 + t20 * t138 - t24 * t69;
-    jac[140] = t20 * t139 - t81 - t82;
-    jac[141] = 0.0;
-    jac[142] = 0.0;
-    jac[143] = 0.0;
+    jac[135] = 0.0;
+    jac[136] = 0.0;
+    jac[137] = 0.0;
+    jac[138] = t116 * t167 + (t113 * t168 + t110 * t169);
+    jac[139] = t116 * t172 + (t113 * t173 + t110 * t174);
+    jac[140] = t116 * t176 + (t113 * t177 + t110 * t178);
+    jac[141] = t49 * t232 + (t48 * t233 + t47 * t234);
+    jac[142] = t49 * t237 + (t48 * t238 + t47 * t239);
+    jac[143] = t131;
+    jac[144] = 0.0;
+    jac[145] = 0.0;
+    jac[146] = 0.0;
+    jac[147] = t125 * t167 + (t124 * t168 + t123 * t169);
+    jac[148] = t125 * t172 + (t124 * t173 + t123 * t174);
+    jac[149] = t125 * t176 + (t124 * t177 + t123 * t178);
+    jac[150] = t49 * t241 + (t48 * t242 + t47 * t243);
+    jac[151] = t49 * t246 + (t48 * t247 + t47 * t248);
+    jac[152] = t49 * t250 + (t48 * t251 + t47 * t252);
+    jac[153] = 0.0;
+    jac[154] = 0.0;
+    jac[155] = 0.0;
+    jac[156] = t116 * t134 + (t113 * t135 + t110 * t136);
+    jac[157] = -(t116 * t139 + (t113 * t140 + t110 * t141));
+    jac[158] = 0.0;
+    jac[159] = t9 * t232 + (t7 * t233 + t3 * t234);
+    jac[160] = t9 * t237 + (t7 * t238 + t3 * t239);
+    jac[161] = t253;
+    jac[162] = 0.0;
+    jac[163] = 0.0;
+    jac[164] = 0.0;
+    jac[165] = t116 * t150 + (t113 * t151 + t110 * t152);
+    jac[166] = t116 * t155 + (t113 * t156 + t110 * t157);
+    jac[167] = t130;
+    jac[168] = t25 * t232 + (t22 * t233 + t19 * t234);
+    jac[169] = t25 * t237 + (t22 * t238 + t19 * t239);
+    jac[170] = t254;
+    jac[171] = 0.0;
+    jac[172] = 0.0;
+    jac[173] = 0.0;
 }
 pub const DYNAMICS_MEASURES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
-    add: 840,
-    mul: 1491,
-    div: 65,
-    neg: 41,
+    add: 1241,
+    mul: 2090,
+    div: 71,
+    neg: 22,
     trig: 39,
     sqrt: 9,
 };
@@ -1700,19 +2177,19 @@ pub const DYNAMICS_MEASURES_OPS: crate::kernel::OpCounts = crate::kernel::OpCoun
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 36538 | 91791 | 346 | 44 | 94322 | 201 | 223242 |
-/// | after CSE | 840 | 1491 | 65 | 41 | 39 | 9 | 2485 |
+/// | before CSE | 130698 | 307728 | 412 | 28 | 305165 | 201 | 744232 |
+/// | after CSE | 1241 | 2090 | 71 | 22 | 39 | 9 | 3472 |
 ///
-/// 565 `let` statements.
+/// 725 `let` statements.
 pub fn dynamics_measures(
     q: &[f64; 18],
     qd: &[f64; 18],
-    p: &[f64; 25],
+    p: &[f64; 62],
     d: &[f64; 28],
     r0: &[f64; 12],
     g: &mut [f64; 171],
     f: &mut [f64; 18],
-    v: &mut [f64; 20],
+    v: &mut [f64; 24],
     value: &mut [f64; 19],
     grad: &mut [f64; 141],
     radius: &mut [f64; 19],
@@ -1771,6 +2248,43 @@ pub fn dynamics_measures(
     let r_h = p[22];
     let d_h = p[23];
     let g_2 = p[24];
+    let a0_1_11 = p[25];
+    let a0_1_12 = p[26];
+    let a0_1_13 = p[27];
+    let a0_1_21 = p[28];
+    let a0_1_22 = p[29];
+    let a0_1_23 = p[30];
+    let a0_1_31 = p[31];
+    let a0_1_32 = p[32];
+    let a0_1_33 = p[33];
+    let a0_2_11 = p[34];
+    let a0_2_12 = p[35];
+    let a0_2_13 = p[36];
+    let a0_2_21 = p[37];
+    let a0_2_22 = p[38];
+    let a0_2_23 = p[39];
+    let a0_2_31 = p[40];
+    let a0_2_32 = p[41];
+    let a0_2_33 = p[42];
+    let a0_3_11 = p[43];
+    let a0_3_12 = p[44];
+    let a0_3_13 = p[45];
+    let a0_3_21 = p[46];
+    let a0_3_22 = p[47];
+    let a0_3_23 = p[48];
+    let a0_3_31 = p[49];
+    let a0_3_32 = p[50];
+    let a0_3_33 = p[51];
+    let a0_h_11 = p[52];
+    let a0_h_12 = p[53];
+    let a0_h_13 = p[54];
+    let a0_h_21 = p[55];
+    let a0_h_22 = p[56];
+    let a0_h_23 = p[57];
+    let a0_h_31 = p[58];
+    let a0_h_32 = p[59];
+    let a0_h_33 = p[60];
+    let twist_swing = p[61];
     let d0 = d[0];
     let d1 = d[1];
     let d2 = d[2];
@@ -1813,449 +2327,600 @@ pub fn dynamics_measures(
     let u0_2 = r0[11];
     // deformation-measure gradients on their joints' columns, by the chain rule through the
     // joint-vector Jacobians (seed 4.6.36; docs/model.md §4)
+    let (s_psi_2, c_psi_2) = libm::sincos(psi_2);
+    let (s_theta_2, c_theta_2) = libm::sincos(theta_2);
+    let t1 = c_psi_2 * c_theta_2;
+    let t2 = s_psi_2 * c_theta_2;
+    let t3 = a0_2_13 * t1 + a0_2_23 * t2 - a0_2_33 * s_theta_2;
     let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
     let (s_theta_1, c_theta_1) = libm::sincos(theta_1);
     let (s_phi_1, c_phi_1) = libm::sincos(phi_1);
-    let t1 = s_theta_1 * c_phi_1;
-    let t2 = c_psi_1 * t1 + s_psi_1 * s_phi_1;
-    let (s_psi_2, c_psi_2) = libm::sincos(psi_2);
-    let (s_theta_2, c_theta_2) = libm::sincos(theta_2);
-    let t3 = s_psi_2 * c_theta_2;
-    let t4 = t2 * t3;
-    let t5 = c_psi_2 * c_theta_2;
+    let t4 = s_theta_1 * c_phi_1;
+    let t5 = c_psi_1 * t4 + s_psi_1 * s_phi_1;
     let t6 = c_psi_1 * s_phi_1;
-    let t7 = s_psi_1 * t1;
+    let t7 = s_psi_1 * t4;
     let t8 = t6 - t7;
-    let t9 = t4 + t5 * t8;
-    let (s_phi_2, c_phi_2) = libm::sincos(phi_2);
-    let t10 = s_theta_2 * c_phi_2;
-    let t11 = c_psi_2 * t10 + s_psi_2 * s_phi_2;
-    let t12 = t7 - t6;
-    let t13 = s_psi_2 * t10;
-    let t14 = c_psi_2 * s_phi_2;
-    let t15 = t13 - t14;
+    let t9 = a0_1_23 * t5 + a0_1_13 * t8;
+    let t10 = a0_2_12 * t1 + a0_2_22 * t2 - a0_2_32 * s_theta_2;
+    let t11 = a0_1_22 * t5 + a0_1_12 * t8;
+    let t12 = a0_2_11 * t1 + a0_2_21 * t2 - a0_2_31 * s_theta_2;
+    let t13 = a0_1_21 * t5 + a0_1_11 * t8;
+    let t14 = t3 * t9 + (t10 * t11 + t12 * t13);
+    let t15 = t7 - t6;
     let t16 = c_theta_1 * c_phi_1;
-    let t17 = c_theta_2 * c_phi_2;
-    let t18 = t2 * t11 + t12 * t15 + t16 * t17;
-    let t19 = t2 * t5 + t12 * t3 - t16 * s_theta_2;
-    let t20 = s_theta_2 * s_phi_2;
-    let t21 = c_psi_2 * t20;
-    let t22 = s_psi_2 * c_phi_2;
-    let t23 = t21 - t22;
-    let t24 = s_psi_2 * t20 + c_psi_2 * c_phi_2;
-    let t25 = t12 * t24;
-    let t26 = c_theta_2 * s_phi_2;
-    let t27 = t16 * t26;
-    let t28 = t2 * t23 + t25 + t27;
-    let t29 = t19 * t19 + t28 * t28;
-    let t30 = t29.sqrt();
-    let t31 = t29 + t18 * t18;
-    let t32 = t18 * (t19 / t30) / t31;
-    let t33 = t2 * t24;
-    let t34 = t33 + t23 * t8;
-    let t35 = t18 * (t28 / t30) / t31;
-    let t36 = t2 * t15 + t11 * t8;
-    let t37 = t30 / t31;
-    grad[0] = t9 * t32 + t34 * t35 - t36 * t37;
-    let t38 = s_psi_1 * t16;
-    let t39 = c_psi_1 * t16;
-    let t40 = t1 * s_theta_2 + (t3 * t38 + t5 * t39);
-    let t41 = t24 * t38 + t23 * t39 - t1 * t26;
-    let t42 = t15 * t38 + t11 * t39 - t1 * t17;
-    grad[1] = t40 * t32 + t41 * t35 - t42 * t37;
-    let t43 = c_theta_1 * s_phi_1;
-    let t44 = t43 * s_theta_2;
-    let t45 = s_psi_1 * c_phi_1;
-    let t46 = s_theta_1 * s_phi_1;
-    let t47 = c_psi_1 * t46;
-    let t48 = t45 - t47;
-    let t49 = s_psi_1 * t46 + c_psi_1 * c_phi_1;
-    let t50 = t49 * t3;
-    let t51 = t44 + (t5 * t48 - t50);
-    let t52 = t23 * t48 - t49 * t24 - t43 * t26;
-    let t53 = t11 * t48 - t49 * t15 - t43 * t17;
-    grad[2] = t51 * t32 + t52 * t35 - t53 * t37;
-    let t54 = t12 * t5 - t4;
-    let t55 = t12 * t23 - t33;
-    let t56 = t14 - t13;
-    let t57 = t12 * t11 + t2 * t56;
-    grad[3] = t54 * t32 + t55 * t35 - t57 * t37;
-    let t58 = s_psi_2 * t26;
-    let t59 = c_psi_2 * t26;
-    let t60 = t12 * t58 + t2 * t59 - t16 * t20;
-    let t61 = s_psi_2 * s_theta_2;
-    let t62 = c_psi_2 * s_theta_2;
-    let t63 = t16 * c_theta_2 + (t12 * t61 + t2 * t62);
-    let t64 = s_psi_2 * t17;
-    let t65 = c_psi_2 * t17;
-    let t66 = t12 * t64 + t2 * t65 - t16 * t10;
-    grad[4] = t60 * t35 - t63 * t32 - t66 * t37;
-    let t67 = t22 - t21;
-    let t68 = t2 * t67 - t25 - t27;
-    grad[5] = t18 * t35 - t68 * t37;
-    let t69 = c_psi_1 * c_theta_1;
-    let t70 = t69 * t24;
-    let t71 = s_psi_1 * c_theta_1;
-    let t72 = t71 * t23;
-    let t73 = t69 * t5 + t71 * t3 + s_theta_1 * s_theta_2;
-    let t74 = t_1 * (t73 - 1.0) - 0.5 * (l_1 * t19);
-    let t75 = t69 * t23 + t71 * t24 - s_theta_1 * t26;
-    let t76 = t_1 * t75 - 0.5 * (l_1 * t28);
-    let t77 = t74 * t74 + t76 * t76;
-    let t78 = t_1 * t74 / t77;
-    let t79 = t69 * t3;
-    let t80 = t71 * t5;
-    let t81 = t79 - t80;
-    let t82 = t_1 * t76 / t77;
-    let t83 = l_1 * t76 / t77;
-    let t84 = l_1 * t74 / t77;
-    grad[6] = (t70 - t72) * t78 - t81 * t82 + 0.5 * (t9 * t83) + -0.5 * (t34 * t84);
-    let t85 = s_psi_1 * s_theta_1;
-    let t86 = c_psi_1 * s_theta_1;
-    let t87 = c_theta_1 * s_theta_2 - (t3 * t85 + t5 * t86);
-    let t88 = 0.5 * (t40 * t83)
-        - (t87 * t82 + (c_theta_1 * t26 + (t24 * t85 + t23 * t86)) * t78)
-        + -0.5 * (t41 * t84);
-    grad[7] = t88;
-    grad[8] = 0.5 * (t51 * t83) + -0.5 * (t52 * t84);
-    let t89 = t80 - t79;
-    grad[9] = (t72 - t70) * t78 - t89 * t82 + 0.5 * (t54 * t83) + -0.5 * (t55 * t84);
-    let t90 = s_theta_1 * c_theta_2 - (t71 * t61 + t69 * t62);
-    let t91 = (s_theta_1 * t20 + (t71 * t58 + t69 * t59)) * t78 - t90 * t82
-        + -0.5 * (t63 * t83) + -0.5 * (t60 * t84);
-    grad[10] = t91;
-    grad[11] = (t71 * t15 + t69 * t11 - s_theta_1 * t17) * t78 + -0.5 * (t18 * t84);
-    let t92 = t47 - t45;
-    let t93 = t92 * t3;
-    let t94 = t49 * t5;
-    let t95 = t92 * t5 + t50 - t44;
-    let t96 = t73 * t73 + t95 * t95;
-    let t97 = t73 / t96;
-    let t98 = t95 / t96;
-    let t99 = (t93 - t94) * t97 - t81 * t98;
-    grad[12] = t99;
-    let t100 = s_psi_1 * t43;
-    let t101 = c_psi_1 * t43;
-    let t102 = (t46 * s_theta_2 + (t3 * t100 + t5 * t101)) * t97 - t87 * t98;
-    grad[13] = t102;
-    let t103 = t19 * t97;
-    grad[14] = t103;
-    let t104 = (t94 - t93) * t97 - t89 * t98;
-    grad[15] = t104;
-    let t105 = -(t90 * t98 + (t43 * c_theta_2 + (t49 * t61 + t92 * t62)) * t97);
-    grad[16] = t105;
-    grad[17] = 0.0;
-    grad[18] = t99;
-    grad[19] = t102;
-    grad[20] = t103;
-    grad[21] = t104;
-    grad[22] = t105;
-    grad[23] = 0.0;
-    let t106 = t19 * c0_1_0 + t28 * c0_1_1 + t18 * c0_1_2;
-    let t107 = t19 * c0_1_2 - t18 * c0_1_0;
-    let t108 = t28 * c0_1_0 - t19 * c0_1_1;
-    let t109 = t18 * c0_1_1 - t28 * c0_1_2;
-    let t110 = t108 * t108 + (t109 * t109 + t107 * t107);
-    let t111 = t110.sqrt();
-    let t112 = t110 + t106 * t106;
-    let t113 = (0.5 * (t106 * ((2.0 * (c0_1_2 * t107) + -2.0 * (c0_1_1 * t108)) / t111))
-        - c0_1_0 * t111) / t112;
-    let t114 = (0.5 * (t106 * ((-2.0 * (c0_1_2 * t109) + 2.0 * (c0_1_0 * t108)) / t111))
-        - c0_1_1 * t111) / t112;
-    let t115 = (0.5 * (t106 * ((-2.0 * (c0_1_0 * t107) + 2.0 * (c0_1_1 * t109)) / t111))
-        - c0_1_2 * t111) / t112;
-    grad[24] = t9 * t113 + t34 * t114 + t36 * t115;
-    grad[25] = t40 * t113 + t41 * t114 + t42 * t115;
-    grad[26] = t51 * t113 + t52 * t114 + t53 * t115;
-    grad[27] = t54 * t113 + t55 * t114 + t57 * t115;
-    grad[28] = t60 * t114 - t63 * t113 + t66 * t115;
-    grad[29] = t18 * t114 + t68 * t115;
+    let t17 = a0_1_11 * t5 + a0_1_21 * t15 + a0_1_31 * t16;
+    let (s_phi_2, c_phi_2) = libm::sincos(phi_2);
+    let t18 = s_theta_2 * c_phi_2;
+    let t19 = c_psi_2 * t18 + s_psi_2 * s_phi_2;
+    let t20 = s_psi_2 * t18;
+    let t21 = c_psi_2 * s_phi_2;
+    let t22 = t20 - t21;
+    let t23 = c_theta_2 * c_phi_2;
+    let t24 = a0_2_11 * t19 + a0_2_21 * t22 + a0_2_31 * t23;
+    let t25 = a0_1_12 * t5 + a0_1_22 * t15 + a0_1_32 * t16;
+    let t26 = a0_2_12 * t19 + a0_2_22 * t22 + a0_2_32 * t23;
+    let t27 = a0_1_13 * t5 + a0_1_23 * t15 + a0_1_33 * t16;
+    let t28 = a0_2_13 * t19 + a0_2_23 * t22 + a0_2_33 * t23;
+    let t29 = t17 * t24 + t25 * t26 + t27 * t28;
+    let t30 = t17 * t12 + t25 * t10 + t27 * t3;
+    let t31 = s_theta_2 * s_phi_2;
+    let t32 = c_psi_2 * t31;
+    let t33 = s_psi_2 * c_phi_2;
+    let t34 = t32 - t33;
+    let t35 = s_psi_2 * t31 + c_psi_2 * c_phi_2;
+    let t36 = a0_2_21 * t35;
+    let t37 = c_theta_2 * s_phi_2;
+    let t38 = a0_2_31 * t37;
+    let t39 = a0_2_11 * t34 + t36 + t38;
+    let t40 = a0_2_22 * t35;
+    let t41 = a0_2_32 * t37;
+    let t42 = a0_2_12 * t34 + t40 + t41;
+    let t43 = a0_2_23 * t35;
+    let t44 = a0_2_33 * t37;
+    let t45 = a0_2_13 * t34 + t43 + t44;
+    let t46 = t17 * t39 + t25 * t42 + t27 * t45;
+    let t47 = t30 * t30 + t46 * t46;
+    let t48 = t47.sqrt();
+    let t49 = t47 + t29 * t29;
+    let t50 = t29 * (t30 / t48) / t49;
+    let t51 = t45 * t9 + (t42 * t11 + t39 * t13);
+    let t52 = t29 * (t46 / t48) / t49;
+    let t53 = t28 * t9 + (t26 * t11 + t24 * t13);
+    let t54 = t48 / t49;
+    grad[0] = t14 * t50 + t51 * t52 - t53 * t54;
+    let t55 = s_psi_1 * t16;
+    let t56 = c_psi_1 * t16;
+    let t57 = a0_1_23 * t55 + a0_1_13 * t56 - a0_1_33 * t4;
+    let t58 = a0_1_22 * t55 + a0_1_12 * t56 - a0_1_32 * t4;
+    let t59 = a0_1_21 * t55 + a0_1_11 * t56 - a0_1_31 * t4;
+    let t60 = t3 * t57 + (t10 * t58 + t12 * t59);
+    let t61 = t45 * t57 + (t42 * t58 + t39 * t59);
+    let t62 = t28 * t57 + (t26 * t58 + t24 * t59);
+    grad[1] = t60 * t50 + t61 * t52 - t62 * t54;
+    let t63 = s_psi_1 * c_phi_1;
+    let t64 = s_theta_1 * s_phi_1;
+    let t65 = c_psi_1 * t64;
+    let t66 = t63 - t65;
+    let t67 = s_psi_1 * t64 + c_psi_1 * c_phi_1;
+    let t68 = a0_1_23 * t67;
+    let t69 = c_theta_1 * s_phi_1;
+    let t70 = a0_1_33 * t69;
+    let t71 = a0_1_13 * t66 - t68 - t70;
+    let t72 = a0_1_22 * t67;
+    let t73 = a0_1_32 * t69;
+    let t74 = a0_1_12 * t66 - t72 - t73;
+    let t75 = a0_1_21 * t67;
+    let t76 = a0_1_31 * t69;
+    let t77 = a0_1_11 * t66 - t75 - t76;
+    let t78 = t3 * t71 + (t10 * t74 + t12 * t77);
+    let t79 = t45 * t71 + (t42 * t74 + t39 * t77);
+    let t80 = t28 * t71 + (t26 * t74 + t24 * t77);
+    grad[2] = t78 * t50 + t79 * t52 - t80 * t54;
+    let t81 = a0_2_23 * t1 - a0_2_13 * t2;
+    let t82 = a0_2_22 * t1 - a0_2_12 * t2;
+    let t83 = a0_2_21 * t1 - a0_2_11 * t2;
+    let t84 = t27 * t81 + (t25 * t82 + t17 * t83);
+    let t85 = a0_2_23 * t34 - a0_2_13 * t35;
+    let t86 = a0_2_22 * t34 - a0_2_12 * t35;
+    let t87 = a0_2_21 * t34 - a0_2_11 * t35;
+    let t88 = t27 * t85 + (t25 * t86 + t17 * t87);
+    let t89 = t21 - t20;
+    let t90 = a0_2_23 * t19 + a0_2_13 * t89;
+    let t91 = a0_2_22 * t19 + a0_2_12 * t89;
+    let t92 = a0_2_21 * t19 + a0_2_11 * t89;
+    let t93 = t27 * t90 + (t25 * t91 + t17 * t92);
+    grad[3] = t84 * t50 + t88 * t52 - t93 * t54;
+    let t94 = s_psi_2 * t37;
+    let t95 = c_psi_2 * t37;
+    let t96 = a0_2_23 * t94 + a0_2_13 * t95 - a0_2_33 * t31;
+    let t97 = a0_2_22 * t94 + a0_2_12 * t95 - a0_2_32 * t31;
+    let t98 = a0_2_21 * t94 + a0_2_11 * t95 - a0_2_31 * t31;
+    let t99 = t27 * t96 + (t25 * t97 + t17 * t98);
+    let t100 = s_psi_2 * s_theta_2;
+    let t101 = c_psi_2 * s_theta_2;
+    let t102 = a0_2_33 * c_theta_2 + (a0_2_23 * t100 + a0_2_13 * t101);
+    let t103 = a0_2_32 * c_theta_2 + (a0_2_22 * t100 + a0_2_12 * t101);
+    let t104 = a0_2_31 * c_theta_2 + (a0_2_21 * t100 + a0_2_11 * t101);
+    let t105 = t27 * t102 + (t25 * t103 + t17 * t104);
+    let t106 = s_psi_2 * t23;
+    let t107 = c_psi_2 * t23;
+    let t108 = a0_2_23 * t106 + a0_2_13 * t107 - a0_2_33 * t18;
+    let t109 = a0_2_22 * t106 + a0_2_12 * t107 - a0_2_32 * t18;
+    let t110 = a0_2_21 * t106 + a0_2_11 * t107 - a0_2_31 * t18;
+    let t111 = t27 * t108 + (t25 * t109 + t17 * t110);
+    grad[4] = t99 * t52 - t105 * t50 - t111 * t54;
+    let t112 = t33 - t32;
+    let t113 = a0_2_13 * t112 - t43 - t44;
+    let t114 = a0_2_12 * t112 - t40 - t41;
+    let t115 = a0_2_11 * t112 - t36 - t38;
+    let t116 = t27 * t113 + (t25 * t114 + t17 * t115);
+    grad[5] = t29 * t52 - t116 * t54;
+    let t117 = c_psi_1 * c_theta_1;
+    let t118 = s_psi_1 * c_theta_1;
+    let t119 = a0_1_23 * t117 - a0_1_13 * t118;
+    let t120 = a0_1_22 * t117 - a0_1_12 * t118;
+    let t121 = a0_1_21 * t117 - a0_1_11 * t118;
+    let t122 = t45 * t119 + (t42 * t120 + t39 * t121);
+    let t123 = a0_1_11 * t117 + a0_1_21 * t118 - a0_1_31 * s_theta_1;
+    let t124 = a0_1_12 * t117 + a0_1_22 * t118 - a0_1_32 * s_theta_1;
+    let t125 = a0_1_13 * t117 + a0_1_23 * t118 - a0_1_33 * s_theta_1;
+    let t126 = t123 * t12 + t124 * t10 + t125 * t3;
+    let t127 = t_1 * (t126 - 1.0) - 0.5 * (l_1 * t30);
+    let t128 = t123 * t39 + t124 * t42 + t125 * t45;
+    let t129 = t_1 * t128 - 0.5 * (l_1 * t46);
+    let t130 = t127 * t127 + t129 * t129;
+    let t131 = t_1 * t127 / t130;
+    let t132 = t3 * t119 + (t10 * t120 + t12 * t121);
+    let t133 = t_1 * t129 / t130;
+    let t134 = l_1 * t129 / t130;
+    let t135 = l_1 * t127 / t130;
+    grad[6] = t122 * t131 - t132 * t133 + 0.5 * (t14 * t134) + -0.5 * (t51 * t135);
+    let t136 = s_psi_1 * s_theta_1;
+    let t137 = c_psi_1 * s_theta_1;
+    let t138 = a0_1_33 * c_theta_1 + (a0_1_23 * t136 + a0_1_13 * t137);
+    let t139 = a0_1_32 * c_theta_1 + (a0_1_22 * t136 + a0_1_12 * t137);
+    let t140 = a0_1_31 * c_theta_1 + (a0_1_21 * t136 + a0_1_11 * t137);
+    let t141 = t3 * t138 + (t10 * t139 + t12 * t140);
+    let t142 = t45 * t138 + (t42 * t139 + t39 * t140);
+    grad[7] = t141 * t133 - t142 * t131 + 0.5 * (t60 * t134) + -0.5 * (t61 * t135);
+    grad[8] = 0.5 * (t78 * t134) + -0.5 * (t79 * t135);
+    let t143 = t125 * t85 + (t124 * t86 + t123 * t87);
+    let t144 = t125 * t81 + (t124 * t82 + t123 * t83);
+    grad[9] = t143 * t131 - t144 * t133 + 0.5 * (t84 * t134) + -0.5 * (t88 * t135);
+    let t145 = t125 * t102 + (t124 * t103 + t123 * t104);
+    let t146 = t125 * t96 + (t124 * t97 + t123 * t98);
+    grad[10] = t145 * t133 + t146 * t131 + -0.5 * (t105 * t134) + -0.5 * (t99 * t135);
+    let t147 = t125 * t28 + (t124 * t26 + t123 * t24);
+    grad[11] = t147 * t131 + -0.5 * (t29 * t135);
+    let t148 = twist_swing * t128;
+    let t149 = t65 - t63;
+    let t150 = a0_1_11 * t149 + t75 + t76;
+    let t151 = a0_1_12 * t149 + t72 + t73;
+    let t152 = a0_1_13 * t149 + t68 + t70;
+    let t153 = t150 * t12 + t151 * t10 + t152 * t3;
+    let t154 = t150 * t39 + t151 * t42 + t152 * t45;
+    let t155 = t126 + twist_swing * t154;
+    let t156 = t153 - t148;
+    let t157 = t155 * t155 + t156 * t156;
+    let t158 = (t148 - t153) / t157;
+    let t159 = a0_1_23 * t149 - a0_1_13 * t67;
+    let t160 = a0_1_22 * t149 - a0_1_12 * t67;
+    let t161 = a0_1_21 * t149 - a0_1_11 * t67;
+    let t162 = t155 / t157;
+    let t163 = twist_swing * t155 / t157;
+    let t164 = twist_swing * t156 / t157;
+    let t165 = t132 * t158 + (t3 * t159 + (t10 * t160 + t12 * t161)) * t162 - t122 * t163
+        - (t45 * t159 + (t42 * t160 + t39 * t161)) * t164;
+    grad[12] = t165;
+    let t166 = s_psi_1 * t69;
+    let t167 = c_psi_1 * t69;
+    let t168 = a0_1_23 * t166 + a0_1_13 * t167 - a0_1_33 * t64;
+    let t169 = a0_1_22 * t166 + a0_1_12 * t167 - a0_1_32 * t64;
+    let t170 = a0_1_21 * t166 + a0_1_11 * t167 - a0_1_31 * t64;
+    let t171 = (t3 * t168 + (t10 * t169 + t12 * t170)) * t162 - t141 * t158 + t142 * t163
+        - (t45 * t168 + (t42 * t169 + t39 * t170)) * t164;
+    grad[13] = t171;
+    let t172 = t30 * t162 - t46 * t164;
+    grad[14] = t172;
+    let t173 = t144 * t158 + (t152 * t81 + (t151 * t82 + t150 * t83)) * t162
+        - t143 * t163 - (t152 * t85 + (t151 * t86 + t150 * t87)) * t164;
+    grad[15] = t173;
+    let t174 = t145 * t158 + (t152 * t102 + (t151 * t103 + t150 * t104)) * t162
+        + t146 * t163 + (t152 * t96 + (t151 * t97 + t150 * t98)) * t164;
+    let t175 = -t174;
+    grad[16] = t175;
+    let t176 = -(t147 * t163 + (t152 * t28 + (t151 * t26 + t150 * t24)) * t164);
+    grad[17] = t176;
+    grad[18] = t165;
+    grad[19] = t171;
+    grad[20] = t172;
+    grad[21] = t173;
+    grad[22] = t175;
+    grad[23] = t176;
+    let t177 = t30 * c0_1_0 + t46 * c0_1_1 + t29 * c0_1_2;
+    let t178 = t30 * c0_1_2 - t29 * c0_1_0;
+    let t179 = t46 * c0_1_0 - t30 * c0_1_1;
+    let t180 = t29 * c0_1_1 - t46 * c0_1_2;
+    let t181 = t179 * t179 + (t180 * t180 + t178 * t178);
+    let t182 = t181.sqrt();
+    let t183 = t181 + t177 * t177;
+    let t184 = (0.5 * (t177 * ((2.0 * (c0_1_2 * t178) + -2.0 * (c0_1_1 * t179)) / t182))
+        - c0_1_0 * t182) / t183;
+    let t185 = (0.5 * (t177 * ((-2.0 * (c0_1_2 * t180) + 2.0 * (c0_1_0 * t179)) / t182))
+        - c0_1_1 * t182) / t183;
+    let t186 = (0.5 * (t177 * ((-2.0 * (c0_1_0 * t178) + 2.0 * (c0_1_1 * t180)) / t182))
+        - c0_1_2 * t182) / t183;
+    grad[24] = t14 * t184 + t51 * t185 + t53 * t186;
+    grad[25] = t60 * t184 + t61 * t185 + t62 * t186;
+    grad[26] = t78 * t184 + t79 * t185 + t80 * t186;
+    grad[27] = t84 * t184 + t88 * t185 + t93 * t186;
+    grad[28] = t99 * t185 - t105 * t184 + t111 * t186;
+    grad[29] = t29 * t185 + t116 * t186;
     let (s_psi_3, c_psi_3) = libm::sincos(psi_3);
     let (s_theta_3, c_theta_3) = libm::sincos(theta_3);
-    let t116 = s_psi_3 * c_theta_3;
-    let t117 = t11 * t116;
-    let t118 = c_psi_3 * c_theta_3;
-    let t119 = t117 + t118 * t56;
+    let t187 = c_psi_3 * c_theta_3;
+    let t188 = s_psi_3 * c_theta_3;
+    let t189 = a0_3_13 * t187 + a0_3_23 * t188 - a0_3_33 * s_theta_3;
+    let t190 = a0_3_12 * t187 + a0_3_22 * t188 - a0_3_32 * s_theta_3;
+    let t191 = a0_3_11 * t187 + a0_3_21 * t188 - a0_3_31 * s_theta_3;
+    let t192 = t189 * t90 + (t190 * t91 + t191 * t92);
     let (s_phi_3, c_phi_3) = libm::sincos(phi_3);
-    let t120 = s_theta_3 * c_phi_3;
-    let t121 = c_psi_3 * t120 + s_psi_3 * s_phi_3;
-    let t122 = s_psi_3 * t120;
-    let t123 = c_psi_3 * s_phi_3;
-    let t124 = t122 - t123;
-    let t125 = c_theta_3 * c_phi_3;
-    let t126 = t11 * t121 + t15 * t124 + t17 * t125;
-    let t127 = t11 * t118 + t15 * t116 - t17 * s_theta_3;
-    let t128 = s_theta_3 * s_phi_3;
-    let t129 = c_psi_3 * t128;
-    let t130 = s_psi_3 * c_phi_3;
-    let t131 = t129 - t130;
-    let t132 = s_psi_3 * t128 + c_psi_3 * c_phi_3;
-    let t133 = t15 * t132;
-    let t134 = c_theta_3 * s_phi_3;
-    let t135 = t17 * t134;
-    let t136 = t11 * t131 + t133 + t135;
-    let t137 = t127 * t127 + t136 * t136;
-    let t138 = t137.sqrt();
-    let t139 = t137 + t126 * t126;
-    let t140 = t126 * (t127 / t138) / t139;
-    let t141 = t11 * t132;
-    let t142 = t141 + t131 * t56;
-    let t143 = t126 * (t136 / t138) / t139;
-    let t144 = t11 * t124 + t121 * t56;
-    let t145 = t138 / t139;
-    grad[30] = t119 * t140 + t142 * t143 - t144 * t145;
-    let t146 = t10 * s_theta_3 + (t116 * t64 + t118 * t65);
-    let t147 = t132 * t64 + t131 * t65 - t10 * t134;
-    let t148 = t124 * t64 + t121 * t65 - t10 * t125;
-    grad[31] = t146 * t140 + t147 * t143 - t148 * t145;
-    let t149 = t26 * s_theta_3;
-    let t150 = t24 * t116;
-    let t151 = t149 + (t118 * t67 - t150);
-    let t152 = t131 * t67 - t24 * t132 - t26 * t134;
-    let t153 = t121 * t67 - t24 * t124 - t26 * t125;
-    grad[32] = t151 * t140 + t152 * t143 - t153 * t145;
-    let t154 = t15 * t118 - t117;
-    let t155 = t15 * t131 - t141;
-    let t156 = t15 * t121 + t11 * (t123 - t122);
-    grad[33] = t154 * t140 + t155 * t143 - t156 * t145;
-    let t157 = s_psi_3 * t134;
-    let t158 = c_psi_3 * t134;
-    let t159 = t15 * t157 + t11 * t158 - t17 * t128;
-    let t160 = s_psi_3 * s_theta_3;
-    let t161 = c_psi_3 * s_theta_3;
-    let t162 = t17 * c_theta_3 + (t15 * t160 + t11 * t161);
-    let t163 = t15 * (s_psi_3 * t125) + t11 * (c_psi_3 * t125) - t17 * t120;
-    grad[34] = t159 * t143 - t162 * t140 - t163 * t145;
-    let t164 = t11 * (t130 - t129) - t133 - t135;
-    grad[35] = t126 * t143 - t164 * t145;
-    let t165 = t5 * t132;
-    let t166 = t3 * t131;
-    let t167 = t5 * t118 + t3 * t116 + s_theta_2 * s_theta_3;
-    let t168 = t_2 * (t167 - 1.0) - 0.5 * (l_2 * t127);
-    let t169 = t5 * t131 + t3 * t132 - s_theta_2 * t134;
-    let t170 = t_2 * t169 - 0.5 * (l_2 * t136);
-    let t171 = t168 * t168 + t170 * t170;
-    let t172 = t_2 * t168 / t171;
-    let t173 = t5 * t116;
-    let t174 = t3 * t118;
-    let t175 = t173 - t174;
-    let t176 = t_2 * t170 / t171;
-    let t177 = l_2 * t170 / t171;
-    let t178 = l_2 * t168 / t171;
-    grad[36] = (t165 - t166) * t172 - t175 * t176 + 0.5 * (t119 * t177)
-        + -0.5 * (t142 * t178);
-    let t179 = c_theta_2 * s_theta_3 - (t116 * t61 + t118 * t62);
-    let t180 = 0.5 * (t146 * t177)
-        - (t179 * t176 + (c_theta_2 * t134 + (t132 * t61 + t131 * t62)) * t172)
-        + -0.5 * (t147 * t178);
-    grad[37] = t180;
-    grad[38] = 0.5 * (t151 * t177) + -0.5 * (t152 * t178);
-    let t181 = t174 - t173;
-    grad[39] = (t166 - t165) * t172 - t181 * t176 + 0.5 * (t154 * t177)
-        + -0.5 * (t155 * t178);
-    let t182 = s_theta_2 * c_theta_3 - (t3 * t160 + t5 * t161);
-    let t183 = (s_theta_2 * t128 + (t3 * t157 + t5 * t158)) * t172 - t182 * t176
-        + -0.5 * (t162 * t177) + -0.5 * (t159 * t178);
-    grad[40] = t183;
-    grad[41] = (t3 * t124 + t5 * t121 - s_theta_2 * t125) * t172 + -0.5 * (t126 * t178);
-    let t184 = t23 * t116;
-    let t185 = t24 * t118;
-    let t186 = t23 * t118 + t150 - t149;
-    let t187 = t167 * t167 + t186 * t186;
-    let t188 = t167 / t187;
-    let t189 = t186 / t187;
-    let t190 = (t184 - t185) * t188 - t175 * t189;
-    grad[42] = t190;
-    let t191 = (t20 * s_theta_3 + (t116 * t58 + t118 * t59)) * t188 - t179 * t189;
-    grad[43] = t191;
-    let t192 = t127 * t188;
-    grad[44] = t192;
-    let t193 = (t185 - t184) * t188 - t181 * t189;
-    grad[45] = t193;
-    let t194 = -(t182 * t189 + (t26 * c_theta_3 + (t24 * t160 + t23 * t161)) * t188);
-    grad[46] = t194;
-    grad[47] = 0.0;
-    grad[48] = t190;
-    grad[49] = t191;
-    grad[50] = t192;
-    grad[51] = t193;
-    grad[52] = t194;
-    grad[53] = 0.0;
-    let t195 = t127 * c0_2_0 + t136 * c0_2_1 + t126 * c0_2_2;
-    let t196 = t127 * c0_2_2 - t126 * c0_2_0;
-    let t197 = t136 * c0_2_0 - t127 * c0_2_1;
-    let t198 = t126 * c0_2_1 - t136 * c0_2_2;
-    let t199 = t197 * t197 + (t198 * t198 + t196 * t196);
-    let t200 = t199.sqrt();
-    let t201 = t199 + t195 * t195;
-    let t202 = (0.5 * (t195 * ((2.0 * (c0_2_2 * t196) + -2.0 * (c0_2_1 * t197)) / t200))
-        - c0_2_0 * t200) / t201;
-    let t203 = (0.5 * (t195 * ((-2.0 * (c0_2_2 * t198) + 2.0 * (c0_2_0 * t197)) / t200))
-        - c0_2_1 * t200) / t201;
-    let t204 = (0.5 * (t195 * ((-2.0 * (c0_2_0 * t196) + 2.0 * (c0_2_1 * t198)) / t200))
-        - c0_2_2 * t200) / t201;
-    grad[54] = t119 * t202 + t142 * t203 + t144 * t204;
-    grad[55] = t146 * t202 + t147 * t203 + t148 * t204;
-    grad[56] = t151 * t202 + t152 * t203 + t153 * t204;
-    grad[57] = t154 * t202 + t155 * t203 + t156 * t204;
-    grad[58] = t159 * t203 - t162 * t202 + t163 * t204;
-    grad[59] = t126 * t203 + t164 * t204;
+    let t193 = s_theta_3 * c_phi_3;
+    let t194 = c_psi_3 * t193 + s_psi_3 * s_phi_3;
+    let t195 = s_psi_3 * t193;
+    let t196 = c_psi_3 * s_phi_3;
+    let t197 = t195 - t196;
+    let t198 = c_theta_3 * c_phi_3;
+    let t199 = a0_3_11 * t194 + a0_3_21 * t197 + a0_3_31 * t198;
+    let t200 = a0_3_12 * t194 + a0_3_22 * t197 + a0_3_32 * t198;
+    let t201 = a0_3_13 * t194 + a0_3_23 * t197 + a0_3_33 * t198;
+    let t202 = t24 * t199 + t26 * t200 + t28 * t201;
+    let t203 = t24 * t191 + t26 * t190 + t28 * t189;
+    let t204 = s_theta_3 * s_phi_3;
+    let t205 = c_psi_3 * t204;
+    let t206 = s_psi_3 * c_phi_3;
+    let t207 = t205 - t206;
+    let t208 = s_psi_3 * t204 + c_psi_3 * c_phi_3;
+    let t209 = a0_3_21 * t208;
+    let t210 = c_theta_3 * s_phi_3;
+    let t211 = a0_3_31 * t210;
+    let t212 = a0_3_11 * t207 + t209 + t211;
+    let t213 = a0_3_22 * t208;
+    let t214 = a0_3_32 * t210;
+    let t215 = a0_3_12 * t207 + t213 + t214;
+    let t216 = a0_3_23 * t208;
+    let t217 = a0_3_33 * t210;
+    let t218 = a0_3_13 * t207 + t216 + t217;
+    let t219 = t24 * t212 + t26 * t215 + t28 * t218;
+    let t220 = t203 * t203 + t219 * t219;
+    let t221 = t220.sqrt();
+    let t222 = t220 + t202 * t202;
+    let t223 = t202 * (t203 / t221) / t222;
+    let t224 = t218 * t90 + (t215 * t91 + t212 * t92);
+    let t225 = t202 * (t219 / t221) / t222;
+    let t226 = t201 * t90 + (t200 * t91 + t199 * t92);
+    let t227 = t221 / t222;
+    grad[30] = t192 * t223 + t224 * t225 - t226 * t227;
+    let t228 = t189 * t108 + (t190 * t109 + t191 * t110);
+    let t229 = t218 * t108 + (t215 * t109 + t212 * t110);
+    let t230 = t201 * t108 + (t200 * t109 + t199 * t110);
+    grad[31] = t228 * t223 + t229 * t225 - t230 * t227;
+    let t231 = t189 * t113 + (t190 * t114 + t191 * t115);
+    let t232 = t218 * t113 + (t215 * t114 + t212 * t115);
+    let t233 = t201 * t113 + (t200 * t114 + t199 * t115);
+    grad[32] = t231 * t223 + t232 * t225 - t233 * t227;
+    let t234 = a0_3_23 * t187 - a0_3_13 * t188;
+    let t235 = a0_3_22 * t187 - a0_3_12 * t188;
+    let t236 = a0_3_21 * t187 - a0_3_11 * t188;
+    let t237 = t28 * t234 + (t26 * t235 + t24 * t236);
+    let t238 = a0_3_23 * t207 - a0_3_13 * t208;
+    let t239 = a0_3_22 * t207 - a0_3_12 * t208;
+    let t240 = a0_3_21 * t207 - a0_3_11 * t208;
+    let t241 = t28 * t238 + (t26 * t239 + t24 * t240);
+    let t242 = t196 - t195;
+    let t243 = t28 * (a0_3_23 * t194 + a0_3_13 * t242)
+        + (t26 * (a0_3_22 * t194 + a0_3_12 * t242)
+            + t24 * (a0_3_21 * t194 + a0_3_11 * t242));
+    grad[33] = t237 * t223 + t241 * t225 - t243 * t227;
+    let t244 = s_psi_3 * t210;
+    let t245 = c_psi_3 * t210;
+    let t246 = a0_3_23 * t244 + a0_3_13 * t245 - a0_3_33 * t204;
+    let t247 = a0_3_22 * t244 + a0_3_12 * t245 - a0_3_32 * t204;
+    let t248 = a0_3_21 * t244 + a0_3_11 * t245 - a0_3_31 * t204;
+    let t249 = t28 * t246 + (t26 * t247 + t24 * t248);
+    let t250 = s_psi_3 * s_theta_3;
+    let t251 = c_psi_3 * s_theta_3;
+    let t252 = a0_3_33 * c_theta_3 + (a0_3_23 * t250 + a0_3_13 * t251);
+    let t253 = a0_3_32 * c_theta_3 + (a0_3_22 * t250 + a0_3_12 * t251);
+    let t254 = a0_3_31 * c_theta_3 + (a0_3_21 * t250 + a0_3_11 * t251);
+    let t255 = t28 * t252 + (t26 * t253 + t24 * t254);
+    let t256 = s_psi_3 * t198;
+    let t257 = c_psi_3 * t198;
+    let t258 = t26 * (a0_3_22 * t256 + a0_3_12 * t257 - a0_3_32 * t193)
+        + t24 * (a0_3_21 * t256 + a0_3_11 * t257 - a0_3_31 * t193);
+    let t259 = t28 * (a0_3_23 * t256 + a0_3_13 * t257 - a0_3_33 * t193) + t258;
+    grad[34] = t249 * t225 - t255 * t223 - t259 * t227;
+    let t260 = t206 - t205;
+    let t261 = t28 * (a0_3_13 * t260 - t216 - t217)
+        + (t26 * (a0_3_12 * t260 - t213 - t214) + t24 * (a0_3_11 * t260 - t209 - t211));
+    grad[35] = t202 * t225 - t261 * t227;
+    let t262 = t218 * t81 + (t215 * t82 + t212 * t83);
+    let t263 = t12 * t191 + t10 * t190 + t3 * t189;
+    let t264 = t_2 * (t263 - 1.0) - 0.5 * (l_2 * t203);
+    let t265 = t12 * t212 + t10 * t215 + t3 * t218;
+    let t266 = t_2 * t265 - 0.5 * (l_2 * t219);
+    let t267 = t264 * t264 + t266 * t266;
+    let t268 = t_2 * t264 / t267;
+    let t269 = t189 * t81 + (t190 * t82 + t191 * t83);
+    let t270 = t_2 * t266 / t267;
+    let t271 = l_2 * t266 / t267;
+    let t272 = l_2 * t264 / t267;
+    grad[36] = t262 * t268 - t269 * t270 + 0.5 * (t192 * t271) + -0.5 * (t224 * t272);
+    let t273 = t189 * t102 + (t190 * t103 + t191 * t104);
+    let t274 = t218 * t102 + (t215 * t103 + t212 * t104);
+    grad[37] = t273 * t270 - t274 * t268 + 0.5 * (t228 * t271) + -0.5 * (t229 * t272);
+    grad[38] = 0.5 * (t231 * t271) + -0.5 * (t232 * t272);
+    let t275 = t3 * t238 + (t10 * t239 + t12 * t240);
+    let t276 = t3 * t234 + (t10 * t235 + t12 * t236);
+    grad[39] = t275 * t268 - t276 * t270 + 0.5 * (t237 * t271) + -0.5 * (t241 * t272);
+    let t277 = t3 * t252 + (t10 * t253 + t12 * t254);
+    let t278 = t3 * t246 + (t10 * t247 + t12 * t248);
+    grad[40] = t277 * t270 + t278 * t268 + -0.5 * (t255 * t271) + -0.5 * (t249 * t272);
+    let t279 = t3 * t201 + (t10 * t200 + t12 * t199);
+    grad[41] = t279 * t268 + -0.5 * (t202 * t272);
+    let t280 = twist_swing * t265;
+    let t281 = t39 * t191 + t42 * t190 + t45 * t189;
+    let t282 = t39 * t212 + t42 * t215 + t45 * t218;
+    let t283 = t263 + twist_swing * t282;
+    let t284 = t281 - t280;
+    let t285 = t283 * t283 + t284 * t284;
+    let t286 = (t280 - t281) / t285;
+    let t287 = t283 / t285;
+    let t288 = twist_swing * t283 / t285;
+    let t289 = twist_swing * t284 / t285;
+    let t290 = t269 * t286 + (t189 * t85 + (t190 * t86 + t191 * t87)) * t287
+        - t262 * t288 - (t218 * t85 + (t215 * t86 + t212 * t87)) * t289;
+    grad[42] = t290;
+    let t291 = (t189 * t96 + (t190 * t97 + t191 * t98)) * t287 - t273 * t286
+        + t274 * t288 - (t218 * t96 + (t215 * t97 + t212 * t98)) * t289;
+    grad[43] = t291;
+    let t292 = t203 * t287 - t219 * t289;
+    grad[44] = t292;
+    let t293 = t276 * t286 + (t45 * t234 + (t42 * t235 + t39 * t236)) * t287
+        - t275 * t288 - (t45 * t238 + (t42 * t239 + t39 * t240)) * t289;
+    grad[45] = t293;
+    let t294 = t277 * t286 + (t45 * t252 + (t42 * t253 + t39 * t254)) * t287
+        + t278 * t288 + (t45 * t246 + (t42 * t247 + t39 * t248)) * t289;
+    let t295 = -t294;
+    grad[46] = t295;
+    let t296 = -(t279 * t288 + (t45 * t201 + (t42 * t200 + t39 * t199)) * t289);
+    grad[47] = t296;
+    grad[48] = t290;
+    grad[49] = t291;
+    grad[50] = t292;
+    grad[51] = t293;
+    grad[52] = t295;
+    grad[53] = t296;
+    let t297 = t203 * c0_2_0 + t219 * c0_2_1 + t202 * c0_2_2;
+    let t298 = t203 * c0_2_2 - t202 * c0_2_0;
+    let t299 = t219 * c0_2_0 - t203 * c0_2_1;
+    let t300 = t202 * c0_2_1 - t219 * c0_2_2;
+    let t301 = t299 * t299 + (t300 * t300 + t298 * t298);
+    let t302 = t301.sqrt();
+    let t303 = t301 + t297 * t297;
+    let t304 = (0.5 * (t297 * ((2.0 * (c0_2_2 * t298) + -2.0 * (c0_2_1 * t299)) / t302))
+        - c0_2_0 * t302) / t303;
+    let t305 = (0.5 * (t297 * ((-2.0 * (c0_2_2 * t300) + 2.0 * (c0_2_0 * t299)) / t302))
+        - c0_2_1 * t302) / t303;
+    let t306 = (0.5 * (t297 * ((-2.0 * (c0_2_0 * t298) + 2.0 * (c0_2_1 * t300)) / t302))
+        - c0_2_2 * t302) / t303;
+    grad[54] = t192 * t304 + t224 * t305 + t226 * t306;
+    grad[55] = t228 * t304 + t229 * t305 + t230 * t306;
+    grad[56] = t231 * t304 + t232 * t305 + t233 * t306;
+    grad[57] = t237 * t304 + t241 * t305 + t243 * t306;
+    grad[58] = t249 * t305 - t255 * t304 + t259 * t306;
+    grad[59] = t202 * t305 + t261 * t306;
     grad[60] = 0.0;
     grad[61] = 0.0;
     grad[62] = 0.0;
     grad[63] = 0.0;
     grad[64] = 0.0;
     grad[65] = 0.0;
-    let t205 = ny * ny;
-    let t206 = t205 + nx * nx;
-    let t207 = nz * nz + t206;
-    let t208 = t207.sqrt();
-    grad[66] = nx / t208;
-    grad[67] = ny / t208;
-    grad[68] = nz / t208;
+    let t307 = ny * ny;
+    let t308 = t307 + nx * nx;
+    let t309 = nz * nz + t308;
+    let t310 = t309.sqrt();
+    grad[66] = nx / t310;
+    grad[67] = ny / t310;
+    grad[68] = nz / t310;
     grad[69] = 0.0;
     grad[70] = 0.0;
     grad[71] = 0.0;
     grad[72] = 0.0;
     grad[73] = 0.0;
     grad[74] = 0.0;
-    let t209 = t206.sqrt();
-    grad[75] = -(nz * (nx / t209) / t207);
-    grad[76] = -(nz * (ny / t209) / t207);
-    grad[77] = t209 / t207;
+    let t311 = t308.sqrt();
+    grad[75] = -(nz * (nx / t311) / t309);
+    grad[76] = -(nz * (ny / t311) / t309);
+    grad[77] = t311 / t309;
     grad[78] = 0.0;
     grad[79] = 0.0;
     grad[80] = 0.0;
     grad[81] = 0.0;
     grad[82] = 0.0;
     grad[83] = 0.0;
-    grad[84] = -(ny / t206);
-    grad[85] = nx / t206;
+    grad[84] = -(ny / t308);
+    grad[85] = nx / t308;
     grad[86] = 0.0;
     let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
     let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
     let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
-    let t210 = s_theta_h * c_phi_h;
-    let t211 = s_psi_h * t210;
-    let t212 = c_psi_h * s_phi_h;
-    let t213 = t211 - t212;
-    let t214 = ny * t92;
-    let t215 = t214 + nx * t69 + nz * t2;
-    let t216 = c_psi_h * t210 + s_psi_h * s_phi_h;
-    let t217 = ny * t49;
-    let t218 = t217 + nx * t71;
-    let t219 = nz * t8 - t218;
-    let t220 = t213 * t215 + t216 * t219;
-    let t221 = c_psi_h * c_theta_h;
-    let t222 = s_psi_h * c_theta_h;
-    let t223 = t218 + nz * t12;
-    let t224 = t221 * t215 + t222 * t223;
-    let t225 = ny * t43;
-    let t226 = t225 - nx * s_theta_1 + nz * t16;
-    let t227 = s_theta_h * t226;
-    let t228 = t224 - t227;
-    let t229 = s_theta_h * s_phi_h;
-    let t230 = c_psi_h * t229;
-    let t231 = s_psi_h * c_phi_h;
-    let t232 = t230 - t231;
-    let t233 = s_psi_h * t229 + c_psi_h * c_phi_h;
-    let t234 = t233 * t223;
-    let t235 = c_theta_h * s_phi_h;
-    let t236 = t235 * t226;
-    let t237 = t232 * t215 + t234 + t236;
-    let t238 = t228 * t228 + t237 * t237;
-    let t239 = t238.sqrt();
-    let t240 = c_theta_h * c_phi_h;
-    let t241 = t216 * t215 + t213 * t223 + t240 * t226;
-    let t242 = t238 + t241 * t241;
-    let t243 = t239 / t242;
-    let t244 = t222 * t215;
-    let t245 = t244 + t221 * t219;
-    let t246 = t241 * (t228 / t239) / t242;
-    let t247 = t233 * t215;
-    let t248 = t247 + t232 * t219;
-    let t249 = t241 * (t237 / t239) / t242;
-    grad[87] = t220 * t243 - (t245 * t246 + t248 * t249);
-    let t250 = nz * t38 + (ny * t100 - nx * t85);
-    let t251 = nz * t39 + (ny * t101 - nx * t86);
-    let t252 = nz * t1 + (nx * c_theta_1 + ny * t46);
-    let t253 = t213 * t250 + t216 * t251 - t240 * t252;
-    let t254 = s_theta_h * t252 + (t222 * t250 + t221 * t251);
-    let t255 = t233 * t250 + t232 * t251 - t235 * t252;
-    grad[88] = t253 * t243 - (t254 * t246 + t255 * t249);
-    let t256 = ny * t16;
-    let t257 = t256 - nz * t43;
-    let t258 = ny * t12 - nz * t49;
-    let t259 = nz * t48 + ny * t2;
-    let t260 = t240 * t257 + (t213 * t258 + t216 * t259);
-    let t261 = t222 * t258 + t221 * t259 - s_theta_h * t257;
-    let t262 = t235 * t257 + (t233 * t258 + t232 * t259);
-    grad[89] = t260 * t243 - (t261 * t246 + t262 * t249);
-    let t263 = t216 * t223 + t215 * (t212 - t211);
-    let t264 = t221 * t223 - t244;
-    let t265 = t232 * t223 - t247;
-    grad[90] = t263 * t243 - (t264 * t246 + t265 * t249);
-    let t266 = s_psi_h * s_theta_h;
-    let t267 = c_psi_h * s_theta_h;
-    let t268 = c_theta_h * t226 + (t223 * t266 + t215 * t267);
-    let t269 = t223 * (s_psi_h * t235) + t215 * (c_psi_h * t235) - t229 * t226;
-    let t270 = t223 * (s_psi_h * t240) + t215 * (c_psi_h * t240) - t210 * t226;
-    grad[91] = t268 * t246 - t269 * t249 + t270 * t243;
-    let t271 = t215 * (t231 - t230) - t234 - t236;
-    grad[92] = t271 * t243 - t241 * t249;
-    let t272 = t71 * t213 + t69 * t216 - s_theta_1 * t240;
-    let t273 = t69 * t221 + t71 * t222 + s_theta_1 * s_theta_h;
-    let t274 = t71 * t233 + t69 * t232 - s_theta_1 * t235;
-    grad[93] = t272 * t243 - (t273 * t246 + t274 * t249);
-    let t275 = t43 * t240 + (t49 * t213 + t92 * t216);
-    let t276 = t92 * t221 + t49 * t222 - t43 * s_theta_h;
-    let t277 = t43 * t235 + (t49 * t233 + t92 * t232);
-    grad[94] = t275 * t243 - (t276 * t246 + t277 * t249);
-    let t278 = t2 * t216 + t12 * t213 + t16 * t240;
-    let t279 = t2 * t221 + t12 * t222 - t16 * s_theta_h;
-    let t280 = t2 * t232 + t12 * t233 + t16 * t235;
-    grad[95] = t278 * t243 - (t279 * t246 + t280 * t249);
-    let t281 = t228 / t238;
-    let t282 = t237 / t238;
-    grad[96] = t248 * t281 - t245 * t282;
-    grad[97] = t255 * t281 - t254 * t282;
-    grad[98] = t262 * t281 - t261 * t282;
-    grad[99] = t265 * t281 - t264 * t282;
-    grad[100] = t268 * t282 + t269 * t281;
-    grad[101] = t241 * t281;
-    grad[102] = t274 * t281 - t273 * t282;
-    grad[103] = t277 * t281 - t276 * t282;
-    grad[104] = t280 * t281 - t279 * t282;
-    let t283 = t92 * t222;
-    let t284 = t49 * t221;
-    let t285 = t273 * t273 + t276 * t276;
-    let t286 = t273 / t285;
-    let t287 = t69 * t222;
-    let t288 = t71 * t221;
-    let t289 = t276 / t285;
-    let t290 = (t283 - t284) * t286 - (t287 - t288) * t289;
-    grad[105] = t290;
-    let t291 = (t46 * s_theta_h + (t222 * t100 + t221 * t101)) * t286
-        - (c_theta_1 * s_theta_h - (t222 * t85 + t221 * t86)) * t289;
-    grad[106] = t291;
-    let t292 = t279 * t286;
-    grad[107] = t292;
-    let t293 = (t284 - t283) * t286 - (t288 - t287) * t289;
-    grad[108] = t293;
-    let t294 = (s_theta_1 * c_theta_h - (t71 * t266 + t69 * t267)) * t289
-        + (t43 * c_theta_h + (t49 * t266 + t92 * t267)) * t286;
-    let t295 = -t294;
-    grad[109] = t295;
-    grad[110] = 0.0;
+    let t312 = s_theta_h * c_phi_h;
+    let t313 = c_psi_h * t312 + s_psi_h * s_phi_h;
+    let t314 = s_psi_h * t312;
+    let t315 = c_psi_h * s_phi_h;
+    let t316 = t314 - t315;
+    let t317 = c_theta_h * c_phi_h;
+    let t318 = a0_h_13 * t313 + a0_h_23 * t316 + a0_h_33 * t317;
+    let t319 = nz * t9 + (nx * t119 + ny * t159);
+    let t320 = a0_h_12 * t313 + a0_h_22 * t316 + a0_h_32 * t317;
+    let t321 = nz * t11 + (nx * t120 + ny * t160);
+    let t322 = a0_h_11 * t313 + a0_h_21 * t316 + a0_h_31 * t317;
+    let t323 = nz * t13 + (nx * t121 + ny * t161);
+    let t324 = t318 * t319 + (t320 * t321 + t322 * t323);
+    let t325 = c_psi_h * c_theta_h;
+    let t326 = s_psi_h * c_theta_h;
+    let t327 = a0_h_11 * t325 + a0_h_21 * t326 - a0_h_31 * s_theta_h;
+    let t328 = ny * t150;
+    let t329 = t328 + nx * t123 + nz * t17;
+    let t330 = a0_h_12 * t325 + a0_h_22 * t326 - a0_h_32 * s_theta_h;
+    let t331 = ny * t151;
+    let t332 = t331 + nx * t124 + nz * t25;
+    let t333 = a0_h_13 * t325 + a0_h_23 * t326 - a0_h_33 * s_theta_h;
+    let t334 = ny * t152;
+    let t335 = t334 + nx * t125 + nz * t27;
+    let t336 = t327 * t329 + t330 * t332 + t333 * t335;
+    let t337 = s_theta_h * s_phi_h;
+    let t338 = c_psi_h * t337;
+    let t339 = s_psi_h * c_phi_h;
+    let t340 = t338 - t339;
+    let t341 = s_psi_h * t337 + c_psi_h * c_phi_h;
+    let t342 = a0_h_21 * t341;
+    let t343 = c_theta_h * s_phi_h;
+    let t344 = a0_h_31 * t343;
+    let t345 = a0_h_11 * t340 + t342 + t344;
+    let t346 = a0_h_22 * t341;
+    let t347 = a0_h_32 * t343;
+    let t348 = a0_h_12 * t340 + t346 + t347;
+    let t349 = a0_h_23 * t341;
+    let t350 = a0_h_33 * t343;
+    let t351 = a0_h_13 * t340 + t349 + t350;
+    let t352 = t345 * t329 + t348 * t332 + t351 * t335;
+    let t353 = t336 * t336 + t352 * t352;
+    let t354 = t353.sqrt();
+    let t355 = t322 * t329 + t320 * t332 + t318 * t335;
+    let t356 = t353 + t355 * t355;
+    let t357 = t354 / t356;
+    let t358 = t333 * t319 + (t330 * t321 + t327 * t323);
+    let t359 = t355 * (t336 / t354) / t356;
+    let t360 = t351 * t319 + (t348 * t321 + t345 * t323);
+    let t361 = t355 * (t352 / t354) / t356;
+    grad[87] = t324 * t357 - (t358 * t359 + t360 * t361);
+    let t362 = nz * t57 + (ny * t168 - nx * t138);
+    let t363 = nz * t58 + (ny * t169 - nx * t139);
+    let t364 = nz * t59 + (ny * t170 - nx * t140);
+    let t365 = t318 * t362 + (t320 * t363 + t322 * t364);
+    let t366 = t333 * t362 + (t330 * t363 + t327 * t364);
+    let t367 = t351 * t362 + (t348 * t363 + t345 * t364);
+    grad[88] = t365 * t357 - (t366 * t359 + t367 * t361);
+    let t368 = nz * t71 + ny * t27;
+    let t369 = nz * t74 + ny * t25;
+    let t370 = nz * t77 + ny * t17;
+    let t371 = t318 * t368 + (t320 * t369 + t322 * t370);
+    let t372 = t333 * t368 + (t330 * t369 + t327 * t370);
+    let t373 = t351 * t368 + (t348 * t369 + t345 * t370);
+    grad[89] = t371 * t357 - (t372 * t359 + t373 * t361);
+    let t374 = t315 - t314;
+    let t375 = t335 * (a0_h_23 * t313 + a0_h_13 * t374)
+        + (t332 * (a0_h_22 * t313 + a0_h_12 * t374)
+            + t329 * (a0_h_21 * t313 + a0_h_11 * t374));
+    let t376 = a0_h_23 * t325 - a0_h_13 * t326;
+    let t377 = a0_h_22 * t325 - a0_h_12 * t326;
+    let t378 = a0_h_21 * t325 - a0_h_11 * t326;
+    let t379 = t335 * t376 + (t332 * t377 + t329 * t378);
+    let t380 = a0_h_23 * t340 - a0_h_13 * t341;
+    let t381 = a0_h_22 * t340 - a0_h_12 * t341;
+    let t382 = a0_h_21 * t340 - a0_h_11 * t341;
+    let t383 = t335 * t380 + (t332 * t381 + t329 * t382);
+    grad[90] = t375 * t357 - (t379 * t359 + t383 * t361);
+    let t384 = s_psi_h * s_theta_h;
+    let t385 = c_psi_h * s_theta_h;
+    let t386 = a0_h_33 * c_theta_h + (a0_h_23 * t384 + a0_h_13 * t385);
+    let t387 = a0_h_32 * c_theta_h + (a0_h_22 * t384 + a0_h_12 * t385);
+    let t388 = a0_h_31 * c_theta_h + (a0_h_21 * t384 + a0_h_11 * t385);
+    let t389 = t335 * t386 + (t332 * t387 + t329 * t388);
+    let t390 = s_psi_h * t343;
+    let t391 = c_psi_h * t343;
+    let t392 = a0_h_23 * t390 + a0_h_13 * t391 - a0_h_33 * t337;
+    let t393 = a0_h_22 * t390 + a0_h_12 * t391 - a0_h_32 * t337;
+    let t394 = a0_h_21 * t390 + a0_h_11 * t391 - a0_h_31 * t337;
+    let t395 = t335 * t392 + (t332 * t393 + t329 * t394);
+    let t396 = s_psi_h * t317;
+    let t397 = c_psi_h * t317;
+    let t398 = t332 * (a0_h_22 * t396 + a0_h_12 * t397 - a0_h_32 * t312)
+        + t329 * (a0_h_21 * t396 + a0_h_11 * t397 - a0_h_31 * t312);
+    let t399 = t335 * (a0_h_23 * t396 + a0_h_13 * t397 - a0_h_33 * t312) + t398;
+    grad[91] = t389 * t359 - t395 * t361 + t399 * t357;
+    let t400 = t339 - t338;
+    let t401 = t335 * (a0_h_13 * t400 - t349 - t350)
+        + (t332 * (a0_h_12 * t400 - t346 - t347)
+            + t329 * (a0_h_11 * t400 - t342 - t344));
+    grad[92] = t401 * t357 - t355 * t361;
+    let t402 = t125 * t318 + (t124 * t320 + t123 * t322);
+    let t403 = t123 * t327 + t124 * t330 + t125 * t333;
+    let t404 = t123 * t345 + t124 * t348 + t125 * t351;
+    grad[93] = t402 * t357 - (t403 * t359 + t404 * t361);
+    let t405 = t152 * t318 + (t151 * t320 + t150 * t322);
+    let t406 = t150 * t327 + t151 * t330 + t152 * t333;
+    let t407 = t150 * t345 + t151 * t348 + t152 * t351;
+    grad[94] = t405 * t357 - (t406 * t359 + t407 * t361);
+    let t408 = t17 * t322 + t25 * t320 + t27 * t318;
+    let t409 = t17 * t327 + t25 * t330 + t27 * t333;
+    let t410 = t17 * t345 + t25 * t348 + t27 * t351;
+    grad[95] = t408 * t357 - (t409 * t359 + t410 * t361);
+    let t411 = t336 / t353;
+    let t412 = t352 / t353;
+    grad[96] = t360 * t411 - t358 * t412;
+    grad[97] = t367 * t411 - t366 * t412;
+    grad[98] = t373 * t411 - t372 * t412;
+    grad[99] = t383 * t411 - t379 * t412;
+    grad[100] = t389 * t412 + t395 * t411;
+    grad[101] = t355 * t411;
+    grad[102] = t404 * t411 - t403 * t412;
+    grad[103] = t407 * t411 - t406 * t412;
+    grad[104] = t410 * t411 - t409 * t412;
+    let t413 = twist_swing * t404;
+    let t414 = t403 + twist_swing * t407;
+    let t415 = t406 - t413;
+    let t416 = t414 * t414 + t415 * t415;
+    let t417 = (t413 - t406) / t416;
+    let t418 = t414 / t416;
+    let t419 = (t333 * t119 + (t330 * t120 + t327 * t121)) * t417
+        + (t333 * t159 + (t330 * t160 + t327 * t161)) * t418;
+    let t420 = twist_swing * t414 / t416;
+    let t421 = twist_swing * t415 / t416;
+    let t422 = t419 - (t351 * t119 + (t348 * t120 + t345 * t121)) * t420
+        - (t351 * t159 + (t348 * t160 + t345 * t161)) * t421;
+    grad[105] = t422;
+    let t423 = (t333 * t168 + (t330 * t169 + t327 * t170)) * t418
+        - (t333 * t138 + (t330 * t139 + t327 * t140)) * t417;
+    let t424 = t423 + (t351 * t138 + (t348 * t139 + t345 * t140)) * t420
+        - (t351 * t168 + (t348 * t169 + t345 * t170)) * t421;
+    grad[106] = t424;
+    let t425 = t409 * t418 - t410 * t421;
+    grad[107] = t425;
+    let t426 = (t125 * t376 + (t124 * t377 + t123 * t378)) * t417
+        + (t152 * t376 + (t151 * t377 + t150 * t378)) * t418;
+    let t427 = t426 - (t125 * t380 + (t124 * t381 + t123 * t382)) * t420
+        - (t152 * t380 + (t151 * t381 + t150 * t382)) * t421;
+    grad[108] = t427;
+    let t428 = (t125 * t386 + (t124 * t387 + t123 * t388)) * t417
+        + (t152 * t386 + (t151 * t387 + t150 * t388)) * t418;
+    let t429 = t428 + (t125 * t392 + (t124 * t393 + t123 * t394)) * t420
+        + (t152 * t392 + (t151 * t393 + t150 * t394)) * t421;
+    let t430 = -t429;
+    grad[109] = t430;
+    let t431 = -(t402 * t420 + t405 * t421);
+    grad[110] = t431;
     grad[111] = 0.0;
     grad[112] = 0.0;
     grad[113] = 0.0;
-    grad[114] = t290;
-    grad[115] = t291;
-    grad[116] = t292;
-    grad[117] = t293;
-    grad[118] = t295;
-    grad[119] = 0.0;
+    grad[114] = t422;
+    grad[115] = t424;
+    grad[116] = t425;
+    grad[117] = t427;
+    grad[118] = t430;
+    grad[119] = t431;
     grad[120] = 0.0;
     grad[121] = 0.0;
     grad[122] = 0.0;
@@ -2265,472 +2930,504 @@ pub fn dynamics_measures(
     grad[126] = 0.0;
     grad[127] = 0.0;
     grad[128] = 0.0;
-    let t296 = nx * n0_0 + ny * n0_1 + nz * n0_2;
-    let t297 = nx * n0_2 - nz * n0_0;
-    let t298 = ny * n0_0 - nx * n0_1;
-    let t299 = nz * n0_1 - ny * n0_2;
-    let t300 = t298 * t298 + (t299 * t299 + t297 * t297);
-    let t301 = t300.sqrt();
-    let t302 = t300 + t296 * t296;
-    grad[129] = (0.5 * (t296 * ((2.0 * (n0_2 * t297) + -2.0 * (n0_1 * t298)) / t301))
-        - n0_0 * t301) / t302;
-    grad[130] = (0.5 * (t296 * ((-2.0 * (n0_2 * t299) + 2.0 * (n0_0 * t298)) / t301))
-        - n0_1 * t301) / t302;
-    grad[131] = (0.5 * (t296 * ((-2.0 * (n0_0 * t297) + 2.0 * (n0_1 * t299)) / t301))
-        - n0_2 * t301) / t302;
-    let t303 = t228 * u0_0 + t237 * u0_1 + t241 * u0_2;
-    let t304 = t228 * u0_2 - t241 * u0_0;
-    let t305 = t237 * u0_0 - t228 * u0_1;
-    let t306 = t241 * u0_1 - t237 * u0_2;
-    let t307 = t305 * t305 + (t306 * t306 + t304 * t304);
-    let t308 = t307.sqrt();
-    let t309 = t307 + t303 * t303;
-    let t310 = (0.5 * (t303 * ((2.0 * (u0_2 * t304) + -2.0 * (u0_1 * t305)) / t308))
-        - u0_0 * t308) / t309;
-    let t311 = (0.5 * (t303 * ((-2.0 * (u0_2 * t306) + 2.0 * (u0_0 * t305)) / t308))
-        - u0_1 * t308) / t309;
-    let t312 = (0.5 * (t303 * ((-2.0 * (u0_0 * t304) + 2.0 * (u0_1 * t306)) / t308))
-        - u0_2 * t308) / t309;
-    grad[132] = t245 * t310 + t248 * t311 + t220 * t312;
-    grad[133] = t254 * t310 + t255 * t311 + t253 * t312;
-    grad[134] = t261 * t310 + t262 * t311 + t260 * t312;
-    grad[135] = t264 * t310 + t265 * t311 + t263 * t312;
-    grad[136] = t269 * t311 - t268 * t310 + t270 * t312;
-    grad[137] = t241 * t311 + t271 * t312;
-    grad[138] = t273 * t310 + t274 * t311 + t272 * t312;
-    grad[139] = t276 * t310 + t277 * t311 + t275 * t312;
-    grad[140] = t279 * t310 + t280 * t311 + t278 * t312;
+    let t432 = nx * n0_0 + ny * n0_1 + nz * n0_2;
+    let t433 = nx * n0_2 - nz * n0_0;
+    let t434 = ny * n0_0 - nx * n0_1;
+    let t435 = nz * n0_1 - ny * n0_2;
+    let t436 = t434 * t434 + (t435 * t435 + t433 * t433);
+    let t437 = t436.sqrt();
+    let t438 = t436 + t432 * t432;
+    grad[129] = (0.5 * (t432 * ((2.0 * (n0_2 * t433) + -2.0 * (n0_1 * t434)) / t437))
+        - n0_0 * t437) / t438;
+    grad[130] = (0.5 * (t432 * ((-2.0 * (n0_2 * t435) + 2.0 * (n0_0 * t434)) / t437))
+        - n0_1 * t437) / t438;
+    grad[131] = (0.5 * (t432 * ((-2.0 * (n0_0 * t433) + 2.0 * (n0_1 * t435)) / t437))
+        - n0_2 * t437) / t438;
+    let t439 = t336 * u0_0 + t352 * u0_1 + t355 * u0_2;
+    let t440 = t336 * u0_2 - t355 * u0_0;
+    let t441 = t352 * u0_0 - t336 * u0_1;
+    let t442 = t355 * u0_1 - t352 * u0_2;
+    let t443 = t441 * t441 + (t442 * t442 + t440 * t440);
+    let t444 = t443.sqrt();
+    let t445 = t443 + t439 * t439;
+    let t446 = (0.5 * (t439 * ((2.0 * (u0_2 * t440) + -2.0 * (u0_1 * t441)) / t444))
+        - u0_0 * t444) / t445;
+    let t447 = (0.5 * (t439 * ((-2.0 * (u0_2 * t442) + 2.0 * (u0_0 * t441)) / t444))
+        - u0_1 * t444) / t445;
+    let t448 = (0.5 * (t439 * ((-2.0 * (u0_0 * t440) + 2.0 * (u0_1 * t442)) / t444))
+        - u0_2 * t444) / t445;
+    grad[132] = t358 * t446 + t360 * t447 + t324 * t448;
+    grad[133] = t366 * t446 + t367 * t447 + t365 * t448;
+    grad[134] = t372 * t446 + t373 * t447 + t371 * t448;
+    grad[135] = t379 * t446 + t383 * t447 + t375 * t448;
+    grad[136] = t395 * t447 - t389 * t446 + t399 * t448;
+    grad[137] = t355 * t447 + t401 * t448;
+    grad[138] = t403 * t446 + t404 * t447 + t402 * t448;
+    grad[139] = t406 * t446 + t407 * t447 + t405 * t448;
+    grad[140] = t409 * t446 + t410 * t447 + t408 * t448;
     // squared radii of the measures' atan2s: the gradient does not exist where one vanishes
     // (docs/model.md §4)
-    radius[0] = t29;
-    radius[1] = t77;
-    radius[2] = t96;
-    radius[3] = t96;
-    radius[4] = t110;
-    radius[5] = t137;
-    radius[6] = t171;
-    radius[7] = t187;
-    radius[8] = t187;
-    radius[9] = t199;
-    radius[10] = t207;
-    radius[11] = t206;
-    radius[12] = t206;
-    radius[13] = t238;
-    radius[14] = t238;
-    radius[15] = t285;
-    radius[16] = t285;
-    radius[17] = t300;
-    radius[18] = t307;
+    radius[0] = t47;
+    radius[1] = t130;
+    radius[2] = t157;
+    radius[3] = t157;
+    radius[4] = t181;
+    radius[5] = t220;
+    radius[6] = t267;
+    radius[7] = t285;
+    radius[8] = t285;
+    radius[9] = t301;
+    radius[10] = t309;
+    radius[11] = t308;
+    radius[12] = t308;
+    radius[13] = t353;
+    radius[14] = t353;
+    radius[15] = t416;
+    radius[16] = t416;
+    radius[17] = t436;
+    radius[18] = t443;
     // deformation measures (docs/model.md §4): bending R and heading Theta (seed 4.6.2), twist
     // psi' (4.6.45), elastic S (4.6.57–4.6.62), neck (4.7.6, 4.7.28)
-    value[0] = libm::atan2(t30, t18);
-    value[1] = libm::atan2(t76, t74);
-    let t313 = libm::atan2(t95, t73);
-    value[2] = t313;
-    value[3] = t313;
-    value[4] = libm::atan2(t111, t106);
-    value[5] = libm::atan2(t138, t126);
-    value[6] = libm::atan2(t170, t168);
-    let t314 = libm::atan2(t186, t167);
-    value[7] = t314;
-    value[8] = t314;
-    value[9] = libm::atan2(t200, t195);
-    value[10] = t208;
-    value[11] = libm::atan2(t209, -nz);
+    value[0] = libm::atan2(t48, t29);
+    value[1] = libm::atan2(t129, t127);
+    let t449 = libm::atan2(t156, t155);
+    value[2] = t449;
+    value[3] = t449;
+    value[4] = libm::atan2(t182, t177);
+    value[5] = libm::atan2(t221, t202);
+    value[6] = libm::atan2(t266, t264);
+    let t450 = libm::atan2(t284, t283);
+    value[7] = t450;
+    value[8] = t450;
+    value[9] = libm::atan2(t302, t297);
+    value[10] = t310;
+    value[11] = libm::atan2(t311, -nz);
     value[12] = libm::atan2(ny, nx);
-    value[13] = libm::atan2(t239, -t241);
-    value[14] = libm::atan2(-t237, t227 - t224);
-    let t315 = libm::atan2(t276, t273);
-    value[15] = t315;
-    value[16] = t315;
-    value[17] = libm::atan2(t301, t296);
-    value[18] = libm::atan2(t308, t303);
+    value[13] = libm::atan2(t354, -t355);
+    value[14] = libm::atan2(-t352, -t336);
+    let t451 = libm::atan2(t415, t414);
+    value[15] = t451;
+    value[16] = t451;
+    value[17] = libm::atan2(t437, t432);
+    value[18] = libm::atan2(t444, t439);
     // joint vectors: C = A_{i+1} A_iᵀ per torso joint (seed 4.6.2, 4.6.45, 4.6.57–4.6.62), u =
     // A_h A_1ᵀ n and D for the neck (seed 4.7.6, 4.7.28)
-    v[0] = t73;
-    v[1] = t95;
-    v[2] = t75;
-    v[3] = t19;
-    v[4] = t28;
-    v[5] = t18;
-    v[6] = t167;
-    v[7] = t186;
-    v[8] = t169;
-    v[9] = t127;
-    v[10] = t136;
-    v[11] = t126;
-    v[12] = t228;
-    v[13] = t237;
-    v[14] = t241;
-    v[15] = t273;
-    v[16] = t276;
-    v[17] = t279;
-    v[18] = t280;
-    v[19] = t278;
+    v[0] = t126;
+    v[1] = t153;
+    v[2] = t128;
+    v[3] = t30;
+    v[4] = t46;
+    v[5] = t29;
+    v[6] = t154;
+    v[7] = t263;
+    v[8] = t281;
+    v[9] = t265;
+    v[10] = t203;
+    v[11] = t219;
+    v[12] = t202;
+    v[13] = t282;
+    v[14] = t336;
+    v[15] = t352;
+    v[16] = t355;
+    v[17] = t403;
+    v[18] = t406;
+    v[19] = t409;
+    v[20] = t410;
+    v[21] = t408;
+    v[22] = t404;
+    v[23] = t407;
     // f_free: inertia and gravity terms −(∂²T/∂q̇∂q·q̇ − ∂T/∂q) − ∂V/∂q (seed 5.2; Appendix A
     // rotation-matrix and angular-velocity derivatives, gravity 4.6.1)
-    let t316 = phi_h_dot - psi_h_dot * s_theta_h;
-    let t317 = psi_h_dot * t240 - theta_h_dot * s_phi_h;
-    let t318 = d_h * t316 - r_h * t317;
-    let t319 = psi_h_dot * t235 + theta_h_dot * c_phi_h;
-    let t320 = t316 * t316 + t319 * t319 + t317 * t317;
-    let t321 = psi_h_dot * phi_h_dot;
-    let t322 = psi_h_dot * theta_h_dot;
-    let t323 = theta_h_dot * phi_h_dot;
-    let t324 = t240 * t321 - t229 * t322 - s_phi_h * t323;
-    let t325 = t316 * t318 - d_h * t320 - r_h * t324;
-    let t326 = c_phi_h * t323 + (t235 * t321 + t210 * t322);
-    let t327 = c_theta_h * t322;
-    let t328 = t319 * t318 - (d_h * t326 + r_h * t327);
-    let t329 = t317 * t318 + r_h * t320 - d_h * t324;
-    let t330 = psi_1_dot * t43 + theta_1_dot * c_phi_1;
-    let t331 = psi_1_dot * t16 - theta_1_dot * s_phi_1;
-    let t332 = phi_1_dot - psi_1_dot * s_theta_1;
-    let t333 = nx - t_0;
-    let t334 = nz + d1;
-    let t335 = t332 * t333 + ny * t330 + t331 * t334;
-    let t336 = t332 * t332 + t330 * t330 + t331 * t331;
-    let t337 = theta_1_dot * phi_1_dot;
-    let t338 = psi_1_dot * phi_1_dot;
-    let t339 = psi_1_dot * theta_1_dot;
-    let t340 = c_phi_1 * t337 + (t43 * t338 + t1 * t339);
-    let t341 = t16 * t338 - t46 * t339 - s_phi_1 * t337;
-    let t342 = 2.0 * (nz_dot * t330 - ny_dot * t331)
-        + (t332 * t335 - t336 * t333 + (ny * t340 + t341 * t334));
-    let t343 = c_theta_1 * t339;
-    let t344 = 2.0 * (nx_dot * t331 - nz_dot * t332)
-        + (t330 * t335 - ny * t336 + (t343 * t334 - t340 * t333));
-    let t345 = 2.0 * (ny_dot * t332 - nx_dot * t330)
-        + (t331 * t335 - t336 * t334 - (ny * t343 + t341 * t333));
-    let t346 = m_h
-        * (t221 * t325 + t232 * t328 + t216 * t329
-            + (t69 * t342 + t92 * t344 + t2 * t345));
-    let t347 = 0.5 * (l_1 * t331) - t_1 * t332;
-    let t348 = t332 * t347 + t_1 * t336 + 0.5 * (l_1 * t341);
-    let t349 = t330 * t347 + (t_1 * t340 - -0.5 * (l_1 * t343));
-    let t350 = t331 * t347 - 0.5 * (l_1 * t336) + t_1 * t341;
-    let t351 = t69 * t348 + t92 * t349 + t2 * t350;
-    let t352 = phi_2_dot - psi_2_dot * s_theta_2;
-    let t353 = psi_2_dot * t17 - theta_2_dot * s_phi_2;
-    let t354 = l_2 * t353;
-    let t355 = t_1 * t352 + 0.5 * t354;
-    let t356 = psi_2_dot * t26 + theta_2_dot * c_phi_2;
-    let t357 = t352 * t352 + t356 * t356 + t353 * t353;
-    let t358 = psi_2_dot * phi_2_dot;
-    let t359 = psi_2_dot * theta_2_dot;
-    let t360 = theta_2_dot * phi_2_dot;
-    let t361 = t17 * t358 - t20 * t359 - s_phi_2 * t360;
-    let t362 = l_2 * t361;
-    let t363 = t352 * t355 - t_1 * t357 + 0.5 * t362;
-    let t364 = c_phi_2 * t360 + (t26 * t358 + t10 * t359);
-    let t365 = c_theta_2 * t359;
-    let t366 = l_2 * t365;
-    let t367 = t356 * t355 - (t_1 * t364 + -0.5 * t366);
-    let t368 = l_2 * t357;
-    let t369 = t353 * t355 - 0.5 * t368 - t_1 * t361;
-    let t370 = m_2 * (t351 + (t5 * t363 + t23 * t367 + t11 * t369));
-    let t371 = phi_3_dot - psi_3_dot * s_theta_3;
-    let t372 = psi_3_dot * t125 - theta_3_dot * s_phi_3;
-    let t373 = t_2 * t371 + 0.5 * (l_3 * t372);
-    let t374 = psi_3_dot * t134 + theta_3_dot * c_phi_3;
-    let t375 = t371 * t371 + t374 * t374 + t372 * t372;
-    let t376 = psi_3_dot * phi_3_dot;
-    let t377 = psi_3_dot * theta_3_dot;
-    let t378 = theta_3_dot * phi_3_dot;
-    let t379 = t125 * t376 - t128 * t377 - s_phi_3 * t378;
-    let t380 = t371 * t373 - t_2 * t375 + 0.5 * (l_3 * t379);
-    let t381 = c_phi_3 * t378 + (t134 * t376 + t120 * t377);
-    let t382 = c_theta_3 * t377;
-    let t383 = t374 * t373 - (t_2 * t381 + -0.5 * (l_3 * t382));
-    let t384 = t372 * t373 - 0.5 * (l_3 * t375) - t_2 * t379;
-    let t385 = t354 + t352 * d0;
-    let t386 = t362 + (t352 * t385 - t357 * d0);
-    let t387 = t356 * t385 + (t366 - t364 * d0);
-    let t388 = t353 * t385 - t368 - t361 * d0;
-    let t389 = m_3
-        * (t118 * t380 + t131 * t383 + t121 * t384
-            + (t351 + (t5 * t386 + t23 * t387 + t11 * t388)));
-    let t390 = t370 + t389;
-    f[0] = -(t346 + t390);
-    let t391 = m_h
-        * (t222 * t325 + t233 * t328 + t213 * t329
-            + (t71 * t342 + t49 * t344 + t12 * t345));
-    let t392 = t71 * t348 + t49 * t349 + t12 * t350;
-    let t393 = m_2 * (t392 + (t3 * t363 + t24 * t367 + t15 * t369));
-    let t394 = m_3
-        * (t116 * t380 + t132 * t383 + t124 * t384
-            + (t392 + (t3 * t386 + t24 * t387 + t15 * t388)));
-    let t395 = t393 + t394;
-    f[1] = -(t391 + t395);
-    let t396 = m_h
+    let t452 = phi_h_dot - psi_h_dot * s_theta_h;
+    let t453 = psi_h_dot * t317 - theta_h_dot * s_phi_h;
+    let t454 = d_h * t452 - r_h * t453;
+    let t455 = psi_h_dot * t343 + theta_h_dot * c_phi_h;
+    let t456 = t452 * t452 + t455 * t455 + t453 * t453;
+    let t457 = psi_h_dot * phi_h_dot;
+    let t458 = psi_h_dot * theta_h_dot;
+    let t459 = theta_h_dot * phi_h_dot;
+    let t460 = t317 * t457 - t337 * t458 - s_phi_h * t459;
+    let t461 = t452 * t454 - d_h * t456 - r_h * t460;
+    let t462 = c_phi_h * t459 + (t343 * t457 + t312 * t458);
+    let t463 = c_theta_h * t458;
+    let t464 = t455 * t454 - (d_h * t462 + r_h * t463);
+    let t465 = t453 * t454 + r_h * t456 - d_h * t460;
+    let t466 = psi_1_dot * t69 + theta_1_dot * c_phi_1;
+    let t467 = psi_1_dot * t16 - theta_1_dot * s_phi_1;
+    let t468 = phi_1_dot - psi_1_dot * s_theta_1;
+    let t469 = nx - t_0;
+    let t470 = nz + d1;
+    let t471 = t468 * t469 + ny * t466 + t467 * t470;
+    let t472 = t468 * t468 + t466 * t466 + t467 * t467;
+    let t473 = theta_1_dot * phi_1_dot;
+    let t474 = psi_1_dot * phi_1_dot;
+    let t475 = psi_1_dot * theta_1_dot;
+    let t476 = c_phi_1 * t473 + (t69 * t474 + t4 * t475);
+    let t477 = t16 * t474 - t64 * t475 - s_phi_1 * t473;
+    let t478 = 2.0 * (nz_dot * t466 - ny_dot * t467)
+        + (t468 * t471 - t472 * t469 + (ny * t476 + t477 * t470));
+    let t479 = c_theta_1 * t475;
+    let t480 = 2.0 * (nx_dot * t467 - nz_dot * t468)
+        + (t466 * t471 - ny * t472 + (t479 * t470 - t476 * t469));
+    let t481 = 2.0 * (ny_dot * t468 - nx_dot * t466)
+        + (t467 * t471 - t472 * t470 - (ny * t479 + t477 * t469));
+    let t482 = m_h
+        * (t327 * t461 + t345 * t464 + t322 * t465
+            + (t123 * t478 + t150 * t480 + t17 * t481));
+    let t483 = 0.5 * (l_1 * t467) - t_1 * t468;
+    let t484 = t468 * t483 + t_1 * t472 + 0.5 * (l_1 * t477);
+    let t485 = t466 * t483 + (t_1 * t476 - -0.5 * (l_1 * t479));
+    let t486 = t467 * t483 - 0.5 * (l_1 * t472) + t_1 * t477;
+    let t487 = t123 * t484 + t150 * t485 + t17 * t486;
+    let t488 = phi_2_dot - psi_2_dot * s_theta_2;
+    let t489 = psi_2_dot * t23 - theta_2_dot * s_phi_2;
+    let t490 = l_2 * t489;
+    let t491 = t_1 * t488 + 0.5 * t490;
+    let t492 = psi_2_dot * t37 + theta_2_dot * c_phi_2;
+    let t493 = t488 * t488 + t492 * t492 + t489 * t489;
+    let t494 = psi_2_dot * phi_2_dot;
+    let t495 = psi_2_dot * theta_2_dot;
+    let t496 = theta_2_dot * phi_2_dot;
+    let t497 = t23 * t494 - t31 * t495 - s_phi_2 * t496;
+    let t498 = l_2 * t497;
+    let t499 = t488 * t491 - t_1 * t493 + 0.5 * t498;
+    let t500 = c_phi_2 * t496 + (t37 * t494 + t18 * t495);
+    let t501 = c_theta_2 * t495;
+    let t502 = l_2 * t501;
+    let t503 = t492 * t491 - (t_1 * t500 + -0.5 * t502);
+    let t504 = l_2 * t493;
+    let t505 = t489 * t491 - 0.5 * t504 - t_1 * t497;
+    let t506 = m_2 * (t487 + (t12 * t499 + t39 * t503 + t24 * t505));
+    let t507 = phi_3_dot - psi_3_dot * s_theta_3;
+    let t508 = psi_3_dot * t198 - theta_3_dot * s_phi_3;
+    let t509 = t_2 * t507 + 0.5 * (l_3 * t508);
+    let t510 = psi_3_dot * t210 + theta_3_dot * c_phi_3;
+    let t511 = t507 * t507 + t510 * t510 + t508 * t508;
+    let t512 = psi_3_dot * phi_3_dot;
+    let t513 = psi_3_dot * theta_3_dot;
+    let t514 = theta_3_dot * phi_3_dot;
+    let t515 = t198 * t512 - t204 * t513 - s_phi_3 * t514;
+    let t516 = t507 * t509 - t_2 * t511 + 0.5 * (l_3 * t515);
+    let t517 = c_phi_3 * t514 + (t210 * t512 + t193 * t513);
+    let t518 = c_theta_3 * t513;
+    let t519 = t510 * t509 - (t_2 * t517 + -0.5 * (l_3 * t518));
+    let t520 = t508 * t509 - 0.5 * (l_3 * t511) - t_2 * t515;
+    let t521 = t490 + t488 * d0;
+    let t522 = t498 + (t488 * t521 - t493 * d0);
+    let t523 = t492 * t521 + (t502 - t500 * d0);
+    let t524 = t489 * t521 - t504 - t497 * d0;
+    let t525 = m_3
+        * (t191 * t516 + t212 * t519 + t199 * t520
+            + (t487 + (t12 * t522 + t39 * t523 + t24 * t524)));
+    let t526 = t506 + t525;
+    f[0] = -(t482 + t526);
+    let t527 = m_h
+        * (t330 * t461 + t348 * t464 + t320 * t465
+            + (t124 * t478 + t151 * t480 + t25 * t481));
+    let t528 = t124 * t484 + t151 * t485 + t25 * t486;
+    let t529 = m_2 * (t528 + (t10 * t499 + t42 * t503 + t26 * t505));
+    let t530 = m_3
+        * (t190 * t516 + t215 * t519 + t200 * t520
+            + (t528 + (t10 * t522 + t42 * t523 + t26 * t524)));
+    let t531 = t529 + t530;
+    f[1] = -(t527 + t531);
+    let t532 = m_h
         * (g_2
-            - (t235 * t328 - s_theta_h * t325 + t240 * t329
-                + (t43 * t344 - s_theta_1 * t342 + t16 * t345)));
-    let t397 = t43 * t349 - s_theta_1 * t348 + t16 * t350;
-    let t398 = g_2
-        - (t134 * t383 - s_theta_3 * t380 + t125 * t384
-            + (t397 + (t26 * t387 - s_theta_2 * t386 + t17 * t388)));
-    let t399 = m_3 * t398;
-    let t400 = m_2 * (g_2 - (t397 + (t26 * t367 - s_theta_2 * t363 + t17 * t369)));
-    f[2] = t396 + (t399 + (t400 + d2));
-    let t401 = iyy_1 * t330;
-    let t402 = ixx_1 * t332;
-    let t403 = izz_1 * t340 - (t332 * t401 - t330 * t402);
-    let t404 = izz_1 * t331;
-    let t405 = ixx_1 * t343 - (t330 * t404 - t331 * t401);
-    let t406 = iyy_1 * t341 + (t331 * t402 - t332 * t404);
-    let t407 = 0.5 * (l_1 * t12);
-    let t408 = t_1 * t71;
-    let t409 = t407 - t408;
-    let t410 = 0.5 * (l_1 * t2) - t_1 * t69;
-    let t411 = t71 * t333 + t217 + t12 * t334;
-    let t412 = t69 * t333 + t214 + t2 * t334;
-    let t413 = t409 * t390 - t410 * t395 + (t411 * t346 - t412 * t391);
-    f[3] = t16 * t403 - (s_theta_1 * t405 + t43 * t406) + t413;
-    let t414 = t400 + t399;
-    let t415 = t_1 * s_theta_1 + 0.5 * (l_1 * t16);
-    let t416 = t225 - s_theta_1 * t333 + t16 * t334;
-    let t417 = t409 * t414 + t415 * t395 + (t411 * t396 + t416 * t391);
-    let t418 = t415 * t390 + t410 * t414 + (t416 * t346 + t412 * t396);
-    f[4] = -(c_phi_1 * t406 + s_phi_1 * t403 + (s_psi_1 * t417 + c_psi_1 * t418));
-    f[5] = t405 + (t69 * t417 - t71 * t418 - s_theta_1 * t413);
-    let t419 = iyy_2 * t356;
-    let t420 = ixx_2 * t352;
-    let t421 = izz_2 * t364 - (t352 * t419 - t356 * t420);
-    let t422 = izz_2 * t353;
-    let t423 = ixx_2 * t365 - (t356 * t422 - t353 * t419);
-    let t424 = iyy_2 * t361 + (t353 * t420 - t352 * t422);
-    let t425 = l_2 * t15;
-    let t426 = t_1 * t3 + 0.5 * t425;
-    let t427 = l_2 * t11;
-    let t428 = t_1 * t5 + 0.5 * t427;
-    let t429 = t425 + t3 * d0;
-    let t430 = t427 + t5 * d0;
-    let t431 = t426 * t370 - t428 * t393 + (t429 * t389 - t430 * t394);
-    f[6] = t17 * t421 - (s_theta_2 * t423 + t26 * t424) + t431;
-    let t432 = l_2 * t17;
-    let t433 = 0.5 * t432 - t_1 * s_theta_2;
-    let t434 = t432 - s_theta_2 * d0;
-    let t435 = t426 * t400 + t433 * t393 + (t429 * t399 + t434 * t394);
-    let t436 = t433 * t370 + t428 * t400 + (t434 * t389 + t430 * t399);
-    f[7] = -(c_phi_2 * t424 + s_phi_2 * t421 + (s_psi_2 * t435 + c_psi_2 * t436));
-    f[8] = t423 + (t5 * t435 - t3 * t436 - s_theta_2 * t431);
-    let t437 = iyy_3 * t374;
-    let t438 = ixx_3 * t371;
-    let t439 = izz_3 * t381 - (t371 * t437 - t374 * t438);
-    let t440 = izz_3 * t372;
-    let t441 = ixx_3 * t382 - (t374 * t440 - t372 * t437);
-    let t442 = iyy_3 * t379 + (t372 * t438 - t371 * t440);
-    let t443 = t_2 * t116 + 0.5 * (l_3 * t124);
-    let t444 = t_2 * t118 + 0.5 * (l_3 * t121);
-    let t445 = t443 * t389 - t444 * t394;
-    f[9] = t125 * t439 - (s_theta_3 * t441 + t134 * t442) + t445;
-    let t446 = 0.5 * (l_3 * t125) - t_2 * s_theta_3;
-    let t447 = t443 * t399 + t446 * t394;
-    let t448 = t446 * t389 + t444 * t399;
-    f[10] = -(c_phi_3 * t442 + s_phi_3 * t439 + (s_psi_3 * t447 + c_psi_3 * t448));
-    f[11] = t441 + (t118 * t447 - t116 * t448 - s_theta_3 * t445);
-    let t449 = iyy_h * t319;
-    let t450 = ixx_h * t316;
-    let t451 = izz_h * t326 - (t316 * t449 - t319 * t450);
-    let t452 = izz_h * t317;
-    let t453 = ixx_h * t327 - (t319 * t452 - t317 * t449);
-    let t454 = iyy_h * t324 + (t317 * t450 - t316 * t452);
-    let t455 = d_h * t222 - r_h * t213;
-    let t456 = d_h * t221 - r_h * t216;
-    let t457 = t455 * t346 - t456 * t391;
-    f[12] = t240 * t451 - (s_theta_h * t453 + t235 * t454) + t457;
-    let t458 = d_h * s_theta_h + r_h * t240;
-    let t459 = t458 * t346 - t456 * t396;
-    let t460 = t455 * t396 - t458 * t391;
-    f[13] = c_psi_h * t459 - s_psi_h * t460 - (c_phi_h * t454 + s_phi_h * t451);
-    f[14] = t453 + (t221 * t460 + t222 * t459 - s_theta_h * t457);
-    f[15] = -(t69 * t346 + t71 * t391 + s_theta_1 * t396);
-    f[16] = t43 * t396 - (t92 * t346 + t49 * t391);
-    f[17] = t16 * t396 - (t2 * t346 + t12 * t391);
+            - (t333 * t461 + t351 * t464 + t318 * t465
+                + (t125 * t478 + t152 * t480 + t27 * t481)));
+    let t533 = t125 * t484 + t152 * t485 + t27 * t486;
+    let t534 = g_2
+        - (t189 * t516 + t218 * t519 + t201 * t520
+            + (t533 + (t3 * t522 + t45 * t523 + t28 * t524)));
+    let t535 = m_3 * t534;
+    let t536 = m_2 * (g_2 - (t533 + (t3 * t499 + t45 * t503 + t28 * t505)));
+    f[2] = t532 + (t535 + (t536 + d2));
+    let t537 = iyy_1 * t466;
+    let t538 = ixx_1 * t468;
+    let t539 = izz_1 * t476 - (t468 * t537 - t466 * t538);
+    let t540 = izz_1 * t467;
+    let t541 = ixx_1 * t479 - (t466 * t540 - t467 * t537);
+    let t542 = iyy_1 * t477 + (t467 * t538 - t468 * t540);
+    let t543 = 0.5 * (l_1 * t25) - t_1 * t124;
+    let t544 = t536 + t535;
+    let t545 = 0.5 * (l_1 * t27) - t_1 * t125;
+    let t546 = t124 * t469 + t331 + t25 * t470;
+    let t547 = t125 * t469 + t334 + t27 * t470;
+    let t548 = t543 * t544 + t545 * t531 + (t546 * t532 + t547 * t527);
+    let t549 = 0.5 * (l_1 * t17) - t_1 * t123;
+    let t550 = t123 * t469 + t328 + t17 * t470;
+    let t551 = t545 * t526 + t549 * t544 + (t547 * t482 + t550 * t532);
+    let t552 = t543 * t526 - t549 * t531 + (t546 * t482 - t550 * t527);
+    f[3] = t16 * t539 - (s_theta_1 * t541 + t69 * t542)
+        + (a0_1_31 * t548 - a0_1_32 * t551 + a0_1_33 * t552);
+    let t553 = a0_1_21 * c_psi_1 - a0_1_11 * s_psi_1;
+    let t554 = a0_1_22 * c_psi_1 - a0_1_12 * s_psi_1;
+    let t555 = a0_1_23 * c_psi_1 - a0_1_13 * s_psi_1;
+    f[4] = t553 * t548 - t554 * t551 + t555 * t552 - (c_phi_1 * t542 + s_phi_1 * t539);
+    f[5] = t541 + (t123 * t548 - t124 * t551 + t125 * t552);
+    let t556 = iyy_2 * t492;
+    let t557 = ixx_2 * t488;
+    let t558 = izz_2 * t500 - (t488 * t556 - t492 * t557);
+    let t559 = izz_2 * t489;
+    let t560 = ixx_2 * t501 - (t492 * t559 - t489 * t556);
+    let t561 = iyy_2 * t497 + (t489 * t557 - t488 * t559);
+    let t562 = l_2 * t26;
+    let t563 = t_1 * t10 + 0.5 * t562;
+    let t564 = l_2 * t28;
+    let t565 = t_1 * t3 + 0.5 * t564;
+    let t566 = t562 + t10 * d0;
+    let t567 = t564 + t3 * d0;
+    let t568 = t563 * t536 + t565 * t529 + (t566 * t535 + t567 * t530);
+    let t569 = l_2 * t24;
+    let t570 = t_1 * t12 + 0.5 * t569;
+    let t571 = t569 + t12 * d0;
+    let t572 = t565 * t506 + t570 * t536 + (t567 * t525 + t571 * t535);
+    let t573 = t563 * t506 - t570 * t529 + (t566 * t525 - t571 * t530);
+    f[6] = t23 * t558 - (s_theta_2 * t560 + t37 * t561)
+        + (a0_2_31 * t568 - a0_2_32 * t572 + a0_2_33 * t573);
+    let t574 = a0_2_21 * c_psi_2 - a0_2_11 * s_psi_2;
+    let t575 = a0_2_22 * c_psi_2 - a0_2_12 * s_psi_2;
+    let t576 = a0_2_23 * c_psi_2 - a0_2_13 * s_psi_2;
+    f[7] = t574 * t568 - t575 * t572 + t576 * t573 - (c_phi_2 * t561 + s_phi_2 * t558);
+    f[8] = t560 + (t12 * t568 - t10 * t572 + t3 * t573);
+    let t577 = iyy_3 * t510;
+    let t578 = ixx_3 * t507;
+    let t579 = izz_3 * t517 - (t507 * t577 - t510 * t578);
+    let t580 = izz_3 * t508;
+    let t581 = ixx_3 * t518 - (t510 * t580 - t508 * t577);
+    let t582 = iyy_3 * t515 + (t508 * t578 - t507 * t580);
+    let t583 = t_2 * t190 + 0.5 * (l_3 * t200);
+    let t584 = t_2 * t189 + 0.5 * (l_3 * t201);
+    let t585 = t583 * t535 + t584 * t530;
+    let t586 = t_2 * t191 + 0.5 * (l_3 * t199);
+    let t587 = t584 * t525 + t586 * t535;
+    let t588 = t583 * t525 - t586 * t530;
+    f[9] = t198 * t579 - (s_theta_3 * t581 + t210 * t582)
+        + (a0_3_31 * t585 - a0_3_32 * t587 + a0_3_33 * t588);
+    let t589 = a0_3_21 * c_psi_3 - a0_3_11 * s_psi_3;
+    let t590 = a0_3_22 * c_psi_3 - a0_3_12 * s_psi_3;
+    let t591 = a0_3_23 * c_psi_3 - a0_3_13 * s_psi_3;
+    f[10] = t589 * t585 - t590 * t587 + t591 * t588 - (c_phi_3 * t582 + s_phi_3 * t579);
+    f[11] = t581 + (t191 * t585 - t190 * t587 + t189 * t588);
+    let t592 = iyy_h * t455;
+    let t593 = ixx_h * t452;
+    let t594 = izz_h * t462 - (t452 * t592 - t455 * t593);
+    let t595 = izz_h * t453;
+    let t596 = ixx_h * t463 - (t455 * t595 - t453 * t592);
+    let t597 = iyy_h * t460 + (t453 * t593 - t452 * t595);
+    let t598 = d_h * t330 - r_h * t320;
+    let t599 = d_h * t333 - r_h * t318;
+    let t600 = t598 * t532 + t599 * t527;
+    let t601 = d_h * t327 - r_h * t322;
+    let t602 = t599 * t482 + t601 * t532;
+    let t603 = t598 * t482 - t601 * t527;
+    f[12] = t317 * t594 - (s_theta_h * t596 + t343 * t597)
+        + (a0_h_31 * t600 - a0_h_32 * t602 + a0_h_33 * t603);
+    let t604 = a0_h_21 * c_psi_h - a0_h_11 * s_psi_h;
+    let t605 = a0_h_22 * c_psi_h - a0_h_12 * s_psi_h;
+    let t606 = a0_h_23 * c_psi_h - a0_h_13 * s_psi_h;
+    f[13] = t604 * t600 - t605 * t602 + t606 * t603 - (c_phi_h * t597 + s_phi_h * t594);
+    f[14] = t596 + (t327 * t600 - t330 * t602 + t333 * t603);
+    f[15] = t125 * t532 - (t123 * t482 + t124 * t527);
+    f[16] = t152 * t532 - (t150 * t482 + t151 * t527);
+    f[17] = t27 * t532 - (t17 * t482 + t25 * t527);
     // G: ∂²T/∂q̇_k∂q̇_l, the Appendix A mass terms (seed 4.4.1, 4.5.1, 5.1), by composite
     // bodies; upper triangle, row-major
     g[0] = d3;
     g[1] = 0.0;
     g[2] = 0.0;
-    let t461 = ny * m_h;
-    let t462 = m_h * t333 - d4;
-    let t463 = m_h * t334;
-    let t464 = d5 + t463;
-    let t465 = t49 * t461 + t71 * t462 + t12 * t464;
-    g[3] = -t465;
-    let t466 = t43 * t461 - s_theta_1 * t462 + t16 * t464;
-    g[4] = c_psi_1 * t466;
-    g[5] = t71 * t466 + s_theta_1 * t465;
-    let t467 = t3 * d10 + t15 * d11;
-    g[6] = -t467;
-    let t468 = t17 * d11 - s_theta_2 * d10;
-    let t469 = c_psi_2 * t468;
-    g[7] = t469;
-    let t470 = t3 * t468 + s_theta_2 * t467;
-    g[8] = t470;
-    let t471 = t116 * d16 + 0.5 * (t124 * d17);
-    g[9] = -t471;
-    let t472 = 0.5 * (t125 * d17) - s_theta_3 * d16;
-    let t473 = c_psi_3 * t472;
-    g[10] = t473;
-    let t474 = t116 * t472 + s_theta_3 * t471;
-    g[11] = t474;
-    let t475 = t213 * d23;
-    let t476 = t222 * d22;
-    let t477 = t475 - t476;
-    g[12] = t477;
-    let t478 = s_theta_h * d22 + t240 * d23;
-    let t479 = c_psi_h * t478;
-    g[13] = -t479;
-    let t480 = t476 - t475;
-    let t481 = s_theta_h * t480 - t222 * t478;
-    g[14] = t481;
-    g[15] = m_h * t69;
-    g[16] = m_h * t92;
-    g[17] = m_h * t2;
+    let t607 = ny * m_h;
+    let t608 = m_h * t469 - d4;
+    let t609 = m_h * t470;
+    let t610 = d5 + t609;
+    let t611 = t152 * t607 + t125 * t608 + t27 * t610;
+    let t612 = t151 * t607 + t124 * t608 + t25 * t610;
+    g[3] = a0_1_32 * t611 - a0_1_33 * t612;
+    g[4] = t554 * t611 - t555 * t612;
+    g[5] = t124 * t611 - t125 * t612;
+    let t613 = t3 * d10 + t28 * d11;
+    let t614 = t10 * d10 + t26 * d11;
+    let t615 = a0_2_32 * t613 - a0_2_33 * t614;
+    g[6] = t615;
+    let t616 = t575 * t613 - t576 * t614;
+    g[7] = t616;
+    let t617 = t10 * t613 - t3 * t614;
+    g[8] = t617;
+    let t618 = t189 * d16 + 0.5 * (t201 * d17);
+    let t619 = t190 * d16 + 0.5 * (t200 * d17);
+    let t620 = a0_3_32 * t618 - a0_3_33 * t619;
+    g[9] = t620;
+    let t621 = t590 * t618 - t591 * t619;
+    g[10] = t621;
+    let t622 = t190 * t618 - t189 * t619;
+    g[11] = t622;
+    let t623 = t333 * d22 - t318 * d23;
+    let t624 = t330 * d22 - t320 * d23;
+    let t625 = a0_h_32 * t623 - a0_h_33 * t624;
+    g[12] = t625;
+    let t626 = t605 * t623 - t606 * t624;
+    g[13] = t626;
+    let t627 = t330 * t623 - t333 * t624;
+    g[14] = t627;
+    g[15] = m_h * t123;
+    g[16] = m_h * t150;
+    g[17] = m_h * t17;
     g[18] = d3;
     g[19] = 0.0;
-    let t482 = t92 * t461 + t69 * t462 + t2 * t464;
-    g[20] = t482;
-    g[21] = s_psi_1 * t466;
-    g[22] = -(s_theta_1 * t482 + t69 * t466);
-    let t483 = t5 * d10 + t11 * d11;
-    g[23] = t483;
-    let t484 = s_psi_2 * t468;
-    g[24] = t484;
-    let t485 = s_theta_2 * t483 + t5 * t468;
-    g[25] = -t485;
-    let t486 = t118 * d16 + 0.5 * (t121 * d17);
-    g[26] = t486;
-    let t487 = s_psi_3 * t472;
-    g[27] = t487;
-    let t488 = s_theta_3 * t486 + t118 * t472;
-    g[28] = -t488;
-    let t489 = t221 * d22 - t216 * d23;
-    g[29] = t489;
-    let t490 = s_psi_h * t478;
-    g[30] = -t490;
-    let t491 = t221 * t478 - s_theta_h * t489;
-    g[31] = t491;
-    g[32] = m_h * t71;
-    g[33] = m_h * t49;
-    g[34] = m_h * t12;
+    let t628 = t150 * t607 + t123 * t608 + t17 * t610;
+    g[20] = a0_1_33 * t628 - a0_1_31 * t611;
+    g[21] = t555 * t628 - t553 * t611;
+    g[22] = t125 * t628 - t123 * t611;
+    let t629 = t12 * d10 + t24 * d11;
+    let t630 = a0_2_33 * t629 - a0_2_31 * t613;
+    g[23] = t630;
+    let t631 = t576 * t629 - t574 * t613;
+    g[24] = t631;
+    let t632 = t3 * t629 - t12 * t613;
+    g[25] = t632;
+    let t633 = t191 * d16 + 0.5 * (t199 * d17);
+    let t634 = a0_3_33 * t633 - a0_3_31 * t618;
+    g[26] = t634;
+    let t635 = t591 * t633 - t589 * t618;
+    g[27] = t635;
+    let t636 = t189 * t633 - t191 * t618;
+    g[28] = t636;
+    let t637 = t327 * d22 - t322 * d23;
+    let t638 = a0_h_33 * t637 - a0_h_31 * t623;
+    g[29] = t638;
+    let t639 = t606 * t637 - t604 * t623;
+    g[30] = t639;
+    let t640 = t333 * t637 - t327 * t623;
+    g[31] = t640;
+    g[32] = m_h * t124;
+    g[33] = m_h * t151;
+    g[34] = m_h * t25;
     g[35] = d3;
-    g[36] = 0.0;
-    g[37] = -(s_psi_1 * t465 + c_psi_1 * t482);
-    g[38] = t69 * t465 - t71 * t482;
-    g[39] = 0.0;
-    let t492 = s_psi_2 * t467 + c_psi_2 * t483;
-    g[40] = -t492;
-    let t493 = t5 * t467 - t3 * t483;
-    g[41] = t493;
-    g[42] = 0.0;
-    let t494 = s_psi_3 * t471 + c_psi_3 * t486;
-    g[43] = -t494;
-    let t495 = t118 * t471 - t116 * t486;
-    g[44] = t495;
-    g[45] = 0.0;
-    let t496 = s_psi_h * t480 + c_psi_h * t489;
-    g[46] = -t496;
-    let t497 = t221 * t480 - t222 * t489;
-    g[47] = t497;
-    g[48] = -(m_h * s_theta_1);
-    g[49] = m_h * t43;
-    g[50] = m_h * t16;
-    let t498 = m_h * (ny * t333);
-    let t499 = t333 * t333;
-    let t500 = t334 * t334;
-    let t501 = d8 + m_h * (t499 + t500);
-    let t502 = m_h * (ny * t334);
-    let t503 = d6 - m_h * (t333 * t334);
-    let t504 = d7 + m_h * (t205 + t500);
-    let t505 = t16 * t503 - (t43 * t498 + s_theta_1 * t504);
-    let t506 = m_h * (t499 + t205) + d9;
-    let t507 = t43 * (s_theta_1 * t498 + t43 * t501 - t16 * t502) - s_theta_1 * t505
-        + t16 * (t16 * t506 - (s_theta_1 * t503 + t43 * t502));
-    g[51] = t507;
-    let t508 = c_phi_1 * t498 + s_phi_1 * t503;
-    let t509 = c_phi_1 * t501 + s_phi_1 * t502;
-    let t510 = c_phi_1 * t502 + s_phi_1 * t506;
-    g[52] = s_theta_1 * t508 + t43 * t509 - t16 * t510;
-    g[53] = t505;
-    let t511 = t408 - t407;
-    g[54] = t410 * t483 - t511 * t467;
-    g[55] = t511 * t469 + t410 * t484;
-    g[56] = t511 * t470 - t410 * t485;
-    g[57] = t410 * t486 - t511 * t471;
-    g[58] = t511 * t473 + t410 * t487;
-    g[59] = t511 * t474 - t410 * t488;
-    g[60] = t412 * t489 - t411 * t477;
-    g[61] = t411 * t479 - t412 * t490;
-    g[62] = t412 * t491 - t411 * t481;
-    g[63] = m_h * (t43 * t334 - t256);
-    g[64] = m_h * (t16 * t333 + s_theta_1 * t334);
-    g[65] = -(m_h * (ny * s_theta_1 + t43 * t333));
-    g[66] = c_phi_1 * t509 + s_phi_1 * t510;
-    g[67] = -t508;
-    let t512 = s_psi_1 * t415;
-    let t513 = c_psi_1 * t415;
-    g[68] = t512 * t483 - t513 * t467;
-    let t514 = s_psi_1 * t409 + c_psi_1 * t410;
-    g[69] = t513 * t469 + t512 * t484 + t514 * t492;
-    g[70] = t513 * t470 - t512 * t485 - t514 * t493;
-    g[71] = t512 * t486 - t513 * t471;
-    g[72] = t513 * t473 + t512 * t487 + t514 * t494;
-    g[73] = t513 * t474 - t512 * t488 - t514 * t495;
-    let t515 = c_psi_1 * t416;
-    let t516 = s_psi_1 * t416;
-    g[74] = t477 * t515 + t489 * t516;
-    let t517 = s_psi_1 * t411 + c_psi_1 * t412;
-    g[75] = t496 * t517 - (t479 * t515 + t490 * t516);
-    g[76] = t481 * t515 + t491 * t516 - t497 * t517;
-    g[77] = m_h * (ny * s_phi_1 + c_phi_1 * t334);
-    g[78] = -(m_h * (s_phi_1 * t333));
-    g[79] = -(m_h * (c_phi_1 * t333));
-    g[80] = t504;
-    let t518 = t71 * t415 + s_theta_1 * t409;
-    let t519 = s_theta_1 * t410 + t69 * t415;
-    g[81] = -(t518 * t467 + t519 * t483);
-    let t520 = t69 * t409 - t71 * t410;
-    g[82] = t518 * t469 - t519 * t484 - t520 * t492;
-    g[83] = t518 * t470 + t519 * t485 + t520 * t493;
-    g[84] = -(t518 * t471 + t519 * t486);
-    g[85] = t518 * t473 - t519 * t487 - t520 * t494;
-    g[86] = t518 * t474 + t519 * t488 + t520 * t495;
-    let t521 = t71 * t416 + s_theta_1 * t411;
-    let t522 = s_theta_1 * t412 + t69 * t416;
-    g[87] = t477 * t521 - t489 * t522;
-    let t523 = t69 * t411 - t71 * t412;
-    g[88] = t490 * t522 - t479 * t521 - t496 * t523;
-    g[89] = t481 * t521 - t491 * t522 + t497 * t523;
+    g[36] = a0_1_31 * t612 - a0_1_32 * t628;
+    g[37] = t553 * t612 - t554 * t628;
+    g[38] = t123 * t612 - t124 * t628;
+    let t641 = a0_2_31 * t614 - a0_2_32 * t629;
+    g[39] = t641;
+    let t642 = t574 * t614 - t575 * t629;
+    g[40] = t642;
+    let t643 = t12 * t614 - t10 * t629;
+    g[41] = t643;
+    let t644 = a0_3_31 * t619 - a0_3_32 * t633;
+    g[42] = t644;
+    let t645 = t589 * t619 - t590 * t633;
+    g[43] = t645;
+    let t646 = t191 * t619 - t190 * t633;
+    g[44] = t646;
+    let t647 = a0_h_31 * t624 - a0_h_32 * t637;
+    g[45] = t647;
+    let t648 = t604 * t624 - t605 * t637;
+    g[46] = t648;
+    let t649 = t327 * t624 - t330 * t637;
+    g[47] = t649;
+    g[48] = m_h * t125;
+    g[49] = m_h * t152;
+    g[50] = m_h * t27;
+    let t650 = m_h * (ny * t469);
+    let t651 = t469 * t469;
+    let t652 = t470 * t470;
+    let t653 = d8 + m_h * (t651 + t652);
+    let t654 = m_h * (ny * t470);
+    let t655 = d6 - m_h * (t469 * t470);
+    let t656 = d7 + m_h * (t307 + t652);
+    let t657 = t16 * t655 - (t69 * t650 + s_theta_1 * t656);
+    let t658 = m_h * (t651 + t307) + d9;
+    let t659 = t69 * (s_theta_1 * t650 + t69 * t653 - t16 * t654) - s_theta_1 * t657
+        + t16 * (t16 * t658 - (s_theta_1 * t655 + t69 * t654));
+    g[51] = t659;
+    let t660 = c_phi_1 * t650 + s_phi_1 * t655;
+    let t661 = c_phi_1 * t653 + s_phi_1 * t654;
+    let t662 = c_phi_1 * t654 + s_phi_1 * t658;
+    g[52] = s_theta_1 * t660 + t69 * t661 - t16 * t662;
+    g[53] = t657;
+    let t663 = a0_1_32 * t545 - a0_1_33 * t543;
+    let t664 = a0_1_33 * t549 - a0_1_31 * t545;
+    let t665 = a0_1_31 * t543 - a0_1_32 * t549;
+    g[54] = t663 * t615 + t664 * t630 + t665 * t641;
+    g[55] = t663 * t616 + t664 * t631 + t665 * t642;
+    g[56] = t663 * t617 + t664 * t632 + t665 * t643;
+    g[57] = t663 * t620 + t664 * t634 + t665 * t644;
+    g[58] = t663 * t621 + t664 * t635 + t665 * t645;
+    g[59] = t663 * t622 + t664 * t636 + t665 * t646;
+    let t666 = a0_1_32 * t547 - a0_1_33 * t546;
+    let t667 = a0_1_33 * t550 - a0_1_31 * t547;
+    let t668 = a0_1_31 * t546 - a0_1_32 * t550;
+    g[60] = t625 * t666 + t638 * t667 + t647 * t668;
+    g[61] = t626 * t666 + t639 * t667 + t648 * t668;
+    g[62] = t627 * t666 + t640 * t667 + t649 * t668;
+    g[63] = m_h * (t69 * t470 - ny * t16);
+    g[64] = m_h * (t16 * t469 + s_theta_1 * t470);
+    g[65] = -(m_h * (ny * s_theta_1 + t69 * t469));
+    g[66] = c_phi_1 * t661 + s_phi_1 * t662;
+    g[67] = -t660;
+    let t669 = t554 * t545 - t555 * t543;
+    let t670 = t555 * t549 - t553 * t545;
+    let t671 = t553 * t543 - t554 * t549;
+    g[68] = t669 * t615 + t670 * t630 + t671 * t641;
+    g[69] = t669 * t616 + t670 * t631 + t671 * t642;
+    g[70] = t669 * t617 + t670 * t632 + t671 * t643;
+    g[71] = t669 * t620 + t670 * t634 + t671 * t644;
+    g[72] = t669 * t621 + t670 * t635 + t671 * t645;
+    g[73] = t669 * t622 + t670 * t636 + t671 * t646;
+    let t672 = t554 * t547 - t555 * t546;
+    let t673 = t555 * t550 - t553 * t547;
+    let t674 = t553 * t546 - t554 * t550;
+    g[74] = t625 * t672 + t638 * t673 + t647 * t674;
+    g[75] = t626 * t672 + t639 * t673 + t648 * t674;
+    g[76] = t627 * t672 + t640 * t673 + t649 * t674;
+    g[77] = m_h * (ny * s_phi_1 + c_phi_1 * t470);
+    g[78] = -(m_h * (s_phi_1 * t469));
+    g[79] = -(m_h * (c_phi_1 * t469));
+    g[80] = t656;
+    let t675 = t124 * t545 - t125 * t543;
+    let t676 = t125 * t549 - t123 * t545;
+    let t677 = t123 * t543 - t124 * t549;
+    g[81] = t675 * t615 + t676 * t630 + t677 * t641;
+    g[82] = t675 * t616 + t676 * t631 + t677 * t642;
+    g[83] = t675 * t617 + t676 * t632 + t677 * t643;
+    g[84] = t675 * t620 + t676 * t634 + t677 * t644;
+    g[85] = t675 * t621 + t676 * t635 + t677 * t645;
+    g[86] = t675 * t622 + t676 * t636 + t677 * t646;
+    let t678 = t124 * t547 - t125 * t546;
+    let t679 = t125 * t550 - t123 * t547;
+    let t680 = t123 * t546 - t124 * t550;
+    g[87] = t625 * t678 + t638 * t679 + t647 * t680;
+    g[88] = t626 * t678 + t639 * t679 + t648 * t680;
+    g[89] = t627 * t678 + t640 * t679 + t649 * t680;
     g[90] = 0.0;
-    g[91] = -t463;
-    g[92] = t461;
-    let t524 = t17 * d13 - s_theta_2 * d12;
-    g[93] = t26 * (t26 * d14) - s_theta_2 * t524 + t17 * (t17 * d15 - s_theta_2 * d13);
-    let t525 = s_phi_2 * d13;
-    let t526 = c_phi_2 * d14;
-    let t527 = s_phi_2 * d15;
-    g[94] = s_theta_2 * t525 + t26 * t526 - t17 * t527;
-    g[95] = t524;
-    g[96] = t429 * t471 + t430 * t486;
-    g[97] = t430 * t487 - t429 * t473;
-    g[98] = -(t429 * t474 + t430 * t488);
+    g[91] = -t609;
+    g[92] = t607;
+    let t681 = t23 * d13 - s_theta_2 * d12;
+    g[93] = t37 * (t37 * d14) - s_theta_2 * t681 + t23 * (t23 * d15 - s_theta_2 * d13);
+    let t682 = s_phi_2 * d13;
+    let t683 = c_phi_2 * d14;
+    let t684 = s_phi_2 * d15;
+    g[94] = s_theta_2 * t682 + t37 * t683 - t23 * t684;
+    g[95] = t681;
+    let t685 = a0_2_32 * t567 - a0_2_33 * t566;
+    let t686 = a0_2_33 * t571 - a0_2_31 * t567;
+    let t687 = a0_2_31 * t566 - a0_2_32 * t571;
+    g[96] = t620 * t685 + t634 * t686 + t644 * t687;
+    g[97] = t621 * t685 + t635 * t686 + t645 * t687;
+    g[98] = t622 * t685 + t636 * t686 + t646 * t687;
     g[99] = 0.0;
     g[100] = 0.0;
     g[101] = 0.0;
     g[102] = 0.0;
     g[103] = 0.0;
     g[104] = 0.0;
-    g[105] = c_phi_2 * t526 + s_phi_2 * t527;
-    g[106] = -t525;
-    let t528 = s_psi_2 * t434;
-    let t529 = c_psi_2 * t434;
-    g[107] = t486 * t528 - t471 * t529;
-    let t530 = s_psi_2 * t429 + c_psi_2 * t430;
-    g[108] = t473 * t529 + t487 * t528 + t494 * t530;
-    g[109] = t474 * t529 - t488 * t528 - t495 * t530;
+    g[105] = c_phi_2 * t683 + s_phi_2 * t684;
+    g[106] = -t682;
+    let t688 = t575 * t567 - t576 * t566;
+    let t689 = t576 * t571 - t574 * t567;
+    let t690 = t574 * t566 - t575 * t571;
+    g[107] = t620 * t688 + t634 * t689 + t644 * t690;
+    g[108] = t621 * t688 + t635 * t689 + t645 * t690;
+    g[109] = t622 * t688 + t636 * t689 + t646 * t690;
     g[110] = 0.0;
     g[111] = 0.0;
     g[112] = 0.0;
@@ -2738,34 +3435,34 @@ pub fn dynamics_measures(
     g[114] = 0.0;
     g[115] = 0.0;
     g[116] = d12;
-    let t531 = t3 * t434 + s_theta_2 * t429;
-    let t532 = s_theta_2 * t430 + t5 * t434;
-    g[117] = -(t471 * t531 + t486 * t532);
-    let t533 = t5 * t429 - t3 * t430;
-    g[118] = t473 * t531 - t487 * t532 - t494 * t533;
-    g[119] = t474 * t531 + t488 * t532 + t495 * t533;
+    let t691 = t10 * t567 - t3 * t566;
+    let t692 = t3 * t571 - t12 * t567;
+    let t693 = t12 * t566 - t10 * t571;
+    g[117] = t620 * t691 + t634 * t692 + t644 * t693;
+    g[118] = t621 * t691 + t635 * t692 + t645 * t693;
+    g[119] = t622 * t691 + t636 * t692 + t646 * t693;
     g[120] = 0.0;
     g[121] = 0.0;
     g[122] = 0.0;
     g[123] = 0.0;
     g[124] = 0.0;
     g[125] = 0.0;
-    let t534 = -0.5 * (t125 * d18) - s_theta_3 * d19;
-    g[126] = t134 * (t134 * d20) - s_theta_3 * t534
-        + t125 * (0.5 * (s_theta_3 * d18) + t125 * d21);
-    let t535 = s_phi_3 * d18;
-    let t536 = c_phi_3 * d20;
-    let t537 = s_phi_3 * d21;
-    g[127] = -0.5 * (s_theta_3 * t535) + t134 * t536 - t125 * t537;
-    g[128] = t534;
+    let t694 = -0.5 * (t198 * d18) - s_theta_3 * d19;
+    g[126] = t210 * (t210 * d20) - s_theta_3 * t694
+        + t198 * (0.5 * (s_theta_3 * d18) + t198 * d21);
+    let t695 = s_phi_3 * d18;
+    let t696 = c_phi_3 * d20;
+    let t697 = s_phi_3 * d21;
+    g[127] = -0.5 * (s_theta_3 * t695) + t210 * t696 - t198 * t697;
+    g[128] = t694;
     g[129] = 0.0;
     g[130] = 0.0;
     g[131] = 0.0;
     g[132] = 0.0;
     g[133] = 0.0;
     g[134] = 0.0;
-    g[135] = c_phi_3 * t536 + s_phi_3 * t537;
-    g[136] = 0.5 * t535;
+    g[135] = c_phi_3 * t696 + s_phi_3 * t697;
+    g[136] = 0.5 * t695;
     g[137] = 0.0;
     g[138] = 0.0;
     g[139] = 0.0;
@@ -2779,26 +3476,26 @@ pub fn dynamics_measures(
     g[147] = 0.0;
     g[148] = 0.0;
     g[149] = 0.0;
-    let t538 = t240 * d24 - s_theta_h * d25;
-    g[150] = t235 * (t235 * d26) - s_theta_h * t538
-        + t240 * (t240 * d27 - s_theta_h * d24);
-    let t539 = s_phi_h * d24;
-    let t540 = c_phi_h * d26;
-    let t541 = s_phi_h * d27;
-    g[151] = s_theta_h * t539 + t235 * t540 - t240 * t541;
-    g[152] = t538;
-    g[153] = t69 * t477 + t71 * t489;
-    g[154] = t92 * t477 + t49 * t489;
-    g[155] = t2 * t477 + t12 * t489;
-    g[156] = c_phi_h * t540 + s_phi_h * t541;
-    g[157] = -t539;
-    g[158] = s_theta_1 * t496 - (t69 * t479 + t71 * t490);
-    g[159] = -(t92 * t479 + t49 * t490 + t43 * t496);
-    g[160] = -(t2 * t479 + t12 * t490 + t16 * t496);
+    let t698 = t317 * d24 - s_theta_h * d25;
+    g[150] = t343 * (t343 * d26) - s_theta_h * t698
+        + t317 * (t317 * d27 - s_theta_h * d24);
+    let t699 = s_phi_h * d24;
+    let t700 = c_phi_h * d26;
+    let t701 = s_phi_h * d27;
+    g[151] = s_theta_h * t699 + t343 * t700 - t317 * t701;
+    g[152] = t698;
+    g[153] = t123 * t625 + t124 * t638 + t125 * t647;
+    g[154] = t150 * t625 + t151 * t638 + t152 * t647;
+    g[155] = t17 * t625 + t25 * t638 + t27 * t647;
+    g[156] = c_phi_h * t700 + s_phi_h * t701;
+    g[157] = -t699;
+    g[158] = t123 * t626 + t124 * t639 + t125 * t648;
+    g[159] = t150 * t626 + t151 * t639 + t152 * t648;
+    g[160] = t17 * t626 + t25 * t639 + t27 * t648;
     g[161] = d25;
-    g[162] = t69 * t481 + t71 * t491 - s_theta_1 * t497;
-    g[163] = t92 * t481 + t49 * t491 + t43 * t497;
-    g[164] = t2 * t481 + t12 * t491 + t16 * t497;
+    g[162] = t123 * t627 + t124 * t640 + t125 * t649;
+    g[163] = t150 * t627 + t151 * t640 + t152 * t649;
+    g[164] = t17 * t627 + t25 * t640 + t27 * t649;
     g[165] = m_h;
     g[166] = 0.0;
     g[167] = 0.0;
@@ -2807,10 +3504,10 @@ pub fn dynamics_measures(
     g[170] = m_h;
 }
 pub const MEASURE_VALUES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
-    add: 102,
-    mul: 194,
+    add: 187,
+    mul: 320,
     div: 0,
-    neg: 3,
+    neg: 4,
     trig: 39,
     sqrt: 9,
 };
@@ -2820,16 +3517,16 @@ pub const MEASURE_VALUES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts 
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 536 | 1433 | 0 | 3 | 1801 | 9 | 3782 |
-/// | after CSE | 102 | 194 | 0 | 3 | 39 | 9 | 347 |
+/// | before CSE | 2538 | 6008 | 0 | 4 | 6372 | 9 | 14931 |
+/// | after CSE | 187 | 320 | 0 | 4 | 39 | 9 | 559 |
 ///
-/// 99 `let` statements.
+/// 138 `let` statements.
 pub fn measure_values(
     q: &[f64; 18],
-    p: &[f64; 25],
+    p: &[f64; 62],
     _d: &[f64; 28],
     r0: &[f64; 12],
-    v: &mut [f64; 20],
+    v: &mut [f64; 24],
     value: &mut [f64; 19],
 ) {
     let psi_1 = q[3];
@@ -2851,6 +3548,43 @@ pub fn measure_values(
     let l_2 = p[9];
     let t_1 = p[16];
     let t_2 = p[17];
+    let a0_1_11 = p[25];
+    let a0_1_12 = p[26];
+    let a0_1_13 = p[27];
+    let a0_1_21 = p[28];
+    let a0_1_22 = p[29];
+    let a0_1_23 = p[30];
+    let a0_1_31 = p[31];
+    let a0_1_32 = p[32];
+    let a0_1_33 = p[33];
+    let a0_2_11 = p[34];
+    let a0_2_12 = p[35];
+    let a0_2_13 = p[36];
+    let a0_2_21 = p[37];
+    let a0_2_22 = p[38];
+    let a0_2_23 = p[39];
+    let a0_2_31 = p[40];
+    let a0_2_32 = p[41];
+    let a0_2_33 = p[42];
+    let a0_3_11 = p[43];
+    let a0_3_12 = p[44];
+    let a0_3_13 = p[45];
+    let a0_3_21 = p[46];
+    let a0_3_22 = p[47];
+    let a0_3_23 = p[48];
+    let a0_3_31 = p[49];
+    let a0_3_32 = p[50];
+    let a0_3_33 = p[51];
+    let a0_h_11 = p[52];
+    let a0_h_12 = p[53];
+    let a0_h_13 = p[54];
+    let a0_h_21 = p[55];
+    let a0_h_22 = p[56];
+    let a0_h_23 = p[57];
+    let a0_h_31 = p[58];
+    let a0_h_32 = p[59];
+    let a0_h_33 = p[60];
+    let twist_swing = p[61];
     let c0_1_0 = r0[0];
     let c0_1_1 = r0[1];
     let c0_1_2 = r0[2];
@@ -2868,154 +3602,197 @@ pub fn measure_values(
     let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
     let (s_theta_1, c_theta_1) = libm::sincos(theta_1);
     let t1 = c_psi_1 * c_theta_1;
+    let t2 = s_psi_1 * c_theta_1;
+    let t3 = a0_1_11 * t1 + a0_1_21 * t2 - a0_1_31 * s_theta_1;
     let (s_psi_2, c_psi_2) = libm::sincos(psi_2);
     let (s_theta_2, c_theta_2) = libm::sincos(theta_2);
-    let t2 = c_psi_2 * c_theta_2;
-    let t3 = s_psi_1 * c_theta_1;
-    let t4 = s_psi_2 * c_theta_2;
-    let t5 = t1 * t2 + t3 * t4 + s_theta_1 * s_theta_2;
-    v[0] = t5;
+    let t4 = c_psi_2 * c_theta_2;
+    let t5 = s_psi_2 * c_theta_2;
+    let t6 = a0_2_11 * t4 + a0_2_21 * t5 - a0_2_31 * s_theta_2;
+    let t7 = a0_1_12 * t1 + a0_1_22 * t2 - a0_1_32 * s_theta_1;
+    let t8 = a0_2_12 * t4 + a0_2_22 * t5 - a0_2_32 * s_theta_2;
+    let t9 = a0_1_13 * t1 + a0_1_23 * t2 - a0_1_33 * s_theta_1;
+    let t10 = a0_2_13 * t4 + a0_2_23 * t5 - a0_2_33 * s_theta_2;
+    let t11 = t3 * t6 + t7 * t8 + t9 * t10;
+    v[0] = t11;
     let (s_phi_1, c_phi_1) = libm::sincos(phi_1);
-    let t6 = s_theta_1 * s_phi_1;
-    let t7 = c_psi_1 * t6 - s_psi_1 * c_phi_1;
-    let t8 = s_psi_1 * t6 + c_psi_1 * c_phi_1;
-    let t9 = c_theta_1 * s_phi_1;
-    let t10 = t7 * t2 + t8 * t4 - t9 * s_theta_2;
-    v[1] = t10;
+    let t12 = s_theta_1 * s_phi_1;
+    let t13 = c_psi_1 * t12 - s_psi_1 * c_phi_1;
+    let t14 = s_psi_1 * t12 + c_psi_1 * c_phi_1;
+    let t15 = c_theta_1 * s_phi_1;
+    let t16 = a0_1_11 * t13 + a0_1_21 * t14 + a0_1_31 * t15;
+    let t17 = a0_1_12 * t13 + a0_1_22 * t14 + a0_1_32 * t15;
+    let t18 = a0_1_13 * t13 + a0_1_23 * t14 + a0_1_33 * t15;
+    let t19 = t16 * t6 + t17 * t8 + t18 * t10;
+    v[1] = t19;
     let (s_phi_2, c_phi_2) = libm::sincos(phi_2);
-    let t11 = s_theta_2 * s_phi_2;
-    let t12 = c_psi_2 * t11 - s_psi_2 * c_phi_2;
-    let t13 = s_psi_2 * t11 + c_psi_2 * c_phi_2;
-    let t14 = c_theta_2 * s_phi_2;
-    let t15 = t1 * t12 + t3 * t13 - s_theta_1 * t14;
-    v[2] = t15;
-    let t16 = s_theta_1 * c_phi_1;
-    let t17 = c_psi_1 * t16 + s_psi_1 * s_phi_1;
-    let t18 = s_psi_1 * t16 - c_psi_1 * s_phi_1;
-    let t19 = c_theta_1 * c_phi_1;
-    let t20 = t17 * t2 + t18 * t4 - t19 * s_theta_2;
-    v[3] = t20;
-    let t21 = t17 * t12 + t18 * t13 + t19 * t14;
-    v[4] = t21;
-    let t22 = s_theta_2 * c_phi_2;
-    let t23 = c_psi_2 * t22 + s_psi_2 * s_phi_2;
-    let t24 = s_psi_2 * t22 - c_psi_2 * s_phi_2;
-    let t25 = c_theta_2 * c_phi_2;
-    let t26 = t17 * t23 + t18 * t24 + t19 * t25;
-    v[5] = t26;
+    let t20 = s_theta_2 * s_phi_2;
+    let t21 = c_psi_2 * t20 - s_psi_2 * c_phi_2;
+    let t22 = s_psi_2 * t20 + c_psi_2 * c_phi_2;
+    let t23 = c_theta_2 * s_phi_2;
+    let t24 = a0_2_11 * t21 + a0_2_21 * t22 + a0_2_31 * t23;
+    let t25 = a0_2_12 * t21 + a0_2_22 * t22 + a0_2_32 * t23;
+    let t26 = a0_2_13 * t21 + a0_2_23 * t22 + a0_2_33 * t23;
+    let t27 = t3 * t24 + t7 * t25 + t9 * t26;
+    v[2] = t27;
+    let t28 = s_theta_1 * c_phi_1;
+    let t29 = c_psi_1 * t28 + s_psi_1 * s_phi_1;
+    let t30 = s_psi_1 * t28 - c_psi_1 * s_phi_1;
+    let t31 = c_theta_1 * c_phi_1;
+    let t32 = a0_1_11 * t29 + a0_1_21 * t30 + a0_1_31 * t31;
+    let t33 = a0_1_12 * t29 + a0_1_22 * t30 + a0_1_32 * t31;
+    let t34 = a0_1_13 * t29 + a0_1_23 * t30 + a0_1_33 * t31;
+    let t35 = t32 * t6 + t33 * t8 + t34 * t10;
+    v[3] = t35;
+    let t36 = t32 * t24 + t33 * t25 + t34 * t26;
+    v[4] = t36;
+    let t37 = s_theta_2 * c_phi_2;
+    let t38 = c_psi_2 * t37 + s_psi_2 * s_phi_2;
+    let t39 = s_psi_2 * t37 - c_psi_2 * s_phi_2;
+    let t40 = c_theta_2 * c_phi_2;
+    let t41 = a0_2_11 * t38 + a0_2_21 * t39 + a0_2_31 * t40;
+    let t42 = a0_2_12 * t38 + a0_2_22 * t39 + a0_2_32 * t40;
+    let t43 = a0_2_13 * t38 + a0_2_23 * t39 + a0_2_33 * t40;
+    let t44 = t32 * t41 + t33 * t42 + t34 * t43;
+    v[5] = t44;
+    let t45 = t16 * t24 + t17 * t25 + t18 * t26;
+    v[6] = t45;
     let (s_psi_3, c_psi_3) = libm::sincos(psi_3);
     let (s_theta_3, c_theta_3) = libm::sincos(theta_3);
-    let t27 = c_psi_3 * c_theta_3;
-    let t28 = s_psi_3 * c_theta_3;
-    let t29 = t2 * t27 + t4 * t28 + s_theta_2 * s_theta_3;
-    v[6] = t29;
-    let t30 = t12 * t27 + t13 * t28 - t14 * s_theta_3;
-    v[7] = t30;
+    let t46 = c_psi_3 * c_theta_3;
+    let t47 = s_psi_3 * c_theta_3;
+    let t48 = a0_3_11 * t46 + a0_3_21 * t47 - a0_3_31 * s_theta_3;
+    let t49 = a0_3_12 * t46 + a0_3_22 * t47 - a0_3_32 * s_theta_3;
+    let t50 = a0_3_13 * t46 + a0_3_23 * t47 - a0_3_33 * s_theta_3;
+    let t51 = t6 * t48 + t8 * t49 + t10 * t50;
+    v[7] = t51;
+    let t52 = t24 * t48 + t25 * t49 + t26 * t50;
+    v[8] = t52;
     let (s_phi_3, c_phi_3) = libm::sincos(phi_3);
-    let t31 = s_theta_3 * s_phi_3;
-    let t32 = c_psi_3 * t31 - s_psi_3 * c_phi_3;
-    let t33 = s_psi_3 * t31 + c_psi_3 * c_phi_3;
-    let t34 = c_theta_3 * s_phi_3;
-    let t35 = t2 * t32 + t4 * t33 - s_theta_2 * t34;
-    v[8] = t35;
-    let t36 = t23 * t27 + t24 * t28 - t25 * s_theta_3;
-    v[9] = t36;
-    let t37 = t23 * t32 + t24 * t33 + t25 * t34;
-    v[10] = t37;
-    let t38 = s_theta_3 * c_phi_3;
-    let t39 = t23 * (c_psi_3 * t38 + s_psi_3 * s_phi_3)
-        + t24 * (s_psi_3 * t38 - c_psi_3 * s_phi_3) + t25 * (c_theta_3 * c_phi_3);
-    v[11] = t39;
+    let t53 = s_theta_3 * s_phi_3;
+    let t54 = c_psi_3 * t53 - s_psi_3 * c_phi_3;
+    let t55 = s_psi_3 * t53 + c_psi_3 * c_phi_3;
+    let t56 = c_theta_3 * s_phi_3;
+    let t57 = a0_3_11 * t54 + a0_3_21 * t55 + a0_3_31 * t56;
+    let t58 = a0_3_12 * t54 + a0_3_22 * t55 + a0_3_32 * t56;
+    let t59 = a0_3_13 * t54 + a0_3_23 * t55 + a0_3_33 * t56;
+    let t60 = t6 * t57 + t8 * t58 + t10 * t59;
+    v[9] = t60;
+    let t61 = t41 * t48 + t42 * t49 + t43 * t50;
+    v[10] = t61;
+    let t62 = t41 * t57 + t42 * t58 + t43 * t59;
+    v[11] = t62;
+    let t63 = s_theta_3 * c_phi_3;
+    let t64 = c_psi_3 * t63 + s_psi_3 * s_phi_3;
+    let t65 = s_psi_3 * t63 - c_psi_3 * s_phi_3;
+    let t66 = c_theta_3 * c_phi_3;
+    let t67 = t41 * (a0_3_11 * t64 + a0_3_21 * t65 + a0_3_31 * t66)
+        + t42 * (a0_3_12 * t64 + a0_3_22 * t65 + a0_3_32 * t66);
+    let t68 = t67 + t43 * (a0_3_13 * t64 + a0_3_23 * t65 + a0_3_33 * t66);
+    v[12] = t68;
+    let t69 = t24 * t57 + t25 * t58 + t26 * t59;
+    v[13] = t69;
     let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
     let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
-    let t40 = c_psi_h * c_theta_h;
-    let t41 = ny * t7 + nx * t1 + nz * t17;
-    let t42 = s_psi_h * c_theta_h;
-    let t43 = ny * t8 + nx * t3 + nz * t18;
-    let t44 = t40 * t41 + t42 * t43;
-    let t45 = ny * t9 - nx * s_theta_1 + nz * t19;
-    let t46 = s_theta_h * t45;
-    let t47 = t44 - t46;
-    v[12] = t47;
+    let t70 = c_psi_h * c_theta_h;
+    let t71 = s_psi_h * c_theta_h;
+    let t72 = a0_h_11 * t70 + a0_h_21 * t71 - a0_h_31 * s_theta_h;
+    let t73 = ny * t16 + nx * t3 + nz * t32;
+    let t74 = a0_h_12 * t70 + a0_h_22 * t71 - a0_h_32 * s_theta_h;
+    let t75 = ny * t17 + nx * t7 + nz * t33;
+    let t76 = a0_h_13 * t70 + a0_h_23 * t71 - a0_h_33 * s_theta_h;
+    let t77 = ny * t18 + nx * t9 + nz * t34;
+    let t78 = t72 * t73 + t74 * t75 + t76 * t77;
+    v[14] = t78;
     let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
-    let t48 = s_theta_h * s_phi_h;
-    let t49 = c_psi_h * t48 - s_psi_h * c_phi_h;
-    let t50 = s_psi_h * t48 + c_psi_h * c_phi_h;
-    let t51 = c_theta_h * s_phi_h;
-    let t52 = t49 * t41 + t50 * t43 + t51 * t45;
-    v[13] = t52;
-    let t53 = s_theta_h * c_phi_h;
-    let t54 = c_psi_h * t53 + s_psi_h * s_phi_h;
-    let t55 = s_psi_h * t53 - c_psi_h * s_phi_h;
-    let t56 = c_theta_h * c_phi_h;
-    let t57 = t54 * t41 + t55 * t43 + t56 * t45;
-    v[14] = t57;
-    let t58 = t1 * t40 + t3 * t42 + s_theta_1 * s_theta_h;
-    v[15] = t58;
-    let t59 = t7 * t40 + t8 * t42 - t9 * s_theta_h;
-    v[16] = t59;
-    v[17] = t17 * t40 + t18 * t42 - t19 * s_theta_h;
-    v[18] = t17 * t49 + t18 * t50 + t19 * t51;
-    v[19] = t17 * t54 + t18 * t55 + t19 * t56;
+    let t79 = s_theta_h * s_phi_h;
+    let t80 = c_psi_h * t79 - s_psi_h * c_phi_h;
+    let t81 = s_psi_h * t79 + c_psi_h * c_phi_h;
+    let t82 = c_theta_h * s_phi_h;
+    let t83 = a0_h_11 * t80 + a0_h_21 * t81 + a0_h_31 * t82;
+    let t84 = a0_h_12 * t80 + a0_h_22 * t81 + a0_h_32 * t82;
+    let t85 = a0_h_13 * t80 + a0_h_23 * t81 + a0_h_33 * t82;
+    let t86 = t83 * t73 + t84 * t75 + t85 * t77;
+    v[15] = t86;
+    let t87 = s_theta_h * c_phi_h;
+    let t88 = c_psi_h * t87 + s_psi_h * s_phi_h;
+    let t89 = s_psi_h * t87 - c_psi_h * s_phi_h;
+    let t90 = c_theta_h * c_phi_h;
+    let t91 = a0_h_11 * t88 + a0_h_21 * t89 + a0_h_31 * t90;
+    let t92 = a0_h_12 * t88 + a0_h_22 * t89 + a0_h_32 * t90;
+    let t93 = a0_h_13 * t88 + a0_h_23 * t89 + a0_h_33 * t90;
+    let t94 = t91 * t73 + t92 * t75 + t93 * t77;
+    v[16] = t94;
+    let t95 = t3 * t72 + t7 * t74 + t9 * t76;
+    v[17] = t95;
+    let t96 = t16 * t72 + t17 * t74 + t18 * t76;
+    v[18] = t96;
+    v[19] = t32 * t72 + t33 * t74 + t34 * t76;
+    v[20] = t32 * t83 + t33 * t84 + t34 * t85;
+    v[21] = t32 * t91 + t33 * t92 + t34 * t93;
+    let t97 = t3 * t83 + t7 * t84 + t9 * t85;
+    v[22] = t97;
+    let t98 = t16 * t83 + t17 * t84 + t18 * t85;
+    v[23] = t98;
     // deformation measures (docs/model.md §4): bending R and heading Theta (seed 4.6.2), twist
     // psi' (4.6.45), elastic S (4.6.57–4.6.62), neck (4.7.6, 4.7.28)
-    value[0] = libm::atan2((t20 * t20 + t21 * t21).sqrt(), t26);
+    value[0] = libm::atan2((t35 * t35 + t36 * t36).sqrt(), t44);
     value[1] = libm::atan2(
-        t_1 * t15 - 0.5 * (l_1 * t21),
-        t_1 * (t5 - 1.0) - 0.5 * (l_1 * t20),
+        t_1 * t27 - 0.5 * (l_1 * t36),
+        t_1 * (t11 - 1.0) - 0.5 * (l_1 * t35),
     );
-    let t60 = libm::atan2(t10, t5);
-    value[2] = t60;
-    value[3] = t60;
-    let t61 = t21 * c0_1_0 - t20 * c0_1_1;
-    let t62 = t26 * c0_1_1 - t21 * c0_1_2;
-    let t63 = t20 * c0_1_2 - t26 * c0_1_0;
+    let t99 = libm::atan2(t19 - twist_swing * t27, t11 + twist_swing * t45);
+    value[2] = t99;
+    value[3] = t99;
+    let t100 = t36 * c0_1_0 - t35 * c0_1_1;
+    let t101 = t44 * c0_1_1 - t36 * c0_1_2;
+    let t102 = t35 * c0_1_2 - t44 * c0_1_0;
     value[4] = libm::atan2(
-        (t61 * t61 + (t62 * t62 + t63 * t63)).sqrt(),
-        t20 * c0_1_0 + t21 * c0_1_1 + t26 * c0_1_2,
+        (t100 * t100 + (t101 * t101 + t102 * t102)).sqrt(),
+        t35 * c0_1_0 + t36 * c0_1_1 + t44 * c0_1_2,
     );
-    value[5] = libm::atan2((t36 * t36 + t37 * t37).sqrt(), t39);
+    value[5] = libm::atan2((t61 * t61 + t62 * t62).sqrt(), t68);
     value[6] = libm::atan2(
-        t_2 * t35 - 0.5 * (l_2 * t37),
-        t_2 * (t29 - 1.0) - 0.5 * (l_2 * t36),
+        t_2 * t60 - 0.5 * (l_2 * t62),
+        t_2 * (t51 - 1.0) - 0.5 * (l_2 * t61),
     );
-    let t64 = libm::atan2(t30, t29);
-    value[7] = t64;
-    value[8] = t64;
-    let t65 = t37 * c0_2_0 - t36 * c0_2_1;
-    let t66 = t39 * c0_2_1 - t37 * c0_2_2;
-    let t67 = t36 * c0_2_2 - t39 * c0_2_0;
+    let t103 = libm::atan2(t52 - twist_swing * t60, t51 + twist_swing * t69);
+    value[7] = t103;
+    value[8] = t103;
+    let t104 = t62 * c0_2_0 - t61 * c0_2_1;
+    let t105 = t68 * c0_2_1 - t62 * c0_2_2;
+    let t106 = t61 * c0_2_2 - t68 * c0_2_0;
     value[9] = libm::atan2(
-        (t65 * t65 + (t66 * t66 + t67 * t67)).sqrt(),
-        t36 * c0_2_0 + t37 * c0_2_1 + t39 * c0_2_2,
+        (t104 * t104 + (t105 * t105 + t106 * t106)).sqrt(),
+        t61 * c0_2_0 + t62 * c0_2_1 + t68 * c0_2_2,
     );
-    let t68 = ny * ny + nx * nx;
-    value[10] = (nz * nz + t68).sqrt();
-    value[11] = libm::atan2(t68.sqrt(), -nz);
+    let t107 = ny * ny + nx * nx;
+    value[10] = (nz * nz + t107).sqrt();
+    value[11] = libm::atan2(t107.sqrt(), -nz);
     value[12] = libm::atan2(ny, nx);
-    value[13] = libm::atan2((t47 * t47 + t52 * t52).sqrt(), -t57);
-    value[14] = libm::atan2(-t52, t46 - t44);
-    let t69 = libm::atan2(t59, t58);
-    value[15] = t69;
-    value[16] = t69;
-    let t70 = ny * n0_0 - nx * n0_1;
-    let t71 = nz * n0_1 - ny * n0_2;
-    let t72 = nx * n0_2 - nz * n0_0;
+    value[13] = libm::atan2((t78 * t78 + t86 * t86).sqrt(), -t94);
+    value[14] = libm::atan2(-t86, -t78);
+    let t108 = libm::atan2(t96 - twist_swing * t97, t95 + twist_swing * t98);
+    value[15] = t108;
+    value[16] = t108;
+    let t109 = ny * n0_0 - nx * n0_1;
+    let t110 = nz * n0_1 - ny * n0_2;
+    let t111 = nx * n0_2 - nz * n0_0;
     value[17] = libm::atan2(
-        (t70 * t70 + (t71 * t71 + t72 * t72)).sqrt(),
+        (t109 * t109 + (t110 * t110 + t111 * t111)).sqrt(),
         nx * n0_0 + ny * n0_1 + nz * n0_2,
     );
-    let t73 = t52 * u0_0 - t47 * u0_1;
-    let t74 = t57 * u0_1 - t52 * u0_2;
-    let t75 = t47 * u0_2 - t57 * u0_0;
+    let t112 = t86 * u0_0 - t78 * u0_1;
+    let t113 = t94 * u0_1 - t86 * u0_2;
+    let t114 = t78 * u0_2 - t94 * u0_0;
     value[18] = libm::atan2(
-        (t73 * t73 + (t74 * t74 + t75 * t75)).sqrt(),
-        t47 * u0_0 + t52 * u0_1 + t57 * u0_2,
+        (t112 * t112 + (t113 * t113 + t114 * t114)).sqrt(),
+        t78 * u0_0 + t86 * u0_1 + t94 * u0_2,
     );
 }
 pub const BODIES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
-    add: 134,
-    mul: 208,
+    add: 206,
+    mul: 316,
     div: 0,
     neg: 0,
     trig: 24,
@@ -3028,14 +3805,14 @@ pub const BODIES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 308 | 666 | 0 | 0 | 584 | 0 | 1558 |
-/// | after CSE | 134 | 208 | 0 | 0 | 24 | 0 | 366 |
+/// | before CSE | 612 | 1354 | 0 | 0 | 1252 | 0 | 3218 |
+/// | after CSE | 206 | 316 | 0 | 0 | 24 | 0 | 546 |
 ///
-/// 108 `let` statements.
+/// 144 `let` statements.
 pub fn bodies(
     q: &[f64; 18],
     qd: &[f64; 18],
-    p: &[f64; 25],
+    p: &[f64; 62],
     d: &[f64; 28],
     position: &mut [f64; 12],
     velocity: &mut [f64; 12],
@@ -3085,6 +3862,42 @@ pub fn bodies(
     let t_2 = p[17];
     let r_h = p[22];
     let d_h = p[23];
+    let a0_1_11 = p[25];
+    let a0_1_12 = p[26];
+    let a0_1_13 = p[27];
+    let a0_1_21 = p[28];
+    let a0_1_22 = p[29];
+    let a0_1_23 = p[30];
+    let a0_1_31 = p[31];
+    let a0_1_32 = p[32];
+    let a0_1_33 = p[33];
+    let a0_2_11 = p[34];
+    let a0_2_12 = p[35];
+    let a0_2_13 = p[36];
+    let a0_2_21 = p[37];
+    let a0_2_22 = p[38];
+    let a0_2_23 = p[39];
+    let a0_2_31 = p[40];
+    let a0_2_32 = p[41];
+    let a0_2_33 = p[42];
+    let a0_3_11 = p[43];
+    let a0_3_12 = p[44];
+    let a0_3_13 = p[45];
+    let a0_3_21 = p[46];
+    let a0_3_22 = p[47];
+    let a0_3_23 = p[48];
+    let a0_3_31 = p[49];
+    let a0_3_32 = p[50];
+    let a0_3_33 = p[51];
+    let a0_h_11 = p[52];
+    let a0_h_12 = p[53];
+    let a0_h_13 = p[54];
+    let a0_h_21 = p[55];
+    let a0_h_22 = p[56];
+    let a0_h_23 = p[57];
+    let a0_h_31 = p[58];
+    let a0_h_32 = p[59];
+    let a0_h_33 = p[60];
     let d0 = d[0];
     let d1 = d[1];
     // CG positions by the constraint loops (seed 4.4, 4.5.4, Figure 8)
@@ -3094,145 +3907,180 @@ pub fn bodies(
     let (s_psi_2, c_psi_2) = libm::sincos(psi_2);
     let (s_theta_2, c_theta_2) = libm::sincos(theta_2);
     let t1 = c_psi_2 * c_theta_2;
+    let t2 = s_psi_2 * c_theta_2;
+    let t3 = a0_2_11 * t1 + a0_2_21 * t2 - a0_2_31 * s_theta_2;
     let (s_phi_2, c_phi_2) = libm::sincos(phi_2);
-    let t2 = s_theta_2 * c_phi_2;
-    let t3 = c_psi_2 * t2 + s_psi_2 * s_phi_2;
-    let t4 = l_2 * t3;
+    let t4 = s_theta_2 * c_phi_2;
+    let t5 = c_psi_2 * t4 + s_psi_2 * s_phi_2;
+    let t6 = s_psi_2 * t4 - c_psi_2 * s_phi_2;
+    let t7 = c_theta_2 * c_phi_2;
+    let t8 = a0_2_11 * t5 + a0_2_21 * t6 + a0_2_31 * t7;
+    let t9 = l_2 * t8;
     let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
     let (s_theta_1, c_theta_1) = libm::sincos(theta_1);
     let (s_phi_1, c_phi_1) = libm::sincos(phi_1);
-    let t5 = s_theta_1 * c_phi_1;
-    let t6 = c_psi_1 * t5 + s_psi_1 * s_phi_1;
-    let t7 = c_psi_1 * c_theta_1;
-    let t8 = x_1 + (0.5 * (l_1 * t6) - t_1 * t7);
-    position[3] = t_1 * t1 + 0.5 * t4 + t8;
-    let t9 = s_psi_2 * c_theta_2;
-    let t10 = s_psi_2 * t2 - c_psi_2 * s_phi_2;
-    let t11 = l_2 * t10;
-    let t12 = s_psi_1 * t5 - c_psi_1 * s_phi_1;
-    let t13 = s_psi_1 * c_theta_1;
-    let t14 = y_1 + (0.5 * (l_1 * t12) - t_1 * t13);
-    position[4] = t_1 * t9 + 0.5 * t11 + t14;
-    let t15 = c_theta_2 * c_phi_2;
-    let t16 = l_2 * t15;
-    let t17 = c_theta_1 * c_phi_1;
-    let t18 = z_1 + (t_1 * s_theta_1 + 0.5 * (l_1 * t17));
-    position[5] = 0.5 * t16 - t_1 * s_theta_2 + t18;
+    let t10 = s_theta_1 * c_phi_1;
+    let t11 = c_psi_1 * t10 + s_psi_1 * s_phi_1;
+    let t12 = s_psi_1 * t10 - c_psi_1 * s_phi_1;
+    let t13 = c_theta_1 * c_phi_1;
+    let t14 = a0_1_11 * t11 + a0_1_21 * t12 + a0_1_31 * t13;
+    let t15 = c_psi_1 * c_theta_1;
+    let t16 = s_psi_1 * c_theta_1;
+    let t17 = a0_1_11 * t15 + a0_1_21 * t16 - a0_1_31 * s_theta_1;
+    let t18 = x_1 + (0.5 * (l_1 * t14) - t_1 * t17);
+    position[3] = t_1 * t3 + 0.5 * t9 + t18;
+    let t19 = a0_2_12 * t1 + a0_2_22 * t2 - a0_2_32 * s_theta_2;
+    let t20 = a0_2_12 * t5 + a0_2_22 * t6 + a0_2_32 * t7;
+    let t21 = l_2 * t20;
+    let t22 = a0_1_12 * t11 + a0_1_22 * t12 + a0_1_32 * t13;
+    let t23 = a0_1_12 * t15 + a0_1_22 * t16 - a0_1_32 * s_theta_1;
+    let t24 = y_1 + (0.5 * (l_1 * t22) - t_1 * t23);
+    position[4] = t_1 * t19 + 0.5 * t21 + t24;
+    let t25 = a0_2_13 * t1 + a0_2_23 * t2 - a0_2_33 * s_theta_2;
+    let t26 = a0_2_13 * t5 + a0_2_23 * t6 + a0_2_33 * t7;
+    let t27 = l_2 * t26;
+    let t28 = a0_1_13 * t11 + a0_1_23 * t12 + a0_1_33 * t13;
+    let t29 = a0_1_13 * t15 + a0_1_23 * t16 - a0_1_33 * s_theta_1;
+    let t30 = z_1 + (0.5 * (l_1 * t28) - t_1 * t29);
+    position[5] = t_1 * t25 + 0.5 * t27 + t30;
     let (s_psi_3, c_psi_3) = libm::sincos(psi_3);
     let (s_theta_3, c_theta_3) = libm::sincos(theta_3);
-    let t19 = c_psi_3 * c_theta_3;
+    let t31 = c_psi_3 * c_theta_3;
+    let t32 = s_psi_3 * c_theta_3;
+    let t33 = a0_3_11 * t31 + a0_3_21 * t32 - a0_3_31 * s_theta_3;
     let (s_phi_3, c_phi_3) = libm::sincos(phi_3);
-    let t20 = s_theta_3 * c_phi_3;
-    let t21 = c_psi_3 * t20 + s_psi_3 * s_phi_3;
-    position[6] = t_2 * t19 + 0.5 * (l_3 * t21) + (t8 + (t4 + t1 * d0));
-    let t22 = s_psi_3 * c_theta_3;
-    let t23 = s_psi_3 * t20 - c_psi_3 * s_phi_3;
-    position[7] = t_2 * t22 + 0.5 * (l_3 * t23) + (t14 + (t11 + t9 * d0));
-    let t24 = c_theta_3 * c_phi_3;
-    position[8] = 0.5 * (l_3 * t24) - t_2 * s_theta_3 + (t18 + (t16 - s_theta_2 * d0));
+    let t34 = s_theta_3 * c_phi_3;
+    let t35 = c_psi_3 * t34 + s_psi_3 * s_phi_3;
+    let t36 = s_psi_3 * t34 - c_psi_3 * s_phi_3;
+    let t37 = c_theta_3 * c_phi_3;
+    let t38 = a0_3_11 * t35 + a0_3_21 * t36 + a0_3_31 * t37;
+    position[6] = t_2 * t33 + 0.5 * (l_3 * t38) + (t18 + (t9 + t3 * d0));
+    let t39 = a0_3_12 * t31 + a0_3_22 * t32 - a0_3_32 * s_theta_3;
+    let t40 = a0_3_12 * t35 + a0_3_22 * t36 + a0_3_32 * t37;
+    position[7] = t_2 * t39 + 0.5 * (l_3 * t40) + (t24 + (t21 + t19 * d0));
+    let t41 = a0_3_13 * t31 + a0_3_23 * t32 - a0_3_33 * s_theta_3;
+    let t42 = a0_3_13 * t35 + a0_3_23 * t36 + a0_3_33 * t37;
+    position[8] = t_2 * t41 + 0.5 * (l_3 * t42) + (t30 + (t27 + t25 * d0));
     let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
     let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
-    let t25 = c_psi_h * c_theta_h;
+    let t43 = c_psi_h * c_theta_h;
+    let t44 = s_psi_h * c_theta_h;
+    let t45 = a0_h_11 * t43 + a0_h_21 * t44 - a0_h_31 * s_theta_h;
     let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
-    let t26 = s_theta_h * c_phi_h;
-    let t27 = c_psi_h * t26 + s_psi_h * s_phi_h;
-    let t28 = nx - t_0;
-    let t29 = s_theta_1 * s_phi_1;
-    let t30 = c_psi_1 * t29 - s_psi_1 * c_phi_1;
-    let t31 = nz + d1;
-    position[9] = d_h * t25 - r_h * t27 + (x_1 + (t7 * t28 + ny * t30 + t6 * t31));
-    let t32 = s_psi_h * c_theta_h;
-    let t33 = s_psi_h * t26 - c_psi_h * s_phi_h;
-    let t34 = s_psi_1 * t29 + c_psi_1 * c_phi_1;
-    position[10] = d_h * t32 - r_h * t33 + (y_1 + (t13 * t28 + ny * t34 + t12 * t31));
-    let t35 = c_theta_1 * s_phi_1;
-    let t36 = c_theta_h * c_phi_h;
-    position[11] = z_1 + (ny * t35 - s_theta_1 * t28 + t17 * t31)
-        - (d_h * s_theta_h + r_h * t36);
+    let t46 = s_theta_h * c_phi_h;
+    let t47 = c_psi_h * t46 + s_psi_h * s_phi_h;
+    let t48 = s_psi_h * t46 - c_psi_h * s_phi_h;
+    let t49 = c_theta_h * c_phi_h;
+    let t50 = a0_h_11 * t47 + a0_h_21 * t48 + a0_h_31 * t49;
+    let t51 = nx - t_0;
+    let t52 = s_theta_1 * s_phi_1;
+    let t53 = c_psi_1 * t52 - s_psi_1 * c_phi_1;
+    let t54 = s_psi_1 * t52 + c_psi_1 * c_phi_1;
+    let t55 = c_theta_1 * s_phi_1;
+    let t56 = a0_1_11 * t53 + a0_1_21 * t54 + a0_1_31 * t55;
+    let t57 = nz + d1;
+    position[9] = d_h * t45 - r_h * t50 + (x_1 + (t17 * t51 + ny * t56 + t14 * t57));
+    let t58 = a0_h_12 * t43 + a0_h_22 * t44 - a0_h_32 * s_theta_h;
+    let t59 = a0_h_12 * t47 + a0_h_22 * t48 + a0_h_32 * t49;
+    let t60 = a0_1_12 * t53 + a0_1_22 * t54 + a0_1_32 * t55;
+    position[10] = d_h * t58 - r_h * t59 + (y_1 + (t23 * t51 + ny * t60 + t22 * t57));
+    let t61 = a0_h_13 * t43 + a0_h_23 * t44 - a0_h_33 * s_theta_h;
+    let t62 = a0_h_13 * t47 + a0_h_23 * t48 + a0_h_33 * t49;
+    let t63 = a0_1_13 * t53 + a0_1_23 * t54 + a0_1_33 * t55;
+    position[11] = d_h * t61 - r_h * t62 + (z_1 + (t29 * t51 + ny * t63 + t28 * t57));
     // CG velocities, d/dt of the constraint loops (seed 4.4, 4.5.4)
     velocity[0] = x_1_dot;
     velocity[1] = y_1_dot;
     velocity[2] = z_1_dot;
-    let t37 = psi_1_dot * t35 + theta_1_dot * c_phi_1;
-    let t38 = l_1 * t37;
-    let t39 = psi_1_dot * t17 - theta_1_dot * s_phi_1;
-    let t40 = phi_1_dot - psi_1_dot * s_theta_1;
-    let t41 = t_1 * t39 + 0.5 * (l_1 * t40);
-    let t42 = t_1 * t37;
-    let t43 = x_1_dot + (0.5 * (t7 * t38) - t30 * t41 + t6 * t42);
-    let t44 = c_theta_2 * s_phi_2;
-    let t45 = psi_2_dot * t44 + theta_2_dot * c_phi_2;
-    let t46 = l_2 * t45;
-    let t47 = t1 * t46;
-    let t48 = s_theta_2 * s_phi_2;
-    let t49 = c_psi_2 * t48 - s_psi_2 * c_phi_2;
-    let t50 = psi_2_dot * t15 - theta_2_dot * s_phi_2;
-    let t51 = phi_2_dot - psi_2_dot * s_theta_2;
-    let t52 = l_2 * t51;
-    let t53 = t_1 * t50 - 0.5 * t52;
-    let t54 = t_1 * t45;
-    velocity[3] = t43 + (0.5 * t47 + t49 * t53 - t3 * t54);
-    let t55 = y_1_dot + (0.5 * (t13 * t38) - t34 * t41 + t12 * t42);
-    let t56 = t9 * t46;
-    let t57 = s_psi_2 * t48 + c_psi_2 * c_phi_2;
-    velocity[4] = t55 + (0.5 * t56 + t57 * t53 - t10 * t54);
-    let t58 = z_1_dot + (-0.5 * (s_theta_1 * t38) - t35 * t41 + t17 * t42);
-    let t59 = s_theta_2 * t46;
-    velocity[5] = t58 + (-0.5 * t59 + t44 * t53 - t15 * t54);
-    let t60 = c_theta_3 * s_phi_3;
-    let t61 = psi_3_dot * t60 + theta_3_dot * c_phi_3;
-    let t62 = l_3 * t61;
-    let t63 = s_theta_3 * s_phi_3;
-    let t64 = psi_3_dot * t24 - theta_3_dot * s_phi_3;
-    let t65 = phi_3_dot - psi_3_dot * s_theta_3;
-    let t66 = t_2 * t64 - 0.5 * (l_3 * t65);
-    let t67 = t_2 * t61;
-    let t68 = t50 * d0 - t52;
-    let t69 = t45 * d0;
-    let t70 = 0.5 * (t19 * t62) + (c_psi_3 * t63 - s_psi_3 * c_phi_3) * t66 - t21 * t67
-        + (t43 + (t47 + t49 * t68 - t3 * t69));
-    velocity[6] = t70;
-    let t71 = 0.5 * (t22 * t62) + (s_psi_3 * t63 + c_psi_3 * c_phi_3) * t66 - t23 * t67
-        + (t55 + (t56 + t57 * t68 - t10 * t69));
-    velocity[7] = t71;
-    velocity[8] = -0.5 * (s_theta_3 * t62) + t60 * t66 - t24 * t67
-        + (t58 + (t44 * t68 - t59 - t15 * t69));
-    let t72 = s_theta_h * s_phi_h;
-    let t73 = psi_h_dot * t36 - theta_h_dot * s_phi_h;
-    let t74 = phi_h_dot - psi_h_dot * s_theta_h;
-    let t75 = d_h * t73 + r_h * t74;
-    let t76 = c_theta_h * s_phi_h;
-    let t77 = psi_h_dot * t76 + theta_h_dot * c_phi_h;
-    let t78 = r_h * t77;
-    let t79 = d_h * t77;
-    let t80 = nz_dot + (ny * t40 - t37 * t28);
-    let t81 = nx_dot + (t37 * t31 - ny * t39);
-    let t82 = ny_dot + (t39 * t28 - t40 * t31);
-    let t83 = (c_psi_h * t72 - s_psi_h * c_phi_h) * t75 - t25 * t78 - t27 * t79
-        + (x_1_dot + (t6 * t80 + (t7 * t81 + t30 * t82)));
-    velocity[9] = t83;
-    let t84 = (s_psi_h * t72 + c_psi_h * c_phi_h) * t75 - t32 * t78 - t33 * t79
-        + (y_1_dot + (t12 * t80 + (t13 * t81 + t34 * t82)));
-    velocity[10] = t84;
-    velocity[11] = s_theta_h * t78 + t76 * t75 - t36 * t79
-        + (z_1_dot + (t17 * t80 + (t35 * t82 - s_theta_1 * t81)));
+    let t64 = psi_1_dot * t55 + theta_1_dot * c_phi_1;
+    let t65 = l_1 * t64;
+    let t66 = psi_1_dot * t13 - theta_1_dot * s_phi_1;
+    let t67 = phi_1_dot - psi_1_dot * s_theta_1;
+    let t68 = t_1 * t66 + 0.5 * (l_1 * t67);
+    let t69 = t_1 * t64;
+    let t70 = x_1_dot + (0.5 * (t17 * t65) - t56 * t68 + t14 * t69);
+    let t71 = c_theta_2 * s_phi_2;
+    let t72 = psi_2_dot * t71 + theta_2_dot * c_phi_2;
+    let t73 = l_2 * t72;
+    let t74 = t3 * t73;
+    let t75 = s_theta_2 * s_phi_2;
+    let t76 = c_psi_2 * t75 - s_psi_2 * c_phi_2;
+    let t77 = s_psi_2 * t75 + c_psi_2 * c_phi_2;
+    let t78 = a0_2_11 * t76 + a0_2_21 * t77 + a0_2_31 * t71;
+    let t79 = psi_2_dot * t7 - theta_2_dot * s_phi_2;
+    let t80 = phi_2_dot - psi_2_dot * s_theta_2;
+    let t81 = l_2 * t80;
+    let t82 = t_1 * t79 - 0.5 * t81;
+    let t83 = t_1 * t72;
+    velocity[3] = t70 + (0.5 * t74 + t78 * t82 - t8 * t83);
+    let t84 = y_1_dot + (0.5 * (t23 * t65) - t60 * t68 + t22 * t69);
+    let t85 = t19 * t73;
+    let t86 = a0_2_12 * t76 + a0_2_22 * t77 + a0_2_32 * t71;
+    velocity[4] = t84 + (0.5 * t85 + t86 * t82 - t20 * t83);
+    let t87 = z_1_dot + (0.5 * (t29 * t65) - t63 * t68 + t28 * t69);
+    let t88 = t25 * t73;
+    let t89 = a0_2_13 * t76 + a0_2_23 * t77 + a0_2_33 * t71;
+    velocity[5] = t87 + (0.5 * t88 + t89 * t82 - t26 * t83);
+    let t90 = c_theta_3 * s_phi_3;
+    let t91 = psi_3_dot * t90 + theta_3_dot * c_phi_3;
+    let t92 = l_3 * t91;
+    let t93 = s_theta_3 * s_phi_3;
+    let t94 = c_psi_3 * t93 - s_psi_3 * c_phi_3;
+    let t95 = s_psi_3 * t93 + c_psi_3 * c_phi_3;
+    let t96 = psi_3_dot * t37 - theta_3_dot * s_phi_3;
+    let t97 = phi_3_dot - psi_3_dot * s_theta_3;
+    let t98 = t_2 * t96 - 0.5 * (l_3 * t97);
+    let t99 = t_2 * t91;
+    let t100 = t79 * d0 - t81;
+    let t101 = t72 * d0;
+    let t102 = 0.5 * (t33 * t92) + (a0_3_11 * t94 + a0_3_21 * t95 + a0_3_31 * t90) * t98
+        - t38 * t99 + (t70 + (t74 + t78 * t100 - t8 * t101));
+    velocity[6] = t102;
+    let t103 = 0.5 * (t39 * t92) + (a0_3_12 * t94 + a0_3_22 * t95 + a0_3_32 * t90) * t98
+        - t40 * t99 + (t84 + (t85 + t86 * t100 - t20 * t101));
+    velocity[7] = t103;
+    let t104 = 0.5 * (t41 * t92) + (a0_3_13 * t94 + a0_3_23 * t95 + a0_3_33 * t90) * t98
+        - t42 * t99 + (t87 + (t88 + t89 * t100 - t26 * t101));
+    velocity[8] = t104;
+    let t105 = s_theta_h * s_phi_h;
+    let t106 = c_psi_h * t105 - s_psi_h * c_phi_h;
+    let t107 = s_psi_h * t105 + c_psi_h * c_phi_h;
+    let t108 = c_theta_h * s_phi_h;
+    let t109 = psi_h_dot * t49 - theta_h_dot * s_phi_h;
+    let t110 = phi_h_dot - psi_h_dot * s_theta_h;
+    let t111 = d_h * t109 + r_h * t110;
+    let t112 = psi_h_dot * t108 + theta_h_dot * c_phi_h;
+    let t113 = r_h * t112;
+    let t114 = d_h * t112;
+    let t115 = nz_dot + (ny * t67 - t64 * t51);
+    let t116 = nx_dot + (t64 * t57 - ny * t66);
+    let t117 = ny_dot + (t66 * t51 - t67 * t57);
+    let t118 = (a0_h_11 * t106 + a0_h_21 * t107 + a0_h_31 * t108) * t111 - t45 * t113
+        - t50 * t114 + (x_1_dot + (t14 * t115 + (t17 * t116 + t56 * t117)));
+    velocity[9] = t118;
+    let t119 = (a0_h_12 * t106 + a0_h_22 * t107 + a0_h_32 * t108) * t111 - t58 * t113
+        - t59 * t114 + (y_1_dot + (t22 * t115 + (t23 * t116 + t60 * t117)));
+    velocity[10] = t119;
+    let t120 = (a0_h_13 * t106 + a0_h_23 * t107 + a0_h_33 * t108) * t111 - t61 * t113
+        - t62 * t114 + (z_1_dot + (t28 * t115 + (t29 * t116 + t63 * t117)));
+    velocity[11] = t120;
     // body-axis angular velocities (seed 4.3.6)
-    omega[0] = t40;
-    omega[1] = t37;
-    omega[2] = t39;
-    omega[3] = t51;
-    omega[4] = t45;
-    omega[5] = t50;
-    omega[6] = t65;
-    omega[7] = t61;
-    omega[8] = t64;
-    omega[9] = t74;
-    omega[10] = t77;
-    omega[11] = t73;
+    omega[0] = t67;
+    omega[1] = t64;
+    omega[2] = t66;
+    omega[3] = t80;
+    omega[4] = t72;
+    omega[5] = t79;
+    omega[6] = t97;
+    omega[7] = t91;
+    omega[8] = t96;
+    omega[9] = t110;
+    omega[10] = t112;
+    omega[11] = t109;
 }
 pub const ACCELERATIONS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
-    add: 267,
-    mul: 423,
+    add: 411,
+    mul: 639,
     div: 0,
     neg: 0,
     trig: 24,
@@ -3245,15 +4093,15 @@ pub const ACCELERATIONS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 868 | 2015 | 0 | 0 | 1570 | 0 | 4453 |
-/// | after CSE | 267 | 423 | 0 | 0 | 24 | 0 | 714 |
+/// | before CSE | 1456 | 3527 | 0 | 0 | 2886 | 0 | 7869 |
+/// | after CSE | 411 | 639 | 0 | 0 | 24 | 0 | 1074 |
 ///
-/// 177 `let` statements.
+/// 245 `let` statements.
 pub fn accelerations(
     q: &[f64; 18],
     qd: &[f64; 18],
     qdd: &[f64; 18],
-    p: &[f64; 25],
+    p: &[f64; 62],
     d: &[f64; 28],
     acceleration: &mut [f64; 12],
     alpha: &mut [f64; 12],
@@ -3296,6 +4144,42 @@ pub fn accelerations(
     let t_2 = p[17];
     let r_h = p[22];
     let d_h = p[23];
+    let a0_1_11 = p[25];
+    let a0_1_12 = p[26];
+    let a0_1_13 = p[27];
+    let a0_1_21 = p[28];
+    let a0_1_22 = p[29];
+    let a0_1_23 = p[30];
+    let a0_1_31 = p[31];
+    let a0_1_32 = p[32];
+    let a0_1_33 = p[33];
+    let a0_2_11 = p[34];
+    let a0_2_12 = p[35];
+    let a0_2_13 = p[36];
+    let a0_2_21 = p[37];
+    let a0_2_22 = p[38];
+    let a0_2_23 = p[39];
+    let a0_2_31 = p[40];
+    let a0_2_32 = p[41];
+    let a0_2_33 = p[42];
+    let a0_3_11 = p[43];
+    let a0_3_12 = p[44];
+    let a0_3_13 = p[45];
+    let a0_3_21 = p[46];
+    let a0_3_22 = p[47];
+    let a0_3_23 = p[48];
+    let a0_3_31 = p[49];
+    let a0_3_32 = p[50];
+    let a0_3_33 = p[51];
+    let a0_h_11 = p[52];
+    let a0_h_12 = p[53];
+    let a0_h_13 = p[54];
+    let a0_h_21 = p[55];
+    let a0_h_22 = p[56];
+    let a0_h_23 = p[57];
+    let a0_h_31 = p[58];
+    let a0_h_32 = p[59];
+    let a0_h_33 = p[60];
     let x_1_ddot = qdd[0];
     let y_1_ddot = qdd[1];
     let z_1_ddot = qdd[2];
@@ -3326,235 +4210,309 @@ pub fn accelerations(
     let t2 = psi_2_dot * t1 - theta_2_dot * s_phi_2;
     let t3 = l_2 * (phi_2_dot - psi_2_dot * s_theta_2);
     let t4 = t_1 * t2 - 0.5 * t3;
-    let (s_psi_2, c_psi_2) = libm::sincos(psi_2);
-    let t5 = theta_2_dot * c_theta_2;
-    let t6 = phi_2_dot * c_phi_2;
-    let t7 = s_phi_2 * t5 + s_theta_2 * t6;
+    let t5 = phi_2_dot * c_phi_2;
+    let t6 = theta_2_dot * s_theta_2;
+    let t7 = c_theta_2 * t5 - s_phi_2 * t6;
     let t8 = s_theta_2 * s_phi_2;
-    let t9 = psi_2_dot * s_psi_2;
-    let t10 = psi_2_dot * c_psi_2;
-    let t11 = phi_2_dot * s_phi_2;
-    let t12 = c_psi_2 * t7 - t8 * t9 - (c_phi_2 * t10 - s_psi_2 * t11);
-    let t13 = c_psi_2 * t8 - s_psi_2 * c_phi_2;
-    let t14 = theta_2_dot * s_theta_2;
-    let t15 = c_phi_2 * t14 + c_theta_2 * t11;
-    let t16 = t1 * psi_2_ddot - psi_2_dot * t15
-        - (s_phi_2 * theta_2_ddot + theta_2_dot * t6);
-    let t17 = phi_2_ddot - (s_theta_2 * psi_2_ddot + psi_2_dot * t5);
-    let t18 = l_2 * t17;
-    let t19 = t_1 * t16 - 0.5 * t18;
-    let t20 = c_theta_2 * s_phi_2;
-    let t21 = c_theta_2 * t6 - s_phi_2 * t14;
-    let t22 = c_phi_2 * theta_2_ddot - theta_2_dot * t11
-        + (t20 * psi_2_ddot + psi_2_dot * t21);
-    let t23 = l_2 * t22;
-    let t24 = psi_2_dot * t20 + theta_2_dot * c_phi_2;
-    let t25 = l_2 * t24;
-    let t26 = c_psi_2 * c_theta_2 * t23 - t25 * (c_theta_2 * t9 + c_psi_2 * t14);
-    let t27 = t_1 * t24;
-    let t28 = c_phi_2 * t5 - s_theta_2 * t11;
-    let t29 = s_theta_2 * c_phi_2;
-    let t30 = s_phi_2 * t10 + s_psi_2 * t6 + (c_psi_2 * t28 - t29 * t9);
-    let t31 = c_psi_2 * t29 + s_psi_2 * s_phi_2;
-    let t32 = t_1 * t22;
+    let (s_psi_2, c_psi_2) = libm::sincos(psi_2);
+    let t9 = psi_2_dot * c_psi_2;
+    let t10 = theta_2_dot * c_theta_2;
+    let t11 = s_phi_2 * t10 + s_theta_2 * t5;
+    let t12 = psi_2_dot * s_psi_2;
+    let t13 = phi_2_dot * s_phi_2;
+    let t14 = t8 * t9 + s_psi_2 * t11 - (c_phi_2 * t12 + c_psi_2 * t13);
+    let t15 = c_psi_2 * t11 - t8 * t12 - (c_phi_2 * t9 - s_psi_2 * t13);
+    let t16 = a0_2_31 * t7 + (a0_2_21 * t14 + a0_2_11 * t15);
+    let t17 = c_psi_2 * t8 - s_psi_2 * c_phi_2;
+    let t18 = s_psi_2 * t8 + c_psi_2 * c_phi_2;
+    let t19 = c_theta_2 * s_phi_2;
+    let t20 = a0_2_11 * t17 + a0_2_21 * t18 + a0_2_31 * t19;
+    let t21 = c_phi_2 * t6 + c_theta_2 * t13;
+    let t22 = t1 * psi_2_ddot - psi_2_dot * t21
+        - (s_phi_2 * theta_2_ddot + theta_2_dot * t5);
+    let t23 = phi_2_ddot - (s_theta_2 * psi_2_ddot + psi_2_dot * t10);
+    let t24 = l_2 * t23;
+    let t25 = t_1 * t22 - 0.5 * t24;
+    let t26 = psi_2_dot * t19 + theta_2_dot * c_phi_2;
+    let t27 = l_2 * t26;
+    let t28 = c_theta_2 * t9 - s_psi_2 * t6;
+    let t29 = c_theta_2 * t12 + c_psi_2 * t6;
+    let t30 = c_psi_2 * c_theta_2;
+    let t31 = s_psi_2 * c_theta_2;
+    let t32 = c_phi_2 * theta_2_ddot - theta_2_dot * t13
+        + (t19 * psi_2_ddot + psi_2_dot * t7);
+    let t33 = l_2 * t32;
+    let t34 = t27 * (a0_2_21 * t28 - a0_2_11 * t29 - a0_2_31 * t10)
+        + (a0_2_11 * t30 + a0_2_21 * t31 - a0_2_31 * s_theta_2) * t33;
+    let t35 = t_1 * t26;
+    let t36 = s_theta_2 * c_phi_2;
+    let t37 = c_phi_2 * t10 - s_theta_2 * t13;
+    let t38 = t36 * t9 + s_psi_2 * t37 - (c_psi_2 * t5 - s_phi_2 * t12);
+    let t39 = s_phi_2 * t9 + s_psi_2 * t5 + (c_psi_2 * t37 - t36 * t12);
+    let t40 = a0_2_21 * t38 + a0_2_11 * t39 - a0_2_31 * t21;
+    let t41 = c_psi_2 * t36 + s_psi_2 * s_phi_2;
+    let t42 = s_psi_2 * t36 - c_psi_2 * s_phi_2;
+    let t43 = a0_2_11 * t41 + a0_2_21 * t42 + a0_2_31 * t1;
+    let t44 = t_1 * t32;
     let (s_theta_1, c_theta_1) = libm::sincos(theta_1);
     let (s_phi_1, c_phi_1) = libm::sincos(phi_1);
-    let t33 = c_theta_1 * s_phi_1;
-    let t34 = psi_1_dot * t33 + theta_1_dot * c_phi_1;
-    let t35 = t_1 * t34;
+    let t45 = c_theta_1 * s_phi_1;
+    let t46 = psi_1_dot * t45 + theta_1_dot * c_phi_1;
+    let t47 = t_1 * t46;
+    let t48 = s_theta_1 * c_phi_1;
     let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
-    let t36 = psi_1_dot * c_psi_1;
-    let t37 = phi_1_dot * c_phi_1;
-    let t38 = theta_1_dot * c_theta_1;
-    let t39 = phi_1_dot * s_phi_1;
-    let t40 = c_phi_1 * t38 - s_theta_1 * t39;
-    let t41 = s_theta_1 * c_phi_1;
-    let t42 = psi_1_dot * s_psi_1;
-    let t43 = s_phi_1 * t36 + s_psi_1 * t37 + (c_psi_1 * t40 - t41 * t42);
-    let t44 = c_psi_1 * t41 + s_psi_1 * s_phi_1;
-    let t45 = theta_1_dot * s_theta_1;
-    let t46 = c_theta_1 * t37 - s_phi_1 * t45;
-    let t47 = c_phi_1 * theta_1_ddot - theta_1_dot * t39
-        + (t33 * psi_1_ddot + psi_1_dot * t46);
-    let t48 = t_1 * t47;
-    let t49 = c_psi_1 * c_theta_1;
-    let t50 = l_1 * t47;
-    let t51 = l_1 * t34;
-    let t52 = c_theta_1 * t42 + c_psi_1 * t45;
-    let t53 = c_theta_1 * c_phi_1;
-    let t54 = psi_1_dot * t53 - theta_1_dot * s_phi_1;
-    let t55 = phi_1_dot - psi_1_dot * s_theta_1;
-    let t56 = t_1 * t54 + 0.5 * (l_1 * t55);
-    let t57 = s_phi_1 * t38 + s_theta_1 * t37;
-    let t58 = s_theta_1 * s_phi_1;
-    let t59 = c_psi_1 * t57 - t58 * t42 - (c_phi_1 * t36 - s_psi_1 * t39);
-    let t60 = c_psi_1 * t58 - s_psi_1 * c_phi_1;
-    let t61 = phi_1_ddot - (s_theta_1 * psi_1_ddot + psi_1_dot * t38);
-    let t62 = c_phi_1 * t45 + c_theta_1 * t39;
-    let t63 = t53 * psi_1_ddot - psi_1_dot * t62
-        - (s_phi_1 * theta_1_ddot + theta_1_dot * t37);
-    let t64 = 0.5 * (l_1 * t61) + t_1 * t63;
-    let t65 = x_1_ddot
-        + (t35 * t43 + t44 * t48
-            + (0.5 * (t49 * t50 - t51 * t52) - (t56 * t59 + t60 * t64)));
-    acceleration[3] = t4 * t12 + t13 * t19 + 0.5 * t26 - (t27 * t30 + t31 * t32) + t65;
-    let t66 = t8 * t10 + s_psi_2 * t7 - (c_phi_2 * t9 + c_psi_2 * t11);
-    let t67 = s_psi_2 * t8 + c_psi_2 * c_phi_2;
-    let t68 = t25 * (c_theta_2 * t10 - s_psi_2 * t14) + s_psi_2 * c_theta_2 * t23;
-    let t69 = t29 * t10 + s_psi_2 * t28 - (c_psi_2 * t6 - s_phi_2 * t9);
-    let t70 = s_psi_2 * t29 - c_psi_2 * s_phi_2;
-    let t71 = t41 * t36 + s_psi_1 * t40 - (c_psi_1 * t37 - s_phi_1 * t42);
-    let t72 = s_psi_1 * t41 - c_psi_1 * s_phi_1;
-    let t73 = c_theta_1 * t36 - s_psi_1 * t45;
-    let t74 = s_psi_1 * c_theta_1;
-    let t75 = t58 * t36 + s_psi_1 * t57 - (c_phi_1 * t42 + c_psi_1 * t39);
-    let t76 = s_psi_1 * t58 + c_psi_1 * c_phi_1;
-    let t77 = y_1_ddot
-        + (t35 * t71 + t72 * t48
-            + (0.5 * (t51 * t73 + t74 * t50) - (t56 * t75 + t76 * t64)));
-    acceleration[4] = t4 * t66 + t67 * t19 + 0.5 * t68 - (t27 * t69 + t70 * t32) + t77;
-    let t78 = t25 * t5 + s_theta_2 * t23;
-    let t79 = z_1_ddot
-        + (t53 * t48 - t35 * t62
-            + (-0.5 * (t51 * t38 + s_theta_1 * t50) - (t56 * t46 + t33 * t64)));
-    acceleration[5] = t4 * t21 + t20 * t19 + -0.5 * t78 - (t1 * t32 - t27 * t15) + t79;
+    let t49 = psi_1_dot * c_psi_1;
+    let t50 = theta_1_dot * c_theta_1;
+    let t51 = phi_1_dot * s_phi_1;
+    let t52 = c_phi_1 * t50 - s_theta_1 * t51;
+    let t53 = phi_1_dot * c_phi_1;
+    let t54 = psi_1_dot * s_psi_1;
+    let t55 = t48 * t49 + s_psi_1 * t52 - (c_psi_1 * t53 - s_phi_1 * t54);
+    let t56 = s_phi_1 * t49 + s_psi_1 * t53 + (c_psi_1 * t52 - t48 * t54);
+    let t57 = theta_1_dot * s_theta_1;
+    let t58 = c_phi_1 * t57 + c_theta_1 * t51;
+    let t59 = a0_1_21 * t55 + a0_1_11 * t56 - a0_1_31 * t58;
+    let t60 = c_psi_1 * t48 + s_psi_1 * s_phi_1;
+    let t61 = s_psi_1 * t48 - c_psi_1 * s_phi_1;
+    let t62 = c_theta_1 * c_phi_1;
+    let t63 = a0_1_11 * t60 + a0_1_21 * t61 + a0_1_31 * t62;
+    let t64 = c_theta_1 * t53 - s_phi_1 * t57;
+    let t65 = c_phi_1 * theta_1_ddot - theta_1_dot * t51
+        + (t45 * psi_1_ddot + psi_1_dot * t64);
+    let t66 = t_1 * t65;
+    let t67 = l_1 * t46;
+    let t68 = c_theta_1 * t49 - s_psi_1 * t57;
+    let t69 = c_theta_1 * t54 + c_psi_1 * t57;
+    let t70 = a0_1_21 * t68 - a0_1_11 * t69 - a0_1_31 * t50;
+    let t71 = c_psi_1 * c_theta_1;
+    let t72 = s_psi_1 * c_theta_1;
+    let t73 = a0_1_11 * t71 + a0_1_21 * t72 - a0_1_31 * s_theta_1;
+    let t74 = l_1 * t65;
+    let t75 = psi_1_dot * t62 - theta_1_dot * s_phi_1;
+    let t76 = phi_1_dot - psi_1_dot * s_theta_1;
+    let t77 = t_1 * t75 + 0.5 * (l_1 * t76);
+    let t78 = s_theta_1 * s_phi_1;
+    let t79 = s_phi_1 * t50 + s_theta_1 * t53;
+    let t80 = t78 * t49 + s_psi_1 * t79 - (c_phi_1 * t54 + c_psi_1 * t51);
+    let t81 = c_psi_1 * t79 - t78 * t54 - (c_phi_1 * t49 - s_psi_1 * t51);
+    let t82 = a0_1_31 * t64 + (a0_1_21 * t80 + a0_1_11 * t81);
+    let t83 = c_psi_1 * t78 - s_psi_1 * c_phi_1;
+    let t84 = s_psi_1 * t78 + c_psi_1 * c_phi_1;
+    let t85 = a0_1_11 * t83 + a0_1_21 * t84 + a0_1_31 * t45;
+    let t86 = phi_1_ddot - (s_theta_1 * psi_1_ddot + psi_1_dot * t50);
+    let t87 = t62 * psi_1_ddot - psi_1_dot * t58
+        - (s_phi_1 * theta_1_ddot + theta_1_dot * t53);
+    let t88 = 0.5 * (l_1 * t86) + t_1 * t87;
+    let t89 = x_1_ddot
+        + (t47 * t59 + t63 * t66
+            + (0.5 * (t67 * t70 + t73 * t74) - (t77 * t82 + t85 * t88)));
+    acceleration[3] = t4 * t16 + t20 * t25 + 0.5 * t34 - (t35 * t40 + t43 * t44) + t89;
+    let t90 = a0_2_32 * t7 + (a0_2_22 * t14 + a0_2_12 * t15);
+    let t91 = a0_2_12 * t17 + a0_2_22 * t18 + a0_2_32 * t19;
+    let t92 = t27 * (a0_2_22 * t28 - a0_2_12 * t29 - a0_2_32 * t10)
+        + (a0_2_12 * t30 + a0_2_22 * t31 - a0_2_32 * s_theta_2) * t33;
+    let t93 = a0_2_22 * t38 + a0_2_12 * t39 - a0_2_32 * t21;
+    let t94 = a0_2_12 * t41 + a0_2_22 * t42 + a0_2_32 * t1;
+    let t95 = a0_1_22 * t55 + a0_1_12 * t56 - a0_1_32 * t58;
+    let t96 = a0_1_12 * t60 + a0_1_22 * t61 + a0_1_32 * t62;
+    let t97 = a0_1_22 * t68 - a0_1_12 * t69 - a0_1_32 * t50;
+    let t98 = a0_1_12 * t71 + a0_1_22 * t72 - a0_1_32 * s_theta_1;
+    let t99 = a0_1_32 * t64 + (a0_1_22 * t80 + a0_1_12 * t81);
+    let t100 = a0_1_12 * t83 + a0_1_22 * t84 + a0_1_32 * t45;
+    let t101 = y_1_ddot
+        + (t47 * t95 + t96 * t66
+            + (0.5 * (t67 * t97 + t98 * t74) - (t77 * t99 + t100 * t88)));
+    acceleration[4] = t4 * t90 + t91 * t25 + 0.5 * t92 - (t35 * t93 + t94 * t44) + t101;
+    let t102 = a0_2_33 * t7 + (a0_2_23 * t14 + a0_2_13 * t15);
+    let t103 = a0_2_13 * t17 + a0_2_23 * t18 + a0_2_33 * t19;
+    let t104 = t27 * (a0_2_23 * t28 - a0_2_13 * t29 - a0_2_33 * t10)
+        + (a0_2_13 * t30 + a0_2_23 * t31 - a0_2_33 * s_theta_2) * t33;
+    let t105 = a0_2_23 * t38 + a0_2_13 * t39 - a0_2_33 * t21;
+    let t106 = a0_2_13 * t41 + a0_2_23 * t42 + a0_2_33 * t1;
+    let t107 = a0_1_23 * t55 + a0_1_13 * t56 - a0_1_33 * t58;
+    let t108 = a0_1_13 * t60 + a0_1_23 * t61 + a0_1_33 * t62;
+    let t109 = a0_1_23 * t68 - a0_1_13 * t69 - a0_1_33 * t50;
+    let t110 = a0_1_13 * t71 + a0_1_23 * t72 - a0_1_33 * s_theta_1;
+    let t111 = a0_1_33 * t64 + (a0_1_23 * t80 + a0_1_13 * t81);
+    let t112 = a0_1_13 * t83 + a0_1_23 * t84 + a0_1_33 * t45;
+    let t113 = z_1_ddot
+        + (t47 * t107 + t108 * t66
+            + (0.5 * (t67 * t109 + t110 * t74) - (t77 * t111 + t112 * t88)));
+    acceleration[5] = t4 * t102 + t103 * t25 + 0.5 * t104 - (t35 * t105 + t106 * t44)
+        + t113;
     let (s_theta_3, c_theta_3) = libm::sincos(theta_3);
     let (s_phi_3, c_phi_3) = libm::sincos(phi_3);
-    let t80 = c_theta_3 * c_phi_3;
-    let t81 = t_2 * (psi_3_dot * t80 - theta_3_dot * s_phi_3)
+    let t114 = c_theta_3 * c_phi_3;
+    let t115 = t_2 * (psi_3_dot * t114 - theta_3_dot * s_phi_3)
         - 0.5 * (l_3 * (phi_3_dot - psi_3_dot * s_theta_3));
+    let t116 = phi_3_dot * c_phi_3;
+    let t117 = theta_3_dot * s_theta_3;
+    let t118 = c_theta_3 * t116 - s_phi_3 * t117;
+    let t119 = s_theta_3 * s_phi_3;
     let (s_psi_3, c_psi_3) = libm::sincos(psi_3);
-    let t82 = theta_3_dot * c_theta_3;
-    let t83 = phi_3_dot * c_phi_3;
-    let t84 = s_phi_3 * t82 + s_theta_3 * t83;
-    let t85 = s_theta_3 * s_phi_3;
-    let t86 = psi_3_dot * s_psi_3;
-    let t87 = psi_3_dot * c_psi_3;
-    let t88 = phi_3_dot * s_phi_3;
-    let t89 = theta_3_dot * s_theta_3;
-    let t90 = c_phi_3 * t89 + c_theta_3 * t88;
-    let t91 = t80 * psi_3_ddot - psi_3_dot * t90
-        - (s_phi_3 * theta_3_ddot + theta_3_dot * t83);
-    let t92 = phi_3_ddot - (s_theta_3 * psi_3_ddot + psi_3_dot * t82);
-    let t93 = t_2 * t91 - 0.5 * (l_3 * t92);
-    let t94 = t81 * (c_psi_3 * t84 - t85 * t86 - (c_phi_3 * t87 - s_psi_3 * t88))
-        + (c_psi_3 * t85 - s_psi_3 * c_phi_3) * t93;
-    let t95 = c_theta_3 * s_phi_3;
-    let t96 = c_theta_3 * t83 - s_phi_3 * t89;
-    let t97 = c_phi_3 * theta_3_ddot - theta_3_dot * t88
-        + (t95 * psi_3_ddot + psi_3_dot * t96);
-    let t98 = l_3 * t97;
-    let t99 = psi_3_dot * t95 + theta_3_dot * c_phi_3;
-    let t100 = l_3 * t99;
-    let t101 = t_2 * t99;
-    let t102 = c_phi_3 * t82 - s_theta_3 * t88;
-    let t103 = s_theta_3 * c_phi_3;
-    let t104 = t_2 * t97;
-    let t105 = t101 * (s_phi_3 * t87 + s_psi_3 * t83 + (c_psi_3 * t102 - t103 * t86))
-        + (c_psi_3 * t103 + s_psi_3 * s_phi_3) * t104;
-    let t106 = t2 * d0 - t3;
-    let t107 = t16 * d0 - t18;
-    let t108 = t24 * d0;
-    let t109 = t22 * d0;
-    let t110 = t94
-        + 0.5 * (c_psi_3 * c_theta_3 * t98 - t100 * (c_theta_3 * t86 + c_psi_3 * t89))
-        - t105 + (t65 + (t26 + (t12 * t106 + t13 * t107) - (t30 * t108 + t31 * t109)));
-    acceleration[6] = t110;
-    let t111 = t81 * (t85 * t87 + s_psi_3 * t84 - (c_phi_3 * t86 + c_psi_3 * t88))
-        + (s_psi_3 * t85 + c_psi_3 * c_phi_3) * t93;
-    let t112 = t101 * (t103 * t87 + s_psi_3 * t102 - (c_psi_3 * t83 - s_phi_3 * t86))
-        + (s_psi_3 * t103 - c_psi_3 * s_phi_3) * t104;
-    let t113 = t111
-        + 0.5 * (t100 * (c_theta_3 * t87 - s_psi_3 * t89) + s_psi_3 * c_theta_3 * t98)
-        - t112 + (t77 + (t68 + (t66 * t106 + t67 * t107) - (t69 * t108 + t70 * t109)));
-    acceleration[7] = t113;
-    let t114 = t81 * t96 + t95 * t93 + -0.5 * (t100 * t82 + s_theta_3 * t98)
-        - (t80 * t104 - t101 * t90)
-        + (t79 + (t21 * t106 + t20 * t107 - t78 - (t1 * t109 - t15 * t108)));
-    acceleration[8] = t114;
+    let t120 = psi_3_dot * c_psi_3;
+    let t121 = theta_3_dot * c_theta_3;
+    let t122 = s_phi_3 * t121 + s_theta_3 * t116;
+    let t123 = psi_3_dot * s_psi_3;
+    let t124 = phi_3_dot * s_phi_3;
+    let t125 = t119 * t120 + s_psi_3 * t122 - (c_phi_3 * t123 + c_psi_3 * t124);
+    let t126 = c_psi_3 * t122 - t119 * t123 - (c_phi_3 * t120 - s_psi_3 * t124);
+    let t127 = c_psi_3 * t119 - s_psi_3 * c_phi_3;
+    let t128 = s_psi_3 * t119 + c_psi_3 * c_phi_3;
+    let t129 = c_theta_3 * s_phi_3;
+    let t130 = c_phi_3 * t117 + c_theta_3 * t124;
+    let t131 = t114 * psi_3_ddot - psi_3_dot * t130
+        - (s_phi_3 * theta_3_ddot + theta_3_dot * t116);
+    let t132 = phi_3_ddot - (s_theta_3 * psi_3_ddot + psi_3_dot * t121);
+    let t133 = t_2 * t131 - 0.5 * (l_3 * t132);
+    let t134 = t115 * (a0_3_31 * t118 + (a0_3_21 * t125 + a0_3_11 * t126))
+        + (a0_3_11 * t127 + a0_3_21 * t128 + a0_3_31 * t129) * t133;
+    let t135 = psi_3_dot * t129 + theta_3_dot * c_phi_3;
+    let t136 = l_3 * t135;
+    let t137 = c_theta_3 * t120 - s_psi_3 * t117;
+    let t138 = c_theta_3 * t123 + c_psi_3 * t117;
+    let t139 = c_psi_3 * c_theta_3;
+    let t140 = s_psi_3 * c_theta_3;
+    let t141 = c_phi_3 * theta_3_ddot - theta_3_dot * t124
+        + (t129 * psi_3_ddot + psi_3_dot * t118);
+    let t142 = l_3 * t141;
+    let t143 = t136 * (a0_3_21 * t137 - a0_3_11 * t138 - a0_3_31 * t121)
+        + (a0_3_11 * t139 + a0_3_21 * t140 - a0_3_31 * s_theta_3) * t142;
+    let t144 = t_2 * t135;
+    let t145 = s_theta_3 * c_phi_3;
+    let t146 = c_phi_3 * t121 - s_theta_3 * t124;
+    let t147 = t145 * t120 + s_psi_3 * t146 - (c_psi_3 * t116 - s_phi_3 * t123);
+    let t148 = s_phi_3 * t120 + s_psi_3 * t116 + (c_psi_3 * t146 - t145 * t123);
+    let t149 = c_psi_3 * t145 + s_psi_3 * s_phi_3;
+    let t150 = s_psi_3 * t145 - c_psi_3 * s_phi_3;
+    let t151 = t_2 * t141;
+    let t152 = t144 * (a0_3_21 * t147 + a0_3_11 * t148 - a0_3_31 * t130)
+        + (a0_3_11 * t149 + a0_3_21 * t150 + a0_3_31 * t114) * t151;
+    let t153 = t2 * d0 - t3;
+    let t154 = t22 * d0 - t24;
+    let t155 = t26 * d0;
+    let t156 = t32 * d0;
+    let t157 = t134 + 0.5 * t143 - t152
+        + (t89 + (t34 + (t16 * t153 + t20 * t154) - (t40 * t155 + t43 * t156)));
+    acceleration[6] = t157;
+    let t158 = t115 * (a0_3_32 * t118 + (a0_3_22 * t125 + a0_3_12 * t126))
+        + (a0_3_12 * t127 + a0_3_22 * t128 + a0_3_32 * t129) * t133;
+    let t159 = t136 * (a0_3_22 * t137 - a0_3_12 * t138 - a0_3_32 * t121)
+        + (a0_3_12 * t139 + a0_3_22 * t140 - a0_3_32 * s_theta_3) * t142;
+    let t160 = t144 * (a0_3_22 * t147 + a0_3_12 * t148 - a0_3_32 * t130)
+        + (a0_3_12 * t149 + a0_3_22 * t150 + a0_3_32 * t114) * t151;
+    let t161 = t158 + 0.5 * t159 - t160
+        + (t101 + (t92 + (t90 * t153 + t91 * t154) - (t93 * t155 + t94 * t156)));
+    acceleration[7] = t161;
+    let t162 = t115 * (a0_3_33 * t118 + (a0_3_23 * t125 + a0_3_13 * t126))
+        + (a0_3_13 * t127 + a0_3_23 * t128 + a0_3_33 * t129) * t133;
+    let t163 = t136 * (a0_3_23 * t137 - a0_3_13 * t138 - a0_3_33 * t121)
+        + (a0_3_13 * t139 + a0_3_23 * t140 - a0_3_33 * s_theta_3) * t142;
+    let t164 = t144 * (a0_3_23 * t147 + a0_3_13 * t148 - a0_3_33 * t130)
+        + (a0_3_13 * t149 + a0_3_23 * t150 + a0_3_33 * t114) * t151;
+    let t165 = t162 + 0.5 * t163 - t164
+        + (t113 + (t104 + (t102 * t153 + t103 * t154) - (t105 * t155 + t106 * t156)));
+    acceleration[8] = t165;
     let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
     let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
-    let t115 = c_theta_h * c_phi_h;
-    let t116 = d_h * (psi_h_dot * t115 - theta_h_dot * s_phi_h)
+    let t166 = c_theta_h * c_phi_h;
+    let t167 = d_h * (psi_h_dot * t166 - theta_h_dot * s_phi_h)
         + r_h * (phi_h_dot - psi_h_dot * s_theta_h);
+    let t168 = phi_h_dot * c_phi_h;
+    let t169 = theta_h_dot * s_theta_h;
+    let t170 = c_theta_h * t168 - s_phi_h * t169;
+    let t171 = s_theta_h * s_phi_h;
     let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
-    let t117 = theta_h_dot * c_theta_h;
-    let t118 = phi_h_dot * c_phi_h;
-    let t119 = s_phi_h * t117 + s_theta_h * t118;
-    let t120 = s_theta_h * s_phi_h;
-    let t121 = psi_h_dot * s_psi_h;
-    let t122 = psi_h_dot * c_psi_h;
-    let t123 = phi_h_dot * s_phi_h;
-    let t124 = phi_h_ddot - (s_theta_h * psi_h_ddot + psi_h_dot * t117);
-    let t125 = theta_h_dot * s_theta_h;
-    let t126 = c_phi_h * t125 + c_theta_h * t123;
-    let t127 = t115 * psi_h_ddot - psi_h_dot * t126
-        - (s_phi_h * theta_h_ddot + theta_h_dot * t118);
-    let t128 = r_h * t124 + d_h * t127;
-    let t129 = t116 * (c_psi_h * t119 - t120 * t121 - (c_phi_h * t122 - s_psi_h * t123))
-        + (c_psi_h * t120 - s_psi_h * c_phi_h) * t128;
-    let t130 = c_theta_h * s_phi_h;
-    let t131 = c_theta_h * t118 - s_phi_h * t125;
-    let t132 = c_phi_h * theta_h_ddot - theta_h_dot * t123
-        + (t130 * psi_h_ddot + psi_h_dot * t131);
-    let t133 = r_h * t132;
-    let t134 = psi_h_dot * t130 + theta_h_dot * c_phi_h;
-    let t135 = r_h * t134;
-    let t136 = d_h * t134;
-    let t137 = c_phi_h * t117 - s_theta_h * t123;
-    let t138 = s_theta_h * c_phi_h;
-    let t139 = d_h * t132;
-    let t140 = t136 * (s_phi_h * t122 + s_psi_h * t118 + (c_psi_h * t137 - t138 * t121))
-        + (c_psi_h * t138 + s_psi_h * s_phi_h) * t139;
-    let t141 = nx - t_0;
-    let t142 = nz_dot + (ny * t55 - t34 * t141);
-    let t143 = nz_ddot + (ny_dot * t55 + ny * t61 - (nx_dot * t34 + t141 * t47));
-    let t144 = nz + d1;
-    let t145 = ny_dot + (t54 * t141 - t55 * t144);
-    let t146 = ny_ddot + (nx_dot * t54 + t141 * t63 - (nz_dot * t55 + t61 * t144));
-    let t147 = nx_ddot + (nz_dot * t34 + t47 * t144 - (ny_dot * t54 + ny * t63));
-    let t148 = nx_dot + (t34 * t144 - ny * t54);
-    let t149 = t129
-        - (c_psi_h * c_theta_h * t133 - t135 * (c_theta_h * t121 + c_psi_h * t125))
-        - t140
+    let t172 = psi_h_dot * c_psi_h;
+    let t173 = theta_h_dot * c_theta_h;
+    let t174 = s_phi_h * t173 + s_theta_h * t168;
+    let t175 = psi_h_dot * s_psi_h;
+    let t176 = phi_h_dot * s_phi_h;
+    let t177 = t171 * t172 + s_psi_h * t174 - (c_phi_h * t175 + c_psi_h * t176);
+    let t178 = c_psi_h * t174 - t171 * t175 - (c_phi_h * t172 - s_psi_h * t176);
+    let t179 = c_psi_h * t171 - s_psi_h * c_phi_h;
+    let t180 = s_psi_h * t171 + c_psi_h * c_phi_h;
+    let t181 = c_theta_h * s_phi_h;
+    let t182 = phi_h_ddot - (s_theta_h * psi_h_ddot + psi_h_dot * t173);
+    let t183 = c_phi_h * t169 + c_theta_h * t176;
+    let t184 = t166 * psi_h_ddot - psi_h_dot * t183
+        - (s_phi_h * theta_h_ddot + theta_h_dot * t168);
+    let t185 = r_h * t182 + d_h * t184;
+    let t186 = t167 * (a0_h_31 * t170 + (a0_h_21 * t177 + a0_h_11 * t178))
+        + (a0_h_11 * t179 + a0_h_21 * t180 + a0_h_31 * t181) * t185;
+    let t187 = psi_h_dot * t181 + theta_h_dot * c_phi_h;
+    let t188 = r_h * t187;
+    let t189 = c_theta_h * t172 - s_psi_h * t169;
+    let t190 = c_theta_h * t175 + c_psi_h * t169;
+    let t191 = c_psi_h * c_theta_h;
+    let t192 = s_psi_h * c_theta_h;
+    let t193 = c_phi_h * theta_h_ddot - theta_h_dot * t176
+        + (t181 * psi_h_ddot + psi_h_dot * t170);
+    let t194 = r_h * t193;
+    let t195 = t188 * (a0_h_21 * t189 - a0_h_11 * t190 - a0_h_31 * t173)
+        + (a0_h_11 * t191 + a0_h_21 * t192 - a0_h_31 * s_theta_h) * t194;
+    let t196 = d_h * t187;
+    let t197 = s_theta_h * c_phi_h;
+    let t198 = c_phi_h * t173 - s_theta_h * t176;
+    let t199 = t197 * t172 + s_psi_h * t198 - (c_psi_h * t168 - s_phi_h * t175);
+    let t200 = s_phi_h * t172 + s_psi_h * t168 + (c_psi_h * t198 - t197 * t175);
+    let t201 = c_psi_h * t197 + s_psi_h * s_phi_h;
+    let t202 = s_psi_h * t197 - c_psi_h * s_phi_h;
+    let t203 = d_h * t193;
+    let t204 = t196 * (a0_h_21 * t199 + a0_h_11 * t200 - a0_h_31 * t183)
+        + (a0_h_11 * t201 + a0_h_21 * t202 + a0_h_31 * t166) * t203;
+    let t205 = nx - t_0;
+    let t206 = nz_dot + (ny * t76 - t46 * t205);
+    let t207 = nz_ddot + (ny_dot * t76 + ny * t86 - (nx_dot * t46 + t205 * t65));
+    let t208 = nz + d1;
+    let t209 = ny_dot + (t75 * t205 - t76 * t208);
+    let t210 = ny_ddot + (nx_dot * t75 + t205 * t87 - (nz_dot * t76 + t86 * t208));
+    let t211 = nx_dot + (t46 * t208 - ny * t75);
+    let t212 = nx_ddot + (nz_dot * t46 + t65 * t208 - (ny_dot * t75 + ny * t87));
+    let t213 = t186 - t195 - t204
         + (x_1_ddot
-            + (t142 * t43 + t44 * t143
-                + (t59 * t145 + t60 * t146 + (t49 * t147 - t52 * t148))));
-    acceleration[9] = t149;
-    let t150 = t116 * (t120 * t122 + s_psi_h * t119 - (c_phi_h * t121 + c_psi_h * t123))
-        + (s_psi_h * t120 + c_psi_h * c_phi_h) * t128;
-    let t151 = t136 * (t138 * t122 + s_psi_h * t137 - (c_psi_h * t118 - s_phi_h * t121))
-        + (s_psi_h * t138 - c_psi_h * s_phi_h) * t139;
-    let t152 = t150
-        - (t135 * (c_theta_h * t122 - s_psi_h * t125) + s_psi_h * c_theta_h * t133)
-        - t151
+            + (t206 * t59 + t63 * t207
+                + (t82 * t209 + t85 * t210 + (t70 * t211 + t73 * t212))));
+    acceleration[9] = t213;
+    let t214 = t167 * (a0_h_32 * t170 + (a0_h_22 * t177 + a0_h_12 * t178))
+        + (a0_h_12 * t179 + a0_h_22 * t180 + a0_h_32 * t181) * t185;
+    let t215 = t188 * (a0_h_22 * t189 - a0_h_12 * t190 - a0_h_32 * t173)
+        + (a0_h_12 * t191 + a0_h_22 * t192 - a0_h_32 * s_theta_h) * t194;
+    let t216 = t196 * (a0_h_22 * t199 + a0_h_12 * t200 - a0_h_32 * t183)
+        + (a0_h_12 * t201 + a0_h_22 * t202 + a0_h_32 * t166) * t203;
+    let t217 = t214 - t215 - t216
         + (y_1_ddot
-            + (t142 * t71 + t72 * t143
-                + (t75 * t145 + t76 * t146 + (t73 * t148 + t74 * t147))));
-    acceleration[10] = t152;
-    let t153 = t116 * t131 + t130 * t128 + (t135 * t117 + s_theta_h * t133)
-        - (t115 * t139 - t136 * t126)
+            + (t206 * t95 + t96 * t207
+                + (t99 * t209 + t100 * t210 + (t97 * t211 + t98 * t212))));
+    acceleration[10] = t217;
+    let t218 = t167 * (a0_h_33 * t170 + (a0_h_23 * t177 + a0_h_13 * t178))
+        + (a0_h_13 * t179 + a0_h_23 * t180 + a0_h_33 * t181) * t185;
+    let t219 = t188 * (a0_h_23 * t189 - a0_h_13 * t190 - a0_h_33 * t173)
+        + (a0_h_13 * t191 + a0_h_23 * t192 - a0_h_33 * s_theta_h) * t194;
+    let t220 = t196 * (a0_h_23 * t199 + a0_h_13 * t200 - a0_h_33 * t183)
+        + (a0_h_13 * t201 + a0_h_23 * t202 + a0_h_33 * t166) * t203;
+    let t221 = t218 - t219 - t220
         + (z_1_ddot
-            + (t53 * t143 - t142 * t62
-                + (t46 * t145 + t33 * t146 - (t38 * t148 + s_theta_1 * t147))));
-    acceleration[11] = t153;
+            + (t206 * t107 + t108 * t207
+                + (t111 * t209 + t112 * t210 + (t109 * t211 + t110 * t212))));
+    acceleration[11] = t221;
     // body-axis angular accelerations: d/dt of seed 4.3.6 along (q → q̇, q̇ → q̈)
-    alpha[0] = t61;
-    alpha[1] = t47;
-    alpha[2] = t63;
-    alpha[3] = t17;
-    alpha[4] = t22;
-    alpha[5] = t16;
-    alpha[6] = t92;
-    alpha[7] = t97;
-    alpha[8] = t91;
-    alpha[9] = t124;
-    alpha[10] = t132;
-    alpha[11] = t127;
+    alpha[0] = t86;
+    alpha[1] = t65;
+    alpha[2] = t87;
+    alpha[3] = t23;
+    alpha[4] = t32;
+    alpha[5] = t22;
+    alpha[6] = t132;
+    alpha[7] = t141;
+    alpha[8] = t131;
+    alpha[9] = t182;
+    alpha[10] = t193;
+    alpha[11] = t184;
 }
 pub const ENERGY_MOMENTUM_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
-    add: 226,
-    mul: 329,
+    add: 298,
+    mul: 437,
     div: 0,
     neg: 1,
     trig: 24,
@@ -3567,14 +4525,14 @@ pub const ENERGY_MOMENTUM_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 1235 | 2710 | 0 | 1 | 2241 | 0 | 6187 |
-/// | after CSE | 226 | 329 | 0 | 1 | 24 | 0 | 580 |
+/// | before CSE | 2357 | 5255 | 0 | 1 | 4729 | 0 | 12342 |
+/// | after CSE | 298 | 437 | 0 | 1 | 24 | 0 | 760 |
 ///
-/// 160 `let` statements.
+/// 196 `let` statements.
 pub fn energy_momentum(
     q: &[f64; 18],
     qd: &[f64; 18],
-    p: &[f64; 25],
+    p: &[f64; 62],
     d: &[f64; 28],
     out: &mut [f64; 8],
 ) {
@@ -3639,6 +4597,42 @@ pub fn energy_momentum(
     let r_h = p[22];
     let d_h = p[23];
     let g = p[24];
+    let a0_1_11 = p[25];
+    let a0_1_12 = p[26];
+    let a0_1_13 = p[27];
+    let a0_1_21 = p[28];
+    let a0_1_22 = p[29];
+    let a0_1_23 = p[30];
+    let a0_1_31 = p[31];
+    let a0_1_32 = p[32];
+    let a0_1_33 = p[33];
+    let a0_2_11 = p[34];
+    let a0_2_12 = p[35];
+    let a0_2_13 = p[36];
+    let a0_2_21 = p[37];
+    let a0_2_22 = p[38];
+    let a0_2_23 = p[39];
+    let a0_2_31 = p[40];
+    let a0_2_32 = p[41];
+    let a0_2_33 = p[42];
+    let a0_3_11 = p[43];
+    let a0_3_12 = p[44];
+    let a0_3_13 = p[45];
+    let a0_3_21 = p[46];
+    let a0_3_22 = p[47];
+    let a0_3_23 = p[48];
+    let a0_3_31 = p[49];
+    let a0_3_32 = p[50];
+    let a0_3_33 = p[51];
+    let a0_h_11 = p[52];
+    let a0_h_12 = p[53];
+    let a0_h_13 = p[54];
+    let a0_h_21 = p[55];
+    let a0_h_22 = p[56];
+    let a0_h_23 = p[57];
+    let a0_h_31 = p[58];
+    let a0_h_32 = p[59];
+    let a0_h_33 = p[60];
     let d0 = d[0];
     let d1 = d[1];
     // kinetic and gravity energy, linear and angular momentum about the origin (seed 6.15,
@@ -3658,173 +4652,207 @@ pub fn energy_momentum(
             + (t1 * t2 + t4 * t5 + t7 * t8));
     let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
     let t10 = c_psi_1 * c_theta_1;
-    let t11 = l_1 * t4;
-    let t12 = s_theta_1 * s_phi_1;
-    let t13 = c_psi_1 * t12 - s_psi_1 * c_phi_1;
-    let t14 = t_1 * t7 + 0.5 * (l_1 * t1);
-    let t15 = s_theta_1 * c_phi_1;
-    let t16 = c_psi_1 * t15 + s_psi_1 * s_phi_1;
-    let t17 = t_1 * t4;
-    let t18 = x_1_dot + (0.5 * (t10 * t11) - t13 * t14 + t16 * t17);
+    let t11 = s_psi_1 * c_theta_1;
+    let t12 = a0_1_11 * t10 + a0_1_21 * t11 - a0_1_31 * s_theta_1;
+    let t13 = l_1 * t4;
+    let t14 = s_theta_1 * s_phi_1;
+    let t15 = c_psi_1 * t14 - s_psi_1 * c_phi_1;
+    let t16 = s_psi_1 * t14 + c_psi_1 * c_phi_1;
+    let t17 = a0_1_11 * t15 + a0_1_21 * t16 + a0_1_31 * t3;
+    let t18 = t_1 * t7 + 0.5 * (l_1 * t1);
+    let t19 = s_theta_1 * c_phi_1;
+    let t20 = c_psi_1 * t19 + s_psi_1 * s_phi_1;
+    let t21 = s_psi_1 * t19 - c_psi_1 * s_phi_1;
+    let t22 = a0_1_11 * t20 + a0_1_21 * t21 + a0_1_31 * t6;
+    let t23 = t_1 * t4;
+    let t24 = x_1_dot + (0.5 * (t12 * t13) - t17 * t18 + t22 * t23);
     let (s_psi_2, c_psi_2) = libm::sincos(psi_2);
     let (s_theta_2, c_theta_2) = libm::sincos(theta_2);
-    let t19 = c_psi_2 * c_theta_2;
+    let t25 = c_psi_2 * c_theta_2;
+    let t26 = s_psi_2 * c_theta_2;
+    let t27 = a0_2_11 * t25 + a0_2_21 * t26 - a0_2_31 * s_theta_2;
     let (s_phi_2, c_phi_2) = libm::sincos(phi_2);
-    let t20 = c_theta_2 * s_phi_2;
-    let t21 = psi_2_dot * t20 + theta_2_dot * c_phi_2;
-    let t22 = l_2 * t21;
-    let t23 = t19 * t22;
-    let t24 = s_theta_2 * s_phi_2;
-    let t25 = c_psi_2 * t24 - s_psi_2 * c_phi_2;
-    let t26 = c_theta_2 * c_phi_2;
-    let t27 = psi_2_dot * t26 - theta_2_dot * s_phi_2;
-    let t28 = phi_2_dot - psi_2_dot * s_theta_2;
-    let t29 = l_2 * t28;
-    let t30 = t_1 * t27 - 0.5 * t29;
-    let t31 = s_theta_2 * c_phi_2;
-    let t32 = c_psi_2 * t31 + s_psi_2 * s_phi_2;
-    let t33 = t_1 * t21;
-    let t34 = t18 + (0.5 * t23 + t25 * t30 - t32 * t33);
-    let t35 = s_psi_1 * c_theta_1;
-    let t36 = s_psi_1 * t12 + c_psi_1 * c_phi_1;
-    let t37 = s_psi_1 * t15 - c_psi_1 * s_phi_1;
-    let t38 = y_1_dot + (0.5 * (t35 * t11) - t36 * t14 + t37 * t17);
-    let t39 = s_psi_2 * c_theta_2;
-    let t40 = t39 * t22;
-    let t41 = s_psi_2 * t24 + c_psi_2 * c_phi_2;
-    let t42 = s_psi_2 * t31 - c_psi_2 * s_phi_2;
-    let t43 = t38 + (0.5 * t40 + t41 * t30 - t42 * t33);
-    let t44 = z_1_dot + (-0.5 * (s_theta_1 * t11) - t3 * t14 + t6 * t17);
-    let t45 = s_theta_2 * t22;
-    let t46 = t44 + (-0.5 * t45 + t20 * t30 - t26 * t33);
-    let t47 = ixx_2 * t28;
-    let t48 = iyy_2 * t21;
-    let t49 = izz_2 * t27;
-    let t50 = 0.5
-        * (m_2 * (t34 * t34 + t43 * t43 + t46 * t46)
-            + (t28 * t47 + t21 * t48 + t27 * t49));
+    let t28 = c_theta_2 * s_phi_2;
+    let t29 = psi_2_dot * t28 + theta_2_dot * c_phi_2;
+    let t30 = l_2 * t29;
+    let t31 = t27 * t30;
+    let t32 = s_theta_2 * s_phi_2;
+    let t33 = c_psi_2 * t32 - s_psi_2 * c_phi_2;
+    let t34 = s_psi_2 * t32 + c_psi_2 * c_phi_2;
+    let t35 = a0_2_11 * t33 + a0_2_21 * t34 + a0_2_31 * t28;
+    let t36 = c_theta_2 * c_phi_2;
+    let t37 = psi_2_dot * t36 - theta_2_dot * s_phi_2;
+    let t38 = phi_2_dot - psi_2_dot * s_theta_2;
+    let t39 = l_2 * t38;
+    let t40 = t_1 * t37 - 0.5 * t39;
+    let t41 = s_theta_2 * c_phi_2;
+    let t42 = c_psi_2 * t41 + s_psi_2 * s_phi_2;
+    let t43 = s_psi_2 * t41 - c_psi_2 * s_phi_2;
+    let t44 = a0_2_11 * t42 + a0_2_21 * t43 + a0_2_31 * t36;
+    let t45 = t_1 * t29;
+    let t46 = t24 + (0.5 * t31 + t35 * t40 - t44 * t45);
+    let t47 = a0_1_12 * t10 + a0_1_22 * t11 - a0_1_32 * s_theta_1;
+    let t48 = a0_1_12 * t15 + a0_1_22 * t16 + a0_1_32 * t3;
+    let t49 = a0_1_12 * t20 + a0_1_22 * t21 + a0_1_32 * t6;
+    let t50 = y_1_dot + (0.5 * (t47 * t13) - t48 * t18 + t49 * t23);
+    let t51 = a0_2_12 * t25 + a0_2_22 * t26 - a0_2_32 * s_theta_2;
+    let t52 = t51 * t30;
+    let t53 = a0_2_12 * t33 + a0_2_22 * t34 + a0_2_32 * t28;
+    let t54 = a0_2_12 * t42 + a0_2_22 * t43 + a0_2_32 * t36;
+    let t55 = t50 + (0.5 * t52 + t53 * t40 - t54 * t45);
+    let t56 = a0_1_13 * t10 + a0_1_23 * t11 - a0_1_33 * s_theta_1;
+    let t57 = a0_1_13 * t15 + a0_1_23 * t16 + a0_1_33 * t3;
+    let t58 = a0_1_13 * t20 + a0_1_23 * t21 + a0_1_33 * t6;
+    let t59 = z_1_dot + (0.5 * (t56 * t13) - t57 * t18 + t58 * t23);
+    let t60 = a0_2_13 * t25 + a0_2_23 * t26 - a0_2_33 * s_theta_2;
+    let t61 = t60 * t30;
+    let t62 = a0_2_13 * t33 + a0_2_23 * t34 + a0_2_33 * t28;
+    let t63 = a0_2_13 * t42 + a0_2_23 * t43 + a0_2_33 * t36;
+    let t64 = t59 + (0.5 * t61 + t62 * t40 - t63 * t45);
+    let t65 = ixx_2 * t38;
+    let t66 = iyy_2 * t29;
+    let t67 = izz_2 * t37;
+    let t68 = 0.5
+        * (m_2 * (t46 * t46 + t55 * t55 + t64 * t64)
+            + (t38 * t65 + t29 * t66 + t37 * t67));
     let (s_theta_3, c_theta_3) = libm::sincos(theta_3);
-    let t51 = phi_3_dot - psi_3_dot * s_theta_3;
-    let t52 = ixx_3 * t51;
+    let t69 = phi_3_dot - psi_3_dot * s_theta_3;
+    let t70 = ixx_3 * t69;
     let (s_phi_3, c_phi_3) = libm::sincos(phi_3);
-    let t53 = c_theta_3 * s_phi_3;
-    let t54 = psi_3_dot * t53 + theta_3_dot * c_phi_3;
-    let t55 = iyy_3 * t54;
-    let t56 = c_theta_3 * c_phi_3;
-    let t57 = psi_3_dot * t56 - theta_3_dot * s_phi_3;
-    let t58 = izz_3 * t57;
+    let t71 = c_theta_3 * s_phi_3;
+    let t72 = psi_3_dot * t71 + theta_3_dot * c_phi_3;
+    let t73 = iyy_3 * t72;
+    let t74 = c_theta_3 * c_phi_3;
+    let t75 = psi_3_dot * t74 - theta_3_dot * s_phi_3;
+    let t76 = izz_3 * t75;
     let (s_psi_3, c_psi_3) = libm::sincos(psi_3);
-    let t59 = c_psi_3 * c_theta_3;
-    let t60 = l_3 * t54;
-    let t61 = s_theta_3 * s_phi_3;
-    let t62 = c_psi_3 * t61 - s_psi_3 * c_phi_3;
-    let t63 = t_2 * t57 - 0.5 * (l_3 * t51);
-    let t64 = s_theta_3 * c_phi_3;
-    let t65 = c_psi_3 * t64 + s_psi_3 * s_phi_3;
-    let t66 = t_2 * t54;
-    let t67 = t27 * d0 - t29;
-    let t68 = t21 * d0;
-    let t69 = 0.5 * (t59 * t60) + t62 * t63 - t65 * t66
-        + (t18 + (t23 + t25 * t67 - t32 * t68));
-    let t70 = s_psi_3 * c_theta_3;
-    let t71 = s_psi_3 * t61 + c_psi_3 * c_phi_3;
-    let t72 = s_psi_3 * t64 - c_psi_3 * s_phi_3;
-    let t73 = 0.5 * (t70 * t60) + t71 * t63 - t72 * t66
-        + (t38 + (t40 + t41 * t67 - t42 * t68));
-    let t74 = -0.5 * (s_theta_3 * t60) + t53 * t63 - t56 * t66
-        + (t44 + (t20 * t67 - t45 - t26 * t68));
-    let t75 = 0.5
-        * (t51 * t52 + t54 * t55 + t57 * t58
-            + m_3 * (t69 * t69 + t73 * t73 + t74 * t74));
+    let t77 = c_psi_3 * c_theta_3;
+    let t78 = s_psi_3 * c_theta_3;
+    let t79 = a0_3_11 * t77 + a0_3_21 * t78 - a0_3_31 * s_theta_3;
+    let t80 = l_3 * t72;
+    let t81 = s_theta_3 * s_phi_3;
+    let t82 = c_psi_3 * t81 - s_psi_3 * c_phi_3;
+    let t83 = s_psi_3 * t81 + c_psi_3 * c_phi_3;
+    let t84 = a0_3_11 * t82 + a0_3_21 * t83 + a0_3_31 * t71;
+    let t85 = t_2 * t75 - 0.5 * (l_3 * t69);
+    let t86 = s_theta_3 * c_phi_3;
+    let t87 = c_psi_3 * t86 + s_psi_3 * s_phi_3;
+    let t88 = s_psi_3 * t86 - c_psi_3 * s_phi_3;
+    let t89 = a0_3_11 * t87 + a0_3_21 * t88 + a0_3_31 * t74;
+    let t90 = t_2 * t72;
+    let t91 = t37 * d0 - t39;
+    let t92 = t29 * d0;
+    let t93 = 0.5 * (t79 * t80) + t84 * t85 - t89 * t90
+        + (t24 + (t31 + t35 * t91 - t44 * t92));
+    let t94 = a0_3_12 * t77 + a0_3_22 * t78 - a0_3_32 * s_theta_3;
+    let t95 = a0_3_12 * t82 + a0_3_22 * t83 + a0_3_32 * t71;
+    let t96 = a0_3_12 * t87 + a0_3_22 * t88 + a0_3_32 * t74;
+    let t97 = 0.5 * (t94 * t80) + t95 * t85 - t96 * t90
+        + (t50 + (t52 + t53 * t91 - t54 * t92));
+    let t98 = a0_3_13 * t77 + a0_3_23 * t78 - a0_3_33 * s_theta_3;
+    let t99 = a0_3_13 * t82 + a0_3_23 * t83 + a0_3_33 * t71;
+    let t100 = a0_3_13 * t87 + a0_3_23 * t88 + a0_3_33 * t74;
+    let t101 = 0.5 * (t98 * t80) + t99 * t85 - t100 * t90
+        + (t59 + (t61 + t62 * t91 - t63 * t92));
+    let t102 = 0.5
+        * (t69 * t70 + t72 * t73 + t75 * t76
+            + m_3 * (t93 * t93 + t97 * t97 + t101 * t101));
     let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
-    let t76 = phi_h_dot - psi_h_dot * s_theta_h;
-    let t77 = ixx_h * t76;
+    let t103 = phi_h_dot - psi_h_dot * s_theta_h;
+    let t104 = ixx_h * t103;
     let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
-    let t78 = c_theta_h * s_phi_h;
-    let t79 = psi_h_dot * t78 + theta_h_dot * c_phi_h;
-    let t80 = iyy_h * t79;
-    let t81 = c_theta_h * c_phi_h;
-    let t82 = psi_h_dot * t81 - theta_h_dot * s_phi_h;
-    let t83 = izz_h * t82;
+    let t105 = c_theta_h * s_phi_h;
+    let t106 = psi_h_dot * t105 + theta_h_dot * c_phi_h;
+    let t107 = iyy_h * t106;
+    let t108 = c_theta_h * c_phi_h;
+    let t109 = psi_h_dot * t108 - theta_h_dot * s_phi_h;
+    let t110 = izz_h * t109;
     let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
-    let t84 = s_theta_h * s_phi_h;
-    let t85 = c_psi_h * t84 - s_psi_h * c_phi_h;
-    let t86 = d_h * t82 + r_h * t76;
-    let t87 = c_psi_h * c_theta_h;
-    let t88 = r_h * t79;
-    let t89 = s_theta_h * c_phi_h;
-    let t90 = c_psi_h * t89 + s_psi_h * s_phi_h;
-    let t91 = d_h * t79;
-    let t92 = nx - t_0;
-    let t93 = nz_dot + (ny * t1 - t4 * t92);
-    let t94 = nz + d1;
-    let t95 = nx_dot + (t4 * t94 - ny * t7);
-    let t96 = ny_dot + (t7 * t92 - t1 * t94);
-    let t97 = t85 * t86 - t87 * t88 - t90 * t91
-        + (x_1_dot + (t16 * t93 + (t10 * t95 + t13 * t96)));
-    let t98 = s_psi_h * t84 + c_psi_h * c_phi_h;
-    let t99 = s_psi_h * c_theta_h;
-    let t100 = s_psi_h * t89 - c_psi_h * s_phi_h;
-    let t101 = t98 * t86 - t99 * t88 - t100 * t91
-        + (y_1_dot + (t37 * t93 + (t35 * t95 + t36 * t96)));
-    let t102 = s_theta_h * t88 + t78 * t86 - t81 * t91
-        + (z_1_dot + (t6 * t93 + (t3 * t96 - s_theta_1 * t95)));
-    let t103 = 0.5
-        * (t76 * t77 + t79 * t80 + t82 * t83
-            + m_h * (t97 * t97 + t101 * t101 + t102 * t102));
-    out[0] = t9 + t50 + t75 + t103;
-    let t104 = l_2 * t26;
-    let t105 = z_1 + (t_1 * s_theta_1 + 0.5 * (l_1 * t6));
-    let t106 = 0.5 * t104 - t_1 * s_theta_2 + t105;
-    let t107 = 0.5 * (l_3 * t56) - t_2 * s_theta_3 + (t105 + (t104 - s_theta_2 * d0));
-    let t108 = z_1 + (ny * t3 - s_theta_1 * t92 + t6 * t94)
-        - (d_h * s_theta_h + r_h * t81);
-    out[1] = -(g * (z_1 * m_1 + m_2 * t106 + m_3 * t107 + m_h * t108));
-    let t109 = x_1_dot * m_1;
-    let t110 = m_2 * t34;
-    let t111 = m_3 * t69;
-    let t112 = m_h * t97;
-    out[2] = t109 + t110 + t111 + t112;
-    let t113 = y_1_dot * m_1;
-    let t114 = m_2 * t43;
-    let t115 = m_3 * t73;
-    let t116 = m_h * t101;
-    out[3] = t113 + t114 + t115 + t116;
-    let t117 = z_1_dot * m_1;
-    let t118 = m_2 * t46;
-    let t119 = m_3 * t74;
-    let t120 = m_h * t102;
-    out[4] = t117 + t118 + t119 + t120;
-    let t121 = l_2 * t42;
-    let t122 = y_1 + (0.5 * (l_1 * t37) - t_1 * t35);
-    let t123 = t_1 * t39 + 0.5 * t121 + t122;
-    let t124 = y_1 * t117 - z_1 * t113 + (t10 * t2 + t13 * t5 + t16 * t8)
-        + (t123 * t118 - t106 * t114 + (t19 * t47 + t25 * t48 + t32 * t49));
-    let t125 = t_2 * t70 + 0.5 * (l_3 * t72) + (t122 + (t121 + t39 * d0));
-    let t126 = d_h * t99 - r_h * t100 + (y_1 + (t35 * t92 + ny * t36 + t37 * t94));
-    let t127 = t124 + (t59 * t52 + t62 * t55 + t65 * t58 + (t125 * t119 - t107 * t115))
-        + (t87 * t77 + t85 * t80 + t90 * t83 + (t126 * t120 - t108 * t116));
-    out[5] = t127;
-    let t128 = l_2 * t32;
-    let t129 = x_1 + (0.5 * (l_1 * t16) - t_1 * t10);
-    let t130 = t_1 * t19 + 0.5 * t128 + t129;
-    let t131 = z_1 * t109 - x_1 * t117 + (t35 * t2 + t36 * t5 + t37 * t8)
-        + (t106 * t110 - t130 * t118 + (t39 * t47 + t41 * t48 + t42 * t49));
-    let t132 = t_2 * t59 + 0.5 * (l_3 * t65) + (t129 + (t128 + t19 * d0));
-    let t133 = d_h * t87 - r_h * t90 + (x_1 + (t10 * t92 + ny * t13 + t16 * t94));
-    let t134 = t131 + (t70 * t52 + t71 * t55 + t72 * t58 + (t107 * t111 - t132 * t119))
-        + (t99 * t77 + t98 * t80 + t100 * t83 + (t108 * t112 - t133 * t120));
-    out[6] = t134;
-    let t135 = x_1 * t113 - y_1 * t109 + (t3 * t5 - s_theta_1 * t2 + t6 * t8)
-        + (t130 * t114 - t123 * t110 + (t20 * t48 - s_theta_2 * t47 + t26 * t49));
-    let t136 = t135
-        + (t53 * t55 - s_theta_3 * t52 + t56 * t58 + (t132 * t115 - t125 * t111))
-        + (t78 * t80 - s_theta_h * t77 + t81 * t83 + (t133 * t116 - t126 * t112));
-    out[7] = t136;
+    let t111 = s_theta_h * s_phi_h;
+    let t112 = c_psi_h * t111 - s_psi_h * c_phi_h;
+    let t113 = s_psi_h * t111 + c_psi_h * c_phi_h;
+    let t114 = a0_h_11 * t112 + a0_h_21 * t113 + a0_h_31 * t105;
+    let t115 = d_h * t109 + r_h * t103;
+    let t116 = c_psi_h * c_theta_h;
+    let t117 = s_psi_h * c_theta_h;
+    let t118 = a0_h_11 * t116 + a0_h_21 * t117 - a0_h_31 * s_theta_h;
+    let t119 = r_h * t106;
+    let t120 = s_theta_h * c_phi_h;
+    let t121 = c_psi_h * t120 + s_psi_h * s_phi_h;
+    let t122 = s_psi_h * t120 - c_psi_h * s_phi_h;
+    let t123 = a0_h_11 * t121 + a0_h_21 * t122 + a0_h_31 * t108;
+    let t124 = d_h * t106;
+    let t125 = nx - t_0;
+    let t126 = nz_dot + (ny * t1 - t4 * t125);
+    let t127 = nz + d1;
+    let t128 = nx_dot + (t4 * t127 - ny * t7);
+    let t129 = ny_dot + (t7 * t125 - t1 * t127);
+    let t130 = t114 * t115 - t118 * t119 - t123 * t124
+        + (x_1_dot + (t22 * t126 + (t12 * t128 + t17 * t129)));
+    let t131 = a0_h_12 * t112 + a0_h_22 * t113 + a0_h_32 * t105;
+    let t132 = a0_h_12 * t116 + a0_h_22 * t117 - a0_h_32 * s_theta_h;
+    let t133 = a0_h_12 * t121 + a0_h_22 * t122 + a0_h_32 * t108;
+    let t134 = t131 * t115 - t132 * t119 - t133 * t124
+        + (y_1_dot + (t49 * t126 + (t47 * t128 + t48 * t129)));
+    let t135 = a0_h_13 * t112 + a0_h_23 * t113 + a0_h_33 * t105;
+    let t136 = a0_h_13 * t116 + a0_h_23 * t117 - a0_h_33 * s_theta_h;
+    let t137 = a0_h_13 * t121 + a0_h_23 * t122 + a0_h_33 * t108;
+    let t138 = t135 * t115 - t136 * t119 - t137 * t124
+        + (z_1_dot + (t58 * t126 + (t56 * t128 + t57 * t129)));
+    let t139 = 0.5
+        * (t103 * t104 + t106 * t107 + t109 * t110
+            + m_h * (t130 * t130 + t134 * t134 + t138 * t138));
+    out[0] = t9 + t68 + t102 + t139;
+    let t140 = l_2 * t63;
+    let t141 = z_1 + (0.5 * (l_1 * t58) - t_1 * t56);
+    let t142 = t_1 * t60 + 0.5 * t140 + t141;
+    let t143 = t_2 * t98 + 0.5 * (l_3 * t100) + (t141 + (t140 + t60 * d0));
+    let t144 = d_h * t136 - r_h * t137 + (z_1 + (t56 * t125 + ny * t57 + t58 * t127));
+    out[1] = -(g * (z_1 * m_1 + m_2 * t142 + m_3 * t143 + m_h * t144));
+    let t145 = x_1_dot * m_1;
+    let t146 = m_2 * t46;
+    let t147 = m_3 * t93;
+    let t148 = m_h * t130;
+    out[2] = t145 + t146 + t147 + t148;
+    let t149 = y_1_dot * m_1;
+    let t150 = m_2 * t55;
+    let t151 = m_3 * t97;
+    let t152 = m_h * t134;
+    out[3] = t149 + t150 + t151 + t152;
+    let t153 = z_1_dot * m_1;
+    let t154 = m_2 * t64;
+    let t155 = m_3 * t101;
+    let t156 = m_h * t138;
+    out[4] = t153 + t154 + t155 + t156;
+    let t157 = l_2 * t54;
+    let t158 = y_1 + (0.5 * (l_1 * t49) - t_1 * t47);
+    let t159 = t_1 * t51 + 0.5 * t157 + t158;
+    let t160 = y_1 * t153 - z_1 * t149 + (t12 * t2 + t17 * t5 + t22 * t8)
+        + (t159 * t154 - t142 * t150 + (t27 * t65 + t35 * t66 + t44 * t67));
+    let t161 = t_2 * t94 + 0.5 * (l_3 * t96) + (t158 + (t157 + t51 * d0));
+    let t162 = d_h * t132 - r_h * t133 + (y_1 + (t47 * t125 + ny * t48 + t49 * t127));
+    let t163 = t160 + (t79 * t70 + t84 * t73 + t89 * t76 + (t161 * t155 - t143 * t151))
+        + (t118 * t104 + t114 * t107 + t123 * t110 + (t162 * t156 - t144 * t152));
+    out[5] = t163;
+    let t164 = l_2 * t44;
+    let t165 = x_1 + (0.5 * (l_1 * t22) - t_1 * t12);
+    let t166 = t_1 * t27 + 0.5 * t164 + t165;
+    let t167 = z_1 * t145 - x_1 * t153 + (t47 * t2 + t48 * t5 + t49 * t8)
+        + (t142 * t146 - t166 * t154 + (t51 * t65 + t53 * t66 + t54 * t67));
+    let t168 = t_2 * t79 + 0.5 * (l_3 * t89) + (t165 + (t164 + t27 * d0));
+    let t169 = d_h * t118 - r_h * t123 + (x_1 + (t12 * t125 + ny * t17 + t22 * t127));
+    let t170 = t167 + (t94 * t70 + t95 * t73 + t96 * t76 + (t143 * t147 - t168 * t155))
+        + (t132 * t104 + t131 * t107 + t133 * t110 + (t144 * t148 - t169 * t156));
+    out[6] = t170;
+    let t171 = x_1 * t149 - y_1 * t145 + (t56 * t2 + t57 * t5 + t58 * t8)
+        + (t166 * t150 - t159 * t146 + (t60 * t65 + t62 * t66 + t63 * t67));
+    let t172 = t171 + (t98 * t70 + t99 * t73 + t100 * t76 + (t168 * t151 - t161 * t147))
+        + (t136 * t104 + t135 * t107 + t137 * t110 + (t169 * t152 - t162 * t148));
+    out[7] = t172;
 }
 pub const SOLVE_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
-    add: 693,
-    mul: 938,
+    add: 720,
+    mul: 967,
     div: 18,
     neg: 0,
     trig: 0,
@@ -3839,10 +4867,10 @@ pub const SOLVE_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 430930219696 | 1723706508925 | 861853257480 | 0 | 0 | 0 | 3016489986101 |
-/// | after CSE | 693 | 938 | 18 | 0 | 0 | 0 | 1649 |
+/// | before CSE | 432043456906 | 1728149759417 | 864074882732 | 0 | 0 | 0 | 3024268099055 |
+/// | after CSE | 720 | 967 | 18 | 0 | 0 | 0 | 1705 |
 ///
-/// 307 `let` statements.
+/// 316 `let` statements.
 pub fn solve(g: &[f64; 171], b: &[f64; 18], x: &mut [f64; 18], pivot: &mut [f64; 18]) {
     let g_0 = g[0];
     let g_3 = g[3];
@@ -3877,12 +4905,16 @@ pub fn solve(g: &[f64; 171], b: &[f64; 18], x: &mut [f64; 18], pivot: &mut [f64;
     let g_33 = g[33];
     let g_34 = g[34];
     let g_35 = g[35];
+    let g_36 = g[36];
     let g_37 = g[37];
     let g_38 = g[38];
+    let g_39 = g[39];
     let g_40 = g[40];
     let g_41 = g[41];
+    let g_42 = g[42];
     let g_43 = g[43];
     let g_44 = g[44];
+    let g_45 = g[45];
     let g_46 = g[46];
     let g_47 = g[47];
     let g_48 = g[48];
@@ -4034,69 +5066,69 @@ pub fn solve(g: &[f64; 171], b: &[f64; 18], x: &mut [f64; 18], pivot: &mut [f64;
     let t44 = t43
         * (g_29 - (t30 * t37 + (t2 * t38 + t5 * t39 + (t8 * t40 + t18 * t41))));
     let t45 = t42 * t44;
-    let t46 = 1.0 / g_126;
-    let t47 = g_26 * t46;
-    let t48 = g_126 * t47;
-    let t49 = g_96 * t46;
-    let t50 = g_126 * t49;
-    let t51 = g_93 - t49 * t50;
+    let t46 = 1.0 / g_143;
+    let t47 = g_28 * t46;
+    let t48 = g_143 * t47;
+    let t49 = g_136 * t46;
+    let t50 = g_143 * t49;
+    let t51 = g_135 - t49 * t50;
     let t52 = 1.0 / t51;
-    let t53 = t52 * (g_23 - t47 * t50);
+    let t53 = t52 * (g_27 - t47 * t50);
     let t54 = t51 * t53;
     let t55 = t2 * t3 + t5 * t6 + (t8 * t9 + t18 * t19)
         + (t30 * t31 + t44 * t45 + (t47 * t48 + t53 * t54));
     let t56 = g_128 * t46;
-    let t57 = g_126 * t56;
-    let t58 = t52 * (g_98 - t56 * t50);
+    let t57 = g_143 * t56;
+    let t58 = t52 * (g_127 - t56 * t50);
     let t59 = t51 * t58;
-    let t60 = g_143 - (t56 * t57 + t58 * t59);
+    let t60 = g_126 - (t56 * t57 + t58 * t59);
     let t61 = 1.0 / t60;
-    let t62 = t61 * (g_28 - (t47 * t57 + t53 * t59));
+    let t62 = t61 * (g_26 - (t47 * t57 + t53 * t59));
     let t63 = t60 * t62;
-    let t64 = g_127 * t46;
-    let t65 = t52 * (g_97 - t64 * t50);
-    let t66 = t61 * (g_136 - (t64 * t57 + t65 * t59));
+    let t64 = g_119 * t46;
+    let t65 = t52 * (g_118 - t64 * t50);
+    let t66 = t61 * (g_117 - (t64 * t57 + t65 * t59));
     let t67 = t60 * t66;
-    let t68 = g_126 * t64;
+    let t68 = g_143 * t64;
     let t69 = t51 * t65;
-    let t70 = g_135 - (t66 * t67 + (t64 * t68 + t65 * t69));
+    let t70 = g_116 - (t66 * t67 + (t64 * t68 + t65 * t69));
     let t71 = 1.0 / t70;
-    let t72 = t71 * (g_27 - (t62 * t67 + (t47 * t68 + t53 * t69)));
+    let t72 = t71 * (g_25 - (t62 * t67 + (t47 * t68 + t53 * t69)));
     let t73 = t70 * t72;
-    let t74 = g_117 * t46;
-    let t75 = g_126 * t74;
-    let t76 = t52 * (g_95 - t74 * t50);
+    let t74 = g_109 * t46;
+    let t75 = g_143 * t74;
+    let t76 = t52 * (g_108 - t74 * t50);
     let t77 = t51 * t76;
-    let t78 = t61 * (g_119 - (t74 * t57 + t76 * t59));
+    let t78 = t61 * (g_107 - (t74 * t57 + t76 * t59));
     let t79 = t60 * t78;
-    let t80 = t71 * (g_118 - (t78 * t67 + (t74 * t68 + t76 * t69)));
+    let t80 = t71 * (g_106 - (t78 * t67 + (t74 * t68 + t76 * t69)));
     let t81 = t70 * t80;
-    let t82 = g_116 - (t74 * t75 + t76 * t77 + (t78 * t79 + t80 * t81));
+    let t82 = g_105 - (t74 * t75 + t76 * t77 + (t78 * t79 + t80 * t81));
     let t83 = 1.0 / t82;
-    let t84 = t83 * (g_25 - (t47 * t75 + t53 * t77 + (t62 * t79 + t72 * t81)));
+    let t84 = t83 * (g_24 - (t47 * t75 + t53 * t77 + (t62 * t79 + t72 * t81)));
     let t85 = t82 * t84;
-    let t86 = g_107 * t46;
-    let t87 = t52 * (g_94 - t86 * t50);
-    let t88 = t61 * (g_109 - (t86 * t57 + t87 * t59));
-    let t89 = t71 * (g_108 - (t88 * t67 + (t86 * t68 + t87 * t69)));
-    let t90 = t83 * (g_106 - (t86 * t75 + t87 * t77 + (t88 * t79 + t89 * t81)));
+    let t86 = g_98 * t46;
+    let t87 = t52 * (g_97 - t86 * t50);
+    let t88 = t61 * (g_96 - (t86 * t57 + t87 * t59));
+    let t89 = t71 * (g_95 - (t88 * t67 + (t86 * t68 + t87 * t69)));
+    let t90 = t83 * (g_94 - (t86 * t75 + t87 * t77 + (t88 * t79 + t89 * t81)));
     let t91 = t82 * t90;
-    let t92 = g_126 * t86;
+    let t92 = g_143 * t86;
     let t93 = t51 * t87;
     let t94 = t60 * t88;
     let t95 = t70 * t89;
-    let t96 = g_105 - (t90 * t91 + (t86 * t92 + t87 * t93 + (t88 * t94 + t89 * t95)));
+    let t96 = g_93 - (t90 * t91 + (t86 * t92 + t87 * t93 + (t88 * t94 + t89 * t95)));
     let t97 = 1.0 / t96;
     let t98 = t97
-        * (g_24 - (t84 * t91 + (t47 * t92 + t53 * t93 + (t62 * t94 + t72 * t95))));
+        * (g_23 - (t84 * t91 + (t47 * t92 + t53 * t93 + (t62 * t94 + t72 * t95))));
     let t99 = t96 * t98;
-    let t100 = g_84 * t46;
-    let t101 = t52 * (g_81 - t100 * t50);
-    let t102 = t61 * (g_86 - (t100 * t57 + t101 * t59));
-    let t103 = t71 * (g_85 - (t102 * t67 + (t100 * t68 + t101 * t69)));
-    let t104 = t83 * (g_83 - (t100 * t75 + t101 * t77 + (t102 * t79 + t103 * t81)));
+    let t100 = g_86 * t46;
+    let t101 = t52 * (g_85 - t100 * t50);
+    let t102 = t61 * (g_84 - (t100 * t57 + t101 * t59));
+    let t103 = t71 * (g_83 - (t102 * t67 + (t100 * t68 + t101 * t69)));
+    let t104 = t83 * (g_82 - (t100 * t75 + t101 * t77 + (t102 * t79 + t103 * t81)));
     let t105 = t97
-        * (g_82 - (t104 * t91 + (t100 * t92 + t101 * t93 + (t102 * t94 + t103 * t95))));
+        * (g_81 - (t104 * t91 + (t100 * t92 + t101 * t93 + (t102 * t94 + t103 * t95))));
     let t106 = t96 * t105;
     let t107 = t70 * t103;
     let t108 = t82 * t104;
@@ -4110,7 +5142,7 @@ pub fn solve(g: &[f64; 171], b: &[f64; 18], x: &mut [f64; 18], pivot: &mut [f64;
     let t116 = t28 * t115;
     let t117 = t43 * (g_87 - (t109 * t39 + t111 * t40 + (t113 * t41 + t115 * t37)));
     let t118 = t42 * t117;
-    let t119 = g_126 * t100;
+    let t119 = g_143 * t100;
     let t120 = t51 * t101;
     let t121 = t60 * t102;
     let t122 = t109 * t110 + t111 * t112 + (t113 * t114 + t115 * t116)
@@ -4134,17 +5166,17 @@ pub fn solve(g: &[f64; 171], b: &[f64; 18], x: &mut [f64; 18], pivot: &mut [f64;
     let t138 = t43
         * (g_74 - (t136 * t37 + (t128 * t38 + t130 * t39 + (t132 * t40 + t134 * t41))));
     let t139 = t42 * t138;
-    let t140 = g_71 * t46;
-    let t141 = g_126 * t140;
-    let t142 = t52 * (g_68 - t140 * t50);
+    let t140 = g_73 * t46;
+    let t141 = g_143 * t140;
+    let t142 = t52 * (g_72 - t140 * t50);
     let t143 = t51 * t142;
     let t144 = t128 * t129 + t130 * t131 + (t132 * t133 + t134 * t135)
         + (t136 * t137 + t138 * t139 + (t140 * t141 + t142 * t143));
-    let t145 = t61 * (g_73 - (t140 * t57 + t142 * t59));
-    let t146 = t71 * (g_72 - (t145 * t67 + (t140 * t68 + t142 * t69)));
-    let t147 = t83 * (g_70 - (t140 * t75 + t142 * t77 + (t145 * t79 + t146 * t81)));
+    let t145 = t61 * (g_71 - (t140 * t57 + t142 * t59));
+    let t146 = t71 * (g_70 - (t145 * t67 + (t140 * t68 + t142 * t69)));
+    let t147 = t83 * (g_69 - (t140 * t75 + t142 * t77 + (t145 * t79 + t146 * t81)));
     let t148 = t97
-        * (g_69 - (t147 * t91 + (t140 * t92 + t142 * t93 + (t145 * t94 + t146 * t95))));
+        * (g_68 - (t147 * t91 + (t140 * t92 + t142 * t93 + (t145 * t94 + t146 * t95))));
     let t149 = t130 * t110 + t132 * t112 + (t134 * t114 + t136 * t116)
         + (t138 * t118 + t140 * t119 + (t142 * t120 + t145 * t121));
     let t150 = t124 * (g_67 - (t148 * t106 + (t146 * t107 + t147 * t108) + t149));
@@ -4178,17 +5210,17 @@ pub fn solve(g: &[f64; 171], b: &[f64; 18], x: &mut [f64; 18], pivot: &mut [f64;
     let t171 = t43
         * (g_60 - (t169 * t37 + (t161 * t38 + t163 * t39 + (t165 * t40 + t167 * t41))));
     let t172 = t42 * t171;
-    let t173 = g_57 * t46;
-    let t174 = g_126 * t173;
-    let t175 = t52 * (g_54 - t173 * t50);
+    let t173 = g_59 * t46;
+    let t174 = g_143 * t173;
+    let t175 = t52 * (g_58 - t173 * t50);
     let t176 = t51 * t175;
     let t177 = t161 * t162 + t163 * t164 + (t165 * t166 + t167 * t168)
         + (t169 * t170 + t171 * t172 + (t173 * t174 + t175 * t176));
-    let t178 = t61 * (g_59 - (t173 * t57 + t175 * t59));
-    let t179 = t71 * (g_58 - (t178 * t67 + (t173 * t68 + t175 * t69)));
-    let t180 = t83 * (g_56 - (t173 * t75 + t175 * t77 + (t178 * t79 + t179 * t81)));
+    let t178 = t61 * (g_57 - (t173 * t57 + t175 * t59));
+    let t179 = t71 * (g_56 - (t178 * t67 + (t173 * t68 + t175 * t69)));
+    let t180 = t83 * (g_55 - (t173 * t75 + t175 * t77 + (t178 * t79 + t179 * t81)));
     let t181 = t97
-        * (g_55 - (t180 * t91 + (t173 * t92 + t175 * t93 + (t178 * t94 + t179 * t95))));
+        * (g_54 - (t180 * t91 + (t173 * t92 + t175 * t93 + (t178 * t94 + t179 * t95))));
     let t182 = t163 * t110 + t165 * t112 + (t167 * t114 + t169 * t116)
         + (t171 * t118 + t173 * t119 + (t175 * t120 + t178 * t121));
     let t183 = t124 * (g_53 - (t181 * t106 + (t179 * t107 + t180 * t108) + t182));
@@ -4229,187 +5261,202 @@ pub fn solve(g: &[f64; 171], b: &[f64; 18], x: &mut [f64; 18], pivot: &mut [f64;
     let t206 = t29 * (g_46 - (t198 * t21 + t200 * t23 + (t202 * t25 + t204 * t27)));
     let t207 = t28 * t206;
     let t208 = t43
-        * (t206 * t37 + (t198 * t38 + t200 * t39 + (t202 * t40 + t204 * t41)));
+        * (g_45 - (t206 * t37 + (t198 * t38 + t200 * t39 + (t202 * t40 + t204 * t41))));
     let t209 = t42 * t208;
-    let t210 = g_44 * t61;
-    let t211 = t60 * t210;
-    let t212 = t71 * (g_43 - t210 * t67);
-    let t213 = t70 * t212;
+    let t210 = g_44 * t46;
+    let t211 = g_143 * t210;
+    let t212 = t52 * (g_43 - t210 * t50);
+    let t213 = t51 * t212;
     let t214 = t198 * t199 + t200 * t201 + (t202 * t203 + t204 * t205)
         + (t206 * t207 + t208 * t209 + (t210 * t211 + t212 * t213));
-    let t215 = t83 * (g_41 - (t210 * t79 + t212 * t81));
-    let t216 = t97 * (g_40 - (t215 * t91 + (t210 * t94 + t212 * t95)));
-    let t217 = t200 * t110 + t202 * t112 + (t204 * t114 + t206 * t116)
-        + (t210 * t121 - t208 * t118 + (t212 * t107 + t215 * t108));
-    let t218 = t124 * (g_38 - (t216 * t106 + t217));
-    let t219 = t198 * t129 + t200 * t131 + (t202 * t133 + t204 * t135)
-        + (t206 * t137 - t208 * t139 + (t210 * t152 + t212 * t153));
-    let t220 = t157 * (g_37 - (t218 * t151 + (t215 * t154 + t216 * t155) + t219));
-    let t221 = t198 * t162 + t200 * t164 + (t202 * t166 + t204 * t168)
-        + (t206 * t170 - t208 * t172 + (t210 * t188 + t212 * t189));
-    let t222 = t193 * (t215 * t190 + t216 * t191 + (t218 * t184 + t220 * t187) + t221);
-    let t223 = t192 * t222;
-    let t224 = t82 * t215;
-    let t225 = t96 * t216;
-    let t226 = t123 * t218;
-    let t227 = t156 * t220;
-    let t228 = g_35
-        - (t214
-            + (t222 * t223 + (t215 * t224 + t216 * t225 + (t218 * t226 + t220 * t227))));
-    let t229 = 1.0 / t228;
-    let t230 = t2 * t199 + t5 * t201 + (t8 * t203 + t18 * t205)
-        + (t30 * t207 - t44 * t209 + (t62 * t211 + t72 * t213));
-    let t231 = t229
-        * (t230 + (t84 * t224 + t98 * t225 + (t126 * t226 + t159 * t227) - t196 * t223));
-    let t232 = t228 * t231;
-    let t233 = t62 * t63 + t72 * t73 + (t84 * t85 + t98 * t99)
-        + (t126 * t127 + t159 * t160 + (t196 * t197 + t231 * t232));
-    let t234 = g_18 - (t55 + t233);
+    let t215 = t61 * (g_42 - (t210 * t57 + t212 * t59));
+    let t216 = t60 * t215;
+    let t217 = t71 * (g_41 - (t215 * t67 + (t210 * t68 + t212 * t69)));
+    let t218 = t70 * t217;
+    let t219 = t83 * (g_40 - (t210 * t75 + t212 * t77 + (t215 * t79 + t217 * t81)));
+    let t220 = t82 * t219;
+    let t221 = t97
+        * (g_39 - (t219 * t91 + (t210 * t92 + t212 * t93 + (t215 * t94 + t217 * t95))));
+    let t222 = t96 * t221;
+    let t223 = t198 * t162 + t200 * t164 + (t202 * t166 + t204 * t168)
+        + (t206 * t170 + t208 * t172 + (t210 * t174 + t212 * t176));
+    let t224 = t200 * t110 + t202 * t112 + (t204 * t114 + t206 * t116)
+        + (t208 * t118 + t210 * t119 + (t212 * t120 + t215 * t121));
+    let t225 = t124 * (g_38 - (t221 * t106 + (t217 * t107 + t219 * t108) + t224));
+    let t226 = t198 * t129 + t200 * t131 + (t202 * t133 + t204 * t135)
+        + (t206 * t137 + t208 * t139 + (t210 * t141 + t212 * t143));
+    let t227 = t157
+        * (g_37
+            - (t226
+                + (t225 * t151
+                    + (t215 * t152 + t217 * t153 + (t219 * t154 + t221 * t155)))));
+    let t228 = g_36
+        - (t223
+            + (t225 * t184 + t227 * t187
+                + (t215 * t188 + t217 * t189 + (t219 * t190 + t221 * t191))));
+    let t229 = t193 * t228;
+    let t230 = t192 * t229;
+    let t231 = t123 * t225;
+    let t232 = t156 * t227;
+    let t233 = t215 * t216 + t217 * t218 + (t219 * t220 + t221 * t222)
+        + (t229 * t230 + (t225 * t231 + t227 * t232));
+    let t234 = g_35 - (t214 + t233);
     let t235 = 1.0 / t234;
-    let t236 = g_15 * t1;
-    let t237 = g_17 * t4;
-    let t238 = g_16 * t7;
-    let t239 = t17 * (g_14 - (t238 * t11 + (t236 * t13 + t237 * t15)));
-    let t240 = t29 * (g_13 - (t236 * t21 + t237 * t23 + (t238 * t25 + t239 * t27)));
-    let t241 = t43
-        * (g_12 - (t240 * t37 + (t236 * t38 + t237 * t39 + (t238 * t40 + t239 * t41))));
-    let t242 = g_9 * t46;
-    let t243 = t52 * (g_6 - t242 * t50);
-    let t244 = t236 * t3 + t237 * t6 + (t238 * t9 + t239 * t19)
-        + (t240 * t31 + t241 * t45 + (t242 * t48 + t243 * t54));
-    let t245 = t61 * (g_11 - (t242 * t57 + t243 * t59));
-    let t246 = t71 * (g_10 - (t245 * t67 + (t242 * t68 + t243 * t69)));
-    let t247 = t83 * (g_8 - (t242 * t75 + t243 * t77 + (t245 * t79 + t246 * t81)));
-    let t248 = t97
-        * (g_7 - (t247 * t91 + (t242 * t92 + t243 * t93 + (t245 * t94 + t246 * t95))));
-    let t249 = t237 * t110 + t238 * t112 + (t239 * t114 + t240 * t116)
-        + (t241 * t118 + t242 * t119 + (t243 * t120 + t245 * t121));
-    let t250 = t124 * (g_5 - (t248 * t106 + (t246 * t107 + t247 * t108) + t249));
-    let t251 = t236 * t129 + t237 * t131 + (t238 * t133 + t239 * t135)
-        + (t240 * t137 + t241 * t139 + (t242 * t141 + t243 * t143));
-    let t252 = t157
+    let t236 = t2 * t199 + t5 * t201 + (t8 * t203 + t18 * t205)
+        + (t30 * t207 + t44 * t209 + (t47 * t211 + t53 * t213));
+    let t237 = t62 * t216 + t72 * t218 + (t84 * t220 + t98 * t222)
+        + (t196 * t230 + (t126 * t231 + t159 * t232));
+    let t238 = t235 * (t236 + t237);
+    let t239 = t234 * t238;
+    let t240 = t62 * t63 + t72 * t73 + (t84 * t85 + t98 * t99)
+        + (t126 * t127 + t159 * t160 + (t196 * t197 + t238 * t239));
+    let t241 = g_18 - (t55 + t240);
+    let t242 = 1.0 / t241;
+    let t243 = g_15 * t1;
+    let t244 = g_17 * t4;
+    let t245 = g_16 * t7;
+    let t246 = t17 * (g_14 - (t245 * t11 + (t243 * t13 + t244 * t15)));
+    let t247 = t29 * (g_13 - (t243 * t21 + t244 * t23 + (t245 * t25 + t246 * t27)));
+    let t248 = t43
+        * (g_12 - (t247 * t37 + (t243 * t38 + t244 * t39 + (t245 * t40 + t246 * t41))));
+    let t249 = g_11 * t46;
+    let t250 = t52 * (g_10 - t249 * t50);
+    let t251 = t243 * t3 + t244 * t6 + (t245 * t9 + t246 * t19)
+        + (t247 * t31 + t248 * t45 + (t249 * t48 + t250 * t54));
+    let t252 = t61 * (g_9 - (t249 * t57 + t250 * t59));
+    let t253 = t71 * (g_8 - (t252 * t67 + (t249 * t68 + t250 * t69)));
+    let t254 = t83 * (g_7 - (t249 * t75 + t250 * t77 + (t252 * t79 + t253 * t81)));
+    let t255 = t97
+        * (g_6 - (t254 * t91 + (t249 * t92 + t250 * t93 + (t252 * t94 + t253 * t95))));
+    let t256 = t244 * t110 + t245 * t112 + (t246 * t114 + t247 * t116)
+        + (t248 * t118 + t249 * t119 + (t250 * t120 + t252 * t121));
+    let t257 = t124 * (g_5 - (t255 * t106 + (t253 * t107 + t254 * t108) + t256));
+    let t258 = t243 * t129 + t244 * t131 + (t245 * t133 + t246 * t135)
+        + (t247 * t137 + t248 * t139 + (t249 * t141 + t250 * t143));
+    let t259 = t157
         * (g_4
-            - (t251
-                + (t250 * t151
-                    + (t245 * t152 + t246 * t153 + (t247 * t154 + t248 * t155)))));
-    let t253 = t236 * t162 + t237 * t164 + (t238 * t166 + t239 * t168)
-        + (t240 * t170 + t241 * t172 + (t242 * t174 + t243 * t176));
-    let t254 = g_3
-        - (t253
-            + (t250 * t184 + t252 * t187
-                + (t245 * t188 + t246 * t189 + (t247 * t190 + t248 * t191))));
-    let t255 = t193 * t254;
-    let t256 = t236 * t199 + t237 * t201 + (t238 * t203 + t239 * t205)
-        + (t240 * t207 - t241 * t209 + (t245 * t211 + t246 * t213));
-    let t257 = t229
-        * (t256
-            + (t247 * t224 + t248 * t225 + (t250 * t226 + t252 * t227) - t255 * t223));
-    let t258 = t245 * t63 + t246 * t73 + (t247 * t85 + t248 * t99)
-        + (t250 * t127 + t252 * t160 + (t255 * t197 + t257 * t232));
-    let t259 = t235 * (t244 + t258);
-    let t260 = t236 * (g_165 * t236) + t237 * (g_170 * t237)
-        + (t238 * (g_168 * t238) + t239 * (t16 * t239))
-        + (t240 * (t28 * t240) + t241 * (t42 * t241)
-            + (t242 * (g_126 * t242) + t243 * (t51 * t243)));
-    let t261 = t245 * (t60 * t245) + t246 * (t70 * t246)
-        + (t247 * (t82 * t247) + t248 * (t96 * t248))
-        + (t250 * (t123 * t250) + t252 * (t156 * t252)
-            + (t255 * (t192 * t255) + t257 * (t228 * t257)));
-    let t262 = g_0 - (t259 * (t234 * t259) + (t260 + t261));
-    let t263 = b_14 - (b_16 * t10 + (b_15 * t12 + b_17 * t14));
-    let t264 = b_13 - (b_15 * t20 + b_17 * t22 + (b_16 * t24 + t26 * t263));
-    let t265 = b_12
-        - (t36 * t264 + (b_15 * t32 + b_17 * t33 + (b_16 * t34 + t35 * t263)));
-    let t266 = b_6 - b_9 * t49;
-    let t267 = b_15 * t236 + b_17 * t237 + (b_16 * t238 + t239 * t263)
-        + (t240 * t264 + t241 * t265 + (b_9 * t242 + t243 * t266));
-    let t268 = b_11 - (b_9 * t56 + t58 * t266);
-    let t269 = b_10 - (t66 * t268 + (b_9 * t64 + t65 * t266));
-    let t270 = b_8 - (b_9 * t74 + t76 * t266 + (t78 * t268 + t80 * t269));
-    let t271 = b_7 - (t90 * t270 + (b_9 * t86 + t87 * t266 + (t88 * t268 + t89 * t269)));
-    let t272 = b_17 * t109 + b_16 * t111 + (t113 * t263 + t115 * t264)
-        + (t117 * t265 + b_9 * t100 + (t101 * t266 + t102 * t268));
-    let t273 = b_5 - (t105 * t271 + (t103 * t269 + t104 * t270) + t272);
-    let t274 = b_15 * t128 + b_17 * t130 + (b_16 * t132 + t134 * t263)
-        + (t136 * t264 + t138 * t265 + (b_9 * t140 + t142 * t266));
-    let t275 = b_4
-        - (t274
-            + (t150 * t273 + (t145 * t268 + t146 * t269 + (t147 * t270 + t148 * t271))));
-    let t276 = b_15 * t161 + b_17 * t163 + (b_16 * t165 + t167 * t263)
-        + (t169 * t264 + t171 * t265 + (b_9 * t173 + t175 * t266));
-    let t277 = b_3
-        - (t276
-            + (t183 * t273 + t186 * t275
-                + (t178 * t268 + t179 * t269 + (t180 * t270 + t181 * t271))));
-    let t278 = b_15 * t198 + b_17 * t200 + (b_16 * t202 + t204 * t263)
-        + (t206 * t264 - t208 * t265 + (t210 * t268 + t212 * t269));
-    let t279 = b_2
-        - (t278
-            + (t215 * t270 + t216 * t271 + (t218 * t273 + t220 * t275) - t222 * t277));
-    let t280 = t245 * t268 + t246 * t269 + (t247 * t270 + t248 * t271)
-        + (t250 * t273 + t252 * t275 + (t255 * t277 - t257 * t279));
-    let t281 = b_15 * t2 + b_17 * t5 + (b_16 * t8 + t18 * t263)
-        + (t30 * t264 + t44 * t265 + (b_9 * t47 + t53 * t266));
-    let t282 = t62 * t268 + t72 * t269 + (t84 * t270 + t98 * t271)
-        + (t126 * t273 + t159 * t275 + (t196 * t277 - t231 * t279));
-    let t283 = b_1 - (t281 + t282);
-    let t284 = 1.0 / t262 * (b_0 - (t267 + t280 - t259 * t283));
-    x[0] = t284;
-    let t285 = t235 * t283 + t259 * t284;
-    x[1] = t285;
-    let t286 = t229 * t279 + (t231 * t285 + t257 * t284);
-    x[2] = t286;
-    let t287 = t193 * t277 - (t255 * t284 + (t196 * t285 - t222 * t286));
-    x[3] = t287;
-    let t288 = t157 * t275 - (t186 * t287 + t220 * t286 + (t159 * t285 + t252 * t284));
-    x[4] = t288;
-    let t289 = t124 * t273
-        - (t250 * t284 + (t150 * t288 + t183 * t287 + (t218 * t286 + t126 * t285)));
-    x[5] = t289;
-    let t290 = t97 * t271
-        - (t98 * t285 + t248 * t284
-            + (t105 * t289 + t148 * t288 + (t181 * t287 + t216 * t286)));
-    let t291 = t90 * t290 + t104 * t289 + (t147 * t288 + t180 * t287)
-        + (t247 * t284 + (t215 * t286 + t84 * t285));
-    let t292 = t83 * t270 - t291;
-    let t293 = t80 * t292 + t89 * t290 + (t103 * t289 + t146 * t288)
-        + (t179 * t287 + t212 * t286 + (t72 * t285 + t246 * t284));
-    let t294 = t71 * t269 - t293;
-    let t295 = t66 * t294 + t78 * t292 + (t88 * t290 + t102 * t289)
-        + (t145 * t288 + t178 * t287 + (t210 * t286 + t62 * t285));
-    let t296 = t61 * t268 - (t245 * t284 + t295);
-    let t297 = t58 * t296 + t65 * t294 + (t76 * t292 + t87 * t290)
-        + (t101 * t289 + t142 * t288 + (t175 * t287 + t53 * t285));
-    let t298 = t52 * t266 - (t243 * t284 + t297);
-    x[6] = t298;
-    x[7] = t290;
-    x[8] = t292;
-    let t299 = t49 * t298 + t56 * t296 + (t64 * t294 + t74 * t292)
-        + (t86 * t290 + t100 * t289 + (t140 * t288 + t173 * t287));
-    x[9] = b_9 * t46 - (t47 * t285 + t242 * t284 + t299);
-    x[10] = t294;
-    x[11] = t296;
-    let t300 = t43 * t265
-        - (t44 * t285 + t241 * t284
-            + (t117 * t289 + t138 * t288 + (t171 * t287 - t208 * t286)));
-    x[12] = t300;
-    let t301 = t36 * t300 + t115 * t289 + (t136 * t288 + t169 * t287)
-        + (t240 * t284 + (t206 * t286 + t30 * t285));
-    let t302 = t29 * t264 - t301;
-    x[13] = t302;
-    let t303 = t26 * t302 + t35 * t300 + (t113 * t289 + t134 * t288)
-        + (t167 * t287 + t204 * t286 + (t18 * t285 + t239 * t284));
-    let t304 = t17 * t263 - t303;
-    x[14] = t304;
-    let t305 = t12 * t304 + t20 * t302 + (t32 * t300 + t128 * t288)
-        + (t161 * t287 + t198 * t286 + (t2 * t285 + t236 * t284));
-    x[15] = b_15 * t1 - t305;
-    let t306 = t10 * t304 + t24 * t302 + (t34 * t300 + t111 * t289)
-        + (t132 * t288 + t165 * t287 + (t202 * t286 + t8 * t285));
-    x[16] = b_16 * t7 - (t238 * t284 + t306);
-    let t307 = t14 * t304 + t22 * t302 + (t33 * t300 + t109 * t289)
-        + (t130 * t288 + t163 * t287 + (t200 * t286 + t5 * t285));
-    x[17] = b_17 * t4 - (t237 * t284 + t307);
+            - (t258
+                + (t257 * t151
+                    + (t252 * t152 + t253 * t153 + (t254 * t154 + t255 * t155)))));
+    let t260 = t243 * t162 + t244 * t164 + (t245 * t166 + t246 * t168)
+        + (t247 * t170 + t248 * t172 + (t249 * t174 + t250 * t176));
+    let t261 = g_3
+        - (t260
+            + (t257 * t184 + t259 * t187
+                + (t252 * t188 + t253 * t189 + (t254 * t190 + t255 * t191))));
+    let t262 = t193 * t261;
+    let t263 = t243 * t199 + t244 * t201 + (t245 * t203 + t246 * t205)
+        + (t247 * t207 + t248 * t209 + (t249 * t211 + t250 * t213));
+    let t264 = t252 * t216 + t253 * t218 + (t254 * t220 + t255 * t222)
+        + (t262 * t230 + (t257 * t231 + t259 * t232));
+    let t265 = t235 * (t263 + t264);
+    let t266 = t252 * t63 + t253 * t73 + (t254 * t85 + t255 * t99)
+        + (t257 * t127 + t259 * t160 + (t262 * t197 + t265 * t239));
+    let t267 = t242 * (t251 + t266);
+    let t268 = t243 * (g_165 * t243) + t244 * (g_170 * t244)
+        + (t245 * (g_168 * t245) + t246 * (t16 * t246))
+        + (t247 * (t28 * t247) + t248 * (t42 * t248)
+            + (t249 * (g_143 * t249) + t250 * (t51 * t250)));
+    let t269 = t252 * (t60 * t252) + t253 * (t70 * t253)
+        + (t254 * (t82 * t254) + t255 * (t96 * t255))
+        + (t257 * (t123 * t257) + t259 * (t156 * t259)
+            + (t262 * (t192 * t262) + t265 * (t234 * t265)));
+    let t270 = g_0 - (t267 * (t241 * t267) + (t268 + t269));
+    let t271 = b_14 - (b_16 * t10 + (b_15 * t12 + b_17 * t14));
+    let t272 = b_13 - (b_15 * t20 + b_17 * t22 + (b_16 * t24 + t26 * t271));
+    let t273 = b_12
+        - (t36 * t272 + (b_15 * t32 + b_17 * t33 + (b_16 * t34 + t35 * t271)));
+    let t274 = b_10 - b_11 * t49;
+    let t275 = b_15 * t243 + b_17 * t244 + (b_16 * t245 + t246 * t271)
+        + (t247 * t272 + t248 * t273 + (b_11 * t249 + t250 * t274));
+    let t276 = b_9 - (b_11 * t56 + t58 * t274);
+    let t277 = b_8 - (t66 * t276 + (b_11 * t64 + t65 * t274));
+    let t278 = b_7 - (b_11 * t74 + t76 * t274 + (t78 * t276 + t80 * t277));
+    let t279 = b_6
+        - (t90 * t278 + (b_11 * t86 + t87 * t274 + (t88 * t276 + t89 * t277)));
+    let t280 = b_17 * t109 + b_16 * t111 + (t113 * t271 + t115 * t272)
+        + (t117 * t273 + b_11 * t100 + (t101 * t274 + t102 * t276));
+    let t281 = b_5 - (t105 * t279 + (t103 * t277 + t104 * t278) + t280);
+    let t282 = b_15 * t128 + b_17 * t130 + (b_16 * t132 + t134 * t271)
+        + (t136 * t272 + t138 * t273 + (b_11 * t140 + t142 * t274));
+    let t283 = b_4
+        - (t282
+            + (t150 * t281 + (t145 * t276 + t146 * t277 + (t147 * t278 + t148 * t279))));
+    let t284 = b_15 * t161 + b_17 * t163 + (b_16 * t165 + t167 * t271)
+        + (t169 * t272 + t171 * t273 + (b_11 * t173 + t175 * t274));
+    let t285 = b_3
+        - (t284
+            + (t183 * t281 + t186 * t283
+                + (t178 * t276 + t179 * t277 + (t180 * t278 + t181 * t279))));
+    let t286 = b_15 * t198 + b_17 * t200 + (b_16 * t202 + t204 * t271)
+        + (t206 * t272 + t208 * t273 + (b_11 * t210 + t212 * t274));
+    let t287 = t215 * t276 + t217 * t277 + (t219 * t278 + t221 * t279)
+        + (t229 * t285 + (t225 * t281 + t227 * t283));
+    let t288 = b_2 - (t286 + t287);
+    let t289 = t252 * t276 + t253 * t277 + (t254 * t278 + t255 * t279)
+        + (t257 * t281 + t259 * t283 + (t262 * t285 - t265 * t288));
+    let t290 = b_15 * t2 + b_17 * t5 + (b_16 * t8 + t18 * t271)
+        + (t30 * t272 + t44 * t273 + (b_11 * t47 + t53 * t274));
+    let t291 = t62 * t276 + t72 * t277 + (t84 * t278 + t98 * t279)
+        + (t126 * t281 + t159 * t283 + (t196 * t285 - t238 * t288));
+    let t292 = b_1 - (t290 + t291);
+    let t293 = 1.0 / t270 * (b_0 - (t275 + t289 - t267 * t292));
+    x[0] = t293;
+    let t294 = t242 * t292 + t267 * t293;
+    x[1] = t294;
+    let t295 = t235 * t288 + (t238 * t294 + t265 * t293);
+    x[2] = t295;
+    let t296 = t193 * t285 - (t262 * t293 + (t229 * t295 + t196 * t294));
+    x[3] = t296;
+    let t297 = t157 * t283 - (t186 * t296 + t227 * t295 + (t159 * t294 + t259 * t293));
+    x[4] = t297;
+    let t298 = t124 * t281
+        - (t257 * t293 + (t150 * t297 + t183 * t296 + (t225 * t295 + t126 * t294)));
+    x[5] = t298;
+    let t299 = t97 * t279
+        - (t98 * t294 + t255 * t293
+            + (t105 * t298 + t148 * t297 + (t181 * t296 + t221 * t295)));
+    x[6] = t299;
+    let t300 = t90 * t299 + t104 * t298 + (t147 * t297 + t180 * t296)
+        + (t254 * t293 + (t219 * t295 + t84 * t294));
+    let t301 = t83 * t278 - t300;
+    x[7] = t301;
+    let t302 = t80 * t301 + t89 * t299 + (t103 * t298 + t146 * t297)
+        + (t179 * t296 + t217 * t295 + (t72 * t294 + t253 * t293));
+    let t303 = t71 * t277 - t302;
+    x[8] = t303;
+    let t304 = t66 * t303 + t78 * t301 + (t88 * t299 + t102 * t298)
+        + (t145 * t297 + t178 * t296 + (t215 * t295 + t62 * t294));
+    let t305 = t61 * t276 - (t252 * t293 + t304);
+    x[9] = t305;
+    let t306 = t58 * t305 + t65 * t303 + (t76 * t301 + t87 * t299)
+        + (t101 * t298 + t142 * t297 + (t175 * t296 + t212 * t295));
+    let t307 = t52 * t274 - (t53 * t294 + t250 * t293 + t306);
+    x[10] = t307;
+    let t308 = t49 * t307 + t56 * t305 + (t64 * t303 + t74 * t301)
+        + (t86 * t299 + t100 * t298 + (t140 * t297 + t173 * t296));
+    x[11] = b_11 * t46 - (t249 * t293 + (t210 * t295 + t47 * t294) + t308);
+    let t309 = t43 * t273
+        - (t44 * t294 + t248 * t293
+            + (t117 * t298 + t138 * t297 + (t171 * t296 + t208 * t295)));
+    x[12] = t309;
+    let t310 = t36 * t309 + t115 * t298 + (t136 * t297 + t169 * t296)
+        + (t247 * t293 + (t206 * t295 + t30 * t294));
+    let t311 = t29 * t272 - t310;
+    x[13] = t311;
+    let t312 = t26 * t311 + t35 * t309 + (t113 * t298 + t134 * t297)
+        + (t167 * t296 + t204 * t295 + (t18 * t294 + t246 * t293));
+    let t313 = t17 * t271 - t312;
+    x[14] = t313;
+    let t314 = t12 * t313 + t20 * t311 + (t32 * t309 + t128 * t297)
+        + (t161 * t296 + t198 * t295 + (t2 * t294 + t243 * t293));
+    x[15] = b_15 * t1 - t314;
+    let t315 = t10 * t313 + t24 * t311 + (t34 * t309 + t111 * t298)
+        + (t132 * t297 + t165 * t296 + (t202 * t295 + t8 * t294));
+    x[16] = b_16 * t7 - (t245 * t293 + t315);
+    let t316 = t14 * t313 + t22 * t311 + (t33 * t309 + t109 * t298)
+        + (t130 * t297 + t163 * t296 + (t200 * t295 + t5 * t294));
+    x[17] = b_17 * t4 - (t244 * t293 + t316);
     // pivots: the D of LDLᵀ (G is positive definite exactly when all are positive)
     pivot[0] = g_165;
     pivot[1] = g_170;
@@ -4417,7 +5464,7 @@ pub fn solve(g: &[f64; 171], b: &[f64; 18], x: &mut [f64; 18], pivot: &mut [f64;
     pivot[3] = t16;
     pivot[4] = t28;
     pivot[5] = t42;
-    pivot[6] = g_126;
+    pivot[6] = g_143;
     pivot[7] = t51;
     pivot[8] = t60;
     pivot[9] = t70;
@@ -4426,7 +5473,7 @@ pub fn solve(g: &[f64; 171], b: &[f64; 18], x: &mut [f64; 18], pivot: &mut [f64;
     pivot[12] = t123;
     pivot[13] = t156;
     pivot[14] = t192;
-    pivot[15] = t228;
-    pivot[16] = t234;
-    pivot[17] = t262;
+    pivot[15] = t234;
+    pivot[16] = t241;
+    pivot[17] = t270;
 }

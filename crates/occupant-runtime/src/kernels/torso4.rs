@@ -2,7 +2,9 @@
 //!
 //! Vehicle occupant model with n = 4 torso elements, a head and a two-joint extensible
 //! neck (docs/model.md §§1–4; the seed's Chapters 3–4 and Appendix A). Inertial axes X
-//! forward, Y right, Z down; SI units; inertial 3-2-1 Euler angles per body.
+//! forward, Y right, Z down; SI units; inertial 3-2-1 Euler angles per body, measured
+//! from the body's reference orientation: `A = A_euler(psi, theta, phi) · A0`, with A0
+//! the parameters `a0_*` (identity by default; §3). Twists: parameter `twist_swing` (§4).
 //!
 //! # Roadmap
 //!
@@ -79,6 +81,52 @@
 //! | 28 | `r_h` | head CG above N-H along the head k axis | m |
 //! | 29 | `d_h` | head CG forward of N-H along the head i axis | m |
 //! | 30 | `g` | gravitational acceleration along +Z (down) | m/s^2 |
+//! | 31 | `a0_1_11` | reference orientation of torso element 1, row 1 column 1 (A = A_euler A0) | 1 |
+//! | 32 | `a0_1_12` | reference orientation of torso element 1, row 1 column 2 (A = A_euler A0) | 1 |
+//! | 33 | `a0_1_13` | reference orientation of torso element 1, row 1 column 3 (A = A_euler A0) | 1 |
+//! | 34 | `a0_1_21` | reference orientation of torso element 1, row 2 column 1 (A = A_euler A0) | 1 |
+//! | 35 | `a0_1_22` | reference orientation of torso element 1, row 2 column 2 (A = A_euler A0) | 1 |
+//! | 36 | `a0_1_23` | reference orientation of torso element 1, row 2 column 3 (A = A_euler A0) | 1 |
+//! | 37 | `a0_1_31` | reference orientation of torso element 1, row 3 column 1 (A = A_euler A0) | 1 |
+//! | 38 | `a0_1_32` | reference orientation of torso element 1, row 3 column 2 (A = A_euler A0) | 1 |
+//! | 39 | `a0_1_33` | reference orientation of torso element 1, row 3 column 3 (A = A_euler A0) | 1 |
+//! | 40 | `a0_2_11` | reference orientation of torso element 2, row 1 column 1 (A = A_euler A0) | 1 |
+//! | 41 | `a0_2_12` | reference orientation of torso element 2, row 1 column 2 (A = A_euler A0) | 1 |
+//! | 42 | `a0_2_13` | reference orientation of torso element 2, row 1 column 3 (A = A_euler A0) | 1 |
+//! | 43 | `a0_2_21` | reference orientation of torso element 2, row 2 column 1 (A = A_euler A0) | 1 |
+//! | 44 | `a0_2_22` | reference orientation of torso element 2, row 2 column 2 (A = A_euler A0) | 1 |
+//! | 45 | `a0_2_23` | reference orientation of torso element 2, row 2 column 3 (A = A_euler A0) | 1 |
+//! | 46 | `a0_2_31` | reference orientation of torso element 2, row 3 column 1 (A = A_euler A0) | 1 |
+//! | 47 | `a0_2_32` | reference orientation of torso element 2, row 3 column 2 (A = A_euler A0) | 1 |
+//! | 48 | `a0_2_33` | reference orientation of torso element 2, row 3 column 3 (A = A_euler A0) | 1 |
+//! | 49 | `a0_3_11` | reference orientation of torso element 3, row 1 column 1 (A = A_euler A0) | 1 |
+//! | 50 | `a0_3_12` | reference orientation of torso element 3, row 1 column 2 (A = A_euler A0) | 1 |
+//! | 51 | `a0_3_13` | reference orientation of torso element 3, row 1 column 3 (A = A_euler A0) | 1 |
+//! | 52 | `a0_3_21` | reference orientation of torso element 3, row 2 column 1 (A = A_euler A0) | 1 |
+//! | 53 | `a0_3_22` | reference orientation of torso element 3, row 2 column 2 (A = A_euler A0) | 1 |
+//! | 54 | `a0_3_23` | reference orientation of torso element 3, row 2 column 3 (A = A_euler A0) | 1 |
+//! | 55 | `a0_3_31` | reference orientation of torso element 3, row 3 column 1 (A = A_euler A0) | 1 |
+//! | 56 | `a0_3_32` | reference orientation of torso element 3, row 3 column 2 (A = A_euler A0) | 1 |
+//! | 57 | `a0_3_33` | reference orientation of torso element 3, row 3 column 3 (A = A_euler A0) | 1 |
+//! | 58 | `a0_4_11` | reference orientation of torso element 4, row 1 column 1 (A = A_euler A0) | 1 |
+//! | 59 | `a0_4_12` | reference orientation of torso element 4, row 1 column 2 (A = A_euler A0) | 1 |
+//! | 60 | `a0_4_13` | reference orientation of torso element 4, row 1 column 3 (A = A_euler A0) | 1 |
+//! | 61 | `a0_4_21` | reference orientation of torso element 4, row 2 column 1 (A = A_euler A0) | 1 |
+//! | 62 | `a0_4_22` | reference orientation of torso element 4, row 2 column 2 (A = A_euler A0) | 1 |
+//! | 63 | `a0_4_23` | reference orientation of torso element 4, row 2 column 3 (A = A_euler A0) | 1 |
+//! | 64 | `a0_4_31` | reference orientation of torso element 4, row 3 column 1 (A = A_euler A0) | 1 |
+//! | 65 | `a0_4_32` | reference orientation of torso element 4, row 3 column 2 (A = A_euler A0) | 1 |
+//! | 66 | `a0_4_33` | reference orientation of torso element 4, row 3 column 3 (A = A_euler A0) | 1 |
+//! | 67 | `a0_h_11` | reference orientation of the head, row 1 column 1 (A = A_euler A0) | 1 |
+//! | 68 | `a0_h_12` | reference orientation of the head, row 1 column 2 (A = A_euler A0) | 1 |
+//! | 69 | `a0_h_13` | reference orientation of the head, row 1 column 3 (A = A_euler A0) | 1 |
+//! | 70 | `a0_h_21` | reference orientation of the head, row 2 column 1 (A = A_euler A0) | 1 |
+//! | 71 | `a0_h_22` | reference orientation of the head, row 2 column 2 (A = A_euler A0) | 1 |
+//! | 72 | `a0_h_23` | reference orientation of the head, row 2 column 3 (A = A_euler A0) | 1 |
+//! | 73 | `a0_h_31` | reference orientation of the head, row 3 column 1 (A = A_euler A0) | 1 |
+//! | 74 | `a0_h_32` | reference orientation of the head, row 3 column 2 (A = A_euler A0) | 1 |
+//! | 75 | `a0_h_33` | reference orientation of the head, row 3 column 3 (A = A_euler A0) | 1 |
+//! | 76 | `twist_swing` | twist measure: 1 = swing-twist twist, 0 = the seed's relative yaw | 1 |
 //!
 //! `d` holds 35 parameter-only subexpressions computed once by `derived`.
 //!
@@ -87,31 +135,32 @@
 //! | function | before CSE | after CSE | add | mul | div | neg | trig | sqrt | lets |
 //! |---|---|---|---|---|---|---|---|---|---|
 //! | `derived` | 159 | 117 | 43 | 74 | 0 | 0 | 0 | 0 | 21 |
-//! | `dynamics` | 101931 | 1661 | 577 | 1012 | 0 | 42 | 30 | 0 | 375 |
-//! | `joint_vectors` | 6548 | 840 | 308 | 490 | 0 | 12 | 30 | 0 | 213 |
-//! | `dynamics_measures` | 301451 | 3230 | 1102 | 1934 | 82 | 52 | 49 | 11 | 733 |
-//! | `measure_values` | 4776 | 438 | 129 | 246 | 0 | 3 | 49 | 11 | 125 |
-//! | `bodies` | 2369 | 467 | 173 | 264 | 0 | 0 | 30 | 0 | 145 |
-//! | `accelerations` | 6746 | 900 | 337 | 533 | 0 | 0 | 30 | 0 | 228 |
-//! | `energy_momentum` | 9269 | 736 | 290 | 415 | 0 | 1 | 30 | 0 | 210 |
+//! | `dynamics` | 215150 | 2125 | 778 | 1307 | 0 | 10 | 30 | 0 | 452 |
+//! | `joint_vectors` | 28340 | 1780 | 672 | 1057 | 0 | 21 | 30 | 0 | 345 |
+//! | `dynamics_measures` | 982760 | 4503 | 1622 | 2706 | 90 | 25 | 49 | 11 | 937 |
+//! | `measure_values` | 19086 | 704 | 236 | 404 | 0 | 4 | 49 | 11 | 174 |
+//! | `bodies` | 4945 | 692 | 263 | 399 | 0 | 0 | 30 | 0 | 190 |
+//! | `accelerations` | 12114 | 1350 | 517 | 803 | 0 | 0 | 30 | 0 | 312 |
+//! | `energy_momentum` | 18679 | 961 | 380 | 550 | 0 | 1 | 30 | 0 | 255 |
 //!
-//! `solve` (sparse LDLᵀ, 144 of 210 strict-upper entries of G nonzero, 149 in L): 2395 ops
-//! (1025 add, 1349 mul, 21 div; 426 lets) against 4382 for a dense LDLᵀ of the same size.
+//! `solve` (sparse LDLᵀ, 149 of 210 strict-upper entries of G nonzero, 152 in L): 2493 ops
+//! (1072 add, 1400 mul, 21 div; 438 lets) against 4382 for a dense LDLᵀ of the same size.
 
 /// Number of torso elements.
 pub const N_TORSO: usize = 4;
 /// Number of generalized coordinates, 3n + 9.
 pub const NQ: usize = 21;
-/// Number of parameters, 6n + 7.
-pub const NP: usize = 31;
+/// Number of parameters, 15n + 17 (mass and geometry 6n + 7, then the bodies'
+/// reference orientations and the twist switch).
+pub const NP: usize = 77;
 /// Number of derived (hoisted) parameter-only values.
 pub const ND: usize = 35;
 /// Entries of the packed upper triangle of G.
 pub const MASS_MATRIX_LEN: usize = 231;
 /// Joint-vector values.
-pub const JOINT_VECTOR_LEN: usize = 26;
+pub const JOINT_VECTOR_LEN: usize = 31;
 /// Joint-vector Jacobian entries.
-pub const JOINT_JACOBIAN_LEN: usize = 180;
+pub const JOINT_JACOBIAN_LEN: usize = 216;
 /// Components per body output (3 per body, torso 1..n then head).
 pub const BODY_OUTPUT_LEN: usize = 15;
 /// Deformation measures written by `dynamics_measures`.
@@ -177,6 +226,17 @@ pub const BODY_ANGLES: [[usize; 3]; 5] = [
     [12, 13, 14],
     [15, 16, 17],
 ];
+/// The parameters of each body's reference orientation A0 (row-major; bodies as
+/// in `BODY_ANGLES`), with `A = A_euler(psi, theta, phi) · A0`.
+pub const BODY_ANCHORS: [[usize; 9]; 5] = [
+    [31, 32, 33, 34, 35, 36, 37, 38, 39],
+    [40, 41, 42, 43, 44, 45, 46, 47, 48],
+    [49, 50, 51, 52, 53, 54, 55, 56, 57],
+    [58, 59, 60, 61, 62, 63, 64, 65, 66],
+    [67, 68, 69, 70, 71, 72, 73, 74, 75],
+];
+/// The parameter of the twist switch (1 = swing–twist twist, 0 = the seed's).
+pub const TWIST_SWING: usize = 76;
 /// The coordinates of the neck vector (nx, ny, nz).
 pub const NECK_COORDINATES: [usize; 3] = [18, 19, 20];
 /// Parameters in order, each with what it is (see the roadmap).
@@ -305,42 +365,226 @@ pub const PARAMETERS: [crate::kernel::ParameterLayout; NP] = [
         name: "g",
         key: crate::kernel::ParameterKey::Gravity,
     },
+    crate::kernel::ParameterLayout {
+        name: "a0_1_11",
+        key: crate::kernel::ParameterKey::TorsoAnchor(1, 0, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_1_12",
+        key: crate::kernel::ParameterKey::TorsoAnchor(1, 0, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_1_13",
+        key: crate::kernel::ParameterKey::TorsoAnchor(1, 0, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_1_21",
+        key: crate::kernel::ParameterKey::TorsoAnchor(1, 1, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_1_22",
+        key: crate::kernel::ParameterKey::TorsoAnchor(1, 1, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_1_23",
+        key: crate::kernel::ParameterKey::TorsoAnchor(1, 1, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_1_31",
+        key: crate::kernel::ParameterKey::TorsoAnchor(1, 2, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_1_32",
+        key: crate::kernel::ParameterKey::TorsoAnchor(1, 2, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_1_33",
+        key: crate::kernel::ParameterKey::TorsoAnchor(1, 2, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_2_11",
+        key: crate::kernel::ParameterKey::TorsoAnchor(2, 0, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_2_12",
+        key: crate::kernel::ParameterKey::TorsoAnchor(2, 0, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_2_13",
+        key: crate::kernel::ParameterKey::TorsoAnchor(2, 0, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_2_21",
+        key: crate::kernel::ParameterKey::TorsoAnchor(2, 1, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_2_22",
+        key: crate::kernel::ParameterKey::TorsoAnchor(2, 1, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_2_23",
+        key: crate::kernel::ParameterKey::TorsoAnchor(2, 1, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_2_31",
+        key: crate::kernel::ParameterKey::TorsoAnchor(2, 2, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_2_32",
+        key: crate::kernel::ParameterKey::TorsoAnchor(2, 2, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_2_33",
+        key: crate::kernel::ParameterKey::TorsoAnchor(2, 2, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_3_11",
+        key: crate::kernel::ParameterKey::TorsoAnchor(3, 0, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_3_12",
+        key: crate::kernel::ParameterKey::TorsoAnchor(3, 0, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_3_13",
+        key: crate::kernel::ParameterKey::TorsoAnchor(3, 0, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_3_21",
+        key: crate::kernel::ParameterKey::TorsoAnchor(3, 1, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_3_22",
+        key: crate::kernel::ParameterKey::TorsoAnchor(3, 1, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_3_23",
+        key: crate::kernel::ParameterKey::TorsoAnchor(3, 1, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_3_31",
+        key: crate::kernel::ParameterKey::TorsoAnchor(3, 2, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_3_32",
+        key: crate::kernel::ParameterKey::TorsoAnchor(3, 2, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_3_33",
+        key: crate::kernel::ParameterKey::TorsoAnchor(3, 2, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_4_11",
+        key: crate::kernel::ParameterKey::TorsoAnchor(4, 0, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_4_12",
+        key: crate::kernel::ParameterKey::TorsoAnchor(4, 0, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_4_13",
+        key: crate::kernel::ParameterKey::TorsoAnchor(4, 0, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_4_21",
+        key: crate::kernel::ParameterKey::TorsoAnchor(4, 1, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_4_22",
+        key: crate::kernel::ParameterKey::TorsoAnchor(4, 1, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_4_23",
+        key: crate::kernel::ParameterKey::TorsoAnchor(4, 1, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_4_31",
+        key: crate::kernel::ParameterKey::TorsoAnchor(4, 2, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_4_32",
+        key: crate::kernel::ParameterKey::TorsoAnchor(4, 2, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_4_33",
+        key: crate::kernel::ParameterKey::TorsoAnchor(4, 2, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_h_11",
+        key: crate::kernel::ParameterKey::HeadAnchor(0, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_h_12",
+        key: crate::kernel::ParameterKey::HeadAnchor(0, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_h_13",
+        key: crate::kernel::ParameterKey::HeadAnchor(0, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_h_21",
+        key: crate::kernel::ParameterKey::HeadAnchor(1, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_h_22",
+        key: crate::kernel::ParameterKey::HeadAnchor(1, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_h_23",
+        key: crate::kernel::ParameterKey::HeadAnchor(1, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_h_31",
+        key: crate::kernel::ParameterKey::HeadAnchor(2, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_h_32",
+        key: crate::kernel::ParameterKey::HeadAnchor(2, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_h_33",
+        key: crate::kernel::ParameterKey::HeadAnchor(2, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "twist_swing",
+        key: crate::kernel::ParameterKey::TwistSwing,
+    },
 ];
 /// Where each joint's vector and Jacobian sit in the outputs of `joint_vectors`.
 pub const JOINT_VECTORS: [crate::kernel::JointVectorLayout; 4] = [
     crate::kernel::JointVectorLayout {
         joint: "joint_1",
-        components: &["C11", "C12", "C21", "C13", "C23", "C33"],
+        components: &["C11", "C12", "C21", "C13", "C23", "C33", "C22"],
         value_offset: 0,
         jacobian_offset: 0,
-        len: 6,
+        len: 7,
         columns: &[3, 4, 5, 6, 7, 8],
         ncols: 6,
     },
     crate::kernel::JointVectorLayout {
         joint: "joint_2",
-        components: &["C11", "C12", "C21", "C13", "C23", "C33"],
-        value_offset: 6,
-        jacobian_offset: 36,
-        len: 6,
+        components: &["C11", "C12", "C21", "C13", "C23", "C33", "C22"],
+        value_offset: 7,
+        jacobian_offset: 42,
+        len: 7,
         columns: &[6, 7, 8, 9, 10, 11],
         ncols: 6,
     },
     crate::kernel::JointVectorLayout {
         joint: "joint_3",
-        components: &["C11", "C12", "C21", "C13", "C23", "C33"],
-        value_offset: 12,
-        jacobian_offset: 72,
-        len: 6,
+        components: &["C11", "C12", "C21", "C13", "C23", "C33", "C22"],
+        value_offset: 14,
+        jacobian_offset: 84,
+        len: 7,
         columns: &[9, 10, 11, 12, 13, 14],
         ncols: 6,
     },
     crate::kernel::JointVectorLayout {
         joint: "neck",
-        components: &["u1", "u2", "u3", "D11", "D12", "D13", "D23", "D33"],
-        value_offset: 18,
-        jacobian_offset: 108,
-        len: 8,
+        components: &["u1", "u2", "u3", "D11", "D12", "D13", "D23", "D33", "D21", "D22"],
+        value_offset: 21,
+        jacobian_offset: 126,
+        len: 10,
         columns: &[3, 4, 5, 15, 16, 17, 18, 19, 20],
         ncols: 9,
     },
@@ -540,18 +784,20 @@ pub const LAW_SITES: [crate::kernel::LawSite; 7] = [
 /// The order in which `solve` eliminates the coordinates (pivot k is coordinate
 /// `SOLVE_ORDER[k]`): minimum degree on G's structural pattern.
 pub const SOLVE_ORDER: [usize; NQ] = [
-    18, 20, 19, 17, 16, 15, 12, 9, 6, 14, 13, 11, 10, 8, 7, 5, 4, 3, 2, 1, 0,
+    18, 20, 19, 17, 16, 15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0,
 ];
 /// Structurally nonzero entries of G's strict upper triangle.
-pub const G_NONZEROS: usize = 144;
+pub const G_NONZEROS: usize = 149;
 /// Structurally nonzero entries of the factor L below its diagonal (fill included).
-pub const L_NONZEROS: usize = 149;
+pub const L_NONZEROS: usize = 152;
 /// Everything this kernel numbers, for the runtime.
 pub static LAYOUT: crate::kernel::KernelLayout = crate::kernel::KernelLayout {
     n_torso: N_TORSO,
     coordinates: &COORDINATE_NAMES,
     coordinate_units: &COORDINATE_UNITS,
     body_angles: &BODY_ANGLES,
+    body_anchors: &BODY_ANCHORS,
+    twist_swing: TWIST_SWING,
     neck_coordinates: NECK_COORDINATES,
     parameters: &PARAMETERS,
     derived_len: ND,
@@ -732,7 +978,7 @@ pub const DERIVED_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
 /// | after CSE | 43 | 74 | 0 | 0 | 0 | 0 | 117 |
 ///
 /// 21 `let` statements.
-pub fn derived(p: &[f64; 31], d: &mut [f64; 35]) {
+pub fn derived(p: &[f64; 77], d: &mut [f64; 35]) {
     let m_1 = p[0];
     let ixx_1 = p[1];
     let iyy_1 = p[2];
@@ -823,10 +1069,10 @@ pub fn derived(p: &[f64; 31], d: &mut [f64; 35]) {
     d[34] = izz_h + m_h * t21;
 }
 pub const DYNAMICS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
-    add: 577,
-    mul: 1012,
+    add: 778,
+    mul: 1307,
     div: 0,
-    neg: 42,
+    neg: 10,
     trig: 30,
     sqrt: 0,
 };
@@ -837,14 +1083,14 @@ pub const DYNAMICS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 20549 | 48658 | 0 | 42 | 32682 | 0 | 101931 |
-/// | after CSE | 577 | 1012 | 0 | 42 | 30 | 0 | 1661 |
+/// | before CSE | 42320 | 98715 | 0 | 10 | 74105 | 0 | 215150 |
+/// | after CSE | 778 | 1307 | 0 | 10 | 30 | 0 | 2125 |
 ///
-/// 375 `let` statements.
+/// 452 `let` statements.
 pub fn dynamics(
     q: &[f64; 21],
     qd: &[f64; 21],
-    p: &[f64; 31],
+    p: &[f64; 77],
     d: &[f64; 35],
     g: &mut [f64; 231],
     f: &mut [f64; 21],
@@ -915,6 +1161,51 @@ pub fn dynamics(
     let r_h = p[28];
     let d_h = p[29];
     let g_2 = p[30];
+    let a0_1_11 = p[31];
+    let a0_1_12 = p[32];
+    let a0_1_13 = p[33];
+    let a0_1_21 = p[34];
+    let a0_1_22 = p[35];
+    let a0_1_23 = p[36];
+    let a0_1_31 = p[37];
+    let a0_1_32 = p[38];
+    let a0_1_33 = p[39];
+    let a0_2_11 = p[40];
+    let a0_2_12 = p[41];
+    let a0_2_13 = p[42];
+    let a0_2_21 = p[43];
+    let a0_2_22 = p[44];
+    let a0_2_23 = p[45];
+    let a0_2_31 = p[46];
+    let a0_2_32 = p[47];
+    let a0_2_33 = p[48];
+    let a0_3_11 = p[49];
+    let a0_3_12 = p[50];
+    let a0_3_13 = p[51];
+    let a0_3_21 = p[52];
+    let a0_3_22 = p[53];
+    let a0_3_23 = p[54];
+    let a0_3_31 = p[55];
+    let a0_3_32 = p[56];
+    let a0_3_33 = p[57];
+    let a0_4_11 = p[58];
+    let a0_4_12 = p[59];
+    let a0_4_13 = p[60];
+    let a0_4_21 = p[61];
+    let a0_4_22 = p[62];
+    let a0_4_23 = p[63];
+    let a0_4_31 = p[64];
+    let a0_4_32 = p[65];
+    let a0_4_33 = p[66];
+    let a0_h_11 = p[67];
+    let a0_h_12 = p[68];
+    let a0_h_13 = p[69];
+    let a0_h_21 = p[70];
+    let a0_h_22 = p[71];
+    let a0_h_23 = p[72];
+    let a0_h_31 = p[73];
+    let a0_h_32 = p[74];
+    let a0_h_33 = p[75];
     let d0 = d[0];
     let d1 = d[1];
     let d2 = d[2];
@@ -955,512 +1246,589 @@ pub fn dynamics(
     let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
     let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
     let t1 = c_psi_h * c_theta_h;
-    let t2 = phi_h_dot - psi_h_dot * s_theta_h;
+    let t2 = s_psi_h * c_theta_h;
+    let t3 = a0_h_11 * t1 + a0_h_21 * t2 - a0_h_31 * s_theta_h;
+    let t4 = phi_h_dot - psi_h_dot * s_theta_h;
     let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
-    let t3 = c_theta_h * c_phi_h;
-    let t4 = psi_h_dot * t3 - theta_h_dot * s_phi_h;
-    let t5 = d_h * t2 - r_h * t4;
-    let t6 = c_theta_h * s_phi_h;
-    let t7 = psi_h_dot * t6 + theta_h_dot * c_phi_h;
-    let t8 = t2 * t2 + t7 * t7 + t4 * t4;
-    let t9 = psi_h_dot * phi_h_dot;
-    let t10 = s_theta_h * s_phi_h;
-    let t11 = psi_h_dot * theta_h_dot;
-    let t12 = theta_h_dot * phi_h_dot;
-    let t13 = t3 * t9 - t10 * t11 - s_phi_h * t12;
-    let t14 = t2 * t5 - d_h * t8 - r_h * t13;
-    let t15 = s_theta_h * c_phi_h;
-    let t16 = c_phi_h * t12 + (t6 * t9 + t15 * t11);
-    let t17 = c_theta_h * t11;
-    let t18 = t7 * t5 - (d_h * t16 + r_h * t17);
-    let t19 = c_psi_h * t15 + s_psi_h * s_phi_h;
-    let t20 = t4 * t5 + r_h * t8 - d_h * t13;
+    let t5 = c_theta_h * c_phi_h;
+    let t6 = psi_h_dot * t5 - theta_h_dot * s_phi_h;
+    let t7 = d_h * t4 - r_h * t6;
+    let t8 = c_theta_h * s_phi_h;
+    let t9 = psi_h_dot * t8 + theta_h_dot * c_phi_h;
+    let t10 = t4 * t4 + t9 * t9 + t6 * t6;
+    let t11 = psi_h_dot * phi_h_dot;
+    let t12 = s_theta_h * s_phi_h;
+    let t13 = psi_h_dot * theta_h_dot;
+    let t14 = theta_h_dot * phi_h_dot;
+    let t15 = t5 * t11 - t12 * t13 - s_phi_h * t14;
+    let t16 = t4 * t7 - d_h * t10 - r_h * t15;
+    let t17 = c_psi_h * t12 - s_psi_h * c_phi_h;
+    let t18 = s_psi_h * t12 + c_psi_h * c_phi_h;
+    let t19 = s_theta_h * c_phi_h;
+    let t20 = c_phi_h * t14 + (t8 * t11 + t19 * t13);
+    let t21 = c_theta_h * t13;
+    let t22 = t9 * t7 - (d_h * t20 + r_h * t21);
+    let t23 = c_psi_h * t19 + s_psi_h * s_phi_h;
+    let t24 = s_psi_h * t19 - c_psi_h * s_phi_h;
+    let t25 = a0_h_11 * t23 + a0_h_21 * t24 + a0_h_31 * t5;
+    let t26 = t6 * t7 + r_h * t10 - d_h * t15;
     let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
     let (s_theta_1, c_theta_1) = libm::sincos(theta_1);
-    let t21 = c_psi_1 * c_theta_1;
+    let t27 = c_psi_1 * c_theta_1;
+    let t28 = s_psi_1 * c_theta_1;
+    let t29 = a0_1_11 * t27 + a0_1_21 * t28 - a0_1_31 * s_theta_1;
     let (s_phi_1, c_phi_1) = libm::sincos(phi_1);
-    let t22 = c_theta_1 * s_phi_1;
-    let t23 = psi_1_dot * t22 + theta_1_dot * c_phi_1;
-    let t24 = c_theta_1 * c_phi_1;
-    let t25 = psi_1_dot * t24 - theta_1_dot * s_phi_1;
-    let t26 = phi_1_dot - psi_1_dot * s_theta_1;
-    let t27 = nx - t_0;
-    let t28 = nz + d2;
-    let t29 = t26 * t27 + ny * t23 + t25 * t28;
-    let t30 = t26 * t26 + t23 * t23 + t25 * t25;
-    let t31 = theta_1_dot * phi_1_dot;
-    let t32 = psi_1_dot * phi_1_dot;
-    let t33 = s_theta_1 * c_phi_1;
-    let t34 = psi_1_dot * theta_1_dot;
-    let t35 = c_phi_1 * t31 + (t22 * t32 + t33 * t34);
-    let t36 = s_theta_1 * s_phi_1;
-    let t37 = t24 * t32 - t36 * t34 - s_phi_1 * t31;
-    let t38 = 2.0 * (nz_dot * t23 - ny_dot * t25)
-        + (t26 * t29 - t30 * t27 + (ny * t35 + t37 * t28));
-    let t39 = c_psi_1 * t36 - s_psi_1 * c_phi_1;
-    let t40 = c_theta_1 * t34;
-    let t41 = 2.0 * (nx_dot * t25 - nz_dot * t26)
-        + (t23 * t29 - ny * t30 + (t40 * t28 - t35 * t27));
-    let t42 = c_psi_1 * t33 + s_psi_1 * s_phi_1;
-    let t43 = 2.0 * (ny_dot * t26 - nx_dot * t23)
-        + (t25 * t29 - t30 * t28 - (ny * t40 + t37 * t27));
-    let t44 = t1 * t14 + (c_psi_h * t10 - s_psi_h * c_phi_h) * t18 + t19 * t20
-        + (t21 * t38 + t39 * t41 + t42 * t43);
-    let t45 = m_h * t44;
+    let t30 = c_theta_1 * s_phi_1;
+    let t31 = psi_1_dot * t30 + theta_1_dot * c_phi_1;
+    let t32 = c_theta_1 * c_phi_1;
+    let t33 = psi_1_dot * t32 - theta_1_dot * s_phi_1;
+    let t34 = phi_1_dot - psi_1_dot * s_theta_1;
+    let t35 = nx - t_0;
+    let t36 = nz + d2;
+    let t37 = t34 * t35 + ny * t31 + t33 * t36;
+    let t38 = t34 * t34 + t31 * t31 + t33 * t33;
+    let t39 = theta_1_dot * phi_1_dot;
+    let t40 = psi_1_dot * phi_1_dot;
+    let t41 = s_theta_1 * c_phi_1;
+    let t42 = psi_1_dot * theta_1_dot;
+    let t43 = c_phi_1 * t39 + (t30 * t40 + t41 * t42);
+    let t44 = s_theta_1 * s_phi_1;
+    let t45 = t32 * t40 - t44 * t42 - s_phi_1 * t39;
+    let t46 = 2.0 * (nz_dot * t31 - ny_dot * t33)
+        + (t34 * t37 - t38 * t35 + (ny * t43 + t45 * t36));
+    let t47 = c_psi_1 * t44 - s_psi_1 * c_phi_1;
+    let t48 = s_psi_1 * t44 + c_psi_1 * c_phi_1;
+    let t49 = a0_1_11 * t47 + a0_1_21 * t48 + a0_1_31 * t30;
+    let t50 = c_theta_1 * t42;
+    let t51 = 2.0 * (nx_dot * t33 - nz_dot * t34)
+        + (t31 * t37 - ny * t38 + (t50 * t36 - t43 * t35));
+    let t52 = c_psi_1 * t41 + s_psi_1 * s_phi_1;
+    let t53 = s_psi_1 * t41 - c_psi_1 * s_phi_1;
+    let t54 = a0_1_11 * t52 + a0_1_21 * t53 + a0_1_31 * t32;
+    let t55 = 2.0 * (ny_dot * t34 - nx_dot * t31)
+        + (t33 * t37 - t38 * t36 - (ny * t50 + t45 * t35));
+    let t56 = t3 * t16 + (a0_h_11 * t17 + a0_h_21 * t18 + a0_h_31 * t8) * t22 + t25 * t26
+        + (t29 * t46 + t49 * t51 + t54 * t55);
+    let t57 = m_h * t56;
     let (s_psi_4, c_psi_4) = libm::sincos(psi_4);
     let (s_theta_4, c_theta_4) = libm::sincos(theta_4);
-    let t46 = c_psi_4 * c_theta_4;
-    let t47 = phi_4_dot - psi_4_dot * s_theta_4;
+    let t58 = c_psi_4 * c_theta_4;
+    let t59 = s_psi_4 * c_theta_4;
+    let t60 = a0_4_11 * t58 + a0_4_21 * t59 - a0_4_31 * s_theta_4;
+    let t61 = phi_4_dot - psi_4_dot * s_theta_4;
     let (s_phi_4, c_phi_4) = libm::sincos(phi_4);
-    let t48 = c_theta_4 * c_phi_4;
-    let t49 = psi_4_dot * t48 - theta_4_dot * s_phi_4;
-    let t50 = t_3 * t47 + 0.5 * (l_4 * t49);
-    let t51 = c_theta_4 * s_phi_4;
-    let t52 = psi_4_dot * t51 + theta_4_dot * c_phi_4;
-    let t53 = t47 * t47 + t52 * t52 + t49 * t49;
-    let t54 = psi_4_dot * phi_4_dot;
-    let t55 = s_theta_4 * s_phi_4;
-    let t56 = psi_4_dot * theta_4_dot;
-    let t57 = theta_4_dot * phi_4_dot;
-    let t58 = t48 * t54 - t55 * t56 - s_phi_4 * t57;
-    let t59 = t47 * t50 - t_3 * t53 + 0.5 * (l_4 * t58);
-    let t60 = s_theta_4 * c_phi_4;
-    let t61 = c_phi_4 * t57 + (t51 * t54 + t60 * t56);
-    let t62 = c_theta_4 * t56;
-    let t63 = t52 * t50 - (t_3 * t61 + -0.5 * (l_4 * t62));
-    let t64 = c_psi_4 * t60 + s_psi_4 * s_phi_4;
-    let t65 = t49 * t50 - 0.5 * (l_4 * t53) - t_3 * t58;
-    let t66 = 0.5 * (l_1 * t25) - t_1 * t26;
-    let t67 = t26 * t66 + t_1 * t30 + 0.5 * (l_1 * t37);
-    let t68 = t23 * t66 + (t_1 * t35 - -0.5 * (l_1 * t40));
-    let t69 = t25 * t66 - 0.5 * (l_1 * t30) + t_1 * t37;
-    let t70 = t21 * t67 + t39 * t68 + t42 * t69;
+    let t62 = c_theta_4 * c_phi_4;
+    let t63 = psi_4_dot * t62 - theta_4_dot * s_phi_4;
+    let t64 = t_3 * t61 + 0.5 * (l_4 * t63);
+    let t65 = c_theta_4 * s_phi_4;
+    let t66 = psi_4_dot * t65 + theta_4_dot * c_phi_4;
+    let t67 = t61 * t61 + t66 * t66 + t63 * t63;
+    let t68 = psi_4_dot * phi_4_dot;
+    let t69 = s_theta_4 * s_phi_4;
+    let t70 = psi_4_dot * theta_4_dot;
+    let t71 = theta_4_dot * phi_4_dot;
+    let t72 = t62 * t68 - t69 * t70 - s_phi_4 * t71;
+    let t73 = t61 * t64 - t_3 * t67 + 0.5 * (l_4 * t72);
+    let t74 = c_psi_4 * t69 - s_psi_4 * c_phi_4;
+    let t75 = s_psi_4 * t69 + c_psi_4 * c_phi_4;
+    let t76 = s_theta_4 * c_phi_4;
+    let t77 = c_phi_4 * t71 + (t65 * t68 + t76 * t70);
+    let t78 = c_theta_4 * t70;
+    let t79 = t66 * t64 - (t_3 * t77 + -0.5 * (l_4 * t78));
+    let t80 = c_psi_4 * t76 + s_psi_4 * s_phi_4;
+    let t81 = s_psi_4 * t76 - c_psi_4 * s_phi_4;
+    let t82 = a0_4_11 * t80 + a0_4_21 * t81 + a0_4_31 * t62;
+    let t83 = t63 * t64 - 0.5 * (l_4 * t67) - t_3 * t72;
+    let t84 = 0.5 * (l_1 * t33) - t_1 * t34;
+    let t85 = t34 * t84 + t_1 * t38 + 0.5 * (l_1 * t45);
+    let t86 = t31 * t84 + (t_1 * t43 - -0.5 * (l_1 * t50));
+    let t87 = t33 * t84 - 0.5 * (l_1 * t38) + t_1 * t45;
+    let t88 = t29 * t85 + t49 * t86 + t54 * t87;
     let (s_psi_2, c_psi_2) = libm::sincos(psi_2);
     let (s_theta_2, c_theta_2) = libm::sincos(theta_2);
-    let t71 = c_psi_2 * c_theta_2;
+    let t89 = c_psi_2 * c_theta_2;
+    let t90 = s_psi_2 * c_theta_2;
+    let t91 = a0_2_11 * t89 + a0_2_21 * t90 - a0_2_31 * s_theta_2;
     let (s_phi_2, c_phi_2) = libm::sincos(phi_2);
-    let t72 = c_theta_2 * c_phi_2;
-    let t73 = psi_2_dot * phi_2_dot;
-    let t74 = s_theta_2 * s_phi_2;
-    let t75 = psi_2_dot * theta_2_dot;
-    let t76 = theta_2_dot * phi_2_dot;
-    let t77 = t72 * t73 - t74 * t75 - s_phi_2 * t76;
-    let t78 = l_2 * t77;
-    let t79 = phi_2_dot - psi_2_dot * s_theta_2;
-    let t80 = psi_2_dot * t72 - theta_2_dot * s_phi_2;
-    let t81 = l_2 * t80;
-    let t82 = t81 + t79 * d0;
-    let t83 = c_theta_2 * s_phi_2;
-    let t84 = psi_2_dot * t83 + theta_2_dot * c_phi_2;
-    let t85 = t79 * t79 + t84 * t84 + t80 * t80;
-    let t86 = t78 + (t79 * t82 - t85 * d0);
-    let t87 = c_psi_2 * t74 - s_psi_2 * c_phi_2;
-    let t88 = c_theta_2 * t75;
-    let t89 = l_2 * t88;
-    let t90 = s_theta_2 * c_phi_2;
-    let t91 = c_phi_2 * t76 + (t83 * t73 + t90 * t75);
-    let t92 = t84 * t82 + (t89 - t91 * d0);
-    let t93 = c_psi_2 * t90 + s_psi_2 * s_phi_2;
-    let t94 = l_2 * t85;
-    let t95 = t80 * t82 - t94 - t77 * d0;
-    let t96 = t70 + (t71 * t86 + t87 * t92 + t93 * t95);
+    let t92 = c_theta_2 * c_phi_2;
+    let t93 = psi_2_dot * phi_2_dot;
+    let t94 = s_theta_2 * s_phi_2;
+    let t95 = psi_2_dot * theta_2_dot;
+    let t96 = theta_2_dot * phi_2_dot;
+    let t97 = t92 * t93 - t94 * t95 - s_phi_2 * t96;
+    let t98 = l_2 * t97;
+    let t99 = phi_2_dot - psi_2_dot * s_theta_2;
+    let t100 = psi_2_dot * t92 - theta_2_dot * s_phi_2;
+    let t101 = l_2 * t100;
+    let t102 = t101 + t99 * d0;
+    let t103 = c_theta_2 * s_phi_2;
+    let t104 = psi_2_dot * t103 + theta_2_dot * c_phi_2;
+    let t105 = t99 * t99 + t104 * t104 + t100 * t100;
+    let t106 = t98 + (t99 * t102 - t105 * d0);
+    let t107 = c_psi_2 * t94 - s_psi_2 * c_phi_2;
+    let t108 = s_psi_2 * t94 + c_psi_2 * c_phi_2;
+    let t109 = a0_2_11 * t107 + a0_2_21 * t108 + a0_2_31 * t103;
+    let t110 = c_theta_2 * t95;
+    let t111 = l_2 * t110;
+    let t112 = s_theta_2 * c_phi_2;
+    let t113 = c_phi_2 * t96 + (t103 * t93 + t112 * t95);
+    let t114 = t104 * t102 + (t111 - t113 * d0);
+    let t115 = c_psi_2 * t112 + s_psi_2 * s_phi_2;
+    let t116 = s_psi_2 * t112 - c_psi_2 * s_phi_2;
+    let t117 = a0_2_11 * t115 + a0_2_21 * t116 + a0_2_31 * t92;
+    let t118 = l_2 * t105;
+    let t119 = t100 * t102 - t118 - t97 * d0;
+    let t120 = t88 + (t91 * t106 + t109 * t114 + t117 * t119);
     let (s_psi_3, c_psi_3) = libm::sincos(psi_3);
     let (s_theta_3, c_theta_3) = libm::sincos(theta_3);
-    let t97 = c_psi_3 * c_theta_3;
+    let t121 = c_psi_3 * c_theta_3;
+    let t122 = s_psi_3 * c_theta_3;
+    let t123 = a0_3_11 * t121 + a0_3_21 * t122 - a0_3_31 * s_theta_3;
     let (s_phi_3, c_phi_3) = libm::sincos(phi_3);
-    let t98 = c_theta_3 * c_phi_3;
-    let t99 = psi_3_dot * phi_3_dot;
-    let t100 = s_theta_3 * s_phi_3;
-    let t101 = psi_3_dot * theta_3_dot;
-    let t102 = theta_3_dot * phi_3_dot;
-    let t103 = t98 * t99 - t100 * t101 - s_phi_3 * t102;
-    let t104 = l_3 * t103;
-    let t105 = phi_3_dot - psi_3_dot * s_theta_3;
-    let t106 = psi_3_dot * t98 - theta_3_dot * s_phi_3;
-    let t107 = l_3 * t106;
-    let t108 = t107 + t105 * d1;
-    let t109 = c_theta_3 * s_phi_3;
-    let t110 = psi_3_dot * t109 + theta_3_dot * c_phi_3;
-    let t111 = t105 * t105 + t110 * t110 + t106 * t106;
-    let t112 = t104 + (t105 * t108 - t111 * d1);
-    let t113 = c_psi_3 * t100 - s_psi_3 * c_phi_3;
-    let t114 = c_theta_3 * t101;
-    let t115 = l_3 * t114;
-    let t116 = s_theta_3 * c_phi_3;
-    let t117 = c_phi_3 * t102 + (t109 * t99 + t116 * t101);
-    let t118 = t110 * t108 + (t115 - t117 * d1);
-    let t119 = c_psi_3 * t116 + s_psi_3 * s_phi_3;
-    let t120 = l_3 * t111;
-    let t121 = t106 * t108 - t120 - t103 * d1;
-    let t122 = t46 * t59 + (c_psi_4 * t55 - s_psi_4 * c_phi_4) * t63 + t64 * t65
-        + (t96 + (t97 * t112 + t113 * t118 + t119 * t121));
-    let t123 = m_4 * t122;
-    let t124 = t_1 * t79 + 0.5 * t81;
-    let t125 = t79 * t124 - t_1 * t85 + 0.5 * t78;
-    let t126 = t84 * t124 - (t_1 * t91 + -0.5 * t89);
-    let t127 = t80 * t124 - 0.5 * t94 - t_1 * t77;
-    let t128 = m_2 * (t70 + (t71 * t125 + t87 * t126 + t93 * t127));
-    let t129 = t_2 * t105 + 0.5 * t107;
-    let t130 = t105 * t129 - t_2 * t111 + 0.5 * t104;
-    let t131 = t110 * t129 - (t_2 * t117 + -0.5 * t115);
-    let t132 = t106 * t129 - 0.5 * t120 - t_2 * t103;
-    let t133 = m_3 * (t97 * t130 + t113 * t131 + t119 * t132 + t96);
-    f[0] = -(t45 + (t123 + (t128 + t133)));
-    let t134 = s_psi_h * c_theta_h;
-    let t135 = s_psi_h * t15 - c_psi_h * s_phi_h;
-    let t136 = s_psi_1 * c_theta_1;
-    let t137 = s_psi_1 * t36 + c_psi_1 * c_phi_1;
-    let t138 = s_psi_1 * t33 - c_psi_1 * s_phi_1;
-    let t139 = t134 * t14 + (s_psi_h * t10 + c_psi_h * c_phi_h) * t18 + t135 * t20
-        + (t136 * t38 + t137 * t41 + t138 * t43);
-    let t140 = m_h * t139;
-    let t141 = s_psi_4 * c_theta_4;
-    let t142 = s_psi_4 * t60 - c_psi_4 * s_phi_4;
-    let t143 = t136 * t67 + t137 * t68 + t138 * t69;
-    let t144 = s_psi_2 * c_theta_2;
-    let t145 = s_psi_2 * t74 + c_psi_2 * c_phi_2;
-    let t146 = s_psi_2 * t90 - c_psi_2 * s_phi_2;
-    let t147 = t143 + (t144 * t86 + t145 * t92 + t146 * t95);
-    let t148 = s_psi_3 * c_theta_3;
-    let t149 = s_psi_3 * t100 + c_psi_3 * c_phi_3;
-    let t150 = s_psi_3 * t116 - c_psi_3 * s_phi_3;
-    let t151 = t141 * t59 + (s_psi_4 * t55 + c_psi_4 * c_phi_4) * t63 + t142 * t65
-        + (t147 + (t148 * t112 + t149 * t118 + t150 * t121));
-    let t152 = m_4 * t151;
-    let t153 = m_2 * (t143 + (t144 * t125 + t145 * t126 + t146 * t127));
-    let t154 = m_3 * (t148 * t130 + t149 * t131 + t150 * t132 + t147);
-    f[1] = -(t140 + (t152 + (t153 + t154)));
-    let t155 = m_h
-        * (g_2
-            - (t6 * t18 - s_theta_h * t14 + t3 * t20
-                + (t22 * t41 - s_theta_1 * t38 + t24 * t43)));
-    let t156 = t22 * t68 - s_theta_1 * t67 + t24 * t69;
-    let t157 = t156 + (t83 * t92 - s_theta_2 * t86 + t72 * t95);
-    let t158 = g_2
-        - (t51 * t63 - s_theta_4 * t59 + t48 * t65
-            + (t157 + (t109 * t118 - s_theta_3 * t112 + t98 * t121)));
-    let t159 = m_4 * t158;
-    let t160 = m_3 * (g_2 - (t109 * t131 - s_theta_3 * t130 + t98 * t132 + t157));
-    let t161 = m_2 * (g_2 - (t156 + (t83 * t126 - s_theta_2 * t125 + t72 * t127)));
-    f[2] = t155 + (t159 + (t160 + (t161 + d3)));
-    let t162 = iyy_1 * t23;
-    let t163 = ixx_1 * t26;
-    let t164 = izz_1 * t35 - (t26 * t162 - t23 * t163);
-    let t165 = izz_1 * t25;
-    let t166 = ixx_1 * t40 - (t23 * t165 - t25 * t162);
-    let t167 = iyy_1 * t37 + (t25 * t163 - t26 * t165);
-    let t168 = 0.5 * (l_1 * t138);
-    let t169 = t_1 * t136;
-    let t170 = t168 - t169;
-    let t171 = t133 + t123;
-    let t172 = t128 + t171;
-    let t173 = 0.5 * (l_1 * t42) - t_1 * t21;
-    let t174 = t154 + t152;
-    let t175 = t153 + t174;
-    let t176 = t136 * t27 + ny * t137 + t138 * t28;
-    let t177 = t21 * t27 + ny * t39 + t42 * t28;
-    let t178 = t170 * t172 - t173 * t175 + (t176 * t45 - t177 * t140);
-    f[3] = t24 * t164 - (s_theta_1 * t166 + t22 * t167) + t178;
-    let t179 = t160 + t159;
-    let t180 = t161 + t179;
-    let t181 = t_1 * s_theta_1 + 0.5 * (l_1 * t24);
-    let t182 = ny * t22 - s_theta_1 * t27 + t24 * t28;
-    let t183 = t170 * t180 + t181 * t175 + (t176 * t155 + t182 * t140);
-    let t184 = t181 * t172 + t173 * t180 + (t182 * t45 + t177 * t155);
-    f[4] = -(c_phi_1 * t167 + s_phi_1 * t164 + (s_psi_1 * t183 + c_psi_1 * t184));
-    f[5] = t166 + (t21 * t183 - t136 * t184 - s_theta_1 * t178);
-    let t185 = iyy_2 * t84;
-    let t186 = ixx_2 * t79;
-    let t187 = izz_2 * t91 - (t79 * t185 - t84 * t186);
-    let t188 = izz_2 * t80;
-    let t189 = ixx_2 * t88 - (t84 * t188 - t80 * t185);
-    let t190 = iyy_2 * t77 + (t80 * t186 - t79 * t188);
-    let t191 = l_2 * t146;
-    let t192 = t_1 * t144 + 0.5 * t191;
-    let t193 = l_2 * t93;
-    let t194 = t_1 * t71 + 0.5 * t193;
-    let t195 = t191 + t144 * d0;
-    let t196 = t193 + t71 * d0;
-    let t197 = t192 * t128 - t194 * t153 + (t195 * t171 - t196 * t174);
-    f[6] = t72 * t187 - (s_theta_2 * t189 + t83 * t190) + t197;
-    let t198 = l_2 * t72;
-    let t199 = 0.5 * t198 - t_1 * s_theta_2;
-    let t200 = t198 - s_theta_2 * d0;
-    let t201 = t192 * t161 + t199 * t153 + (t195 * t179 + t200 * t174);
-    let t202 = t199 * t128 + t194 * t161 + (t200 * t171 + t196 * t179);
-    f[7] = -(c_phi_2 * t190 + s_phi_2 * t187 + (s_psi_2 * t201 + c_psi_2 * t202));
-    f[8] = t189 + (t71 * t201 - t144 * t202 - s_theta_2 * t197);
-    let t203 = iyy_3 * t110;
-    let t204 = ixx_3 * t105;
-    let t205 = izz_3 * t117 - (t105 * t203 - t110 * t204);
-    let t206 = izz_3 * t106;
-    let t207 = ixx_3 * t114 - (t110 * t206 - t106 * t203);
-    let t208 = iyy_3 * t103 + (t106 * t204 - t105 * t206);
-    let t209 = l_3 * t150;
-    let t210 = t_2 * t148 + 0.5 * t209;
-    let t211 = l_3 * t119;
-    let t212 = t_2 * t97 + 0.5 * t211;
-    let t213 = t209 + t148 * d1;
-    let t214 = t211 + t97 * d1;
-    let t215 = t210 * t133 - t212 * t154 + (t213 * t123 - t214 * t152);
-    f[9] = t98 * t205 - (s_theta_3 * t207 + t109 * t208) + t215;
-    let t216 = l_3 * t98;
-    let t217 = 0.5 * t216 - t_2 * s_theta_3;
-    let t218 = t216 - s_theta_3 * d1;
-    let t219 = t210 * t160 + t217 * t154 + (t213 * t159 + t218 * t152);
-    let t220 = t217 * t133 + t212 * t160 + (t218 * t123 + t214 * t159);
-    f[10] = -(c_phi_3 * t208 + s_phi_3 * t205 + (s_psi_3 * t219 + c_psi_3 * t220));
-    f[11] = t207 + (t97 * t219 - t148 * t220 - s_theta_3 * t215);
-    let t221 = iyy_4 * t52;
-    let t222 = ixx_4 * t47;
-    let t223 = izz_4 * t61 - (t47 * t221 - t52 * t222);
-    let t224 = izz_4 * t49;
-    let t225 = ixx_4 * t62 - (t52 * t224 - t49 * t221);
-    let t226 = iyy_4 * t58 + (t49 * t222 - t47 * t224);
-    let t227 = t_3 * t141 + 0.5 * (l_4 * t142);
-    let t228 = t_3 * t46 + 0.5 * (l_4 * t64);
-    let t229 = t227 * t123 - t228 * t152;
-    f[12] = t48 * t223 - (s_theta_4 * t225 + t51 * t226) + t229;
-    let t230 = 0.5 * (l_4 * t48) - t_3 * s_theta_4;
-    let t231 = t227 * t159 + t230 * t152;
-    let t232 = t230 * t123 + t228 * t159;
-    f[13] = -(c_phi_4 * t226 + s_phi_4 * t223 + (s_psi_4 * t231 + c_psi_4 * t232));
-    f[14] = t225 + (t46 * t231 - t141 * t232 - s_theta_4 * t229);
-    let t233 = iyy_h * t7;
-    let t234 = ixx_h * t2;
-    let t235 = izz_h * t16 - (t2 * t233 - t7 * t234);
-    let t236 = izz_h * t4;
-    let t237 = ixx_h * t17 - (t7 * t236 - t4 * t233);
-    let t238 = iyy_h * t13 + (t4 * t234 - t2 * t236);
-    let t239 = d_h * t134 - r_h * t135;
-    let t240 = d_h * t1 - r_h * t19;
-    let t241 = t239 * t45 - t240 * t140;
-    f[15] = t3 * t235 - (s_theta_h * t237 + t6 * t238) + t241;
-    let t242 = d_h * s_theta_h + r_h * t3;
-    let t243 = t242 * t45 - t240 * t155;
-    let t244 = t239 * t155 - t242 * t140;
-    f[16] = c_psi_h * t243 - s_psi_h * t244 - (c_phi_h * t238 + s_phi_h * t235);
-    f[17] = t237 + (t1 * t244 + t134 * t243 - s_theta_h * t241);
-    f[18] = -(t21 * t45 + t136 * t140 + s_theta_1 * t155);
-    f[19] = t22 * t155 - (t39 * t45 + t137 * t140);
-    f[20] = t24 * t155 - (t42 * t45 + t138 * t140);
+    let t124 = c_theta_3 * c_phi_3;
+    let t125 = psi_3_dot * phi_3_dot;
+    let t126 = s_theta_3 * s_phi_3;
+    let t127 = psi_3_dot * theta_3_dot;
+    let t128 = theta_3_dot * phi_3_dot;
+    let t129 = t124 * t125 - t126 * t127 - s_phi_3 * t128;
+    let t130 = l_3 * t129;
+    let t131 = phi_3_dot - psi_3_dot * s_theta_3;
+    let t132 = psi_3_dot * t124 - theta_3_dot * s_phi_3;
+    let t133 = l_3 * t132;
+    let t134 = t133 + t131 * d1;
+    let t135 = c_theta_3 * s_phi_3;
+    let t136 = psi_3_dot * t135 + theta_3_dot * c_phi_3;
+    let t137 = t131 * t131 + t136 * t136 + t132 * t132;
+    let t138 = t130 + (t131 * t134 - t137 * d1);
+    let t139 = c_psi_3 * t126 - s_psi_3 * c_phi_3;
+    let t140 = s_psi_3 * t126 + c_psi_3 * c_phi_3;
+    let t141 = a0_3_11 * t139 + a0_3_21 * t140 + a0_3_31 * t135;
+    let t142 = c_theta_3 * t127;
+    let t143 = l_3 * t142;
+    let t144 = s_theta_3 * c_phi_3;
+    let t145 = c_phi_3 * t128 + (t135 * t125 + t144 * t127);
+    let t146 = t136 * t134 + (t143 - t145 * d1);
+    let t147 = c_psi_3 * t144 + s_psi_3 * s_phi_3;
+    let t148 = s_psi_3 * t144 - c_psi_3 * s_phi_3;
+    let t149 = a0_3_11 * t147 + a0_3_21 * t148 + a0_3_31 * t124;
+    let t150 = l_3 * t137;
+    let t151 = t132 * t134 - t150 - t129 * d1;
+    let t152 = t60 * t73 + (a0_4_11 * t74 + a0_4_21 * t75 + a0_4_31 * t65) * t79
+        + t82 * t83 + (t120 + (t123 * t138 + t141 * t146 + t149 * t151));
+    let t153 = m_4 * t152;
+    let t154 = t_1 * t99 + 0.5 * t101;
+    let t155 = t99 * t154 - t_1 * t105 + 0.5 * t98;
+    let t156 = t104 * t154 - (t_1 * t113 + -0.5 * t111);
+    let t157 = t100 * t154 - 0.5 * t118 - t_1 * t97;
+    let t158 = m_2 * (t88 + (t91 * t155 + t109 * t156 + t117 * t157));
+    let t159 = t_2 * t131 + 0.5 * t133;
+    let t160 = t131 * t159 - t_2 * t137 + 0.5 * t130;
+    let t161 = t136 * t159 - (t_2 * t145 + -0.5 * t143);
+    let t162 = t132 * t159 - 0.5 * t150 - t_2 * t129;
+    let t163 = m_3 * (t123 * t160 + t141 * t161 + t149 * t162 + t120);
+    f[0] = -(t57 + (t153 + (t158 + t163)));
+    let t164 = a0_h_12 * t1 + a0_h_22 * t2 - a0_h_32 * s_theta_h;
+    let t165 = a0_h_12 * t23 + a0_h_22 * t24 + a0_h_32 * t5;
+    let t166 = a0_1_12 * t27 + a0_1_22 * t28 - a0_1_32 * s_theta_1;
+    let t167 = a0_1_12 * t47 + a0_1_22 * t48 + a0_1_32 * t30;
+    let t168 = a0_1_12 * t52 + a0_1_22 * t53 + a0_1_32 * t32;
+    let t169 = t164 * t16 + (a0_h_12 * t17 + a0_h_22 * t18 + a0_h_32 * t8) * t22
+        + t165 * t26 + (t166 * t46 + t167 * t51 + t168 * t55);
+    let t170 = m_h * t169;
+    let t171 = a0_4_12 * t58 + a0_4_22 * t59 - a0_4_32 * s_theta_4;
+    let t172 = a0_4_12 * t80 + a0_4_22 * t81 + a0_4_32 * t62;
+    let t173 = t166 * t85 + t167 * t86 + t168 * t87;
+    let t174 = a0_2_12 * t89 + a0_2_22 * t90 - a0_2_32 * s_theta_2;
+    let t175 = a0_2_12 * t107 + a0_2_22 * t108 + a0_2_32 * t103;
+    let t176 = a0_2_12 * t115 + a0_2_22 * t116 + a0_2_32 * t92;
+    let t177 = t173 + (t174 * t106 + t175 * t114 + t176 * t119);
+    let t178 = a0_3_12 * t121 + a0_3_22 * t122 - a0_3_32 * s_theta_3;
+    let t179 = a0_3_12 * t139 + a0_3_22 * t140 + a0_3_32 * t135;
+    let t180 = a0_3_12 * t147 + a0_3_22 * t148 + a0_3_32 * t124;
+    let t181 = t171 * t73 + (a0_4_12 * t74 + a0_4_22 * t75 + a0_4_32 * t65) * t79
+        + t172 * t83 + (t177 + (t178 * t138 + t179 * t146 + t180 * t151));
+    let t182 = m_4 * t181;
+    let t183 = m_2 * (t173 + (t174 * t155 + t175 * t156 + t176 * t157));
+    let t184 = m_3 * (t178 * t160 + t179 * t161 + t180 * t162 + t177);
+    f[1] = -(t170 + (t182 + (t183 + t184)));
+    let t185 = a0_h_13 * t1 + a0_h_23 * t2 - a0_h_33 * s_theta_h;
+    let t186 = a0_h_13 * t23 + a0_h_23 * t24 + a0_h_33 * t5;
+    let t187 = a0_1_13 * t27 + a0_1_23 * t28 - a0_1_33 * s_theta_1;
+    let t188 = a0_1_13 * t47 + a0_1_23 * t48 + a0_1_33 * t30;
+    let t189 = a0_1_13 * t52 + a0_1_23 * t53 + a0_1_33 * t32;
+    let t190 = t185 * t16 + (a0_h_13 * t17 + a0_h_23 * t18 + a0_h_33 * t8) * t22
+        + t186 * t26 + (t187 * t46 + t188 * t51 + t189 * t55);
+    let t191 = m_h * (g_2 - t190);
+    let t192 = a0_4_13 * t58 + a0_4_23 * t59 - a0_4_33 * s_theta_4;
+    let t193 = a0_4_13 * t80 + a0_4_23 * t81 + a0_4_33 * t62;
+    let t194 = t187 * t85 + t188 * t86 + t189 * t87;
+    let t195 = a0_2_13 * t89 + a0_2_23 * t90 - a0_2_33 * s_theta_2;
+    let t196 = a0_2_13 * t107 + a0_2_23 * t108 + a0_2_33 * t103;
+    let t197 = a0_2_13 * t115 + a0_2_23 * t116 + a0_2_33 * t92;
+    let t198 = t194 + (t195 * t106 + t196 * t114 + t197 * t119);
+    let t199 = a0_3_13 * t121 + a0_3_23 * t122 - a0_3_33 * s_theta_3;
+    let t200 = a0_3_13 * t139 + a0_3_23 * t140 + a0_3_33 * t135;
+    let t201 = a0_3_13 * t147 + a0_3_23 * t148 + a0_3_33 * t124;
+    let t202 = t192 * t73 + (a0_4_13 * t74 + a0_4_23 * t75 + a0_4_33 * t65) * t79
+        + t193 * t83 + (t198 + (t199 * t138 + t200 * t146 + t201 * t151));
+    let t203 = m_4 * (g_2 - t202);
+    let t204 = m_3 * (g_2 - (t199 * t160 + t200 * t161 + t201 * t162 + t198));
+    let t205 = m_2 * (g_2 - (t194 + (t195 * t155 + t196 * t156 + t197 * t157)));
+    f[2] = t191 + (t203 + (t204 + (t205 + d3)));
+    let t206 = iyy_1 * t31;
+    let t207 = ixx_1 * t34;
+    let t208 = izz_1 * t43 - (t34 * t206 - t31 * t207);
+    let t209 = izz_1 * t33;
+    let t210 = ixx_1 * t50 - (t31 * t209 - t33 * t206);
+    let t211 = iyy_1 * t45 + (t33 * t207 - t34 * t209);
+    let t212 = 0.5 * (l_1 * t168) - t_1 * t166;
+    let t213 = t204 + t203;
+    let t214 = t205 + t213;
+    let t215 = 0.5 * (l_1 * t189) - t_1 * t187;
+    let t216 = t184 + t182;
+    let t217 = t183 + t216;
+    let t218 = t166 * t35 + ny * t167 + t168 * t36;
+    let t219 = t187 * t35 + ny * t188 + t189 * t36;
+    let t220 = t212 * t214 + t215 * t217 + (t218 * t191 + t219 * t170);
+    let t221 = t163 + t153;
+    let t222 = t158 + t221;
+    let t223 = 0.5 * (l_1 * t54) - t_1 * t29;
+    let t224 = t29 * t35 + ny * t49 + t54 * t36;
+    let t225 = t215 * t222 + t223 * t214 + (t219 * t57 + t224 * t191);
+    let t226 = t212 * t222 - t223 * t217 + (t218 * t57 - t224 * t170);
+    f[3] = t32 * t208 - (s_theta_1 * t210 + t30 * t211)
+        + (a0_1_31 * t220 - a0_1_32 * t225 + a0_1_33 * t226);
+    let t227 = a0_1_21 * c_psi_1 - a0_1_11 * s_psi_1;
+    let t228 = a0_1_22 * c_psi_1 - a0_1_12 * s_psi_1;
+    let t229 = a0_1_23 * c_psi_1 - a0_1_13 * s_psi_1;
+    f[4] = t227 * t220 - t228 * t225 + t229 * t226 - (c_phi_1 * t211 + s_phi_1 * t208);
+    f[5] = t210 + (t29 * t220 - t166 * t225 + t187 * t226);
+    let t230 = iyy_2 * t104;
+    let t231 = ixx_2 * t99;
+    let t232 = izz_2 * t113 - (t99 * t230 - t104 * t231);
+    let t233 = izz_2 * t100;
+    let t234 = ixx_2 * t110 - (t104 * t233 - t100 * t230);
+    let t235 = iyy_2 * t97 + (t100 * t231 - t99 * t233);
+    let t236 = l_2 * t176;
+    let t237 = t_1 * t174 + 0.5 * t236;
+    let t238 = l_2 * t197;
+    let t239 = t_1 * t195 + 0.5 * t238;
+    let t240 = t236 + t174 * d0;
+    let t241 = t238 + t195 * d0;
+    let t242 = t237 * t205 + t239 * t183 + (t240 * t213 + t241 * t216);
+    let t243 = l_2 * t117;
+    let t244 = t_1 * t91 + 0.5 * t243;
+    let t245 = t243 + t91 * d0;
+    let t246 = t239 * t158 + t244 * t205 + (t241 * t221 + t245 * t213);
+    let t247 = t237 * t158 - t244 * t183 + (t240 * t221 - t245 * t216);
+    f[6] = t92 * t232 - (s_theta_2 * t234 + t103 * t235)
+        + (a0_2_31 * t242 - a0_2_32 * t246 + a0_2_33 * t247);
+    let t248 = a0_2_21 * c_psi_2 - a0_2_11 * s_psi_2;
+    let t249 = a0_2_22 * c_psi_2 - a0_2_12 * s_psi_2;
+    let t250 = a0_2_23 * c_psi_2 - a0_2_13 * s_psi_2;
+    f[7] = t248 * t242 - t249 * t246 + t250 * t247 - (c_phi_2 * t235 + s_phi_2 * t232);
+    f[8] = t234 + (t91 * t242 - t174 * t246 + t195 * t247);
+    let t251 = iyy_3 * t136;
+    let t252 = ixx_3 * t131;
+    let t253 = izz_3 * t145 - (t131 * t251 - t136 * t252);
+    let t254 = izz_3 * t132;
+    let t255 = ixx_3 * t142 - (t136 * t254 - t132 * t251);
+    let t256 = iyy_3 * t129 + (t132 * t252 - t131 * t254);
+    let t257 = l_3 * t180;
+    let t258 = t_2 * t178 + 0.5 * t257;
+    let t259 = l_3 * t201;
+    let t260 = t_2 * t199 + 0.5 * t259;
+    let t261 = t257 + t178 * d1;
+    let t262 = t259 + t199 * d1;
+    let t263 = t258 * t204 + t260 * t184 + (t261 * t203 + t262 * t182);
+    let t264 = l_3 * t149;
+    let t265 = t_2 * t123 + 0.5 * t264;
+    let t266 = t264 + t123 * d1;
+    let t267 = t260 * t163 + t265 * t204 + (t262 * t153 + t266 * t203);
+    let t268 = t258 * t163 - t265 * t184 + (t261 * t153 - t266 * t182);
+    f[9] = t124 * t253 - (s_theta_3 * t255 + t135 * t256)
+        + (a0_3_31 * t263 - a0_3_32 * t267 + a0_3_33 * t268);
+    let t269 = a0_3_21 * c_psi_3 - a0_3_11 * s_psi_3;
+    let t270 = a0_3_22 * c_psi_3 - a0_3_12 * s_psi_3;
+    let t271 = a0_3_23 * c_psi_3 - a0_3_13 * s_psi_3;
+    f[10] = t269 * t263 - t270 * t267 + t271 * t268 - (c_phi_3 * t256 + s_phi_3 * t253);
+    f[11] = t255 + (t123 * t263 - t178 * t267 + t199 * t268);
+    let t272 = iyy_4 * t66;
+    let t273 = ixx_4 * t61;
+    let t274 = izz_4 * t77 - (t61 * t272 - t66 * t273);
+    let t275 = izz_4 * t63;
+    let t276 = ixx_4 * t78 - (t66 * t275 - t63 * t272);
+    let t277 = iyy_4 * t72 + (t63 * t273 - t61 * t275);
+    let t278 = t_3 * t171 + 0.5 * (l_4 * t172);
+    let t279 = t_3 * t192 + 0.5 * (l_4 * t193);
+    let t280 = t278 * t203 + t279 * t182;
+    let t281 = t_3 * t60 + 0.5 * (l_4 * t82);
+    let t282 = t279 * t153 + t281 * t203;
+    let t283 = t278 * t153 - t281 * t182;
+    f[12] = t62 * t274 - (s_theta_4 * t276 + t65 * t277)
+        + (a0_4_31 * t280 - a0_4_32 * t282 + a0_4_33 * t283);
+    let t284 = a0_4_21 * c_psi_4 - a0_4_11 * s_psi_4;
+    let t285 = a0_4_22 * c_psi_4 - a0_4_12 * s_psi_4;
+    let t286 = a0_4_23 * c_psi_4 - a0_4_13 * s_psi_4;
+    f[13] = t284 * t280 - t285 * t282 + t286 * t283 - (c_phi_4 * t277 + s_phi_4 * t274);
+    f[14] = t276 + (t60 * t280 - t171 * t282 + t192 * t283);
+    let t287 = iyy_h * t9;
+    let t288 = ixx_h * t4;
+    let t289 = izz_h * t20 - (t4 * t287 - t9 * t288);
+    let t290 = izz_h * t6;
+    let t291 = ixx_h * t21 - (t9 * t290 - t6 * t287);
+    let t292 = iyy_h * t15 + (t6 * t288 - t4 * t290);
+    let t293 = d_h * t164 - r_h * t165;
+    let t294 = d_h * t185 - r_h * t186;
+    let t295 = t293 * t191 + t294 * t170;
+    let t296 = d_h * t3 - r_h * t25;
+    let t297 = t294 * t57 + t296 * t191;
+    let t298 = t293 * t57 - t296 * t170;
+    f[15] = t5 * t289 - (s_theta_h * t291 + t8 * t292)
+        + (a0_h_31 * t295 - a0_h_32 * t297 + a0_h_33 * t298);
+    let t299 = a0_h_21 * c_psi_h - a0_h_11 * s_psi_h;
+    let t300 = a0_h_22 * c_psi_h - a0_h_12 * s_psi_h;
+    let t301 = a0_h_23 * c_psi_h - a0_h_13 * s_psi_h;
+    f[16] = t299 * t295 - t300 * t297 + t301 * t298 - (c_phi_h * t292 + s_phi_h * t289);
+    f[17] = t291 + (t3 * t295 - t164 * t297 + t185 * t298);
+    f[18] = t187 * t191 - (t29 * t57 + t166 * t170);
+    f[19] = t188 * t191 - (t49 * t57 + t167 * t170);
+    f[20] = t189 * t191 - (t54 * t57 + t168 * t170);
     // G: ∂²T/∂q̇_k∂q̇_l, the Appendix A mass terms (seed 4.4.1, 4.5.1, 5.1), by composite
     // bodies; upper triangle, row-major
     g[0] = d4;
     g[1] = 0.0;
     g[2] = 0.0;
-    let t245 = ny * m_h;
-    let t246 = m_h * t27 - d5;
-    let t247 = m_h * t28;
-    let t248 = d6 + t247;
-    let t249 = t137 * t245 + t136 * t246 + t138 * t248;
-    g[3] = -t249;
-    let t250 = t22 * t245 - s_theta_1 * t246 + t24 * t248;
-    g[4] = c_psi_1 * t250;
-    g[5] = t136 * t250 + s_theta_1 * t249;
-    let t251 = t144 * d11 + t146 * d12;
-    g[6] = -t251;
-    let t252 = t72 * d12 - s_theta_2 * d11;
-    let t253 = c_psi_2 * t252;
-    g[7] = t253;
-    let t254 = t144 * t252 + s_theta_2 * t251;
-    g[8] = t254;
-    let t255 = t148 * d17 + t150 * d18;
-    g[9] = -t255;
-    let t256 = t98 * d18 - s_theta_3 * d17;
-    let t257 = c_psi_3 * t256;
-    g[10] = t257;
-    let t258 = t148 * t256 + s_theta_3 * t255;
-    g[11] = t258;
-    let t259 = t141 * d23 + 0.5 * (t142 * d24);
-    g[12] = -t259;
-    let t260 = 0.5 * (t48 * d24) - s_theta_4 * d23;
-    let t261 = c_psi_4 * t260;
-    g[13] = t261;
-    let t262 = t141 * t260 + s_theta_4 * t259;
-    g[14] = t262;
-    let t263 = t135 * d30;
-    let t264 = t134 * d29;
-    let t265 = t263 - t264;
-    g[15] = t265;
-    let t266 = s_theta_h * d29 + t3 * d30;
-    let t267 = c_psi_h * t266;
-    g[16] = -t267;
-    let t268 = t264 - t263;
-    let t269 = s_theta_h * t268 - t134 * t266;
-    g[17] = t269;
-    g[18] = m_h * t21;
-    g[19] = m_h * t39;
-    g[20] = m_h * t42;
+    let t302 = ny * m_h;
+    let t303 = m_h * t35 - d5;
+    let t304 = m_h * t36;
+    let t305 = d6 + t304;
+    let t306 = t188 * t302 + t187 * t303 + t189 * t305;
+    let t307 = t167 * t302 + t166 * t303 + t168 * t305;
+    g[3] = a0_1_32 * t306 - a0_1_33 * t307;
+    g[4] = t228 * t306 - t229 * t307;
+    g[5] = t166 * t306 - t187 * t307;
+    let t308 = t195 * d11 + t197 * d12;
+    let t309 = t174 * d11 + t176 * d12;
+    let t310 = a0_2_32 * t308 - a0_2_33 * t309;
+    g[6] = t310;
+    let t311 = t249 * t308 - t250 * t309;
+    g[7] = t311;
+    let t312 = t174 * t308 - t195 * t309;
+    g[8] = t312;
+    let t313 = t199 * d17 + t201 * d18;
+    let t314 = t178 * d17 + t180 * d18;
+    let t315 = a0_3_32 * t313 - a0_3_33 * t314;
+    g[9] = t315;
+    let t316 = t270 * t313 - t271 * t314;
+    g[10] = t316;
+    let t317 = t178 * t313 - t199 * t314;
+    g[11] = t317;
+    let t318 = t192 * d23 + 0.5 * (t193 * d24);
+    let t319 = t171 * d23 + 0.5 * (t172 * d24);
+    let t320 = a0_4_32 * t318 - a0_4_33 * t319;
+    g[12] = t320;
+    let t321 = t285 * t318 - t286 * t319;
+    g[13] = t321;
+    let t322 = t171 * t318 - t192 * t319;
+    g[14] = t322;
+    let t323 = t185 * d29 - t186 * d30;
+    let t324 = t164 * d29 - t165 * d30;
+    let t325 = a0_h_32 * t323 - a0_h_33 * t324;
+    g[15] = t325;
+    let t326 = t300 * t323 - t301 * t324;
+    g[16] = t326;
+    let t327 = t164 * t323 - t185 * t324;
+    g[17] = t327;
+    g[18] = m_h * t29;
+    g[19] = m_h * t49;
+    g[20] = m_h * t54;
     g[21] = d4;
     g[22] = 0.0;
-    let t270 = t39 * t245 + t21 * t246 + t42 * t248;
-    g[23] = t270;
-    g[24] = s_psi_1 * t250;
-    g[25] = -(s_theta_1 * t270 + t21 * t250);
-    let t271 = t71 * d11 + t93 * d12;
-    g[26] = t271;
-    let t272 = s_psi_2 * t252;
-    g[27] = t272;
-    let t273 = s_theta_2 * t271 + t71 * t252;
-    g[28] = -t273;
-    let t274 = t97 * d17 + t119 * d18;
-    g[29] = t274;
-    let t275 = s_psi_3 * t256;
-    g[30] = t275;
-    let t276 = s_theta_3 * t274 + t97 * t256;
-    g[31] = -t276;
-    let t277 = t46 * d23 + 0.5 * (t64 * d24);
-    g[32] = t277;
-    let t278 = s_psi_4 * t260;
-    g[33] = t278;
-    let t279 = s_theta_4 * t277 + t46 * t260;
-    g[34] = -t279;
-    let t280 = t1 * d29 - t19 * d30;
-    g[35] = t280;
-    let t281 = s_psi_h * t266;
-    g[36] = -t281;
-    let t282 = t1 * t266 - s_theta_h * t280;
-    g[37] = t282;
-    g[38] = m_h * t136;
-    g[39] = m_h * t137;
-    g[40] = m_h * t138;
+    let t328 = t49 * t302 + t29 * t303 + t54 * t305;
+    g[23] = a0_1_33 * t328 - a0_1_31 * t306;
+    g[24] = t229 * t328 - t227 * t306;
+    g[25] = t187 * t328 - t29 * t306;
+    let t329 = t91 * d11 + t117 * d12;
+    let t330 = a0_2_33 * t329 - a0_2_31 * t308;
+    g[26] = t330;
+    let t331 = t250 * t329 - t248 * t308;
+    g[27] = t331;
+    let t332 = t195 * t329 - t91 * t308;
+    g[28] = t332;
+    let t333 = t123 * d17 + t149 * d18;
+    let t334 = a0_3_33 * t333 - a0_3_31 * t313;
+    g[29] = t334;
+    let t335 = t271 * t333 - t269 * t313;
+    g[30] = t335;
+    let t336 = t199 * t333 - t123 * t313;
+    g[31] = t336;
+    let t337 = t60 * d23 + 0.5 * (t82 * d24);
+    let t338 = a0_4_33 * t337 - a0_4_31 * t318;
+    g[32] = t338;
+    let t339 = t286 * t337 - t284 * t318;
+    g[33] = t339;
+    let t340 = t192 * t337 - t60 * t318;
+    g[34] = t340;
+    let t341 = t3 * d29 - t25 * d30;
+    let t342 = a0_h_33 * t341 - a0_h_31 * t323;
+    g[35] = t342;
+    let t343 = t301 * t341 - t299 * t323;
+    g[36] = t343;
+    let t344 = t185 * t341 - t3 * t323;
+    g[37] = t344;
+    g[38] = m_h * t166;
+    g[39] = m_h * t167;
+    g[40] = m_h * t168;
     g[41] = d4;
-    g[42] = 0.0;
-    g[43] = -(s_psi_1 * t249 + c_psi_1 * t270);
-    g[44] = t21 * t249 - t136 * t270;
-    g[45] = 0.0;
-    let t283 = s_psi_2 * t251 + c_psi_2 * t271;
-    g[46] = -t283;
-    let t284 = t71 * t251 - t144 * t271;
-    g[47] = t284;
-    g[48] = 0.0;
-    let t285 = s_psi_3 * t255 + c_psi_3 * t274;
-    g[49] = -t285;
-    let t286 = t97 * t255 - t148 * t274;
-    g[50] = t286;
-    g[51] = 0.0;
-    let t287 = s_psi_4 * t259 + c_psi_4 * t277;
-    g[52] = -t287;
-    let t288 = t46 * t259 - t141 * t277;
-    g[53] = t288;
-    g[54] = 0.0;
-    let t289 = s_psi_h * t268 + c_psi_h * t280;
-    g[55] = -t289;
-    let t290 = t1 * t268 - t134 * t280;
-    g[56] = t290;
-    g[57] = -(m_h * s_theta_1);
-    g[58] = m_h * t22;
-    g[59] = m_h * t24;
-    let t291 = m_h * (ny * t27);
-    let t292 = t27 * t27;
-    let t293 = t28 * t28;
-    let t294 = d9 + m_h * (t292 + t293);
-    let t295 = m_h * (ny * t28);
-    let t296 = d7 - m_h * (t27 * t28);
-    let t297 = ny * ny;
-    let t298 = d8 + m_h * (t297 + t293);
-    let t299 = t24 * t296 - (t22 * t291 + s_theta_1 * t298);
-    let t300 = m_h * (t292 + t297) + d10;
-    let t301 = t22 * (s_theta_1 * t291 + t22 * t294 - t24 * t295) - s_theta_1 * t299
-        + t24 * (t24 * t300 - (s_theta_1 * t296 + t22 * t295));
-    g[60] = t301;
-    let t302 = c_phi_1 * t291 + s_phi_1 * t296;
-    let t303 = c_phi_1 * t294 + s_phi_1 * t295;
-    let t304 = c_phi_1 * t295 + s_phi_1 * t300;
-    g[61] = s_theta_1 * t302 + t22 * t303 - t24 * t304;
-    g[62] = t299;
-    let t305 = t169 - t168;
-    g[63] = t173 * t271 - t305 * t251;
-    g[64] = t305 * t253 + t173 * t272;
-    g[65] = t305 * t254 - t173 * t273;
-    g[66] = t173 * t274 - t305 * t255;
-    g[67] = t305 * t257 + t173 * t275;
-    g[68] = t305 * t258 - t173 * t276;
-    g[69] = t173 * t277 - t305 * t259;
-    g[70] = t305 * t261 + t173 * t278;
-    g[71] = t305 * t262 - t173 * t279;
-    g[72] = t177 * t280 - t176 * t265;
-    g[73] = t176 * t267 - t177 * t281;
-    g[74] = t177 * t282 - t176 * t269;
-    g[75] = m_h * (t22 * t28 - ny * t24);
-    g[76] = m_h * (t24 * t27 + s_theta_1 * t28);
-    g[77] = -(m_h * (ny * s_theta_1 + t22 * t27));
-    g[78] = c_phi_1 * t303 + s_phi_1 * t304;
-    g[79] = -t302;
-    let t306 = s_psi_1 * t181;
-    let t307 = c_psi_1 * t181;
-    g[80] = t306 * t271 - t307 * t251;
-    let t308 = s_psi_1 * t170 + c_psi_1 * t173;
-    g[81] = t307 * t253 + t306 * t272 + t308 * t283;
-    g[82] = t307 * t254 - t306 * t273 - t308 * t284;
-    g[83] = t306 * t274 - t307 * t255;
-    g[84] = t307 * t257 + t306 * t275 + t308 * t285;
-    g[85] = t307 * t258 - t306 * t276 - t308 * t286;
-    g[86] = t306 * t277 - t307 * t259;
-    g[87] = t307 * t261 + t306 * t278 + t308 * t287;
-    g[88] = t307 * t262 - t306 * t279 - t308 * t288;
-    let t309 = c_psi_1 * t182;
-    let t310 = s_psi_1 * t182;
-    g[89] = t265 * t309 + t280 * t310;
-    let t311 = s_psi_1 * t176 + c_psi_1 * t177;
-    g[90] = t289 * t311 - (t267 * t309 + t281 * t310);
-    g[91] = t269 * t309 + t282 * t310 - t290 * t311;
-    g[92] = m_h * (ny * s_phi_1 + c_phi_1 * t28);
-    g[93] = -(m_h * (s_phi_1 * t27));
-    g[94] = -(m_h * (c_phi_1 * t27));
-    g[95] = t298;
-    let t312 = t136 * t181 + s_theta_1 * t170;
-    let t313 = s_theta_1 * t173 + t21 * t181;
-    g[96] = -(t312 * t251 + t313 * t271);
-    let t314 = t21 * t170 - t136 * t173;
-    g[97] = t312 * t253 - t313 * t272 - t314 * t283;
-    g[98] = t312 * t254 + t313 * t273 + t314 * t284;
-    g[99] = -(t312 * t255 + t313 * t274);
-    g[100] = t312 * t257 - t313 * t275 - t314 * t285;
-    g[101] = t312 * t258 + t313 * t276 + t314 * t286;
-    g[102] = -(t312 * t259 + t313 * t277);
-    g[103] = t312 * t261 - t313 * t278 - t314 * t287;
-    g[104] = t312 * t262 + t313 * t279 + t314 * t288;
-    let t315 = t136 * t182 + s_theta_1 * t176;
-    let t316 = s_theta_1 * t177 + t21 * t182;
-    g[105] = t265 * t315 - t280 * t316;
-    let t317 = t21 * t176 - t136 * t177;
-    g[106] = t281 * t316 - t267 * t315 - t289 * t317;
-    g[107] = t269 * t315 - t282 * t316 + t290 * t317;
+    g[42] = a0_1_31 * t307 - a0_1_32 * t328;
+    g[43] = t227 * t307 - t228 * t328;
+    g[44] = t29 * t307 - t166 * t328;
+    let t345 = a0_2_31 * t309 - a0_2_32 * t329;
+    g[45] = t345;
+    let t346 = t248 * t309 - t249 * t329;
+    g[46] = t346;
+    let t347 = t91 * t309 - t174 * t329;
+    g[47] = t347;
+    let t348 = a0_3_31 * t314 - a0_3_32 * t333;
+    g[48] = t348;
+    let t349 = t269 * t314 - t270 * t333;
+    g[49] = t349;
+    let t350 = t123 * t314 - t178 * t333;
+    g[50] = t350;
+    let t351 = a0_4_31 * t319 - a0_4_32 * t337;
+    g[51] = t351;
+    let t352 = t284 * t319 - t285 * t337;
+    g[52] = t352;
+    let t353 = t60 * t319 - t171 * t337;
+    g[53] = t353;
+    let t354 = a0_h_31 * t324 - a0_h_32 * t341;
+    g[54] = t354;
+    let t355 = t299 * t324 - t300 * t341;
+    g[55] = t355;
+    let t356 = t3 * t324 - t164 * t341;
+    g[56] = t356;
+    g[57] = m_h * t187;
+    g[58] = m_h * t188;
+    g[59] = m_h * t189;
+    let t357 = m_h * (ny * t35);
+    let t358 = t35 * t35;
+    let t359 = t36 * t36;
+    let t360 = d9 + m_h * (t358 + t359);
+    let t361 = m_h * (ny * t36);
+    let t362 = d7 - m_h * (t35 * t36);
+    let t363 = ny * ny;
+    let t364 = d8 + m_h * (t363 + t359);
+    let t365 = t32 * t362 - (t30 * t357 + s_theta_1 * t364);
+    let t366 = m_h * (t358 + t363) + d10;
+    let t367 = t30 * (s_theta_1 * t357 + t30 * t360 - t32 * t361) - s_theta_1 * t365
+        + t32 * (t32 * t366 - (s_theta_1 * t362 + t30 * t361));
+    g[60] = t367;
+    let t368 = c_phi_1 * t357 + s_phi_1 * t362;
+    let t369 = c_phi_1 * t360 + s_phi_1 * t361;
+    let t370 = c_phi_1 * t361 + s_phi_1 * t366;
+    g[61] = s_theta_1 * t368 + t30 * t369 - t32 * t370;
+    g[62] = t365;
+    let t371 = a0_1_32 * t215 - a0_1_33 * t212;
+    let t372 = a0_1_33 * t223 - a0_1_31 * t215;
+    let t373 = a0_1_31 * t212 - a0_1_32 * t223;
+    g[63] = t371 * t310 + t372 * t330 + t373 * t345;
+    g[64] = t371 * t311 + t372 * t331 + t373 * t346;
+    g[65] = t371 * t312 + t372 * t332 + t373 * t347;
+    g[66] = t371 * t315 + t372 * t334 + t373 * t348;
+    g[67] = t371 * t316 + t372 * t335 + t373 * t349;
+    g[68] = t371 * t317 + t372 * t336 + t373 * t350;
+    g[69] = t371 * t320 + t372 * t338 + t373 * t351;
+    g[70] = t371 * t321 + t372 * t339 + t373 * t352;
+    g[71] = t371 * t322 + t372 * t340 + t373 * t353;
+    let t374 = a0_1_32 * t219 - a0_1_33 * t218;
+    let t375 = a0_1_33 * t224 - a0_1_31 * t219;
+    let t376 = a0_1_31 * t218 - a0_1_32 * t224;
+    g[72] = t325 * t374 + t342 * t375 + t354 * t376;
+    g[73] = t326 * t374 + t343 * t375 + t355 * t376;
+    g[74] = t327 * t374 + t344 * t375 + t356 * t376;
+    g[75] = m_h * (t30 * t36 - ny * t32);
+    g[76] = m_h * (t32 * t35 + s_theta_1 * t36);
+    g[77] = -(m_h * (ny * s_theta_1 + t30 * t35));
+    g[78] = c_phi_1 * t369 + s_phi_1 * t370;
+    g[79] = -t368;
+    let t377 = t228 * t215 - t229 * t212;
+    let t378 = t229 * t223 - t227 * t215;
+    let t379 = t227 * t212 - t228 * t223;
+    g[80] = t377 * t310 + t378 * t330 + t379 * t345;
+    g[81] = t377 * t311 + t378 * t331 + t379 * t346;
+    g[82] = t377 * t312 + t378 * t332 + t379 * t347;
+    g[83] = t377 * t315 + t378 * t334 + t379 * t348;
+    g[84] = t377 * t316 + t378 * t335 + t379 * t349;
+    g[85] = t377 * t317 + t378 * t336 + t379 * t350;
+    g[86] = t377 * t320 + t378 * t338 + t379 * t351;
+    g[87] = t377 * t321 + t378 * t339 + t379 * t352;
+    g[88] = t377 * t322 + t378 * t340 + t379 * t353;
+    let t380 = t228 * t219 - t229 * t218;
+    let t381 = t229 * t224 - t227 * t219;
+    let t382 = t227 * t218 - t228 * t224;
+    g[89] = t325 * t380 + t342 * t381 + t354 * t382;
+    g[90] = t326 * t380 + t343 * t381 + t355 * t382;
+    g[91] = t327 * t380 + t344 * t381 + t356 * t382;
+    g[92] = m_h * (ny * s_phi_1 + c_phi_1 * t36);
+    g[93] = -(m_h * (s_phi_1 * t35));
+    g[94] = -(m_h * (c_phi_1 * t35));
+    g[95] = t364;
+    let t383 = t166 * t215 - t187 * t212;
+    let t384 = t187 * t223 - t29 * t215;
+    let t385 = t29 * t212 - t166 * t223;
+    g[96] = t383 * t310 + t384 * t330 + t385 * t345;
+    g[97] = t383 * t311 + t384 * t331 + t385 * t346;
+    g[98] = t383 * t312 + t384 * t332 + t385 * t347;
+    g[99] = t383 * t315 + t384 * t334 + t385 * t348;
+    g[100] = t383 * t316 + t384 * t335 + t385 * t349;
+    g[101] = t383 * t317 + t384 * t336 + t385 * t350;
+    g[102] = t383 * t320 + t384 * t338 + t385 * t351;
+    g[103] = t383 * t321 + t384 * t339 + t385 * t352;
+    g[104] = t383 * t322 + t384 * t340 + t385 * t353;
+    let t386 = t166 * t219 - t187 * t218;
+    let t387 = t187 * t224 - t29 * t219;
+    let t388 = t29 * t218 - t166 * t224;
+    g[105] = t325 * t386 + t342 * t387 + t354 * t388;
+    g[106] = t326 * t386 + t343 * t387 + t355 * t388;
+    g[107] = t327 * t386 + t344 * t387 + t356 * t388;
     g[108] = 0.0;
-    g[109] = -t247;
-    g[110] = t245;
-    let t318 = t72 * d14 - s_theta_2 * d13;
-    g[111] = t83 * (t83 * d15) - s_theta_2 * t318 + t72 * (t72 * d16 - s_theta_2 * d14);
-    let t319 = s_phi_2 * d14;
-    let t320 = c_phi_2 * d15;
-    let t321 = s_phi_2 * d16;
-    g[112] = s_theta_2 * t319 + t83 * t320 - t72 * t321;
-    g[113] = t318;
-    g[114] = t195 * t255 + t196 * t274;
-    g[115] = t196 * t275 - t195 * t257;
-    g[116] = -(t195 * t258 + t196 * t276);
-    g[117] = t195 * t259 + t196 * t277;
-    g[118] = t196 * t278 - t195 * t261;
-    g[119] = -(t195 * t262 + t196 * t279);
+    g[109] = -t304;
+    g[110] = t302;
+    let t389 = t92 * d14 - s_theta_2 * d13;
+    g[111] = t103 * (t103 * d15) - s_theta_2 * t389
+        + t92 * (t92 * d16 - s_theta_2 * d14);
+    let t390 = s_phi_2 * d14;
+    let t391 = c_phi_2 * d15;
+    let t392 = s_phi_2 * d16;
+    g[112] = s_theta_2 * t390 + t103 * t391 - t92 * t392;
+    g[113] = t389;
+    let t393 = a0_2_32 * t241 - a0_2_33 * t240;
+    let t394 = a0_2_33 * t245 - a0_2_31 * t241;
+    let t395 = a0_2_31 * t240 - a0_2_32 * t245;
+    g[114] = t315 * t393 + t334 * t394 + t348 * t395;
+    g[115] = t316 * t393 + t335 * t394 + t349 * t395;
+    g[116] = t317 * t393 + t336 * t394 + t350 * t395;
+    g[117] = t320 * t393 + t338 * t394 + t351 * t395;
+    g[118] = t321 * t393 + t339 * t394 + t352 * t395;
+    g[119] = t322 * t393 + t340 * t394 + t353 * t395;
     g[120] = 0.0;
     g[121] = 0.0;
     g[122] = 0.0;
     g[123] = 0.0;
     g[124] = 0.0;
     g[125] = 0.0;
-    g[126] = c_phi_2 * t320 + s_phi_2 * t321;
-    g[127] = -t319;
-    let t322 = s_psi_2 * t200;
-    let t323 = c_psi_2 * t200;
-    g[128] = t274 * t322 - t255 * t323;
-    let t324 = s_psi_2 * t195 + c_psi_2 * t196;
-    g[129] = t257 * t323 + t275 * t322 + t285 * t324;
-    g[130] = t258 * t323 - t276 * t322 - t286 * t324;
-    g[131] = t277 * t322 - t259 * t323;
-    g[132] = t261 * t323 + t278 * t322 + t287 * t324;
-    g[133] = t262 * t323 - t279 * t322 - t288 * t324;
+    g[126] = c_phi_2 * t391 + s_phi_2 * t392;
+    g[127] = -t390;
+    let t396 = t249 * t241 - t250 * t240;
+    let t397 = t250 * t245 - t248 * t241;
+    let t398 = t248 * t240 - t249 * t245;
+    g[128] = t315 * t396 + t334 * t397 + t348 * t398;
+    g[129] = t316 * t396 + t335 * t397 + t349 * t398;
+    g[130] = t317 * t396 + t336 * t397 + t350 * t398;
+    g[131] = t320 * t396 + t338 * t397 + t351 * t398;
+    g[132] = t321 * t396 + t339 * t397 + t352 * t398;
+    g[133] = t322 * t396 + t340 * t397 + t353 * t398;
     g[134] = 0.0;
     g[135] = 0.0;
     g[136] = 0.0;
@@ -1468,46 +1836,49 @@ pub fn dynamics(
     g[138] = 0.0;
     g[139] = 0.0;
     g[140] = d13;
-    let t325 = t144 * t200 + s_theta_2 * t195;
-    let t326 = s_theta_2 * t196 + t71 * t200;
-    g[141] = -(t255 * t325 + t274 * t326);
-    let t327 = t71 * t195 - t144 * t196;
-    g[142] = t257 * t325 - t275 * t326 - t285 * t327;
-    g[143] = t258 * t325 + t276 * t326 + t286 * t327;
-    g[144] = -(t259 * t325 + t277 * t326);
-    g[145] = t261 * t325 - t278 * t326 - t287 * t327;
-    g[146] = t262 * t325 + t279 * t326 + t288 * t327;
+    let t399 = t174 * t241 - t195 * t240;
+    let t400 = t195 * t245 - t91 * t241;
+    let t401 = t91 * t240 - t174 * t245;
+    g[141] = t315 * t399 + t334 * t400 + t348 * t401;
+    g[142] = t316 * t399 + t335 * t400 + t349 * t401;
+    g[143] = t317 * t399 + t336 * t400 + t350 * t401;
+    g[144] = t320 * t399 + t338 * t400 + t351 * t401;
+    g[145] = t321 * t399 + t339 * t400 + t352 * t401;
+    g[146] = t322 * t399 + t340 * t400 + t353 * t401;
     g[147] = 0.0;
     g[148] = 0.0;
     g[149] = 0.0;
     g[150] = 0.0;
     g[151] = 0.0;
     g[152] = 0.0;
-    let t328 = t98 * d20 - s_theta_3 * d19;
-    g[153] = t109 * (t109 * d21) - s_theta_3 * t328
-        + t98 * (t98 * d22 - s_theta_3 * d20);
-    let t329 = s_phi_3 * d20;
-    let t330 = c_phi_3 * d21;
-    let t331 = s_phi_3 * d22;
-    g[154] = s_theta_3 * t329 + t109 * t330 - t98 * t331;
-    g[155] = t328;
-    g[156] = t213 * t259 + t214 * t277;
-    g[157] = t214 * t278 - t213 * t261;
-    g[158] = -(t213 * t262 + t214 * t279);
+    let t402 = t124 * d20 - s_theta_3 * d19;
+    g[153] = t135 * (t135 * d21) - s_theta_3 * t402
+        + t124 * (t124 * d22 - s_theta_3 * d20);
+    let t403 = s_phi_3 * d20;
+    let t404 = c_phi_3 * d21;
+    let t405 = s_phi_3 * d22;
+    g[154] = s_theta_3 * t403 + t135 * t404 - t124 * t405;
+    g[155] = t402;
+    let t406 = a0_3_32 * t262 - a0_3_33 * t261;
+    let t407 = a0_3_33 * t266 - a0_3_31 * t262;
+    let t408 = a0_3_31 * t261 - a0_3_32 * t266;
+    g[156] = t320 * t406 + t338 * t407 + t351 * t408;
+    g[157] = t321 * t406 + t339 * t407 + t352 * t408;
+    g[158] = t322 * t406 + t340 * t407 + t353 * t408;
     g[159] = 0.0;
     g[160] = 0.0;
     g[161] = 0.0;
     g[162] = 0.0;
     g[163] = 0.0;
     g[164] = 0.0;
-    g[165] = c_phi_3 * t330 + s_phi_3 * t331;
-    g[166] = -t329;
-    let t332 = s_psi_3 * t218;
-    let t333 = c_psi_3 * t218;
-    g[167] = t277 * t332 - t259 * t333;
-    let t334 = s_psi_3 * t213 + c_psi_3 * t214;
-    g[168] = t261 * t333 + t278 * t332 + t287 * t334;
-    g[169] = t262 * t333 - t279 * t332 - t288 * t334;
+    g[165] = c_phi_3 * t404 + s_phi_3 * t405;
+    g[166] = -t403;
+    let t409 = t270 * t262 - t271 * t261;
+    let t410 = t271 * t266 - t269 * t262;
+    let t411 = t269 * t261 - t270 * t266;
+    g[167] = t320 * t409 + t338 * t410 + t351 * t411;
+    g[168] = t321 * t409 + t339 * t410 + t352 * t411;
+    g[169] = t322 * t409 + t340 * t410 + t353 * t411;
     g[170] = 0.0;
     g[171] = 0.0;
     g[172] = 0.0;
@@ -1515,34 +1886,34 @@ pub fn dynamics(
     g[174] = 0.0;
     g[175] = 0.0;
     g[176] = d19;
-    let t335 = t148 * t218 + s_theta_3 * t213;
-    let t336 = s_theta_3 * t214 + t97 * t218;
-    g[177] = -(t259 * t335 + t277 * t336);
-    let t337 = t97 * t213 - t148 * t214;
-    g[178] = t261 * t335 - t278 * t336 - t287 * t337;
-    g[179] = t262 * t335 + t279 * t336 + t288 * t337;
+    let t412 = t178 * t262 - t199 * t261;
+    let t413 = t199 * t266 - t123 * t262;
+    let t414 = t123 * t261 - t178 * t266;
+    g[177] = t320 * t412 + t338 * t413 + t351 * t414;
+    g[178] = t321 * t412 + t339 * t413 + t352 * t414;
+    g[179] = t322 * t412 + t340 * t413 + t353 * t414;
     g[180] = 0.0;
     g[181] = 0.0;
     g[182] = 0.0;
     g[183] = 0.0;
     g[184] = 0.0;
     g[185] = 0.0;
-    let t338 = -0.5 * (t48 * d25) - s_theta_4 * d26;
-    g[186] = t51 * (t51 * d27) - s_theta_4 * t338
-        + t48 * (0.5 * (s_theta_4 * d25) + t48 * d28);
-    let t339 = s_phi_4 * d25;
-    let t340 = c_phi_4 * d27;
-    let t341 = s_phi_4 * d28;
-    g[187] = -0.5 * (s_theta_4 * t339) + t51 * t340 - t48 * t341;
-    g[188] = t338;
+    let t415 = -0.5 * (t62 * d25) - s_theta_4 * d26;
+    g[186] = t65 * (t65 * d27) - s_theta_4 * t415
+        + t62 * (0.5 * (s_theta_4 * d25) + t62 * d28);
+    let t416 = s_phi_4 * d25;
+    let t417 = c_phi_4 * d27;
+    let t418 = s_phi_4 * d28;
+    g[187] = -0.5 * (s_theta_4 * t416) + t65 * t417 - t62 * t418;
+    g[188] = t415;
     g[189] = 0.0;
     g[190] = 0.0;
     g[191] = 0.0;
     g[192] = 0.0;
     g[193] = 0.0;
     g[194] = 0.0;
-    g[195] = c_phi_4 * t340 + s_phi_4 * t341;
-    g[196] = 0.5 * t339;
+    g[195] = c_phi_4 * t417 + s_phi_4 * t418;
+    g[196] = 0.5 * t416;
     g[197] = 0.0;
     g[198] = 0.0;
     g[199] = 0.0;
@@ -1556,25 +1927,25 @@ pub fn dynamics(
     g[207] = 0.0;
     g[208] = 0.0;
     g[209] = 0.0;
-    let t342 = t3 * d31 - s_theta_h * d32;
-    g[210] = t6 * (t6 * d33) - s_theta_h * t342 + t3 * (t3 * d34 - s_theta_h * d31);
-    let t343 = s_phi_h * d31;
-    let t344 = c_phi_h * d33;
-    let t345 = s_phi_h * d34;
-    g[211] = s_theta_h * t343 + t6 * t344 - t3 * t345;
-    g[212] = t342;
-    g[213] = t21 * t265 + t136 * t280;
-    g[214] = t39 * t265 + t137 * t280;
-    g[215] = t42 * t265 + t138 * t280;
-    g[216] = c_phi_h * t344 + s_phi_h * t345;
-    g[217] = -t343;
-    g[218] = s_theta_1 * t289 - (t21 * t267 + t136 * t281);
-    g[219] = -(t39 * t267 + t137 * t281 + t22 * t289);
-    g[220] = -(t42 * t267 + t138 * t281 + t24 * t289);
+    let t419 = t5 * d31 - s_theta_h * d32;
+    g[210] = t8 * (t8 * d33) - s_theta_h * t419 + t5 * (t5 * d34 - s_theta_h * d31);
+    let t420 = s_phi_h * d31;
+    let t421 = c_phi_h * d33;
+    let t422 = s_phi_h * d34;
+    g[211] = s_theta_h * t420 + t8 * t421 - t5 * t422;
+    g[212] = t419;
+    g[213] = t29 * t325 + t166 * t342 + t187 * t354;
+    g[214] = t49 * t325 + t167 * t342 + t188 * t354;
+    g[215] = t54 * t325 + t168 * t342 + t189 * t354;
+    g[216] = c_phi_h * t421 + s_phi_h * t422;
+    g[217] = -t420;
+    g[218] = t29 * t326 + t166 * t343 + t187 * t355;
+    g[219] = t49 * t326 + t167 * t343 + t188 * t355;
+    g[220] = t54 * t326 + t168 * t343 + t189 * t355;
     g[221] = d32;
-    g[222] = t21 * t269 + t136 * t282 - s_theta_1 * t290;
-    g[223] = t39 * t269 + t137 * t282 + t22 * t290;
-    g[224] = t42 * t269 + t138 * t282 + t24 * t290;
+    g[222] = t29 * t327 + t166 * t344 + t187 * t356;
+    g[223] = t49 * t327 + t167 * t344 + t188 * t356;
+    g[224] = t54 * t327 + t168 * t344 + t189 * t356;
     g[225] = m_h;
     g[226] = 0.0;
     g[227] = 0.0;
@@ -1583,10 +1954,10 @@ pub fn dynamics(
     g[230] = m_h;
 }
 pub const JOINT_VECTORS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
-    add: 308,
-    mul: 490,
+    add: 672,
+    mul: 1057,
     div: 0,
-    neg: 12,
+    neg: 21,
     trig: 30,
     sqrt: 0,
 };
@@ -1597,16 +1968,16 @@ pub const JOINT_VECTORS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 807 | 2452 | 0 | 12 | 3277 | 0 | 6548 |
-/// | after CSE | 308 | 490 | 0 | 12 | 30 | 0 | 840 |
+/// | before CSE | 4571 | 11481 | 0 | 21 | 12267 | 0 | 28340 |
+/// | after CSE | 672 | 1057 | 0 | 21 | 30 | 0 | 1780 |
 ///
-/// 213 `let` statements.
+/// 345 `let` statements.
 pub fn joint_vectors(
     q: &[f64; 21],
-    _p: &[f64; 31],
+    p: &[f64; 77],
     _d: &[f64; 35],
-    v: &mut [f64; 26],
-    jac: &mut [f64; 180],
+    v: &mut [f64; 31],
+    jac: &mut [f64; 216],
 ) {
     let psi_1 = q[3];
     let theta_1 = q[4];
@@ -1626,419 +1997,641 @@ pub fn joint_vectors(
     let nx = q[18];
     let ny = q[19];
     let nz = q[20];
+    let a0_1_11 = p[31];
+    let a0_1_12 = p[32];
+    let a0_1_13 = p[33];
+    let a0_1_21 = p[34];
+    let a0_1_22 = p[35];
+    let a0_1_23 = p[36];
+    let a0_1_31 = p[37];
+    let a0_1_32 = p[38];
+    let a0_1_33 = p[39];
+    let a0_2_11 = p[40];
+    let a0_2_12 = p[41];
+    let a0_2_13 = p[42];
+    let a0_2_21 = p[43];
+    let a0_2_22 = p[44];
+    let a0_2_23 = p[45];
+    let a0_2_31 = p[46];
+    let a0_2_32 = p[47];
+    let a0_2_33 = p[48];
+    let a0_3_11 = p[49];
+    let a0_3_12 = p[50];
+    let a0_3_13 = p[51];
+    let a0_3_21 = p[52];
+    let a0_3_22 = p[53];
+    let a0_3_23 = p[54];
+    let a0_3_31 = p[55];
+    let a0_3_32 = p[56];
+    let a0_3_33 = p[57];
+    let a0_4_11 = p[58];
+    let a0_4_12 = p[59];
+    let a0_4_13 = p[60];
+    let a0_4_21 = p[61];
+    let a0_4_22 = p[62];
+    let a0_4_23 = p[63];
+    let a0_4_31 = p[64];
+    let a0_4_32 = p[65];
+    let a0_4_33 = p[66];
+    let a0_h_11 = p[67];
+    let a0_h_12 = p[68];
+    let a0_h_13 = p[69];
+    let a0_h_21 = p[70];
+    let a0_h_22 = p[71];
+    let a0_h_23 = p[72];
+    let a0_h_31 = p[73];
+    let a0_h_32 = p[74];
+    let a0_h_33 = p[75];
     // joint vectors: C = A_{i+1} A_iᵀ per torso joint (seed 4.6.2, 4.6.45, 4.6.57–4.6.62), u =
     // A_h A_1ᵀ n and D for the neck (seed 4.7.6, 4.7.28)
     let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
     let (s_theta_1, c_theta_1) = libm::sincos(theta_1);
     let t1 = c_psi_1 * c_theta_1;
+    let t2 = s_psi_1 * c_theta_1;
+    let t3 = a0_1_11 * t1 + a0_1_21 * t2 - a0_1_31 * s_theta_1;
     let (s_psi_2, c_psi_2) = libm::sincos(psi_2);
     let (s_theta_2, c_theta_2) = libm::sincos(theta_2);
-    let t2 = c_psi_2 * c_theta_2;
-    let t3 = s_psi_1 * c_theta_1;
-    let t4 = s_psi_2 * c_theta_2;
-    v[0] = t1 * t2 + t3 * t4 + s_theta_1 * s_theta_2;
+    let t4 = c_psi_2 * c_theta_2;
+    let t5 = s_psi_2 * c_theta_2;
+    let t6 = a0_2_11 * t4 + a0_2_21 * t5 - a0_2_31 * s_theta_2;
+    let t7 = a0_1_12 * t1 + a0_1_22 * t2 - a0_1_32 * s_theta_1;
+    let t8 = a0_2_12 * t4 + a0_2_22 * t5 - a0_2_32 * s_theta_2;
+    let t9 = a0_1_13 * t1 + a0_1_23 * t2 - a0_1_33 * s_theta_1;
+    let t10 = a0_2_13 * t4 + a0_2_23 * t5 - a0_2_33 * s_theta_2;
+    v[0] = t3 * t6 + t7 * t8 + t9 * t10;
     let (s_phi_1, c_phi_1) = libm::sincos(phi_1);
-    let t5 = s_theta_1 * s_phi_1;
-    let t6 = c_psi_1 * t5;
-    let t7 = s_psi_1 * c_phi_1;
-    let t8 = t6 - t7;
-    let t9 = s_psi_1 * t5 + c_psi_1 * c_phi_1;
-    let t10 = t9 * t4;
-    let t11 = c_theta_1 * s_phi_1;
-    let t12 = t11 * s_theta_2;
-    v[1] = t8 * t2 + t10 - t12;
+    let t11 = s_theta_1 * s_phi_1;
+    let t12 = c_psi_1 * t11;
+    let t13 = s_psi_1 * c_phi_1;
+    let t14 = t12 - t13;
+    let t15 = s_psi_1 * t11 + c_psi_1 * c_phi_1;
+    let t16 = a0_1_21 * t15;
+    let t17 = c_theta_1 * s_phi_1;
+    let t18 = a0_1_31 * t17;
+    let t19 = a0_1_11 * t14 + t16 + t18;
+    let t20 = a0_1_22 * t15;
+    let t21 = a0_1_32 * t17;
+    let t22 = a0_1_12 * t14 + t20 + t21;
+    let t23 = a0_1_23 * t15;
+    let t24 = a0_1_33 * t17;
+    let t25 = a0_1_13 * t14 + t23 + t24;
+    v[1] = t19 * t6 + t22 * t8 + t25 * t10;
     let (s_phi_2, c_phi_2) = libm::sincos(phi_2);
-    let t13 = s_theta_2 * s_phi_2;
-    let t14 = c_psi_2 * t13;
-    let t15 = s_psi_2 * c_phi_2;
-    let t16 = t14 - t15;
-    let t17 = s_psi_2 * t13 + c_psi_2 * c_phi_2;
-    let t18 = c_theta_2 * s_phi_2;
-    v[2] = t1 * t16 + t3 * t17 - s_theta_1 * t18;
-    let t19 = s_theta_1 * c_phi_1;
-    let t20 = c_psi_1 * t19 + s_psi_1 * s_phi_1;
-    let t21 = s_psi_1 * t19;
-    let t22 = c_psi_1 * s_phi_1;
-    let t23 = t21 - t22;
-    let t24 = c_theta_1 * c_phi_1;
-    let t25 = t20 * t2 + t23 * t4 - t24 * s_theta_2;
-    v[3] = t25;
-    let t26 = t23 * t17;
-    let t27 = t24 * t18;
-    v[4] = t20 * t16 + t26 + t27;
-    let t28 = s_theta_2 * c_phi_2;
-    let t29 = c_psi_2 * t28 + s_psi_2 * s_phi_2;
-    let t30 = s_psi_2 * t28;
-    let t31 = c_psi_2 * s_phi_2;
-    let t32 = t30 - t31;
-    let t33 = c_theta_2 * c_phi_2;
-    let t34 = t20 * t29 + t23 * t32 + t24 * t33;
-    v[5] = t34;
+    let t26 = s_theta_2 * s_phi_2;
+    let t27 = c_psi_2 * t26;
+    let t28 = s_psi_2 * c_phi_2;
+    let t29 = t27 - t28;
+    let t30 = s_psi_2 * t26 + c_psi_2 * c_phi_2;
+    let t31 = a0_2_21 * t30;
+    let t32 = c_theta_2 * s_phi_2;
+    let t33 = a0_2_31 * t32;
+    let t34 = a0_2_11 * t29 + t31 + t33;
+    let t35 = a0_2_22 * t30;
+    let t36 = a0_2_32 * t32;
+    let t37 = a0_2_12 * t29 + t35 + t36;
+    let t38 = a0_2_23 * t30;
+    let t39 = a0_2_33 * t32;
+    let t40 = a0_2_13 * t29 + t38 + t39;
+    v[2] = t3 * t34 + t7 * t37 + t9 * t40;
+    let t41 = s_theta_1 * c_phi_1;
+    let t42 = c_psi_1 * t41 + s_psi_1 * s_phi_1;
+    let t43 = s_psi_1 * t41;
+    let t44 = c_psi_1 * s_phi_1;
+    let t45 = t43 - t44;
+    let t46 = c_theta_1 * c_phi_1;
+    let t47 = a0_1_11 * t42 + a0_1_21 * t45 + a0_1_31 * t46;
+    let t48 = a0_1_12 * t42 + a0_1_22 * t45 + a0_1_32 * t46;
+    let t49 = a0_1_13 * t42 + a0_1_23 * t45 + a0_1_33 * t46;
+    let t50 = t47 * t6 + t48 * t8 + t49 * t10;
+    v[3] = t50;
+    let t51 = t47 * t34 + t48 * t37 + t49 * t40;
+    v[4] = t51;
+    let t52 = s_theta_2 * c_phi_2;
+    let t53 = c_psi_2 * t52 + s_psi_2 * s_phi_2;
+    let t54 = s_psi_2 * t52;
+    let t55 = c_psi_2 * s_phi_2;
+    let t56 = t54 - t55;
+    let t57 = c_theta_2 * c_phi_2;
+    let t58 = a0_2_11 * t53 + a0_2_21 * t56 + a0_2_31 * t57;
+    let t59 = a0_2_12 * t53 + a0_2_22 * t56 + a0_2_32 * t57;
+    let t60 = a0_2_13 * t53 + a0_2_23 * t56 + a0_2_33 * t57;
+    let t61 = t47 * t58 + t48 * t59 + t49 * t60;
+    v[5] = t61;
+    v[6] = t19 * t34 + t22 * t37 + t25 * t40;
     let (s_psi_3, c_psi_3) = libm::sincos(psi_3);
     let (s_theta_3, c_theta_3) = libm::sincos(theta_3);
-    let t35 = c_psi_3 * c_theta_3;
-    let t36 = s_psi_3 * c_theta_3;
-    v[6] = t2 * t35 + t4 * t36 + s_theta_2 * s_theta_3;
-    let t37 = t17 * t36;
-    let t38 = t18 * s_theta_3;
-    v[7] = t16 * t35 + t37 - t38;
+    let t62 = c_psi_3 * c_theta_3;
+    let t63 = s_psi_3 * c_theta_3;
+    let t64 = a0_3_11 * t62 + a0_3_21 * t63 - a0_3_31 * s_theta_3;
+    let t65 = a0_3_12 * t62 + a0_3_22 * t63 - a0_3_32 * s_theta_3;
+    let t66 = a0_3_13 * t62 + a0_3_23 * t63 - a0_3_33 * s_theta_3;
+    v[7] = t6 * t64 + t8 * t65 + t10 * t66;
+    v[8] = t34 * t64 + t37 * t65 + t40 * t66;
     let (s_phi_3, c_phi_3) = libm::sincos(phi_3);
-    let t39 = s_theta_3 * s_phi_3;
-    let t40 = c_psi_3 * t39;
-    let t41 = s_psi_3 * c_phi_3;
-    let t42 = t40 - t41;
-    let t43 = s_psi_3 * t39 + c_psi_3 * c_phi_3;
-    let t44 = c_theta_3 * s_phi_3;
-    v[8] = t2 * t42 + t4 * t43 - s_theta_2 * t44;
-    let t45 = t29 * t35 + t32 * t36 - t33 * s_theta_3;
-    v[9] = t45;
-    let t46 = t32 * t43;
-    let t47 = t33 * t44;
-    v[10] = t29 * t42 + t46 + t47;
-    let t48 = s_theta_3 * c_phi_3;
-    let t49 = c_psi_3 * t48 + s_psi_3 * s_phi_3;
-    let t50 = s_psi_3 * t48;
-    let t51 = c_psi_3 * s_phi_3;
-    let t52 = t50 - t51;
-    let t53 = c_theta_3 * c_phi_3;
-    let t54 = t29 * t49 + t32 * t52 + t33 * t53;
-    v[11] = t54;
+    let t67 = s_theta_3 * s_phi_3;
+    let t68 = c_psi_3 * t67;
+    let t69 = s_psi_3 * c_phi_3;
+    let t70 = t68 - t69;
+    let t71 = s_psi_3 * t67 + c_psi_3 * c_phi_3;
+    let t72 = a0_3_21 * t71;
+    let t73 = c_theta_3 * s_phi_3;
+    let t74 = a0_3_31 * t73;
+    let t75 = a0_3_11 * t70 + t72 + t74;
+    let t76 = a0_3_22 * t71;
+    let t77 = a0_3_32 * t73;
+    let t78 = a0_3_12 * t70 + t76 + t77;
+    let t79 = a0_3_23 * t71;
+    let t80 = a0_3_33 * t73;
+    let t81 = a0_3_13 * t70 + t79 + t80;
+    v[9] = t6 * t75 + t8 * t78 + t10 * t81;
+    let t82 = t58 * t64 + t59 * t65 + t60 * t66;
+    v[10] = t82;
+    let t83 = t58 * t75 + t59 * t78 + t60 * t81;
+    v[11] = t83;
+    let t84 = s_theta_3 * c_phi_3;
+    let t85 = c_psi_3 * t84 + s_psi_3 * s_phi_3;
+    let t86 = s_psi_3 * t84;
+    let t87 = c_psi_3 * s_phi_3;
+    let t88 = t86 - t87;
+    let t89 = c_theta_3 * c_phi_3;
+    let t90 = a0_3_11 * t85 + a0_3_21 * t88 + a0_3_31 * t89;
+    let t91 = a0_3_12 * t85 + a0_3_22 * t88 + a0_3_32 * t89;
+    let t92 = a0_3_13 * t85 + a0_3_23 * t88 + a0_3_33 * t89;
+    let t93 = t58 * t90 + t59 * t91 + t60 * t92;
+    v[12] = t93;
+    v[13] = t34 * t75 + t37 * t78 + t40 * t81;
     let (s_psi_4, c_psi_4) = libm::sincos(psi_4);
     let (s_theta_4, c_theta_4) = libm::sincos(theta_4);
-    let t55 = c_psi_4 * c_theta_4;
-    let t56 = s_psi_4 * c_theta_4;
-    v[12] = t35 * t55 + t36 * t56 + s_theta_3 * s_theta_4;
-    let t57 = t43 * t56;
-    let t58 = t44 * s_theta_4;
-    v[13] = t42 * t55 + t57 - t58;
+    let t94 = c_psi_4 * c_theta_4;
+    let t95 = s_psi_4 * c_theta_4;
+    let t96 = a0_4_11 * t94 + a0_4_21 * t95 - a0_4_31 * s_theta_4;
+    let t97 = a0_4_12 * t94 + a0_4_22 * t95 - a0_4_32 * s_theta_4;
+    let t98 = a0_4_13 * t94 + a0_4_23 * t95 - a0_4_33 * s_theta_4;
+    v[14] = t64 * t96 + t65 * t97 + t66 * t98;
+    v[15] = t75 * t96 + t78 * t97 + t81 * t98;
     let (s_phi_4, c_phi_4) = libm::sincos(phi_4);
-    let t59 = s_theta_4 * s_phi_4;
-    let t60 = c_psi_4 * t59;
-    let t61 = s_psi_4 * c_phi_4;
-    let t62 = t60 - t61;
-    let t63 = s_psi_4 * t59 + c_psi_4 * c_phi_4;
-    let t64 = c_theta_4 * s_phi_4;
-    v[14] = t35 * t62 + t36 * t63 - s_theta_3 * t64;
-    let t65 = t49 * t55 + t52 * t56 - t53 * s_theta_4;
-    v[15] = t65;
-    let t66 = t52 * t63;
-    let t67 = t53 * t64;
-    v[16] = t49 * t62 + t66 + t67;
-    let t68 = s_theta_4 * c_phi_4;
-    let t69 = c_psi_4 * t68 + s_psi_4 * s_phi_4;
-    let t70 = s_psi_4 * t68;
-    let t71 = c_psi_4 * s_phi_4;
-    let t72 = t70 - t71;
-    let t73 = c_theta_4 * c_phi_4;
-    let t74 = t49 * t69 + t52 * t72 + t53 * t73;
-    v[17] = t74;
+    let t99 = s_theta_4 * s_phi_4;
+    let t100 = c_psi_4 * t99;
+    let t101 = s_psi_4 * c_phi_4;
+    let t102 = t100 - t101;
+    let t103 = s_psi_4 * t99 + c_psi_4 * c_phi_4;
+    let t104 = a0_4_21 * t103;
+    let t105 = c_theta_4 * s_phi_4;
+    let t106 = a0_4_31 * t105;
+    let t107 = a0_4_11 * t102 + t104 + t106;
+    let t108 = a0_4_22 * t103;
+    let t109 = a0_4_32 * t105;
+    let t110 = a0_4_12 * t102 + t108 + t109;
+    let t111 = a0_4_23 * t103;
+    let t112 = a0_4_33 * t105;
+    let t113 = a0_4_13 * t102 + t111 + t112;
+    v[16] = t64 * t107 + t65 * t110 + t66 * t113;
+    let t114 = t90 * t96 + t91 * t97 + t92 * t98;
+    v[17] = t114;
+    let t115 = t90 * t107 + t91 * t110 + t92 * t113;
+    v[18] = t115;
+    let t116 = s_theta_4 * c_phi_4;
+    let t117 = c_psi_4 * t116 + s_psi_4 * s_phi_4;
+    let t118 = s_psi_4 * t116;
+    let t119 = c_psi_4 * s_phi_4;
+    let t120 = t118 - t119;
+    let t121 = c_theta_4 * c_phi_4;
+    let t122 = a0_4_11 * t117 + a0_4_21 * t120 + a0_4_31 * t121;
+    let t123 = a0_4_12 * t117 + a0_4_22 * t120 + a0_4_32 * t121;
+    let t124 = a0_4_13 * t117 + a0_4_23 * t120 + a0_4_33 * t121;
+    let t125 = t90 * t122 + t91 * t123 + t92 * t124;
+    v[19] = t125;
+    v[20] = t75 * t107 + t78 * t110 + t81 * t113;
     let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
     let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
-    let t75 = c_psi_h * c_theta_h;
-    let t76 = ny * t8 + nx * t1 + nz * t20;
-    let t77 = s_psi_h * c_theta_h;
-    let t78 = ny * t9 + nx * t3;
-    let t79 = t78 + nz * t23;
-    let t80 = ny * t11 - nx * s_theta_1 + nz * t24;
-    v[18] = t75 * t76 + t77 * t79 - s_theta_h * t80;
+    let t126 = c_psi_h * c_theta_h;
+    let t127 = s_psi_h * c_theta_h;
+    let t128 = a0_h_11 * t126 + a0_h_21 * t127 - a0_h_31 * s_theta_h;
+    let t129 = ny * t19 + nx * t3 + nz * t47;
+    let t130 = a0_h_12 * t126 + a0_h_22 * t127 - a0_h_32 * s_theta_h;
+    let t131 = ny * t22 + nx * t7 + nz * t48;
+    let t132 = a0_h_13 * t126 + a0_h_23 * t127 - a0_h_33 * s_theta_h;
+    let t133 = ny * t25 + nx * t9 + nz * t49;
+    v[21] = t128 * t129 + t130 * t131 + t132 * t133;
     let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
-    let t81 = s_theta_h * s_phi_h;
-    let t82 = c_psi_h * t81;
-    let t83 = s_psi_h * c_phi_h;
-    let t84 = t82 - t83;
-    let t85 = s_psi_h * t81 + c_psi_h * c_phi_h;
-    let t86 = t85 * t79;
-    let t87 = c_theta_h * s_phi_h;
-    let t88 = t87 * t80;
-    v[19] = t84 * t76 + t86 + t88;
-    let t89 = s_theta_h * c_phi_h;
-    let t90 = c_psi_h * t89 + s_psi_h * s_phi_h;
-    let t91 = s_psi_h * t89;
-    let t92 = c_psi_h * s_phi_h;
-    let t93 = t91 - t92;
-    let t94 = c_theta_h * c_phi_h;
-    let t95 = t90 * t76 + t93 * t79 + t94 * t80;
-    v[20] = t95;
-    let t96 = t1 * t75 + t3 * t77 + s_theta_1 * s_theta_h;
-    v[21] = t96;
-    let t97 = t9 * t77;
-    let t98 = t11 * s_theta_h;
-    let t99 = t8 * t75 + t97 - t98;
-    v[22] = t99;
-    let t100 = t20 * t75 + t23 * t77 - t24 * s_theta_h;
-    v[23] = t100;
-    let t101 = t23 * t85;
-    let t102 = t24 * t87;
-    let t103 = t20 * t84 + t101 + t102;
-    v[24] = t103;
-    let t104 = t20 * t90 + t23 * t93 + t24 * t94;
-    v[25] = t104;
+    let t134 = s_theta_h * s_phi_h;
+    let t135 = c_psi_h * t134;
+    let t136 = s_psi_h * c_phi_h;
+    let t137 = t135 - t136;
+    let t138 = s_psi_h * t134 + c_psi_h * c_phi_h;
+    let t139 = a0_h_21 * t138;
+    let t140 = c_theta_h * s_phi_h;
+    let t141 = a0_h_31 * t140;
+    let t142 = a0_h_11 * t137 + t139 + t141;
+    let t143 = a0_h_22 * t138;
+    let t144 = a0_h_32 * t140;
+    let t145 = a0_h_12 * t137 + t143 + t144;
+    let t146 = a0_h_23 * t138;
+    let t147 = a0_h_33 * t140;
+    let t148 = a0_h_13 * t137 + t146 + t147;
+    v[22] = t142 * t129 + t145 * t131 + t148 * t133;
+    let t149 = s_theta_h * c_phi_h;
+    let t150 = c_psi_h * t149 + s_psi_h * s_phi_h;
+    let t151 = s_psi_h * t149;
+    let t152 = c_psi_h * s_phi_h;
+    let t153 = t151 - t152;
+    let t154 = c_theta_h * c_phi_h;
+    let t155 = a0_h_11 * t150 + a0_h_21 * t153 + a0_h_31 * t154;
+    let t156 = a0_h_12 * t150 + a0_h_22 * t153 + a0_h_32 * t154;
+    let t157 = a0_h_13 * t150 + a0_h_23 * t153 + a0_h_33 * t154;
+    let t158 = t155 * t129 + t156 * t131 + t157 * t133;
+    v[23] = t158;
+    let t159 = t3 * t128 + t7 * t130 + t9 * t132;
+    v[24] = t159;
+    let t160 = t19 * t128 + t22 * t130 + t25 * t132;
+    v[25] = t160;
+    let t161 = t47 * t128 + t48 * t130 + t49 * t132;
+    v[26] = t161;
+    let t162 = t47 * t142 + t48 * t145 + t49 * t148;
+    v[27] = t162;
+    let t163 = t47 * t155 + t48 * t156 + t49 * t157;
+    v[28] = t163;
+    let t164 = t3 * t142 + t7 * t145 + t9 * t148;
+    v[29] = t164;
+    let t165 = t19 * t142 + t22 * t145 + t25 * t148;
+    v[30] = t165;
     // joint-vector Jacobians on each joint's columns (rates, seed 4.6.36)
-    let t105 = t1 * t4;
-    let t106 = t3 * t2;
-    jac[0] = t105 - t106;
-    let t107 = s_psi_1 * s_theta_1;
-    let t108 = c_psi_1 * s_theta_1;
-    jac[1] = c_theta_1 * s_theta_2 - (t4 * t107 + t2 * t108);
+    let t166 = a0_1_23 * t1 - a0_1_13 * t2;
+    let t167 = a0_1_22 * t1 - a0_1_12 * t2;
+    let t168 = a0_1_21 * t1 - a0_1_11 * t2;
+    jac[0] = t10 * t166 + (t8 * t167 + t6 * t168);
+    let t169 = s_psi_1 * s_theta_1;
+    let t170 = c_psi_1 * s_theta_1;
+    let t171 = a0_1_33 * c_theta_1 + (a0_1_23 * t169 + a0_1_13 * t170);
+    let t172 = a0_1_32 * c_theta_1 + (a0_1_22 * t169 + a0_1_12 * t170);
+    let t173 = a0_1_31 * c_theta_1 + (a0_1_21 * t169 + a0_1_11 * t170);
+    jac[1] = -(t10 * t171 + (t8 * t172 + t6 * t173));
     jac[2] = 0.0;
-    jac[3] = t106 - t105;
-    let t109 = s_psi_2 * s_theta_2;
-    let t110 = c_psi_2 * s_theta_2;
-    jac[4] = s_theta_1 * c_theta_2 - (t3 * t109 + t1 * t110);
+    let t174 = a0_2_23 * t4 - a0_2_13 * t5;
+    let t175 = a0_2_22 * t4 - a0_2_12 * t5;
+    let t176 = a0_2_21 * t4 - a0_2_11 * t5;
+    jac[3] = t9 * t174 + (t7 * t175 + t3 * t176);
+    let t177 = s_psi_2 * s_theta_2;
+    let t178 = c_psi_2 * s_theta_2;
+    let t179 = a0_2_33 * c_theta_2 + (a0_2_23 * t177 + a0_2_13 * t178);
+    let t180 = a0_2_32 * c_theta_2 + (a0_2_22 * t177 + a0_2_12 * t178);
+    let t181 = a0_2_31 * c_theta_2 + (a0_2_21 * t177 + a0_2_11 * t178);
+    jac[4] = -(t9 * t179 + (t7 * t180 + t3 * t181));
     jac[5] = 0.0;
-    let t111 = t8 * t4;
-    let t112 = t9 * t2;
-    jac[6] = t111 - t112;
-    let t113 = s_psi_1 * t11;
-    let t114 = c_psi_1 * t11;
-    jac[7] = t5 * s_theta_2 + (t4 * t113 + t2 * t114);
-    jac[8] = t25;
-    jac[9] = t112 - t111;
-    jac[10] = -(t11 * c_theta_2 + (t9 * t109 + t8 * t110));
+    let t182 = a0_1_23 * t14 - a0_1_13 * t15;
+    let t183 = a0_1_22 * t14 - a0_1_12 * t15;
+    let t184 = a0_1_21 * t14 - a0_1_11 * t15;
+    jac[6] = t10 * t182 + (t8 * t183 + t6 * t184);
+    let t185 = s_psi_1 * t17;
+    let t186 = c_psi_1 * t17;
+    let t187 = a0_1_23 * t185 + a0_1_13 * t186 - a0_1_33 * t11;
+    let t188 = a0_1_22 * t185 + a0_1_12 * t186 - a0_1_32 * t11;
+    let t189 = a0_1_21 * t185 + a0_1_11 * t186 - a0_1_31 * t11;
+    jac[7] = t10 * t187 + (t8 * t188 + t6 * t189);
+    jac[8] = t50;
+    jac[9] = t25 * t174 + (t22 * t175 + t19 * t176);
+    jac[10] = -(t25 * t179 + (t22 * t180 + t19 * t181));
     jac[11] = 0.0;
-    let t115 = t1 * t17;
-    let t116 = t3 * t16;
-    jac[12] = t115 - t116;
-    jac[13] = -(c_theta_1 * t18 + (t17 * t107 + t16 * t108));
+    jac[12] = t40 * t166 + (t37 * t167 + t34 * t168);
+    jac[13] = -(t40 * t171 + (t37 * t172 + t34 * t173));
     jac[14] = 0.0;
-    jac[15] = t116 - t115;
-    let t117 = s_psi_2 * t18;
-    let t118 = c_psi_2 * t18;
-    jac[16] = s_theta_1 * t13 + (t3 * t117 + t1 * t118);
-    jac[17] = t3 * t32 + t1 * t29 - s_theta_1 * t33;
-    let t119 = t20 * t4;
-    let t120 = t22 - t21;
-    jac[18] = t119 + t2 * t120;
-    let t121 = s_psi_1 * t24;
-    let t122 = c_psi_1 * t24;
-    jac[19] = t19 * s_theta_2 + (t4 * t121 + t2 * t122);
-    let t123 = t7 - t6;
-    jac[20] = t12 + (t2 * t123 - t10);
-    jac[21] = t23 * t2 - t119;
-    jac[22] = -(t24 * c_theta_2 + (t23 * t109 + t20 * t110));
+    let t190 = a0_2_23 * t29 - a0_2_13 * t30;
+    let t191 = a0_2_22 * t29 - a0_2_12 * t30;
+    let t192 = a0_2_21 * t29 - a0_2_11 * t30;
+    jac[15] = t9 * t190 + (t7 * t191 + t3 * t192);
+    let t193 = s_psi_2 * t32;
+    let t194 = c_psi_2 * t32;
+    let t195 = a0_2_23 * t193 + a0_2_13 * t194 - a0_2_33 * t26;
+    let t196 = a0_2_22 * t193 + a0_2_12 * t194 - a0_2_32 * t26;
+    let t197 = a0_2_21 * t193 + a0_2_11 * t194 - a0_2_31 * t26;
+    jac[16] = t9 * t195 + (t7 * t196 + t3 * t197);
+    jac[17] = t9 * t60 + (t7 * t59 + t3 * t58);
+    let t198 = t44 - t43;
+    let t199 = a0_1_23 * t42 + a0_1_13 * t198;
+    let t200 = a0_1_22 * t42 + a0_1_12 * t198;
+    let t201 = a0_1_21 * t42 + a0_1_11 * t198;
+    jac[18] = t10 * t199 + (t8 * t200 + t6 * t201);
+    let t202 = s_psi_1 * t46;
+    let t203 = c_psi_1 * t46;
+    let t204 = a0_1_23 * t202 + a0_1_13 * t203 - a0_1_33 * t41;
+    let t205 = a0_1_22 * t202 + a0_1_12 * t203 - a0_1_32 * t41;
+    let t206 = a0_1_21 * t202 + a0_1_11 * t203 - a0_1_31 * t41;
+    jac[19] = t10 * t204 + (t8 * t205 + t6 * t206);
+    let t207 = t13 - t12;
+    let t208 = a0_1_13 * t207 - t23 - t24;
+    let t209 = a0_1_12 * t207 - t20 - t21;
+    let t210 = a0_1_11 * t207 - t16 - t18;
+    jac[20] = t10 * t208 + (t8 * t209 + t6 * t210);
+    jac[21] = t49 * t174 + (t48 * t175 + t47 * t176);
+    jac[22] = -(t49 * t179 + (t48 * t180 + t47 * t181));
     jac[23] = 0.0;
-    let t124 = t20 * t17;
-    jac[24] = t124 + t16 * t120;
-    jac[25] = t17 * t121 + t16 * t122 - t19 * t18;
-    jac[26] = t16 * t123 - t9 * t17 - t11 * t18;
-    jac[27] = t23 * t16 - t124;
-    jac[28] = t23 * t117 + t20 * t118 - t24 * t13;
-    jac[29] = t34;
-    jac[30] = t20 * t32 + t29 * t120;
-    jac[31] = t32 * t121 + t29 * t122 - t19 * t33;
-    jac[32] = t29 * t123 - t9 * t32 - t11 * t33;
-    let t125 = t31 - t30;
-    jac[33] = t23 * t29 + t20 * t125;
-    let t126 = s_psi_2 * t33;
-    let t127 = c_psi_2 * t33;
-    jac[34] = t23 * t126 + t20 * t127 - t24 * t28;
-    let t128 = t15 - t14;
-    jac[35] = t20 * t128 - t26 - t27;
-    let t129 = t2 * t36;
-    let t130 = t4 * t35;
-    jac[36] = t129 - t130;
-    jac[37] = c_theta_2 * s_theta_3 - (t36 * t109 + t35 * t110);
-    jac[38] = 0.0;
-    jac[39] = t130 - t129;
-    let t131 = s_psi_3 * s_theta_3;
-    let t132 = c_psi_3 * s_theta_3;
-    jac[40] = s_theta_2 * c_theta_3 - (t4 * t131 + t2 * t132);
-    jac[41] = 0.0;
-    let t133 = t16 * t36;
-    let t134 = t17 * t35;
-    jac[42] = t133 - t134;
-    jac[43] = t13 * s_theta_3 + (t36 * t117 + t35 * t118);
-    jac[44] = t45;
-    jac[45] = t134 - t133;
-    jac[46] = -(t18 * c_theta_3 + (t17 * t131 + t16 * t132));
+    jac[24] = t40 * t199 + (t37 * t200 + t34 * t201);
+    jac[25] = t40 * t204 + (t37 * t205 + t34 * t206);
+    jac[26] = t40 * t208 + (t37 * t209 + t34 * t210);
+    jac[27] = t49 * t190 + (t48 * t191 + t47 * t192);
+    jac[28] = t49 * t195 + (t48 * t196 + t47 * t197);
+    jac[29] = t61;
+    jac[30] = t60 * t199 + (t59 * t200 + t58 * t201);
+    jac[31] = t60 * t204 + (t59 * t205 + t58 * t206);
+    jac[32] = t60 * t208 + (t59 * t209 + t58 * t210);
+    let t211 = t55 - t54;
+    let t212 = a0_2_23 * t53 + a0_2_13 * t211;
+    let t213 = a0_2_22 * t53 + a0_2_12 * t211;
+    let t214 = a0_2_21 * t53 + a0_2_11 * t211;
+    jac[33] = t49 * t212 + (t48 * t213 + t47 * t214);
+    let t215 = s_psi_2 * t57;
+    let t216 = c_psi_2 * t57;
+    let t217 = a0_2_23 * t215 + a0_2_13 * t216 - a0_2_33 * t52;
+    let t218 = a0_2_22 * t215 + a0_2_12 * t216 - a0_2_32 * t52;
+    let t219 = a0_2_21 * t215 + a0_2_11 * t216 - a0_2_31 * t52;
+    jac[34] = t49 * t217 + (t48 * t218 + t47 * t219);
+    let t220 = t28 - t27;
+    let t221 = a0_2_13 * t220 - t38 - t39;
+    let t222 = a0_2_12 * t220 - t35 - t36;
+    let t223 = a0_2_11 * t220 - t31 - t33;
+    jac[35] = t49 * t221 + (t48 * t222 + t47 * t223);
+    jac[36] = t40 * t182 + (t37 * t183 + t34 * t184);
+    jac[37] = t40 * t187 + (t37 * t188 + t34 * t189);
+    jac[38] = t51;
+    jac[39] = t25 * t190 + (t22 * t191 + t19 * t192);
+    jac[40] = t25 * t195 + (t22 * t196 + t19 * t197);
+    jac[41] = t25 * t60 + (t22 * t59 + t19 * t58);
+    jac[42] = t66 * t174 + (t65 * t175 + t64 * t176);
+    jac[43] = -(t66 * t179 + (t65 * t180 + t64 * t181));
+    jac[44] = 0.0;
+    let t224 = a0_3_23 * t62 - a0_3_13 * t63;
+    let t225 = a0_3_22 * t62 - a0_3_12 * t63;
+    let t226 = a0_3_21 * t62 - a0_3_11 * t63;
+    jac[45] = t10 * t224 + (t8 * t225 + t6 * t226);
+    let t227 = s_psi_3 * s_theta_3;
+    let t228 = c_psi_3 * s_theta_3;
+    let t229 = a0_3_33 * c_theta_3 + (a0_3_23 * t227 + a0_3_13 * t228);
+    let t230 = a0_3_32 * c_theta_3 + (a0_3_22 * t227 + a0_3_12 * t228);
+    let t231 = a0_3_31 * c_theta_3 + (a0_3_21 * t227 + a0_3_11 * t228);
+    jac[46] = -(t10 * t229 + (t8 * t230 + t6 * t231));
     jac[47] = 0.0;
-    let t135 = t2 * t43;
-    let t136 = t4 * t42;
-    jac[48] = t135 - t136;
-    jac[49] = -(c_theta_2 * t44 + (t43 * t109 + t42 * t110));
-    jac[50] = 0.0;
-    jac[51] = t136 - t135;
-    let t137 = s_psi_3 * t44;
-    let t138 = c_psi_3 * t44;
-    jac[52] = s_theta_2 * t39 + (t4 * t137 + t2 * t138);
-    jac[53] = t4 * t52 + t2 * t49 - s_theta_2 * t53;
-    let t139 = t29 * t36;
-    jac[54] = t139 + t35 * t125;
-    jac[55] = t28 * s_theta_3 + (t36 * t126 + t35 * t127);
-    jac[56] = t38 + (t35 * t128 - t37);
-    jac[57] = t32 * t35 - t139;
-    jac[58] = -(t33 * c_theta_3 + (t32 * t131 + t29 * t132));
-    jac[59] = 0.0;
-    let t140 = t29 * t43;
-    jac[60] = t140 + t42 * t125;
-    jac[61] = t43 * t126 + t42 * t127 - t28 * t44;
-    jac[62] = t42 * t128 - t17 * t43 - t18 * t44;
-    jac[63] = t32 * t42 - t140;
-    jac[64] = t32 * t137 + t29 * t138 - t33 * t39;
-    jac[65] = t54;
-    jac[66] = t29 * t52 + t49 * t125;
-    jac[67] = t52 * t126 + t49 * t127 - t28 * t53;
-    jac[68] = t49 * t128 - t17 * t52 - t18 * t53;
-    let t141 = t51 - t50;
-    jac[69] = t32 * t49 + t29 * t141;
-    let t142 = s_psi_3 * t53;
-    let t143 = c_psi_3 * t53;
-    jac[70] = t32 * t142 + t29 * t143 - t33 * t48;
-    let t144 = t41 - t40;
-    jac[71] = t29 * t144 - t46 - t47;
-    let t145 = t35 * t56;
-    let t146 = t36 * t55;
-    jac[72] = t145 - t146;
-    jac[73] = c_theta_3 * s_theta_4 - (t56 * t131 + t55 * t132);
-    jac[74] = 0.0;
-    jac[75] = t146 - t145;
-    let t147 = s_psi_4 * s_theta_4;
-    let t148 = c_psi_4 * s_theta_4;
-    jac[76] = s_theta_3 * c_theta_4 - (t36 * t147 + t35 * t148);
-    jac[77] = 0.0;
-    let t149 = t42 * t56;
-    let t150 = t43 * t55;
-    jac[78] = t149 - t150;
-    jac[79] = t39 * s_theta_4 + (t56 * t137 + t55 * t138);
-    jac[80] = t65;
-    jac[81] = t150 - t149;
-    jac[82] = -(t44 * c_theta_4 + (t43 * t147 + t42 * t148));
-    jac[83] = 0.0;
-    let t151 = t35 * t63;
-    let t152 = t36 * t62;
-    jac[84] = t151 - t152;
-    jac[85] = -(c_theta_3 * t64 + (t63 * t131 + t62 * t132));
+    jac[48] = t66 * t190 + (t65 * t191 + t64 * t192);
+    jac[49] = t66 * t195 + (t65 * t196 + t64 * t197);
+    jac[50] = t82;
+    jac[51] = t40 * t224 + (t37 * t225 + t34 * t226);
+    jac[52] = -(t40 * t229 + (t37 * t230 + t34 * t231));
+    jac[53] = 0.0;
+    jac[54] = t81 * t174 + (t78 * t175 + t75 * t176);
+    jac[55] = -(t81 * t179 + (t78 * t180 + t75 * t181));
+    jac[56] = 0.0;
+    let t232 = a0_3_23 * t70 - a0_3_13 * t71;
+    let t233 = a0_3_22 * t70 - a0_3_12 * t71;
+    let t234 = a0_3_21 * t70 - a0_3_11 * t71;
+    jac[57] = t10 * t232 + (t8 * t233 + t6 * t234);
+    let t235 = s_psi_3 * t73;
+    let t236 = c_psi_3 * t73;
+    let t237 = a0_3_23 * t235 + a0_3_13 * t236 - a0_3_33 * t67;
+    let t238 = a0_3_22 * t235 + a0_3_12 * t236 - a0_3_32 * t67;
+    let t239 = a0_3_21 * t235 + a0_3_11 * t236 - a0_3_31 * t67;
+    jac[58] = t10 * t237 + (t8 * t238 + t6 * t239);
+    jac[59] = t10 * t92 + (t8 * t91 + t6 * t90);
+    jac[60] = t66 * t212 + (t65 * t213 + t64 * t214);
+    jac[61] = t66 * t217 + (t65 * t218 + t64 * t219);
+    jac[62] = t66 * t221 + (t65 * t222 + t64 * t223);
+    jac[63] = t60 * t224 + (t59 * t225 + t58 * t226);
+    jac[64] = -(t60 * t229 + (t59 * t230 + t58 * t231));
+    jac[65] = 0.0;
+    jac[66] = t81 * t212 + (t78 * t213 + t75 * t214);
+    jac[67] = t81 * t217 + (t78 * t218 + t75 * t219);
+    jac[68] = t81 * t221 + (t78 * t222 + t75 * t223);
+    jac[69] = t60 * t232 + (t59 * t233 + t58 * t234);
+    jac[70] = t60 * t237 + (t59 * t238 + t58 * t239);
+    jac[71] = t93;
+    jac[72] = t92 * t212 + (t91 * t213 + t90 * t214);
+    jac[73] = t92 * t217 + (t91 * t218 + t90 * t219);
+    jac[74] = t92 * t221 + (t91 * t222 + t90 * t223);
+    let t240 = t87 - t86;
+    let t241 = a0_3_23 * t85 + a0_3_13 * t240;
+    let t242 = a0_3_22 * t85 + a0_3_12 * t240;
+    let t243 = a0_3_21 * t85 + a0_3_11 * t240;
+    jac[75] = t60 * t241 + (t59 * t242 + t58 * t243);
+    let t244 = s_psi_3 * t89;
+    let t245 = c_psi_3 * t89;
+    let t246 = a0_3_23 * t244 + a0_3_13 * t245 - a0_3_33 * t84;
+    let t247 = a0_3_22 * t244 + a0_3_12 * t245 - a0_3_32 * t84;
+    let t248 = a0_3_21 * t244 + a0_3_11 * t245 - a0_3_31 * t84;
+    jac[76] = t60 * t246 + (t59 * t247 + t58 * t248);
+    let t249 = t69 - t68;
+    let t250 = a0_3_13 * t249 - t79 - t80;
+    let t251 = a0_3_12 * t249 - t76 - t77;
+    let t252 = a0_3_11 * t249 - t72 - t74;
+    jac[77] = t60 * t250 + (t59 * t251 + t58 * t252);
+    jac[78] = t81 * t190 + (t78 * t191 + t75 * t192);
+    jac[79] = t81 * t195 + (t78 * t196 + t75 * t197);
+    jac[80] = t83;
+    jac[81] = t40 * t232 + (t37 * t233 + t34 * t234);
+    jac[82] = t40 * t237 + (t37 * t238 + t34 * t239);
+    jac[83] = t40 * t92 + (t37 * t91 + t34 * t90);
+    jac[84] = t98 * t224 + (t97 * t225 + t96 * t226);
+    jac[85] = -(t98 * t229 + (t97 * t230 + t96 * t231));
     jac[86] = 0.0;
-    jac[87] = t152 - t151;
-    let t153 = s_psi_4 * t64;
-    let t154 = c_psi_4 * t64;
-    jac[88] = s_theta_3 * t59 + (t36 * t153 + t35 * t154);
-    jac[89] = t36 * t72 + t35 * t69 - s_theta_3 * t73;
-    let t155 = t49 * t56;
-    jac[90] = t155 + t55 * t141;
-    jac[91] = t48 * s_theta_4 + (t56 * t142 + t55 * t143);
-    jac[92] = t58 + (t55 * t144 - t57);
-    jac[93] = t52 * t55 - t155;
-    jac[94] = -(t53 * c_theta_4 + (t52 * t147 + t49 * t148));
+    let t253 = a0_4_23 * t94 - a0_4_13 * t95;
+    let t254 = a0_4_22 * t94 - a0_4_12 * t95;
+    let t255 = a0_4_21 * t94 - a0_4_11 * t95;
+    jac[87] = t66 * t253 + (t65 * t254 + t64 * t255);
+    let t256 = s_psi_4 * s_theta_4;
+    let t257 = c_psi_4 * s_theta_4;
+    let t258 = a0_4_33 * c_theta_4 + (a0_4_23 * t256 + a0_4_13 * t257);
+    let t259 = a0_4_32 * c_theta_4 + (a0_4_22 * t256 + a0_4_12 * t257);
+    let t260 = a0_4_31 * c_theta_4 + (a0_4_21 * t256 + a0_4_11 * t257);
+    jac[88] = -(t66 * t258 + (t65 * t259 + t64 * t260));
+    jac[89] = 0.0;
+    jac[90] = t98 * t232 + (t97 * t233 + t96 * t234);
+    jac[91] = t98 * t237 + (t97 * t238 + t96 * t239);
+    jac[92] = t114;
+    jac[93] = t81 * t253 + (t78 * t254 + t75 * t255);
+    jac[94] = -(t81 * t258 + (t78 * t259 + t75 * t260));
     jac[95] = 0.0;
-    let t156 = t49 * t63;
-    jac[96] = t156 + t62 * t141;
-    jac[97] = t63 * t142 + t62 * t143 - t48 * t64;
-    jac[98] = t62 * t144 - t43 * t63 - t44 * t64;
-    jac[99] = t52 * t62 - t156;
-    jac[100] = t52 * t153 + t49 * t154 - t53 * t59;
-    jac[101] = t74;
-    jac[102] = t49 * t72 + t69 * t141;
-    jac[103] = t72 * t142 + t69 * t143 - t48 * t73;
-    jac[104] = t69 * t144 - t43 * t72 - t44 * t73;
-    jac[105] = t52 * t69 + t49 * (t71 - t70);
-    jac[106] = t52 * (s_psi_4 * t73) + t49 * (c_psi_4 * t73) - t53 * t68;
-    jac[107] = t49 * (t61 - t60) - t66 - t67;
-    let t157 = t77 * t76;
-    let t158 = nz * t120 - t78;
-    jac[108] = t157 + t75 * t158;
-    let t159 = nz * t19 + (nx * c_theta_1 + ny * t5);
-    let t160 = nz * t121 + (ny * t113 - nx * t107);
-    let t161 = nz * t122 + (ny * t114 - nx * t108);
-    jac[109] = s_theta_h * t159 + (t77 * t160 + t75 * t161);
-    let t162 = ny * t23 - nz * t9;
-    let t163 = nz * t123 + ny * t20;
-    let t164 = ny * t24 - nz * t11;
-    jac[110] = t77 * t162 + t75 * t163 - s_theta_h * t164;
-    jac[111] = t75 * t79 - t157;
-    let t165 = s_psi_h * s_theta_h;
-    let t166 = c_psi_h * s_theta_h;
-    jac[112] = -(c_theta_h * t80 + (t79 * t165 + t76 * t166));
-    jac[113] = 0.0;
-    jac[114] = t96;
-    jac[115] = t99;
-    jac[116] = t100;
-    let t167 = t85 * t76;
-    jac[117] = t167 + t84 * t158;
-    jac[118] = t85 * t160 + t84 * t161 - t87 * t159;
-    jac[119] = t87 * t164 + (t85 * t162 + t84 * t163);
-    jac[120] = t84 * t79 - t167;
-    let t168 = s_psi_h * t87;
-    let t169 = c_psi_h * t87;
-    jac[121] = t79 * t168 + t76 * t169 - t81 * t80;
-    jac[122] = t95;
-    jac[123] = t3 * t85 + t1 * t84 - s_theta_1 * t87;
-    let t170 = t11 * t87;
-    let t171 = t9 * t85;
-    jac[124] = t170 + (t171 + t8 * t84);
-    jac[125] = t103;
-    jac[126] = t93 * t76 + t90 * t158;
-    jac[127] = t93 * t160 + t90 * t161 - t94 * t159;
-    jac[128] = t94 * t164 + (t93 * t162 + t90 * t163);
-    let t172 = t92 - t91;
-    jac[129] = t90 * t79 + t76 * t172;
-    let t173 = s_psi_h * t94;
-    let t174 = c_psi_h * t94;
-    jac[130] = t79 * t173 + t76 * t174 - t89 * t80;
-    let t175 = t83 - t82;
-    jac[131] = t76 * t175 - t86 - t88;
-    jac[132] = t3 * t93 + t1 * t90 - s_theta_1 * t94;
-    let t176 = t11 * t94;
-    let t177 = t9 * t93;
-    jac[133] = t176 + (t177 + t8 * t90);
-    jac[134] = t104;
-    let t178 = t1 * t77;
-    let t179 = t3 * t75;
-    jac[135] = t178 - t179;
-    jac[136] = c_theta_1 * s_theta_h - (t77 * t107 + t75 * t108);
-    jac[137] = 0.0;
-    jac[138] = t179 - t178;
-    jac[139] = s_theta_1 * c_theta_h - (t3 * t165 + t1 * t166);
-    jac[140] = 0.0;
-    jac[141] = 0.0;
-    jac[142] = 0.0;
-    jac[143] = 0.0;
-    let t180 = t8 * t77;
-    let t181 = t9 * t75;
-    jac[144] = t180 - t181;
-    jac[145] = t5 * s_theta_h + (t77 * t113 + t75 * t114);
-    jac[146] = t100;
-    jac[147] = t181 - t180;
-    jac[148] = -(t11 * c_theta_h + (t9 * t165 + t8 * t166));
-    jac[149] = 0.0;
-    jac[150] = 0.0;
-    jac[151] = 0.0;
-    jac[152] = 0.0;
-    let t182 = t20 * t77;
-    jac[153] = t182 + t75 * t120;
-    jac[154] = t19 * s_theta_h + (t77 * t121 + t75 * t122);
-    jac[155] = t98 + (t75 * t123 - t97);
-    jac[156] = t23 * t75 - t182;
-    jac[157] = -(t24 * c_theta_h + (t23 * t165 + t20 * t166));
+    jac[96] = t113 * t224 + (t110 * t225 + t107 * t226);
+    jac[97] = -(t113 * t229 + (t110 * t230 + t107 * t231));
+    jac[98] = 0.0;
+    let t261 = a0_4_23 * t102 - a0_4_13 * t103;
+    let t262 = a0_4_22 * t102 - a0_4_12 * t103;
+    let t263 = a0_4_21 * t102 - a0_4_11 * t103;
+    jac[99] = t66 * t261 + (t65 * t262 + t64 * t263);
+    let t264 = s_psi_4 * t105;
+    let t265 = c_psi_4 * t105;
+    let t266 = a0_4_23 * t264 + a0_4_13 * t265 - a0_4_33 * t99;
+    let t267 = a0_4_22 * t264 + a0_4_12 * t265 - a0_4_32 * t99;
+    let t268 = a0_4_21 * t264 + a0_4_11 * t265 - a0_4_31 * t99;
+    jac[100] = t66 * t266 + (t65 * t267 + t64 * t268);
+    jac[101] = t66 * t124 + (t65 * t123 + t64 * t122);
+    jac[102] = t98 * t241 + (t97 * t242 + t96 * t243);
+    jac[103] = t98 * t246 + (t97 * t247 + t96 * t248);
+    jac[104] = t98 * t250 + (t97 * t251 + t96 * t252);
+    jac[105] = t92 * t253 + (t91 * t254 + t90 * t255);
+    jac[106] = -(t92 * t258 + (t91 * t259 + t90 * t260));
+    jac[107] = 0.0;
+    jac[108] = t113 * t241 + (t110 * t242 + t107 * t243);
+    jac[109] = t113 * t246 + (t110 * t247 + t107 * t248);
+    jac[110] = t113 * t250 + (t110 * t251 + t107 * t252);
+    jac[111] = t92 * t261 + (t91 * t262 + t90 * t263);
+    jac[112] = t92 * t266 + (t91 * t267 + t90 * t268);
+    jac[113] = t125;
+    jac[114] = t124 * t241 + (t123 * t242 + t122 * t243);
+    jac[115] = t124 * t246 + (t123 * t247 + t122 * t248);
+    jac[116] = t124 * t250 + (t123 * t251 + t122 * t252);
+    let t269 = t119 - t118;
+    let t270 = t92 * (a0_4_23 * t117 + a0_4_13 * t269)
+        + (t91 * (a0_4_22 * t117 + a0_4_12 * t269)
+            + t90 * (a0_4_21 * t117 + a0_4_11 * t269));
+    jac[117] = t270;
+    let t271 = s_psi_4 * t121;
+    let t272 = c_psi_4 * t121;
+    let t273 = t91 * (a0_4_22 * t271 + a0_4_12 * t272 - a0_4_32 * t116)
+        + t90 * (a0_4_21 * t271 + a0_4_11 * t272 - a0_4_31 * t116);
+    jac[118] = t92 * (a0_4_23 * t271 + a0_4_13 * t272 - a0_4_33 * t116) + t273;
+    let t274 = t101 - t100;
+    let t275 = t92 * (a0_4_13 * t274 - t111 - t112)
+        + (t91 * (a0_4_12 * t274 - t108 - t109) + t90 * (a0_4_11 * t274 - t104 - t106));
+    jac[119] = t275;
+    jac[120] = t113 * t232 + (t110 * t233 + t107 * t234);
+    jac[121] = t113 * t237 + (t110 * t238 + t107 * t239);
+    jac[122] = t115;
+    jac[123] = t81 * t261 + (t78 * t262 + t75 * t263);
+    jac[124] = t81 * t266 + (t78 * t267 + t75 * t268);
+    jac[125] = t81 * t124 + (t78 * t123 + t75 * t122);
+    let t276 = nz * t199 + (nx * t166 + ny * t182);
+    let t277 = nz * t200 + (nx * t167 + ny * t183);
+    let t278 = nz * t201 + (nx * t168 + ny * t184);
+    jac[126] = t132 * t276 + (t130 * t277 + t128 * t278);
+    let t279 = nz * t204 + (ny * t187 - nx * t171);
+    let t280 = nz * t205 + (ny * t188 - nx * t172);
+    let t281 = nz * t206 + (ny * t189 - nx * t173);
+    jac[127] = t132 * t279 + (t130 * t280 + t128 * t281);
+    let t282 = nz * t208 + ny * t49;
+    let t283 = nz * t209 + ny * t48;
+    let t284 = nz * t210 + ny * t47;
+    jac[128] = t132 * t282 + (t130 * t283 + t128 * t284);
+    let t285 = a0_h_23 * t126 - a0_h_13 * t127;
+    let t286 = a0_h_22 * t126 - a0_h_12 * t127;
+    let t287 = a0_h_21 * t126 - a0_h_11 * t127;
+    jac[129] = t133 * t285 + (t131 * t286 + t129 * t287);
+    let t288 = s_psi_h * s_theta_h;
+    let t289 = c_psi_h * s_theta_h;
+    let t290 = a0_h_33 * c_theta_h + (a0_h_23 * t288 + a0_h_13 * t289);
+    let t291 = a0_h_32 * c_theta_h + (a0_h_22 * t288 + a0_h_12 * t289);
+    let t292 = a0_h_31 * c_theta_h + (a0_h_21 * t288 + a0_h_11 * t289);
+    jac[130] = -(t133 * t290 + (t131 * t291 + t129 * t292));
+    jac[131] = 0.0;
+    jac[132] = t159;
+    jac[133] = t160;
+    jac[134] = t161;
+    jac[135] = t148 * t276 + (t145 * t277 + t142 * t278);
+    jac[136] = t148 * t279 + (t145 * t280 + t142 * t281);
+    jac[137] = t148 * t282 + (t145 * t283 + t142 * t284);
+    let t293 = a0_h_23 * t137 - a0_h_13 * t138;
+    let t294 = a0_h_22 * t137 - a0_h_12 * t138;
+    let t295 = a0_h_21 * t137 - a0_h_11 * t138;
+    jac[138] = t133 * t293 + (t131 * t294 + t129 * t295);
+    let t296 = s_psi_h * t140;
+    let t297 = c_psi_h * t140;
+    let t298 = a0_h_23 * t296 + a0_h_13 * t297 - a0_h_33 * t134;
+    let t299 = a0_h_22 * t296 + a0_h_12 * t297 - a0_h_32 * t134;
+    let t300 = a0_h_21 * t296 + a0_h_11 * t297 - a0_h_31 * t134;
+    jac[139] = t133 * t298 + (t131 * t299 + t129 * t300);
+    jac[140] = t158;
+    jac[141] = t164;
+    jac[142] = t165;
+    jac[143] = t162;
+    jac[144] = t157 * t276 + (t156 * t277 + t155 * t278);
+    jac[145] = t157 * t279 + (t156 * t280 + t155 * t281);
+    jac[146] = t157 * t282 + (t156 * t283 + t155 * t284);
+    let t301 = t152 - t151;
+    let t302 = a0_h_23 * t150 + a0_h_13 * t301;
+    let t303 = a0_h_22 * t150 + a0_h_12 * t301;
+    let t304 = a0_h_21 * t150 + a0_h_11 * t301;
+    jac[147] = t133 * t302 + (t131 * t303 + t129 * t304);
+    let t305 = s_psi_h * t154;
+    let t306 = c_psi_h * t154;
+    let t307 = a0_h_23 * t305 + a0_h_13 * t306 - a0_h_33 * t149;
+    let t308 = a0_h_22 * t305 + a0_h_12 * t306 - a0_h_32 * t149;
+    let t309 = a0_h_21 * t305 + a0_h_11 * t306 - a0_h_31 * t149;
+    jac[148] = t133 * t307 + (t131 * t308 + t129 * t309);
+    let t310 = t136 - t135;
+    let t311 = a0_h_13 * t310 - t146 - t147;
+    let t312 = a0_h_12 * t310 - t143 - t144;
+    let t313 = a0_h_11 * t310 - t139 - t141;
+    jac[149] = t133 * t311 + (t131 * t312 + t129 * t313);
+    let t314 = t9 * t157 + (t7 * t156 + t3 * t155);
+    jac[150] = t314;
+    let t315 = t25 * t157 + (t22 * t156 + t19 * t155);
+    jac[151] = t315;
+    jac[152] = t163;
+    jac[153] = t132 * t166 + (t130 * t167 + t128 * t168);
+    jac[154] = -(t132 * t171 + (t130 * t172 + t128 * t173));
+    jac[155] = 0.0;
+    jac[156] = t9 * t285 + (t7 * t286 + t3 * t287);
+    jac[157] = -(t9 * t290 + (t7 * t291 + t3 * t292));
     jac[158] = 0.0;
     jac[159] = 0.0;
     jac[160] = 0.0;
     jac[161] = 0.0;
-    let t183 = t20 * t85;
-    jac[162] = t183 + t84 * t120;
-    jac[163] = t85 * t121 + t84 * t122 - t19 * t87;
-    jac[164] = t84 * t123 - t171 - t170;
-    jac[165] = t23 * t84 - t183;
-    jac[166] = t23 * t168 + t20 * t169 - t24 * t81;
-    jac[167] = t104;
+    jac[162] = t132 * t182 + (t130 * t183 + t128 * t184);
+    jac[163] = t132 * t187 + (t130 * t188 + t128 * t189);
+    jac[164] = t161;
+    jac[165] = t25 * t285 + (t22 * t286 + t19 * t287);
+    jac[166] = -(t25 * t290 + (t22 * t291 + t19 * t292));
+    jac[167] = 0.0;
     jac[168] = 0.0;
     jac[169] = 0.0;
     jac[170] = 0.0;
-    jac[171] = t20 * t93 + t90 * t120;
-    jac[172] = t93 * t121 + t90 * t122 - t19 * t94;
-    jac[173] = t90 * t123 - t177 - t176;
-    jac[174] = t23 * t90 + t20 * t172;
-    jac[175] = t23 * t173 + t20 * t174 - t24 * t89;
-    jac[176] = t20 * t175 - t101 - t102;
+    jac[171] = t132 * t199 + (t130 * t200 + t128 * t201);
+    jac[172] = t132 * t204 + (t130 * t205 + t128 * t206);
+    jac[173] = t132 * t208 + (t130 * t209 + t128 * t210);
+    jac[174] = t49 * t285 + (t48 * t286 + t47 * t287);
+    jac[175] = -(t49 * t290 + (t48 * t291 + t47 * t292));
+    jac[176] = 0.0;
     jac[177] = 0.0;
     jac[178] = 0.0;
     jac[179] = 0.0;
+    jac[180] = t148 * t199 + (t145 * t200 + t142 * t201);
+    jac[181] = t148 * t204 + (t145 * t205 + t142 * t206);
+    jac[182] = t148 * t208 + (t145 * t209 + t142 * t210);
+    jac[183] = t49 * t293 + (t48 * t294 + t47 * t295);
+    jac[184] = t49 * t298 + (t48 * t299 + t47 * t300);
+    jac[185] = t163;
+    jac[186] = 0.0;
+    jac[187] = 0.0;
+    jac[188] = 0.0;
+    jac[189] = t157 * t199 + (t156 * t200 + t155 * t201);
+    jac[190] = t157 * t204 + (t156 * t205 + t155 * t206);
+    jac[191] = t157 * t208 + (t156 * t209 + t155 * t210);
+    jac[192] = t49 * t302 + (t48 * t303 + t47 * t304);
+    jac[193] = t49 * t307 + (t48 * t308 + t47 * t309);
+    jac[194] = t49 * t311 + (t48 * t312 + t47 * t313);
+    jac[195] = 0.0;
+    jac[196] = 0.0;
+    jac[197] = 0.0;
+    jac[198] = t148 * t166 + (t145 * t167 + t142 * t168);
+    jac[199] = -(t148 * t171 + (t145 * t172 + t142 * t173));
+    jac[200] = 0.0;
+    jac[201] = t9 * t293 + (t7 * t294 + t3 * t295);
+    jac[202] = t9 * t298 + (t7 * t299 + t3 * t300);
+    jac[203] = t314;
+    jac[204] = 0.0;
+    jac[205] = 0.0;
+    jac[206] = 0.0;
+    jac[207] = t148 * t182 + (t145 * t183 + t142 * t184);
+    jac[208] = t148 * t187 + (t145 * t188 + t142 * t189);
+    jac[209] = t162;
+    jac[210] = t25 * t293 + (t22 * t294 + t19 * t295);
+    jac[211] = t25 * t298 + (t22 * t299 + t19 * t300);
+    jac[212] = t315;
+    jac[213] = 0.0;
+    jac[214] = 0.0;
+    jac[215] = 0.0;
 }
 pub const DYNAMICS_MEASURES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
-    add: 1102,
-    mul: 1934,
-    div: 82,
-    neg: 52,
+    add: 1622,
+    mul: 2706,
+    div: 90,
+    neg: 25,
     trig: 49,
     sqrt: 11,
 };
@@ -2052,19 +2645,19 @@ pub const DYNAMICS_MEASURES_OPS: crate::kernel::OpCounts = crate::kernel::OpCoun
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 49752 | 125694 | 446 | 56 | 125249 | 254 | 301451 |
-/// | after CSE | 1102 | 1934 | 82 | 52 | 49 | 11 | 3230 |
+/// | before CSE | 173019 | 408932 | 534 | 33 | 399988 | 254 | 982760 |
+/// | after CSE | 1622 | 2706 | 90 | 25 | 49 | 11 | 4503 |
 ///
-/// 733 `let` statements.
+/// 937 `let` statements.
 pub fn dynamics_measures(
     q: &[f64; 21],
     qd: &[f64; 21],
-    p: &[f64; 31],
+    p: &[f64; 77],
     d: &[f64; 35],
     r0: &[f64; 15],
     g: &mut [f64; 231],
     f: &mut [f64; 21],
-    v: &mut [f64; 26],
+    v: &mut [f64; 31],
     value: &mut [f64; 24],
     grad: &mut [f64; 171],
     radius: &mut [f64; 24],
@@ -2135,6 +2728,52 @@ pub fn dynamics_measures(
     let r_h = p[28];
     let d_h = p[29];
     let g_2 = p[30];
+    let a0_1_11 = p[31];
+    let a0_1_12 = p[32];
+    let a0_1_13 = p[33];
+    let a0_1_21 = p[34];
+    let a0_1_22 = p[35];
+    let a0_1_23 = p[36];
+    let a0_1_31 = p[37];
+    let a0_1_32 = p[38];
+    let a0_1_33 = p[39];
+    let a0_2_11 = p[40];
+    let a0_2_12 = p[41];
+    let a0_2_13 = p[42];
+    let a0_2_21 = p[43];
+    let a0_2_22 = p[44];
+    let a0_2_23 = p[45];
+    let a0_2_31 = p[46];
+    let a0_2_32 = p[47];
+    let a0_2_33 = p[48];
+    let a0_3_11 = p[49];
+    let a0_3_12 = p[50];
+    let a0_3_13 = p[51];
+    let a0_3_21 = p[52];
+    let a0_3_22 = p[53];
+    let a0_3_23 = p[54];
+    let a0_3_31 = p[55];
+    let a0_3_32 = p[56];
+    let a0_3_33 = p[57];
+    let a0_4_11 = p[58];
+    let a0_4_12 = p[59];
+    let a0_4_13 = p[60];
+    let a0_4_21 = p[61];
+    let a0_4_22 = p[62];
+    let a0_4_23 = p[63];
+    let a0_4_31 = p[64];
+    let a0_4_32 = p[65];
+    let a0_4_33 = p[66];
+    let a0_h_11 = p[67];
+    let a0_h_12 = p[68];
+    let a0_h_13 = p[69];
+    let a0_h_21 = p[70];
+    let a0_h_22 = p[71];
+    let a0_h_23 = p[72];
+    let a0_h_31 = p[73];
+    let a0_h_32 = p[74];
+    let a0_h_33 = p[75];
+    let twist_swing = p[76];
     let d0 = d[0];
     let d1 = d[1];
     let d2 = d[2];
@@ -2187,584 +2826,769 @@ pub fn dynamics_measures(
     let u0_2 = r0[14];
     // deformation-measure gradients on their joints' columns, by the chain rule through the
     // joint-vector Jacobians (seed 4.6.36; docs/model.md §4)
+    let (s_psi_2, c_psi_2) = libm::sincos(psi_2);
+    let (s_theta_2, c_theta_2) = libm::sincos(theta_2);
+    let t1 = c_psi_2 * c_theta_2;
+    let t2 = s_psi_2 * c_theta_2;
+    let t3 = a0_2_13 * t1 + a0_2_23 * t2 - a0_2_33 * s_theta_2;
     let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
     let (s_theta_1, c_theta_1) = libm::sincos(theta_1);
     let (s_phi_1, c_phi_1) = libm::sincos(phi_1);
-    let t1 = s_theta_1 * c_phi_1;
-    let t2 = c_psi_1 * t1 + s_psi_1 * s_phi_1;
-    let (s_psi_2, c_psi_2) = libm::sincos(psi_2);
-    let (s_theta_2, c_theta_2) = libm::sincos(theta_2);
-    let t3 = s_psi_2 * c_theta_2;
-    let t4 = t2 * t3;
-    let t5 = c_psi_2 * c_theta_2;
+    let t4 = s_theta_1 * c_phi_1;
+    let t5 = c_psi_1 * t4 + s_psi_1 * s_phi_1;
     let t6 = c_psi_1 * s_phi_1;
-    let t7 = s_psi_1 * t1;
+    let t7 = s_psi_1 * t4;
     let t8 = t6 - t7;
-    let t9 = t4 + t5 * t8;
-    let (s_phi_2, c_phi_2) = libm::sincos(phi_2);
-    let t10 = s_theta_2 * c_phi_2;
-    let t11 = c_psi_2 * t10 + s_psi_2 * s_phi_2;
-    let t12 = t7 - t6;
-    let t13 = s_psi_2 * t10;
-    let t14 = c_psi_2 * s_phi_2;
-    let t15 = t13 - t14;
+    let t9 = a0_1_23 * t5 + a0_1_13 * t8;
+    let t10 = a0_2_12 * t1 + a0_2_22 * t2 - a0_2_32 * s_theta_2;
+    let t11 = a0_1_22 * t5 + a0_1_12 * t8;
+    let t12 = a0_2_11 * t1 + a0_2_21 * t2 - a0_2_31 * s_theta_2;
+    let t13 = a0_1_21 * t5 + a0_1_11 * t8;
+    let t14 = t3 * t9 + (t10 * t11 + t12 * t13);
+    let t15 = t7 - t6;
     let t16 = c_theta_1 * c_phi_1;
-    let t17 = c_theta_2 * c_phi_2;
-    let t18 = t2 * t11 + t12 * t15 + t16 * t17;
-    let t19 = t2 * t5 + t12 * t3 - t16 * s_theta_2;
-    let t20 = s_theta_2 * s_phi_2;
-    let t21 = c_psi_2 * t20;
-    let t22 = s_psi_2 * c_phi_2;
-    let t23 = t21 - t22;
-    let t24 = s_psi_2 * t20 + c_psi_2 * c_phi_2;
-    let t25 = t12 * t24;
-    let t26 = c_theta_2 * s_phi_2;
-    let t27 = t16 * t26;
-    let t28 = t2 * t23 + t25 + t27;
-    let t29 = t19 * t19 + t28 * t28;
-    let t30 = t29.sqrt();
-    let t31 = t29 + t18 * t18;
-    let t32 = t18 * (t19 / t30) / t31;
-    let t33 = t2 * t24;
-    let t34 = t33 + t23 * t8;
-    let t35 = t18 * (t28 / t30) / t31;
-    let t36 = t2 * t15 + t11 * t8;
-    let t37 = t30 / t31;
-    grad[0] = t9 * t32 + t34 * t35 - t36 * t37;
-    let t38 = s_psi_1 * t16;
-    let t39 = c_psi_1 * t16;
-    let t40 = t1 * s_theta_2 + (t3 * t38 + t5 * t39);
-    let t41 = t24 * t38 + t23 * t39 - t1 * t26;
-    let t42 = t15 * t38 + t11 * t39 - t1 * t17;
-    grad[1] = t40 * t32 + t41 * t35 - t42 * t37;
-    let t43 = c_theta_1 * s_phi_1;
-    let t44 = t43 * s_theta_2;
-    let t45 = s_psi_1 * c_phi_1;
-    let t46 = s_theta_1 * s_phi_1;
-    let t47 = c_psi_1 * t46;
-    let t48 = t45 - t47;
-    let t49 = s_psi_1 * t46 + c_psi_1 * c_phi_1;
-    let t50 = t49 * t3;
-    let t51 = t44 + (t5 * t48 - t50);
-    let t52 = t23 * t48 - t49 * t24 - t43 * t26;
-    let t53 = t11 * t48 - t49 * t15 - t43 * t17;
-    grad[2] = t51 * t32 + t52 * t35 - t53 * t37;
-    let t54 = t12 * t5 - t4;
-    let t55 = t12 * t23 - t33;
-    let t56 = t14 - t13;
-    let t57 = t12 * t11 + t2 * t56;
-    grad[3] = t54 * t32 + t55 * t35 - t57 * t37;
-    let t58 = s_psi_2 * t26;
-    let t59 = c_psi_2 * t26;
-    let t60 = t12 * t58 + t2 * t59 - t16 * t20;
-    let t61 = s_psi_2 * s_theta_2;
-    let t62 = c_psi_2 * s_theta_2;
-    let t63 = t16 * c_theta_2 + (t12 * t61 + t2 * t62);
-    let t64 = s_psi_2 * t17;
-    let t65 = c_psi_2 * t17;
-    let t66 = t12 * t64 + t2 * t65 - t16 * t10;
-    grad[4] = t60 * t35 - t63 * t32 - t66 * t37;
-    let t67 = t22 - t21;
-    let t68 = t2 * t67 - t25 - t27;
-    grad[5] = t18 * t35 - t68 * t37;
-    let t69 = c_psi_1 * c_theta_1;
-    let t70 = t69 * t24;
-    let t71 = s_psi_1 * c_theta_1;
-    let t72 = t71 * t23;
-    let t73 = t69 * t5 + t71 * t3 + s_theta_1 * s_theta_2;
-    let t74 = t_1 * (t73 - 1.0) - 0.5 * (l_1 * t19);
-    let t75 = t69 * t23 + t71 * t24 - s_theta_1 * t26;
-    let t76 = t_1 * t75 - 0.5 * (l_1 * t28);
-    let t77 = t74 * t74 + t76 * t76;
-    let t78 = t_1 * t74 / t77;
-    let t79 = t69 * t3;
-    let t80 = t71 * t5;
-    let t81 = t79 - t80;
-    let t82 = t_1 * t76 / t77;
-    let t83 = l_1 * t76 / t77;
-    let t84 = l_1 * t74 / t77;
-    grad[6] = (t70 - t72) * t78 - t81 * t82 + 0.5 * (t9 * t83) + -0.5 * (t34 * t84);
-    let t85 = s_psi_1 * s_theta_1;
-    let t86 = c_psi_1 * s_theta_1;
-    let t87 = c_theta_1 * s_theta_2 - (t3 * t85 + t5 * t86);
-    let t88 = 0.5 * (t40 * t83)
-        - (t87 * t82 + (c_theta_1 * t26 + (t24 * t85 + t23 * t86)) * t78)
-        + -0.5 * (t41 * t84);
-    grad[7] = t88;
-    grad[8] = 0.5 * (t51 * t83) + -0.5 * (t52 * t84);
-    let t89 = t80 - t79;
-    grad[9] = (t72 - t70) * t78 - t89 * t82 + 0.5 * (t54 * t83) + -0.5 * (t55 * t84);
-    let t90 = s_theta_1 * c_theta_2 - (t71 * t61 + t69 * t62);
-    let t91 = (s_theta_1 * t20 + (t71 * t58 + t69 * t59)) * t78 - t90 * t82
-        + -0.5 * (t63 * t83) + -0.5 * (t60 * t84);
-    grad[10] = t91;
-    grad[11] = (t71 * t15 + t69 * t11 - s_theta_1 * t17) * t78 + -0.5 * (t18 * t84);
-    let t92 = t47 - t45;
-    let t93 = t92 * t3;
-    let t94 = t49 * t5;
-    let t95 = t92 * t5 + t50 - t44;
-    let t96 = t73 * t73 + t95 * t95;
-    let t97 = t73 / t96;
-    let t98 = t95 / t96;
-    let t99 = (t93 - t94) * t97 - t81 * t98;
-    grad[12] = t99;
-    let t100 = s_psi_1 * t43;
-    let t101 = c_psi_1 * t43;
-    let t102 = (t46 * s_theta_2 + (t3 * t100 + t5 * t101)) * t97 - t87 * t98;
-    grad[13] = t102;
-    let t103 = t19 * t97;
-    grad[14] = t103;
-    let t104 = (t94 - t93) * t97 - t89 * t98;
-    grad[15] = t104;
-    let t105 = -(t90 * t98 + (t43 * c_theta_2 + (t49 * t61 + t92 * t62)) * t97);
-    grad[16] = t105;
-    grad[17] = 0.0;
-    grad[18] = t99;
-    grad[19] = t102;
-    grad[20] = t103;
-    grad[21] = t104;
-    grad[22] = t105;
-    grad[23] = 0.0;
-    let t106 = t19 * c0_1_0 + t28 * c0_1_1 + t18 * c0_1_2;
-    let t107 = t19 * c0_1_2 - t18 * c0_1_0;
-    let t108 = t28 * c0_1_0 - t19 * c0_1_1;
-    let t109 = t18 * c0_1_1 - t28 * c0_1_2;
-    let t110 = t108 * t108 + (t109 * t109 + t107 * t107);
-    let t111 = t110.sqrt();
-    let t112 = t110 + t106 * t106;
-    let t113 = (0.5 * (t106 * ((2.0 * (c0_1_2 * t107) + -2.0 * (c0_1_1 * t108)) / t111))
-        - c0_1_0 * t111) / t112;
-    let t114 = (0.5 * (t106 * ((-2.0 * (c0_1_2 * t109) + 2.0 * (c0_1_0 * t108)) / t111))
-        - c0_1_1 * t111) / t112;
-    let t115 = (0.5 * (t106 * ((-2.0 * (c0_1_0 * t107) + 2.0 * (c0_1_1 * t109)) / t111))
-        - c0_1_2 * t111) / t112;
-    grad[24] = t9 * t113 + t34 * t114 + t36 * t115;
-    grad[25] = t40 * t113 + t41 * t114 + t42 * t115;
-    grad[26] = t51 * t113 + t52 * t114 + t53 * t115;
-    grad[27] = t54 * t113 + t55 * t114 + t57 * t115;
-    grad[28] = t60 * t114 - t63 * t113 + t66 * t115;
-    grad[29] = t18 * t114 + t68 * t115;
+    let t17 = a0_1_11 * t5 + a0_1_21 * t15 + a0_1_31 * t16;
+    let (s_phi_2, c_phi_2) = libm::sincos(phi_2);
+    let t18 = s_theta_2 * c_phi_2;
+    let t19 = c_psi_2 * t18 + s_psi_2 * s_phi_2;
+    let t20 = s_psi_2 * t18;
+    let t21 = c_psi_2 * s_phi_2;
+    let t22 = t20 - t21;
+    let t23 = c_theta_2 * c_phi_2;
+    let t24 = a0_2_11 * t19 + a0_2_21 * t22 + a0_2_31 * t23;
+    let t25 = a0_1_12 * t5 + a0_1_22 * t15 + a0_1_32 * t16;
+    let t26 = a0_2_12 * t19 + a0_2_22 * t22 + a0_2_32 * t23;
+    let t27 = a0_1_13 * t5 + a0_1_23 * t15 + a0_1_33 * t16;
+    let t28 = a0_2_13 * t19 + a0_2_23 * t22 + a0_2_33 * t23;
+    let t29 = t17 * t24 + t25 * t26 + t27 * t28;
+    let t30 = t17 * t12 + t25 * t10 + t27 * t3;
+    let t31 = s_theta_2 * s_phi_2;
+    let t32 = c_psi_2 * t31;
+    let t33 = s_psi_2 * c_phi_2;
+    let t34 = t32 - t33;
+    let t35 = s_psi_2 * t31 + c_psi_2 * c_phi_2;
+    let t36 = a0_2_21 * t35;
+    let t37 = c_theta_2 * s_phi_2;
+    let t38 = a0_2_31 * t37;
+    let t39 = a0_2_11 * t34 + t36 + t38;
+    let t40 = a0_2_22 * t35;
+    let t41 = a0_2_32 * t37;
+    let t42 = a0_2_12 * t34 + t40 + t41;
+    let t43 = a0_2_23 * t35;
+    let t44 = a0_2_33 * t37;
+    let t45 = a0_2_13 * t34 + t43 + t44;
+    let t46 = t17 * t39 + t25 * t42 + t27 * t45;
+    let t47 = t30 * t30 + t46 * t46;
+    let t48 = t47.sqrt();
+    let t49 = t47 + t29 * t29;
+    let t50 = t29 * (t30 / t48) / t49;
+    let t51 = t45 * t9 + (t42 * t11 + t39 * t13);
+    let t52 = t29 * (t46 / t48) / t49;
+    let t53 = t28 * t9 + (t26 * t11 + t24 * t13);
+    let t54 = t48 / t49;
+    grad[0] = t14 * t50 + t51 * t52 - t53 * t54;
+    let t55 = s_psi_1 * t16;
+    let t56 = c_psi_1 * t16;
+    let t57 = a0_1_23 * t55 + a0_1_13 * t56 - a0_1_33 * t4;
+    let t58 = a0_1_22 * t55 + a0_1_12 * t56 - a0_1_32 * t4;
+    let t59 = a0_1_21 * t55 + a0_1_11 * t56 - a0_1_31 * t4;
+    let t60 = t3 * t57 + (t10 * t58 + t12 * t59);
+    let t61 = t45 * t57 + (t42 * t58 + t39 * t59);
+    let t62 = t28 * t57 + (t26 * t58 + t24 * t59);
+    grad[1] = t60 * t50 + t61 * t52 - t62 * t54;
+    let t63 = s_psi_1 * c_phi_1;
+    let t64 = s_theta_1 * s_phi_1;
+    let t65 = c_psi_1 * t64;
+    let t66 = t63 - t65;
+    let t67 = s_psi_1 * t64 + c_psi_1 * c_phi_1;
+    let t68 = a0_1_23 * t67;
+    let t69 = c_theta_1 * s_phi_1;
+    let t70 = a0_1_33 * t69;
+    let t71 = a0_1_13 * t66 - t68 - t70;
+    let t72 = a0_1_22 * t67;
+    let t73 = a0_1_32 * t69;
+    let t74 = a0_1_12 * t66 - t72 - t73;
+    let t75 = a0_1_21 * t67;
+    let t76 = a0_1_31 * t69;
+    let t77 = a0_1_11 * t66 - t75 - t76;
+    let t78 = t3 * t71 + (t10 * t74 + t12 * t77);
+    let t79 = t45 * t71 + (t42 * t74 + t39 * t77);
+    let t80 = t28 * t71 + (t26 * t74 + t24 * t77);
+    grad[2] = t78 * t50 + t79 * t52 - t80 * t54;
+    let t81 = a0_2_23 * t1 - a0_2_13 * t2;
+    let t82 = a0_2_22 * t1 - a0_2_12 * t2;
+    let t83 = a0_2_21 * t1 - a0_2_11 * t2;
+    let t84 = t27 * t81 + (t25 * t82 + t17 * t83);
+    let t85 = a0_2_23 * t34 - a0_2_13 * t35;
+    let t86 = a0_2_22 * t34 - a0_2_12 * t35;
+    let t87 = a0_2_21 * t34 - a0_2_11 * t35;
+    let t88 = t27 * t85 + (t25 * t86 + t17 * t87);
+    let t89 = t21 - t20;
+    let t90 = a0_2_23 * t19 + a0_2_13 * t89;
+    let t91 = a0_2_22 * t19 + a0_2_12 * t89;
+    let t92 = a0_2_21 * t19 + a0_2_11 * t89;
+    let t93 = t27 * t90 + (t25 * t91 + t17 * t92);
+    grad[3] = t84 * t50 + t88 * t52 - t93 * t54;
+    let t94 = s_psi_2 * t37;
+    let t95 = c_psi_2 * t37;
+    let t96 = a0_2_23 * t94 + a0_2_13 * t95 - a0_2_33 * t31;
+    let t97 = a0_2_22 * t94 + a0_2_12 * t95 - a0_2_32 * t31;
+    let t98 = a0_2_21 * t94 + a0_2_11 * t95 - a0_2_31 * t31;
+    let t99 = t27 * t96 + (t25 * t97 + t17 * t98);
+    let t100 = s_psi_2 * s_theta_2;
+    let t101 = c_psi_2 * s_theta_2;
+    let t102 = a0_2_33 * c_theta_2 + (a0_2_23 * t100 + a0_2_13 * t101);
+    let t103 = a0_2_32 * c_theta_2 + (a0_2_22 * t100 + a0_2_12 * t101);
+    let t104 = a0_2_31 * c_theta_2 + (a0_2_21 * t100 + a0_2_11 * t101);
+    let t105 = t27 * t102 + (t25 * t103 + t17 * t104);
+    let t106 = s_psi_2 * t23;
+    let t107 = c_psi_2 * t23;
+    let t108 = a0_2_23 * t106 + a0_2_13 * t107 - a0_2_33 * t18;
+    let t109 = a0_2_22 * t106 + a0_2_12 * t107 - a0_2_32 * t18;
+    let t110 = a0_2_21 * t106 + a0_2_11 * t107 - a0_2_31 * t18;
+    let t111 = t27 * t108 + (t25 * t109 + t17 * t110);
+    grad[4] = t99 * t52 - t105 * t50 - t111 * t54;
+    let t112 = t33 - t32;
+    let t113 = a0_2_13 * t112 - t43 - t44;
+    let t114 = a0_2_12 * t112 - t40 - t41;
+    let t115 = a0_2_11 * t112 - t36 - t38;
+    let t116 = t27 * t113 + (t25 * t114 + t17 * t115);
+    grad[5] = t29 * t52 - t116 * t54;
+    let t117 = c_psi_1 * c_theta_1;
+    let t118 = s_psi_1 * c_theta_1;
+    let t119 = a0_1_23 * t117 - a0_1_13 * t118;
+    let t120 = a0_1_22 * t117 - a0_1_12 * t118;
+    let t121 = a0_1_21 * t117 - a0_1_11 * t118;
+    let t122 = t45 * t119 + (t42 * t120 + t39 * t121);
+    let t123 = a0_1_11 * t117 + a0_1_21 * t118 - a0_1_31 * s_theta_1;
+    let t124 = a0_1_12 * t117 + a0_1_22 * t118 - a0_1_32 * s_theta_1;
+    let t125 = a0_1_13 * t117 + a0_1_23 * t118 - a0_1_33 * s_theta_1;
+    let t126 = t123 * t12 + t124 * t10 + t125 * t3;
+    let t127 = t_1 * (t126 - 1.0) - 0.5 * (l_1 * t30);
+    let t128 = t123 * t39 + t124 * t42 + t125 * t45;
+    let t129 = t_1 * t128 - 0.5 * (l_1 * t46);
+    let t130 = t127 * t127 + t129 * t129;
+    let t131 = t_1 * t127 / t130;
+    let t132 = t3 * t119 + (t10 * t120 + t12 * t121);
+    let t133 = t_1 * t129 / t130;
+    let t134 = l_1 * t129 / t130;
+    let t135 = l_1 * t127 / t130;
+    grad[6] = t122 * t131 - t132 * t133 + 0.5 * (t14 * t134) + -0.5 * (t51 * t135);
+    let t136 = s_psi_1 * s_theta_1;
+    let t137 = c_psi_1 * s_theta_1;
+    let t138 = a0_1_33 * c_theta_1 + (a0_1_23 * t136 + a0_1_13 * t137);
+    let t139 = a0_1_32 * c_theta_1 + (a0_1_22 * t136 + a0_1_12 * t137);
+    let t140 = a0_1_31 * c_theta_1 + (a0_1_21 * t136 + a0_1_11 * t137);
+    let t141 = t3 * t138 + (t10 * t139 + t12 * t140);
+    let t142 = t45 * t138 + (t42 * t139 + t39 * t140);
+    grad[7] = t141 * t133 - t142 * t131 + 0.5 * (t60 * t134) + -0.5 * (t61 * t135);
+    grad[8] = 0.5 * (t78 * t134) + -0.5 * (t79 * t135);
+    let t143 = t125 * t85 + (t124 * t86 + t123 * t87);
+    let t144 = t125 * t81 + (t124 * t82 + t123 * t83);
+    grad[9] = t143 * t131 - t144 * t133 + 0.5 * (t84 * t134) + -0.5 * (t88 * t135);
+    let t145 = t125 * t102 + (t124 * t103 + t123 * t104);
+    let t146 = t125 * t96 + (t124 * t97 + t123 * t98);
+    grad[10] = t145 * t133 + t146 * t131 + -0.5 * (t105 * t134) + -0.5 * (t99 * t135);
+    let t147 = t125 * t28 + (t124 * t26 + t123 * t24);
+    grad[11] = t147 * t131 + -0.5 * (t29 * t135);
+    let t148 = twist_swing * t128;
+    let t149 = t65 - t63;
+    let t150 = a0_1_11 * t149 + t75 + t76;
+    let t151 = a0_1_12 * t149 + t72 + t73;
+    let t152 = a0_1_13 * t149 + t68 + t70;
+    let t153 = t150 * t12 + t151 * t10 + t152 * t3;
+    let t154 = t150 * t39 + t151 * t42 + t152 * t45;
+    let t155 = t126 + twist_swing * t154;
+    let t156 = t153 - t148;
+    let t157 = t155 * t155 + t156 * t156;
+    let t158 = (t148 - t153) / t157;
+    let t159 = a0_1_23 * t149 - a0_1_13 * t67;
+    let t160 = a0_1_22 * t149 - a0_1_12 * t67;
+    let t161 = a0_1_21 * t149 - a0_1_11 * t67;
+    let t162 = t155 / t157;
+    let t163 = twist_swing * t155 / t157;
+    let t164 = twist_swing * t156 / t157;
+    let t165 = t132 * t158 + (t3 * t159 + (t10 * t160 + t12 * t161)) * t162 - t122 * t163
+        - (t45 * t159 + (t42 * t160 + t39 * t161)) * t164;
+    grad[12] = t165;
+    let t166 = s_psi_1 * t69;
+    let t167 = c_psi_1 * t69;
+    let t168 = a0_1_23 * t166 + a0_1_13 * t167 - a0_1_33 * t64;
+    let t169 = a0_1_22 * t166 + a0_1_12 * t167 - a0_1_32 * t64;
+    let t170 = a0_1_21 * t166 + a0_1_11 * t167 - a0_1_31 * t64;
+    let t171 = (t3 * t168 + (t10 * t169 + t12 * t170)) * t162 - t141 * t158 + t142 * t163
+        - (t45 * t168 + (t42 * t169 + t39 * t170)) * t164;
+    grad[13] = t171;
+    let t172 = t30 * t162 - t46 * t164;
+    grad[14] = t172;
+    let t173 = t144 * t158 + (t152 * t81 + (t151 * t82 + t150 * t83)) * t162
+        - t143 * t163 - (t152 * t85 + (t151 * t86 + t150 * t87)) * t164;
+    grad[15] = t173;
+    let t174 = t145 * t158 + (t152 * t102 + (t151 * t103 + t150 * t104)) * t162
+        + t146 * t163 + (t152 * t96 + (t151 * t97 + t150 * t98)) * t164;
+    let t175 = -t174;
+    grad[16] = t175;
+    let t176 = -(t147 * t163 + (t152 * t28 + (t151 * t26 + t150 * t24)) * t164);
+    grad[17] = t176;
+    grad[18] = t165;
+    grad[19] = t171;
+    grad[20] = t172;
+    grad[21] = t173;
+    grad[22] = t175;
+    grad[23] = t176;
+    let t177 = t30 * c0_1_0 + t46 * c0_1_1 + t29 * c0_1_2;
+    let t178 = t30 * c0_1_2 - t29 * c0_1_0;
+    let t179 = t46 * c0_1_0 - t30 * c0_1_1;
+    let t180 = t29 * c0_1_1 - t46 * c0_1_2;
+    let t181 = t179 * t179 + (t180 * t180 + t178 * t178);
+    let t182 = t181.sqrt();
+    let t183 = t181 + t177 * t177;
+    let t184 = (0.5 * (t177 * ((2.0 * (c0_1_2 * t178) + -2.0 * (c0_1_1 * t179)) / t182))
+        - c0_1_0 * t182) / t183;
+    let t185 = (0.5 * (t177 * ((-2.0 * (c0_1_2 * t180) + 2.0 * (c0_1_0 * t179)) / t182))
+        - c0_1_1 * t182) / t183;
+    let t186 = (0.5 * (t177 * ((-2.0 * (c0_1_0 * t178) + 2.0 * (c0_1_1 * t180)) / t182))
+        - c0_1_2 * t182) / t183;
+    grad[24] = t14 * t184 + t51 * t185 + t53 * t186;
+    grad[25] = t60 * t184 + t61 * t185 + t62 * t186;
+    grad[26] = t78 * t184 + t79 * t185 + t80 * t186;
+    grad[27] = t84 * t184 + t88 * t185 + t93 * t186;
+    grad[28] = t99 * t185 - t105 * t184 + t111 * t186;
+    grad[29] = t29 * t185 + t116 * t186;
     let (s_psi_3, c_psi_3) = libm::sincos(psi_3);
     let (s_theta_3, c_theta_3) = libm::sincos(theta_3);
-    let t116 = s_psi_3 * c_theta_3;
-    let t117 = t11 * t116;
-    let t118 = c_psi_3 * c_theta_3;
-    let t119 = t117 + t118 * t56;
+    let t187 = c_psi_3 * c_theta_3;
+    let t188 = s_psi_3 * c_theta_3;
+    let t189 = a0_3_13 * t187 + a0_3_23 * t188 - a0_3_33 * s_theta_3;
+    let t190 = a0_3_12 * t187 + a0_3_22 * t188 - a0_3_32 * s_theta_3;
+    let t191 = a0_3_11 * t187 + a0_3_21 * t188 - a0_3_31 * s_theta_3;
+    let t192 = t189 * t90 + (t190 * t91 + t191 * t92);
     let (s_phi_3, c_phi_3) = libm::sincos(phi_3);
-    let t120 = s_theta_3 * c_phi_3;
-    let t121 = c_psi_3 * t120 + s_psi_3 * s_phi_3;
-    let t122 = s_psi_3 * t120;
-    let t123 = c_psi_3 * s_phi_3;
-    let t124 = t122 - t123;
-    let t125 = c_theta_3 * c_phi_3;
-    let t126 = t11 * t121 + t15 * t124 + t17 * t125;
-    let t127 = t11 * t118 + t15 * t116 - t17 * s_theta_3;
-    let t128 = s_theta_3 * s_phi_3;
-    let t129 = c_psi_3 * t128;
-    let t130 = s_psi_3 * c_phi_3;
-    let t131 = t129 - t130;
-    let t132 = s_psi_3 * t128 + c_psi_3 * c_phi_3;
-    let t133 = t15 * t132;
-    let t134 = c_theta_3 * s_phi_3;
-    let t135 = t17 * t134;
-    let t136 = t11 * t131 + t133 + t135;
-    let t137 = t127 * t127 + t136 * t136;
-    let t138 = t137.sqrt();
-    let t139 = t137 + t126 * t126;
-    let t140 = t126 * (t127 / t138) / t139;
-    let t141 = t11 * t132;
-    let t142 = t141 + t131 * t56;
-    let t143 = t126 * (t136 / t138) / t139;
-    let t144 = t11 * t124 + t121 * t56;
-    let t145 = t138 / t139;
-    grad[30] = t119 * t140 + t142 * t143 - t144 * t145;
-    let t146 = t10 * s_theta_3 + (t116 * t64 + t118 * t65);
-    let t147 = t132 * t64 + t131 * t65 - t10 * t134;
-    let t148 = t124 * t64 + t121 * t65 - t10 * t125;
-    grad[31] = t146 * t140 + t147 * t143 - t148 * t145;
-    let t149 = t26 * s_theta_3;
-    let t150 = t24 * t116;
-    let t151 = t149 + (t118 * t67 - t150);
-    let t152 = t131 * t67 - t24 * t132 - t26 * t134;
-    let t153 = t121 * t67 - t24 * t124 - t26 * t125;
-    grad[32] = t151 * t140 + t152 * t143 - t153 * t145;
-    let t154 = t15 * t118 - t117;
-    let t155 = t15 * t131 - t141;
-    let t156 = t123 - t122;
-    let t157 = t15 * t121 + t11 * t156;
-    grad[33] = t154 * t140 + t155 * t143 - t157 * t145;
-    let t158 = s_psi_3 * t134;
-    let t159 = c_psi_3 * t134;
-    let t160 = t15 * t158 + t11 * t159 - t17 * t128;
-    let t161 = s_psi_3 * s_theta_3;
-    let t162 = c_psi_3 * s_theta_3;
-    let t163 = t17 * c_theta_3 + (t15 * t161 + t11 * t162);
-    let t164 = s_psi_3 * t125;
-    let t165 = c_psi_3 * t125;
-    let t166 = t15 * t164 + t11 * t165 - t17 * t120;
-    grad[34] = t160 * t143 - t163 * t140 - t166 * t145;
-    let t167 = t130 - t129;
-    let t168 = t11 * t167 - t133 - t135;
-    grad[35] = t126 * t143 - t168 * t145;
-    let t169 = t5 * t132;
-    let t170 = t3 * t131;
-    let t171 = t5 * t118 + t3 * t116 + s_theta_2 * s_theta_3;
-    let t172 = t_2 * (t171 - 1.0) - 0.5 * (l_2 * t127);
-    let t173 = t5 * t131 + t3 * t132 - s_theta_2 * t134;
-    let t174 = t_2 * t173 - 0.5 * (l_2 * t136);
-    let t175 = t172 * t172 + t174 * t174;
-    let t176 = t_2 * t172 / t175;
-    let t177 = t5 * t116;
-    let t178 = t3 * t118;
-    let t179 = t177 - t178;
-    let t180 = t_2 * t174 / t175;
-    let t181 = l_2 * t174 / t175;
-    let t182 = l_2 * t172 / t175;
-    grad[36] = (t169 - t170) * t176 - t179 * t180 + 0.5 * (t119 * t181)
-        + -0.5 * (t142 * t182);
-    let t183 = c_theta_2 * s_theta_3 - (t116 * t61 + t118 * t62);
-    let t184 = 0.5 * (t146 * t181)
-        - (t183 * t180 + (c_theta_2 * t134 + (t132 * t61 + t131 * t62)) * t176)
-        + -0.5 * (t147 * t182);
-    grad[37] = t184;
-    grad[38] = 0.5 * (t151 * t181) + -0.5 * (t152 * t182);
-    let t185 = t178 - t177;
-    grad[39] = (t170 - t169) * t176 - t185 * t180 + 0.5 * (t154 * t181)
-        + -0.5 * (t155 * t182);
-    let t186 = s_theta_2 * c_theta_3 - (t3 * t161 + t5 * t162);
-    let t187 = (s_theta_2 * t128 + (t3 * t158 + t5 * t159)) * t176 - t186 * t180
-        + -0.5 * (t163 * t181) + -0.5 * (t160 * t182);
-    grad[40] = t187;
-    grad[41] = (t3 * t124 + t5 * t121 - s_theta_2 * t125) * t176 + -0.5 * (t126 * t182);
-    let t188 = t23 * t116;
-    let t189 = t24 * t118;
-    let t190 = t23 * t118 + t150 - t149;
-    let t191 = t171 * t171 + t190 * t190;
-    let t192 = t171 / t191;
-    let t193 = t190 / t191;
-    let t194 = (t188 - t189) * t192 - t179 * t193;
-    grad[42] = t194;
-    let t195 = (t20 * s_theta_3 + (t116 * t58 + t118 * t59)) * t192 - t183 * t193;
-    grad[43] = t195;
-    let t196 = t127 * t192;
-    grad[44] = t196;
-    let t197 = (t189 - t188) * t192 - t185 * t193;
-    grad[45] = t197;
-    let t198 = -(t186 * t193 + (t26 * c_theta_3 + (t24 * t161 + t23 * t162)) * t192);
-    grad[46] = t198;
-    grad[47] = 0.0;
-    grad[48] = t194;
-    grad[49] = t195;
-    grad[50] = t196;
-    grad[51] = t197;
-    grad[52] = t198;
-    grad[53] = 0.0;
-    let t199 = t127 * c0_2_0 + t136 * c0_2_1 + t126 * c0_2_2;
-    let t200 = t127 * c0_2_2 - t126 * c0_2_0;
-    let t201 = t136 * c0_2_0 - t127 * c0_2_1;
-    let t202 = t126 * c0_2_1 - t136 * c0_2_2;
-    let t203 = t201 * t201 + (t202 * t202 + t200 * t200);
-    let t204 = t203.sqrt();
-    let t205 = t203 + t199 * t199;
-    let t206 = (0.5 * (t199 * ((2.0 * (c0_2_2 * t200) + -2.0 * (c0_2_1 * t201)) / t204))
-        - c0_2_0 * t204) / t205;
-    let t207 = (0.5 * (t199 * ((-2.0 * (c0_2_2 * t202) + 2.0 * (c0_2_0 * t201)) / t204))
-        - c0_2_1 * t204) / t205;
-    let t208 = (0.5 * (t199 * ((-2.0 * (c0_2_0 * t200) + 2.0 * (c0_2_1 * t202)) / t204))
-        - c0_2_2 * t204) / t205;
-    grad[54] = t119 * t206 + t142 * t207 + t144 * t208;
-    grad[55] = t146 * t206 + t147 * t207 + t148 * t208;
-    grad[56] = t151 * t206 + t152 * t207 + t153 * t208;
-    grad[57] = t154 * t206 + t155 * t207 + t157 * t208;
-    grad[58] = t160 * t207 - t163 * t206 + t166 * t208;
-    grad[59] = t126 * t207 + t168 * t208;
+    let t193 = s_theta_3 * c_phi_3;
+    let t194 = c_psi_3 * t193 + s_psi_3 * s_phi_3;
+    let t195 = s_psi_3 * t193;
+    let t196 = c_psi_3 * s_phi_3;
+    let t197 = t195 - t196;
+    let t198 = c_theta_3 * c_phi_3;
+    let t199 = a0_3_11 * t194 + a0_3_21 * t197 + a0_3_31 * t198;
+    let t200 = a0_3_12 * t194 + a0_3_22 * t197 + a0_3_32 * t198;
+    let t201 = a0_3_13 * t194 + a0_3_23 * t197 + a0_3_33 * t198;
+    let t202 = t24 * t199 + t26 * t200 + t28 * t201;
+    let t203 = t24 * t191 + t26 * t190 + t28 * t189;
+    let t204 = s_theta_3 * s_phi_3;
+    let t205 = c_psi_3 * t204;
+    let t206 = s_psi_3 * c_phi_3;
+    let t207 = t205 - t206;
+    let t208 = s_psi_3 * t204 + c_psi_3 * c_phi_3;
+    let t209 = a0_3_21 * t208;
+    let t210 = c_theta_3 * s_phi_3;
+    let t211 = a0_3_31 * t210;
+    let t212 = a0_3_11 * t207 + t209 + t211;
+    let t213 = a0_3_22 * t208;
+    let t214 = a0_3_32 * t210;
+    let t215 = a0_3_12 * t207 + t213 + t214;
+    let t216 = a0_3_23 * t208;
+    let t217 = a0_3_33 * t210;
+    let t218 = a0_3_13 * t207 + t216 + t217;
+    let t219 = t24 * t212 + t26 * t215 + t28 * t218;
+    let t220 = t203 * t203 + t219 * t219;
+    let t221 = t220.sqrt();
+    let t222 = t220 + t202 * t202;
+    let t223 = t202 * (t203 / t221) / t222;
+    let t224 = t218 * t90 + (t215 * t91 + t212 * t92);
+    let t225 = t202 * (t219 / t221) / t222;
+    let t226 = t201 * t90 + (t200 * t91 + t199 * t92);
+    let t227 = t221 / t222;
+    grad[30] = t192 * t223 + t224 * t225 - t226 * t227;
+    let t228 = t189 * t108 + (t190 * t109 + t191 * t110);
+    let t229 = t218 * t108 + (t215 * t109 + t212 * t110);
+    let t230 = t201 * t108 + (t200 * t109 + t199 * t110);
+    grad[31] = t228 * t223 + t229 * t225 - t230 * t227;
+    let t231 = t189 * t113 + (t190 * t114 + t191 * t115);
+    let t232 = t218 * t113 + (t215 * t114 + t212 * t115);
+    let t233 = t201 * t113 + (t200 * t114 + t199 * t115);
+    grad[32] = t231 * t223 + t232 * t225 - t233 * t227;
+    let t234 = a0_3_23 * t187 - a0_3_13 * t188;
+    let t235 = a0_3_22 * t187 - a0_3_12 * t188;
+    let t236 = a0_3_21 * t187 - a0_3_11 * t188;
+    let t237 = t28 * t234 + (t26 * t235 + t24 * t236);
+    let t238 = a0_3_23 * t207 - a0_3_13 * t208;
+    let t239 = a0_3_22 * t207 - a0_3_12 * t208;
+    let t240 = a0_3_21 * t207 - a0_3_11 * t208;
+    let t241 = t28 * t238 + (t26 * t239 + t24 * t240);
+    let t242 = t196 - t195;
+    let t243 = a0_3_23 * t194 + a0_3_13 * t242;
+    let t244 = a0_3_22 * t194 + a0_3_12 * t242;
+    let t245 = a0_3_21 * t194 + a0_3_11 * t242;
+    let t246 = t28 * t243 + (t26 * t244 + t24 * t245);
+    grad[33] = t237 * t223 + t241 * t225 - t246 * t227;
+    let t247 = s_psi_3 * t210;
+    let t248 = c_psi_3 * t210;
+    let t249 = a0_3_23 * t247 + a0_3_13 * t248 - a0_3_33 * t204;
+    let t250 = a0_3_22 * t247 + a0_3_12 * t248 - a0_3_32 * t204;
+    let t251 = a0_3_21 * t247 + a0_3_11 * t248 - a0_3_31 * t204;
+    let t252 = t28 * t249 + (t26 * t250 + t24 * t251);
+    let t253 = s_psi_3 * s_theta_3;
+    let t254 = c_psi_3 * s_theta_3;
+    let t255 = a0_3_33 * c_theta_3 + (a0_3_23 * t253 + a0_3_13 * t254);
+    let t256 = a0_3_32 * c_theta_3 + (a0_3_22 * t253 + a0_3_12 * t254);
+    let t257 = a0_3_31 * c_theta_3 + (a0_3_21 * t253 + a0_3_11 * t254);
+    let t258 = t28 * t255 + (t26 * t256 + t24 * t257);
+    let t259 = s_psi_3 * t198;
+    let t260 = c_psi_3 * t198;
+    let t261 = a0_3_23 * t259 + a0_3_13 * t260 - a0_3_33 * t193;
+    let t262 = a0_3_22 * t259 + a0_3_12 * t260 - a0_3_32 * t193;
+    let t263 = a0_3_21 * t259 + a0_3_11 * t260 - a0_3_31 * t193;
+    let t264 = t28 * t261 + (t26 * t262 + t24 * t263);
+    grad[34] = t252 * t225 - t258 * t223 - t264 * t227;
+    let t265 = t206 - t205;
+    let t266 = a0_3_13 * t265 - t216 - t217;
+    let t267 = a0_3_12 * t265 - t213 - t214;
+    let t268 = a0_3_11 * t265 - t209 - t211;
+    let t269 = t28 * t266 + (t26 * t267 + t24 * t268);
+    grad[35] = t202 * t225 - t269 * t227;
+    let t270 = t218 * t81 + (t215 * t82 + t212 * t83);
+    let t271 = t12 * t191 + t10 * t190 + t3 * t189;
+    let t272 = t_2 * (t271 - 1.0) - 0.5 * (l_2 * t203);
+    let t273 = t12 * t212 + t10 * t215 + t3 * t218;
+    let t274 = t_2 * t273 - 0.5 * (l_2 * t219);
+    let t275 = t272 * t272 + t274 * t274;
+    let t276 = t_2 * t272 / t275;
+    let t277 = t189 * t81 + (t190 * t82 + t191 * t83);
+    let t278 = t_2 * t274 / t275;
+    let t279 = l_2 * t274 / t275;
+    let t280 = l_2 * t272 / t275;
+    grad[36] = t270 * t276 - t277 * t278 + 0.5 * (t192 * t279) + -0.5 * (t224 * t280);
+    let t281 = t189 * t102 + (t190 * t103 + t191 * t104);
+    let t282 = t218 * t102 + (t215 * t103 + t212 * t104);
+    grad[37] = t281 * t278 - t282 * t276 + 0.5 * (t228 * t279) + -0.5 * (t229 * t280);
+    grad[38] = 0.5 * (t231 * t279) + -0.5 * (t232 * t280);
+    let t283 = t3 * t238 + (t10 * t239 + t12 * t240);
+    let t284 = t3 * t234 + (t10 * t235 + t12 * t236);
+    grad[39] = t283 * t276 - t284 * t278 + 0.5 * (t237 * t279) + -0.5 * (t241 * t280);
+    let t285 = t3 * t255 + (t10 * t256 + t12 * t257);
+    let t286 = t3 * t249 + (t10 * t250 + t12 * t251);
+    grad[40] = t285 * t278 + t286 * t276 + -0.5 * (t258 * t279) + -0.5 * (t252 * t280);
+    let t287 = t3 * t201 + (t10 * t200 + t12 * t199);
+    grad[41] = t287 * t276 + -0.5 * (t202 * t280);
+    let t288 = twist_swing * t273;
+    let t289 = t39 * t191 + t42 * t190 + t45 * t189;
+    let t290 = t39 * t212 + t42 * t215 + t45 * t218;
+    let t291 = t271 + twist_swing * t290;
+    let t292 = t289 - t288;
+    let t293 = t291 * t291 + t292 * t292;
+    let t294 = (t288 - t289) / t293;
+    let t295 = t291 / t293;
+    let t296 = twist_swing * t291 / t293;
+    let t297 = twist_swing * t292 / t293;
+    let t298 = t277 * t294 + (t189 * t85 + (t190 * t86 + t191 * t87)) * t295
+        - t270 * t296 - (t218 * t85 + (t215 * t86 + t212 * t87)) * t297;
+    grad[42] = t298;
+    let t299 = (t189 * t96 + (t190 * t97 + t191 * t98)) * t295 - t281 * t294
+        + t282 * t296 - (t218 * t96 + (t215 * t97 + t212 * t98)) * t297;
+    grad[43] = t299;
+    let t300 = t203 * t295 - t219 * t297;
+    grad[44] = t300;
+    let t301 = t284 * t294 + (t45 * t234 + (t42 * t235 + t39 * t236)) * t295
+        - t283 * t296 - (t45 * t238 + (t42 * t239 + t39 * t240)) * t297;
+    grad[45] = t301;
+    let t302 = t285 * t294 + (t45 * t255 + (t42 * t256 + t39 * t257)) * t295
+        + t286 * t296 + (t45 * t249 + (t42 * t250 + t39 * t251)) * t297;
+    let t303 = -t302;
+    grad[46] = t303;
+    let t304 = -(t287 * t296 + (t45 * t201 + (t42 * t200 + t39 * t199)) * t297);
+    grad[47] = t304;
+    grad[48] = t298;
+    grad[49] = t299;
+    grad[50] = t300;
+    grad[51] = t301;
+    grad[52] = t303;
+    grad[53] = t304;
+    let t305 = t203 * c0_2_0 + t219 * c0_2_1 + t202 * c0_2_2;
+    let t306 = t203 * c0_2_2 - t202 * c0_2_0;
+    let t307 = t219 * c0_2_0 - t203 * c0_2_1;
+    let t308 = t202 * c0_2_1 - t219 * c0_2_2;
+    let t309 = t307 * t307 + (t308 * t308 + t306 * t306);
+    let t310 = t309.sqrt();
+    let t311 = t309 + t305 * t305;
+    let t312 = (0.5 * (t305 * ((2.0 * (c0_2_2 * t306) + -2.0 * (c0_2_1 * t307)) / t310))
+        - c0_2_0 * t310) / t311;
+    let t313 = (0.5 * (t305 * ((-2.0 * (c0_2_2 * t308) + 2.0 * (c0_2_0 * t307)) / t310))
+        - c0_2_1 * t310) / t311;
+    let t314 = (0.5 * (t305 * ((-2.0 * (c0_2_0 * t306) + 2.0 * (c0_2_1 * t308)) / t310))
+        - c0_2_2 * t310) / t311;
+    grad[54] = t192 * t312 + t224 * t313 + t226 * t314;
+    grad[55] = t228 * t312 + t229 * t313 + t230 * t314;
+    grad[56] = t231 * t312 + t232 * t313 + t233 * t314;
+    grad[57] = t237 * t312 + t241 * t313 + t246 * t314;
+    grad[58] = t252 * t313 - t258 * t312 + t264 * t314;
+    grad[59] = t202 * t313 + t269 * t314;
     let (s_psi_4, c_psi_4) = libm::sincos(psi_4);
     let (s_theta_4, c_theta_4) = libm::sincos(theta_4);
-    let t209 = s_psi_4 * c_theta_4;
-    let t210 = t121 * t209;
-    let t211 = c_psi_4 * c_theta_4;
-    let t212 = t210 + t211 * t156;
+    let t315 = c_psi_4 * c_theta_4;
+    let t316 = s_psi_4 * c_theta_4;
+    let t317 = a0_4_13 * t315 + a0_4_23 * t316 - a0_4_33 * s_theta_4;
+    let t318 = a0_4_12 * t315 + a0_4_22 * t316 - a0_4_32 * s_theta_4;
+    let t319 = a0_4_11 * t315 + a0_4_21 * t316 - a0_4_31 * s_theta_4;
+    let t320 = t317 * t243 + (t318 * t244 + t319 * t245);
     let (s_phi_4, c_phi_4) = libm::sincos(phi_4);
-    let t213 = s_theta_4 * c_phi_4;
-    let t214 = c_psi_4 * t213 + s_psi_4 * s_phi_4;
-    let t215 = s_psi_4 * t213;
-    let t216 = c_psi_4 * s_phi_4;
-    let t217 = t215 - t216;
-    let t218 = c_theta_4 * c_phi_4;
-    let t219 = t121 * t214 + t124 * t217 + t125 * t218;
-    let t220 = t121 * t211 + t124 * t209 - t125 * s_theta_4;
-    let t221 = s_theta_4 * s_phi_4;
-    let t222 = c_psi_4 * t221;
-    let t223 = s_psi_4 * c_phi_4;
-    let t224 = t222 - t223;
-    let t225 = s_psi_4 * t221 + c_psi_4 * c_phi_4;
-    let t226 = t124 * t225;
-    let t227 = c_theta_4 * s_phi_4;
-    let t228 = t125 * t227;
-    let t229 = t121 * t224 + t226 + t228;
-    let t230 = t220 * t220 + t229 * t229;
-    let t231 = t230.sqrt();
-    let t232 = t230 + t219 * t219;
-    let t233 = t219 * (t220 / t231) / t232;
-    let t234 = t121 * t225;
-    let t235 = t234 + t224 * t156;
-    let t236 = t219 * (t229 / t231) / t232;
-    let t237 = t121 * t217 + t214 * t156;
-    let t238 = t231 / t232;
-    grad[60] = t212 * t233 + t235 * t236 - t237 * t238;
-    let t239 = t120 * s_theta_4 + (t209 * t164 + t211 * t165);
-    let t240 = t225 * t164 + t224 * t165 - t120 * t227;
-    let t241 = t217 * t164 + t214 * t165 - t120 * t218;
-    grad[61] = t239 * t233 + t240 * t236 - t241 * t238;
-    let t242 = t134 * s_theta_4;
-    let t243 = t132 * t209;
-    let t244 = t242 + (t211 * t167 - t243);
-    let t245 = t224 * t167 - t132 * t225 - t134 * t227;
-    let t246 = t214 * t167 - t132 * t217 - t134 * t218;
-    grad[62] = t244 * t233 + t245 * t236 - t246 * t238;
-    let t247 = t124 * t211 - t210;
-    let t248 = t124 * t224 - t234;
-    let t249 = t124 * t214 + t121 * (t216 - t215);
-    grad[63] = t247 * t233 + t248 * t236 - t249 * t238;
-    let t250 = s_psi_4 * t227;
-    let t251 = c_psi_4 * t227;
-    let t252 = t124 * t250 + t121 * t251 - t125 * t221;
-    let t253 = s_psi_4 * s_theta_4;
-    let t254 = c_psi_4 * s_theta_4;
-    let t255 = t125 * c_theta_4 + (t124 * t253 + t121 * t254);
-    let t256 = t124 * (s_psi_4 * t218) + t121 * (c_psi_4 * t218) - t125 * t213;
-    grad[64] = t252 * t236 - t255 * t233 - t256 * t238;
-    let t257 = t121 * (t223 - t222) - t226 - t228;
-    grad[65] = t219 * t236 - t257 * t238;
-    let t258 = t118 * t225;
-    let t259 = t116 * t224;
-    let t260 = t118 * t211 + t116 * t209 + s_theta_3 * s_theta_4;
-    let t261 = t_3 * (t260 - 1.0) - 0.5 * (l_3 * t220);
-    let t262 = t118 * t224 + t116 * t225 - s_theta_3 * t227;
-    let t263 = t_3 * t262 - 0.5 * (l_3 * t229);
-    let t264 = t261 * t261 + t263 * t263;
-    let t265 = t_3 * t261 / t264;
-    let t266 = t118 * t209;
-    let t267 = t116 * t211;
-    let t268 = t266 - t267;
-    let t269 = t_3 * t263 / t264;
-    let t270 = l_3 * t263 / t264;
-    let t271 = l_3 * t261 / t264;
-    grad[66] = (t258 - t259) * t265 - t268 * t269 + 0.5 * (t212 * t270)
-        + -0.5 * (t235 * t271);
-    let t272 = c_theta_3 * s_theta_4 - (t209 * t161 + t211 * t162);
-    let t273 = 0.5 * (t239 * t270)
-        - (t272 * t269 + (c_theta_3 * t227 + (t225 * t161 + t224 * t162)) * t265)
-        + -0.5 * (t240 * t271);
-    grad[67] = t273;
-    grad[68] = 0.5 * (t244 * t270) + -0.5 * (t245 * t271);
-    let t274 = t267 - t266;
-    grad[69] = (t259 - t258) * t265 - t274 * t269 + 0.5 * (t247 * t270)
-        + -0.5 * (t248 * t271);
-    let t275 = s_theta_3 * c_theta_4 - (t116 * t253 + t118 * t254);
-    let t276 = (s_theta_3 * t221 + (t116 * t250 + t118 * t251)) * t265 - t275 * t269
-        + -0.5 * (t255 * t270) + -0.5 * (t252 * t271);
-    grad[70] = t276;
-    grad[71] = (t116 * t217 + t118 * t214 - s_theta_3 * t218) * t265
-        + -0.5 * (t219 * t271);
-    let t277 = t131 * t209;
-    let t278 = t132 * t211;
-    let t279 = t131 * t211 + t243 - t242;
-    let t280 = t260 * t260 + t279 * t279;
-    let t281 = t260 / t280;
-    let t282 = t279 / t280;
-    let t283 = (t277 - t278) * t281 - t268 * t282;
-    grad[72] = t283;
-    let t284 = (t128 * s_theta_4 + (t209 * t158 + t211 * t159)) * t281 - t272 * t282;
-    grad[73] = t284;
-    let t285 = t220 * t281;
-    grad[74] = t285;
-    let t286 = (t278 - t277) * t281 - t274 * t282;
-    grad[75] = t286;
-    let t287 = -(t275 * t282 + (t134 * c_theta_4 + (t132 * t253 + t131 * t254)) * t281);
-    grad[76] = t287;
-    grad[77] = 0.0;
-    grad[78] = t283;
-    grad[79] = t284;
-    grad[80] = t285;
-    grad[81] = t286;
-    grad[82] = t287;
-    grad[83] = 0.0;
-    let t288 = t220 * c0_3_0 + t229 * c0_3_1 + t219 * c0_3_2;
-    let t289 = t220 * c0_3_2 - t219 * c0_3_0;
-    let t290 = t229 * c0_3_0 - t220 * c0_3_1;
-    let t291 = t219 * c0_3_1 - t229 * c0_3_2;
-    let t292 = t290 * t290 + (t291 * t291 + t289 * t289);
-    let t293 = t292.sqrt();
-    let t294 = t292 + t288 * t288;
-    let t295 = (0.5 * (t288 * ((2.0 * (c0_3_2 * t289) + -2.0 * (c0_3_1 * t290)) / t293))
-        - c0_3_0 * t293) / t294;
-    let t296 = (0.5 * (t288 * ((-2.0 * (c0_3_2 * t291) + 2.0 * (c0_3_0 * t290)) / t293))
-        - c0_3_1 * t293) / t294;
-    let t297 = (0.5 * (t288 * ((-2.0 * (c0_3_0 * t289) + 2.0 * (c0_3_1 * t291)) / t293))
-        - c0_3_2 * t293) / t294;
-    grad[84] = t212 * t295 + t235 * t296 + t237 * t297;
-    grad[85] = t239 * t295 + t240 * t296 + t241 * t297;
-    grad[86] = t244 * t295 + t245 * t296 + t246 * t297;
-    grad[87] = t247 * t295 + t248 * t296 + t249 * t297;
-    grad[88] = t252 * t296 - t255 * t295 + t256 * t297;
-    grad[89] = t219 * t296 + t257 * t297;
+    let t321 = s_theta_4 * c_phi_4;
+    let t322 = c_psi_4 * t321 + s_psi_4 * s_phi_4;
+    let t323 = s_psi_4 * t321;
+    let t324 = c_psi_4 * s_phi_4;
+    let t325 = t323 - t324;
+    let t326 = c_theta_4 * c_phi_4;
+    let t327 = a0_4_11 * t322 + a0_4_21 * t325 + a0_4_31 * t326;
+    let t328 = a0_4_12 * t322 + a0_4_22 * t325 + a0_4_32 * t326;
+    let t329 = a0_4_13 * t322 + a0_4_23 * t325 + a0_4_33 * t326;
+    let t330 = t199 * t327 + t200 * t328 + t201 * t329;
+    let t331 = t199 * t319 + t200 * t318 + t201 * t317;
+    let t332 = s_theta_4 * s_phi_4;
+    let t333 = c_psi_4 * t332;
+    let t334 = s_psi_4 * c_phi_4;
+    let t335 = t333 - t334;
+    let t336 = s_psi_4 * t332 + c_psi_4 * c_phi_4;
+    let t337 = a0_4_21 * t336;
+    let t338 = c_theta_4 * s_phi_4;
+    let t339 = a0_4_31 * t338;
+    let t340 = a0_4_11 * t335 + t337 + t339;
+    let t341 = a0_4_22 * t336;
+    let t342 = a0_4_32 * t338;
+    let t343 = a0_4_12 * t335 + t341 + t342;
+    let t344 = a0_4_23 * t336;
+    let t345 = a0_4_33 * t338;
+    let t346 = a0_4_13 * t335 + t344 + t345;
+    let t347 = t199 * t340 + t200 * t343 + t201 * t346;
+    let t348 = t331 * t331 + t347 * t347;
+    let t349 = t348.sqrt();
+    let t350 = t348 + t330 * t330;
+    let t351 = t330 * (t331 / t349) / t350;
+    let t352 = t346 * t243 + (t343 * t244 + t340 * t245);
+    let t353 = t330 * (t347 / t349) / t350;
+    let t354 = t329 * t243 + (t328 * t244 + t327 * t245);
+    let t355 = t349 / t350;
+    grad[60] = t320 * t351 + t352 * t353 - t354 * t355;
+    let t356 = t317 * t261 + (t318 * t262 + t319 * t263);
+    let t357 = t346 * t261 + (t343 * t262 + t340 * t263);
+    let t358 = t329 * t261 + (t328 * t262 + t327 * t263);
+    grad[61] = t356 * t351 + t357 * t353 - t358 * t355;
+    let t359 = t317 * t266 + (t318 * t267 + t319 * t268);
+    let t360 = t346 * t266 + (t343 * t267 + t340 * t268);
+    let t361 = t329 * t266 + (t328 * t267 + t327 * t268);
+    grad[62] = t359 * t351 + t360 * t353 - t361 * t355;
+    let t362 = a0_4_23 * t315 - a0_4_13 * t316;
+    let t363 = a0_4_22 * t315 - a0_4_12 * t316;
+    let t364 = a0_4_21 * t315 - a0_4_11 * t316;
+    let t365 = t201 * t362 + (t200 * t363 + t199 * t364);
+    let t366 = a0_4_23 * t335 - a0_4_13 * t336;
+    let t367 = a0_4_22 * t335 - a0_4_12 * t336;
+    let t368 = a0_4_21 * t335 - a0_4_11 * t336;
+    let t369 = t201 * t366 + (t200 * t367 + t199 * t368);
+    let t370 = t324 - t323;
+    let t371 = t201 * (a0_4_23 * t322 + a0_4_13 * t370)
+        + (t200 * (a0_4_22 * t322 + a0_4_12 * t370)
+            + t199 * (a0_4_21 * t322 + a0_4_11 * t370));
+    grad[63] = t365 * t351 + t369 * t353 - t371 * t355;
+    let t372 = s_psi_4 * t338;
+    let t373 = c_psi_4 * t338;
+    let t374 = a0_4_23 * t372 + a0_4_13 * t373 - a0_4_33 * t332;
+    let t375 = a0_4_22 * t372 + a0_4_12 * t373 - a0_4_32 * t332;
+    let t376 = a0_4_21 * t372 + a0_4_11 * t373 - a0_4_31 * t332;
+    let t377 = t201 * t374 + (t200 * t375 + t199 * t376);
+    let t378 = s_psi_4 * s_theta_4;
+    let t379 = c_psi_4 * s_theta_4;
+    let t380 = a0_4_33 * c_theta_4 + (a0_4_23 * t378 + a0_4_13 * t379);
+    let t381 = a0_4_32 * c_theta_4 + (a0_4_22 * t378 + a0_4_12 * t379);
+    let t382 = a0_4_31 * c_theta_4 + (a0_4_21 * t378 + a0_4_11 * t379);
+    let t383 = t201 * t380 + (t200 * t381 + t199 * t382);
+    let t384 = s_psi_4 * t326;
+    let t385 = c_psi_4 * t326;
+    let t386 = t200 * (a0_4_22 * t384 + a0_4_12 * t385 - a0_4_32 * t321)
+        + t199 * (a0_4_21 * t384 + a0_4_11 * t385 - a0_4_31 * t321);
+    let t387 = t201 * (a0_4_23 * t384 + a0_4_13 * t385 - a0_4_33 * t321) + t386;
+    grad[64] = t377 * t353 - t383 * t351 - t387 * t355;
+    let t388 = t334 - t333;
+    let t389 = t201 * (a0_4_13 * t388 - t344 - t345)
+        + (t200 * (a0_4_12 * t388 - t341 - t342)
+            + t199 * (a0_4_11 * t388 - t337 - t339));
+    grad[65] = t330 * t353 - t389 * t355;
+    let t390 = t346 * t234 + (t343 * t235 + t340 * t236);
+    let t391 = t191 * t319 + t190 * t318 + t189 * t317;
+    let t392 = t_3 * (t391 - 1.0) - 0.5 * (l_3 * t331);
+    let t393 = t191 * t340 + t190 * t343 + t189 * t346;
+    let t394 = t_3 * t393 - 0.5 * (l_3 * t347);
+    let t395 = t392 * t392 + t394 * t394;
+    let t396 = t_3 * t392 / t395;
+    let t397 = t317 * t234 + (t318 * t235 + t319 * t236);
+    let t398 = t_3 * t394 / t395;
+    let t399 = l_3 * t394 / t395;
+    let t400 = l_3 * t392 / t395;
+    grad[66] = t390 * t396 - t397 * t398 + 0.5 * (t320 * t399) + -0.5 * (t352 * t400);
+    let t401 = t317 * t255 + (t318 * t256 + t319 * t257);
+    let t402 = t346 * t255 + (t343 * t256 + t340 * t257);
+    grad[67] = t401 * t398 - t402 * t396 + 0.5 * (t356 * t399) + -0.5 * (t357 * t400);
+    grad[68] = 0.5 * (t359 * t399) + -0.5 * (t360 * t400);
+    let t403 = t189 * t366 + (t190 * t367 + t191 * t368);
+    let t404 = t189 * t362 + (t190 * t363 + t191 * t364);
+    grad[69] = t403 * t396 - t404 * t398 + 0.5 * (t365 * t399) + -0.5 * (t369 * t400);
+    let t405 = t189 * t380 + (t190 * t381 + t191 * t382);
+    let t406 = t189 * t374 + (t190 * t375 + t191 * t376);
+    grad[70] = t405 * t398 + t406 * t396 + -0.5 * (t383 * t399) + -0.5 * (t377 * t400);
+    let t407 = t189 * t329 + (t190 * t328 + t191 * t327);
+    grad[71] = t407 * t396 + -0.5 * (t330 * t400);
+    let t408 = twist_swing * t393;
+    let t409 = t212 * t319 + t215 * t318 + t218 * t317;
+    let t410 = t212 * t340 + t215 * t343 + t218 * t346;
+    let t411 = t391 + twist_swing * t410;
+    let t412 = t409 - t408;
+    let t413 = t411 * t411 + t412 * t412;
+    let t414 = (t408 - t409) / t413;
+    let t415 = t411 / t413;
+    let t416 = twist_swing * t411 / t413;
+    let t417 = twist_swing * t412 / t413;
+    let t418 = t397 * t414 + (t317 * t238 + (t318 * t239 + t319 * t240)) * t415
+        - t390 * t416 - (t346 * t238 + (t343 * t239 + t340 * t240)) * t417;
+    grad[72] = t418;
+    let t419 = (t317 * t249 + (t318 * t250 + t319 * t251)) * t415 - t401 * t414
+        + t402 * t416 - (t346 * t249 + (t343 * t250 + t340 * t251)) * t417;
+    grad[73] = t419;
+    let t420 = t331 * t415 - t347 * t417;
+    grad[74] = t420;
+    let t421 = t404 * t414 + (t218 * t362 + (t215 * t363 + t212 * t364)) * t415
+        - t403 * t416 - (t218 * t366 + (t215 * t367 + t212 * t368)) * t417;
+    grad[75] = t421;
+    let t422 = t405 * t414 + (t218 * t380 + (t215 * t381 + t212 * t382)) * t415
+        + t406 * t416 + (t218 * t374 + (t215 * t375 + t212 * t376)) * t417;
+    let t423 = -t422;
+    grad[76] = t423;
+    let t424 = -(t407 * t416 + (t218 * t329 + (t215 * t328 + t212 * t327)) * t417);
+    grad[77] = t424;
+    grad[78] = t418;
+    grad[79] = t419;
+    grad[80] = t420;
+    grad[81] = t421;
+    grad[82] = t423;
+    grad[83] = t424;
+    let t425 = t331 * c0_3_0 + t347 * c0_3_1 + t330 * c0_3_2;
+    let t426 = t331 * c0_3_2 - t330 * c0_3_0;
+    let t427 = t347 * c0_3_0 - t331 * c0_3_1;
+    let t428 = t330 * c0_3_1 - t347 * c0_3_2;
+    let t429 = t427 * t427 + (t428 * t428 + t426 * t426);
+    let t430 = t429.sqrt();
+    let t431 = t429 + t425 * t425;
+    let t432 = (0.5 * (t425 * ((2.0 * (c0_3_2 * t426) + -2.0 * (c0_3_1 * t427)) / t430))
+        - c0_3_0 * t430) / t431;
+    let t433 = (0.5 * (t425 * ((-2.0 * (c0_3_2 * t428) + 2.0 * (c0_3_0 * t427)) / t430))
+        - c0_3_1 * t430) / t431;
+    let t434 = (0.5 * (t425 * ((-2.0 * (c0_3_0 * t426) + 2.0 * (c0_3_1 * t428)) / t430))
+        - c0_3_2 * t430) / t431;
+    grad[84] = t320 * t432 + t352 * t433 + t354 * t434;
+    grad[85] = t356 * t432 + t357 * t433 + t358 * t434;
+    grad[86] = t359 * t432 + t360 * t433 + t361 * t434;
+    grad[87] = t365 * t432 + t369 * t433 + t371 * t434;
+    grad[88] = t377 * t433 - t383 * t432 + t387 * t434;
+    grad[89] = t330 * t433 + t389 * t434;
     grad[90] = 0.0;
     grad[91] = 0.0;
     grad[92] = 0.0;
     grad[93] = 0.0;
     grad[94] = 0.0;
     grad[95] = 0.0;
-    let t298 = ny * ny;
-    let t299 = t298 + nx * nx;
-    let t300 = nz * nz + t299;
-    let t301 = t300.sqrt();
-    grad[96] = nx / t301;
-    grad[97] = ny / t301;
-    grad[98] = nz / t301;
+    let t435 = ny * ny;
+    let t436 = t435 + nx * nx;
+    let t437 = nz * nz + t436;
+    let t438 = t437.sqrt();
+    grad[96] = nx / t438;
+    grad[97] = ny / t438;
+    grad[98] = nz / t438;
     grad[99] = 0.0;
     grad[100] = 0.0;
     grad[101] = 0.0;
     grad[102] = 0.0;
     grad[103] = 0.0;
     grad[104] = 0.0;
-    let t302 = t299.sqrt();
-    grad[105] = -(nz * (nx / t302) / t300);
-    grad[106] = -(nz * (ny / t302) / t300);
-    grad[107] = t302 / t300;
+    let t439 = t436.sqrt();
+    grad[105] = -(nz * (nx / t439) / t437);
+    grad[106] = -(nz * (ny / t439) / t437);
+    grad[107] = t439 / t437;
     grad[108] = 0.0;
     grad[109] = 0.0;
     grad[110] = 0.0;
     grad[111] = 0.0;
     grad[112] = 0.0;
     grad[113] = 0.0;
-    grad[114] = -(ny / t299);
-    grad[115] = nx / t299;
+    grad[114] = -(ny / t436);
+    grad[115] = nx / t436;
     grad[116] = 0.0;
     let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
     let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
     let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
-    let t303 = s_theta_h * c_phi_h;
-    let t304 = s_psi_h * t303;
-    let t305 = c_psi_h * s_phi_h;
-    let t306 = t304 - t305;
-    let t307 = ny * t92;
-    let t308 = t307 + nx * t69 + nz * t2;
-    let t309 = c_psi_h * t303 + s_psi_h * s_phi_h;
-    let t310 = ny * t49;
-    let t311 = t310 + nx * t71;
-    let t312 = nz * t8 - t311;
-    let t313 = t306 * t308 + t309 * t312;
-    let t314 = c_psi_h * c_theta_h;
-    let t315 = s_psi_h * c_theta_h;
-    let t316 = t311 + nz * t12;
-    let t317 = t314 * t308 + t315 * t316;
-    let t318 = ny * t43;
-    let t319 = t318 - nx * s_theta_1 + nz * t16;
-    let t320 = s_theta_h * t319;
-    let t321 = t317 - t320;
-    let t322 = s_theta_h * s_phi_h;
-    let t323 = c_psi_h * t322;
-    let t324 = s_psi_h * c_phi_h;
-    let t325 = t323 - t324;
-    let t326 = s_psi_h * t322 + c_psi_h * c_phi_h;
-    let t327 = t326 * t316;
-    let t328 = c_theta_h * s_phi_h;
-    let t329 = t328 * t319;
-    let t330 = t325 * t308 + t327 + t329;
-    let t331 = t321 * t321 + t330 * t330;
-    let t332 = t331.sqrt();
-    let t333 = c_theta_h * c_phi_h;
-    let t334 = t309 * t308 + t306 * t316 + t333 * t319;
-    let t335 = t331 + t334 * t334;
-    let t336 = t332 / t335;
-    let t337 = t315 * t308;
-    let t338 = t337 + t314 * t312;
-    let t339 = t334 * (t321 / t332) / t335;
-    let t340 = t326 * t308;
-    let t341 = t340 + t325 * t312;
-    let t342 = t334 * (t330 / t332) / t335;
-    grad[117] = t313 * t336 - (t338 * t339 + t341 * t342);
-    let t343 = nz * t38 + (ny * t100 - nx * t85);
-    let t344 = nz * t39 + (ny * t101 - nx * t86);
-    let t345 = nz * t1 + (nx * c_theta_1 + ny * t46);
-    let t346 = t306 * t343 + t309 * t344 - t333 * t345;
-    let t347 = s_theta_h * t345 + (t315 * t343 + t314 * t344);
-    let t348 = t326 * t343 + t325 * t344 - t328 * t345;
-    grad[118] = t346 * t336 - (t347 * t339 + t348 * t342);
-    let t349 = ny * t16;
-    let t350 = t349 - nz * t43;
-    let t351 = ny * t12 - nz * t49;
-    let t352 = nz * t48 + ny * t2;
-    let t353 = t333 * t350 + (t306 * t351 + t309 * t352);
-    let t354 = t315 * t351 + t314 * t352 - s_theta_h * t350;
-    let t355 = t328 * t350 + (t326 * t351 + t325 * t352);
-    grad[119] = t353 * t336 - (t354 * t339 + t355 * t342);
-    let t356 = t309 * t316 + t308 * (t305 - t304);
-    let t357 = t314 * t316 - t337;
-    let t358 = t325 * t316 - t340;
-    grad[120] = t356 * t336 - (t357 * t339 + t358 * t342);
-    let t359 = s_psi_h * s_theta_h;
-    let t360 = c_psi_h * s_theta_h;
-    let t361 = c_theta_h * t319 + (t316 * t359 + t308 * t360);
-    let t362 = t316 * (s_psi_h * t328) + t308 * (c_psi_h * t328) - t322 * t319;
-    let t363 = t316 * (s_psi_h * t333) + t308 * (c_psi_h * t333) - t303 * t319;
-    grad[121] = t361 * t339 - t362 * t342 + t363 * t336;
-    let t364 = t308 * (t324 - t323) - t327 - t329;
-    grad[122] = t364 * t336 - t334 * t342;
-    let t365 = t71 * t306 + t69 * t309 - s_theta_1 * t333;
-    let t366 = t69 * t314 + t71 * t315 + s_theta_1 * s_theta_h;
-    let t367 = t71 * t326 + t69 * t325 - s_theta_1 * t328;
-    grad[123] = t365 * t336 - (t366 * t339 + t367 * t342);
-    let t368 = t43 * t333 + (t49 * t306 + t92 * t309);
-    let t369 = t92 * t314 + t49 * t315 - t43 * s_theta_h;
-    let t370 = t43 * t328 + (t49 * t326 + t92 * t325);
-    grad[124] = t368 * t336 - (t369 * t339 + t370 * t342);
-    let t371 = t2 * t309 + t12 * t306 + t16 * t333;
-    let t372 = t2 * t314 + t12 * t315 - t16 * s_theta_h;
-    let t373 = t2 * t325 + t12 * t326 + t16 * t328;
-    grad[125] = t371 * t336 - (t372 * t339 + t373 * t342);
-    let t374 = t321 / t331;
-    let t375 = t330 / t331;
-    grad[126] = t341 * t374 - t338 * t375;
-    grad[127] = t348 * t374 - t347 * t375;
-    grad[128] = t355 * t374 - t354 * t375;
-    grad[129] = t358 * t374 - t357 * t375;
-    grad[130] = t361 * t375 + t362 * t374;
-    grad[131] = t334 * t374;
-    grad[132] = t367 * t374 - t366 * t375;
-    grad[133] = t370 * t374 - t369 * t375;
-    grad[134] = t373 * t374 - t372 * t375;
-    let t376 = t92 * t315;
-    let t377 = t49 * t314;
-    let t378 = t366 * t366 + t369 * t369;
-    let t379 = t366 / t378;
-    let t380 = t69 * t315;
-    let t381 = t71 * t314;
-    let t382 = t369 / t378;
-    let t383 = (t376 - t377) * t379 - (t380 - t381) * t382;
-    grad[135] = t383;
-    let t384 = (t46 * s_theta_h + (t315 * t100 + t314 * t101)) * t379
-        - (c_theta_1 * s_theta_h - (t315 * t85 + t314 * t86)) * t382;
-    grad[136] = t384;
-    let t385 = t372 * t379;
-    grad[137] = t385;
-    let t386 = (t377 - t376) * t379 - (t381 - t380) * t382;
-    grad[138] = t386;
-    let t387 = (s_theta_1 * c_theta_h - (t71 * t359 + t69 * t360)) * t382
-        + (t43 * c_theta_h + (t49 * t359 + t92 * t360)) * t379;
-    let t388 = -t387;
-    grad[139] = t388;
-    grad[140] = 0.0;
+    let t440 = s_theta_h * c_phi_h;
+    let t441 = c_psi_h * t440 + s_psi_h * s_phi_h;
+    let t442 = s_psi_h * t440;
+    let t443 = c_psi_h * s_phi_h;
+    let t444 = t442 - t443;
+    let t445 = c_theta_h * c_phi_h;
+    let t446 = a0_h_13 * t441 + a0_h_23 * t444 + a0_h_33 * t445;
+    let t447 = nz * t9 + (nx * t119 + ny * t159);
+    let t448 = a0_h_12 * t441 + a0_h_22 * t444 + a0_h_32 * t445;
+    let t449 = nz * t11 + (nx * t120 + ny * t160);
+    let t450 = a0_h_11 * t441 + a0_h_21 * t444 + a0_h_31 * t445;
+    let t451 = nz * t13 + (nx * t121 + ny * t161);
+    let t452 = t446 * t447 + (t448 * t449 + t450 * t451);
+    let t453 = c_psi_h * c_theta_h;
+    let t454 = s_psi_h * c_theta_h;
+    let t455 = a0_h_11 * t453 + a0_h_21 * t454 - a0_h_31 * s_theta_h;
+    let t456 = ny * t150;
+    let t457 = t456 + nx * t123 + nz * t17;
+    let t458 = a0_h_12 * t453 + a0_h_22 * t454 - a0_h_32 * s_theta_h;
+    let t459 = ny * t151;
+    let t460 = t459 + nx * t124 + nz * t25;
+    let t461 = a0_h_13 * t453 + a0_h_23 * t454 - a0_h_33 * s_theta_h;
+    let t462 = ny * t152;
+    let t463 = t462 + nx * t125 + nz * t27;
+    let t464 = t455 * t457 + t458 * t460 + t461 * t463;
+    let t465 = s_theta_h * s_phi_h;
+    let t466 = c_psi_h * t465;
+    let t467 = s_psi_h * c_phi_h;
+    let t468 = t466 - t467;
+    let t469 = s_psi_h * t465 + c_psi_h * c_phi_h;
+    let t470 = a0_h_21 * t469;
+    let t471 = c_theta_h * s_phi_h;
+    let t472 = a0_h_31 * t471;
+    let t473 = a0_h_11 * t468 + t470 + t472;
+    let t474 = a0_h_22 * t469;
+    let t475 = a0_h_32 * t471;
+    let t476 = a0_h_12 * t468 + t474 + t475;
+    let t477 = a0_h_23 * t469;
+    let t478 = a0_h_33 * t471;
+    let t479 = a0_h_13 * t468 + t477 + t478;
+    let t480 = t473 * t457 + t476 * t460 + t479 * t463;
+    let t481 = t464 * t464 + t480 * t480;
+    let t482 = t481.sqrt();
+    let t483 = t450 * t457 + t448 * t460 + t446 * t463;
+    let t484 = t481 + t483 * t483;
+    let t485 = t482 / t484;
+    let t486 = t461 * t447 + (t458 * t449 + t455 * t451);
+    let t487 = t483 * (t464 / t482) / t484;
+    let t488 = t479 * t447 + (t476 * t449 + t473 * t451);
+    let t489 = t483 * (t480 / t482) / t484;
+    grad[117] = t452 * t485 - (t486 * t487 + t488 * t489);
+    let t490 = nz * t57 + (ny * t168 - nx * t138);
+    let t491 = nz * t58 + (ny * t169 - nx * t139);
+    let t492 = nz * t59 + (ny * t170 - nx * t140);
+    let t493 = t446 * t490 + (t448 * t491 + t450 * t492);
+    let t494 = t461 * t490 + (t458 * t491 + t455 * t492);
+    let t495 = t479 * t490 + (t476 * t491 + t473 * t492);
+    grad[118] = t493 * t485 - (t494 * t487 + t495 * t489);
+    let t496 = nz * t71 + ny * t27;
+    let t497 = nz * t74 + ny * t25;
+    let t498 = nz * t77 + ny * t17;
+    let t499 = t446 * t496 + (t448 * t497 + t450 * t498);
+    let t500 = t461 * t496 + (t458 * t497 + t455 * t498);
+    let t501 = t479 * t496 + (t476 * t497 + t473 * t498);
+    grad[119] = t499 * t485 - (t500 * t487 + t501 * t489);
+    let t502 = t443 - t442;
+    let t503 = t463 * (a0_h_23 * t441 + a0_h_13 * t502)
+        + (t460 * (a0_h_22 * t441 + a0_h_12 * t502)
+            + t457 * (a0_h_21 * t441 + a0_h_11 * t502));
+    let t504 = a0_h_23 * t453 - a0_h_13 * t454;
+    let t505 = a0_h_22 * t453 - a0_h_12 * t454;
+    let t506 = a0_h_21 * t453 - a0_h_11 * t454;
+    let t507 = t463 * t504 + (t460 * t505 + t457 * t506);
+    let t508 = a0_h_23 * t468 - a0_h_13 * t469;
+    let t509 = a0_h_22 * t468 - a0_h_12 * t469;
+    let t510 = a0_h_21 * t468 - a0_h_11 * t469;
+    let t511 = t463 * t508 + (t460 * t509 + t457 * t510);
+    grad[120] = t503 * t485 - (t507 * t487 + t511 * t489);
+    let t512 = s_psi_h * s_theta_h;
+    let t513 = c_psi_h * s_theta_h;
+    let t514 = a0_h_33 * c_theta_h + (a0_h_23 * t512 + a0_h_13 * t513);
+    let t515 = a0_h_32 * c_theta_h + (a0_h_22 * t512 + a0_h_12 * t513);
+    let t516 = a0_h_31 * c_theta_h + (a0_h_21 * t512 + a0_h_11 * t513);
+    let t517 = t463 * t514 + (t460 * t515 + t457 * t516);
+    let t518 = s_psi_h * t471;
+    let t519 = c_psi_h * t471;
+    let t520 = a0_h_23 * t518 + a0_h_13 * t519 - a0_h_33 * t465;
+    let t521 = a0_h_22 * t518 + a0_h_12 * t519 - a0_h_32 * t465;
+    let t522 = a0_h_21 * t518 + a0_h_11 * t519 - a0_h_31 * t465;
+    let t523 = t463 * t520 + (t460 * t521 + t457 * t522);
+    let t524 = s_psi_h * t445;
+    let t525 = c_psi_h * t445;
+    let t526 = t460 * (a0_h_22 * t524 + a0_h_12 * t525 - a0_h_32 * t440)
+        + t457 * (a0_h_21 * t524 + a0_h_11 * t525 - a0_h_31 * t440);
+    let t527 = t463 * (a0_h_23 * t524 + a0_h_13 * t525 - a0_h_33 * t440) + t526;
+    grad[121] = t517 * t487 - t523 * t489 + t527 * t485;
+    let t528 = t467 - t466;
+    let t529 = t463 * (a0_h_13 * t528 - t477 - t478)
+        + (t460 * (a0_h_12 * t528 - t474 - t475)
+            + t457 * (a0_h_11 * t528 - t470 - t472));
+    grad[122] = t529 * t485 - t483 * t489;
+    let t530 = t125 * t446 + (t124 * t448 + t123 * t450);
+    let t531 = t123 * t455 + t124 * t458 + t125 * t461;
+    let t532 = t123 * t473 + t124 * t476 + t125 * t479;
+    grad[123] = t530 * t485 - (t531 * t487 + t532 * t489);
+    let t533 = t152 * t446 + (t151 * t448 + t150 * t450);
+    let t534 = t150 * t455 + t151 * t458 + t152 * t461;
+    let t535 = t150 * t473 + t151 * t476 + t152 * t479;
+    grad[124] = t533 * t485 - (t534 * t487 + t535 * t489);
+    let t536 = t17 * t450 + t25 * t448 + t27 * t446;
+    let t537 = t17 * t455 + t25 * t458 + t27 * t461;
+    let t538 = t17 * t473 + t25 * t476 + t27 * t479;
+    grad[125] = t536 * t485 - (t537 * t487 + t538 * t489);
+    let t539 = t464 / t481;
+    let t540 = t480 / t481;
+    grad[126] = t488 * t539 - t486 * t540;
+    grad[127] = t495 * t539 - t494 * t540;
+    grad[128] = t501 * t539 - t500 * t540;
+    grad[129] = t511 * t539 - t507 * t540;
+    grad[130] = t517 * t540 + t523 * t539;
+    grad[131] = t483 * t539;
+    grad[132] = t532 * t539 - t531 * t540;
+    grad[133] = t535 * t539 - t534 * t540;
+    grad[134] = t538 * t539 - t537 * t540;
+    let t541 = twist_swing * t532;
+    let t542 = t531 + twist_swing * t535;
+    let t543 = t534 - t541;
+    let t544 = t542 * t542 + t543 * t543;
+    let t545 = (t541 - t534) / t544;
+    let t546 = t542 / t544;
+    let t547 = (t461 * t119 + (t458 * t120 + t455 * t121)) * t545
+        + (t461 * t159 + (t458 * t160 + t455 * t161)) * t546;
+    let t548 = twist_swing * t542 / t544;
+    let t549 = twist_swing * t543 / t544;
+    let t550 = t547 - (t479 * t119 + (t476 * t120 + t473 * t121)) * t548
+        - (t479 * t159 + (t476 * t160 + t473 * t161)) * t549;
+    grad[135] = t550;
+    let t551 = (t461 * t168 + (t458 * t169 + t455 * t170)) * t546
+        - (t461 * t138 + (t458 * t139 + t455 * t140)) * t545;
+    let t552 = t551 + (t479 * t138 + (t476 * t139 + t473 * t140)) * t548
+        - (t479 * t168 + (t476 * t169 + t473 * t170)) * t549;
+    grad[136] = t552;
+    let t553 = t537 * t546 - t538 * t549;
+    grad[137] = t553;
+    let t554 = (t125 * t504 + (t124 * t505 + t123 * t506)) * t545
+        + (t152 * t504 + (t151 * t505 + t150 * t506)) * t546;
+    let t555 = t554 - (t125 * t508 + (t124 * t509 + t123 * t510)) * t548
+        - (t152 * t508 + (t151 * t509 + t150 * t510)) * t549;
+    grad[138] = t555;
+    let t556 = (t125 * t514 + (t124 * t515 + t123 * t516)) * t545
+        + (t152 * t514 + (t151 * t515 + t150 * t516)) * t546;
+    let t557 = t556 + (t125 * t520 + (t124 * t521 + t123 * t522)) * t548
+        + (t152 * t520 + (t151 * t521 + t150 * t522)) * t549;
+    let t558 = -t557;
+    grad[139] = t558;
+    let t559 = -(t530 * t548 + t533 * t549);
+    grad[140] = t559;
     grad[141] = 0.0;
     grad[142] = 0.0;
     grad[143] = 0.0;
-    grad[144] = t383;
-    grad[145] = t384;
-    grad[146] = t385;
-    grad[147] = t386;
-    grad[148] = t388;
-    grad[149] = 0.0;
+    grad[144] = t550;
+    grad[145] = t552;
+    grad[146] = t553;
+    grad[147] = t555;
+    grad[148] = t558;
+    grad[149] = t559;
     grad[150] = 0.0;
     grad[151] = 0.0;
     grad[152] = 0.0;
@@ -2774,574 +3598,614 @@ pub fn dynamics_measures(
     grad[156] = 0.0;
     grad[157] = 0.0;
     grad[158] = 0.0;
-    let t389 = nx * n0_0 + ny * n0_1 + nz * n0_2;
-    let t390 = nx * n0_2 - nz * n0_0;
-    let t391 = ny * n0_0 - nx * n0_1;
-    let t392 = nz * n0_1 - ny * n0_2;
-    let t393 = t391 * t391 + (t392 * t392 + t390 * t390);
-    let t394 = t393.sqrt();
-    let t395 = t393 + t389 * t389;
-    grad[159] = (0.5 * (t389 * ((2.0 * (n0_2 * t390) + -2.0 * (n0_1 * t391)) / t394))
-        - n0_0 * t394) / t395;
-    grad[160] = (0.5 * (t389 * ((-2.0 * (n0_2 * t392) + 2.0 * (n0_0 * t391)) / t394))
-        - n0_1 * t394) / t395;
-    grad[161] = (0.5 * (t389 * ((-2.0 * (n0_0 * t390) + 2.0 * (n0_1 * t392)) / t394))
-        - n0_2 * t394) / t395;
-    let t396 = t321 * u0_0 + t330 * u0_1 + t334 * u0_2;
-    let t397 = t321 * u0_2 - t334 * u0_0;
-    let t398 = t330 * u0_0 - t321 * u0_1;
-    let t399 = t334 * u0_1 - t330 * u0_2;
-    let t400 = t398 * t398 + (t399 * t399 + t397 * t397);
-    let t401 = t400.sqrt();
-    let t402 = t400 + t396 * t396;
-    let t403 = (0.5 * (t396 * ((2.0 * (u0_2 * t397) + -2.0 * (u0_1 * t398)) / t401))
-        - u0_0 * t401) / t402;
-    let t404 = (0.5 * (t396 * ((-2.0 * (u0_2 * t399) + 2.0 * (u0_0 * t398)) / t401))
-        - u0_1 * t401) / t402;
-    let t405 = (0.5 * (t396 * ((-2.0 * (u0_0 * t397) + 2.0 * (u0_1 * t399)) / t401))
-        - u0_2 * t401) / t402;
-    grad[162] = t338 * t403 + t341 * t404 + t313 * t405;
-    grad[163] = t347 * t403 + t348 * t404 + t346 * t405;
-    grad[164] = t354 * t403 + t355 * t404 + t353 * t405;
-    grad[165] = t357 * t403 + t358 * t404 + t356 * t405;
-    grad[166] = t362 * t404 - t361 * t403 + t363 * t405;
-    grad[167] = t334 * t404 + t364 * t405;
-    grad[168] = t366 * t403 + t367 * t404 + t365 * t405;
-    grad[169] = t369 * t403 + t370 * t404 + t368 * t405;
-    grad[170] = t372 * t403 + t373 * t404 + t371 * t405;
+    let t560 = nx * n0_0 + ny * n0_1 + nz * n0_2;
+    let t561 = nx * n0_2 - nz * n0_0;
+    let t562 = ny * n0_0 - nx * n0_1;
+    let t563 = nz * n0_1 - ny * n0_2;
+    let t564 = t562 * t562 + (t563 * t563 + t561 * t561);
+    let t565 = t564.sqrt();
+    let t566 = t564 + t560 * t560;
+    grad[159] = (0.5 * (t560 * ((2.0 * (n0_2 * t561) + -2.0 * (n0_1 * t562)) / t565))
+        - n0_0 * t565) / t566;
+    grad[160] = (0.5 * (t560 * ((-2.0 * (n0_2 * t563) + 2.0 * (n0_0 * t562)) / t565))
+        - n0_1 * t565) / t566;
+    grad[161] = (0.5 * (t560 * ((-2.0 * (n0_0 * t561) + 2.0 * (n0_1 * t563)) / t565))
+        - n0_2 * t565) / t566;
+    let t567 = t464 * u0_0 + t480 * u0_1 + t483 * u0_2;
+    let t568 = t464 * u0_2 - t483 * u0_0;
+    let t569 = t480 * u0_0 - t464 * u0_1;
+    let t570 = t483 * u0_1 - t480 * u0_2;
+    let t571 = t569 * t569 + (t570 * t570 + t568 * t568);
+    let t572 = t571.sqrt();
+    let t573 = t571 + t567 * t567;
+    let t574 = (0.5 * (t567 * ((2.0 * (u0_2 * t568) + -2.0 * (u0_1 * t569)) / t572))
+        - u0_0 * t572) / t573;
+    let t575 = (0.5 * (t567 * ((-2.0 * (u0_2 * t570) + 2.0 * (u0_0 * t569)) / t572))
+        - u0_1 * t572) / t573;
+    let t576 = (0.5 * (t567 * ((-2.0 * (u0_0 * t568) + 2.0 * (u0_1 * t570)) / t572))
+        - u0_2 * t572) / t573;
+    grad[162] = t486 * t574 + t488 * t575 + t452 * t576;
+    grad[163] = t494 * t574 + t495 * t575 + t493 * t576;
+    grad[164] = t500 * t574 + t501 * t575 + t499 * t576;
+    grad[165] = t507 * t574 + t511 * t575 + t503 * t576;
+    grad[166] = t523 * t575 - t517 * t574 + t527 * t576;
+    grad[167] = t483 * t575 + t529 * t576;
+    grad[168] = t531 * t574 + t532 * t575 + t530 * t576;
+    grad[169] = t534 * t574 + t535 * t575 + t533 * t576;
+    grad[170] = t537 * t574 + t538 * t575 + t536 * t576;
     // squared radii of the measures' atan2s: the gradient does not exist where one vanishes
     // (docs/model.md §4)
-    radius[0] = t29;
-    radius[1] = t77;
-    radius[2] = t96;
-    radius[3] = t96;
-    radius[4] = t110;
-    radius[5] = t137;
-    radius[6] = t175;
-    radius[7] = t191;
-    radius[8] = t191;
-    radius[9] = t203;
-    radius[10] = t230;
-    radius[11] = t264;
-    radius[12] = t280;
-    radius[13] = t280;
-    radius[14] = t292;
-    radius[15] = t300;
-    radius[16] = t299;
-    radius[17] = t299;
-    radius[18] = t331;
-    radius[19] = t331;
-    radius[20] = t378;
-    radius[21] = t378;
-    radius[22] = t393;
-    radius[23] = t400;
+    radius[0] = t47;
+    radius[1] = t130;
+    radius[2] = t157;
+    radius[3] = t157;
+    radius[4] = t181;
+    radius[5] = t220;
+    radius[6] = t275;
+    radius[7] = t293;
+    radius[8] = t293;
+    radius[9] = t309;
+    radius[10] = t348;
+    radius[11] = t395;
+    radius[12] = t413;
+    radius[13] = t413;
+    radius[14] = t429;
+    radius[15] = t437;
+    radius[16] = t436;
+    radius[17] = t436;
+    radius[18] = t481;
+    radius[19] = t481;
+    radius[20] = t544;
+    radius[21] = t544;
+    radius[22] = t564;
+    radius[23] = t571;
     // deformation measures (docs/model.md §4): bending R and heading Theta (seed 4.6.2), twist
     // psi' (4.6.45), elastic S (4.6.57–4.6.62), neck (4.7.6, 4.7.28)
-    value[0] = libm::atan2(t30, t18);
-    value[1] = libm::atan2(t76, t74);
-    let t406 = libm::atan2(t95, t73);
-    value[2] = t406;
-    value[3] = t406;
-    value[4] = libm::atan2(t111, t106);
-    value[5] = libm::atan2(t138, t126);
-    value[6] = libm::atan2(t174, t172);
-    let t407 = libm::atan2(t190, t171);
-    value[7] = t407;
-    value[8] = t407;
-    value[9] = libm::atan2(t204, t199);
-    value[10] = libm::atan2(t231, t219);
-    value[11] = libm::atan2(t263, t261);
-    let t408 = libm::atan2(t279, t260);
-    value[12] = t408;
-    value[13] = t408;
-    value[14] = libm::atan2(t293, t288);
-    value[15] = t301;
-    value[16] = libm::atan2(t302, -nz);
+    value[0] = libm::atan2(t48, t29);
+    value[1] = libm::atan2(t129, t127);
+    let t577 = libm::atan2(t156, t155);
+    value[2] = t577;
+    value[3] = t577;
+    value[4] = libm::atan2(t182, t177);
+    value[5] = libm::atan2(t221, t202);
+    value[6] = libm::atan2(t274, t272);
+    let t578 = libm::atan2(t292, t291);
+    value[7] = t578;
+    value[8] = t578;
+    value[9] = libm::atan2(t310, t305);
+    value[10] = libm::atan2(t349, t330);
+    value[11] = libm::atan2(t394, t392);
+    let t579 = libm::atan2(t412, t411);
+    value[12] = t579;
+    value[13] = t579;
+    value[14] = libm::atan2(t430, t425);
+    value[15] = t438;
+    value[16] = libm::atan2(t439, -nz);
     value[17] = libm::atan2(ny, nx);
-    value[18] = libm::atan2(t332, -t334);
-    value[19] = libm::atan2(-t330, t320 - t317);
-    let t409 = libm::atan2(t369, t366);
-    value[20] = t409;
-    value[21] = t409;
-    value[22] = libm::atan2(t394, t389);
-    value[23] = libm::atan2(t401, t396);
+    value[18] = libm::atan2(t482, -t483);
+    value[19] = libm::atan2(-t480, -t464);
+    let t580 = libm::atan2(t543, t542);
+    value[20] = t580;
+    value[21] = t580;
+    value[22] = libm::atan2(t565, t560);
+    value[23] = libm::atan2(t572, t567);
     // joint vectors: C = A_{i+1} A_iᵀ per torso joint (seed 4.6.2, 4.6.45, 4.6.57–4.6.62), u =
     // A_h A_1ᵀ n and D for the neck (seed 4.7.6, 4.7.28)
-    v[0] = t73;
-    v[1] = t95;
-    v[2] = t75;
-    v[3] = t19;
-    v[4] = t28;
-    v[5] = t18;
-    v[6] = t171;
-    v[7] = t190;
-    v[8] = t173;
-    v[9] = t127;
-    v[10] = t136;
-    v[11] = t126;
-    v[12] = t260;
-    v[13] = t279;
-    v[14] = t262;
-    v[15] = t220;
-    v[16] = t229;
-    v[17] = t219;
-    v[18] = t321;
+    v[0] = t126;
+    v[1] = t153;
+    v[2] = t128;
+    v[3] = t30;
+    v[4] = t46;
+    v[5] = t29;
+    v[6] = t154;
+    v[7] = t271;
+    v[8] = t289;
+    v[9] = t273;
+    v[10] = t203;
+    v[11] = t219;
+    v[12] = t202;
+    v[13] = t290;
+    v[14] = t391;
+    v[15] = t409;
+    v[16] = t393;
+    v[17] = t331;
+    v[18] = t347;
     v[19] = t330;
-    v[20] = t334;
-    v[21] = t366;
-    v[22] = t369;
-    v[23] = t372;
-    v[24] = t373;
-    v[25] = t371;
+    v[20] = t410;
+    v[21] = t464;
+    v[22] = t480;
+    v[23] = t483;
+    v[24] = t531;
+    v[25] = t534;
+    v[26] = t537;
+    v[27] = t538;
+    v[28] = t536;
+    v[29] = t532;
+    v[30] = t535;
     // f_free: inertia and gravity terms −(∂²T/∂q̇∂q·q̇ − ∂T/∂q) − ∂V/∂q (seed 5.2; Appendix A
     // rotation-matrix and angular-velocity derivatives, gravity 4.6.1)
-    let t410 = phi_h_dot - psi_h_dot * s_theta_h;
-    let t411 = psi_h_dot * t333 - theta_h_dot * s_phi_h;
-    let t412 = d_h * t410 - r_h * t411;
-    let t413 = psi_h_dot * t328 + theta_h_dot * c_phi_h;
-    let t414 = t410 * t410 + t413 * t413 + t411 * t411;
-    let t415 = psi_h_dot * phi_h_dot;
-    let t416 = psi_h_dot * theta_h_dot;
-    let t417 = theta_h_dot * phi_h_dot;
-    let t418 = t333 * t415 - t322 * t416 - s_phi_h * t417;
-    let t419 = t410 * t412 - d_h * t414 - r_h * t418;
-    let t420 = c_phi_h * t417 + (t328 * t415 + t303 * t416);
-    let t421 = c_theta_h * t416;
-    let t422 = t413 * t412 - (d_h * t420 + r_h * t421);
-    let t423 = t411 * t412 + r_h * t414 - d_h * t418;
-    let t424 = psi_1_dot * t43 + theta_1_dot * c_phi_1;
-    let t425 = psi_1_dot * t16 - theta_1_dot * s_phi_1;
-    let t426 = phi_1_dot - psi_1_dot * s_theta_1;
-    let t427 = nx - t_0;
-    let t428 = nz + d2;
-    let t429 = t426 * t427 + ny * t424 + t425 * t428;
-    let t430 = t426 * t426 + t424 * t424 + t425 * t425;
-    let t431 = theta_1_dot * phi_1_dot;
-    let t432 = psi_1_dot * phi_1_dot;
-    let t433 = psi_1_dot * theta_1_dot;
-    let t434 = c_phi_1 * t431 + (t43 * t432 + t1 * t433);
-    let t435 = t16 * t432 - t46 * t433 - s_phi_1 * t431;
-    let t436 = 2.0 * (nz_dot * t424 - ny_dot * t425)
-        + (t426 * t429 - t430 * t427 + (ny * t434 + t435 * t428));
-    let t437 = c_theta_1 * t433;
-    let t438 = 2.0 * (nx_dot * t425 - nz_dot * t426)
-        + (t424 * t429 - ny * t430 + (t437 * t428 - t434 * t427));
-    let t439 = 2.0 * (ny_dot * t426 - nx_dot * t424)
-        + (t425 * t429 - t430 * t428 - (ny * t437 + t435 * t427));
-    let t440 = m_h
-        * (t314 * t419 + t325 * t422 + t309 * t423
-            + (t69 * t436 + t92 * t438 + t2 * t439));
-    let t441 = phi_4_dot - psi_4_dot * s_theta_4;
-    let t442 = psi_4_dot * t218 - theta_4_dot * s_phi_4;
-    let t443 = t_3 * t441 + 0.5 * (l_4 * t442);
-    let t444 = psi_4_dot * t227 + theta_4_dot * c_phi_4;
-    let t445 = t441 * t441 + t444 * t444 + t442 * t442;
-    let t446 = psi_4_dot * phi_4_dot;
-    let t447 = psi_4_dot * theta_4_dot;
-    let t448 = theta_4_dot * phi_4_dot;
-    let t449 = t218 * t446 - t221 * t447 - s_phi_4 * t448;
-    let t450 = t441 * t443 - t_3 * t445 + 0.5 * (l_4 * t449);
-    let t451 = c_phi_4 * t448 + (t227 * t446 + t213 * t447);
-    let t452 = c_theta_4 * t447;
-    let t453 = t444 * t443 - (t_3 * t451 + -0.5 * (l_4 * t452));
-    let t454 = t442 * t443 - 0.5 * (l_4 * t445) - t_3 * t449;
-    let t455 = 0.5 * (l_1 * t425) - t_1 * t426;
-    let t456 = t426 * t455 + t_1 * t430 + 0.5 * (l_1 * t435);
-    let t457 = t424 * t455 + (t_1 * t434 - -0.5 * (l_1 * t437));
-    let t458 = t425 * t455 - 0.5 * (l_1 * t430) + t_1 * t435;
-    let t459 = t69 * t456 + t92 * t457 + t2 * t458;
-    let t460 = psi_2_dot * phi_2_dot;
-    let t461 = psi_2_dot * theta_2_dot;
-    let t462 = theta_2_dot * phi_2_dot;
-    let t463 = t17 * t460 - t20 * t461 - s_phi_2 * t462;
-    let t464 = l_2 * t463;
-    let t465 = phi_2_dot - psi_2_dot * s_theta_2;
-    let t466 = psi_2_dot * t17 - theta_2_dot * s_phi_2;
-    let t467 = l_2 * t466;
-    let t468 = t467 + t465 * d0;
-    let t469 = psi_2_dot * t26 + theta_2_dot * c_phi_2;
-    let t470 = t465 * t465 + t469 * t469 + t466 * t466;
-    let t471 = t464 + (t465 * t468 - t470 * d0);
-    let t472 = c_theta_2 * t461;
-    let t473 = l_2 * t472;
-    let t474 = c_phi_2 * t462 + (t26 * t460 + t10 * t461);
-    let t475 = t469 * t468 + (t473 - t474 * d0);
-    let t476 = l_2 * t470;
-    let t477 = t466 * t468 - t476 - t463 * d0;
-    let t478 = t459 + (t5 * t471 + t23 * t475 + t11 * t477);
-    let t479 = psi_3_dot * phi_3_dot;
-    let t480 = psi_3_dot * theta_3_dot;
-    let t481 = theta_3_dot * phi_3_dot;
-    let t482 = t125 * t479 - t128 * t480 - s_phi_3 * t481;
-    let t483 = l_3 * t482;
-    let t484 = phi_3_dot - psi_3_dot * s_theta_3;
-    let t485 = psi_3_dot * t125 - theta_3_dot * s_phi_3;
-    let t486 = l_3 * t485;
-    let t487 = t486 + t484 * d1;
-    let t488 = psi_3_dot * t134 + theta_3_dot * c_phi_3;
-    let t489 = t484 * t484 + t488 * t488 + t485 * t485;
-    let t490 = t483 + (t484 * t487 - t489 * d1);
-    let t491 = c_theta_3 * t480;
-    let t492 = l_3 * t491;
-    let t493 = c_phi_3 * t481 + (t134 * t479 + t120 * t480);
-    let t494 = t488 * t487 + (t492 - t493 * d1);
-    let t495 = l_3 * t489;
-    let t496 = t485 * t487 - t495 - t482 * d1;
-    let t497 = m_4
-        * (t211 * t450 + t224 * t453 + t214 * t454
-            + (t478 + (t118 * t490 + t131 * t494 + t121 * t496)));
-    let t498 = t_1 * t465 + 0.5 * t467;
-    let t499 = t465 * t498 - t_1 * t470 + 0.5 * t464;
-    let t500 = t469 * t498 - (t_1 * t474 + -0.5 * t473);
-    let t501 = t466 * t498 - 0.5 * t476 - t_1 * t463;
-    let t502 = m_2 * (t459 + (t5 * t499 + t23 * t500 + t11 * t501));
-    let t503 = t_2 * t484 + 0.5 * t486;
-    let t504 = t484 * t503 - t_2 * t489 + 0.5 * t483;
-    let t505 = t488 * t503 - (t_2 * t493 + -0.5 * t492);
-    let t506 = t485 * t503 - 0.5 * t495 - t_2 * t482;
-    let t507 = m_3 * (t118 * t504 + t131 * t505 + t121 * t506 + t478);
-    f[0] = -(t440 + (t497 + (t502 + t507)));
-    let t508 = m_h
-        * (t315 * t419 + t326 * t422 + t306 * t423
-            + (t71 * t436 + t49 * t438 + t12 * t439));
-    let t509 = t71 * t456 + t49 * t457 + t12 * t458;
-    let t510 = t509 + (t3 * t471 + t24 * t475 + t15 * t477);
-    let t511 = m_4
-        * (t209 * t450 + t225 * t453 + t217 * t454
-            + (t510 + (t116 * t490 + t132 * t494 + t124 * t496)));
-    let t512 = m_2 * (t509 + (t3 * t499 + t24 * t500 + t15 * t501));
-    let t513 = m_3 * (t116 * t504 + t132 * t505 + t124 * t506 + t510);
-    f[1] = -(t508 + (t511 + (t512 + t513)));
-    let t514 = m_h
+    let t581 = phi_h_dot - psi_h_dot * s_theta_h;
+    let t582 = psi_h_dot * t445 - theta_h_dot * s_phi_h;
+    let t583 = d_h * t581 - r_h * t582;
+    let t584 = psi_h_dot * t471 + theta_h_dot * c_phi_h;
+    let t585 = t581 * t581 + t584 * t584 + t582 * t582;
+    let t586 = psi_h_dot * phi_h_dot;
+    let t587 = psi_h_dot * theta_h_dot;
+    let t588 = theta_h_dot * phi_h_dot;
+    let t589 = t445 * t586 - t465 * t587 - s_phi_h * t588;
+    let t590 = t581 * t583 - d_h * t585 - r_h * t589;
+    let t591 = c_phi_h * t588 + (t471 * t586 + t440 * t587);
+    let t592 = c_theta_h * t587;
+    let t593 = t584 * t583 - (d_h * t591 + r_h * t592);
+    let t594 = t582 * t583 + r_h * t585 - d_h * t589;
+    let t595 = psi_1_dot * t69 + theta_1_dot * c_phi_1;
+    let t596 = psi_1_dot * t16 - theta_1_dot * s_phi_1;
+    let t597 = phi_1_dot - psi_1_dot * s_theta_1;
+    let t598 = nx - t_0;
+    let t599 = nz + d2;
+    let t600 = t597 * t598 + ny * t595 + t596 * t599;
+    let t601 = t597 * t597 + t595 * t595 + t596 * t596;
+    let t602 = theta_1_dot * phi_1_dot;
+    let t603 = psi_1_dot * phi_1_dot;
+    let t604 = psi_1_dot * theta_1_dot;
+    let t605 = c_phi_1 * t602 + (t69 * t603 + t4 * t604);
+    let t606 = t16 * t603 - t64 * t604 - s_phi_1 * t602;
+    let t607 = 2.0 * (nz_dot * t595 - ny_dot * t596)
+        + (t597 * t600 - t601 * t598 + (ny * t605 + t606 * t599));
+    let t608 = c_theta_1 * t604;
+    let t609 = 2.0 * (nx_dot * t596 - nz_dot * t597)
+        + (t595 * t600 - ny * t601 + (t608 * t599 - t605 * t598));
+    let t610 = 2.0 * (ny_dot * t597 - nx_dot * t595)
+        + (t596 * t600 - t601 * t599 - (ny * t608 + t606 * t598));
+    let t611 = m_h
+        * (t455 * t590 + t473 * t593 + t450 * t594
+            + (t123 * t607 + t150 * t609 + t17 * t610));
+    let t612 = phi_4_dot - psi_4_dot * s_theta_4;
+    let t613 = psi_4_dot * t326 - theta_4_dot * s_phi_4;
+    let t614 = t_3 * t612 + 0.5 * (l_4 * t613);
+    let t615 = psi_4_dot * t338 + theta_4_dot * c_phi_4;
+    let t616 = t612 * t612 + t615 * t615 + t613 * t613;
+    let t617 = psi_4_dot * phi_4_dot;
+    let t618 = psi_4_dot * theta_4_dot;
+    let t619 = theta_4_dot * phi_4_dot;
+    let t620 = t326 * t617 - t332 * t618 - s_phi_4 * t619;
+    let t621 = t612 * t614 - t_3 * t616 + 0.5 * (l_4 * t620);
+    let t622 = c_phi_4 * t619 + (t338 * t617 + t321 * t618);
+    let t623 = c_theta_4 * t618;
+    let t624 = t615 * t614 - (t_3 * t622 + -0.5 * (l_4 * t623));
+    let t625 = t613 * t614 - 0.5 * (l_4 * t616) - t_3 * t620;
+    let t626 = 0.5 * (l_1 * t596) - t_1 * t597;
+    let t627 = t597 * t626 + t_1 * t601 + 0.5 * (l_1 * t606);
+    let t628 = t595 * t626 + (t_1 * t605 - -0.5 * (l_1 * t608));
+    let t629 = t596 * t626 - 0.5 * (l_1 * t601) + t_1 * t606;
+    let t630 = t123 * t627 + t150 * t628 + t17 * t629;
+    let t631 = psi_2_dot * phi_2_dot;
+    let t632 = psi_2_dot * theta_2_dot;
+    let t633 = theta_2_dot * phi_2_dot;
+    let t634 = t23 * t631 - t31 * t632 - s_phi_2 * t633;
+    let t635 = l_2 * t634;
+    let t636 = phi_2_dot - psi_2_dot * s_theta_2;
+    let t637 = psi_2_dot * t23 - theta_2_dot * s_phi_2;
+    let t638 = l_2 * t637;
+    let t639 = t638 + t636 * d0;
+    let t640 = psi_2_dot * t37 + theta_2_dot * c_phi_2;
+    let t641 = t636 * t636 + t640 * t640 + t637 * t637;
+    let t642 = t635 + (t636 * t639 - t641 * d0);
+    let t643 = c_theta_2 * t632;
+    let t644 = l_2 * t643;
+    let t645 = c_phi_2 * t633 + (t37 * t631 + t18 * t632);
+    let t646 = t640 * t639 + (t644 - t645 * d0);
+    let t647 = l_2 * t641;
+    let t648 = t637 * t639 - t647 - t634 * d0;
+    let t649 = t630 + (t12 * t642 + t39 * t646 + t24 * t648);
+    let t650 = psi_3_dot * phi_3_dot;
+    let t651 = psi_3_dot * theta_3_dot;
+    let t652 = theta_3_dot * phi_3_dot;
+    let t653 = t198 * t650 - t204 * t651 - s_phi_3 * t652;
+    let t654 = l_3 * t653;
+    let t655 = phi_3_dot - psi_3_dot * s_theta_3;
+    let t656 = psi_3_dot * t198 - theta_3_dot * s_phi_3;
+    let t657 = l_3 * t656;
+    let t658 = t657 + t655 * d1;
+    let t659 = psi_3_dot * t210 + theta_3_dot * c_phi_3;
+    let t660 = t655 * t655 + t659 * t659 + t656 * t656;
+    let t661 = t654 + (t655 * t658 - t660 * d1);
+    let t662 = c_theta_3 * t651;
+    let t663 = l_3 * t662;
+    let t664 = c_phi_3 * t652 + (t210 * t650 + t193 * t651);
+    let t665 = t659 * t658 + (t663 - t664 * d1);
+    let t666 = l_3 * t660;
+    let t667 = t656 * t658 - t666 - t653 * d1;
+    let t668 = m_4
+        * (t319 * t621 + t340 * t624 + t327 * t625
+            + (t649 + (t191 * t661 + t212 * t665 + t199 * t667)));
+    let t669 = t_1 * t636 + 0.5 * t638;
+    let t670 = t636 * t669 - t_1 * t641 + 0.5 * t635;
+    let t671 = t640 * t669 - (t_1 * t645 + -0.5 * t644);
+    let t672 = t637 * t669 - 0.5 * t647 - t_1 * t634;
+    let t673 = m_2 * (t630 + (t12 * t670 + t39 * t671 + t24 * t672));
+    let t674 = t_2 * t655 + 0.5 * t657;
+    let t675 = t655 * t674 - t_2 * t660 + 0.5 * t654;
+    let t676 = t659 * t674 - (t_2 * t664 + -0.5 * t663);
+    let t677 = t656 * t674 - 0.5 * t666 - t_2 * t653;
+    let t678 = m_3 * (t191 * t675 + t212 * t676 + t199 * t677 + t649);
+    f[0] = -(t611 + (t668 + (t673 + t678)));
+    let t679 = m_h
+        * (t458 * t590 + t476 * t593 + t448 * t594
+            + (t124 * t607 + t151 * t609 + t25 * t610));
+    let t680 = t124 * t627 + t151 * t628 + t25 * t629;
+    let t681 = t680 + (t10 * t642 + t42 * t646 + t26 * t648);
+    let t682 = m_4
+        * (t318 * t621 + t343 * t624 + t328 * t625
+            + (t681 + (t190 * t661 + t215 * t665 + t200 * t667)));
+    let t683 = m_2 * (t680 + (t10 * t670 + t42 * t671 + t26 * t672));
+    let t684 = m_3 * (t190 * t675 + t215 * t676 + t200 * t677 + t681);
+    f[1] = -(t679 + (t682 + (t683 + t684)));
+    let t685 = m_h
         * (g_2
-            - (t328 * t422 - s_theta_h * t419 + t333 * t423
-                + (t43 * t438 - s_theta_1 * t436 + t16 * t439)));
-    let t515 = t43 * t457 - s_theta_1 * t456 + t16 * t458;
-    let t516 = t515 + (t26 * t475 - s_theta_2 * t471 + t17 * t477);
-    let t517 = g_2
-        - (t227 * t453 - s_theta_4 * t450 + t218 * t454
-            + (t516 + (t134 * t494 - s_theta_3 * t490 + t125 * t496)));
-    let t518 = m_4 * t517;
-    let t519 = m_3 * (g_2 - (t134 * t505 - s_theta_3 * t504 + t125 * t506 + t516));
-    let t520 = m_2 * (g_2 - (t515 + (t26 * t500 - s_theta_2 * t499 + t17 * t501)));
-    f[2] = t514 + (t518 + (t519 + (t520 + d3)));
-    let t521 = iyy_1 * t424;
-    let t522 = ixx_1 * t426;
-    let t523 = izz_1 * t434 - (t426 * t521 - t424 * t522);
-    let t524 = izz_1 * t425;
-    let t525 = ixx_1 * t437 - (t424 * t524 - t425 * t521);
-    let t526 = iyy_1 * t435 + (t425 * t522 - t426 * t524);
-    let t527 = 0.5 * (l_1 * t12);
-    let t528 = t_1 * t71;
-    let t529 = t527 - t528;
-    let t530 = t507 + t497;
-    let t531 = t502 + t530;
-    let t532 = 0.5 * (l_1 * t2) - t_1 * t69;
-    let t533 = t513 + t511;
-    let t534 = t512 + t533;
-    let t535 = t71 * t427 + t310 + t12 * t428;
-    let t536 = t69 * t427 + t307 + t2 * t428;
-    let t537 = t529 * t531 - t532 * t534 + (t535 * t440 - t536 * t508);
-    f[3] = t16 * t523 - (s_theta_1 * t525 + t43 * t526) + t537;
-    let t538 = t519 + t518;
-    let t539 = t520 + t538;
-    let t540 = t_1 * s_theta_1 + 0.5 * (l_1 * t16);
-    let t541 = t318 - s_theta_1 * t427 + t16 * t428;
-    let t542 = t529 * t539 + t540 * t534 + (t535 * t514 + t541 * t508);
-    let t543 = t540 * t531 + t532 * t539 + (t541 * t440 + t536 * t514);
-    f[4] = -(c_phi_1 * t526 + s_phi_1 * t523 + (s_psi_1 * t542 + c_psi_1 * t543));
-    f[5] = t525 + (t69 * t542 - t71 * t543 - s_theta_1 * t537);
-    let t544 = iyy_2 * t469;
-    let t545 = ixx_2 * t465;
-    let t546 = izz_2 * t474 - (t465 * t544 - t469 * t545);
-    let t547 = izz_2 * t466;
-    let t548 = ixx_2 * t472 - (t469 * t547 - t466 * t544);
-    let t549 = iyy_2 * t463 + (t466 * t545 - t465 * t547);
-    let t550 = l_2 * t15;
-    let t551 = t_1 * t3 + 0.5 * t550;
-    let t552 = l_2 * t11;
-    let t553 = t_1 * t5 + 0.5 * t552;
-    let t554 = t550 + t3 * d0;
-    let t555 = t552 + t5 * d0;
-    let t556 = t551 * t502 - t553 * t512 + (t554 * t530 - t555 * t533);
-    f[6] = t17 * t546 - (s_theta_2 * t548 + t26 * t549) + t556;
-    let t557 = l_2 * t17;
-    let t558 = 0.5 * t557 - t_1 * s_theta_2;
-    let t559 = t557 - s_theta_2 * d0;
-    let t560 = t551 * t520 + t558 * t512 + (t554 * t538 + t559 * t533);
-    let t561 = t558 * t502 + t553 * t520 + (t559 * t530 + t555 * t538);
-    f[7] = -(c_phi_2 * t549 + s_phi_2 * t546 + (s_psi_2 * t560 + c_psi_2 * t561));
-    f[8] = t548 + (t5 * t560 - t3 * t561 - s_theta_2 * t556);
-    let t562 = iyy_3 * t488;
-    let t563 = ixx_3 * t484;
-    let t564 = izz_3 * t493 - (t484 * t562 - t488 * t563);
-    let t565 = izz_3 * t485;
-    let t566 = ixx_3 * t491 - (t488 * t565 - t485 * t562);
-    let t567 = iyy_3 * t482 + (t485 * t563 - t484 * t565);
-    let t568 = l_3 * t124;
-    let t569 = t_2 * t116 + 0.5 * t568;
-    let t570 = l_3 * t121;
-    let t571 = t_2 * t118 + 0.5 * t570;
-    let t572 = t568 + t116 * d1;
-    let t573 = t570 + t118 * d1;
-    let t574 = t569 * t507 - t571 * t513 + (t572 * t497 - t573 * t511);
-    f[9] = t125 * t564 - (s_theta_3 * t566 + t134 * t567) + t574;
-    let t575 = l_3 * t125;
-    let t576 = 0.5 * t575 - t_2 * s_theta_3;
-    let t577 = t575 - s_theta_3 * d1;
-    let t578 = t569 * t519 + t576 * t513 + (t572 * t518 + t577 * t511);
-    let t579 = t576 * t507 + t571 * t519 + (t577 * t497 + t573 * t518);
-    f[10] = -(c_phi_3 * t567 + s_phi_3 * t564 + (s_psi_3 * t578 + c_psi_3 * t579));
-    f[11] = t566 + (t118 * t578 - t116 * t579 - s_theta_3 * t574);
-    let t580 = iyy_4 * t444;
-    let t581 = ixx_4 * t441;
-    let t582 = izz_4 * t451 - (t441 * t580 - t444 * t581);
-    let t583 = izz_4 * t442;
-    let t584 = ixx_4 * t452 - (t444 * t583 - t442 * t580);
-    let t585 = iyy_4 * t449 + (t442 * t581 - t441 * t583);
-    let t586 = t_3 * t209 + 0.5 * (l_4 * t217);
-    let t587 = t_3 * t211 + 0.5 * (l_4 * t214);
-    let t588 = t586 * t497 - t587 * t511;
-    f[12] = t218 * t582 - (s_theta_4 * t584 + t227 * t585) + t588;
-    let t589 = 0.5 * (l_4 * t218) - t_3 * s_theta_4;
-    let t590 = t586 * t518 + t589 * t511;
-    let t591 = t589 * t497 + t587 * t518;
-    f[13] = -(c_phi_4 * t585 + s_phi_4 * t582 + (s_psi_4 * t590 + c_psi_4 * t591));
-    f[14] = t584 + (t211 * t590 - t209 * t591 - s_theta_4 * t588);
-    let t592 = iyy_h * t413;
-    let t593 = ixx_h * t410;
-    let t594 = izz_h * t420 - (t410 * t592 - t413 * t593);
-    let t595 = izz_h * t411;
-    let t596 = ixx_h * t421 - (t413 * t595 - t411 * t592);
-    let t597 = iyy_h * t418 + (t411 * t593 - t410 * t595);
-    let t598 = d_h * t315 - r_h * t306;
-    let t599 = d_h * t314 - r_h * t309;
-    let t600 = t598 * t440 - t599 * t508;
-    f[15] = t333 * t594 - (s_theta_h * t596 + t328 * t597) + t600;
-    let t601 = d_h * s_theta_h + r_h * t333;
-    let t602 = t601 * t440 - t599 * t514;
-    let t603 = t598 * t514 - t601 * t508;
-    f[16] = c_psi_h * t602 - s_psi_h * t603 - (c_phi_h * t597 + s_phi_h * t594);
-    f[17] = t596 + (t314 * t603 + t315 * t602 - s_theta_h * t600);
-    f[18] = -(t69 * t440 + t71 * t508 + s_theta_1 * t514);
-    f[19] = t43 * t514 - (t92 * t440 + t49 * t508);
-    f[20] = t16 * t514 - (t2 * t440 + t12 * t508);
+            - (t461 * t590 + t479 * t593 + t446 * t594
+                + (t125 * t607 + t152 * t609 + t27 * t610)));
+    let t686 = t125 * t627 + t152 * t628 + t27 * t629;
+    let t687 = t686 + (t3 * t642 + t45 * t646 + t28 * t648);
+    let t688 = g_2
+        - (t317 * t621 + t346 * t624 + t329 * t625
+            + (t687 + (t189 * t661 + t218 * t665 + t201 * t667)));
+    let t689 = m_4 * t688;
+    let t690 = m_3 * (g_2 - (t189 * t675 + t218 * t676 + t201 * t677 + t687));
+    let t691 = m_2 * (g_2 - (t686 + (t3 * t670 + t45 * t671 + t28 * t672)));
+    f[2] = t685 + (t689 + (t690 + (t691 + d3)));
+    let t692 = iyy_1 * t595;
+    let t693 = ixx_1 * t597;
+    let t694 = izz_1 * t605 - (t597 * t692 - t595 * t693);
+    let t695 = izz_1 * t596;
+    let t696 = ixx_1 * t608 - (t595 * t695 - t596 * t692);
+    let t697 = iyy_1 * t606 + (t596 * t693 - t597 * t695);
+    let t698 = 0.5 * (l_1 * t25) - t_1 * t124;
+    let t699 = t690 + t689;
+    let t700 = t691 + t699;
+    let t701 = 0.5 * (l_1 * t27) - t_1 * t125;
+    let t702 = t684 + t682;
+    let t703 = t683 + t702;
+    let t704 = t124 * t598 + t459 + t25 * t599;
+    let t705 = t125 * t598 + t462 + t27 * t599;
+    let t706 = t698 * t700 + t701 * t703 + (t704 * t685 + t705 * t679);
+    let t707 = t678 + t668;
+    let t708 = t673 + t707;
+    let t709 = 0.5 * (l_1 * t17) - t_1 * t123;
+    let t710 = t123 * t598 + t456 + t17 * t599;
+    let t711 = t701 * t708 + t709 * t700 + (t705 * t611 + t710 * t685);
+    let t712 = t698 * t708 - t709 * t703 + (t704 * t611 - t710 * t679);
+    f[3] = t16 * t694 - (s_theta_1 * t696 + t69 * t697)
+        + (a0_1_31 * t706 - a0_1_32 * t711 + a0_1_33 * t712);
+    let t713 = a0_1_21 * c_psi_1 - a0_1_11 * s_psi_1;
+    let t714 = a0_1_22 * c_psi_1 - a0_1_12 * s_psi_1;
+    let t715 = a0_1_23 * c_psi_1 - a0_1_13 * s_psi_1;
+    f[4] = t713 * t706 - t714 * t711 + t715 * t712 - (c_phi_1 * t697 + s_phi_1 * t694);
+    f[5] = t696 + (t123 * t706 - t124 * t711 + t125 * t712);
+    let t716 = iyy_2 * t640;
+    let t717 = ixx_2 * t636;
+    let t718 = izz_2 * t645 - (t636 * t716 - t640 * t717);
+    let t719 = izz_2 * t637;
+    let t720 = ixx_2 * t643 - (t640 * t719 - t637 * t716);
+    let t721 = iyy_2 * t634 + (t637 * t717 - t636 * t719);
+    let t722 = l_2 * t26;
+    let t723 = t_1 * t10 + 0.5 * t722;
+    let t724 = l_2 * t28;
+    let t725 = t_1 * t3 + 0.5 * t724;
+    let t726 = t722 + t10 * d0;
+    let t727 = t724 + t3 * d0;
+    let t728 = t723 * t691 + t725 * t683 + (t726 * t699 + t727 * t702);
+    let t729 = l_2 * t24;
+    let t730 = t_1 * t12 + 0.5 * t729;
+    let t731 = t729 + t12 * d0;
+    let t732 = t725 * t673 + t730 * t691 + (t727 * t707 + t731 * t699);
+    let t733 = t723 * t673 - t730 * t683 + (t726 * t707 - t731 * t702);
+    f[6] = t23 * t718 - (s_theta_2 * t720 + t37 * t721)
+        + (a0_2_31 * t728 - a0_2_32 * t732 + a0_2_33 * t733);
+    let t734 = a0_2_21 * c_psi_2 - a0_2_11 * s_psi_2;
+    let t735 = a0_2_22 * c_psi_2 - a0_2_12 * s_psi_2;
+    let t736 = a0_2_23 * c_psi_2 - a0_2_13 * s_psi_2;
+    f[7] = t734 * t728 - t735 * t732 + t736 * t733 - (c_phi_2 * t721 + s_phi_2 * t718);
+    f[8] = t720 + (t12 * t728 - t10 * t732 + t3 * t733);
+    let t737 = iyy_3 * t659;
+    let t738 = ixx_3 * t655;
+    let t739 = izz_3 * t664 - (t655 * t737 - t659 * t738);
+    let t740 = izz_3 * t656;
+    let t741 = ixx_3 * t662 - (t659 * t740 - t656 * t737);
+    let t742 = iyy_3 * t653 + (t656 * t738 - t655 * t740);
+    let t743 = l_3 * t200;
+    let t744 = t_2 * t190 + 0.5 * t743;
+    let t745 = l_3 * t201;
+    let t746 = t_2 * t189 + 0.5 * t745;
+    let t747 = t743 + t190 * d1;
+    let t748 = t745 + t189 * d1;
+    let t749 = t744 * t690 + t746 * t684 + (t747 * t689 + t748 * t682);
+    let t750 = l_3 * t199;
+    let t751 = t_2 * t191 + 0.5 * t750;
+    let t752 = t750 + t191 * d1;
+    let t753 = t746 * t678 + t751 * t690 + (t748 * t668 + t752 * t689);
+    let t754 = t744 * t678 - t751 * t684 + (t747 * t668 - t752 * t682);
+    f[9] = t198 * t739 - (s_theta_3 * t741 + t210 * t742)
+        + (a0_3_31 * t749 - a0_3_32 * t753 + a0_3_33 * t754);
+    let t755 = a0_3_21 * c_psi_3 - a0_3_11 * s_psi_3;
+    let t756 = a0_3_22 * c_psi_3 - a0_3_12 * s_psi_3;
+    let t757 = a0_3_23 * c_psi_3 - a0_3_13 * s_psi_3;
+    f[10] = t755 * t749 - t756 * t753 + t757 * t754 - (c_phi_3 * t742 + s_phi_3 * t739);
+    f[11] = t741 + (t191 * t749 - t190 * t753 + t189 * t754);
+    let t758 = iyy_4 * t615;
+    let t759 = ixx_4 * t612;
+    let t760 = izz_4 * t622 - (t612 * t758 - t615 * t759);
+    let t761 = izz_4 * t613;
+    let t762 = ixx_4 * t623 - (t615 * t761 - t613 * t758);
+    let t763 = iyy_4 * t620 + (t613 * t759 - t612 * t761);
+    let t764 = t_3 * t318 + 0.5 * (l_4 * t328);
+    let t765 = t_3 * t317 + 0.5 * (l_4 * t329);
+    let t766 = t764 * t689 + t765 * t682;
+    let t767 = t_3 * t319 + 0.5 * (l_4 * t327);
+    let t768 = t765 * t668 + t767 * t689;
+    let t769 = t764 * t668 - t767 * t682;
+    f[12] = t326 * t760 - (s_theta_4 * t762 + t338 * t763)
+        + (a0_4_31 * t766 - a0_4_32 * t768 + a0_4_33 * t769);
+    let t770 = a0_4_21 * c_psi_4 - a0_4_11 * s_psi_4;
+    let t771 = a0_4_22 * c_psi_4 - a0_4_12 * s_psi_4;
+    let t772 = a0_4_23 * c_psi_4 - a0_4_13 * s_psi_4;
+    f[13] = t770 * t766 - t771 * t768 + t772 * t769 - (c_phi_4 * t763 + s_phi_4 * t760);
+    f[14] = t762 + (t319 * t766 - t318 * t768 + t317 * t769);
+    let t773 = iyy_h * t584;
+    let t774 = ixx_h * t581;
+    let t775 = izz_h * t591 - (t581 * t773 - t584 * t774);
+    let t776 = izz_h * t582;
+    let t777 = ixx_h * t592 - (t584 * t776 - t582 * t773);
+    let t778 = iyy_h * t589 + (t582 * t774 - t581 * t776);
+    let t779 = d_h * t458 - r_h * t448;
+    let t780 = d_h * t461 - r_h * t446;
+    let t781 = t779 * t685 + t780 * t679;
+    let t782 = d_h * t455 - r_h * t450;
+    let t783 = t780 * t611 + t782 * t685;
+    let t784 = t779 * t611 - t782 * t679;
+    f[15] = t445 * t775 - (s_theta_h * t777 + t471 * t778)
+        + (a0_h_31 * t781 - a0_h_32 * t783 + a0_h_33 * t784);
+    let t785 = a0_h_21 * c_psi_h - a0_h_11 * s_psi_h;
+    let t786 = a0_h_22 * c_psi_h - a0_h_12 * s_psi_h;
+    let t787 = a0_h_23 * c_psi_h - a0_h_13 * s_psi_h;
+    f[16] = t785 * t781 - t786 * t783 + t787 * t784 - (c_phi_h * t778 + s_phi_h * t775);
+    f[17] = t777 + (t455 * t781 - t458 * t783 + t461 * t784);
+    f[18] = t125 * t685 - (t123 * t611 + t124 * t679);
+    f[19] = t152 * t685 - (t150 * t611 + t151 * t679);
+    f[20] = t27 * t685 - (t17 * t611 + t25 * t679);
     // G: ∂²T/∂q̇_k∂q̇_l, the Appendix A mass terms (seed 4.4.1, 4.5.1, 5.1), by composite
     // bodies; upper triangle, row-major
     g[0] = d4;
     g[1] = 0.0;
     g[2] = 0.0;
-    let t604 = ny * m_h;
-    let t605 = m_h * t427 - d5;
-    let t606 = m_h * t428;
-    let t607 = d6 + t606;
-    let t608 = t49 * t604 + t71 * t605 + t12 * t607;
-    g[3] = -t608;
-    let t609 = t43 * t604 - s_theta_1 * t605 + t16 * t607;
-    g[4] = c_psi_1 * t609;
-    g[5] = t71 * t609 + s_theta_1 * t608;
-    let t610 = t3 * d11 + t15 * d12;
-    g[6] = -t610;
-    let t611 = t17 * d12 - s_theta_2 * d11;
-    let t612 = c_psi_2 * t611;
-    g[7] = t612;
-    let t613 = t3 * t611 + s_theta_2 * t610;
-    g[8] = t613;
-    let t614 = t116 * d17 + t124 * d18;
-    g[9] = -t614;
-    let t615 = t125 * d18 - s_theta_3 * d17;
-    let t616 = c_psi_3 * t615;
-    g[10] = t616;
-    let t617 = t116 * t615 + s_theta_3 * t614;
-    g[11] = t617;
-    let t618 = t209 * d23 + 0.5 * (t217 * d24);
-    g[12] = -t618;
-    let t619 = 0.5 * (t218 * d24) - s_theta_4 * d23;
-    let t620 = c_psi_4 * t619;
-    g[13] = t620;
-    let t621 = t209 * t619 + s_theta_4 * t618;
-    g[14] = t621;
-    let t622 = t306 * d30;
-    let t623 = t315 * d29;
-    let t624 = t622 - t623;
-    g[15] = t624;
-    let t625 = s_theta_h * d29 + t333 * d30;
-    let t626 = c_psi_h * t625;
-    g[16] = -t626;
-    let t627 = t623 - t622;
-    let t628 = s_theta_h * t627 - t315 * t625;
-    g[17] = t628;
-    g[18] = m_h * t69;
-    g[19] = m_h * t92;
-    g[20] = m_h * t2;
+    let t788 = ny * m_h;
+    let t789 = m_h * t598 - d5;
+    let t790 = m_h * t599;
+    let t791 = d6 + t790;
+    let t792 = t152 * t788 + t125 * t789 + t27 * t791;
+    let t793 = t151 * t788 + t124 * t789 + t25 * t791;
+    g[3] = a0_1_32 * t792 - a0_1_33 * t793;
+    g[4] = t714 * t792 - t715 * t793;
+    g[5] = t124 * t792 - t125 * t793;
+    let t794 = t3 * d11 + t28 * d12;
+    let t795 = t10 * d11 + t26 * d12;
+    let t796 = a0_2_32 * t794 - a0_2_33 * t795;
+    g[6] = t796;
+    let t797 = t735 * t794 - t736 * t795;
+    g[7] = t797;
+    let t798 = t10 * t794 - t3 * t795;
+    g[8] = t798;
+    let t799 = t189 * d17 + t201 * d18;
+    let t800 = t190 * d17 + t200 * d18;
+    let t801 = a0_3_32 * t799 - a0_3_33 * t800;
+    g[9] = t801;
+    let t802 = t756 * t799 - t757 * t800;
+    g[10] = t802;
+    let t803 = t190 * t799 - t189 * t800;
+    g[11] = t803;
+    let t804 = t317 * d23 + 0.5 * (t329 * d24);
+    let t805 = t318 * d23 + 0.5 * (t328 * d24);
+    let t806 = a0_4_32 * t804 - a0_4_33 * t805;
+    g[12] = t806;
+    let t807 = t771 * t804 - t772 * t805;
+    g[13] = t807;
+    let t808 = t318 * t804 - t317 * t805;
+    g[14] = t808;
+    let t809 = t461 * d29 - t446 * d30;
+    let t810 = t458 * d29 - t448 * d30;
+    let t811 = a0_h_32 * t809 - a0_h_33 * t810;
+    g[15] = t811;
+    let t812 = t786 * t809 - t787 * t810;
+    g[16] = t812;
+    let t813 = t458 * t809 - t461 * t810;
+    g[17] = t813;
+    g[18] = m_h * t123;
+    g[19] = m_h * t150;
+    g[20] = m_h * t17;
     g[21] = d4;
     g[22] = 0.0;
-    let t629 = t92 * t604 + t69 * t605 + t2 * t607;
-    g[23] = t629;
-    g[24] = s_psi_1 * t609;
-    g[25] = -(s_theta_1 * t629 + t69 * t609);
-    let t630 = t5 * d11 + t11 * d12;
-    g[26] = t630;
-    let t631 = s_psi_2 * t611;
-    g[27] = t631;
-    let t632 = s_theta_2 * t630 + t5 * t611;
-    g[28] = -t632;
-    let t633 = t118 * d17 + t121 * d18;
-    g[29] = t633;
-    let t634 = s_psi_3 * t615;
-    g[30] = t634;
-    let t635 = s_theta_3 * t633 + t118 * t615;
-    g[31] = -t635;
-    let t636 = t211 * d23 + 0.5 * (t214 * d24);
-    g[32] = t636;
-    let t637 = s_psi_4 * t619;
-    g[33] = t637;
-    let t638 = s_theta_4 * t636 + t211 * t619;
-    g[34] = -t638;
-    let t639 = t314 * d29 - t309 * d30;
-    g[35] = t639;
-    let t640 = s_psi_h * t625;
-    g[36] = -t640;
-    let t641 = t314 * t625 - s_theta_h * t639;
-    g[37] = t641;
-    g[38] = m_h * t71;
-    g[39] = m_h * t49;
-    g[40] = m_h * t12;
+    let t814 = t150 * t788 + t123 * t789 + t17 * t791;
+    g[23] = a0_1_33 * t814 - a0_1_31 * t792;
+    g[24] = t715 * t814 - t713 * t792;
+    g[25] = t125 * t814 - t123 * t792;
+    let t815 = t12 * d11 + t24 * d12;
+    let t816 = a0_2_33 * t815 - a0_2_31 * t794;
+    g[26] = t816;
+    let t817 = t736 * t815 - t734 * t794;
+    g[27] = t817;
+    let t818 = t3 * t815 - t12 * t794;
+    g[28] = t818;
+    let t819 = t191 * d17 + t199 * d18;
+    let t820 = a0_3_33 * t819 - a0_3_31 * t799;
+    g[29] = t820;
+    let t821 = t757 * t819 - t755 * t799;
+    g[30] = t821;
+    let t822 = t189 * t819 - t191 * t799;
+    g[31] = t822;
+    let t823 = t319 * d23 + 0.5 * (t327 * d24);
+    let t824 = a0_4_33 * t823 - a0_4_31 * t804;
+    g[32] = t824;
+    let t825 = t772 * t823 - t770 * t804;
+    g[33] = t825;
+    let t826 = t317 * t823 - t319 * t804;
+    g[34] = t826;
+    let t827 = t455 * d29 - t450 * d30;
+    let t828 = a0_h_33 * t827 - a0_h_31 * t809;
+    g[35] = t828;
+    let t829 = t787 * t827 - t785 * t809;
+    g[36] = t829;
+    let t830 = t461 * t827 - t455 * t809;
+    g[37] = t830;
+    g[38] = m_h * t124;
+    g[39] = m_h * t151;
+    g[40] = m_h * t25;
     g[41] = d4;
-    g[42] = 0.0;
-    g[43] = -(s_psi_1 * t608 + c_psi_1 * t629);
-    g[44] = t69 * t608 - t71 * t629;
-    g[45] = 0.0;
-    let t642 = s_psi_2 * t610 + c_psi_2 * t630;
-    g[46] = -t642;
-    let t643 = t5 * t610 - t3 * t630;
-    g[47] = t643;
-    g[48] = 0.0;
-    let t644 = s_psi_3 * t614 + c_psi_3 * t633;
-    g[49] = -t644;
-    let t645 = t118 * t614 - t116 * t633;
-    g[50] = t645;
-    g[51] = 0.0;
-    let t646 = s_psi_4 * t618 + c_psi_4 * t636;
-    g[52] = -t646;
-    let t647 = t211 * t618 - t209 * t636;
-    g[53] = t647;
-    g[54] = 0.0;
-    let t648 = s_psi_h * t627 + c_psi_h * t639;
-    g[55] = -t648;
-    let t649 = t314 * t627 - t315 * t639;
-    g[56] = t649;
-    g[57] = -(m_h * s_theta_1);
-    g[58] = m_h * t43;
-    g[59] = m_h * t16;
-    let t650 = m_h * (ny * t427);
-    let t651 = t427 * t427;
-    let t652 = t428 * t428;
-    let t653 = d9 + m_h * (t651 + t652);
-    let t654 = m_h * (ny * t428);
-    let t655 = d7 - m_h * (t427 * t428);
-    let t656 = d8 + m_h * (t298 + t652);
-    let t657 = t16 * t655 - (t43 * t650 + s_theta_1 * t656);
-    let t658 = m_h * (t651 + t298) + d10;
-    let t659 = t43 * (s_theta_1 * t650 + t43 * t653 - t16 * t654) - s_theta_1 * t657
-        + t16 * (t16 * t658 - (s_theta_1 * t655 + t43 * t654));
-    g[60] = t659;
-    let t660 = c_phi_1 * t650 + s_phi_1 * t655;
-    let t661 = c_phi_1 * t653 + s_phi_1 * t654;
-    let t662 = c_phi_1 * t654 + s_phi_1 * t658;
-    g[61] = s_theta_1 * t660 + t43 * t661 - t16 * t662;
-    g[62] = t657;
-    let t663 = t528 - t527;
-    g[63] = t532 * t630 - t663 * t610;
-    g[64] = t663 * t612 + t532 * t631;
-    g[65] = t663 * t613 - t532 * t632;
-    g[66] = t532 * t633 - t663 * t614;
-    g[67] = t663 * t616 + t532 * t634;
-    g[68] = t663 * t617 - t532 * t635;
-    g[69] = t532 * t636 - t663 * t618;
-    g[70] = t663 * t620 + t532 * t637;
-    g[71] = t663 * t621 - t532 * t638;
-    g[72] = t536 * t639 - t535 * t624;
-    g[73] = t535 * t626 - t536 * t640;
-    g[74] = t536 * t641 - t535 * t628;
-    g[75] = m_h * (t43 * t428 - t349);
-    g[76] = m_h * (t16 * t427 + s_theta_1 * t428);
-    g[77] = -(m_h * (ny * s_theta_1 + t43 * t427));
-    g[78] = c_phi_1 * t661 + s_phi_1 * t662;
-    g[79] = -t660;
-    let t664 = s_psi_1 * t540;
-    let t665 = c_psi_1 * t540;
-    g[80] = t664 * t630 - t665 * t610;
-    let t666 = s_psi_1 * t529 + c_psi_1 * t532;
-    g[81] = t665 * t612 + t664 * t631 + t666 * t642;
-    g[82] = t665 * t613 - t664 * t632 - t666 * t643;
-    g[83] = t664 * t633 - t665 * t614;
-    g[84] = t665 * t616 + t664 * t634 + t666 * t644;
-    g[85] = t665 * t617 - t664 * t635 - t666 * t645;
-    g[86] = t664 * t636 - t665 * t618;
-    g[87] = t665 * t620 + t664 * t637 + t666 * t646;
-    g[88] = t665 * t621 - t664 * t638 - t666 * t647;
-    let t667 = c_psi_1 * t541;
-    let t668 = s_psi_1 * t541;
-    g[89] = t624 * t667 + t639 * t668;
-    let t669 = s_psi_1 * t535 + c_psi_1 * t536;
-    g[90] = t648 * t669 - (t626 * t667 + t640 * t668);
-    g[91] = t628 * t667 + t641 * t668 - t649 * t669;
-    g[92] = m_h * (ny * s_phi_1 + c_phi_1 * t428);
-    g[93] = -(m_h * (s_phi_1 * t427));
-    g[94] = -(m_h * (c_phi_1 * t427));
-    g[95] = t656;
-    let t670 = t71 * t540 + s_theta_1 * t529;
-    let t671 = s_theta_1 * t532 + t69 * t540;
-    g[96] = -(t670 * t610 + t671 * t630);
-    let t672 = t69 * t529 - t71 * t532;
-    g[97] = t670 * t612 - t671 * t631 - t672 * t642;
-    g[98] = t670 * t613 + t671 * t632 + t672 * t643;
-    g[99] = -(t670 * t614 + t671 * t633);
-    g[100] = t670 * t616 - t671 * t634 - t672 * t644;
-    g[101] = t670 * t617 + t671 * t635 + t672 * t645;
-    g[102] = -(t670 * t618 + t671 * t636);
-    g[103] = t670 * t620 - t671 * t637 - t672 * t646;
-    g[104] = t670 * t621 + t671 * t638 + t672 * t647;
-    let t673 = t71 * t541 + s_theta_1 * t535;
-    let t674 = s_theta_1 * t536 + t69 * t541;
-    g[105] = t624 * t673 - t639 * t674;
-    let t675 = t69 * t535 - t71 * t536;
-    g[106] = t640 * t674 - t626 * t673 - t648 * t675;
-    g[107] = t628 * t673 - t641 * t674 + t649 * t675;
+    g[42] = a0_1_31 * t793 - a0_1_32 * t814;
+    g[43] = t713 * t793 - t714 * t814;
+    g[44] = t123 * t793 - t124 * t814;
+    let t831 = a0_2_31 * t795 - a0_2_32 * t815;
+    g[45] = t831;
+    let t832 = t734 * t795 - t735 * t815;
+    g[46] = t832;
+    let t833 = t12 * t795 - t10 * t815;
+    g[47] = t833;
+    let t834 = a0_3_31 * t800 - a0_3_32 * t819;
+    g[48] = t834;
+    let t835 = t755 * t800 - t756 * t819;
+    g[49] = t835;
+    let t836 = t191 * t800 - t190 * t819;
+    g[50] = t836;
+    let t837 = a0_4_31 * t805 - a0_4_32 * t823;
+    g[51] = t837;
+    let t838 = t770 * t805 - t771 * t823;
+    g[52] = t838;
+    let t839 = t319 * t805 - t318 * t823;
+    g[53] = t839;
+    let t840 = a0_h_31 * t810 - a0_h_32 * t827;
+    g[54] = t840;
+    let t841 = t785 * t810 - t786 * t827;
+    g[55] = t841;
+    let t842 = t455 * t810 - t458 * t827;
+    g[56] = t842;
+    g[57] = m_h * t125;
+    g[58] = m_h * t152;
+    g[59] = m_h * t27;
+    let t843 = m_h * (ny * t598);
+    let t844 = t598 * t598;
+    let t845 = t599 * t599;
+    let t846 = d9 + m_h * (t844 + t845);
+    let t847 = m_h * (ny * t599);
+    let t848 = d7 - m_h * (t598 * t599);
+    let t849 = d8 + m_h * (t435 + t845);
+    let t850 = t16 * t848 - (t69 * t843 + s_theta_1 * t849);
+    let t851 = m_h * (t844 + t435) + d10;
+    let t852 = t69 * (s_theta_1 * t843 + t69 * t846 - t16 * t847) - s_theta_1 * t850
+        + t16 * (t16 * t851 - (s_theta_1 * t848 + t69 * t847));
+    g[60] = t852;
+    let t853 = c_phi_1 * t843 + s_phi_1 * t848;
+    let t854 = c_phi_1 * t846 + s_phi_1 * t847;
+    let t855 = c_phi_1 * t847 + s_phi_1 * t851;
+    g[61] = s_theta_1 * t853 + t69 * t854 - t16 * t855;
+    g[62] = t850;
+    let t856 = a0_1_32 * t701 - a0_1_33 * t698;
+    let t857 = a0_1_33 * t709 - a0_1_31 * t701;
+    let t858 = a0_1_31 * t698 - a0_1_32 * t709;
+    g[63] = t856 * t796 + t857 * t816 + t858 * t831;
+    g[64] = t856 * t797 + t857 * t817 + t858 * t832;
+    g[65] = t856 * t798 + t857 * t818 + t858 * t833;
+    g[66] = t856 * t801 + t857 * t820 + t858 * t834;
+    g[67] = t856 * t802 + t857 * t821 + t858 * t835;
+    g[68] = t856 * t803 + t857 * t822 + t858 * t836;
+    g[69] = t856 * t806 + t857 * t824 + t858 * t837;
+    g[70] = t856 * t807 + t857 * t825 + t858 * t838;
+    g[71] = t856 * t808 + t857 * t826 + t858 * t839;
+    let t859 = a0_1_32 * t705 - a0_1_33 * t704;
+    let t860 = a0_1_33 * t710 - a0_1_31 * t705;
+    let t861 = a0_1_31 * t704 - a0_1_32 * t710;
+    g[72] = t811 * t859 + t828 * t860 + t840 * t861;
+    g[73] = t812 * t859 + t829 * t860 + t841 * t861;
+    g[74] = t813 * t859 + t830 * t860 + t842 * t861;
+    g[75] = m_h * (t69 * t599 - ny * t16);
+    g[76] = m_h * (t16 * t598 + s_theta_1 * t599);
+    g[77] = -(m_h * (ny * s_theta_1 + t69 * t598));
+    g[78] = c_phi_1 * t854 + s_phi_1 * t855;
+    g[79] = -t853;
+    let t862 = t714 * t701 - t715 * t698;
+    let t863 = t715 * t709 - t713 * t701;
+    let t864 = t713 * t698 - t714 * t709;
+    g[80] = t862 * t796 + t863 * t816 + t864 * t831;
+    g[81] = t862 * t797 + t863 * t817 + t864 * t832;
+    g[82] = t862 * t798 + t863 * t818 + t864 * t833;
+    g[83] = t862 * t801 + t863 * t820 + t864 * t834;
+    g[84] = t862 * t802 + t863 * t821 + t864 * t835;
+    g[85] = t862 * t803 + t863 * t822 + t864 * t836;
+    g[86] = t862 * t806 + t863 * t824 + t864 * t837;
+    g[87] = t862 * t807 + t863 * t825 + t864 * t838;
+    g[88] = t862 * t808 + t863 * t826 + t864 * t839;
+    let t865 = t714 * t705 - t715 * t704;
+    let t866 = t715 * t710 - t713 * t705;
+    let t867 = t713 * t704 - t714 * t710;
+    g[89] = t811 * t865 + t828 * t866 + t840 * t867;
+    g[90] = t812 * t865 + t829 * t866 + t841 * t867;
+    g[91] = t813 * t865 + t830 * t866 + t842 * t867;
+    g[92] = m_h * (ny * s_phi_1 + c_phi_1 * t599);
+    g[93] = -(m_h * (s_phi_1 * t598));
+    g[94] = -(m_h * (c_phi_1 * t598));
+    g[95] = t849;
+    let t868 = t124 * t701 - t125 * t698;
+    let t869 = t125 * t709 - t123 * t701;
+    let t870 = t123 * t698 - t124 * t709;
+    g[96] = t868 * t796 + t869 * t816 + t870 * t831;
+    g[97] = t868 * t797 + t869 * t817 + t870 * t832;
+    g[98] = t868 * t798 + t869 * t818 + t870 * t833;
+    g[99] = t868 * t801 + t869 * t820 + t870 * t834;
+    g[100] = t868 * t802 + t869 * t821 + t870 * t835;
+    g[101] = t868 * t803 + t869 * t822 + t870 * t836;
+    g[102] = t868 * t806 + t869 * t824 + t870 * t837;
+    g[103] = t868 * t807 + t869 * t825 + t870 * t838;
+    g[104] = t868 * t808 + t869 * t826 + t870 * t839;
+    let t871 = t124 * t705 - t125 * t704;
+    let t872 = t125 * t710 - t123 * t705;
+    let t873 = t123 * t704 - t124 * t710;
+    g[105] = t811 * t871 + t828 * t872 + t840 * t873;
+    g[106] = t812 * t871 + t829 * t872 + t841 * t873;
+    g[107] = t813 * t871 + t830 * t872 + t842 * t873;
     g[108] = 0.0;
-    g[109] = -t606;
-    g[110] = t604;
-    let t676 = t17 * d14 - s_theta_2 * d13;
-    g[111] = t26 * (t26 * d15) - s_theta_2 * t676 + t17 * (t17 * d16 - s_theta_2 * d14);
-    let t677 = s_phi_2 * d14;
-    let t678 = c_phi_2 * d15;
-    let t679 = s_phi_2 * d16;
-    g[112] = s_theta_2 * t677 + t26 * t678 - t17 * t679;
-    g[113] = t676;
-    g[114] = t554 * t614 + t555 * t633;
-    g[115] = t555 * t634 - t554 * t616;
-    g[116] = -(t554 * t617 + t555 * t635);
-    g[117] = t554 * t618 + t555 * t636;
-    g[118] = t555 * t637 - t554 * t620;
-    g[119] = -(t554 * t621 + t555 * t638);
+    g[109] = -t790;
+    g[110] = t788;
+    let t874 = t23 * d14 - s_theta_2 * d13;
+    g[111] = t37 * (t37 * d15) - s_theta_2 * t874 + t23 * (t23 * d16 - s_theta_2 * d14);
+    let t875 = s_phi_2 * d14;
+    let t876 = c_phi_2 * d15;
+    let t877 = s_phi_2 * d16;
+    g[112] = s_theta_2 * t875 + t37 * t876 - t23 * t877;
+    g[113] = t874;
+    let t878 = a0_2_32 * t727 - a0_2_33 * t726;
+    let t879 = a0_2_33 * t731 - a0_2_31 * t727;
+    let t880 = a0_2_31 * t726 - a0_2_32 * t731;
+    g[114] = t801 * t878 + t820 * t879 + t834 * t880;
+    g[115] = t802 * t878 + t821 * t879 + t835 * t880;
+    g[116] = t803 * t878 + t822 * t879 + t836 * t880;
+    g[117] = t806 * t878 + t824 * t879 + t837 * t880;
+    g[118] = t807 * t878 + t825 * t879 + t838 * t880;
+    g[119] = t808 * t878 + t826 * t879 + t839 * t880;
     g[120] = 0.0;
     g[121] = 0.0;
     g[122] = 0.0;
     g[123] = 0.0;
     g[124] = 0.0;
     g[125] = 0.0;
-    g[126] = c_phi_2 * t678 + s_phi_2 * t679;
-    g[127] = -t677;
-    let t680 = s_psi_2 * t559;
-    let t681 = c_psi_2 * t559;
-    g[128] = t633 * t680 - t614 * t681;
-    let t682 = s_psi_2 * t554 + c_psi_2 * t555;
-    g[129] = t616 * t681 + t634 * t680 + t644 * t682;
-    g[130] = t617 * t681 - t635 * t680 - t645 * t682;
-    g[131] = t636 * t680 - t618 * t681;
-    g[132] = t620 * t681 + t637 * t680 + t646 * t682;
-    g[133] = t621 * t681 - t638 * t680 - t647 * t682;
+    g[126] = c_phi_2 * t876 + s_phi_2 * t877;
+    g[127] = -t875;
+    let t881 = t735 * t727 - t736 * t726;
+    let t882 = t736 * t731 - t734 * t727;
+    let t883 = t734 * t726 - t735 * t731;
+    g[128] = t801 * t881 + t820 * t882 + t834 * t883;
+    g[129] = t802 * t881 + t821 * t882 + t835 * t883;
+    g[130] = t803 * t881 + t822 * t882 + t836 * t883;
+    g[131] = t806 * t881 + t824 * t882 + t837 * t883;
+    g[132] = t807 * t881 + t825 * t882 + t838 * t883;
+    g[133] = t808 * t881 + t826 * t882 + t839 * t883;
     g[134] = 0.0;
     g[135] = 0.0;
     g[136] = 0.0;
@@ -3349,46 +4213,49 @@ pub fn dynamics_measures(
     g[138] = 0.0;
     g[139] = 0.0;
     g[140] = d13;
-    let t683 = t3 * t559 + s_theta_2 * t554;
-    let t684 = s_theta_2 * t555 + t5 * t559;
-    g[141] = -(t614 * t683 + t633 * t684);
-    let t685 = t5 * t554 - t3 * t555;
-    g[142] = t616 * t683 - t634 * t684 - t644 * t685;
-    g[143] = t617 * t683 + t635 * t684 + t645 * t685;
-    g[144] = -(t618 * t683 + t636 * t684);
-    g[145] = t620 * t683 - t637 * t684 - t646 * t685;
-    g[146] = t621 * t683 + t638 * t684 + t647 * t685;
+    let t884 = t10 * t727 - t3 * t726;
+    let t885 = t3 * t731 - t12 * t727;
+    let t886 = t12 * t726 - t10 * t731;
+    g[141] = t801 * t884 + t820 * t885 + t834 * t886;
+    g[142] = t802 * t884 + t821 * t885 + t835 * t886;
+    g[143] = t803 * t884 + t822 * t885 + t836 * t886;
+    g[144] = t806 * t884 + t824 * t885 + t837 * t886;
+    g[145] = t807 * t884 + t825 * t885 + t838 * t886;
+    g[146] = t808 * t884 + t826 * t885 + t839 * t886;
     g[147] = 0.0;
     g[148] = 0.0;
     g[149] = 0.0;
     g[150] = 0.0;
     g[151] = 0.0;
     g[152] = 0.0;
-    let t686 = t125 * d20 - s_theta_3 * d19;
-    g[153] = t134 * (t134 * d21) - s_theta_3 * t686
-        + t125 * (t125 * d22 - s_theta_3 * d20);
-    let t687 = s_phi_3 * d20;
-    let t688 = c_phi_3 * d21;
-    let t689 = s_phi_3 * d22;
-    g[154] = s_theta_3 * t687 + t134 * t688 - t125 * t689;
-    g[155] = t686;
-    g[156] = t572 * t618 + t573 * t636;
-    g[157] = t573 * t637 - t572 * t620;
-    g[158] = -(t572 * t621 + t573 * t638);
+    let t887 = t198 * d20 - s_theta_3 * d19;
+    g[153] = t210 * (t210 * d21) - s_theta_3 * t887
+        + t198 * (t198 * d22 - s_theta_3 * d20);
+    let t888 = s_phi_3 * d20;
+    let t889 = c_phi_3 * d21;
+    let t890 = s_phi_3 * d22;
+    g[154] = s_theta_3 * t888 + t210 * t889 - t198 * t890;
+    g[155] = t887;
+    let t891 = a0_3_32 * t748 - a0_3_33 * t747;
+    let t892 = a0_3_33 * t752 - a0_3_31 * t748;
+    let t893 = a0_3_31 * t747 - a0_3_32 * t752;
+    g[156] = t806 * t891 + t824 * t892 + t837 * t893;
+    g[157] = t807 * t891 + t825 * t892 + t838 * t893;
+    g[158] = t808 * t891 + t826 * t892 + t839 * t893;
     g[159] = 0.0;
     g[160] = 0.0;
     g[161] = 0.0;
     g[162] = 0.0;
     g[163] = 0.0;
     g[164] = 0.0;
-    g[165] = c_phi_3 * t688 + s_phi_3 * t689;
-    g[166] = -t687;
-    let t690 = s_psi_3 * t577;
-    let t691 = c_psi_3 * t577;
-    g[167] = t636 * t690 - t618 * t691;
-    let t692 = s_psi_3 * t572 + c_psi_3 * t573;
-    g[168] = t620 * t691 + t637 * t690 + t646 * t692;
-    g[169] = t621 * t691 - t638 * t690 - t647 * t692;
+    g[165] = c_phi_3 * t889 + s_phi_3 * t890;
+    g[166] = -t888;
+    let t894 = t756 * t748 - t757 * t747;
+    let t895 = t757 * t752 - t755 * t748;
+    let t896 = t755 * t747 - t756 * t752;
+    g[167] = t806 * t894 + t824 * t895 + t837 * t896;
+    g[168] = t807 * t894 + t825 * t895 + t838 * t896;
+    g[169] = t808 * t894 + t826 * t895 + t839 * t896;
     g[170] = 0.0;
     g[171] = 0.0;
     g[172] = 0.0;
@@ -3396,34 +4263,34 @@ pub fn dynamics_measures(
     g[174] = 0.0;
     g[175] = 0.0;
     g[176] = d19;
-    let t693 = t116 * t577 + s_theta_3 * t572;
-    let t694 = s_theta_3 * t573 + t118 * t577;
-    g[177] = -(t618 * t693 + t636 * t694);
-    let t695 = t118 * t572 - t116 * t573;
-    g[178] = t620 * t693 - t637 * t694 - t646 * t695;
-    g[179] = t621 * t693 + t638 * t694 + t647 * t695;
+    let t897 = t190 * t748 - t189 * t747;
+    let t898 = t189 * t752 - t191 * t748;
+    let t899 = t191 * t747 - t190 * t752;
+    g[177] = t806 * t897 + t824 * t898 + t837 * t899;
+    g[178] = t807 * t897 + t825 * t898 + t838 * t899;
+    g[179] = t808 * t897 + t826 * t898 + t839 * t899;
     g[180] = 0.0;
     g[181] = 0.0;
     g[182] = 0.0;
     g[183] = 0.0;
     g[184] = 0.0;
     g[185] = 0.0;
-    let t696 = -0.5 * (t218 * d25) - s_theta_4 * d26;
-    g[186] = t227 * (t227 * d27) - s_theta_4 * t696
-        + t218 * (0.5 * (s_theta_4 * d25) + t218 * d28);
-    let t697 = s_phi_4 * d25;
-    let t698 = c_phi_4 * d27;
-    let t699 = s_phi_4 * d28;
-    g[187] = -0.5 * (s_theta_4 * t697) + t227 * t698 - t218 * t699;
-    g[188] = t696;
+    let t900 = -0.5 * (t326 * d25) - s_theta_4 * d26;
+    g[186] = t338 * (t338 * d27) - s_theta_4 * t900
+        + t326 * (0.5 * (s_theta_4 * d25) + t326 * d28);
+    let t901 = s_phi_4 * d25;
+    let t902 = c_phi_4 * d27;
+    let t903 = s_phi_4 * d28;
+    g[187] = -0.5 * (s_theta_4 * t901) + t338 * t902 - t326 * t903;
+    g[188] = t900;
     g[189] = 0.0;
     g[190] = 0.0;
     g[191] = 0.0;
     g[192] = 0.0;
     g[193] = 0.0;
     g[194] = 0.0;
-    g[195] = c_phi_4 * t698 + s_phi_4 * t699;
-    g[196] = 0.5 * t697;
+    g[195] = c_phi_4 * t902 + s_phi_4 * t903;
+    g[196] = 0.5 * t901;
     g[197] = 0.0;
     g[198] = 0.0;
     g[199] = 0.0;
@@ -3437,26 +4304,26 @@ pub fn dynamics_measures(
     g[207] = 0.0;
     g[208] = 0.0;
     g[209] = 0.0;
-    let t700 = t333 * d31 - s_theta_h * d32;
-    g[210] = t328 * (t328 * d33) - s_theta_h * t700
-        + t333 * (t333 * d34 - s_theta_h * d31);
-    let t701 = s_phi_h * d31;
-    let t702 = c_phi_h * d33;
-    let t703 = s_phi_h * d34;
-    g[211] = s_theta_h * t701 + t328 * t702 - t333 * t703;
-    g[212] = t700;
-    g[213] = t69 * t624 + t71 * t639;
-    g[214] = t92 * t624 + t49 * t639;
-    g[215] = t2 * t624 + t12 * t639;
-    g[216] = c_phi_h * t702 + s_phi_h * t703;
-    g[217] = -t701;
-    g[218] = s_theta_1 * t648 - (t69 * t626 + t71 * t640);
-    g[219] = -(t92 * t626 + t49 * t640 + t43 * t648);
-    g[220] = -(t2 * t626 + t12 * t640 + t16 * t648);
+    let t904 = t445 * d31 - s_theta_h * d32;
+    g[210] = t471 * (t471 * d33) - s_theta_h * t904
+        + t445 * (t445 * d34 - s_theta_h * d31);
+    let t905 = s_phi_h * d31;
+    let t906 = c_phi_h * d33;
+    let t907 = s_phi_h * d34;
+    g[211] = s_theta_h * t905 + t471 * t906 - t445 * t907;
+    g[212] = t904;
+    g[213] = t123 * t811 + t124 * t828 + t125 * t840;
+    g[214] = t150 * t811 + t151 * t828 + t152 * t840;
+    g[215] = t17 * t811 + t25 * t828 + t27 * t840;
+    g[216] = c_phi_h * t906 + s_phi_h * t907;
+    g[217] = -t905;
+    g[218] = t123 * t812 + t124 * t829 + t125 * t841;
+    g[219] = t150 * t812 + t151 * t829 + t152 * t841;
+    g[220] = t17 * t812 + t25 * t829 + t27 * t841;
     g[221] = d32;
-    g[222] = t69 * t628 + t71 * t641 - s_theta_1 * t649;
-    g[223] = t92 * t628 + t49 * t641 + t43 * t649;
-    g[224] = t2 * t628 + t12 * t641 + t16 * t649;
+    g[222] = t123 * t813 + t124 * t830 + t125 * t842;
+    g[223] = t150 * t813 + t151 * t830 + t152 * t842;
+    g[224] = t17 * t813 + t25 * t830 + t27 * t842;
     g[225] = m_h;
     g[226] = 0.0;
     g[227] = 0.0;
@@ -3465,10 +4332,10 @@ pub fn dynamics_measures(
     g[230] = m_h;
 }
 pub const MEASURE_VALUES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
-    add: 129,
-    mul: 246,
+    add: 236,
+    mul: 404,
     div: 0,
-    neg: 3,
+    neg: 4,
     trig: 49,
     sqrt: 11,
 };
@@ -3478,16 +4345,16 @@ pub const MEASURE_VALUES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts 
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 665 | 1800 | 0 | 3 | 2297 | 11 | 4776 |
-/// | after CSE | 129 | 246 | 0 | 3 | 49 | 11 | 438 |
+/// | before CSE | 3233 | 7670 | 0 | 4 | 8168 | 11 | 19086 |
+/// | after CSE | 236 | 404 | 0 | 4 | 49 | 11 | 704 |
 ///
-/// 125 `let` statements.
+/// 174 `let` statements.
 pub fn measure_values(
     q: &[f64; 21],
-    p: &[f64; 31],
+    p: &[f64; 77],
     _d: &[f64; 35],
     r0: &[f64; 15],
-    v: &mut [f64; 26],
+    v: &mut [f64; 31],
     value: &mut [f64; 24],
 ) {
     let psi_1 = q[3];
@@ -3514,6 +4381,52 @@ pub fn measure_values(
     let t_1 = p[21];
     let t_2 = p[22];
     let t_3 = p[23];
+    let a0_1_11 = p[31];
+    let a0_1_12 = p[32];
+    let a0_1_13 = p[33];
+    let a0_1_21 = p[34];
+    let a0_1_22 = p[35];
+    let a0_1_23 = p[36];
+    let a0_1_31 = p[37];
+    let a0_1_32 = p[38];
+    let a0_1_33 = p[39];
+    let a0_2_11 = p[40];
+    let a0_2_12 = p[41];
+    let a0_2_13 = p[42];
+    let a0_2_21 = p[43];
+    let a0_2_22 = p[44];
+    let a0_2_23 = p[45];
+    let a0_2_31 = p[46];
+    let a0_2_32 = p[47];
+    let a0_2_33 = p[48];
+    let a0_3_11 = p[49];
+    let a0_3_12 = p[50];
+    let a0_3_13 = p[51];
+    let a0_3_21 = p[52];
+    let a0_3_22 = p[53];
+    let a0_3_23 = p[54];
+    let a0_3_31 = p[55];
+    let a0_3_32 = p[56];
+    let a0_3_33 = p[57];
+    let a0_4_11 = p[58];
+    let a0_4_12 = p[59];
+    let a0_4_13 = p[60];
+    let a0_4_21 = p[61];
+    let a0_4_22 = p[62];
+    let a0_4_23 = p[63];
+    let a0_4_31 = p[64];
+    let a0_4_32 = p[65];
+    let a0_4_33 = p[66];
+    let a0_h_11 = p[67];
+    let a0_h_12 = p[68];
+    let a0_h_13 = p[69];
+    let a0_h_21 = p[70];
+    let a0_h_22 = p[71];
+    let a0_h_23 = p[72];
+    let a0_h_31 = p[73];
+    let a0_h_32 = p[74];
+    let a0_h_33 = p[75];
+    let twist_swing = p[76];
     let c0_1_0 = r0[0];
     let c0_1_1 = r0[1];
     let c0_1_2 = r0[2];
@@ -3534,194 +4447,248 @@ pub fn measure_values(
     let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
     let (s_theta_1, c_theta_1) = libm::sincos(theta_1);
     let t1 = c_psi_1 * c_theta_1;
+    let t2 = s_psi_1 * c_theta_1;
+    let t3 = a0_1_11 * t1 + a0_1_21 * t2 - a0_1_31 * s_theta_1;
     let (s_psi_2, c_psi_2) = libm::sincos(psi_2);
     let (s_theta_2, c_theta_2) = libm::sincos(theta_2);
-    let t2 = c_psi_2 * c_theta_2;
-    let t3 = s_psi_1 * c_theta_1;
-    let t4 = s_psi_2 * c_theta_2;
-    let t5 = t1 * t2 + t3 * t4 + s_theta_1 * s_theta_2;
-    v[0] = t5;
+    let t4 = c_psi_2 * c_theta_2;
+    let t5 = s_psi_2 * c_theta_2;
+    let t6 = a0_2_11 * t4 + a0_2_21 * t5 - a0_2_31 * s_theta_2;
+    let t7 = a0_1_12 * t1 + a0_1_22 * t2 - a0_1_32 * s_theta_1;
+    let t8 = a0_2_12 * t4 + a0_2_22 * t5 - a0_2_32 * s_theta_2;
+    let t9 = a0_1_13 * t1 + a0_1_23 * t2 - a0_1_33 * s_theta_1;
+    let t10 = a0_2_13 * t4 + a0_2_23 * t5 - a0_2_33 * s_theta_2;
+    let t11 = t3 * t6 + t7 * t8 + t9 * t10;
+    v[0] = t11;
     let (s_phi_1, c_phi_1) = libm::sincos(phi_1);
-    let t6 = s_theta_1 * s_phi_1;
-    let t7 = c_psi_1 * t6 - s_psi_1 * c_phi_1;
-    let t8 = s_psi_1 * t6 + c_psi_1 * c_phi_1;
-    let t9 = c_theta_1 * s_phi_1;
-    let t10 = t7 * t2 + t8 * t4 - t9 * s_theta_2;
-    v[1] = t10;
+    let t12 = s_theta_1 * s_phi_1;
+    let t13 = c_psi_1 * t12 - s_psi_1 * c_phi_1;
+    let t14 = s_psi_1 * t12 + c_psi_1 * c_phi_1;
+    let t15 = c_theta_1 * s_phi_1;
+    let t16 = a0_1_11 * t13 + a0_1_21 * t14 + a0_1_31 * t15;
+    let t17 = a0_1_12 * t13 + a0_1_22 * t14 + a0_1_32 * t15;
+    let t18 = a0_1_13 * t13 + a0_1_23 * t14 + a0_1_33 * t15;
+    let t19 = t16 * t6 + t17 * t8 + t18 * t10;
+    v[1] = t19;
     let (s_phi_2, c_phi_2) = libm::sincos(phi_2);
-    let t11 = s_theta_2 * s_phi_2;
-    let t12 = c_psi_2 * t11 - s_psi_2 * c_phi_2;
-    let t13 = s_psi_2 * t11 + c_psi_2 * c_phi_2;
-    let t14 = c_theta_2 * s_phi_2;
-    let t15 = t1 * t12 + t3 * t13 - s_theta_1 * t14;
-    v[2] = t15;
-    let t16 = s_theta_1 * c_phi_1;
-    let t17 = c_psi_1 * t16 + s_psi_1 * s_phi_1;
-    let t18 = s_psi_1 * t16 - c_psi_1 * s_phi_1;
-    let t19 = c_theta_1 * c_phi_1;
-    let t20 = t17 * t2 + t18 * t4 - t19 * s_theta_2;
-    v[3] = t20;
-    let t21 = t17 * t12 + t18 * t13 + t19 * t14;
-    v[4] = t21;
-    let t22 = s_theta_2 * c_phi_2;
-    let t23 = c_psi_2 * t22 + s_psi_2 * s_phi_2;
-    let t24 = s_psi_2 * t22 - c_psi_2 * s_phi_2;
-    let t25 = c_theta_2 * c_phi_2;
-    let t26 = t17 * t23 + t18 * t24 + t19 * t25;
-    v[5] = t26;
+    let t20 = s_theta_2 * s_phi_2;
+    let t21 = c_psi_2 * t20 - s_psi_2 * c_phi_2;
+    let t22 = s_psi_2 * t20 + c_psi_2 * c_phi_2;
+    let t23 = c_theta_2 * s_phi_2;
+    let t24 = a0_2_11 * t21 + a0_2_21 * t22 + a0_2_31 * t23;
+    let t25 = a0_2_12 * t21 + a0_2_22 * t22 + a0_2_32 * t23;
+    let t26 = a0_2_13 * t21 + a0_2_23 * t22 + a0_2_33 * t23;
+    let t27 = t3 * t24 + t7 * t25 + t9 * t26;
+    v[2] = t27;
+    let t28 = s_theta_1 * c_phi_1;
+    let t29 = c_psi_1 * t28 + s_psi_1 * s_phi_1;
+    let t30 = s_psi_1 * t28 - c_psi_1 * s_phi_1;
+    let t31 = c_theta_1 * c_phi_1;
+    let t32 = a0_1_11 * t29 + a0_1_21 * t30 + a0_1_31 * t31;
+    let t33 = a0_1_12 * t29 + a0_1_22 * t30 + a0_1_32 * t31;
+    let t34 = a0_1_13 * t29 + a0_1_23 * t30 + a0_1_33 * t31;
+    let t35 = t32 * t6 + t33 * t8 + t34 * t10;
+    v[3] = t35;
+    let t36 = t32 * t24 + t33 * t25 + t34 * t26;
+    v[4] = t36;
+    let t37 = s_theta_2 * c_phi_2;
+    let t38 = c_psi_2 * t37 + s_psi_2 * s_phi_2;
+    let t39 = s_psi_2 * t37 - c_psi_2 * s_phi_2;
+    let t40 = c_theta_2 * c_phi_2;
+    let t41 = a0_2_11 * t38 + a0_2_21 * t39 + a0_2_31 * t40;
+    let t42 = a0_2_12 * t38 + a0_2_22 * t39 + a0_2_32 * t40;
+    let t43 = a0_2_13 * t38 + a0_2_23 * t39 + a0_2_33 * t40;
+    let t44 = t32 * t41 + t33 * t42 + t34 * t43;
+    v[5] = t44;
+    let t45 = t16 * t24 + t17 * t25 + t18 * t26;
+    v[6] = t45;
     let (s_psi_3, c_psi_3) = libm::sincos(psi_3);
     let (s_theta_3, c_theta_3) = libm::sincos(theta_3);
-    let t27 = c_psi_3 * c_theta_3;
-    let t28 = s_psi_3 * c_theta_3;
-    let t29 = t2 * t27 + t4 * t28 + s_theta_2 * s_theta_3;
-    v[6] = t29;
-    let t30 = t12 * t27 + t13 * t28 - t14 * s_theta_3;
-    v[7] = t30;
+    let t46 = c_psi_3 * c_theta_3;
+    let t47 = s_psi_3 * c_theta_3;
+    let t48 = a0_3_11 * t46 + a0_3_21 * t47 - a0_3_31 * s_theta_3;
+    let t49 = a0_3_12 * t46 + a0_3_22 * t47 - a0_3_32 * s_theta_3;
+    let t50 = a0_3_13 * t46 + a0_3_23 * t47 - a0_3_33 * s_theta_3;
+    let t51 = t6 * t48 + t8 * t49 + t10 * t50;
+    v[7] = t51;
+    let t52 = t24 * t48 + t25 * t49 + t26 * t50;
+    v[8] = t52;
     let (s_phi_3, c_phi_3) = libm::sincos(phi_3);
-    let t31 = s_theta_3 * s_phi_3;
-    let t32 = c_psi_3 * t31 - s_psi_3 * c_phi_3;
-    let t33 = s_psi_3 * t31 + c_psi_3 * c_phi_3;
-    let t34 = c_theta_3 * s_phi_3;
-    let t35 = t2 * t32 + t4 * t33 - s_theta_2 * t34;
-    v[8] = t35;
-    let t36 = t23 * t27 + t24 * t28 - t25 * s_theta_3;
-    v[9] = t36;
-    let t37 = t23 * t32 + t24 * t33 + t25 * t34;
-    v[10] = t37;
-    let t38 = s_theta_3 * c_phi_3;
-    let t39 = c_psi_3 * t38 + s_psi_3 * s_phi_3;
-    let t40 = s_psi_3 * t38 - c_psi_3 * s_phi_3;
-    let t41 = c_theta_3 * c_phi_3;
-    let t42 = t23 * t39 + t24 * t40 + t25 * t41;
-    v[11] = t42;
+    let t53 = s_theta_3 * s_phi_3;
+    let t54 = c_psi_3 * t53 - s_psi_3 * c_phi_3;
+    let t55 = s_psi_3 * t53 + c_psi_3 * c_phi_3;
+    let t56 = c_theta_3 * s_phi_3;
+    let t57 = a0_3_11 * t54 + a0_3_21 * t55 + a0_3_31 * t56;
+    let t58 = a0_3_12 * t54 + a0_3_22 * t55 + a0_3_32 * t56;
+    let t59 = a0_3_13 * t54 + a0_3_23 * t55 + a0_3_33 * t56;
+    let t60 = t6 * t57 + t8 * t58 + t10 * t59;
+    v[9] = t60;
+    let t61 = t41 * t48 + t42 * t49 + t43 * t50;
+    v[10] = t61;
+    let t62 = t41 * t57 + t42 * t58 + t43 * t59;
+    v[11] = t62;
+    let t63 = s_theta_3 * c_phi_3;
+    let t64 = c_psi_3 * t63 + s_psi_3 * s_phi_3;
+    let t65 = s_psi_3 * t63 - c_psi_3 * s_phi_3;
+    let t66 = c_theta_3 * c_phi_3;
+    let t67 = a0_3_11 * t64 + a0_3_21 * t65 + a0_3_31 * t66;
+    let t68 = a0_3_12 * t64 + a0_3_22 * t65 + a0_3_32 * t66;
+    let t69 = a0_3_13 * t64 + a0_3_23 * t65 + a0_3_33 * t66;
+    let t70 = t41 * t67 + t42 * t68 + t43 * t69;
+    v[12] = t70;
+    let t71 = t24 * t57 + t25 * t58 + t26 * t59;
+    v[13] = t71;
     let (s_psi_4, c_psi_4) = libm::sincos(psi_4);
     let (s_theta_4, c_theta_4) = libm::sincos(theta_4);
-    let t43 = c_psi_4 * c_theta_4;
-    let t44 = s_psi_4 * c_theta_4;
-    let t45 = t27 * t43 + t28 * t44 + s_theta_3 * s_theta_4;
-    v[12] = t45;
-    let t46 = t32 * t43 + t33 * t44 - t34 * s_theta_4;
-    v[13] = t46;
+    let t72 = c_psi_4 * c_theta_4;
+    let t73 = s_psi_4 * c_theta_4;
+    let t74 = a0_4_11 * t72 + a0_4_21 * t73 - a0_4_31 * s_theta_4;
+    let t75 = a0_4_12 * t72 + a0_4_22 * t73 - a0_4_32 * s_theta_4;
+    let t76 = a0_4_13 * t72 + a0_4_23 * t73 - a0_4_33 * s_theta_4;
+    let t77 = t48 * t74 + t49 * t75 + t50 * t76;
+    v[14] = t77;
+    let t78 = t57 * t74 + t58 * t75 + t59 * t76;
+    v[15] = t78;
     let (s_phi_4, c_phi_4) = libm::sincos(phi_4);
-    let t47 = s_theta_4 * s_phi_4;
-    let t48 = c_psi_4 * t47 - s_psi_4 * c_phi_4;
-    let t49 = s_psi_4 * t47 + c_psi_4 * c_phi_4;
-    let t50 = c_theta_4 * s_phi_4;
-    let t51 = t27 * t48 + t28 * t49 - s_theta_3 * t50;
-    v[14] = t51;
-    let t52 = t39 * t43 + t40 * t44 - t41 * s_theta_4;
-    v[15] = t52;
-    let t53 = t39 * t48 + t40 * t49 + t41 * t50;
-    v[16] = t53;
-    let t54 = s_theta_4 * c_phi_4;
-    let t55 = t39 * (c_psi_4 * t54 + s_psi_4 * s_phi_4)
-        + t40 * (s_psi_4 * t54 - c_psi_4 * s_phi_4) + t41 * (c_theta_4 * c_phi_4);
-    v[17] = t55;
+    let t79 = s_theta_4 * s_phi_4;
+    let t80 = c_psi_4 * t79 - s_psi_4 * c_phi_4;
+    let t81 = s_psi_4 * t79 + c_psi_4 * c_phi_4;
+    let t82 = c_theta_4 * s_phi_4;
+    let t83 = a0_4_11 * t80 + a0_4_21 * t81 + a0_4_31 * t82;
+    let t84 = a0_4_12 * t80 + a0_4_22 * t81 + a0_4_32 * t82;
+    let t85 = a0_4_13 * t80 + a0_4_23 * t81 + a0_4_33 * t82;
+    let t86 = t48 * t83 + t49 * t84 + t50 * t85;
+    v[16] = t86;
+    let t87 = t67 * t74 + t68 * t75 + t69 * t76;
+    v[17] = t87;
+    let t88 = t67 * t83 + t68 * t84 + t69 * t85;
+    v[18] = t88;
+    let t89 = s_theta_4 * c_phi_4;
+    let t90 = c_psi_4 * t89 + s_psi_4 * s_phi_4;
+    let t91 = s_psi_4 * t89 - c_psi_4 * s_phi_4;
+    let t92 = c_theta_4 * c_phi_4;
+    let t93 = t67 * (a0_4_11 * t90 + a0_4_21 * t91 + a0_4_31 * t92)
+        + t68 * (a0_4_12 * t90 + a0_4_22 * t91 + a0_4_32 * t92);
+    let t94 = t93 + t69 * (a0_4_13 * t90 + a0_4_23 * t91 + a0_4_33 * t92);
+    v[19] = t94;
+    let t95 = t57 * t83 + t58 * t84 + t59 * t85;
+    v[20] = t95;
     let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
     let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
-    let t56 = c_psi_h * c_theta_h;
-    let t57 = ny * t7 + nx * t1 + nz * t17;
-    let t58 = s_psi_h * c_theta_h;
-    let t59 = ny * t8 + nx * t3 + nz * t18;
-    let t60 = t56 * t57 + t58 * t59;
-    let t61 = ny * t9 - nx * s_theta_1 + nz * t19;
-    let t62 = s_theta_h * t61;
-    let t63 = t60 - t62;
-    v[18] = t63;
+    let t96 = c_psi_h * c_theta_h;
+    let t97 = s_psi_h * c_theta_h;
+    let t98 = a0_h_11 * t96 + a0_h_21 * t97 - a0_h_31 * s_theta_h;
+    let t99 = ny * t16 + nx * t3 + nz * t32;
+    let t100 = a0_h_12 * t96 + a0_h_22 * t97 - a0_h_32 * s_theta_h;
+    let t101 = ny * t17 + nx * t7 + nz * t33;
+    let t102 = a0_h_13 * t96 + a0_h_23 * t97 - a0_h_33 * s_theta_h;
+    let t103 = ny * t18 + nx * t9 + nz * t34;
+    let t104 = t98 * t99 + t100 * t101 + t102 * t103;
+    v[21] = t104;
     let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
-    let t64 = s_theta_h * s_phi_h;
-    let t65 = c_psi_h * t64 - s_psi_h * c_phi_h;
-    let t66 = s_psi_h * t64 + c_psi_h * c_phi_h;
-    let t67 = c_theta_h * s_phi_h;
-    let t68 = t65 * t57 + t66 * t59 + t67 * t61;
-    v[19] = t68;
-    let t69 = s_theta_h * c_phi_h;
-    let t70 = c_psi_h * t69 + s_psi_h * s_phi_h;
-    let t71 = s_psi_h * t69 - c_psi_h * s_phi_h;
-    let t72 = c_theta_h * c_phi_h;
-    let t73 = t70 * t57 + t71 * t59 + t72 * t61;
-    v[20] = t73;
-    let t74 = t1 * t56 + t3 * t58 + s_theta_1 * s_theta_h;
-    v[21] = t74;
-    let t75 = t7 * t56 + t8 * t58 - t9 * s_theta_h;
-    v[22] = t75;
-    v[23] = t17 * t56 + t18 * t58 - t19 * s_theta_h;
-    v[24] = t17 * t65 + t18 * t66 + t19 * t67;
-    v[25] = t17 * t70 + t18 * t71 + t19 * t72;
+    let t105 = s_theta_h * s_phi_h;
+    let t106 = c_psi_h * t105 - s_psi_h * c_phi_h;
+    let t107 = s_psi_h * t105 + c_psi_h * c_phi_h;
+    let t108 = c_theta_h * s_phi_h;
+    let t109 = a0_h_11 * t106 + a0_h_21 * t107 + a0_h_31 * t108;
+    let t110 = a0_h_12 * t106 + a0_h_22 * t107 + a0_h_32 * t108;
+    let t111 = a0_h_13 * t106 + a0_h_23 * t107 + a0_h_33 * t108;
+    let t112 = t109 * t99 + t110 * t101 + t111 * t103;
+    v[22] = t112;
+    let t113 = s_theta_h * c_phi_h;
+    let t114 = c_psi_h * t113 + s_psi_h * s_phi_h;
+    let t115 = s_psi_h * t113 - c_psi_h * s_phi_h;
+    let t116 = c_theta_h * c_phi_h;
+    let t117 = a0_h_11 * t114 + a0_h_21 * t115 + a0_h_31 * t116;
+    let t118 = a0_h_12 * t114 + a0_h_22 * t115 + a0_h_32 * t116;
+    let t119 = a0_h_13 * t114 + a0_h_23 * t115 + a0_h_33 * t116;
+    let t120 = t117 * t99 + t118 * t101 + t119 * t103;
+    v[23] = t120;
+    let t121 = t3 * t98 + t7 * t100 + t9 * t102;
+    v[24] = t121;
+    let t122 = t16 * t98 + t17 * t100 + t18 * t102;
+    v[25] = t122;
+    v[26] = t32 * t98 + t33 * t100 + t34 * t102;
+    v[27] = t32 * t109 + t33 * t110 + t34 * t111;
+    v[28] = t32 * t117 + t33 * t118 + t34 * t119;
+    let t123 = t3 * t109 + t7 * t110 + t9 * t111;
+    v[29] = t123;
+    let t124 = t16 * t109 + t17 * t110 + t18 * t111;
+    v[30] = t124;
     // deformation measures (docs/model.md §4): bending R and heading Theta (seed 4.6.2), twist
     // psi' (4.6.45), elastic S (4.6.57–4.6.62), neck (4.7.6, 4.7.28)
-    value[0] = libm::atan2((t20 * t20 + t21 * t21).sqrt(), t26);
+    value[0] = libm::atan2((t35 * t35 + t36 * t36).sqrt(), t44);
     value[1] = libm::atan2(
-        t_1 * t15 - 0.5 * (l_1 * t21),
-        t_1 * (t5 - 1.0) - 0.5 * (l_1 * t20),
+        t_1 * t27 - 0.5 * (l_1 * t36),
+        t_1 * (t11 - 1.0) - 0.5 * (l_1 * t35),
     );
-    let t76 = libm::atan2(t10, t5);
-    value[2] = t76;
-    value[3] = t76;
-    let t77 = t21 * c0_1_0 - t20 * c0_1_1;
-    let t78 = t26 * c0_1_1 - t21 * c0_1_2;
-    let t79 = t20 * c0_1_2 - t26 * c0_1_0;
+    let t125 = libm::atan2(t19 - twist_swing * t27, t11 + twist_swing * t45);
+    value[2] = t125;
+    value[3] = t125;
+    let t126 = t36 * c0_1_0 - t35 * c0_1_1;
+    let t127 = t44 * c0_1_1 - t36 * c0_1_2;
+    let t128 = t35 * c0_1_2 - t44 * c0_1_0;
     value[4] = libm::atan2(
-        (t77 * t77 + (t78 * t78 + t79 * t79)).sqrt(),
-        t20 * c0_1_0 + t21 * c0_1_1 + t26 * c0_1_2,
+        (t126 * t126 + (t127 * t127 + t128 * t128)).sqrt(),
+        t35 * c0_1_0 + t36 * c0_1_1 + t44 * c0_1_2,
     );
-    value[5] = libm::atan2((t36 * t36 + t37 * t37).sqrt(), t42);
+    value[5] = libm::atan2((t61 * t61 + t62 * t62).sqrt(), t70);
     value[6] = libm::atan2(
-        t_2 * t35 - 0.5 * (l_2 * t37),
-        t_2 * (t29 - 1.0) - 0.5 * (l_2 * t36),
+        t_2 * t60 - 0.5 * (l_2 * t62),
+        t_2 * (t51 - 1.0) - 0.5 * (l_2 * t61),
     );
-    let t80 = libm::atan2(t30, t29);
-    value[7] = t80;
-    value[8] = t80;
-    let t81 = t37 * c0_2_0 - t36 * c0_2_1;
-    let t82 = t42 * c0_2_1 - t37 * c0_2_2;
-    let t83 = t36 * c0_2_2 - t42 * c0_2_0;
+    let t129 = libm::atan2(t52 - twist_swing * t60, t51 + twist_swing * t71);
+    value[7] = t129;
+    value[8] = t129;
+    let t130 = t62 * c0_2_0 - t61 * c0_2_1;
+    let t131 = t70 * c0_2_1 - t62 * c0_2_2;
+    let t132 = t61 * c0_2_2 - t70 * c0_2_0;
     value[9] = libm::atan2(
-        (t81 * t81 + (t82 * t82 + t83 * t83)).sqrt(),
-        t36 * c0_2_0 + t37 * c0_2_1 + t42 * c0_2_2,
+        (t130 * t130 + (t131 * t131 + t132 * t132)).sqrt(),
+        t61 * c0_2_0 + t62 * c0_2_1 + t70 * c0_2_2,
     );
-    value[10] = libm::atan2((t52 * t52 + t53 * t53).sqrt(), t55);
+    value[10] = libm::atan2((t87 * t87 + t88 * t88).sqrt(), t94);
     value[11] = libm::atan2(
-        t_3 * t51 - 0.5 * (l_3 * t53),
-        t_3 * (t45 - 1.0) - 0.5 * (l_3 * t52),
+        t_3 * t86 - 0.5 * (l_3 * t88),
+        t_3 * (t77 - 1.0) - 0.5 * (l_3 * t87),
     );
-    let t84 = libm::atan2(t46, t45);
-    value[12] = t84;
-    value[13] = t84;
-    let t85 = t53 * c0_3_0 - t52 * c0_3_1;
-    let t86 = t55 * c0_3_1 - t53 * c0_3_2;
-    let t87 = t52 * c0_3_2 - t55 * c0_3_0;
+    let t133 = libm::atan2(t78 - twist_swing * t86, t77 + twist_swing * t95);
+    value[12] = t133;
+    value[13] = t133;
+    let t134 = t88 * c0_3_0 - t87 * c0_3_1;
+    let t135 = t94 * c0_3_1 - t88 * c0_3_2;
+    let t136 = t87 * c0_3_2 - t94 * c0_3_0;
     value[14] = libm::atan2(
-        (t85 * t85 + (t86 * t86 + t87 * t87)).sqrt(),
-        t52 * c0_3_0 + t53 * c0_3_1 + t55 * c0_3_2,
+        (t134 * t134 + (t135 * t135 + t136 * t136)).sqrt(),
+        t87 * c0_3_0 + t88 * c0_3_1 + t94 * c0_3_2,
     );
-    let t88 = ny * ny + nx * nx;
-    value[15] = (nz * nz + t88).sqrt();
-    value[16] = libm::atan2(t88.sqrt(), -nz);
+    let t137 = ny * ny + nx * nx;
+    value[15] = (nz * nz + t137).sqrt();
+    value[16] = libm::atan2(t137.sqrt(), -nz);
     value[17] = libm::atan2(ny, nx);
-    value[18] = libm::atan2((t63 * t63 + t68 * t68).sqrt(), -t73);
-    value[19] = libm::atan2(-t68, t62 - t60);
-    let t89 = libm::atan2(t75, t74);
-    value[20] = t89;
-    value[21] = t89;
-    let t90 = ny * n0_0 - nx * n0_1;
-    let t91 = nz * n0_1 - ny * n0_2;
-    let t92 = nx * n0_2 - nz * n0_0;
+    value[18] = libm::atan2((t104 * t104 + t112 * t112).sqrt(), -t120);
+    value[19] = libm::atan2(-t112, -t104);
+    let t138 = libm::atan2(t122 - twist_swing * t123, t121 + twist_swing * t124);
+    value[20] = t138;
+    value[21] = t138;
+    let t139 = ny * n0_0 - nx * n0_1;
+    let t140 = nz * n0_1 - ny * n0_2;
+    let t141 = nx * n0_2 - nz * n0_0;
     value[22] = libm::atan2(
-        (t90 * t90 + (t91 * t91 + t92 * t92)).sqrt(),
+        (t139 * t139 + (t140 * t140 + t141 * t141)).sqrt(),
         nx * n0_0 + ny * n0_1 + nz * n0_2,
     );
-    let t93 = t68 * u0_0 - t63 * u0_1;
-    let t94 = t73 * u0_1 - t68 * u0_2;
-    let t95 = t63 * u0_2 - t73 * u0_0;
+    let t142 = t112 * u0_0 - t104 * u0_1;
+    let t143 = t120 * u0_1 - t112 * u0_2;
+    let t144 = t104 * u0_2 - t120 * u0_0;
     value[23] = libm::atan2(
-        (t93 * t93 + (t94 * t94 + t95 * t95)).sqrt(),
-        t63 * u0_0 + t68 * u0_1 + t73 * u0_2,
+        (t142 * t142 + (t143 * t143 + t144 * t144)).sqrt(),
+        t104 * u0_0 + t112 * u0_1 + t120 * u0_2,
     );
 }
 pub const BODIES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
-    add: 173,
-    mul: 264,
+    add: 263,
+    mul: 399,
     div: 0,
     neg: 0,
     trig: 30,
@@ -3734,14 +4701,14 @@ pub const BODIES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 455 | 1019 | 0 | 0 | 895 | 0 | 2369 |
-/// | after CSE | 173 | 264 | 0 | 0 | 30 | 0 | 467 |
+/// | before CSE | 927 | 2087 | 0 | 0 | 1931 | 0 | 4945 |
+/// | after CSE | 263 | 399 | 0 | 0 | 30 | 0 | 692 |
 ///
-/// 145 `let` statements.
+/// 190 `let` statements.
 pub fn bodies(
     q: &[f64; 21],
     qd: &[f64; 21],
-    p: &[f64; 31],
+    p: &[f64; 77],
     d: &[f64; 35],
     position: &mut [f64; 15],
     velocity: &mut [f64; 15],
@@ -3799,6 +4766,51 @@ pub fn bodies(
     let t_3 = p[23];
     let r_h = p[28];
     let d_h = p[29];
+    let a0_1_11 = p[31];
+    let a0_1_12 = p[32];
+    let a0_1_13 = p[33];
+    let a0_1_21 = p[34];
+    let a0_1_22 = p[35];
+    let a0_1_23 = p[36];
+    let a0_1_31 = p[37];
+    let a0_1_32 = p[38];
+    let a0_1_33 = p[39];
+    let a0_2_11 = p[40];
+    let a0_2_12 = p[41];
+    let a0_2_13 = p[42];
+    let a0_2_21 = p[43];
+    let a0_2_22 = p[44];
+    let a0_2_23 = p[45];
+    let a0_2_31 = p[46];
+    let a0_2_32 = p[47];
+    let a0_2_33 = p[48];
+    let a0_3_11 = p[49];
+    let a0_3_12 = p[50];
+    let a0_3_13 = p[51];
+    let a0_3_21 = p[52];
+    let a0_3_22 = p[53];
+    let a0_3_23 = p[54];
+    let a0_3_31 = p[55];
+    let a0_3_32 = p[56];
+    let a0_3_33 = p[57];
+    let a0_4_11 = p[58];
+    let a0_4_12 = p[59];
+    let a0_4_13 = p[60];
+    let a0_4_21 = p[61];
+    let a0_4_22 = p[62];
+    let a0_4_23 = p[63];
+    let a0_4_31 = p[64];
+    let a0_4_32 = p[65];
+    let a0_4_33 = p[66];
+    let a0_h_11 = p[67];
+    let a0_h_12 = p[68];
+    let a0_h_13 = p[69];
+    let a0_h_21 = p[70];
+    let a0_h_22 = p[71];
+    let a0_h_23 = p[72];
+    let a0_h_31 = p[73];
+    let a0_h_32 = p[74];
+    let a0_h_33 = p[75];
     let d0 = d[0];
     let d1 = d[1];
     let d2 = d[2];
@@ -3809,188 +4821,235 @@ pub fn bodies(
     let (s_psi_2, c_psi_2) = libm::sincos(psi_2);
     let (s_theta_2, c_theta_2) = libm::sincos(theta_2);
     let t1 = c_psi_2 * c_theta_2;
+    let t2 = s_psi_2 * c_theta_2;
+    let t3 = a0_2_11 * t1 + a0_2_21 * t2 - a0_2_31 * s_theta_2;
     let (s_phi_2, c_phi_2) = libm::sincos(phi_2);
-    let t2 = s_theta_2 * c_phi_2;
-    let t3 = c_psi_2 * t2 + s_psi_2 * s_phi_2;
-    let t4 = l_2 * t3;
+    let t4 = s_theta_2 * c_phi_2;
+    let t5 = c_psi_2 * t4 + s_psi_2 * s_phi_2;
+    let t6 = s_psi_2 * t4 - c_psi_2 * s_phi_2;
+    let t7 = c_theta_2 * c_phi_2;
+    let t8 = a0_2_11 * t5 + a0_2_21 * t6 + a0_2_31 * t7;
+    let t9 = l_2 * t8;
     let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
     let (s_theta_1, c_theta_1) = libm::sincos(theta_1);
     let (s_phi_1, c_phi_1) = libm::sincos(phi_1);
-    let t5 = s_theta_1 * c_phi_1;
-    let t6 = c_psi_1 * t5 + s_psi_1 * s_phi_1;
-    let t7 = c_psi_1 * c_theta_1;
-    let t8 = x_1 + (0.5 * (l_1 * t6) - t_1 * t7);
-    position[3] = t_1 * t1 + 0.5 * t4 + t8;
-    let t9 = s_psi_2 * c_theta_2;
-    let t10 = s_psi_2 * t2 - c_psi_2 * s_phi_2;
-    let t11 = l_2 * t10;
-    let t12 = s_psi_1 * t5 - c_psi_1 * s_phi_1;
-    let t13 = s_psi_1 * c_theta_1;
-    let t14 = y_1 + (0.5 * (l_1 * t12) - t_1 * t13);
-    position[4] = t_1 * t9 + 0.5 * t11 + t14;
-    let t15 = c_theta_2 * c_phi_2;
-    let t16 = l_2 * t15;
-    let t17 = c_theta_1 * c_phi_1;
-    let t18 = z_1 + (t_1 * s_theta_1 + 0.5 * (l_1 * t17));
-    position[5] = 0.5 * t16 - t_1 * s_theta_2 + t18;
+    let t10 = s_theta_1 * c_phi_1;
+    let t11 = c_psi_1 * t10 + s_psi_1 * s_phi_1;
+    let t12 = s_psi_1 * t10 - c_psi_1 * s_phi_1;
+    let t13 = c_theta_1 * c_phi_1;
+    let t14 = a0_1_11 * t11 + a0_1_21 * t12 + a0_1_31 * t13;
+    let t15 = c_psi_1 * c_theta_1;
+    let t16 = s_psi_1 * c_theta_1;
+    let t17 = a0_1_11 * t15 + a0_1_21 * t16 - a0_1_31 * s_theta_1;
+    let t18 = x_1 + (0.5 * (l_1 * t14) - t_1 * t17);
+    position[3] = t_1 * t3 + 0.5 * t9 + t18;
+    let t19 = a0_2_12 * t1 + a0_2_22 * t2 - a0_2_32 * s_theta_2;
+    let t20 = a0_2_12 * t5 + a0_2_22 * t6 + a0_2_32 * t7;
+    let t21 = l_2 * t20;
+    let t22 = a0_1_12 * t11 + a0_1_22 * t12 + a0_1_32 * t13;
+    let t23 = a0_1_12 * t15 + a0_1_22 * t16 - a0_1_32 * s_theta_1;
+    let t24 = y_1 + (0.5 * (l_1 * t22) - t_1 * t23);
+    position[4] = t_1 * t19 + 0.5 * t21 + t24;
+    let t25 = a0_2_13 * t1 + a0_2_23 * t2 - a0_2_33 * s_theta_2;
+    let t26 = a0_2_13 * t5 + a0_2_23 * t6 + a0_2_33 * t7;
+    let t27 = l_2 * t26;
+    let t28 = a0_1_13 * t11 + a0_1_23 * t12 + a0_1_33 * t13;
+    let t29 = a0_1_13 * t15 + a0_1_23 * t16 - a0_1_33 * s_theta_1;
+    let t30 = z_1 + (0.5 * (l_1 * t28) - t_1 * t29);
+    position[5] = t_1 * t25 + 0.5 * t27 + t30;
     let (s_psi_3, c_psi_3) = libm::sincos(psi_3);
     let (s_theta_3, c_theta_3) = libm::sincos(theta_3);
-    let t19 = c_psi_3 * c_theta_3;
+    let t31 = c_psi_3 * c_theta_3;
+    let t32 = s_psi_3 * c_theta_3;
+    let t33 = a0_3_11 * t31 + a0_3_21 * t32 - a0_3_31 * s_theta_3;
     let (s_phi_3, c_phi_3) = libm::sincos(phi_3);
-    let t20 = s_theta_3 * c_phi_3;
-    let t21 = c_psi_3 * t20 + s_psi_3 * s_phi_3;
-    let t22 = l_3 * t21;
-    let t23 = t8 + (t4 + t1 * d0);
-    position[6] = t_2 * t19 + 0.5 * t22 + t23;
-    let t24 = s_psi_3 * c_theta_3;
-    let t25 = s_psi_3 * t20 - c_psi_3 * s_phi_3;
-    let t26 = l_3 * t25;
-    let t27 = t14 + (t11 + t9 * d0);
-    position[7] = t_2 * t24 + 0.5 * t26 + t27;
-    let t28 = c_theta_3 * c_phi_3;
-    let t29 = l_3 * t28;
-    let t30 = t18 + (t16 - s_theta_2 * d0);
-    position[8] = 0.5 * t29 - t_2 * s_theta_3 + t30;
+    let t34 = s_theta_3 * c_phi_3;
+    let t35 = c_psi_3 * t34 + s_psi_3 * s_phi_3;
+    let t36 = s_psi_3 * t34 - c_psi_3 * s_phi_3;
+    let t37 = c_theta_3 * c_phi_3;
+    let t38 = a0_3_11 * t35 + a0_3_21 * t36 + a0_3_31 * t37;
+    let t39 = l_3 * t38;
+    let t40 = t18 + (t9 + t3 * d0);
+    position[6] = t_2 * t33 + 0.5 * t39 + t40;
+    let t41 = a0_3_12 * t31 + a0_3_22 * t32 - a0_3_32 * s_theta_3;
+    let t42 = a0_3_12 * t35 + a0_3_22 * t36 + a0_3_32 * t37;
+    let t43 = l_3 * t42;
+    let t44 = t24 + (t21 + t19 * d0);
+    position[7] = t_2 * t41 + 0.5 * t43 + t44;
+    let t45 = a0_3_13 * t31 + a0_3_23 * t32 - a0_3_33 * s_theta_3;
+    let t46 = a0_3_13 * t35 + a0_3_23 * t36 + a0_3_33 * t37;
+    let t47 = l_3 * t46;
+    let t48 = t30 + (t27 + t25 * d0);
+    position[8] = t_2 * t45 + 0.5 * t47 + t48;
     let (s_psi_4, c_psi_4) = libm::sincos(psi_4);
     let (s_theta_4, c_theta_4) = libm::sincos(theta_4);
-    let t31 = c_psi_4 * c_theta_4;
+    let t49 = c_psi_4 * c_theta_4;
+    let t50 = s_psi_4 * c_theta_4;
+    let t51 = a0_4_11 * t49 + a0_4_21 * t50 - a0_4_31 * s_theta_4;
     let (s_phi_4, c_phi_4) = libm::sincos(phi_4);
-    let t32 = s_theta_4 * c_phi_4;
-    let t33 = c_psi_4 * t32 + s_psi_4 * s_phi_4;
-    position[9] = t_3 * t31 + 0.5 * (l_4 * t33) + (t22 + t19 * d1 + t23);
-    let t34 = s_psi_4 * c_theta_4;
-    let t35 = s_psi_4 * t32 - c_psi_4 * s_phi_4;
-    position[10] = t_3 * t34 + 0.5 * (l_4 * t35) + (t26 + t24 * d1 + t27);
-    let t36 = c_theta_4 * c_phi_4;
-    position[11] = 0.5 * (l_4 * t36) - t_3 * s_theta_4 + (t29 - s_theta_3 * d1 + t30);
+    let t52 = s_theta_4 * c_phi_4;
+    let t53 = c_psi_4 * t52 + s_psi_4 * s_phi_4;
+    let t54 = s_psi_4 * t52 - c_psi_4 * s_phi_4;
+    let t55 = c_theta_4 * c_phi_4;
+    let t56 = a0_4_11 * t53 + a0_4_21 * t54 + a0_4_31 * t55;
+    position[9] = t_3 * t51 + 0.5 * (l_4 * t56) + (t39 + t33 * d1 + t40);
+    let t57 = a0_4_12 * t49 + a0_4_22 * t50 - a0_4_32 * s_theta_4;
+    let t58 = a0_4_12 * t53 + a0_4_22 * t54 + a0_4_32 * t55;
+    position[10] = t_3 * t57 + 0.5 * (l_4 * t58) + (t43 + t41 * d1 + t44);
+    let t59 = a0_4_13 * t49 + a0_4_23 * t50 - a0_4_33 * s_theta_4;
+    let t60 = a0_4_13 * t53 + a0_4_23 * t54 + a0_4_33 * t55;
+    position[11] = t_3 * t59 + 0.5 * (l_4 * t60) + (t47 + t45 * d1 + t48);
     let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
     let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
-    let t37 = c_psi_h * c_theta_h;
+    let t61 = c_psi_h * c_theta_h;
+    let t62 = s_psi_h * c_theta_h;
+    let t63 = a0_h_11 * t61 + a0_h_21 * t62 - a0_h_31 * s_theta_h;
     let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
-    let t38 = s_theta_h * c_phi_h;
-    let t39 = c_psi_h * t38 + s_psi_h * s_phi_h;
-    let t40 = nx - t_0;
-    let t41 = s_theta_1 * s_phi_1;
-    let t42 = c_psi_1 * t41 - s_psi_1 * c_phi_1;
-    let t43 = nz + d2;
-    position[12] = d_h * t37 - r_h * t39 + (x_1 + (t7 * t40 + ny * t42 + t6 * t43));
-    let t44 = s_psi_h * c_theta_h;
-    let t45 = s_psi_h * t38 - c_psi_h * s_phi_h;
-    let t46 = s_psi_1 * t41 + c_psi_1 * c_phi_1;
-    position[13] = d_h * t44 - r_h * t45 + (y_1 + (t13 * t40 + ny * t46 + t12 * t43));
-    let t47 = c_theta_1 * s_phi_1;
-    let t48 = c_theta_h * c_phi_h;
-    position[14] = z_1 + (ny * t47 - s_theta_1 * t40 + t17 * t43)
-        - (d_h * s_theta_h + r_h * t48);
+    let t64 = s_theta_h * c_phi_h;
+    let t65 = c_psi_h * t64 + s_psi_h * s_phi_h;
+    let t66 = s_psi_h * t64 - c_psi_h * s_phi_h;
+    let t67 = c_theta_h * c_phi_h;
+    let t68 = a0_h_11 * t65 + a0_h_21 * t66 + a0_h_31 * t67;
+    let t69 = nx - t_0;
+    let t70 = s_theta_1 * s_phi_1;
+    let t71 = c_psi_1 * t70 - s_psi_1 * c_phi_1;
+    let t72 = s_psi_1 * t70 + c_psi_1 * c_phi_1;
+    let t73 = c_theta_1 * s_phi_1;
+    let t74 = a0_1_11 * t71 + a0_1_21 * t72 + a0_1_31 * t73;
+    let t75 = nz + d2;
+    position[12] = d_h * t63 - r_h * t68 + (x_1 + (t17 * t69 + ny * t74 + t14 * t75));
+    let t76 = a0_h_12 * t61 + a0_h_22 * t62 - a0_h_32 * s_theta_h;
+    let t77 = a0_h_12 * t65 + a0_h_22 * t66 + a0_h_32 * t67;
+    let t78 = a0_1_12 * t71 + a0_1_22 * t72 + a0_1_32 * t73;
+    position[13] = d_h * t76 - r_h * t77 + (y_1 + (t23 * t69 + ny * t78 + t22 * t75));
+    let t79 = a0_h_13 * t61 + a0_h_23 * t62 - a0_h_33 * s_theta_h;
+    let t80 = a0_h_13 * t65 + a0_h_23 * t66 + a0_h_33 * t67;
+    let t81 = a0_1_13 * t71 + a0_1_23 * t72 + a0_1_33 * t73;
+    position[14] = d_h * t79 - r_h * t80 + (z_1 + (t29 * t69 + ny * t81 + t28 * t75));
     // CG velocities, d/dt of the constraint loops (seed 4.4, 4.5.4)
     velocity[0] = x_1_dot;
     velocity[1] = y_1_dot;
     velocity[2] = z_1_dot;
-    let t49 = psi_1_dot * t47 + theta_1_dot * c_phi_1;
-    let t50 = l_1 * t49;
-    let t51 = psi_1_dot * t17 - theta_1_dot * s_phi_1;
-    let t52 = phi_1_dot - psi_1_dot * s_theta_1;
-    let t53 = t_1 * t51 + 0.5 * (l_1 * t52);
-    let t54 = t_1 * t49;
-    let t55 = x_1_dot + (0.5 * (t7 * t50) - t42 * t53 + t6 * t54);
-    let t56 = c_theta_2 * s_phi_2;
-    let t57 = psi_2_dot * t56 + theta_2_dot * c_phi_2;
-    let t58 = l_2 * t57;
-    let t59 = t1 * t58;
-    let t60 = s_theta_2 * s_phi_2;
-    let t61 = c_psi_2 * t60 - s_psi_2 * c_phi_2;
-    let t62 = psi_2_dot * t15 - theta_2_dot * s_phi_2;
-    let t63 = phi_2_dot - psi_2_dot * s_theta_2;
-    let t64 = l_2 * t63;
-    let t65 = t_1 * t62 - 0.5 * t64;
-    let t66 = t_1 * t57;
-    velocity[3] = t55 + (0.5 * t59 + t61 * t65 - t3 * t66);
-    let t67 = y_1_dot + (0.5 * (t13 * t50) - t46 * t53 + t12 * t54);
-    let t68 = t9 * t58;
-    let t69 = s_psi_2 * t60 + c_psi_2 * c_phi_2;
-    velocity[4] = t67 + (0.5 * t68 + t69 * t65 - t10 * t66);
-    let t70 = z_1_dot + (-0.5 * (s_theta_1 * t50) - t47 * t53 + t17 * t54);
-    let t71 = s_theta_2 * t58;
-    velocity[5] = t70 + (-0.5 * t71 + t56 * t65 - t15 * t66);
-    let t72 = c_theta_3 * s_phi_3;
-    let t73 = psi_3_dot * t72 + theta_3_dot * c_phi_3;
-    let t74 = l_3 * t73;
-    let t75 = t19 * t74;
-    let t76 = s_theta_3 * s_phi_3;
-    let t77 = c_psi_3 * t76 - s_psi_3 * c_phi_3;
-    let t78 = psi_3_dot * t28 - theta_3_dot * s_phi_3;
-    let t79 = phi_3_dot - psi_3_dot * s_theta_3;
-    let t80 = l_3 * t79;
-    let t81 = t_2 * t78 - 0.5 * t80;
-    let t82 = t_2 * t73;
-    let t83 = t62 * d0 - t64;
-    let t84 = t57 * d0;
-    let t85 = t55 + (t59 + t61 * t83 - t3 * t84);
-    velocity[6] = 0.5 * t75 + t77 * t81 - t21 * t82 + t85;
-    let t86 = t24 * t74;
-    let t87 = s_psi_3 * t76 + c_psi_3 * c_phi_3;
-    let t88 = t67 + (t68 + t69 * t83 - t10 * t84);
-    velocity[7] = 0.5 * t86 + t87 * t81 - t25 * t82 + t88;
-    let t89 = s_theta_3 * t74;
-    let t90 = t70 + (t56 * t83 - t71 - t15 * t84);
-    velocity[8] = -0.5 * t89 + t72 * t81 - t28 * t82 + t90;
-    let t91 = c_theta_4 * s_phi_4;
-    let t92 = psi_4_dot * t91 + theta_4_dot * c_phi_4;
-    let t93 = l_4 * t92;
-    let t94 = s_theta_4 * s_phi_4;
-    let t95 = psi_4_dot * t36 - theta_4_dot * s_phi_4;
-    let t96 = phi_4_dot - psi_4_dot * s_theta_4;
-    let t97 = t_3 * t95 - 0.5 * (l_4 * t96);
-    let t98 = t_3 * t92;
-    let t99 = t78 * d1 - t80;
-    let t100 = t73 * d1;
-    let t101 = 0.5 * (t31 * t93) + (c_psi_4 * t94 - s_psi_4 * c_phi_4) * t97 - t33 * t98
-        + (t85 + (t75 + t77 * t99 - t21 * t100));
-    velocity[9] = t101;
-    let t102 = 0.5 * (t34 * t93) + (s_psi_4 * t94 + c_psi_4 * c_phi_4) * t97 - t35 * t98
-        + (t88 + (t86 + t87 * t99 - t25 * t100));
-    velocity[10] = t102;
-    velocity[11] = -0.5 * (s_theta_4 * t93) + t91 * t97 - t36 * t98
-        + (t90 + (t72 * t99 - t89 - t28 * t100));
-    let t103 = s_theta_h * s_phi_h;
-    let t104 = psi_h_dot * t48 - theta_h_dot * s_phi_h;
-    let t105 = phi_h_dot - psi_h_dot * s_theta_h;
-    let t106 = d_h * t104 + r_h * t105;
-    let t107 = c_theta_h * s_phi_h;
-    let t108 = psi_h_dot * t107 + theta_h_dot * c_phi_h;
-    let t109 = r_h * t108;
-    let t110 = d_h * t108;
-    let t111 = nz_dot + (ny * t52 - t49 * t40);
-    let t112 = nx_dot + (t49 * t43 - ny * t51);
-    let t113 = ny_dot + (t51 * t40 - t52 * t43);
-    let t114 = (c_psi_h * t103 - s_psi_h * c_phi_h) * t106 - t37 * t109 - t39 * t110
-        + (x_1_dot + (t6 * t111 + (t7 * t112 + t42 * t113)));
-    velocity[12] = t114;
-    let t115 = (s_psi_h * t103 + c_psi_h * c_phi_h) * t106 - t44 * t109 - t45 * t110
-        + (y_1_dot + (t12 * t111 + (t13 * t112 + t46 * t113)));
-    velocity[13] = t115;
-    velocity[14] = s_theta_h * t109 + t107 * t106 - t48 * t110
-        + (z_1_dot + (t17 * t111 + (t47 * t113 - s_theta_1 * t112)));
+    let t82 = psi_1_dot * t73 + theta_1_dot * c_phi_1;
+    let t83 = l_1 * t82;
+    let t84 = psi_1_dot * t13 - theta_1_dot * s_phi_1;
+    let t85 = phi_1_dot - psi_1_dot * s_theta_1;
+    let t86 = t_1 * t84 + 0.5 * (l_1 * t85);
+    let t87 = t_1 * t82;
+    let t88 = x_1_dot + (0.5 * (t17 * t83) - t74 * t86 + t14 * t87);
+    let t89 = c_theta_2 * s_phi_2;
+    let t90 = psi_2_dot * t89 + theta_2_dot * c_phi_2;
+    let t91 = l_2 * t90;
+    let t92 = t3 * t91;
+    let t93 = s_theta_2 * s_phi_2;
+    let t94 = c_psi_2 * t93 - s_psi_2 * c_phi_2;
+    let t95 = s_psi_2 * t93 + c_psi_2 * c_phi_2;
+    let t96 = a0_2_11 * t94 + a0_2_21 * t95 + a0_2_31 * t89;
+    let t97 = psi_2_dot * t7 - theta_2_dot * s_phi_2;
+    let t98 = phi_2_dot - psi_2_dot * s_theta_2;
+    let t99 = l_2 * t98;
+    let t100 = t_1 * t97 - 0.5 * t99;
+    let t101 = t_1 * t90;
+    velocity[3] = t88 + (0.5 * t92 + t96 * t100 - t8 * t101);
+    let t102 = y_1_dot + (0.5 * (t23 * t83) - t78 * t86 + t22 * t87);
+    let t103 = t19 * t91;
+    let t104 = a0_2_12 * t94 + a0_2_22 * t95 + a0_2_32 * t89;
+    velocity[4] = t102 + (0.5 * t103 + t104 * t100 - t20 * t101);
+    let t105 = z_1_dot + (0.5 * (t29 * t83) - t81 * t86 + t28 * t87);
+    let t106 = t25 * t91;
+    let t107 = a0_2_13 * t94 + a0_2_23 * t95 + a0_2_33 * t89;
+    velocity[5] = t105 + (0.5 * t106 + t107 * t100 - t26 * t101);
+    let t108 = c_theta_3 * s_phi_3;
+    let t109 = psi_3_dot * t108 + theta_3_dot * c_phi_3;
+    let t110 = l_3 * t109;
+    let t111 = t33 * t110;
+    let t112 = s_theta_3 * s_phi_3;
+    let t113 = c_psi_3 * t112 - s_psi_3 * c_phi_3;
+    let t114 = s_psi_3 * t112 + c_psi_3 * c_phi_3;
+    let t115 = a0_3_11 * t113 + a0_3_21 * t114 + a0_3_31 * t108;
+    let t116 = psi_3_dot * t37 - theta_3_dot * s_phi_3;
+    let t117 = phi_3_dot - psi_3_dot * s_theta_3;
+    let t118 = l_3 * t117;
+    let t119 = t_2 * t116 - 0.5 * t118;
+    let t120 = t_2 * t109;
+    let t121 = t97 * d0 - t99;
+    let t122 = t90 * d0;
+    let t123 = t88 + (t92 + t96 * t121 - t8 * t122);
+    velocity[6] = 0.5 * t111 + t115 * t119 - t38 * t120 + t123;
+    let t124 = t41 * t110;
+    let t125 = a0_3_12 * t113 + a0_3_22 * t114 + a0_3_32 * t108;
+    let t126 = t102 + (t103 + t104 * t121 - t20 * t122);
+    velocity[7] = 0.5 * t124 + t125 * t119 - t42 * t120 + t126;
+    let t127 = t45 * t110;
+    let t128 = a0_3_13 * t113 + a0_3_23 * t114 + a0_3_33 * t108;
+    let t129 = t105 + (t106 + t107 * t121 - t26 * t122);
+    velocity[8] = 0.5 * t127 + t128 * t119 - t46 * t120 + t129;
+    let t130 = c_theta_4 * s_phi_4;
+    let t131 = psi_4_dot * t130 + theta_4_dot * c_phi_4;
+    let t132 = l_4 * t131;
+    let t133 = s_theta_4 * s_phi_4;
+    let t134 = c_psi_4 * t133 - s_psi_4 * c_phi_4;
+    let t135 = s_psi_4 * t133 + c_psi_4 * c_phi_4;
+    let t136 = psi_4_dot * t55 - theta_4_dot * s_phi_4;
+    let t137 = phi_4_dot - psi_4_dot * s_theta_4;
+    let t138 = t_3 * t136 - 0.5 * (l_4 * t137);
+    let t139 = t_3 * t131;
+    let t140 = t116 * d1 - t118;
+    let t141 = t109 * d1;
+    let t142 = 0.5 * (t51 * t132)
+        + (a0_4_11 * t134 + a0_4_21 * t135 + a0_4_31 * t130) * t138 - t56 * t139
+        + (t123 + (t111 + t115 * t140 - t38 * t141));
+    velocity[9] = t142;
+    let t143 = 0.5 * (t57 * t132)
+        + (a0_4_12 * t134 + a0_4_22 * t135 + a0_4_32 * t130) * t138 - t58 * t139
+        + (t126 + (t124 + t125 * t140 - t42 * t141));
+    velocity[10] = t143;
+    let t144 = 0.5 * (t59 * t132)
+        + (a0_4_13 * t134 + a0_4_23 * t135 + a0_4_33 * t130) * t138 - t60 * t139
+        + (t129 + (t127 + t128 * t140 - t46 * t141));
+    velocity[11] = t144;
+    let t145 = s_theta_h * s_phi_h;
+    let t146 = c_psi_h * t145 - s_psi_h * c_phi_h;
+    let t147 = s_psi_h * t145 + c_psi_h * c_phi_h;
+    let t148 = c_theta_h * s_phi_h;
+    let t149 = psi_h_dot * t67 - theta_h_dot * s_phi_h;
+    let t150 = phi_h_dot - psi_h_dot * s_theta_h;
+    let t151 = d_h * t149 + r_h * t150;
+    let t152 = psi_h_dot * t148 + theta_h_dot * c_phi_h;
+    let t153 = r_h * t152;
+    let t154 = d_h * t152;
+    let t155 = nz_dot + (ny * t85 - t82 * t69);
+    let t156 = nx_dot + (t82 * t75 - ny * t84);
+    let t157 = ny_dot + (t84 * t69 - t85 * t75);
+    let t158 = (a0_h_11 * t146 + a0_h_21 * t147 + a0_h_31 * t148) * t151 - t63 * t153
+        - t68 * t154 + (x_1_dot + (t14 * t155 + (t17 * t156 + t74 * t157)));
+    velocity[12] = t158;
+    let t159 = (a0_h_12 * t146 + a0_h_22 * t147 + a0_h_32 * t148) * t151 - t76 * t153
+        - t77 * t154 + (y_1_dot + (t22 * t155 + (t23 * t156 + t78 * t157)));
+    velocity[13] = t159;
+    let t160 = (a0_h_13 * t146 + a0_h_23 * t147 + a0_h_33 * t148) * t151 - t79 * t153
+        - t80 * t154 + (z_1_dot + (t28 * t155 + (t29 * t156 + t81 * t157)));
+    velocity[14] = t160;
     // body-axis angular velocities (seed 4.3.6)
-    omega[0] = t52;
-    omega[1] = t49;
-    omega[2] = t51;
-    omega[3] = t63;
-    omega[4] = t57;
-    omega[5] = t62;
-    omega[6] = t79;
-    omega[7] = t73;
-    omega[8] = t78;
-    omega[9] = t96;
-    omega[10] = t92;
-    omega[11] = t95;
-    omega[12] = t105;
-    omega[13] = t108;
-    omega[14] = t104;
+    omega[0] = t85;
+    omega[1] = t82;
+    omega[2] = t84;
+    omega[3] = t98;
+    omega[4] = t90;
+    omega[5] = t97;
+    omega[6] = t117;
+    omega[7] = t109;
+    omega[8] = t116;
+    omega[9] = t137;
+    omega[10] = t131;
+    omega[11] = t136;
+    omega[12] = t150;
+    omega[13] = t152;
+    omega[14] = t149;
 }
 pub const ACCELERATIONS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
-    add: 337,
-    mul: 533,
+    add: 517,
+    mul: 803,
     div: 0,
     neg: 0,
     trig: 30,
@@ -4003,15 +5062,15 @@ pub const ACCELERATIONS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 1286 | 3064 | 0 | 0 | 2396 | 0 | 6746 |
-/// | after CSE | 337 | 533 | 0 | 0 | 30 | 0 | 900 |
+/// | before CSE | 2210 | 5440 | 0 | 0 | 4464 | 0 | 12114 |
+/// | after CSE | 517 | 803 | 0 | 0 | 30 | 0 | 1350 |
 ///
-/// 228 `let` statements.
+/// 312 `let` statements.
 pub fn accelerations(
     q: &[f64; 21],
     qd: &[f64; 21],
     qdd: &[f64; 21],
-    p: &[f64; 31],
+    p: &[f64; 77],
     d: &[f64; 35],
     acceleration: &mut [f64; 15],
     alpha: &mut [f64; 15],
@@ -4062,6 +5121,51 @@ pub fn accelerations(
     let t_3 = p[23];
     let r_h = p[28];
     let d_h = p[29];
+    let a0_1_11 = p[31];
+    let a0_1_12 = p[32];
+    let a0_1_13 = p[33];
+    let a0_1_21 = p[34];
+    let a0_1_22 = p[35];
+    let a0_1_23 = p[36];
+    let a0_1_31 = p[37];
+    let a0_1_32 = p[38];
+    let a0_1_33 = p[39];
+    let a0_2_11 = p[40];
+    let a0_2_12 = p[41];
+    let a0_2_13 = p[42];
+    let a0_2_21 = p[43];
+    let a0_2_22 = p[44];
+    let a0_2_23 = p[45];
+    let a0_2_31 = p[46];
+    let a0_2_32 = p[47];
+    let a0_2_33 = p[48];
+    let a0_3_11 = p[49];
+    let a0_3_12 = p[50];
+    let a0_3_13 = p[51];
+    let a0_3_21 = p[52];
+    let a0_3_22 = p[53];
+    let a0_3_23 = p[54];
+    let a0_3_31 = p[55];
+    let a0_3_32 = p[56];
+    let a0_3_33 = p[57];
+    let a0_4_11 = p[58];
+    let a0_4_12 = p[59];
+    let a0_4_13 = p[60];
+    let a0_4_21 = p[61];
+    let a0_4_22 = p[62];
+    let a0_4_23 = p[63];
+    let a0_4_31 = p[64];
+    let a0_4_32 = p[65];
+    let a0_4_33 = p[66];
+    let a0_h_11 = p[67];
+    let a0_h_12 = p[68];
+    let a0_h_13 = p[69];
+    let a0_h_21 = p[70];
+    let a0_h_22 = p[71];
+    let a0_h_23 = p[72];
+    let a0_h_31 = p[73];
+    let a0_h_32 = p[74];
+    let a0_h_33 = p[75];
     let x_1_ddot = qdd[0];
     let y_1_ddot = qdd[1];
     let z_1_ddot = qdd[2];
@@ -4096,296 +5200,387 @@ pub fn accelerations(
     let t2 = psi_2_dot * t1 - theta_2_dot * s_phi_2;
     let t3 = l_2 * (phi_2_dot - psi_2_dot * s_theta_2);
     let t4 = t_1 * t2 - 0.5 * t3;
-    let (s_psi_2, c_psi_2) = libm::sincos(psi_2);
-    let t5 = theta_2_dot * c_theta_2;
-    let t6 = phi_2_dot * c_phi_2;
-    let t7 = s_phi_2 * t5 + s_theta_2 * t6;
+    let t5 = phi_2_dot * c_phi_2;
+    let t6 = theta_2_dot * s_theta_2;
+    let t7 = c_theta_2 * t5 - s_phi_2 * t6;
     let t8 = s_theta_2 * s_phi_2;
-    let t9 = psi_2_dot * s_psi_2;
-    let t10 = psi_2_dot * c_psi_2;
-    let t11 = phi_2_dot * s_phi_2;
-    let t12 = c_psi_2 * t7 - t8 * t9 - (c_phi_2 * t10 - s_psi_2 * t11);
-    let t13 = c_psi_2 * t8 - s_psi_2 * c_phi_2;
-    let t14 = theta_2_dot * s_theta_2;
-    let t15 = c_phi_2 * t14 + c_theta_2 * t11;
-    let t16 = t1 * psi_2_ddot - psi_2_dot * t15
-        - (s_phi_2 * theta_2_ddot + theta_2_dot * t6);
-    let t17 = phi_2_ddot - (s_theta_2 * psi_2_ddot + psi_2_dot * t5);
-    let t18 = l_2 * t17;
-    let t19 = t_1 * t16 - 0.5 * t18;
-    let t20 = c_theta_2 * s_phi_2;
-    let t21 = c_theta_2 * t6 - s_phi_2 * t14;
-    let t22 = c_phi_2 * theta_2_ddot - theta_2_dot * t11
-        + (t20 * psi_2_ddot + psi_2_dot * t21);
-    let t23 = l_2 * t22;
-    let t24 = psi_2_dot * t20 + theta_2_dot * c_phi_2;
-    let t25 = l_2 * t24;
-    let t26 = c_psi_2 * c_theta_2 * t23 - t25 * (c_theta_2 * t9 + c_psi_2 * t14);
-    let t27 = t_1 * t24;
-    let t28 = c_phi_2 * t5 - s_theta_2 * t11;
-    let t29 = s_theta_2 * c_phi_2;
-    let t30 = s_phi_2 * t10 + s_psi_2 * t6 + (c_psi_2 * t28 - t29 * t9);
-    let t31 = c_psi_2 * t29 + s_psi_2 * s_phi_2;
-    let t32 = t_1 * t22;
+    let (s_psi_2, c_psi_2) = libm::sincos(psi_2);
+    let t9 = psi_2_dot * c_psi_2;
+    let t10 = theta_2_dot * c_theta_2;
+    let t11 = s_phi_2 * t10 + s_theta_2 * t5;
+    let t12 = psi_2_dot * s_psi_2;
+    let t13 = phi_2_dot * s_phi_2;
+    let t14 = t8 * t9 + s_psi_2 * t11 - (c_phi_2 * t12 + c_psi_2 * t13);
+    let t15 = c_psi_2 * t11 - t8 * t12 - (c_phi_2 * t9 - s_psi_2 * t13);
+    let t16 = a0_2_31 * t7 + (a0_2_21 * t14 + a0_2_11 * t15);
+    let t17 = c_psi_2 * t8 - s_psi_2 * c_phi_2;
+    let t18 = s_psi_2 * t8 + c_psi_2 * c_phi_2;
+    let t19 = c_theta_2 * s_phi_2;
+    let t20 = a0_2_11 * t17 + a0_2_21 * t18 + a0_2_31 * t19;
+    let t21 = c_phi_2 * t6 + c_theta_2 * t13;
+    let t22 = t1 * psi_2_ddot - psi_2_dot * t21
+        - (s_phi_2 * theta_2_ddot + theta_2_dot * t5);
+    let t23 = phi_2_ddot - (s_theta_2 * psi_2_ddot + psi_2_dot * t10);
+    let t24 = l_2 * t23;
+    let t25 = t_1 * t22 - 0.5 * t24;
+    let t26 = psi_2_dot * t19 + theta_2_dot * c_phi_2;
+    let t27 = l_2 * t26;
+    let t28 = c_theta_2 * t9 - s_psi_2 * t6;
+    let t29 = c_theta_2 * t12 + c_psi_2 * t6;
+    let t30 = c_psi_2 * c_theta_2;
+    let t31 = s_psi_2 * c_theta_2;
+    let t32 = c_phi_2 * theta_2_ddot - theta_2_dot * t13
+        + (t19 * psi_2_ddot + psi_2_dot * t7);
+    let t33 = l_2 * t32;
+    let t34 = t27 * (a0_2_21 * t28 - a0_2_11 * t29 - a0_2_31 * t10)
+        + (a0_2_11 * t30 + a0_2_21 * t31 - a0_2_31 * s_theta_2) * t33;
+    let t35 = t_1 * t26;
+    let t36 = s_theta_2 * c_phi_2;
+    let t37 = c_phi_2 * t10 - s_theta_2 * t13;
+    let t38 = t36 * t9 + s_psi_2 * t37 - (c_psi_2 * t5 - s_phi_2 * t12);
+    let t39 = s_phi_2 * t9 + s_psi_2 * t5 + (c_psi_2 * t37 - t36 * t12);
+    let t40 = a0_2_21 * t38 + a0_2_11 * t39 - a0_2_31 * t21;
+    let t41 = c_psi_2 * t36 + s_psi_2 * s_phi_2;
+    let t42 = s_psi_2 * t36 - c_psi_2 * s_phi_2;
+    let t43 = a0_2_11 * t41 + a0_2_21 * t42 + a0_2_31 * t1;
+    let t44 = t_1 * t32;
     let (s_theta_1, c_theta_1) = libm::sincos(theta_1);
     let (s_phi_1, c_phi_1) = libm::sincos(phi_1);
-    let t33 = c_theta_1 * s_phi_1;
-    let t34 = psi_1_dot * t33 + theta_1_dot * c_phi_1;
-    let t35 = t_1 * t34;
+    let t45 = c_theta_1 * s_phi_1;
+    let t46 = psi_1_dot * t45 + theta_1_dot * c_phi_1;
+    let t47 = t_1 * t46;
+    let t48 = s_theta_1 * c_phi_1;
     let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
-    let t36 = psi_1_dot * c_psi_1;
-    let t37 = phi_1_dot * c_phi_1;
-    let t38 = theta_1_dot * c_theta_1;
-    let t39 = phi_1_dot * s_phi_1;
-    let t40 = c_phi_1 * t38 - s_theta_1 * t39;
-    let t41 = s_theta_1 * c_phi_1;
-    let t42 = psi_1_dot * s_psi_1;
-    let t43 = s_phi_1 * t36 + s_psi_1 * t37 + (c_psi_1 * t40 - t41 * t42);
-    let t44 = c_psi_1 * t41 + s_psi_1 * s_phi_1;
-    let t45 = theta_1_dot * s_theta_1;
-    let t46 = c_theta_1 * t37 - s_phi_1 * t45;
-    let t47 = c_phi_1 * theta_1_ddot - theta_1_dot * t39
-        + (t33 * psi_1_ddot + psi_1_dot * t46);
-    let t48 = t_1 * t47;
-    let t49 = c_psi_1 * c_theta_1;
-    let t50 = l_1 * t47;
-    let t51 = l_1 * t34;
-    let t52 = c_theta_1 * t42 + c_psi_1 * t45;
-    let t53 = c_theta_1 * c_phi_1;
-    let t54 = psi_1_dot * t53 - theta_1_dot * s_phi_1;
-    let t55 = phi_1_dot - psi_1_dot * s_theta_1;
-    let t56 = t_1 * t54 + 0.5 * (l_1 * t55);
-    let t57 = s_phi_1 * t38 + s_theta_1 * t37;
-    let t58 = s_theta_1 * s_phi_1;
-    let t59 = c_psi_1 * t57 - t58 * t42 - (c_phi_1 * t36 - s_psi_1 * t39);
-    let t60 = c_psi_1 * t58 - s_psi_1 * c_phi_1;
-    let t61 = phi_1_ddot - (s_theta_1 * psi_1_ddot + psi_1_dot * t38);
-    let t62 = c_phi_1 * t45 + c_theta_1 * t39;
-    let t63 = t53 * psi_1_ddot - psi_1_dot * t62
-        - (s_phi_1 * theta_1_ddot + theta_1_dot * t37);
-    let t64 = 0.5 * (l_1 * t61) + t_1 * t63;
-    let t65 = x_1_ddot
-        + (t35 * t43 + t44 * t48
-            + (0.5 * (t49 * t50 - t51 * t52) - (t56 * t59 + t60 * t64)));
-    acceleration[3] = t4 * t12 + t13 * t19 + 0.5 * t26 - (t27 * t30 + t31 * t32) + t65;
-    let t66 = t8 * t10 + s_psi_2 * t7 - (c_phi_2 * t9 + c_psi_2 * t11);
-    let t67 = s_psi_2 * t8 + c_psi_2 * c_phi_2;
-    let t68 = t25 * (c_theta_2 * t10 - s_psi_2 * t14) + s_psi_2 * c_theta_2 * t23;
-    let t69 = t29 * t10 + s_psi_2 * t28 - (c_psi_2 * t6 - s_phi_2 * t9);
-    let t70 = s_psi_2 * t29 - c_psi_2 * s_phi_2;
-    let t71 = t41 * t36 + s_psi_1 * t40 - (c_psi_1 * t37 - s_phi_1 * t42);
-    let t72 = s_psi_1 * t41 - c_psi_1 * s_phi_1;
-    let t73 = c_theta_1 * t36 - s_psi_1 * t45;
-    let t74 = s_psi_1 * c_theta_1;
-    let t75 = t58 * t36 + s_psi_1 * t57 - (c_phi_1 * t42 + c_psi_1 * t39);
-    let t76 = s_psi_1 * t58 + c_psi_1 * c_phi_1;
-    let t77 = y_1_ddot
-        + (t35 * t71 + t72 * t48
-            + (0.5 * (t51 * t73 + t74 * t50) - (t56 * t75 + t76 * t64)));
-    acceleration[4] = t4 * t66 + t67 * t19 + 0.5 * t68 - (t27 * t69 + t70 * t32) + t77;
-    let t78 = t25 * t5 + s_theta_2 * t23;
-    let t79 = z_1_ddot
-        + (t53 * t48 - t35 * t62
-            + (-0.5 * (t51 * t38 + s_theta_1 * t50) - (t56 * t46 + t33 * t64)));
-    acceleration[5] = t4 * t21 + t20 * t19 + -0.5 * t78 - (t1 * t32 - t27 * t15) + t79;
+    let t49 = psi_1_dot * c_psi_1;
+    let t50 = theta_1_dot * c_theta_1;
+    let t51 = phi_1_dot * s_phi_1;
+    let t52 = c_phi_1 * t50 - s_theta_1 * t51;
+    let t53 = phi_1_dot * c_phi_1;
+    let t54 = psi_1_dot * s_psi_1;
+    let t55 = t48 * t49 + s_psi_1 * t52 - (c_psi_1 * t53 - s_phi_1 * t54);
+    let t56 = s_phi_1 * t49 + s_psi_1 * t53 + (c_psi_1 * t52 - t48 * t54);
+    let t57 = theta_1_dot * s_theta_1;
+    let t58 = c_phi_1 * t57 + c_theta_1 * t51;
+    let t59 = a0_1_21 * t55 + a0_1_11 * t56 - a0_1_31 * t58;
+    let t60 = c_psi_1 * t48 + s_psi_1 * s_phi_1;
+    let t61 = s_psi_1 * t48 - c_psi_1 * s_phi_1;
+    let t62 = c_theta_1 * c_phi_1;
+    let t63 = a0_1_11 * t60 + a0_1_21 * t61 + a0_1_31 * t62;
+    let t64 = c_theta_1 * t53 - s_phi_1 * t57;
+    let t65 = c_phi_1 * theta_1_ddot - theta_1_dot * t51
+        + (t45 * psi_1_ddot + psi_1_dot * t64);
+    let t66 = t_1 * t65;
+    let t67 = l_1 * t46;
+    let t68 = c_theta_1 * t49 - s_psi_1 * t57;
+    let t69 = c_theta_1 * t54 + c_psi_1 * t57;
+    let t70 = a0_1_21 * t68 - a0_1_11 * t69 - a0_1_31 * t50;
+    let t71 = c_psi_1 * c_theta_1;
+    let t72 = s_psi_1 * c_theta_1;
+    let t73 = a0_1_11 * t71 + a0_1_21 * t72 - a0_1_31 * s_theta_1;
+    let t74 = l_1 * t65;
+    let t75 = psi_1_dot * t62 - theta_1_dot * s_phi_1;
+    let t76 = phi_1_dot - psi_1_dot * s_theta_1;
+    let t77 = t_1 * t75 + 0.5 * (l_1 * t76);
+    let t78 = s_theta_1 * s_phi_1;
+    let t79 = s_phi_1 * t50 + s_theta_1 * t53;
+    let t80 = t78 * t49 + s_psi_1 * t79 - (c_phi_1 * t54 + c_psi_1 * t51);
+    let t81 = c_psi_1 * t79 - t78 * t54 - (c_phi_1 * t49 - s_psi_1 * t51);
+    let t82 = a0_1_31 * t64 + (a0_1_21 * t80 + a0_1_11 * t81);
+    let t83 = c_psi_1 * t78 - s_psi_1 * c_phi_1;
+    let t84 = s_psi_1 * t78 + c_psi_1 * c_phi_1;
+    let t85 = a0_1_11 * t83 + a0_1_21 * t84 + a0_1_31 * t45;
+    let t86 = phi_1_ddot - (s_theta_1 * psi_1_ddot + psi_1_dot * t50);
+    let t87 = t62 * psi_1_ddot - psi_1_dot * t58
+        - (s_phi_1 * theta_1_ddot + theta_1_dot * t53);
+    let t88 = 0.5 * (l_1 * t86) + t_1 * t87;
+    let t89 = x_1_ddot
+        + (t47 * t59 + t63 * t66
+            + (0.5 * (t67 * t70 + t73 * t74) - (t77 * t82 + t85 * t88)));
+    acceleration[3] = t4 * t16 + t20 * t25 + 0.5 * t34 - (t35 * t40 + t43 * t44) + t89;
+    let t90 = a0_2_32 * t7 + (a0_2_22 * t14 + a0_2_12 * t15);
+    let t91 = a0_2_12 * t17 + a0_2_22 * t18 + a0_2_32 * t19;
+    let t92 = t27 * (a0_2_22 * t28 - a0_2_12 * t29 - a0_2_32 * t10)
+        + (a0_2_12 * t30 + a0_2_22 * t31 - a0_2_32 * s_theta_2) * t33;
+    let t93 = a0_2_22 * t38 + a0_2_12 * t39 - a0_2_32 * t21;
+    let t94 = a0_2_12 * t41 + a0_2_22 * t42 + a0_2_32 * t1;
+    let t95 = a0_1_22 * t55 + a0_1_12 * t56 - a0_1_32 * t58;
+    let t96 = a0_1_12 * t60 + a0_1_22 * t61 + a0_1_32 * t62;
+    let t97 = a0_1_22 * t68 - a0_1_12 * t69 - a0_1_32 * t50;
+    let t98 = a0_1_12 * t71 + a0_1_22 * t72 - a0_1_32 * s_theta_1;
+    let t99 = a0_1_32 * t64 + (a0_1_22 * t80 + a0_1_12 * t81);
+    let t100 = a0_1_12 * t83 + a0_1_22 * t84 + a0_1_32 * t45;
+    let t101 = y_1_ddot
+        + (t47 * t95 + t96 * t66
+            + (0.5 * (t67 * t97 + t98 * t74) - (t77 * t99 + t100 * t88)));
+    acceleration[4] = t4 * t90 + t91 * t25 + 0.5 * t92 - (t35 * t93 + t94 * t44) + t101;
+    let t102 = a0_2_33 * t7 + (a0_2_23 * t14 + a0_2_13 * t15);
+    let t103 = a0_2_13 * t17 + a0_2_23 * t18 + a0_2_33 * t19;
+    let t104 = t27 * (a0_2_23 * t28 - a0_2_13 * t29 - a0_2_33 * t10)
+        + (a0_2_13 * t30 + a0_2_23 * t31 - a0_2_33 * s_theta_2) * t33;
+    let t105 = a0_2_23 * t38 + a0_2_13 * t39 - a0_2_33 * t21;
+    let t106 = a0_2_13 * t41 + a0_2_23 * t42 + a0_2_33 * t1;
+    let t107 = a0_1_23 * t55 + a0_1_13 * t56 - a0_1_33 * t58;
+    let t108 = a0_1_13 * t60 + a0_1_23 * t61 + a0_1_33 * t62;
+    let t109 = a0_1_23 * t68 - a0_1_13 * t69 - a0_1_33 * t50;
+    let t110 = a0_1_13 * t71 + a0_1_23 * t72 - a0_1_33 * s_theta_1;
+    let t111 = a0_1_33 * t64 + (a0_1_23 * t80 + a0_1_13 * t81);
+    let t112 = a0_1_13 * t83 + a0_1_23 * t84 + a0_1_33 * t45;
+    let t113 = z_1_ddot
+        + (t47 * t107 + t108 * t66
+            + (0.5 * (t67 * t109 + t110 * t74) - (t77 * t111 + t112 * t88)));
+    acceleration[5] = t4 * t102 + t103 * t25 + 0.5 * t104 - (t35 * t105 + t106 * t44)
+        + t113;
     let (s_theta_3, c_theta_3) = libm::sincos(theta_3);
     let (s_phi_3, c_phi_3) = libm::sincos(phi_3);
-    let t80 = c_theta_3 * c_phi_3;
-    let t81 = psi_3_dot * t80 - theta_3_dot * s_phi_3;
-    let t82 = l_3 * (phi_3_dot - psi_3_dot * s_theta_3);
-    let t83 = t_2 * t81 - 0.5 * t82;
+    let t114 = c_theta_3 * c_phi_3;
+    let t115 = psi_3_dot * t114 - theta_3_dot * s_phi_3;
+    let t116 = l_3 * (phi_3_dot - psi_3_dot * s_theta_3);
+    let t117 = t_2 * t115 - 0.5 * t116;
+    let t118 = phi_3_dot * c_phi_3;
+    let t119 = theta_3_dot * s_theta_3;
+    let t120 = c_theta_3 * t118 - s_phi_3 * t119;
+    let t121 = s_theta_3 * s_phi_3;
     let (s_psi_3, c_psi_3) = libm::sincos(psi_3);
-    let t84 = theta_3_dot * c_theta_3;
-    let t85 = phi_3_dot * c_phi_3;
-    let t86 = s_phi_3 * t84 + s_theta_3 * t85;
-    let t87 = s_theta_3 * s_phi_3;
-    let t88 = psi_3_dot * s_psi_3;
-    let t89 = psi_3_dot * c_psi_3;
-    let t90 = phi_3_dot * s_phi_3;
-    let t91 = c_psi_3 * t86 - t87 * t88 - (c_phi_3 * t89 - s_psi_3 * t90);
-    let t92 = c_psi_3 * t87 - s_psi_3 * c_phi_3;
-    let t93 = theta_3_dot * s_theta_3;
-    let t94 = c_phi_3 * t93 + c_theta_3 * t90;
-    let t95 = t80 * psi_3_ddot - psi_3_dot * t94
-        - (s_phi_3 * theta_3_ddot + theta_3_dot * t85);
-    let t96 = phi_3_ddot - (s_theta_3 * psi_3_ddot + psi_3_dot * t84);
-    let t97 = l_3 * t96;
-    let t98 = t_2 * t95 - 0.5 * t97;
-    let t99 = c_theta_3 * s_phi_3;
-    let t100 = c_theta_3 * t85 - s_phi_3 * t93;
-    let t101 = c_phi_3 * theta_3_ddot - theta_3_dot * t90
-        + (t99 * psi_3_ddot + psi_3_dot * t100);
-    let t102 = l_3 * t101;
-    let t103 = psi_3_dot * t99 + theta_3_dot * c_phi_3;
-    let t104 = l_3 * t103;
-    let t105 = c_psi_3 * c_theta_3 * t102 - t104 * (c_theta_3 * t88 + c_psi_3 * t93);
-    let t106 = t_2 * t103;
-    let t107 = c_phi_3 * t84 - s_theta_3 * t90;
-    let t108 = s_theta_3 * c_phi_3;
-    let t109 = s_phi_3 * t89 + s_psi_3 * t85 + (c_psi_3 * t107 - t108 * t88);
-    let t110 = c_psi_3 * t108 + s_psi_3 * s_phi_3;
-    let t111 = t_2 * t101;
-    let t112 = t2 * d0 - t3;
-    let t113 = t16 * d0 - t18;
-    let t114 = t24 * d0;
-    let t115 = t22 * d0;
-    let t116 = t65 + (t26 + (t12 * t112 + t13 * t113) - (t30 * t114 + t31 * t115));
-    acceleration[6] = t83 * t91 + t92 * t98 + 0.5 * t105 - (t106 * t109 + t110 * t111)
-        + t116;
-    let t117 = t87 * t89 + s_psi_3 * t86 - (c_phi_3 * t88 + c_psi_3 * t90);
-    let t118 = s_psi_3 * t87 + c_psi_3 * c_phi_3;
-    let t119 = t104 * (c_theta_3 * t89 - s_psi_3 * t93) + s_psi_3 * c_theta_3 * t102;
-    let t120 = t108 * t89 + s_psi_3 * t107 - (c_psi_3 * t85 - s_phi_3 * t88);
-    let t121 = s_psi_3 * t108 - c_psi_3 * s_phi_3;
-    let t122 = t77 + (t68 + (t66 * t112 + t67 * t113) - (t69 * t114 + t70 * t115));
-    acceleration[7] = t83 * t117 + t118 * t98 + 0.5 * t119 - (t106 * t120 + t121 * t111)
-        + t122;
-    let t123 = t104 * t84 + s_theta_3 * t102;
-    let t124 = t79 + (t21 * t112 + t20 * t113 - t78 - (t1 * t115 - t15 * t114));
-    acceleration[8] = t83 * t100 + t99 * t98 + -0.5 * t123 - (t80 * t111 - t106 * t94)
-        + t124;
+    let t122 = psi_3_dot * c_psi_3;
+    let t123 = theta_3_dot * c_theta_3;
+    let t124 = s_phi_3 * t123 + s_theta_3 * t118;
+    let t125 = psi_3_dot * s_psi_3;
+    let t126 = phi_3_dot * s_phi_3;
+    let t127 = t121 * t122 + s_psi_3 * t124 - (c_phi_3 * t125 + c_psi_3 * t126);
+    let t128 = c_psi_3 * t124 - t121 * t125 - (c_phi_3 * t122 - s_psi_3 * t126);
+    let t129 = a0_3_31 * t120 + (a0_3_21 * t127 + a0_3_11 * t128);
+    let t130 = c_psi_3 * t121 - s_psi_3 * c_phi_3;
+    let t131 = s_psi_3 * t121 + c_psi_3 * c_phi_3;
+    let t132 = c_theta_3 * s_phi_3;
+    let t133 = a0_3_11 * t130 + a0_3_21 * t131 + a0_3_31 * t132;
+    let t134 = c_phi_3 * t119 + c_theta_3 * t126;
+    let t135 = t114 * psi_3_ddot - psi_3_dot * t134
+        - (s_phi_3 * theta_3_ddot + theta_3_dot * t118);
+    let t136 = phi_3_ddot - (s_theta_3 * psi_3_ddot + psi_3_dot * t123);
+    let t137 = l_3 * t136;
+    let t138 = t_2 * t135 - 0.5 * t137;
+    let t139 = psi_3_dot * t132 + theta_3_dot * c_phi_3;
+    let t140 = l_3 * t139;
+    let t141 = c_theta_3 * t122 - s_psi_3 * t119;
+    let t142 = c_theta_3 * t125 + c_psi_3 * t119;
+    let t143 = c_psi_3 * c_theta_3;
+    let t144 = s_psi_3 * c_theta_3;
+    let t145 = c_phi_3 * theta_3_ddot - theta_3_dot * t126
+        + (t132 * psi_3_ddot + psi_3_dot * t120);
+    let t146 = l_3 * t145;
+    let t147 = t140 * (a0_3_21 * t141 - a0_3_11 * t142 - a0_3_31 * t123)
+        + (a0_3_11 * t143 + a0_3_21 * t144 - a0_3_31 * s_theta_3) * t146;
+    let t148 = t_2 * t139;
+    let t149 = s_theta_3 * c_phi_3;
+    let t150 = c_phi_3 * t123 - s_theta_3 * t126;
+    let t151 = t149 * t122 + s_psi_3 * t150 - (c_psi_3 * t118 - s_phi_3 * t125);
+    let t152 = s_phi_3 * t122 + s_psi_3 * t118 + (c_psi_3 * t150 - t149 * t125);
+    let t153 = a0_3_21 * t151 + a0_3_11 * t152 - a0_3_31 * t134;
+    let t154 = c_psi_3 * t149 + s_psi_3 * s_phi_3;
+    let t155 = s_psi_3 * t149 - c_psi_3 * s_phi_3;
+    let t156 = a0_3_11 * t154 + a0_3_21 * t155 + a0_3_31 * t114;
+    let t157 = t_2 * t145;
+    let t158 = t2 * d0 - t3;
+    let t159 = t22 * d0 - t24;
+    let t160 = t26 * d0;
+    let t161 = t32 * d0;
+    let t162 = t89 + (t34 + (t16 * t158 + t20 * t159) - (t40 * t160 + t43 * t161));
+    acceleration[6] = t117 * t129 + t133 * t138 + 0.5 * t147
+        - (t148 * t153 + t156 * t157) + t162;
+    let t163 = a0_3_32 * t120 + (a0_3_22 * t127 + a0_3_12 * t128);
+    let t164 = a0_3_12 * t130 + a0_3_22 * t131 + a0_3_32 * t132;
+    let t165 = t140 * (a0_3_22 * t141 - a0_3_12 * t142 - a0_3_32 * t123)
+        + (a0_3_12 * t143 + a0_3_22 * t144 - a0_3_32 * s_theta_3) * t146;
+    let t166 = a0_3_22 * t151 + a0_3_12 * t152 - a0_3_32 * t134;
+    let t167 = a0_3_12 * t154 + a0_3_22 * t155 + a0_3_32 * t114;
+    let t168 = t101 + (t92 + (t90 * t158 + t91 * t159) - (t93 * t160 + t94 * t161));
+    acceleration[7] = t117 * t163 + t164 * t138 + 0.5 * t165
+        - (t148 * t166 + t167 * t157) + t168;
+    let t169 = a0_3_33 * t120 + (a0_3_23 * t127 + a0_3_13 * t128);
+    let t170 = a0_3_13 * t130 + a0_3_23 * t131 + a0_3_33 * t132;
+    let t171 = t140 * (a0_3_23 * t141 - a0_3_13 * t142 - a0_3_33 * t123)
+        + (a0_3_13 * t143 + a0_3_23 * t144 - a0_3_33 * s_theta_3) * t146;
+    let t172 = a0_3_23 * t151 + a0_3_13 * t152 - a0_3_33 * t134;
+    let t173 = a0_3_13 * t154 + a0_3_23 * t155 + a0_3_33 * t114;
+    let t174 = t113 + (t104 + (t102 * t158 + t103 * t159) - (t105 * t160 + t106 * t161));
+    acceleration[8] = t117 * t169 + t170 * t138 + 0.5 * t171
+        - (t148 * t172 + t173 * t157) + t174;
     let (s_theta_4, c_theta_4) = libm::sincos(theta_4);
     let (s_phi_4, c_phi_4) = libm::sincos(phi_4);
-    let t125 = c_theta_4 * c_phi_4;
-    let t126 = t_3 * (psi_4_dot * t125 - theta_4_dot * s_phi_4)
+    let t175 = c_theta_4 * c_phi_4;
+    let t176 = t_3 * (psi_4_dot * t175 - theta_4_dot * s_phi_4)
         - 0.5 * (l_4 * (phi_4_dot - psi_4_dot * s_theta_4));
+    let t177 = phi_4_dot * c_phi_4;
+    let t178 = theta_4_dot * s_theta_4;
+    let t179 = c_theta_4 * t177 - s_phi_4 * t178;
+    let t180 = s_theta_4 * s_phi_4;
     let (s_psi_4, c_psi_4) = libm::sincos(psi_4);
-    let t127 = theta_4_dot * c_theta_4;
-    let t128 = phi_4_dot * c_phi_4;
-    let t129 = s_phi_4 * t127 + s_theta_4 * t128;
-    let t130 = s_theta_4 * s_phi_4;
-    let t131 = psi_4_dot * s_psi_4;
-    let t132 = psi_4_dot * c_psi_4;
-    let t133 = phi_4_dot * s_phi_4;
-    let t134 = theta_4_dot * s_theta_4;
-    let t135 = c_phi_4 * t134 + c_theta_4 * t133;
-    let t136 = t125 * psi_4_ddot - psi_4_dot * t135
-        - (s_phi_4 * theta_4_ddot + theta_4_dot * t128);
-    let t137 = phi_4_ddot - (s_theta_4 * psi_4_ddot + psi_4_dot * t127);
-    let t138 = t_3 * t136 - 0.5 * (l_4 * t137);
-    let t139 = t126 * (c_psi_4 * t129 - t130 * t131 - (c_phi_4 * t132 - s_psi_4 * t133))
-        + (c_psi_4 * t130 - s_psi_4 * c_phi_4) * t138;
-    let t140 = c_theta_4 * s_phi_4;
-    let t141 = c_theta_4 * t128 - s_phi_4 * t134;
-    let t142 = c_phi_4 * theta_4_ddot - theta_4_dot * t133
-        + (t140 * psi_4_ddot + psi_4_dot * t141);
-    let t143 = l_4 * t142;
-    let t144 = psi_4_dot * t140 + theta_4_dot * c_phi_4;
-    let t145 = l_4 * t144;
-    let t146 = t_3 * t144;
-    let t147 = c_phi_4 * t127 - s_theta_4 * t133;
-    let t148 = s_theta_4 * c_phi_4;
-    let t149 = t_3 * t142;
-    let t150 = t146 * (s_phi_4 * t132 + s_psi_4 * t128 + (c_psi_4 * t147 - t148 * t131))
-        + (c_psi_4 * t148 + s_psi_4 * s_phi_4) * t149;
-    let t151 = t81 * d1 - t82;
-    let t152 = t95 * d1 - t97;
-    let t153 = t103 * d1;
-    let t154 = t101 * d1;
-    let t155 = t139
-        + 0.5 * (c_psi_4 * c_theta_4 * t143 - t145 * (c_theta_4 * t131 + c_psi_4 * t134))
-        - t150
-        + (t116 + (t105 + (t91 * t151 + t92 * t152) - (t109 * t153 + t110 * t154)));
-    acceleration[9] = t155;
-    let t156 = t126 * (t130 * t132 + s_psi_4 * t129 - (c_phi_4 * t131 + c_psi_4 * t133))
-        + (s_psi_4 * t130 + c_psi_4 * c_phi_4) * t138;
-    let t157 = t146 * (t148 * t132 + s_psi_4 * t147 - (c_psi_4 * t128 - s_phi_4 * t131))
-        + (s_psi_4 * t148 - c_psi_4 * s_phi_4) * t149;
-    let t158 = t156
-        + 0.5 * (t145 * (c_theta_4 * t132 - s_psi_4 * t134) + s_psi_4 * c_theta_4 * t143)
-        - t157
-        + (t122 + (t119 + (t117 * t151 + t118 * t152) - (t120 * t153 + t121 * t154)));
-    acceleration[10] = t158;
-    let t159 = t126 * t141 + t140 * t138 + -0.5 * (t145 * t127 + s_theta_4 * t143)
-        - (t125 * t149 - t146 * t135)
-        + (t124 + (t100 * t151 + t99 * t152 - t123 - (t80 * t154 - t94 * t153)));
-    acceleration[11] = t159;
+    let t181 = psi_4_dot * c_psi_4;
+    let t182 = theta_4_dot * c_theta_4;
+    let t183 = s_phi_4 * t182 + s_theta_4 * t177;
+    let t184 = psi_4_dot * s_psi_4;
+    let t185 = phi_4_dot * s_phi_4;
+    let t186 = t180 * t181 + s_psi_4 * t183 - (c_phi_4 * t184 + c_psi_4 * t185);
+    let t187 = c_psi_4 * t183 - t180 * t184 - (c_phi_4 * t181 - s_psi_4 * t185);
+    let t188 = c_psi_4 * t180 - s_psi_4 * c_phi_4;
+    let t189 = s_psi_4 * t180 + c_psi_4 * c_phi_4;
+    let t190 = c_theta_4 * s_phi_4;
+    let t191 = c_phi_4 * t178 + c_theta_4 * t185;
+    let t192 = t175 * psi_4_ddot - psi_4_dot * t191
+        - (s_phi_4 * theta_4_ddot + theta_4_dot * t177);
+    let t193 = phi_4_ddot - (s_theta_4 * psi_4_ddot + psi_4_dot * t182);
+    let t194 = t_3 * t192 - 0.5 * (l_4 * t193);
+    let t195 = t176 * (a0_4_31 * t179 + (a0_4_21 * t186 + a0_4_11 * t187))
+        + (a0_4_11 * t188 + a0_4_21 * t189 + a0_4_31 * t190) * t194;
+    let t196 = psi_4_dot * t190 + theta_4_dot * c_phi_4;
+    let t197 = l_4 * t196;
+    let t198 = c_theta_4 * t181 - s_psi_4 * t178;
+    let t199 = c_theta_4 * t184 + c_psi_4 * t178;
+    let t200 = c_psi_4 * c_theta_4;
+    let t201 = s_psi_4 * c_theta_4;
+    let t202 = c_phi_4 * theta_4_ddot - theta_4_dot * t185
+        + (t190 * psi_4_ddot + psi_4_dot * t179);
+    let t203 = l_4 * t202;
+    let t204 = t197 * (a0_4_21 * t198 - a0_4_11 * t199 - a0_4_31 * t182)
+        + (a0_4_11 * t200 + a0_4_21 * t201 - a0_4_31 * s_theta_4) * t203;
+    let t205 = t_3 * t196;
+    let t206 = s_theta_4 * c_phi_4;
+    let t207 = c_phi_4 * t182 - s_theta_4 * t185;
+    let t208 = t206 * t181 + s_psi_4 * t207 - (c_psi_4 * t177 - s_phi_4 * t184);
+    let t209 = s_phi_4 * t181 + s_psi_4 * t177 + (c_psi_4 * t207 - t206 * t184);
+    let t210 = c_psi_4 * t206 + s_psi_4 * s_phi_4;
+    let t211 = s_psi_4 * t206 - c_psi_4 * s_phi_4;
+    let t212 = t_3 * t202;
+    let t213 = t205 * (a0_4_21 * t208 + a0_4_11 * t209 - a0_4_31 * t191)
+        + (a0_4_11 * t210 + a0_4_21 * t211 + a0_4_31 * t175) * t212;
+    let t214 = t115 * d1 - t116;
+    let t215 = t135 * d1 - t137;
+    let t216 = t139 * d1;
+    let t217 = t145 * d1;
+    let t218 = t195 + 0.5 * t204 - t213
+        + (t162 + (t147 + (t129 * t214 + t133 * t215) - (t153 * t216 + t156 * t217)));
+    acceleration[9] = t218;
+    let t219 = t176 * (a0_4_32 * t179 + (a0_4_22 * t186 + a0_4_12 * t187))
+        + (a0_4_12 * t188 + a0_4_22 * t189 + a0_4_32 * t190) * t194;
+    let t220 = t197 * (a0_4_22 * t198 - a0_4_12 * t199 - a0_4_32 * t182)
+        + (a0_4_12 * t200 + a0_4_22 * t201 - a0_4_32 * s_theta_4) * t203;
+    let t221 = t205 * (a0_4_22 * t208 + a0_4_12 * t209 - a0_4_32 * t191)
+        + (a0_4_12 * t210 + a0_4_22 * t211 + a0_4_32 * t175) * t212;
+    let t222 = t219 + 0.5 * t220 - t221
+        + (t168 + (t165 + (t163 * t214 + t164 * t215) - (t166 * t216 + t167 * t217)));
+    acceleration[10] = t222;
+    let t223 = t176 * (a0_4_33 * t179 + (a0_4_23 * t186 + a0_4_13 * t187))
+        + (a0_4_13 * t188 + a0_4_23 * t189 + a0_4_33 * t190) * t194;
+    let t224 = t197 * (a0_4_23 * t198 - a0_4_13 * t199 - a0_4_33 * t182)
+        + (a0_4_13 * t200 + a0_4_23 * t201 - a0_4_33 * s_theta_4) * t203;
+    let t225 = t205 * (a0_4_23 * t208 + a0_4_13 * t209 - a0_4_33 * t191)
+        + (a0_4_13 * t210 + a0_4_23 * t211 + a0_4_33 * t175) * t212;
+    let t226 = t223 + 0.5 * t224 - t225
+        + (t174 + (t171 + (t169 * t214 + t170 * t215) - (t172 * t216 + t173 * t217)));
+    acceleration[11] = t226;
     let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
     let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
-    let t160 = c_theta_h * c_phi_h;
-    let t161 = d_h * (psi_h_dot * t160 - theta_h_dot * s_phi_h)
+    let t227 = c_theta_h * c_phi_h;
+    let t228 = d_h * (psi_h_dot * t227 - theta_h_dot * s_phi_h)
         + r_h * (phi_h_dot - psi_h_dot * s_theta_h);
+    let t229 = phi_h_dot * c_phi_h;
+    let t230 = theta_h_dot * s_theta_h;
+    let t231 = c_theta_h * t229 - s_phi_h * t230;
+    let t232 = s_theta_h * s_phi_h;
     let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
-    let t162 = theta_h_dot * c_theta_h;
-    let t163 = phi_h_dot * c_phi_h;
-    let t164 = s_phi_h * t162 + s_theta_h * t163;
-    let t165 = s_theta_h * s_phi_h;
-    let t166 = psi_h_dot * s_psi_h;
-    let t167 = psi_h_dot * c_psi_h;
-    let t168 = phi_h_dot * s_phi_h;
-    let t169 = phi_h_ddot - (s_theta_h * psi_h_ddot + psi_h_dot * t162);
-    let t170 = theta_h_dot * s_theta_h;
-    let t171 = c_phi_h * t170 + c_theta_h * t168;
-    let t172 = t160 * psi_h_ddot - psi_h_dot * t171
-        - (s_phi_h * theta_h_ddot + theta_h_dot * t163);
-    let t173 = r_h * t169 + d_h * t172;
-    let t174 = t161 * (c_psi_h * t164 - t165 * t166 - (c_phi_h * t167 - s_psi_h * t168))
-        + (c_psi_h * t165 - s_psi_h * c_phi_h) * t173;
-    let t175 = c_theta_h * s_phi_h;
-    let t176 = c_theta_h * t163 - s_phi_h * t170;
-    let t177 = c_phi_h * theta_h_ddot - theta_h_dot * t168
-        + (t175 * psi_h_ddot + psi_h_dot * t176);
-    let t178 = r_h * t177;
-    let t179 = psi_h_dot * t175 + theta_h_dot * c_phi_h;
-    let t180 = r_h * t179;
-    let t181 = d_h * t179;
-    let t182 = c_phi_h * t162 - s_theta_h * t168;
-    let t183 = s_theta_h * c_phi_h;
-    let t184 = d_h * t177;
-    let t185 = t181 * (s_phi_h * t167 + s_psi_h * t163 + (c_psi_h * t182 - t183 * t166))
-        + (c_psi_h * t183 + s_psi_h * s_phi_h) * t184;
-    let t186 = nx - t_0;
-    let t187 = nz_dot + (ny * t55 - t34 * t186);
-    let t188 = nz_ddot + (ny_dot * t55 + ny * t61 - (nx_dot * t34 + t186 * t47));
-    let t189 = nz + d2;
-    let t190 = ny_dot + (t54 * t186 - t55 * t189);
-    let t191 = ny_ddot + (nx_dot * t54 + t186 * t63 - (nz_dot * t55 + t61 * t189));
-    let t192 = nx_ddot + (nz_dot * t34 + t47 * t189 - (ny_dot * t54 + ny * t63));
-    let t193 = nx_dot + (t34 * t189 - ny * t54);
-    let t194 = t174
-        - (c_psi_h * c_theta_h * t178 - t180 * (c_theta_h * t166 + c_psi_h * t170))
-        - t185
+    let t233 = psi_h_dot * c_psi_h;
+    let t234 = theta_h_dot * c_theta_h;
+    let t235 = s_phi_h * t234 + s_theta_h * t229;
+    let t236 = psi_h_dot * s_psi_h;
+    let t237 = phi_h_dot * s_phi_h;
+    let t238 = t232 * t233 + s_psi_h * t235 - (c_phi_h * t236 + c_psi_h * t237);
+    let t239 = c_psi_h * t235 - t232 * t236 - (c_phi_h * t233 - s_psi_h * t237);
+    let t240 = c_psi_h * t232 - s_psi_h * c_phi_h;
+    let t241 = s_psi_h * t232 + c_psi_h * c_phi_h;
+    let t242 = c_theta_h * s_phi_h;
+    let t243 = phi_h_ddot - (s_theta_h * psi_h_ddot + psi_h_dot * t234);
+    let t244 = c_phi_h * t230 + c_theta_h * t237;
+    let t245 = t227 * psi_h_ddot - psi_h_dot * t244
+        - (s_phi_h * theta_h_ddot + theta_h_dot * t229);
+    let t246 = r_h * t243 + d_h * t245;
+    let t247 = t228 * (a0_h_31 * t231 + (a0_h_21 * t238 + a0_h_11 * t239))
+        + (a0_h_11 * t240 + a0_h_21 * t241 + a0_h_31 * t242) * t246;
+    let t248 = psi_h_dot * t242 + theta_h_dot * c_phi_h;
+    let t249 = r_h * t248;
+    let t250 = c_theta_h * t233 - s_psi_h * t230;
+    let t251 = c_theta_h * t236 + c_psi_h * t230;
+    let t252 = c_psi_h * c_theta_h;
+    let t253 = s_psi_h * c_theta_h;
+    let t254 = c_phi_h * theta_h_ddot - theta_h_dot * t237
+        + (t242 * psi_h_ddot + psi_h_dot * t231);
+    let t255 = r_h * t254;
+    let t256 = t249 * (a0_h_21 * t250 - a0_h_11 * t251 - a0_h_31 * t234)
+        + (a0_h_11 * t252 + a0_h_21 * t253 - a0_h_31 * s_theta_h) * t255;
+    let t257 = d_h * t248;
+    let t258 = s_theta_h * c_phi_h;
+    let t259 = c_phi_h * t234 - s_theta_h * t237;
+    let t260 = t258 * t233 + s_psi_h * t259 - (c_psi_h * t229 - s_phi_h * t236);
+    let t261 = s_phi_h * t233 + s_psi_h * t229 + (c_psi_h * t259 - t258 * t236);
+    let t262 = c_psi_h * t258 + s_psi_h * s_phi_h;
+    let t263 = s_psi_h * t258 - c_psi_h * s_phi_h;
+    let t264 = d_h * t254;
+    let t265 = t257 * (a0_h_21 * t260 + a0_h_11 * t261 - a0_h_31 * t244)
+        + (a0_h_11 * t262 + a0_h_21 * t263 + a0_h_31 * t227) * t264;
+    let t266 = nx - t_0;
+    let t267 = nz_dot + (ny * t76 - t46 * t266);
+    let t268 = nz_ddot + (ny_dot * t76 + ny * t86 - (nx_dot * t46 + t266 * t65));
+    let t269 = nz + d2;
+    let t270 = ny_dot + (t75 * t266 - t76 * t269);
+    let t271 = ny_ddot + (nx_dot * t75 + t266 * t87 - (nz_dot * t76 + t86 * t269));
+    let t272 = nx_dot + (t46 * t269 - ny * t75);
+    let t273 = nx_ddot + (nz_dot * t46 + t65 * t269 - (ny_dot * t75 + ny * t87));
+    let t274 = t247 - t256 - t265
         + (x_1_ddot
-            + (t187 * t43 + t44 * t188
-                + (t59 * t190 + t60 * t191 + (t49 * t192 - t52 * t193))));
-    acceleration[12] = t194;
-    let t195 = t161 * (t165 * t167 + s_psi_h * t164 - (c_phi_h * t166 + c_psi_h * t168))
-        + (s_psi_h * t165 + c_psi_h * c_phi_h) * t173;
-    let t196 = t181 * (t183 * t167 + s_psi_h * t182 - (c_psi_h * t163 - s_phi_h * t166))
-        + (s_psi_h * t183 - c_psi_h * s_phi_h) * t184;
-    let t197 = t195
-        - (t180 * (c_theta_h * t167 - s_psi_h * t170) + s_psi_h * c_theta_h * t178)
-        - t196
+            + (t267 * t59 + t63 * t268
+                + (t82 * t270 + t85 * t271 + (t70 * t272 + t73 * t273))));
+    acceleration[12] = t274;
+    let t275 = t228 * (a0_h_32 * t231 + (a0_h_22 * t238 + a0_h_12 * t239))
+        + (a0_h_12 * t240 + a0_h_22 * t241 + a0_h_32 * t242) * t246;
+    let t276 = t249 * (a0_h_22 * t250 - a0_h_12 * t251 - a0_h_32 * t234)
+        + (a0_h_12 * t252 + a0_h_22 * t253 - a0_h_32 * s_theta_h) * t255;
+    let t277 = t257 * (a0_h_22 * t260 + a0_h_12 * t261 - a0_h_32 * t244)
+        + (a0_h_12 * t262 + a0_h_22 * t263 + a0_h_32 * t227) * t264;
+    let t278 = t275 - t276 - t277
         + (y_1_ddot
-            + (t187 * t71 + t72 * t188
-                + (t75 * t190 + t76 * t191 + (t73 * t193 + t74 * t192))));
-    acceleration[13] = t197;
-    let t198 = t161 * t176 + t175 * t173 + (t180 * t162 + s_theta_h * t178)
-        - (t160 * t184 - t181 * t171)
+            + (t267 * t95 + t96 * t268
+                + (t99 * t270 + t100 * t271 + (t97 * t272 + t98 * t273))));
+    acceleration[13] = t278;
+    let t279 = t228 * (a0_h_33 * t231 + (a0_h_23 * t238 + a0_h_13 * t239))
+        + (a0_h_13 * t240 + a0_h_23 * t241 + a0_h_33 * t242) * t246;
+    let t280 = t249 * (a0_h_23 * t250 - a0_h_13 * t251 - a0_h_33 * t234)
+        + (a0_h_13 * t252 + a0_h_23 * t253 - a0_h_33 * s_theta_h) * t255;
+    let t281 = t257 * (a0_h_23 * t260 + a0_h_13 * t261 - a0_h_33 * t244)
+        + (a0_h_13 * t262 + a0_h_23 * t263 + a0_h_33 * t227) * t264;
+    let t282 = t279 - t280 - t281
         + (z_1_ddot
-            + (t53 * t188 - t187 * t62
-                + (t46 * t190 + t33 * t191 - (t38 * t193 + s_theta_1 * t192))));
-    acceleration[14] = t198;
+            + (t267 * t107 + t108 * t268
+                + (t111 * t270 + t112 * t271 + (t109 * t272 + t110 * t273))));
+    acceleration[14] = t282;
     // body-axis angular accelerations: d/dt of seed 4.3.6 along (q → q̇, q̇ → q̈)
-    alpha[0] = t61;
-    alpha[1] = t47;
-    alpha[2] = t63;
-    alpha[3] = t17;
-    alpha[4] = t22;
-    alpha[5] = t16;
-    alpha[6] = t96;
-    alpha[7] = t101;
-    alpha[8] = t95;
-    alpha[9] = t137;
-    alpha[10] = t142;
-    alpha[11] = t136;
-    alpha[12] = t169;
-    alpha[13] = t177;
-    alpha[14] = t172;
+    alpha[0] = t86;
+    alpha[1] = t65;
+    alpha[2] = t87;
+    alpha[3] = t23;
+    alpha[4] = t32;
+    alpha[5] = t22;
+    alpha[6] = t136;
+    alpha[7] = t145;
+    alpha[8] = t135;
+    alpha[9] = t193;
+    alpha[10] = t202;
+    alpha[11] = t192;
+    alpha[12] = t243;
+    alpha[13] = t254;
+    alpha[14] = t245;
 }
 pub const ENERGY_MOMENTUM_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
-    add: 290,
-    mul: 415,
+    add: 380,
+    mul: 550,
     div: 0,
     neg: 1,
     trig: 30,
@@ -4398,14 +5593,14 @@ pub const ENERGY_MOMENTUM_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 1799 | 4072 | 0 | 1 | 3397 | 0 | 9269 |
-/// | after CSE | 290 | 415 | 0 | 1 | 30 | 0 | 736 |
+/// | before CSE | 3515 | 7964 | 0 | 1 | 7199 | 0 | 18679 |
+/// | after CSE | 380 | 550 | 0 | 1 | 30 | 0 | 961 |
 ///
-/// 210 `let` statements.
+/// 255 `let` statements.
 pub fn energy_momentum(
     q: &[f64; 21],
     qd: &[f64; 21],
-    p: &[f64; 31],
+    p: &[f64; 77],
     d: &[f64; 35],
     out: &mut [f64; 8],
 ) {
@@ -4482,6 +5677,51 @@ pub fn energy_momentum(
     let r_h = p[28];
     let d_h = p[29];
     let g = p[30];
+    let a0_1_11 = p[31];
+    let a0_1_12 = p[32];
+    let a0_1_13 = p[33];
+    let a0_1_21 = p[34];
+    let a0_1_22 = p[35];
+    let a0_1_23 = p[36];
+    let a0_1_31 = p[37];
+    let a0_1_32 = p[38];
+    let a0_1_33 = p[39];
+    let a0_2_11 = p[40];
+    let a0_2_12 = p[41];
+    let a0_2_13 = p[42];
+    let a0_2_21 = p[43];
+    let a0_2_22 = p[44];
+    let a0_2_23 = p[45];
+    let a0_2_31 = p[46];
+    let a0_2_32 = p[47];
+    let a0_2_33 = p[48];
+    let a0_3_11 = p[49];
+    let a0_3_12 = p[50];
+    let a0_3_13 = p[51];
+    let a0_3_21 = p[52];
+    let a0_3_22 = p[53];
+    let a0_3_23 = p[54];
+    let a0_3_31 = p[55];
+    let a0_3_32 = p[56];
+    let a0_3_33 = p[57];
+    let a0_4_11 = p[58];
+    let a0_4_12 = p[59];
+    let a0_4_13 = p[60];
+    let a0_4_21 = p[61];
+    let a0_4_22 = p[62];
+    let a0_4_23 = p[63];
+    let a0_4_31 = p[64];
+    let a0_4_32 = p[65];
+    let a0_4_33 = p[66];
+    let a0_h_11 = p[67];
+    let a0_h_12 = p[68];
+    let a0_h_13 = p[69];
+    let a0_h_21 = p[70];
+    let a0_h_22 = p[71];
+    let a0_h_23 = p[72];
+    let a0_h_31 = p[73];
+    let a0_h_32 = p[74];
+    let a0_h_33 = p[75];
     let d0 = d[0];
     let d1 = d[1];
     let d2 = d[2];
@@ -4502,225 +5742,269 @@ pub fn energy_momentum(
             + (t1 * t2 + t4 * t5 + t7 * t8));
     let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
     let t10 = c_psi_1 * c_theta_1;
-    let t11 = l_1 * t4;
-    let t12 = s_theta_1 * s_phi_1;
-    let t13 = c_psi_1 * t12 - s_psi_1 * c_phi_1;
-    let t14 = t_1 * t7 + 0.5 * (l_1 * t1);
-    let t15 = s_theta_1 * c_phi_1;
-    let t16 = c_psi_1 * t15 + s_psi_1 * s_phi_1;
-    let t17 = t_1 * t4;
-    let t18 = x_1_dot + (0.5 * (t10 * t11) - t13 * t14 + t16 * t17);
+    let t11 = s_psi_1 * c_theta_1;
+    let t12 = a0_1_11 * t10 + a0_1_21 * t11 - a0_1_31 * s_theta_1;
+    let t13 = l_1 * t4;
+    let t14 = s_theta_1 * s_phi_1;
+    let t15 = c_psi_1 * t14 - s_psi_1 * c_phi_1;
+    let t16 = s_psi_1 * t14 + c_psi_1 * c_phi_1;
+    let t17 = a0_1_11 * t15 + a0_1_21 * t16 + a0_1_31 * t3;
+    let t18 = t_1 * t7 + 0.5 * (l_1 * t1);
+    let t19 = s_theta_1 * c_phi_1;
+    let t20 = c_psi_1 * t19 + s_psi_1 * s_phi_1;
+    let t21 = s_psi_1 * t19 - c_psi_1 * s_phi_1;
+    let t22 = a0_1_11 * t20 + a0_1_21 * t21 + a0_1_31 * t6;
+    let t23 = t_1 * t4;
+    let t24 = x_1_dot + (0.5 * (t12 * t13) - t17 * t18 + t22 * t23);
     let (s_psi_2, c_psi_2) = libm::sincos(psi_2);
     let (s_theta_2, c_theta_2) = libm::sincos(theta_2);
-    let t19 = c_psi_2 * c_theta_2;
+    let t25 = c_psi_2 * c_theta_2;
+    let t26 = s_psi_2 * c_theta_2;
+    let t27 = a0_2_11 * t25 + a0_2_21 * t26 - a0_2_31 * s_theta_2;
     let (s_phi_2, c_phi_2) = libm::sincos(phi_2);
-    let t20 = c_theta_2 * s_phi_2;
-    let t21 = psi_2_dot * t20 + theta_2_dot * c_phi_2;
-    let t22 = l_2 * t21;
-    let t23 = t19 * t22;
-    let t24 = s_theta_2 * s_phi_2;
-    let t25 = c_psi_2 * t24 - s_psi_2 * c_phi_2;
-    let t26 = c_theta_2 * c_phi_2;
-    let t27 = psi_2_dot * t26 - theta_2_dot * s_phi_2;
-    let t28 = phi_2_dot - psi_2_dot * s_theta_2;
-    let t29 = l_2 * t28;
-    let t30 = t_1 * t27 - 0.5 * t29;
-    let t31 = s_theta_2 * c_phi_2;
-    let t32 = c_psi_2 * t31 + s_psi_2 * s_phi_2;
-    let t33 = t_1 * t21;
-    let t34 = t18 + (0.5 * t23 + t25 * t30 - t32 * t33);
-    let t35 = s_psi_1 * c_theta_1;
-    let t36 = s_psi_1 * t12 + c_psi_1 * c_phi_1;
-    let t37 = s_psi_1 * t15 - c_psi_1 * s_phi_1;
-    let t38 = y_1_dot + (0.5 * (t35 * t11) - t36 * t14 + t37 * t17);
-    let t39 = s_psi_2 * c_theta_2;
-    let t40 = t39 * t22;
-    let t41 = s_psi_2 * t24 + c_psi_2 * c_phi_2;
-    let t42 = s_psi_2 * t31 - c_psi_2 * s_phi_2;
-    let t43 = t38 + (0.5 * t40 + t41 * t30 - t42 * t33);
-    let t44 = z_1_dot + (-0.5 * (s_theta_1 * t11) - t3 * t14 + t6 * t17);
-    let t45 = s_theta_2 * t22;
-    let t46 = t44 + (-0.5 * t45 + t20 * t30 - t26 * t33);
-    let t47 = ixx_2 * t28;
-    let t48 = iyy_2 * t21;
-    let t49 = izz_2 * t27;
-    let t50 = 0.5
-        * (m_2 * (t34 * t34 + t43 * t43 + t46 * t46)
-            + (t28 * t47 + t21 * t48 + t27 * t49));
+    let t28 = c_theta_2 * s_phi_2;
+    let t29 = psi_2_dot * t28 + theta_2_dot * c_phi_2;
+    let t30 = l_2 * t29;
+    let t31 = t27 * t30;
+    let t32 = s_theta_2 * s_phi_2;
+    let t33 = c_psi_2 * t32 - s_psi_2 * c_phi_2;
+    let t34 = s_psi_2 * t32 + c_psi_2 * c_phi_2;
+    let t35 = a0_2_11 * t33 + a0_2_21 * t34 + a0_2_31 * t28;
+    let t36 = c_theta_2 * c_phi_2;
+    let t37 = psi_2_dot * t36 - theta_2_dot * s_phi_2;
+    let t38 = phi_2_dot - psi_2_dot * s_theta_2;
+    let t39 = l_2 * t38;
+    let t40 = t_1 * t37 - 0.5 * t39;
+    let t41 = s_theta_2 * c_phi_2;
+    let t42 = c_psi_2 * t41 + s_psi_2 * s_phi_2;
+    let t43 = s_psi_2 * t41 - c_psi_2 * s_phi_2;
+    let t44 = a0_2_11 * t42 + a0_2_21 * t43 + a0_2_31 * t36;
+    let t45 = t_1 * t29;
+    let t46 = t24 + (0.5 * t31 + t35 * t40 - t44 * t45);
+    let t47 = a0_1_12 * t10 + a0_1_22 * t11 - a0_1_32 * s_theta_1;
+    let t48 = a0_1_12 * t15 + a0_1_22 * t16 + a0_1_32 * t3;
+    let t49 = a0_1_12 * t20 + a0_1_22 * t21 + a0_1_32 * t6;
+    let t50 = y_1_dot + (0.5 * (t47 * t13) - t48 * t18 + t49 * t23);
+    let t51 = a0_2_12 * t25 + a0_2_22 * t26 - a0_2_32 * s_theta_2;
+    let t52 = t51 * t30;
+    let t53 = a0_2_12 * t33 + a0_2_22 * t34 + a0_2_32 * t28;
+    let t54 = a0_2_12 * t42 + a0_2_22 * t43 + a0_2_32 * t36;
+    let t55 = t50 + (0.5 * t52 + t53 * t40 - t54 * t45);
+    let t56 = a0_1_13 * t10 + a0_1_23 * t11 - a0_1_33 * s_theta_1;
+    let t57 = a0_1_13 * t15 + a0_1_23 * t16 + a0_1_33 * t3;
+    let t58 = a0_1_13 * t20 + a0_1_23 * t21 + a0_1_33 * t6;
+    let t59 = z_1_dot + (0.5 * (t56 * t13) - t57 * t18 + t58 * t23);
+    let t60 = a0_2_13 * t25 + a0_2_23 * t26 - a0_2_33 * s_theta_2;
+    let t61 = t60 * t30;
+    let t62 = a0_2_13 * t33 + a0_2_23 * t34 + a0_2_33 * t28;
+    let t63 = a0_2_13 * t42 + a0_2_23 * t43 + a0_2_33 * t36;
+    let t64 = t59 + (0.5 * t61 + t62 * t40 - t63 * t45);
+    let t65 = ixx_2 * t38;
+    let t66 = iyy_2 * t29;
+    let t67 = izz_2 * t37;
+    let t68 = 0.5
+        * (m_2 * (t46 * t46 + t55 * t55 + t64 * t64)
+            + (t38 * t65 + t29 * t66 + t37 * t67));
     let (s_theta_3, c_theta_3) = libm::sincos(theta_3);
-    let t51 = phi_3_dot - psi_3_dot * s_theta_3;
-    let t52 = ixx_3 * t51;
+    let t69 = phi_3_dot - psi_3_dot * s_theta_3;
+    let t70 = ixx_3 * t69;
     let (s_phi_3, c_phi_3) = libm::sincos(phi_3);
-    let t53 = c_theta_3 * s_phi_3;
-    let t54 = psi_3_dot * t53 + theta_3_dot * c_phi_3;
-    let t55 = iyy_3 * t54;
-    let t56 = c_theta_3 * c_phi_3;
-    let t57 = psi_3_dot * t56 - theta_3_dot * s_phi_3;
-    let t58 = izz_3 * t57;
+    let t71 = c_theta_3 * s_phi_3;
+    let t72 = psi_3_dot * t71 + theta_3_dot * c_phi_3;
+    let t73 = iyy_3 * t72;
+    let t74 = c_theta_3 * c_phi_3;
+    let t75 = psi_3_dot * t74 - theta_3_dot * s_phi_3;
+    let t76 = izz_3 * t75;
     let (s_psi_3, c_psi_3) = libm::sincos(psi_3);
-    let t59 = c_psi_3 * c_theta_3;
-    let t60 = l_3 * t54;
-    let t61 = t59 * t60;
-    let t62 = s_theta_3 * s_phi_3;
-    let t63 = c_psi_3 * t62 - s_psi_3 * c_phi_3;
-    let t64 = l_3 * t51;
-    let t65 = t_2 * t57 - 0.5 * t64;
-    let t66 = s_theta_3 * c_phi_3;
-    let t67 = c_psi_3 * t66 + s_psi_3 * s_phi_3;
-    let t68 = t_2 * t54;
-    let t69 = t27 * d0 - t29;
-    let t70 = t21 * d0;
-    let t71 = t18 + (t23 + t25 * t69 - t32 * t70);
-    let t72 = 0.5 * t61 + t63 * t65 - t67 * t68 + t71;
-    let t73 = s_psi_3 * c_theta_3;
-    let t74 = t73 * t60;
-    let t75 = s_psi_3 * t62 + c_psi_3 * c_phi_3;
-    let t76 = s_psi_3 * t66 - c_psi_3 * s_phi_3;
-    let t77 = t38 + (t40 + t41 * t69 - t42 * t70);
-    let t78 = 0.5 * t74 + t75 * t65 - t76 * t68 + t77;
-    let t79 = s_theta_3 * t60;
-    let t80 = t44 + (t20 * t69 - t45 - t26 * t70);
-    let t81 = -0.5 * t79 + t53 * t65 - t56 * t68 + t80;
-    let t82 = 0.5
-        * (t51 * t52 + t54 * t55 + t57 * t58
-            + m_3 * (t72 * t72 + t78 * t78 + t81 * t81));
+    let t77 = c_psi_3 * c_theta_3;
+    let t78 = s_psi_3 * c_theta_3;
+    let t79 = a0_3_11 * t77 + a0_3_21 * t78 - a0_3_31 * s_theta_3;
+    let t80 = l_3 * t72;
+    let t81 = t79 * t80;
+    let t82 = s_theta_3 * s_phi_3;
+    let t83 = c_psi_3 * t82 - s_psi_3 * c_phi_3;
+    let t84 = s_psi_3 * t82 + c_psi_3 * c_phi_3;
+    let t85 = a0_3_11 * t83 + a0_3_21 * t84 + a0_3_31 * t71;
+    let t86 = l_3 * t69;
+    let t87 = t_2 * t75 - 0.5 * t86;
+    let t88 = s_theta_3 * c_phi_3;
+    let t89 = c_psi_3 * t88 + s_psi_3 * s_phi_3;
+    let t90 = s_psi_3 * t88 - c_psi_3 * s_phi_3;
+    let t91 = a0_3_11 * t89 + a0_3_21 * t90 + a0_3_31 * t74;
+    let t92 = t_2 * t72;
+    let t93 = t37 * d0 - t39;
+    let t94 = t29 * d0;
+    let t95 = t24 + (t31 + t35 * t93 - t44 * t94);
+    let t96 = 0.5 * t81 + t85 * t87 - t91 * t92 + t95;
+    let t97 = a0_3_12 * t77 + a0_3_22 * t78 - a0_3_32 * s_theta_3;
+    let t98 = t97 * t80;
+    let t99 = a0_3_12 * t83 + a0_3_22 * t84 + a0_3_32 * t71;
+    let t100 = a0_3_12 * t89 + a0_3_22 * t90 + a0_3_32 * t74;
+    let t101 = t50 + (t52 + t53 * t93 - t54 * t94);
+    let t102 = 0.5 * t98 + t99 * t87 - t100 * t92 + t101;
+    let t103 = a0_3_13 * t77 + a0_3_23 * t78 - a0_3_33 * s_theta_3;
+    let t104 = t103 * t80;
+    let t105 = a0_3_13 * t83 + a0_3_23 * t84 + a0_3_33 * t71;
+    let t106 = a0_3_13 * t89 + a0_3_23 * t90 + a0_3_33 * t74;
+    let t107 = t59 + (t61 + t62 * t93 - t63 * t94);
+    let t108 = 0.5 * t104 + t105 * t87 - t106 * t92 + t107;
+    let t109 = 0.5
+        * (t69 * t70 + t72 * t73 + t75 * t76
+            + m_3 * (t96 * t96 + t102 * t102 + t108 * t108));
     let (s_theta_4, c_theta_4) = libm::sincos(theta_4);
-    let t83 = phi_4_dot - psi_4_dot * s_theta_4;
-    let t84 = ixx_4 * t83;
+    let t110 = phi_4_dot - psi_4_dot * s_theta_4;
+    let t111 = ixx_4 * t110;
     let (s_phi_4, c_phi_4) = libm::sincos(phi_4);
-    let t85 = c_theta_4 * s_phi_4;
-    let t86 = psi_4_dot * t85 + theta_4_dot * c_phi_4;
-    let t87 = iyy_4 * t86;
-    let t88 = c_theta_4 * c_phi_4;
-    let t89 = psi_4_dot * t88 - theta_4_dot * s_phi_4;
-    let t90 = izz_4 * t89;
+    let t112 = c_theta_4 * s_phi_4;
+    let t113 = psi_4_dot * t112 + theta_4_dot * c_phi_4;
+    let t114 = iyy_4 * t113;
+    let t115 = c_theta_4 * c_phi_4;
+    let t116 = psi_4_dot * t115 - theta_4_dot * s_phi_4;
+    let t117 = izz_4 * t116;
     let (s_psi_4, c_psi_4) = libm::sincos(psi_4);
-    let t91 = c_psi_4 * c_theta_4;
-    let t92 = l_4 * t86;
-    let t93 = s_theta_4 * s_phi_4;
-    let t94 = c_psi_4 * t93 - s_psi_4 * c_phi_4;
-    let t95 = t_3 * t89 - 0.5 * (l_4 * t83);
-    let t96 = s_theta_4 * c_phi_4;
-    let t97 = c_psi_4 * t96 + s_psi_4 * s_phi_4;
-    let t98 = t_3 * t86;
-    let t99 = t57 * d1 - t64;
-    let t100 = t54 * d1;
-    let t101 = 0.5 * (t91 * t92) + t94 * t95 - t97 * t98
-        + (t71 + (t61 + t63 * t99 - t67 * t100));
-    let t102 = s_psi_4 * c_theta_4;
-    let t103 = s_psi_4 * t93 + c_psi_4 * c_phi_4;
-    let t104 = s_psi_4 * t96 - c_psi_4 * s_phi_4;
-    let t105 = 0.5 * (t102 * t92) + t103 * t95 - t104 * t98
-        + (t77 + (t74 + t75 * t99 - t76 * t100));
-    let t106 = -0.5 * (s_theta_4 * t92) + t85 * t95 - t88 * t98
-        + (t80 + (t53 * t99 - t79 - t56 * t100));
-    let t107 = 0.5
-        * (t83 * t84 + t86 * t87 + t89 * t90
-            + m_4 * (t101 * t101 + t105 * t105 + t106 * t106));
+    let t118 = c_psi_4 * c_theta_4;
+    let t119 = s_psi_4 * c_theta_4;
+    let t120 = a0_4_11 * t118 + a0_4_21 * t119 - a0_4_31 * s_theta_4;
+    let t121 = l_4 * t113;
+    let t122 = s_theta_4 * s_phi_4;
+    let t123 = c_psi_4 * t122 - s_psi_4 * c_phi_4;
+    let t124 = s_psi_4 * t122 + c_psi_4 * c_phi_4;
+    let t125 = a0_4_11 * t123 + a0_4_21 * t124 + a0_4_31 * t112;
+    let t126 = t_3 * t116 - 0.5 * (l_4 * t110);
+    let t127 = s_theta_4 * c_phi_4;
+    let t128 = c_psi_4 * t127 + s_psi_4 * s_phi_4;
+    let t129 = s_psi_4 * t127 - c_psi_4 * s_phi_4;
+    let t130 = a0_4_11 * t128 + a0_4_21 * t129 + a0_4_31 * t115;
+    let t131 = t_3 * t113;
+    let t132 = t75 * d1 - t86;
+    let t133 = t72 * d1;
+    let t134 = 0.5 * (t120 * t121) + t125 * t126 - t130 * t131
+        + (t95 + (t81 + t85 * t132 - t91 * t133));
+    let t135 = a0_4_12 * t118 + a0_4_22 * t119 - a0_4_32 * s_theta_4;
+    let t136 = a0_4_12 * t123 + a0_4_22 * t124 + a0_4_32 * t112;
+    let t137 = a0_4_12 * t128 + a0_4_22 * t129 + a0_4_32 * t115;
+    let t138 = 0.5 * (t135 * t121) + t136 * t126 - t137 * t131
+        + (t101 + (t98 + t99 * t132 - t100 * t133));
+    let t139 = a0_4_13 * t118 + a0_4_23 * t119 - a0_4_33 * s_theta_4;
+    let t140 = a0_4_13 * t123 + a0_4_23 * t124 + a0_4_33 * t112;
+    let t141 = a0_4_13 * t128 + a0_4_23 * t129 + a0_4_33 * t115;
+    let t142 = 0.5 * (t139 * t121) + t140 * t126 - t141 * t131
+        + (t107 + (t104 + t105 * t132 - t106 * t133));
+    let t143 = 0.5
+        * (t110 * t111 + t113 * t114 + t116 * t117
+            + m_4 * (t134 * t134 + t138 * t138 + t142 * t142));
     let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
-    let t108 = phi_h_dot - psi_h_dot * s_theta_h;
-    let t109 = ixx_h * t108;
+    let t144 = phi_h_dot - psi_h_dot * s_theta_h;
+    let t145 = ixx_h * t144;
     let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
-    let t110 = c_theta_h * s_phi_h;
-    let t111 = psi_h_dot * t110 + theta_h_dot * c_phi_h;
-    let t112 = iyy_h * t111;
-    let t113 = c_theta_h * c_phi_h;
-    let t114 = psi_h_dot * t113 - theta_h_dot * s_phi_h;
-    let t115 = izz_h * t114;
+    let t146 = c_theta_h * s_phi_h;
+    let t147 = psi_h_dot * t146 + theta_h_dot * c_phi_h;
+    let t148 = iyy_h * t147;
+    let t149 = c_theta_h * c_phi_h;
+    let t150 = psi_h_dot * t149 - theta_h_dot * s_phi_h;
+    let t151 = izz_h * t150;
     let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
-    let t116 = s_theta_h * s_phi_h;
-    let t117 = c_psi_h * t116 - s_psi_h * c_phi_h;
-    let t118 = d_h * t114 + r_h * t108;
-    let t119 = c_psi_h * c_theta_h;
-    let t120 = r_h * t111;
-    let t121 = s_theta_h * c_phi_h;
-    let t122 = c_psi_h * t121 + s_psi_h * s_phi_h;
-    let t123 = d_h * t111;
-    let t124 = nx - t_0;
-    let t125 = nz_dot + (ny * t1 - t4 * t124);
-    let t126 = nz + d2;
-    let t127 = nx_dot + (t4 * t126 - ny * t7);
-    let t128 = ny_dot + (t7 * t124 - t1 * t126);
-    let t129 = t117 * t118 - t119 * t120 - t122 * t123
-        + (x_1_dot + (t16 * t125 + (t10 * t127 + t13 * t128)));
-    let t130 = s_psi_h * t116 + c_psi_h * c_phi_h;
-    let t131 = s_psi_h * c_theta_h;
-    let t132 = s_psi_h * t121 - c_psi_h * s_phi_h;
-    let t133 = t130 * t118 - t131 * t120 - t132 * t123
-        + (y_1_dot + (t37 * t125 + (t35 * t127 + t36 * t128)));
-    let t134 = s_theta_h * t120 + t110 * t118 - t113 * t123
-        + (z_1_dot + (t6 * t125 + (t3 * t128 - s_theta_1 * t127)));
-    let t135 = 0.5
-        * (t108 * t109 + t111 * t112 + t114 * t115
-            + m_h * (t129 * t129 + t133 * t133 + t134 * t134));
-    out[0] = t9 + t50 + t82 + t107 + t135;
-    let t136 = l_2 * t26;
-    let t137 = z_1 + (t_1 * s_theta_1 + 0.5 * (l_1 * t6));
-    let t138 = 0.5 * t136 - t_1 * s_theta_2 + t137;
-    let t139 = l_3 * t56;
-    let t140 = t137 + (t136 - s_theta_2 * d0);
-    let t141 = 0.5 * t139 - t_2 * s_theta_3 + t140;
-    let t142 = 0.5 * (l_4 * t88) - t_3 * s_theta_4 + (t139 - s_theta_3 * d1 + t140);
-    let t143 = z_1 + (ny * t3 - s_theta_1 * t124 + t6 * t126)
-        - (d_h * s_theta_h + r_h * t113);
-    out[1] = -(g * (z_1 * m_1 + m_2 * t138 + m_3 * t141 + m_4 * t142 + m_h * t143));
-    let t144 = x_1_dot * m_1;
-    let t145 = m_2 * t34;
-    let t146 = m_3 * t72;
-    let t147 = m_4 * t101;
-    let t148 = m_h * t129;
-    out[2] = t144 + t145 + t146 + t147 + t148;
-    let t149 = y_1_dot * m_1;
-    let t150 = m_2 * t43;
-    let t151 = m_3 * t78;
-    let t152 = m_4 * t105;
-    let t153 = m_h * t133;
-    out[3] = t149 + t150 + t151 + t152 + t153;
-    let t154 = z_1_dot * m_1;
-    let t155 = m_2 * t46;
-    let t156 = m_3 * t81;
-    let t157 = m_4 * t106;
-    let t158 = m_h * t134;
-    out[4] = t154 + t155 + t156 + t157 + t158;
-    let t159 = l_2 * t42;
-    let t160 = y_1 + (0.5 * (l_1 * t37) - t_1 * t35);
-    let t161 = t_1 * t39 + 0.5 * t159 + t160;
-    let t162 = y_1 * t154 - z_1 * t149 + (t10 * t2 + t13 * t5 + t16 * t8)
-        + (t161 * t155 - t138 * t150 + (t19 * t47 + t25 * t48 + t32 * t49));
-    let t163 = l_3 * t76;
-    let t164 = t160 + (t159 + t39 * d0);
-    let t165 = t_2 * t73 + 0.5 * t163 + t164;
-    let t166 = t_3 * t102 + 0.5 * (l_4 * t104) + (t163 + t73 * d1 + t164);
-    let t167 = t162 + (t59 * t52 + t63 * t55 + t67 * t58 + (t165 * t156 - t141 * t151))
-        + (t91 * t84 + t94 * t87 + t97 * t90 + (t166 * t157 - t142 * t152));
-    let t168 = d_h * t131 - r_h * t132 + (y_1 + (t35 * t124 + ny * t36 + t37 * t126));
-    out[5] = t167
-        + (t119 * t109 + t117 * t112 + t122 * t115 + (t168 * t158 - t143 * t153));
-    let t169 = l_2 * t32;
-    let t170 = x_1 + (0.5 * (l_1 * t16) - t_1 * t10);
-    let t171 = t_1 * t19 + 0.5 * t169 + t170;
-    let t172 = z_1 * t144 - x_1 * t154 + (t35 * t2 + t36 * t5 + t37 * t8)
-        + (t138 * t145 - t171 * t155 + (t39 * t47 + t41 * t48 + t42 * t49));
-    let t173 = l_3 * t67;
-    let t174 = t170 + (t169 + t19 * d0);
-    let t175 = t_2 * t59 + 0.5 * t173 + t174;
-    let t176 = t_3 * t91 + 0.5 * (l_4 * t97) + (t173 + t59 * d1 + t174);
-    let t177 = t172 + (t73 * t52 + t75 * t55 + t76 * t58 + (t141 * t146 - t175 * t156))
-        + (t102 * t84 + t103 * t87 + t104 * t90 + (t142 * t147 - t176 * t157));
-    let t178 = d_h * t119 - r_h * t122 + (x_1 + (t10 * t124 + ny * t13 + t16 * t126));
-    out[6] = t177
-        + (t131 * t109 + t130 * t112 + t132 * t115 + (t143 * t148 - t178 * t158));
-    let t179 = x_1 * t149 - y_1 * t144 + (t3 * t5 - s_theta_1 * t2 + t6 * t8)
-        + (t171 * t150 - t161 * t145 + (t20 * t48 - s_theta_2 * t47 + t26 * t49));
-    let t180 = t179
-        + (t53 * t55 - s_theta_3 * t52 + t56 * t58 + (t175 * t151 - t165 * t146))
-        + (t85 * t87 - s_theta_4 * t84 + t88 * t90 + (t176 * t152 - t166 * t147));
-    out[7] = t180
-        + (t110 * t112 - s_theta_h * t109 + t113 * t115 + (t178 * t153 - t168 * t148));
+    let t152 = s_theta_h * s_phi_h;
+    let t153 = c_psi_h * t152 - s_psi_h * c_phi_h;
+    let t154 = s_psi_h * t152 + c_psi_h * c_phi_h;
+    let t155 = a0_h_11 * t153 + a0_h_21 * t154 + a0_h_31 * t146;
+    let t156 = d_h * t150 + r_h * t144;
+    let t157 = c_psi_h * c_theta_h;
+    let t158 = s_psi_h * c_theta_h;
+    let t159 = a0_h_11 * t157 + a0_h_21 * t158 - a0_h_31 * s_theta_h;
+    let t160 = r_h * t147;
+    let t161 = s_theta_h * c_phi_h;
+    let t162 = c_psi_h * t161 + s_psi_h * s_phi_h;
+    let t163 = s_psi_h * t161 - c_psi_h * s_phi_h;
+    let t164 = a0_h_11 * t162 + a0_h_21 * t163 + a0_h_31 * t149;
+    let t165 = d_h * t147;
+    let t166 = nx - t_0;
+    let t167 = nz_dot + (ny * t1 - t4 * t166);
+    let t168 = nz + d2;
+    let t169 = nx_dot + (t4 * t168 - ny * t7);
+    let t170 = ny_dot + (t7 * t166 - t1 * t168);
+    let t171 = t155 * t156 - t159 * t160 - t164 * t165
+        + (x_1_dot + (t22 * t167 + (t12 * t169 + t17 * t170)));
+    let t172 = a0_h_12 * t153 + a0_h_22 * t154 + a0_h_32 * t146;
+    let t173 = a0_h_12 * t157 + a0_h_22 * t158 - a0_h_32 * s_theta_h;
+    let t174 = a0_h_12 * t162 + a0_h_22 * t163 + a0_h_32 * t149;
+    let t175 = t172 * t156 - t173 * t160 - t174 * t165
+        + (y_1_dot + (t49 * t167 + (t47 * t169 + t48 * t170)));
+    let t176 = a0_h_13 * t153 + a0_h_23 * t154 + a0_h_33 * t146;
+    let t177 = a0_h_13 * t157 + a0_h_23 * t158 - a0_h_33 * s_theta_h;
+    let t178 = a0_h_13 * t162 + a0_h_23 * t163 + a0_h_33 * t149;
+    let t179 = t176 * t156 - t177 * t160 - t178 * t165
+        + (z_1_dot + (t58 * t167 + (t56 * t169 + t57 * t170)));
+    let t180 = 0.5
+        * (t144 * t145 + t147 * t148 + t150 * t151
+            + m_h * (t171 * t171 + t175 * t175 + t179 * t179));
+    out[0] = t9 + t68 + t109 + t143 + t180;
+    let t181 = l_2 * t63;
+    let t182 = z_1 + (0.5 * (l_1 * t58) - t_1 * t56);
+    let t183 = t_1 * t60 + 0.5 * t181 + t182;
+    let t184 = l_3 * t106;
+    let t185 = t182 + (t181 + t60 * d0);
+    let t186 = t_2 * t103 + 0.5 * t184 + t185;
+    let t187 = t_3 * t139 + 0.5 * (l_4 * t141) + (t184 + t103 * d1 + t185);
+    let t188 = d_h * t177 - r_h * t178 + (z_1 + (t56 * t166 + ny * t57 + t58 * t168));
+    out[1] = -(g * (z_1 * m_1 + m_2 * t183 + m_3 * t186 + m_4 * t187 + m_h * t188));
+    let t189 = x_1_dot * m_1;
+    let t190 = m_2 * t46;
+    let t191 = m_3 * t96;
+    let t192 = m_4 * t134;
+    let t193 = m_h * t171;
+    out[2] = t189 + t190 + t191 + t192 + t193;
+    let t194 = y_1_dot * m_1;
+    let t195 = m_2 * t55;
+    let t196 = m_3 * t102;
+    let t197 = m_4 * t138;
+    let t198 = m_h * t175;
+    out[3] = t194 + t195 + t196 + t197 + t198;
+    let t199 = z_1_dot * m_1;
+    let t200 = m_2 * t64;
+    let t201 = m_3 * t108;
+    let t202 = m_4 * t142;
+    let t203 = m_h * t179;
+    out[4] = t199 + t200 + t201 + t202 + t203;
+    let t204 = l_2 * t54;
+    let t205 = y_1 + (0.5 * (l_1 * t49) - t_1 * t47);
+    let t206 = t_1 * t51 + 0.5 * t204 + t205;
+    let t207 = y_1 * t199 - z_1 * t194 + (t12 * t2 + t17 * t5 + t22 * t8)
+        + (t206 * t200 - t183 * t195 + (t27 * t65 + t35 * t66 + t44 * t67));
+    let t208 = l_3 * t100;
+    let t209 = t205 + (t204 + t51 * d0);
+    let t210 = t_2 * t97 + 0.5 * t208 + t209;
+    let t211 = t_3 * t135 + 0.5 * (l_4 * t137) + (t208 + t97 * d1 + t209);
+    let t212 = t207 + (t79 * t70 + t85 * t73 + t91 * t76 + (t210 * t201 - t186 * t196))
+        + (t120 * t111 + t125 * t114 + t130 * t117 + (t211 * t202 - t187 * t197));
+    let t213 = d_h * t173 - r_h * t174 + (y_1 + (t47 * t166 + ny * t48 + t49 * t168));
+    out[5] = t212
+        + (t159 * t145 + t155 * t148 + t164 * t151 + (t213 * t203 - t188 * t198));
+    let t214 = l_2 * t44;
+    let t215 = x_1 + (0.5 * (l_1 * t22) - t_1 * t12);
+    let t216 = t_1 * t27 + 0.5 * t214 + t215;
+    let t217 = z_1 * t189 - x_1 * t199 + (t47 * t2 + t48 * t5 + t49 * t8)
+        + (t183 * t190 - t216 * t200 + (t51 * t65 + t53 * t66 + t54 * t67));
+    let t218 = l_3 * t91;
+    let t219 = t215 + (t214 + t27 * d0);
+    let t220 = t_2 * t79 + 0.5 * t218 + t219;
+    let t221 = t_3 * t120 + 0.5 * (l_4 * t130) + (t218 + t79 * d1 + t219);
+    let t222 = t217 + (t97 * t70 + t99 * t73 + t100 * t76 + (t186 * t191 - t220 * t201))
+        + (t135 * t111 + t136 * t114 + t137 * t117 + (t187 * t192 - t221 * t202));
+    let t223 = d_h * t159 - r_h * t164 + (x_1 + (t12 * t166 + ny * t17 + t22 * t168));
+    out[6] = t222
+        + (t173 * t145 + t172 * t148 + t174 * t151 + (t188 * t193 - t223 * t203));
+    let t224 = x_1 * t194 - y_1 * t189 + (t56 * t2 + t57 * t5 + t58 * t8)
+        + (t216 * t195 - t206 * t190 + (t60 * t65 + t62 * t66 + t63 * t67));
+    let t225 = t224
+        + (t103 * t70 + t105 * t73 + t106 * t76 + (t220 * t196 - t210 * t191))
+        + (t139 * t111 + t140 * t114 + t141 * t117 + (t221 * t197 - t211 * t192));
+    out[7] = t225
+        + (t177 * t145 + t176 * t148 + t178 * t151 + (t223 * t198 - t213 * t193));
 }
 pub const SOLVE_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
-    add: 1025,
-    mul: 1349,
+    add: 1072,
+    mul: 1400,
     div: 21,
     neg: 0,
     trig: 0,
@@ -4735,10 +6019,10 @@ pub const SOLVE_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 498932589847698 | 1995729614064075 | 997864807049383 | 0 | 0 | 0 | 3492527010961156 |
-/// | after CSE | 1025 | 1349 | 21 | 0 | 0 | 0 | 2395 |
+/// | before CSE | 499376339990852 | 1997504558138535 | 998752279086627 | 0 | 0 | 0 | 3495633177216014 |
+/// | after CSE | 1072 | 1400 | 21 | 0 | 0 | 0 | 2493 |
 ///
-/// 426 `let` statements.
+/// 438 `let` statements.
 pub fn solve(g: &[f64; 231], b: &[f64; 21], x: &mut [f64; 21], pivot: &mut [f64; 21]) {
     let g_0 = g[0];
     let g_3 = g[3];
@@ -4779,14 +6063,19 @@ pub fn solve(g: &[f64; 231], b: &[f64; 21], x: &mut [f64; 21], pivot: &mut [f64;
     let g_39 = g[39];
     let g_40 = g[40];
     let g_41 = g[41];
+    let g_42 = g[42];
     let g_43 = g[43];
     let g_44 = g[44];
+    let g_45 = g[45];
     let g_46 = g[46];
     let g_47 = g[47];
+    let g_48 = g[48];
     let g_49 = g[49];
     let g_50 = g[50];
+    let g_51 = g[51];
     let g_52 = g[52];
     let g_53 = g[53];
+    let g_54 = g[54];
     let g_55 = g[55];
     let g_56 = g[56];
     let g_57 = g[57];
@@ -4974,97 +6263,97 @@ pub fn solve(g: &[f64; 231], b: &[f64; 21], x: &mut [f64; 21], pivot: &mut [f64;
     let t44 = t43
         * (g_89 - (t30 * t37 + (t2 * t38 + t5 * t39 + (t8 * t40 + t18 * t41))));
     let t45 = t42 * t44;
-    let t46 = 1.0 / g_186;
-    let t47 = g_86 * t46;
-    let t48 = g_186 * t47;
-    let t49 = g_156 * t46;
-    let t50 = g_186 * t49;
-    let t51 = g_153 - t49 * t50;
+    let t46 = 1.0 / g_203;
+    let t47 = g_88 * t46;
+    let t48 = g_203 * t47;
+    let t49 = g_196 * t46;
+    let t50 = g_203 * t49;
+    let t51 = g_195 - t49 * t50;
     let t52 = 1.0 / t51;
-    let t53 = t52 * (g_83 - t47 * t50);
+    let t53 = t52 * (g_87 - t47 * t50);
     let t54 = t51 * t53;
     let t55 = t2 * t3 + t5 * t6 + (t8 * t9 + t18 * t19)
         + (t30 * t31 + t44 * t45 + (t47 * t48 + t53 * t54));
-    let t56 = g_117 * t46;
-    let t57 = g_186 * t56;
-    let t58 = t52 * (g_114 - t56 * t50);
+    let t56 = g_188 * t46;
+    let t57 = g_203 * t56;
+    let t58 = t52 * (g_187 - t56 * t50);
     let t59 = t51 * t58;
-    let t60 = g_111 - (t56 * t57 + t58 * t59);
+    let t60 = g_186 - (t56 * t57 + t58 * t59);
     let t61 = 1.0 / t60;
-    let t62 = t61 * (g_80 - (t47 * t57 + t53 * t59));
+    let t62 = t61 * (g_86 - (t47 * t57 + t53 * t59));
     let t63 = t60 * t62;
-    let t64 = g_188 * t46;
-    let t65 = t52 * (g_158 - t64 * t50);
-    let t66 = t61 * (g_119 - (t64 * t57 + t65 * t59));
+    let t64 = g_179 * t46;
+    let t65 = t52 * (g_178 - t64 * t50);
+    let t66 = t61 * (g_177 - (t64 * t57 + t65 * t59));
     let t67 = t60 * t66;
-    let t68 = g_186 * t64;
+    let t68 = g_203 * t64;
     let t69 = t51 * t65;
-    let t70 = g_203 - (t66 * t67 + (t64 * t68 + t65 * t69));
+    let t70 = g_176 - (t66 * t67 + (t64 * t68 + t65 * t69));
     let t71 = 1.0 / t70;
-    let t72 = t71 * (g_88 - (t62 * t67 + (t47 * t68 + t53 * t69)));
+    let t72 = t71 * (g_85 - (t62 * t67 + (t47 * t68 + t53 * t69)));
     let t73 = t70 * t72;
-    let t74 = g_187 * t46;
-    let t75 = g_186 * t74;
-    let t76 = t52 * (g_157 - t74 * t50);
+    let t74 = g_169 * t46;
+    let t75 = g_203 * t74;
+    let t76 = t52 * (g_168 - t74 * t50);
     let t77 = t51 * t76;
-    let t78 = t61 * (g_118 - (t74 * t57 + t76 * t59));
+    let t78 = t61 * (g_167 - (t74 * t57 + t76 * t59));
     let t79 = t60 * t78;
-    let t80 = t71 * (g_196 - (t78 * t67 + (t74 * t68 + t76 * t69)));
+    let t80 = t71 * (g_166 - (t78 * t67 + (t74 * t68 + t76 * t69)));
     let t81 = t70 * t80;
-    let t82 = g_195 - (t74 * t75 + t76 * t77 + (t78 * t79 + t80 * t81));
+    let t82 = g_165 - (t74 * t75 + t76 * t77 + (t78 * t79 + t80 * t81));
     let t83 = 1.0 / t82;
-    let t84 = t83 * (g_87 - (t47 * t75 + t53 * t77 + (t62 * t79 + t72 * t81)));
+    let t84 = t83 * (g_84 - (t47 * t75 + t53 * t77 + (t62 * t79 + t72 * t81)));
     let t85 = t82 * t84;
-    let t86 = g_177 * t46;
-    let t87 = t52 * (g_155 - t86 * t50);
-    let t88 = t61 * (g_116 - (t86 * t57 + t87 * t59));
-    let t89 = t71 * (g_179 - (t88 * t67 + (t86 * t68 + t87 * t69)));
-    let t90 = t83 * (g_178 - (t86 * t75 + t87 * t77 + (t88 * t79 + t89 * t81)));
+    let t86 = g_158 * t46;
+    let t87 = t52 * (g_157 - t86 * t50);
+    let t88 = t61 * (g_156 - (t86 * t57 + t87 * t59));
+    let t89 = t71 * (g_155 - (t88 * t67 + (t86 * t68 + t87 * t69)));
+    let t90 = t83 * (g_154 - (t86 * t75 + t87 * t77 + (t88 * t79 + t89 * t81)));
     let t91 = t82 * t90;
-    let t92 = g_186 * t86;
+    let t92 = g_203 * t86;
     let t93 = t51 * t87;
     let t94 = t60 * t88;
     let t95 = t70 * t89;
-    let t96 = g_176 - (t90 * t91 + (t86 * t92 + t87 * t93 + (t88 * t94 + t89 * t95)));
+    let t96 = g_153 - (t90 * t91 + (t86 * t92 + t87 * t93 + (t88 * t94 + t89 * t95)));
     let t97 = 1.0 / t96;
     let t98 = t97
-        * (g_85 - (t84 * t91 + (t47 * t92 + t53 * t93 + (t62 * t94 + t72 * t95))));
+        * (g_83 - (t84 * t91 + (t47 * t92 + t53 * t93 + (t62 * t94 + t72 * t95))));
     let t99 = t96 * t98;
-    let t100 = g_167 * t46;
-    let t101 = t52 * (g_154 - t100 * t50);
-    let t102 = t61 * (g_115 - (t100 * t57 + t101 * t59));
-    let t103 = t71 * (g_169 - (t102 * t67 + (t100 * t68 + t101 * t69)));
-    let t104 = t83 * (g_168 - (t100 * t75 + t101 * t77 + (t102 * t79 + t103 * t81)));
+    let t100 = g_146 * t46;
+    let t101 = t52 * (g_145 - t100 * t50);
+    let t102 = t61 * (g_144 - (t100 * t57 + t101 * t59));
+    let t103 = t71 * (g_143 - (t102 * t67 + (t100 * t68 + t101 * t69)));
+    let t104 = t83 * (g_142 - (t100 * t75 + t101 * t77 + (t102 * t79 + t103 * t81)));
     let t105 = t82 * t104;
     let t106 = t97
-        * (g_166 - (t104 * t91 + (t100 * t92 + t101 * t93 + (t102 * t94 + t103 * t95))));
+        * (g_141 - (t104 * t91 + (t100 * t92 + t101 * t93 + (t102 * t94 + t103 * t95))));
     let t107 = t96 * t106;
-    let t108 = g_186 * t100;
+    let t108 = g_203 * t100;
     let t109 = t51 * t101;
     let t110 = t60 * t102;
     let t111 = t70 * t103;
-    let t112 = g_165
+    let t112 = g_140
         - (t104 * t105 + t106 * t107
             + (t100 * t108 + t101 * t109 + (t102 * t110 + t103 * t111)));
     let t113 = 1.0 / t112;
     let t114 = t113
-        * (g_84
+        * (g_82
             - (t84 * t105 + t98 * t107
                 + (t47 * t108 + t53 * t109 + (t62 * t110 + t72 * t111))));
     let t115 = t112 * t114;
-    let t116 = g_144 * t46;
-    let t117 = g_186 * t116;
-    let t118 = t52 * (g_141 - t116 * t50);
+    let t116 = g_133 * t46;
+    let t117 = g_203 * t116;
+    let t118 = t52 * (g_132 - t116 * t50);
     let t119 = t51 * t118;
-    let t120 = t61 * (g_113 - (t116 * t57 + t118 * t59));
+    let t120 = t61 * (g_131 - (t116 * t57 + t118 * t59));
     let t121 = t60 * t120;
-    let t122 = t71 * (g_146 - (t120 * t67 + (t116 * t68 + t118 * t69)));
+    let t122 = t71 * (g_130 - (t120 * t67 + (t116 * t68 + t118 * t69)));
     let t123 = t70 * t122;
-    let t124 = t83 * (g_145 - (t116 * t75 + t118 * t77 + (t120 * t79 + t122 * t81)));
+    let t124 = t83 * (g_129 - (t116 * t75 + t118 * t77 + (t120 * t79 + t122 * t81)));
     let t125 = t97
-        * (g_143 - (t124 * t91 + (t116 * t92 + t118 * t93 + (t120 * t94 + t122 * t95))));
+        * (g_128 - (t124 * t91 + (t116 * t92 + t118 * t93 + (t120 * t94 + t122 * t95))));
     let t126 = t113
-        * (g_142
+        * (g_127
             - (t124 * t105 + t125 * t107
                 + (t116 * t108 + t118 * t109 + (t120 * t110 + t122 * t111))));
     let t127 = t112 * t126;
@@ -5072,41 +6361,41 @@ pub fn solve(g: &[f64; 231], b: &[f64; 21], x: &mut [f64; 21], pivot: &mut [f64;
     let t129 = t96 * t125;
     let t130 = t116 * t117 + t118 * t119 + (t120 * t121 + t122 * t123)
         + (t126 * t127 + (t124 * t128 + t125 * t129));
-    let t131 = g_140 - t130;
+    let t131 = g_126 - t130;
     let t132 = 1.0 / t131;
     let t133 = t47 * t117 + t53 * t119 + (t62 * t121 + t72 * t123)
         + (t114 * t127 + (t84 * t128 + t98 * t129));
-    let t134 = t132 * (g_82 - t133);
+    let t134 = t132 * (g_81 - t133);
     let t135 = t131 * t134;
-    let t136 = g_131 * t46;
-    let t137 = g_186 * t136;
-    let t138 = t52 * (g_128 - t136 * t50);
+    let t136 = g_119 * t46;
+    let t137 = g_203 * t136;
+    let t138 = t52 * (g_118 - t136 * t50);
     let t139 = t51 * t138;
-    let t140 = t61 * (g_112 - (t136 * t57 + t138 * t59));
+    let t140 = t61 * (g_117 - (t136 * t57 + t138 * t59));
     let t141 = t60 * t140;
-    let t142 = t71 * (g_133 - (t140 * t67 + (t136 * t68 + t138 * t69)));
+    let t142 = t71 * (g_116 - (t140 * t67 + (t136 * t68 + t138 * t69)));
     let t143 = t70 * t142;
-    let t144 = t83 * (g_132 - (t136 * t75 + t138 * t77 + (t140 * t79 + t142 * t81)));
+    let t144 = t83 * (g_115 - (t136 * t75 + t138 * t77 + (t140 * t79 + t142 * t81)));
     let t145 = t82 * t144;
     let t146 = t97
-        * (g_130 - (t144 * t91 + (t136 * t92 + t138 * t93 + (t140 * t94 + t142 * t95))));
+        * (g_114 - (t144 * t91 + (t136 * t92 + t138 * t93 + (t140 * t94 + t142 * t95))));
     let t147 = t96 * t146;
     let t148 = t113
-        * (g_129
+        * (g_113
             - (t144 * t105 + t146 * t107
                 + (t136 * t108 + t138 * t109 + (t140 * t110 + t142 * t111))));
     let t149 = t112 * t148;
     let t150 = t136 * t117 + t138 * t119 + (t140 * t121 + t142 * t123)
         + (t148 * t127 + (t144 * t128 + t146 * t129));
-    let t151 = t132 * (g_127 - t150);
+    let t151 = t132 * (g_112 - t150);
     let t152 = t131 * t151;
     let t153 = t136 * t137 + t138 * t139 + (t140 * t141 + t142 * t143)
         + (t144 * t145 + t146 * t147 + (t148 * t149 + t151 * t152));
-    let t154 = g_126 - t153;
+    let t154 = g_111 - t153;
     let t155 = 1.0 / t154;
     let t156 = t47 * t137 + t53 * t139 + (t62 * t141 + t72 * t143)
         + (t84 * t145 + t98 * t147 + (t114 * t149 + t134 * t152));
-    let t157 = t155 * (g_81 - t156);
+    let t157 = t155 * (g_80 - t156);
     let t158 = t154 * t157;
     let t159 = g_110 * t4;
     let t160 = g_230 * t159;
@@ -5118,29 +6407,29 @@ pub fn solve(g: &[f64; 231], b: &[f64; 21], x: &mut [f64; 21], pivot: &mut [f64;
     let t166 = t28 * t165;
     let t167 = t43 * (g_105 - (t159 * t39 + t161 * t40 + (t163 * t41 + t165 * t37)));
     let t168 = t42 * t167;
-    let t169 = g_102 * t46;
-    let t170 = g_186 * t169;
-    let t171 = t52 * (g_99 - t169 * t50);
+    let t169 = g_104 * t46;
+    let t170 = g_203 * t169;
+    let t171 = t52 * (g_103 - t169 * t50);
     let t172 = t51 * t171;
-    let t173 = t61 * (g_96 - (t169 * t57 + t171 * t59));
+    let t173 = t61 * (g_102 - (t169 * t57 + t171 * t59));
     let t174 = t60 * t173;
     let t175 = t159 * t160 + t161 * t162 + (t163 * t164 + t165 * t166)
         + (t167 * t168 + t169 * t170 + (t171 * t172 + t173 * t174));
-    let t176 = t71 * (g_104 - (t173 * t67 + (t169 * t68 + t171 * t69)));
-    let t177 = t83 * (g_103 - (t169 * t75 + t171 * t77 + (t173 * t79 + t176 * t81)));
+    let t176 = t71 * (g_101 - (t173 * t67 + (t169 * t68 + t171 * t69)));
+    let t177 = t83 * (g_100 - (t169 * t75 + t171 * t77 + (t173 * t79 + t176 * t81)));
     let t178 = t97
-        * (g_101 - (t177 * t91 + (t169 * t92 + t171 * t93 + (t173 * t94 + t176 * t95))));
+        * (g_99 - (t177 * t91 + (t169 * t92 + t171 * t93 + (t173 * t94 + t176 * t95))));
     let t179 = t113
-        * (g_100
+        * (g_98
             - (t177 * t105 + t178 * t107
                 + (t169 * t108 + t171 * t109 + (t173 * t110 + t176 * t111))));
     let t180 = t169 * t117 + t171 * t119 + (t173 * t121 + t176 * t123)
         + (t179 * t127 + (t177 * t128 + t178 * t129));
-    let t181 = t132 * (g_98 - t180);
+    let t181 = t132 * (g_97 - t180);
     let t182 = t131 * t181;
     let t183 = t169 * t137 + t171 * t139 + (t173 * t141 + t176 * t143)
         + (t177 * t145 + t178 * t147 + (t179 * t149 + t181 * t152));
-    let t184 = t155 * (g_97 - t183);
+    let t184 = t155 * (g_96 - t183);
     let t185 = t154 * t184;
     let t186 = t70 * t176;
     let t187 = t82 * t177;
@@ -5170,25 +6459,25 @@ pub fn solve(g: &[f64; 231], b: &[f64; 21], x: &mut [f64; 21], pivot: &mut [f64;
     let t203 = t29 * (g_16 - (t199 * t21 + t200 * t23 + (t201 * t25 + t202 * t27)));
     let t204 = t43
         * (g_15 - (t203 * t37 + (t199 * t38 + t200 * t39 + (t201 * t40 + t202 * t41))));
-    let t205 = g_12 * t46;
-    let t206 = t52 * (g_9 - t205 * t50);
+    let t205 = g_14 * t46;
+    let t206 = t52 * (g_13 - t205 * t50);
     let t207 = t199 * t3 + t200 * t6 + (t201 * t9 + t202 * t19)
         + (t203 * t31 + t204 * t45 + (t205 * t48 + t206 * t54));
-    let t208 = t61 * (g_6 - (t205 * t57 + t206 * t59));
-    let t209 = t71 * (g_14 - (t208 * t67 + (t205 * t68 + t206 * t69)));
-    let t210 = t83 * (g_13 - (t205 * t75 + t206 * t77 + (t208 * t79 + t209 * t81)));
+    let t208 = t61 * (g_12 - (t205 * t57 + t206 * t59));
+    let t209 = t71 * (g_11 - (t208 * t67 + (t205 * t68 + t206 * t69)));
+    let t210 = t83 * (g_10 - (t205 * t75 + t206 * t77 + (t208 * t79 + t209 * t81)));
     let t211 = t97
-        * (g_11 - (t210 * t91 + (t205 * t92 + t206 * t93 + (t208 * t94 + t209 * t95))));
+        * (g_9 - (t210 * t91 + (t205 * t92 + t206 * t93 + (t208 * t94 + t209 * t95))));
     let t212 = t113
-        * (g_10
+        * (g_8
             - (t210 * t105 + t211 * t107
                 + (t205 * t108 + t206 * t109 + (t208 * t110 + t209 * t111))));
     let t213 = t205 * t117 + t206 * t119 + (t208 * t121 + t209 * t123)
         + (t212 * t127 + (t210 * t128 + t211 * t129));
-    let t214 = t132 * (g_8 - t213);
+    let t214 = t132 * (g_7 - t213);
     let t215 = t205 * t137 + t206 * t139 + (t208 * t141 + t209 * t143)
         + (t210 * t145 + t211 * t147 + (t212 * t149 + t214 * t152));
-    let t216 = t155 * (g_7 - t215);
+    let t216 = t155 * (g_6 - t215);
     let t217 = t200 * t160 + t201 * t162 + (t202 * t164 + t203 * t166)
         + (t204 * t168 + t205 * t170 + (t206 * t172 + t208 * t174));
     let t218 = g_5
@@ -5206,25 +6495,25 @@ pub fn solve(g: &[f64; 231], b: &[f64; 21], x: &mut [f64; 21], pivot: &mut [f64;
     let t226 = t29 * (g_73 - (t222 * t21 + t223 * t23 + (t224 * t25 + t225 * t27)));
     let t227 = t43
         * (g_72 - (t226 * t37 + (t222 * t38 + t223 * t39 + (t224 * t40 + t225 * t41))));
-    let t228 = g_69 * t46;
-    let t229 = t52 * (g_66 - t228 * t50);
+    let t228 = g_71 * t46;
+    let t229 = t52 * (g_70 - t228 * t50);
     let t230 = t222 * t3 + t223 * t6 + (t224 * t9 + t225 * t19)
         + (t226 * t31 + t227 * t45 + (t228 * t48 + t229 * t54));
-    let t231 = t61 * (g_63 - (t228 * t57 + t229 * t59));
-    let t232 = t71 * (g_71 - (t231 * t67 + (t228 * t68 + t229 * t69)));
-    let t233 = t83 * (g_70 - (t228 * t75 + t229 * t77 + (t231 * t79 + t232 * t81)));
+    let t231 = t61 * (g_69 - (t228 * t57 + t229 * t59));
+    let t232 = t71 * (g_68 - (t231 * t67 + (t228 * t68 + t229 * t69)));
+    let t233 = t83 * (g_67 - (t228 * t75 + t229 * t77 + (t231 * t79 + t232 * t81)));
     let t234 = t97
-        * (g_68 - (t233 * t91 + (t228 * t92 + t229 * t93 + (t231 * t94 + t232 * t95))));
+        * (g_66 - (t233 * t91 + (t228 * t92 + t229 * t93 + (t231 * t94 + t232 * t95))));
     let t235 = t113
-        * (g_67
+        * (g_65
             - (t233 * t105 + t234 * t107
                 + (t228 * t108 + t229 * t109 + (t231 * t110 + t232 * t111))));
     let t236 = t228 * t117 + t229 * t119 + (t231 * t121 + t232 * t123)
         + (t235 * t127 + (t233 * t128 + t234 * t129));
-    let t237 = t132 * (g_65 - t236);
+    let t237 = t132 * (g_64 - t236);
     let t238 = t228 * t137 + t229 * t139 + (t231 * t141 + t232 * t143)
         + (t233 * t145 + t234 * t147 + (t235 * t149 + t237 * t152));
-    let t239 = t155 * (g_64 - t238);
+    let t239 = t155 * (g_63 - t238);
     let t240 = t223 * t160 + t224 * t162 + (t225 * t164 + t226 * t166)
         + (t227 * t168 + t228 * t170 + (t229 * t172 + t231 * t174));
     let t241 = g_62
@@ -5242,7 +6531,7 @@ pub fn solve(g: &[f64; 231], b: &[f64; 21], x: &mut [f64; 21], pivot: &mut [f64;
     let t249 = t16 * t225;
     let t250 = t28 * t226;
     let t251 = t42 * t227;
-    let t252 = g_186 * t228;
+    let t252 = g_203 * t228;
     let t253 = t51 * t229;
     let t254 = t222 * t246 + t223 * t247 + (t224 * t248 + t225 * t249)
         + (t226 * t250 + t227 * t251 + (t228 * t252 + t229 * t253));
@@ -5264,272 +6553,289 @@ pub fn solve(g: &[f64; 231], b: &[f64; 21], x: &mut [f64; 21], pivot: &mut [f64;
         + (t212 * t259 + t214 * t260 + (t216 * t261 + t219 * t262));
     let t268 = t265 * (g_3 - (t221 * t245 + (t266 + t267)));
     let t269 = g_57 * t1;
-    let t270 = g_225 * t269;
-    let t271 = g_59 * t4;
-    let t272 = g_230 * t271;
-    let t273 = g_58 * t7;
-    let t274 = g_228 * t273;
-    let t275 = t17 * (g_56 - (t273 * t11 + (t269 * t13 + t271 * t15)));
-    let t276 = t16 * t275;
-    let t277 = t29 * (g_55 - (t269 * t21 + t271 * t23 + (t273 * t25 + t275 * t27)));
-    let t278 = t28 * t277;
-    let t279 = t43
-        * (t277 * t37 + (t269 * t38 + t271 * t39 + (t273 * t40 + t275 * t41)));
-    let t280 = t42 * t279;
-    let t281 = g_53 * t71;
-    let t282 = t70 * t281;
-    let t283 = t83 * (g_52 - t281 * t81);
-    let t284 = t82 * t283;
-    let t285 = t269 * t270 + t271 * t272 + (t273 * t274 + t275 * t276)
-        + (t277 * t278 + t279 * t280 + (t281 * t282 + t283 * t284));
-    let t286 = t97 * (g_50 - (t281 * t95 + t283 * t91));
-    let t287 = t96 * t286;
-    let t288 = t113 * (g_49 - (t286 * t107 + (t281 * t111 + t283 * t105)));
-    let t289 = t112 * t288;
-    let t290 = t132 * (g_47 - (t281 * t123 + t283 * t128 + (t286 * t129 + t288 * t127)));
-    let t291 = t131 * t290;
-    let t292 = t155
-        * (g_46
-            - (t290 * t152 + (t281 * t143 + t283 * t145 + (t286 * t147 + t288 * t149))));
-    let t293 = t154 * t292;
-    let t294 = t269 * t246 + t271 * t247 + (t273 * t248 + t275 * t249)
-        + (t277 * t250 - t279 * t251 + (t281 * t256 + t283 * t257));
-    let t295 = t271 * t160 + t273 * t162 + (t275 * t164 + t277 * t166)
-        + (t281 * t186 - t279 * t168 + (t283 * t187 + t286 * t188));
-    let t296 = t191 * (g_44 - (t292 * t185 + (t288 * t189 + t290 * t182) + t295));
-    let t297 = t269 * t3 + t271 * t6 + (t273 * t9 + t275 * t19)
-        + (t277 * t31 - t279 * t45 + (t281 * t73 + t283 * t85));
-    let t298 = t198
-        * (g_43
-            - (t297
-                + (t296 * t195
-                    + (t286 * t99 + t288 * t115 + (t290 * t135 + t292 * t158)))));
-    let t299 = t265
-        * (t294
-            + (t296 * t262 + t298 * t245
-                + (t286 * t258 + t288 * t259 + (t290 * t260 + t292 * t261))));
-    let t300 = t264 * t299;
-    let t301 = t190 * t296;
-    let t302 = t197 * t298;
-    let t303 = t286 * t287 + t288 * t289 + (t290 * t291 + t292 * t293)
-        + (t299 * t300 + (t296 * t301 + t298 * t302));
-    let t304 = g_41 - (t285 + t303);
-    let t305 = 1.0 / t304;
-    let t306 = t199 * t270 + t200 * t272 + (t201 * t274 + t202 * t276)
-        + (t203 * t278 - t204 * t280 + (t209 * t282 + t210 * t284));
-    let t307 = t211 * t287 + t212 * t289 + (t214 * t291 + t216 * t293)
-        + (t219 * t301 + t221 * t302 - t268 * t300);
-    let t308 = t305 * (t306 + t307);
-    let t309 = g_38 * t1;
-    let t310 = g_40 * t4;
-    let t311 = g_39 * t7;
-    let t312 = t17 * (g_37 - (t311 * t11 + (t309 * t13 + t310 * t15)));
-    let t313 = t29 * (g_36 - (t309 * t21 + t310 * t23 + (t311 * t25 + t312 * t27)));
-    let t314 = t43
-        * (g_35 - (t313 * t37 + (t309 * t38 + t310 * t39 + (t311 * t40 + t312 * t41))));
-    let t315 = g_32 * t46;
-    let t316 = t52 * (g_29 - t315 * t50);
-    let t317 = t61 * (g_26 - (t315 * t57 + t316 * t59));
-    let t318 = t71 * (g_34 - (t317 * t67 + (t315 * t68 + t316 * t69)));
-    let t319 = t83 * (g_33 - (t315 * t75 + t316 * t77 + (t317 * t79 + t318 * t81)));
-    let t320 = t309 * t270 + t310 * t272 + (t311 * t274 + t312 * t276)
-        + (t313 * t278 - t314 * t280 + (t318 * t282 + t319 * t284));
-    let t321 = t97
-        * (g_31 - (t319 * t91 + (t315 * t92 + t316 * t93 + (t317 * t94 + t318 * t95))));
-    let t322 = t113
-        * (g_30
-            - (t319 * t105 + t321 * t107
-                + (t315 * t108 + t316 * t109 + (t317 * t110 + t318 * t111))));
-    let t323 = t315 * t117 + t316 * t119 + (t317 * t121 + t318 * t123)
-        + (t322 * t127 + (t319 * t128 + t321 * t129));
-    let t324 = t132 * (g_28 - t323);
-    let t325 = t315 * t137 + t316 * t139 + (t317 * t141 + t318 * t143)
-        + (t319 * t145 + t321 * t147 + (t322 * t149 + t324 * t152));
-    let t326 = t155 * (g_27 - t325);
-    let t327 = t310 * t160 + t311 * t162 + (t312 * t164 + t313 * t166)
-        + (t314 * t168 + t315 * t170 + (t316 * t172 + t317 * t174));
-    let t328 = g_25
-        - (t327
-            + (t324 * t182 + t326 * t185
-                + (t318 * t186 + t319 * t187 + (t321 * t188 + t322 * t189))));
-    let t329 = t191 * t328;
-    let t330 = t309 * t3 + t310 * t6 + (t311 * t9 + t312 * t19)
-        + (t313 * t31 + t314 * t45 + (t315 * t48 + t316 * t54));
-    let t331 = t317 * t63 + t318 * t73 + (t319 * t85 + t321 * t99)
-        + (t322 * t115 + t324 * t135 + (t326 * t158 + t329 * t195));
-    let t332 = t198 * (g_24 - (t330 + t331));
-    let t333 = t309 * t246 + t310 * t247 + (t311 * t248 + t312 * t249)
-        + (t313 * t250 + t314 * t251 + (t315 * t252 + t316 * t253));
-    let t334 = t317 * t255 + t318 * t256 + (t319 * t257 + t321 * t258)
-        + (t322 * t259 + t324 * t260 + (t326 * t261 + t329 * t262));
-    let t335 = t265 * (g_23 - (t332 * t245 + (t333 + t334)));
-    let t336 = t321 * t287 + t322 * t289 + (t324 * t291 + t326 * t293)
-        + (t329 * t301 + t332 * t302 - t335 * t300);
-    let t337 = t305 * (t320 + t336);
-    let t338 = t304 * t337;
-    let t339 = t197 * t332;
-    let t340 = t264 * t335;
-    let t341 = g_225 * t309;
-    let t342 = g_230 * t310;
-    let t343 = g_228 * t311;
-    let t344 = t16 * t312;
-    let t345 = t28 * t313;
-    let t346 = t42 * t314;
-    let t347 = g_186 * t315;
-    let t348 = t51 * t316;
-    let t349 = t309 * t341 + t310 * t342 + (t311 * t343 + t312 * t344)
-        + (t313 * t345 + t314 * t346 + (t315 * t347 + t316 * t348));
-    let t350 = t60 * t317;
-    let t351 = t70 * t318;
-    let t352 = t82 * t319;
-    let t353 = t96 * t321;
-    let t354 = t112 * t322;
-    let t355 = t131 * t324;
-    let t356 = t154 * t326;
-    let t357 = t190 * t329;
-    let t358 = t317 * t350 + t318 * t351 + (t319 * t352 + t321 * t353)
-        + (t322 * t354 + t324 * t355 + (t326 * t356 + t329 * t357));
-    let t359 = g_21 - (t337 * t338 + (t332 * t339 + t335 * t340) + (t349 + t358));
-    let t360 = 1.0 / t359;
-    let t361 = t199 * t341 + t200 * t342 + (t201 * t343 + t202 * t344)
-        + (t203 * t345 + t204 * t346 + (t205 * t347 + t206 * t348));
-    let t362 = t208 * t350 + t209 * t351 + (t210 * t352 + t211 * t353)
-        + (t212 * t354 + t214 * t355 + (t216 * t356 + t219 * t357));
-    let t363 = t360 * (t308 * t338 + (t221 * t339 + t268 * t340) + (t361 + t362));
-    let t364 = t199 * (g_225 * t199) + t200 * (g_230 * t200)
+    let t270 = g_59 * t4;
+    let t271 = g_58 * t7;
+    let t272 = t17 * (g_56 - (t271 * t11 + (t269 * t13 + t270 * t15)));
+    let t273 = t29 * (g_55 - (t269 * t21 + t270 * t23 + (t271 * t25 + t272 * t27)));
+    let t274 = t43
+        * (g_54 - (t273 * t37 + (t269 * t38 + t270 * t39 + (t271 * t40 + t272 * t41))));
+    let t275 = g_53 * t46;
+    let t276 = t52 * (g_52 - t275 * t50);
+    let t277 = t269 * t3 + t270 * t6 + (t271 * t9 + t272 * t19)
+        + (t273 * t31 + t274 * t45 + (t275 * t48 + t276 * t54));
+    let t278 = t61 * (g_51 - (t275 * t57 + t276 * t59));
+    let t279 = t71 * (g_50 - (t278 * t67 + (t275 * t68 + t276 * t69)));
+    let t280 = t83 * (g_49 - (t275 * t75 + t276 * t77 + (t278 * t79 + t279 * t81)));
+    let t281 = t97
+        * (g_48 - (t280 * t91 + (t275 * t92 + t276 * t93 + (t278 * t94 + t279 * t95))));
+    let t282 = t113
+        * (g_47
+            - (t280 * t105 + t281 * t107
+                + (t275 * t108 + t276 * t109 + (t278 * t110 + t279 * t111))));
+    let t283 = t275 * t117 + t276 * t119 + (t278 * t121 + t279 * t123)
+        + (t282 * t127 + (t280 * t128 + t281 * t129));
+    let t284 = t132 * (g_46 - t283);
+    let t285 = t275 * t137 + t276 * t139 + (t278 * t141 + t279 * t143)
+        + (t280 * t145 + t281 * t147 + (t282 * t149 + t284 * t152));
+    let t286 = t155 * (g_45 - t285);
+    let t287 = t270 * t160 + t271 * t162 + (t272 * t164 + t273 * t166)
+        + (t274 * t168 + t275 * t170 + (t276 * t172 + t278 * t174));
+    let t288 = g_44
+        - (t287
+            + (t284 * t182 + t286 * t185
+                + (t279 * t186 + t280 * t187 + (t281 * t188 + t282 * t189))));
+    let t289 = t191 * t288;
+    let t290 = t278 * t63 + t279 * t73 + (t280 * t85 + t281 * t99)
+        + (t282 * t115 + t284 * t135 + (t286 * t158 + t289 * t195));
+    let t291 = t198 * (g_43 - (t277 + t290));
+    let t292 = t197 * t291;
+    let t293 = t269 * t246 + t270 * t247 + (t271 * t248 + t272 * t249)
+        + (t273 * t250 + t274 * t251 + (t275 * t252 + t276 * t253));
+    let t294 = t278 * t255 + t279 * t256 + (t280 * t257 + t281 * t258)
+        + (t282 * t259 + t284 * t260 + (t286 * t261 + t289 * t262));
+    let t295 = t265 * (g_42 - (t291 * t245 + (t293 + t294)));
+    let t296 = t264 * t295;
+    let t297 = g_225 * t269;
+    let t298 = g_230 * t270;
+    let t299 = g_228 * t271;
+    let t300 = t16 * t272;
+    let t301 = t28 * t273;
+    let t302 = t42 * t274;
+    let t303 = g_203 * t275;
+    let t304 = t51 * t276;
+    let t305 = t269 * t297 + t270 * t298 + (t271 * t299 + t272 * t300)
+        + (t273 * t301 + t274 * t302 + (t275 * t303 + t276 * t304));
+    let t306 = t60 * t278;
+    let t307 = t70 * t279;
+    let t308 = t82 * t280;
+    let t309 = t96 * t281;
+    let t310 = t112 * t282;
+    let t311 = t131 * t284;
+    let t312 = t154 * t286;
+    let t313 = t190 * t289;
+    let t314 = t278 * t306 + t279 * t307 + (t280 * t308 + t281 * t309)
+        + (t282 * t310 + t284 * t311 + (t286 * t312 + t289 * t313));
+    let t315 = g_41 - (t291 * t292 + t295 * t296 + (t305 + t314));
+    let t316 = 1.0 / t315;
+    let t317 = t199 * t297 + t200 * t298 + (t201 * t299 + t202 * t300)
+        + (t203 * t301 + t204 * t302 + (t205 * t303 + t206 * t304));
+    let t318 = t208 * t306 + t209 * t307 + (t210 * t308 + t211 * t309)
+        + (t212 * t310 + t214 * t311 + (t216 * t312 + t219 * t313));
+    let t319 = t316 * (t221 * t292 + t268 * t296 + (t317 + t318));
+    let t320 = g_38 * t1;
+    let t321 = g_40 * t4;
+    let t322 = g_39 * t7;
+    let t323 = t17 * (g_37 - (t322 * t11 + (t320 * t13 + t321 * t15)));
+    let t324 = t29 * (g_36 - (t320 * t21 + t321 * t23 + (t322 * t25 + t323 * t27)));
+    let t325 = t43
+        * (g_35 - (t324 * t37 + (t320 * t38 + t321 * t39 + (t322 * t40 + t323 * t41))));
+    let t326 = g_34 * t46;
+    let t327 = t52 * (g_33 - t326 * t50);
+    let t328 = t320 * t3 + t321 * t6 + (t322 * t9 + t323 * t19)
+        + (t324 * t31 + t325 * t45 + (t326 * t48 + t327 * t54));
+    let t329 = t61 * (g_32 - (t326 * t57 + t327 * t59));
+    let t330 = t71 * (g_31 - (t329 * t67 + (t326 * t68 + t327 * t69)));
+    let t331 = t83 * (g_30 - (t326 * t75 + t327 * t77 + (t329 * t79 + t330 * t81)));
+    let t332 = t97
+        * (g_29 - (t331 * t91 + (t326 * t92 + t327 * t93 + (t329 * t94 + t330 * t95))));
+    let t333 = t113
+        * (g_28
+            - (t331 * t105 + t332 * t107
+                + (t326 * t108 + t327 * t109 + (t329 * t110 + t330 * t111))));
+    let t334 = t326 * t117 + t327 * t119 + (t329 * t121 + t330 * t123)
+        + (t333 * t127 + (t331 * t128 + t332 * t129));
+    let t335 = t132 * (g_27 - t334);
+    let t336 = t326 * t137 + t327 * t139 + (t329 * t141 + t330 * t143)
+        + (t331 * t145 + t332 * t147 + (t333 * t149 + t335 * t152));
+    let t337 = t155 * (g_26 - t336);
+    let t338 = t321 * t160 + t322 * t162 + (t323 * t164 + t324 * t166)
+        + (t325 * t168 + t326 * t170 + (t327 * t172 + t329 * t174));
+    let t339 = g_25
+        - (t338
+            + (t335 * t182 + t337 * t185
+                + (t330 * t186 + t331 * t187 + (t332 * t188 + t333 * t189))));
+    let t340 = t191 * t339;
+    let t341 = t329 * t63 + t330 * t73 + (t331 * t85 + t332 * t99)
+        + (t333 * t115 + t335 * t135 + (t337 * t158 + t340 * t195));
+    let t342 = t198 * (g_24 - (t328 + t341));
+    let t343 = t320 * t246 + t321 * t247 + (t322 * t248 + t323 * t249)
+        + (t324 * t250 + t325 * t251 + (t326 * t252 + t327 * t253));
+    let t344 = t329 * t255 + t330 * t256 + (t331 * t257 + t332 * t258)
+        + (t333 * t259 + t335 * t260 + (t337 * t261 + t340 * t262));
+    let t345 = t265 * (g_23 - (t342 * t245 + (t343 + t344)));
+    let t346 = t320 * t297 + t321 * t298 + (t322 * t299 + t323 * t300)
+        + (t324 * t301 + t325 * t302 + (t326 * t303 + t327 * t304));
+    let t347 = t329 * t306 + t330 * t307 + (t331 * t308 + t332 * t309)
+        + (t333 * t310 + t335 * t311 + (t337 * t312 + t340 * t313));
+    let t348 = t316 * (t342 * t292 + t345 * t296 + (t346 + t347));
+    let t349 = t315 * t348;
+    let t350 = t197 * t342;
+    let t351 = t264 * t345;
+    let t352 = g_225 * t320;
+    let t353 = g_230 * t321;
+    let t354 = g_228 * t322;
+    let t355 = t16 * t323;
+    let t356 = t28 * t324;
+    let t357 = t42 * t325;
+    let t358 = g_203 * t326;
+    let t359 = t51 * t327;
+    let t360 = t320 * t352 + t321 * t353 + (t322 * t354 + t323 * t355)
+        + (t324 * t356 + t325 * t357 + (t326 * t358 + t327 * t359));
+    let t361 = t60 * t329;
+    let t362 = t70 * t330;
+    let t363 = t82 * t331;
+    let t364 = t96 * t332;
+    let t365 = t112 * t333;
+    let t366 = t131 * t335;
+    let t367 = t154 * t337;
+    let t368 = t190 * t340;
+    let t369 = t329 * t361 + t330 * t362 + (t331 * t363 + t332 * t364)
+        + (t333 * t365 + t335 * t366 + (t337 * t367 + t340 * t368));
+    let t370 = g_21 - (t348 * t349 + (t342 * t350 + t345 * t351) + (t360 + t369));
+    let t371 = 1.0 / t370;
+    let t372 = t199 * t352 + t200 * t353 + (t201 * t354 + t202 * t355)
+        + (t203 * t356 + t204 * t357 + (t205 * t358 + t206 * t359));
+    let t373 = t208 * t361 + t209 * t362 + (t210 * t363 + t211 * t364)
+        + (t212 * t365 + t214 * t366 + (t216 * t367 + t219 * t368));
+    let t374 = t371 * (t319 * t349 + (t221 * t350 + t268 * t351) + (t372 + t373));
+    let t375 = t199 * (g_225 * t199) + t200 * (g_230 * t200)
         + (t201 * (g_228 * t201) + t202 * (t16 * t202))
         + (t203 * (t28 * t203) + t204 * (t42 * t204)
-            + (t205 * (g_186 * t205) + t206 * (t51 * t206)));
-    let t365 = t208 * (t60 * t208) + t209 * (t70 * t209)
+            + (t205 * (g_203 * t205) + t206 * (t51 * t206)));
+    let t376 = t208 * (t60 * t208) + t209 * (t70 * t209)
         + (t210 * (t82 * t210) + t211 * (t96 * t211))
         + (t212 * (t112 * t212) + t214 * (t131 * t214)
             + (t216 * (t154 * t216) + t219 * (t190 * t219)));
-    let t366 = t221 * (t197 * t221) + t268 * (t264 * t268)
-        + (t308 * (t304 * t308) + t363 * (t359 * t363)) + (t364 + t365);
-    let t367 = g_0 - t366;
-    let t368 = b_17 - (b_19 * t10 + (b_18 * t12 + b_20 * t14));
-    let t369 = b_16 - (b_18 * t20 + b_20 * t22 + (b_19 * t24 + t26 * t368));
-    let t370 = b_15
-        - (t36 * t369 + (b_18 * t32 + b_20 * t33 + (b_19 * t34 + t35 * t368)));
-    let t371 = b_9 - b_12 * t49;
-    let t372 = b_18 * t2 + b_20 * t5 + (b_19 * t8 + t18 * t368)
-        + (t30 * t369 + t44 * t370 + (b_12 * t47 + t53 * t371));
-    let t373 = b_6 - (b_12 * t56 + t58 * t371);
-    let t374 = b_14 - (t66 * t373 + (b_12 * t64 + t65 * t371));
-    let t375 = b_13 - (b_12 * t74 + t76 * t371 + (t78 * t373 + t80 * t374));
-    let t376 = b_11
-        - (t90 * t375 + (b_12 * t86 + t87 * t371 + (t88 * t373 + t89 * t374)));
-    let t377 = b_10
-        - (t104 * t375 + t106 * t376
-            + (b_12 * t100 + t101 * t371 + (t102 * t373 + t103 * t374)));
-    let t378 = b_12 * t116 + t118 * t371 + (t120 * t373 + t122 * t374)
-        + (t126 * t377 + (t124 * t375 + t125 * t376));
-    let t379 = b_8 - t378;
-    let t380 = b_12 * t136 + t138 * t371 + (t140 * t373 + t142 * t374)
-        + (t144 * t375 + t146 * t376 + (t148 * t377 + t151 * t379));
-    let t381 = b_7 - t380;
-    let t382 = b_20 * t159 + b_19 * t161 + (t163 * t368 + t165 * t369)
-        + (t167 * t370 + b_12 * t169 + (t171 * t371 + t173 * t373));
-    let t383 = b_5
-        - (t382
-            + (t181 * t379 + t184 * t381
-                + (t176 * t374 + t177 * t375 + (t178 * t376 + t179 * t377))));
-    let t384 = t62 * t373 + t72 * t374 + (t84 * t375 + t98 * t376)
-        + (t114 * t377 + t134 * t379 + (t157 * t381 + t194 * t383));
-    let t385 = b_4 - (t372 + t384);
-    let t386 = b_18 * t222 + b_20 * t223 + (b_19 * t224 + t225 * t368)
-        + (t226 * t369 + t227 * t370 + (b_12 * t228 + t229 * t371));
-    let t387 = t231 * t373 + t232 * t374 + (t233 * t375 + t234 * t376)
-        + (t235 * t377 + t237 * t379 + (t239 * t381 + t242 * t383));
-    let t388 = b_3 - (t244 * t385 + (t386 + t387));
-    let t389 = b_18 * t269 + b_20 * t271 + (b_19 * t273 + t275 * t368)
-        + (t277 * t369 - t279 * t370 + (t281 * t374 + t283 * t375));
-    let t390 = t286 * t376 + t288 * t377 + (t290 * t379 + t292 * t381)
-        + (t296 * t383 + t298 * t385 - t299 * t388);
-    let t391 = b_2 - (t389 + t390);
-    let t392 = b_18 * t309 + b_20 * t310 + (b_19 * t311 + t312 * t368)
-        + (t313 * t369 + t314 * t370 + (b_12 * t315 + t316 * t371));
-    let t393 = t317 * t373 + t318 * t374 + (t319 * t375 + t321 * t376)
-        + (t322 * t377 + t324 * t379 + (t326 * t381 + t329 * t383));
-    let t394 = b_1 - (t332 * t385 + t335 * t388 - t337 * t391 + (t392 + t393));
-    let t395 = b_18 * t199 + b_20 * t200 + (b_19 * t201 + t202 * t368)
-        + (t203 * t369 + t204 * t370 + (b_12 * t205 + t206 * t371));
-    let t396 = t208 * t373 + t209 * t374 + (t210 * t375 + t211 * t376)
-        + (t212 * t377 + t214 * t379 + (t216 * t381 + t219 * t383));
-    let t397 = 1.0 / t367
+    let t377 = t221 * (t197 * t221) + t268 * (t264 * t268)
+        + (t319 * (t315 * t319) + t374 * (t370 * t374)) + (t375 + t376);
+    let t378 = g_0 - t377;
+    let t379 = b_17 - (b_19 * t10 + (b_18 * t12 + b_20 * t14));
+    let t380 = b_16 - (b_18 * t20 + b_20 * t22 + (b_19 * t24 + t26 * t379));
+    let t381 = b_15
+        - (t36 * t380 + (b_18 * t32 + b_20 * t33 + (b_19 * t34 + t35 * t379)));
+    let t382 = b_13 - b_14 * t49;
+    let t383 = b_18 * t2 + b_20 * t5 + (b_19 * t8 + t18 * t379)
+        + (t30 * t380 + t44 * t381 + (b_14 * t47 + t53 * t382));
+    let t384 = b_12 - (b_14 * t56 + t58 * t382);
+    let t385 = b_11 - (t66 * t384 + (b_14 * t64 + t65 * t382));
+    let t386 = b_10 - (b_14 * t74 + t76 * t382 + (t78 * t384 + t80 * t385));
+    let t387 = b_9
+        - (t90 * t386 + (b_14 * t86 + t87 * t382 + (t88 * t384 + t89 * t385)));
+    let t388 = b_8
+        - (t104 * t386 + t106 * t387
+            + (b_14 * t100 + t101 * t382 + (t102 * t384 + t103 * t385)));
+    let t389 = b_14 * t116 + t118 * t382 + (t120 * t384 + t122 * t385)
+        + (t126 * t388 + (t124 * t386 + t125 * t387));
+    let t390 = b_7 - t389;
+    let t391 = b_14 * t136 + t138 * t382 + (t140 * t384 + t142 * t385)
+        + (t144 * t386 + t146 * t387 + (t148 * t388 + t151 * t390));
+    let t392 = b_6 - t391;
+    let t393 = b_20 * t159 + b_19 * t161 + (t163 * t379 + t165 * t380)
+        + (t167 * t381 + b_14 * t169 + (t171 * t382 + t173 * t384));
+    let t394 = b_5
+        - (t393
+            + (t181 * t390 + t184 * t392
+                + (t176 * t385 + t177 * t386 + (t178 * t387 + t179 * t388))));
+    let t395 = t62 * t384 + t72 * t385 + (t84 * t386 + t98 * t387)
+        + (t114 * t388 + t134 * t390 + (t157 * t392 + t194 * t394));
+    let t396 = b_4 - (t383 + t395);
+    let t397 = b_18 * t222 + b_20 * t223 + (b_19 * t224 + t225 * t379)
+        + (t226 * t380 + t227 * t381 + (b_14 * t228 + t229 * t382));
+    let t398 = t231 * t384 + t232 * t385 + (t233 * t386 + t234 * t387)
+        + (t235 * t388 + t237 * t390 + (t239 * t392 + t242 * t394));
+    let t399 = b_3 - (t244 * t396 + (t397 + t398));
+    let t400 = b_18 * t269 + b_20 * t270 + (b_19 * t271 + t272 * t379)
+        + (t273 * t380 + t274 * t381 + (b_14 * t275 + t276 * t382));
+    let t401 = t278 * t384 + t279 * t385 + (t280 * t386 + t281 * t387)
+        + (t282 * t388 + t284 * t390 + (t286 * t392 + t289 * t394));
+    let t402 = b_2 - (t291 * t396 + t295 * t399 + (t400 + t401));
+    let t403 = b_18 * t320 + b_20 * t321 + (b_19 * t322 + t323 * t379)
+        + (t324 * t380 + t325 * t381 + (b_14 * t326 + t327 * t382));
+    let t404 = t329 * t384 + t330 * t385 + (t331 * t386 + t332 * t387)
+        + (t333 * t388 + t335 * t390 + (t337 * t392 + t340 * t394));
+    let t405 = b_1 - (t342 * t396 + t345 * t399 - t348 * t402 + (t403 + t404));
+    let t406 = b_18 * t199 + b_20 * t200 + (b_19 * t201 + t202 * t379)
+        + (t203 * t380 + t204 * t381 + (b_14 * t205 + t206 * t382));
+    let t407 = t208 * t384 + t209 * t385 + (t210 * t386 + t211 * t387)
+        + (t212 * t388 + t214 * t390 + (t216 * t392 + t219 * t394));
+    let t408 = 1.0 / t378
         * (b_0
-            - (t221 * t385 + t268 * t388 - (t308 * t391 + t363 * t394) + (t395 + t396)));
-    x[0] = t397;
-    let t398 = t360 * t394 + t363 * t397;
-    x[1] = t398;
-    let t399 = t305 * t391 + (t337 * t398 + t308 * t397);
-    x[2] = t399;
-    let t400 = t265 * t388 - (t268 * t397 + (t335 * t398 - t299 * t399));
-    x[3] = t400;
-    let t401 = t198 * t385 - (t244 * t400 + t298 * t399 + (t332 * t398 + t221 * t397));
-    x[4] = t401;
-    let t402 = t191 * t383
-        - (t219 * t397 + (t194 * t401 + t242 * t400 + (t296 * t399 + t329 * t398)));
-    x[5] = t402;
-    let t403 = t155 * t381
-        - (t326 * t398 + t216 * t397
-            + (t184 * t402 + t157 * t401 + (t239 * t400 + t292 * t399)));
-    let t404 = t151 * t403 + t181 * t402 + (t134 * t401 + t237 * t400)
-        + (t214 * t397 + (t290 * t399 + t324 * t398));
-    let t405 = t132 * t379 - t404;
-    let t406 = t126 * t405 + t148 * t403 + (t179 * t402 + t114 * t401)
-        + (t235 * t400 + t288 * t399 + (t322 * t398 + t212 * t397));
-    let t407 = t113 * t377 - t406;
-    let t408 = t106 * t407 + t125 * t405 + (t146 * t403 + t178 * t402)
-        + (t98 * t401 + t234 * t400 + (t286 * t399 + t321 * t398));
-    let t409 = t97 * t376 - (t211 * t397 + t408);
-    let t410 = t90 * t409 + t104 * t407 + (t124 * t405 + t144 * t403)
-        + (t177 * t402 + t84 * t401 + (t233 * t400 + t283 * t399));
-    let t411 = t83 * t375 - (t319 * t398 + t210 * t397 + t410);
-    let t412 = t80 * t411 + t89 * t409 + (t103 * t407 + t122 * t405)
-        + (t142 * t403 + t176 * t402 + (t72 * t401 + t232 * t400));
-    let t413 = t71 * t374 - (t209 * t397 + (t281 * t399 + t318 * t398) + t412);
-    let t414 = t66 * t413 + t78 * t411 + (t88 * t409 + t102 * t407)
-        + (t120 * t405 + t140 * t403 + (t173 * t402 + t62 * t401));
-    let t415 = t61 * t373 - (t208 * t397 + (t231 * t400 + t317 * t398) + t414);
-    x[6] = t415;
-    x[7] = t403;
-    x[8] = t405;
-    let t416 = t58 * t415 + t65 * t413 + (t76 * t411 + t87 * t409)
-        + (t101 * t407 + t118 * t405 + (t138 * t403 + t171 * t402));
-    let t417 = t52 * t371
-        - (t53 * t401 + t229 * t400 + (t316 * t398 + t206 * t397) + t416);
-    x[9] = t417;
-    x[10] = t407;
-    x[11] = t409;
-    let t418 = t49 * t417 + t56 * t415 + (t64 * t413 + t74 * t411)
-        + (t86 * t409 + t100 * t407 + (t116 * t405 + t136 * t403));
-    x[12] = b_12 * t46
-        - (t418
-            + (t205 * t397 + (t169 * t402 + t47 * t401 + (t228 * t400 + t315 * t398))));
-    x[13] = t411;
-    x[14] = t413;
-    let t419 = t43 * t370
-        - (t314 * t398 + t204 * t397
-            + (t167 * t402 + t44 * t401 + (t227 * t400 - t279 * t399)));
-    x[15] = t419;
-    let t420 = t36 * t419 + t165 * t402 + (t30 * t401 + t226 * t400)
-        + (t203 * t397 + (t277 * t399 + t313 * t398));
-    let t421 = t29 * t369 - t420;
-    x[16] = t421;
-    let t422 = t26 * t421 + t35 * t419 + (t163 * t402 + t18 * t401)
-        + (t225 * t400 + t275 * t399 + (t312 * t398 + t202 * t397));
-    let t423 = t17 * t368 - t422;
-    x[17] = t423;
-    let t424 = t12 * t423 + t20 * t421 + (t32 * t419 + t2 * t401)
-        + (t222 * t400 + t269 * t399 + (t309 * t398 + t199 * t397));
-    x[18] = b_18 * t1 - t424;
-    let t425 = t10 * t423 + t24 * t421 + (t34 * t419 + t161 * t402)
-        + (t8 * t401 + t224 * t400 + (t273 * t399 + t311 * t398));
-    x[19] = b_19 * t7 - (t201 * t397 + t425);
-    let t426 = t14 * t423 + t22 * t421 + (t33 * t419 + t159 * t402)
-        + (t5 * t401 + t223 * t400 + (t271 * t399 + t310 * t398));
-    x[20] = b_20 * t4 - (t200 * t397 + t426);
+            - (t221 * t396 + t268 * t399 - (t319 * t402 + t374 * t405) + (t406 + t407)));
+    x[0] = t408;
+    let t409 = t371 * t405 + t374 * t408;
+    x[1] = t409;
+    let t410 = t316 * t402 + (t348 * t409 + t319 * t408);
+    x[2] = t410;
+    let t411 = t265 * t399 - (t268 * t408 + (t295 * t410 + t345 * t409));
+    x[3] = t411;
+    let t412 = t198 * t396 - (t244 * t411 + t291 * t410 + (t342 * t409 + t221 * t408));
+    x[4] = t412;
+    let t413 = t191 * t394
+        - (t219 * t408 + (t194 * t412 + t242 * t411 + (t289 * t410 + t340 * t409)));
+    x[5] = t413;
+    let t414 = t155 * t392
+        - (t337 * t409 + t216 * t408
+            + (t184 * t413 + t157 * t412 + (t239 * t411 + t286 * t410)));
+    x[6] = t414;
+    let t415 = t151 * t414 + t181 * t413 + (t134 * t412 + t237 * t411)
+        + (t214 * t408 + (t284 * t410 + t335 * t409));
+    let t416 = t132 * t390 - t415;
+    x[7] = t416;
+    let t417 = t126 * t416 + t148 * t414 + (t179 * t413 + t114 * t412)
+        + (t235 * t411 + t282 * t410 + (t333 * t409 + t212 * t408));
+    let t418 = t113 * t388 - t417;
+    x[8] = t418;
+    let t419 = t106 * t418 + t125 * t416 + (t146 * t414 + t178 * t413)
+        + (t98 * t412 + t234 * t411 + (t281 * t410 + t332 * t409));
+    let t420 = t97 * t387 - (t211 * t408 + t419);
+    x[9] = t420;
+    let t421 = t90 * t420 + t104 * t418 + (t124 * t416 + t144 * t414)
+        + (t177 * t413 + t84 * t412 + (t233 * t411 + t280 * t410));
+    let t422 = t83 * t386 - (t331 * t409 + t210 * t408 + t421);
+    x[10] = t422;
+    let t423 = t80 * t422 + t89 * t420 + (t103 * t418 + t122 * t416)
+        + (t142 * t414 + t176 * t413 + (t72 * t412 + t232 * t411));
+    let t424 = t71 * t385 - (t209 * t408 + (t279 * t410 + t330 * t409) + t423);
+    x[11] = t424;
+    let t425 = t66 * t424 + t78 * t422 + (t88 * t420 + t102 * t418)
+        + (t120 * t416 + t140 * t414 + (t173 * t413 + t62 * t412));
+    let t426 = t61 * t384
+        - (t231 * t411 + t278 * t410 + (t329 * t409 + t208 * t408) + t425);
+    x[12] = t426;
+    let t427 = t58 * t426 + t65 * t424 + (t76 * t422 + t87 * t420)
+        + (t101 * t418 + t118 * t416 + (t138 * t414 + t171 * t413));
+    let t428 = t52 * t382
+        - (t427
+            + (t206 * t408 + (t53 * t412 + t229 * t411 + (t276 * t410 + t327 * t409))));
+    x[13] = t428;
+    let t429 = t49 * t428 + t56 * t426 + (t64 * t424 + t74 * t422)
+        + (t86 * t420 + t100 * t418 + (t116 * t416 + t136 * t414));
+    let t430 = b_14 * t46
+        - (t429
+            + (t326 * t409 + t205 * t408
+                + (t169 * t413 + t47 * t412 + (t228 * t411 + t275 * t410))));
+    x[14] = t430;
+    let t431 = t43 * t381
+        - (t325 * t409 + t204 * t408
+            + (t167 * t413 + t44 * t412 + (t227 * t411 + t274 * t410)));
+    x[15] = t431;
+    let t432 = t36 * t431 + t165 * t413 + (t30 * t412 + t226 * t411)
+        + (t203 * t408 + (t273 * t410 + t324 * t409));
+    let t433 = t29 * t380 - t432;
+    x[16] = t433;
+    let t434 = t26 * t433 + t35 * t431 + (t163 * t413 + t18 * t412)
+        + (t225 * t411 + t272 * t410 + (t323 * t409 + t202 * t408));
+    let t435 = t17 * t379 - t434;
+    x[17] = t435;
+    let t436 = t12 * t435 + t20 * t433 + (t32 * t431 + t2 * t412)
+        + (t222 * t411 + t269 * t410 + (t320 * t409 + t199 * t408));
+    x[18] = b_18 * t1 - t436;
+    let t437 = t10 * t435 + t24 * t433 + (t34 * t431 + t161 * t413)
+        + (t8 * t412 + t224 * t411 + (t271 * t410 + t322 * t409));
+    x[19] = b_19 * t7 - (t201 * t408 + t437);
+    let t438 = t14 * t435 + t22 * t433 + (t33 * t431 + t159 * t413)
+        + (t5 * t412 + t223 * t411 + (t270 * t410 + t321 * t409));
+    x[20] = b_20 * t4 - (t200 * t408 + t438);
     // pivots: the D of LDLᵀ (G is positive definite exactly when all are positive)
     pivot[0] = g_225;
     pivot[1] = g_230;
@@ -5537,7 +6843,7 @@ pub fn solve(g: &[f64; 231], b: &[f64; 21], x: &mut [f64; 21], pivot: &mut [f64;
     pivot[3] = t16;
     pivot[4] = t28;
     pivot[5] = t42;
-    pivot[6] = g_186;
+    pivot[6] = g_203;
     pivot[7] = t51;
     pivot[8] = t60;
     pivot[9] = t70;
@@ -5549,7 +6855,7 @@ pub fn solve(g: &[f64; 231], b: &[f64; 21], x: &mut [f64; 21], pivot: &mut [f64;
     pivot[15] = t190;
     pivot[16] = t197;
     pivot[17] = t264;
-    pivot[18] = t304;
-    pivot[19] = t359;
-    pivot[20] = t367;
+    pivot[18] = t315;
+    pivot[19] = t370;
+    pivot[20] = t378;
 }

@@ -2,7 +2,9 @@
 //!
 //! Vehicle occupant model with n = 5 torso elements, a head and a two-joint extensible
 //! neck (docs/model.md §§1–4; the seed's Chapters 3–4 and Appendix A). Inertial axes X
-//! forward, Y right, Z down; SI units; inertial 3-2-1 Euler angles per body.
+//! forward, Y right, Z down; SI units; inertial 3-2-1 Euler angles per body, measured
+//! from the body's reference orientation: `A = A_euler(psi, theta, phi) · A0`, with A0
+//! the parameters `a0_*` (identity by default; §3). Twists: parameter `twist_swing` (§4).
 //!
 //! # Roadmap
 //!
@@ -89,6 +91,61 @@
 //! | 34 | `r_h` | head CG above N-H along the head k axis | m |
 //! | 35 | `d_h` | head CG forward of N-H along the head i axis | m |
 //! | 36 | `g` | gravitational acceleration along +Z (down) | m/s^2 |
+//! | 37 | `a0_1_11` | reference orientation of torso element 1, row 1 column 1 (A = A_euler A0) | 1 |
+//! | 38 | `a0_1_12` | reference orientation of torso element 1, row 1 column 2 (A = A_euler A0) | 1 |
+//! | 39 | `a0_1_13` | reference orientation of torso element 1, row 1 column 3 (A = A_euler A0) | 1 |
+//! | 40 | `a0_1_21` | reference orientation of torso element 1, row 2 column 1 (A = A_euler A0) | 1 |
+//! | 41 | `a0_1_22` | reference orientation of torso element 1, row 2 column 2 (A = A_euler A0) | 1 |
+//! | 42 | `a0_1_23` | reference orientation of torso element 1, row 2 column 3 (A = A_euler A0) | 1 |
+//! | 43 | `a0_1_31` | reference orientation of torso element 1, row 3 column 1 (A = A_euler A0) | 1 |
+//! | 44 | `a0_1_32` | reference orientation of torso element 1, row 3 column 2 (A = A_euler A0) | 1 |
+//! | 45 | `a0_1_33` | reference orientation of torso element 1, row 3 column 3 (A = A_euler A0) | 1 |
+//! | 46 | `a0_2_11` | reference orientation of torso element 2, row 1 column 1 (A = A_euler A0) | 1 |
+//! | 47 | `a0_2_12` | reference orientation of torso element 2, row 1 column 2 (A = A_euler A0) | 1 |
+//! | 48 | `a0_2_13` | reference orientation of torso element 2, row 1 column 3 (A = A_euler A0) | 1 |
+//! | 49 | `a0_2_21` | reference orientation of torso element 2, row 2 column 1 (A = A_euler A0) | 1 |
+//! | 50 | `a0_2_22` | reference orientation of torso element 2, row 2 column 2 (A = A_euler A0) | 1 |
+//! | 51 | `a0_2_23` | reference orientation of torso element 2, row 2 column 3 (A = A_euler A0) | 1 |
+//! | 52 | `a0_2_31` | reference orientation of torso element 2, row 3 column 1 (A = A_euler A0) | 1 |
+//! | 53 | `a0_2_32` | reference orientation of torso element 2, row 3 column 2 (A = A_euler A0) | 1 |
+//! | 54 | `a0_2_33` | reference orientation of torso element 2, row 3 column 3 (A = A_euler A0) | 1 |
+//! | 55 | `a0_3_11` | reference orientation of torso element 3, row 1 column 1 (A = A_euler A0) | 1 |
+//! | 56 | `a0_3_12` | reference orientation of torso element 3, row 1 column 2 (A = A_euler A0) | 1 |
+//! | 57 | `a0_3_13` | reference orientation of torso element 3, row 1 column 3 (A = A_euler A0) | 1 |
+//! | 58 | `a0_3_21` | reference orientation of torso element 3, row 2 column 1 (A = A_euler A0) | 1 |
+//! | 59 | `a0_3_22` | reference orientation of torso element 3, row 2 column 2 (A = A_euler A0) | 1 |
+//! | 60 | `a0_3_23` | reference orientation of torso element 3, row 2 column 3 (A = A_euler A0) | 1 |
+//! | 61 | `a0_3_31` | reference orientation of torso element 3, row 3 column 1 (A = A_euler A0) | 1 |
+//! | 62 | `a0_3_32` | reference orientation of torso element 3, row 3 column 2 (A = A_euler A0) | 1 |
+//! | 63 | `a0_3_33` | reference orientation of torso element 3, row 3 column 3 (A = A_euler A0) | 1 |
+//! | 64 | `a0_4_11` | reference orientation of torso element 4, row 1 column 1 (A = A_euler A0) | 1 |
+//! | 65 | `a0_4_12` | reference orientation of torso element 4, row 1 column 2 (A = A_euler A0) | 1 |
+//! | 66 | `a0_4_13` | reference orientation of torso element 4, row 1 column 3 (A = A_euler A0) | 1 |
+//! | 67 | `a0_4_21` | reference orientation of torso element 4, row 2 column 1 (A = A_euler A0) | 1 |
+//! | 68 | `a0_4_22` | reference orientation of torso element 4, row 2 column 2 (A = A_euler A0) | 1 |
+//! | 69 | `a0_4_23` | reference orientation of torso element 4, row 2 column 3 (A = A_euler A0) | 1 |
+//! | 70 | `a0_4_31` | reference orientation of torso element 4, row 3 column 1 (A = A_euler A0) | 1 |
+//! | 71 | `a0_4_32` | reference orientation of torso element 4, row 3 column 2 (A = A_euler A0) | 1 |
+//! | 72 | `a0_4_33` | reference orientation of torso element 4, row 3 column 3 (A = A_euler A0) | 1 |
+//! | 73 | `a0_5_11` | reference orientation of torso element 5, row 1 column 1 (A = A_euler A0) | 1 |
+//! | 74 | `a0_5_12` | reference orientation of torso element 5, row 1 column 2 (A = A_euler A0) | 1 |
+//! | 75 | `a0_5_13` | reference orientation of torso element 5, row 1 column 3 (A = A_euler A0) | 1 |
+//! | 76 | `a0_5_21` | reference orientation of torso element 5, row 2 column 1 (A = A_euler A0) | 1 |
+//! | 77 | `a0_5_22` | reference orientation of torso element 5, row 2 column 2 (A = A_euler A0) | 1 |
+//! | 78 | `a0_5_23` | reference orientation of torso element 5, row 2 column 3 (A = A_euler A0) | 1 |
+//! | 79 | `a0_5_31` | reference orientation of torso element 5, row 3 column 1 (A = A_euler A0) | 1 |
+//! | 80 | `a0_5_32` | reference orientation of torso element 5, row 3 column 2 (A = A_euler A0) | 1 |
+//! | 81 | `a0_5_33` | reference orientation of torso element 5, row 3 column 3 (A = A_euler A0) | 1 |
+//! | 82 | `a0_h_11` | reference orientation of the head, row 1 column 1 (A = A_euler A0) | 1 |
+//! | 83 | `a0_h_12` | reference orientation of the head, row 1 column 2 (A = A_euler A0) | 1 |
+//! | 84 | `a0_h_13` | reference orientation of the head, row 1 column 3 (A = A_euler A0) | 1 |
+//! | 85 | `a0_h_21` | reference orientation of the head, row 2 column 1 (A = A_euler A0) | 1 |
+//! | 86 | `a0_h_22` | reference orientation of the head, row 2 column 2 (A = A_euler A0) | 1 |
+//! | 87 | `a0_h_23` | reference orientation of the head, row 2 column 3 (A = A_euler A0) | 1 |
+//! | 88 | `a0_h_31` | reference orientation of the head, row 3 column 1 (A = A_euler A0) | 1 |
+//! | 89 | `a0_h_32` | reference orientation of the head, row 3 column 2 (A = A_euler A0) | 1 |
+//! | 90 | `a0_h_33` | reference orientation of the head, row 3 column 3 (A = A_euler A0) | 1 |
+//! | 91 | `twist_swing` | twist measure: 1 = swing-twist twist, 0 = the seed's relative yaw | 1 |
 //!
 //! `d` holds 42 parameter-only subexpressions computed once by `derived`.
 //!
@@ -97,31 +154,32 @@
 //! | function | before CSE | after CSE | add | mul | div | neg | trig | sqrt | lets |
 //! |---|---|---|---|---|---|---|---|---|---|
 //! | `derived` | 220 | 154 | 59 | 95 | 0 | 0 | 0 | 0 | 28 |
-//! | `dynamics` | 165948 | 2082 | 729 | 1263 | 0 | 54 | 36 | 0 | 459 |
-//! | `joint_vectors` | 7766 | 1014 | 372 | 591 | 0 | 15 | 36 | 0 | 255 |
-//! | `dynamics_measures` | 401361 | 4010 | 1375 | 2399 | 99 | 65 | 59 | 13 | 901 |
-//! | `measure_values` | 5770 | 529 | 156 | 298 | 0 | 3 | 59 | 13 | 151 |
-//! | `bodies` | 3374 | 568 | 212 | 320 | 0 | 0 | 36 | 0 | 182 |
-//! | `accelerations` | 9595 | 1086 | 407 | 643 | 0 | 0 | 36 | 0 | 279 |
-//! | `energy_momentum` | 13055 | 892 | 354 | 501 | 0 | 1 | 36 | 0 | 264 |
+//! | `dynamics` | 348616 | 2662 | 984 | 1631 | 0 | 11 | 36 | 0 | 554 |
+//! | `joint_vectors` | 33857 | 2148 | 811 | 1275 | 0 | 26 | 36 | 0 | 412 |
+//! | `dynamics_measures` | 1265220 | 5577 | 2019 | 3349 | 109 | 28 | 59 | 13 | 1149 |
+//! | `measure_values` | 23241 | 849 | 285 | 488 | 0 | 4 | 59 | 13 | 210 |
+//! | `bodies` | 7095 | 838 | 320 | 482 | 0 | 0 | 36 | 0 | 236 |
+//! | `accelerations` | 17403 | 1626 | 623 | 967 | 0 | 0 | 36 | 0 | 379 |
+//! | `energy_momentum` | 26498 | 1162 | 462 | 663 | 0 | 1 | 36 | 0 | 318 |
 //!
-//! `solve` (sparse LDLᵀ, 191 of 276 strict-upper entries of G nonzero, 196 in L): 3455 ops
-//! (1505 add, 1926 mul, 24 div; 573 lets) against 6304 for a dense LDLᵀ of the same size.
+//! `solve` (sparse LDLᵀ, 197 of 276 strict-upper entries of G nonzero, 200 in L): 3605 ops
+//! (1577 add, 2004 mul, 24 div; 587 lets) against 6304 for a dense LDLᵀ of the same size.
 
 /// Number of torso elements.
 pub const N_TORSO: usize = 5;
 /// Number of generalized coordinates, 3n + 9.
 pub const NQ: usize = 24;
-/// Number of parameters, 6n + 7.
-pub const NP: usize = 37;
+/// Number of parameters, 15n + 17 (mass and geometry 6n + 7, then the bodies'
+/// reference orientations and the twist switch).
+pub const NP: usize = 92;
 /// Number of derived (hoisted) parameter-only values.
 pub const ND: usize = 42;
 /// Entries of the packed upper triangle of G.
 pub const MASS_MATRIX_LEN: usize = 300;
 /// Joint-vector values.
-pub const JOINT_VECTOR_LEN: usize = 32;
+pub const JOINT_VECTOR_LEN: usize = 38;
 /// Joint-vector Jacobian entries.
-pub const JOINT_JACOBIAN_LEN: usize = 216;
+pub const JOINT_JACOBIAN_LEN: usize = 258;
 /// Components per body output (3 per body, torso 1..n then head).
 pub const BODY_OUTPUT_LEN: usize = 18;
 /// Deformation measures written by `dynamics_measures`.
@@ -194,6 +252,18 @@ pub const BODY_ANGLES: [[usize; 3]; 6] = [
     [15, 16, 17],
     [18, 19, 20],
 ];
+/// The parameters of each body's reference orientation A0 (row-major; bodies as
+/// in `BODY_ANGLES`), with `A = A_euler(psi, theta, phi) · A0`.
+pub const BODY_ANCHORS: [[usize; 9]; 6] = [
+    [37, 38, 39, 40, 41, 42, 43, 44, 45],
+    [46, 47, 48, 49, 50, 51, 52, 53, 54],
+    [55, 56, 57, 58, 59, 60, 61, 62, 63],
+    [64, 65, 66, 67, 68, 69, 70, 71, 72],
+    [73, 74, 75, 76, 77, 78, 79, 80, 81],
+    [82, 83, 84, 85, 86, 87, 88, 89, 90],
+];
+/// The parameter of the twist switch (1 = swing–twist twist, 0 = the seed's).
+pub const TWIST_SWING: usize = 91;
 /// The coordinates of the neck vector (nx, ny, nz).
 pub const NECK_COORDINATES: [usize; 3] = [21, 22, 23];
 /// Parameters in order, each with what it is (see the roadmap).
@@ -346,51 +416,271 @@ pub const PARAMETERS: [crate::kernel::ParameterLayout; NP] = [
         name: "g",
         key: crate::kernel::ParameterKey::Gravity,
     },
+    crate::kernel::ParameterLayout {
+        name: "a0_1_11",
+        key: crate::kernel::ParameterKey::TorsoAnchor(1, 0, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_1_12",
+        key: crate::kernel::ParameterKey::TorsoAnchor(1, 0, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_1_13",
+        key: crate::kernel::ParameterKey::TorsoAnchor(1, 0, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_1_21",
+        key: crate::kernel::ParameterKey::TorsoAnchor(1, 1, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_1_22",
+        key: crate::kernel::ParameterKey::TorsoAnchor(1, 1, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_1_23",
+        key: crate::kernel::ParameterKey::TorsoAnchor(1, 1, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_1_31",
+        key: crate::kernel::ParameterKey::TorsoAnchor(1, 2, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_1_32",
+        key: crate::kernel::ParameterKey::TorsoAnchor(1, 2, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_1_33",
+        key: crate::kernel::ParameterKey::TorsoAnchor(1, 2, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_2_11",
+        key: crate::kernel::ParameterKey::TorsoAnchor(2, 0, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_2_12",
+        key: crate::kernel::ParameterKey::TorsoAnchor(2, 0, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_2_13",
+        key: crate::kernel::ParameterKey::TorsoAnchor(2, 0, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_2_21",
+        key: crate::kernel::ParameterKey::TorsoAnchor(2, 1, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_2_22",
+        key: crate::kernel::ParameterKey::TorsoAnchor(2, 1, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_2_23",
+        key: crate::kernel::ParameterKey::TorsoAnchor(2, 1, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_2_31",
+        key: crate::kernel::ParameterKey::TorsoAnchor(2, 2, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_2_32",
+        key: crate::kernel::ParameterKey::TorsoAnchor(2, 2, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_2_33",
+        key: crate::kernel::ParameterKey::TorsoAnchor(2, 2, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_3_11",
+        key: crate::kernel::ParameterKey::TorsoAnchor(3, 0, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_3_12",
+        key: crate::kernel::ParameterKey::TorsoAnchor(3, 0, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_3_13",
+        key: crate::kernel::ParameterKey::TorsoAnchor(3, 0, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_3_21",
+        key: crate::kernel::ParameterKey::TorsoAnchor(3, 1, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_3_22",
+        key: crate::kernel::ParameterKey::TorsoAnchor(3, 1, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_3_23",
+        key: crate::kernel::ParameterKey::TorsoAnchor(3, 1, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_3_31",
+        key: crate::kernel::ParameterKey::TorsoAnchor(3, 2, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_3_32",
+        key: crate::kernel::ParameterKey::TorsoAnchor(3, 2, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_3_33",
+        key: crate::kernel::ParameterKey::TorsoAnchor(3, 2, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_4_11",
+        key: crate::kernel::ParameterKey::TorsoAnchor(4, 0, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_4_12",
+        key: crate::kernel::ParameterKey::TorsoAnchor(4, 0, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_4_13",
+        key: crate::kernel::ParameterKey::TorsoAnchor(4, 0, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_4_21",
+        key: crate::kernel::ParameterKey::TorsoAnchor(4, 1, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_4_22",
+        key: crate::kernel::ParameterKey::TorsoAnchor(4, 1, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_4_23",
+        key: crate::kernel::ParameterKey::TorsoAnchor(4, 1, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_4_31",
+        key: crate::kernel::ParameterKey::TorsoAnchor(4, 2, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_4_32",
+        key: crate::kernel::ParameterKey::TorsoAnchor(4, 2, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_4_33",
+        key: crate::kernel::ParameterKey::TorsoAnchor(4, 2, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_5_11",
+        key: crate::kernel::ParameterKey::TorsoAnchor(5, 0, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_5_12",
+        key: crate::kernel::ParameterKey::TorsoAnchor(5, 0, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_5_13",
+        key: crate::kernel::ParameterKey::TorsoAnchor(5, 0, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_5_21",
+        key: crate::kernel::ParameterKey::TorsoAnchor(5, 1, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_5_22",
+        key: crate::kernel::ParameterKey::TorsoAnchor(5, 1, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_5_23",
+        key: crate::kernel::ParameterKey::TorsoAnchor(5, 1, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_5_31",
+        key: crate::kernel::ParameterKey::TorsoAnchor(5, 2, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_5_32",
+        key: crate::kernel::ParameterKey::TorsoAnchor(5, 2, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_5_33",
+        key: crate::kernel::ParameterKey::TorsoAnchor(5, 2, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_h_11",
+        key: crate::kernel::ParameterKey::HeadAnchor(0, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_h_12",
+        key: crate::kernel::ParameterKey::HeadAnchor(0, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_h_13",
+        key: crate::kernel::ParameterKey::HeadAnchor(0, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_h_21",
+        key: crate::kernel::ParameterKey::HeadAnchor(1, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_h_22",
+        key: crate::kernel::ParameterKey::HeadAnchor(1, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_h_23",
+        key: crate::kernel::ParameterKey::HeadAnchor(1, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_h_31",
+        key: crate::kernel::ParameterKey::HeadAnchor(2, 0),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_h_32",
+        key: crate::kernel::ParameterKey::HeadAnchor(2, 1),
+    },
+    crate::kernel::ParameterLayout {
+        name: "a0_h_33",
+        key: crate::kernel::ParameterKey::HeadAnchor(2, 2),
+    },
+    crate::kernel::ParameterLayout {
+        name: "twist_swing",
+        key: crate::kernel::ParameterKey::TwistSwing,
+    },
 ];
 /// Where each joint's vector and Jacobian sit in the outputs of `joint_vectors`.
 pub const JOINT_VECTORS: [crate::kernel::JointVectorLayout; 5] = [
     crate::kernel::JointVectorLayout {
         joint: "joint_1",
-        components: &["C11", "C12", "C21", "C13", "C23", "C33"],
+        components: &["C11", "C12", "C21", "C13", "C23", "C33", "C22"],
         value_offset: 0,
         jacobian_offset: 0,
-        len: 6,
+        len: 7,
         columns: &[3, 4, 5, 6, 7, 8],
         ncols: 6,
     },
     crate::kernel::JointVectorLayout {
         joint: "joint_2",
-        components: &["C11", "C12", "C21", "C13", "C23", "C33"],
-        value_offset: 6,
-        jacobian_offset: 36,
-        len: 6,
+        components: &["C11", "C12", "C21", "C13", "C23", "C33", "C22"],
+        value_offset: 7,
+        jacobian_offset: 42,
+        len: 7,
         columns: &[6, 7, 8, 9, 10, 11],
         ncols: 6,
     },
     crate::kernel::JointVectorLayout {
         joint: "joint_3",
-        components: &["C11", "C12", "C21", "C13", "C23", "C33"],
-        value_offset: 12,
-        jacobian_offset: 72,
-        len: 6,
+        components: &["C11", "C12", "C21", "C13", "C23", "C33", "C22"],
+        value_offset: 14,
+        jacobian_offset: 84,
+        len: 7,
         columns: &[9, 10, 11, 12, 13, 14],
         ncols: 6,
     },
     crate::kernel::JointVectorLayout {
         joint: "joint_4",
-        components: &["C11", "C12", "C21", "C13", "C23", "C33"],
-        value_offset: 18,
-        jacobian_offset: 108,
-        len: 6,
+        components: &["C11", "C12", "C21", "C13", "C23", "C33", "C22"],
+        value_offset: 21,
+        jacobian_offset: 126,
+        len: 7,
         columns: &[12, 13, 14, 15, 16, 17],
         ncols: 6,
     },
     crate::kernel::JointVectorLayout {
         joint: "neck",
-        components: &["u1", "u2", "u3", "D11", "D12", "D13", "D23", "D33"],
-        value_offset: 24,
-        jacobian_offset: 144,
-        len: 8,
+        components: &["u1", "u2", "u3", "D11", "D12", "D13", "D23", "D33", "D21", "D22"],
+        value_offset: 28,
+        jacobian_offset: 168,
+        len: 10,
         columns: &[3, 4, 5, 18, 19, 20, 21, 22, 23],
         ncols: 9,
     },
@@ -624,18 +914,20 @@ pub const LAW_SITES: [crate::kernel::LawSite; 8] = [
 /// The order in which `solve` eliminates the coordinates (pivot k is coordinate
 /// `SOLVE_ORDER[k]`): minimum degree on G's structural pattern.
 pub const SOLVE_ORDER: [usize; NQ] = [
-    21, 23, 22, 20, 19, 18, 15, 12, 9, 6, 17, 16, 14, 13, 11, 10, 8, 7, 5, 4, 3, 2, 1, 0,
+    21, 23, 22, 20, 19, 18, 17, 16, 15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0,
 ];
 /// Structurally nonzero entries of G's strict upper triangle.
-pub const G_NONZEROS: usize = 191;
+pub const G_NONZEROS: usize = 197;
 /// Structurally nonzero entries of the factor L below its diagonal (fill included).
-pub const L_NONZEROS: usize = 196;
+pub const L_NONZEROS: usize = 200;
 /// Everything this kernel numbers, for the runtime.
 pub static LAYOUT: crate::kernel::KernelLayout = crate::kernel::KernelLayout {
     n_torso: N_TORSO,
     coordinates: &COORDINATE_NAMES,
     coordinate_units: &COORDINATE_UNITS,
     body_angles: &BODY_ANGLES,
+    body_anchors: &BODY_ANCHORS,
+    twist_swing: TWIST_SWING,
     neck_coordinates: NECK_COORDINATES,
     parameters: &PARAMETERS,
     derived_len: ND,
@@ -816,7 +1108,7 @@ pub const DERIVED_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
 /// | after CSE | 59 | 95 | 0 | 0 | 0 | 0 | 154 |
 ///
 /// 28 `let` statements.
-pub fn derived(p: &[f64; 37], d: &mut [f64; 42]) {
+pub fn derived(p: &[f64; 92], d: &mut [f64; 42]) {
     let m_1 = p[0];
     let ixx_1 = p[1];
     let iyy_1 = p[2];
@@ -927,10 +1219,10 @@ pub fn derived(p: &[f64; 37], d: &mut [f64; 42]) {
     d[41] = izz_h + m_h * t28;
 }
 pub const DYNAMICS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
-    add: 729,
-    mul: 1263,
+    add: 984,
+    mul: 1631,
     div: 0,
-    neg: 54,
+    neg: 11,
     trig: 36,
     sqrt: 0,
 };
@@ -941,14 +1233,14 @@ pub const DYNAMICS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 33312 | 79385 | 0 | 54 | 53197 | 0 | 165948 |
-/// | after CSE | 729 | 1263 | 0 | 54 | 36 | 0 | 2082 |
+/// | before CSE | 68419 | 160364 | 0 | 11 | 119822 | 0 | 348616 |
+/// | after CSE | 984 | 1631 | 0 | 11 | 36 | 0 | 2662 |
 ///
-/// 459 `let` statements.
+/// 554 `let` statements.
 pub fn dynamics(
     q: &[f64; 24],
     qd: &[f64; 24],
-    p: &[f64; 37],
+    p: &[f64; 92],
     d: &[f64; 42],
     g: &mut [f64; 300],
     f: &mut [f64; 24],
@@ -1031,6 +1323,60 @@ pub fn dynamics(
     let r_h = p[34];
     let d_h = p[35];
     let g_2 = p[36];
+    let a0_1_11 = p[37];
+    let a0_1_12 = p[38];
+    let a0_1_13 = p[39];
+    let a0_1_21 = p[40];
+    let a0_1_22 = p[41];
+    let a0_1_23 = p[42];
+    let a0_1_31 = p[43];
+    let a0_1_32 = p[44];
+    let a0_1_33 = p[45];
+    let a0_2_11 = p[46];
+    let a0_2_12 = p[47];
+    let a0_2_13 = p[48];
+    let a0_2_21 = p[49];
+    let a0_2_22 = p[50];
+    let a0_2_23 = p[51];
+    let a0_2_31 = p[52];
+    let a0_2_32 = p[53];
+    let a0_2_33 = p[54];
+    let a0_3_11 = p[55];
+    let a0_3_12 = p[56];
+    let a0_3_13 = p[57];
+    let a0_3_21 = p[58];
+    let a0_3_22 = p[59];
+    let a0_3_23 = p[60];
+    let a0_3_31 = p[61];
+    let a0_3_32 = p[62];
+    let a0_3_33 = p[63];
+    let a0_4_11 = p[64];
+    let a0_4_12 = p[65];
+    let a0_4_13 = p[66];
+    let a0_4_21 = p[67];
+    let a0_4_22 = p[68];
+    let a0_4_23 = p[69];
+    let a0_4_31 = p[70];
+    let a0_4_32 = p[71];
+    let a0_4_33 = p[72];
+    let a0_5_11 = p[73];
+    let a0_5_12 = p[74];
+    let a0_5_13 = p[75];
+    let a0_5_21 = p[76];
+    let a0_5_22 = p[77];
+    let a0_5_23 = p[78];
+    let a0_5_31 = p[79];
+    let a0_5_32 = p[80];
+    let a0_5_33 = p[81];
+    let a0_h_11 = p[82];
+    let a0_h_12 = p[83];
+    let a0_h_13 = p[84];
+    let a0_h_21 = p[85];
+    let a0_h_22 = p[86];
+    let a0_h_23 = p[87];
+    let a0_h_31 = p[88];
+    let a0_h_32 = p[89];
+    let a0_h_33 = p[90];
     let d0 = d[0];
     let d1 = d[1];
     let d2 = d[2];
@@ -1078,610 +1424,703 @@ pub fn dynamics(
     let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
     let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
     let t1 = c_psi_h * c_theta_h;
-    let t2 = phi_h_dot - psi_h_dot * s_theta_h;
+    let t2 = s_psi_h * c_theta_h;
+    let t3 = a0_h_11 * t1 + a0_h_21 * t2 - a0_h_31 * s_theta_h;
+    let t4 = phi_h_dot - psi_h_dot * s_theta_h;
     let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
-    let t3 = c_theta_h * c_phi_h;
-    let t4 = psi_h_dot * t3 - theta_h_dot * s_phi_h;
-    let t5 = d_h * t2 - r_h * t4;
-    let t6 = c_theta_h * s_phi_h;
-    let t7 = psi_h_dot * t6 + theta_h_dot * c_phi_h;
-    let t8 = t2 * t2 + t7 * t7 + t4 * t4;
-    let t9 = psi_h_dot * phi_h_dot;
-    let t10 = s_theta_h * s_phi_h;
-    let t11 = psi_h_dot * theta_h_dot;
-    let t12 = theta_h_dot * phi_h_dot;
-    let t13 = t3 * t9 - t10 * t11 - s_phi_h * t12;
-    let t14 = t2 * t5 - d_h * t8 - r_h * t13;
-    let t15 = s_theta_h * c_phi_h;
-    let t16 = c_phi_h * t12 + (t6 * t9 + t15 * t11);
-    let t17 = c_theta_h * t11;
-    let t18 = t7 * t5 - (d_h * t16 + r_h * t17);
-    let t19 = c_psi_h * t15 + s_psi_h * s_phi_h;
-    let t20 = t4 * t5 + r_h * t8 - d_h * t13;
+    let t5 = c_theta_h * c_phi_h;
+    let t6 = psi_h_dot * t5 - theta_h_dot * s_phi_h;
+    let t7 = d_h * t4 - r_h * t6;
+    let t8 = c_theta_h * s_phi_h;
+    let t9 = psi_h_dot * t8 + theta_h_dot * c_phi_h;
+    let t10 = t4 * t4 + t9 * t9 + t6 * t6;
+    let t11 = psi_h_dot * phi_h_dot;
+    let t12 = s_theta_h * s_phi_h;
+    let t13 = psi_h_dot * theta_h_dot;
+    let t14 = theta_h_dot * phi_h_dot;
+    let t15 = t5 * t11 - t12 * t13 - s_phi_h * t14;
+    let t16 = t4 * t7 - d_h * t10 - r_h * t15;
+    let t17 = c_psi_h * t12 - s_psi_h * c_phi_h;
+    let t18 = s_psi_h * t12 + c_psi_h * c_phi_h;
+    let t19 = s_theta_h * c_phi_h;
+    let t20 = c_phi_h * t14 + (t8 * t11 + t19 * t13);
+    let t21 = c_theta_h * t13;
+    let t22 = t9 * t7 - (d_h * t20 + r_h * t21);
+    let t23 = c_psi_h * t19 + s_psi_h * s_phi_h;
+    let t24 = s_psi_h * t19 - c_psi_h * s_phi_h;
+    let t25 = a0_h_11 * t23 + a0_h_21 * t24 + a0_h_31 * t5;
+    let t26 = t6 * t7 + r_h * t10 - d_h * t15;
     let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
     let (s_theta_1, c_theta_1) = libm::sincos(theta_1);
-    let t21 = c_psi_1 * c_theta_1;
+    let t27 = c_psi_1 * c_theta_1;
+    let t28 = s_psi_1 * c_theta_1;
+    let t29 = a0_1_11 * t27 + a0_1_21 * t28 - a0_1_31 * s_theta_1;
     let (s_phi_1, c_phi_1) = libm::sincos(phi_1);
-    let t22 = c_theta_1 * s_phi_1;
-    let t23 = psi_1_dot * t22 + theta_1_dot * c_phi_1;
-    let t24 = c_theta_1 * c_phi_1;
-    let t25 = psi_1_dot * t24 - theta_1_dot * s_phi_1;
-    let t26 = phi_1_dot - psi_1_dot * s_theta_1;
-    let t27 = nx - t_0;
-    let t28 = nz + d3;
-    let t29 = t26 * t27 + ny * t23 + t25 * t28;
-    let t30 = t26 * t26 + t23 * t23 + t25 * t25;
-    let t31 = theta_1_dot * phi_1_dot;
-    let t32 = psi_1_dot * phi_1_dot;
-    let t33 = s_theta_1 * c_phi_1;
-    let t34 = psi_1_dot * theta_1_dot;
-    let t35 = c_phi_1 * t31 + (t22 * t32 + t33 * t34);
-    let t36 = s_theta_1 * s_phi_1;
-    let t37 = t24 * t32 - t36 * t34 - s_phi_1 * t31;
-    let t38 = 2.0 * (nz_dot * t23 - ny_dot * t25)
-        + (t26 * t29 - t30 * t27 + (ny * t35 + t37 * t28));
-    let t39 = c_psi_1 * t36 - s_psi_1 * c_phi_1;
-    let t40 = c_theta_1 * t34;
-    let t41 = 2.0 * (nx_dot * t25 - nz_dot * t26)
-        + (t23 * t29 - ny * t30 + (t40 * t28 - t35 * t27));
-    let t42 = c_psi_1 * t33 + s_psi_1 * s_phi_1;
-    let t43 = 2.0 * (ny_dot * t26 - nx_dot * t23)
-        + (t25 * t29 - t30 * t28 - (ny * t40 + t37 * t27));
-    let t44 = t1 * t14 + (c_psi_h * t10 - s_psi_h * c_phi_h) * t18 + t19 * t20
-        + (t21 * t38 + t39 * t41 + t42 * t43);
-    let t45 = m_h * t44;
+    let t30 = c_theta_1 * s_phi_1;
+    let t31 = psi_1_dot * t30 + theta_1_dot * c_phi_1;
+    let t32 = c_theta_1 * c_phi_1;
+    let t33 = psi_1_dot * t32 - theta_1_dot * s_phi_1;
+    let t34 = phi_1_dot - psi_1_dot * s_theta_1;
+    let t35 = nx - t_0;
+    let t36 = nz + d3;
+    let t37 = t34 * t35 + ny * t31 + t33 * t36;
+    let t38 = t34 * t34 + t31 * t31 + t33 * t33;
+    let t39 = theta_1_dot * phi_1_dot;
+    let t40 = psi_1_dot * phi_1_dot;
+    let t41 = s_theta_1 * c_phi_1;
+    let t42 = psi_1_dot * theta_1_dot;
+    let t43 = c_phi_1 * t39 + (t30 * t40 + t41 * t42);
+    let t44 = s_theta_1 * s_phi_1;
+    let t45 = t32 * t40 - t44 * t42 - s_phi_1 * t39;
+    let t46 = 2.0 * (nz_dot * t31 - ny_dot * t33)
+        + (t34 * t37 - t38 * t35 + (ny * t43 + t45 * t36));
+    let t47 = c_psi_1 * t44 - s_psi_1 * c_phi_1;
+    let t48 = s_psi_1 * t44 + c_psi_1 * c_phi_1;
+    let t49 = a0_1_11 * t47 + a0_1_21 * t48 + a0_1_31 * t30;
+    let t50 = c_theta_1 * t42;
+    let t51 = 2.0 * (nx_dot * t33 - nz_dot * t34)
+        + (t31 * t37 - ny * t38 + (t50 * t36 - t43 * t35));
+    let t52 = c_psi_1 * t41 + s_psi_1 * s_phi_1;
+    let t53 = s_psi_1 * t41 - c_psi_1 * s_phi_1;
+    let t54 = a0_1_11 * t52 + a0_1_21 * t53 + a0_1_31 * t32;
+    let t55 = 2.0 * (ny_dot * t34 - nx_dot * t31)
+        + (t33 * t37 - t38 * t36 - (ny * t50 + t45 * t35));
+    let t56 = t3 * t16 + (a0_h_11 * t17 + a0_h_21 * t18 + a0_h_31 * t8) * t22 + t25 * t26
+        + (t29 * t46 + t49 * t51 + t54 * t55);
+    let t57 = m_h * t56;
     let (s_psi_5, c_psi_5) = libm::sincos(psi_5);
     let (s_theta_5, c_theta_5) = libm::sincos(theta_5);
-    let t46 = c_psi_5 * c_theta_5;
-    let t47 = phi_5_dot - psi_5_dot * s_theta_5;
+    let t58 = c_psi_5 * c_theta_5;
+    let t59 = s_psi_5 * c_theta_5;
+    let t60 = a0_5_11 * t58 + a0_5_21 * t59 - a0_5_31 * s_theta_5;
+    let t61 = phi_5_dot - psi_5_dot * s_theta_5;
     let (s_phi_5, c_phi_5) = libm::sincos(phi_5);
-    let t48 = c_theta_5 * c_phi_5;
-    let t49 = psi_5_dot * t48 - theta_5_dot * s_phi_5;
-    let t50 = t_4 * t47 + 0.5 * (l_5 * t49);
-    let t51 = c_theta_5 * s_phi_5;
-    let t52 = psi_5_dot * t51 + theta_5_dot * c_phi_5;
-    let t53 = t47 * t47 + t52 * t52 + t49 * t49;
-    let t54 = psi_5_dot * phi_5_dot;
-    let t55 = s_theta_5 * s_phi_5;
-    let t56 = psi_5_dot * theta_5_dot;
-    let t57 = theta_5_dot * phi_5_dot;
-    let t58 = t48 * t54 - t55 * t56 - s_phi_5 * t57;
-    let t59 = t47 * t50 - t_4 * t53 + 0.5 * (l_5 * t58);
-    let t60 = s_theta_5 * c_phi_5;
-    let t61 = c_phi_5 * t57 + (t51 * t54 + t60 * t56);
-    let t62 = c_theta_5 * t56;
-    let t63 = t52 * t50 - (t_4 * t61 + -0.5 * (l_5 * t62));
-    let t64 = c_psi_5 * t60 + s_psi_5 * s_phi_5;
-    let t65 = t49 * t50 - 0.5 * (l_5 * t53) - t_4 * t58;
-    let t66 = 0.5 * (l_1 * t25) - t_1 * t26;
-    let t67 = t26 * t66 + t_1 * t30 + 0.5 * (l_1 * t37);
-    let t68 = t23 * t66 + (t_1 * t35 - -0.5 * (l_1 * t40));
-    let t69 = t25 * t66 - 0.5 * (l_1 * t30) + t_1 * t37;
-    let t70 = t21 * t67 + t39 * t68 + t42 * t69;
+    let t62 = c_theta_5 * c_phi_5;
+    let t63 = psi_5_dot * t62 - theta_5_dot * s_phi_5;
+    let t64 = t_4 * t61 + 0.5 * (l_5 * t63);
+    let t65 = c_theta_5 * s_phi_5;
+    let t66 = psi_5_dot * t65 + theta_5_dot * c_phi_5;
+    let t67 = t61 * t61 + t66 * t66 + t63 * t63;
+    let t68 = psi_5_dot * phi_5_dot;
+    let t69 = s_theta_5 * s_phi_5;
+    let t70 = psi_5_dot * theta_5_dot;
+    let t71 = theta_5_dot * phi_5_dot;
+    let t72 = t62 * t68 - t69 * t70 - s_phi_5 * t71;
+    let t73 = t61 * t64 - t_4 * t67 + 0.5 * (l_5 * t72);
+    let t74 = c_psi_5 * t69 - s_psi_5 * c_phi_5;
+    let t75 = s_psi_5 * t69 + c_psi_5 * c_phi_5;
+    let t76 = s_theta_5 * c_phi_5;
+    let t77 = c_phi_5 * t71 + (t65 * t68 + t76 * t70);
+    let t78 = c_theta_5 * t70;
+    let t79 = t66 * t64 - (t_4 * t77 + -0.5 * (l_5 * t78));
+    let t80 = c_psi_5 * t76 + s_psi_5 * s_phi_5;
+    let t81 = s_psi_5 * t76 - c_psi_5 * s_phi_5;
+    let t82 = a0_5_11 * t80 + a0_5_21 * t81 + a0_5_31 * t62;
+    let t83 = t63 * t64 - 0.5 * (l_5 * t67) - t_4 * t72;
+    let t84 = 0.5 * (l_1 * t33) - t_1 * t34;
+    let t85 = t34 * t84 + t_1 * t38 + 0.5 * (l_1 * t45);
+    let t86 = t31 * t84 + (t_1 * t43 - -0.5 * (l_1 * t50));
+    let t87 = t33 * t84 - 0.5 * (l_1 * t38) + t_1 * t45;
+    let t88 = t29 * t85 + t49 * t86 + t54 * t87;
     let (s_psi_2, c_psi_2) = libm::sincos(psi_2);
     let (s_theta_2, c_theta_2) = libm::sincos(theta_2);
-    let t71 = c_psi_2 * c_theta_2;
+    let t89 = c_psi_2 * c_theta_2;
+    let t90 = s_psi_2 * c_theta_2;
+    let t91 = a0_2_11 * t89 + a0_2_21 * t90 - a0_2_31 * s_theta_2;
     let (s_phi_2, c_phi_2) = libm::sincos(phi_2);
-    let t72 = c_theta_2 * c_phi_2;
-    let t73 = psi_2_dot * phi_2_dot;
-    let t74 = s_theta_2 * s_phi_2;
-    let t75 = psi_2_dot * theta_2_dot;
-    let t76 = theta_2_dot * phi_2_dot;
-    let t77 = t72 * t73 - t74 * t75 - s_phi_2 * t76;
-    let t78 = l_2 * t77;
-    let t79 = phi_2_dot - psi_2_dot * s_theta_2;
-    let t80 = psi_2_dot * t72 - theta_2_dot * s_phi_2;
-    let t81 = l_2 * t80;
-    let t82 = t81 + t79 * d0;
-    let t83 = c_theta_2 * s_phi_2;
-    let t84 = psi_2_dot * t83 + theta_2_dot * c_phi_2;
-    let t85 = t79 * t79 + t84 * t84 + t80 * t80;
-    let t86 = t78 + (t79 * t82 - t85 * d0);
-    let t87 = c_psi_2 * t74 - s_psi_2 * c_phi_2;
-    let t88 = c_theta_2 * t75;
-    let t89 = l_2 * t88;
-    let t90 = s_theta_2 * c_phi_2;
-    let t91 = c_phi_2 * t76 + (t83 * t73 + t90 * t75);
-    let t92 = t84 * t82 + (t89 - t91 * d0);
-    let t93 = c_psi_2 * t90 + s_psi_2 * s_phi_2;
-    let t94 = l_2 * t85;
-    let t95 = t80 * t82 - t94 - t77 * d0;
-    let t96 = t70 + (t71 * t86 + t87 * t92 + t93 * t95);
+    let t92 = c_theta_2 * c_phi_2;
+    let t93 = psi_2_dot * phi_2_dot;
+    let t94 = s_theta_2 * s_phi_2;
+    let t95 = psi_2_dot * theta_2_dot;
+    let t96 = theta_2_dot * phi_2_dot;
+    let t97 = t92 * t93 - t94 * t95 - s_phi_2 * t96;
+    let t98 = l_2 * t97;
+    let t99 = phi_2_dot - psi_2_dot * s_theta_2;
+    let t100 = psi_2_dot * t92 - theta_2_dot * s_phi_2;
+    let t101 = l_2 * t100;
+    let t102 = t101 + t99 * d0;
+    let t103 = c_theta_2 * s_phi_2;
+    let t104 = psi_2_dot * t103 + theta_2_dot * c_phi_2;
+    let t105 = t99 * t99 + t104 * t104 + t100 * t100;
+    let t106 = t98 + (t99 * t102 - t105 * d0);
+    let t107 = c_psi_2 * t94 - s_psi_2 * c_phi_2;
+    let t108 = s_psi_2 * t94 + c_psi_2 * c_phi_2;
+    let t109 = a0_2_11 * t107 + a0_2_21 * t108 + a0_2_31 * t103;
+    let t110 = c_theta_2 * t95;
+    let t111 = l_2 * t110;
+    let t112 = s_theta_2 * c_phi_2;
+    let t113 = c_phi_2 * t96 + (t103 * t93 + t112 * t95);
+    let t114 = t104 * t102 + (t111 - t113 * d0);
+    let t115 = c_psi_2 * t112 + s_psi_2 * s_phi_2;
+    let t116 = s_psi_2 * t112 - c_psi_2 * s_phi_2;
+    let t117 = a0_2_11 * t115 + a0_2_21 * t116 + a0_2_31 * t92;
+    let t118 = l_2 * t105;
+    let t119 = t100 * t102 - t118 - t97 * d0;
+    let t120 = t88 + (t91 * t106 + t109 * t114 + t117 * t119);
     let (s_psi_3, c_psi_3) = libm::sincos(psi_3);
     let (s_theta_3, c_theta_3) = libm::sincos(theta_3);
-    let t97 = c_psi_3 * c_theta_3;
+    let t121 = c_psi_3 * c_theta_3;
+    let t122 = s_psi_3 * c_theta_3;
+    let t123 = a0_3_11 * t121 + a0_3_21 * t122 - a0_3_31 * s_theta_3;
     let (s_phi_3, c_phi_3) = libm::sincos(phi_3);
-    let t98 = c_theta_3 * c_phi_3;
-    let t99 = psi_3_dot * phi_3_dot;
-    let t100 = s_theta_3 * s_phi_3;
-    let t101 = psi_3_dot * theta_3_dot;
-    let t102 = theta_3_dot * phi_3_dot;
-    let t103 = t98 * t99 - t100 * t101 - s_phi_3 * t102;
-    let t104 = l_3 * t103;
-    let t105 = phi_3_dot - psi_3_dot * s_theta_3;
-    let t106 = psi_3_dot * t98 - theta_3_dot * s_phi_3;
-    let t107 = l_3 * t106;
-    let t108 = t107 + t105 * d1;
-    let t109 = c_theta_3 * s_phi_3;
-    let t110 = psi_3_dot * t109 + theta_3_dot * c_phi_3;
-    let t111 = t105 * t105 + t110 * t110 + t106 * t106;
-    let t112 = t104 + (t105 * t108 - t111 * d1);
-    let t113 = c_psi_3 * t100 - s_psi_3 * c_phi_3;
-    let t114 = c_theta_3 * t101;
-    let t115 = l_3 * t114;
-    let t116 = s_theta_3 * c_phi_3;
-    let t117 = c_phi_3 * t102 + (t109 * t99 + t116 * t101);
-    let t118 = t110 * t108 + (t115 - t117 * d1);
-    let t119 = c_psi_3 * t116 + s_psi_3 * s_phi_3;
-    let t120 = l_3 * t111;
-    let t121 = t106 * t108 - t120 - t103 * d1;
-    let t122 = t96 + (t97 * t112 + t113 * t118 + t119 * t121);
+    let t124 = c_theta_3 * c_phi_3;
+    let t125 = psi_3_dot * phi_3_dot;
+    let t126 = s_theta_3 * s_phi_3;
+    let t127 = psi_3_dot * theta_3_dot;
+    let t128 = theta_3_dot * phi_3_dot;
+    let t129 = t124 * t125 - t126 * t127 - s_phi_3 * t128;
+    let t130 = l_3 * t129;
+    let t131 = phi_3_dot - psi_3_dot * s_theta_3;
+    let t132 = psi_3_dot * t124 - theta_3_dot * s_phi_3;
+    let t133 = l_3 * t132;
+    let t134 = t133 + t131 * d1;
+    let t135 = c_theta_3 * s_phi_3;
+    let t136 = psi_3_dot * t135 + theta_3_dot * c_phi_3;
+    let t137 = t131 * t131 + t136 * t136 + t132 * t132;
+    let t138 = t130 + (t131 * t134 - t137 * d1);
+    let t139 = c_psi_3 * t126 - s_psi_3 * c_phi_3;
+    let t140 = s_psi_3 * t126 + c_psi_3 * c_phi_3;
+    let t141 = a0_3_11 * t139 + a0_3_21 * t140 + a0_3_31 * t135;
+    let t142 = c_theta_3 * t127;
+    let t143 = l_3 * t142;
+    let t144 = s_theta_3 * c_phi_3;
+    let t145 = c_phi_3 * t128 + (t135 * t125 + t144 * t127);
+    let t146 = t136 * t134 + (t143 - t145 * d1);
+    let t147 = c_psi_3 * t144 + s_psi_3 * s_phi_3;
+    let t148 = s_psi_3 * t144 - c_psi_3 * s_phi_3;
+    let t149 = a0_3_11 * t147 + a0_3_21 * t148 + a0_3_31 * t124;
+    let t150 = l_3 * t137;
+    let t151 = t132 * t134 - t150 - t129 * d1;
+    let t152 = t120 + (t123 * t138 + t141 * t146 + t149 * t151);
     let (s_psi_4, c_psi_4) = libm::sincos(psi_4);
     let (s_theta_4, c_theta_4) = libm::sincos(theta_4);
-    let t123 = c_psi_4 * c_theta_4;
+    let t153 = c_psi_4 * c_theta_4;
+    let t154 = s_psi_4 * c_theta_4;
+    let t155 = a0_4_11 * t153 + a0_4_21 * t154 - a0_4_31 * s_theta_4;
     let (s_phi_4, c_phi_4) = libm::sincos(phi_4);
-    let t124 = c_theta_4 * c_phi_4;
-    let t125 = psi_4_dot * phi_4_dot;
-    let t126 = s_theta_4 * s_phi_4;
-    let t127 = psi_4_dot * theta_4_dot;
-    let t128 = theta_4_dot * phi_4_dot;
-    let t129 = t124 * t125 - t126 * t127 - s_phi_4 * t128;
-    let t130 = l_4 * t129;
-    let t131 = phi_4_dot - psi_4_dot * s_theta_4;
-    let t132 = psi_4_dot * t124 - theta_4_dot * s_phi_4;
-    let t133 = l_4 * t132;
-    let t134 = t133 + t131 * d2;
-    let t135 = c_theta_4 * s_phi_4;
-    let t136 = psi_4_dot * t135 + theta_4_dot * c_phi_4;
-    let t137 = t131 * t131 + t136 * t136 + t132 * t132;
-    let t138 = t130 + (t131 * t134 - t137 * d2);
-    let t139 = c_psi_4 * t126 - s_psi_4 * c_phi_4;
-    let t140 = c_theta_4 * t127;
-    let t141 = l_4 * t140;
-    let t142 = s_theta_4 * c_phi_4;
-    let t143 = c_phi_4 * t128 + (t135 * t125 + t142 * t127);
-    let t144 = t136 * t134 + (t141 - t143 * d2);
-    let t145 = c_psi_4 * t142 + s_psi_4 * s_phi_4;
-    let t146 = l_4 * t137;
-    let t147 = t132 * t134 - t146 - t129 * d2;
-    let t148 = t46 * t59 + (c_psi_5 * t55 - s_psi_5 * c_phi_5) * t63 + t64 * t65
-        + (t122 + (t123 * t138 + t139 * t144 + t145 * t147));
-    let t149 = m_5 * t148;
-    let t150 = t_3 * t131 + 0.5 * t133;
-    let t151 = t131 * t150 - t_3 * t137 + 0.5 * t130;
-    let t152 = t136 * t150 - (t_3 * t143 + -0.5 * t141);
-    let t153 = t132 * t150 - 0.5 * t146 - t_3 * t129;
-    let t154 = m_4 * (t123 * t151 + t139 * t152 + t145 * t153 + t122);
-    let t155 = t_1 * t79 + 0.5 * t81;
-    let t156 = t79 * t155 - t_1 * t85 + 0.5 * t78;
-    let t157 = t84 * t155 - (t_1 * t91 + -0.5 * t89);
-    let t158 = t80 * t155 - 0.5 * t94 - t_1 * t77;
-    let t159 = m_2 * (t70 + (t71 * t156 + t87 * t157 + t93 * t158));
-    let t160 = t_2 * t105 + 0.5 * t107;
-    let t161 = t105 * t160 - t_2 * t111 + 0.5 * t104;
-    let t162 = t110 * t160 - (t_2 * t117 + -0.5 * t115);
-    let t163 = t106 * t160 - 0.5 * t120 - t_2 * t103;
-    let t164 = m_3 * (t97 * t161 + t113 * t162 + t119 * t163 + t96);
-    f[0] = -(t45 + (t149 + (t154 + (t159 + t164))));
-    let t165 = s_psi_h * c_theta_h;
-    let t166 = s_psi_h * t15 - c_psi_h * s_phi_h;
-    let t167 = s_psi_1 * c_theta_1;
-    let t168 = s_psi_1 * t36 + c_psi_1 * c_phi_1;
-    let t169 = s_psi_1 * t33 - c_psi_1 * s_phi_1;
-    let t170 = t165 * t14 + (s_psi_h * t10 + c_psi_h * c_phi_h) * t18 + t166 * t20
-        + (t167 * t38 + t168 * t41 + t169 * t43);
-    let t171 = m_h * t170;
-    let t172 = s_psi_5 * c_theta_5;
-    let t173 = s_psi_5 * t60 - c_psi_5 * s_phi_5;
-    let t174 = t167 * t67 + t168 * t68 + t169 * t69;
-    let t175 = s_psi_2 * c_theta_2;
-    let t176 = s_psi_2 * t74 + c_psi_2 * c_phi_2;
-    let t177 = s_psi_2 * t90 - c_psi_2 * s_phi_2;
-    let t178 = t174 + (t175 * t86 + t176 * t92 + t177 * t95);
-    let t179 = s_psi_3 * c_theta_3;
-    let t180 = s_psi_3 * t100 + c_psi_3 * c_phi_3;
-    let t181 = s_psi_3 * t116 - c_psi_3 * s_phi_3;
-    let t182 = t178 + (t179 * t112 + t180 * t118 + t181 * t121);
-    let t183 = s_psi_4 * c_theta_4;
-    let t184 = s_psi_4 * t126 + c_psi_4 * c_phi_4;
-    let t185 = s_psi_4 * t142 - c_psi_4 * s_phi_4;
-    let t186 = t172 * t59 + (s_psi_5 * t55 + c_psi_5 * c_phi_5) * t63 + t173 * t65
-        + (t182 + (t183 * t138 + t184 * t144 + t185 * t147));
-    let t187 = m_5 * t186;
-    let t188 = m_4 * (t183 * t151 + t184 * t152 + t185 * t153 + t182);
-    let t189 = m_2 * (t174 + (t175 * t156 + t176 * t157 + t177 * t158));
-    let t190 = m_3 * (t179 * t161 + t180 * t162 + t181 * t163 + t178);
-    f[1] = -(t171 + (t187 + (t188 + (t189 + t190))));
-    let t191 = m_h
-        * (g_2
-            - (t6 * t18 - s_theta_h * t14 + t3 * t20
-                + (t22 * t41 - s_theta_1 * t38 + t24 * t43)));
-    let t192 = t22 * t68 - s_theta_1 * t67 + t24 * t69;
-    let t193 = t192 + (t83 * t92 - s_theta_2 * t86 + t72 * t95);
-    let t194 = t193 + (t109 * t118 - s_theta_3 * t112 + t98 * t121);
-    let t195 = g_2
-        - (t51 * t63 - s_theta_5 * t59 + t48 * t65
-            + (t194 + (t135 * t144 - s_theta_4 * t138 + t124 * t147)));
-    let t196 = m_5 * t195;
-    let t197 = m_4 * (g_2 - (t135 * t152 - s_theta_4 * t151 + t124 * t153 + t194));
-    let t198 = m_3 * (g_2 - (t109 * t162 - s_theta_3 * t161 + t98 * t163 + t193));
-    let t199 = m_2 * (g_2 - (t192 + (t83 * t157 - s_theta_2 * t156 + t72 * t158)));
-    f[2] = t191 + (t196 + (t197 + (t198 + (t199 + d4))));
-    let t200 = iyy_1 * t23;
-    let t201 = ixx_1 * t26;
-    let t202 = izz_1 * t35 - (t26 * t200 - t23 * t201);
-    let t203 = izz_1 * t25;
-    let t204 = ixx_1 * t40 - (t23 * t203 - t25 * t200);
-    let t205 = iyy_1 * t37 + (t25 * t201 - t26 * t203);
-    let t206 = 0.5 * (l_1 * t169);
-    let t207 = t_1 * t167;
-    let t208 = t206 - t207;
-    let t209 = t154 + t149;
-    let t210 = t164 + t209;
-    let t211 = t159 + t210;
-    let t212 = 0.5 * (l_1 * t42) - t_1 * t21;
-    let t213 = t188 + t187;
-    let t214 = t190 + t213;
-    let t215 = t189 + t214;
-    let t216 = t167 * t27 + ny * t168 + t169 * t28;
-    let t217 = t21 * t27 + ny * t39 + t42 * t28;
-    let t218 = t208 * t211 - t212 * t215 + (t216 * t45 - t217 * t171);
-    f[3] = t24 * t202 - (s_theta_1 * t204 + t22 * t205) + t218;
-    let t219 = t197 + t196;
-    let t220 = t198 + t219;
-    let t221 = t199 + t220;
-    let t222 = t_1 * s_theta_1 + 0.5 * (l_1 * t24);
-    let t223 = ny * t22 - s_theta_1 * t27 + t24 * t28;
-    let t224 = t208 * t221 + t222 * t215 + (t216 * t191 + t223 * t171);
-    let t225 = t222 * t211 + t212 * t221 + (t223 * t45 + t217 * t191);
-    f[4] = -(c_phi_1 * t205 + s_phi_1 * t202 + (s_psi_1 * t224 + c_psi_1 * t225));
-    f[5] = t204 + (t21 * t224 - t167 * t225 - s_theta_1 * t218);
-    let t226 = iyy_2 * t84;
-    let t227 = ixx_2 * t79;
-    let t228 = izz_2 * t91 - (t79 * t226 - t84 * t227);
-    let t229 = izz_2 * t80;
-    let t230 = ixx_2 * t88 - (t84 * t229 - t80 * t226);
-    let t231 = iyy_2 * t77 + (t80 * t227 - t79 * t229);
-    let t232 = l_2 * t177;
-    let t233 = t_1 * t175 + 0.5 * t232;
-    let t234 = l_2 * t93;
-    let t235 = t_1 * t71 + 0.5 * t234;
-    let t236 = t232 + t175 * d0;
-    let t237 = t234 + t71 * d0;
-    let t238 = t233 * t159 - t235 * t189 + (t236 * t210 - t237 * t214);
-    f[6] = t72 * t228 - (s_theta_2 * t230 + t83 * t231) + t238;
-    let t239 = l_2 * t72;
-    let t240 = 0.5 * t239 - t_1 * s_theta_2;
-    let t241 = t239 - s_theta_2 * d0;
-    let t242 = t233 * t199 + t240 * t189 + (t236 * t220 + t241 * t214);
-    let t243 = t240 * t159 + t235 * t199 + (t241 * t210 + t237 * t220);
-    f[7] = -(c_phi_2 * t231 + s_phi_2 * t228 + (s_psi_2 * t242 + c_psi_2 * t243));
-    f[8] = t230 + (t71 * t242 - t175 * t243 - s_theta_2 * t238);
-    let t244 = iyy_3 * t110;
-    let t245 = ixx_3 * t105;
-    let t246 = izz_3 * t117 - (t105 * t244 - t110 * t245);
-    let t247 = izz_3 * t106;
-    let t248 = ixx_3 * t114 - (t110 * t247 - t106 * t244);
-    let t249 = iyy_3 * t103 + (t106 * t245 - t105 * t247);
-    let t250 = l_3 * t181;
-    let t251 = t_2 * t179 + 0.5 * t250;
-    let t252 = l_3 * t119;
-    let t253 = t_2 * t97 + 0.5 * t252;
-    let t254 = t250 + t179 * d1;
-    let t255 = t252 + t97 * d1;
-    let t256 = t251 * t164 - t253 * t190 + (t254 * t209 - t255 * t213);
-    f[9] = t98 * t246 - (s_theta_3 * t248 + t109 * t249) + t256;
-    let t257 = l_3 * t98;
-    let t258 = 0.5 * t257 - t_2 * s_theta_3;
-    let t259 = t257 - s_theta_3 * d1;
-    let t260 = t251 * t198 + t258 * t190 + (t254 * t219 + t259 * t213);
-    let t261 = t258 * t164 + t253 * t198 + (t259 * t209 + t255 * t219);
-    f[10] = -(c_phi_3 * t249 + s_phi_3 * t246 + (s_psi_3 * t260 + c_psi_3 * t261));
-    f[11] = t248 + (t97 * t260 - t179 * t261 - s_theta_3 * t256);
-    let t262 = iyy_4 * t136;
-    let t263 = ixx_4 * t131;
-    let t264 = izz_4 * t143 - (t131 * t262 - t136 * t263);
-    let t265 = izz_4 * t132;
-    let t266 = ixx_4 * t140 - (t136 * t265 - t132 * t262);
-    let t267 = iyy_4 * t129 + (t132 * t263 - t131 * t265);
-    let t268 = l_4 * t185;
-    let t269 = t_3 * t183 + 0.5 * t268;
-    let t270 = l_4 * t145;
-    let t271 = t_3 * t123 + 0.5 * t270;
-    let t272 = t268 + t183 * d2;
-    let t273 = t270 + t123 * d2;
-    let t274 = t269 * t154 - t271 * t188 + (t272 * t149 - t273 * t187);
-    f[12] = t124 * t264 - (s_theta_4 * t266 + t135 * t267) + t274;
-    let t275 = l_4 * t124;
-    let t276 = 0.5 * t275 - t_3 * s_theta_4;
-    let t277 = t275 - s_theta_4 * d2;
-    let t278 = t269 * t197 + t276 * t188 + (t272 * t196 + t277 * t187);
-    let t279 = t276 * t154 + t271 * t197 + (t277 * t149 + t273 * t196);
-    f[13] = -(c_phi_4 * t267 + s_phi_4 * t264 + (s_psi_4 * t278 + c_psi_4 * t279));
-    f[14] = t266 + (t123 * t278 - t183 * t279 - s_theta_4 * t274);
-    let t280 = iyy_5 * t52;
-    let t281 = ixx_5 * t47;
-    let t282 = izz_5 * t61 - (t47 * t280 - t52 * t281);
-    let t283 = izz_5 * t49;
-    let t284 = ixx_5 * t62 - (t52 * t283 - t49 * t280);
-    let t285 = iyy_5 * t58 + (t49 * t281 - t47 * t283);
-    let t286 = t_4 * t172 + 0.5 * (l_5 * t173);
-    let t287 = t_4 * t46 + 0.5 * (l_5 * t64);
-    let t288 = t286 * t149 - t287 * t187;
-    f[15] = t48 * t282 - (s_theta_5 * t284 + t51 * t285) + t288;
-    let t289 = 0.5 * (l_5 * t48) - t_4 * s_theta_5;
-    let t290 = t286 * t196 + t289 * t187;
-    let t291 = t289 * t149 + t287 * t196;
-    f[16] = -(c_phi_5 * t285 + s_phi_5 * t282 + (s_psi_5 * t290 + c_psi_5 * t291));
-    f[17] = t284 + (t46 * t290 - t172 * t291 - s_theta_5 * t288);
-    let t292 = iyy_h * t7;
-    let t293 = ixx_h * t2;
-    let t294 = izz_h * t16 - (t2 * t292 - t7 * t293);
-    let t295 = izz_h * t4;
-    let t296 = ixx_h * t17 - (t7 * t295 - t4 * t292);
-    let t297 = iyy_h * t13 + (t4 * t293 - t2 * t295);
-    let t298 = d_h * t165 - r_h * t166;
-    let t299 = d_h * t1 - r_h * t19;
-    let t300 = t298 * t45 - t299 * t171;
-    f[18] = t3 * t294 - (s_theta_h * t296 + t6 * t297) + t300;
-    let t301 = d_h * s_theta_h + r_h * t3;
-    let t302 = t301 * t45 - t299 * t191;
-    let t303 = t298 * t191 - t301 * t171;
-    f[19] = c_psi_h * t302 - s_psi_h * t303 - (c_phi_h * t297 + s_phi_h * t294);
-    f[20] = t296 + (t1 * t303 + t165 * t302 - s_theta_h * t300);
-    f[21] = -(t21 * t45 + t167 * t171 + s_theta_1 * t191);
-    f[22] = t22 * t191 - (t39 * t45 + t168 * t171);
-    f[23] = t24 * t191 - (t42 * t45 + t169 * t171);
+    let t156 = c_theta_4 * c_phi_4;
+    let t157 = psi_4_dot * phi_4_dot;
+    let t158 = s_theta_4 * s_phi_4;
+    let t159 = psi_4_dot * theta_4_dot;
+    let t160 = theta_4_dot * phi_4_dot;
+    let t161 = t156 * t157 - t158 * t159 - s_phi_4 * t160;
+    let t162 = l_4 * t161;
+    let t163 = phi_4_dot - psi_4_dot * s_theta_4;
+    let t164 = psi_4_dot * t156 - theta_4_dot * s_phi_4;
+    let t165 = l_4 * t164;
+    let t166 = t165 + t163 * d2;
+    let t167 = c_theta_4 * s_phi_4;
+    let t168 = psi_4_dot * t167 + theta_4_dot * c_phi_4;
+    let t169 = t163 * t163 + t168 * t168 + t164 * t164;
+    let t170 = t162 + (t163 * t166 - t169 * d2);
+    let t171 = c_psi_4 * t158 - s_psi_4 * c_phi_4;
+    let t172 = s_psi_4 * t158 + c_psi_4 * c_phi_4;
+    let t173 = a0_4_11 * t171 + a0_4_21 * t172 + a0_4_31 * t167;
+    let t174 = c_theta_4 * t159;
+    let t175 = l_4 * t174;
+    let t176 = s_theta_4 * c_phi_4;
+    let t177 = c_phi_4 * t160 + (t167 * t157 + t176 * t159);
+    let t178 = t168 * t166 + (t175 - t177 * d2);
+    let t179 = c_psi_4 * t176 + s_psi_4 * s_phi_4;
+    let t180 = s_psi_4 * t176 - c_psi_4 * s_phi_4;
+    let t181 = a0_4_11 * t179 + a0_4_21 * t180 + a0_4_31 * t156;
+    let t182 = l_4 * t169;
+    let t183 = t164 * t166 - t182 - t161 * d2;
+    let t184 = t60 * t73 + (a0_5_11 * t74 + a0_5_21 * t75 + a0_5_31 * t65) * t79
+        + t82 * t83 + (t152 + (t155 * t170 + t173 * t178 + t181 * t183));
+    let t185 = m_5 * t184;
+    let t186 = t_3 * t163 + 0.5 * t165;
+    let t187 = t163 * t186 - t_3 * t169 + 0.5 * t162;
+    let t188 = t168 * t186 - (t_3 * t177 + -0.5 * t175);
+    let t189 = t164 * t186 - 0.5 * t182 - t_3 * t161;
+    let t190 = m_4 * (t155 * t187 + t173 * t188 + t181 * t189 + t152);
+    let t191 = t_1 * t99 + 0.5 * t101;
+    let t192 = t99 * t191 - t_1 * t105 + 0.5 * t98;
+    let t193 = t104 * t191 - (t_1 * t113 + -0.5 * t111);
+    let t194 = t100 * t191 - 0.5 * t118 - t_1 * t97;
+    let t195 = m_2 * (t88 + (t91 * t192 + t109 * t193 + t117 * t194));
+    let t196 = t_2 * t131 + 0.5 * t133;
+    let t197 = t131 * t196 - t_2 * t137 + 0.5 * t130;
+    let t198 = t136 * t196 - (t_2 * t145 + -0.5 * t143);
+    let t199 = t132 * t196 - 0.5 * t150 - t_2 * t129;
+    let t200 = m_3 * (t123 * t197 + t141 * t198 + t149 * t199 + t120);
+    f[0] = -(t57 + (t185 + (t190 + (t195 + t200))));
+    let t201 = a0_h_12 * t1 + a0_h_22 * t2 - a0_h_32 * s_theta_h;
+    let t202 = a0_h_12 * t23 + a0_h_22 * t24 + a0_h_32 * t5;
+    let t203 = a0_1_12 * t27 + a0_1_22 * t28 - a0_1_32 * s_theta_1;
+    let t204 = a0_1_12 * t47 + a0_1_22 * t48 + a0_1_32 * t30;
+    let t205 = a0_1_12 * t52 + a0_1_22 * t53 + a0_1_32 * t32;
+    let t206 = t201 * t16 + (a0_h_12 * t17 + a0_h_22 * t18 + a0_h_32 * t8) * t22
+        + t202 * t26 + (t203 * t46 + t204 * t51 + t205 * t55);
+    let t207 = m_h * t206;
+    let t208 = a0_5_12 * t58 + a0_5_22 * t59 - a0_5_32 * s_theta_5;
+    let t209 = a0_5_12 * t80 + a0_5_22 * t81 + a0_5_32 * t62;
+    let t210 = t203 * t85 + t204 * t86 + t205 * t87;
+    let t211 = a0_2_12 * t89 + a0_2_22 * t90 - a0_2_32 * s_theta_2;
+    let t212 = a0_2_12 * t107 + a0_2_22 * t108 + a0_2_32 * t103;
+    let t213 = a0_2_12 * t115 + a0_2_22 * t116 + a0_2_32 * t92;
+    let t214 = t210 + (t211 * t106 + t212 * t114 + t213 * t119);
+    let t215 = a0_3_12 * t121 + a0_3_22 * t122 - a0_3_32 * s_theta_3;
+    let t216 = a0_3_12 * t139 + a0_3_22 * t140 + a0_3_32 * t135;
+    let t217 = a0_3_12 * t147 + a0_3_22 * t148 + a0_3_32 * t124;
+    let t218 = t214 + (t215 * t138 + t216 * t146 + t217 * t151);
+    let t219 = a0_4_12 * t153 + a0_4_22 * t154 - a0_4_32 * s_theta_4;
+    let t220 = a0_4_12 * t171 + a0_4_22 * t172 + a0_4_32 * t167;
+    let t221 = a0_4_12 * t179 + a0_4_22 * t180 + a0_4_32 * t156;
+    let t222 = t208 * t73 + (a0_5_12 * t74 + a0_5_22 * t75 + a0_5_32 * t65) * t79
+        + t209 * t83 + (t218 + (t219 * t170 + t220 * t178 + t221 * t183));
+    let t223 = m_5 * t222;
+    let t224 = m_4 * (t219 * t187 + t220 * t188 + t221 * t189 + t218);
+    let t225 = m_2 * (t210 + (t211 * t192 + t212 * t193 + t213 * t194));
+    let t226 = m_3 * (t215 * t197 + t216 * t198 + t217 * t199 + t214);
+    f[1] = -(t207 + (t223 + (t224 + (t225 + t226))));
+    let t227 = a0_h_13 * t1 + a0_h_23 * t2 - a0_h_33 * s_theta_h;
+    let t228 = a0_h_13 * t23 + a0_h_23 * t24 + a0_h_33 * t5;
+    let t229 = a0_1_13 * t27 + a0_1_23 * t28 - a0_1_33 * s_theta_1;
+    let t230 = a0_1_13 * t47 + a0_1_23 * t48 + a0_1_33 * t30;
+    let t231 = a0_1_13 * t52 + a0_1_23 * t53 + a0_1_33 * t32;
+    let t232 = t227 * t16 + (a0_h_13 * t17 + a0_h_23 * t18 + a0_h_33 * t8) * t22
+        + t228 * t26 + (t229 * t46 + t230 * t51 + t231 * t55);
+    let t233 = m_h * (g_2 - t232);
+    let t234 = a0_5_13 * t58 + a0_5_23 * t59 - a0_5_33 * s_theta_5;
+    let t235 = a0_5_13 * t80 + a0_5_23 * t81 + a0_5_33 * t62;
+    let t236 = t229 * t85 + t230 * t86 + t231 * t87;
+    let t237 = a0_2_13 * t89 + a0_2_23 * t90 - a0_2_33 * s_theta_2;
+    let t238 = a0_2_13 * t107 + a0_2_23 * t108 + a0_2_33 * t103;
+    let t239 = a0_2_13 * t115 + a0_2_23 * t116 + a0_2_33 * t92;
+    let t240 = t236 + (t237 * t106 + t238 * t114 + t239 * t119);
+    let t241 = a0_3_13 * t121 + a0_3_23 * t122 - a0_3_33 * s_theta_3;
+    let t242 = a0_3_13 * t139 + a0_3_23 * t140 + a0_3_33 * t135;
+    let t243 = a0_3_13 * t147 + a0_3_23 * t148 + a0_3_33 * t124;
+    let t244 = t240 + (t241 * t138 + t242 * t146 + t243 * t151);
+    let t245 = a0_4_13 * t153 + a0_4_23 * t154 - a0_4_33 * s_theta_4;
+    let t246 = a0_4_13 * t171 + a0_4_23 * t172 + a0_4_33 * t167;
+    let t247 = a0_4_13 * t179 + a0_4_23 * t180 + a0_4_33 * t156;
+    let t248 = t234 * t73 + (a0_5_13 * t74 + a0_5_23 * t75 + a0_5_33 * t65) * t79
+        + t235 * t83 + (t244 + (t245 * t170 + t246 * t178 + t247 * t183));
+    let t249 = m_5 * (g_2 - t248);
+    let t250 = m_4 * (g_2 - (t245 * t187 + t246 * t188 + t247 * t189 + t244));
+    let t251 = m_3 * (g_2 - (t241 * t197 + t242 * t198 + t243 * t199 + t240));
+    let t252 = m_2 * (g_2 - (t236 + (t237 * t192 + t238 * t193 + t239 * t194)));
+    f[2] = t233 + (t249 + (t250 + (t251 + (t252 + d4))));
+    let t253 = iyy_1 * t31;
+    let t254 = ixx_1 * t34;
+    let t255 = izz_1 * t43 - (t34 * t253 - t31 * t254);
+    let t256 = izz_1 * t33;
+    let t257 = ixx_1 * t50 - (t31 * t256 - t33 * t253);
+    let t258 = iyy_1 * t45 + (t33 * t254 - t34 * t256);
+    let t259 = 0.5 * (l_1 * t205) - t_1 * t203;
+    let t260 = t250 + t249;
+    let t261 = t251 + t260;
+    let t262 = t252 + t261;
+    let t263 = 0.5 * (l_1 * t231) - t_1 * t229;
+    let t264 = t224 + t223;
+    let t265 = t226 + t264;
+    let t266 = t225 + t265;
+    let t267 = t203 * t35 + ny * t204 + t205 * t36;
+    let t268 = t229 * t35 + ny * t230 + t231 * t36;
+    let t269 = t259 * t262 + t263 * t266 + (t267 * t233 + t268 * t207);
+    let t270 = t190 + t185;
+    let t271 = t200 + t270;
+    let t272 = t195 + t271;
+    let t273 = 0.5 * (l_1 * t54) - t_1 * t29;
+    let t274 = t29 * t35 + ny * t49 + t54 * t36;
+    let t275 = t263 * t272 + t273 * t262 + (t268 * t57 + t274 * t233);
+    let t276 = t259 * t272 - t273 * t266 + (t267 * t57 - t274 * t207);
+    f[3] = t32 * t255 - (s_theta_1 * t257 + t30 * t258)
+        + (a0_1_31 * t269 - a0_1_32 * t275 + a0_1_33 * t276);
+    let t277 = a0_1_21 * c_psi_1 - a0_1_11 * s_psi_1;
+    let t278 = a0_1_22 * c_psi_1 - a0_1_12 * s_psi_1;
+    let t279 = a0_1_23 * c_psi_1 - a0_1_13 * s_psi_1;
+    f[4] = t277 * t269 - t278 * t275 + t279 * t276 - (c_phi_1 * t258 + s_phi_1 * t255);
+    f[5] = t257 + (t29 * t269 - t203 * t275 + t229 * t276);
+    let t280 = iyy_2 * t104;
+    let t281 = ixx_2 * t99;
+    let t282 = izz_2 * t113 - (t99 * t280 - t104 * t281);
+    let t283 = izz_2 * t100;
+    let t284 = ixx_2 * t110 - (t104 * t283 - t100 * t280);
+    let t285 = iyy_2 * t97 + (t100 * t281 - t99 * t283);
+    let t286 = l_2 * t213;
+    let t287 = t_1 * t211 + 0.5 * t286;
+    let t288 = l_2 * t239;
+    let t289 = t_1 * t237 + 0.5 * t288;
+    let t290 = t286 + t211 * d0;
+    let t291 = t288 + t237 * d0;
+    let t292 = t287 * t252 + t289 * t225 + (t290 * t261 + t291 * t265);
+    let t293 = l_2 * t117;
+    let t294 = t_1 * t91 + 0.5 * t293;
+    let t295 = t293 + t91 * d0;
+    let t296 = t289 * t195 + t294 * t252 + (t291 * t271 + t295 * t261);
+    let t297 = t287 * t195 - t294 * t225 + (t290 * t271 - t295 * t265);
+    f[6] = t92 * t282 - (s_theta_2 * t284 + t103 * t285)
+        + (a0_2_31 * t292 - a0_2_32 * t296 + a0_2_33 * t297);
+    let t298 = a0_2_21 * c_psi_2 - a0_2_11 * s_psi_2;
+    let t299 = a0_2_22 * c_psi_2 - a0_2_12 * s_psi_2;
+    let t300 = a0_2_23 * c_psi_2 - a0_2_13 * s_psi_2;
+    f[7] = t298 * t292 - t299 * t296 + t300 * t297 - (c_phi_2 * t285 + s_phi_2 * t282);
+    f[8] = t284 + (t91 * t292 - t211 * t296 + t237 * t297);
+    let t301 = iyy_3 * t136;
+    let t302 = ixx_3 * t131;
+    let t303 = izz_3 * t145 - (t131 * t301 - t136 * t302);
+    let t304 = izz_3 * t132;
+    let t305 = ixx_3 * t142 - (t136 * t304 - t132 * t301);
+    let t306 = iyy_3 * t129 + (t132 * t302 - t131 * t304);
+    let t307 = l_3 * t217;
+    let t308 = t_2 * t215 + 0.5 * t307;
+    let t309 = l_3 * t243;
+    let t310 = t_2 * t241 + 0.5 * t309;
+    let t311 = t307 + t215 * d1;
+    let t312 = t309 + t241 * d1;
+    let t313 = t308 * t251 + t310 * t226 + (t311 * t260 + t312 * t264);
+    let t314 = l_3 * t149;
+    let t315 = t_2 * t123 + 0.5 * t314;
+    let t316 = t314 + t123 * d1;
+    let t317 = t310 * t200 + t315 * t251 + (t312 * t270 + t316 * t260);
+    let t318 = t308 * t200 - t315 * t226 + (t311 * t270 - t316 * t264);
+    f[9] = t124 * t303 - (s_theta_3 * t305 + t135 * t306)
+        + (a0_3_31 * t313 - a0_3_32 * t317 + a0_3_33 * t318);
+    let t319 = a0_3_21 * c_psi_3 - a0_3_11 * s_psi_3;
+    let t320 = a0_3_22 * c_psi_3 - a0_3_12 * s_psi_3;
+    let t321 = a0_3_23 * c_psi_3 - a0_3_13 * s_psi_3;
+    f[10] = t319 * t313 - t320 * t317 + t321 * t318 - (c_phi_3 * t306 + s_phi_3 * t303);
+    f[11] = t305 + (t123 * t313 - t215 * t317 + t241 * t318);
+    let t322 = iyy_4 * t168;
+    let t323 = ixx_4 * t163;
+    let t324 = izz_4 * t177 - (t163 * t322 - t168 * t323);
+    let t325 = izz_4 * t164;
+    let t326 = ixx_4 * t174 - (t168 * t325 - t164 * t322);
+    let t327 = iyy_4 * t161 + (t164 * t323 - t163 * t325);
+    let t328 = l_4 * t221;
+    let t329 = t_3 * t219 + 0.5 * t328;
+    let t330 = l_4 * t247;
+    let t331 = t_3 * t245 + 0.5 * t330;
+    let t332 = t328 + t219 * d2;
+    let t333 = t330 + t245 * d2;
+    let t334 = t329 * t250 + t331 * t224 + (t332 * t249 + t333 * t223);
+    let t335 = l_4 * t181;
+    let t336 = t_3 * t155 + 0.5 * t335;
+    let t337 = t335 + t155 * d2;
+    let t338 = t331 * t190 + t336 * t250 + (t333 * t185 + t337 * t249);
+    let t339 = t329 * t190 - t336 * t224 + (t332 * t185 - t337 * t223);
+    f[12] = t156 * t324 - (s_theta_4 * t326 + t167 * t327)
+        + (a0_4_31 * t334 - a0_4_32 * t338 + a0_4_33 * t339);
+    let t340 = a0_4_21 * c_psi_4 - a0_4_11 * s_psi_4;
+    let t341 = a0_4_22 * c_psi_4 - a0_4_12 * s_psi_4;
+    let t342 = a0_4_23 * c_psi_4 - a0_4_13 * s_psi_4;
+    f[13] = t340 * t334 - t341 * t338 + t342 * t339 - (c_phi_4 * t327 + s_phi_4 * t324);
+    f[14] = t326 + (t155 * t334 - t219 * t338 + t245 * t339);
+    let t343 = iyy_5 * t66;
+    let t344 = ixx_5 * t61;
+    let t345 = izz_5 * t77 - (t61 * t343 - t66 * t344);
+    let t346 = izz_5 * t63;
+    let t347 = ixx_5 * t78 - (t66 * t346 - t63 * t343);
+    let t348 = iyy_5 * t72 + (t63 * t344 - t61 * t346);
+    let t349 = t_4 * t208 + 0.5 * (l_5 * t209);
+    let t350 = t_4 * t234 + 0.5 * (l_5 * t235);
+    let t351 = t349 * t249 + t350 * t223;
+    let t352 = t_4 * t60 + 0.5 * (l_5 * t82);
+    let t353 = t350 * t185 + t352 * t249;
+    let t354 = t349 * t185 - t352 * t223;
+    f[15] = t62 * t345 - (s_theta_5 * t347 + t65 * t348)
+        + (a0_5_31 * t351 - a0_5_32 * t353 + a0_5_33 * t354);
+    let t355 = a0_5_21 * c_psi_5 - a0_5_11 * s_psi_5;
+    let t356 = a0_5_22 * c_psi_5 - a0_5_12 * s_psi_5;
+    let t357 = a0_5_23 * c_psi_5 - a0_5_13 * s_psi_5;
+    f[16] = t355 * t351 - t356 * t353 + t357 * t354 - (c_phi_5 * t348 + s_phi_5 * t345);
+    f[17] = t347 + (t60 * t351 - t208 * t353 + t234 * t354);
+    let t358 = iyy_h * t9;
+    let t359 = ixx_h * t4;
+    let t360 = izz_h * t20 - (t4 * t358 - t9 * t359);
+    let t361 = izz_h * t6;
+    let t362 = ixx_h * t21 - (t9 * t361 - t6 * t358);
+    let t363 = iyy_h * t15 + (t6 * t359 - t4 * t361);
+    let t364 = d_h * t201 - r_h * t202;
+    let t365 = d_h * t227 - r_h * t228;
+    let t366 = t364 * t233 + t365 * t207;
+    let t367 = d_h * t3 - r_h * t25;
+    let t368 = t365 * t57 + t367 * t233;
+    let t369 = t364 * t57 - t367 * t207;
+    f[18] = t5 * t360 - (s_theta_h * t362 + t8 * t363)
+        + (a0_h_31 * t366 - a0_h_32 * t368 + a0_h_33 * t369);
+    let t370 = a0_h_21 * c_psi_h - a0_h_11 * s_psi_h;
+    let t371 = a0_h_22 * c_psi_h - a0_h_12 * s_psi_h;
+    let t372 = a0_h_23 * c_psi_h - a0_h_13 * s_psi_h;
+    f[19] = t370 * t366 - t371 * t368 + t372 * t369 - (c_phi_h * t363 + s_phi_h * t360);
+    f[20] = t362 + (t3 * t366 - t201 * t368 + t227 * t369);
+    f[21] = t229 * t233 - (t29 * t57 + t203 * t207);
+    f[22] = t230 * t233 - (t49 * t57 + t204 * t207);
+    f[23] = t231 * t233 - (t54 * t57 + t205 * t207);
     // G: ∂²T/∂q̇_k∂q̇_l, the Appendix A mass terms (seed 4.4.1, 4.5.1, 5.1), by composite
     // bodies; upper triangle, row-major
     g[0] = d5;
     g[1] = 0.0;
     g[2] = 0.0;
-    let t304 = ny * m_h;
-    let t305 = m_h * t27 - d6;
-    let t306 = m_h * t28;
-    let t307 = d7 + t306;
-    let t308 = t168 * t304 + t167 * t305 + t169 * t307;
-    g[3] = -t308;
-    let t309 = t22 * t304 - s_theta_1 * t305 + t24 * t307;
-    g[4] = c_psi_1 * t309;
-    g[5] = t167 * t309 + s_theta_1 * t308;
-    let t310 = t175 * d12 + t177 * d13;
-    g[6] = -t310;
-    let t311 = t72 * d13 - s_theta_2 * d12;
-    let t312 = c_psi_2 * t311;
-    g[7] = t312;
-    let t313 = t175 * t311 + s_theta_2 * t310;
-    g[8] = t313;
-    let t314 = t179 * d18 + t181 * d19;
-    g[9] = -t314;
-    let t315 = t98 * d19 - s_theta_3 * d18;
-    let t316 = c_psi_3 * t315;
-    g[10] = t316;
-    let t317 = t179 * t315 + s_theta_3 * t314;
-    g[11] = t317;
-    let t318 = t183 * d24 + t185 * d25;
-    g[12] = -t318;
-    let t319 = t124 * d25 - s_theta_4 * d24;
-    let t320 = c_psi_4 * t319;
-    g[13] = t320;
-    let t321 = t183 * t319 + s_theta_4 * t318;
-    g[14] = t321;
-    let t322 = t172 * d30 + 0.5 * (t173 * d31);
-    g[15] = -t322;
-    let t323 = 0.5 * (t48 * d31) - s_theta_5 * d30;
-    let t324 = c_psi_5 * t323;
-    g[16] = t324;
-    let t325 = t172 * t323 + s_theta_5 * t322;
-    g[17] = t325;
-    let t326 = t166 * d37;
-    let t327 = t165 * d36;
-    let t328 = t326 - t327;
-    g[18] = t328;
-    let t329 = s_theta_h * d36 + t3 * d37;
-    let t330 = c_psi_h * t329;
-    g[19] = -t330;
-    let t331 = t327 - t326;
-    let t332 = s_theta_h * t331 - t165 * t329;
-    g[20] = t332;
-    g[21] = m_h * t21;
-    g[22] = m_h * t39;
-    g[23] = m_h * t42;
+    let t373 = ny * m_h;
+    let t374 = m_h * t35 - d6;
+    let t375 = m_h * t36;
+    let t376 = d7 + t375;
+    let t377 = t230 * t373 + t229 * t374 + t231 * t376;
+    let t378 = t204 * t373 + t203 * t374 + t205 * t376;
+    g[3] = a0_1_32 * t377 - a0_1_33 * t378;
+    g[4] = t278 * t377 - t279 * t378;
+    g[5] = t203 * t377 - t229 * t378;
+    let t379 = t237 * d12 + t239 * d13;
+    let t380 = t211 * d12 + t213 * d13;
+    let t381 = a0_2_32 * t379 - a0_2_33 * t380;
+    g[6] = t381;
+    let t382 = t299 * t379 - t300 * t380;
+    g[7] = t382;
+    let t383 = t211 * t379 - t237 * t380;
+    g[8] = t383;
+    let t384 = t241 * d18 + t243 * d19;
+    let t385 = t215 * d18 + t217 * d19;
+    let t386 = a0_3_32 * t384 - a0_3_33 * t385;
+    g[9] = t386;
+    let t387 = t320 * t384 - t321 * t385;
+    g[10] = t387;
+    let t388 = t215 * t384 - t241 * t385;
+    g[11] = t388;
+    let t389 = t245 * d24 + t247 * d25;
+    let t390 = t219 * d24 + t221 * d25;
+    let t391 = a0_4_32 * t389 - a0_4_33 * t390;
+    g[12] = t391;
+    let t392 = t341 * t389 - t342 * t390;
+    g[13] = t392;
+    let t393 = t219 * t389 - t245 * t390;
+    g[14] = t393;
+    let t394 = t234 * d30 + 0.5 * (t235 * d31);
+    let t395 = t208 * d30 + 0.5 * (t209 * d31);
+    let t396 = a0_5_32 * t394 - a0_5_33 * t395;
+    g[15] = t396;
+    let t397 = t356 * t394 - t357 * t395;
+    g[16] = t397;
+    let t398 = t208 * t394 - t234 * t395;
+    g[17] = t398;
+    let t399 = t227 * d36 - t228 * d37;
+    let t400 = t201 * d36 - t202 * d37;
+    let t401 = a0_h_32 * t399 - a0_h_33 * t400;
+    g[18] = t401;
+    let t402 = t371 * t399 - t372 * t400;
+    g[19] = t402;
+    let t403 = t201 * t399 - t227 * t400;
+    g[20] = t403;
+    g[21] = m_h * t29;
+    g[22] = m_h * t49;
+    g[23] = m_h * t54;
     g[24] = d5;
     g[25] = 0.0;
-    let t333 = t39 * t304 + t21 * t305 + t42 * t307;
-    g[26] = t333;
-    g[27] = s_psi_1 * t309;
-    g[28] = -(s_theta_1 * t333 + t21 * t309);
-    let t334 = t71 * d12 + t93 * d13;
-    g[29] = t334;
-    let t335 = s_psi_2 * t311;
-    g[30] = t335;
-    let t336 = s_theta_2 * t334 + t71 * t311;
-    g[31] = -t336;
-    let t337 = t97 * d18 + t119 * d19;
-    g[32] = t337;
-    let t338 = s_psi_3 * t315;
-    g[33] = t338;
-    let t339 = s_theta_3 * t337 + t97 * t315;
-    g[34] = -t339;
-    let t340 = t123 * d24 + t145 * d25;
-    g[35] = t340;
-    let t341 = s_psi_4 * t319;
-    g[36] = t341;
-    let t342 = s_theta_4 * t340 + t123 * t319;
-    g[37] = -t342;
-    let t343 = t46 * d30 + 0.5 * (t64 * d31);
-    g[38] = t343;
-    let t344 = s_psi_5 * t323;
-    g[39] = t344;
-    let t345 = s_theta_5 * t343 + t46 * t323;
-    g[40] = -t345;
-    let t346 = t1 * d36 - t19 * d37;
-    g[41] = t346;
-    let t347 = s_psi_h * t329;
-    g[42] = -t347;
-    let t348 = t1 * t329 - s_theta_h * t346;
-    g[43] = t348;
-    g[44] = m_h * t167;
-    g[45] = m_h * t168;
-    g[46] = m_h * t169;
+    let t404 = t49 * t373 + t29 * t374 + t54 * t376;
+    g[26] = a0_1_33 * t404 - a0_1_31 * t377;
+    g[27] = t279 * t404 - t277 * t377;
+    g[28] = t229 * t404 - t29 * t377;
+    let t405 = t91 * d12 + t117 * d13;
+    let t406 = a0_2_33 * t405 - a0_2_31 * t379;
+    g[29] = t406;
+    let t407 = t300 * t405 - t298 * t379;
+    g[30] = t407;
+    let t408 = t237 * t405 - t91 * t379;
+    g[31] = t408;
+    let t409 = t123 * d18 + t149 * d19;
+    let t410 = a0_3_33 * t409 - a0_3_31 * t384;
+    g[32] = t410;
+    let t411 = t321 * t409 - t319 * t384;
+    g[33] = t411;
+    let t412 = t241 * t409 - t123 * t384;
+    g[34] = t412;
+    let t413 = t155 * d24 + t181 * d25;
+    let t414 = a0_4_33 * t413 - a0_4_31 * t389;
+    g[35] = t414;
+    let t415 = t342 * t413 - t340 * t389;
+    g[36] = t415;
+    let t416 = t245 * t413 - t155 * t389;
+    g[37] = t416;
+    let t417 = t60 * d30 + 0.5 * (t82 * d31);
+    let t418 = a0_5_33 * t417 - a0_5_31 * t394;
+    g[38] = t418;
+    let t419 = t357 * t417 - t355 * t394;
+    g[39] = t419;
+    let t420 = t234 * t417 - t60 * t394;
+    g[40] = t420;
+    let t421 = t3 * d36 - t25 * d37;
+    let t422 = a0_h_33 * t421 - a0_h_31 * t399;
+    g[41] = t422;
+    let t423 = t372 * t421 - t370 * t399;
+    g[42] = t423;
+    let t424 = t227 * t421 - t3 * t399;
+    g[43] = t424;
+    g[44] = m_h * t203;
+    g[45] = m_h * t204;
+    g[46] = m_h * t205;
     g[47] = d5;
-    g[48] = 0.0;
-    g[49] = -(s_psi_1 * t308 + c_psi_1 * t333);
-    g[50] = t21 * t308 - t167 * t333;
-    g[51] = 0.0;
-    let t349 = s_psi_2 * t310 + c_psi_2 * t334;
-    g[52] = -t349;
-    let t350 = t71 * t310 - t175 * t334;
-    g[53] = t350;
-    g[54] = 0.0;
-    let t351 = s_psi_3 * t314 + c_psi_3 * t337;
-    g[55] = -t351;
-    let t352 = t97 * t314 - t179 * t337;
-    g[56] = t352;
-    g[57] = 0.0;
-    let t353 = s_psi_4 * t318 + c_psi_4 * t340;
-    g[58] = -t353;
-    let t354 = t123 * t318 - t183 * t340;
-    g[59] = t354;
-    g[60] = 0.0;
-    let t355 = s_psi_5 * t322 + c_psi_5 * t343;
-    g[61] = -t355;
-    let t356 = t46 * t322 - t172 * t343;
-    g[62] = t356;
-    g[63] = 0.0;
-    let t357 = s_psi_h * t331 + c_psi_h * t346;
-    g[64] = -t357;
-    let t358 = t1 * t331 - t165 * t346;
-    g[65] = t358;
-    g[66] = -(m_h * s_theta_1);
-    g[67] = m_h * t22;
-    g[68] = m_h * t24;
-    let t359 = m_h * (ny * t27);
-    let t360 = t27 * t27;
-    let t361 = t28 * t28;
-    let t362 = d10 + m_h * (t360 + t361);
-    let t363 = m_h * (ny * t28);
-    let t364 = d8 - m_h * (t27 * t28);
-    let t365 = ny * ny;
-    let t366 = d9 + m_h * (t365 + t361);
-    let t367 = t24 * t364 - (t22 * t359 + s_theta_1 * t366);
-    let t368 = m_h * (t360 + t365) + d11;
-    let t369 = t22 * (s_theta_1 * t359 + t22 * t362 - t24 * t363) - s_theta_1 * t367
-        + t24 * (t24 * t368 - (s_theta_1 * t364 + t22 * t363));
-    g[69] = t369;
-    let t370 = c_phi_1 * t359 + s_phi_1 * t364;
-    let t371 = c_phi_1 * t362 + s_phi_1 * t363;
-    let t372 = c_phi_1 * t363 + s_phi_1 * t368;
-    g[70] = s_theta_1 * t370 + t22 * t371 - t24 * t372;
-    g[71] = t367;
-    let t373 = t207 - t206;
-    g[72] = t212 * t334 - t373 * t310;
-    g[73] = t373 * t312 + t212 * t335;
-    g[74] = t373 * t313 - t212 * t336;
-    g[75] = t212 * t337 - t373 * t314;
-    g[76] = t373 * t316 + t212 * t338;
-    g[77] = t373 * t317 - t212 * t339;
-    g[78] = t212 * t340 - t373 * t318;
-    g[79] = t373 * t320 + t212 * t341;
-    g[80] = t373 * t321 - t212 * t342;
-    g[81] = t212 * t343 - t373 * t322;
-    g[82] = t373 * t324 + t212 * t344;
-    g[83] = t373 * t325 - t212 * t345;
-    g[84] = t217 * t346 - t216 * t328;
-    g[85] = t216 * t330 - t217 * t347;
-    g[86] = t217 * t348 - t216 * t332;
-    g[87] = m_h * (t22 * t28 - ny * t24);
-    g[88] = m_h * (t24 * t27 + s_theta_1 * t28);
-    g[89] = -(m_h * (ny * s_theta_1 + t22 * t27));
-    g[90] = c_phi_1 * t371 + s_phi_1 * t372;
-    g[91] = -t370;
-    let t374 = s_psi_1 * t222;
-    let t375 = c_psi_1 * t222;
-    g[92] = t374 * t334 - t375 * t310;
-    let t376 = s_psi_1 * t208 + c_psi_1 * t212;
-    g[93] = t375 * t312 + t374 * t335 + t376 * t349;
-    g[94] = t375 * t313 - t374 * t336 - t376 * t350;
-    g[95] = t374 * t337 - t375 * t314;
-    g[96] = t375 * t316 + t374 * t338 + t376 * t351;
-    g[97] = t375 * t317 - t374 * t339 - t376 * t352;
-    g[98] = t374 * t340 - t375 * t318;
-    g[99] = t375 * t320 + t374 * t341 + t376 * t353;
-    g[100] = t375 * t321 - t374 * t342 - t376 * t354;
-    g[101] = t374 * t343 - t375 * t322;
-    g[102] = t375 * t324 + t374 * t344 + t376 * t355;
-    g[103] = t375 * t325 - t374 * t345 - t376 * t356;
-    let t377 = c_psi_1 * t223;
-    let t378 = s_psi_1 * t223;
-    g[104] = t328 * t377 + t346 * t378;
-    let t379 = s_psi_1 * t216 + c_psi_1 * t217;
-    g[105] = t357 * t379 - (t330 * t377 + t347 * t378);
-    g[106] = t332 * t377 + t348 * t378 - t358 * t379;
-    g[107] = m_h * (ny * s_phi_1 + c_phi_1 * t28);
-    g[108] = -(m_h * (s_phi_1 * t27));
-    g[109] = -(m_h * (c_phi_1 * t27));
-    g[110] = t366;
-    let t380 = t167 * t222 + s_theta_1 * t208;
-    let t381 = s_theta_1 * t212 + t21 * t222;
-    g[111] = -(t380 * t310 + t381 * t334);
-    let t382 = t21 * t208 - t167 * t212;
-    g[112] = t380 * t312 - t381 * t335 - t382 * t349;
-    g[113] = t380 * t313 + t381 * t336 + t382 * t350;
-    g[114] = -(t380 * t314 + t381 * t337);
-    g[115] = t380 * t316 - t381 * t338 - t382 * t351;
-    g[116] = t380 * t317 + t381 * t339 + t382 * t352;
-    g[117] = -(t380 * t318 + t381 * t340);
-    g[118] = t380 * t320 - t381 * t341 - t382 * t353;
-    g[119] = t380 * t321 + t381 * t342 + t382 * t354;
-    g[120] = -(t380 * t322 + t381 * t343);
-    g[121] = t380 * t324 - t381 * t344 - t382 * t355;
-    g[122] = t380 * t325 + t381 * t345 + t382 * t356;
-    let t383 = t167 * t223 + s_theta_1 * t216;
-    let t384 = s_theta_1 * t217 + t21 * t223;
-    g[123] = t328 * t383 - t346 * t384;
-    let t385 = t21 * t216 - t167 * t217;
-    g[124] = t347 * t384 - t330 * t383 - t357 * t385;
-    g[125] = t332 * t383 - t348 * t384 + t358 * t385;
+    g[48] = a0_1_31 * t378 - a0_1_32 * t404;
+    g[49] = t277 * t378 - t278 * t404;
+    g[50] = t29 * t378 - t203 * t404;
+    let t425 = a0_2_31 * t380 - a0_2_32 * t405;
+    g[51] = t425;
+    let t426 = t298 * t380 - t299 * t405;
+    g[52] = t426;
+    let t427 = t91 * t380 - t211 * t405;
+    g[53] = t427;
+    let t428 = a0_3_31 * t385 - a0_3_32 * t409;
+    g[54] = t428;
+    let t429 = t319 * t385 - t320 * t409;
+    g[55] = t429;
+    let t430 = t123 * t385 - t215 * t409;
+    g[56] = t430;
+    let t431 = a0_4_31 * t390 - a0_4_32 * t413;
+    g[57] = t431;
+    let t432 = t340 * t390 - t341 * t413;
+    g[58] = t432;
+    let t433 = t155 * t390 - t219 * t413;
+    g[59] = t433;
+    let t434 = a0_5_31 * t395 - a0_5_32 * t417;
+    g[60] = t434;
+    let t435 = t355 * t395 - t356 * t417;
+    g[61] = t435;
+    let t436 = t60 * t395 - t208 * t417;
+    g[62] = t436;
+    let t437 = a0_h_31 * t400 - a0_h_32 * t421;
+    g[63] = t437;
+    let t438 = t370 * t400 - t371 * t421;
+    g[64] = t438;
+    let t439 = t3 * t400 - t201 * t421;
+    g[65] = t439;
+    g[66] = m_h * t229;
+    g[67] = m_h * t230;
+    g[68] = m_h * t231;
+    let t440 = m_h * (ny * t35);
+    let t441 = t35 * t35;
+    let t442 = t36 * t36;
+    let t443 = d10 + m_h * (t441 + t442);
+    let t444 = m_h * (ny * t36);
+    let t445 = d8 - m_h * (t35 * t36);
+    let t446 = ny * ny;
+    let t447 = d9 + m_h * (t446 + t442);
+    let t448 = t32 * t445 - (t30 * t440 + s_theta_1 * t447);
+    let t449 = m_h * (t441 + t446) + d11;
+    let t450 = t30 * (s_theta_1 * t440 + t30 * t443 - t32 * t444) - s_theta_1 * t448
+        + t32 * (t32 * t449 - (s_theta_1 * t445 + t30 * t444));
+    g[69] = t450;
+    let t451 = c_phi_1 * t440 + s_phi_1 * t445;
+    let t452 = c_phi_1 * t443 + s_phi_1 * t444;
+    let t453 = c_phi_1 * t444 + s_phi_1 * t449;
+    g[70] = s_theta_1 * t451 + t30 * t452 - t32 * t453;
+    g[71] = t448;
+    let t454 = a0_1_32 * t263 - a0_1_33 * t259;
+    let t455 = a0_1_33 * t273 - a0_1_31 * t263;
+    let t456 = a0_1_31 * t259 - a0_1_32 * t273;
+    g[72] = t454 * t381 + t455 * t406 + t456 * t425;
+    g[73] = t454 * t382 + t455 * t407 + t456 * t426;
+    g[74] = t454 * t383 + t455 * t408 + t456 * t427;
+    g[75] = t454 * t386 + t455 * t410 + t456 * t428;
+    g[76] = t454 * t387 + t455 * t411 + t456 * t429;
+    g[77] = t454 * t388 + t455 * t412 + t456 * t430;
+    g[78] = t454 * t391 + t455 * t414 + t456 * t431;
+    g[79] = t454 * t392 + t455 * t415 + t456 * t432;
+    g[80] = t454 * t393 + t455 * t416 + t456 * t433;
+    g[81] = t454 * t396 + t455 * t418 + t456 * t434;
+    g[82] = t454 * t397 + t455 * t419 + t456 * t435;
+    g[83] = t454 * t398 + t455 * t420 + t456 * t436;
+    let t457 = a0_1_32 * t268 - a0_1_33 * t267;
+    let t458 = a0_1_33 * t274 - a0_1_31 * t268;
+    let t459 = a0_1_31 * t267 - a0_1_32 * t274;
+    g[84] = t401 * t457 + t422 * t458 + t437 * t459;
+    g[85] = t402 * t457 + t423 * t458 + t438 * t459;
+    g[86] = t403 * t457 + t424 * t458 + t439 * t459;
+    g[87] = m_h * (t30 * t36 - ny * t32);
+    g[88] = m_h * (t32 * t35 + s_theta_1 * t36);
+    g[89] = -(m_h * (ny * s_theta_1 + t30 * t35));
+    g[90] = c_phi_1 * t452 + s_phi_1 * t453;
+    g[91] = -t451;
+    let t460 = t278 * t263 - t279 * t259;
+    let t461 = t279 * t273 - t277 * t263;
+    let t462 = t277 * t259 - t278 * t273;
+    g[92] = t460 * t381 + t461 * t406 + t462 * t425;
+    g[93] = t460 * t382 + t461 * t407 + t462 * t426;
+    g[94] = t460 * t383 + t461 * t408 + t462 * t427;
+    g[95] = t460 * t386 + t461 * t410 + t462 * t428;
+    g[96] = t460 * t387 + t461 * t411 + t462 * t429;
+    g[97] = t460 * t388 + t461 * t412 + t462 * t430;
+    g[98] = t460 * t391 + t461 * t414 + t462 * t431;
+    g[99] = t460 * t392 + t461 * t415 + t462 * t432;
+    g[100] = t460 * t393 + t461 * t416 + t462 * t433;
+    g[101] = t460 * t396 + t461 * t418 + t462 * t434;
+    g[102] = t460 * t397 + t461 * t419 + t462 * t435;
+    g[103] = t460 * t398 + t461 * t420 + t462 * t436;
+    let t463 = t278 * t268 - t279 * t267;
+    let t464 = t279 * t274 - t277 * t268;
+    let t465 = t277 * t267 - t278 * t274;
+    g[104] = t401 * t463 + t422 * t464 + t437 * t465;
+    g[105] = t402 * t463 + t423 * t464 + t438 * t465;
+    g[106] = t403 * t463 + t424 * t464 + t439 * t465;
+    g[107] = m_h * (ny * s_phi_1 + c_phi_1 * t36);
+    g[108] = -(m_h * (s_phi_1 * t35));
+    g[109] = -(m_h * (c_phi_1 * t35));
+    g[110] = t447;
+    let t466 = t203 * t263 - t229 * t259;
+    let t467 = t229 * t273 - t29 * t263;
+    let t468 = t29 * t259 - t203 * t273;
+    g[111] = t466 * t381 + t467 * t406 + t468 * t425;
+    g[112] = t466 * t382 + t467 * t407 + t468 * t426;
+    g[113] = t466 * t383 + t467 * t408 + t468 * t427;
+    g[114] = t466 * t386 + t467 * t410 + t468 * t428;
+    g[115] = t466 * t387 + t467 * t411 + t468 * t429;
+    g[116] = t466 * t388 + t467 * t412 + t468 * t430;
+    g[117] = t466 * t391 + t467 * t414 + t468 * t431;
+    g[118] = t466 * t392 + t467 * t415 + t468 * t432;
+    g[119] = t466 * t393 + t467 * t416 + t468 * t433;
+    g[120] = t466 * t396 + t467 * t418 + t468 * t434;
+    g[121] = t466 * t397 + t467 * t419 + t468 * t435;
+    g[122] = t466 * t398 + t467 * t420 + t468 * t436;
+    let t469 = t203 * t268 - t229 * t267;
+    let t470 = t229 * t274 - t29 * t268;
+    let t471 = t29 * t267 - t203 * t274;
+    g[123] = t401 * t469 + t422 * t470 + t437 * t471;
+    g[124] = t402 * t469 + t423 * t470 + t438 * t471;
+    g[125] = t403 * t469 + t424 * t470 + t439 * t471;
     g[126] = 0.0;
-    g[127] = -t306;
-    g[128] = t304;
-    let t386 = t72 * d15 - s_theta_2 * d14;
-    g[129] = t83 * (t83 * d16) - s_theta_2 * t386 + t72 * (t72 * d17 - s_theta_2 * d15);
-    let t387 = s_phi_2 * d15;
-    let t388 = c_phi_2 * d16;
-    let t389 = s_phi_2 * d17;
-    g[130] = s_theta_2 * t387 + t83 * t388 - t72 * t389;
-    g[131] = t386;
-    g[132] = t236 * t314 + t237 * t337;
-    g[133] = t237 * t338 - t236 * t316;
-    g[134] = -(t236 * t317 + t237 * t339);
-    g[135] = t236 * t318 + t237 * t340;
-    g[136] = t237 * t341 - t236 * t320;
-    g[137] = -(t236 * t321 + t237 * t342);
-    g[138] = t236 * t322 + t237 * t343;
-    g[139] = t237 * t344 - t236 * t324;
-    g[140] = -(t236 * t325 + t237 * t345);
+    g[127] = -t375;
+    g[128] = t373;
+    let t472 = t92 * d15 - s_theta_2 * d14;
+    g[129] = t103 * (t103 * d16) - s_theta_2 * t472
+        + t92 * (t92 * d17 - s_theta_2 * d15);
+    let t473 = s_phi_2 * d15;
+    let t474 = c_phi_2 * d16;
+    let t475 = s_phi_2 * d17;
+    g[130] = s_theta_2 * t473 + t103 * t474 - t92 * t475;
+    g[131] = t472;
+    let t476 = a0_2_32 * t291 - a0_2_33 * t290;
+    let t477 = a0_2_33 * t295 - a0_2_31 * t291;
+    let t478 = a0_2_31 * t290 - a0_2_32 * t295;
+    g[132] = t386 * t476 + t410 * t477 + t428 * t478;
+    g[133] = t387 * t476 + t411 * t477 + t429 * t478;
+    g[134] = t388 * t476 + t412 * t477 + t430 * t478;
+    g[135] = t391 * t476 + t414 * t477 + t431 * t478;
+    g[136] = t392 * t476 + t415 * t477 + t432 * t478;
+    g[137] = t393 * t476 + t416 * t477 + t433 * t478;
+    g[138] = t396 * t476 + t418 * t477 + t434 * t478;
+    g[139] = t397 * t476 + t419 * t477 + t435 * t478;
+    g[140] = t398 * t476 + t420 * t477 + t436 * t478;
     g[141] = 0.0;
     g[142] = 0.0;
     g[143] = 0.0;
     g[144] = 0.0;
     g[145] = 0.0;
     g[146] = 0.0;
-    g[147] = c_phi_2 * t388 + s_phi_2 * t389;
-    g[148] = -t387;
-    let t390 = s_psi_2 * t241;
-    let t391 = c_psi_2 * t241;
-    g[149] = t337 * t390 - t314 * t391;
-    let t392 = s_psi_2 * t236 + c_psi_2 * t237;
-    g[150] = t316 * t391 + t338 * t390 + t351 * t392;
-    g[151] = t317 * t391 - t339 * t390 - t352 * t392;
-    g[152] = t340 * t390 - t318 * t391;
-    g[153] = t320 * t391 + t341 * t390 + t353 * t392;
-    g[154] = t321 * t391 - t342 * t390 - t354 * t392;
-    g[155] = t343 * t390 - t322 * t391;
-    g[156] = t324 * t391 + t344 * t390 + t355 * t392;
-    g[157] = t325 * t391 - t345 * t390 - t356 * t392;
+    g[147] = c_phi_2 * t474 + s_phi_2 * t475;
+    g[148] = -t473;
+    let t479 = t299 * t291 - t300 * t290;
+    let t480 = t300 * t295 - t298 * t291;
+    let t481 = t298 * t290 - t299 * t295;
+    g[149] = t386 * t479 + t410 * t480 + t428 * t481;
+    g[150] = t387 * t479 + t411 * t480 + t429 * t481;
+    g[151] = t388 * t479 + t412 * t480 + t430 * t481;
+    g[152] = t391 * t479 + t414 * t480 + t431 * t481;
+    g[153] = t392 * t479 + t415 * t480 + t432 * t481;
+    g[154] = t393 * t479 + t416 * t480 + t433 * t481;
+    g[155] = t396 * t479 + t418 * t480 + t434 * t481;
+    g[156] = t397 * t479 + t419 * t480 + t435 * t481;
+    g[157] = t398 * t479 + t420 * t480 + t436 * t481;
     g[158] = 0.0;
     g[159] = 0.0;
     g[160] = 0.0;
@@ -1689,55 +2128,58 @@ pub fn dynamics(
     g[162] = 0.0;
     g[163] = 0.0;
     g[164] = d14;
-    let t393 = t175 * t241 + s_theta_2 * t236;
-    let t394 = s_theta_2 * t237 + t71 * t241;
-    g[165] = -(t314 * t393 + t337 * t394);
-    let t395 = t71 * t236 - t175 * t237;
-    g[166] = t316 * t393 - t338 * t394 - t351 * t395;
-    g[167] = t317 * t393 + t339 * t394 + t352 * t395;
-    g[168] = -(t318 * t393 + t340 * t394);
-    g[169] = t320 * t393 - t341 * t394 - t353 * t395;
-    g[170] = t321 * t393 + t342 * t394 + t354 * t395;
-    g[171] = -(t322 * t393 + t343 * t394);
-    g[172] = t324 * t393 - t344 * t394 - t355 * t395;
-    g[173] = t325 * t393 + t345 * t394 + t356 * t395;
+    let t482 = t211 * t291 - t237 * t290;
+    let t483 = t237 * t295 - t91 * t291;
+    let t484 = t91 * t290 - t211 * t295;
+    g[165] = t386 * t482 + t410 * t483 + t428 * t484;
+    g[166] = t387 * t482 + t411 * t483 + t429 * t484;
+    g[167] = t388 * t482 + t412 * t483 + t430 * t484;
+    g[168] = t391 * t482 + t414 * t483 + t431 * t484;
+    g[169] = t392 * t482 + t415 * t483 + t432 * t484;
+    g[170] = t393 * t482 + t416 * t483 + t433 * t484;
+    g[171] = t396 * t482 + t418 * t483 + t434 * t484;
+    g[172] = t397 * t482 + t419 * t483 + t435 * t484;
+    g[173] = t398 * t482 + t420 * t483 + t436 * t484;
     g[174] = 0.0;
     g[175] = 0.0;
     g[176] = 0.0;
     g[177] = 0.0;
     g[178] = 0.0;
     g[179] = 0.0;
-    let t396 = t98 * d21 - s_theta_3 * d20;
-    g[180] = t109 * (t109 * d22) - s_theta_3 * t396
-        + t98 * (t98 * d23 - s_theta_3 * d21);
-    let t397 = s_phi_3 * d21;
-    let t398 = c_phi_3 * d22;
-    let t399 = s_phi_3 * d23;
-    g[181] = s_theta_3 * t397 + t109 * t398 - t98 * t399;
-    g[182] = t396;
-    g[183] = t254 * t318 + t255 * t340;
-    g[184] = t255 * t341 - t254 * t320;
-    g[185] = -(t254 * t321 + t255 * t342);
-    g[186] = t254 * t322 + t255 * t343;
-    g[187] = t255 * t344 - t254 * t324;
-    g[188] = -(t254 * t325 + t255 * t345);
+    let t485 = t124 * d21 - s_theta_3 * d20;
+    g[180] = t135 * (t135 * d22) - s_theta_3 * t485
+        + t124 * (t124 * d23 - s_theta_3 * d21);
+    let t486 = s_phi_3 * d21;
+    let t487 = c_phi_3 * d22;
+    let t488 = s_phi_3 * d23;
+    g[181] = s_theta_3 * t486 + t135 * t487 - t124 * t488;
+    g[182] = t485;
+    let t489 = a0_3_32 * t312 - a0_3_33 * t311;
+    let t490 = a0_3_33 * t316 - a0_3_31 * t312;
+    let t491 = a0_3_31 * t311 - a0_3_32 * t316;
+    g[183] = t391 * t489 + t414 * t490 + t431 * t491;
+    g[184] = t392 * t489 + t415 * t490 + t432 * t491;
+    g[185] = t393 * t489 + t416 * t490 + t433 * t491;
+    g[186] = t396 * t489 + t418 * t490 + t434 * t491;
+    g[187] = t397 * t489 + t419 * t490 + t435 * t491;
+    g[188] = t398 * t489 + t420 * t490 + t436 * t491;
     g[189] = 0.0;
     g[190] = 0.0;
     g[191] = 0.0;
     g[192] = 0.0;
     g[193] = 0.0;
     g[194] = 0.0;
-    g[195] = c_phi_3 * t398 + s_phi_3 * t399;
-    g[196] = -t397;
-    let t400 = s_psi_3 * t259;
-    let t401 = c_psi_3 * t259;
-    g[197] = t340 * t400 - t318 * t401;
-    let t402 = s_psi_3 * t254 + c_psi_3 * t255;
-    g[198] = t320 * t401 + t341 * t400 + t353 * t402;
-    g[199] = t321 * t401 - t342 * t400 - t354 * t402;
-    g[200] = t343 * t400 - t322 * t401;
-    g[201] = t324 * t401 + t344 * t400 + t355 * t402;
-    g[202] = t325 * t401 - t345 * t400 - t356 * t402;
+    g[195] = c_phi_3 * t487 + s_phi_3 * t488;
+    g[196] = -t486;
+    let t492 = t320 * t312 - t321 * t311;
+    let t493 = t321 * t316 - t319 * t312;
+    let t494 = t319 * t311 - t320 * t316;
+    g[197] = t391 * t492 + t414 * t493 + t431 * t494;
+    g[198] = t392 * t492 + t415 * t493 + t432 * t494;
+    g[199] = t393 * t492 + t416 * t493 + t433 * t494;
+    g[200] = t396 * t492 + t418 * t493 + t434 * t494;
+    g[201] = t397 * t492 + t419 * t493 + t435 * t494;
+    g[202] = t398 * t492 + t420 * t493 + t436 * t494;
     g[203] = 0.0;
     g[204] = 0.0;
     g[205] = 0.0;
@@ -1745,46 +2187,49 @@ pub fn dynamics(
     g[207] = 0.0;
     g[208] = 0.0;
     g[209] = d20;
-    let t403 = t179 * t259 + s_theta_3 * t254;
-    let t404 = s_theta_3 * t255 + t97 * t259;
-    g[210] = -(t318 * t403 + t340 * t404);
-    let t405 = t97 * t254 - t179 * t255;
-    g[211] = t320 * t403 - t341 * t404 - t353 * t405;
-    g[212] = t321 * t403 + t342 * t404 + t354 * t405;
-    g[213] = -(t322 * t403 + t343 * t404);
-    g[214] = t324 * t403 - t344 * t404 - t355 * t405;
-    g[215] = t325 * t403 + t345 * t404 + t356 * t405;
+    let t495 = t215 * t312 - t241 * t311;
+    let t496 = t241 * t316 - t123 * t312;
+    let t497 = t123 * t311 - t215 * t316;
+    g[210] = t391 * t495 + t414 * t496 + t431 * t497;
+    g[211] = t392 * t495 + t415 * t496 + t432 * t497;
+    g[212] = t393 * t495 + t416 * t496 + t433 * t497;
+    g[213] = t396 * t495 + t418 * t496 + t434 * t497;
+    g[214] = t397 * t495 + t419 * t496 + t435 * t497;
+    g[215] = t398 * t495 + t420 * t496 + t436 * t497;
     g[216] = 0.0;
     g[217] = 0.0;
     g[218] = 0.0;
     g[219] = 0.0;
     g[220] = 0.0;
     g[221] = 0.0;
-    let t406 = t124 * d27 - s_theta_4 * d26;
-    g[222] = t135 * (t135 * d28) - s_theta_4 * t406
-        + t124 * (t124 * d29 - s_theta_4 * d27);
-    let t407 = s_phi_4 * d27;
-    let t408 = c_phi_4 * d28;
-    let t409 = s_phi_4 * d29;
-    g[223] = s_theta_4 * t407 + t135 * t408 - t124 * t409;
-    g[224] = t406;
-    g[225] = t272 * t322 + t273 * t343;
-    g[226] = t273 * t344 - t272 * t324;
-    g[227] = -(t272 * t325 + t273 * t345);
+    let t498 = t156 * d27 - s_theta_4 * d26;
+    g[222] = t167 * (t167 * d28) - s_theta_4 * t498
+        + t156 * (t156 * d29 - s_theta_4 * d27);
+    let t499 = s_phi_4 * d27;
+    let t500 = c_phi_4 * d28;
+    let t501 = s_phi_4 * d29;
+    g[223] = s_theta_4 * t499 + t167 * t500 - t156 * t501;
+    g[224] = t498;
+    let t502 = a0_4_32 * t333 - a0_4_33 * t332;
+    let t503 = a0_4_33 * t337 - a0_4_31 * t333;
+    let t504 = a0_4_31 * t332 - a0_4_32 * t337;
+    g[225] = t396 * t502 + t418 * t503 + t434 * t504;
+    g[226] = t397 * t502 + t419 * t503 + t435 * t504;
+    g[227] = t398 * t502 + t420 * t503 + t436 * t504;
     g[228] = 0.0;
     g[229] = 0.0;
     g[230] = 0.0;
     g[231] = 0.0;
     g[232] = 0.0;
     g[233] = 0.0;
-    g[234] = c_phi_4 * t408 + s_phi_4 * t409;
-    g[235] = -t407;
-    let t410 = s_psi_4 * t277;
-    let t411 = c_psi_4 * t277;
-    g[236] = t343 * t410 - t322 * t411;
-    let t412 = s_psi_4 * t272 + c_psi_4 * t273;
-    g[237] = t324 * t411 + t344 * t410 + t355 * t412;
-    g[238] = t325 * t411 - t345 * t410 - t356 * t412;
+    g[234] = c_phi_4 * t500 + s_phi_4 * t501;
+    g[235] = -t499;
+    let t505 = t341 * t333 - t342 * t332;
+    let t506 = t342 * t337 - t340 * t333;
+    let t507 = t340 * t332 - t341 * t337;
+    g[236] = t396 * t505 + t418 * t506 + t434 * t507;
+    g[237] = t397 * t505 + t419 * t506 + t435 * t507;
+    g[238] = t398 * t505 + t420 * t506 + t436 * t507;
     g[239] = 0.0;
     g[240] = 0.0;
     g[241] = 0.0;
@@ -1792,34 +2237,34 @@ pub fn dynamics(
     g[243] = 0.0;
     g[244] = 0.0;
     g[245] = d26;
-    let t413 = t183 * t277 + s_theta_4 * t272;
-    let t414 = s_theta_4 * t273 + t123 * t277;
-    g[246] = -(t322 * t413 + t343 * t414);
-    let t415 = t123 * t272 - t183 * t273;
-    g[247] = t324 * t413 - t344 * t414 - t355 * t415;
-    g[248] = t325 * t413 + t345 * t414 + t356 * t415;
+    let t508 = t219 * t333 - t245 * t332;
+    let t509 = t245 * t337 - t155 * t333;
+    let t510 = t155 * t332 - t219 * t337;
+    g[246] = t396 * t508 + t418 * t509 + t434 * t510;
+    g[247] = t397 * t508 + t419 * t509 + t435 * t510;
+    g[248] = t398 * t508 + t420 * t509 + t436 * t510;
     g[249] = 0.0;
     g[250] = 0.0;
     g[251] = 0.0;
     g[252] = 0.0;
     g[253] = 0.0;
     g[254] = 0.0;
-    let t416 = -0.5 * (t48 * d32) - s_theta_5 * d33;
-    g[255] = t51 * (t51 * d34) - s_theta_5 * t416
-        + t48 * (0.5 * (s_theta_5 * d32) + t48 * d35);
-    let t417 = s_phi_5 * d32;
-    let t418 = c_phi_5 * d34;
-    let t419 = s_phi_5 * d35;
-    g[256] = -0.5 * (s_theta_5 * t417) + t51 * t418 - t48 * t419;
-    g[257] = t416;
+    let t511 = -0.5 * (t62 * d32) - s_theta_5 * d33;
+    g[255] = t65 * (t65 * d34) - s_theta_5 * t511
+        + t62 * (0.5 * (s_theta_5 * d32) + t62 * d35);
+    let t512 = s_phi_5 * d32;
+    let t513 = c_phi_5 * d34;
+    let t514 = s_phi_5 * d35;
+    g[256] = -0.5 * (s_theta_5 * t512) + t65 * t513 - t62 * t514;
+    g[257] = t511;
     g[258] = 0.0;
     g[259] = 0.0;
     g[260] = 0.0;
     g[261] = 0.0;
     g[262] = 0.0;
     g[263] = 0.0;
-    g[264] = c_phi_5 * t418 + s_phi_5 * t419;
-    g[265] = 0.5 * t417;
+    g[264] = c_phi_5 * t513 + s_phi_5 * t514;
+    g[265] = 0.5 * t512;
     g[266] = 0.0;
     g[267] = 0.0;
     g[268] = 0.0;
@@ -1833,25 +2278,25 @@ pub fn dynamics(
     g[276] = 0.0;
     g[277] = 0.0;
     g[278] = 0.0;
-    let t420 = t3 * d38 - s_theta_h * d39;
-    g[279] = t6 * (t6 * d40) - s_theta_h * t420 + t3 * (t3 * d41 - s_theta_h * d38);
-    let t421 = s_phi_h * d38;
-    let t422 = c_phi_h * d40;
-    let t423 = s_phi_h * d41;
-    g[280] = s_theta_h * t421 + t6 * t422 - t3 * t423;
-    g[281] = t420;
-    g[282] = t21 * t328 + t167 * t346;
-    g[283] = t39 * t328 + t168 * t346;
-    g[284] = t42 * t328 + t169 * t346;
-    g[285] = c_phi_h * t422 + s_phi_h * t423;
-    g[286] = -t421;
-    g[287] = s_theta_1 * t357 - (t21 * t330 + t167 * t347);
-    g[288] = -(t39 * t330 + t168 * t347 + t22 * t357);
-    g[289] = -(t42 * t330 + t169 * t347 + t24 * t357);
+    let t515 = t5 * d38 - s_theta_h * d39;
+    g[279] = t8 * (t8 * d40) - s_theta_h * t515 + t5 * (t5 * d41 - s_theta_h * d38);
+    let t516 = s_phi_h * d38;
+    let t517 = c_phi_h * d40;
+    let t518 = s_phi_h * d41;
+    g[280] = s_theta_h * t516 + t8 * t517 - t5 * t518;
+    g[281] = t515;
+    g[282] = t29 * t401 + t203 * t422 + t229 * t437;
+    g[283] = t49 * t401 + t204 * t422 + t230 * t437;
+    g[284] = t54 * t401 + t205 * t422 + t231 * t437;
+    g[285] = c_phi_h * t517 + s_phi_h * t518;
+    g[286] = -t516;
+    g[287] = t29 * t402 + t203 * t423 + t229 * t438;
+    g[288] = t49 * t402 + t204 * t423 + t230 * t438;
+    g[289] = t54 * t402 + t205 * t423 + t231 * t438;
     g[290] = d39;
-    g[291] = t21 * t332 + t167 * t348 - s_theta_1 * t358;
-    g[292] = t39 * t332 + t168 * t348 + t22 * t358;
-    g[293] = t42 * t332 + t169 * t348 + t24 * t358;
+    g[291] = t29 * t403 + t203 * t424 + t229 * t439;
+    g[292] = t49 * t403 + t204 * t424 + t230 * t439;
+    g[293] = t54 * t403 + t205 * t424 + t231 * t439;
     g[294] = m_h;
     g[295] = 0.0;
     g[296] = 0.0;
@@ -1860,10 +2305,10 @@ pub fn dynamics(
     g[299] = m_h;
 }
 pub const JOINT_VECTORS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
-    add: 372,
-    mul: 591,
+    add: 811,
+    mul: 1275,
     div: 0,
-    neg: 15,
+    neg: 26,
     trig: 36,
     sqrt: 0,
 };
@@ -1874,16 +2319,16 @@ pub const JOINT_VECTORS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 947 | 2901 | 0 | 15 | 3903 | 0 | 7766 |
-/// | after CSE | 372 | 591 | 0 | 15 | 36 | 0 | 1014 |
+/// | before CSE | 5451 | 13710 | 0 | 26 | 14670 | 0 | 33857 |
+/// | after CSE | 811 | 1275 | 0 | 26 | 36 | 0 | 2148 |
 ///
-/// 255 `let` statements.
+/// 412 `let` statements.
 pub fn joint_vectors(
     q: &[f64; 24],
-    _p: &[f64; 37],
+    p: &[f64; 92],
     _d: &[f64; 42],
-    v: &mut [f64; 32],
-    jac: &mut [f64; 216],
+    v: &mut [f64; 38],
+    jac: &mut [f64; 258],
 ) {
     let psi_1 = q[3];
     let theta_1 = q[4];
@@ -1906,500 +2351,764 @@ pub fn joint_vectors(
     let nx = q[21];
     let ny = q[22];
     let nz = q[23];
+    let a0_1_11 = p[37];
+    let a0_1_12 = p[38];
+    let a0_1_13 = p[39];
+    let a0_1_21 = p[40];
+    let a0_1_22 = p[41];
+    let a0_1_23 = p[42];
+    let a0_1_31 = p[43];
+    let a0_1_32 = p[44];
+    let a0_1_33 = p[45];
+    let a0_2_11 = p[46];
+    let a0_2_12 = p[47];
+    let a0_2_13 = p[48];
+    let a0_2_21 = p[49];
+    let a0_2_22 = p[50];
+    let a0_2_23 = p[51];
+    let a0_2_31 = p[52];
+    let a0_2_32 = p[53];
+    let a0_2_33 = p[54];
+    let a0_3_11 = p[55];
+    let a0_3_12 = p[56];
+    let a0_3_13 = p[57];
+    let a0_3_21 = p[58];
+    let a0_3_22 = p[59];
+    let a0_3_23 = p[60];
+    let a0_3_31 = p[61];
+    let a0_3_32 = p[62];
+    let a0_3_33 = p[63];
+    let a0_4_11 = p[64];
+    let a0_4_12 = p[65];
+    let a0_4_13 = p[66];
+    let a0_4_21 = p[67];
+    let a0_4_22 = p[68];
+    let a0_4_23 = p[69];
+    let a0_4_31 = p[70];
+    let a0_4_32 = p[71];
+    let a0_4_33 = p[72];
+    let a0_5_11 = p[73];
+    let a0_5_12 = p[74];
+    let a0_5_13 = p[75];
+    let a0_5_21 = p[76];
+    let a0_5_22 = p[77];
+    let a0_5_23 = p[78];
+    let a0_5_31 = p[79];
+    let a0_5_32 = p[80];
+    let a0_5_33 = p[81];
+    let a0_h_11 = p[82];
+    let a0_h_12 = p[83];
+    let a0_h_13 = p[84];
+    let a0_h_21 = p[85];
+    let a0_h_22 = p[86];
+    let a0_h_23 = p[87];
+    let a0_h_31 = p[88];
+    let a0_h_32 = p[89];
+    let a0_h_33 = p[90];
     // joint vectors: C = A_{i+1} A_iᵀ per torso joint (seed 4.6.2, 4.6.45, 4.6.57–4.6.62), u =
     // A_h A_1ᵀ n and D for the neck (seed 4.7.6, 4.7.28)
     let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
     let (s_theta_1, c_theta_1) = libm::sincos(theta_1);
     let t1 = c_psi_1 * c_theta_1;
+    let t2 = s_psi_1 * c_theta_1;
+    let t3 = a0_1_11 * t1 + a0_1_21 * t2 - a0_1_31 * s_theta_1;
     let (s_psi_2, c_psi_2) = libm::sincos(psi_2);
     let (s_theta_2, c_theta_2) = libm::sincos(theta_2);
-    let t2 = c_psi_2 * c_theta_2;
-    let t3 = s_psi_1 * c_theta_1;
-    let t4 = s_psi_2 * c_theta_2;
-    v[0] = t1 * t2 + t3 * t4 + s_theta_1 * s_theta_2;
+    let t4 = c_psi_2 * c_theta_2;
+    let t5 = s_psi_2 * c_theta_2;
+    let t6 = a0_2_11 * t4 + a0_2_21 * t5 - a0_2_31 * s_theta_2;
+    let t7 = a0_1_12 * t1 + a0_1_22 * t2 - a0_1_32 * s_theta_1;
+    let t8 = a0_2_12 * t4 + a0_2_22 * t5 - a0_2_32 * s_theta_2;
+    let t9 = a0_1_13 * t1 + a0_1_23 * t2 - a0_1_33 * s_theta_1;
+    let t10 = a0_2_13 * t4 + a0_2_23 * t5 - a0_2_33 * s_theta_2;
+    v[0] = t3 * t6 + t7 * t8 + t9 * t10;
     let (s_phi_1, c_phi_1) = libm::sincos(phi_1);
-    let t5 = s_theta_1 * s_phi_1;
-    let t6 = c_psi_1 * t5;
-    let t7 = s_psi_1 * c_phi_1;
-    let t8 = t6 - t7;
-    let t9 = s_psi_1 * t5 + c_psi_1 * c_phi_1;
-    let t10 = t9 * t4;
-    let t11 = c_theta_1 * s_phi_1;
-    let t12 = t11 * s_theta_2;
-    v[1] = t8 * t2 + t10 - t12;
+    let t11 = s_theta_1 * s_phi_1;
+    let t12 = c_psi_1 * t11;
+    let t13 = s_psi_1 * c_phi_1;
+    let t14 = t12 - t13;
+    let t15 = s_psi_1 * t11 + c_psi_1 * c_phi_1;
+    let t16 = a0_1_21 * t15;
+    let t17 = c_theta_1 * s_phi_1;
+    let t18 = a0_1_31 * t17;
+    let t19 = a0_1_11 * t14 + t16 + t18;
+    let t20 = a0_1_22 * t15;
+    let t21 = a0_1_32 * t17;
+    let t22 = a0_1_12 * t14 + t20 + t21;
+    let t23 = a0_1_23 * t15;
+    let t24 = a0_1_33 * t17;
+    let t25 = a0_1_13 * t14 + t23 + t24;
+    v[1] = t19 * t6 + t22 * t8 + t25 * t10;
     let (s_phi_2, c_phi_2) = libm::sincos(phi_2);
-    let t13 = s_theta_2 * s_phi_2;
-    let t14 = c_psi_2 * t13;
-    let t15 = s_psi_2 * c_phi_2;
-    let t16 = t14 - t15;
-    let t17 = s_psi_2 * t13 + c_psi_2 * c_phi_2;
-    let t18 = c_theta_2 * s_phi_2;
-    v[2] = t1 * t16 + t3 * t17 - s_theta_1 * t18;
-    let t19 = s_theta_1 * c_phi_1;
-    let t20 = c_psi_1 * t19 + s_psi_1 * s_phi_1;
-    let t21 = s_psi_1 * t19;
-    let t22 = c_psi_1 * s_phi_1;
-    let t23 = t21 - t22;
-    let t24 = c_theta_1 * c_phi_1;
-    let t25 = t20 * t2 + t23 * t4 - t24 * s_theta_2;
-    v[3] = t25;
-    let t26 = t23 * t17;
-    let t27 = t24 * t18;
-    v[4] = t20 * t16 + t26 + t27;
-    let t28 = s_theta_2 * c_phi_2;
-    let t29 = c_psi_2 * t28 + s_psi_2 * s_phi_2;
-    let t30 = s_psi_2 * t28;
-    let t31 = c_psi_2 * s_phi_2;
-    let t32 = t30 - t31;
-    let t33 = c_theta_2 * c_phi_2;
-    let t34 = t20 * t29 + t23 * t32 + t24 * t33;
-    v[5] = t34;
+    let t26 = s_theta_2 * s_phi_2;
+    let t27 = c_psi_2 * t26;
+    let t28 = s_psi_2 * c_phi_2;
+    let t29 = t27 - t28;
+    let t30 = s_psi_2 * t26 + c_psi_2 * c_phi_2;
+    let t31 = a0_2_21 * t30;
+    let t32 = c_theta_2 * s_phi_2;
+    let t33 = a0_2_31 * t32;
+    let t34 = a0_2_11 * t29 + t31 + t33;
+    let t35 = a0_2_22 * t30;
+    let t36 = a0_2_32 * t32;
+    let t37 = a0_2_12 * t29 + t35 + t36;
+    let t38 = a0_2_23 * t30;
+    let t39 = a0_2_33 * t32;
+    let t40 = a0_2_13 * t29 + t38 + t39;
+    v[2] = t3 * t34 + t7 * t37 + t9 * t40;
+    let t41 = s_theta_1 * c_phi_1;
+    let t42 = c_psi_1 * t41 + s_psi_1 * s_phi_1;
+    let t43 = s_psi_1 * t41;
+    let t44 = c_psi_1 * s_phi_1;
+    let t45 = t43 - t44;
+    let t46 = c_theta_1 * c_phi_1;
+    let t47 = a0_1_11 * t42 + a0_1_21 * t45 + a0_1_31 * t46;
+    let t48 = a0_1_12 * t42 + a0_1_22 * t45 + a0_1_32 * t46;
+    let t49 = a0_1_13 * t42 + a0_1_23 * t45 + a0_1_33 * t46;
+    let t50 = t47 * t6 + t48 * t8 + t49 * t10;
+    v[3] = t50;
+    let t51 = t47 * t34 + t48 * t37 + t49 * t40;
+    v[4] = t51;
+    let t52 = s_theta_2 * c_phi_2;
+    let t53 = c_psi_2 * t52 + s_psi_2 * s_phi_2;
+    let t54 = s_psi_2 * t52;
+    let t55 = c_psi_2 * s_phi_2;
+    let t56 = t54 - t55;
+    let t57 = c_theta_2 * c_phi_2;
+    let t58 = a0_2_11 * t53 + a0_2_21 * t56 + a0_2_31 * t57;
+    let t59 = a0_2_12 * t53 + a0_2_22 * t56 + a0_2_32 * t57;
+    let t60 = a0_2_13 * t53 + a0_2_23 * t56 + a0_2_33 * t57;
+    let t61 = t47 * t58 + t48 * t59 + t49 * t60;
+    v[5] = t61;
+    v[6] = t19 * t34 + t22 * t37 + t25 * t40;
     let (s_psi_3, c_psi_3) = libm::sincos(psi_3);
     let (s_theta_3, c_theta_3) = libm::sincos(theta_3);
-    let t35 = c_psi_3 * c_theta_3;
-    let t36 = s_psi_3 * c_theta_3;
-    v[6] = t2 * t35 + t4 * t36 + s_theta_2 * s_theta_3;
-    let t37 = t17 * t36;
-    let t38 = t18 * s_theta_3;
-    v[7] = t16 * t35 + t37 - t38;
+    let t62 = c_psi_3 * c_theta_3;
+    let t63 = s_psi_3 * c_theta_3;
+    let t64 = a0_3_11 * t62 + a0_3_21 * t63 - a0_3_31 * s_theta_3;
+    let t65 = a0_3_12 * t62 + a0_3_22 * t63 - a0_3_32 * s_theta_3;
+    let t66 = a0_3_13 * t62 + a0_3_23 * t63 - a0_3_33 * s_theta_3;
+    v[7] = t6 * t64 + t8 * t65 + t10 * t66;
+    v[8] = t34 * t64 + t37 * t65 + t40 * t66;
     let (s_phi_3, c_phi_3) = libm::sincos(phi_3);
-    let t39 = s_theta_3 * s_phi_3;
-    let t40 = c_psi_3 * t39;
-    let t41 = s_psi_3 * c_phi_3;
-    let t42 = t40 - t41;
-    let t43 = s_psi_3 * t39 + c_psi_3 * c_phi_3;
-    let t44 = c_theta_3 * s_phi_3;
-    v[8] = t2 * t42 + t4 * t43 - s_theta_2 * t44;
-    let t45 = t29 * t35 + t32 * t36 - t33 * s_theta_3;
-    v[9] = t45;
-    let t46 = t32 * t43;
-    let t47 = t33 * t44;
-    v[10] = t29 * t42 + t46 + t47;
-    let t48 = s_theta_3 * c_phi_3;
-    let t49 = c_psi_3 * t48 + s_psi_3 * s_phi_3;
-    let t50 = s_psi_3 * t48;
-    let t51 = c_psi_3 * s_phi_3;
-    let t52 = t50 - t51;
-    let t53 = c_theta_3 * c_phi_3;
-    let t54 = t29 * t49 + t32 * t52 + t33 * t53;
-    v[11] = t54;
+    let t67 = s_theta_3 * s_phi_3;
+    let t68 = c_psi_3 * t67;
+    let t69 = s_psi_3 * c_phi_3;
+    let t70 = t68 - t69;
+    let t71 = s_psi_3 * t67 + c_psi_3 * c_phi_3;
+    let t72 = a0_3_21 * t71;
+    let t73 = c_theta_3 * s_phi_3;
+    let t74 = a0_3_31 * t73;
+    let t75 = a0_3_11 * t70 + t72 + t74;
+    let t76 = a0_3_22 * t71;
+    let t77 = a0_3_32 * t73;
+    let t78 = a0_3_12 * t70 + t76 + t77;
+    let t79 = a0_3_23 * t71;
+    let t80 = a0_3_33 * t73;
+    let t81 = a0_3_13 * t70 + t79 + t80;
+    v[9] = t6 * t75 + t8 * t78 + t10 * t81;
+    let t82 = t58 * t64 + t59 * t65 + t60 * t66;
+    v[10] = t82;
+    let t83 = t58 * t75 + t59 * t78 + t60 * t81;
+    v[11] = t83;
+    let t84 = s_theta_3 * c_phi_3;
+    let t85 = c_psi_3 * t84 + s_psi_3 * s_phi_3;
+    let t86 = s_psi_3 * t84;
+    let t87 = c_psi_3 * s_phi_3;
+    let t88 = t86 - t87;
+    let t89 = c_theta_3 * c_phi_3;
+    let t90 = a0_3_11 * t85 + a0_3_21 * t88 + a0_3_31 * t89;
+    let t91 = a0_3_12 * t85 + a0_3_22 * t88 + a0_3_32 * t89;
+    let t92 = a0_3_13 * t85 + a0_3_23 * t88 + a0_3_33 * t89;
+    let t93 = t58 * t90 + t59 * t91 + t60 * t92;
+    v[12] = t93;
+    v[13] = t34 * t75 + t37 * t78 + t40 * t81;
     let (s_psi_4, c_psi_4) = libm::sincos(psi_4);
     let (s_theta_4, c_theta_4) = libm::sincos(theta_4);
-    let t55 = c_psi_4 * c_theta_4;
-    let t56 = s_psi_4 * c_theta_4;
-    v[12] = t35 * t55 + t36 * t56 + s_theta_3 * s_theta_4;
-    let t57 = t43 * t56;
-    let t58 = t44 * s_theta_4;
-    v[13] = t42 * t55 + t57 - t58;
+    let t94 = c_psi_4 * c_theta_4;
+    let t95 = s_psi_4 * c_theta_4;
+    let t96 = a0_4_11 * t94 + a0_4_21 * t95 - a0_4_31 * s_theta_4;
+    let t97 = a0_4_12 * t94 + a0_4_22 * t95 - a0_4_32 * s_theta_4;
+    let t98 = a0_4_13 * t94 + a0_4_23 * t95 - a0_4_33 * s_theta_4;
+    v[14] = t64 * t96 + t65 * t97 + t66 * t98;
+    v[15] = t75 * t96 + t78 * t97 + t81 * t98;
     let (s_phi_4, c_phi_4) = libm::sincos(phi_4);
-    let t59 = s_theta_4 * s_phi_4;
-    let t60 = c_psi_4 * t59;
-    let t61 = s_psi_4 * c_phi_4;
-    let t62 = t60 - t61;
-    let t63 = s_psi_4 * t59 + c_psi_4 * c_phi_4;
-    let t64 = c_theta_4 * s_phi_4;
-    v[14] = t35 * t62 + t36 * t63 - s_theta_3 * t64;
-    let t65 = t49 * t55 + t52 * t56 - t53 * s_theta_4;
-    v[15] = t65;
-    let t66 = t52 * t63;
-    let t67 = t53 * t64;
-    v[16] = t49 * t62 + t66 + t67;
-    let t68 = s_theta_4 * c_phi_4;
-    let t69 = c_psi_4 * t68 + s_psi_4 * s_phi_4;
-    let t70 = s_psi_4 * t68;
-    let t71 = c_psi_4 * s_phi_4;
-    let t72 = t70 - t71;
-    let t73 = c_theta_4 * c_phi_4;
-    let t74 = t49 * t69 + t52 * t72 + t53 * t73;
-    v[17] = t74;
+    let t99 = s_theta_4 * s_phi_4;
+    let t100 = c_psi_4 * t99;
+    let t101 = s_psi_4 * c_phi_4;
+    let t102 = t100 - t101;
+    let t103 = s_psi_4 * t99 + c_psi_4 * c_phi_4;
+    let t104 = a0_4_21 * t103;
+    let t105 = c_theta_4 * s_phi_4;
+    let t106 = a0_4_31 * t105;
+    let t107 = a0_4_11 * t102 + t104 + t106;
+    let t108 = a0_4_22 * t103;
+    let t109 = a0_4_32 * t105;
+    let t110 = a0_4_12 * t102 + t108 + t109;
+    let t111 = a0_4_23 * t103;
+    let t112 = a0_4_33 * t105;
+    let t113 = a0_4_13 * t102 + t111 + t112;
+    v[16] = t64 * t107 + t65 * t110 + t66 * t113;
+    let t114 = t90 * t96 + t91 * t97 + t92 * t98;
+    v[17] = t114;
+    let t115 = t90 * t107 + t91 * t110 + t92 * t113;
+    v[18] = t115;
+    let t116 = s_theta_4 * c_phi_4;
+    let t117 = c_psi_4 * t116 + s_psi_4 * s_phi_4;
+    let t118 = s_psi_4 * t116;
+    let t119 = c_psi_4 * s_phi_4;
+    let t120 = t118 - t119;
+    let t121 = c_theta_4 * c_phi_4;
+    let t122 = a0_4_11 * t117 + a0_4_21 * t120 + a0_4_31 * t121;
+    let t123 = a0_4_12 * t117 + a0_4_22 * t120 + a0_4_32 * t121;
+    let t124 = a0_4_13 * t117 + a0_4_23 * t120 + a0_4_33 * t121;
+    let t125 = t90 * t122 + t91 * t123 + t92 * t124;
+    v[19] = t125;
+    v[20] = t75 * t107 + t78 * t110 + t81 * t113;
     let (s_psi_5, c_psi_5) = libm::sincos(psi_5);
     let (s_theta_5, c_theta_5) = libm::sincos(theta_5);
-    let t75 = c_psi_5 * c_theta_5;
-    let t76 = s_psi_5 * c_theta_5;
-    v[18] = t55 * t75 + t56 * t76 + s_theta_4 * s_theta_5;
-    let t77 = t63 * t76;
-    let t78 = t64 * s_theta_5;
-    v[19] = t62 * t75 + t77 - t78;
+    let t126 = c_psi_5 * c_theta_5;
+    let t127 = s_psi_5 * c_theta_5;
+    let t128 = a0_5_11 * t126 + a0_5_21 * t127 - a0_5_31 * s_theta_5;
+    let t129 = a0_5_12 * t126 + a0_5_22 * t127 - a0_5_32 * s_theta_5;
+    let t130 = a0_5_13 * t126 + a0_5_23 * t127 - a0_5_33 * s_theta_5;
+    v[21] = t96 * t128 + t97 * t129 + t98 * t130;
+    v[22] = t107 * t128 + t110 * t129 + t113 * t130;
     let (s_phi_5, c_phi_5) = libm::sincos(phi_5);
-    let t79 = s_theta_5 * s_phi_5;
-    let t80 = c_psi_5 * t79;
-    let t81 = s_psi_5 * c_phi_5;
-    let t82 = t80 - t81;
-    let t83 = s_psi_5 * t79 + c_psi_5 * c_phi_5;
-    let t84 = c_theta_5 * s_phi_5;
-    v[20] = t55 * t82 + t56 * t83 - s_theta_4 * t84;
-    let t85 = t69 * t75 + t72 * t76 - t73 * s_theta_5;
-    v[21] = t85;
-    let t86 = t72 * t83;
-    let t87 = t73 * t84;
-    v[22] = t69 * t82 + t86 + t87;
-    let t88 = s_theta_5 * c_phi_5;
-    let t89 = c_psi_5 * t88 + s_psi_5 * s_phi_5;
-    let t90 = s_psi_5 * t88;
-    let t91 = c_psi_5 * s_phi_5;
-    let t92 = t90 - t91;
-    let t93 = c_theta_5 * c_phi_5;
-    let t94 = t69 * t89 + t72 * t92 + t73 * t93;
-    v[23] = t94;
+    let t131 = s_theta_5 * s_phi_5;
+    let t132 = c_psi_5 * t131;
+    let t133 = s_psi_5 * c_phi_5;
+    let t134 = t132 - t133;
+    let t135 = s_psi_5 * t131 + c_psi_5 * c_phi_5;
+    let t136 = a0_5_21 * t135;
+    let t137 = c_theta_5 * s_phi_5;
+    let t138 = a0_5_31 * t137;
+    let t139 = a0_5_11 * t134 + t136 + t138;
+    let t140 = a0_5_22 * t135;
+    let t141 = a0_5_32 * t137;
+    let t142 = a0_5_12 * t134 + t140 + t141;
+    let t143 = a0_5_23 * t135;
+    let t144 = a0_5_33 * t137;
+    let t145 = a0_5_13 * t134 + t143 + t144;
+    v[23] = t96 * t139 + t97 * t142 + t98 * t145;
+    let t146 = t122 * t128 + t123 * t129 + t124 * t130;
+    v[24] = t146;
+    let t147 = t122 * t139 + t123 * t142 + t124 * t145;
+    v[25] = t147;
+    let t148 = s_theta_5 * c_phi_5;
+    let t149 = c_psi_5 * t148 + s_psi_5 * s_phi_5;
+    let t150 = s_psi_5 * t148;
+    let t151 = c_psi_5 * s_phi_5;
+    let t152 = t150 - t151;
+    let t153 = c_theta_5 * c_phi_5;
+    let t154 = a0_5_11 * t149 + a0_5_21 * t152 + a0_5_31 * t153;
+    let t155 = a0_5_12 * t149 + a0_5_22 * t152 + a0_5_32 * t153;
+    let t156 = a0_5_13 * t149 + a0_5_23 * t152 + a0_5_33 * t153;
+    let t157 = t122 * t154 + t123 * t155 + t124 * t156;
+    v[26] = t157;
+    v[27] = t107 * t139 + t110 * t142 + t113 * t145;
     let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
     let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
-    let t95 = c_psi_h * c_theta_h;
-    let t96 = ny * t8 + nx * t1 + nz * t20;
-    let t97 = s_psi_h * c_theta_h;
-    let t98 = ny * t9 + nx * t3;
-    let t99 = t98 + nz * t23;
-    let t100 = ny * t11 - nx * s_theta_1 + nz * t24;
-    v[24] = t95 * t96 + t97 * t99 - s_theta_h * t100;
+    let t158 = c_psi_h * c_theta_h;
+    let t159 = s_psi_h * c_theta_h;
+    let t160 = a0_h_11 * t158 + a0_h_21 * t159 - a0_h_31 * s_theta_h;
+    let t161 = ny * t19 + nx * t3 + nz * t47;
+    let t162 = a0_h_12 * t158 + a0_h_22 * t159 - a0_h_32 * s_theta_h;
+    let t163 = ny * t22 + nx * t7 + nz * t48;
+    let t164 = a0_h_13 * t158 + a0_h_23 * t159 - a0_h_33 * s_theta_h;
+    let t165 = ny * t25 + nx * t9 + nz * t49;
+    v[28] = t160 * t161 + t162 * t163 + t164 * t165;
     let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
-    let t101 = s_theta_h * s_phi_h;
-    let t102 = c_psi_h * t101;
-    let t103 = s_psi_h * c_phi_h;
-    let t104 = t102 - t103;
-    let t105 = s_psi_h * t101 + c_psi_h * c_phi_h;
-    let t106 = t105 * t99;
-    let t107 = c_theta_h * s_phi_h;
-    let t108 = t107 * t100;
-    v[25] = t104 * t96 + t106 + t108;
-    let t109 = s_theta_h * c_phi_h;
-    let t110 = c_psi_h * t109 + s_psi_h * s_phi_h;
-    let t111 = s_psi_h * t109;
-    let t112 = c_psi_h * s_phi_h;
-    let t113 = t111 - t112;
-    let t114 = c_theta_h * c_phi_h;
-    let t115 = t110 * t96 + t113 * t99 + t114 * t100;
-    v[26] = t115;
-    let t116 = t1 * t95 + t3 * t97 + s_theta_1 * s_theta_h;
-    v[27] = t116;
-    let t117 = t9 * t97;
-    let t118 = t11 * s_theta_h;
-    let t119 = t8 * t95 + t117 - t118;
-    v[28] = t119;
-    let t120 = t20 * t95 + t23 * t97 - t24 * s_theta_h;
-    v[29] = t120;
-    let t121 = t23 * t105;
-    let t122 = t24 * t107;
-    let t123 = t20 * t104 + t121 + t122;
-    v[30] = t123;
-    let t124 = t20 * t110 + t23 * t113 + t24 * t114;
-    v[31] = t124;
+    let t166 = s_theta_h * s_phi_h;
+    let t167 = c_psi_h * t166;
+    let t168 = s_psi_h * c_phi_h;
+    let t169 = t167 - t168;
+    let t170 = s_psi_h * t166 + c_psi_h * c_phi_h;
+    let t171 = a0_h_21 * t170;
+    let t172 = c_theta_h * s_phi_h;
+    let t173 = a0_h_31 * t172;
+    let t174 = a0_h_11 * t169 + t171 + t173;
+    let t175 = a0_h_22 * t170;
+    let t176 = a0_h_32 * t172;
+    let t177 = a0_h_12 * t169 + t175 + t176;
+    let t178 = a0_h_23 * t170;
+    let t179 = a0_h_33 * t172;
+    let t180 = a0_h_13 * t169 + t178 + t179;
+    v[29] = t174 * t161 + t177 * t163 + t180 * t165;
+    let t181 = s_theta_h * c_phi_h;
+    let t182 = c_psi_h * t181 + s_psi_h * s_phi_h;
+    let t183 = s_psi_h * t181;
+    let t184 = c_psi_h * s_phi_h;
+    let t185 = t183 - t184;
+    let t186 = c_theta_h * c_phi_h;
+    let t187 = a0_h_11 * t182 + a0_h_21 * t185 + a0_h_31 * t186;
+    let t188 = a0_h_12 * t182 + a0_h_22 * t185 + a0_h_32 * t186;
+    let t189 = a0_h_13 * t182 + a0_h_23 * t185 + a0_h_33 * t186;
+    let t190 = t187 * t161 + t188 * t163 + t189 * t165;
+    v[30] = t190;
+    let t191 = t3 * t160 + t7 * t162 + t9 * t164;
+    v[31] = t191;
+    let t192 = t19 * t160 + t22 * t162 + t25 * t164;
+    v[32] = t192;
+    let t193 = t47 * t160 + t48 * t162 + t49 * t164;
+    v[33] = t193;
+    let t194 = t47 * t174 + t48 * t177 + t49 * t180;
+    v[34] = t194;
+    let t195 = t47 * t187 + t48 * t188 + t49 * t189;
+    v[35] = t195;
+    let t196 = t3 * t174 + t7 * t177 + t9 * t180;
+    v[36] = t196;
+    let t197 = t19 * t174 + t22 * t177 + t25 * t180;
+    v[37] = t197;
     // joint-vector Jacobians on each joint's columns (rates, seed 4.6.36)
-    let t125 = t1 * t4;
-    let t126 = t3 * t2;
-    jac[0] = t125 - t126;
-    let t127 = s_psi_1 * s_theta_1;
-    let t128 = c_psi_1 * s_theta_1;
-    jac[1] = c_theta_1 * s_theta_2 - (t4 * t127 + t2 * t128);
+    let t198 = a0_1_23 * t1 - a0_1_13 * t2;
+    let t199 = a0_1_22 * t1 - a0_1_12 * t2;
+    let t200 = a0_1_21 * t1 - a0_1_11 * t2;
+    jac[0] = t10 * t198 + (t8 * t199 + t6 * t200);
+    let t201 = s_psi_1 * s_theta_1;
+    let t202 = c_psi_1 * s_theta_1;
+    let t203 = a0_1_33 * c_theta_1 + (a0_1_23 * t201 + a0_1_13 * t202);
+    let t204 = a0_1_32 * c_theta_1 + (a0_1_22 * t201 + a0_1_12 * t202);
+    let t205 = a0_1_31 * c_theta_1 + (a0_1_21 * t201 + a0_1_11 * t202);
+    jac[1] = -(t10 * t203 + (t8 * t204 + t6 * t205));
     jac[2] = 0.0;
-    jac[3] = t126 - t125;
-    let t129 = s_psi_2 * s_theta_2;
-    let t130 = c_psi_2 * s_theta_2;
-    jac[4] = s_theta_1 * c_theta_2 - (t3 * t129 + t1 * t130);
+    let t206 = a0_2_23 * t4 - a0_2_13 * t5;
+    let t207 = a0_2_22 * t4 - a0_2_12 * t5;
+    let t208 = a0_2_21 * t4 - a0_2_11 * t5;
+    jac[3] = t9 * t206 + (t7 * t207 + t3 * t208);
+    let t209 = s_psi_2 * s_theta_2;
+    let t210 = c_psi_2 * s_theta_2;
+    let t211 = a0_2_33 * c_theta_2 + (a0_2_23 * t209 + a0_2_13 * t210);
+    let t212 = a0_2_32 * c_theta_2 + (a0_2_22 * t209 + a0_2_12 * t210);
+    let t213 = a0_2_31 * c_theta_2 + (a0_2_21 * t209 + a0_2_11 * t210);
+    jac[4] = -(t9 * t211 + (t7 * t212 + t3 * t213));
     jac[5] = 0.0;
-    let t131 = t8 * t4;
-    let t132 = t9 * t2;
-    jac[6] = t131 - t132;
-    let t133 = s_psi_1 * t11;
-    let t134 = c_psi_1 * t11;
-    jac[7] = t5 * s_theta_2 + (t4 * t133 + t2 * t134);
-    jac[8] = t25;
-    jac[9] = t132 - t131;
-    jac[10] = -(t11 * c_theta_2 + (t9 * t129 + t8 * t130));
+    let t214 = a0_1_23 * t14 - a0_1_13 * t15;
+    let t215 = a0_1_22 * t14 - a0_1_12 * t15;
+    let t216 = a0_1_21 * t14 - a0_1_11 * t15;
+    jac[6] = t10 * t214 + (t8 * t215 + t6 * t216);
+    let t217 = s_psi_1 * t17;
+    let t218 = c_psi_1 * t17;
+    let t219 = a0_1_23 * t217 + a0_1_13 * t218 - a0_1_33 * t11;
+    let t220 = a0_1_22 * t217 + a0_1_12 * t218 - a0_1_32 * t11;
+    let t221 = a0_1_21 * t217 + a0_1_11 * t218 - a0_1_31 * t11;
+    jac[7] = t10 * t219 + (t8 * t220 + t6 * t221);
+    jac[8] = t50;
+    jac[9] = t25 * t206 + (t22 * t207 + t19 * t208);
+    jac[10] = -(t25 * t211 + (t22 * t212 + t19 * t213));
     jac[11] = 0.0;
-    let t135 = t1 * t17;
-    let t136 = t3 * t16;
-    jac[12] = t135 - t136;
-    jac[13] = -(c_theta_1 * t18 + (t17 * t127 + t16 * t128));
+    jac[12] = t40 * t198 + (t37 * t199 + t34 * t200);
+    jac[13] = -(t40 * t203 + (t37 * t204 + t34 * t205));
     jac[14] = 0.0;
-    jac[15] = t136 - t135;
-    let t137 = s_psi_2 * t18;
-    let t138 = c_psi_2 * t18;
-    jac[16] = s_theta_1 * t13 + (t3 * t137 + t1 * t138);
-    jac[17] = t3 * t32 + t1 * t29 - s_theta_1 * t33;
-    let t139 = t20 * t4;
-    let t140 = t22 - t21;
-    jac[18] = t139 + t2 * t140;
-    let t141 = s_psi_1 * t24;
-    let t142 = c_psi_1 * t24;
-    jac[19] = t19 * s_theta_2 + (t4 * t141 + t2 * t142);
-    let t143 = t7 - t6;
-    jac[20] = t12 + (t2 * t143 - t10);
-    jac[21] = t23 * t2 - t139;
-    jac[22] = -(t24 * c_theta_2 + (t23 * t129 + t20 * t130));
+    let t222 = a0_2_23 * t29 - a0_2_13 * t30;
+    let t223 = a0_2_22 * t29 - a0_2_12 * t30;
+    let t224 = a0_2_21 * t29 - a0_2_11 * t30;
+    jac[15] = t9 * t222 + (t7 * t223 + t3 * t224);
+    let t225 = s_psi_2 * t32;
+    let t226 = c_psi_2 * t32;
+    let t227 = a0_2_23 * t225 + a0_2_13 * t226 - a0_2_33 * t26;
+    let t228 = a0_2_22 * t225 + a0_2_12 * t226 - a0_2_32 * t26;
+    let t229 = a0_2_21 * t225 + a0_2_11 * t226 - a0_2_31 * t26;
+    jac[16] = t9 * t227 + (t7 * t228 + t3 * t229);
+    jac[17] = t9 * t60 + (t7 * t59 + t3 * t58);
+    let t230 = t44 - t43;
+    let t231 = a0_1_23 * t42 + a0_1_13 * t230;
+    let t232 = a0_1_22 * t42 + a0_1_12 * t230;
+    let t233 = a0_1_21 * t42 + a0_1_11 * t230;
+    jac[18] = t10 * t231 + (t8 * t232 + t6 * t233);
+    let t234 = s_psi_1 * t46;
+    let t235 = c_psi_1 * t46;
+    let t236 = a0_1_23 * t234 + a0_1_13 * t235 - a0_1_33 * t41;
+    let t237 = a0_1_22 * t234 + a0_1_12 * t235 - a0_1_32 * t41;
+    let t238 = a0_1_21 * t234 + a0_1_11 * t235 - a0_1_31 * t41;
+    jac[19] = t10 * t236 + (t8 * t237 + t6 * t238);
+    let t239 = t13 - t12;
+    let t240 = a0_1_13 * t239 - t23 - t24;
+    let t241 = a0_1_12 * t239 - t20 - t21;
+    let t242 = a0_1_11 * t239 - t16 - t18;
+    jac[20] = t10 * t240 + (t8 * t241 + t6 * t242);
+    jac[21] = t49 * t206 + (t48 * t207 + t47 * t208);
+    jac[22] = -(t49 * t211 + (t48 * t212 + t47 * t213));
     jac[23] = 0.0;
-    let t144 = t20 * t17;
-    jac[24] = t144 + t16 * t140;
-    jac[25] = t17 * t141 + t16 * t142 - t19 * t18;
-    jac[26] = t16 * t143 - t9 * t17 - t11 * t18;
-    jac[27] = t23 * t16 - t144;
-    jac[28] = t23 * t137 + t20 * t138 - t24 * t13;
-    jac[29] = t34;
-    jac[30] = t20 * t32 + t29 * t140;
-    jac[31] = t32 * t141 + t29 * t142 - t19 * t33;
-    jac[32] = t29 * t143 - t9 * t32 - t11 * t33;
-    let t145 = t31 - t30;
-    jac[33] = t23 * t29 + t20 * t145;
-    let t146 = s_psi_2 * t33;
-    let t147 = c_psi_2 * t33;
-    jac[34] = t23 * t146 + t20 * t147 - t24 * t28;
-    let t148 = t15 - t14;
-    jac[35] = t20 * t148 - t26 - t27;
-    let t149 = t2 * t36;
-    let t150 = t4 * t35;
-    jac[36] = t149 - t150;
-    jac[37] = c_theta_2 * s_theta_3 - (t36 * t129 + t35 * t130);
-    jac[38] = 0.0;
-    jac[39] = t150 - t149;
-    let t151 = s_psi_3 * s_theta_3;
-    let t152 = c_psi_3 * s_theta_3;
-    jac[40] = s_theta_2 * c_theta_3 - (t4 * t151 + t2 * t152);
-    jac[41] = 0.0;
-    let t153 = t16 * t36;
-    let t154 = t17 * t35;
-    jac[42] = t153 - t154;
-    jac[43] = t13 * s_theta_3 + (t36 * t137 + t35 * t138);
-    jac[44] = t45;
-    jac[45] = t154 - t153;
-    jac[46] = -(t18 * c_theta_3 + (t17 * t151 + t16 * t152));
+    jac[24] = t40 * t231 + (t37 * t232 + t34 * t233);
+    jac[25] = t40 * t236 + (t37 * t237 + t34 * t238);
+    jac[26] = t40 * t240 + (t37 * t241 + t34 * t242);
+    jac[27] = t49 * t222 + (t48 * t223 + t47 * t224);
+    jac[28] = t49 * t227 + (t48 * t228 + t47 * t229);
+    jac[29] = t61;
+    jac[30] = t60 * t231 + (t59 * t232 + t58 * t233);
+    jac[31] = t60 * t236 + (t59 * t237 + t58 * t238);
+    jac[32] = t60 * t240 + (t59 * t241 + t58 * t242);
+    let t243 = t55 - t54;
+    let t244 = a0_2_23 * t53 + a0_2_13 * t243;
+    let t245 = a0_2_22 * t53 + a0_2_12 * t243;
+    let t246 = a0_2_21 * t53 + a0_2_11 * t243;
+    jac[33] = t49 * t244 + (t48 * t245 + t47 * t246);
+    let t247 = s_psi_2 * t57;
+    let t248 = c_psi_2 * t57;
+    let t249 = a0_2_23 * t247 + a0_2_13 * t248 - a0_2_33 * t52;
+    let t250 = a0_2_22 * t247 + a0_2_12 * t248 - a0_2_32 * t52;
+    let t251 = a0_2_21 * t247 + a0_2_11 * t248 - a0_2_31 * t52;
+    jac[34] = t49 * t249 + (t48 * t250 + t47 * t251);
+    let t252 = t28 - t27;
+    let t253 = a0_2_13 * t252 - t38 - t39;
+    let t254 = a0_2_12 * t252 - t35 - t36;
+    let t255 = a0_2_11 * t252 - t31 - t33;
+    jac[35] = t49 * t253 + (t48 * t254 + t47 * t255);
+    jac[36] = t40 * t214 + (t37 * t215 + t34 * t216);
+    jac[37] = t40 * t219 + (t37 * t220 + t34 * t221);
+    jac[38] = t51;
+    jac[39] = t25 * t222 + (t22 * t223 + t19 * t224);
+    jac[40] = t25 * t227 + (t22 * t228 + t19 * t229);
+    jac[41] = t25 * t60 + (t22 * t59 + t19 * t58);
+    jac[42] = t66 * t206 + (t65 * t207 + t64 * t208);
+    jac[43] = -(t66 * t211 + (t65 * t212 + t64 * t213));
+    jac[44] = 0.0;
+    let t256 = a0_3_23 * t62 - a0_3_13 * t63;
+    let t257 = a0_3_22 * t62 - a0_3_12 * t63;
+    let t258 = a0_3_21 * t62 - a0_3_11 * t63;
+    jac[45] = t10 * t256 + (t8 * t257 + t6 * t258);
+    let t259 = s_psi_3 * s_theta_3;
+    let t260 = c_psi_3 * s_theta_3;
+    let t261 = a0_3_33 * c_theta_3 + (a0_3_23 * t259 + a0_3_13 * t260);
+    let t262 = a0_3_32 * c_theta_3 + (a0_3_22 * t259 + a0_3_12 * t260);
+    let t263 = a0_3_31 * c_theta_3 + (a0_3_21 * t259 + a0_3_11 * t260);
+    jac[46] = -(t10 * t261 + (t8 * t262 + t6 * t263));
     jac[47] = 0.0;
-    let t155 = t2 * t43;
-    let t156 = t4 * t42;
-    jac[48] = t155 - t156;
-    jac[49] = -(c_theta_2 * t44 + (t43 * t129 + t42 * t130));
-    jac[50] = 0.0;
-    jac[51] = t156 - t155;
-    let t157 = s_psi_3 * t44;
-    let t158 = c_psi_3 * t44;
-    jac[52] = s_theta_2 * t39 + (t4 * t157 + t2 * t158);
-    jac[53] = t4 * t52 + t2 * t49 - s_theta_2 * t53;
-    let t159 = t29 * t36;
-    jac[54] = t159 + t35 * t145;
-    jac[55] = t28 * s_theta_3 + (t36 * t146 + t35 * t147);
-    jac[56] = t38 + (t35 * t148 - t37);
-    jac[57] = t32 * t35 - t159;
-    jac[58] = -(t33 * c_theta_3 + (t32 * t151 + t29 * t152));
-    jac[59] = 0.0;
-    let t160 = t29 * t43;
-    jac[60] = t160 + t42 * t145;
-    jac[61] = t43 * t146 + t42 * t147 - t28 * t44;
-    jac[62] = t42 * t148 - t17 * t43 - t18 * t44;
-    jac[63] = t32 * t42 - t160;
-    jac[64] = t32 * t157 + t29 * t158 - t33 * t39;
-    jac[65] = t54;
-    jac[66] = t29 * t52 + t49 * t145;
-    jac[67] = t52 * t146 + t49 * t147 - t28 * t53;
-    jac[68] = t49 * t148 - t17 * t52 - t18 * t53;
-    let t161 = t51 - t50;
-    jac[69] = t32 * t49 + t29 * t161;
-    let t162 = s_psi_3 * t53;
-    let t163 = c_psi_3 * t53;
-    jac[70] = t32 * t162 + t29 * t163 - t33 * t48;
-    let t164 = t41 - t40;
-    jac[71] = t29 * t164 - t46 - t47;
-    let t165 = t35 * t56;
-    let t166 = t36 * t55;
-    jac[72] = t165 - t166;
-    jac[73] = c_theta_3 * s_theta_4 - (t56 * t151 + t55 * t152);
-    jac[74] = 0.0;
-    jac[75] = t166 - t165;
-    let t167 = s_psi_4 * s_theta_4;
-    let t168 = c_psi_4 * s_theta_4;
-    jac[76] = s_theta_3 * c_theta_4 - (t36 * t167 + t35 * t168);
-    jac[77] = 0.0;
-    let t169 = t42 * t56;
-    let t170 = t43 * t55;
-    jac[78] = t169 - t170;
-    jac[79] = t39 * s_theta_4 + (t56 * t157 + t55 * t158);
-    jac[80] = t65;
-    jac[81] = t170 - t169;
-    jac[82] = -(t44 * c_theta_4 + (t43 * t167 + t42 * t168));
-    jac[83] = 0.0;
-    let t171 = t35 * t63;
-    let t172 = t36 * t62;
-    jac[84] = t171 - t172;
-    jac[85] = -(c_theta_3 * t64 + (t63 * t151 + t62 * t152));
+    jac[48] = t66 * t222 + (t65 * t223 + t64 * t224);
+    jac[49] = t66 * t227 + (t65 * t228 + t64 * t229);
+    jac[50] = t82;
+    jac[51] = t40 * t256 + (t37 * t257 + t34 * t258);
+    jac[52] = -(t40 * t261 + (t37 * t262 + t34 * t263));
+    jac[53] = 0.0;
+    jac[54] = t81 * t206 + (t78 * t207 + t75 * t208);
+    jac[55] = -(t81 * t211 + (t78 * t212 + t75 * t213));
+    jac[56] = 0.0;
+    let t264 = a0_3_23 * t70 - a0_3_13 * t71;
+    let t265 = a0_3_22 * t70 - a0_3_12 * t71;
+    let t266 = a0_3_21 * t70 - a0_3_11 * t71;
+    jac[57] = t10 * t264 + (t8 * t265 + t6 * t266);
+    let t267 = s_psi_3 * t73;
+    let t268 = c_psi_3 * t73;
+    let t269 = a0_3_23 * t267 + a0_3_13 * t268 - a0_3_33 * t67;
+    let t270 = a0_3_22 * t267 + a0_3_12 * t268 - a0_3_32 * t67;
+    let t271 = a0_3_21 * t267 + a0_3_11 * t268 - a0_3_31 * t67;
+    jac[58] = t10 * t269 + (t8 * t270 + t6 * t271);
+    jac[59] = t10 * t92 + (t8 * t91 + t6 * t90);
+    jac[60] = t66 * t244 + (t65 * t245 + t64 * t246);
+    jac[61] = t66 * t249 + (t65 * t250 + t64 * t251);
+    jac[62] = t66 * t253 + (t65 * t254 + t64 * t255);
+    jac[63] = t60 * t256 + (t59 * t257 + t58 * t258);
+    jac[64] = -(t60 * t261 + (t59 * t262 + t58 * t263));
+    jac[65] = 0.0;
+    jac[66] = t81 * t244 + (t78 * t245 + t75 * t246);
+    jac[67] = t81 * t249 + (t78 * t250 + t75 * t251);
+    jac[68] = t81 * t253 + (t78 * t254 + t75 * t255);
+    jac[69] = t60 * t264 + (t59 * t265 + t58 * t266);
+    jac[70] = t60 * t269 + (t59 * t270 + t58 * t271);
+    jac[71] = t93;
+    jac[72] = t92 * t244 + (t91 * t245 + t90 * t246);
+    jac[73] = t92 * t249 + (t91 * t250 + t90 * t251);
+    jac[74] = t92 * t253 + (t91 * t254 + t90 * t255);
+    let t272 = t87 - t86;
+    let t273 = a0_3_23 * t85 + a0_3_13 * t272;
+    let t274 = a0_3_22 * t85 + a0_3_12 * t272;
+    let t275 = a0_3_21 * t85 + a0_3_11 * t272;
+    jac[75] = t60 * t273 + (t59 * t274 + t58 * t275);
+    let t276 = s_psi_3 * t89;
+    let t277 = c_psi_3 * t89;
+    let t278 = a0_3_23 * t276 + a0_3_13 * t277 - a0_3_33 * t84;
+    let t279 = a0_3_22 * t276 + a0_3_12 * t277 - a0_3_32 * t84;
+    let t280 = a0_3_21 * t276 + a0_3_11 * t277 - a0_3_31 * t84;
+    jac[76] = t60 * t278 + (t59 * t279 + t58 * t280);
+    let t281 = t69 - t68;
+    let t282 = a0_3_13 * t281 - t79 - t80;
+    let t283 = a0_3_12 * t281 - t76 - t77;
+    let t284 = a0_3_11 * t281 - t72 - t74;
+    jac[77] = t60 * t282 + (t59 * t283 + t58 * t284);
+    jac[78] = t81 * t222 + (t78 * t223 + t75 * t224);
+    jac[79] = t81 * t227 + (t78 * t228 + t75 * t229);
+    jac[80] = t83;
+    jac[81] = t40 * t264 + (t37 * t265 + t34 * t266);
+    jac[82] = t40 * t269 + (t37 * t270 + t34 * t271);
+    jac[83] = t40 * t92 + (t37 * t91 + t34 * t90);
+    jac[84] = t98 * t256 + (t97 * t257 + t96 * t258);
+    jac[85] = -(t98 * t261 + (t97 * t262 + t96 * t263));
     jac[86] = 0.0;
-    jac[87] = t172 - t171;
-    let t173 = s_psi_4 * t64;
-    let t174 = c_psi_4 * t64;
-    jac[88] = s_theta_3 * t59 + (t36 * t173 + t35 * t174);
-    jac[89] = t36 * t72 + t35 * t69 - s_theta_3 * t73;
-    let t175 = t49 * t56;
-    jac[90] = t175 + t55 * t161;
-    jac[91] = t48 * s_theta_4 + (t56 * t162 + t55 * t163);
-    jac[92] = t58 + (t55 * t164 - t57);
-    jac[93] = t52 * t55 - t175;
-    jac[94] = -(t53 * c_theta_4 + (t52 * t167 + t49 * t168));
+    let t285 = a0_4_23 * t94 - a0_4_13 * t95;
+    let t286 = a0_4_22 * t94 - a0_4_12 * t95;
+    let t287 = a0_4_21 * t94 - a0_4_11 * t95;
+    jac[87] = t66 * t285 + (t65 * t286 + t64 * t287);
+    let t288 = s_psi_4 * s_theta_4;
+    let t289 = c_psi_4 * s_theta_4;
+    let t290 = a0_4_33 * c_theta_4 + (a0_4_23 * t288 + a0_4_13 * t289);
+    let t291 = a0_4_32 * c_theta_4 + (a0_4_22 * t288 + a0_4_12 * t289);
+    let t292 = a0_4_31 * c_theta_4 + (a0_4_21 * t288 + a0_4_11 * t289);
+    jac[88] = -(t66 * t290 + (t65 * t291 + t64 * t292));
+    jac[89] = 0.0;
+    jac[90] = t98 * t264 + (t97 * t265 + t96 * t266);
+    jac[91] = t98 * t269 + (t97 * t270 + t96 * t271);
+    jac[92] = t114;
+    jac[93] = t81 * t285 + (t78 * t286 + t75 * t287);
+    jac[94] = -(t81 * t290 + (t78 * t291 + t75 * t292));
     jac[95] = 0.0;
-    let t176 = t49 * t63;
-    jac[96] = t176 + t62 * t161;
-    jac[97] = t63 * t162 + t62 * t163 - t48 * t64;
-    jac[98] = t62 * t164 - t43 * t63 - t44 * t64;
-    jac[99] = t52 * t62 - t176;
-    jac[100] = t52 * t173 + t49 * t174 - t53 * t59;
-    jac[101] = t74;
-    jac[102] = t49 * t72 + t69 * t161;
-    jac[103] = t72 * t162 + t69 * t163 - t48 * t73;
-    jac[104] = t69 * t164 - t43 * t72 - t44 * t73;
-    let t177 = t71 - t70;
-    jac[105] = t52 * t69 + t49 * t177;
-    let t178 = s_psi_4 * t73;
-    let t179 = c_psi_4 * t73;
-    jac[106] = t52 * t178 + t49 * t179 - t53 * t68;
-    let t180 = t61 - t60;
-    jac[107] = t49 * t180 - t66 - t67;
-    let t181 = t55 * t76;
-    let t182 = t56 * t75;
-    jac[108] = t181 - t182;
-    jac[109] = c_theta_4 * s_theta_5 - (t76 * t167 + t75 * t168);
-    jac[110] = 0.0;
-    jac[111] = t182 - t181;
-    let t183 = s_psi_5 * s_theta_5;
-    let t184 = c_psi_5 * s_theta_5;
-    jac[112] = s_theta_4 * c_theta_5 - (t56 * t183 + t55 * t184);
-    jac[113] = 0.0;
-    let t185 = t62 * t76;
-    let t186 = t63 * t75;
-    jac[114] = t185 - t186;
-    jac[115] = t59 * s_theta_5 + (t76 * t173 + t75 * t174);
-    jac[116] = t85;
-    jac[117] = t186 - t185;
-    jac[118] = -(t64 * c_theta_5 + (t63 * t183 + t62 * t184));
-    jac[119] = 0.0;
-    let t187 = t55 * t83;
-    let t188 = t56 * t82;
-    jac[120] = t187 - t188;
-    jac[121] = -(c_theta_4 * t84 + (t83 * t167 + t82 * t168));
-    jac[122] = 0.0;
-    jac[123] = t188 - t187;
-    let t189 = s_psi_5 * t84;
-    let t190 = c_psi_5 * t84;
-    jac[124] = s_theta_4 * t79 + (t56 * t189 + t55 * t190);
-    jac[125] = t56 * t92 + t55 * t89 - s_theta_4 * t93;
-    let t191 = t69 * t76;
-    jac[126] = t191 + t75 * t177;
-    jac[127] = t68 * s_theta_5 + (t76 * t178 + t75 * t179);
-    jac[128] = t78 + (t75 * t180 - t77);
-    jac[129] = t72 * t75 - t191;
-    jac[130] = -(t73 * c_theta_5 + (t72 * t183 + t69 * t184));
+    jac[96] = t113 * t256 + (t110 * t257 + t107 * t258);
+    jac[97] = -(t113 * t261 + (t110 * t262 + t107 * t263));
+    jac[98] = 0.0;
+    let t293 = a0_4_23 * t102 - a0_4_13 * t103;
+    let t294 = a0_4_22 * t102 - a0_4_12 * t103;
+    let t295 = a0_4_21 * t102 - a0_4_11 * t103;
+    jac[99] = t66 * t293 + (t65 * t294 + t64 * t295);
+    let t296 = s_psi_4 * t105;
+    let t297 = c_psi_4 * t105;
+    let t298 = a0_4_23 * t296 + a0_4_13 * t297 - a0_4_33 * t99;
+    let t299 = a0_4_22 * t296 + a0_4_12 * t297 - a0_4_32 * t99;
+    let t300 = a0_4_21 * t296 + a0_4_11 * t297 - a0_4_31 * t99;
+    jac[100] = t66 * t298 + (t65 * t299 + t64 * t300);
+    jac[101] = t66 * t124 + (t65 * t123 + t64 * t122);
+    jac[102] = t98 * t273 + (t97 * t274 + t96 * t275);
+    jac[103] = t98 * t278 + (t97 * t279 + t96 * t280);
+    jac[104] = t98 * t282 + (t97 * t283 + t96 * t284);
+    jac[105] = t92 * t285 + (t91 * t286 + t90 * t287);
+    jac[106] = -(t92 * t290 + (t91 * t291 + t90 * t292));
+    jac[107] = 0.0;
+    jac[108] = t113 * t273 + (t110 * t274 + t107 * t275);
+    jac[109] = t113 * t278 + (t110 * t279 + t107 * t280);
+    jac[110] = t113 * t282 + (t110 * t283 + t107 * t284);
+    jac[111] = t92 * t293 + (t91 * t294 + t90 * t295);
+    jac[112] = t92 * t298 + (t91 * t299 + t90 * t300);
+    jac[113] = t125;
+    jac[114] = t124 * t273 + (t123 * t274 + t122 * t275);
+    jac[115] = t124 * t278 + (t123 * t279 + t122 * t280);
+    jac[116] = t124 * t282 + (t123 * t283 + t122 * t284);
+    let t301 = t119 - t118;
+    let t302 = a0_4_23 * t117 + a0_4_13 * t301;
+    let t303 = a0_4_22 * t117 + a0_4_12 * t301;
+    let t304 = a0_4_21 * t117 + a0_4_11 * t301;
+    jac[117] = t92 * t302 + (t91 * t303 + t90 * t304);
+    let t305 = s_psi_4 * t121;
+    let t306 = c_psi_4 * t121;
+    let t307 = a0_4_23 * t305 + a0_4_13 * t306 - a0_4_33 * t116;
+    let t308 = a0_4_22 * t305 + a0_4_12 * t306 - a0_4_32 * t116;
+    let t309 = a0_4_21 * t305 + a0_4_11 * t306 - a0_4_31 * t116;
+    jac[118] = t92 * t307 + (t91 * t308 + t90 * t309);
+    let t310 = t101 - t100;
+    let t311 = a0_4_13 * t310 - t111 - t112;
+    let t312 = a0_4_12 * t310 - t108 - t109;
+    let t313 = a0_4_11 * t310 - t104 - t106;
+    jac[119] = t92 * t311 + (t91 * t312 + t90 * t313);
+    jac[120] = t113 * t264 + (t110 * t265 + t107 * t266);
+    jac[121] = t113 * t269 + (t110 * t270 + t107 * t271);
+    jac[122] = t115;
+    jac[123] = t81 * t293 + (t78 * t294 + t75 * t295);
+    jac[124] = t81 * t298 + (t78 * t299 + t75 * t300);
+    jac[125] = t81 * t124 + (t78 * t123 + t75 * t122);
+    jac[126] = t130 * t285 + (t129 * t286 + t128 * t287);
+    jac[127] = -(t130 * t290 + (t129 * t291 + t128 * t292));
+    jac[128] = 0.0;
+    let t314 = a0_5_23 * t126 - a0_5_13 * t127;
+    let t315 = a0_5_22 * t126 - a0_5_12 * t127;
+    let t316 = a0_5_21 * t126 - a0_5_11 * t127;
+    jac[129] = t98 * t314 + (t97 * t315 + t96 * t316);
+    let t317 = s_psi_5 * s_theta_5;
+    let t318 = c_psi_5 * s_theta_5;
+    let t319 = a0_5_33 * c_theta_5 + (a0_5_23 * t317 + a0_5_13 * t318);
+    let t320 = a0_5_32 * c_theta_5 + (a0_5_22 * t317 + a0_5_12 * t318);
+    let t321 = a0_5_31 * c_theta_5 + (a0_5_21 * t317 + a0_5_11 * t318);
+    jac[130] = -(t98 * t319 + (t97 * t320 + t96 * t321));
     jac[131] = 0.0;
-    let t192 = t69 * t83;
-    jac[132] = t192 + t82 * t177;
-    jac[133] = t83 * t178 + t82 * t179 - t68 * t84;
-    jac[134] = t82 * t180 - t63 * t83 - t64 * t84;
-    jac[135] = t72 * t82 - t192;
-    jac[136] = t72 * t189 + t69 * t190 - t73 * t79;
-    jac[137] = t94;
-    jac[138] = t69 * t92 + t89 * t177;
-    jac[139] = t92 * t178 + t89 * t179 - t68 * t93;
-    jac[140] = t89 * t180 - t63 * t92 - t64 * t93;
-    jac[141] = t72 * t89 + t69 * (t91 - t90);
-    jac[142] = t72 * (s_psi_5 * t93) + t69 * (c_psi_5 * t93) - t73 * t88;
-    jac[143] = t69 * (t81 - t80) - t86 - t87;
-    let t193 = t97 * t96;
-    let t194 = nz * t140 - t98;
-    jac[144] = t193 + t95 * t194;
-    let t195 = nz * t19 + (nx * c_theta_1 + ny * t5);
-    let t196 = nz * t141 + (ny * t133 - nx * t127);
-    let t197 = nz * t142 + (ny * t134 - nx * t128);
-    jac[145] = s_theta_h * t195 + (t97 * t196 + t95 * t197);
-    let t198 = ny * t23 - nz * t9;
-    let t199 = nz * t143 + ny * t20;
-    let t200 = ny * t24 - nz * t11;
-    jac[146] = t97 * t198 + t95 * t199 - s_theta_h * t200;
-    jac[147] = t95 * t99 - t193;
-    let t201 = s_psi_h * s_theta_h;
-    let t202 = c_psi_h * s_theta_h;
-    jac[148] = -(c_theta_h * t100 + (t99 * t201 + t96 * t202));
+    jac[132] = t130 * t293 + (t129 * t294 + t128 * t295);
+    jac[133] = t130 * t298 + (t129 * t299 + t128 * t300);
+    jac[134] = t146;
+    jac[135] = t113 * t314 + (t110 * t315 + t107 * t316);
+    jac[136] = -(t113 * t319 + (t110 * t320 + t107 * t321));
+    jac[137] = 0.0;
+    jac[138] = t145 * t285 + (t142 * t286 + t139 * t287);
+    jac[139] = -(t145 * t290 + (t142 * t291 + t139 * t292));
+    jac[140] = 0.0;
+    let t322 = a0_5_23 * t134 - a0_5_13 * t135;
+    let t323 = a0_5_22 * t134 - a0_5_12 * t135;
+    let t324 = a0_5_21 * t134 - a0_5_11 * t135;
+    jac[141] = t98 * t322 + (t97 * t323 + t96 * t324);
+    let t325 = s_psi_5 * t137;
+    let t326 = c_psi_5 * t137;
+    let t327 = a0_5_23 * t325 + a0_5_13 * t326 - a0_5_33 * t131;
+    let t328 = a0_5_22 * t325 + a0_5_12 * t326 - a0_5_32 * t131;
+    let t329 = a0_5_21 * t325 + a0_5_11 * t326 - a0_5_31 * t131;
+    jac[142] = t98 * t327 + (t97 * t328 + t96 * t329);
+    jac[143] = t98 * t156 + (t97 * t155 + t96 * t154);
+    jac[144] = t130 * t302 + (t129 * t303 + t128 * t304);
+    jac[145] = t130 * t307 + (t129 * t308 + t128 * t309);
+    jac[146] = t130 * t311 + (t129 * t312 + t128 * t313);
+    jac[147] = t124 * t314 + (t123 * t315 + t122 * t316);
+    jac[148] = -(t124 * t319 + (t123 * t320 + t122 * t321));
     jac[149] = 0.0;
-    jac[150] = t116;
-    jac[151] = t119;
-    jac[152] = t120;
-    let t203 = t105 * t96;
-    jac[153] = t203 + t104 * t194;
-    jac[154] = t105 * t196 + t104 * t197 - t107 * t195;
-    jac[155] = t107 * t200 + (t105 * t198 + t104 * t199);
-    jac[156] = t104 * t99 - t203;
-    let t204 = s_psi_h * t107;
-    let t205 = c_psi_h * t107;
-    jac[157] = t99 * t204 + t96 * t205 - t101 * t100;
-    jac[158] = t115;
-    jac[159] = t3 * t105 + t1 * t104 - s_theta_1 * t107;
-    let t206 = t11 * t107;
-    let t207 = t9 * t105;
-    jac[160] = t206 + (t207 + t8 * t104);
-    jac[161] = t123;
-    jac[162] = t113 * t96 + t110 * t194;
-    jac[163] = t113 * t196 + t110 * t197 - t114 * t195;
-    jac[164] = t114 * t200 + (t113 * t198 + t110 * t199);
-    let t208 = t112 - t111;
-    jac[165] = t110 * t99 + t96 * t208;
-    let t209 = s_psi_h * t114;
-    let t210 = c_psi_h * t114;
-    jac[166] = t99 * t209 + t96 * t210 - t109 * t100;
-    let t211 = t103 - t102;
-    jac[167] = t96 * t211 - t106 - t108;
-    jac[168] = t3 * t113 + t1 * t110 - s_theta_1 * t114;
-    let t212 = t11 * t114;
-    let t213 = t9 * t113;
-    jac[169] = t212 + (t213 + t8 * t110);
-    jac[170] = t124;
-    let t214 = t1 * t97;
-    let t215 = t3 * t95;
-    jac[171] = t214 - t215;
-    jac[172] = c_theta_1 * s_theta_h - (t97 * t127 + t95 * t128);
+    jac[150] = t145 * t302 + (t142 * t303 + t139 * t304);
+    jac[151] = t145 * t307 + (t142 * t308 + t139 * t309);
+    jac[152] = t145 * t311 + (t142 * t312 + t139 * t313);
+    jac[153] = t124 * t322 + (t123 * t323 + t122 * t324);
+    jac[154] = t124 * t327 + (t123 * t328 + t122 * t329);
+    jac[155] = t157;
+    jac[156] = t156 * t302 + (t155 * t303 + t154 * t304);
+    jac[157] = t156 * t307 + (t155 * t308 + t154 * t309);
+    jac[158] = t156 * t311 + (t155 * t312 + t154 * t313);
+    let t330 = t151 - t150;
+    let t331 = t124 * (a0_5_23 * t149 + a0_5_13 * t330)
+        + (t123 * (a0_5_22 * t149 + a0_5_12 * t330)
+            + t122 * (a0_5_21 * t149 + a0_5_11 * t330));
+    jac[159] = t331;
+    let t332 = s_psi_5 * t153;
+    let t333 = c_psi_5 * t153;
+    let t334 = t123 * (a0_5_22 * t332 + a0_5_12 * t333 - a0_5_32 * t148)
+        + t122 * (a0_5_21 * t332 + a0_5_11 * t333 - a0_5_31 * t148);
+    jac[160] = t124 * (a0_5_23 * t332 + a0_5_13 * t333 - a0_5_33 * t148) + t334;
+    let t335 = t133 - t132;
+    let t336 = t124 * (a0_5_13 * t335 - t143 - t144)
+        + (t123 * (a0_5_12 * t335 - t140 - t141)
+            + t122 * (a0_5_11 * t335 - t136 - t138));
+    jac[161] = t336;
+    jac[162] = t145 * t293 + (t142 * t294 + t139 * t295);
+    jac[163] = t145 * t298 + (t142 * t299 + t139 * t300);
+    jac[164] = t147;
+    jac[165] = t113 * t322 + (t110 * t323 + t107 * t324);
+    jac[166] = t113 * t327 + (t110 * t328 + t107 * t329);
+    jac[167] = t113 * t156 + (t110 * t155 + t107 * t154);
+    let t337 = nz * t231 + (nx * t198 + ny * t214);
+    let t338 = nz * t232 + (nx * t199 + ny * t215);
+    let t339 = nz * t233 + (nx * t200 + ny * t216);
+    jac[168] = t164 * t337 + (t162 * t338 + t160 * t339);
+    let t340 = nz * t236 + (ny * t219 - nx * t203);
+    let t341 = nz * t237 + (ny * t220 - nx * t204);
+    let t342 = nz * t238 + (ny * t221 - nx * t205);
+    jac[169] = t164 * t340 + (t162 * t341 + t160 * t342);
+    let t343 = nz * t240 + ny * t49;
+    let t344 = nz * t241 + ny * t48;
+    let t345 = nz * t242 + ny * t47;
+    jac[170] = t164 * t343 + (t162 * t344 + t160 * t345);
+    let t346 = a0_h_23 * t158 - a0_h_13 * t159;
+    let t347 = a0_h_22 * t158 - a0_h_12 * t159;
+    let t348 = a0_h_21 * t158 - a0_h_11 * t159;
+    jac[171] = t165 * t346 + (t163 * t347 + t161 * t348);
+    let t349 = s_psi_h * s_theta_h;
+    let t350 = c_psi_h * s_theta_h;
+    let t351 = a0_h_33 * c_theta_h + (a0_h_23 * t349 + a0_h_13 * t350);
+    let t352 = a0_h_32 * c_theta_h + (a0_h_22 * t349 + a0_h_12 * t350);
+    let t353 = a0_h_31 * c_theta_h + (a0_h_21 * t349 + a0_h_11 * t350);
+    jac[172] = -(t165 * t351 + (t163 * t352 + t161 * t353));
     jac[173] = 0.0;
-    jac[174] = t215 - t214;
-    jac[175] = s_theta_1 * c_theta_h - (t3 * t201 + t1 * t202);
-    jac[176] = 0.0;
-    jac[177] = 0.0;
-    jac[178] = 0.0;
-    jac[179] = 0.0;
-    let t216 = t8 * t97;
-    let t217 = t9 * t95;
-    jac[180] = t216 - t217;
-    jac[181] = t5 * s_theta_h + (t97 * t133 + t95 * t134);
-    jac[182] = t120;
-    jac[183] = t217 - t216;
-    jac[184] = -(t11 * c_theta_h + (t9 * t201 + t8 * t202));
-    jac[185] = 0.0;
-    jac[186] = 0.0;
-    jac[187] = 0.0;
-    jac[188] = 0.0;
-    let t218 = t20 * t97;
-    jac[189] = t218 + t95 * t140;
-    jac[190] = t19 * s_theta_h + (t97 * t141 + t95 * t142);
-    jac[191] = t118 + (t95 * t143 - t117);
-    jac[192] = t23 * t95 - t218;
-    jac[193] = -(t24 * c_theta_h + (t23 * t201 + t20 * t202));
-    jac[194] = 0.0;
-    jac[195] = 0.0;
-    jac[196] = 0.0;
+    jac[174] = t191;
+    jac[175] = t192;
+    jac[176] = t193;
+    jac[177] = t180 * t337 + (t177 * t338 + t174 * t339);
+    jac[178] = t180 * t340 + (t177 * t341 + t174 * t342);
+    jac[179] = t180 * t343 + (t177 * t344 + t174 * t345);
+    let t354 = a0_h_23 * t169 - a0_h_13 * t170;
+    let t355 = a0_h_22 * t169 - a0_h_12 * t170;
+    let t356 = a0_h_21 * t169 - a0_h_11 * t170;
+    jac[180] = t165 * t354 + (t163 * t355 + t161 * t356);
+    let t357 = s_psi_h * t172;
+    let t358 = c_psi_h * t172;
+    let t359 = a0_h_23 * t357 + a0_h_13 * t358 - a0_h_33 * t166;
+    let t360 = a0_h_22 * t357 + a0_h_12 * t358 - a0_h_32 * t166;
+    let t361 = a0_h_21 * t357 + a0_h_11 * t358 - a0_h_31 * t166;
+    jac[181] = t165 * t359 + (t163 * t360 + t161 * t361);
+    jac[182] = t190;
+    jac[183] = t196;
+    jac[184] = t197;
+    jac[185] = t194;
+    jac[186] = t189 * t337 + (t188 * t338 + t187 * t339);
+    jac[187] = t189 * t340 + (t188 * t341 + t187 * t342);
+    jac[188] = t189 * t343 + (t188 * t344 + t187 * t345);
+    let t362 = t184 - t183;
+    let t363 = a0_h_23 * t182 + a0_h_13 * t362;
+    let t364 = a0_h_22 * t182 + a0_h_12 * t362;
+    let t365 = a0_h_21 * t182 + a0_h_11 * t362;
+    jac[189] = t165 * t363 + (t163 * t364 + t161 * t365);
+    let t366 = s_psi_h * t186;
+    let t367 = c_psi_h * t186;
+    let t368 = a0_h_23 * t366 + a0_h_13 * t367 - a0_h_33 * t181;
+    let t369 = a0_h_22 * t366 + a0_h_12 * t367 - a0_h_32 * t181;
+    let t370 = a0_h_21 * t366 + a0_h_11 * t367 - a0_h_31 * t181;
+    jac[190] = t165 * t368 + (t163 * t369 + t161 * t370);
+    let t371 = t168 - t167;
+    let t372 = a0_h_13 * t371 - t178 - t179;
+    let t373 = a0_h_12 * t371 - t175 - t176;
+    let t374 = a0_h_11 * t371 - t171 - t173;
+    jac[191] = t165 * t372 + (t163 * t373 + t161 * t374);
+    let t375 = t9 * t189 + (t7 * t188 + t3 * t187);
+    jac[192] = t375;
+    let t376 = t25 * t189 + (t22 * t188 + t19 * t187);
+    jac[193] = t376;
+    jac[194] = t195;
+    jac[195] = t164 * t198 + (t162 * t199 + t160 * t200);
+    jac[196] = -(t164 * t203 + (t162 * t204 + t160 * t205));
     jac[197] = 0.0;
-    let t219 = t20 * t105;
-    jac[198] = t219 + t104 * t140;
-    jac[199] = t105 * t141 + t104 * t142 - t19 * t107;
-    jac[200] = t104 * t143 - t207 - t206;
-    jac[201] = t23 * t104 - t219;
-    jac[202] = t23 * t204 + t20 * t205 - t24 * t101;
-    jac[203] = t124;
-    jac[204] = 0.0;
-    jac[205] = 0.0;
-    jac[206] = 0.0;
-    jac[207] = t20 * t113 + t110 * t140;
-    jac[208] = t113 * t141 + t110 * t142 - t19 * t114;
-    jac[209] = t110 * t143 - t213 - t212;
-    jac[210] = t23 * t110 + t20 * t208;
-    jac[211] = t23 * t209 + t20 * t210 - t24 * t109;
-    jac[212] = t20 * t211 - t121 - t122;
-    jac[213] = 0.0;
-    jac[214] = 0.0;
-    jac[215] = 0.0;
+    jac[198] = t9 * t346 + (t7 * t347 + t3 * t348);
+    jac[199] = -(t9 * t351 + (t7 * t352 + t3 * t353));
+    jac[200] = 0.0;
+    jac[201] = 0.0;
+    jac[202] = 0.0;
+    jac[203] = 0.0;
+    jac[204] = t164 * t214 + (t162 * t215 + t160 * t216);
+    jac[205] = t164 * t219 + (t162 * t220 + t160 * t221);
+    jac[206] = t193;
+    jac[207] = t25 * t346 + (t22 * t347 + t19 * t348);
+    jac[208] = -(t25 * t351 + (t22 * t352 + t19 * t353));
+    jac[209] = 0.0;
+    jac[210] = 0.0;
+    jac[211] = 0.0;
+    jac[212] = 0.0;
+    jac[213] = t164 * t231 + (t162 * t232 + t160 * t233);
+    jac[214] = t164 * t236 + (t162 * t237 + t160 * t238);
+    jac[215] = t164 * t240 + (t162 * t241 + t160 * t242);
+    jac[216] = t49 * t346 + (t48 * t347 + t47 * t348);
+    jac[217] = -(t49 * t351 + (t48 * t352 + t47 * t353));
+    jac[218] = 0.0;
+    jac[219] = 0.0;
+    jac[220] = 0.0;
+    jac[221] = 0.0;
+    jac[222] = t180 * t231 + (t177 * t232 + t174 * t233);
+    jac[223] = t180 * t236 + (t177 * t237 + t174 * t238);
+    jac[224] = t180 * t240 + (t177 * t241 + t174 * t242);
+    jac[225] = t49 * t354 + (t48 * t355 + t47 * t356);
+    jac[226] = t49 * t359 + (t48 * t360 + t47 * t361);
+    jac[227] = t195;
+    jac[228] = 0.0;
+    jac[229] = 0.0;
+    jac[230] = 0.0;
+    jac[231] = t189 * t231 + (t188 * t232 + t187 * t233);
+    jac[232] = t189 * t236 + (t188 * t237 + t187 * t238);
+    jac[233] = t189 * t240 + (t188 * t241 + t187 * t242);
+    jac[234] = t49 * t363 + (t48 * t364 + t47 * t365);
+    jac[235] = t49 * t368 + (t48 * t369 + t47 * t370);
+    jac[236] = t49 * t372 + (t48 * t373 + t47 * t374);
+    jac[237] = 0.0;
+    jac[238] = 0.0;
+    jac[239] = 0.0;
+    jac[240] = t180 * t198 + (t177 * t199 + t174 * t200);
+    jac[241] = -(t180 * t203 + (t177 * t204 + t174 * t205));
+    jac[242] = 0.0;
+    jac[243] = t9 * t354 + (t7 * t355 + t3 * t356);
+    jac[244] = t9 * t359 + (t7 * t360 + t3 * t361);
+    jac[245] = t375;
+    jac[246] = 0.0;
+    jac[247] = 0.0;
+    jac[248] = 0.0;
+    jac[249] = t180 * t214 + (t177 * t215 + t174 * t216);
+    jac[250] = t180 * t219 + (t177 * t220 + t174 * t221);
+    jac[251] = t194;
+    jac[252] = t25 * t354 + (t22 * t355 + t19 * t356);
+    jac[253] = t25 * t359 + (t22 * t360 + t19 * t361);
+    jac[254] = t376;
+    jac[255] = 0.0;
+    jac[256] = 0.0;
+    jac[257] = 0.0;
 }
 pub const DYNAMICS_MEASURES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
-    add: 1375,
-    mul: 2399,
-    div: 99,
-    neg: 65,
+    add: 2019,
+    mul: 3349,
+    div: 109,
+    neg: 28,
     trig: 59,
     sqrt: 13,
 };
@@ -2413,19 +3122,19 @@ pub const DYNAMICS_MEASURES_OPS: crate::kernel::OpCounts = crate::kernel::OpCoun
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 67362 | 169964 | 546 | 70 | 163112 | 307 | 401361 |
-/// | after CSE | 1375 | 2399 | 99 | 65 | 59 | 13 | 4010 |
+/// | before CSE | 224037 | 530413 | 656 | 38 | 509769 | 307 | 1265220 |
+/// | after CSE | 2019 | 3349 | 109 | 28 | 59 | 13 | 5577 |
 ///
-/// 901 `let` statements.
+/// 1149 `let` statements.
 pub fn dynamics_measures(
     q: &[f64; 24],
     qd: &[f64; 24],
-    p: &[f64; 37],
+    p: &[f64; 92],
     d: &[f64; 42],
     r0: &[f64; 18],
     g: &mut [f64; 300],
     f: &mut [f64; 24],
-    v: &mut [f64; 32],
+    v: &mut [f64; 38],
     value: &mut [f64; 29],
     grad: &mut [f64; 201],
     radius: &mut [f64; 29],
@@ -2508,6 +3217,61 @@ pub fn dynamics_measures(
     let r_h = p[34];
     let d_h = p[35];
     let g_2 = p[36];
+    let a0_1_11 = p[37];
+    let a0_1_12 = p[38];
+    let a0_1_13 = p[39];
+    let a0_1_21 = p[40];
+    let a0_1_22 = p[41];
+    let a0_1_23 = p[42];
+    let a0_1_31 = p[43];
+    let a0_1_32 = p[44];
+    let a0_1_33 = p[45];
+    let a0_2_11 = p[46];
+    let a0_2_12 = p[47];
+    let a0_2_13 = p[48];
+    let a0_2_21 = p[49];
+    let a0_2_22 = p[50];
+    let a0_2_23 = p[51];
+    let a0_2_31 = p[52];
+    let a0_2_32 = p[53];
+    let a0_2_33 = p[54];
+    let a0_3_11 = p[55];
+    let a0_3_12 = p[56];
+    let a0_3_13 = p[57];
+    let a0_3_21 = p[58];
+    let a0_3_22 = p[59];
+    let a0_3_23 = p[60];
+    let a0_3_31 = p[61];
+    let a0_3_32 = p[62];
+    let a0_3_33 = p[63];
+    let a0_4_11 = p[64];
+    let a0_4_12 = p[65];
+    let a0_4_13 = p[66];
+    let a0_4_21 = p[67];
+    let a0_4_22 = p[68];
+    let a0_4_23 = p[69];
+    let a0_4_31 = p[70];
+    let a0_4_32 = p[71];
+    let a0_4_33 = p[72];
+    let a0_5_11 = p[73];
+    let a0_5_12 = p[74];
+    let a0_5_13 = p[75];
+    let a0_5_21 = p[76];
+    let a0_5_22 = p[77];
+    let a0_5_23 = p[78];
+    let a0_5_31 = p[79];
+    let a0_5_32 = p[80];
+    let a0_5_33 = p[81];
+    let a0_h_11 = p[82];
+    let a0_h_12 = p[83];
+    let a0_h_13 = p[84];
+    let a0_h_21 = p[85];
+    let a0_h_22 = p[86];
+    let a0_h_23 = p[87];
+    let a0_h_31 = p[88];
+    let a0_h_32 = p[89];
+    let a0_h_33 = p[90];
+    let twist_swing = p[91];
     let d0 = d[0];
     let d1 = d[1];
     let d2 = d[2];
@@ -2570,719 +3334,937 @@ pub fn dynamics_measures(
     let u0_2 = r0[17];
     // deformation-measure gradients on their joints' columns, by the chain rule through the
     // joint-vector Jacobians (seed 4.6.36; docs/model.md §4)
+    let (s_psi_2, c_psi_2) = libm::sincos(psi_2);
+    let (s_theta_2, c_theta_2) = libm::sincos(theta_2);
+    let t1 = c_psi_2 * c_theta_2;
+    let t2 = s_psi_2 * c_theta_2;
+    let t3 = a0_2_13 * t1 + a0_2_23 * t2 - a0_2_33 * s_theta_2;
     let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
     let (s_theta_1, c_theta_1) = libm::sincos(theta_1);
     let (s_phi_1, c_phi_1) = libm::sincos(phi_1);
-    let t1 = s_theta_1 * c_phi_1;
-    let t2 = c_psi_1 * t1 + s_psi_1 * s_phi_1;
-    let (s_psi_2, c_psi_2) = libm::sincos(psi_2);
-    let (s_theta_2, c_theta_2) = libm::sincos(theta_2);
-    let t3 = s_psi_2 * c_theta_2;
-    let t4 = t2 * t3;
-    let t5 = c_psi_2 * c_theta_2;
+    let t4 = s_theta_1 * c_phi_1;
+    let t5 = c_psi_1 * t4 + s_psi_1 * s_phi_1;
     let t6 = c_psi_1 * s_phi_1;
-    let t7 = s_psi_1 * t1;
+    let t7 = s_psi_1 * t4;
     let t8 = t6 - t7;
-    let t9 = t4 + t5 * t8;
-    let (s_phi_2, c_phi_2) = libm::sincos(phi_2);
-    let t10 = s_theta_2 * c_phi_2;
-    let t11 = c_psi_2 * t10 + s_psi_2 * s_phi_2;
-    let t12 = t7 - t6;
-    let t13 = s_psi_2 * t10;
-    let t14 = c_psi_2 * s_phi_2;
-    let t15 = t13 - t14;
+    let t9 = a0_1_23 * t5 + a0_1_13 * t8;
+    let t10 = a0_2_12 * t1 + a0_2_22 * t2 - a0_2_32 * s_theta_2;
+    let t11 = a0_1_22 * t5 + a0_1_12 * t8;
+    let t12 = a0_2_11 * t1 + a0_2_21 * t2 - a0_2_31 * s_theta_2;
+    let t13 = a0_1_21 * t5 + a0_1_11 * t8;
+    let t14 = t3 * t9 + (t10 * t11 + t12 * t13);
+    let t15 = t7 - t6;
     let t16 = c_theta_1 * c_phi_1;
-    let t17 = c_theta_2 * c_phi_2;
-    let t18 = t2 * t11 + t12 * t15 + t16 * t17;
-    let t19 = t2 * t5 + t12 * t3 - t16 * s_theta_2;
-    let t20 = s_theta_2 * s_phi_2;
-    let t21 = c_psi_2 * t20;
-    let t22 = s_psi_2 * c_phi_2;
-    let t23 = t21 - t22;
-    let t24 = s_psi_2 * t20 + c_psi_2 * c_phi_2;
-    let t25 = t12 * t24;
-    let t26 = c_theta_2 * s_phi_2;
-    let t27 = t16 * t26;
-    let t28 = t2 * t23 + t25 + t27;
-    let t29 = t19 * t19 + t28 * t28;
-    let t30 = t29.sqrt();
-    let t31 = t29 + t18 * t18;
-    let t32 = t18 * (t19 / t30) / t31;
-    let t33 = t2 * t24;
-    let t34 = t33 + t23 * t8;
-    let t35 = t18 * (t28 / t30) / t31;
-    let t36 = t2 * t15 + t11 * t8;
-    let t37 = t30 / t31;
-    grad[0] = t9 * t32 + t34 * t35 - t36 * t37;
-    let t38 = s_psi_1 * t16;
-    let t39 = c_psi_1 * t16;
-    let t40 = t1 * s_theta_2 + (t3 * t38 + t5 * t39);
-    let t41 = t24 * t38 + t23 * t39 - t1 * t26;
-    let t42 = t15 * t38 + t11 * t39 - t1 * t17;
-    grad[1] = t40 * t32 + t41 * t35 - t42 * t37;
-    let t43 = c_theta_1 * s_phi_1;
-    let t44 = t43 * s_theta_2;
-    let t45 = s_psi_1 * c_phi_1;
-    let t46 = s_theta_1 * s_phi_1;
-    let t47 = c_psi_1 * t46;
-    let t48 = t45 - t47;
-    let t49 = s_psi_1 * t46 + c_psi_1 * c_phi_1;
-    let t50 = t49 * t3;
-    let t51 = t44 + (t5 * t48 - t50);
-    let t52 = t23 * t48 - t49 * t24 - t43 * t26;
-    let t53 = t11 * t48 - t49 * t15 - t43 * t17;
-    grad[2] = t51 * t32 + t52 * t35 - t53 * t37;
-    let t54 = t12 * t5 - t4;
-    let t55 = t12 * t23 - t33;
-    let t56 = t14 - t13;
-    let t57 = t12 * t11 + t2 * t56;
-    grad[3] = t54 * t32 + t55 * t35 - t57 * t37;
-    let t58 = s_psi_2 * t26;
-    let t59 = c_psi_2 * t26;
-    let t60 = t12 * t58 + t2 * t59 - t16 * t20;
-    let t61 = s_psi_2 * s_theta_2;
-    let t62 = c_psi_2 * s_theta_2;
-    let t63 = t16 * c_theta_2 + (t12 * t61 + t2 * t62);
-    let t64 = s_psi_2 * t17;
-    let t65 = c_psi_2 * t17;
-    let t66 = t12 * t64 + t2 * t65 - t16 * t10;
-    grad[4] = t60 * t35 - t63 * t32 - t66 * t37;
-    let t67 = t22 - t21;
-    let t68 = t2 * t67 - t25 - t27;
-    grad[5] = t18 * t35 - t68 * t37;
-    let t69 = c_psi_1 * c_theta_1;
-    let t70 = t69 * t24;
-    let t71 = s_psi_1 * c_theta_1;
-    let t72 = t71 * t23;
-    let t73 = t69 * t5 + t71 * t3 + s_theta_1 * s_theta_2;
-    let t74 = t_1 * (t73 - 1.0) - 0.5 * (l_1 * t19);
-    let t75 = t69 * t23 + t71 * t24 - s_theta_1 * t26;
-    let t76 = t_1 * t75 - 0.5 * (l_1 * t28);
-    let t77 = t74 * t74 + t76 * t76;
-    let t78 = t_1 * t74 / t77;
-    let t79 = t69 * t3;
-    let t80 = t71 * t5;
-    let t81 = t79 - t80;
-    let t82 = t_1 * t76 / t77;
-    let t83 = l_1 * t76 / t77;
-    let t84 = l_1 * t74 / t77;
-    grad[6] = (t70 - t72) * t78 - t81 * t82 + 0.5 * (t9 * t83) + -0.5 * (t34 * t84);
-    let t85 = s_psi_1 * s_theta_1;
-    let t86 = c_psi_1 * s_theta_1;
-    let t87 = c_theta_1 * s_theta_2 - (t3 * t85 + t5 * t86);
-    let t88 = 0.5 * (t40 * t83)
-        - (t87 * t82 + (c_theta_1 * t26 + (t24 * t85 + t23 * t86)) * t78)
-        + -0.5 * (t41 * t84);
-    grad[7] = t88;
-    grad[8] = 0.5 * (t51 * t83) + -0.5 * (t52 * t84);
-    let t89 = t80 - t79;
-    grad[9] = (t72 - t70) * t78 - t89 * t82 + 0.5 * (t54 * t83) + -0.5 * (t55 * t84);
-    let t90 = s_theta_1 * c_theta_2 - (t71 * t61 + t69 * t62);
-    let t91 = (s_theta_1 * t20 + (t71 * t58 + t69 * t59)) * t78 - t90 * t82
-        + -0.5 * (t63 * t83) + -0.5 * (t60 * t84);
-    grad[10] = t91;
-    grad[11] = (t71 * t15 + t69 * t11 - s_theta_1 * t17) * t78 + -0.5 * (t18 * t84);
-    let t92 = t47 - t45;
-    let t93 = t92 * t3;
-    let t94 = t49 * t5;
-    let t95 = t92 * t5 + t50 - t44;
-    let t96 = t73 * t73 + t95 * t95;
-    let t97 = t73 / t96;
-    let t98 = t95 / t96;
-    let t99 = (t93 - t94) * t97 - t81 * t98;
-    grad[12] = t99;
-    let t100 = s_psi_1 * t43;
-    let t101 = c_psi_1 * t43;
-    let t102 = (t46 * s_theta_2 + (t3 * t100 + t5 * t101)) * t97 - t87 * t98;
-    grad[13] = t102;
-    let t103 = t19 * t97;
-    grad[14] = t103;
-    let t104 = (t94 - t93) * t97 - t89 * t98;
-    grad[15] = t104;
-    let t105 = -(t90 * t98 + (t43 * c_theta_2 + (t49 * t61 + t92 * t62)) * t97);
-    grad[16] = t105;
-    grad[17] = 0.0;
-    grad[18] = t99;
-    grad[19] = t102;
-    grad[20] = t103;
-    grad[21] = t104;
-    grad[22] = t105;
-    grad[23] = 0.0;
-    let t106 = t19 * c0_1_0 + t28 * c0_1_1 + t18 * c0_1_2;
-    let t107 = t19 * c0_1_2 - t18 * c0_1_0;
-    let t108 = t28 * c0_1_0 - t19 * c0_1_1;
-    let t109 = t18 * c0_1_1 - t28 * c0_1_2;
-    let t110 = t108 * t108 + (t109 * t109 + t107 * t107);
-    let t111 = t110.sqrt();
-    let t112 = t110 + t106 * t106;
-    let t113 = (0.5 * (t106 * ((2.0 * (c0_1_2 * t107) + -2.0 * (c0_1_1 * t108)) / t111))
-        - c0_1_0 * t111) / t112;
-    let t114 = (0.5 * (t106 * ((-2.0 * (c0_1_2 * t109) + 2.0 * (c0_1_0 * t108)) / t111))
-        - c0_1_1 * t111) / t112;
-    let t115 = (0.5 * (t106 * ((-2.0 * (c0_1_0 * t107) + 2.0 * (c0_1_1 * t109)) / t111))
-        - c0_1_2 * t111) / t112;
-    grad[24] = t9 * t113 + t34 * t114 + t36 * t115;
-    grad[25] = t40 * t113 + t41 * t114 + t42 * t115;
-    grad[26] = t51 * t113 + t52 * t114 + t53 * t115;
-    grad[27] = t54 * t113 + t55 * t114 + t57 * t115;
-    grad[28] = t60 * t114 - t63 * t113 + t66 * t115;
-    grad[29] = t18 * t114 + t68 * t115;
+    let t17 = a0_1_11 * t5 + a0_1_21 * t15 + a0_1_31 * t16;
+    let (s_phi_2, c_phi_2) = libm::sincos(phi_2);
+    let t18 = s_theta_2 * c_phi_2;
+    let t19 = c_psi_2 * t18 + s_psi_2 * s_phi_2;
+    let t20 = s_psi_2 * t18;
+    let t21 = c_psi_2 * s_phi_2;
+    let t22 = t20 - t21;
+    let t23 = c_theta_2 * c_phi_2;
+    let t24 = a0_2_11 * t19 + a0_2_21 * t22 + a0_2_31 * t23;
+    let t25 = a0_1_12 * t5 + a0_1_22 * t15 + a0_1_32 * t16;
+    let t26 = a0_2_12 * t19 + a0_2_22 * t22 + a0_2_32 * t23;
+    let t27 = a0_1_13 * t5 + a0_1_23 * t15 + a0_1_33 * t16;
+    let t28 = a0_2_13 * t19 + a0_2_23 * t22 + a0_2_33 * t23;
+    let t29 = t17 * t24 + t25 * t26 + t27 * t28;
+    let t30 = t17 * t12 + t25 * t10 + t27 * t3;
+    let t31 = s_theta_2 * s_phi_2;
+    let t32 = c_psi_2 * t31;
+    let t33 = s_psi_2 * c_phi_2;
+    let t34 = t32 - t33;
+    let t35 = s_psi_2 * t31 + c_psi_2 * c_phi_2;
+    let t36 = a0_2_21 * t35;
+    let t37 = c_theta_2 * s_phi_2;
+    let t38 = a0_2_31 * t37;
+    let t39 = a0_2_11 * t34 + t36 + t38;
+    let t40 = a0_2_22 * t35;
+    let t41 = a0_2_32 * t37;
+    let t42 = a0_2_12 * t34 + t40 + t41;
+    let t43 = a0_2_23 * t35;
+    let t44 = a0_2_33 * t37;
+    let t45 = a0_2_13 * t34 + t43 + t44;
+    let t46 = t17 * t39 + t25 * t42 + t27 * t45;
+    let t47 = t30 * t30 + t46 * t46;
+    let t48 = t47.sqrt();
+    let t49 = t47 + t29 * t29;
+    let t50 = t29 * (t30 / t48) / t49;
+    let t51 = t45 * t9 + (t42 * t11 + t39 * t13);
+    let t52 = t29 * (t46 / t48) / t49;
+    let t53 = t28 * t9 + (t26 * t11 + t24 * t13);
+    let t54 = t48 / t49;
+    grad[0] = t14 * t50 + t51 * t52 - t53 * t54;
+    let t55 = s_psi_1 * t16;
+    let t56 = c_psi_1 * t16;
+    let t57 = a0_1_23 * t55 + a0_1_13 * t56 - a0_1_33 * t4;
+    let t58 = a0_1_22 * t55 + a0_1_12 * t56 - a0_1_32 * t4;
+    let t59 = a0_1_21 * t55 + a0_1_11 * t56 - a0_1_31 * t4;
+    let t60 = t3 * t57 + (t10 * t58 + t12 * t59);
+    let t61 = t45 * t57 + (t42 * t58 + t39 * t59);
+    let t62 = t28 * t57 + (t26 * t58 + t24 * t59);
+    grad[1] = t60 * t50 + t61 * t52 - t62 * t54;
+    let t63 = s_psi_1 * c_phi_1;
+    let t64 = s_theta_1 * s_phi_1;
+    let t65 = c_psi_1 * t64;
+    let t66 = t63 - t65;
+    let t67 = s_psi_1 * t64 + c_psi_1 * c_phi_1;
+    let t68 = a0_1_23 * t67;
+    let t69 = c_theta_1 * s_phi_1;
+    let t70 = a0_1_33 * t69;
+    let t71 = a0_1_13 * t66 - t68 - t70;
+    let t72 = a0_1_22 * t67;
+    let t73 = a0_1_32 * t69;
+    let t74 = a0_1_12 * t66 - t72 - t73;
+    let t75 = a0_1_21 * t67;
+    let t76 = a0_1_31 * t69;
+    let t77 = a0_1_11 * t66 - t75 - t76;
+    let t78 = t3 * t71 + (t10 * t74 + t12 * t77);
+    let t79 = t45 * t71 + (t42 * t74 + t39 * t77);
+    let t80 = t28 * t71 + (t26 * t74 + t24 * t77);
+    grad[2] = t78 * t50 + t79 * t52 - t80 * t54;
+    let t81 = a0_2_23 * t1 - a0_2_13 * t2;
+    let t82 = a0_2_22 * t1 - a0_2_12 * t2;
+    let t83 = a0_2_21 * t1 - a0_2_11 * t2;
+    let t84 = t27 * t81 + (t25 * t82 + t17 * t83);
+    let t85 = a0_2_23 * t34 - a0_2_13 * t35;
+    let t86 = a0_2_22 * t34 - a0_2_12 * t35;
+    let t87 = a0_2_21 * t34 - a0_2_11 * t35;
+    let t88 = t27 * t85 + (t25 * t86 + t17 * t87);
+    let t89 = t21 - t20;
+    let t90 = a0_2_23 * t19 + a0_2_13 * t89;
+    let t91 = a0_2_22 * t19 + a0_2_12 * t89;
+    let t92 = a0_2_21 * t19 + a0_2_11 * t89;
+    let t93 = t27 * t90 + (t25 * t91 + t17 * t92);
+    grad[3] = t84 * t50 + t88 * t52 - t93 * t54;
+    let t94 = s_psi_2 * t37;
+    let t95 = c_psi_2 * t37;
+    let t96 = a0_2_23 * t94 + a0_2_13 * t95 - a0_2_33 * t31;
+    let t97 = a0_2_22 * t94 + a0_2_12 * t95 - a0_2_32 * t31;
+    let t98 = a0_2_21 * t94 + a0_2_11 * t95 - a0_2_31 * t31;
+    let t99 = t27 * t96 + (t25 * t97 + t17 * t98);
+    let t100 = s_psi_2 * s_theta_2;
+    let t101 = c_psi_2 * s_theta_2;
+    let t102 = a0_2_33 * c_theta_2 + (a0_2_23 * t100 + a0_2_13 * t101);
+    let t103 = a0_2_32 * c_theta_2 + (a0_2_22 * t100 + a0_2_12 * t101);
+    let t104 = a0_2_31 * c_theta_2 + (a0_2_21 * t100 + a0_2_11 * t101);
+    let t105 = t27 * t102 + (t25 * t103 + t17 * t104);
+    let t106 = s_psi_2 * t23;
+    let t107 = c_psi_2 * t23;
+    let t108 = a0_2_23 * t106 + a0_2_13 * t107 - a0_2_33 * t18;
+    let t109 = a0_2_22 * t106 + a0_2_12 * t107 - a0_2_32 * t18;
+    let t110 = a0_2_21 * t106 + a0_2_11 * t107 - a0_2_31 * t18;
+    let t111 = t27 * t108 + (t25 * t109 + t17 * t110);
+    grad[4] = t99 * t52 - t105 * t50 - t111 * t54;
+    let t112 = t33 - t32;
+    let t113 = a0_2_13 * t112 - t43 - t44;
+    let t114 = a0_2_12 * t112 - t40 - t41;
+    let t115 = a0_2_11 * t112 - t36 - t38;
+    let t116 = t27 * t113 + (t25 * t114 + t17 * t115);
+    grad[5] = t29 * t52 - t116 * t54;
+    let t117 = c_psi_1 * c_theta_1;
+    let t118 = s_psi_1 * c_theta_1;
+    let t119 = a0_1_23 * t117 - a0_1_13 * t118;
+    let t120 = a0_1_22 * t117 - a0_1_12 * t118;
+    let t121 = a0_1_21 * t117 - a0_1_11 * t118;
+    let t122 = t45 * t119 + (t42 * t120 + t39 * t121);
+    let t123 = a0_1_11 * t117 + a0_1_21 * t118 - a0_1_31 * s_theta_1;
+    let t124 = a0_1_12 * t117 + a0_1_22 * t118 - a0_1_32 * s_theta_1;
+    let t125 = a0_1_13 * t117 + a0_1_23 * t118 - a0_1_33 * s_theta_1;
+    let t126 = t123 * t12 + t124 * t10 + t125 * t3;
+    let t127 = t_1 * (t126 - 1.0) - 0.5 * (l_1 * t30);
+    let t128 = t123 * t39 + t124 * t42 + t125 * t45;
+    let t129 = t_1 * t128 - 0.5 * (l_1 * t46);
+    let t130 = t127 * t127 + t129 * t129;
+    let t131 = t_1 * t127 / t130;
+    let t132 = t3 * t119 + (t10 * t120 + t12 * t121);
+    let t133 = t_1 * t129 / t130;
+    let t134 = l_1 * t129 / t130;
+    let t135 = l_1 * t127 / t130;
+    grad[6] = t122 * t131 - t132 * t133 + 0.5 * (t14 * t134) + -0.5 * (t51 * t135);
+    let t136 = s_psi_1 * s_theta_1;
+    let t137 = c_psi_1 * s_theta_1;
+    let t138 = a0_1_33 * c_theta_1 + (a0_1_23 * t136 + a0_1_13 * t137);
+    let t139 = a0_1_32 * c_theta_1 + (a0_1_22 * t136 + a0_1_12 * t137);
+    let t140 = a0_1_31 * c_theta_1 + (a0_1_21 * t136 + a0_1_11 * t137);
+    let t141 = t3 * t138 + (t10 * t139 + t12 * t140);
+    let t142 = t45 * t138 + (t42 * t139 + t39 * t140);
+    grad[7] = t141 * t133 - t142 * t131 + 0.5 * (t60 * t134) + -0.5 * (t61 * t135);
+    grad[8] = 0.5 * (t78 * t134) + -0.5 * (t79 * t135);
+    let t143 = t125 * t85 + (t124 * t86 + t123 * t87);
+    let t144 = t125 * t81 + (t124 * t82 + t123 * t83);
+    grad[9] = t143 * t131 - t144 * t133 + 0.5 * (t84 * t134) + -0.5 * (t88 * t135);
+    let t145 = t125 * t102 + (t124 * t103 + t123 * t104);
+    let t146 = t125 * t96 + (t124 * t97 + t123 * t98);
+    grad[10] = t145 * t133 + t146 * t131 + -0.5 * (t105 * t134) + -0.5 * (t99 * t135);
+    let t147 = t125 * t28 + (t124 * t26 + t123 * t24);
+    grad[11] = t147 * t131 + -0.5 * (t29 * t135);
+    let t148 = twist_swing * t128;
+    let t149 = t65 - t63;
+    let t150 = a0_1_11 * t149 + t75 + t76;
+    let t151 = a0_1_12 * t149 + t72 + t73;
+    let t152 = a0_1_13 * t149 + t68 + t70;
+    let t153 = t150 * t12 + t151 * t10 + t152 * t3;
+    let t154 = t150 * t39 + t151 * t42 + t152 * t45;
+    let t155 = t126 + twist_swing * t154;
+    let t156 = t153 - t148;
+    let t157 = t155 * t155 + t156 * t156;
+    let t158 = (t148 - t153) / t157;
+    let t159 = a0_1_23 * t149 - a0_1_13 * t67;
+    let t160 = a0_1_22 * t149 - a0_1_12 * t67;
+    let t161 = a0_1_21 * t149 - a0_1_11 * t67;
+    let t162 = t155 / t157;
+    let t163 = twist_swing * t155 / t157;
+    let t164 = twist_swing * t156 / t157;
+    let t165 = t132 * t158 + (t3 * t159 + (t10 * t160 + t12 * t161)) * t162 - t122 * t163
+        - (t45 * t159 + (t42 * t160 + t39 * t161)) * t164;
+    grad[12] = t165;
+    let t166 = s_psi_1 * t69;
+    let t167 = c_psi_1 * t69;
+    let t168 = a0_1_23 * t166 + a0_1_13 * t167 - a0_1_33 * t64;
+    let t169 = a0_1_22 * t166 + a0_1_12 * t167 - a0_1_32 * t64;
+    let t170 = a0_1_21 * t166 + a0_1_11 * t167 - a0_1_31 * t64;
+    let t171 = (t3 * t168 + (t10 * t169 + t12 * t170)) * t162 - t141 * t158 + t142 * t163
+        - (t45 * t168 + (t42 * t169 + t39 * t170)) * t164;
+    grad[13] = t171;
+    let t172 = t30 * t162 - t46 * t164;
+    grad[14] = t172;
+    let t173 = t144 * t158 + (t152 * t81 + (t151 * t82 + t150 * t83)) * t162
+        - t143 * t163 - (t152 * t85 + (t151 * t86 + t150 * t87)) * t164;
+    grad[15] = t173;
+    let t174 = t145 * t158 + (t152 * t102 + (t151 * t103 + t150 * t104)) * t162
+        + t146 * t163 + (t152 * t96 + (t151 * t97 + t150 * t98)) * t164;
+    let t175 = -t174;
+    grad[16] = t175;
+    let t176 = -(t147 * t163 + (t152 * t28 + (t151 * t26 + t150 * t24)) * t164);
+    grad[17] = t176;
+    grad[18] = t165;
+    grad[19] = t171;
+    grad[20] = t172;
+    grad[21] = t173;
+    grad[22] = t175;
+    grad[23] = t176;
+    let t177 = t30 * c0_1_0 + t46 * c0_1_1 + t29 * c0_1_2;
+    let t178 = t30 * c0_1_2 - t29 * c0_1_0;
+    let t179 = t46 * c0_1_0 - t30 * c0_1_1;
+    let t180 = t29 * c0_1_1 - t46 * c0_1_2;
+    let t181 = t179 * t179 + (t180 * t180 + t178 * t178);
+    let t182 = t181.sqrt();
+    let t183 = t181 + t177 * t177;
+    let t184 = (0.5 * (t177 * ((2.0 * (c0_1_2 * t178) + -2.0 * (c0_1_1 * t179)) / t182))
+        - c0_1_0 * t182) / t183;
+    let t185 = (0.5 * (t177 * ((-2.0 * (c0_1_2 * t180) + 2.0 * (c0_1_0 * t179)) / t182))
+        - c0_1_1 * t182) / t183;
+    let t186 = (0.5 * (t177 * ((-2.0 * (c0_1_0 * t178) + 2.0 * (c0_1_1 * t180)) / t182))
+        - c0_1_2 * t182) / t183;
+    grad[24] = t14 * t184 + t51 * t185 + t53 * t186;
+    grad[25] = t60 * t184 + t61 * t185 + t62 * t186;
+    grad[26] = t78 * t184 + t79 * t185 + t80 * t186;
+    grad[27] = t84 * t184 + t88 * t185 + t93 * t186;
+    grad[28] = t99 * t185 - t105 * t184 + t111 * t186;
+    grad[29] = t29 * t185 + t116 * t186;
     let (s_psi_3, c_psi_3) = libm::sincos(psi_3);
     let (s_theta_3, c_theta_3) = libm::sincos(theta_3);
-    let t116 = s_psi_3 * c_theta_3;
-    let t117 = t11 * t116;
-    let t118 = c_psi_3 * c_theta_3;
-    let t119 = t117 + t118 * t56;
+    let t187 = c_psi_3 * c_theta_3;
+    let t188 = s_psi_3 * c_theta_3;
+    let t189 = a0_3_13 * t187 + a0_3_23 * t188 - a0_3_33 * s_theta_3;
+    let t190 = a0_3_12 * t187 + a0_3_22 * t188 - a0_3_32 * s_theta_3;
+    let t191 = a0_3_11 * t187 + a0_3_21 * t188 - a0_3_31 * s_theta_3;
+    let t192 = t189 * t90 + (t190 * t91 + t191 * t92);
     let (s_phi_3, c_phi_3) = libm::sincos(phi_3);
-    let t120 = s_theta_3 * c_phi_3;
-    let t121 = c_psi_3 * t120 + s_psi_3 * s_phi_3;
-    let t122 = s_psi_3 * t120;
-    let t123 = c_psi_3 * s_phi_3;
-    let t124 = t122 - t123;
-    let t125 = c_theta_3 * c_phi_3;
-    let t126 = t11 * t121 + t15 * t124 + t17 * t125;
-    let t127 = t11 * t118 + t15 * t116 - t17 * s_theta_3;
-    let t128 = s_theta_3 * s_phi_3;
-    let t129 = c_psi_3 * t128;
-    let t130 = s_psi_3 * c_phi_3;
-    let t131 = t129 - t130;
-    let t132 = s_psi_3 * t128 + c_psi_3 * c_phi_3;
-    let t133 = t15 * t132;
-    let t134 = c_theta_3 * s_phi_3;
-    let t135 = t17 * t134;
-    let t136 = t11 * t131 + t133 + t135;
-    let t137 = t127 * t127 + t136 * t136;
-    let t138 = t137.sqrt();
-    let t139 = t137 + t126 * t126;
-    let t140 = t126 * (t127 / t138) / t139;
-    let t141 = t11 * t132;
-    let t142 = t141 + t131 * t56;
-    let t143 = t126 * (t136 / t138) / t139;
-    let t144 = t11 * t124 + t121 * t56;
-    let t145 = t138 / t139;
-    grad[30] = t119 * t140 + t142 * t143 - t144 * t145;
-    let t146 = t10 * s_theta_3 + (t116 * t64 + t118 * t65);
-    let t147 = t132 * t64 + t131 * t65 - t10 * t134;
-    let t148 = t124 * t64 + t121 * t65 - t10 * t125;
-    grad[31] = t146 * t140 + t147 * t143 - t148 * t145;
-    let t149 = t26 * s_theta_3;
-    let t150 = t24 * t116;
-    let t151 = t149 + (t118 * t67 - t150);
-    let t152 = t131 * t67 - t24 * t132 - t26 * t134;
-    let t153 = t121 * t67 - t24 * t124 - t26 * t125;
-    grad[32] = t151 * t140 + t152 * t143 - t153 * t145;
-    let t154 = t15 * t118 - t117;
-    let t155 = t15 * t131 - t141;
-    let t156 = t123 - t122;
-    let t157 = t15 * t121 + t11 * t156;
-    grad[33] = t154 * t140 + t155 * t143 - t157 * t145;
-    let t158 = s_psi_3 * t134;
-    let t159 = c_psi_3 * t134;
-    let t160 = t15 * t158 + t11 * t159 - t17 * t128;
-    let t161 = s_psi_3 * s_theta_3;
-    let t162 = c_psi_3 * s_theta_3;
-    let t163 = t17 * c_theta_3 + (t15 * t161 + t11 * t162);
-    let t164 = s_psi_3 * t125;
-    let t165 = c_psi_3 * t125;
-    let t166 = t15 * t164 + t11 * t165 - t17 * t120;
-    grad[34] = t160 * t143 - t163 * t140 - t166 * t145;
-    let t167 = t130 - t129;
-    let t168 = t11 * t167 - t133 - t135;
-    grad[35] = t126 * t143 - t168 * t145;
-    let t169 = t5 * t132;
-    let t170 = t3 * t131;
-    let t171 = t5 * t118 + t3 * t116 + s_theta_2 * s_theta_3;
-    let t172 = t_2 * (t171 - 1.0) - 0.5 * (l_2 * t127);
-    let t173 = t5 * t131 + t3 * t132 - s_theta_2 * t134;
-    let t174 = t_2 * t173 - 0.5 * (l_2 * t136);
-    let t175 = t172 * t172 + t174 * t174;
-    let t176 = t_2 * t172 / t175;
-    let t177 = t5 * t116;
-    let t178 = t3 * t118;
-    let t179 = t177 - t178;
-    let t180 = t_2 * t174 / t175;
-    let t181 = l_2 * t174 / t175;
-    let t182 = l_2 * t172 / t175;
-    grad[36] = (t169 - t170) * t176 - t179 * t180 + 0.5 * (t119 * t181)
-        + -0.5 * (t142 * t182);
-    let t183 = c_theta_2 * s_theta_3 - (t116 * t61 + t118 * t62);
-    let t184 = 0.5 * (t146 * t181)
-        - (t183 * t180 + (c_theta_2 * t134 + (t132 * t61 + t131 * t62)) * t176)
-        + -0.5 * (t147 * t182);
-    grad[37] = t184;
-    grad[38] = 0.5 * (t151 * t181) + -0.5 * (t152 * t182);
-    let t185 = t178 - t177;
-    grad[39] = (t170 - t169) * t176 - t185 * t180 + 0.5 * (t154 * t181)
-        + -0.5 * (t155 * t182);
-    let t186 = s_theta_2 * c_theta_3 - (t3 * t161 + t5 * t162);
-    let t187 = (s_theta_2 * t128 + (t3 * t158 + t5 * t159)) * t176 - t186 * t180
-        + -0.5 * (t163 * t181) + -0.5 * (t160 * t182);
-    grad[40] = t187;
-    grad[41] = (t3 * t124 + t5 * t121 - s_theta_2 * t125) * t176 + -0.5 * (t126 * t182);
-    let t188 = t23 * t116;
-    let t189 = t24 * t118;
-    let t190 = t23 * t118 + t150 - t149;
-    let t191 = t171 * t171 + t190 * t190;
-    let t192 = t171 / t191;
-    let t193 = t190 / t191;
-    let t194 = (t188 - t189) * t192 - t179 * t193;
-    grad[42] = t194;
-    let t195 = (t20 * s_theta_3 + (t116 * t58 + t118 * t59)) * t192 - t183 * t193;
-    grad[43] = t195;
-    let t196 = t127 * t192;
-    grad[44] = t196;
-    let t197 = (t189 - t188) * t192 - t185 * t193;
-    grad[45] = t197;
-    let t198 = -(t186 * t193 + (t26 * c_theta_3 + (t24 * t161 + t23 * t162)) * t192);
-    grad[46] = t198;
-    grad[47] = 0.0;
-    grad[48] = t194;
-    grad[49] = t195;
-    grad[50] = t196;
-    grad[51] = t197;
-    grad[52] = t198;
-    grad[53] = 0.0;
-    let t199 = t127 * c0_2_0 + t136 * c0_2_1 + t126 * c0_2_2;
-    let t200 = t127 * c0_2_2 - t126 * c0_2_0;
-    let t201 = t136 * c0_2_0 - t127 * c0_2_1;
-    let t202 = t126 * c0_2_1 - t136 * c0_2_2;
-    let t203 = t201 * t201 + (t202 * t202 + t200 * t200);
-    let t204 = t203.sqrt();
-    let t205 = t203 + t199 * t199;
-    let t206 = (0.5 * (t199 * ((2.0 * (c0_2_2 * t200) + -2.0 * (c0_2_1 * t201)) / t204))
-        - c0_2_0 * t204) / t205;
-    let t207 = (0.5 * (t199 * ((-2.0 * (c0_2_2 * t202) + 2.0 * (c0_2_0 * t201)) / t204))
-        - c0_2_1 * t204) / t205;
-    let t208 = (0.5 * (t199 * ((-2.0 * (c0_2_0 * t200) + 2.0 * (c0_2_1 * t202)) / t204))
-        - c0_2_2 * t204) / t205;
-    grad[54] = t119 * t206 + t142 * t207 + t144 * t208;
-    grad[55] = t146 * t206 + t147 * t207 + t148 * t208;
-    grad[56] = t151 * t206 + t152 * t207 + t153 * t208;
-    grad[57] = t154 * t206 + t155 * t207 + t157 * t208;
-    grad[58] = t160 * t207 - t163 * t206 + t166 * t208;
-    grad[59] = t126 * t207 + t168 * t208;
+    let t193 = s_theta_3 * c_phi_3;
+    let t194 = c_psi_3 * t193 + s_psi_3 * s_phi_3;
+    let t195 = s_psi_3 * t193;
+    let t196 = c_psi_3 * s_phi_3;
+    let t197 = t195 - t196;
+    let t198 = c_theta_3 * c_phi_3;
+    let t199 = a0_3_11 * t194 + a0_3_21 * t197 + a0_3_31 * t198;
+    let t200 = a0_3_12 * t194 + a0_3_22 * t197 + a0_3_32 * t198;
+    let t201 = a0_3_13 * t194 + a0_3_23 * t197 + a0_3_33 * t198;
+    let t202 = t24 * t199 + t26 * t200 + t28 * t201;
+    let t203 = t24 * t191 + t26 * t190 + t28 * t189;
+    let t204 = s_theta_3 * s_phi_3;
+    let t205 = c_psi_3 * t204;
+    let t206 = s_psi_3 * c_phi_3;
+    let t207 = t205 - t206;
+    let t208 = s_psi_3 * t204 + c_psi_3 * c_phi_3;
+    let t209 = a0_3_21 * t208;
+    let t210 = c_theta_3 * s_phi_3;
+    let t211 = a0_3_31 * t210;
+    let t212 = a0_3_11 * t207 + t209 + t211;
+    let t213 = a0_3_22 * t208;
+    let t214 = a0_3_32 * t210;
+    let t215 = a0_3_12 * t207 + t213 + t214;
+    let t216 = a0_3_23 * t208;
+    let t217 = a0_3_33 * t210;
+    let t218 = a0_3_13 * t207 + t216 + t217;
+    let t219 = t24 * t212 + t26 * t215 + t28 * t218;
+    let t220 = t203 * t203 + t219 * t219;
+    let t221 = t220.sqrt();
+    let t222 = t220 + t202 * t202;
+    let t223 = t202 * (t203 / t221) / t222;
+    let t224 = t218 * t90 + (t215 * t91 + t212 * t92);
+    let t225 = t202 * (t219 / t221) / t222;
+    let t226 = t201 * t90 + (t200 * t91 + t199 * t92);
+    let t227 = t221 / t222;
+    grad[30] = t192 * t223 + t224 * t225 - t226 * t227;
+    let t228 = t189 * t108 + (t190 * t109 + t191 * t110);
+    let t229 = t218 * t108 + (t215 * t109 + t212 * t110);
+    let t230 = t201 * t108 + (t200 * t109 + t199 * t110);
+    grad[31] = t228 * t223 + t229 * t225 - t230 * t227;
+    let t231 = t189 * t113 + (t190 * t114 + t191 * t115);
+    let t232 = t218 * t113 + (t215 * t114 + t212 * t115);
+    let t233 = t201 * t113 + (t200 * t114 + t199 * t115);
+    grad[32] = t231 * t223 + t232 * t225 - t233 * t227;
+    let t234 = a0_3_23 * t187 - a0_3_13 * t188;
+    let t235 = a0_3_22 * t187 - a0_3_12 * t188;
+    let t236 = a0_3_21 * t187 - a0_3_11 * t188;
+    let t237 = t28 * t234 + (t26 * t235 + t24 * t236);
+    let t238 = a0_3_23 * t207 - a0_3_13 * t208;
+    let t239 = a0_3_22 * t207 - a0_3_12 * t208;
+    let t240 = a0_3_21 * t207 - a0_3_11 * t208;
+    let t241 = t28 * t238 + (t26 * t239 + t24 * t240);
+    let t242 = t196 - t195;
+    let t243 = a0_3_23 * t194 + a0_3_13 * t242;
+    let t244 = a0_3_22 * t194 + a0_3_12 * t242;
+    let t245 = a0_3_21 * t194 + a0_3_11 * t242;
+    let t246 = t28 * t243 + (t26 * t244 + t24 * t245);
+    grad[33] = t237 * t223 + t241 * t225 - t246 * t227;
+    let t247 = s_psi_3 * t210;
+    let t248 = c_psi_3 * t210;
+    let t249 = a0_3_23 * t247 + a0_3_13 * t248 - a0_3_33 * t204;
+    let t250 = a0_3_22 * t247 + a0_3_12 * t248 - a0_3_32 * t204;
+    let t251 = a0_3_21 * t247 + a0_3_11 * t248 - a0_3_31 * t204;
+    let t252 = t28 * t249 + (t26 * t250 + t24 * t251);
+    let t253 = s_psi_3 * s_theta_3;
+    let t254 = c_psi_3 * s_theta_3;
+    let t255 = a0_3_33 * c_theta_3 + (a0_3_23 * t253 + a0_3_13 * t254);
+    let t256 = a0_3_32 * c_theta_3 + (a0_3_22 * t253 + a0_3_12 * t254);
+    let t257 = a0_3_31 * c_theta_3 + (a0_3_21 * t253 + a0_3_11 * t254);
+    let t258 = t28 * t255 + (t26 * t256 + t24 * t257);
+    let t259 = s_psi_3 * t198;
+    let t260 = c_psi_3 * t198;
+    let t261 = a0_3_23 * t259 + a0_3_13 * t260 - a0_3_33 * t193;
+    let t262 = a0_3_22 * t259 + a0_3_12 * t260 - a0_3_32 * t193;
+    let t263 = a0_3_21 * t259 + a0_3_11 * t260 - a0_3_31 * t193;
+    let t264 = t28 * t261 + (t26 * t262 + t24 * t263);
+    grad[34] = t252 * t225 - t258 * t223 - t264 * t227;
+    let t265 = t206 - t205;
+    let t266 = a0_3_13 * t265 - t216 - t217;
+    let t267 = a0_3_12 * t265 - t213 - t214;
+    let t268 = a0_3_11 * t265 - t209 - t211;
+    let t269 = t28 * t266 + (t26 * t267 + t24 * t268);
+    grad[35] = t202 * t225 - t269 * t227;
+    let t270 = t218 * t81 + (t215 * t82 + t212 * t83);
+    let t271 = t12 * t191 + t10 * t190 + t3 * t189;
+    let t272 = t_2 * (t271 - 1.0) - 0.5 * (l_2 * t203);
+    let t273 = t12 * t212 + t10 * t215 + t3 * t218;
+    let t274 = t_2 * t273 - 0.5 * (l_2 * t219);
+    let t275 = t272 * t272 + t274 * t274;
+    let t276 = t_2 * t272 / t275;
+    let t277 = t189 * t81 + (t190 * t82 + t191 * t83);
+    let t278 = t_2 * t274 / t275;
+    let t279 = l_2 * t274 / t275;
+    let t280 = l_2 * t272 / t275;
+    grad[36] = t270 * t276 - t277 * t278 + 0.5 * (t192 * t279) + -0.5 * (t224 * t280);
+    let t281 = t189 * t102 + (t190 * t103 + t191 * t104);
+    let t282 = t218 * t102 + (t215 * t103 + t212 * t104);
+    grad[37] = t281 * t278 - t282 * t276 + 0.5 * (t228 * t279) + -0.5 * (t229 * t280);
+    grad[38] = 0.5 * (t231 * t279) + -0.5 * (t232 * t280);
+    let t283 = t3 * t238 + (t10 * t239 + t12 * t240);
+    let t284 = t3 * t234 + (t10 * t235 + t12 * t236);
+    grad[39] = t283 * t276 - t284 * t278 + 0.5 * (t237 * t279) + -0.5 * (t241 * t280);
+    let t285 = t3 * t255 + (t10 * t256 + t12 * t257);
+    let t286 = t3 * t249 + (t10 * t250 + t12 * t251);
+    grad[40] = t285 * t278 + t286 * t276 + -0.5 * (t258 * t279) + -0.5 * (t252 * t280);
+    let t287 = t3 * t201 + (t10 * t200 + t12 * t199);
+    grad[41] = t287 * t276 + -0.5 * (t202 * t280);
+    let t288 = twist_swing * t273;
+    let t289 = t39 * t191 + t42 * t190 + t45 * t189;
+    let t290 = t39 * t212 + t42 * t215 + t45 * t218;
+    let t291 = t271 + twist_swing * t290;
+    let t292 = t289 - t288;
+    let t293 = t291 * t291 + t292 * t292;
+    let t294 = (t288 - t289) / t293;
+    let t295 = t291 / t293;
+    let t296 = twist_swing * t291 / t293;
+    let t297 = twist_swing * t292 / t293;
+    let t298 = t277 * t294 + (t189 * t85 + (t190 * t86 + t191 * t87)) * t295
+        - t270 * t296 - (t218 * t85 + (t215 * t86 + t212 * t87)) * t297;
+    grad[42] = t298;
+    let t299 = (t189 * t96 + (t190 * t97 + t191 * t98)) * t295 - t281 * t294
+        + t282 * t296 - (t218 * t96 + (t215 * t97 + t212 * t98)) * t297;
+    grad[43] = t299;
+    let t300 = t203 * t295 - t219 * t297;
+    grad[44] = t300;
+    let t301 = t284 * t294 + (t45 * t234 + (t42 * t235 + t39 * t236)) * t295
+        - t283 * t296 - (t45 * t238 + (t42 * t239 + t39 * t240)) * t297;
+    grad[45] = t301;
+    let t302 = t285 * t294 + (t45 * t255 + (t42 * t256 + t39 * t257)) * t295
+        + t286 * t296 + (t45 * t249 + (t42 * t250 + t39 * t251)) * t297;
+    let t303 = -t302;
+    grad[46] = t303;
+    let t304 = -(t287 * t296 + (t45 * t201 + (t42 * t200 + t39 * t199)) * t297);
+    grad[47] = t304;
+    grad[48] = t298;
+    grad[49] = t299;
+    grad[50] = t300;
+    grad[51] = t301;
+    grad[52] = t303;
+    grad[53] = t304;
+    let t305 = t203 * c0_2_0 + t219 * c0_2_1 + t202 * c0_2_2;
+    let t306 = t203 * c0_2_2 - t202 * c0_2_0;
+    let t307 = t219 * c0_2_0 - t203 * c0_2_1;
+    let t308 = t202 * c0_2_1 - t219 * c0_2_2;
+    let t309 = t307 * t307 + (t308 * t308 + t306 * t306);
+    let t310 = t309.sqrt();
+    let t311 = t309 + t305 * t305;
+    let t312 = (0.5 * (t305 * ((2.0 * (c0_2_2 * t306) + -2.0 * (c0_2_1 * t307)) / t310))
+        - c0_2_0 * t310) / t311;
+    let t313 = (0.5 * (t305 * ((-2.0 * (c0_2_2 * t308) + 2.0 * (c0_2_0 * t307)) / t310))
+        - c0_2_1 * t310) / t311;
+    let t314 = (0.5 * (t305 * ((-2.0 * (c0_2_0 * t306) + 2.0 * (c0_2_1 * t308)) / t310))
+        - c0_2_2 * t310) / t311;
+    grad[54] = t192 * t312 + t224 * t313 + t226 * t314;
+    grad[55] = t228 * t312 + t229 * t313 + t230 * t314;
+    grad[56] = t231 * t312 + t232 * t313 + t233 * t314;
+    grad[57] = t237 * t312 + t241 * t313 + t246 * t314;
+    grad[58] = t252 * t313 - t258 * t312 + t264 * t314;
+    grad[59] = t202 * t313 + t269 * t314;
     let (s_psi_4, c_psi_4) = libm::sincos(psi_4);
     let (s_theta_4, c_theta_4) = libm::sincos(theta_4);
-    let t209 = s_psi_4 * c_theta_4;
-    let t210 = t121 * t209;
-    let t211 = c_psi_4 * c_theta_4;
-    let t212 = t210 + t211 * t156;
+    let t315 = c_psi_4 * c_theta_4;
+    let t316 = s_psi_4 * c_theta_4;
+    let t317 = a0_4_13 * t315 + a0_4_23 * t316 - a0_4_33 * s_theta_4;
+    let t318 = a0_4_12 * t315 + a0_4_22 * t316 - a0_4_32 * s_theta_4;
+    let t319 = a0_4_11 * t315 + a0_4_21 * t316 - a0_4_31 * s_theta_4;
+    let t320 = t317 * t243 + (t318 * t244 + t319 * t245);
     let (s_phi_4, c_phi_4) = libm::sincos(phi_4);
-    let t213 = s_theta_4 * c_phi_4;
-    let t214 = c_psi_4 * t213 + s_psi_4 * s_phi_4;
-    let t215 = s_psi_4 * t213;
-    let t216 = c_psi_4 * s_phi_4;
-    let t217 = t215 - t216;
-    let t218 = c_theta_4 * c_phi_4;
-    let t219 = t121 * t214 + t124 * t217 + t125 * t218;
-    let t220 = t121 * t211 + t124 * t209 - t125 * s_theta_4;
-    let t221 = s_theta_4 * s_phi_4;
-    let t222 = c_psi_4 * t221;
-    let t223 = s_psi_4 * c_phi_4;
-    let t224 = t222 - t223;
-    let t225 = s_psi_4 * t221 + c_psi_4 * c_phi_4;
-    let t226 = t124 * t225;
-    let t227 = c_theta_4 * s_phi_4;
-    let t228 = t125 * t227;
-    let t229 = t121 * t224 + t226 + t228;
-    let t230 = t220 * t220 + t229 * t229;
-    let t231 = t230.sqrt();
-    let t232 = t230 + t219 * t219;
-    let t233 = t219 * (t220 / t231) / t232;
-    let t234 = t121 * t225;
-    let t235 = t234 + t224 * t156;
-    let t236 = t219 * (t229 / t231) / t232;
-    let t237 = t121 * t217 + t214 * t156;
-    let t238 = t231 / t232;
-    grad[60] = t212 * t233 + t235 * t236 - t237 * t238;
-    let t239 = t120 * s_theta_4 + (t209 * t164 + t211 * t165);
-    let t240 = t225 * t164 + t224 * t165 - t120 * t227;
-    let t241 = t217 * t164 + t214 * t165 - t120 * t218;
-    grad[61] = t239 * t233 + t240 * t236 - t241 * t238;
-    let t242 = t134 * s_theta_4;
-    let t243 = t132 * t209;
-    let t244 = t242 + (t211 * t167 - t243);
-    let t245 = t224 * t167 - t132 * t225 - t134 * t227;
-    let t246 = t214 * t167 - t132 * t217 - t134 * t218;
-    grad[62] = t244 * t233 + t245 * t236 - t246 * t238;
-    let t247 = t124 * t211 - t210;
-    let t248 = t124 * t224 - t234;
-    let t249 = t216 - t215;
-    let t250 = t124 * t214 + t121 * t249;
-    grad[63] = t247 * t233 + t248 * t236 - t250 * t238;
-    let t251 = s_psi_4 * t227;
-    let t252 = c_psi_4 * t227;
-    let t253 = t124 * t251 + t121 * t252 - t125 * t221;
-    let t254 = s_psi_4 * s_theta_4;
-    let t255 = c_psi_4 * s_theta_4;
-    let t256 = t125 * c_theta_4 + (t124 * t254 + t121 * t255);
-    let t257 = s_psi_4 * t218;
-    let t258 = c_psi_4 * t218;
-    let t259 = t124 * t257 + t121 * t258 - t125 * t213;
-    grad[64] = t253 * t236 - t256 * t233 - t259 * t238;
-    let t260 = t223 - t222;
-    let t261 = t121 * t260 - t226 - t228;
-    grad[65] = t219 * t236 - t261 * t238;
-    let t262 = t118 * t225;
-    let t263 = t116 * t224;
-    let t264 = t118 * t211 + t116 * t209 + s_theta_3 * s_theta_4;
-    let t265 = t_3 * (t264 - 1.0) - 0.5 * (l_3 * t220);
-    let t266 = t118 * t224 + t116 * t225 - s_theta_3 * t227;
-    let t267 = t_3 * t266 - 0.5 * (l_3 * t229);
-    let t268 = t265 * t265 + t267 * t267;
-    let t269 = t_3 * t265 / t268;
-    let t270 = t118 * t209;
-    let t271 = t116 * t211;
-    let t272 = t270 - t271;
-    let t273 = t_3 * t267 / t268;
-    let t274 = l_3 * t267 / t268;
-    let t275 = l_3 * t265 / t268;
-    grad[66] = (t262 - t263) * t269 - t272 * t273 + 0.5 * (t212 * t274)
-        + -0.5 * (t235 * t275);
-    let t276 = c_theta_3 * s_theta_4 - (t209 * t161 + t211 * t162);
-    let t277 = 0.5 * (t239 * t274)
-        - (t276 * t273 + (c_theta_3 * t227 + (t225 * t161 + t224 * t162)) * t269)
-        + -0.5 * (t240 * t275);
-    grad[67] = t277;
-    grad[68] = 0.5 * (t244 * t274) + -0.5 * (t245 * t275);
-    let t278 = t271 - t270;
-    grad[69] = (t263 - t262) * t269 - t278 * t273 + 0.5 * (t247 * t274)
-        + -0.5 * (t248 * t275);
-    let t279 = s_theta_3 * c_theta_4 - (t116 * t254 + t118 * t255);
-    let t280 = (s_theta_3 * t221 + (t116 * t251 + t118 * t252)) * t269 - t279 * t273
-        + -0.5 * (t256 * t274) + -0.5 * (t253 * t275);
-    grad[70] = t280;
-    grad[71] = (t116 * t217 + t118 * t214 - s_theta_3 * t218) * t269
-        + -0.5 * (t219 * t275);
-    let t281 = t131 * t209;
-    let t282 = t132 * t211;
-    let t283 = t131 * t211 + t243 - t242;
-    let t284 = t264 * t264 + t283 * t283;
-    let t285 = t264 / t284;
-    let t286 = t283 / t284;
-    let t287 = (t281 - t282) * t285 - t272 * t286;
-    grad[72] = t287;
-    let t288 = (t128 * s_theta_4 + (t209 * t158 + t211 * t159)) * t285 - t276 * t286;
-    grad[73] = t288;
-    let t289 = t220 * t285;
-    grad[74] = t289;
-    let t290 = (t282 - t281) * t285 - t278 * t286;
-    grad[75] = t290;
-    let t291 = -(t279 * t286 + (t134 * c_theta_4 + (t132 * t254 + t131 * t255)) * t285);
-    grad[76] = t291;
-    grad[77] = 0.0;
-    grad[78] = t287;
-    grad[79] = t288;
-    grad[80] = t289;
-    grad[81] = t290;
-    grad[82] = t291;
-    grad[83] = 0.0;
-    let t292 = t220 * c0_3_0 + t229 * c0_3_1 + t219 * c0_3_2;
-    let t293 = t220 * c0_3_2 - t219 * c0_3_0;
-    let t294 = t229 * c0_3_0 - t220 * c0_3_1;
-    let t295 = t219 * c0_3_1 - t229 * c0_3_2;
-    let t296 = t294 * t294 + (t295 * t295 + t293 * t293);
-    let t297 = t296.sqrt();
-    let t298 = t296 + t292 * t292;
-    let t299 = (0.5 * (t292 * ((2.0 * (c0_3_2 * t293) + -2.0 * (c0_3_1 * t294)) / t297))
-        - c0_3_0 * t297) / t298;
-    let t300 = (0.5 * (t292 * ((-2.0 * (c0_3_2 * t295) + 2.0 * (c0_3_0 * t294)) / t297))
-        - c0_3_1 * t297) / t298;
-    let t301 = (0.5 * (t292 * ((-2.0 * (c0_3_0 * t293) + 2.0 * (c0_3_1 * t295)) / t297))
-        - c0_3_2 * t297) / t298;
-    grad[84] = t212 * t299 + t235 * t300 + t237 * t301;
-    grad[85] = t239 * t299 + t240 * t300 + t241 * t301;
-    grad[86] = t244 * t299 + t245 * t300 + t246 * t301;
-    grad[87] = t247 * t299 + t248 * t300 + t250 * t301;
-    grad[88] = t253 * t300 - t256 * t299 + t259 * t301;
-    grad[89] = t219 * t300 + t261 * t301;
+    let t321 = s_theta_4 * c_phi_4;
+    let t322 = c_psi_4 * t321 + s_psi_4 * s_phi_4;
+    let t323 = s_psi_4 * t321;
+    let t324 = c_psi_4 * s_phi_4;
+    let t325 = t323 - t324;
+    let t326 = c_theta_4 * c_phi_4;
+    let t327 = a0_4_11 * t322 + a0_4_21 * t325 + a0_4_31 * t326;
+    let t328 = a0_4_12 * t322 + a0_4_22 * t325 + a0_4_32 * t326;
+    let t329 = a0_4_13 * t322 + a0_4_23 * t325 + a0_4_33 * t326;
+    let t330 = t199 * t327 + t200 * t328 + t201 * t329;
+    let t331 = t199 * t319 + t200 * t318 + t201 * t317;
+    let t332 = s_theta_4 * s_phi_4;
+    let t333 = c_psi_4 * t332;
+    let t334 = s_psi_4 * c_phi_4;
+    let t335 = t333 - t334;
+    let t336 = s_psi_4 * t332 + c_psi_4 * c_phi_4;
+    let t337 = a0_4_21 * t336;
+    let t338 = c_theta_4 * s_phi_4;
+    let t339 = a0_4_31 * t338;
+    let t340 = a0_4_11 * t335 + t337 + t339;
+    let t341 = a0_4_22 * t336;
+    let t342 = a0_4_32 * t338;
+    let t343 = a0_4_12 * t335 + t341 + t342;
+    let t344 = a0_4_23 * t336;
+    let t345 = a0_4_33 * t338;
+    let t346 = a0_4_13 * t335 + t344 + t345;
+    let t347 = t199 * t340 + t200 * t343 + t201 * t346;
+    let t348 = t331 * t331 + t347 * t347;
+    let t349 = t348.sqrt();
+    let t350 = t348 + t330 * t330;
+    let t351 = t330 * (t331 / t349) / t350;
+    let t352 = t346 * t243 + (t343 * t244 + t340 * t245);
+    let t353 = t330 * (t347 / t349) / t350;
+    let t354 = t329 * t243 + (t328 * t244 + t327 * t245);
+    let t355 = t349 / t350;
+    grad[60] = t320 * t351 + t352 * t353 - t354 * t355;
+    let t356 = t317 * t261 + (t318 * t262 + t319 * t263);
+    let t357 = t346 * t261 + (t343 * t262 + t340 * t263);
+    let t358 = t329 * t261 + (t328 * t262 + t327 * t263);
+    grad[61] = t356 * t351 + t357 * t353 - t358 * t355;
+    let t359 = t317 * t266 + (t318 * t267 + t319 * t268);
+    let t360 = t346 * t266 + (t343 * t267 + t340 * t268);
+    let t361 = t329 * t266 + (t328 * t267 + t327 * t268);
+    grad[62] = t359 * t351 + t360 * t353 - t361 * t355;
+    let t362 = a0_4_23 * t315 - a0_4_13 * t316;
+    let t363 = a0_4_22 * t315 - a0_4_12 * t316;
+    let t364 = a0_4_21 * t315 - a0_4_11 * t316;
+    let t365 = t201 * t362 + (t200 * t363 + t199 * t364);
+    let t366 = a0_4_23 * t335 - a0_4_13 * t336;
+    let t367 = a0_4_22 * t335 - a0_4_12 * t336;
+    let t368 = a0_4_21 * t335 - a0_4_11 * t336;
+    let t369 = t201 * t366 + (t200 * t367 + t199 * t368);
+    let t370 = t324 - t323;
+    let t371 = a0_4_23 * t322 + a0_4_13 * t370;
+    let t372 = a0_4_22 * t322 + a0_4_12 * t370;
+    let t373 = a0_4_21 * t322 + a0_4_11 * t370;
+    let t374 = t201 * t371 + (t200 * t372 + t199 * t373);
+    grad[63] = t365 * t351 + t369 * t353 - t374 * t355;
+    let t375 = s_psi_4 * t338;
+    let t376 = c_psi_4 * t338;
+    let t377 = a0_4_23 * t375 + a0_4_13 * t376 - a0_4_33 * t332;
+    let t378 = a0_4_22 * t375 + a0_4_12 * t376 - a0_4_32 * t332;
+    let t379 = a0_4_21 * t375 + a0_4_11 * t376 - a0_4_31 * t332;
+    let t380 = t201 * t377 + (t200 * t378 + t199 * t379);
+    let t381 = s_psi_4 * s_theta_4;
+    let t382 = c_psi_4 * s_theta_4;
+    let t383 = a0_4_33 * c_theta_4 + (a0_4_23 * t381 + a0_4_13 * t382);
+    let t384 = a0_4_32 * c_theta_4 + (a0_4_22 * t381 + a0_4_12 * t382);
+    let t385 = a0_4_31 * c_theta_4 + (a0_4_21 * t381 + a0_4_11 * t382);
+    let t386 = t201 * t383 + (t200 * t384 + t199 * t385);
+    let t387 = s_psi_4 * t326;
+    let t388 = c_psi_4 * t326;
+    let t389 = a0_4_23 * t387 + a0_4_13 * t388 - a0_4_33 * t321;
+    let t390 = a0_4_22 * t387 + a0_4_12 * t388 - a0_4_32 * t321;
+    let t391 = a0_4_21 * t387 + a0_4_11 * t388 - a0_4_31 * t321;
+    let t392 = t201 * t389 + (t200 * t390 + t199 * t391);
+    grad[64] = t380 * t353 - t386 * t351 - t392 * t355;
+    let t393 = t334 - t333;
+    let t394 = a0_4_13 * t393 - t344 - t345;
+    let t395 = a0_4_12 * t393 - t341 - t342;
+    let t396 = a0_4_11 * t393 - t337 - t339;
+    let t397 = t201 * t394 + (t200 * t395 + t199 * t396);
+    grad[65] = t330 * t353 - t397 * t355;
+    let t398 = t346 * t234 + (t343 * t235 + t340 * t236);
+    let t399 = t191 * t319 + t190 * t318 + t189 * t317;
+    let t400 = t_3 * (t399 - 1.0) - 0.5 * (l_3 * t331);
+    let t401 = t191 * t340 + t190 * t343 + t189 * t346;
+    let t402 = t_3 * t401 - 0.5 * (l_3 * t347);
+    let t403 = t400 * t400 + t402 * t402;
+    let t404 = t_3 * t400 / t403;
+    let t405 = t317 * t234 + (t318 * t235 + t319 * t236);
+    let t406 = t_3 * t402 / t403;
+    let t407 = l_3 * t402 / t403;
+    let t408 = l_3 * t400 / t403;
+    grad[66] = t398 * t404 - t405 * t406 + 0.5 * (t320 * t407) + -0.5 * (t352 * t408);
+    let t409 = t317 * t255 + (t318 * t256 + t319 * t257);
+    let t410 = t346 * t255 + (t343 * t256 + t340 * t257);
+    grad[67] = t409 * t406 - t410 * t404 + 0.5 * (t356 * t407) + -0.5 * (t357 * t408);
+    grad[68] = 0.5 * (t359 * t407) + -0.5 * (t360 * t408);
+    let t411 = t189 * t366 + (t190 * t367 + t191 * t368);
+    let t412 = t189 * t362 + (t190 * t363 + t191 * t364);
+    grad[69] = t411 * t404 - t412 * t406 + 0.5 * (t365 * t407) + -0.5 * (t369 * t408);
+    let t413 = t189 * t383 + (t190 * t384 + t191 * t385);
+    let t414 = t189 * t377 + (t190 * t378 + t191 * t379);
+    grad[70] = t413 * t406 + t414 * t404 + -0.5 * (t386 * t407) + -0.5 * (t380 * t408);
+    let t415 = t189 * t329 + (t190 * t328 + t191 * t327);
+    grad[71] = t415 * t404 + -0.5 * (t330 * t408);
+    let t416 = twist_swing * t401;
+    let t417 = t212 * t319 + t215 * t318 + t218 * t317;
+    let t418 = t212 * t340 + t215 * t343 + t218 * t346;
+    let t419 = t399 + twist_swing * t418;
+    let t420 = t417 - t416;
+    let t421 = t419 * t419 + t420 * t420;
+    let t422 = (t416 - t417) / t421;
+    let t423 = t419 / t421;
+    let t424 = twist_swing * t419 / t421;
+    let t425 = twist_swing * t420 / t421;
+    let t426 = t405 * t422 + (t317 * t238 + (t318 * t239 + t319 * t240)) * t423
+        - t398 * t424 - (t346 * t238 + (t343 * t239 + t340 * t240)) * t425;
+    grad[72] = t426;
+    let t427 = (t317 * t249 + (t318 * t250 + t319 * t251)) * t423 - t409 * t422
+        + t410 * t424 - (t346 * t249 + (t343 * t250 + t340 * t251)) * t425;
+    grad[73] = t427;
+    let t428 = t331 * t423 - t347 * t425;
+    grad[74] = t428;
+    let t429 = t412 * t422 + (t218 * t362 + (t215 * t363 + t212 * t364)) * t423
+        - t411 * t424 - (t218 * t366 + (t215 * t367 + t212 * t368)) * t425;
+    grad[75] = t429;
+    let t430 = t413 * t422 + (t218 * t383 + (t215 * t384 + t212 * t385)) * t423
+        + t414 * t424 + (t218 * t377 + (t215 * t378 + t212 * t379)) * t425;
+    let t431 = -t430;
+    grad[76] = t431;
+    let t432 = -(t415 * t424 + (t218 * t329 + (t215 * t328 + t212 * t327)) * t425);
+    grad[77] = t432;
+    grad[78] = t426;
+    grad[79] = t427;
+    grad[80] = t428;
+    grad[81] = t429;
+    grad[82] = t431;
+    grad[83] = t432;
+    let t433 = t331 * c0_3_0 + t347 * c0_3_1 + t330 * c0_3_2;
+    let t434 = t331 * c0_3_2 - t330 * c0_3_0;
+    let t435 = t347 * c0_3_0 - t331 * c0_3_1;
+    let t436 = t330 * c0_3_1 - t347 * c0_3_2;
+    let t437 = t435 * t435 + (t436 * t436 + t434 * t434);
+    let t438 = t437.sqrt();
+    let t439 = t437 + t433 * t433;
+    let t440 = (0.5 * (t433 * ((2.0 * (c0_3_2 * t434) + -2.0 * (c0_3_1 * t435)) / t438))
+        - c0_3_0 * t438) / t439;
+    let t441 = (0.5 * (t433 * ((-2.0 * (c0_3_2 * t436) + 2.0 * (c0_3_0 * t435)) / t438))
+        - c0_3_1 * t438) / t439;
+    let t442 = (0.5 * (t433 * ((-2.0 * (c0_3_0 * t434) + 2.0 * (c0_3_1 * t436)) / t438))
+        - c0_3_2 * t438) / t439;
+    grad[84] = t320 * t440 + t352 * t441 + t354 * t442;
+    grad[85] = t356 * t440 + t357 * t441 + t358 * t442;
+    grad[86] = t359 * t440 + t360 * t441 + t361 * t442;
+    grad[87] = t365 * t440 + t369 * t441 + t374 * t442;
+    grad[88] = t380 * t441 - t386 * t440 + t392 * t442;
+    grad[89] = t330 * t441 + t397 * t442;
     let (s_psi_5, c_psi_5) = libm::sincos(psi_5);
     let (s_theta_5, c_theta_5) = libm::sincos(theta_5);
-    let t302 = s_psi_5 * c_theta_5;
-    let t303 = t214 * t302;
-    let t304 = c_psi_5 * c_theta_5;
-    let t305 = t303 + t304 * t249;
+    let t443 = c_psi_5 * c_theta_5;
+    let t444 = s_psi_5 * c_theta_5;
+    let t445 = a0_5_13 * t443 + a0_5_23 * t444 - a0_5_33 * s_theta_5;
+    let t446 = a0_5_12 * t443 + a0_5_22 * t444 - a0_5_32 * s_theta_5;
+    let t447 = a0_5_11 * t443 + a0_5_21 * t444 - a0_5_31 * s_theta_5;
+    let t448 = t445 * t371 + (t446 * t372 + t447 * t373);
     let (s_phi_5, c_phi_5) = libm::sincos(phi_5);
-    let t306 = s_theta_5 * c_phi_5;
-    let t307 = c_psi_5 * t306 + s_psi_5 * s_phi_5;
-    let t308 = s_psi_5 * t306;
-    let t309 = c_psi_5 * s_phi_5;
-    let t310 = t308 - t309;
-    let t311 = c_theta_5 * c_phi_5;
-    let t312 = t214 * t307 + t217 * t310 + t218 * t311;
-    let t313 = t214 * t304 + t217 * t302 - t218 * s_theta_5;
-    let t314 = s_theta_5 * s_phi_5;
-    let t315 = c_psi_5 * t314;
-    let t316 = s_psi_5 * c_phi_5;
-    let t317 = t315 - t316;
-    let t318 = s_psi_5 * t314 + c_psi_5 * c_phi_5;
-    let t319 = t217 * t318;
-    let t320 = c_theta_5 * s_phi_5;
-    let t321 = t218 * t320;
-    let t322 = t214 * t317 + t319 + t321;
-    let t323 = t313 * t313 + t322 * t322;
-    let t324 = t323.sqrt();
-    let t325 = t323 + t312 * t312;
-    let t326 = t312 * (t313 / t324) / t325;
-    let t327 = t214 * t318;
-    let t328 = t327 + t317 * t249;
-    let t329 = t312 * (t322 / t324) / t325;
-    let t330 = t214 * t310 + t307 * t249;
-    let t331 = t324 / t325;
-    grad[90] = t305 * t326 + t328 * t329 - t330 * t331;
-    let t332 = t213 * s_theta_5 + (t302 * t257 + t304 * t258);
-    let t333 = t318 * t257 + t317 * t258 - t213 * t320;
-    let t334 = t310 * t257 + t307 * t258 - t213 * t311;
-    grad[91] = t332 * t326 + t333 * t329 - t334 * t331;
-    let t335 = t227 * s_theta_5;
-    let t336 = t225 * t302;
-    let t337 = t335 + (t304 * t260 - t336);
-    let t338 = t317 * t260 - t225 * t318 - t227 * t320;
-    let t339 = t307 * t260 - t225 * t310 - t227 * t311;
-    grad[92] = t337 * t326 + t338 * t329 - t339 * t331;
-    let t340 = t217 * t304 - t303;
-    let t341 = t217 * t317 - t327;
-    let t342 = t217 * t307 + t214 * (t309 - t308);
-    grad[93] = t340 * t326 + t341 * t329 - t342 * t331;
-    let t343 = s_psi_5 * t320;
-    let t344 = c_psi_5 * t320;
-    let t345 = t217 * t343 + t214 * t344 - t218 * t314;
-    let t346 = s_psi_5 * s_theta_5;
-    let t347 = c_psi_5 * s_theta_5;
-    let t348 = t218 * c_theta_5 + (t217 * t346 + t214 * t347);
-    let t349 = t217 * (s_psi_5 * t311) + t214 * (c_psi_5 * t311) - t218 * t306;
-    grad[94] = t345 * t329 - t348 * t326 - t349 * t331;
-    let t350 = t214 * (t316 - t315) - t319 - t321;
-    grad[95] = t312 * t329 - t350 * t331;
-    let t351 = t211 * t318;
-    let t352 = t209 * t317;
-    let t353 = t211 * t304 + t209 * t302 + s_theta_4 * s_theta_5;
-    let t354 = t_4 * (t353 - 1.0) - 0.5 * (l_4 * t313);
-    let t355 = t211 * t317 + t209 * t318 - s_theta_4 * t320;
-    let t356 = t_4 * t355 - 0.5 * (l_4 * t322);
-    let t357 = t354 * t354 + t356 * t356;
-    let t358 = t_4 * t354 / t357;
-    let t359 = t211 * t302;
-    let t360 = t209 * t304;
-    let t361 = t359 - t360;
-    let t362 = t_4 * t356 / t357;
-    let t363 = l_4 * t356 / t357;
-    let t364 = l_4 * t354 / t357;
-    grad[96] = (t351 - t352) * t358 - t361 * t362 + 0.5 * (t305 * t363)
-        + -0.5 * (t328 * t364);
-    let t365 = c_theta_4 * s_theta_5 - (t302 * t254 + t304 * t255);
-    let t366 = 0.5 * (t332 * t363)
-        - (t365 * t362 + (c_theta_4 * t320 + (t318 * t254 + t317 * t255)) * t358)
-        + -0.5 * (t333 * t364);
-    grad[97] = t366;
-    grad[98] = 0.5 * (t337 * t363) + -0.5 * (t338 * t364);
-    let t367 = t360 - t359;
-    grad[99] = (t352 - t351) * t358 - t367 * t362 + 0.5 * (t340 * t363)
-        + -0.5 * (t341 * t364);
-    let t368 = s_theta_4 * c_theta_5 - (t209 * t346 + t211 * t347);
-    let t369 = (s_theta_4 * t314 + (t209 * t343 + t211 * t344)) * t358 - t368 * t362
-        + -0.5 * (t348 * t363) + -0.5 * (t345 * t364);
-    grad[100] = t369;
-    grad[101] = (t209 * t310 + t211 * t307 - s_theta_4 * t311) * t358
-        + -0.5 * (t312 * t364);
-    let t370 = t224 * t302;
-    let t371 = t225 * t304;
-    let t372 = t224 * t304 + t336 - t335;
-    let t373 = t353 * t353 + t372 * t372;
-    let t374 = t353 / t373;
-    let t375 = t372 / t373;
-    let t376 = (t370 - t371) * t374 - t361 * t375;
-    grad[102] = t376;
-    let t377 = (t221 * s_theta_5 + (t302 * t251 + t304 * t252)) * t374 - t365 * t375;
-    grad[103] = t377;
-    let t378 = t313 * t374;
-    grad[104] = t378;
-    let t379 = (t371 - t370) * t374 - t367 * t375;
-    grad[105] = t379;
-    let t380 = -(t368 * t375 + (t227 * c_theta_5 + (t225 * t346 + t224 * t347)) * t374);
-    grad[106] = t380;
-    grad[107] = 0.0;
-    grad[108] = t376;
-    grad[109] = t377;
-    grad[110] = t378;
-    grad[111] = t379;
-    grad[112] = t380;
-    grad[113] = 0.0;
-    let t381 = t313 * c0_4_0 + t322 * c0_4_1 + t312 * c0_4_2;
-    let t382 = t313 * c0_4_2 - t312 * c0_4_0;
-    let t383 = t322 * c0_4_0 - t313 * c0_4_1;
-    let t384 = t312 * c0_4_1 - t322 * c0_4_2;
-    let t385 = t383 * t383 + (t384 * t384 + t382 * t382);
-    let t386 = t385.sqrt();
-    let t387 = t385 + t381 * t381;
-    let t388 = (0.5 * (t381 * ((2.0 * (c0_4_2 * t382) + -2.0 * (c0_4_1 * t383)) / t386))
-        - c0_4_0 * t386) / t387;
-    let t389 = (0.5 * (t381 * ((-2.0 * (c0_4_2 * t384) + 2.0 * (c0_4_0 * t383)) / t386))
-        - c0_4_1 * t386) / t387;
-    let t390 = (0.5 * (t381 * ((-2.0 * (c0_4_0 * t382) + 2.0 * (c0_4_1 * t384)) / t386))
-        - c0_4_2 * t386) / t387;
-    grad[114] = t305 * t388 + t328 * t389 + t330 * t390;
-    grad[115] = t332 * t388 + t333 * t389 + t334 * t390;
-    grad[116] = t337 * t388 + t338 * t389 + t339 * t390;
-    grad[117] = t340 * t388 + t341 * t389 + t342 * t390;
-    grad[118] = t345 * t389 - t348 * t388 + t349 * t390;
-    grad[119] = t312 * t389 + t350 * t390;
+    let t449 = s_theta_5 * c_phi_5;
+    let t450 = c_psi_5 * t449 + s_psi_5 * s_phi_5;
+    let t451 = s_psi_5 * t449;
+    let t452 = c_psi_5 * s_phi_5;
+    let t453 = t451 - t452;
+    let t454 = c_theta_5 * c_phi_5;
+    let t455 = a0_5_11 * t450 + a0_5_21 * t453 + a0_5_31 * t454;
+    let t456 = a0_5_12 * t450 + a0_5_22 * t453 + a0_5_32 * t454;
+    let t457 = a0_5_13 * t450 + a0_5_23 * t453 + a0_5_33 * t454;
+    let t458 = t327 * t455 + t328 * t456 + t329 * t457;
+    let t459 = t327 * t447 + t328 * t446 + t329 * t445;
+    let t460 = s_theta_5 * s_phi_5;
+    let t461 = c_psi_5 * t460;
+    let t462 = s_psi_5 * c_phi_5;
+    let t463 = t461 - t462;
+    let t464 = s_psi_5 * t460 + c_psi_5 * c_phi_5;
+    let t465 = a0_5_21 * t464;
+    let t466 = c_theta_5 * s_phi_5;
+    let t467 = a0_5_31 * t466;
+    let t468 = a0_5_11 * t463 + t465 + t467;
+    let t469 = a0_5_22 * t464;
+    let t470 = a0_5_32 * t466;
+    let t471 = a0_5_12 * t463 + t469 + t470;
+    let t472 = a0_5_23 * t464;
+    let t473 = a0_5_33 * t466;
+    let t474 = a0_5_13 * t463 + t472 + t473;
+    let t475 = t327 * t468 + t328 * t471 + t329 * t474;
+    let t476 = t459 * t459 + t475 * t475;
+    let t477 = t476.sqrt();
+    let t478 = t476 + t458 * t458;
+    let t479 = t458 * (t459 / t477) / t478;
+    let t480 = t474 * t371 + (t471 * t372 + t468 * t373);
+    let t481 = t458 * (t475 / t477) / t478;
+    let t482 = t457 * t371 + (t456 * t372 + t455 * t373);
+    let t483 = t477 / t478;
+    grad[90] = t448 * t479 + t480 * t481 - t482 * t483;
+    let t484 = t445 * t389 + (t446 * t390 + t447 * t391);
+    let t485 = t474 * t389 + (t471 * t390 + t468 * t391);
+    let t486 = t457 * t389 + (t456 * t390 + t455 * t391);
+    grad[91] = t484 * t479 + t485 * t481 - t486 * t483;
+    let t487 = t445 * t394 + (t446 * t395 + t447 * t396);
+    let t488 = t474 * t394 + (t471 * t395 + t468 * t396);
+    let t489 = t457 * t394 + (t456 * t395 + t455 * t396);
+    grad[92] = t487 * t479 + t488 * t481 - t489 * t483;
+    let t490 = a0_5_23 * t443 - a0_5_13 * t444;
+    let t491 = a0_5_22 * t443 - a0_5_12 * t444;
+    let t492 = a0_5_21 * t443 - a0_5_11 * t444;
+    let t493 = t329 * t490 + (t328 * t491 + t327 * t492);
+    let t494 = a0_5_23 * t463 - a0_5_13 * t464;
+    let t495 = a0_5_22 * t463 - a0_5_12 * t464;
+    let t496 = a0_5_21 * t463 - a0_5_11 * t464;
+    let t497 = t329 * t494 + (t328 * t495 + t327 * t496);
+    let t498 = t452 - t451;
+    let t499 = t329 * (a0_5_23 * t450 + a0_5_13 * t498)
+        + (t328 * (a0_5_22 * t450 + a0_5_12 * t498)
+            + t327 * (a0_5_21 * t450 + a0_5_11 * t498));
+    grad[93] = t493 * t479 + t497 * t481 - t499 * t483;
+    let t500 = s_psi_5 * t466;
+    let t501 = c_psi_5 * t466;
+    let t502 = a0_5_23 * t500 + a0_5_13 * t501 - a0_5_33 * t460;
+    let t503 = a0_5_22 * t500 + a0_5_12 * t501 - a0_5_32 * t460;
+    let t504 = a0_5_21 * t500 + a0_5_11 * t501 - a0_5_31 * t460;
+    let t505 = t329 * t502 + (t328 * t503 + t327 * t504);
+    let t506 = s_psi_5 * s_theta_5;
+    let t507 = c_psi_5 * s_theta_5;
+    let t508 = a0_5_33 * c_theta_5 + (a0_5_23 * t506 + a0_5_13 * t507);
+    let t509 = a0_5_32 * c_theta_5 + (a0_5_22 * t506 + a0_5_12 * t507);
+    let t510 = a0_5_31 * c_theta_5 + (a0_5_21 * t506 + a0_5_11 * t507);
+    let t511 = t329 * t508 + (t328 * t509 + t327 * t510);
+    let t512 = s_psi_5 * t454;
+    let t513 = c_psi_5 * t454;
+    let t514 = t328 * (a0_5_22 * t512 + a0_5_12 * t513 - a0_5_32 * t449)
+        + t327 * (a0_5_21 * t512 + a0_5_11 * t513 - a0_5_31 * t449);
+    let t515 = t329 * (a0_5_23 * t512 + a0_5_13 * t513 - a0_5_33 * t449) + t514;
+    grad[94] = t505 * t481 - t511 * t479 - t515 * t483;
+    let t516 = t462 - t461;
+    let t517 = t329 * (a0_5_13 * t516 - t472 - t473)
+        + (t328 * (a0_5_12 * t516 - t469 - t470)
+            + t327 * (a0_5_11 * t516 - t465 - t467));
+    grad[95] = t458 * t481 - t517 * t483;
+    let t518 = t474 * t362 + (t471 * t363 + t468 * t364);
+    let t519 = t319 * t447 + t318 * t446 + t317 * t445;
+    let t520 = t_4 * (t519 - 1.0) - 0.5 * (l_4 * t459);
+    let t521 = t319 * t468 + t318 * t471 + t317 * t474;
+    let t522 = t_4 * t521 - 0.5 * (l_4 * t475);
+    let t523 = t520 * t520 + t522 * t522;
+    let t524 = t_4 * t520 / t523;
+    let t525 = t445 * t362 + (t446 * t363 + t447 * t364);
+    let t526 = t_4 * t522 / t523;
+    let t527 = l_4 * t522 / t523;
+    let t528 = l_4 * t520 / t523;
+    grad[96] = t518 * t524 - t525 * t526 + 0.5 * (t448 * t527) + -0.5 * (t480 * t528);
+    let t529 = t445 * t383 + (t446 * t384 + t447 * t385);
+    let t530 = t474 * t383 + (t471 * t384 + t468 * t385);
+    grad[97] = t529 * t526 - t530 * t524 + 0.5 * (t484 * t527) + -0.5 * (t485 * t528);
+    grad[98] = 0.5 * (t487 * t527) + -0.5 * (t488 * t528);
+    let t531 = t317 * t494 + (t318 * t495 + t319 * t496);
+    let t532 = t317 * t490 + (t318 * t491 + t319 * t492);
+    grad[99] = t531 * t524 - t532 * t526 + 0.5 * (t493 * t527) + -0.5 * (t497 * t528);
+    let t533 = t317 * t508 + (t318 * t509 + t319 * t510);
+    let t534 = t317 * t502 + (t318 * t503 + t319 * t504);
+    grad[100] = t533 * t526 + t534 * t524 + -0.5 * (t511 * t527) + -0.5 * (t505 * t528);
+    let t535 = t317 * t457 + (t318 * t456 + t319 * t455);
+    grad[101] = t535 * t524 + -0.5 * (t458 * t528);
+    let t536 = twist_swing * t521;
+    let t537 = t340 * t447 + t343 * t446 + t346 * t445;
+    let t538 = t340 * t468 + t343 * t471 + t346 * t474;
+    let t539 = t519 + twist_swing * t538;
+    let t540 = t537 - t536;
+    let t541 = t539 * t539 + t540 * t540;
+    let t542 = (t536 - t537) / t541;
+    let t543 = t539 / t541;
+    let t544 = twist_swing * t539 / t541;
+    let t545 = twist_swing * t540 / t541;
+    let t546 = t525 * t542 + (t445 * t366 + (t446 * t367 + t447 * t368)) * t543
+        - t518 * t544 - (t474 * t366 + (t471 * t367 + t468 * t368)) * t545;
+    grad[102] = t546;
+    let t547 = (t445 * t377 + (t446 * t378 + t447 * t379)) * t543 - t529 * t542
+        + t530 * t544 - (t474 * t377 + (t471 * t378 + t468 * t379)) * t545;
+    grad[103] = t547;
+    let t548 = t459 * t543 - t475 * t545;
+    grad[104] = t548;
+    let t549 = t532 * t542 + (t346 * t490 + (t343 * t491 + t340 * t492)) * t543
+        - t531 * t544 - (t346 * t494 + (t343 * t495 + t340 * t496)) * t545;
+    grad[105] = t549;
+    let t550 = t533 * t542 + (t346 * t508 + (t343 * t509 + t340 * t510)) * t543
+        + t534 * t544 + (t346 * t502 + (t343 * t503 + t340 * t504)) * t545;
+    let t551 = -t550;
+    grad[106] = t551;
+    let t552 = -(t535 * t544 + (t346 * t457 + (t343 * t456 + t340 * t455)) * t545);
+    grad[107] = t552;
+    grad[108] = t546;
+    grad[109] = t547;
+    grad[110] = t548;
+    grad[111] = t549;
+    grad[112] = t551;
+    grad[113] = t552;
+    let t553 = t459 * c0_4_0 + t475 * c0_4_1 + t458 * c0_4_2;
+    let t554 = t459 * c0_4_2 - t458 * c0_4_0;
+    let t555 = t475 * c0_4_0 - t459 * c0_4_1;
+    let t556 = t458 * c0_4_1 - t475 * c0_4_2;
+    let t557 = t555 * t555 + (t556 * t556 + t554 * t554);
+    let t558 = t557.sqrt();
+    let t559 = t557 + t553 * t553;
+    let t560 = (0.5 * (t553 * ((2.0 * (c0_4_2 * t554) + -2.0 * (c0_4_1 * t555)) / t558))
+        - c0_4_0 * t558) / t559;
+    let t561 = (0.5 * (t553 * ((-2.0 * (c0_4_2 * t556) + 2.0 * (c0_4_0 * t555)) / t558))
+        - c0_4_1 * t558) / t559;
+    let t562 = (0.5 * (t553 * ((-2.0 * (c0_4_0 * t554) + 2.0 * (c0_4_1 * t556)) / t558))
+        - c0_4_2 * t558) / t559;
+    grad[114] = t448 * t560 + t480 * t561 + t482 * t562;
+    grad[115] = t484 * t560 + t485 * t561 + t486 * t562;
+    grad[116] = t487 * t560 + t488 * t561 + t489 * t562;
+    grad[117] = t493 * t560 + t497 * t561 + t499 * t562;
+    grad[118] = t505 * t561 - t511 * t560 + t515 * t562;
+    grad[119] = t458 * t561 + t517 * t562;
     grad[120] = 0.0;
     grad[121] = 0.0;
     grad[122] = 0.0;
     grad[123] = 0.0;
     grad[124] = 0.0;
     grad[125] = 0.0;
-    let t391 = ny * ny;
-    let t392 = t391 + nx * nx;
-    let t393 = nz * nz + t392;
-    let t394 = t393.sqrt();
-    grad[126] = nx / t394;
-    grad[127] = ny / t394;
-    grad[128] = nz / t394;
+    let t563 = ny * ny;
+    let t564 = t563 + nx * nx;
+    let t565 = nz * nz + t564;
+    let t566 = t565.sqrt();
+    grad[126] = nx / t566;
+    grad[127] = ny / t566;
+    grad[128] = nz / t566;
     grad[129] = 0.0;
     grad[130] = 0.0;
     grad[131] = 0.0;
     grad[132] = 0.0;
     grad[133] = 0.0;
     grad[134] = 0.0;
-    let t395 = t392.sqrt();
-    grad[135] = -(nz * (nx / t395) / t393);
-    grad[136] = -(nz * (ny / t395) / t393);
-    grad[137] = t395 / t393;
+    let t567 = t564.sqrt();
+    grad[135] = -(nz * (nx / t567) / t565);
+    grad[136] = -(nz * (ny / t567) / t565);
+    grad[137] = t567 / t565;
     grad[138] = 0.0;
     grad[139] = 0.0;
     grad[140] = 0.0;
     grad[141] = 0.0;
     grad[142] = 0.0;
     grad[143] = 0.0;
-    grad[144] = -(ny / t392);
-    grad[145] = nx / t392;
+    grad[144] = -(ny / t564);
+    grad[145] = nx / t564;
     grad[146] = 0.0;
     let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
     let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
     let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
-    let t396 = s_theta_h * c_phi_h;
-    let t397 = s_psi_h * t396;
-    let t398 = c_psi_h * s_phi_h;
-    let t399 = t397 - t398;
-    let t400 = ny * t92;
-    let t401 = t400 + nx * t69 + nz * t2;
-    let t402 = c_psi_h * t396 + s_psi_h * s_phi_h;
-    let t403 = ny * t49;
-    let t404 = t403 + nx * t71;
-    let t405 = nz * t8 - t404;
-    let t406 = t399 * t401 + t402 * t405;
-    let t407 = c_psi_h * c_theta_h;
-    let t408 = s_psi_h * c_theta_h;
-    let t409 = t404 + nz * t12;
-    let t410 = t407 * t401 + t408 * t409;
-    let t411 = ny * t43;
-    let t412 = t411 - nx * s_theta_1 + nz * t16;
-    let t413 = s_theta_h * t412;
-    let t414 = t410 - t413;
-    let t415 = s_theta_h * s_phi_h;
-    let t416 = c_psi_h * t415;
-    let t417 = s_psi_h * c_phi_h;
-    let t418 = t416 - t417;
-    let t419 = s_psi_h * t415 + c_psi_h * c_phi_h;
-    let t420 = t419 * t409;
-    let t421 = c_theta_h * s_phi_h;
-    let t422 = t421 * t412;
-    let t423 = t418 * t401 + t420 + t422;
-    let t424 = t414 * t414 + t423 * t423;
-    let t425 = t424.sqrt();
-    let t426 = c_theta_h * c_phi_h;
-    let t427 = t402 * t401 + t399 * t409 + t426 * t412;
-    let t428 = t424 + t427 * t427;
-    let t429 = t425 / t428;
-    let t430 = t408 * t401;
-    let t431 = t430 + t407 * t405;
-    let t432 = t427 * (t414 / t425) / t428;
-    let t433 = t419 * t401;
-    let t434 = t433 + t418 * t405;
-    let t435 = t427 * (t423 / t425) / t428;
-    grad[147] = t406 * t429 - (t431 * t432 + t434 * t435);
-    let t436 = nz * t38 + (ny * t100 - nx * t85);
-    let t437 = nz * t39 + (ny * t101 - nx * t86);
-    let t438 = nz * t1 + (nx * c_theta_1 + ny * t46);
-    let t439 = t399 * t436 + t402 * t437 - t426 * t438;
-    let t440 = s_theta_h * t438 + (t408 * t436 + t407 * t437);
-    let t441 = t419 * t436 + t418 * t437 - t421 * t438;
-    grad[148] = t439 * t429 - (t440 * t432 + t441 * t435);
-    let t442 = ny * t16;
-    let t443 = t442 - nz * t43;
-    let t444 = ny * t12 - nz * t49;
-    let t445 = nz * t48 + ny * t2;
-    let t446 = t426 * t443 + (t399 * t444 + t402 * t445);
-    let t447 = t408 * t444 + t407 * t445 - s_theta_h * t443;
-    let t448 = t421 * t443 + (t419 * t444 + t418 * t445);
-    grad[149] = t446 * t429 - (t447 * t432 + t448 * t435);
-    let t449 = t402 * t409 + t401 * (t398 - t397);
-    let t450 = t407 * t409 - t430;
-    let t451 = t418 * t409 - t433;
-    grad[150] = t449 * t429 - (t450 * t432 + t451 * t435);
-    let t452 = s_psi_h * s_theta_h;
-    let t453 = c_psi_h * s_theta_h;
-    let t454 = c_theta_h * t412 + (t409 * t452 + t401 * t453);
-    let t455 = t409 * (s_psi_h * t421) + t401 * (c_psi_h * t421) - t415 * t412;
-    let t456 = t409 * (s_psi_h * t426) + t401 * (c_psi_h * t426) - t396 * t412;
-    grad[151] = t454 * t432 - t455 * t435 + t456 * t429;
-    let t457 = t401 * (t417 - t416) - t420 - t422;
-    grad[152] = t457 * t429 - t427 * t435;
-    let t458 = t71 * t399 + t69 * t402 - s_theta_1 * t426;
-    let t459 = t69 * t407 + t71 * t408 + s_theta_1 * s_theta_h;
-    let t460 = t71 * t419 + t69 * t418 - s_theta_1 * t421;
-    grad[153] = t458 * t429 - (t459 * t432 + t460 * t435);
-    let t461 = t43 * t426 + (t49 * t399 + t92 * t402);
-    let t462 = t92 * t407 + t49 * t408 - t43 * s_theta_h;
-    let t463 = t43 * t421 + (t49 * t419 + t92 * t418);
-    grad[154] = t461 * t429 - (t462 * t432 + t463 * t435);
-    let t464 = t2 * t402 + t12 * t399 + t16 * t426;
-    let t465 = t2 * t407 + t12 * t408 - t16 * s_theta_h;
-    let t466 = t2 * t418 + t12 * t419 + t16 * t421;
-    grad[155] = t464 * t429 - (t465 * t432 + t466 * t435);
-    let t467 = t414 / t424;
-    let t468 = t423 / t424;
-    grad[156] = t434 * t467 - t431 * t468;
-    grad[157] = t441 * t467 - t440 * t468;
-    grad[158] = t448 * t467 - t447 * t468;
-    grad[159] = t451 * t467 - t450 * t468;
-    grad[160] = t454 * t468 + t455 * t467;
-    grad[161] = t427 * t467;
-    grad[162] = t460 * t467 - t459 * t468;
-    grad[163] = t463 * t467 - t462 * t468;
-    grad[164] = t466 * t467 - t465 * t468;
-    let t469 = t92 * t408;
-    let t470 = t49 * t407;
-    let t471 = t459 * t459 + t462 * t462;
-    let t472 = t459 / t471;
-    let t473 = t69 * t408;
-    let t474 = t71 * t407;
-    let t475 = t462 / t471;
-    let t476 = (t469 - t470) * t472 - (t473 - t474) * t475;
-    grad[165] = t476;
-    let t477 = (t46 * s_theta_h + (t408 * t100 + t407 * t101)) * t472
-        - (c_theta_1 * s_theta_h - (t408 * t85 + t407 * t86)) * t475;
-    grad[166] = t477;
-    let t478 = t465 * t472;
-    grad[167] = t478;
-    let t479 = (t470 - t469) * t472 - (t474 - t473) * t475;
-    grad[168] = t479;
-    let t480 = (s_theta_1 * c_theta_h - (t71 * t452 + t69 * t453)) * t475
-        + (t43 * c_theta_h + (t49 * t452 + t92 * t453)) * t472;
-    let t481 = -t480;
-    grad[169] = t481;
-    grad[170] = 0.0;
+    let t568 = s_theta_h * c_phi_h;
+    let t569 = c_psi_h * t568 + s_psi_h * s_phi_h;
+    let t570 = s_psi_h * t568;
+    let t571 = c_psi_h * s_phi_h;
+    let t572 = t570 - t571;
+    let t573 = c_theta_h * c_phi_h;
+    let t574 = a0_h_13 * t569 + a0_h_23 * t572 + a0_h_33 * t573;
+    let t575 = nz * t9 + (nx * t119 + ny * t159);
+    let t576 = a0_h_12 * t569 + a0_h_22 * t572 + a0_h_32 * t573;
+    let t577 = nz * t11 + (nx * t120 + ny * t160);
+    let t578 = a0_h_11 * t569 + a0_h_21 * t572 + a0_h_31 * t573;
+    let t579 = nz * t13 + (nx * t121 + ny * t161);
+    let t580 = t574 * t575 + (t576 * t577 + t578 * t579);
+    let t581 = c_psi_h * c_theta_h;
+    let t582 = s_psi_h * c_theta_h;
+    let t583 = a0_h_11 * t581 + a0_h_21 * t582 - a0_h_31 * s_theta_h;
+    let t584 = ny * t150;
+    let t585 = t584 + nx * t123 + nz * t17;
+    let t586 = a0_h_12 * t581 + a0_h_22 * t582 - a0_h_32 * s_theta_h;
+    let t587 = ny * t151;
+    let t588 = t587 + nx * t124 + nz * t25;
+    let t589 = a0_h_13 * t581 + a0_h_23 * t582 - a0_h_33 * s_theta_h;
+    let t590 = ny * t152;
+    let t591 = t590 + nx * t125 + nz * t27;
+    let t592 = t583 * t585 + t586 * t588 + t589 * t591;
+    let t593 = s_theta_h * s_phi_h;
+    let t594 = c_psi_h * t593;
+    let t595 = s_psi_h * c_phi_h;
+    let t596 = t594 - t595;
+    let t597 = s_psi_h * t593 + c_psi_h * c_phi_h;
+    let t598 = a0_h_21 * t597;
+    let t599 = c_theta_h * s_phi_h;
+    let t600 = a0_h_31 * t599;
+    let t601 = a0_h_11 * t596 + t598 + t600;
+    let t602 = a0_h_22 * t597;
+    let t603 = a0_h_32 * t599;
+    let t604 = a0_h_12 * t596 + t602 + t603;
+    let t605 = a0_h_23 * t597;
+    let t606 = a0_h_33 * t599;
+    let t607 = a0_h_13 * t596 + t605 + t606;
+    let t608 = t601 * t585 + t604 * t588 + t607 * t591;
+    let t609 = t592 * t592 + t608 * t608;
+    let t610 = t609.sqrt();
+    let t611 = t578 * t585 + t576 * t588 + t574 * t591;
+    let t612 = t609 + t611 * t611;
+    let t613 = t610 / t612;
+    let t614 = t589 * t575 + (t586 * t577 + t583 * t579);
+    let t615 = t611 * (t592 / t610) / t612;
+    let t616 = t607 * t575 + (t604 * t577 + t601 * t579);
+    let t617 = t611 * (t608 / t610) / t612;
+    grad[147] = t580 * t613 - (t614 * t615 + t616 * t617);
+    let t618 = nz * t57 + (ny * t168 - nx * t138);
+    let t619 = nz * t58 + (ny * t169 - nx * t139);
+    let t620 = nz * t59 + (ny * t170 - nx * t140);
+    let t621 = t574 * t618 + (t576 * t619 + t578 * t620);
+    let t622 = t589 * t618 + (t586 * t619 + t583 * t620);
+    let t623 = t607 * t618 + (t604 * t619 + t601 * t620);
+    grad[148] = t621 * t613 - (t622 * t615 + t623 * t617);
+    let t624 = nz * t71 + ny * t27;
+    let t625 = nz * t74 + ny * t25;
+    let t626 = nz * t77 + ny * t17;
+    let t627 = t574 * t624 + (t576 * t625 + t578 * t626);
+    let t628 = t589 * t624 + (t586 * t625 + t583 * t626);
+    let t629 = t607 * t624 + (t604 * t625 + t601 * t626);
+    grad[149] = t627 * t613 - (t628 * t615 + t629 * t617);
+    let t630 = t571 - t570;
+    let t631 = t591 * (a0_h_23 * t569 + a0_h_13 * t630)
+        + (t588 * (a0_h_22 * t569 + a0_h_12 * t630)
+            + t585 * (a0_h_21 * t569 + a0_h_11 * t630));
+    let t632 = a0_h_23 * t581 - a0_h_13 * t582;
+    let t633 = a0_h_22 * t581 - a0_h_12 * t582;
+    let t634 = a0_h_21 * t581 - a0_h_11 * t582;
+    let t635 = t591 * t632 + (t588 * t633 + t585 * t634);
+    let t636 = a0_h_23 * t596 - a0_h_13 * t597;
+    let t637 = a0_h_22 * t596 - a0_h_12 * t597;
+    let t638 = a0_h_21 * t596 - a0_h_11 * t597;
+    let t639 = t591 * t636 + (t588 * t637 + t585 * t638);
+    grad[150] = t631 * t613 - (t635 * t615 + t639 * t617);
+    let t640 = s_psi_h * s_theta_h;
+    let t641 = c_psi_h * s_theta_h;
+    let t642 = a0_h_33 * c_theta_h + (a0_h_23 * t640 + a0_h_13 * t641);
+    let t643 = a0_h_32 * c_theta_h + (a0_h_22 * t640 + a0_h_12 * t641);
+    let t644 = a0_h_31 * c_theta_h + (a0_h_21 * t640 + a0_h_11 * t641);
+    let t645 = t591 * t642 + (t588 * t643 + t585 * t644);
+    let t646 = s_psi_h * t599;
+    let t647 = c_psi_h * t599;
+    let t648 = a0_h_23 * t646 + a0_h_13 * t647 - a0_h_33 * t593;
+    let t649 = a0_h_22 * t646 + a0_h_12 * t647 - a0_h_32 * t593;
+    let t650 = a0_h_21 * t646 + a0_h_11 * t647 - a0_h_31 * t593;
+    let t651 = t591 * t648 + (t588 * t649 + t585 * t650);
+    let t652 = s_psi_h * t573;
+    let t653 = c_psi_h * t573;
+    let t654 = t588 * (a0_h_22 * t652 + a0_h_12 * t653 - a0_h_32 * t568)
+        + t585 * (a0_h_21 * t652 + a0_h_11 * t653 - a0_h_31 * t568);
+    let t655 = t591 * (a0_h_23 * t652 + a0_h_13 * t653 - a0_h_33 * t568) + t654;
+    grad[151] = t645 * t615 - t651 * t617 + t655 * t613;
+    let t656 = t595 - t594;
+    let t657 = t591 * (a0_h_13 * t656 - t605 - t606)
+        + (t588 * (a0_h_12 * t656 - t602 - t603)
+            + t585 * (a0_h_11 * t656 - t598 - t600));
+    grad[152] = t657 * t613 - t611 * t617;
+    let t658 = t125 * t574 + (t124 * t576 + t123 * t578);
+    let t659 = t123 * t583 + t124 * t586 + t125 * t589;
+    let t660 = t123 * t601 + t124 * t604 + t125 * t607;
+    grad[153] = t658 * t613 - (t659 * t615 + t660 * t617);
+    let t661 = t152 * t574 + (t151 * t576 + t150 * t578);
+    let t662 = t150 * t583 + t151 * t586 + t152 * t589;
+    let t663 = t150 * t601 + t151 * t604 + t152 * t607;
+    grad[154] = t661 * t613 - (t662 * t615 + t663 * t617);
+    let t664 = t17 * t578 + t25 * t576 + t27 * t574;
+    let t665 = t17 * t583 + t25 * t586 + t27 * t589;
+    let t666 = t17 * t601 + t25 * t604 + t27 * t607;
+    grad[155] = t664 * t613 - (t665 * t615 + t666 * t617);
+    let t667 = t592 / t609;
+    let t668 = t608 / t609;
+    grad[156] = t616 * t667 - t614 * t668;
+    grad[157] = t623 * t667 - t622 * t668;
+    grad[158] = t629 * t667 - t628 * t668;
+    grad[159] = t639 * t667 - t635 * t668;
+    grad[160] = t645 * t668 + t651 * t667;
+    grad[161] = t611 * t667;
+    grad[162] = t660 * t667 - t659 * t668;
+    grad[163] = t663 * t667 - t662 * t668;
+    grad[164] = t666 * t667 - t665 * t668;
+    let t669 = twist_swing * t660;
+    let t670 = t659 + twist_swing * t663;
+    let t671 = t662 - t669;
+    let t672 = t670 * t670 + t671 * t671;
+    let t673 = (t669 - t662) / t672;
+    let t674 = t670 / t672;
+    let t675 = (t589 * t119 + (t586 * t120 + t583 * t121)) * t673
+        + (t589 * t159 + (t586 * t160 + t583 * t161)) * t674;
+    let t676 = twist_swing * t670 / t672;
+    let t677 = twist_swing * t671 / t672;
+    let t678 = t675 - (t607 * t119 + (t604 * t120 + t601 * t121)) * t676
+        - (t607 * t159 + (t604 * t160 + t601 * t161)) * t677;
+    grad[165] = t678;
+    let t679 = (t589 * t168 + (t586 * t169 + t583 * t170)) * t674
+        - (t589 * t138 + (t586 * t139 + t583 * t140)) * t673;
+    let t680 = t679 + (t607 * t138 + (t604 * t139 + t601 * t140)) * t676
+        - (t607 * t168 + (t604 * t169 + t601 * t170)) * t677;
+    grad[166] = t680;
+    let t681 = t665 * t674 - t666 * t677;
+    grad[167] = t681;
+    let t682 = (t125 * t632 + (t124 * t633 + t123 * t634)) * t673
+        + (t152 * t632 + (t151 * t633 + t150 * t634)) * t674;
+    let t683 = t682 - (t125 * t636 + (t124 * t637 + t123 * t638)) * t676
+        - (t152 * t636 + (t151 * t637 + t150 * t638)) * t677;
+    grad[168] = t683;
+    let t684 = (t125 * t642 + (t124 * t643 + t123 * t644)) * t673
+        + (t152 * t642 + (t151 * t643 + t150 * t644)) * t674;
+    let t685 = t684 + (t125 * t648 + (t124 * t649 + t123 * t650)) * t676
+        + (t152 * t648 + (t151 * t649 + t150 * t650)) * t677;
+    let t686 = -t685;
+    grad[169] = t686;
+    let t687 = -(t658 * t676 + t661 * t677);
+    grad[170] = t687;
     grad[171] = 0.0;
     grad[172] = 0.0;
     grad[173] = 0.0;
-    grad[174] = t476;
-    grad[175] = t477;
-    grad[176] = t478;
-    grad[177] = t479;
-    grad[178] = t481;
-    grad[179] = 0.0;
+    grad[174] = t678;
+    grad[175] = t680;
+    grad[176] = t681;
+    grad[177] = t683;
+    grad[178] = t686;
+    grad[179] = t687;
     grad[180] = 0.0;
     grad[181] = 0.0;
     grad[182] = 0.0;
@@ -3292,676 +4274,724 @@ pub fn dynamics_measures(
     grad[186] = 0.0;
     grad[187] = 0.0;
     grad[188] = 0.0;
-    let t482 = nx * n0_0 + ny * n0_1 + nz * n0_2;
-    let t483 = nx * n0_2 - nz * n0_0;
-    let t484 = ny * n0_0 - nx * n0_1;
-    let t485 = nz * n0_1 - ny * n0_2;
-    let t486 = t484 * t484 + (t485 * t485 + t483 * t483);
-    let t487 = t486.sqrt();
-    let t488 = t486 + t482 * t482;
-    grad[189] = (0.5 * (t482 * ((2.0 * (n0_2 * t483) + -2.0 * (n0_1 * t484)) / t487))
-        - n0_0 * t487) / t488;
-    grad[190] = (0.5 * (t482 * ((-2.0 * (n0_2 * t485) + 2.0 * (n0_0 * t484)) / t487))
-        - n0_1 * t487) / t488;
-    grad[191] = (0.5 * (t482 * ((-2.0 * (n0_0 * t483) + 2.0 * (n0_1 * t485)) / t487))
-        - n0_2 * t487) / t488;
-    let t489 = t414 * u0_0 + t423 * u0_1 + t427 * u0_2;
-    let t490 = t414 * u0_2 - t427 * u0_0;
-    let t491 = t423 * u0_0 - t414 * u0_1;
-    let t492 = t427 * u0_1 - t423 * u0_2;
-    let t493 = t491 * t491 + (t492 * t492 + t490 * t490);
-    let t494 = t493.sqrt();
-    let t495 = t493 + t489 * t489;
-    let t496 = (0.5 * (t489 * ((2.0 * (u0_2 * t490) + -2.0 * (u0_1 * t491)) / t494))
-        - u0_0 * t494) / t495;
-    let t497 = (0.5 * (t489 * ((-2.0 * (u0_2 * t492) + 2.0 * (u0_0 * t491)) / t494))
-        - u0_1 * t494) / t495;
-    let t498 = (0.5 * (t489 * ((-2.0 * (u0_0 * t490) + 2.0 * (u0_1 * t492)) / t494))
-        - u0_2 * t494) / t495;
-    grad[192] = t431 * t496 + t434 * t497 + t406 * t498;
-    grad[193] = t440 * t496 + t441 * t497 + t439 * t498;
-    grad[194] = t447 * t496 + t448 * t497 + t446 * t498;
-    grad[195] = t450 * t496 + t451 * t497 + t449 * t498;
-    grad[196] = t455 * t497 - t454 * t496 + t456 * t498;
-    grad[197] = t427 * t497 + t457 * t498;
-    grad[198] = t459 * t496 + t460 * t497 + t458 * t498;
-    grad[199] = t462 * t496 + t463 * t497 + t461 * t498;
-    grad[200] = t465 * t496 + t466 * t497 + t464 * t498;
+    let t688 = nx * n0_0 + ny * n0_1 + nz * n0_2;
+    let t689 = nx * n0_2 - nz * n0_0;
+    let t690 = ny * n0_0 - nx * n0_1;
+    let t691 = nz * n0_1 - ny * n0_2;
+    let t692 = t690 * t690 + (t691 * t691 + t689 * t689);
+    let t693 = t692.sqrt();
+    let t694 = t692 + t688 * t688;
+    grad[189] = (0.5 * (t688 * ((2.0 * (n0_2 * t689) + -2.0 * (n0_1 * t690)) / t693))
+        - n0_0 * t693) / t694;
+    grad[190] = (0.5 * (t688 * ((-2.0 * (n0_2 * t691) + 2.0 * (n0_0 * t690)) / t693))
+        - n0_1 * t693) / t694;
+    grad[191] = (0.5 * (t688 * ((-2.0 * (n0_0 * t689) + 2.0 * (n0_1 * t691)) / t693))
+        - n0_2 * t693) / t694;
+    let t695 = t592 * u0_0 + t608 * u0_1 + t611 * u0_2;
+    let t696 = t592 * u0_2 - t611 * u0_0;
+    let t697 = t608 * u0_0 - t592 * u0_1;
+    let t698 = t611 * u0_1 - t608 * u0_2;
+    let t699 = t697 * t697 + (t698 * t698 + t696 * t696);
+    let t700 = t699.sqrt();
+    let t701 = t699 + t695 * t695;
+    let t702 = (0.5 * (t695 * ((2.0 * (u0_2 * t696) + -2.0 * (u0_1 * t697)) / t700))
+        - u0_0 * t700) / t701;
+    let t703 = (0.5 * (t695 * ((-2.0 * (u0_2 * t698) + 2.0 * (u0_0 * t697)) / t700))
+        - u0_1 * t700) / t701;
+    let t704 = (0.5 * (t695 * ((-2.0 * (u0_0 * t696) + 2.0 * (u0_1 * t698)) / t700))
+        - u0_2 * t700) / t701;
+    grad[192] = t614 * t702 + t616 * t703 + t580 * t704;
+    grad[193] = t622 * t702 + t623 * t703 + t621 * t704;
+    grad[194] = t628 * t702 + t629 * t703 + t627 * t704;
+    grad[195] = t635 * t702 + t639 * t703 + t631 * t704;
+    grad[196] = t651 * t703 - t645 * t702 + t655 * t704;
+    grad[197] = t611 * t703 + t657 * t704;
+    grad[198] = t659 * t702 + t660 * t703 + t658 * t704;
+    grad[199] = t662 * t702 + t663 * t703 + t661 * t704;
+    grad[200] = t665 * t702 + t666 * t703 + t664 * t704;
     // squared radii of the measures' atan2s: the gradient does not exist where one vanishes
     // (docs/model.md §4)
-    radius[0] = t29;
-    radius[1] = t77;
-    radius[2] = t96;
-    radius[3] = t96;
-    radius[4] = t110;
-    radius[5] = t137;
-    radius[6] = t175;
-    radius[7] = t191;
-    radius[8] = t191;
-    radius[9] = t203;
-    radius[10] = t230;
-    radius[11] = t268;
-    radius[12] = t284;
-    radius[13] = t284;
-    radius[14] = t296;
-    radius[15] = t323;
-    radius[16] = t357;
-    radius[17] = t373;
-    radius[18] = t373;
-    radius[19] = t385;
-    radius[20] = t393;
-    radius[21] = t392;
-    radius[22] = t392;
-    radius[23] = t424;
-    radius[24] = t424;
-    radius[25] = t471;
-    radius[26] = t471;
-    radius[27] = t486;
-    radius[28] = t493;
+    radius[0] = t47;
+    radius[1] = t130;
+    radius[2] = t157;
+    radius[3] = t157;
+    radius[4] = t181;
+    radius[5] = t220;
+    radius[6] = t275;
+    radius[7] = t293;
+    radius[8] = t293;
+    radius[9] = t309;
+    radius[10] = t348;
+    radius[11] = t403;
+    radius[12] = t421;
+    radius[13] = t421;
+    radius[14] = t437;
+    radius[15] = t476;
+    radius[16] = t523;
+    radius[17] = t541;
+    radius[18] = t541;
+    radius[19] = t557;
+    radius[20] = t565;
+    radius[21] = t564;
+    radius[22] = t564;
+    radius[23] = t609;
+    radius[24] = t609;
+    radius[25] = t672;
+    radius[26] = t672;
+    radius[27] = t692;
+    radius[28] = t699;
     // deformation measures (docs/model.md §4): bending R and heading Theta (seed 4.6.2), twist
     // psi' (4.6.45), elastic S (4.6.57–4.6.62), neck (4.7.6, 4.7.28)
-    value[0] = libm::atan2(t30, t18);
-    value[1] = libm::atan2(t76, t74);
-    let t499 = libm::atan2(t95, t73);
-    value[2] = t499;
-    value[3] = t499;
-    value[4] = libm::atan2(t111, t106);
-    value[5] = libm::atan2(t138, t126);
-    value[6] = libm::atan2(t174, t172);
-    let t500 = libm::atan2(t190, t171);
-    value[7] = t500;
-    value[8] = t500;
-    value[9] = libm::atan2(t204, t199);
-    value[10] = libm::atan2(t231, t219);
-    value[11] = libm::atan2(t267, t265);
-    let t501 = libm::atan2(t283, t264);
-    value[12] = t501;
-    value[13] = t501;
-    value[14] = libm::atan2(t297, t292);
-    value[15] = libm::atan2(t324, t312);
-    value[16] = libm::atan2(t356, t354);
-    let t502 = libm::atan2(t372, t353);
-    value[17] = t502;
-    value[18] = t502;
-    value[19] = libm::atan2(t386, t381);
-    value[20] = t394;
-    value[21] = libm::atan2(t395, -nz);
+    value[0] = libm::atan2(t48, t29);
+    value[1] = libm::atan2(t129, t127);
+    let t705 = libm::atan2(t156, t155);
+    value[2] = t705;
+    value[3] = t705;
+    value[4] = libm::atan2(t182, t177);
+    value[5] = libm::atan2(t221, t202);
+    value[6] = libm::atan2(t274, t272);
+    let t706 = libm::atan2(t292, t291);
+    value[7] = t706;
+    value[8] = t706;
+    value[9] = libm::atan2(t310, t305);
+    value[10] = libm::atan2(t349, t330);
+    value[11] = libm::atan2(t402, t400);
+    let t707 = libm::atan2(t420, t419);
+    value[12] = t707;
+    value[13] = t707;
+    value[14] = libm::atan2(t438, t433);
+    value[15] = libm::atan2(t477, t458);
+    value[16] = libm::atan2(t522, t520);
+    let t708 = libm::atan2(t540, t539);
+    value[17] = t708;
+    value[18] = t708;
+    value[19] = libm::atan2(t558, t553);
+    value[20] = t566;
+    value[21] = libm::atan2(t567, -nz);
     value[22] = libm::atan2(ny, nx);
-    value[23] = libm::atan2(t425, -t427);
-    value[24] = libm::atan2(-t423, t413 - t410);
-    let t503 = libm::atan2(t462, t459);
-    value[25] = t503;
-    value[26] = t503;
-    value[27] = libm::atan2(t487, t482);
-    value[28] = libm::atan2(t494, t489);
+    value[23] = libm::atan2(t610, -t611);
+    value[24] = libm::atan2(-t608, -t592);
+    let t709 = libm::atan2(t671, t670);
+    value[25] = t709;
+    value[26] = t709;
+    value[27] = libm::atan2(t693, t688);
+    value[28] = libm::atan2(t700, t695);
     // joint vectors: C = A_{i+1} A_iᵀ per torso joint (seed 4.6.2, 4.6.45, 4.6.57–4.6.62), u =
     // A_h A_1ᵀ n and D for the neck (seed 4.7.6, 4.7.28)
-    v[0] = t73;
-    v[1] = t95;
-    v[2] = t75;
-    v[3] = t19;
-    v[4] = t28;
-    v[5] = t18;
-    v[6] = t171;
-    v[7] = t190;
-    v[8] = t173;
-    v[9] = t127;
-    v[10] = t136;
-    v[11] = t126;
-    v[12] = t264;
-    v[13] = t283;
-    v[14] = t266;
-    v[15] = t220;
-    v[16] = t229;
-    v[17] = t219;
-    v[18] = t353;
-    v[19] = t372;
-    v[20] = t355;
-    v[21] = t313;
-    v[22] = t322;
-    v[23] = t312;
-    v[24] = t414;
-    v[25] = t423;
-    v[26] = t427;
-    v[27] = t459;
-    v[28] = t462;
-    v[29] = t465;
-    v[30] = t466;
-    v[31] = t464;
+    v[0] = t126;
+    v[1] = t153;
+    v[2] = t128;
+    v[3] = t30;
+    v[4] = t46;
+    v[5] = t29;
+    v[6] = t154;
+    v[7] = t271;
+    v[8] = t289;
+    v[9] = t273;
+    v[10] = t203;
+    v[11] = t219;
+    v[12] = t202;
+    v[13] = t290;
+    v[14] = t399;
+    v[15] = t417;
+    v[16] = t401;
+    v[17] = t331;
+    v[18] = t347;
+    v[19] = t330;
+    v[20] = t418;
+    v[21] = t519;
+    v[22] = t537;
+    v[23] = t521;
+    v[24] = t459;
+    v[25] = t475;
+    v[26] = t458;
+    v[27] = t538;
+    v[28] = t592;
+    v[29] = t608;
+    v[30] = t611;
+    v[31] = t659;
+    v[32] = t662;
+    v[33] = t665;
+    v[34] = t666;
+    v[35] = t664;
+    v[36] = t660;
+    v[37] = t663;
     // f_free: inertia and gravity terms −(∂²T/∂q̇∂q·q̇ − ∂T/∂q) − ∂V/∂q (seed 5.2; Appendix A
     // rotation-matrix and angular-velocity derivatives, gravity 4.6.1)
-    let t504 = phi_h_dot - psi_h_dot * s_theta_h;
-    let t505 = psi_h_dot * t426 - theta_h_dot * s_phi_h;
-    let t506 = d_h * t504 - r_h * t505;
-    let t507 = psi_h_dot * t421 + theta_h_dot * c_phi_h;
-    let t508 = t504 * t504 + t507 * t507 + t505 * t505;
-    let t509 = psi_h_dot * phi_h_dot;
-    let t510 = psi_h_dot * theta_h_dot;
-    let t511 = theta_h_dot * phi_h_dot;
-    let t512 = t426 * t509 - t415 * t510 - s_phi_h * t511;
-    let t513 = t504 * t506 - d_h * t508 - r_h * t512;
-    let t514 = c_phi_h * t511 + (t421 * t509 + t396 * t510);
-    let t515 = c_theta_h * t510;
-    let t516 = t507 * t506 - (d_h * t514 + r_h * t515);
-    let t517 = t505 * t506 + r_h * t508 - d_h * t512;
-    let t518 = psi_1_dot * t43 + theta_1_dot * c_phi_1;
-    let t519 = psi_1_dot * t16 - theta_1_dot * s_phi_1;
-    let t520 = phi_1_dot - psi_1_dot * s_theta_1;
-    let t521 = nx - t_0;
-    let t522 = nz + d3;
-    let t523 = t520 * t521 + ny * t518 + t519 * t522;
-    let t524 = t520 * t520 + t518 * t518 + t519 * t519;
-    let t525 = theta_1_dot * phi_1_dot;
-    let t526 = psi_1_dot * phi_1_dot;
-    let t527 = psi_1_dot * theta_1_dot;
-    let t528 = c_phi_1 * t525 + (t43 * t526 + t1 * t527);
-    let t529 = t16 * t526 - t46 * t527 - s_phi_1 * t525;
-    let t530 = 2.0 * (nz_dot * t518 - ny_dot * t519)
-        + (t520 * t523 - t524 * t521 + (ny * t528 + t529 * t522));
-    let t531 = c_theta_1 * t527;
-    let t532 = 2.0 * (nx_dot * t519 - nz_dot * t520)
-        + (t518 * t523 - ny * t524 + (t531 * t522 - t528 * t521));
-    let t533 = 2.0 * (ny_dot * t520 - nx_dot * t518)
-        + (t519 * t523 - t524 * t522 - (ny * t531 + t529 * t521));
-    let t534 = m_h
-        * (t407 * t513 + t418 * t516 + t402 * t517
-            + (t69 * t530 + t92 * t532 + t2 * t533));
-    let t535 = phi_5_dot - psi_5_dot * s_theta_5;
-    let t536 = psi_5_dot * t311 - theta_5_dot * s_phi_5;
-    let t537 = t_4 * t535 + 0.5 * (l_5 * t536);
-    let t538 = psi_5_dot * t320 + theta_5_dot * c_phi_5;
-    let t539 = t535 * t535 + t538 * t538 + t536 * t536;
-    let t540 = psi_5_dot * phi_5_dot;
-    let t541 = psi_5_dot * theta_5_dot;
-    let t542 = theta_5_dot * phi_5_dot;
-    let t543 = t311 * t540 - t314 * t541 - s_phi_5 * t542;
-    let t544 = t535 * t537 - t_4 * t539 + 0.5 * (l_5 * t543);
-    let t545 = c_phi_5 * t542 + (t320 * t540 + t306 * t541);
-    let t546 = c_theta_5 * t541;
-    let t547 = t538 * t537 - (t_4 * t545 + -0.5 * (l_5 * t546));
-    let t548 = t536 * t537 - 0.5 * (l_5 * t539) - t_4 * t543;
-    let t549 = 0.5 * (l_1 * t519) - t_1 * t520;
-    let t550 = t520 * t549 + t_1 * t524 + 0.5 * (l_1 * t529);
-    let t551 = t518 * t549 + (t_1 * t528 - -0.5 * (l_1 * t531));
-    let t552 = t519 * t549 - 0.5 * (l_1 * t524) + t_1 * t529;
-    let t553 = t69 * t550 + t92 * t551 + t2 * t552;
-    let t554 = psi_2_dot * phi_2_dot;
-    let t555 = psi_2_dot * theta_2_dot;
-    let t556 = theta_2_dot * phi_2_dot;
-    let t557 = t17 * t554 - t20 * t555 - s_phi_2 * t556;
-    let t558 = l_2 * t557;
-    let t559 = phi_2_dot - psi_2_dot * s_theta_2;
-    let t560 = psi_2_dot * t17 - theta_2_dot * s_phi_2;
-    let t561 = l_2 * t560;
-    let t562 = t561 + t559 * d0;
-    let t563 = psi_2_dot * t26 + theta_2_dot * c_phi_2;
-    let t564 = t559 * t559 + t563 * t563 + t560 * t560;
-    let t565 = t558 + (t559 * t562 - t564 * d0);
-    let t566 = c_theta_2 * t555;
-    let t567 = l_2 * t566;
-    let t568 = c_phi_2 * t556 + (t26 * t554 + t10 * t555);
-    let t569 = t563 * t562 + (t567 - t568 * d0);
-    let t570 = l_2 * t564;
-    let t571 = t560 * t562 - t570 - t557 * d0;
-    let t572 = t553 + (t5 * t565 + t23 * t569 + t11 * t571);
-    let t573 = psi_3_dot * phi_3_dot;
-    let t574 = psi_3_dot * theta_3_dot;
-    let t575 = theta_3_dot * phi_3_dot;
-    let t576 = t125 * t573 - t128 * t574 - s_phi_3 * t575;
-    let t577 = l_3 * t576;
-    let t578 = phi_3_dot - psi_3_dot * s_theta_3;
-    let t579 = psi_3_dot * t125 - theta_3_dot * s_phi_3;
-    let t580 = l_3 * t579;
-    let t581 = t580 + t578 * d1;
-    let t582 = psi_3_dot * t134 + theta_3_dot * c_phi_3;
-    let t583 = t578 * t578 + t582 * t582 + t579 * t579;
-    let t584 = t577 + (t578 * t581 - t583 * d1);
-    let t585 = c_theta_3 * t574;
-    let t586 = l_3 * t585;
-    let t587 = c_phi_3 * t575 + (t134 * t573 + t120 * t574);
-    let t588 = t582 * t581 + (t586 - t587 * d1);
-    let t589 = l_3 * t583;
-    let t590 = t579 * t581 - t589 - t576 * d1;
-    let t591 = t572 + (t118 * t584 + t131 * t588 + t121 * t590);
-    let t592 = psi_4_dot * phi_4_dot;
-    let t593 = psi_4_dot * theta_4_dot;
-    let t594 = theta_4_dot * phi_4_dot;
-    let t595 = t218 * t592 - t221 * t593 - s_phi_4 * t594;
-    let t596 = l_4 * t595;
-    let t597 = phi_4_dot - psi_4_dot * s_theta_4;
-    let t598 = psi_4_dot * t218 - theta_4_dot * s_phi_4;
-    let t599 = l_4 * t598;
-    let t600 = t599 + t597 * d2;
-    let t601 = psi_4_dot * t227 + theta_4_dot * c_phi_4;
-    let t602 = t597 * t597 + t601 * t601 + t598 * t598;
-    let t603 = t596 + (t597 * t600 - t602 * d2);
-    let t604 = c_theta_4 * t593;
-    let t605 = l_4 * t604;
-    let t606 = c_phi_4 * t594 + (t227 * t592 + t213 * t593);
-    let t607 = t601 * t600 + (t605 - t606 * d2);
-    let t608 = l_4 * t602;
-    let t609 = t598 * t600 - t608 - t595 * d2;
-    let t610 = m_5
-        * (t304 * t544 + t317 * t547 + t307 * t548
-            + (t591 + (t211 * t603 + t224 * t607 + t214 * t609)));
-    let t611 = t_3 * t597 + 0.5 * t599;
-    let t612 = t597 * t611 - t_3 * t602 + 0.5 * t596;
-    let t613 = t601 * t611 - (t_3 * t606 + -0.5 * t605);
-    let t614 = t598 * t611 - 0.5 * t608 - t_3 * t595;
-    let t615 = m_4 * (t211 * t612 + t224 * t613 + t214 * t614 + t591);
-    let t616 = t_1 * t559 + 0.5 * t561;
-    let t617 = t559 * t616 - t_1 * t564 + 0.5 * t558;
-    let t618 = t563 * t616 - (t_1 * t568 + -0.5 * t567);
-    let t619 = t560 * t616 - 0.5 * t570 - t_1 * t557;
-    let t620 = m_2 * (t553 + (t5 * t617 + t23 * t618 + t11 * t619));
-    let t621 = t_2 * t578 + 0.5 * t580;
-    let t622 = t578 * t621 - t_2 * t583 + 0.5 * t577;
-    let t623 = t582 * t621 - (t_2 * t587 + -0.5 * t586);
-    let t624 = t579 * t621 - 0.5 * t589 - t_2 * t576;
-    let t625 = m_3 * (t118 * t622 + t131 * t623 + t121 * t624 + t572);
-    f[0] = -(t534 + (t610 + (t615 + (t620 + t625))));
-    let t626 = m_h
-        * (t408 * t513 + t419 * t516 + t399 * t517
-            + (t71 * t530 + t49 * t532 + t12 * t533));
-    let t627 = t71 * t550 + t49 * t551 + t12 * t552;
-    let t628 = t627 + (t3 * t565 + t24 * t569 + t15 * t571);
-    let t629 = t628 + (t116 * t584 + t132 * t588 + t124 * t590);
-    let t630 = m_5
-        * (t302 * t544 + t318 * t547 + t310 * t548
-            + (t629 + (t209 * t603 + t225 * t607 + t217 * t609)));
-    let t631 = m_4 * (t209 * t612 + t225 * t613 + t217 * t614 + t629);
-    let t632 = m_2 * (t627 + (t3 * t617 + t24 * t618 + t15 * t619));
-    let t633 = m_3 * (t116 * t622 + t132 * t623 + t124 * t624 + t628);
-    f[1] = -(t626 + (t630 + (t631 + (t632 + t633))));
-    let t634 = m_h
+    let t710 = phi_h_dot - psi_h_dot * s_theta_h;
+    let t711 = psi_h_dot * t573 - theta_h_dot * s_phi_h;
+    let t712 = d_h * t710 - r_h * t711;
+    let t713 = psi_h_dot * t599 + theta_h_dot * c_phi_h;
+    let t714 = t710 * t710 + t713 * t713 + t711 * t711;
+    let t715 = psi_h_dot * phi_h_dot;
+    let t716 = psi_h_dot * theta_h_dot;
+    let t717 = theta_h_dot * phi_h_dot;
+    let t718 = t573 * t715 - t593 * t716 - s_phi_h * t717;
+    let t719 = t710 * t712 - d_h * t714 - r_h * t718;
+    let t720 = c_phi_h * t717 + (t599 * t715 + t568 * t716);
+    let t721 = c_theta_h * t716;
+    let t722 = t713 * t712 - (d_h * t720 + r_h * t721);
+    let t723 = t711 * t712 + r_h * t714 - d_h * t718;
+    let t724 = psi_1_dot * t69 + theta_1_dot * c_phi_1;
+    let t725 = psi_1_dot * t16 - theta_1_dot * s_phi_1;
+    let t726 = phi_1_dot - psi_1_dot * s_theta_1;
+    let t727 = nx - t_0;
+    let t728 = nz + d3;
+    let t729 = t726 * t727 + ny * t724 + t725 * t728;
+    let t730 = t726 * t726 + t724 * t724 + t725 * t725;
+    let t731 = theta_1_dot * phi_1_dot;
+    let t732 = psi_1_dot * phi_1_dot;
+    let t733 = psi_1_dot * theta_1_dot;
+    let t734 = c_phi_1 * t731 + (t69 * t732 + t4 * t733);
+    let t735 = t16 * t732 - t64 * t733 - s_phi_1 * t731;
+    let t736 = 2.0 * (nz_dot * t724 - ny_dot * t725)
+        + (t726 * t729 - t730 * t727 + (ny * t734 + t735 * t728));
+    let t737 = c_theta_1 * t733;
+    let t738 = 2.0 * (nx_dot * t725 - nz_dot * t726)
+        + (t724 * t729 - ny * t730 + (t737 * t728 - t734 * t727));
+    let t739 = 2.0 * (ny_dot * t726 - nx_dot * t724)
+        + (t725 * t729 - t730 * t728 - (ny * t737 + t735 * t727));
+    let t740 = m_h
+        * (t583 * t719 + t601 * t722 + t578 * t723
+            + (t123 * t736 + t150 * t738 + t17 * t739));
+    let t741 = phi_5_dot - psi_5_dot * s_theta_5;
+    let t742 = psi_5_dot * t454 - theta_5_dot * s_phi_5;
+    let t743 = t_4 * t741 + 0.5 * (l_5 * t742);
+    let t744 = psi_5_dot * t466 + theta_5_dot * c_phi_5;
+    let t745 = t741 * t741 + t744 * t744 + t742 * t742;
+    let t746 = psi_5_dot * phi_5_dot;
+    let t747 = psi_5_dot * theta_5_dot;
+    let t748 = theta_5_dot * phi_5_dot;
+    let t749 = t454 * t746 - t460 * t747 - s_phi_5 * t748;
+    let t750 = t741 * t743 - t_4 * t745 + 0.5 * (l_5 * t749);
+    let t751 = c_phi_5 * t748 + (t466 * t746 + t449 * t747);
+    let t752 = c_theta_5 * t747;
+    let t753 = t744 * t743 - (t_4 * t751 + -0.5 * (l_5 * t752));
+    let t754 = t742 * t743 - 0.5 * (l_5 * t745) - t_4 * t749;
+    let t755 = 0.5 * (l_1 * t725) - t_1 * t726;
+    let t756 = t726 * t755 + t_1 * t730 + 0.5 * (l_1 * t735);
+    let t757 = t724 * t755 + (t_1 * t734 - -0.5 * (l_1 * t737));
+    let t758 = t725 * t755 - 0.5 * (l_1 * t730) + t_1 * t735;
+    let t759 = t123 * t756 + t150 * t757 + t17 * t758;
+    let t760 = psi_2_dot * phi_2_dot;
+    let t761 = psi_2_dot * theta_2_dot;
+    let t762 = theta_2_dot * phi_2_dot;
+    let t763 = t23 * t760 - t31 * t761 - s_phi_2 * t762;
+    let t764 = l_2 * t763;
+    let t765 = phi_2_dot - psi_2_dot * s_theta_2;
+    let t766 = psi_2_dot * t23 - theta_2_dot * s_phi_2;
+    let t767 = l_2 * t766;
+    let t768 = t767 + t765 * d0;
+    let t769 = psi_2_dot * t37 + theta_2_dot * c_phi_2;
+    let t770 = t765 * t765 + t769 * t769 + t766 * t766;
+    let t771 = t764 + (t765 * t768 - t770 * d0);
+    let t772 = c_theta_2 * t761;
+    let t773 = l_2 * t772;
+    let t774 = c_phi_2 * t762 + (t37 * t760 + t18 * t761);
+    let t775 = t769 * t768 + (t773 - t774 * d0);
+    let t776 = l_2 * t770;
+    let t777 = t766 * t768 - t776 - t763 * d0;
+    let t778 = t759 + (t12 * t771 + t39 * t775 + t24 * t777);
+    let t779 = psi_3_dot * phi_3_dot;
+    let t780 = psi_3_dot * theta_3_dot;
+    let t781 = theta_3_dot * phi_3_dot;
+    let t782 = t198 * t779 - t204 * t780 - s_phi_3 * t781;
+    let t783 = l_3 * t782;
+    let t784 = phi_3_dot - psi_3_dot * s_theta_3;
+    let t785 = psi_3_dot * t198 - theta_3_dot * s_phi_3;
+    let t786 = l_3 * t785;
+    let t787 = t786 + t784 * d1;
+    let t788 = psi_3_dot * t210 + theta_3_dot * c_phi_3;
+    let t789 = t784 * t784 + t788 * t788 + t785 * t785;
+    let t790 = t783 + (t784 * t787 - t789 * d1);
+    let t791 = c_theta_3 * t780;
+    let t792 = l_3 * t791;
+    let t793 = c_phi_3 * t781 + (t210 * t779 + t193 * t780);
+    let t794 = t788 * t787 + (t792 - t793 * d1);
+    let t795 = l_3 * t789;
+    let t796 = t785 * t787 - t795 - t782 * d1;
+    let t797 = t778 + (t191 * t790 + t212 * t794 + t199 * t796);
+    let t798 = psi_4_dot * phi_4_dot;
+    let t799 = psi_4_dot * theta_4_dot;
+    let t800 = theta_4_dot * phi_4_dot;
+    let t801 = t326 * t798 - t332 * t799 - s_phi_4 * t800;
+    let t802 = l_4 * t801;
+    let t803 = phi_4_dot - psi_4_dot * s_theta_4;
+    let t804 = psi_4_dot * t326 - theta_4_dot * s_phi_4;
+    let t805 = l_4 * t804;
+    let t806 = t805 + t803 * d2;
+    let t807 = psi_4_dot * t338 + theta_4_dot * c_phi_4;
+    let t808 = t803 * t803 + t807 * t807 + t804 * t804;
+    let t809 = t802 + (t803 * t806 - t808 * d2);
+    let t810 = c_theta_4 * t799;
+    let t811 = l_4 * t810;
+    let t812 = c_phi_4 * t800 + (t338 * t798 + t321 * t799);
+    let t813 = t807 * t806 + (t811 - t812 * d2);
+    let t814 = l_4 * t808;
+    let t815 = t804 * t806 - t814 - t801 * d2;
+    let t816 = m_5
+        * (t447 * t750 + t468 * t753 + t455 * t754
+            + (t797 + (t319 * t809 + t340 * t813 + t327 * t815)));
+    let t817 = t_3 * t803 + 0.5 * t805;
+    let t818 = t803 * t817 - t_3 * t808 + 0.5 * t802;
+    let t819 = t807 * t817 - (t_3 * t812 + -0.5 * t811);
+    let t820 = t804 * t817 - 0.5 * t814 - t_3 * t801;
+    let t821 = m_4 * (t319 * t818 + t340 * t819 + t327 * t820 + t797);
+    let t822 = t_1 * t765 + 0.5 * t767;
+    let t823 = t765 * t822 - t_1 * t770 + 0.5 * t764;
+    let t824 = t769 * t822 - (t_1 * t774 + -0.5 * t773);
+    let t825 = t766 * t822 - 0.5 * t776 - t_1 * t763;
+    let t826 = m_2 * (t759 + (t12 * t823 + t39 * t824 + t24 * t825));
+    let t827 = t_2 * t784 + 0.5 * t786;
+    let t828 = t784 * t827 - t_2 * t789 + 0.5 * t783;
+    let t829 = t788 * t827 - (t_2 * t793 + -0.5 * t792);
+    let t830 = t785 * t827 - 0.5 * t795 - t_2 * t782;
+    let t831 = m_3 * (t191 * t828 + t212 * t829 + t199 * t830 + t778);
+    f[0] = -(t740 + (t816 + (t821 + (t826 + t831))));
+    let t832 = m_h
+        * (t586 * t719 + t604 * t722 + t576 * t723
+            + (t124 * t736 + t151 * t738 + t25 * t739));
+    let t833 = t124 * t756 + t151 * t757 + t25 * t758;
+    let t834 = t833 + (t10 * t771 + t42 * t775 + t26 * t777);
+    let t835 = t834 + (t190 * t790 + t215 * t794 + t200 * t796);
+    let t836 = m_5
+        * (t446 * t750 + t471 * t753 + t456 * t754
+            + (t835 + (t318 * t809 + t343 * t813 + t328 * t815)));
+    let t837 = m_4 * (t318 * t818 + t343 * t819 + t328 * t820 + t835);
+    let t838 = m_2 * (t833 + (t10 * t823 + t42 * t824 + t26 * t825));
+    let t839 = m_3 * (t190 * t828 + t215 * t829 + t200 * t830 + t834);
+    f[1] = -(t832 + (t836 + (t837 + (t838 + t839))));
+    let t840 = m_h
         * (g_2
-            - (t421 * t516 - s_theta_h * t513 + t426 * t517
-                + (t43 * t532 - s_theta_1 * t530 + t16 * t533)));
-    let t635 = t43 * t551 - s_theta_1 * t550 + t16 * t552;
-    let t636 = t635 + (t26 * t569 - s_theta_2 * t565 + t17 * t571);
-    let t637 = t636 + (t134 * t588 - s_theta_3 * t584 + t125 * t590);
-    let t638 = g_2
-        - (t320 * t547 - s_theta_5 * t544 + t311 * t548
-            + (t637 + (t227 * t607 - s_theta_4 * t603 + t218 * t609)));
-    let t639 = m_5 * t638;
-    let t640 = m_4 * (g_2 - (t227 * t613 - s_theta_4 * t612 + t218 * t614 + t637));
-    let t641 = m_3 * (g_2 - (t134 * t623 - s_theta_3 * t622 + t125 * t624 + t636));
-    let t642 = m_2 * (g_2 - (t635 + (t26 * t618 - s_theta_2 * t617 + t17 * t619)));
-    f[2] = t634 + (t639 + (t640 + (t641 + (t642 + d4))));
-    let t643 = iyy_1 * t518;
-    let t644 = ixx_1 * t520;
-    let t645 = izz_1 * t528 - (t520 * t643 - t518 * t644);
-    let t646 = izz_1 * t519;
-    let t647 = ixx_1 * t531 - (t518 * t646 - t519 * t643);
-    let t648 = iyy_1 * t529 + (t519 * t644 - t520 * t646);
-    let t649 = 0.5 * (l_1 * t12);
-    let t650 = t_1 * t71;
-    let t651 = t649 - t650;
-    let t652 = t615 + t610;
-    let t653 = t625 + t652;
-    let t654 = t620 + t653;
-    let t655 = 0.5 * (l_1 * t2) - t_1 * t69;
-    let t656 = t631 + t630;
-    let t657 = t633 + t656;
-    let t658 = t632 + t657;
-    let t659 = t71 * t521 + t403 + t12 * t522;
-    let t660 = t69 * t521 + t400 + t2 * t522;
-    let t661 = t651 * t654 - t655 * t658 + (t659 * t534 - t660 * t626);
-    f[3] = t16 * t645 - (s_theta_1 * t647 + t43 * t648) + t661;
-    let t662 = t640 + t639;
-    let t663 = t641 + t662;
-    let t664 = t642 + t663;
-    let t665 = t_1 * s_theta_1 + 0.5 * (l_1 * t16);
-    let t666 = t411 - s_theta_1 * t521 + t16 * t522;
-    let t667 = t651 * t664 + t665 * t658 + (t659 * t634 + t666 * t626);
-    let t668 = t665 * t654 + t655 * t664 + (t666 * t534 + t660 * t634);
-    f[4] = -(c_phi_1 * t648 + s_phi_1 * t645 + (s_psi_1 * t667 + c_psi_1 * t668));
-    f[5] = t647 + (t69 * t667 - t71 * t668 - s_theta_1 * t661);
-    let t669 = iyy_2 * t563;
-    let t670 = ixx_2 * t559;
-    let t671 = izz_2 * t568 - (t559 * t669 - t563 * t670);
-    let t672 = izz_2 * t560;
-    let t673 = ixx_2 * t566 - (t563 * t672 - t560 * t669);
-    let t674 = iyy_2 * t557 + (t560 * t670 - t559 * t672);
-    let t675 = l_2 * t15;
-    let t676 = t_1 * t3 + 0.5 * t675;
-    let t677 = l_2 * t11;
-    let t678 = t_1 * t5 + 0.5 * t677;
-    let t679 = t675 + t3 * d0;
-    let t680 = t677 + t5 * d0;
-    let t681 = t676 * t620 - t678 * t632 + (t679 * t653 - t680 * t657);
-    f[6] = t17 * t671 - (s_theta_2 * t673 + t26 * t674) + t681;
-    let t682 = l_2 * t17;
-    let t683 = 0.5 * t682 - t_1 * s_theta_2;
-    let t684 = t682 - s_theta_2 * d0;
-    let t685 = t676 * t642 + t683 * t632 + (t679 * t663 + t684 * t657);
-    let t686 = t683 * t620 + t678 * t642 + (t684 * t653 + t680 * t663);
-    f[7] = -(c_phi_2 * t674 + s_phi_2 * t671 + (s_psi_2 * t685 + c_psi_2 * t686));
-    f[8] = t673 + (t5 * t685 - t3 * t686 - s_theta_2 * t681);
-    let t687 = iyy_3 * t582;
-    let t688 = ixx_3 * t578;
-    let t689 = izz_3 * t587 - (t578 * t687 - t582 * t688);
-    let t690 = izz_3 * t579;
-    let t691 = ixx_3 * t585 - (t582 * t690 - t579 * t687);
-    let t692 = iyy_3 * t576 + (t579 * t688 - t578 * t690);
-    let t693 = l_3 * t124;
-    let t694 = t_2 * t116 + 0.5 * t693;
-    let t695 = l_3 * t121;
-    let t696 = t_2 * t118 + 0.5 * t695;
-    let t697 = t693 + t116 * d1;
-    let t698 = t695 + t118 * d1;
-    let t699 = t694 * t625 - t696 * t633 + (t697 * t652 - t698 * t656);
-    f[9] = t125 * t689 - (s_theta_3 * t691 + t134 * t692) + t699;
-    let t700 = l_3 * t125;
-    let t701 = 0.5 * t700 - t_2 * s_theta_3;
-    let t702 = t700 - s_theta_3 * d1;
-    let t703 = t694 * t641 + t701 * t633 + (t697 * t662 + t702 * t656);
-    let t704 = t701 * t625 + t696 * t641 + (t702 * t652 + t698 * t662);
-    f[10] = -(c_phi_3 * t692 + s_phi_3 * t689 + (s_psi_3 * t703 + c_psi_3 * t704));
-    f[11] = t691 + (t118 * t703 - t116 * t704 - s_theta_3 * t699);
-    let t705 = iyy_4 * t601;
-    let t706 = ixx_4 * t597;
-    let t707 = izz_4 * t606 - (t597 * t705 - t601 * t706);
-    let t708 = izz_4 * t598;
-    let t709 = ixx_4 * t604 - (t601 * t708 - t598 * t705);
-    let t710 = iyy_4 * t595 + (t598 * t706 - t597 * t708);
-    let t711 = l_4 * t217;
-    let t712 = t_3 * t209 + 0.5 * t711;
-    let t713 = l_4 * t214;
-    let t714 = t_3 * t211 + 0.5 * t713;
-    let t715 = t711 + t209 * d2;
-    let t716 = t713 + t211 * d2;
-    let t717 = t712 * t615 - t714 * t631 + (t715 * t610 - t716 * t630);
-    f[12] = t218 * t707 - (s_theta_4 * t709 + t227 * t710) + t717;
-    let t718 = l_4 * t218;
-    let t719 = 0.5 * t718 - t_3 * s_theta_4;
-    let t720 = t718 - s_theta_4 * d2;
-    let t721 = t712 * t640 + t719 * t631 + (t715 * t639 + t720 * t630);
-    let t722 = t719 * t615 + t714 * t640 + (t720 * t610 + t716 * t639);
-    f[13] = -(c_phi_4 * t710 + s_phi_4 * t707 + (s_psi_4 * t721 + c_psi_4 * t722));
-    f[14] = t709 + (t211 * t721 - t209 * t722 - s_theta_4 * t717);
-    let t723 = iyy_5 * t538;
-    let t724 = ixx_5 * t535;
-    let t725 = izz_5 * t545 - (t535 * t723 - t538 * t724);
-    let t726 = izz_5 * t536;
-    let t727 = ixx_5 * t546 - (t538 * t726 - t536 * t723);
-    let t728 = iyy_5 * t543 + (t536 * t724 - t535 * t726);
-    let t729 = t_4 * t302 + 0.5 * (l_5 * t310);
-    let t730 = t_4 * t304 + 0.5 * (l_5 * t307);
-    let t731 = t729 * t610 - t730 * t630;
-    f[15] = t311 * t725 - (s_theta_5 * t727 + t320 * t728) + t731;
-    let t732 = 0.5 * (l_5 * t311) - t_4 * s_theta_5;
-    let t733 = t729 * t639 + t732 * t630;
-    let t734 = t732 * t610 + t730 * t639;
-    f[16] = -(c_phi_5 * t728 + s_phi_5 * t725 + (s_psi_5 * t733 + c_psi_5 * t734));
-    f[17] = t727 + (t304 * t733 - t302 * t734 - s_theta_5 * t731);
-    let t735 = iyy_h * t507;
-    let t736 = ixx_h * t504;
-    let t737 = izz_h * t514 - (t504 * t735 - t507 * t736);
-    let t738 = izz_h * t505;
-    let t739 = ixx_h * t515 - (t507 * t738 - t505 * t735);
-    let t740 = iyy_h * t512 + (t505 * t736 - t504 * t738);
-    let t741 = d_h * t408 - r_h * t399;
-    let t742 = d_h * t407 - r_h * t402;
-    let t743 = t741 * t534 - t742 * t626;
-    f[18] = t426 * t737 - (s_theta_h * t739 + t421 * t740) + t743;
-    let t744 = d_h * s_theta_h + r_h * t426;
-    let t745 = t744 * t534 - t742 * t634;
-    let t746 = t741 * t634 - t744 * t626;
-    f[19] = c_psi_h * t745 - s_psi_h * t746 - (c_phi_h * t740 + s_phi_h * t737);
-    f[20] = t739 + (t407 * t746 + t408 * t745 - s_theta_h * t743);
-    f[21] = -(t69 * t534 + t71 * t626 + s_theta_1 * t634);
-    f[22] = t43 * t634 - (t92 * t534 + t49 * t626);
-    f[23] = t16 * t634 - (t2 * t534 + t12 * t626);
+            - (t589 * t719 + t607 * t722 + t574 * t723
+                + (t125 * t736 + t152 * t738 + t27 * t739)));
+    let t841 = t125 * t756 + t152 * t757 + t27 * t758;
+    let t842 = t841 + (t3 * t771 + t45 * t775 + t28 * t777);
+    let t843 = t842 + (t189 * t790 + t218 * t794 + t201 * t796);
+    let t844 = g_2
+        - (t445 * t750 + t474 * t753 + t457 * t754
+            + (t843 + (t317 * t809 + t346 * t813 + t329 * t815)));
+    let t845 = m_5 * t844;
+    let t846 = m_4 * (g_2 - (t317 * t818 + t346 * t819 + t329 * t820 + t843));
+    let t847 = m_3 * (g_2 - (t189 * t828 + t218 * t829 + t201 * t830 + t842));
+    let t848 = m_2 * (g_2 - (t841 + (t3 * t823 + t45 * t824 + t28 * t825)));
+    f[2] = t840 + (t845 + (t846 + (t847 + (t848 + d4))));
+    let t849 = iyy_1 * t724;
+    let t850 = ixx_1 * t726;
+    let t851 = izz_1 * t734 - (t726 * t849 - t724 * t850);
+    let t852 = izz_1 * t725;
+    let t853 = ixx_1 * t737 - (t724 * t852 - t725 * t849);
+    let t854 = iyy_1 * t735 + (t725 * t850 - t726 * t852);
+    let t855 = 0.5 * (l_1 * t25) - t_1 * t124;
+    let t856 = t846 + t845;
+    let t857 = t847 + t856;
+    let t858 = t848 + t857;
+    let t859 = 0.5 * (l_1 * t27) - t_1 * t125;
+    let t860 = t837 + t836;
+    let t861 = t839 + t860;
+    let t862 = t838 + t861;
+    let t863 = t124 * t727 + t587 + t25 * t728;
+    let t864 = t125 * t727 + t590 + t27 * t728;
+    let t865 = t855 * t858 + t859 * t862 + (t863 * t840 + t864 * t832);
+    let t866 = t821 + t816;
+    let t867 = t831 + t866;
+    let t868 = t826 + t867;
+    let t869 = 0.5 * (l_1 * t17) - t_1 * t123;
+    let t870 = t123 * t727 + t584 + t17 * t728;
+    let t871 = t859 * t868 + t869 * t858 + (t864 * t740 + t870 * t840);
+    let t872 = t855 * t868 - t869 * t862 + (t863 * t740 - t870 * t832);
+    f[3] = t16 * t851 - (s_theta_1 * t853 + t69 * t854)
+        + (a0_1_31 * t865 - a0_1_32 * t871 + a0_1_33 * t872);
+    let t873 = a0_1_21 * c_psi_1 - a0_1_11 * s_psi_1;
+    let t874 = a0_1_22 * c_psi_1 - a0_1_12 * s_psi_1;
+    let t875 = a0_1_23 * c_psi_1 - a0_1_13 * s_psi_1;
+    f[4] = t873 * t865 - t874 * t871 + t875 * t872 - (c_phi_1 * t854 + s_phi_1 * t851);
+    f[5] = t853 + (t123 * t865 - t124 * t871 + t125 * t872);
+    let t876 = iyy_2 * t769;
+    let t877 = ixx_2 * t765;
+    let t878 = izz_2 * t774 - (t765 * t876 - t769 * t877);
+    let t879 = izz_2 * t766;
+    let t880 = ixx_2 * t772 - (t769 * t879 - t766 * t876);
+    let t881 = iyy_2 * t763 + (t766 * t877 - t765 * t879);
+    let t882 = l_2 * t26;
+    let t883 = t_1 * t10 + 0.5 * t882;
+    let t884 = l_2 * t28;
+    let t885 = t_1 * t3 + 0.5 * t884;
+    let t886 = t882 + t10 * d0;
+    let t887 = t884 + t3 * d0;
+    let t888 = t883 * t848 + t885 * t838 + (t886 * t857 + t887 * t861);
+    let t889 = l_2 * t24;
+    let t890 = t_1 * t12 + 0.5 * t889;
+    let t891 = t889 + t12 * d0;
+    let t892 = t885 * t826 + t890 * t848 + (t887 * t867 + t891 * t857);
+    let t893 = t883 * t826 - t890 * t838 + (t886 * t867 - t891 * t861);
+    f[6] = t23 * t878 - (s_theta_2 * t880 + t37 * t881)
+        + (a0_2_31 * t888 - a0_2_32 * t892 + a0_2_33 * t893);
+    let t894 = a0_2_21 * c_psi_2 - a0_2_11 * s_psi_2;
+    let t895 = a0_2_22 * c_psi_2 - a0_2_12 * s_psi_2;
+    let t896 = a0_2_23 * c_psi_2 - a0_2_13 * s_psi_2;
+    f[7] = t894 * t888 - t895 * t892 + t896 * t893 - (c_phi_2 * t881 + s_phi_2 * t878);
+    f[8] = t880 + (t12 * t888 - t10 * t892 + t3 * t893);
+    let t897 = iyy_3 * t788;
+    let t898 = ixx_3 * t784;
+    let t899 = izz_3 * t793 - (t784 * t897 - t788 * t898);
+    let t900 = izz_3 * t785;
+    let t901 = ixx_3 * t791 - (t788 * t900 - t785 * t897);
+    let t902 = iyy_3 * t782 + (t785 * t898 - t784 * t900);
+    let t903 = l_3 * t200;
+    let t904 = t_2 * t190 + 0.5 * t903;
+    let t905 = l_3 * t201;
+    let t906 = t_2 * t189 + 0.5 * t905;
+    let t907 = t903 + t190 * d1;
+    let t908 = t905 + t189 * d1;
+    let t909 = t904 * t847 + t906 * t839 + (t907 * t856 + t908 * t860);
+    let t910 = l_3 * t199;
+    let t911 = t_2 * t191 + 0.5 * t910;
+    let t912 = t910 + t191 * d1;
+    let t913 = t906 * t831 + t911 * t847 + (t908 * t866 + t912 * t856);
+    let t914 = t904 * t831 - t911 * t839 + (t907 * t866 - t912 * t860);
+    f[9] = t198 * t899 - (s_theta_3 * t901 + t210 * t902)
+        + (a0_3_31 * t909 - a0_3_32 * t913 + a0_3_33 * t914);
+    let t915 = a0_3_21 * c_psi_3 - a0_3_11 * s_psi_3;
+    let t916 = a0_3_22 * c_psi_3 - a0_3_12 * s_psi_3;
+    let t917 = a0_3_23 * c_psi_3 - a0_3_13 * s_psi_3;
+    f[10] = t915 * t909 - t916 * t913 + t917 * t914 - (c_phi_3 * t902 + s_phi_3 * t899);
+    f[11] = t901 + (t191 * t909 - t190 * t913 + t189 * t914);
+    let t918 = iyy_4 * t807;
+    let t919 = ixx_4 * t803;
+    let t920 = izz_4 * t812 - (t803 * t918 - t807 * t919);
+    let t921 = izz_4 * t804;
+    let t922 = ixx_4 * t810 - (t807 * t921 - t804 * t918);
+    let t923 = iyy_4 * t801 + (t804 * t919 - t803 * t921);
+    let t924 = l_4 * t328;
+    let t925 = t_3 * t318 + 0.5 * t924;
+    let t926 = l_4 * t329;
+    let t927 = t_3 * t317 + 0.5 * t926;
+    let t928 = t924 + t318 * d2;
+    let t929 = t926 + t317 * d2;
+    let t930 = t925 * t846 + t927 * t837 + (t928 * t845 + t929 * t836);
+    let t931 = l_4 * t327;
+    let t932 = t_3 * t319 + 0.5 * t931;
+    let t933 = t931 + t319 * d2;
+    let t934 = t927 * t821 + t932 * t846 + (t929 * t816 + t933 * t845);
+    let t935 = t925 * t821 - t932 * t837 + (t928 * t816 - t933 * t836);
+    f[12] = t326 * t920 - (s_theta_4 * t922 + t338 * t923)
+        + (a0_4_31 * t930 - a0_4_32 * t934 + a0_4_33 * t935);
+    let t936 = a0_4_21 * c_psi_4 - a0_4_11 * s_psi_4;
+    let t937 = a0_4_22 * c_psi_4 - a0_4_12 * s_psi_4;
+    let t938 = a0_4_23 * c_psi_4 - a0_4_13 * s_psi_4;
+    f[13] = t936 * t930 - t937 * t934 + t938 * t935 - (c_phi_4 * t923 + s_phi_4 * t920);
+    f[14] = t922 + (t319 * t930 - t318 * t934 + t317 * t935);
+    let t939 = iyy_5 * t744;
+    let t940 = ixx_5 * t741;
+    let t941 = izz_5 * t751 - (t741 * t939 - t744 * t940);
+    let t942 = izz_5 * t742;
+    let t943 = ixx_5 * t752 - (t744 * t942 - t742 * t939);
+    let t944 = iyy_5 * t749 + (t742 * t940 - t741 * t942);
+    let t945 = t_4 * t446 + 0.5 * (l_5 * t456);
+    let t946 = t_4 * t445 + 0.5 * (l_5 * t457);
+    let t947 = t945 * t845 + t946 * t836;
+    let t948 = t_4 * t447 + 0.5 * (l_5 * t455);
+    let t949 = t946 * t816 + t948 * t845;
+    let t950 = t945 * t816 - t948 * t836;
+    f[15] = t454 * t941 - (s_theta_5 * t943 + t466 * t944)
+        + (a0_5_31 * t947 - a0_5_32 * t949 + a0_5_33 * t950);
+    let t951 = a0_5_21 * c_psi_5 - a0_5_11 * s_psi_5;
+    let t952 = a0_5_22 * c_psi_5 - a0_5_12 * s_psi_5;
+    let t953 = a0_5_23 * c_psi_5 - a0_5_13 * s_psi_5;
+    f[16] = t951 * t947 - t952 * t949 + t953 * t950 - (c_phi_5 * t944 + s_phi_5 * t941);
+    f[17] = t943 + (t447 * t947 - t446 * t949 + t445 * t950);
+    let t954 = iyy_h * t713;
+    let t955 = ixx_h * t710;
+    let t956 = izz_h * t720 - (t710 * t954 - t713 * t955);
+    let t957 = izz_h * t711;
+    let t958 = ixx_h * t721 - (t713 * t957 - t711 * t954);
+    let t959 = iyy_h * t718 + (t711 * t955 - t710 * t957);
+    let t960 = d_h * t586 - r_h * t576;
+    let t961 = d_h * t589 - r_h * t574;
+    let t962 = t960 * t840 + t961 * t832;
+    let t963 = d_h * t583 - r_h * t578;
+    let t964 = t961 * t740 + t963 * t840;
+    let t965 = t960 * t740 - t963 * t832;
+    f[18] = t573 * t956 - (s_theta_h * t958 + t599 * t959)
+        + (a0_h_31 * t962 - a0_h_32 * t964 + a0_h_33 * t965);
+    let t966 = a0_h_21 * c_psi_h - a0_h_11 * s_psi_h;
+    let t967 = a0_h_22 * c_psi_h - a0_h_12 * s_psi_h;
+    let t968 = a0_h_23 * c_psi_h - a0_h_13 * s_psi_h;
+    f[19] = t966 * t962 - t967 * t964 + t968 * t965 - (c_phi_h * t959 + s_phi_h * t956);
+    f[20] = t958 + (t583 * t962 - t586 * t964 + t589 * t965);
+    f[21] = t125 * t840 - (t123 * t740 + t124 * t832);
+    f[22] = t152 * t840 - (t150 * t740 + t151 * t832);
+    f[23] = t27 * t840 - (t17 * t740 + t25 * t832);
     // G: ∂²T/∂q̇_k∂q̇_l, the Appendix A mass terms (seed 4.4.1, 4.5.1, 5.1), by composite
     // bodies; upper triangle, row-major
     g[0] = d5;
     g[1] = 0.0;
     g[2] = 0.0;
-    let t747 = ny * m_h;
-    let t748 = m_h * t521 - d6;
-    let t749 = m_h * t522;
-    let t750 = d7 + t749;
-    let t751 = t49 * t747 + t71 * t748 + t12 * t750;
-    g[3] = -t751;
-    let t752 = t43 * t747 - s_theta_1 * t748 + t16 * t750;
-    g[4] = c_psi_1 * t752;
-    g[5] = t71 * t752 + s_theta_1 * t751;
-    let t753 = t3 * d12 + t15 * d13;
-    g[6] = -t753;
-    let t754 = t17 * d13 - s_theta_2 * d12;
-    let t755 = c_psi_2 * t754;
-    g[7] = t755;
-    let t756 = t3 * t754 + s_theta_2 * t753;
-    g[8] = t756;
-    let t757 = t116 * d18 + t124 * d19;
-    g[9] = -t757;
-    let t758 = t125 * d19 - s_theta_3 * d18;
-    let t759 = c_psi_3 * t758;
-    g[10] = t759;
-    let t760 = t116 * t758 + s_theta_3 * t757;
-    g[11] = t760;
-    let t761 = t209 * d24 + t217 * d25;
-    g[12] = -t761;
-    let t762 = t218 * d25 - s_theta_4 * d24;
-    let t763 = c_psi_4 * t762;
-    g[13] = t763;
-    let t764 = t209 * t762 + s_theta_4 * t761;
-    g[14] = t764;
-    let t765 = t302 * d30 + 0.5 * (t310 * d31);
-    g[15] = -t765;
-    let t766 = 0.5 * (t311 * d31) - s_theta_5 * d30;
-    let t767 = c_psi_5 * t766;
-    g[16] = t767;
-    let t768 = t302 * t766 + s_theta_5 * t765;
-    g[17] = t768;
-    let t769 = t399 * d37;
-    let t770 = t408 * d36;
-    let t771 = t769 - t770;
-    g[18] = t771;
-    let t772 = s_theta_h * d36 + t426 * d37;
-    let t773 = c_psi_h * t772;
-    g[19] = -t773;
-    let t774 = t770 - t769;
-    let t775 = s_theta_h * t774 - t408 * t772;
-    g[20] = t775;
-    g[21] = m_h * t69;
-    g[22] = m_h * t92;
-    g[23] = m_h * t2;
+    let t969 = ny * m_h;
+    let t970 = m_h * t727 - d6;
+    let t971 = m_h * t728;
+    let t972 = d7 + t971;
+    let t973 = t152 * t969 + t125 * t970 + t27 * t972;
+    let t974 = t151 * t969 + t124 * t970 + t25 * t972;
+    g[3] = a0_1_32 * t973 - a0_1_33 * t974;
+    g[4] = t874 * t973 - t875 * t974;
+    g[5] = t124 * t973 - t125 * t974;
+    let t975 = t3 * d12 + t28 * d13;
+    let t976 = t10 * d12 + t26 * d13;
+    let t977 = a0_2_32 * t975 - a0_2_33 * t976;
+    g[6] = t977;
+    let t978 = t895 * t975 - t896 * t976;
+    g[7] = t978;
+    let t979 = t10 * t975 - t3 * t976;
+    g[8] = t979;
+    let t980 = t189 * d18 + t201 * d19;
+    let t981 = t190 * d18 + t200 * d19;
+    let t982 = a0_3_32 * t980 - a0_3_33 * t981;
+    g[9] = t982;
+    let t983 = t916 * t980 - t917 * t981;
+    g[10] = t983;
+    let t984 = t190 * t980 - t189 * t981;
+    g[11] = t984;
+    let t985 = t317 * d24 + t329 * d25;
+    let t986 = t318 * d24 + t328 * d25;
+    let t987 = a0_4_32 * t985 - a0_4_33 * t986;
+    g[12] = t987;
+    let t988 = t937 * t985 - t938 * t986;
+    g[13] = t988;
+    let t989 = t318 * t985 - t317 * t986;
+    g[14] = t989;
+    let t990 = t445 * d30 + 0.5 * (t457 * d31);
+    let t991 = t446 * d30 + 0.5 * (t456 * d31);
+    let t992 = a0_5_32 * t990 - a0_5_33 * t991;
+    g[15] = t992;
+    let t993 = t952 * t990 - t953 * t991;
+    g[16] = t993;
+    let t994 = t446 * t990 - t445 * t991;
+    g[17] = t994;
+    let t995 = t589 * d36 - t574 * d37;
+    let t996 = t586 * d36 - t576 * d37;
+    let t997 = a0_h_32 * t995 - a0_h_33 * t996;
+    g[18] = t997;
+    let t998 = t967 * t995 - t968 * t996;
+    g[19] = t998;
+    let t999 = t586 * t995 - t589 * t996;
+    g[20] = t999;
+    g[21] = m_h * t123;
+    g[22] = m_h * t150;
+    g[23] = m_h * t17;
     g[24] = d5;
     g[25] = 0.0;
-    let t776 = t92 * t747 + t69 * t748 + t2 * t750;
-    g[26] = t776;
-    g[27] = s_psi_1 * t752;
-    g[28] = -(s_theta_1 * t776 + t69 * t752);
-    let t777 = t5 * d12 + t11 * d13;
-    g[29] = t777;
-    let t778 = s_psi_2 * t754;
-    g[30] = t778;
-    let t779 = s_theta_2 * t777 + t5 * t754;
-    g[31] = -t779;
-    let t780 = t118 * d18 + t121 * d19;
-    g[32] = t780;
-    let t781 = s_psi_3 * t758;
-    g[33] = t781;
-    let t782 = s_theta_3 * t780 + t118 * t758;
-    g[34] = -t782;
-    let t783 = t211 * d24 + t214 * d25;
-    g[35] = t783;
-    let t784 = s_psi_4 * t762;
-    g[36] = t784;
-    let t785 = s_theta_4 * t783 + t211 * t762;
-    g[37] = -t785;
-    let t786 = t304 * d30 + 0.5 * (t307 * d31);
-    g[38] = t786;
-    let t787 = s_psi_5 * t766;
-    g[39] = t787;
-    let t788 = s_theta_5 * t786 + t304 * t766;
-    g[40] = -t788;
-    let t789 = t407 * d36 - t402 * d37;
-    g[41] = t789;
-    let t790 = s_psi_h * t772;
-    g[42] = -t790;
-    let t791 = t407 * t772 - s_theta_h * t789;
-    g[43] = t791;
-    g[44] = m_h * t71;
-    g[45] = m_h * t49;
-    g[46] = m_h * t12;
+    let t1000 = t150 * t969 + t123 * t970 + t17 * t972;
+    g[26] = a0_1_33 * t1000 - a0_1_31 * t973;
+    g[27] = t875 * t1000 - t873 * t973;
+    g[28] = t125 * t1000 - t123 * t973;
+    let t1001 = t12 * d12 + t24 * d13;
+    let t1002 = a0_2_33 * t1001 - a0_2_31 * t975;
+    g[29] = t1002;
+    let t1003 = t896 * t1001 - t894 * t975;
+    g[30] = t1003;
+    let t1004 = t3 * t1001 - t12 * t975;
+    g[31] = t1004;
+    let t1005 = t191 * d18 + t199 * d19;
+    let t1006 = a0_3_33 * t1005 - a0_3_31 * t980;
+    g[32] = t1006;
+    let t1007 = t917 * t1005 - t915 * t980;
+    g[33] = t1007;
+    let t1008 = t189 * t1005 - t191 * t980;
+    g[34] = t1008;
+    let t1009 = t319 * d24 + t327 * d25;
+    let t1010 = a0_4_33 * t1009 - a0_4_31 * t985;
+    g[35] = t1010;
+    let t1011 = t938 * t1009 - t936 * t985;
+    g[36] = t1011;
+    let t1012 = t317 * t1009 - t319 * t985;
+    g[37] = t1012;
+    let t1013 = t447 * d30 + 0.5 * (t455 * d31);
+    let t1014 = a0_5_33 * t1013 - a0_5_31 * t990;
+    g[38] = t1014;
+    let t1015 = t953 * t1013 - t951 * t990;
+    g[39] = t1015;
+    let t1016 = t445 * t1013 - t447 * t990;
+    g[40] = t1016;
+    let t1017 = t583 * d36 - t578 * d37;
+    let t1018 = a0_h_33 * t1017 - a0_h_31 * t995;
+    g[41] = t1018;
+    let t1019 = t968 * t1017 - t966 * t995;
+    g[42] = t1019;
+    let t1020 = t589 * t1017 - t583 * t995;
+    g[43] = t1020;
+    g[44] = m_h * t124;
+    g[45] = m_h * t151;
+    g[46] = m_h * t25;
     g[47] = d5;
-    g[48] = 0.0;
-    g[49] = -(s_psi_1 * t751 + c_psi_1 * t776);
-    g[50] = t69 * t751 - t71 * t776;
-    g[51] = 0.0;
-    let t792 = s_psi_2 * t753 + c_psi_2 * t777;
-    g[52] = -t792;
-    let t793 = t5 * t753 - t3 * t777;
-    g[53] = t793;
-    g[54] = 0.0;
-    let t794 = s_psi_3 * t757 + c_psi_3 * t780;
-    g[55] = -t794;
-    let t795 = t118 * t757 - t116 * t780;
-    g[56] = t795;
-    g[57] = 0.0;
-    let t796 = s_psi_4 * t761 + c_psi_4 * t783;
-    g[58] = -t796;
-    let t797 = t211 * t761 - t209 * t783;
-    g[59] = t797;
-    g[60] = 0.0;
-    let t798 = s_psi_5 * t765 + c_psi_5 * t786;
-    g[61] = -t798;
-    let t799 = t304 * t765 - t302 * t786;
-    g[62] = t799;
-    g[63] = 0.0;
-    let t800 = s_psi_h * t774 + c_psi_h * t789;
-    g[64] = -t800;
-    let t801 = t407 * t774 - t408 * t789;
-    g[65] = t801;
-    g[66] = -(m_h * s_theta_1);
-    g[67] = m_h * t43;
-    g[68] = m_h * t16;
-    let t802 = m_h * (ny * t521);
-    let t803 = t521 * t521;
-    let t804 = t522 * t522;
-    let t805 = d10 + m_h * (t803 + t804);
-    let t806 = m_h * (ny * t522);
-    let t807 = d8 - m_h * (t521 * t522);
-    let t808 = d9 + m_h * (t391 + t804);
-    let t809 = t16 * t807 - (t43 * t802 + s_theta_1 * t808);
-    let t810 = m_h * (t803 + t391) + d11;
-    let t811 = t43 * (s_theta_1 * t802 + t43 * t805 - t16 * t806) - s_theta_1 * t809
-        + t16 * (t16 * t810 - (s_theta_1 * t807 + t43 * t806));
-    g[69] = t811;
-    let t812 = c_phi_1 * t802 + s_phi_1 * t807;
-    let t813 = c_phi_1 * t805 + s_phi_1 * t806;
-    let t814 = c_phi_1 * t806 + s_phi_1 * t810;
-    g[70] = s_theta_1 * t812 + t43 * t813 - t16 * t814;
-    g[71] = t809;
-    let t815 = t650 - t649;
-    g[72] = t655 * t777 - t815 * t753;
-    g[73] = t815 * t755 + t655 * t778;
-    g[74] = t815 * t756 - t655 * t779;
-    g[75] = t655 * t780 - t815 * t757;
-    g[76] = t815 * t759 + t655 * t781;
-    g[77] = t815 * t760 - t655 * t782;
-    g[78] = t655 * t783 - t815 * t761;
-    g[79] = t815 * t763 + t655 * t784;
-    g[80] = t815 * t764 - t655 * t785;
-    g[81] = t655 * t786 - t815 * t765;
-    g[82] = t815 * t767 + t655 * t787;
-    g[83] = t815 * t768 - t655 * t788;
-    g[84] = t660 * t789 - t659 * t771;
-    g[85] = t659 * t773 - t660 * t790;
-    g[86] = t660 * t791 - t659 * t775;
-    g[87] = m_h * (t43 * t522 - t442);
-    g[88] = m_h * (t16 * t521 + s_theta_1 * t522);
-    g[89] = -(m_h * (ny * s_theta_1 + t43 * t521));
-    g[90] = c_phi_1 * t813 + s_phi_1 * t814;
-    g[91] = -t812;
-    let t816 = s_psi_1 * t665;
-    let t817 = c_psi_1 * t665;
-    g[92] = t816 * t777 - t817 * t753;
-    let t818 = s_psi_1 * t651 + c_psi_1 * t655;
-    g[93] = t817 * t755 + t816 * t778 + t818 * t792;
-    g[94] = t817 * t756 - t816 * t779 - t818 * t793;
-    g[95] = t816 * t780 - t817 * t757;
-    g[96] = t817 * t759 + t816 * t781 + t818 * t794;
-    g[97] = t817 * t760 - t816 * t782 - t818 * t795;
-    g[98] = t816 * t783 - t817 * t761;
-    g[99] = t817 * t763 + t816 * t784 + t818 * t796;
-    g[100] = t817 * t764 - t816 * t785 - t818 * t797;
-    g[101] = t816 * t786 - t817 * t765;
-    g[102] = t817 * t767 + t816 * t787 + t818 * t798;
-    g[103] = t817 * t768 - t816 * t788 - t818 * t799;
-    let t819 = c_psi_1 * t666;
-    let t820 = s_psi_1 * t666;
-    g[104] = t771 * t819 + t789 * t820;
-    let t821 = s_psi_1 * t659 + c_psi_1 * t660;
-    g[105] = t800 * t821 - (t773 * t819 + t790 * t820);
-    g[106] = t775 * t819 + t791 * t820 - t801 * t821;
-    g[107] = m_h * (ny * s_phi_1 + c_phi_1 * t522);
-    g[108] = -(m_h * (s_phi_1 * t521));
-    g[109] = -(m_h * (c_phi_1 * t521));
-    g[110] = t808;
-    let t822 = t71 * t665 + s_theta_1 * t651;
-    let t823 = s_theta_1 * t655 + t69 * t665;
-    g[111] = -(t822 * t753 + t823 * t777);
-    let t824 = t69 * t651 - t71 * t655;
-    g[112] = t822 * t755 - t823 * t778 - t824 * t792;
-    g[113] = t822 * t756 + t823 * t779 + t824 * t793;
-    g[114] = -(t822 * t757 + t823 * t780);
-    g[115] = t822 * t759 - t823 * t781 - t824 * t794;
-    g[116] = t822 * t760 + t823 * t782 + t824 * t795;
-    g[117] = -(t822 * t761 + t823 * t783);
-    g[118] = t822 * t763 - t823 * t784 - t824 * t796;
-    g[119] = t822 * t764 + t823 * t785 + t824 * t797;
-    g[120] = -(t822 * t765 + t823 * t786);
-    g[121] = t822 * t767 - t823 * t787 - t824 * t798;
-    g[122] = t822 * t768 + t823 * t788 + t824 * t799;
-    let t825 = t71 * t666 + s_theta_1 * t659;
-    let t826 = s_theta_1 * t660 + t69 * t666;
-    g[123] = t771 * t825 - t789 * t826;
-    let t827 = t69 * t659 - t71 * t660;
-    g[124] = t790 * t826 - t773 * t825 - t800 * t827;
-    g[125] = t775 * t825 - t791 * t826 + t801 * t827;
+    g[48] = a0_1_31 * t974 - a0_1_32 * t1000;
+    g[49] = t873 * t974 - t874 * t1000;
+    g[50] = t123 * t974 - t124 * t1000;
+    let t1021 = a0_2_31 * t976 - a0_2_32 * t1001;
+    g[51] = t1021;
+    let t1022 = t894 * t976 - t895 * t1001;
+    g[52] = t1022;
+    let t1023 = t12 * t976 - t10 * t1001;
+    g[53] = t1023;
+    let t1024 = a0_3_31 * t981 - a0_3_32 * t1005;
+    g[54] = t1024;
+    let t1025 = t915 * t981 - t916 * t1005;
+    g[55] = t1025;
+    let t1026 = t191 * t981 - t190 * t1005;
+    g[56] = t1026;
+    let t1027 = a0_4_31 * t986 - a0_4_32 * t1009;
+    g[57] = t1027;
+    let t1028 = t936 * t986 - t937 * t1009;
+    g[58] = t1028;
+    let t1029 = t319 * t986 - t318 * t1009;
+    g[59] = t1029;
+    let t1030 = a0_5_31 * t991 - a0_5_32 * t1013;
+    g[60] = t1030;
+    let t1031 = t951 * t991 - t952 * t1013;
+    g[61] = t1031;
+    let t1032 = t447 * t991 - t446 * t1013;
+    g[62] = t1032;
+    let t1033 = a0_h_31 * t996 - a0_h_32 * t1017;
+    g[63] = t1033;
+    let t1034 = t966 * t996 - t967 * t1017;
+    g[64] = t1034;
+    let t1035 = t583 * t996 - t586 * t1017;
+    g[65] = t1035;
+    g[66] = m_h * t125;
+    g[67] = m_h * t152;
+    g[68] = m_h * t27;
+    let t1036 = m_h * (ny * t727);
+    let t1037 = t727 * t727;
+    let t1038 = t728 * t728;
+    let t1039 = d10 + m_h * (t1037 + t1038);
+    let t1040 = m_h * (ny * t728);
+    let t1041 = d8 - m_h * (t727 * t728);
+    let t1042 = d9 + m_h * (t563 + t1038);
+    let t1043 = t16 * t1041 - (t69 * t1036 + s_theta_1 * t1042);
+    let t1044 = m_h * (t1037 + t563) + d11;
+    let t1045 = t69 * (s_theta_1 * t1036 + t69 * t1039 - t16 * t1040) - s_theta_1 * t1043
+        + t16 * (t16 * t1044 - (s_theta_1 * t1041 + t69 * t1040));
+    g[69] = t1045;
+    let t1046 = c_phi_1 * t1036 + s_phi_1 * t1041;
+    let t1047 = c_phi_1 * t1039 + s_phi_1 * t1040;
+    let t1048 = c_phi_1 * t1040 + s_phi_1 * t1044;
+    g[70] = s_theta_1 * t1046 + t69 * t1047 - t16 * t1048;
+    g[71] = t1043;
+    let t1049 = a0_1_32 * t859 - a0_1_33 * t855;
+    let t1050 = a0_1_33 * t869 - a0_1_31 * t859;
+    let t1051 = a0_1_31 * t855 - a0_1_32 * t869;
+    g[72] = t1049 * t977 + t1050 * t1002 + t1051 * t1021;
+    g[73] = t1049 * t978 + t1050 * t1003 + t1051 * t1022;
+    g[74] = t1049 * t979 + t1050 * t1004 + t1051 * t1023;
+    g[75] = t1049 * t982 + t1050 * t1006 + t1051 * t1024;
+    g[76] = t1049 * t983 + t1050 * t1007 + t1051 * t1025;
+    g[77] = t1049 * t984 + t1050 * t1008 + t1051 * t1026;
+    g[78] = t1049 * t987 + t1050 * t1010 + t1051 * t1027;
+    g[79] = t1049 * t988 + t1050 * t1011 + t1051 * t1028;
+    g[80] = t1049 * t989 + t1050 * t1012 + t1051 * t1029;
+    g[81] = t1049 * t992 + t1050 * t1014 + t1051 * t1030;
+    g[82] = t1049 * t993 + t1050 * t1015 + t1051 * t1031;
+    g[83] = t1049 * t994 + t1050 * t1016 + t1051 * t1032;
+    let t1052 = a0_1_32 * t864 - a0_1_33 * t863;
+    let t1053 = a0_1_33 * t870 - a0_1_31 * t864;
+    let t1054 = a0_1_31 * t863 - a0_1_32 * t870;
+    g[84] = t997 * t1052 + t1018 * t1053 + t1033 * t1054;
+    g[85] = t998 * t1052 + t1019 * t1053 + t1034 * t1054;
+    g[86] = t999 * t1052 + t1020 * t1053 + t1035 * t1054;
+    g[87] = m_h * (t69 * t728 - ny * t16);
+    g[88] = m_h * (t16 * t727 + s_theta_1 * t728);
+    g[89] = -(m_h * (ny * s_theta_1 + t69 * t727));
+    g[90] = c_phi_1 * t1047 + s_phi_1 * t1048;
+    g[91] = -t1046;
+    let t1055 = t874 * t859 - t875 * t855;
+    let t1056 = t875 * t869 - t873 * t859;
+    let t1057 = t873 * t855 - t874 * t869;
+    g[92] = t1055 * t977 + t1056 * t1002 + t1057 * t1021;
+    g[93] = t1055 * t978 + t1056 * t1003 + t1057 * t1022;
+    g[94] = t1055 * t979 + t1056 * t1004 + t1057 * t1023;
+    g[95] = t1055 * t982 + t1056 * t1006 + t1057 * t1024;
+    g[96] = t1055 * t983 + t1056 * t1007 + t1057 * t1025;
+    g[97] = t1055 * t984 + t1056 * t1008 + t1057 * t1026;
+    g[98] = t1055 * t987 + t1056 * t1010 + t1057 * t1027;
+    g[99] = t1055 * t988 + t1056 * t1011 + t1057 * t1028;
+    g[100] = t1055 * t989 + t1056 * t1012 + t1057 * t1029;
+    g[101] = t1055 * t992 + t1056 * t1014 + t1057 * t1030;
+    g[102] = t1055 * t993 + t1056 * t1015 + t1057 * t1031;
+    g[103] = t1055 * t994 + t1056 * t1016 + t1057 * t1032;
+    let t1058 = t874 * t864 - t875 * t863;
+    let t1059 = t875 * t870 - t873 * t864;
+    let t1060 = t873 * t863 - t874 * t870;
+    g[104] = t997 * t1058 + t1018 * t1059 + t1033 * t1060;
+    g[105] = t998 * t1058 + t1019 * t1059 + t1034 * t1060;
+    g[106] = t999 * t1058 + t1020 * t1059 + t1035 * t1060;
+    g[107] = m_h * (ny * s_phi_1 + c_phi_1 * t728);
+    g[108] = -(m_h * (s_phi_1 * t727));
+    g[109] = -(m_h * (c_phi_1 * t727));
+    g[110] = t1042;
+    let t1061 = t124 * t859 - t125 * t855;
+    let t1062 = t125 * t869 - t123 * t859;
+    let t1063 = t123 * t855 - t124 * t869;
+    g[111] = t1061 * t977 + t1062 * t1002 + t1063 * t1021;
+    g[112] = t1061 * t978 + t1062 * t1003 + t1063 * t1022;
+    g[113] = t1061 * t979 + t1062 * t1004 + t1063 * t1023;
+    g[114] = t1061 * t982 + t1062 * t1006 + t1063 * t1024;
+    g[115] = t1061 * t983 + t1062 * t1007 + t1063 * t1025;
+    g[116] = t1061 * t984 + t1062 * t1008 + t1063 * t1026;
+    g[117] = t1061 * t987 + t1062 * t1010 + t1063 * t1027;
+    g[118] = t1061 * t988 + t1062 * t1011 + t1063 * t1028;
+    g[119] = t1061 * t989 + t1062 * t1012 + t1063 * t1029;
+    g[120] = t1061 * t992 + t1062 * t1014 + t1063 * t1030;
+    g[121] = t1061 * t993 + t1062 * t1015 + t1063 * t1031;
+    g[122] = t1061 * t994 + t1062 * t1016 + t1063 * t1032;
+    let t1064 = t124 * t864 - t125 * t863;
+    let t1065 = t125 * t870 - t123 * t864;
+    let t1066 = t123 * t863 - t124 * t870;
+    g[123] = t997 * t1064 + t1018 * t1065 + t1033 * t1066;
+    g[124] = t998 * t1064 + t1019 * t1065 + t1034 * t1066;
+    g[125] = t999 * t1064 + t1020 * t1065 + t1035 * t1066;
     g[126] = 0.0;
-    g[127] = -t749;
-    g[128] = t747;
-    let t828 = t17 * d15 - s_theta_2 * d14;
-    g[129] = t26 * (t26 * d16) - s_theta_2 * t828 + t17 * (t17 * d17 - s_theta_2 * d15);
-    let t829 = s_phi_2 * d15;
-    let t830 = c_phi_2 * d16;
-    let t831 = s_phi_2 * d17;
-    g[130] = s_theta_2 * t829 + t26 * t830 - t17 * t831;
-    g[131] = t828;
-    g[132] = t679 * t757 + t680 * t780;
-    g[133] = t680 * t781 - t679 * t759;
-    g[134] = -(t679 * t760 + t680 * t782);
-    g[135] = t679 * t761 + t680 * t783;
-    g[136] = t680 * t784 - t679 * t763;
-    g[137] = -(t679 * t764 + t680 * t785);
-    g[138] = t679 * t765 + t680 * t786;
-    g[139] = t680 * t787 - t679 * t767;
-    g[140] = -(t679 * t768 + t680 * t788);
+    g[127] = -t971;
+    g[128] = t969;
+    let t1067 = t23 * d15 - s_theta_2 * d14;
+    g[129] = t37 * (t37 * d16) - s_theta_2 * t1067 + t23 * (t23 * d17 - s_theta_2 * d15);
+    let t1068 = s_phi_2 * d15;
+    let t1069 = c_phi_2 * d16;
+    let t1070 = s_phi_2 * d17;
+    g[130] = s_theta_2 * t1068 + t37 * t1069 - t23 * t1070;
+    g[131] = t1067;
+    let t1071 = a0_2_32 * t887 - a0_2_33 * t886;
+    let t1072 = a0_2_33 * t891 - a0_2_31 * t887;
+    let t1073 = a0_2_31 * t886 - a0_2_32 * t891;
+    g[132] = t982 * t1071 + t1006 * t1072 + t1024 * t1073;
+    g[133] = t983 * t1071 + t1007 * t1072 + t1025 * t1073;
+    g[134] = t984 * t1071 + t1008 * t1072 + t1026 * t1073;
+    g[135] = t987 * t1071 + t1010 * t1072 + t1027 * t1073;
+    g[136] = t988 * t1071 + t1011 * t1072 + t1028 * t1073;
+    g[137] = t989 * t1071 + t1012 * t1072 + t1029 * t1073;
+    g[138] = t992 * t1071 + t1014 * t1072 + t1030 * t1073;
+    g[139] = t993 * t1071 + t1015 * t1072 + t1031 * t1073;
+    g[140] = t994 * t1071 + t1016 * t1072 + t1032 * t1073;
     g[141] = 0.0;
     g[142] = 0.0;
     g[143] = 0.0;
     g[144] = 0.0;
     g[145] = 0.0;
     g[146] = 0.0;
-    g[147] = c_phi_2 * t830 + s_phi_2 * t831;
-    g[148] = -t829;
-    let t832 = s_psi_2 * t684;
-    let t833 = c_psi_2 * t684;
-    g[149] = t780 * t832 - t757 * t833;
-    let t834 = s_psi_2 * t679 + c_psi_2 * t680;
-    g[150] = t759 * t833 + t781 * t832 + t794 * t834;
-    g[151] = t760 * t833 - t782 * t832 - t795 * t834;
-    g[152] = t783 * t832 - t761 * t833;
-    g[153] = t763 * t833 + t784 * t832 + t796 * t834;
-    g[154] = t764 * t833 - t785 * t832 - t797 * t834;
-    g[155] = t786 * t832 - t765 * t833;
-    g[156] = t767 * t833 + t787 * t832 + t798 * t834;
-    g[157] = t768 * t833 - t788 * t832 - t799 * t834;
+    g[147] = c_phi_2 * t1069 + s_phi_2 * t1070;
+    g[148] = -t1068;
+    let t1074 = t895 * t887 - t896 * t886;
+    let t1075 = t896 * t891 - t894 * t887;
+    let t1076 = t894 * t886 - t895 * t891;
+    g[149] = t982 * t1074 + t1006 * t1075 + t1024 * t1076;
+    g[150] = t983 * t1074 + t1007 * t1075 + t1025 * t1076;
+    g[151] = t984 * t1074 + t1008 * t1075 + t1026 * t1076;
+    g[152] = t987 * t1074 + t1010 * t1075 + t1027 * t1076;
+    g[153] = t988 * t1074 + t1011 * t1075 + t1028 * t1076;
+    g[154] = t989 * t1074 + t1012 * t1075 + t1029 * t1076;
+    g[155] = t992 * t1074 + t1014 * t1075 + t1030 * t1076;
+    g[156] = t993 * t1074 + t1015 * t1075 + t1031 * t1076;
+    g[157] = t994 * t1074 + t1016 * t1075 + t1032 * t1076;
     g[158] = 0.0;
     g[159] = 0.0;
     g[160] = 0.0;
@@ -3969,55 +4999,58 @@ pub fn dynamics_measures(
     g[162] = 0.0;
     g[163] = 0.0;
     g[164] = d14;
-    let t835 = t3 * t684 + s_theta_2 * t679;
-    let t836 = s_theta_2 * t680 + t5 * t684;
-    g[165] = -(t757 * t835 + t780 * t836);
-    let t837 = t5 * t679 - t3 * t680;
-    g[166] = t759 * t835 - t781 * t836 - t794 * t837;
-    g[167] = t760 * t835 + t782 * t836 + t795 * t837;
-    g[168] = -(t761 * t835 + t783 * t836);
-    g[169] = t763 * t835 - t784 * t836 - t796 * t837;
-    g[170] = t764 * t835 + t785 * t836 + t797 * t837;
-    g[171] = -(t765 * t835 + t786 * t836);
-    g[172] = t767 * t835 - t787 * t836 - t798 * t837;
-    g[173] = t768 * t835 + t788 * t836 + t799 * t837;
+    let t1077 = t10 * t887 - t3 * t886;
+    let t1078 = t3 * t891 - t12 * t887;
+    let t1079 = t12 * t886 - t10 * t891;
+    g[165] = t982 * t1077 + t1006 * t1078 + t1024 * t1079;
+    g[166] = t983 * t1077 + t1007 * t1078 + t1025 * t1079;
+    g[167] = t984 * t1077 + t1008 * t1078 + t1026 * t1079;
+    g[168] = t987 * t1077 + t1010 * t1078 + t1027 * t1079;
+    g[169] = t988 * t1077 + t1011 * t1078 + t1028 * t1079;
+    g[170] = t989 * t1077 + t1012 * t1078 + t1029 * t1079;
+    g[171] = t992 * t1077 + t1014 * t1078 + t1030 * t1079;
+    g[172] = t993 * t1077 + t1015 * t1078 + t1031 * t1079;
+    g[173] = t994 * t1077 + t1016 * t1078 + t1032 * t1079;
     g[174] = 0.0;
     g[175] = 0.0;
     g[176] = 0.0;
     g[177] = 0.0;
     g[178] = 0.0;
     g[179] = 0.0;
-    let t838 = t125 * d21 - s_theta_3 * d20;
-    g[180] = t134 * (t134 * d22) - s_theta_3 * t838
-        + t125 * (t125 * d23 - s_theta_3 * d21);
-    let t839 = s_phi_3 * d21;
-    let t840 = c_phi_3 * d22;
-    let t841 = s_phi_3 * d23;
-    g[181] = s_theta_3 * t839 + t134 * t840 - t125 * t841;
-    g[182] = t838;
-    g[183] = t697 * t761 + t698 * t783;
-    g[184] = t698 * t784 - t697 * t763;
-    g[185] = -(t697 * t764 + t698 * t785);
-    g[186] = t697 * t765 + t698 * t786;
-    g[187] = t698 * t787 - t697 * t767;
-    g[188] = -(t697 * t768 + t698 * t788);
+    let t1080 = t198 * d21 - s_theta_3 * d20;
+    g[180] = t210 * (t210 * d22) - s_theta_3 * t1080
+        + t198 * (t198 * d23 - s_theta_3 * d21);
+    let t1081 = s_phi_3 * d21;
+    let t1082 = c_phi_3 * d22;
+    let t1083 = s_phi_3 * d23;
+    g[181] = s_theta_3 * t1081 + t210 * t1082 - t198 * t1083;
+    g[182] = t1080;
+    let t1084 = a0_3_32 * t908 - a0_3_33 * t907;
+    let t1085 = a0_3_33 * t912 - a0_3_31 * t908;
+    let t1086 = a0_3_31 * t907 - a0_3_32 * t912;
+    g[183] = t987 * t1084 + t1010 * t1085 + t1027 * t1086;
+    g[184] = t988 * t1084 + t1011 * t1085 + t1028 * t1086;
+    g[185] = t989 * t1084 + t1012 * t1085 + t1029 * t1086;
+    g[186] = t992 * t1084 + t1014 * t1085 + t1030 * t1086;
+    g[187] = t993 * t1084 + t1015 * t1085 + t1031 * t1086;
+    g[188] = t994 * t1084 + t1016 * t1085 + t1032 * t1086;
     g[189] = 0.0;
     g[190] = 0.0;
     g[191] = 0.0;
     g[192] = 0.0;
     g[193] = 0.0;
     g[194] = 0.0;
-    g[195] = c_phi_3 * t840 + s_phi_3 * t841;
-    g[196] = -t839;
-    let t842 = s_psi_3 * t702;
-    let t843 = c_psi_3 * t702;
-    g[197] = t783 * t842 - t761 * t843;
-    let t844 = s_psi_3 * t697 + c_psi_3 * t698;
-    g[198] = t763 * t843 + t784 * t842 + t796 * t844;
-    g[199] = t764 * t843 - t785 * t842 - t797 * t844;
-    g[200] = t786 * t842 - t765 * t843;
-    g[201] = t767 * t843 + t787 * t842 + t798 * t844;
-    g[202] = t768 * t843 - t788 * t842 - t799 * t844;
+    g[195] = c_phi_3 * t1082 + s_phi_3 * t1083;
+    g[196] = -t1081;
+    let t1087 = t916 * t908 - t917 * t907;
+    let t1088 = t917 * t912 - t915 * t908;
+    let t1089 = t915 * t907 - t916 * t912;
+    g[197] = t987 * t1087 + t1010 * t1088 + t1027 * t1089;
+    g[198] = t988 * t1087 + t1011 * t1088 + t1028 * t1089;
+    g[199] = t989 * t1087 + t1012 * t1088 + t1029 * t1089;
+    g[200] = t992 * t1087 + t1014 * t1088 + t1030 * t1089;
+    g[201] = t993 * t1087 + t1015 * t1088 + t1031 * t1089;
+    g[202] = t994 * t1087 + t1016 * t1088 + t1032 * t1089;
     g[203] = 0.0;
     g[204] = 0.0;
     g[205] = 0.0;
@@ -4025,46 +5058,49 @@ pub fn dynamics_measures(
     g[207] = 0.0;
     g[208] = 0.0;
     g[209] = d20;
-    let t845 = t116 * t702 + s_theta_3 * t697;
-    let t846 = s_theta_3 * t698 + t118 * t702;
-    g[210] = -(t761 * t845 + t783 * t846);
-    let t847 = t118 * t697 - t116 * t698;
-    g[211] = t763 * t845 - t784 * t846 - t796 * t847;
-    g[212] = t764 * t845 + t785 * t846 + t797 * t847;
-    g[213] = -(t765 * t845 + t786 * t846);
-    g[214] = t767 * t845 - t787 * t846 - t798 * t847;
-    g[215] = t768 * t845 + t788 * t846 + t799 * t847;
+    let t1090 = t190 * t908 - t189 * t907;
+    let t1091 = t189 * t912 - t191 * t908;
+    let t1092 = t191 * t907 - t190 * t912;
+    g[210] = t987 * t1090 + t1010 * t1091 + t1027 * t1092;
+    g[211] = t988 * t1090 + t1011 * t1091 + t1028 * t1092;
+    g[212] = t989 * t1090 + t1012 * t1091 + t1029 * t1092;
+    g[213] = t992 * t1090 + t1014 * t1091 + t1030 * t1092;
+    g[214] = t993 * t1090 + t1015 * t1091 + t1031 * t1092;
+    g[215] = t994 * t1090 + t1016 * t1091 + t1032 * t1092;
     g[216] = 0.0;
     g[217] = 0.0;
     g[218] = 0.0;
     g[219] = 0.0;
     g[220] = 0.0;
     g[221] = 0.0;
-    let t848 = t218 * d27 - s_theta_4 * d26;
-    g[222] = t227 * (t227 * d28) - s_theta_4 * t848
-        + t218 * (t218 * d29 - s_theta_4 * d27);
-    let t849 = s_phi_4 * d27;
-    let t850 = c_phi_4 * d28;
-    let t851 = s_phi_4 * d29;
-    g[223] = s_theta_4 * t849 + t227 * t850 - t218 * t851;
-    g[224] = t848;
-    g[225] = t715 * t765 + t716 * t786;
-    g[226] = t716 * t787 - t715 * t767;
-    g[227] = -(t715 * t768 + t716 * t788);
+    let t1093 = t326 * d27 - s_theta_4 * d26;
+    g[222] = t338 * (t338 * d28) - s_theta_4 * t1093
+        + t326 * (t326 * d29 - s_theta_4 * d27);
+    let t1094 = s_phi_4 * d27;
+    let t1095 = c_phi_4 * d28;
+    let t1096 = s_phi_4 * d29;
+    g[223] = s_theta_4 * t1094 + t338 * t1095 - t326 * t1096;
+    g[224] = t1093;
+    let t1097 = a0_4_32 * t929 - a0_4_33 * t928;
+    let t1098 = a0_4_33 * t933 - a0_4_31 * t929;
+    let t1099 = a0_4_31 * t928 - a0_4_32 * t933;
+    g[225] = t992 * t1097 + t1014 * t1098 + t1030 * t1099;
+    g[226] = t993 * t1097 + t1015 * t1098 + t1031 * t1099;
+    g[227] = t994 * t1097 + t1016 * t1098 + t1032 * t1099;
     g[228] = 0.0;
     g[229] = 0.0;
     g[230] = 0.0;
     g[231] = 0.0;
     g[232] = 0.0;
     g[233] = 0.0;
-    g[234] = c_phi_4 * t850 + s_phi_4 * t851;
-    g[235] = -t849;
-    let t852 = s_psi_4 * t720;
-    let t853 = c_psi_4 * t720;
-    g[236] = t786 * t852 - t765 * t853;
-    let t854 = s_psi_4 * t715 + c_psi_4 * t716;
-    g[237] = t767 * t853 + t787 * t852 + t798 * t854;
-    g[238] = t768 * t853 - t788 * t852 - t799 * t854;
+    g[234] = c_phi_4 * t1095 + s_phi_4 * t1096;
+    g[235] = -t1094;
+    let t1100 = t937 * t929 - t938 * t928;
+    let t1101 = t938 * t933 - t936 * t929;
+    let t1102 = t936 * t928 - t937 * t933;
+    g[236] = t992 * t1100 + t1014 * t1101 + t1030 * t1102;
+    g[237] = t993 * t1100 + t1015 * t1101 + t1031 * t1102;
+    g[238] = t994 * t1100 + t1016 * t1101 + t1032 * t1102;
     g[239] = 0.0;
     g[240] = 0.0;
     g[241] = 0.0;
@@ -4072,34 +5108,34 @@ pub fn dynamics_measures(
     g[243] = 0.0;
     g[244] = 0.0;
     g[245] = d26;
-    let t855 = t209 * t720 + s_theta_4 * t715;
-    let t856 = s_theta_4 * t716 + t211 * t720;
-    g[246] = -(t765 * t855 + t786 * t856);
-    let t857 = t211 * t715 - t209 * t716;
-    g[247] = t767 * t855 - t787 * t856 - t798 * t857;
-    g[248] = t768 * t855 + t788 * t856 + t799 * t857;
+    let t1103 = t318 * t929 - t317 * t928;
+    let t1104 = t317 * t933 - t319 * t929;
+    let t1105 = t319 * t928 - t318 * t933;
+    g[246] = t992 * t1103 + t1014 * t1104 + t1030 * t1105;
+    g[247] = t993 * t1103 + t1015 * t1104 + t1031 * t1105;
+    g[248] = t994 * t1103 + t1016 * t1104 + t1032 * t1105;
     g[249] = 0.0;
     g[250] = 0.0;
     g[251] = 0.0;
     g[252] = 0.0;
     g[253] = 0.0;
     g[254] = 0.0;
-    let t858 = -0.5 * (t311 * d32) - s_theta_5 * d33;
-    g[255] = t320 * (t320 * d34) - s_theta_5 * t858
-        + t311 * (0.5 * (s_theta_5 * d32) + t311 * d35);
-    let t859 = s_phi_5 * d32;
-    let t860 = c_phi_5 * d34;
-    let t861 = s_phi_5 * d35;
-    g[256] = -0.5 * (s_theta_5 * t859) + t320 * t860 - t311 * t861;
-    g[257] = t858;
+    let t1106 = -0.5 * (t454 * d32) - s_theta_5 * d33;
+    g[255] = t466 * (t466 * d34) - s_theta_5 * t1106
+        + t454 * (0.5 * (s_theta_5 * d32) + t454 * d35);
+    let t1107 = s_phi_5 * d32;
+    let t1108 = c_phi_5 * d34;
+    let t1109 = s_phi_5 * d35;
+    g[256] = -0.5 * (s_theta_5 * t1107) + t466 * t1108 - t454 * t1109;
+    g[257] = t1106;
     g[258] = 0.0;
     g[259] = 0.0;
     g[260] = 0.0;
     g[261] = 0.0;
     g[262] = 0.0;
     g[263] = 0.0;
-    g[264] = c_phi_5 * t860 + s_phi_5 * t861;
-    g[265] = 0.5 * t859;
+    g[264] = c_phi_5 * t1108 + s_phi_5 * t1109;
+    g[265] = 0.5 * t1107;
     g[266] = 0.0;
     g[267] = 0.0;
     g[268] = 0.0;
@@ -4113,26 +5149,26 @@ pub fn dynamics_measures(
     g[276] = 0.0;
     g[277] = 0.0;
     g[278] = 0.0;
-    let t862 = t426 * d38 - s_theta_h * d39;
-    g[279] = t421 * (t421 * d40) - s_theta_h * t862
-        + t426 * (t426 * d41 - s_theta_h * d38);
-    let t863 = s_phi_h * d38;
-    let t864 = c_phi_h * d40;
-    let t865 = s_phi_h * d41;
-    g[280] = s_theta_h * t863 + t421 * t864 - t426 * t865;
-    g[281] = t862;
-    g[282] = t69 * t771 + t71 * t789;
-    g[283] = t92 * t771 + t49 * t789;
-    g[284] = t2 * t771 + t12 * t789;
-    g[285] = c_phi_h * t864 + s_phi_h * t865;
-    g[286] = -t863;
-    g[287] = s_theta_1 * t800 - (t69 * t773 + t71 * t790);
-    g[288] = -(t92 * t773 + t49 * t790 + t43 * t800);
-    g[289] = -(t2 * t773 + t12 * t790 + t16 * t800);
+    let t1110 = t573 * d38 - s_theta_h * d39;
+    g[279] = t599 * (t599 * d40) - s_theta_h * t1110
+        + t573 * (t573 * d41 - s_theta_h * d38);
+    let t1111 = s_phi_h * d38;
+    let t1112 = c_phi_h * d40;
+    let t1113 = s_phi_h * d41;
+    g[280] = s_theta_h * t1111 + t599 * t1112 - t573 * t1113;
+    g[281] = t1110;
+    g[282] = t123 * t997 + t124 * t1018 + t125 * t1033;
+    g[283] = t150 * t997 + t151 * t1018 + t152 * t1033;
+    g[284] = t17 * t997 + t25 * t1018 + t27 * t1033;
+    g[285] = c_phi_h * t1112 + s_phi_h * t1113;
+    g[286] = -t1111;
+    g[287] = t123 * t998 + t124 * t1019 + t125 * t1034;
+    g[288] = t150 * t998 + t151 * t1019 + t152 * t1034;
+    g[289] = t17 * t998 + t25 * t1019 + t27 * t1034;
     g[290] = d39;
-    g[291] = t69 * t775 + t71 * t791 - s_theta_1 * t801;
-    g[292] = t92 * t775 + t49 * t791 + t43 * t801;
-    g[293] = t2 * t775 + t12 * t791 + t16 * t801;
+    g[291] = t123 * t999 + t124 * t1020 + t125 * t1035;
+    g[292] = t150 * t999 + t151 * t1020 + t152 * t1035;
+    g[293] = t17 * t999 + t25 * t1020 + t27 * t1035;
     g[294] = m_h;
     g[295] = 0.0;
     g[296] = 0.0;
@@ -4141,10 +5177,10 @@ pub fn dynamics_measures(
     g[299] = m_h;
 }
 pub const MEASURE_VALUES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
-    add: 156,
-    mul: 298,
+    add: 285,
+    mul: 488,
     div: 0,
-    neg: 3,
+    neg: 4,
     trig: 59,
     sqrt: 13,
 };
@@ -4154,16 +5190,16 @@ pub const MEASURE_VALUES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts 
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 794 | 2167 | 0 | 3 | 2793 | 13 | 5770 |
-/// | after CSE | 156 | 298 | 0 | 3 | 59 | 13 | 529 |
+/// | before CSE | 3928 | 9332 | 0 | 4 | 9964 | 13 | 23241 |
+/// | after CSE | 285 | 488 | 0 | 4 | 59 | 13 | 849 |
 ///
-/// 151 `let` statements.
+/// 210 `let` statements.
 pub fn measure_values(
     q: &[f64; 24],
-    p: &[f64; 37],
+    p: &[f64; 92],
     _d: &[f64; 42],
     r0: &[f64; 18],
-    v: &mut [f64; 32],
+    v: &mut [f64; 38],
     value: &mut [f64; 29],
 ) {
     let psi_1 = q[3];
@@ -4195,6 +5231,61 @@ pub fn measure_values(
     let t_2 = p[27];
     let t_3 = p[28];
     let t_4 = p[29];
+    let a0_1_11 = p[37];
+    let a0_1_12 = p[38];
+    let a0_1_13 = p[39];
+    let a0_1_21 = p[40];
+    let a0_1_22 = p[41];
+    let a0_1_23 = p[42];
+    let a0_1_31 = p[43];
+    let a0_1_32 = p[44];
+    let a0_1_33 = p[45];
+    let a0_2_11 = p[46];
+    let a0_2_12 = p[47];
+    let a0_2_13 = p[48];
+    let a0_2_21 = p[49];
+    let a0_2_22 = p[50];
+    let a0_2_23 = p[51];
+    let a0_2_31 = p[52];
+    let a0_2_32 = p[53];
+    let a0_2_33 = p[54];
+    let a0_3_11 = p[55];
+    let a0_3_12 = p[56];
+    let a0_3_13 = p[57];
+    let a0_3_21 = p[58];
+    let a0_3_22 = p[59];
+    let a0_3_23 = p[60];
+    let a0_3_31 = p[61];
+    let a0_3_32 = p[62];
+    let a0_3_33 = p[63];
+    let a0_4_11 = p[64];
+    let a0_4_12 = p[65];
+    let a0_4_13 = p[66];
+    let a0_4_21 = p[67];
+    let a0_4_22 = p[68];
+    let a0_4_23 = p[69];
+    let a0_4_31 = p[70];
+    let a0_4_32 = p[71];
+    let a0_4_33 = p[72];
+    let a0_5_11 = p[73];
+    let a0_5_12 = p[74];
+    let a0_5_13 = p[75];
+    let a0_5_21 = p[76];
+    let a0_5_22 = p[77];
+    let a0_5_23 = p[78];
+    let a0_5_31 = p[79];
+    let a0_5_32 = p[80];
+    let a0_5_33 = p[81];
+    let a0_h_11 = p[82];
+    let a0_h_12 = p[83];
+    let a0_h_13 = p[84];
+    let a0_h_21 = p[85];
+    let a0_h_22 = p[86];
+    let a0_h_23 = p[87];
+    let a0_h_31 = p[88];
+    let a0_h_32 = p[89];
+    let a0_h_33 = p[90];
+    let twist_swing = p[91];
     let c0_1_0 = r0[0];
     let c0_1_1 = r0[1];
     let c0_1_2 = r0[2];
@@ -4218,234 +5309,299 @@ pub fn measure_values(
     let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
     let (s_theta_1, c_theta_1) = libm::sincos(theta_1);
     let t1 = c_psi_1 * c_theta_1;
+    let t2 = s_psi_1 * c_theta_1;
+    let t3 = a0_1_11 * t1 + a0_1_21 * t2 - a0_1_31 * s_theta_1;
     let (s_psi_2, c_psi_2) = libm::sincos(psi_2);
     let (s_theta_2, c_theta_2) = libm::sincos(theta_2);
-    let t2 = c_psi_2 * c_theta_2;
-    let t3 = s_psi_1 * c_theta_1;
-    let t4 = s_psi_2 * c_theta_2;
-    let t5 = t1 * t2 + t3 * t4 + s_theta_1 * s_theta_2;
-    v[0] = t5;
+    let t4 = c_psi_2 * c_theta_2;
+    let t5 = s_psi_2 * c_theta_2;
+    let t6 = a0_2_11 * t4 + a0_2_21 * t5 - a0_2_31 * s_theta_2;
+    let t7 = a0_1_12 * t1 + a0_1_22 * t2 - a0_1_32 * s_theta_1;
+    let t8 = a0_2_12 * t4 + a0_2_22 * t5 - a0_2_32 * s_theta_2;
+    let t9 = a0_1_13 * t1 + a0_1_23 * t2 - a0_1_33 * s_theta_1;
+    let t10 = a0_2_13 * t4 + a0_2_23 * t5 - a0_2_33 * s_theta_2;
+    let t11 = t3 * t6 + t7 * t8 + t9 * t10;
+    v[0] = t11;
     let (s_phi_1, c_phi_1) = libm::sincos(phi_1);
-    let t6 = s_theta_1 * s_phi_1;
-    let t7 = c_psi_1 * t6 - s_psi_1 * c_phi_1;
-    let t8 = s_psi_1 * t6 + c_psi_1 * c_phi_1;
-    let t9 = c_theta_1 * s_phi_1;
-    let t10 = t7 * t2 + t8 * t4 - t9 * s_theta_2;
-    v[1] = t10;
+    let t12 = s_theta_1 * s_phi_1;
+    let t13 = c_psi_1 * t12 - s_psi_1 * c_phi_1;
+    let t14 = s_psi_1 * t12 + c_psi_1 * c_phi_1;
+    let t15 = c_theta_1 * s_phi_1;
+    let t16 = a0_1_11 * t13 + a0_1_21 * t14 + a0_1_31 * t15;
+    let t17 = a0_1_12 * t13 + a0_1_22 * t14 + a0_1_32 * t15;
+    let t18 = a0_1_13 * t13 + a0_1_23 * t14 + a0_1_33 * t15;
+    let t19 = t16 * t6 + t17 * t8 + t18 * t10;
+    v[1] = t19;
     let (s_phi_2, c_phi_2) = libm::sincos(phi_2);
-    let t11 = s_theta_2 * s_phi_2;
-    let t12 = c_psi_2 * t11 - s_psi_2 * c_phi_2;
-    let t13 = s_psi_2 * t11 + c_psi_2 * c_phi_2;
-    let t14 = c_theta_2 * s_phi_2;
-    let t15 = t1 * t12 + t3 * t13 - s_theta_1 * t14;
-    v[2] = t15;
-    let t16 = s_theta_1 * c_phi_1;
-    let t17 = c_psi_1 * t16 + s_psi_1 * s_phi_1;
-    let t18 = s_psi_1 * t16 - c_psi_1 * s_phi_1;
-    let t19 = c_theta_1 * c_phi_1;
-    let t20 = t17 * t2 + t18 * t4 - t19 * s_theta_2;
-    v[3] = t20;
-    let t21 = t17 * t12 + t18 * t13 + t19 * t14;
-    v[4] = t21;
-    let t22 = s_theta_2 * c_phi_2;
-    let t23 = c_psi_2 * t22 + s_psi_2 * s_phi_2;
-    let t24 = s_psi_2 * t22 - c_psi_2 * s_phi_2;
-    let t25 = c_theta_2 * c_phi_2;
-    let t26 = t17 * t23 + t18 * t24 + t19 * t25;
-    v[5] = t26;
+    let t20 = s_theta_2 * s_phi_2;
+    let t21 = c_psi_2 * t20 - s_psi_2 * c_phi_2;
+    let t22 = s_psi_2 * t20 + c_psi_2 * c_phi_2;
+    let t23 = c_theta_2 * s_phi_2;
+    let t24 = a0_2_11 * t21 + a0_2_21 * t22 + a0_2_31 * t23;
+    let t25 = a0_2_12 * t21 + a0_2_22 * t22 + a0_2_32 * t23;
+    let t26 = a0_2_13 * t21 + a0_2_23 * t22 + a0_2_33 * t23;
+    let t27 = t3 * t24 + t7 * t25 + t9 * t26;
+    v[2] = t27;
+    let t28 = s_theta_1 * c_phi_1;
+    let t29 = c_psi_1 * t28 + s_psi_1 * s_phi_1;
+    let t30 = s_psi_1 * t28 - c_psi_1 * s_phi_1;
+    let t31 = c_theta_1 * c_phi_1;
+    let t32 = a0_1_11 * t29 + a0_1_21 * t30 + a0_1_31 * t31;
+    let t33 = a0_1_12 * t29 + a0_1_22 * t30 + a0_1_32 * t31;
+    let t34 = a0_1_13 * t29 + a0_1_23 * t30 + a0_1_33 * t31;
+    let t35 = t32 * t6 + t33 * t8 + t34 * t10;
+    v[3] = t35;
+    let t36 = t32 * t24 + t33 * t25 + t34 * t26;
+    v[4] = t36;
+    let t37 = s_theta_2 * c_phi_2;
+    let t38 = c_psi_2 * t37 + s_psi_2 * s_phi_2;
+    let t39 = s_psi_2 * t37 - c_psi_2 * s_phi_2;
+    let t40 = c_theta_2 * c_phi_2;
+    let t41 = a0_2_11 * t38 + a0_2_21 * t39 + a0_2_31 * t40;
+    let t42 = a0_2_12 * t38 + a0_2_22 * t39 + a0_2_32 * t40;
+    let t43 = a0_2_13 * t38 + a0_2_23 * t39 + a0_2_33 * t40;
+    let t44 = t32 * t41 + t33 * t42 + t34 * t43;
+    v[5] = t44;
+    let t45 = t16 * t24 + t17 * t25 + t18 * t26;
+    v[6] = t45;
     let (s_psi_3, c_psi_3) = libm::sincos(psi_3);
     let (s_theta_3, c_theta_3) = libm::sincos(theta_3);
-    let t27 = c_psi_3 * c_theta_3;
-    let t28 = s_psi_3 * c_theta_3;
-    let t29 = t2 * t27 + t4 * t28 + s_theta_2 * s_theta_3;
-    v[6] = t29;
-    let t30 = t12 * t27 + t13 * t28 - t14 * s_theta_3;
-    v[7] = t30;
+    let t46 = c_psi_3 * c_theta_3;
+    let t47 = s_psi_3 * c_theta_3;
+    let t48 = a0_3_11 * t46 + a0_3_21 * t47 - a0_3_31 * s_theta_3;
+    let t49 = a0_3_12 * t46 + a0_3_22 * t47 - a0_3_32 * s_theta_3;
+    let t50 = a0_3_13 * t46 + a0_3_23 * t47 - a0_3_33 * s_theta_3;
+    let t51 = t6 * t48 + t8 * t49 + t10 * t50;
+    v[7] = t51;
+    let t52 = t24 * t48 + t25 * t49 + t26 * t50;
+    v[8] = t52;
     let (s_phi_3, c_phi_3) = libm::sincos(phi_3);
-    let t31 = s_theta_3 * s_phi_3;
-    let t32 = c_psi_3 * t31 - s_psi_3 * c_phi_3;
-    let t33 = s_psi_3 * t31 + c_psi_3 * c_phi_3;
-    let t34 = c_theta_3 * s_phi_3;
-    let t35 = t2 * t32 + t4 * t33 - s_theta_2 * t34;
-    v[8] = t35;
-    let t36 = t23 * t27 + t24 * t28 - t25 * s_theta_3;
-    v[9] = t36;
-    let t37 = t23 * t32 + t24 * t33 + t25 * t34;
-    v[10] = t37;
-    let t38 = s_theta_3 * c_phi_3;
-    let t39 = c_psi_3 * t38 + s_psi_3 * s_phi_3;
-    let t40 = s_psi_3 * t38 - c_psi_3 * s_phi_3;
-    let t41 = c_theta_3 * c_phi_3;
-    let t42 = t23 * t39 + t24 * t40 + t25 * t41;
-    v[11] = t42;
+    let t53 = s_theta_3 * s_phi_3;
+    let t54 = c_psi_3 * t53 - s_psi_3 * c_phi_3;
+    let t55 = s_psi_3 * t53 + c_psi_3 * c_phi_3;
+    let t56 = c_theta_3 * s_phi_3;
+    let t57 = a0_3_11 * t54 + a0_3_21 * t55 + a0_3_31 * t56;
+    let t58 = a0_3_12 * t54 + a0_3_22 * t55 + a0_3_32 * t56;
+    let t59 = a0_3_13 * t54 + a0_3_23 * t55 + a0_3_33 * t56;
+    let t60 = t6 * t57 + t8 * t58 + t10 * t59;
+    v[9] = t60;
+    let t61 = t41 * t48 + t42 * t49 + t43 * t50;
+    v[10] = t61;
+    let t62 = t41 * t57 + t42 * t58 + t43 * t59;
+    v[11] = t62;
+    let t63 = s_theta_3 * c_phi_3;
+    let t64 = c_psi_3 * t63 + s_psi_3 * s_phi_3;
+    let t65 = s_psi_3 * t63 - c_psi_3 * s_phi_3;
+    let t66 = c_theta_3 * c_phi_3;
+    let t67 = a0_3_11 * t64 + a0_3_21 * t65 + a0_3_31 * t66;
+    let t68 = a0_3_12 * t64 + a0_3_22 * t65 + a0_3_32 * t66;
+    let t69 = a0_3_13 * t64 + a0_3_23 * t65 + a0_3_33 * t66;
+    let t70 = t41 * t67 + t42 * t68 + t43 * t69;
+    v[12] = t70;
+    let t71 = t24 * t57 + t25 * t58 + t26 * t59;
+    v[13] = t71;
     let (s_psi_4, c_psi_4) = libm::sincos(psi_4);
     let (s_theta_4, c_theta_4) = libm::sincos(theta_4);
-    let t43 = c_psi_4 * c_theta_4;
-    let t44 = s_psi_4 * c_theta_4;
-    let t45 = t27 * t43 + t28 * t44 + s_theta_3 * s_theta_4;
-    v[12] = t45;
-    let t46 = t32 * t43 + t33 * t44 - t34 * s_theta_4;
-    v[13] = t46;
+    let t72 = c_psi_4 * c_theta_4;
+    let t73 = s_psi_4 * c_theta_4;
+    let t74 = a0_4_11 * t72 + a0_4_21 * t73 - a0_4_31 * s_theta_4;
+    let t75 = a0_4_12 * t72 + a0_4_22 * t73 - a0_4_32 * s_theta_4;
+    let t76 = a0_4_13 * t72 + a0_4_23 * t73 - a0_4_33 * s_theta_4;
+    let t77 = t48 * t74 + t49 * t75 + t50 * t76;
+    v[14] = t77;
+    let t78 = t57 * t74 + t58 * t75 + t59 * t76;
+    v[15] = t78;
     let (s_phi_4, c_phi_4) = libm::sincos(phi_4);
-    let t47 = s_theta_4 * s_phi_4;
-    let t48 = c_psi_4 * t47 - s_psi_4 * c_phi_4;
-    let t49 = s_psi_4 * t47 + c_psi_4 * c_phi_4;
-    let t50 = c_theta_4 * s_phi_4;
-    let t51 = t27 * t48 + t28 * t49 - s_theta_3 * t50;
-    v[14] = t51;
-    let t52 = t39 * t43 + t40 * t44 - t41 * s_theta_4;
-    v[15] = t52;
-    let t53 = t39 * t48 + t40 * t49 + t41 * t50;
-    v[16] = t53;
-    let t54 = s_theta_4 * c_phi_4;
-    let t55 = c_psi_4 * t54 + s_psi_4 * s_phi_4;
-    let t56 = s_psi_4 * t54 - c_psi_4 * s_phi_4;
-    let t57 = c_theta_4 * c_phi_4;
-    let t58 = t39 * t55 + t40 * t56 + t41 * t57;
-    v[17] = t58;
+    let t79 = s_theta_4 * s_phi_4;
+    let t80 = c_psi_4 * t79 - s_psi_4 * c_phi_4;
+    let t81 = s_psi_4 * t79 + c_psi_4 * c_phi_4;
+    let t82 = c_theta_4 * s_phi_4;
+    let t83 = a0_4_11 * t80 + a0_4_21 * t81 + a0_4_31 * t82;
+    let t84 = a0_4_12 * t80 + a0_4_22 * t81 + a0_4_32 * t82;
+    let t85 = a0_4_13 * t80 + a0_4_23 * t81 + a0_4_33 * t82;
+    let t86 = t48 * t83 + t49 * t84 + t50 * t85;
+    v[16] = t86;
+    let t87 = t67 * t74 + t68 * t75 + t69 * t76;
+    v[17] = t87;
+    let t88 = t67 * t83 + t68 * t84 + t69 * t85;
+    v[18] = t88;
+    let t89 = s_theta_4 * c_phi_4;
+    let t90 = c_psi_4 * t89 + s_psi_4 * s_phi_4;
+    let t91 = s_psi_4 * t89 - c_psi_4 * s_phi_4;
+    let t92 = c_theta_4 * c_phi_4;
+    let t93 = a0_4_11 * t90 + a0_4_21 * t91 + a0_4_31 * t92;
+    let t94 = a0_4_12 * t90 + a0_4_22 * t91 + a0_4_32 * t92;
+    let t95 = a0_4_13 * t90 + a0_4_23 * t91 + a0_4_33 * t92;
+    let t96 = t67 * t93 + t68 * t94 + t69 * t95;
+    v[19] = t96;
+    let t97 = t57 * t83 + t58 * t84 + t59 * t85;
+    v[20] = t97;
     let (s_psi_5, c_psi_5) = libm::sincos(psi_5);
     let (s_theta_5, c_theta_5) = libm::sincos(theta_5);
-    let t59 = c_psi_5 * c_theta_5;
-    let t60 = s_psi_5 * c_theta_5;
-    let t61 = t43 * t59 + t44 * t60 + s_theta_4 * s_theta_5;
-    v[18] = t61;
-    let t62 = t48 * t59 + t49 * t60 - t50 * s_theta_5;
-    v[19] = t62;
+    let t98 = c_psi_5 * c_theta_5;
+    let t99 = s_psi_5 * c_theta_5;
+    let t100 = a0_5_11 * t98 + a0_5_21 * t99 - a0_5_31 * s_theta_5;
+    let t101 = a0_5_12 * t98 + a0_5_22 * t99 - a0_5_32 * s_theta_5;
+    let t102 = a0_5_13 * t98 + a0_5_23 * t99 - a0_5_33 * s_theta_5;
+    let t103 = t74 * t100 + t75 * t101 + t76 * t102;
+    v[21] = t103;
+    let t104 = t83 * t100 + t84 * t101 + t85 * t102;
+    v[22] = t104;
     let (s_phi_5, c_phi_5) = libm::sincos(phi_5);
-    let t63 = s_theta_5 * s_phi_5;
-    let t64 = c_psi_5 * t63 - s_psi_5 * c_phi_5;
-    let t65 = s_psi_5 * t63 + c_psi_5 * c_phi_5;
-    let t66 = c_theta_5 * s_phi_5;
-    let t67 = t43 * t64 + t44 * t65 - s_theta_4 * t66;
-    v[20] = t67;
-    let t68 = t55 * t59 + t56 * t60 - t57 * s_theta_5;
-    v[21] = t68;
-    let t69 = t55 * t64 + t56 * t65 + t57 * t66;
-    v[22] = t69;
-    let t70 = s_theta_5 * c_phi_5;
-    let t71 = t55 * (c_psi_5 * t70 + s_psi_5 * s_phi_5)
-        + t56 * (s_psi_5 * t70 - c_psi_5 * s_phi_5) + t57 * (c_theta_5 * c_phi_5);
-    v[23] = t71;
+    let t105 = s_theta_5 * s_phi_5;
+    let t106 = c_psi_5 * t105 - s_psi_5 * c_phi_5;
+    let t107 = s_psi_5 * t105 + c_psi_5 * c_phi_5;
+    let t108 = c_theta_5 * s_phi_5;
+    let t109 = a0_5_11 * t106 + a0_5_21 * t107 + a0_5_31 * t108;
+    let t110 = a0_5_12 * t106 + a0_5_22 * t107 + a0_5_32 * t108;
+    let t111 = a0_5_13 * t106 + a0_5_23 * t107 + a0_5_33 * t108;
+    let t112 = t74 * t109 + t75 * t110 + t76 * t111;
+    v[23] = t112;
+    let t113 = t93 * t100 + t94 * t101 + t95 * t102;
+    v[24] = t113;
+    let t114 = t93 * t109 + t94 * t110 + t95 * t111;
+    v[25] = t114;
+    let t115 = s_theta_5 * c_phi_5;
+    let t116 = c_psi_5 * t115 + s_psi_5 * s_phi_5;
+    let t117 = s_psi_5 * t115 - c_psi_5 * s_phi_5;
+    let t118 = c_theta_5 * c_phi_5;
+    let t119 = t93 * (a0_5_11 * t116 + a0_5_21 * t117 + a0_5_31 * t118)
+        + t94 * (a0_5_12 * t116 + a0_5_22 * t117 + a0_5_32 * t118);
+    let t120 = t119 + t95 * (a0_5_13 * t116 + a0_5_23 * t117 + a0_5_33 * t118);
+    v[26] = t120;
+    let t121 = t83 * t109 + t84 * t110 + t85 * t111;
+    v[27] = t121;
     let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
     let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
-    let t72 = c_psi_h * c_theta_h;
-    let t73 = ny * t7 + nx * t1 + nz * t17;
-    let t74 = s_psi_h * c_theta_h;
-    let t75 = ny * t8 + nx * t3 + nz * t18;
-    let t76 = t72 * t73 + t74 * t75;
-    let t77 = ny * t9 - nx * s_theta_1 + nz * t19;
-    let t78 = s_theta_h * t77;
-    let t79 = t76 - t78;
-    v[24] = t79;
+    let t122 = c_psi_h * c_theta_h;
+    let t123 = s_psi_h * c_theta_h;
+    let t124 = a0_h_11 * t122 + a0_h_21 * t123 - a0_h_31 * s_theta_h;
+    let t125 = ny * t16 + nx * t3 + nz * t32;
+    let t126 = a0_h_12 * t122 + a0_h_22 * t123 - a0_h_32 * s_theta_h;
+    let t127 = ny * t17 + nx * t7 + nz * t33;
+    let t128 = a0_h_13 * t122 + a0_h_23 * t123 - a0_h_33 * s_theta_h;
+    let t129 = ny * t18 + nx * t9 + nz * t34;
+    let t130 = t124 * t125 + t126 * t127 + t128 * t129;
+    v[28] = t130;
     let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
-    let t80 = s_theta_h * s_phi_h;
-    let t81 = c_psi_h * t80 - s_psi_h * c_phi_h;
-    let t82 = s_psi_h * t80 + c_psi_h * c_phi_h;
-    let t83 = c_theta_h * s_phi_h;
-    let t84 = t81 * t73 + t82 * t75 + t83 * t77;
-    v[25] = t84;
-    let t85 = s_theta_h * c_phi_h;
-    let t86 = c_psi_h * t85 + s_psi_h * s_phi_h;
-    let t87 = s_psi_h * t85 - c_psi_h * s_phi_h;
-    let t88 = c_theta_h * c_phi_h;
-    let t89 = t86 * t73 + t87 * t75 + t88 * t77;
-    v[26] = t89;
-    let t90 = t1 * t72 + t3 * t74 + s_theta_1 * s_theta_h;
-    v[27] = t90;
-    let t91 = t7 * t72 + t8 * t74 - t9 * s_theta_h;
-    v[28] = t91;
-    v[29] = t17 * t72 + t18 * t74 - t19 * s_theta_h;
-    v[30] = t17 * t81 + t18 * t82 + t19 * t83;
-    v[31] = t17 * t86 + t18 * t87 + t19 * t88;
+    let t131 = s_theta_h * s_phi_h;
+    let t132 = c_psi_h * t131 - s_psi_h * c_phi_h;
+    let t133 = s_psi_h * t131 + c_psi_h * c_phi_h;
+    let t134 = c_theta_h * s_phi_h;
+    let t135 = a0_h_11 * t132 + a0_h_21 * t133 + a0_h_31 * t134;
+    let t136 = a0_h_12 * t132 + a0_h_22 * t133 + a0_h_32 * t134;
+    let t137 = a0_h_13 * t132 + a0_h_23 * t133 + a0_h_33 * t134;
+    let t138 = t135 * t125 + t136 * t127 + t137 * t129;
+    v[29] = t138;
+    let t139 = s_theta_h * c_phi_h;
+    let t140 = c_psi_h * t139 + s_psi_h * s_phi_h;
+    let t141 = s_psi_h * t139 - c_psi_h * s_phi_h;
+    let t142 = c_theta_h * c_phi_h;
+    let t143 = a0_h_11 * t140 + a0_h_21 * t141 + a0_h_31 * t142;
+    let t144 = a0_h_12 * t140 + a0_h_22 * t141 + a0_h_32 * t142;
+    let t145 = a0_h_13 * t140 + a0_h_23 * t141 + a0_h_33 * t142;
+    let t146 = t143 * t125 + t144 * t127 + t145 * t129;
+    v[30] = t146;
+    let t147 = t3 * t124 + t7 * t126 + t9 * t128;
+    v[31] = t147;
+    let t148 = t16 * t124 + t17 * t126 + t18 * t128;
+    v[32] = t148;
+    v[33] = t32 * t124 + t33 * t126 + t34 * t128;
+    v[34] = t32 * t135 + t33 * t136 + t34 * t137;
+    v[35] = t32 * t143 + t33 * t144 + t34 * t145;
+    let t149 = t3 * t135 + t7 * t136 + t9 * t137;
+    v[36] = t149;
+    let t150 = t16 * t135 + t17 * t136 + t18 * t137;
+    v[37] = t150;
     // deformation measures (docs/model.md §4): bending R and heading Theta (seed 4.6.2), twist
     // psi' (4.6.45), elastic S (4.6.57–4.6.62), neck (4.7.6, 4.7.28)
-    value[0] = libm::atan2((t20 * t20 + t21 * t21).sqrt(), t26);
+    value[0] = libm::atan2((t35 * t35 + t36 * t36).sqrt(), t44);
     value[1] = libm::atan2(
-        t_1 * t15 - 0.5 * (l_1 * t21),
-        t_1 * (t5 - 1.0) - 0.5 * (l_1 * t20),
+        t_1 * t27 - 0.5 * (l_1 * t36),
+        t_1 * (t11 - 1.0) - 0.5 * (l_1 * t35),
     );
-    let t92 = libm::atan2(t10, t5);
-    value[2] = t92;
-    value[3] = t92;
-    let t93 = t21 * c0_1_0 - t20 * c0_1_1;
-    let t94 = t26 * c0_1_1 - t21 * c0_1_2;
-    let t95 = t20 * c0_1_2 - t26 * c0_1_0;
+    let t151 = libm::atan2(t19 - twist_swing * t27, t11 + twist_swing * t45);
+    value[2] = t151;
+    value[3] = t151;
+    let t152 = t36 * c0_1_0 - t35 * c0_1_1;
+    let t153 = t44 * c0_1_1 - t36 * c0_1_2;
+    let t154 = t35 * c0_1_2 - t44 * c0_1_0;
     value[4] = libm::atan2(
-        (t93 * t93 + (t94 * t94 + t95 * t95)).sqrt(),
-        t20 * c0_1_0 + t21 * c0_1_1 + t26 * c0_1_2,
+        (t152 * t152 + (t153 * t153 + t154 * t154)).sqrt(),
+        t35 * c0_1_0 + t36 * c0_1_1 + t44 * c0_1_2,
     );
-    value[5] = libm::atan2((t36 * t36 + t37 * t37).sqrt(), t42);
+    value[5] = libm::atan2((t61 * t61 + t62 * t62).sqrt(), t70);
     value[6] = libm::atan2(
-        t_2 * t35 - 0.5 * (l_2 * t37),
-        t_2 * (t29 - 1.0) - 0.5 * (l_2 * t36),
+        t_2 * t60 - 0.5 * (l_2 * t62),
+        t_2 * (t51 - 1.0) - 0.5 * (l_2 * t61),
     );
-    let t96 = libm::atan2(t30, t29);
-    value[7] = t96;
-    value[8] = t96;
-    let t97 = t37 * c0_2_0 - t36 * c0_2_1;
-    let t98 = t42 * c0_2_1 - t37 * c0_2_2;
-    let t99 = t36 * c0_2_2 - t42 * c0_2_0;
+    let t155 = libm::atan2(t52 - twist_swing * t60, t51 + twist_swing * t71);
+    value[7] = t155;
+    value[8] = t155;
+    let t156 = t62 * c0_2_0 - t61 * c0_2_1;
+    let t157 = t70 * c0_2_1 - t62 * c0_2_2;
+    let t158 = t61 * c0_2_2 - t70 * c0_2_0;
     value[9] = libm::atan2(
-        (t97 * t97 + (t98 * t98 + t99 * t99)).sqrt(),
-        t36 * c0_2_0 + t37 * c0_2_1 + t42 * c0_2_2,
+        (t156 * t156 + (t157 * t157 + t158 * t158)).sqrt(),
+        t61 * c0_2_0 + t62 * c0_2_1 + t70 * c0_2_2,
     );
-    value[10] = libm::atan2((t52 * t52 + t53 * t53).sqrt(), t58);
+    value[10] = libm::atan2((t87 * t87 + t88 * t88).sqrt(), t96);
     value[11] = libm::atan2(
-        t_3 * t51 - 0.5 * (l_3 * t53),
-        t_3 * (t45 - 1.0) - 0.5 * (l_3 * t52),
+        t_3 * t86 - 0.5 * (l_3 * t88),
+        t_3 * (t77 - 1.0) - 0.5 * (l_3 * t87),
     );
-    let t100 = libm::atan2(t46, t45);
-    value[12] = t100;
-    value[13] = t100;
-    let t101 = t53 * c0_3_0 - t52 * c0_3_1;
-    let t102 = t58 * c0_3_1 - t53 * c0_3_2;
-    let t103 = t52 * c0_3_2 - t58 * c0_3_0;
+    let t159 = libm::atan2(t78 - twist_swing * t86, t77 + twist_swing * t97);
+    value[12] = t159;
+    value[13] = t159;
+    let t160 = t88 * c0_3_0 - t87 * c0_3_1;
+    let t161 = t96 * c0_3_1 - t88 * c0_3_2;
+    let t162 = t87 * c0_3_2 - t96 * c0_3_0;
     value[14] = libm::atan2(
-        (t101 * t101 + (t102 * t102 + t103 * t103)).sqrt(),
-        t52 * c0_3_0 + t53 * c0_3_1 + t58 * c0_3_2,
+        (t160 * t160 + (t161 * t161 + t162 * t162)).sqrt(),
+        t87 * c0_3_0 + t88 * c0_3_1 + t96 * c0_3_2,
     );
-    value[15] = libm::atan2((t68 * t68 + t69 * t69).sqrt(), t71);
+    value[15] = libm::atan2((t113 * t113 + t114 * t114).sqrt(), t120);
     value[16] = libm::atan2(
-        t_4 * t67 - 0.5 * (l_4 * t69),
-        t_4 * (t61 - 1.0) - 0.5 * (l_4 * t68),
+        t_4 * t112 - 0.5 * (l_4 * t114),
+        t_4 * (t103 - 1.0) - 0.5 * (l_4 * t113),
     );
-    let t104 = libm::atan2(t62, t61);
-    value[17] = t104;
-    value[18] = t104;
-    let t105 = t69 * c0_4_0 - t68 * c0_4_1;
-    let t106 = t71 * c0_4_1 - t69 * c0_4_2;
-    let t107 = t68 * c0_4_2 - t71 * c0_4_0;
+    let t163 = libm::atan2(t104 - twist_swing * t112, t103 + twist_swing * t121);
+    value[17] = t163;
+    value[18] = t163;
+    let t164 = t114 * c0_4_0 - t113 * c0_4_1;
+    let t165 = t120 * c0_4_1 - t114 * c0_4_2;
+    let t166 = t113 * c0_4_2 - t120 * c0_4_0;
     value[19] = libm::atan2(
-        (t105 * t105 + (t106 * t106 + t107 * t107)).sqrt(),
-        t68 * c0_4_0 + t69 * c0_4_1 + t71 * c0_4_2,
+        (t164 * t164 + (t165 * t165 + t166 * t166)).sqrt(),
+        t113 * c0_4_0 + t114 * c0_4_1 + t120 * c0_4_2,
     );
-    let t108 = ny * ny + nx * nx;
-    value[20] = (nz * nz + t108).sqrt();
-    value[21] = libm::atan2(t108.sqrt(), -nz);
+    let t167 = ny * ny + nx * nx;
+    value[20] = (nz * nz + t167).sqrt();
+    value[21] = libm::atan2(t167.sqrt(), -nz);
     value[22] = libm::atan2(ny, nx);
-    value[23] = libm::atan2((t79 * t79 + t84 * t84).sqrt(), -t89);
-    value[24] = libm::atan2(-t84, t78 - t76);
-    let t109 = libm::atan2(t91, t90);
-    value[25] = t109;
-    value[26] = t109;
-    let t110 = ny * n0_0 - nx * n0_1;
-    let t111 = nz * n0_1 - ny * n0_2;
-    let t112 = nx * n0_2 - nz * n0_0;
+    value[23] = libm::atan2((t130 * t130 + t138 * t138).sqrt(), -t146);
+    value[24] = libm::atan2(-t138, -t130);
+    let t168 = libm::atan2(t148 - twist_swing * t149, t147 + twist_swing * t150);
+    value[25] = t168;
+    value[26] = t168;
+    let t169 = ny * n0_0 - nx * n0_1;
+    let t170 = nz * n0_1 - ny * n0_2;
+    let t171 = nx * n0_2 - nz * n0_0;
     value[27] = libm::atan2(
-        (t110 * t110 + (t111 * t111 + t112 * t112)).sqrt(),
+        (t169 * t169 + (t170 * t170 + t171 * t171)).sqrt(),
         nx * n0_0 + ny * n0_1 + nz * n0_2,
     );
-    let t113 = t84 * u0_0 - t79 * u0_1;
-    let t114 = t89 * u0_1 - t84 * u0_2;
-    let t115 = t79 * u0_2 - t89 * u0_0;
+    let t172 = t138 * u0_0 - t130 * u0_1;
+    let t173 = t146 * u0_1 - t138 * u0_2;
+    let t174 = t130 * u0_2 - t146 * u0_0;
     value[28] = libm::atan2(
-        (t113 * t113 + (t114 * t114 + t115 * t115)).sqrt(),
-        t79 * u0_0 + t84 * u0_1 + t89 * u0_2,
+        (t172 * t172 + (t173 * t173 + t174 * t174)).sqrt(),
+        t130 * u0_0 + t138 * u0_1 + t146 * u0_2,
     );
 }
 pub const BODIES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
-    add: 212,
-    mul: 320,
+    add: 320,
+    mul: 482,
     div: 0,
     neg: 0,
     trig: 36,
@@ -4458,14 +5614,14 @@ pub const BODIES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 638 | 1454 | 0 | 0 | 1282 | 0 | 3374 |
-/// | after CSE | 212 | 320 | 0 | 0 | 36 | 0 | 568 |
+/// | before CSE | 1320 | 2997 | 0 | 0 | 2778 | 0 | 7095 |
+/// | after CSE | 320 | 482 | 0 | 0 | 36 | 0 | 838 |
 ///
-/// 182 `let` statements.
+/// 236 `let` statements.
 pub fn bodies(
     q: &[f64; 24],
     qd: &[f64; 24],
-    p: &[f64; 37],
+    p: &[f64; 92],
     d: &[f64; 42],
     position: &mut [f64; 18],
     velocity: &mut [f64; 18],
@@ -4531,6 +5687,60 @@ pub fn bodies(
     let t_4 = p[29];
     let r_h = p[34];
     let d_h = p[35];
+    let a0_1_11 = p[37];
+    let a0_1_12 = p[38];
+    let a0_1_13 = p[39];
+    let a0_1_21 = p[40];
+    let a0_1_22 = p[41];
+    let a0_1_23 = p[42];
+    let a0_1_31 = p[43];
+    let a0_1_32 = p[44];
+    let a0_1_33 = p[45];
+    let a0_2_11 = p[46];
+    let a0_2_12 = p[47];
+    let a0_2_13 = p[48];
+    let a0_2_21 = p[49];
+    let a0_2_22 = p[50];
+    let a0_2_23 = p[51];
+    let a0_2_31 = p[52];
+    let a0_2_32 = p[53];
+    let a0_2_33 = p[54];
+    let a0_3_11 = p[55];
+    let a0_3_12 = p[56];
+    let a0_3_13 = p[57];
+    let a0_3_21 = p[58];
+    let a0_3_22 = p[59];
+    let a0_3_23 = p[60];
+    let a0_3_31 = p[61];
+    let a0_3_32 = p[62];
+    let a0_3_33 = p[63];
+    let a0_4_11 = p[64];
+    let a0_4_12 = p[65];
+    let a0_4_13 = p[66];
+    let a0_4_21 = p[67];
+    let a0_4_22 = p[68];
+    let a0_4_23 = p[69];
+    let a0_4_31 = p[70];
+    let a0_4_32 = p[71];
+    let a0_4_33 = p[72];
+    let a0_5_11 = p[73];
+    let a0_5_12 = p[74];
+    let a0_5_13 = p[75];
+    let a0_5_21 = p[76];
+    let a0_5_22 = p[77];
+    let a0_5_23 = p[78];
+    let a0_5_31 = p[79];
+    let a0_5_32 = p[80];
+    let a0_5_33 = p[81];
+    let a0_h_11 = p[82];
+    let a0_h_12 = p[83];
+    let a0_h_13 = p[84];
+    let a0_h_21 = p[85];
+    let a0_h_22 = p[86];
+    let a0_h_23 = p[87];
+    let a0_h_31 = p[88];
+    let a0_h_32 = p[89];
+    let a0_h_33 = p[90];
     let d0 = d[0];
     let d1 = d[1];
     let d2 = d[2];
@@ -4542,231 +5752,287 @@ pub fn bodies(
     let (s_psi_2, c_psi_2) = libm::sincos(psi_2);
     let (s_theta_2, c_theta_2) = libm::sincos(theta_2);
     let t1 = c_psi_2 * c_theta_2;
+    let t2 = s_psi_2 * c_theta_2;
+    let t3 = a0_2_11 * t1 + a0_2_21 * t2 - a0_2_31 * s_theta_2;
     let (s_phi_2, c_phi_2) = libm::sincos(phi_2);
-    let t2 = s_theta_2 * c_phi_2;
-    let t3 = c_psi_2 * t2 + s_psi_2 * s_phi_2;
-    let t4 = l_2 * t3;
+    let t4 = s_theta_2 * c_phi_2;
+    let t5 = c_psi_2 * t4 + s_psi_2 * s_phi_2;
+    let t6 = s_psi_2 * t4 - c_psi_2 * s_phi_2;
+    let t7 = c_theta_2 * c_phi_2;
+    let t8 = a0_2_11 * t5 + a0_2_21 * t6 + a0_2_31 * t7;
+    let t9 = l_2 * t8;
     let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
     let (s_theta_1, c_theta_1) = libm::sincos(theta_1);
     let (s_phi_1, c_phi_1) = libm::sincos(phi_1);
-    let t5 = s_theta_1 * c_phi_1;
-    let t6 = c_psi_1 * t5 + s_psi_1 * s_phi_1;
-    let t7 = c_psi_1 * c_theta_1;
-    let t8 = x_1 + (0.5 * (l_1 * t6) - t_1 * t7);
-    position[3] = t_1 * t1 + 0.5 * t4 + t8;
-    let t9 = s_psi_2 * c_theta_2;
-    let t10 = s_psi_2 * t2 - c_psi_2 * s_phi_2;
-    let t11 = l_2 * t10;
-    let t12 = s_psi_1 * t5 - c_psi_1 * s_phi_1;
-    let t13 = s_psi_1 * c_theta_1;
-    let t14 = y_1 + (0.5 * (l_1 * t12) - t_1 * t13);
-    position[4] = t_1 * t9 + 0.5 * t11 + t14;
-    let t15 = c_theta_2 * c_phi_2;
-    let t16 = l_2 * t15;
-    let t17 = c_theta_1 * c_phi_1;
-    let t18 = z_1 + (t_1 * s_theta_1 + 0.5 * (l_1 * t17));
-    position[5] = 0.5 * t16 - t_1 * s_theta_2 + t18;
+    let t10 = s_theta_1 * c_phi_1;
+    let t11 = c_psi_1 * t10 + s_psi_1 * s_phi_1;
+    let t12 = s_psi_1 * t10 - c_psi_1 * s_phi_1;
+    let t13 = c_theta_1 * c_phi_1;
+    let t14 = a0_1_11 * t11 + a0_1_21 * t12 + a0_1_31 * t13;
+    let t15 = c_psi_1 * c_theta_1;
+    let t16 = s_psi_1 * c_theta_1;
+    let t17 = a0_1_11 * t15 + a0_1_21 * t16 - a0_1_31 * s_theta_1;
+    let t18 = x_1 + (0.5 * (l_1 * t14) - t_1 * t17);
+    position[3] = t_1 * t3 + 0.5 * t9 + t18;
+    let t19 = a0_2_12 * t1 + a0_2_22 * t2 - a0_2_32 * s_theta_2;
+    let t20 = a0_2_12 * t5 + a0_2_22 * t6 + a0_2_32 * t7;
+    let t21 = l_2 * t20;
+    let t22 = a0_1_12 * t11 + a0_1_22 * t12 + a0_1_32 * t13;
+    let t23 = a0_1_12 * t15 + a0_1_22 * t16 - a0_1_32 * s_theta_1;
+    let t24 = y_1 + (0.5 * (l_1 * t22) - t_1 * t23);
+    position[4] = t_1 * t19 + 0.5 * t21 + t24;
+    let t25 = a0_2_13 * t1 + a0_2_23 * t2 - a0_2_33 * s_theta_2;
+    let t26 = a0_2_13 * t5 + a0_2_23 * t6 + a0_2_33 * t7;
+    let t27 = l_2 * t26;
+    let t28 = a0_1_13 * t11 + a0_1_23 * t12 + a0_1_33 * t13;
+    let t29 = a0_1_13 * t15 + a0_1_23 * t16 - a0_1_33 * s_theta_1;
+    let t30 = z_1 + (0.5 * (l_1 * t28) - t_1 * t29);
+    position[5] = t_1 * t25 + 0.5 * t27 + t30;
     let (s_psi_3, c_psi_3) = libm::sincos(psi_3);
     let (s_theta_3, c_theta_3) = libm::sincos(theta_3);
-    let t19 = c_psi_3 * c_theta_3;
+    let t31 = c_psi_3 * c_theta_3;
+    let t32 = s_psi_3 * c_theta_3;
+    let t33 = a0_3_11 * t31 + a0_3_21 * t32 - a0_3_31 * s_theta_3;
     let (s_phi_3, c_phi_3) = libm::sincos(phi_3);
-    let t20 = s_theta_3 * c_phi_3;
-    let t21 = c_psi_3 * t20 + s_psi_3 * s_phi_3;
-    let t22 = l_3 * t21;
-    let t23 = t8 + (t4 + t1 * d0);
-    position[6] = t_2 * t19 + 0.5 * t22 + t23;
-    let t24 = s_psi_3 * c_theta_3;
-    let t25 = s_psi_3 * t20 - c_psi_3 * s_phi_3;
-    let t26 = l_3 * t25;
-    let t27 = t14 + (t11 + t9 * d0);
-    position[7] = t_2 * t24 + 0.5 * t26 + t27;
-    let t28 = c_theta_3 * c_phi_3;
-    let t29 = l_3 * t28;
-    let t30 = t18 + (t16 - s_theta_2 * d0);
-    position[8] = 0.5 * t29 - t_2 * s_theta_3 + t30;
+    let t34 = s_theta_3 * c_phi_3;
+    let t35 = c_psi_3 * t34 + s_psi_3 * s_phi_3;
+    let t36 = s_psi_3 * t34 - c_psi_3 * s_phi_3;
+    let t37 = c_theta_3 * c_phi_3;
+    let t38 = a0_3_11 * t35 + a0_3_21 * t36 + a0_3_31 * t37;
+    let t39 = l_3 * t38;
+    let t40 = t18 + (t9 + t3 * d0);
+    position[6] = t_2 * t33 + 0.5 * t39 + t40;
+    let t41 = a0_3_12 * t31 + a0_3_22 * t32 - a0_3_32 * s_theta_3;
+    let t42 = a0_3_12 * t35 + a0_3_22 * t36 + a0_3_32 * t37;
+    let t43 = l_3 * t42;
+    let t44 = t24 + (t21 + t19 * d0);
+    position[7] = t_2 * t41 + 0.5 * t43 + t44;
+    let t45 = a0_3_13 * t31 + a0_3_23 * t32 - a0_3_33 * s_theta_3;
+    let t46 = a0_3_13 * t35 + a0_3_23 * t36 + a0_3_33 * t37;
+    let t47 = l_3 * t46;
+    let t48 = t30 + (t27 + t25 * d0);
+    position[8] = t_2 * t45 + 0.5 * t47 + t48;
     let (s_psi_4, c_psi_4) = libm::sincos(psi_4);
     let (s_theta_4, c_theta_4) = libm::sincos(theta_4);
-    let t31 = c_psi_4 * c_theta_4;
+    let t49 = c_psi_4 * c_theta_4;
+    let t50 = s_psi_4 * c_theta_4;
+    let t51 = a0_4_11 * t49 + a0_4_21 * t50 - a0_4_31 * s_theta_4;
     let (s_phi_4, c_phi_4) = libm::sincos(phi_4);
-    let t32 = s_theta_4 * c_phi_4;
-    let t33 = c_psi_4 * t32 + s_psi_4 * s_phi_4;
-    let t34 = l_4 * t33;
-    let t35 = t22 + t19 * d1 + t23;
-    position[9] = t_3 * t31 + 0.5 * t34 + t35;
-    let t36 = s_psi_4 * c_theta_4;
-    let t37 = s_psi_4 * t32 - c_psi_4 * s_phi_4;
-    let t38 = l_4 * t37;
-    let t39 = t26 + t24 * d1 + t27;
-    position[10] = t_3 * t36 + 0.5 * t38 + t39;
-    let t40 = c_theta_4 * c_phi_4;
-    let t41 = l_4 * t40;
-    let t42 = t29 - s_theta_3 * d1 + t30;
-    position[11] = 0.5 * t41 - t_3 * s_theta_4 + t42;
+    let t52 = s_theta_4 * c_phi_4;
+    let t53 = c_psi_4 * t52 + s_psi_4 * s_phi_4;
+    let t54 = s_psi_4 * t52 - c_psi_4 * s_phi_4;
+    let t55 = c_theta_4 * c_phi_4;
+    let t56 = a0_4_11 * t53 + a0_4_21 * t54 + a0_4_31 * t55;
+    let t57 = l_4 * t56;
+    let t58 = t39 + t33 * d1 + t40;
+    position[9] = t_3 * t51 + 0.5 * t57 + t58;
+    let t59 = a0_4_12 * t49 + a0_4_22 * t50 - a0_4_32 * s_theta_4;
+    let t60 = a0_4_12 * t53 + a0_4_22 * t54 + a0_4_32 * t55;
+    let t61 = l_4 * t60;
+    let t62 = t43 + t41 * d1 + t44;
+    position[10] = t_3 * t59 + 0.5 * t61 + t62;
+    let t63 = a0_4_13 * t49 + a0_4_23 * t50 - a0_4_33 * s_theta_4;
+    let t64 = a0_4_13 * t53 + a0_4_23 * t54 + a0_4_33 * t55;
+    let t65 = l_4 * t64;
+    let t66 = t47 + t45 * d1 + t48;
+    position[11] = t_3 * t63 + 0.5 * t65 + t66;
     let (s_psi_5, c_psi_5) = libm::sincos(psi_5);
     let (s_theta_5, c_theta_5) = libm::sincos(theta_5);
-    let t43 = c_psi_5 * c_theta_5;
+    let t67 = c_psi_5 * c_theta_5;
+    let t68 = s_psi_5 * c_theta_5;
+    let t69 = a0_5_11 * t67 + a0_5_21 * t68 - a0_5_31 * s_theta_5;
     let (s_phi_5, c_phi_5) = libm::sincos(phi_5);
-    let t44 = s_theta_5 * c_phi_5;
-    let t45 = c_psi_5 * t44 + s_psi_5 * s_phi_5;
-    position[12] = t_4 * t43 + 0.5 * (l_5 * t45) + (t34 + t31 * d2 + t35);
-    let t46 = s_psi_5 * c_theta_5;
-    let t47 = s_psi_5 * t44 - c_psi_5 * s_phi_5;
-    position[13] = t_4 * t46 + 0.5 * (l_5 * t47) + (t38 + t36 * d2 + t39);
-    let t48 = c_theta_5 * c_phi_5;
-    position[14] = 0.5 * (l_5 * t48) - t_4 * s_theta_5 + (t41 - s_theta_4 * d2 + t42);
+    let t70 = s_theta_5 * c_phi_5;
+    let t71 = c_psi_5 * t70 + s_psi_5 * s_phi_5;
+    let t72 = s_psi_5 * t70 - c_psi_5 * s_phi_5;
+    let t73 = c_theta_5 * c_phi_5;
+    let t74 = a0_5_11 * t71 + a0_5_21 * t72 + a0_5_31 * t73;
+    position[12] = t_4 * t69 + 0.5 * (l_5 * t74) + (t57 + t51 * d2 + t58);
+    let t75 = a0_5_12 * t67 + a0_5_22 * t68 - a0_5_32 * s_theta_5;
+    let t76 = a0_5_12 * t71 + a0_5_22 * t72 + a0_5_32 * t73;
+    position[13] = t_4 * t75 + 0.5 * (l_5 * t76) + (t61 + t59 * d2 + t62);
+    let t77 = a0_5_13 * t67 + a0_5_23 * t68 - a0_5_33 * s_theta_5;
+    let t78 = a0_5_13 * t71 + a0_5_23 * t72 + a0_5_33 * t73;
+    position[14] = t_4 * t77 + 0.5 * (l_5 * t78) + (t65 + t63 * d2 + t66);
     let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
     let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
-    let t49 = c_psi_h * c_theta_h;
+    let t79 = c_psi_h * c_theta_h;
+    let t80 = s_psi_h * c_theta_h;
+    let t81 = a0_h_11 * t79 + a0_h_21 * t80 - a0_h_31 * s_theta_h;
     let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
-    let t50 = s_theta_h * c_phi_h;
-    let t51 = c_psi_h * t50 + s_psi_h * s_phi_h;
-    let t52 = nx - t_0;
-    let t53 = s_theta_1 * s_phi_1;
-    let t54 = c_psi_1 * t53 - s_psi_1 * c_phi_1;
-    let t55 = nz + d3;
-    position[15] = d_h * t49 - r_h * t51 + (x_1 + (t7 * t52 + ny * t54 + t6 * t55));
-    let t56 = s_psi_h * c_theta_h;
-    let t57 = s_psi_h * t50 - c_psi_h * s_phi_h;
-    let t58 = s_psi_1 * t53 + c_psi_1 * c_phi_1;
-    position[16] = d_h * t56 - r_h * t57 + (y_1 + (t13 * t52 + ny * t58 + t12 * t55));
-    let t59 = c_theta_1 * s_phi_1;
-    let t60 = c_theta_h * c_phi_h;
-    position[17] = z_1 + (ny * t59 - s_theta_1 * t52 + t17 * t55)
-        - (d_h * s_theta_h + r_h * t60);
+    let t82 = s_theta_h * c_phi_h;
+    let t83 = c_psi_h * t82 + s_psi_h * s_phi_h;
+    let t84 = s_psi_h * t82 - c_psi_h * s_phi_h;
+    let t85 = c_theta_h * c_phi_h;
+    let t86 = a0_h_11 * t83 + a0_h_21 * t84 + a0_h_31 * t85;
+    let t87 = nx - t_0;
+    let t88 = s_theta_1 * s_phi_1;
+    let t89 = c_psi_1 * t88 - s_psi_1 * c_phi_1;
+    let t90 = s_psi_1 * t88 + c_psi_1 * c_phi_1;
+    let t91 = c_theta_1 * s_phi_1;
+    let t92 = a0_1_11 * t89 + a0_1_21 * t90 + a0_1_31 * t91;
+    let t93 = nz + d3;
+    position[15] = d_h * t81 - r_h * t86 + (x_1 + (t17 * t87 + ny * t92 + t14 * t93));
+    let t94 = a0_h_12 * t79 + a0_h_22 * t80 - a0_h_32 * s_theta_h;
+    let t95 = a0_h_12 * t83 + a0_h_22 * t84 + a0_h_32 * t85;
+    let t96 = a0_1_12 * t89 + a0_1_22 * t90 + a0_1_32 * t91;
+    position[16] = d_h * t94 - r_h * t95 + (y_1 + (t23 * t87 + ny * t96 + t22 * t93));
+    let t97 = a0_h_13 * t79 + a0_h_23 * t80 - a0_h_33 * s_theta_h;
+    let t98 = a0_h_13 * t83 + a0_h_23 * t84 + a0_h_33 * t85;
+    let t99 = a0_1_13 * t89 + a0_1_23 * t90 + a0_1_33 * t91;
+    position[17] = d_h * t97 - r_h * t98 + (z_1 + (t29 * t87 + ny * t99 + t28 * t93));
     // CG velocities, d/dt of the constraint loops (seed 4.4, 4.5.4)
     velocity[0] = x_1_dot;
     velocity[1] = y_1_dot;
     velocity[2] = z_1_dot;
-    let t61 = psi_1_dot * t59 + theta_1_dot * c_phi_1;
-    let t62 = l_1 * t61;
-    let t63 = psi_1_dot * t17 - theta_1_dot * s_phi_1;
-    let t64 = phi_1_dot - psi_1_dot * s_theta_1;
-    let t65 = t_1 * t63 + 0.5 * (l_1 * t64);
-    let t66 = t_1 * t61;
-    let t67 = x_1_dot + (0.5 * (t7 * t62) - t54 * t65 + t6 * t66);
-    let t68 = c_theta_2 * s_phi_2;
-    let t69 = psi_2_dot * t68 + theta_2_dot * c_phi_2;
-    let t70 = l_2 * t69;
-    let t71 = t1 * t70;
-    let t72 = s_theta_2 * s_phi_2;
-    let t73 = c_psi_2 * t72 - s_psi_2 * c_phi_2;
-    let t74 = psi_2_dot * t15 - theta_2_dot * s_phi_2;
-    let t75 = phi_2_dot - psi_2_dot * s_theta_2;
-    let t76 = l_2 * t75;
-    let t77 = t_1 * t74 - 0.5 * t76;
-    let t78 = t_1 * t69;
-    velocity[3] = t67 + (0.5 * t71 + t73 * t77 - t3 * t78);
-    let t79 = y_1_dot + (0.5 * (t13 * t62) - t58 * t65 + t12 * t66);
-    let t80 = t9 * t70;
-    let t81 = s_psi_2 * t72 + c_psi_2 * c_phi_2;
-    velocity[4] = t79 + (0.5 * t80 + t81 * t77 - t10 * t78);
-    let t82 = z_1_dot + (-0.5 * (s_theta_1 * t62) - t59 * t65 + t17 * t66);
-    let t83 = s_theta_2 * t70;
-    velocity[5] = t82 + (-0.5 * t83 + t68 * t77 - t15 * t78);
-    let t84 = c_theta_3 * s_phi_3;
-    let t85 = psi_3_dot * t84 + theta_3_dot * c_phi_3;
-    let t86 = l_3 * t85;
-    let t87 = t19 * t86;
-    let t88 = s_theta_3 * s_phi_3;
-    let t89 = c_psi_3 * t88 - s_psi_3 * c_phi_3;
-    let t90 = psi_3_dot * t28 - theta_3_dot * s_phi_3;
-    let t91 = phi_3_dot - psi_3_dot * s_theta_3;
-    let t92 = l_3 * t91;
-    let t93 = t_2 * t90 - 0.5 * t92;
-    let t94 = t_2 * t85;
-    let t95 = t74 * d0 - t76;
-    let t96 = t69 * d0;
-    let t97 = t67 + (t71 + t73 * t95 - t3 * t96);
-    velocity[6] = 0.5 * t87 + t89 * t93 - t21 * t94 + t97;
-    let t98 = t24 * t86;
-    let t99 = s_psi_3 * t88 + c_psi_3 * c_phi_3;
-    let t100 = t79 + (t80 + t81 * t95 - t10 * t96);
-    velocity[7] = 0.5 * t98 + t99 * t93 - t25 * t94 + t100;
-    let t101 = s_theta_3 * t86;
-    let t102 = t82 + (t68 * t95 - t83 - t15 * t96);
-    velocity[8] = -0.5 * t101 + t84 * t93 - t28 * t94 + t102;
-    let t103 = c_theta_4 * s_phi_4;
-    let t104 = psi_4_dot * t103 + theta_4_dot * c_phi_4;
-    let t105 = l_4 * t104;
-    let t106 = t31 * t105;
-    let t107 = s_theta_4 * s_phi_4;
-    let t108 = c_psi_4 * t107 - s_psi_4 * c_phi_4;
-    let t109 = psi_4_dot * t40 - theta_4_dot * s_phi_4;
-    let t110 = phi_4_dot - psi_4_dot * s_theta_4;
-    let t111 = l_4 * t110;
-    let t112 = t_3 * t109 - 0.5 * t111;
-    let t113 = t_3 * t104;
-    let t114 = t90 * d1 - t92;
-    let t115 = t85 * d1;
-    let t116 = t97 + (t87 + t89 * t114 - t21 * t115);
-    velocity[9] = 0.5 * t106 + t108 * t112 - t33 * t113 + t116;
-    let t117 = t36 * t105;
-    let t118 = s_psi_4 * t107 + c_psi_4 * c_phi_4;
-    let t119 = t100 + (t98 + t99 * t114 - t25 * t115);
-    velocity[10] = 0.5 * t117 + t118 * t112 - t37 * t113 + t119;
-    let t120 = s_theta_4 * t105;
-    let t121 = t102 + (t84 * t114 - t101 - t28 * t115);
-    velocity[11] = -0.5 * t120 + t103 * t112 - t40 * t113 + t121;
-    let t122 = c_theta_5 * s_phi_5;
-    let t123 = psi_5_dot * t122 + theta_5_dot * c_phi_5;
-    let t124 = l_5 * t123;
-    let t125 = s_theta_5 * s_phi_5;
-    let t126 = psi_5_dot * t48 - theta_5_dot * s_phi_5;
-    let t127 = phi_5_dot - psi_5_dot * s_theta_5;
-    let t128 = t_4 * t126 - 0.5 * (l_5 * t127);
-    let t129 = t_4 * t123;
-    let t130 = t109 * d2 - t111;
-    let t131 = t104 * d2;
-    let t132 = 0.5 * (t43 * t124) + (c_psi_5 * t125 - s_psi_5 * c_phi_5) * t128
-        - t45 * t129 + (t116 + (t106 + t108 * t130 - t33 * t131));
-    velocity[12] = t132;
-    let t133 = 0.5 * (t46 * t124) + (s_psi_5 * t125 + c_psi_5 * c_phi_5) * t128
-        - t47 * t129 + (t119 + (t117 + t118 * t130 - t37 * t131));
-    velocity[13] = t133;
-    velocity[14] = -0.5 * (s_theta_5 * t124) + t122 * t128 - t48 * t129
-        + (t121 + (t103 * t130 - t120 - t40 * t131));
-    let t134 = s_theta_h * s_phi_h;
-    let t135 = psi_h_dot * t60 - theta_h_dot * s_phi_h;
-    let t136 = phi_h_dot - psi_h_dot * s_theta_h;
-    let t137 = d_h * t135 + r_h * t136;
-    let t138 = c_theta_h * s_phi_h;
-    let t139 = psi_h_dot * t138 + theta_h_dot * c_phi_h;
-    let t140 = r_h * t139;
-    let t141 = d_h * t139;
-    let t142 = nz_dot + (ny * t64 - t61 * t52);
-    let t143 = nx_dot + (t61 * t55 - ny * t63);
-    let t144 = ny_dot + (t63 * t52 - t64 * t55);
-    let t145 = (c_psi_h * t134 - s_psi_h * c_phi_h) * t137 - t49 * t140 - t51 * t141
-        + (x_1_dot + (t6 * t142 + (t7 * t143 + t54 * t144)));
-    velocity[15] = t145;
-    let t146 = (s_psi_h * t134 + c_psi_h * c_phi_h) * t137 - t56 * t140 - t57 * t141
-        + (y_1_dot + (t12 * t142 + (t13 * t143 + t58 * t144)));
-    velocity[16] = t146;
-    velocity[17] = s_theta_h * t140 + t138 * t137 - t60 * t141
-        + (z_1_dot + (t17 * t142 + (t59 * t144 - s_theta_1 * t143)));
+    let t100 = psi_1_dot * t91 + theta_1_dot * c_phi_1;
+    let t101 = l_1 * t100;
+    let t102 = psi_1_dot * t13 - theta_1_dot * s_phi_1;
+    let t103 = phi_1_dot - psi_1_dot * s_theta_1;
+    let t104 = t_1 * t102 + 0.5 * (l_1 * t103);
+    let t105 = t_1 * t100;
+    let t106 = x_1_dot + (0.5 * (t17 * t101) - t92 * t104 + t14 * t105);
+    let t107 = c_theta_2 * s_phi_2;
+    let t108 = psi_2_dot * t107 + theta_2_dot * c_phi_2;
+    let t109 = l_2 * t108;
+    let t110 = t3 * t109;
+    let t111 = s_theta_2 * s_phi_2;
+    let t112 = c_psi_2 * t111 - s_psi_2 * c_phi_2;
+    let t113 = s_psi_2 * t111 + c_psi_2 * c_phi_2;
+    let t114 = a0_2_11 * t112 + a0_2_21 * t113 + a0_2_31 * t107;
+    let t115 = psi_2_dot * t7 - theta_2_dot * s_phi_2;
+    let t116 = phi_2_dot - psi_2_dot * s_theta_2;
+    let t117 = l_2 * t116;
+    let t118 = t_1 * t115 - 0.5 * t117;
+    let t119 = t_1 * t108;
+    velocity[3] = t106 + (0.5 * t110 + t114 * t118 - t8 * t119);
+    let t120 = y_1_dot + (0.5 * (t23 * t101) - t96 * t104 + t22 * t105);
+    let t121 = t19 * t109;
+    let t122 = a0_2_12 * t112 + a0_2_22 * t113 + a0_2_32 * t107;
+    velocity[4] = t120 + (0.5 * t121 + t122 * t118 - t20 * t119);
+    let t123 = z_1_dot + (0.5 * (t29 * t101) - t99 * t104 + t28 * t105);
+    let t124 = t25 * t109;
+    let t125 = a0_2_13 * t112 + a0_2_23 * t113 + a0_2_33 * t107;
+    velocity[5] = t123 + (0.5 * t124 + t125 * t118 - t26 * t119);
+    let t126 = c_theta_3 * s_phi_3;
+    let t127 = psi_3_dot * t126 + theta_3_dot * c_phi_3;
+    let t128 = l_3 * t127;
+    let t129 = t33 * t128;
+    let t130 = s_theta_3 * s_phi_3;
+    let t131 = c_psi_3 * t130 - s_psi_3 * c_phi_3;
+    let t132 = s_psi_3 * t130 + c_psi_3 * c_phi_3;
+    let t133 = a0_3_11 * t131 + a0_3_21 * t132 + a0_3_31 * t126;
+    let t134 = psi_3_dot * t37 - theta_3_dot * s_phi_3;
+    let t135 = phi_3_dot - psi_3_dot * s_theta_3;
+    let t136 = l_3 * t135;
+    let t137 = t_2 * t134 - 0.5 * t136;
+    let t138 = t_2 * t127;
+    let t139 = t115 * d0 - t117;
+    let t140 = t108 * d0;
+    let t141 = t106 + (t110 + t114 * t139 - t8 * t140);
+    velocity[6] = 0.5 * t129 + t133 * t137 - t38 * t138 + t141;
+    let t142 = t41 * t128;
+    let t143 = a0_3_12 * t131 + a0_3_22 * t132 + a0_3_32 * t126;
+    let t144 = t120 + (t121 + t122 * t139 - t20 * t140);
+    velocity[7] = 0.5 * t142 + t143 * t137 - t42 * t138 + t144;
+    let t145 = t45 * t128;
+    let t146 = a0_3_13 * t131 + a0_3_23 * t132 + a0_3_33 * t126;
+    let t147 = t123 + (t124 + t125 * t139 - t26 * t140);
+    velocity[8] = 0.5 * t145 + t146 * t137 - t46 * t138 + t147;
+    let t148 = c_theta_4 * s_phi_4;
+    let t149 = psi_4_dot * t148 + theta_4_dot * c_phi_4;
+    let t150 = l_4 * t149;
+    let t151 = t51 * t150;
+    let t152 = s_theta_4 * s_phi_4;
+    let t153 = c_psi_4 * t152 - s_psi_4 * c_phi_4;
+    let t154 = s_psi_4 * t152 + c_psi_4 * c_phi_4;
+    let t155 = a0_4_11 * t153 + a0_4_21 * t154 + a0_4_31 * t148;
+    let t156 = psi_4_dot * t55 - theta_4_dot * s_phi_4;
+    let t157 = phi_4_dot - psi_4_dot * s_theta_4;
+    let t158 = l_4 * t157;
+    let t159 = t_3 * t156 - 0.5 * t158;
+    let t160 = t_3 * t149;
+    let t161 = t134 * d1 - t136;
+    let t162 = t127 * d1;
+    let t163 = t141 + (t129 + t133 * t161 - t38 * t162);
+    velocity[9] = 0.5 * t151 + t155 * t159 - t56 * t160 + t163;
+    let t164 = t59 * t150;
+    let t165 = a0_4_12 * t153 + a0_4_22 * t154 + a0_4_32 * t148;
+    let t166 = t144 + (t142 + t143 * t161 - t42 * t162);
+    velocity[10] = 0.5 * t164 + t165 * t159 - t60 * t160 + t166;
+    let t167 = t63 * t150;
+    let t168 = a0_4_13 * t153 + a0_4_23 * t154 + a0_4_33 * t148;
+    let t169 = t147 + (t145 + t146 * t161 - t46 * t162);
+    velocity[11] = 0.5 * t167 + t168 * t159 - t64 * t160 + t169;
+    let t170 = c_theta_5 * s_phi_5;
+    let t171 = psi_5_dot * t170 + theta_5_dot * c_phi_5;
+    let t172 = l_5 * t171;
+    let t173 = s_theta_5 * s_phi_5;
+    let t174 = c_psi_5 * t173 - s_psi_5 * c_phi_5;
+    let t175 = s_psi_5 * t173 + c_psi_5 * c_phi_5;
+    let t176 = psi_5_dot * t73 - theta_5_dot * s_phi_5;
+    let t177 = phi_5_dot - psi_5_dot * s_theta_5;
+    let t178 = t_4 * t176 - 0.5 * (l_5 * t177);
+    let t179 = t_4 * t171;
+    let t180 = t156 * d2 - t158;
+    let t181 = t149 * d2;
+    let t182 = 0.5 * (t69 * t172)
+        + (a0_5_11 * t174 + a0_5_21 * t175 + a0_5_31 * t170) * t178 - t74 * t179
+        + (t163 + (t151 + t155 * t180 - t56 * t181));
+    velocity[12] = t182;
+    let t183 = 0.5 * (t75 * t172)
+        + (a0_5_12 * t174 + a0_5_22 * t175 + a0_5_32 * t170) * t178 - t76 * t179
+        + (t166 + (t164 + t165 * t180 - t60 * t181));
+    velocity[13] = t183;
+    let t184 = 0.5 * (t77 * t172)
+        + (a0_5_13 * t174 + a0_5_23 * t175 + a0_5_33 * t170) * t178 - t78 * t179
+        + (t169 + (t167 + t168 * t180 - t64 * t181));
+    velocity[14] = t184;
+    let t185 = s_theta_h * s_phi_h;
+    let t186 = c_psi_h * t185 - s_psi_h * c_phi_h;
+    let t187 = s_psi_h * t185 + c_psi_h * c_phi_h;
+    let t188 = c_theta_h * s_phi_h;
+    let t189 = psi_h_dot * t85 - theta_h_dot * s_phi_h;
+    let t190 = phi_h_dot - psi_h_dot * s_theta_h;
+    let t191 = d_h * t189 + r_h * t190;
+    let t192 = psi_h_dot * t188 + theta_h_dot * c_phi_h;
+    let t193 = r_h * t192;
+    let t194 = d_h * t192;
+    let t195 = nz_dot + (ny * t103 - t100 * t87);
+    let t196 = nx_dot + (t100 * t93 - ny * t102);
+    let t197 = ny_dot + (t102 * t87 - t103 * t93);
+    let t198 = (a0_h_11 * t186 + a0_h_21 * t187 + a0_h_31 * t188) * t191 - t81 * t193
+        - t86 * t194 + (x_1_dot + (t14 * t195 + (t17 * t196 + t92 * t197)));
+    velocity[15] = t198;
+    let t199 = (a0_h_12 * t186 + a0_h_22 * t187 + a0_h_32 * t188) * t191 - t94 * t193
+        - t95 * t194 + (y_1_dot + (t22 * t195 + (t23 * t196 + t96 * t197)));
+    velocity[16] = t199;
+    let t200 = (a0_h_13 * t186 + a0_h_23 * t187 + a0_h_33 * t188) * t191 - t97 * t193
+        - t98 * t194 + (z_1_dot + (t28 * t195 + (t29 * t196 + t99 * t197)));
+    velocity[17] = t200;
     // body-axis angular velocities (seed 4.3.6)
-    omega[0] = t64;
-    omega[1] = t61;
-    omega[2] = t63;
-    omega[3] = t75;
-    omega[4] = t69;
-    omega[5] = t74;
-    omega[6] = t91;
-    omega[7] = t85;
-    omega[8] = t90;
-    omega[9] = t110;
-    omega[10] = t104;
-    omega[11] = t109;
-    omega[12] = t127;
-    omega[13] = t123;
-    omega[14] = t126;
-    omega[15] = t136;
-    omega[16] = t139;
-    omega[17] = t135;
+    omega[0] = t103;
+    omega[1] = t100;
+    omega[2] = t102;
+    omega[3] = t116;
+    omega[4] = t108;
+    omega[5] = t115;
+    omega[6] = t135;
+    omega[7] = t127;
+    omega[8] = t134;
+    omega[9] = t157;
+    omega[10] = t149;
+    omega[11] = t156;
+    omega[12] = t177;
+    omega[13] = t171;
+    omega[14] = t176;
+    omega[15] = t190;
+    omega[16] = t192;
+    omega[17] = t189;
 }
 pub const ACCELERATIONS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
-    add: 407,
-    mul: 643,
+    add: 623,
+    mul: 967,
     div: 0,
     neg: 0,
     trig: 36,
@@ -4779,15 +6045,15 @@ pub const ACCELERATIONS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 1806 | 4365 | 0 | 0 | 3424 | 0 | 9595 |
-/// | after CSE | 407 | 643 | 0 | 0 | 36 | 0 | 1086 |
+/// | before CSE | 3150 | 7821 | 0 | 0 | 6432 | 0 | 17403 |
+/// | after CSE | 623 | 967 | 0 | 0 | 36 | 0 | 1626 |
 ///
-/// 279 `let` statements.
+/// 379 `let` statements.
 pub fn accelerations(
     q: &[f64; 24],
     qd: &[f64; 24],
     qdd: &[f64; 24],
-    p: &[f64; 37],
+    p: &[f64; 92],
     d: &[f64; 42],
     acceleration: &mut [f64; 18],
     alpha: &mut [f64; 18],
@@ -4846,6 +6112,60 @@ pub fn accelerations(
     let t_4 = p[29];
     let r_h = p[34];
     let d_h = p[35];
+    let a0_1_11 = p[37];
+    let a0_1_12 = p[38];
+    let a0_1_13 = p[39];
+    let a0_1_21 = p[40];
+    let a0_1_22 = p[41];
+    let a0_1_23 = p[42];
+    let a0_1_31 = p[43];
+    let a0_1_32 = p[44];
+    let a0_1_33 = p[45];
+    let a0_2_11 = p[46];
+    let a0_2_12 = p[47];
+    let a0_2_13 = p[48];
+    let a0_2_21 = p[49];
+    let a0_2_22 = p[50];
+    let a0_2_23 = p[51];
+    let a0_2_31 = p[52];
+    let a0_2_32 = p[53];
+    let a0_2_33 = p[54];
+    let a0_3_11 = p[55];
+    let a0_3_12 = p[56];
+    let a0_3_13 = p[57];
+    let a0_3_21 = p[58];
+    let a0_3_22 = p[59];
+    let a0_3_23 = p[60];
+    let a0_3_31 = p[61];
+    let a0_3_32 = p[62];
+    let a0_3_33 = p[63];
+    let a0_4_11 = p[64];
+    let a0_4_12 = p[65];
+    let a0_4_13 = p[66];
+    let a0_4_21 = p[67];
+    let a0_4_22 = p[68];
+    let a0_4_23 = p[69];
+    let a0_4_31 = p[70];
+    let a0_4_32 = p[71];
+    let a0_4_33 = p[72];
+    let a0_5_11 = p[73];
+    let a0_5_12 = p[74];
+    let a0_5_13 = p[75];
+    let a0_5_21 = p[76];
+    let a0_5_22 = p[77];
+    let a0_5_23 = p[78];
+    let a0_5_31 = p[79];
+    let a0_5_32 = p[80];
+    let a0_5_33 = p[81];
+    let a0_h_11 = p[82];
+    let a0_h_12 = p[83];
+    let a0_h_13 = p[84];
+    let a0_h_21 = p[85];
+    let a0_h_22 = p[86];
+    let a0_h_23 = p[87];
+    let a0_h_31 = p[88];
+    let a0_h_32 = p[89];
+    let a0_h_33 = p[90];
     let x_1_ddot = qdd[0];
     let y_1_ddot = qdd[1];
     let z_1_ddot = qdd[2];
@@ -4884,355 +6204,465 @@ pub fn accelerations(
     let t2 = psi_2_dot * t1 - theta_2_dot * s_phi_2;
     let t3 = l_2 * (phi_2_dot - psi_2_dot * s_theta_2);
     let t4 = t_1 * t2 - 0.5 * t3;
-    let (s_psi_2, c_psi_2) = libm::sincos(psi_2);
-    let t5 = theta_2_dot * c_theta_2;
-    let t6 = phi_2_dot * c_phi_2;
-    let t7 = s_phi_2 * t5 + s_theta_2 * t6;
+    let t5 = phi_2_dot * c_phi_2;
+    let t6 = theta_2_dot * s_theta_2;
+    let t7 = c_theta_2 * t5 - s_phi_2 * t6;
     let t8 = s_theta_2 * s_phi_2;
-    let t9 = psi_2_dot * s_psi_2;
-    let t10 = psi_2_dot * c_psi_2;
-    let t11 = phi_2_dot * s_phi_2;
-    let t12 = c_psi_2 * t7 - t8 * t9 - (c_phi_2 * t10 - s_psi_2 * t11);
-    let t13 = c_psi_2 * t8 - s_psi_2 * c_phi_2;
-    let t14 = theta_2_dot * s_theta_2;
-    let t15 = c_phi_2 * t14 + c_theta_2 * t11;
-    let t16 = t1 * psi_2_ddot - psi_2_dot * t15
-        - (s_phi_2 * theta_2_ddot + theta_2_dot * t6);
-    let t17 = phi_2_ddot - (s_theta_2 * psi_2_ddot + psi_2_dot * t5);
-    let t18 = l_2 * t17;
-    let t19 = t_1 * t16 - 0.5 * t18;
-    let t20 = c_theta_2 * s_phi_2;
-    let t21 = c_theta_2 * t6 - s_phi_2 * t14;
-    let t22 = c_phi_2 * theta_2_ddot - theta_2_dot * t11
-        + (t20 * psi_2_ddot + psi_2_dot * t21);
-    let t23 = l_2 * t22;
-    let t24 = psi_2_dot * t20 + theta_2_dot * c_phi_2;
-    let t25 = l_2 * t24;
-    let t26 = c_psi_2 * c_theta_2 * t23 - t25 * (c_theta_2 * t9 + c_psi_2 * t14);
-    let t27 = t_1 * t24;
-    let t28 = c_phi_2 * t5 - s_theta_2 * t11;
-    let t29 = s_theta_2 * c_phi_2;
-    let t30 = s_phi_2 * t10 + s_psi_2 * t6 + (c_psi_2 * t28 - t29 * t9);
-    let t31 = c_psi_2 * t29 + s_psi_2 * s_phi_2;
-    let t32 = t_1 * t22;
+    let (s_psi_2, c_psi_2) = libm::sincos(psi_2);
+    let t9 = psi_2_dot * c_psi_2;
+    let t10 = theta_2_dot * c_theta_2;
+    let t11 = s_phi_2 * t10 + s_theta_2 * t5;
+    let t12 = psi_2_dot * s_psi_2;
+    let t13 = phi_2_dot * s_phi_2;
+    let t14 = t8 * t9 + s_psi_2 * t11 - (c_phi_2 * t12 + c_psi_2 * t13);
+    let t15 = c_psi_2 * t11 - t8 * t12 - (c_phi_2 * t9 - s_psi_2 * t13);
+    let t16 = a0_2_31 * t7 + (a0_2_21 * t14 + a0_2_11 * t15);
+    let t17 = c_psi_2 * t8 - s_psi_2 * c_phi_2;
+    let t18 = s_psi_2 * t8 + c_psi_2 * c_phi_2;
+    let t19 = c_theta_2 * s_phi_2;
+    let t20 = a0_2_11 * t17 + a0_2_21 * t18 + a0_2_31 * t19;
+    let t21 = c_phi_2 * t6 + c_theta_2 * t13;
+    let t22 = t1 * psi_2_ddot - psi_2_dot * t21
+        - (s_phi_2 * theta_2_ddot + theta_2_dot * t5);
+    let t23 = phi_2_ddot - (s_theta_2 * psi_2_ddot + psi_2_dot * t10);
+    let t24 = l_2 * t23;
+    let t25 = t_1 * t22 - 0.5 * t24;
+    let t26 = psi_2_dot * t19 + theta_2_dot * c_phi_2;
+    let t27 = l_2 * t26;
+    let t28 = c_theta_2 * t9 - s_psi_2 * t6;
+    let t29 = c_theta_2 * t12 + c_psi_2 * t6;
+    let t30 = c_psi_2 * c_theta_2;
+    let t31 = s_psi_2 * c_theta_2;
+    let t32 = c_phi_2 * theta_2_ddot - theta_2_dot * t13
+        + (t19 * psi_2_ddot + psi_2_dot * t7);
+    let t33 = l_2 * t32;
+    let t34 = t27 * (a0_2_21 * t28 - a0_2_11 * t29 - a0_2_31 * t10)
+        + (a0_2_11 * t30 + a0_2_21 * t31 - a0_2_31 * s_theta_2) * t33;
+    let t35 = t_1 * t26;
+    let t36 = s_theta_2 * c_phi_2;
+    let t37 = c_phi_2 * t10 - s_theta_2 * t13;
+    let t38 = t36 * t9 + s_psi_2 * t37 - (c_psi_2 * t5 - s_phi_2 * t12);
+    let t39 = s_phi_2 * t9 + s_psi_2 * t5 + (c_psi_2 * t37 - t36 * t12);
+    let t40 = a0_2_21 * t38 + a0_2_11 * t39 - a0_2_31 * t21;
+    let t41 = c_psi_2 * t36 + s_psi_2 * s_phi_2;
+    let t42 = s_psi_2 * t36 - c_psi_2 * s_phi_2;
+    let t43 = a0_2_11 * t41 + a0_2_21 * t42 + a0_2_31 * t1;
+    let t44 = t_1 * t32;
     let (s_theta_1, c_theta_1) = libm::sincos(theta_1);
     let (s_phi_1, c_phi_1) = libm::sincos(phi_1);
-    let t33 = c_theta_1 * s_phi_1;
-    let t34 = psi_1_dot * t33 + theta_1_dot * c_phi_1;
-    let t35 = t_1 * t34;
+    let t45 = c_theta_1 * s_phi_1;
+    let t46 = psi_1_dot * t45 + theta_1_dot * c_phi_1;
+    let t47 = t_1 * t46;
+    let t48 = s_theta_1 * c_phi_1;
     let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
-    let t36 = psi_1_dot * c_psi_1;
-    let t37 = phi_1_dot * c_phi_1;
-    let t38 = theta_1_dot * c_theta_1;
-    let t39 = phi_1_dot * s_phi_1;
-    let t40 = c_phi_1 * t38 - s_theta_1 * t39;
-    let t41 = s_theta_1 * c_phi_1;
-    let t42 = psi_1_dot * s_psi_1;
-    let t43 = s_phi_1 * t36 + s_psi_1 * t37 + (c_psi_1 * t40 - t41 * t42);
-    let t44 = c_psi_1 * t41 + s_psi_1 * s_phi_1;
-    let t45 = theta_1_dot * s_theta_1;
-    let t46 = c_theta_1 * t37 - s_phi_1 * t45;
-    let t47 = c_phi_1 * theta_1_ddot - theta_1_dot * t39
-        + (t33 * psi_1_ddot + psi_1_dot * t46);
-    let t48 = t_1 * t47;
-    let t49 = c_psi_1 * c_theta_1;
-    let t50 = l_1 * t47;
-    let t51 = l_1 * t34;
-    let t52 = c_theta_1 * t42 + c_psi_1 * t45;
-    let t53 = c_theta_1 * c_phi_1;
-    let t54 = psi_1_dot * t53 - theta_1_dot * s_phi_1;
-    let t55 = phi_1_dot - psi_1_dot * s_theta_1;
-    let t56 = t_1 * t54 + 0.5 * (l_1 * t55);
-    let t57 = s_phi_1 * t38 + s_theta_1 * t37;
-    let t58 = s_theta_1 * s_phi_1;
-    let t59 = c_psi_1 * t57 - t58 * t42 - (c_phi_1 * t36 - s_psi_1 * t39);
-    let t60 = c_psi_1 * t58 - s_psi_1 * c_phi_1;
-    let t61 = phi_1_ddot - (s_theta_1 * psi_1_ddot + psi_1_dot * t38);
-    let t62 = c_phi_1 * t45 + c_theta_1 * t39;
-    let t63 = t53 * psi_1_ddot - psi_1_dot * t62
-        - (s_phi_1 * theta_1_ddot + theta_1_dot * t37);
-    let t64 = 0.5 * (l_1 * t61) + t_1 * t63;
-    let t65 = x_1_ddot
-        + (t35 * t43 + t44 * t48
-            + (0.5 * (t49 * t50 - t51 * t52) - (t56 * t59 + t60 * t64)));
-    acceleration[3] = t4 * t12 + t13 * t19 + 0.5 * t26 - (t27 * t30 + t31 * t32) + t65;
-    let t66 = t8 * t10 + s_psi_2 * t7 - (c_phi_2 * t9 + c_psi_2 * t11);
-    let t67 = s_psi_2 * t8 + c_psi_2 * c_phi_2;
-    let t68 = t25 * (c_theta_2 * t10 - s_psi_2 * t14) + s_psi_2 * c_theta_2 * t23;
-    let t69 = t29 * t10 + s_psi_2 * t28 - (c_psi_2 * t6 - s_phi_2 * t9);
-    let t70 = s_psi_2 * t29 - c_psi_2 * s_phi_2;
-    let t71 = t41 * t36 + s_psi_1 * t40 - (c_psi_1 * t37 - s_phi_1 * t42);
-    let t72 = s_psi_1 * t41 - c_psi_1 * s_phi_1;
-    let t73 = c_theta_1 * t36 - s_psi_1 * t45;
-    let t74 = s_psi_1 * c_theta_1;
-    let t75 = t58 * t36 + s_psi_1 * t57 - (c_phi_1 * t42 + c_psi_1 * t39);
-    let t76 = s_psi_1 * t58 + c_psi_1 * c_phi_1;
-    let t77 = y_1_ddot
-        + (t35 * t71 + t72 * t48
-            + (0.5 * (t51 * t73 + t74 * t50) - (t56 * t75 + t76 * t64)));
-    acceleration[4] = t4 * t66 + t67 * t19 + 0.5 * t68 - (t27 * t69 + t70 * t32) + t77;
-    let t78 = t25 * t5 + s_theta_2 * t23;
-    let t79 = z_1_ddot
-        + (t53 * t48 - t35 * t62
-            + (-0.5 * (t51 * t38 + s_theta_1 * t50) - (t56 * t46 + t33 * t64)));
-    acceleration[5] = t4 * t21 + t20 * t19 + -0.5 * t78 - (t1 * t32 - t27 * t15) + t79;
+    let t49 = psi_1_dot * c_psi_1;
+    let t50 = theta_1_dot * c_theta_1;
+    let t51 = phi_1_dot * s_phi_1;
+    let t52 = c_phi_1 * t50 - s_theta_1 * t51;
+    let t53 = phi_1_dot * c_phi_1;
+    let t54 = psi_1_dot * s_psi_1;
+    let t55 = t48 * t49 + s_psi_1 * t52 - (c_psi_1 * t53 - s_phi_1 * t54);
+    let t56 = s_phi_1 * t49 + s_psi_1 * t53 + (c_psi_1 * t52 - t48 * t54);
+    let t57 = theta_1_dot * s_theta_1;
+    let t58 = c_phi_1 * t57 + c_theta_1 * t51;
+    let t59 = a0_1_21 * t55 + a0_1_11 * t56 - a0_1_31 * t58;
+    let t60 = c_psi_1 * t48 + s_psi_1 * s_phi_1;
+    let t61 = s_psi_1 * t48 - c_psi_1 * s_phi_1;
+    let t62 = c_theta_1 * c_phi_1;
+    let t63 = a0_1_11 * t60 + a0_1_21 * t61 + a0_1_31 * t62;
+    let t64 = c_theta_1 * t53 - s_phi_1 * t57;
+    let t65 = c_phi_1 * theta_1_ddot - theta_1_dot * t51
+        + (t45 * psi_1_ddot + psi_1_dot * t64);
+    let t66 = t_1 * t65;
+    let t67 = l_1 * t46;
+    let t68 = c_theta_1 * t49 - s_psi_1 * t57;
+    let t69 = c_theta_1 * t54 + c_psi_1 * t57;
+    let t70 = a0_1_21 * t68 - a0_1_11 * t69 - a0_1_31 * t50;
+    let t71 = c_psi_1 * c_theta_1;
+    let t72 = s_psi_1 * c_theta_1;
+    let t73 = a0_1_11 * t71 + a0_1_21 * t72 - a0_1_31 * s_theta_1;
+    let t74 = l_1 * t65;
+    let t75 = psi_1_dot * t62 - theta_1_dot * s_phi_1;
+    let t76 = phi_1_dot - psi_1_dot * s_theta_1;
+    let t77 = t_1 * t75 + 0.5 * (l_1 * t76);
+    let t78 = s_theta_1 * s_phi_1;
+    let t79 = s_phi_1 * t50 + s_theta_1 * t53;
+    let t80 = t78 * t49 + s_psi_1 * t79 - (c_phi_1 * t54 + c_psi_1 * t51);
+    let t81 = c_psi_1 * t79 - t78 * t54 - (c_phi_1 * t49 - s_psi_1 * t51);
+    let t82 = a0_1_31 * t64 + (a0_1_21 * t80 + a0_1_11 * t81);
+    let t83 = c_psi_1 * t78 - s_psi_1 * c_phi_1;
+    let t84 = s_psi_1 * t78 + c_psi_1 * c_phi_1;
+    let t85 = a0_1_11 * t83 + a0_1_21 * t84 + a0_1_31 * t45;
+    let t86 = phi_1_ddot - (s_theta_1 * psi_1_ddot + psi_1_dot * t50);
+    let t87 = t62 * psi_1_ddot - psi_1_dot * t58
+        - (s_phi_1 * theta_1_ddot + theta_1_dot * t53);
+    let t88 = 0.5 * (l_1 * t86) + t_1 * t87;
+    let t89 = x_1_ddot
+        + (t47 * t59 + t63 * t66
+            + (0.5 * (t67 * t70 + t73 * t74) - (t77 * t82 + t85 * t88)));
+    acceleration[3] = t4 * t16 + t20 * t25 + 0.5 * t34 - (t35 * t40 + t43 * t44) + t89;
+    let t90 = a0_2_32 * t7 + (a0_2_22 * t14 + a0_2_12 * t15);
+    let t91 = a0_2_12 * t17 + a0_2_22 * t18 + a0_2_32 * t19;
+    let t92 = t27 * (a0_2_22 * t28 - a0_2_12 * t29 - a0_2_32 * t10)
+        + (a0_2_12 * t30 + a0_2_22 * t31 - a0_2_32 * s_theta_2) * t33;
+    let t93 = a0_2_22 * t38 + a0_2_12 * t39 - a0_2_32 * t21;
+    let t94 = a0_2_12 * t41 + a0_2_22 * t42 + a0_2_32 * t1;
+    let t95 = a0_1_22 * t55 + a0_1_12 * t56 - a0_1_32 * t58;
+    let t96 = a0_1_12 * t60 + a0_1_22 * t61 + a0_1_32 * t62;
+    let t97 = a0_1_22 * t68 - a0_1_12 * t69 - a0_1_32 * t50;
+    let t98 = a0_1_12 * t71 + a0_1_22 * t72 - a0_1_32 * s_theta_1;
+    let t99 = a0_1_32 * t64 + (a0_1_22 * t80 + a0_1_12 * t81);
+    let t100 = a0_1_12 * t83 + a0_1_22 * t84 + a0_1_32 * t45;
+    let t101 = y_1_ddot
+        + (t47 * t95 + t96 * t66
+            + (0.5 * (t67 * t97 + t98 * t74) - (t77 * t99 + t100 * t88)));
+    acceleration[4] = t4 * t90 + t91 * t25 + 0.5 * t92 - (t35 * t93 + t94 * t44) + t101;
+    let t102 = a0_2_33 * t7 + (a0_2_23 * t14 + a0_2_13 * t15);
+    let t103 = a0_2_13 * t17 + a0_2_23 * t18 + a0_2_33 * t19;
+    let t104 = t27 * (a0_2_23 * t28 - a0_2_13 * t29 - a0_2_33 * t10)
+        + (a0_2_13 * t30 + a0_2_23 * t31 - a0_2_33 * s_theta_2) * t33;
+    let t105 = a0_2_23 * t38 + a0_2_13 * t39 - a0_2_33 * t21;
+    let t106 = a0_2_13 * t41 + a0_2_23 * t42 + a0_2_33 * t1;
+    let t107 = a0_1_23 * t55 + a0_1_13 * t56 - a0_1_33 * t58;
+    let t108 = a0_1_13 * t60 + a0_1_23 * t61 + a0_1_33 * t62;
+    let t109 = a0_1_23 * t68 - a0_1_13 * t69 - a0_1_33 * t50;
+    let t110 = a0_1_13 * t71 + a0_1_23 * t72 - a0_1_33 * s_theta_1;
+    let t111 = a0_1_33 * t64 + (a0_1_23 * t80 + a0_1_13 * t81);
+    let t112 = a0_1_13 * t83 + a0_1_23 * t84 + a0_1_33 * t45;
+    let t113 = z_1_ddot
+        + (t47 * t107 + t108 * t66
+            + (0.5 * (t67 * t109 + t110 * t74) - (t77 * t111 + t112 * t88)));
+    acceleration[5] = t4 * t102 + t103 * t25 + 0.5 * t104 - (t35 * t105 + t106 * t44)
+        + t113;
     let (s_theta_3, c_theta_3) = libm::sincos(theta_3);
     let (s_phi_3, c_phi_3) = libm::sincos(phi_3);
-    let t80 = c_theta_3 * c_phi_3;
-    let t81 = psi_3_dot * t80 - theta_3_dot * s_phi_3;
-    let t82 = l_3 * (phi_3_dot - psi_3_dot * s_theta_3);
-    let t83 = t_2 * t81 - 0.5 * t82;
+    let t114 = c_theta_3 * c_phi_3;
+    let t115 = psi_3_dot * t114 - theta_3_dot * s_phi_3;
+    let t116 = l_3 * (phi_3_dot - psi_3_dot * s_theta_3);
+    let t117 = t_2 * t115 - 0.5 * t116;
+    let t118 = phi_3_dot * c_phi_3;
+    let t119 = theta_3_dot * s_theta_3;
+    let t120 = c_theta_3 * t118 - s_phi_3 * t119;
+    let t121 = s_theta_3 * s_phi_3;
     let (s_psi_3, c_psi_3) = libm::sincos(psi_3);
-    let t84 = theta_3_dot * c_theta_3;
-    let t85 = phi_3_dot * c_phi_3;
-    let t86 = s_phi_3 * t84 + s_theta_3 * t85;
-    let t87 = s_theta_3 * s_phi_3;
-    let t88 = psi_3_dot * s_psi_3;
-    let t89 = psi_3_dot * c_psi_3;
-    let t90 = phi_3_dot * s_phi_3;
-    let t91 = c_psi_3 * t86 - t87 * t88 - (c_phi_3 * t89 - s_psi_3 * t90);
-    let t92 = c_psi_3 * t87 - s_psi_3 * c_phi_3;
-    let t93 = theta_3_dot * s_theta_3;
-    let t94 = c_phi_3 * t93 + c_theta_3 * t90;
-    let t95 = t80 * psi_3_ddot - psi_3_dot * t94
-        - (s_phi_3 * theta_3_ddot + theta_3_dot * t85);
-    let t96 = phi_3_ddot - (s_theta_3 * psi_3_ddot + psi_3_dot * t84);
-    let t97 = l_3 * t96;
-    let t98 = t_2 * t95 - 0.5 * t97;
-    let t99 = c_theta_3 * s_phi_3;
-    let t100 = c_theta_3 * t85 - s_phi_3 * t93;
-    let t101 = c_phi_3 * theta_3_ddot - theta_3_dot * t90
-        + (t99 * psi_3_ddot + psi_3_dot * t100);
-    let t102 = l_3 * t101;
-    let t103 = psi_3_dot * t99 + theta_3_dot * c_phi_3;
-    let t104 = l_3 * t103;
-    let t105 = c_psi_3 * c_theta_3 * t102 - t104 * (c_theta_3 * t88 + c_psi_3 * t93);
-    let t106 = t_2 * t103;
-    let t107 = c_phi_3 * t84 - s_theta_3 * t90;
-    let t108 = s_theta_3 * c_phi_3;
-    let t109 = s_phi_3 * t89 + s_psi_3 * t85 + (c_psi_3 * t107 - t108 * t88);
-    let t110 = c_psi_3 * t108 + s_psi_3 * s_phi_3;
-    let t111 = t_2 * t101;
-    let t112 = t2 * d0 - t3;
-    let t113 = t16 * d0 - t18;
-    let t114 = t24 * d0;
-    let t115 = t22 * d0;
-    let t116 = t65 + (t26 + (t12 * t112 + t13 * t113) - (t30 * t114 + t31 * t115));
-    acceleration[6] = t83 * t91 + t92 * t98 + 0.5 * t105 - (t106 * t109 + t110 * t111)
-        + t116;
-    let t117 = t87 * t89 + s_psi_3 * t86 - (c_phi_3 * t88 + c_psi_3 * t90);
-    let t118 = s_psi_3 * t87 + c_psi_3 * c_phi_3;
-    let t119 = t104 * (c_theta_3 * t89 - s_psi_3 * t93) + s_psi_3 * c_theta_3 * t102;
-    let t120 = t108 * t89 + s_psi_3 * t107 - (c_psi_3 * t85 - s_phi_3 * t88);
-    let t121 = s_psi_3 * t108 - c_psi_3 * s_phi_3;
-    let t122 = t77 + (t68 + (t66 * t112 + t67 * t113) - (t69 * t114 + t70 * t115));
-    acceleration[7] = t83 * t117 + t118 * t98 + 0.5 * t119 - (t106 * t120 + t121 * t111)
-        + t122;
-    let t123 = t104 * t84 + s_theta_3 * t102;
-    let t124 = t79 + (t21 * t112 + t20 * t113 - t78 - (t1 * t115 - t15 * t114));
-    acceleration[8] = t83 * t100 + t99 * t98 + -0.5 * t123 - (t80 * t111 - t106 * t94)
-        + t124;
+    let t122 = psi_3_dot * c_psi_3;
+    let t123 = theta_3_dot * c_theta_3;
+    let t124 = s_phi_3 * t123 + s_theta_3 * t118;
+    let t125 = psi_3_dot * s_psi_3;
+    let t126 = phi_3_dot * s_phi_3;
+    let t127 = t121 * t122 + s_psi_3 * t124 - (c_phi_3 * t125 + c_psi_3 * t126);
+    let t128 = c_psi_3 * t124 - t121 * t125 - (c_phi_3 * t122 - s_psi_3 * t126);
+    let t129 = a0_3_31 * t120 + (a0_3_21 * t127 + a0_3_11 * t128);
+    let t130 = c_psi_3 * t121 - s_psi_3 * c_phi_3;
+    let t131 = s_psi_3 * t121 + c_psi_3 * c_phi_3;
+    let t132 = c_theta_3 * s_phi_3;
+    let t133 = a0_3_11 * t130 + a0_3_21 * t131 + a0_3_31 * t132;
+    let t134 = c_phi_3 * t119 + c_theta_3 * t126;
+    let t135 = t114 * psi_3_ddot - psi_3_dot * t134
+        - (s_phi_3 * theta_3_ddot + theta_3_dot * t118);
+    let t136 = phi_3_ddot - (s_theta_3 * psi_3_ddot + psi_3_dot * t123);
+    let t137 = l_3 * t136;
+    let t138 = t_2 * t135 - 0.5 * t137;
+    let t139 = psi_3_dot * t132 + theta_3_dot * c_phi_3;
+    let t140 = l_3 * t139;
+    let t141 = c_theta_3 * t122 - s_psi_3 * t119;
+    let t142 = c_theta_3 * t125 + c_psi_3 * t119;
+    let t143 = c_psi_3 * c_theta_3;
+    let t144 = s_psi_3 * c_theta_3;
+    let t145 = c_phi_3 * theta_3_ddot - theta_3_dot * t126
+        + (t132 * psi_3_ddot + psi_3_dot * t120);
+    let t146 = l_3 * t145;
+    let t147 = t140 * (a0_3_21 * t141 - a0_3_11 * t142 - a0_3_31 * t123)
+        + (a0_3_11 * t143 + a0_3_21 * t144 - a0_3_31 * s_theta_3) * t146;
+    let t148 = t_2 * t139;
+    let t149 = s_theta_3 * c_phi_3;
+    let t150 = c_phi_3 * t123 - s_theta_3 * t126;
+    let t151 = t149 * t122 + s_psi_3 * t150 - (c_psi_3 * t118 - s_phi_3 * t125);
+    let t152 = s_phi_3 * t122 + s_psi_3 * t118 + (c_psi_3 * t150 - t149 * t125);
+    let t153 = a0_3_21 * t151 + a0_3_11 * t152 - a0_3_31 * t134;
+    let t154 = c_psi_3 * t149 + s_psi_3 * s_phi_3;
+    let t155 = s_psi_3 * t149 - c_psi_3 * s_phi_3;
+    let t156 = a0_3_11 * t154 + a0_3_21 * t155 + a0_3_31 * t114;
+    let t157 = t_2 * t145;
+    let t158 = t2 * d0 - t3;
+    let t159 = t22 * d0 - t24;
+    let t160 = t26 * d0;
+    let t161 = t32 * d0;
+    let t162 = t89 + (t34 + (t16 * t158 + t20 * t159) - (t40 * t160 + t43 * t161));
+    acceleration[6] = t117 * t129 + t133 * t138 + 0.5 * t147
+        - (t148 * t153 + t156 * t157) + t162;
+    let t163 = a0_3_32 * t120 + (a0_3_22 * t127 + a0_3_12 * t128);
+    let t164 = a0_3_12 * t130 + a0_3_22 * t131 + a0_3_32 * t132;
+    let t165 = t140 * (a0_3_22 * t141 - a0_3_12 * t142 - a0_3_32 * t123)
+        + (a0_3_12 * t143 + a0_3_22 * t144 - a0_3_32 * s_theta_3) * t146;
+    let t166 = a0_3_22 * t151 + a0_3_12 * t152 - a0_3_32 * t134;
+    let t167 = a0_3_12 * t154 + a0_3_22 * t155 + a0_3_32 * t114;
+    let t168 = t101 + (t92 + (t90 * t158 + t91 * t159) - (t93 * t160 + t94 * t161));
+    acceleration[7] = t117 * t163 + t164 * t138 + 0.5 * t165
+        - (t148 * t166 + t167 * t157) + t168;
+    let t169 = a0_3_33 * t120 + (a0_3_23 * t127 + a0_3_13 * t128);
+    let t170 = a0_3_13 * t130 + a0_3_23 * t131 + a0_3_33 * t132;
+    let t171 = t140 * (a0_3_23 * t141 - a0_3_13 * t142 - a0_3_33 * t123)
+        + (a0_3_13 * t143 + a0_3_23 * t144 - a0_3_33 * s_theta_3) * t146;
+    let t172 = a0_3_23 * t151 + a0_3_13 * t152 - a0_3_33 * t134;
+    let t173 = a0_3_13 * t154 + a0_3_23 * t155 + a0_3_33 * t114;
+    let t174 = t113 + (t104 + (t102 * t158 + t103 * t159) - (t105 * t160 + t106 * t161));
+    acceleration[8] = t117 * t169 + t170 * t138 + 0.5 * t171
+        - (t148 * t172 + t173 * t157) + t174;
     let (s_theta_4, c_theta_4) = libm::sincos(theta_4);
     let (s_phi_4, c_phi_4) = libm::sincos(phi_4);
-    let t125 = c_theta_4 * c_phi_4;
-    let t126 = psi_4_dot * t125 - theta_4_dot * s_phi_4;
-    let t127 = l_4 * (phi_4_dot - psi_4_dot * s_theta_4);
-    let t128 = t_3 * t126 - 0.5 * t127;
+    let t175 = c_theta_4 * c_phi_4;
+    let t176 = psi_4_dot * t175 - theta_4_dot * s_phi_4;
+    let t177 = l_4 * (phi_4_dot - psi_4_dot * s_theta_4);
+    let t178 = t_3 * t176 - 0.5 * t177;
+    let t179 = phi_4_dot * c_phi_4;
+    let t180 = theta_4_dot * s_theta_4;
+    let t181 = c_theta_4 * t179 - s_phi_4 * t180;
+    let t182 = s_theta_4 * s_phi_4;
     let (s_psi_4, c_psi_4) = libm::sincos(psi_4);
-    let t129 = theta_4_dot * c_theta_4;
-    let t130 = phi_4_dot * c_phi_4;
-    let t131 = s_phi_4 * t129 + s_theta_4 * t130;
-    let t132 = s_theta_4 * s_phi_4;
-    let t133 = psi_4_dot * s_psi_4;
-    let t134 = psi_4_dot * c_psi_4;
-    let t135 = phi_4_dot * s_phi_4;
-    let t136 = c_psi_4 * t131 - t132 * t133 - (c_phi_4 * t134 - s_psi_4 * t135);
-    let t137 = c_psi_4 * t132 - s_psi_4 * c_phi_4;
-    let t138 = theta_4_dot * s_theta_4;
-    let t139 = c_phi_4 * t138 + c_theta_4 * t135;
-    let t140 = t125 * psi_4_ddot - psi_4_dot * t139
-        - (s_phi_4 * theta_4_ddot + theta_4_dot * t130);
-    let t141 = phi_4_ddot - (s_theta_4 * psi_4_ddot + psi_4_dot * t129);
-    let t142 = l_4 * t141;
-    let t143 = t_3 * t140 - 0.5 * t142;
-    let t144 = c_theta_4 * s_phi_4;
-    let t145 = c_theta_4 * t130 - s_phi_4 * t138;
-    let t146 = c_phi_4 * theta_4_ddot - theta_4_dot * t135
-        + (t144 * psi_4_ddot + psi_4_dot * t145);
-    let t147 = l_4 * t146;
-    let t148 = psi_4_dot * t144 + theta_4_dot * c_phi_4;
-    let t149 = l_4 * t148;
-    let t150 = c_psi_4 * c_theta_4 * t147 - t149 * (c_theta_4 * t133 + c_psi_4 * t138);
-    let t151 = t_3 * t148;
-    let t152 = c_phi_4 * t129 - s_theta_4 * t135;
-    let t153 = s_theta_4 * c_phi_4;
-    let t154 = s_phi_4 * t134 + s_psi_4 * t130 + (c_psi_4 * t152 - t153 * t133);
-    let t155 = c_psi_4 * t153 + s_psi_4 * s_phi_4;
-    let t156 = t_3 * t146;
-    let t157 = t81 * d1 - t82;
-    let t158 = t95 * d1 - t97;
-    let t159 = t103 * d1;
-    let t160 = t101 * d1;
-    let t161 = t116 + (t105 + (t91 * t157 + t92 * t158) - (t109 * t159 + t110 * t160));
-    acceleration[9] = t128 * t136 + t137 * t143 + 0.5 * t150
-        - (t151 * t154 + t155 * t156) + t161;
-    let t162 = t132 * t134 + s_psi_4 * t131 - (c_phi_4 * t133 + c_psi_4 * t135);
-    let t163 = s_psi_4 * t132 + c_psi_4 * c_phi_4;
-    let t164 = t149 * (c_theta_4 * t134 - s_psi_4 * t138) + s_psi_4 * c_theta_4 * t147;
-    let t165 = t153 * t134 + s_psi_4 * t152 - (c_psi_4 * t130 - s_phi_4 * t133);
-    let t166 = s_psi_4 * t153 - c_psi_4 * s_phi_4;
-    let t167 = t122 + (t119 + (t117 * t157 + t118 * t158) - (t120 * t159 + t121 * t160));
-    acceleration[10] = t128 * t162 + t163 * t143 + 0.5 * t164
-        - (t151 * t165 + t166 * t156) + t167;
-    let t168 = t149 * t129 + s_theta_4 * t147;
-    let t169 = t124 + (t100 * t157 + t99 * t158 - t123 - (t80 * t160 - t94 * t159));
-    acceleration[11] = t128 * t145 + t144 * t143 + -0.5 * t168
-        - (t125 * t156 - t151 * t139) + t169;
+    let t183 = psi_4_dot * c_psi_4;
+    let t184 = theta_4_dot * c_theta_4;
+    let t185 = s_phi_4 * t184 + s_theta_4 * t179;
+    let t186 = psi_4_dot * s_psi_4;
+    let t187 = phi_4_dot * s_phi_4;
+    let t188 = t182 * t183 + s_psi_4 * t185 - (c_phi_4 * t186 + c_psi_4 * t187);
+    let t189 = c_psi_4 * t185 - t182 * t186 - (c_phi_4 * t183 - s_psi_4 * t187);
+    let t190 = a0_4_31 * t181 + (a0_4_21 * t188 + a0_4_11 * t189);
+    let t191 = c_psi_4 * t182 - s_psi_4 * c_phi_4;
+    let t192 = s_psi_4 * t182 + c_psi_4 * c_phi_4;
+    let t193 = c_theta_4 * s_phi_4;
+    let t194 = a0_4_11 * t191 + a0_4_21 * t192 + a0_4_31 * t193;
+    let t195 = c_phi_4 * t180 + c_theta_4 * t187;
+    let t196 = t175 * psi_4_ddot - psi_4_dot * t195
+        - (s_phi_4 * theta_4_ddot + theta_4_dot * t179);
+    let t197 = phi_4_ddot - (s_theta_4 * psi_4_ddot + psi_4_dot * t184);
+    let t198 = l_4 * t197;
+    let t199 = t_3 * t196 - 0.5 * t198;
+    let t200 = psi_4_dot * t193 + theta_4_dot * c_phi_4;
+    let t201 = l_4 * t200;
+    let t202 = c_theta_4 * t183 - s_psi_4 * t180;
+    let t203 = c_theta_4 * t186 + c_psi_4 * t180;
+    let t204 = c_psi_4 * c_theta_4;
+    let t205 = s_psi_4 * c_theta_4;
+    let t206 = c_phi_4 * theta_4_ddot - theta_4_dot * t187
+        + (t193 * psi_4_ddot + psi_4_dot * t181);
+    let t207 = l_4 * t206;
+    let t208 = t201 * (a0_4_21 * t202 - a0_4_11 * t203 - a0_4_31 * t184)
+        + (a0_4_11 * t204 + a0_4_21 * t205 - a0_4_31 * s_theta_4) * t207;
+    let t209 = t_3 * t200;
+    let t210 = s_theta_4 * c_phi_4;
+    let t211 = c_phi_4 * t184 - s_theta_4 * t187;
+    let t212 = t210 * t183 + s_psi_4 * t211 - (c_psi_4 * t179 - s_phi_4 * t186);
+    let t213 = s_phi_4 * t183 + s_psi_4 * t179 + (c_psi_4 * t211 - t210 * t186);
+    let t214 = a0_4_21 * t212 + a0_4_11 * t213 - a0_4_31 * t195;
+    let t215 = c_psi_4 * t210 + s_psi_4 * s_phi_4;
+    let t216 = s_psi_4 * t210 - c_psi_4 * s_phi_4;
+    let t217 = a0_4_11 * t215 + a0_4_21 * t216 + a0_4_31 * t175;
+    let t218 = t_3 * t206;
+    let t219 = t115 * d1 - t116;
+    let t220 = t135 * d1 - t137;
+    let t221 = t139 * d1;
+    let t222 = t145 * d1;
+    let t223 = t162 + (t147 + (t129 * t219 + t133 * t220) - (t153 * t221 + t156 * t222));
+    acceleration[9] = t178 * t190 + t194 * t199 + 0.5 * t208
+        - (t209 * t214 + t217 * t218) + t223;
+    let t224 = a0_4_32 * t181 + (a0_4_22 * t188 + a0_4_12 * t189);
+    let t225 = a0_4_12 * t191 + a0_4_22 * t192 + a0_4_32 * t193;
+    let t226 = t201 * (a0_4_22 * t202 - a0_4_12 * t203 - a0_4_32 * t184)
+        + (a0_4_12 * t204 + a0_4_22 * t205 - a0_4_32 * s_theta_4) * t207;
+    let t227 = a0_4_22 * t212 + a0_4_12 * t213 - a0_4_32 * t195;
+    let t228 = a0_4_12 * t215 + a0_4_22 * t216 + a0_4_32 * t175;
+    let t229 = t168 + (t165 + (t163 * t219 + t164 * t220) - (t166 * t221 + t167 * t222));
+    acceleration[10] = t178 * t224 + t225 * t199 + 0.5 * t226
+        - (t209 * t227 + t228 * t218) + t229;
+    let t230 = a0_4_33 * t181 + (a0_4_23 * t188 + a0_4_13 * t189);
+    let t231 = a0_4_13 * t191 + a0_4_23 * t192 + a0_4_33 * t193;
+    let t232 = t201 * (a0_4_23 * t202 - a0_4_13 * t203 - a0_4_33 * t184)
+        + (a0_4_13 * t204 + a0_4_23 * t205 - a0_4_33 * s_theta_4) * t207;
+    let t233 = a0_4_23 * t212 + a0_4_13 * t213 - a0_4_33 * t195;
+    let t234 = a0_4_13 * t215 + a0_4_23 * t216 + a0_4_33 * t175;
+    let t235 = t174 + (t171 + (t169 * t219 + t170 * t220) - (t172 * t221 + t173 * t222));
+    acceleration[11] = t178 * t230 + t231 * t199 + 0.5 * t232
+        - (t209 * t233 + t234 * t218) + t235;
     let (s_theta_5, c_theta_5) = libm::sincos(theta_5);
     let (s_phi_5, c_phi_5) = libm::sincos(phi_5);
-    let t170 = c_theta_5 * c_phi_5;
-    let t171 = t_4 * (psi_5_dot * t170 - theta_5_dot * s_phi_5)
+    let t236 = c_theta_5 * c_phi_5;
+    let t237 = t_4 * (psi_5_dot * t236 - theta_5_dot * s_phi_5)
         - 0.5 * (l_5 * (phi_5_dot - psi_5_dot * s_theta_5));
+    let t238 = phi_5_dot * c_phi_5;
+    let t239 = theta_5_dot * s_theta_5;
+    let t240 = c_theta_5 * t238 - s_phi_5 * t239;
+    let t241 = s_theta_5 * s_phi_5;
     let (s_psi_5, c_psi_5) = libm::sincos(psi_5);
-    let t172 = theta_5_dot * c_theta_5;
-    let t173 = phi_5_dot * c_phi_5;
-    let t174 = s_phi_5 * t172 + s_theta_5 * t173;
-    let t175 = s_theta_5 * s_phi_5;
-    let t176 = psi_5_dot * s_psi_5;
-    let t177 = psi_5_dot * c_psi_5;
-    let t178 = phi_5_dot * s_phi_5;
-    let t179 = theta_5_dot * s_theta_5;
-    let t180 = c_phi_5 * t179 + c_theta_5 * t178;
-    let t181 = t170 * psi_5_ddot - psi_5_dot * t180
-        - (s_phi_5 * theta_5_ddot + theta_5_dot * t173);
-    let t182 = phi_5_ddot - (s_theta_5 * psi_5_ddot + psi_5_dot * t172);
-    let t183 = t_4 * t181 - 0.5 * (l_5 * t182);
-    let t184 = t171 * (c_psi_5 * t174 - t175 * t176 - (c_phi_5 * t177 - s_psi_5 * t178))
-        + (c_psi_5 * t175 - s_psi_5 * c_phi_5) * t183;
-    let t185 = c_theta_5 * s_phi_5;
-    let t186 = c_theta_5 * t173 - s_phi_5 * t179;
-    let t187 = c_phi_5 * theta_5_ddot - theta_5_dot * t178
-        + (t185 * psi_5_ddot + psi_5_dot * t186);
-    let t188 = l_5 * t187;
-    let t189 = psi_5_dot * t185 + theta_5_dot * c_phi_5;
-    let t190 = l_5 * t189;
-    let t191 = t_4 * t189;
-    let t192 = c_phi_5 * t172 - s_theta_5 * t178;
-    let t193 = s_theta_5 * c_phi_5;
-    let t194 = t_4 * t187;
-    let t195 = t191 * (s_phi_5 * t177 + s_psi_5 * t173 + (c_psi_5 * t192 - t193 * t176))
-        + (c_psi_5 * t193 + s_psi_5 * s_phi_5) * t194;
-    let t196 = t126 * d2 - t127;
-    let t197 = t140 * d2 - t142;
-    let t198 = t148 * d2;
-    let t199 = t146 * d2;
-    let t200 = t184
-        + 0.5 * (c_psi_5 * c_theta_5 * t188 - t190 * (c_theta_5 * t176 + c_psi_5 * t179))
-        - t195
-        + (t161 + (t150 + (t136 * t196 + t137 * t197) - (t154 * t198 + t155 * t199)));
-    acceleration[12] = t200;
-    let t201 = t171 * (t175 * t177 + s_psi_5 * t174 - (c_phi_5 * t176 + c_psi_5 * t178))
-        + (s_psi_5 * t175 + c_psi_5 * c_phi_5) * t183;
-    let t202 = t191 * (t193 * t177 + s_psi_5 * t192 - (c_psi_5 * t173 - s_phi_5 * t176))
-        + (s_psi_5 * t193 - c_psi_5 * s_phi_5) * t194;
-    let t203 = t201
-        + 0.5 * (t190 * (c_theta_5 * t177 - s_psi_5 * t179) + s_psi_5 * c_theta_5 * t188)
-        - t202
-        + (t167 + (t164 + (t162 * t196 + t163 * t197) - (t165 * t198 + t166 * t199)));
-    acceleration[13] = t203;
-    let t204 = t171 * t186 + t185 * t183 + -0.5 * (t190 * t172 + s_theta_5 * t188)
-        - (t170 * t194 - t191 * t180)
-        + (t169 + (t145 * t196 + t144 * t197 - t168 - (t125 * t199 - t139 * t198)));
-    acceleration[14] = t204;
+    let t242 = psi_5_dot * c_psi_5;
+    let t243 = theta_5_dot * c_theta_5;
+    let t244 = s_phi_5 * t243 + s_theta_5 * t238;
+    let t245 = psi_5_dot * s_psi_5;
+    let t246 = phi_5_dot * s_phi_5;
+    let t247 = t241 * t242 + s_psi_5 * t244 - (c_phi_5 * t245 + c_psi_5 * t246);
+    let t248 = c_psi_5 * t244 - t241 * t245 - (c_phi_5 * t242 - s_psi_5 * t246);
+    let t249 = c_psi_5 * t241 - s_psi_5 * c_phi_5;
+    let t250 = s_psi_5 * t241 + c_psi_5 * c_phi_5;
+    let t251 = c_theta_5 * s_phi_5;
+    let t252 = c_phi_5 * t239 + c_theta_5 * t246;
+    let t253 = t236 * psi_5_ddot - psi_5_dot * t252
+        - (s_phi_5 * theta_5_ddot + theta_5_dot * t238);
+    let t254 = phi_5_ddot - (s_theta_5 * psi_5_ddot + psi_5_dot * t243);
+    let t255 = t_4 * t253 - 0.5 * (l_5 * t254);
+    let t256 = t237 * (a0_5_31 * t240 + (a0_5_21 * t247 + a0_5_11 * t248))
+        + (a0_5_11 * t249 + a0_5_21 * t250 + a0_5_31 * t251) * t255;
+    let t257 = psi_5_dot * t251 + theta_5_dot * c_phi_5;
+    let t258 = l_5 * t257;
+    let t259 = c_theta_5 * t242 - s_psi_5 * t239;
+    let t260 = c_theta_5 * t245 + c_psi_5 * t239;
+    let t261 = c_psi_5 * c_theta_5;
+    let t262 = s_psi_5 * c_theta_5;
+    let t263 = c_phi_5 * theta_5_ddot - theta_5_dot * t246
+        + (t251 * psi_5_ddot + psi_5_dot * t240);
+    let t264 = l_5 * t263;
+    let t265 = t258 * (a0_5_21 * t259 - a0_5_11 * t260 - a0_5_31 * t243)
+        + (a0_5_11 * t261 + a0_5_21 * t262 - a0_5_31 * s_theta_5) * t264;
+    let t266 = t_4 * t257;
+    let t267 = s_theta_5 * c_phi_5;
+    let t268 = c_phi_5 * t243 - s_theta_5 * t246;
+    let t269 = t267 * t242 + s_psi_5 * t268 - (c_psi_5 * t238 - s_phi_5 * t245);
+    let t270 = s_phi_5 * t242 + s_psi_5 * t238 + (c_psi_5 * t268 - t267 * t245);
+    let t271 = c_psi_5 * t267 + s_psi_5 * s_phi_5;
+    let t272 = s_psi_5 * t267 - c_psi_5 * s_phi_5;
+    let t273 = t_4 * t263;
+    let t274 = t266 * (a0_5_21 * t269 + a0_5_11 * t270 - a0_5_31 * t252)
+        + (a0_5_11 * t271 + a0_5_21 * t272 + a0_5_31 * t236) * t273;
+    let t275 = t176 * d2 - t177;
+    let t276 = t196 * d2 - t198;
+    let t277 = t200 * d2;
+    let t278 = t206 * d2;
+    let t279 = t256 + 0.5 * t265 - t274
+        + (t223 + (t208 + (t190 * t275 + t194 * t276) - (t214 * t277 + t217 * t278)));
+    acceleration[12] = t279;
+    let t280 = t237 * (a0_5_32 * t240 + (a0_5_22 * t247 + a0_5_12 * t248))
+        + (a0_5_12 * t249 + a0_5_22 * t250 + a0_5_32 * t251) * t255;
+    let t281 = t258 * (a0_5_22 * t259 - a0_5_12 * t260 - a0_5_32 * t243)
+        + (a0_5_12 * t261 + a0_5_22 * t262 - a0_5_32 * s_theta_5) * t264;
+    let t282 = t266 * (a0_5_22 * t269 + a0_5_12 * t270 - a0_5_32 * t252)
+        + (a0_5_12 * t271 + a0_5_22 * t272 + a0_5_32 * t236) * t273;
+    let t283 = t280 + 0.5 * t281 - t282
+        + (t229 + (t226 + (t224 * t275 + t225 * t276) - (t227 * t277 + t228 * t278)));
+    acceleration[13] = t283;
+    let t284 = t237 * (a0_5_33 * t240 + (a0_5_23 * t247 + a0_5_13 * t248))
+        + (a0_5_13 * t249 + a0_5_23 * t250 + a0_5_33 * t251) * t255;
+    let t285 = t258 * (a0_5_23 * t259 - a0_5_13 * t260 - a0_5_33 * t243)
+        + (a0_5_13 * t261 + a0_5_23 * t262 - a0_5_33 * s_theta_5) * t264;
+    let t286 = t266 * (a0_5_23 * t269 + a0_5_13 * t270 - a0_5_33 * t252)
+        + (a0_5_13 * t271 + a0_5_23 * t272 + a0_5_33 * t236) * t273;
+    let t287 = t284 + 0.5 * t285 - t286
+        + (t235 + (t232 + (t230 * t275 + t231 * t276) - (t233 * t277 + t234 * t278)));
+    acceleration[14] = t287;
     let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
     let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
-    let t205 = c_theta_h * c_phi_h;
-    let t206 = d_h * (psi_h_dot * t205 - theta_h_dot * s_phi_h)
+    let t288 = c_theta_h * c_phi_h;
+    let t289 = d_h * (psi_h_dot * t288 - theta_h_dot * s_phi_h)
         + r_h * (phi_h_dot - psi_h_dot * s_theta_h);
+    let t290 = phi_h_dot * c_phi_h;
+    let t291 = theta_h_dot * s_theta_h;
+    let t292 = c_theta_h * t290 - s_phi_h * t291;
+    let t293 = s_theta_h * s_phi_h;
     let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
-    let t207 = theta_h_dot * c_theta_h;
-    let t208 = phi_h_dot * c_phi_h;
-    let t209 = s_phi_h * t207 + s_theta_h * t208;
-    let t210 = s_theta_h * s_phi_h;
-    let t211 = psi_h_dot * s_psi_h;
-    let t212 = psi_h_dot * c_psi_h;
-    let t213 = phi_h_dot * s_phi_h;
-    let t214 = phi_h_ddot - (s_theta_h * psi_h_ddot + psi_h_dot * t207);
-    let t215 = theta_h_dot * s_theta_h;
-    let t216 = c_phi_h * t215 + c_theta_h * t213;
-    let t217 = t205 * psi_h_ddot - psi_h_dot * t216
-        - (s_phi_h * theta_h_ddot + theta_h_dot * t208);
-    let t218 = r_h * t214 + d_h * t217;
-    let t219 = t206 * (c_psi_h * t209 - t210 * t211 - (c_phi_h * t212 - s_psi_h * t213))
-        + (c_psi_h * t210 - s_psi_h * c_phi_h) * t218;
-    let t220 = c_theta_h * s_phi_h;
-    let t221 = c_theta_h * t208 - s_phi_h * t215;
-    let t222 = c_phi_h * theta_h_ddot - theta_h_dot * t213
-        + (t220 * psi_h_ddot + psi_h_dot * t221);
-    let t223 = r_h * t222;
-    let t224 = psi_h_dot * t220 + theta_h_dot * c_phi_h;
-    let t225 = r_h * t224;
-    let t226 = d_h * t224;
-    let t227 = c_phi_h * t207 - s_theta_h * t213;
-    let t228 = s_theta_h * c_phi_h;
-    let t229 = d_h * t222;
-    let t230 = t226 * (s_phi_h * t212 + s_psi_h * t208 + (c_psi_h * t227 - t228 * t211))
-        + (c_psi_h * t228 + s_psi_h * s_phi_h) * t229;
-    let t231 = nx - t_0;
-    let t232 = nz_dot + (ny * t55 - t34 * t231);
-    let t233 = nz_ddot + (ny_dot * t55 + ny * t61 - (nx_dot * t34 + t231 * t47));
-    let t234 = nz + d3;
-    let t235 = ny_dot + (t54 * t231 - t55 * t234);
-    let t236 = ny_ddot + (nx_dot * t54 + t231 * t63 - (nz_dot * t55 + t61 * t234));
-    let t237 = nx_ddot + (nz_dot * t34 + t47 * t234 - (ny_dot * t54 + ny * t63));
-    let t238 = nx_dot + (t34 * t234 - ny * t54);
-    let t239 = t219
-        - (c_psi_h * c_theta_h * t223 - t225 * (c_theta_h * t211 + c_psi_h * t215))
-        - t230
+    let t294 = psi_h_dot * c_psi_h;
+    let t295 = theta_h_dot * c_theta_h;
+    let t296 = s_phi_h * t295 + s_theta_h * t290;
+    let t297 = psi_h_dot * s_psi_h;
+    let t298 = phi_h_dot * s_phi_h;
+    let t299 = t293 * t294 + s_psi_h * t296 - (c_phi_h * t297 + c_psi_h * t298);
+    let t300 = c_psi_h * t296 - t293 * t297 - (c_phi_h * t294 - s_psi_h * t298);
+    let t301 = c_psi_h * t293 - s_psi_h * c_phi_h;
+    let t302 = s_psi_h * t293 + c_psi_h * c_phi_h;
+    let t303 = c_theta_h * s_phi_h;
+    let t304 = phi_h_ddot - (s_theta_h * psi_h_ddot + psi_h_dot * t295);
+    let t305 = c_phi_h * t291 + c_theta_h * t298;
+    let t306 = t288 * psi_h_ddot - psi_h_dot * t305
+        - (s_phi_h * theta_h_ddot + theta_h_dot * t290);
+    let t307 = r_h * t304 + d_h * t306;
+    let t308 = t289 * (a0_h_31 * t292 + (a0_h_21 * t299 + a0_h_11 * t300))
+        + (a0_h_11 * t301 + a0_h_21 * t302 + a0_h_31 * t303) * t307;
+    let t309 = psi_h_dot * t303 + theta_h_dot * c_phi_h;
+    let t310 = r_h * t309;
+    let t311 = c_theta_h * t294 - s_psi_h * t291;
+    let t312 = c_theta_h * t297 + c_psi_h * t291;
+    let t313 = c_psi_h * c_theta_h;
+    let t314 = s_psi_h * c_theta_h;
+    let t315 = c_phi_h * theta_h_ddot - theta_h_dot * t298
+        + (t303 * psi_h_ddot + psi_h_dot * t292);
+    let t316 = r_h * t315;
+    let t317 = t310 * (a0_h_21 * t311 - a0_h_11 * t312 - a0_h_31 * t295)
+        + (a0_h_11 * t313 + a0_h_21 * t314 - a0_h_31 * s_theta_h) * t316;
+    let t318 = d_h * t309;
+    let t319 = s_theta_h * c_phi_h;
+    let t320 = c_phi_h * t295 - s_theta_h * t298;
+    let t321 = t319 * t294 + s_psi_h * t320 - (c_psi_h * t290 - s_phi_h * t297);
+    let t322 = s_phi_h * t294 + s_psi_h * t290 + (c_psi_h * t320 - t319 * t297);
+    let t323 = c_psi_h * t319 + s_psi_h * s_phi_h;
+    let t324 = s_psi_h * t319 - c_psi_h * s_phi_h;
+    let t325 = d_h * t315;
+    let t326 = t318 * (a0_h_21 * t321 + a0_h_11 * t322 - a0_h_31 * t305)
+        + (a0_h_11 * t323 + a0_h_21 * t324 + a0_h_31 * t288) * t325;
+    let t327 = nx - t_0;
+    let t328 = nz_dot + (ny * t76 - t46 * t327);
+    let t329 = nz_ddot + (ny_dot * t76 + ny * t86 - (nx_dot * t46 + t327 * t65));
+    let t330 = nz + d3;
+    let t331 = ny_dot + (t75 * t327 - t76 * t330);
+    let t332 = ny_ddot + (nx_dot * t75 + t327 * t87 - (nz_dot * t76 + t86 * t330));
+    let t333 = nx_dot + (t46 * t330 - ny * t75);
+    let t334 = nx_ddot + (nz_dot * t46 + t65 * t330 - (ny_dot * t75 + ny * t87));
+    let t335 = t308 - t317 - t326
         + (x_1_ddot
-            + (t232 * t43 + t44 * t233
-                + (t59 * t235 + t60 * t236 + (t49 * t237 - t52 * t238))));
-    acceleration[15] = t239;
-    let t240 = t206 * (t210 * t212 + s_psi_h * t209 - (c_phi_h * t211 + c_psi_h * t213))
-        + (s_psi_h * t210 + c_psi_h * c_phi_h) * t218;
-    let t241 = t226 * (t228 * t212 + s_psi_h * t227 - (c_psi_h * t208 - s_phi_h * t211))
-        + (s_psi_h * t228 - c_psi_h * s_phi_h) * t229;
-    let t242 = t240
-        - (t225 * (c_theta_h * t212 - s_psi_h * t215) + s_psi_h * c_theta_h * t223)
-        - t241
+            + (t328 * t59 + t63 * t329
+                + (t82 * t331 + t85 * t332 + (t70 * t333 + t73 * t334))));
+    acceleration[15] = t335;
+    let t336 = t289 * (a0_h_32 * t292 + (a0_h_22 * t299 + a0_h_12 * t300))
+        + (a0_h_12 * t301 + a0_h_22 * t302 + a0_h_32 * t303) * t307;
+    let t337 = t310 * (a0_h_22 * t311 - a0_h_12 * t312 - a0_h_32 * t295)
+        + (a0_h_12 * t313 + a0_h_22 * t314 - a0_h_32 * s_theta_h) * t316;
+    let t338 = t318 * (a0_h_22 * t321 + a0_h_12 * t322 - a0_h_32 * t305)
+        + (a0_h_12 * t323 + a0_h_22 * t324 + a0_h_32 * t288) * t325;
+    let t339 = t336 - t337 - t338
         + (y_1_ddot
-            + (t232 * t71 + t72 * t233
-                + (t75 * t235 + t76 * t236 + (t73 * t238 + t74 * t237))));
-    acceleration[16] = t242;
-    let t243 = t206 * t221 + t220 * t218 + (t225 * t207 + s_theta_h * t223)
-        - (t205 * t229 - t226 * t216)
+            + (t328 * t95 + t96 * t329
+                + (t99 * t331 + t100 * t332 + (t97 * t333 + t98 * t334))));
+    acceleration[16] = t339;
+    let t340 = t289 * (a0_h_33 * t292 + (a0_h_23 * t299 + a0_h_13 * t300))
+        + (a0_h_13 * t301 + a0_h_23 * t302 + a0_h_33 * t303) * t307;
+    let t341 = t310 * (a0_h_23 * t311 - a0_h_13 * t312 - a0_h_33 * t295)
+        + (a0_h_13 * t313 + a0_h_23 * t314 - a0_h_33 * s_theta_h) * t316;
+    let t342 = t318 * (a0_h_23 * t321 + a0_h_13 * t322 - a0_h_33 * t305)
+        + (a0_h_13 * t323 + a0_h_23 * t324 + a0_h_33 * t288) * t325;
+    let t343 = t340 - t341 - t342
         + (z_1_ddot
-            + (t53 * t233 - t232 * t62
-                + (t46 * t235 + t33 * t236 - (t38 * t238 + s_theta_1 * t237))));
-    acceleration[17] = t243;
+            + (t328 * t107 + t108 * t329
+                + (t111 * t331 + t112 * t332 + (t109 * t333 + t110 * t334))));
+    acceleration[17] = t343;
     // body-axis angular accelerations: d/dt of seed 4.3.6 along (q → q̇, q̇ → q̈)
-    alpha[0] = t61;
-    alpha[1] = t47;
-    alpha[2] = t63;
-    alpha[3] = t17;
-    alpha[4] = t22;
-    alpha[5] = t16;
-    alpha[6] = t96;
-    alpha[7] = t101;
-    alpha[8] = t95;
-    alpha[9] = t141;
-    alpha[10] = t146;
-    alpha[11] = t140;
-    alpha[12] = t182;
-    alpha[13] = t187;
-    alpha[14] = t181;
-    alpha[15] = t214;
-    alpha[16] = t222;
-    alpha[17] = t217;
+    alpha[0] = t86;
+    alpha[1] = t65;
+    alpha[2] = t87;
+    alpha[3] = t23;
+    alpha[4] = t32;
+    alpha[5] = t22;
+    alpha[6] = t136;
+    alpha[7] = t145;
+    alpha[8] = t135;
+    alpha[9] = t197;
+    alpha[10] = t206;
+    alpha[11] = t196;
+    alpha[12] = t254;
+    alpha[13] = t263;
+    alpha[14] = t253;
+    alpha[15] = t304;
+    alpha[16] = t315;
+    alpha[17] = t306;
 }
 pub const ENERGY_MOMENTUM_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
-    add: 354,
-    mul: 501,
+    add: 462,
+    mul: 663,
     div: 0,
     neg: 1,
     trig: 36,
@@ -5245,14 +6675,14 @@ pub const ENERGY_MOMENTUM_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 2493 | 5735 | 0 | 1 | 4826 | 0 | 13055 |
-/// | after CSE | 354 | 501 | 0 | 1 | 36 | 0 | 892 |
+/// | before CSE | 4945 | 11296 | 0 | 1 | 10256 | 0 | 26498 |
+/// | after CSE | 462 | 663 | 0 | 1 | 36 | 0 | 1162 |
 ///
-/// 264 `let` statements.
+/// 318 `let` statements.
 pub fn energy_momentum(
     q: &[f64; 24],
     qd: &[f64; 24],
-    p: &[f64; 37],
+    p: &[f64; 92],
     d: &[f64; 42],
     out: &mut [f64; 8],
 ) {
@@ -5341,6 +6771,60 @@ pub fn energy_momentum(
     let r_h = p[34];
     let d_h = p[35];
     let g = p[36];
+    let a0_1_11 = p[37];
+    let a0_1_12 = p[38];
+    let a0_1_13 = p[39];
+    let a0_1_21 = p[40];
+    let a0_1_22 = p[41];
+    let a0_1_23 = p[42];
+    let a0_1_31 = p[43];
+    let a0_1_32 = p[44];
+    let a0_1_33 = p[45];
+    let a0_2_11 = p[46];
+    let a0_2_12 = p[47];
+    let a0_2_13 = p[48];
+    let a0_2_21 = p[49];
+    let a0_2_22 = p[50];
+    let a0_2_23 = p[51];
+    let a0_2_31 = p[52];
+    let a0_2_32 = p[53];
+    let a0_2_33 = p[54];
+    let a0_3_11 = p[55];
+    let a0_3_12 = p[56];
+    let a0_3_13 = p[57];
+    let a0_3_21 = p[58];
+    let a0_3_22 = p[59];
+    let a0_3_23 = p[60];
+    let a0_3_31 = p[61];
+    let a0_3_32 = p[62];
+    let a0_3_33 = p[63];
+    let a0_4_11 = p[64];
+    let a0_4_12 = p[65];
+    let a0_4_13 = p[66];
+    let a0_4_21 = p[67];
+    let a0_4_22 = p[68];
+    let a0_4_23 = p[69];
+    let a0_4_31 = p[70];
+    let a0_4_32 = p[71];
+    let a0_4_33 = p[72];
+    let a0_5_11 = p[73];
+    let a0_5_12 = p[74];
+    let a0_5_13 = p[75];
+    let a0_5_21 = p[76];
+    let a0_5_22 = p[77];
+    let a0_5_23 = p[78];
+    let a0_5_31 = p[79];
+    let a0_5_32 = p[80];
+    let a0_5_33 = p[81];
+    let a0_h_11 = p[82];
+    let a0_h_12 = p[83];
+    let a0_h_13 = p[84];
+    let a0_h_21 = p[85];
+    let a0_h_22 = p[86];
+    let a0_h_23 = p[87];
+    let a0_h_31 = p[88];
+    let a0_h_32 = p[89];
+    let a0_h_33 = p[90];
     let d0 = d[0];
     let d1 = d[1];
     let d2 = d[2];
@@ -5362,282 +6846,335 @@ pub fn energy_momentum(
             + (t1 * t2 + t4 * t5 + t7 * t8));
     let (s_psi_1, c_psi_1) = libm::sincos(psi_1);
     let t10 = c_psi_1 * c_theta_1;
-    let t11 = l_1 * t4;
-    let t12 = s_theta_1 * s_phi_1;
-    let t13 = c_psi_1 * t12 - s_psi_1 * c_phi_1;
-    let t14 = t_1 * t7 + 0.5 * (l_1 * t1);
-    let t15 = s_theta_1 * c_phi_1;
-    let t16 = c_psi_1 * t15 + s_psi_1 * s_phi_1;
-    let t17 = t_1 * t4;
-    let t18 = x_1_dot + (0.5 * (t10 * t11) - t13 * t14 + t16 * t17);
+    let t11 = s_psi_1 * c_theta_1;
+    let t12 = a0_1_11 * t10 + a0_1_21 * t11 - a0_1_31 * s_theta_1;
+    let t13 = l_1 * t4;
+    let t14 = s_theta_1 * s_phi_1;
+    let t15 = c_psi_1 * t14 - s_psi_1 * c_phi_1;
+    let t16 = s_psi_1 * t14 + c_psi_1 * c_phi_1;
+    let t17 = a0_1_11 * t15 + a0_1_21 * t16 + a0_1_31 * t3;
+    let t18 = t_1 * t7 + 0.5 * (l_1 * t1);
+    let t19 = s_theta_1 * c_phi_1;
+    let t20 = c_psi_1 * t19 + s_psi_1 * s_phi_1;
+    let t21 = s_psi_1 * t19 - c_psi_1 * s_phi_1;
+    let t22 = a0_1_11 * t20 + a0_1_21 * t21 + a0_1_31 * t6;
+    let t23 = t_1 * t4;
+    let t24 = x_1_dot + (0.5 * (t12 * t13) - t17 * t18 + t22 * t23);
     let (s_psi_2, c_psi_2) = libm::sincos(psi_2);
     let (s_theta_2, c_theta_2) = libm::sincos(theta_2);
-    let t19 = c_psi_2 * c_theta_2;
+    let t25 = c_psi_2 * c_theta_2;
+    let t26 = s_psi_2 * c_theta_2;
+    let t27 = a0_2_11 * t25 + a0_2_21 * t26 - a0_2_31 * s_theta_2;
     let (s_phi_2, c_phi_2) = libm::sincos(phi_2);
-    let t20 = c_theta_2 * s_phi_2;
-    let t21 = psi_2_dot * t20 + theta_2_dot * c_phi_2;
-    let t22 = l_2 * t21;
-    let t23 = t19 * t22;
-    let t24 = s_theta_2 * s_phi_2;
-    let t25 = c_psi_2 * t24 - s_psi_2 * c_phi_2;
-    let t26 = c_theta_2 * c_phi_2;
-    let t27 = psi_2_dot * t26 - theta_2_dot * s_phi_2;
-    let t28 = phi_2_dot - psi_2_dot * s_theta_2;
-    let t29 = l_2 * t28;
-    let t30 = t_1 * t27 - 0.5 * t29;
-    let t31 = s_theta_2 * c_phi_2;
-    let t32 = c_psi_2 * t31 + s_psi_2 * s_phi_2;
-    let t33 = t_1 * t21;
-    let t34 = t18 + (0.5 * t23 + t25 * t30 - t32 * t33);
-    let t35 = s_psi_1 * c_theta_1;
-    let t36 = s_psi_1 * t12 + c_psi_1 * c_phi_1;
-    let t37 = s_psi_1 * t15 - c_psi_1 * s_phi_1;
-    let t38 = y_1_dot + (0.5 * (t35 * t11) - t36 * t14 + t37 * t17);
-    let t39 = s_psi_2 * c_theta_2;
-    let t40 = t39 * t22;
-    let t41 = s_psi_2 * t24 + c_psi_2 * c_phi_2;
-    let t42 = s_psi_2 * t31 - c_psi_2 * s_phi_2;
-    let t43 = t38 + (0.5 * t40 + t41 * t30 - t42 * t33);
-    let t44 = z_1_dot + (-0.5 * (s_theta_1 * t11) - t3 * t14 + t6 * t17);
-    let t45 = s_theta_2 * t22;
-    let t46 = t44 + (-0.5 * t45 + t20 * t30 - t26 * t33);
-    let t47 = ixx_2 * t28;
-    let t48 = iyy_2 * t21;
-    let t49 = izz_2 * t27;
-    let t50 = 0.5
-        * (m_2 * (t34 * t34 + t43 * t43 + t46 * t46)
-            + (t28 * t47 + t21 * t48 + t27 * t49));
+    let t28 = c_theta_2 * s_phi_2;
+    let t29 = psi_2_dot * t28 + theta_2_dot * c_phi_2;
+    let t30 = l_2 * t29;
+    let t31 = t27 * t30;
+    let t32 = s_theta_2 * s_phi_2;
+    let t33 = c_psi_2 * t32 - s_psi_2 * c_phi_2;
+    let t34 = s_psi_2 * t32 + c_psi_2 * c_phi_2;
+    let t35 = a0_2_11 * t33 + a0_2_21 * t34 + a0_2_31 * t28;
+    let t36 = c_theta_2 * c_phi_2;
+    let t37 = psi_2_dot * t36 - theta_2_dot * s_phi_2;
+    let t38 = phi_2_dot - psi_2_dot * s_theta_2;
+    let t39 = l_2 * t38;
+    let t40 = t_1 * t37 - 0.5 * t39;
+    let t41 = s_theta_2 * c_phi_2;
+    let t42 = c_psi_2 * t41 + s_psi_2 * s_phi_2;
+    let t43 = s_psi_2 * t41 - c_psi_2 * s_phi_2;
+    let t44 = a0_2_11 * t42 + a0_2_21 * t43 + a0_2_31 * t36;
+    let t45 = t_1 * t29;
+    let t46 = t24 + (0.5 * t31 + t35 * t40 - t44 * t45);
+    let t47 = a0_1_12 * t10 + a0_1_22 * t11 - a0_1_32 * s_theta_1;
+    let t48 = a0_1_12 * t15 + a0_1_22 * t16 + a0_1_32 * t3;
+    let t49 = a0_1_12 * t20 + a0_1_22 * t21 + a0_1_32 * t6;
+    let t50 = y_1_dot + (0.5 * (t47 * t13) - t48 * t18 + t49 * t23);
+    let t51 = a0_2_12 * t25 + a0_2_22 * t26 - a0_2_32 * s_theta_2;
+    let t52 = t51 * t30;
+    let t53 = a0_2_12 * t33 + a0_2_22 * t34 + a0_2_32 * t28;
+    let t54 = a0_2_12 * t42 + a0_2_22 * t43 + a0_2_32 * t36;
+    let t55 = t50 + (0.5 * t52 + t53 * t40 - t54 * t45);
+    let t56 = a0_1_13 * t10 + a0_1_23 * t11 - a0_1_33 * s_theta_1;
+    let t57 = a0_1_13 * t15 + a0_1_23 * t16 + a0_1_33 * t3;
+    let t58 = a0_1_13 * t20 + a0_1_23 * t21 + a0_1_33 * t6;
+    let t59 = z_1_dot + (0.5 * (t56 * t13) - t57 * t18 + t58 * t23);
+    let t60 = a0_2_13 * t25 + a0_2_23 * t26 - a0_2_33 * s_theta_2;
+    let t61 = t60 * t30;
+    let t62 = a0_2_13 * t33 + a0_2_23 * t34 + a0_2_33 * t28;
+    let t63 = a0_2_13 * t42 + a0_2_23 * t43 + a0_2_33 * t36;
+    let t64 = t59 + (0.5 * t61 + t62 * t40 - t63 * t45);
+    let t65 = ixx_2 * t38;
+    let t66 = iyy_2 * t29;
+    let t67 = izz_2 * t37;
+    let t68 = 0.5
+        * (m_2 * (t46 * t46 + t55 * t55 + t64 * t64)
+            + (t38 * t65 + t29 * t66 + t37 * t67));
     let (s_theta_3, c_theta_3) = libm::sincos(theta_3);
-    let t51 = phi_3_dot - psi_3_dot * s_theta_3;
-    let t52 = ixx_3 * t51;
+    let t69 = phi_3_dot - psi_3_dot * s_theta_3;
+    let t70 = ixx_3 * t69;
     let (s_phi_3, c_phi_3) = libm::sincos(phi_3);
-    let t53 = c_theta_3 * s_phi_3;
-    let t54 = psi_3_dot * t53 + theta_3_dot * c_phi_3;
-    let t55 = iyy_3 * t54;
-    let t56 = c_theta_3 * c_phi_3;
-    let t57 = psi_3_dot * t56 - theta_3_dot * s_phi_3;
-    let t58 = izz_3 * t57;
+    let t71 = c_theta_3 * s_phi_3;
+    let t72 = psi_3_dot * t71 + theta_3_dot * c_phi_3;
+    let t73 = iyy_3 * t72;
+    let t74 = c_theta_3 * c_phi_3;
+    let t75 = psi_3_dot * t74 - theta_3_dot * s_phi_3;
+    let t76 = izz_3 * t75;
     let (s_psi_3, c_psi_3) = libm::sincos(psi_3);
-    let t59 = c_psi_3 * c_theta_3;
-    let t60 = l_3 * t54;
-    let t61 = t59 * t60;
-    let t62 = s_theta_3 * s_phi_3;
-    let t63 = c_psi_3 * t62 - s_psi_3 * c_phi_3;
-    let t64 = l_3 * t51;
-    let t65 = t_2 * t57 - 0.5 * t64;
-    let t66 = s_theta_3 * c_phi_3;
-    let t67 = c_psi_3 * t66 + s_psi_3 * s_phi_3;
-    let t68 = t_2 * t54;
-    let t69 = t27 * d0 - t29;
-    let t70 = t21 * d0;
-    let t71 = t18 + (t23 + t25 * t69 - t32 * t70);
-    let t72 = 0.5 * t61 + t63 * t65 - t67 * t68 + t71;
-    let t73 = s_psi_3 * c_theta_3;
-    let t74 = t73 * t60;
-    let t75 = s_psi_3 * t62 + c_psi_3 * c_phi_3;
-    let t76 = s_psi_3 * t66 - c_psi_3 * s_phi_3;
-    let t77 = t38 + (t40 + t41 * t69 - t42 * t70);
-    let t78 = 0.5 * t74 + t75 * t65 - t76 * t68 + t77;
-    let t79 = s_theta_3 * t60;
-    let t80 = t44 + (t20 * t69 - t45 - t26 * t70);
-    let t81 = -0.5 * t79 + t53 * t65 - t56 * t68 + t80;
-    let t82 = 0.5
-        * (t51 * t52 + t54 * t55 + t57 * t58
-            + m_3 * (t72 * t72 + t78 * t78 + t81 * t81));
+    let t77 = c_psi_3 * c_theta_3;
+    let t78 = s_psi_3 * c_theta_3;
+    let t79 = a0_3_11 * t77 + a0_3_21 * t78 - a0_3_31 * s_theta_3;
+    let t80 = l_3 * t72;
+    let t81 = t79 * t80;
+    let t82 = s_theta_3 * s_phi_3;
+    let t83 = c_psi_3 * t82 - s_psi_3 * c_phi_3;
+    let t84 = s_psi_3 * t82 + c_psi_3 * c_phi_3;
+    let t85 = a0_3_11 * t83 + a0_3_21 * t84 + a0_3_31 * t71;
+    let t86 = l_3 * t69;
+    let t87 = t_2 * t75 - 0.5 * t86;
+    let t88 = s_theta_3 * c_phi_3;
+    let t89 = c_psi_3 * t88 + s_psi_3 * s_phi_3;
+    let t90 = s_psi_3 * t88 - c_psi_3 * s_phi_3;
+    let t91 = a0_3_11 * t89 + a0_3_21 * t90 + a0_3_31 * t74;
+    let t92 = t_2 * t72;
+    let t93 = t37 * d0 - t39;
+    let t94 = t29 * d0;
+    let t95 = t24 + (t31 + t35 * t93 - t44 * t94);
+    let t96 = 0.5 * t81 + t85 * t87 - t91 * t92 + t95;
+    let t97 = a0_3_12 * t77 + a0_3_22 * t78 - a0_3_32 * s_theta_3;
+    let t98 = t97 * t80;
+    let t99 = a0_3_12 * t83 + a0_3_22 * t84 + a0_3_32 * t71;
+    let t100 = a0_3_12 * t89 + a0_3_22 * t90 + a0_3_32 * t74;
+    let t101 = t50 + (t52 + t53 * t93 - t54 * t94);
+    let t102 = 0.5 * t98 + t99 * t87 - t100 * t92 + t101;
+    let t103 = a0_3_13 * t77 + a0_3_23 * t78 - a0_3_33 * s_theta_3;
+    let t104 = t103 * t80;
+    let t105 = a0_3_13 * t83 + a0_3_23 * t84 + a0_3_33 * t71;
+    let t106 = a0_3_13 * t89 + a0_3_23 * t90 + a0_3_33 * t74;
+    let t107 = t59 + (t61 + t62 * t93 - t63 * t94);
+    let t108 = 0.5 * t104 + t105 * t87 - t106 * t92 + t107;
+    let t109 = 0.5
+        * (t69 * t70 + t72 * t73 + t75 * t76
+            + m_3 * (t96 * t96 + t102 * t102 + t108 * t108));
     let (s_theta_4, c_theta_4) = libm::sincos(theta_4);
-    let t83 = phi_4_dot - psi_4_dot * s_theta_4;
-    let t84 = ixx_4 * t83;
+    let t110 = phi_4_dot - psi_4_dot * s_theta_4;
+    let t111 = ixx_4 * t110;
     let (s_phi_4, c_phi_4) = libm::sincos(phi_4);
-    let t85 = c_theta_4 * s_phi_4;
-    let t86 = psi_4_dot * t85 + theta_4_dot * c_phi_4;
-    let t87 = iyy_4 * t86;
-    let t88 = c_theta_4 * c_phi_4;
-    let t89 = psi_4_dot * t88 - theta_4_dot * s_phi_4;
-    let t90 = izz_4 * t89;
+    let t112 = c_theta_4 * s_phi_4;
+    let t113 = psi_4_dot * t112 + theta_4_dot * c_phi_4;
+    let t114 = iyy_4 * t113;
+    let t115 = c_theta_4 * c_phi_4;
+    let t116 = psi_4_dot * t115 - theta_4_dot * s_phi_4;
+    let t117 = izz_4 * t116;
     let (s_psi_4, c_psi_4) = libm::sincos(psi_4);
-    let t91 = c_psi_4 * c_theta_4;
-    let t92 = l_4 * t86;
-    let t93 = t91 * t92;
-    let t94 = s_theta_4 * s_phi_4;
-    let t95 = c_psi_4 * t94 - s_psi_4 * c_phi_4;
-    let t96 = l_4 * t83;
-    let t97 = t_3 * t89 - 0.5 * t96;
-    let t98 = s_theta_4 * c_phi_4;
-    let t99 = c_psi_4 * t98 + s_psi_4 * s_phi_4;
-    let t100 = t_3 * t86;
-    let t101 = t57 * d1 - t64;
-    let t102 = t54 * d1;
-    let t103 = t71 + (t61 + t63 * t101 - t67 * t102);
-    let t104 = 0.5 * t93 + t95 * t97 - t99 * t100 + t103;
-    let t105 = s_psi_4 * c_theta_4;
-    let t106 = t105 * t92;
-    let t107 = s_psi_4 * t94 + c_psi_4 * c_phi_4;
-    let t108 = s_psi_4 * t98 - c_psi_4 * s_phi_4;
-    let t109 = t77 + (t74 + t75 * t101 - t76 * t102);
-    let t110 = 0.5 * t106 + t107 * t97 - t108 * t100 + t109;
-    let t111 = s_theta_4 * t92;
-    let t112 = t80 + (t53 * t101 - t79 - t56 * t102);
-    let t113 = -0.5 * t111 + t85 * t97 - t88 * t100 + t112;
-    let t114 = 0.5
-        * (t83 * t84 + t86 * t87 + t89 * t90
-            + m_4 * (t104 * t104 + t110 * t110 + t113 * t113));
+    let t118 = c_psi_4 * c_theta_4;
+    let t119 = s_psi_4 * c_theta_4;
+    let t120 = a0_4_11 * t118 + a0_4_21 * t119 - a0_4_31 * s_theta_4;
+    let t121 = l_4 * t113;
+    let t122 = t120 * t121;
+    let t123 = s_theta_4 * s_phi_4;
+    let t124 = c_psi_4 * t123 - s_psi_4 * c_phi_4;
+    let t125 = s_psi_4 * t123 + c_psi_4 * c_phi_4;
+    let t126 = a0_4_11 * t124 + a0_4_21 * t125 + a0_4_31 * t112;
+    let t127 = l_4 * t110;
+    let t128 = t_3 * t116 - 0.5 * t127;
+    let t129 = s_theta_4 * c_phi_4;
+    let t130 = c_psi_4 * t129 + s_psi_4 * s_phi_4;
+    let t131 = s_psi_4 * t129 - c_psi_4 * s_phi_4;
+    let t132 = a0_4_11 * t130 + a0_4_21 * t131 + a0_4_31 * t115;
+    let t133 = t_3 * t113;
+    let t134 = t75 * d1 - t86;
+    let t135 = t72 * d1;
+    let t136 = t95 + (t81 + t85 * t134 - t91 * t135);
+    let t137 = 0.5 * t122 + t126 * t128 - t132 * t133 + t136;
+    let t138 = a0_4_12 * t118 + a0_4_22 * t119 - a0_4_32 * s_theta_4;
+    let t139 = t138 * t121;
+    let t140 = a0_4_12 * t124 + a0_4_22 * t125 + a0_4_32 * t112;
+    let t141 = a0_4_12 * t130 + a0_4_22 * t131 + a0_4_32 * t115;
+    let t142 = t101 + (t98 + t99 * t134 - t100 * t135);
+    let t143 = 0.5 * t139 + t140 * t128 - t141 * t133 + t142;
+    let t144 = a0_4_13 * t118 + a0_4_23 * t119 - a0_4_33 * s_theta_4;
+    let t145 = t144 * t121;
+    let t146 = a0_4_13 * t124 + a0_4_23 * t125 + a0_4_33 * t112;
+    let t147 = a0_4_13 * t130 + a0_4_23 * t131 + a0_4_33 * t115;
+    let t148 = t107 + (t104 + t105 * t134 - t106 * t135);
+    let t149 = 0.5 * t145 + t146 * t128 - t147 * t133 + t148;
+    let t150 = 0.5
+        * (t110 * t111 + t113 * t114 + t116 * t117
+            + m_4 * (t137 * t137 + t143 * t143 + t149 * t149));
     let (s_theta_5, c_theta_5) = libm::sincos(theta_5);
-    let t115 = phi_5_dot - psi_5_dot * s_theta_5;
-    let t116 = ixx_5 * t115;
+    let t151 = phi_5_dot - psi_5_dot * s_theta_5;
+    let t152 = ixx_5 * t151;
     let (s_phi_5, c_phi_5) = libm::sincos(phi_5);
-    let t117 = c_theta_5 * s_phi_5;
-    let t118 = psi_5_dot * t117 + theta_5_dot * c_phi_5;
-    let t119 = iyy_5 * t118;
-    let t120 = c_theta_5 * c_phi_5;
-    let t121 = psi_5_dot * t120 - theta_5_dot * s_phi_5;
-    let t122 = izz_5 * t121;
+    let t153 = c_theta_5 * s_phi_5;
+    let t154 = psi_5_dot * t153 + theta_5_dot * c_phi_5;
+    let t155 = iyy_5 * t154;
+    let t156 = c_theta_5 * c_phi_5;
+    let t157 = psi_5_dot * t156 - theta_5_dot * s_phi_5;
+    let t158 = izz_5 * t157;
     let (s_psi_5, c_psi_5) = libm::sincos(psi_5);
-    let t123 = c_psi_5 * c_theta_5;
-    let t124 = l_5 * t118;
-    let t125 = s_theta_5 * s_phi_5;
-    let t126 = c_psi_5 * t125 - s_psi_5 * c_phi_5;
-    let t127 = t_4 * t121 - 0.5 * (l_5 * t115);
-    let t128 = s_theta_5 * c_phi_5;
-    let t129 = c_psi_5 * t128 + s_psi_5 * s_phi_5;
-    let t130 = t_4 * t118;
-    let t131 = t89 * d2 - t96;
-    let t132 = t86 * d2;
-    let t133 = 0.5 * (t123 * t124) + t126 * t127 - t129 * t130
-        + (t103 + (t93 + t95 * t131 - t99 * t132));
-    let t134 = s_psi_5 * c_theta_5;
-    let t135 = s_psi_5 * t125 + c_psi_5 * c_phi_5;
-    let t136 = s_psi_5 * t128 - c_psi_5 * s_phi_5;
-    let t137 = 0.5 * (t134 * t124) + t135 * t127 - t136 * t130
-        + (t109 + (t106 + t107 * t131 - t108 * t132));
-    let t138 = -0.5 * (s_theta_5 * t124) + t117 * t127 - t120 * t130
-        + (t112 + (t85 * t131 - t111 - t88 * t132));
-    let t139 = 0.5
-        * (t115 * t116 + t118 * t119 + t121 * t122
-            + m_5 * (t133 * t133 + t137 * t137 + t138 * t138));
+    let t159 = c_psi_5 * c_theta_5;
+    let t160 = s_psi_5 * c_theta_5;
+    let t161 = a0_5_11 * t159 + a0_5_21 * t160 - a0_5_31 * s_theta_5;
+    let t162 = l_5 * t154;
+    let t163 = s_theta_5 * s_phi_5;
+    let t164 = c_psi_5 * t163 - s_psi_5 * c_phi_5;
+    let t165 = s_psi_5 * t163 + c_psi_5 * c_phi_5;
+    let t166 = a0_5_11 * t164 + a0_5_21 * t165 + a0_5_31 * t153;
+    let t167 = t_4 * t157 - 0.5 * (l_5 * t151);
+    let t168 = s_theta_5 * c_phi_5;
+    let t169 = c_psi_5 * t168 + s_psi_5 * s_phi_5;
+    let t170 = s_psi_5 * t168 - c_psi_5 * s_phi_5;
+    let t171 = a0_5_11 * t169 + a0_5_21 * t170 + a0_5_31 * t156;
+    let t172 = t_4 * t154;
+    let t173 = t116 * d2 - t127;
+    let t174 = t113 * d2;
+    let t175 = 0.5 * (t161 * t162) + t166 * t167 - t171 * t172
+        + (t136 + (t122 + t126 * t173 - t132 * t174));
+    let t176 = a0_5_12 * t159 + a0_5_22 * t160 - a0_5_32 * s_theta_5;
+    let t177 = a0_5_12 * t164 + a0_5_22 * t165 + a0_5_32 * t153;
+    let t178 = a0_5_12 * t169 + a0_5_22 * t170 + a0_5_32 * t156;
+    let t179 = 0.5 * (t176 * t162) + t177 * t167 - t178 * t172
+        + (t142 + (t139 + t140 * t173 - t141 * t174));
+    let t180 = a0_5_13 * t159 + a0_5_23 * t160 - a0_5_33 * s_theta_5;
+    let t181 = a0_5_13 * t164 + a0_5_23 * t165 + a0_5_33 * t153;
+    let t182 = a0_5_13 * t169 + a0_5_23 * t170 + a0_5_33 * t156;
+    let t183 = 0.5 * (t180 * t162) + t181 * t167 - t182 * t172
+        + (t148 + (t145 + t146 * t173 - t147 * t174));
+    let t184 = 0.5
+        * (t151 * t152 + t154 * t155 + t157 * t158
+            + m_5 * (t175 * t175 + t179 * t179 + t183 * t183));
     let (s_theta_h, c_theta_h) = libm::sincos(theta_h);
-    let t140 = phi_h_dot - psi_h_dot * s_theta_h;
-    let t141 = ixx_h * t140;
+    let t185 = phi_h_dot - psi_h_dot * s_theta_h;
+    let t186 = ixx_h * t185;
     let (s_phi_h, c_phi_h) = libm::sincos(phi_h);
-    let t142 = c_theta_h * s_phi_h;
-    let t143 = psi_h_dot * t142 + theta_h_dot * c_phi_h;
-    let t144 = iyy_h * t143;
-    let t145 = c_theta_h * c_phi_h;
-    let t146 = psi_h_dot * t145 - theta_h_dot * s_phi_h;
-    let t147 = izz_h * t146;
+    let t187 = c_theta_h * s_phi_h;
+    let t188 = psi_h_dot * t187 + theta_h_dot * c_phi_h;
+    let t189 = iyy_h * t188;
+    let t190 = c_theta_h * c_phi_h;
+    let t191 = psi_h_dot * t190 - theta_h_dot * s_phi_h;
+    let t192 = izz_h * t191;
     let (s_psi_h, c_psi_h) = libm::sincos(psi_h);
-    let t148 = s_theta_h * s_phi_h;
-    let t149 = c_psi_h * t148 - s_psi_h * c_phi_h;
-    let t150 = d_h * t146 + r_h * t140;
-    let t151 = c_psi_h * c_theta_h;
-    let t152 = r_h * t143;
-    let t153 = s_theta_h * c_phi_h;
-    let t154 = c_psi_h * t153 + s_psi_h * s_phi_h;
-    let t155 = d_h * t143;
-    let t156 = nx - t_0;
-    let t157 = nz_dot + (ny * t1 - t4 * t156);
-    let t158 = nz + d3;
-    let t159 = nx_dot + (t4 * t158 - ny * t7);
-    let t160 = ny_dot + (t7 * t156 - t1 * t158);
-    let t161 = t149 * t150 - t151 * t152 - t154 * t155
-        + (x_1_dot + (t16 * t157 + (t10 * t159 + t13 * t160)));
-    let t162 = s_psi_h * t148 + c_psi_h * c_phi_h;
-    let t163 = s_psi_h * c_theta_h;
-    let t164 = s_psi_h * t153 - c_psi_h * s_phi_h;
-    let t165 = t162 * t150 - t163 * t152 - t164 * t155
-        + (y_1_dot + (t37 * t157 + (t35 * t159 + t36 * t160)));
-    let t166 = s_theta_h * t152 + t142 * t150 - t145 * t155
-        + (z_1_dot + (t6 * t157 + (t3 * t160 - s_theta_1 * t159)));
-    let t167 = 0.5
-        * (t140 * t141 + t143 * t144 + t146 * t147
-            + m_h * (t161 * t161 + t165 * t165 + t166 * t166));
-    out[0] = t9 + t50 + t82 + t114 + t139 + t167;
-    let t168 = l_2 * t26;
-    let t169 = z_1 + (t_1 * s_theta_1 + 0.5 * (l_1 * t6));
-    let t170 = 0.5 * t168 - t_1 * s_theta_2 + t169;
-    let t171 = l_3 * t56;
-    let t172 = t169 + (t168 - s_theta_2 * d0);
-    let t173 = 0.5 * t171 - t_2 * s_theta_3 + t172;
-    let t174 = l_4 * t88;
-    let t175 = t171 - s_theta_3 * d1 + t172;
-    let t176 = 0.5 * t174 - t_3 * s_theta_4 + t175;
-    let t177 = 0.5 * (l_5 * t120) - t_4 * s_theta_5 + (t174 - s_theta_4 * d2 + t175);
-    let t178 = z_1 + (ny * t3 - s_theta_1 * t156 + t6 * t158)
-        - (d_h * s_theta_h + r_h * t145);
-    let t179 = -(g
-        * (z_1 * m_1 + m_2 * t170 + m_3 * t173 + m_4 * t176 + m_5 * t177 + m_h * t178));
-    out[1] = t179;
-    let t180 = x_1_dot * m_1;
-    let t181 = m_2 * t34;
-    let t182 = m_3 * t72;
-    let t183 = m_4 * t104;
-    let t184 = m_5 * t133;
-    let t185 = m_h * t161;
-    out[2] = t180 + t181 + t182 + t183 + t184 + t185;
-    let t186 = y_1_dot * m_1;
-    let t187 = m_2 * t43;
-    let t188 = m_3 * t78;
-    let t189 = m_4 * t110;
-    let t190 = m_5 * t137;
-    let t191 = m_h * t165;
-    out[3] = t186 + t187 + t188 + t189 + t190 + t191;
-    let t192 = z_1_dot * m_1;
-    let t193 = m_2 * t46;
-    let t194 = m_3 * t81;
-    let t195 = m_4 * t113;
-    let t196 = m_5 * t138;
-    let t197 = m_h * t166;
-    out[4] = t192 + t193 + t194 + t195 + t196 + t197;
-    let t198 = l_2 * t42;
-    let t199 = y_1 + (0.5 * (l_1 * t37) - t_1 * t35);
-    let t200 = t_1 * t39 + 0.5 * t198 + t199;
-    let t201 = y_1 * t192 - z_1 * t186 + (t10 * t2 + t13 * t5 + t16 * t8)
-        + (t200 * t193 - t170 * t187 + (t19 * t47 + t25 * t48 + t32 * t49));
-    let t202 = l_3 * t76;
-    let t203 = t199 + (t198 + t39 * d0);
-    let t204 = t_2 * t73 + 0.5 * t202 + t203;
-    let t205 = l_4 * t108;
-    let t206 = t202 + t73 * d1 + t203;
-    let t207 = t_3 * t105 + 0.5 * t205 + t206;
-    let t208 = t201 + (t59 * t52 + t63 * t55 + t67 * t58 + (t204 * t194 - t173 * t188))
-        + (t91 * t84 + t95 * t87 + t99 * t90 + (t207 * t195 - t176 * t189));
-    let t209 = t_4 * t134 + 0.5 * (l_5 * t136) + (t205 + t105 * d2 + t206);
-    let t210 = d_h * t163 - r_h * t164 + (y_1 + (t35 * t156 + ny * t36 + t37 * t158));
-    let t211 = t208
-        + (t123 * t116 + t126 * t119 + t129 * t122 + (t209 * t196 - t177 * t190))
-        + (t151 * t141 + t149 * t144 + t154 * t147 + (t210 * t197 - t178 * t191));
-    out[5] = t211;
-    let t212 = l_2 * t32;
-    let t213 = x_1 + (0.5 * (l_1 * t16) - t_1 * t10);
-    let t214 = t_1 * t19 + 0.5 * t212 + t213;
-    let t215 = z_1 * t180 - x_1 * t192 + (t35 * t2 + t36 * t5 + t37 * t8)
-        + (t170 * t181 - t214 * t193 + (t39 * t47 + t41 * t48 + t42 * t49));
-    let t216 = l_3 * t67;
-    let t217 = t213 + (t212 + t19 * d0);
-    let t218 = t_2 * t59 + 0.5 * t216 + t217;
-    let t219 = l_4 * t99;
-    let t220 = t216 + t59 * d1 + t217;
-    let t221 = t_3 * t91 + 0.5 * t219 + t220;
-    let t222 = t215 + (t73 * t52 + t75 * t55 + t76 * t58 + (t173 * t182 - t218 * t194))
-        + (t105 * t84 + t107 * t87 + t108 * t90 + (t176 * t183 - t221 * t195));
-    let t223 = t_4 * t123 + 0.5 * (l_5 * t129) + (t219 + t91 * d2 + t220);
-    let t224 = d_h * t151 - r_h * t154 + (x_1 + (t10 * t156 + ny * t13 + t16 * t158));
-    let t225 = t222
-        + (t134 * t116 + t135 * t119 + t136 * t122 + (t177 * t184 - t223 * t196))
-        + (t163 * t141 + t162 * t144 + t164 * t147 + (t178 * t185 - t224 * t197));
-    out[6] = t225;
-    let t226 = x_1 * t186 - y_1 * t180 + (t3 * t5 - s_theta_1 * t2 + t6 * t8)
-        + (t214 * t187 - t200 * t181 + (t20 * t48 - s_theta_2 * t47 + t26 * t49));
-    let t227 = t226
-        + (t53 * t55 - s_theta_3 * t52 + t56 * t58 + (t218 * t188 - t204 * t182))
-        + (t85 * t87 - s_theta_4 * t84 + t88 * t90 + (t221 * t189 - t207 * t183));
-    let t228 = t227
-        + (t117 * t119 - s_theta_5 * t116 + t120 * t122 + (t223 * t190 - t209 * t184))
-        + (t142 * t144 - s_theta_h * t141 + t145 * t147 + (t224 * t191 - t210 * t185));
-    out[7] = t228;
+    let t193 = s_theta_h * s_phi_h;
+    let t194 = c_psi_h * t193 - s_psi_h * c_phi_h;
+    let t195 = s_psi_h * t193 + c_psi_h * c_phi_h;
+    let t196 = a0_h_11 * t194 + a0_h_21 * t195 + a0_h_31 * t187;
+    let t197 = d_h * t191 + r_h * t185;
+    let t198 = c_psi_h * c_theta_h;
+    let t199 = s_psi_h * c_theta_h;
+    let t200 = a0_h_11 * t198 + a0_h_21 * t199 - a0_h_31 * s_theta_h;
+    let t201 = r_h * t188;
+    let t202 = s_theta_h * c_phi_h;
+    let t203 = c_psi_h * t202 + s_psi_h * s_phi_h;
+    let t204 = s_psi_h * t202 - c_psi_h * s_phi_h;
+    let t205 = a0_h_11 * t203 + a0_h_21 * t204 + a0_h_31 * t190;
+    let t206 = d_h * t188;
+    let t207 = nx - t_0;
+    let t208 = nz_dot + (ny * t1 - t4 * t207);
+    let t209 = nz + d3;
+    let t210 = nx_dot + (t4 * t209 - ny * t7);
+    let t211 = ny_dot + (t7 * t207 - t1 * t209);
+    let t212 = t196 * t197 - t200 * t201 - t205 * t206
+        + (x_1_dot + (t22 * t208 + (t12 * t210 + t17 * t211)));
+    let t213 = a0_h_12 * t194 + a0_h_22 * t195 + a0_h_32 * t187;
+    let t214 = a0_h_12 * t198 + a0_h_22 * t199 - a0_h_32 * s_theta_h;
+    let t215 = a0_h_12 * t203 + a0_h_22 * t204 + a0_h_32 * t190;
+    let t216 = t213 * t197 - t214 * t201 - t215 * t206
+        + (y_1_dot + (t49 * t208 + (t47 * t210 + t48 * t211)));
+    let t217 = a0_h_13 * t194 + a0_h_23 * t195 + a0_h_33 * t187;
+    let t218 = a0_h_13 * t198 + a0_h_23 * t199 - a0_h_33 * s_theta_h;
+    let t219 = a0_h_13 * t203 + a0_h_23 * t204 + a0_h_33 * t190;
+    let t220 = t217 * t197 - t218 * t201 - t219 * t206
+        + (z_1_dot + (t58 * t208 + (t56 * t210 + t57 * t211)));
+    let t221 = 0.5
+        * (t185 * t186 + t188 * t189 + t191 * t192
+            + m_h * (t212 * t212 + t216 * t216 + t220 * t220));
+    out[0] = t9 + t68 + t109 + t150 + t184 + t221;
+    let t222 = l_2 * t63;
+    let t223 = z_1 + (0.5 * (l_1 * t58) - t_1 * t56);
+    let t224 = t_1 * t60 + 0.5 * t222 + t223;
+    let t225 = l_3 * t106;
+    let t226 = t223 + (t222 + t60 * d0);
+    let t227 = t_2 * t103 + 0.5 * t225 + t226;
+    let t228 = l_4 * t147;
+    let t229 = t225 + t103 * d1 + t226;
+    let t230 = t_3 * t144 + 0.5 * t228 + t229;
+    let t231 = t_4 * t180 + 0.5 * (l_5 * t182) + (t228 + t144 * d2 + t229);
+    let t232 = d_h * t218 - r_h * t219 + (z_1 + (t56 * t207 + ny * t57 + t58 * t209));
+    let t233 = -(g
+        * (z_1 * m_1 + m_2 * t224 + m_3 * t227 + m_4 * t230 + m_5 * t231 + m_h * t232));
+    out[1] = t233;
+    let t234 = x_1_dot * m_1;
+    let t235 = m_2 * t46;
+    let t236 = m_3 * t96;
+    let t237 = m_4 * t137;
+    let t238 = m_5 * t175;
+    let t239 = m_h * t212;
+    out[2] = t234 + t235 + t236 + t237 + t238 + t239;
+    let t240 = y_1_dot * m_1;
+    let t241 = m_2 * t55;
+    let t242 = m_3 * t102;
+    let t243 = m_4 * t143;
+    let t244 = m_5 * t179;
+    let t245 = m_h * t216;
+    out[3] = t240 + t241 + t242 + t243 + t244 + t245;
+    let t246 = z_1_dot * m_1;
+    let t247 = m_2 * t64;
+    let t248 = m_3 * t108;
+    let t249 = m_4 * t149;
+    let t250 = m_5 * t183;
+    let t251 = m_h * t220;
+    out[4] = t246 + t247 + t248 + t249 + t250 + t251;
+    let t252 = l_2 * t54;
+    let t253 = y_1 + (0.5 * (l_1 * t49) - t_1 * t47);
+    let t254 = t_1 * t51 + 0.5 * t252 + t253;
+    let t255 = y_1 * t246 - z_1 * t240 + (t12 * t2 + t17 * t5 + t22 * t8)
+        + (t254 * t247 - t224 * t241 + (t27 * t65 + t35 * t66 + t44 * t67));
+    let t256 = l_3 * t100;
+    let t257 = t253 + (t252 + t51 * d0);
+    let t258 = t_2 * t97 + 0.5 * t256 + t257;
+    let t259 = l_4 * t141;
+    let t260 = t256 + t97 * d1 + t257;
+    let t261 = t_3 * t138 + 0.5 * t259 + t260;
+    let t262 = t255 + (t79 * t70 + t85 * t73 + t91 * t76 + (t258 * t248 - t227 * t242))
+        + (t120 * t111 + t126 * t114 + t132 * t117 + (t261 * t249 - t230 * t243));
+    let t263 = t_4 * t176 + 0.5 * (l_5 * t178) + (t259 + t138 * d2 + t260);
+    let t264 = d_h * t214 - r_h * t215 + (y_1 + (t47 * t207 + ny * t48 + t49 * t209));
+    let t265 = t262
+        + (t161 * t152 + t166 * t155 + t171 * t158 + (t263 * t250 - t231 * t244))
+        + (t200 * t186 + t196 * t189 + t205 * t192 + (t264 * t251 - t232 * t245));
+    out[5] = t265;
+    let t266 = l_2 * t44;
+    let t267 = x_1 + (0.5 * (l_1 * t22) - t_1 * t12);
+    let t268 = t_1 * t27 + 0.5 * t266 + t267;
+    let t269 = z_1 * t234 - x_1 * t246 + (t47 * t2 + t48 * t5 + t49 * t8)
+        + (t224 * t235 - t268 * t247 + (t51 * t65 + t53 * t66 + t54 * t67));
+    let t270 = l_3 * t91;
+    let t271 = t267 + (t266 + t27 * d0);
+    let t272 = t_2 * t79 + 0.5 * t270 + t271;
+    let t273 = l_4 * t132;
+    let t274 = t270 + t79 * d1 + t271;
+    let t275 = t_3 * t120 + 0.5 * t273 + t274;
+    let t276 = t269 + (t97 * t70 + t99 * t73 + t100 * t76 + (t227 * t236 - t272 * t248))
+        + (t138 * t111 + t140 * t114 + t141 * t117 + (t230 * t237 - t275 * t249));
+    let t277 = t_4 * t161 + 0.5 * (l_5 * t171) + (t273 + t120 * d2 + t274);
+    let t278 = d_h * t200 - r_h * t205 + (x_1 + (t12 * t207 + ny * t17 + t22 * t209));
+    let t279 = t276
+        + (t176 * t152 + t177 * t155 + t178 * t158 + (t231 * t238 - t277 * t250))
+        + (t214 * t186 + t213 * t189 + t215 * t192 + (t232 * t239 - t278 * t251));
+    out[6] = t279;
+    let t280 = x_1 * t240 - y_1 * t234 + (t56 * t2 + t57 * t5 + t58 * t8)
+        + (t268 * t241 - t254 * t235 + (t60 * t65 + t62 * t66 + t63 * t67));
+    let t281 = t280
+        + (t103 * t70 + t105 * t73 + t106 * t76 + (t272 * t242 - t258 * t236))
+        + (t144 * t111 + t146 * t114 + t147 * t117 + (t275 * t243 - t261 * t237));
+    let t282 = t281
+        + (t180 * t152 + t181 * t155 + t182 * t158 + (t277 * t244 - t263 * t238))
+        + (t218 * t186 + t217 * t189 + t219 * t192 + (t278 * t245 - t264 * t239));
+    out[7] = t282;
 }
 pub const SOLVE_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
-    add: 1505,
-    mul: 1926,
+    add: 1577,
+    mul: 2004,
     div: 24,
     neg: 0,
     trig: 0,
@@ -5652,10 +7189,10 @@ pub const SOLVE_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 819973398070735452 | 3279893546240667129 | 1639946773120465582 | 0 | 0 | 0 | 5739813717431868163 |
-/// | after CSE | 1505 | 1926 | 24 | 0 | 0 | 0 | 3455 |
+/// | before CSE | 820169302662564478 | 3280677164166367637 | 1640338582083315866 | 0 | 0 | 0 | 5741185048912247981 |
+/// | after CSE | 1577 | 2004 | 24 | 0 | 0 | 0 | 3605 |
 ///
-/// 573 `let` statements.
+/// 587 `let` statements.
 pub fn solve(g: &[f64; 300], b: &[f64; 24], x: &mut [f64; 24], pivot: &mut [f64; 24]) {
     let g_0 = g[0];
     let g_3 = g[3];
@@ -5702,16 +7239,22 @@ pub fn solve(g: &[f64; 300], b: &[f64; 24], x: &mut [f64; 24], pivot: &mut [f64;
     let g_45 = g[45];
     let g_46 = g[46];
     let g_47 = g[47];
+    let g_48 = g[48];
     let g_49 = g[49];
     let g_50 = g[50];
+    let g_51 = g[51];
     let g_52 = g[52];
     let g_53 = g[53];
+    let g_54 = g[54];
     let g_55 = g[55];
     let g_56 = g[56];
+    let g_57 = g[57];
     let g_58 = g[58];
     let g_59 = g[59];
+    let g_60 = g[60];
     let g_61 = g[61];
     let g_62 = g[62];
+    let g_63 = g[63];
     let g_64 = g[64];
     let g_65 = g[65];
     let g_66 = g[66];
@@ -5898,93 +7441,93 @@ pub fn solve(g: &[f64; 300], b: &[f64; 24], x: &mut [f64; 24], pivot: &mut [f64;
     let b_23 = b[23];
     // LDLᵀ of G in SOLVE_ORDER with its structural zeros dropped, then L y = Pᵀ b, z = y / D,
     // Lᵀ x' = z, x = P x' (seed 5.1–5.2)
-    let t1 = 1.0 / g_255;
-    let t2 = g_213 * t1;
-    let t3 = g_255 * t2;
-    let t4 = g_225 * t1;
-    let t5 = g_255 * t4;
-    let t6 = g_222 - t4 * t5;
+    let t1 = 1.0 / g_272;
+    let t2 = g_188 * t1;
+    let t3 = g_272 * t2;
+    let t4 = g_265 * t1;
+    let t5 = g_272 * t4;
+    let t6 = g_264 - t4 * t5;
     let t7 = 1.0 / t6;
-    let t8 = t7 * (g_210 - t2 * t5);
+    let t8 = t7 * (g_187 - t2 * t5);
     let t9 = t6 * t8;
-    let t10 = g_186 * t1;
-    let t11 = g_255 * t10;
-    let t12 = t7 * (g_183 - t10 * t5);
+    let t10 = g_257 * t1;
+    let t11 = g_272 * t10;
+    let t12 = t7 * (g_256 - t10 * t5);
     let t13 = t6 * t12;
-    let t14 = g_180 - (t10 * t11 + t12 * t13);
+    let t14 = g_255 - (t10 * t11 + t12 * t13);
     let t15 = 1.0 / t14;
-    let t16 = t15 * (g_182 - (t2 * t11 + t8 * t13));
+    let t16 = t15 * (g_186 - (t2 * t11 + t8 * t13));
     let t17 = t14 * t16;
-    let t18 = g_138 * t1;
-    let t19 = t7 * (g_135 - t18 * t5);
-    let t20 = t15 * (g_132 - (t18 * t11 + t19 * t13));
+    let t18 = g_248 * t1;
+    let t19 = t7 * (g_247 - t18 * t5);
+    let t20 = t15 * (g_246 - (t18 * t11 + t19 * t13));
     let t21 = t14 * t20;
-    let t22 = g_255 * t18;
+    let t22 = g_272 * t18;
     let t23 = t6 * t19;
-    let t24 = g_129 - (t20 * t21 + (t18 * t22 + t19 * t23));
+    let t24 = g_245 - (t20 * t21 + (t18 * t22 + t19 * t23));
     let t25 = 1.0 / t24;
-    let t26 = t25 * (g_134 - (t16 * t21 + (t2 * t22 + t8 * t23)));
+    let t26 = t25 * (g_185 - (t16 * t21 + (t2 * t22 + t8 * t23)));
     let t27 = t24 * t26;
-    let t28 = g_257 * t1;
-    let t29 = g_255 * t28;
-    let t30 = t7 * (g_227 - t28 * t5);
+    let t28 = g_238 * t1;
+    let t29 = g_272 * t28;
+    let t30 = t7 * (g_237 - t28 * t5);
     let t31 = t6 * t30;
-    let t32 = t15 * (g_188 - (t28 * t11 + t30 * t13));
+    let t32 = t15 * (g_236 - (t28 * t11 + t30 * t13));
     let t33 = t14 * t32;
-    let t34 = t25 * (g_140 - (t32 * t21 + (t28 * t22 + t30 * t23)));
+    let t34 = t25 * (g_235 - (t32 * t21 + (t28 * t22 + t30 * t23)));
     let t35 = t24 * t34;
-    let t36 = g_272 - (t28 * t29 + t30 * t31 + (t32 * t33 + t34 * t35));
+    let t36 = g_234 - (t28 * t29 + t30 * t31 + (t32 * t33 + t34 * t35));
     let t37 = 1.0 / t36;
-    let t38 = t37 * (g_215 - (t2 * t29 + t8 * t31 + (t16 * t33 + t26 * t35)));
+    let t38 = t37 * (g_184 - (t2 * t29 + t8 * t31 + (t16 * t33 + t26 * t35)));
     let t39 = t36 * t38;
-    let t40 = g_256 * t1;
+    let t40 = g_227 * t1;
     let t41 = t7 * (g_226 - t40 * t5);
-    let t42 = t15 * (g_187 - (t40 * t11 + t41 * t13));
-    let t43 = t25 * (g_139 - (t42 * t21 + (t40 * t22 + t41 * t23)));
-    let t44 = t37 * (g_265 - (t40 * t29 + t41 * t31 + (t42 * t33 + t43 * t35)));
+    let t42 = t15 * (g_225 - (t40 * t11 + t41 * t13));
+    let t43 = t25 * (g_224 - (t42 * t21 + (t40 * t22 + t41 * t23)));
+    let t44 = t37 * (g_223 - (t40 * t29 + t41 * t31 + (t42 * t33 + t43 * t35)));
     let t45 = t36 * t44;
-    let t46 = g_255 * t40;
+    let t46 = g_272 * t40;
     let t47 = t6 * t41;
     let t48 = t14 * t42;
     let t49 = t24 * t43;
-    let t50 = g_264 - (t44 * t45 + (t40 * t46 + t41 * t47 + (t42 * t48 + t43 * t49)));
+    let t50 = g_222 - (t44 * t45 + (t40 * t46 + t41 * t47 + (t42 * t48 + t43 * t49)));
     let t51 = 1.0 / t50;
     let t52 = t51
-        * (g_214 - (t38 * t45 + (t2 * t46 + t8 * t47 + (t16 * t48 + t26 * t49))));
+        * (g_183 - (t38 * t45 + (t2 * t46 + t8 * t47 + (t16 * t48 + t26 * t49))));
     let t53 = t50 * t52;
-    let t54 = g_246 * t1;
-    let t55 = t7 * (g_224 - t54 * t5);
-    let t56 = t15 * (g_185 - (t54 * t11 + t55 * t13));
-    let t57 = t25 * (g_137 - (t56 * t21 + (t54 * t22 + t55 * t23)));
-    let t58 = t37 * (g_248 - (t54 * t29 + t55 * t31 + (t56 * t33 + t57 * t35)));
+    let t54 = g_215 * t1;
+    let t55 = t7 * (g_214 - t54 * t5);
+    let t56 = t15 * (g_213 - (t54 * t11 + t55 * t13));
+    let t57 = t25 * (g_212 - (t56 * t21 + (t54 * t22 + t55 * t23)));
+    let t58 = t37 * (g_211 - (t54 * t29 + t55 * t31 + (t56 * t33 + t57 * t35)));
     let t59 = t36 * t58;
     let t60 = t51
-        * (g_247 - (t58 * t45 + (t54 * t46 + t55 * t47 + (t56 * t48 + t57 * t49))));
+        * (g_210 - (t58 * t45 + (t54 * t46 + t55 * t47 + (t56 * t48 + t57 * t49))));
     let t61 = t50 * t60;
-    let t62 = g_255 * t54;
+    let t62 = g_272 * t54;
     let t63 = t6 * t55;
     let t64 = t14 * t56;
     let t65 = t24 * t57;
-    let t66 = g_245
+    let t66 = g_209
         - (t58 * t59 + t60 * t61 + (t54 * t62 + t55 * t63 + (t56 * t64 + t57 * t65)));
     let t67 = 1.0 / t66;
     let t68 = t67
-        * (g_212
+        * (g_182
             - (t38 * t59 + t52 * t61 + (t2 * t62 + t8 * t63 + (t16 * t64 + t26 * t65))));
     let t69 = t66 * t68;
-    let t70 = g_236 * t1;
-    let t71 = g_255 * t70;
-    let t72 = t7 * (g_223 - t70 * t5);
+    let t70 = g_202 * t1;
+    let t71 = g_272 * t70;
+    let t72 = t7 * (g_201 - t70 * t5);
     let t73 = t6 * t72;
-    let t74 = t15 * (g_184 - (t70 * t11 + t72 * t13));
+    let t74 = t15 * (g_200 - (t70 * t11 + t72 * t13));
     let t75 = t14 * t74;
-    let t76 = t25 * (g_136 - (t74 * t21 + (t70 * t22 + t72 * t23)));
+    let t76 = t25 * (g_199 - (t74 * t21 + (t70 * t22 + t72 * t23)));
     let t77 = t24 * t76;
-    let t78 = t37 * (g_238 - (t70 * t29 + t72 * t31 + (t74 * t33 + t76 * t35)));
+    let t78 = t37 * (g_198 - (t70 * t29 + t72 * t31 + (t74 * t33 + t76 * t35)));
     let t79 = t51
-        * (g_237 - (t78 * t45 + (t70 * t46 + t72 * t47 + (t74 * t48 + t76 * t49))));
+        * (g_197 - (t78 * t45 + (t70 * t46 + t72 * t47 + (t74 * t48 + t76 * t49))));
     let t80 = t67
-        * (g_235
+        * (g_196
             - (t78 * t59 + t79 * t61
                 + (t70 * t62 + t72 * t63 + (t74 * t64 + t76 * t65))));
     let t81 = t66 * t80;
@@ -5992,53 +7535,53 @@ pub fn solve(g: &[f64; 300], b: &[f64; 24], x: &mut [f64; 24], pivot: &mut [f64;
     let t83 = t50 * t79;
     let t84 = t70 * t71 + t72 * t73 + (t74 * t75 + t76 * t77)
         + (t80 * t81 + (t78 * t82 + t79 * t83));
-    let t85 = g_234 - t84;
+    let t85 = g_195 - t84;
     let t86 = 1.0 / t85;
     let t87 = t2 * t71 + t8 * t73 + (t16 * t75 + t26 * t77)
         + (t68 * t81 + (t38 * t82 + t52 * t83));
-    let t88 = t86 * (g_211 - t87);
+    let t88 = t86 * (g_181 - t87);
     let t89 = t85 * t88;
     let t90 = t2 * t3 + t8 * t9 + (t16 * t17 + t26 * t27)
         + (t38 * t39 + t52 * t53 + (t68 * t69 + t88 * t89));
-    let t91 = g_209 - t90;
+    let t91 = g_180 - t90;
     let t92 = 1.0 / t91;
-    let t93 = g_171 * t1;
-    let t94 = t7 * (g_168 - t93 * t5);
-    let t95 = t15 * (g_165 - (t93 * t11 + t94 * t13));
-    let t96 = t25 * (g_131 - (t95 * t21 + (t93 * t22 + t94 * t23)));
-    let t97 = t37 * (g_173 - (t93 * t29 + t94 * t31 + (t95 * t33 + t96 * t35)));
+    let t93 = g_157 * t1;
+    let t94 = t7 * (g_156 - t93 * t5);
+    let t95 = t15 * (g_155 - (t93 * t11 + t94 * t13));
+    let t96 = t25 * (g_154 - (t95 * t21 + (t93 * t22 + t94 * t23)));
+    let t97 = t37 * (g_153 - (t93 * t29 + t94 * t31 + (t95 * t33 + t96 * t35)));
     let t98 = t51
-        * (g_172 - (t97 * t45 + (t93 * t46 + t94 * t47 + (t95 * t48 + t96 * t49))));
+        * (g_152 - (t97 * t45 + (t93 * t46 + t94 * t47 + (t95 * t48 + t96 * t49))));
     let t99 = t67
-        * (g_170
+        * (g_151
             - (t97 * t59 + t98 * t61
                 + (t93 * t62 + t94 * t63 + (t95 * t64 + t96 * t65))));
     let t100 = t93 * t71 + t94 * t73 + (t95 * t75 + t96 * t77)
         + (t99 * t81 + (t97 * t82 + t98 * t83));
-    let t101 = t86 * (g_169 - t100);
+    let t101 = t86 * (g_150 - t100);
     let t102 = t93 * t3 + t94 * t9 + (t95 * t17 + t96 * t27)
         + (t97 * t39 + t98 * t53 + (t99 * t69 + t101 * t89));
-    let t103 = t92 * (g_167 - t102);
+    let t103 = t92 * (g_149 - t102);
     let t104 = t91 * t103;
-    let t105 = g_200 * t1;
-    let t106 = t7 * (g_197 - t105 * t5);
-    let t107 = t15 * (g_181 - (t105 * t11 + t106 * t13));
-    let t108 = t25 * (g_133 - (t107 * t21 + (t105 * t22 + t106 * t23)));
-    let t109 = t37 * (g_202 - (t105 * t29 + t106 * t31 + (t107 * t33 + t108 * t35)));
+    let t105 = g_173 * t1;
+    let t106 = t7 * (g_172 - t105 * t5);
+    let t107 = t15 * (g_171 - (t105 * t11 + t106 * t13));
+    let t108 = t25 * (g_170 - (t107 * t21 + (t105 * t22 + t106 * t23)));
+    let t109 = t37 * (g_169 - (t105 * t29 + t106 * t31 + (t107 * t33 + t108 * t35)));
     let t110 = t51
-        * (g_201 - (t109 * t45 + (t105 * t46 + t106 * t47 + (t107 * t48 + t108 * t49))));
+        * (g_168 - (t109 * t45 + (t105 * t46 + t106 * t47 + (t107 * t48 + t108 * t49))));
     let t111 = t67
-        * (g_199
+        * (g_167
             - (t109 * t59 + t110 * t61
                 + (t105 * t62 + t106 * t63 + (t107 * t64 + t108 * t65))));
     let t112 = t105 * t71 + t106 * t73 + (t107 * t75 + t108 * t77)
         + (t111 * t81 + (t109 * t82 + t110 * t83));
-    let t113 = t86 * (g_198 - t112);
+    let t113 = t86 * (g_166 - t112);
     let t114 = t105 * t3 + t106 * t9 + (t107 * t17 + t108 * t27)
         + (t109 * t39 + t110 * t53 + (t111 * t69 + t113 * t89));
-    let t115 = t92 * (g_196 - t114);
+    let t115 = t92 * (g_165 - t114);
     let t116 = t91 * t115;
-    let t117 = g_255 * t105;
+    let t117 = g_272 * t105;
     let t118 = t6 * t106;
     let t119 = t14 * t107;
     let t120 = t24 * t108;
@@ -6048,13 +7591,13 @@ pub fn solve(g: &[f64; 300], b: &[f64; 24], x: &mut [f64; 24], pivot: &mut [f64;
     let t124 = t85 * t113;
     let t125 = t105 * t117 + t106 * t118 + (t107 * t119 + t108 * t120)
         + (t109 * t121 + t110 * t122 + (t111 * t123 + t113 * t124));
-    let t126 = g_195 - (t115 * t116 + t125);
+    let t126 = g_164 - (t115 * t116 + t125);
     let t127 = 1.0 / t126;
     let t128 = t93 * t117 + t94 * t118 + (t95 * t119 + t96 * t120)
         + (t97 * t121 + t98 * t122 + (t99 * t123 + t101 * t124));
-    let t129 = t127 * (g_166 - (t103 * t116 + t128));
+    let t129 = t127 * (g_148 - (t103 * t116 + t128));
     let t130 = t126 * t129;
-    let t131 = g_255 * t93;
+    let t131 = g_272 * t93;
     let t132 = t6 * t94;
     let t133 = t14 * t95;
     let t134 = t24 * t96;
@@ -6064,58 +7607,58 @@ pub fn solve(g: &[f64; 300], b: &[f64; 24], x: &mut [f64; 24], pivot: &mut [f64;
     let t138 = t85 * t101;
     let t139 = t93 * t131 + t94 * t132 + (t95 * t133 + t96 * t134)
         + (t97 * t135 + t98 * t136 + (t99 * t137 + t101 * t138));
-    let t140 = g_164 - (t103 * t104 + t129 * t130 + t139);
+    let t140 = g_147 - (t103 * t104 + t129 * t130 + t139);
     let t141 = 1.0 / t140;
-    let t142 = g_15 * t1;
-    let t143 = t7 * (g_12 - t142 * t5);
-    let t144 = t15 * (g_9 - (t142 * t11 + t143 * t13));
-    let t145 = t25 * (g_6 - (t144 * t21 + (t142 * t22 + t143 * t23)));
-    let t146 = t37 * (g_17 - (t142 * t29 + t143 * t31 + (t144 * t33 + t145 * t35)));
+    let t142 = g_17 * t1;
+    let t143 = t7 * (g_16 - t142 * t5);
+    let t144 = t15 * (g_15 - (t142 * t11 + t143 * t13));
+    let t145 = t25 * (g_14 - (t144 * t21 + (t142 * t22 + t143 * t23)));
+    let t146 = t37 * (g_13 - (t142 * t29 + t143 * t31 + (t144 * t33 + t145 * t35)));
     let t147 = t51
-        * (g_16 - (t146 * t45 + (t142 * t46 + t143 * t47 + (t144 * t48 + t145 * t49))));
+        * (g_12 - (t146 * t45 + (t142 * t46 + t143 * t47 + (t144 * t48 + t145 * t49))));
     let t148 = t67
-        * (g_14
+        * (g_11
             - (t146 * t59 + t147 * t61
                 + (t142 * t62 + t143 * t63 + (t144 * t64 + t145 * t65))));
     let t149 = t142 * t71 + t143 * t73 + (t144 * t75 + t145 * t77)
         + (t148 * t81 + (t146 * t82 + t147 * t83));
-    let t150 = t86 * (g_13 - t149);
+    let t150 = t86 * (g_10 - t149);
     let t151 = t142 * t3 + t143 * t9 + (t144 * t17 + t145 * t27)
         + (t146 * t39 + t147 * t53 + (t148 * t69 + t150 * t89));
-    let t152 = t92 * (g_11 - t151);
+    let t152 = t92 * (g_9 - t151);
     let t153 = t142 * t117 + t143 * t118 + (t144 * t119 + t145 * t120)
         + (t146 * t121 + t147 * t122 + (t148 * t123 + t150 * t124));
-    let t154 = t127 * (g_10 - (t152 * t116 + t153));
+    let t154 = t127 * (g_8 - (t152 * t116 + t153));
     let t155 = t142 * t131 + t143 * t132 + (t144 * t133 + t145 * t134)
         + (t146 * t135 + t147 * t136 + (t148 * t137 + t150 * t138));
-    let t156 = t141 * (g_8 - (t152 * t104 + t154 * t130 + t155));
-    let t157 = g_155 * t1;
-    let t158 = t7 * (g_152 - t157 * t5);
-    let t159 = t15 * (g_149 - (t157 * t11 + t158 * t13));
-    let t160 = t25 * (g_130 - (t159 * t21 + (t157 * t22 + t158 * t23)));
-    let t161 = t37 * (g_157 - (t157 * t29 + t158 * t31 + (t159 * t33 + t160 * t35)));
+    let t156 = t141 * (g_7 - (t152 * t104 + t154 * t130 + t155));
+    let t157 = g_140 * t1;
+    let t158 = t7 * (g_139 - t157 * t5);
+    let t159 = t15 * (g_138 - (t157 * t11 + t158 * t13));
+    let t160 = t25 * (g_137 - (t159 * t21 + (t157 * t22 + t158 * t23)));
+    let t161 = t37 * (g_136 - (t157 * t29 + t158 * t31 + (t159 * t33 + t160 * t35)));
     let t162 = t51
-        * (g_156 - (t161 * t45 + (t157 * t46 + t158 * t47 + (t159 * t48 + t160 * t49))));
+        * (g_135 - (t161 * t45 + (t157 * t46 + t158 * t47 + (t159 * t48 + t160 * t49))));
     let t163 = t67
-        * (g_154
+        * (g_134
             - (t161 * t59 + t162 * t61
                 + (t157 * t62 + t158 * t63 + (t159 * t64 + t160 * t65))));
     let t164 = t157 * t71 + t158 * t73 + (t159 * t75 + t160 * t77)
         + (t163 * t81 + (t161 * t82 + t162 * t83));
-    let t165 = t86 * (g_153 - t164);
+    let t165 = t86 * (g_133 - t164);
     let t166 = t157 * t3 + t158 * t9 + (t159 * t17 + t160 * t27)
         + (t161 * t39 + t162 * t53 + (t163 * t69 + t165 * t89));
-    let t167 = t92 * (g_151 - t166);
+    let t167 = t92 * (g_132 - t166);
     let t168 = t157 * t117 + t158 * t118 + (t159 * t119 + t160 * t120)
         + (t161 * t121 + t162 * t122 + (t163 * t123 + t165 * t124));
-    let t169 = t127 * (g_150 - (t167 * t116 + t168));
+    let t169 = t127 * (g_131 - (t167 * t116 + t168));
     let t170 = t157 * t131 + t158 * t132 + (t159 * t133 + t160 * t134)
         + (t161 * t135 + t162 * t136 + (t163 * t137 + t165 * t138));
-    let t171 = t141 * (g_148 - (t167 * t104 + t169 * t130 + t170));
+    let t171 = t141 * (g_130 - (t167 * t104 + t169 * t130 + t170));
     let t172 = t140 * t171;
     let t173 = t91 * t167;
     let t174 = t126 * t169;
-    let t175 = g_255 * t157;
+    let t175 = g_272 * t157;
     let t176 = t6 * t158;
     let t177 = t14 * t159;
     let t178 = t24 * t160;
@@ -6125,37 +7668,37 @@ pub fn solve(g: &[f64; 300], b: &[f64; 24], x: &mut [f64; 24], pivot: &mut [f64;
     let t182 = t85 * t165;
     let t183 = t157 * t175 + t158 * t176 + (t159 * t177 + t160 * t178)
         + (t161 * t179 + t162 * t180 + (t163 * t181 + t165 * t182));
-    let t184 = g_147 - (t171 * t172 + (t167 * t173 + t169 * t174) + t183);
+    let t184 = g_129 - (t171 * t172 + (t167 * t173 + t169 * t174) + t183);
     let t185 = 1.0 / t184;
     let t186 = t142 * t175 + t143 * t176 + (t144 * t177 + t145 * t178)
         + (t146 * t179 + t147 * t180 + (t148 * t181 + t150 * t182));
-    let t187 = t185 * (g_7 - (t156 * t172 + (t152 * t173 + t154 * t174) + t186));
-    let t188 = g_120 * t1;
-    let t189 = t7 * (g_117 - t188 * t5);
-    let t190 = t15 * (g_114 - (t188 * t11 + t189 * t13));
-    let t191 = t25 * (g_111 - (t190 * t21 + (t188 * t22 + t189 * t23)));
-    let t192 = t37 * (g_122 - (t188 * t29 + t189 * t31 + (t190 * t33 + t191 * t35)));
+    let t187 = t185 * (g_6 - (t156 * t172 + (t152 * t173 + t154 * t174) + t186));
+    let t188 = g_122 * t1;
+    let t189 = t7 * (g_121 - t188 * t5);
+    let t190 = t15 * (g_120 - (t188 * t11 + t189 * t13));
+    let t191 = t25 * (g_119 - (t190 * t21 + (t188 * t22 + t189 * t23)));
+    let t192 = t37 * (g_118 - (t188 * t29 + t189 * t31 + (t190 * t33 + t191 * t35)));
     let t193 = t51
-        * (g_121 - (t192 * t45 + (t188 * t46 + t189 * t47 + (t190 * t48 + t191 * t49))));
+        * (g_117 - (t192 * t45 + (t188 * t46 + t189 * t47 + (t190 * t48 + t191 * t49))));
     let t194 = t67
-        * (g_119
+        * (g_116
             - (t192 * t59 + t193 * t61
                 + (t188 * t62 + t189 * t63 + (t190 * t64 + t191 * t65))));
     let t195 = t188 * t71 + t189 * t73 + (t190 * t75 + t191 * t77)
         + (t194 * t81 + (t192 * t82 + t193 * t83));
-    let t196 = t86 * (g_118 - t195);
+    let t196 = t86 * (g_115 - t195);
     let t197 = t188 * t3 + t189 * t9 + (t190 * t17 + t191 * t27)
         + (t192 * t39 + t193 * t53 + (t194 * t69 + t196 * t89));
-    let t198 = t92 * (g_116 - t197);
+    let t198 = t92 * (g_114 - t197);
     let t199 = t188 * t117 + t189 * t118 + (t190 * t119 + t191 * t120)
         + (t192 * t121 + t193 * t122 + (t194 * t123 + t196 * t124));
-    let t200 = t127 * (g_115 - (t198 * t116 + t199));
+    let t200 = t127 * (g_113 - (t198 * t116 + t199));
     let t201 = t188 * t131 + t189 * t132 + (t190 * t133 + t191 * t134)
         + (t192 * t135 + t193 * t136 + (t194 * t137 + t196 * t138));
-    let t202 = t141 * (g_113 - (t198 * t104 + t200 * t130 + t201));
+    let t202 = t141 * (g_112 - (t198 * t104 + t200 * t130 + t201));
     let t203 = t188 * t175 + t189 * t176 + (t190 * t177 + t191 * t178)
         + (t192 * t179 + t193 * t180 + (t194 * t181 + t196 * t182));
-    let t204 = t185 * (g_112 - (t202 * t172 + (t198 * t173 + t200 * t174) + t203));
+    let t204 = t185 * (g_111 - (t202 * t172 + (t198 * t173 + t200 * t174) + t203));
     let t205 = t184 * t204;
     let t206 = 1.0 / g_299;
     let t207 = g_128 * t206;
@@ -6203,7 +7746,7 @@ pub fn solve(g: &[f64; 300], b: &[f64; 24], x: &mut [f64; 24], pivot: &mut [f64;
     let t247 = t246
         * (g_123 - (t207 * t242 + t210 * t243 + (t221 * t244 + t233 * t240)));
     let t248 = t245 * t247;
-    let t249 = g_255 * t188;
+    let t249 = g_272 * t188;
     let t250 = t6 * t189;
     let t251 = t14 * t190;
     let t252 = t207 * t208 + t210 * t211 + (t221 * t222 + t233 * t234)
@@ -6233,32 +7776,32 @@ pub fn solve(g: &[f64; 300], b: &[f64; 24], x: &mut [f64; 24], pivot: &mut [f64;
     let t271 = t145 * t253 + t146 * t254 + (t147 * t255 + t148 * t256)
         + (t150 * t257 + t152 * t258 + (t154 * t259 + t156 * t260));
     let t272 = t263 * (g_5 - (t187 * t205 + (t270 + t271)));
-    let t273 = g_101 * t1;
-    let t274 = t7 * (g_98 - t273 * t5);
-    let t275 = t15 * (g_95 - (t273 * t11 + t274 * t13));
-    let t276 = t25 * (g_92 - (t275 * t21 + (t273 * t22 + t274 * t23)));
-    let t277 = t37 * (g_103 - (t273 * t29 + t274 * t31 + (t275 * t33 + t276 * t35)));
+    let t273 = g_103 * t1;
+    let t274 = t7 * (g_102 - t273 * t5);
+    let t275 = t15 * (g_101 - (t273 * t11 + t274 * t13));
+    let t276 = t25 * (g_100 - (t275 * t21 + (t273 * t22 + t274 * t23)));
+    let t277 = t37 * (g_99 - (t273 * t29 + t274 * t31 + (t275 * t33 + t276 * t35)));
     let t278 = t51
-        * (g_102 - (t277 * t45 + (t273 * t46 + t274 * t47 + (t275 * t48 + t276 * t49))));
+        * (g_98 - (t277 * t45 + (t273 * t46 + t274 * t47 + (t275 * t48 + t276 * t49))));
     let t279 = t67
-        * (g_100
+        * (g_97
             - (t277 * t59 + t278 * t61
                 + (t273 * t62 + t274 * t63 + (t275 * t64 + t276 * t65))));
     let t280 = t273 * t71 + t274 * t73 + (t275 * t75 + t276 * t77)
         + (t279 * t81 + (t277 * t82 + t278 * t83));
-    let t281 = t86 * (g_99 - t280);
+    let t281 = t86 * (g_96 - t280);
     let t282 = t273 * t3 + t274 * t9 + (t275 * t17 + t276 * t27)
         + (t277 * t39 + t278 * t53 + (t279 * t69 + t281 * t89));
-    let t283 = t92 * (g_97 - t282);
+    let t283 = t92 * (g_95 - t282);
     let t284 = t273 * t117 + t274 * t118 + (t275 * t119 + t276 * t120)
         + (t277 * t121 + t278 * t122 + (t279 * t123 + t281 * t124));
-    let t285 = t127 * (g_96 - (t283 * t116 + t284));
+    let t285 = t127 * (g_94 - (t283 * t116 + t284));
     let t286 = t273 * t131 + t274 * t132 + (t275 * t133 + t276 * t134)
         + (t277 * t135 + t278 * t136 + (t279 * t137 + t281 * t138));
-    let t287 = t141 * (g_94 - (t283 * t104 + t285 * t130 + t286));
+    let t287 = t141 * (g_93 - (t283 * t104 + t285 * t130 + t286));
     let t288 = t273 * t175 + t274 * t176 + (t275 * t177 + t276 * t178)
         + (t277 * t179 + t278 * t180 + (t279 * t181 + t281 * t182));
-    let t289 = t185 * (g_93 - (t287 * t172 + (t283 * t173 + t285 * t174) + t288));
+    let t289 = t185 * (g_92 - (t287 * t172 + (t283 * t173 + t285 * t174) + t288));
     let t290 = g_109 * t206;
     let t291 = g_108 * t209;
     let t292 = g_107 * t214;
@@ -6282,7 +7825,7 @@ pub fn solve(g: &[f64; 300], b: &[f64; 24], x: &mut [f64; 24], pivot: &mut [f64;
     let t305 = t219 * t293;
     let t306 = t231 * t294;
     let t307 = t245 * t295;
-    let t308 = g_255 * t273;
+    let t308 = g_272 * t273;
     let t309 = t6 * t274;
     let t310 = t292 * t302 + t290 * t303 + (t291 * t304 + t293 * t305)
         + (t294 * t306 + t295 * t307 + (t273 * t308 + t274 * t309));
@@ -6304,33 +7847,33 @@ pub fn solve(g: &[f64; 300], b: &[f64; 24], x: &mut [f64; 24], pivot: &mut [f64;
         + (t148 * t315 + t150 * t316 + (t152 * t317 + t154 * t318));
     let t324 = t321
         * (g_4 - (t272 * t299 + (t156 * t300 + t187 * t301) + (t322 + t323)));
-    let t325 = g_81 * t1;
-    let t326 = t7 * (g_78 - t325 * t5);
-    let t327 = t15 * (g_75 - (t325 * t11 + t326 * t13));
-    let t328 = t25 * (g_72 - (t327 * t21 + (t325 * t22 + t326 * t23)));
-    let t329 = t37 * (g_83 - (t325 * t29 + t326 * t31 + (t327 * t33 + t328 * t35)));
+    let t325 = g_83 * t1;
+    let t326 = t7 * (g_82 - t325 * t5);
+    let t327 = t15 * (g_81 - (t325 * t11 + t326 * t13));
+    let t328 = t25 * (g_80 - (t327 * t21 + (t325 * t22 + t326 * t23)));
+    let t329 = t37 * (g_79 - (t325 * t29 + t326 * t31 + (t327 * t33 + t328 * t35)));
     let t330 = t51
-        * (g_82 - (t329 * t45 + (t325 * t46 + t326 * t47 + (t327 * t48 + t328 * t49))));
+        * (g_78 - (t329 * t45 + (t325 * t46 + t326 * t47 + (t327 * t48 + t328 * t49))));
     let t331 = t67
-        * (g_80
+        * (g_77
             - (t329 * t59 + t330 * t61
                 + (t325 * t62 + t326 * t63 + (t327 * t64 + t328 * t65))));
     let t332 = t325 * t71 + t326 * t73 + (t327 * t75 + t328 * t77)
         + (t331 * t81 + (t329 * t82 + t330 * t83));
-    let t333 = t86 * (g_79 - t332);
+    let t333 = t86 * (g_76 - t332);
     let t334 = t325 * t3 + t326 * t9 + (t327 * t17 + t328 * t27)
         + (t329 * t39 + t330 * t53 + (t331 * t69 + t333 * t89));
-    let t335 = t92 * (g_77 - t334);
+    let t335 = t92 * (g_75 - t334);
     let t336 = t325 * t117 + t326 * t118 + (t327 * t119 + t328 * t120)
         + (t329 * t121 + t330 * t122 + (t331 * t123 + t333 * t124));
-    let t337 = t127 * (g_76 - (t335 * t116 + t336));
+    let t337 = t127 * (g_74 - (t335 * t116 + t336));
     let t338 = t325 * t131 + t326 * t132 + (t327 * t133 + t328 * t134)
         + (t329 * t135 + t330 * t136 + (t331 * t137 + t333 * t138));
-    let t339 = t141 * (g_74 - (t335 * t104 + t337 * t130 + t338));
+    let t339 = t141 * (g_73 - (t335 * t104 + t337 * t130 + t338));
     let t340 = t140 * t339;
     let t341 = t325 * t175 + t326 * t176 + (t327 * t177 + t328 * t178)
         + (t329 * t179 + t330 * t180 + (t331 * t181 + t333 * t182));
-    let t342 = t185 * (g_73 - (t339 * t172 + (t335 * t173 + t337 * t174) + t341));
+    let t342 = t185 * (g_72 - (t339 * t172 + (t335 * t173 + t337 * t174) + t341));
     let t343 = t184 * t342;
     let t344 = g_89 * t206;
     let t345 = g_88 * t209;
@@ -6359,7 +7902,7 @@ pub fn solve(g: &[f64; 300], b: &[f64; 24], x: &mut [f64; 24], pivot: &mut [f64;
     let t361 = t219 * t347;
     let t362 = t231 * t348;
     let t363 = t245 * t349;
-    let t364 = g_255 * t325;
+    let t364 = g_272 * t325;
     let t365 = t6 * t326;
     let t366 = t346 * t358 + t344 * t359 + (t345 * t360 + t347 * t361)
         + (t348 * t362 + t349 * t363 + (t325 * t364 + t326 * t365));
@@ -6376,32 +7919,32 @@ pub fn solve(g: &[f64; 300], b: &[f64; 24], x: &mut [f64; 24], pivot: &mut [f64;
     let t376 = g_69
         - (t339 * t340 + t342 * t343 + (t352 * t353 + t356 * t357) + (t366 + t375));
     let t377 = 1.0 / t376;
-    let t378 = g_38 * t1;
-    let t379 = t7 * (g_35 - t378 * t5);
-    let t380 = t15 * (g_32 - (t378 * t11 + t379 * t13));
-    let t381 = t25 * (g_29 - (t380 * t21 + (t378 * t22 + t379 * t23)));
-    let t382 = t37 * (g_40 - (t378 * t29 + t379 * t31 + (t380 * t33 + t381 * t35)));
+    let t378 = g_40 * t1;
+    let t379 = t7 * (g_39 - t378 * t5);
+    let t380 = t15 * (g_38 - (t378 * t11 + t379 * t13));
+    let t381 = t25 * (g_37 - (t380 * t21 + (t378 * t22 + t379 * t23)));
+    let t382 = t37 * (g_36 - (t378 * t29 + t379 * t31 + (t380 * t33 + t381 * t35)));
     let t383 = t51
-        * (g_39 - (t382 * t45 + (t378 * t46 + t379 * t47 + (t380 * t48 + t381 * t49))));
+        * (g_35 - (t382 * t45 + (t378 * t46 + t379 * t47 + (t380 * t48 + t381 * t49))));
     let t384 = t67
-        * (g_37
+        * (g_34
             - (t382 * t59 + t383 * t61
                 + (t378 * t62 + t379 * t63 + (t380 * t64 + t381 * t65))));
     let t385 = t378 * t71 + t379 * t73 + (t380 * t75 + t381 * t77)
         + (t384 * t81 + (t382 * t82 + t383 * t83));
-    let t386 = t86 * (g_36 - t385);
+    let t386 = t86 * (g_33 - t385);
     let t387 = t378 * t3 + t379 * t9 + (t380 * t17 + t381 * t27)
         + (t382 * t39 + t383 * t53 + (t384 * t69 + t386 * t89));
-    let t388 = t92 * (g_34 - t387);
+    let t388 = t92 * (g_32 - t387);
     let t389 = t378 * t117 + t379 * t118 + (t380 * t119 + t381 * t120)
         + (t382 * t121 + t383 * t122 + (t384 * t123 + t386 * t124));
-    let t390 = t127 * (g_33 - (t388 * t116 + t389));
+    let t390 = t127 * (g_31 - (t388 * t116 + t389));
     let t391 = t378 * t131 + t379 * t132 + (t380 * t133 + t381 * t134)
         + (t382 * t135 + t383 * t136 + (t384 * t137 + t386 * t138));
-    let t392 = t141 * (g_31 - (t388 * t104 + t390 * t130 + t391));
+    let t392 = t141 * (g_30 - (t388 * t104 + t390 * t130 + t391));
     let t393 = t378 * t175 + t379 * t176 + (t380 * t177 + t381 * t178)
         + (t382 * t179 + t383 * t180 + (t384 * t181 + t386 * t182));
-    let t394 = t185 * (g_30 - (t392 * t172 + (t388 * t173 + t390 * t174) + t393));
+    let t394 = t185 * (g_29 - (t392 * t172 + (t388 * t173 + t390 * t174) + t393));
     let t395 = g_46 * t206;
     let t396 = g_45 * t209;
     let t397 = g_44 * t214;
@@ -6429,288 +7972,313 @@ pub fn solve(g: &[f64; 300], b: &[f64; 24], x: &mut [f64; 24], pivot: &mut [f64;
         * (g_26
             - (t392 * t340 + t394 * t343 + (t403 * t353 + t406 * t357) + (t407 + t408)));
     let t410 = t376 * t409;
-    let t411 = g_66 * t214;
-    let t412 = g_68 * t206;
-    let t413 = g_67 * t209;
-    let t414 = t220 * (g_65 - (t413 * t213 + (t411 * t216 + t412 * t218)));
-    let t415 = t232 * (g_64 - (t411 * t224 + t412 * t226 + (t413 * t228 + t414 * t230)));
-    let t416 = t246
-        * (t415 * t240 + (t411 * t241 + t412 * t242 + (t413 * t243 + t414 * t244)));
-    let t417 = g_62 * t37;
-    let t418 = t51 * (g_61 - t417 * t45);
-    let t419 = t411 * t358 + t412 * t359 + (t413 * t360 + t414 * t361)
-        + (t415 * t362 - t416 * t363 + (t417 * t369 + t418 * t370));
-    let t420 = t67 * (g_59 - (t417 * t59 + t418 * t61));
-    let t421 = t86 * (g_58 - (t420 * t81 + (t417 * t82 + t418 * t83)));
-    let t422 = t92 * (g_56 - (t417 * t39 + t418 * t53 + (t420 * t69 + t421 * t89)));
-    let t423 = t127
-        * (g_55
-            - (t422 * t116 + (t417 * t121 + t418 * t122 + (t420 * t123 + t421 * t124))));
-    let t424 = t141
-        * (g_53
-            - (t422 * t104 + t423 * t130
-                + (t417 * t135 + t418 * t136 + (t420 * t137 + t421 * t138))));
-    let t425 = t417 * t179 + t418 * t180 + (t420 * t181 + t421 * t182)
-        + (t424 * t172 + (t422 * t173 + t423 * t174));
-    let t426 = t185 * (g_52 - t425);
-    let t427 = t412 * t208 + t413 * t211 + (t414 * t222 + t415 * t234)
-        + (t417 * t254 - t416 * t248 + (t418 * t255 + t420 * t256));
-    let t428 = t263
-        * (g_50
-            - (t427
-                + (t426 * t205
-                    + (t421 * t257 + t422 * t258 + (t423 * t259 + t424 * t260)))));
-    let t429 = t411 * t302 + t412 * t303 + (t413 * t304 + t414 * t305)
-        + (t415 * t306 - t416 * t307 + (t417 * t313 + t418 * t314));
-    let t430 = t420 * t315 + t421 * t316 + (t422 * t317 + t423 * t318)
-        + (t428 * t299 + (t424 * t300 + t426 * t301));
-    let t431 = t321 * (g_49 - (t429 + t430));
-    let t432 = t420 * t371 + t421 * t372 + (t422 * t373 + t423 * t374)
-        + (t424 * t340 + t426 * t343 + (t428 * t353 + t431 * t357));
-    let t433 = t377 * (t419 + t432);
-    let t434 = t376 * t433;
-    let t435 = g_294 * t411;
-    let t436 = g_299 * t412;
-    let t437 = g_297 * t413;
-    let t438 = t219 * t414;
-    let t439 = t231 * t415;
-    let t440 = t245 * t416;
-    let t441 = t36 * t417;
-    let t442 = t50 * t418;
-    let t443 = t411 * t435 + t412 * t436 + (t413 * t437 + t414 * t438)
-        + (t415 * t439 + t416 * t440 + (t417 * t441 + t418 * t442));
-    let t444 = t66 * t420;
-    let t445 = t85 * t421;
-    let t446 = t91 * t422;
-    let t447 = t126 * t423;
-    let t448 = t140 * t424;
-    let t449 = t184 * t426;
-    let t450 = t262 * t428;
-    let t451 = t320 * t431;
-    let t452 = t420 * t444 + t421 * t445 + (t422 * t446 + t423 * t447)
-        + (t424 * t448 + t426 * t449 + (t428 * t450 + t431 * t451));
-    let t453 = g_47 - (t433 * t434 + (t443 + t452));
-    let t454 = 1.0 / t453;
-    let t455 = t397 * t435 + t395 * t436 + (t396 * t437 + t398 * t438)
-        + (t399 * t439 - t400 * t440 + (t382 * t441 + t383 * t442));
-    let t456 = t384 * t444 + t386 * t445 + (t388 * t446 + t390 * t447)
-        + (t392 * t448 + t394 * t449 + (t403 * t450 + t406 * t451));
-    let t457 = t454 * (t409 * t434 - (t455 + t456));
-    let t458 = t453 * t457;
-    let t459 = t140 * t392;
-    let t460 = t184 * t394;
-    let t461 = t262 * t403;
-    let t462 = t320 * t406;
-    let t463 = g_294 * t397;
-    let t464 = g_299 * t395;
-    let t465 = g_297 * t396;
-    let t466 = t219 * t398;
-    let t467 = t231 * t399;
-    let t468 = t245 * t400;
-    let t469 = g_255 * t378;
-    let t470 = t6 * t379;
-    let t471 = t397 * t463 + t395 * t464 + (t396 * t465 + t398 * t466)
-        + (t399 * t467 + t400 * t468 + (t378 * t469 + t379 * t470));
-    let t472 = t14 * t380;
-    let t473 = t24 * t381;
-    let t474 = t36 * t382;
-    let t475 = t50 * t383;
-    let t476 = t66 * t384;
-    let t477 = t85 * t386;
-    let t478 = t91 * t388;
-    let t479 = t126 * t390;
-    let t480 = t380 * t472 + t381 * t473 + (t382 * t474 + t383 * t475)
-        + (t384 * t476 + t386 * t477 + (t388 * t478 + t390 * t479));
-    let t481 = t409 * t410 + t457 * t458
-        + (t392 * t459 + t394 * t460 + (t403 * t461 + t406 * t462)) + (t471 + t480);
-    let t482 = g_24 - t481;
-    let t483 = 1.0 / t482;
-    let t484 = t266 * t358 + t264 * t359 + (t265 * t360 + t267 * t361)
+    let t411 = g_62 * t1;
+    let t412 = t7 * (g_61 - t411 * t5);
+    let t413 = t15 * (g_60 - (t411 * t11 + t412 * t13));
+    let t414 = t25 * (g_59 - (t413 * t21 + (t411 * t22 + t412 * t23)));
+    let t415 = t37 * (g_58 - (t411 * t29 + t412 * t31 + (t413 * t33 + t414 * t35)));
+    let t416 = t51
+        * (g_57 - (t415 * t45 + (t411 * t46 + t412 * t47 + (t413 * t48 + t414 * t49))));
+    let t417 = t67
+        * (g_56
+            - (t415 * t59 + t416 * t61
+                + (t411 * t62 + t412 * t63 + (t413 * t64 + t414 * t65))));
+    let t418 = t411 * t71 + t412 * t73 + (t413 * t75 + t414 * t77)
+        + (t417 * t81 + (t415 * t82 + t416 * t83));
+    let t419 = t86 * (g_55 - t418);
+    let t420 = t411 * t3 + t412 * t9 + (t413 * t17 + t414 * t27)
+        + (t415 * t39 + t416 * t53 + (t417 * t69 + t419 * t89));
+    let t421 = t92 * (g_54 - t420);
+    let t422 = t411 * t117 + t412 * t118 + (t413 * t119 + t414 * t120)
+        + (t415 * t121 + t416 * t122 + (t417 * t123 + t419 * t124));
+    let t423 = t127 * (g_53 - (t421 * t116 + t422));
+    let t424 = t411 * t131 + t412 * t132 + (t413 * t133 + t414 * t134)
+        + (t415 * t135 + t416 * t136 + (t417 * t137 + t419 * t138));
+    let t425 = t141 * (g_52 - (t421 * t104 + t423 * t130 + t424));
+    let t426 = t411 * t175 + t412 * t176 + (t413 * t177 + t414 * t178)
+        + (t415 * t179 + t416 * t180 + (t417 * t181 + t419 * t182));
+    let t427 = t185 * (g_51 - (t425 * t172 + (t421 * t173 + t423 * t174) + t426));
+    let t428 = g_68 * t206;
+    let t429 = g_67 * t209;
+    let t430 = g_66 * t214;
+    let t431 = t220 * (g_65 - (t429 * t213 + (t430 * t216 + t428 * t218)));
+    let t432 = t232 * (g_64 - (t430 * t224 + t428 * t226 + (t429 * t228 + t431 * t230)));
+    let t433 = t246
+        * (g_63
+            - (t432 * t240 + (t430 * t241 + t428 * t242 + (t429 * t243 + t431 * t244))));
+    let t434 = t428 * t208 + t429 * t211 + (t431 * t222 + t432 * t234)
+        + (t433 * t248 + t411 * t249 + (t412 * t250 + t413 * t251));
+    let t435 = t414 * t253 + t415 * t254 + (t416 * t255 + t417 * t256)
+        + (t419 * t257 + t421 * t258 + (t423 * t259 + t425 * t260));
+    let t436 = t263 * (g_50 - (t427 * t205 + (t434 + t435)));
+    let t437 = t430 * t302 + t428 * t303 + (t429 * t304 + t431 * t305)
+        + (t432 * t306 + t433 * t307 + (t411 * t308 + t412 * t309));
+    let t438 = t413 * t311 + t414 * t312 + (t415 * t313 + t416 * t314)
+        + (t417 * t315 + t419 * t316 + (t421 * t317 + t423 * t318));
+    let t439 = t321
+        * (g_49 - (t436 * t299 + (t425 * t300 + t427 * t301) + (t437 + t438)));
+    let t440 = t430 * t358 + t428 * t359 + (t429 * t360 + t431 * t361)
+        + (t432 * t362 + t433 * t363 + (t411 * t364 + t412 * t365));
+    let t441 = t413 * t367 + t414 * t368 + (t415 * t369 + t416 * t370)
+        + (t417 * t371 + t419 * t372 + (t421 * t373 + t423 * t374));
+    let t442 = t377
+        * (g_48
+            - (t425 * t340 + t427 * t343 + (t436 * t353 + t439 * t357) + (t440 + t441)));
+    let t443 = t376 * t442;
+    let t444 = t140 * t425;
+    let t445 = t184 * t427;
+    let t446 = t262 * t436;
+    let t447 = t320 * t439;
+    let t448 = g_294 * t430;
+    let t449 = g_299 * t428;
+    let t450 = g_297 * t429;
+    let t451 = t219 * t431;
+    let t452 = t231 * t432;
+    let t453 = t245 * t433;
+    let t454 = g_272 * t411;
+    let t455 = t6 * t412;
+    let t456 = t430 * t448 + t428 * t449 + (t429 * t450 + t431 * t451)
+        + (t432 * t452 + t433 * t453 + (t411 * t454 + t412 * t455));
+    let t457 = t14 * t413;
+    let t458 = t24 * t414;
+    let t459 = t36 * t415;
+    let t460 = t50 * t416;
+    let t461 = t66 * t417;
+    let t462 = t85 * t419;
+    let t463 = t91 * t421;
+    let t464 = t126 * t423;
+    let t465 = t413 * t457 + t414 * t458 + (t415 * t459 + t416 * t460)
+        + (t417 * t461 + t419 * t462 + (t421 * t463 + t423 * t464));
+    let t466 = g_47
+        - (t442 * t443 + (t425 * t444 + t427 * t445 + (t436 * t446 + t439 * t447))
+            + (t456 + t465));
+    let t467 = 1.0 / t466;
+    let t468 = t397 * t448 + t395 * t449 + (t396 * t450 + t398 * t451)
+        + (t399 * t452 + t400 * t453 + (t378 * t454 + t379 * t455));
+    let t469 = t380 * t457 + t381 * t458 + (t382 * t459 + t383 * t460)
+        + (t384 * t461 + t386 * t462 + (t388 * t463 + t390 * t464));
+    let t470 = t467
+        * (t409 * t443 + (t392 * t444 + t394 * t445 + (t403 * t446 + t406 * t447))
+            + (t468 + t469));
+    let t471 = t466 * t470;
+    let t472 = t140 * t392;
+    let t473 = t184 * t394;
+    let t474 = t262 * t403;
+    let t475 = t320 * t406;
+    let t476 = g_294 * t397;
+    let t477 = g_299 * t395;
+    let t478 = g_297 * t396;
+    let t479 = t219 * t398;
+    let t480 = t231 * t399;
+    let t481 = t245 * t400;
+    let t482 = g_272 * t378;
+    let t483 = t6 * t379;
+    let t484 = t397 * t476 + t395 * t477 + (t396 * t478 + t398 * t479)
+        + (t399 * t480 + t400 * t481 + (t378 * t482 + t379 * t483));
+    let t485 = t14 * t380;
+    let t486 = t24 * t381;
+    let t487 = t36 * t382;
+    let t488 = t50 * t383;
+    let t489 = t66 * t384;
+    let t490 = t85 * t386;
+    let t491 = t91 * t388;
+    let t492 = t126 * t390;
+    let t493 = t380 * t485 + t381 * t486 + (t382 * t487 + t383 * t488)
+        + (t384 * t489 + t386 * t490 + (t388 * t491 + t390 * t492));
+    let t494 = t409 * t410 + t470 * t471
+        + (t392 * t472 + t394 * t473 + (t403 * t474 + t406 * t475)) + (t484 + t493);
+    let t495 = g_24 - t494;
+    let t496 = 1.0 / t495;
+    let t497 = t266 * t358 + t264 * t359 + (t265 * t360 + t267 * t361)
         + (t268 * t362 + t269 * t363 + (t142 * t364 + t143 * t365));
-    let t485 = t144 * t367 + t145 * t368 + (t146 * t369 + t147 * t370)
+    let t498 = t144 * t367 + t145 * t368 + (t146 * t369 + t147 * t370)
         + (t148 * t371 + t150 * t372 + (t152 * t373 + t154 * t374));
-    let t486 = t377
+    let t499 = t377
         * (g_3
-            - (t156 * t340 + t187 * t343 + (t272 * t353 + t324 * t357) + (t484 + t485)));
-    let t487 = t266 * t435 + t264 * t436 + (t265 * t437 + t267 * t438)
-        + (t268 * t439 - t269 * t440 + (t146 * t441 + t147 * t442));
-    let t488 = t148 * t444 + t150 * t445 + (t152 * t446 + t154 * t447)
-        + (t156 * t448 + t187 * t449 + (t272 * t450 + t324 * t451));
-    let t489 = t454 * (t486 * t434 - (t487 + t488));
-    let t490 = t266 * t463 + t264 * t464 + (t265 * t465 + t267 * t466)
-        + (t268 * t467 + t269 * t468 + (t142 * t469 + t143 * t470));
-    let t491 = t144 * t472 + t145 * t473 + (t146 * t474 + t147 * t475)
-        + (t148 * t476 + t150 * t477 + (t152 * t478 + t154 * t479));
-    let t492 = t486 * t410 + t489 * t458
-        + (t156 * t459 + t187 * t460 + (t272 * t461 + t324 * t462)) + (t490 + t491);
-    let t493 = t483 * t492;
-    let t494 = t156 * (t140 * t156) + t187 * (t184 * t187)
+            - (t156 * t340 + t187 * t343 + (t272 * t353 + t324 * t357) + (t497 + t498)));
+    let t500 = t266 * t448 + t264 * t449 + (t265 * t450 + t267 * t451)
+        + (t268 * t452 + t269 * t453 + (t142 * t454 + t143 * t455));
+    let t501 = t144 * t457 + t145 * t458 + (t146 * t459 + t147 * t460)
+        + (t148 * t461 + t150 * t462 + (t152 * t463 + t154 * t464));
+    let t502 = t467
+        * (t499 * t443 + (t156 * t444 + t187 * t445 + (t272 * t446 + t324 * t447))
+            + (t500 + t501));
+    let t503 = t266 * t476 + t264 * t477 + (t265 * t478 + t267 * t479)
+        + (t268 * t480 + t269 * t481 + (t142 * t482 + t143 * t483));
+    let t504 = t144 * t485 + t145 * t486 + (t146 * t487 + t147 * t488)
+        + (t148 * t489 + t150 * t490 + (t152 * t491 + t154 * t492));
+    let t505 = t499 * t410 + t502 * t471
+        + (t156 * t472 + t187 * t473 + (t272 * t474 + t324 * t475)) + (t503 + t504);
+    let t506 = t496 * t505;
+    let t507 = t156 * (t140 * t156) + t187 * (t184 * t187)
         + (t272 * (t262 * t272) + t324 * (t320 * t324))
-        + (t493 * (t482 * t493) + (t486 * (t376 * t486) + t489 * (t453 * t489)));
-    let t495 = t266 * (g_294 * t266) + t264 * (g_299 * t264)
+        + (t506 * (t495 * t506) + (t499 * (t376 * t499) + t502 * (t466 * t502)));
+    let t508 = t266 * (g_294 * t266) + t264 * (g_299 * t264)
         + (t265 * (g_297 * t265) + t267 * (t219 * t267))
         + (t268 * (t231 * t268) + t269 * (t245 * t269)
-            + (t142 * (g_255 * t142) + t143 * (t6 * t143)));
-    let t496 = t144 * (t14 * t144) + t145 * (t24 * t145)
+            + (t142 * (g_272 * t142) + t143 * (t6 * t143)));
+    let t509 = t144 * (t14 * t144) + t145 * (t24 * t145)
         + (t146 * (t36 * t146) + t147 * (t50 * t147))
         + (t148 * (t66 * t148) + t150 * (t85 * t150)
             + (t152 * (t91 * t152) + t154 * (t126 * t154)));
-    let t497 = g_0 - (t494 + (t495 + t496));
-    let t498 = b_12 - b_15 * t4;
-    let t499 = b_9 - (b_15 * t10 + t12 * t498);
-    let t500 = b_6 - (t20 * t499 + (b_15 * t18 + t19 * t498));
-    let t501 = b_17 - (b_15 * t28 + t30 * t498 + (t32 * t499 + t34 * t500));
-    let t502 = b_16
-        - (t44 * t501 + (b_15 * t40 + t41 * t498 + (t42 * t499 + t43 * t500)));
-    let t503 = b_14
-        - (t58 * t501 + t60 * t502
-            + (b_15 * t54 + t55 * t498 + (t56 * t499 + t57 * t500)));
-    let t504 = b_15 * t70 + t72 * t498 + (t74 * t499 + t76 * t500)
-        + (t80 * t503 + (t78 * t501 + t79 * t502));
-    let t505 = b_13 - t504;
-    let t506 = b_15 * t2 + t8 * t498 + (t16 * t499 + t26 * t500)
-        + (t38 * t501 + t52 * t502 + (t68 * t503 + t88 * t505));
-    let t507 = b_11 - t506;
-    let t508 = b_15 * t105 + t106 * t498 + (t107 * t499 + t108 * t500)
-        + (t109 * t501 + t110 * t502 + (t111 * t503 + t113 * t505));
-    let t509 = b_10 - (t115 * t507 + t508);
-    let t510 = b_15 * t93 + t94 * t498 + (t95 * t499 + t96 * t500)
-        + (t97 * t501 + t98 * t502 + (t99 * t503 + t101 * t505));
-    let t511 = b_8 - (t103 * t507 + t129 * t509 + t510);
-    let t512 = b_15 * t157 + t158 * t498 + (t159 * t499 + t160 * t500)
-        + (t161 * t501 + t162 * t502 + (t163 * t503 + t165 * t505));
-    let t513 = b_7 - (t171 * t511 + (t167 * t507 + t169 * t509) + t512);
-    let t514 = b_20 - (b_22 * t212 + (b_21 * t215 + b_23 * t217));
-    let t515 = b_19 - (b_21 * t223 + b_23 * t225 + (b_22 * t227 + t229 * t514));
-    let t516 = b_18
-        - (t239 * t515 + (b_21 * t235 + b_23 * t236 + (b_22 * t237 + t238 * t514)));
-    let t517 = b_23 * t207 + b_22 * t210 + (t221 * t514 + t233 * t515)
-        + (t247 * t516 + b_15 * t188 + (t189 * t498 + t190 * t499));
-    let t518 = t191 * t500 + t192 * t501 + (t193 * t502 + t194 * t503)
-        + (t196 * t505 + t198 * t507 + (t200 * t509 + t202 * t511));
-    let t519 = b_5 - (t204 * t513 + (t517 + t518));
-    let t520 = b_21 * t292 + b_23 * t290 + (b_22 * t291 + t293 * t514)
-        + (t294 * t515 + t295 * t516 + (b_15 * t273 + t274 * t498));
-    let t521 = t275 * t499 + t276 * t500 + (t277 * t501 + t278 * t502)
-        + (t279 * t503 + t281 * t505 + (t283 * t507 + t285 * t509));
-    let t522 = b_4 - (t298 * t519 + (t287 * t511 + t289 * t513) + (t520 + t521));
-    let t523 = b_21 * t346 + b_23 * t344 + (b_22 * t345 + t347 * t514)
-        + (t348 * t515 + t349 * t516 + (b_15 * t325 + t326 * t498));
-    let t524 = t327 * t499 + t328 * t500 + (t329 * t501 + t330 * t502)
-        + (t331 * t503 + t333 * t505 + (t335 * t507 + t337 * t509));
-    let t525 = b_3
-        - (t339 * t511 + t342 * t513 + (t352 * t519 + t356 * t522) + (t523 + t524));
-    let t526 = b_21 * t411 + b_23 * t412 + (b_22 * t413 + t414 * t514)
-        + (t415 * t515 - t416 * t516 + (t417 * t501 + t418 * t502));
-    let t527 = t420 * t503 + t421 * t505 + (t422 * t507 + t423 * t509)
-        + (t424 * t511 + t426 * t513 + (t428 * t519 + t431 * t522));
-    let t528 = b_2 - (t526 + t527 - t433 * t525);
-    let t529 = b_21 * t397 + b_23 * t395 + (b_22 * t396 + t398 * t514)
-        + (t399 * t515 + t400 * t516 + (b_15 * t378 + t379 * t498));
-    let t530 = t380 * t499 + t381 * t500 + (t382 * t501 + t383 * t502)
-        + (t384 * t503 + t386 * t505 + (t388 * t507 + t390 * t509));
-    let t531 = t409 * t525 + t457 * t528
-        + (t392 * t511 + t394 * t513 + (t403 * t519 + t406 * t522)) + (t529 + t530);
-    let t532 = b_1 - t531;
-    let t533 = t156 * t511 + t187 * t513 + (t272 * t519 + t324 * t522)
-        + (t486 * t525 + t489 * t528 - t493 * t532);
-    let t534 = b_21 * t266 + b_23 * t264 + (b_22 * t265 + t267 * t514)
-        + (t268 * t515 + t269 * t516 + (b_15 * t142 + t143 * t498));
-    let t535 = t144 * t499 + t145 * t500 + (t146 * t501 + t147 * t502)
-        + (t148 * t503 + t150 * t505 + (t152 * t507 + t154 * t509));
-    let t536 = 1.0 / t497 * (b_0 - (t533 + (t534 + t535)));
-    x[0] = t536;
-    let t537 = t483 * t532 + t493 * t536;
-    x[1] = t537;
-    let t538 = t454 * t528 - (t457 * t537 + t489 * t536);
-    x[2] = t538;
-    let t539 = t377 * t525 - (t486 * t536 + (t409 * t537 - t433 * t538));
-    x[3] = t539;
-    let t540 = t321 * t522 - (t356 * t539 + t431 * t538 + (t406 * t537 + t324 * t536));
-    x[4] = t540;
-    let t541 = t263 * t519
-        - (t272 * t536 + (t298 * t540 + t352 * t539 + (t428 * t538 + t403 * t537)));
-    x[5] = t541;
-    let t542 = t185 * t513
-        - (t394 * t537 + t187 * t536
-            + (t204 * t541 + t289 * t540 + (t342 * t539 + t426 * t538)));
-    let t543 = t171 * t542 + t202 * t541 + (t287 * t540 + t339 * t539)
-        + (t156 * t536 + (t424 * t538 + t392 * t537));
-    let t544 = t141 * t511 - t543;
-    let t545 = t129 * t544 + t169 * t542 + (t200 * t541 + t285 * t540)
-        + (t337 * t539 + t423 * t538 + (t390 * t537 + t154 * t536));
-    let t546 = t127 * t509 - t545;
-    let t547 = t115 * t546 + t103 * t544 + (t167 * t542 + t198 * t541)
-        + (t283 * t540 + t335 * t539 + (t422 * t538 + t388 * t537));
-    let t548 = t92 * t507 - (t152 * t536 + t547);
-    let t549 = t88 * t548 + t113 * t546 + (t101 * t544 + t165 * t542)
-        + (t196 * t541 + t281 * t540 + (t333 * t539 + t421 * t538));
-    let t550 = t86 * t505 - (t386 * t537 + t150 * t536 + t549);
-    let t551 = t80 * t550 + t68 * t548 + (t111 * t546 + t99 * t544)
-        + (t163 * t542 + t194 * t541 + (t279 * t540 + t331 * t539));
-    let t552 = t67 * t503 - (t148 * t536 + (t420 * t538 + t384 * t537) + t551);
-    let t553 = t60 * t552 + t79 * t550 + (t52 * t548 + t110 * t546)
-        + (t98 * t544 + t162 * t542 + (t193 * t541 + t278 * t540));
-    let t554 = t51 * t502
-        - (t330 * t539 + t418 * t538 + (t383 * t537 + t147 * t536) + t553);
-    let t555 = t44 * t554 + t58 * t552 + (t78 * t550 + t38 * t548)
-        + (t109 * t546 + t97 * t544 + (t161 * t542 + t192 * t541));
-    let t556 = t37 * t501
-        - (t555
-            + (t146 * t536 + (t277 * t540 + t329 * t539 + (t417 * t538 + t382 * t537))));
-    let t557 = t34 * t556 + t43 * t554 + (t57 * t552 + t76 * t550)
-        + (t26 * t548 + t108 * t546 + (t96 * t544 + t160 * t542));
-    let t558 = t25 * t500
-        - (t557
-            + (t145 * t536 + (t191 * t541 + t276 * t540 + (t328 * t539 + t381 * t537))));
-    x[6] = t558;
-    x[7] = t542;
-    x[8] = t544;
-    let t559 = t20 * t558 + t32 * t556 + (t42 * t554 + t56 * t552)
-        + (t74 * t550 + t16 * t548 + (t107 * t546 + t95 * t544));
-    let t560 = t15 * t499
-        - (t559
-            + (t380 * t537 + t144 * t536
-                + (t159 * t542 + t190 * t541 + (t275 * t540 + t327 * t539))));
-    x[9] = t560;
-    x[10] = t546;
-    x[11] = t548;
-    let t561 = t12 * t560 + t19 * t558 + (t30 * t556 + t41 * t554)
-        + (t55 * t552 + t72 * t550 + (t8 * t548 + t106 * t546));
-    let t562 = t94 * t544 + t158 * t542 + (t189 * t541 + t274 * t540)
-        + (t143 * t536 + (t326 * t539 + t379 * t537));
-    let t563 = t7 * t498 - (t561 + t562);
-    x[12] = t563;
-    x[13] = t550;
-    x[14] = t552;
-    let t564 = t4 * t563 + t10 * t560 + (t18 * t558 + t28 * t556)
-        + (t40 * t554 + t54 * t552 + (t70 * t550 + t2 * t548));
-    let t565 = t105 * t546 + t93 * t544 + (t157 * t542 + t188 * t541)
-        + (t273 * t540 + t325 * t539 + (t378 * t537 + t142 * t536));
-    x[15] = b_15 * t1 - (t564 + t565);
-    x[16] = t554;
-    x[17] = t556;
-    let t566 = t246 * t516
-        - (t400 * t537 + t269 * t536
-            + (t247 * t541 + t295 * t540 + (t349 * t539 - t416 * t538)));
-    x[18] = t566;
-    let t567 = t239 * t566 + t233 * t541 + (t294 * t540 + t348 * t539)
-        + (t268 * t536 + (t415 * t538 + t399 * t537));
-    let t568 = t232 * t515 - t567;
-    x[19] = t568;
-    let t569 = t229 * t568 + t238 * t566 + (t221 * t541 + t293 * t540)
-        + (t347 * t539 + t414 * t538 + (t398 * t537 + t267 * t536));
-    let t570 = t220 * t514 - t569;
-    x[20] = t570;
-    let t571 = t215 * t570 + t223 * t568 + (t235 * t566 + t292 * t540)
-        + (t346 * t539 + t411 * t538 + (t397 * t537 + t266 * t536));
-    x[21] = b_21 * t214 - t571;
-    let t572 = t212 * t570 + t227 * t568 + (t237 * t566 + t210 * t541)
-        + (t291 * t540 + t345 * t539 + (t413 * t538 + t396 * t537));
-    x[22] = b_22 * t209 - (t265 * t536 + t572);
-    let t573 = t217 * t570 + t225 * t568 + (t236 * t566 + t207 * t541)
-        + (t290 * t540 + t344 * t539 + (t412 * t538 + t395 * t537));
-    x[23] = b_23 * t206 - (t264 * t536 + t573);
+    let t510 = g_0 - (t507 + (t508 + t509));
+    let t511 = b_16 - b_17 * t4;
+    let t512 = b_15 - (b_17 * t10 + t12 * t511);
+    let t513 = b_14 - (t20 * t512 + (b_17 * t18 + t19 * t511));
+    let t514 = b_13 - (b_17 * t28 + t30 * t511 + (t32 * t512 + t34 * t513));
+    let t515 = b_12
+        - (t44 * t514 + (b_17 * t40 + t41 * t511 + (t42 * t512 + t43 * t513)));
+    let t516 = b_11
+        - (t58 * t514 + t60 * t515
+            + (b_17 * t54 + t55 * t511 + (t56 * t512 + t57 * t513)));
+    let t517 = b_17 * t70 + t72 * t511 + (t74 * t512 + t76 * t513)
+        + (t80 * t516 + (t78 * t514 + t79 * t515));
+    let t518 = b_10 - t517;
+    let t519 = b_17 * t2 + t8 * t511 + (t16 * t512 + t26 * t513)
+        + (t38 * t514 + t52 * t515 + (t68 * t516 + t88 * t518));
+    let t520 = b_9 - t519;
+    let t521 = b_17 * t105 + t106 * t511 + (t107 * t512 + t108 * t513)
+        + (t109 * t514 + t110 * t515 + (t111 * t516 + t113 * t518));
+    let t522 = b_8 - (t115 * t520 + t521);
+    let t523 = b_17 * t93 + t94 * t511 + (t95 * t512 + t96 * t513)
+        + (t97 * t514 + t98 * t515 + (t99 * t516 + t101 * t518));
+    let t524 = b_7 - (t103 * t520 + t129 * t522 + t523);
+    let t525 = b_17 * t157 + t158 * t511 + (t159 * t512 + t160 * t513)
+        + (t161 * t514 + t162 * t515 + (t163 * t516 + t165 * t518));
+    let t526 = b_6 - (t171 * t524 + (t167 * t520 + t169 * t522) + t525);
+    let t527 = b_20 - (b_22 * t212 + (b_21 * t215 + b_23 * t217));
+    let t528 = b_19 - (b_21 * t223 + b_23 * t225 + (b_22 * t227 + t229 * t527));
+    let t529 = b_18
+        - (t239 * t528 + (b_21 * t235 + b_23 * t236 + (b_22 * t237 + t238 * t527)));
+    let t530 = b_23 * t207 + b_22 * t210 + (t221 * t527 + t233 * t528)
+        + (t247 * t529 + b_17 * t188 + (t189 * t511 + t190 * t512));
+    let t531 = t191 * t513 + t192 * t514 + (t193 * t515 + t194 * t516)
+        + (t196 * t518 + t198 * t520 + (t200 * t522 + t202 * t524));
+    let t532 = b_5 - (t204 * t526 + (t530 + t531));
+    let t533 = b_21 * t292 + b_23 * t290 + (b_22 * t291 + t293 * t527)
+        + (t294 * t528 + t295 * t529 + (b_17 * t273 + t274 * t511));
+    let t534 = t275 * t512 + t276 * t513 + (t277 * t514 + t278 * t515)
+        + (t279 * t516 + t281 * t518 + (t283 * t520 + t285 * t522));
+    let t535 = b_4 - (t298 * t532 + (t287 * t524 + t289 * t526) + (t533 + t534));
+    let t536 = b_21 * t346 + b_23 * t344 + (b_22 * t345 + t347 * t527)
+        + (t348 * t528 + t349 * t529 + (b_17 * t325 + t326 * t511));
+    let t537 = t327 * t512 + t328 * t513 + (t329 * t514 + t330 * t515)
+        + (t331 * t516 + t333 * t518 + (t335 * t520 + t337 * t522));
+    let t538 = b_3
+        - (t339 * t524 + t342 * t526 + (t352 * t532 + t356 * t535) + (t536 + t537));
+    let t539 = b_21 * t430 + b_23 * t428 + (b_22 * t429 + t431 * t527)
+        + (t432 * t528 + t433 * t529 + (b_17 * t411 + t412 * t511));
+    let t540 = t413 * t512 + t414 * t513 + (t415 * t514 + t416 * t515)
+        + (t417 * t516 + t419 * t518 + (t421 * t520 + t423 * t522));
+    let t541 = b_2
+        - (t442 * t538 + (t425 * t524 + t427 * t526 + (t436 * t532 + t439 * t535))
+            + (t539 + t540));
+    let t542 = b_21 * t397 + b_23 * t395 + (b_22 * t396 + t398 * t527)
+        + (t399 * t528 + t400 * t529 + (b_17 * t378 + t379 * t511));
+    let t543 = t380 * t512 + t381 * t513 + (t382 * t514 + t383 * t515)
+        + (t384 * t516 + t386 * t518 + (t388 * t520 + t390 * t522));
+    let t544 = t409 * t538 - t470 * t541
+        + (t392 * t524 + t394 * t526 + (t403 * t532 + t406 * t535)) + (t542 + t543);
+    let t545 = b_1 - t544;
+    let t546 = t156 * t524 + t187 * t526 + (t272 * t532 + t324 * t535)
+        + (t499 * t538 - t502 * t541 - t506 * t545);
+    let t547 = b_21 * t266 + b_23 * t264 + (b_22 * t265 + t267 * t527)
+        + (t268 * t528 + t269 * t529 + (b_17 * t142 + t143 * t511));
+    let t548 = t144 * t512 + t145 * t513 + (t146 * t514 + t147 * t515)
+        + (t148 * t516 + t150 * t518 + (t152 * t520 + t154 * t522));
+    let t549 = 1.0 / t510 * (b_0 - (t546 + (t547 + t548)));
+    x[0] = t549;
+    let t550 = t496 * t545 + t506 * t549;
+    x[1] = t550;
+    let t551 = t467 * t541 + (t470 * t550 + t502 * t549);
+    x[2] = t551;
+    let t552 = t377 * t538 - (t499 * t549 + (t442 * t551 + t409 * t550));
+    x[3] = t552;
+    let t553 = t321 * t535 - (t356 * t552 + t439 * t551 + (t406 * t550 + t324 * t549));
+    x[4] = t553;
+    let t554 = t263 * t532
+        - (t272 * t549 + (t298 * t553 + t352 * t552 + (t436 * t551 + t403 * t550)));
+    x[5] = t554;
+    let t555 = t185 * t526
+        - (t394 * t550 + t187 * t549
+            + (t204 * t554 + t289 * t553 + (t342 * t552 + t427 * t551)));
+    x[6] = t555;
+    let t556 = t171 * t555 + t202 * t554 + (t287 * t553 + t339 * t552)
+        + (t156 * t549 + (t425 * t551 + t392 * t550));
+    let t557 = t141 * t524 - t556;
+    x[7] = t557;
+    let t558 = t129 * t557 + t169 * t555 + (t200 * t554 + t285 * t553)
+        + (t337 * t552 + t423 * t551 + (t390 * t550 + t154 * t549));
+    let t559 = t127 * t522 - t558;
+    x[8] = t559;
+    let t560 = t115 * t559 + t103 * t557 + (t167 * t555 + t198 * t554)
+        + (t283 * t553 + t335 * t552 + (t421 * t551 + t388 * t550));
+    let t561 = t92 * t520 - (t152 * t549 + t560);
+    x[9] = t561;
+    let t562 = t88 * t561 + t113 * t559 + (t101 * t557 + t165 * t555)
+        + (t196 * t554 + t281 * t553 + (t333 * t552 + t419 * t551));
+    let t563 = t86 * t518 - (t386 * t550 + t150 * t549 + t562);
+    x[10] = t563;
+    let t564 = t80 * t563 + t68 * t561 + (t111 * t559 + t99 * t557)
+        + (t163 * t555 + t194 * t554 + (t279 * t553 + t331 * t552));
+    let t565 = t67 * t516 - (t148 * t549 + (t417 * t551 + t384 * t550) + t564);
+    x[11] = t565;
+    let t566 = t60 * t565 + t79 * t563 + (t52 * t561 + t110 * t559)
+        + (t98 * t557 + t162 * t555 + (t193 * t554 + t278 * t553));
+    let t567 = t51 * t515
+        - (t330 * t552 + t416 * t551 + (t383 * t550 + t147 * t549) + t566);
+    x[12] = t567;
+    let t568 = t44 * t567 + t58 * t565 + (t78 * t563 + t38 * t561)
+        + (t109 * t559 + t97 * t557 + (t161 * t555 + t192 * t554));
+    let t569 = t37 * t514
+        - (t568
+            + (t146 * t549 + (t277 * t553 + t329 * t552 + (t415 * t551 + t382 * t550))));
+    x[13] = t569;
+    let t570 = t34 * t569 + t43 * t567 + (t57 * t565 + t76 * t563)
+        + (t26 * t561 + t108 * t559 + (t96 * t557 + t160 * t555));
+    let t571 = t25 * t513
+        - (t570
+            + (t381 * t550 + t145 * t549
+                + (t191 * t554 + t276 * t553 + (t328 * t552 + t414 * t551))));
+    x[14] = t571;
+    let t572 = t20 * t571 + t32 * t569 + (t42 * t567 + t56 * t565)
+        + (t74 * t563 + t16 * t561 + (t107 * t559 + t95 * t557));
+    let t573 = t159 * t555 + t190 * t554 + (t275 * t553 + t327 * t552)
+        + (t144 * t549 + (t413 * t551 + t380 * t550));
+    let t574 = t15 * t512 - (t572 + t573);
+    x[15] = t574;
+    let t575 = t12 * t574 + t19 * t571 + (t30 * t569 + t41 * t567)
+        + (t55 * t565 + t72 * t563 + (t8 * t561 + t106 * t559));
+    let t576 = t94 * t557 + t158 * t555 + (t189 * t554 + t274 * t553)
+        + (t326 * t552 + t412 * t551 + (t379 * t550 + t143 * t549));
+    let t577 = t7 * t511 - (t575 + t576);
+    x[16] = t577;
+    let t578 = t4 * t577 + t10 * t574 + (t18 * t571 + t28 * t569)
+        + (t40 * t567 + t54 * t565 + (t70 * t563 + t2 * t561));
+    let t579 = t105 * t559 + t93 * t557 + (t157 * t555 + t188 * t554)
+        + (t273 * t553 + t325 * t552 + (t411 * t551 + t378 * t550));
+    x[17] = b_17 * t1 - (t142 * t549 + (t578 + t579));
+    let t580 = t246 * t529
+        - (t400 * t550 + t269 * t549
+            + (t247 * t554 + t295 * t553 + (t349 * t552 + t433 * t551)));
+    x[18] = t580;
+    let t581 = t239 * t580 + t233 * t554 + (t294 * t553 + t348 * t552)
+        + (t268 * t549 + (t432 * t551 + t399 * t550));
+    let t582 = t232 * t528 - t581;
+    x[19] = t582;
+    let t583 = t229 * t582 + t238 * t580 + (t221 * t554 + t293 * t553)
+        + (t347 * t552 + t431 * t551 + (t398 * t550 + t267 * t549));
+    let t584 = t220 * t527 - t583;
+    x[20] = t584;
+    let t585 = t215 * t584 + t223 * t582 + (t235 * t580 + t292 * t553)
+        + (t346 * t552 + t430 * t551 + (t397 * t550 + t266 * t549));
+    x[21] = b_21 * t214 - t585;
+    let t586 = t212 * t584 + t227 * t582 + (t237 * t580 + t210 * t554)
+        + (t291 * t553 + t345 * t552 + (t429 * t551 + t396 * t550));
+    x[22] = b_22 * t209 - (t265 * t549 + t586);
+    let t587 = t217 * t584 + t225 * t582 + (t236 * t580 + t207 * t554)
+        + (t290 * t553 + t344 * t552 + (t428 * t551 + t395 * t550));
+    x[23] = b_23 * t206 - (t264 * t549 + t587);
     // pivots: the D of LDLᵀ (G is positive definite exactly when all are positive)
     pivot[0] = g_294;
     pivot[1] = g_299;
@@ -6718,7 +8286,7 @@ pub fn solve(g: &[f64; 300], b: &[f64; 24], x: &mut [f64; 24], pivot: &mut [f64;
     pivot[3] = t219;
     pivot[4] = t231;
     pivot[5] = t245;
-    pivot[6] = g_255;
+    pivot[6] = g_272;
     pivot[7] = t6;
     pivot[8] = t14;
     pivot[9] = t24;
@@ -6733,7 +8301,7 @@ pub fn solve(g: &[f64; 300], b: &[f64; 24], x: &mut [f64; 24], pivot: &mut [f64;
     pivot[18] = t262;
     pivot[19] = t320;
     pivot[20] = t376;
-    pivot[21] = t453;
-    pivot[22] = t482;
-    pivot[23] = t497;
+    pivot[21] = t466;
+    pivot[22] = t495;
+    pivot[23] = t510;
 }

@@ -212,6 +212,15 @@ impl Occupant {
             ParameterKey::HeadCgAbove => h.r,
             ParameterKey::HeadCgForward => h.d,
             ParameterKey::Gravity => g,
+            // The reference orientations are the identity until the runtime re-anchors.
+            ParameterKey::TorsoAnchor(_, r, c) | ParameterKey::HeadAnchor(r, c) => {
+                if r == c {
+                    1.0
+                } else {
+                    0.0
+                }
+            }
+            ParameterKey::TwistSwing => 1.0,
         }
     }
 

@@ -163,12 +163,22 @@ impl MeasureSet {
                     p.get(ParameterKey::TorsoLength(i)),
                 );
                 let reference = (r0.c[gi], r0.twist[gi]);
-                torso_joint(&group, geometry, reference, rates, scratch, &mut slots);
+                let w = twist_swing(p);
+                torso_joint(&group, (geometry, w), reference, rates, scratch, &mut slots);
             } else {
                 let [nx, ny, nz] = k.layout().neck_coordinates;
                 let eye = neck_unit_rows([nx, ny, nz], g.columns, &mut eye[..3 * nc]);
                 let neck_vector = [q[nx], q[ny], q[nz]];
-                neck(&group, neck_vector, eye, r0, rates, scratch, &mut slots);
+                let w = twist_swing(p);
+                neck(
+                    &group,
+                    (neck_vector, w),
+                    eye,
+                    r0,
+                    rates,
+                    scratch,
+                    &mut slots,
+                );
             }
         }
     }
@@ -195,20 +205,55 @@ fn neck_unit_rows<'a>(neck: [usize; 3], columns: &[usize], eye: &'a mut [f64]) -
     eye
 }
 
-/// The relative twist `atan2(y, x)` and its elastic part (minus `twist0`, wrapped),
-/// which share the gradient.
-fn twist_pair(y: &Smooth, x: &Smooth, twist0: f64, out: &mut [f64], slots: &mut Slots) {
-    let (tw, sing) = atan2_grad(y, x, out);
+/// The twist of a relative rotation C (`C = A_{i+1} A_iᵀ`, or `D = A_h A_1ᵀ`) from
+/// `(C12, C11)` and `(C21, C22)`: `atan2(C12 - w C21, C11 + w C22)` with the switch
+/// `w` = [`ParameterKey::TwistSwing`] (docs/model.md §4: 1 the swing–twist twist, 0 the
+/// seed's relative yaw). The generated measures and the elastic reference use the same
+/// formula.
+pub(super) fn twist_angle(w: f64, (c12, c11): (f64, f64), (c21, c22): (f64, f64)) -> f64 {
+    (c12 - w * c21).atan2(c11 + w * c22)
+}
+
+/// The twist switch of the parameter block.
+pub(super) fn twist_swing(p: &Parameters) -> f64 {
+    p.values()[p.layout().twist_swing]
+}
+
+/// The relative twist `atan2(C12 - w C21, C11 + w C22)` from the smooth entries
+/// `(C12, C11)`, `(C21, C22)` and its elastic part (minus `twist0`, wrapped), which
+/// share the gradient; `(b, c)`: scratch rows.
+fn twist_pair(
+    w: f64,
+    (c12, c11): (&Smooth, &Smooth),
+    (c21, c22): (&Smooth, &Smooth),
+    twist0: f64,
+    (b, c): (&mut [f64], &mut [f64]),
+    out: &mut [f64],
+    slots: &mut Slots,
+) {
+    for k in 0..out.len() {
+        b[k] = c12.grad[k] - w * c21.grad[k];
+        c[k] = c11.grad[k] + w * c22.grad[k];
+    }
+    let y = Smooth {
+        value: c12.value - w * c21.value,
+        grad: b,
+    };
+    let x = Smooth {
+        value: c11.value + w * c22.value,
+        grad: c,
+    };
+    let (tw, sing) = atan2_grad(&y, &x, out);
     slots.put((tw, sing), out);
     slots.put((wrap(tw - twist0), sing), out);
 }
 
-/// Torso joint i from `[C11, C12, C21, C13, C23, C33]`: R_i, Theta_i, psi_{i+1} rel
-/// and el, S_i. `(t_i, l_i)`: the joint's offset and the length of the element above;
-/// `(c0, twist0)`: its elastic reference.
+/// Torso joint i from `[C11, C12, C21, C13, C23, C33, C22]`: R_i, Theta_i, psi_{i+1}
+/// rel and el, S_i. `(t_i, l_i)`: the joint's offset and the length of the element
+/// above; `w`: the twist switch; `(c0, twist0)`: its elastic reference.
 fn torso_joint(
     g: &Group,
-    (t_i, l_i): (f64, f64),
+    ((t_i, l_i), w): ((f64, f64), f64),
     (c0, twist0): ([f64; 3], f64),
     rates: Option<&[f64]>,
     s: Scratch,
@@ -233,8 +278,17 @@ fn torso_joint(
         grad: c,
     };
     slots.put(atan2_grad(&rho2, &rho1, out), out);
-    // Twist psi'_{i+1} (4.6.45) and the elastic twist psi' - psi'(0).
-    twist_pair(&g.smooth(1), &g.smooth(0), twist0, out, slots);
+    // Twist psi'_{i+1} (4.6.45, or the swing–twist twist) and the elastic twist
+    // psi' - psi'(0).
+    twist_pair(
+        w,
+        (&g.smooth(1), &g.smooth(0)),
+        (&g.smooth(2), &g.smooth(6)),
+        twist0,
+        (&mut *b, &mut *c),
+        out,
+        slots,
+    );
     // S_i: angle between c(0) and c(t) (4.6.57–62).
     let cv = [v[3], v[4], v[5]];
     let rows = [row(3), row(4), row(5)];
@@ -242,10 +296,11 @@ fn torso_joint(
 }
 
 /// The neck from n (the neck vector, unit rows `eye`), `u = D n` and
-/// `[D11, D12, …]` from the kernel: l, R, Theta, R', Theta', psi^h rel and el, S, S'.
+/// `[D11, D12, D13, D23, D33, D21, D22]` from the kernel: l, R, Theta, R', Theta',
+/// psi^h rel and el, S, S'. `w`: the twist switch.
 fn neck(
     g: &Group,
-    nv: [f64; 3],
+    (nv, w): ([f64; 3], f64),
     eye: &[f64],
     r0: &ElasticReference,
     rates: Option<&[f64]>,
@@ -304,8 +359,16 @@ fn neck(
         },
     );
     slots.put(atan2_grad(&y, &x, out), out);
-    // Head-torso twist psi^h (4.7.28) and its elastic part.
-    twist_pair(&g.smooth(4), &g.smooth(3), r0.twist_head, out, slots);
+    // Head-torso twist psi^h (4.7.28, or the swing–twist twist) and its elastic part.
+    twist_pair(
+        w,
+        (&g.smooth(4), &g.smooth(3)),
+        (&g.smooth(8), &g.smooth(9)),
+        r0.twist_head,
+        (&mut *b, &mut *c),
+        out,
+        slots,
+    );
     // S = angle(n(0), n); S' = angle(u(0), u), the angle of w since w = -u/l.
     let rows = [e(0), e(1), e(2)];
     let scratch = (&mut *b, &mut *c);

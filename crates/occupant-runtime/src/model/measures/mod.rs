@@ -232,14 +232,16 @@ impl MeasureSet {
         let mut twist = Vec::new();
         let mut neck_head = [0.0; 3];
         let mut twist_head = 0.0;
+        // The twist of the measures (docs/model.md §4), from the same components.
+        let w = guarded::twist_swing(p);
         for g in k.layout().joint_vectors {
             let v = &self.v[g.value_offset..g.value_offset + g.len];
             if g.joint == "neck" {
                 neck_head = [v[0], v[1], v[2]];
-                twist_head = v[4].atan2(v[3]);
+                twist_head = guarded::twist_angle(w, (v[4], v[3]), (v[8], v[9]));
             } else {
                 c.push([v[3], v[4], v[5]]);
-                twist.push(v[1].atan2(v[0]));
+                twist.push(guarded::twist_angle(w, (v[1], v[0]), (v[2], v[6])));
             }
         }
         let [nx, ny, nz] = k.layout().neck_coordinates;
