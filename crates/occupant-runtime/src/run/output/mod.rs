@@ -251,7 +251,7 @@ impl<W: Write> Recorder<W> {
         let mut em = [0.0; 8];
         k.energy_momentum(q, qd, &sys.params, &mut em);
         let law_energy = sys.last_totals().energy;
-        let dissipated = y[y.len() - 1];
+        let dissipated = y[sys.integrated_dim() - 1];
         let bodies = Bodies {
             rotations: &buf.rotations,
             inertias: &self.inertias,
