@@ -307,3 +307,105 @@ fn the_frontal_crash_rolled_into_the_x_y_plane_gives_the_same_head_path() {
     }
     eprintln!("frontal rolled into X–Y: head CG paths agree to {worst:.2e} m");
 }
+
+/// A head whose pitch is prescribed to pass 90°: `theta_h = 1000 deg/s · t` (the other
+/// head angles free), torso held upright; `integrator` as given.
+fn prescribed_head(integrator: &str) -> Scenario {
+    let text = format!(
+        r#"
+name = "prescribed_head"
+occupant = "chapter8"
+gravity = "0 m/s^2"
+t_end = "200 ms"
+output_interval = "1 ms"
+
+[laws]
+muscles = false
+
+[integrator]
+{integrator}
+
+[initial]
+neck = {{ l = "4 in", Theta = "0 deg", R = "0 deg" }}
+
+[forcing]
+theta_h = {{ kind = "polynomial", coefficients = ["0 deg", "1000 deg/s"] }}
+x_1 = {{ kind = "constant", value = "0 in" }}
+z_1 = {{ kind = "constant", value = "0 in" }}
+theta_1 = {{ kind = "constant", value = "0 deg" }}
+"#
+    );
+    Scenario::from_toml_str(&text, "prescribed_head.toml", std::path::Path::new("."))
+        .expect("the scenario loads")
+}
+
+/// The error of a run that must fail, and its summary.
+fn failure(sc: &Scenario, name: &str) -> (String, serde_json::Value) {
+    let dir = std::env::temp_dir().join(format!("occupant-orient-{}-{name}", std::process::id()));
+    let run = setup(sc).unwrap();
+    let err = simulate(&run, &dir, false).expect_err("the run must fail");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    (err.to_string(), summary)
+}
+
+#[test]
+fn a_prescribed_pitch_reaching_90_degrees_is_an_error_that_names_the_body_and_the_cure() {
+    let (err, summary) = failure(&prescribed_head("kind = \"dopri\""), "dopri");
+    eprintln!("{err}");
+    assert!(err.contains("pitch of head"), "{err}");
+    assert!(err.contains("prescribed"), "{err}");
+    assert!(err.contains("within ±90 deg"), "{err}");
+    // 90° at t = 90 ms: the run ends there, with everything before kept (the last
+    // output row at 89 ms).
+    let t = summary["t_reached"].as_f64().unwrap();
+    assert!((0.088..=0.0901).contains(&t), "t_reached {t}");
+    assert!(err.contains("t = 0.0899"), "{err}");
+    assert_eq!(summary["status"], "failed");
+}
+
+#[test]
+fn a_step_over_the_singularity_is_caught_after_the_step() {
+    // A step that carries a prescribed pitch from 80° to 100° lands where every
+    // evaluation is fine (cos 100° = −0.17), so only the check of the accepted state
+    // against the last one can see it: the sign of cos θ changed.
+    let sc = prescribed_head("kind = \"dopri\"");
+    let run = setup(&sc).unwrap();
+    let mut sys = run.system();
+    let mut y = run.initial_state(&sys);
+    let theta_h = sys.k.layout().body_angles[sys.k.layout().n_torso][1];
+    let mut dy = vec![0.0; y.len()];
+    for (deg, t) in [(80.0f64, 0.08), (100.0, 0.1)] {
+        y[theta_h] = deg.to_radians();
+        sys.rhs(t, &y, &mut dy).expect("the evaluation itself is regular");
+        let after = sys.after_step(t, &mut y);
+        if deg < 90.0 {
+            assert_eq!(after, Ok(false));
+        } else {
+            let err = after.expect_err("the step over 90° is an error").to_string();
+            eprintln!("{err}");
+            assert!(err.contains("pitch of head") && err.contains("prescribed"), "{err}");
+            assert!(err.contains("t = 0.1 s"), "{err}");
+        }
+    }
+}
+
+#[test]
+fn the_twist_measure_is_chosen_in_the_scenario_and_a_wrong_name_is_an_error_at_its_key() {
+    let base = std::fs::read_to_string(frontal_path()).unwrap();
+    let dir = frontal_path().parent().unwrap().to_path_buf();
+    for (choice, weight) in [("", 1.0), ("twist = \"swing\"\n", 1.0), ("twist = \"seed\"\n", 0.0)] {
+        let text = base.replace("[laws]\n", &format!("[laws]\n{choice}"));
+        let sc = Scenario::from_toml_str(&text, "frontal.toml", &dir).unwrap();
+        let k = setup(&sc).unwrap().kernel;
+        let p = sc.parameters(k);
+        assert_eq!(p.values()[k.layout().twist_swing], weight, "{choice}");
+    }
+    let text = base.replace("[laws]\n", "[laws]\ntwist = \"euler\"\n");
+    let err = Scenario::from_toml_str(&text, "frontal.toml", &dir)
+        .err()
+        .expect("an unknown twist measure is rejected")
+        .to_string();
+    assert!(err.contains("frontal.toml") && err.contains("laws.twist"), "{err}");
+    assert!(err.contains("\"seed\""), "{err}");
+}

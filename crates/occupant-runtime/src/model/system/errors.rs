@@ -47,9 +47,9 @@ impl std::fmt::Display for SystemError {
                 prescribed: true,
             } => write!(
                 f,
-                "the pitch of {body} reached {:.4} deg at t = {t} s, where the inertial 3-2-1 \
-                 Euler angles are singular (±90 deg, docs/model.md §3): {body}'s angles are \
-                 prescribed, and a prescribed body keeps the chart its time histories are \
+                "the pitch of {body} reached {:.4} deg at t = {t} s, at or past the \
+                 singularity of the inertial 3-2-1 Euler angles (±90 deg, docs/model.md §3): \
+                 {body}'s angles are prescribed, and a prescribed body keeps the chart its time histories are \
                  written in. Keep its prescribed pitch within ±90 deg, or leave its angles \
                  free (free bodies are re-anchored and pass 90 deg)",
                 pitch.to_degrees()
