@@ -13,6 +13,12 @@
 //! `3n+6..3n+9` = x, y, z, the neck-head joint N-H relative to the neck-torso
 //! joint N-T in torso-1 axes.
 //!
+//! Reference orientations (docs/model.md §3, *beyond the seed*): each body's Euler
+//! angles are measured from its constant `A0` (`Occupant::anchors`), so its rotation
+//! matrix is `A = A_euler(psi, theta, phi) · A0`. Its body-axis angular velocity is
+//! still 4.3.6 (A0 is constant, so `Ȧ Aᵀ = Ȧ_e A_eᵀ`); positions, and through them
+//! every velocity and derivative, see A0 through `A`.
+//!
 //! The only hand-written mechanics are positions, rotations and the body angular
 //! velocity (4.3.6). CG velocities are the directional derivative of the CG
 //! positions along `qdot` (a `Dual<S>` evaluation), never a hand chain rule.
@@ -125,16 +131,23 @@ pub fn euler<S: Scalar>(n: usize, q: &[S], seg: Seg) -> V3<S> {
     [q[e], q[e + 1], q[e + 2]]
 }
 
-/// Rotation matrices of torso 1..n then head (length n + 1).
+/// Rotation matrices `A = A_euler · A0` of torso 1..n then head (length n + 1), with
+/// each body's reference orientation `A0` from `occ.anchors`.
 pub fn rotations<S: Scalar>(occ: &Occupant, q: &[S]) -> Vec<M3<S>> {
     let n = occ.n;
     assert_eq!(q.len(), n_coords(n), "q has wrong length");
+    assert_eq!(
+        occ.anchors.len(),
+        n + 1,
+        "one reference orientation per body"
+    );
     (1..=n)
         .map(Seg::Torso)
         .chain(std::iter::once(Seg::Head))
-        .map(|s| {
+        .zip(&occ.anchors)
+        .map(|(s, a0)| {
             let [a, b, c] = euler(n, q, s);
-            rotation(a, b, c)
+            mat_mul(&rotation(a, b, c), &a0.map(|row| row.map(k)))
         })
         .collect()
 }
@@ -257,6 +270,17 @@ pub fn mat_vec<S: Scalar>(m: &M3<S>, v: V3<S>) -> V3<S> {
 pub fn mat_t_vec<S: Scalar>(m: &M3<S>, v: V3<S>) -> V3<S> {
     let c = |j: usize| m[0][j] * v[0] + m[1][j] * v[1] + m[2][j] * v[2];
     [c(0), c(1), c(2)]
+}
+
+/// A B.
+pub fn mat_mul<S: Scalar>(a: &M3<S>, b: &M3<S>) -> M3<S> {
+    let mut out = [[k::<S>(0.0); 3]; 3];
+    for (r, row) in out.iter_mut().enumerate() {
+        for (c, x) in row.iter_mut().enumerate() {
+            *x = a[r][0] * b[0][c] + a[r][1] * b[1][c] + a[r][2] * b[2][c];
+        }
+    }
+    out
 }
 
 /// A B^T (e.g. `C = A_{i+1} A_i^T`).

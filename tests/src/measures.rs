@@ -7,15 +7,18 @@
 //! - `Theta_i = atan2(rho_2, rho_1)`, rho = CG(i) − CG(i+1) in axes of i+1,
 //!   whose horizontal part is `t_i [(C e_1) − e_1]_{1,2} − (l_i/2)(C e_3)_{1,2}`
 //!   (4.6.2; 0 = bending forward, +90° = to the right);
-//! - twist `psi_{i+1}_rel = atan2(B_12, B_11)`, `B = A_{i+1} A_i^T` (4.6.45),
-//!   elastic twist `psi_{i+1}_el = psi_rel(q) − psi_rel(q0)`;
+//! - twist `psi_{i+1}_rel = atan2(B_12 − w B_21, B_11 + w B_22)`, `B = A_{i+1} A_i^T`,
+//!   with w = `Occupant::twist_swing` (docs/model.md §4): w = 1 the twist of the
+//!   swing–twist decomposition about k, `2 atan2(q_z, q_w)` for the quaternion of the
+//!   relative rotation `B^T`; w = 0 the seed's relative yaw `atan2(B_12, B_11)`
+//!   (4.6.45); elastic twist `psi_{i+1}_el = psi_rel(q) − psi_rel(q0)`;
 //! - elastic bending `S_i = angle(c(q0), c(q))`.
 //!
 //! Neck, `(x, y, z)` the N-H position relative to N-T in torso-1 axes,
 //! `l = |(x,y,z)|`, `lhat = (x,y,z)/l`, `w = -(A_h A_1^T) lhat` (head axes):
 //! `neck_l = l`, `neck_R = acos(-z/l)`, `neck_Theta = atan2(y, x)`,
 //! `neck_Rp = acos(w_3)`, `neck_Thetap = atan2(w_2, w_1)`,
-//! `psi_h_rel = atan2(B_12, B_11)` with `B = A_h A_1^T`, `psi_h_el` its change
+//! `psi_h_rel` the same twist of `B = A_h A_1^T`, `psi_h_el` its change
 //! from q0, `neck_S = angle(lhat(q0), lhat(q))`, `neck_Sp = angle(w(q0), w(q))`.
 //! All `acos` are evaluated in the equivalent `atan2` form.
 //!
@@ -24,8 +27,8 @@
 //! gradient; they do not occur at random states. Angles are in radians.
 
 use crate::kinematics::{
-    Scalar, V3, angle_between, atan2, k, mat_mul_t, mat_vec, n_coords, neck_index, norm, rotations,
-    scale,
+    M3, Scalar, V3, angle_between, atan2, k, mat_mul_t, mat_vec, n_coords, neck_index, norm,
+    rotations, scale,
 };
 use crate::occupant::Occupant;
 use nalgebra::{DMatrix, DVector, RowDVector};
@@ -38,16 +41,28 @@ pub struct JointVectors<S> {
     pub c: Vec<V3<S>>,
     /// Horizontal part (rho_1, rho_2) of rho_i for torso joints 1..n-1.
     pub rho_h: Vec<[S; 2]>,
-    /// (B_11, B_12) of `B = A_{i+1} A_i^T` for torso joints 1..n-1.
-    pub b_twist: Vec<[S; 2]>,
+    /// (B_11, B_12, B_21, B_22) of `B = A_{i+1} A_i^T` for torso joints 1..n-1.
+    pub b_twist: Vec<[S; 4]>,
+    /// The whole relative rotation `B = A_{i+1} A_i^T` of each torso joint.
+    pub relative: Vec<M3<S>>,
     /// Neck vector (x, y, z), torso-1 axes.
     pub neck: V3<S>,
     /// lhat = (x, y, z)/l, torso-1 axes.
     pub lhat: V3<S>,
     /// w = -(A_h A_1^T) lhat, head axes.
     pub w: V3<S>,
-    /// (B_11, B_12) of `B = A_h A_1^T`.
-    pub b_head: [S; 2],
+    /// (B_11, B_12, B_21, B_22) of `B = A_h A_1^T`.
+    pub b_head: [S; 4],
+    /// The whole `D = A_h A_1^T`.
+    pub d: M3<S>,
+    /// The neck vector in head axes, `u = D (x, y, z)`.
+    pub u: V3<S>,
+}
+
+/// The twist `atan2(B_12 − w B_21, B_11 + w B_22)` from `(B_11, B_12, B_21, B_22)`.
+pub fn twist<S: Scalar>(b: [S; 4], w: f64) -> S {
+    let [b11, b12, b21, b22] = b;
+    atan2(b12 - b21 * w, b11 + b22 * w)
 }
 
 /// Computes the joint vectors at q.
@@ -57,6 +72,7 @@ pub fn joint_vectors<S: Scalar>(occ: &Occupant, q: &[S]) -> JointVectors<S> {
     let mut c = Vec::new();
     let mut rho_h = Vec::new();
     let mut b_twist = Vec::new();
+    let mut relative = Vec::new();
     for i in 1..n {
         // 1-based joint i: upper element i = a[i-1], lower element i+1 = a[i].
         let cm = mat_mul_t(&a[i], &a[i - 1]);
@@ -69,7 +85,8 @@ pub fn joint_vectors<S: Scalar>(occ: &Occupant, q: &[S]) -> JointVectors<S> {
             ce1[1] * ti - ce3[1] * half,
         ]);
         c.push(ce3);
-        b_twist.push([cm[0][0], cm[0][1]]);
+        b_twist.push([cm[0][0], cm[0][1], cm[1][0], cm[1][1]]);
+        relative.push(cm);
     }
     let nk = neck_index(n);
     let neck = [q[nk], q[nk + 1], q[nk + 2]];
@@ -81,10 +98,13 @@ pub fn joint_vectors<S: Scalar>(occ: &Occupant, q: &[S]) -> JointVectors<S> {
         c,
         rho_h,
         b_twist,
+        relative,
         neck,
         lhat,
         w,
-        b_head: [bh[0][0], bh[0][1]],
+        b_head: [bh[0][0], bh[0][1], bh[1][0], bh[1][1]],
+        u: mat_vec(&bh, neck),
+        d: bh,
     }
 }
 
@@ -112,8 +132,8 @@ pub fn measure_values<S: Scalar>(
         let c = v.c[j];
         out.push((format!("R_{i}"), polar(c)));
         out.push((format!("Theta_{i}"), atan2(v.rho_h[j][1], v.rho_h[j][0])));
-        let psi = atan2(v.b_twist[j][1], v.b_twist[j][0]);
-        let psi0 = ref0.b_twist[j][1].atan2(ref0.b_twist[j][0]);
+        let psi = twist(v.b_twist[j], occ.twist_swing);
+        let psi0 = twist(ref0.b_twist[j], occ.twist_swing);
         out.push((format!("psi_{}_rel", i + 1), psi));
         out.push((format!("psi_{}_el", i + 1), psi - psi0));
         out.push((format!("S_{i}"), angle_between(konst(ref0.c[j]), c)));
@@ -124,8 +144,8 @@ pub fn measure_values<S: Scalar>(
     out.push(("neck_Theta".into(), atan2(y, x)));
     out.push(("neck_Rp".into(), polar(v.w)));
     out.push(("neck_Thetap".into(), atan2(v.w[1], v.w[0])));
-    let psih = atan2(v.b_head[1], v.b_head[0]);
-    let psih0 = ref0.b_head[1].atan2(ref0.b_head[0]);
+    let psih = twist(v.b_head, occ.twist_swing);
+    let psih0 = twist(ref0.b_head, occ.twist_swing);
     out.push(("psi_h_rel".into(), psih));
     out.push(("psi_h_el".into(), psih - psih0));
     out.push(("neck_S".into(), angle_between(konst(ref0.lhat), v.lhat)));
@@ -141,11 +161,14 @@ pub fn vector_values<S: Scalar>(v: &JointVectors<S>) -> Vec<(String, Vec<S>)> {
         out.push((format!("c_{i}"), c.to_vec()));
         out.push((format!("rho_h_{i}"), v.rho_h[j].to_vec()));
         out.push((format!("B_{}_rel", i + 1), v.b_twist[j].to_vec()));
+        out.push((format!("C_{i}"), v.relative[j].concat()));
     }
     out.push(("neck_xyz".into(), v.neck.to_vec()));
     out.push(("neck_lhat".into(), v.lhat.to_vec()));
     out.push(("neck_w".into(), v.w.to_vec()));
     out.push(("B_h_rel".into(), v.b_head.to_vec()));
+    out.push(("D".into(), v.d.concat()));
+    out.push(("neck_u".into(), v.u.to_vec()));
     out
 }
 
@@ -163,7 +186,8 @@ pub struct Measure {
 /// A vector quantity with its Jacobian (components × N).
 #[derive(Clone, Debug)]
 pub struct VectorQuantity {
-    /// Name, e.g. "c_1", "rho_h_1", "B_2_rel" (= (B_11, B_12)), "neck_w".
+    /// Name, e.g. "c_1", "rho_h_1", "B_2_rel" (= (B_11, B_12, B_21, B_22)), "C_1"
+    /// (the whole relative rotation of joint 1, row-major), "neck_w", "D", "neck_u".
     pub name: String,
     /// Components.
     pub value: DVector<f64>,
@@ -178,8 +202,8 @@ pub struct Measures {
     /// psi_{i+1}_el, S_i; then neck_l, neck_R, neck_Theta, neck_Rp, neck_Thetap,
     /// psi_h_rel, psi_h_el, neck_S, neck_Sp).
     pub scalars: Vec<Measure>,
-    /// Vector quantities (order: per torso joint c_i, rho_h_i, B_{i+1}_rel; then
-    /// neck_xyz, neck_lhat, neck_w, B_h_rel).
+    /// Vector quantities (order: per torso joint c_i, rho_h_i, B_{i+1}_rel, C_i; then
+    /// neck_xyz, neck_lhat, neck_w, B_h_rel, D, neck_u).
     pub vectors: Vec<VectorQuantity>,
 }
 

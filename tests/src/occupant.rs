@@ -139,6 +139,15 @@ impl Occupant {
         }
     }
 
+    /// The same occupant with every body's reference orientation an independent
+    /// random rotation ([`random_rotation`]).
+    pub fn with_random_anchors(mut self, rng: &mut SplitMix64) -> Self {
+        for a0 in &mut self.anchors {
+            *a0 = random_rotation(rng);
+        }
+        self
+    }
+
     /// Checks lengths of the parameter vectors; panics with a message if wrong.
     pub fn validate(&self) {
         assert!(self.n >= 1, "n must be at least 1");
@@ -147,6 +156,37 @@ impl Occupant {
         assert_eq!(self.t.len(), self.n, "t.len() != n (t_0..t_(n-1))");
         assert_eq!(self.anchors.len(), self.n + 1, "anchors.len() != n + 1");
     }
+}
+
+/// A uniformly distributed rotation matrix: the unit quaternion (w, x, y, z) of a point
+/// drawn uniformly in the unit 4-ball (by rejection) and normalised, as the matrix of
+/// the passive rotation (rows = the rotated axes).
+pub fn random_rotation(rng: &mut SplitMix64) -> [[f64; 3]; 3] {
+    let (w, x, y, z) = loop {
+        let v = [0; 4].map(|_| rng.symmetric(1.0));
+        let s: f64 = v.iter().map(|c| c * c).sum();
+        if s > 1e-6 && s <= 1.0 {
+            let r = s.sqrt();
+            break (v[0] / r, v[1] / r, v[2] / r, v[3] / r);
+        }
+    };
+    [
+        [
+            1.0 - 2.0 * (y * y + z * z),
+            2.0 * (x * y + w * z),
+            2.0 * (x * z - w * y),
+        ],
+        [
+            2.0 * (x * y - w * z),
+            1.0 - 2.0 * (x * x + z * z),
+            2.0 * (y * z + w * x),
+        ],
+        [
+            2.0 * (x * z + w * y),
+            2.0 * (y * z - w * x),
+            1.0 - 2.0 * (x * x + y * y),
+        ],
+    ]
 }
 
 #[cfg(test)]

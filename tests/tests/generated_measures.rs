@@ -1,6 +1,7 @@
 //! The kernels' generated measures (`Kernel::dynamics_measures`, the fast path of
 //! `MeasureSet::compute`) against the runtime's guarded hand-written measures at random
-//! occupants and states for n = 1..5 (both are checked against the reference model in
+//! occupants, reference orientations (every other occupant) and states, with both twists
+//! (docs/model.md §4), for n = 1..5 (both are checked against the reference model in
 //! `kernels_vs_reference`), the values-only variant for event functions likewise, and
 //! the fall-back to the guarded code at a singular point.
 
@@ -18,8 +19,13 @@ fn generated_measures_match_the_guarded_code() {
         let mut rng = SplitMix64::new(0x3ea5 + n as u64);
         let (mut fast, mut slow) = (MeasureSet::new(k), MeasureSet::new(k));
         let (mut worst_v, mut worst_g) = (0.0f64, 0.0f64);
-        for _ in 0..300 {
-            let occ = Occupant::random(n, &mut rng);
+        for i in 0..300 {
+            // Every other occupant with random reference orientations; both twists.
+            let mut occ = Occupant::random(n, &mut rng);
+            if i % 2 == 1 {
+                occ = occ.with_random_anchors(&mut rng);
+            }
+            occ.twist_swing = if i % 4 < 2 { 1.0 } else { 0.0 };
             let p = kernel_parameters(&occ);
             let st = random_state(n, &mut rng);
             let q0 = random_state(n, &mut rng).q;

@@ -1,12 +1,22 @@
 //! Every generated kernel (n = 1..5) against the hand-written reference model
 //! (`occupant_tests`, nalgebra rotations and num-dual derivatives, no `codegen`):
 //! G, f_free, CG positions and velocities, body angular velocities, energies, momenta,
-//! and every deformation measure with its gradient, at 1000 random states per n
-//! (Euler angles within ±60°, so away from |theta| = 90°) with random occupants.
+//! the joint vectors with their Jacobians, and every deformation measure with its
+//! gradient, at random states with random occupants:
+//!
+//! * 1000 states per n with identity reference orientations and the default twist
+//!   (Euler angles within ±60°, so away from |theta| = 90°), to 1e-10;
+//! * 400 states per n with every body's reference orientation A0 an independent random
+//!   rotation (`A = A_euler · A0`, docs/model.md §3) and the twist switch alternating
+//!   between the swing–twist twist (1) and the seed's (0) (docs/model.md §4), to 1e-12.
+//!   Any relative rotation then occurs, so the worst case is a twist near its
+//!   singularity (180° of bending for the swing–twist twist, 90° for the seed's), where
+//!   `atan2` amplifies the round-off of the joint-vector entries (n = 3: 7e-13).
 //!
 //! Norm: for each quantity (the whole of G, the whole of f, each measure's gradient
-//! row, each body vector), `‖kernel − reference‖_∞ / max(‖reference‖_∞, 1e-300)` must
-//! be ≤ 1e-10; measure values (angles, m) must agree to 1e-10 absolute.
+//! row, each body vector, each joint group's values and its Jacobian),
+//! `‖kernel − reference‖_∞ / max(‖reference‖_∞, 1e-300)` must be within the tolerance;
+//! measure values (angles, m) must agree to it absolutely.
 
 use nalgebra::{DMatrix, DVector};
 use occupant_runtime::kernel::{BodyAcceleration, BodyMotion, Kernel, kernel_for};
@@ -20,6 +30,9 @@ use occupant_tests::states::random_state;
 
 const STATES: usize = 1000;
 const TOL: f64 = 1e-10;
+/// States per n with random reference orientations, and their tolerance.
+const ANCHORED_STATES: usize = 400;
+const ANCHORED_TOL: f64 = 1e-12;
 
 fn full_g(k: &dyn Kernel, upper: &[f64]) -> DMatrix<f64> {
     let nq = k.layout().nq();
@@ -48,11 +61,96 @@ struct Worst {
     energy: f64,
     measure_value: f64,
     measure_grad: f64,
+    joint_vectors: f64,
+    /// Where the worst measure value and gradient were.
+    worst_value: String,
+    worst_grad: String,
 }
 
-fn check_n(n: usize) -> Worst {
+/// How the occupants of a check are drawn.
+#[derive(Clone, Copy)]
+struct Draw {
+    states: usize,
+    /// Random reference orientations and the twist switch alternating 1, 0 (else the
+    /// identity and the default 1).
+    anchored: bool,
+    tol: f64,
+}
+
+const IDENTITY_DRAW: Draw = Draw {
+    states: STATES,
+    anchored: false,
+    tol: TOL,
+};
+
+const ANCHORED_DRAW: Draw = Draw {
+    states: ANCHORED_STATES,
+    anchored: true,
+    tol: ANCHORED_TOL,
+};
+
+/// The reference value of joint-vector component `name` of group `joint` (C_rc of a
+/// torso joint's `C = A_{i+1} A_iᵀ`; u_r or D_rc of the neck), as (vector, index).
+fn reference_component(joint: &str, name: &str) -> (String, usize) {
+    let rc = |s: &str| {
+        let b = s.as_bytes();
+        3 * (b[0] - b'1') as usize + (b[1] - b'1') as usize
+    };
+    if joint == "neck" {
+        if let Some(r) = name.strip_prefix('u') {
+            ("neck_u".into(), r.parse::<usize>().expect("u1..u3") - 1)
+        } else {
+            ("D".into(), rc(name.strip_prefix('D').expect("D_rc")))
+        }
+    } else {
+        let i = joint.strip_prefix("joint_").expect("joint_i");
+        (format!("C_{i}"), rc(name.strip_prefix('C').expect("C_rc")))
+    }
+}
+
+/// The kernel's joint vectors and Jacobians against the reference's, worst relative
+/// error over the groups (values and Jacobian of each group normed separately).
+fn joint_vector_error(
+    k: &dyn Kernel,
+    q: &[f64],
+    p: &occupant_runtime::kernel::Parameters,
+    m_ref: &ref_measures::Measures,
+) -> f64 {
+    let lay = k.layout();
+    let mut v = vec![0.0; lay.joint_vector_len];
+    let mut jac = vec![0.0; lay.joint_jacobian_len];
+    k.joint_vectors(q, p, &mut v, &mut jac);
+    let mut worst = 0.0f64;
+    for g in lay.joint_vectors {
+        let (mut val, mut val_ref) = (Vec::new(), Vec::new());
+        let (mut row, mut row_ref) = (Vec::new(), Vec::new());
+        for (r, name) in g.components.iter().enumerate() {
+            let (vector, idx) = reference_component(g.joint, name);
+            let x = m_ref
+                .vector(&vector)
+                .unwrap_or_else(|| panic!("reference has no vector {vector}"));
+            val.push(v[g.value_offset + r]);
+            val_ref.push(x.value[idx]);
+            for (c, &col) in g.columns.iter().enumerate() {
+                row.push(jac[g.jacobian_offset + r * g.ncols + c]);
+                row_ref.push(x.jacobian[(idx, col)]);
+            }
+        }
+        worst = worst
+            .max(rel_err(&val, &val_ref))
+            .max(rel_err(&row, &row_ref));
+    }
+    worst
+}
+
+fn check_n(n: usize, draw: Draw) -> Worst {
     let k = kernel_for(n).expect("kernels n = 1..5 are generated");
-    let mut rng = SplitMix64::new(0x5eed_0000 + n as u64);
+    let seed = if draw.anchored {
+        0xa0c4_0000
+    } else {
+        0x5eed_0000
+    };
+    let mut rng = SplitMix64::new(seed + n as u64);
     let mut worst = Worst::default();
     let (nq, nb) = (k.layout().nq(), k.layout().body_output_len);
     let mut g = vec![0.0; k.layout().mass_matrix_len];
@@ -60,9 +158,14 @@ fn check_n(n: usize) -> Worst {
     let (mut pos, mut vel, mut om) = (vec![0.0; nb], vec![0.0; nb], vec![0.0; nb]);
     let mut em = vec![0.0; 8];
     let mut ms = MeasureSet::new(k);
-    for s in 0..STATES {
+    let tol = draw.tol;
+    for s in 0..draw.states {
         // A new occupant at every state: one kernel serves every occupant of that n.
-        let occ = Occupant::random(n, &mut rng);
+        let mut occ = Occupant::random(n, &mut rng);
+        if draw.anchored {
+            occ = occ.with_random_anchors(&mut rng);
+            occ.twist_swing = if s % 2 == 0 { 1.0 } else { 0.0 };
+        }
         let p = kernel_parameters(&occ);
         let st = random_state(n, &mut rng);
         let (q, qd) = (st.q.as_slice(), st.qdot.as_slice());
@@ -115,6 +218,9 @@ fn check_n(n: usize) -> Worst {
         let r0 = ms.reference(k, q0.as_slice(), &p);
         ms.compute(k, q, &p, &r0);
         let m_ref = ref_measures::measures(&occ, &st.q, &q0);
+        let e = joint_vector_error(k, q, &p, &m_ref);
+        assert!(e <= tol, "n = {n}, state {s}: joint vectors off by {e:e}");
+        worst.joint_vectors = worst.joint_vectors.max(e);
         for (mi, name) in ms.names().iter().enumerate() {
             let r = m_ref
                 .get(name)
@@ -125,54 +231,86 @@ fn check_n(n: usize) -> Worst {
                 (ms.values[mi] - r.value).abs()
             };
             assert!(
-                dv <= TOL,
+                dv <= tol,
                 "n = {n}, state {s}: {name} = {} vs reference {}",
                 ms.values[mi],
                 r.value
             );
-            worst.measure_value = worst.measure_value.max(dv);
+            if dv > worst.measure_value {
+                worst.measure_value = dv;
+                worst.worst_value = format!("{name} (state {s})");
+            }
             if !ms.singular[mi] {
                 let e = rel_err(&ms.gradient(mi), r.gradient.as_slice());
                 assert!(
-                    e <= TOL,
+                    e <= tol,
                     "n = {n}, state {s}: gradient of {name} off by {e:e}"
                 );
-                worst.measure_grad = worst.measure_grad.max(e);
+                if e > worst.measure_grad {
+                    worst.measure_grad = e;
+                    worst.worst_grad = format!("{name} (state {s})");
+                }
             }
         }
     }
     worst
 }
 
-#[test]
-fn kernels_match_the_reference_model() {
+/// Runs `check_n` for n = 1..5 and holds the whole-quantity norms to the tolerance.
+fn check_all(draw: Draw) {
+    let tol = draw.tol;
     for n in 1..=5 {
-        let w = check_n(n);
+        let w = check_n(n, draw);
         eprintln!(
-            "n = {n}: G {:.1e}, f {:.1e}, bodies {:.1e}, energy/momentum {:.1e}, measures {:.1e} (value) {:.1e} (gradient)",
-            w.g, w.f, w.bodies, w.energy, w.measure_value, w.measure_grad
+            "n = {n}{}: G {:.1e}, f {:.1e}, bodies {:.1e}, energy/momentum {:.1e}, joint vectors {:.1e}, measures {:.1e} (value, {}) {:.1e} (gradient, {})",
+            if draw.anchored {
+                ", random anchors"
+            } else {
+                ""
+            },
+            w.g,
+            w.f,
+            w.bodies,
+            w.energy,
+            w.joint_vectors,
+            w.measure_value,
+            w.worst_value,
+            w.measure_grad,
+            w.worst_grad
         );
         assert!(
-            w.g <= TOL,
+            w.g <= tol,
             "n = {n}: G differs from the reference by {:e}",
             w.g
         );
         assert!(
-            w.f <= TOL,
+            w.f <= tol,
             "n = {n}: f_free differs from the reference by {:e}",
             w.f
         );
         assert!(
-            w.bodies <= TOL,
+            w.bodies <= tol,
             "n = {n}: body kinematics differ by {:e}",
             w.bodies
         );
         assert!(
-            w.energy <= TOL,
+            w.energy <= tol,
             "n = {n}: energies or momenta differ by {:e}",
             w.energy
         );
     }
+}
+
+#[test]
+fn kernels_match_the_reference_model() {
+    check_all(IDENTITY_DRAW);
+}
+
+/// Random reference orientations for every body (any relative rotation between
+/// neighbours, so bending up to 180°), both twists.
+#[test]
+fn kernels_match_the_reference_model_with_random_anchors() {
+    check_all(ANCHORED_DRAW);
 }
 
 #[test]

@@ -506,6 +506,7 @@ fn torso_measures_closed_forms() {
     occ.torso.truncate(2);
     occ.l.truncate(2);
     occ.t.truncate(2);
+    occ.anchors.truncate(3);
     let n = 2;
     let base = {
         let mut q = DVector::zeros(n_coords(n));
