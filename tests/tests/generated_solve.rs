@@ -134,12 +134,14 @@ fn the_generated_and_reduced_paths_agree_and_a_bad_mass_matrix_is_reported() {
     let mut dy = vec![0.0; sys.dim()];
     match sys.rhs(0.0, &y, &mut dy) {
         Err(e @ SystemError::NotPositiveDefinite { .. }) => {
-            let SystemError::NotPositiveDefinite { error, name } = &e else {
+            let SystemError::NotPositiveDefinite { error, name, cause } = &e else {
                 unreachable!()
             };
             assert!(error.column >= 12, "a head or neck coordinate fails: {e}");
             assert_eq!(*name, k.layout().coordinates[error.column]);
             assert!(e.to_string().contains(&format!("(`{name}`)")), "{e}");
+            // The real cause: the massless head, named.
+            assert!(cause.contains("`m_h` = 0"), "{cause}");
             eprintln!("massless head: {e}");
         }
         other => panic!("expected a positive-definiteness error, got {other:?}"),

@@ -164,7 +164,36 @@ pub(super) fn near_gimbal_lock(pitch: f64) -> bool {
 
 #[cfg(test)]
 mod tests {
-    use super::near_gimbal_lock;
+    use super::{mass_matrix_cause, near_gimbal_lock};
+    use crate::input::occupant::Occupant;
+    use crate::kernel::{ParameterKey, Parameters, kernel_for};
+
+    #[test]
+    fn a_mass_matrix_failure_names_its_real_cause() {
+        let k = kernel_for(3).unwrap();
+        let p = Occupant::preset("chapter8").unwrap().parameters(k, 0.0);
+        let nq = k.layout().nq();
+        let (q, qd) = (vec![0.1; nq], vec![0.2; nq]);
+        // A state that diverged: named, with the coordinate.
+        let mut bad = qd.clone();
+        bad[k.layout().body_angles[1][1]] = f64::NAN;
+        let cause = mass_matrix_cause(k, &p, &q, &bad);
+        assert!(cause.contains("not finite") && cause.contains("`theta_2_dot`"), "{cause}");
+        // A body at its chart's singularity.
+        let mut lock = q.clone();
+        lock[k.layout().body_angles[3][1]] = std::f64::consts::FRAC_PI_2;
+        let cause = mass_matrix_cause(k, &p, &lock, &qd);
+        assert!(cause.contains("pitch of head"), "{cause}");
+        // A non-positive mass: the occupant.
+        let mut values = p.values().to_vec();
+        let i = k.layout().parameters.iter().position(|x| x.key == ParameterKey::TorsoMass(2));
+        values[i.unwrap()] = -1.0;
+        let cause = mass_matrix_cause(k, &Parameters::from_values(k, values), &q, &qd);
+        assert!(cause.contains("`m_2` = -1"), "{cause}");
+        // Otherwise: an extreme but finite state, not the occupant's fault.
+        let cause = mass_matrix_cause(k, &p, &q, &qd);
+        assert!(cause.contains("ill-conditioned") && !cause.contains("must all be positive"));
+    }
 
     #[test]
     fn gimbal_lock_is_within_a_milliradian_of_plus_or_minus_90_degrees() {
