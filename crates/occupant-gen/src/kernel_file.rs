@@ -3,7 +3,8 @@
 //! the `Kernel` trait implementation and the emitted functions, all from one
 //! [`FunctionTable`].
 //!
-//! The file is a pure function of `n` (no date, machine or path), so regenerating
+//! The file is a pure function of `n` and the anchor option (no date, machine or
+//! path), so regenerating
 //! gives the same bytes and `cargo xtask gen --check` can prove freshness. Where it
 //! is written is the caller's business (`xtask`).
 
@@ -12,6 +13,7 @@ use codegen::emit;
 use proc_macro2::TokenStream;
 
 use crate::kernel_impl::{constants, function_text, kernel_impl};
+use crate::kinematics::Anchors;
 use crate::model::Model;
 use crate::roadmap::header_lines;
 use crate::table::{FunctionOps, FunctionTable};
@@ -30,6 +32,14 @@ pub struct KernelFile {
 /// Generate the kernel file for `n` torso elements.
 pub fn generate(n: usize) -> Result<KernelFile, EmitError> {
     let m = Model::new(n);
+    render(&m)
+}
+
+/// Generate the identity-only kernel for `n` torso elements: the same layout and
+/// functions with every reference orientation left out (`A = A_euler`), the kernel the
+/// cost of the anchors is measured against (`tests/benches/dynamics.rs`).
+pub fn generate_identity(n: usize) -> Result<KernelFile, EmitError> {
+    let m = Model::with_anchors(n, Anchors::Identity);
     render(&m)
 }
 

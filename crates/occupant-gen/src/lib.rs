@@ -26,7 +26,7 @@ pub mod sparse_solve;
 pub mod table;
 pub mod vec3;
 
-pub use kernel_file::{KernelFile, generate};
+pub use kernel_file::{KernelFile, generate, generate_identity};
 pub use kernel_index::kernels_mod;
 pub use layout::Layout;
 pub use model::Model;
