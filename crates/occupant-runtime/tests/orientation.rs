@@ -139,7 +139,10 @@ fn drift(sys: &mut OccupantSystem, run: &[(f64, Vec<f64>)]) -> (f64, f64, f64) {
     let e = |sys: &mut OccupantSystem, y: &[f64]| sys.energy(0.0, y);
     let e0 = e(sys, &run[0].1);
     let m0 = energy_momentum(sys, &run[0].1);
-    let p_scale = (0..3).map(|a| m0[2 + a].abs()).fold(0.0, f64::max).max(1e-3);
+    let p_scale = (0..3)
+        .map(|a| m0[2 + a].abs())
+        .fold(0.0, f64::max)
+        .max(1e-3);
     let l_scale = (0..3).map(|a| m0[5 + a].abs()).fold(0.0, f64::max);
     let (mut de, mut dm) = (0.0f64, 0.0f64);
     for (_, y) in run {
@@ -177,7 +180,9 @@ fn a_tumbling_occupant_passes_90_degrees_of_pitch_conserving_energy_and_momentum
         assert!(passes >= 4, "body {b} passed the vertical {passes} times");
     }
     let (de, dm, l) = drift(&mut sys, &history);
-    eprintln!("Dormand–Prince rtol 1e-10: energy drift {de:.2e}, momentum drift {dm:.2e} (|L| {l:.3})");
+    eprintln!(
+        "Dormand–Prince rtol 1e-10: energy drift {de:.2e}, momentum drift {dm:.2e} (|L| {l:.3})"
+    );
     assert!(de <= 1e-8 && dm <= 1e-8, "energy {de:e}, momentum {dm:e}");
 
     // The seed's Hamming integrator to the seed's accuracy criterion.
@@ -214,7 +219,10 @@ fn the_tumbling_run_is_the_same_motion_in_a_frame_where_no_body_nears_the_singul
     let mut worst = 0.0f64;
     let mut worst_pitch = 0.0f64;
     for ((t, y), (_, z)) in history.iter().zip(&turned_history) {
-        assert!(sys_t.charts.all_identity(z), "the turned run was re-anchored by t = {t}");
+        assert!(
+            sys_t.charts.all_identity(z),
+            "the turned run was re-anchored by t = {t}"
+        );
         for (b, &[_, j, _]) in layout.body_angles.iter().enumerate() {
             worst_pitch = worst_pitch.max(z[j].abs());
             let a = sys.charts.rotation(y, b);
@@ -272,7 +280,8 @@ fn the_shipped_frontal_crash_runs_to_its_end_with_the_head_flexed_past_90_degree
     let sc = Scenario::from_file(frontal_path()).expect("the frontal scenario loads");
     let dir = std::env::temp_dir().join(format!("occupant-frontal-{}", std::process::id()));
     let run = setup(&sc).unwrap();
-    let report = simulate(&run, &dir, false).unwrap_or_else(|e| panic!("the frontal run fails: {e}"));
+    let report =
+        simulate(&run, &dir, false).unwrap_or_else(|e| panic!("the frontal run fails: {e}"));
     let s = &report.summary;
     assert_eq!(s["status"], "completed");
     assert_eq!(s["t_reached"].as_f64(), Some(sc.t_end));
@@ -377,14 +386,20 @@ fn a_step_over_the_singularity_is_caught_after_the_step() {
     let mut dy = vec![0.0; y.len()];
     for (deg, t) in [(80.0f64, 0.08), (100.0, 0.1)] {
         y[theta_h] = deg.to_radians();
-        sys.rhs(t, &y, &mut dy).expect("the evaluation itself is regular");
+        sys.rhs(t, &y, &mut dy)
+            .expect("the evaluation itself is regular");
         let after = sys.after_step(t, &mut y);
         if deg < 90.0 {
             assert_eq!(after, Ok(false));
         } else {
-            let err = after.expect_err("the step over 90° is an error").to_string();
+            let err = after
+                .expect_err("the step over 90° is an error")
+                .to_string();
             eprintln!("{err}");
-            assert!(err.contains("pitch of head") && err.contains("prescribed"), "{err}");
+            assert!(
+                err.contains("pitch of head") && err.contains("prescribed"),
+                "{err}"
+            );
             assert!(err.contains("t = 0.1 s"), "{err}");
         }
     }
@@ -394,7 +409,11 @@ fn a_step_over_the_singularity_is_caught_after_the_step() {
 fn the_twist_measure_is_chosen_in_the_scenario_and_a_wrong_name_is_an_error_at_its_key() {
     let base = std::fs::read_to_string(frontal_path()).unwrap();
     let dir = frontal_path().parent().unwrap().to_path_buf();
-    for (choice, weight) in [("", 1.0), ("twist = \"swing\"\n", 1.0), ("twist = \"seed\"\n", 0.0)] {
+    for (choice, weight) in [
+        ("", 1.0),
+        ("twist = \"swing\"\n", 1.0),
+        ("twist = \"seed\"\n", 0.0),
+    ] {
         let text = base.replace("[laws]\n", &format!("[laws]\n{choice}"));
         let sc = Scenario::from_toml_str(&text, "frontal.toml", &dir).unwrap();
         let k = setup(&sc).unwrap().kernel;
@@ -402,10 +421,13 @@ fn the_twist_measure_is_chosen_in_the_scenario_and_a_wrong_name_is_an_error_at_i
         assert_eq!(p.values()[k.layout().twist_swing], weight, "{choice}");
     }
     let text = base.replace("[laws]\n", "[laws]\ntwist = \"euler\"\n");
-    let err = Scenario::from_toml_str(&text, "frontal.toml", &dir)
-        .err()
-        .expect("an unknown twist measure is rejected")
-        .to_string();
-    assert!(err.contains("frontal.toml") && err.contains("laws.twist"), "{err}");
+    let Err(err) = Scenario::from_toml_str(&text, "frontal.toml", &dir) else {
+        panic!("an unknown twist measure is rejected");
+    };
+    let err = err.to_string();
+    assert!(
+        err.contains("frontal.toml") && err.contains("laws.twist"),
+        "{err}"
+    );
     assert!(err.contains("\"seed\""), "{err}");
 }

@@ -302,7 +302,13 @@ impl Method for Hamming {
             match self.leg(sys, t, t_end, samples)? {
                 Some(t_restart) => {
                     t = t_restart;
-                    rhs_at(sys, &mut self.stats, t, &self.y_hist[0], &mut self.f_hist[0])?;
+                    rhs_at(
+                        sys,
+                        &mut self.stats,
+                        t,
+                        &self.y_hist[0],
+                        &mut self.f_hist[0],
+                    )?;
                 }
                 None => return Ok(t_end),
             }

@@ -86,7 +86,12 @@ impl SystemError {
 
     /// The same error with its cause found from the parameters `p` and the state
     /// `(q, q̇)` it was met at.
-    pub(super) fn with_cause(self, k: &dyn Kernel, p: &Parameters, (q, qd): (&[f64], &[f64])) -> Self {
+    pub(super) fn with_cause(
+        self,
+        k: &dyn Kernel,
+        p: &Parameters,
+        (q, qd): (&[f64], &[f64]),
+    ) -> Self {
         match self {
             SystemError::NotPositiveDefinite { error, name, .. } => {
                 let cause = mass_matrix_cause(k, p, q, qd);
@@ -138,10 +143,11 @@ pub fn mass_matrix_cause(k: &dyn Kernel, p: &Parameters, q: &[f64], qd: &[f64]) 
             );
         }
     }
-    let (i, v) = qd
-        .iter()
-        .enumerate()
-        .fold((0, 0.0f64), |m, (i, &x)| if x.abs() > m.1.abs() { (i, x) } else { m });
+    let (i, v) =
+        qd.iter().enumerate().fold(
+            (0, 0.0f64),
+            |m, (i, &x)| if x.abs() > m.1.abs() { (i, x) } else { m },
+        );
     format!(
         "the masses are positive and the state finite, so G is ill-conditioned here to \
          round-off: an extreme state (largest rate `{}_dot` = {v:e}) — look at the law \
@@ -178,7 +184,10 @@ mod tests {
         let mut bad = qd.clone();
         bad[k.layout().body_angles[1][1]] = f64::NAN;
         let cause = mass_matrix_cause(k, &p, &q, &bad);
-        assert!(cause.contains("not finite") && cause.contains("`theta_2_dot`"), "{cause}");
+        assert!(
+            cause.contains("not finite") && cause.contains("`theta_2_dot`"),
+            "{cause}"
+        );
         // A body at its chart's singularity.
         let mut lock = q.clone();
         lock[k.layout().body_angles[3][1]] = std::f64::consts::FRAC_PI_2;
@@ -186,7 +195,11 @@ mod tests {
         assert!(cause.contains("pitch of head"), "{cause}");
         // A non-positive mass: the occupant.
         let mut values = p.values().to_vec();
-        let i = k.layout().parameters.iter().position(|x| x.key == ParameterKey::TorsoMass(2));
+        let i = k
+            .layout()
+            .parameters
+            .iter()
+            .position(|x| x.key == ParameterKey::TorsoMass(2));
         values[i.unwrap()] = -1.0;
         let cause = mass_matrix_cause(k, &Parameters::from_values(k, values), &q, &qd);
         assert!(cause.contains("`m_2` = -1"), "{cause}");

@@ -58,10 +58,9 @@ impl OccupantSystem {
         self.k
             .dynamics(q, qdot, &self.params, &mut self.g_upper, &mut f);
         let mut chol = Cholesky::new(nq);
-        chol.factor(&self.g_upper)
-            .map_err(|error| {
-                SystemError::mass_matrix(self.k, error).with_cause(self.k, &self.params, (q, qdot))
-            })?;
+        chol.factor(&self.g_upper).map_err(|error| {
+            SystemError::mass_matrix(self.k, error).with_cause(self.k, &self.params, (q, qdot))
+        })?;
         // Columns G⁻¹ Jᵀ (nq × 3) and the 3 × 3 matrix J G⁻¹ Jᵀ.
         let mut gij = vec![0.0; 3 * nq];
         for r in 0..3 {

@@ -27,8 +27,8 @@ use crate::model::orientation::{self, M3};
 use crate::model::solve::Cholesky;
 pub use accelerations::SolvePath;
 use charts::Charts;
-pub use errors::{SystemError, mass_matrix_cause};
 use errors::near_gimbal_lock;
+pub use errors::{SystemError, mass_matrix_cause};
 pub use orientation::rotation;
 
 /// A prescribed coordinate's `(q, q̇, q̈)` at time t.
@@ -382,11 +382,7 @@ impl crate::integrate::OdeSystem for OccupantSystem {
     fn accepted(&mut self, t: f64, y: &mut [f64]) {
         OccupantSystem::accepted(self, t, y);
     }
-    fn after_step(
-        &mut self,
-        t: f64,
-        y: &mut [f64],
-    ) -> Result<crate::integrate::StepEnd, String> {
+    fn after_step(&mut self, t: f64, y: &mut [f64]) -> Result<crate::integrate::StepEnd, String> {
         match OccupantSystem::after_step(self, t, y) {
             Ok(true) => Ok(crate::integrate::StepEnd::Restart),
             Ok(false) => Ok(crate::integrate::StepEnd::Continue),

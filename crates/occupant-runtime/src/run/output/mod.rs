@@ -288,8 +288,7 @@ impl<W: Write> Recorder<W> {
                 (chart, [y[nq + i], y[nq + j], y[nq + l]], singular)
             } else {
                 let (angles, singular) = orientation::euler_angles_near(&a, self.euler_prev[b]);
-                let omega =
-                    orientation::body_omega(chart, [y[nq + i], y[nq + j], y[nq + l]]);
+                let omega = orientation::body_omega(chart, [y[nq + i], y[nq + j], y[nq + l]]);
                 (angles, orientation::euler_rates(angles, omega), singular)
             };
             self.euler_prev[b] = angles;
