@@ -116,7 +116,7 @@ fn check_scenarios(dir: &Path, tag: &str) -> usize {
 #[test]
 fn shipped_scenarios_are_byte_identical_to_the_recorded_outputs() {
     let shipped = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
-    assert_eq!(check_scenarios(&shipped, "shipped"), 2);
+    assert_eq!(check_scenarios(&shipped, "shipped"), 3);
 }
 
 #[test]
