@@ -284,8 +284,27 @@ pub fn frame(cx: &mut Context, angles: V3, rates: V3, a0: Option<&M3>) -> Frame 
             (a, w)
         }
     };
-    // Ω̇⁰_x = -ψ̇θ̇ cθ, Ω̇⁰_y = ψ̇φ̇ cθcφ - ψ̇θ̇ sθsφ - θ̇φ̇ sφ,
-    // Ω̇⁰_z = -(ψ̇φ̇ cθsφ + ψ̇θ̇ sθcφ) - θ̇φ̇ cφ.
+    let omega_dot = omega_dot_at_rest(cx, rates, [ct, sf, cf], [sfst, cfst, a12, a22]);
+    Frame {
+        a,
+        omega,
+        w_body,
+        w_inertial,
+        omega_dot,
+    }
+}
+
+/// The body-axis angular acceleration at zero Euler-angle accelerations, from the
+/// products already in `A_euler` (`sθsφ, sθcφ, cθsφ, cθcφ`):
+/// Ω̇⁰_x = -ψ̇θ̇ cθ, Ω̇⁰_y = ψ̇φ̇ cθcφ - ψ̇θ̇ sθsφ - θ̇φ̇ sφ,
+/// Ω̇⁰_z = -(ψ̇φ̇ cθsφ + ψ̇θ̇ sθcφ) - θ̇φ̇ cφ.
+fn omega_dot_at_rest(
+    cx: &mut Context,
+    rates: V3,
+    [ct, sf, cf]: [ExprId; 3],
+    [sfst, cfst, a12, a22]: [ExprId; 4],
+) -> V3 {
+    let m = |cx: &mut Context, a, b| cx.mul(a, b);
     let [dpsi, dtheta, dphi] = rates;
     let u = m(cx, dpsi, dtheta);
     let v = m(cx, dtheta, dphi);
@@ -309,11 +328,5 @@ pub fn frame(cx: &mut Context, angles: V3, rates: V3, a0: Option<&M3>) -> Frame 
         let nxy = cx.neg(xy);
         cx.sub(nxy, z)
     };
-    Frame {
-        a,
-        omega,
-        w_body,
-        w_inertial,
-        omega_dot: [ox, oy, oz],
-    }
+    [ox, oy, oz]
 }

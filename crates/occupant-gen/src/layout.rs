@@ -213,6 +213,13 @@ impl Layout {
             "gravitational acceleration along +Z (down)".into(),
             "m/s^2",
         ));
+        self.orientation_parameters(&mut out);
+        out
+    }
+
+    /// The parameters after `g`: each body's reference orientation, then the twist
+    /// switch.
+    fn orientation_parameters(&self, out: &mut Vec<Parameter>) {
         for b in 0..=self.n {
             let (tag, what) = if b < self.n {
                 (format!("{}", b + 1), format!("torso element {}", b + 1))
@@ -236,7 +243,6 @@ impl Layout {
             "twist measure: 1 = swing-twist twist, 0 = the seed's relative yaw".into(),
             "1",
         ));
-        out
     }
 
     /// Every deformation measure with its joint group, role and law site, in output
