@@ -1,12 +1,12 @@
 //! `cargo xtask`: project automation.
 //!
 //! - `cargo xtask gen --torso N` generates and writes only the kernel for N torso
-//!   elements into `occupant-runtime` (and the kernel index, which lists every
-//!   checked-in kernel); `cargo xtask gen` regenerates every checked-in kernel and the
-//!   bench's identity-only kernel (`tests/benches/generated/torso3_identity.rs`, the
-//!   n = 3 kernel without reference orientations, for the cost comparison);
-//!   `cargo xtask gen --check` generates each of them once and fails if any
-//!   checked-in file differs from it (CI runs it).
+//!   elements into `occupant-runtime`, with its identity-only twin (`kernels/identity/`,
+//!   the same kernel without reference orientations, which runs until a body is
+//!   re-anchored), and the two kernel indexes, which list every checked-in kernel;
+//!   `cargo xtask gen` regenerates every checked-in kernel; `cargo xtask gen --check`
+//!   generates each of them once and fails if any checked-in file differs from it (CI
+//!   runs it).
 //! - `cargo xtask audit --torso N [--out FILE]` writes the Markdown audit report of the
 //!   generated equations (default `target/audit/torso{N}.md`).
 //!
@@ -35,8 +35,8 @@ struct Cli {
 enum Command {
     /// Generate kernels (or check that the checked-in ones are fresh).
     Gen {
-        /// Torso counts to generate (repeatable); default: every checked-in kernel and
-        /// the bench's identity-only kernel. With `--check`, the checked-in kernels to
+        /// Torso counts to generate (repeatable), each with its identity-only twin;
+        /// default: every checked-in kernel. With `--check`, the checked-in kernels to
         /// check.
         #[arg(long = "torso", value_name = "N")]
         torso: Vec<usize>,
@@ -70,8 +70,10 @@ fn kernel_path(n: usize) -> String {
     format!("{KERNELS_DIR}/torso{n}.rs")
 }
 
-/// The bench's identity-only kernel (n, path relative to the workspace root).
-const IDENTITY_BENCH_KERNEL: (usize, &str) = (3, "tests/benches/generated/torso3_identity.rs");
+/// Path of the identity-only kernel for `n` torso elements.
+fn identity_path(n: usize) -> String {
+    format!("{KERNELS_DIR}/identity/torso{n}.rs")
+}
 
 /// Path of the generated kernel index, relative to the workspace root.
 fn kernels_mod_path() -> String {
@@ -120,36 +122,42 @@ fn kernel_file(n: usize) -> Result<(String, String), String> {
     Ok((path, k.contents))
 }
 
-/// The bench's identity-only kernel: (path relative to the root, contents).
-fn identity_bench_file() -> Result<(String, String), String> {
-    let (n, path) = IDENTITY_BENCH_KERNEL;
+/// The identity-only kernel for `n`: (path relative to the root, contents).
+fn identity_file(n: usize) -> Result<(String, String), String> {
     let t0 = Instant::now();
     let k = occupant_gen::generate_identity(n)
         .map_err(|e| format!("generating the identity-only n = {n}: {e}"))?;
+    let path = identity_path(n);
     eprintln!(
         "  n = {n}, identity only: {path} ({} KiB, {:.0} ms)",
         k.contents.len() / 1024,
         t0.elapsed().as_secs_f64() * 1e3
     );
-    Ok((path.to_owned(), k.contents))
+    Ok((path, k.contents))
 }
 
-/// The kernel index listing the kernels `ns`: (path relative to the root, contents).
-fn index_file(ns: &[usize]) -> Result<(String, String), String> {
+/// The two kernel indexes listing the kernels `ns`: (path relative to the root,
+/// contents).
+fn index_files(ns: &[usize]) -> Result<[(String, String); 2], String> {
     let index = occupant_gen::kernels_mod(ns).map_err(|e| format!("kernel index: {e}"))?;
-    Ok((kernels_mod_path(), index))
+    let identity = occupant_gen::identity_kernels_mod(ns)
+        .map_err(|e| format!("identity kernel index: {e}"))?;
+    Ok([
+        (kernels_mod_path(), index),
+        (format!("{KERNELS_DIR}/identity/mod.rs"), identity),
+    ])
 }
 
-/// The generated files for the kernels `ns` (each generated once), the index listing
-/// `index` and the bench's identity-only kernel: (path relative to the root,
+/// The generated files for the kernels `ns` (each generated once, with its
+/// identity-only twin) and the indexes listing `index`: (path relative to the root,
 /// contents). The freshness test goes through it, as `generate` does file by file.
 pub fn codegen_files(ns: &[usize], index: &[usize]) -> Result<Vec<(String, String)>, String> {
-    let mut out = ns
-        .iter()
-        .map(|&n| kernel_file(n))
-        .collect::<Result<Vec<_>, _>>()?;
-    out.push(index_file(index)?);
-    out.push(identity_bench_file()?);
+    let mut out = Vec::new();
+    for &n in ns {
+        out.push(kernel_file(n)?);
+        out.push(identity_file(n)?);
+    }
+    out.extend(index_files(index)?);
     Ok(out)
 }
 
@@ -204,14 +212,11 @@ fn generate(torso: &[usize], check: bool) -> Result<(), String> {
     }
     let mut stale = Vec::new();
     for &n in &targets {
-        let (rel, contents) = kernel_file(n)?;
-        sync(&root, &rel, &contents, check, &mut stale)?;
+        for (rel, contents) in [kernel_file(n)?, identity_file(n)?] {
+            sync(&root, &rel, &contents, check, &mut stale)?;
+        }
     }
-    let (rel, contents) = index_file(&listed)?;
-    sync(&root, &rel, &contents, check, &mut stale)?;
-    // The whole set (no --torso) includes the bench's identity-only kernel.
-    if torso.is_empty() {
-        let (rel, contents) = identity_bench_file()?;
+    for (rel, contents) in index_files(&listed)? {
         sync(&root, &rel, &contents, check, &mut stale)?;
     }
     if stale.is_empty() {

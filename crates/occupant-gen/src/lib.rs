@@ -27,7 +27,7 @@ pub mod table;
 pub mod vec3;
 
 pub use kernel_file::{KernelFile, generate, generate_identity};
-pub use kernel_index::kernels_mod;
+pub use kernel_index::{identity_kernels_mod, kernels_mod};
 pub use layout::Layout;
 pub use model::Model;
 pub use table::FunctionTable;

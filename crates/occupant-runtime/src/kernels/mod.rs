@@ -31,6 +31,8 @@ pub mod torso4;
     reason = "generated kernels take one argument per array"
 )]
 pub mod torso5;
+/// The identity-only kernels (every reference orientation the identity).
+pub mod identity;
 /// Torso counts that have a generated kernel.
 pub const AVAILABLE: &[usize] = &[1, 2, 3, 4, 5];
 /// The generated kernel for `n` torso elements, if there is one.

@@ -206,6 +206,9 @@ fn evaluate(
     forces: Forces,
 ) -> Result<Evaluation, EvalError> {
     let k: &dyn Kernel = kernel_for(n).map_err(|e| err("--torso", "", e.to_string()))?;
+    // A state file's angles are the seed's (every anchor the identity): the kernel a
+    // run uses for them.
+    let k = crate::kernels::identity::by_torso(n).unwrap_or(k);
     let nq = k.layout().nq();
     let p = occupant.parameters(k, STANDARD_GRAVITY);
     let mut g = vec![0.0; k.layout().mass_matrix_len];

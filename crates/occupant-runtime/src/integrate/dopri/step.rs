@@ -121,11 +121,15 @@ impl Dopri5 {
         t: f64,
         h: f64,
     ) -> Result<f64, IntegrateError> {
-        let n = self.dim;
-        let (y, ys, st) = (&self.y[..n], &mut self.scratch[..n], &mut self.stats);
+        // The stages combine the weighed components only: the carried ones have zero
+        // derivative (`OdeSystem::error_dim`), so every stage holds them as in `y`.
+        let (dim, n) = (self.dim, self.weighed.min(self.dim));
+        self.scratch[n..dim].copy_from_slice(&self.y[n..dim]);
+        self.y_new[n..dim].copy_from_slice(&self.y[n..dim]);
+        let (y, ys, st) = (&self.y[..dim], &mut self.scratch[..dim], &mut self.stats);
         let [k1, k2, k3, k4, k5, k6, k7] = &mut self.k;
         // Stage sums over slices of one length n, so the loops carry no bounds checks.
-        for (o, (&y, &a)) in ys.iter_mut().zip(y.iter().zip(&k1[..n])) {
+        for (o, (&y, &a)) in ys[..n].iter_mut().zip(y[..n].iter().zip(&k1[..n])) {
             *o = y + h * A21 * a;
         }
         rhs_at(sys, st, t + C2 * h, ys, k2)?;
@@ -157,7 +161,7 @@ impl Dopri5 {
             }
         }
         rhs_at(sys, st, t + h, ys, k6)?;
-        let y1 = &mut self.y_new[..n];
+        let y1 = &mut self.y_new[..dim];
         {
             let (a, c, d, e, f) = (&k1[..n], &k3[..n], &k4[..n], &k5[..n], &k6[..n]);
             for i in 0..n {
@@ -179,7 +183,14 @@ impl Dopri5 {
 
     /// Dense-output coefficients of the accepted step (needs `y`, `y_new`, `k`).
     pub(super) fn prepare_dense(&mut self, h: f64) {
-        let n = self.dim;
+        let (dim, n) = (self.dim, self.weighed.min(self.dim));
+        // The carried components are constant over the step.
+        for i in n..dim {
+            self.dense[0][i] = self.y[i];
+            for r in &mut self.dense[1..] {
+                r[i] = 0.0;
+            }
+        }
         let [k1, _, k3, k4, k5, k6, k7] = self.k.each_ref().map(|k| &k[..n]);
         let [r1, r2, r3, r4, r5] = self.dense.each_mut().map(|r| &mut r[..n]);
         let (y, y1) = (&self.y[..n], &self.y_new[..n]);

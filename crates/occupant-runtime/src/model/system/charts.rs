@@ -11,14 +11,14 @@
 //! carried with zero derivative and left out of the error norms, so any copy of the
 //! state (output samples, the state handed back after a failure) says which chart its
 //! angles are in. Before every evaluation the system copies them into its parameter
-//! block when they changed ([`Charts::sync`]).
+//! block when they changed ([`Charts::differ`], [`Charts::updates`]).
 //!
 //! A body whose angles are prescribed (any of the three) keeps the chart the user wrote
 //! them in: it is never re-anchored, and a pitch of ±90° there is an error that says
 //! so ([`Charts::check`]), found after every accepted step — also when a step jumps
 //! over the singularity.
 
-use crate::kernel::{Kernel, Parameters};
+use crate::kernel::Kernel;
 use crate::model::orientation::{self, IDENTITY, M3};
 
 use super::SystemError;
@@ -49,6 +49,8 @@ pub struct Charts {
     nq: usize,
     /// Each body's pitch at the last accepted step (for crossings within a step).
     last_pitch: Vec<f64>,
+    /// The anchors last loaded into the parameters, row-major per body.
+    loaded: Vec<f64>,
 }
 
 impl Charts {
@@ -70,11 +72,13 @@ impl Charts {
             })
             .collect::<Vec<_>>();
         let last_pitch = vec![0.0; bodies.len()];
+        let loaded = bodies.iter().flat_map(|_| IDENTITY.concat()).collect();
         Charts {
             bodies,
             offset,
             nq: layout.nq(),
             last_pitch,
+            loaded,
         }
     }
 
@@ -119,22 +123,32 @@ impl Charts {
         }
     }
 
-    /// Copies the anchors of `y` into `p` if they differ from its own (re-deriving the
-    /// parameter-only values); returns whether they did.
-    pub fn sync(&self, k: &dyn Kernel, y: &[f64], p: &mut Parameters) -> bool {
-        let values = p.values();
-        let differ = self.bodies.iter().enumerate().any(|(b, body)| {
+    /// Whether the anchors of `y` differ from the ones last loaded into the parameters
+    /// ([`Charts::loaded`]; the identity at first). One slice comparison: it runs
+    /// before every evaluation.
+    pub fn differ(&self, y: &[f64]) -> bool {
+        let now = &y[self.offset..self.offset + self.len()];
+        // Bitwise, without an early exit, so that it vectorizes.
+        let bits = now
+            .iter()
+            .zip(&self.loaded)
+            .fold(0u64, |acc, (a, b)| acc | (a.to_bits() ^ b.to_bits()));
+        bits != 0
+    }
+
+    /// Records the anchors of `y` as loaded into the parameters.
+    pub fn loaded(&mut self, y: &[f64]) {
+        let len = self.len();
+        self.loaded
+            .copy_from_slice(&y[self.offset..self.offset + len]);
+    }
+
+    /// The anchors of `y` as parameter updates `(index, value)`.
+    pub fn updates<'a>(&'a self, y: &'a [f64]) -> impl Iterator<Item = (usize, f64)> + 'a {
+        self.bodies.iter().enumerate().flat_map(move |(b, body)| {
             let at = self.offset + 9 * b;
-            (0..9).any(|e| values[body.anchor_params[e]] != y[at + e])
-        });
-        if differ {
-            let updates = self.bodies.iter().enumerate().flat_map(|(b, body)| {
-                let at = self.offset + 9 * b;
-                (0..9).map(move |e| (body.anchor_params[e], y[at + e]))
-            });
-            p.set(k, updates);
-        }
-        differ
+            (0..9).map(move |e| (body.anchor_params[e], y[at + e]))
+        })
     }
 
     /// Body `b`'s full rotation at `y`.

@@ -31,13 +31,40 @@ use errors::near_gimbal_lock;
 pub use errors::{SystemError, mass_matrix_cause};
 pub use orientation::rotation;
 
+/// The two kernels of one torso count. The general kernel takes every body's
+/// reference orientation as a parameter; its identity-only twin (generated with every
+/// `A0 = I` left out of the expressions, the same layout) computes the same G, f and
+/// measures at identity anchors with about 14% fewer operations, so a run that never
+/// re-anchors pays nothing for the anchors.
+#[derive(Clone, Copy)]
+struct Kernels {
+    general: &'static dyn Kernel,
+    identity: &'static dyn Kernel,
+}
+
+impl Kernels {
+    /// The kernels of `k`'s torso count (`k` itself when it has no identity-only twin,
+    /// e.g. a kernel from outside the registry).
+    fn for_kernel(k: &'static dyn Kernel) -> Self {
+        let n = k.layout().n_torso;
+        let twin = crate::kernels::identity::by_torso(n)
+            .filter(|i| i.layout().parameters == k.layout().parameters);
+        Kernels {
+            general: k,
+            identity: twin.unwrap_or(k),
+        }
+    }
+}
+
 /// A prescribed coordinate's `(q, q̇, q̈)` at time t.
 pub type PrescribedFn = Box<dyn Fn(f64) -> (f64, f64, f64) + Send + Sync>;
 
 /// The assembled occupant system.
 pub struct OccupantSystem {
-    /// The kernel.
+    /// The kernel in use: the identity-only one while every body's chart is the
+    /// identity, the general one once a body has been re-anchored ([`Kernels`]).
     pub k: &'static dyn Kernel,
+    kernels: Kernels,
     /// Parameters.
     pub params: Parameters,
     /// Measures (buffers) at the state of the last `rhs` (read them, do not recompute
@@ -97,6 +124,10 @@ impl OccupantSystem {
         q0: &[f64],
         prescribed: Vec<(usize, PrescribedFn)>,
     ) -> Self {
+        let kernels = Kernels::for_kernel(k);
+        let k = kernels.identity;
+        // The parameter-only values of the kernel in use.
+        let params = Parameters::from_values(k, params.values().to_vec());
         let nq = k.layout().nq();
         let mut ms = MeasureSet::new(k);
         let r0 = ms.reference(k, q0, &params);
@@ -113,6 +144,7 @@ impl OccupantSystem {
         let dim = 2 * nq + nm + 1 + charts.len();
         OccupantSystem {
             k,
+            kernels,
             params,
             ms,
             r0,
@@ -200,9 +232,29 @@ impl OccupantSystem {
         orientation::body_rotation([q[i], q[j], q[l]], &anchor)
     }
 
-    /// Copies the reference orientations of `y` into the parameters if they changed.
+    /// Copies the reference orientations of `y` into the parameters if they changed,
+    /// and picks the kernel for them.
     pub fn sync_charts(&mut self, y: &[f64]) {
-        self.charts.sync(self.k, y, &mut self.params);
+        if !self.charts.differ(y) {
+            return;
+        }
+        self.charts.loaded(y);
+        let k = if self.charts.all_identity(y) {
+            self.kernels.identity
+        } else {
+            self.kernels.general
+        };
+        if std::ptr::eq(k.layout(), self.k.layout()) {
+            self.params.set(k, self.charts.updates(y));
+        } else {
+            // Another kernel: its own parameter-only values (allocates, once per switch).
+            let mut values = self.params.values().to_vec();
+            for (i, v) in self.charts.updates(y) {
+                values[i] = v;
+            }
+            self.params = Parameters::from_values(k, values);
+            self.k = k;
+        }
     }
 
     /// Overwrite the prescribed coordinates and rates of `y` with their values at `t`.

@@ -281,9 +281,14 @@ impl<W: Write> Recorder<W> {
         for (b, &[i, j, l]) in layout.body_angles.iter().enumerate() {
             let anchor = sys.charts.anchor(y, b);
             let chart = [y[i], y[j], y[l]];
-            let a = orientation::body_rotation(chart, &anchor);
+            let identity = anchor == orientation::IDENTITY;
+            let a = if identity {
+                orientation::rotation(chart[0], chart[1], chart[2])
+            } else {
+                orientation::body_rotation(chart, &anchor)
+            };
             buf.rotations[b] = a;
-            let (angles, rates, singular) = if anchor == orientation::IDENTITY {
+            let (angles, rates, singular) = if identity {
                 let singular = chart[1].cos().abs() < orientation::EULER_SINGULAR_COS;
                 (chart, [y[nq + i], y[nq + j], y[nq + l]], singular)
             } else {
