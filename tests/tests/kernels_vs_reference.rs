@@ -21,7 +21,7 @@
 use nalgebra::{DMatrix, DVector};
 use occupant_runtime::kernel::{BodyAcceleration, BodyMotion, Kernel, kernel_for};
 use occupant_runtime::model::measures::MeasureSet;
-use occupant_tests::compare::{kernel_parameters, rel_err};
+use occupant_tests::compare::{kernel_parameters, kernel_params, rel_err};
 use occupant_tests::dynamics as reference;
 use occupant_tests::measures as ref_measures;
 use occupant_tests::occupant::Occupant;
@@ -75,18 +75,23 @@ struct Draw {
     /// identity and the default 1).
     anchored: bool,
     tol: f64,
+    /// Check the identity-only twin kernel (`kernels::identity`, which runs until a body
+    /// is re-anchored) instead of the general one.
+    identity_kernel: bool,
 }
 
 const IDENTITY_DRAW: Draw = Draw {
     states: STATES,
     anchored: false,
     tol: TOL,
+    identity_kernel: false,
 };
 
 const ANCHORED_DRAW: Draw = Draw {
     states: ANCHORED_STATES,
     anchored: true,
     tol: ANCHORED_TOL,
+    identity_kernel: false,
 };
 
 /// The reference value of joint-vector component `name` of group `joint` (C_rc of a
@@ -144,7 +149,11 @@ fn joint_vector_error(
 }
 
 fn check_n(n: usize, draw: Draw) -> Worst {
-    let k = kernel_for(n).expect("kernels n = 1..5 are generated");
+    let k = if draw.identity_kernel {
+        occupant_runtime::kernels::identity::by_torso(n).expect("identity twins n = 1..5")
+    } else {
+        kernel_for(n).expect("kernels n = 1..5 are generated")
+    };
     let seed = if draw.anchored {
         0xa0c4_0000
     } else {
@@ -166,7 +175,7 @@ fn check_n(n: usize, draw: Draw) -> Worst {
             occ = occ.with_random_anchors(&mut rng);
             occ.twist_swing = if s % 2 == 0 { 1.0 } else { 0.0 };
         }
-        let p = kernel_parameters(&occ);
+        let p = occupant_runtime::kernel::Parameters::from_values(k, kernel_params(&occ));
         let st = random_state(n, &mut rng);
         let (q, qd) = (st.q.as_slice(), st.qdot.as_slice());
         k.dynamics(q, qd, &p, &mut g, &mut f);
@@ -304,6 +313,16 @@ fn check_all(draw: Draw) {
 #[test]
 fn kernels_match_the_reference_model() {
     check_all(IDENTITY_DRAW);
+}
+
+/// The identity-only twins, which runs use until a body is re-anchored, at identity
+/// anchors and the default twist.
+#[test]
+fn identity_only_kernels_match_the_reference_model() {
+    check_all(Draw {
+        identity_kernel: true,
+        ..IDENTITY_DRAW
+    });
 }
 
 /// Random reference orientations for every body (any relative rotation between
