@@ -93,15 +93,13 @@ fn wound_up_free_motion_conserves_energy_and_momentum() {
 
 /// The seed's Hamming setting: a 0.1 ms maximum (and starting) step, halved up to 10
 /// times.
-/// The seed's Hamming set-up: its step, and its twist measure. (With the default
-/// swing–twist measure the wound-up start deforms joint 1's twist stop by 4.79° instead
-/// of 4.62°, and the motion then touches joint 2's bending stop for 0.3 ms at 12 ms — a
-/// contact Hamming, which locates no events, cannot resolve at the seed's step; with the
-/// seed's measure the motion has no such contact.)
+/// The seed's Hamming step. (The scenario takes the seed's twist measure: with the
+/// swing–twist one the motion touches joint 2's bending stop for 0.34 ms at 12 ms, a
+/// contact Hamming, which locates no events, cannot resolve at the seed's step.)
 fn hamming_steps(sc: &mut Scenario) {
     sc.integrator.max_step = 1e-4;
     sc.integrator.min_step = 1e-4 / 1024.0;
-    sc.twist = Twist::Seed;
+    assert_eq!(sc.twist, Twist::Seed);
 }
 
 #[test]
@@ -122,7 +120,6 @@ fn hamming_reaches_the_seed_accuracy() {
 fn both_integrators_agree_within_a_tenth_of_a_degree() {
     let mut a = scenario();
     a.t_end = 0.15;
-    a.twist = Twist::Seed;
     a.integrator.rtol = 1e-8;
     a.integrator.atol = 1e-10;
     let mut b = scenario();
