@@ -66,6 +66,12 @@ fn run(cli: Cli) -> Result<String, Box<dyn std::error::Error>> {
                 eprintln!("note: {note}");
             }
             let report = occupant_runtime::run::simulate::simulate(&run, &out, true)?;
+            // Notes the run itself added (outputs that select nothing).
+            if let Some(all) = report.summary["notes"].as_array() {
+                for note in all.iter().skip(run.notes.len()).filter_map(|n| n.as_str()) {
+                    eprintln!("note: {note}");
+                }
+            }
             let s = &report.stats;
             Ok(format!(
                 "simulated {} to t = {} s in {:.3} s: {} steps ({} rejected), {} derivative evaluations, {} events; {} rows in {}",

@@ -65,3 +65,82 @@ fn recorder_writes_consistent_rows_and_closed_forms() {
     assert!((peak_rate.value - 2.0f64.to_degrees()).abs() < 1e-9 && peak_rate.time == 0.01);
     assert!(row.iter().all(|v| v.is_finite()));
 }
+
+/// `outputs` decides the columns written: the groups and items asked for, in the
+/// history's own order, `t` first; the summary still has every column's peak. The
+/// momentum group writes the total momenta, conserved in free motion.
+#[test]
+fn the_history_has_exactly_the_columns_the_scenario_asks_for() {
+    use occupant_runtime::input::scenario::Scenario;
+    use occupant_runtime::run::setup::setup;
+    use occupant_runtime::run::simulate::simulate;
+    let text = r#"
+occupant = "chapter8"
+gravity = "0 m/s^2"
+t_end = "20 ms"
+output_interval = "1 ms"
+outputs = ["momentum", "theta_h", "neck_R", "neck.length", "energy", "muscles"]
+[laws]
+muscles = false
+[initial]
+torso = [{ theta = "10 deg" }, {}, {}]
+[initial.velocity]
+theta_1 = "3 rad/s"
+phi_h = "-2 rad/s"
+"#;
+    let sc = Scenario::from_toml_str(text, "outputs.toml", std::path::Path::new(".")).unwrap();
+    let dir = std::env::temp_dir().join(format!("occupant-outputs-{}", std::process::id()));
+    let report = simulate(&setup(&sc).unwrap(), &dir, false).unwrap();
+    let history = std::fs::read_to_string(dir.join("history.csv")).unwrap();
+    let mut lines = history.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let expected = [
+        "t [s]",
+        "theta_h [deg]",
+        "theta_h_dot [deg/s]",
+        "neck_R [deg]",
+        "neck_R_dot [deg/s]",
+        "neck.length.deformation [m]",
+        "neck.length.spring [N]",
+        "neck.length.damper [N]",
+        "kinetic_energy [J]",
+        "gravity_energy [J]",
+        "law_energy [J]",
+        "dissipated [J]",
+        "momentum_Px [N*s]",
+        "momentum_Py [N*s]",
+        "momentum_Pz [N*s]",
+        "momentum_Lx [N*m*s]",
+        "momentum_Ly [N*m*s]",
+        "momentum_Lz [N*m*s]",
+    ];
+    assert_eq!(header, expected);
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 21);
+    assert!(rows.iter().all(|r| r.len() == expected.len()));
+    // Free motion: the momenta hold (to the integrator's tolerance), the head moves.
+    for c in 12..18 {
+        let (first, last) = (rows[0][c], rows[20][c]);
+        let scale = rows[0][12..18].iter().fold(1e-3f64, |m, v| m.max(v.abs()));
+        assert!(
+            (last - first).abs() <= 1e-6 * scale,
+            "{}: {first} → {last}",
+            expected[c]
+        );
+    }
+    assert!((rows[20][1] - rows[0][1]).abs() > 1e-3);
+    // Asked for but absent (muscles are off): said, not silently dropped.
+    let notes = report.summary["notes"].as_array().unwrap();
+    assert!(
+        notes.iter().any(|n| n
+            .as_str()
+            .unwrap()
+            .contains("output `muscles` selects no column")),
+        "{notes:?}"
+    );
+    // The summary keeps every column's peak, written or not.
+    assert!(report.summary["peaks"]["eps_E [1]"].is_object());
+    assert!(report.summary["peaks"]["psi_1 [deg]"].is_object());
+}

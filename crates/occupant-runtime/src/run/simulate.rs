@@ -16,7 +16,7 @@ use std::time::Instant;
 
 use serde_json::{Value, json};
 
-use crate::input::scenario::{IntegratorKind, Scenario};
+use crate::input::scenario::{IntegratorKind, Outputs, Scenario};
 use crate::integrate::{
     Control, Dopri5, Dopri5Options, Hamming, HammingOptions, IntegrateError, Integrator, OdeSystem,
     Output, Sample, SampleKind, Stats, StepEnd, Summary,
@@ -153,8 +153,8 @@ pub fn simulate(
     let sys = run.system();
     let mut row_sys = run.system();
     let y0 = run.initial_state(&sys);
-    let mut rows =
-        Recorder::new(&row_sys, BufWriter::new(file)).map_err(|e| fail(e.to_string()))?;
+    let mut rows = Recorder::with_outputs(&row_sys, BufWriter::new(file), &sc.outputs)
+        .map_err(|e| fail(e.to_string()))?;
     let peaks = Recorder::new(&sys, std::io::sink()).map_err(|e| fail(e.to_string()))?;
     let mut adapter = Adapter {
         sys,
@@ -196,7 +196,9 @@ pub fn simulate(
         events,
         recharts: adapter.recharts,
     };
-    let summary = summary(sc, &run.notes, &rows, &adapter.peaks, outcome);
+    let mut notes = run.notes.clone();
+    notes.extend(unmatched_outputs(sc, &rows));
+    let summary = summary(sc, &notes, &rows, &adapter.peaks, outcome);
     let text = serde_json::to_string_pretty(&summary).map_err(|e| fail(e.to_string()))?;
     let path = out_dir.join("summary.json");
     std::fs::write(&path, text).map_err(|e| fail(format!("{}: {e}", path.display())))?;
@@ -213,6 +215,27 @@ pub fn simulate(
         rows: rows.rows_written(),
         summary,
     })
+}
+
+/// A note for each `outputs` entry that selects no column of this run (a group whose
+/// laws are off, e.g. `muscles` without an active muscle), so nothing asked for is
+/// silently missing.
+fn unmatched_outputs<W: std::io::Write>(sc: &Scenario, rows: &Recorder<W>) -> Vec<String> {
+    let Outputs::Selected(list) = &sc.outputs else {
+        return Vec::new();
+    };
+    list.iter()
+        .filter(|name| {
+            let one = Outputs::Selected(vec![(*name).clone()]);
+            !rows
+                .columns()
+                .iter()
+                .any(|c| c.name != "t" && c.wanted(&one))
+        })
+        .map(|name| {
+            format!("output `{name}` selects no column in this run (its laws are off or absent)")
+        })
+        .collect()
 }
 
 /// The integrator the scenario asks for, sized for `system`.

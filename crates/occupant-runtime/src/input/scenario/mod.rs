@@ -82,7 +82,10 @@
 //! `outputs` entries are group names ([`OUTPUT_GROUPS`]), `"all"`, or the name of one
 //! coordinate, deformation measure (the kernel's `measure_names`) or joint-law
 //! element (`joint_1.stop_bending`, `neck.length`, …, as the laws name them), which
-//! selects that item's columns.
+//! selects that item's columns. The history has exactly the columns selected (`t`
+//! first, in its own order; each column knows its groups and item,
+//! `crate::run::output::Column`); `summary.json` keeps every column's peak, and notes an
+//! entry that selects no column of the run.
 //!
 //!
 //! # Loading and setting up

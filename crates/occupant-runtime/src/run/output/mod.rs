@@ -19,6 +19,7 @@ mod conservation;
 
 use std::io::Write;
 
+use crate::input::scenario::Outputs;
 use crate::kernel::{BodyAcceleration, BodyMotion};
 use crate::model::orientation::{self, M3};
 use crate::model::system::OccupantSystem;
@@ -34,6 +35,25 @@ pub struct Column {
     pub name: String,
     /// Unit as written in the header.
     pub unit: &'static str,
+    /// The output groups it belongs to (`OUTPUT_GROUPS`; none for `t`).
+    pub groups: Vec<&'static str>,
+    /// The coordinate, measure, joint or law element it describes (empty if none).
+    pub item: String,
+}
+
+impl Column {
+    /// Whether `outputs` asks for it: everything, one of its groups, or its item
+    /// (`t` always).
+    pub fn wanted(&self, outputs: &Outputs) -> bool {
+        match outputs {
+            Outputs::All => true,
+            Outputs::Selected(_) => {
+                self.name == "t"
+                    || self.groups.iter().any(|g| outputs.wants(g))
+                    || (!self.item.is_empty() && outputs.wants(&self.item))
+            }
+        }
+    }
 }
 
 /// The largest magnitude a column reached, and when.
@@ -48,6 +68,8 @@ pub struct Peak {
 /// Samples a running system into columns; writes CSV rows and tracks peaks.
 pub struct Recorder<W: Write> {
     columns: Vec<Column>,
+    /// The columns written, by index (all of them unless the scenario chose).
+    written: Vec<usize>,
     row: Vec<f64>,
     /// Peaks of every column (t excluded: index 0 is unused).
     pub peaks: Vec<Peak>,
@@ -87,18 +109,32 @@ struct SampleBuffers {
 }
 
 impl<W: Write> Recorder<W> {
-    /// Columns for `sys`; the header is written to `out` at once.
-    pub fn new(sys: &OccupantSystem, mut out: W) -> std::io::Result<Self> {
+    /// Columns for `sys`, every one written; the header is written to `out` at once.
+    pub fn new(sys: &OccupantSystem, out: W) -> std::io::Result<Self> {
+        Self::with_outputs(sys, out, &Outputs::All)
+    }
+
+    /// Columns for `sys`, those `outputs` asks for written (peaks are tracked for
+    /// every column); the header is written to `out` at once.
+    pub fn with_outputs(
+        sys: &OccupantSystem,
+        mut out: W,
+        outputs: &Outputs,
+    ) -> std::io::Result<Self> {
         let k = sys.k;
         let columns = columns::columns(sys);
-        let header: Vec<String> = columns
+        let written: Vec<usize> = (0..columns.len())
+            .filter(|&i| columns[i].wanted(outputs))
+            .collect();
+        let header: Vec<String> = written
             .iter()
-            .map(|c| format!("{} [{}]", c.name, c.unit))
+            .map(|&i| format!("{} [{}]", columns[i].name, columns[i].unit))
             .collect();
         writeln!(out, "{}", header.join(","))?;
         let n = columns.len();
         Ok(Recorder {
             columns,
+            written,
             row: vec![0.0; n],
             peaks: vec![Peak::default(); n],
             out,
@@ -131,9 +167,14 @@ impl<W: Write> Recorder<W> {
         })
     }
 
-    /// The columns.
+    /// The columns (all of them: peaks and the last row cover every one).
     pub fn columns(&self) -> &[Column] {
         &self.columns
+    }
+
+    /// The indices of the columns written to the history.
+    pub fn written(&self) -> &[usize] {
+        &self.written
     }
 
     /// Rows written so far.
@@ -184,7 +225,11 @@ impl<W: Write> Recorder<W> {
 
     /// The last sampled row as a CSV line, flushed.
     fn write_row(&mut self) -> std::io::Result<()> {
-        let line: Vec<String> = self.row.iter().map(|v| format!("{v:e}")).collect();
+        let line: Vec<String> = self
+            .written
+            .iter()
+            .map(|&i| format!("{:e}", self.row[i]))
+            .collect();
         writeln!(self.out, "{}", line.join(","))?;
         self.out.flush()?;
         self.rows_written += 1;
@@ -261,6 +306,7 @@ impl<W: Write> Recorder<W> {
         };
         let energies = (law_energy, dissipated);
         bodies.push_figures(&em, energies, &mut self.reference, r);
+        r.extend(&em[2..8]);
         let quat = orientation::quaternion(a_h, self.quat_prev);
         self.quat_prev = Some(quat);
         r.extend(quat);
