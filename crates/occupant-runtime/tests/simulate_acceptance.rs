@@ -191,3 +191,26 @@ fn hamming_failure_names_the_state_component() {
         .count();
     assert!(rows >= 2, "the rows before the failure are kept");
 }
+
+/// `summary.json` names every event: the law element, onset or release, and the time
+/// (`"nt.stop_bending onset at 93.000 ms"`); per stop they alternate, starting with an
+/// onset (no stop is deformed at t = 0 in the frontal run).
+#[test]
+fn events_are_named_by_their_law_and_alternate_onset_and_release() {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenarios/frontal_15mph.toml");
+    let sc = Scenario::from_file(&path).unwrap();
+    let (_, summary) = run(&sc, "named-events");
+    let events = summary["events"].as_array().unwrap();
+    assert!(events.len() > 10, "{} events", events.len());
+    let mut last: std::collections::HashMap<String, String> = Default::default();
+    for e in events {
+        let (law, what) = (e["law"].as_str().unwrap(), e["what"].as_str().unwrap());
+        let t = e["t"].as_f64().unwrap();
+        assert_eq!(what, if e["rising"].as_bool().unwrap() { "onset" } else { "release" });
+        assert_eq!(e["event"], format!("{law} {what} at {:.3} ms", t * 1e3));
+        assert!(law.contains(".stop_"), "{law}");
+        let before = last.insert(law.to_owned(), what.to_owned());
+        let expected = if before.as_deref() == Some("onset") { "release" } else { "onset" };
+        assert_eq!(what, expected, "{law} at {t}: {what} after {before:?}");
+    }
+}

@@ -174,6 +174,7 @@ pub fn simulate(
         row_sys: &mut row_sys,
         write_error: None,
         events: Vec::new(),
+        meanings: adapter.sys.laws.event_meanings(),
     };
     let result = stepping.integrate(sc, integrator.as_mut(), &mut adapter, &mut y, progress);
     let (write_error, events) = (stepping.write_error, stepping.events);
@@ -273,6 +274,8 @@ struct Run<'a> {
     row_sys: &'a mut OccupantSystem,
     write_error: Option<String>,
     events: Vec<Value>,
+    /// Each event function's law element and the words for its two crossings.
+    meanings: Vec<(String, [&'static str; 2])>,
 }
 
 impl Run<'_> {
@@ -293,7 +296,16 @@ impl Run<'_> {
             if let SampleKind::Event(crossings) = sample.kind {
                 for c in crossings {
                     if self.events.len() < 10_000 {
-                        let event = json!({"t": sample.t, "function": c.index, "rising": c.rising});
+                        let (name, words) = &self.meanings[c.index];
+                        let what = words[usize::from(!c.rising)];
+                        let event = json!({
+                            "t": sample.t,
+                            "law": name,
+                            "what": what,
+                            "event": format!("{name} {what} at {:.3} ms", sample.t * 1e3),
+                            "function": c.index,
+                            "rising": c.rising,
+                        });
                         self.events.push(event);
                     }
                 }

@@ -179,6 +179,24 @@ impl JointLaws {
         }
     }
 
+    /// What each switching function's sign change means, in [`JointLaws::event_values`]
+    /// order: the element's name, and the words for its rising and falling crossing
+    /// (a stop's contact `onset`/`release`, a tension-only muscle's `tension`/`slack`).
+    pub fn event_meanings(&self) -> Vec<(String, [&'static str; 2])> {
+        self.elements
+            .iter()
+            .zip(&self.outputs)
+            .filter(|(e, _)| e.switches())
+            .map(|(e, rep)| {
+                let words = match e {
+                    Element::Maxwell(_) => ["tension", "slack"],
+                    _ => ["onset", "release"],
+                };
+                (rep.name.clone(), words)
+            })
+            .collect()
+    }
+
     /// Stops already deformed in configuration `ms` (the seed's t = 0 check, 8.2):
     /// names and deformations.
     pub fn deformed_stops(&self, ms: &MeasureSet) -> Vec<(String, f64)> {
