@@ -206,11 +206,22 @@ fn events_are_named_by_their_law_and_alternate_onset_and_release() {
     for e in events {
         let (law, what) = (e["law"].as_str().unwrap(), e["what"].as_str().unwrap());
         let t = e["t"].as_f64().unwrap();
-        assert_eq!(what, if e["rising"].as_bool().unwrap() { "onset" } else { "release" });
+        assert_eq!(
+            what,
+            if e["rising"].as_bool().unwrap() {
+                "onset"
+            } else {
+                "release"
+            }
+        );
         assert_eq!(e["event"], format!("{law} {what} at {:.3} ms", t * 1e3));
         assert!(law.contains(".stop_"), "{law}");
         let before = last.insert(law.to_owned(), what.to_owned());
-        let expected = if before.as_deref() == Some("onset") { "release" } else { "onset" };
+        let expected = if before.as_deref() == Some("onset") {
+            "release"
+        } else {
+            "onset"
+        };
         assert_eq!(what, expected, "{law} at {t}: {what} after {before:?}");
     }
 }

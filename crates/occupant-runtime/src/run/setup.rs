@@ -77,6 +77,14 @@ pub fn setup(sc: &Scenario) -> Result<RunSetup<'_>, ScenarioError> {
         ));
     }
     notes.extend(deformed_stop_notes(kernel, sc));
+    if sc.laws.muscles && sc.muscle_names.is_empty() {
+        notes.push(format!(
+            "[laws] muscles = true, but no muscle of occupant `{}` has a level > 0, so no \
+             muscle acts: set pre-tension levels in [laws.muscle_levels] (e.g. nt = \"16 ft*lbf\", \
+             the seed's 10.4) or in the occupant",
+            sc.occupant_source
+        ));
+    }
     if !sc.occupant.offsets_equal() {
         notes.push(
             "the joint offsets t_j are unequal, which the seed does not support \

@@ -32,6 +32,8 @@ pub(super) struct LawsFile {
     pub(super) muscles: Option<bool>,
     /// `"swing"` (the default) or `"seed"`.
     pub(super) twist: Option<Spanned<String>>,
+    /// Muscle pre-tension levels by joint, over the occupant's.
+    pub(super) muscle_levels: Option<BTreeMap<String, Q>>,
 }
 
 #[derive(Deserialize)]

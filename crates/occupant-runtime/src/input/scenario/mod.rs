@@ -27,6 +27,9 @@
 //! muscles = false
 //! twist = "swing"                  # or "seed": the seed's atan2(B12, B11) (docs/model.md §4)
 //!
+//! [laws.muscle_levels]             # pre-tension levels over the occupant's (seed 10.4)
+//! nt = "16 ft*lbf"                 # nt, nh, ht, neck (a force), joint_i_bending, joint_i_twist
+//!
 //! [integrator]
 //! kind = "dopri"                   # "dopri" (default) or "hamming"
 //! rtol = 1e-8                      # pure numbers (default 1e-8)
@@ -107,6 +110,7 @@ mod file;
 mod forcing;
 mod initial;
 mod integrator;
+mod muscles;
 mod neck;
 mod outputs;
 mod pulse;

@@ -77,7 +77,9 @@ fn names(kernel: &'static dyn Kernel, occupant: &Occupant, laws: LawSwitches) ->
 
 impl ScenarioReader<'_> {
     pub(super) fn scenario(&mut self, f: ScenarioFile, source_name: &str) -> Option<Scenario> {
-        let (occupant, occupant_source) = self.occupant(&f.occupant)?;
+        let (mut occupant, occupant_source) = self.occupant(&f.occupant)?;
+        let levels = f.laws.as_ref().and_then(|l| l.muscle_levels.as_ref());
+        self.muscle_levels(levels, &mut occupant);
         let kernel = self.kernel(&occupant, f.occupant.span())?;
         let gravity = match &f.gravity {
             Some(q) => self
