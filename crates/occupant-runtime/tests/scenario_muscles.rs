@@ -41,7 +41,10 @@ fn history(text: &str, name: &str) -> (String, serde_json::Value) {
     let sc = Scenario::from_toml_str(text, &format!("{name}.toml"), &golden_dir()).unwrap();
     let dir = std::env::temp_dir().join(format!("occupant-muscles-{}-{name}", std::process::id()));
     let report = simulate(&setup(&sc).unwrap(), &dir, false).unwrap();
-    (std::fs::read_to_string(dir.join("history.csv")).unwrap(), report.summary)
+    (
+        std::fs::read_to_string(dir.join("history.csv")).unwrap(),
+        report.summary,
+    )
 }
 
 #[test]
@@ -53,7 +56,11 @@ fn levels_in_the_scenario_equal_an_occupant_file_with_those_levels() {
     assert_eq!(copied, set, "the two runs differ");
     assert!(copied.contains("nt.muscle_bending.spring"));
     let notes = summary["notes"].as_array().unwrap();
-    assert!(!notes.iter().any(|n| n.as_str().unwrap().contains("no muscle acts")));
+    assert!(
+        !notes
+            .iter()
+            .any(|n| n.as_str().unwrap().contains("no muscle acts"))
+    );
 }
 
 #[test]
@@ -72,11 +79,19 @@ fn muscles_on_with_no_level_is_a_note() {
 #[test]
 fn a_wrong_muscle_level_is_an_error_at_its_key() {
     let cases = [
-        ("knee = \"1 ft*lbf\"", "laws.muscle_levels.knee", "nt, nh, ht, neck"),
+        (
+            "knee = \"1 ft*lbf\"",
+            "laws.muscle_levels.knee",
+            "nt, nh, ht, neck",
+        ),
         ("nt = \"12 ft\"", "laws.muscle_levels.nt", "dimension"),
         ("nt = \"-1 ft*lbf\"", "laws.muscle_levels.nt", ""),
         ("neck = \"300 lbf\"", "laws.muscle_levels.neck", "maximum"),
-        ("joint_1_bending = \"1 ft*lbf\"", "laws.muscle_levels.joint_1_bending", "none"),
+        (
+            "joint_1_bending = \"1 ft*lbf\"",
+            "laws.muscle_levels.joint_1_bending",
+            "none",
+        ),
     ];
     for (line, key, words) in cases {
         let text = scenario("chapter8", &format!("[laws.muscle_levels]\n{line}\n"));
@@ -84,7 +99,10 @@ fn a_wrong_muscle_level_is_an_error_at_its_key() {
             panic!("{line}: accepted");
         };
         let err = err.to_string();
-        assert!(err.contains("bad.toml") && err.contains(key), "{line}: {err}");
+        assert!(
+            err.contains("bad.toml") && err.contains(key),
+            "{line}: {err}"
+        );
         assert!(err.contains(words), "{line}: {err}");
     }
 }
