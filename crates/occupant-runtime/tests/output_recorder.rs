@@ -144,3 +144,33 @@ phi_h = "-2 rad/s"
     assert!(report.summary["peaks"]["eps_E [1]"].is_object());
     assert!(report.summary["peaks"]["psi_1 [deg]"].is_object());
 }
+
+/// `summary.json` gives every column's minimum and maximum with their times: for the
+/// forced head, `z_1 = A (1 − sin ωt)` (A = 0.5 in, 10 Hz) has its minimum 0 at 25 ms
+/// and its maximum 2A at 75 ms (both output times).
+#[test]
+fn the_summary_gives_each_columns_minimum_and_maximum_with_their_times() {
+    use occupant_runtime::input::scenario::Scenario;
+    use occupant_runtime::run::setup::setup;
+    use occupant_runtime::run::simulate::simulate;
+    let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("scenarios/forced_head_sine.toml");
+    let mut sc = Scenario::from_file(&path).unwrap();
+    sc.t_end = 0.1;
+    let dir = std::env::temp_dir().join(format!("occupant-extremes-{}", std::process::id()));
+    let report = simulate(&setup(&sc).unwrap(), &dir, false).unwrap();
+    let z = &report.summary["extremes"]["z_1 [m]"];
+    let a = 0.5 * 0.0254;
+    let near = |v: &serde_json::Value, x: f64, tol: f64| (v.as_f64().unwrap() - x).abs() <= tol;
+    assert!(
+        near(&z["min"], 0.0, 1e-12) && near(&z["min_time"], 0.025, 1e-9),
+        "{z}"
+    );
+    assert!(
+        near(&z["max"], 2.0 * a, 1e-12) && near(&z["max_time"], 0.075, 1e-9),
+        "{z}"
+    );
+    // The peak (largest magnitude) is the maximum here.
+    let p = &report.summary["peaks"]["z_1 [m]"];
+    assert!(near(&p["value"], 2.0 * a, 1e-12), "{p}");
+}

@@ -49,6 +49,40 @@ fn peaks<W: std::io::Write, V: std::io::Write>(
     peak_map
 }
 
+/// Each column's minimum and maximum with their times, by `name [unit]`: over both
+/// recorders (output times and every accepted step).
+fn extremes<W: std::io::Write, V: std::io::Write>(
+    rows: &Recorder<W>,
+    steps: &Recorder<V>,
+) -> Map<String, Value> {
+    let mut map = Map::new();
+    let num = |v: f64| {
+        if v.is_finite() {
+            Value::from(v)
+        } else {
+            Value::Null
+        }
+    };
+    for (i, c) in rows.columns().iter().enumerate().skip(1) {
+        let ((lo_a, hi_a), (lo_b, hi_b)) = (rows.extremes[i], steps.extremes[i]);
+        let lo = if lo_b.value < lo_a.value || lo_a.value.is_nan() {
+            lo_b
+        } else {
+            lo_a
+        };
+        let hi = if hi_b.value > hi_a.value || hi_a.value.is_nan() {
+            hi_b
+        } else {
+            hi_a
+        };
+        map.insert(
+            format!("{} [{}]", c.name, c.unit),
+            json!({"min": num(lo.value), "min_time": num(lo.time), "max": num(hi.value), "max_time": num(hi.time)}),
+        );
+    }
+    map
+}
+
 /// The conservation figures of the last row.
 fn finals<W: std::io::Write>(rows: &Recorder<W>) -> Map<String, Value> {
     let (columns, last) = (rows.columns(), rows.last_row());
@@ -102,6 +136,7 @@ pub fn summary<W: std::io::Write, V: std::io::Write>(
         "rows": rows.rows_written(),
         "final": finals(rows),
         "peaks": peaks(rows, steps),
+        "extremes": extremes(rows, steps),
         "events": outcome.events,
         "re_anchorings": outcome.recharts,
         "notes": notes,

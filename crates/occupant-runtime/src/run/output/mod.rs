@@ -56,13 +56,23 @@ impl Column {
     }
 }
 
-/// The largest magnitude a column reached, and when.
+/// A value a column reached, and when: its largest magnitude, its minimum or maximum.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Peak {
-    /// The value with the largest magnitude (signed).
+    /// The value (signed).
     pub value: f64,
     /// When it occurred, s.
     pub time: f64,
+}
+
+impl Peak {
+    /// No sample yet (NaN value).
+    pub fn unset() -> Self {
+        Peak {
+            value: f64::NAN,
+            time: f64::NAN,
+        }
+    }
 }
 
 /// Samples a running system into columns; writes CSV rows and tracks peaks.
@@ -73,6 +83,9 @@ pub struct Recorder<W: Write> {
     row: Vec<f64>,
     /// Peaks of every column (t excluded: index 0 is unused).
     pub peaks: Vec<Peak>,
+    /// The smallest and the largest value of every column, with their times (t
+    /// excluded); NaN before the first finite sample.
+    pub extremes: Vec<(Peak, Peak)>,
     out: W,
     /// The first sample's energy and momenta.
     reference: Reference,
@@ -137,6 +150,7 @@ impl<W: Write> Recorder<W> {
             written,
             row: vec![0.0; n],
             peaks: vec![Peak::default(); n],
+            extremes: vec![(Peak::unset(), Peak::unset()); n],
             out,
             reference: Reference {
                 e0: f64::NAN,
@@ -212,8 +226,20 @@ impl<W: Write> Recorder<W> {
         }
         debug_assert_eq!(r.len(), self.columns.len());
         for (i, &v) in r.iter().enumerate().skip(1) {
-            if v.is_finite() && v.abs() > self.peaks[i].value.abs() {
-                self.peaks[i] = Peak { value: v, time: t };
+            if !v.is_finite() {
+                continue;
+            }
+            let here = Peak { value: v, time: t };
+            if v.abs() > self.peaks[i].value.abs() {
+                self.peaks[i] = here;
+            }
+            let (lo, hi) = &mut self.extremes[i];
+            // The first finite sample sets both (they start NaN).
+            if lo.value.is_nan() || v < lo.value {
+                *lo = here;
+            }
+            if hi.value.is_nan() || v > hi.value {
+                *hi = here;
             }
         }
         self.row.copy_from_slice(r);
