@@ -174,3 +174,115 @@ fn the_summary_gives_each_columns_minimum_and_maximum_with_their_times() {
     let p = &report.summary["peaks"]["z_1 [m]"];
     assert!(near(&p["value"], 2.0 * a, 1e-12), "{p}");
 }
+
+/// Reads a history: its header and rows.
+fn read_history(dir: &std::path::Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(dir.join("history.csv")).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    (header, rows)
+}
+
+/// `[points]`: the kinematics of named body points. The lower joint of torso 1 and the
+/// upper joint of torso 2 are one point of two bodies (the constraint loop of the
+/// model), so their inertial position, velocity and acceleration agree at every row,
+/// through stop contacts and re-anchorings (the frontal crash); a point at the head CG
+/// is the head's own columns; velocities are the time derivatives of positions
+/// (central differences of a smooth free run).
+#[test]
+fn named_body_points_have_consistent_kinematics() {
+    use occupant_runtime::input::scenario::Scenario;
+    use occupant_runtime::run::setup::setup;
+    use occupant_runtime::run::simulate::simulate;
+    let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+    let frontal = std::fs::read_to_string(root.join("frontal_15mph.toml")).unwrap();
+    let points = r#"
+[points]
+J1_above = { body = "torso 1", x = "-4.6 in", z = "5.665 in" }
+J1_below = { body = "torso 2", x = "-4.6 in", z = "-2.585 in" }
+head_cg = { body = "head" }
+"#;
+    let text = format!("{frontal}\n{points}");
+    let sc = Scenario::from_toml_str(&text, "frontal_points.toml", &root).unwrap();
+    let dir = std::env::temp_dir().join(format!("occupant-points-{}", std::process::id()));
+    simulate(&setup(&sc).unwrap(), &dir, false).unwrap();
+    let (header, rows) = read_history(&dir);
+    let col = |n: &str| {
+        header
+            .iter()
+            .position(|h| h.split(' ').next() == Some(n))
+            .unwrap_or_else(|| panic!("no column {n}"))
+    };
+    let mut worst = 0.0f64;
+    for r in &rows {
+        for q in ["x", "y", "z", "vx", "vy", "vz", "ax", "ay", "az"] {
+            let (a, b) = (
+                r[col(&format!("J1_above_{q}"))],
+                r[col(&format!("J1_below_{q}"))],
+            );
+            let scale = 1.0 + a.abs();
+            worst = worst.max((a - b).abs() / scale);
+            let (h, p) = (
+                r[col(&format!("head_{q}"))],
+                r[col(&format!("head_cg_{q}"))],
+            );
+            assert!(
+                (h - p).abs() <= 1e-12 * (1.0 + h.abs()),
+                "head_{q}: {h} vs {p}"
+            );
+        }
+    }
+    eprintln!("joint 1 seen from both bodies: agree to {worst:.1e} (relative)");
+    assert!(worst <= 1e-9, "{worst:e}");
+
+    // Velocity = d(position)/dt in a smooth free run (no stops, no gravity).
+    let smooth = r#"
+occupant = "chapter8"
+gravity = "0 m/s^2"
+t_end = "50 ms"
+output_interval = "0.1 ms"
+[laws]
+stops = false
+muscles = false
+[integrator]
+rtol = 1e-11
+atol = 1e-13
+[initial.velocity]
+theta_1 = "8 rad/s"
+psi_2 = "-5 rad/s"
+phi_h = "6 rad/s"
+x_1 = "2 m/s"
+[points]
+T1 = { body = "torso 1", x = "-4.6 in", z = "-5.665 in" }
+"#;
+    let sc = Scenario::from_toml_str(smooth, "smooth.toml", &root).unwrap();
+    let dir = std::env::temp_dir().join(format!("occupant-points-fd-{}", std::process::id()));
+    simulate(&setup(&sc).unwrap(), &dir, false).unwrap();
+    let (header, rows) = read_history(&dir);
+    let col = |n: &str| {
+        header
+            .iter()
+            .position(|h| h.split(' ').next() == Some(n))
+            .unwrap()
+    };
+    let dt = 0.1e-3;
+    let mut worst = 0.0f64;
+    for i in 1..rows.len() - 1 {
+        for (p, v) in [
+            ("T1_x", "T1_vx"),
+            ("T1_y", "T1_vy"),
+            ("T1_z", "T1_vz"),
+            ("T1_vx", "T1_ax"),
+            ("T1_vz", "T1_az"),
+        ] {
+            let fd = (rows[i + 1][col(p)] - rows[i - 1][col(p)]) / (2.0 * dt);
+            let exact = rows[i][col(v)];
+            worst = worst.max((fd - exact).abs() / (1.0 + exact.abs()));
+        }
+    }
+    eprintln!("T1: central differences of position and velocity within {worst:.1e}");
+    assert!(worst <= 5e-4, "{worst:e}");
+}

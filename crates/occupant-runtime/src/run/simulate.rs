@@ -153,9 +153,12 @@ pub fn simulate(
     let sys = run.system();
     let mut row_sys = run.system();
     let y0 = run.initial_state(&sys);
-    let mut rows = Recorder::with_outputs(&row_sys, BufWriter::new(file), &sc.outputs)
+    let selection = (&sc.outputs, &sc.points[..]);
+    let mut rows = Recorder::with_outputs(&row_sys, BufWriter::new(file), selection)
         .map_err(|e| fail(e.to_string()))?;
-    let peaks = Recorder::new(&sys, std::io::sink()).map_err(|e| fail(e.to_string()))?;
+    let every = (&Outputs::All, &sc.points[..]);
+    let peaks =
+        Recorder::with_outputs(&sys, std::io::sink(), every).map_err(|e| fail(e.to_string()))?;
     let mut adapter = Adapter {
         sys,
         peaks,

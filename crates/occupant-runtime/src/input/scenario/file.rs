@@ -21,6 +21,17 @@ pub(super) struct ScenarioFile {
     pub(super) forcing: Option<BTreeMap<String, Spanned<ForcingFile>>>,
     pub(super) laws: Option<LawsFile>,
     pub(super) integrator: Option<IntegratorFile>,
+    pub(super) points: Option<BTreeMap<String, Spanned<PointFile>>>,
+}
+
+/// One `[points]` entry: a body and a point in its axes, from its CG (default: the CG).
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct PointFile {
+    pub(super) body: Spanned<String>,
+    pub(super) x: Option<Q>,
+    pub(super) y: Option<Q>,
+    pub(super) z: Option<Q>,
 }
 
 #[derive(Deserialize)]

@@ -27,6 +27,9 @@
 //! muscles = false
 //! twist = "swing"                  # or "seed": the seed's atan2(B12, B11) (docs/model.md §4)
 //!
+//! [points]                         # body points whose kinematics the history reports
+//! T1 = { body = "torso 1", x = "-4.6 in", z = "-5.665 in" }   # body axes, from the CG
+//!
 //! [laws.muscle_levels]             # pre-tension levels over the occupant's (seed 10.4)
 //! nt = "16 ft*lbf"                 # nt, nh, ht, neck (a force), joint_i_bending, joint_i_twist
 //!
@@ -113,6 +116,7 @@ mod integrator;
 mod muscles;
 mod neck;
 mod outputs;
+mod points;
 mod pulse;
 mod read;
 
@@ -126,6 +130,7 @@ use crate::model::laws::LawSwitches;
 
 pub use error::{ScenarioError, ScenarioIssue, ScenarioReason};
 pub use neck::{neck_cartesian, neck_cartesian_rates, neck_spherical};
+pub use points::BodyPoint;
 
 /// Output groups a scenario may ask for (docs/model.md §11).
 pub const OUTPUT_GROUPS: &[&str] = &[
@@ -140,6 +145,7 @@ pub const OUTPUT_GROUPS: &[&str] = &[
     "energy",
     "momentum",
     "eps",
+    "points",
 ];
 
 /// The integration method.
@@ -228,6 +234,8 @@ pub struct Scenario {
     /// `[initial.impact]`: a point brought to rest at t = 0 by an impulse, applied
     /// by `crate::run::setup` (`qdot0` are the rates just before it).
     pub impact: Option<Impact>,
+    /// `[points]`: named body points whose kinematics the history reports.
+    pub points: Vec<BodyPoint>,
     /// Observations made while loading (tables shorter than the run).
     pub notes: Vec<String>,
 }

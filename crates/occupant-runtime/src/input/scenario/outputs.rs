@@ -1,5 +1,5 @@
 //! `outputs`: group names, `"all"`, or the names of single items (a coordinate, a
-//! deformation measure, a joint-law element).
+//! deformation measure, a joint-law element, a `[points]` point).
 
 use toml::Spanned;
 
@@ -12,6 +12,7 @@ impl ScenarioReader<'_> {
         &mut self,
         f: Option<&Spanned<Vec<Spanned<String>>>>,
         names: &Names,
+        points: &[String],
     ) -> Option<Outputs> {
         let Some(list) = f else {
             return Some(Outputs::All);
@@ -30,6 +31,7 @@ impl ScenarioReader<'_> {
                 || (names.coordinates.iter())
                     .chain(&names.measures)
                     .chain(&names.law_elements)
+                    .chain(points)
                     .any(|n| n == s)
         };
         let mut out: Vec<String> = Vec::new();
@@ -41,7 +43,7 @@ impl ScenarioReader<'_> {
                     what: "output",
                     name: s.to_owned(),
                     expected: format!(
-                        "\"all\", a group ({}), or a coordinate, measure or law element name",
+                        "\"all\", a group ({}), or a coordinate, measure, law element or point name",
                         OUTPUT_GROUPS.join(", ")
                     ),
                 }

@@ -75,6 +75,17 @@ fn names(kernel: &'static dyn Kernel, occupant: &Occupant, laws: LawSwitches) ->
     }
 }
 
+/// The index of body `name` (`torso 1` .. `torso n` → 0..n-1, `head` → n).
+pub(super) fn body_index(name: &str, n: usize) -> Option<usize> {
+    if name == "head" {
+        return Some(n);
+    }
+    name.strip_prefix("torso ")
+        .and_then(|i| i.trim().parse::<usize>().ok())
+        .filter(|i| (1..=n).contains(i))
+        .map(|i| i - 1)
+}
+
 impl ScenarioReader<'_> {
     pub(super) fn scenario(&mut self, f: ScenarioFile, source_name: &str) -> Option<Scenario> {
         let (mut occupant, occupant_source) = self.occupant(&f.occupant)?;
@@ -100,7 +111,9 @@ impl ScenarioReader<'_> {
         self.start_prescribed(&forcing, f.forcing.as_ref(), &names.coordinates, &mut init);
         let initial = f.initial.as_ref();
         let muscle_f0 = self.muscle_forces(initial.and_then(|i| i.muscle.as_ref()), &names);
-        let outputs = self.outputs(f.outputs.as_ref(), &names);
+        let points = self.points(f.points.as_ref(), occupant.n_torso());
+        let point_names: Vec<String> = points.iter().flatten().map(|p| p.name.clone()).collect();
+        let outputs = self.outputs(f.outputs.as_ref(), &names, &point_names);
         if self.diag.any() {
             return None;
         }
@@ -125,6 +138,7 @@ impl ScenarioReader<'_> {
             output_interval: timing.output_interval?,
             outputs: outputs?,
             impact,
+            points: points?,
             notes,
         })
     }
@@ -266,15 +280,7 @@ impl ScenarioReader<'_> {
             return Some(None);
         };
         let body_name = imp.get_ref().body.get_ref().trim().to_owned();
-        let body = if body_name == "head" {
-            Some(n)
-        } else {
-            body_name
-                .strip_prefix("torso ")
-                .and_then(|i| i.trim().parse::<usize>().ok())
-                .filter(|i| (1..=n).contains(i))
-                .map(|i| i - 1)
-        };
+        let body = body_index(&body_name, n);
         let file = imp.get_ref();
         let mut coordinate = |key: &str, q: &Option<Q>| match q {
             Some(q) => {

@@ -10,6 +10,7 @@
 //! how a scenario's `outputs` selects the columns written.
 
 use super::Column;
+use crate::input::scenario::BodyPoint;
 use crate::model::system::{OccupantSystem, charts};
 
 /// Head kinematics, energies and conservation figures: fixed names, units and group.
@@ -90,8 +91,28 @@ fn item_column(
     }
 }
 
-/// Every column of `sys`'s history.
-pub(super) fn columns(sys: &OccupantSystem) -> Vec<Column> {
+/// The columns of one named body point: position, velocity and acceleration in
+/// inertial axes, velocity and acceleration in the body's axes.
+pub(super) const POINT_COLUMNS: [(&str, &str); 15] = [
+    ("x", "m"),
+    ("y", "m"),
+    ("z", "m"),
+    ("vx", "m/s"),
+    ("vy", "m/s"),
+    ("vz", "m/s"),
+    ("ax", "m/s^2"),
+    ("ay", "m/s^2"),
+    ("az", "m/s^2"),
+    ("v_i", "m/s"),
+    ("v_j", "m/s"),
+    ("v_k", "m/s"),
+    ("a_i", "m/s^2"),
+    ("a_j", "m/s^2"),
+    ("a_k", "m/s^2"),
+];
+
+/// Every column of `sys`'s history, with the named body points `points` last.
+pub(super) fn columns(sys: &OccupantSystem, points: &[BodyPoint]) -> Vec<Column> {
     let mut columns = vec![column("t", "s", &[])];
     coordinates(sys, &mut columns);
     measures(sys, &mut columns);
@@ -140,6 +161,12 @@ pub(super) fn columns(sys: &OccupantSystem) -> Vec<Column> {
             "1",
             &["coordinates"],
         ));
+    }
+    for p in points {
+        for (what, unit) in POINT_COLUMNS {
+            let c = format!("{}_{what}", p.name);
+            columns.push(item_column(c, unit, &["points"], &p.name));
+        }
     }
     columns
 }

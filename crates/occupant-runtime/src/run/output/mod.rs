@@ -19,7 +19,7 @@ mod conservation;
 
 use std::io::Write;
 
-use crate::input::scenario::Outputs;
+use crate::input::scenario::{BodyPoint, Outputs};
 use crate::kernel::{BodyAcceleration, BodyMotion};
 use crate::model::orientation::{self, M3};
 use crate::model::system::OccupantSystem;
@@ -99,6 +99,8 @@ pub struct Recorder<W: Write> {
     rows_written: usize,
     /// Buffers of one sample (sized once: sampling allocates nothing).
     buf: SampleBuffers,
+    /// The named body points whose kinematics close each row.
+    points: Vec<BodyPoint>,
     /// The last reported inertial angles of each body (to keep them continuous).
     euler_prev: Vec<[f64; 3]>,
     /// The last reported head quaternion (to keep its sign continuous).
@@ -124,7 +126,7 @@ struct SampleBuffers {
 impl<W: Write> Recorder<W> {
     /// Columns for `sys`, every one written; the header is written to `out` at once.
     pub fn new(sys: &OccupantSystem, out: W) -> std::io::Result<Self> {
-        Self::with_outputs(sys, out, &Outputs::All)
+        Self::with_outputs(sys, out, (&Outputs::All, &[]))
     }
 
     /// Columns for `sys`, those `outputs` asks for written (peaks are tracked for
@@ -132,10 +134,10 @@ impl<W: Write> Recorder<W> {
     pub fn with_outputs(
         sys: &OccupantSystem,
         mut out: W,
-        outputs: &Outputs,
+        (outputs, points): (&Outputs, &[BodyPoint]),
     ) -> std::io::Result<Self> {
         let k = sys.k;
-        let columns = columns::columns(sys);
+        let columns = columns::columns(sys, points);
         let written: Vec<usize> = (0..columns.len())
             .filter(|&i| columns[i].wanted(outputs))
             .collect();
@@ -176,6 +178,7 @@ impl<W: Write> Recorder<W> {
                 rotations: vec![orientation::IDENTITY; k.layout().body_angles.len()],
                 singular: vec![false; k.layout().body_angles.len()],
             },
+            points: points.to_vec(),
             euler_prev: vec![[0.0; 3]; k.layout().body_angles.len()],
             quat_prev: None,
         })
@@ -338,6 +341,19 @@ impl<W: Write> Recorder<W> {
         r.extend(quat);
         r.extend(orientation::rotation_vector(quat).map(|x| x * DEG));
         r.extend(buf.singular.iter().map(|&s| if s { 1.0 } else { 0.0 }));
+        for p in &self.points {
+            let b = 3 * p.body;
+            let at = |v: &[f64]| [v[b], v[b + 1], v[b + 2]];
+            let kin = point_kinematics(
+                &buf.rotations[p.body],
+                p.point,
+                (at(pos), at(vel), at(acc)),
+                (at(om), at(alpha)),
+            );
+            for v in kin {
+                r.extend(v);
+            }
+        }
     }
 
     /// Each body's full rotation into `buf.rotations`, and the coordinates and rates
@@ -376,6 +392,43 @@ impl<W: Write> Recorder<W> {
             }
         }
     }
+}
+
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+fn add(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+}
+
+/// A point `p` fixed in a body (its axes, from the CG) of rotation `a`, CG position,
+/// velocity and acceleration `(r, v, acc)` (inertial) and angular velocity and
+/// acceleration `(ω, α)` (body axes): `r + Aᵀp`, `v + Aᵀ(ω × p)`,
+/// `acc + Aᵀ(α × p + ω × (ω × p))`, then the velocity and acceleration in body axes.
+fn point_kinematics(
+    a: &M3,
+    p: [f64; 3],
+    (r, v, acc): ([f64; 3], [f64; 3], [f64; 3]),
+    (om, alpha): ([f64; 3], [f64; 3]),
+) -> [[f64; 3]; 5] {
+    let at = orientation::transpose(a);
+    let wxp = cross(om, p);
+    let rel_acc = add(cross(alpha, p), cross(om, wxp));
+    let pos = add(r, orientation::apply(&at, p));
+    let vel = add(v, orientation::apply(&at, wxp));
+    let accel = add(acc, orientation::apply(&at, rel_acc));
+    [
+        pos,
+        vel,
+        accel,
+        orientation::apply(a, vel),
+        orientation::apply(a, accel),
+    ]
 }
 
 /// The head's CG position, velocity and acceleration (inertial, then velocity and
