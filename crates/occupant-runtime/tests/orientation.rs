@@ -431,3 +431,55 @@ fn the_twist_measure_is_chosen_in_the_scenario_and_a_wrong_name_is_an_error_at_i
     );
     assert!(err.contains("\"seed\""), "{err}");
 }
+
+/// The reported Euler-angle accelerations (`*_ddot`) are the time derivatives of the
+/// reported rates, also for re-anchored bodies (where they come from the body's angular
+/// acceleration): central differences of the tumbling run's rates, away from the
+/// decomposition's singularity.
+#[test]
+fn reported_euler_accelerations_are_the_derivatives_of_the_reported_rates() {
+    let mut sc = tumbling();
+    sc.t_end = 0.3;
+    sc.output_interval = 5e-5;
+    let dir = std::env::temp_dir().join(format!("occupant-ddot-{}", std::process::id()));
+    let run = setup(&sc).unwrap();
+    let report = simulate(&run, &dir, false).unwrap();
+    assert!(report.summary["re_anchorings"].as_u64().unwrap() >= 4);
+    let text = std::fs::read_to_string(dir.join("history.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let col = |n: &str| {
+        header
+            .iter()
+            .position(|h| h.split(' ').next() == Some(n))
+            .unwrap()
+    };
+    let dt = sc.output_interval;
+    let mut worst = 0.0f64;
+    let mut checked = 0;
+    // The torso elements (the head adds the neck spring's 30 Hz, where central
+    // differences at this interval are less accurate than the check wants).
+    for body in ["1", "2", "3"] {
+        let (th, d, dd) = (
+            col(&format!("theta_{body}")),
+            col(&format!("theta_{body}_dot")),
+            col(&format!("theta_{body}_ddot")),
+        );
+        for i in 1..rows.len() - 1 {
+            // Away from ±90° of pitch, where the 3-2-1 rates are ill-conditioned.
+            if (i - 1..=i + 1).any(|k| rows[k][th].to_radians().cos().abs() < 0.5) {
+                continue;
+            }
+            let fd = (rows[i + 1][d] - rows[i - 1][d]) / (2.0 * dt);
+            let exact = rows[i][dd];
+            let scale = rows[i][d].abs() / 0.05 + exact.abs();
+            worst = worst.max((fd - exact).abs() / scale);
+            checked += 1;
+        }
+    }
+    eprintln!("Euler accelerations vs differences of rates: {worst:.1e} at {checked} rows");
+    assert!(checked > 1000 && worst <= 1e-4, "{worst:e}");
+}

@@ -98,6 +98,7 @@ phi_h = "-2 rad/s"
         "t [s]",
         "theta_h [deg]",
         "theta_h_dot [deg/s]",
+        "theta_h_ddot [deg/s^2]",
         "neck_R [deg]",
         "neck_R_dot [deg/s]",
         "neck.length.deformation [m]",
@@ -121,9 +122,13 @@ phi_h = "-2 rad/s"
     assert_eq!(rows.len(), 21);
     assert!(rows.iter().all(|r| r.len() == expected.len()));
     // Free motion: the momenta hold (to the integrator's tolerance), the head moves.
-    for c in 12..18 {
+    let momenta = 13..19;
+    assert!(expected[momenta.start].starts_with("momentum_Px"));
+    for c in momenta.clone() {
         let (first, last) = (rows[0][c], rows[20][c]);
-        let scale = rows[0][12..18].iter().fold(1e-3f64, |m, v| m.max(v.abs()));
+        let scale = rows[0][momenta.clone()]
+            .iter()
+            .fold(1e-3f64, |m, v| m.max(v.abs()));
         assert!(
             (last - first).abs() <= 1e-6 * scale,
             "{}: {first} → {last}",

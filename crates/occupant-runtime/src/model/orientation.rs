@@ -68,6 +68,20 @@ pub fn body_omega([_, theta, phi]: [f64; 3], [dpsi, dtheta, dphi]: [f64; 3]) -> 
     ]
 }
 
+/// The body-axis angular acceleration at zero Euler-angle accelerations,
+/// `Ω̇⁰ = (∂Ω/∂(ψ,θ,φ)) · (ψ̇,θ̇,φ̇)`, so that `α = W(θ, φ) ä + Ω̇⁰` (the kernels' frames
+/// write the same): `Ω̇⁰_x = −ψ̇θ̇ cθ`, `Ω̇⁰_y = ψ̇φ̇ cθcφ − ψ̇θ̇ sθsφ − θ̇φ̇ sφ`,
+/// `Ω̇⁰_z = −(ψ̇φ̇ cθsφ + ψ̇θ̇ sθcφ) − θ̇φ̇ cφ`.
+pub fn omega_dot_at_rest([_, theta, phi]: [f64; 3], [dpsi, dtheta, dphi]: [f64; 3]) -> [f64; 3] {
+    let (st, ct) = theta.sin_cos();
+    let (sf, cf) = phi.sin_cos();
+    [
+        -dpsi * dtheta * ct,
+        dpsi * dphi * ct * cf - dpsi * dtheta * st * sf - dtheta * dphi * sf,
+        -(dpsi * dphi * ct * sf + dpsi * dtheta * st * cf) - dtheta * dphi * cf,
+    ]
+}
+
 /// Euler-angle rates of the body-axis angular velocity `omega` at `angles`, the
 /// inverse of [`body_omega`]; it divides by cos θ (singular at θ = ±90°).
 pub fn euler_rates([_, theta, phi]: [f64; 3], omega: [f64; 3]) -> [f64; 3] {
@@ -187,6 +201,19 @@ mod tests {
             .flat_map(|r| (0..3).map(move |c| (r, c)))
             .map(|(r, c)| (a[r][c] - b[r][c]).abs())
             .fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn omega_dot_at_rest_is_the_derivative_of_omega_at_constant_rates() {
+        let (angles, rates) = ([0.3, -0.7, 1.1], [1.5, -0.8, 2.2]);
+        let h = 1e-6;
+        let at = |s: f64| body_omega([0, 1, 2].map(|i| angles[i] + s * rates[i]), rates);
+        let (a, b) = (at(h), at(-h));
+        let rest = omega_dot_at_rest(angles, rates);
+        for c in 0..3 {
+            let fd = (a[c] - b[c]) / (2.0 * h);
+            assert!((fd - rest[c]).abs() < 1e-8, "{c}: {fd} vs {}", rest[c]);
+        }
     }
 
     #[test]

@@ -1,4 +1,5 @@
-//! The columns of a history, in row order: time, coordinates and rates, measures and
+//! The columns of a history, in row order: time, coordinates, rates and accelerations
+//! (each body's angles as inertial 3-2-1 angles), measures and
 //! their rates, relative Euler angles, law elements, head kinematics, energies, the
 //! conservation figures, the momenta, the head's quaternion and rotation vector, and a
 //! flag per body where its inertial 3-2-1 angles are singular. Units follow the
@@ -171,7 +172,7 @@ pub(super) fn columns(sys: &OccupantSystem, points: &[BodyPoint]) -> Vec<Column>
     columns
 }
 
-/// The coordinates, then their rates.
+/// The coordinates, then their rates, then their accelerations.
 fn coordinates(sys: &OccupantSystem, columns: &mut Vec<Column>) {
     let layout = sys.k.layout();
     let names = layout.coordinates;
@@ -182,6 +183,15 @@ fn coordinates(sys: &OccupantSystem, columns: &mut Vec<Column>) {
     for (i, name) in names.iter().enumerate() {
         let unit = if layout.is_angle(i) { "deg/s" } else { "m/s" };
         let c = format!("{name}_dot");
+        columns.push(item_column(c, unit, &["coordinates"], name));
+    }
+    for (i, name) in names.iter().enumerate() {
+        let unit = if layout.is_angle(i) {
+            "deg/s^2"
+        } else {
+            "m/s^2"
+        };
+        let c = format!("{name}_ddot");
         columns.push(item_column(c, unit, &["coordinates"], name));
     }
 }

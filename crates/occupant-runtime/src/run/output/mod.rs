@@ -119,6 +119,7 @@ struct SampleBuffers {
     /// Coordinates and rates as reported (inertial angles), and each body's rotation.
     q: Vec<f64>,
     qd: Vec<f64>,
+    qdd: Vec<f64>,
     rotations: Vec<M3>,
     singular: Vec<bool>,
 }
@@ -175,6 +176,7 @@ impl<W: Write> Recorder<W> {
                 euler: Vec::with_capacity(k.layout().joint_vectors.len()),
                 q: vec![0.0; k.layout().nq()],
                 qd: vec![0.0; k.layout().nq()],
+                qdd: vec![0.0; k.layout().nq()],
                 rotations: vec![orientation::IDENTITY; k.layout().body_angles.len()],
                 singular: vec![false; k.layout().body_angles.len()],
             },
@@ -279,11 +281,25 @@ impl<W: Write> Recorder<W> {
         let nq = k.layout().nq();
         let (q, qd) = (&y[..nq], &y[nq..2 * nq]);
         let qdd = &dy[nq..2 * nq];
-        self.inertial_coordinates(sys, y, buf);
+        // The bodies' kinematics first: the reported Euler accelerations need α.
+        let (pos, vel, om) = (&mut buf.pos, &mut buf.vel, &mut buf.om);
+        let motion = BodyMotion {
+            position: pos,
+            velocity: vel,
+            omega: om,
+        };
+        k.bodies(q, qd, &sys.params, motion);
+        let (acc, alpha) = (&mut buf.acc, &mut buf.alpha);
+        let out = BodyAcceleration {
+            acceleration: acc,
+            alpha,
+        };
+        k.accelerations(q, qd, qdd, &sys.params, out);
+        self.inertial_coordinates(sys, (y, qdd), buf);
         let r = &mut buf.row;
         r.clear();
         r.push(t);
-        for v in [&buf.q, &buf.qd] {
+        for v in [&buf.q, &buf.qd, &buf.qdd] {
             let scaled = v.iter().enumerate();
             r.extend(scaled.map(|(i, &x)| {
                 if self.coordinate_scale[i] == 1.0 {
@@ -307,19 +323,8 @@ impl<W: Write> Recorder<W> {
             let scale = if is_linear_element(&o.name) { 1.0 } else { DEG };
             r.extend([o.deformation * scale, o.spring, o.damper]);
         }
-        let (pos, vel, om) = (&mut buf.pos, &mut buf.vel, &mut buf.om);
-        let motion = BodyMotion {
-            position: pos,
-            velocity: vel,
-            omega: om,
-        };
-        k.bodies(q, qd, &sys.params, motion);
-        let (acc, alpha) = (&mut buf.acc, &mut buf.alpha);
-        let out = BodyAcceleration {
-            acceleration: acc,
-            alpha,
-        };
-        k.accelerations(q, qd, qdd, &sys.params, out);
+        let (pos, vel, acc) = (&buf.pos, &buf.vel, &buf.acc);
+        let (om, alpha) = (&buf.om, &buf.alpha);
         let a_h = &buf.rotations[k.layout().n_torso];
         push_head(self.nb, a_h, (pos, vel, acc), (om, alpha), r);
         let mut em = [0.0; 8];
@@ -361,11 +366,17 @@ impl<W: Write> Recorder<W> {
     /// identity (its angles are then the inertial 3-2-1 angles), otherwise the inertial
     /// 3-2-1 angles of its rotation nearest the last reported ones, with their rates
     /// from the body's angular velocity.
-    fn inertial_coordinates(&mut self, sys: &OccupantSystem, y: &[f64], buf: &mut SampleBuffers) {
+    fn inertial_coordinates(
+        &mut self,
+        sys: &OccupantSystem,
+        (y, qdd): (&[f64], &[f64]),
+        buf: &mut SampleBuffers,
+    ) {
         let layout = sys.k.layout();
         let nq = layout.nq();
         buf.q.copy_from_slice(&y[..nq]);
         buf.qd.copy_from_slice(&y[nq..2 * nq]);
+        buf.qdd.copy_from_slice(qdd);
         for (b, &[i, j, l]) in layout.body_angles.iter().enumerate() {
             let anchor = sys.charts.anchor(y, b);
             let chart = [y[i], y[j], y[l]];
@@ -376,19 +387,31 @@ impl<W: Write> Recorder<W> {
                 orientation::body_rotation(chart, &anchor)
             };
             buf.rotations[b] = a;
-            let (angles, rates, singular) = if identity {
+            let chart_rates = [y[nq + i], y[nq + j], y[nq + l]];
+            let (angles, rates, accels, singular) = if identity {
                 let singular = chart[1].cos().abs() < orientation::EULER_SINGULAR_COS;
-                (chart, [y[nq + i], y[nq + j], y[nq + l]], singular)
+                (chart, chart_rates, [qdd[i], qdd[j], qdd[l]], singular)
             } else {
                 let (angles, singular) = orientation::euler_angles_near(&a, self.euler_prev[b]);
-                let omega = orientation::body_omega(chart, [y[nq + i], y[nq + j], y[nq + l]]);
-                (angles, orientation::euler_rates(angles, omega), singular)
+                let omega = orientation::body_omega(chart, chart_rates);
+                let rates = orientation::euler_rates(angles, omega);
+                // α = W ä + Ω̇⁰(angles, rates): the Euler accelerations of the body's α.
+                let alpha = [0, 1, 2].map(|c| buf.alpha[3 * b + c]);
+                let rest = orientation::omega_dot_at_rest(angles, rates);
+                let residual = [0, 1, 2].map(|c| alpha[c] - rest[c]);
+                (
+                    angles,
+                    rates,
+                    orientation::euler_rates(angles, residual),
+                    singular,
+                )
             };
             self.euler_prev[b] = angles;
             buf.singular[b] = singular;
-            for (c, (v, rate)) in [i, j, l].into_iter().zip(angles.into_iter().zip(rates)) {
-                buf.q[c] = v;
-                buf.qd[c] = rate;
+            for (k, c) in [i, j, l].into_iter().enumerate() {
+                buf.q[c] = angles[k];
+                buf.qd[c] = rates[k];
+                buf.qdd[c] = accels[k];
             }
         }
     }
