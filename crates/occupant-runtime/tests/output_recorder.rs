@@ -291,3 +291,104 @@ T1 = { body = "torso 1", x = "-4.6 in", z = "-5.665 in" }
     eprintln!("T1: central differences of position and velocity within {worst:.1e}");
     assert!(worst <= 5e-4, "{worst:e}");
 }
+
+/// `output_units = "seed"` writes the history (and the summary's peaks and extremes)
+/// in ft, lbf, slug, s, deg — every value the SI run's divided by its unit's size —
+/// and `units_row = true` puts the units on a second header line.
+#[test]
+fn the_history_can_be_written_in_the_seeds_units_with_a_units_row() {
+    use occupant_runtime::input::scenario::Scenario;
+    use occupant_runtime::run::setup::setup;
+    use occupant_runtime::run::simulate::simulate;
+    let base = r#"
+occupant = "chapter8"
+gravity = "1 g"
+t_end = "10 ms"
+output_interval = "1 ms"
+[laws]
+muscles = false
+[initial.velocity]
+theta_1 = "3 rad/s"
+x_1 = "1 m/s"
+"#;
+    let run = |extra: &str, name: &str| {
+        let text = format!("{extra}\n{base}");
+        let sc = Scenario::from_toml_str(&text, "units.toml", std::path::Path::new(".")).unwrap();
+        let dir =
+            std::env::temp_dir().join(format!("occupant-units-{}-{name}", std::process::id()));
+        let report = simulate(&setup(&sc).unwrap(), &dir, false).unwrap();
+        (
+            std::fs::read_to_string(dir.join("history.csv")).unwrap(),
+            report.summary,
+        )
+    };
+    let (si, si_summary) = run("", "si");
+    let (seed, seed_summary) = run("output_units = \"seed\"\nunits_row = true", "seed");
+    let mut si_lines = si.lines();
+    let si_header: Vec<&str> = si_lines.next().unwrap().split(',').collect();
+    let mut seed_lines = seed.lines();
+    let names: Vec<&str> = seed_lines.next().unwrap().split(',').collect();
+    let units: Vec<&str> = seed_lines.next().unwrap().split(',').collect();
+    assert_eq!(names.len(), si_header.len());
+    // The sizes of the input unit table (ft exact; lbf as the table defines it).
+    use occupant_runtime::input::units::{FOOT, POUND_FORCE};
+    let size = |si_unit: &str| match si_unit {
+        "m" | "m/s" | "m/s^2" => FOOT,
+        "N" | "N*s" => POUND_FORCE,
+        "N*m" | "J" | "N*m*s" => FOOT * POUND_FORCE,
+        _ => 1.0,
+    };
+    fn seed_unit(si_unit: &str) -> &str {
+        match si_unit {
+            "m" => "ft",
+            "m/s" => "ft/s",
+            "m/s^2" => "ft/s^2",
+            "N" => "lbf",
+            "N*m" | "J" => "ft*lbf",
+            "N*s" => "lbf*s",
+            "N*m*s" => "ft*lbf*s",
+            other => other,
+        }
+    }
+    let si_units: Vec<&str> = si_header
+        .iter()
+        .map(|h| h.split('[').nth(1).unwrap().trim_end_matches(']'))
+        .collect();
+    for (c, h) in si_header.iter().enumerate() {
+        assert_eq!(h.split(' ').next().unwrap(), names[c]);
+        assert_eq!(units[c], seed_unit(si_units[c]), "{}", names[c]);
+    }
+    for (a, b) in si_lines.zip(seed_lines) {
+        let (a, b): (Vec<f64>, Vec<f64>) = (
+            a.split(',').map(|v| v.parse().unwrap()).collect(),
+            b.split(',').map(|v| v.parse().unwrap()).collect(),
+        );
+        for c in 0..a.len() {
+            let expect = a[c] / size(si_units[c]);
+            assert!(
+                (b[c] - expect).abs() <= 1e-12 * expect.abs().max(1e-300),
+                "{}: {} vs {expect}",
+                names[c],
+                b[c]
+            );
+        }
+    }
+    let peak = |s: &serde_json::Value, k: &str| s["peaks"][k]["value"].as_f64().unwrap();
+    let (x_si, x_ft) = (
+        peak(&si_summary, "head_x [m]"),
+        peak(&seed_summary, "head_x [ft]"),
+    );
+    assert!((x_ft * 0.3048 - x_si).abs() <= 1e-12 * x_si.abs());
+    let e = &seed_summary["extremes"]["kinetic_energy [ft*lbf]"];
+    assert!(e["max"].as_f64().unwrap() > 0.0);
+    // A wrong choice is an error at its key.
+    let text = format!("output_units = \"imperial\"\n{base}");
+    let Err(err) = Scenario::from_toml_str(&text, "units.toml", std::path::Path::new(".")) else {
+        panic!("accepted");
+    };
+    let err = err.to_string();
+    assert!(
+        err.contains("output_units") && err.contains("\"seed\""),
+        "{err}"
+    );
+}

@@ -23,7 +23,7 @@ use crate::integrate::{
 };
 use crate::kernel::Kernel;
 use crate::model::system::OccupantSystem;
-use crate::run::output::Recorder;
+use crate::run::output::{HistoryFormat, Recorder};
 use crate::run::setup::RunSetup;
 use crate::run::summary::{RunOutcome, summary};
 
@@ -153,12 +153,16 @@ pub fn simulate(
     let sys = run.system();
     let mut row_sys = run.system();
     let y0 = run.initial_state(&sys);
-    let selection = (&sc.outputs, &sc.points[..]);
-    let mut rows = Recorder::with_outputs(&row_sys, BufWriter::new(file), selection)
+    let format = HistoryFormat::of(sc);
+    let mut rows = Recorder::with_format(&row_sys, BufWriter::new(file), &format)
         .map_err(|e| fail(e.to_string()))?;
-    let every = (&Outputs::All, &sc.points[..]);
+    // The peak tracker: every column, in SI.
+    let every = HistoryFormat {
+        points: sc.points.clone(),
+        ..HistoryFormat::default()
+    };
     let peaks =
-        Recorder::with_outputs(&sys, std::io::sink(), every).map_err(|e| fail(e.to_string()))?;
+        Recorder::with_format(&sys, std::io::sink(), &every).map_err(|e| fail(e.to_string()))?;
     let mut adapter = Adapter {
         sys,
         peaks,

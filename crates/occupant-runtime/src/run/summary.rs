@@ -41,9 +41,10 @@ fn peaks<W: std::io::Write, V: std::io::Write>(
     for (i, c) in rows.columns().iter().enumerate().skip(1) {
         let (a, b) = (rows.peaks[i], steps.peaks[i]);
         let p: Peak = if b.value.abs() > a.value.abs() { b } else { a };
+        let (unit, value) = rows.in_written_units(i, p.value);
         peak_map.insert(
-            format!("{} [{}]", c.name, c.unit),
-            json!({"value": p.value, "time": p.time}),
+            format!("{} [{unit}]", c.name),
+            json!({"value": value, "time": p.time}),
         );
     }
     peak_map
@@ -75,9 +76,11 @@ fn extremes<W: std::io::Write, V: std::io::Write>(
         } else {
             hi_a
         };
+        let (unit, lo_v) = rows.in_written_units(i, lo.value);
+        let (_, hi_v) = rows.in_written_units(i, hi.value);
         map.insert(
-            format!("{} [{}]", c.name, c.unit),
-            json!({"min": num(lo.value), "min_time": num(lo.time), "max": num(hi.value), "max_time": num(hi.time)}),
+            format!("{} [{unit}]", c.name),
+            json!({"min": num(lo_v), "min_time": num(lo.time), "max": num(hi_v), "max_time": num(hi.time)}),
         );
     }
     map

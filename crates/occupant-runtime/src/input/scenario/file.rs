@@ -22,6 +22,10 @@ pub(super) struct ScenarioFile {
     pub(super) laws: Option<LawsFile>,
     pub(super) integrator: Option<IntegratorFile>,
     pub(super) points: Option<BTreeMap<String, Spanned<PointFile>>>,
+    /// `"SI"` (the default) or `"seed"`.
+    pub(super) output_units: Option<Spanned<String>>,
+    /// Units on a second header line instead of in the names.
+    pub(super) units_row: Option<bool>,
 }
 
 /// One `[points]` entry: a body and a point in its axes, from its CG (default: the CG).

@@ -19,6 +19,8 @@
 //! t_end = "100 ms"                 # the run is [0, t_end]
 //! output_interval = "1 ms"         # default t_end / 100
 //! outputs = ["coordinates", "neck_spherical", "laws", "energy"]   # default: all
+//! output_units = "SI"              # or "seed": ft, lbf, slug, s, deg (default SI)
+//! units_row = false                # true: units on a second header line
 //!
 //! [laws]                           # every switch defaults to true
 //! stops = true
@@ -174,9 +176,10 @@ pub struct IntegratorSettings {
 }
 
 /// Which outputs a scenario wants.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq, Default)]
 pub enum Outputs {
     /// Everything.
+    #[default]
     All,
     /// These groups or names, in file order.
     Selected(Vec<String>),
@@ -236,8 +239,22 @@ pub struct Scenario {
     pub impact: Option<Impact>,
     /// `[points]`: named body points whose kinematics the history reports.
     pub points: Vec<BodyPoint>,
+    /// The units the history is written in.
+    pub output_units: OutputUnits,
+    /// Whether the history puts the units on a second header line.
+    pub units_row: bool,
     /// Observations made while loading (tables shorter than the run).
     pub notes: Vec<String>,
+}
+
+/// The units of a history (`output_units`): SI, or the seed's ft, lbf, slug, s, deg.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum OutputUnits {
+    /// m, kg, s, N, J; angles in deg.
+    #[default]
+    Si,
+    /// ft, slug, s, lbf, ft*lbf; angles in deg (angular rates in rad/s).
+    Seed,
 }
 
 /// The twist measure of the torso joints and H-T (docs/model.md §4), `[laws] twist`.

@@ -5,9 +5,29 @@ use toml::Spanned;
 
 use super::ScenarioReason as Reason;
 use super::read::{Names, ScenarioReader};
-use super::{OUTPUT_GROUPS, Outputs};
+use super::{OUTPUT_GROUPS, OutputUnits, Outputs};
 
 impl ScenarioReader<'_> {
+    /// `output_units`: "SI" (the default) or "seed".
+    pub(super) fn output_units(&mut self, f: Option<&Spanned<String>>) -> Option<OutputUnits> {
+        let Some(u) = f else {
+            return Some(OutputUnits::Si);
+        };
+        match u.get_ref().as_str() {
+            "SI" | "si" => Some(OutputUnits::Si),
+            "seed" => Some(OutputUnits::Seed),
+            other => {
+                let reason = Reason::Unknown {
+                    what: "output units",
+                    name: other.to_owned(),
+                    expected: "\"SI\" or \"seed\" (ft, lbf, slug, s, deg)".into(),
+                };
+                self.diag.push("output_units", Some(u.span()), reason);
+                None
+            }
+        }
+    }
+
     pub(super) fn outputs(
         &mut self,
         f: Option<&Spanned<Vec<Spanned<String>>>>,

@@ -114,6 +114,7 @@ impl ScenarioReader<'_> {
         let points = self.points(f.points.as_ref(), occupant.n_torso());
         let point_names: Vec<String> = points.iter().flatten().map(|p| p.name.clone()).collect();
         let outputs = self.outputs(f.outputs.as_ref(), &names, &point_names);
+        let output_units = self.output_units(f.output_units.as_ref());
         if self.diag.any() {
             return None;
         }
@@ -139,6 +140,8 @@ impl ScenarioReader<'_> {
             outputs: outputs?,
             impact,
             points: points?,
+            output_units: output_units?,
+            units_row: f.units_row.unwrap_or(false),
             notes,
         })
     }

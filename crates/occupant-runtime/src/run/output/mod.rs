@@ -16,10 +16,11 @@
 
 mod columns;
 mod conservation;
+mod units;
 
 use std::io::Write;
 
-use crate::input::scenario::{BodyPoint, Outputs};
+use crate::input::scenario::{BodyPoint, OutputUnits, Outputs, Scenario};
 use crate::kernel::{BodyAcceleration, BodyMotion};
 use crate::model::orientation::{self, M3};
 use crate::model::system::OccupantSystem;
@@ -75,11 +76,39 @@ impl Peak {
     }
 }
 
+/// How a history is written: which columns (`outputs`, the named `points`), in which
+/// units, and whether the units go on a line of their own.
+#[derive(Clone, Debug, Default)]
+pub struct HistoryFormat {
+    /// The columns asked for.
+    pub outputs: Outputs,
+    /// Named body points (their columns close each row).
+    pub points: Vec<BodyPoint>,
+    /// SI or the seed's units.
+    pub units: OutputUnits,
+    /// Units on a second header line (names alone on the first), as spreadsheets read.
+    pub units_row: bool,
+}
+
+impl HistoryFormat {
+    /// The format a scenario asks for.
+    pub fn of(sc: &Scenario) -> Self {
+        HistoryFormat {
+            outputs: sc.outputs.clone(),
+            points: sc.points.clone(),
+            units: sc.output_units,
+            units_row: sc.units_row,
+        }
+    }
+}
+
 /// Samples a running system into columns; writes CSV rows and tracks peaks.
 pub struct Recorder<W: Write> {
     columns: Vec<Column>,
     /// The columns written, by index (all of them unless the scenario chose).
     written: Vec<usize>,
+    /// Each column's unit as written and that unit's size in SI.
+    units: Vec<(&'static str, f64)>,
     row: Vec<f64>,
     /// Peaks of every column (t excluded: index 0 is unused).
     pub peaks: Vec<Peak>,
@@ -127,30 +156,44 @@ struct SampleBuffers {
 impl<W: Write> Recorder<W> {
     /// Columns for `sys`, every one written; the header is written to `out` at once.
     pub fn new(sys: &OccupantSystem, out: W) -> std::io::Result<Self> {
-        Self::with_outputs(sys, out, (&Outputs::All, &[]))
+        Self::with_format(sys, out, &HistoryFormat::default())
     }
 
-    /// Columns for `sys`, those `outputs` asks for written (peaks are tracked for
-    /// every column); the header is written to `out` at once.
-    pub fn with_outputs(
+    /// Columns for `sys` and the format's body points, those its `outputs` asks for
+    /// written in its units (peaks are tracked for every column, in SI); the header is
+    /// written to `out` at once.
+    pub fn with_format(
         sys: &OccupantSystem,
         mut out: W,
-        (outputs, points): (&Outputs, &[BodyPoint]),
+        format: &HistoryFormat,
     ) -> std::io::Result<Self> {
         let k = sys.k;
+        let points = &format.points[..];
         let columns = columns::columns(sys, points);
         let written: Vec<usize> = (0..columns.len())
-            .filter(|&i| columns[i].wanted(outputs))
+            .filter(|&i| columns[i].wanted(&format.outputs))
             .collect();
-        let header: Vec<String> = written
+        let units: Vec<(&'static str, f64)> = columns
             .iter()
-            .map(|&i| format!("{} [{}]", columns[i].name, columns[i].unit))
+            .map(|c| units::written_unit(c.unit, format.units))
             .collect();
-        writeln!(out, "{}", header.join(","))?;
+        if format.units_row {
+            let names: Vec<&str> = written.iter().map(|&i| columns[i].name.as_str()).collect();
+            let row: Vec<&str> = written.iter().map(|&i| units[i].0).collect();
+            writeln!(out, "{}", names.join(","))?;
+            writeln!(out, "{}", row.join(","))?;
+        } else {
+            let header: Vec<String> = written
+                .iter()
+                .map(|&i| format!("{} [{}]", columns[i].name, units[i].0))
+                .collect();
+            writeln!(out, "{}", header.join(","))?;
+        }
         let n = columns.len();
         Ok(Recorder {
             columns,
             written,
+            units,
             row: vec![0.0; n],
             peaks: vec![Peak::default(); n],
             extremes: vec![(Peak::unset(), Peak::unset()); n],
@@ -194,6 +237,12 @@ impl<W: Write> Recorder<W> {
     /// The indices of the columns written to the history.
     pub fn written(&self) -> &[usize] {
         &self.written
+    }
+
+    /// Column `i`'s unit as written, and SI value `v` in it.
+    pub fn in_written_units(&self, i: usize, v: f64) -> (&'static str, f64) {
+        let (unit, size) = self.units[i];
+        (unit, if size == 1.0 { v } else { v / size })
     }
 
     /// Rows written so far.
@@ -259,7 +308,7 @@ impl<W: Write> Recorder<W> {
         let line: Vec<String> = self
             .written
             .iter()
-            .map(|&i| format!("{:e}", self.row[i]))
+            .map(|&i| format!("{:e}", self.in_written_units(i, self.row[i]).1))
             .collect();
         writeln!(self.out, "{}", line.join(","))?;
         self.out.flush()?;
