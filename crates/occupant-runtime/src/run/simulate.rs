@@ -136,6 +136,31 @@ impl OdeSystem for Adapter {
     }
 }
 
+impl Adapter {
+    /// A fresh system of `run` with its peak tracker (every column, in SI), which has
+    /// seen the initial state `y0`.
+    fn new(run: &RunSetup<'_>, y0: &[f64]) -> Result<Self, SimulateError> {
+        let sys = run.system();
+        let every = HistoryFormat {
+            points: run.scenario.points.clone(),
+            ..HistoryFormat::default()
+        };
+        let peaks = Recorder::with_format(&sys, std::io::sink(), &every)
+            .map_err(|e| fail(e.to_string()))?;
+        let mut adapter = Adapter {
+            sys,
+            peaks,
+            io_error: None,
+            recharts: 0,
+        };
+        adapter
+            .peaks
+            .sample(&mut adapter.sys, 0.0, y0, false)
+            .map_err(|e| fail(e.to_string()))?;
+        Ok(adapter)
+    }
+}
+
 /// Run a scenario set up by [`crate::run::setup`], writing `history.csv` and
 /// `summary.json` into `out_dir` (created if needed). With `progress`, a progress
 /// line on stderr for runs longer than a second.
@@ -150,29 +175,12 @@ pub fn simulate(
     let history = out_dir.join("history.csv");
     let file =
         std::fs::File::create(&history).map_err(|e| fail(format!("{}: {e}", history.display())))?;
-    let sys = run.system();
     let mut row_sys = run.system();
-    let y0 = run.initial_state(&sys);
+    let y0 = run.initial_state(&row_sys);
     let format = HistoryFormat::of(sc);
     let mut rows = Recorder::with_format(&row_sys, BufWriter::new(file), &format)
         .map_err(|e| fail(e.to_string()))?;
-    // The peak tracker: every column, in SI.
-    let every = HistoryFormat {
-        points: sc.points.clone(),
-        ..HistoryFormat::default()
-    };
-    let peaks =
-        Recorder::with_format(&sys, std::io::sink(), &every).map_err(|e| fail(e.to_string()))?;
-    let mut adapter = Adapter {
-        sys,
-        peaks,
-        io_error: None,
-        recharts: 0,
-    };
-    adapter
-        .peaks
-        .sample(&mut adapter.sys, 0.0, &y0, false)
-        .map_err(|e| fail(e.to_string()))?;
+    let mut adapter = Adapter::new(run, &y0)?;
     let mut integrator = integrator_for(sc, &adapter);
     let started = Instant::now();
     let mut y = y0.clone();

@@ -331,19 +331,7 @@ impl<W: Write> Recorder<W> {
         let (q, qd) = (&y[..nq], &y[nq..2 * nq]);
         let qdd = &dy[nq..2 * nq];
         // The bodies' kinematics first: the reported Euler accelerations need α.
-        let (pos, vel, om) = (&mut buf.pos, &mut buf.vel, &mut buf.om);
-        let motion = BodyMotion {
-            position: pos,
-            velocity: vel,
-            omega: om,
-        };
-        k.bodies(q, qd, &sys.params, motion);
-        let (acc, alpha) = (&mut buf.acc, &mut buf.alpha);
-        let out = BodyAcceleration {
-            acceleration: acc,
-            alpha,
-        };
-        k.accelerations(q, qd, qdd, &sys.params, out);
+        body_kinematics(sys, (q, qd, qdd), buf);
         self.inertial_coordinates(sys, (y, qdd), buf);
         let r = &mut buf.row;
         r.clear();
@@ -395,17 +383,23 @@ impl<W: Write> Recorder<W> {
         r.extend(quat);
         r.extend(orientation::rotation_vector(quat).map(|x| x * DEG));
         r.extend(buf.singular.iter().map(|&s| if s { 1.0 } else { 0.0 }));
+        self.push_points(buf);
+    }
+
+    /// Each named body point's kinematics onto `buf.row` (from the body outputs in
+    /// `buf`).
+    fn push_points(&self, buf: &mut SampleBuffers) {
         for p in &self.points {
             let b = 3 * p.body;
             let at = |v: &[f64]| [v[b], v[b + 1], v[b + 2]];
             let kin = point_kinematics(
                 &buf.rotations[p.body],
                 p.point,
-                (at(pos), at(vel), at(acc)),
-                (at(om), at(alpha)),
+                (at(&buf.pos), at(&buf.vel), at(&buf.acc)),
+                (at(&buf.om), at(&buf.alpha)),
             );
             for v in kin {
-                r.extend(v);
+                buf.row.extend(v);
             }
         }
     }
@@ -464,6 +458,26 @@ impl<W: Write> Recorder<W> {
             }
         }
     }
+}
+
+/// The kernel's body outputs at `(q, q̇, q̈)` into `buf`: CG positions, velocities and
+/// accelerations (inertial), angular velocities and accelerations (body axes).
+fn body_kinematics(
+    sys: &OccupantSystem,
+    (q, qd, qdd): (&[f64], &[f64], &[f64]),
+    buf: &mut SampleBuffers,
+) {
+    let motion = BodyMotion {
+        position: &mut buf.pos,
+        velocity: &mut buf.vel,
+        omega: &mut buf.om,
+    };
+    sys.k.bodies(q, qd, &sys.params, motion);
+    let out = BodyAcceleration {
+        acceleration: &mut buf.acc,
+        alpha: &mut buf.alpha,
+    };
+    sys.k.accelerations(q, qd, qdd, &sys.params, out);
 }
 
 fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
