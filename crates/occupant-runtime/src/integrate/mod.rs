@@ -63,7 +63,8 @@ pub trait OdeSystem {
         // Nothing to project by default.
     }
     /// Called at the end of every accepted step once its samples have been shown, before
-    /// the next step starts: the system may check the state (an `Err` ends the run with
+    /// the next step starts (for Hamming, every predictor–corrector step: its starter's
+    /// three points are not offered, the next step's call sees their end): the system may check the state (an `Err` ends the run with
     /// [`IntegrateError::StepEnd`]) or change its representation — the same motion in
     /// other coordinates, e.g. a body's Euler angles re-anchored — and answer
     /// [`StepEnd::Restart`]: the method then starts afresh from `(t, y)` (Dormand–Prince

@@ -49,6 +49,20 @@ pub fn apply(a: &M3, v: [f64; 3]) -> [f64; 3] {
     [0, 1, 2].map(|r| a[r][0] * v[0] + a[r][1] * v[1] + a[r][2] * v[2])
 }
 
+/// `a × b`.
+pub fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+/// `a + b`.
+pub fn add(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+}
+
 /// A body's full rotation from its Euler angles (measured from `anchor`) and its
 /// reference orientation: `A_euler(angles) · anchor`.
 pub fn body_rotation(angles: [f64; 3], anchor: &M3) -> M3 {

@@ -28,7 +28,8 @@ pub(super) struct ScenarioFile {
     pub(super) units_row: Option<bool>,
 }
 
-/// One `[points]` entry: a body and a point in its axes, from its CG (default: the CG).
+/// A point fixed in a body (`[initial.impact]`, a `[points]` entry): the body (`torso 1`
+/// … `torso n` or `head`) and the point in its axes, from its CG (default: the CG).
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct PointFile {
@@ -70,20 +71,9 @@ pub(super) struct InitialFile {
     pub(super) neck: Option<Spanned<InitialNeckFile>>,
     pub(super) velocity: Option<BTreeMap<String, Q>>,
     pub(super) muscle: Option<BTreeMap<String, Q>>,
-    pub(super) impact: Option<Spanned<ImpactFile>>,
-}
-
-/// `[initial.impact]`: a point of a body brought to rest at t = 0 by an impulse (the
-/// seed's frontal impact); the given velocities are the ones just before it.
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-pub(super) struct ImpactFile {
-    /// `torso 1` … `torso n` or `head`.
-    pub(super) body: Spanned<String>,
-    /// The point in the body's axes, from its CG (default: the CG).
-    pub(super) x: Option<Q>,
-    pub(super) y: Option<Q>,
-    pub(super) z: Option<Q>,
+    /// `[initial.impact]`: a point of a body brought to rest at t = 0 by an impulse
+    /// (the seed's frontal impact); the given velocities are the ones just before it.
+    pub(super) impact: Option<Spanned<PointFile>>,
 }
 
 #[derive(Deserialize)]

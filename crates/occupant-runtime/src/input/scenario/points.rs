@@ -11,12 +11,9 @@ use std::collections::BTreeMap;
 
 use toml::Spanned;
 
-use crate::input::diagnostics::Bound;
-use crate::input::units::Dim;
-
 use super::ScenarioReason as Reason;
 use super::file::PointFile;
-use super::read::{ScenarioReader, body_index};
+use super::read::ScenarioReader;
 
 /// A named point fixed in a body.
 #[derive(Clone, Debug, PartialEq)]
@@ -52,35 +49,14 @@ impl ScenarioReader<'_> {
                 self.diag.push(key.clone(), Some(p.span()), reason);
                 ok = false;
             }
-            let body_name = file.body.get_ref().trim().to_owned();
-            let body = body_index(&body_name, n);
-            if body.is_none() {
-                let message = format!(
-                    "unknown body {body_name:?}: expected \"torso 1\" .. \"torso {n}\" or \"head\""
-                );
-                let span = Some(file.body.span());
-                self.diag
-                    .push(format!("{key}.body"), span, Reason::Conflict { message });
-            }
-            let mut coordinate = |c: &str, q: &Option<_>| match q {
-                Some(q) => self
-                    .diag
-                    .quantity(&format!("{key}.{c}"), q, Dim::LENGTH, Bound::Any),
-                None => Some(0.0),
-            };
-            let xyz = [
-                coordinate("x", &file.x),
-                coordinate("y", &file.y),
-                coordinate("z", &file.z),
-            ];
-            match (body, xyz) {
-                (Some(body), [Some(x), Some(y), Some(z)]) => out.push(BodyPoint {
+            match self.body_point(&key, file, n) {
+                Some((body_name, body, point)) => out.push(BodyPoint {
                     name: name.clone(),
                     body_name,
                     body,
-                    point: [x, y, z],
+                    point,
                 }),
-                _ => ok = false,
+                None => ok = false,
             }
         }
         ok.then_some(out)

@@ -20,7 +20,7 @@ use crate::model::laws::{JointLaws, LawSwitches};
 use crate::model::measures::MeasureSet;
 
 use super::ScenarioReason as Reason;
-use super::file::{ImpactFile, LawsFile, ScenarioFile};
+use super::file::{LawsFile, PointFile, ScenarioFile};
 use super::initial::Initial;
 use super::{Impact, Scenario};
 
@@ -278,18 +278,41 @@ impl ScenarioReader<'_> {
     }
 
     /// `[initial.impact]`: the body and the point; None when either has a problem.
-    fn impact(&mut self, f: Option<&Spanned<ImpactFile>>, n: usize) -> Option<Option<Impact>> {
+    fn impact(&mut self, f: Option<&Spanned<PointFile>>, n: usize) -> Option<Option<Impact>> {
         let Some(imp) = f else {
             return Some(None);
         };
-        let body_name = imp.get_ref().body.get_ref().trim().to_owned();
+        let (body_name, body, point) = self.body_point("initial.impact", imp.get_ref(), n)?;
+        Some(Some(Impact {
+            body_name,
+            body,
+            point,
+            location: Some(self.diag.locate(imp.span().start)),
+        }))
+    }
+
+    /// A point fixed in a body, read at `key`: the body as written, its index and the
+    /// point (m); None (with the problems recorded) when either is wrong.
+    pub(super) fn body_point(
+        &mut self,
+        key: &str,
+        file: &PointFile,
+        n: usize,
+    ) -> Option<(String, usize, [f64; 3])> {
+        let body_name = file.body.get_ref().trim().to_owned();
         let body = body_index(&body_name, n);
-        let file = imp.get_ref();
-        let mut coordinate = |key: &str, q: &Option<Q>| match q {
-            Some(q) => {
-                let key = format!("initial.impact.{key}");
-                self.diag.quantity(&key, q, Dim::LENGTH, Bound::Any)
-            }
+        if body.is_none() {
+            let message = format!(
+                "unknown body {body_name:?}: expected \"torso 1\" .. \"torso {n}\" or \"head\""
+            );
+            let span = Some(file.body.span());
+            self.diag
+                .push(format!("{key}.body"), span, Reason::Conflict { message });
+        }
+        let mut coordinate = |c: &str, q: &Option<Q>| match q {
+            Some(q) => self
+                .diag
+                .quantity(&format!("{key}.{c}"), q, Dim::LENGTH, Bound::Any),
             None => Some(0.0),
         };
         let point = [
@@ -297,23 +320,9 @@ impl ScenarioReader<'_> {
             coordinate("y", &file.y),
             coordinate("z", &file.z),
         ];
-        let Some(body) = body else {
-            let message = format!(
-                "unknown body {body_name:?}: expected \"torso 1\" .. \"torso {n}\" or \"head\""
-            );
-            let span = Some(file.body.span());
-            self.diag
-                .push("initial.impact.body", span, Reason::Conflict { message });
-            return None;
-        };
-        let [Some(x), Some(y), Some(z)] = point else {
-            return None;
-        };
-        Some(Some(Impact {
-            body_name,
-            body,
-            point: [x, y, z],
-            location: Some(self.diag.locate(imp.span().start)),
-        }))
+        match (body, point) {
+            (Some(body), [Some(x), Some(y), Some(z)]) => Some((body_name, body, [x, y, z])),
+            _ => None,
+        }
     }
 }

@@ -22,6 +22,7 @@ use crate::kernel::Kernel;
 use crate::model::orientation::{self, IDENTITY, M3};
 
 use super::SystemError;
+use super::errors::near_gimbal_lock;
 
 /// The pitch beyond which a free body is re-anchored: far enough from ±90° that
 /// G stays well conditioned (cos 60° = 0.5), seldom enough that restarts are rare.
@@ -90,11 +91,6 @@ impl Charts {
     /// Whether there are none (never: every model has a head).
     pub fn is_empty(&self) -> bool {
         self.bodies.is_empty()
-    }
-
-    /// Index in `y` of the first anchor entry.
-    pub fn offset(&self) -> usize {
-        self.offset
     }
 
     /// Body `b`'s reference orientation in `y`.
@@ -198,14 +194,12 @@ impl Charts {
     pub fn check(&mut self, t: f64, y: &[f64]) -> Result<(), SystemError> {
         for (b, body) in self.bodies.iter().enumerate() {
             let pitch = y[body.angles[1]];
-            let (c_now, c_before) = (pitch.cos(), self.last_pitch[b].cos());
-            if c_now.abs() < GIMBAL_COS || c_now * c_before < 0.0 {
+            let crossed = pitch.cos() * self.last_pitch[b].cos() < 0.0;
+            if near_gimbal_lock(pitch) || crossed {
                 return Err(self.gimbal_lock(b, pitch, t));
             }
         }
-        for (b, body) in self.bodies.iter().enumerate() {
-            self.last_pitch[b] = y[body.angles[1]];
-        }
+        self.start(y);
         Ok(())
     }
 
@@ -216,9 +210,6 @@ impl Charts {
         }
     }
 }
-
-/// Below this |cos θ| (θ within 0.057° of ±90°) a chart counts as singular.
-pub(super) const GIMBAL_COS: f64 = 1e-3;
 
 /// `torso i` (1-based) or `head` for body `b` (0-based, head last).
 pub fn body_name(b: usize, n_torso: usize) -> String {

@@ -135,7 +135,7 @@ pub fn mass_matrix_cause(k: &dyn Kernel, p: &Parameters, q: &[f64], qd: &[f64]) 
         }
     }
     for (b, &[_, theta, _]) in layout.body_angles.iter().enumerate() {
-        if q[theta].cos().abs() < 1e-6 {
+        if near_gimbal_lock(q[theta]) {
             return format!(
                 "the pitch of {} is {:.6} deg, where its Euler angles are singular",
                 super::charts::body_name(b, layout.n_torso),

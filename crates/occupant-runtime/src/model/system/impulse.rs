@@ -4,6 +4,7 @@
 
 use super::{OccupantSystem, SystemError};
 use crate::kernel::BodyMotion;
+use crate::model::orientation;
 use crate::model::solve::Cholesky;
 
 impl OccupantSystem {
@@ -28,11 +29,7 @@ impl OccupantSystem {
             };
             self.k.bodies(q, &unit, &self.params, out);
             let w = [om[3 * b], om[3 * b + 1], om[3 * b + 2]];
-            let wxp = [
-                w[1] * point[2] - w[2] * point[1],
-                w[2] * point[0] - w[0] * point[2],
-                w[0] * point[1] - w[1] * point[0],
-            ];
+            let wxp = orientation::cross(w, point);
             for r in 0..3 {
                 let spin: f64 = (0..3).map(|k| a[k][r] * wxp[k]).sum();
                 jac[r * nq + c] = vel[3 * b + r] + spin;

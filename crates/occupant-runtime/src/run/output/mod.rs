@@ -234,15 +234,10 @@ impl<W: Write> Recorder<W> {
         &self.columns
     }
 
-    /// The indices of the columns written to the history.
-    pub fn written(&self) -> &[usize] {
-        &self.written
-    }
-
     /// Column `i`'s unit as written, and SI value `v` in it.
     pub fn in_written_units(&self, i: usize, v: f64) -> (&'static str, f64) {
         let (unit, size) = self.units[i];
-        (unit, if size == 1.0 { v } else { v / size })
+        (unit, v / size)
     }
 
     /// Rows written so far.
@@ -427,7 +422,7 @@ impl<W: Write> Recorder<W> {
             let a = if identity {
                 orientation::rotation(chart[0], chart[1], chart[2])
             } else {
-                orientation::body_rotation(chart, &anchor)
+                sys.charts.rotation(y, b)
             };
             buf.rotations[b] = a;
             let chart_rates = [y[nq + i], y[nq + j], y[nq + l]];
@@ -480,18 +475,6 @@ fn body_kinematics(
     sys.k.accelerations(q, qd, qdd, &sys.params, out);
 }
 
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-fn add(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
-}
-
 /// A point `p` fixed in a body (its axes, from the CG) of rotation `a`, CG position,
 /// velocity and acceleration `(r, v, acc)` (inertial) and angular velocity and
 /// acceleration `(ω, α)` (body axes): `r + Aᵀp`, `v + Aᵀ(ω × p)`,
@@ -502,6 +485,7 @@ fn point_kinematics(
     (r, v, acc): ([f64; 3], [f64; 3], [f64; 3]),
     (om, alpha): ([f64; 3], [f64; 3]),
 ) -> [[f64; 3]; 5] {
+    use orientation::{add, cross};
     let at = orientation::transpose(a);
     let wxp = cross(om, p);
     let rel_acc = add(cross(alpha, p), cross(om, wxp));
