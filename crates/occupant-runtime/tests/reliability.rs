@@ -333,3 +333,45 @@ fn a_numerical_failure_names_the_quantity_and_the_joint() {
     assert_eq!(s["status"], "failed");
     rows_are_whole(&dir.join("out"));
 }
+
+/// A diverging motion names the joint measure that jumped: the frontal crash on the
+/// seed's Hamming integrator with a 10-ms maximum step (a third of the 30-Hz neck
+/// spring's period) and a loose error bound diverges; the evaluation that fails meets a
+/// neck stretched beyond any neck, and the message says so — the neck length, its value
+/// before and in the failed evaluation — rather than blaming the masses.
+#[test]
+fn a_diverging_motion_names_the_measure_that_jumped() {
+    let dir = scratch("jump");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/seed");
+    let text = std::fs::read_to_string(root.join("10_1_frontal_impulse.toml"))
+        .unwrap()
+        .replace("kind = \"dopri\"", "kind = \"hamming\"")
+        .replace("rtol = 1e-8", "rtol = 0.9\nmax_step = \"10 ms\"")
+        .replace(
+            "occupant = \"hsri_half_stops.toml\"",
+            &format!("occupant = {:?}", root.join("hsri_half_stops.toml")),
+        );
+    assert!(
+        text.contains("max_step"),
+        "the scenario changed: update this test"
+    );
+    let path = dir.join("diverging.toml");
+    std::fs::write(&path, text).unwrap();
+    let run = Command::new(BIN)
+        .arg("simulate")
+        .arg(&path)
+        .arg("--out")
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(3), "{err}");
+    assert!(
+        err.contains("the joint measure that moved most: `neck_l` of neck (length)"),
+        "{err}"
+    );
+    assert!(!err.contains("masses and moments of inertia"), "{err}");
+    assert!(err.contains("integrator.max_step"), "{err}");
+    assert_eq!(summary(&dir.join("out"))["status"], "failed");
+    rows_are_whole(&dir.join("out"));
+}

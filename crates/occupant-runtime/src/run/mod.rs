@@ -1,5 +1,6 @@
 //! Runs: simulate a scenario and write its outputs, evaluate one state (`occupant eval`).
 
+mod diagnosis;
 pub mod eval;
 pub mod guard;
 mod injury;

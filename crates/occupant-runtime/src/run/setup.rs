@@ -83,6 +83,7 @@ pub fn setup(sc: &Scenario) -> Result<RunSetup<'_>, ScenarioError> {
         ScenarioError::single(&sc.source, issue)
     })?;
     let mut notes = sc.notes.clone();
+    notes.extend(crate::input::occupant::human_range::notes(&sc.occupant));
     let mut q0 = sc.q0.clone();
     let mut qdot0 = sc.qdot0.clone();
     if let Some(eq) = &sc.equilibrium {

@@ -25,60 +25,11 @@ use crate::integrate::{
     Control, Crossing, Dopri5, Dopri5Options, Hamming, HammingOptions, IntegrateError, Integrator,
     OdeSystem, Output, Sample, SampleKind, Stats, StepEnd, Summary,
 };
-use crate::kernel::Kernel;
 use crate::model::system::OccupantSystem;
+use crate::run::diagnosis::{describe_failure, measure_jump, nearest_switch};
 use crate::run::output::{HistoryFormat, Recorder, SpikeTracker};
 use crate::run::setup::RunSetup;
 use crate::run::summary::{RunOutcome, summary};
-
-/// The name of state component `i` (`y = [q, q̇, muscle forces, dissipated energy]`).
-fn state_component_name(k: &dyn Kernel, muscles: &[String], i: usize) -> String {
-    let names = k.layout().coordinates;
-    let nq = names.len();
-    if i < nq {
-        names[i].to_owned()
-    } else if i < 2 * nq {
-        format!("{}_dot", names[i - nq])
-    } else if i < 2 * nq + muscles.len() {
-        format!("muscle force of {}", muscles[i - 2 * nq])
-    } else {
-        "dissipated energy".to_owned()
-    }
-}
-
-/// An integration failure as a user reads it: Hamming's failure names the state
-/// component, and says what to change.
-fn describe_failure(e: &IntegrateError, k: &dyn Kernel, muscles: &[String]) -> String {
-    match e {
-        IntegrateError::HalvingLimit { component, .. } => format!(
-            "{e} = `{}`; give a smaller integrator.max_step or a larger integrator.rtol \
-             (Hamming's error bound)",
-            state_component_name(k, muscles, *component)
-        ),
-        IntegrateError::StepSizeTooSmall { component, t, .. } => format!(
-            "{e} = `{}`; near t = {t} s a law switches or stiffens faster than the steps can \
-             follow there (see the events before it in summary.json): give a smaller \
-             integrator.min_step or a larger integrator.rtol, or soften that joint's stop",
-            state_component_name(k, muscles, *component)
-        ),
-        _ => e.to_string(),
-    }
-}
-
-/// The law whose switching function (a stop's deformation, a muscle's force) is
-/// nearest zero at `(t, y)`: after a failed step, the joint to look at.
-fn nearest_switch(sys: &mut OccupantSystem, t: f64, y: &[f64]) -> Option<String> {
-    let n = sys.event_count();
-    if n == 0 {
-        return None;
-    }
-    let mut g = vec![0.0; n];
-    sys.events(t, y, &mut g);
-    let i = (0..n).min_by(|&a, &b| g[a].abs().total_cmp(&g[b].abs()))?;
-    let meanings = sys.laws.event_meanings();
-    let (name, _) = meanings.get(i)?;
-    Some(format!("{name} (switching function {:.3e})", g[i]))
-}
 
 /// What kind of failure ended a run: the `occupant` exit code tells them apart.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -157,6 +108,8 @@ struct Adapter {
     recharts: usize,
     /// The last accepted step's end time (a failed run's `t_reached`).
     last_accepted: f64,
+    /// The time and state of the first evaluation that failed (for the diagnosis).
+    failed_at: Option<(f64, Vec<f64>)>,
 }
 
 impl OdeSystem for Adapter {
@@ -164,7 +117,10 @@ impl OdeSystem for Adapter {
         self.sys.dim()
     }
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), String> {
-        self.sys.rhs(t, y, dy).map_err(|e| e.to_string())
+        self.sys.rhs(t, y, dy).map_err(|e| {
+            self.failed_at.get_or_insert_with(|| (t, y.to_vec()));
+            e.to_string()
+        })
     }
     fn event_count(&self) -> usize {
         self.sys.event_count()
@@ -221,6 +177,7 @@ impl Adapter {
             io_error: None,
             recharts: 0,
             last_accepted: 0.0,
+            failed_at: None,
         };
         adapter
             .peaks
@@ -376,6 +333,12 @@ fn ending(
             let mut message = describe_failure(e, adapter.sys.k, muscles);
             if let Some(law) = nearest_switch(&mut adapter.sys, adapter.last_accepted, y) {
                 message.push_str(&format!("; the law nearest its switch there: {law}"));
+            }
+            if let Some((t_f, y_f)) = adapter.failed_at.take() {
+                let accepted = (adapter.last_accepted, y);
+                if let Some(jump) = measure_jump(&mut adapter.sys, accepted, (t_f, &y_f)) {
+                    message.push_str(&format!("; the joint measure that moved most: {jump}"));
+                }
             }
             (Some(message), FailureKind::Numerical)
         }

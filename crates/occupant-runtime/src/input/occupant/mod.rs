@@ -133,6 +133,7 @@ mod description;
 mod error;
 mod extends;
 mod file;
+pub mod human_range;
 mod joints;
 mod read;
 mod tables;

@@ -191,7 +191,7 @@ pub(super) fn norm(a: [f64; 3]) -> f64 {
 }
 
 /// Wrap an angle difference into (-π, π].
-pub(super) fn wrap(a: f64) -> f64 {
+pub fn wrap(a: f64) -> f64 {
     let t = std::f64::consts::TAU;
     let w = a - t * (a / t).round();
     if w <= -std::f64::consts::PI { w + t } else { w }

@@ -24,6 +24,7 @@ mod joints;
 mod limits;
 
 pub use joints::{BendingMeasures, NeckMeasures, TorsoJointMeasures, TwistMeasures};
+pub use limits::wrap as wrap_angle;
 
 use crate::kernel::{Kernel, KernelLayout, Parameters};
 use generated::Generated;

@@ -392,6 +392,19 @@ impl OccupantSystem {
         self.laws.event_values(&self.ms_events, muscle, g);
     }
 
+    /// The measures' values at `(t, y)` (prescribed coordinates imposed), apart from
+    /// `ms` and the law reports: a diagnostic, e.g. to compare the last accepted state
+    /// with the one a failed evaluation met.
+    pub fn measure_values_at(&mut self, t: f64, y: &[f64]) -> Vec<f64> {
+        self.sync_charts(y);
+        let nq = self.nq();
+        let mut yy = y.to_vec();
+        self.impose(t, &mut yy);
+        self.ms_events
+            .compute_values(self.k, &yy[..nq], &self.params, &self.r0);
+        self.ms_events.values.clone()
+    }
+
     /// Law totals (stored energy, dissipation rate) of the last evaluation.
     pub fn last_totals(&self) -> LawTotals {
         self.last_totals
