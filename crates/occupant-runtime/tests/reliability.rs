@@ -375,3 +375,53 @@ fn a_diverging_motion_names_the_measure_that_jumped() {
     assert_eq!(summary(&dir.join("out"))["status"], "failed");
     rows_are_whole(&dir.join("out"));
 }
+
+/// The files of a run with the one line that may differ between reruns (the wall
+/// time) taken out of the summary.
+fn run_files(dir: &Path) -> (Vec<u8>, String) {
+    let history = std::fs::read(dir.join("history.csv")).unwrap();
+    let summary = std::fs::read_to_string(dir.join("summary.json")).unwrap();
+    let summary = summary
+        .lines()
+        .filter(|l| !l.contains("\"wall_time_s\""))
+        .collect::<Vec<_>>()
+        .join("\n");
+    (history, summary)
+}
+
+/// Reruns are bit-identical, serial or parallel: the 10.1 frontal crash (stop contacts,
+/// re-anchoring past 90 degrees, injury criteria) run alone, then three times at once
+/// beside a different scenario, gives the same history bytes and the same summary.
+#[test]
+fn reruns_are_bit_identical_serial_and_parallel() {
+    let dir = scratch("bit_identity");
+    let seed = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/seed");
+    let frontal = seed.join("10_1_frontal_impulse.toml");
+    let side = seed.join("10_2_side.toml");
+    let start = |scenario: &Path, out: &str| {
+        Command::new(BIN)
+            .arg("simulate")
+            .arg(scenario)
+            .arg("--out")
+            .arg(dir.join(out))
+            .arg("--quiet")
+            .stdout(Stdio::null())
+            .spawn()
+            .unwrap()
+    };
+    assert!(start(&frontal, "serial").wait().unwrap().success());
+    let reference = run_files(&dir.join("serial"));
+    let mut children: Vec<_> = ["p1", "p2", "p3"]
+        .iter()
+        .map(|out| start(&frontal, out))
+        .collect();
+    children.push(start(&side, "other"));
+    for c in &mut children {
+        assert!(c.wait().unwrap().success());
+    }
+    for out in ["p1", "p2", "p3"] {
+        let (history, summary) = run_files(&dir.join(out));
+        assert!(history == reference.0, "{out}: history differs from the serial run");
+        assert_eq!(summary, reference.1, "{out}: summary differs");
+    }
+}
