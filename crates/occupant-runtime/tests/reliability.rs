@@ -421,7 +421,10 @@ fn reruns_are_bit_identical_serial_and_parallel() {
     }
     for out in ["p1", "p2", "p3"] {
         let (history, summary) = run_files(&dir.join(out));
-        assert!(history == reference.0, "{out}: history differs from the serial run");
+        assert!(
+            history == reference.0,
+            "{out}: history differs from the serial run"
+        );
         assert_eq!(summary, reference.1, "{out}: summary differs");
     }
 }
