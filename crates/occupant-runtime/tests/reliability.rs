@@ -1,8 +1,9 @@
 //! What happens around a run when things go wrong, through the `occupant` binary: a
 //! closed standard output and a full one, SIGTERM mid-run, a file-size limit mid-run
 //! (the full disk), a rerun into the same folder, a folder another run holds, and a
-//! runaway scenario. Every case: no panic, its documented exit code, every history
-//! row on disk complete, and a summary that says how the run ended.
+//! runaway scenario, numerical failures that name their cause, reruns serial and in
+//! parallel. Every case: no panic, its documented exit code, every history row on disk
+//! complete, and a summary that says how the run ended.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
