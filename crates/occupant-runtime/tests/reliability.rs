@@ -288,6 +288,10 @@ fn progress_is_shown_on_a_terminal_only() {
         eprintln!("the run took under a second: no progress line expected");
     } else {
         assert!(shown.contains("% ") || shown.contains("%)"), "{shown}");
+        assert!(
+            shown.contains(" steps, ") && shown.contains(" rows, "),
+            "{shown}"
+        );
     }
     let quiet = Command::new("script")
         .args(["-qec", &command("--quiet"), "/dev/null"])

@@ -110,6 +110,8 @@ struct Adapter {
     last_accepted: f64,
     /// The time and state of the first evaluation that failed (for the diagnosis).
     failed_at: Option<(f64, Vec<f64>)>,
+    /// Accepted steps so far (shared with the progress line).
+    steps: Rc<std::cell::Cell<u64>>,
 }
 
 impl OdeSystem for Adapter {
@@ -131,6 +133,7 @@ impl OdeSystem for Adapter {
     fn accepted(&mut self, t: f64, y: &mut [f64]) {
         self.sys.accepted(t, y);
         self.last_accepted = t;
+        self.steps.set(self.steps.get() + 1);
         self.track(t, y);
     }
     fn after_step(&mut self, t: f64, y: &mut [f64]) -> Result<StepEnd, String> {
@@ -178,6 +181,7 @@ impl Adapter {
             recharts: 0,
             last_accepted: 0.0,
             failed_at: None,
+            steps: Rc::default(),
         };
         adapter
             .peaks
@@ -255,6 +259,7 @@ pub fn simulate_with(
         meanings: adapter.sys.laws.event_meanings(),
         spikes: Rc::clone(&adapter.spikes),
         interrupted: false,
+        steps: Rc::clone(&adapter.steps),
     };
     let result = stepping.integrate(sc, integrator.as_mut(), &mut adapter, &mut y, progress);
     let (write_error, events, interrupted) =
@@ -416,6 +421,8 @@ struct Run<'a> {
     spikes: Rc<RefCell<SpikeTracker>>,
     /// Whether a signal stopped the run.
     interrupted: bool,
+    /// Accepted steps so far (counted by the integrated system).
+    steps: Rc<std::cell::Cell<u64>>,
 }
 
 impl Run<'_> {
@@ -478,10 +485,11 @@ impl Run<'_> {
                 last_report = Instant::now();
                 let _ = write!(
                     std::io::stderr(),
-                    "\rsimulate: t = {:.2} ms of {:.2} ms ({:3.0} %), {} rows, {:.1} s elapsed, {:.3} simulated ms per s ",
+                    "\rsimulate: t = {:.2} ms of {:.2} ms ({:3.0} %), {} steps, {} rows, {:.1} s elapsed, {:.3} simulated ms per s ",
                     sample.t * 1e3,
                     t_end * 1e3,
                     100.0 * sample.t / t_end,
+                    self.steps.get(),
                     self.rows.rows_written(),
                     wall,
                     sample.t * 1e3 / wall
