@@ -4,7 +4,9 @@
 # translation for the extensible neck, a spherical joint to the head; nv = 18), timed
 # over 1,000 random inputs, to set beside `cargo bench -p occupant-tests --bench
 # dynamics -- dynamics_n3/forward_dynamics_generated`. Outside the product and not run
-# by CI. Needs Python 3 with venv, g++, and Eigen's headers (Debian: libeigen3-dev).
+# by CI. Needs Python 3 with venv and g++; everything else (Pinocchio, Boost and Eigen's
+# headers) comes from PyPI into a venv: `pin` and `cmeel-eigen`, the cmeel packaging
+# Pinocchio's wheels are built with. EIGEN_INCLUDE overrides the Eigen headers.
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 work="${PINOCCHIO_WORK:-/tmp/occupant-pinocchio}"
@@ -13,16 +15,19 @@ if [ ! -x "$work/venv/bin/python" ]; then
   python3 -m venv "$work/venv"
   "$work/venv/bin/pip" install -q "pin==4.1.0"
 fi
+if ! "$work/venv/bin/pip" show -q cmeel-eigen >/dev/null 2>&1; then
+  "$work/venv/bin/pip" install -q "cmeel-eigen==3.4.1"
+fi
 prefix="$("$work/venv/bin/python" -c 'import cmeel, os; print(os.path.join(os.path.dirname(cmeel.__file__), "..", "cmeel.prefix"))' 2>/dev/null || true)"
 if [ -z "$prefix" ] || [ ! -d "$prefix/include/pinocchio" ]; then
   prefix="$(ls -d "$work"/venv/lib/python3*/site-packages/cmeel.prefix | head -1)"
 fi
-eigen="${EIGEN_INCLUDE:-/usr/include/eigen3}"
+eigen="${EIGEN_INCLUDE:-$prefix/include/eigen3}"
 if [ ! -d "$eigen/Eigen" ]; then
-  echo "Eigen headers not found at $eigen: install libeigen3-dev or set EIGEN_INCLUDE" >&2
+  echo "Eigen headers not found at $eigen (cmeel-eigen's install failed?): set EIGEN_INCLUDE" >&2
   exit 1
 fi
-g++ -O3 -march=native -DNDEBUG -std=c++17 \
+g++ -O3 -march=native -DNDEBUG -std=c++17 -w \
   -DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS -DBOOST_MPL_LIMIT_LIST_SIZE=30 -DBOOST_MPL_LIMIT_VECTOR_SIZE=30 \
   "$here/aba_occupant.cpp" -I"$prefix/include" -I"$eigen" \
   -L"$prefix/lib" -lpinocchio_default -Wl,-rpath,"$prefix/lib" -o "$work/aba_occupant"
