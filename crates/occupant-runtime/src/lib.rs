@@ -23,3 +23,4 @@ pub mod input;
 pub mod integrate;
 pub mod model;
 pub mod run;
+pub mod sweep;

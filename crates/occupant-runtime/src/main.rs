@@ -79,6 +79,22 @@ enum Command {
     /// The seed's Chapter-8 and Appendix-E derivations of parameter values
     /// (docs/model.md §9): quantities with units in, the seed's units out.
     Derive(Box<DeriveArgs>),
+    /// Run a parameter study: a base scenario with scenario or occupant keys varied as
+    /// a grid, a list or a Latin hypercube (the study file's format: the `sweep::study`
+    /// module's documentation, an example in scenarios/studies/). Every case runs as
+    /// `simulate` runs it, on every core, in DIR/cases/case_NNNN/; DIR/sweep.csv has one
+    /// row per case (its values, status and reason, injury criteria, events, peaks). A
+    /// failed case is a row; a stopped study started again reuses the finished cases.
+    Sweep {
+        /// Study file (TOML).
+        study: PathBuf,
+        /// Output directory (the study locks it).
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+        /// Cases run at once (default: every core).
+        #[arg(long, value_name = "N")]
+        jobs: Option<usize>,
+    },
 }
 
 /// A failure and its exit code.
@@ -190,7 +206,43 @@ fn run(cli: Cli) -> Result<String, Failure> {
             Ok(serde_json::to_string_pretty(&out)?)
         }
         Command::Derive(args) => Ok(args.run()?),
+        Command::Sweep { study, out, jobs } => sweep(&study, &out, jobs),
     }
+}
+
+/// `occupant sweep`: the study's counts, or its failure with its exit code.
+fn sweep(
+    study: &std::path::Path,
+    out: &std::path::Path,
+    jobs: Option<usize>,
+) -> Result<String, Failure> {
+    let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let started = std::time::Instant::now();
+    let r = occupant_runtime::sweep::sweep(study, out, jobs).map_err(|e| {
+        simulate_failure(occupant_runtime::run::simulate::SimulateError {
+            reason: e.reason,
+            kind: e.kind,
+        })
+    })?;
+    let line = format!(
+        "swept {}: {} cases ({} run and completed, {} failed, {} reused) in {:.2} s on {jobs} workers; table {}",
+        study.display(),
+        r.cases,
+        r.completed,
+        r.failed,
+        r.reused,
+        started.elapsed().as_secs_f64(),
+        r.table.display()
+    );
+    if r.interrupted {
+        return Err(Failure {
+            message: format!(
+                "interrupted by a signal: {line}; run the same command again to finish"
+            ),
+            code: 130,
+        });
+    }
+    Ok(line)
 }
 
 fn main() -> ExitCode {

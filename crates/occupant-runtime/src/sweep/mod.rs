@@ -1,0 +1,280 @@
+//! `occupant sweep STUDY.toml --out DIR`: a parameter study.
+//!
+//! A study file ([`study`]) names a base scenario and the keys to vary (any scenario
+//! key, or an occupant key as `occupant.<path>`) as a grid, a list or a seeded Latin
+//! hypercube ([`design`]). Every case gets its own folder `DIR/cases/case_NNNN/` with
+//! its input files ([`case`]: the scenario with the case's values, an occupant file
+//! extending the base's) and is run from there exactly as `occupant simulate` runs it,
+//! on every core (one case per worker thread). A finished case leaves `row.json`
+//! (written atomically); the table `DIR/sweep.csv` ([`table`]) is the rows in case
+//! order. A case that fails is a row with its status and reason, never a lost study;
+//! a study stopped (SIGINT/SIGTERM) and started again reuses every case whose
+//! `row.json` exists for the same input files, and runs the rest.
+
+pub mod case;
+pub mod design;
+pub mod study;
+pub mod table;
+
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use serde_json::Value;
+
+use crate::input::scenario::Scenario;
+use crate::run::out_dir::OutputDir;
+use crate::run::simulate::{FailureKind, Options, interrupt_flag, simulate_with};
+use study::Study;
+use table::Row;
+
+/// What a study did.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SweepReport {
+    /// Cases in the study.
+    pub cases: usize,
+    /// Cases run now that completed.
+    pub completed: usize,
+    /// Cases that failed (their rows say why).
+    pub failed: usize,
+    /// Cases reused from an earlier, interrupted start.
+    pub reused: usize,
+    /// Whether a signal stopped the study before every case ran.
+    pub interrupted: bool,
+    /// The table.
+    pub table: PathBuf,
+}
+
+/// Why a study could not run at all (a case's failure is a row, not this).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SweepError {
+    pub reason: String,
+    /// Bad input (the study file, its base scenario) or an I/O failure.
+    pub kind: FailureKind,
+}
+
+impl std::fmt::Display for SweepError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.reason)
+    }
+}
+
+impl std::error::Error for SweepError {}
+
+fn input(reason: impl ToString) -> SweepError {
+    SweepError {
+        reason: reason.to_string(),
+        kind: FailureKind::Input,
+    }
+}
+
+fn io(reason: impl ToString) -> SweepError {
+    SweepError {
+        reason: reason.to_string(),
+        kind: FailureKind::Io,
+    }
+}
+
+/// One case, ready to run.
+struct Case {
+    /// 1-based.
+    number: usize,
+    dir: PathBuf,
+    files: case::CaseFiles,
+    /// The case's values, as the row's first cells.
+    head: Row,
+}
+
+/// Run the study in `study_path` into `out` with `jobs` worker threads.
+pub fn sweep(study_path: &Path, out: &Path, jobs: usize) -> Result<SweepReport, SweepError> {
+    let study = Study::from_file(study_path).map_err(input)?;
+    // The base scenario must load: its errors are the study's.
+    Scenario::from_file(&study.scenario).map_err(input)?;
+    let base_text = std::fs::read_to_string(&study.scenario)
+        .map_err(|e| input(format!("{}: {e}", study.scenario.display())))?;
+    let base_dir = study.scenario.parent().unwrap_or(Path::new("."));
+    let values = design::cases(&study).map_err(input)?;
+    let dir = OutputDir::claim(out).map_err(io)?;
+    let mut cases = Vec::with_capacity(values.len());
+    for (i, v) in values.iter().enumerate() {
+        let title = format!("case {} of study {}", i + 1, study.source.display());
+        let files = case::case_files((&base_text, base_dir), &study.parameters, v, &title)
+            .map_err(|e| input(format!("{}: {e}", study.source.display())))?;
+        let mut head = Row::new();
+        head.insert("case".into(), Value::from(i + 1));
+        for (p, value) in study.parameters.iter().zip(v) {
+            head.insert(p.key.clone(), toml_to_json(value));
+        }
+        cases.push(Case {
+            number: i + 1,
+            dir: out.join("cases").join(format!("case_{:04}", i + 1)),
+            files,
+            head,
+        });
+    }
+    let rows = run_cases(&study, &cases, jobs.max(1))?;
+    let report = report(&cases, &rows, out);
+    let done: Vec<Row> = rows.into_iter().flatten().map(|(r, _)| r).collect();
+    dir.write_atomic("sweep.csv", &table::csv(&done))
+        .map_err(io)?;
+    Ok(report)
+}
+
+/// The counts of a finished (or stopped) study.
+fn report(cases: &[Case], rows: &[Option<(Row, bool)>], out: &Path) -> SweepReport {
+    let status = |r: &Row| r.get("status").and_then(Value::as_str).map(String::from);
+    let fresh = rows.iter().flatten().filter(|(_, reused)| !reused);
+    SweepReport {
+        cases: cases.len(),
+        completed: fresh
+            .clone()
+            .filter(|(r, _)| status(r).as_deref() == Some("completed"))
+            .count(),
+        failed: fresh
+            .filter(|(r, _)| status(r).as_deref() != Some("completed"))
+            .count(),
+        reused: rows.iter().flatten().filter(|(_, reused)| *reused).count(),
+        interrupted: rows.iter().any(Option::is_none),
+        table: out.join("sweep.csv"),
+    }
+}
+
+/// Run every case not already done, `jobs` at a time: each row, and whether it was
+/// reused; `None` for a case a signal kept from running.
+fn run_cases(
+    study: &Study,
+    cases: &[Case],
+    jobs: usize,
+) -> Result<Vec<Option<(Row, bool)>>, SweepError> {
+    let next = AtomicUsize::new(0);
+    let rows: Mutex<Vec<Option<(Row, bool)>>> = Mutex::new(vec![None; cases.len()]);
+    let failure: Mutex<Option<SweepError>> = Mutex::new(None);
+    let stop = interrupt_flag();
+    std::thread::scope(|s| {
+        for _ in 0..jobs.min(cases.len()) {
+            s.spawn(|| {
+                loop {
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    if i >= cases.len() || stop.load(Ordering::Relaxed) {
+                        break;
+                    }
+                    match run_case(study, &cases[i]) {
+                        Ok(Some(row)) => {
+                            rows.lock().unwrap_or_else(|e| e.into_inner())[i] = Some(row)
+                        }
+                        Ok(None) => break,
+                        Err(e) => {
+                            failure
+                                .lock()
+                                .unwrap_or_else(|e| e.into_inner())
+                                .get_or_insert(e);
+                            break;
+                        }
+                    }
+                }
+            });
+        }
+    });
+    if let Some(e) = failure.into_inner().unwrap_or_else(|e| e.into_inner()) {
+        return Err(e);
+    }
+    Ok(rows.into_inner().unwrap_or_else(|e| e.into_inner()))
+}
+
+/// Run one case (or reuse its row): the row and whether it was reused; `None` when a
+/// signal stopped it (its row is not written, so a restart runs it again).
+fn run_case(study: &Study, case: &Case) -> Result<Option<(Row, bool)>, SweepError> {
+    let scenario = case.dir.join("scenario.toml");
+    let occupant = case.dir.join("occupant.toml");
+    let row_path = case.dir.join("row.json");
+    let same_inputs = std::fs::read_to_string(&scenario).ok().as_deref()
+        == Some(&case.files.scenario)
+        && std::fs::read_to_string(&occupant).ok() == case.files.occupant;
+    if same_inputs
+        && let Some(row) = std::fs::read_to_string(&row_path)
+            .ok()
+            .and_then(|t| serde_json::from_str::<Row>(&t).ok())
+    {
+        return Ok(Some((row, true)));
+    }
+    std::fs::create_dir_all(&case.dir).map_err(|e| io(format!("{}: {e}", case.dir.display())))?;
+    let _ = std::fs::remove_file(&row_path);
+    write(&scenario, &case.files.scenario)?;
+    match &case.files.occupant {
+        Some(text) => write(&occupant, text)?,
+        None => {
+            let _ = std::fs::remove_file(&occupant);
+        }
+    }
+    let row = match simulate_case(&scenario, &case.dir) {
+        Outcome::Ran(summary) => table::row_from_summary(case.head.clone(), &summary, &study.peaks),
+        Outcome::NotRun(status, reason) => {
+            table::row_not_run(case.head.clone(), status, &reason, &study.peaks)
+        }
+        Outcome::Interrupted => return Ok(None),
+    };
+    if !study.keep_runs {
+        for name in ["history.csv", "history_filtered.csv"] {
+            let _ = std::fs::remove_file(case.dir.join(name));
+        }
+    }
+    let text = serde_json::to_string_pretty(&row).map_err(io)?;
+    write(&row_path, &text)?;
+    let _ = case.number;
+    Ok(Some((row, false)))
+}
+
+/// How one case's run ended.
+enum Outcome {
+    /// It ran (completed or failed after it started): its summary.
+    Ran(Value),
+    /// It never started: the status and the reason.
+    NotRun(&'static str, String),
+    Interrupted,
+}
+
+/// Load, set up and simulate the case scenario at `path` into `dir`, as `occupant
+/// simulate` does.
+fn simulate_case(path: &Path, dir: &Path) -> Outcome {
+    let sc = match Scenario::from_file(path) {
+        Ok(sc) => sc,
+        Err(e) => return Outcome::NotRun("bad input", e.to_string()),
+    };
+    let run = match crate::run::setup::setup(&sc) {
+        Ok(run) => run,
+        Err(e) => return Outcome::NotRun("bad input", e.to_string()),
+    };
+    match simulate_with(&run, dir, Options::default()) {
+        Ok(report) => Outcome::Ran(report.summary),
+        Err(e) if e.kind == FailureKind::Interrupted => Outcome::Interrupted,
+        Err(e) => {
+            let summary = std::fs::read_to_string(dir.join("summary.json"))
+                .ok()
+                .and_then(|t| serde_json::from_str::<Value>(&t).ok())
+                .filter(|s| s["status"] == "failed");
+            match summary {
+                Some(s) => Outcome::Ran(s),
+                None => Outcome::NotRun("refused", e.reason),
+            }
+        }
+    }
+}
+
+/// Write `text` to `path` atomically (temporary file, rename).
+fn write(path: &Path, text: &str) -> Result<(), SweepError> {
+    let tmp = path.with_extension("tmp");
+    std::fs::write(&tmp, text)
+        .and_then(|()| std::fs::rename(&tmp, path))
+        .map_err(|e| io(format!("{}: {e}", path.display())))
+}
+
+/// A study value as a table cell.
+fn toml_to_json(v: &toml::Value) -> Value {
+    match v {
+        toml::Value::String(s) => Value::from(s.as_str()),
+        toml::Value::Integer(i) => Value::from(*i),
+        toml::Value::Float(x) => Value::from(*x),
+        toml::Value::Boolean(b) => Value::from(*b),
+        other => Value::from(other.to_string()),
+    }
+}
