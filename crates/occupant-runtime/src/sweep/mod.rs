@@ -77,8 +77,6 @@ fn io(reason: impl ToString) -> SweepError {
 
 /// One case, ready to run.
 struct Case {
-    /// 1-based.
-    number: usize,
     dir: PathBuf,
     files: case::CaseFiles,
     /// The case's values, as the row's first cells.
@@ -106,7 +104,6 @@ pub fn sweep(study_path: &Path, out: &Path, jobs: usize) -> Result<SweepReport, 
             head.insert(p.key.clone(), toml_to_json(value));
         }
         cases.push(Case {
-            number: i + 1,
             dir: out.join("cases").join(format!("case_{:04}", i + 1)),
             files,
             head,
@@ -220,7 +217,6 @@ fn run_case(study: &Study, case: &Case) -> Result<Option<(Row, bool)>, SweepErro
     }
     let text = serde_json::to_string_pretty(&row).map_err(io)?;
     write(&row_path, &text)?;
-    let _ = case.number;
     Ok(Some((row, false)))
 }
 
