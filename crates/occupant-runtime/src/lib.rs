@@ -11,6 +11,8 @@
 //!   forcing, the assembled system `y' = F(t, y)` and its solve;
 //! * [`integrate`]: the integrators (Dormand–Prince with events, Hamming);
 //! * [`run`]: setting a run up, simulating, `occupant eval`, outputs;
+//! * [`report`]: pictures of runs (`occupant report`): plots, stop-ellipse paths,
+//!   stick figures, an animation and an HTML page;
 //! * [`derive`]: the seed's Chapter-8 and Appendix-E derivations of parameter values
 //!   (`occupant derive …`).
 
@@ -22,4 +24,5 @@ pub mod injury;
 pub mod input;
 pub mod integrate;
 pub mod model;
+pub mod report;
 pub mod run;

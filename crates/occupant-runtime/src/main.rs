@@ -4,7 +4,8 @@
 //! `occupant eval --torso N --state FILE.json [--forces free|all] [--measures]
 //! [--occupant FILE]` prints G, f and optionally every deformation measure as JSON;
 //! `occupant derive body|torso-stops|neck-spring|muscle-scale|neck-ic [--json]` runs one
-//! of the seed's Chapter-8 and Appendix-E derivations.
+//! of the seed's Chapter-8 and Appendix-E derivations; `occupant report DIR…` draws
+//! the pictures of runs (`simulate --report` after the run).
 //!
 //! Exit codes: 0 success, 2 bad input (a file, a key, an argument), 3 numerical
 //! failure (the integration or the model failed), 4 I/O failure (an output could not
@@ -15,7 +16,7 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand, ValueEnum};
+use clap::{Args, Parser, Subcommand, ValueEnum};
 use occupant_runtime::derive::command::DeriveArgs;
 use occupant_runtime::run::eval::{self, Forces, StateFile};
 
@@ -39,6 +40,37 @@ enum ForcesArg {
     All,
 }
 
+/// `occupant report`'s arguments.
+#[derive(Args)]
+struct ReportArgs {
+    /// Run folders (each with history.csv and summary.json); a second and later
+    /// run overlay the first on every plot (solid, dashed, dotted, long dashes).
+    #[arg(required = true, value_name = "DIR")]
+    runs: Vec<PathBuf>,
+    /// Report folder (default: the first run's DIR/report).
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// A measured channel over the computed one:
+    /// QUANTITY=FILE:CHANNEL[:UNIT][,sign=-1][,scale=K][,time=COLUMN][,time_unit=ms][,offset=run].
+    #[arg(long, value_name = "SPEC")]
+    measured: Vec<String>,
+    /// The first run's scenario (default: the one its summary.json names), for
+    /// the body shapes, stop ellipses and the scenario text.
+    #[arg(long, value_name = "FILE")]
+    scenario: Option<PathBuf>,
+}
+
+impl ReportArgs {
+    fn options(self) -> occupant_runtime::report::Options {
+        occupant_runtime::report::Options {
+            runs: self.runs,
+            out: self.out,
+            measured: self.measured,
+            scenario: self.scenario,
+        }
+    }
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Run a scenario: writes DIR/history.csv (one row per output time, units in the
@@ -57,7 +89,17 @@ enum Command {
         /// No progress line (it is shown only when standard error is a terminal).
         #[arg(long)]
         quiet: bool,
+        /// Also write the run's report (DIR/report/index.html; see `occupant report`),
+        /// also of a run that failed, up to where it stopped.
+        #[arg(long)]
+        report: bool,
     },
+    /// Draw the pictures of one or more runs: DIR/report/index.html with time plots (SVG
+    /// and PNG) of the head, neck, torso, joint moments and energies with the injury
+    /// thresholds, each bending joint's (R, Theta) path inside its stop ellipse, stick
+    /// figures, an animation (animation.html, #t=0.05 opens at 50 ms) and the summary.
+    #[command(after_help = REPORT_HELP)]
+    Report(ReportArgs),
     /// Evaluate G and f (G q̈ = f) at one state, as JSON on stdout.
     Eval {
         /// Number of torso elements (a generated kernel must exist).
@@ -80,6 +122,18 @@ enum Command {
     /// (docs/model.md §9): quantities with units in, the seed's units out.
     Derive(Box<DeriveArgs>),
 }
+
+const REPORT_HELP: &str = "Examples:
+  occupant report out/seed_10_1
+  occupant report out/with_muscles out/without_muscles --out out/compare
+  occupant report out/nbdl_1635 --measured 'theta_h=crates/occupant-runtime/scenarios/nbdl15/subject_1635.csv:Head_YrotDisp:deg,sign=-1,time_unit=ms,offset=run'
+
+--measured: QUANTITY is a history column (theta_h); CHANNEL a column of the CSV file,
+in UNIT or the unit its header gives; sign/scale multiply it; time names the time
+column (default: the first) and time_unit its unit if the header has none; offset=run
+adds the run's value at t = 0 (test data are zeroed at t = 0).
+
+Exit codes: 0 success, 2 bad input (a run folder, file or argument), 4 I/O failure.";
 
 /// A failure and its exit code.
 struct Failure {
@@ -116,13 +170,70 @@ fn say(text: &str) {
     let _ = writeln!(std::io::stderr(), "{text}");
 }
 
+fn report_failure(e: occupant_runtime::report::ReportError) -> Failure {
+    let code = match e.kind {
+        occupant_runtime::report::ErrorKind::Input => 2,
+        occupant_runtime::report::ErrorKind::Io => 4,
+    };
+    Failure {
+        message: e.message,
+        code,
+    }
+}
+
+/// Draw a report and say where it is.
+fn report(options: &occupant_runtime::report::Options) -> Result<String, Failure> {
+    let done = occupant_runtime::report::report(options).map_err(report_failure)?;
+    for note in &done.notes {
+        say(&format!("note: {note}"));
+    }
+    Ok(format!(
+        "report of {} run(s) in {} ({} files, {:.3} s)",
+        options.runs.len(),
+        done.dir.join("index.html").display(),
+        done.files,
+        done.seconds
+    ))
+}
+
+/// Simulate, then (with `--report`, given the scenario file) draw the run's report,
+/// also of a failed run; the report's line is returned to end the run's.
+fn simulate_and_report(
+    run: &occupant_runtime::run::setup::RunSetup<'_>,
+    out: &std::path::Path,
+    options: occupant_runtime::run::simulate::Options,
+    with_report: Option<&std::path::Path>,
+) -> Result<(occupant_runtime::run::simulate::RunReport, String), Failure> {
+    let ran = occupant_runtime::run::simulate::simulate_with(run, out, options);
+    let pictures = with_report.map(|scenario| {
+        report(&occupant_runtime::report::Options {
+            runs: vec![out.to_path_buf()],
+            scenario: Some(scenario.to_path_buf()),
+            ..Default::default()
+        })
+    });
+    match (ran, pictures) {
+        (Err(e), pictures) => {
+            if let Some(Ok(line)) = pictures {
+                say(&line);
+            }
+            Err(simulate_failure(e))
+        }
+        (Ok(_), Some(Err(e))) => Err(e),
+        (Ok(r), Some(Ok(line))) => Ok((r, format!("; {line}"))),
+        (Ok(r), None) => Ok((r, String::new())),
+    }
+}
+
 fn run(cli: Cli) -> Result<String, Failure> {
     match cli.command {
+        Command::Report(a) => report(&a.options()),
         Command::Simulate {
             scenario,
             out,
             force,
             quiet,
+            report: with_report,
         } => {
             let sc = occupant_runtime::input::scenario::Scenario::from_file(&scenario)?;
             let run = occupant_runtime::run::setup::setup(&sc)?;
@@ -134,8 +245,8 @@ fn run(cli: Cli) -> Result<String, Failure> {
                 progress: !quiet && std::io::stderr().is_terminal(),
                 force,
             };
-            let report = occupant_runtime::run::simulate::simulate_with(&run, &out, options)
-                .map_err(simulate_failure)?;
+            let with_report = with_report.then_some(scenario.as_path());
+            let (report, pictures) = simulate_and_report(&run, &out, options, with_report)?;
             // Notes the run itself added (outputs that select nothing).
             if let Some(all) = report.summary["notes"].as_array() {
                 for note in all.iter().skip(run.notes.len()).filter_map(|n| n.as_str()) {
@@ -154,7 +265,7 @@ fn run(cli: Cli) -> Result<String, Failure> {
                 inj["Nij"]["mode"].as_str().unwrap_or("-")
             );
             Ok(format!(
-                "simulated {} to t = {} s in {:.3} s: {} steps ({} rejected), {} derivative evaluations, {} events; {} rows in {}; {injury}; peaks, stop-contact spikes, injury criteria and notes in {}",
+                "simulated {} to t = {} s in {:.3} s: {} steps ({} rejected), {} derivative evaluations, {} events; {} rows in {}; {injury}; peaks, stop-contact spikes, injury criteria and notes in {}{pictures}",
                 scenario.display(),
                 sc.t_end,
                 report.wall_time,

@@ -83,7 +83,14 @@ impl OutputDir {
                 }
             }
         }
-        Ok(())
+        // A report of the previous results (`occupant report`) goes with them.
+        let report = self.dir.join(crate::report::REPORT_DIR);
+        crate::report::clear_report(&report).map_err(|e| {
+            format!(
+                "{}: cannot remove the previous report: {e}",
+                report.display()
+            )
+        })
     }
 
     /// Write `name` atomically: a temporary file in the folder, synced, renamed.
