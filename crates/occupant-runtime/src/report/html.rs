@@ -38,11 +38,11 @@ fn fmt(v: &Value) -> String {
 }
 
 const STYLE: &str = "body{font-family:sans-serif;margin:16px 24px;color:#222;max-width:1400px}\
-table{border-collapse:collapse;margin:6px 0 14px}td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}\
+table{border-collapse:collapse;margin:6px 0 14px}td,th{border:1px solid #ccc;padding:3px 8px;text-align:left}\
 th{background:#f3f3f3}td:first-child,th:first-child{text-align:left}\
-.figs{display:flex;flex-wrap:wrap;gap:14px}figure{margin:0;width:680px}figure img{width:100%;border:1px solid #ddd}\
+.figs{display:flex;flex-wrap:wrap;gap:14px}figure{margin:0;width:640px}figure img{width:100%;border:1px solid #ddd}\
 figure.square{width:480px}figcaption{font-size:13px;color:#444}pre{background:#f7f7f7;padding:8px;overflow:auto;font-size:12px}\
-.bad{background:#fde2e2;border:1px solid #e99;padding:6px 10px}";
+.bad{background:#fde2e2;border:1px solid #e99;padding:6px 10px}.note{background:#f3f3f3;border:1px solid #ccc;padding:6px 10px}";
 
 /// The page.
 pub fn index(runs: &[Run], shown: &[Shown], extra: &[String], animation: bool) -> String {
@@ -56,7 +56,7 @@ pub fn index(runs: &[Run], shown: &[Shown], extra: &[String], animation: bool) -
         summary(&mut h, run, runs.len() > 1);
     }
     for note in extra {
-        let _ = writeln!(h, "<p class=\"bad\">{}</p>", esc(note));
+        let _ = writeln!(h, "<p class=\"note\">note: {}</p>", esc(note));
     }
     figures(&mut h, shown);
     if animation {

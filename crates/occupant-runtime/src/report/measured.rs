@@ -8,7 +8,7 @@
 //! QUANTITY is a history column (`theta_h`); its plot shows the channel. Test data
 //! are zeroed at t = 0; `offset=run` adds the first run's value at t = 0 so the curves
 //! start together. The time column is the file's first unless named; its unit comes
-//! from its header or `time_unit`.
+//! from its header or `time_unit`. Samples after the run's end are left out.
 
 use crate::input::measured::MeasuredTable;
 use crate::input::units::Dim;
@@ -125,7 +125,14 @@ impl MeasuredSpec {
         } else {
             0.0
         };
-        let y = y.iter().map(|v| v * self.factor + offset).collect();
+        // Only over the run's span: a test usually records longer than a run lasts.
+        let end = history.time().last().copied().unwrap_or(0.0);
+        let (t, y): (Vec<f64>, Vec<f64>) = t
+            .iter()
+            .zip(&y)
+            .filter(|(t, _)| **t <= end + 1e-12)
+            .map(|(t, v)| (*t, v * self.factor + offset))
+            .unzip();
         let file = std::path::Path::new(&self.file)
             .file_name()
             .map_or(self.file.clone(), |f| f.to_string_lossy().into_owned());
