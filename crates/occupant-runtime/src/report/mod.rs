@@ -393,7 +393,7 @@ fn polar_plots(w: &mut Writer, runs: &[Run]) -> Result<Vec<Shown>, ReportError> 
             " (no stop ellipse: the scenario was not loaded or the joint has no stop)"
         };
         let caption = format!(
-            "{}{stop}; thick red: in contact with the stop, ×: contact onsets, dot: t = 0",
+            "{}{stop}; thick orange: in contact with the stop, ×: contact onsets, dot: t = 0",
             p.title
         );
         shown.push(Shown {

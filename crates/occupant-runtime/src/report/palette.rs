@@ -17,8 +17,10 @@ pub const AXIS_Z: RGBColor = RGBColor(31, 119, 180);
 pub const RESULTANT: RGBColor = RGBColor(40, 40, 40);
 /// Thresholds and criteria drawn on a plot.
 pub const THRESHOLD: RGBColor = RGBColor(200, 30, 120);
-/// A stop ellipse, and a stop contact on a path.
+/// A stop ellipse.
 pub const STOP: RGBColor = RGBColor(214, 39, 40);
+/// The samples of a path in contact with its stop.
+pub const CONTACT: RGBColor = RGBColor(255, 127, 14);
 /// Grid and secondary lines.
 pub const GRID: RGBColor = RGBColor(200, 200, 200);
 

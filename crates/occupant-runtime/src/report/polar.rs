@@ -11,7 +11,7 @@ use crate::input::occupant::{BendingStop, TableLaw};
 
 use super::Run;
 use super::font::FAMILY;
-use super::palette::{self, STOP};
+use super::palette::{self, CONTACT, STOP};
 use super::plot::{self, Curve, Picture, Stroke, Xy, fail};
 use super::read::interpolate;
 
@@ -264,18 +264,25 @@ fn draw_path<'a, DB: DrawingBackend + 'a>(
             width: 1,
         },
     )?;
-    let thick = ShapeStyle::from(STOP).stroke_width(4);
+    let thick = ShapeStyle::from(CONTACT).stroke_width(4);
     let segments = (1..p.points.len())
         .filter(|&k| p.contact[k] && p.contact[k - 1])
         .map(|k| PathElement::new(vec![p.points[k - 1], p.points[k]], thick));
-    chart.draw_series(segments).map_err(fail)?;
+    let drawn = chart.draw_series(segments).map_err(fail)?;
+    // One legend entry for contacts and onsets, not one per run.
+    if p.stroke == Stroke::Solid {
+        drawn
+            .label("in contact (deformation > 0)")
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], thick));
+    }
     let cross = ShapeStyle::from(palette::RESULTANT).stroke_width(2);
     let onsets = p.onsets.iter().map(|&q| Cross::new(q, 6, cross));
-    chart
-        .draw_series(onsets)
-        .map_err(fail)?
-        .label("stop contact onset")
-        .legend(move |(x, y)| Cross::new((x + 9, y), 5, cross));
+    let drawn = chart.draw_series(onsets).map_err(fail)?;
+    if p.stroke == Stroke::Solid {
+        drawn
+            .label("stop contact onset")
+            .legend(move |(x, y)| Cross::new((x + 9, y), 5, cross));
+    }
     let start = p.points.first().copied().unwrap_or((0.0, 0.0));
     chart
         .draw_series(std::iter::once(Circle::new(
