@@ -345,6 +345,9 @@ fn sweep(
         started.elapsed().as_secs_f64(),
         r.table.display()
     );
+    for note in &r.notes {
+        say(&format!("note: {note}"));
+    }
     if r.interrupted {
         return Err(Failure {
             message: format!(

@@ -159,7 +159,8 @@ fn failing_cases_are_rows_with_their_reasons() {
     std::fs::write(
         &study,
         format!(
-            "scenario = {:?}\ndesign = \"list\"\n[[parameter]]\nkey = \"integrator.min_step\"\n\
+            "scenario = {:?}\ndesign = \"list\"\npeaks = [\"head_rel_pitch\", \"no_such_column\"]\n\
+             [[parameter]]\nkey = \"integrator.min_step\"\n\
              values = [\"1e-14 s\", \"0.05 ms\", \"5 furlongs\"]\n",
             scenarios().join("frontal_15mph.toml")
         ),
@@ -182,6 +183,17 @@ fn failing_cases_are_rows_with_their_reasons() {
     );
     assert_eq!(rows[2]["status"], "bad input");
     assert!(rows[2]["reason"].contains("furlong"), "{:?}", rows[2]);
+    // A requested peak: in the table; a misspelt one: a note.
+    assert!(
+        rows[0]["peak head_rel_pitch [deg]"].parse::<f64>().is_ok(),
+        "{:?}",
+        rows[0]
+    );
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        err.contains("peak `no_such_column` is in no case's summary"),
+        "{err}"
+    );
 }
 
 /// SIGTERM stops a study (exit 130) with whole case rows on disk; the same command

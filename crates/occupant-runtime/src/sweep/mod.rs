@@ -43,6 +43,8 @@ pub struct SweepReport {
     pub interrupted: bool,
     /// The table.
     pub table: PathBuf,
+    /// What the user should know: a requested peak no case has.
+    pub notes: Vec<String>,
 }
 
 /// Why a study could not run at all (a case's failure is a row, not this).
@@ -110,8 +112,9 @@ pub fn sweep(study_path: &Path, out: &Path, jobs: usize) -> Result<SweepReport, 
         });
     }
     let rows = run_cases(&study, &cases, jobs.max(1))?;
-    let report = report(&cases, &rows, out);
+    let mut report = report(&cases, &rows, out);
     let done: Vec<Row> = rows.into_iter().flatten().map(|(r, _)| r).collect();
+    report.notes = missing_peaks(&study, &done);
     dir.write_atomic("sweep.csv", &table::csv(&done))
         .map_err(io)?;
     Ok(report)
@@ -133,7 +136,32 @@ fn report(cases: &[Case], rows: &[Option<(Row, bool)>], out: &Path) -> SweepRepo
         reused: rows.iter().flatten().filter(|(_, reused)| *reused).count(),
         interrupted: rows.iter().any(Option::is_none),
         table: out.join("sweep.csv"),
+        notes: Vec::new(),
     }
+}
+
+/// A note for each peak the study asks for that no case's summary has (a misspelt
+/// column, or one its outputs leave out).
+fn missing_peaks(study: &Study, rows: &[Row]) -> Vec<String> {
+    study
+        .peaks
+        .iter()
+        .filter(|name| {
+            let column = format!("peak {name}");
+            rows.iter().all(|r| {
+                r.iter()
+                    .filter(|(k, _)| k.starts_with(&column))
+                    .all(|(_, v)| v.is_null())
+            })
+        })
+        .map(|name| {
+            format!(
+                "{}: peak `{name}` is in no case's summary (its columns are empty): check the \
+                 name against summary.json's peaks",
+                study.source.display()
+            )
+        })
+        .collect()
 }
 
 /// Run every case not already done, `jobs` at a time: each row, and whether it was
