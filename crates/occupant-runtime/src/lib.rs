@@ -12,7 +12,9 @@
 //! * [`integrate`]: the integrators (Dormand–Prince with events, Hamming);
 //! * [`run`]: setting a run up, simulating, `occupant eval`, outputs;
 //! * [`derive`]: the seed's Chapter-8 and Appendix-E derivations of parameter values
-//!   (`occupant derive …`).
+//!   (`occupant derive …`);
+//! * [`validate`]: validation against volunteer data (`occupant validate nbdl15`,
+//!   `occupant import nbdl15`).
 
 pub mod derive;
 pub mod kernel;
@@ -23,3 +25,4 @@ pub mod input;
 pub mod integrate;
 pub mod model;
 pub mod run;
+pub mod validate;

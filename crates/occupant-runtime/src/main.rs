@@ -4,7 +4,10 @@
 //! `occupant eval --torso N --state FILE.json [--forces free|all] [--measures]
 //! [--occupant FILE]` prints G, f and optionally every deformation measure as JSON;
 //! `occupant derive body|torso-stops|neck-spring|muscle-scale|neck-ic [--json]` runs one
-//! of the seed's Chapter-8 and Appendix-E derivations.
+//! of the seed's Chapter-8 and Appendix-E derivations; `occupant validate nbdl15
+//! [--subject ID]… [--occupant FILE]… [--fit] --out DIR` scores the head response
+//! against the NBDL volunteers (and fits the neck to them); `occupant import nbdl15
+//! CSV --out FILE.toml` writes a subject's scenario.
 //!
 //! Exit codes: 0 success, 2 bad input (a file, a key, an argument), 3 numerical
 //! failure (the integration or the model failed), 4 I/O failure (an output could not
@@ -79,6 +82,59 @@ enum Command {
     /// The seed's Chapter-8 and Appendix-E derivations of parameter values
     /// (docs/model.md §9): quantities with units in, the seed's units out.
     Derive(Box<DeriveArgs>),
+    /// Validation against volunteer data: runs each subject's scenario and scores the
+    /// head response (ISO/TS 18571, corridor, peaks); writes DIR/validation.md,
+    /// DIR/validation.csv and DIR/curves/.
+    Validate {
+        #[command(subcommand)]
+        set: ValidateSet,
+    },
+    /// Write a scenario from measured data.
+    Import {
+        #[command(subcommand)]
+        set: ImportSet,
+    },
+}
+
+#[derive(Subcommand)]
+enum ValidateSet {
+    /// The NBDL 15 g frontal volunteers (scenarios/nbdl15/README.md).
+    Nbdl15 {
+        /// A subject number (repeatable; default: 1635, 1636, 1637, 1639).
+        #[arg(long = "subject", value_name = "ID")]
+        subjects: Vec<String>,
+        /// An occupant: preset name or file (repeatable; default: chapter8 and nbdl15_fit).
+        #[arg(long = "occupant", value_name = "FILE")]
+        occupants: Vec<String>,
+        /// The folder of the subject CSVs (default: the shipped scenarios/nbdl15).
+        #[arg(long, value_name = "DIR")]
+        data: Option<PathBuf>,
+        /// Output directory.
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+        /// Fit the neck to the subjects first (writes DIR/nbdl15_fit.toml and DIR/fit.md)
+        /// and validate the fitted occupant beside the others.
+        #[arg(long)]
+        fit: bool,
+        /// No progress lines.
+        #[arg(long)]
+        quiet: bool,
+    },
+}
+
+#[derive(Subcommand)]
+enum ImportSet {
+    /// An NBDL 15 g subject's CSV (subject_<ID>.csv) as a scenario.
+    Nbdl15 {
+        /// The subject's CSV.
+        csv: PathBuf,
+        /// The scenario file to write.
+        #[arg(long, value_name = "FILE.toml")]
+        out: PathBuf,
+        /// The occupant: preset name or file.
+        #[arg(long, value_name = "FILE", default_value = "chapter8")]
+        occupant: String,
+    },
 }
 
 /// A failure and its exit code.
@@ -190,6 +246,32 @@ fn run(cli: Cli) -> Result<String, Failure> {
             Ok(serde_json::to_string_pretty(&out)?)
         }
         Command::Derive(args) => Ok(args.run()?),
+        Command::Validate {
+            set:
+                ValidateSet::Nbdl15 {
+                    subjects,
+                    occupants,
+                    data,
+                    out,
+                    fit,
+                    quiet,
+                },
+        } => {
+            use occupant_runtime::validate::command::{ValidateArgs, validate};
+            let args = ValidateArgs {
+                subjects,
+                occupants,
+                data: data.unwrap_or_else(occupant_runtime::validate::shipped_data),
+                out,
+                fit,
+                quiet,
+            };
+            validate(&args).map_err(simulate_failure)
+        }
+        Command::Import {
+            set: ImportSet::Nbdl15 { csv, out, occupant },
+        } => occupant_runtime::validate::command::import(&csv, &out, &occupant)
+            .map_err(simulate_failure),
     }
 }
 
