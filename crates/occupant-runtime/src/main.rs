@@ -246,33 +246,38 @@ fn run(cli: Cli) -> Result<String, Failure> {
             Ok(serde_json::to_string_pretty(&out)?)
         }
         Command::Derive(args) => Ok(args.run()?),
-        Command::Validate {
-            set:
-                ValidateSet::Nbdl15 {
-                    subjects,
-                    occupants,
-                    data,
-                    out,
-                    fit,
-                    quiet,
-                },
-        } => {
-            use occupant_runtime::validate::command::{ValidateArgs, validate};
-            let args = ValidateArgs {
-                subjects,
-                occupants,
-                data: data.unwrap_or_else(occupant_runtime::validate::shipped_data),
-                out,
-                fit,
-                quiet,
-            };
-            validate(&args).map_err(simulate_failure)
-        }
+        Command::Validate { set } => validate(set),
         Command::Import {
             set: ImportSet::Nbdl15 { csv, out, occupant },
-        } => occupant_runtime::validate::command::import(&csv, &out, &occupant)
-            .map_err(simulate_failure),
+        } => import(&csv, &out, &occupant),
     }
+}
+
+/// `occupant import nbdl15 …`.
+fn import(csv: &std::path::Path, out: &std::path::Path, occupant: &str) -> Result<String, Failure> {
+    occupant_runtime::validate::command::import(csv, out, occupant).map_err(simulate_failure)
+}
+
+/// `occupant validate nbdl15 …`.
+fn validate(set: ValidateSet) -> Result<String, Failure> {
+    use occupant_runtime::validate::command::{ValidateArgs, validate};
+    let ValidateSet::Nbdl15 {
+        subjects,
+        occupants,
+        data,
+        out,
+        fit,
+        quiet,
+    } = set;
+    let args = ValidateArgs {
+        subjects,
+        occupants,
+        data: data.unwrap_or_else(occupant_runtime::validate::shipped_data),
+        out,
+        fit,
+        quiet,
+    };
+    validate(&args).map_err(simulate_failure)
 }
 
 fn main() -> ExitCode {

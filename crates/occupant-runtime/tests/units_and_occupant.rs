@@ -503,7 +503,7 @@ fn chapter8_parameters_are_filled_by_key_in_the_kernel_order() {
 #[test]
 fn presets_by_name() {
     assert_eq!(Occupant::preset("chapter8").unwrap(), Occupant::chapter8());
-    assert_eq!(Occupant::preset_names(), vec!["chapter8"]);
+    assert_eq!(Occupant::preset_names(), vec!["chapter8", "nbdl15_fit"]);
     assert_eq!(Occupant::preset_text("chapter8"), Some(CHAPTER8_TOML));
     let e = Occupant::preset("hybrid3").unwrap_err();
     let msg = e.to_string();

@@ -109,12 +109,20 @@ fn write_report(
     targets: &Targets,
 ) -> Result<(), SimulateError> {
     let yard = yardstick(targets);
-    table::write(out, "validation.md", &table::markdown(evals, targets, &yard))?;
+    table::write(
+        out,
+        "validation.md",
+        &table::markdown(evals, targets, &yard),
+    )?;
     table::write(out, "validation.csv", &table::csv(evals, targets))?;
     let responses: Vec<_> = subjects.iter().map(|s| s.response.clone()).collect();
     for (k, key) in CHANNEL_KEYS.iter().enumerate() {
         let (names, cols) = table::curves(k, evals, &responses, &targets.ids);
-        table::write(&out.join("curves"), &format!("{key}.csv"), &table::columns_csv(&names, &cols))?;
+        table::write(
+            &out.join("curves"),
+            &format!("{key}.csv"),
+            &table::columns_csv(&names, &cols),
+        )?;
         let svg = super::plot::svg(&names, &cols, super::data::CHANNELS[k]);
         table::write(&out.join("curves"), &format!("{key}.svg"), &svg)?;
     }
@@ -160,10 +168,17 @@ fn fit_md(found: &fit::FitResult) -> String {
 /// Run `occupant import nbdl15 CSV --out FILE.toml [--occupant NAME|FILE]`.
 pub fn import(csv: &Path, out: &Path, occupant: &str) -> Result<String, SimulateError> {
     let id = import::subject_id(csv).map_err(input_error)?;
-    let dir = csv.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let dir = csv
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
     let subject = Subject::read(dir, &id).map_err(input_error)?;
     let occupant = OccupantRef::resolve(occupant).map_err(input_error)?;
     let text = import::scenario_text(&subject, &import::csv_reference(csv, out), &occupant);
     std::fs::write(out, text).map_err(|e| io_error(out, e))?;
-    Ok(format!("wrote {} (subject {id}, occupant {})", out.display(), occupant.written))
+    Ok(format!(
+        "wrote {} (subject {id}, occupant {})",
+        out.display(),
+        occupant.written
+    ))
 }

@@ -11,13 +11,15 @@
 //!
 //! The cost is the mean over the subjects and the four scored channels of 1 − R
 //! (ISO/TS 18571), plus a penalty for a head rotation peak outside the volunteers'
-//! range of values (78°–94°) or more than 15 ms from the subject's time. The optimiser
+//! range of values (78°–94°: 0.05 per degree outside) or more than 10 ms from the
+//! subject's time (0.1 per ms beyond: a margin inside the issue's ±15 ms). The optimiser
 //! is `argmin`'s particle swarm (a maintained crate; a swarm evaluates a generation of
 //! independent candidates at once, so each generation's runs, candidates × subjects,
 //! share every core, [`super::pool`]); its random generator is seeded, so the fit is
 //! reproducible (the results come back in order whatever the threads do).
 
 use std::borrow::Borrow;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use argmin::core::{CostFunction, Error, Executor, SyncAlias};
@@ -57,23 +59,29 @@ pub const PARAMETERS: [Parameter; 7] = [
     },
     Parameter {
         label: "joint-stop damping (N-T, N-H)",
-        keys: &[("joints.nt.stop.c1", 0.00291), ("joints.nh.stop.c1", 0.00582)],
+        keys: &[
+            ("joints.nt.stop.c1", 0.00291),
+            ("joints.nh.stop.c1", 0.00582),
+        ],
         unit: "ft*lbf/(deg/s)",
-        range: (1e-4, 0.1),
+        range: (1e-4, 1.0),
         log: true,
     },
     Parameter {
         label: "elastic stiffness (N-T, N-H)",
-        keys: &[("joints.nt.elastic.k1", 0.873), ("joints.nh.elastic.k1", 1.746)],
+        keys: &[
+            ("joints.nt.elastic.k1", 0.873),
+            ("joints.nh.elastic.k1", 1.746),
+        ],
         unit: "ft*lbf/deg",
-        range: (0.05, 5.0),
+        range: (0.05, 20.0),
         log: true,
     },
     Parameter {
         label: "elastic damping (N-T, N-H)",
         keys: &[("joints.nt.elastic.c1", 0.0), ("joints.nh.elastic.c1", 0.0)],
         unit: "ft*lbf/(deg/s)",
-        range: (0.0, 0.01),
+        range: (0.0, 0.05),
         log: false,
     },
     Parameter {
@@ -92,7 +100,10 @@ pub const PARAMETERS: [Parameter; 7] = [
     },
     Parameter {
         label: "muscle pre-tension (N-T, N-H; M_max 17.5)",
-        keys: &[("joints.nt.muscle.level", 0.0), ("joints.nh.muscle.level", 0.0)],
+        keys: &[
+            ("joints.nt.muscle.level", 0.0),
+            ("joints.nh.muscle.level", 0.0),
+        ],
         unit: "ft*lbf",
         range: (0.0, 17.5),
         log: false,
@@ -100,7 +111,7 @@ pub const PARAMETERS: [Parameter; 7] = [
 ];
 
 /// The swarm: particles per generation and generations after the first.
-pub const PARTICLES: usize = 24;
+pub const PARTICLES: usize = 20;
 /// Generations after the initial one.
 pub const GENERATIONS: u64 = 11;
 /// The seed of the swarm's random generator.
@@ -135,21 +146,27 @@ pub fn occupant_toml(values: &[f64], header: &str) -> String {
     s
 }
 
-/// The candidate occupant of unit coordinates `u`.
-fn candidate(u: &[f64]) -> Result<OccupantRef, String> {
-    let values: Vec<f64> = PARAMETERS.iter().zip(u).map(|(p, &x)| value(p, x)).collect();
+/// The candidate occupant of unit coordinates `u`, written to `path` (a scenario
+/// names its occupant by file: the scenario's muscles and checks come from it).
+fn candidate(u: &[f64], path: &Path) -> Result<OccupantRef, String> {
+    let values: Vec<f64> = PARAMETERS
+        .iter()
+        .zip(u)
+        .map(|(p, &x)| value(p, x))
+        .collect();
     let text = occupant_toml(&values, "name = \"nbdl15 fit candidate\"\n");
-    let occupant = Occupant::from_toml_str(&text, "fit candidate").map_err(|e| e.to_string())?;
+    std::fs::write(path, &text).map_err(|e| format!("{}: {e}", path.display()))?;
+    let occupant = Occupant::from_file(path).map_err(|e| e.to_string())?;
     Ok(OccupantRef {
-        written: "fit candidate".into(),
+        written: path.display().to_string(),
         occupant,
     })
 }
 
 /// The cost of one subject's run: 1 − mean R, plus the rotation-peak penalty.
 fn run_cost(occupant: &OccupantRef, subjects: &[Subject], targets: &Targets, i: usize) -> f64 {
-    let response = subject_scenario(&subjects[i], occupant)
-        .and_then(|sc| run::head_response(&sc, MAX_STEPS));
+    let response =
+        subject_scenario(&subjects[i], occupant).and_then(|sc| run::head_response(&sc, MAX_STEPS));
     let Ok(response) = response else {
         return 1.5;
     };
@@ -158,8 +175,8 @@ fn run_cost(occupant: &OccupantRef, subjects: &[Subject], targets: &Targets, i: 
     let peak = sc.peaks[2];
     let deg = peak.value.to_degrees();
     let outside = (78.0 - deg).max(deg - 94.0).max(0.0);
-    let late = ((peak.time - targets.peaks[i][2].time).abs() - 0.015).max(0.0);
-    1.0 - mean_r + 0.01 * outside + 10.0 * late
+    let late = ((peak.time - targets.peaks[i][2].time).abs() - 0.010).max(0.0);
+    1.0 - mean_r + 0.05 * outside + 100.0 * late
 }
 
 /// The fit as argmin sees it.
@@ -168,19 +185,27 @@ struct Problem<'a> {
     targets: &'a Targets,
     started: Instant,
     quiet: bool,
+    /// The folder of the candidates' occupant files.
+    scratch: PathBuf,
 }
 
 impl Problem<'_> {
     /// The costs of `candidates`: every (candidate, subject) run on every core.
     fn costs(&self, candidates: &[Vec<f64>]) -> Vec<f64> {
         let ns = self.subjects.len();
-        let occupants: Vec<Result<OccupantRef, String>> =
-            candidates.iter().map(|u| candidate(u)).collect();
+        let occupants: Vec<Result<OccupantRef, String>> = candidates
+            .iter()
+            .enumerate()
+            .map(|(i, u)| candidate(u, &self.scratch.join(format!("candidate_{i}.toml"))))
+            .collect();
         let runs = pool::map(candidates.len() * ns, |j| match &occupants[j / ns] {
             Ok(o) => run_cost(o, self.subjects, self.targets, j % ns),
             Err(_) => 1.5,
         });
-        let costs: Vec<f64> = runs.chunks(ns).map(|c| c.iter().sum::<f64>() / ns as f64).collect();
+        let costs: Vec<f64> = runs
+            .chunks(ns)
+            .map(|c| c.iter().sum::<f64>() / ns as f64)
+            .collect();
         if !self.quiet {
             let best = costs.iter().cloned().fold(f64::INFINITY, f64::min);
             eprintln!(
@@ -227,11 +252,14 @@ pub struct FitResult {
 /// Fit the parameters to `subjects`.
 pub fn fit(subjects: &[Subject], targets: &Targets, quiet: bool) -> Result<FitResult, String> {
     let started = Instant::now();
+    let scratch = std::env::temp_dir().join(format!("occupant-nbdl15-fit-{}", std::process::id()));
+    std::fs::create_dir_all(&scratch).map_err(|e| format!("{}: {e}", scratch.display()))?;
     let problem = Problem {
         subjects,
         targets,
         started,
         quiet,
+        scratch: scratch.clone(),
     };
     let n = PARAMETERS.len();
     let solver = ParticleSwarm::new((vec![0.0; n], vec![1.0; n]), PARTICLES)
@@ -239,7 +267,9 @@ pub fn fit(subjects: &[Subject], targets: &Targets, quiet: bool) -> Result<FitRe
     let res = Executor::new(problem, solver)
         .configure(|state| state.max_iters(GENERATIONS))
         .run()
-        .map_err(|e| format!("the fit failed: {e}"))?;
+        .map_err(|e| format!("the fit failed: {e}"));
+    let _ = std::fs::remove_dir_all(&scratch);
+    let res = res?;
     let best = res
         .state
         .best_individual

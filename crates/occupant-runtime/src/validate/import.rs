@@ -90,7 +90,8 @@ pub fn scenario_text(subject: &Subject, csv: &str, occupant: &OccupantRef) -> St
 # - T1 x: T1_XAccel (inertial, g), integrated from rest.
 # - T1 z: T1_ZAccel (inertial, g, Z up: sign -1), integrated from rest.
 # - T1 pitch: T1_YrotDisp (deg, flexion +: model pitch is nose up +, sign -1), fitted by
-#   the smoothing spline with its gain 1/2 at 30 Hz (it is differentiated twice).
+#   the smoothing spline with its gain 1/2 at 40 Hz (it is differentiated twice; 40 Hz
+#   keeps every subject's T1 rotation within 0.5 deg of the record, 30 Hz did not).
 #
 # ASSUMPTIONS (what the data do not give):
 # - T1 is the N-T joint of the occupant ({name}): t_0 = {bx} behind and
@@ -117,7 +118,7 @@ pub fn scenario_text(subject: &Subject, csv: &str, occupant: &OccupantRef) -> St
 
 /// The scenario's keys (after the header).
 fn body(id: &str, csv: &str, occupant: &str, (bx, bz): (&str, &str)) -> String {
-    let theta = r#"{ kind = "channel", column = "T1_YrotDisp", unit = "deg", sign = -1, cutoff = "30 Hz" }"#;
+    let theta = r#"{ kind = "channel", column = "T1_YrotDisp", unit = "deg", sign = -1, cutoff = "40 Hz" }"#;
     format!(
         r#"
 name = "nbdl15_subject_{id}"

@@ -199,8 +199,16 @@ pub fn dtw_path(x: &[f64], y: &[f64], band: f64) -> Vec<(usize, usize)> {
             let prev = if i == 0 && j == 0 {
                 0.0
             } else {
-                let up = if i > 0 { at(&d, i - 1, j) } else { f64::INFINITY };
-                let left = if j > 0 { at(&d, i, j - 1) } else { f64::INFINITY };
+                let up = if i > 0 {
+                    at(&d, i - 1, j)
+                } else {
+                    f64::INFINITY
+                };
+                let left = if j > 0 {
+                    at(&d, i, j - 1)
+                } else {
+                    f64::INFINITY
+                };
                 let diag = if i > 0 && j > 0 {
                     at(&d, i - 1, j - 1)
                 } else {
@@ -214,8 +222,16 @@ pub fn dtw_path(x: &[f64], y: &[f64], band: f64) -> Vec<(usize, usize)> {
     let (mut i, mut j) = (n - 1, m - 1);
     let mut path = vec![(i, j)];
     while i > 0 || j > 0 {
-        let up = if i > 0 { at(&d, i - 1, j) } else { f64::INFINITY };
-        let left = if j > 0 { at(&d, i, j - 1) } else { f64::INFINITY };
+        let up = if i > 0 {
+            at(&d, i - 1, j)
+        } else {
+            f64::INFINITY
+        };
+        let left = if j > 0 {
+            at(&d, i, j - 1)
+        } else {
+            f64::INFINITY
+        };
         let diag = if i > 0 && j > 0 {
             at(&d, i - 1, j - 1)
         } else {

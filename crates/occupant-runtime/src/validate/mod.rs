@@ -11,11 +11,11 @@
 //! * [`data`]: the subject records and the head response in the data's frame;
 //! * [`pool`]: a map over every core (the subjects of a run, the fit's candidates).
 
+pub mod command;
 pub mod corridor;
 pub mod data;
 pub mod fit;
 pub mod import;
-pub mod command;
 pub mod iso18571;
 pub mod plot;
 pub mod pool;
@@ -53,7 +53,10 @@ pub fn read_subjects(dir: &Path, ids: &[String]) -> Result<Vec<Subject>, Simulat
 
 /// The scenario of `subject` on `occupant`, as the importer writes it (the CSV named by
 /// its absolute path, so it loads from anywhere).
-pub fn subject_scenario(subject: &Subject, occupant: &OccupantRef) -> Result<Scenario, SimulateError> {
+pub fn subject_scenario(
+    subject: &Subject,
+    occupant: &OccupantRef,
+) -> Result<Scenario, SimulateError> {
     let csv = std::fs::canonicalize(&subject.path).unwrap_or_else(|_| subject.path.clone());
     let text = import::scenario_text(subject, &csv.display().to_string(), occupant);
     let source = format!(

@@ -7,7 +7,9 @@ use std::fmt::Write as _;
 const W: f64 = 720.0;
 const H: f64 = 400.0;
 const M: f64 = 50.0;
-const COLOURS: [&str; 6] = ["#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"];
+const COLOURS: [&str; 6] = [
+    "#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b",
+];
 
 /// The SVG of columns `cols` named `names` (`t_ms` first; `corridor_*`, `subject_*`,
 /// then model runs) for `channel` (name, unit, size).
@@ -15,8 +17,14 @@ pub fn svg(names: &[String], cols: &[Vec<f64>], channel: (&str, &str, f64)) -> S
     let t = &cols[0];
     let (t0, t1) = (t[0], t[t.len() - 1]);
     let all = cols[1..].iter().flatten().filter(|v| v.is_finite());
-    let (lo, hi) = all.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
-    let (lo, hi) = if hi > lo { (lo, hi) } else { (lo - 1.0, lo + 1.0) };
+    let (lo, hi) = all.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+        (a.min(v), b.max(v))
+    });
+    let (lo, hi) = if hi > lo {
+        (lo, hi)
+    } else {
+        (lo - 1.0, lo + 1.0)
+    };
     let x = |v: f64| M + (v - t0) / (t1 - t0) * (W - 2.0 * M);
     let y = |v: f64| H - M - (v - lo) / (hi - lo) * (H - 2.0 * M);
     let points = |c: &[f64]| -> String {
@@ -48,7 +56,10 @@ pub fn svg(names: &[String], cols: &[Vec<f64>], channel: (&str, &str, f64)) -> S
             .collect();
         band.push(' ');
         band.push_str(&upper.join(" "));
-        let _ = writeln!(s, "<polygon points=\"{band}\" fill=\"#cccccc\" opacity=\"0.6\"/>");
+        let _ = writeln!(
+            s,
+            "<polygon points=\"{band}\" fill=\"#cccccc\" opacity=\"0.6\"/>"
+        );
     }
     let mut model = 0;
     for (name, c) in names.iter().zip(cols).skip(1) {

@@ -30,5 +30,7 @@ pub fn map<T: Send>(n: usize, f: impl Fn(usize) -> T + Sync) -> Vec<T> {
         }
     });
     let all = results.into_inner().unwrap_or_else(|e| e.into_inner());
-    all.into_iter().map(|r| r.expect("every item computed")).collect()
+    all.into_iter()
+        .map(|r| r.expect("every item computed"))
+        .collect()
 }

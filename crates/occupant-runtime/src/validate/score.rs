@@ -108,8 +108,8 @@ pub fn score(model: &Response, targets: &Targets, i: usize) -> Scores {
     let m = resampled(model);
     let own = std::array::from_fn(|k| rate(&targets.curves[i][k], &m[k], DT));
     let with_corridor = !targets.corridors.is_empty();
-    let corridor = with_corridor
-        .then(|| std::array::from_fn(|k| rate(&targets.corridors[k].mean, &m[k], DT)));
+    let corridor =
+        with_corridor.then(|| std::array::from_fn(|k| rate(&targets.corridors[k].mean, &m[k], DT)));
     let inside = with_corridor.then(|| std::array::from_fn(|k| targets.corridors[k].inside(&m[k])));
     Scores {
         own,

@@ -95,7 +95,11 @@ fn occupant_md(e: &Evaluation, targets: &Targets) -> String {
     if !corridor.is_empty() {
         s.push_str("\nAgainst the corridor's mean (share of 0-200 ms inside mean ± SD):\n\n");
         let h = header("run of subject");
-        s.push_str(h.replace(" mean |\n", "\n").replace("---|\n", "\n").as_str());
+        s.push_str(
+            h.replace(" mean |\n", "\n")
+                .replace("---|\n", "\n")
+                .as_str(),
+        );
         s.push_str(&corridor);
     }
     s.push_str(&failures);
@@ -186,7 +190,10 @@ pub fn csv(evals: &[Evaluation], targets: &Targets) -> String {
                     tp.value / size,
                     tp.time * 1e3
                 );
-                let head = format!("{},{},{},{unit}", e.occupant, targets.ids[i], CHANNEL_KEYS[k]);
+                let head = format!(
+                    "{},{},{},{unit}",
+                    e.occupant, targets.ids[i], CHANNEL_KEYS[k]
+                );
                 let own = rating_cells(&sc.own[k]);
                 let _ = writeln!(s, "{head},subject,{own},,{tail}");
                 if let (Some(c), Some(inside)) = (sc.corridor, sc.inside) {
@@ -210,12 +217,18 @@ pub fn curves(
     const GRID: f64 = 0.5e-3;
     let size = CHANNELS[k].2;
     let on_grid = |r: &Response, v: &[f64]| -> Vec<f64> {
-        resample(&r.t, v, 0.0, T_END, GRID).iter().map(|x| x / size).collect()
+        resample(&r.t, v, 0.0, T_END, GRID)
+            .iter()
+            .map(|x| x / size)
+            .collect()
     };
     let n = (T_END / GRID).round() as usize + 1;
     let mut names = vec!["t_ms".to_owned()];
     let mut cols = vec![(0..n).map(|i| i as f64 * GRID * 1e3).collect::<Vec<_>>()];
-    let data: Vec<Vec<f64>> = subjects.iter().map(|r| on_grid(r, &r.channels[k])).collect();
+    let data: Vec<Vec<f64>> = subjects
+        .iter()
+        .map(|r| on_grid(r, &r.channels[k]))
+        .collect();
     if data.len() >= 2 {
         let c = mean_sd(&data.iter().map(|d| &d[..]).collect::<Vec<_>>());
         names.extend(["corridor_mean", "corridor_lower", "corridor_upper"].map(String::from));

@@ -152,8 +152,12 @@ pub use error::{OccupantError, OccupantIssue, OccupantReason};
 /// The Chapter-8 preset's TOML text (the seed's 50th-percentile male, n = 3).
 pub const CHAPTER8_TOML: &str = include_str!("../../presets/chapter8.toml");
 
+/// The `nbdl15_fit` preset's TOML text: chapter8 with the neck calibrated to the NBDL
+/// 15 g frontal volunteers (written by `occupant validate nbdl15 --fit`).
+pub const NBDL15_FIT_TOML: &str = include_str!("../../presets/nbdl15_fit.toml");
+
 /// Built-in presets: name and TOML text.
-const PRESETS: &[(&str, &str)] = &[("chapter8", CHAPTER8_TOML)];
+const PRESETS: &[(&str, &str)] = &[("chapter8", CHAPTER8_TOML), ("nbdl15_fit", NBDL15_FIT_TOML)];
 
 /// A validated occupant in SI units.
 #[derive(Clone, Debug, Default, PartialEq)]
