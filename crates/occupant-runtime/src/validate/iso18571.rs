@@ -184,7 +184,7 @@ pub fn dtw_path(x: &[f64], y: &[f64], band: f64) -> Vec<(usize, usize)> {
     let width = 2 * w + 1;
     // Banded storage: row i holds columns i - w ..= i + w.
     let mut d = vec![f64::INFINITY; n * width];
-    let at = |d: &Vec<f64>, i: usize, j: usize| -> f64 {
+    let at = |d: &[f64], i: usize, j: usize| -> f64 {
         if j + w < i || j > i + w || j >= m {
             f64::INFINITY
         } else {
