@@ -318,7 +318,7 @@ fn a_scenario_runs_an_occupant_that_extends() {
     assert_eq!(only_issue(&e).key, "extends");
     assert!(
         e.to_string()
-            .contains("`chapter9` is neither a preset (chapter8)"),
+            .contains("`chapter9` is neither a preset (chapter8, nbdl15_fit)"),
         "{e}"
     );
 }
