@@ -14,7 +14,9 @@
 //! * [`report`]: pictures of runs (`occupant report`): plots, stop-ellipse paths,
 //!   stick figures, an animation and an HTML page;
 //! * [`derive`]: the seed's Chapter-8 and Appendix-E derivations of parameter values
-//!   (`occupant derive …`).
+//!   (`occupant derive …`);
+//! * [`validate`]: validation against volunteer data (`occupant validate nbdl15`,
+//!   `occupant import nbdl15`).
 
 pub mod derive;
 pub mod kernel;
@@ -27,3 +29,4 @@ pub mod model;
 pub mod report;
 pub mod run;
 pub mod sweep;
+pub mod validate;

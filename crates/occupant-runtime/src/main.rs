@@ -5,7 +5,11 @@
 //! [--occupant FILE]` prints G, f and optionally every deformation measure as JSON;
 //! `occupant derive body|torso-stops|neck-spring|muscle-scale|neck-ic [--json]` runs one
 //! of the seed's Chapter-8 and Appendix-E derivations; `occupant report DIR…` draws
-//! the pictures of runs (`simulate --report` after the run).
+//! the pictures of runs (`simulate --report` after the run); `occupant sweep STUDY
+//! --out DIR` runs a parameter study; `occupant validate nbdl15
+//! [--subject ID]… [--occupant FILE]… [--fit] --out DIR` scores the head response
+//! against the NBDL volunteers (and fits the neck to them); `occupant import nbdl15
+//! CSV --out FILE.toml` writes a subject's scenario.
 //!
 //! Exit codes: 0 success, 2 bad input (a file, a key, an argument), 3 numerical
 //! failure (the integration or the model failed), 4 I/O failure (an output could not
@@ -136,6 +140,59 @@ enum Command {
         /// Cases run at once (default: every core).
         #[arg(long, value_name = "N")]
         jobs: Option<usize>,
+    },
+    /// Validation against volunteer data: runs each subject's scenario and scores the
+    /// head response (ISO/TS 18571, corridor, peaks); writes DIR/validation.md,
+    /// DIR/validation.csv and DIR/curves/.
+    Validate {
+        #[command(subcommand)]
+        set: ValidateSet,
+    },
+    /// Write a scenario from measured data.
+    Import {
+        #[command(subcommand)]
+        set: ImportSet,
+    },
+}
+
+#[derive(Subcommand)]
+enum ValidateSet {
+    /// The NBDL 15 g frontal volunteers (scenarios/nbdl15/README.md).
+    Nbdl15 {
+        /// A subject number (repeatable; default: 1635, 1636, 1637, 1639).
+        #[arg(long = "subject", value_name = "ID")]
+        subjects: Vec<String>,
+        /// An occupant: preset name or file (repeatable; default: chapter8 and nbdl15_fit).
+        #[arg(long = "occupant", value_name = "FILE")]
+        occupants: Vec<String>,
+        /// The folder of the subject CSVs (default: the shipped scenarios/nbdl15).
+        #[arg(long, value_name = "DIR")]
+        data: Option<PathBuf>,
+        /// Output directory.
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+        /// Fit the neck to the subjects first (writes DIR/nbdl15_fit.toml and DIR/fit.md)
+        /// and validate the fitted occupant beside the others.
+        #[arg(long)]
+        fit: bool,
+        /// No progress lines.
+        #[arg(long)]
+        quiet: bool,
+    },
+}
+
+#[derive(Subcommand)]
+enum ImportSet {
+    /// An NBDL 15 g subject's CSV (subject_<ID>.csv) as a scenario.
+    Nbdl15 {
+        /// The subject's CSV.
+        csv: PathBuf,
+        /// The scenario file to write.
+        #[arg(long, value_name = "FILE.toml")]
+        out: PathBuf,
+        /// The occupant: preset name or file.
+        #[arg(long, value_name = "FILE", default_value = "chapter8")]
+        occupant: String,
     },
 }
 
@@ -318,6 +375,10 @@ fn run(cli: Cli) -> Result<String, Failure> {
         }
         Command::Derive(args) => Ok(args.run()?),
         Command::Sweep { study, out, jobs } => sweep(&study, &out, jobs),
+        Command::Validate { set } => validate(set),
+        Command::Import {
+            set: ImportSet::Nbdl15 { csv, out, occupant },
+        } => import(&csv, &out, &occupant),
     }
 }
 
@@ -357,6 +418,33 @@ fn sweep(
         });
     }
     Ok(line)
+}
+
+/// `occupant import nbdl15 …`.
+fn import(csv: &std::path::Path, out: &std::path::Path, occupant: &str) -> Result<String, Failure> {
+    occupant_runtime::validate::command::import(csv, out, occupant).map_err(simulate_failure)
+}
+
+/// `occupant validate nbdl15 …`.
+fn validate(set: ValidateSet) -> Result<String, Failure> {
+    use occupant_runtime::validate::command::{ValidateArgs, validate};
+    let ValidateSet::Nbdl15 {
+        subjects,
+        occupants,
+        data,
+        out,
+        fit,
+        quiet,
+    } = set;
+    let args = ValidateArgs {
+        subjects,
+        occupants,
+        data: data.unwrap_or_else(occupant_runtime::validate::shipped_data),
+        out,
+        fit,
+        quiet,
+    };
+    validate(&args).map_err(simulate_failure)
 }
 
 fn main() -> ExitCode {
