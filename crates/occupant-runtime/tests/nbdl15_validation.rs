@@ -195,7 +195,14 @@ fn validation_table_and_the_volunteers_yardstick() {
     }
     for k in ["head_ax", "head_az", "head_rotation", "head_alpha"] {
         assert!(dir.join(format!("curves/{k}.csv")).exists());
-        assert!(dir.join(format!("curves/{k}.svg")).exists());
+        for picture in [format!("{k}_corridor"), format!("{k}_1635")] {
+            let svg = std::fs::read_to_string(dir.join(format!("curves/{picture}.svg"))).unwrap();
+            assert!(svg.contains("t [ms]") && svg.contains("<svg"), "{picture}");
+            assert!(
+                dir.join(format!("curves/{picture}.png")).exists(),
+                "{picture}"
+            );
+        }
     }
     // A subject without a file is bad input, named.
     let bad = occupant(&[

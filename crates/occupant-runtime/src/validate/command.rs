@@ -123,8 +123,21 @@ fn write_report(
             &format!("{key}.csv"),
             &table::columns_csv(&names, &cols),
         )?;
-        let svg = super::plot::svg(&names, &cols, super::data::CHANNELS[k]);
-        table::write(&out.join("curves"), &format!("{key}.svg"), &svg)?;
+        let pictures = targets
+            .ids
+            .iter()
+            .map(|id| (format!("{key}_{id}"), Some(id.as_str())))
+            .chain([(format!("{key}_corridor"), None)]);
+        for (file, subject) in pictures {
+            let plot = super::plot::overlay(k, (&names, &cols), subject);
+            let (svg, png) = crate::report::plot::render(&plot).map_err(|e| SimulateError {
+                reason: e,
+                kind: FailureKind::Io,
+            })?;
+            table::write(&out.join("curves"), &format!("{file}.svg"), &svg)?;
+            let path = out.join("curves").join(format!("{file}.png"));
+            std::fs::write(&path, png).map_err(|e| io_error(&path, e))?;
+        }
     }
     Ok(())
 }

@@ -1,82 +1,82 @@
-//! A plain SVG overlay of one channel's curves (corridor band, subjects, model runs),
-//! written by hand so the validation has its plots before the report engine's overlays
-//! take over; the CSV beside it holds the same numbers.
+//! The validation's overlay plots, drawn by the report's plotting (`report::plot`):
+//! for each scored channel, one picture per subject — the subject's record as markers,
+//! each occupant's run as a line (one line style per occupant), the corridor of all
+//! subjects (mean ± SD) as dashed bounds — and one of the corridor with every
+//! occupant's runs. The channel's colour is the report's colour of its quantity (X red,
+//! Z blue, pitch green); records and corridors are lighter tints of it.
 
-use std::fmt::Write as _;
+use plotters::style::RGBColor;
 
-const W: f64 = 720.0;
-const H: f64 = 400.0;
-const M: f64 = 50.0;
-const COLOURS: [&str; 6] = [
-    "#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b",
-];
+use crate::report::palette::{AXIS_X, AXIS_Y, AXIS_Z, tint};
+use crate::report::plot::{Curve, Stroke, TimePlot};
 
-/// The SVG of columns `cols` named `names` (`t_ms` first; `corridor_*`, `subject_*`,
-/// then model runs) for `channel` (name, unit, size).
-pub fn svg(names: &[String], cols: &[Vec<f64>], channel: (&str, &str, f64)) -> String {
+use super::data::CHANNELS;
+
+/// The quantity's colour of channel `k` (X acceleration, Z acceleration, rotation,
+/// angular acceleration).
+fn colour(k: usize) -> RGBColor {
+    [AXIS_X, AXIS_Z, AXIS_Y, AXIS_Y][k.min(3)]
+}
+
+/// The overlay of channel `k` for `subject` (`None`: the corridor picture with every
+/// run), from the curve columns (`t_ms`, `corridor_*`, `subject_*`, `<occupant>_<id>`).
+pub fn overlay(
+    k: usize,
+    (names, cols): (&[String], &[Vec<f64>]),
+    subject: Option<&str>,
+) -> TimePlot {
+    let (channel, unit, _) = CHANNELS[k];
+    let c = colour(k);
     let t = &cols[0];
-    let (t0, t1) = (t[0], t[t.len() - 1]);
-    let all = cols[1..].iter().flatten().filter(|v| v.is_finite());
-    let (lo, hi) = all.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
-        (a.min(v), b.max(v))
-    });
-    let (lo, hi) = if hi > lo {
-        (lo, hi)
-    } else {
-        (lo - 1.0, lo + 1.0)
-    };
-    let x = |v: f64| M + (v - t0) / (t1 - t0) * (W - 2.0 * M);
-    let y = |v: f64| H - M - (v - lo) / (hi - lo) * (H - 2.0 * M);
-    let points = |c: &[f64]| -> String {
-        t.iter()
-            .zip(c)
-            .map(|(&a, &b)| format!("{:.1},{:.1}", x(a), y(b)))
-            .collect::<Vec<_>>()
-            .join(" ")
-    };
-    let mut s = format!(
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{W}\" height=\"{H}\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"{W}\" height=\"{H}\" fill=\"white\"/>\n<text x=\"{M}\" y=\"20\">{} [{}] against t [ms], {t0} to {t1} ms; range {lo:.3} to {hi:.3}</text>\n",
-        channel.0, channel.1
-    );
-    let _ = writeln!(
-        s,
-        "<line x1=\"{M}\" y1=\"{:.1}\" x2=\"{:.1}\" y2=\"{:.1}\" stroke=\"black\"/>",
-        y(0.0_f64.clamp(lo, hi)),
-        W - M,
-        y(0.0_f64.clamp(lo, hi))
-    );
-    let find = |n: &str| names.iter().position(|x| x == n);
-    if let (Some(l), Some(u)) = (find("corridor_lower"), find("corridor_upper")) {
-        let mut band = points(&cols[l]);
-        let upper: Vec<String> = t
-            .iter()
-            .zip(&cols[u])
-            .rev()
-            .map(|(&a, &b)| format!("{:.1},{:.1}", x(a), y(b)))
-            .collect();
-        band.push(' ');
-        band.push_str(&upper.join(" "));
-        let _ = writeln!(
-            s,
-            "<polygon points=\"{band}\" fill=\"#cccccc\" opacity=\"0.6\"/>"
-        );
-    }
-    let mut model = 0;
-    for (name, c) in names.iter().zip(cols).skip(1) {
-        let (stroke, width) = if name.starts_with("subject_") {
-            ("#555555".to_owned(), 1.0)
-        } else if name.starts_with("corridor_") {
-            continue;
-        } else {
-            model += 1;
-            (COLOURS[(model - 1) % COLOURS.len()].to_owned(), 1.5)
+    let mut curves = Vec::new();
+    let mut runs = 0;
+    for (name, y) in names.iter().zip(cols).skip(1) {
+        let curve = |label: String, colour, stroke, width| Curve {
+            label,
+            x: t.clone(),
+            y: y.clone(),
+            colour,
+            stroke,
+            width,
         };
-        let _ = writeln!(
-            s,
-            "<polyline points=\"{}\" fill=\"none\" stroke=\"{stroke}\" stroke-width=\"{width}\"><title>{name}</title></polyline>",
-            points(c)
-        );
+        if let Some(which) = name.strip_prefix("corridor_") {
+            let stroke = if which == "mean" {
+                Stroke::Dotted
+            } else {
+                Stroke::Dashed
+            };
+            curves.push(curve(
+                format!("corridor {which} (mean ± SD)"),
+                tint(c, 0.55),
+                stroke,
+                1,
+            ));
+        } else if let Some(id) = name.strip_prefix("subject_") {
+            if subject == Some(id) {
+                let mut m = curve(format!("volunteer {id}"), tint(c, 0.45), Stroke::Markers, 1);
+                // Every 2 ms: markers, not a smear.
+                m.x = m.x.iter().step_by(4).copied().collect();
+                m.y = m.y.iter().step_by(4).copied().collect();
+                curves.push(m);
+            }
+        } else if let Some((occupant, id)) = name.rsplit_once('_')
+            && subject.is_none_or(|s| s == id)
+        {
+            let stroke = Stroke::of_run(runs);
+            runs += 1;
+            curves.push(curve(format!("{occupant}, T1 of {id}"), c, stroke, 2));
+        }
     }
-    s.push_str("</svg>\n");
-    s
+    let title = match subject {
+        Some(id) => format!("{channel}: volunteer {id} and the model"),
+        None => format!("{channel}: the volunteers' corridor and every run"),
+    };
+    TimePlot {
+        title,
+        x_label: "t [ms]".into(),
+        y_label: format!("{channel} [{unit}] (data frame: Z up, flexion +)"),
+        curves,
+        levels: Vec::new(),
+        windows: Vec::new(),
+    }
 }

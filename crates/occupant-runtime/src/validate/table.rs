@@ -152,7 +152,7 @@ fn range_md(targets: &Targets) -> String {
 /// `validation.md`'s text.
 pub fn markdown(evals: &[Evaluation], targets: &Targets, yard: &[[Rating; 4]]) -> String {
     let mut s = format!(
-        "# NBDL 15 g frontal: head response against the volunteers\n\nSubjects {}; each run's T1 is driven by its subject's record. Scored on 0-200 ms, resampled at 10 kHz: ISO/TS 18571 R = 0.4 Z + 0.2 E_P + 0.2 E_M + 0.2 E_S (corridor, phase, magnitude, slope; components in validation.csv). Curves for overlays in curves/.\n\n",
+        "# NBDL 15 g frontal: head response against the volunteers\n\nSubjects {}; each run's T1 is driven by its subject's record. Scored on 0-200 ms, resampled at 10 kHz: ISO/TS 18571 R = 0.4 Z + 0.2 E_P + 0.2 E_M + 0.2 E_S (corridor, phase, magnitude, slope; components in validation.csv). Curves in curves/ (CSV; overlay plots per channel and subject, and of the corridor, as SVG and PNG).\n\n",
         targets.ids.join(", ")
     );
     if !yard.is_empty() {
