@@ -388,7 +388,7 @@ fn sweep(
     out: &std::path::Path,
     jobs: Option<usize>,
 ) -> Result<String, Failure> {
-    let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let jobs = jobs.unwrap_or_else(occupant_runtime::run::pool::threads);
     let started = std::time::Instant::now();
     let r = occupant_runtime::sweep::sweep(study, out, jobs).map_err(|e| {
         simulate_failure(occupant_runtime::run::simulate::SimulateError {

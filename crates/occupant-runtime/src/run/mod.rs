@@ -6,6 +6,7 @@ pub mod guard;
 mod injury;
 pub mod out_dir;
 pub mod output;
+pub mod pool;
 pub mod setup;
 pub mod simulate;
 pub mod start;

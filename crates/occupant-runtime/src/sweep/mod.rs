@@ -18,7 +18,7 @@ pub mod table;
 
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::Ordering;
 
 use serde_json::Value;
 
@@ -164,46 +164,33 @@ fn missing_peaks(study: &Study, rows: &[Row]) -> Vec<String> {
         .collect()
 }
 
-/// Run every case not already done, `jobs` at a time: each row, and whether it was
-/// reused; `None` for a case a signal kept from running.
+/// Run every case not already done, `jobs` at a time ([`crate::run::pool`]): each
+/// row, and whether it was reused; `None` for a case a signal (or an earlier case's
+/// I/O failure) kept from running.
 fn run_cases(
     study: &Study,
     cases: &[Case],
     jobs: usize,
 ) -> Result<Vec<Option<(Row, bool)>>, SweepError> {
-    let next = AtomicUsize::new(0);
-    let rows: Mutex<Vec<Option<(Row, bool)>>> = Mutex::new(vec![None; cases.len()]);
     let failure: Mutex<Option<SweepError>> = Mutex::new(None);
     let stop = interrupt_flag();
-    std::thread::scope(|s| {
-        for _ in 0..jobs.min(cases.len()) {
-            s.spawn(|| {
-                loop {
-                    let i = next.fetch_add(1, Ordering::Relaxed);
-                    if i >= cases.len() || stop.load(Ordering::Relaxed) {
-                        break;
-                    }
-                    match run_case(study, &cases[i]) {
-                        Ok(Some(row)) => {
-                            rows.lock().unwrap_or_else(|e| e.into_inner())[i] = Some(row)
-                        }
-                        Ok(None) => break,
-                        Err(e) => {
-                            failure
-                                .lock()
-                                .unwrap_or_else(|e| e.into_inner())
-                                .get_or_insert(e);
-                            break;
-                        }
-                    }
-                }
-            });
+    let rows = crate::run::pool::map_on(jobs, cases.len(), |i| {
+        let failed = || failure.lock().unwrap_or_else(|e| e.into_inner()).is_some();
+        if stop.load(Ordering::Relaxed) || failed() {
+            return None;
         }
+        run_case(study, &cases[i]).unwrap_or_else(|e| {
+            failure
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .get_or_insert(e);
+            None
+        })
     });
-    if let Some(e) = failure.into_inner().unwrap_or_else(|e| e.into_inner()) {
-        return Err(e);
+    match failure.into_inner().unwrap_or_else(|e| e.into_inner()) {
+        Some(e) => Err(e),
+        None => Ok(rows),
     }
-    Ok(rows.into_inner().unwrap_or_else(|e| e.into_inner()))
 }
 
 /// Run one case (or reuse its row): the row and whether it was reused; `None` when a

@@ -15,7 +15,7 @@
 //! subject's time (0.1 per ms beyond: a margin inside the issue's ±15 ms). The optimiser
 //! is `argmin`'s particle swarm (a maintained crate; a swarm evaluates a generation of
 //! independent candidates at once, so each generation's runs, candidates × subjects,
-//! share every core, [`super::pool`]); its random generator is seeded, so the fit is
+//! share every core, [`crate::run::pool`]); its random generator is seeded, so the fit is
 //! reproducible (the results come back in order whatever the threads do).
 
 use std::borrow::Borrow;
@@ -30,8 +30,9 @@ use rand_xoshiro::rand_core::SeedableRng;
 use super::data::Subject;
 use super::import::OccupantRef;
 use super::score::{Targets, score};
-use super::{pool, run, subject_scenario};
+use super::{run, subject_scenario};
 use crate::input::occupant::Occupant;
+use crate::run::pool;
 
 /// One fitted parameter: the preset keys it sets, the seed's values there, its unit,
 /// its range and whether it is searched on a log scale.

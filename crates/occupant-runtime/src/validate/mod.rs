@@ -9,7 +9,6 @@
 //! curves. [`fit`] calibrates the neck to the subjects (the `nbdl15_fit` preset).
 //!
 //! * [`data`]: the subject records and the head response in the data's frame;
-//! * [`pool`]: a map over every core (the subjects of a run, the fit's candidates).
 
 pub mod command;
 pub mod corridor;
@@ -18,7 +17,6 @@ pub mod fit;
 pub mod import;
 pub mod iso18571;
 pub mod plot;
-pub mod pool;
 pub mod run;
 pub mod score;
 pub mod table;
@@ -75,7 +73,7 @@ pub fn evaluate(
     targets: &Targets,
     max_steps: usize,
 ) -> Vec<Result<(Response, Scores), SimulateError>> {
-    pool::map(subjects.len(), |i| {
+    crate::run::pool::map(subjects.len(), |i| {
         let sc = subject_scenario(&subjects[i], occupant)?;
         let response = run::head_response(&sc, max_steps)?;
         let scores = score::score(&response, targets, i);

@@ -13,10 +13,15 @@ pub fn threads() -> usize {
 
 /// `f(0), …, f(n − 1)` computed on every core, in index order.
 pub fn map<T: Send>(n: usize, f: impl Fn(usize) -> T + Sync) -> Vec<T> {
+    map_on(threads(), n, f)
+}
+
+/// [`map`] on `workers` threads (at least one).
+pub fn map_on<T: Send>(workers: usize, n: usize, f: impl Fn(usize) -> T + Sync) -> Vec<T> {
     let next = AtomicUsize::new(0);
     let results: Mutex<Vec<Option<T>>> = Mutex::new((0..n).map(|_| None).collect());
     std::thread::scope(|s| {
-        for _ in 0..threads().min(n.max(1)) {
+        for _ in 0..workers.max(1).min(n.max(1)) {
             s.spawn(|| {
                 loop {
                     let i = next.fetch_add(1, Ordering::Relaxed);
