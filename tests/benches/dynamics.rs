@@ -30,6 +30,7 @@ use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use nalgebra::DVector;
 use occupant_runtime::kernel::{Kernel, Parameters, kernel_for};
 use occupant_runtime::kernels::{torso1, torso2, torso3, torso4, torso5};
+use occupant_runtime::model::orientation::M3;
 use occupant_runtime::model::solve::{Cholesky, FixedCholesky};
 use occupant_tests::compare::{kernel_params, rel_err};
 use occupant_tests::dynamics as reference;
@@ -547,8 +548,8 @@ enum Method {
 /// step cap (the 1 ms output interval) and with a 0.1 ms cap, and the seed's Hamming
 /// integrator (0.1 ms and 0.2 ms maximum step, bound 1e-6). Runs per second =
 /// 1 / time. Before timing, each configuration prints its steps and evaluations and
-/// the largest Euler-angle difference at the end from a Dormand–Prince run at rtol
-/// 1e-12 (the accuracy the time buys; the seed's criterion is 0.1°); a configuration
+/// the largest angle between a body's end orientation and its orientation in a
+/// Dormand–Prince run at rtol 1e-12 (whatever charts the two runs' Euler angles are in) (the accuracy the time buys; the seed's criterion is 0.1°); a configuration
 /// whose run fails (with the swing–twist twist, Hamming's bound is not met after ten
 /// halvings at a brief joint-2 bending-stop contact near 12.25 ms) is reported, not
 /// timed.
@@ -563,11 +564,14 @@ fn bench_scenario(c: &mut Criterion) {
     let sc = Scenario::from_file(&path).expect("scenario");
     let set_up = occupant_runtime::run::setup::setup(&sc).expect("sets up");
     let k = kernel_for(3).expect("n = 3");
-    let run = |method: Method, t_end: f64| -> Result<(Vec<f64>, Stats), String> {
-        let mut sys = OccupantSystem::new(
+    // The run's end orientations (one rotation per body, whatever chart each body's
+    // Euler angles ended in) and its statistics.
+    let run = |method: Method, t_end: f64| -> Result<(Vec<M3>, Stats), String> {
+        // The scenario's own parameter block (its gravity and twist measure), as
+        // `occupant simulate` builds it.
+        let mut sys = OccupantSystem::with_parameters(
             k,
-            &sc.occupant,
-            sc.gravity,
+            (&sc.occupant, sc.parameters(k)),
             sc.laws,
             &sc.q0,
             Vec::<(usize, PrescribedFn)>::new(),
@@ -607,15 +611,20 @@ fn bench_scenario(c: &mut Criterion) {
                 .stats
             }
         };
-        Ok((y, stats))
+        let bodies = k.layout().body_angles.len();
+        Ok((
+            (0..bodies).map(|b| sys.charts.rotation(&y, b)).collect(),
+            stats,
+        ))
     };
     let mut group = c.benchmark_group("scenario_free_motion");
     group
         .sample_size(10)
         .measurement_time(Duration::from_secs(5));
-    let configs: [(&str, Method, &[f64]); 6] = [
+    let configs: [(&str, Method, &[f64]); 7] = [
         ("dopri_rtol1e-8", Method::Dopri(1e-8, 1e-3), &[0.1, 0.15]),
         ("dopri_rtol1e-6", Method::Dopri(1e-6, 1e-3), &[0.1, 0.15]),
+        ("dopri_rtol1e-7", Method::Dopri(1e-7, 1e-3), &[0.15]),
         (
             "dopri_rtol1e-8_cap0.1ms",
             Method::Dopri(1e-8, 1e-4),
@@ -640,11 +649,13 @@ fn bench_scenario(c: &mut Criterion) {
                     continue;
                 }
             };
-            let dev = (3..15)
-                .map(|i| (y[i] - reference[i]).abs().to_degrees())
+            let dev = y
+                .iter()
+                .zip(&reference)
+                .map(|(a, b)| rotation_between(a, b).to_degrees())
                 .fold(0.0, f64::max);
             eprintln!(
-                "scenario {name} {} ms: {stats}; end Euler angles within {dev:.1e} deg of rtol 1e-12",
+                "scenario {name} {} ms: {stats}; end orientations within {dev:.1e} deg of rtol 1e-12",
                 t_end * 1e3
             );
             group.bench_function(format!("{name}_{}ms", (t_end * 1e3) as u32), |b| {
@@ -653,6 +664,16 @@ fn bench_scenario(c: &mut Criterion) {
         }
     }
     group.finish();
+}
+
+/// The angle of the rotation taking `a` to `b`: ‖a − b‖_F = 2√2 sin(angle/2), exact
+/// for small angles (unlike the trace's arccosine).
+fn rotation_between(a: &M3, b: &M3) -> f64 {
+    let frob = (0..3)
+        .flat_map(|r| (0..3).map(move |c| (a[r][c] - b[r][c]).powi(2)))
+        .sum::<f64>()
+        .sqrt();
+    2.0 * (frob / (2.0 * std::f64::consts::SQRT_2)).min(1.0).asin()
 }
 
 criterion_group!(benches, bench_n3, bench_by_n, bench_anchors, bench_scenario);

@@ -9,6 +9,7 @@ use serde_json::Value;
 use crate::injury::{self, Series, cfc};
 use crate::input::scenario::Scenario;
 use crate::run::output::Recorder;
+use crate::run::output::number::push_scientific;
 
 const FRAME: [&str; 3] = ["frame_ax", "frame_ay", "frame_az"];
 
@@ -101,9 +102,10 @@ fn write_filtered<W: std::io::Write>(
     }
     text.push('\n');
     for (i, ti) in t.iter().enumerate() {
-        text.push_str(&format!("{ti:e}"));
+        push_scientific(&mut text, *ti);
         for (_, _, v) in filtered {
-            text.push_str(&format!(",{:e}", v[i]));
+            text.push(',');
+            push_scientific(&mut text, v[i]);
         }
         text.push('\n');
     }

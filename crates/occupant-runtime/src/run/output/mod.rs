@@ -16,6 +16,7 @@
 
 mod columns;
 mod conservation;
+pub mod number;
 mod spikes;
 mod units;
 
@@ -132,6 +133,8 @@ pub struct Recorder<W: Write> {
     committed_bytes: u64,
     /// Buffers of one sample (sized once: sampling allocates nothing).
     buf: SampleBuffers,
+    /// The CSV line being written (reused row after row).
+    line: String,
     /// The named body points whose kinematics close each row.
     points: Vec<BodyPoint>,
     /// The last reported inertial angles of each body (to keep them continuous).
@@ -221,6 +224,7 @@ impl<W: Write> Recorder<W> {
                 .collect(),
             rows_written: 0,
             committed_bytes: header_bytes,
+            line: String::new(),
             buf: SampleBuffers {
                 row: Vec::with_capacity(n),
                 pos: vec![0.0; k.layout().body_output_len],
@@ -354,16 +358,25 @@ impl<W: Write> Recorder<W> {
 
     /// The last sampled row as a CSV line, flushed.
     fn write_row(&mut self) -> std::io::Result<()> {
-        let line: Vec<String> = self
-            .written
-            .iter()
-            .map(|&i| format!("{:e}", self.in_written_units(i, self.row[i]).1))
-            .collect();
-        let line = line.join(",");
-        writeln!(self.out, "{line}")?;
-        self.out.flush()?;
+        // One line buffer for the run: no allocation per value or per row.
+        let mut line = std::mem::take(&mut self.line);
+        line.clear();
+        for (k, &i) in self.written.iter().enumerate() {
+            if k > 0 {
+                line.push(',');
+            }
+            number::push_scientific(&mut line, self.in_written_units(i, self.row[i]).1);
+        }
+        line.push('\n');
+        let written = self
+            .out
+            .write_all(line.as_bytes())
+            .and_then(|()| self.out.flush());
+        let bytes = line.len() as u64;
+        self.line = line;
+        written?;
         self.rows_written += 1;
-        self.committed_bytes += line.len() as u64 + 1;
+        self.committed_bytes += bytes;
         for (i, values) in &mut self.kept {
             values.push(self.row[*i]);
         }
