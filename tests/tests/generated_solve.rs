@@ -2,14 +2,17 @@
 //! truth: nalgebra's dense Cholesky of the reference model's G, at random occupants and
 //! states for n = 1..5; its pivots multiply to det G; a matrix that is not positive
 //! definite is reported by the runtime with the coordinate whose pivot failed; and the
-//! system's two solve paths (generated, masked for prescribed coordinates, and the dense
-//! reduced Cholesky) give the same accelerations.
+//! system's solve paths (generated, masked for prescribed coordinates, and the dense
+//! reduced Cholesky) give the same accelerations. The structured solve
+//! (`Kernel::solve_structured`, the tree's blocks from the tips in) meets the same
+//! dense Cholesky with the partial-velocity blocks the fused kernel writes, and the
+//! system's structured path agrees with the other two.
 
 use nalgebra::DVector;
-use occupant_runtime::kernel::kernel_for;
+use occupant_runtime::kernel::{MeasureOutputs, Parameters, kernel_for};
 use occupant_runtime::model::laws::LawSwitches;
 use occupant_runtime::model::system::{OccupantSystem, PrescribedFn, SolvePath, SystemError};
-use occupant_tests::compare::rel_err;
+use occupant_tests::compare::{kernel_params, rel_err};
 use occupant_tests::dynamics as reference;
 use occupant_tests::occupant::Occupant;
 use occupant_tests::rng::SplitMix64;
@@ -60,6 +63,75 @@ fn generated_solve_matches_a_dense_cholesky_of_the_reference_mass_matrix() {
 }
 
 #[test]
+fn structured_solve_matches_a_dense_cholesky_of_the_reference_mass_matrix() {
+    for n in 1..=5 {
+        let k = kernel_for(n).unwrap();
+        let lay = k.layout();
+        let nq = lay.nq();
+        let mut rng = SplitMix64::new(0x5712 + n as u64);
+        let (mut x, mut pivot) = (vec![0.0; nq], vec![0.0; nq]);
+        let (mut worst, mut worst_det) = (0.0f64, 0.0f64);
+        // The fused kernel's outputs (only its blocks are read here).
+        let mut g_k = vec![0.0; lay.mass_matrix_len];
+        let mut f_k = vec![0.0; nq];
+        let mut v = vec![0.0; lay.joint_vector_len];
+        let mut values = vec![0.0; lay.measure_count()];
+        let mut grad = vec![0.0; lay.measure_gradient_len];
+        let mut radii = vec![0.0; lay.measure_count()];
+        let mut blocks = vec![0.0; lay.solve_blocks_len];
+        let r0 = vec![0.0; lay.elastic_reference_len];
+        for _ in 0..200 {
+            let occ = Occupant::random(n, &mut rng);
+            let st = random_state(n, &mut rng);
+            let p = Parameters::from_values(k, kernel_params(&occ));
+            k.dynamics_measures(
+                st.q.as_slice(),
+                st.qdot.as_slice(),
+                &p,
+                &r0,
+                &mut g_k,
+                &mut f_k,
+                MeasureOutputs {
+                    joint_vectors: &mut v,
+                    values: &mut values,
+                    gradients: &mut grad,
+                    radii: &mut radii,
+                    solve_blocks: &mut blocks,
+                },
+            );
+            // G from the reference model (an independent truth), the blocks from the
+            // kernel.
+            let g = reference::mass_matrix(&occ, &st.q);
+            let b = DVector::from_fn(nq, |_, _| rng.symmetric(10.0));
+            let want = g.clone().cholesky().expect("G is SPD").solve(&b);
+            k.solve_structured(&packed(nq, &g), b.as_slice(), &blocks, &mut x, &mut pivot);
+            worst = worst.max(rel_err(&x, want.as_slice()));
+            assert!(pivot.iter().all(|&p| p > 0.0), "n = {n}: a pivot ≤ 0");
+            let det: f64 = pivot.iter().product();
+            worst_det = worst_det.max((det / g.determinant() - 1.0).abs());
+        }
+        let mut order = lay.structured_order.to_vec();
+        order.sort_unstable();
+        assert_eq!(
+            order,
+            (0..nq).collect::<Vec<_>>(),
+            "one pivot per coordinate"
+        );
+        eprintln!(
+            "n = {n}: structured solve vs dense Cholesky {worst:.1e}, det from pivots {worst_det:.1e} \
+             ({} ops against the sparse LDLᵀ's {})",
+            lay.structured_ops.total(),
+            lay.solve_ops.total()
+        );
+        assert!(worst <= 1e-9, "n = {n}: solve off by {worst:e}");
+        assert!(
+            worst_det <= 1e-9,
+            "n = {n}: pivots' product off by {worst_det:e}"
+        );
+    }
+}
+
+#[test]
 fn the_generated_and_reduced_paths_agree_and_a_bad_mass_matrix_is_reported() {
     let occ = occupant_runtime::input::occupant::Occupant::chapter8();
     let k = kernel_for(3).unwrap();
@@ -82,12 +154,18 @@ fn the_generated_and_reduced_paths_agree_and_a_bad_mass_matrix_is_reported() {
         ]
     };
     for prescribed in [Vec::new(), forced()] {
+        let free = prescribed.is_empty();
         let mut sys =
             OccupantSystem::new(k, &occ, 9.80665, LawSwitches::default(), &q0, prescribed);
+        let expected = if free {
+            SolvePath::Structured
+        } else {
+            SolvePath::Generated
+        };
         assert_eq!(
             sys.solve_path(),
-            SolvePath::Generated,
-            "16 or 18 free: generated is cheaper"
+            expected,
+            "18 free: structured; 16 free: generated is cheaper than reduced"
         );
         let mut worst = 0.0f64;
         for s in 0..50 {
@@ -101,6 +179,11 @@ fn the_generated_and_reduced_paths_agree_and_a_bad_mass_matrix_is_reported() {
             sys.set_solve_path(SolvePath::Reduced);
             sys.rhs(t, &y, &mut b).unwrap();
             worst = worst.max(rel_err(&a, &b));
+            if free {
+                sys.set_solve_path(SolvePath::Structured);
+                sys.rhs(t, &y, &mut b).unwrap();
+                worst = worst.max(rel_err(&a, &b));
+            }
         }
         eprintln!("generated vs reduced path: {worst:.1e}");
         assert!(worst <= 1e-11, "paths differ by {worst:e}");

@@ -111,7 +111,7 @@ fn planar_reduction_integrates_to_the_same_motion() {
     // the generated sparse solve's emitted count.
     let dense_ops = |n: usize| (n * n * n / 3 + 2 * n * n) as u64;
     let generated = k.layout().solve_ops.total();
-    assert_eq!(full.solve_path(), SolvePath::Generated);
+    assert_eq!(full.solve_path(), SolvePath::Structured);
     assert_eq!(planar.solve_path(), SolvePath::Reduced);
     assert!(dense_ops(*nf_planar) < generated);
     eprintln!(

@@ -35,6 +35,8 @@ fn label(m: &Model, table: &FunctionTable, slots: Slots, arg: &str, k: usize) ->
         Slots::Force => format!("f_free[{}]", q(k)),
         Slots::Accelerations => format!("q̈[{}]", q(k)),
         Slots::Pivots => format!("pivot {k} (of {})", q(table.solve.order[k])),
+        Slots::StructuredPivots => format!("pivot {k} (of {})", q(table.structured.order[k])),
+        Slots::SolveBlocks => block_label(m.layout.n, k),
         Slots::Measures => m.measures.names[k].clone(),
         Slots::MeasureRadii => format!("squared radius of {}", m.measures.names[k]),
         Slots::MeasureGradients => gradient_label(m, k).unwrap_or_else(|| format!("{arg}[{k}]")),
@@ -169,4 +171,18 @@ fn function_section(
     s.push_str(&annotated_body(m, table, e)?);
     s.push_str("```\n");
     Ok(s)
+}
+
+/// `P_j[row, col]`, `C_h[row, col]` or `R[row, col]` for slot `k` of the solve blocks.
+fn block_label(n: usize, k: usize) -> String {
+    let (b, e) = (k / 9, k % 9);
+    let (row, col) = (e % 3, e / 3);
+    let name = if b + 1 < n {
+        format!("P_{}", b + 1)
+    } else if b + 1 == n {
+        "C_h".to_owned()
+    } else {
+        "R".to_owned()
+    };
+    format!("{name}[{row}, {col}]")
 }

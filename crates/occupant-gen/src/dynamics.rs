@@ -42,6 +42,12 @@ pub struct Dynamics {
     pub linear_momentum: V3,
     /// Angular momentum about the inertial origin.
     pub angular_momentum: V3,
+    /// The partial-velocity blocks the structured solve ([`crate::structured_solve`])
+    /// needs besides G, each a 3 × 3 block stored column by column (`9 b + 3 col + row`):
+    /// `P_1 … P_{n−1}` (`∂/∂(ψ̇_j, θ̇_j, φ̇_j)` of torso j's lower joint, `w_a × σ_j`, the
+    /// same for every body below it), then for the head's branch `C_h = w_a × ν` (torso
+    /// 1's rates moving N-H) and `R = A_1ᵀ` (the neck rates moving N-H).
+    pub solve_blocks: Vec<ExprId>,
 }
 
 /// Lever arms of one torso element in its own axes, with the masses they carry.
@@ -407,7 +413,9 @@ impl Dynamics {
         let f_free = free_force(cx, k, &c, &force, &moment);
         let g = mass_matrix(cx, k, &c);
         let e = energies(cx, k, &c, &positions, &velocities);
+        let solve_blocks = solve_blocks(cx, &c);
         Dynamics {
+            solve_blocks,
             g,
             f_free,
             positions,
@@ -419,6 +427,29 @@ impl Dynamics {
             angular_momentum: e.angular,
         }
     }
+}
+
+/// The blocks of [`Dynamics::solve_blocks`]: column a of `P_j` is `w_a × σ_j` (the
+/// inertial partial angular velocity of torso j's angle a crossed with its lever to
+/// the lower joint), of `C_h` `w_a × ν` (torso 1's, with the inertial neck lever), and
+/// column i of `R = A_1ᵀ` is row i of `A_1` (`ṅ` is in torso-1 axes).
+fn solve_blocks(cx: &mut Context, c: &Chain<'_>) -> Vec<ExprId> {
+    let mut blocks = Vec::new();
+    let mut push_crossed = |cx: &mut Context, frame: &Frame, lever: V3| {
+        for w in frame.w_inertial {
+            blocks.extend(vec3::cross(cx, w, lever));
+        }
+    };
+    for (frame, sigma) in c.frames.iter().zip(&c.sigma) {
+        if let Some(s) = sigma {
+            push_crossed(cx, frame, *s);
+        }
+    }
+    push_crossed(cx, c.frames[0], c.nu);
+    for row in c.frames[0].a {
+        blocks.extend(row);
+    }
+    blocks
 }
 
 /// Composite first moments and inertias per body (torso 1..n, head): for each body,

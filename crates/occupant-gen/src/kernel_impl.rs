@@ -14,10 +14,11 @@ use crate::table::{Emitted, FunctionTable};
 
 /// The order in which `crate::kernel::Kernel` declares its kernel functions (the
 /// trait implementation follows it; the file keeps the table's order).
-const TRAIT_METHODS: [&str; 9] = [
+const TRAIT_METHODS: [&str; 10] = [
     "derived",
     "dynamics",
     "solve",
+    "solve_structured",
     "joint_vectors",
     "dynamics_measures",
     "measure_values",
@@ -61,7 +62,7 @@ fn joint_vector_layouts(m: &Model) -> Vec<TokenStream> {
 
 /// The size and name constants and the `LAYOUT` of the kernel of `m`.
 pub fn constants(m: &Model, table: &FunctionTable) -> TokenStream {
-    crate::kernel_layout::layout_items(m, &table.solve, joint_vector_layouts(m))
+    crate::kernel_layout::layout_items(m, table, joint_vector_layouts(m))
 }
 
 /// A named output view of the runtime's kernel interface: the outputs of one function
@@ -83,6 +84,7 @@ fn output_view(function: &str) -> Option<OutputView> {
                 ("value", "values"),
                 ("grad", "gradients"),
                 ("radius", "radii"),
+                ("blocks", "solve_blocks"),
             ],
         ),
         "bodies" => (

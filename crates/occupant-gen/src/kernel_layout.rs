@@ -12,7 +12,7 @@ use quote::{format_ident, quote};
 
 use crate::layout::{Layout, MeasureSite, role, site_order};
 use crate::model::Model;
-use crate::sparse_solve::SparseSolve;
+use crate::table::FunctionTable;
 
 fn lit(v: usize) -> Literal {
     Literal::usize_unsuffixed(v)
@@ -142,7 +142,8 @@ fn law_site_items(lay: Layout, measures: &[MeasureSite]) -> Vec<TokenStream> {
 }
 
 /// The sizes, name tables and `LAYOUT` of the kernel file.
-pub fn layout_items(m: &Model, solve: &SparseSolve, groups: Vec<TokenStream>) -> TokenStream {
+pub fn layout_items(m: &Model, table: &FunctionTable, groups: Vec<TokenStream>) -> TokenStream {
+    let solve = &table.solve;
     let lay = m.layout;
     let measures = lay.measure_sites();
     assert_eq!(
@@ -174,6 +175,7 @@ pub fn layout_items(m: &Model, solve: &SparseSolve, groups: Vec<TokenStream>) ->
     let law_sites = law_site_items(lay, &measures);
     let l_sites = lit(law_sites.len());
     let solve_order = solve.order.iter().map(|&c| lit(c));
+    let structured_order = table.structured.order.iter().map(|&c| lit(c));
     let (l_gnz, l_lnz) = (lit(solve.g_nonzeros), lit(solve.l_nonzeros));
     let mut items = size_constants(m);
     items.extend(quote! {
@@ -205,6 +207,10 @@ pub fn layout_items(m: &Model, solve: &SparseSolve, groups: Vec<TokenStream>) ->
         /// The order in which `solve` eliminates the coordinates (pivot k is coordinate
         /// `SOLVE_ORDER[k]`): minimum degree on G's structural pattern.
         pub const SOLVE_ORDER: [usize; NQ] = [#(#solve_order),*];
+        /// The coordinate of each pivot of `solve_structured` (pivot k is coordinate
+        /// `STRUCTURED_ORDER[k]`): the torso chain's elements from the tip in, the head and
+        /// neck, then the base body.
+        pub const STRUCTURED_ORDER: [usize; NQ] = [#(#structured_order),*];
         /// Structurally nonzero entries of G's strict upper triangle.
         pub const G_NONZEROS: usize = #l_gnz;
         /// Structurally nonzero entries of the factor L below its diagonal (fill included).
@@ -238,8 +244,11 @@ fn layout_static() -> TokenStream {
             elastic_reference_len: ELASTIC_REFERENCE_LEN,
             law_sites: &LAW_SITES,
             solve_order: &SOLVE_ORDER,
+            structured_order: &STRUCTURED_ORDER,
+            solve_blocks_len: SOLVE_BLOCKS_LEN,
             dynamics_ops: DYNAMICS_OPS,
             solve_ops: SOLVE_OPS,
+            structured_ops: SOLVE_STRUCTURED_OPS,
         };
     }
 }
@@ -261,6 +270,7 @@ fn size_constants(m: &Model) -> TokenStream {
         lit(m.g_upper.len()),
     );
     let (l_nv, l_nj, l_nb) = (lit(jv_len), lit(jac_len), lit(3 * (lay.n + 1)));
+    let l_blocks = lit(m.solve_blocks.len());
     let (l_nms, l_nmg, l_nr) = (
         lit(m.measures.values.len()),
         lit(m.measures.gradients.len()),
@@ -290,5 +300,8 @@ fn size_constants(m: &Model) -> TokenStream {
         pub const MEASURE_GRADIENT_LEN: usize = #l_nmg;
         /// Elastic-reference inputs of `dynamics_measures` and `measure_values`.
         pub const ELASTIC_REFERENCE_LEN: usize = #l_nr;
+        /// Partial-velocity blocks `dynamics_measures` writes for `solve_structured`
+        /// (9 per block: P_1..P_{n-1}, C_h, R).
+        pub const SOLVE_BLOCKS_LEN: usize = #l_blocks;
     }
 }

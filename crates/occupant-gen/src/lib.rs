@@ -23,6 +23,7 @@ pub mod measures;
 pub mod model;
 pub mod roadmap;
 pub mod sparse_solve;
+pub mod structured_solve;
 pub mod table;
 pub mod vec3;
 

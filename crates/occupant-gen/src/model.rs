@@ -45,6 +45,9 @@ pub struct Model {
     /// CG accelerations (inertial) and body-axis angular accelerations of every body
     /// for given q̈: the time derivatives of `velocity` and `omega`, hoisted.
     pub accelerations: [Part; 2],
+    /// The partial-velocity blocks of the structured solve (`Dynamics::solve_blocks`,
+    /// hoisted).
+    pub solve_blocks: Vec<ExprId>,
     /// The same G before hoisting (for op counts including parameter work).
     pub g_upper_raw: Vec<ExprId>,
     /// The same f before hoisting.
@@ -102,6 +105,7 @@ struct Raw {
     em: Vec<ExprId>,
     acc: Vec<ExprId>,
     alpha: Vec<ExprId>,
+    blocks: Vec<ExprId>,
 }
 
 impl Raw {
@@ -121,6 +125,7 @@ impl Raw {
             &self.em,
             &self.acc,
             &self.alpha,
+            &self.blocks,
         ] {
             all.extend(part);
         }
@@ -167,6 +172,7 @@ impl Model {
             em,
             acc,
             alpha,
+            blocks: dy.solve_blocks.clone(),
         };
         let derived = cx.hoist(&raw.all(&dy.f_free), &kin.p.all, "d");
         let mut it = derived.roots.iter().copied();
@@ -193,6 +199,7 @@ impl Model {
             part("acceleration", take(raw.acc.len())),
             part("alpha", take(raw.alpha.len())),
         ];
+        let solve_blocks = take(raw.blocks.len());
         Model {
             cx,
             layout,
@@ -206,6 +213,7 @@ impl Model {
             energy_momentum,
             qdd,
             accelerations,
+            solve_blocks,
             g_upper_raw: raw.g_upper,
             f_free_raw: dy.f_free,
             kinetic_raw: dy.kinetic,

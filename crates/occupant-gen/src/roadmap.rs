@@ -126,7 +126,8 @@ fn op_counts(m: &Model, ops: &[FunctionOps], solve: &SparseSolve) -> Vec<String>
         "| function | before CSE | after CSE | add | mul | div | neg | trig | sqrt | lets |".into(),
         "|---|---|---|---|---|---|---|---|---|---|".into(),
     ];
-    for (name, before, after, lets) in ops.iter().filter(|o| o.0 != "solve") {
+    let solves = ["solve", "solve_structured"];
+    for (name, before, after, lets) in ops.iter().filter(|o| !solves.contains(&o.0.as_str())) {
         h.push(format!(
             "| `{name}` | {} | {} | {} | {} | {} | {} | {} | {} | {lets} |",
             before.total(),
@@ -155,6 +156,18 @@ fn op_counts(m: &Model, ops: &[FunctionOps], solve: &SparseSolve) -> Vec<String>
             sparse.mul,
             sparse.div,
             dense.total()
+        ));
+    }
+    if let Some((_, _, structured, lets)) = ops.iter().find(|o| o.0 == "solve_structured") {
+        h.push(String::new());
+        h.push(format!(
+            "`solve_structured` (the tree's 3 × 3 blocks from the tips in, the base body 6 × 6; \
+             linear in n): {} ops ({} add, {} mul, {} div; {lets} lets), with the blocks \
+             `dynamics_measures` writes.",
+            structured.total(),
+            structured.add,
+            structured.mul,
+            structured.div,
         ));
     }
     h

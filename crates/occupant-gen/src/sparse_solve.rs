@@ -128,7 +128,7 @@ pub fn sparse_solve(n: usize, zero: &[bool], root: &[usize]) -> SparseSolve {
     clippy::type_complexity,
     reason = "the three factors, named at the call"
 )]
-fn factor(
+pub(crate) fn factor(
     cx: &mut Context,
     n: usize,
     a: impl Fn(usize, usize) -> ExprId,

@@ -11,6 +11,7 @@ use codegen::{Context, EmitError, ExprId, OpCounts};
 
 use crate::model::Model;
 use crate::sparse_solve::{SparseSolve, sparse_solve};
+use crate::structured_solve::{StructuredSolve, structured_solve};
 
 /// How the slots of one output are named in the audit (the roadmap's names).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -39,6 +40,10 @@ pub enum Slots {
     Accelerations,
     /// One per pivot of `SOLVE_ORDER`.
     Pivots,
+    /// The structured solve's partial-velocity blocks, nine per block (column by column).
+    SolveBlocks,
+    /// One per pivot of `STRUCTURED_ORDER`.
+    StructuredPivots,
 }
 
 /// Which expression context a function's expressions live in.
@@ -48,6 +53,8 @@ pub enum Source {
     Model,
     /// The sparse solve's own context ([`SparseSolve::cx`]).
     Solve,
+    /// The structured solve's own context ([`StructuredSolve::cx`]).
+    Structured,
 }
 
 /// One kernel function as data.
@@ -85,15 +92,23 @@ pub struct FunctionTable {
     pub functions: Vec<KernelFunction>,
     /// The sparse solve (its context holds `solve`'s expressions).
     pub solve: SparseSolve,
+    /// The structured solve (its context holds `solve_structured`'s expressions).
+    pub structured: StructuredSolve,
 }
 
 impl FunctionTable {
     /// The table of a derived model.
     pub fn new(m: &Model) -> Self {
         let solve = solve_for(m);
+        let structured = structured_solve(m.layout.n);
         let mut functions = model_functions(m);
         functions.push(solve_function(&solve));
-        FunctionTable { functions, solve }
+        functions.push(structured_function(&structured));
+        FunctionTable {
+            functions,
+            solve,
+            structured,
+        }
     }
 
     /// The expression context of `f`.
@@ -101,6 +116,7 @@ impl FunctionTable {
         match f.source {
             Source::Model => &m.cx,
             Source::Solve => &self.solve.cx,
+            Source::Structured => &self.structured.cx,
         }
     }
 
@@ -122,7 +138,7 @@ impl FunctionTable {
                     emit::emit_function_with(self.context(m, spec), &spec.function, &options)?;
                 let ops_before = match spec.source {
                     Source::Model => emitted.ops_before_cse,
-                    Source::Solve => dense_solve_ops(m.layout.nq())?,
+                    Source::Solve | Source::Structured => dense_solve_ops(m.layout.nq())?,
                 };
                 Ok(Emitted {
                     spec,
@@ -237,6 +253,10 @@ const SECTION_ALPHA: &str =
 const SECTION_ENERGY: &str =
     "kinetic and gravity energy, linear and angular momentum about the origin (seed 6.15, 6.16)";
 const SECTION_SOLVE: &str = "LDLᵀ of G in SOLVE_ORDER with its structural zeros dropped, then L y = Pᵀ b, z = y / D, Lᵀ x' = z, x = P x' (seed 5.1–5.2)";
+const SECTION_BLOCKS: &str = "partial-velocity blocks of the structured solve: P_j = w × σ_j per torso joint, C_h = w × ν and R = A_1ᵀ for the neck (seed 4.4, 4.5.4)";
+const SECTION_STRUCTURED: &str = "tips inward: G'_kk = G_kk − Pᵀ Δ P, w = G_xk − Δ P, Δ += w G'⁻¹ wᵀ, c += w G'⁻¹ f'; base body 6 × 6; accelerations outward (seed 5.1–5.2)";
+const SECTION_STRUCTURED_PIVOT: &str =
+    "pivots: the D of every block's LDLᵀ (G is positive definite exactly when all are positive)";
 const SECTION_PIVOT: &str =
     "pivots: the D of LDLᵀ (G is positive definite exactly when all are positive)";
 
@@ -357,7 +377,8 @@ fn equation_functions(x: &Parts<'_>) -> Vec<KernelFunction> {
                 "one pass over q: each measure's value, its gradient on its joint's columns",
                 "(`JOINT_VECTORS`) and the squared radius below which that gradient does not exist",
                 "(the runtime then uses its guarded code), against the elastic reference `r0` = c(0)",
-                "per torso joint, n(0), u(0); `v` as in `joint_vectors`. What the right-hand side calls.",
+                "per torso joint, n(0), u(0); `v` as in `joint_vectors`; `blocks` the partial-velocity",
+                "blocks `solve_structured` reads. What the right-hand side calls.",
             ],
             [x.state(), vec![input("r0", &m.measures.reference)]].concat(),
             vec![
@@ -377,8 +398,14 @@ fn equation_functions(x: &Parts<'_>) -> Vec<KernelFunction> {
                     SECTION_RADIUS,
                     Slots::MeasureRadii,
                 ),
+                out(
+                    "blocks",
+                    &m.solve_blocks,
+                    SECTION_BLOCKS,
+                    Slots::SolveBlocks,
+                ),
             ],
-            &["grad", "radius", "value", "v", "f", "g"],
+            &["grad", "radius", "value", "v", "f", "g", "blocks"],
             PROVENANCE_DYNAMICS_MEASURES,
         ),
     ]
@@ -475,6 +502,31 @@ fn solve_function(s: &SparseSolve) -> KernelFunction {
         source: Source::Solve,
     }
 }
+
+/// `solve_structured`, with section labels on its outputs.
+fn structured_function(s: &StructuredSolve) -> KernelFunction {
+    let mut function = s.function.clone();
+    let sections = [SECTION_STRUCTURED, SECTION_STRUCTURED_PIVOT];
+    for (o, label) in function.outputs.iter_mut().zip(sections) {
+        o.section = Some(label.to_owned());
+    }
+    KernelFunction {
+        function,
+        slots: vec![Slots::Accelerations, Slots::StructuredPivots],
+        options: EmitOptions::default(),
+        provenance: PROVENANCE_STRUCTURED,
+        source: Source::Structured,
+    }
+}
+
+const PROVENANCE_STRUCTURED: &str = "G q̈ = b (5.1–5.2) by the model's tree: every Euler triple is inertial, so torso j's \
+     rates move every body below its lower joint by one block P_j and G's coupling of a \
+     body with any body inboard is P_iᵀ w_k. Eliminating the bodies from the tips inward \
+     (3 × 3 each) keeps that form with the mass below replaced by a 3 × 3 translational \
+     articulated inertia; the base body (translations and torso 1) takes the branches' \
+     deficits through C = [I | P] and is solved 6 × 6; the accelerations follow outward. \
+     Linear in n. `pivot` are the LDLᵀ pivots of every block (Schur complements: G is \
+     positive definite exactly when all are positive).";
 
 const PROVENANCE_DERIVED: &str = "Parameter-only parts of the rotational and translational kinetic-energy terms \
      (4.4.1, 4.4.2, 4.5.1, 4.5.2): masses carried below each joint, composite first \

@@ -205,6 +205,13 @@ pub struct KernelLayout {
     pub dynamics_ops: OpCounts,
     /// Op counts of [`Kernel::solve`].
     pub solve_ops: OpCounts,
+    /// Pivot order of [`Kernel::solve_structured`]: pivot k is coordinate
+    /// `structured_order[k]`.
+    pub structured_order: &'static [usize],
+    /// Length of the partial-velocity blocks ([`MeasureOutputs::solve_blocks`]).
+    pub solve_blocks_len: usize,
+    /// Op counts of [`Kernel::solve_structured`].
+    pub structured_ops: OpCounts,
 }
 
 impl KernelLayout {
@@ -332,6 +339,8 @@ pub struct MeasureOutputs<'a> {
     pub gradients: &'a mut [f64],
     /// Squared radius per measure: its gradient exists where this is positive.
     pub radii: &'a mut [f64],
+    /// The partial-velocity blocks [`Kernel::solve_structured`] reads.
+    pub solve_blocks: &'a mut [f64],
 }
 
 /// What [`Kernel::bodies`] writes, 3 components per body (torso 1..n, then the head).
@@ -365,6 +374,19 @@ pub trait Kernel: Sync {
     /// structural zeros must be zero), with the pivots in elimination order. G is
     /// positive definite exactly when every pivot is positive.
     fn solve(&self, g: &[f64], b: &[f64], x: &mut [f64], pivot: &mut [f64]);
+    /// `x = G⁻¹ b` by the tree's structure (linear in n): one 3 × 3 elimination per
+    /// body from the tips in, then the base body's 6 × 6, with `blocks` the
+    /// partial-velocity blocks [`Kernel::dynamics_measures`] writes. For the full G only
+    /// (no coordinate prescribed); pivot k belongs to coordinate `structured_order[k]`,
+    /// and G is positive definite exactly when every pivot is positive.
+    fn solve_structured(
+        &self,
+        g: &[f64],
+        b: &[f64],
+        blocks: &[f64],
+        x: &mut [f64],
+        pivot: &mut [f64],
+    );
     /// Joint vectors and their Jacobians.
     fn joint_vectors(&self, q: &[f64], p: &Parameters, v: &mut [f64], jac: &mut [f64]);
     /// [`Kernel::dynamics`] and, in the same pass over q, every deformation measure:

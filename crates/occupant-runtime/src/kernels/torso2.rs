@@ -99,7 +99,7 @@
 //! | `derived` | 54 | 44 | 14 | 30 | 0 | 0 | 0 | 0 | 8 |
 //! | `dynamics` | 71626 | 1186 | 420 | 740 | 0 | 8 | 18 | 0 | 248 |
 //! | `joint_vectors` | 17306 | 1044 | 394 | 621 | 0 | 11 | 18 | 0 | 211 |
-//! | `dynamics_measures` | 541248 | 2490 | 882 | 1501 | 52 | 19 | 29 | 7 | 512 |
+//! | `dynamics_measures` | 543732 | 2490 | 882 | 1501 | 52 | 19 | 29 | 7 | 512 |
 //! | `measure_values` | 10776 | 414 | 138 | 236 | 0 | 4 | 29 | 7 | 102 |
 //! | `bodies` | 1914 | 400 | 149 | 233 | 0 | 0 | 18 | 0 | 98 |
 //! | `accelerations` | 4668 | 798 | 305 | 475 | 0 | 0 | 18 | 0 | 178 |
@@ -107,6 +107,8 @@
 //!
 //! `solve` (sparse LDLᵀ, 80 of 105 strict-upper entries of G nonzero, 83 in L): 1187 ops
 //! (494 add, 678 mul, 15 div; 234 lets) against 1780 for a dense LDLᵀ of the same size.
+//!
+//! `solve_structured` (the tree's 3 × 3 blocks from the tips in, the base body 6 × 6; linear in n): 997 ops (446 add, 536 mul, 15 div; 204 lets), with the blocks `dynamics_measures` writes.
 
 /// Number of torso elements.
 pub const N_TORSO: usize = 2;
@@ -131,6 +133,9 @@ pub const MEASURE_COUNT: usize = 14;
 pub const MEASURE_GRADIENT_LEN: usize = 111;
 /// Elastic-reference inputs of `dynamics_measures` and `measure_values`.
 pub const ELASTIC_REFERENCE_LEN: usize = 9;
+/// Partial-velocity blocks `dynamics_measures` writes for `solve_structured`
+/// (9 per block: P_1..P_{n-1}, C_h, R).
+pub const SOLVE_BLOCKS_LEN: usize = 27;
 /// Generalized coordinates in order (see the roadmap).
 pub const COORDINATE_NAMES: [&str; NQ] = [
     "x_1",
@@ -520,6 +525,12 @@ pub const LAW_SITES: [crate::kernel::LawSite; 5] = [
 /// The order in which `solve` eliminates the coordinates (pivot k is coordinate
 /// `SOLVE_ORDER[k]`): minimum degree on G's structural pattern.
 pub const SOLVE_ORDER: [usize; NQ] = [12, 8, 7, 6, 14, 13, 11, 10, 9, 5, 4, 3, 2, 1, 0];
+/// The coordinate of each pivot of `solve_structured` (pivot k is coordinate
+/// `STRUCTURED_ORDER[k]`): the torso chain's elements from the tip in, the head and
+/// neck, then the base body.
+pub const STRUCTURED_ORDER: [usize; NQ] = [
+    6, 7, 8, 9, 10, 11, 12, 13, 14, 0, 1, 2, 3, 4, 5,
+];
 /// Structurally nonzero entries of G's strict upper triangle.
 pub const G_NONZEROS: usize = 80;
 /// Structurally nonzero entries of the factor L below its diagonal (fill included).
@@ -545,8 +556,11 @@ pub static LAYOUT: crate::kernel::KernelLayout = crate::kernel::KernelLayout {
     elastic_reference_len: ELASTIC_REFERENCE_LEN,
     law_sites: &LAW_SITES,
     solve_order: &SOLVE_ORDER,
+    structured_order: &STRUCTURED_ORDER,
+    solve_blocks_len: SOLVE_BLOCKS_LEN,
     dynamics_ops: DYNAMICS_OPS,
     solve_ops: SOLVE_OPS,
+    structured_ops: SOLVE_STRUCTURED_OPS,
 };
 /// The generated kernel for n = 2 torso elements.
 pub struct Torso2;
@@ -579,6 +593,23 @@ impl crate::kernel::Kernel for Torso2 {
     fn solve(&self, g: &[f64], b: &[f64], x: &mut [f64], pivot: &mut [f64]) {
         use crate::kernel::{fixed, fixed_mut};
         solve(fixed(g), fixed(b), fixed_mut(x), fixed_mut(pivot));
+    }
+    fn solve_structured(
+        &self,
+        g: &[f64],
+        b: &[f64],
+        blocks: &[f64],
+        x: &mut [f64],
+        pivot: &mut [f64],
+    ) {
+        use crate::kernel::{fixed, fixed_mut};
+        solve_structured(
+            fixed(g),
+            fixed(b),
+            fixed(blocks),
+            fixed_mut(x),
+            fixed_mut(pivot),
+        );
     }
     fn joint_vectors(
         &self,
@@ -619,6 +650,7 @@ impl crate::kernel::Kernel for Torso2 {
             fixed_mut(out.values),
             fixed_mut(out.gradients),
             fixed_mut(out.radii),
+            fixed_mut(out.solve_blocks),
         );
     }
     fn measure_values(
@@ -1710,13 +1742,14 @@ pub const DYNAMICS_MEASURES_OPS: crate::kernel::OpCounts = crate::kernel::OpCoun
 /// one pass over q: each measure's value, its gradient on its joint's columns
 /// (`JOINT_VECTORS`) and the squared radius below which that gradient does not exist
 /// (the runtime then uses its guarded code), against the elastic reference `r0` = c(0)
-/// per torso joint, n(0), u(0); `v` as in `joint_vectors`. What the right-hand side calls.
+/// per torso joint, n(0), u(0); `v` as in `joint_vectors`; `blocks` the partial-velocity
+/// blocks `solve_structured` reads. What the right-hand side calls.
 ///
 /// # Operation counts
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 95382 | 222913 | 290 | 23 | 222492 | 148 | 541248 |
+/// | before CSE | 95844 | 223936 | 290 | 23 | 223491 | 148 | 543732 |
 /// | after CSE | 882 | 1501 | 52 | 19 | 29 | 7 | 2490 |
 ///
 /// 512 `let` statements.
@@ -1732,6 +1765,7 @@ pub fn dynamics_measures(
     value: &mut [f64; 14],
     grad: &mut [f64; 111],
     radius: &mut [f64; 14],
+    blocks: &mut [f64; 27],
 ) {
     let psi_1 = q[3];
     let theta_1 = q[4];
@@ -2691,6 +2725,35 @@ pub fn dynamics_measures(
     g[117] = m_h;
     g[118] = 0.0;
     g[119] = m_h;
+    // partial-velocity blocks of the structured solve: P_j = w × σ_j per torso joint, C_h = w ×
+    // ν and R = A_1ᵀ for the neck (seed 4.4, 4.5.4)
+    blocks[0] = t469;
+    blocks[1] = t470;
+    blocks[2] = t471;
+    blocks[3] = t475;
+    blocks[4] = t476;
+    blocks[5] = t477;
+    blocks[6] = t481;
+    blocks[7] = t482;
+    blocks[8] = t483;
+    blocks[9] = t472;
+    blocks[10] = t473;
+    blocks[11] = t474;
+    blocks[12] = t478;
+    blocks[13] = t479;
+    blocks[14] = t480;
+    blocks[15] = t484;
+    blocks[16] = t485;
+    blocks[17] = t486;
+    blocks[18] = t115;
+    blocks[19] = t116;
+    blocks[20] = t117;
+    blocks[21] = t142;
+    blocks[22] = t143;
+    blocks[23] = t144;
+    blocks[24] = t17;
+    blocks[25] = t25;
+    blocks[26] = t27;
 }
 pub const MEASURE_VALUES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     add: 138,
@@ -4176,4 +4239,405 @@ pub fn solve(g: &[f64; 120], b: &[f64; 15], x: &mut [f64; 15], pivot: &mut [f64;
     pivot[12] = t152;
     pivot[13] = t194;
     pivot[14] = t199;
+}
+pub const SOLVE_STRUCTURED_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
+    add: 446,
+    mul: 536,
+    div: 15,
+    neg: 0,
+    trig: 0,
+    sqrt: 0,
+};
+/// `x = G⁻¹ b` by the tree's structure (one 3 × 3 elimination per body from the tips in,
+/// then the base body's 6 × 6; linear in n), with `blocks` the partial-velocity blocks
+/// `dynamics_measures` writes. `pivot[k]` is the k-th pivot (of coordinate
+/// `STRUCTURED_ORDER[k]`): G is positive definite exactly when every pivot is positive.
+/// For the full G only (no coordinate prescribed).
+///
+/// # Operation counts
+///
+/// | | add | mul | div | neg | trig | sqrt | total |
+/// |---|---|---|---|---|---|---|---|
+/// | before CSE | 3632089153618 | 12413768742088 | 6284091839483 | 0 | 0 | 0 | 22329949735189 |
+/// | after CSE | 446 | 536 | 15 | 0 | 0 | 0 | 997 |
+///
+/// 204 `let` statements.
+pub fn solve_structured(
+    g: &[f64; 120],
+    b: &[f64; 15],
+    blocks: &[f64; 27],
+    x: &mut [f64; 15],
+    pivot: &mut [f64; 15],
+) {
+    let g_0 = g[0];
+    let g_1 = g[1];
+    let g_2 = g[2];
+    let g_3 = g[3];
+    let g_4 = g[4];
+    let g_5 = g[5];
+    let g_6 = g[6];
+    let g_7 = g[7];
+    let g_8 = g[8];
+    let g_9 = g[9];
+    let g_10 = g[10];
+    let g_11 = g[11];
+    let g_12 = g[12];
+    let g_13 = g[13];
+    let g_14 = g[14];
+    let g_15 = g[15];
+    let g_16 = g[16];
+    let g_17 = g[17];
+    let g_18 = g[18];
+    let g_19 = g[19];
+    let g_20 = g[20];
+    let g_21 = g[21];
+    let g_22 = g[22];
+    let g_23 = g[23];
+    let g_24 = g[24];
+    let g_25 = g[25];
+    let g_26 = g[26];
+    let g_27 = g[27];
+    let g_28 = g[28];
+    let g_29 = g[29];
+    let g_30 = g[30];
+    let g_31 = g[31];
+    let g_32 = g[32];
+    let g_33 = g[33];
+    let g_34 = g[34];
+    let g_35 = g[35];
+    let g_36 = g[36];
+    let g_37 = g[37];
+    let g_38 = g[38];
+    let g_39 = g[39];
+    let g_40 = g[40];
+    let g_41 = g[41];
+    let g_42 = g[42];
+    let g_43 = g[43];
+    let g_44 = g[44];
+    let g_54 = g[54];
+    let g_55 = g[55];
+    let g_65 = g[65];
+    let g_75 = g[75];
+    let g_76 = g[76];
+    let g_77 = g[77];
+    let g_84 = g[84];
+    let g_85 = g[85];
+    let g_92 = g[92];
+    let g_99 = g[99];
+    let g_100 = g[100];
+    let g_101 = g[101];
+    let g_105 = g[105];
+    let g_106 = g[106];
+    let g_110 = g[110];
+    let g_114 = g[114];
+    let g_115 = g[115];
+    let g_116 = g[116];
+    let g_117 = g[117];
+    let g_118 = g[118];
+    let g_119 = g[119];
+    let b_0 = b[0];
+    let b_1 = b[1];
+    let b_2 = b[2];
+    let b_3 = b[3];
+    let b_4 = b[4];
+    let b_5 = b[5];
+    let b_6 = b[6];
+    let b_7 = b[7];
+    let b_8 = b[8];
+    let b_9 = b[9];
+    let b_10 = b[10];
+    let b_11 = b[11];
+    let b_12 = b[12];
+    let b_13 = b[13];
+    let b_14 = b[14];
+    let blocks_0 = blocks[0];
+    let blocks_1 = blocks[1];
+    let blocks_2 = blocks[2];
+    let blocks_3 = blocks[3];
+    let blocks_4 = blocks[4];
+    let blocks_5 = blocks[5];
+    let blocks_6 = blocks[6];
+    let blocks_7 = blocks[7];
+    let blocks_8 = blocks[8];
+    let blocks_9 = blocks[9];
+    let blocks_10 = blocks[10];
+    let blocks_11 = blocks[11];
+    let blocks_12 = blocks[12];
+    let blocks_13 = blocks[13];
+    let blocks_14 = blocks[14];
+    let blocks_15 = blocks[15];
+    let blocks_16 = blocks[16];
+    let blocks_17 = blocks[17];
+    let blocks_18 = blocks[18];
+    let blocks_19 = blocks[19];
+    let blocks_20 = blocks[20];
+    let blocks_21 = blocks[21];
+    let blocks_22 = blocks[22];
+    let blocks_23 = blocks[23];
+    let blocks_24 = blocks[24];
+    let blocks_25 = blocks[25];
+    let blocks_26 = blocks[26];
+    // tips inward: G'_kk = G_kk − Pᵀ Δ P, w = G_xk − Δ P, Δ += w G'⁻¹ wᵀ, c += w G'⁻¹ f'; base
+    // body 6 × 6; accelerations outward (seed 5.1–5.2)
+    let t1 = 1.0 / g_75;
+    let t2 = g_77 * t1;
+    let t3 = g_76 * t1;
+    let t4 = g_75 * t3;
+    let t5 = g_84 - t3 * t4;
+    let t6 = 1.0 / t5;
+    let t7 = t6 * (g_85 - t2 * t4);
+    let t8 = g_92 - (t2 * (g_75 * t2) + t7 * (t5 * t7));
+    let t9 = 1.0 / t8;
+    let t10 = b_7 - b_6 * t3;
+    let t11 = t9 * (b_8 - (b_6 * t2 + t7 * t10));
+    let t12 = t6 * t10 - t7 * t11;
+    let t13 = b_6 * t1 - (t3 * t12 + t2 * t11);
+    let t14 = g_8 * t11 + (g_6 * t13 + g_7 * t12);
+    let t15 = 1.0 / g_99;
+    let t16 = g_101 * t15;
+    let t17 = g_100 * t15;
+    let t18 = g_99 * t17;
+    let t19 = g_105 - t17 * t18;
+    let t20 = 1.0 / t19;
+    let t21 = t20 * (g_106 - t16 * t18);
+    let t22 = g_110 - (t16 * (g_99 * t16) + t21 * (t19 * t21));
+    let t23 = 1.0 / t22;
+    let t24 = b_10 - b_9 * t17;
+    let t25 = t23 * (b_11 - (b_9 * t16 + t21 * t24));
+    let t26 = t20 * t24 - t21 * t25;
+    let t27 = b_9 * t15 - (t17 * t26 + t16 * t25);
+    let t28 = g_11 * t25 + (g_9 * t27 + g_10 * t26);
+    let t29 = g_10 - g_9 * t17;
+    let t30 = t23 * (g_11 - (g_9 * t16 + t21 * t29));
+    let t31 = t20 * t29 - t21 * t30;
+    let t32 = g_9 * t15 - (t17 * t31 + t16 * t30);
+    let t33 = g_38 * t30 + (g_36 * t32 + g_37 * t31);
+    let t34 = g_11 * t30 + (g_9 * t32 + g_10 * t31);
+    let t35 = g_25 * t30 + (g_23 * t32 + g_24 * t31);
+    let t36 = blocks_26 * t33 + (blocks_24 * t34 + blocks_25 * t35);
+    let t37 = g_14 - t36;
+    let t38 = g_37 - g_36 * t17;
+    let t39 = t23 * (g_38 - (g_36 * t16 + t21 * t38));
+    let t40 = t20 * t38 - t21 * t39;
+    let t41 = g_36 * t15 - (t17 * t40 + t16 * t39);
+    let t42 = g_38 * t39 + (g_36 * t41 + g_37 * t40);
+    let t43 = g_24 - g_23 * t17;
+    let t44 = t23 * (g_25 - (g_23 * t16 + t21 * t43));
+    let t45 = t20 * t43 - t21 * t44;
+    let t46 = g_23 * t15 - (t17 * t45 + t16 * t44);
+    let t47 = g_38 * t44 + (g_36 * t46 + g_37 * t45);
+    let t48 = blocks_26 * t42 + (blocks_24 * t33 + blocks_25 * t47);
+    let t49 = g_25 * t44 + (g_23 * t46 + g_24 * t45);
+    let t50 = blocks_26 * t47 + (blocks_24 * t35 + blocks_25 * t49);
+    let t51 = blocks_20 * t42 + (blocks_18 * t33 + blocks_19 * t47);
+    let t52 = blocks_20 * t33 + (blocks_18 * t34 + blocks_19 * t35);
+    let t53 = blocks_20 * t47 + (blocks_18 * t35 + blocks_19 * t49);
+    let t54 = g_114 - (blocks_20 * t51 + (blocks_18 * t52 + blocks_19 * t53));
+    let t55 = 1.0 / t54;
+    let t56 = (g_116 - (blocks_20 * t48 + (blocks_18 * t36 + blocks_19 * t50))) * t55;
+    let t57 = blocks_23 * t42 + (blocks_21 * t33 + blocks_22 * t47);
+    let t58 = blocks_23 * t33 + (blocks_21 * t34 + blocks_22 * t35);
+    let t59 = blocks_23 * t47 + (blocks_21 * t35 + blocks_22 * t49);
+    let t60 = (g_115 - (blocks_20 * t57 + (blocks_18 * t58 + blocks_19 * t59))) * t55;
+    let t61 = t54 * t60;
+    let t62 = g_117 - (blocks_23 * t57 + (blocks_21 * t58 + blocks_22 * t59))
+        - t60 * t61;
+    let t63 = 1.0 / t62;
+    let t64 = t63
+        * (g_118 - (blocks_23 * t48 + (blocks_21 * t36 + blocks_22 * t50)) - t56 * t61);
+    let t65 = g_119 - (blocks_26 * t48 + (blocks_24 * t36 + blocks_25 * t50))
+        - (t56 * (t54 * t56) + t64 * (t62 * t64));
+    let t66 = 1.0 / t65;
+    let t67 = g_38 * t25 + (g_36 * t27 + g_37 * t26);
+    let t68 = g_25 * t25 + (g_23 * t27 + g_24 * t26);
+    let t69 = b_12 - (blocks_20 * t67 + (blocks_18 * t28 + blocks_19 * t68));
+    let t70 = b_13 - (blocks_23 * t67 + (blocks_21 * t28 + blocks_22 * t68)) - t69 * t60;
+    let t71 = t66
+        * (b_14 - (blocks_26 * t67 + (blocks_24 * t28 + blocks_25 * t68))
+            - (t69 * t56 + t64 * t70));
+    let t72 = g_12 - t52;
+    let t73 = t63 * t70 - t64 * t71;
+    let t74 = t69 * t55 - (t60 * t73 + t56 * t71);
+    let t75 = g_13 - t58;
+    let t76 = t28 + (t37 * t71 + (t72 * t74 + t75 * t73));
+    let t77 = b_0 - t14 - t76;
+    let t78 = g_7 - g_6 * t3;
+    let t79 = t9 * (g_8 - (g_6 * t2 + t7 * t78));
+    let t80 = t6 * t78 - t7 * t79;
+    let t81 = g_6 * t1 - (t3 * t80 + t2 * t79);
+    let t82 = g_8 * t79 + (g_6 * t81 + g_7 * t80);
+    let t83 = t75 - t72 * t60;
+    let t84 = t66 * (t37 - (t72 * t56 + t64 * t83));
+    let t85 = t63 * t83 - t64 * t84;
+    let t86 = t72 * t55 - (t60 * t85 + t56 * t84);
+    let t87 = t34 + (t37 * t84 + (t72 * t86 + t75 * t85));
+    let t88 = g_0 - t82 - t87;
+    let t89 = 1.0 / t88;
+    let t90 = g_35 * t79 + (g_33 * t81 + g_34 * t80);
+    let t91 = g_22 * t79 + (g_20 * t81 + g_21 * t80);
+    let t92 = blocks_8 * t90 + (blocks_6 * t82 + blocks_7 * t91);
+    let t93 = g_41 - t48;
+    let t94 = g_39 - t51;
+    let t95 = g_40 - t57;
+    let t96 = t33 + (t93 * t84 + (t94 * t86 + t95 * t85));
+    let t97 = g_28 - t50;
+    let t98 = g_26 - t53;
+    let t99 = g_27 - t59;
+    let t100 = t35 + (t97 * t84 + (t98 * t86 + t99 * t85));
+    let t101 = blocks_17 * t96 + (blocks_15 * t87 + blocks_16 * t100);
+    let t102 = (g_5 - t92 - t101) * t89;
+    let t103 = g_34 - g_33 * t3;
+    let t104 = t9 * (g_35 - (g_33 * t2 + t7 * t103));
+    let t105 = t6 * t103 - t7 * t104;
+    let t106 = g_33 * t1 - (t3 * t105 + t2 * t104);
+    let t107 = g_35 * t104 + (g_33 * t106 + g_34 * t105);
+    let t108 = g_21 - g_20 * t3;
+    let t109 = t9 * (g_22 - (g_20 * t2 + t7 * t108));
+    let t110 = t6 * t108 - t7 * t109;
+    let t111 = g_20 * t1 - (t3 * t110 + t2 * t109);
+    let t112 = g_35 * t109 + (g_33 * t111 + g_34 * t110);
+    let t113 = blocks_8 * t107 + (blocks_6 * t90 + blocks_7 * t112);
+    let t114 = g_22 * t109 + (g_20 * t111 + g_21 * t110);
+    let t115 = blocks_8 * t112 + (blocks_6 * t91 + blocks_7 * t114);
+    let t116 = t95 - t94 * t60;
+    let t117 = t66 * (t93 - (t94 * t56 + t64 * t116));
+    let t118 = t63 * t116 - t64 * t117;
+    let t119 = t94 * t55 - (t60 * t118 + t56 * t117);
+    let t120 = t42 + (t93 * t117 + (t94 * t119 + t95 * t118));
+    let t121 = t99 - t98 * t60;
+    let t122 = t66 * (t97 - (t98 * t56 + t64 * t121));
+    let t123 = t63 * t121 - t64 * t122;
+    let t124 = t98 * t55 - (t60 * t123 + t56 * t122);
+    let t125 = t47 + (t93 * t122 + (t94 * t124 + t95 * t123));
+    let t126 = blocks_17 * t120 + (blocks_15 * t96 + blocks_16 * t125);
+    let t127 = t49 + (t97 * t122 + (t98 * t124 + t99 * t123));
+    let t128 = blocks_17 * t125 + (blocks_15 * t100 + blocks_16 * t127);
+    let t129 = blocks_5 * t107 + (blocks_3 * t90 + blocks_4 * t112);
+    let t130 = blocks_5 * t90 + (blocks_3 * t82 + blocks_4 * t91);
+    let t131 = blocks_5 * t112 + (blocks_3 * t91 + blocks_4 * t114);
+    let t132 = blocks_14 * t120 + (blocks_12 * t96 + blocks_13 * t125);
+    let t133 = blocks_14 * t96 + (blocks_12 * t87 + blocks_13 * t100);
+    let t134 = blocks_14 * t125 + (blocks_12 * t100 + blocks_13 * t127);
+    let t135 = (g_4 - t130 - t133) * t89;
+    let t136 = t88 * t135;
+    let t137 = (g_1 - t91 - t100) * t89;
+    let t138 = t88 * t137;
+    let t139 = g_15 - t114 - t127 - t137 * t138;
+    let t140 = 1.0 / t139;
+    let t141 = t140 * (g_18 - t131 - t134 - t135 * t138);
+    let t142 = t139 * t141;
+    let t143 = (g_2 - t90 - t96) * t89;
+    let t144 = t88 * t143;
+    let t145 = t140 * (g_16 - t112 - t125 - t143 * t138);
+    let t146 = t139 * t145;
+    let t147 = g_29 - t107 - t120 - (t143 * t144 + t145 * t146);
+    let t148 = 1.0 / t147;
+    let t149 = t148 * (g_31 - t129 - t132 - (t135 * t144 + t141 * t146));
+    let t150 = t147 * t149;
+    let t151 = blocks_2 * t107 + (blocks_0 * t90 + blocks_1 * t112);
+    let t152 = blocks_2 * t90 + (blocks_0 * t82 + blocks_1 * t91);
+    let t153 = blocks_2 * t112 + (blocks_0 * t91 + blocks_1 * t114);
+    let t154 = blocks_11 * t120 + (blocks_9 * t96 + blocks_10 * t125);
+    let t155 = blocks_11 * t96 + (blocks_9 * t87 + blocks_10 * t100);
+    let t156 = blocks_11 * t125 + (blocks_9 * t100 + blocks_10 * t127);
+    let t157 = (g_3 - t152 - t155) * t89;
+    let t158 = t140 * (g_17 - t153 - t156 - t157 * t138);
+    let t159 = t148 * (g_30 - t151 - t154 - (t157 * t144 + t158 * t146));
+    let t160 = t147 * t159;
+    let t161 = t88 * t157;
+    let t162 = t139 * t158;
+    let t163 = g_42 - (blocks_2 * t151 + (blocks_0 * t152 + blocks_1 * t153))
+        - (blocks_11 * t154 + (blocks_9 * t155 + blocks_10 * t156))
+        - (t159 * t160 + (t157 * t161 + t158 * t162));
+    let t164 = 1.0 / t163;
+    let t165 = g_43 - (blocks_2 * t129 + (blocks_0 * t130 + blocks_1 * t131))
+        - (blocks_11 * t132 + (blocks_9 * t133 + blocks_10 * t134))
+        - (t149 * t160 + (t135 * t161 + t141 * t162));
+    let t166 = t164 * t165;
+    let t167 = t163 * t166;
+    let t168 = g_54 - (blocks_5 * t129 + (blocks_3 * t130 + blocks_4 * t131))
+        - (blocks_14 * t132 + (blocks_12 * t133 + blocks_13 * t134))
+        - (t135 * t136 + t141 * t142 + (t149 * t150 + t166 * t167));
+    let t169 = 1.0 / t168;
+    let t170 = t140 * (g_19 - t115 - t128 - t102 * t138);
+    let t171 = t148 * (g_32 - t113 - t126 - (t102 * t144 + t170 * t146));
+    let t172 = g_44 - (blocks_2 * t113 + (blocks_0 * t92 + blocks_1 * t115))
+        - (blocks_11 * t126 + (blocks_9 * t101 + blocks_10 * t128))
+        - (t171 * t160 + (t102 * t161 + t170 * t162));
+    let t173 = t164 * t172;
+    let t174 = g_55 - (blocks_5 * t113 + (blocks_3 * t92 + blocks_4 * t115))
+        - (blocks_14 * t126 + (blocks_12 * t101 + blocks_13 * t128))
+        - (t102 * t136 + t170 * t142 + (t171 * t150 + t173 * t167));
+    let t175 = t169 * t174;
+    let t176 = t175 * (t168 * t175)
+        + (t102 * (t88 * t102) + t170 * (t139 * t170)
+            + (t171 * (t147 * t171) + t173 * (t163 * t173)));
+    let t177 = g_65 - (blocks_8 * t113 + (blocks_6 * t92 + blocks_7 * t115))
+        - (blocks_17 * t126 + (blocks_15 * t101 + blocks_16 * t128)) - t176;
+    let t178 = g_35 * t11 + (g_33 * t13 + g_34 * t12);
+    let t179 = g_22 * t11 + (g_20 * t13 + g_21 * t12);
+    let t180 = t67 + (t93 * t71 + (t94 * t74 + t95 * t73));
+    let t181 = t68 + (t97 * t71 + (t98 * t74 + t99 * t73));
+    let t182 = b_1 - t179 - t181 - t77 * t137;
+    let t183 = b_2 - t178 - t180 - (t77 * t143 + t145 * t182);
+    let t184 = b_3 - (blocks_2 * t178 + (blocks_0 * t14 + blocks_1 * t179))
+        - (blocks_11 * t180 + (blocks_9 * t76 + blocks_10 * t181))
+        - (t159 * t183 + (t77 * t157 + t158 * t182));
+    let t185 = b_4 - (blocks_5 * t178 + (blocks_3 * t14 + blocks_4 * t179))
+        - (blocks_14 * t180 + (blocks_12 * t76 + blocks_13 * t181))
+        - (t77 * t135 + t141 * t182 + (t149 * t183 + t166 * t184));
+    let t186 = b_5 - (blocks_8 * t178 + (blocks_6 * t14 + blocks_7 * t179))
+        - (blocks_17 * t180 + (blocks_15 * t76 + blocks_16 * t181))
+        - (t175 * t185 + (t77 * t102 + t170 * t182 + (t171 * t183 + t173 * t184)));
+    let t187 = 1.0 / t177 * t186;
+    let t188 = t169 * t185 - t175 * t187;
+    let t189 = t164 * t184 - (t166 * t188 + t173 * t187);
+    let t190 = t148 * t183 - (t171 * t187 + (t159 * t189 + t149 * t188));
+    let t191 = t140 * t182 - (t145 * t190 + t158 * t189 + (t141 * t188 + t170 * t187));
+    let t192 = t77 * t89
+        - (t102 * t187 + (t137 * t191 + t143 * t190 + (t157 * t189 + t135 * t188)));
+    x[0] = t192;
+    x[1] = t191;
+    x[2] = t190;
+    x[3] = t189;
+    x[4] = t188;
+    x[5] = t187;
+    let t193 = t190 + (blocks_8 * t187 + (blocks_2 * t189 + blocks_5 * t188));
+    let t194 = t192 + (blocks_6 * t187 + (blocks_0 * t189 + blocks_3 * t188));
+    let t195 = t191 + (blocks_7 * t187 + (blocks_1 * t189 + blocks_4 * t188));
+    x[6] = t13 - (t106 * t193 + (t81 * t194 + t111 * t195));
+    x[7] = t12 - (t105 * t193 + (t80 * t194 + t110 * t195));
+    x[8] = t11 - (t104 * t193 + (t79 * t194 + t109 * t195));
+    let t196 = t190 + (blocks_17 * t187 + (blocks_11 * t189 + blocks_14 * t188));
+    let t197 = t192 + (blocks_15 * t187 + (blocks_9 * t189 + blocks_12 * t188));
+    let t198 = t191 + (blocks_16 * t187 + (blocks_10 * t189 + blocks_13 * t188));
+    let t199 = t71 - (t117 * t196 + (t84 * t197 + t122 * t198));
+    let t200 = t74 - (t119 * t196 + (t86 * t197 + t124 * t198));
+    let t201 = t73 - (t118 * t196 + (t85 * t197 + t123 * t198));
+    let t202 = t196 + (blocks_26 * t199 + (blocks_20 * t200 + blocks_23 * t201));
+    let t203 = t197 + (blocks_24 * t199 + (blocks_18 * t200 + blocks_21 * t201));
+    let t204 = t198 + (blocks_25 * t199 + (blocks_19 * t200 + blocks_22 * t201));
+    x[9] = t27 - (t41 * t202 + (t32 * t203 + t46 * t204));
+    x[10] = t26 - (t40 * t202 + (t31 * t203 + t45 * t204));
+    x[11] = t25 - (t39 * t202 + (t30 * t203 + t44 * t204));
+    x[12] = t200;
+    x[13] = t201;
+    x[14] = t199;
+    // pivots: the D of every block's LDLᵀ (G is positive definite exactly when all are
+    // positive)
+    pivot[0] = g_75;
+    pivot[1] = t5;
+    pivot[2] = t8;
+    pivot[3] = g_99;
+    pivot[4] = t19;
+    pivot[5] = t22;
+    pivot[6] = t54;
+    pivot[7] = t62;
+    pivot[8] = t65;
+    pivot[9] = t88;
+    pivot[10] = t139;
+    pivot[11] = t147;
+    pivot[12] = t163;
+    pivot[13] = t168;
+    pivot[14] = t177;
 }

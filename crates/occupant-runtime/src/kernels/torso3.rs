@@ -118,7 +118,7 @@
 //! | `derived` | 104 | 81 | 28 | 53 | 0 | 0 | 0 | 0 | 14 |
 //! | `dynamics` | 125616 | 1631 | 588 | 1010 | 0 | 9 | 24 | 0 | 350 |
 //! | `joint_vectors` | 22823 | 1412 | 533 | 839 | 0 | 16 | 24 | 0 | 278 |
-//! | `dynamics_measures` | 744232 | 3472 | 1241 | 2090 | 71 | 22 | 39 | 9 | 725 |
+//! | `dynamics_measures` | 747583 | 3472 | 1241 | 2090 | 71 | 22 | 39 | 9 | 725 |
 //! | `measure_values` | 14931 | 559 | 187 | 320 | 0 | 4 | 39 | 9 | 138 |
 //! | `bodies` | 3218 | 546 | 206 | 316 | 0 | 0 | 24 | 0 | 144 |
 //! | `accelerations` | 7869 | 1074 | 411 | 639 | 0 | 0 | 24 | 0 | 245 |
@@ -126,6 +126,8 @@
 //!
 //! `solve` (sparse LDLᵀ, 110 of 153 strict-upper entries of G nonzero, 113 in L): 1705 ops
 //! (720 add, 967 mul, 18 div; 316 lets) against 2892 for a dense LDLᵀ of the same size.
+//!
+//! `solve_structured` (the tree's 3 × 3 blocks from the tips in, the base body 6 × 6; linear in n): 1272 ops (573 add, 681 mul, 18 div; 264 lets), with the blocks `dynamics_measures` writes.
 
 /// Number of torso elements.
 pub const N_TORSO: usize = 3;
@@ -150,6 +152,9 @@ pub const MEASURE_COUNT: usize = 19;
 pub const MEASURE_GRADIENT_LEN: usize = 141;
 /// Elastic-reference inputs of `dynamics_measures` and `measure_values`.
 pub const ELASTIC_REFERENCE_LEN: usize = 12;
+/// Partial-velocity blocks `dynamics_measures` writes for `solve_structured`
+/// (9 per block: P_1..P_{n-1}, C_h, R).
+pub const SOLVE_BLOCKS_LEN: usize = 36;
 /// Generalized coordinates in order (see the roadmap).
 pub const COORDINATE_NAMES: [&str; NQ] = [
     "x_1",
@@ -656,6 +661,12 @@ pub const LAW_SITES: [crate::kernel::LawSite; 6] = [
 pub const SOLVE_ORDER: [usize; NQ] = [
     15, 17, 16, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0,
 ];
+/// The coordinate of each pivot of `solve_structured` (pivot k is coordinate
+/// `STRUCTURED_ORDER[k]`): the torso chain's elements from the tip in, the head and
+/// neck, then the base body.
+pub const STRUCTURED_ORDER: [usize; NQ] = [
+    9, 10, 11, 6, 7, 8, 12, 13, 14, 15, 16, 17, 0, 1, 2, 3, 4, 5,
+];
 /// Structurally nonzero entries of G's strict upper triangle.
 pub const G_NONZEROS: usize = 110;
 /// Structurally nonzero entries of the factor L below its diagonal (fill included).
@@ -681,8 +692,11 @@ pub static LAYOUT: crate::kernel::KernelLayout = crate::kernel::KernelLayout {
     elastic_reference_len: ELASTIC_REFERENCE_LEN,
     law_sites: &LAW_SITES,
     solve_order: &SOLVE_ORDER,
+    structured_order: &STRUCTURED_ORDER,
+    solve_blocks_len: SOLVE_BLOCKS_LEN,
     dynamics_ops: DYNAMICS_OPS,
     solve_ops: SOLVE_OPS,
+    structured_ops: SOLVE_STRUCTURED_OPS,
 };
 /// The generated kernel for n = 3 torso elements.
 pub struct Torso3;
@@ -715,6 +729,23 @@ impl crate::kernel::Kernel for Torso3 {
     fn solve(&self, g: &[f64], b: &[f64], x: &mut [f64], pivot: &mut [f64]) {
         use crate::kernel::{fixed, fixed_mut};
         solve(fixed(g), fixed(b), fixed_mut(x), fixed_mut(pivot));
+    }
+    fn solve_structured(
+        &self,
+        g: &[f64],
+        b: &[f64],
+        blocks: &[f64],
+        x: &mut [f64],
+        pivot: &mut [f64],
+    ) {
+        use crate::kernel::{fixed, fixed_mut};
+        solve_structured(
+            fixed(g),
+            fixed(b),
+            fixed(blocks),
+            fixed_mut(x),
+            fixed_mut(pivot),
+        );
     }
     fn joint_vectors(
         &self,
@@ -755,6 +786,7 @@ impl crate::kernel::Kernel for Torso3 {
             fixed_mut(out.values),
             fixed_mut(out.gradients),
             fixed_mut(out.radii),
+            fixed_mut(out.solve_blocks),
         );
     }
     fn measure_values(
@@ -2171,13 +2203,14 @@ pub const DYNAMICS_MEASURES_OPS: crate::kernel::OpCounts = crate::kernel::OpCoun
 /// one pass over q: each measure's value, its gradient on its joint's columns
 /// (`JOINT_VECTORS`) and the squared radius below which that gradient does not exist
 /// (the runtime then uses its guarded code), against the elastic reference `r0` = c(0)
-/// per torso joint, n(0), u(0); `v` as in `joint_vectors`. What the right-hand side calls.
+/// per torso joint, n(0), u(0); `v` as in `joint_vectors`; `blocks` the partial-velocity
+/// blocks `solve_structured` reads. What the right-hand side calls.
 ///
 /// # Operation counts
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 130698 | 307728 | 412 | 28 | 305165 | 201 | 744232 |
+/// | before CSE | 131313 | 309117 | 412 | 28 | 306512 | 201 | 747583 |
 /// | after CSE | 1241 | 2090 | 71 | 22 | 39 | 9 | 3472 |
 ///
 /// 725 `let` statements.
@@ -2193,6 +2226,7 @@ pub fn dynamics_measures(
     value: &mut [f64; 19],
     grad: &mut [f64; 141],
     radius: &mut [f64; 19],
+    blocks: &mut [f64; 36],
 ) {
     let psi_1 = q[3];
     let theta_1 = q[4];
@@ -3502,6 +3536,44 @@ pub fn dynamics_measures(
     g[168] = m_h;
     g[169] = 0.0;
     g[170] = m_h;
+    // partial-velocity blocks of the structured solve: P_j = w × σ_j per torso joint, C_h = w ×
+    // ν and R = A_1ᵀ for the neck (seed 4.4, 4.5.4)
+    blocks[0] = t663;
+    blocks[1] = t664;
+    blocks[2] = t665;
+    blocks[3] = t669;
+    blocks[4] = t670;
+    blocks[5] = t671;
+    blocks[6] = t675;
+    blocks[7] = t676;
+    blocks[8] = t677;
+    blocks[9] = t685;
+    blocks[10] = t686;
+    blocks[11] = t687;
+    blocks[12] = t688;
+    blocks[13] = t689;
+    blocks[14] = t690;
+    blocks[15] = t691;
+    blocks[16] = t692;
+    blocks[17] = t693;
+    blocks[18] = t666;
+    blocks[19] = t667;
+    blocks[20] = t668;
+    blocks[21] = t672;
+    blocks[22] = t673;
+    blocks[23] = t674;
+    blocks[24] = t678;
+    blocks[25] = t679;
+    blocks[26] = t680;
+    blocks[27] = t123;
+    blocks[28] = t124;
+    blocks[29] = t125;
+    blocks[30] = t150;
+    blocks[31] = t151;
+    blocks[32] = t152;
+    blocks[33] = t17;
+    blocks[34] = t25;
+    blocks[35] = t27;
 }
 pub const MEASURE_VALUES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     add: 187,
@@ -5476,4 +5548,506 @@ pub fn solve(g: &[f64; 171], b: &[f64; 18], x: &mut [f64; 18], pivot: &mut [f64;
     pivot[15] = t234;
     pivot[16] = t241;
     pivot[17] = t270;
+}
+pub const SOLVE_STRUCTURED_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
+    add: 573,
+    mul: 681,
+    div: 18,
+    neg: 0,
+    trig: 0,
+    sqrt: 0,
+};
+/// `x = G⁻¹ b` by the tree's structure (one 3 × 3 elimination per body from the tips in,
+/// then the base body's 6 × 6; linear in n), with `blocks` the partial-velocity blocks
+/// `dynamics_measures` writes. `pivot[k]` is the k-th pivot (of coordinate
+/// `STRUCTURED_ORDER[k]`): G is positive definite exactly when every pivot is positive.
+/// For the full G only (no coordinate prescribed).
+///
+/// # Operation counts
+///
+/// | | add | mul | div | neg | trig | sqrt | total |
+/// |---|---|---|---|---|---|---|---|
+/// | before CSE | 13177747182834 | 45039051070311 | 22799596295172 | 0 | 0 | 0 | 81016394548317 |
+/// | after CSE | 573 | 681 | 18 | 0 | 0 | 0 | 1272 |
+///
+/// 264 `let` statements.
+pub fn solve_structured(
+    g: &[f64; 171],
+    b: &[f64; 18],
+    blocks: &[f64; 36],
+    x: &mut [f64; 18],
+    pivot: &mut [f64; 18],
+) {
+    let g_0 = g[0];
+    let g_1 = g[1];
+    let g_2 = g[2];
+    let g_3 = g[3];
+    let g_4 = g[4];
+    let g_5 = g[5];
+    let g_6 = g[6];
+    let g_7 = g[7];
+    let g_8 = g[8];
+    let g_9 = g[9];
+    let g_10 = g[10];
+    let g_11 = g[11];
+    let g_12 = g[12];
+    let g_13 = g[13];
+    let g_14 = g[14];
+    let g_15 = g[15];
+    let g_16 = g[16];
+    let g_17 = g[17];
+    let g_18 = g[18];
+    let g_19 = g[19];
+    let g_20 = g[20];
+    let g_21 = g[21];
+    let g_22 = g[22];
+    let g_23 = g[23];
+    let g_24 = g[24];
+    let g_25 = g[25];
+    let g_26 = g[26];
+    let g_27 = g[27];
+    let g_28 = g[28];
+    let g_29 = g[29];
+    let g_30 = g[30];
+    let g_31 = g[31];
+    let g_32 = g[32];
+    let g_33 = g[33];
+    let g_34 = g[34];
+    let g_35 = g[35];
+    let g_36 = g[36];
+    let g_37 = g[37];
+    let g_38 = g[38];
+    let g_39 = g[39];
+    let g_40 = g[40];
+    let g_41 = g[41];
+    let g_42 = g[42];
+    let g_43 = g[43];
+    let g_44 = g[44];
+    let g_45 = g[45];
+    let g_46 = g[46];
+    let g_47 = g[47];
+    let g_48 = g[48];
+    let g_49 = g[49];
+    let g_50 = g[50];
+    let g_51 = g[51];
+    let g_52 = g[52];
+    let g_53 = g[53];
+    let g_66 = g[66];
+    let g_67 = g[67];
+    let g_80 = g[80];
+    let g_93 = g[93];
+    let g_94 = g[94];
+    let g_95 = g[95];
+    let g_105 = g[105];
+    let g_106 = g[106];
+    let g_116 = g[116];
+    let g_126 = g[126];
+    let g_127 = g[127];
+    let g_128 = g[128];
+    let g_135 = g[135];
+    let g_136 = g[136];
+    let g_143 = g[143];
+    let g_150 = g[150];
+    let g_151 = g[151];
+    let g_152 = g[152];
+    let g_156 = g[156];
+    let g_157 = g[157];
+    let g_161 = g[161];
+    let g_165 = g[165];
+    let g_166 = g[166];
+    let g_167 = g[167];
+    let g_168 = g[168];
+    let g_169 = g[169];
+    let g_170 = g[170];
+    let b_0 = b[0];
+    let b_1 = b[1];
+    let b_2 = b[2];
+    let b_3 = b[3];
+    let b_4 = b[4];
+    let b_5 = b[5];
+    let b_6 = b[6];
+    let b_7 = b[7];
+    let b_8 = b[8];
+    let b_9 = b[9];
+    let b_10 = b[10];
+    let b_11 = b[11];
+    let b_12 = b[12];
+    let b_13 = b[13];
+    let b_14 = b[14];
+    let b_15 = b[15];
+    let b_16 = b[16];
+    let b_17 = b[17];
+    let blocks_0 = blocks[0];
+    let blocks_1 = blocks[1];
+    let blocks_2 = blocks[2];
+    let blocks_3 = blocks[3];
+    let blocks_4 = blocks[4];
+    let blocks_5 = blocks[5];
+    let blocks_6 = blocks[6];
+    let blocks_7 = blocks[7];
+    let blocks_8 = blocks[8];
+    let blocks_9 = blocks[9];
+    let blocks_10 = blocks[10];
+    let blocks_11 = blocks[11];
+    let blocks_12 = blocks[12];
+    let blocks_13 = blocks[13];
+    let blocks_14 = blocks[14];
+    let blocks_15 = blocks[15];
+    let blocks_16 = blocks[16];
+    let blocks_17 = blocks[17];
+    let blocks_18 = blocks[18];
+    let blocks_19 = blocks[19];
+    let blocks_20 = blocks[20];
+    let blocks_21 = blocks[21];
+    let blocks_22 = blocks[22];
+    let blocks_23 = blocks[23];
+    let blocks_24 = blocks[24];
+    let blocks_25 = blocks[25];
+    let blocks_26 = blocks[26];
+    let blocks_27 = blocks[27];
+    let blocks_28 = blocks[28];
+    let blocks_29 = blocks[29];
+    let blocks_30 = blocks[30];
+    let blocks_31 = blocks[31];
+    let blocks_32 = blocks[32];
+    let blocks_33 = blocks[33];
+    let blocks_34 = blocks[34];
+    let blocks_35 = blocks[35];
+    // tips inward: G'_kk = G_kk − Pᵀ Δ P, w = G_xk − Δ P, Δ += w G'⁻¹ wᵀ, c += w G'⁻¹ f'; base
+    // body 6 × 6; accelerations outward (seed 5.1–5.2)
+    let t1 = 1.0 / g_126;
+    let t2 = g_128 * t1;
+    let t3 = g_127 * t1;
+    let t4 = g_126 * t3;
+    let t5 = g_135 - t3 * t4;
+    let t6 = 1.0 / t5;
+    let t7 = t6 * (g_136 - t2 * t4);
+    let t8 = g_143 - (t2 * (g_126 * t2) + t7 * (t5 * t7));
+    let t9 = 1.0 / t8;
+    let t10 = b_10 - b_9 * t3;
+    let t11 = t9 * (b_11 - (b_9 * t2 + t7 * t10));
+    let t12 = t6 * t10 - t7 * t11;
+    let t13 = b_9 * t1 - (t3 * t12 + t2 * t11);
+    let t14 = g_11 * t11 + (g_9 * t13 + g_10 * t12);
+    let t15 = g_10 - g_9 * t3;
+    let t16 = t9 * (g_11 - (g_9 * t2 + t7 * t15));
+    let t17 = t6 * t15 - t7 * t16;
+    let t18 = g_9 * t1 - (t3 * t17 + t2 * t16);
+    let t19 = g_44 * t16 + (g_42 * t18 + g_43 * t17);
+    let t20 = g_11 * t16 + (g_9 * t18 + g_10 * t17);
+    let t21 = g_28 * t16 + (g_26 * t18 + g_27 * t17);
+    let t22 = blocks_17 * t19 + (blocks_15 * t20 + blocks_16 * t21);
+    let t23 = g_8 - t22;
+    let t24 = g_43 - g_42 * t3;
+    let t25 = t9 * (g_44 - (g_42 * t2 + t7 * t24));
+    let t26 = t6 * t24 - t7 * t25;
+    let t27 = g_42 * t1 - (t3 * t26 + t2 * t25);
+    let t28 = g_44 * t25 + (g_42 * t27 + g_43 * t26);
+    let t29 = g_27 - g_26 * t3;
+    let t30 = t9 * (g_28 - (g_26 * t2 + t7 * t29));
+    let t31 = t6 * t29 - t7 * t30;
+    let t32 = g_26 * t1 - (t3 * t31 + t2 * t30);
+    let t33 = g_44 * t30 + (g_42 * t32 + g_43 * t31);
+    let t34 = blocks_17 * t28 + (blocks_15 * t19 + blocks_16 * t33);
+    let t35 = g_28 * t30 + (g_26 * t32 + g_27 * t31);
+    let t36 = blocks_17 * t33 + (blocks_15 * t21 + blocks_16 * t35);
+    let t37 = blocks_11 * t28 + (blocks_9 * t19 + blocks_10 * t33);
+    let t38 = blocks_11 * t19 + (blocks_9 * t20 + blocks_10 * t21);
+    let t39 = blocks_11 * t33 + (blocks_9 * t21 + blocks_10 * t35);
+    let t40 = g_93 - (blocks_11 * t37 + (blocks_9 * t38 + blocks_10 * t39));
+    let t41 = 1.0 / t40;
+    let t42 = (g_95 - (blocks_11 * t34 + (blocks_9 * t22 + blocks_10 * t36))) * t41;
+    let t43 = blocks_14 * t28 + (blocks_12 * t19 + blocks_13 * t33);
+    let t44 = blocks_14 * t19 + (blocks_12 * t20 + blocks_13 * t21);
+    let t45 = blocks_14 * t33 + (blocks_12 * t21 + blocks_13 * t35);
+    let t46 = (g_94 - (blocks_11 * t43 + (blocks_9 * t44 + blocks_10 * t45))) * t41;
+    let t47 = t40 * t46;
+    let t48 = g_105 - (blocks_14 * t43 + (blocks_12 * t44 + blocks_13 * t45))
+        - t46 * t47;
+    let t49 = 1.0 / t48;
+    let t50 = t49
+        * (g_106 - (blocks_14 * t34 + (blocks_12 * t22 + blocks_13 * t36)) - t42 * t47);
+    let t51 = g_116 - (blocks_17 * t34 + (blocks_15 * t22 + blocks_16 * t36))
+        - (t42 * (t40 * t42) + t50 * (t48 * t50));
+    let t52 = 1.0 / t51;
+    let t53 = g_44 * t11 + (g_42 * t13 + g_43 * t12);
+    let t54 = g_28 * t11 + (g_26 * t13 + g_27 * t12);
+    let t55 = b_6 - (blocks_11 * t53 + (blocks_9 * t14 + blocks_10 * t54));
+    let t56 = b_7 - (blocks_14 * t53 + (blocks_12 * t14 + blocks_13 * t54)) - t55 * t46;
+    let t57 = t52
+        * (b_8 - (blocks_17 * t53 + (blocks_15 * t14 + blocks_16 * t54))
+            - (t55 * t42 + t50 * t56));
+    let t58 = g_6 - t38;
+    let t59 = t49 * t56 - t50 * t57;
+    let t60 = t55 * t41 - (t46 * t59 + t42 * t57);
+    let t61 = g_7 - t44;
+    let t62 = t14 + (t23 * t57 + (t58 * t60 + t61 * t59));
+    let t63 = 1.0 / g_150;
+    let t64 = g_152 * t63;
+    let t65 = g_151 * t63;
+    let t66 = g_150 * t65;
+    let t67 = g_156 - t65 * t66;
+    let t68 = 1.0 / t67;
+    let t69 = t68 * (g_157 - t64 * t66);
+    let t70 = g_161 - (t64 * (g_150 * t64) + t69 * (t67 * t69));
+    let t71 = 1.0 / t70;
+    let t72 = b_13 - b_12 * t65;
+    let t73 = t71 * (b_14 - (b_12 * t64 + t69 * t72));
+    let t74 = t68 * t72 - t69 * t73;
+    let t75 = b_12 * t63 - (t65 * t74 + t64 * t73);
+    let t76 = g_14 * t73 + (g_12 * t75 + g_13 * t74);
+    let t77 = g_13 - g_12 * t65;
+    let t78 = t71 * (g_14 - (g_12 * t64 + t69 * t77));
+    let t79 = t68 * t77 - t69 * t78;
+    let t80 = g_12 * t63 - (t65 * t79 + t64 * t78);
+    let t81 = g_47 * t78 + (g_45 * t80 + g_46 * t79);
+    let t82 = g_14 * t78 + (g_12 * t80 + g_13 * t79);
+    let t83 = g_31 * t78 + (g_29 * t80 + g_30 * t79);
+    let t84 = blocks_35 * t81 + (blocks_33 * t82 + blocks_34 * t83);
+    let t85 = g_17 - t84;
+    let t86 = g_46 - g_45 * t65;
+    let t87 = t71 * (g_47 - (g_45 * t64 + t69 * t86));
+    let t88 = t68 * t86 - t69 * t87;
+    let t89 = g_45 * t63 - (t65 * t88 + t64 * t87);
+    let t90 = g_47 * t87 + (g_45 * t89 + g_46 * t88);
+    let t91 = g_30 - g_29 * t65;
+    let t92 = t71 * (g_31 - (g_29 * t64 + t69 * t91));
+    let t93 = t68 * t91 - t69 * t92;
+    let t94 = g_29 * t63 - (t65 * t93 + t64 * t92);
+    let t95 = g_47 * t92 + (g_45 * t94 + g_46 * t93);
+    let t96 = blocks_35 * t90 + (blocks_33 * t81 + blocks_34 * t95);
+    let t97 = g_31 * t92 + (g_29 * t94 + g_30 * t93);
+    let t98 = blocks_35 * t95 + (blocks_33 * t83 + blocks_34 * t97);
+    let t99 = blocks_29 * t90 + (blocks_27 * t81 + blocks_28 * t95);
+    let t100 = blocks_29 * t81 + (blocks_27 * t82 + blocks_28 * t83);
+    let t101 = blocks_29 * t95 + (blocks_27 * t83 + blocks_28 * t97);
+    let t102 = g_165 - (blocks_29 * t99 + (blocks_27 * t100 + blocks_28 * t101));
+    let t103 = 1.0 / t102;
+    let t104 = (g_167 - (blocks_29 * t96 + (blocks_27 * t84 + blocks_28 * t98))) * t103;
+    let t105 = blocks_32 * t90 + (blocks_30 * t81 + blocks_31 * t95);
+    let t106 = blocks_32 * t81 + (blocks_30 * t82 + blocks_31 * t83);
+    let t107 = blocks_32 * t95 + (blocks_30 * t83 + blocks_31 * t97);
+    let t108 = (g_166 - (blocks_29 * t105 + (blocks_27 * t106 + blocks_28 * t107)))
+        * t103;
+    let t109 = t102 * t108;
+    let t110 = g_168 - (blocks_32 * t105 + (blocks_30 * t106 + blocks_31 * t107))
+        - t108 * t109;
+    let t111 = 1.0 / t110;
+    let t112 = t111
+        * (g_169 - (blocks_32 * t96 + (blocks_30 * t84 + blocks_31 * t98))
+            - t104 * t109);
+    let t113 = g_170 - (blocks_35 * t96 + (blocks_33 * t84 + blocks_34 * t98))
+        - (t104 * (t102 * t104) + t112 * (t110 * t112));
+    let t114 = 1.0 / t113;
+    let t115 = g_47 * t73 + (g_45 * t75 + g_46 * t74);
+    let t116 = g_31 * t73 + (g_29 * t75 + g_30 * t74);
+    let t117 = b_15 - (blocks_29 * t115 + (blocks_27 * t76 + blocks_28 * t116));
+    let t118 = b_16 - (blocks_32 * t115 + (blocks_30 * t76 + blocks_31 * t116))
+        - t117 * t108;
+    let t119 = t114
+        * (b_17 - (blocks_35 * t115 + (blocks_33 * t76 + blocks_34 * t116))
+            - (t117 * t104 + t112 * t118));
+    let t120 = g_15 - t100;
+    let t121 = t111 * t118 - t112 * t119;
+    let t122 = t117 * t103 - (t108 * t121 + t104 * t119);
+    let t123 = g_16 - t106;
+    let t124 = t76 + (t85 * t119 + (t120 * t122 + t123 * t121));
+    let t125 = b_0 - t62 - t124;
+    let t126 = t61 - t58 * t46;
+    let t127 = t52 * (t23 - (t58 * t42 + t50 * t126));
+    let t128 = t49 * t126 - t50 * t127;
+    let t129 = t58 * t41 - (t46 * t128 + t42 * t127);
+    let t130 = t20 + (t23 * t127 + (t58 * t129 + t61 * t128));
+    let t131 = t123 - t120 * t108;
+    let t132 = t114 * (t85 - (t120 * t104 + t112 * t131));
+    let t133 = t111 * t131 - t112 * t132;
+    let t134 = t120 * t103 - (t108 * t133 + t104 * t132);
+    let t135 = t82 + (t85 * t132 + (t120 * t134 + t123 * t133));
+    let t136 = g_0 - t130 - t135;
+    let t137 = 1.0 / t136;
+    let t138 = g_41 - t34;
+    let t139 = g_39 - t37;
+    let t140 = g_40 - t43;
+    let t141 = t19 + (t138 * t127 + (t139 * t129 + t140 * t128));
+    let t142 = g_25 - t36;
+    let t143 = g_23 - t39;
+    let t144 = g_24 - t45;
+    let t145 = t21 + (t142 * t127 + (t143 * t129 + t144 * t128));
+    let t146 = blocks_8 * t141 + (blocks_6 * t130 + blocks_7 * t145);
+    let t147 = g_50 - t96;
+    let t148 = g_48 - t99;
+    let t149 = g_49 - t105;
+    let t150 = t81 + (t147 * t132 + (t148 * t134 + t149 * t133));
+    let t151 = g_34 - t98;
+    let t152 = g_32 - t101;
+    let t153 = g_33 - t107;
+    let t154 = t83 + (t151 * t132 + (t152 * t134 + t153 * t133));
+    let t155 = blocks_26 * t150 + (blocks_24 * t135 + blocks_25 * t154);
+    let t156 = (g_5 - t146 - t155) * t137;
+    let t157 = t140 - t139 * t46;
+    let t158 = t52 * (t138 - (t139 * t42 + t50 * t157));
+    let t159 = t49 * t157 - t50 * t158;
+    let t160 = t139 * t41 - (t46 * t159 + t42 * t158);
+    let t161 = t28 + (t138 * t158 + (t139 * t160 + t140 * t159));
+    let t162 = t144 - t143 * t46;
+    let t163 = t52 * (t142 - (t143 * t42 + t50 * t162));
+    let t164 = t49 * t162 - t50 * t163;
+    let t165 = t143 * t41 - (t46 * t164 + t42 * t163);
+    let t166 = t33 + (t138 * t163 + (t139 * t165 + t140 * t164));
+    let t167 = blocks_8 * t161 + (blocks_6 * t141 + blocks_7 * t166);
+    let t168 = t35 + (t142 * t163 + (t143 * t165 + t144 * t164));
+    let t169 = blocks_8 * t166 + (blocks_6 * t145 + blocks_7 * t168);
+    let t170 = t149 - t148 * t108;
+    let t171 = t114 * (t147 - (t148 * t104 + t112 * t170));
+    let t172 = t111 * t170 - t112 * t171;
+    let t173 = t148 * t103 - (t108 * t172 + t104 * t171);
+    let t174 = t90 + (t147 * t171 + (t148 * t173 + t149 * t172));
+    let t175 = t153 - t152 * t108;
+    let t176 = t114 * (t151 - (t152 * t104 + t112 * t175));
+    let t177 = t111 * t175 - t112 * t176;
+    let t178 = t152 * t103 - (t108 * t177 + t104 * t176);
+    let t179 = t95 + (t147 * t176 + (t148 * t178 + t149 * t177));
+    let t180 = blocks_26 * t174 + (blocks_24 * t150 + blocks_25 * t179);
+    let t181 = t97 + (t151 * t176 + (t152 * t178 + t153 * t177));
+    let t182 = blocks_26 * t179 + (blocks_24 * t154 + blocks_25 * t181);
+    let t183 = blocks_5 * t161 + (blocks_3 * t141 + blocks_4 * t166);
+    let t184 = blocks_5 * t141 + (blocks_3 * t130 + blocks_4 * t145);
+    let t185 = blocks_5 * t166 + (blocks_3 * t145 + blocks_4 * t168);
+    let t186 = blocks_23 * t174 + (blocks_21 * t150 + blocks_22 * t179);
+    let t187 = blocks_23 * t150 + (blocks_21 * t135 + blocks_22 * t154);
+    let t188 = blocks_23 * t179 + (blocks_21 * t154 + blocks_22 * t181);
+    let t189 = (g_4 - t184 - t187) * t137;
+    let t190 = t136 * t189;
+    let t191 = (g_1 - t145 - t154) * t137;
+    let t192 = t136 * t191;
+    let t193 = g_18 - t168 - t181 - t191 * t192;
+    let t194 = 1.0 / t193;
+    let t195 = t194 * (g_21 - t185 - t188 - t189 * t192);
+    let t196 = t193 * t195;
+    let t197 = (g_2 - t141 - t150) * t137;
+    let t198 = t136 * t197;
+    let t199 = t194 * (g_19 - t166 - t179 - t197 * t192);
+    let t200 = t193 * t199;
+    let t201 = g_35 - t161 - t174 - (t197 * t198 + t199 * t200);
+    let t202 = 1.0 / t201;
+    let t203 = t202 * (g_37 - t183 - t186 - (t189 * t198 + t195 * t200));
+    let t204 = t201 * t203;
+    let t205 = blocks_2 * t161 + (blocks_0 * t141 + blocks_1 * t166);
+    let t206 = blocks_2 * t141 + (blocks_0 * t130 + blocks_1 * t145);
+    let t207 = blocks_2 * t166 + (blocks_0 * t145 + blocks_1 * t168);
+    let t208 = blocks_20 * t174 + (blocks_18 * t150 + blocks_19 * t179);
+    let t209 = blocks_20 * t150 + (blocks_18 * t135 + blocks_19 * t154);
+    let t210 = blocks_20 * t179 + (blocks_18 * t154 + blocks_19 * t181);
+    let t211 = (g_3 - t206 - t209) * t137;
+    let t212 = t194 * (g_20 - t207 - t210 - t211 * t192);
+    let t213 = t202 * (g_36 - t205 - t208 - (t211 * t198 + t212 * t200));
+    let t214 = t201 * t213;
+    let t215 = t136 * t211;
+    let t216 = t193 * t212;
+    let t217 = g_51 - (blocks_2 * t205 + (blocks_0 * t206 + blocks_1 * t207))
+        - (blocks_20 * t208 + (blocks_18 * t209 + blocks_19 * t210))
+        - (t213 * t214 + (t211 * t215 + t212 * t216));
+    let t218 = 1.0 / t217;
+    let t219 = g_52 - (blocks_2 * t183 + (blocks_0 * t184 + blocks_1 * t185))
+        - (blocks_20 * t186 + (blocks_18 * t187 + blocks_19 * t188))
+        - (t203 * t214 + (t189 * t215 + t195 * t216));
+    let t220 = t218 * t219;
+    let t221 = t217 * t220;
+    let t222 = g_66 - (blocks_5 * t183 + (blocks_3 * t184 + blocks_4 * t185))
+        - (blocks_23 * t186 + (blocks_21 * t187 + blocks_22 * t188))
+        - (t189 * t190 + t195 * t196 + (t203 * t204 + t220 * t221));
+    let t223 = 1.0 / t222;
+    let t224 = t194 * (g_22 - t169 - t182 - t156 * t192);
+    let t225 = t202 * (g_38 - t167 - t180 - (t156 * t198 + t224 * t200));
+    let t226 = g_53 - (blocks_2 * t167 + (blocks_0 * t146 + blocks_1 * t169))
+        - (blocks_20 * t180 + (blocks_18 * t155 + blocks_19 * t182))
+        - (t225 * t214 + (t156 * t215 + t224 * t216));
+    let t227 = t218 * t226;
+    let t228 = g_67 - (blocks_5 * t167 + (blocks_3 * t146 + blocks_4 * t169))
+        - (blocks_23 * t180 + (blocks_21 * t155 + blocks_22 * t182))
+        - (t156 * t190 + t224 * t196 + (t225 * t204 + t227 * t221));
+    let t229 = t223 * t228;
+    let t230 = t229 * (t222 * t229)
+        + (t156 * (t136 * t156) + t224 * (t193 * t224)
+            + (t225 * (t201 * t225) + t227 * (t217 * t227)));
+    let t231 = g_80 - (blocks_8 * t167 + (blocks_6 * t146 + blocks_7 * t169))
+        - (blocks_26 * t180 + (blocks_24 * t155 + blocks_25 * t182)) - t230;
+    let t232 = t53 + (t138 * t57 + (t139 * t60 + t140 * t59));
+    let t233 = t54 + (t142 * t57 + (t143 * t60 + t144 * t59));
+    let t234 = t115 + (t147 * t119 + (t148 * t122 + t149 * t121));
+    let t235 = t116 + (t151 * t119 + (t152 * t122 + t153 * t121));
+    let t236 = b_1 - t233 - t235 - t125 * t191;
+    let t237 = b_2 - t232 - t234 - (t125 * t197 + t199 * t236);
+    let t238 = b_3 - (blocks_2 * t232 + (blocks_0 * t62 + blocks_1 * t233))
+        - (blocks_20 * t234 + (blocks_18 * t124 + blocks_19 * t235))
+        - (t213 * t237 + (t125 * t211 + t212 * t236));
+    let t239 = b_4 - (blocks_5 * t232 + (blocks_3 * t62 + blocks_4 * t233))
+        - (blocks_23 * t234 + (blocks_21 * t124 + blocks_22 * t235))
+        - (t125 * t189 + t195 * t236 + (t203 * t237 + t220 * t238));
+    let t240 = b_5 - (blocks_8 * t232 + (blocks_6 * t62 + blocks_7 * t233))
+        - (blocks_26 * t234 + (blocks_24 * t124 + blocks_25 * t235))
+        - (t229 * t239 + (t125 * t156 + t224 * t236 + (t225 * t237 + t227 * t238)));
+    let t241 = 1.0 / t231 * t240;
+    let t242 = t223 * t239 - t229 * t241;
+    let t243 = t218 * t238 - (t220 * t242 + t227 * t241);
+    let t244 = t202 * t237 - (t225 * t241 + (t213 * t243 + t203 * t242));
+    let t245 = t194 * t236 - (t199 * t244 + t212 * t243 + (t195 * t242 + t224 * t241));
+    let t246 = t125 * t137
+        - (t156 * t241 + (t191 * t245 + t197 * t244 + (t211 * t243 + t189 * t242)));
+    x[0] = t246;
+    x[1] = t245;
+    x[2] = t244;
+    x[3] = t243;
+    x[4] = t242;
+    x[5] = t241;
+    let t247 = t244 + (blocks_8 * t241 + (blocks_2 * t243 + blocks_5 * t242));
+    let t248 = t246 + (blocks_6 * t241 + (blocks_0 * t243 + blocks_3 * t242));
+    let t249 = t245 + (blocks_7 * t241 + (blocks_1 * t243 + blocks_4 * t242));
+    let t250 = t60 - (t160 * t247 + (t129 * t248 + t165 * t249));
+    x[6] = t250;
+    let t251 = t59 - (t159 * t247 + (t128 * t248 + t164 * t249));
+    x[7] = t251;
+    let t252 = t57 - (t158 * t247 + (t127 * t248 + t163 * t249));
+    x[8] = t252;
+    let t253 = t247 + (blocks_17 * t252 + (blocks_11 * t250 + blocks_14 * t251));
+    let t254 = t248 + (blocks_15 * t252 + (blocks_9 * t250 + blocks_12 * t251));
+    let t255 = t249 + (blocks_16 * t252 + (blocks_10 * t250 + blocks_13 * t251));
+    x[9] = t13 - (t27 * t253 + (t18 * t254 + t32 * t255));
+    x[10] = t12 - (t26 * t253 + (t17 * t254 + t31 * t255));
+    x[11] = t11 - (t25 * t253 + (t16 * t254 + t30 * t255));
+    let t256 = t244 + (blocks_26 * t241 + (blocks_20 * t243 + blocks_23 * t242));
+    let t257 = t246 + (blocks_24 * t241 + (blocks_18 * t243 + blocks_21 * t242));
+    let t258 = t245 + (blocks_25 * t241 + (blocks_19 * t243 + blocks_22 * t242));
+    let t259 = t119 - (t171 * t256 + (t132 * t257 + t176 * t258));
+    let t260 = t122 - (t173 * t256 + (t134 * t257 + t178 * t258));
+    let t261 = t121 - (t172 * t256 + (t133 * t257 + t177 * t258));
+    let t262 = t256 + (blocks_35 * t259 + (blocks_29 * t260 + blocks_32 * t261));
+    let t263 = t257 + (blocks_33 * t259 + (blocks_27 * t260 + blocks_30 * t261));
+    let t264 = t258 + (blocks_34 * t259 + (blocks_28 * t260 + blocks_31 * t261));
+    x[12] = t75 - (t89 * t262 + (t80 * t263 + t94 * t264));
+    x[13] = t74 - (t88 * t262 + (t79 * t263 + t93 * t264));
+    x[14] = t73 - (t87 * t262 + (t78 * t263 + t92 * t264));
+    x[15] = t260;
+    x[16] = t261;
+    x[17] = t259;
+    // pivots: the D of every block's LDLᵀ (G is positive definite exactly when all are
+    // positive)
+    pivot[0] = g_126;
+    pivot[1] = t5;
+    pivot[2] = t8;
+    pivot[3] = t40;
+    pivot[4] = t48;
+    pivot[5] = t51;
+    pivot[6] = g_150;
+    pivot[7] = t67;
+    pivot[8] = t70;
+    pivot[9] = t102;
+    pivot[10] = t110;
+    pivot[11] = t113;
+    pivot[12] = t136;
+    pivot[13] = t193;
+    pivot[14] = t201;
+    pivot[15] = t217;
+    pivot[16] = t222;
+    pivot[17] = t231;
 }

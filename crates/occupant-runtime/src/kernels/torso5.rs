@@ -156,7 +156,7 @@
 //! | `derived` | 220 | 154 | 59 | 95 | 0 | 0 | 0 | 0 | 28 |
 //! | `dynamics` | 348616 | 2662 | 984 | 1631 | 0 | 11 | 36 | 0 | 554 |
 //! | `joint_vectors` | 33857 | 2148 | 811 | 1275 | 0 | 26 | 36 | 0 | 412 |
-//! | `dynamics_measures` | 1265220 | 5577 | 2019 | 3349 | 109 | 28 | 59 | 13 | 1149 |
+//! | `dynamics_measures` | 1270305 | 5577 | 2019 | 3349 | 109 | 28 | 59 | 13 | 1149 |
 //! | `measure_values` | 23241 | 849 | 285 | 488 | 0 | 4 | 59 | 13 | 210 |
 //! | `bodies` | 7095 | 838 | 320 | 482 | 0 | 0 | 36 | 0 | 236 |
 //! | `accelerations` | 17403 | 1626 | 623 | 967 | 0 | 0 | 36 | 0 | 379 |
@@ -164,6 +164,8 @@
 //!
 //! `solve` (sparse LDLᵀ, 197 of 276 strict-upper entries of G nonzero, 200 in L): 3605 ops
 //! (1577 add, 2004 mul, 24 div; 587 lets) against 6304 for a dense LDLᵀ of the same size.
+//!
+//! `solve_structured` (the tree's 3 × 3 blocks from the tips in, the base body 6 × 6; linear in n): 1822 ops (827 add, 971 mul, 24 div; 384 lets), with the blocks `dynamics_measures` writes.
 
 /// Number of torso elements.
 pub const N_TORSO: usize = 5;
@@ -188,6 +190,9 @@ pub const MEASURE_COUNT: usize = 29;
 pub const MEASURE_GRADIENT_LEN: usize = 201;
 /// Elastic-reference inputs of `dynamics_measures` and `measure_values`.
 pub const ELASTIC_REFERENCE_LEN: usize = 18;
+/// Partial-velocity blocks `dynamics_measures` writes for `solve_structured`
+/// (9 per block: P_1..P_{n-1}, C_h, R).
+pub const SOLVE_BLOCKS_LEN: usize = 54;
 /// Generalized coordinates in order (see the roadmap).
 pub const COORDINATE_NAMES: [&str; NQ] = [
     "x_1",
@@ -916,6 +921,12 @@ pub const LAW_SITES: [crate::kernel::LawSite; 8] = [
 pub const SOLVE_ORDER: [usize; NQ] = [
     21, 23, 22, 20, 19, 18, 17, 16, 15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0,
 ];
+/// The coordinate of each pivot of `solve_structured` (pivot k is coordinate
+/// `STRUCTURED_ORDER[k]`): the torso chain's elements from the tip in, the head and
+/// neck, then the base body.
+pub const STRUCTURED_ORDER: [usize; NQ] = [
+    15, 16, 17, 12, 13, 14, 9, 10, 11, 6, 7, 8, 18, 19, 20, 21, 22, 23, 0, 1, 2, 3, 4, 5,
+];
 /// Structurally nonzero entries of G's strict upper triangle.
 pub const G_NONZEROS: usize = 197;
 /// Structurally nonzero entries of the factor L below its diagonal (fill included).
@@ -941,8 +952,11 @@ pub static LAYOUT: crate::kernel::KernelLayout = crate::kernel::KernelLayout {
     elastic_reference_len: ELASTIC_REFERENCE_LEN,
     law_sites: &LAW_SITES,
     solve_order: &SOLVE_ORDER,
+    structured_order: &STRUCTURED_ORDER,
+    solve_blocks_len: SOLVE_BLOCKS_LEN,
     dynamics_ops: DYNAMICS_OPS,
     solve_ops: SOLVE_OPS,
+    structured_ops: SOLVE_STRUCTURED_OPS,
 };
 /// The generated kernel for n = 5 torso elements.
 pub struct Torso5;
@@ -975,6 +989,23 @@ impl crate::kernel::Kernel for Torso5 {
     fn solve(&self, g: &[f64], b: &[f64], x: &mut [f64], pivot: &mut [f64]) {
         use crate::kernel::{fixed, fixed_mut};
         solve(fixed(g), fixed(b), fixed_mut(x), fixed_mut(pivot));
+    }
+    fn solve_structured(
+        &self,
+        g: &[f64],
+        b: &[f64],
+        blocks: &[f64],
+        x: &mut [f64],
+        pivot: &mut [f64],
+    ) {
+        use crate::kernel::{fixed, fixed_mut};
+        solve_structured(
+            fixed(g),
+            fixed(b),
+            fixed(blocks),
+            fixed_mut(x),
+            fixed_mut(pivot),
+        );
     }
     fn joint_vectors(
         &self,
@@ -1015,6 +1046,7 @@ impl crate::kernel::Kernel for Torso5 {
             fixed_mut(out.values),
             fixed_mut(out.gradients),
             fixed_mut(out.radii),
+            fixed_mut(out.solve_blocks),
         );
     }
     fn measure_values(
@@ -3116,13 +3148,14 @@ pub const DYNAMICS_MEASURES_OPS: crate::kernel::OpCounts = crate::kernel::OpCoun
 /// one pass over q: each measure's value, its gradient on its joint's columns
 /// (`JOINT_VECTORS`) and the squared radius below which that gradient does not exist
 /// (the runtime then uses its guarded code), against the elastic reference `r0` = c(0)
-/// per torso joint, n(0), u(0); `v` as in `joint_vectors`. What the right-hand side calls.
+/// per torso joint, n(0), u(0); `v` as in `joint_vectors`; `blocks` the partial-velocity
+/// blocks `solve_structured` reads. What the right-hand side calls.
 ///
 /// # Operation counts
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 224037 | 530413 | 656 | 38 | 509769 | 307 | 1265220 |
+/// | before CSE | 224958 | 532534 | 656 | 38 | 511812 | 307 | 1270305 |
 /// | after CSE | 2019 | 3349 | 109 | 28 | 59 | 13 | 5577 |
 ///
 /// 1149 `let` statements.
@@ -3138,6 +3171,7 @@ pub fn dynamics_measures(
     value: &mut [f64; 29],
     grad: &mut [f64; 201],
     radius: &mut [f64; 29],
+    blocks: &mut [f64; 54],
 ) {
     let psi_1 = q[3];
     let theta_1 = q[4];
@@ -5175,6 +5209,62 @@ pub fn dynamics_measures(
     g[297] = m_h;
     g[298] = 0.0;
     g[299] = m_h;
+    // partial-velocity blocks of the structured solve: P_j = w × σ_j per torso joint, C_h = w ×
+    // ν and R = A_1ᵀ for the neck (seed 4.4, 4.5.4)
+    blocks[0] = t1049;
+    blocks[1] = t1050;
+    blocks[2] = t1051;
+    blocks[3] = t1055;
+    blocks[4] = t1056;
+    blocks[5] = t1057;
+    blocks[6] = t1061;
+    blocks[7] = t1062;
+    blocks[8] = t1063;
+    blocks[9] = t1071;
+    blocks[10] = t1072;
+    blocks[11] = t1073;
+    blocks[12] = t1074;
+    blocks[13] = t1075;
+    blocks[14] = t1076;
+    blocks[15] = t1077;
+    blocks[16] = t1078;
+    blocks[17] = t1079;
+    blocks[18] = t1084;
+    blocks[19] = t1085;
+    blocks[20] = t1086;
+    blocks[21] = t1087;
+    blocks[22] = t1088;
+    blocks[23] = t1089;
+    blocks[24] = t1090;
+    blocks[25] = t1091;
+    blocks[26] = t1092;
+    blocks[27] = t1097;
+    blocks[28] = t1098;
+    blocks[29] = t1099;
+    blocks[30] = t1100;
+    blocks[31] = t1101;
+    blocks[32] = t1102;
+    blocks[33] = t1103;
+    blocks[34] = t1104;
+    blocks[35] = t1105;
+    blocks[36] = t1052;
+    blocks[37] = t1053;
+    blocks[38] = t1054;
+    blocks[39] = t1058;
+    blocks[40] = t1059;
+    blocks[41] = t1060;
+    blocks[42] = t1064;
+    blocks[43] = t1065;
+    blocks[44] = t1066;
+    blocks[45] = t123;
+    blocks[46] = t124;
+    blocks[47] = t125;
+    blocks[48] = t150;
+    blocks[49] = t151;
+    blocks[50] = t152;
+    blocks[51] = t17;
+    blocks[52] = t25;
+    blocks[53] = t27;
 }
 pub const MEASURE_VALUES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     add: 285,
@@ -8304,4 +8394,708 @@ pub fn solve(g: &[f64; 300], b: &[f64; 24], x: &mut [f64; 24], pivot: &mut [f64;
     pivot[21] = t466;
     pivot[22] = t495;
     pivot[23] = t510;
+}
+pub const SOLVE_STRUCTURED_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
+    add: 827,
+    mul: 971,
+    div: 24,
+    neg: 0,
+    trig: 0,
+    sqrt: 0,
+};
+/// `x = G⁻¹ b` by the tree's structure (one 3 × 3 elimination per body from the tips in,
+/// then the base body's 6 × 6; linear in n), with `blocks` the partial-velocity blocks
+/// `dynamics_measures` writes. `pivot[k]` is the k-th pivot (of coordinate
+/// `STRUCTURED_ORDER[k]`): G is positive definite exactly when every pivot is positive.
+/// For the full G only (no coordinate prescribed).
+///
+/// # Operation counts
+///
+/// | | add | mul | div | neg | trig | sqrt | total |
+/// |---|---|---|---|---|---|---|---|
+/// | before CSE | 18446744073709551615 | 18446744073709551615 | 18446744073709551615 | 0 | 0 | 0 | 18446744073709551615 |
+/// | after CSE | 827 | 971 | 24 | 0 | 0 | 0 | 1822 |
+///
+/// 384 `let` statements.
+pub fn solve_structured(
+    g: &[f64; 300],
+    b: &[f64; 24],
+    blocks: &[f64; 54],
+    x: &mut [f64; 24],
+    pivot: &mut [f64; 24],
+) {
+    let g_0 = g[0];
+    let g_1 = g[1];
+    let g_2 = g[2];
+    let g_3 = g[3];
+    let g_4 = g[4];
+    let g_5 = g[5];
+    let g_6 = g[6];
+    let g_7 = g[7];
+    let g_8 = g[8];
+    let g_9 = g[9];
+    let g_10 = g[10];
+    let g_11 = g[11];
+    let g_12 = g[12];
+    let g_13 = g[13];
+    let g_14 = g[14];
+    let g_15 = g[15];
+    let g_16 = g[16];
+    let g_17 = g[17];
+    let g_18 = g[18];
+    let g_19 = g[19];
+    let g_20 = g[20];
+    let g_21 = g[21];
+    let g_22 = g[22];
+    let g_23 = g[23];
+    let g_24 = g[24];
+    let g_25 = g[25];
+    let g_26 = g[26];
+    let g_27 = g[27];
+    let g_28 = g[28];
+    let g_29 = g[29];
+    let g_30 = g[30];
+    let g_31 = g[31];
+    let g_32 = g[32];
+    let g_33 = g[33];
+    let g_34 = g[34];
+    let g_35 = g[35];
+    let g_36 = g[36];
+    let g_37 = g[37];
+    let g_38 = g[38];
+    let g_39 = g[39];
+    let g_40 = g[40];
+    let g_41 = g[41];
+    let g_42 = g[42];
+    let g_43 = g[43];
+    let g_44 = g[44];
+    let g_45 = g[45];
+    let g_46 = g[46];
+    let g_47 = g[47];
+    let g_48 = g[48];
+    let g_49 = g[49];
+    let g_50 = g[50];
+    let g_51 = g[51];
+    let g_52 = g[52];
+    let g_53 = g[53];
+    let g_54 = g[54];
+    let g_55 = g[55];
+    let g_56 = g[56];
+    let g_57 = g[57];
+    let g_58 = g[58];
+    let g_59 = g[59];
+    let g_60 = g[60];
+    let g_61 = g[61];
+    let g_62 = g[62];
+    let g_63 = g[63];
+    let g_64 = g[64];
+    let g_65 = g[65];
+    let g_66 = g[66];
+    let g_67 = g[67];
+    let g_68 = g[68];
+    let g_69 = g[69];
+    let g_70 = g[70];
+    let g_71 = g[71];
+    let g_90 = g[90];
+    let g_91 = g[91];
+    let g_110 = g[110];
+    let g_129 = g[129];
+    let g_130 = g[130];
+    let g_131 = g[131];
+    let g_147 = g[147];
+    let g_148 = g[148];
+    let g_164 = g[164];
+    let g_180 = g[180];
+    let g_181 = g[181];
+    let g_182 = g[182];
+    let g_195 = g[195];
+    let g_196 = g[196];
+    let g_209 = g[209];
+    let g_222 = g[222];
+    let g_223 = g[223];
+    let g_224 = g[224];
+    let g_234 = g[234];
+    let g_235 = g[235];
+    let g_245 = g[245];
+    let g_255 = g[255];
+    let g_256 = g[256];
+    let g_257 = g[257];
+    let g_264 = g[264];
+    let g_265 = g[265];
+    let g_272 = g[272];
+    let g_279 = g[279];
+    let g_280 = g[280];
+    let g_281 = g[281];
+    let g_285 = g[285];
+    let g_286 = g[286];
+    let g_290 = g[290];
+    let g_294 = g[294];
+    let g_295 = g[295];
+    let g_296 = g[296];
+    let g_297 = g[297];
+    let g_298 = g[298];
+    let g_299 = g[299];
+    let b_0 = b[0];
+    let b_1 = b[1];
+    let b_2 = b[2];
+    let b_3 = b[3];
+    let b_4 = b[4];
+    let b_5 = b[5];
+    let b_6 = b[6];
+    let b_7 = b[7];
+    let b_8 = b[8];
+    let b_9 = b[9];
+    let b_10 = b[10];
+    let b_11 = b[11];
+    let b_12 = b[12];
+    let b_13 = b[13];
+    let b_14 = b[14];
+    let b_15 = b[15];
+    let b_16 = b[16];
+    let b_17 = b[17];
+    let b_18 = b[18];
+    let b_19 = b[19];
+    let b_20 = b[20];
+    let b_21 = b[21];
+    let b_22 = b[22];
+    let b_23 = b[23];
+    let blocks_0 = blocks[0];
+    let blocks_1 = blocks[1];
+    let blocks_2 = blocks[2];
+    let blocks_3 = blocks[3];
+    let blocks_4 = blocks[4];
+    let blocks_5 = blocks[5];
+    let blocks_6 = blocks[6];
+    let blocks_7 = blocks[7];
+    let blocks_8 = blocks[8];
+    let blocks_9 = blocks[9];
+    let blocks_10 = blocks[10];
+    let blocks_11 = blocks[11];
+    let blocks_12 = blocks[12];
+    let blocks_13 = blocks[13];
+    let blocks_14 = blocks[14];
+    let blocks_15 = blocks[15];
+    let blocks_16 = blocks[16];
+    let blocks_17 = blocks[17];
+    let blocks_18 = blocks[18];
+    let blocks_19 = blocks[19];
+    let blocks_20 = blocks[20];
+    let blocks_21 = blocks[21];
+    let blocks_22 = blocks[22];
+    let blocks_23 = blocks[23];
+    let blocks_24 = blocks[24];
+    let blocks_25 = blocks[25];
+    let blocks_26 = blocks[26];
+    let blocks_27 = blocks[27];
+    let blocks_28 = blocks[28];
+    let blocks_29 = blocks[29];
+    let blocks_30 = blocks[30];
+    let blocks_31 = blocks[31];
+    let blocks_32 = blocks[32];
+    let blocks_33 = blocks[33];
+    let blocks_34 = blocks[34];
+    let blocks_35 = blocks[35];
+    let blocks_36 = blocks[36];
+    let blocks_37 = blocks[37];
+    let blocks_38 = blocks[38];
+    let blocks_39 = blocks[39];
+    let blocks_40 = blocks[40];
+    let blocks_41 = blocks[41];
+    let blocks_42 = blocks[42];
+    let blocks_43 = blocks[43];
+    let blocks_44 = blocks[44];
+    let blocks_45 = blocks[45];
+    let blocks_46 = blocks[46];
+    let blocks_47 = blocks[47];
+    let blocks_48 = blocks[48];
+    let blocks_49 = blocks[49];
+    let blocks_50 = blocks[50];
+    let blocks_51 = blocks[51];
+    let blocks_52 = blocks[52];
+    let blocks_53 = blocks[53];
+    // tips inward: G'_kk = G_kk − Pᵀ Δ P, w = G_xk − Δ P, Δ += w G'⁻¹ wᵀ, c += w G'⁻¹ f'; base
+    // body 6 × 6; accelerations outward (seed 5.1–5.2)
+    let t1 = 1.0 / g_255;
+    let t2 = g_257 * t1;
+    let t3 = g_256 * t1;
+    let t4 = g_255 * t3;
+    let t5 = g_264 - t3 * t4;
+    let t6 = 1.0 / t5;
+    let t7 = t6 * (g_265 - t2 * t4);
+    let t8 = g_272 - (t2 * (g_255 * t2) + t7 * (t5 * t7));
+    let t9 = 1.0 / t8;
+    let t10 = b_16 - b_15 * t3;
+    let t11 = t9 * (b_17 - (b_15 * t2 + t7 * t10));
+    let t12 = t6 * t10 - t7 * t11;
+    let t13 = b_15 * t1 - (t3 * t12 + t2 * t11);
+    let t14 = g_17 * t11 + (g_15 * t13 + g_16 * t12);
+    let t15 = g_16 - g_15 * t3;
+    let t16 = t9 * (g_17 - (g_15 * t2 + t7 * t15));
+    let t17 = t6 * t15 - t7 * t16;
+    let t18 = g_15 * t1 - (t3 * t17 + t2 * t16);
+    let t19 = g_62 * t16 + (g_60 * t18 + g_61 * t17);
+    let t20 = g_17 * t16 + (g_15 * t18 + g_16 * t17);
+    let t21 = g_40 * t16 + (g_38 * t18 + g_39 * t17);
+    let t22 = blocks_35 * t19 + (blocks_33 * t20 + blocks_34 * t21);
+    let t23 = g_14 - t22;
+    let t24 = g_61 - g_60 * t3;
+    let t25 = t9 * (g_62 - (g_60 * t2 + t7 * t24));
+    let t26 = t6 * t24 - t7 * t25;
+    let t27 = g_60 * t1 - (t3 * t26 + t2 * t25);
+    let t28 = g_62 * t25 + (g_60 * t27 + g_61 * t26);
+    let t29 = g_39 - g_38 * t3;
+    let t30 = t9 * (g_40 - (g_38 * t2 + t7 * t29));
+    let t31 = t6 * t29 - t7 * t30;
+    let t32 = g_38 * t1 - (t3 * t31 + t2 * t30);
+    let t33 = g_62 * t30 + (g_60 * t32 + g_61 * t31);
+    let t34 = blocks_35 * t28 + (blocks_33 * t19 + blocks_34 * t33);
+    let t35 = g_40 * t30 + (g_38 * t32 + g_39 * t31);
+    let t36 = blocks_35 * t33 + (blocks_33 * t21 + blocks_34 * t35);
+    let t37 = blocks_29 * t28 + (blocks_27 * t19 + blocks_28 * t33);
+    let t38 = blocks_29 * t19 + (blocks_27 * t20 + blocks_28 * t21);
+    let t39 = blocks_29 * t33 + (blocks_27 * t21 + blocks_28 * t35);
+    let t40 = g_222 - (blocks_29 * t37 + (blocks_27 * t38 + blocks_28 * t39));
+    let t41 = 1.0 / t40;
+    let t42 = (g_224 - (blocks_29 * t34 + (blocks_27 * t22 + blocks_28 * t36))) * t41;
+    let t43 = blocks_32 * t28 + (blocks_30 * t19 + blocks_31 * t33);
+    let t44 = blocks_32 * t19 + (blocks_30 * t20 + blocks_31 * t21);
+    let t45 = blocks_32 * t33 + (blocks_30 * t21 + blocks_31 * t35);
+    let t46 = (g_223 - (blocks_29 * t43 + (blocks_27 * t44 + blocks_28 * t45))) * t41;
+    let t47 = t40 * t46;
+    let t48 = g_234 - (blocks_32 * t43 + (blocks_30 * t44 + blocks_31 * t45))
+        - t46 * t47;
+    let t49 = 1.0 / t48;
+    let t50 = t49
+        * (g_235 - (blocks_32 * t34 + (blocks_30 * t22 + blocks_31 * t36)) - t42 * t47);
+    let t51 = g_245 - (blocks_35 * t34 + (blocks_33 * t22 + blocks_34 * t36))
+        - (t42 * (t40 * t42) + t50 * (t48 * t50));
+    let t52 = 1.0 / t51;
+    let t53 = g_62 * t11 + (g_60 * t13 + g_61 * t12);
+    let t54 = g_40 * t11 + (g_38 * t13 + g_39 * t12);
+    let t55 = b_12 - (blocks_29 * t53 + (blocks_27 * t14 + blocks_28 * t54));
+    let t56 = b_13 - (blocks_32 * t53 + (blocks_30 * t14 + blocks_31 * t54)) - t55 * t46;
+    let t57 = t52
+        * (b_14 - (blocks_35 * t53 + (blocks_33 * t14 + blocks_34 * t54))
+            - (t55 * t42 + t50 * t56));
+    let t58 = g_12 - t38;
+    let t59 = t49 * t56 - t50 * t57;
+    let t60 = t55 * t41 - (t46 * t59 + t42 * t57);
+    let t61 = g_13 - t44;
+    let t62 = t14 + (t23 * t57 + (t58 * t60 + t61 * t59));
+    let t63 = g_59 - t34;
+    let t64 = t61 - t58 * t46;
+    let t65 = t52 * (t23 - (t58 * t42 + t50 * t64));
+    let t66 = g_57 - t37;
+    let t67 = t49 * t64 - t50 * t65;
+    let t68 = t58 * t41 - (t46 * t67 + t42 * t65);
+    let t69 = g_58 - t43;
+    let t70 = t19 + (t63 * t65 + (t66 * t68 + t69 * t67));
+    let t71 = t20 + (t23 * t65 + (t58 * t68 + t61 * t67));
+    let t72 = g_37 - t36;
+    let t73 = g_35 - t39;
+    let t74 = g_36 - t45;
+    let t75 = t21 + (t72 * t65 + (t73 * t68 + t74 * t67));
+    let t76 = blocks_26 * t70 + (blocks_24 * t71 + blocks_25 * t75);
+    let t77 = g_11 - t76;
+    let t78 = t69 - t66 * t46;
+    let t79 = t52 * (t63 - (t66 * t42 + t50 * t78));
+    let t80 = t49 * t78 - t50 * t79;
+    let t81 = t66 * t41 - (t46 * t80 + t42 * t79);
+    let t82 = t28 + (t63 * t79 + (t66 * t81 + t69 * t80));
+    let t83 = t74 - t73 * t46;
+    let t84 = t52 * (t72 - (t73 * t42 + t50 * t83));
+    let t85 = t49 * t83 - t50 * t84;
+    let t86 = t73 * t41 - (t46 * t85 + t42 * t84);
+    let t87 = t33 + (t63 * t84 + (t66 * t86 + t69 * t85));
+    let t88 = blocks_26 * t82 + (blocks_24 * t70 + blocks_25 * t87);
+    let t89 = t35 + (t72 * t84 + (t73 * t86 + t74 * t85));
+    let t90 = blocks_26 * t87 + (blocks_24 * t75 + blocks_25 * t89);
+    let t91 = blocks_20 * t82 + (blocks_18 * t70 + blocks_19 * t87);
+    let t92 = blocks_20 * t70 + (blocks_18 * t71 + blocks_19 * t75);
+    let t93 = blocks_20 * t87 + (blocks_18 * t75 + blocks_19 * t89);
+    let t94 = g_180 - (blocks_20 * t91 + (blocks_18 * t92 + blocks_19 * t93));
+    let t95 = 1.0 / t94;
+    let t96 = (g_182 - (blocks_20 * t88 + (blocks_18 * t76 + blocks_19 * t90))) * t95;
+    let t97 = blocks_23 * t82 + (blocks_21 * t70 + blocks_22 * t87);
+    let t98 = blocks_23 * t70 + (blocks_21 * t71 + blocks_22 * t75);
+    let t99 = blocks_23 * t87 + (blocks_21 * t75 + blocks_22 * t89);
+    let t100 = (g_181 - (blocks_20 * t97 + (blocks_18 * t98 + blocks_19 * t99))) * t95;
+    let t101 = t94 * t100;
+    let t102 = g_195 - (blocks_23 * t97 + (blocks_21 * t98 + blocks_22 * t99))
+        - t100 * t101;
+    let t103 = 1.0 / t102;
+    let t104 = t103
+        * (g_196 - (blocks_23 * t88 + (blocks_21 * t76 + blocks_22 * t90)) - t96 * t101);
+    let t105 = g_209 - (blocks_26 * t88 + (blocks_24 * t76 + blocks_25 * t90))
+        - (t96 * (t94 * t96) + t104 * (t102 * t104));
+    let t106 = 1.0 / t105;
+    let t107 = t53 + (t63 * t57 + (t66 * t60 + t69 * t59));
+    let t108 = t54 + (t72 * t57 + (t73 * t60 + t74 * t59));
+    let t109 = b_9 - (blocks_20 * t107 + (blocks_18 * t62 + blocks_19 * t108));
+    let t110 = b_10 - (blocks_23 * t107 + (blocks_21 * t62 + blocks_22 * t108))
+        - t109 * t100;
+    let t111 = t106
+        * (b_11 - (blocks_26 * t107 + (blocks_24 * t62 + blocks_25 * t108))
+            - (t109 * t96 + t104 * t110));
+    let t112 = g_9 - t92;
+    let t113 = t103 * t110 - t104 * t111;
+    let t114 = t109 * t95 - (t100 * t113 + t96 * t111);
+    let t115 = g_10 - t98;
+    let t116 = t62 + (t77 * t111 + (t112 * t114 + t115 * t113));
+    let t117 = g_56 - t88;
+    let t118 = t115 - t112 * t100;
+    let t119 = t106 * (t77 - (t112 * t96 + t104 * t118));
+    let t120 = g_54 - t91;
+    let t121 = t103 * t118 - t104 * t119;
+    let t122 = t112 * t95 - (t100 * t121 + t96 * t119);
+    let t123 = g_55 - t97;
+    let t124 = t70 + (t117 * t119 + (t120 * t122 + t123 * t121));
+    let t125 = t71 + (t77 * t119 + (t112 * t122 + t115 * t121));
+    let t126 = g_34 - t90;
+    let t127 = g_32 - t93;
+    let t128 = g_33 - t99;
+    let t129 = t75 + (t126 * t119 + (t127 * t122 + t128 * t121));
+    let t130 = blocks_17 * t124 + (blocks_15 * t125 + blocks_16 * t129);
+    let t131 = g_8 - t130;
+    let t132 = t123 - t120 * t100;
+    let t133 = t106 * (t117 - (t120 * t96 + t104 * t132));
+    let t134 = t103 * t132 - t104 * t133;
+    let t135 = t120 * t95 - (t100 * t134 + t96 * t133);
+    let t136 = t82 + (t117 * t133 + (t120 * t135 + t123 * t134));
+    let t137 = t128 - t127 * t100;
+    let t138 = t106 * (t126 - (t127 * t96 + t104 * t137));
+    let t139 = t103 * t137 - t104 * t138;
+    let t140 = t127 * t95 - (t100 * t139 + t96 * t138);
+    let t141 = t87 + (t117 * t138 + (t120 * t140 + t123 * t139));
+    let t142 = blocks_17 * t136 + (blocks_15 * t124 + blocks_16 * t141);
+    let t143 = t89 + (t126 * t138 + (t127 * t140 + t128 * t139));
+    let t144 = blocks_17 * t141 + (blocks_15 * t129 + blocks_16 * t143);
+    let t145 = blocks_11 * t136 + (blocks_9 * t124 + blocks_10 * t141);
+    let t146 = blocks_11 * t124 + (blocks_9 * t125 + blocks_10 * t129);
+    let t147 = blocks_11 * t141 + (blocks_9 * t129 + blocks_10 * t143);
+    let t148 = g_129 - (blocks_11 * t145 + (blocks_9 * t146 + blocks_10 * t147));
+    let t149 = 1.0 / t148;
+    let t150 = (g_131 - (blocks_11 * t142 + (blocks_9 * t130 + blocks_10 * t144)))
+        * t149;
+    let t151 = blocks_14 * t136 + (blocks_12 * t124 + blocks_13 * t141);
+    let t152 = blocks_14 * t124 + (blocks_12 * t125 + blocks_13 * t129);
+    let t153 = blocks_14 * t141 + (blocks_12 * t129 + blocks_13 * t143);
+    let t154 = (g_130 - (blocks_11 * t151 + (blocks_9 * t152 + blocks_10 * t153)))
+        * t149;
+    let t155 = t148 * t154;
+    let t156 = g_147 - (blocks_14 * t151 + (blocks_12 * t152 + blocks_13 * t153))
+        - t154 * t155;
+    let t157 = 1.0 / t156;
+    let t158 = t157
+        * (g_148 - (blocks_14 * t142 + (blocks_12 * t130 + blocks_13 * t144))
+            - t150 * t155);
+    let t159 = g_164 - (blocks_17 * t142 + (blocks_15 * t130 + blocks_16 * t144))
+        - (t150 * (t148 * t150) + t158 * (t156 * t158));
+    let t160 = 1.0 / t159;
+    let t161 = t107 + (t117 * t111 + (t120 * t114 + t123 * t113));
+    let t162 = t108 + (t126 * t111 + (t127 * t114 + t128 * t113));
+    let t163 = b_6 - (blocks_11 * t161 + (blocks_9 * t116 + blocks_10 * t162));
+    let t164 = b_7 - (blocks_14 * t161 + (blocks_12 * t116 + blocks_13 * t162))
+        - t163 * t154;
+    let t165 = t160
+        * (b_8 - (blocks_17 * t161 + (blocks_15 * t116 + blocks_16 * t162))
+            - (t163 * t150 + t158 * t164));
+    let t166 = g_6 - t146;
+    let t167 = t157 * t164 - t158 * t165;
+    let t168 = t163 * t149 - (t154 * t167 + t150 * t165);
+    let t169 = g_7 - t152;
+    let t170 = t116 + (t131 * t165 + (t166 * t168 + t169 * t167));
+    let t171 = 1.0 / g_279;
+    let t172 = g_281 * t171;
+    let t173 = g_280 * t171;
+    let t174 = g_279 * t173;
+    let t175 = g_285 - t173 * t174;
+    let t176 = 1.0 / t175;
+    let t177 = t176 * (g_286 - t172 * t174);
+    let t178 = g_290 - (t172 * (g_279 * t172) + t177 * (t175 * t177));
+    let t179 = 1.0 / t178;
+    let t180 = b_19 - b_18 * t173;
+    let t181 = t179 * (b_20 - (b_18 * t172 + t177 * t180));
+    let t182 = t176 * t180 - t177 * t181;
+    let t183 = b_18 * t171 - (t173 * t182 + t172 * t181);
+    let t184 = g_20 * t181 + (g_18 * t183 + g_19 * t182);
+    let t185 = g_19 - g_18 * t173;
+    let t186 = t179 * (g_20 - (g_18 * t172 + t177 * t185));
+    let t187 = t176 * t185 - t177 * t186;
+    let t188 = g_18 * t171 - (t173 * t187 + t172 * t186);
+    let t189 = g_65 * t186 + (g_63 * t188 + g_64 * t187);
+    let t190 = g_20 * t186 + (g_18 * t188 + g_19 * t187);
+    let t191 = g_43 * t186 + (g_41 * t188 + g_42 * t187);
+    let t192 = blocks_53 * t189 + (blocks_51 * t190 + blocks_52 * t191);
+    let t193 = g_23 - t192;
+    let t194 = g_64 - g_63 * t173;
+    let t195 = t179 * (g_65 - (g_63 * t172 + t177 * t194));
+    let t196 = t176 * t194 - t177 * t195;
+    let t197 = g_63 * t171 - (t173 * t196 + t172 * t195);
+    let t198 = g_65 * t195 + (g_63 * t197 + g_64 * t196);
+    let t199 = g_42 - g_41 * t173;
+    let t200 = t179 * (g_43 - (g_41 * t172 + t177 * t199));
+    let t201 = t176 * t199 - t177 * t200;
+    let t202 = g_41 * t171 - (t173 * t201 + t172 * t200);
+    let t203 = g_65 * t200 + (g_63 * t202 + g_64 * t201);
+    let t204 = blocks_53 * t198 + (blocks_51 * t189 + blocks_52 * t203);
+    let t205 = g_43 * t200 + (g_41 * t202 + g_42 * t201);
+    let t206 = blocks_53 * t203 + (blocks_51 * t191 + blocks_52 * t205);
+    let t207 = blocks_47 * t198 + (blocks_45 * t189 + blocks_46 * t203);
+    let t208 = blocks_47 * t189 + (blocks_45 * t190 + blocks_46 * t191);
+    let t209 = blocks_47 * t203 + (blocks_45 * t191 + blocks_46 * t205);
+    let t210 = g_294 - (blocks_47 * t207 + (blocks_45 * t208 + blocks_46 * t209));
+    let t211 = 1.0 / t210;
+    let t212 = (g_296 - (blocks_47 * t204 + (blocks_45 * t192 + blocks_46 * t206)))
+        * t211;
+    let t213 = blocks_50 * t198 + (blocks_48 * t189 + blocks_49 * t203);
+    let t214 = blocks_50 * t189 + (blocks_48 * t190 + blocks_49 * t191);
+    let t215 = blocks_50 * t203 + (blocks_48 * t191 + blocks_49 * t205);
+    let t216 = (g_295 - (blocks_47 * t213 + (blocks_45 * t214 + blocks_46 * t215)))
+        * t211;
+    let t217 = t210 * t216;
+    let t218 = g_297 - (blocks_50 * t213 + (blocks_48 * t214 + blocks_49 * t215))
+        - t216 * t217;
+    let t219 = 1.0 / t218;
+    let t220 = t219
+        * (g_298 - (blocks_50 * t204 + (blocks_48 * t192 + blocks_49 * t206))
+            - t212 * t217);
+    let t221 = g_299 - (blocks_53 * t204 + (blocks_51 * t192 + blocks_52 * t206))
+        - (t212 * (t210 * t212) + t220 * (t218 * t220));
+    let t222 = 1.0 / t221;
+    let t223 = g_65 * t181 + (g_63 * t183 + g_64 * t182);
+    let t224 = g_43 * t181 + (g_41 * t183 + g_42 * t182);
+    let t225 = b_21 - (blocks_47 * t223 + (blocks_45 * t184 + blocks_46 * t224));
+    let t226 = b_22 - (blocks_50 * t223 + (blocks_48 * t184 + blocks_49 * t224))
+        - t225 * t216;
+    let t227 = t222
+        * (b_23 - (blocks_53 * t223 + (blocks_51 * t184 + blocks_52 * t224))
+            - (t225 * t212 + t220 * t226));
+    let t228 = g_21 - t208;
+    let t229 = t219 * t226 - t220 * t227;
+    let t230 = t225 * t211 - (t216 * t229 + t212 * t227);
+    let t231 = g_22 - t214;
+    let t232 = t184 + (t193 * t227 + (t228 * t230 + t231 * t229));
+    let t233 = b_0 - t170 - t232;
+    let t234 = t169 - t166 * t154;
+    let t235 = t160 * (t131 - (t166 * t150 + t158 * t234));
+    let t236 = t157 * t234 - t158 * t235;
+    let t237 = t166 * t149 - (t154 * t236 + t150 * t235);
+    let t238 = t125 + (t131 * t235 + (t166 * t237 + t169 * t236));
+    let t239 = t231 - t228 * t216;
+    let t240 = t222 * (t193 - (t228 * t212 + t220 * t239));
+    let t241 = t219 * t239 - t220 * t240;
+    let t242 = t228 * t211 - (t216 * t241 + t212 * t240);
+    let t243 = t190 + (t193 * t240 + (t228 * t242 + t231 * t241));
+    let t244 = g_0 - t238 - t243;
+    let t245 = 1.0 / t244;
+    let t246 = g_53 - t142;
+    let t247 = g_51 - t145;
+    let t248 = g_52 - t151;
+    let t249 = t124 + (t246 * t235 + (t247 * t237 + t248 * t236));
+    let t250 = g_31 - t144;
+    let t251 = g_29 - t147;
+    let t252 = g_30 - t153;
+    let t253 = t129 + (t250 * t235 + (t251 * t237 + t252 * t236));
+    let t254 = blocks_8 * t249 + (blocks_6 * t238 + blocks_7 * t253);
+    let t255 = g_68 - t204;
+    let t256 = g_66 - t207;
+    let t257 = g_67 - t213;
+    let t258 = t189 + (t255 * t240 + (t256 * t242 + t257 * t241));
+    let t259 = g_46 - t206;
+    let t260 = g_44 - t209;
+    let t261 = g_45 - t215;
+    let t262 = t191 + (t259 * t240 + (t260 * t242 + t261 * t241));
+    let t263 = blocks_44 * t258 + (blocks_42 * t243 + blocks_43 * t262);
+    let t264 = (g_5 - t254 - t263) * t245;
+    let t265 = t248 - t247 * t154;
+    let t266 = t160 * (t246 - (t247 * t150 + t158 * t265));
+    let t267 = t157 * t265 - t158 * t266;
+    let t268 = t247 * t149 - (t154 * t267 + t150 * t266);
+    let t269 = t136 + (t246 * t266 + (t247 * t268 + t248 * t267));
+    let t270 = t252 - t251 * t154;
+    let t271 = t160 * (t250 - (t251 * t150 + t158 * t270));
+    let t272 = t157 * t270 - t158 * t271;
+    let t273 = t251 * t149 - (t154 * t272 + t150 * t271);
+    let t274 = t141 + (t246 * t271 + (t247 * t273 + t248 * t272));
+    let t275 = blocks_8 * t269 + (blocks_6 * t249 + blocks_7 * t274);
+    let t276 = t143 + (t250 * t271 + (t251 * t273 + t252 * t272));
+    let t277 = blocks_8 * t274 + (blocks_6 * t253 + blocks_7 * t276);
+    let t278 = t257 - t256 * t216;
+    let t279 = t222 * (t255 - (t256 * t212 + t220 * t278));
+    let t280 = t219 * t278 - t220 * t279;
+    let t281 = t256 * t211 - (t216 * t280 + t212 * t279);
+    let t282 = t198 + (t255 * t279 + (t256 * t281 + t257 * t280));
+    let t283 = t261 - t260 * t216;
+    let t284 = t222 * (t259 - (t260 * t212 + t220 * t283));
+    let t285 = t219 * t283 - t220 * t284;
+    let t286 = t260 * t211 - (t216 * t285 + t212 * t284);
+    let t287 = t203 + (t255 * t284 + (t256 * t286 + t257 * t285));
+    let t288 = blocks_44 * t282 + (blocks_42 * t258 + blocks_43 * t287);
+    let t289 = t205 + (t259 * t284 + (t260 * t286 + t261 * t285));
+    let t290 = blocks_44 * t287 + (blocks_42 * t262 + blocks_43 * t289);
+    let t291 = blocks_5 * t269 + (blocks_3 * t249 + blocks_4 * t274);
+    let t292 = blocks_5 * t249 + (blocks_3 * t238 + blocks_4 * t253);
+    let t293 = blocks_5 * t274 + (blocks_3 * t253 + blocks_4 * t276);
+    let t294 = blocks_41 * t282 + (blocks_39 * t258 + blocks_40 * t287);
+    let t295 = blocks_41 * t258 + (blocks_39 * t243 + blocks_40 * t262);
+    let t296 = blocks_41 * t287 + (blocks_39 * t262 + blocks_40 * t289);
+    let t297 = (g_4 - t292 - t295) * t245;
+    let t298 = t244 * t297;
+    let t299 = (g_1 - t253 - t262) * t245;
+    let t300 = t244 * t299;
+    let t301 = g_24 - t276 - t289 - t299 * t300;
+    let t302 = 1.0 / t301;
+    let t303 = t302 * (g_27 - t293 - t296 - t297 * t300);
+    let t304 = t301 * t303;
+    let t305 = (g_2 - t249 - t258) * t245;
+    let t306 = t244 * t305;
+    let t307 = t302 * (g_25 - t274 - t287 - t305 * t300);
+    let t308 = t301 * t307;
+    let t309 = g_47 - t269 - t282 - (t305 * t306 + t307 * t308);
+    let t310 = 1.0 / t309;
+    let t311 = t310 * (g_49 - t291 - t294 - (t297 * t306 + t303 * t308));
+    let t312 = t309 * t311;
+    let t313 = blocks_2 * t269 + (blocks_0 * t249 + blocks_1 * t274);
+    let t314 = blocks_2 * t249 + (blocks_0 * t238 + blocks_1 * t253);
+    let t315 = blocks_2 * t274 + (blocks_0 * t253 + blocks_1 * t276);
+    let t316 = blocks_38 * t282 + (blocks_36 * t258 + blocks_37 * t287);
+    let t317 = blocks_38 * t258 + (blocks_36 * t243 + blocks_37 * t262);
+    let t318 = blocks_38 * t287 + (blocks_36 * t262 + blocks_37 * t289);
+    let t319 = (g_3 - t314 - t317) * t245;
+    let t320 = t302 * (g_26 - t315 - t318 - t319 * t300);
+    let t321 = t310 * (g_48 - t313 - t316 - (t319 * t306 + t320 * t308));
+    let t322 = t309 * t321;
+    let t323 = t244 * t319;
+    let t324 = t301 * t320;
+    let t325 = g_69 - (blocks_2 * t313 + (blocks_0 * t314 + blocks_1 * t315))
+        - (blocks_38 * t316 + (blocks_36 * t317 + blocks_37 * t318))
+        - (t321 * t322 + (t319 * t323 + t320 * t324));
+    let t326 = 1.0 / t325;
+    let t327 = g_70 - (blocks_2 * t291 + (blocks_0 * t292 + blocks_1 * t293))
+        - (blocks_38 * t294 + (blocks_36 * t295 + blocks_37 * t296))
+        - (t311 * t322 + (t297 * t323 + t303 * t324));
+    let t328 = t326 * t327;
+    let t329 = t325 * t328;
+    let t330 = g_90 - (blocks_5 * t291 + (blocks_3 * t292 + blocks_4 * t293))
+        - (blocks_41 * t294 + (blocks_39 * t295 + blocks_40 * t296))
+        - (t297 * t298 + t303 * t304 + (t311 * t312 + t328 * t329));
+    let t331 = 1.0 / t330;
+    let t332 = t302 * (g_28 - t277 - t290 - t264 * t300);
+    let t333 = t310 * (g_50 - t275 - t288 - (t264 * t306 + t332 * t308));
+    let t334 = g_71 - (blocks_2 * t275 + (blocks_0 * t254 + blocks_1 * t277))
+        - (blocks_38 * t288 + (blocks_36 * t263 + blocks_37 * t290))
+        - (t333 * t322 + (t264 * t323 + t332 * t324));
+    let t335 = t326 * t334;
+    let t336 = g_91 - (blocks_5 * t275 + (blocks_3 * t254 + blocks_4 * t277))
+        - (blocks_41 * t288 + (blocks_39 * t263 + blocks_40 * t290))
+        - (t264 * t298 + t332 * t304 + (t333 * t312 + t335 * t329));
+    let t337 = t331 * t336;
+    let t338 = t337 * (t330 * t337)
+        + (t264 * (t244 * t264) + t332 * (t301 * t332)
+            + (t333 * (t309 * t333) + t335 * (t325 * t335)));
+    let t339 = g_110 - (blocks_8 * t275 + (blocks_6 * t254 + blocks_7 * t277))
+        - (blocks_44 * t288 + (blocks_42 * t263 + blocks_43 * t290)) - t338;
+    let t340 = t161 + (t246 * t165 + (t247 * t168 + t248 * t167));
+    let t341 = t162 + (t250 * t165 + (t251 * t168 + t252 * t167));
+    let t342 = t223 + (t255 * t227 + (t256 * t230 + t257 * t229));
+    let t343 = t224 + (t259 * t227 + (t260 * t230 + t261 * t229));
+    let t344 = b_1 - t341 - t343 - t233 * t299;
+    let t345 = b_2 - t340 - t342 - (t233 * t305 + t307 * t344);
+    let t346 = b_3 - (blocks_2 * t340 + (blocks_0 * t170 + blocks_1 * t341))
+        - (blocks_38 * t342 + (blocks_36 * t232 + blocks_37 * t343))
+        - (t321 * t345 + (t233 * t319 + t320 * t344));
+    let t347 = b_4 - (blocks_5 * t340 + (blocks_3 * t170 + blocks_4 * t341))
+        - (blocks_41 * t342 + (blocks_39 * t232 + blocks_40 * t343))
+        - (t233 * t297 + t303 * t344 + (t311 * t345 + t328 * t346));
+    let t348 = b_5 - (blocks_8 * t340 + (blocks_6 * t170 + blocks_7 * t341))
+        - (blocks_44 * t342 + (blocks_42 * t232 + blocks_43 * t343))
+        - (t337 * t347 + (t233 * t264 + t332 * t344 + (t333 * t345 + t335 * t346)));
+    let t349 = 1.0 / t339 * t348;
+    let t350 = t331 * t347 - t337 * t349;
+    let t351 = t326 * t346 - (t328 * t350 + t335 * t349);
+    let t352 = t310 * t345 - (t333 * t349 + (t321 * t351 + t311 * t350));
+    let t353 = t302 * t344 - (t307 * t352 + t320 * t351 + (t303 * t350 + t332 * t349));
+    let t354 = t233 * t245
+        - (t264 * t349 + (t299 * t353 + t305 * t352 + (t319 * t351 + t297 * t350)));
+    x[0] = t354;
+    x[1] = t353;
+    x[2] = t352;
+    x[3] = t351;
+    x[4] = t350;
+    x[5] = t349;
+    let t355 = t352 + (blocks_8 * t349 + (blocks_2 * t351 + blocks_5 * t350));
+    let t356 = t354 + (blocks_6 * t349 + (blocks_0 * t351 + blocks_3 * t350));
+    let t357 = t353 + (blocks_7 * t349 + (blocks_1 * t351 + blocks_4 * t350));
+    let t358 = t168 - (t268 * t355 + (t237 * t356 + t273 * t357));
+    x[6] = t358;
+    let t359 = t167 - (t267 * t355 + (t236 * t356 + t272 * t357));
+    x[7] = t359;
+    let t360 = t165 - (t266 * t355 + (t235 * t356 + t271 * t357));
+    x[8] = t360;
+    let t361 = t355 + (blocks_17 * t360 + (blocks_11 * t358 + blocks_14 * t359));
+    let t362 = t356 + (blocks_15 * t360 + (blocks_9 * t358 + blocks_12 * t359));
+    let t363 = t357 + (blocks_16 * t360 + (blocks_10 * t358 + blocks_13 * t359));
+    let t364 = t114 - (t135 * t361 + (t122 * t362 + t140 * t363));
+    x[9] = t364;
+    let t365 = t113 - (t134 * t361 + (t121 * t362 + t139 * t363));
+    x[10] = t365;
+    let t366 = t111 - (t133 * t361 + (t119 * t362 + t138 * t363));
+    x[11] = t366;
+    let t367 = t361 + (blocks_26 * t366 + (blocks_20 * t364 + blocks_23 * t365));
+    let t368 = t362 + (blocks_24 * t366 + (blocks_18 * t364 + blocks_21 * t365));
+    let t369 = t363 + (blocks_25 * t366 + (blocks_19 * t364 + blocks_22 * t365));
+    let t370 = t60 - (t81 * t367 + (t68 * t368 + t86 * t369));
+    x[12] = t370;
+    let t371 = t59 - (t80 * t367 + (t67 * t368 + t85 * t369));
+    x[13] = t371;
+    let t372 = t57 - (t79 * t367 + (t65 * t368 + t84 * t369));
+    x[14] = t372;
+    let t373 = t367 + (blocks_35 * t372 + (blocks_29 * t370 + blocks_32 * t371));
+    let t374 = t368 + (blocks_33 * t372 + (blocks_27 * t370 + blocks_30 * t371));
+    let t375 = t369 + (blocks_34 * t372 + (blocks_28 * t370 + blocks_31 * t371));
+    x[15] = t13 - (t27 * t373 + (t18 * t374 + t32 * t375));
+    x[16] = t12 - (t26 * t373 + (t17 * t374 + t31 * t375));
+    x[17] = t11 - (t25 * t373 + (t16 * t374 + t30 * t375));
+    let t376 = t352 + (blocks_44 * t349 + (blocks_38 * t351 + blocks_41 * t350));
+    let t377 = t354 + (blocks_42 * t349 + (blocks_36 * t351 + blocks_39 * t350));
+    let t378 = t353 + (blocks_43 * t349 + (blocks_37 * t351 + blocks_40 * t350));
+    let t379 = t227 - (t279 * t376 + (t240 * t377 + t284 * t378));
+    let t380 = t230 - (t281 * t376 + (t242 * t377 + t286 * t378));
+    let t381 = t229 - (t280 * t376 + (t241 * t377 + t285 * t378));
+    let t382 = t376 + (blocks_53 * t379 + (blocks_47 * t380 + blocks_50 * t381));
+    let t383 = t377 + (blocks_51 * t379 + (blocks_45 * t380 + blocks_48 * t381));
+    let t384 = t378 + (blocks_52 * t379 + (blocks_46 * t380 + blocks_49 * t381));
+    x[18] = t183 - (t197 * t382 + (t188 * t383 + t202 * t384));
+    x[19] = t182 - (t196 * t382 + (t187 * t383 + t201 * t384));
+    x[20] = t181 - (t195 * t382 + (t186 * t383 + t200 * t384));
+    x[21] = t380;
+    x[22] = t381;
+    x[23] = t379;
+    // pivots: the D of every block's LDLᵀ (G is positive definite exactly when all are
+    // positive)
+    pivot[0] = g_255;
+    pivot[1] = t5;
+    pivot[2] = t8;
+    pivot[3] = t40;
+    pivot[4] = t48;
+    pivot[5] = t51;
+    pivot[6] = t94;
+    pivot[7] = t102;
+    pivot[8] = t105;
+    pivot[9] = t148;
+    pivot[10] = t156;
+    pivot[11] = t159;
+    pivot[12] = g_279;
+    pivot[13] = t175;
+    pivot[14] = t178;
+    pivot[15] = t210;
+    pivot[16] = t218;
+    pivot[17] = t221;
+    pivot[18] = t244;
+    pivot[19] = t301;
+    pivot[20] = t309;
+    pivot[21] = t325;
+    pivot[22] = t330;
+    pivot[23] = t339;
 }

@@ -83,7 +83,7 @@
 //! | `derived` | 18 | 16 | 5 | 11 | 0 | 0 | 0 | 0 | 2 |
 //! | `dynamics` | 22237 | 602 | 201 | 370 | 0 | 19 | 12 | 0 | 131 |
 //! | `joint_vectors` | 3370 | 347 | 128 | 203 | 0 | 4 | 12 | 0 | 99 |
-//! | `dynamics_measures` | 122206 | 1152 | 388 | 681 | 33 | 26 | 19 | 5 | 250 |
+//! | `dynamics_measures` | 122571 | 1156 | 388 | 681 | 33 | 30 | 19 | 5 | 250 |
 //! | `measure_values` | 2042 | 179 | 54 | 98 | 0 | 3 | 19 | 5 | 52 |
 //! | `bodies` | 518 | 149 | 56 | 81 | 0 | 0 | 12 | 0 | 46 |
 //! | `accelerations` | 1535 | 324 | 124 | 188 | 0 | 0 | 12 | 0 | 75 |
@@ -91,6 +91,8 @@
 //!
 //! `solve` (sparse LDLᵀ, 57 of 66 strict-upper entries of G nonzero, 62 in L): 883 ops
 //! (365 add, 506 mul, 12 div; 175 lets) against 992 for a dense LDLᵀ of the same size.
+//!
+//! `solve_structured` (the tree's 3 × 3 blocks from the tips in, the base body 6 × 6; linear in n): 722 ops (319 add, 391 mul, 12 div; 156 lets), with the blocks `dynamics_measures` writes.
 
 /// Number of torso elements.
 pub const N_TORSO: usize = 1;
@@ -115,6 +117,9 @@ pub const MEASURE_COUNT: usize = 9;
 pub const MEASURE_GRADIENT_LEN: usize = 81;
 /// Elastic-reference inputs of `dynamics_measures` and `measure_values`.
 pub const ELASTIC_REFERENCE_LEN: usize = 6;
+/// Partial-velocity blocks `dynamics_measures` writes for `solve_structured`
+/// (9 per block: P_1..P_{n-1}, C_h, R).
+pub const SOLVE_BLOCKS_LEN: usize = 18;
 /// Generalized coordinates in order (see the roadmap).
 pub const COORDINATE_NAMES: [&str; NQ] = [
     "x_1",
@@ -394,6 +399,10 @@ pub const LAW_SITES: [crate::kernel::LawSite; 4] = [
 /// The order in which `solve` eliminates the coordinates (pivot k is coordinate
 /// `SOLVE_ORDER[k]`): minimum degree on G's structural pattern.
 pub const SOLVE_ORDER: [usize; NQ] = [9, 11, 10, 8, 7, 6, 5, 4, 3, 2, 1, 0];
+/// The coordinate of each pivot of `solve_structured` (pivot k is coordinate
+/// `STRUCTURED_ORDER[k]`): the torso chain's elements from the tip in, the head and
+/// neck, then the base body.
+pub const STRUCTURED_ORDER: [usize; NQ] = [6, 7, 8, 9, 10, 11, 0, 1, 2, 3, 4, 5];
 /// Structurally nonzero entries of G's strict upper triangle.
 pub const G_NONZEROS: usize = 57;
 /// Structurally nonzero entries of the factor L below its diagonal (fill included).
@@ -419,8 +428,11 @@ pub static LAYOUT: crate::kernel::KernelLayout = crate::kernel::KernelLayout {
     elastic_reference_len: ELASTIC_REFERENCE_LEN,
     law_sites: &LAW_SITES,
     solve_order: &SOLVE_ORDER,
+    structured_order: &STRUCTURED_ORDER,
+    solve_blocks_len: SOLVE_BLOCKS_LEN,
     dynamics_ops: DYNAMICS_OPS,
     solve_ops: SOLVE_OPS,
+    structured_ops: SOLVE_STRUCTURED_OPS,
 };
 /// The generated kernel for n = 1 torso elements.
 pub struct Torso1;
@@ -453,6 +465,23 @@ impl crate::kernel::Kernel for Torso1 {
     fn solve(&self, g: &[f64], b: &[f64], x: &mut [f64], pivot: &mut [f64]) {
         use crate::kernel::{fixed, fixed_mut};
         solve(fixed(g), fixed(b), fixed_mut(x), fixed_mut(pivot));
+    }
+    fn solve_structured(
+        &self,
+        g: &[f64],
+        b: &[f64],
+        blocks: &[f64],
+        x: &mut [f64],
+        pivot: &mut [f64],
+    ) {
+        use crate::kernel::{fixed, fixed_mut};
+        solve_structured(
+            fixed(g),
+            fixed(b),
+            fixed(blocks),
+            fixed_mut(x),
+            fixed_mut(pivot),
+        );
     }
     fn joint_vectors(
         &self,
@@ -493,6 +522,7 @@ impl crate::kernel::Kernel for Torso1 {
             fixed_mut(out.values),
             fixed_mut(out.gradients),
             fixed_mut(out.radii),
+            fixed_mut(out.solve_blocks),
         );
     }
     fn measure_values(
@@ -1140,7 +1170,7 @@ pub const DYNAMICS_MEASURES_OPS: crate::kernel::OpCounts = crate::kernel::OpCoun
     add: 388,
     mul: 681,
     div: 33,
-    neg: 26,
+    neg: 30,
     trig: 19,
     sqrt: 5,
 };
@@ -1148,14 +1178,15 @@ pub const DYNAMICS_MEASURES_OPS: crate::kernel::OpCounts = crate::kernel::OpCoun
 /// one pass over q: each measure's value, its gradient on its joint's columns
 /// (`JOINT_VECTORS`) and the squared radius below which that gradient does not exist
 /// (the runtime then uses its guarded code), against the elastic reference `r0` = c(0)
-/// per torso joint, n(0), u(0); `v` as in `joint_vectors`. What the right-hand side calls.
+/// per torso joint, n(0), u(0); `v` as in `joint_vectors`; `blocks` the partial-velocity
+/// blocks `solve_structured` reads. What the right-hand side calls.
 ///
 /// # Operation counts
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 20701 | 49602 | 168 | 27 | 51613 | 95 | 122206 |
-/// | after CSE | 388 | 681 | 33 | 26 | 19 | 5 | 1152 |
+/// | before CSE | 20773 | 49732 | 168 | 31 | 51772 | 95 | 122571 |
+/// | after CSE | 388 | 681 | 33 | 30 | 19 | 5 | 1156 |
 ///
 /// 250 `let` statements.
 pub fn dynamics_measures(
@@ -1170,6 +1201,7 @@ pub fn dynamics_measures(
     value: &mut [f64; 9],
     grad: &mut [f64; 81],
     radius: &mut [f64; 9],
+    blocks: &mut [f64; 18],
 ) {
     let psi_1 = q[3];
     let theta_1 = q[4];
@@ -1693,6 +1725,26 @@ pub fn dynamics_measures(
     g[75] = m_h;
     g[76] = 0.0;
     g[77] = m_h;
+    // partial-velocity blocks of the structured solve: P_j = w × σ_j per torso joint, C_h = w ×
+    // ν and R = A_1ᵀ for the neck (seed 4.4, 4.5.4)
+    blocks[0] = -t180;
+    blocks[1] = t181;
+    blocks[2] = 0.0;
+    blocks[3] = t229;
+    blocks[4] = t230;
+    blocks[5] = -t231;
+    blocks[6] = t232;
+    blocks[7] = -t233;
+    blocks[8] = t234;
+    blocks[9] = t15;
+    blocks[10] = t24;
+    blocks[11] = -s_theta_1;
+    blocks[12] = t13;
+    blocks[13] = t22;
+    blocks[14] = t33;
+    blocks[15] = t17;
+    blocks[16] = t30;
+    blocks[17] = t35;
 }
 pub const MEASURE_VALUES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     add: 54,
@@ -2603,4 +2655,316 @@ pub fn solve(g: &[f64; 78], b: &[f64; 12], x: &mut [f64; 12], pivot: &mut [f64; 
     pivot[9] = t116;
     pivot[10] = t130;
     pivot[11] = t148;
+}
+pub const SOLVE_STRUCTURED_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
+    add: 319,
+    mul: 391,
+    div: 12,
+    neg: 0,
+    trig: 0,
+    sqrt: 0,
+};
+/// `x = G⁻¹ b` by the tree's structure (one 3 × 3 elimination per body from the tips in,
+/// then the base body's 6 × 6; linear in n), with `blocks` the partial-velocity blocks
+/// `dynamics_measures` writes. `pivot[k]` is the k-th pivot (of coordinate
+/// `STRUCTURED_ORDER[k]`): G is positive definite exactly when every pivot is positive.
+/// For the full G only (no coordinate prescribed).
+///
+/// # Operation counts
+///
+/// | | add | mul | div | neg | trig | sqrt | total |
+/// |---|---|---|---|---|---|---|---|
+/// | before CSE | 3334711649258 | 11397415685555 | 5769581466022 | 0 | 0 | 0 | 20501708800835 |
+/// | after CSE | 319 | 391 | 12 | 0 | 0 | 0 | 722 |
+///
+/// 156 `let` statements.
+pub fn solve_structured(
+    g: &[f64; 78],
+    b: &[f64; 12],
+    blocks: &[f64; 18],
+    x: &mut [f64; 12],
+    pivot: &mut [f64; 12],
+) {
+    let g_0 = g[0];
+    let g_1 = g[1];
+    let g_2 = g[2];
+    let g_3 = g[3];
+    let g_4 = g[4];
+    let g_5 = g[5];
+    let g_6 = g[6];
+    let g_7 = g[7];
+    let g_8 = g[8];
+    let g_9 = g[9];
+    let g_10 = g[10];
+    let g_11 = g[11];
+    let g_12 = g[12];
+    let g_13 = g[13];
+    let g_14 = g[14];
+    let g_15 = g[15];
+    let g_16 = g[16];
+    let g_17 = g[17];
+    let g_18 = g[18];
+    let g_19 = g[19];
+    let g_20 = g[20];
+    let g_21 = g[21];
+    let g_22 = g[22];
+    let g_23 = g[23];
+    let g_24 = g[24];
+    let g_25 = g[25];
+    let g_26 = g[26];
+    let g_27 = g[27];
+    let g_28 = g[28];
+    let g_29 = g[29];
+    let g_30 = g[30];
+    let g_31 = g[31];
+    let g_32 = g[32];
+    let g_33 = g[33];
+    let g_34 = g[34];
+    let g_35 = g[35];
+    let g_42 = g[42];
+    let g_43 = g[43];
+    let g_50 = g[50];
+    let g_57 = g[57];
+    let g_58 = g[58];
+    let g_59 = g[59];
+    let g_63 = g[63];
+    let g_64 = g[64];
+    let g_68 = g[68];
+    let g_72 = g[72];
+    let g_73 = g[73];
+    let g_74 = g[74];
+    let g_75 = g[75];
+    let g_76 = g[76];
+    let g_77 = g[77];
+    let b_0 = b[0];
+    let b_1 = b[1];
+    let b_2 = b[2];
+    let b_3 = b[3];
+    let b_4 = b[4];
+    let b_5 = b[5];
+    let b_6 = b[6];
+    let b_7 = b[7];
+    let b_8 = b[8];
+    let b_9 = b[9];
+    let b_10 = b[10];
+    let b_11 = b[11];
+    let blocks_0 = blocks[0];
+    let blocks_1 = blocks[1];
+    let blocks_2 = blocks[2];
+    let blocks_3 = blocks[3];
+    let blocks_4 = blocks[4];
+    let blocks_5 = blocks[5];
+    let blocks_6 = blocks[6];
+    let blocks_7 = blocks[7];
+    let blocks_8 = blocks[8];
+    let blocks_9 = blocks[9];
+    let blocks_10 = blocks[10];
+    let blocks_11 = blocks[11];
+    let blocks_12 = blocks[12];
+    let blocks_13 = blocks[13];
+    let blocks_14 = blocks[14];
+    let blocks_15 = blocks[15];
+    let blocks_16 = blocks[16];
+    let blocks_17 = blocks[17];
+    // tips inward: G'_kk = G_kk − Pᵀ Δ P, w = G_xk − Δ P, Δ += w G'⁻¹ wᵀ, c += w G'⁻¹ f'; base
+    // body 6 × 6; accelerations outward (seed 5.1–5.2)
+    let t1 = 1.0 / g_57;
+    let t2 = g_59 * t1;
+    let t3 = g_58 * t1;
+    let t4 = g_57 * t3;
+    let t5 = g_63 - t3 * t4;
+    let t6 = 1.0 / t5;
+    let t7 = t6 * (g_64 - t2 * t4);
+    let t8 = g_68 - (t2 * (g_57 * t2) + t7 * (t5 * t7));
+    let t9 = 1.0 / t8;
+    let t10 = b_7 - b_6 * t3;
+    let t11 = t9 * (b_8 - (b_6 * t2 + t7 * t10));
+    let t12 = t6 * t10 - t7 * t11;
+    let t13 = b_6 * t1 - (t3 * t12 + t2 * t11);
+    let t14 = g_8 * t11 + (g_6 * t13 + g_7 * t12);
+    let t15 = g_7 - g_6 * t3;
+    let t16 = t9 * (g_8 - (g_6 * t2 + t7 * t15));
+    let t17 = t6 * t15 - t7 * t16;
+    let t18 = g_6 * t1 - (t3 * t17 + t2 * t16);
+    let t19 = g_29 * t16 + (g_27 * t18 + g_28 * t17);
+    let t20 = g_8 * t16 + (g_6 * t18 + g_7 * t17);
+    let t21 = g_19 * t16 + (g_17 * t18 + g_18 * t17);
+    let t22 = blocks_17 * t19 + (blocks_15 * t20 + blocks_16 * t21);
+    let t23 = g_11 - t22;
+    let t24 = g_28 - g_27 * t3;
+    let t25 = t9 * (g_29 - (g_27 * t2 + t7 * t24));
+    let t26 = t6 * t24 - t7 * t25;
+    let t27 = g_27 * t1 - (t3 * t26 + t2 * t25);
+    let t28 = g_29 * t25 + (g_27 * t27 + g_28 * t26);
+    let t29 = g_18 - g_17 * t3;
+    let t30 = t9 * (g_19 - (g_17 * t2 + t7 * t29));
+    let t31 = t6 * t29 - t7 * t30;
+    let t32 = g_17 * t1 - (t3 * t31 + t2 * t30);
+    let t33 = g_29 * t30 + (g_27 * t32 + g_28 * t31);
+    let t34 = blocks_17 * t28 + (blocks_15 * t19 + blocks_16 * t33);
+    let t35 = g_19 * t30 + (g_17 * t32 + g_18 * t31);
+    let t36 = blocks_17 * t33 + (blocks_15 * t21 + blocks_16 * t35);
+    let t37 = blocks_11 * t28 + (blocks_9 * t19 + blocks_10 * t33);
+    let t38 = blocks_11 * t19 + (blocks_9 * t20 + blocks_10 * t21);
+    let t39 = blocks_11 * t33 + (blocks_9 * t21 + blocks_10 * t35);
+    let t40 = g_72 - (blocks_11 * t37 + (blocks_9 * t38 + blocks_10 * t39));
+    let t41 = 1.0 / t40;
+    let t42 = (g_74 - (blocks_11 * t34 + (blocks_9 * t22 + blocks_10 * t36))) * t41;
+    let t43 = blocks_14 * t28 + (blocks_12 * t19 + blocks_13 * t33);
+    let t44 = blocks_14 * t19 + (blocks_12 * t20 + blocks_13 * t21);
+    let t45 = blocks_14 * t33 + (blocks_12 * t21 + blocks_13 * t35);
+    let t46 = (g_73 - (blocks_11 * t43 + (blocks_9 * t44 + blocks_10 * t45))) * t41;
+    let t47 = t40 * t46;
+    let t48 = g_75 - (blocks_14 * t43 + (blocks_12 * t44 + blocks_13 * t45)) - t46 * t47;
+    let t49 = 1.0 / t48;
+    let t50 = t49
+        * (g_76 - (blocks_14 * t34 + (blocks_12 * t22 + blocks_13 * t36)) - t42 * t47);
+    let t51 = g_77 - (blocks_17 * t34 + (blocks_15 * t22 + blocks_16 * t36))
+        - (t42 * (t40 * t42) + t50 * (t48 * t50));
+    let t52 = 1.0 / t51;
+    let t53 = g_29 * t11 + (g_27 * t13 + g_28 * t12);
+    let t54 = g_19 * t11 + (g_17 * t13 + g_18 * t12);
+    let t55 = b_9 - (blocks_11 * t53 + (blocks_9 * t14 + blocks_10 * t54));
+    let t56 = b_10 - (blocks_14 * t53 + (blocks_12 * t14 + blocks_13 * t54)) - t55 * t46;
+    let t57 = t52
+        * (b_11 - (blocks_17 * t53 + (blocks_15 * t14 + blocks_16 * t54))
+            - (t55 * t42 + t50 * t56));
+    let t58 = g_9 - t38;
+    let t59 = t49 * t56 - t50 * t57;
+    let t60 = t55 * t41 - (t46 * t59 + t42 * t57);
+    let t61 = g_10 - t44;
+    let t62 = t14 + (t23 * t57 + (t58 * t60 + t61 * t59));
+    let t63 = b_0 - t62;
+    let t64 = t61 - t58 * t46;
+    let t65 = t52 * (t23 - (t58 * t42 + t50 * t64));
+    let t66 = t49 * t64 - t50 * t65;
+    let t67 = t58 * t41 - (t46 * t66 + t42 * t65);
+    let t68 = t20 + (t23 * t65 + (t58 * t67 + t61 * t66));
+    let t69 = g_0 - t68;
+    let t70 = 1.0 / t69;
+    let t71 = g_32 - t34;
+    let t72 = g_30 - t37;
+    let t73 = g_31 - t43;
+    let t74 = t19 + (t71 * t65 + (t72 * t67 + t73 * t66));
+    let t75 = g_22 - t36;
+    let t76 = g_20 - t39;
+    let t77 = g_21 - t45;
+    let t78 = t21 + (t75 * t65 + (t76 * t67 + t77 * t66));
+    let t79 = blocks_8 * t74 + (blocks_6 * t68 + blocks_7 * t78);
+    let t80 = (g_5 - t79) * t70;
+    let t81 = t73 - t72 * t46;
+    let t82 = t52 * (t71 - (t72 * t42 + t50 * t81));
+    let t83 = t49 * t81 - t50 * t82;
+    let t84 = t72 * t41 - (t46 * t83 + t42 * t82);
+    let t85 = t28 + (t71 * t82 + (t72 * t84 + t73 * t83));
+    let t86 = t77 - t76 * t46;
+    let t87 = t52 * (t75 - (t76 * t42 + t50 * t86));
+    let t88 = t49 * t86 - t50 * t87;
+    let t89 = t76 * t41 - (t46 * t88 + t42 * t87);
+    let t90 = t33 + (t71 * t87 + (t72 * t89 + t73 * t88));
+    let t91 = blocks_8 * t85 + (blocks_6 * t74 + blocks_7 * t90);
+    let t92 = t35 + (t75 * t87 + (t76 * t89 + t77 * t88));
+    let t93 = blocks_8 * t90 + (blocks_6 * t78 + blocks_7 * t92);
+    let t94 = blocks_5 * t85 + (blocks_3 * t74 + blocks_4 * t90);
+    let t95 = blocks_5 * t74 + (blocks_3 * t68 + blocks_4 * t78);
+    let t96 = blocks_5 * t90 + (blocks_3 * t78 + blocks_4 * t92);
+    let t97 = (g_4 - t95) * t70;
+    let t98 = t69 * t97;
+    let t99 = (g_1 - t78) * t70;
+    let t100 = t69 * t99;
+    let t101 = g_12 - t92 - t99 * t100;
+    let t102 = 1.0 / t101;
+    let t103 = t102 * (g_15 - t96 - t97 * t100);
+    let t104 = t101 * t103;
+    let t105 = (g_2 - t74) * t70;
+    let t106 = t69 * t105;
+    let t107 = t102 * (g_13 - t90 - t105 * t100);
+    let t108 = t101 * t107;
+    let t109 = g_23 - t85 - (t105 * t106 + t107 * t108);
+    let t110 = 1.0 / t109;
+    let t111 = t110 * (g_25 - t94 - (t97 * t106 + t103 * t108));
+    let t112 = t109 * t111;
+    let t113 = blocks_2 * t85 + (blocks_0 * t74 + blocks_1 * t90);
+    let t114 = blocks_2 * t74 + (blocks_0 * t68 + blocks_1 * t78);
+    let t115 = blocks_2 * t90 + (blocks_0 * t78 + blocks_1 * t92);
+    let t116 = (g_3 - t114) * t70;
+    let t117 = t102 * (g_14 - t115 - t116 * t100);
+    let t118 = t110 * (g_24 - t113 - (t116 * t106 + t117 * t108));
+    let t119 = t109 * t118;
+    let t120 = t69 * t116;
+    let t121 = t101 * t117;
+    let t122 = g_33 - (blocks_2 * t113 + (blocks_0 * t114 + blocks_1 * t115))
+        - (t118 * t119 + (t116 * t120 + t117 * t121));
+    let t123 = 1.0 / t122;
+    let t124 = t123
+        * (g_34 - (blocks_2 * t94 + (blocks_0 * t95 + blocks_1 * t96))
+            - (t111 * t119 + (t97 * t120 + t103 * t121)));
+    let t125 = t122 * t124;
+    let t126 = g_42 - (blocks_5 * t94 + (blocks_3 * t95 + blocks_4 * t96))
+        - (t97 * t98 + t103 * t104 + (t111 * t112 + t124 * t125));
+    let t127 = 1.0 / t126;
+    let t128 = t102 * (g_16 - t93 - t80 * t100);
+    let t129 = t110 * (g_26 - t91 - (t80 * t106 + t128 * t108));
+    let t130 = t123
+        * (g_35 - (blocks_2 * t91 + (blocks_0 * t79 + blocks_1 * t93))
+            - (t129 * t119 + (t80 * t120 + t128 * t121)));
+    let t131 = g_43 - (blocks_5 * t91 + (blocks_3 * t79 + blocks_4 * t93))
+        - (t80 * t98 + t128 * t104 + (t129 * t112 + t130 * t125));
+    let t132 = t127 * t131;
+    let t133 = t132 * (t126 * t132)
+        + (t80 * (t69 * t80) + t128 * (t101 * t128)
+            + (t129 * (t109 * t129) + t130 * (t122 * t130)));
+    let t134 = g_50 - (blocks_8 * t91 + (blocks_6 * t79 + blocks_7 * t93)) - t133;
+    let t135 = t53 + (t71 * t57 + (t72 * t60 + t73 * t59));
+    let t136 = t54 + (t75 * t57 + (t76 * t60 + t77 * t59));
+    let t137 = b_1 - t136 - t63 * t99;
+    let t138 = b_2 - t135 - (t63 * t105 + t107 * t137);
+    let t139 = b_3 - (blocks_2 * t135 + (blocks_0 * t62 + blocks_1 * t136))
+        - (t118 * t138 + (t63 * t116 + t117 * t137));
+    let t140 = b_4 - (blocks_5 * t135 + (blocks_3 * t62 + blocks_4 * t136))
+        - (t63 * t97 + t103 * t137 + (t111 * t138 + t124 * t139));
+    let t141 = b_5 - (blocks_8 * t135 + (blocks_6 * t62 + blocks_7 * t136))
+        - (t132 * t140 + (t63 * t80 + t128 * t137 + (t129 * t138 + t130 * t139)));
+    let t142 = 1.0 / t134 * t141;
+    let t143 = t127 * t140 - t132 * t142;
+    let t144 = t123 * t139 - (t124 * t143 + t130 * t142);
+    let t145 = t110 * t138 - (t129 * t142 + (t118 * t144 + t111 * t143));
+    let t146 = t102 * t137 - (t107 * t145 + t117 * t144 + (t103 * t143 + t128 * t142));
+    let t147 = t63 * t70
+        - (t80 * t142 + (t99 * t146 + t105 * t145 + (t116 * t144 + t97 * t143)));
+    x[0] = t147;
+    x[1] = t146;
+    x[2] = t145;
+    x[3] = t144;
+    x[4] = t143;
+    x[5] = t142;
+    let t148 = t145 + (blocks_8 * t142 + (blocks_2 * t144 + blocks_5 * t143));
+    let t149 = t147 + (blocks_6 * t142 + (blocks_0 * t144 + blocks_3 * t143));
+    let t150 = t146 + (blocks_7 * t142 + (blocks_1 * t144 + blocks_4 * t143));
+    let t151 = t57 - (t82 * t148 + (t65 * t149 + t87 * t150));
+    let t152 = t60 - (t84 * t148 + (t67 * t149 + t89 * t150));
+    let t153 = t59 - (t83 * t148 + (t66 * t149 + t88 * t150));
+    let t154 = t148 + (blocks_17 * t151 + (blocks_11 * t152 + blocks_14 * t153));
+    let t155 = t149 + (blocks_15 * t151 + (blocks_9 * t152 + blocks_12 * t153));
+    let t156 = t150 + (blocks_16 * t151 + (blocks_10 * t152 + blocks_13 * t153));
+    x[6] = t13 - (t27 * t154 + (t18 * t155 + t32 * t156));
+    x[7] = t12 - (t26 * t154 + (t17 * t155 + t31 * t156));
+    x[8] = t11 - (t25 * t154 + (t16 * t155 + t30 * t156));
+    x[9] = t152;
+    x[10] = t153;
+    x[11] = t151;
+    // pivots: the D of every block's LDLᵀ (G is positive definite exactly when all are
+    // positive)
+    pivot[0] = g_57;
+    pivot[1] = t5;
+    pivot[2] = t8;
+    pivot[3] = t40;
+    pivot[4] = t48;
+    pivot[5] = t51;
+    pivot[6] = t69;
+    pivot[7] = t101;
+    pivot[8] = t109;
+    pivot[9] = t122;
+    pivot[10] = t126;
+    pivot[11] = t134;
 }

@@ -140,7 +140,7 @@
 //! | `derived` | 159 | 117 | 43 | 74 | 0 | 0 | 0 | 0 | 21 |
 //! | `dynamics` | 101931 | 1661 | 577 | 1012 | 0 | 42 | 30 | 0 | 375 |
 //! | `joint_vectors` | 7915 | 929 | 350 | 536 | 0 | 13 | 30 | 0 | 242 |
-//! | `dynamics_measures` | 333864 | 3438 | 1196 | 2040 | 90 | 52 | 49 | 11 | 794 |
+//! | `dynamics_measures` | 334789 | 3450 | 1196 | 2040 | 90 | 64 | 49 | 11 | 794 |
 //! | `measure_values` | 5669 | 479 | 147 | 269 | 0 | 3 | 49 | 11 | 130 |
 //! | `bodies` | 2369 | 467 | 173 | 264 | 0 | 0 | 30 | 0 | 145 |
 //! | `accelerations` | 6746 | 900 | 337 | 533 | 0 | 0 | 30 | 0 | 228 |
@@ -148,6 +148,8 @@
 //!
 //! `solve` (sparse LDLᵀ, 144 of 210 strict-upper entries of G nonzero, 149 in L): 2395 ops
 //! (1025 add, 1349 mul, 21 div; 426 lets) against 4382 for a dense LDLᵀ of the same size.
+//!
+//! `solve_structured` (the tree's 3 × 3 blocks from the tips in, the base body 6 × 6; linear in n): 1547 ops (700 add, 826 mul, 21 div; 324 lets), with the blocks `dynamics_measures` writes.
 
 /// Number of torso elements.
 pub const N_TORSO: usize = 4;
@@ -172,6 +174,9 @@ pub const MEASURE_COUNT: usize = 24;
 pub const MEASURE_GRADIENT_LEN: usize = 171;
 /// Elastic-reference inputs of `dynamics_measures` and `measure_values`.
 pub const ELASTIC_REFERENCE_LEN: usize = 15;
+/// Partial-velocity blocks `dynamics_measures` writes for `solve_structured`
+/// (9 per block: P_1..P_{n-1}, C_h, R).
+pub const SOLVE_BLOCKS_LEN: usize = 45;
 /// Generalized coordinates in order (see the roadmap).
 pub const COORDINATE_NAMES: [&str; NQ] = [
     "x_1",
@@ -789,6 +794,12 @@ pub const LAW_SITES: [crate::kernel::LawSite; 7] = [
 pub const SOLVE_ORDER: [usize; NQ] = [
     18, 20, 19, 17, 16, 15, 12, 9, 6, 14, 13, 11, 10, 8, 7, 5, 4, 3, 2, 1, 0,
 ];
+/// The coordinate of each pivot of `solve_structured` (pivot k is coordinate
+/// `STRUCTURED_ORDER[k]`): the torso chain's elements from the tip in, the head and
+/// neck, then the base body.
+pub const STRUCTURED_ORDER: [usize; NQ] = [
+    12, 13, 14, 9, 10, 11, 6, 7, 8, 15, 16, 17, 18, 19, 20, 0, 1, 2, 3, 4, 5,
+];
 /// Structurally nonzero entries of G's strict upper triangle.
 pub const G_NONZEROS: usize = 144;
 /// Structurally nonzero entries of the factor L below its diagonal (fill included).
@@ -814,8 +825,11 @@ pub static LAYOUT: crate::kernel::KernelLayout = crate::kernel::KernelLayout {
     elastic_reference_len: ELASTIC_REFERENCE_LEN,
     law_sites: &LAW_SITES,
     solve_order: &SOLVE_ORDER,
+    structured_order: &STRUCTURED_ORDER,
+    solve_blocks_len: SOLVE_BLOCKS_LEN,
     dynamics_ops: DYNAMICS_OPS,
     solve_ops: SOLVE_OPS,
+    structured_ops: SOLVE_STRUCTURED_OPS,
 };
 /// The generated kernel for n = 4 torso elements.
 pub struct Torso4;
@@ -848,6 +862,23 @@ impl crate::kernel::Kernel for Torso4 {
     fn solve(&self, g: &[f64], b: &[f64], x: &mut [f64], pivot: &mut [f64]) {
         use crate::kernel::{fixed, fixed_mut};
         solve(fixed(g), fixed(b), fixed_mut(x), fixed_mut(pivot));
+    }
+    fn solve_structured(
+        &self,
+        g: &[f64],
+        b: &[f64],
+        blocks: &[f64],
+        x: &mut [f64],
+        pivot: &mut [f64],
+    ) {
+        use crate::kernel::{fixed, fixed_mut};
+        solve_structured(
+            fixed(g),
+            fixed(b),
+            fixed(blocks),
+            fixed_mut(x),
+            fixed_mut(pivot),
+        );
     }
     fn joint_vectors(
         &self,
@@ -888,6 +919,7 @@ impl crate::kernel::Kernel for Torso4 {
             fixed_mut(out.values),
             fixed_mut(out.gradients),
             fixed_mut(out.radii),
+            fixed_mut(out.solve_blocks),
         );
     }
     fn measure_values(
@@ -2357,7 +2389,7 @@ pub const DYNAMICS_MEASURES_OPS: crate::kernel::OpCounts = crate::kernel::OpCoun
     add: 1196,
     mul: 2040,
     div: 90,
-    neg: 52,
+    neg: 64,
     trig: 49,
     sqrt: 11,
 };
@@ -2365,14 +2397,15 @@ pub const DYNAMICS_MEASURES_OPS: crate::kernel::OpCounts = crate::kernel::OpCoun
 /// one pass over q: each measure's value, its gradient on its joint's columns
 /// (`JOINT_VECTORS`) and the squared radius below which that gradient does not exist
 /// (the runtime then uses its guarded code), against the elastic reference `r0` = c(0)
-/// per torso joint, n(0), u(0); `v` as in `joint_vectors`. What the right-hand side calls.
+/// per torso joint, n(0), u(0); `v` as in `joint_vectors`; `blocks` the partial-velocity
+/// blocks `solve_structured` reads. What the right-hand side calls.
 ///
 /// # Operation counts
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 54188 | 137758 | 534 | 56 | 141074 | 254 | 333864 |
-/// | after CSE | 1196 | 2040 | 90 | 52 | 49 | 11 | 3438 |
+/// | before CSE | 54332 | 138122 | 534 | 68 | 141479 | 254 | 334789 |
+/// | after CSE | 1196 | 2040 | 90 | 64 | 49 | 11 | 3450 |
 ///
 /// 794 `let` statements.
 pub fn dynamics_measures(
@@ -2387,6 +2420,7 @@ pub fn dynamics_measures(
     value: &mut [f64; 24],
     grad: &mut [f64; 171],
     radius: &mut [f64; 24],
+    blocks: &mut [f64; 45],
 ) {
     let psi_1 = q[3];
     let theta_1 = q[4];
@@ -3845,6 +3879,53 @@ pub fn dynamics_measures(
     g[228] = m_h;
     g[229] = 0.0;
     g[230] = m_h;
+    // partial-velocity blocks of the structured solve: P_j = w × σ_j per torso joint, C_h = w ×
+    // ν and R = A_1ᵀ for the neck (seed 4.4, 4.5.4)
+    blocks[0] = t724;
+    blocks[1] = t593;
+    blocks[2] = 0.0;
+    blocks[3] = t726;
+    blocks[4] = t725;
+    blocks[5] = -t727;
+    blocks[6] = t731;
+    blocks[7] = -t732;
+    blocks[8] = t733;
+    blocks[9] = -t615;
+    blocks[10] = t616;
+    blocks[11] = 0.0;
+    blocks[12] = t742;
+    blocks[13] = t741;
+    blocks[14] = -t743;
+    blocks[15] = t744;
+    blocks[16] = -t745;
+    blocks[17] = t746;
+    blocks[18] = -t633;
+    blocks[19] = t634;
+    blocks[20] = 0.0;
+    blocks[21] = t752;
+    blocks[22] = t751;
+    blocks[23] = -t753;
+    blocks[24] = t754;
+    blocks[25] = -t755;
+    blocks[26] = t756;
+    blocks[27] = -t596;
+    blocks[28] = t597;
+    blocks[29] = 0.0;
+    blocks[30] = t728;
+    blocks[31] = t729;
+    blocks[32] = -t730;
+    blocks[33] = t734;
+    blocks[34] = -t735;
+    blocks[35] = t736;
+    blocks[36] = t73;
+    blocks[37] = t75;
+    blocks[38] = -s_theta_1;
+    blocks[39] = t100;
+    blocks[40] = t49;
+    blocks[41] = t43;
+    blocks[42] = t2;
+    blocks[43] = t12;
+    blocks[44] = t16;
 }
 pub const MEASURE_VALUES_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     add: 147,
@@ -5945,4 +6026,606 @@ pub fn solve(g: &[f64; 231], b: &[f64; 21], x: &mut [f64; 21], pivot: &mut [f64;
     pivot[18] = t304;
     pivot[19] = t359;
     pivot[20] = t367;
+}
+pub const SOLVE_STRUCTURED_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
+    add: 700,
+    mul: 826,
+    div: 21,
+    neg: 0,
+    trig: 0,
+    sqrt: 0,
+};
+/// `x = G⁻¹ b` by the tree's structure (one 3 × 3 elimination per body from the tips in,
+/// then the base body's 6 × 6; linear in n), with `blocks` the partial-velocity blocks
+/// `dynamics_measures` writes. `pivot[k]` is the k-th pivot (of coordinate
+/// `STRUCTURED_ORDER[k]`): G is positive definite exactly when every pivot is positive.
+/// For the full G only (no coordinate prescribed).
+///
+/// # Operation counts
+///
+/// | | add | mul | div | neg | trig | sqrt | total |
+/// |---|---|---|---|---|---|---|---|
+/// | before CSE | 85040889685625870 | 290654308890679370 | 147134237720827321 | 0 | 0 | 0 | 522829436297132561 |
+/// | after CSE | 700 | 826 | 21 | 0 | 0 | 0 | 1547 |
+///
+/// 324 `let` statements.
+pub fn solve_structured(
+    g: &[f64; 231],
+    b: &[f64; 21],
+    blocks: &[f64; 45],
+    x: &mut [f64; 21],
+    pivot: &mut [f64; 21],
+) {
+    let g_0 = g[0];
+    let g_1 = g[1];
+    let g_2 = g[2];
+    let g_3 = g[3];
+    let g_4 = g[4];
+    let g_5 = g[5];
+    let g_6 = g[6];
+    let g_7 = g[7];
+    let g_8 = g[8];
+    let g_9 = g[9];
+    let g_10 = g[10];
+    let g_11 = g[11];
+    let g_12 = g[12];
+    let g_13 = g[13];
+    let g_14 = g[14];
+    let g_15 = g[15];
+    let g_16 = g[16];
+    let g_17 = g[17];
+    let g_18 = g[18];
+    let g_19 = g[19];
+    let g_20 = g[20];
+    let g_21 = g[21];
+    let g_22 = g[22];
+    let g_23 = g[23];
+    let g_24 = g[24];
+    let g_25 = g[25];
+    let g_26 = g[26];
+    let g_27 = g[27];
+    let g_28 = g[28];
+    let g_29 = g[29];
+    let g_30 = g[30];
+    let g_31 = g[31];
+    let g_32 = g[32];
+    let g_33 = g[33];
+    let g_34 = g[34];
+    let g_35 = g[35];
+    let g_36 = g[36];
+    let g_37 = g[37];
+    let g_38 = g[38];
+    let g_39 = g[39];
+    let g_40 = g[40];
+    let g_41 = g[41];
+    let g_42 = g[42];
+    let g_43 = g[43];
+    let g_44 = g[44];
+    let g_45 = g[45];
+    let g_46 = g[46];
+    let g_47 = g[47];
+    let g_48 = g[48];
+    let g_49 = g[49];
+    let g_50 = g[50];
+    let g_51 = g[51];
+    let g_52 = g[52];
+    let g_53 = g[53];
+    let g_54 = g[54];
+    let g_55 = g[55];
+    let g_56 = g[56];
+    let g_57 = g[57];
+    let g_58 = g[58];
+    let g_59 = g[59];
+    let g_60 = g[60];
+    let g_61 = g[61];
+    let g_62 = g[62];
+    let g_78 = g[78];
+    let g_79 = g[79];
+    let g_95 = g[95];
+    let g_111 = g[111];
+    let g_112 = g[112];
+    let g_113 = g[113];
+    let g_126 = g[126];
+    let g_127 = g[127];
+    let g_140 = g[140];
+    let g_153 = g[153];
+    let g_154 = g[154];
+    let g_155 = g[155];
+    let g_165 = g[165];
+    let g_166 = g[166];
+    let g_176 = g[176];
+    let g_186 = g[186];
+    let g_187 = g[187];
+    let g_188 = g[188];
+    let g_195 = g[195];
+    let g_196 = g[196];
+    let g_203 = g[203];
+    let g_210 = g[210];
+    let g_211 = g[211];
+    let g_212 = g[212];
+    let g_216 = g[216];
+    let g_217 = g[217];
+    let g_221 = g[221];
+    let g_225 = g[225];
+    let g_226 = g[226];
+    let g_227 = g[227];
+    let g_228 = g[228];
+    let g_229 = g[229];
+    let g_230 = g[230];
+    let b_0 = b[0];
+    let b_1 = b[1];
+    let b_2 = b[2];
+    let b_3 = b[3];
+    let b_4 = b[4];
+    let b_5 = b[5];
+    let b_6 = b[6];
+    let b_7 = b[7];
+    let b_8 = b[8];
+    let b_9 = b[9];
+    let b_10 = b[10];
+    let b_11 = b[11];
+    let b_12 = b[12];
+    let b_13 = b[13];
+    let b_14 = b[14];
+    let b_15 = b[15];
+    let b_16 = b[16];
+    let b_17 = b[17];
+    let b_18 = b[18];
+    let b_19 = b[19];
+    let b_20 = b[20];
+    let blocks_0 = blocks[0];
+    let blocks_1 = blocks[1];
+    let blocks_2 = blocks[2];
+    let blocks_3 = blocks[3];
+    let blocks_4 = blocks[4];
+    let blocks_5 = blocks[5];
+    let blocks_6 = blocks[6];
+    let blocks_7 = blocks[7];
+    let blocks_8 = blocks[8];
+    let blocks_9 = blocks[9];
+    let blocks_10 = blocks[10];
+    let blocks_11 = blocks[11];
+    let blocks_12 = blocks[12];
+    let blocks_13 = blocks[13];
+    let blocks_14 = blocks[14];
+    let blocks_15 = blocks[15];
+    let blocks_16 = blocks[16];
+    let blocks_17 = blocks[17];
+    let blocks_18 = blocks[18];
+    let blocks_19 = blocks[19];
+    let blocks_20 = blocks[20];
+    let blocks_21 = blocks[21];
+    let blocks_22 = blocks[22];
+    let blocks_23 = blocks[23];
+    let blocks_24 = blocks[24];
+    let blocks_25 = blocks[25];
+    let blocks_26 = blocks[26];
+    let blocks_27 = blocks[27];
+    let blocks_28 = blocks[28];
+    let blocks_29 = blocks[29];
+    let blocks_30 = blocks[30];
+    let blocks_31 = blocks[31];
+    let blocks_32 = blocks[32];
+    let blocks_33 = blocks[33];
+    let blocks_34 = blocks[34];
+    let blocks_35 = blocks[35];
+    let blocks_36 = blocks[36];
+    let blocks_37 = blocks[37];
+    let blocks_38 = blocks[38];
+    let blocks_39 = blocks[39];
+    let blocks_40 = blocks[40];
+    let blocks_41 = blocks[41];
+    let blocks_42 = blocks[42];
+    let blocks_43 = blocks[43];
+    let blocks_44 = blocks[44];
+    // tips inward: G'_kk = G_kk − Pᵀ Δ P, w = G_xk − Δ P, Δ += w G'⁻¹ wᵀ, c += w G'⁻¹ f'; base
+    // body 6 × 6; accelerations outward (seed 5.1–5.2)
+    let t1 = 1.0 / g_186;
+    let t2 = g_188 * t1;
+    let t3 = g_187 * t1;
+    let t4 = g_186 * t3;
+    let t5 = g_195 - t3 * t4;
+    let t6 = 1.0 / t5;
+    let t7 = t6 * (g_196 - t2 * t4);
+    let t8 = g_203 - (t2 * (g_186 * t2) + t7 * (t5 * t7));
+    let t9 = 1.0 / t8;
+    let t10 = b_13 - b_12 * t3;
+    let t11 = t9 * (b_14 - (b_12 * t2 + t7 * t10));
+    let t12 = t6 * t10 - t7 * t11;
+    let t13 = b_12 * t1 - (t3 * t12 + t2 * t11);
+    let t14 = g_14 * t11 + (g_12 * t13 + g_13 * t12);
+    let t15 = g_13 - g_12 * t3;
+    let t16 = t9 * (g_14 - (g_12 * t2 + t7 * t15));
+    let t17 = t6 * t15 - t7 * t16;
+    let t18 = g_12 * t1 - (t3 * t17 + t2 * t16);
+    let t19 = g_53 * t16 + (g_51 * t18 + g_52 * t17);
+    let t20 = g_14 * t16 + (g_12 * t18 + g_13 * t17);
+    let t21 = g_34 * t16 + (g_32 * t18 + g_33 * t17);
+    let t22 = blocks_26 * t19 + (blocks_24 * t20 + blocks_25 * t21);
+    let t23 = g_11 - t22;
+    let t24 = g_52 - g_51 * t3;
+    let t25 = t9 * (g_53 - (g_51 * t2 + t7 * t24));
+    let t26 = t6 * t24 - t7 * t25;
+    let t27 = g_51 * t1 - (t3 * t26 + t2 * t25);
+    let t28 = g_53 * t25 + (g_51 * t27 + g_52 * t26);
+    let t29 = g_33 - g_32 * t3;
+    let t30 = t9 * (g_34 - (g_32 * t2 + t7 * t29));
+    let t31 = t6 * t29 - t7 * t30;
+    let t32 = g_32 * t1 - (t3 * t31 + t2 * t30);
+    let t33 = g_53 * t30 + (g_51 * t32 + g_52 * t31);
+    let t34 = blocks_26 * t28 + (blocks_24 * t19 + blocks_25 * t33);
+    let t35 = g_34 * t30 + (g_32 * t32 + g_33 * t31);
+    let t36 = blocks_26 * t33 + (blocks_24 * t21 + blocks_25 * t35);
+    let t37 = blocks_20 * t28 + (blocks_18 * t19 + blocks_19 * t33);
+    let t38 = blocks_20 * t19 + (blocks_18 * t20 + blocks_19 * t21);
+    let t39 = blocks_20 * t33 + (blocks_18 * t21 + blocks_19 * t35);
+    let t40 = g_153 - (blocks_20 * t37 + (blocks_18 * t38 + blocks_19 * t39));
+    let t41 = 1.0 / t40;
+    let t42 = (g_155 - (blocks_20 * t34 + (blocks_18 * t22 + blocks_19 * t36))) * t41;
+    let t43 = blocks_23 * t28 + (blocks_21 * t19 + blocks_22 * t33);
+    let t44 = blocks_23 * t19 + (blocks_21 * t20 + blocks_22 * t21);
+    let t45 = blocks_23 * t33 + (blocks_21 * t21 + blocks_22 * t35);
+    let t46 = (g_154 - (blocks_20 * t43 + (blocks_18 * t44 + blocks_19 * t45))) * t41;
+    let t47 = t40 * t46;
+    let t48 = g_165 - (blocks_23 * t43 + (blocks_21 * t44 + blocks_22 * t45))
+        - t46 * t47;
+    let t49 = 1.0 / t48;
+    let t50 = t49
+        * (g_166 - (blocks_23 * t34 + (blocks_21 * t22 + blocks_22 * t36)) - t42 * t47);
+    let t51 = g_176 - (blocks_26 * t34 + (blocks_24 * t22 + blocks_25 * t36))
+        - (t42 * (t40 * t42) + t50 * (t48 * t50));
+    let t52 = 1.0 / t51;
+    let t53 = g_53 * t11 + (g_51 * t13 + g_52 * t12);
+    let t54 = g_34 * t11 + (g_32 * t13 + g_33 * t12);
+    let t55 = b_9 - (blocks_20 * t53 + (blocks_18 * t14 + blocks_19 * t54));
+    let t56 = b_10 - (blocks_23 * t53 + (blocks_21 * t14 + blocks_22 * t54)) - t55 * t46;
+    let t57 = t52
+        * (b_11 - (blocks_26 * t53 + (blocks_24 * t14 + blocks_25 * t54))
+            - (t55 * t42 + t50 * t56));
+    let t58 = g_9 - t38;
+    let t59 = t49 * t56 - t50 * t57;
+    let t60 = t55 * t41 - (t46 * t59 + t42 * t57);
+    let t61 = g_10 - t44;
+    let t62 = t14 + (t23 * t57 + (t58 * t60 + t61 * t59));
+    let t63 = g_50 - t34;
+    let t64 = t61 - t58 * t46;
+    let t65 = t52 * (t23 - (t58 * t42 + t50 * t64));
+    let t66 = g_48 - t37;
+    let t67 = t49 * t64 - t50 * t65;
+    let t68 = t58 * t41 - (t46 * t67 + t42 * t65);
+    let t69 = g_49 - t43;
+    let t70 = t19 + (t63 * t65 + (t66 * t68 + t69 * t67));
+    let t71 = t20 + (t23 * t65 + (t58 * t68 + t61 * t67));
+    let t72 = g_31 - t36;
+    let t73 = g_29 - t39;
+    let t74 = g_30 - t45;
+    let t75 = t21 + (t72 * t65 + (t73 * t68 + t74 * t67));
+    let t76 = blocks_17 * t70 + (blocks_15 * t71 + blocks_16 * t75);
+    let t77 = g_8 - t76;
+    let t78 = t69 - t66 * t46;
+    let t79 = t52 * (t63 - (t66 * t42 + t50 * t78));
+    let t80 = t49 * t78 - t50 * t79;
+    let t81 = t66 * t41 - (t46 * t80 + t42 * t79);
+    let t82 = t28 + (t63 * t79 + (t66 * t81 + t69 * t80));
+    let t83 = t74 - t73 * t46;
+    let t84 = t52 * (t72 - (t73 * t42 + t50 * t83));
+    let t85 = t49 * t83 - t50 * t84;
+    let t86 = t73 * t41 - (t46 * t85 + t42 * t84);
+    let t87 = t33 + (t63 * t84 + (t66 * t86 + t69 * t85));
+    let t88 = blocks_17 * t82 + (blocks_15 * t70 + blocks_16 * t87);
+    let t89 = t35 + (t72 * t84 + (t73 * t86 + t74 * t85));
+    let t90 = blocks_17 * t87 + (blocks_15 * t75 + blocks_16 * t89);
+    let t91 = blocks_11 * t82 + (blocks_9 * t70 + blocks_10 * t87);
+    let t92 = blocks_11 * t70 + (blocks_9 * t71 + blocks_10 * t75);
+    let t93 = blocks_11 * t87 + (blocks_9 * t75 + blocks_10 * t89);
+    let t94 = g_111 - (blocks_11 * t91 + (blocks_9 * t92 + blocks_10 * t93));
+    let t95 = 1.0 / t94;
+    let t96 = (g_113 - (blocks_11 * t88 + (blocks_9 * t76 + blocks_10 * t90))) * t95;
+    let t97 = blocks_14 * t82 + (blocks_12 * t70 + blocks_13 * t87);
+    let t98 = blocks_14 * t70 + (blocks_12 * t71 + blocks_13 * t75);
+    let t99 = blocks_14 * t87 + (blocks_12 * t75 + blocks_13 * t89);
+    let t100 = (g_112 - (blocks_11 * t97 + (blocks_9 * t98 + blocks_10 * t99))) * t95;
+    let t101 = t94 * t100;
+    let t102 = g_126 - (blocks_14 * t97 + (blocks_12 * t98 + blocks_13 * t99))
+        - t100 * t101;
+    let t103 = 1.0 / t102;
+    let t104 = t103
+        * (g_127 - (blocks_14 * t88 + (blocks_12 * t76 + blocks_13 * t90)) - t96 * t101);
+    let t105 = g_140 - (blocks_17 * t88 + (blocks_15 * t76 + blocks_16 * t90))
+        - (t96 * (t94 * t96) + t104 * (t102 * t104));
+    let t106 = 1.0 / t105;
+    let t107 = t53 + (t63 * t57 + (t66 * t60 + t69 * t59));
+    let t108 = t54 + (t72 * t57 + (t73 * t60 + t74 * t59));
+    let t109 = b_6 - (blocks_11 * t107 + (blocks_9 * t62 + blocks_10 * t108));
+    let t110 = b_7 - (blocks_14 * t107 + (blocks_12 * t62 + blocks_13 * t108))
+        - t109 * t100;
+    let t111 = t106
+        * (b_8 - (blocks_17 * t107 + (blocks_15 * t62 + blocks_16 * t108))
+            - (t109 * t96 + t104 * t110));
+    let t112 = g_6 - t92;
+    let t113 = t103 * t110 - t104 * t111;
+    let t114 = t109 * t95 - (t100 * t113 + t96 * t111);
+    let t115 = g_7 - t98;
+    let t116 = t62 + (t77 * t111 + (t112 * t114 + t115 * t113));
+    let t117 = 1.0 / g_210;
+    let t118 = g_212 * t117;
+    let t119 = g_211 * t117;
+    let t120 = g_210 * t119;
+    let t121 = g_216 - t119 * t120;
+    let t122 = 1.0 / t121;
+    let t123 = t122 * (g_217 - t118 * t120);
+    let t124 = g_221 - (t118 * (g_210 * t118) + t123 * (t121 * t123));
+    let t125 = 1.0 / t124;
+    let t126 = b_16 - b_15 * t119;
+    let t127 = t125 * (b_17 - (b_15 * t118 + t123 * t126));
+    let t128 = t122 * t126 - t123 * t127;
+    let t129 = b_15 * t117 - (t119 * t128 + t118 * t127);
+    let t130 = g_17 * t127 + (g_15 * t129 + g_16 * t128);
+    let t131 = g_16 - g_15 * t119;
+    let t132 = t125 * (g_17 - (g_15 * t118 + t123 * t131));
+    let t133 = t122 * t131 - t123 * t132;
+    let t134 = g_15 * t117 - (t119 * t133 + t118 * t132);
+    let t135 = g_56 * t132 + (g_54 * t134 + g_55 * t133);
+    let t136 = g_17 * t132 + (g_15 * t134 + g_16 * t133);
+    let t137 = g_37 * t132 + (g_35 * t134 + g_36 * t133);
+    let t138 = blocks_44 * t135 + (blocks_42 * t136 + blocks_43 * t137);
+    let t139 = g_20 - t138;
+    let t140 = g_55 - g_54 * t119;
+    let t141 = t125 * (g_56 - (g_54 * t118 + t123 * t140));
+    let t142 = t122 * t140 - t123 * t141;
+    let t143 = g_54 * t117 - (t119 * t142 + t118 * t141);
+    let t144 = g_56 * t141 + (g_54 * t143 + g_55 * t142);
+    let t145 = g_36 - g_35 * t119;
+    let t146 = t125 * (g_37 - (g_35 * t118 + t123 * t145));
+    let t147 = t122 * t145 - t123 * t146;
+    let t148 = g_35 * t117 - (t119 * t147 + t118 * t146);
+    let t149 = g_56 * t146 + (g_54 * t148 + g_55 * t147);
+    let t150 = blocks_44 * t144 + (blocks_42 * t135 + blocks_43 * t149);
+    let t151 = g_37 * t146 + (g_35 * t148 + g_36 * t147);
+    let t152 = blocks_44 * t149 + (blocks_42 * t137 + blocks_43 * t151);
+    let t153 = blocks_38 * t144 + (blocks_36 * t135 + blocks_37 * t149);
+    let t154 = blocks_38 * t135 + (blocks_36 * t136 + blocks_37 * t137);
+    let t155 = blocks_38 * t149 + (blocks_36 * t137 + blocks_37 * t151);
+    let t156 = g_225 - (blocks_38 * t153 + (blocks_36 * t154 + blocks_37 * t155));
+    let t157 = 1.0 / t156;
+    let t158 = (g_227 - (blocks_38 * t150 + (blocks_36 * t138 + blocks_37 * t152)))
+        * t157;
+    let t159 = blocks_41 * t144 + (blocks_39 * t135 + blocks_40 * t149);
+    let t160 = blocks_41 * t135 + (blocks_39 * t136 + blocks_40 * t137);
+    let t161 = blocks_41 * t149 + (blocks_39 * t137 + blocks_40 * t151);
+    let t162 = (g_226 - (blocks_38 * t159 + (blocks_36 * t160 + blocks_37 * t161)))
+        * t157;
+    let t163 = t156 * t162;
+    let t164 = g_228 - (blocks_41 * t159 + (blocks_39 * t160 + blocks_40 * t161))
+        - t162 * t163;
+    let t165 = 1.0 / t164;
+    let t166 = t165
+        * (g_229 - (blocks_41 * t150 + (blocks_39 * t138 + blocks_40 * t152))
+            - t158 * t163);
+    let t167 = g_230 - (blocks_44 * t150 + (blocks_42 * t138 + blocks_43 * t152))
+        - (t158 * (t156 * t158) + t166 * (t164 * t166));
+    let t168 = 1.0 / t167;
+    let t169 = g_56 * t127 + (g_54 * t129 + g_55 * t128);
+    let t170 = g_37 * t127 + (g_35 * t129 + g_36 * t128);
+    let t171 = b_18 - (blocks_38 * t169 + (blocks_36 * t130 + blocks_37 * t170));
+    let t172 = b_19 - (blocks_41 * t169 + (blocks_39 * t130 + blocks_40 * t170))
+        - t171 * t162;
+    let t173 = t168
+        * (b_20 - (blocks_44 * t169 + (blocks_42 * t130 + blocks_43 * t170))
+            - (t171 * t158 + t166 * t172));
+    let t174 = g_18 - t154;
+    let t175 = t165 * t172 - t166 * t173;
+    let t176 = t171 * t157 - (t162 * t175 + t158 * t173);
+    let t177 = g_19 - t160;
+    let t178 = t130 + (t139 * t173 + (t174 * t176 + t177 * t175));
+    let t179 = b_0 - t116 - t178;
+    let t180 = t115 - t112 * t100;
+    let t181 = t106 * (t77 - (t112 * t96 + t104 * t180));
+    let t182 = t103 * t180 - t104 * t181;
+    let t183 = t112 * t95 - (t100 * t182 + t96 * t181);
+    let t184 = t71 + (t77 * t181 + (t112 * t183 + t115 * t182));
+    let t185 = t177 - t174 * t162;
+    let t186 = t168 * (t139 - (t174 * t158 + t166 * t185));
+    let t187 = t165 * t185 - t166 * t186;
+    let t188 = t174 * t157 - (t162 * t187 + t158 * t186);
+    let t189 = t136 + (t139 * t186 + (t174 * t188 + t177 * t187));
+    let t190 = g_0 - t184 - t189;
+    let t191 = 1.0 / t190;
+    let t192 = g_47 - t88;
+    let t193 = g_45 - t91;
+    let t194 = g_46 - t97;
+    let t195 = t70 + (t192 * t181 + (t193 * t183 + t194 * t182));
+    let t196 = g_28 - t90;
+    let t197 = g_26 - t93;
+    let t198 = g_27 - t99;
+    let t199 = t75 + (t196 * t181 + (t197 * t183 + t198 * t182));
+    let t200 = blocks_8 * t195 + (blocks_6 * t184 + blocks_7 * t199);
+    let t201 = g_59 - t150;
+    let t202 = g_57 - t153;
+    let t203 = g_58 - t159;
+    let t204 = t135 + (t201 * t186 + (t202 * t188 + t203 * t187));
+    let t205 = g_40 - t152;
+    let t206 = g_38 - t155;
+    let t207 = g_39 - t161;
+    let t208 = t137 + (t205 * t186 + (t206 * t188 + t207 * t187));
+    let t209 = blocks_35 * t204 + (blocks_33 * t189 + blocks_34 * t208);
+    let t210 = (g_5 - t200 - t209) * t191;
+    let t211 = t194 - t193 * t100;
+    let t212 = t106 * (t192 - (t193 * t96 + t104 * t211));
+    let t213 = t103 * t211 - t104 * t212;
+    let t214 = t193 * t95 - (t100 * t213 + t96 * t212);
+    let t215 = t82 + (t192 * t212 + (t193 * t214 + t194 * t213));
+    let t216 = t198 - t197 * t100;
+    let t217 = t106 * (t196 - (t197 * t96 + t104 * t216));
+    let t218 = t103 * t216 - t104 * t217;
+    let t219 = t197 * t95 - (t100 * t218 + t96 * t217);
+    let t220 = t87 + (t192 * t217 + (t193 * t219 + t194 * t218));
+    let t221 = blocks_8 * t215 + (blocks_6 * t195 + blocks_7 * t220);
+    let t222 = t89 + (t196 * t217 + (t197 * t219 + t198 * t218));
+    let t223 = blocks_8 * t220 + (blocks_6 * t199 + blocks_7 * t222);
+    let t224 = t203 - t202 * t162;
+    let t225 = t168 * (t201 - (t202 * t158 + t166 * t224));
+    let t226 = t165 * t224 - t166 * t225;
+    let t227 = t202 * t157 - (t162 * t226 + t158 * t225);
+    let t228 = t144 + (t201 * t225 + (t202 * t227 + t203 * t226));
+    let t229 = t207 - t206 * t162;
+    let t230 = t168 * (t205 - (t206 * t158 + t166 * t229));
+    let t231 = t165 * t229 - t166 * t230;
+    let t232 = t206 * t157 - (t162 * t231 + t158 * t230);
+    let t233 = t149 + (t201 * t230 + (t202 * t232 + t203 * t231));
+    let t234 = blocks_35 * t228 + (blocks_33 * t204 + blocks_34 * t233);
+    let t235 = t151 + (t205 * t230 + (t206 * t232 + t207 * t231));
+    let t236 = blocks_35 * t233 + (blocks_33 * t208 + blocks_34 * t235);
+    let t237 = blocks_5 * t215 + (blocks_3 * t195 + blocks_4 * t220);
+    let t238 = blocks_5 * t195 + (blocks_3 * t184 + blocks_4 * t199);
+    let t239 = blocks_5 * t220 + (blocks_3 * t199 + blocks_4 * t222);
+    let t240 = blocks_32 * t228 + (blocks_30 * t204 + blocks_31 * t233);
+    let t241 = blocks_32 * t204 + (blocks_30 * t189 + blocks_31 * t208);
+    let t242 = blocks_32 * t233 + (blocks_30 * t208 + blocks_31 * t235);
+    let t243 = (g_4 - t238 - t241) * t191;
+    let t244 = t190 * t243;
+    let t245 = (g_1 - t199 - t208) * t191;
+    let t246 = t190 * t245;
+    let t247 = g_21 - t222 - t235 - t245 * t246;
+    let t248 = 1.0 / t247;
+    let t249 = t248 * (g_24 - t239 - t242 - t243 * t246);
+    let t250 = t247 * t249;
+    let t251 = (g_2 - t195 - t204) * t191;
+    let t252 = t190 * t251;
+    let t253 = t248 * (g_22 - t220 - t233 - t251 * t246);
+    let t254 = t247 * t253;
+    let t255 = g_41 - t215 - t228 - (t251 * t252 + t253 * t254);
+    let t256 = 1.0 / t255;
+    let t257 = t256 * (g_43 - t237 - t240 - (t243 * t252 + t249 * t254));
+    let t258 = t255 * t257;
+    let t259 = blocks_2 * t215 + (blocks_0 * t195 + blocks_1 * t220);
+    let t260 = blocks_2 * t195 + (blocks_0 * t184 + blocks_1 * t199);
+    let t261 = blocks_2 * t220 + (blocks_0 * t199 + blocks_1 * t222);
+    let t262 = blocks_29 * t228 + (blocks_27 * t204 + blocks_28 * t233);
+    let t263 = blocks_29 * t204 + (blocks_27 * t189 + blocks_28 * t208);
+    let t264 = blocks_29 * t233 + (blocks_27 * t208 + blocks_28 * t235);
+    let t265 = (g_3 - t260 - t263) * t191;
+    let t266 = t248 * (g_23 - t261 - t264 - t265 * t246);
+    let t267 = t256 * (g_42 - t259 - t262 - (t265 * t252 + t266 * t254));
+    let t268 = t255 * t267;
+    let t269 = t190 * t265;
+    let t270 = t247 * t266;
+    let t271 = g_60 - (blocks_2 * t259 + (blocks_0 * t260 + blocks_1 * t261))
+        - (blocks_29 * t262 + (blocks_27 * t263 + blocks_28 * t264))
+        - (t267 * t268 + (t265 * t269 + t266 * t270));
+    let t272 = 1.0 / t271;
+    let t273 = g_61 - (blocks_2 * t237 + (blocks_0 * t238 + blocks_1 * t239))
+        - (blocks_29 * t240 + (blocks_27 * t241 + blocks_28 * t242))
+        - (t257 * t268 + (t243 * t269 + t249 * t270));
+    let t274 = t272 * t273;
+    let t275 = t271 * t274;
+    let t276 = g_78 - (blocks_5 * t237 + (blocks_3 * t238 + blocks_4 * t239))
+        - (blocks_32 * t240 + (blocks_30 * t241 + blocks_31 * t242))
+        - (t243 * t244 + t249 * t250 + (t257 * t258 + t274 * t275));
+    let t277 = 1.0 / t276;
+    let t278 = t248 * (g_25 - t223 - t236 - t210 * t246);
+    let t279 = t256 * (g_44 - t221 - t234 - (t210 * t252 + t278 * t254));
+    let t280 = g_62 - (blocks_2 * t221 + (blocks_0 * t200 + blocks_1 * t223))
+        - (blocks_29 * t234 + (blocks_27 * t209 + blocks_28 * t236))
+        - (t279 * t268 + (t210 * t269 + t278 * t270));
+    let t281 = t272 * t280;
+    let t282 = g_79 - (blocks_5 * t221 + (blocks_3 * t200 + blocks_4 * t223))
+        - (blocks_32 * t234 + (blocks_30 * t209 + blocks_31 * t236))
+        - (t210 * t244 + t278 * t250 + (t279 * t258 + t281 * t275));
+    let t283 = t277 * t282;
+    let t284 = t283 * (t276 * t283)
+        + (t210 * (t190 * t210) + t278 * (t247 * t278)
+            + (t279 * (t255 * t279) + t281 * (t271 * t281)));
+    let t285 = g_95 - (blocks_8 * t221 + (blocks_6 * t200 + blocks_7 * t223))
+        - (blocks_35 * t234 + (blocks_33 * t209 + blocks_34 * t236)) - t284;
+    let t286 = t107 + (t192 * t111 + (t193 * t114 + t194 * t113));
+    let t287 = t108 + (t196 * t111 + (t197 * t114 + t198 * t113));
+    let t288 = t169 + (t201 * t173 + (t202 * t176 + t203 * t175));
+    let t289 = t170 + (t205 * t173 + (t206 * t176 + t207 * t175));
+    let t290 = b_1 - t287 - t289 - t179 * t245;
+    let t291 = b_2 - t286 - t288 - (t179 * t251 + t253 * t290);
+    let t292 = b_3 - (blocks_2 * t286 + (blocks_0 * t116 + blocks_1 * t287))
+        - (blocks_29 * t288 + (blocks_27 * t178 + blocks_28 * t289))
+        - (t267 * t291 + (t179 * t265 + t266 * t290));
+    let t293 = b_4 - (blocks_5 * t286 + (blocks_3 * t116 + blocks_4 * t287))
+        - (blocks_32 * t288 + (blocks_30 * t178 + blocks_31 * t289))
+        - (t179 * t243 + t249 * t290 + (t257 * t291 + t274 * t292));
+    let t294 = b_5 - (blocks_8 * t286 + (blocks_6 * t116 + blocks_7 * t287))
+        - (blocks_35 * t288 + (blocks_33 * t178 + blocks_34 * t289))
+        - (t283 * t293 + (t179 * t210 + t278 * t290 + (t279 * t291 + t281 * t292)));
+    let t295 = 1.0 / t285 * t294;
+    let t296 = t277 * t293 - t283 * t295;
+    let t297 = t272 * t292 - (t274 * t296 + t281 * t295);
+    let t298 = t256 * t291 - (t279 * t295 + (t267 * t297 + t257 * t296));
+    let t299 = t248 * t290 - (t253 * t298 + t266 * t297 + (t249 * t296 + t278 * t295));
+    let t300 = t179 * t191
+        - (t210 * t295 + (t245 * t299 + t251 * t298 + (t265 * t297 + t243 * t296)));
+    x[0] = t300;
+    x[1] = t299;
+    x[2] = t298;
+    x[3] = t297;
+    x[4] = t296;
+    x[5] = t295;
+    let t301 = t298 + (blocks_8 * t295 + (blocks_2 * t297 + blocks_5 * t296));
+    let t302 = t300 + (blocks_6 * t295 + (blocks_0 * t297 + blocks_3 * t296));
+    let t303 = t299 + (blocks_7 * t295 + (blocks_1 * t297 + blocks_4 * t296));
+    let t304 = t114 - (t214 * t301 + (t183 * t302 + t219 * t303));
+    x[6] = t304;
+    let t305 = t113 - (t213 * t301 + (t182 * t302 + t218 * t303));
+    x[7] = t305;
+    let t306 = t111 - (t212 * t301 + (t181 * t302 + t217 * t303));
+    x[8] = t306;
+    let t307 = t301 + (blocks_17 * t306 + (blocks_11 * t304 + blocks_14 * t305));
+    let t308 = t302 + (blocks_15 * t306 + (blocks_9 * t304 + blocks_12 * t305));
+    let t309 = t303 + (blocks_16 * t306 + (blocks_10 * t304 + blocks_13 * t305));
+    let t310 = t60 - (t81 * t307 + (t68 * t308 + t86 * t309));
+    x[9] = t310;
+    let t311 = t59 - (t80 * t307 + (t67 * t308 + t85 * t309));
+    x[10] = t311;
+    let t312 = t57 - (t79 * t307 + (t65 * t308 + t84 * t309));
+    x[11] = t312;
+    let t313 = t307 + (blocks_26 * t312 + (blocks_20 * t310 + blocks_23 * t311));
+    let t314 = t308 + (blocks_24 * t312 + (blocks_18 * t310 + blocks_21 * t311));
+    let t315 = t309 + (blocks_25 * t312 + (blocks_19 * t310 + blocks_22 * t311));
+    x[12] = t13 - (t27 * t313 + (t18 * t314 + t32 * t315));
+    x[13] = t12 - (t26 * t313 + (t17 * t314 + t31 * t315));
+    x[14] = t11 - (t25 * t313 + (t16 * t314 + t30 * t315));
+    let t316 = t298 + (blocks_35 * t295 + (blocks_29 * t297 + blocks_32 * t296));
+    let t317 = t300 + (blocks_33 * t295 + (blocks_27 * t297 + blocks_30 * t296));
+    let t318 = t299 + (blocks_34 * t295 + (blocks_28 * t297 + blocks_31 * t296));
+    let t319 = t173 - (t225 * t316 + (t186 * t317 + t230 * t318));
+    let t320 = t176 - (t227 * t316 + (t188 * t317 + t232 * t318));
+    let t321 = t175 - (t226 * t316 + (t187 * t317 + t231 * t318));
+    let t322 = t316 + (blocks_44 * t319 + (blocks_38 * t320 + blocks_41 * t321));
+    let t323 = t317 + (blocks_42 * t319 + (blocks_36 * t320 + blocks_39 * t321));
+    let t324 = t318 + (blocks_43 * t319 + (blocks_37 * t320 + blocks_40 * t321));
+    x[15] = t129 - (t143 * t322 + (t134 * t323 + t148 * t324));
+    x[16] = t128 - (t142 * t322 + (t133 * t323 + t147 * t324));
+    x[17] = t127 - (t141 * t322 + (t132 * t323 + t146 * t324));
+    x[18] = t320;
+    x[19] = t321;
+    x[20] = t319;
+    // pivots: the D of every block's LDLᵀ (G is positive definite exactly when all are
+    // positive)
+    pivot[0] = g_186;
+    pivot[1] = t5;
+    pivot[2] = t8;
+    pivot[3] = t40;
+    pivot[4] = t48;
+    pivot[5] = t51;
+    pivot[6] = t94;
+    pivot[7] = t102;
+    pivot[8] = t105;
+    pivot[9] = g_210;
+    pivot[10] = t121;
+    pivot[11] = t124;
+    pivot[12] = t156;
+    pivot[13] = t164;
+    pivot[14] = t167;
+    pivot[15] = t190;
+    pivot[16] = t247;
+    pivot[17] = t255;
+    pivot[18] = t271;
+    pivot[19] = t276;
+    pivot[20] = t285;
 }

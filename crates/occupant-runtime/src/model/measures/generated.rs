@@ -129,6 +129,7 @@ impl MeasureSet {
                 values: &mut self.values,
                 gradients: &mut self.grad,
                 radii: &mut gen_.radius,
+                solve_blocks: &mut self.solve_blocks,
             },
         );
         self.accept_generated(r0)

@@ -67,6 +67,9 @@ pub struct MeasureSet {
     support: Vec<&'static [usize]>,
     v: Vec<f64>,
     jac: Vec<f64>,
+    /// The partial-velocity blocks of the last fused pass (`dynamics_measures`), for
+    /// the structured solve (`Kernel::solve_structured`).
+    pub solve_blocks: Vec<f64>,
     /// The kernel's layout: which measure each law site's laws act on.
     layout: &'static KernelLayout,
     work: Work,
@@ -118,6 +121,7 @@ impl MeasureSet {
             names,
             v: vec![0.0; layout.joint_vector_len],
             jac: vec![0.0; layout.joint_jacobian_len],
+            solve_blocks: vec![0.0; layout.solve_blocks_len],
             generated,
             offset: std::iter::once(0)
                 .chain(support.iter().scan(0, |end, s| {

@@ -12,6 +12,10 @@ fn packed_symmetric(nq: usize, i: usize, j: usize) -> usize {
 /// How `G_FF q̈_F = f_F − G_FP q̈_P` is solved, chosen once per system.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SolvePath {
+    /// The kernel's generated structured solve (`Kernel::solve_structured`: the tree's
+    /// 3 × 3 blocks from the tips in, linear in n), for a system with no coordinate
+    /// prescribed.
+    Structured,
     /// The kernel's generated sparse LDLᵀ over all coordinates, prescribed rows and
     /// columns replaced by the identity (their q̈ is the right-hand side).
     Generated,
@@ -25,6 +29,8 @@ impl SolvePath {
     /// emitted op count.
     pub fn choose(nf: usize, generated_ops: u64) -> SolvePath {
         let nf = nf as u64;
+        // (The structured solve needs the full G: [`SolvePath::for_system`] picks it
+        // when nothing is prescribed.)
         if nf * nf * nf / 3 + 2 * nf * nf < generated_ops {
             SolvePath::Reduced
         } else {
@@ -33,7 +39,58 @@ impl SolvePath {
     }
 }
 
+impl SolvePath {
+    /// The path for `nf` free of `nq` coordinates: the structured solve when every
+    /// coordinate is free (its op count is linear in n, below the sparse LDLᵀ's at every
+    /// n), otherwise the cheaper of the sparse and the reduced dense solve.
+    pub fn for_system(nf: usize, nq: usize, generated_ops: u64) -> SolvePath {
+        if nf == nq {
+            SolvePath::Structured
+        } else {
+            SolvePath::choose(nf, generated_ops)
+        }
+    }
+}
+
 impl OccupantSystem {
+    /// `qdd` from `g_upper`, `f` by the generated structured solve, with the blocks the
+    /// last fused pass wrote (no coordinate is prescribed on this path).
+    pub(super) fn solve_structured(&mut self) -> Result<(), SystemError> {
+        self.k.solve_structured(
+            &self.g_upper,
+            &self.f,
+            &self.ms.solve_blocks,
+            &mut self.qdd,
+            &mut self.pivots,
+        );
+        self.check_pivots(self.k.layout().structured_order)
+    }
+
+    /// G is positive definite exactly when every pivot is positive (one branch-free
+    /// pass; `p > 0` is false for NaN); otherwise the error names the coordinate of the
+    /// first failed pivot (`order[k]` is pivot k's).
+    fn check_pivots(&self, order: &[usize]) -> Result<(), SystemError> {
+        let ok = self
+            .pivots
+            .iter()
+            .fold(true, |ok, &p| ok & (p > 0.0) & (p < f64::INFINITY));
+        if ok {
+            return Ok(());
+        }
+        let k = self
+            .pivots
+            .iter()
+            .position(|&p| !(p > 0.0 && p < f64::INFINITY))
+            .unwrap_or(0);
+        Err(SystemError::mass_matrix(
+            self.k,
+            NotPositiveDefinite {
+                column: order[k],
+                pivot: self.pivots[k],
+            },
+        ))
+    }
+
     /// `qdd` from `g_upper`, `f`, `qdd_p` by the generated sparse solve. With prescribed
     /// coordinates, `b_F = f_F − G_FP q̈_P`, `b_P = q̈_P`, and G's prescribed rows and
     /// columns become the identity (in place: `g_upper` is rewritten every evaluation).
@@ -57,26 +114,7 @@ impl OccupantSystem {
             }
         }
         self.k.solve(g, b, &mut self.qdd, &mut self.pivots);
-        // G is positive definite exactly when every pivot is positive (one branch-free
-        // pass; `p > 0` is false for NaN).
-        let ok = self
-            .pivots
-            .iter()
-            .fold(true, |ok, &p| ok & (p > 0.0) & (p < f64::INFINITY));
-        if ok {
-            return Ok(());
-        }
-        let k = self
-            .pivots
-            .iter()
-            .position(|&p| !(p > 0.0 && p < f64::INFINITY))
-            .unwrap_or(0);
-        let column = self.k.layout().solve_order[k];
-        let pivot = self.pivots[k];
-        Err(SystemError::mass_matrix(
-            self.k,
-            NotPositiveDefinite { column, pivot },
-        ))
+        self.check_pivots(self.k.layout().solve_order)
     }
 
     /// `qdd` from `g_upper`, `f`, `qdd_p` by a dense Cholesky of the free block.

@@ -10,7 +10,8 @@
 //! (their Lagrange equations are dropped). The free ones are solved one of two ways,
 //! chosen once by op count ([`SolvePath`]): the kernel's generated sparse LDLᵀ
 //! (`Kernel::solve`, which exploits G's structural zeros; prescribed rows and columns
-//! are replaced by the identity), or a dense Cholesky of the `nf × nf` free block
+//! are replaced by the identity), the structured solve when nothing is prescribed
+//! (`Kernel::solve_structured`, linear in n), or a dense Cholesky of the `nf × nf` free block
 //! when so few coordinates are free that it is cheaper: prescribing non-participating
 //! coordinates to zero shrinks the solve. Nothing allocates per evaluation.
 
@@ -162,7 +163,7 @@ impl OccupantSystem {
             g_ff: vec![0.0; nf * (nf + 1) / 2],
             rhs_f: vec![0.0; nf],
             chol: Cholesky::new(nf),
-            path: SolvePath::choose(nf, k.layout().solve_ops.total()),
+            path: SolvePath::for_system(nf, nq, k.layout().solve_ops.total()),
             qdd: vec![0.0; nq],
             pivots: vec![0.0; nq],
             rates: vec![0.0; nm],
@@ -327,6 +328,7 @@ impl OccupantSystem {
             .apply(&self.ms, dqd, muscle, t, &mut self.f, &mut self.rates);
         let frame_power = self.add_frame_forces(t, dqd);
         let solved = match self.path {
+            SolvePath::Structured => self.solve_structured(),
             SolvePath::Generated => self.solve_generated(),
             SolvePath::Reduced => self.solve_reduced(),
         };
