@@ -61,4 +61,39 @@ fn main() {
         .file(SRC)
         .opt_level(2)
         .compile("sympy_vom3");
+    pinocchio_anchor();
+}
+
+/// Pinocchio's ABA for `benches/dynamics.rs` (`pinocchio_aba/*`), compiled only when
+/// `OCCUPANT_PINOCCHIO_PREFIX` names a Pinocchio install (the cmeel prefix that
+/// `xtask/pinocchio/run.sh --bench` sets up from PyPI), with the flags of the
+/// stand-alone anchor (`-O3 -march=native`); the bench then has `cfg(pinocchio)`.
+fn pinocchio_anchor() {
+    const FFI: &str = "../xtask/pinocchio/aba_ffi.cpp";
+    println!("cargo::rustc-check-cfg=cfg(pinocchio)");
+    println!("cargo::rerun-if-env-changed=OCCUPANT_PINOCCHIO_PREFIX");
+    println!("cargo::rerun-if-changed={FFI}");
+    let Ok(prefix) = std::env::var("OCCUPANT_PINOCCHIO_PREFIX") else {
+        return;
+    };
+    let eigen =
+        std::env::var("EIGEN_INCLUDE").unwrap_or_else(|_| format!("{prefix}/include/eigen3"));
+    cc::Build::new()
+        .cpp(true)
+        .file(FFI)
+        .include(format!("{prefix}/include"))
+        .include(eigen)
+        .flag("-std=c++17")
+        .flag("-march=native")
+        .flag("-w")
+        .define("NDEBUG", None)
+        .define("BOOST_MPL_CFG_NO_PREPROCESSED_HEADERS", None)
+        .define("BOOST_MPL_LIMIT_LIST_SIZE", "30")
+        .define("BOOST_MPL_LIMIT_VECTOR_SIZE", "30")
+        .opt_level(3)
+        .compile("occupant_aba");
+    println!("cargo::rustc-link-search=native={prefix}/lib");
+    println!("cargo::rustc-link-lib=dylib=pinocchio_default");
+    println!("cargo::rustc-link-arg-benches=-Wl,-rpath,{prefix}/lib");
+    println!("cargo::rustc-cfg=pinocchio");
 }

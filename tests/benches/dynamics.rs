@@ -11,6 +11,8 @@
 //! * `dynamics_n3_reference/reference`: the hand-written num-dual reference model
 //!   (`mass_matrix` + `f_free`), slow (hyper-dual Hessians), so fewer samples;
 //! * `kernel_by_n/{1..5}`: the generated kernels for n = 1..5, per call;
+//! * `solve_by_n/{sparse,structured}/{1..5}`: the generated sparse LDLᵀ against the
+//!   structured solve (the tree's blocks, linear in n) at the same G, f and blocks;
 //! * `anchors_n3/*`: the cost of the reference orientations (docs/model.md §3):
 //!   `dynamics` alone and forward dynamics (`dynamics` + the generated sparse `solve`)
 //!   of the shipped n = 3 kernel (`A = A_euler · A0`, A0 parameters) side by side with
@@ -133,10 +135,11 @@ fn check_agreement(occ: &Occupant, p: &[f64; torso3::NP], d: &[f64; torso3::ND],
     const { assert!(torso3::NQ == sympy::N && torso3::NP >= sympy::NP) };
     let ps: [f64; sympy::NP] = arr(&p[..sympy::NP]);
     let (mut g, mut f) = ([0.0; torso3::MASS_MATRIX_LEN], [0.0; torso3::NQ]);
+    let mut blocks = [0.0; torso3::SOLVE_BLOCKS_LEN];
     let (mut gc, mut fc) = ([0.0; sympy::N * sympy::N], [0.0; sympy::N]);
     let (mut worst_g, mut worst_f) = (0.0f64, 0.0f64);
     for (q, qd) in xs {
-        torso3::dynamics(q, qd, p, d, &mut g, &mut f);
+        torso3::dynamics(q, qd, p, d, &mut g, &mut f, &mut blocks);
         sympy::eval(q, qd, &ps, &mut gc, &mut fc);
         worst_g = worst_g.max(rel_err(&g, &upper(&gc, sympy::N)));
         worst_f = worst_f.max(rel_err(&f, &fc));
@@ -147,7 +150,7 @@ fn check_agreement(occ: &Occupant, p: &[f64; torso3::NP], d: &[f64; torso3::ND],
     );
     let (mut worst_rg, mut worst_rf) = (0.0f64, 0.0f64);
     for (q, qd) in xs.iter().take(4) {
-        torso3::dynamics(q, qd, p, d, &mut g, &mut f);
+        torso3::dynamics(q, qd, p, d, &mut g, &mut f, &mut blocks);
         let (qv, qdv) = (
             DVector::from_column_slice(q),
             DVector::from_column_slice(qd),
@@ -184,6 +187,7 @@ fn bench_n3(c: &mut Criterion) {
     let mut group = c.benchmark_group("dynamics_n3");
     group.bench_function("kernel_direct", |b| {
         let (mut g, mut f) = ([0.0; torso3::MASS_MATRIX_LEN], [0.0; torso3::NQ]);
+        let mut blocks = [0.0; torso3::SOLVE_BLOCKS_LEN];
         let mut i = 0;
         b.iter(|| {
             let (q, qd) = &xs[i];
@@ -195,6 +199,7 @@ fn bench_n3(c: &mut Criterion) {
                 black_box(&d),
                 &mut g,
                 &mut f,
+                &mut blocks,
             );
             black_box((&mut g, &mut f));
         });
@@ -206,6 +211,7 @@ fn bench_n3(c: &mut Criterion) {
             vec![0.0; k.layout().mass_matrix_len],
             vec![0.0; k.layout().nq()],
         );
+        let mut blocks = vec![0.0; k.layout().solve_blocks_len];
         let mut i = 0;
         b.iter(|| {
             let (q, qd) = &xs[i];
@@ -216,6 +222,7 @@ fn bench_n3(c: &mut Criterion) {
                 black_box(&params),
                 &mut g,
                 &mut f,
+                &mut blocks,
             );
             black_box((&mut g, &mut f));
         });
@@ -234,6 +241,7 @@ fn bench_n3(c: &mut Criterion) {
     // Forward dynamics q̈ = G⁻¹ f: kernel plus the runtime's packed Cholesky.
     group.bench_function("forward_dynamics", |b| {
         let (mut g, mut f) = ([0.0; torso3::MASS_MATRIX_LEN], [0.0; torso3::NQ]);
+        let mut blocks = [0.0; torso3::SOLVE_BLOCKS_LEN];
         let mut chol = Cholesky::new(torso3::NQ);
         let mut i = 0;
         b.iter(|| {
@@ -246,6 +254,7 @@ fn bench_n3(c: &mut Criterion) {
                 black_box(&d),
                 &mut g,
                 &mut f,
+                &mut blocks,
             );
             chol.factor(&g).expect("G is positive definite");
             chol.solve(&mut f);
@@ -254,6 +263,7 @@ fn bench_n3(c: &mut Criterion) {
     });
     group.bench_function("forward_dynamics_fixed", |b| {
         let (mut g, mut f) = ([0.0; torso3::MASS_MATRIX_LEN], [0.0; torso3::NQ]);
+        let mut blocks = [0.0; torso3::SOLVE_BLOCKS_LEN];
         let mut chol = FixedCholesky::<{ torso3::NQ }>::default();
         let mut i = 0;
         b.iter(|| {
@@ -266,6 +276,7 @@ fn bench_n3(c: &mut Criterion) {
                 black_box(&d),
                 &mut g,
                 &mut f,
+                &mut blocks,
             );
             chol.factor(&g).expect("G is positive definite");
             chol.solve(&mut f);
@@ -275,6 +286,7 @@ fn bench_n3(c: &mut Criterion) {
     // Forward dynamics with the kernel's generated sparse LDLᵀ (what the runtime uses).
     group.bench_function("forward_dynamics_generated", |b| {
         let (mut g, mut f) = ([0.0; torso3::MASS_MATRIX_LEN], [0.0; torso3::NQ]);
+        let mut blocks = [0.0; torso3::SOLVE_BLOCKS_LEN];
         let (mut qdd, mut pivot) = ([0.0; torso3::NQ], [0.0; torso3::NQ]);
         let mut i = 0;
         b.iter(|| {
@@ -287,16 +299,41 @@ fn bench_n3(c: &mut Criterion) {
                 black_box(&d),
                 &mut g,
                 &mut f,
+                &mut blocks,
             );
             torso3::solve(&g, &f, &mut qdd, &mut pivot);
             assert!(pivot.iter().all(|&x| x > 0.0), "G is positive definite");
             black_box(&mut qdd);
         });
     });
+    // Forward dynamics with the structured solve (what a run with nothing prescribed uses).
+    group.bench_function("forward_dynamics_structured", |b| {
+        let (mut g, mut f) = ([0.0; torso3::MASS_MATRIX_LEN], [0.0; torso3::NQ]);
+        let mut blocks = [0.0; torso3::SOLVE_BLOCKS_LEN];
+        let (mut qdd, mut pivot) = ([0.0; torso3::NQ], [0.0; torso3::NQ]);
+        let mut i = 0;
+        b.iter(|| {
+            let (q, qd) = &xs[i];
+            i = (i + 1) % STATES;
+            torso3::dynamics(
+                black_box(q),
+                black_box(qd),
+                black_box(&p),
+                black_box(&d),
+                &mut g,
+                &mut f,
+                &mut blocks,
+            );
+            torso3::solve_structured(&g, &f, &blocks, &mut qdd, &mut pivot);
+            assert!(pivot.iter().all(|&x| x > 0.0), "G is positive definite");
+            black_box(&mut qdd);
+        });
+    });
     group.bench_function("solve_only_generated", |b| {
         let (mut g, mut f) = ([0.0; torso3::MASS_MATRIX_LEN], [0.0; torso3::NQ]);
+        let mut blocks = [0.0; torso3::SOLVE_BLOCKS_LEN];
         let (q, qd) = &xs[0];
-        torso3::dynamics(q, qd, &p, &d, &mut g, &mut f);
+        torso3::dynamics(q, qd, &p, &d, &mut g, &mut f, &mut blocks);
         let (mut qdd, mut pivot) = ([0.0; torso3::NQ], [0.0; torso3::NQ]);
         b.iter(|| {
             torso3::solve(black_box(&g), black_box(&f), &mut qdd, &mut pivot);
@@ -305,8 +342,9 @@ fn bench_n3(c: &mut Criterion) {
     });
     group.bench_function("cholesky_only_fixed", |b| {
         let (mut g, mut f) = ([0.0; torso3::MASS_MATRIX_LEN], [0.0; torso3::NQ]);
+        let mut blocks = [0.0; torso3::SOLVE_BLOCKS_LEN];
         let (q, qd) = &xs[0];
-        torso3::dynamics(q, qd, &p, &d, &mut g, &mut f);
+        torso3::dynamics(q, qd, &p, &d, &mut g, &mut f, &mut blocks);
         let mut chol = FixedCholesky::<{ torso3::NQ }>::default();
         b.iter(|| {
             let mut rhs = f;
@@ -317,8 +355,9 @@ fn bench_n3(c: &mut Criterion) {
     });
     group.bench_function("cholesky_only", |b| {
         let (mut g, mut f) = ([0.0; torso3::MASS_MATRIX_LEN], [0.0; torso3::NQ]);
+        let mut blocks = [0.0; torso3::SOLVE_BLOCKS_LEN];
         let (q, qd) = &xs[0];
-        torso3::dynamics(q, qd, &p, &d, &mut g, &mut f);
+        torso3::dynamics(q, qd, &p, &d, &mut g, &mut f, &mut blocks);
         let mut chol = Cholesky::new(torso3::NQ);
         b.iter(|| {
             let mut rhs = f;
@@ -348,11 +387,25 @@ fn bench_n3(c: &mut Criterion) {
 }
 
 /// One generated kernel, called directly on fixed-size arrays.
-fn bench_fixed<const NQ: usize, const NP: usize, const ND: usize, const NG: usize>(
+fn bench_fixed<
+    const NQ: usize,
+    const NP: usize,
+    const ND: usize,
+    const NG: usize,
+    const NB: usize,
+>(
     group: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
     n: usize,
     derived: impl Fn(&[f64; NP], &mut [f64; ND]),
-    dynamics: impl Fn(&[f64; NQ], &[f64; NQ], &[f64; NP], &[f64; ND], &mut [f64; NG], &mut [f64; NQ]),
+    dynamics: impl Fn(
+        &[f64; NQ],
+        &[f64; NQ],
+        &[f64; NP],
+        &[f64; ND],
+        &mut [f64; NG],
+        &mut [f64; NQ],
+        &mut [f64; NB],
+    ),
 ) {
     let p: [f64; NP] = arr(&kernel_params(&occupant(n)));
     let mut d = [0.0; ND];
@@ -362,7 +415,7 @@ fn bench_fixed<const NQ: usize, const NP: usize, const ND: usize, const NG: usiz
         .map(|(q, qd)| (arr(q.as_slice()), arr(qd.as_slice())))
         .collect();
     group.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
-        let (mut g, mut f) = ([0.0; NG], [0.0; NQ]);
+        let (mut g, mut f, mut blocks) = ([0.0; NG], [0.0; NQ], [0.0; NB]);
         let mut i = 0;
         b.iter(|| {
             let (q, qd) = &xs[i];
@@ -374,6 +427,7 @@ fn bench_fixed<const NQ: usize, const NP: usize, const ND: usize, const NG: usiz
                 black_box(&d),
                 &mut g,
                 &mut f,
+                &mut blocks,
             );
             black_box((&mut g, &mut f));
         });
@@ -399,14 +453,107 @@ fn bench_by_n(c: &mut Criterion) {
         let nq = k.layout().nq();
         group.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
             let (mut g, mut f) = (vec![0.0; k.layout().mass_matrix_len], vec![0.0; nq]);
+            let mut blocks = vec![0.0; k.layout().solve_blocks_len];
             let (mut qdd, mut pivot) = (vec![0.0; nq], vec![0.0; nq]);
             let mut i = 0;
             b.iter(|| {
                 let (q, qd) = &xs[i];
                 i = (i + 1) % STATES;
-                k.dynamics(q.as_slice(), qd.as_slice(), &p, &mut g, &mut f);
+                k.dynamics(q.as_slice(), qd.as_slice(), &p, &mut g, &mut f, &mut blocks);
                 k.solve(&g, &f, &mut qdd, &mut pivot);
                 black_box((&mut qdd, &mut pivot));
+            });
+        });
+        // The same with the structured solve.
+        group.bench_with_input(BenchmarkId::new("structured", n), &n, |b, _| {
+            let (mut g, mut f) = (vec![0.0; k.layout().mass_matrix_len], vec![0.0; nq]);
+            let mut blocks = vec![0.0; k.layout().solve_blocks_len];
+            let (mut qdd, mut pivot) = (vec![0.0; nq], vec![0.0; nq]);
+            let mut i = 0;
+            b.iter(|| {
+                let (q, qd) = &xs[i];
+                i = (i + 1) % STATES;
+                k.dynamics(q.as_slice(), qd.as_slice(), &p, &mut g, &mut f, &mut blocks);
+                k.solve_structured(&g, &f, &blocks, &mut qdd, &mut pivot);
+                black_box((&mut qdd, &mut pivot));
+            });
+        });
+    }
+    group.finish();
+}
+
+/// The two generated solves side by side for n = 1..5, at the G, f and partial-velocity
+/// blocks of the same 256 states (computed once by the fused `dynamics_measures`, so
+/// only the solves are timed): `sparse/n` (`Kernel::solve`, the minimum-degree LDLᵀ)
+/// and `structured/n` (`Kernel::solve_structured`, the tree's blocks from the tips in).
+/// Before timing, the two agree on q̈ at every state.
+fn bench_solves(c: &mut Criterion) {
+    use occupant_runtime::kernel::MeasureOutputs;
+    let mut group = c.benchmark_group("solve_by_n");
+    for n in 1..=5 {
+        let k = kernel_for(n).expect("generated");
+        let lay = k.layout();
+        let nq = lay.nq();
+        let p = Parameters::from_values(k, kernel_params(&occupant(n)));
+        let r0 = vec![0.0; lay.elastic_reference_len];
+        let inputs: Vec<(Vec<f64>, Vec<f64>, Vec<f64>)> = states(n)
+            .iter()
+            .map(|(q, qd)| {
+                let (mut g, mut f) = (vec![0.0; lay.mass_matrix_len], vec![0.0; nq]);
+                let mut v = vec![0.0; lay.joint_vector_len];
+                let mut values = vec![0.0; lay.measure_count()];
+                let mut grad = vec![0.0; lay.measure_gradient_len];
+                let mut radii = vec![0.0; lay.measure_count()];
+                let mut blocks = vec![0.0; lay.solve_blocks_len];
+                k.dynamics_measures(
+                    q.as_slice(),
+                    qd.as_slice(),
+                    &p,
+                    &r0,
+                    &mut g,
+                    &mut f,
+                    MeasureOutputs {
+                        joint_vectors: &mut v,
+                        values: &mut values,
+                        gradients: &mut grad,
+                        radii: &mut radii,
+                        solve_blocks: &mut blocks,
+                    },
+                );
+                (g, f, blocks)
+            })
+            .collect();
+        let (mut a, mut b, mut pivot) = (vec![0.0; nq], vec![0.0; nq], vec![0.0; nq]);
+        let worst = inputs
+            .iter()
+            .map(|(g, f, blocks)| {
+                k.solve(g, f, &mut a, &mut pivot);
+                k.solve_structured(g, f, blocks, &mut b, &mut pivot);
+                rel_err(&a, &b)
+            })
+            .fold(0.0, f64::max);
+        assert!(worst < TOL, "n = {n}: the solves differ by {worst:e}");
+        eprintln!(
+            "n = {n}: sparse solve {} ops, structured {} ops; q̈ agree to {worst:.1e}",
+            lay.solve_ops.total(),
+            lay.structured_ops.total()
+        );
+        group.bench_with_input(BenchmarkId::new("sparse", n), &n, |bench, _| {
+            let mut i = 0;
+            bench.iter(|| {
+                let (g, f, _) = &inputs[i];
+                i = (i + 1) % STATES;
+                k.solve(g, f, &mut a, &mut pivot);
+                black_box((&mut a, &mut pivot));
+            });
+        });
+        group.bench_with_input(BenchmarkId::new("structured", n), &n, |bench, _| {
+            let mut i = 0;
+            bench.iter(|| {
+                let (g, f, blocks) = &inputs[i];
+                i = (i + 1) % STATES;
+                k.solve_structured(g, f, blocks, &mut b, &mut pivot);
+                black_box((&mut b, &mut pivot));
             });
         });
     }
@@ -434,12 +581,13 @@ fn bench_anchors(c: &mut Criterion) {
         .map(|(q, qd)| (arr(q.as_slice()), arr(qd.as_slice())))
         .collect();
     let (mut g, mut f) = ([0.0; torso3::MASS_MATRIX_LEN], [0.0; torso3::NQ]);
+    let mut blocks = [0.0; torso3::SOLVE_BLOCKS_LEN];
     let (mut gi, mut fi) = ([0.0; torso3::MASS_MATRIX_LEN], [0.0; torso3::NQ]);
     let (mut x, mut xi, mut pivot) = ([0.0; torso3::NQ], [0.0; torso3::NQ], [0.0; torso3::NQ]);
     let mut worst = 0.0f64;
     for (q, qd) in &xs {
-        torso3::dynamics(q, qd, &p, &d, &mut g, &mut f);
-        id::dynamics(q, qd, &p, &di, &mut gi, &mut fi);
+        torso3::dynamics(q, qd, &p, &d, &mut g, &mut f, &mut blocks);
+        id::dynamics(q, qd, &p, &di, &mut gi, &mut fi, &mut blocks);
         torso3::solve(&g, &f, &mut x, &mut pivot);
         id::solve(&gi, &fi, &mut xi, &mut pivot);
         worst = worst
@@ -480,8 +628,14 @@ fn bench_anchors(c: &mut Criterion) {
         &mut [f64; torso3::NQ],
         &mut [f64; torso3::NQ],
     );
-    let anchored: Dynamics = |q, qd, p, d, g, f| torso3::dynamics(q, qd, p, arr_ref(d), g, f);
-    let identity: Dynamics = |q, qd, p, d, g, f| id::dynamics(q, qd, p, arr_ref(d), g, f);
+    let anchored: Dynamics = |q, qd, p, d, g, f| {
+        let mut blocks = [0.0; torso3::SOLVE_BLOCKS_LEN];
+        torso3::dynamics(q, qd, p, arr_ref(d), g, f, &mut blocks)
+    };
+    let identity: Dynamics = |q, qd, p, d, g, f| {
+        let mut blocks = [0.0; id::SOLVE_BLOCKS_LEN];
+        id::dynamics(q, qd, p, arr_ref(d), g, f, &mut blocks)
+    };
     let variants: [(&str, Dynamics, Solve, &[f64]); 2] = [
         ("anchored", anchored, torso3::solve, &d),
         ("identity", identity, id::solve, &di),
@@ -676,5 +830,12 @@ fn rotation_between(a: &M3, b: &M3) -> f64 {
     2.0 * (frob / (2.0 * std::f64::consts::SQRT_2)).min(1.0).asin()
 }
 
-criterion_group!(benches, bench_n3, bench_by_n, bench_anchors, bench_scenario);
+criterion_group!(
+    benches,
+    bench_n3,
+    bench_by_n,
+    bench_solves,
+    bench_anchors,
+    bench_scenario
+);
 criterion_main!(benches);

@@ -32,6 +32,7 @@ pub struct System {
     /// Prescribed coordinates.
     pub prescribed: Vec<(usize, Prescribed)>,
     g_upper: Vec<f64>,
+    blocks: Vec<f64>,
     g_full: Vec<f64>,
     f: Vec<f64>,
 }
@@ -54,6 +55,7 @@ impl System {
             laws,
             prescribed: Vec::new(),
             g_upper: vec![0.0; k.layout().mass_matrix_len],
+            blocks: vec![0.0; k.layout().solve_blocks_len],
             g_full: vec![0.0; k.layout().nq() * k.layout().nq()],
             f: vec![0.0; k.layout().nq()],
         }
@@ -100,8 +102,14 @@ impl System {
         let (qd, rest) = rest.split_at(nq);
         let nm = self.laws.muscle_count();
         let muscle = &rest[..nm];
-        self.k
-            .dynamics(q, qd, &self.p, &mut self.g_upper, &mut self.f);
+        self.k.dynamics(
+            q,
+            qd,
+            &self.p,
+            &mut self.g_upper,
+            &mut self.f,
+            &mut self.blocks,
+        );
         unpack_symmetric(nq, &self.g_upper, &mut self.g_full);
         self.ms.compute_with_rates(self.k, q, qd, &self.p, &self.r0);
         self.laws

@@ -178,7 +178,8 @@ fn check_n(n: usize, draw: Draw) -> Worst {
         let p = occupant_runtime::kernel::Parameters::from_values(k, kernel_params(&occ));
         let st = random_state(n, &mut rng);
         let (q, qd) = (st.q.as_slice(), st.qdot.as_slice());
-        k.dynamics(q, qd, &p, &mut g, &mut f);
+        let mut blocks = vec![0.0; k.layout().solve_blocks_len];
+        k.dynamics(q, qd, &p, &mut g, &mut f, &mut blocks);
         let gm = full_g(k, &g);
         let g_ref = reference::mass_matrix(&occ, &st.q);
         worst.g = worst.g.max(rel_err(gm.as_slice(), g_ref.as_slice()));
@@ -343,7 +344,8 @@ fn at_rest_f_free_is_the_gravity_load() {
         let qd = vec![0.0; k.layout().nq()];
         let mut g = vec![0.0; k.layout().mass_matrix_len];
         let mut f = vec![0.0; k.layout().nq()];
-        k.dynamics(st.q.as_slice(), &qd, &p, &mut g, &mut f);
+        let mut blocks = vec![0.0; k.layout().solve_blocks_len];
+        k.dynamics(st.q.as_slice(), &qd, &p, &mut g, &mut f, &mut blocks);
         // Translation rows: no horizontal load, the whole weight on z1.
         assert_eq!(f[0], 0.0, "n = {n}: horizontal gravity load on x1");
         assert_eq!(f[1], 0.0, "n = {n}: horizontal gravity load on y1");

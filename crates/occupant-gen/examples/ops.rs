@@ -1,4 +1,4 @@
-//! Print op counts of G + f_free and of the sparse solve for n = 1..10, and the time
+//! Print op counts of G + f_free, of the sparse solve and of the structured solve for n = 1..10, and the time
 //! to generate each.
 fn main() {
     for n in 1..=10 {
@@ -14,8 +14,13 @@ fn main() {
         let t1 = t0.elapsed();
         let file = occupant_gen::kernel_file::render(&m).unwrap();
         let solve = file.ops.iter().find(|o| o.0 == "solve").expect("solve");
+        let structured = file
+            .ops
+            .iter()
+            .find(|o| o.0 == "solve_structured")
+            .expect("solve_structured");
         println!(
-            "n={n}: G+f {} (G {} f {}) | with param work {} | derived {} ({} syms) | solve {} (dense LDLT {}) | nodes {} | derive {:.3}s total {:.3}s | file {} KiB",
+            "n={n}: G+f {} (G {} f {}) | with param work {} | derived {} ({} syms) | solve {} (dense LDLT {}, structured {}) | nodes {} | derive {:.3}s total {:.3}s | file {} KiB",
             after.total(),
             g_only.total(),
             f_only.total(),
@@ -24,6 +29,7 @@ fn main() {
             m.derived.symbols.len(),
             solve.2.total(),
             solve.1.total(),
+            structured.2.total(),
             m.cx.len(),
             t1.as_secs_f64(),
             t0.elapsed().as_secs_f64(),

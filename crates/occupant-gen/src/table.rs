@@ -305,6 +305,14 @@ impl<'m> Parts<'m> {
     fn f(&self) -> (Output, Slots) {
         out("f", &self.m.f_free, SECTION_F, Slots::Force)
     }
+    fn blocks(&self) -> (Output, Slots) {
+        out(
+            "blocks",
+            &self.m.solve_blocks,
+            SECTION_BLOCKS,
+            Slots::SolveBlocks,
+        )
+    }
     fn v(&self) -> (Output, Slots) {
         out("v", &self.jv, SECTION_V, Slots::JointValues)
     }
@@ -345,11 +353,12 @@ fn equation_functions(x: &Parts<'_>) -> Vec<KernelFunction> {
             "dynamics",
             &[
                 "Mass matrix `G` (upper triangle, row-major) and free-motion force `f_free` (inertia",
-                "and gravity) of `G q̈ = f` (seed 4.4.1, 4.5.1, 5.1, 5.2; Appendix A terms).",
+                "and gravity) of `G q̈ = f` (seed 4.4.1, 4.5.1, 5.1, 5.2; Appendix A terms), and the",
+                "partial-velocity blocks `solve_structured` reads.",
             ],
             x.state(),
-            vec![x.g(), x.f()],
-            &["f", "g"],
+            vec![x.g(), x.f(), x.blocks()],
+            &["f", "g", "blocks"],
             PROVENANCE_DYNAMICS,
         ),
         model_function(
@@ -398,12 +407,7 @@ fn equation_functions(x: &Parts<'_>) -> Vec<KernelFunction> {
                     SECTION_RADIUS,
                     Slots::MeasureRadii,
                 ),
-                out(
-                    "blocks",
-                    &m.solve_blocks,
-                    SECTION_BLOCKS,
-                    Slots::SolveBlocks,
-                ),
+                x.blocks(),
             ],
             &["grad", "radius", "value", "v", "f", "g", "blocks"],
             PROVENANCE_DYNAMICS_MEASURES,

@@ -369,7 +369,17 @@ pub trait Kernel: Sync {
     /// Parameter-only subexpressions `d` from `p` (used by [`Parameters`]).
     fn derived(&self, p: &[f64], d: &mut [f64]);
     /// G (upper triangle, row-major) and f_free.
-    fn dynamics(&self, q: &[f64], qd: &[f64], p: &Parameters, g: &mut [f64], f: &mut [f64]);
+    /// (`blocks`: the partial-velocity blocks [`Kernel::solve_structured`] reads,
+    /// [`KernelLayout::solve_blocks_len`] of them.)
+    fn dynamics(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        p: &Parameters,
+        g: &mut [f64],
+        f: &mut [f64],
+        blocks: &mut [f64],
+    );
     /// `x = G⁻¹ b` by the generated sparse LDLᵀ (G packed as `dynamics` writes it; its
     /// structural zeros must be zero), with the pivots in elimination order. G is
     /// positive definite exactly when every pivot is positive.

@@ -68,9 +68,10 @@ fn kernel_calls_and_measures_do_not_allocate() {
         let mut em = vec![0.0; 8];
         let mut ms = MeasureSet::new(k);
         let r0 = ms.reference(k, &q, &p);
+        let mut blocks = vec![0.0; k.layout().solve_blocks_len];
         let before = allocations();
         k.derived(&values, &mut d);
-        k.dynamics(&q, &qd, &p, &mut g, &mut f);
+        k.dynamics(&q, &qd, &p, &mut g, &mut f, &mut blocks);
         k.joint_vectors(&q, &p, &mut v, &mut jac);
         let motion = BodyMotion {
             position: &mut pos,

@@ -78,7 +78,7 @@
 //! | function | before CSE | after CSE | add | mul | div | neg | trig | sqrt | lets |
 //! |---|---|---|---|---|---|---|---|---|---|
 //! | `derived` | 18 | 16 | 5 | 11 | 0 | 0 | 0 | 0 | 2 |
-//! | `dynamics` | 44711 | 767 | 271 | 476 | 0 | 8 | 12 | 0 | 158 |
+//! | `dynamics` | 46310 | 767 | 271 | 476 | 0 | 8 | 12 | 0 | 158 |
 //! | `joint_vectors` | 11789 | 676 | 255 | 403 | 0 | 6 | 12 | 0 | 150 |
 //! | `dynamics_measures` | 366938 | 1534 | 542 | 918 | 33 | 17 | 19 | 5 | 311 |
 //! | `measure_values` | 6621 | 269 | 89 | 152 | 0 | 4 | 19 | 5 | 68 |
@@ -448,6 +448,7 @@ impl crate::kernel::Kernel for Torso1 {
         p: &crate::kernel::Parameters,
         g: &mut [f64],
         f: &mut [f64],
+        blocks: &mut [f64],
     ) {
         use crate::kernel::{fixed, fixed_mut};
         dynamics(
@@ -457,6 +458,7 @@ impl crate::kernel::Kernel for Torso1 {
             fixed(p.derived()),
             fixed_mut(g),
             fixed_mut(f),
+            fixed_mut(blocks),
         );
     }
     fn solve(&self, g: &[f64], b: &[f64], x: &mut [f64], pivot: &mut [f64]) {
@@ -646,13 +648,14 @@ pub const DYNAMICS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     sqrt: 0,
 };
 /// Mass matrix `G` (upper triangle, row-major) and free-motion force `f_free` (inertia
-/// and gravity) of `G q̈ = f` (seed 4.4.1, 4.5.1, 5.1, 5.2; Appendix A terms).
+/// and gravity) of `G q̈ = f` (seed 4.4.1, 4.5.1, 5.1, 5.2; Appendix A terms), and the
+/// partial-velocity blocks `solve_structured` reads.
 ///
 /// # Operation counts
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 9396 | 19837 | 0 | 8 | 15470 | 0 | 44711 |
+/// | before CSE | 9705 | 20476 | 0 | 8 | 16121 | 0 | 46310 |
 /// | after CSE | 271 | 476 | 0 | 8 | 12 | 0 | 767 |
 ///
 /// 158 `let` statements.
@@ -663,6 +666,7 @@ pub fn dynamics(
     d: &[f64; 9],
     g: &mut [f64; 78],
     f: &mut [f64; 12],
+    blocks: &mut [f64; 18],
 ) {
     let psi_1 = q[3];
     let theta_1 = q[4];
@@ -975,6 +979,26 @@ pub fn dynamics(
     g[75] = m_h;
     g[76] = 0.0;
     g[77] = m_h;
+    // partial-velocity blocks of the structured solve: P_j = w × σ_j per torso joint, C_h = w ×
+    // ν and R = A_1ᵀ for the neck (seed 4.4, 4.5.4)
+    blocks[0] = t134;
+    blocks[1] = t135;
+    blocks[2] = t136;
+    blocks[3] = t137;
+    blocks[4] = t138;
+    blocks[5] = t139;
+    blocks[6] = t140;
+    blocks[7] = t141;
+    blocks[8] = t142;
+    blocks[9] = t29;
+    blocks[10] = t60;
+    blocks[11] = t67;
+    blocks[12] = t49;
+    blocks[13] = t61;
+    blocks[14] = t68;
+    blocks[15] = t54;
+    blocks[16] = t62;
+    blocks[17] = t69;
 }
 pub const JOINT_VECTORS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     add: 255,

@@ -97,7 +97,7 @@
 //! | function | before CSE | after CSE | add | mul | div | neg | trig | sqrt | lets |
 //! |---|---|---|---|---|---|---|---|---|---|
 //! | `derived` | 54 | 44 | 14 | 30 | 0 | 0 | 0 | 0 | 8 |
-//! | `dynamics` | 71626 | 1186 | 420 | 740 | 0 | 8 | 18 | 0 | 248 |
+//! | `dynamics` | 74110 | 1186 | 420 | 740 | 0 | 8 | 18 | 0 | 248 |
 //! | `joint_vectors` | 17306 | 1044 | 394 | 621 | 0 | 11 | 18 | 0 | 211 |
 //! | `dynamics_measures` | 543732 | 2490 | 882 | 1501 | 52 | 19 | 29 | 7 | 512 |
 //! | `measure_values` | 10776 | 414 | 138 | 236 | 0 | 4 | 29 | 7 | 102 |
@@ -579,6 +579,7 @@ impl crate::kernel::Kernel for Torso2 {
         p: &crate::kernel::Parameters,
         g: &mut [f64],
         f: &mut [f64],
+        blocks: &mut [f64],
     ) {
         use crate::kernel::{fixed, fixed_mut};
         dynamics(
@@ -588,6 +589,7 @@ impl crate::kernel::Kernel for Torso2 {
             fixed(p.derived()),
             fixed_mut(g),
             fixed_mut(f),
+            fixed_mut(blocks),
         );
     }
     fn solve(&self, g: &[f64], b: &[f64], x: &mut [f64], pivot: &mut [f64]) {
@@ -803,13 +805,14 @@ pub const DYNAMICS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     sqrt: 0,
 };
 /// Mass matrix `G` (upper triangle, row-major) and free-motion force `f_free` (inertia
-/// and gravity) of `G q̈ = f` (seed 4.4.1, 4.5.1, 5.1, 5.2; Appendix A terms).
+/// and gravity) of `G q̈ = f` (seed 4.4.1, 4.5.1, 5.1, 5.2; Appendix A terms), and the
+/// partial-velocity blocks `solve_structured` reads.
 ///
 /// # Operation counts
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 14521 | 32360 | 0 | 8 | 24737 | 0 | 71626 |
+/// | before CSE | 14983 | 33383 | 0 | 8 | 25736 | 0 | 74110 |
 /// | after CSE | 420 | 740 | 0 | 8 | 18 | 0 | 1186 |
 ///
 /// 248 `let` statements.
@@ -820,6 +823,7 @@ pub fn dynamics(
     d: &[f64; 20],
     g: &mut [f64; 120],
     f: &mut [f64; 15],
+    blocks: &mut [f64; 27],
 ) {
     let psi_1 = q[3];
     let theta_1 = q[4];
@@ -1305,6 +1309,35 @@ pub fn dynamics(
     g[117] = m_h;
     g[118] = 0.0;
     g[119] = m_h;
+    // partial-velocity blocks of the structured solve: P_j = w × σ_j per torso joint, C_h = w ×
+    // ν and R = A_1ᵀ for the neck (seed 4.4, 4.5.4)
+    blocks[0] = t205;
+    blocks[1] = t206;
+    blocks[2] = t207;
+    blocks[3] = t211;
+    blocks[4] = t212;
+    blocks[5] = t213;
+    blocks[6] = t217;
+    blocks[7] = t218;
+    blocks[8] = t219;
+    blocks[9] = t208;
+    blocks[10] = t209;
+    blocks[11] = t210;
+    blocks[12] = t214;
+    blocks[13] = t215;
+    blocks[14] = t216;
+    blocks[15] = t220;
+    blocks[16] = t221;
+    blocks[17] = t222;
+    blocks[18] = t3;
+    blocks[19] = t90;
+    blocks[20] = t103;
+    blocks[21] = t19;
+    blocks[22] = t91;
+    blocks[23] = t104;
+    blocks[24] = t26;
+    blocks[25] = t92;
+    blocks[26] = t105;
 }
 pub const JOINT_VECTORS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     add: 394,

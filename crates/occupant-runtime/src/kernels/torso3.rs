@@ -116,7 +116,7 @@
 //! | function | before CSE | after CSE | add | mul | div | neg | trig | sqrt | lets |
 //! |---|---|---|---|---|---|---|---|---|---|
 //! | `derived` | 104 | 81 | 28 | 53 | 0 | 0 | 0 | 0 | 14 |
-//! | `dynamics` | 125616 | 1631 | 588 | 1010 | 0 | 9 | 24 | 0 | 350 |
+//! | `dynamics` | 128967 | 1631 | 588 | 1010 | 0 | 9 | 24 | 0 | 350 |
 //! | `joint_vectors` | 22823 | 1412 | 533 | 839 | 0 | 16 | 24 | 0 | 278 |
 //! | `dynamics_measures` | 747583 | 3472 | 1241 | 2090 | 71 | 22 | 39 | 9 | 725 |
 //! | `measure_values` | 14931 | 559 | 187 | 320 | 0 | 4 | 39 | 9 | 138 |
@@ -715,6 +715,7 @@ impl crate::kernel::Kernel for Torso3 {
         p: &crate::kernel::Parameters,
         g: &mut [f64],
         f: &mut [f64],
+        blocks: &mut [f64],
     ) {
         use crate::kernel::{fixed, fixed_mut};
         dynamics(
@@ -724,6 +725,7 @@ impl crate::kernel::Kernel for Torso3 {
             fixed(p.derived()),
             fixed_mut(g),
             fixed_mut(f),
+            fixed_mut(blocks),
         );
     }
     fn solve(&self, g: &[f64], b: &[f64], x: &mut [f64], pivot: &mut [f64]) {
@@ -959,13 +961,14 @@ pub const DYNAMICS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     sqrt: 0,
 };
 /// Mass matrix `G` (upper triangle, row-major) and free-motion force `f_free` (inertia
-/// and gravity) of `G q̈ = f` (seed 4.4.1, 4.5.1, 5.1, 5.2; Appendix A terms).
+/// and gravity) of `G q̈ = f` (seed 4.4.1, 4.5.1, 5.1, 5.2; Appendix A terms), and the
+/// partial-velocity blocks `solve_structured` reads.
 ///
 /// # Operation counts
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 24918 | 57343 | 0 | 9 | 43346 | 0 | 125616 |
+/// | before CSE | 25533 | 58732 | 0 | 9 | 44693 | 0 | 128967 |
 /// | after CSE | 588 | 1010 | 0 | 9 | 24 | 0 | 1631 |
 ///
 /// 350 `let` statements.
@@ -976,6 +979,7 @@ pub fn dynamics(
     d: &[f64; 28],
     g: &mut [f64; 171],
     f: &mut [f64; 18],
+    blocks: &mut [f64; 36],
 ) {
     let psi_1 = q[3];
     let theta_1 = q[4];
@@ -1641,6 +1645,44 @@ pub fn dynamics(
     g[168] = m_h;
     g[169] = 0.0;
     g[170] = m_h;
+    // partial-velocity blocks of the structured solve: P_j = w × σ_j per torso joint, C_h = w ×
+    // ν and R = A_1ᵀ for the neck (seed 4.4, 4.5.4)
+    blocks[0] = t288;
+    blocks[1] = t289;
+    blocks[2] = t290;
+    blocks[3] = t294;
+    blocks[4] = t295;
+    blocks[5] = t296;
+    blocks[6] = t300;
+    blocks[7] = t301;
+    blocks[8] = t302;
+    blocks[9] = t310;
+    blocks[10] = t311;
+    blocks[11] = t312;
+    blocks[12] = t313;
+    blocks[13] = t314;
+    blocks[14] = t315;
+    blocks[15] = t316;
+    blocks[16] = t317;
+    blocks[17] = t318;
+    blocks[18] = t291;
+    blocks[19] = t292;
+    blocks[20] = t293;
+    blocks[21] = t297;
+    blocks[22] = t298;
+    blocks[23] = t299;
+    blocks[24] = t303;
+    blocks[25] = t304;
+    blocks[26] = t305;
+    blocks[27] = t29;
+    blocks[28] = t130;
+    blocks[29] = t147;
+    blocks[30] = t49;
+    blocks[31] = t131;
+    blocks[32] = t148;
+    blocks[33] = t54;
+    blocks[34] = t132;
+    blocks[35] = t149;
 }
 pub const JOINT_VECTORS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     add: 533,

@@ -135,7 +135,7 @@
 //! | function | before CSE | after CSE | add | mul | div | neg | trig | sqrt | lets |
 //! |---|---|---|---|---|---|---|---|---|---|
 //! | `derived` | 159 | 117 | 43 | 74 | 0 | 0 | 0 | 0 | 21 |
-//! | `dynamics` | 215150 | 2125 | 778 | 1307 | 0 | 10 | 30 | 0 | 452 |
+//! | `dynamics` | 219368 | 2125 | 778 | 1307 | 0 | 10 | 30 | 0 | 452 |
 //! | `joint_vectors` | 28340 | 1780 | 672 | 1057 | 0 | 21 | 30 | 0 | 345 |
 //! | `dynamics_measures` | 986978 | 4503 | 1622 | 2706 | 90 | 25 | 49 | 11 | 937 |
 //! | `measure_values` | 19086 | 704 | 236 | 404 | 0 | 4 | 49 | 11 | 174 |
@@ -845,6 +845,7 @@ impl crate::kernel::Kernel for Torso4 {
         p: &crate::kernel::Parameters,
         g: &mut [f64],
         f: &mut [f64],
+        blocks: &mut [f64],
     ) {
         use crate::kernel::{fixed, fixed_mut};
         dynamics(
@@ -854,6 +855,7 @@ impl crate::kernel::Kernel for Torso4 {
             fixed(p.derived()),
             fixed_mut(g),
             fixed_mut(f),
+            fixed_mut(blocks),
         );
     }
     fn solve(&self, g: &[f64], b: &[f64], x: &mut [f64], pivot: &mut [f64]) {
@@ -1109,13 +1111,14 @@ pub const DYNAMICS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     sqrt: 0,
 };
 /// Mass matrix `G` (upper triangle, row-major) and free-motion force `f_free` (inertia
-/// and gravity) of `G q̈ = f` (seed 4.4.1, 4.5.1, 5.1, 5.2; Appendix A terms).
+/// and gravity) of `G q̈ = f` (seed 4.4.1, 4.5.1, 5.1, 5.2; Appendix A terms), and the
+/// partial-velocity blocks `solve_structured` reads.
 ///
 /// # Operation counts
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 42320 | 98715 | 0 | 10 | 74105 | 0 | 215150 |
+/// | before CSE | 43088 | 100470 | 0 | 10 | 75800 | 0 | 219368 |
 /// | after CSE | 778 | 1307 | 0 | 10 | 30 | 0 | 2125 |
 ///
 /// 452 `let` statements.
@@ -1126,6 +1129,7 @@ pub fn dynamics(
     d: &[f64; 35],
     g: &mut [f64; 231],
     f: &mut [f64; 21],
+    blocks: &mut [f64; 45],
 ) {
     let psi_1 = q[3];
     let theta_1 = q[4];
@@ -1984,6 +1988,53 @@ pub fn dynamics(
     g[228] = m_h;
     g[229] = 0.0;
     g[230] = m_h;
+    // partial-velocity blocks of the structured solve: P_j = w × σ_j per torso joint, C_h = w ×
+    // ν and R = A_1ᵀ for the neck (seed 4.4, 4.5.4)
+    blocks[0] = t371;
+    blocks[1] = t372;
+    blocks[2] = t373;
+    blocks[3] = t377;
+    blocks[4] = t378;
+    blocks[5] = t379;
+    blocks[6] = t383;
+    blocks[7] = t384;
+    blocks[8] = t385;
+    blocks[9] = t393;
+    blocks[10] = t394;
+    blocks[11] = t395;
+    blocks[12] = t396;
+    blocks[13] = t397;
+    blocks[14] = t398;
+    blocks[15] = t399;
+    blocks[16] = t400;
+    blocks[17] = t401;
+    blocks[18] = t406;
+    blocks[19] = t407;
+    blocks[20] = t408;
+    blocks[21] = t409;
+    blocks[22] = t410;
+    blocks[23] = t411;
+    blocks[24] = t412;
+    blocks[25] = t413;
+    blocks[26] = t414;
+    blocks[27] = t374;
+    blocks[28] = t375;
+    blocks[29] = t376;
+    blocks[30] = t380;
+    blocks[31] = t381;
+    blocks[32] = t382;
+    blocks[33] = t386;
+    blocks[34] = t387;
+    blocks[35] = t388;
+    blocks[36] = t29;
+    blocks[37] = t166;
+    blocks[38] = t187;
+    blocks[39] = t49;
+    blocks[40] = t167;
+    blocks[41] = t188;
+    blocks[42] = t54;
+    blocks[43] = t168;
+    blocks[44] = t189;
 }
 pub const JOINT_VECTORS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     add: 672,

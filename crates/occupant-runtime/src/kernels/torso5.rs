@@ -154,7 +154,7 @@
 //! | function | before CSE | after CSE | add | mul | div | neg | trig | sqrt | lets |
 //! |---|---|---|---|---|---|---|---|---|---|
 //! | `derived` | 220 | 154 | 59 | 95 | 0 | 0 | 0 | 0 | 28 |
-//! | `dynamics` | 348616 | 2662 | 984 | 1631 | 0 | 11 | 36 | 0 | 554 |
+//! | `dynamics` | 353701 | 2662 | 984 | 1631 | 0 | 11 | 36 | 0 | 554 |
 //! | `joint_vectors` | 33857 | 2148 | 811 | 1275 | 0 | 26 | 36 | 0 | 412 |
 //! | `dynamics_measures` | 1270305 | 5577 | 2019 | 3349 | 109 | 28 | 59 | 13 | 1149 |
 //! | `measure_values` | 23241 | 849 | 285 | 488 | 0 | 4 | 59 | 13 | 210 |
@@ -975,6 +975,7 @@ impl crate::kernel::Kernel for Torso5 {
         p: &crate::kernel::Parameters,
         g: &mut [f64],
         f: &mut [f64],
+        blocks: &mut [f64],
     ) {
         use crate::kernel::{fixed, fixed_mut};
         dynamics(
@@ -984,6 +985,7 @@ impl crate::kernel::Kernel for Torso5 {
             fixed(p.derived()),
             fixed_mut(g),
             fixed_mut(f),
+            fixed_mut(blocks),
         );
     }
     fn solve(&self, g: &[f64], b: &[f64], x: &mut [f64], pivot: &mut [f64]) {
@@ -1259,13 +1261,14 @@ pub const DYNAMICS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     sqrt: 0,
 };
 /// Mass matrix `G` (upper triangle, row-major) and free-motion force `f_free` (inertia
-/// and gravity) of `G q̈ = f` (seed 4.4.1, 4.5.1, 5.1, 5.2; Appendix A terms).
+/// and gravity) of `G q̈ = f` (seed 4.4.1, 4.5.1, 5.1, 5.2; Appendix A terms), and the
+/// partial-velocity blocks `solve_structured` reads.
 ///
 /// # Operation counts
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 68419 | 160364 | 0 | 11 | 119822 | 0 | 348616 |
+/// | before CSE | 69340 | 162485 | 0 | 11 | 121865 | 0 | 353701 |
 /// | after CSE | 984 | 1631 | 0 | 11 | 36 | 0 | 2662 |
 ///
 /// 554 `let` statements.
@@ -1276,6 +1279,7 @@ pub fn dynamics(
     d: &[f64; 42],
     g: &mut [f64; 300],
     f: &mut [f64; 24],
+    blocks: &mut [f64; 54],
 ) {
     let psi_1 = q[3];
     let theta_1 = q[4];
@@ -2335,6 +2339,62 @@ pub fn dynamics(
     g[297] = m_h;
     g[298] = 0.0;
     g[299] = m_h;
+    // partial-velocity blocks of the structured solve: P_j = w × σ_j per torso joint, C_h = w ×
+    // ν and R = A_1ᵀ for the neck (seed 4.4, 4.5.4)
+    blocks[0] = t454;
+    blocks[1] = t455;
+    blocks[2] = t456;
+    blocks[3] = t460;
+    blocks[4] = t461;
+    blocks[5] = t462;
+    blocks[6] = t466;
+    blocks[7] = t467;
+    blocks[8] = t468;
+    blocks[9] = t476;
+    blocks[10] = t477;
+    blocks[11] = t478;
+    blocks[12] = t479;
+    blocks[13] = t480;
+    blocks[14] = t481;
+    blocks[15] = t482;
+    blocks[16] = t483;
+    blocks[17] = t484;
+    blocks[18] = t489;
+    blocks[19] = t490;
+    blocks[20] = t491;
+    blocks[21] = t492;
+    blocks[22] = t493;
+    blocks[23] = t494;
+    blocks[24] = t495;
+    blocks[25] = t496;
+    blocks[26] = t497;
+    blocks[27] = t502;
+    blocks[28] = t503;
+    blocks[29] = t504;
+    blocks[30] = t505;
+    blocks[31] = t506;
+    blocks[32] = t507;
+    blocks[33] = t508;
+    blocks[34] = t509;
+    blocks[35] = t510;
+    blocks[36] = t457;
+    blocks[37] = t458;
+    blocks[38] = t459;
+    blocks[39] = t463;
+    blocks[40] = t464;
+    blocks[41] = t465;
+    blocks[42] = t469;
+    blocks[43] = t470;
+    blocks[44] = t471;
+    blocks[45] = t29;
+    blocks[46] = t203;
+    blocks[47] = t229;
+    blocks[48] = t49;
+    blocks[49] = t204;
+    blocks[50] = t230;
+    blocks[51] = t54;
+    blocks[52] = t205;
+    blocks[53] = t231;
 }
 pub const JOINT_VECTORS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     add: 811,

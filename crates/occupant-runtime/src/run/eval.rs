@@ -213,7 +213,8 @@ fn evaluate(
     let p = occupant.parameters(k, STANDARD_GRAVITY);
     let mut g = vec![0.0; k.layout().mass_matrix_len];
     let mut f = vec![0.0; nq];
-    k.dynamics(&state.q, &state.qdot, &p, &mut g, &mut f);
+    let mut blocks = vec![0.0; k.layout().solve_blocks_len];
+    k.dynamics(&state.q, &state.qdot, &p, &mut g, &mut f, &mut blocks);
     let mut ms = MeasureSet::new(k);
     let r0 = ms.reference(k, &state.q0, &p);
     ms.compute_with_rates(k, &state.q, &state.qdot, &p, &r0);

@@ -81,7 +81,7 @@
 //! | function | before CSE | after CSE | add | mul | div | neg | trig | sqrt | lets |
 //! |---|---|---|---|---|---|---|---|---|---|
 //! | `derived` | 18 | 16 | 5 | 11 | 0 | 0 | 0 | 0 | 2 |
-//! | `dynamics` | 22237 | 602 | 201 | 370 | 0 | 19 | 12 | 0 | 131 |
+//! | `dynamics` | 22602 | 606 | 201 | 370 | 0 | 23 | 12 | 0 | 131 |
 //! | `joint_vectors` | 3370 | 347 | 128 | 203 | 0 | 4 | 12 | 0 | 99 |
 //! | `dynamics_measures` | 122571 | 1156 | 388 | 681 | 33 | 30 | 19 | 5 | 250 |
 //! | `measure_values` | 2042 | 179 | 54 | 98 | 0 | 3 | 19 | 5 | 52 |
@@ -451,6 +451,7 @@ impl crate::kernel::Kernel for Torso1 {
         p: &crate::kernel::Parameters,
         g: &mut [f64],
         f: &mut [f64],
+        blocks: &mut [f64],
     ) {
         use crate::kernel::{fixed, fixed_mut};
         dynamics(
@@ -460,6 +461,7 @@ impl crate::kernel::Kernel for Torso1 {
             fixed(p.derived()),
             fixed_mut(g),
             fixed_mut(f),
+            fixed_mut(blocks),
         );
     }
     fn solve(&self, g: &[f64], b: &[f64], x: &mut [f64], pivot: &mut [f64]) {
@@ -644,19 +646,20 @@ pub const DYNAMICS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     add: 201,
     mul: 370,
     div: 0,
-    neg: 19,
+    neg: 23,
     trig: 12,
     sqrt: 0,
 };
 /// Mass matrix `G` (upper triangle, row-major) and free-motion force `f_free` (inertia
-/// and gravity) of `G q̈ = f` (seed 4.4.1, 4.5.1, 5.1, 5.2; Appendix A terms).
+/// and gravity) of `G q̈ = f` (seed 4.4.1, 4.5.1, 5.1, 5.2; Appendix A terms), and the
+/// partial-velocity blocks `solve_structured` reads.
 ///
 /// # Operation counts
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 4927 | 10170 | 0 | 19 | 7121 | 0 | 22237 |
-/// | after CSE | 201 | 370 | 0 | 19 | 12 | 0 | 602 |
+/// | before CSE | 4999 | 10300 | 0 | 23 | 7280 | 0 | 22602 |
+/// | after CSE | 201 | 370 | 0 | 23 | 12 | 0 | 606 |
 ///
 /// 131 `let` statements.
 pub fn dynamics(
@@ -666,6 +669,7 @@ pub fn dynamics(
     d: &[f64; 9],
     g: &mut [f64; 78],
     f: &mut [f64; 12],
+    blocks: &mut [f64; 18],
 ) {
     let psi_1 = q[3];
     let theta_1 = q[4];
@@ -933,6 +937,26 @@ pub fn dynamics(
     g[75] = m_h;
     g[76] = 0.0;
     g[77] = m_h;
+    // partial-velocity blocks of the structured solve: P_j = w × σ_j per torso joint, C_h = w ×
+    // ν and R = A_1ᵀ for the neck (seed 4.4, 4.5.4)
+    blocks[0] = -t60;
+    blocks[1] = t61;
+    blocks[2] = 0.0;
+    blocks[3] = t110;
+    blocks[4] = t111;
+    blocks[5] = -t112;
+    blocks[6] = t113;
+    blocks[7] = -t114;
+    blocks[8] = t115;
+    blocks[9] = t21;
+    blocks[10] = t48;
+    blocks[11] = -s_theta_1;
+    blocks[12] = t39;
+    blocks[13] = t49;
+    blocks[14] = t22;
+    blocks[15] = t42;
+    blocks[16] = t50;
+    blocks[17] = t24;
 }
 pub const JOINT_VECTORS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     add: 128,

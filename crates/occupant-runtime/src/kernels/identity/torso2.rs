@@ -100,7 +100,7 @@
 //! | function | before CSE | after CSE | add | mul | div | neg | trig | sqrt | lets |
 //! |---|---|---|---|---|---|---|---|---|---|
 //! | `derived` | 54 | 44 | 14 | 30 | 0 | 0 | 0 | 0 | 8 |
-//! | `dynamics` | 34552 | 930 | 312 | 576 | 0 | 24 | 18 | 0 | 206 |
+//! | `dynamics` | 35111 | 936 | 312 | 576 | 0 | 30 | 18 | 0 | 206 |
 //! | `joint_vectors` | 4885 | 541 | 202 | 314 | 0 | 7 | 18 | 0 | 144 |
 //! | `dynamics_measures` | 179068 | 1895 | 643 | 1126 | 52 | 38 | 29 | 7 | 425 |
 //! | `measure_values` | 3251 | 279 | 85 | 155 | 0 | 3 | 29 | 7 | 76 |
@@ -582,6 +582,7 @@ impl crate::kernel::Kernel for Torso2 {
         p: &crate::kernel::Parameters,
         g: &mut [f64],
         f: &mut [f64],
+        blocks: &mut [f64],
     ) {
         use crate::kernel::{fixed, fixed_mut};
         dynamics(
@@ -591,6 +592,7 @@ impl crate::kernel::Kernel for Torso2 {
             fixed(p.derived()),
             fixed_mut(g),
             fixed_mut(f),
+            fixed_mut(blocks),
         );
     }
     fn solve(&self, g: &[f64], b: &[f64], x: &mut [f64], pivot: &mut [f64]) {
@@ -801,19 +803,20 @@ pub const DYNAMICS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     add: 312,
     mul: 576,
     div: 0,
-    neg: 24,
+    neg: 30,
     trig: 18,
     sqrt: 0,
 };
 /// Mass matrix `G` (upper triangle, row-major) and free-motion force `f_free` (inertia
-/// and gravity) of `G q̈ = f` (seed 4.4.1, 4.5.1, 5.1, 5.2; Appendix A terms).
+/// and gravity) of `G q̈ = f` (seed 4.4.1, 4.5.1, 5.1, 5.2; Appendix A terms), and the
+/// partial-velocity blocks `solve_structured` reads.
 ///
 /// # Operation counts
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 7291 | 16185 | 0 | 24 | 11052 | 0 | 34552 |
-/// | after CSE | 312 | 576 | 0 | 24 | 18 | 0 | 930 |
+/// | before CSE | 7387 | 16401 | 0 | 30 | 11293 | 0 | 35111 |
+/// | after CSE | 312 | 576 | 0 | 30 | 18 | 0 | 936 |
 ///
 /// 206 `let` statements.
 pub fn dynamics(
@@ -823,6 +826,7 @@ pub fn dynamics(
     d: &[f64; 20],
     g: &mut [f64; 120],
     f: &mut [f64; 15],
+    blocks: &mut [f64; 27],
 ) {
     let psi_1 = q[3];
     let theta_1 = q[4];
@@ -1237,6 +1241,35 @@ pub fn dynamics(
     g[117] = m_h;
     g[118] = 0.0;
     g[119] = m_h;
+    // partial-velocity blocks of the structured solve: P_j = w × σ_j per torso joint, C_h = w ×
+    // ν and R = A_1ᵀ for the neck (seed 4.4, 4.5.4)
+    blocks[0] = t168;
+    blocks[1] = t94;
+    blocks[2] = 0.0;
+    blocks[3] = t170;
+    blocks[4] = t169;
+    blocks[5] = -t171;
+    blocks[6] = t175;
+    blocks[7] = -t176;
+    blocks[8] = t177;
+    blocks[9] = -t95;
+    blocks[10] = t96;
+    blocks[11] = 0.0;
+    blocks[12] = t172;
+    blocks[13] = t173;
+    blocks[14] = -t174;
+    blocks[15] = t178;
+    blocks[16] = -t179;
+    blocks[17] = t180;
+    blocks[18] = t1;
+    blocks[19] = t72;
+    blocks[20] = -s_theta_1;
+    blocks[21] = t15;
+    blocks[22] = t73;
+    blocks[23] = t6;
+    blocks[24] = t20;
+    blocks[25] = t74;
+    blocks[26] = t3;
 }
 pub const JOINT_VECTORS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     add: 202,

@@ -119,7 +119,7 @@
 //! | function | before CSE | after CSE | add | mul | div | neg | trig | sqrt | lets |
 //! |---|---|---|---|---|---|---|---|---|---|
 //! | `derived` | 104 | 81 | 28 | 53 | 0 | 0 | 0 | 0 | 14 |
-//! | `dynamics` | 59615 | 1275 | 436 | 783 | 0 | 32 | 24 | 0 | 291 |
+//! | `dynamics` | 60357 | 1284 | 436 | 783 | 0 | 41 | 24 | 0 | 291 |
 //! | `joint_vectors` | 6400 | 735 | 276 | 425 | 0 | 10 | 24 | 0 | 193 |
 //! | `dynamics_measures` | 248302 | 2652 | 911 | 1572 | 71 | 50 | 39 | 9 | 610 |
 //! | `measure_values` | 4460 | 379 | 116 | 212 | 0 | 3 | 39 | 9 | 103 |
@@ -718,6 +718,7 @@ impl crate::kernel::Kernel for Torso3 {
         p: &crate::kernel::Parameters,
         g: &mut [f64],
         f: &mut [f64],
+        blocks: &mut [f64],
     ) {
         use crate::kernel::{fixed, fixed_mut};
         dynamics(
@@ -727,6 +728,7 @@ impl crate::kernel::Kernel for Torso3 {
             fixed(p.derived()),
             fixed_mut(g),
             fixed_mut(f),
+            fixed_mut(blocks),
         );
     }
     fn solve(&self, g: &[f64], b: &[f64], x: &mut [f64], pivot: &mut [f64]) {
@@ -957,19 +959,20 @@ pub const DYNAMICS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     add: 436,
     mul: 783,
     div: 0,
-    neg: 32,
+    neg: 41,
     trig: 24,
     sqrt: 0,
 };
 /// Mass matrix `G` (upper triangle, row-major) and free-motion force `f_free` (inertia
-/// and gravity) of `G q̈ = f` (seed 4.4.1, 4.5.1, 5.1, 5.2; Appendix A terms).
+/// and gravity) of `G q̈ = f` (seed 4.4.1, 4.5.1, 5.1, 5.2; Appendix A terms), and the
+/// partial-velocity blocks `solve_structured` reads.
 ///
 /// # Operation counts
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 12182 | 28298 | 0 | 32 | 19103 | 0 | 59615 |
-/// | after CSE | 436 | 783 | 0 | 32 | 24 | 0 | 1275 |
+/// | before CSE | 12302 | 28588 | 0 | 41 | 19426 | 0 | 60357 |
+/// | after CSE | 436 | 783 | 0 | 41 | 24 | 0 | 1284 |
 ///
 /// 291 `let` statements.
 pub fn dynamics(
@@ -979,6 +982,7 @@ pub fn dynamics(
     d: &[f64; 28],
     g: &mut [f64; 171],
     f: &mut [f64; 18],
+    blocks: &mut [f64; 36],
 ) {
     let psi_1 = q[3];
     let theta_1 = q[4];
@@ -1548,6 +1552,44 @@ pub fn dynamics(
     g[168] = m_h;
     g[169] = 0.0;
     g[170] = m_h;
+    // partial-velocity blocks of the structured solve: P_j = w × σ_j per torso joint, C_h = w ×
+    // ν and R = A_1ᵀ for the neck (seed 4.4, 4.5.4)
+    blocks[0] = t237;
+    blocks[1] = t135;
+    blocks[2] = 0.0;
+    blocks[3] = t239;
+    blocks[4] = t238;
+    blocks[5] = -t240;
+    blocks[6] = t244;
+    blocks[7] = -t245;
+    blocks[8] = t246;
+    blocks[9] = -t154;
+    blocks[10] = t155;
+    blocks[11] = 0.0;
+    blocks[12] = t255;
+    blocks[13] = t254;
+    blocks[14] = -t256;
+    blocks[15] = t257;
+    blocks[16] = -t258;
+    blocks[17] = t259;
+    blocks[18] = -t136;
+    blocks[19] = t137;
+    blocks[20] = 0.0;
+    blocks[21] = t241;
+    blocks[22] = t242;
+    blocks[23] = -t243;
+    blocks[24] = t247;
+    blocks[25] = -t248;
+    blocks[26] = t249;
+    blocks[27] = t21;
+    blocks[28] = t106;
+    blocks[29] = -s_theta_1;
+    blocks[30] = t39;
+    blocks[31] = t107;
+    blocks[32] = t22;
+    blocks[33] = t42;
+    blocks[34] = t108;
+    blocks[35] = t24;
 }
 pub const JOINT_VECTORS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     add: 276,

@@ -138,7 +138,7 @@
 //! | function | before CSE | after CSE | add | mul | div | neg | trig | sqrt | lets |
 //! |---|---|---|---|---|---|---|---|---|---|
 //! | `derived` | 159 | 117 | 43 | 74 | 0 | 0 | 0 | 0 | 21 |
-//! | `dynamics` | 101931 | 1661 | 577 | 1012 | 0 | 42 | 30 | 0 | 375 |
+//! | `dynamics` | 102856 | 1673 | 577 | 1012 | 0 | 54 | 30 | 0 | 375 |
 //! | `joint_vectors` | 7915 | 929 | 350 | 536 | 0 | 13 | 30 | 0 | 242 |
 //! | `dynamics_measures` | 334789 | 3450 | 1196 | 2040 | 90 | 64 | 49 | 11 | 794 |
 //! | `measure_values` | 5669 | 479 | 147 | 269 | 0 | 3 | 49 | 11 | 130 |
@@ -848,6 +848,7 @@ impl crate::kernel::Kernel for Torso4 {
         p: &crate::kernel::Parameters,
         g: &mut [f64],
         f: &mut [f64],
+        blocks: &mut [f64],
     ) {
         use crate::kernel::{fixed, fixed_mut};
         dynamics(
@@ -857,6 +858,7 @@ impl crate::kernel::Kernel for Torso4 {
             fixed(p.derived()),
             fixed_mut(g),
             fixed_mut(f),
+            fixed_mut(blocks),
         );
     }
     fn solve(&self, g: &[f64], b: &[f64], x: &mut [f64], pivot: &mut [f64]) {
@@ -1107,19 +1109,20 @@ pub const DYNAMICS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     add: 577,
     mul: 1012,
     div: 0,
-    neg: 42,
+    neg: 54,
     trig: 30,
     sqrt: 0,
 };
 /// Mass matrix `G` (upper triangle, row-major) and free-motion force `f_free` (inertia
-/// and gravity) of `G q̈ = f` (seed 4.4.1, 4.5.1, 5.1, 5.2; Appendix A terms).
+/// and gravity) of `G q̈ = f` (seed 4.4.1, 4.5.1, 5.1, 5.2; Appendix A terms), and the
+/// partial-velocity blocks `solve_structured` reads.
 ///
 /// # Operation counts
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 20549 | 48658 | 0 | 42 | 32682 | 0 | 101931 |
-/// | after CSE | 577 | 1012 | 0 | 42 | 30 | 0 | 1661 |
+/// | before CSE | 20693 | 49022 | 0 | 54 | 33087 | 0 | 102856 |
+/// | after CSE | 577 | 1012 | 0 | 54 | 30 | 0 | 1673 |
 ///
 /// 375 `let` statements.
 pub fn dynamics(
@@ -1129,6 +1132,7 @@ pub fn dynamics(
     d: &[f64; 35],
     g: &mut [f64; 231],
     f: &mut [f64; 21],
+    blocks: &mut [f64; 45],
 ) {
     let psi_1 = q[3];
     let theta_1 = q[4];
@@ -1862,6 +1866,53 @@ pub fn dynamics(
     g[228] = m_h;
     g[229] = 0.0;
     g[230] = m_h;
+    // partial-velocity blocks of the structured solve: P_j = w × σ_j per torso joint, C_h = w ×
+    // ν and R = A_1ᵀ for the neck (seed 4.4, 4.5.4)
+    blocks[0] = t305;
+    blocks[1] = t173;
+    blocks[2] = 0.0;
+    blocks[3] = t307;
+    blocks[4] = t306;
+    blocks[5] = -t308;
+    blocks[6] = t312;
+    blocks[7] = -t313;
+    blocks[8] = t314;
+    blocks[9] = -t195;
+    blocks[10] = t196;
+    blocks[11] = 0.0;
+    blocks[12] = t323;
+    blocks[13] = t322;
+    blocks[14] = -t324;
+    blocks[15] = t325;
+    blocks[16] = -t326;
+    blocks[17] = t327;
+    blocks[18] = -t213;
+    blocks[19] = t214;
+    blocks[20] = 0.0;
+    blocks[21] = t333;
+    blocks[22] = t332;
+    blocks[23] = -t334;
+    blocks[24] = t335;
+    blocks[25] = -t336;
+    blocks[26] = t337;
+    blocks[27] = -t176;
+    blocks[28] = t177;
+    blocks[29] = 0.0;
+    blocks[30] = t309;
+    blocks[31] = t310;
+    blocks[32] = -t311;
+    blocks[33] = t315;
+    blocks[34] = -t316;
+    blocks[35] = t317;
+    blocks[36] = t21;
+    blocks[37] = t136;
+    blocks[38] = -s_theta_1;
+    blocks[39] = t39;
+    blocks[40] = t137;
+    blocks[41] = t22;
+    blocks[42] = t42;
+    blocks[43] = t138;
+    blocks[44] = t24;
 }
 pub const JOINT_VECTORS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     add: 350,

@@ -157,7 +157,7 @@
 //! | function | before CSE | after CSE | add | mul | div | neg | trig | sqrt | lets |
 //! |---|---|---|---|---|---|---|---|---|---|
 //! | `derived` | 220 | 154 | 59 | 95 | 0 | 0 | 0 | 0 | 28 |
-//! | `dynamics` | 165948 | 2082 | 729 | 1263 | 0 | 54 | 36 | 0 | 459 |
+//! | `dynamics` | 167056 | 2097 | 729 | 1263 | 0 | 69 | 36 | 0 | 459 |
 //! | `joint_vectors` | 9430 | 1123 | 424 | 647 | 0 | 16 | 36 | 0 | 291 |
 //! | `dynamics_measures` | 442977 | 4283 | 1492 | 2530 | 109 | 80 | 59 | 13 | 978 |
 //! | `measure_values` | 6878 | 579 | 178 | 326 | 0 | 3 | 59 | 13 | 157 |
@@ -978,6 +978,7 @@ impl crate::kernel::Kernel for Torso5 {
         p: &crate::kernel::Parameters,
         g: &mut [f64],
         f: &mut [f64],
+        blocks: &mut [f64],
     ) {
         use crate::kernel::{fixed, fixed_mut};
         dynamics(
@@ -987,6 +988,7 @@ impl crate::kernel::Kernel for Torso5 {
             fixed(p.derived()),
             fixed_mut(g),
             fixed_mut(f),
+            fixed_mut(blocks),
         );
     }
     fn solve(&self, g: &[f64], b: &[f64], x: &mut [f64], pivot: &mut [f64]) {
@@ -1257,19 +1259,20 @@ pub const DYNAMICS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     add: 729,
     mul: 1263,
     div: 0,
-    neg: 54,
+    neg: 69,
     trig: 36,
     sqrt: 0,
 };
 /// Mass matrix `G` (upper triangle, row-major) and free-motion force `f_free` (inertia
-/// and gravity) of `G q̈ = f` (seed 4.4.1, 4.5.1, 5.1, 5.2; Appendix A terms).
+/// and gravity) of `G q̈ = f` (seed 4.4.1, 4.5.1, 5.1, 5.2; Appendix A terms), and the
+/// partial-velocity blocks `solve_structured` reads.
 ///
 /// # Operation counts
 ///
 /// | | add | mul | div | neg | trig | sqrt | total |
 /// |---|---|---|---|---|---|---|---|
-/// | before CSE | 33312 | 79385 | 0 | 54 | 53197 | 0 | 165948 |
-/// | after CSE | 729 | 1263 | 0 | 54 | 36 | 0 | 2082 |
+/// | before CSE | 33480 | 79823 | 0 | 69 | 53684 | 0 | 167056 |
+/// | after CSE | 729 | 1263 | 0 | 69 | 36 | 0 | 2097 |
 ///
 /// 459 `let` statements.
 pub fn dynamics(
@@ -1279,6 +1282,7 @@ pub fn dynamics(
     d: &[f64; 42],
     g: &mut [f64; 300],
     f: &mut [f64; 24],
+    blocks: &mut [f64; 54],
 ) {
     let psi_1 = q[3];
     let theta_1 = q[4];
@@ -2185,6 +2189,62 @@ pub fn dynamics(
     g[297] = m_h;
     g[298] = 0.0;
     g[299] = m_h;
+    // partial-velocity blocks of the structured solve: P_j = w × σ_j per torso joint, C_h = w ×
+    // ν and R = A_1ᵀ for the neck (seed 4.4, 4.5.4)
+    blocks[0] = t373;
+    blocks[1] = t212;
+    blocks[2] = 0.0;
+    blocks[3] = t375;
+    blocks[4] = t374;
+    blocks[5] = -t376;
+    blocks[6] = t380;
+    blocks[7] = -t381;
+    blocks[8] = t382;
+    blocks[9] = -t236;
+    blocks[10] = t237;
+    blocks[11] = 0.0;
+    blocks[12] = t391;
+    blocks[13] = t390;
+    blocks[14] = -t392;
+    blocks[15] = t393;
+    blocks[16] = -t394;
+    blocks[17] = t395;
+    blocks[18] = -t254;
+    blocks[19] = t255;
+    blocks[20] = 0.0;
+    blocks[21] = t401;
+    blocks[22] = t400;
+    blocks[23] = -t402;
+    blocks[24] = t403;
+    blocks[25] = -t404;
+    blocks[26] = t405;
+    blocks[27] = -t272;
+    blocks[28] = t273;
+    blocks[29] = 0.0;
+    blocks[30] = t411;
+    blocks[31] = t410;
+    blocks[32] = -t412;
+    blocks[33] = t413;
+    blocks[34] = -t414;
+    blocks[35] = t415;
+    blocks[36] = -t216;
+    blocks[37] = t217;
+    blocks[38] = 0.0;
+    blocks[39] = t377;
+    blocks[40] = t378;
+    blocks[41] = -t379;
+    blocks[42] = t383;
+    blocks[43] = -t384;
+    blocks[44] = t385;
+    blocks[45] = t21;
+    blocks[46] = t167;
+    blocks[47] = -s_theta_1;
+    blocks[48] = t39;
+    blocks[49] = t168;
+    blocks[50] = t22;
+    blocks[51] = t42;
+    blocks[52] = t169;
+    blocks[53] = t24;
 }
 pub const JOINT_VECTORS_OPS: crate::kernel::OpCounts = crate::kernel::OpCounts {
     add: 424,

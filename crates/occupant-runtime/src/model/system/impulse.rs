@@ -43,8 +43,15 @@ impl OccupantSystem {
         let nq = self.nq();
         let mut f = vec![0.0; nq];
         let zero = vec![0.0; nq];
-        self.k
-            .dynamics(q, &zero, &self.params, &mut self.g_upper, &mut f);
+        let mut blocks = vec![0.0; self.k.layout().solve_blocks_len];
+        self.k.dynamics(
+            q,
+            &zero,
+            &self.params,
+            &mut self.g_upper,
+            &mut f,
+            &mut blocks,
+        );
         let mut g = vec![0.0; nq * nq];
         for r in 0..nq {
             for c in r..nq {
@@ -78,8 +85,15 @@ impl OccupantSystem {
         let nf = free.len();
         let j = self.point_jacobian(q, b, point);
         let mut f = vec![0.0; nq];
-        self.k
-            .dynamics(q, qdot, &self.params, &mut self.g_upper, &mut f);
+        let mut blocks = vec![0.0; self.k.layout().solve_blocks_len];
+        self.k.dynamics(
+            q,
+            qdot,
+            &self.params,
+            &mut self.g_upper,
+            &mut f,
+            &mut blocks,
+        );
         let packed_ff = packed_subset(&self.g_upper, nq, &free);
         let mut chol = Cholesky::new(nf);
         chol.factor(&packed_ff).map_err(|mut error| {
