@@ -13,6 +13,9 @@
 //! * `kernel_by_n/{1..5}`: the generated kernels for n = 1..5, per call;
 //! * `solve_by_n/{sparse,structured}/{1..5}`: the generated sparse LDLᵀ against the
 //!   structured solve (the tree's blocks, linear in n) at the same G, f and blocks;
+//! * `pinocchio_aba/{1..10}`: Pinocchio's ABA on the same mechanism, in the same
+//!   process (only when built with `OCCUPANT_PINOCCHIO_PREFIX`: `bash
+//!   xtask/pinocchio/run.sh --bench`);
 //! * `anchors_n3/*`: the cost of the reference orientations (docs/model.md §3):
 //!   `dynamics` alone and forward dynamics (`dynamics` + the generated sparse `solve`)
 //!   of the shipped n = 3 kernel (`A = A_euler · A0`, A0 parameters) side by side with
@@ -681,6 +684,121 @@ fn bench_anchors(c: &mut Criterion) {
     group.finish();
 }
 
+/// Pinocchio's ABA on the same mechanism (`xtask/pinocchio/aba_ffi.cpp`), in this
+/// process: present when `tests/build.rs` found `OCCUPANT_PINOCCHIO_PREFIX`
+/// (`bash xtask/pinocchio/run.sh --bench`).
+#[cfg(pinocchio)]
+mod pinocchio {
+    use std::ffi::{c_int, c_void};
+
+    unsafe extern "C" {
+        fn occupant_aba_new(n: c_int) -> *mut c_void;
+        fn occupant_aba_free(a: *mut c_void);
+        fn occupant_aba_nq(a: *const c_void) -> c_int;
+        fn occupant_aba_nv(a: *const c_void) -> c_int;
+        fn occupant_aba_random_q(a: *const c_void, q: *mut f64);
+        fn occupant_aba(
+            a: *mut c_void,
+            q: *const f64,
+            v: *const f64,
+            tau: *const f64,
+            ddq: *mut f64,
+        );
+    }
+
+    /// One Pinocchio model and its data (owned; freed on drop).
+    pub struct Aba {
+        ptr: *mut c_void,
+        /// Configuration and velocity sizes (nq has the quaternions).
+        pub nq: usize,
+        pub nv: usize,
+    }
+
+    impl Aba {
+        /// The mechanism with `n` torso elements.
+        pub fn new(n: usize) -> Self {
+            // SAFETY: `occupant_aba_new` allocates a Model and Data with C++ `new` and
+            // returns the pointer (it throws only on allocation failure, which aborts);
+            // the sizes are read from that live object.
+            unsafe {
+                let ptr = occupant_aba_new(n as c_int);
+                let (nq, nv) = (occupant_aba_nq(ptr) as usize, occupant_aba_nv(ptr) as usize);
+                Aba { ptr, nq, nv }
+            }
+        }
+        /// A random configuration (unit quaternions where the joints have them).
+        pub fn random_q(&self) -> Vec<f64> {
+            let mut q = vec![0.0; self.nq];
+            // SAFETY: `ptr` is the live object of `new`; the C++ writes exactly `nq`
+            // doubles through `q`, whose length is `nq`.
+            unsafe { occupant_aba_random_q(self.ptr, q.as_mut_ptr()) };
+            q
+        }
+        /// `ddq = ABA(q, v, tau)`.
+        pub fn run(&mut self, q: &[f64], v: &[f64], tau: &[f64], ddq: &mut [f64]) {
+            assert!(q.len() == self.nq && v.len() == self.nv && tau.len() == self.nv);
+            assert!(ddq.len() == self.nv);
+            // SAFETY: `ptr` is live and used by this `&mut self` only (the Data is
+            // mutated); the C++ reads nq doubles from q, nv from v and tau and writes nv
+            // into ddq, and the lengths were just checked.
+            unsafe {
+                occupant_aba(
+                    self.ptr,
+                    q.as_ptr(),
+                    v.as_ptr(),
+                    tau.as_ptr(),
+                    ddq.as_mut_ptr(),
+                )
+            };
+        }
+    }
+
+    impl Drop for Aba {
+        fn drop(&mut self) {
+            // SAFETY: `ptr` came from `occupant_aba_new` and is freed once, here.
+            unsafe { occupant_aba_free(self.ptr) };
+        }
+    }
+}
+
+/// Pinocchio's ABA for n = 1..10 (`pinocchio_aba/n`), beside the generated forward
+/// dynamics of `forward_dynamics_by_n` in the same run; one iteration = one call, over
+/// 256 random inputs.
+#[cfg(pinocchio)]
+fn bench_pinocchio(c: &mut Criterion) {
+    let mut group = c.benchmark_group("pinocchio_aba");
+    for n in 1..=10 {
+        let mut aba = pinocchio::Aba::new(n);
+        assert_eq!(aba.nv, 3 * n + 9, "the occupant's coordinates");
+        let mut rng = SplitMix64::new(0xaba + n as u64);
+        let inputs: Vec<(Vec<f64>, Vec<f64>, Vec<f64>)> = (0..STATES)
+            .map(|_| {
+                let v = (0..aba.nv).map(|_| rng.symmetric(1.0)).collect();
+                let tau = (0..aba.nv).map(|_| rng.symmetric(1.0)).collect();
+                (aba.random_q(), v, tau)
+            })
+            .collect();
+        let mut ddq = vec![0.0; aba.nv];
+        group.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
+            let mut i = 0;
+            b.iter(|| {
+                let (q, v, tau) = &inputs[i];
+                i = (i + 1) % STATES;
+                aba.run(q, v, tau, &mut ddq);
+                black_box(&mut ddq);
+            });
+        });
+    }
+    group.finish();
+}
+
+#[cfg(not(pinocchio))]
+fn bench_pinocchio(_: &mut Criterion) {
+    eprintln!(
+        "pinocchio_aba: not built (run `bash xtask/pinocchio/run.sh --bench` to time Pinocchio's ABA here)"
+    );
+}
+
 /// A slice as a fixed-size array reference (the length is the kernel's constant).
 fn arr_ref<const L: usize>(v: &[f64]) -> &[f64; L] {
     v.try_into().expect("length matches the kernel constant")
@@ -835,6 +953,7 @@ criterion_group!(
     bench_n3,
     bench_by_n,
     bench_solves,
+    bench_pinocchio,
     bench_anchors,
     bench_scenario
 );

@@ -7,6 +7,8 @@
 # by CI. Needs Python 3 with venv and g++; everything else (Pinocchio, Boost and Eigen's
 # headers) comes from PyPI into a venv: `pin` and `cmeel-eigen`, the cmeel packaging
 # Pinocchio's wheels are built with. EIGEN_INCLUDE overrides the Eigen headers.
+# `run.sh --bench [FILTER]` instead runs the criterion bench with Pinocchio's ABA for
+# n = 1..10 linked in (xtask/pinocchio/aba_ffi.cpp), side by side with the kernels.
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 work="${PINOCCHIO_WORK:-/tmp/occupant-pinocchio}"
@@ -26,6 +28,14 @@ eigen="${EIGEN_INCLUDE:-$prefix/include/eigen3}"
 if [ ! -d "$eigen/Eigen" ]; then
   echo "Eigen headers not found at $eigen (cmeel-eigen's install failed?): set EIGEN_INCLUDE" >&2
   exit 1
+fi
+if [ "${1:-}" = "--bench" ]; then
+  # Pinocchio's ABA for n = 1..10 in the same criterion run as the generated kernels
+  # (tests/build.rs compiles aba_ffi.cpp against this prefix); extra arguments filter.
+  shift
+  cd "$here/../.."
+  export OCCUPANT_PINOCCHIO_PREFIX="$prefix" EIGEN_INCLUDE="$eigen"
+  exec cargo bench -p occupant-tests --bench dynamics -- "${@:-pinocchio_aba|forward_dynamics_by_n|solve_by_n|dynamics_n3/forward_dynamics}"
 fi
 g++ -O3 -march=native -DNDEBUG -std=c++17 -w \
   -DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS -DBOOST_MPL_LIMIT_LIST_SIZE=30 -DBOOST_MPL_LIMIT_VECTOR_SIZE=30 \
