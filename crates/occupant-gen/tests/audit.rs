@@ -1,8 +1,9 @@
 //! The audit report is deterministic (two independent derivations give the same bytes)
 //! and labels every output: each entry of G's upper triangle and each f_free row (in
 //! `dynamics` and again in the fused `dynamics_measures`), each joint-vector value,
-//! each measure and its gradient entries, and the solve's accelerations and pivots, by
-//! the names of the roadmap.
+//! each measure and its gradient entries, both solves' accelerations and pivots (the
+//! sparse `solve` and `solve_structured`) and the structured solve's partial-velocity
+//! blocks (in `dynamics` and `dynamics_measures`), by the names of the roadmap.
 
 use occupant_gen::{Layout, Model, audit};
 
@@ -33,8 +34,26 @@ fn audit_is_deterministic_and_labels_every_output() {
                 .filter(|l| l.trim_start().starts_with(prefix))
                 .count()
         };
-        assert_eq!(count("// q̈["), nq, "n = {n}: solve outputs labelled");
-        assert_eq!(count("// pivot "), nq, "n = {n}: pivots labelled");
+        assert_eq!(
+            count("// q̈["),
+            2 * nq,
+            "n = {n}: both solves' outputs labelled"
+        );
+        assert_eq!(
+            count("// pivot "),
+            2 * nq,
+            "n = {n}: both solves' pivots labelled"
+        );
+        // 9n + 9 block entries: P_1..P_{n-1}, C_h, R, in both functions that write them.
+        let p_blocks = a
+            .lines()
+            .filter(|l| {
+                let rest = l.trim_start().strip_prefix("// P_");
+                rest.is_some_and(|r| r.starts_with(|c: char| c.is_ascii_digit()))
+            })
+            .count();
+        let blocks = p_blocks + count("// C_h[") + count("// R[");
+        assert_eq!(blocks, 2 * (9 * n + 9), "n = {n}: solve blocks labelled");
         for name in ["neck_l", "neck_Sp", "psi_h_el"] {
             assert!(
                 a.contains(&format!("// {name}\n")),
