@@ -219,6 +219,48 @@ fn eliminate(
     }
 }
 
+/// The base body's share of a branch attached through `C = [I | p]` (3 × 6):
+/// `G_root −= Cᵀ Δ C` (upper triangle, mirrored) and `b_root −= Cᵀ c`.
+fn take_branch(
+    cx: &mut Context,
+    branch: &Branch,
+    p: &M,
+    (g_root, b_root): (&mut [Vec<ExprId>], &mut [ExprId]),
+) {
+    let (zero, one) = (cx.zero(), cx.one());
+    let cm: [[ExprId; 6]; 3] = [0, 1, 2].map(|r| {
+        let mut row = [zero; 6];
+        row[r] = one;
+        row[3..].copy_from_slice(&p[r]);
+        row
+    });
+    let (Some(d), Some(c)) = (branch.delta, branch.c) else {
+        return;
+    };
+    // Δ C (3 × 6), then Cᵀ (Δ C).
+    let dc: Vec<[ExprId; 6]> = (0..3)
+        .map(|r| {
+            let mut row = [zero; 6];
+            for (k, v) in row.iter_mut().enumerate() {
+                let col = [cm[0][k], cm[1][k], cm[2][k]];
+                *v = cx.dot_balanced(&d[r], &col);
+            }
+            row
+        })
+        .collect();
+    for a in 0..6 {
+        let col_c = [cm[0][a], cm[1][a], cm[2][a]];
+        for b in a..6 {
+            let col_dc = [dc[0][b], dc[1][b], dc[2][b]];
+            let s = cx.dot_balanced(&col_c, &col_dc);
+            g_root[a][b] = cx.sub(g_root[a][b], s);
+            g_root[b][a] = g_root[a][b];
+        }
+        let s = cx.dot_balanced(&col_c, &c);
+        b_root[a] = cx.sub(b_root[a], s);
+    }
+}
+
 /// Build the structured solve for `n` torso elements.
 pub fn structured_solve(n: usize) -> StructuredSolve {
     let lay = Layout::new(n);
@@ -249,49 +291,14 @@ pub fn structured_solve(n: usize) -> StructuredSolve {
     ];
     // The base body: translations then torso 1.
     let root: Vec<usize> = x.iter().chain(&torso(1)).copied().collect();
-    let (zero, one) = (cx.zero(), cx.one());
+    let zero = cx.zero();
     let mut g_root: Vec<Vec<ExprId>> = root
         .iter()
         .map(|&i| root.iter().map(|&j| syms.g[packed(nq, i, j)]).collect())
         .collect();
     let mut b_root: Vec<ExprId> = root.iter().map(|&i| syms.b[i]).collect();
-    // C = [I | P] for each branch (3 × 6).
-    let attach = |p: &M| -> [[ExprId; 6]; 3] {
-        [0, 1, 2].map(|r| {
-            let mut row = [zero; 6];
-            row[r] = one;
-            row[3..].copy_from_slice(&p[r]);
-            row
-        })
-    };
     for (branch, p) in branches.iter().flatten() {
-        let cm = attach(p);
-        let (Some(d), Some(c)) = (branch.delta, branch.c) else {
-            continue;
-        };
-        // Δ C (3 × 6), then Cᵀ (Δ C) on the upper triangle.
-        let dc: Vec<[ExprId; 6]> = (0..3)
-            .map(|r| {
-                let mut row = [zero; 6];
-                for (k, v) in row.iter_mut().enumerate() {
-                    let col = [cm[0][k], cm[1][k], cm[2][k]];
-                    *v = cx.dot_balanced(&d[r], &col);
-                }
-                row
-            })
-            .collect();
-        for a in 0..6 {
-            for b in a..6 {
-                let col_c = [cm[0][a], cm[1][a], cm[2][a]];
-                let col_dc = [dc[0][b], dc[1][b], dc[2][b]];
-                let s = cx.dot_balanced(&col_c, &col_dc);
-                g_root[a][b] = cx.sub(g_root[a][b], s);
-                g_root[b][a] = g_root[a][b];
-            }
-            let col_c = [cm[0][a], cm[1][a], cm[2][a]];
-            let s = cx.dot_balanced(&col_c, &c);
-            b_root[a] = cx.sub(b_root[a], s);
-        }
+        take_branch(&mut cx, branch, p, (&mut g_root, &mut b_root));
     }
     let (l, d_root, inv) = factor(&mut cx, 6, |i, j| g_root[i][j]);
     let qdd_root = ldl_solve(&mut cx, &l, &inv, &b_root);
@@ -302,21 +309,7 @@ pub fn structured_solve(n: usize) -> StructuredSolve {
     let mut order = Vec::with_capacity(nq);
     let mut pivots = Vec::with_capacity(nq);
     for (branch, p) in branches.iter().flatten() {
-        // a = C q̈_root, then outward.
-        let t1 = [qdd_root[3], qdd_root[4], qdd_root[5]];
-        let pt = mul_vec(&mut cx, p, t1);
-        let mut a = [0, 1, 2].map(|r| cx.add(qdd_root[r], pt[r]));
-        for node in &branch.nodes {
-            let yta = tmul_vec(&mut cx, &node.y, a);
-            let qdd = [0, 1, 2].map(|i| cx.sub(node.z[i], yta[i]));
-            for (k, &i) in node.coords.iter().enumerate() {
-                xs[i] = qdd[k];
-            }
-            if let Some(next) = node.next {
-                let pq = mul_vec(&mut cx, &next, qdd);
-                a = [0, 1, 2].map(|r| cx.add(a[r], pq[r]));
-            }
-        }
+        outward(&mut cx, branch, p, &qdd_root, &mut xs);
         for &(coord, pivot) in &branch.pivots {
             order.push(coord);
             pivots.push(pivot);
@@ -324,7 +317,17 @@ pub fn structured_solve(n: usize) -> StructuredSolve {
     }
     order.extend(&root);
     pivots.extend(d_root);
-    let function = Function {
+    let function = solve_function(&syms, &xs, &pivots);
+    StructuredSolve {
+        cx,
+        order,
+        function,
+    }
+}
+
+/// The emitted function `solve_structured(g, b, blocks, x, pivot)`.
+fn solve_function(syms: &Syms, xs: &[ExprId], pivots: &[ExprId]) -> Function {
+    Function {
         name: "solve_structured".into(),
         doc: vec![
             "`x = G⁻¹ b` by the tree's structure (one 3 × 3 elimination per body from the tips in,"
@@ -350,11 +353,25 @@ pub fn structured_solve(n: usize) -> StructuredSolve {
                 symbols: syms.blocks.clone(),
             },
         ],
-        outputs: vec![Output::new("x", &xs), Output::new("pivot", &pivots)],
-    };
-    StructuredSolve {
-        cx,
-        order,
-        function,
+        outputs: vec![Output::new("x", xs), Output::new("pivot", pivots)],
+    }
+}
+
+/// A branch's accelerations, outward from the base body's: `a = C q̈_root`, then per
+/// node `q̈_k = z_k − Y_kᵀ a` and `a += P_k q̈_k`, into `xs`.
+fn outward(cx: &mut Context, branch: &Branch, p: &M, qdd_root: &[ExprId], xs: &mut [ExprId]) {
+    let t1 = [qdd_root[3], qdd_root[4], qdd_root[5]];
+    let pt = mul_vec(cx, p, t1);
+    let mut a = [0, 1, 2].map(|r| cx.add(qdd_root[r], pt[r]));
+    for node in &branch.nodes {
+        let yta = tmul_vec(cx, &node.y, a);
+        let qdd = [0, 1, 2].map(|i| cx.sub(node.z[i], yta[i]));
+        for (k, &i) in node.coords.iter().enumerate() {
+            xs[i] = qdd[k];
+        }
+        if let Some(next) = node.next {
+            let pq = mul_vec(cx, &next, qdd);
+            a = [0, 1, 2].map(|r| cx.add(a[r], pq[r]));
+        }
     }
 }
