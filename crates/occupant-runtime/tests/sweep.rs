@@ -2,7 +2,10 @@
 //! N-T muscle level on the seed's 10.4) equals nine separate `occupant simulate` runs
 //! of variants this test writes itself, bit for bit; a case that fails and one with a
 //! bad value are rows with their reasons; a study stopped by SIGTERM and started again
-//! reuses its finished cases and completes the table.
+//! reuses its finished cases and completes the table. `sweep.parquet` holds the same
+//! columns and values as `sweep.csv` (read back here cell by cell), and a study run
+//! case by case in memory (`sweep::plan`, `sweep::run_planned_case`: what the Python
+//! package and its Dask helper run) gives `sweep.csv`'s text exactly.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -50,6 +53,65 @@ fn split(line: &str) -> Vec<String> {
     cells
 }
 
+/// `DIR/sweep.parquet` read back: the CSV's columns in its order, each cell written as
+/// the CSV writes it (numbers in shortest round-trip form, so equal text is equal
+/// bits), and every `[unit]` in the file's units metadata.
+fn assert_parquet_equals_csv(dir: &Path) {
+    use parquet::file::reader::{FileReader, SerializedFileReader};
+    use parquet::record::Field;
+    let csv = std::fs::read_to_string(dir.join("sweep.csv")).unwrap();
+    let header = split(csv.lines().next().unwrap());
+    let rows = table(dir);
+    let file = std::fs::File::open(dir.join("sweep.parquet")).unwrap();
+    let reader = SerializedFileReader::new(file).unwrap();
+    let meta = reader.metadata().file_metadata();
+    let names: Vec<String> = meta
+        .schema_descr()
+        .columns()
+        .iter()
+        .map(|c| c.name().to_owned())
+        .collect();
+    assert_eq!(names, header);
+    let units = meta
+        .key_value_metadata()
+        .and_then(|kv| kv.iter().find(|k| k.key == "occupant.units"))
+        .and_then(|k| k.value.clone())
+        .expect("units metadata");
+    let units: serde_json::Map<String, serde_json::Value> = serde_json::from_str(&units).unwrap();
+    for name in &header {
+        let unit = name.rsplit_once(" [").map(|(_, u)| u.trim_end_matches(']'));
+        assert_eq!(units.get(name).and_then(|u| u.as_str()), unit, "{name}");
+    }
+    let mut n = 0;
+    for (row, csv_row) in reader.get_row_iter(None).unwrap().zip(&rows) {
+        n += 1;
+        for (name, field) in row.unwrap().get_column_iter() {
+            let text = match field {
+                Field::Null => String::new(),
+                Field::Double(x) => format!("{x:?}"),
+                Field::Long(i) => i.to_string(),
+                Field::Bool(b) => b.to_string(),
+                Field::Str(s) => s.clone(),
+                other => panic!("{name}: unexpected {other:?}"),
+            };
+            assert_eq!(&text, &csv_row[name], "{name}");
+        }
+    }
+    assert_eq!(n, rows.len());
+}
+
+/// The study run case by case in memory, its table as `occupant sweep` writes it.
+fn in_memory_table(study: &Path, out: &Path) -> String {
+    use occupant_runtime::sweep;
+    let plan = sweep::plan(study).unwrap();
+    let rows: Vec<_> = plan
+        .cases
+        .iter()
+        .map(|c| sweep::run_planned_case(c, &plan.study.peaks, out).unwrap())
+        .collect();
+    sweep::table::csv(&rows)
+}
+
 fn sweep(study: &Path, out: &Path) -> std::process::Output {
     Command::new(BIN)
         .arg("sweep")
@@ -76,6 +138,7 @@ fn a_grid_equals_separate_runs_bit_for_bit() {
     );
     let rows = table(&dir.join("study"));
     assert_eq!(rows.len(), 9);
+    assert_parquet_equals_csv(&dir.join("study"));
     let seed = scenarios().join("seed");
     let base = std::fs::read_to_string(seed.join("10_4_side_muscles.toml")).unwrap();
     assert!(
@@ -183,6 +246,12 @@ fn failing_cases_are_rows_with_their_reasons() {
     );
     assert_eq!(rows[2]["status"], "bad input");
     assert!(rows[2]["reason"].contains("furlong"), "{:?}", rows[2]);
+    assert_parquet_equals_csv(&dir.join("out"));
+    // In memory, the same rows: completed, failed and bad input, reasons included.
+    assert_eq!(
+        in_memory_table(&study, &dir.join("out")),
+        std::fs::read_to_string(dir.join("out/sweep.csv")).unwrap()
+    );
     // A requested peak: in the table; a misspelt one: a note.
     assert!(
         rows[0]["peak head_rel_pitch [deg]"].parse::<f64>().is_ok(),

@@ -34,11 +34,12 @@ pub(super) fn keep_inputs<W: std::io::Write>(
 }
 
 /// The criteria (None without two rows) and the notes on filters that could not be
-/// applied; writes `history_filtered.csv` into `out_dir` when the scenario filters.
+/// applied; writes `history_filtered.csv` into `out_dir` (if any) when the scenario
+/// filters.
 pub(super) fn report<W: std::io::Write>(
     rows: &Recorder<W>,
     sc: &Scenario,
-    out_dir: &Path,
+    out_dir: Option<&Path>,
 ) -> Result<(Option<Value>, Vec<String>), String> {
     let t = rows.kept("t").unwrap_or(&[]).to_vec();
     let mut notes = Vec::new();
@@ -55,7 +56,7 @@ pub(super) fn report<W: std::io::Write>(
             }
         }
     }
-    if !filtered.is_empty() {
+    if let (false, Some(out_dir)) = (filtered.is_empty(), out_dir) {
         write_filtered(&out_dir.join("history_filtered.csv"), &t, &filtered, rows)?;
     }
     let column = |name: &str| -> Option<Vec<f64>> {

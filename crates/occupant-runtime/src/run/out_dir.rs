@@ -94,12 +94,12 @@ impl OutputDir {
     }
 
     /// Write `name` atomically: a temporary file in the folder, synced, renamed.
-    pub fn write_atomic(&self, name: &str, text: &str) -> Result<(), String> {
+    pub fn write_atomic(&self, name: &str, text: impl AsRef<[u8]>) -> Result<(), String> {
         let path = self.dir.join(name);
         let tmp = self.dir.join(format!(".{name}.tmp"));
         let write = || -> std::io::Result<()> {
             let mut f = std::fs::File::create(&tmp)?;
-            f.write_all(text.as_bytes())?;
+            f.write_all(text.as_ref())?;
             f.sync_all()?;
             std::fs::rename(&tmp, &path)
         };

@@ -243,17 +243,115 @@ pub fn simulate_with(
     let history = out_dir.join("history.csv");
     let file =
         std::fs::File::create(&history).map_err(|e| fail(format!("{}: {e}", history.display())))?;
-    let y0 = run.initial_state(&row_sys);
     let mut rows = Recorder::with_format(&row_sys, BufWriter::new(file), &format)
         .map_err(|e| fail(e.to_string()))?;
-    super::injury::keep_inputs(&mut rows, sc).map_err(|e| failure(FailureKind::Input, e))?;
+    let ran = execute(run, (&mut rows, &mut row_sys), progress, Some(out_dir))?;
+    let text = serde_json::to_string_pretty(&ran.summary).map_err(|e| fail(e.to_string()))?;
+    let path = out_dir.join("summary.json");
+    let rows_written = rows.rows_written();
+    let committed = rows.committed_bytes();
+    drop(rows);
+    if ran.write_error {
+        // Cut a row the failed write left half-written: every row on disk is whole.
+        if let Ok(f) = std::fs::OpenOptions::new().write(true).open(&history) {
+            let _ = f.set_len(committed);
+        }
+    }
+    dir.write_atomic("summary.json", &text).map_err(fail)?;
+    if let Some((e, kind)) = ran.error {
+        return Err(failure(
+            kind,
+            format!(
+                "{e} (output so far kept in {} and {})",
+                history.display(),
+                path.display()
+            ),
+        ));
+    }
+    Ok(RunReport {
+        stats: ran.stats,
+        wall_time: ran.wall_time,
+        rows: rows_written,
+        summary: ran.summary,
+    })
+}
+
+/// A run's results in memory ([`simulate_in_memory`]).
+#[derive(Clone, Debug)]
+pub struct MemoryRun {
+    /// The history as `history.csv` writes it: each column's name, unit and values
+    /// (the file's numbers bit for bit).
+    pub columns: Vec<(String, &'static str, Vec<f64>)>,
+    /// What `summary.json` would hold.
+    pub summary: Value,
+    /// How the run ended if it did not complete (numerical failure, interruption);
+    /// the summary records it too.
+    pub error: Option<SimulateError>,
+    /// The integrator's counters.
+    pub stats: Stats,
+    /// Wall time, s.
+    pub wall_time: f64,
+}
+
+/// [`simulate_with`] without files: the same run (the same system, integrator,
+/// samples, criteria and summary), its history kept in memory. Writes nothing, so a
+/// scenario's `[filters]` give the criteria their filtered inputs but no
+/// `history_filtered.csv`. A run that fails after it started is `Ok` with
+/// [`MemoryRun::error`]; what `simulate_with` refuses before running (a runaway run
+/// unless `force`, an unknown filtered column) is the same `Err`.
+pub fn simulate_in_memory(
+    run: &RunSetup<'_>,
+    Options { progress, force }: Options,
+) -> Result<MemoryRun, SimulateError> {
+    let sc = run.scenario;
+    let format = HistoryFormat::of(sc);
+    let mut row_sys = run.system();
+    let mut rows = Recorder::with_format(&row_sys, std::io::sink(), &format)
+        .map_err(|e| fail(e.to_string()))?;
+    if !force {
+        super::guard::check(sc, rows.written_count())
+            .map_err(|e| failure(FailureKind::Input, e))?;
+    }
+    rows.keep_written();
+    let ran = execute(run, (&mut rows, &mut row_sys), progress, None)?;
+    Ok(MemoryRun {
+        columns: rows.history(),
+        summary: ran.summary,
+        error: ran.error.map(|(reason, kind)| failure(kind, reason)),
+        stats: ran.stats,
+        wall_time: ran.wall_time,
+    })
+}
+
+/// What integrating a run left: its summary, how it ended, whether a history row
+/// failed to write.
+struct Executed {
+    summary: Value,
+    error: Option<(String, FailureKind)>,
+    stats: Stats,
+    wall_time: f64,
+    write_error: bool,
+}
+
+/// Integrate `run` from its initial state, every output row into `rows` (sampled from
+/// `row_sys`), then the criteria (`history_filtered.csv` into `filtered_dir`, if any)
+/// and the summary. The one path of [`simulate_with`] and [`simulate_in_memory`].
+fn execute<W: Write>(
+    run: &RunSetup<'_>,
+    (rows, row_sys): (&mut Recorder<W>, &mut OccupantSystem),
+    progress: bool,
+    filtered_dir: Option<&Path>,
+) -> Result<Executed, SimulateError> {
+    let sc = run.scenario;
+    let y0 = run.initial_state(row_sys);
+    super::injury::keep_inputs(rows, sc).map_err(|e| failure(FailureKind::Input, e))?;
     let mut adapter = Adapter::new(run, &y0)?;
     let mut integrator = integrator_for(sc, &adapter);
     let started = Instant::now();
     let mut y = y0.clone();
     let mut stepping = Run {
-        rows: &mut rows,
-        row_sys: &mut row_sys,
+        rows,
+        row_sys,
         write_error: None,
         events: Vec::new(),
         meanings: adapter.sys.laws.event_meanings(),
@@ -262,8 +360,13 @@ pub fn simulate_with(
         steps: Rc::clone(&adapter.steps),
     };
     let result = stepping.integrate(sc, integrator.as_mut(), &mut adapter, &mut y, progress);
-    let (write_error, events, interrupted) =
-        (stepping.write_error, stepping.events, stepping.interrupted);
+    let Run {
+        rows,
+        write_error,
+        events,
+        interrupted,
+        ..
+    } = stepping;
     let spikes = adapter.spikes.borrow().clone().finish();
     if progress && started.elapsed().as_secs_f64() > 1.0 {
         let _ = writeln!(std::io::stderr());
@@ -277,8 +380,8 @@ pub fn simulate_with(
         &sc.muscle_names,
     );
     let mut notes = run.notes.clone();
-    notes.extend(unmatched_outputs(sc, &rows));
-    let (injury, injury_notes) = super::injury::report(&rows, sc, out_dir).map_err(fail)?;
+    notes.extend(unmatched_outputs(sc, rows));
+    let (injury, injury_notes) = super::injury::report(rows, sc, filtered_dir).map_err(fail)?;
     notes.extend(injury_notes);
     let outcome = RunOutcome {
         error: error.clone(),
@@ -293,34 +396,13 @@ pub fn simulate_with(
         injury,
         interrupted,
     };
-    let summary = summary(sc, &notes, &rows, &adapter.peaks, outcome);
-    let text = serde_json::to_string_pretty(&summary).map_err(|e| fail(e.to_string()))?;
-    let path = out_dir.join("summary.json");
-    let rows_written = rows.rows_written();
-    let committed = rows.committed_bytes();
-    drop(rows);
-    if write_error.is_some() {
-        // Cut a row the failed write left half-written: every row on disk is whole.
-        if let Ok(f) = std::fs::OpenOptions::new().write(true).open(&history) {
-            let _ = f.set_len(committed);
-        }
-    }
-    dir.write_atomic("summary.json", &text).map_err(fail)?;
-    if let Some(e) = error {
-        return Err(failure(
-            kind,
-            format!(
-                "{e} (output so far kept in {} and {})",
-                history.display(),
-                path.display()
-            ),
-        ));
-    }
-    Ok(RunReport {
+    let summary = summary(sc, &notes, rows, &adapter.peaks, outcome);
+    Ok(Executed {
+        summary,
+        error: error.map(|e| (e, kind)),
         stats,
         wall_time,
-        rows: rows_written,
-        summary,
+        write_error: write_error.is_some(),
     })
 }
 
@@ -409,8 +491,8 @@ fn integrator_for(sc: &Scenario, system: &Adapter) -> Box<dyn Integrator> {
 
 /// What the observer of a run writes and collects: the history rows (sampled from a
 /// system of their own, `row_sys`), the first write error, the located events.
-struct Run<'a> {
-    rows: &'a mut Recorder<BufWriter<std::fs::File>>,
+struct Run<'a, W: Write> {
+    rows: &'a mut Recorder<W>,
     row_sys: &'a mut OccupantSystem,
     write_error: Option<String>,
     events: Vec<Value>,
@@ -425,7 +507,7 @@ struct Run<'a> {
     steps: Rc<std::cell::Cell<u64>>,
 }
 
-impl Run<'_> {
+impl<W: Write> Run<'_, W> {
     /// The located crossings at `t` as summary events (the first 10 000).
     fn record_events(&mut self, t: f64, crossings: &[Crossing]) {
         for c in crossings {

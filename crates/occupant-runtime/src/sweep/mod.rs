@@ -24,7 +24,9 @@ use serde_json::Value;
 
 use crate::input::scenario::Scenario;
 use crate::run::out_dir::OutputDir;
-use crate::run::simulate::{FailureKind, Options, interrupt_flag, simulate_with};
+use crate::run::simulate::{
+    FailureKind, Options, interrupt_flag, simulate_in_memory, simulate_with,
+};
 use study::Study;
 use table::Row;
 
@@ -85,8 +87,36 @@ struct Case {
     head: Row,
 }
 
-/// Run the study in `study_path` into `out` with `jobs` worker threads.
-pub fn sweep(study_path: &Path, out: &Path, jobs: usize) -> Result<SweepReport, SweepError> {
+/// A study expanded into its cases, before anything runs or is written
+/// ([`plan`]): what `occupant sweep` runs, and what another process or machine needs
+/// to run one case ([`run_planned_case`]).
+#[derive(Clone, Debug)]
+pub struct Plan {
+    pub study: Study,
+    /// The cases in order (case `i + 1` is `cases[i]`).
+    pub cases: Vec<PlannedCase>,
+}
+
+/// One case of a [`Plan`]: its input files as text and the row's first cells.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlannedCase {
+    /// The case number (from 1).
+    pub number: usize,
+    pub files: case::CaseFiles,
+    /// `case` and the case's values.
+    pub head: Row,
+}
+
+impl PlannedCase {
+    /// The case's folder in a study written to `out`: `out/cases/case_NNNN`.
+    pub fn dir(&self, out: &Path) -> PathBuf {
+        out.join("cases").join(format!("case_{:04}", self.number))
+    }
+}
+
+/// Read the study in `study_path` and expand it into its cases (errors name the
+/// study file or its base scenario).
+pub fn plan(study_path: &Path) -> Result<Plan, SweepError> {
     let study = Study::from_file(study_path).map_err(input)?;
     // The base scenario must load: its errors are the study's.
     Scenario::from_file(&study.scenario).map_err(input)?;
@@ -94,7 +124,6 @@ pub fn sweep(study_path: &Path, out: &Path, jobs: usize) -> Result<SweepReport, 
         .map_err(|e| input(format!("{}: {e}", study.scenario.display())))?;
     let base_dir = study.scenario.parent().unwrap_or(Path::new("."));
     let values = design::cases(&study).map_err(input)?;
-    let dir = OutputDir::claim(out).map_err(io)?;
     let mut cases = Vec::with_capacity(values.len());
     for (i, v) in values.iter().enumerate() {
         let title = format!("case {} of study {}", i + 1, study.source.display());
@@ -105,19 +134,74 @@ pub fn sweep(study_path: &Path, out: &Path, jobs: usize) -> Result<SweepReport, 
         for (p, value) in study.parameters.iter().zip(v) {
             head.insert(p.key.clone(), toml_to_json(value));
         }
-        cases.push(Case {
-            dir: out.join("cases").join(format!("case_{:04}", i + 1)),
+        cases.push(PlannedCase {
+            number: i + 1,
             files,
             head,
         });
     }
+    Ok(Plan { study, cases })
+}
+
+/// Run the study in `study_path` into `out` with `jobs` worker threads.
+pub fn sweep(study_path: &Path, out: &Path, jobs: usize) -> Result<SweepReport, SweepError> {
+    let Plan { study, cases } = plan(study_path)?;
+    let dir = OutputDir::claim(out).map_err(io)?;
+    let cases: Vec<Case> = cases
+        .into_iter()
+        .map(|c| Case {
+            dir: c.dir(out),
+            files: c.files,
+            head: c.head,
+        })
+        .collect();
     let rows = run_cases(&study, &cases, jobs.max(1))?;
     let mut report = report(&cases, &rows, out);
     let done: Vec<Row> = rows.into_iter().flatten().map(|(r, _)| r).collect();
     report.notes = missing_peaks(&study, &done);
     dir.write_atomic("sweep.csv", &table::csv(&done))
         .map_err(io)?;
+    dir.write_atomic("sweep.parquet", table::parquet(&done).map_err(io)?)
+        .map_err(io)?;
     Ok(report)
+}
+
+/// Run one planned case without files, as `occupant sweep` runs it in its folder
+/// `out/cases/case_NNNN` (`out` only names the case's scenario in its errors): the
+/// same row bit for bit; `None` when a signal stopped it.
+pub fn run_planned_case(case: &PlannedCase, peaks: &[String], out: &Path) -> Option<Row> {
+    let dir = case.dir(out);
+    let source = dir.join("scenario.toml");
+    let occupant = case.files.occupant.as_deref().map(|t| ("occupant.toml", t));
+    let loaded = Scenario::from_toml_str_with(
+        &case.files.scenario,
+        &source.display().to_string(),
+        &dir,
+        occupant,
+    );
+    let outcome = match loaded {
+        Err(e) => Outcome::NotRun("bad input", e.to_string()),
+        Ok(sc) => match crate::run::setup::setup(&sc) {
+            Err(e) => Outcome::NotRun("bad input", e.to_string()),
+            Ok(run) => match simulate_in_memory(&run, Options::default()) {
+                Ok(m) if m.error.as_ref().map(|e| e.kind) == Some(FailureKind::Interrupted) => {
+                    Outcome::Interrupted
+                }
+                Ok(m) => Outcome::Ran(m.summary),
+                Err(e) => Outcome::NotRun("refused", e.reason),
+            },
+        },
+    };
+    match outcome {
+        Outcome::Ran(summary) => Some(table::row_from_summary(case.head.clone(), &summary, peaks)),
+        Outcome::NotRun(status, reason) => Some(table::row_not_run(
+            case.head.clone(),
+            status,
+            &reason,
+            peaks,
+        )),
+        Outcome::Interrupted => None,
+    }
 }
 
 /// The counts of a finished (or stopped) study.

@@ -1,6 +1,7 @@
 //! The study table: one row per case — its values, how it ended, its injury criteria,
 //! events and chosen peaks, read from the case's `summary.json` — written as CSV with
-//! units in the header.
+//! units in the header, and as Parquet with the same columns and values
+//! ([`parquet`]: the units also in the file's metadata).
 
 use serde_json::{Map, Value};
 
@@ -100,10 +101,8 @@ fn bare(column: &str) -> &str {
     column.split(" [").next().unwrap_or(column).trim()
 }
 
-/// The table as CSV: the union of the rows' columns in first-seen order; text cells
-/// quoted when they hold a comma or a quote; numbers in Rust's shortest round-trip
-/// form (the value is the summary's bit for bit).
-pub fn csv(rows: &[Row]) -> String {
+/// The union of the rows' columns, in first-seen order.
+fn columns(rows: &[Row]) -> Vec<&String> {
     let mut columns: Vec<&String> = Vec::new();
     for r in rows {
         for k in r.keys() {
@@ -112,21 +111,21 @@ pub fn csv(rows: &[Row]) -> String {
             }
         }
     }
+    columns
+}
+
+/// The table as CSV: the union of the rows' columns in first-seen order; text cells
+/// quoted when they hold a comma or a quote; numbers in Rust's shortest round-trip
+/// form (the value is the summary's bit for bit).
+pub fn csv(rows: &[Row]) -> String {
+    let columns = columns(rows);
     let mut out = String::new();
     let line = |cells: Vec<String>| cells.join(",") + "\n";
     out.push_str(&line(columns.iter().map(|c| quote(c)).collect()));
     for r in rows {
         let cells = columns
             .iter()
-            .map(|c| match r.get(*c) {
-                None | Some(Value::Null) => String::new(),
-                Some(Value::Number(n)) if n.is_f64() => {
-                    n.as_f64().map_or(n.to_string(), |x| format!("{x:?}"))
-                }
-                Some(Value::Number(n)) => n.to_string(),
-                Some(Value::String(s)) => quote(s),
-                Some(other) => quote(&other.to_string()),
-            })
+            .map(|c| quote(&cell_text(r.get(*c))))
             .collect();
         out.push_str(&line(cells));
     }
@@ -139,4 +138,165 @@ fn quote(s: &str) -> String {
     } else {
         s.to_owned()
     }
+}
+
+/// A cell as the CSV writes it, before quoting: empty for no value, numbers in
+/// shortest round-trip form.
+fn cell_text(v: Option<&Value>) -> String {
+    match v {
+        None | Some(Value::Null) => String::new(),
+        Some(Value::Number(n)) if n.is_f64() => {
+            n.as_f64().map_or(n.to_string(), |x| format!("{x:?}"))
+        }
+        Some(Value::Number(n)) => n.to_string(),
+        Some(Value::String(s)) => s.clone(),
+        Some(other) => other.to_string(),
+    }
+}
+
+/// The unit of a column named `name [unit]`.
+pub fn unit_of(column: &str) -> Option<&str> {
+    column
+        .rsplit_once(" [")
+        .and_then(|(_, u)| u.strip_suffix(']'))
+}
+
+/// A column's Parquet type, from its cells: integers, numbers, booleans, or text.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+enum Kind {
+    Int,
+    Double,
+    Bool,
+    Text,
+}
+
+fn kind_of<'a>(cells: impl Iterator<Item = &'a Value>) -> Kind {
+    let mut kind = None;
+    for v in cells {
+        let k = match v {
+            Value::Null => continue,
+            Value::Number(n) if n.is_f64() => Kind::Double,
+            Value::Number(n) if n.as_i64().is_some() => Kind::Int,
+            Value::Number(_) => Kind::Double,
+            Value::Bool(_) => Kind::Bool,
+            _ => Kind::Text,
+        };
+        kind = Some(match (kind, k) {
+            (None, k) => k,
+            (Some(a), b) if a == b => a,
+            (Some(Kind::Int | Kind::Double), Kind::Int | Kind::Double) => Kind::Double,
+            _ => Kind::Text,
+        });
+    }
+    // A column with no value at all: numbers (NaN to pandas, as the CSV's empty cells).
+    kind.unwrap_or(Kind::Double)
+}
+
+/// The key of the file metadata that holds every column's unit (a JSON object, column
+/// → unit; pyarrow: `pq.read_schema(path).metadata[b"occupant.units"]`).
+pub const UNITS_KEY: &str = "occupant.units";
+
+/// The table as a Parquet file: the CSV's columns (names with their `[unit]`) in its
+/// order, one row per case, each column typed by its cells (64-bit integers, doubles
+/// — the same bits as the CSV's shortest round-trip text —, booleans, or UTF-8 text
+/// as the CSV writes it), an empty cell a null; the units in the file's key-value
+/// metadata under [`UNITS_KEY`]. One row group, uncompressed.
+pub fn parquet(rows: &[Row]) -> Result<Vec<u8>, String> {
+    use parquet::basic::{LogicalType, Repetition, Type as Physical};
+    use parquet::data_type::{BoolType, ByteArray, ByteArrayType, DoubleType, Int64Type};
+    use parquet::file::metadata::KeyValue;
+    use parquet::file::properties::WriterProperties;
+    use parquet::file::writer::SerializedFileWriter;
+    use parquet::schema::types::Type;
+    use std::sync::Arc;
+
+    let err = |e: parquet::errors::ParquetError| format!("sweep.parquet: {e}");
+    let columns = columns(rows);
+    const NULL: &Value = &Value::Null;
+    let cells =
+        |c: &str| -> Vec<&Value> { rows.iter().map(|r| r.get(c).unwrap_or(NULL)).collect() };
+    let kinds: Vec<Kind> = columns
+        .iter()
+        .map(|c| kind_of(cells(c).into_iter()))
+        .collect();
+    let fields = columns
+        .iter()
+        .zip(&kinds)
+        .map(|(c, k)| {
+            let (physical, logical) = match k {
+                Kind::Int => (Physical::INT64, None),
+                Kind::Double => (Physical::DOUBLE, None),
+                Kind::Bool => (Physical::BOOLEAN, None),
+                Kind::Text => (Physical::BYTE_ARRAY, Some(LogicalType::String)),
+            };
+            Type::primitive_type_builder(c, physical)
+                .with_repetition(Repetition::OPTIONAL)
+                .with_logical_type(logical)
+                .build()
+                .map(Arc::new)
+        })
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(err)?;
+    let schema = Type::group_type_builder("sweep")
+        .with_fields(fields)
+        .build()
+        .map_err(err)?;
+    let units: serde_json::Map<String, Value> = columns
+        .iter()
+        .filter_map(|c| unit_of(c).map(|u| ((*c).clone(), Value::from(u))))
+        .collect();
+    let props = WriterProperties::builder()
+        .set_key_value_metadata(Some(vec![KeyValue::new(
+            UNITS_KEY.to_owned(),
+            Value::Object(units).to_string(),
+        )]))
+        .set_created_by("occupant sweep".to_owned())
+        .build();
+    let mut out = Vec::new();
+    let mut writer =
+        SerializedFileWriter::new(&mut out, Arc::new(schema), Arc::new(props)).map_err(err)?;
+    let mut group = writer.next_row_group().map_err(err)?;
+    for (c, kind) in columns.iter().zip(&kinds) {
+        let Some(mut column) = group.next_column().map_err(err)? else {
+            return Err(format!("sweep.parquet: no column writer for `{c}`"));
+        };
+        let all = cells(c);
+        let present: Vec<&Value> = all.iter().copied().filter(|v| !v.is_null()).collect();
+        let levels: Vec<i16> = all.iter().map(|v| i16::from(!v.is_null())).collect();
+        let levels = Some(&levels[..]);
+        match kind {
+            Kind::Int => {
+                let values: Vec<i64> = present.iter().filter_map(|v| v.as_i64()).collect();
+                column
+                    .typed::<Int64Type>()
+                    .write_batch(&values, levels, None)
+            }
+            Kind::Double => {
+                let values: Vec<f64> = present.iter().filter_map(|v| v.as_f64()).collect();
+                column
+                    .typed::<DoubleType>()
+                    .write_batch(&values, levels, None)
+            }
+            Kind::Bool => {
+                let values: Vec<bool> = present.iter().filter_map(|v| v.as_bool()).collect();
+                column
+                    .typed::<BoolType>()
+                    .write_batch(&values, levels, None)
+            }
+            Kind::Text => {
+                let values: Vec<ByteArray> = present
+                    .iter()
+                    .map(|v| ByteArray::from(cell_text(Some(v)).as_str()))
+                    .collect();
+                column
+                    .typed::<ByteArrayType>()
+                    .write_batch(&values, levels, None)
+            }
+        }
+        .map_err(err)?;
+        column.close().map_err(err)?;
+    }
+    group.close().map_err(err)?;
+    writer.close().map_err(err)?;
+    Ok(out)
 }

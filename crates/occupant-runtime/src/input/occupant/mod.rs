@@ -220,6 +220,20 @@ impl Occupant {
         Occupant::read_plain(&text, &name).map(|o| (o, name))
     }
 
+    /// An occupant from TOML text named `name` (in every error), which may `extends` a
+    /// preset or a file (relative paths from `dir`): the occupant and its provenance, as
+    /// [`Occupant::from_file_with_provenance`] reads a file of that text.
+    pub fn from_toml_str_in(
+        text: &str,
+        name: &str,
+        dir: &Path,
+    ) -> Result<(Occupant, String), OccupantError> {
+        if extends::has_extends(text) {
+            return extends::resolve(text, name, dir).map(|r| (r.occupant, r.provenance));
+        }
+        Occupant::read_plain(text, name).map(|o| (o, name.to_owned()))
+    }
+
     /// The names of the built-in presets.
     pub fn preset_names() -> Vec<&'static str> {
         PRESETS.iter().map(|(n, _)| *n).collect()

@@ -394,11 +394,24 @@ impl Scenario {
         source_name: &str,
         base_dir: &Path,
     ) -> Result<Scenario, ScenarioError> {
+        Scenario::from_toml_str_with(text, source_name, base_dir, None)
+    }
+
+    /// [`Scenario::from_toml_str`], with an occupant file given as text: `occupant`
+    /// `(name, text)` is read in place of the file `name` when the scenario's
+    /// `occupant` key names it (a sweep case shipped to another process or machine).
+    pub fn from_toml_str_with(
+        text: &str,
+        source_name: &str,
+        base_dir: &Path,
+        occupant: Option<(&str, &str)>,
+    ) -> Result<Scenario, ScenarioError> {
         let file = parse_toml(text, source_name)?;
         let mut reader = read::ScenarioReader {
             diag: Diagnostics::new(text),
             base_dir,
             channels: channel::ChannelDefaults::default(),
+            occupant_text: occupant,
         };
         let scenario = reader.scenario(file, source_name);
         reader.diag.finish(source_name, scenario)

@@ -31,6 +31,9 @@ pub(super) struct ScenarioReader<'t> {
     pub(super) base_dir: &'t Path,
     /// `[channels]` defaults and the measured files read.
     pub(super) channels: super::channel::ChannelDefaults,
+    /// An occupant file given as text, `(name, text)`: the `occupant` key naming `name`
+    /// reads it instead of a file (a case sent to another machine).
+    pub(super) occupant_text: Option<(&'t str, &'t str)>,
 }
 
 /// The names a scenario may refer to, from the occupant's kernel and laws.
@@ -192,7 +195,10 @@ impl ScenarioReader<'_> {
     fn occupant(&mut self, spec: &Spanned<String>) -> Option<(Occupant, String)> {
         let name = spec.get_ref().trim();
         let span = Some(spec.span());
-        let loaded = if Occupant::preset_names().contains(&name) {
+        let loaded = if let Some((_, text)) = self.occupant_text.filter(|(n, _)| *n == name) {
+            let path = self.base_dir.join(name);
+            Occupant::from_toml_str_in(text, &path.display().to_string(), self.base_dir)
+        } else if Occupant::preset_names().contains(&name) {
             Occupant::preset(name).map(|o| (o, format!("preset {name}")))
         } else {
             let path: PathBuf = self.base_dir.join(name);

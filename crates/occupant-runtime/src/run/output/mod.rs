@@ -274,6 +274,35 @@ impl<W: Write> Recorder<W> {
         Ok(())
     }
 
+    /// Keep every written column (for a history in memory, [`Recorder::history`]).
+    pub fn keep_written(&mut self) {
+        for &i in &self.written {
+            if !self.kept.iter().any(|(k, _)| *k == i) {
+                self.kept.push((i, Vec::new()));
+            }
+        }
+    }
+
+    /// The history as written, in memory: each written column's name, unit as written
+    /// and values in it, one per written row — the numbers `history.csv` holds, bit for
+    /// bit (its cells are these values in shortest round-trip form). Needs
+    /// [`Recorder::keep_written`] before the first row.
+    pub fn history(&self) -> Vec<(String, &'static str, Vec<f64>)> {
+        self.written
+            .iter()
+            .map(|&i| {
+                let values = self
+                    .kept
+                    .iter()
+                    .find(|(k, _)| *k == i)
+                    .map_or(Vec::new(), |(_, v)| {
+                        v.iter().map(|&x| self.in_written_units(i, x).1).collect()
+                    });
+                (self.columns[i].name.clone(), self.units[i].0, values)
+            })
+            .collect()
+    }
+
     /// The kept values of column `name` (SI), one per written row.
     pub fn kept(&self, name: &str) -> Option<&[f64]> {
         let i = self.columns.iter().position(|c| c.name == name)?;
