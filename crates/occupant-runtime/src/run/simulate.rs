@@ -238,7 +238,7 @@ pub fn simulate_with(
     }
     let dir = super::out_dir::OutputDir::claim(out_dir).map_err(fail)?;
     let running = json!({"scenario": sc.source, "name": sc.name, "status": "running", "t_end": sc.t_end, "t_reached": 0.0});
-    dir.write_atomic("summary.json", &running.to_string())
+    dir.write_atomic("summary.json", running.to_string())
         .map_err(fail)?;
     let history = out_dir.join("history.csv");
     let file =

@@ -159,7 +159,7 @@ pub fn sweep(study_path: &Path, out: &Path, jobs: usize) -> Result<SweepReport, 
     let mut report = report(&cases, &rows, out);
     let done: Vec<Row> = rows.into_iter().flatten().map(|(r, _)| r).collect();
     report.notes = missing_peaks(&study, &done);
-    dir.write_atomic("sweep.csv", &table::csv(&done))
+    dir.write_atomic("sweep.csv", table::csv(&done))
         .map_err(io)?;
     dir.write_atomic("sweep.parquet", table::parquet(&done).map_err(io)?)
         .map_err(io)?;
