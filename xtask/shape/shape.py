@@ -2,7 +2,7 @@
 """The shape of the hand-written code (issue 9's measures), outside the product.
 
 For every `.rs` file under the crates' `src/` folders (codegen, occupant-gen,
-occupant-runtime, xtask, tests; generated kernels excepted; in-file tests included):
+occupant-runtime, occupant-py, xtask, tests; generated kernels excepted; in-file tests included):
 lines per file, the longest files, and every function longer than 80 lines (from the
 line of `fn` to its closing brace).
 
@@ -15,7 +15,7 @@ import sys
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 SRC_DIRS = ["codegen/src", "crates/occupant-gen/src", "crates/occupant-runtime/src",
-            "xtask/src", "tests/src"]
+            "crates/occupant-py/src", "xtask/src", "tests/src"]
 GENERATED = re.compile(r"crates/occupant-runtime/src/kernels/")
 FN = re.compile(r"^\s*(pub(\([^)]*\))?\s+)?(const\s+)?(unsafe\s+)?fn\s+(\w+)")
 

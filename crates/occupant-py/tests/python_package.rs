@@ -101,7 +101,15 @@ fn python_package_builds_and_its_tests_pass() {
     let out = run(
         "pytest crates/occupant-py/tests/python",
         Command::new(venv.join("bin/python"))
-            .args(["-m", "pytest", "-q", "-rfEs", "-s", "-p", "no:cacheprovider"])
+            .args([
+                "-m",
+                "pytest",
+                "-q",
+                "-rfEs",
+                "-s",
+                "-p",
+                "no:cacheprovider",
+            ])
             .arg("crates/occupant-py/tests/python")
             .env("OCCUPANT_BIN", profile.join("occupant"))
             .env("OCCUPANT_REPO", root())

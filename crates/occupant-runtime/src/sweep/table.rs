@@ -202,45 +202,21 @@ pub const UNITS_KEY: &str = "occupant.units";
 /// as the CSV writes it), an empty cell a null; the units in the file's key-value
 /// metadata under [`UNITS_KEY`]. One row group, uncompressed.
 pub fn parquet(rows: &[Row]) -> Result<Vec<u8>, String> {
-    use parquet::basic::{LogicalType, Repetition, Type as Physical};
-    use parquet::data_type::{BoolType, ByteArray, ByteArrayType, DoubleType, Int64Type};
     use parquet::file::metadata::KeyValue;
     use parquet::file::properties::WriterProperties;
     use parquet::file::writer::SerializedFileWriter;
-    use parquet::schema::types::Type;
     use std::sync::Arc;
 
     let err = |e: parquet::errors::ParquetError| format!("sweep.parquet: {e}");
     let columns = columns(rows);
-    const NULL: &Value = &Value::Null;
-    let cells =
-        |c: &str| -> Vec<&Value> { rows.iter().map(|r| r.get(c).unwrap_or(NULL)).collect() };
+    let cells = |c: &str| -> Vec<&Value> {
+        const NULL: &Value = &Value::Null;
+        rows.iter().map(|r| r.get(c).unwrap_or(NULL)).collect()
+    };
     let kinds: Vec<Kind> = columns
         .iter()
         .map(|c| kind_of(cells(c).into_iter()))
         .collect();
-    let fields = columns
-        .iter()
-        .zip(&kinds)
-        .map(|(c, k)| {
-            let (physical, logical) = match k {
-                Kind::Int => (Physical::INT64, None),
-                Kind::Double => (Physical::DOUBLE, None),
-                Kind::Bool => (Physical::BOOLEAN, None),
-                Kind::Text => (Physical::BYTE_ARRAY, Some(LogicalType::String)),
-            };
-            Type::primitive_type_builder(c, physical)
-                .with_repetition(Repetition::OPTIONAL)
-                .with_logical_type(logical)
-                .build()
-                .map(Arc::new)
-        })
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(err)?;
-    let schema = Type::group_type_builder("sweep")
-        .with_fields(fields)
-        .build()
-        .map_err(err)?;
     let units: serde_json::Map<String, Value> = columns
         .iter()
         .filter_map(|c| unit_of(c).map(|u| ((*c).clone(), Value::from(u))))
@@ -253,50 +229,87 @@ pub fn parquet(rows: &[Row]) -> Result<Vec<u8>, String> {
         .set_created_by("occupant sweep".to_owned())
         .build();
     let mut out = Vec::new();
-    let mut writer =
-        SerializedFileWriter::new(&mut out, Arc::new(schema), Arc::new(props)).map_err(err)?;
+    let schema = Arc::new(parquet_schema(&columns, &kinds).map_err(err)?);
+    let mut writer = SerializedFileWriter::new(&mut out, schema, Arc::new(props)).map_err(err)?;
     let mut group = writer.next_row_group().map_err(err)?;
     for (c, kind) in columns.iter().zip(&kinds) {
         let Some(mut column) = group.next_column().map_err(err)? else {
             return Err(format!("sweep.parquet: no column writer for `{c}`"));
         };
-        let all = cells(c);
-        let present: Vec<&Value> = all.iter().copied().filter(|v| !v.is_null()).collect();
-        let levels: Vec<i16> = all.iter().map(|v| i16::from(!v.is_null())).collect();
-        let levels = Some(&levels[..]);
-        match kind {
-            Kind::Int => {
-                let values: Vec<i64> = present.iter().filter_map(|v| v.as_i64()).collect();
-                column
-                    .typed::<Int64Type>()
-                    .write_batch(&values, levels, None)
-            }
-            Kind::Double => {
-                let values: Vec<f64> = present.iter().filter_map(|v| v.as_f64()).collect();
-                column
-                    .typed::<DoubleType>()
-                    .write_batch(&values, levels, None)
-            }
-            Kind::Bool => {
-                let values: Vec<bool> = present.iter().filter_map(|v| v.as_bool()).collect();
-                column
-                    .typed::<BoolType>()
-                    .write_batch(&values, levels, None)
-            }
-            Kind::Text => {
-                let values: Vec<ByteArray> = present
-                    .iter()
-                    .map(|v| ByteArray::from(cell_text(Some(v)).as_str()))
-                    .collect();
-                column
-                    .typed::<ByteArrayType>()
-                    .write_batch(&values, levels, None)
-            }
-        }
-        .map_err(err)?;
+        write_column(&mut column, *kind, &cells(c)).map_err(err)?;
         column.close().map_err(err)?;
     }
     group.close().map_err(err)?;
     writer.close().map_err(err)?;
     Ok(out)
+}
+
+/// The Parquet schema: one optional field per column, typed by its kind.
+fn parquet_schema(
+    columns: &[&String],
+    kinds: &[Kind],
+) -> parquet::errors::Result<parquet::schema::types::Type> {
+    use parquet::basic::{LogicalType, Repetition, Type as Physical};
+    use parquet::schema::types::Type;
+    let fields = columns
+        .iter()
+        .zip(kinds)
+        .map(|(c, k)| {
+            let (physical, logical) = match k {
+                Kind::Int => (Physical::INT64, None),
+                Kind::Double => (Physical::DOUBLE, None),
+                Kind::Bool => (Physical::BOOLEAN, None),
+                Kind::Text => (Physical::BYTE_ARRAY, Some(LogicalType::String)),
+            };
+            Type::primitive_type_builder(c, physical)
+                .with_repetition(Repetition::OPTIONAL)
+                .with_logical_type(logical)
+                .build()
+                .map(std::sync::Arc::new)
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    Type::group_type_builder("sweep")
+        .with_fields(fields)
+        .build()
+}
+
+/// One column's cells (a null where the CSV's cell is empty).
+fn write_column(
+    column: &mut parquet::file::writer::SerializedColumnWriter<'_>,
+    kind: Kind,
+    cells: &[&Value],
+) -> parquet::errors::Result<usize> {
+    use parquet::data_type::{BoolType, ByteArray, ByteArrayType, DoubleType, Int64Type};
+    let present: Vec<&Value> = cells.iter().copied().filter(|v| !v.is_null()).collect();
+    let levels: Vec<i16> = cells.iter().map(|v| i16::from(!v.is_null())).collect();
+    let levels = Some(&levels[..]);
+    match kind {
+        Kind::Int => {
+            let values: Vec<i64> = present.iter().filter_map(|v| v.as_i64()).collect();
+            column
+                .typed::<Int64Type>()
+                .write_batch(&values, levels, None)
+        }
+        Kind::Double => {
+            let values: Vec<f64> = present.iter().filter_map(|v| v.as_f64()).collect();
+            column
+                .typed::<DoubleType>()
+                .write_batch(&values, levels, None)
+        }
+        Kind::Bool => {
+            let values: Vec<bool> = present.iter().filter_map(|v| v.as_bool()).collect();
+            column
+                .typed::<BoolType>()
+                .write_batch(&values, levels, None)
+        }
+        Kind::Text => {
+            let values: Vec<ByteArray> = present
+                .iter()
+                .map(|v| ByteArray::from(cell_text(Some(v)).as_str()))
+                .collect();
+            column
+                .typed::<ByteArrayType>()
+                .write_batch(&values, levels, None)
+        }
+    }
 }
