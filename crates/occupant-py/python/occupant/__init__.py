@@ -147,7 +147,7 @@ class Scenario:
             self.text, self.name, self.base_dir, self.occupant, force
         )
         sim = Simulation(
-            columns={n: np.frombuffer(b, dtype="<f8") for n, _, b in columns},
+            columns={n: np.frombuffer(b, dtype="<f8").copy() for n, _, b in columns},
             units={n: u for n, u, _ in columns},
             summary=json.loads(summary),
             error=error,
