@@ -153,8 +153,9 @@ pub(crate) fn factor(
     (l, d, inv)
 }
 
-/// The substitutions `L y = Pᵀ b; z = y / d; Lᵀ x' = z; x = P x'`.
-fn substitute(
+/// The substitutions `L y = Pᵀ b; z = y / d; Lᵀ x' = z; x = P x'` (with `order` the
+/// identity: `G⁻¹ b` from the factors of [`factor`]).
+pub(crate) fn substitute(
     cx: &mut Context,
     l: &[Vec<ExprId>],
     inv: &[ExprId],

@@ -37,10 +37,8 @@
 use codegen::{Context, ExprId, Function, Input, Output};
 
 use crate::layout::Layout;
-use crate::sparse_solve::{factor, packed};
-
-type M = [[ExprId; 3]; 3];
-type V = [ExprId; 3];
+use crate::sparse_solve::{factor, packed, substitute};
+use crate::vec3::{M3 as M, V3 as V};
 
 /// A symbolic structured solve for one torso count.
 pub struct StructuredSolve {
@@ -120,23 +118,11 @@ fn mul_vec(cx: &mut Context, a: &M, v: V) -> V {
     [0, 1, 2].map(|r| cx.dot_balanced(&a[r], &v))
 }
 
-/// `G'⁻¹ v` from the factors of `factor` (unit lower L, 1/d).
+/// `G'⁻¹ v` from the factors of `factor` (unit lower L, 1/d): the sparse solve's
+/// substitutions in the identity order.
 fn ldl_solve(cx: &mut Context, l: &[Vec<ExprId>], inv: &[ExprId], v: &[ExprId]) -> Vec<ExprId> {
-    let n = v.len();
-    let zero = cx.zero();
-    let mut y = vec![zero; n];
-    for i in 0..n {
-        let s = cx.dot_balanced(&l[i][..i], &y[..i]);
-        y[i] = cx.sub(v[i], s);
-    }
-    let mut x = vec![zero; n];
-    for i in (0..n).rev() {
-        let z = cx.mul(y[i], inv[i]);
-        let col: Vec<ExprId> = (i + 1..n).map(|k| l[k][i]).collect();
-        let s = cx.dot_balanced(&col, &x[i + 1..]);
-        x[i] = cx.sub(z, s);
-    }
-    x
+    let identity: Vec<usize> = (0..v.len()).collect();
+    substitute(cx, l, inv, v, &identity)
 }
 
 /// What a branch hands its base body: the mass deficit `Δ` and force `c` at its
